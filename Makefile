@@ -1,0 +1,31 @@
+# Both targets bootstrap .venv on a fresh machine (Python 3.10+, pip, a C compiler).
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+OUT    ?= out
+
+.PHONY: reproduce test derive codegen bench notebooks clean
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[test]'
+	touch $@
+
+reproduce: $(VENV)/.installed
+	$(VENV)/bin/emseat reproduce --out $(OUT)
+
+test: $(VENV)/.installed
+	$(PY) -m pytest -q
+
+derive: $(VENV)/.installed
+	$(VENV)/bin/emseat derive
+
+codegen: $(VENV)/.installed
+	$(VENV)/bin/emseat codegen --out generated
+
+bench: $(VENV)/.installed
+	$(VENV)/bin/emseat bench
+
+clean:
+	rm -rf $(OUT) build *.egg-info

@@ -1,0 +1,64 @@
+"""Project exceptions: every user-facing failure is one of these."""
+
+from __future__ import annotations
+
+__all__ = [
+    "EmseatError",
+    "ParameterError",
+    "SpecError",
+    "BridgeError",
+    "CodegenError",
+    "CompileError",
+    "ContactError",
+]
+
+
+class EmseatError(Exception):
+    """Base class of every error the toolkit raises on purpose."""
+
+
+class ParameterError(EmseatError, ValueError):
+    """A parameter value, name or override is invalid.
+
+    The message names the parameter, the value given and what is allowed.
+    """
+
+
+class SpecError(ParameterError):
+    """A time-domain specification (overshoot, peak time) is out of range."""
+
+
+class BridgeError(EmseatError, TypeError):
+    """A SymPy expression holds a construct the CasADi bridge does not translate."""
+
+
+class CodegenError(EmseatError, RuntimeError):
+    """Generating, writing or loading C code failed."""
+
+
+class CompileError(CodegenError):
+    """The C compiler rejected generated code; the message carries its stderr."""
+
+
+class ContactError(EmseatError, RuntimeError):
+    """The armature reached a magnet (gap at or below the minimum) during a run.
+
+    Attributes
+    ----------
+    t : float
+        Time of the first step at which the gap was too small, s.
+    gap : float
+        The gap at that step, m.
+    magnet : str
+        ``"upper"`` or ``"lower"``.
+    """
+
+    def __init__(self, t: float, gap: float, magnet: str, delta_min: float):
+        self.t = float(t)
+        self.gap = float(gap)
+        self.magnet = magnet
+        self.delta_min = float(delta_min)
+        super().__init__(
+            f"armature reached the {magnet} magnet at t = {self.t:.3f} s: "
+            f"gap {self.gap:.6g} m <= delta_min {self.delta_min:.6g} m"
+        )

@@ -1,0 +1,385 @@
+"""Stage 0 — parameters: the paper's values (Table 1, Sec. 3 and 4.2) with units and checks.
+
+Every value lives in a frozen dataclass field whose metadata holds its unit, a short
+description and the allowed range. :class:`Params` groups them; overrides come from a
+mapping, a TOML file or ``name=value`` strings (the CLI's ``--set``), and every bad value
+raises :class:`~emseat_sym.errors.ParameterError` naming the parameter, the value and
+what is allowed.
+
+Examples
+--------
+>>> p = Params()
+>>> p.vehicle.m_s, p.magnet.K
+(80.0, 12.0)
+>>> Params().with_overrides({"m_s": 75.0}).vehicle.m_s
+75.0
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+from .errors import ParameterError
+
+__all__ = [
+    "MU_0",
+    "G_ACC",
+    "ROAD_CLASSES",
+    "NOISE_CONVENTIONS",
+    "Vehicle",
+    "Magnet",
+    "Road",
+    "Sim",
+    "Disturbance",
+    "Control",
+    "Params",
+    "parse_assignment",
+]
+
+MU_0 = 4e-7 * math.pi
+"""Vacuum permeability μ0, H/m (the paper's value, Eq. 5)."""
+
+G_ACC = 9.81
+"""Gravitational acceleration, m/s² (used only for the static-deflection check)."""
+
+ROAD_CLASSES = ("A", "B", "C", "D", "E", "F", "G", "H")
+NOISE_CONVENTIONS = ("iso", "simulink")
+
+
+# --------------------------------------------------------------------------- fields
+def _num(default, unit: str, doc: str, lo=None, hi=None, lo_open=False, hi_open=False,
+         kind=float):
+    """A numeric field with unit, description and allowed interval in its metadata."""
+    return field(default=default, metadata=dict(
+        unit=unit, doc=doc, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, kind=kind))
+
+
+def _pos(default, unit, doc):
+    return _num(default, unit, doc, lo=0.0, lo_open=True)
+
+
+def _choice(default, doc, choices):
+    return field(default=default, metadata=dict(unit="", doc=doc, choices=choices, kind=str))
+
+
+def _interval_text(md) -> str:
+    lo, hi = md["lo"], md["hi"]
+    left = "(" if md["lo_open"] else "["
+    right = ")" if md["hi_open"] else "]"
+    lo_s = "-inf" if lo is None else f"{lo:g}"
+    hi_s = "inf" if hi is None else f"{hi:g}"
+    if lo is None:
+        left = "("
+    if hi is None:
+        right = ")"
+    return f"{left}{lo_s}, {hi_s}{right}"
+
+
+def _check_field(name: str, value: Any, md: Mapping[str, Any]) -> Any:
+    """Return ``value`` converted to the field's kind, or raise ParameterError."""
+    kind = md["kind"]
+    if kind is str:
+        if not isinstance(value, str) or value not in md["choices"]:
+            raise ParameterError(
+                f"{name} = {value!r} is not allowed; choose one of {', '.join(md['choices'])}")
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterError(f"{name} = {value!r} is not a number")
+    unit = f" {md['unit']}" if md["unit"] not in ("", "1") else ""
+    allowed = _interval_text(md)
+    if not math.isfinite(value):
+        raise ParameterError(f"{name} = {value!r}{unit} is not finite; allowed {allowed}")
+    if kind is int:
+        if float(value) != int(value):
+            raise ParameterError(f"{name} = {value!r} must be a whole number")
+        value = int(value)
+    else:
+        value = float(value)
+    lo, hi = md["lo"], md["hi"]
+    if lo is not None and (value < lo or (md["lo_open"] and value == lo)):
+        raise ParameterError(f"{name} = {value!r}{unit} is out of range; allowed {allowed}")
+    if hi is not None and (value > hi or (md["hi_open"] and value == hi)):
+        raise ParameterError(f"{name} = {value!r}{unit} is out of range; allowed {allowed}")
+    return value
+
+
+class _Group:
+    """Mixin: validate every field on construction (frozen, so set via object.__setattr__)."""
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            value = _check_field(f.name, getattr(self, f.name), f.metadata)
+            object.__setattr__(self, f.name, value)
+
+
+# --------------------------------------------------------------------------- groups
+@dataclass(frozen=True)
+class Vehicle(_Group):
+    """Seat–body–tire quarter car, paper Table 1 (Eq. 1, 6)."""
+
+    m_s: float = _pos(80.0, "kg", "seat and occupant mass")
+    m_c: float = _pos(330.0, "kg", "body (sprung) mass")
+    m_t: float = _pos(45.0, "kg", "tire (unsprung) mass")
+    k_s: float = _pos(35_000.0, "N/m", "seat suspension stiffness")
+    c_s: float = _num(300.0, "N s/m", "seat suspension damping", lo=0.0)
+    k_c: float = _pos(13_000.0, "N/m", "body suspension stiffness")
+    c_c: float = _num(2000.0, "N s/m", "body suspension damping", lo=0.0)
+    k_t: float = _pos(170_000.0, "N/m", "tire stiffness")
+
+
+@dataclass(frozen=True)
+class Magnet(_Group):
+    """Opposing electromagnet pair on the seat armature (Eq. 5, 7, 10, 11; Sec. 4.2, 5.2)."""
+
+    K: float = _pos(12.0, "N m^2/A^2", "electromagnetic coefficient K = mu0 N^2 S / 4 (Eq. 7)")
+    gap_total: float = _pos(0.4, "m", "distance between the two magnet faces (Eq. 11)")
+    z0: float = _pos(0.2, "m", "armature to upper magnet with the occupant seated (Eq. 10)")
+    z0_unloaded: float = _pos(0.22, "m", "armature to upper magnet with the seat empty")
+    i_max: float = _pos(5.0, "A", "largest coil current the supply allows (Sec. 5.2)")
+    V_bat: float = _pos(48.0, "V", "vehicle battery voltage (Sec. 5.2)")
+    N_turns: float = _pos(10_000.0, "1", "coil turns N (Eq. 48)")
+    delta_min: float = _pos(1e-3, "m", "smallest gap before a run stops as armature contact")
+
+
+@dataclass(frozen=True)
+class Road(_Group):
+    """ISO 8608 road and vehicle speed (Sec. 4.1)."""
+
+    road_class: str = _choice("C", "ISO 8608 road class", ROAD_CLASSES)
+    speed_kmh: float = _pos(60.0, "km/h", "vehicle speed")
+    n0: float = _pos(0.1, "1/m", "ISO 8608 reference spatial frequency n0")
+    n00: float = _pos(0.011, "1/m", "lower cut-off spatial frequency of the road filter")
+    noise_convention: str = _choice(
+        "iso", "white-noise scaling: 'iso' (variance 1/(2 dt)) or 'simulink' (1/dt)",
+        NOISE_CONVENTIONS)
+    seed: int = _num(0, "", "seed of the road's white noise", lo=0, kind=int)
+
+
+@dataclass(frozen=True)
+class Sim(_Group):
+    """Fixed-step integration (Sec. 4.2)."""
+
+    dt: float = _num(1e-3, "s", "fixed RK4 step and controller sample period",
+                     lo=0.0, hi=0.1, lo_open=True)
+    t_end: float = _pos(30.0, "s", "simulated time")
+
+
+@dataclass(frozen=True)
+class Disturbance(_Group):
+    """Pulse force on the seat (Sec. 4.2); positive acts downward on the seat."""
+
+    d_amp: float = _num(800.0, "N", "pulse amplitude (positive = downward on the seat)")
+    d_period: float = _pos(5.0, "s", "pulse period")
+    d_width: float = _num(0.15, "1", "pulse width as a fraction of the period",
+                          lo=0.0, hi=1.0, lo_open=True, hi_open=True)
+    d_delay: float = _num(0.0, "s", "time of the first pulse's rising edge", lo=0.0)
+
+
+@dataclass(frozen=True)
+class Control(_Group):
+    """Specs and controller choices (Sec. 3, Eq. 26–47)."""
+
+    ratio: float = _num(0.5, "1", "target seat displacement as a fraction of body displacement",
+                        lo=-10.0, hi=10.0)
+    overshoot_max: float = _num(0.03, "1", "largest step overshoot (fraction, Eq. 28)",
+                                lo=0.0, hi=1.0, lo_open=True, hi_open=True)
+    peak_time_max: float = _pos(0.15, "s", "largest peak time (Eq. 28)")
+    zeta: float = _pos(0.75, "1", "chosen damping ratio (Sec. 3.1)")
+    wn: float = _pos(40.0, "rad/s", "chosen natural frequency (Sec. 3.1)")
+    paper_k1: float = _num(1206.25, "1/s^2", "state-feedback gain k1 printed in Eq. 34")
+    paper_k2: float = _num(60.0, "1/s", "state-feedback gain k2 printed in Eq. 34")
+    paper_L: float = _num(1206.25, "1/s^2", "prefilter L printed in Eq. 33–34")
+    ismc_pole_re: float = _num(-40.0, "1/s", "real part of the sliding-surface poles (Eq. 43)",
+                               hi=0.0, hi_open=True)
+    ismc_pole_im: float = _num(20.0, "rad/s", "imaginary part of the sliding-surface poles",
+                               lo=0.0)
+    epsilon: float = _num(1e-4, "m/s^3", "reaching-law switching gain ε (Eq. 45)", lo=0.0)
+    lam: float = _num(500.0, "1/s", "reaching-law proportional gain λ (Eq. 45)", lo=0.0)
+
+
+_GROUPS = {
+    "vehicle": Vehicle,
+    "magnet": Magnet,
+    "road": Road,
+    "sim": Sim,
+    "disturbance": Disturbance,
+    "control": Control,
+}
+
+
+def _field_index() -> dict[str, tuple[str, dataclasses.Field]]:
+    index: dict[str, tuple[str, dataclasses.Field]] = {}
+    for gname, cls in _GROUPS.items():
+        for f in dataclasses.fields(cls):
+            assert f.name not in index, f"duplicate parameter name {f.name}"  # developer check
+            index[f.name] = (gname, f)
+    return index
+
+
+_FIELDS = _field_index()
+
+
+@dataclass(frozen=True)
+class Params:
+    """All parameters of a study, grouped; validated as a whole on construction.
+
+    Raises
+    ------
+    ParameterError
+        If a value is out of range, or the gaps do not fit between the magnets.
+    """
+
+    vehicle: Vehicle = field(default_factory=Vehicle)
+    magnet: Magnet = field(default_factory=Magnet)
+    road: Road = field(default_factory=Road)
+    sim: Sim = field(default_factory=Sim)
+    disturbance: Disturbance = field(default_factory=Disturbance)
+    control: Control = field(default_factory=Control)
+
+    def __post_init__(self):
+        mg = self.magnet
+        if not mg.z0 < mg.gap_total:
+            raise ParameterError(
+                f"z0 = {mg.z0!r} m is outside the magnet spacing; allowed (0, gap_total = "
+                f"{mg.gap_total:g}) m")
+        if not mg.z0_unloaded < mg.gap_total:
+            raise ParameterError(
+                f"z0_unloaded = {mg.z0_unloaded!r} m is outside the magnet spacing; allowed "
+                f"(0, gap_total = {mg.gap_total:g}) m")
+        smallest = min(mg.z0, mg.gap_total - mg.z0)
+        if not mg.delta_min < smallest:
+            raise ParameterError(
+                f"delta_min = {mg.delta_min!r} m must be below both initial gaps; allowed "
+                f"(0, {smallest:g}) m")
+        if not self.sim.t_end >= self.sim.dt:
+            raise ParameterError(
+                f"t_end = {self.sim.t_end!r} s is shorter than one step; allowed "
+                f"[dt = {self.sim.dt:g}, inf) s")
+
+    # ------------------------------------------------------------------ derived values
+    @property
+    def speed(self) -> float:
+        """Vehicle speed u, m/s."""
+        return self.road.speed_kmh / 3.6
+
+    @property
+    def n_steps(self) -> int:
+        """Number of fixed steps in a run."""
+        return int(round(self.sim.t_end / self.sim.dt))
+
+    @property
+    def pole_area(self) -> float:
+        """Pole area S = 4 K / (μ0 N²) implied by K and N (Eq. 7, 48), m²."""
+        return 4.0 * self.magnet.K / (MU_0 * self.magnet.N_turns ** 2)
+
+    @property
+    def static_deflection(self) -> float:
+        """Seat spring deflection under the occupant, m_s g / k_s, m."""
+        return self.vehicle.m_s * G_ACC / self.vehicle.k_s
+
+    # ------------------------------------------------------------------ overrides
+    def with_overrides(self, values: Mapping[str, Any]) -> "Params":
+        """Return a copy with some values replaced.
+
+        Parameters
+        ----------
+        values : mapping
+            Keys are parameter names (``"m_s"``) or ``"group.name"`` (``"vehicle.m_s"``);
+            nested mappings ``{"vehicle": {"m_s": 75}}`` are accepted too.
+
+        Raises
+        ------
+        ParameterError
+            On an unknown name or an invalid value.
+        """
+        flat: dict[str, Any] = {}
+        for key, value in values.items():
+            if key in _GROUPS and isinstance(value, Mapping):
+                for sub, v in value.items():
+                    flat[f"{key}.{sub}"] = v
+            else:
+                flat[key] = value
+        changes: dict[str, dict[str, Any]] = {g: {} for g in _GROUPS}
+        for key, value in flat.items():
+            gname, fname = _resolve(key)
+            changes[gname][fname] = value
+        kwargs = {}
+        for gname in _GROUPS:
+            group = getattr(self, gname)
+            kwargs[gname] = dataclasses.replace(group, **changes[gname]) if changes[gname] \
+                else group
+        return Params(**kwargs)
+
+    def with_assignments(self, assignments) -> "Params":
+        """Apply ``name=value`` strings (the CLI's ``--set``) in order."""
+        return self.with_overrides(dict(parse_assignment(a) for a in assignments))
+
+    @classmethod
+    def from_toml(cls, path) -> "Params":
+        """Read overrides from a TOML file (flat keys or ``[group]`` tables)."""
+        try:
+            import tomllib
+        except ModuleNotFoundError:  # Python < 3.11
+            import tomli as tomllib
+        path = Path(path)
+        try:
+            data = tomllib.loads(path.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise ParameterError(f"config file {str(path)!r} does not exist") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise ParameterError(f"config file {str(path)!r} is not valid TOML: {exc}") from None
+        return cls().with_overrides(data)
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """Nested plain dict of every value, for results files."""
+        return {g: dataclasses.asdict(getattr(self, g)) for g in _GROUPS}
+
+    @staticmethod
+    def describe() -> list[tuple[str, str, Any, str, str]]:
+        """Rows ``(group, name, default, unit, description)`` of every parameter."""
+        rows = []
+        for name, (gname, f) in _FIELDS.items():
+            rows.append((gname, name, f.default, f.metadata["unit"], f.metadata["doc"]))
+        return rows
+
+
+def _resolve(key: str) -> tuple[str, str]:
+    """Map ``"m_s"`` or ``"vehicle.m_s"`` to ``("vehicle", "m_s")``."""
+    if "." in key:
+        gname, fname = key.split(".", 1)
+        if gname in _GROUPS and fname in _FIELDS and _FIELDS[fname][0] == gname:
+            return gname, fname
+    elif key in _FIELDS:
+        return _FIELDS[key][0], key
+    raise ParameterError(
+        f"unknown parameter {key!r}; allowed names: {', '.join(sorted(_FIELDS))}")
+
+
+def parse_assignment(text: str) -> tuple[str, Any]:
+    """Split ``"name=value"`` and convert ``value`` to the parameter's type.
+
+    Raises
+    ------
+    ParameterError
+        If the text has no ``=``, the name is unknown or the value does not parse.
+    """
+    if "=" not in text:
+        raise ParameterError(f"--set {text!r} must have the form name=value")
+    key, raw = (s.strip() for s in text.split("=", 1))
+    gname, fname = _resolve(key)
+    kind = _FIELDS[fname][1].metadata["kind"]
+    if kind is str:
+        return key, raw
+    try:
+        value = float(raw)
+    except ValueError:
+        raise ParameterError(f"{fname} = {raw!r} is not a number") from None
+    if kind is int:
+        if not value.is_integer():
+            raise ParameterError(f"{fname} = {raw!r} must be a whole number")
+        value = int(value)
+    return key, value
