@@ -1,0 +1,460 @@
+"""Stage 3 — design: specs → ζ, ωn → poles → gains; integral sliding mode; current law.
+
+Everything here is symbolic and derived:
+
+* :func:`spec_bounds` solves Eq. 28 for the smallest damping ratio and natural frequency
+  that meet an overshoot and a peak-time specification (Eq. 29);
+* :func:`state_feedback` matches the characteristic polynomial of the Brunovsky loop
+  A − B K_T with the one the chosen poles give (Eq. 30–31) and picks the prefilter L from
+  the final-value theorem (Eq. 32–33); :func:`state_feedback_from_gains` takes printed
+  gains instead and recovers their poles;
+* :func:`ismc` builds the integral sliding surface (Eq. 36), its coefficients c0, c1 from
+  assigned poles (Eq. 42–43) and the control v = v_eq + v_s from the reaching law
+  ṡ = −ε sgn(s) − λ s (Eq. 45–47);
+* :func:`controller_law` turns a law for v into coil currents via the linearizing feedback
+  (Eq. 18, 24, 27): the magnet is chosen by the sign of the required force and each
+  current is saturated at i_max.
+
+Examples
+--------
+>>> b = spec_bounds(Specs(0.03, 0.15))
+>>> round(float(b.zeta_min), 3), round(float(b.wn_min), 2)
+(0.745, 31.39)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import sympy as sp
+
+from .errors import SpecError
+from .linearize import Linearization, brunovsky, feedback_linearize
+from .model import SYM, display_names, gaps, seat_subsystem
+
+__all__ = [
+    "s",
+    "Z",
+    "XI",
+    "YD",
+    "V",
+    "TS",
+    "I_MAX",
+    "Specs",
+    "SpecBounds",
+    "StateFeedbackDesign",
+    "IsmcDesign",
+    "ControllerLaw",
+    "exact",
+    "spec_bounds",
+    "second_order_poles",
+    "zeta_wn_from_poles",
+    "state_feedback",
+    "state_feedback_from_gains",
+    "ismc",
+    "required_force",
+    "controller_law",
+    "passive_law",
+]
+
+s = sp.Symbol("s")
+"""Laplace variable."""
+Z = sp.symbols("z1 z2", real=True)
+"""Linearized coordinates z = φ(x) (Eq. 19–21)."""
+XI = sp.Symbol("xi", real=True)
+"""Integral of the tracking error, ∫ (z_s − y_d) dt, m s (Eq. 36)."""
+YD = sp.Symbol("y_d", real=True)
+"""Target seat displacement (the reference v_c of Eq. 26), m."""
+V = sp.Symbol("v", real=True)
+"""New input of the linearized system, m/s²."""
+TS = sp.Symbol("T_s", positive=True)
+"""Controller sample period, s."""
+I_MAX = sp.Symbol("i_max", positive=True)
+"""Current limit, A."""
+
+
+def exact(value):
+    """A float from the parameters as an exact SymPy rational (0.75 → 3/4)."""
+    return sp.nsimplify(value, rational=True)
+
+
+# --------------------------------------------------------------------------- specs
+@dataclass(frozen=True)
+class Specs:
+    """Step-response specifications of the closed loop (Sec. 3.1).
+
+    Attributes
+    ----------
+    overshoot_max : float
+        Largest overshoot as a fraction (0.03 = 3 %), in (0, 1).
+    peak_time_max : float
+        Largest peak time, s, > 0.
+
+    Raises
+    ------
+    SpecError
+        If a value is out of range or not finite.
+    """
+
+    overshoot_max: float
+    peak_time_max: float
+
+    def __post_init__(self):
+        import math
+        os_, tp = self.overshoot_max, self.peak_time_max
+        if not (isinstance(os_, (int, float)) and math.isfinite(os_) and 0 < os_ < 1):
+            raise SpecError(f"overshoot_max = {os_!r} is out of range; allowed (0, 1) "
+                            "as a fraction (0.03 = 3 %)")
+        if not (isinstance(tp, (int, float)) and math.isfinite(tp) and tp > 0):
+            raise SpecError(f"peak_time_max = {tp!r} s is out of range; allowed (0, inf) s")
+
+
+@dataclass(frozen=True)
+class SpecBounds:
+    """Smallest ζ and ωn that meet the specs (Eq. 29).
+
+    Attributes
+    ----------
+    zeta_min : sympy.Expr
+        ζ with overshoot e^{−ζπ/√(1−ζ²)} equal to the limit.
+    wn_min : sympy.Expr
+        ωn with peak time π/(ωn √(1−ζ²)) equal to the limit at ζ = ζ_min, rad/s.
+    zeta_formula, wn_formula : sympy.Expr
+        The same in closed form, in the symbols ``sigma`` and ``t_p``.
+    """
+
+    zeta_min: sp.Expr
+    wn_min: sp.Expr
+    zeta_formula: sp.Expr
+    wn_formula: sp.Expr
+
+    def wn_min_at(self, zeta, peak_time_max):
+        """Smallest ωn meeting the peak time for a given ζ < 1, rad/s."""
+        return sp.pi / (exact(peak_time_max) * sp.sqrt(1 - exact(zeta) ** 2))
+
+
+def spec_bounds(specs: Specs) -> SpecBounds:
+    """Solve Eq. 28 for the bounds of Eq. 29.
+
+    The overshoot equation is squared after taking logarithms, solved for ζ, and the
+    positive root kept; the peak-time equation is solved for ωn.
+    """
+    zeta = sp.Symbol("zeta", positive=True)
+    wn = sp.Symbol("omega_n", positive=True)
+    sigma = sp.Symbol("sigma", positive=True)
+    tp = sp.Symbol("t_p", positive=True)
+    # ln σ = −ζπ/√(1−ζ²)  ⇒  ζ²π² = ln²σ (1 − ζ²)
+    roots = sp.solve(sp.Eq(zeta ** 2 * sp.pi ** 2, sp.log(sigma) ** 2 * (1 - zeta ** 2)), zeta)
+    zeta_formula = [r for r in roots if r.is_positive is not False][0]
+    wn_formula = sp.solve(sp.Eq(tp, sp.pi / (wn * sp.sqrt(1 - zeta ** 2))), wn)[0]
+    subs = {sigma: exact(specs.overshoot_max), tp: exact(specs.peak_time_max)}
+    zeta_min = zeta_formula.subs(subs)
+    wn_min = wn_formula.subs({zeta: zeta_min, **subs})
+    return SpecBounds(zeta_min=zeta_min, wn_min=wn_min,
+                      zeta_formula=zeta_formula,
+                      wn_formula=wn_formula.subs(zeta, zeta_formula))
+
+
+def second_order_poles(zeta, wn):
+    """Poles −ζωn ± jωn√(1−ζ²) (Eq. 30); real pair for ζ ≥ 1.
+
+    Returns
+    -------
+    tuple of sympy.Expr
+        Two poles, exact.
+    """
+    zeta, wn = exact(zeta), exact(wn)
+    if zeta <= 0 or wn <= 0:
+        raise SpecError(f"zeta = {zeta}, wn = {wn} must both be positive")
+    root = sp.sqrt(zeta ** 2 - 1)
+    return (sp.nsimplify(-zeta * wn + wn * root), sp.nsimplify(-zeta * wn - wn * root))
+
+
+def zeta_wn_from_poles(poles):
+    """ζ and ωn of a stable second-order pole pair (via s² + 2ζωn s + ωn²)."""
+    a1, a0 = _monic_coefficients(poles)
+    wn = sp.sqrt(a0)
+    return sp.simplify(a1 / (2 * wn)), sp.simplify(wn)
+
+
+def _monic_coefficients(poles):
+    """[a_{n−1}, …, a_0] of ∏(s − p)."""
+    poly = sp.Poly(sp.expand(sp.prod([s - p for p in poles])), s)
+    coeffs = [sp.nsimplify(sp.simplify(c)) for c in poly.all_coeffs()[1:]]
+    return coeffs
+
+
+# --------------------------------------------------------------------------- state feedback
+@dataclass(frozen=True)
+class StateFeedbackDesign:
+    """v = L v_c − K_T z for the Brunovsky chain (Eq. 26, 34).
+
+    Attributes
+    ----------
+    name : str
+    zeta, wn : sympy.Expr
+        Damping ratio and natural frequency of the closed loop.
+    poles : tuple of sympy.Expr
+    k : tuple of sympy.Expr
+        K_T = [k1, k2] (k1 on z1, 1/s², k2 on z2, 1/s).
+    L : sympy.Expr
+        Prefilter giving unit static gain (Eq. 33), 1/s².
+    char_poly : sympy.Expr
+        det(sI − (A − B K_T)).
+    law : sympy.Expr
+        v in terms of z1, z2 and y_d.
+    """
+
+    name: str
+    zeta: sp.Expr
+    wn: sp.Expr
+    poles: tuple
+    k: tuple
+    L: sp.Expr
+    char_poly: sp.Expr
+    law: sp.Expr
+
+    def closed_loop(self):
+        """(A − B K_T, B L, C) of the linear loop from v_c to y."""
+        A, B, C = brunovsky(len(self.k))
+        K = sp.Matrix([list(self.k)])
+        return A - B * K, B * self.L, C
+
+
+def _gain_matching(poles):
+    """K_T and L by coefficient matching for a chain of len(poles) integrators."""
+    r = len(poles)
+    A, B, C = brunovsky(r)
+    ks = sp.symbols(f"k1:{r + 1}")
+    K = sp.Matrix([ks])
+    Acl = A - B * K
+    char = sp.expand((s * sp.eye(r) - Acl).det())
+    target = sp.expand(sp.prod([s - p for p in poles]))
+    eqs = sp.Poly(char - target, s).all_coeffs()
+    sol = sp.solve(eqs, ks, dict=True)[0]
+    kvals = tuple(sp.nsimplify(sp.simplify(sol[k])) for k in ks)
+    Lsym = sp.Symbol("L")
+    Acl_num = Acl.subs(sol)
+    # Final-value theorem: G(0) = C (−Acl)^{-1} B L = 1 (Eq. 33).
+    dc = (C * (-Acl_num).inv() * B)[0, 0] * Lsym
+    Lval = sp.nsimplify(sp.solve(sp.Eq(dc, 1), Lsym)[0])
+    return kvals, Lval, sp.expand(char.subs(sol))
+
+
+def _sfc_law(k, L):
+    return sp.expand(L * YD - sum(ki * zi for ki, zi in zip(k, Z)))
+
+
+def state_feedback(zeta, wn, name: str = "derived") -> StateFeedbackDesign:
+    """Pole placement from a chosen ζ and ωn (Eq. 30–34)."""
+    poles = second_order_poles(zeta, wn)
+    k, L, char = _gain_matching(poles)
+    z_, w_ = zeta_wn_from_poles(poles)
+    return StateFeedbackDesign(name=name, zeta=z_, wn=w_, poles=poles, k=k, L=L,
+                               char_poly=char, law=_sfc_law(k, L))
+
+
+def state_feedback_from_gains(k1, k2, L, name: str = "paper") -> StateFeedbackDesign:
+    """A design from printed gains: its poles, ζ and ωn are recovered from them."""
+    k = (exact(k1), exact(k2))
+    Lx = exact(L)
+    char = sp.expand(s ** 2 + k[1] * s + k[0])
+    poles = tuple(sp.roots(sp.Poly(char, s), multiple=True))
+    z_, w_ = zeta_wn_from_poles(poles)
+    return StateFeedbackDesign(name=name, zeta=z_, wn=w_, poles=poles, k=k, L=Lx,
+                               char_poly=char, law=_sfc_law(k, Lx))
+
+
+# --------------------------------------------------------------------------- ISMC
+@dataclass(frozen=True)
+class IsmcDesign:
+    """Integral sliding-mode design (Eq. 35–47).
+
+    Attributes
+    ----------
+    poles : tuple of sympy.Expr
+        Assigned poles of the sliding dynamics.
+    c0, c1 : sympy.Expr
+        Surface coefficients, s² + c1 s + c0 (Eq. 42–43); c0 in 1/s², c1 in 1/s.
+    epsilon : sympy.Expr
+        Switching gain ε of the reaching law, m/s³.
+    lam : sympy.Expr
+        Proportional gain λ of the reaching law, 1/s.
+    error : sympy.Expr
+        e = z1 − y_d (Eq. 35).
+    surface : sympy.Expr
+        s = c1 z1 + z2 + c0 ξ with ξ = ∫e dt (Eq. 36).
+    surface_rate : sympy.Expr
+        ṡ along ż1 = z2, ż2 = v, ξ̇ = e (Eq. 37).
+    v_eq, v_s, law : sympy.Expr
+        Equivalent control (Eq. 38), switching part and v = v_eq + v_s (Eq. 47).
+    sliding_poly : sympy.Expr
+        Characteristic polynomial of the motion on s = 0 (Eq. 42).
+    """
+
+    poles: tuple
+    c0: sp.Expr
+    c1: sp.Expr
+    epsilon: sp.Expr
+    lam: sp.Expr
+    error: sp.Expr
+    surface: sp.Expr
+    surface_rate: sp.Expr
+    v_eq: sp.Expr
+    v_s: sp.Expr
+    law: sp.Expr
+    sliding_poly: sp.Expr
+
+    def linear_closed_loop(self):
+        """The loop with the reaching law's linear part (ε sgn(s) left out).
+
+        Returns
+        -------
+        A, B, C : sympy.Matrix
+            States [z1, z2, ξ], input y_d, output z1.
+        """
+        states = sp.Matrix([Z[0], Z[1], XI])
+        lin_law = self.law.subs(sp.sign(self.surface), 0)
+        rhs = sp.Matrix([Z[1], lin_law, self.error])
+        A = rhs.jacobian(states)
+        B = rhs.jacobian(sp.Matrix([YD]))
+        C = sp.Matrix([[1, 0, 0]])
+        return A, B, C
+
+
+def ismc(poles, epsilon, lam) -> IsmcDesign:
+    """Integral sliding-mode controller for the double integrator (Eq. 35–47).
+
+    Parameters
+    ----------
+    poles : sequence of two complex or sympy numbers
+        Poles of the sliding motion; the paper uses −40 ± 20j.
+    epsilon, lam : float
+        Reaching-law gains ε ≥ 0 and λ ≥ 0 (Eq. 45).
+    """
+    if float(epsilon) < 0 or float(lam) < 0:
+        raise SpecError(f"epsilon = {epsilon!r} and lam = {lam!r} must be >= 0")
+    poles = tuple(sp.nsimplify(p) for p in poles)
+    c1, c0 = _monic_coefficients(poles)
+    eps, lamx = exact(epsilon), exact(lam)
+    e = Z[0] - YD
+    surface = c1 * Z[0] + Z[1] + c0 * XI
+    # ṡ along the Brunovsky chain with ξ̇ = e.
+    rate = (sp.Matrix([surface]).jacobian(sp.Matrix([Z[0], Z[1], XI]))
+            * sp.Matrix([Z[1], V, e]))[0, 0]
+    v_eq = sp.solve(sp.Eq(rate, 0), V)[0]
+    # Solve with sgn(s) as a placeholder: sympy would otherwise rewrite sign into Abs.
+    sgn = sp.Symbol("sgn_s")
+    reach = -eps * sgn - lamx * surface
+    law = sp.expand(sp.solve(sp.Eq(rate, reach), V)[0]).subs(sgn, sp.sign(surface))
+    v_s = sp.expand(law - v_eq)
+    # Motion on the surface: s = 0 for all t ⇒ ṡ = 0 ⇒ z̈1 + c1 ż1 + c0 z1 = c0 y_d.
+    sliding_poly = sp.expand(s ** 2 + c1 * s + c0)
+    return IsmcDesign(poles=poles, c0=c0, c1=c1, epsilon=eps, lam=lamx, error=e,
+                      surface=surface, surface_rate=rate, v_eq=sp.expand(v_eq), v_s=v_s,
+                      law=law, sliding_poly=sliding_poly)
+
+
+# --------------------------------------------------------------------------- current law
+def required_force(lin: Optional[Linearization] = None, v=V):
+    """Magnet force the linearizing law asks for, positive downward on the seat, N.
+
+    From u = α + β v of the lower-magnet linearization (Eq. 18, 24) and F = K u / δ²:
+    F = k_s (z_c − x1) + c_s (ż_c − x2) − m_s v.
+    """
+    lin = feedback_linearize(seat_subsystem("lower")) if lin is None else lin
+    delta = sp.Function("delta")(SYM["x1"])
+    u = lin.alpha + lin.beta * v
+    return sp.expand(SYM["K"] * u / delta ** 2)
+
+
+@dataclass(frozen=True)
+class ControllerLaw:
+    """A complete sampled current law for the seat (Eq. 27 with magnet selection).
+
+    Inputs are the measured seat and body motion ``x1, x2, z_c, dz_c`` (m, m/s) and the
+    integral state ``xi`` (m s); the parameters appear as the symbols of
+    :data:`emseat_sym.model.SYM` plus ``i_max`` and ``T_s``.
+
+    Attributes
+    ----------
+    name : str
+    v : sympy.Expr
+        Law for the linearized input, in x1, x2, z_c (through y_d = ratio z_c) and xi.
+    force : sympy.Expr
+        Required magnet force F (positive downward), N.
+    i_upper, i_lower : sympy.Expr
+        Coil currents, A: the lower magnet carries current when F > 0, the upper when
+        F < 0; each is min(δ √(|F|/K), i_max).
+    xi_next : sympy.Expr
+        Integral state after one sample period (forward Euler), m s.
+    ratio : sympy.Expr
+        Target seat displacement per unit body displacement.
+    """
+
+    name: str
+    v: sp.Expr
+    force: sp.Expr
+    i_upper: sp.Expr
+    i_lower: sp.Expr
+    xi_next: sp.Expr
+    ratio: sp.Expr
+
+    @property
+    def inputs(self):
+        """Measured inputs ``(x1, x2, z_c, dz_c, xi)``."""
+        return (SYM["x1"], SYM["x2"], SYM["z_c"], SYM["dz_c"], XI)
+
+    @property
+    def parameters(self):
+        """Parameter symbols the law depends on, sorted by name."""
+        free = set()
+        for e in (self.i_upper, self.i_lower, self.xi_next):
+            free |= e.free_symbols
+        return tuple(sorted(free - set(self.inputs), key=lambda q: q.name))
+
+
+def controller_law(name: str, v_law, ratio, lin: Optional[Linearization] = None,
+                   integral: bool = False) -> ControllerLaw:
+    """Currents for a law of v in the z-coordinates (Eq. 27).
+
+    Parameters
+    ----------
+    name : str
+    v_law : sympy.Expr
+        v in z1, z2, y_d (and xi for ISMC).
+    ratio : float
+        Target y_d = ratio · z_c (Sec. 4.2: 0.5).
+    lin : Linearization, optional
+        The seat's linearization (derived if not given).
+    integral : bool
+        Whether the law carries the error integral ξ (updated by forward Euler).
+    """
+    lin = feedback_linearize(seat_subsystem("lower")) if lin is None else lin
+    x1, x2, z_c = SYM["x1"], SYM["x2"], SYM["z_c"]
+    ratio = exact(ratio)
+    to_x = dict(zip(Z, list(lin.phi)))
+    v_x = sp.expand(sp.sympify(v_law).subs(to_x).subs(YD, ratio * z_c))
+    force = required_force(lin, v_x)
+    g = gaps()
+    K = SYM["K"]
+    mag = sp.sqrt(sp.Abs(force) / K)
+    # δ √(|F|/K) is Eq. (27); Abs keeps the unselected branch real in every backend.
+    i_lower = sp.Min(sp.Piecewise((g["lower"] * mag, force > 0), (0, True)), I_MAX)
+    i_upper = sp.Min(sp.Piecewise((g["upper"] * mag, force < 0), (0, True)), I_MAX)
+    xi_next = XI + TS * (x1 - ratio * z_c) if integral else XI
+    return ControllerLaw(name=name, v=v_x, force=force, i_upper=i_upper, i_lower=i_lower,
+                         xi_next=xi_next, ratio=ratio)
+
+
+def passive_law() -> ControllerLaw:
+    """No current in either magnet: the passive seat (Eq. 1)."""
+    zero = sp.Integer(0)
+    return ControllerLaw(name="passive", v=zero, force=zero, i_upper=zero, i_lower=zero,
+                         xi_next=XI, ratio=zero)
+
+
+def law_strings(law: ControllerLaw) -> dict:
+    """Printable forms of a law (δ(x1) shown as ``delta``)."""
+    return {k: str(display_names(getattr(law, k))) for k in ("v", "force", "i_upper", "i_lower")}

@@ -1,0 +1,209 @@
+"""Stages 1–4 end to end: model → linearize → design → verify, as one result.
+
+:func:`derive` is what ``emseat derive`` prints and what the simulation stage builds its
+controllers from; :func:`derivation_dict` is its machine-readable form (the JSON of
+``emseat derive --json``) and :func:`derivation_text` the readable one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import sympy as sp
+
+from .design import (ControllerLaw, IsmcDesign, Specs, StateFeedbackDesign, controller_law,
+                     ismc, passive_law, second_order_poles, state_feedback,
+                     state_feedback_from_gains)
+from .linearize import Linearization, feedback_linearize
+from .model import display_names, seat_subsystem
+from .params import Params
+from .verify import SpecReport, verify
+
+__all__ = ["Derivation", "derive", "derivation_dict", "derivation_text"]
+
+
+@dataclass(frozen=True)
+class Derivation:
+    """The symbolic pipeline's result for one parameter set.
+
+    Attributes
+    ----------
+    params : Params
+    linearization : Linearization
+        Of the seat with the lower magnet (the paper's form, F > 0).
+    linearization_upper : Linearization
+        The same with the upper magnet (g of opposite sign).
+    derived, paper : StateFeedbackDesign
+        From the chosen ζ, ωn, and from the gains printed in Eq. 34.
+    ismc : IsmcDesign
+    report : SpecReport
+    laws : dict of str to ControllerLaw
+        Current laws ``passive``, ``sfc`` (paper gains), ``sfc_derived``, ``ismc``.
+    """
+
+    params: Params
+    linearization: Linearization
+    linearization_upper: Linearization
+    derived: StateFeedbackDesign
+    paper: StateFeedbackDesign
+    ismc: IsmcDesign
+    report: SpecReport
+    laws: dict
+
+
+def derive(params: Params | None = None) -> Derivation:
+    """Run model → linearize → design → verify for ``params`` (defaults: the paper's)."""
+    p = Params() if params is None else params
+    c = p.control
+    specs = Specs(c.overshoot_max, c.peak_time_max)
+    lin = feedback_linearize(seat_subsystem("lower"))
+    lin_up = feedback_linearize(seat_subsystem("upper"))
+    derived = state_feedback(c.zeta, c.wn, name="derived")
+    paper = state_feedback_from_gains(c.paper_k1, c.paper_k2, c.paper_L, name="paper")
+    pole = complex(c.ismc_pole_re, c.ismc_pole_im)
+    sm = ismc((pole, pole.conjugate()), c.epsilon, c.lam)
+    report = verify(lin, [derived, paper], sm, specs)
+    laws = {
+        "passive": passive_law(),
+        "sfc": controller_law("sfc", paper.law, c.ratio, lin),
+        "sfc_derived": controller_law("sfc_derived", derived.law, c.ratio, lin),
+        "ismc": controller_law("ismc", sm.law, c.ratio, lin, integral=True),
+    }
+    return Derivation(params=p, linearization=lin, linearization_upper=lin_up,
+                      derived=derived, paper=paper, ismc=sm, report=report, laws=laws)
+
+
+def _pairs(poles):
+    return [[float(complex(q).real), float(complex(q).imag)] for q in poles]
+
+
+def _num(M):
+    return [[float(v) for v in row] for row in sp.Matrix(M).tolist()]
+
+
+def _finite_or_none(x: float):
+    return float(x) if math.isfinite(x) else None
+
+
+def derivation_dict(d: Derivation) -> dict:
+    """Machine-readable summary (the ``emseat derive --json`` object).
+
+    Expression strings use the names ``x1, x2, z_c, dz_c, m_s, k_s, c_s, K, delta`` and
+    parse with :func:`sympy.sympify`.
+    """
+    lin, rep, p = d.linearization, d.report, d.params
+    lie = {k: str(display_names(v)) for k, v in lin.lie_derivatives.items()}
+    designs = []
+    for chk in rep.designs:
+        designs.append({
+            "name": chk.name, "zeta": chk.zeta, "wn": chk.wn, "poles": _pairs(chk.poles),
+            "k": list(chk.k), "L": chk.L,
+            "overshoot": chk.step.overshoot, "peak_time": chk.step.peak_time,
+            "overshoot_analytic": chk.step.overshoot_analytic,
+            "peak_time_analytic": _finite_or_none(chk.step.peak_time_analytic),
+            "place_k": list(chk.place_k), "acker_k": list(chk.acker_k),
+            "gains_agree": chk.gains_agree,
+            "meets_overshoot": chk.meets_overshoot, "meets_peak_time": chk.meets_peak_time,
+            "meets_specs": chk.meets_specs,
+        })
+    im = rep.ismc
+    stated = second_order_poles(p.control.zeta, p.control.wn)
+    return {
+        "relative_degree": lin.relative_degree,
+        "singular_set": str(display_names(lin.degree.singular_set)),
+        "lie_derivatives": lie,
+        "alpha": str(display_names(lin.alpha)),
+        "beta": str(display_names(lin.beta)),
+        "alpha_upper": str(display_names(d.linearization_upper.alpha)),
+        "beta_upper": str(display_names(d.linearization_upper.beta)),
+        "phi": [str(display_names(e)) for e in lin.phi],
+        "brunovsky": {"A": _num(lin.A), "B": _num(lin.B), "C": _num(lin.C)},
+        "brunovsky_proven": lin.proven,
+        "controllability_rank": rep.controllability_rank,
+        "observability_rank": rep.observability_rank,
+        "specs": {"overshoot_max": rep.specs.overshoot_max,
+                  "peak_time_max": rep.specs.peak_time_max},
+        "zeta_min": rep.zeta_min,
+        "wn_min": rep.wn_min,
+        "chosen": {"zeta": p.control.zeta, "wn": p.control.wn, "poles": _pairs(stated)},
+        "designs": designs,
+        "ismc": {
+            "poles": _pairs(im.poles), "c0": im.c0, "c1": im.c1, "epsilon": im.epsilon,
+            "lambda": im.lam, "closed_loop_poles": _pairs(im.closed_loop_poles),
+            "zeta": im.zeta, "wn": im.wn,
+            "overshoot": im.step.overshoot, "peak_time": im.step.peak_time,
+            "overshoot_analytic": im.step.overshoot_analytic,
+            "peak_time_analytic": _finite_or_none(im.step.peak_time_analytic),
+            "meets_overshoot": im.meets_overshoot, "meets_peak_time": im.meets_peak_time,
+            "meets_specs": im.meets_specs,
+            "surface": str(d.ismc.surface), "law": str(d.ismc.law),
+        },
+        "current_law": {
+            "force": str(display_names(d.laws["sfc_derived"].force)),
+            "i_lower": "Min(i_max, delta_d*sqrt(F/K)) for F > 0, else 0",
+            "i_upper": "Min(i_max, delta_u*sqrt(-F/K)) for F < 0, else 0",
+        },
+    }
+
+
+def _yes(b: bool) -> str:
+    return "meets" if b else "FAILS"
+
+
+def derivation_text(d: Derivation) -> str:
+    """A readable report of the derivation and the verdicts."""
+    j = derivation_dict(d)
+    lie = j["lie_derivatives"]
+    lines = [
+        "emseat_sym — seat subsystem, feedback linearization and controller design",
+        "",
+        "Affine form (Eq. 16), lower magnet active (F > 0, delta = delta_d):",
+        f"  f(x) = [{', '.join(str(display_names(e)) for e in d.linearization.system.f)}]",
+        f"  g(x) = [{', '.join(str(display_names(e)) for e in d.linearization.system.g)}]",
+        "  h(x) = x1,  u = i^2",
+        "",
+        "Lie derivatives (Eq. 17):",
+        *(f"  {k:7s} = {v}" for k, v in lie.items()),
+        f"Relative degree r = {j['relative_degree']} (not defined where {j['singular_set']})",
+        f"  alpha(x) = {j['alpha']}",
+        f"  beta(x)  = {j['beta']}",
+        f"  phi(x)   = [{', '.join(j['phi'])}]",
+        f"  Brunovsky A = {j['brunovsky']['A']}, B = {j['brunovsky']['B']}, "
+        f"C = {j['brunovsky']['C']}",
+        f"  z' = A z + B v holds symbolically: {j['brunovsky_proven']}",
+        f"  rank ctrb = {j['controllability_rank']}, rank obsv = {j['observability_rank']}",
+        "",
+        f"Specs: overshoot <= {100 * j['specs']['overshoot_max']:g} %, "
+        f"peak time <= {j['specs']['peak_time_max']:g} s  ->  zeta >= {j['zeta_min']:.4f}, "
+        f"wn >= {j['wn_min']:.2f} rad/s (Eq. 29)",
+        f"Chosen zeta = {j['chosen']['zeta']:g}, wn = {j['chosen']['wn']:g} -> poles "
+        + ", ".join(f"{re:.4g}{im:+.4g}j" for re, im in j["chosen"]["poles"]),
+        "",
+        "State-feedback designs (v = L y_d - k1 z1 - k2 z2):",
+    ]
+    for ds in j["designs"]:
+        poles = ", ".join(f"{re:.4g}{im:+.4g}j" for re, im in ds["poles"])
+        lines += [
+            f"  {ds['name']:8s} k = [{ds['k'][0]:.6g}, {ds['k'][1]:.6g}], L = {ds['L']:.6g}, "
+            f"poles {poles}, zeta = {ds['zeta']:.4f}, wn = {ds['wn']:.4f}",
+            f"           overshoot {100 * ds['overshoot']:.3f} % ({_yes(ds['meets_overshoot'])}),"
+            f" peak time {ds['peak_time']:.4f} s ({_yes(ds['meets_peak_time'])}); "
+            f"place/acker agree: {ds['gains_agree']}",
+        ]
+    im = j["ismc"]
+    lines += [
+        "",
+        f"Integral sliding mode: s = {im['surface']}",
+        f"  c0 = {im['c0']:g}, c1 = {im['c1']:g}, epsilon = {im['epsilon']:g}, "
+        f"lambda = {im['lambda']:g}",
+        f"  v = {im['law']}",
+        "  closed-loop poles (linear part): "
+        + ", ".join(f"{re:.4g}{imag:+.4g}j" for re, imag in im["closed_loop_poles"]),
+        f"  overshoot {100 * im['overshoot']:.3f} % ({_yes(im['meets_overshoot'])}), "
+        f"peak time {im['peak_time']:.4f} s ({_yes(im['meets_peak_time'])})",
+        "",
+        f"Current law (Eq. 27): F = {j['current_law']['force']}",
+        f"  {j['current_law']['i_lower']};  {j['current_law']['i_upper']}",
+    ]
+    return "\n".join(lines)

@@ -1,0 +1,254 @@
+"""Stage 4 — verify: python-control checks of every design against the specs.
+
+For the Brunovsky model: controllability and observability ranks (Sec. 3.1). For each
+state-feedback design — the one derived from the chosen ζ, ωn and the gains printed in
+the paper's Eq. 34 alike — the gains are recomputed with ``control.place`` and
+``control.acker`` and compared; the closed loop's overshoot and peak time are measured
+with ``control.step_info`` on a fine time grid and computed analytically, and judged
+against the specs as they are: nothing is adjusted to make a design pass. The integral
+sliding-mode loop is checked with the linear part of its reaching law.
+
+The analytic step metrics assume a loop that reduces to ωn²/(s² + 2ζωn s + ωn²) — true
+for the SFC loop (L = k1) and for the ISMC loop, whose reaching-law pole −λ cancels.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+import sympy as sp
+
+from .design import IsmcDesign, Specs, StateFeedbackDesign, spec_bounds, zeta_wn_from_poles
+
+__all__ = [
+    "StepMetrics",
+    "DesignCheck",
+    "IsmcCheck",
+    "SpecReport",
+    "ranks",
+    "step_metrics",
+    "analytic_step_metrics",
+    "check_design",
+    "check_ismc",
+    "verify",
+]
+
+STEP_POINTS = 200_001
+"""Samples of the step-response grid; peak time is resolved to t_final / 2e5."""
+
+
+def _np(M) -> np.ndarray:
+    return np.array(sp.Matrix(M).evalf(), dtype=float)
+
+
+def _complex(p) -> complex:
+    return complex(sp.N(p, 30))
+
+
+def ranks(A, B, C) -> tuple[int, int]:
+    """Ranks of the controllability and observability matrices (python-control)."""
+    A, B, C = _np(A), _np(B), _np(C)
+    return (int(np.linalg.matrix_rank(control.ctrb(A, B))),
+            int(np.linalg.matrix_rank(control.obsv(A, C))))
+
+
+@dataclass(frozen=True)
+class StepMetrics:
+    """Overshoot (fraction) and peak time (s), from ``step_info`` and analytically.
+
+    ``peak_time_analytic`` is ``inf`` for a loop that does not overshoot (ζ ≥ 1).
+    """
+
+    overshoot: float
+    peak_time: float
+    overshoot_analytic: float
+    peak_time_analytic: float
+    grid_step: float
+
+
+def analytic_step_metrics(zeta: float, wn: float) -> tuple[float, float]:
+    """Overshoot e^{−ζπ/√(1−ζ²)} and peak time π/(ωn√(1−ζ²)) (Eq. 28)."""
+    if zeta >= 1:
+        return 0.0, math.inf
+    wd = wn * math.sqrt(1 - zeta ** 2)
+    return math.exp(-zeta * math.pi / math.sqrt(1 - zeta ** 2)), math.pi / wd
+
+
+def step_metrics(sys: control.StateSpace, zeta: float, wn: float) -> StepMetrics:
+    """Step metrics of a stable loop on a grid fine enough to resolve the peak."""
+    os_a, tp_a = analytic_step_metrics(zeta, wn)
+    t_final = 4 * tp_a if math.isfinite(tp_a) else 12.0 / (zeta * wn)
+    t = np.linspace(0.0, t_final, STEP_POINTS)
+    info = control.step_info(sys, T=t)
+    return StepMetrics(overshoot=float(info["Overshoot"]) / 100.0,
+                       peak_time=float(info["PeakTime"]),
+                       overshoot_analytic=os_a, peak_time_analytic=tp_a,
+                       grid_step=float(t[1] - t[0]))
+
+
+def _judge(step: StepMetrics, specs: Specs) -> tuple[bool, bool]:
+    # A loop with no overshoot has no peak: its peak-time spec is not met.
+    meets_os = step.overshoot <= specs.overshoot_max
+    meets_tp = math.isfinite(step.peak_time_analytic) and step.peak_time <= specs.peak_time_max
+    return meets_os, meets_tp
+
+
+@dataclass(frozen=True)
+class DesignCheck:
+    """Verification of one state-feedback design.
+
+    Attributes
+    ----------
+    name : str
+    zeta, wn : float
+    poles : tuple of complex
+    k : tuple of float
+        The design's gains [k1, k2].
+    L : float
+    place_k, acker_k : tuple of float
+        Gains python-control computes for the same poles (``place`` is skipped, and
+        equals ``acker``, for repeated poles, which it does not accept).
+    gains_agree : bool
+        ``k`` matches both to 1e-9 relative.
+    step : StepMetrics
+    meets_overshoot, meets_peak_time, meets_specs : bool
+    """
+
+    name: str
+    zeta: float
+    wn: float
+    poles: tuple
+    k: tuple
+    L: float
+    place_k: tuple
+    acker_k: tuple
+    gains_agree: bool
+    step: StepMetrics
+    meets_overshoot: bool
+    meets_peak_time: bool
+    meets_specs: bool
+
+
+def check_design(design: StateFeedbackDesign, specs: Specs) -> DesignCheck:
+    """Recompute the gains with python-control and measure the step response."""
+    from .linearize import brunovsky
+    A, B, _ = brunovsky(len(design.k))
+    An, Bn = _np(A), _np(B)
+    poles = [_complex(p) for p in design.poles]
+    acker_k = tuple(np.ravel(control.acker(An, Bn, poles)).real.tolist())
+    if len(set(np.round(poles, 12))) == len(poles):
+        place_k = tuple(np.ravel(control.place(An, Bn, poles)).real.tolist())
+    else:
+        place_k = acker_k
+    k = tuple(float(ki) for ki in design.k)
+    agree = bool(np.allclose(k, place_k, rtol=1e-9, atol=0) and
+                 np.allclose(k, acker_k, rtol=1e-9, atol=0))
+    Acl, Bcl, Ccl = design.closed_loop()
+    sys = control.ss(_np(Acl), _np(Bcl), _np(Ccl), 0.0)
+    zeta, wn = float(design.zeta), float(design.wn)
+    step = step_metrics(sys, zeta, wn)
+    meets_os, meets_tp = _judge(step, specs)
+    return DesignCheck(name=design.name, zeta=zeta, wn=wn, poles=tuple(poles), k=k,
+                       L=float(design.L), place_k=place_k, acker_k=acker_k, gains_agree=agree,
+                       step=step, meets_overshoot=meets_os, meets_peak_time=meets_tp,
+                       meets_specs=meets_os and meets_tp)
+
+
+@dataclass(frozen=True)
+class IsmcCheck:
+    """Verification of the integral sliding-mode loop (reaching law's linear part).
+
+    Attributes
+    ----------
+    poles : tuple of complex
+        Assigned sliding poles.
+    c0, c1, epsilon, lam : float
+    closed_loop_poles : tuple of complex
+        Eigenvalues of the 3-state loop [z1, z2, ξ]: the sliding poles and −λ.
+    zeta, wn : float
+        Of the sliding poles.
+    step : StepMetrics
+    meets_overshoot, meets_peak_time, meets_specs : bool
+    """
+
+    poles: tuple
+    c0: float
+    c1: float
+    epsilon: float
+    lam: float
+    closed_loop_poles: tuple
+    zeta: float
+    wn: float
+    step: StepMetrics
+    meets_overshoot: bool
+    meets_peak_time: bool
+    meets_specs: bool
+
+
+def check_ismc(design: IsmcDesign, specs: Specs) -> IsmcCheck:
+    """Poles and step metrics of the ISMC loop, ε sgn(s) left out (it is nonlinear)."""
+    A, B, C = design.linear_closed_loop()
+    sys = control.ss(_np(A), _np(B), _np(C), 0.0)
+    cl_poles = tuple(sorted((complex(p) for p in control.poles(sys)),
+                            key=lambda p: (p.real, p.imag)))
+    zeta, wn = (float(q) for q in zeta_wn_from_poles(design.poles))
+    step = step_metrics(sys, zeta, wn)
+    meets_os, meets_tp = _judge(step, specs)
+    return IsmcCheck(poles=tuple(_complex(p) for p in design.poles), c0=float(design.c0),
+                     c1=float(design.c1), epsilon=float(design.epsilon), lam=float(design.lam),
+                     closed_loop_poles=cl_poles, zeta=zeta, wn=wn, step=step,
+                     meets_overshoot=meets_os, meets_peak_time=meets_tp,
+                     meets_specs=meets_os and meets_tp)
+
+
+@dataclass(frozen=True)
+class SpecReport:
+    """Everything verified about a set of designs.
+
+    Attributes
+    ----------
+    specs : Specs
+    zeta_min, wn_min : float
+        Bounds of Eq. 29 (ωn at ζ = ζ_min).
+    controllability_rank, observability_rank, order : int
+    designs : tuple of DesignCheck
+    ismc : IsmcCheck
+    """
+
+    specs: Specs
+    zeta_min: float
+    wn_min: float
+    controllability_rank: int
+    observability_rank: int
+    order: int
+    designs: tuple = field(default_factory=tuple)
+    ismc: IsmcCheck | None = None
+
+    def design(self, name: str) -> DesignCheck:
+        """The check of the design called ``name``."""
+        for d in self.designs:
+            if d.name == name:
+                return d
+        raise KeyError(name)
+
+
+def verify(lin, designs, ismc_design: IsmcDesign, specs: Specs) -> SpecReport:
+    """Run every check.
+
+    Parameters
+    ----------
+    lin : Linearization
+        Supplies the Brunovsky (A, B, C).
+    designs : sequence of StateFeedbackDesign
+    ismc_design : IsmcDesign
+    specs : Specs
+    """
+    bounds = spec_bounds(specs)
+    rc, ro = ranks(lin.A, lin.B, lin.C)
+    return SpecReport(specs=specs, zeta_min=float(bounds.zeta_min), wn_min=float(bounds.wn_min),
+                      controllability_rank=rc, observability_rank=ro, order=lin.A.shape[0],
+                      designs=tuple(check_design(d, specs) for d in designs),
+                      ismc=check_ismc(ismc_design, specs))
