@@ -168,7 +168,7 @@ def second_order_poles(zeta, wn):
     if zeta <= 0 or wn <= 0:
         raise SpecError(f"zeta = {zeta}, wn = {wn} must both be positive")
     root = sp.sqrt(zeta ** 2 - 1)
-    return (sp.nsimplify(-zeta * wn + wn * root), sp.nsimplify(-zeta * wn - wn * root))
+    return (sp.expand(-zeta * wn + wn * root), sp.expand(-zeta * wn - wn * root))
 
 
 def zeta_wn_from_poles(poles):
@@ -181,7 +181,8 @@ def zeta_wn_from_poles(poles):
 def _monic_coefficients(poles):
     """[a_{n−1}, …, a_0] of ∏(s − p)."""
     poly = sp.Poly(sp.expand(sp.prod([s - p for p in poles])), s)
-    coeffs = [sp.nsimplify(sp.simplify(c)) for c in poly.all_coeffs()[1:]]
+    # The poles are exact already; nsimplify here would hunt for closed forms (slow).
+    coeffs = [sp.simplify(c) for c in poly.all_coeffs()[1:]]
     return coeffs
 
 
@@ -233,12 +234,12 @@ def _gain_matching(poles):
     target = sp.expand(sp.prod([s - p for p in poles]))
     eqs = sp.Poly(char - target, s).all_coeffs()
     sol = sp.solve(eqs, ks, dict=True)[0]
-    kvals = tuple(sp.nsimplify(sp.simplify(sol[k])) for k in ks)
+    kvals = tuple(sp.simplify(sol[k]) for k in ks)
     Lsym = sp.Symbol("L")
     Acl_num = Acl.subs(sol)
     # Final-value theorem: G(0) = C (−Acl)^{-1} B L = 1 (Eq. 33).
     dc = (C * (-Acl_num).inv() * B)[0, 0] * Lsym
-    Lval = sp.nsimplify(sp.solve(sp.Eq(dc, 1), Lsym)[0])
+    Lval = sp.simplify(sp.solve(sp.Eq(dc, 1), Lsym)[0])
     return kvals, Lval, sp.expand(char.subs(sol))
 
 

@@ -1,0 +1,63 @@
+import math
+
+import control
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from emseat_sym.design import Specs, state_feedback
+from emseat_sym.verify import analytic_step_metrics, check_design, ranks
+
+
+def test_ranks(derivation):
+    r = derivation.report
+    assert (r.controllability_rank, r.observability_rank, r.order) == (2, 2, 2)
+    assert ranks(np.zeros((2, 2)), np.array([[0], [1]]), np.array([[0, 1]])) == (1, 1)
+
+
+def test_derived_design_meets_the_specs(derivation):
+    d = derivation.report.design("derived")
+    assert d.gains_agree and d.meets_specs
+    assert d.step.overshoot == pytest.approx(0.02838, abs=1e-4)
+    assert d.step.peak_time == pytest.approx(0.11874, abs=1e-4)
+
+
+def test_paper_gains_miss_the_peak_time(derivation):
+    d = derivation.report.design("paper")
+    assert d.gains_agree
+    assert d.meets_overshoot and not d.meets_peak_time and not d.meets_specs
+    assert d.step.peak_time == pytest.approx(math.pi / 17.5, rel=1e-4)
+    assert d.step.overshoot == pytest.approx(0.004582, rel=1e-3)
+
+
+def test_ismc_loop_poles_and_metrics(derivation):
+    im = derivation.report.ismc
+    poles = sorted(im.closed_loop_poles, key=lambda p: (p.real, p.imag))
+    assert poles[0] == pytest.approx(-500.0)
+    assert sorted([poles[1], poles[2]], key=lambda p: p.imag) == \
+        [pytest.approx(-40 - 20j), pytest.approx(-40 + 20j)]
+    assert im.step.peak_time == pytest.approx(math.pi / 20, rel=1e-4)
+    assert not im.meets_peak_time and im.meets_overshoot
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.floats(0.2, 0.95), st.floats(2.0, 150.0))
+def test_step_info_agrees_with_the_analytic_formulas(zeta, wn):
+    d = state_feedback(round(zeta, 3), round(wn, 1))
+    chk = check_design(d, Specs(0.5, 10.0))
+    os_a, tp_a = analytic_step_metrics(round(zeta, 3), round(wn, 1))
+    assert chk.step.overshoot == pytest.approx(os_a, rel=1e-4, abs=1e-7)
+    assert chk.step.peak_time == pytest.approx(tp_a, abs=2 * chk.step.grid_step)
+    assert chk.gains_agree
+
+
+def test_overdamped_design_has_no_peak():
+    chk = check_design(state_feedback(1.2, 20), Specs(0.03, 0.15))
+    assert chk.step.overshoot == pytest.approx(0.0, abs=1e-9)
+    assert math.isinf(chk.step.peak_time_analytic) and not chk.meets_peak_time
+
+
+def test_repeated_poles_use_acker():
+    chk = check_design(state_feedback(1.0, 20), Specs(0.03, 0.15))
+    assert chk.gains_agree and chk.place_k == chk.acker_k
+    assert chk.k == pytest.approx((400.0, 40.0))
