@@ -1,0 +1,701 @@
+"""Stage 7 — measures: RMS, ISO 2631-1 weighted values, tracking error statistics, energy.
+
+The ISO 2631-1:1997 vertical seated weighting Wk is the product of four analog sections
+(band-limiting high- and low-pass, acceleration–velocity transition, upward step) with the
+standard's corner frequencies and quality factors (:data:`WK_PARAMETERS`). It is given
+analytically (:func:`wk_transfer`) and as a digital filter by the prewarped bilinear
+transform (:func:`wk_sos`) for weighting sampled accelerations.
+
+Examples
+--------
+>>> import numpy as np
+>>> fs = 1000.0
+>>> t = np.arange(0, 20, 1 / fs)
+>>> acc = np.sin(2 * np.pi * 5.0 * t)
+>>> round(rms(acc), 4)
+0.7071
+>>> round(float(wk_magnitude(5.0)), 3)
+1.039
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import asdict, dataclass
+from types import MappingProxyType
+
+import numpy as np
+from scipy import signal
+
+from .errors import ParameterError
+
+__all__ = [
+    "WK_PARAMETERS",
+    "ISO_2631_WK_TABLE",
+    "WK_FS_MIN",
+    "rms",
+    "peak",
+    "crest_factor",
+    "wk_transfer",
+    "wk_magnitude",
+    "wk_sos",
+    "weighted",
+    "weighted_rms",
+    "vdv",
+    "mtvv",
+    "error_stats",
+    "mean_power",
+    "energy_per_hour",
+    "reduction_pct",
+    "RunMeasures",
+    "measure_run",
+]
+
+WK_PARAMETERS = MappingProxyType({
+    "f1": 0.4, "Q1": 1.0 / math.sqrt(2.0),    # band-limiting high-pass, Hz / 1
+    "f2": 100.0, "Q2": 1.0 / math.sqrt(2.0),  # band-limiting low-pass
+    "f3": 12.5, "f4": 12.5, "Q4": 0.63,       # acceleration-velocity transition
+    "f5": 2.37, "Q5": 0.91,                   # upward step, numerator
+    "f6": 3.35, "Q6": 0.91,                   # upward step, denominator
+    "K": 1.0,                                 # gain
+})
+"""Wk filter parameters of ISO 2631-1:1997 (also ISO 8041): frequencies in Hz, Q's and K in 1."""
+
+# |Wk| x 1000 at the one-third-octave bands of ISO 2631-1:1997 Table 3, keyed by the
+# nominal centre frequency in Hz (checked against several independent transcriptions).
+# |wk_transfer| at the nominal (not the exact 10^(x/10)) frequency reproduces every
+# entry to within one unit of its last printed digit (at most 0.3 %); at the exact
+# frequencies the misfit reaches 2.5 %, so the table was computed at nominal ones.
+# A few entries (1.25 Hz: formula 484.5, table 484; 16 Hz: 768.7 vs 768) sit just
+# outside pure rounding of the formula; the table is kept as printed.
+ISO_2631_WK_TABLE = MappingProxyType({
+    0.1: 31.2, 0.125: 48.6, 0.16: 79.0, 0.2: 121.0, 0.25: 182.0, 0.315: 263.0,
+    0.4: 352.0, 0.5: 418.0, 0.63: 459.0, 0.8: 477.0, 1.0: 482.0, 1.25: 484.0,
+    1.6: 494.0, 2.0: 531.0, 2.5: 631.0, 3.15: 804.0, 4.0: 967.0, 5.0: 1039.0,
+    6.3: 1054.0, 8.0: 1036.0, 10.0: 988.0, 12.5: 902.0, 16.0: 768.0, 20.0: 636.0,
+    25.0: 513.0, 31.5: 405.0, 40.0: 314.0, 50.0: 246.0, 63.0: 186.0, 80.0: 132.0,
+    100.0: 88.7, 125.0: 54.0, 160.0: 28.5, 200.0: 15.2, 250.0: 7.90, 315.0: 3.98,
+    400.0: 1.95,
+})
+"""ISO 2631-1 Table 3: |Wk| × 1000 at nominal one-third-octave centre frequencies (Hz)."""
+
+WK_FS_MIN = 250.0
+"""Sampling frequencies at or below this (Hz) are refused by :func:`wk_sos`."""
+
+
+# --------------------------------------------------------------------------- checks
+def _signal(x, name: str) -> np.ndarray:
+    arr = np.asarray(x, dtype=float)
+    if arr.ndim != 1 or arr.size == 0:
+        raise ParameterError(
+            f"{name} has shape {arr.shape}; allowed a non-empty 1-D array")
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(f"{name} holds non-finite values; allowed finite numbers only")
+    return arr
+
+
+def _positive(name: str, value, unit: str = "") -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(f"{name} = {value!r} is not a number; allowed (0, inf){unit}")
+    value = float(value)
+    if not (math.isfinite(value) and value > 0.0):
+        raise ParameterError(f"{name} = {value!r} is out of range; allowed (0, inf){unit}")
+    return value
+
+
+def _same_length(a: np.ndarray, b: np.ndarray, name_a: str, name_b: str) -> None:
+    if a.size != b.size:
+        raise ParameterError(
+            f"{name_b} has {b.size} samples but {name_a} has {a.size}; they must match")
+
+
+def _check_fs(fs) -> float:
+    fs = _positive("fs", fs, " Hz")
+    if fs <= WK_FS_MIN:
+        raise ParameterError(
+            f"fs = {fs!r} Hz is too low for the Wk filter (corner at "
+            f"{WK_PARAMETERS['f2']:g} Hz); allowed ({WK_FS_MIN:g}, inf) Hz")
+    return fs
+
+
+# --------------------------------------------------------------------------- basics
+def rms(x) -> float:
+    """Root mean square of a signal.
+
+    Parameters
+    ----------
+    x : array_like
+        1-D signal (any unit).
+
+    Returns
+    -------
+    float
+        RMS, same unit as ``x``.
+
+    Raises
+    ------
+    ParameterError
+        If ``x`` is not a non-empty 1-D array of finite values.
+
+    Examples
+    --------
+    >>> rms([3.0, -3.0, 3.0, -3.0])
+    3.0
+    """
+    arr = _signal(x, "x")
+    return float(np.sqrt(np.mean(arr * arr)))
+
+
+def peak(x) -> float:
+    """Largest absolute value of a signal.
+
+    Parameters
+    ----------
+    x : array_like
+        1-D signal (any unit).
+
+    Returns
+    -------
+    float
+        ``max |x|``, same unit as ``x``.
+
+    Raises
+    ------
+    ParameterError
+        If ``x`` is not a non-empty 1-D array of finite values.
+
+    Examples
+    --------
+    >>> peak([1.0, -4.0, 2.0])
+    4.0
+    """
+    return float(np.max(np.abs(_signal(x, "x"))))
+
+
+def crest_factor(x) -> float:
+    """Crest factor ``peak(x) / rms(x)``.
+
+    ISO 2631-1 treats the basic (RMS) method as sufficient while this stays at or
+    below 9; above it, VDV and MTVV should be reported as well.
+
+    Parameters
+    ----------
+    x : array_like
+        1-D signal (any unit).
+
+    Returns
+    -------
+    float
+        Crest factor, 1.
+
+    Raises
+    ------
+    ParameterError
+        If ``x`` is invalid or identically zero (no RMS to divide by).
+
+    Examples
+    --------
+    >>> round(crest_factor([1.0, -1.0, 1.0, -1.0]), 6)
+    1.0
+    """
+    r = rms(x)
+    if r == 0.0:
+        raise ParameterError("x has zero RMS; the crest factor is undefined for it")
+    return peak(x) / r
+
+
+# --------------------------------------------------------------------------- Wk weighting
+def _wk_sections(w1, w2, w3, w4, w5, w6):
+    """Analog sections (num, den) in s, highest power first, from angular frequencies."""
+    p = WK_PARAMETERS
+    return [
+        ([1.0, 0.0, 0.0], [1.0, w1 / p["Q1"], w1 * w1]),
+        ([0.0, 0.0, w2 * w2], [1.0, w2 / p["Q2"], w2 * w2]),
+        # (1 + s/w3) / (1 + s/(Q4 w4) + s²/w4²) with the denominator made monic
+        ([0.0, w4 * w4 / w3, w4 * w4], [1.0, w4 / p["Q4"], w4 * w4]),
+        ([p["K"], p["K"] * w5 / p["Q5"], p["K"] * w5 * w5], [1.0, w6 / p["Q6"], w6 * w6]),
+    ]
+
+
+def _wk_corners() -> tuple[float, ...]:
+    p = WK_PARAMETERS
+    return tuple(2.0 * math.pi * p[k] for k in ("f1", "f2", "f3", "f4", "f5", "f6"))
+
+
+def wk_transfer(f):
+    """Analog ISO 2631-1 Wk weighting ``H(j 2π f)``.
+
+    Parameters
+    ----------
+    f : float or array_like
+        Frequency, Hz.
+
+    Returns
+    -------
+    complex or numpy.ndarray
+        Complex gain, 1 (the weighting maps m/s² to weighted m/s²).
+
+    Raises
+    ------
+    ParameterError
+        If ``f`` holds non-finite values.
+
+    Examples
+    --------
+    >>> round(abs(wk_transfer(1.0)), 3)
+    0.482
+    """
+    arr = np.asarray(f, dtype=float)
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(f"f = {f!r} Hz holds non-finite values; allowed finite numbers")
+    s = 2j * math.pi * arr
+    h = np.ones_like(s)
+    for num, den in _wk_sections(*_wk_corners()):
+        h = h * np.polyval(num, s) / np.polyval(den, s)
+    return complex(h) if h.ndim == 0 else h
+
+
+def wk_magnitude(f):
+    """Magnitude ``|Wk(f)|`` of the analog weighting.
+
+    Parameters
+    ----------
+    f : float or array_like
+        Frequency, Hz.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Gain, 1.
+
+    Raises
+    ------
+    ParameterError
+        If ``f`` holds non-finite values.
+
+    Examples
+    --------
+    >>> round(float(wk_magnitude(6.3)), 3)
+    1.054
+    """
+    mag = np.abs(wk_transfer(f))
+    return float(mag) if np.ndim(mag) == 0 else mag
+
+
+def wk_sos(fs: float) -> np.ndarray:
+    """Digital Wk weighting as second-order sections, by the prewarped bilinear transform.
+
+    Each analog corner ω is moved to ``2 fs tan(ω / (2 fs))`` before the bilinear
+    transform, so every corner frequency lands exactly where the standard puts it.
+    Between and above the corners the bilinear map still compresses the frequency axis
+    towards Nyquist, so the fit degrades with frequency: at fs = 1000 Hz the magnitude is
+    within 0.01 % of :func:`wk_magnitude` up to 10 Hz, 0.4 % up to 40 Hz and 1.4 % (low)
+    at 80 Hz, about half the error without prewarping. The error at 80 Hz grows roughly
+    as 1/fs² (about 6 % at 500 Hz). The 100 Hz low-pass corner must lie below Nyquist
+    with margin, hence fs must exceed :data:`WK_FS_MIN` (250 Hz); use fs of 1000 Hz or
+    more when content above ~30 Hz matters.
+
+    Parameters
+    ----------
+    fs : float
+        Sampling frequency, Hz (> 250).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(4, 6)`` array for :func:`scipy.signal.sosfilt`.
+
+    Raises
+    ------
+    ParameterError
+        If ``fs`` is not a number above 250 Hz.
+
+    Examples
+    --------
+    >>> wk_sos(1000.0).shape
+    (4, 6)
+    """
+    fs = _check_fs(fs)
+    warped = [2.0 * fs * math.tan(w / (2.0 * fs)) for w in _wk_corners()]
+    rows = []
+    for num, den in _wk_sections(*warped):
+        b, a = signal.bilinear(num, den, fs=fs)
+        b = np.concatenate([np.zeros(3 - b.size), b]) if b.size < 3 else b
+        rows.append(np.concatenate([b / a[0], a / a[0]]))
+    return np.array(rows)
+
+
+def weighted(acc, fs: float) -> np.ndarray:
+    """Wk-weighted acceleration by causal filtering from rest.
+
+    Parameters
+    ----------
+    acc : array_like
+        Vertical seat acceleration, m/s², sampled at ``fs``.
+    fs : float
+        Sampling frequency, Hz (> 250).
+
+    Returns
+    -------
+    numpy.ndarray
+        Weighted acceleration a_w, m/s².
+
+    Raises
+    ------
+    ParameterError
+        On an invalid signal or sampling frequency.
+
+    Examples
+    --------
+    >>> weighted(np.zeros(10), 1000.0).shape
+    (10,)
+    """
+    arr = _signal(acc, "acc")
+    return signal.sosfilt(wk_sos(fs), arr)
+
+
+def weighted_rms(acc, fs: float) -> float:
+    """Frequency-weighted RMS acceleration a_w of ISO 2631-1 (Wk), m/s².
+
+    The filter starts from rest, so the first seconds (the 0.4 Hz high-pass settles in
+    a few seconds) are included as they are; use long records.
+
+    Parameters
+    ----------
+    acc : array_like
+        Vertical seat acceleration, m/s².
+    fs : float
+        Sampling frequency, Hz (> 250).
+
+    Returns
+    -------
+    float
+        a_w, m/s².
+
+    Raises
+    ------
+    ParameterError
+        On an invalid signal or sampling frequency.
+
+    Examples
+    --------
+    >>> t = np.arange(0, 60, 1e-3)
+    >>> a_w = weighted_rms(np.sin(2 * np.pi * 5 * t), 1000.0)
+    >>> round(a_w, 3)  # |Wk(5 Hz)| / sqrt(2) = 0.7346
+    0.734
+    """
+    return rms(weighted(acc, fs))
+
+
+def vdv(acc, fs: float, weighting: bool = True) -> float:
+    """Fourth-power vibration dose value ``(∫ a_w⁴ dt)^(1/4)``.
+
+    Parameters
+    ----------
+    acc : array_like
+        Vertical seat acceleration, m/s².
+    fs : float
+        Sampling frequency, Hz (> 250 when ``weighting`` is true).
+    weighting : bool
+        Apply Wk first (ISO 2631-1); ``False`` gives the dose of ``acc`` as it is.
+
+    Returns
+    -------
+    float
+        VDV, m/s^1.75.
+
+    Raises
+    ------
+    ParameterError
+        On an invalid signal or sampling frequency.
+
+    Examples
+    --------
+    >>> t = np.arange(0, 8, 1e-3)
+    >>> round(vdv(2 * np.sin(2 * np.pi * t), 1000.0, weighting=False), 6)
+    2.632148
+    """
+    fs = _check_fs(fs) if weighting else _positive("fs", fs, " Hz")
+    a = weighted(acc, fs) if weighting else _signal(acc, "acc")
+    return float((np.sum(a ** 4) / fs) ** 0.25)
+
+
+def mtvv(acc, fs: float, tau: float = 1.0, weighting: bool = True) -> float:
+    """Maximum transient vibration value: the largest running RMS over a window ``tau``.
+
+    The running RMS uses linear (rectangular) integration over the last ``tau``
+    seconds, ``sqrt(1/tau ∫_{t-tau}^{t} a_w² dt)``, evaluated at every sample once a
+    full window is available.
+
+    Parameters
+    ----------
+    acc : array_like
+        Vertical seat acceleration, m/s².
+    fs : float
+        Sampling frequency, Hz (> 250 when ``weighting`` is true).
+    tau : float
+        Integration time, s (ISO 2631-1 recommends 1 s).
+    weighting : bool
+        Apply Wk first.
+
+    Returns
+    -------
+    float
+        MTVV, m/s².
+
+    Raises
+    ------
+    ParameterError
+        On invalid input, or a record shorter than ``tau``.
+
+    Examples
+    --------
+    >>> round(mtvv(np.r_[np.zeros(2000), np.ones(1000)], 1000.0, weighting=False), 6)
+    1.0
+    """
+    fs = _check_fs(fs) if weighting else _positive("fs", fs, " Hz")
+    tau = _positive("tau", tau, " s")
+    a = weighted(acc, fs) if weighting else _signal(acc, "acc")
+    m = int(round(tau * fs))
+    if m < 1 or m > a.size:
+        raise ParameterError(
+            f"tau = {tau!r} s needs {m} samples but the record has {a.size}; allowed "
+            f"[{1.0 / fs:g}, {a.size / fs:g}] s")
+    c = np.concatenate([[0.0], np.cumsum(a * a)])
+    # Differences of a running sum can dip a hair below zero by round-off.
+    window_ms = np.maximum(c[m:] - c[:-m], 0.0) / m
+    return float(np.sqrt(np.max(window_ms)))
+
+
+# --------------------------------------------------------------------------- other measures
+def error_stats(zs, yd) -> tuple[float, float]:
+    """Mean and population variance of the tracking error ``e = zs - yd``.
+
+    Parameters
+    ----------
+    zs : array_like
+        Seat displacement, m.
+    yd : array_like
+        Reference (desired) seat displacement, m, same length.
+
+    Returns
+    -------
+    mean : float
+        Mean error, m.
+    variance : float
+        Population variance (``numpy.var``, divisor N), m².
+
+    Raises
+    ------
+    ParameterError
+        On invalid or mismatched signals.
+
+    Examples
+    --------
+    >>> error_stats([1.0, 2.0, 3.0], [0.0, 0.0, 0.0])
+    (2.0, 0.6666666666666666)
+    """
+    z = _signal(zs, "zs")
+    y = _signal(yd, "yd")
+    _same_length(z, y, "zs", "yd")
+    e = z - y
+    return float(np.mean(e)), float(np.var(e))
+
+
+def _currents(i_upper, i_lower):
+    iu = _signal(i_upper, "i_upper")
+    il = _signal(i_lower, "i_lower")
+    _same_length(iu, il, "i_upper", "i_lower")
+    return iu, il
+
+
+def mean_power(i_upper, i_lower, V_bat: float) -> float:
+    """Mean electrical power drawn from the battery, ``V_bat × mean(i_upper + i_lower)``.
+
+    Parameters
+    ----------
+    i_upper, i_lower : array_like
+        Coil currents of the upper and lower magnet, A, on the same uniform time grid.
+    V_bat : float
+        Battery voltage, V.
+
+    Returns
+    -------
+    float
+        Power, W.
+
+    Raises
+    ------
+    ParameterError
+        On invalid or mismatched currents or a non-positive voltage.
+
+    Examples
+    --------
+    >>> mean_power([1.0, 3.0], [0.0, 0.0], 48.0)
+    96.0
+    """
+    iu, il = _currents(i_upper, i_lower)
+    v = _positive("V_bat", V_bat, " V")
+    return float(v * np.mean(iu + il))
+
+
+def energy_per_hour(i_upper, i_lower, V_bat: float) -> float:
+    """Energy for one hour of driving, ``V_bat × mean(i_upper + i_lower) × 3600 s``.
+
+    This is the paper's estimate from the battery voltage and the mean coil current
+    (Sec. 5.2), not the resistive I²R loss in the coils nor the mechanical work.
+
+    Parameters
+    ----------
+    i_upper, i_lower : array_like
+        Coil currents of the upper and lower magnet, A.
+    V_bat : float
+        Battery voltage, V.
+
+    Returns
+    -------
+    float
+        Energy per hour, J.
+
+    Raises
+    ------
+    ParameterError
+        On invalid or mismatched currents or a non-positive voltage.
+
+    Examples
+    --------
+    >>> energy_per_hour([1.0, 1.0], [0.0, 1.0], 48.0)
+    259200.0
+    """
+    return mean_power(i_upper, i_lower, V_bat) * 3600.0
+
+
+def reduction_pct(value: float, reference: float) -> float:
+    """Reduction against a reference, ``100 (1 - value / reference)``, in %.
+
+    Parameters
+    ----------
+    value : float
+        Measure of the run (any unit).
+    reference : float
+        Same measure of the reference run (e.g. passive), non-zero.
+
+    Returns
+    -------
+    float
+        Reduction, % (negative when ``value`` exceeds ``reference``).
+
+    Raises
+    ------
+    ParameterError
+        If either is not finite or ``reference`` is zero.
+
+    Examples
+    --------
+    >>> reduction_pct(0.75, 1.0)
+    25.0
+    """
+    for name, v in (("value", value), ("reference", reference)):
+        if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
+            raise ParameterError(f"{name} = {v!r} is not a finite number")
+    if reference == 0.0:
+        raise ParameterError("reference = 0.0 is not allowed; it must be non-zero")
+    return 100.0 * (1.0 - float(value) / float(reference))
+
+
+# --------------------------------------------------------------------------- a run
+@dataclass(frozen=True)
+class RunMeasures:
+    """Measures of one simulated run.
+
+    Attributes
+    ----------
+    acc_rms : float
+        RMS seat acceleration, m/s².
+    acc_reduction_pct : float
+        Reduction of ``acc_rms`` against the reference run, % (0.0 without reference).
+    acc_wk_rms : float
+        ISO 2631-1 Wk-weighted RMS seat acceleration a_w, m/s².
+    vdv : float
+        Wk-weighted vibration dose value, m/s^1.75.
+    err_mean : float
+        Mean tracking error ``zs - yd``, m.
+    err_var : float
+        Population variance of the tracking error, m².
+    i_upper_max, i_lower_max : float
+        Largest absolute current of the upper / lower magnet, A.
+    energy_J_per_h : float
+        The paper's energy estimate for one hour, J (see :func:`energy_per_hour`).
+    """
+
+    acc_rms: float
+    acc_reduction_pct: float
+    acc_wk_rms: float
+    vdv: float
+    err_mean: float
+    err_var: float
+    i_upper_max: float
+    i_lower_max: float
+    energy_J_per_h: float
+
+    def to_dict(self) -> dict[str, float]:
+        """Plain ``{name: value}`` dict (SI units) for results files."""
+        return {k: float(v) for k, v in asdict(self).items()}
+
+
+def measure_run(acc, zs, yd, i_upper, i_lower, dt: float, V_bat: float,
+                acc_rms_reference: float | None = None) -> RunMeasures:
+    """Compute every measure of a run sampled on a uniform grid.
+
+    Parameters
+    ----------
+    acc : array_like
+        Seat acceleration, m/s².
+    zs, yd : array_like
+        Seat displacement and its reference, m, same length.
+    i_upper, i_lower : array_like
+        Magnet currents, A, same length.
+    dt : float
+        Sample period, s (1/dt must exceed 250 Hz for the Wk filter).
+    V_bat : float
+        Battery voltage, V.
+    acc_rms_reference : float, optional
+        RMS seat acceleration of the reference (passive) run, m/s²; without it the
+        reduction is reported as 0.0.
+
+    Returns
+    -------
+    RunMeasures
+
+    Raises
+    ------
+    ParameterError
+        On any invalid or mismatched input.
+
+    Examples
+    --------
+    >>> t = np.arange(0, 10, 1e-3)
+    >>> m = measure_run(np.sin(2 * np.pi * 5 * t), 0 * t, 0 * t, 0 * t + 1, 0 * t,
+    ...                 1e-3, 48.0, acc_rms_reference=1.0)
+    >>> round(m.acc_reduction_pct, 2), m.energy_J_per_h
+    (29.29, 172800.0)
+    """
+    dt = _positive("dt", dt, " s")
+    fs = 1.0 / dt
+    a = _signal(acc, "acc")
+    a_rms = rms(a)
+    reduction = 0.0 if acc_rms_reference is None else reduction_pct(a_rms, acc_rms_reference)
+    err_mean, err_var = error_stats(zs, yd)
+    iu, il = _currents(i_upper, i_lower)
+    return RunMeasures(
+        acc_rms=a_rms,
+        acc_reduction_pct=reduction,
+        acc_wk_rms=weighted_rms(a, fs),
+        vdv=vdv(a, fs, weighting=True),
+        err_mean=err_mean,
+        err_var=err_var,
+        i_upper_max=peak(iu),
+        i_lower_max=peak(il),
+        energy_J_per_h=energy_per_hour(iu, il, V_bat),
+    )

@@ -1,0 +1,549 @@
+"""Stage 6 — road: ISO 8608 road classes, a filtered-white-noise road generator and a PSD check.
+
+The road elevation ``zr`` (m) under the tire comes from the first-order shaping filter
+
+    dq/dt = -a q + b w(t),   a = 2π n00 u,   b = 2π n0 sqrt(Gd(n0) u),
+
+driven by white noise ``w``. Its one-sided spatial PSD is ``Gd(n0) n0² / (n² + n00²)``,
+which is the ISO 8608 spectrum ``Gd(n0) (n/n0)^-2`` wherever ``n >> n00``, provided the
+noise has a *one-sided* PSD of 1 (two-sided 1/2). That is the ``'iso'`` noise convention;
+``'simulink'`` reproduces Simulink's band-limited white noise with noise power 1, whose
+road is twice as strong in PSD (see DESIGN.md, "Known traps").
+
+Examples
+--------
+>>> prof = road_profile(30_000, 1e-3, road_class="C", seed=1)
+>>> prof.zr.shape, float(prof.zr[0])
+((30000,), 0.0)
+>>> round(gd(0.1, "C") * 1e6, 3)
+256.0
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal
+
+from .errors import ParameterError
+from .params import NOISE_CONVENTIONS, ROAD_CLASSES, Params
+
+__all__ = [
+    "ISO_8608_GD_N0",
+    "ISO_8608_N0",
+    "ISO_8608_WAVINESS",
+    "gd",
+    "filter_coefficients",
+    "model_psd",
+    "white_noise_variance",
+    "RoadProfile",
+    "road_profile",
+    "road_from_params",
+    "PsdCheck",
+    "psd_check",
+]
+
+ISO_8608_N0 = 0.1
+"""ISO 8608 reference spatial frequency n0, 1/m."""
+
+ISO_8608_WAVINESS = 2.0
+"""ISO 8608 waviness w (slope of the log-log displacement PSD is -w), 1."""
+
+# Geometric-mean Gd(n0) of each class: 16e-6 m^3 for class A and four times more per
+# class, i.e. the amplitude doubles from one class to the next.
+ISO_8608_GD_N0 = {c: 16e-6 * 4.0 ** i for i, c in enumerate(ROAD_CLASSES)}
+"""Geometric-mean displacement PSD Gd(n0) of each ISO 8608 class "A".."H", m³."""
+
+# The expected measured/theory PSD ratio for each convention: 'simulink' samples have
+# twice the variance, so twice the PSD.
+_EXPECTED_RATIO = {"iso": 1.0, "simulink": 2.0}
+
+
+# --------------------------------------------------------------------------- checks
+def _check_class(road_class) -> str:
+    if not isinstance(road_class, str) or road_class not in ISO_8608_GD_N0:
+        raise ParameterError(
+            f"road_class = {road_class!r} is not an ISO 8608 class; choose one of "
+            f"{', '.join(ROAD_CLASSES)}")
+    return road_class
+
+
+def _check_positive(name: str, value, unit: str = "") -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(f"{name} = {value!r} is not a number; allowed (0, inf){unit}")
+    value = float(value)
+    if not (math.isfinite(value) and value > 0.0):
+        raise ParameterError(f"{name} = {value!r} is out of range; allowed (0, inf){unit}")
+    return value
+
+
+def _check_convention(value, name: str = "noise_convention") -> str:
+    if not isinstance(value, str) or value not in NOISE_CONVENTIONS:
+        raise ParameterError(
+            f"{name} = {value!r} is not known; choose one of "
+            f"{', '.join(repr(c) for c in NOISE_CONVENTIONS)}")
+    return value
+
+
+def _check_count(name: str, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
+        raise ParameterError(f"{name} = {value!r} must be a whole number >= 1")
+    return int(value)
+
+
+def _check_seed(seed) -> int:
+    # None would draw fresh entropy; a run must record the seed that made its road.
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise ParameterError(f"seed = {seed!r} must be a whole number >= 0")
+    return int(seed)
+
+
+def _spatial_frequency(n) -> np.ndarray:
+    arr = np.asarray(n, dtype=float)
+    if not np.all(np.isfinite(arr)) or np.any(arr <= 0.0):
+        raise ParameterError(
+            f"n = {n!r} 1/m must hold only finite spatial frequencies; allowed (0, inf) 1/m")
+    return arr
+
+
+def _scalar_or_array(arr: np.ndarray):
+    return float(arr) if arr.ndim == 0 else arr
+
+
+# --------------------------------------------------------------------------- spectra
+def gd(n, road_class: str = "C", n0: float = ISO_8608_N0, w: float = ISO_8608_WAVINESS):
+    """ISO 8608 displacement PSD Gd(n) = Gd(n0) (n / n0)^-w.
+
+    Parameters
+    ----------
+    n : float or array_like
+        Spatial frequency, 1/m (> 0).
+    road_class : str
+        ISO 8608 class "A" … "H".
+    n0 : float
+        Reference spatial frequency, 1/m.
+    w : float
+        Waviness, 1 (ISO 8608 uses 2).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        One-sided spatial displacement PSD, m³ (i.e. m² per 1/m).
+
+    Raises
+    ------
+    ParameterError
+        On an unknown class, a non-positive ``n`` or ``n0``, or a non-finite ``w``.
+
+    Examples
+    --------
+    >>> gd(0.2, "C") / gd(0.1, "C")
+    0.25
+    """
+    _check_class(road_class)
+    n0 = _check_positive("n0", n0, " 1/m")
+    if isinstance(w, bool) or not isinstance(w, numbers.Real) or not math.isfinite(w):
+        raise ParameterError(f"w = {w!r} is not a finite number")
+    arr = _spatial_frequency(n)
+    return _scalar_or_array(ISO_8608_GD_N0[road_class] * (arr / n0) ** (-float(w)))
+
+
+def filter_coefficients(road_class: str, speed: float, n0: float = ISO_8608_N0,
+                        n00: float = 0.011) -> tuple[float, float]:
+    """Coefficients of the road shaping filter dq/dt = -a q + b w(t).
+
+    Parameters
+    ----------
+    road_class : str
+        ISO 8608 class "A" … "H".
+    speed : float
+        Vehicle speed u, m/s.
+    n0 : float
+        Reference spatial frequency, 1/m.
+    n00 : float
+        Lower cut-off spatial frequency, 1/m; keeps the road variance finite.
+
+    Returns
+    -------
+    a : float
+        Pole ``2π n00 u``, 1/s.
+    b : float
+        Input gain ``2π n0 sqrt(Gd(n0) u)``, m s^-1/2 (``w`` has unit s^-1/2).
+
+    Raises
+    ------
+    ParameterError
+        On an unknown class or a non-positive speed, ``n0`` or ``n00``.
+
+    Examples
+    --------
+    >>> a, b = filter_coefficients("C", 60 / 3.6)
+    >>> round(a, 5), round(b, 6)
+    (1.15192, 0.041042)
+    """
+    _check_class(road_class)
+    u = _check_positive("speed", speed, " m/s")
+    n0 = _check_positive("n0", n0, " 1/m")
+    n00 = _check_positive("n00", n00, " 1/m")
+    a = 2.0 * math.pi * n00 * u
+    b = 2.0 * math.pi * n0 * math.sqrt(ISO_8608_GD_N0[road_class] * u)
+    return a, b
+
+
+def model_psd(n, road_class: str = "C", n0: float = ISO_8608_N0, n00: float = 0.011):
+    """One-sided spatial PSD that the shaping filter produces with unit one-sided noise.
+
+    ``G(n) = Gd(n0) n0² / (n² + n00²)``; equal to :func:`gd` (w = 2) for ``n >> n00`` and
+    flat below ``n00``.
+
+    Parameters
+    ----------
+    n : float or array_like
+        Spatial frequency, 1/m (> 0).
+    road_class : str
+        ISO 8608 class "A" … "H".
+    n0, n00 : float
+        Reference and cut-off spatial frequencies, 1/m.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        PSD, m³.
+
+    Raises
+    ------
+    ParameterError
+        On an unknown class or non-positive frequencies.
+
+    Examples
+    --------
+    >>> round(model_psd(1.0, "C") / gd(1.0, "C"), 4)
+    0.9999
+    """
+    _check_class(road_class)
+    n0 = _check_positive("n0", n0, " 1/m")
+    n00 = _check_positive("n00", n00, " 1/m")
+    arr = _spatial_frequency(n)
+    return _scalar_or_array(ISO_8608_GD_N0[road_class] * n0 ** 2 / (arr ** 2 + n00 ** 2))
+
+
+def white_noise_variance(dt: float, convention: str = "iso") -> float:
+    """Variance of the discrete noise samples that stand for continuous white noise.
+
+    A sample held for ``dt`` with variance σ² approximates white noise of two-sided PSD
+    σ² dt. ISO 8608's Gd is one-sided, so the filter needs one-sided PSD 1, i.e.
+    two-sided 1/2: σ² = 1 / (2 dt). Simulink's band-limited white noise with noise
+    power 1 uses σ² = 1 / dt, which doubles the road PSD.
+
+    Parameters
+    ----------
+    dt : float
+        Sample (hold) period, s.
+    convention : {'iso', 'simulink'}
+        Which scaling to use.
+
+    Returns
+    -------
+    float
+        Sample variance, 1/s.
+
+    Raises
+    ------
+    ParameterError
+        On a non-positive ``dt`` or an unknown convention.
+
+    Examples
+    --------
+    >>> white_noise_variance(1e-3), white_noise_variance(1e-3, "simulink")
+    (500.0, 1000.0)
+    """
+    dt = _check_positive("dt", dt, " s")
+    convention = _check_convention(convention, "convention")
+    return 1.0 / (2.0 * dt) if convention == "iso" else 1.0 / dt
+
+
+# --------------------------------------------------------------------------- profiles
+@dataclass(frozen=True, eq=False)
+class RoadProfile:
+    """A generated road: elevation samples and everything needed to regenerate them.
+
+    The arrays are read-only so the profile cannot change after it is made.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Sample times ``k dt``, s.
+    zr : numpy.ndarray
+        Road elevation under the tire at ``t``, m (``zr[0] = 0``).
+    w : numpy.ndarray
+        Noise samples; ``w[k]`` is held over ``[t_k, t_k + dt)``, s^-1/2.
+    dt : float
+        Sample period, s.
+    speed : float
+        Vehicle speed u, m/s.
+    road_class : str
+        ISO 8608 class.
+    noise_convention : str
+        ``'iso'`` or ``'simulink'``.
+    seed : int
+        Seed of :func:`numpy.random.default_rng` that drew ``w``.
+    n0, n00 : float
+        Reference and cut-off spatial frequencies, 1/m.
+    """
+
+    t: np.ndarray
+    zr: np.ndarray
+    w: np.ndarray
+    dt: float
+    speed: float
+    road_class: str
+    noise_convention: str
+    seed: int
+    n0: float = ISO_8608_N0
+    n00: float = 0.011
+
+    @property
+    def rms(self) -> float:
+        """RMS road elevation, m."""
+        return float(np.sqrt(np.mean(self.zr ** 2)))
+
+    @property
+    def n_steps(self) -> int:
+        """Number of samples."""
+        return int(self.zr.size)
+
+    @property
+    def distance(self) -> np.ndarray:
+        """Distance travelled at each sample, ``u t``, m."""
+        return self.speed * self.t
+
+
+def road_profile(n_steps: int, dt: float, *, road_class: str = "C",
+                 speed: float = 60.0 / 3.6, n0: float = ISO_8608_N0, n00: float = 0.011,
+                 noise_convention: str = "iso", seed: int = 0) -> RoadProfile:
+    """Generate a seeded ISO 8608 road by filtering zero-order-held white noise.
+
+    The filter is discretized exactly for a piecewise-constant input:
+    ``q[k+1] = e^(-a dt) q[k] + (b/a) (1 - e^(-a dt)) w[k]``, ``q[0] = 0``.
+
+    Parameters
+    ----------
+    n_steps : int
+        Number of samples (>= 1); sample k is at ``t = k dt``.
+    dt : float
+        Sample period, s (the simulation's fixed step).
+    road_class : str
+        ISO 8608 class "A" … "H".
+    speed : float
+        Vehicle speed u, m/s.
+    n0, n00 : float
+        Reference and cut-off spatial frequencies, 1/m.
+    noise_convention : {'iso', 'simulink'}
+        Noise scaling, see :func:`white_noise_variance`.
+    seed : int
+        Seed (>= 0) of :func:`numpy.random.default_rng`.
+
+    Returns
+    -------
+    RoadProfile
+
+    Raises
+    ------
+    ParameterError
+        On any invalid argument.
+
+    Examples
+    --------
+    >>> p = road_profile(1000, 1e-3, seed=3)
+    >>> bool(np.array_equal(p.zr, road_profile(1000, 1e-3, seed=3).zr))
+    True
+    """
+    n_steps = _check_count("n_steps", n_steps)
+    dt = _check_positive("dt", dt, " s")
+    seed = _check_seed(seed)
+    convention = _check_convention(noise_convention)
+    a, b = filter_coefficients(road_class, speed, n0, n00)
+
+    w = np.random.default_rng(seed).standard_normal(n_steps)
+    w *= math.sqrt(white_noise_variance(dt, convention))
+
+    phi = math.exp(-a * dt)
+    # -expm1 keeps 1 - e^(-a dt) accurate when a dt is tiny.
+    gamma = (b / a) * (-math.expm1(-a * dt))
+    # zr[k] depends on w[0..k-1] only: the noise sample of a step acts during that step.
+    zr = np.zeros(n_steps)
+    if n_steps > 1:
+        zr[1:] = signal.lfilter([gamma], [1.0, -phi], w[:-1])
+    t = np.arange(n_steps) * dt
+
+    for arr in (t, zr, w):
+        arr.setflags(write=False)
+    return RoadProfile(t=t, zr=zr, w=w, dt=dt, speed=float(speed), road_class=road_class,
+                       noise_convention=convention, seed=seed, n0=float(n0), n00=float(n00))
+
+
+def road_from_params(params: Params) -> RoadProfile:
+    """Road for a study: class, speed, filter, noise and seed from ``params.road``.
+
+    Parameters
+    ----------
+    params : Params
+        Uses ``params.road`` (class, n0, n00, noise convention, seed), ``params.speed``
+        (m/s), ``params.sim.dt`` (s) and ``params.n_steps``.
+
+    Returns
+    -------
+    RoadProfile
+        ``params.n_steps`` samples at ``params.sim.dt``.
+
+    Raises
+    ------
+    ParameterError
+        If ``params`` is not a :class:`~emseat_sym.params.Params`.
+
+    Examples
+    --------
+    >>> road_from_params(Params()).zr.size
+    30000
+    """
+    if not isinstance(params, Params):
+        raise ParameterError(f"params = {type(params).__name__} is not allowed; pass a Params")
+    r = params.road
+    return road_profile(params.n_steps, params.sim.dt, road_class=r.road_class,
+                        speed=params.speed, n0=r.n0, n00=r.n00,
+                        noise_convention=r.noise_convention, seed=r.seed)
+
+
+# --------------------------------------------------------------------------- PSD check
+@dataclass(frozen=True, eq=False)
+class PsdCheck:
+    """Measured against model spatial PSD of a road over a band.
+
+    Attributes
+    ----------
+    n : numpy.ndarray
+        Spatial frequencies inside the band, 1/m.
+    measured : numpy.ndarray
+        Welch estimate of the one-sided spatial PSD at ``n``, m³.
+    theory : numpy.ndarray
+        :func:`model_psd` at ``n``, m³.
+    ratio : float
+        Arithmetic mean of ``measured / theory`` over the band, 1.
+    noise_convention : str
+        Convention of the checked profile.
+    n_band : tuple of float
+        The band, 1/m.
+    """
+
+    n: np.ndarray
+    measured: np.ndarray
+    theory: np.ndarray
+    ratio: float
+    noise_convention: str
+    n_band: tuple[float, float]
+
+    @property
+    def expected_ratio(self) -> float:
+        """Ratio the convention should give: 1 for 'iso', 2 for 'simulink'."""
+        return _EXPECTED_RATIO[self.noise_convention]
+
+    def matches(self, expected_ratio: float | None = None, rtol: float = 0.15) -> bool:
+        """Whether ``ratio`` is within ``rtol`` (relative) of ``expected_ratio``.
+
+        Parameters
+        ----------
+        expected_ratio : float, optional
+            Defaults to :attr:`expected_ratio`.
+        rtol : float
+            Relative tolerance, 1.
+
+        Returns
+        -------
+        bool
+        """
+        expected = self.expected_ratio if expected_ratio is None else \
+            _check_positive("expected_ratio", expected_ratio)
+        rtol = _check_positive("rtol", rtol)
+        return abs(self.ratio / expected - 1.0) <= rtol
+
+
+def psd_check(profile: RoadProfile, n_band: tuple[float, float] = (0.05, 5.0),
+              nperseg: int | None = None) -> PsdCheck:
+    """Compare the Welch PSD of a road with the filter's model spectrum.
+
+    The time-domain one-sided PSD ``G_q(f)`` becomes spatial by ``n = f / u`` and
+    ``G(n) = G_q(f) u``.
+
+    Parameters
+    ----------
+    profile : RoadProfile
+        The road to check.
+    n_band : (float, float)
+        Spatial band ``(n_lo, n_hi)``, 1/m, with ``n_hi u`` below the Nyquist frequency.
+    nperseg : int, optional
+        Welch segment length. By default the smallest power of two whose resolution is
+        at most a sixteenth of the band's lowest temporal frequency (capped at the record
+        length), so the steep low end is resolved.
+
+    Returns
+    -------
+    PsdCheck
+
+    Raises
+    ------
+    ParameterError
+        On a bad band or segment length, or a band with no frequency bins.
+
+    Notes
+    -----
+    The ratio is the arithmetic mean of the bin-wise ratios: a Welch bin is a scaled
+    chi-square variable, so its logarithm (and thus a geometric mean) is biased low by
+    about one over its degrees of freedom, while its mean is unbiased.
+
+    Examples
+    --------
+    >>> chk = psd_check(road_profile(200_000, 1e-3, seed=0))
+    >>> chk.matches()
+    True
+    """
+    if not isinstance(profile, RoadProfile):
+        raise ParameterError(
+            f"profile = {type(profile).__name__} is not allowed; pass a RoadProfile")
+    try:
+        n_lo, n_hi = (float(v) for v in n_band)
+    except (TypeError, ValueError):
+        raise ParameterError(f"n_band = {n_band!r} must be two numbers (n_lo, n_hi) 1/m") \
+            from None
+    u, fs = profile.speed, 1.0 / profile.dt
+    if not (0.0 < n_lo < n_hi and math.isfinite(n_hi) and n_hi * u < fs / 2.0):
+        raise ParameterError(
+            f"n_band = {n_band!r} 1/m is not allowed; need 0 < n_lo < n_hi < "
+            f"{fs / (2.0 * u):.6g} 1/m (Nyquist / speed)")
+    size = profile.zr.size
+    if nperseg is None:
+        df_max = n_lo * u / 16.0
+        nperseg = 1 << max(int(math.ceil(math.log2(fs / df_max))), 4)
+        nperseg = min(nperseg, size)
+    else:
+        nperseg = _check_count("nperseg", nperseg)
+        if nperseg > size:
+            raise ParameterError(
+                f"nperseg = {nperseg} is longer than the record; allowed [1, {size}]")
+
+    f, g_f = signal.welch(profile.zr, fs=fs, nperseg=nperseg, return_onesided=True,
+                          scaling="density")
+    n_all = f / u
+    inside = (n_all >= n_lo) & (n_all <= n_hi)
+    if not np.any(inside):
+        raise ParameterError(
+            f"n_band = {n_band!r} 1/m holds no Welch bin at nperseg = {nperseg}; widen the "
+            f"band or lengthen the segments")
+    n = n_all[inside]
+    measured = g_f[inside] * u
+    theory = model_psd(n, profile.road_class, profile.n0, profile.n00)
+    ratio = float(np.mean(measured / theory))
+    return PsdCheck(n=n, measured=measured, theory=theory, ratio=ratio,
+                    noise_convention=profile.noise_convention, n_band=(n_lo, n_hi))
