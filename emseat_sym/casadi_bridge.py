@@ -1,0 +1,494 @@
+"""Stage 5 — generate: translate SymPy expressions into CasADi SX/MX by walking the tree.
+
+This module is the one door between the symbolic world (SymPy) and the numeric one
+(CasADi). It never prints an expression to a string and never ``exec``-s anything: each
+SymPy node is mapped to the CasADi operation with the same meaning, children first, with
+an explicit stack so that deep or wide expressions (thousands of nodes) cannot exhaust
+Python's recursion limit. Structurally equal subtrees are translated once per call, so
+the CasADi graph shares them the way the SymPy tree does.
+
+Semantics worth knowing
+-----------------------
+* ``Piecewise`` becomes nested ``casadi.if_else`` calls. CasADi evaluates both branches
+  but combines them with ``if_else_zero`` (C: ``c ? a : 0``), so a NaN produced by the
+  branch that is *not* taken never leaks: ``Piecewise((sqrt(F), F > 0), (0, True))`` is
+  0 for ``F < 0`` in the CasADi VM and in generated C alike.
+* ``sign(0) == 0`` on both sides. ``Min``/``Max`` map to C ``fmin``/``fmax``, which
+  ignore a NaN operand where NumPy would propagate it; for finite inputs they agree.
+* Sums, products and n-ary ``Min``/``Max``/``And``/``Or`` are reduced as balanced trees,
+  which keeps the CasADi graph shallow; the results agree with a left-to-right
+  evaluation up to rounding.
+
+Examples
+--------
+>>> import casadi, sympy
+>>> x = sympy.Symbol("x")
+>>> X = casadi.SX.sym("x")
+>>> e = to_casadi(sympy.Piecewise((sympy.sqrt(x), x > 0), (0, True)), {x: X})
+>>> float(casadi.Function("f", [X], [e])(-4.0))
+0.0
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, Union
+
+import casadi
+import sympy
+from sympy.core.function import AppliedUndef
+from sympy.logic.boolalg import BooleanFalse, BooleanTrue
+
+from .errors import BridgeError
+
+__all__ = ["to_casadi", "sympy_function", "SUPPORTED_CONSTRUCTS"]
+
+CasadiExpr = Union[casadi.SX, casadi.MX]
+
+# Longest slice of an offending expression quoted in an error message: enough to
+# recognise it, short enough that a closed-loop model does not flood the terminal.
+_SNIPPET_CHARS = 200
+
+
+def _snippet(node: Any) -> str:
+    try:
+        text = str(node)
+    except RecursionError:  # SymPy's printer recurses; a very deep node may not print
+        text = f"<{type(node).__name__} too deep to print>"
+    if len(text) > _SNIPPET_CHARS:
+        text = text[: _SNIPPET_CHARS - 3] + "..."
+    return text
+
+
+def _balanced(op: Callable[[Any, Any], Any], items: Sequence[Any]) -> Any:
+    """Combine ``items`` pairwise so the resulting graph has logarithmic depth."""
+    items = list(items)
+    while len(items) > 1:
+        paired = [op(items[k], items[k + 1]) for k in range(0, len(items) - 1, 2)]
+        if len(items) % 2:
+            paired.append(items[-1])
+        items = paired
+    return items[0]
+
+
+def _mul(a: Any, b: Any) -> Any:
+    return a * b
+
+
+def _add(a: Any, b: Any) -> Any:
+    return a + b
+
+
+# One-argument SymPy functions whose CasADi counterpart has the same meaning on reals.
+_UNARY: dict[type, Callable[[Any], Any]] = {
+    sympy.exp: casadi.exp,
+    sympy.log: casadi.log,
+    sympy.sin: casadi.sin,
+    sympy.cos: casadi.cos,
+    sympy.tan: casadi.tan,
+    sympy.sinh: casadi.sinh,
+    sympy.cosh: casadi.cosh,
+    sympy.tanh: casadi.tanh,
+    sympy.asin: casadi.asin,
+    sympy.acos: casadi.acos,
+    sympy.atan: casadi.atan,
+    sympy.sign: casadi.sign,
+    sympy.Abs: casadi.fabs,
+}
+
+_BINARY: dict[type, Callable[[Any, Any], Any]] = {
+    sympy.atan2: casadi.atan2,
+    sympy.StrictLessThan: casadi.lt,
+    sympy.LessThan: casadi.le,
+    sympy.StrictGreaterThan: casadi.gt,
+    sympy.GreaterThan: casadi.ge,
+    sympy.Equality: casadi.eq,
+    sympy.Unequality: casadi.ne,
+}
+
+_NARY: dict[type, Callable[[Any, Any], Any]] = {
+    sympy.Min: casadi.fmin,
+    sympy.Max: casadi.fmax,
+    sympy.And: casadi.logic_and,
+    sympy.Or: casadi.logic_or,
+}
+
+#: Names of the SymPy constructs :func:`to_casadi` translates, for error messages and docs.
+SUPPORTED_CONSTRUCTS: tuple[str, ...] = tuple(
+    sorted(
+        {"Symbol", "Number", "NumberSymbol", "Add", "Mul", "Pow", "Piecewise", "Not",
+         "BooleanTrue", "BooleanFalse"}
+        | {c.__name__ for c in (*_UNARY, *_BINARY, *_NARY)}
+    )
+)
+
+
+def _split_mul(node: sympy.Mul) -> tuple[list[sympy.Basic], list[sympy.Basic]]:
+    """Factors of a product as (numerator, denominator), denominators made positive.
+
+    Writing ``x*y**-1`` as ``x/y`` gives one correctly rounded division instead of a
+    reciprocal followed by a product, and it is what a reader of the C expects.
+    """
+    num: list[sympy.Basic] = []
+    den: list[sympy.Basic] = []
+    for factor in node.args:
+        if (
+            isinstance(factor, sympy.Pow)
+            and isinstance(factor.exp, sympy.Rational)
+            and factor.exp.is_negative
+        ):
+            den.append(sympy.Pow(factor.base, -factor.exp))
+        else:
+            num.append(factor)
+    return num, den
+
+
+class _Translator:
+    """Post-order, stack-based translation with one memo shared by every call."""
+
+    def __init__(self, mapping: Mapping[sympy.Symbol, Any]):
+        self.symbols, self.kind = _check_mapping(mapping)
+        self.memo: dict[sympy.Basic, Any] = {}
+        # Nodes already expanded, by identity. SymPy computes a node's hash lazily and
+        # recursively, so hashing an unhashed deep root first would recurse through the
+        # whole tree; identity checks on the way down and hashing only on the way up
+        # (children first, hence cached) keep every hash call one level deep. Values
+        # hold the nodes alive so an id is never reused by a new object mid-walk.
+        self._seen: dict[int, sympy.Basic] = {}
+
+    # -- the walk -----------------------------------------------------------------
+    def translate(self, expr: sympy.Basic) -> CasadiExpr:
+        memo, seen = self.memo, self._seen
+        # Each entry is (node, children or None); None means "not expanded yet".
+        stack: list[tuple[sympy.Basic, Any]] = [(expr, None)]
+        while stack:
+            node, children = stack.pop()
+            if children is None:
+                if id(node) in seen:
+                    continue
+                seen[id(node)] = node
+                children = self._children(node)  # also rejects unsupported nodes early
+                stack.append((node, children))
+                stack.extend((c, None) for c in reversed(children) if id(c) not in seen)
+            elif node not in memo:  # structurally equal copies are built only once
+                memo[node] = self._build(node, [memo[c] for c in children])
+        return memo[expr]
+
+    def _children(self, node: sympy.Basic) -> tuple[sympy.Basic, ...]:
+        """The sub-expressions a node needs translated first; raise if unsupported."""
+        if isinstance(node, sympy.Symbol):
+            if node not in self.symbols:
+                provided = ", ".join(sorted(str(s) for s in self.symbols)) or "(none)"
+                raise BridgeError(
+                    f"symbol {node.name!r} is not in the mapping; "
+                    f"the mapping provides: {provided}"
+                )
+            return ()
+        if isinstance(node, (sympy.Number, sympy.NumberSymbol, BooleanTrue, BooleanFalse)):
+            if node is sympy.nan:
+                raise BridgeError(
+                    "the expression contains nan (an undefined SymPy result); "
+                    "refusing to translate it into a NaN constant"
+                )
+            return ()
+        if isinstance(node, sympy.Pow):
+            return (node.base,) if node.exp.is_Number else (node.base, node.exp)
+        if isinstance(node, sympy.Mul):
+            num, den = _split_mul(node)
+            return (*num, *den)
+        if isinstance(node, sympy.Piecewise):
+            if node.args[-1].cond is not sympy.true:
+                raise BridgeError(
+                    "Piecewise has no final (expr, True) branch, so it is undefined "
+                    f"outside its conditions; add an 'otherwise' branch: {_snippet(node)}"
+                )
+            return tuple(part for pair in node.args for part in (pair.expr, pair.cond))
+        if isinstance(node, (sympy.Add, sympy.Not)) or self._lookup(node) is not None:
+            return tuple(node.args)
+        raise BridgeError(self._unsupported_message(node))
+
+    @staticmethod
+    def _lookup(node: sympy.Basic) -> Callable[..., Any] | None:
+        cls = type(node)
+        return _UNARY.get(cls) or _BINARY.get(cls) or _NARY.get(cls)
+
+    @staticmethod
+    def _unsupported_message(node: sympy.Basic) -> str:
+        if isinstance(node, AppliedUndef):
+            what = f"undefined function {type(node).__name__!r} (AppliedUndef)"
+        else:
+            what = f"SymPy type {type(node).__name__}"
+        return (
+            f"cannot translate {what} to CasADi: {_snippet(node)}\n"
+            f"supported constructs: {', '.join(SUPPORTED_CONSTRUCTS)}"
+        )
+
+    # -- one node, children already translated -------------------------------------
+    def _const(self, value: float) -> CasadiExpr:
+        return self.kind(float(value))
+
+    def _build(self, node: sympy.Basic, args: list[Any]) -> CasadiExpr:
+        if isinstance(node, sympy.Symbol):
+            return self.symbols[node]
+        if isinstance(node, BooleanTrue):
+            return self._const(1.0)
+        if isinstance(node, BooleanFalse):
+            return self._const(0.0)
+        if isinstance(node, (sympy.Number, sympy.NumberSymbol)):
+            try:
+                return self._const(float(node))
+            except TypeError as exc:  # e.g. zoo, which has no real value
+                raise BridgeError(f"{_snippet(node)} is not a real number") from exc
+        if isinstance(node, sympy.Add):
+            return _balanced(_add, args)
+        if isinstance(node, sympy.Mul):
+            n_num = len(_split_mul(node)[0])
+            num = _balanced(_mul, args[:n_num]) if n_num else self._const(1.0)
+            if n_num == len(args):
+                return num
+            return num / _balanced(_mul, args[n_num:])
+        if isinstance(node, sympy.Pow):
+            return self._pow(node, args)
+        if isinstance(node, sympy.Piecewise):
+            exprs, conds = args[0::2], args[1::2]
+            result = exprs[-1]
+            for value, cond in zip(reversed(exprs[:-1]), reversed(conds[:-1])):
+                result = casadi.if_else(cond, value, result)
+            return result
+        if isinstance(node, sympy.Not):
+            return casadi.logic_not(args[0])
+        cls = type(node)
+        if cls in _UNARY:
+            return _UNARY[cls](args[0])
+        if cls in _BINARY:
+            return _BINARY[cls](args[0], args[1])
+        return _balanced(_NARY[cls], args)
+
+    def _pow(self, node: sympy.Pow, args: list[Any]) -> CasadiExpr:
+        base = args[0]
+        exp = node.exp
+        if not exp.is_Number:
+            return casadi.power(base, args[1])
+        if exp.is_Integer:
+            n = int(exp)
+            if n == 0:
+                return self._const(1.0)
+            # CasADi turns small integer powers into products (x**3 -> x*sq(x)).
+            magnitude = base if abs(n) == 1 else casadi.constpow(base, self._const(abs(n)))
+            return magnitude if n > 0 else 1.0 / magnitude
+        value = float(exp)
+        if value == 0.5:
+            return casadi.sqrt(base)
+        if value == -0.5:
+            return 1.0 / casadi.sqrt(base)
+        return casadi.power(base, self._const(value))
+
+
+def _check_mapping(mapping: Mapping[sympy.Symbol, Any]) -> tuple[dict, type]:
+    """Validate the symbol mapping and decide whether constants are SX or MX."""
+    if not isinstance(mapping, Mapping):
+        raise BridgeError(
+            "mapping must be a dict of sympy.Symbol -> casadi scalar, "
+            f"got {type(mapping).__name__}"
+        )
+    kind: type = casadi.SX
+    if any(isinstance(v, casadi.MX) for v in mapping.values()):
+        kind = casadi.MX
+    checked: dict[sympy.Symbol, Any] = {}
+    for sym, value in mapping.items():
+        if not isinstance(sym, sympy.Symbol):
+            raise BridgeError(
+                f"mapping keys must be sympy.Symbol, got {type(sym).__name__} ({_snippet(sym)})"
+            )
+        if isinstance(value, (int, float, casadi.DM)):
+            value = kind(value)
+        if not isinstance(value, (casadi.SX, casadi.MX)):
+            raise BridgeError(
+                f"mapping[{sym.name!r}] must be a casadi SX or MX scalar, "
+                f"got {type(value).__name__}"
+            )
+        if value.shape != (1, 1):
+            raise BridgeError(
+                f"mapping[{sym.name!r}] must be a 1x1 casadi expression, got shape {value.shape}"
+            )
+        checked[sym] = value
+    return checked, kind
+
+
+def _sympify(expr: Any) -> sympy.Basic:
+    if isinstance(expr, sympy.Basic):
+        return expr
+    try:
+        # strict: a Python number becomes a SymPy number, a string is refused
+        return sympy.sympify(expr, strict=True)
+    except sympy.SympifyError as exc:
+        raise BridgeError(
+            f"expected a SymPy expression or Matrix, got {type(expr).__name__}"
+        ) from exc
+
+
+def _translate_any(translator: _Translator, expr: Any) -> CasadiExpr:
+    if isinstance(expr, sympy.MatrixBase):
+        rows, cols = expr.shape
+        if rows == 0 or cols == 0:
+            return translator.kind(rows, cols)
+        return casadi.vertcat(
+            *(
+                casadi.horzcat(*(translator.translate(_sympify(expr[i, j])) for j in range(cols)))
+                for i in range(rows)
+            )
+        )
+    return translator.translate(_sympify(expr))
+
+
+def to_casadi(
+    expr: sympy.Basic | sympy.MatrixBase, mapping: Mapping[sympy.Symbol, CasadiExpr]
+) -> CasadiExpr:
+    """Translate a SymPy expression or Matrix into a CasADi expression.
+
+    Parameters
+    ----------
+    expr : sympy.Expr, sympy.logic.boolalg.Boolean or sympy.MatrixBase
+        The expression to translate. A Matrix gives a CasADi matrix of the same shape.
+        Python numbers are accepted and become constants.
+    mapping : dict of sympy.Symbol to casadi.SX or casadi.MX
+        The CasADi scalar (1x1) that stands for each free symbol. If any value is an
+        ``MX`` the constants are built as ``MX``, otherwise as ``SX``. Plain numbers are
+        allowed as values and act as a substitution.
+
+    Returns
+    -------
+    casadi.SX or casadi.MX
+        The translated expression; booleans and relationals become 1.0 / 0.0 valued
+        expressions, as CasADi represents them.
+
+    Raises
+    ------
+    BridgeError
+        If the expression holds a construct outside :data:`SUPPORTED_CONSTRUCTS` (the
+        message names the SymPy type and quotes the subexpression), a symbol missing
+        from ``mapping`` (the message lists the symbols provided), a ``Piecewise``
+        without a final ``True`` branch, ``nan``, or if ``mapping`` is malformed.
+
+    Examples
+    --------
+    >>> import casadi, sympy
+    >>> x, y = sympy.symbols("x y")
+    >>> X, Y = casadi.SX.sym("x"), casadi.SX.sym("y")
+    >>> to_casadi(sympy.Max(x, y) + 2 * x, {x: X, y: Y})
+    SX(((2.*x)+fmax(x,y)))
+    """
+    return _translate_any(_Translator(mapping), expr)
+
+
+def _as_symbol_block(item: Any, position: int) -> sympy.MatrixBase:
+    """Turn an ``inputs`` item into a Matrix of Symbols (scalar -> 1x1, list -> column)."""
+    if isinstance(item, sympy.Symbol):
+        block = sympy.Matrix([[item]])
+    elif isinstance(item, sympy.MatrixBase):
+        block = sympy.Matrix(item)
+    elif isinstance(item, (list, tuple)):
+        block = sympy.Matrix(len(item), 1, list(item))
+    else:
+        raise BridgeError(
+            f"inputs[{position}] must be a sympy Symbol, a list of Symbols or a Matrix of "
+            f"Symbols, got {type(item).__name__}"
+        )
+    for entry in block:
+        if not isinstance(entry, sympy.Symbol):
+            raise BridgeError(
+                f"inputs[{position}] holds {_snippet(entry)} ({type(entry).__name__}); "
+                "function inputs must be plain sympy Symbols"
+            )
+    return block
+
+
+def _check_names(names: Sequence[str] | None, count: int, what: str) -> list[str]:
+    if names is None:
+        # CasADi's own defaults, so the function prints the way CasADi users expect
+        return [f"{what[0]}{k}" for k in range(count)]
+    names = list(names)
+    if len(names) != count:
+        raise BridgeError(f"{len(names)} {what} names given for {count} {what}s: {names}")
+    if len(set(names)) != len(names):
+        raise BridgeError(f"{what} names must be unique, got {names}")
+    return names
+
+
+def sympy_function(
+    name: str,
+    inputs: Sequence[Any],
+    outputs: Sequence[Any],
+    input_names: Sequence[str] | None = None,
+    output_names: Sequence[str] | None = None,
+) -> casadi.Function:
+    """Build a CasADi ``Function`` (SX) from SymPy inputs and outputs.
+
+    Parameters
+    ----------
+    name : str
+        Name of the CasADi function (a C identifier: it names the generated C symbol).
+    inputs : list
+        One entry per CasADi input. A ``sympy.Symbol`` gives a scalar input, a list or
+        tuple of Symbols a column vector, a Matrix of Symbols an input of that shape.
+        A symbol may appear in only one input.
+    outputs : list
+        One SymPy expression or Matrix per CasADi output (same shape).
+    input_names, output_names : list of str, optional
+        Names of the inputs and outputs; CasADi's ``i0, i1, ...`` / ``o0, ...`` if
+        omitted.
+
+    Returns
+    -------
+    casadi.Function
+        An SX function; all outputs share one translation, so a subexpression common to
+        several outputs is computed once.
+
+    Raises
+    ------
+    BridgeError
+        If an input is not made of Symbols, a symbol appears twice, the name lists do
+        not match, or an output cannot be translated (see :func:`to_casadi`).
+
+    Examples
+    --------
+    >>> import sympy
+    >>> x, v, u = sympy.symbols("x v u")
+    >>> f = sympy_function("rhs", [[x, v], u], [sympy.Matrix([v, -x + u])],
+    ...                    ["x", "u"], ["xdot"])
+    >>> f
+    Function(rhs:(x[2],u)->(xdot[2]) SXFunction)
+    >>> f([1.0, 2.0], 0.5).full().ravel().tolist()
+    [2.0, -0.5]
+    """
+    if isinstance(inputs, (sympy.Basic, sympy.MatrixBase)):
+        inputs = [inputs]
+    if isinstance(outputs, (sympy.Basic, sympy.MatrixBase)):
+        outputs = [outputs]
+    inputs, outputs = list(inputs), list(outputs)
+    in_names = _check_names(input_names, len(inputs), "input")
+    out_names = _check_names(output_names, len(outputs), "output")
+
+    mapping: dict[sympy.Symbol, casadi.SX] = {}
+    owner: dict[sympy.Symbol, int] = {}
+    sx_inputs = []
+    for k, item in enumerate(inputs):
+        block = _as_symbol_block(item, k)
+        rows, cols = block.shape
+        # Elements carry the SymPy names so printed CasADi graphs read like the model;
+        # CasADi stores matrices column-major, hence the transpose before flattening.
+        elements = []
+        for sym in block.T:
+            if sym in owner:
+                raise BridgeError(
+                    f"symbol {sym.name!r} appears in inputs[{owner[sym]}] and inputs[{k}]"
+                )
+            owner[sym] = k
+            mapping[sym] = casadi.SX.sym(sym.name)
+            elements.append(mapping[sym])
+        column = casadi.vertcat(*elements) if elements else casadi.SX(0, 1)
+        sx_inputs.append(casadi.reshape(column, rows, cols))
+
+    translator = _Translator(mapping)
+    sx_outputs = [_translate_any(translator, out) for out in outputs]
+    return casadi.Function(name, sx_inputs, sx_outputs, in_names, out_names)
