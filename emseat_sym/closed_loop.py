@@ -1,0 +1,221 @@
+"""Stage 5 — closed loop: plant + sampled current law as CasADi functions, and a NumPy twin.
+
+One step of ``dt`` seconds works as a digital controller on a continuous plant would:
+
+1. the controller samples the state x_k and computes both coil currents from the derived
+   law (Eq. 27 with magnet selection and saturation) and the next integral state
+   ξ_{k+1} = ξ_k + dt (z_s − y_d) (forward Euler);
+2. the currents, the road height z_r,k and the seat disturbance d_k are held over the step
+   while classic RK4 integrates the full 3-DOF plant (Eq. 6 with the reaction force on
+   the body).
+
+The step's per-sample outputs are the state at t_k, the seat acceleration at t_k and the
+two currents, so that every trace lines up with t_k = k dt. The whole run is the step
+folded over N samples with ``mapaccum``.
+
+Plant and controller parameters are separate inputs with the same layout
+(:data:`PARAM_NAMES`), so a controller tuned for one occupant can drive a plant with
+another. This module and :mod:`casadi_bridge` are where SymPy becomes numbers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import casadi
+import numpy as np
+import sympy as sp
+
+from .casadi_bridge import to_casadi
+from .design import I_MAX, TS, XI, ControllerLaw
+from .model import SYM, gaps, plant_rhs, signed_magnet_force
+from .params import Params
+
+__all__ = [
+    "PARAM_NAMES",
+    "STATE_NAMES",
+    "OUTPUT_NAMES",
+    "param_vector",
+    "initial_state",
+    "ClosedLoop",
+    "closed_loop",
+    "numpy_run",
+]
+
+PARAM_NAMES = ("m_s", "m_c", "m_t", "k_s", "c_s", "k_c", "c_c", "k_t", "K", "z0",
+               "gap_total", "i_max")
+"""Layout of the parameter vectors ``p`` (plant) and ``pc`` (controller), SI units."""
+
+STATE_NAMES = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t", "xi")
+"""Closed-loop state: the plant's six and the controller's error integral (m s)."""
+
+OUTPUT_NAMES = STATE_NAMES + ("acc", "i_upper", "i_lower")
+"""Rows of the per-sample output: state at t_k, seat acceleration (m/s²), currents (A)."""
+
+N_STATE = len(STATE_NAMES)
+N_PARAM = len(PARAM_NAMES)
+
+
+def param_vector(params: Params) -> np.ndarray:
+    """The :data:`PARAM_NAMES` values of ``params`` as a float vector."""
+    groups = (params.vehicle, params.magnet)
+    out = []
+    for name in PARAM_NAMES:
+        for g in groups:
+            if hasattr(g, name):
+                out.append(float(getattr(g, name)))
+                break
+    return np.array(out)
+
+
+def initial_state() -> np.ndarray:
+    """The run starts at static equilibrium, at rest, with an empty integral."""
+    return np.zeros(N_STATE)
+
+
+def _param_symbols(suffix: str = ""):
+    if not suffix:
+        return [I_MAX if n == "i_max" else SYM[n] for n in PARAM_NAMES]
+    return [sp.Symbol(f"{n}{suffix}", positive=True) for n in PARAM_NAMES]
+
+
+@lru_cache(maxsize=1)
+def _plant_exprs():
+    """ẋ of the plant with the magnet force written in currents and gaps."""
+    X, (z_r, F, d), rhs = plant_rhs(with_magnet=True, with_disturbance=True)
+    i_u, i_l = sp.symbols("i_u i_l", nonnegative=True)
+    g = gaps(X[0], X[2])
+    force = signed_magnet_force(i_u, i_l, g["upper"], g["lower"])
+    rhs = rhs.subs(F, force)
+    return X, (i_u, i_l, z_r, d), rhs, g
+
+
+@dataclass(frozen=True)
+class ClosedLoop:
+    """CasADi functions of one controller's closed loop.
+
+    Attributes
+    ----------
+    name : str
+        The law's name (``passive``, ``sfc``, ``sfc_derived``, ``ismc``).
+    dt : float
+        Step and sample period, s.
+    ode : casadi.Function
+        ``(x6, i_upper, i_lower, z_r, d, p) -> ẋ6``: the plant's right-hand side.
+    controller : casadi.Function
+        ``(x7, pc) -> (i_upper, i_lower, xi_next)``: the sampled current law.
+    step : casadi.Function
+        ``(x7, w = [z_r; d], p, pc) -> (x7_next, y)`` with y as in :data:`OUTPUT_NAMES`.
+    """
+
+    name: str
+    dt: float
+    ode: casadi.Function
+    controller: casadi.Function
+    step: casadi.Function
+
+    def run(self, n_steps: int) -> casadi.Function:
+        """The whole run: ``(x0, W[2×N], p, pc) -> (X_next[7×N], Y[10×N])``."""
+        return self.step.mapaccum(f"{self.name}_run", int(n_steps), [0], [0])
+
+
+def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
+    """Build the CasADi closed loop of ``law`` with step ``dt`` (s).
+
+    Parameters
+    ----------
+    law : ControllerLaw
+        From :func:`emseat_sym.design.controller_law` (or the passive law).
+    dt : float
+        Fixed RK4 step = controller sample period, s.
+    cse : bool
+        Let CasADi eliminate common subexpressions in the step.
+    """
+    X6, (i_u, i_l, z_r, d), rhs, _ = _plant_exprs()
+    opts = {"cse": bool(cse)}
+    x6 = casadi.SX.sym("x", 6)
+    iu, il, zr, dd = (casadi.SX.sym(n) for n in ("i_upper", "i_lower", "z_r", "d"))
+    p = casadi.SX.sym("p", N_PARAM)
+    mapping = dict(zip(list(X6), casadi.vertsplit(x6)))
+    mapping.update({i_u: iu, i_l: il, z_r: zr, d: dd})
+    mapping.update(dict(zip(_param_symbols(), casadi.vertsplit(p))))
+    ode = casadi.Function(f"{law.name}_ode", [x6, iu, il, zr, dd, p],
+                          [to_casadi(rhs, mapping)],
+                          ["x", "i_upper", "i_lower", "z_r", "d", "p"], ["xdot"], opts)
+
+    # The controller sees the measured seat and body motion and its own integral.
+    x7 = casadi.SX.sym("x", N_STATE)
+    pc = casadi.SX.sym("pc", N_PARAM)
+    xs = casadi.vertsplit(x7)
+    cmap = {SYM["x1"]: xs[0], SYM["x2"]: xs[1], SYM["z_c"]: xs[2], SYM["dz_c"]: xs[3],
+            XI: xs[6]}
+    cmap.update(dict(zip(_param_symbols(), casadi.vertsplit(pc))))
+    outs = [sp.sympify(e).subs(TS, sp.Float(dt, 17)) for e in
+            (law.i_upper, law.i_lower, law.xi_next)]
+    controller = casadi.Function(f"{law.name}_controller", [x7, pc],
+                                 [to_casadi(e, cmap) for e in outs],
+                                 ["x", "pc"], ["i_upper", "i_lower", "xi_next"], opts)
+
+    w = casadi.SX.sym("w", 2)
+    cu, cl, xi_next = controller(x7, pc)
+    xp = x7[:6]
+    k1 = ode(xp, cu, cl, w[0], w[1], p)
+    k2 = ode(xp + dt / 2 * k1, cu, cl, w[0], w[1], p)
+    k3 = ode(xp + dt / 2 * k2, cu, cl, w[0], w[1], p)
+    k4 = ode(xp + dt * k3, cu, cl, w[0], w[1], p)
+    xp_next = xp + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    y = casadi.vertcat(x7, k1[1], cu, cl)
+    step = casadi.Function(f"{law.name}_step", [x7, w, p, pc],
+                           [casadi.vertcat(xp_next, xi_next), y],
+                           ["x", "w", "p", "pc"], ["x_next", "y"], opts)
+    return ClosedLoop(name=law.name, dt=float(dt), ode=ode, controller=controller, step=step)
+
+
+def numpy_run(law: ControllerLaw, dt: float, zr, d, p, pc=None, x0=None) -> np.ndarray:
+    """The same closed loop as a plain NumPy RK4 loop over lambdified SymPy expressions.
+
+    An independent path (no CasADi) used to check the generated code.
+
+    Parameters
+    ----------
+    law : ControllerLaw
+    dt : float
+        Step, s.
+    zr, d : array_like
+        Road height (m) and seat disturbance (N), one value per step, held.
+    p, pc : array_like
+        Plant and controller parameters (:data:`PARAM_NAMES`); ``pc`` defaults to ``p``.
+    x0 : array_like, optional
+        Initial state (:data:`STATE_NAMES`), default zeros.
+
+    Returns
+    -------
+    numpy.ndarray
+        Y, shape (10, N): rows as in :data:`OUTPUT_NAMES`.
+    """
+    X6, (i_u, i_l, z_r, dsym), rhs, _ = _plant_exprs()
+    psyms = _param_symbols()
+    ode = sp.lambdify([list(X6), i_u, i_l, z_r, dsym, psyms], list(rhs), "math")
+    ins = [SYM["x1"], SYM["x2"], SYM["z_c"], SYM["dz_c"], XI]
+    outs = [sp.sympify(e).subs(TS, dt) for e in (law.i_upper, law.i_lower, law.xi_next)]
+    ctrl = sp.lambdify([ins, psyms], outs, "math")
+    zr = np.asarray(zr, dtype=float)
+    d = np.asarray(d, dtype=float)
+    p = [float(v) for v in p]
+    pc = p if pc is None else [float(v) for v in pc]
+    x = np.zeros(N_STATE) if x0 is None else np.array(x0, dtype=float)
+    n = zr.size
+    Y = np.empty((len(OUTPUT_NAMES), n))
+    h2, h6 = dt / 2, dt / 6
+    for k in range(n):
+        cu, cl, xi_next = ctrl([x[0], x[1], x[2], x[3], x[6]], pc)
+        xp = x[:6]
+        a = np.array(ode(xp, cu, cl, zr[k], d[k], p))
+        b = np.array(ode(xp + h2 * a, cu, cl, zr[k], d[k], p))
+        c = np.array(ode(xp + h2 * b, cu, cl, zr[k], d[k], p))
+        e = np.array(ode(xp + dt * c, cu, cl, zr[k], d[k], p))
+        Y[:N_STATE, k] = x
+        Y[N_STATE:, k] = (a[1], cu, cl)
+        x = np.concatenate([xp + h6 * (a + 2 * b + 2 * c + e), [float(xi_next)]])
+    return Y
