@@ -1,0 +1,129 @@
+"""The study: scenarios, contact detection, measures and the files `emseat reproduce` writes."""
+
+import json
+
+import numpy as np
+import pytest
+
+from emseat_sym.cli import main
+from emseat_sym.errors import ContactError, ParameterError
+from emseat_sym.params import Params
+from emseat_sym.simulate import (CASES, RUNS, build_simulator, check_contact, disturbance_signal,
+                                 study_results)
+
+
+def test_disturbance_is_the_papers_pulse():
+    p = Params()
+    t = np.arange(p.n_steps) * p.sim.dt
+    d = disturbance_signal(p, t)
+    assert set(np.unique(d)) == {0.0, 800.0}
+    assert d[0] == 800.0 and d[749] == 800.0 and d[750] == 0.0 and d[5000] == 800.0
+    assert np.count_nonzero(d) == 6 * 750          # 15 % of each 5 s period, six periods
+
+
+def test_contact_stops_the_run_with_time_and_gap():
+    p = Params().with_overrides({"d_amp": 9000.0, "t_end": 1.0})
+    sim = build_simulator(p, runs=("passive",), engine="casadi_vm")
+    t = np.arange(p.n_steps) * p.sim.dt
+    with pytest.raises(ContactError) as info:
+        sim.simulate("passive", np.zeros(p.n_steps), disturbance_signal(p, t))
+    err = info.value
+    assert err.magnet == "lower" and err.gap <= p.magnet.delta_min and 0 < err.t < 1.0
+    assert f"t = {err.t:.3f} s" in str(err) and "lower magnet" in str(err)
+
+
+def test_check_contact_upper_and_nonfinite():
+    p = Params()
+    y = np.zeros((10, 5))
+    y[0, 3] = 0.1995                       # seat 0.1995 m up: upper gap 0.5 mm
+    with pytest.raises(ContactError, match="upper magnet at t = 0.003 s"):
+        check_contact(np.arange(5) * 1e-3, y, p)
+    y[0, 3] = np.nan
+    with pytest.raises(ContactError):
+        check_contact(np.arange(5) * 1e-3, y, p)
+
+
+def test_simulator_rejects_bad_inputs():
+    p = Params().with_overrides({"t_end": 0.01})
+    sim = build_simulator(p, runs=("passive",), engine="casadi_vm")
+    with pytest.raises(ParameterError, match="run = 'lqr'"):
+        sim.simulate("lqr", np.zeros(10), np.zeros(10))
+    with pytest.raises(ParameterError, match="10 samples"):
+        sim.simulate("passive", np.zeros(9), np.zeros(9))
+    with pytest.raises(ParameterError, match="engine"):
+        build_simulator(p, engine="gpu")
+
+
+def test_study_matches_the_papers_findings(paper_study):
+    res = study_results(paper_study)
+    runs = res["runs"]
+    assert set(runs) == set(RUNS) and all(set(runs[r]) == set(CASES) for r in RUNS)
+    assert paper_study.engine == "c"
+    # Both controllers cut the seat acceleration RMS by well over half (paper: 66.8–70.4 %).
+    for run in ("sfc", "sfc_derived", "ismc"):
+        assert runs[run]["clean"]["acc_reduction_pct"] > 60
+        assert runs[run]["clean"]["i_upper_max"] < 5 and runs[run]["clean"]["i_lower_max"] < 5
+    # Under the pulse, the integral action keeps the mean error where it was; SFC does not.
+    ism, sfc = runs["ismc"], runs["sfc"]
+    assert abs(ism["disturbed"]["err_mean"]) < 1e-4
+    assert abs(sfc["disturbed"]["err_mean"]) > 10 * abs(ism["disturbed"]["err_mean"])
+    assert ism["disturbed"]["acc_rms"] < sfc["disturbed"]["acc_rms"]
+    assert runs["passive"]["clean"]["acc_reduction_pct"] == 0.0
+    # Energy: the paper's estimate, V_bat × mean current × 1 h.
+    r = paper_study.results[("sfc", "clean")]
+    mean_i = np.mean(r["i_upper"] + r["i_lower"])
+    assert runs["sfc"]["clean"]["energy_J_per_h"] == pytest.approx(48.0 * mean_i * 3600.0)
+    assert res["road"]["noise_convention"] == "iso" and res["road"]["seed"] == 0
+
+
+def test_simulink_convention_doubles_the_road_power():
+    p = Params().with_overrides({"t_end": 60.0})
+    from emseat_sym.road import road_from_params
+    iso = road_from_params(p)
+    sim = road_from_params(p.with_overrides({"noise_convention": "simulink"}))
+    assert sim.rms / iso.rms == pytest.approx(np.sqrt(2.0), rel=1e-12)
+    assert sim.noise_convention == "simulink"
+
+
+def test_reproduce_writes_every_file(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["reproduce", "--out", str(out), "--set", "t_end=2", "--seed", "5",
+                 "--noise-convention", "simulink", "--quiet"]) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert {"config", "road", "runs"} <= set(res)
+    assert res["road"] == {**res["road"], "class": "C", "speed_kmh": 60.0,
+                           "noise_convention": "simulink", "seed": 5}
+    assert res["config"]["sim"]["t_end"] == 2.0
+    keys = {"acc_rms", "acc_reduction_pct", "acc_wk_rms", "vdv", "err_mean", "err_var",
+            "i_upper_max", "i_lower_max", "energy_J_per_h"}
+    for run in RUNS:
+        for case in CASES:
+            assert keys <= set(res["runs"][run][case])
+    with np.load(out / "traces.npz") as z:
+        names = set(z.files)
+        assert {"t", "zr"} <= names and z["t"].shape == (2000,)
+        for run in RUNS:
+            for case in CASES:
+                for s in ("zs", "zc", "zt", "acc", "i_upper", "i_lower", "d"):
+                    assert z[f"{run}/{case}/{s}"].shape == (2000,)
+    for fig in ("fig10_road.png", "fig12_tracking_sfc_clean.png", "fig13_tracking_ismc_clean.png",
+                "fig14_acceleration_clean.png", "fig15_tracking_sfc_disturbed.png",
+                "fig16_tracking_ismc_disturbed.png", "fig17_acceleration_disturbed.png",
+                "fig18_currents_clean.png"):
+        assert (out / fig).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    report = (out / "report.md").read_text()
+    assert "1.438585" in report and "simulink" in report and "fig14_acceleration_clean.png" in report
+    assert not [f for f in out.iterdir() if f.name.startswith(".")]
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--set", "d_amp=9000", "--set", "t_end=1"], "armature reached the lower magnet"),
+    (["--set", "t_end=-1"], "t_end"),
+    (["--seed", "-3"], "seed"),
+])
+def test_reproduce_bad_input_writes_nothing(tmp_path, capsys, argv, needle):
+    out = tmp_path / "never"
+    assert main(["reproduce", "--out", str(out), "--quiet", *argv]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1
+    assert not out.exists()
