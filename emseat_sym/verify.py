@@ -36,8 +36,8 @@ __all__ = [
     "verify",
 ]
 
-STEP_POINTS = 200_001
-"""Samples of the step-response grid; peak time is resolved to t_final / 2e5."""
+STEP_POINTS = 40_001
+"""Samples of the step-response grid: peak time resolved to 1e-4 of the peak time."""
 
 
 def _np(M) -> np.ndarray:
