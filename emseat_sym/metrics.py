@@ -29,6 +29,7 @@ import numpy as np
 from scipy import signal
 
 from .errors import ParameterError
+from .params import require_positive
 
 __all__ = [
     "WK_PARAMETERS",
@@ -95,13 +96,6 @@ def _signal(x, name: str) -> np.ndarray:
     return arr
 
 
-def _positive(name: str, value, unit: str = "") -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ParameterError(f"{name} = {value!r} is not a number; allowed (0, inf){unit}")
-    value = float(value)
-    if not (math.isfinite(value) and value > 0.0):
-        raise ParameterError(f"{name} = {value!r} is out of range; allowed (0, inf){unit}")
-    return value
 
 
 def _same_length(a: np.ndarray, b: np.ndarray, name_a: str, name_b: str) -> None:
@@ -111,7 +105,7 @@ def _same_length(a: np.ndarray, b: np.ndarray, name_a: str, name_b: str) -> None
 
 
 def _check_fs(fs) -> float:
-    fs = _positive("fs", fs, " Hz")
+    fs = require_positive("fs", fs, " Hz")
     if fs <= WK_FS_MIN:
         raise ParameterError(
             f"fs = {fs!r} Hz is too low for the Wk filter (corner at "
@@ -416,7 +410,7 @@ def vdv(acc, fs: float, weighting: bool = True) -> float:
     >>> round(vdv(2 * np.sin(2 * np.pi * t), 1000.0, weighting=False), 6)
     2.632148
     """
-    fs = _check_fs(fs) if weighting else _positive("fs", fs, " Hz")
+    fs = _check_fs(fs) if weighting else require_positive("fs", fs, " Hz")
     a = weighted(acc, fs) if weighting else _signal(acc, "acc")
     return float((np.sum(a ** 4) / fs) ** 0.25)
 
@@ -454,8 +448,8 @@ def mtvv(acc, fs: float, tau: float = 1.0, weighting: bool = True) -> float:
     >>> round(mtvv(np.r_[np.zeros(2000), np.ones(1000)], 1000.0, weighting=False), 6)
     1.0
     """
-    fs = _check_fs(fs) if weighting else _positive("fs", fs, " Hz")
-    tau = _positive("tau", tau, " s")
+    fs = _check_fs(fs) if weighting else require_positive("fs", fs, " Hz")
+    tau = require_positive("tau", tau, " s")
     a = weighted(acc, fs) if weighting else _signal(acc, "acc")
     m = int(round(tau * fs))
     if m < 1 or m > a.size:
@@ -536,7 +530,7 @@ def mean_power(i_upper, i_lower, V_bat: float) -> float:
     96.0
     """
     iu, il = _currents(i_upper, i_lower)
-    v = _positive("V_bat", V_bat, " V")
+    v = require_positive("V_bat", V_bat, " V")
     return float(v * np.mean(iu + il))
 
 
@@ -681,7 +675,7 @@ def measure_run(acc, zs, yd, i_upper, i_lower, dt: float, V_bat: float,
     >>> round(m.acc_reduction_pct, 2), m.energy_J_per_h
     (29.29, 172800.0)
     """
-    dt = _positive("dt", dt, " s")
+    dt = require_positive("dt", dt, " s")
     fs = 1.0 / dt
     a = _signal(acc, "acc")
     a_rms = rms(a)

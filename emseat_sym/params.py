@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
@@ -38,6 +39,7 @@ __all__ = [
     "Control",
     "Params",
     "parse_assignment",
+    "require_positive",
 ]
 
 MU_0 = 4e-7 * math.pi
@@ -104,6 +106,19 @@ def _check_field(name: str, value: Any, md: Mapping[str, Any]) -> Any:
         raise ParameterError(f"{name} = {value!r}{unit} is out of range; allowed {allowed}")
     if hi is not None and (value > hi or (md["hi_open"] and value == hi)):
         raise ParameterError(f"{name} = {value!r}{unit} is out of range; allowed {allowed}")
+    return value
+
+
+def require_positive(name: str, value, unit: str = "") -> float:
+    """``value`` as a float if it is a finite number > 0, else ParameterError naming it.
+
+    ``unit`` is appended to the allowed range in the message (e.g. ``" Hz"``).
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(f"{name} = {value!r} is not a number; allowed (0, inf){unit}")
+    value = float(value)
+    if not (math.isfinite(value) and value > 0.0):
+        raise ParameterError(f"{name} = {value!r} is out of range; allowed (0, inf){unit}")
     return value
 
 

@@ -29,7 +29,7 @@ import numpy as np
 from scipy import signal
 
 from .errors import ParameterError
-from .params import NOISE_CONVENTIONS, ROAD_CLASSES, Params
+from .params import NOISE_CONVENTIONS, ROAD_CLASSES, Params, require_positive
 
 __all__ = [
     "ISO_8608_GD_N0",
@@ -71,13 +71,6 @@ def _check_class(road_class) -> str:
     return road_class
 
 
-def _check_positive(name: str, value, unit: str = "") -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ParameterError(f"{name} = {value!r} is not a number; allowed (0, inf){unit}")
-    value = float(value)
-    if not (math.isfinite(value) and value > 0.0):
-        raise ParameterError(f"{name} = {value!r} is out of range; allowed (0, inf){unit}")
-    return value
 
 
 def _check_convention(value, name: str = "noise_convention") -> str:
@@ -144,7 +137,7 @@ def gd(n, road_class: str = "C", n0: float = ISO_8608_N0, w: float = ISO_8608_WA
     0.25
     """
     _check_class(road_class)
-    n0 = _check_positive("n0", n0, " 1/m")
+    n0 = require_positive("n0", n0, " 1/m")
     if isinstance(w, bool) or not isinstance(w, numbers.Real) or not math.isfinite(w):
         raise ParameterError(f"w = {w!r} is not a finite number")
     arr = _spatial_frequency(n)
@@ -185,9 +178,9 @@ def filter_coefficients(road_class: str, speed: float, n0: float = ISO_8608_N0,
     (1.15192, 0.041042)
     """
     _check_class(road_class)
-    u = _check_positive("speed", speed, " m/s")
-    n0 = _check_positive("n0", n0, " 1/m")
-    n00 = _check_positive("n00", n00, " 1/m")
+    u = require_positive("speed", speed, " m/s")
+    n0 = require_positive("n0", n0, " 1/m")
+    n00 = require_positive("n00", n00, " 1/m")
     a = 2.0 * math.pi * n00 * u
     b = 2.0 * math.pi * n0 * math.sqrt(ISO_8608_GD_N0[road_class] * u)
     return a, b
@@ -224,8 +217,8 @@ def model_psd(n, road_class: str = "C", n0: float = ISO_8608_N0, n00: float = 0.
     0.9999
     """
     _check_class(road_class)
-    n0 = _check_positive("n0", n0, " 1/m")
-    n00 = _check_positive("n00", n00, " 1/m")
+    n0 = require_positive("n0", n0, " 1/m")
+    n00 = require_positive("n00", n00, " 1/m")
     arr = _spatial_frequency(n)
     return _scalar_or_array(ISO_8608_GD_N0[road_class] * n0 ** 2 / (arr ** 2 + n00 ** 2))
 
@@ -260,7 +253,7 @@ def white_noise_variance(dt: float, convention: str = "iso") -> float:
     >>> white_noise_variance(1e-3), white_noise_variance(1e-3, "simulink")
     (500.0, 1000.0)
     """
-    dt = _check_positive("dt", dt, " s")
+    dt = require_positive("dt", dt, " s")
     convention = _check_convention(convention, "convention")
     return 1.0 / (2.0 * dt) if convention == "iso" else 1.0 / dt
 
@@ -362,7 +355,7 @@ def road_profile(n_steps: int, dt: float, *, road_class: str = "C",
     True
     """
     n_steps = _check_count("n_steps", n_steps)
-    dt = _check_positive("dt", dt, " s")
+    dt = require_positive("dt", dt, " s")
     seed = _check_seed(seed)
     convention = _check_convention(noise_convention)
     a, b = filter_coefficients(road_class, speed, n0, n00)
@@ -465,8 +458,8 @@ class PsdCheck:
         bool
         """
         expected = self.expected_ratio if expected_ratio is None else \
-            _check_positive("expected_ratio", expected_ratio)
-        rtol = _check_positive("rtol", rtol)
+            require_positive("expected_ratio", expected_ratio)
+        rtol = require_positive("rtol", rtol)
         return abs(self.ratio / expected - 1.0) <= rtol
 
 
