@@ -27,5 +27,8 @@ codegen: $(VENV)/.installed
 bench: $(VENV)/.installed
 	$(VENV)/bin/emseat bench
 
+notebooks: $(VENV)/.installed
+	$(PY) notebooks/render.py --out $(OUT)/notebooks
+
 clean:
 	rm -rf $(OUT) build *.egg-info
