@@ -145,6 +145,9 @@ class Simulator:
     engine : str
         ``c`` if every function is compiled C, else ``casadi_vm``.
     n_steps : int
+    builds : dict of str to dict
+        Per controller: ``engine``, ``source_sha256`` of the generated C and ``so_path``
+        of the compiled object (None on the VM).
     """
 
     params: Params
@@ -152,6 +155,7 @@ class Simulator:
     runs: Mapping[str, Callable]
     engine: str
     n_steps: int
+    builds: Mapping[str, Mapping] = field(default_factory=dict)
 
     def simulate(self, run: str, zr, d, p=None, pc=None, case: str = "clean") -> RunResult:
         """Run one controller on road ``zr`` (m) with disturbance ``d`` (N).
@@ -201,19 +205,21 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
     if engine not in ("c", "casadi_vm"):
         raise ParameterError(f"engine = {engine!r} is not allowed; choose one of c, casadi_vm")
     d = derive(params) if derivation is None else derivation
-    fns, engines = {}, set()
+    fns, builds = {}, {}
     for name in runs:
         fn = closed_loop(d.laws[name], params.sim.dt).run(params.n_steps)
         if engine == "c":
             built = build_function(fn, cache_dir=cache_dir)
             fns[name] = built.function
-            engines.add(built.engine)
+            builds[name] = {"engine": built.engine, "source_sha256": built.source_sha256,
+                            "so_path": None if built.so_path is None else str(built.so_path)}
         else:
             fns[name] = fn
-            engines.add("casadi_vm")
+            builds[name] = {"engine": "casadi_vm", "source_sha256": None, "so_path": None}
+    engines = {b["engine"] for b in builds.values()}
     eng = "c" if engines == {"c"} else "casadi_vm"
     return Simulator(params=params, derivation=d, runs=fns, engine=eng,
-                     n_steps=params.n_steps)
+                     n_steps=params.n_steps, builds=builds)
 
 
 @dataclass(frozen=True)
@@ -229,6 +235,8 @@ class Study:
     engine : str
     seconds : dict of str to float
         Wall time of the stages (derive+build, simulate).
+    builds : dict of str to dict
+        As :attr:`Simulator.builds`.
     """
 
     params: Params
@@ -237,6 +245,7 @@ class Study:
     results: Mapping
     engine: str
     seconds: Mapping = field(default_factory=dict)
+    builds: Mapping = field(default_factory=dict)
 
 
 def _say(progress, text):
@@ -245,12 +254,15 @@ def _say(progress, text):
 
 
 def run_study(params: Params | None = None, progress: bool = False, engine: str = "c",
-              cache_dir=None) -> Study:
-    """Build the simulator and run every controller, clean and disturbed."""
+              cache_dir=None, derivation: Derivation | None = None) -> Study:
+    """Build the simulator and run every controller, clean and disturbed.
+
+    ``derivation`` is reused if given (it must come from the same ``params``).
+    """
     params = Params() if params is None else params
     t0 = time.perf_counter()
     _say(progress, "deriving the controllers and generating the closed-loop C ...")
-    sim = build_simulator(params, engine=engine, cache_dir=cache_dir)
+    sim = build_simulator(params, derivation=derivation, engine=engine, cache_dir=cache_dir)
     t1 = time.perf_counter()
     road = road_from_params(params)
     dist = {"clean": np.zeros(params.n_steps),
@@ -262,7 +274,8 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
             results[(run, case)] = sim.simulate(run, road.zr, dist[case], case=case)
     t2 = time.perf_counter()
     return Study(params=params, derivation=sim.derivation, road=road, results=results,
-                 engine=sim.engine, seconds={"derive_and_build": t1 - t0, "simulate": t2 - t1})
+                 engine=sim.engine, seconds={"derive_and_build": t1 - t0, "simulate": t2 - t1},
+                 builds=sim.builds)
 
 
 def study_results(study: Study) -> dict:
@@ -291,6 +304,7 @@ def study_results(study: Study) -> dict:
         "runs": runs,
         "derive": derivation_dict(study.derivation),
         "meta": {"engine": study.engine, "seconds": dict(study.seconds),
+                 "builds": {k: dict(v) for k, v in study.builds.items()},
                  "versions": {"sympy": sympy.__version__, "casadi": casadi.__version__,
                               "control": control.__version__, "numpy": np.__version__},
                  "disturbance_direction": "positive = downward on the seat"},

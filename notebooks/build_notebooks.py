@@ -719,7 +719,7 @@ def notebook_03() -> nbformat.NotebookNode:
         `study_figures` draws them.
         """),
         _code(r'''
-        study = run_study(p)
+        study = run_study(p, derivation=d)
         print("engine:", study.engine)
         for stage, seconds in study.seconds.items():
             print(f"{stage}: {seconds:.2f} s")

@@ -59,6 +59,9 @@ def test_study_matches_the_papers_findings(paper_study):
     runs = res["runs"]
     assert set(runs) == set(RUNS) and all(set(runs[r]) == set(CASES) for r in RUNS)
     assert paper_study.engine == "c"
+    builds = res["meta"]["builds"]
+    assert set(builds) == set(RUNS)
+    assert all(b["engine"] == "c" and len(b["source_sha256"]) == 64 for b in builds.values())
     # Both controllers cut the seat acceleration RMS by well over half (paper: 66.8–70.4 %).
     for run in ("sfc", "sfc_derived", "ismc"):
         assert runs[run]["clean"]["acc_reduction_pct"] > 60
