@@ -621,6 +621,11 @@ class RunMeasures:
         Largest absolute current of the upper / lower magnet, A.
     energy_J_per_h : float
         The paper's energy estimate for one hour, J (see :func:`energy_per_hour`).
+    mtvv : float
+        Maximum transient vibration value (Wk, 1 s running RMS), m/s².
+    crest_factor : float
+        Crest factor of the Wk-weighted acceleration, 1 (ISO 2631-1 asks for VDV and
+        MTVV beside a_w when it exceeds 9).
     """
 
     acc_rms: float
@@ -632,6 +637,8 @@ class RunMeasures:
     i_upper_max: float
     i_lower_max: float
     energy_J_per_h: float
+    mtvv: float
+    crest_factor: float
 
     def to_dict(self) -> dict[str, float]:
         """Plain ``{name: value}`` dict (SI units) for results files."""
@@ -682,14 +689,18 @@ def measure_run(acc, zs, yd, i_upper, i_lower, dt: float, V_bat: float,
     reduction = 0.0 if acc_rms_reference is None else reduction_pct(a_rms, acc_rms_reference)
     err_mean, err_var = error_stats(zs, yd)
     iu, il = _currents(i_upper, i_lower)
+    a_w = weighted(a, fs)
+    aw_rms = rms(a_w)
     return RunMeasures(
         acc_rms=a_rms,
         acc_reduction_pct=reduction,
-        acc_wk_rms=weighted_rms(a, fs),
+        acc_wk_rms=aw_rms,
         vdv=vdv(a, fs, weighting=True),
         err_mean=err_mean,
         err_var=err_var,
         i_upper_max=peak(iu),
         i_lower_max=peak(il),
         energy_J_per_h=energy_per_hour(iu, il, V_bat),
+        mtvv=mtvv(a, fs),
+        crest_factor=peak(a_w) / aw_rms if aw_rms > 0 else 0.0,
     )

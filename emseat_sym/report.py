@@ -79,6 +79,9 @@ MEASURES = MappingProxyType({
     "i_upper_max": ("largest upper-magnet current", "A"),
     "i_lower_max": ("largest lower-magnet current", "A"),
     "energy_J_per_h": ("energy per hour (paper's estimate)", "J"),
+    "mtvv": ("maximum transient vibration value (ISO 2631-1, Wk, 1 s)", "m/s²"),
+    "crest_factor": ("crest factor of the Wk-weighted acceleration", "1"),
+    "stroke_max": ("largest armature stroke |z_s − z_c| (Eq. 9)", "m"),
 })
 """Measure key → (description, unit), in the column order of the full table."""
 

@@ -294,7 +294,8 @@ def study_results(study: Study) -> dict:
                             p.magnet.V_bat, acc_rms_reference=ref)
             if run == "passive":
                 ref = m.acc_rms
-            runs[run][case] = m.to_dict()
+            # The stroke uses up the armature's travel between the magnets (Eq. 9–11).
+            runs[run][case] = {**m.to_dict(), "stroke_max": float(np.max(np.abs(r.zs - r.zc)))}
     road = study.road
     return {
         "config": p.to_dict(),

@@ -228,3 +228,17 @@ def test_bad_input_raises_parameter_error_naming_it(call, name):
     msg = str(info.value)
     assert msg.startswith(name + " "), msg
     assert "\n" not in msg
+
+
+def test_measure_run_adds_mtvv_and_weighted_crest_factor():
+    from emseat_sym.metrics import crest_factor, measure_run, mtvv, weighted
+    rng = np.random.default_rng(4)
+    t = np.arange(0, 20, 1e-3)
+    acc = np.sin(2 * np.pi * 4 * t) + 0.3 * rng.standard_normal(t.size)
+    acc[12000] += 25.0                                   # one shock
+    z = np.zeros_like(t)
+    m = measure_run(acc, z, z, z, z, 1e-3, 48.0)
+    assert m.mtvv == pytest.approx(mtvv(acc, 1000.0))
+    assert m.crest_factor == pytest.approx(crest_factor(weighted(acc, 1000.0)))
+    assert m.crest_factor > crest_factor(np.sin(2 * np.pi * 4 * t))
+    assert set(m.to_dict()) >= {"mtvv", "crest_factor"}

@@ -72,6 +72,9 @@ def test_study_matches_the_papers_findings(paper_study):
     assert abs(sfc["disturbed"]["err_mean"]) > 10 * abs(ism["disturbed"]["err_mean"])
     assert ism["disturbed"]["acc_rms"] < sfc["disturbed"]["acc_rms"]
     assert runs["passive"]["clean"]["acc_reduction_pct"] == 0.0
+    # Isolating the seat from half the body motion costs armature travel: more stroke
+    # than the stiff passive seat, still well inside the 0.2 m gaps.
+    assert 0 < runs["passive"]["clean"]["stroke_max"] < runs["ismc"]["clean"]["stroke_max"] < 0.1
     # Energy: the paper's estimate, V_bat × mean current × 1 h.
     r = paper_study.results[("sfc", "clean")]
     mean_i = np.mean(r["i_upper"] + r["i_lower"])
