@@ -279,7 +279,7 @@ class IsmcDesign:
     c0, c1 : sympy.Expr
         Surface coefficients, s² + c1 s + c0 (Eq. 42–43); c0 in 1/s², c1 in 1/s.
     epsilon : sympy.Expr
-        Switching gain ε of the reaching law, m/s³.
+        Switching gain ε of the reaching law, m/s² (s is in m/s).
     lam : sympy.Expr
         Proportional gain λ of the reaching law, 1/s.
     error : sympy.Expr

@@ -212,7 +212,7 @@ class Control(_Group):
                                hi=0.0, hi_open=True)
     ismc_pole_im: float = _num(20.0, "rad/s", "imaginary part of the sliding-surface poles",
                                lo=0.0)
-    epsilon: float = _num(1e-4, "m/s^3", "reaching-law switching gain ε (Eq. 45)", lo=0.0)
+    epsilon: float = _num(1e-4, "m/s^2", "reaching-law switching gain ε (Eq. 45)", lo=0.0)
     lam: float = _num(500.0, "1/s", "reaching-law proportional gain λ (Eq. 45)", lo=0.0)
 
 

@@ -648,7 +648,7 @@ def _section_derive(results: Mapping) -> list[str]:
             ["surface poles (1/s)", _fmt_poles(ismc.get("poles"))],
             ["c0 (1/s²)", _fmt_design(ismc.get("c0"))],
             ["c1 (1/s)", _fmt_design(ismc.get("c1"))],
-            ["ε (m/s³)", _fmt_design(ismc.get("epsilon"))],
+            ["ε (m/s²)", _fmt_design(ismc.get("epsilon"))],
             ["λ (1/s)", _fmt_design(ismc.get("lambda"))],
             ["closed-loop poles (1/s)", _fmt_poles(ismc.get("closed_loop_poles"))],
             ["overshoot (%)", format_number(None if ov is None else 100.0 * float(ov))],

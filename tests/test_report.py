@@ -234,7 +234,7 @@ def test_report_derive_section(results, derive):
     assert "[1600, 60]" in derived and "-30 + 26.4575j" in derived
     assert derived.endswith("| yes |")
     assert "overshoot ≤ 3 %" in md and "peak time ≤ 0.15 s" in md
-    assert "| c0 (1/s²) | 2000 |" in md and "| ε (m/s³) | 1e-4 |" in md
+    assert "| c0 (1/s²) | 2000 |" in md and "| ε (m/s²) | 1e-4 |" in md
     assert "ζ ≥ 0.7448" in md and "| meets specs | yes |" in md
 
 
