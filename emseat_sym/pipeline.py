@@ -16,7 +16,7 @@ from .design import (ControllerLaw, IsmcDesign, Specs, StateFeedbackDesign, cont
                      ismc, passive_law, second_order_poles, state_feedback,
                      state_feedback_from_gains)
 from .linearize import Linearization, feedback_linearize
-from .model import display_names, seat_subsystem
+from .model import display_names, gaps, seat_subsystem
 from .params import Params
 from .verify import SpecReport, verify
 
@@ -86,6 +86,16 @@ def _finite_or_none(x: float):
     return float(x) if math.isfinite(x) else None
 
 
+def _current_law_strings(law) -> dict:
+    """Eq. 27 as derived, with the force and the gaps shown by name."""
+    F = sp.Symbol("F")
+    g = gaps()
+    named = {g["lower"]: sp.Symbol("delta_d"), g["upper"]: sp.Symbol("delta_u")}
+    return {"force": str(display_names(law.force)),
+            "i_lower": str(law.i_lower.subs(law.force, F).subs(named)),
+            "i_upper": str(law.i_upper.subs(law.force, F).subs(named))}
+
+
 def derivation_dict(d: Derivation) -> dict:
     """Machine-readable summary (the ``emseat derive --json`` object).
 
@@ -139,11 +149,7 @@ def derivation_dict(d: Derivation) -> dict:
             "meets_specs": im.meets_specs,
             "surface": str(d.ismc.surface), "law": str(d.ismc.law),
         },
-        "current_law": {
-            "force": str(display_names(d.laws["sfc_derived"].force)),
-            "i_lower": "Min(i_max, delta_d*sqrt(F/K)) for F > 0, else 0",
-            "i_upper": "Min(i_max, delta_u*sqrt(-F/K)) for F < 0, else 0",
-        },
+        "current_law": _current_law_strings(d.laws["sfc_derived"]),
     }
 
 

@@ -79,3 +79,15 @@ def test_console_script_exit_status():
     assert proc.returncode == 2
     assert proc.stderr.strip().startswith("emseat derive: error: k_s = 0.0")
     assert proc.stdout == ""
+
+
+def test_current_law_strings_are_the_derived_ones(derive_json):
+    law = derive_json["current_law"]
+    F, K, i_max, dd = sp.symbols("F K i_max delta_d")
+    e = sp.sympify(law["i_lower"])
+    # Positive force: the lower magnet, δ_d √(F/K), limited to i_max.
+    val = e.subs({F: 300.0, K: 12.0, i_max: 5.0, dd: 0.2})
+    assert float(val) == pytest.approx(0.2 * (300.0 / 12.0) ** 0.5)
+    assert float(e.subs({F: -300.0, K: 12.0, i_max: 5.0, dd: 0.2})) == 0.0
+    assert float(sp.sympify(law["i_upper"]).subs({F: -1e6, K: 12.0, i_max: 5.0,
+                                                   sp.Symbol("delta_u"): 0.2})) == 5.0
