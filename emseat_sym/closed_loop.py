@@ -16,10 +16,18 @@ folded over N samples with ``mapaccum``.
 Plant and controller parameters are separate inputs with the same layout
 (:data:`PARAM_NAMES`), so a controller tuned for one occupant can drive a plant with
 another. This module and :mod:`casadi_bridge` are where SymPy becomes numbers.
+
+The CasADi graph evaluates each acceleration as (sum of forces) times the reciprocal of
+its mass, the reciprocal computed once per step, instead of the solved form's one
+division per term (25 per right-hand side, about 90 per step after CSE): divisions are
+the slowest operations on the step's critical path. The NumPy twin keeps the solved
+form, so the two paths also differ in how they group the arithmetic and agree only to
+rounding (about 1e-12 relative over a 30 s run).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -36,10 +44,13 @@ __all__ = [
     "PARAM_NAMES",
     "STATE_NAMES",
     "OUTPUT_NAMES",
+    "MAPACCUM_BASE",
     "param_vector",
     "initial_state",
     "ClosedLoop",
     "closed_loop",
+    "NumpyClosedLoop",
+    "numpy_closed_loop",
     "numpy_run",
 ]
 
@@ -55,6 +66,19 @@ OUTPUT_NAMES = STATE_NAMES + ("acc", "i_upper", "i_lower")
 
 N_STATE = len(STATE_NAMES)
 N_PARAM = len(PARAM_NAMES)
+
+MAPACCUM_BASE = 200
+"""Largest unrolled loop in :meth:`ClosedLoop.run` (CasADi's ``mapaccum`` option "base").
+
+CasADi builds the run as a tower of unrolled loops of at most this many steps, and every
+level of the tower copies the outputs it collects. With CasADi's default of 10 a 30 000
+step run has five levels; with 200 it has two, which took the compiled 30 s run from
+2.6 ms to 2.25 ms on the 2-core development machine, for C sources of about 170 kB
+(40 kB with base 10) that still compile in about a second.
+"""
+
+_MASSES = ("m_s", "m_c", "m_t")
+_SPRINGS_DAMPERS = ("k_s", "c_s", "k_c", "c_c", "k_t")
 
 
 def param_vector(params: Params) -> np.ndarray:
@@ -91,6 +115,42 @@ def _plant_exprs():
     return X, (i_u, i_l, z_r, d), rhs, g
 
 
+@lru_cache(maxsize=1)
+def _grouped_rhs():
+    """The plant's ẋ with each acceleration written (sum of forces) · (1/m).
+
+    Each spring and damper force is collected into one product, k (z_a − z_b), as the
+    physics writes it, rather than the solved form's k z_a − k z_b. Returns the
+    right-hand side and, per mass name, the symbol standing for its reciprocal. A row
+    that is not a sum of terms over a single mass stays as it is.
+    """
+    X, inputs, rhs, _ = _plant_exprs()
+    masses = [SYM[n] for n in _MASSES]
+    recip = {n: sp.Symbol(f"inv_{n}", positive=True) for n in _MASSES}
+    rows = list(rhs)
+    for k, row in enumerate(rows):
+        present = [m for m in masses if row.has(m)]
+        if len(present) != 1:
+            continue
+        m = present[0]
+        # Multiplying term by term cancels m in each term without expanding the gaps.
+        forces = sp.Add(*[term * m for term in sp.Add.make_args(row)])
+        if not forces.has(m):
+            forces = sp.collect(forces, [SYM[n] for n in _SPRINGS_DAMPERS])
+            rows[k] = forces * recip[m.name]
+    return X, inputs, sp.Matrix(rows), recip
+
+
+def _reciprocal(m):
+    """1/m as a node that CasADi keeps, so CSE evaluates it once per step.
+
+    CasADi rewrites ``x * (1/m)`` back into ``x / m``; ``2 / (2 m)`` is the same double
+    (doubling is exact and the division correctly rounded), and CasADi leaves the
+    product with it alone.
+    """
+    return 2.0 / (2.0 * m)
+
+
 @dataclass(frozen=True)
 class ClosedLoop:
     """CasADi functions of one controller's closed loop.
@@ -116,8 +176,14 @@ class ClosedLoop:
     step: casadi.Function
 
     def run(self, n_steps: int) -> casadi.Function:
-        """The whole run: ``(x0, W[2×N], p, pc) -> (X_next[7×N], Y[10×N])``."""
-        return self.step.mapaccum(f"{self.name}_run", int(n_steps), [0], [0])
+        """The whole run: ``(x0, W[2×N], p, pc) -> (X_next[7×N], Y[10×N])``.
+
+        ``p`` and ``pc`` are mapped inputs (12×N); a 12-vector is repeated over the
+        columns, by CasADi in a call with DMs or by :class:`~emseat_sym.codegen.ArrayCall`.
+        The loop is unrolled in blocks of :data:`MAPACCUM_BASE` steps.
+        """
+        return self.step.mapaccum(f"{self.name}_run", int(n_steps), [0], [0],
+                                  {"base": MAPACCUM_BASE})
 
 
 def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
@@ -132,14 +198,17 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
     cse : bool
         Let CasADi eliminate common subexpressions in the step.
     """
-    X6, (i_u, i_l, z_r, d), rhs, _ = _plant_exprs()
+    X6, (i_u, i_l, z_r, d), rhs, recip = _grouped_rhs()
     opts = {"cse": bool(cse)}
     x6 = casadi.SX.sym("x", 6)
     iu, il, zr, dd = (casadi.SX.sym(n) for n in ("i_upper", "i_lower", "z_r", "d"))
     p = casadi.SX.sym("p", N_PARAM)
+    p_parts = casadi.vertsplit(p)
     mapping = dict(zip(list(X6), casadi.vertsplit(x6)))
     mapping.update({i_u: iu, i_l: il, z_r: zr, d: dd})
-    mapping.update(dict(zip(_param_symbols(), casadi.vertsplit(p))))
+    mapping.update(dict(zip(_param_symbols(), p_parts)))
+    mapping.update({sym: _reciprocal(p_parts[PARAM_NAMES.index(n)])
+                    for n, sym in recip.items()})
     ode = casadi.Function(f"{law.name}_ode", [x6, iu, il, zr, dd, p],
                           [to_casadi(rhs, mapping)],
                           ["x", "i_upper", "i_lower", "z_r", "d", "p"], ["xdot"], opts)
@@ -172,6 +241,84 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
     return ClosedLoop(name=law.name, dt=float(dt), ode=ode, controller=controller, step=step)
 
 
+@dataclass(frozen=True)
+class NumpyClosedLoop:
+    """The closed loop of one law as plain Python callables over lambdified SymPy.
+
+    The independent path (no CasADi) that checks the generated code, and the model the
+    NumPy, SciPy and python-control engines of :mod:`emseat_sym.bench` run. It
+    evaluates the plant in the solved form of :func:`emseat_sym.model.plant_rhs`.
+
+    Attributes
+    ----------
+    name : str
+        The law's name.
+    dt : float
+        Step and sample period, s.
+    ode : callable
+        ``(x6, i_upper, i_lower, z_r, d, p) -> list of 6 float``: the plant's ẋ, with
+        ``p`` a sequence of floats in the :data:`PARAM_NAMES` layout.
+    controller : callable
+        ``([z_s, dz_s, z_c, dz_c, xi], pc) -> (i_upper, i_lower, xi_next)``.
+    """
+
+    name: str
+    dt: float
+    ode: Callable
+    controller: Callable
+
+    def step(self, x, z_r: float, d: float, p, pc) -> tuple[np.ndarray, np.ndarray]:
+        """One step from t_k: ``(x7_next, y10)`` exactly as :attr:`ClosedLoop.step`.
+
+        ``p`` and ``pc`` are sequences of floats (convert once, outside a loop).
+        """
+        x = np.asarray(x, dtype=float)
+        cu, cl, xi_next = self.controller([x[0], x[1], x[2], x[3], x[6]], pc)
+        xp = x[:6]
+        h2, h6 = self.dt / 2, self.dt / 6
+        a = np.array(self.ode(xp, cu, cl, z_r, d, p))
+        b = np.array(self.ode(xp + h2 * a, cu, cl, z_r, d, p))
+        c = np.array(self.ode(xp + h2 * b, cu, cl, z_r, d, p))
+        e = np.array(self.ode(xp + self.dt * c, cu, cl, z_r, d, p))
+        x_next = np.concatenate([xp + h6 * (a + 2 * b + 2 * c + e), [float(xi_next)]])
+        y = np.concatenate([x, [a[1], cu, cl]])
+        return x_next, y
+
+    def run(self, zr, d, p, pc=None, x0=None) -> np.ndarray:
+        """The whole run; see :func:`numpy_run`."""
+        zr = np.asarray(zr, dtype=float)
+        d = np.asarray(d, dtype=float)
+        p = [float(v) for v in p]
+        pc = p if pc is None else [float(v) for v in pc]
+        x = np.zeros(N_STATE) if x0 is None else np.array(x0, dtype=float)
+        n = zr.size
+        Y = np.empty((len(OUTPUT_NAMES), n))
+        for k in range(n):
+            x, Y[:, k] = self.step(x, zr[k], d[k], p, pc)
+        return Y
+
+
+def numpy_closed_loop(law: ControllerLaw, dt: float) -> NumpyClosedLoop:
+    """Lambdify the plant and the sampled law of ``law`` for a step of ``dt`` (s).
+
+    Examples
+    --------
+    >>> from emseat_sym.design import passive_law
+    >>> nl = numpy_closed_loop(passive_law(), 1e-3)
+    >>> x_next, y = nl.step(initial_state(), 0.0, 0.0, list(param_vector(Params())),
+    ...                     list(param_vector(Params())))
+    >>> x_next.shape, y.shape
+    ((7,), (10,))
+    """
+    X6, (i_u, i_l, z_r, dsym), rhs, _ = _plant_exprs()
+    psyms = _param_symbols()
+    ode = sp.lambdify([list(X6), i_u, i_l, z_r, dsym, psyms], list(rhs), "math")
+    ins = [SYM["x1"], SYM["x2"], SYM["z_c"], SYM["dz_c"], XI]
+    outs = [sp.sympify(e).subs(TS, dt) for e in (law.i_upper, law.i_lower, law.xi_next)]
+    ctrl = sp.lambdify([ins, psyms], outs, "math")
+    return NumpyClosedLoop(name=law.name, dt=float(dt), ode=ode, controller=ctrl)
+
+
 def numpy_run(law: ControllerLaw, dt: float, zr, d, p, pc=None, x0=None) -> np.ndarray:
     """The same closed loop as a plain NumPy RK4 loop over lambdified SymPy expressions.
 
@@ -194,28 +341,4 @@ def numpy_run(law: ControllerLaw, dt: float, zr, d, p, pc=None, x0=None) -> np.n
     numpy.ndarray
         Y, shape (10, N): rows as in :data:`OUTPUT_NAMES`.
     """
-    X6, (i_u, i_l, z_r, dsym), rhs, _ = _plant_exprs()
-    psyms = _param_symbols()
-    ode = sp.lambdify([list(X6), i_u, i_l, z_r, dsym, psyms], list(rhs), "math")
-    ins = [SYM["x1"], SYM["x2"], SYM["z_c"], SYM["dz_c"], XI]
-    outs = [sp.sympify(e).subs(TS, dt) for e in (law.i_upper, law.i_lower, law.xi_next)]
-    ctrl = sp.lambdify([ins, psyms], outs, "math")
-    zr = np.asarray(zr, dtype=float)
-    d = np.asarray(d, dtype=float)
-    p = [float(v) for v in p]
-    pc = p if pc is None else [float(v) for v in pc]
-    x = np.zeros(N_STATE) if x0 is None else np.array(x0, dtype=float)
-    n = zr.size
-    Y = np.empty((len(OUTPUT_NAMES), n))
-    h2, h6 = dt / 2, dt / 6
-    for k in range(n):
-        cu, cl, xi_next = ctrl([x[0], x[1], x[2], x[3], x[6]], pc)
-        xp = x[:6]
-        a = np.array(ode(xp, cu, cl, zr[k], d[k], p))
-        b = np.array(ode(xp + h2 * a, cu, cl, zr[k], d[k], p))
-        c = np.array(ode(xp + h2 * b, cu, cl, zr[k], d[k], p))
-        e = np.array(ode(xp + dt * c, cu, cl, zr[k], d[k], p))
-        Y[:N_STATE, k] = x
-        Y[N_STATE:, k] = (a[1], cu, cl)
-        x = np.concatenate([xp + h6 * (a + 2 * b + 2 * c + e), [float(xi_next)]])
-    return Y
+    return numpy_closed_loop(law, dt).run(zr, d, p, pc, x0)

@@ -1,0 +1,191 @@
+"""The benchmark's behaviour on a tiny scenario: shape, agreement, validation, CLI.
+
+Nothing here asserts a timing; the figures belong to ``emseat bench`` on a quiet machine.
+"""
+
+import contextlib
+import io
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from emseat_sym import bench
+from emseat_sym.bench import (AGREEMENT_TOL, BATCH_OUTPUTS, ENGINES, FIXED_STEP_ENGINES,
+                              bench_text, parse_engines, run_bench, summary_function)
+from emseat_sym.cli import main
+from emseat_sym.closed_loop import OUTPUT_NAMES, closed_loop, initial_state, param_vector
+from emseat_sym.codegen import ArrayCall, find_compiler
+from emseat_sym.errors import CodegenError, ParameterError
+from emseat_sym.params import Params
+
+needs_cc = pytest.mark.skipif(find_compiler() is None, reason="no C compiler")
+TINY = Params().with_overrides({"t_end": 0.2})
+
+
+@pytest.fixture(scope="module")
+def result():
+    return run_bench(TINY, repeat=1, batch=4)
+
+
+@needs_cc
+def test_result_has_the_issue_shape(result):
+    assert set(result) >= {"engines", "batch", "machine"}
+    assert list(result["engines"]) == list(ENGINES)
+    for name, e in result["engines"].items():
+        assert {"median_s", "ratio_to_c", "max_dev"} <= set(e), name
+        assert e["median_s"] > 0 and e["ratio_to_c"] > 0
+    assert result["engines"]["c"]["ratio_to_c"] == 1.0
+    assert result["engines"]["c"]["max_dev"] == 0.0
+    b = result["batch"]
+    assert {"runs", "seconds", "runs_per_s", "threads"} <= set(b)
+    assert b["runs"] == 4 and b["threads"] >= 1 and b["runs_per_s"] > 0
+    assert {"cpu", "cores", "python", "casadi", "numpy", "compiler_version", "cflags",
+            "cse"} <= set(result["machine"])
+    assert result["scenario"]["n_steps"] == 200
+    json.loads(json.dumps(result, allow_nan=False))  # strict JSON: no NaN or inf
+
+
+@needs_cc
+def test_fixed_step_engines_agree_with_c(result):
+    for name in FIXED_STEP_ENGINES:
+        e = result["engines"][name]
+        assert e["max_dev"] is not None and e["max_dev"] <= AGREEMENT_TOL, name
+        assert e["agrees"] is True
+    adaptive = result["engines"]["scipy_rk45"]
+    assert adaptive["agrees"] is None and adaptive["max_dev"] < 1e-3
+
+
+@needs_cc
+def test_batch_runs_are_the_single_runs_reduced(result):
+    b = result["batch"]
+    assert b["returns"] == list(BATCH_OUTPUTS)
+    assert b["check_max_dev"] <= 1e-12
+    assert b["contacts"] == 0 and 0 < b["min_gap_m"] < TINY.magnet.gap_total
+    assert 0 < b["acc_rms_m_s2"]["min"] < b["acc_rms_m_s2"]["max"]  # masses differ
+
+
+@needs_cc
+def test_summary_function_matches_the_full_trace(derivation):
+    """Every statistic of the fold equals the one computed from the 10×N trace."""
+    n = 300
+    cl = closed_loop(derivation.laws["ismc"], TINY.sim.dt)
+    rng = np.random.default_rng(5)
+    zr = np.cumsum(rng.normal(0.0, 2e-4, n))
+    p = param_vector(TINY)
+    p[0] = 100.0
+    stats = np.array(summary_function(cl, n)(zr[None, :], p)).ravel()
+    _, Y = ArrayCall(cl.run(n))(initial_state(), np.vstack([zr, np.zeros(n)]), p, p)
+    d_up = TINY.magnet.z0 + Y[OUTPUT_NAMES.index("z_c")] - Y[0]
+    rms = lambda row: math.sqrt(np.mean(Y[OUTPUT_NAMES.index(row)] ** 2))  # noqa: E731
+    expected = [rms("acc"), np.min(np.minimum(d_up, TINY.magnet.gap_total - d_up)),
+                rms("i_upper"), rms("i_lower")]
+    np.testing.assert_allclose(stats, expected, rtol=1e-12, atol=1e-15)
+
+
+@needs_cc
+def test_text_names_every_engine_and_target(result):
+    text = bench_text(result)
+    for name in ENGINES:
+        assert name in text
+    assert "runs/s" in text and "target" in text
+
+
+def test_engine_selection():
+    assert parse_engines(None) == tuple(ENGINES)
+    assert parse_engines("numpy_rk4,casadi_vm") == ("c", "casadi_vm", "numpy_rk4")
+    assert parse_engines(["c"]) == ("c",)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"engines": "c,nope"}, r"'nope' is not allowed; choose from c, c_ctypes"),
+    ({"engines": " , "}, "names no engine"),
+    ({"repeat": 0}, "repeat = 0 is out of range"),
+    ({"batch": 0}, "batch = 0 is out of range"),
+    ({"repeat": 2.5}, "repeat = 2.5 is not an integer"),
+    ({"batch": True}, "batch = True is not an integer"),
+])
+def test_bad_arguments_raise_before_any_work(kwargs, match, monkeypatch):
+    monkeypatch.setattr(bench, "derive", lambda *a: pytest.fail("derived before checking"))
+    with pytest.raises(ParameterError, match=match):
+        run_bench(TINY, **kwargs)
+
+
+@needs_cc
+def test_cli_prints_valid_json():
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        status = main(["bench", "--set", "t_end=0.2", "--repeat", "1", "--batch", "4",
+                       "--json"])
+    assert status == 0
+    data = json.loads(out.getvalue())
+    assert set(data["engines"]) == set(ENGINES)
+    assert data["batch"]["runs"] == 4
+
+
+def test_cli_unknown_engine_is_one_line_and_exit_2():
+    proc = subprocess.run([sys.executable, "-m", "emseat_sym.cli", "bench", "--engines", "nope"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert proc.stdout == ""
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "nope" in lines[0] and "python_control" in lines[0]
+
+
+# --------------------------------------------------------------------------- ArrayCall
+def _mapped_affine():
+    import casadi
+    x, p = casadi.SX.sym("x", 2), casadi.SX.sym("p", 3)
+    f = casadi.Function("affine", [x, p], [p[0] * x + p[1:], casadi.sum1(x) * p[2]])
+    return f.map(5)
+
+
+def test_array_call_matches_a_dm_call():
+    F = _mapped_affine()
+    call = ArrayCall(F)
+    X = np.arange(10.0).reshape(2, 5)
+    for p in ([2.0, 1.0, -1.0], np.array([[3.0], [0.5], [2.0]]), np.arange(15.0).reshape(3, 5)):
+        got = call(X, p)
+        want = [np.array(o) for o in F(X, np.asarray(p))]
+        for g, w in zip(got, want):
+            assert g.shape == w.shape
+            np.testing.assert_array_equal(g, w)
+
+
+def test_array_call_rewrites_a_repeated_column_only_when_it_changes():
+    F = _mapped_affine()
+    call = ArrayCall(F)
+    X = np.ones((2, 5))
+    first = call(X, [1.0, 0.0, 0.0])[0]
+    second = call(X, [2.0, 0.0, 0.0])[0]          # changed vector: must be written
+    np.testing.assert_array_equal(second, 2 * first)
+    call.inputs[1][0, 2] = 7.0                      # direct write: the cache is dropped
+    np.testing.assert_array_equal(call(X, [2.0, 0.0, 0.0])[0], second)
+    assert not np.signbit(call(X, [1.0, 0.0, 0.0])[1]).any()
+    negative_zero = call(X, [1.0, 0.0, -0.0])[1]    # equal values, other bits: written
+    assert np.signbit(negative_zero).all()
+
+
+def test_array_call_outputs_are_fresh_unless_asked():
+    call = ArrayCall(_mapped_affine())
+    a = call(np.ones((2, 5)), [1.0, 0.0, 0.0])[0]
+    b = call(np.ones((2, 5)), [3.0, 0.0, 0.0])[0]
+    assert a[0, 0] == 1.0 and b[0, 0] == 3.0
+    view = call(np.ones((2, 5)), [4.0, 0.0, 0.0], copy=False)[0]
+    assert view is call.outputs[0]
+
+
+def test_array_call_rejects_bad_shapes_and_sparse_functions():
+    import casadi
+    call = ArrayCall(_mapped_affine())
+    with pytest.raises(ParameterError, match=r"input 'i1' of .* is 3x5; got an array of "
+                                             r"shape \(4,\)"):
+        call(np.ones((2, 5)), np.ones(4))
+    with pytest.raises(ParameterError, match="takes 2 inputs, got 1"):
+        call(np.ones((2, 5)))
+    x = casadi.SX.sym("x", 2)
+    with pytest.raises(CodegenError, match="dense"):
+        ArrayCall(casadi.Function("diag", [x], [casadi.diag(x)]))
