@@ -50,7 +50,7 @@ def _cmd_reproduce(args) -> int:
 
 
 def _cmd_codegen(args) -> int:
-    from .codegen import write_generated
+    from .embed import write_generated
     files = write_generated(args.out, _params(args))
     for f in files:
         print(f)
@@ -60,7 +60,7 @@ def _cmd_codegen(args) -> int:
 def _cmd_bench(args) -> int:
     from .bench import run_bench, bench_text
     result = run_bench(_params(args), repeat=args.repeat, batch=args.batch,
-                       engines=args.engines)
+                       engines=args.engines, progress=not args.quiet)
     print(json.dumps(result, indent=2) if args.json else bench_text(result))
     return 0
 
@@ -99,6 +99,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--batch", type=int, default=1000, help="runs in the batch (default 1000)")
     p.add_argument("--engines", default=None,
                    help="comma-separated subset of engines (default: all)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=_cmd_bench)
     return parser
 
