@@ -24,7 +24,7 @@ from typing import Callable, Mapping
 import numpy as np
 
 from .closed_loop import OUTPUT_NAMES, closed_loop, initial_state, param_vector
-from .codegen import build_function
+from .codegen import ArrayCall, build_function
 from .errors import ContactError, ParameterError
 from .params import Params
 from .pipeline import Derivation, derivation_dict, derive
@@ -210,11 +210,12 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
         fn = closed_loop(d.laws[name], params.sim.dt).run(params.n_steps)
         if engine == "c":
             built = build_function(fn, cache_dir=cache_dir)
-            fns[name] = built.function
+            # NumPy buffers straight into the function: no DM conversion of 30 000 columns.
+            fns[name] = built.array_call()
             builds[name] = {"engine": built.engine, "source_sha256": built.source_sha256,
                             "so_path": None if built.so_path is None else str(built.so_path)}
         else:
-            fns[name] = fn
+            fns[name] = ArrayCall(fn)
             builds[name] = {"engine": "casadi_vm", "source_sha256": None, "so_path": None}
     engines = {b["engine"] for b in builds.values()}
     eng = "c" if engines == {"c"} else "casadi_vm"
