@@ -644,12 +644,12 @@ def notebook_03() -> nbformat.NotebookNode:
         """),
         _code(r'''
         %matplotlib inline
-        import tempfile
 
         from IPython.display import Markdown, display
 
         from emseat_sym.closed_loop import OUTPUT_NAMES, closed_loop
-        from emseat_sym.codegen import build_function, default_cache_dir, find_compiler, generate_c
+        from emseat_sym.codegen import build_function, default_cache_dir, find_compiler
+        from emseat_sym.embed import controller_source
         from emseat_sym.params import Params
         from emseat_sym.pipeline import derive
         from emseat_sym.plots import study_figures
@@ -698,16 +698,17 @@ def notebook_03() -> nbformat.NotebookNode:
         print("SHA-256 of the generated C:", built.source_sha256)
         '''),
         _md(r"""
-        The controller alone can be emitted as standalone C too, for embedding: plain
-        C99 that allocates nothing and needs only `math.h`. Its header declares the
-        function and CasADi's small query API around it:
+        The controller alone is also printed as standalone C for a microcontroller
+        (`emseat codegen`, module `embed`): SymPy's C printer writes the same current
+        laws as plain C99 with every parameter and gain in one documented struct; it
+        allocates nothing and needs only `math.h`. The public part of its header:
         """),
         _code(r'''
-        with tempfile.TemporaryDirectory() as tmp:
-            src = generate_c(loop.controller, "ismc_controller", tmp)
-            print(src.h_path.read_text())
-            print(f"{src.c_path.name}: {len(src.c_path.read_text().splitlines())} lines, "
-                  f"SHA-256 {src.sha256}")
+        sources = controller_source(d)
+        header = sources["emseat_controller.h"]
+        print("\n".join(line for line in header.splitlines()
+                        if line.startswith(("double ", "emseat_params_t ", "typedef"))))
+        print(f"emseat_controller.c: {len(sources['emseat_controller.c'].splitlines())} lines")
         '''),
         _md(r"""
         ## 2. The study: eight runs
