@@ -114,7 +114,9 @@ def derivation_dict(d: Derivation) -> dict:
             "peak_time_analytic": _finite_or_none(chk.step.peak_time_analytic),
             "place_k": list(chk.place_k), "acker_k": list(chk.acker_k),
             "gains_agree": chk.gains_agree,
+            "static_gain": chk.step.static_gain,
             "meets_overshoot": chk.meets_overshoot, "meets_peak_time": chk.meets_peak_time,
+            "meets_static_error": chk.meets_static_error,
             "meets_specs": chk.meets_specs,
         })
     im = rep.ismc
@@ -145,7 +147,9 @@ def derivation_dict(d: Derivation) -> dict:
             "overshoot": im.step.overshoot, "peak_time": im.step.peak_time,
             "overshoot_analytic": im.step.overshoot_analytic,
             "peak_time_analytic": _finite_or_none(im.step.peak_time_analytic),
+            "static_gain": im.step.static_gain,
             "meets_overshoot": im.meets_overshoot, "meets_peak_time": im.meets_peak_time,
+            "meets_static_error": im.meets_static_error,
             "meets_specs": im.meets_specs,
             "surface": str(d.ismc.surface), "law": str(d.ismc.law),
         },
@@ -194,7 +198,8 @@ def derivation_text(d: Derivation) -> str:
             f"  {ds['name']:8s} k = [{ds['k'][0]:.6g}, {ds['k'][1]:.6g}], L = {ds['L']:.6g}, "
             f"poles {poles}, zeta = {ds['zeta']:.4f}, wn = {ds['wn']:.4f}",
             f"           overshoot {100 * ds['overshoot']:.3f} % ({_yes(ds['meets_overshoot'])}),"
-            f" peak time {ds['peak_time']:.4f} s ({_yes(ds['meets_peak_time'])}); "
+            f" peak time {ds['peak_time']:.4f} s ({_yes(ds['meets_peak_time'])}), "
+            f"static gain {ds['static_gain']:.6g} ({_yes(ds['meets_static_error'])}); "
             f"place/acker agree: {ds['gains_agree']}",
         ]
     im = j["ismc"]
@@ -207,7 +212,8 @@ def derivation_text(d: Derivation) -> str:
         "  closed-loop poles (linear part): "
         + ", ".join(f"{re:.4g}{imag:+.4g}j" for re, imag in im["closed_loop_poles"]),
         f"  overshoot {100 * im['overshoot']:.3f} % ({_yes(im['meets_overshoot'])}), "
-        f"peak time {im['peak_time']:.4f} s ({_yes(im['meets_peak_time'])})",
+        f"peak time {im['peak_time']:.4f} s ({_yes(im['meets_peak_time'])}), "
+        f"static gain {im['static_gain']:.6g} ({_yes(im['meets_static_error'])})",
         "",
         f"Current law (Eq. 27): F = {j['current_law']['force']}",
         f"  {j['current_law']['i_lower']};  {j['current_law']['i_upper']}",

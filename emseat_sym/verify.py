@@ -60,6 +60,9 @@ class StepMetrics:
     """Overshoot (fraction) and peak time (s), from ``step_info`` and analytically.
 
     ``peak_time_analytic`` is ``inf`` for a loop that does not overshoot (ζ ≥ 1).
+    ``static_gain`` is the loop's DC gain y(∞)/y_d: spec (3), zero static error, asks
+    for 1 (Eq. 33). ``step_info`` measures overshoot against the final value, so the
+    static gain is judged on its own.
     """
 
     overshoot: float
@@ -67,6 +70,7 @@ class StepMetrics:
     overshoot_analytic: float
     peak_time_analytic: float
     grid_step: float
+    static_gain: float
 
 
 def analytic_step_metrics(zeta: float, wn: float) -> tuple[float, float]:
@@ -86,14 +90,20 @@ def step_metrics(sys: control.StateSpace, zeta: float, wn: float) -> StepMetrics
     return StepMetrics(overshoot=float(info["Overshoot"]) / 100.0,
                        peak_time=float(info["PeakTime"]),
                        overshoot_analytic=os_a, peak_time_analytic=tp_a,
-                       grid_step=float(t[1] - t[0]))
+                       grid_step=float(t[1] - t[0]),
+                       static_gain=float(np.real(control.dcgain(sys))))
 
 
-def _judge(step: StepMetrics, specs: Specs) -> tuple[bool, bool]:
+STATIC_GAIN_TOL = 1e-9
+"""Largest |G(0) − 1| accepted as zero static error."""
+
+
+def _judge(step: StepMetrics, specs: Specs) -> tuple[bool, bool, bool]:
     # A loop with no overshoot has no peak: its peak-time spec is not met.
     meets_os = step.overshoot <= specs.overshoot_max
     meets_tp = math.isfinite(step.peak_time_analytic) and step.peak_time <= specs.peak_time_max
-    return meets_os, meets_tp
+    meets_se = math.isfinite(step.static_gain) and abs(step.static_gain - 1) <= STATIC_GAIN_TOL
+    return meets_os, meets_tp, meets_se
 
 
 @dataclass(frozen=True)
@@ -114,7 +124,8 @@ class DesignCheck:
     gains_agree : bool
         ``k`` matches both to 1e-9 relative.
     step : StepMetrics
-    meets_overshoot, meets_peak_time, meets_specs : bool
+    meets_overshoot, meets_peak_time, meets_static_error, meets_specs : bool
+        ``meets_specs`` needs all three (Sec. 3.1: σ ≤ 3 %, t_p ≤ 0.15 s, e_p = 0).
     """
 
     name: str
@@ -129,6 +140,7 @@ class DesignCheck:
     step: StepMetrics
     meets_overshoot: bool
     meets_peak_time: bool
+    meets_static_error: bool
     meets_specs: bool
 
 
@@ -150,11 +162,11 @@ def check_design(design: StateFeedbackDesign, specs: Specs) -> DesignCheck:
     sys = control.ss(_np(Acl), _np(Bcl), _np(Ccl), 0.0)
     zeta, wn = float(design.zeta), float(design.wn)
     step = step_metrics(sys, zeta, wn)
-    meets_os, meets_tp = _judge(step, specs)
+    meets_os, meets_tp, meets_se = _judge(step, specs)
     return DesignCheck(name=design.name, zeta=zeta, wn=wn, poles=tuple(poles), k=k,
                        L=float(design.L), place_k=place_k, acker_k=acker_k, gains_agree=agree,
                        step=step, meets_overshoot=meets_os, meets_peak_time=meets_tp,
-                       meets_specs=meets_os and meets_tp)
+                       meets_static_error=meets_se, meets_specs=meets_os and meets_tp and meets_se)
 
 
 @dataclass(frozen=True)
@@ -171,7 +183,7 @@ class IsmcCheck:
     zeta, wn : float
         Of the sliding poles.
     step : StepMetrics
-    meets_overshoot, meets_peak_time, meets_specs : bool
+    meets_overshoot, meets_peak_time, meets_static_error, meets_specs : bool
     """
 
     poles: tuple
@@ -185,6 +197,7 @@ class IsmcCheck:
     step: StepMetrics
     meets_overshoot: bool
     meets_peak_time: bool
+    meets_static_error: bool
     meets_specs: bool
 
 
@@ -195,13 +208,16 @@ def check_ismc(design: IsmcDesign, specs: Specs) -> IsmcCheck:
     cl_poles = tuple(sorted((complex(p) for p in control.poles(sys)),
                             key=lambda p: (p.real, p.imag)))
     zeta, wn = (float(q) for q in zeta_wn_from_poles(design.poles))
-    step = step_metrics(sys, zeta, wn)
-    meets_os, meets_tp = _judge(step, specs)
+    # The reaching-law mode (pole −λ) cannot be excited from y_d; dropping it keeps the
+    # step analysis defined for λ = 0, where that pole sits at the origin.
+    step = step_metrics(control.tf(sys).minreal(), zeta, wn)
+    meets_os, meets_tp, meets_se = _judge(step, specs)
     return IsmcCheck(poles=tuple(_complex(p) for p in design.poles), c0=float(design.c0),
                      c1=float(design.c1), epsilon=float(design.epsilon), lam=float(design.lam),
                      closed_loop_poles=cl_poles, zeta=zeta, wn=wn, step=step,
                      meets_overshoot=meets_os, meets_peak_time=meets_tp,
-                     meets_specs=meets_os and meets_tp)
+                     meets_static_error=meets_se,
+                     meets_specs=meets_os and meets_tp and meets_se)
 
 
 @dataclass(frozen=True)

@@ -61,3 +61,24 @@ def test_repeated_poles_use_acker():
     chk = check_design(state_feedback(1.0, 20), Specs(0.03, 0.15))
     assert chk.gains_agree and chk.place_k == chk.acker_k
     assert chk.k == pytest.approx((400.0, 40.0))
+
+
+def test_static_error_is_judged():
+    """Spec (3), e_p = 0, needs L = k1 (Eq. 33): a wrong prefilter must fail."""
+    from emseat_sym.design import state_feedback_from_gains
+    good = check_design(state_feedback_from_gains(1600, 60, 1600), Specs(0.03, 0.15))
+    bad = check_design(state_feedback_from_gains(1600, 60, 800), Specs(0.03, 0.15))
+    assert good.meets_specs and good.step.static_gain == pytest.approx(1.0, abs=1e-12)
+    assert bad.step.static_gain == pytest.approx(0.5, abs=1e-12)
+    assert bad.meets_overshoot and bad.meets_peak_time and not bad.meets_static_error
+    assert not bad.meets_specs
+
+
+def test_ismc_without_proportional_reaching_term():
+    """λ = 0 puts the reaching-law pole at the origin; it is not excited by y_d."""
+    from emseat_sym.design import ismc
+    from emseat_sym.verify import check_ismc
+    chk = check_ismc(ismc((-40 + 20j, -40 - 20j), 1e-4, 0.0), Specs(0.03, 0.15))
+    assert min(abs(p) for p in chk.closed_loop_poles) == pytest.approx(0.0, abs=1e-9)
+    assert chk.step.static_gain == pytest.approx(1.0, abs=1e-9) and chk.meets_static_error
+    assert chk.step.peak_time == pytest.approx(math.pi / 20, rel=1e-4)
