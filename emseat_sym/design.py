@@ -174,6 +174,9 @@ def second_order_poles(zeta, wn):
 def zeta_wn_from_poles(poles):
     """ζ and ωn of a stable second-order pole pair (via s² + 2ζωn s + ωn²)."""
     a1, a0 = _monic_coefficients(poles)
+    if not (a0 > 0 and a1 > 0):
+        raise SpecError(f"poles {[complex(p) for p in poles]} are not a stable pair; "
+                        "allowed: both in the open left half-plane")
     wn = sp.sqrt(a0)
     return sp.simplify(a1 / (2 * wn)), sp.simplify(wn)
 
@@ -454,8 +457,3 @@ def passive_law() -> ControllerLaw:
     zero = sp.Integer(0)
     return ControllerLaw(name="passive", v=zero, force=zero, i_upper=zero, i_lower=zero,
                          xi_next=XI, ratio=zero)
-
-
-def law_strings(law: ControllerLaw) -> dict:
-    """Printable forms of a law (δ(x1) shown as ``delta``)."""
-    return {k: str(display_names(getattr(law, k))) for k in ("v", "force", "i_upper", "i_lower")}

@@ -205,8 +205,11 @@ class Control(_Group):
     peak_time_max: float = _pos(0.15, "s", "largest peak time (Eq. 28)")
     zeta: float = _pos(0.75, "1", "chosen damping ratio (Sec. 3.1)")
     wn: float = _pos(40.0, "rad/s", "chosen natural frequency (Sec. 3.1)")
-    paper_k1: float = _num(1206.25, "1/s^2", "state-feedback gain k1 printed in Eq. 34")
-    paper_k2: float = _num(60.0, "1/s", "state-feedback gain k2 printed in Eq. 34")
+    # Positive k1, k2 keep the printed loop s² + k2 s + k1 stable, which its check assumes.
+    paper_k1: float = _num(1206.25, "1/s^2", "state-feedback gain k1 printed in Eq. 34",
+                           lo=0.0, lo_open=True)
+    paper_k2: float = _num(60.0, "1/s", "state-feedback gain k2 printed in Eq. 34",
+                           lo=0.0, lo_open=True)
     paper_L: float = _num(1206.25, "1/s^2", "prefilter L printed in Eq. 33–34")
     ismc_pole_re: float = _num(-40.0, "1/s", "real part of the sliding-surface poles (Eq. 43)",
                                hi=0.0, hi_open=True)
@@ -345,8 +348,11 @@ class Params:
             data = tomllib.loads(path.read_text(encoding="utf-8"))
         except FileNotFoundError:
             raise ParameterError(f"config file {str(path)!r} does not exist") from None
-        except tomllib.TOMLDecodeError as exc:
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
             raise ParameterError(f"config file {str(path)!r} is not valid TOML: {exc}") from None
+        except OSError as exc:
+            raise ParameterError(f"config file {str(path)!r} cannot be read: "
+                                 f"{exc.strerror or exc}") from None
         return cls().with_overrides(data)
 
     def to_dict(self) -> dict[str, dict[str, Any]]:

@@ -42,6 +42,7 @@ __all__ = [
     "run_study",
     "study_results",
     "study_traces",
+    "check_measurable",
     "reproduce",
 ]
 
@@ -53,13 +54,18 @@ def disturbance_signal(params: Params, t: np.ndarray) -> np.ndarray:
     """The pulse force on the seat at times ``t`` (s), N, positive downward (Sec. 4.2).
 
     Amplitude ``d_amp`` during the first ``d_width`` of every ``d_period``, from
-    ``d_delay`` on, zero otherwise.
+    ``d_delay`` on, zero otherwise; ``t`` lies on the step grid k·dt and the edges are
+    rounded to whole steps.
     """
     dp = params.disturbance
-    t = np.asarray(t, dtype=float)
-    phase = np.mod(t - dp.d_delay, dp.d_period)
-    # Round the phase to the step so that 0.75 s of a 5 s period is 750 samples, not 751.
-    on = (t >= dp.d_delay - 1e-12) & (phase < dp.d_width * dp.d_period - 1e-9)
+    dt = params.sim.dt
+    # Whole samples, so that floating-point remainders cannot move an edge by a step:
+    # 0.75 s of a 5 s period is exactly 750 samples at 1 ms.
+    k = np.rint(np.asarray(t, dtype=float) / dt).astype(np.int64)
+    k_delay = int(round(dp.d_delay / dt))
+    k_period = max(1, int(round(dp.d_period / dt)))
+    k_width = int(round(dp.d_width * dp.d_period / dt))
+    on = (k >= k_delay) & (np.mod(k - k_delay, k_period) < k_width)
     return np.where(on, dp.d_amp, 0.0)
 
 
@@ -328,6 +334,23 @@ def study_traces(study: Study) -> dict:
     return out
 
 
+def check_measurable(params: Params) -> None:
+    """Raise ParameterError unless a run can carry every ISO 2631-1 measure.
+
+    The Wk weighting needs a sample rate well above its 100 Hz band limit, and MTVV a
+    record of at least its 1 s window.
+    """
+    from .metrics import WK_FS_MIN
+    dt, t_end = params.sim.dt, params.sim.t_end
+    if 1.0 / dt <= WK_FS_MIN:
+        raise ParameterError(
+            f"dt = {dt!r} s samples at {1 / dt:g} Hz, too slow for the ISO 2631-1 Wk "
+            f"weighting; allowed (0, {1 / WK_FS_MIN:g}) s")
+    if params.n_steps * dt < 1.0:
+        raise ParameterError(
+            f"t_end = {t_end!r} s is shorter than the 1 s MTVV window; allowed [1, inf) s")
+
+
 def _save_npz_atomic(path: Path, arrays: Mapping[str, np.ndarray]) -> None:
     import os
     import tempfile
@@ -356,13 +379,20 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     from .plots import save_figures, study_figures
     from .report import write_report_md, write_results_json
     params = Params() if params is None else params
+    check_measurable(params)
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise ParameterError(f"--out {str(out)!r} exists and is not a folder")
     study = run_study(params, progress=progress, engine=engine, cache_dir=cache_dir)
     results = study_results(study)
     traces = study_traces(study)
     _say(progress, "measuring and drawing ...")
     figs = study_figures(traces, ratio=params.control.ratio, i_max=params.magnet.i_max)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ParameterError(f"--out {str(out)!r} cannot be created: "
+                             f"{exc.strerror or exc}") from None
     write_results_json(out / "results.json", results)
     _save_npz_atomic(out / "traces.npz", traces)
     files = save_figures(figs, out)

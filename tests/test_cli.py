@@ -66,6 +66,9 @@ def test_derive_text_report(capsys):
     (["derive", "--set", "zeta"], "must have the form name=value"),
     (["derive", "--set", "overshoot_max=1.5"], "overshoot_max"),
     (["derive", "--config", "/nonexistent/c.toml"], "does not exist"),
+    (["derive", "--config", "/"], "cannot be read"),
+    (["derive", "--set", "paper_k1=0"], "paper_k1 = 0.0"),
+    (["derive", "--set", "paper_k2=-60"], "paper_k2 = -60.0"),
 ])
 def test_bad_input_is_one_line_and_exit_2(capsys, argv, needle):
     assert main(argv) == 2

@@ -151,3 +151,8 @@ def test_ismc_integral_update(derivation):
     assert sp.simplify(law.xi_next - (XI + TS * (S["x1"] - S["z_c"] / 2))) == 0
     assert derivation.laws["sfc"].xi_next == XI
     assert derivation.laws["passive"].i_upper == 0
+
+
+def test_unstable_pair_has_no_damping_ratio():
+    with pytest.raises(SpecError, match="stable pair"):
+        zeta_wn_from_poles((1, 2))

@@ -21,6 +21,16 @@ def test_disturbance_is_the_papers_pulse():
     assert np.count_nonzero(d) == 6 * 750          # 15 % of each 5 s period, six periods
 
 
+@pytest.mark.parametrize("period, delay, width", [
+    (0.3, 0.0, 0.15), (0.7, 0.05, 0.2), (0.9, 0.0, 0.5), (1.1, 0.013, 0.15), (2.3, 0.1, 0.15)])
+def test_disturbance_edges_fall_on_whole_steps(period, delay, width):
+    p = Params().with_overrides({"d_period": period, "d_delay": delay, "d_width": width})
+    k = np.arange(p.n_steps)
+    kd, kp, kw = round(delay / 1e-3), round(period / 1e-3), round(width * period / 1e-3)
+    expected = np.where((k >= kd) & ((k - kd) % kp < kw), 800.0, 0.0)
+    assert np.array_equal(disturbance_signal(p, k * p.sim.dt), expected)
+
+
 def test_contact_stops_the_run_with_time_and_gap():
     p = Params().with_overrides({"d_amp": 9000.0, "t_end": 1.0})
     sim = build_simulator(p, runs=("passive",), engine="casadi_vm")
@@ -72,6 +82,11 @@ def test_study_matches_the_papers_findings(paper_study):
     assert abs(sfc["disturbed"]["err_mean"]) > 10 * abs(ism["disturbed"]["err_mean"])
     assert ism["disturbed"]["acc_rms"] < sfc["disturbed"]["acc_rms"]
     assert runs["passive"]["clean"]["acc_reduction_pct"] == 0.0
+    # This run's numbers (ISO road, seed 0), pinned: a change in the model, the road or
+    # the laws moves them by far more than 0.1 %.
+    pinned = {"passive": 1.2778, "sfc": 0.31798, "sfc_derived": 0.37220, "ismc": 0.35728}
+    for run, value in pinned.items():
+        assert runs[run]["clean"]["acc_rms"] == pytest.approx(value, rel=1e-3)
     # Isolating the seat from half the body motion costs armature travel: more stroke
     # than the stiff passive seat, still well inside the 0.2 m gaps.
     assert 0 < runs["passive"]["clean"]["stroke_max"] < runs["ismc"]["clean"]["stroke_max"] < 0.1
@@ -125,6 +140,8 @@ def test_reproduce_writes_every_file(tmp_path, capsys):
 @pytest.mark.parametrize("argv, needle", [
     (["--set", "d_amp=9000", "--set", "t_end=1"], "armature reached the lower magnet"),
     (["--set", "t_end=-1"], "t_end"),
+    (["--set", "t_end=0.5"], "t_end = 0.5 s is shorter than the 1 s MTVV window"),
+    (["--set", "dt=0.005"], "too slow for the ISO 2631-1 Wk weighting"),
     (["--seed", "-3"], "seed"),
 ])
 def test_reproduce_bad_input_writes_nothing(tmp_path, capsys, argv, needle):
@@ -133,3 +150,11 @@ def test_reproduce_bad_input_writes_nothing(tmp_path, capsys, argv, needle):
     err = capsys.readouterr().err
     assert needle in err and err.count("\n") == 1
     assert not out.exists()
+
+
+def test_reproduce_refuses_a_file_as_output_folder(tmp_path, capsys):
+    target = tmp_path / "taken"
+    target.write_text("x")
+    assert main(["reproduce", "--out", str(target), "--quiet"]) == 2
+    assert "exists and is not a folder" in capsys.readouterr().err
+    assert target.read_text() == "x"
