@@ -62,7 +62,7 @@ from .codegen import CODEGEN_OPTIONS, DEFAULT_CFLAGS, ArrayCall, build_function,
 from .errors import CodegenError, ParameterError
 from .params import Params
 from .pipeline import derive
-from .road import road_from_params, road_profile
+from .road import road_from_params
 
 __all__ = [
     "ENGINES",
@@ -332,10 +332,7 @@ def summary_function(cl: ClosedLoop, n_steps: int) -> casadi.Function:
 
 
 def _road(params: Params, seed: int) -> np.ndarray:
-    r = params.road
-    return road_profile(params.n_steps, params.sim.dt, road_class=r.road_class,
-                        speed=params.speed, n0=r.n0, n00=r.n00,
-                        noise_convention=r.noise_convention, seed=int(seed)).zr
+    return road_from_params(params.with_overrides({"seed": int(seed)})).zr
 
 
 def _run_batch(params: Params, cl: ClosedLoop, single: ArrayCall, runs: int) -> dict:

@@ -22,6 +22,7 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import sympy as sp
 
@@ -103,6 +104,12 @@ def equations_of_motion(with_magnet: bool = True, with_disturbance: bool = False
     list of sympy.Eq
         ``m_s z̈_s = …``, ``m_c z̈_c = …``, ``m_t z̈_t = …`` (forces in N).
     """
+    return list(_lagrange_equations(bool(with_magnet), bool(with_disturbance)))
+
+
+@lru_cache(maxsize=None)
+def _lagrange_equations(with_magnet: bool, with_disturbance: bool):
+    """Lagrange's equations, computed once per combination of forces."""
     z_s, z_c, z_t, z_r = _coords()
     s = SYM
     q = [z_s, z_c, z_t]
@@ -122,7 +129,7 @@ def equations_of_motion(with_magnet: bool = True, with_disturbance: bool = False
         # Isolate m q̈ on the left, the forces on the right.
         rhs = sp.expand(m * acc - lagrange)
         eqs.append(sp.Eq(m * acc, rhs))
-    return eqs
+    return tuple(eqs)
 
 
 def plant_rhs(with_magnet: bool = True, with_disturbance: bool = True):
