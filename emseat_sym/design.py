@@ -31,7 +31,7 @@ import sympy as sp
 
 from .errors import SpecError
 from .linearize import Linearization, brunovsky, feedback_linearize
-from .model import SYM, display_names, gaps, seat_subsystem
+from .model import SYM, gaps, seat_subsystem
 
 __all__ = [
     "s",
@@ -436,7 +436,7 @@ def controller_law(name: str, v_law, ratio, lin: Optional[Linearization] = None,
         Whether the law carries the error integral ξ (updated by forward Euler).
     """
     lin = feedback_linearize(seat_subsystem("lower")) if lin is None else lin
-    x1, x2, z_c = SYM["x1"], SYM["x2"], SYM["z_c"]
+    x1, z_c = SYM["x1"], SYM["z_c"]
     ratio = exact(ratio)
     to_x = dict(zip(Z, list(lin.phi)))
     v_x = sp.expand(sp.sympify(v_law).subs(to_x).subs(YD, ratio * z_c))

@@ -39,8 +39,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping, Sequence
@@ -48,6 +46,7 @@ from typing import Mapping, Sequence
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
+from ._atomic import atomic_write_bytes
 from .design import (I_MAX, TS, V, XI, YD, Z, ControllerLaw, controller_law,
                      required_force)
 from .errors import CodegenError
@@ -717,19 +716,6 @@ def controller_source(derivation=None) -> dict:
 
 
 # --------------------------------------------------------------------------- writing
-def _write_atomic(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}-", suffix=".part", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def _tool_versions() -> dict:
     import casadi
     return {"sympy": sp.__version__, "casadi": casadi.__version__}
@@ -776,7 +762,7 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
     try:
         for rel, text in controller_source(d).items():
             path = out / "controller" / rel
-            _write_atomic(path, text.encode("utf-8"))
+            atomic_write_bytes(path, text.encode("utf-8"))
             written[path.relative_to(out).as_posix()] = path
         for name in laws:
             if name not in d.laws:
@@ -804,7 +790,7 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
                             "bytes": p.stat().st_size}
                       for rel, p in sorted(written.items())},
         }
-        _write_atomic(old, (json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+        atomic_write_bytes(old, (json.dumps(manifest, indent=2, sort_keys=True) + "\n")
                       .encode("utf-8"))
         for rel in stale:
             target = (out / rel).resolve()

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from .design import (ControllerLaw, IsmcDesign, Specs, StateFeedbackDesign, controller_law,
+from .design import (IsmcDesign, Specs, StateFeedbackDesign, controller_law,
                      ismc, passive_law, second_order_poles, state_feedback,
                      state_feedback_from_gains)
 from .linearize import Linearization, feedback_linearize

@@ -28,7 +28,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from .errors import ParameterError
-from .report import CASE_LABELS, RUN_LABELS, _atomic_write
+from ._atomic import atomic_write
+from .report import CASE_LABELS, RUN_LABELS
 
 __all__ = [
     "COMFORT_BAND_HZ",
@@ -438,6 +439,6 @@ def save_figures(figs: Mapping[str, Figure], out_dir, dpi: int = 120) -> list[Pa
     out_dir = Path(out_dir)
     paths = []
     for name, fig in figs.items():
-        paths.append(_atomic_write(
+        paths.append(atomic_write(
             out_dir / name, lambda fh, fig=fig: fig.savefig(fh, format="png", dpi=dpi)))
     return paths

@@ -25,14 +25,14 @@ import json
 import math
 import os
 import re
-import uuid
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Callable, Iterable, Mapping
+from typing import Any, Iterable, Mapping
 
 import numpy as np
 
 from .errors import ParameterError
+from ._atomic import atomic_write
 
 __all__ = [
     "RUNS",
@@ -189,31 +189,6 @@ def _fmt_paper(x: Any) -> str:
 
 
 # --------------------------------------------------------------------------- files
-def _atomic_write(path: Path, write: Callable[[Any], None]) -> Path:
-    """Write ``path`` through ``write(binary_file)`` via a sibling temp file and os.replace.
-
-    The temp name is unique per process and call, so concurrent writers never share it;
-    it is opened with ``"xb"`` (not mkstemp) so the final file gets the usual umask
-    permissions rather than 0600.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
-    try:
-        with open(tmp, "xb") as fh:
-            write(fh)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            tmp.unlink()
-        except FileNotFoundError:
-            pass
-        raise
-    return path
-
-
 def _key_path(parts: tuple) -> str:
     return "results" + "".join(f"[{p!r}]" for p in parts)
 
@@ -303,7 +278,7 @@ def write_results_json(path, results: Mapping[str, Any]) -> Path:
     # sort_keys makes two runs of the same study diff line by line
     text = json.dumps(data, indent=2, sort_keys=True, ensure_ascii=False, allow_nan=False)
     payload = (text + "\n").encode("utf-8")
-    return _atomic_write(Path(path), lambda fh: fh.write(payload))
+    return atomic_write(Path(path), lambda fh: fh.write(payload))
 
 
 def read_results_json(path) -> dict[str, Any]:
@@ -740,4 +715,4 @@ def write_report_md(path, results: Mapping[str, Any], figure_files: Iterable = (
     path = Path(path)
     text = render_report_md(results, figure_files, base_dir=path.parent)
     payload = text.encode("utf-8")
-    return _atomic_write(path, lambda fh: fh.write(payload))
+    return atomic_write(path, lambda fh: fh.write(payload))

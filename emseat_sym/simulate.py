@@ -23,6 +23,7 @@ from typing import Callable, Mapping
 
 import numpy as np
 
+from ._atomic import atomic_write
 from .closed_loop import OUTPUT_NAMES, closed_loop, initial_state, param_vector
 from .codegen import ArrayCall, build_function
 from .errors import ContactError, ParameterError
@@ -351,19 +352,6 @@ def check_measurable(params: Params) -> None:
             f"t_end = {t_end!r} s is shorter than the 1 s MTVV window; allowed [1, inf) s")
 
 
-def _save_npz_atomic(path: Path, arrays: Mapping[str, np.ndarray]) -> None:
-    import os
-    import tempfile
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".traces-", suffix=".npz")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez_compressed(fh, **arrays)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def reproduce(params: Params | None = None, out_dir="out", progress: bool = True,
               engine: str = "c", cache_dir=None) -> dict:
     """Run the study and write results.json, traces.npz, the figures and report.md.
@@ -394,7 +382,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         raise ParameterError(f"--out {str(out)!r} cannot be created: "
                              f"{exc.strerror or exc}") from None
     write_results_json(out / "results.json", results)
-    _save_npz_atomic(out / "traces.npz", traces)
+    atomic_write(out / "traces.npz", lambda fh: np.savez_compressed(fh, **traces))
     files = save_figures(figs, out)
     write_report_md(out / "report.md", results, files)
     _say(progress, f"wrote {out}/results.json, traces.npz, report.md and {len(files)} figures")
