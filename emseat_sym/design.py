@@ -53,6 +53,8 @@ __all__ = [
     "state_feedback",
     "state_feedback_from_gains",
     "ismc",
+    "ismc_law",
+    "sfc_law",
     "required_force",
     "controller_law",
     "passive_law",
@@ -246,7 +248,8 @@ def _gain_matching(poles):
     return kvals, Lval, sp.expand(char.subs(sol))
 
 
-def _sfc_law(k, L):
+def sfc_law(k, L):
+    """v = L y_d − Σ k_i z_i (Eq. 26, 34); gains may be numbers or symbols."""
     return sp.expand(L * YD - sum(ki * zi for ki, zi in zip(k, Z)))
 
 
@@ -256,7 +259,7 @@ def state_feedback(zeta, wn, name: str = "derived") -> StateFeedbackDesign:
     k, L, char = _gain_matching(poles)
     z_, w_ = zeta_wn_from_poles(poles)
     return StateFeedbackDesign(name=name, zeta=z_, wn=w_, poles=poles, k=k, L=L,
-                               char_poly=char, law=_sfc_law(k, L))
+                               char_poly=char, law=sfc_law(k, L))
 
 
 def state_feedback_from_gains(k1, k2, L, name: str = "paper") -> StateFeedbackDesign:
@@ -267,7 +270,7 @@ def state_feedback_from_gains(k1, k2, L, name: str = "paper") -> StateFeedbackDe
     poles = tuple(sp.roots(sp.Poly(char, s), multiple=True))
     z_, w_ = zeta_wn_from_poles(poles)
     return StateFeedbackDesign(name=name, zeta=z_, wn=w_, poles=poles, k=k, L=Lx,
-                               char_poly=char, law=_sfc_law(k, Lx))
+                               char_poly=char, law=sfc_law(k, Lx))
 
 
 # --------------------------------------------------------------------------- ISMC
@@ -342,22 +345,37 @@ def ismc(poles, epsilon, lam) -> IsmcDesign:
     poles = tuple(sp.nsimplify(p) for p in poles)
     c1, c0 = _monic_coefficients(poles)
     eps, lamx = exact(epsilon), exact(lam)
-    e = Z[0] - YD
-    surface = c1 * Z[0] + Z[1] + c0 * XI
-    # ṡ along the Brunovsky chain with ξ̇ = e.
-    rate = (sp.Matrix([surface]).jacobian(sp.Matrix([Z[0], Z[1], XI]))
-            * sp.Matrix([Z[1], V, e]))[0, 0]
-    v_eq = sp.solve(sp.Eq(rate, 0), V)[0]
-    # Solve with sgn(s) as a placeholder: sympy would otherwise rewrite sign into Abs.
-    sgn = sp.Symbol("sgn_s")
-    reach = -eps * sgn - lamx * surface
-    law = sp.expand(sp.solve(sp.Eq(rate, reach), V)[0]).subs(sgn, sp.sign(surface))
-    v_s = sp.expand(law - v_eq)
+    parts = ismc_law(c0, c1, eps, lamx)
     # Motion on the surface: s = 0 for all t ⇒ ṡ = 0 ⇒ z̈1 + c1 ż1 + c0 z1 = c0 y_d.
     sliding_poly = sp.expand(s ** 2 + c1 * s + c0)
-    return IsmcDesign(poles=poles, c0=c0, c1=c1, epsilon=eps, lam=lamx, error=e,
-                      surface=surface, surface_rate=rate, v_eq=sp.expand(v_eq), v_s=v_s,
-                      law=law, sliding_poly=sliding_poly)
+    return IsmcDesign(poles=poles, c0=c0, c1=c1, epsilon=eps, lam=lamx,
+                      sliding_poly=sliding_poly, **parts)
+
+
+def ismc_law(c0, c1, epsilon, lam) -> dict:
+    """Surface, ṡ and control of the integral sliding mode (Eq. 35–38, 45, 47).
+
+    The coefficients may be numbers or symbols (the embeddable C keeps them as
+    parameters).
+
+    Returns
+    -------
+    dict
+        ``error`` e = z1 − y_d, ``surface`` s = c1 z1 + z2 + c0 ξ, ``surface_rate`` ṡ
+        along ż1 = z2, ż2 = v, ξ̇ = e, ``v_eq`` (ṡ = 0), ``law`` (ṡ = −ε sgn s − λ s)
+        and ``v_s`` = law − v_eq.
+    """
+    e = Z[0] - YD
+    surface = c1 * Z[0] + Z[1] + c0 * XI
+    rate = (sp.Matrix([surface]).jacobian(sp.Matrix([Z[0], Z[1], XI]))
+            * sp.Matrix([Z[1], V, e]))[0, 0]
+    v_eq = sp.expand(sp.solve(sp.Eq(rate, 0), V)[0])
+    # Solve with sgn(s) as a placeholder: sympy would otherwise rewrite sign into Abs.
+    sgn = sp.Symbol("sgn_s")
+    reach = -epsilon * sgn - lam * surface
+    law = sp.expand(sp.solve(sp.Eq(rate, reach), V)[0]).subs(sgn, sp.sign(surface))
+    return {"error": e, "surface": surface, "surface_rate": rate, "v_eq": v_eq,
+            "v_s": sp.expand(law - v_eq), "law": law}
 
 
 # --------------------------------------------------------------------------- current law

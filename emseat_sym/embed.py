@@ -47,8 +47,8 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
 from ._atomic import atomic_write_bytes
-from .design import (I_MAX, TS, V, XI, YD, Z, ControllerLaw, controller_law,
-                     required_force)
+from .design import (I_MAX, TS, V, XI, YD, Z, ControllerLaw, controller_law, ismc_law,
+                     required_force, sfc_law)
 from .errors import CodegenError
 from .linearize import Linearization, feedback_linearize
 from .model import SYM, gaps, seat_subsystem
@@ -244,8 +244,7 @@ def _current_stages(law: ControllerLaw, lin: Linearization) -> list:
 
 def _sfc(lin: Linearization) -> EmbeddedLaw:
     g = GAIN_SYMBOLS
-    # Eq. 26 with v_c = y_d, the same shape design.state_feedback builds.
-    v_law = g["L"] * YD - g["k1"] * Z[0] - g["k2"] * Z[1]
+    v_law = sfc_law((g["k1"], g["k2"]), g["L"])      # Eq. 26 with v_c = y_d
     law = controller_law("sfc", v_law, g["ratio"], lin)
     stages = [
         Stage(_YD, g["ratio"] * SYM["z_c"], "target seat displacement, m (Sec. 4.2)"),
@@ -259,15 +258,10 @@ def _sfc(lin: Linearization) -> EmbeddedLaw:
 def _ismc(lin: Linearization) -> EmbeddedLaw:
     g = GAIN_SYMBOLS
     c0, c1, eps, lam = g["c0"], g["c1"], g["epsilon"], g["lam"]
-    e = Z[0] - YD                                       # Eq. 35
-    surface = c1 * Z[0] + Z[1] + c0 * XI                # Eq. 36
-    rate = (sp.Matrix([surface]).jacobian(sp.Matrix([Z[0], Z[1], XI]))
-            * sp.Matrix([Z[1], V, e]))[0, 0]            # Eq. 37, with dξ/dt = e
+    parts = ismc_law(c0, c1, eps, lam)                  # Eq. 35–47, gains as symbols
+    e, surface = parts["error"], parts["surface"]
+    law = controller_law("ismc", parts["law"], g["ratio"], lin, integral=True)
     sgn = sp.Symbol("sgn_s")
-    # Placeholder for sgn(s) while solving: sympy would otherwise rewrite sign into Abs.
-    v_law = sp.solve(sp.Eq(rate, -eps * sgn - lam * surface), V)[0]    # Eq. 45 → 47
-    law = controller_law("ismc", sp.expand(v_law).subs(sgn, sp.sign(surface)), g["ratio"],
-                         lin, integral=True)
     # The same law with e and s kept as names, as the paper writes Eq. 47.
     rate_named = c1 * Z[1] + V + c0 * _E
     v_named = sp.solve(sp.Eq(rate_named, -eps * sgn - lam * _S), V)[0]
