@@ -752,6 +752,10 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
     if d.params != params:
         raise CodegenError("derivation was computed from other parameters than params")
     out = Path(out_dir).expanduser().resolve()
+    unknown = [name for name in laws if name not in d.laws]
+    if unknown:
+        raise CodegenError(f"law {unknown[0]!r} is not derived; choose from "
+                           f"{', '.join(d.laws)}")
     written: dict = {}
     try:
         for rel, text in controller_source(d).items():
@@ -759,9 +763,6 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
             atomic_write_bytes(path, text.encode("utf-8"))
             written[path.relative_to(out).as_posix()] = path
         for name in laws:
-            if name not in d.laws:
-                raise CodegenError(f"law {name!r} is not derived; choose from "
-                                   f"{', '.join(d.laws)}")
             cl = closed_loop(d.laws[name], params.sim.dt)
             src = generate_c([cl.ode, cl.controller, cl.step, cl.run(params.n_steps)],
                              f"{name}_closed_loop", out / "closed_loop")
@@ -785,7 +786,7 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
                       for rel, p in sorted(written.items())},
         }
         atomic_write_bytes(old, (json.dumps(manifest, indent=2, sort_keys=True) + "\n")
-                      .encode("utf-8"))
+                           .encode("utf-8"))
         for rel in stale:
             target = (out / rel).resolve()
             if target.is_relative_to(out) and target.is_file():

@@ -655,3 +655,12 @@ def test_symbolic_results_agree_with_python_control(derivation, ab_fns, m_s, k_s
                                                    np.array(Cl, dtype=float), 0)))
     want = np.sort_complex(np.array([pole, pole.conjugate(), -lam]))
     assert np.abs(got - want).max() <= 1e-7 * np.abs(want).max()
+
+
+def test_unknown_law_writes_nothing(tmp_path):
+    from emseat_sym.embed import write_generated
+    from emseat_sym.errors import CodegenError
+    out = tmp_path / "gen"
+    with pytest.raises(CodegenError, match="law 'lqr' is not derived"):
+        write_generated(out, laws=("sfc", "lqr"))
+    assert not out.exists() or not any(out.rglob("*"))
