@@ -32,6 +32,8 @@ from .errors import ParameterError
 from .params import require_positive
 
 __all__ = [
+    "ISO_2631_COMFORT",
+    "comfort_reactions",
     "WK_PARAMETERS",
     "ISO_2631_WK_TABLE",
     "WK_FS_MIN",
@@ -596,6 +598,36 @@ def reduction_pct(value: float, reference: float) -> float:
     if reference == 0.0:
         raise ParameterError("reference = 0.0 is not allowed; it must be non-zero")
     return 100.0 * (1.0 - float(value) / float(reference))
+
+
+# --------------------------------------------------------------------------- comfort
+ISO_2631_COMFORT = (
+    (0.0, 0.315, "not uncomfortable"),
+    (0.315, 0.63, "a little uncomfortable"),
+    (0.5, 1.0, "fairly uncomfortable"),
+    (0.8, 1.6, "uncomfortable"),
+    (1.25, 2.5, "very uncomfortable"),
+    (2.0, math.inf, "extremely uncomfortable"),
+)
+"""ISO 2631-1 Annex C: likely reactions to an overall weighted acceleration a_w (m/s²),
+as (lower, upper, reaction). The standard's bands overlap on purpose."""
+
+
+def comfort_reactions(a_w: float) -> tuple[str, ...]:
+    """Every ISO 2631-1 Annex C reaction whose band holds ``a_w`` (m/s²).
+
+    Examples
+    --------
+    >>> comfort_reactions(0.2)
+    ('not uncomfortable',)
+    >>> comfort_reactions(0.55)
+    ('a little uncomfortable', 'fairly uncomfortable')
+    """
+    a_w = float(a_w)
+    if not (math.isfinite(a_w) and a_w >= 0.0):
+        raise ParameterError(f"a_w = {a_w!r} m/s^2 is out of range; allowed [0, inf) m/s^2")
+    return tuple(r for lo, hi, r in ISO_2631_COMFORT
+                 if (lo <= a_w < hi) or (lo == 0.0 and a_w == 0.0))
 
 
 # --------------------------------------------------------------------------- a run

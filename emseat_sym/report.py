@@ -534,6 +534,29 @@ def _section_all_measures(results: Mapping) -> list[str]:
     ]
 
 
+def _section_comfort(results: Mapping) -> list[str]:
+    from .metrics import comfort_reactions
+    runs = _get(results, "runs", default={}) or {}
+    rows = []
+    for run in _ordered_runs(runs):
+        for case in [c for c in CASES if c in (runs[run] or {})]:
+            a_w = (runs[run][case] or {}).get("acc_wk_rms")
+            if a_w is None:
+                continue
+            rows.append([RUN_LABELS.get(run, run), CASE_LABELS.get(case, case),
+                         format_number(a_w), " / ".join(comfort_reactions(a_w))])
+    if not rows:
+        return []
+    return [
+        "## Comfort (ISO 2631-1, Annex C)",
+        "",
+        "Likely reactions of passengers to the Wk-weighted seat acceleration a_w; the "
+        "standard's bands overlap, so a value can fall in two.",
+        "",
+        _table(["Run", "Case", "a_w (m/s²)", "reaction"], rows, ["l", "l", "r", "l"]),
+    ]
+
+
 def _section_notes(results: Mapping) -> list[str]:
     cfg = _get(results, "config", default={}) or {}
     dist = _get(cfg, "disturbance", default={}) or {}
@@ -689,6 +712,7 @@ def render_report_md(results: Mapping[str, Any], figure_files: Iterable = (),
         _section_header(results),
         _section_comparison(results),
         _section_all_measures(results),
+        _section_comfort(results),
         _section_notes(results),
         _section_derive(results),
         _section_figures(figure_files, base_dir),

@@ -242,3 +242,24 @@ def test_measure_run_adds_mtvv_and_weighted_crest_factor():
     assert m.crest_factor == pytest.approx(crest_factor(weighted(acc, 1000.0)))
     assert m.crest_factor > crest_factor(np.sin(2 * np.pi * 4 * t))
     assert set(m.to_dict()) >= {"mtvv", "crest_factor"}
+
+
+@pytest.mark.parametrize("a_w, expected", [
+    (0.0, ("not uncomfortable",)),
+    (0.3, ("not uncomfortable",)),
+    (0.315, ("a little uncomfortable",)),
+    (0.55, ("a little uncomfortable", "fairly uncomfortable")),
+    (0.9, ("fairly uncomfortable", "uncomfortable")),
+    (1.3, ("uncomfortable", "very uncomfortable")),
+    (2.2, ("very uncomfortable", "extremely uncomfortable")),
+    (3.0, ("extremely uncomfortable",)),
+])
+def test_iso2631_comfort_bands(a_w, expected):
+    from emseat_sym.metrics import comfort_reactions
+    assert comfort_reactions(a_w) == expected
+
+
+def test_comfort_rejects_negative():
+    from emseat_sym.metrics import comfort_reactions
+    with pytest.raises(ParameterError, match="a_w"):
+        comfort_reactions(-0.1)

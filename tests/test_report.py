@@ -285,3 +285,11 @@ def test_figure_caption():
         "with disturbance (cf. paper Fig. 17)")
     assert "derived gains" in report.figure_caption("figX_tracking_sfc_derived_clean.png")
     assert report.figure_caption("something_else.png") == "something_else"
+
+
+def test_report_comfort_section(results):
+    md = report.render_report_md(results)
+    assert "## Comfort (ISO 2631-1, Annex C)" in md
+    a_w = results["runs"]["ismc"]["clean"]["acc_wk_rms"]
+    from emseat_sym.metrics import comfort_reactions
+    assert " / ".join(comfort_reactions(a_w)) in md
