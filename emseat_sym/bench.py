@@ -49,7 +49,6 @@ import math
 import os
 import platform
 import subprocess
-import sys
 import time
 from collections.abc import Callable, Sequence
 
@@ -61,7 +60,8 @@ from .closed_loop import (MAPACCUM_BASE, OUTPUT_NAMES, PARAM_NAMES, STATE_NAMES,
 from .codegen import CODEGEN_OPTIONS, DEFAULT_CFLAGS, ArrayCall, build_function, find_compiler
 from .errors import CodegenError, ParameterError
 from .params import Params
-from .pipeline import derive
+from .pipeline import _finite_or_none, derive
+from .simulate import _say
 from .road import road_from_params
 
 __all__ = [
@@ -454,16 +454,6 @@ def _machine() -> dict:
 
 
 # --------------------------------------------------------------------------- bench
-def _finite_or_none(x) -> float | None:
-    x = float(x)
-    return x if math.isfinite(x) else None
-
-
-def _say(progress: bool, text: str) -> None:
-    if progress:
-        print(text, file=sys.stderr, flush=True)
-
-
 def run_bench(params: Params | None = None, repeat: int = 5, batch: int = 1000,
               engines: str | Sequence[str] | None = None, progress: bool = False) -> dict:
     """Time the scenario on each engine and the batch; the ``emseat bench --json`` object.
