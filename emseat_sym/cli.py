@@ -10,7 +10,7 @@ import argparse
 import json
 import sys
 
-from .errors import EmseatError
+from emseat_sym.errors import EmseatError
 
 __all__ = ["main", "build_parser"]
 
@@ -22,13 +22,13 @@ def _add_params_options(p: argparse.ArgumentParser) -> None:
 
 
 def _params(args):
-    from .params import Params
+    from emseat_sym.params import Params
     base = Params.from_toml(args.config) if args.config else Params()
     return base.with_assignments(args.assignments)
 
 
 def _cmd_derive(args) -> int:
-    from .pipeline import derivation_dict, derivation_text, derive
+    from emseat_sym.derivation import derivation_dict, derivation_text, derive
     d = derive(_params(args))
     if args.json:
         print(json.dumps(derivation_dict(d), indent=2))
@@ -38,7 +38,7 @@ def _cmd_derive(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
-    from .simulate import reproduce
+    from emseat_sym.study.simulate import reproduce
     overrides = []
     if args.seed is not None:
         overrides.append(f"seed={args.seed}")
@@ -50,7 +50,7 @@ def _cmd_reproduce(args) -> int:
 
 
 def _cmd_codegen(args) -> int:
-    from .embed import write_generated
+    from emseat_sym.embedded.embed import write_generated
     files = write_generated(args.out, _params(args))
     for f in files:
         print(f)
@@ -58,7 +58,7 @@ def _cmd_codegen(args) -> int:
 
 
 def _cmd_bench(args) -> int:
-    from .bench import run_bench, bench_text
+    from emseat_sym.bench.runner import run_bench, bench_text
     result = run_bench(_params(args), repeat=args.repeat, batch=args.batch,
                        engines=args.engines, progress=not args.quiet)
     print(json.dumps(result, indent=2) if args.json else bench_text(result))

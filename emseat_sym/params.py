@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-from .errors import ParameterError
+from emseat_sym.errors import ParameterError
 
 __all__ = [
     "MU_0",

@@ -21,7 +21,7 @@ import control
 import numpy as np
 import sympy as sp
 
-from .design import IsmcDesign, Specs, StateFeedbackDesign, spec_bounds, zeta_wn_from_poles
+from emseat_sym.symbolic.design import IsmcDesign, Specs, StateFeedbackDesign, spec_bounds, zeta_wn_from_poles
 
 __all__ = [
     "StepMetrics",
@@ -146,7 +146,7 @@ class DesignCheck:
 
 def check_design(design: StateFeedbackDesign, specs: Specs) -> DesignCheck:
     """Recompute the gains with python-control and measure the step response."""
-    from .linearize import brunovsky
+    from emseat_sym.symbolic.linearize import brunovsky
     A, B, _ = brunovsky(len(design.k))
     An, Bn = _np(A), _np(B)
     poles = [_complex(p) for p in design.poles]

@@ -75,7 +75,7 @@ def notebook_01() -> nbformat.NotebookNode:
         # 1 · Seat model and feedback linearization
 
         This notebook is a guided tour of the symbolic half of `emseat_sym`
-        (`emseat_sym.model` and `emseat_sym.linearize`). It starts from a quarter-car
+        (`emseat_sym.symbolic.model` and `emseat_sym.symbolic.linearize`). It starts from a quarter-car
         model with a seat on top, adds an electromagnetic actuator between the seat and
         the car body, and ends with a change of input and coordinates under which the
         nonlinear seat dynamics become exactly a double integrator.
@@ -98,8 +98,8 @@ def notebook_01() -> nbformat.NotebookNode:
         import sympy as sp
         from IPython.display import Markdown, Math, display
 
-        from emseat_sym.linearize import feedback_linearize
-        from emseat_sym.model import (SYM, coefficient_K, equations_of_motion, force_law, gaps,
+        from emseat_sym.symbolic.linearize import feedback_linearize
+        from emseat_sym.symbolic.model import (SYM, coefficient_K, equations_of_motion, force_law, gaps,
                                       magnet_for_force, plant_rhs, seat_subsystem)
         from emseat_sym.verify import ranks
         ''', _SHOW_HELPER),
@@ -351,13 +351,13 @@ def notebook_02() -> nbformat.NotebookNode:
         import sympy as sp
         from IPython.display import Markdown, Math, display
 
-        from emseat_sym.design import (Specs, controller_law, ismc, required_force,
+        from emseat_sym.symbolic.design import (Specs, controller_law, ismc, required_force,
                                        second_order_poles, spec_bounds, state_feedback,
                                        state_feedback_from_gains)
-        from emseat_sym.linearize import feedback_linearize
-        from emseat_sym.model import SYM, seat_subsystem
+        from emseat_sym.symbolic.linearize import feedback_linearize
+        from emseat_sym.symbolic.model import SYM, seat_subsystem
         from emseat_sym.params import Params
-        from emseat_sym.report import format_number
+        from emseat_sym.reporting.report import format_number
         from emseat_sym.verify import analytic_step_metrics, check_design, check_ismc
         ''', _SHOW_HELPER, r'''
 
@@ -647,14 +647,14 @@ def notebook_03() -> nbformat.NotebookNode:
 
         from IPython.display import Markdown, display
 
-        from emseat_sym.closed_loop import OUTPUT_NAMES, closed_loop
-        from emseat_sym.codegen import build_function, default_cache_dir, find_compiler
-        from emseat_sym.embed import controller_source
+        from emseat_sym.backends.closed_loop import OUTPUT_NAMES, closed_loop
+        from emseat_sym.toolchain.codegen import build_function, default_cache_dir, find_compiler
+        from emseat_sym.embedded.embed import controller_source
         from emseat_sym.params import Params
-        from emseat_sym.pipeline import derive
-        from emseat_sym.plots import study_figures
-        from emseat_sym.report import MEASURES, RUN_LABELS, comparison_rows, figure_caption, format_number
-        from emseat_sym.simulate import RUNS, run_study, study_results, study_traces
+        from emseat_sym.derivation import derive
+        from emseat_sym.reporting.plots import study_figures
+        from emseat_sym.reporting.report import MEASURES, RUN_LABELS, comparison_rows, figure_caption, format_number
+        from emseat_sym.study.simulate import RUNS, run_study, study_results, study_traces
 
         p = Params()  # the paper's values
         print(f"road: ISO 8608 class {p.road.road_class} at {p.road.speed_kmh:g} km/h, "

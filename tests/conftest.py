@@ -5,7 +5,7 @@ import pytest
 
 @pytest.fixture(scope="session")
 def derivation():
-    from emseat_sym.pipeline import derive
+    from emseat_sym.derivation import derive
     return derive()
 
 
@@ -31,5 +31,5 @@ def _private_compile_cache(tmp_path_factory):
 @pytest.fixture(scope="session")
 def paper_study():
     """The paper's full study (8 runs of 30 s), computed once."""
-    from emseat_sym.simulate import run_study
+    from emseat_sym.study.simulate import run_study
     return run_study()

@@ -13,12 +13,12 @@ import sys
 import numpy as np
 import pytest
 
-from emseat_sym import bench
-from emseat_sym.bench import (AGREEMENT_TOL, BATCH_OUTPUTS, ENGINES, FIXED_STEP_ENGINES,
+from emseat_sym.bench import runner as bench
+from emseat_sym.bench.runner import (AGREEMENT_TOL, BATCH_OUTPUTS, ENGINES, FIXED_STEP_ENGINES,
                               bench_text, parse_engines, run_bench, summary_function)
 from emseat_sym.cli import main
-from emseat_sym.closed_loop import OUTPUT_NAMES, closed_loop, initial_state, param_vector
-from emseat_sym.codegen import ArrayCall, find_compiler
+from emseat_sym.backends.closed_loop import OUTPUT_NAMES, closed_loop, initial_state, param_vector
+from emseat_sym.toolchain.codegen import ArrayCall, find_compiler
 from emseat_sym.errors import CodegenError, ParameterError
 from emseat_sym.params import Params
 

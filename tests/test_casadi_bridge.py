@@ -12,8 +12,8 @@ import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from emseat_sym import casadi_bridge
-from emseat_sym.casadi_bridge import SUPPORTED_CONSTRUCTS, sympy_function, to_casadi
+from emseat_sym.backends import casadi_bridge
+from emseat_sym.backends.casadi_bridge import SUPPORTED_CONSTRUCTS, sympy_function, to_casadi
 from emseat_sym.errors import BridgeError
 
 x, y = sp.symbols("x y", real=True)

@@ -5,12 +5,12 @@ import pytest
 import scipy.linalg as sla
 import scipy.signal as sig
 
-from emseat_sym.closed_loop import (OUTPUT_NAMES, STATE_NAMES, closed_loop, initial_state,
+from emseat_sym.backends.closed_loop import (OUTPUT_NAMES, STATE_NAMES, closed_loop, initial_state,
                                     numpy_run, param_vector)
-from emseat_sym.codegen import build_function, find_compiler
+from emseat_sym.toolchain.codegen import build_function, find_compiler
 from emseat_sym.params import Params
-from emseat_sym.road import filter_coefficients, road_profile
-from emseat_sym.simulate import build_simulator, disturbance_signal
+from emseat_sym.study.road import filter_coefficients, road_profile
+from emseat_sym.study.simulate import build_simulator, disturbance_signal
 
 needs_cc = pytest.mark.skipif(find_compiler() is None, reason="no C compiler")
 P = Params()

@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from emseat_sym import codegen
-from emseat_sym.casadi_bridge import sympy_function
-from emseat_sym.codegen import (
+from emseat_sym.toolchain import codegen
+from emseat_sym.backends.casadi_bridge import sympy_function
+from emseat_sym.toolchain.codegen import (
     CODEGEN_OPTIONS,
     DEFAULT_CFLAGS,
     CompilerWarning,
@@ -97,7 +97,7 @@ def test_generate_c_is_deterministic_across_processes(tmp_path):
     script = (
         "import sys; sys.path.insert(0, sys.argv[1]); sys.path.insert(0, sys.argv[2])\n"
         "from test_codegen import rk4_step\n"
-        "from emseat_sym.codegen import generate_c\n"
+        "from emseat_sym.toolchain.codegen import generate_c\n"
         "print(generate_c(rk4_step(), 'osc', sys.argv[3]).sha256)\n"
     )
     repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

@@ -32,19 +32,19 @@ import sympy as sp
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from emseat_sym import embed
-from emseat_sym.closed_loop import OUTPUT_NAMES, closed_loop, initial_state, param_vector
-from emseat_sym.codegen import compile_shared, find_compiler, load_external
-from emseat_sym.design import (I_MAX, TS, XI, controller_law, ismc, passive_law,
+from emseat_sym.embedded import embed
+from emseat_sym.backends.closed_loop import OUTPUT_NAMES, closed_loop, initial_state, param_vector
+from emseat_sym.toolchain.codegen import compile_shared, find_compiler, load_external
+from emseat_sym.symbolic.design import (I_MAX, TS, XI, controller_law, ismc, passive_law,
                                state_feedback)
-from emseat_sym.embed import (EXAMPLE_ISMC_STEPS, EXAMPLE_MEAS, MEAS_FIELDS, PARAM_FIELDS,
+from emseat_sym.embedded.embed import (EXAMPLE_ISMC_STEPS, EXAMPLE_MEAS, MEAS_FIELDS, PARAM_FIELDS,
                               STRICT_CFLAGS, param_defaults, write_generated)
 from emseat_sym.errors import CodegenError
-from emseat_sym.linearize import brunovsky
-from emseat_sym.model import SYM, gaps
+from emseat_sym.symbolic.linearize import brunovsky
+from emseat_sym.symbolic.model import SYM, gaps
 from emseat_sym.params import Params
-from emseat_sym.road import road_profile
-from emseat_sym.simulate import disturbance_signal
+from emseat_sym.study.road import road_profile
+from emseat_sym.study.simulate import disturbance_signal
 
 REPO = Path(__file__).resolve().parents[1]
 GENERATED = REPO / "generated"
@@ -658,7 +658,7 @@ def test_symbolic_results_agree_with_python_control(derivation, ab_fns, m_s, k_s
 
 
 def test_unknown_law_writes_nothing(tmp_path):
-    from emseat_sym.embed import write_generated
+    from emseat_sym.embedded.embed import write_generated
     from emseat_sym.errors import CodegenError
     out = tmp_path / "gen"
     with pytest.raises(CodegenError, match="law 'lqr' is not derived"):

@@ -8,9 +8,9 @@ import sympy as sp
 from hypothesis import given, settings, strategies as st
 
 from emseat_sym.errors import EmseatError
-from emseat_sym.linearize import (AffineSystem, brunovsky, feedback_linearize, lie_derivative,
+from emseat_sym.symbolic.linearize import (AffineSystem, brunovsky, feedback_linearize, lie_derivative,
                                   relative_degree)
-from emseat_sym.model import SYM, gaps, seat_subsystem
+from emseat_sym.symbolic.model import SYM, gaps, seat_subsystem
 
 S = SYM
 NUM = {S["m_s"]: 80.0, S["k_s"]: 35000.0, S["c_s"]: 300.0, S["K"]: 12.0,

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from emseat_sym import plots
+from emseat_sym.reporting import plots
 from emseat_sym.errors import ParameterError
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

@@ -9,7 +9,7 @@ import re
 import numpy as np
 import pytest
 
-from emseat_sym import report
+from emseat_sym.reporting import report
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 
@@ -291,5 +291,5 @@ def test_report_comfort_section(results):
     md = report.render_report_md(results)
     assert "## Comfort (ISO 2631-1, Annex C)" in md
     a_w = results["runs"]["ismc"]["clean"]["acc_wk_rms"]
-    from emseat_sym.metrics import comfort_reactions
+    from emseat_sym.evaluation.metrics import comfort_reactions
     assert " / ".join(comfort_reactions(a_w)) in md

@@ -10,7 +10,7 @@ import pytest
 
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
-from emseat_sym.road import (
+from emseat_sym.study.road import (
     ISO_8608_GD_N0,
     PsdCheck,
     RoadProfile,

@@ -8,7 +8,7 @@ import pytest
 from emseat_sym.cli import main
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.params import Params
-from emseat_sym.simulate import (CASES, RUNS, build_simulator, check_contact, disturbance_signal,
+from emseat_sym.study.simulate import (CASES, RUNS, build_simulator, check_contact, disturbance_signal,
                                  study_results)
 
 
@@ -99,7 +99,7 @@ def test_study_matches_the_papers_findings(paper_study):
 
 def test_simulink_convention_doubles_the_road_power():
     p = Params().with_overrides({"t_end": 60.0})
-    from emseat_sym.road import road_from_params
+    from emseat_sym.study.road import road_from_params
     iso = road_from_params(p)
     sim = road_from_params(p.with_overrides({"noise_convention": "simulink"}))
     assert sim.rms / iso.rms == pytest.approx(np.sqrt(2.0), rel=1e-12)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from emseat_sym.design import Specs, state_feedback
+from emseat_sym.symbolic.design import Specs, state_feedback
 from emseat_sym.verify import analytic_step_metrics, check_design, ranks
 
 
@@ -64,7 +64,7 @@ def test_repeated_poles_use_acker():
 
 def test_static_error_is_judged():
     """Spec (3), e_p = 0, needs L = k1 (Eq. 33): a wrong prefilter must fail."""
-    from emseat_sym.design import state_feedback_from_gains
+    from emseat_sym.symbolic.design import state_feedback_from_gains
     good = check_design(state_feedback_from_gains(1600, 60, 1600), Specs(0.03, 0.15))
     bad = check_design(state_feedback_from_gains(1600, 60, 800), Specs(0.03, 0.15))
     assert good.meets_specs and good.step.static_gain == pytest.approx(1.0, abs=1e-12)
@@ -75,7 +75,7 @@ def test_static_error_is_judged():
 
 def test_ismc_without_proportional_reaching_term():
     """λ = 0 puts the reaching-law pole at the origin; it is not excited by y_d."""
-    from emseat_sym.design import ismc
+    from emseat_sym.symbolic.design import ismc
     from emseat_sym.verify import check_ismc
     chk = check_ismc(ismc((-40 + 20j, -40 - 20j), 1e-4, 0.0), Specs(0.03, 0.15))
     assert min(abs(p) for p in chk.closed_loop_poles) == pytest.approx(0.0, abs=1e-9)

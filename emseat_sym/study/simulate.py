@@ -23,13 +23,13 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from ._atomic import atomic_write
-from .closed_loop import OUTPUT_NAMES, closed_loop, initial_state, param_vector
-from .codegen import ArrayCall, build_function
-from .errors import ContactError, ParameterError
-from .params import Params
-from .pipeline import Derivation, derivation_dict, derive
-from .road import RoadProfile, road_from_params
+from emseat_sym._atomic import atomic_write
+from emseat_sym.backends.closed_loop import OUTPUT_NAMES, closed_loop, initial_state, param_vector
+from emseat_sym.toolchain.codegen import ArrayCall, build_function
+from emseat_sym.errors import ContactError, ParameterError
+from emseat_sym.params import Params
+from emseat_sym.derivation import Derivation, derivation_dict, derive
+from emseat_sym.study.road import RoadProfile, road_from_params
 
 __all__ = [
     "RUNS",
@@ -82,7 +82,7 @@ class RunResult:
     zr, d : numpy.ndarray
         Road height (m) and seat disturbance (N, positive downward).
     y : numpy.ndarray
-        Outputs, rows as in :data:`emseat_sym.closed_loop.OUTPUT_NAMES`.
+        Outputs, rows as in :data:`emseat_sym.backends.closed_loop.OUTPUT_NAMES`.
     ratio : float
         Target y_d = ratio · z_c.
     engine : str
@@ -288,7 +288,7 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
 
 def study_results(study: Study) -> dict:
     """The ``results.json`` object of a study."""
-    from .metrics import measure_run
+    from emseat_sym.evaluation.metrics import measure_run
     import casadi
     import control
     import sympy
@@ -341,7 +341,7 @@ def check_measurable(params: Params) -> None:
     The Wk weighting needs a sample rate well above its 100 Hz band limit, and MTVV a
     record of at least its 1 s window.
     """
-    from .metrics import WK_FS_MIN
+    from emseat_sym.evaluation.metrics import WK_FS_MIN
     dt, t_end = params.sim.dt, params.sim.t_end
     if 1.0 / dt <= WK_FS_MIN:
         raise ParameterError(
@@ -364,8 +364,8 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     dict
         The results object written to ``results.json``.
     """
-    from .plots import save_figures, study_figures
-    from .report import write_report_md, write_results_json
+    from emseat_sym.reporting.plots import save_figures, study_figures
+    from emseat_sym.reporting.report import write_report_md, write_results_json
     params = Params() if params is None else params
     check_measurable(params)
     out = Path(out_dir)

@@ -28,8 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import signal
 
-from .errors import ParameterError
-from .params import NOISE_CONVENTIONS, ROAD_CLASSES, Params, require_positive
+from emseat_sym.errors import ParameterError
+from emseat_sym.params import NOISE_CONVENTIONS, ROAD_CLASSES, Params, require_positive
 
 __all__ = [
     "ISO_8608_GD_N0",

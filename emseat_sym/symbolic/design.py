@@ -29,9 +29,9 @@ from typing import Optional
 
 import sympy as sp
 
-from .errors import SpecError
-from .linearize import Linearization, brunovsky, feedback_linearize
-from .model import SYM, gaps, seat_subsystem
+from emseat_sym.errors import SpecError
+from emseat_sym.symbolic.linearize import Linearization, brunovsky, feedback_linearize
+from emseat_sym.symbolic.model import SYM, gaps, seat_subsystem
 
 __all__ = [
     "s",
@@ -397,7 +397,7 @@ class ControllerLaw:
 
     Inputs are the measured seat and body motion ``x1, x2, z_c, dz_c`` (m, m/s) and the
     integral state ``xi`` (m s); the parameters appear as the symbols of
-    :data:`emseat_sym.model.SYM` plus ``i_max`` and ``T_s``.
+    :data:`emseat_sym.symbolic.model.SYM` plus ``i_max`` and ``T_s``.
 
     Attributes
     ----------

@@ -35,10 +35,10 @@ import casadi
 import numpy as np
 import sympy as sp
 
-from .casadi_bridge import to_casadi
-from .design import I_MAX, TS, XI, ControllerLaw
-from .model import SYM, gaps, plant_rhs, signed_magnet_force
-from .params import Params
+from emseat_sym.backends.casadi_bridge import to_casadi
+from emseat_sym.symbolic.design import I_MAX, TS, XI, ControllerLaw
+from emseat_sym.symbolic.model import SYM, gaps, plant_rhs, signed_magnet_force
+from emseat_sym.params import Params
 
 __all__ = [
     "PARAM_NAMES",
@@ -179,7 +179,7 @@ class ClosedLoop:
         """The whole run: ``(x0, W[2×N], p, pc) -> (X_next[7×N], Y[10×N])``.
 
         ``p`` and ``pc`` are mapped inputs (12×N); a 12-vector is repeated over the
-        columns, by CasADi in a call with DMs or by :class:`~emseat_sym.codegen.ArrayCall`.
+        columns, by CasADi in a call with DMs or by :class:`~emseat_sym.toolchain.codegen.ArrayCall`.
         The loop is unrolled in blocks of :data:`MAPACCUM_BASE` steps.
         """
         return self.step.mapaccum(f"{self.name}_run", int(n_steps), [0], [0],
@@ -192,7 +192,7 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
     Parameters
     ----------
     law : ControllerLaw
-        From :func:`emseat_sym.design.controller_law` (or the passive law).
+        From :func:`emseat_sym.symbolic.design.controller_law` (or the passive law).
     dt : float
         Fixed RK4 step = controller sample period, s.
     cse : bool
@@ -246,8 +246,8 @@ class NumpyClosedLoop:
     """The closed loop of one law as plain Python callables over lambdified SymPy.
 
     The independent path (no CasADi) that checks the generated code, and the model the
-    NumPy, SciPy and python-control engines of :mod:`emseat_sym.bench` run. It
-    evaluates the plant in the solved form of :func:`emseat_sym.model.plant_rhs`.
+    NumPy, SciPy and python-control engines of :mod:`emseat_sym.bench.runner` run. It
+    evaluates the plant in the solved form of :func:`emseat_sym.symbolic.model.plant_rhs`.
 
     Attributes
     ----------
@@ -303,7 +303,7 @@ def numpy_closed_loop(law: ControllerLaw, dt: float) -> NumpyClosedLoop:
 
     Examples
     --------
-    >>> from emseat_sym.design import passive_law
+    >>> from emseat_sym.symbolic.design import passive_law
     >>> nl = numpy_closed_loop(passive_law(), 1e-3)
     >>> x_next, y = nl.step(initial_state(), 0.0, 0.0, list(param_vector(Params())),
     ...                     list(param_vector(Params())))

@@ -39,7 +39,7 @@ import sympy
 from sympy.core.function import AppliedUndef
 from sympy.logic.boolalg import BooleanFalse, BooleanTrue
 
-from .errors import BridgeError
+from emseat_sym.errors import BridgeError
 
 __all__ = ["to_casadi", "sympy_function", "SUPPORTED_CONSTRUCTS"]
 

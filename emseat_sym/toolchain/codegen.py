@@ -43,7 +43,7 @@ from typing import Any, Literal
 import casadi
 import numpy as np
 
-from .errors import CodegenError, CompileError, ParameterError
+from emseat_sym.errors import CodegenError, CompileError, ParameterError
 
 __all__ = [
     "CODEGEN_OPTIONS",
@@ -146,7 +146,7 @@ _C_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 # The repository this package was imported from, if it is a checkout (None when
 # installed); compiled objects must never land inside it.
-_PACKAGE_ROOT = Path(__file__).resolve().parent.parent
+_PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 _REPO_ROOT: Path | None = _PACKAGE_ROOT if (_PACKAGE_ROOT / ".git").exists() else None
 
 Engine = Literal["c", "casadi_vm"]

@@ -28,8 +28,8 @@ from types import MappingProxyType
 import numpy as np
 from scipy import signal
 
-from .errors import ParameterError
-from .params import require_positive
+from emseat_sym.errors import ParameterError
+from emseat_sym.params import require_positive
 
 __all__ = [
     "ISO_2631_COMFORT",

@@ -4,9 +4,9 @@ One scenario — the ISMC law, no seat disturbance, ``t_end`` at the fixed step 
 (30 s at 1 ms by default) on the study's ISO 8608 road — is run by every engine:
 
 ``c``
-    The generated C of :meth:`ClosedLoop.run <emseat_sym.closed_loop.ClosedLoop.run>`
+    The generated C of :meth:`ClosedLoop.run <emseat_sym.backends.closed_loop.ClosedLoop.run>`
     loaded with ``casadi.external`` and called on NumPy buffers
-    (:class:`~emseat_sym.codegen.ArrayCall`).
+    (:class:`~emseat_sym.toolchain.codegen.ArrayCall`).
 ``c_ctypes``
     The same shared object called through ``ctypes`` and CasADi's C API
     (``{name}(arg, res, iw, w, mem)``), with no CasADi runtime in between.
@@ -16,7 +16,7 @@ One scenario — the ISMC law, no seat disturbance, ``t_end`` at the fixed step 
 ``casadi_vm``
     The same CasADi function evaluated by CasADi's virtual machine.
 ``numpy_rk4``
-    :class:`~emseat_sym.closed_loop.NumpyClosedLoop`: a fixed-step RK4 loop in Python
+    :class:`~emseat_sym.backends.closed_loop.NumpyClosedLoop`: a fixed-step RK4 loop in Python
     over lambdified SymPy expressions.
 ``scipy_rk45``
     ``scipy.integrate.solve_ivp`` (RK45, ``max_step = dt``, default tolerances) over
@@ -55,14 +55,14 @@ from collections.abc import Callable, Sequence
 import casadi
 import numpy as np
 
-from .closed_loop import (MAPACCUM_BASE, OUTPUT_NAMES, PARAM_NAMES, STATE_NAMES, ClosedLoop,
+from emseat_sym.backends.closed_loop import (MAPACCUM_BASE, OUTPUT_NAMES, PARAM_NAMES, STATE_NAMES, ClosedLoop,
                           closed_loop, initial_state, numpy_closed_loop, param_vector)
-from .codegen import CODEGEN_OPTIONS, DEFAULT_CFLAGS, ArrayCall, build_function, find_compiler
-from .errors import CodegenError, ParameterError
-from .params import Params
-from .pipeline import _finite_or_none, derive
-from .simulate import _say
-from .road import road_from_params
+from emseat_sym.toolchain.codegen import CODEGEN_OPTIONS, DEFAULT_CFLAGS, ArrayCall, build_function, find_compiler
+from emseat_sym.errors import CodegenError, ParameterError
+from emseat_sym.params import Params
+from emseat_sym.derivation import _finite_or_none, derive
+from emseat_sym.study.simulate import _say
+from emseat_sym.study.road import road_from_params
 
 __all__ = [
     "ENGINES",

@@ -1,7 +1,7 @@
 """Stage 5 — embed: the derived current laws as standalone C99; the committed generated/ tree.
 
 The controller that runs on the seat's microcontroller is printed from the same SymPy
-expressions the simulation uses (:class:`~emseat_sym.design.ControllerLaw`), with SymPy's
+expressions the simulation uses (:class:`~emseat_sym.symbolic.design.ControllerLaw`), with SymPy's
 C99 printer and common-subexpression elimination. The design results (gains k1, k2, L,
 surface coefficients c0, c1, reaching-law gains ε, λ and the target ratio) are lifted out
 of the expressions into a documented parameter struct, so an embedded engineer can
@@ -9,8 +9,8 @@ re-tune the occupant mass or a gain without regenerating code; the derived value
 struct's defaults.
 
 Lifting is checked, not trusted. The laws are rebuilt with the gains as symbols through
-the same design functions (:func:`~emseat_sym.design.controller_law`,
-:func:`~emseat_sym.design.required_force`), printed in stages that follow the paper
+the same design functions (:func:`~emseat_sym.symbolic.design.controller_law`,
+:func:`~emseat_sym.symbolic.design.required_force`), printed in stages that follow the paper
 (y_d, e, s → v (Eq. 26 / 47) → F (Eq. 24) → currents (Eq. 27)), and before anything is
 written two identities are verified symbolically: the stages compose to the lifted law,
 and the lifted law with the default gains *is* the derivation's law. A failure raises
@@ -46,13 +46,13 @@ from typing import Mapping, Sequence
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
-from ._atomic import atomic_write_bytes
-from .design import (I_MAX, TS, V, XI, YD, Z, ControllerLaw, controller_law, ismc_law,
+from emseat_sym._atomic import atomic_write_bytes
+from emseat_sym.symbolic.design import (I_MAX, TS, V, XI, YD, Z, ControllerLaw, controller_law, ismc_law,
                      required_force, sfc_law)
-from .errors import CodegenError
-from .linearize import Linearization, feedback_linearize
-from .model import SYM, gaps, seat_subsystem
-from .params import Params
+from emseat_sym.errors import CodegenError
+from emseat_sym.symbolic.linearize import Linearization, feedback_linearize
+from emseat_sym.symbolic.model import SYM, gaps, seat_subsystem
+from emseat_sym.params import Params
 
 __all__ = [
     "CField",
@@ -314,7 +314,7 @@ def param_defaults(derivation, sfc: str = "derived") -> dict:
     Parameters
     ----------
     derivation : Derivation
-        From :func:`emseat_sym.pipeline.derive`.
+        From :func:`emseat_sym.derivation.derive`.
     sfc : {"derived", "paper"}
         Which state-feedback gains: derived from ζ, ωn (default) or printed in Eq. 34.
 
@@ -691,7 +691,7 @@ def controller_source(derivation=None) -> dict:
         If the staged or lifted laws do not reproduce the derivation's laws.
     """
     if derivation is None:
-        from .pipeline import derive
+        from emseat_sym.derivation import derive
         derivation = derive()
     emb = embedded_laws(derivation.linearization)
     _check_against_derivation(emb, derivation)
@@ -743,9 +743,9 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
     CodegenError
         If the laws cannot be printed faithfully or a file cannot be written.
     """
-    from .closed_loop import closed_loop
-    from .codegen import CODEGEN_OPTIONS, generate_c
-    from .pipeline import derive
+    from emseat_sym.backends.closed_loop import closed_loop
+    from emseat_sym.toolchain.codegen import CODEGEN_OPTIONS, generate_c
+    from emseat_sym.derivation import derive
 
     params = Params() if params is None else params
     d = derive(params) if derivation is None else derivation
@@ -777,7 +777,7 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
             except (ValueError, AttributeError):
                 stale = []
         manifest = {
-            "generator": "emseat_sym.embed.write_generated (emseat codegen)",
+            "generator": "emseat_sym.embedded.embed.write_generated (emseat codegen)",
             "tools": _tool_versions(),
             "codegen_options": dict(CODEGEN_OPTIONS),
             "parameters": params.to_dict(),

@@ -253,7 +253,7 @@ def seat_subsystem(magnet: str = "lower") -> AffineSystem:
         For any other magnet name.
     """
     if magnet not in MAGNETS:
-        from .errors import ParameterError
+        from emseat_sym.errors import ParameterError
         raise ParameterError(f"magnet = {magnet!r} is not allowed; choose one of lower, upper")
     s = SYM
     x1, x2, u = s["x1"], s["x2"], s["u"]

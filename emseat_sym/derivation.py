@@ -12,13 +12,13 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from .design import (IsmcDesign, Specs, StateFeedbackDesign, controller_law,
+from emseat_sym.symbolic.design import (IsmcDesign, Specs, StateFeedbackDesign, controller_law,
                      ismc, passive_law, second_order_poles, state_feedback,
                      state_feedback_from_gains)
-from .linearize import Linearization, feedback_linearize
-from .model import display_names, gaps, seat_subsystem
-from .params import Params
-from .verify import SpecReport, verify
+from emseat_sym.symbolic.linearize import Linearization, feedback_linearize
+from emseat_sym.symbolic.model import display_names, gaps, seat_subsystem
+from emseat_sym.params import Params
+from emseat_sym.verify import SpecReport, verify
 
 __all__ = ["Derivation", "derive", "derivation_dict", "derivation_text"]
 

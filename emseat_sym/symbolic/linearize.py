@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from .errors import EmseatError
-from .model import AffineSystem
+from emseat_sym.errors import EmseatError
+from emseat_sym.symbolic.model import AffineSystem
 
 __all__ = [
     "AffineSystem",

@@ -31,8 +31,8 @@ from typing import Any, Iterable, Mapping
 
 import numpy as np
 
-from .errors import ParameterError
-from ._atomic import atomic_write
+from emseat_sym.errors import ParameterError
+from emseat_sym._atomic import atomic_write
 
 __all__ = [
     "RUNS",
@@ -354,7 +354,7 @@ _FIG_RE = re.compile(
 
 
 def figure_caption(name: str) -> str:
-    """A caption for a figure file named by :func:`emseat_sym.plots.study_figures`.
+    """A caption for a figure file named by :func:`emseat_sym.reporting.plots.study_figures`.
 
     Unknown names are captioned by their stem, so any extra figure still gets a link.
 
@@ -535,7 +535,7 @@ def _section_all_measures(results: Mapping) -> list[str]:
 
 
 def _section_comfort(results: Mapping) -> list[str]:
-    from .metrics import comfort_reactions
+    from emseat_sym.evaluation.metrics import comfort_reactions
     runs = _get(results, "runs", default={}) or {}
     rows = []
     for run in _ordered_runs(runs):
@@ -699,7 +699,7 @@ def render_report_md(results: Mapping[str, Any], figure_files: Iterable = (),
         (:func:`figure_caption`).
     base_dir : str or Path, optional
         Directory the report will live in; links are made relative to it. Figure paths
-        are read like :func:`emseat_sym.plots.save_figures` returns them (absolute or
+        are read like :func:`emseat_sym.reporting.plots.save_figures` returns them (absolute or
         relative to the working directory); a bare name found only in ``base_dir`` is
         taken as relative to it. Without ``base_dir`` the paths are linked as given.
 

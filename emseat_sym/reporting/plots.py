@@ -27,9 +27,9 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .errors import ParameterError
-from ._atomic import atomic_write
-from .report import CASE_LABELS, RUN_LABELS
+from emseat_sym.errors import ParameterError
+from emseat_sym._atomic import atomic_write
+from emseat_sym.reporting.report import CASE_LABELS, RUN_LABELS
 
 __all__ = [
     "COMFORT_BAND_HZ",
