@@ -12,15 +12,18 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from emseat_sym.symbolic.design import (IsmcDesign, Specs, StateFeedbackDesign, controller_law,
-                     ismc, passive_law, second_order_poles, state_feedback,
-                     state_feedback_from_gains)
+from emseat_sym.symbolic.design import (IsmcDesign, Specs, StateFeedbackDesign, ismc,
+                                        second_order_poles, state_feedback,
+                                        state_feedback_from_gains)
+from emseat_sym.runs import RUNS, Run, find_run
+from emseat_sym.symbolic.symbols import DISPLAY
+from emseat_sym.symbolic.laws import ControllerLaw, controller_law, passive_law
 from emseat_sym.symbolic.linearize import Linearization, feedback_linearize
 from emseat_sym.symbolic.model import display_names, gaps, seat_subsystem
 from emseat_sym.params import Params
 from emseat_sym.verify import SpecReport, verify
 
-__all__ = ["Derivation", "derive", "derivation_dict", "derivation_text"]
+__all__ = ["Derivation", "derive", "law_of_run", "derivation_dict", "derivation_text"]
 
 
 @dataclass(frozen=True)
@@ -39,7 +42,7 @@ class Derivation:
     ismc : IsmcDesign
     report : SpecReport
     laws : dict of str to ControllerLaw
-        Current laws ``passive``, ``sfc`` (paper gains), ``sfc_derived``, ``ismc``.
+        The current law of every run of :data:`emseat_sym.runs.RUNS`, by run name.
     """
 
     params: Params
@@ -64,14 +67,22 @@ def derive(params: Params | None = None) -> Derivation:
     pole = complex(c.ismc_pole_re, c.ismc_pole_im)
     sm = ismc((pole, pole.conjugate()), c.epsilon, c.lam)
     report = verify(lin, [derived, paper], sm, specs)
-    laws = {
-        "passive": passive_law(),
-        "sfc": controller_law("sfc", paper.law, c.ratio, lin),
-        "sfc_derived": controller_law("sfc_derived", derived.law, c.ratio, lin),
-        "ismc": controller_law("ismc", sm.law, c.ratio, lin, integral=True),
-    }
+    designs = {derived.name: derived, paper.name: paper, "sliding_mode": sm}
+    laws = {run.name: law_of_run(run, designs, c.ratio, lin) for run in RUNS.values()}
     return Derivation(params=p, linearization=lin, linearization_upper=lin_up,
                       derived=derived, paper=paper, ismc=sm, report=report, laws=laws)
+
+
+def law_of_run(run: Run, designs, ratio, lin: Linearization) -> ControllerLaw:
+    """The current law of registry entry ``run`` from the derivation's ``designs``.
+
+    ``designs`` maps :attr:`Run.design` keys (``paper``, ``derived``, ``sliding_mode``) to
+    designs whose ``law`` is v in the z-coordinates.
+    """
+    if run.design is None:
+        return passive_law(run.name)
+    return controller_law(run.name, designs[run.design].law, ratio, lin,
+                          integral=run.integral)
 
 
 def _pairs(poles):
@@ -88,9 +99,9 @@ def _finite_or_none(x: float):
 
 def _current_law_strings(law) -> dict:
     """Eq. 27 as derived, with the force and the gaps shown by name."""
-    F = sp.Symbol("F")
+    F = DISPLAY["F"]
     g = gaps()
-    named = {g["lower"]: sp.Symbol("delta_d"), g["upper"]: sp.Symbol("delta_u")}
+    named = {g["lower"]: DISPLAY["delta_d"], g["upper"]: DISPLAY["delta_u"]}
     return {"force": str(display_names(law.force)),
             "i_lower": str(law.i_lower.subs(law.force, F).subs(named)),
             "i_upper": str(law.i_upper.subs(law.force, F).subs(named))}
@@ -153,7 +164,7 @@ def derivation_dict(d: Derivation) -> dict:
             "meets_specs": im.meets_specs,
             "surface": str(d.ismc.surface), "law": str(d.ismc.law),
         },
-        "current_law": _current_law_strings(d.laws["sfc_derived"]),
+        "current_law": _current_law_strings(d.laws[find_run("sfc", "derived").name]),
     }
 
 

@@ -38,6 +38,9 @@ __all__ = [
     "Disturbance",
     "Control",
     "Params",
+    "FieldInfo",
+    "field_info",
+    "VECTOR_NAMES",
     "parse_assignment",
     "require_positive",
 ]
@@ -54,18 +57,25 @@ NOISE_CONVENTIONS = ("iso", "simulink")
 
 # --------------------------------------------------------------------------- fields
 def _num(default, unit: str, doc: str, lo=None, hi=None, lo_open=False, hi_open=False,
-         kind=float):
-    """A numeric field with unit, description and allowed interval in its metadata."""
+         kind=float, ref: str = "", vector: bool = False):
+    """A numeric field with unit, description, source and allowed interval in its metadata.
+
+    ``ref`` names where the value comes from in the paper; ``vector`` marks the plant
+    and controller parameters that the compiled closed loop takes as its vectors ``p``
+    and ``pc`` (:data:`VECTOR_NAMES`, in declaration order).
+    """
     return field(default=default, metadata=dict(
-        unit=unit, doc=doc, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, kind=kind))
+        unit=unit, doc=doc, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, kind=kind,
+        ref=ref, vector=vector))
 
 
-def _pos(default, unit, doc):
-    return _num(default, unit, doc, lo=0.0, lo_open=True)
+def _pos(default, unit, doc, ref: str = "", vector: bool = False):
+    return _num(default, unit, doc, lo=0.0, lo_open=True, ref=ref, vector=vector)
 
 
-def _choice(default, doc, choices):
-    return field(default=default, metadata=dict(unit="", doc=doc, choices=choices, kind=str))
+def _choice(default, doc, choices, ref: str = ""):
+    return field(default=default, metadata=dict(unit="", doc=doc, choices=choices, kind=str,
+                                                ref=ref, vector=False))
 
 
 def _interval_text(md) -> str:
@@ -136,27 +146,33 @@ class _Group:
 class Vehicle(_Group):
     """Seat–body–tire quarter car, paper Table 1 (Eq. 1, 6)."""
 
-    m_s: float = _pos(80.0, "kg", "seat and occupant mass")
-    m_c: float = _pos(330.0, "kg", "body (sprung) mass")
-    m_t: float = _pos(45.0, "kg", "tire (unsprung) mass")
-    k_s: float = _pos(35_000.0, "N/m", "seat suspension stiffness")
-    c_s: float = _num(300.0, "N s/m", "seat suspension damping", lo=0.0)
-    k_c: float = _pos(13_000.0, "N/m", "body suspension stiffness")
-    c_c: float = _num(2000.0, "N s/m", "body suspension damping", lo=0.0)
-    k_t: float = _pos(170_000.0, "N/m", "tire stiffness")
+    m_s: float = _pos(80.0, "kg", "seat and occupant mass", "Table 1", vector=True)
+    m_c: float = _pos(330.0, "kg", "body (sprung) mass", "Table 1", vector=True)
+    m_t: float = _pos(45.0, "kg", "tire (unsprung) mass", "Table 1", vector=True)
+    k_s: float = _pos(35_000.0, "N/m", "seat suspension stiffness", "Table 1", vector=True)
+    c_s: float = _num(300.0, "N s/m", "seat suspension damping", lo=0.0, ref="Table 1",
+                      vector=True)
+    k_c: float = _pos(13_000.0, "N/m", "body suspension stiffness", "Table 1", vector=True)
+    c_c: float = _num(2000.0, "N s/m", "body suspension damping", lo=0.0, ref="Table 1",
+                      vector=True)
+    k_t: float = _pos(170_000.0, "N/m", "tire stiffness", "Table 1", vector=True)
 
 
 @dataclass(frozen=True)
 class Magnet(_Group):
     """Opposing electromagnet pair on the seat armature (Eq. 5, 7, 10, 11; Sec. 4.2, 5.2)."""
 
-    K: float = _pos(12.0, "N m^2/A^2", "electromagnetic coefficient K = mu0 N^2 S / 4 (Eq. 7)")
-    gap_total: float = _pos(0.4, "m", "distance between the two magnet faces (Eq. 11)")
-    z0: float = _pos(0.2, "m", "armature to upper magnet with the occupant seated (Eq. 10)")
-    z0_unloaded: float = _pos(0.22, "m", "armature to upper magnet with the seat empty")
-    i_max: float = _pos(5.0, "A", "largest coil current the supply allows (Sec. 5.2)")
-    V_bat: float = _pos(48.0, "V", "vehicle battery voltage (Sec. 5.2)")
-    N_turns: float = _pos(10_000.0, "1", "coil turns N (Eq. 48)")
+    K: float = _pos(12.0, "N m^2/A^2", "magnet coefficient K = mu0 N^2 S / 4", "Eq. 7",
+                    vector=True)
+    z0: float = _pos(0.2, "m", "gap of the upper magnet at static equilibrium", "Eq. 10",
+                     vector=True)
+    gap_total: float = _pos(0.4, "m", "distance between the two magnet faces", "Eq. 11",
+                            vector=True)
+    i_max: float = _pos(5.0, "A", "coil current limit", "Sec. 5.2", vector=True)
+    z0_unloaded: float = _pos(0.22, "m", "gap of the upper magnet with the seat empty",
+                              "Sec. 4.2")
+    V_bat: float = _pos(48.0, "V", "vehicle battery voltage", "Sec. 5.2")
+    N_turns: float = _pos(10_000.0, "1", "coil turns N", "Eq. 48")
     delta_min: float = _pos(1e-3, "m", "smallest gap before a run stops as armature contact")
 
 
@@ -164,8 +180,8 @@ class Magnet(_Group):
 class Road(_Group):
     """ISO 8608 road and vehicle speed (Sec. 4.1)."""
 
-    road_class: str = _choice("C", "ISO 8608 road class", ROAD_CLASSES)
-    speed_kmh: float = _pos(60.0, "km/h", "vehicle speed")
+    road_class: str = _choice("C", "ISO 8608 road class", ROAD_CLASSES, "Sec. 4.1")
+    speed_kmh: float = _pos(60.0, "km/h", "vehicle speed", "Sec. 4.1")
     n0: float = _pos(0.1, "1/m", "ISO 8608 reference spatial frequency n0")
     n00: float = _pos(0.011, "1/m", "lower cut-off spatial frequency of the road filter")
     noise_convention: str = _choice(
@@ -179,18 +195,19 @@ class Sim(_Group):
     """Fixed-step integration (Sec. 4.2)."""
 
     dt: float = _num(1e-3, "s", "fixed RK4 step and controller sample period",
-                     lo=0.0, hi=0.1, lo_open=True)
-    t_end: float = _pos(30.0, "s", "simulated time")
+                     lo=0.0, hi=0.1, lo_open=True, ref="Sec. 4.2")
+    t_end: float = _pos(30.0, "s", "simulated time", "Sec. 4.2")
 
 
 @dataclass(frozen=True)
 class Disturbance(_Group):
     """Pulse force on the seat (Sec. 4.2); positive acts downward on the seat."""
 
-    d_amp: float = _num(800.0, "N", "pulse amplitude (positive = downward on the seat)")
-    d_period: float = _pos(5.0, "s", "pulse period")
+    d_amp: float = _num(800.0, "N", "pulse amplitude (positive = downward on the seat)",
+                        ref="Sec. 4.2")
+    d_period: float = _pos(5.0, "s", "pulse period", "Sec. 4.2")
     d_width: float = _num(0.15, "1", "pulse width as a fraction of the period",
-                          lo=0.0, hi=1.0, lo_open=True, hi_open=True)
+                          lo=0.0, hi=1.0, lo_open=True, hi_open=True, ref="Sec. 4.2")
     d_delay: float = _num(0.0, "s", "time of the first pulse's rising edge", lo=0.0)
 
 
@@ -198,25 +215,27 @@ class Disturbance(_Group):
 class Control(_Group):
     """Specs and controller choices (Sec. 3, Eq. 26–47)."""
 
-    ratio: float = _num(0.5, "1", "target seat displacement as a fraction of body displacement",
-                        lo=-10.0, hi=10.0)
-    overshoot_max: float = _num(0.03, "1", "largest step overshoot (fraction, Eq. 28)",
-                                lo=0.0, hi=1.0, lo_open=True, hi_open=True)
-    peak_time_max: float = _pos(0.15, "s", "largest peak time (Eq. 28)")
-    zeta: float = _pos(0.75, "1", "chosen damping ratio (Sec. 3.1)")
-    wn: float = _pos(40.0, "rad/s", "chosen natural frequency (Sec. 3.1)")
+    ratio: float = _num(0.5, "1",
+                        "target seat displacement per body displacement, y_d = ratio z_c",
+                        lo=-10.0, hi=10.0, ref="Sec. 4.2")
+    overshoot_max: float = _num(0.03, "1", "largest step overshoot (fraction)",
+                                lo=0.0, hi=1.0, lo_open=True, hi_open=True, ref="Eq. 28")
+    peak_time_max: float = _pos(0.15, "s", "largest peak time", "Eq. 28")
+    zeta: float = _pos(0.75, "1", "chosen damping ratio", "Sec. 3.1")
+    wn: float = _pos(40.0, "rad/s", "chosen natural frequency", "Sec. 3.1")
     # Positive k1, k2 keep the printed loop s² + k2 s + k1 stable, which its check assumes.
-    paper_k1: float = _num(1206.25, "1/s^2", "state-feedback gain k1 printed in Eq. 34",
-                           lo=0.0, lo_open=True)
-    paper_k2: float = _num(60.0, "1/s", "state-feedback gain k2 printed in Eq. 34",
-                           lo=0.0, lo_open=True)
-    paper_L: float = _num(1206.25, "1/s^2", "prefilter L printed in Eq. 33–34")
-    ismc_pole_re: float = _num(-40.0, "1/s", "real part of the sliding-surface poles (Eq. 43)",
-                               hi=0.0, hi_open=True)
+    paper_k1: float = _num(1206.25, "1/s^2", "state-feedback gain k1 as printed",
+                           lo=0.0, lo_open=True, ref="Eq. 34")
+    paper_k2: float = _num(60.0, "1/s", "state-feedback gain k2 as printed",
+                           lo=0.0, lo_open=True, ref="Eq. 34")
+    paper_L: float = _num(1206.25, "1/s^2", "prefilter L as printed", ref="Eq. 33-34")
+    ismc_pole_re: float = _num(-40.0, "1/s", "real part of the sliding-surface poles",
+                               hi=0.0, hi_open=True, ref="Eq. 43")
     ismc_pole_im: float = _num(20.0, "rad/s", "imaginary part of the sliding-surface poles",
-                               lo=0.0)
-    epsilon: float = _num(1e-4, "m/s^2", "reaching-law switching gain ε (Eq. 45)", lo=0.0)
-    lam: float = _num(500.0, "1/s", "reaching-law proportional gain λ (Eq. 45)", lo=0.0)
+                               lo=0.0, ref="Eq. 43")
+    epsilon: float = _num(1e-4, "m/s^2", "reaching-law switching gain", lo=0.0, ref="Eq. 45")
+    lam: float = _num(500.0, "1/s", "reaching-law proportional gain lambda", lo=0.0,
+                      ref="Eq. 45")
 
 
 _GROUPS = {
@@ -239,6 +258,64 @@ def _field_index() -> dict[str, tuple[str, dataclasses.Field]]:
 
 
 _FIELDS = _field_index()
+
+
+@dataclass(frozen=True)
+class FieldInfo:
+    """What the metadata says of one parameter.
+
+    Attributes
+    ----------
+    name, group : str
+    default : float, int or str
+    unit : str
+        SI unit; ``1`` or empty for a pure number.
+    doc : str
+        Short description.
+    ref : str
+        Where the value comes from in the paper (empty if it does not).
+    allowed : str
+        The allowed interval (``(0, inf)``) or the choices.
+    vector : bool
+        Whether the value is part of the closed loop's parameter vectors.
+    """
+
+    name: str
+    group: str
+    default: Any
+    unit: str
+    doc: str
+    ref: str
+    allowed: str
+    vector: bool
+
+
+def field_info(name: str) -> FieldInfo:
+    """The metadata of parameter ``name`` (ParameterError if there is none).
+
+    Examples
+    --------
+    >>> fi = field_info("c_s")
+    >>> fi.group, fi.unit, fi.doc, fi.ref, fi.allowed
+    ('vehicle', 'N s/m', 'seat suspension damping', 'Table 1', '[0, inf)')
+    """
+    gname, fname = _resolve(name)
+    md = _FIELDS[fname][1].metadata
+    allowed = ", ".join(md["choices"]) if md["kind"] is str else _interval_text(md)
+    return FieldInfo(name=fname, group=gname, default=_FIELDS[fname][1].default,
+                     unit=md["unit"], doc=md["doc"], ref=md["ref"], allowed=allowed,
+                     vector=md["vector"])
+
+
+VECTOR_NAMES: tuple[str, ...] = tuple(n for n, (_, f) in _FIELDS.items()
+                                      if f.metadata["vector"])
+"""Layout of the closed loop's parameter vectors ``p`` (plant) and ``pc`` (controller).
+
+Examples
+--------
+>>> VECTOR_NAMES
+('m_s', 'm_c', 'm_t', 'k_s', 'c_s', 'k_c', 'c_c', 'k_t', 'K', 'z0', 'gap_total', 'i_max')
+"""
 
 
 @dataclass(frozen=True)
@@ -355,17 +432,29 @@ class Params:
                                  f"{exc.strerror or exc}") from None
         return cls().with_overrides(data)
 
+    def value(self, name: str) -> Any:
+        """The value of parameter ``name`` (``"m_s"`` or ``"vehicle.m_s"``).
+
+        Examples
+        --------
+        >>> Params().value("k_s"), Params().value("magnet.K")
+        (35000.0, 12.0)
+        """
+        gname, fname = _resolve(name)
+        return getattr(getattr(self, gname), fname)
+
+    def vector(self, names=None) -> list[float]:
+        """The values of ``names`` (default :data:`VECTOR_NAMES`) as floats."""
+        return [float(self.value(n)) for n in (VECTOR_NAMES if names is None else names)]
+
     def to_dict(self) -> dict[str, dict[str, Any]]:
         """Nested plain dict of every value, for results files."""
         return {g: dataclasses.asdict(getattr(self, g)) for g in _GROUPS}
 
     @staticmethod
-    def describe() -> list[tuple[str, str, Any, str, str]]:
-        """Rows ``(group, name, default, unit, description)`` of every parameter."""
-        rows = []
-        for name, (gname, f) in _FIELDS.items():
-            rows.append((gname, name, f.default, f.metadata["unit"], f.metadata["doc"]))
-        return rows
+    def describe() -> list[FieldInfo]:
+        """The metadata of every parameter, group by group in declaration order."""
+        return [field_info(name) for name in _FIELDS]
 
 
 def _resolve(key: str) -> tuple[str, str]:

@@ -351,9 +351,9 @@ def notebook_02() -> nbformat.NotebookNode:
         import sympy as sp
         from IPython.display import Markdown, Math, display
 
-        from emseat_sym.symbolic.design import (Specs, controller_law, ismc, required_force,
-                                       second_order_poles, spec_bounds, state_feedback,
-                                       state_feedback_from_gains)
+        from emseat_sym.symbolic.design import (Specs, ismc, second_order_poles, spec_bounds,
+                                                state_feedback, state_feedback_from_gains)
+        from emseat_sym.symbolic.laws import controller_law, required_force
         from emseat_sym.symbolic.linearize import feedback_linearize
         from emseat_sym.symbolic.model import SYM, seat_subsystem
         from emseat_sym.params import Params

@@ -5,9 +5,11 @@ import sympy as sp
 from hypothesis import given, settings, strategies as st
 from scipy.optimize import brentq
 
-from emseat_sym.symbolic.design import (I_MAX, TS, XI, YD, Z, Specs, ismc, required_force,
-                               second_order_poles, spec_bounds, state_feedback,
-                               state_feedback_from_gains, zeta_wn_from_poles)
+from emseat_sym.symbolic.design import (Specs, ismc, second_order_poles, spec_bounds,
+                                        state_feedback, state_feedback_from_gains,
+                                        zeta_wn_from_poles)
+from emseat_sym.symbolic.laws import required_force
+from emseat_sym.symbolic.symbols import I_MAX, TS, XI, YD, Z
 from emseat_sym.errors import SpecError
 from emseat_sym.symbolic.model import SYM, gaps
 

@@ -35,8 +35,9 @@ from hypothesis import strategies as st
 from emseat_sym.embedded import embed
 from emseat_sym.backends.closed_loop import OUTPUT_NAMES, closed_loop, initial_state, param_vector
 from emseat_sym.toolchain.codegen import compile_shared, find_compiler, load_external
-from emseat_sym.symbolic.design import (I_MAX, TS, XI, controller_law, ismc, passive_law,
-                               state_feedback)
+from emseat_sym.symbolic.design import ismc, state_feedback
+from emseat_sym.symbolic.laws import controller_law, passive_law
+from emseat_sym.symbolic.symbols import I_MAX, TS, XI
 from emseat_sym.embedded.embed import (EXAMPLE_ISMC_STEPS, EXAMPLE_MEAS, MEAS_FIELDS, PARAM_FIELDS,
                               STRICT_CFLAGS, param_defaults, write_generated)
 from emseat_sym.errors import CodegenError
@@ -564,7 +565,7 @@ _ODE = None
 def _ode():
     global _ODE
     if _ODE is None:
-        _ODE = closed_loop(passive_law(), P.sim.dt).ode
+        _ODE = closed_loop(passive_law("passive"), P.sim.dt).ode
     return _ODE
 
 

@@ -36,9 +36,10 @@ import numpy as np
 import sympy as sp
 
 from emseat_sym.backends.casadi_bridge import to_casadi
-from emseat_sym.symbolic.design import I_MAX, TS, XI, ControllerLaw
+from emseat_sym.symbolic.laws import ControllerLaw
+from emseat_sym.symbolic.symbols import I_LOWER, I_MAX, I_UPPER, TS, XI
 from emseat_sym.symbolic.model import SYM, gaps, plant_rhs, signed_magnet_force
-from emseat_sym.params import Params
+from emseat_sym.params import VECTOR_NAMES, Params
 
 __all__ = [
     "PARAM_NAMES",
@@ -54,9 +55,9 @@ __all__ = [
     "numpy_run",
 ]
 
-PARAM_NAMES = ("m_s", "m_c", "m_t", "k_s", "c_s", "k_c", "c_c", "k_t", "K", "z0",
-               "gap_total", "i_max")
-"""Layout of the parameter vectors ``p`` (plant) and ``pc`` (controller), SI units."""
+PARAM_NAMES = VECTOR_NAMES
+"""Layout of the parameter vectors ``p`` (plant) and ``pc`` (controller), SI units: the
+parameters marked ``vector`` in :mod:`emseat_sym.params`."""
 
 STATE_NAMES = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t", "xi")
 """Closed-loop state: the plant's six and the controller's error integral (m s)."""
@@ -83,14 +84,7 @@ _SPRINGS_DAMPERS = ("k_s", "c_s", "k_c", "c_c", "k_t")
 
 def param_vector(params: Params) -> np.ndarray:
     """The :data:`PARAM_NAMES` values of ``params`` as a float vector."""
-    groups = (params.vehicle, params.magnet)
-    out = []
-    for name in PARAM_NAMES:
-        for g in groups:
-            if hasattr(g, name):
-                out.append(float(getattr(g, name)))
-                break
-    return np.array(out)
+    return np.array(params.vector(PARAM_NAMES))
 
 
 def initial_state() -> np.ndarray:
@@ -108,7 +102,7 @@ def _param_symbols(suffix: str = ""):
 def _plant_exprs():
     """ẋ of the plant with the magnet force written in currents and gaps."""
     X, (z_r, F, d), rhs = plant_rhs(with_magnet=True, with_disturbance=True)
-    i_u, i_l = sp.symbols("i_u i_l", nonnegative=True)
+    i_u, i_l = I_UPPER, I_LOWER
     g = gaps(X[0], X[2])
     force = signed_magnet_force(i_u, i_l, g["upper"], g["lower"])
     rhs = rhs.subs(F, force)
@@ -303,8 +297,8 @@ def numpy_closed_loop(law: ControllerLaw, dt: float) -> NumpyClosedLoop:
 
     Examples
     --------
-    >>> from emseat_sym.symbolic.design import passive_law
-    >>> nl = numpy_closed_loop(passive_law(), 1e-3)
+    >>> from emseat_sym.symbolic.laws import passive_law
+    >>> nl = numpy_closed_loop(passive_law("passive"), 1e-3)
     >>> x_next, y = nl.step(initial_state(), 0.0, 0.0, list(param_vector(Params())),
     ...                     list(param_vector(Params())))
     >>> x_next.shape, y.shape

@@ -47,8 +47,9 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
 from emseat_sym._atomic import atomic_write_bytes
-from emseat_sym.symbolic.design import (I_MAX, TS, V, XI, YD, Z, ControllerLaw, controller_law, ismc_law,
-                     required_force, sfc_law)
+from emseat_sym.symbolic.design import ismc_law, sfc_law
+from emseat_sym.symbolic.laws import ControllerLaw, controller_law, required_force
+from emseat_sym.symbolic.symbols import I_MAX, TS, V, XI, YD, Z
 from emseat_sym.errors import CodegenError
 from emseat_sym.symbolic.linearize import Linearization, feedback_linearize
 from emseat_sym.symbolic.model import SYM, gaps, seat_subsystem

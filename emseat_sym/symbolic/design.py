@@ -1,4 +1,4 @@
-"""Stage 3 — design: specs → ζ, ωn → poles → gains; integral sliding mode; current law.
+"""Stage 3 — design: specs → ζ, ωn → poles → gains; the integral sliding-mode law.
 
 Everything here is symbolic and derived:
 
@@ -11,9 +11,7 @@ Everything here is symbolic and derived:
 * :func:`ismc` builds the integral sliding surface (Eq. 36), its coefficients c0, c1 from
   assigned poles (Eq. 42–43) and the control v = v_eq + v_s from the reaching law
   ṡ = −ε sgn(s) − λ s (Eq. 45–47);
-* :func:`controller_law` turns a law for v into coil currents via the linearizing feedback
-  (Eq. 18, 24, 27): the magnet is chosen by the sign of the required force and each
-  current is saturated at i_max.
+* :mod:`emseat_sym.symbolic.laws` turns a law for v into coil currents.
 
 Examples
 --------
@@ -25,27 +23,18 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
 
 import sympy as sp
 
 from emseat_sym.errors import SpecError
-from emseat_sym.symbolic.linearize import Linearization, brunovsky, feedback_linearize
-from emseat_sym.symbolic.model import SYM, gaps, seat_subsystem
+from emseat_sym.symbolic.linearize import brunovsky
+from emseat_sym.symbolic.symbols import SGN_S, V, XI, YD, Z, s
 
 __all__ = [
-    "s",
-    "Z",
-    "XI",
-    "YD",
-    "V",
-    "TS",
-    "I_MAX",
     "Specs",
     "SpecBounds",
     "StateFeedbackDesign",
     "IsmcDesign",
-    "ControllerLaw",
     "exact",
     "spec_bounds",
     "second_order_poles",
@@ -55,25 +44,7 @@ __all__ = [
     "ismc",
     "ismc_law",
     "sfc_law",
-    "required_force",
-    "controller_law",
-    "passive_law",
 ]
-
-s = sp.Symbol("s")
-"""Laplace variable."""
-Z = sp.symbols("z1 z2", real=True)
-"""Linearized coordinates z = φ(x) (Eq. 19–21)."""
-XI = sp.Symbol("xi", real=True)
-"""Integral of the tracking error, ∫ (z_s − y_d) dt, m s (Eq. 36)."""
-YD = sp.Symbol("y_d", real=True)
-"""Target seat displacement (the reference v_c of Eq. 26), m."""
-V = sp.Symbol("v", real=True)
-"""New input of the linearized system, m/s²."""
-TS = sp.Symbol("T_s", positive=True)
-"""Controller sample period, s."""
-I_MAX = sp.Symbol("i_max", positive=True)
-"""Current limit, A."""
 
 
 def exact(value):
@@ -371,107 +342,8 @@ def ismc_law(c0, c1, epsilon, lam) -> dict:
             * sp.Matrix([Z[1], V, e]))[0, 0]
     v_eq = sp.expand(sp.solve(sp.Eq(rate, 0), V)[0])
     # Solve with sgn(s) as a placeholder: sympy would otherwise rewrite sign into Abs.
-    sgn = sp.Symbol("sgn_s")
+    sgn = SGN_S
     reach = -epsilon * sgn - lam * surface
     law = sp.expand(sp.solve(sp.Eq(rate, reach), V)[0]).subs(sgn, sp.sign(surface))
     return {"error": e, "surface": surface, "surface_rate": rate, "v_eq": v_eq,
             "v_s": sp.expand(law - v_eq), "law": law}
-
-
-# --------------------------------------------------------------------------- current law
-def required_force(lin: Optional[Linearization] = None, v=V):
-    """Magnet force the linearizing law asks for, positive downward on the seat, N.
-
-    From u = α + β v of the lower-magnet linearization (Eq. 18, 24) and F = K u / δ²:
-    F = k_s (z_c − x1) + c_s (ż_c − x2) − m_s v.
-    """
-    lin = feedback_linearize(seat_subsystem("lower")) if lin is None else lin
-    delta = sp.Function("delta")(SYM["x1"])
-    u = lin.alpha + lin.beta * v
-    return sp.expand(SYM["K"] * u / delta ** 2)
-
-
-@dataclass(frozen=True)
-class ControllerLaw:
-    """A complete sampled current law for the seat (Eq. 27 with magnet selection).
-
-    Inputs are the measured seat and body motion ``x1, x2, z_c, dz_c`` (m, m/s) and the
-    integral state ``xi`` (m s); the parameters appear as the symbols of
-    :data:`emseat_sym.symbolic.model.SYM` plus ``i_max`` and ``T_s``.
-
-    Attributes
-    ----------
-    name : str
-    v : sympy.Expr
-        Law for the linearized input, in x1, x2, z_c (through y_d = ratio z_c) and xi.
-    force : sympy.Expr
-        Required magnet force F (positive downward), N.
-    i_upper, i_lower : sympy.Expr
-        Coil currents, A: the lower magnet carries current when F > 0, the upper when
-        F < 0; each is min(δ √(|F|/K), i_max).
-    xi_next : sympy.Expr
-        Integral state after one sample period (forward Euler), m s.
-    ratio : sympy.Expr
-        Target seat displacement per unit body displacement.
-    """
-
-    name: str
-    v: sp.Expr
-    force: sp.Expr
-    i_upper: sp.Expr
-    i_lower: sp.Expr
-    xi_next: sp.Expr
-    ratio: sp.Expr
-
-    @property
-    def inputs(self):
-        """Measured inputs ``(x1, x2, z_c, dz_c, xi)``."""
-        return (SYM["x1"], SYM["x2"], SYM["z_c"], SYM["dz_c"], XI)
-
-    @property
-    def parameters(self):
-        """Parameter symbols the law depends on, sorted by name."""
-        free = set()
-        for e in (self.i_upper, self.i_lower, self.xi_next):
-            free |= e.free_symbols
-        return tuple(sorted(free - set(self.inputs), key=lambda q: q.name))
-
-
-def controller_law(name: str, v_law, ratio, lin: Optional[Linearization] = None,
-                   integral: bool = False) -> ControllerLaw:
-    """Currents for a law of v in the z-coordinates (Eq. 27).
-
-    Parameters
-    ----------
-    name : str
-    v_law : sympy.Expr
-        v in z1, z2, y_d (and xi for ISMC).
-    ratio : float
-        Target y_d = ratio · z_c (Sec. 4.2: 0.5).
-    lin : Linearization, optional
-        The seat's linearization (derived if not given).
-    integral : bool
-        Whether the law carries the error integral ξ (updated by forward Euler).
-    """
-    lin = feedback_linearize(seat_subsystem("lower")) if lin is None else lin
-    x1, z_c = SYM["x1"], SYM["z_c"]
-    ratio = exact(ratio)
-    to_x = dict(zip(Z, list(lin.phi)))
-    v_x = sp.expand(sp.sympify(v_law).subs(to_x).subs(YD, ratio * z_c))
-    force = required_force(lin, v_x)
-    g = gaps()
-    K = SYM["K"]
-    mag = sp.sqrt(sp.Abs(force) / K)
-    # δ √(|F|/K) is Eq. (27); Abs keeps the unselected branch real in every backend.
-    i_lower = sp.Min(sp.Piecewise((g["lower"] * mag, force > 0), (0, True)), I_MAX)
-    i_upper = sp.Min(sp.Piecewise((g["upper"] * mag, force < 0), (0, True)), I_MAX)
-    xi_next = XI + TS * (x1 - ratio * z_c) if integral else XI
-    return ControllerLaw(name=name, v=v_x, force=force, i_upper=i_upper, i_lower=i_lower,
-                         xi_next=xi_next, ratio=ratio)
-
-
-def passive_law() -> ControllerLaw:
-    """No current in either magnet: the passive seat (Eq. 1)."""
-    zero = sp.Integer(0)
-    return ControllerLaw(name="passive", v=zero, force=zero, i_upper=zero, i_lower=zero,
-                         xi_next=XI, ratio=zero)

@@ -26,6 +26,7 @@ from functools import lru_cache
 
 import sympy as sp
 
+from emseat_sym.symbolic.symbols import DELTA, DISPLAY, PLANT_STATE, SYM, t
 __all__ = [
     "t",
     "SYM",
@@ -41,38 +42,6 @@ __all__ = [
     "seat_subsystem",
     "display_names",
 ]
-
-t = sp.Symbol("t", real=True)
-
-# Parameters (positive) and exogenous signals, named as in the paper.
-_pos = dict(positive=True)
-SYM = {
-    "m_s": sp.Symbol("m_s", **_pos),
-    "m_c": sp.Symbol("m_c", **_pos),
-    "m_t": sp.Symbol("m_t", **_pos),
-    "k_s": sp.Symbol("k_s", **_pos),
-    "c_s": sp.Symbol("c_s", **_pos),
-    "k_c": sp.Symbol("k_c", **_pos),
-    "c_c": sp.Symbol("c_c", **_pos),
-    "k_t": sp.Symbol("k_t", **_pos),
-    "K": sp.Symbol("K", **_pos),
-    "mu_0": sp.Symbol("mu_0", **_pos),
-    "N": sp.Symbol("N", **_pos),
-    "S": sp.Symbol("S", **_pos),
-    "z0": sp.Symbol("z0", **_pos),
-    "gap_total": sp.Symbol("gap_total", **_pos),
-    # states of the seat subsystem (Eq. 12) and the measured body motion
-    "x1": sp.Symbol("x1", real=True),
-    "x2": sp.Symbol("x2", real=True),
-    "z_c": sp.Symbol("z_c", real=True),
-    "dz_c": sp.Symbol("dz_c", real=True),
-    "u": sp.Symbol("u", real=True),
-    "i": sp.Symbol("i", nonnegative=True),
-    "delta": sp.Symbol("delta", positive=True),
-    "F": sp.Symbol("F", real=True),
-    "d": sp.Symbol("d", real=True),
-    "z_r": sp.Symbol("z_r", real=True),
-}
 
 MAGNETS = ("lower", "upper")
 """The two magnets. ``lower`` pulls the seat down (F > 0), ``upper`` pulls it up."""
@@ -147,7 +116,7 @@ def plant_rhs(with_magnet: bool = True, with_disturbance: bool = True):
     """
     eqs = equations_of_motion(with_magnet, with_disturbance)
     z_s, z_c, z_t, z_r = _coords()
-    X = sp.Matrix(sp.symbols("z_s dz_s z_c dz_c z_t dz_t", real=True))
+    X = sp.Matrix(PLANT_STATE)
     funcs = [z_s, z_c, z_t]
     accs = sp.solve(eqs, [f.diff(t, 2) for f in funcs], dict=True)[0]
     repl = {}
@@ -257,7 +226,7 @@ def seat_subsystem(magnet: str = "lower") -> AffineSystem:
         raise ParameterError(f"magnet = {magnet!r} is not allowed; choose one of lower, upper")
     s = SYM
     x1, x2, u = s["x1"], s["x2"], s["u"]
-    delta = sp.Function("delta")(x1)
+    delta = DELTA
     seat_eq = equations_of_motion(with_magnet=True)[0]
     z_s, z_c, _, _ = _coords()
     sign = 1 if magnet == "lower" else -1
@@ -279,9 +248,6 @@ def seat_subsystem(magnet: str = "lower") -> AffineSystem:
 
 def display_names(expr):
     """Replace δ(x1) by the plain symbol ``delta`` for printing and JSON output."""
-    x1 = SYM["x1"]
-    delta_f = sp.Function("delta")(x1)
     expr = sp.sympify(expr)
-    # A plain symbol (no positivity assumption), so that Eq(delta, 0) survives printing.
-    return expr.subs(sp.Derivative(delta_f, x1), sp.Symbol("ddelta_dx1")).subs(
-        delta_f, sp.Symbol("delta"))
+    return expr.subs(sp.Derivative(DELTA, SYM["x1"]), DISPLAY["ddelta_dx1"]).subs(
+        DELTA, DISPLAY["delta"])

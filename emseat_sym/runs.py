@@ -1,0 +1,218 @@
+"""The registry of runs and cases: the one place where their names are spelled.
+
+A *run* is one controller with one source of gains, driven over the study's road; a
+*case* is the road with or without the seat's pulse disturbance (Sec. 4.2). Every other
+part of the toolkit — the derivation's laws, the closed-loop C, the embeddable C
+initialisers, the results file, the report, the figures, the benchmark and the command
+line — reads the names, labels, colours and gain sources from here, so that a new run is
+one new entry in :data:`RUNS`.
+
+Examples
+--------
+>>> list(RUNS)
+['passive', 'sfc', 'sfc_derived', 'ismc']
+>>> RUNS["sfc"].gains, RUNS["sfc_derived"].gains
+('paper', 'derived')
+>>> REFERENCE_RUN
+'passive'
+>>> [r.name for r in paper_runs()]
+['passive', 'sfc', 'ismc']
+>>> list(CASES)
+['clean', 'disturbed']
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Mapping
+
+__all__ = [
+    "GainSource",
+    "GAIN_SOURCES",
+    "Run",
+    "RUNS",
+    "REFERENCE_RUN",
+    "BENCH_RUN",
+    "Case",
+    "CASES",
+    "run_names",
+    "get_run",
+    "find_run",
+    "paper_runs",
+    "controlled_runs",
+]
+
+
+def _frozen(d: Mapping) -> Mapping:
+    return MappingProxyType({k: _frozen(v) if isinstance(v, Mapping) else v
+                             for k, v in d.items()})
+
+
+@dataclass(frozen=True)
+class GainSource:
+    """Where a run's design values come from.
+
+    Attributes
+    ----------
+    name : str
+        ``paper`` (the values the paper prints) or ``derived`` (what the toolkit derives
+        from the specs, ζ and ωn).
+    label : str
+        Short description for reports.
+    c_initializer : str
+        Name of the embeddable C initialiser that carries these values.
+    """
+
+    name: str
+    label: str
+    c_initializer: str
+
+
+GAIN_SOURCES: Mapping[str, GainSource] = MappingProxyType({
+    "derived": GainSource("derived", "derived from zeta, wn (Eq. 28-31)",
+                          "EMSEAT_PARAMS_DERIVED"),
+    "paper": GainSource("paper", "as printed in Eq. 34", "EMSEAT_PARAMS_PAPER"),
+})
+"""The gain sources, the derived one first (it is the embeddable C's default)."""
+
+
+@dataclass(frozen=True)
+class Run:
+    """One entry of the registry.
+
+    Attributes
+    ----------
+    name : str
+        Key in ``results.json``, on the command line, in figure and trace names.
+    label : str
+        Readable name for tables and legends.
+    color : str
+        Matplotlib colour of its traces.
+    law : str
+        Law family: ``passive`` (no current, Eq. 1), ``sfc`` (state feedback, Eq. 26)
+        or ``ismc`` (integral sliding mode, Eq. 47). Each family is one function of the
+        embeddable C.
+    gains : str or None
+        Key of :data:`GAIN_SOURCES` for the state-feedback gains, None without gains.
+    design : str or None
+        Which design of the derivation gives the law's v: ``paper`` or ``derived``
+        (state feedback) or ``sliding_mode``; None for the passive seat.
+    integral : bool
+        Whether the law carries the error integral ξ (Eq. 36).
+    paper_figures : mapping of str to mapping of str to int
+        The paper's figure numbers this run's traces appear in, by kind and case
+        (``{"tracking": {"clean": 12}}``).
+    paper_values : mapping
+        What the paper prints for this run: case → measure → value (Sec. 5.1, 5.2).
+    """
+
+    name: str
+    label: str
+    color: str
+    law: str
+    gains: str | None = None
+    design: str | None = None
+    integral: bool = False
+    paper_figures: Mapping = field(default_factory=dict)
+    paper_values: Mapping = field(default_factory=dict)
+
+    @property
+    def in_paper(self) -> bool:
+        """Whether the paper shows this run (its figures and numbers)."""
+        return bool(self.paper_figures or self.paper_values)
+
+    @property
+    def controlled(self) -> bool:
+        """Whether the run commands any current."""
+        return self.design is not None
+
+
+RUNS: Mapping[str, Run] = MappingProxyType({r.name: r for r in (
+    Run("passive", "passive", "0.55", law="passive",
+        paper_values=_frozen({"clean": {"acc_rms": 1.438585}})),
+    # The paper's state-feedback figures and numbers come from the gains it prints
+    # (Eq. 34), so this run uses them and is the one compared with the paper.
+    Run("sfc", "state feedback (Eq. 34 gains)", "tab:blue", law="sfc", gains="paper",
+        design="paper",
+        paper_figures=_frozen({"tracking": {"clean": 12, "disturbed": 15}}),
+        paper_values=_frozen({"clean": {
+            "acc_rms": 0.426445, "acc_reduction_pct": 70.4, "err_mean": -1.85848e-5,
+            "err_var": 4.59371e-6, "energy_J_per_h": 174000.0}})),
+    Run("sfc_derived", "state feedback (derived gains)", "tab:purple", law="sfc",
+        gains="derived", design="derived"),
+    Run("ismc", "integral sliding mode", "tab:red", law="ismc", gains="derived",
+        design="sliding_mode", integral=True,
+        paper_figures=_frozen({"tracking": {"clean": 13, "disturbed": 16}}),
+        paper_values=_frozen({"clean": {
+            "acc_rms": 0.478052, "acc_reduction_pct": 66.8, "err_mean": -1.5e-5,
+            "err_var": 3.04127e-6, "energy_J_per_h": 176640.0}})),
+)})
+"""Every run, in report order."""
+
+REFERENCE_RUN = "passive"
+"""The run that reductions are measured against."""
+
+BENCH_RUN = "ismc"
+"""The run ``emseat bench`` times (the paper's preferred controller)."""
+
+
+@dataclass(frozen=True)
+class Case:
+    """One of the study's road cases.
+
+    Attributes
+    ----------
+    name : str
+    label : str
+    disturbed : bool
+        Whether the pulse force of Sec. 4.2 acts on the seat.
+    paper_figures : mapping of str to int
+        The paper's figure numbers of this case by kind (``acceleration``, ``currents``).
+    """
+
+    name: str
+    label: str
+    disturbed: bool
+    paper_figures: Mapping = field(default_factory=dict)
+
+
+CASES: Mapping[str, Case] = MappingProxyType({c.name: c for c in (
+    Case("clean", "no disturbance", False,
+         _frozen({"acceleration": 14, "currents": 18})),
+    Case("disturbed", "with disturbance", True, _frozen({"acceleration": 17})),
+)})
+"""The cases, undisturbed first."""
+
+
+def run_names() -> tuple[str, ...]:
+    """All run names in report order."""
+    return tuple(RUNS)
+
+
+def get_run(name: str) -> Run:
+    """The registry entry ``name``, or a ParameterError naming the allowed runs."""
+    try:
+        return RUNS[name]
+    except (KeyError, TypeError):
+        from emseat_sym.errors import ParameterError
+        raise ParameterError(f"run = {name!r} is not allowed; choose one of "
+                             f"{', '.join(RUNS)}") from None
+
+
+def find_run(law: str, gains: str | None = None) -> Run:
+    """The first run of law family ``law`` (with gain source ``gains``, if given)."""
+    for r in RUNS.values():
+        if r.law == law and (gains is None or r.gains == gains):
+            return r
+    raise LookupError(f"no run with law {law!r} and gains {gains!r}")
+
+
+def paper_runs() -> tuple[Run, ...]:
+    """The runs the paper shows (the reference first)."""
+    return tuple(r for r in RUNS.values() if r.in_paper)
+
+
+def controlled_runs() -> tuple[Run, ...]:
+    """The runs that command current."""
+    return tuple(r for r in RUNS.values() if r.controlled)

@@ -1,0 +1,130 @@
+"""The SymPy symbols of plant and controller: one registry, named as in the paper.
+
+Every stage builds its expressions from these objects, so that an expression derived in
+one module is the same SymPy object in the next (SymPy identifies symbols by name and
+assumptions: two ``Symbol("x1")`` with different assumptions are different symbols).
+
+Examples
+--------
+>>> SYM["m_s"], SYM["m_s"].is_positive
+(m_s, True)
+>>> DELTA
+delta(x1)
+>>> [str(z) for z in Z], XI, YD, V
+(['z1', 'z2'], xi, y_d, v)
+>>> sorted(GAIN_SYMBOLS)
+['L', 'c0', 'c1', 'epsilon', 'k1', 'k2', 'lam', 'ratio']
+"""
+
+from __future__ import annotations
+
+from types import MappingProxyType
+
+import sympy as sp
+
+__all__ = [
+    "t",
+    "s",
+    "SYM",
+    "PLANT_STATE",
+    "DELTA",
+    "Z",
+    "XI",
+    "YD",
+    "V",
+    "TS",
+    "I_MAX",
+    "I_UPPER",
+    "I_LOWER",
+    "GAIN_SYMBOLS",
+    "STAGE_SYMBOLS",
+    "SGN_S",
+    "DISPLAY",
+]
+
+t = sp.Symbol("t", real=True)
+"""Time, s."""
+
+s = sp.Symbol("s")
+"""Laplace variable."""
+
+_pos = dict(positive=True)
+
+SYM = MappingProxyType({
+    # Table 1 and Sec. 4.2 (positive) ...
+    "m_s": sp.Symbol("m_s", **_pos),
+    "m_c": sp.Symbol("m_c", **_pos),
+    "m_t": sp.Symbol("m_t", **_pos),
+    "k_s": sp.Symbol("k_s", **_pos),
+    "c_s": sp.Symbol("c_s", **_pos),
+    "k_c": sp.Symbol("k_c", **_pos),
+    "c_c": sp.Symbol("c_c", **_pos),
+    "k_t": sp.Symbol("k_t", **_pos),
+    "K": sp.Symbol("K", **_pos),
+    "mu_0": sp.Symbol("mu_0", **_pos),
+    "N": sp.Symbol("N", **_pos),
+    "S": sp.Symbol("S", **_pos),
+    "z0": sp.Symbol("z0", **_pos),
+    "gap_total": sp.Symbol("gap_total", **_pos),
+    # ... the seat subsystem's states (Eq. 12), the measured body motion and the signals
+    "x1": sp.Symbol("x1", real=True),
+    "x2": sp.Symbol("x2", real=True),
+    "z_c": sp.Symbol("z_c", real=True),
+    "dz_c": sp.Symbol("dz_c", real=True),
+    "u": sp.Symbol("u", real=True),
+    "i": sp.Symbol("i", nonnegative=True),
+    "delta": sp.Symbol("delta", positive=True),
+    "F": sp.Symbol("F", real=True),
+    "d": sp.Symbol("d", real=True),
+    "z_r": sp.Symbol("z_r", real=True),
+})
+"""Parameters (positive), states and signals, keyed by their names."""
+
+PLANT_STATE = tuple(sp.symbols("z_s dz_s z_c dz_c z_t dz_t", real=True))
+"""State of the 3-DOF plant: seat, body and tire displacement and velocity (m, m/s)."""
+
+DELTA = sp.Function("delta")(SYM["x1"])
+"""The active magnet's gap as an undetermined function of the seat position x1 (m)."""
+
+Z = sp.symbols("z1 z2", real=True)
+"""Linearized coordinates z = φ(x) (Eq. 19–21)."""
+
+XI = sp.Symbol("xi", real=True)
+"""Integral of the tracking error, ∫ (z_s − y_d) dt, m s (Eq. 36)."""
+
+YD = sp.Symbol("y_d", real=True)
+"""Target seat displacement (the reference v_c of Eq. 26), m."""
+
+V = sp.Symbol("v", real=True)
+"""New input of the linearized system, m/s²."""
+
+TS = sp.Symbol("T_s", positive=True)
+"""Controller sample period, s."""
+
+I_MAX = sp.Symbol("i_max", positive=True)
+"""Current limit, A."""
+
+I_UPPER, I_LOWER = sp.symbols("i_u i_l", nonnegative=True)
+"""Coil currents of the upper and lower magnet as plant inputs, A."""
+
+GAIN_SYMBOLS = MappingProxyType({
+    n: sp.Symbol(n, real=True)
+    for n in ("ratio", "k1", "k2", "L", "c0", "c1", "epsilon", "lam")})
+"""The design results as symbols, for laws whose gains are run-time parameters."""
+
+STAGE_SYMBOLS = MappingProxyType({
+    n: sp.Symbol(n, real=True) for n in ("y_d", "e", "s", "F", "delta_u", "delta_d")})
+"""Intermediate quantities of a staged law: target, error, surface, force and gaps."""
+
+SGN_S = sp.Symbol("sgn_s")
+"""Placeholder for sgn(s) while solving the reaching law (SymPy would rewrite sign)."""
+
+DISPLAY = MappingProxyType({
+    # Plain symbols without assumptions, so that Eq(delta, 0) survives printing.
+    "delta": sp.Symbol("delta"),
+    "ddelta_dx1": sp.Symbol("ddelta_dx1"),
+    "F": sp.Symbol("F"),
+    "delta_d": sp.Symbol("delta_d"),
+    "delta_u": sp.Symbol("delta_u"),
+})
+"""Names used when expressions are shown to a reader (text and JSON)."""
