@@ -47,6 +47,8 @@ __all__ = [
     "OUTPUT_NAMES",
     "MAPACCUM_BASE",
     "param_vector",
+    "output_row",
+    "gap_values",
     "initial_state",
     "ClosedLoop",
     "closed_loop",
@@ -85,6 +87,45 @@ _SPRINGS_DAMPERS = ("k_s", "c_s", "k_c", "c_c", "k_t")
 def param_vector(params: Params) -> np.ndarray:
     """The :data:`PARAM_NAMES` values of ``params`` as a float vector."""
     return np.array(params.vector(PARAM_NAMES))
+
+
+def output_row(name: str) -> int:
+    """Row of signal ``name`` in the per-sample output (:data:`OUTPUT_NAMES`).
+
+    Examples
+    --------
+    >>> output_row("acc"), output_row("i_lower")
+    (7, 9)
+    """
+    try:
+        return OUTPUT_NAMES.index(name)
+    except ValueError:
+        from emseat_sym.errors import ParameterError
+        raise ParameterError(f"signal {name!r} is not an output; choose one of "
+                             f"{', '.join(OUTPUT_NAMES)}") from None
+
+
+@lru_cache(maxsize=1)
+def _gap_function():
+    g = gaps(SYM["x1"], SYM["z_c"])
+    args = [SYM["x1"], SYM["z_c"], SYM["z0"], SYM["gap_total"]]
+    return sp.lambdify(args, [g["upper"], g["lower"]], "numpy")
+
+
+def gap_values(z_s, z_c, z0: float, gap_total: float) -> tuple[np.ndarray, np.ndarray]:
+    """The gaps (δ_u, δ_d) of Eq. 10–11 in m, for arrays of seat and body displacement.
+
+    Evaluated from the symbolic model's :func:`~emseat_sym.symbolic.model.gaps`, so the
+    numbers and the derivation share one formula.
+
+    Examples
+    --------
+    >>> [round(float(v), 12) for v in gap_values(0.01, 0.0, 0.2, 0.4)]
+    [0.19, 0.21]
+    """
+    up, lo = _gap_function()(np.asarray(z_s, dtype=float), np.asarray(z_c, dtype=float),
+                             float(z0), float(gap_total))
+    return np.asarray(up, dtype=float), np.asarray(lo, dtype=float)
 
 
 def initial_state() -> np.ndarray:
