@@ -1,12 +1,91 @@
-"""emseat_sym — from equations to verified, embeddable controllers for an electromagnetic
-active seat suspension.
+"""emseat_sym — symbolic modelling and controller synthesis for an electromagnetic seat.
 
-The package reads like the data flow::
+The user-facing names are re-exported here and loaded on first use, so that
+``import emseat_sym`` costs no import of SymPy, CasADi, python-control or matplotlib:
 
-    params → model → linearize → design → verify → casadi_bridge → closed_loop/codegen
-           → road → simulate → metrics → plots/report
+>>> import emseat_sym
+>>> p = emseat_sym.Params().with_overrides({"m_s": 75.0})
+>>> p.vehicle.m_s
+75.0
+>>> list(emseat_sym.RUNS)
+['passive', 'sfc', 'sfc_derived', 'ismc']
 
-Each stage returns a frozen dataclass; nothing holds hidden mutable state.
+A study in a notebook::
+
+    d = emseat_sym.derive()                 # model → linearize → design → verify
+    study = emseat_sym.run_study(derivation=d)
+    results = emseat_sym.study_results(study)
 """
 
-__version__ = "0.1.0"
+from __future__ import annotations
+
+import importlib
+
+__version__ = "0.2.0"
+
+# public name -> module that defines it
+_EXPORTS = {
+    # parameters and errors
+    "Params": "emseat_sym.params",
+    "field_info": "emseat_sym.params",
+    "EmseatError": "emseat_sym.errors",
+    "ParameterError": "emseat_sym.errors",
+    "ContactError": "emseat_sym.errors",
+    # the registry of runs and cases
+    "RUNS": "emseat_sym.runs",
+    "CASES": "emseat_sym.runs",
+    "GAIN_SOURCES": "emseat_sym.runs",
+    "get_run": "emseat_sym.runs",
+    # symbolic stages
+    "seat_subsystem": "emseat_sym.symbolic.model",
+    "equations_of_motion": "emseat_sym.symbolic.model",
+    "feedback_linearize": "emseat_sym.symbolic.linearize",
+    "relative_degree": "emseat_sym.symbolic.linearize",
+    "lie_derivative": "emseat_sym.symbolic.linearize",
+    "Specs": "emseat_sym.symbolic.design",
+    "spec_bounds": "emseat_sym.symbolic.design",
+    "state_feedback": "emseat_sym.symbolic.design",
+    "ismc": "emseat_sym.symbolic.design",
+    "controller_law": "emseat_sym.symbolic.laws",
+    # derivation and verification
+    "Derivation": "emseat_sym.derivation",
+    "derive": "emseat_sym.derivation",
+    "derivation_dict": "emseat_sym.derivation",
+    "derivation_text": "emseat_sym.derivation",
+    "verify": "emseat_sym.verify",
+    # numbers: closed loop and compiled code
+    "closed_loop": "emseat_sym.backends.closed_loop",
+    "numpy_run": "emseat_sym.backends.closed_loop",
+    "build_function": "emseat_sym.toolchain.codegen",
+    # the study
+    "road_from_params": "emseat_sym.study.road",
+    "build_simulator": "emseat_sym.study.simulate",
+    "run_study": "emseat_sym.study.simulate",
+    "study_results": "emseat_sym.study.simulate",
+    "study_traces": "emseat_sym.study.simulate",
+    "reproduce": "emseat_sym.study.simulate",
+    # evaluation and reporting
+    "measure_run": "emseat_sym.evaluation.metrics",
+    "weighted_rms": "emseat_sym.evaluation.metrics",
+    "study_figures": "emseat_sym.reporting.plots",
+    "render_report_md": "emseat_sym.reporting.report",
+    # embeddable C
+    "controller_source": "emseat_sym.embedded.embed",
+    "write_generated": "emseat_sym.embedded.embed",
+}
+
+__all__ = ["__version__", *_EXPORTS]
+
+
+def __getattr__(name: str):
+    try:
+        module = _EXPORTS[name]
+    except KeyError:
+        raise AttributeError(f"module 'emseat_sym' has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # later look-ups skip this function
+    return value
+
+
+def __dir__():
+    return sorted(__all__)
