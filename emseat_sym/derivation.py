@@ -7,7 +7,6 @@ controllers from; :func:`derivation_dict` is its machine-readable form (the JSON
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import sympy as sp
@@ -21,6 +20,7 @@ from emseat_sym.symbolic.laws import ControllerLaw, controller_law, passive_law
 from emseat_sym.symbolic.linearize import Linearization, feedback_linearize
 from emseat_sym.symbolic.model import display_names, gaps, seat_subsystem
 from emseat_sym.params import Params
+from emseat_sym.progress import finite_or_none
 from emseat_sym.verify import SpecReport, verify
 
 __all__ = ["Derivation", "derive", "law_of_run", "derivation_dict", "derivation_text"]
@@ -93,10 +93,6 @@ def _num(M):
     return [[float(v) for v in row] for row in sp.Matrix(M).tolist()]
 
 
-def _finite_or_none(x: float):
-    return float(x) if math.isfinite(x) else None
-
-
 def _current_law_strings(law) -> dict:
     """Eq. 27 as derived, with the force and the gaps shown by name."""
     F = DISPLAY["F"]
@@ -122,7 +118,7 @@ def derivation_dict(d: Derivation) -> dict:
             "k": list(chk.k), "L": chk.L,
             "overshoot": chk.step.overshoot, "peak_time": chk.step.peak_time,
             "overshoot_analytic": chk.step.overshoot_analytic,
-            "peak_time_analytic": _finite_or_none(chk.step.peak_time_analytic),
+            "peak_time_analytic": finite_or_none(chk.step.peak_time_analytic),
             "place_k": list(chk.place_k), "acker_k": list(chk.acker_k),
             "gains_agree": chk.gains_agree,
             "static_gain": chk.step.static_gain,
@@ -157,7 +153,7 @@ def derivation_dict(d: Derivation) -> dict:
             "zeta": im.zeta, "wn": im.wn,
             "overshoot": im.step.overshoot, "peak_time": im.step.peak_time,
             "overshoot_analytic": im.step.overshoot_analytic,
-            "peak_time_analytic": _finite_or_none(im.step.peak_time_analytic),
+            "peak_time_analytic": finite_or_none(im.step.peak_time_analytic),
             "static_gain": im.step.static_gain,
             "meets_overshoot": im.meets_overshoot, "meets_peak_time": im.meets_peak_time,
             "meets_static_error": im.meets_static_error,

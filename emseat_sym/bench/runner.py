@@ -60,8 +60,8 @@ from emseat_sym.backends.closed_loop import (MAPACCUM_BASE, OUTPUT_NAMES, PARAM_
 from emseat_sym.toolchain.codegen import CODEGEN_OPTIONS, DEFAULT_CFLAGS, ArrayCall, build_function, find_compiler
 from emseat_sym.errors import CodegenError, ParameterError
 from emseat_sym.params import Params
-from emseat_sym.derivation import _finite_or_none, derive
-from emseat_sym.study.simulate import _say
+from emseat_sym.derivation import derive
+from emseat_sym.progress import finite_or_none, say
 from emseat_sym.study.road import road_from_params
 
 __all__ = [
@@ -396,7 +396,7 @@ def _run_batch(params: Params, cl: ClosedLoop, single: ArrayCall, runs: int) -> 
         "acc_rms_m_s2": ({"min": float(acc_rms[finite].min()),
                           "median": float(np.median(acc_rms[finite])),
                           "max": float(acc_rms[finite].max())} if finite.any() else None),
-        "min_gap_m": _finite_or_none(np.nanmin(gaps)) if np.isfinite(gaps).any() else None,
+        "min_gap_m": finite_or_none(np.nanmin(gaps)) if np.isfinite(gaps).any() else None,
         "contacts": int(np.sum(~finite | (gaps <= params.magnet.delta_min))),
     }
 
@@ -504,7 +504,7 @@ def run_bench(params: Params | None = None, repeat: int = 5, batch: int = 1000,
     names = parse_engines(engines)
     machine = _machine()  # first, so that the load average is the machine's, not ours
 
-    _say(progress, "deriving the ISMC law and compiling its closed loop ...")
+    say(progress, "deriving the ISMC law and compiling its closed loop ...")
     law = derive(params).laws["ismc"]
     cl = closed_loop(law, params.sim.dt)
     n = params.n_steps
@@ -525,7 +525,7 @@ def run_bench(params: Params | None = None, repeat: int = 5, batch: int = 1000,
     results: dict[str, dict] = {}
     reference = None
     for name in names:
-        _say(progress, f"  {name:15s} {repeat} x {params.sim.t_end:g} s ...")
+        say(progress, f"  {name:15s} {repeat} x {params.sim.t_end:g} s ...")
         fn = calls[name]
         if name in _CASADI_ENGINES:
             fn()  # warm-up: first-touch page faults of the buffers, lazy CasADi setup
@@ -544,7 +544,7 @@ def run_bench(params: Params | None = None, repeat: int = 5, batch: int = 1000,
             "median_s": float(np.median(times)),
             "min_s": float(np.min(times)),
             "times_s": [float(t) for t in times],
-            "max_dev": _finite_or_none(dev),
+            "max_dev": finite_or_none(dev),
             "fixed_step": fixed,
             "agrees": bool(dev <= AGREEMENT_TOL) if fixed else None,
             "description": ENGINES[name],
@@ -553,7 +553,7 @@ def run_bench(params: Params | None = None, repeat: int = 5, batch: int = 1000,
     for entry in results.values():
         entry["ratio_to_c"] = entry["median_s"] / c_median
 
-    _say(progress, f"  batch           {batch} runs on {_thread_count()} threads ...")
+    say(progress, f"  batch           {batch} runs on {_thread_count()} threads ...")
     batch_result = _run_batch(params, cl, built.array_call(), batch)
 
     targets = {"c_median_s": {"target": TARGETS["c_median_s"], "value": c_median,

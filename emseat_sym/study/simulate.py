@@ -15,7 +15,6 @@ compiler exists), and every run is checked for armature contact.
 
 from __future__ import annotations
 
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,6 +27,7 @@ from emseat_sym.backends.closed_loop import OUTPUT_NAMES, closed_loop, initial_s
 from emseat_sym.toolchain.codegen import ArrayCall, build_function
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.params import Params
+from emseat_sym.progress import say
 from emseat_sym.derivation import Derivation, derivation_dict, derive
 from emseat_sym.study.road import RoadProfile, road_from_params
 
@@ -256,11 +256,6 @@ class Study:
     builds: Mapping = field(default_factory=dict)
 
 
-def _say(progress, text):
-    if progress:
-        print(text, file=sys.stderr, flush=True)
-
-
 def run_study(params: Params | None = None, progress: bool = False, engine: str = "c",
               cache_dir=None, derivation: Derivation | None = None) -> Study:
     """Build the simulator and run every controller, clean and disturbed.
@@ -269,7 +264,7 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
     """
     params = Params() if params is None else params
     t0 = time.perf_counter()
-    _say(progress, "deriving the controllers and generating the closed-loop C ...")
+    say(progress, "deriving the controllers and generating the closed-loop C ...")
     sim = build_simulator(params, derivation=derivation, engine=engine, cache_dir=cache_dir)
     t1 = time.perf_counter()
     road = road_from_params(params)
@@ -278,7 +273,7 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
     results = {}
     for run in RUNS:
         for case in CASES:
-            _say(progress, f"  {run:12s} {case:9s} ({sim.engine})")
+            say(progress, f"  {run:12s} {case:9s} ({sim.engine})")
             results[(run, case)] = sim.simulate(run, road.zr, dist[case], case=case)
     t2 = time.perf_counter()
     return Study(params=params, derivation=sim.derivation, road=road, results=results,
@@ -374,7 +369,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     study = run_study(params, progress=progress, engine=engine, cache_dir=cache_dir)
     results = study_results(study)
     traces = study_traces(study)
-    _say(progress, "measuring and drawing ...")
+    say(progress, "measuring and drawing ...")
     figs = study_figures(traces, ratio=params.control.ratio, i_max=params.magnet.i_max)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -385,5 +380,5 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     atomic_write(out / "traces.npz", lambda fh: np.savez_compressed(fh, **traces))
     files = save_figures(figs, out)
     write_report_md(out / "report.md", results, files)
-    _say(progress, f"wrote {out}/results.json, traces.npz, report.md and {len(files)} figures")
+    say(progress, f"wrote {out}/results.json, traces.npz, report.md and {len(files)} figures")
     return results
