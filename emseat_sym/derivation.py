@@ -116,7 +116,7 @@ def derivation_dict(d: Derivation) -> dict:
         designs.append({
             "name": chk.name, "zeta": chk.zeta, "wn": chk.wn, "poles": _pairs(chk.poles),
             "k": list(chk.k), "L": chk.L,
-            "overshoot": chk.step.overshoot, "peak_time": chk.step.peak_time,
+            "overshoot": chk.step.overshoot, "peak_time": finite_or_none(chk.step.peak_time),
             "overshoot_analytic": chk.step.overshoot_analytic,
             "peak_time_analytic": finite_or_none(chk.step.peak_time_analytic),
             "place_k": list(chk.place_k), "acker_k": list(chk.acker_k),
@@ -151,7 +151,7 @@ def derivation_dict(d: Derivation) -> dict:
             "poles": _pairs(im.poles), "c0": im.c0, "c1": im.c1, "epsilon": im.epsilon,
             "lambda": im.lam, "closed_loop_poles": _pairs(im.closed_loop_poles),
             "zeta": im.zeta, "wn": im.wn,
-            "overshoot": im.step.overshoot, "peak_time": im.step.peak_time,
+            "overshoot": im.step.overshoot, "peak_time": finite_or_none(im.step.peak_time),
             "overshoot_analytic": im.step.overshoot_analytic,
             "peak_time_analytic": finite_or_none(im.step.peak_time_analytic),
             "static_gain": im.step.static_gain,
@@ -162,6 +162,11 @@ def derivation_dict(d: Derivation) -> dict:
         },
         "current_law": _current_law_strings(d.laws[find_run("sfc", "derived").name]),
     }
+
+
+def _seconds(x) -> str:
+    """A peak time for the text report; None where the response has no peak."""
+    return "none (no overshoot)" if x is None else f"{x:.4f} s"
 
 
 def _yes(b: bool) -> str:
@@ -205,7 +210,7 @@ def derivation_text(d: Derivation) -> str:
             f"  {ds['name']:8s} k = [{ds['k'][0]:.6g}, {ds['k'][1]:.6g}], L = {ds['L']:.6g}, "
             f"poles {poles}, zeta = {ds['zeta']:.4f}, wn = {ds['wn']:.4f}",
             f"           overshoot {100 * ds['overshoot']:.3f} % ({_yes(ds['meets_overshoot'])}),"
-            f" peak time {ds['peak_time']:.4f} s ({_yes(ds['meets_peak_time'])}), "
+            f" peak time {_seconds(ds['peak_time'])} ({_yes(ds['meets_peak_time'])}), "
             f"static gain {ds['static_gain']:.6g} ({_yes(ds['meets_static_error'])}); "
             f"place/acker agree: {ds['gains_agree']}",
         ]
@@ -219,7 +224,7 @@ def derivation_text(d: Derivation) -> str:
         "  closed-loop poles (linear part): "
         + ", ".join(f"{re:.4g}{imag:+.4g}j" for re, imag in im["closed_loop_poles"]),
         f"  overshoot {100 * im['overshoot']:.3f} % ({_yes(im['meets_overshoot'])}), "
-        f"peak time {im['peak_time']:.4f} s ({_yes(im['meets_peak_time'])}), "
+        f"peak time {_seconds(im['peak_time'])} ({_yes(im['meets_peak_time'])}), "
         f"static gain {im['static_gain']:.6g} ({_yes(im['meets_static_error'])})",
         "",
         f"Current law (Eq. 27): F = {j['current_law']['force']}",

@@ -29,6 +29,7 @@ __all__ = [
     "IsmcCheck",
     "SpecReport",
     "ranks",
+    "step_horizon",
     "step_metrics",
     "analytic_step_metrics",
     "check_design",
@@ -81,14 +82,35 @@ def analytic_step_metrics(zeta: float, wn: float) -> tuple[float, float]:
     return math.exp(-zeta * math.pi / math.sqrt(1 - zeta ** 2)), math.pi / wd
 
 
+def step_horizon(sys, zeta: float, wn: float) -> float:
+    """End of the step-response grid, s: past the peak and past the slowest mode's settling.
+
+    Four analytic peak times resolve an underdamped peak; twelve time constants of the
+    slowest pole (its response within e^-12 of the end) make sure that an overdamped or
+    nearly marginal loop has risen through 90 % of its final value, which ``step_info``
+    needs for its rise and settling times.
+    """
+    _, tp_a = analytic_step_metrics(zeta, wn)
+    decay = [-complex(p).real for p in np.atleast_1d(control.poles(sys))]
+    decay = [d for d in decay if d > 0.0]
+    horizon = 12.0 / min(decay) if decay else 12.0 / (zeta * wn)
+    if math.isfinite(tp_a):
+        horizon = max(horizon, 4 * tp_a)
+    return horizon
+
+
 def step_metrics(sys: control.StateSpace, zeta: float, wn: float) -> StepMetrics:
-    """Step metrics of a stable loop on a grid fine enough to resolve the peak."""
+    """Step metrics of a stable loop on a grid fine enough to resolve the peak.
+
+    A response that never exceeds its final value has no peak: its peak time is ``inf``
+    (not the end of the grid, where ``step_info`` puts the maximum of a monotone rise).
+    """
     os_a, tp_a = analytic_step_metrics(zeta, wn)
-    t_final = 4 * tp_a if math.isfinite(tp_a) else 12.0 / (zeta * wn)
-    t = np.linspace(0.0, t_final, STEP_POINTS)
+    t = np.linspace(0.0, step_horizon(sys, zeta, wn), STEP_POINTS)
     info = control.step_info(sys, T=t)
-    return StepMetrics(overshoot=float(info["Overshoot"]) / 100.0,
-                       peak_time=float(info["PeakTime"]),
+    overshoot = float(info["Overshoot"]) / 100.0
+    peak_time = float(info["PeakTime"]) if overshoot > 0.0 else math.inf
+    return StepMetrics(overshoot=overshoot, peak_time=peak_time,
                        overshoot_analytic=os_a, peak_time_analytic=tp_a,
                        grid_step=float(t[1] - t[0]),
                        static_gain=float(np.real(control.dcgain(sys))))
@@ -101,7 +123,7 @@ STATIC_GAIN_TOL = 1e-9
 def _judge(step: StepMetrics, specs: Specs) -> tuple[bool, bool, bool]:
     # A loop with no overshoot has no peak: its peak-time spec is not met.
     meets_os = step.overshoot <= specs.overshoot_max
-    meets_tp = math.isfinite(step.peak_time_analytic) and step.peak_time <= specs.peak_time_max
+    meets_tp = math.isfinite(step.peak_time) and step.peak_time <= specs.peak_time_max
     meets_se = math.isfinite(step.static_gain) and abs(step.static_gain - 1) <= STATIC_GAIN_TOL
     return meets_os, meets_tp, meets_se
 

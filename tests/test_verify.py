@@ -2,7 +2,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings, strategies as st
 
 from emseat_sym.symbolic.design import Specs, state_feedback
 from emseat_sym.verify import analytic_step_metrics, check_design, ranks
@@ -81,3 +81,38 @@ def test_ismc_without_proportional_reaching_term():
     assert min(abs(p) for p in chk.closed_loop_poles) == pytest.approx(0.0, abs=1e-9)
     assert chk.step.static_gain == pytest.approx(1.0, abs=1e-9) and chk.meets_static_error
     assert chk.step.peak_time == pytest.approx(math.pi / 20, rel=1e-4)
+
+
+# --------------------------------------------------------------------------- whole range
+@settings(max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(zeta=st.floats(0.05, 20.0), wn=st.floats(0.5, 500.0))
+def test_step_metrics_are_defined_for_every_damping(zeta, wn):
+    chk = check_design(state_feedback(zeta, wn), Specs(0.03, 0.15))
+    os_a, tp_a = analytic_step_metrics(zeta, wn)
+    assert chk.step.overshoot == pytest.approx(os_a, abs=2e-3)
+    if os_a > 1e-6:
+        # a visible peak sits where Eq. 28 puts it
+        assert chk.step.peak_time == pytest.approx(tp_a, rel=2e-3)
+    elif chk.step.overshoot > 0:
+        assert math.isfinite(chk.step.peak_time)
+    else:
+        # no overshoot, no peak: the end of the grid is not a peak time
+        assert chk.step.peak_time == float("inf") and not chk.meets_peak_time
+    assert chk.step.static_gain == pytest.approx(1.0, rel=1e-9)
+
+
+@settings(max_examples=30, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(k1=st.floats(1e-12, 1e6), k2=st.floats(1e-6, 1e6))
+def test_printed_gains_never_crash_the_check(k1, k2):
+    from emseat_sym.symbolic.design import state_feedback_from_gains
+    chk = check_design(state_feedback_from_gains(k1, k2, k1), Specs(0.03, 0.15))
+    assert 0.0 <= chk.step.overshoot < 1.0
+    assert chk.meets_specs in (True, False)
+
+
+def test_grid_reaches_the_slowest_mode():
+    from emseat_sym.verify import step_horizon
+    import control
+    slow = control.ss([[0, 1], [-1600, -320]], [[0], [1600]], [[1, 0]], 0)   # ζ = 4
+    sigma = min(-p.real for p in control.poles(slow))
+    assert step_horizon(slow, 4.0, 40.0) >= 12 / sigma - 1e-12
