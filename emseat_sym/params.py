@@ -40,6 +40,8 @@ __all__ = [
     "Params",
     "FieldInfo",
     "field_info",
+    "PLAUSIBLE",
+    "implausible",
     "VECTOR_NAMES",
     "parse_assignment",
     "require_positive",
@@ -260,6 +262,43 @@ def _field_index() -> dict[str, tuple[str, dataclasses.Field]]:
 _FIELDS = _field_index()
 
 
+# Ranges a seat, a car and a road can plausibly have. A value outside them is allowed by
+# the physics checks but is most likely a typo (1e300 km/h, 0.8 g of seat mass); the
+# commands refuse it unless told to allow it.
+PLAUSIBLE: Mapping[str, tuple[float, float]] = {
+    "m_s": (20.0, 400.0), "m_c": (50.0, 20_000.0), "m_t": (5.0, 1_000.0),
+    "k_s": (1e3, 1e7), "c_s": (0.0, 1e5), "k_c": (1e3, 1e7), "c_c": (0.0, 1e6),
+    "k_t": (1e4, 1e8), "K": (1e-4, 1e4), "gap_total": (1e-3, 2.0), "z0": (1e-4, 2.0),
+    "i_max": (1e-3, 1e3), "V_bat": (1.0, 1e3), "N_turns": (1.0, 1e6),
+    "speed_kmh": (1.0, 300.0), "dt": (1e-6, 0.004), "t_end": (1.0, 3600.0),
+    "d_amp": (-1e5, 1e5), "zeta": (0.05, 20.0), "wn": (0.1, 1e4),
+    "paper_k1": (1e-6, 1e9), "paper_k2": (1e-6, 1e6), "lam": (0.0, 1e6),
+    "epsilon": (0.0, 1e3),
+}
+"""Plausible interval of a parameter (same units as the parameter)."""
+
+
+def implausible(params: "Params") -> list[str]:
+    """One sentence per value of ``params`` outside :data:`PLAUSIBLE`.
+
+    Examples
+    --------
+    >>> implausible(Params())
+    []
+    >>> implausible(Params().with_overrides({"speed_kmh": 1e300}))
+    ['speed_kmh = 1e+300 km/h is outside the plausible range [1, 300] km/h']
+    """
+    out = []
+    for name, (lo, hi) in PLAUSIBLE.items():
+        value = params.value(name)
+        if not lo <= value <= hi:
+            unit = _FIELDS[name][1].metadata["unit"]
+            unit = f" {unit}" if unit not in ("", "1") else ""
+            out.append(f"{name} = {value:g}{unit} is outside the plausible range "
+                       f"[{lo:g}, {hi:g}]{unit}")
+    return out
+
+
 @dataclass(frozen=True)
 class FieldInfo:
     """What the metadata says of one parameter.
@@ -339,8 +378,8 @@ class Params:
         mg = self.magnet
         if not mg.z0 < mg.gap_total:
             raise ParameterError(
-                f"z0 = {mg.z0!r} m is outside the magnet spacing; allowed (0, gap_total = "
-                f"{mg.gap_total:g}) m")
+                f"z0 = {mg.z0!r} m does not fit in gap_total = {mg.gap_total!r} m: the "
+                f"armature must sit between the magnets, 0 < z0 < gap_total")
         if not mg.z0_unloaded < mg.gap_total:
             raise ParameterError(
                 f"z0_unloaded = {mg.z0_unloaded!r} m is outside the magnet spacing; allowed "
@@ -447,6 +486,17 @@ class Params:
         """The values of ``names`` (default :data:`VECTOR_NAMES`) as floats."""
         return [float(self.value(n)) for n in (VECTOR_NAMES if names is None else names)]
 
+    def check_plausible(self, allow: bool = False) -> list[str]:
+        """Raise ParameterError on the first implausible value unless ``allow``.
+
+        Returns the sentences of :func:`implausible` (empty when all is plausible), so a
+        caller that allows them can still record them.
+        """
+        found = implausible(self)
+        if found and not allow:
+            raise ParameterError(f"{found[0]}; pass --allow-implausible to use it anyway")
+        return found
+
     def to_dict(self) -> dict[str, dict[str, Any]]:
         """Nested plain dict of every value, for results files."""
         return {g: dataclasses.asdict(getattr(self, g)) for g in _GROUPS}
@@ -484,6 +534,11 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     kind = _FIELDS[fname][1].metadata["kind"]
     if kind is str:
         return key, raw
+    if kind is int:
+        try:
+            return key, int(raw)   # exact for any size, unlike a float round trip
+        except ValueError:
+            pass
     try:
         value = float(raw)
     except ValueError:

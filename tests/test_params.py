@@ -114,3 +114,35 @@ def test_toml_overrides(tmp_path):
 def test_to_dict_round_trips():
     p = Params().with_overrides({"m_s": 90.0})
     assert Params().with_overrides(p.to_dict()) == p
+
+
+def test_integer_values_keep_every_digit():
+    assert parse_assignment("seed=9007199254740993") == ("seed", 9007199254740993)
+    assert Params().with_assignments(["seed=9007199254740993"]).road.seed == 9007199254740993
+
+
+def test_a_short_magnet_spacing_names_both_gaps():
+    with pytest.raises(ParameterError, match=r"gap_total = 0\.1 m") as err:
+        Params().with_assignments(["gap_total=0.1"])
+    assert "z0 = 0.2 m" in str(err.value)
+
+
+def test_implausible_values_are_refused_unless_allowed():
+    from emseat_sym.params import implausible
+    assert Params().check_plausible() == []
+    fast = Params().with_overrides({"speed_kmh": 1e300, "m_s": 0.5})
+    assert len(implausible(fast)) == 2
+    with pytest.raises(ParameterError, match="m_s = 0.5 kg is outside the plausible range.*"
+                                             "--allow-implausible"):
+        fast.check_plausible()
+    assert len(fast.check_plausible(allow=True)) == 2
+
+
+def test_field_info_comes_from_the_metadata():
+    from emseat_sym.params import VECTOR_NAMES, field_info
+    rows = Params.describe()
+    assert [r.name for r in rows if r.vector] == list(VECTOR_NAMES)
+    assert field_info("road.road_class").allowed.startswith("A, B, C")
+    assert Params().vector() == [Params().value(n) for n in VECTOR_NAMES]
+    with pytest.raises(ParameterError, match="unknown parameter 'nope'"):
+        field_info("nope")
