@@ -108,7 +108,7 @@ def _check_field(name: str, value: Any, md: Mapping[str, Any]) -> Any:
     if not math.isfinite(value):
         raise ParameterError(f"{name} = {value!r}{unit} is not finite; allowed {allowed}")
     if kind is int:
-        if float(value) != int(value):
+        if not isinstance(value, int) and not float(value).is_integer():
             raise ParameterError(f"{name} = {value!r} must be a whole number")
         value = int(value)
     else:
