@@ -7,21 +7,27 @@ controllers from; :func:`derivation_dict` is its machine-readable form (the JSON
 
 from __future__ import annotations
 
+import dataclasses
+import sys
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import sympy as sp
 
 from emseat_sym.symbolic.design import (IsmcDesign, Specs, StateFeedbackDesign, ismc,
                                         second_order_poles, state_feedback,
                                         state_feedback_from_gains)
-from emseat_sym.runs import RUNS, Run, find_run
+from emseat_sym.cache import ContentCache
+from emseat_sym.runs import DERIVED_GAINS, PAPER_GAINS, RUNS, Run, find_run
 from emseat_sym.symbolic.symbols import DISPLAY
 from emseat_sym.symbolic.laws import ControllerLaw, controller_law, passive_law
 from emseat_sym.symbolic.linearize import Linearization, feedback_linearize
 from emseat_sym.symbolic.model import display_names, gaps, seat_subsystem
 from emseat_sym.params import Params
 from emseat_sym.progress import finite_or_none
-from emseat_sym.verify import SpecReport, verify
+
+if TYPE_CHECKING:   # python-control is imported only when a verification really runs
+    from emseat_sym.verify import SpecReport
 
 __all__ = ["Derivation", "derive", "law_of_run", "derivation_dict", "derivation_text"]
 
@@ -55,15 +61,40 @@ class Derivation:
     laws: dict
 
 
-def derive(params: Params | None = None) -> Derivation:
-    """Run model → linearize → design → verify for ``params`` (defaults: the paper's)."""
+def derive(params: Params | None = None, cache: bool = True) -> Derivation:
+    """Run model → linearize → design → verify for ``params`` (defaults: the paper's).
+
+    The result depends only on the control parameters, the package's source and the
+    SymPy and python-control versions; with ``cache`` it is kept on disk under that
+    content key (:class:`~emseat_sym.cache.ContentCache`), so a second call with the same
+    inputs loads it instead of deriving again. The loaded result equals the derived one.
+    """
     p = Params() if params is None else params
+    store = ContentCache("derivation") if cache else None
+    key = store.key(p.to_dict()["control"], _tool_versions()) if store else None
+    hit = store.load(key) if store else None
+    if isinstance(hit, Derivation):
+        return dataclasses.replace(hit, params=p)
+    d = _derive(p)
+    if store:
+        store.store(key, d)
+    return d
+
+
+def _tool_versions() -> dict:
+    import importlib.metadata as md
+    return {"python": sys.version.split()[0], "sympy": sp.__version__,
+            "control": md.version("control")}
+
+
+def _derive(p: Params) -> Derivation:
+    from emseat_sym.verify import verify
     c = p.control
     specs = Specs(c.overshoot_max, c.peak_time_max)
     lin = feedback_linearize(seat_subsystem("lower"))
     lin_up = feedback_linearize(seat_subsystem("upper"))
-    derived = state_feedback(c.zeta, c.wn, name="derived")
-    paper = state_feedback_from_gains(c.paper_k1, c.paper_k2, c.paper_L, name="paper")
+    derived = state_feedback(c.zeta, c.wn, name=DERIVED_GAINS)
+    paper = state_feedback_from_gains(c.paper_k1, c.paper_k2, c.paper_L, name=PAPER_GAINS)
     pole = complex(c.ismc_pole_re, c.ismc_pole_im)
     sm = ismc((pole, pole.conjugate()), c.epsilon, c.lam)
     report = verify(lin, [derived, paper], sm, specs)

@@ -29,6 +29,8 @@ from typing import Mapping
 
 __all__ = [
     "GainSource",
+    "DERIVED_GAINS",
+    "PAPER_GAINS",
     "GAIN_SOURCES",
     "Run",
     "RUNS",
@@ -69,10 +71,16 @@ class GainSource:
     c_initializer: str
 
 
+DERIVED_GAINS = "derived"
+"""Gain source: what the toolkit derives from the specs, ζ and ωn."""
+
+PAPER_GAINS = "paper"
+"""Gain source: the values the paper prints."""
+
 GAIN_SOURCES: Mapping[str, GainSource] = MappingProxyType({
-    "derived": GainSource("derived", "derived from zeta, wn (Eq. 28-31)",
-                          "EMSEAT_PARAMS_DERIVED"),
-    "paper": GainSource("paper", "as printed in Eq. 34", "EMSEAT_PARAMS_PAPER"),
+    DERIVED_GAINS: GainSource(DERIVED_GAINS, "derived from zeta, wn (Eq. 28-31)",
+                              "EMSEAT_PARAMS_DERIVED"),
+    PAPER_GAINS: GainSource(PAPER_GAINS, "as printed in Eq. 34", "EMSEAT_PARAMS_PAPER"),
 })
 """The gain sources, the derived one first (it is the embeddable C's default)."""
 
@@ -133,15 +141,15 @@ RUNS: Mapping[str, Run] = MappingProxyType({r.name: r for r in (
         paper_values=_frozen({"clean": {"acc_rms": 1.438585}})),
     # The paper's state-feedback figures and numbers come from the gains it prints
     # (Eq. 34), so this run uses them and is the one compared with the paper.
-    Run("sfc", "state feedback (Eq. 34 gains)", "tab:blue", law="sfc", gains="paper",
-        design="paper",
+    Run("sfc", "state feedback (Eq. 34 gains)", "tab:blue", law="sfc", gains=PAPER_GAINS,
+        design=PAPER_GAINS,
         paper_figures=_frozen({"tracking": {"clean": 12, "disturbed": 15}}),
         paper_values=_frozen({"clean": {
             "acc_rms": 0.426445, "acc_reduction_pct": 70.4, "err_mean": -1.85848e-5,
             "err_var": 4.59371e-6, "energy_J_per_h": 174000.0}})),
     Run("sfc_derived", "state feedback (derived gains)", "tab:purple", law="sfc",
-        gains="derived", design="derived"),
-    Run("ismc", "integral sliding mode", "tab:red", law="ismc", gains="derived",
+        gains=DERIVED_GAINS, design=DERIVED_GAINS),
+    Run("ismc", "integral sliding mode", "tab:red", law="ismc", gains=DERIVED_GAINS,
         design="sliding_mode", integral=True,
         paper_figures=_frozen({"tracking": {"clean": 13, "disturbed": 16}}),
         paper_values=_frozen({"clean": {

@@ -17,7 +17,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-import control
 import numpy as np
 import sympy as sp
 
@@ -41,6 +40,13 @@ STEP_POINTS = 40_001
 """Samples of the step-response grid: peak time resolved to 1e-4 of the peak time."""
 
 
+def _control():
+    """python-control, imported on first use: loading it costs about a second, and a
+    cached derivation needs it only when it verifies anew."""
+    import control
+    return control
+
+
 def _np(M) -> np.ndarray:
     return np.array(sp.Matrix(M).evalf(), dtype=float)
 
@@ -51,6 +57,7 @@ def _complex(p) -> complex:
 
 def ranks(A, B, C) -> tuple[int, int]:
     """Ranks of the controllability and observability matrices (python-control)."""
+    control = _control()
     A, B, C = _np(A), _np(B), _np(C)
     return (int(np.linalg.matrix_rank(control.ctrb(A, B))),
             int(np.linalg.matrix_rank(control.obsv(A, C))))
@@ -90,6 +97,7 @@ def step_horizon(sys, zeta: float, wn: float) -> float:
     nearly marginal loop has risen through 90 % of its final value, which ``step_info``
     needs for its rise and settling times.
     """
+    control = _control()
     _, tp_a = analytic_step_metrics(zeta, wn)
     decay = [-complex(p).real for p in np.atleast_1d(control.poles(sys))]
     decay = [d for d in decay if d > 0.0]
@@ -99,12 +107,13 @@ def step_horizon(sys, zeta: float, wn: float) -> float:
     return horizon
 
 
-def step_metrics(sys: control.StateSpace, zeta: float, wn: float) -> StepMetrics:
+def step_metrics(sys: "control.StateSpace", zeta: float, wn: float) -> StepMetrics:
     """Step metrics of a stable loop on a grid fine enough to resolve the peak.
 
     A response that never exceeds its final value has no peak: its peak time is ``inf``
     (not the end of the grid, where ``step_info`` puts the maximum of a monotone rise).
     """
+    control = _control()
     os_a, tp_a = analytic_step_metrics(zeta, wn)
     t = np.linspace(0.0, step_horizon(sys, zeta, wn), STEP_POINTS)
     info = control.step_info(sys, T=t)
@@ -168,6 +177,7 @@ class DesignCheck:
 
 def check_design(design: StateFeedbackDesign, specs: Specs) -> DesignCheck:
     """Recompute the gains with python-control and measure the step response."""
+    control = _control()
     from emseat_sym.symbolic.linearize import brunovsky
     A, B, _ = brunovsky(len(design.k))
     An, Bn = _np(A), _np(B)
@@ -225,6 +235,7 @@ class IsmcCheck:
 
 def check_ismc(design: IsmcDesign, specs: Specs) -> IsmcCheck:
     """Poles and step metrics of the ISMC loop, ε sgn(s) left out (it is nonlinear)."""
+    control = _control()
     A, B, C = design.linear_closed_loop()
     sys = control.ss(_np(A), _np(B), _np(C), 0.0)
     cl_poles = tuple(sorted((complex(p) for p in control.poles(sys)),

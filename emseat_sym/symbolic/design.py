@@ -224,7 +224,7 @@ def sfc_law(k, L):
     return sp.expand(L * YD - sum(ki * zi for ki, zi in zip(k, Z)))
 
 
-def state_feedback(zeta, wn, name: str = "derived") -> StateFeedbackDesign:
+def state_feedback(zeta, wn, name: str = "state_feedback") -> StateFeedbackDesign:
     """Pole placement from a chosen ζ and ωn (Eq. 30–34)."""
     poles = second_order_poles(zeta, wn)
     k, L, char = _gain_matching(poles)
@@ -233,7 +233,7 @@ def state_feedback(zeta, wn, name: str = "derived") -> StateFeedbackDesign:
                                char_poly=char, law=sfc_law(k, L))
 
 
-def state_feedback_from_gains(k1, k2, L, name: str = "paper") -> StateFeedbackDesign:
+def state_feedback_from_gains(k1, k2, L, name: str = "given_gains") -> StateFeedbackDesign:
     """A design from printed gains: its poles, ζ and ωn are recovered from them."""
     k = (exact(k1), exact(k2))
     Lx = exact(L)

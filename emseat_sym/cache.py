@@ -1,0 +1,122 @@
+"""A content-keyed cache of Python results on disk, with integrity checks.
+
+Entries are pickles whose file names are the SHA-256 of what determines them (inputs,
+the package's own source, tool versions), so a changed input or a new release of the
+code never reads a stale entry. Each file starts with the SHA-256 of its payload: a
+truncated or corrupt entry is detected, removed and rebuilt. A cache folder that cannot
+be written is used as it is (reads still work, writes are skipped).
+
+Examples
+--------
+>>> import tempfile
+>>> c = ContentCache("demo", root=tempfile.mkdtemp())
+>>> key = c.key({"zeta": 0.75}, "v1")
+>>> c.load(key) is None
+True
+>>> c.store(key, {"k": [1600, 60]})
+True
+>>> c.load(key)
+{'k': [1600, 60]}
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import pickle
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+from emseat_sym._atomic import atomic_write_bytes
+
+__all__ = ["CACHE_ENV_VAR", "default_cache_dir", "package_source_hash", "ContentCache"]
+
+CACHE_ENV_VAR = "EMSEAT_CACHE_DIR"
+"""Environment variable naming the cache folder."""
+
+_PACKAGE = Path(__file__).resolve().parent
+
+
+def default_cache_dir() -> Path:
+    """``$EMSEAT_CACHE_DIR`` if set and non-empty, else ``~/.cache/emseat_sym`` (not created)."""
+    env = os.environ.get(CACHE_ENV_VAR, "").strip()
+    return Path(env).expanduser() if env else Path.home() / ".cache" / "emseat_sym"
+
+
+@lru_cache(maxsize=1)
+def package_source_hash() -> str:
+    """SHA-256 over every Python source file of the package (path and content)."""
+    h = hashlib.sha256()
+    for path in sorted(_PACKAGE.rglob("*.py")):
+        h.update(path.relative_to(_PACKAGE).as_posix().encode())
+        h.update(b"\0")
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+class ContentCache:
+    """Pickled results in ``root/kind/``, keyed by content.
+
+    Parameters
+    ----------
+    kind : str
+        Sub-folder, one per kind of result (``derivation``, ...).
+    root : path, optional
+        Cache folder (default :func:`default_cache_dir`).
+    """
+
+    _MAGIC = b"emseat-cache-1\n"
+
+    def __init__(self, kind: str, root=None):
+        base = Path(root).expanduser() if root is not None else default_cache_dir()
+        self.folder = base / kind
+
+    @staticmethod
+    def key(*parts: Any) -> str:
+        """SHA-256 of the JSON of ``parts`` (keys sorted) and the package's source."""
+        text = json.dumps(parts, sort_keys=True, default=repr)
+        return hashlib.sha256((package_source_hash() + text).encode()).hexdigest()
+
+    def path(self, key: str) -> Path:
+        """File of entry ``key``."""
+        return self.folder / f"{key}.pickle"
+
+    def load(self, key: str) -> Any | None:
+        """The entry, or None when it is missing, unreadable or corrupt (then removed)."""
+        path = self.path(key)
+        try:
+            blob = path.read_bytes()
+        except OSError:
+            return None
+        head = len(self._MAGIC) + 64 + 1
+        digest = blob[len(self._MAGIC):head - 1].decode("ascii", "replace")
+        payload = blob[head:]
+        if (not blob.startswith(self._MAGIC)
+                or hashlib.sha256(payload).hexdigest() != digest):
+            self._discard(path)
+            return None
+        try:
+            return pickle.loads(payload)
+        except Exception:   # an entry of an incompatible library version
+            self._discard(path)
+            return None
+
+    def store(self, key: str, value: Any) -> bool:
+        """Write the entry atomically; False (and nothing written) if the folder is read-only."""
+        payload = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+        blob = self._MAGIC + hashlib.sha256(payload).hexdigest().encode() + b"\n" + payload
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            atomic_write_bytes(self.path(key), blob)
+        except OSError:
+            return False
+        return True
+
+    @staticmethod
+    def _discard(path: Path) -> None:
+        try:
+            path.unlink()
+        except OSError:
+            pass
