@@ -1,0 +1,134 @@
+"""Bounded work: what a run, a study, a batch or a sweep will cost, checked before it starts.
+
+Every command that simulates first estimates the memory its traces and buffers need and
+the time the compiled runs take, and refuses — with one line naming the parameter, the
+estimate and the flag that raises the limit — what exceeds a limit. The estimates are
+deliberately simple (bytes per stored sample, seconds per step from the benchmark) and
+err on the high side; they are meant to stop a typo such as ``t_end=1e7`` before it
+spins for hours, not to predict to the percent.
+
+Examples
+--------
+>>> w = estimate_work(n_steps=30_000, n_runs=8)
+>>> round(w.memory_bytes / 2**20), w.seconds < 1.0
+(37, True)
+>>> check_work(estimate_work(n_steps=10**10, n_runs=8), what="t_end = 1e+07 s")
+Traceback (most recent call last):
+...
+emseat_sym.limits.WorkLimitError: t_end = 1e+07 s needs about 11921 GiB of memory; the limit is 2 GiB (raise it with --max-memory GiB)
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+
+from emseat_sym.errors import ParameterError
+
+__all__ = [
+    "BYTES_PER_SAMPLE",
+    "SECONDS_PER_STEP",
+    "DEFAULT_MAX_MEMORY_GIB",
+    "DEFAULT_MAX_SECONDS",
+    "CHUNK_STEPS",
+    "WorkLimitError",
+    "WorkEstimate",
+    "estimate_work",
+    "check_work",
+    "limits_from_env",
+]
+
+BYTES_PER_SAMPLE = 160
+"""Memory per run and step, bytes: 10 outputs, 7 states and 2 inputs as doubles, with
+room for the measures' temporaries (20 doubles)."""
+
+SECONDS_PER_STEP = 2e-7
+"""Upper estimate of one compiled closed-loop step, s (measured: 8–9e-8 on the 2-core
+development machine; CasADi's virtual machine is about ten times slower)."""
+
+DEFAULT_MAX_MEMORY_GIB = 2.0
+"""Default memory limit of one command, GiB (``--max-memory``, ``EMSEAT_MAX_MEMORY_GIB``)."""
+
+DEFAULT_MAX_SECONDS = 3600.0
+"""Default limit of the estimated compute time of one command, s (``--max-seconds``,
+``EMSEAT_MAX_SECONDS``)."""
+
+CHUNK_STEPS = 30_000
+"""Steps per compiled call when a long run is simulated in chunks (one 30 s run at 1 ms)."""
+
+
+class WorkLimitError(ParameterError):
+    """The requested work exceeds a limit; raising the limit is the user's decision."""
+
+
+@dataclass(frozen=True)
+class WorkEstimate:
+    """What a piece of work will cost.
+
+    Attributes
+    ----------
+    n_steps : int
+        Steps per run.
+    n_runs : int
+        Runs whose traces are held at once.
+    memory_bytes : float
+        Estimated peak memory of the traces and buffers, bytes.
+    seconds : float
+        Estimated compute time of the compiled runs, s (upper estimate).
+    """
+
+    n_steps: int
+    n_runs: int
+    memory_bytes: float
+    seconds: float
+
+
+def estimate_work(n_steps: int, n_runs: int, held_runs: int | None = None,
+                  seconds_per_step: float = SECONDS_PER_STEP) -> WorkEstimate:
+    """Estimate memory and time of ``n_runs`` runs of ``n_steps`` steps.
+
+    ``held_runs`` is how many runs keep full traces in memory at once (default all of
+    them, as a study does; a batch or sweep that keeps summaries holds one chunk).
+    """
+    held = n_runs if held_runs is None else min(held_runs, n_runs)
+    return WorkEstimate(n_steps=int(n_steps), n_runs=int(n_runs),
+                        memory_bytes=float(n_steps) * held * BYTES_PER_SAMPLE,
+                        seconds=float(n_steps) * n_runs * seconds_per_step)
+
+
+def limits_from_env() -> tuple[float, float]:
+    """``(max_memory_gib, max_seconds)`` from the environment or the defaults."""
+    def read(name, default):
+        raw = os.environ.get(name, "").strip()
+        if not raw:
+            return default
+        try:
+            value = float(raw)
+        except ValueError:
+            raise ParameterError(f"{name} = {raw!r} is not a number") from None
+        if not (math.isfinite(value) and value > 0):
+            raise ParameterError(f"{name} = {raw!r} is out of range; allowed (0, inf)")
+        return value
+    return (read("EMSEAT_MAX_MEMORY_GIB", DEFAULT_MAX_MEMORY_GIB),
+            read("EMSEAT_MAX_SECONDS", DEFAULT_MAX_SECONDS))
+
+
+def check_work(work: WorkEstimate, what: str, max_memory_gib: float | None = None,
+               max_seconds: float | None = None) -> WorkEstimate:
+    """Raise :class:`WorkLimitError` if ``work`` exceeds a limit, else return it.
+
+    ``what`` names the cause for the message (``"t_end = 3000 s"``, ``"--batch 1e8"``);
+    limits default to :func:`limits_from_env`.
+    """
+    env_mem, env_sec = limits_from_env()
+    mem = env_mem if max_memory_gib is None else max_memory_gib
+    sec = env_sec if max_seconds is None else max_seconds
+    need_gib = work.memory_bytes / 2 ** 30
+    if need_gib > mem:
+        raise WorkLimitError(f"{what} needs about {need_gib:.0f} GiB of memory; the limit "
+                             f"is {mem:g} GiB (raise it with --max-memory GiB)")
+    if work.seconds > sec:
+        raise WorkLimitError(f"{what} needs about {work.seconds:.0f} s of compute; the limit "
+                             f"is {sec:g} s (raise it with --max-seconds S)")
+    return work
