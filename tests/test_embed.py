@@ -20,6 +20,7 @@ import dataclasses
 import hashlib
 import json
 import math
+import os
 import shutil
 import subprocess
 from pathlib import Path
@@ -38,9 +39,11 @@ from emseat_sym.toolchain.codegen import compile_shared, find_compiler, load_ext
 from emseat_sym.symbolic.design import ismc, state_feedback
 from emseat_sym.symbolic.laws import controller_law, passive_law
 from emseat_sym.symbolic.symbols import I_MAX, TS, XI
-from emseat_sym.embedded.embed import (EXAMPLE_ISMC_STEPS, EXAMPLE_MEAS, MEAS_FIELDS, PARAM_FIELDS,
-                              STRICT_CFLAGS, param_defaults, write_generated)
-from emseat_sym.errors import CodegenError
+from emseat_sym.embedded import (CLOSED_LOOP_LAWS, EXAMPLE_ISMC_STEPS, EXAMPLE_MEAS,
+                                 MEAS_FIELDS, PARAM_FIELDS, STRICT_CFLAGS,
+                                 manifest_tool_versions, param_defaults, write_generated)
+from emseat_sym.errors import CodegenError, ParameterError
+from emseat_sym.runs import GAIN_SOURCES, RUNS
 from emseat_sym.symbolic.linearize import brunovsky
 from emseat_sym.symbolic.model import SYM, gaps
 from emseat_sym.params import Params
@@ -138,12 +141,37 @@ def test_manifest_hashes_match_the_committed_files():
     assert set(manifest["tools"]) == {"sympy", "casadi"}
 
 
+def _require_manifest_tools(pinned: dict, here: dict) -> None:
+    """Skip where the tool versions differ from the manifest's; under CI=true, fail."""
+    if pinned == here:
+        return
+    msg = (f"generated/ was written with {pinned}, this environment has {here}: byte "
+           "equality is only promised for the same tool versions")
+    if os.environ.get("CI") == "true":
+        pins = " ".join(f"{k}=={v}" for k, v in sorted(pinned.items()))
+        pytest.fail(f"{msg}. CI must check the committed generated/ against a fresh "
+                    f"regeneration: install the pinned versions (pip install {pins}, "
+                    "which `make` does from the constraints file)", pytrace=False)
+    pytest.skip(msg)
+
+
+def test_tool_mismatch_skips_locally_and_fails_under_ci(monkeypatch):
+    pinned, other = {"sympy": "1.0", "casadi": "3.0"}, {"sympy": "9.9", "casadi": "3.0"}
+    _require_manifest_tools(pinned, dict(pinned))          # same versions: no verdict
+    monkeypatch.delenv("CI", raising=False)
+    with pytest.raises(pytest.skip.Exception):
+        _require_manifest_tools(pinned, other)
+    monkeypatch.setenv("CI", "true")
+    with pytest.raises(pytest.fail.Exception, match="install the pinned versions.*"
+                                                    "sympy==1.0"):
+        _require_manifest_tools(pinned, other)
+
+
 def test_committed_files_are_what_codegen_writes(regenerated):
     manifest = json.loads((GENERATED / "manifest.json").read_text())
-    here = {"sympy": sp.__version__, "casadi": ca.__version__}
-    if manifest["tools"] != here:
-        pytest.skip(f"generated/ was written with {manifest['tools']}, this environment has "
-                    f"{here}: byte equality is only promised for the same tool versions")
+    here = manifest_tool_versions()
+    assert here == {"sympy": sp.__version__, "casadi": ca.__version__}
+    _require_manifest_tools(manifest["tools"], here)
     out, files = regenerated
     fresh, committed = _tree(out), _tree(GENERATED)
     assert sorted(fresh) == sorted(committed), "file sets differ: run `emseat codegen`"
@@ -196,8 +224,8 @@ def test_lifted_laws_are_checked_against_the_derivation(derivation):
 
 def test_header_defaults_are_the_derived_values(derivation):
     header = (CONTROLLER / "emseat_controller.h").read_text()
-    for macro, which in (("EMSEAT_PARAMS_DEFAULT", "derived"),
-                         ("EMSEAT_PARAMS_PAPER_SFC", "paper")):
+    for macro, which in ((GAIN_SOURCES["derived"].c_initializer, "derived"),
+                         (GAIN_SOURCES["paper"].c_initializer, "paper")):
         block = header.split(f"#define {macro} {{")[1].split("}")[0]
         rows = [line.split("/*") for line in block.splitlines() if "/*" in line]
         got = {c.strip(" */\\"): float(v.strip(" ,")) for v, c in rows}

@@ -1,0 +1,288 @@
+"""The C printer of the embeddable controller: staged laws → C99 header, source, example.
+
+The staged laws of :mod:`emseat_sym.embedded.lift` are printed with SymPy's C99 printer
+(:class:`StructPrinter`: struct field names, one-line ternaries for ``Piecewise``, a sign
+that is 0 at 0 as Eq. 46 asks) after common-subexpression elimination. The fixed C text
+— file comments, the API declarations, the skeleton of the source and the example
+program — lives in template files next to this module (``templates/*.in``, read with
+:mod:`importlib.resources`, ``$name`` placeholders of :class:`string.Template`); this
+module fills in the struct fields, the initialisers and the law bodies.
+
+One initialiser per gain source of :data:`emseat_sym.runs.GAIN_SOURCES` is written under
+its :attr:`~emseat_sym.runs.GainSource.c_initializer` name, the first one being the
+default; ``EMSEAT_PARAMS_DEFAULT`` and ``EMSEAT_PARAMS_PAPER_SFC`` remain as aliases of
+the derived and the paper initialiser.
+
+Examples
+--------
+>>> c_double(2), c_double(1e-4)
+('2.0', '0.0001')
+>>> wrap_comment("Reads the fields m_s, k_s of p.")
+[' * Reads the fields m_s, k_s of p.']
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from string import Template
+from typing import Mapping
+
+import sympy as sp
+from sympy.printing.c import C99CodePrinter
+
+from emseat_sym.errors import CodegenError
+from emseat_sym.runs import GAIN_SOURCES
+from emseat_sym.symbolic.symbols import TS, XI
+from emseat_sym.embedded.fields import MEAS_FIELDS, MEAS_SYMBOLS, PARAM_FIELDS, PARAM_SYMBOLS
+from emseat_sym.embedded.lift import (EmbeddedLaw, check_lifted_laws, embedded_laws,
+                                      param_defaults)
+
+__all__ = [
+    "STRICT_CFLAGS",
+    "CONTROLLER_FILES",
+    "EXAMPLE_MEAS",
+    "EXAMPLE_ISMC_STEPS",
+    "StructPrinter",
+    "c_double",
+    "wrap_comment",
+    "law_body",
+    "template",
+    "controller_source",
+]
+
+#: Flags the controller source is required to compile cleanly with.
+STRICT_CFLAGS: tuple[str, ...] = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic")
+
+#: Files of the standalone controller, relative to ``generated/controller/``.
+CONTROLLER_FILES: tuple[str, ...] = ("emseat_controller.h", "emseat_controller.c",
+                                     "example/main.c")
+
+#: The example's measurement (z_s, dz_s, z_c, dz_c): seat 2 mm below and body 4 mm
+#: above equilibrium, seat rising, body falling (SI units).
+EXAMPLE_MEAS = (-0.002, 0.08, 0.004, -0.05)
+#: ISMC samples the example runs from xi = 0 with the same measurement.
+EXAMPLE_ISMC_STEPS = 3
+
+# Template file of each controller file.
+_TEMPLATES = {"emseat_controller.h": "emseat_controller.h.in",
+              "emseat_controller.c": "emseat_controller.c.in",
+              "example/main.c": "example_main.c.in"}
+
+# Where each output of a law goes in C (the functions' pointer arguments).
+_C_OUTPUTS = {"i_upper": "*i_upper", "i_lower": "*i_lower", "xi_next": "*xi"}
+
+# Comment above the initialiser of each gain source; {zeta}, {wn} are the chosen design.
+_INITIALIZER_DOCS = {
+    "derived": "Initializer with the paper's parameters and the derived gains (state "
+               "feedback from zeta = {zeta:g}, wn = {wn:g} rad/s, Eq. 30-33).",
+    "paper": "The same with the state-feedback gains printed in the paper (Eq. 34).",
+}
+
+
+class StructPrinter(C99CodePrinter):
+    """C99 printer with the struct's names, one-line ternaries and a zero-safe sign.
+
+    Parameters
+    ----------
+    names : mapping of sympy.Symbol to str
+        C name of each symbol; others print as their SymPy name.
+
+    Examples
+    --------
+    >>> from emseat_sym.symbolic.symbols import SYM
+    >>> pr = StructPrinter({SYM["x1"]: "z_s"})
+    >>> pr.doprint(sp.sign(SYM["x1"]))
+    'emseat_sgn_(z_s)'
+    >>> pr.doprint(sp.Piecewise((SYM["x1"], SYM["x1"] > 0), (0, True)))
+    '((z_s > 0) ? (z_s) : (0.0))'
+    """
+
+    def __init__(self, names: Mapping[sp.Symbol, str]):
+        super().__init__({"order": None})
+        self._names = dict(names)
+
+    def _print_Symbol(self, expr):
+        return self._names.get(expr, expr.name)
+
+    def _print_sign(self, expr):
+        return f"emseat_sgn_({self._print(expr.args[0])})"
+
+    def _print_Piecewise(self, expr):
+        if expr.args[-1].cond != sp.true:
+            raise CodegenError("a Piecewise without a final (expr, True) branch has no "
+                               "value everywhere; cannot print it as C")
+        out = self._print(expr.args[-1].expr)
+        for branch in reversed(expr.args[:-1]):
+            out = f"(({self._print(branch.cond)}) ? ({self._print(branch.expr)}) : ({out}))"
+        return out
+
+    def _print_Zero(self, expr):
+        return "0.0"
+
+
+_C_NAMES = {**{s: n for n, s in MEAS_SYMBOLS.items()},
+            **{s: n for n, s in PARAM_SYMBOLS.items()}, XI: "xi_k", TS: "T_s"}
+
+
+def c_double(x: float) -> str:
+    """A finite float as a C ``double`` literal that reads back to the same value."""
+    x = float(x)
+    if x != x or x in (float("inf"), float("-inf")):
+        raise CodegenError(f"parameter value {x!r} is not finite")
+    text = repr(x)
+    return text if any(c in text for c in ".eE") else text + ".0"
+
+
+def wrap_comment(text: str, indent: str = " * ", width: int = 88) -> list:
+    """Lines of a block comment holding ``text``, each at most ``width`` characters."""
+    words, lines, cur = text.split(), [], ""
+    for w in words:
+        if cur and len(indent) + len(cur) + 1 + len(w) > width:
+            lines.append(indent + cur)
+            cur = w
+        else:
+            cur = f"{cur} {w}" if cur else w
+    if cur:
+        lines.append(indent + cur)
+    return lines
+
+
+def template(name: str) -> Template:
+    """The C template ``name`` of ``templates/`` (a :class:`string.Template`)."""
+    text = resources.files(__package__).joinpath("templates", name).read_text("utf-8")
+    return Template(text)
+
+
+def law_body(emb: EmbeddedLaw, outputs: Mapping[str, str] = _C_OUTPUTS) -> tuple:
+    """C statements of one law: locals for what it reads, the stages, the outputs.
+
+    Returns
+    -------
+    lines : list of str
+        The statements, indented for a function body.
+    needed : set of sympy.Symbol
+        The symbols the law reads.
+    """
+    printer = StructPrinter(_C_NAMES)
+    needed = set()
+    for st in emb.stages:
+        needed |= st.expr.free_symbols
+    lines = []
+    for f in MEAS_FIELDS:
+        if MEAS_SYMBOLS[f.name] in needed:
+            lines.append(f"    const double {f.name} = m->{f.name};")
+    for f in PARAM_FIELDS:
+        if PARAM_SYMBOLS[f.name] in needed:
+            lines.append(f"    const double {f.name} = p->{f.name};")
+    if XI in needed:
+        lines.append("    const double xi_k = *xi;")
+    temps = sp.numbered_symbols("t", real=True)
+    # Intermediates one by one; the outputs together, so that they share subexpressions.
+    batches = [[st] for st in emb.stages if not st.is_output]
+    batches.append([st for st in emb.stages if st.is_output])
+    for batch in batches:
+        replacements, reduced = sp.cse([st.expr for st in batch], symbols=temps,
+                                       order="canonical")
+        if replacements:
+            lines.append("    /* shared subexpressions */")
+        for sym, value in replacements:
+            lines.append(f"    const double {sym.name} = {printer.doprint(value)};")
+        for st, expr in zip(batch, reduced):
+            lines.append(f"    /* {st.comment} */")
+            value = printer.doprint(expr)
+            if st.name in outputs:
+                lines.append(f"    {outputs[st.name]} = {value};")
+            else:
+                lines.append(f"    const double {st.name} = {value};")
+    return lines, needed
+
+
+def _reads(needed) -> str:
+    names = ", ".join(f.name for f in PARAM_FIELDS if PARAM_SYMBOLS[f.name] in needed)
+    return "\n".join(wrap_comment(f"Reads the fields {names} of p."))
+
+
+def _initializer(name: str, values: Mapping[str, float], doc: str) -> list:
+    text = wrap_comment(doc, indent=" *  ")
+    lines = ["/** " + text[0][4:], *text[1:], " */", f"#define {name} {{ \\"]
+    width = max(len(c_double(v)) for v in values.values())
+    for k, f in enumerate(PARAM_FIELDS):
+        sep = "," if k < len(PARAM_FIELDS) - 1 else " "
+        val = c_double(values[f.name]) + sep
+        lines.append(f"    {val:<{width + 1}} /* {f.name} */ \\")
+    lines.append("}")
+    return lines
+
+
+def _initializers(derivation) -> str:
+    """One initialiser per gain source, separated by blank lines."""
+    c = derivation.params.control
+    blocks = []
+    for src in GAIN_SOURCES.values():
+        doc = _INITIALIZER_DOCS.get(
+            src.name, "Initializer with the paper's parameters and the gains " + src.label
+            + ".").format(zeta=c.zeta, wn=c.wn)
+        blocks.append("\n".join(_initializer(src.c_initializer,
+                                             param_defaults(derivation, src.name), doc)))
+    return "\n\n".join(blocks)
+
+
+def _names() -> dict:
+    """Template names of the initialisers: ``default_init`` and ``init_<source>``."""
+    inits = {f"init_{s.name}": s.c_initializer for s in GAIN_SOURCES.values()}
+    return {"default_init": next(iter(GAIN_SOURCES.values())).c_initializer, **inits}
+
+
+def _header(derivation, needed: Mapping[str, set]) -> str:
+    fw = max(len(f.name) for f in PARAM_FIELDS) + 1
+    mw = max(len(f.name) for f in MEAS_FIELDS) + 1
+    last = len(PARAM_FIELDS) - 1
+    return template(_TEMPLATES["emseat_controller.h"]).substitute(
+        param_fields="\n".join(f"    double {f.name + ';':<{fw}} /**< {f.doc}, {f.unit} "
+                               f"({f.ref}) */" for f in PARAM_FIELDS),
+        meas_fields="\n".join(f"    double {f.name + ';':<{mw}} /**< {f.doc}, {f.unit} */"
+                              for f in MEAS_FIELDS),
+        fields_xmacro="\n".join(f"    X({f.name})" + (" \\" if k < last else "")
+                                for k, f in enumerate(PARAM_FIELDS)),
+        initializers=_initializers(derivation),
+        t_s_default=c_double(derivation.params.sim.dt),
+        **{f"{family}_reads": _reads(syms) for family, syms in needed.items()},
+        **_names())
+
+
+def controller_source(derivation=None) -> dict:
+    """Print the standalone controller C (nothing is written).
+
+    Parameters
+    ----------
+    derivation : Derivation, optional
+        Supplies the linearization and the default parameters (:func:`derive` of the
+        paper's parameters if omitted).
+
+    Returns
+    -------
+    dict of str to str
+        Text of each of :data:`CONTROLLER_FILES`, keyed by its path relative to
+        ``controller/``.
+
+    Raises
+    ------
+    CodegenError
+        If the staged or lifted laws do not reproduce the derivation's laws.
+    """
+    if derivation is None:
+        from emseat_sym.derivation import derive
+        derivation = derive()
+    emb = embedded_laws(derivation.linearization)
+    check_lifted_laws(emb, derivation)
+    bodies, needed = {}, {}
+    for family, law in emb.items():
+        lines, needed[family] = law_body(law)
+        bodies[f"{family}_body"] = "\n".join(lines)
+    source = template(_TEMPLATES["emseat_controller.c"]).substitute(**bodies, **_names())
+    example = template(_TEMPLATES["example/main.c"]).substitute(
+        meas=", ".join(c_double(v) for v in EXAMPLE_MEAS), steps=EXAMPLE_ISMC_STEPS,
+        **_names())
+    return {"emseat_controller.h": _header(derivation, needed),
+            "emseat_controller.c": source,
+            "example/main.c": example}

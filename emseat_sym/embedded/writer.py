@@ -1,0 +1,146 @@
+"""The writer of the committed ``generated/`` tree (the ``emseat codegen`` command).
+
+:func:`write_generated` writes::
+
+    controller/emseat_controller.h    API, parameter struct, initialisers
+    controller/emseat_controller.c    the current laws
+    controller/example/main.c         a tiny program that calls them
+    closed_loop/{run}_closed_loop.c/.h  CasADi C of each run's closed loop (ode,
+                                        controller, step, whole run)
+    manifest.json                     SHA-256 of every file, tool versions, parameters
+
+The closed loops written by default are those of every run of
+:data:`emseat_sym.runs.RUNS` (:data:`CLOSED_LOOP_LAWS`). Every file is written
+atomically and the output is byte-for-byte deterministic for given parameters and
+SymPy / CasADi versions (:func:`manifest_tool_versions`).
+
+Examples
+--------
+>>> from emseat_sym.runs import RUNS
+>>> CLOSED_LOOP_LAWS == tuple(RUNS)
+True
+>>> sorted(manifest_tool_versions())
+['casadi', 'sympy']
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Sequence
+
+from emseat_sym._atomic import atomic_write_bytes
+from emseat_sym.errors import CodegenError
+from emseat_sym.params import Params
+from emseat_sym.runs import RUNS
+from emseat_sym.embedded.cprinter import controller_source
+
+__all__ = ["CLOSED_LOOP_LAWS", "MANIFEST", "manifest_tool_versions", "write_generated"]
+
+#: Runs whose CasADi closed loop is written to ``generated/closed_loop/``: all of them.
+CLOSED_LOOP_LAWS: tuple[str, ...] = tuple(RUNS)
+
+#: Name of the manifest, relative to the output folder.
+MANIFEST = "manifest.json"
+
+
+def manifest_tool_versions() -> dict:
+    """Versions of the tools whose output ``generated/`` depends on, for the manifest.
+
+    Returns
+    -------
+    dict of str to str
+        ``{"sympy": …, "casadi": …}``: byte equality of a regeneration is promised only
+        for the same versions. (A shared toolchain-version function can replace this
+        body; the manifest keeps exactly these two keys.)
+    """
+    import casadi
+    import sympy
+    return {"sympy": sympy.__version__, "casadi": casadi.__version__}
+
+
+def _stale(manifest: Path, written: dict) -> list:
+    """Files an earlier manifest lists that this run did not write."""
+    if not manifest.is_file():
+        return []
+    try:
+        return [r for r in json.loads(manifest.read_text("utf-8")).get("files", {})
+                if r not in written]
+    except (ValueError, AttributeError):
+        return []
+
+
+def write_generated(out_dir, params: Params | None = None, *, derivation=None,
+                    laws: Sequence[str] = CLOSED_LOOP_LAWS) -> list:
+    """Write the embeddable controller, the closed-loop C and the manifest.
+
+    Parameters
+    ----------
+    out_dir : str or os.PathLike
+        Destination (``generated/`` in the repository); created if needed. Files this
+        function wrote before (listed in an existing manifest) that it no longer writes
+        are removed, so the folder never keeps stale code.
+    params : Params, optional
+        Parameters (the paper's if omitted); they set the default struct values, the
+        closed loops' step and run length.
+    derivation : Derivation, optional
+        Reused if given (it must come from ``params``); derived otherwise.
+    laws : sequence of str
+        Runs whose CasADi closed loop is written (default: every run).
+
+    Returns
+    -------
+    list of pathlib.Path
+        Every file written, the manifest last.
+
+    Raises
+    ------
+    CodegenError
+        If the laws cannot be printed faithfully or a file cannot be written.
+    """
+    from emseat_sym.backends.closed_loop import closed_loop
+    from emseat_sym.derivation import derive
+    from emseat_sym.toolchain.codegen import CODEGEN_OPTIONS, generate_c
+
+    params = Params() if params is None else params
+    d = derive(params) if derivation is None else derivation
+    if d.params != params:
+        raise CodegenError("derivation was computed from other parameters than params")
+    out = Path(out_dir).expanduser().resolve()
+    unknown = [name for name in laws if name not in d.laws]
+    if unknown:
+        raise CodegenError(f"law {unknown[0]!r} is not derived; choose from "
+                           f"{', '.join(d.laws)}")
+    written: dict = {}
+    try:
+        for rel, text in controller_source(d).items():
+            path = out / "controller" / rel
+            atomic_write_bytes(path, text.encode("utf-8"))
+            written[path.relative_to(out).as_posix()] = path
+        for name in laws:
+            cl = closed_loop(d.laws[name], params.sim.dt)
+            src = generate_c([cl.ode, cl.controller, cl.step, cl.run(params.n_steps)],
+                             f"{name}_closed_loop", out / "closed_loop")
+            for path in (src.h_path, src.c_path):
+                written[path.relative_to(out).as_posix()] = path
+        manifest_path = out / MANIFEST
+        stale = _stale(manifest_path, written)
+        manifest = {
+            "generator": f"{__name__}.write_generated (emseat codegen)",
+            "tools": manifest_tool_versions(),
+            "codegen_options": dict(CODEGEN_OPTIONS),
+            "parameters": params.to_dict(),
+            "files": {rel: {"sha256": hashlib.sha256(p.read_bytes()).hexdigest(),
+                            "bytes": p.stat().st_size}
+                      for rel, p in sorted(written.items())},
+        }
+        atomic_write_bytes(manifest_path, (json.dumps(manifest, indent=2, sort_keys=True)
+                                           + "\n").encode("utf-8"))
+        for rel in stale:
+            target = (out / rel).resolve()
+            if target.is_relative_to(out) and target.is_file():
+                target.unlink()
+    except OSError as exc:
+        raise CodegenError(f"cannot write generated files into {out}: {exc}") from exc
+    return [*(written[r] for r in sorted(written)), out / MANIFEST]
