@@ -14,13 +14,13 @@ static inline double emseat_sgn_(double x)
 
 emseat_params_t emseat_params_default(void)
 {
-    const emseat_params_t p = EMSEAT_PARAMS_DEFAULT;
+    const emseat_params_t p = EMSEAT_PARAMS_DERIVED;
     return p;
 }
 
 emseat_params_t emseat_params_paper_sfc(void)
 {
-    const emseat_params_t p = EMSEAT_PARAMS_PAPER_SFC;
+    const emseat_params_t p = EMSEAT_PARAMS_PAPER;
     return p;
 }
 

@@ -74,7 +74,7 @@ typedef struct emseat_meas {
 /** Initializer with the paper's parameters and the derived gains (state feedback from
  *  zeta = 0.75, wn = 40 rad/s, Eq. 30-33).
  */
-#define EMSEAT_PARAMS_DEFAULT { \
+#define EMSEAT_PARAMS_DERIVED { \
     80.0,    /* m_s */ \
     35000.0, /* k_s */ \
     300.0,   /* c_s */ \
@@ -94,7 +94,7 @@ typedef struct emseat_meas {
 
 /** The same with the state-feedback gains printed in the paper (Eq. 34).
  */
-#define EMSEAT_PARAMS_PAPER_SFC { \
+#define EMSEAT_PARAMS_PAPER { \
     80.0,    /* m_s */ \
     35000.0, /* k_s */ \
     300.0,   /* c_s */ \
@@ -112,13 +112,19 @@ typedef struct emseat_meas {
     500.0    /* lam */ \
 }
 
+/** Earlier names of the initializers, kept so that existing code builds:
+ *  EMSEAT_PARAMS_DEFAULT is EMSEAT_PARAMS_DERIVED (the default gains) and
+ *  EMSEAT_PARAMS_PAPER_SFC is EMSEAT_PARAMS_PAPER. */
+#define EMSEAT_PARAMS_DEFAULT EMSEAT_PARAMS_DERIVED
+#define EMSEAT_PARAMS_PAPER_SFC EMSEAT_PARAMS_PAPER
+
 /** Sample period the defaults were designed and simulated with, s. */
 #define EMSEAT_T_S_DEFAULT 0.001
 
-/** EMSEAT_PARAMS_DEFAULT as a value (for C++ or run-time initialisation). */
+/** EMSEAT_PARAMS_DERIVED as a value (for C++ or run-time initialisation). */
 emseat_params_t emseat_params_default(void);
 
-/** EMSEAT_PARAMS_PAPER_SFC as a value. */
+/** EMSEAT_PARAMS_PAPER as a value. */
 emseat_params_t emseat_params_paper_sfc(void);
 
 /**

@@ -10,7 +10,7 @@
 
 int main(void)
 {
-    const emseat_params_t p = EMSEAT_PARAMS_DEFAULT;
+    const emseat_params_t p = EMSEAT_PARAMS_DERIVED;
     /* seat 2 mm below, body 4 mm above equilibrium; seat rising, body falling */
     const emseat_meas_t m = { -0.002, 0.08, 0.004, -0.05 };
     double i_upper, i_lower, force;
