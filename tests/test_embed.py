@@ -236,6 +236,87 @@ def test_header_defaults_are_the_derived_values(derivation):
     assert f"#define EMSEAT_T_S_DEFAULT {P.sim.dt!r}" in header
 
 
+def test_struct_field_docs_come_from_the_params_metadata():
+    from emseat_sym.params import field_info
+    derived_gains = {"k1", "k2", "L", "c0", "c1"}
+    for f in PARAM_FIELDS:
+        if f.name in derived_gains:
+            continue
+        info = field_info(f.name)
+        assert (f.unit, f.doc, f.ref) == (info.unit, info.doc, info.ref), f.name
+    assert {f.name for f in PARAM_FIELDS} - derived_gains == {
+        "m_s", "k_s", "c_s", "K", "z0", "gap_total", "i_max", "ratio", "epsilon", "lam"}
+    header = (CONTROLLER / "emseat_controller.h").read_text()
+    assert "double c_s;       /**< seat suspension damping, N s/m (Table 1) */" in header
+
+
+def test_registry_drives_the_closed_loops_and_initialisers(derivation):
+    assert CLOSED_LOOP_LAWS == tuple(RUNS)
+    header = (CONTROLLER / "emseat_controller.h").read_text()
+    source = (CONTROLLER / "emseat_controller.c").read_text()
+    first = next(iter(GAIN_SOURCES.values())).c_initializer
+    for src in GAIN_SOURCES.values():
+        assert f"#define {src.c_initializer} {{ \\" in header
+        assert f"p = {src.c_initializer};" in source
+    # The former names stay usable, as aliases of the renamed initialisers.
+    assert f"#define EMSEAT_PARAMS_DEFAULT {first}" in header
+    assert f"#define EMSEAT_PARAMS_PAPER_SFC {GAIN_SOURCES['paper'].c_initializer}" in header
+    example = (CONTROLLER / "example" / "main.c").read_text()
+    assert f"const emseat_params_t p = {first};" in example
+    # Every controlled run's law family has an embeddable function.
+    emb = embed.embedded_laws(derivation.linearization)
+    assert {r.law for r in RUNS.values() if r.controlled} <= set(emb)
+    assert param_defaults(derivation) == param_defaults(derivation, next(iter(GAIN_SOURCES)))
+    with pytest.raises(ParameterError, match="gains = 'lqr' is not allowed"):
+        param_defaults(derivation, "lqr")
+
+
+def test_printer_refuses_what_c_cannot_hold():
+    from emseat_sym.embedded.cprinter import StructPrinter, c_double
+    with pytest.raises(CodegenError, match="not finite"):
+        c_double(float("nan"))
+    pw = sp.Piecewise((X1, X1 > 0), (X2, X1 < 0))
+    with pytest.raises(CodegenError, match="final"):
+        StructPrinter({}).doprint(pw)
+
+
+def test_embedded_modules_run_their_doctests_and_stay_small():
+    import doctest
+    import importlib
+    names = ("emseat_sym.embedded", "emseat_sym.embedded.fields",
+             "emseat_sym.embedded.lift", "emseat_sym.embedded.cprinter",
+             "emseat_sym.embedded.writer")
+    attempted = 0
+    for name in names:
+        mod = importlib.import_module(name)
+        result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
+        assert result.failed == 0, name
+        attempted += result.attempted
+        assert len(Path(mod.__file__).read_text().splitlines()) <= 500, name
+    assert attempted >= 10
+
+
+@needs_cc
+def test_former_initialiser_names_still_build(tmp_path):
+    """User code written against EMSEAT_PARAMS_DEFAULT / _PAPER_SFC still compiles."""
+    first = next(iter(GAIN_SOURCES.values())).c_initializer
+    paper = GAIN_SOURCES["paper"].c_initializer
+    main = tmp_path / "old.c"
+    main.write_text(
+        '#include <string.h>\n#include "emseat_controller.h"\n'
+        "int main(void)\n{\n"
+        "    const emseat_params_t a = EMSEAT_PARAMS_DEFAULT, b = EMSEAT_PARAMS_PAPER_SFC;\n"
+        f"    const emseat_params_t c = {first}, d = {paper};\n"
+        "    const emseat_params_t e = emseat_params_default(), f = emseat_params_paper_sfc();\n"
+        "    return (memcmp(&a, &c, sizeof a) || memcmp(&b, &d, sizeof b)\n"
+        "            || memcmp(&a, &e, sizeof a) || memcmp(&b, &f, sizeof b)) ? 1 : 0;\n"
+        "}\n")
+    exe = tmp_path / "old"
+    _cc(*STRICT_CFLAGS, "-I", CONTROLLER, main, CONTROLLER / "emseat_controller.c", "-o",
+        exe, "-lm")
+    assert subprocess.run([str(exe)]).returncode == 0
+
+
 # --------------------------------------------------------------------------- C hygiene
 @pytest.mark.parametrize("flags", [STRICT_CFLAGS,
                                    (*STRICT_CFLAGS, "-O2", "-Wconversion", "-Wshadow",

@@ -94,7 +94,7 @@ class StructPrinter(C99CodePrinter):
     >>> pr.doprint(sp.sign(SYM["x1"]))
     'emseat_sgn_(z_s)'
     >>> pr.doprint(sp.Piecewise((SYM["x1"], SYM["x1"] > 0), (0, True)))
-    '((z_s > 0) ? (z_s) : (0.0))'
+    '((z_s > 0.0) ? (z_s) : (0.0))'
     """
 
     def __init__(self, names: Mapping[sp.Symbol, str]):
