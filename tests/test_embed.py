@@ -20,6 +20,7 @@ import dataclasses
 import hashlib
 import json
 import math
+import os
 import shutil
 import subprocess
 from pathlib import Path
@@ -38,9 +39,11 @@ from emseat_sym.toolchain.codegen import compile_shared, find_compiler, load_ext
 from emseat_sym.symbolic.design import ismc, state_feedback
 from emseat_sym.symbolic.laws import controller_law, passive_law
 from emseat_sym.symbolic.symbols import I_MAX, TS, XI
-from emseat_sym.embedded.embed import (EXAMPLE_ISMC_STEPS, EXAMPLE_MEAS, MEAS_FIELDS, PARAM_FIELDS,
-                              STRICT_CFLAGS, param_defaults, write_generated)
-from emseat_sym.errors import CodegenError
+from emseat_sym.embedded import (CLOSED_LOOP_LAWS, EXAMPLE_ISMC_STEPS, EXAMPLE_MEAS,
+                                 MEAS_FIELDS, PARAM_FIELDS, STRICT_CFLAGS,
+                                 manifest_tool_versions, param_defaults, write_generated)
+from emseat_sym.errors import CodegenError, ParameterError
+from emseat_sym.runs import GAIN_SOURCES, RUNS
 from emseat_sym.symbolic.linearize import brunovsky
 from emseat_sym.symbolic.model import SYM, gaps
 from emseat_sym.params import Params
@@ -138,12 +141,37 @@ def test_manifest_hashes_match_the_committed_files():
     assert set(manifest["tools"]) == {"sympy", "casadi"}
 
 
+def _require_manifest_tools(pinned: dict, here: dict) -> None:
+    """Skip where the tool versions differ from the manifest's; under CI=true, fail."""
+    if pinned == here:
+        return
+    msg = (f"generated/ was written with {pinned}, this environment has {here}: byte "
+           "equality is only promised for the same tool versions")
+    if os.environ.get("CI") == "true":
+        pins = " ".join(f"{k}=={v}" for k, v in sorted(pinned.items()))
+        pytest.fail(f"{msg}. CI must check the committed generated/ against a fresh "
+                    f"regeneration: install the pinned versions (pip install {pins}, "
+                    "which `make` does from the constraints file)", pytrace=False)
+    pytest.skip(msg)
+
+
+def test_tool_mismatch_skips_locally_and_fails_under_ci(monkeypatch):
+    pinned, other = {"sympy": "1.0", "casadi": "3.0"}, {"sympy": "9.9", "casadi": "3.0"}
+    _require_manifest_tools(pinned, dict(pinned))          # same versions: no verdict
+    monkeypatch.delenv("CI", raising=False)
+    with pytest.raises(pytest.skip.Exception):
+        _require_manifest_tools(pinned, other)
+    monkeypatch.setenv("CI", "true")
+    with pytest.raises(pytest.fail.Exception, match="install the pinned versions.*"
+                                                    "sympy==1.0"):
+        _require_manifest_tools(pinned, other)
+
+
 def test_committed_files_are_what_codegen_writes(regenerated):
     manifest = json.loads((GENERATED / "manifest.json").read_text())
-    here = {"sympy": sp.__version__, "casadi": ca.__version__}
-    if manifest["tools"] != here:
-        pytest.skip(f"generated/ was written with {manifest['tools']}, this environment has "
-                    f"{here}: byte equality is only promised for the same tool versions")
+    here = manifest_tool_versions()
+    assert here == {"sympy": sp.__version__, "casadi": ca.__version__}
+    _require_manifest_tools(manifest["tools"], here)
     out, files = regenerated
     fresh, committed = _tree(out), _tree(GENERATED)
     assert sorted(fresh) == sorted(committed), "file sets differ: run `emseat codegen`"
@@ -196,8 +224,8 @@ def test_lifted_laws_are_checked_against_the_derivation(derivation):
 
 def test_header_defaults_are_the_derived_values(derivation):
     header = (CONTROLLER / "emseat_controller.h").read_text()
-    for macro, which in (("EMSEAT_PARAMS_DEFAULT", "derived"),
-                         ("EMSEAT_PARAMS_PAPER_SFC", "paper")):
+    for macro, which in ((GAIN_SOURCES["derived"].c_initializer, "derived"),
+                         (GAIN_SOURCES["paper"].c_initializer, "paper")):
         block = header.split(f"#define {macro} {{")[1].split("}")[0]
         rows = [line.split("/*") for line in block.splitlines() if "/*" in line]
         got = {c.strip(" */\\"): float(v.strip(" ,")) for v, c in rows}
@@ -206,6 +234,87 @@ def test_header_defaults_are_the_derived_values(derivation):
     assert param_defaults(derivation, "derived")["k1"] == 1600.0
     assert param_defaults(derivation, "paper")["k1"] == 1206.25
     assert f"#define EMSEAT_T_S_DEFAULT {P.sim.dt!r}" in header
+
+
+def test_struct_field_docs_come_from_the_params_metadata():
+    from emseat_sym.params import field_info
+    derived_gains = {"k1", "k2", "L", "c0", "c1"}
+    for f in PARAM_FIELDS:
+        if f.name in derived_gains:
+            continue
+        info = field_info(f.name)
+        assert (f.unit, f.doc, f.ref) == (info.unit, info.doc, info.ref), f.name
+    assert {f.name for f in PARAM_FIELDS} - derived_gains == {
+        "m_s", "k_s", "c_s", "K", "z0", "gap_total", "i_max", "ratio", "epsilon", "lam"}
+    header = (CONTROLLER / "emseat_controller.h").read_text()
+    assert "double c_s;       /**< seat suspension damping, N s/m (Table 1) */" in header
+
+
+def test_registry_drives_the_closed_loops_and_initialisers(derivation):
+    assert CLOSED_LOOP_LAWS == tuple(RUNS)
+    header = (CONTROLLER / "emseat_controller.h").read_text()
+    source = (CONTROLLER / "emseat_controller.c").read_text()
+    first = next(iter(GAIN_SOURCES.values())).c_initializer
+    for src in GAIN_SOURCES.values():
+        assert f"#define {src.c_initializer} {{ \\" in header
+        assert f"p = {src.c_initializer};" in source
+    # The former names stay usable, as aliases of the renamed initialisers.
+    assert f"#define EMSEAT_PARAMS_DEFAULT {first}" in header
+    assert f"#define EMSEAT_PARAMS_PAPER_SFC {GAIN_SOURCES['paper'].c_initializer}" in header
+    example = (CONTROLLER / "example" / "main.c").read_text()
+    assert f"const emseat_params_t p = {first};" in example
+    # Every controlled run's law family has an embeddable function.
+    emb = embed.embedded_laws(derivation.linearization)
+    assert {r.law for r in RUNS.values() if r.controlled} <= set(emb)
+    assert param_defaults(derivation) == param_defaults(derivation, next(iter(GAIN_SOURCES)))
+    with pytest.raises(ParameterError, match="gains = 'lqr' is not allowed"):
+        param_defaults(derivation, "lqr")
+
+
+def test_printer_refuses_what_c_cannot_hold():
+    from emseat_sym.embedded.cprinter import StructPrinter, c_double
+    with pytest.raises(CodegenError, match="not finite"):
+        c_double(float("nan"))
+    pw = sp.Piecewise((X1, X1 > 0), (X2, X1 < 0))
+    with pytest.raises(CodegenError, match="final"):
+        StructPrinter({}).doprint(pw)
+
+
+def test_embedded_modules_run_their_doctests_and_stay_small():
+    import doctest
+    import importlib
+    names = ("emseat_sym.embedded", "emseat_sym.embedded.fields",
+             "emseat_sym.embedded.lift", "emseat_sym.embedded.cprinter",
+             "emseat_sym.embedded.writer")
+    attempted = 0
+    for name in names:
+        mod = importlib.import_module(name)
+        result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
+        assert result.failed == 0, name
+        attempted += result.attempted
+        assert len(Path(mod.__file__).read_text().splitlines()) <= 500, name
+    assert attempted >= 10
+
+
+@needs_cc
+def test_former_initialiser_names_still_build(tmp_path):
+    """User code written against EMSEAT_PARAMS_DEFAULT / _PAPER_SFC still compiles."""
+    first = next(iter(GAIN_SOURCES.values())).c_initializer
+    paper = GAIN_SOURCES["paper"].c_initializer
+    main = tmp_path / "old.c"
+    main.write_text(
+        '#include <string.h>\n#include "emseat_controller.h"\n'
+        "int main(void)\n{\n"
+        "    const emseat_params_t a = EMSEAT_PARAMS_DEFAULT, b = EMSEAT_PARAMS_PAPER_SFC;\n"
+        f"    const emseat_params_t c = {first}, d = {paper};\n"
+        "    const emseat_params_t e = emseat_params_default(), f = emseat_params_paper_sfc();\n"
+        "    return (memcmp(&a, &c, sizeof a) || memcmp(&b, &d, sizeof b)\n"
+        "            || memcmp(&a, &e, sizeof a) || memcmp(&b, &f, sizeof b)) ? 1 : 0;\n"
+        "}\n")
+    exe = tmp_path / "old"
+    _cc(*STRICT_CFLAGS, "-I", CONTROLLER, main, CONTROLLER / "emseat_controller.c", "-o",
+        exe, "-lm")
+    assert subprocess.run([str(exe)]).returncode == 0
 
 
 # --------------------------------------------------------------------------- C hygiene
