@@ -18,7 +18,8 @@ from emseat_sym.symbolic.design import (IsmcDesign, Specs, StateFeedbackDesign, 
                                         second_order_poles, state_feedback,
                                         state_feedback_from_gains)
 from emseat_sym.cache import ContentCache
-from emseat_sym.runs import DERIVED_GAINS, PAPER_GAINS, RUNS, Run, find_run
+from emseat_sym.runs import (DERIVED_GAINS, LAW_ISMC, LAW_SFC, PAPER_GAINS, RUNS, Run,
+                             find_run)
 from emseat_sym.symbolic.symbols import DISPLAY
 from emseat_sym.symbolic.laws import ControllerLaw, controller_law, passive_law
 from emseat_sym.symbolic.linearize import Linearization, feedback_linearize
@@ -178,7 +179,7 @@ def derivation_dict(d: Derivation) -> dict:
         "wn_min": rep.wn_min,
         "chosen": {"zeta": p.control.zeta, "wn": p.control.wn, "poles": _pairs(stated)},
         "designs": designs,
-        "ismc": {
+        LAW_ISMC: {
             "poles": _pairs(im.poles), "c0": im.c0, "c1": im.c1, "epsilon": im.epsilon,
             "lambda": im.lam, "closed_loop_poles": _pairs(im.closed_loop_poles),
             "zeta": im.zeta, "wn": im.wn,
@@ -191,7 +192,7 @@ def derivation_dict(d: Derivation) -> dict:
             "meets_specs": im.meets_specs,
             "surface": str(d.ismc.surface), "law": str(d.ismc.law),
         },
-        "current_law": _current_law_strings(d.laws[find_run("sfc", "derived").name]),
+        "current_law": _current_law_strings(d.laws[find_run(LAW_SFC, DERIVED_GAINS).name]),
     }
 
 
@@ -245,7 +246,7 @@ def derivation_text(d: Derivation) -> str:
             f"static gain {ds['static_gain']:.6g} ({_yes(ds['meets_static_error'])}); "
             f"place/acker agree: {ds['gains_agree']}",
         ]
-    im = j["ismc"]
+    im = j[LAW_ISMC]
     lines += [
         "",
         f"Integral sliding mode: s = {im['surface']}",

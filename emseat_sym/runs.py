@@ -29,6 +29,9 @@ from typing import Mapping
 
 __all__ = [
     "GainSource",
+    "LAW_PASSIVE",
+    "LAW_SFC",
+    "LAW_ISMC",
     "DERIVED_GAINS",
     "PAPER_GAINS",
     "GAIN_SOURCES",
@@ -64,12 +67,24 @@ class GainSource:
         Short description for reports.
     c_initializer : str
         Name of the embeddable C initialiser that carries these values.
+    c_doc : str
+        Its documentation comment (``{zeta}`` and ``{wn}`` are filled in).
     """
 
     name: str
     label: str
     c_initializer: str
+    c_doc: str = ""
 
+
+LAW_PASSIVE = "passive"
+"""Law family: no current (Eq. 1)."""
+
+LAW_SFC = "sfc"
+"""Law family: state feedback through the linearizing current law (Eq. 26, 27)."""
+
+LAW_ISMC = "ismc"
+"""Law family: integral sliding mode through the linearizing current law (Eq. 47, 27)."""
 
 DERIVED_GAINS = "derived"
 """Gain source: what the toolkit derives from the specs, ζ and ωn."""
@@ -78,9 +93,13 @@ PAPER_GAINS = "paper"
 """Gain source: the values the paper prints."""
 
 GAIN_SOURCES: Mapping[str, GainSource] = MappingProxyType({
-    DERIVED_GAINS: GainSource(DERIVED_GAINS, "derived from zeta, wn (Eq. 28-31)",
-                              "EMSEAT_PARAMS_DERIVED"),
-    PAPER_GAINS: GainSource(PAPER_GAINS, "as printed in Eq. 34", "EMSEAT_PARAMS_PAPER"),
+    DERIVED_GAINS: GainSource(
+        DERIVED_GAINS, "derived from zeta, wn (Eq. 28-31)", "EMSEAT_PARAMS_DERIVED",
+        "Initializer with the paper's parameters and the derived gains (state feedback "
+        "from zeta = {zeta:g}, wn = {wn:g} rad/s, Eq. 30-33)."),
+    PAPER_GAINS: GainSource(
+        PAPER_GAINS, "as printed in Eq. 34", "EMSEAT_PARAMS_PAPER",
+        "The same with the state-feedback gains printed in the paper (Eq. 34)."),
 })
 """The gain sources, the derived one first (it is the embeddable C's default)."""
 
@@ -137,19 +156,19 @@ class Run:
 
 
 RUNS: Mapping[str, Run] = MappingProxyType({r.name: r for r in (
-    Run("passive", "passive", "0.55", law="passive",
+    Run("passive", "passive", "0.55", law=LAW_PASSIVE,
         paper_values=_frozen({"clean": {"acc_rms": 1.438585}})),
     # The paper's state-feedback figures and numbers come from the gains it prints
     # (Eq. 34), so this run uses them and is the one compared with the paper.
-    Run("sfc", "state feedback (Eq. 34 gains)", "tab:blue", law="sfc", gains=PAPER_GAINS,
+    Run("sfc", "state feedback (Eq. 34 gains)", "tab:blue", law=LAW_SFC, gains=PAPER_GAINS,
         design=PAPER_GAINS,
         paper_figures=_frozen({"tracking": {"clean": 12, "disturbed": 15}}),
         paper_values=_frozen({"clean": {
             "acc_rms": 0.426445, "acc_reduction_pct": 70.4, "err_mean": -1.85848e-5,
             "err_var": 4.59371e-6, "energy_J_per_h": 174000.0}})),
-    Run("sfc_derived", "state feedback (derived gains)", "tab:purple", law="sfc",
+    Run("sfc_derived", "state feedback (derived gains)", "tab:purple", law=LAW_SFC,
         gains=DERIVED_GAINS, design=DERIVED_GAINS),
-    Run("ismc", "integral sliding mode", "tab:red", law="ismc", gains=DERIVED_GAINS,
+    Run("ismc", "integral sliding mode", "tab:red", law=LAW_ISMC, gains=DERIVED_GAINS,
         design="sliding_mode", integral=True,
         paper_figures=_frozen({"tracking": {"clean": 13, "disturbed": 16}}),
         paper_values=_frozen({"clean": {

@@ -16,11 +16,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import sympy as sp
 
 from emseat_sym.symbolic.design import IsmcDesign, Specs, StateFeedbackDesign, spec_bounds, zeta_wn_from_poles
+
+if TYPE_CHECKING:
+    from control import StateSpace
 
 __all__ = [
     "StepMetrics",
@@ -107,7 +111,7 @@ def step_horizon(sys, zeta: float, wn: float) -> float:
     return horizon
 
 
-def step_metrics(sys: "control.StateSpace", zeta: float, wn: float) -> StepMetrics:
+def step_metrics(sys: StateSpace, zeta: float, wn: float) -> StepMetrics:
     """Step metrics of a stable loop on a grid fine enough to resolve the peak.
 
     A response that never exceeds its final value has no peak: its peak time is ``inf``

@@ -72,13 +72,6 @@ _TEMPLATES = {"emseat_controller.h": "emseat_controller.h.in",
 _C_OUTPUTS = {"i_upper": "*i_upper", "i_lower": "*i_lower", "xi_next": "*xi"}
 
 # Comment above the initialiser of each gain source; {zeta}, {wn} are the chosen design.
-_INITIALIZER_DOCS = {
-    "derived": "Initializer with the paper's parameters and the derived gains (state "
-               "feedback from zeta = {zeta:g}, wn = {wn:g} rad/s, Eq. 30-33).",
-    "paper": "The same with the state-feedback gains printed in the paper (Eq. 34).",
-}
-
-
 class StructPrinter(C99CodePrinter):
     """C99 printer with the struct's names, one-line ternaries and a zero-safe sign.
 
@@ -219,9 +212,8 @@ def _initializers(derivation) -> str:
     c = derivation.params.control
     blocks = []
     for src in GAIN_SOURCES.values():
-        doc = _INITIALIZER_DOCS.get(
-            src.name, "Initializer with the paper's parameters and the gains " + src.label
-            + ".").format(zeta=c.zeta, wn=c.wn)
+        doc = (src.c_doc or "Initializer with the paper's parameters and the gains "
+               + src.label + ".").format(zeta=c.zeta, wn=c.wn)
         blocks.append("\n".join(_initializer(src.c_initializer,
                                              param_defaults(derivation, src.name), doc)))
     return "\n\n".join(blocks)

@@ -27,7 +27,7 @@ from typing import Mapping
 import sympy as sp
 
 from emseat_sym.errors import CodegenError, ParameterError
-from emseat_sym.runs import GAIN_SOURCES, controlled_runs
+from emseat_sym.runs import GAIN_SOURCES, LAW_ISMC, LAW_SFC, controlled_runs
 from emseat_sym.symbolic.design import ismc_law, sfc_law
 from emseat_sym.symbolic.laws import ControllerLaw, controller_law, required_force
 from emseat_sym.symbolic.linearize import Linearization, feedback_linearize
@@ -204,7 +204,7 @@ def _sliding_mode(family: str, lin: Linearization) -> EmbeddedLaw:
 
 
 # Law family (Run.law) → builder of its staged law; one embeddable C function each.
-_BUILDERS = {"sfc": _state_feedback, "ismc": _sliding_mode}
+_BUILDERS = {LAW_SFC: _state_feedback, LAW_ISMC: _sliding_mode}
 
 
 def embedded_laws(lin: Linearization | None = None) -> dict:
