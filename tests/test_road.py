@@ -12,16 +12,15 @@ from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.study.road import (
     ISO_8608_GD_N0,
-    PsdCheck,
     RoadProfile,
     filter_coefficients,
     gd,
     model_psd,
-    psd_check,
     road_from_params,
     road_profile,
     white_noise_variance,
 )
+from emseat_sym.study.road_psd import PsdCheck, psd_check
 
 U60 = 60.0 / 3.6
 

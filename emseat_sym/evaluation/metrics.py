@@ -1,10 +1,8 @@
-"""Stage 7 — measures: RMS, ISO 2631-1 weighted values, tracking error statistics, energy.
+"""Measures of a run: RMS, tracking error statistics, energy, reduction, and all of them at once.
 
-The ISO 2631-1:1997 vertical seated weighting Wk is the product of four analog sections
-(band-limiting high- and low-pass, acceleration–velocity transition, upward step) with the
-standard's corner frequencies and quality factors (:data:`WK_PARAMETERS`). It is given
-analytically (:func:`wk_transfer`) and as a digital filter by the prewarped bilinear
-transform (:func:`wk_sos`) for weighting sampled accelerations.
+The signal basics live in :mod:`emseat_sym.evaluation.signals` and the ISO 2631-1
+weighted values in :mod:`emseat_sym.evaluation.iso2631`; both are importable from here
+too, so this module is the one place to take measures from.
 
 Examples
 --------
@@ -23,12 +21,15 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import asdict, dataclass
-from types import MappingProxyType
 
 import numpy as np
-from scipy import signal
 
 from emseat_sym.errors import ParameterError
+from emseat_sym.evaluation.iso2631 import (ISO_2631_COMFORT, ISO_2631_WK_TABLE, WK_FS_MIN,
+                                           WK_PARAMETERS, comfort_reactions, mtvv, vdv,
+                                           weighted, weighted_rms, wk_magnitude, wk_sos,
+                                           wk_transfer)
+from emseat_sym.evaluation.signals import as_signal, crest_factor, peak, rms, same_length
 from emseat_sym.params import require_positive
 
 __all__ = [
@@ -54,414 +55,6 @@ __all__ = [
     "RunMeasures",
     "measure_run",
 ]
-
-WK_PARAMETERS = MappingProxyType({
-    "f1": 0.4, "Q1": 1.0 / math.sqrt(2.0),    # band-limiting high-pass, Hz / 1
-    "f2": 100.0, "Q2": 1.0 / math.sqrt(2.0),  # band-limiting low-pass
-    "f3": 12.5, "f4": 12.5, "Q4": 0.63,       # acceleration-velocity transition
-    "f5": 2.37, "Q5": 0.91,                   # upward step, numerator
-    "f6": 3.35, "Q6": 0.91,                   # upward step, denominator
-    "K": 1.0,                                 # gain
-})
-"""Wk filter parameters of ISO 2631-1:1997 (also ISO 8041): frequencies in Hz, Q's and K in 1."""
-
-# |Wk| x 1000 at the one-third-octave bands of ISO 2631-1:1997 Table 3, keyed by the
-# nominal centre frequency in Hz (checked against several independent transcriptions).
-# |wk_transfer| at the nominal (not the exact 10^(x/10)) frequency reproduces every
-# entry to within one unit of its last printed digit (at most 0.3 %); at the exact
-# frequencies the misfit reaches 2.5 %, so the table was computed at nominal ones.
-# A few entries (1.25 Hz: formula 484.5, table 484; 16 Hz: 768.7 vs 768) sit just
-# outside pure rounding of the formula; the table is kept as printed.
-ISO_2631_WK_TABLE = MappingProxyType({
-    0.1: 31.2, 0.125: 48.6, 0.16: 79.0, 0.2: 121.0, 0.25: 182.0, 0.315: 263.0,
-    0.4: 352.0, 0.5: 418.0, 0.63: 459.0, 0.8: 477.0, 1.0: 482.0, 1.25: 484.0,
-    1.6: 494.0, 2.0: 531.0, 2.5: 631.0, 3.15: 804.0, 4.0: 967.0, 5.0: 1039.0,
-    6.3: 1054.0, 8.0: 1036.0, 10.0: 988.0, 12.5: 902.0, 16.0: 768.0, 20.0: 636.0,
-    25.0: 513.0, 31.5: 405.0, 40.0: 314.0, 50.0: 246.0, 63.0: 186.0, 80.0: 132.0,
-    100.0: 88.7, 125.0: 54.0, 160.0: 28.5, 200.0: 15.2, 250.0: 7.90, 315.0: 3.98,
-    400.0: 1.95,
-})
-"""ISO 2631-1 Table 3: |Wk| × 1000 at nominal one-third-octave centre frequencies (Hz)."""
-
-WK_FS_MIN = 250.0
-"""Sampling frequencies at or below this (Hz) are refused by :func:`wk_sos`."""
-
-
-# --------------------------------------------------------------------------- checks
-def _signal(x, name: str) -> np.ndarray:
-    arr = np.asarray(x, dtype=float)
-    if arr.ndim != 1 or arr.size == 0:
-        raise ParameterError(
-            f"{name} has shape {arr.shape}; allowed a non-empty 1-D array")
-    if not np.all(np.isfinite(arr)):
-        raise ParameterError(f"{name} holds non-finite values; allowed finite numbers only")
-    return arr
-
-
-
-
-def _same_length(a: np.ndarray, b: np.ndarray, name_a: str, name_b: str) -> None:
-    if a.size != b.size:
-        raise ParameterError(
-            f"{name_b} has {b.size} samples but {name_a} has {a.size}; they must match")
-
-
-def _check_fs(fs) -> float:
-    fs = require_positive("fs", fs, " Hz")
-    if fs <= WK_FS_MIN:
-        raise ParameterError(
-            f"fs = {fs!r} Hz is too low for the Wk filter (corner at "
-            f"{WK_PARAMETERS['f2']:g} Hz); allowed ({WK_FS_MIN:g}, inf) Hz")
-    return fs
-
-
-# --------------------------------------------------------------------------- basics
-def rms(x) -> float:
-    """Root mean square of a signal.
-
-    Parameters
-    ----------
-    x : array_like
-        1-D signal (any unit).
-
-    Returns
-    -------
-    float
-        RMS, same unit as ``x``.
-
-    Raises
-    ------
-    ParameterError
-        If ``x`` is not a non-empty 1-D array of finite values.
-
-    Examples
-    --------
-    >>> rms([3.0, -3.0, 3.0, -3.0])
-    3.0
-    """
-    arr = _signal(x, "x")
-    return float(np.sqrt(np.mean(arr * arr)))
-
-
-def peak(x) -> float:
-    """Largest absolute value of a signal.
-
-    Parameters
-    ----------
-    x : array_like
-        1-D signal (any unit).
-
-    Returns
-    -------
-    float
-        ``max |x|``, same unit as ``x``.
-
-    Raises
-    ------
-    ParameterError
-        If ``x`` is not a non-empty 1-D array of finite values.
-
-    Examples
-    --------
-    >>> peak([1.0, -4.0, 2.0])
-    4.0
-    """
-    return float(np.max(np.abs(_signal(x, "x"))))
-
-
-def crest_factor(x) -> float:
-    """Crest factor ``peak(x) / rms(x)``.
-
-    ISO 2631-1 treats the basic (RMS) method as sufficient while this stays at or
-    below 9; above it, VDV and MTVV should be reported as well.
-
-    Parameters
-    ----------
-    x : array_like
-        1-D signal (any unit).
-
-    Returns
-    -------
-    float
-        Crest factor, 1.
-
-    Raises
-    ------
-    ParameterError
-        If ``x`` is invalid or identically zero (no RMS to divide by).
-
-    Examples
-    --------
-    >>> round(crest_factor([1.0, -1.0, 1.0, -1.0]), 6)
-    1.0
-    """
-    r = rms(x)
-    if r == 0.0:
-        raise ParameterError("x has zero RMS; the crest factor is undefined for it")
-    return peak(x) / r
-
-
-# --------------------------------------------------------------------------- Wk weighting
-def _wk_sections(w1, w2, w3, w4, w5, w6):
-    """Analog sections (num, den) in s, highest power first, from angular frequencies."""
-    p = WK_PARAMETERS
-    return [
-        ([1.0, 0.0, 0.0], [1.0, w1 / p["Q1"], w1 * w1]),
-        ([0.0, 0.0, w2 * w2], [1.0, w2 / p["Q2"], w2 * w2]),
-        # (1 + s/w3) / (1 + s/(Q4 w4) + s²/w4²) with the denominator made monic
-        ([0.0, w4 * w4 / w3, w4 * w4], [1.0, w4 / p["Q4"], w4 * w4]),
-        ([p["K"], p["K"] * w5 / p["Q5"], p["K"] * w5 * w5], [1.0, w6 / p["Q6"], w6 * w6]),
-    ]
-
-
-def _wk_corners() -> tuple[float, ...]:
-    p = WK_PARAMETERS
-    return tuple(2.0 * math.pi * p[k] for k in ("f1", "f2", "f3", "f4", "f5", "f6"))
-
-
-def wk_transfer(f):
-    """Analog ISO 2631-1 Wk weighting ``H(j 2π f)``.
-
-    Parameters
-    ----------
-    f : float or array_like
-        Frequency, Hz.
-
-    Returns
-    -------
-    complex or numpy.ndarray
-        Complex gain, 1 (the weighting maps m/s² to weighted m/s²).
-
-    Raises
-    ------
-    ParameterError
-        If ``f`` holds non-finite values.
-
-    Examples
-    --------
-    >>> round(abs(wk_transfer(1.0)), 3)
-    0.482
-    """
-    arr = np.asarray(f, dtype=float)
-    if not np.all(np.isfinite(arr)):
-        raise ParameterError(f"f = {f!r} Hz holds non-finite values; allowed finite numbers")
-    s = 2j * math.pi * arr
-    h = np.ones_like(s)
-    for num, den in _wk_sections(*_wk_corners()):
-        h = h * np.polyval(num, s) / np.polyval(den, s)
-    return complex(h) if h.ndim == 0 else h
-
-
-def wk_magnitude(f):
-    """Magnitude ``|Wk(f)|`` of the analog weighting.
-
-    Parameters
-    ----------
-    f : float or array_like
-        Frequency, Hz.
-
-    Returns
-    -------
-    float or numpy.ndarray
-        Gain, 1.
-
-    Raises
-    ------
-    ParameterError
-        If ``f`` holds non-finite values.
-
-    Examples
-    --------
-    >>> round(float(wk_magnitude(6.3)), 3)
-    1.054
-    """
-    mag = np.abs(wk_transfer(f))
-    return float(mag) if np.ndim(mag) == 0 else mag
-
-
-def wk_sos(fs: float) -> np.ndarray:
-    """Digital Wk weighting as second-order sections, by the prewarped bilinear transform.
-
-    Each analog corner ω is moved to ``2 fs tan(ω / (2 fs))`` before the bilinear
-    transform, so every corner frequency lands exactly where the standard puts it.
-    Between and above the corners the bilinear map still compresses the frequency axis
-    towards Nyquist, so the fit degrades with frequency: at fs = 1000 Hz the magnitude is
-    within 0.01 % of :func:`wk_magnitude` up to 10 Hz, 0.4 % up to 40 Hz and 1.4 % (low)
-    at 80 Hz, about half the error without prewarping. The error at 80 Hz grows roughly
-    as 1/fs² (about 6 % at 500 Hz). The 100 Hz low-pass corner must lie below Nyquist
-    with margin, hence fs must exceed :data:`WK_FS_MIN` (250 Hz); use fs of 1000 Hz or
-    more when content above ~30 Hz matters.
-
-    Parameters
-    ----------
-    fs : float
-        Sampling frequency, Hz (> 250).
-
-    Returns
-    -------
-    numpy.ndarray
-        ``(4, 6)`` array for :func:`scipy.signal.sosfilt`.
-
-    Raises
-    ------
-    ParameterError
-        If ``fs`` is not a number above 250 Hz.
-
-    Examples
-    --------
-    >>> wk_sos(1000.0).shape
-    (4, 6)
-    """
-    fs = _check_fs(fs)
-    warped = [2.0 * fs * math.tan(w / (2.0 * fs)) for w in _wk_corners()]
-    rows = []
-    for num, den in _wk_sections(*warped):
-        b, a = signal.bilinear(num, den, fs=fs)
-        b = np.concatenate([np.zeros(3 - b.size), b]) if b.size < 3 else b
-        rows.append(np.concatenate([b / a[0], a / a[0]]))
-    return np.array(rows)
-
-
-def weighted(acc, fs: float) -> np.ndarray:
-    """Wk-weighted acceleration by causal filtering from rest.
-
-    Parameters
-    ----------
-    acc : array_like
-        Vertical seat acceleration, m/s², sampled at ``fs``.
-    fs : float
-        Sampling frequency, Hz (> 250).
-
-    Returns
-    -------
-    numpy.ndarray
-        Weighted acceleration a_w, m/s².
-
-    Raises
-    ------
-    ParameterError
-        On an invalid signal or sampling frequency.
-
-    Examples
-    --------
-    >>> weighted(np.zeros(10), 1000.0).shape
-    (10,)
-    """
-    arr = _signal(acc, "acc")
-    return signal.sosfilt(wk_sos(fs), arr)
-
-
-def weighted_rms(acc, fs: float) -> float:
-    """Frequency-weighted RMS acceleration a_w of ISO 2631-1 (Wk), m/s².
-
-    The filter starts from rest, so the first seconds (the 0.4 Hz high-pass settles in
-    a few seconds) are included as they are; use long records.
-
-    Parameters
-    ----------
-    acc : array_like
-        Vertical seat acceleration, m/s².
-    fs : float
-        Sampling frequency, Hz (> 250).
-
-    Returns
-    -------
-    float
-        a_w, m/s².
-
-    Raises
-    ------
-    ParameterError
-        On an invalid signal or sampling frequency.
-
-    Examples
-    --------
-    >>> t = np.arange(0, 60, 1e-3)
-    >>> a_w = weighted_rms(np.sin(2 * np.pi * 5 * t), 1000.0)
-    >>> round(a_w, 3)  # |Wk(5 Hz)| / sqrt(2) = 0.7346
-    0.734
-    """
-    return rms(weighted(acc, fs))
-
-
-def vdv(acc, fs: float, weighting: bool = True) -> float:
-    """Fourth-power vibration dose value ``(∫ a_w⁴ dt)^(1/4)``.
-
-    Parameters
-    ----------
-    acc : array_like
-        Vertical seat acceleration, m/s².
-    fs : float
-        Sampling frequency, Hz (> 250 when ``weighting`` is true).
-    weighting : bool
-        Apply Wk first (ISO 2631-1); ``False`` gives the dose of ``acc`` as it is.
-
-    Returns
-    -------
-    float
-        VDV, m/s^1.75.
-
-    Raises
-    ------
-    ParameterError
-        On an invalid signal or sampling frequency.
-
-    Examples
-    --------
-    >>> t = np.arange(0, 8, 1e-3)
-    >>> round(vdv(2 * np.sin(2 * np.pi * t), 1000.0, weighting=False), 6)
-    2.632148
-    """
-    fs = _check_fs(fs) if weighting else require_positive("fs", fs, " Hz")
-    a = weighted(acc, fs) if weighting else _signal(acc, "acc")
-    return float((np.sum(a ** 4) / fs) ** 0.25)
-
-
-def mtvv(acc, fs: float, tau: float = 1.0, weighting: bool = True) -> float:
-    """Maximum transient vibration value: the largest running RMS over a window ``tau``.
-
-    The running RMS uses linear (rectangular) integration over the last ``tau``
-    seconds, ``sqrt(1/tau ∫_{t-tau}^{t} a_w² dt)``, evaluated at every sample once a
-    full window is available.
-
-    Parameters
-    ----------
-    acc : array_like
-        Vertical seat acceleration, m/s².
-    fs : float
-        Sampling frequency, Hz (> 250 when ``weighting`` is true).
-    tau : float
-        Integration time, s (ISO 2631-1 recommends 1 s).
-    weighting : bool
-        Apply Wk first.
-
-    Returns
-    -------
-    float
-        MTVV, m/s².
-
-    Raises
-    ------
-    ParameterError
-        On invalid input, or a record shorter than ``tau``.
-
-    Examples
-    --------
-    >>> round(mtvv(np.r_[np.zeros(2000), np.ones(1000)], 1000.0, weighting=False), 6)
-    1.0
-    """
-    fs = _check_fs(fs) if weighting else require_positive("fs", fs, " Hz")
-    tau = require_positive("tau", tau, " s")
-    a = weighted(acc, fs) if weighting else _signal(acc, "acc")
-    m = int(round(tau * fs))
-    if m < 1 or m > a.size:
-        raise ParameterError(
-            f"tau = {tau!r} s needs {m} samples but the record has {a.size}; allowed "
-            f"[{1.0 / fs:g}, {a.size / fs:g}] s")
-    c = np.concatenate([[0.0], np.cumsum(a * a)])
-    # Differences of a running sum can dip a hair below zero by round-off.
-    window_ms = np.maximum(c[m:] - c[:-m], 0.0) / m
-    return float(np.sqrt(np.max(window_ms)))
 
 
 # --------------------------------------------------------------------------- other measures
@@ -492,17 +85,17 @@ def error_stats(zs, yd) -> tuple[float, float]:
     >>> error_stats([1.0, 2.0, 3.0], [0.0, 0.0, 0.0])
     (2.0, 0.6666666666666666)
     """
-    z = _signal(zs, "zs")
-    y = _signal(yd, "yd")
-    _same_length(z, y, "zs", "yd")
+    z = as_signal(zs, "zs")
+    y = as_signal(yd, "yd")
+    same_length(z, y, "zs", "yd")
     e = z - y
     return float(np.mean(e)), float(np.var(e))
 
 
 def _currents(i_upper, i_lower):
-    iu = _signal(i_upper, "i_upper")
-    il = _signal(i_lower, "i_lower")
-    _same_length(iu, il, "i_upper", "i_lower")
+    iu = as_signal(i_upper, "i_upper")
+    il = as_signal(i_lower, "i_lower")
+    same_length(iu, il, "i_upper", "i_lower")
     return iu, il
 
 
@@ -600,36 +193,6 @@ def reduction_pct(value: float, reference: float) -> float:
     return 100.0 * (1.0 - float(value) / float(reference))
 
 
-# --------------------------------------------------------------------------- comfort
-ISO_2631_COMFORT = (
-    (0.0, 0.315, "not uncomfortable"),
-    (0.315, 0.63, "a little uncomfortable"),
-    (0.5, 1.0, "fairly uncomfortable"),
-    (0.8, 1.6, "uncomfortable"),
-    (1.25, 2.5, "very uncomfortable"),
-    (2.0, math.inf, "extremely uncomfortable"),
-)
-"""ISO 2631-1 Annex C: likely reactions to an overall weighted acceleration a_w (m/s²),
-as (lower, upper, reaction). The standard's bands overlap on purpose."""
-
-
-def comfort_reactions(a_w: float) -> tuple[str, ...]:
-    """Every ISO 2631-1 Annex C reaction whose band holds ``a_w`` (m/s²).
-
-    Examples
-    --------
-    >>> comfort_reactions(0.2)
-    ('not uncomfortable',)
-    >>> comfort_reactions(0.55)
-    ('a little uncomfortable', 'fairly uncomfortable')
-    """
-    a_w = float(a_w)
-    if not (math.isfinite(a_w) and a_w >= 0.0):
-        raise ParameterError(f"a_w = {a_w!r} m/s^2 is out of range; allowed [0, inf) m/s^2")
-    return tuple(r for lo, hi, r in ISO_2631_COMFORT
-                 if (lo <= a_w < hi) or (lo == 0.0 and a_w == 0.0))
-
-
 # --------------------------------------------------------------------------- a run
 @dataclass(frozen=True)
 class RunMeasures:
@@ -716,7 +279,7 @@ def measure_run(acc, zs, yd, i_upper, i_lower, dt: float, V_bat: float,
     """
     dt = require_positive("dt", dt, " s")
     fs = 1.0 / dt
-    a = _signal(acc, "acc")
+    a = as_signal(acc, "acc")
     a_rms = rms(a)
     reduction = 0.0 if acc_rms_reference is None else reduction_pct(a_rms, acc_rms_reference)
     err_mean, err_var = error_stats(zs, yd)
