@@ -6,12 +6,13 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
+from emseat_sym import runs as registry
 from emseat_sym.reporting import plots
 from emseat_sym.errors import ParameterError
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-RUNS = ("passive", "sfc", "sfc_derived", "ismc")
-CASES = ("clean", "disturbed")
+RUNS = tuple(registry.RUNS)
+CASES = tuple(registry.CASES)
 
 PAPER_SET = (
     "fig10_road.png",

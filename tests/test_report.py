@@ -9,6 +9,7 @@ import re
 import numpy as np
 import pytest
 
+from emseat_sym import runs as registry
 from emseat_sym.reporting import report
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
@@ -25,8 +26,8 @@ def _measures(scale: float) -> dict:
 
 @pytest.fixture
 def results():
-    runs = {run: {case: _measures(2.0 if run == "passive" else 1.0) for case in report.CASES}
-            for run in report.RUNS}
+    runs = {run: {case: _measures(2.0 if run == "passive" else 1.0) for case in registry.CASES}
+            for run in registry.RUNS}
     runs["passive"]["clean"]["acc_reduction_pct"] = 0.0
     return {
         "config": Params().to_dict(),
@@ -45,11 +46,11 @@ def derive():
              "poles": [[-30.0, 17.5], [-30.0, -17.5]], "k": [1206.25, 60.0], "L": 1206.25,
              "overshoot": 0.0045, "peak_time": 0.1795, "meets_specs": False},
             {"name": "derived", "zeta": 0.75, "wn": 40.0,
-             "poles": [complex(-30, 26.4575), complex(-30, -26.4575)], "k": [1600.0, 60.0],
+             "poles": [[-30.0, 26.4575], [-30.0, -26.4575]], "k": [1600.0, 60.0],
              "L": 1600.0, "overshoot": 0.0284, "peak_time": 0.1187, "meets_specs": True},
         ],
         "ismc": {"poles": [[-40.0, 20.0], [-40.0, -20.0]], "c0": 2000.0, "c1": 80.0,
-                 "epsilon": 1e-4, "lambda": 500.0, "closed_loop_poles": [-500.0],
+                 "epsilon": 1e-4, "lambda": 500.0, "closed_loop_poles": [[-500.0, 0.0]],
                  "overshoot": 0.002, "peak_time": 0.157, "meets_specs": True},
         "zeta_min": 0.74479, "wn_min": 31.39,
     }
@@ -57,7 +58,7 @@ def derive():
 
 # --------------------------------------------------------------------------- paper values
 def test_paper_values_as_printed():
-    pv = report.PAPER_VALUES
+    pv = report.paper_values()
     assert pv["passive"]["clean"]["acc_rms"] == 1.438585
     assert pv["sfc"]["clean"]["acc_rms"] == 0.426445
     assert pv["ismc"]["clean"]["acc_rms"] == 0.478052
@@ -151,7 +152,7 @@ def test_read_results_json_errors(tmp_path):
 
 # --------------------------------------------------------------------------- comparison
 def test_comparison_rows_ratios(results):
-    pv = report.PAPER_VALUES
+    pv = report.paper_values()
     for run in ("passive", "sfc", "ismc"):
         for key, paper in pv[run]["clean"].items():
             results["runs"][run]["clean"][key] = 2.0 * paper
@@ -209,8 +210,8 @@ def test_report_study_header_and_noise_convention(results):
 
 def test_report_full_table_and_notes(results):
     md = report.render_report_md(results, FIGURES)
-    for run in report.RUNS:
-        for case in report.CASES:
+    for run in registry.RUNS:
+        for case in registry.CASES:
             assert f"| {run} | {case} |" in md
     assert "acc_wk_rms" in md and "vdv" in md
     assert "not the resistive loss" in md and "48 V" in md

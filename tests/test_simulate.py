@@ -8,7 +8,8 @@ import pytest
 from emseat_sym.cli import main
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.params import Params
-from emseat_sym.study.simulate import (CASES, RUNS, build_simulator, check_contact, disturbance_signal,
+from emseat_sym.runs import CASES, RUNS
+from emseat_sym.study.simulate import (build_simulator, check_contact, disturbance_signal,
                                  study_results)
 
 

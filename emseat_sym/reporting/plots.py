@@ -27,9 +27,11 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from emseat_sym.errors import ParameterError
+import emseat_sym.runs as registry
 from emseat_sym._atomic import atomic_write
-from emseat_sym.reporting.report import CASE_LABELS, RUN_LABELS
+from emseat_sym.errors import ParameterError
+from emseat_sym.reporting.names import ROAD_FIGURE, case_label, figure_name, run_label
+from emseat_sym.study.results import trace_key
 
 __all__ = [
     "COMFORT_BAND_HZ",
@@ -48,8 +50,6 @@ COMFORT_BAND_HZ = (4.0, 8.0)
 # Thin lines: 30 000 points per trace at figure width means many points per pixel, and a
 # thick line would turn the plot into a solid band.
 _LW = 0.7
-_RUN_COLORS = {"passive": "0.55", "sfc": "tab:blue", "sfc_derived": "tab:purple",
-               "ismc": "tab:red"}
 
 
 def _new_figure(width: float, height: float) -> Figure:
@@ -80,7 +80,7 @@ def _style(ax, xlabel: str | None, ylabel: str, legend: bool = True) -> None:
         ax.legend(loc="upper right", fontsize="small", framealpha=0.85)
 
 
-def fig_road(t, zr, title: str = "Fig. 10 — road excitation") -> Figure:
+def fig_road(t, zr, title: str = f"Fig. {ROAD_FIGURE} — road excitation") -> Figure:
     """Road height under the tire against time (mirrors paper Fig. 10).
 
     Parameters
@@ -320,12 +320,16 @@ def study_figures(traces: Mapping[str, Any], ratio: float = 0.5,
                   i_max: float | None = None, psd: bool = True) -> dict[str, Figure]:
     """Build the paper's figure set (and a few extras) from a study's traces.
 
+    Which runs and cases are drawn, with which labels, colours and figure numbers, is
+    read from the registry (:mod:`emseat_sym.runs`).
+
     Parameters
     ----------
     traces : mapping
-        ``t``, ``zr`` and ``RUN/CASE/{zs,zc,acc,i_upper,i_lower}`` for RUN in
-        ``passive, sfc, ismc`` and CASE in ``clean, disturbed``; ``sfc_derived`` is used
-        when present. A dict or a loaded ``.npz`` both work.
+        ``t``, ``zr`` and ``RUN/CASE/{zs,zc,acc,i_upper,i_lower}`` for every run the paper
+        shows (:func:`emseat_sym.runs.paper_runs`) and every case; the tracking of a
+        controlled run without a paper figure is drawn when its traces are present. A dict
+        or a loaded ``.npz`` both work.
     ratio : float, optional
         Target y_d = ratio × z_c (default 0.5, Sec. 4.2).
     i_max : float, optional
@@ -336,13 +340,11 @@ def study_figures(traces: Mapping[str, Any], ratio: float = 0.5,
     Returns
     -------
     dict of str to Figure
-        File name → figure, in the paper's order: ``fig10_road.png``,
-        ``fig12_tracking_sfc_clean.png``, ``fig13_tracking_ismc_clean.png``,
-        ``fig14_acceleration_clean.png``, ``fig15_tracking_sfc_disturbed.png``,
-        ``fig16_tracking_ismc_disturbed.png``, ``fig17_acceleration_disturbed.png``,
-        ``fig18_currents_clean.png``; then ``figX_tracking_sfc_derived_{case}.png`` (when
-        that run exists) and ``figX_acc_psd_{case}.png`` (when ``psd``). The state-feedback
-        figures use the paper's printed gains (run ``sfc``), as the paper did.
+        File name (:func:`emseat_sym.reporting.names.figure_name`) → figure: the road,
+        then the paper's figures in the paper's order (``fig12_tracking_sfc_clean.png``
+        … ``fig18_currents_clean.png``), then ``figX_tracking_{run}_{case}.png`` for
+        controlled runs the paper does not show, then ``figX_acc_psd_{case}.png`` (when
+        ``psd``).
 
     Raises
     ------
@@ -350,54 +352,68 @@ def study_figures(traces: Mapping[str, Any], ratio: float = 0.5,
         If a needed trace is missing (all missing keys are named) or has the wrong length.
     """
     quantities = ("zs", "zc", "acc", "i_upper", "i_lower")
-    needed = ["t", "zr"] + [f"{run}/{case}/{q}" for run in ("passive", "sfc", "ismc")
-                            for case in CASE_LABELS for q in quantities]
+    shown = registry.paper_runs()
+    cases = list(registry.CASES.values())
+    needed = ["t", "zr"] + [trace_key(r.name, c.name, q) for r in shown for c in cases
+                            for q in quantities]
     missing = [key for key in needed if key not in traces]
     if missing:
         raise ParameterError(
             f"traces lack {len(missing)} key(s): {', '.join(missing)}; study_figures needs "
-            "t, zr and RUN/CASE/{zs,zc,acc,i_upper,i_lower} for RUN in passive, sfc, ismc "
-            "and CASE in clean, disturbed")
-    derived_cases = [c for c in CASE_LABELS
-                     if all(f"sfc_derived/{c}/{q}" in traces for q in ("zs", "zc"))]
-    needed += [f"sfc_derived/{c}/{q}" for c in derived_cases for q in ("zs", "zc")]
+            "t, zr and RUN/CASE/{zs,zc,acc,i_upper,i_lower} for RUN in "
+            f"{', '.join(r.name for r in shown)} and CASE in {', '.join(registry.CASES)}")
+    # (paper figure number or None, run, case) of every tracking figure
+    tracked = [(r.paper_figures.get("tracking", {}).get(c.name), r.name, c.name)
+               for r in registry.RUNS.values() if r.controlled for c in cases]
+    tracked = [(n, run, case) for n, run, case in tracked if n is not None or all(
+        trace_key(run, case, q) in traces for q in ("zs", "zc"))]
+    needed += [trace_key(run, case, q) for n, run, case in tracked if n is None
+               for q in ("zs", "zc")]
     # read each array once: an npz mapping decompresses on every access
     data = {key: traces[key] for key in needed}
     t = _trace("t", data["t"])
 
     def tr(run, case, q):
-        return _trace(f"{run}/{case}/{q}", data[f"{run}/{case}/{q}"], t.size)
+        key = trace_key(run, case, q)
+        return _trace(key, data[key], t.size)
 
     def tracking(num, run, case):
-        title = f"{num} — seat vs target, {RUN_LABELS[run]}, {CASE_LABELS[case]}"
+        title = (f"{'Extra' if num is None else f'Fig. {num}'} — seat vs target, "
+                 f"{run_label(run)}, {case_label(case)}")
         return fig_tracking(t, tr(run, case, "zs"), ratio * tr(run, case, "zc"), title)
 
-    def accel(case):
-        runs = ("passive", "sfc", "ismc")
-        return {RUN_LABELS[r]: tr(r, case, "acc") for r in runs}, \
-            {RUN_LABELS[r]: _RUN_COLORS[r] for r in runs}
+    colors = {r.label: r.color for r in shown}
+    accs = {c.name: {r.label: tr(r.name, c.name, "acc") for r in shown} for c in cases}
 
-    figs: dict[str, Figure] = {"fig10_road.png": fig_road(t, data["zr"])}
-    figs["fig12_tracking_sfc_clean.png"] = tracking("Fig. 12", "sfc", "clean")
-    figs["fig13_tracking_ismc_clean.png"] = tracking("Fig. 13", "ismc", "clean")
-    accs, colors = accel("clean")
-    figs["fig14_acceleration_clean.png"] = fig_acceleration(
-        t, accs, "Fig. 14 — seat acceleration, no disturbance", colors)
-    figs["fig15_tracking_sfc_disturbed.png"] = tracking("Fig. 15", "sfc", "disturbed")
-    figs["fig16_tracking_ismc_disturbed.png"] = tracking("Fig. 16", "ismc", "disturbed")
-    accs_d, _ = accel("disturbed")
-    figs["fig17_acceleration_disturbed.png"] = fig_acceleration(
-        t, accs_d, "Fig. 17 — seat acceleration, with disturbance", colors)
-    figs["fig18_currents_clean.png"] = fig_currents(
-        t, {RUN_LABELS[r]: (tr(r, "clean", "i_upper"), tr(r, "clean", "i_lower"))
-            for r in ("sfc", "ismc")}, i_max=i_max)
-    for case in derived_cases:
-        figs[f"figX_tracking_sfc_derived_{case}.png"] = tracking(
-            "Extra", "sfc_derived", case)
+    def acceleration(num, case):
+        title = f"Fig. {num} — seat acceleration, {case_label(case)}"
+        return fig_acceleration(t, accs[case], title, colors)
+
+    def currents(num, case):
+        pairs = {r.label: (tr(r.name, case, "i_upper"), tr(r.name, case, "i_lower"))
+                 for r in shown if r.controlled}
+        return fig_currents(t, pairs, f"Fig. {num} — magnet currents, {case_label(case)}",
+                            i_max=i_max)
+
+    # the paper's figures, by number: (number, name, builder)
+    paper = [(n, figure_name(n, "tracking", run, case), lambda n=n, r=run, c=case:
+              tracking(n, r, c)) for n, run, case in tracked if n is not None]
+    for c in cases:
+        for kind, build in (("acceleration", acceleration), ("currents", currents)):
+            n = c.paper_figures.get(kind)
+            if n is not None:
+                paper.append((n, figure_name(n, kind, case=c.name),
+                              lambda n=n, b=build, c=c.name: b(n, c)))
+    figs: dict[str, Figure] = {figure_name(ROAD_FIGURE, "road"): fig_road(t, data["zr"])}
+    for _, name, build in sorted(paper, key=lambda item: item[0]):
+        figs[name] = build()
+    for n, run, case in tracked:
+        if n is None:
+            figs[figure_name(None, "tracking", run, case)] = tracking(None, run, case)
     if psd:
-        for case, a in (("clean", accs), ("disturbed", accs_d)):
-            figs[f"figX_acc_psd_{case}.png"] = fig_acc_psd(
-                t, a, f"Seat acceleration PSD (Welch), {CASE_LABELS[case]}", colors=colors)
+        for c in cases:
+            figs[figure_name(None, "acc_psd", case=c.name)] = fig_acc_psd(
+                t, accs[c.name], f"Seat acceleration PSD (Welch), {c.label}", colors=colors)
     return figs
 
 

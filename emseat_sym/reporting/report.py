@@ -1,46 +1,39 @@
-"""Stage 7 — report: results.json and a Markdown report of paper values beside this run's.
+"""Stage 7 — report: a Markdown report of a study, the paper's values beside this run's.
 
-A results mapping has the form::
-
-    {"config": {group: {name: value}},           # Params.to_dict()
-     "road":   {"class", "speed_kmh", "noise_convention", "seed", "rms_m"},
-     "runs":   {RUN: {CASE: {measure: value}}},  # RUN in RUNS, CASE in CASES
-     "derive": {...},                            # optional design summary
-     "meta":   {...}}                            # optional versions, engine, wall time
-
-Every file is written atomically (a temporary file in the same directory, then
-``os.replace``), so a reader never sees half a file and a failed write leaves nothing.
+The report reads a :class:`emseat_sym.study.results.Results` mapping (the content of
+``results.json``); runs, cases, their labels and the paper's values come from the registry
+(:mod:`emseat_sym.runs`). Number formatting and the JSON files are in
+:mod:`emseat_sym.reporting.text`; :func:`format_number`, :func:`to_jsonable`,
+:func:`write_results_json` and :func:`read_results_json` are importable from here too.
 
 Examples
 --------
->>> format_number(-1.85848e-5)
-'-1.858e-5'
->>> format_number(0.426445)
-'0.4264'
+>>> md = render_report_md({"runs": {}})
+>>> md.splitlines()[0].startswith("# Electromagnetic active seat suspension")
+True
 """
 
 from __future__ import annotations
 
-import json
 import math
 import os
-import re
 from pathlib import Path
-from types import MappingProxyType
 from typing import Any, Iterable, Mapping
 
-import numpy as np
-
-from emseat_sym.errors import ParameterError
+import emseat_sym.runs as registry
 from emseat_sym._atomic import atomic_write
+from emseat_sym.reporting.names import case_label, figure_caption, run_label
+from emseat_sym.reporting.text import (format_design, format_number, format_paper,
+                                       format_poles, format_values, read_results_json,
+                                       to_jsonable, write_results_json)
+from emseat_sym.study.results import MEASURES, Results
 
 __all__ = [
-    "RUNS",
-    "CASES",
-    "RUN_LABELS",
-    "CASE_LABELS",
     "MEASURES",
-    "PAPER_VALUES",
+    "COMPARISON_GROUPS",
+    "paper_values",
+    "run_label",
+    "case_label",
     "format_number",
     "to_jsonable",
     "write_results_json",
@@ -51,251 +44,25 @@ __all__ = [
     "write_report_md",
 ]
 
-RUNS = ("passive", "sfc", "sfc_derived", "ismc")
-"""Run names in report order: passive seat, state feedback with the paper's printed gains
-(Eq. 34), state feedback with the gains the toolkit derives, integral sliding mode."""
-
-CASES = ("clean", "disturbed")
-"""Case names: without and with the pulse force on the seat (Sec. 4.2)."""
-
-RUN_LABELS = MappingProxyType({
-    "passive": "passive",
-    "sfc": "state feedback (Eq. 34 gains)",
-    "sfc_derived": "state feedback (derived gains)",
-    "ismc": "integral sliding mode",
-})
-CASE_LABELS = MappingProxyType({
-    "clean": "no disturbance",
-    "disturbed": "with disturbance",
-})
-
-MEASURES = MappingProxyType({
-    "acc_rms": ("seat acceleration RMS", "m/s²"),
-    "acc_reduction_pct": ("acceleration RMS reduction vs passive", "%"),
-    "acc_wk_rms": ("Wk-weighted acceleration RMS (ISO 2631-1)", "m/s²"),
-    "vdv": ("vibration dose value (ISO 2631-1, Wk)", "m/s^1.75"),
-    "err_mean": ("tracking error mean", "m"),
-    "err_var": ("tracking error variance", "m²"),
-    "i_upper_max": ("largest upper-magnet current", "A"),
-    "i_lower_max": ("largest lower-magnet current", "A"),
-    "energy_J_per_h": ("energy per hour (paper's estimate)", "J"),
-    "mtvv": ("maximum transient vibration value (ISO 2631-1, Wk, 1 s)", "m/s²"),
-    "crest_factor": ("crest factor of the Wk-weighted acceleration", "1"),
-    "stroke_max": ("largest armature stroke |z_s − z_c| (Eq. 9)", "m"),
-})
-"""Measure key → (description, unit), in the column order of the full table."""
+COMPARISON_GROUPS = (("acc_rms", "acc_reduction_pct"), ("err_mean", "err_var"),
+                     ("energy_J_per_h",))
+"""The measure groups of the side-by-side table, in order: acceleration first (the
+paper's headline), then tracking, then energy; within a group run by run."""
 
 
-def _frozen(d: Mapping) -> Mapping:
-    return MappingProxyType({k: _frozen(v) if isinstance(v, Mapping) else v
-                             for k, v in d.items()})
+def paper_values() -> dict[str, Mapping]:
+    """What the paper prints, keyed like ``results["runs"]``: run → case → measure.
 
-
-# Sec. 5.1 (tracking error, acceleration RMS, reduction) and Sec. 5.2 (energy); the paper
-# reports numbers only for the undisturbed case, so "disturbed" has no entry.
-PAPER_VALUES = _frozen({
-    "passive": {"clean": {"acc_rms": 1.438585}},
-    "sfc": {"clean": {
-        "acc_rms": 0.426445,
-        "acc_reduction_pct": 70.4,
-        "err_mean": -1.85848e-5,
-        "err_var": 4.59371e-6,
-        "energy_J_per_h": 174000.0,
-    }},
-    "ismc": {"clean": {
-        "acc_rms": 0.478052,
-        "acc_reduction_pct": 66.8,
-        "err_mean": -1.5e-5,
-        "err_var": 3.04127e-6,
-        "energy_J_per_h": 176640.0,
-    }},
-})
-"""The values the paper prints, keyed like ``results["runs"]``: RUN → CASE → measure.
-
-Read-only. The paper's state-feedback figures use the gains it prints in Eq. 34, so they
-are compared with the ``"sfc"`` run.
-"""
-
-# The order of the side-by-side table: acceleration first (the paper's headline), then
-# tracking, then energy.
-_COMPARISON_ORDER = (
-    ("passive", "clean", "acc_rms"),
-    ("sfc", "clean", "acc_rms"),
-    ("sfc", "clean", "acc_reduction_pct"),
-    ("ismc", "clean", "acc_rms"),
-    ("ismc", "clean", "acc_reduction_pct"),
-    ("sfc", "clean", "err_mean"),
-    ("sfc", "clean", "err_var"),
-    ("ismc", "clean", "err_mean"),
-    ("ismc", "clean", "err_var"),
-    ("sfc", "clean", "energy_J_per_h"),
-    ("ismc", "clean", "energy_J_per_h"),
-)
-
-
-# --------------------------------------------------------------------------- numbers
-def format_number(x: Any, sig: int = 4, strip: bool = False) -> str:
-    """Format a value for a Markdown table.
-
-    Parameters
-    ----------
-    x : float, int, bool, str or None
-        The value. ``None`` prints as an em dash, booleans as ``yes`` / ``no``.
-    sig : int, optional
-        Significant figures (default 4).
-    strip : bool, optional
-        Drop trailing zeros of the mantissa (used to quote the paper's numbers as printed).
-
-    Returns
-    -------
-    str
-        Fixed notation for magnitudes in [1e-3, 1e6), scientific (``-1.858e-5``) otherwise.
-        Integers in fixed range are never rounded away (``174000`` stays ``174000``).
+    Read from the registry (:attr:`emseat_sym.runs.Run.paper_values`); the inner mappings
+    are read-only.
     """
-    if x is None:
-        return "—"
-    if isinstance(x, (bool, np.bool_)):
-        return "yes" if x else "no"
-    if isinstance(x, str):
-        return x
-    if isinstance(x, (int, np.integer)):
-        return str(int(x))
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        return str(x)
-    if math.isnan(v):
-        return "NaN"
-    if math.isinf(v):
-        return "inf" if v > 0 else "-inf"
-    if v == 0.0:
-        return "0"
-    mag = abs(v)
-    if 1e-3 <= mag < 1e6:
-        decimals = max(0, sig - 1 - math.floor(math.log10(mag)))
-        text = f"{v:.{decimals}f}"
-        if strip and "." in text:
-            text = text.rstrip("0").rstrip(".")
-        return text
-    mantissa, exponent = f"{v:.{sig - 1}e}".split("e")
-    if strip and "." in mantissa:
-        mantissa = mantissa.rstrip("0").rstrip(".")
-    return f"{mantissa}e{int(exponent)}"
+    return {name: r.paper_values for name, r in registry.RUNS.items() if r.paper_values}
 
 
-def _fmt_paper(x: Any) -> str:
-    # The paper prints up to 7 significant figures; quote them unrounded.
-    return format_number(x, sig=7, strip=True)
-
-
-# --------------------------------------------------------------------------- files
-def _key_path(parts: tuple) -> str:
-    return "results" + "".join(f"[{p!r}]" for p in parts)
-
-
-def to_jsonable(obj: Any, _where: tuple = ()) -> Any:
-    """Return a copy of ``obj`` made of plain JSON types.
-
-    NumPy scalars become Python numbers, arrays and tuples become lists, paths become
-    strings.
-
-    Parameters
-    ----------
-    obj : any
-        Nested mappings, sequences, numbers, strings, booleans, None.
-
-    Returns
-    -------
-    object
-        The converted copy.
-
-    Raises
-    ------
-    ParameterError
-        If a number is NaN or infinite (JSON has no such values and a NaN measure means a
-        run went wrong), if a mapping key is not a string, or on an unsupported type. The
-        message names where in the structure the value sits.
-    """
-    if isinstance(obj, Mapping):
-        out = {}
-        for key, value in obj.items():
-            if isinstance(key, np.str_):
-                key = str(key)
-            if not isinstance(key, str):
-                raise ParameterError(
-                    f"{_key_path(_where)} has key {key!r} of type {type(key).__name__}; "
-                    "only string keys are allowed in results.json")
-            out[key] = to_jsonable(value, _where + (key,))
-        return out
-    if obj is None or isinstance(obj, (bool, str)):
-        return obj
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    if isinstance(obj, np.str_):
-        return str(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        v = float(obj)
-        if not math.isfinite(v):
-            raise ParameterError(
-                f"{_key_path(_where)} = {v!r} is not a finite number; results.json accepts "
-                "finite numbers only (a NaN measure usually means a run failed)")
-        return v
-    if isinstance(obj, np.ndarray):
-        return [to_jsonable(v, _where + (i,)) for i, v in enumerate(obj.tolist())]
-    if isinstance(obj, (list, tuple)):
-        return [to_jsonable(v, _where + (i,)) for i, v in enumerate(obj)]
-    if isinstance(obj, os.PathLike):
-        return os.fspath(obj)
-    raise ParameterError(
-        f"{_key_path(_where)} has a value of type {type(obj).__name__} ({obj!r}); allowed: "
-        "mappings, lists, numbers, strings, booleans, None")
-
-
-def write_results_json(path, results: Mapping[str, Any]) -> Path:
-    """Write ``results`` as JSON, atomically, with sorted keys.
-
-    Parameters
-    ----------
-    path : str or Path
-        Target file; its directory is created if needed.
-    results : mapping
-        The study's results (see the module docstring).
-
-    Returns
-    -------
-    Path
-        The written file.
-
-    Raises
-    ------
-    ParameterError
-        If a value is NaN or infinite or not convertible (see :func:`to_jsonable`). The
-        check runs before any file is opened, so nothing is left on disk.
-    """
-    data = to_jsonable(results)
-    # sort_keys makes two runs of the same study diff line by line
-    text = json.dumps(data, indent=2, sort_keys=True, ensure_ascii=False, allow_nan=False)
-    payload = (text + "\n").encode("utf-8")
-    return atomic_write(Path(path), lambda fh: fh.write(payload))
-
-
-def read_results_json(path) -> dict[str, Any]:
-    """Read a results file written by :func:`write_results_json`.
-
-    Raises
-    ------
-    ParameterError
-        If the file is missing or not valid JSON.
-    """
-    path = Path(path)
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ParameterError(f"results file {str(path)!r} does not exist") from None
-    except json.JSONDecodeError as exc:
-        raise ParameterError(f"results file {str(path)!r} is not valid JSON: {exc}") from None
+def _comparison_order() -> list[tuple[str, str, str]]:
+    pv = paper_values()
+    return [(run, case, key) for group in COMPARISON_GROUPS for run in pv
+            for case in registry.CASES for key in group if key in pv[run].get(case, {})]
 
 
 # --------------------------------------------------------------------------- comparison
@@ -307,7 +74,7 @@ def _measure(results: Mapping, run: str, case: str, key: str):
     return None if v is None else float(v)
 
 
-def comparison_rows(results: Mapping[str, Any]) -> list[dict[str, Any]]:
+def comparison_rows(results: Results) -> list[dict[str, Any]]:
     """Pair every value the paper reports with this run's.
 
     Parameters
@@ -326,13 +93,16 @@ def comparison_rows(results: Mapping[str, Any]) -> list[dict[str, Any]]:
 
     Examples
     --------
-    >>> rows = comparison_rows({"runs": {"passive": {"clean": {"acc_rms": 0.7192925}}}})
-    >>> rows[0]["measure"], rows[0]["ratio"]
-    ('acc_rms', 0.5)
+    >>> ref = registry.REFERENCE_RUN
+    >>> value = 0.5 * paper_values()[ref]["clean"]["acc_rms"]
+    >>> rows = comparison_rows({"runs": {ref: {"clean": {"acc_rms": value}}}})
+    >>> rows[0]["run"] == ref, rows[0]["measure"], rows[0]["ratio"]
+    (True, 'acc_rms', 0.5)
     """
     rows = []
-    for run, case, key in _COMPARISON_ORDER:
-        paper = float(PAPER_VALUES[run][case][key])
+    pv = paper_values()
+    for run, case, key in _comparison_order():
+        paper = float(pv[run][case][key])
         value = _measure(results, run, case, key)
         ratio = diff = None
         if value is not None:
@@ -341,44 +111,10 @@ def comparison_rows(results: Mapping[str, Any]) -> list[dict[str, Any]]:
         what, unit = MEASURES[key]
         rows.append(dict(
             run=run, case=case, measure=key,
-            label=f"{what}, {RUN_LABELS[run]}",
+            label=f"{what}, {run_label(run)}",
             unit=unit, paper=paper, value=value, ratio=ratio, difference=diff,
         ))
     return rows
-
-
-# --------------------------------------------------------------------------- figures
-_FIG_RE = re.compile(
-    r"^fig(?P<num>\d+|X)_(?P<what>road|tracking|acceleration|currents|acc_psd)"
-    r"(?:_(?P<run>passive|sfc_derived|sfc|ismc))?(?:_(?P<case>clean|disturbed))?$")
-
-
-def figure_caption(name: str) -> str:
-    """A caption for a figure file named by :func:`emseat_sym.reporting.plots.study_figures`.
-
-    Unknown names are captioned by their stem, so any extra figure still gets a link.
-
-    Examples
-    --------
-    >>> figure_caption("fig13_tracking_ismc_clean.png")
-    'Seat displacement and target, integral sliding mode, no disturbance (cf. paper Fig. 13)'
-    """
-    stem = Path(name).stem
-    m = _FIG_RE.match(stem)
-    if not m:
-        return stem
-    run = RUN_LABELS.get(m["run"] or "", m["run"])
-    case = CASE_LABELS.get(m["case"] or "", m["case"])
-    what = {
-        "road": "Road excitation",
-        "tracking": f"Seat displacement and target, {run}",
-        "acceleration": "Seat acceleration, passive and controlled",
-        "currents": "Magnet currents, upper and lower, per controller",
-        "acc_psd": "Seat acceleration PSD (Welch), 4–8 Hz band shaded",
-    }[m["what"]]
-    text = what + (f", {case}" if case else "")
-    ref = " (no counterpart in the paper)" if m["num"] == "X" else f" (cf. paper Fig. {m['num']})"
-    return text + ref
 
 
 def _link(path, base_dir) -> str:
@@ -419,41 +155,6 @@ def _noise_sentence(conv: Any) -> str:
     return f"Noise convention: `{conv}`. {explain}"
 
 
-def _fmt_design(x: Any) -> str:
-    # Gains such as 1206.25 must not be rounded to 4 figures: quote them like the paper's.
-    return format_number(x, sig=6, strip=True)
-
-
-def _fmt_pole(p: Any) -> str:
-    # Poles may arrive as complex, [re, im], {"re", "im"} or already as text.
-    if isinstance(p, Mapping) and "re" in p:
-        p = complex(float(p["re"]), float(p.get("im", 0.0)))
-    elif isinstance(p, (list, tuple)) and len(p) == 2 and all(
-            isinstance(v, (int, float, np.number)) for v in p):
-        p = complex(float(p[0]), float(p[1]))
-    if isinstance(p, (complex, np.complexfloating)):
-        if p.imag == 0:
-            return _fmt_design(p.real)
-        sign = "+" if p.imag > 0 else "-"
-        return f"{_fmt_design(p.real)} {sign} {_fmt_design(abs(p.imag))}j"
-    return _fmt_design(p)
-
-
-def _fmt_seq(v: Any, item=_fmt_design) -> str:
-    if isinstance(v, (list, tuple, np.ndarray)):
-        # a pair [re, im] inside a list of poles is handled by the item formatter
-        return "[" + ", ".join(item(x) for x in v) + "]"
-    return item(v)
-
-
-def _fmt_poles(v: Any) -> str:
-    if isinstance(v, (list, tuple)) and len(v) == 2 and all(
-            isinstance(x, (int, float, np.number)) for x in v):
-        # ambiguous: two real poles or one [re, im]; two reals is the list reading
-        return "[" + ", ".join(_fmt_design(x) for x in v) + "]"
-    return _fmt_seq(v, _fmt_pole)
-
-
 def _section_header(results: Mapping) -> list[str]:
     road = _get(results, "road", default={}) or {}
     cfg = _get(results, "config", default={}) or {}
@@ -487,15 +188,16 @@ def _section_comparison(results: Mapping) -> list[str]:
     rows = []
     for r in comparison_rows(results):
         rows.append([
-            r["label"], r["unit"], _fmt_paper(r["paper"]), format_number(r["value"]),
+            r["label"], r["unit"], format_paper(r["paper"]), format_number(r["value"]),
             format_number(r["ratio"]), format_number(r["difference"]),
         ])
+    printed = ", ".join(f"`{r.name}`" for r in registry.paper_runs() if r.gains == "paper")
     out = [
         "## Paper vs this run (no disturbance)",
         "",
         "The paper reports numbers for the undisturbed case only (Sec. 5.1, 5.2); its "
         "state-feedback numbers use the gains printed in Eq. 34, compared here with the "
-        "`sfc` run. Ratio = this run / paper; difference = this run − paper.",
+        f"{printed} run. Ratio = this run / paper; difference = this run − paper.",
         "",
         _table(["Quantity", "Unit", "Paper", "This run", "Ratio", "Difference"], rows,
                ["l", "l", "r", "r", "r", "r"]),
@@ -507,8 +209,13 @@ def _section_comparison(results: Mapping) -> list[str]:
 
 
 def _ordered_runs(runs: Mapping) -> list[str]:
-    known = [r for r in RUNS if r in runs]
-    return known + sorted(r for r in runs if r not in RUNS)
+    known = [r for r in registry.RUNS if r in runs]
+    return known + sorted(r for r in runs if r not in registry.RUNS)
+
+
+def _ordered_cases(cases: Mapping) -> list[str]:
+    known = [c for c in registry.CASES if c in cases]
+    return known + sorted(c for c in cases if c not in registry.CASES)
 
 
 def _section_all_measures(results: Mapping) -> list[str]:
@@ -519,8 +226,7 @@ def _section_all_measures(results: Mapping) -> list[str]:
     rows = []
     for run in _ordered_runs(runs):
         cases = runs[run] or {}
-        for case in [c for c in CASES if c in cases] + sorted(c for c in cases
-                                                               if c not in CASES):
+        for case in _ordered_cases(cases):
             m = cases[case] or {}
             rows.append([run, case] + [format_number(m.get(key)) for key in MEASURES])
     legend = "; ".join(f"`{key}` = {what}" for key, (what, _) in MEASURES.items())
@@ -530,7 +236,7 @@ def _section_all_measures(results: Mapping) -> list[str]:
         _table(header, rows, ["l", "l"] + ["r"] * len(MEASURES)),
         "",
         f"Columns: {legend}. Runs: "
-        + "; ".join(f"`{r}` = {RUN_LABELS.get(r, r)}" for r in _ordered_runs(runs)) + ".",
+        + "; ".join(f"`{r}` = {run_label(r)}" for r in _ordered_runs(runs)) + ".",
     ]
 
 
@@ -539,11 +245,11 @@ def _section_comfort(results: Mapping) -> list[str]:
     runs = _get(results, "runs", default={}) or {}
     rows = []
     for run in _ordered_runs(runs):
-        for case in [c for c in CASES if c in (runs[run] or {})]:
+        for case in [c for c in registry.CASES if c in (runs[run] or {})]:
             a_w = (runs[run][case] or {}).get("acc_wk_rms")
             if a_w is None:
                 continue
-            rows.append([RUN_LABELS.get(run, run), CASE_LABELS.get(case, case),
+            rows.append([run_label(run), case_label(case),
                          format_number(a_w), " / ".join(comfort_reactions(a_w))])
     if not rows:
         return []
@@ -568,18 +274,21 @@ def _section_notes(results: Mapping) -> list[str]:
         f"({v_text}) × mean total magnet current (upper + lower) × 3600 s. It counts the "
         "charge drawn from the battery, not the resistive loss in the coils (which would "
         "need the coil resistance and goes with i²).")
-    if isinstance(v_bat, (int, float)) and v_bat > 0:
-        amps = {run: PAPER_VALUES[run]["clean"]["energy_J_per_h"] / (v_bat * 3600.0)
-                for run in ("sfc", "ismc")}
+    printed = [(run_label(run), cases[case]["energy_J_per_h"])
+               for run, cases in paper_values().items() for case in registry.CASES
+               if "energy_J_per_h" in cases.get(case, {})]
+    if isinstance(v_bat, (int, float)) and v_bat > 0 and printed:
+        amps = [f"{format_number(e / (v_bat * 3600.0))} A with {label}" for label, e in printed]
         energy += (" At this voltage the paper's energies correspond to a mean total "
-                   f"current of {format_number(amps['sfc'])} A (state feedback) and "
-                   f"{format_number(amps['ismc'])} A (integral sliding mode).")
+                   f"current of {' and '.join(amps)}.")
     out.append(energy)
     amp, period, width = dist.get("d_amp"), dist.get("d_period"), dist.get("d_width")
+    cases = " and ".join(f"`{c.name}`" for c in registry.CASES.values() if c.disturbed) \
+        + " case"
     if None not in (amp, period, width):
         delay = dist.get("d_delay")
         text = (
-            f"- **Disturbance** (the `disturbed` case): a rectangular pulse train of "
+            f"- **Disturbance** (the {cases}): a rectangular pulse train of "
             f"{format_number(amp, strip=True)} N on the seat, period "
             f"{format_number(period, strip=True)} s, pulse width "
             f"{format_number(100.0 * width, strip=True)} % of the period "
@@ -615,12 +324,11 @@ def _section_derive(results: Mapping) -> list[str]:
     if designs:
         rows = []
         for d in designs:
-            d = d if isinstance(d, Mapping) else {}
             ov = d.get("overshoot")
             rows.append([
-                format_number(d.get("name")), _fmt_design(d.get("zeta")),
-                _fmt_design(d.get("wn")), _fmt_poles(d.get("poles")),
-                _fmt_seq(d.get("k")), _fmt_design(d.get("L")),
+                format_number(d.get("name")), format_design(d.get("zeta")),
+                format_design(d.get("wn")), format_poles(d.get("poles")),
+                format_values(d.get("k")), format_design(d.get("L")),
                 format_number(None if ov is None else 100.0 * float(ov)),
                 format_number(d.get("peak_time")), format_number(d.get("peak_time_analytic")),
                 format_number(d.get("meets_specs")),
@@ -634,21 +342,22 @@ def _section_derive(results: Mapping) -> list[str]:
                 "peak time is π / (ωn √(1 − ζ²)) (Eq. 28).", ""]
     pk1, pk2, pL = ctrl.get("paper_k1"), ctrl.get("paper_k2"), ctrl.get("paper_L")
     if None not in (pk1, pk2, pL):
-        out += [f"Gains printed in the paper (Eq. 34): k1 = {_fmt_paper(pk1)}, "
-                f"k2 = {_fmt_paper(pk2)}, L = {_fmt_paper(pL)}; they make s² + k2 s + k1 the "
+        out += [f"Gains printed in the paper (Eq. 34): k1 = {format_paper(pk1)}, "
+                f"k2 = {format_paper(pk2)}, L = {format_paper(pL)}; they make s² + k2 s + k1 the "
                 "characteristic polynomial of ζ = "
                 f"{format_number(pk2 / (2 * math.sqrt(pk1)) if pk1 > 0 else None)} and "
                 f"ωn = {format_number(math.sqrt(pk1) if pk1 > 0 else None)} rad/s.", ""]
-    ismc = derive.get("ismc")
+    # the sliding-mode design is summarised under its law family's name
+    ismc = derive.get(next(r.law for r in registry.RUNS.values() if r.design == "sliding_mode"))
     if isinstance(ismc, Mapping):
         ov = ismc.get("overshoot")
         rows = [
-            ["surface poles (1/s)", _fmt_poles(ismc.get("poles"))],
-            ["c0 (1/s²)", _fmt_design(ismc.get("c0"))],
-            ["c1 (1/s)", _fmt_design(ismc.get("c1"))],
-            ["ε (m/s²)", _fmt_design(ismc.get("epsilon"))],
-            ["λ (1/s)", _fmt_design(ismc.get("lambda"))],
-            ["closed-loop poles (1/s)", _fmt_poles(ismc.get("closed_loop_poles"))],
+            ["surface poles (1/s)", format_poles(ismc.get("poles"))],
+            ["c0 (1/s²)", format_design(ismc.get("c0"))],
+            ["c1 (1/s)", format_design(ismc.get("c1"))],
+            ["ε (m/s²)", format_design(ismc.get("epsilon"))],
+            ["λ (1/s)", format_design(ismc.get("lambda"))],
+            ["closed-loop poles (1/s)", format_poles(ismc.get("closed_loop_poles"))],
             ["overshoot (%)", format_number(None if ov is None else 100.0 * float(ov))],
             ["peak time (s)", format_number(ismc.get("peak_time"))],
         ]
@@ -685,14 +394,14 @@ def _section_meta(results: Mapping) -> list[str]:
     return out
 
 
-def render_report_md(results: Mapping[str, Any], figure_files: Iterable = (),
+def render_report_md(results: Results, figure_files: Iterable = (),
                      base_dir=None) -> str:
     """Render the Markdown report of a study.
 
     Parameters
     ----------
     results : mapping
-        The study's results (see the module docstring). Missing optional parts
+        The study's results (:class:`~emseat_sym.study.results.Results`). Missing optional parts
         (``derive``, ``meta``, single runs) are left out rather than failing.
     figure_files : iterable of str or Path, optional
         Figure files to embed, in order; captions come from their names
@@ -721,7 +430,7 @@ def render_report_md(results: Mapping[str, Any], figure_files: Iterable = (),
     return "\n\n".join("\n".join(s) for s in sections if s) + "\n"
 
 
-def write_report_md(path, results: Mapping[str, Any], figure_files: Iterable = ()) -> Path:
+def write_report_md(path, results: Results, figure_files: Iterable = ()) -> Path:
     """Render the report and write it atomically; figure links are relative to its folder.
 
     Parameters

@@ -1,39 +1,45 @@
-"""Stage 6 — simulate: the paper's C-road study, single runs and batches.
+"""Stage 6 — simulate: the paper's road study, single runs and whole studies.
 
-A study puts every controller on one road realization, each without (``clean``) and
-with (``disturbed``) the pulse force on the seat:
-
-* ``passive`` — no current (Eq. 1);
-* ``sfc`` — state feedback with the gains printed in the paper's Eq. 34, so the
-  comparison with the paper's numbers is like for like;
-* ``sfc_derived`` — state feedback with the gains this toolkit derives from ζ, ωn;
-* ``ismc`` — integral sliding mode with the paper's c0, c1, ε, λ.
+A study puts every run of the registry (:data:`emseat_sym.runs.RUNS`: the passive seat,
+state feedback with the paper's printed gains and with derived gains, integral sliding
+mode) on one road realization, once per case of :data:`emseat_sym.runs.CASES` (without
+and with the pulse force on the seat).
 
 The closed loop of each runs as CasADi-generated C (or CasADi's own evaluation where no
-compiler exists), and every run is checked for armature contact.
+compiler exists), and every run is checked for armature contact. The results schema and
+its builders live in :mod:`emseat_sym.study.results`, the files in
+:mod:`emseat_sym.study.reproduce`; :func:`study_results`, :func:`study_traces`,
+:func:`reproduce` and :func:`disturbance_signal` are importable from here as well.
+
+Examples
+--------
+>>> import numpy as np
+>>> from emseat_sym.params import Params
+>>> y = np.zeros((10, 3))
+>>> check_contact(np.arange(3) * 1e-3, y, Params())  # at rest: both gaps 0.2 m
 """
 
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Callable, Mapping
 
 import numpy as np
 
-from emseat_sym._atomic import atomic_write
-from emseat_sym.backends.closed_loop import OUTPUT_NAMES, closed_loop, initial_state, param_vector
-from emseat_sym.toolchain.codegen import ArrayCall, build_function
+import emseat_sym.runs as registry
+from emseat_sym.backends.closed_loop import (closed_loop, gap_values, initial_state,
+                                             output_row, param_vector)
+from emseat_sym.derivation import Derivation, derive
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.params import Params
 from emseat_sym.progress import say
-from emseat_sym.derivation import Derivation, derivation_dict, derive
+from emseat_sym.study.disturbance import disturbance_signal
+from emseat_sym.study.results import study_results, study_traces
 from emseat_sym.study.road import RoadProfile, road_from_params
+from emseat_sym.toolchain.codegen import ArrayCall, build_function
 
 __all__ = [
-    "RUNS",
-    "CASES",
     "disturbance_signal",
     "RunResult",
     "Simulator",
@@ -43,31 +49,16 @@ __all__ = [
     "run_study",
     "study_results",
     "study_traces",
-    "check_measurable",
-    "reproduce",
 ]
 
-RUNS = ("passive", "sfc", "sfc_derived", "ismc")
-CASES = ("clean", "disturbed")
+_LATER = {"reproduce", "check_measurable"}  # in emseat_sym.study.reproduce, which imports this
 
 
-def disturbance_signal(params: Params, t: np.ndarray) -> np.ndarray:
-    """The pulse force on the seat at times ``t`` (s), N, positive downward (Sec. 4.2).
-
-    Amplitude ``d_amp`` during the first ``d_width`` of every ``d_period``, from
-    ``d_delay`` on, zero otherwise; ``t`` lies on the step grid k·dt and the edges are
-    rounded to whole steps.
-    """
-    dp = params.disturbance
-    dt = params.sim.dt
-    # Whole samples, so that floating-point remainders cannot move an edge by a step:
-    # 0.75 s of a 5 s period is exactly 750 samples at 1 ms.
-    k = np.rint(np.asarray(t, dtype=float) / dt).astype(np.int64)
-    k_delay = int(round(dp.d_delay / dt))
-    k_period = max(1, int(round(dp.d_period / dt)))
-    k_width = int(round(dp.d_width * dp.d_period / dt))
-    on = (k >= k_delay) & (np.mod(k - k_delay, k_period) < k_width)
-    return np.where(on, dp.d_amp, 0.0)
+def __getattr__(name: str):
+    if name in _LATER:
+        from emseat_sym.study import reproduce as module
+        return getattr(module, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 @dataclass(frozen=True)
@@ -99,7 +90,8 @@ class RunResult:
     engine: str
 
     def __getitem__(self, name: str) -> np.ndarray:
-        return self.y[OUTPUT_NAMES.index(name)]
+        """The output ``name`` of :data:`~emseat_sym.backends.closed_loop.OUTPUT_NAMES`."""
+        return self.y[output_row(name)]
 
     @property
     def zs(self):
@@ -128,9 +120,7 @@ def check_contact(t, y: np.ndarray, params: Params) -> None:
     A non-finite state counts as contact too: it only arises once a gap has closed.
     """
     mg = params.magnet
-    zs, zc = y[OUTPUT_NAMES.index("z_s")], y[OUTPUT_NAMES.index("z_c")]
-    d_up = mg.z0 + zc - zs
-    d_lo = mg.gap_total - d_up
+    d_up, d_lo = gap_values(y[output_row("z_s")], y[output_row("z_c")], mg.z0, mg.gap_total)
     bad = ~np.isfinite(d_up) | (d_up <= mg.delta_min) | (d_lo <= mg.delta_min)
     if bad.any():
         k = int(np.argmax(bad))
@@ -193,7 +183,7 @@ class Simulator:
 
 
 def build_simulator(params: Params | None = None, derivation: Derivation | None = None,
-                    engine: str = "c", runs=RUNS, cache_dir=None) -> Simulator:
+                    engine: str = "c", runs=None, cache_dir=None) -> Simulator:
     """Generate, compile and load the whole-run function of each controller.
 
     Parameters
@@ -204,7 +194,8 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
     engine : {"c", "casadi_vm"}
         ``c`` compiles with the system compiler (falling back to the VM with a warning if
         there is none); ``casadi_vm`` skips compilation.
-    runs : sequence of str
+    runs : sequence of str, optional
+        Run names of the registry; default every run of :data:`emseat_sym.runs.RUNS`.
     cache_dir : path, optional
         Where compiled objects are kept (default: the user cache).
     """
@@ -213,7 +204,8 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
         raise ParameterError(f"engine = {engine!r} is not allowed; choose one of c, casadi_vm")
     d = derive(params) if derivation is None else derivation
     fns, builds = {}, {}
-    for name in runs:
+    for name in (tuple(registry.RUNS) if runs is None else runs):
+        registry.get_run(name)
         fn = closed_loop(d.laws[name], params.sim.dt).run(params.n_steps)
         if engine == "c":
             built = build_function(fn, cache_dir=cache_dir)
@@ -232,7 +224,7 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
 
 @dataclass(frozen=True)
 class Study:
-    """The paper's study: every RUN × CASE on one road.
+    """The paper's study: every run × case of the registry on one road.
 
     Attributes
     ----------
@@ -240,6 +232,7 @@ class Study:
     derivation : Derivation
     road : RoadProfile
     results : dict of (run, case) to RunResult
+        In registry order, runs outer.
     engine : str
     seconds : dict of str to float
         Wall time of the stages (derive+build, simulate).
@@ -268,117 +261,14 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
     sim = build_simulator(params, derivation=derivation, engine=engine, cache_dir=cache_dir)
     t1 = time.perf_counter()
     road = road_from_params(params)
-    dist = {"clean": np.zeros(params.n_steps),
-            "disturbed": disturbance_signal(params, road.t)}
+    dist = {c.name: disturbance_signal(params, road.t) if c.disturbed
+            else np.zeros(params.n_steps) for c in registry.CASES.values()}
     results = {}
-    for run in RUNS:
-        for case in CASES:
+    for run in registry.RUNS:
+        for case in registry.CASES:
             say(progress, f"  {run:12s} {case:9s} ({sim.engine})")
             results[(run, case)] = sim.simulate(run, road.zr, dist[case], case=case)
     t2 = time.perf_counter()
     return Study(params=params, derivation=sim.derivation, road=road, results=results,
                  engine=sim.engine, seconds={"derive_and_build": t1 - t0, "simulate": t2 - t1},
                  builds=sim.builds)
-
-
-def study_results(study: Study) -> dict:
-    """The ``results.json`` object of a study."""
-    from emseat_sym.evaluation.metrics import measure_run
-    import casadi
-    import control
-    import sympy
-    p = study.params
-    runs: dict = {r: {} for r in RUNS}
-    for case in CASES:
-        ref = None
-        for run in RUNS:
-            r = study.results[(run, case)]
-            m = measure_run(r.acc, r.zs, r.yd, r["i_upper"], r["i_lower"], p.sim.dt,
-                            p.magnet.V_bat, acc_rms_reference=ref)
-            if run == "passive":
-                ref = m.acc_rms
-            # The stroke uses up the armature's travel between the magnets (Eq. 9–11).
-            runs[run][case] = {**m.to_dict(), "stroke_max": float(np.max(np.abs(r.zs - r.zc)))}
-    road = study.road
-    return {
-        "config": p.to_dict(),
-        "road": {"class": road.road_class, "speed_kmh": p.road.speed_kmh,
-                 "noise_convention": road.noise_convention, "seed": road.seed,
-                 "rms_m": float(road.rms)},
-        "runs": runs,
-        "derive": derivation_dict(study.derivation),
-        "meta": {"engine": study.engine, "seconds": dict(study.seconds),
-                 "builds": {k: dict(v) for k, v in study.builds.items()},
-                 "versions": {"sympy": sympy.__version__, "casadi": casadi.__version__,
-                              "control": control.__version__, "numpy": np.__version__},
-                 "disturbance_direction": "positive = downward on the seat"},
-    }
-
-
-def study_traces(study: Study) -> dict:
-    """The ``traces.npz`` arrays: ``t``, ``zr`` and ``RUN/CASE/<signal>``."""
-    out = {"t": study.road.t, "zr": study.road.zr}
-    for (run, case), r in study.results.items():
-        key = f"{run}/{case}"
-        out[f"{key}/zs"] = r.zs
-        out[f"{key}/zc"] = r.zc
-        out[f"{key}/zt"] = r["z_t"]
-        out[f"{key}/acc"] = r.acc
-        out[f"{key}/i_upper"] = r["i_upper"]
-        out[f"{key}/i_lower"] = r["i_lower"]
-        out[f"{key}/d"] = r.d
-    return out
-
-
-def check_measurable(params: Params) -> None:
-    """Raise ParameterError unless a run can carry every ISO 2631-1 measure.
-
-    The Wk weighting needs a sample rate well above its 100 Hz band limit, and MTVV a
-    record of at least its 1 s window.
-    """
-    from emseat_sym.evaluation.metrics import WK_FS_MIN
-    dt, t_end = params.sim.dt, params.sim.t_end
-    if 1.0 / dt <= WK_FS_MIN:
-        raise ParameterError(
-            f"dt = {dt!r} s samples at {1 / dt:g} Hz, too slow for the ISO 2631-1 Wk "
-            f"weighting; allowed (0, {1 / WK_FS_MIN:g}) s")
-    if params.n_steps * dt < 1.0:
-        raise ParameterError(
-            f"t_end = {t_end!r} s is shorter than the 1 s MTVV window; allowed [1, inf) s")
-
-
-def reproduce(params: Params | None = None, out_dir="out", progress: bool = True,
-              engine: str = "c", cache_dir=None) -> dict:
-    """Run the study and write results.json, traces.npz, the figures and report.md.
-
-    Every run finishes (or fails, e.g. on armature contact) before anything is written;
-    each file is then written atomically.
-
-    Returns
-    -------
-    dict
-        The results object written to ``results.json``.
-    """
-    from emseat_sym.reporting.plots import save_figures, study_figures
-    from emseat_sym.reporting.report import write_report_md, write_results_json
-    params = Params() if params is None else params
-    check_measurable(params)
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise ParameterError(f"--out {str(out)!r} exists and is not a folder")
-    study = run_study(params, progress=progress, engine=engine, cache_dir=cache_dir)
-    results = study_results(study)
-    traces = study_traces(study)
-    say(progress, "measuring and drawing ...")
-    figs = study_figures(traces, ratio=params.control.ratio, i_max=params.magnet.i_max)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ParameterError(f"--out {str(out)!r} cannot be created: "
-                             f"{exc.strerror or exc}") from None
-    write_results_json(out / "results.json", results)
-    atomic_write(out / "traces.npz", lambda fh: np.savez_compressed(fh, **traces))
-    files = save_figures(figs, out)
-    write_report_md(out / "report.md", results, files)
-    say(progress, f"wrote {out}/results.json, traces.npz, report.md and {len(files)} figures")
-    return results

@@ -1,0 +1,98 @@
+"""Names of the study's figures and readable labels of runs and cases, from the registry.
+
+A figure file is named ``fig{n}_{kind}[_{run}][_{case}].png`` with ``n`` the paper's
+figure number, or ``X`` for a figure the paper does not have; run and case names and the
+paper's figure numbers come from :mod:`emseat_sym.runs`.
+
+Examples
+--------
+>>> figure_name(10, "road")
+'fig10_road.png'
+>>> figure_name(None, "acc_psd", case="clean")
+'figX_acc_psd_clean.png'
+>>> figure_caption("figX_acc_psd_clean.png")
+'Seat acceleration PSD (Welch), 4–8 Hz band shaded, no disturbance (no counterpart in the paper)'
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import emseat_sym.runs as registry
+
+__all__ = ["FIGURE_KINDS", "ROAD_FIGURE", "run_label", "case_label", "figure_name",
+           "figure_caption"]
+
+FIGURE_KINDS = ("road", "tracking", "acceleration", "currents", "acc_psd")
+"""What a figure shows: the road, one run's tracking, the runs' accelerations, their
+magnet currents, the acceleration spectra."""
+
+ROAD_FIGURE = 10
+"""The paper's figure number of the road excitation."""
+
+
+def run_label(name: str) -> str:
+    """The registry label of run ``name``, or the name itself for a run not registered."""
+    r = registry.RUNS.get(name)
+    return name if r is None else r.label
+
+
+def case_label(name: str) -> str:
+    """The registry label of case ``name``, or the name itself."""
+    c = registry.CASES.get(name)
+    return name if c is None else c.label
+
+
+def figure_name(number: int | None, kind: str, run: str | None = None,
+                case: str | None = None) -> str:
+    """The file name of a figure; ``number`` None for one the paper does not have.
+
+    Examples
+    --------
+    >>> figure_name(18, "currents", case="clean")
+    'fig18_currents_clean.png'
+    """
+    if kind not in FIGURE_KINDS:
+        raise ValueError(f"figure kind {kind!r} is not one of {', '.join(FIGURE_KINDS)}")
+    parts = [f"fig{'X' if number is None else int(number)}", kind]
+    parts += [p for p in (run, case) if p]
+    return "_".join(parts) + ".png"
+
+
+def _figure_re() -> re.Pattern:
+    # longest names first, so that a run whose name extends another's is matched whole
+    def names(mapping):
+        return "|".join(re.escape(n) for n in sorted(mapping, key=len, reverse=True))
+    return re.compile(
+        rf"^fig(?P<num>\d+|X)_(?P<what>{'|'.join(FIGURE_KINDS)})"
+        rf"(?:_(?P<run>{names(registry.RUNS)}))?(?:_(?P<case>{names(registry.CASES)}))?$")
+
+
+def figure_caption(name: str) -> str:
+    """A caption for a figure file named by :func:`figure_name`.
+
+    Unknown names are captioned by their stem, so any extra figure still gets a link.
+
+    Examples
+    --------
+    >>> figure_caption("fig14_acceleration_clean.png")
+    'Seat acceleration, passive and controlled, no disturbance (cf. paper Fig. 14)'
+    """
+    stem = Path(name).stem
+    m = _figure_re().match(stem)
+    if not m:
+        return stem
+    run = run_label(m["run"]) if m["run"] else None
+    case = case_label(m["case"]) if m["case"] else None
+    what = {
+        "road": "Road excitation",
+        "tracking": f"Seat displacement and target, {run}",
+        "acceleration": f"Seat acceleration, {run_label(registry.REFERENCE_RUN)} and "
+                        "controlled",
+        "currents": "Magnet currents, upper and lower, per controller",
+        "acc_psd": "Seat acceleration PSD (Welch), 4–8 Hz band shaded",
+    }[m["what"]]
+    text = what + (f", {case}" if case else "")
+    ref = " (no counterpart in the paper)" if m["num"] == "X" else f" (cf. paper Fig. {m['num']})"
+    return text + ref

@@ -1,0 +1,235 @@
+"""The declared schema of a study's files: ``results.json`` and ``traces.npz``.
+
+``results.json`` holds one :class:`Results` object::
+
+    {"config": {group: {name: value}},        # Params.to_dict()
+     "road":   RoadSummary,
+     "runs":   {run: {case: RunCaseMeasures}}, # run and case names from emseat_sym.runs
+     "derive": DeriveSummary,                  # the derivation's design summary
+     "meta":   Meta}                           # engine, wall time, builds, versions
+
+Only ``runs`` is required of a results mapping given to the report; the other parts are
+left out of the report when absent. A complex number (a pole) is always written as the
+pair ``[re, im]`` (:data:`Pole`).
+
+``traces.npz`` holds ``t`` (s), ``zr`` (m) and, per run and case,
+``RUN/CASE/<name>`` for every name of :data:`TRACE_SIGNALS` and ``RUN/CASE/d`` (N).
+
+Examples
+--------
+>>> list(MEASURES)[:3]
+['acc_rms', 'acc_reduction_pct', 'acc_wk_rms']
+>>> tuple(MEASURES) == tuple(RunCaseMeasures.__annotations__)
+True
+>>> trace_key("run", "case", "acc")
+'run/case/acc'
+"""
+
+from __future__ import annotations
+
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Any, Dict, List, Mapping, Optional, TypedDict
+
+import numpy as np
+
+import emseat_sym.runs as registry
+from emseat_sym.backends.closed_loop import output_row
+
+if TYPE_CHECKING:  # the study is only read here; importing it would be circular
+    from emseat_sym.study.simulate import Study
+
+__all__ = [
+    "Pole",
+    "RunCaseMeasures",
+    "MEASURES",
+    "RoadSummary",
+    "BuildInfo",
+    "Meta",
+    "DesignSummary",
+    "IsmcSummary",
+    "DeriveSummary",
+    "Results",
+    "TRACE_SIGNALS",
+    "trace_key",
+    "study_results",
+    "study_traces",
+]
+
+Pole = List[float]
+"""A pole (or any complex number) in results.json: ``[re, im]``, 1/s."""
+
+
+class RunCaseMeasures(TypedDict):
+    """The measures of one run in one case, SI units (see :data:`MEASURES`)."""
+
+    acc_rms: float
+    acc_reduction_pct: float
+    acc_wk_rms: float
+    vdv: float
+    err_mean: float
+    err_var: float
+    i_upper_max: float
+    i_lower_max: float
+    energy_J_per_h: float
+    mtvv: float
+    crest_factor: float
+    stroke_max: float
+
+
+MEASURES: Mapping[str, tuple[str, str]] = MappingProxyType({
+    "acc_rms": ("seat acceleration RMS", "m/s²"),
+    "acc_reduction_pct": (
+        f"acceleration RMS reduction vs {registry.RUNS[registry.REFERENCE_RUN].label}", "%"),
+    "acc_wk_rms": ("Wk-weighted acceleration RMS (ISO 2631-1)", "m/s²"),
+    "vdv": ("vibration dose value (ISO 2631-1, Wk)", "m/s^1.75"),
+    "err_mean": ("tracking error mean", "m"),
+    "err_var": ("tracking error variance", "m²"),
+    "i_upper_max": ("largest upper-magnet current", "A"),
+    "i_lower_max": ("largest lower-magnet current", "A"),
+    "energy_J_per_h": ("energy per hour (paper's estimate)", "J"),
+    "mtvv": ("maximum transient vibration value (ISO 2631-1, Wk, 1 s)", "m/s²"),
+    "crest_factor": ("crest factor of the Wk-weighted acceleration", "1"),
+    "stroke_max": ("largest armature stroke |z_s − z_c| (Eq. 9)", "m"),
+})
+"""Measure key of :class:`RunCaseMeasures` → (description, unit), in its field order."""
+
+RoadSummary = TypedDict("RoadSummary", {
+    "class": str,            # ISO 8608 class, "A".."H"
+    "speed_kmh": float,      # vehicle speed, km/h
+    "noise_convention": str,  # "iso" or "simulink"
+    "seed": int,             # white-noise seed
+    "rms_m": float,          # RMS of the road height, m
+})
+"""The road of the study."""
+
+
+class BuildInfo(TypedDict):
+    """How one run's closed loop was evaluated."""
+
+    engine: str                   # "c" or "casadi_vm"
+    source_sha256: Optional[str]  # of the generated C; None on the VM
+    so_path: Optional[str]        # the compiled object; None on the VM
+
+
+class Meta(TypedDict):
+    """How the study was computed."""
+
+    engine: str                    # "c" if every run ran as compiled C
+    seconds: Dict[str, float]      # wall time per stage
+    builds: Dict[str, BuildInfo]   # per run
+    versions: Dict[str, str]       # sympy, casadi, control, numpy
+    disturbance_direction: str
+
+
+class DesignSummary(TypedDict, total=False):
+    """One state-feedback design of the derivation (the keys the report reads)."""
+
+    name: str                  # gain source
+    zeta: float
+    wn: float                  # rad/s
+    poles: List[Pole]
+    k: List[float]             # [k1, k2]
+    L: float
+    overshoot: float           # fraction, 1
+    peak_time: float           # s
+    peak_time_analytic: Optional[float]
+    meets_specs: bool
+
+
+IsmcSummary = TypedDict("IsmcSummary", {
+    "poles": List[Pole],              # sliding-surface poles
+    "c0": float, "c1": float, "epsilon": float, "lambda": float,
+    "closed_loop_poles": List[Pole],
+    "overshoot": float, "peak_time": float, "meets_specs": bool,
+}, total=False)
+"""The integral sliding-mode design of the derivation (the keys the report reads)."""
+
+
+class DeriveSummary(TypedDict, total=False):
+    """The derivation's summary (:func:`emseat_sym.derivation.derivation_dict`); it
+    carries more keys than these, which the report does not read."""
+
+    designs: List[DesignSummary]
+    ismc: IsmcSummary
+    zeta_min: float
+    wn_min: float              # rad/s
+
+
+class _ResultsRequired(TypedDict):
+    runs: Dict[str, Dict[str, RunCaseMeasures]]
+
+
+class Results(_ResultsRequired, total=False):
+    """The whole ``results.json`` object."""
+
+    config: Dict[str, Dict[str, Any]]
+    road: RoadSummary
+    derive: DeriveSummary
+    meta: Meta
+
+
+TRACE_SIGNALS: Mapping[str, str] = MappingProxyType({
+    "zs": "z_s", "zc": "z_c", "zt": "z_t", "acc": "acc",
+    "i_upper": "i_upper", "i_lower": "i_lower",
+})
+"""Trace name in ``traces.npz`` → closed-loop output it holds (m, m/s², A)."""
+
+
+def trace_key(run: str, case: str, name: str) -> str:
+    """The ``traces.npz`` key of signal ``name`` of ``run`` in ``case``."""
+    return f"{run}/{case}/{name}"
+
+
+def _versions() -> dict[str, str]:
+    import casadi
+    import control
+    import sympy
+    return {"sympy": sympy.__version__, "casadi": casadi.__version__,
+            "control": control.__version__, "numpy": np.__version__}
+
+
+def study_results(study: "Study") -> Results:
+    """The ``results.json`` object of a study.
+
+    Reductions are measured against :data:`emseat_sym.runs.REFERENCE_RUN` of the same case.
+    """
+    from emseat_sym.derivation import derivation_dict
+    from emseat_sym.evaluation.metrics import measure_run
+    p = study.params
+    names = [r for r in registry.RUNS if any(k[0] == r for k in study.results)]
+    # the reference first, so that every other run can be measured against it
+    order = sorted(names, key=lambda r: r != registry.REFERENCE_RUN)
+    runs: dict = {r: {} for r in names}
+    for case in registry.CASES:
+        ref = None
+        for run in order:
+            r = study.results[(run, case)]
+            m = measure_run(r.acc, r.zs, r.yd, r["i_upper"], r["i_lower"], p.sim.dt,
+                            p.magnet.V_bat, acc_rms_reference=ref)
+            if run == registry.REFERENCE_RUN:
+                ref = m.acc_rms
+            # The stroke uses up the armature's travel between the magnets (Eq. 9–11).
+            runs[run][case] = {**m.to_dict(), "stroke_max": float(np.max(np.abs(r.zs - r.zc)))}
+    road = study.road
+    return {
+        "config": p.to_dict(),
+        "road": {"class": road.road_class, "speed_kmh": p.road.speed_kmh,
+                 "noise_convention": road.noise_convention, "seed": road.seed,
+                 "rms_m": float(road.rms)},
+        "runs": runs,
+        "derive": derivation_dict(study.derivation),
+        "meta": {"engine": study.engine, "seconds": dict(study.seconds),
+                 "builds": {k: dict(v) for k, v in study.builds.items()},
+                 "versions": _versions(),
+                 "disturbance_direction": "positive = downward on the seat"},
+    }
+
+
+def study_traces(study: "Study") -> dict[str, np.ndarray]:
+    """The ``traces.npz`` arrays: ``t``, ``zr`` and ``RUN/CASE/<signal>``."""
+    out = {"t": study.road.t, "zr": study.road.zr}
+    for (run, case), r in study.results.items():
+        for name, output in TRACE_SIGNALS.items():
+            out[trace_key(run, case, name)] = r.y[output_row(output)]
+        out[trace_key(run, case, "d")] = r.d
+    return out
