@@ -204,3 +204,38 @@ def test_save_figures_cleans_up_after_a_failed_render(tmp_path):
     assert (tmp_path / "a.png").read_bytes() == b"old"
     with pytest.raises(ParameterError, match="not a matplotlib Figure"):
         plots.save_figures({"b.png": 42}, tmp_path)
+
+
+# --------------------------------------------------------------------------- registry
+def _extended_registry(monkeypatch, *extra):
+    from types import MappingProxyType
+    monkeypatch.setattr(registry, "RUNS", MappingProxyType(
+        {**registry.RUNS, **{r.name: r for r in extra}}))
+
+
+def test_a_new_run_is_drawn_without_edits_here(monkeypatch):
+    # one registry entry, not in the paper: its tracking comes after the paper's figures
+    _extended_registry(monkeypatch, registry.Run(
+        "lqr", "linear quadratic", "tab:green", law="sfc", gains="derived",
+        design="derived"))
+    figs = plots.study_figures(_make_traces(RUNS + ("lqr",)))
+    assert tuple(figs) == PAPER_SET + EXTRAS[:2] + (
+        "figX_tracking_lqr_clean.png", "figX_tracking_lqr_disturbed.png") + EXTRAS[2:]
+    assert "linear quadratic" in figs["figX_tracking_lqr_clean.png"].axes[0].get_title()
+
+
+def test_a_new_paper_run_takes_its_figure_number(monkeypatch):
+    _extended_registry(monkeypatch, registry.Run(
+        "lqr", "linear quadratic", "tab:green", law="sfc", gains="derived",
+        design="derived", paper_figures={"tracking": {"clean": 19}}))
+    figs = plots.study_figures(_make_traces(RUNS + ("lqr",)))
+    names = list(figs)
+    assert names.index("fig19_tracking_lqr_clean.png") == len(PAPER_SET)
+    assert "figX_tracking_lqr_disturbed.png" in names
+    # a paper run is drawn with the others, in its registry colour and label
+    acc = figs["fig14_acceleration_clean.png"].axes[0]
+    assert [ln.get_label() for ln in acc.get_lines()][-1] == "linear quadratic"
+    assert acc.get_lines()[-1].get_color() == "tab:green"
+    assert len(figs["fig18_currents_clean.png"].axes) == 6
+    with pytest.raises(ParameterError, match="lqr/clean/acc"):
+        plots.study_figures(_make_traces(RUNS))

@@ -294,3 +294,21 @@ def test_report_comfort_section(results):
     a_w = results["runs"]["ismc"]["clean"]["acc_wk_rms"]
     from emseat_sym.evaluation.metrics import comfort_reactions
     assert " / ".join(comfort_reactions(a_w)) in md
+
+
+def test_report_follows_the_registry(monkeypatch, results):
+    from types import MappingProxyType
+    extra = registry.Run("lqr", "linear quadratic", "tab:green", law="sfc",
+                         gains="derived", design="derived")
+    monkeypatch.setattr(registry, "RUNS", MappingProxyType({**registry.RUNS, "lqr": extra}))
+    results["runs"]["lqr"] = copy.deepcopy(results["runs"]["sfc"])
+    md = report.render_report_md(results, ["figX_tracking_lqr_clean.png"])
+    assert "| lqr | clean |" in md and "`lqr` = linear quadratic" in md
+    assert "| linear quadratic | no disturbance |" in md  # comfort table
+    assert report.figure_caption("figX_tracking_lqr_disturbed.png") == (
+        "Seat displacement and target, linear quadratic, with disturbance "
+        "(no counterpart in the paper)")
+    # runs are ordered as registered, so the new run's rows follow the known ones
+    lines = [ln for ln in md.splitlines() if ln.startswith("| lqr |")]
+    assert md.index(lines[0]) > md.index("| ismc | disturbed |")
+    assert len(report.comparison_rows(results)) == 11  # the paper's values are unchanged

@@ -98,6 +98,31 @@ def test_study_matches_the_papers_findings(paper_study):
     assert res["road"]["noise_convention"] == "iso" and res["road"]["seed"] == 0
 
 
+def test_results_follow_the_declared_schema(paper_study):
+    from emseat_sym.runs import REFERENCE_RUN
+    from emseat_sym.study.results import (MEASURES, BuildInfo, Meta, RoadSummary,
+                                          RunCaseMeasures, study_traces)
+    res = study_results(paper_study)
+    assert list(MEASURES) == list(RunCaseMeasures.__annotations__)
+    for run in RUNS:
+        for case in CASES:
+            assert list(res["runs"][run][case]) == list(MEASURES)
+            assert all(type(v) is float for v in res["runs"][run][case].values())
+    assert all(res["runs"][REFERENCE_RUN][c]["acc_reduction_pct"] == 0.0 for c in CASES)
+    assert list(res["road"]) == list(RoadSummary.__annotations__)
+    assert list(res["meta"]) == list(Meta.__annotations__)
+    assert all(list(b) == list(BuildInfo.__annotations__) for b in res["meta"]["builds"].values())
+    # every pole is the pair [re, im]
+    ismc = res["derive"]["ismc"]
+    for poles in [ismc["poles"], ismc["closed_loop_poles"]] + [
+            d["poles"] for d in res["derive"]["designs"]]:
+        assert all(len(q) == 2 and all(type(v) is float for v in q) for q in poles)
+    traces = study_traces(paper_study)
+    r = paper_study.results[("ismc", "disturbed")]
+    assert np.array_equal(traces["ismc/disturbed/zt"], r["z_t"])
+    assert np.array_equal(traces["ismc/disturbed/d"], r.d)
+
+
 def test_simulink_convention_doubles_the_road_power():
     p = Params().with_overrides({"t_end": 60.0})
     from emseat_sym.study.road import road_from_params
