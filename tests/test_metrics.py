@@ -10,7 +10,6 @@ import pytest
 from scipy import signal
 
 import emseat_sym.evaluation.iso2631 as iso2631
-import emseat_sym.evaluation.metrics as metrics
 from emseat_sym.errors import ParameterError
 from emseat_sym.evaluation.metrics import (
     ISO_2631_WK_TABLE,

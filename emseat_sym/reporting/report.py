@@ -348,21 +348,21 @@ def _section_derive(results: Mapping) -> list[str]:
                 f"{format_number(pk2 / (2 * math.sqrt(pk1)) if pk1 > 0 else None)} and "
                 f"ωn = {format_number(math.sqrt(pk1) if pk1 > 0 else None)} rad/s.", ""]
     # the sliding-mode design is summarised under its law family's name
-    ismc = derive.get(next(r.law for r in registry.RUNS.values() if r.design == "sliding_mode"))
-    if isinstance(ismc, Mapping):
-        ov = ismc.get("overshoot")
+    sm = derive.get(next(r.law for r in registry.RUNS.values() if r.design == "sliding_mode"))
+    if isinstance(sm, Mapping):
+        ov = sm.get("overshoot")
         rows = [
-            ["surface poles (1/s)", format_poles(ismc.get("poles"))],
-            ["c0 (1/s²)", format_design(ismc.get("c0"))],
-            ["c1 (1/s)", format_design(ismc.get("c1"))],
-            ["ε (m/s²)", format_design(ismc.get("epsilon"))],
-            ["λ (1/s)", format_design(ismc.get("lambda"))],
-            ["closed-loop poles (1/s)", format_poles(ismc.get("closed_loop_poles"))],
+            ["surface poles (1/s)", format_poles(sm.get("poles"))],
+            ["c0 (1/s²)", format_design(sm.get("c0"))],
+            ["c1 (1/s)", format_design(sm.get("c1"))],
+            ["ε (m/s²)", format_design(sm.get("epsilon"))],
+            ["λ (1/s)", format_design(sm.get("lambda"))],
+            ["closed-loop poles (1/s)", format_poles(sm.get("closed_loop_poles"))],
             ["overshoot (%)", format_number(None if ov is None else 100.0 * float(ov))],
-            ["peak time (s)", format_number(ismc.get("peak_time"))],
+            ["peak time (s)", format_number(sm.get("peak_time"))],
         ]
-        if "meets_specs" in ismc:
-            rows.append(["meets specs", format_number(ismc.get("meets_specs"))])
+        if "meets_specs" in sm:
+            rows.append(["meets specs", format_number(sm.get("meets_specs"))])
         out += ["### Integral sliding mode (Eq. 35–47)", "",
                 _table(["Quantity", "Value"], rows), ""]
     return out[:-1] if out[-1] == "" else out
