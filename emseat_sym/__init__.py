@@ -45,7 +45,7 @@ _EXPORTS = {
     "Specs": "emseat_sym.symbolic.design",
     "spec_bounds": "emseat_sym.symbolic.design",
     "state_feedback": "emseat_sym.symbolic.design",
-    "ismc": "emseat_sym.symbolic.design",
+    "integral_sliding_mode": "emseat_sym.symbolic.design",
     "controller_law": "emseat_sym.symbolic.laws",
     # derivation and verification
     "Derivation": "emseat_sym.derivation",

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import sympy as sp
 
-from emseat_sym.symbolic.design import (IsmcDesign, Specs, StateFeedbackDesign, ismc,
+from emseat_sym.symbolic.design import (IsmcDesign, Specs, StateFeedbackDesign, integral_sliding_mode,
                                         second_order_poles, state_feedback,
                                         state_feedback_from_gains)
 from emseat_sym.cache import ContentCache
@@ -97,7 +97,7 @@ def _derive(p: Params) -> Derivation:
     derived = state_feedback(c.zeta, c.wn, name=DERIVED_GAINS)
     paper = state_feedback_from_gains(c.paper_k1, c.paper_k2, c.paper_L, name=PAPER_GAINS)
     pole = complex(c.ismc_pole_re, c.ismc_pole_im)
-    sm = ismc((pole, pole.conjugate()), c.epsilon, c.lam)
+    sm = integral_sliding_mode((pole, pole.conjugate()), c.epsilon, c.lam)
     report = verify(lin, [derived, paper], sm, specs)
     designs = {derived.name: derived, paper.name: paper, "sliding_mode": sm}
     laws = {run.name: law_of_run(run, designs, c.ratio, lin) for run in RUNS.values()}

@@ -351,7 +351,7 @@ def notebook_02() -> nbformat.NotebookNode:
         import sympy as sp
         from IPython.display import Markdown, Math, display
 
-        from emseat_sym.symbolic.design import (Specs, ismc, second_order_poles, spec_bounds,
+        from emseat_sym.symbolic.design import (Specs, integral_sliding_mode, second_order_poles, spec_bounds,
                                                 state_feedback, state_feedback_from_gains)
         from emseat_sym.symbolic.laws import controller_law, required_force
         from emseat_sym.symbolic.linearize import feedback_linearize
@@ -551,7 +551,7 @@ def notebook_02() -> nbformat.NotebookNode:
         """),
         _code(r'''
         pole = complex(c.ismc_pole_re, c.ismc_pole_im)
-        sm = ismc((pole, pole.conjugate()), c.epsilon, c.lam)
+        sm = integral_sliding_mode((pole, pole.conjugate()), c.epsilon, c.lam)
         show(r"\text{sliding poles}", sm.poles)
         show(r"s^2 + c_1 s + c_0", sm.sliding_poly)
         show("e", sm.error)

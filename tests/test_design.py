@@ -5,7 +5,7 @@ import sympy as sp
 from hypothesis import given, settings, strategies as st
 from scipy.optimize import brentq
 
-from emseat_sym.symbolic.design import (Specs, ismc, second_order_poles, spec_bounds,
+from emseat_sym.symbolic.design import (Specs, integral_sliding_mode, second_order_poles, spec_bounds,
                                         state_feedback, state_feedback_from_gains,
                                         zeta_wn_from_poles)
 from emseat_sym.symbolic.laws import required_force
@@ -81,7 +81,7 @@ def test_real_poles_for_overdamped_choice():
 
 
 def test_ismc_coefficients_and_reaching_law():
-    m = ismc((-40 + 20j, -40 - 20j), 1e-4, 500)
+    m = integral_sliding_mode((-40 + 20j, -40 - 20j), 1e-4, 500)
     assert (m.c0, m.c1) == (2000, 80)                          # Eq. 43
     assert m.v_eq == sp.expand(-80 * Z[1] - 2000 * (Z[0] - YD))  # Eq. 44
     # Substituting the law makes ṡ equal the reaching law (Eq. 45).
@@ -91,7 +91,7 @@ def test_ismc_coefficients_and_reaching_law():
     assert set(sp.roots(sp.Poly(m.sliding_poly, sp.Symbol("s")), multiple=True)) == \
         {-40 + 20 * sp.I, -40 - 20 * sp.I}
     with pytest.raises(SpecError):
-        ismc((-40 + 20j, -40 - 20j), -1.0, 500)
+        integral_sliding_mode((-40 + 20j, -40 - 20j), -1.0, 500)
 
 
 def test_required_force_is_eq27_inside():

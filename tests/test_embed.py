@@ -36,7 +36,7 @@ from hypothesis import strategies as st
 from emseat_sym.embedded import embed
 from emseat_sym.backends.closed_loop import OUTPUT_NAMES, closed_loop, initial_state, param_vector
 from emseat_sym.toolchain.codegen import compile_shared, find_compiler, load_external
-from emseat_sym.symbolic.design import ismc, state_feedback
+from emseat_sym.symbolic.design import integral_sliding_mode, state_feedback
 from emseat_sym.symbolic.laws import controller_law, passive_law
 from emseat_sym.symbolic.symbols import I_MAX, TS, XI
 from emseat_sym.embedded import (CLOSED_LOOP_LAWS, EXAMPLE_ISMC_STEPS, EXAMPLE_MEAS,
@@ -529,7 +529,7 @@ def test_harness_random_parameter_sets(harness, derivation, seed):
     eps, lam, ratio = rng.uniform(0.0, 1e-2), rng.uniform(10.0, 800.0), rng.uniform(-1, 1)
     lin = derivation.linearization
     sf = state_feedback(round(zeta, 3), round(wn, 2))
-    sm = ismc((pole, pole.conjugate()), eps, lam)
+    sm = integral_sliding_mode((pole, pole.conjugate()), eps, lam)
     sfc_law = controller_law("sfc", sf.law, ratio, lin)
     ismc_law = controller_law("ismc", sm.law, ratio, lin, integral=True)
     values = {"m_s": rng.uniform(40, 150), "k_s": rng.uniform(1e4, 8e4),
@@ -756,7 +756,7 @@ def test_symbolic_results_agree_with_python_control(derivation, ab_fns, m_s, k_s
     assert float(sf.L) == pytest.approx(float(sf.k[0]), rel=1e-12)   # unit static gain
     # ISMC: s² + c1 s + c0 from the poles (Eq. 42–43); the linear loop's poles.
     pole = complex(pole_re, pole_im)
-    sm = ismc((pole, pole.conjugate()), 1e-4, lam)
+    sm = integral_sliding_mode((pole, pole.conjugate()), 1e-4, lam)
     assert [1.0, float(sm.c1), float(sm.c0)] == pytest.approx(
         np.poly([pole, pole.conjugate()]).real, rel=1e-12)
     Al, Bl, Cl = sm.linear_closed_loop()

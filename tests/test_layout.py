@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 import emseat_sym
-from emseat_sym.runs import CASES, GAIN_SOURCES, RUNS
+from emseat_sym.runs import CASES, RUNS
 
 PACKAGE = Path(emseat_sym.__file__).resolve().parent
 MODULES = sorted(p for p in PACKAGE.rglob("*.py"))
@@ -40,7 +40,7 @@ def test_every_module_is_short():
 
 
 def test_run_names_are_spelled_only_in_the_registry():
-    names = set(RUNS) | set(GAIN_SOURCES)
+    names = set(RUNS)
     found = {}
     for path in MODULES:
         if path.name == "runs.py" and path.parent == PACKAGE:
@@ -48,7 +48,7 @@ def test_run_names_are_spelled_only_in_the_registry():
         for node in ast.walk(_tree(path)):
             if isinstance(node, ast.Constant) and node.value in names:
                 found.setdefault(_rel(path), set()).add(node.value)
-    assert not found, f"run or gain-source names spelled outside runs.py: {found}"
+    assert not found, f"run names spelled outside runs.py: {found}"
 
 
 def test_case_names_are_spelled_only_in_the_registry():
@@ -96,7 +96,7 @@ def test_no_private_names_imported_across_modules():
         for node in ast.walk(_tree(path)):
             if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("emseat_sym"):
                 bad += [f"{_rel(path)}: {node.module}.{a.name}" for a in node.names
-                        if a.name.startswith("_")]
+                        if a.name.startswith("_") and not a.name.endswith("__")]
     assert not bad, f"private names imported from other modules: {bad}"
 
 

@@ -75,9 +75,9 @@ def test_static_error_is_judged():
 
 def test_ismc_without_proportional_reaching_term():
     """λ = 0 puts the reaching-law pole at the origin; it is not excited by y_d."""
-    from emseat_sym.symbolic.design import ismc
+    from emseat_sym.symbolic.design import integral_sliding_mode
     from emseat_sym.verify import check_ismc
-    chk = check_ismc(ismc((-40 + 20j, -40 - 20j), 1e-4, 0.0), Specs(0.03, 0.15))
+    chk = check_ismc(integral_sliding_mode((-40 + 20j, -40 - 20j), 1e-4, 0.0), Specs(0.03, 0.15))
     assert min(abs(p) for p in chk.closed_loop_poles) == pytest.approx(0.0, abs=1e-9)
     assert chk.step.static_gain == pytest.approx(1.0, abs=1e-9) and chk.meets_static_error
     assert chk.step.peak_time == pytest.approx(math.pi / 20, rel=1e-4)

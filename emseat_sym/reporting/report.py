@@ -191,7 +191,7 @@ def _section_comparison(results: Mapping) -> list[str]:
             r["label"], r["unit"], format_paper(r["paper"]), format_number(r["value"]),
             format_number(r["ratio"]), format_number(r["difference"]),
         ])
-    printed = ", ".join(f"`{r.name}`" for r in registry.paper_runs() if r.gains == "paper")
+    printed = ", ".join(f"`{r.name}`" for r in registry.paper_runs() if r.gains == registry.PAPER_GAINS)
     out = [
         "## Paper vs this run (no disturbance)",
         "",

@@ -154,8 +154,10 @@ class Simulator:
     n_steps: int
     builds: Mapping[str, Mapping] = field(default_factory=dict)
 
-    def simulate(self, run: str, zr, d, p=None, pc=None, case: str = "clean") -> RunResult:
+    def simulate(self, run: str, zr, d, p=None, pc=None, case: str | None = None) -> RunResult:
         """Run one controller on road ``zr`` (m) with disturbance ``d`` (N).
+
+        ``case`` labels the result (default: the registry's first case, undisturbed).
 
         Raises
         ------
@@ -178,6 +180,7 @@ class Simulator:
         Y = np.array(Y)
         t = np.arange(self.n_steps) * self.params.sim.dt
         check_contact(t, Y, self.params)
+        case = next(iter(registry.CASES)) if case is None else case
         return RunResult(run=run, case=case, t=t, zr=zr, d=d, y=Y,
                          ratio=float(self.params.control.ratio), engine=self.engine)
 

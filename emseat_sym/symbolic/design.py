@@ -8,7 +8,7 @@ Everything here is symbolic and derived:
   A − B K_T with the one the chosen poles give (Eq. 30–31) and picks the prefilter L from
   the final-value theorem (Eq. 32–33); :func:`state_feedback_from_gains` takes printed
   gains instead and recovers their poles;
-* :func:`ismc` builds the integral sliding surface (Eq. 36), its coefficients c0, c1 from
+* :func:`integral_sliding_mode` builds the integral sliding surface (Eq. 36), its coefficients c0, c1 from
   assigned poles (Eq. 42–43) and the control v = v_eq + v_s from the reaching law
   ṡ = −ε sgn(s) − λ s (Eq. 45–47);
 * :mod:`emseat_sym.symbolic.laws` turns a law for v into coil currents.
@@ -41,7 +41,7 @@ __all__ = [
     "zeta_wn_from_poles",
     "state_feedback",
     "state_feedback_from_gains",
-    "ismc",
+    "integral_sliding_mode",
     "ismc_law",
     "sfc_law",
 ]
@@ -301,7 +301,7 @@ class IsmcDesign:
         return A, B, C
 
 
-def ismc(poles, epsilon, lam) -> IsmcDesign:
+def integral_sliding_mode(poles, epsilon, lam) -> IsmcDesign:
     """Integral sliding-mode controller for the double integrator (Eq. 35–47).
 
     Parameters
