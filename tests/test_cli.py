@@ -94,3 +94,118 @@ def test_current_law_strings_are_the_derived_ones(derive_json):
     assert float(e.subs({F: -300.0, K: 12.0, i_max: 5.0, dd: 0.2})) == 0.0
     assert float(sp.sympify(law["i_upper"]).subs({F: -1e6, K: 12.0, i_max: 5.0,
                                                    sp.Symbol("delta_u"): 0.2})) == 5.0
+
+
+# --------------------------------------------------------------------------- --version, --help
+def test_version_is_the_package_version(capsys):
+    import emseat_sym
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == f"emseat {emseat_sym.__version__}"
+
+
+@pytest.mark.parametrize("command", ["derive", "reproduce", "codegen", "bench", "params"])
+def test_every_subcommand_help_has_examples(capsys, command):
+    with pytest.raises(SystemExit) as exc:
+        main([command, "--help"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    assert out.startswith(f"usage: emseat {command}")
+    examples = out.split("examples:\n", 1)[1]
+    lines = [ln.strip() for ln in examples.splitlines() if ln.strip()]
+    assert lines and all(ln.startswith(f"emseat {command}") for ln in lines)
+
+
+def test_top_level_help_lists_commands_and_examples(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--help"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    for command in ("derive", "reproduce", "codegen", "bench", "params", "--version"):
+        assert command in out
+    assert "examples:\n  emseat derive" in out
+
+
+@pytest.mark.parametrize("argv", [[], ["nonsense"], ["params", "--bogus"]])
+def test_bad_command_line_exits_2(capsys, argv):
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    assert "usage: emseat" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------- params
+def test_params_json_is_the_metadata(capsys):
+    import dataclasses
+    from emseat_sym.params import Params
+    assert main(["params", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert rows == [dataclasses.asdict(fi) for fi in Params.describe()]
+    by_name = {r["name"]: r for r in rows}
+    assert set(by_name) >= {"m_s", "k_s", "c_s", "K", "z0", "gap_total", "i_max", "zeta",
+                            "wn", "epsilon", "lam", "d_amp", "road_class", "dt", "t_end"}
+    assert by_name["c_s"] == {"name": "c_s", "group": "vehicle", "default": 300.0,
+                              "unit": "N s/m", "doc": "seat suspension damping",
+                              "ref": "Table 1", "allowed": "[0, inf)", "vector": True}
+    assert by_name["road_class"]["allowed"] == "A, B, C, D, E, F, G, H"
+    assert by_name["dt"]["allowed"] == "(0, 0.1]" and by_name["dt"]["unit"] == "s"
+
+
+def test_params_table_has_every_parameter_aligned(capsys):
+    from emseat_sym.params import Params
+    assert main(["params"]) == 0
+    lines = capsys.readouterr().out.rstrip("\n").splitlines()
+    header, rule, body = lines[0], lines[1], lines[2:]
+    infos = Params.describe()
+    assert len(body) == len(infos)
+    columns = ("group", "default", "unit", "allowed", "ref", "description")
+    starts = {c: header.index(c) for c in columns}
+    for fi, line in zip(infos, body):
+        assert line.split()[0] == fi.name
+        assert line[starts["group"]:].split()[0] == fi.group
+        assert line[starts["unit"]:].startswith(fi.unit or "-")
+        assert line[starts["allowed"]:].startswith(fi.allowed)
+        assert line[starts["ref"]:].startswith(fi.ref or "-")
+        assert line[starts["description"]:] == fi.doc
+    assert set(rule) == {"-", " "}
+    k_s = body[[fi.name for fi in infos].index("k_s")]
+    assert k_s[starts["default"]:].split()[0] == "35000"
+
+
+# --------------------------------------------------------------------------- reproduce --json
+def test_reproduce_json_prints_files_and_headline_numbers(tmp_path, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "notes.txt").write_text("kept, not written by emseat")
+    assert main(["reproduce", "--out", str(out), "--set", "t_end=2", "--json"]) == 0
+    captured = capsys.readouterr()
+    summary = json.loads(captured.out)  # stdout holds the JSON object alone
+    assert "wrote" in captured.err  # progress went to stderr
+    written = {p for p in out.rglob("*") if p.is_file()} - {out / "notes.txt"}
+    assert {"results.json", "traces.npz", "report.md", "fig14_acceleration_clean.png"} \
+        <= {p.name for p in written}
+    assert sorted(summary["files"]) == summary["files"]
+    assert {type(out)(f) for f in summary["files"]} == written  # notes.txt is not
+    assert summary["out"] == str(out) and summary["seed"] == 0
+    res = json.loads((out / "results.json").read_text())
+    assert summary["engine"] == res["meta"]["engine"]
+    head = summary["headline"]
+    from emseat_sym.runs import CASES, RUNS
+    assert list(head) == list(RUNS)  # in the registry's order
+    for run, cases in res["runs"].items():
+        assert list(head[run]) == list(CASES)
+        for case, m in cases.items():
+            assert head[run][case] == {k: m[k] for k in
+                                       ("acc_rms", "acc_reduction_pct", "acc_wk_rms")}
+    passive, ismc = head["passive"]["clean"], head["ismc"]["clean"]
+    assert passive["acc_reduction_pct"] == 0.0
+    assert ismc["acc_reduction_pct"] == pytest.approx(
+        100 * (1 - ismc["acc_rms"] / passive["acc_rms"]), rel=1e-9)
+
+
+def test_reproduce_json_bad_input_prints_no_json(tmp_path, capsys):
+    assert main(["reproduce", "--out", str(tmp_path / "never"), "--json",
+                 "--set", "t_end=0.5"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and "t_end = 0.5 s" in captured.err
