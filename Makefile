@@ -27,6 +27,7 @@ codegen: $(VENV)/.installed
 bench: $(VENV)/.installed
 	$(VENV)/bin/emseat bench
 
+# Executed copies (.ipynb) and HTML pages of the notebooks, from their percent scripts.
 notebooks: $(VENV)/.installed
 	$(PY) notebooks/render.py --out $(OUT)/notebooks
 

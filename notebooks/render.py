@@ -1,13 +1,18 @@
-"""Execute the derivation notebooks and write the executed copies to a folder.
+"""Execute the notebooks and write executed copies and HTML pages to a folder.
 
     python notebooks/render.py --out out/notebooks            # all notebooks
     python notebooks/render.py --out out/notebooks 03_c_road_simulation.ipynb
 
-The committed notebooks carry no outputs (see the README); this script is how they get
-some. Each notebook runs in a fresh ``python3`` kernel with ``notebooks/`` as its working
-directory, with the same time limit per cell as the test suite uses, and the executed
-copy (outputs, images and all) is written atomically to ``--out``. The kernel inherits
-this process's environment, so ``EMSEAT_CACHE_DIR`` and ``CC`` apply to it as well.
+Each notebook is kept twice: as a jupytext percent script (``NN_name.py``, the file to
+edit and review) and as the paired, output-free ``NN_name.ipynb`` (the file to open in
+Jupyter). After editing a script, ``jupytext --sync notebooks/[0-9]*.py`` brings its
+``.ipynb`` up to date; the test suite checks that both say the same.
+
+This script reads each notebook from its script, runs it in a fresh ``python3`` kernel
+with ``notebooks/`` as its working directory and the same time limit per cell as the
+test suite, and writes the executed copy (outputs, images and all) and an HTML page of
+it (nbconvert, images embedded) to ``--out``, each atomically. The kernel inherits this
+process's environment, so ``EMSEAT_CACHE_DIR`` and ``CC`` apply to it as well.
 
 Exit status: 0 when every notebook ran, 1 when a cell raised (the cell and the error are
 named on stderr), 2 on a bad command line.
@@ -16,16 +21,17 @@ named on stderr), 2 on a bad command line.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
-import uuid
 from dataclasses import dataclass
 from pathlib import Path
 
+import jupytext
 import nbformat
 from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
+
+from emseat_sym._atomic import atomic_write_bytes
 
 HERE = Path(__file__).resolve().parent
 
@@ -33,7 +39,10 @@ KERNEL_NAME = "python3"
 CELL_TIMEOUT = 120
 """Seconds a single cell may run before the execution is abandoned."""
 
-NOTEBOOKS = tuple(sorted(p.name for p in HERE.glob("[0-9][0-9]_*.ipynb")))
+PAIRING = "ipynb,py:percent"
+"""The jupytext formats every notebook is kept in."""
+
+NOTEBOOKS = tuple(sorted(p.with_suffix(".ipynb").name for p in HERE.glob("[0-9][0-9]_*.py")))
 """The notebooks in execution order (their names start with a two-digit number)."""
 
 
@@ -44,7 +53,7 @@ class Executed:
     Attributes
     ----------
     path : pathlib.Path
-        The source notebook.
+        The source notebook (script or ``.ipynb``).
     notebook : nbformat.NotebookNode
         The notebook with its outputs.
     seconds : float
@@ -56,8 +65,21 @@ class Executed:
     seconds: float
 
 
+def script_path(name: str) -> Path:
+    """The percent script paired with notebook ``name`` (``NN_x.ipynb`` → ``NN_x.py``)."""
+    return HERE / Path(name).with_suffix(".py").name
+
+
+def read(path) -> nbformat.NotebookNode:
+    """A notebook from its percent script (``.py``) or its ``.ipynb`` file."""
+    path = Path(path)
+    if path.suffix == ".py":
+        return jupytext.read(path, fmt="py:percent")
+    return nbformat.read(path, as_version=4)
+
+
 def execute(path, timeout: float = CELL_TIMEOUT, kernel_name: str = KERNEL_NAME) -> Executed:
-    """Run every cell of the notebook at ``path`` in a fresh kernel.
+    """Run every cell of the notebook at ``path`` (script or ``.ipynb``) in a fresh kernel.
 
     Raises
     ------
@@ -67,7 +89,7 @@ def execute(path, timeout: float = CELL_TIMEOUT, kernel_name: str = KERNEL_NAME)
         If a cell runs longer than ``timeout`` seconds.
     """
     path = Path(path).resolve()
-    nb = nbformat.read(path, as_version=4)
+    nb = read(path)
     client = NotebookClient(nb, timeout=timeout, kernel_name=kernel_name,
                             resources={"metadata": {"path": str(path.parent)}})
     start = time.perf_counter()
@@ -76,43 +98,47 @@ def execute(path, timeout: float = CELL_TIMEOUT, kernel_name: str = KERNEL_NAME)
 
 
 def write(executed: Executed, out_dir) -> Path:
-    """Write the executed notebook into ``out_dir`` under its own name, atomically."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    target = out / executed.path.name
-    tmp = target.with_name(f".{target.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
-    try:
-        with open(tmp, "x", encoding="utf-8", newline="\n") as fh:
-            nbformat.write(executed.notebook, fh)
-        os.replace(tmp, target)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return target
+    """Write the executed notebook into ``out_dir`` as ``NN_name.ipynb``, atomically."""
+    text = nbformat.writes(executed.notebook)
+    target = Path(out_dir) / executed.path.with_suffix(".ipynb").name
+    return atomic_write_bytes(target, (text if text.endswith("\n") else text + "\n")
+                              .encode("utf-8"))
+
+
+def write_html(executed: Executed, out_dir) -> Path:
+    """Write an HTML page of the executed notebook (figures embedded), atomically."""
+    from nbconvert import HTMLExporter  # imported here: it takes a second to load
+    body, _ = HTMLExporter().from_notebook_node(executed.notebook)
+    target = Path(out_dir) / executed.path.with_suffix(".html").name
+    return atomic_write_bytes(target, body.encode("utf-8"))
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(
-        description="Execute the derivation notebooks and write the executed copies.")
+        description="Execute the notebooks and write executed copies and HTML pages.")
     parser.add_argument("--out", required=True, help="folder for the executed notebooks")
     parser.add_argument("notebooks", nargs="*", metavar="NOTEBOOK",
                         help=f"notebook file names in {HERE} (default: all)")
     parser.add_argument("--timeout", type=float, default=CELL_TIMEOUT,
                         help=f"seconds per cell (default {CELL_TIMEOUT})")
+    parser.add_argument("--no-html", dest="html", action="store_false",
+                        help="write the executed notebooks only")
     args = parser.parse_args(argv)
-    names = args.notebooks or list(NOTEBOOKS)
+    names = [Path(n).with_suffix(".ipynb").name for n in args.notebooks] or list(NOTEBOOKS)
     unknown = [n for n in names if n not in NOTEBOOKS]
     if unknown:
         parser.error(f"unknown notebook(s): {', '.join(unknown)}; "
                      f"choose from {', '.join(NOTEBOOKS)}")
     for name in names:
         try:
-            executed = execute(HERE / name, timeout=args.timeout)
+            executed = execute(script_path(name), timeout=args.timeout)
         except (CellExecutionError, CellTimeoutError, DeadKernelError) as exc:
             print(f"{name}: execution failed ({type(exc).__name__})\n{exc}", file=sys.stderr)
             return 1
-        target = write(executed, args.out)
-        print(f"{name}: {executed.seconds:.1f} s -> {target}")
+        targets = [write(executed, args.out)]
+        if args.html:
+            targets.append(write_html(executed, args.out))
+        print(f"{name}: {executed.seconds:.1f} s -> {', '.join(map(str, targets))}")
     return 0
 
 
