@@ -92,12 +92,17 @@ def test_committed_notebook_is_its_paired_script(name):
     assert len(set(ids)) == len(ids)
 
 
+def _unversioned(text: str) -> str:
+    """A script without the header line naming the jupytext version that wrote it."""
+    return "".join(ln for ln in text.splitlines(True) if "jupytext_version:" not in ln)
+
+
 def test_percent_script_round_trips():
     """The scripts are in jupytext's own percent layout, so a sync does not rewrite them."""
     for name in NAMES:
         text = render.script_path(name).read_text(encoding="utf-8")
         nb = jupytext.reads(text, fmt="py:percent")
-        assert jupytext.writes(nb, fmt="py:percent") == text, name
+        assert _unversioned(jupytext.writes(nb, fmt="py:percent")) == _unversioned(text), name
         assert text.count("# %% [markdown]") >= 5, name
 
 
