@@ -1,6 +1,28 @@
-"""Shared fixtures: the derivation is computed once per session (it takes seconds)."""
+"""Shared fixtures: the derivation is computed once per session (it takes seconds).
+
+Tests that need a working C compiler carry ``@pytest.mark.needs_cc``; they are skipped,
+with one reason, when :func:`emseat_sym.toolchain.codegen.find_compiler` finds none (the
+one place the test suite asks whether there is a compiler).
+"""
 
 import pytest
+
+
+def _have_cc() -> bool:
+    from emseat_sym.toolchain.codegen import find_compiler
+    return find_compiler() is not None
+
+
+NO_CC_REASON = "no C compiler ($CC or cc)"
+
+
+def pytest_collection_modifyitems(config, items):
+    """Skip every test marked ``needs_cc`` when no C compiler is found (asked once)."""
+    marked = [item for item in items if item.get_closest_marker("needs_cc")]
+    if marked and not _have_cc():
+        skip = pytest.mark.skip(reason=NO_CC_REASON)
+        for item in marked:
+            item.add_marker(skip)
 
 
 @pytest.fixture(scope="session")

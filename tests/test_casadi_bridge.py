@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from emseat_sym.backends import casadi_bridge
-from emseat_sym.backends.casadi_bridge import SUPPORTED_CONSTRUCTS, sympy_function, to_casadi
+from emseat_sym.backends.casadi_bridge import SUPPORTED_CONSTRUCTS, to_casadi
 from emseat_sym.errors import BridgeError
 
 x, y = sp.symbols("x y", real=True)
@@ -74,9 +74,16 @@ CASES = [
 ]
 
 
+def _function(name: str, symbols, outputs) -> ca.Function:
+    """An SX function of scalar ``symbols`` whose outputs are ``outputs`` translated."""
+    args = [ca.SX.sym(s.name) for s in symbols]
+    mapping = dict(zip(symbols, args))
+    return ca.Function(name, args, [to_casadi(o, mapping) for o in outputs])
+
+
 def _pair(expr: sp.Basic):
     """The same expression as a CasADi function and as a NumPy function."""
-    f_cas = sympy_function("f", [x, y], [expr])
+    f_cas = _function("f", [x, y], [expr])
     f_np = sp.lambdify((x, y), expr, "numpy")
     return (lambda a, b: float(f_cas(a, b))), (lambda a, b: float(f_np(a, b)))
 
@@ -191,36 +198,21 @@ def test_shared_subtrees_are_translated_once(monkeypatch):
 
     monkeypatch.setitem(casadi_bridge._UNARY, sp.sin, counting_sin)
     shared = sp.sin(x * y)
-    f = sympy_function(
-        "f", [x, y], [shared**2 + shared * y + sp.exp(shared), sp.Matrix([shared + 1, 2 * shared])]
-    )
+    # One call translates every entry of a Matrix with one memo.
+    f = _function("f", [x, y], [sp.Matrix([shared**2 + shared * y + sp.exp(shared),
+                                           shared + 1, 2 * shared])])
     assert len(calls) == 1
-    out0, out1 = f(0.3, 0.7)
+    out = f(0.3, 0.7).full().ravel()
     s = math.sin(0.21)
-    assert float(out0) == pytest.approx(s**2 + s * 0.7 + math.exp(s), rel=1e-14)
-    np.testing.assert_allclose(out1.full().ravel(), [s + 1, 2 * s], rtol=1e-15)
-
-
-def test_sympy_function_inputs_names_and_shapes():
-    a, b, c, d, u = sp.symbols("a b c d u")
-    M = sp.Matrix([[a, b], [c, d]])
-    f = sympy_function(
-        "f", [M, u], [M * sp.Matrix([1, u]), a * d - b * c], ["M", "u"], ["Mv", "det"]
-    )
-    assert f.name_in() == ["M", "u"] and f.name_out() == ["Mv", "det"]
-    assert f.size_in(0) == (2, 2) and f.size_out(0) == (2, 1)
-    Mv, det = f(np.array([[1.0, 2.0], [3.0, 4.0]]), 0.5)
-    np.testing.assert_allclose(Mv.full().ravel(), [2.0, 5.0])
-    assert float(det) == pytest.approx(-2.0)
-    g = sympy_function("g", [[a, b], c], [a + b + c])
-    assert g.name_in() == ["i0", "i1"] and g.name_out() == ["o0"]
-    assert g.size_in(0) == (2, 1)
+    assert out[0] == pytest.approx(s**2 + s * 0.7 + math.exp(s), rel=1e-14)
+    np.testing.assert_allclose(out[1:], [s + 1, 2 * s], rtol=1e-15)
 
 
 def test_3000_term_sum_translates_without_recursion_error():
     syms = sp.symbols("a0:3000")
     expr = sp.Add(*[(k % 7 - 3) * s for k, s in enumerate(syms)])
-    f = sympy_function("big", [list(syms)], [expr])
+    X = ca.SX.sym("a", len(syms))
+    f = ca.Function("big", [X], [to_casadi(expr, dict(zip(syms, ca.vertsplit(X))))])
     values = np.linspace(-1.0, 1.0, 3000)
     expected = sum((k % 7 - 3) * v for k, v in enumerate(values))
     assert float(f(values)) == pytest.approx(expected, rel=1e-12, abs=1e-10)
@@ -231,7 +223,7 @@ def test_nesting_deeper_than_the_recursion_limit():
     expr = x
     for _ in range(depth):  # unevaluated, so SymPy itself does not recurse building it
         expr = sp.Add(sp.sin(expr, evaluate=False), 1, evaluate=False)
-    f = sympy_function("deep", [x], [expr])
+    f = _function("deep", [x], [expr])
     value = 0.3
     for _ in range(depth):
         value = math.sin(value) + 1
@@ -262,7 +254,7 @@ def test_missing_symbol_lists_provided_symbols():
     message = str(info.value)
     assert "'z_c'" in message and "x, y" in message
     with pytest.raises(BridgeError, match="'y'"):
-        sympy_function("f", [x], [x * y])
+        to_casadi(x * y, {x: ca.SX.sym("x")})
 
 
 def test_piecewise_without_true_branch_is_rejected():
@@ -295,12 +287,6 @@ def test_bad_mapping_and_inputs_are_rejected():
         to_casadi(x, {x: ca.SX.sym("x", 2)})
     with pytest.raises(BridgeError):
         to_casadi("x + 1", {x: ca.SX.sym("x")})
-    with pytest.raises(BridgeError, match="plain sympy Symbols"):
-        sympy_function("f", [[x, x + 1]], [x])
-    with pytest.raises(BridgeError, match="appears in"):
-        sympy_function("f", [x, [y, x]], [x])
-    with pytest.raises(BridgeError, match="names"):
-        sympy_function("f", [x], [x], input_names=["a", "b"])
 
 
 def test_supported_constructs_cover_the_brief():

@@ -14,9 +14,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from emseat_sym.toolchain import codegen
-from emseat_sym.backends.casadi_bridge import sympy_function
+from emseat_sym.backends.casadi_bridge import to_casadi
+from emseat_sym.toolchain import build, cache as cache_module, compiler
 from emseat_sym.toolchain.codegen import (
+    CACHE_ENV_VAR,
     CODEGEN_OPTIONS,
     DEFAULT_CFLAGS,
     CompilerWarning,
@@ -27,17 +28,12 @@ from emseat_sym.toolchain.codegen import (
     generate_c,
     load_external,
 )
-from emseat_sym.errors import CodegenError, CompileError
+from emseat_sym.errors import CodegenError, CompileError, ParameterError
 
-HAVE_CC = find_compiler() is not None
+from emseat_sym.toolchain.compiler import compiler_identity
+from emseat_sym.toolchain.versions import TOOLS, tool_versions
 
-
-def needs_cc(test):
-    """Mark a test as needing a C compiler and skip it when there is none."""
-    return pytest.mark.needs_cc(
-        pytest.mark.skipif(not HAVE_CC, reason="no C compiler ($CC or cc)")(test)
-    )
-
+needs_cc = pytest.mark.needs_cc
 
 def rk4_step(h: float = 1e-3, name: str = "osc_step") -> ca.Function:
     """One RK4 step of a forced damped oscillator (1.5 Hz, 20 % damping)."""
@@ -59,7 +55,7 @@ def rk4_step(h: float = 1e-3, name: str = "osc_step") -> ca.Function:
 @pytest.fixture
 def cache(tmp_path, monkeypatch):
     path = tmp_path / "cache"
-    monkeypatch.setenv(codegen.CACHE_ENV_VAR, str(path))
+    monkeypatch.setenv(CACHE_ENV_VAR, str(path))
     return path
 
 
@@ -175,7 +171,7 @@ def test_second_build_is_a_cache_hit(cache, monkeypatch):
         raise AssertionError(f"compiler called on a cache hit: {args}")
 
     with monkeypatch.context() as patched:  # undone on exit; the cache fixture stays
-        patched.setattr(codegen.subprocess, "run", no_subprocess)
+        patched.setattr(compiler.subprocess, "run", no_subprocess)
         second = build_function(rk4_step())  # an equal function built from fresh symbols
     assert second.so_path == first.so_path
     assert second.so_path.stat().st_mtime_ns == mtime
@@ -198,10 +194,10 @@ def test_generated_code_is_strict_c99(cache):
 @needs_cc
 def test_piecewise_guard_survives_c(cache):
     F = sp.Symbol("F", real=True)
-    guarded = sympy_function(
-        "guarded", [F],
-        [sp.Piecewise((sp.sqrt(F), F > 0), (0, True)) + sp.sign(F - 1) + sp.Min(F, 0) * 0],
-    )
+    Fc = ca.SX.sym("F")
+    guarded = ca.Function("guarded", [Fc], [to_casadi(
+        sp.Piecewise((sp.sqrt(F), F > 0), (0, True)) + sp.sign(F - 1) + sp.Min(F, 0) * 0,
+        {F: Fc})])
     built = build_function(guarded)
     assert built.engine == "c"
     for value, expected in [(-4.0, -1.0), (4.0, 3.0), (1.0, 1.0), (0.0, -1.0)]:
@@ -238,7 +234,7 @@ def test_no_compiler_falls_back_to_vm_with_one_warning(tmp_path, cache, monkeypa
     empty.mkdir()
     monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
     monkeypatch.setenv("PATH", str(empty))
-    monkeypatch.setattr(codegen, "_fallback_warned", False)
+    monkeypatch.setattr(build, "_fallback_warned", False)
     with pytest.warns(CompilerWarning, match="does not name an executable"):
         assert find_compiler() is None
 
@@ -273,16 +269,16 @@ def test_find_compiler_prefers_cc_variable(tmp_path, monkeypatch):
 
 
 def test_cache_location(tmp_path, monkeypatch):
-    monkeypatch.delenv(codegen.CACHE_ENV_VAR, raising=False)
+    monkeypatch.delenv(CACHE_ENV_VAR, raising=False)
     monkeypatch.setenv("HOME", str(tmp_path))
     assert default_cache_dir() == tmp_path / ".cache" / "emseat_sym"
-    monkeypatch.setenv(codegen.CACHE_ENV_VAR, str(tmp_path / "elsewhere"))
+    monkeypatch.setenv(CACHE_ENV_VAR, str(tmp_path / "elsewhere"))
     assert default_cache_dir() == tmp_path / "elsewhere"
 
 
-@pytest.mark.skipif(codegen._REPO_ROOT is None, reason="not running from a checkout")
+@pytest.mark.skipif(cache_module.REPO_ROOT is None, reason="not running from a checkout")
 def test_cache_inside_repository_is_refused():
-    inside = codegen._REPO_ROOT / "build-cache-should-not-exist"
+    inside = cache_module.REPO_ROOT / "build-cache-should-not-exist"
     with pytest.raises(CodegenError, match="inside the repository"):
         build_function(rk4_step(), cache_dir=inside)
     assert not inside.exists()
@@ -291,3 +287,35 @@ def test_cache_inside_repository_is_refused():
 def test_load_external_missing_file(tmp_path):
     with pytest.raises(CodegenError, match="does not exist"):
         load_external("osc_step", tmp_path / "missing.so")
+
+
+# ------------------------------------------------------------------ identity, versions
+
+
+def test_compiler_identity_is_asked_once(tmp_path, monkeypatch):
+    script = _fake_compiler(tmp_path)
+    first = compiler_identity([str(script)])
+    assert first.command == (str(script),) and first.version == "fakecc 0.0"
+    assert first.text.startswith("0\nfakecc 0.0")
+
+    def no_subprocess(*args, **kwargs):
+        raise AssertionError(f"--version asked twice: {args}")
+
+    monkeypatch.setattr(compiler.subprocess, "run", no_subprocess)
+    assert compiler_identity([str(script)]) is first
+    monkeypatch.setenv("CC", str(script))
+    assert compiler_identity() is first  # find_compiler's command, the same binary
+
+
+def test_tool_versions_name_packages_and_compiler(tmp_path, monkeypatch):
+    import casadi
+    import sympy
+    assert tool_versions(("sympy", "casadi"), compiler=False) == {
+        "sympy": sympy.__version__, "casadi": casadi.__version__}
+    monkeypatch.setenv("CC", str(_fake_compiler(tmp_path)))
+    versions = tool_versions()
+    assert list(versions) == [*TOOLS, "compiler", "compiler_version"]
+    assert versions["compiler"].endswith("fakecc")
+    assert versions["compiler_version"] == "fakecc 0.0"
+    with pytest.raises(ParameterError, match="'matplotlib' is not allowed"):
+        tool_versions(("matplotlib",))

@@ -1,0 +1,170 @@
+"""From a ``casadi.Function`` to running machine code in one call, with the VM as fallback.
+
+:func:`build_function` generates the C into the cache, compiles it (or finds the object
+a previous build left), and loads it with :func:`load_external`; without a C compiler it
+warns once and hands back the function itself, evaluated by CasADi's virtual machine.
+
+Examples
+--------
+>>> import casadi, tempfile, warnings
+>>> x = casadi.SX.sym("x")
+>>> with warnings.catch_warnings():
+...     warnings.simplefilter("ignore", CompilerWarning)
+...     built = build_function(casadi.Function("twice", [x], [2 * x]),
+...                            cache_dir=tempfile.mkdtemp())
+>>> built.engine in ("c", "casadi_vm"), float(built(3.0))
+(True, 6.0)
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import casadi
+
+from emseat_sym.errors import CodegenError
+from emseat_sym.toolchain.arraycall import ArrayCall
+from emseat_sym.toolchain.cache import prepare_cache_dir, stage_source
+from emseat_sym.toolchain.compiler import (DEFAULT_CFLAGS, CompilerWarning, compile_shared,
+                                           find_compiler)
+
+__all__ = ["Engine", "BuiltFunction", "load_external", "build_function"]
+
+Engine = Literal["c", "casadi_vm"]
+
+
+@dataclass(frozen=True)
+class BuiltFunction:
+    """A CasADi function ready to evaluate, and how it is evaluated.
+
+    Attributes
+    ----------
+    function : casadi.Function
+        The function to call: a ``casadi.external`` wrapper of compiled C when
+        ``engine == "c"``, the original function when ``engine == "casadi_vm"``.
+    engine : {"c", "casadi_vm"}
+        Which engine evaluates ``function``.
+    so_path : pathlib.Path or None
+        The shared object loaded, or None on the VM fallback.
+    source_sha256 : str
+        Hex SHA-256 of the generated C source (computed on both engines, so a results
+        file can name the exact code either way).
+    """
+
+    function: casadi.Function
+    engine: Engine
+    so_path: Path | None
+    source_sha256: str
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        """Evaluate :attr:`function` (same calling conventions as ``casadi.Function``)."""
+        return self.function(*args, **kwargs)
+
+    def array_call(self) -> ArrayCall:
+        """An :class:`~emseat_sym.toolchain.arraycall.ArrayCall` of :attr:`function`."""
+        return ArrayCall(self.function)
+
+
+def load_external(name: str, so_path: str | os.PathLike) -> casadi.Function:
+    """Load a compiled CasADi function from a shared object.
+
+    Parameters
+    ----------
+    name : str
+        The function's name, i.e. its C entry point in the object.
+    so_path : str or os.PathLike
+        The shared object (an absolute path is passed on, so CasADi does not search its
+        plugin directories for it).
+
+    Returns
+    -------
+    casadi.Function
+        A ``casadi.external`` function with the original inputs, outputs and names.
+
+    Raises
+    ------
+    CodegenError
+        If the file is missing or does not provide ``name``.
+    """
+    path = Path(so_path).expanduser().resolve()
+    if not path.is_file():
+        raise CodegenError(f"shared object {path} does not exist")
+    try:
+        return casadi.external(name, str(path))
+    except RuntimeError as exc:
+        raise CodegenError(f"cannot load function {name!r} from {path}: {exc}") from exc
+
+
+_fallback_warned = False  # the VM fallback is announced once per process, not per build
+
+
+def _warn_fallback_once() -> None:
+    global _fallback_warned
+    if _fallback_warned:
+        return
+    _fallback_warned = True
+    warnings.warn(
+        "no C compiler found via $CC or cc; falling back to CasADi's own evaluation "
+        "(same results, slower). Install a C compiler or set $CC to compile.",
+        CompilerWarning,
+        stacklevel=3,
+    )
+
+
+def build_function(
+    function: casadi.Function,
+    *,
+    cache_dir: str | os.PathLike | None = None,
+    flags: Sequence[str] | None = None,
+) -> BuiltFunction:
+    """Generate, compile (or reuse) and load C for one CasADi function.
+
+    Parameters
+    ----------
+    function : casadi.Function
+        The function; its name becomes the C entry point and file stem.
+    cache_dir : str or os.PathLike, optional
+        Cache for generated sources and shared objects;
+        :func:`~emseat_sym.toolchain.cache.default_cache_dir` if omitted.
+    flags : sequence of str, optional
+        Compiler flags; :data:`~emseat_sym.toolchain.compiler.DEFAULT_CFLAGS` if omitted.
+
+    Returns
+    -------
+    BuiltFunction
+        ``engine="c"`` with the loaded external function, or ``engine="casadi_vm"`` with
+        ``function`` itself when no C compiler exists.
+
+    Raises
+    ------
+    CompileError
+        If a compiler exists but rejects the code: a broken toolchain is reported, never
+        hidden behind the slower fallback.
+    CodegenError
+        If generating, storing or loading fails.
+
+    Warns
+    -----
+    CompilerWarning
+        Once per process, when no compiler is found and the VM is used instead.
+    """
+    if not isinstance(function, casadi.Function):
+        raise CodegenError(f"expected casadi.Function, got {type(function).__name__}")
+    cache = prepare_cache_dir(cache_dir)
+    source = stage_source(function, cache)
+    compiler = find_compiler()
+    if compiler is None:
+        _warn_fallback_once()
+        return BuiltFunction(function, "casadi_vm", None, source.sha256)
+    so_path = compile_shared(
+        source.c_path,
+        flags=DEFAULT_CFLAGS if flags is None else tuple(flags),
+        cache_dir=cache,
+        compiler=compiler,
+    )
+    return BuiltFunction(load_external(function.name(), so_path), "c", so_path, source.sha256)

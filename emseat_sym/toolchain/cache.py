@@ -1,0 +1,120 @@
+"""Where compiled objects and their sources live: a cache directory outside the repository.
+
+The directory is ``$EMSEAT_CACHE_DIR`` if set, else ``~/.cache/emseat_sym``. Shared
+objects are named by a hash of everything that determines them (see
+:func:`emseat_sym.toolchain.compiler.compile_shared`), the C sources they come from by a
+hash of their bytes (:func:`stage_source`), so a second build of the same thing finds
+both and costs no compile. Nothing here changes the working directory or uses a shell.
+
+Examples
+--------
+>>> import tempfile
+>>> cache = prepare_cache_dir(tempfile.mkdtemp())
+>>> cache.is_dir(), cache.is_absolute()
+(True, True)
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import casadi
+
+from emseat_sym.errors import CodegenError
+from emseat_sym.toolchain.generate import GeneratedSource, generate_c
+
+__all__ = ["CACHE_ENV_VAR", "NAME_HASH_CHARS", "REPO_ROOT", "default_cache_dir",
+           "prepare_cache_dir", "stage_source"]
+
+#: Environment variable that overrides the cache directory.
+CACHE_ENV_VAR = "EMSEAT_CACHE_DIR"
+
+#: Characters of a SHA-256 kept in cache names: 64 bits make an accidental collision
+#: between two builds on one machine negligible and keep names readable.
+NAME_HASH_CHARS = 16
+
+_PACKAGE_ROOT = Path(__file__).resolve().parents[2]
+
+#: The repository this package was imported from, if it is a checkout (None when
+#: installed); compiled objects never land inside it.
+REPO_ROOT: Path | None = _PACKAGE_ROOT if (_PACKAGE_ROOT / ".git").exists() else None
+
+
+def default_cache_dir() -> Path:
+    """The directory compiled objects are cached in.
+
+    Returns
+    -------
+    pathlib.Path
+        ``$EMSEAT_CACHE_DIR`` if set and non-empty, else ``~/.cache/emseat_sym``. The
+        directory is not created here.
+    """
+    env = os.environ.get(CACHE_ENV_VAR, "").strip()
+    return Path(env).expanduser() if env else Path.home() / ".cache" / "emseat_sym"
+
+
+def prepare_cache_dir(cache_dir: str | os.PathLike | None) -> Path:
+    """``cache_dir`` (or :func:`default_cache_dir`) resolved and created.
+
+    Raises
+    ------
+    CodegenError
+        If the directory lies inside the repository or cannot be created.
+    """
+    path = (Path(cache_dir).expanduser() if cache_dir is not None else default_cache_dir())
+    path = path.resolve()
+    if REPO_ROOT is not None and path.is_relative_to(REPO_ROOT):
+        raise CodegenError(
+            f"cache directory {path} is inside the repository {REPO_ROOT}; compiled "
+            f"objects are never written there (set {CACHE_ENV_VAR} to a path outside it)"
+        )
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CodegenError(f"cannot create cache directory {path}: {exc}") from exc
+    return path
+
+
+def stage_source(function: casadi.Function, cache: Path) -> GeneratedSource:
+    """Generate C for ``function`` into a content-addressed folder of the cache.
+
+    Keeping the source next to the objects gives compiler errors a path that still
+    exists afterwards; content addressing makes concurrent builds harmless (whoever
+    wins the rename wrote the same bytes).
+
+    Parameters
+    ----------
+    function : casadi.Function
+        Its name is the file stem and the C entry point.
+    cache : pathlib.Path
+        A directory from :func:`prepare_cache_dir`.
+
+    Returns
+    -------
+    GeneratedSource
+        Under ``{cache}/src/{hash of the C bytes}/``.
+    """
+    name = function.name()
+    staging = Path(tempfile.mkdtemp(prefix=f".src-{name}-", dir=cache))
+    try:
+        staged = generate_c(function, name, staging)
+        final_dir = cache / "src" / staged.sha256[:NAME_HASH_CHARS]
+        final_dir.parent.mkdir(parents=True, exist_ok=True)
+        if not final_dir.is_dir():
+            try:
+                os.replace(staging, final_dir)
+            except OSError:
+                if not final_dir.is_dir():  # not a lost race: a real failure
+                    raise
+    except OSError as exc:
+        raise CodegenError(f"cannot store generated C for {name!r} in {cache}: {exc}") from exc
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return GeneratedSource(
+        c_path=final_dir / staged.c_path.name,
+        h_path=final_dir / staged.h_path.name,
+        sha256=staged.sha256,
+    )

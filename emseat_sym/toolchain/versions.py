@@ -1,0 +1,66 @@
+"""The versions of the tools behind a result, collected in one place.
+
+The benchmark's machine record, the study's results and the manifest of the generated
+code all name the Python packages and the C compiler they were made with; they ask
+:func:`tool_versions` for them, and each package and compiler is asked once per process.
+
+Examples
+--------
+>>> v = tool_versions(("sympy", "casadi"), compiler=False)
+>>> sorted(v)
+['casadi', 'sympy']
+>>> list(tool_versions(("numpy",)))
+['numpy', 'compiler', 'compiler_version']
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Sequence
+from functools import lru_cache
+
+from emseat_sym.errors import ParameterError
+from emseat_sym.toolchain.compiler import compiler_identity
+
+__all__ = ["TOOLS", "package_version", "tool_versions"]
+
+TOOLS: tuple[str, ...] = ("sympy", "casadi", "control", "numpy", "scipy")
+"""The Python packages whose versions a result may depend on."""
+
+
+@lru_cache(maxsize=None)
+def package_version(name: str) -> str:
+    """``name.__version__`` of one of :data:`TOOLS` (imported on first use).
+
+    Raises
+    ------
+    ParameterError
+        If ``name`` is not one of :data:`TOOLS`.
+    """
+    if name not in TOOLS:
+        raise ParameterError(f"tool {name!r} is not allowed; choose from {', '.join(TOOLS)}")
+    return str(importlib.import_module(name).__version__)
+
+
+def tool_versions(names: Sequence[str] = TOOLS, *, compiler: bool = True) -> dict:
+    """Versions of the Python packages ``names`` and, optionally, of the C compiler.
+
+    Parameters
+    ----------
+    names : sequence of str, default :data:`TOOLS`
+        Packages to report, in this order.
+    compiler : bool, default True
+        Add ``compiler`` (the command, words joined by spaces) and ``compiler_version``
+        (first line of its ``--version``), both None when no compiler is found.
+
+    Returns
+    -------
+    dict
+        ``{name: version, ...}`` (plus the two compiler keys).
+    """
+    out = {name: package_version(name) for name in names}
+    if compiler:
+        ident = compiler_identity()
+        out["compiler"] = " ".join(ident.command) if ident else None
+        out["compiler_version"] = ident.version if ident else None
+    return out
