@@ -14,15 +14,17 @@ import numpy as np
 import pytest
 
 from emseat_sym.bench import runner as bench
-from emseat_sym.bench.runner import (AGREEMENT_TOL, BATCH_OUTPUTS, ENGINES, FIXED_STEP_ENGINES,
+from emseat_sym.bench import (AGREEMENT_TOL, BATCH_OUTPUTS, ENGINES, FIXED_STEP_ENGINES,
                               bench_text, parse_engines, run_bench, summary_function)
 from emseat_sym.cli import main
-from emseat_sym.backends.closed_loop import OUTPUT_NAMES, closed_loop, initial_state, param_vector
-from emseat_sym.toolchain.codegen import ArrayCall, find_compiler
+from emseat_sym.backends.closed_loop import (PARAM_NAMES, closed_loop, initial_state, output_row,
+                                             param_vector)
+from emseat_sym.toolchain.codegen import ArrayCall
 from emseat_sym.errors import CodegenError, ParameterError
 from emseat_sym.params import Params
+from emseat_sym.runs import BENCH_RUN
 
-needs_cc = pytest.mark.skipif(find_compiler() is None, reason="no C compiler")
+needs_cc = pytest.mark.needs_cc
 TINY = Params().with_overrides({"t_end": 0.2})
 
 
@@ -72,15 +74,16 @@ def test_batch_runs_are_the_single_runs_reduced(result):
 def test_summary_function_matches_the_full_trace(derivation):
     """Every statistic of the fold equals the one computed from the 10×N trace."""
     n = 300
-    cl = closed_loop(derivation.laws["ismc"], TINY.sim.dt)
+    cl = closed_loop(derivation.laws[BENCH_RUN], TINY.sim.dt)
     rng = np.random.default_rng(5)
     zr = np.cumsum(rng.normal(0.0, 2e-4, n))
     p = param_vector(TINY)
-    p[0] = 100.0
+    p[PARAM_NAMES.index("m_s")] = 100.0
     stats = np.array(summary_function(cl, n)(zr[None, :], p)).ravel()
     _, Y = ArrayCall(cl.run(n))(initial_state(), np.vstack([zr, np.zeros(n)]), p, p)
-    d_up = TINY.magnet.z0 + Y[OUTPUT_NAMES.index("z_c")] - Y[0]
-    rms = lambda row: math.sqrt(np.mean(Y[OUTPUT_NAMES.index(row)] ** 2))  # noqa: E731
+    # Eq. 10-11 written out here, independently of the package's formula.
+    d_up = TINY.magnet.z0 + Y[output_row("z_c")] - Y[output_row("z_s")]
+    rms = lambda row: math.sqrt(np.mean(Y[output_row(row)] ** 2))  # noqa: E731
     expected = [rms("acc"), np.min(np.minimum(d_up, TINY.magnet.gap_total - d_up)),
                 rms("i_upper"), rms("i_lower")]
     np.testing.assert_allclose(stats, expected, rtol=1e-12, atol=1e-15)
@@ -189,3 +192,24 @@ def test_array_call_rejects_bad_shapes_and_sparse_functions():
     x = casadi.SX.sym("x", 2)
     with pytest.raises(CodegenError, match="dense"):
         ArrayCall(casadi.Function("diag", [x], [casadi.diag(x)]))
+
+
+# --------------------------------------------------------------------------- registry
+def test_every_engine_is_one_registry_entry():
+    for name, engine in ENGINES.items():
+        assert engine.name == name and engine.description and callable(engine.prepare)
+    assert FIXED_STEP_ENGINES == {n for n, e in ENGINES.items() if e.fixed_step}
+    assert "scipy_rk45" not in FIXED_STEP_ENGINES
+
+
+@needs_cc
+def test_bench_asks_the_compiler_version_only_through_the_toolchain(monkeypatch):
+    """The machine record takes the compiler from tool_versions, asked once per process."""
+    from emseat_sym.bench import machine
+    from emseat_sym.toolchain import compiler, tool_versions
+    first = machine.machine_info()
+    monkeypatch.setattr(compiler.subprocess, "run",
+                        lambda *a, **k: pytest.fail(f"subprocess run again: {a}"))
+    again = machine.machine_info()
+    assert again["compiler_version"] == first["compiler_version"] is not None
+    assert again["compiler"] == tool_versions()["compiler"]

@@ -5,14 +5,15 @@ import pytest
 import scipy.linalg as sla
 import scipy.signal as sig
 
-from emseat_sym.backends.closed_loop import (OUTPUT_NAMES, STATE_NAMES, closed_loop, initial_state,
-                                    numpy_run, param_vector)
-from emseat_sym.toolchain.codegen import build_function, find_compiler
+from emseat_sym.backends.closed_loop import (PARAM_NAMES, STATE_NAMES, closed_loop, initial_state,
+                                             numpy_run, output_row, param_vector)
+from emseat_sym.runs import RUNS
+from emseat_sym.toolchain.codegen import build_function
 from emseat_sym.params import Params
 from emseat_sym.study.road import filter_coefficients, road_profile
 from emseat_sym.study.simulate import build_simulator, disturbance_signal
 
-needs_cc = pytest.mark.skipif(find_compiler() is None, reason="no C compiler")
+needs_cc = pytest.mark.needs_cc
 P = Params()
 N = 1500
 
@@ -24,7 +25,7 @@ def _inputs(d_amp=800.0, seed=3):
 
 
 @needs_cc
-@pytest.mark.parametrize("name", ["passive", "sfc", "sfc_derived", "ismc"])
+@pytest.mark.parametrize("name", list(RUNS))
 def test_c_vm_and_numpy_agree(derivation, name):
     zr, d = _inputs()
     p = param_vector(P)
@@ -50,7 +51,7 @@ def test_agreement_through_saturation_and_switching(derivation):
     built = build_function(closed_loop(law, P.sim.dt).run(N))
     Y_c = np.array(built.function(initial_state(), np.vstack([zr, d]), p, p)[1])
     Y_np = numpy_run(law, P.sim.dt, zr, d, p)
-    iu, il = Y_c[OUTPUT_NAMES.index("i_upper")], Y_c[OUTPUT_NAMES.index("i_lower")]
+    iu, il = Y_c[output_row("i_upper")], Y_c[output_row("i_lower")]
     assert iu.max() == pytest.approx(5.0) and il.max() > 0.5 and (iu * il).max() == 0.0
     assert np.abs(Y_c - Y_np).max() <= 1e-9 * max(1.0, np.abs(Y_c).max())
 
@@ -59,7 +60,7 @@ def test_mismatched_controller_parameters_change_the_run(derivation):
     zr, d = _inputs()
     p = param_vector(P)
     pc = p.copy()
-    pc[0] = 70.0                      # controller believes the occupant is lighter
+    pc[PARAM_NAMES.index("m_s")] = 70.0  # controller believes the occupant is lighter
     law = derivation.laws["sfc_derived"]
     run = closed_loop(law, P.sim.dt).run(N)
     Y1 = np.array(run(initial_state(), np.vstack([zr, d]), p, p)[1])

@@ -1,0 +1,15 @@
+"""Stage 8 — bench: the generated C against the other ways to run the same closed loop.
+
+:mod:`~emseat_sym.bench.engines` holds the registry of engines,
+:mod:`~emseat_sym.bench.batch` the batch of many runs, :mod:`~emseat_sym.bench.runner`
+the timing (:func:`run_bench`), :mod:`~emseat_sym.bench.text` the table
+(:func:`bench_text`) and :mod:`~emseat_sym.bench.machine` the record of the machine.
+"""
+
+from emseat_sym.bench.batch import BATCH_OUTPUTS, summary_function
+from emseat_sym.bench.engines import ENGINES, FIXED_STEP_ENGINES, Engine, parse_engines
+from emseat_sym.bench.runner import AGREEMENT_TOL, TARGETS, run_bench
+from emseat_sym.bench.text import bench_text
+
+__all__ = ["ENGINES", "FIXED_STEP_ENGINES", "Engine", "AGREEMENT_TOL", "TARGETS",
+           "BATCH_OUTPUTS", "parse_engines", "summary_function", "run_bench", "bench_text"]
