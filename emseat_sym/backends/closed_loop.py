@@ -281,7 +281,7 @@ class NumpyClosedLoop:
     """The closed loop of one law as plain Python callables over lambdified SymPy.
 
     The independent path (no CasADi) that checks the generated code, and the model the
-    NumPy, SciPy and python-control engines of :mod:`emseat_sym.bench.runner` run. It
+    NumPy, SciPy and python-control engines of :mod:`emseat_sym.bench.engines` run. It
     evaluates the plant in the solved form of :func:`emseat_sym.symbolic.model.plant_rhs`.
 
     Attributes
