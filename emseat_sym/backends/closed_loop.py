@@ -338,8 +338,9 @@ def numpy_closed_loop(law: ControllerLaw, dt: float) -> NumpyClosedLoop:
 
     Examples
     --------
+    >>> from emseat_sym.runs import REFERENCE_RUN
     >>> from emseat_sym.symbolic.laws import passive_law
-    >>> nl = numpy_closed_loop(passive_law("passive"), 1e-3)
+    >>> nl = numpy_closed_loop(passive_law(REFERENCE_RUN), 1e-3)
     >>> x_next, y = nl.step(initial_state(), 0.0, 0.0, list(param_vector(Params())),
     ...                     list(param_vector(Params())))
     >>> x_next.shape, y.shape
