@@ -281,7 +281,7 @@ class NumpyClosedLoop:
     """The closed loop of one law as plain Python callables over lambdified SymPy.
 
     The independent path (no CasADi) that checks the generated code, and the model the
-    NumPy, SciPy and python-control engines of :mod:`emseat_sym.bench.runner` run. It
+    NumPy, SciPy and python-control engines of :mod:`emseat_sym.bench.engines` run. It
     evaluates the plant in the solved form of :func:`emseat_sym.symbolic.model.plant_rhs`.
 
     Attributes
@@ -338,8 +338,9 @@ def numpy_closed_loop(law: ControllerLaw, dt: float) -> NumpyClosedLoop:
 
     Examples
     --------
+    >>> from emseat_sym.runs import REFERENCE_RUN
     >>> from emseat_sym.symbolic.laws import passive_law
-    >>> nl = numpy_closed_loop(passive_law("passive"), 1e-3)
+    >>> nl = numpy_closed_loop(passive_law(REFERENCE_RUN), 1e-3)
     >>> x_next, y = nl.step(initial_state(), 0.0, 0.0, list(param_vector(Params())),
     ...                     list(param_vector(Params())))
     >>> x_next.shape, y.shape
