@@ -54,14 +54,8 @@ REPO = Path(__file__).resolve().parents[1]
 GENERATED = REPO / "generated"
 CONTROLLER = GENERATED / "controller"
 HARNESS = Path(__file__).resolve().parent / "c" / "controller_harness.c"
-CC = find_compiler()
-
-
-
-def needs_cc(test):
-    """Mark a test as compiling C, and skip it where no compiler exists."""
-    return pytest.mark.needs_cc(
-        pytest.mark.skipif(CC is None, reason="no C compiler ($CC or cc)")(test))
+CC = find_compiler()   # the command the C tests run; skipping is conftest's needs_cc
+needs_cc = pytest.mark.needs_cc
 
 
 P = Params()
@@ -88,8 +82,6 @@ def regenerated(tmp_path_factory, derivation):
 
 @pytest.fixture(scope="module")
 def harness(tmp_path_factory):
-    if CC is None:
-        pytest.skip("no C compiler ($CC or cc)")
     exe = tmp_path_factory.mktemp("harness") / "controller_harness"
     _cc(*STRICT_CFLAGS, "-O2", "-I", CONTROLLER, HARNESS, CONTROLLER / "emseat_controller.c",
         "-o", exe, "-lm")
@@ -98,8 +90,6 @@ def harness(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def controller_lib(tmp_path_factory):
-    if CC is None:
-        pytest.skip("no C compiler ($CC or cc)")
     so = tmp_path_factory.mktemp("lib") / "libemseat_controller.so"
     _cc(*STRICT_CFLAGS, "-O2", "-ffp-contract=off", "-fPIC", "-shared",
         CONTROLLER / "emseat_controller.c", "-o", so, "-lm")

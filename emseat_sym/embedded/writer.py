@@ -52,12 +52,10 @@ def manifest_tool_versions() -> dict:
     -------
     dict of str to str
         ``{"sympy": …, "casadi": …}``: byte equality of a regeneration is promised only
-        for the same versions. (A shared toolchain-version function can replace this
-        body; the manifest keeps exactly these two keys.)
+        for the same versions.
     """
-    import casadi
-    import sympy
-    return {"sympy": sympy.__version__, "casadi": casadi.__version__}
+    from emseat_sym.toolchain.versions import tool_versions
+    return tool_versions(("sympy", "casadi"), compiler=False)
 
 
 def _stale(manifest: Path, written: dict) -> list:

@@ -181,11 +181,8 @@ def trace_key(run: str, case: str, name: str) -> str:
 
 
 def _versions() -> dict[str, str]:
-    import casadi
-    import control
-    import sympy
-    return {"sympy": sympy.__version__, "casadi": casadi.__version__,
-            "control": control.__version__, "numpy": np.__version__}
+    from emseat_sym.toolchain.versions import tool_versions
+    return tool_versions(("sympy", "casadi", "control", "numpy"), compiler=False)
 
 
 def study_results(study: "Study") -> Results:

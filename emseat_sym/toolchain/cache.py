@@ -23,14 +23,12 @@ from pathlib import Path
 
 import casadi
 
+from emseat_sym.cache import CACHE_ENV_VAR, default_cache_dir
 from emseat_sym.errors import CodegenError
 from emseat_sym.toolchain.generate import GeneratedSource, generate_c
 
 __all__ = ["CACHE_ENV_VAR", "NAME_HASH_CHARS", "REPO_ROOT", "default_cache_dir",
            "prepare_cache_dir", "stage_source"]
-
-#: Environment variable that overrides the cache directory.
-CACHE_ENV_VAR = "EMSEAT_CACHE_DIR"
 
 #: Characters of a SHA-256 kept in cache names: 64 bits make an accidental collision
 #: between two builds on one machine negligible and keep names readable.
@@ -41,19 +39,6 @@ _PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 #: The repository this package was imported from, if it is a checkout (None when
 #: installed); compiled objects never land inside it.
 REPO_ROOT: Path | None = _PACKAGE_ROOT if (_PACKAGE_ROOT / ".git").exists() else None
-
-
-def default_cache_dir() -> Path:
-    """The directory compiled objects are cached in.
-
-    Returns
-    -------
-    pathlib.Path
-        ``$EMSEAT_CACHE_DIR`` if set and non-empty, else ``~/.cache/emseat_sym``. The
-        directory is not created here.
-    """
-    env = os.environ.get(CACHE_ENV_VAR, "").strip()
-    return Path(env).expanduser() if env else Path.home() / ".cache" / "emseat_sym"
 
 
 def prepare_cache_dir(cache_dir: str | os.PathLike | None) -> Path:
