@@ -37,6 +37,10 @@ __all__ = [
     "Sim",
     "Disturbance",
     "Control",
+    "Winding",
+    "Driver",
+    "RHO_CU",
+    "DENSITY_CU",
     "Params",
     "FieldInfo",
     "field_info",
@@ -50,6 +54,15 @@ MU_0 = 4e-7 * math.pi
 
 G_ACC = 9.81
 """Gravitational acceleration, m/s² (used only for the static-deflection check)."""
+
+RHO_CU = 1.72e-8
+"""Resistivity of annealed copper at 20 °C, Ω m."""
+
+DENSITY_CU = 8960.0
+"""Density of copper, kg/m³."""
+
+RESISTANCE_SOURCES = ("wire", "given")
+DRIVE_MODES = ("recovery", "freewheel")
 
 ROAD_CLASSES = ("A", "B", "C", "D", "E", "F", "G", "H")
 NOISE_CONVENTIONS = ("iso", "simulink")
@@ -238,6 +251,32 @@ class Control(_Group):
                       ref="Eq. 45")
 
 
+@dataclass(frozen=True)
+class Winding(_Group):
+    """Coil of each magnet: resistance from the wire or given, copper budget (Eq. 2-7)."""
+
+    resistance: str = _choice("wire", "coil resistance R from the wire ('wire') or R_coil "
+                              "as given ('given')", RESISTANCE_SOURCES)
+    R_coil: float = _num(10.0, "ohm", "coil resistance when resistance = 'given'", lo=0.0)
+    wire_area: float = _pos(1e-6, "m^2", "copper cross-section of the wire")
+    turn_length: float = _pos(2.6, "m", "mean length of one turn")
+    rho_cu: float = _pos(RHO_CU, "ohm m", "copper resistivity (1.72e-8 at 20 C)")
+    copper_budget: float = _pos(5.0, "kg", "largest copper mass per magnet (sizing)")
+
+
+@dataclass(frozen=True)
+class Driver(_Group):
+    """Coil driver: unipolar current, supply limit, inner current loop, bias (Sec. 5.2)."""
+
+    drive: str = _choice("recovery", "'recovery': u in [-V_bat, V_bat] while i > 0; "
+                         "'freewheel': u in [0, V_bat]", DRIVE_MODES)
+    current_substeps: int = _num(10, "1", "inner current-loop updates per controller "
+                                 "sample", lo=1, hi=1000, kind=int)
+    i_bias: float = _num(2.5, "A", "bias current i0 of the differential drive", lo=0.0)
+    coil_pole: float = _num(-200.0, "1/s", "third (real) pole of the voltage-input "
+                            "design", hi=0.0, hi_open=True)
+
+
 _GROUPS = {
     "vehicle": Vehicle,
     "magnet": Magnet,
@@ -245,6 +284,8 @@ _GROUPS = {
     "sim": Sim,
     "disturbance": Disturbance,
     "control": Control,
+    "winding": Winding,
+    "driver": Driver,
 }
 
 
@@ -334,6 +375,8 @@ class Params:
     sim: Sim = field(default_factory=Sim)
     disturbance: Disturbance = field(default_factory=Disturbance)
     control: Control = field(default_factory=Control)
+    winding: Winding = field(default_factory=Winding)
+    driver: Driver = field(default_factory=Driver)
 
     def __post_init__(self):
         mg = self.magnet

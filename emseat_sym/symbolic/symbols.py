@@ -40,6 +40,7 @@ __all__ = [
     "STAGE_SYMBOLS",
     "SGN_S",
     "DISPLAY",
+    "COIL",
 ]
 
 t = sp.Symbol("t", real=True)
@@ -128,3 +129,30 @@ DISPLAY = MappingProxyType({
     "delta_u": sp.Symbol("delta_u"),
 })
 """Names used when expressions are shown to a reader (text and JSON)."""
+
+COIL = MappingProxyType({
+    "psi_u": sp.Symbol("psi_u", nonnegative=True),
+    "psi_l": sp.Symbol("psi_l", nonnegative=True),
+    "psi": sp.Symbol("psi", real=True),
+    "u_u": sp.Symbol("u_u", real=True),
+    "u_l": sp.Symbol("u_l", real=True),
+    "u_c": sp.Symbol("u_c", real=True),
+    "R": sp.Symbol("R", positive=True),
+    "i0": sp.Symbol("i0", nonnegative=True),
+    "i_c": sp.Symbol("i_c", real=True),
+    "F_opp": sp.Symbol("F_opp", nonnegative=True),
+    "a_c": sp.Symbol("a_c", real=True),
+    "phi_mag": sp.Symbol("phi_mag", real=True),
+    "Rm": sp.Symbol("R_m", positive=True),
+    "wire_area": sp.Symbol("A_w", positive=True),
+    "turn_length": sp.Symbol("l_t", positive=True),
+    "rho_cu": sp.Symbol("rho_Cu", positive=True),
+    "density_cu": sp.Symbol("rho_m", positive=True),
+    "omega_i": sp.Symbol("omega_i", positive=True),
+    "i_cmd": sp.Symbol("i_cmd", nonnegative=True),
+    "x3": sp.Symbol("x3", real=True),
+})
+"""Coil quantities: flux linkages (V s), voltages (V), resistance (ohm), bias and control
+currents (A), the opposite magnet's force (N), the body acceleration (m/s^2), the
+magnetic flux (Wb) and reluctance (1/H), the winding's wire and copper data and the inner
+current loop's bandwidth (rad/s)."""
