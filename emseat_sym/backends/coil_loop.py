@@ -1,0 +1,334 @@
+"""Closed loop on the coil plant: the 3-DOF seat with both flux linkages as states.
+
+The plant is the ideal-current plant of :mod:`emseat_sym.backends.closed_loop` (its ODE
+is reused unchanged) with the coil currents no longer inputs: each magnet's flux
+linkage ψ_j is a state, i_j = ψ_j / L(δ_j) = ψ_j δ_j / (2K), and ψ̇_j = u_j − R i_j, with
+the coil voltages u_j the inputs, saturated by the driver
+(:func:`emseat_sym.symbolic.coil.saturate_voltage`). Three drives:
+
+``current``
+    a current law of the derivation (Eq. 27) sampled every ``dt``; an inner current loop
+    (:func:`emseat_sym.symbolic.coil.current_loop_voltage`, dead beat on its update
+    period h = dt / M) turns the held command into voltages M times per sample;
+``bias``
+    the differential drive i0 ± i_c for the same required force
+    (:func:`emseat_sym.symbolic.coil_control.bias_current_law`), through the same inner
+    current loop;
+``voltage``
+    the relative-degree-3 law u_l = α + β v on the lower coil
+    (:func:`emseat_sym.symbolic.coil_control.voltage_law`), evaluated every h, with the
+    upper coil held at the bias flux 2K i0 / z0 by the inner loop; the body acceleration
+    is the measured signal a_c.
+
+Per substep, classic RK4 integrates the plant with the voltages held, together with the
+battery energy ∫ Σ u_j i_j dt, the copper loss ∫ Σ R i_j² dt and the work of the magnet
+forces on seat and body ∫ F (ż_c − ż_s) dt (F positive downward on the seat). Along the
+continuous solution the field energy W = Σ ψ_j² δ_j / (4K) satisfies
+Ẇ = Σ u_j i_j − Σ R i_j² − F (ż_c − ż_s) exactly, so the balance closes up to RK4's
+truncation error.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi
+import numpy as np
+import sympy as sp
+
+from emseat_sym.backends.casadi_bridge import to_casadi
+from emseat_sym.backends.closed_loop import PARAM_NAMES, closed_loop, gap_values
+from emseat_sym.errors import ContactError, ParameterError
+from emseat_sym.params import Params
+from emseat_sym.symbolic.coil_control import bias_current_law, voltage_design, voltage_law
+from emseat_sym.symbolic.laws import ControllerLaw
+from emseat_sym.symbolic.symbols import COIL, I_MAX, SYM, TS, XI
+
+__all__ = [
+    "DRIVES",
+    "STATE_NAMES",
+    "OUTPUT_NAMES",
+    "COIL_PARAM_NAMES",
+    "coil_param_vector",
+    "coil_resistance",
+    "initial_state",
+    "CoilLoop",
+    "coil_loop",
+    "field_energy_values",
+    "energy_balance",
+    "check_contact",
+]
+
+DRIVES = ("current", "bias", "voltage")
+
+STATE_NAMES = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t", "psi_upper", "psi_lower", "xi",
+               "E_bat", "E_R", "E_mech")
+"""Plant (m, m/s), flux linkages (V s), error integral (m s), energies so far (J)."""
+
+OUTPUT_NAMES = STATE_NAMES + ("acc", "i_upper", "i_lower", "u_upper", "u_lower",
+                              "i_upper_cmd", "i_lower_cmd", "sat_frac")
+"""Per sample at t_k: state, seat acceleration (at t_k + dt/M, after the first inner
+update), currents (A), voltages averaged over the
+sample (V), current commands (A, the bias flux's current for the voltage drive's upper
+coil) and the fraction of the sample's substeps with a saturated coil voltage."""
+
+COIL_PARAM_NAMES = ("R", "V_bat", "recovery", "i0")
+"""Layout of the coil vector ``pk``: resistance (Ω), supply (V), 1 with energy recovery
+else 0, bias current (A)."""
+
+N_STATE = len(STATE_NAMES)
+
+
+def coil_resistance(params: Params) -> float:
+    """R of one coil, Ω: ``R_coil`` as given or ρ_Cu N l_t / A_w from the wire."""
+    w = params.winding
+    if w.resistance == "given":
+        return float(w.R_coil)
+    return w.rho_cu * params.magnet.N_turns * w.turn_length / w.wire_area
+
+
+def coil_param_vector(params: Params, R: float | None = None) -> np.ndarray:
+    """The :data:`COIL_PARAM_NAMES` values of ``params`` (``R`` overrides the winding's)."""
+    R = coil_resistance(params) if R is None else float(R)
+    return np.array([R, params.magnet.V_bat,
+                     1.0 if params.driver.drive == "recovery" else 0.0,
+                     params.driver.i_bias])
+
+
+def initial_state(params: Params, drive: str) -> np.ndarray:
+    """At rest at static equilibrium; the bias and voltage drives start with the bias flux.
+
+    The voltage drive starts with both coils at the flux of i0 at the gap z0, which is the
+    force balance when gap_total = 2 z0 (the default).
+    """
+    x = np.zeros(N_STATE)
+    mg = params.magnet
+    if drive in ("bias", "voltage"):
+        i0 = params.driver.i_bias
+        x[6] = 2 * mg.K * i0 / mg.z0
+        x[7] = 2 * mg.K * i0 / (mg.gap_total - mg.z0) if drive == "bias" else x[6]
+    return x
+
+
+def _psyms():
+    return [I_MAX if n == "i_max" else SYM[n] for n in PARAM_NAMES]
+
+
+@dataclass(frozen=True)
+class CoilLoop:
+    """CasADi functions of one drive on the coil plant.
+
+    Attributes
+    ----------
+    name, drive : str
+    dt : float
+        Controller sample period, s.
+    substeps : int
+        Inner-loop updates (and RK4 steps) per sample.
+    step : casadi.Function
+        ``(x12, w = [z_r; d], p, pc, pk) -> (x12_next, y)``, y as :data:`OUTPUT_NAMES`.
+    """
+
+    name: str
+    drive: str
+    dt: float
+    substeps: int
+    step: casadi.Function
+
+    def run(self, n_steps: int) -> casadi.Function:
+        """``(x0, W[2×N], p, pc, pk) -> (X_next, Y)`` over ``n_steps`` samples."""
+        return self.step.mapaccum(f"{self.name}_coil_run", int(n_steps), [0], [0],
+                                  {"base": 100})
+
+    def simulate(self, params: Params, zr, d, p=None, pc=None, pk=None,
+                 x0=None) -> np.ndarray:
+        """Run on road ``zr`` (m) and disturbance ``d`` (N) with CasADi's VM; Y (rows as
+        :data:`OUTPUT_NAMES`)."""
+        from emseat_sym.backends.closed_loop import param_vector
+        zr, d = np.asarray(zr, float), np.asarray(d, float)
+        p = param_vector(params) if p is None else np.asarray(p, float)
+        pc = p if pc is None else np.asarray(pc, float)
+        pk = coil_param_vector(params) if pk is None else np.asarray(pk, float)
+        x0 = initial_state(params, self.drive) if x0 is None else np.asarray(x0, float)
+        _, Y = self.run(zr.size)(x0, np.vstack([zr, d]), p, pc, pk)
+        return np.array(Y)
+
+
+def _bias_commands(law: ControllerLaw, dt: float):
+    """(x7, pc, i0) -> (i_upper, i_lower, xi_next) of the differential drive for law.force."""
+    x7 = casadi.SX.sym("x", 7)
+    pc = casadi.SX.sym("pc", len(PARAM_NAMES))
+    i0 = casadi.SX.sym("i0")
+    xs = casadi.vertsplit(x7)
+    cmap = {SYM["x1"]: xs[0], SYM["x2"]: xs[1], SYM["z_c"]: xs[2], SYM["dz_c"]: xs[3],
+            XI: xs[6], COIL["i0"]: i0}
+    cmap.update(dict(zip(_psyms(), casadi.vertsplit(pc))))
+    b = bias_current_law(law.force)
+    outs = [b["i_upper"], b["i_lower"], sp.sympify(law.xi_next).subs(TS, sp.Float(dt, 17))]
+    return casadi.Function("bias_commands", [x7, pc, i0], [to_casadi(e, cmap) for e in outs])
+
+
+def _voltage_function(params: Params):
+    """(x1, x2, ψ_l, z_c, ż_c, a_c, F_opp, R, pc) -> u_l of the relative-degree-3 law."""
+    c = params.control
+    design = voltage_design(c.zeta, c.wn, params.driver.coil_pole)
+    u = voltage_law(design, c.ratio)
+    names = ("x1", "x2", "psi", "z_c", "dz_c", "a_c", "F_opp", "R")
+    args = [casadi.SX.sym(n) for n in names]
+    pc = casadi.SX.sym("pc", len(PARAM_NAMES))
+    syms = [SYM["x1"], SYM["x2"], COIL["psi"], SYM["z_c"], SYM["dz_c"], COIL["a_c"],
+            COIL["F_opp"], COIL["R"]]
+    cmap = dict(zip(syms, args))
+    cmap.update(dict(zip(_psyms(), casadi.vertsplit(pc))))
+    return casadi.Function("voltage_law", [*args, pc], [to_casadi(u, cmap)])
+
+
+def coil_loop(law: ControllerLaw, params: Params, drive: str = "current",
+              substeps: int | None = None) -> CoilLoop:
+    """Build the coil-plant closed loop of ``law`` under ``drive``.
+
+    Parameters
+    ----------
+    law : ControllerLaw
+        A current law of the derivation (its force is used by the bias drive; the voltage
+        drive uses its own relative-degree-3 law and only the name).
+    params : Params
+        Sample period, the voltage design's poles and ratio.
+    drive : {"current", "bias", "voltage"}
+    substeps : int, optional
+        Default ``params.driver.current_substeps``.
+    """
+    if drive not in DRIVES:
+        raise ParameterError(f"drive = {drive!r} is not allowed; choose one of "
+                             f"{', '.join(DRIVES)}")
+    dt = params.sim.dt
+    M = params.driver.current_substeps if substeps is None else int(substeps)
+    if M < 1:
+        raise ParameterError(f"substeps = {M!r} is out of range; allowed [1, inf)")
+    h = dt / M
+    ideal = closed_loop(law, dt)
+    ode = ideal.ode
+    P = dict(zip(PARAM_NAMES, range(len(PARAM_NAMES))))
+
+    x = casadi.SX.sym("x", N_STATE)
+    w = casadi.SX.sym("w", 2)
+    p = casadi.SX.sym("p", len(PARAM_NAMES))
+    pc = casadi.SX.sym("pc", len(PARAM_NAMES))
+    pk = casadi.SX.sym("pk", len(COIL_PARAM_NAMES))
+    R, V, rec, i0 = casadi.vertsplit(pk)
+    K, z0, gap = p[P["K"]], p[P["z0"]], p[P["gap_total"]]
+    Kc, z0c, gapc = pc[P["K"]], pc[P["z0"]], pc[P["gap_total"]]
+
+    def gaps_of(xs, z0_, gap_):
+        du = z0_ + xs[2] - xs[0]
+        return du, gap_ - du
+
+    def aug_rhs(xs, uu, ul):
+        du, dd = gaps_of(xs, z0, gap)
+        iu, il = xs[6] * du / (2 * K), xs[7] * dd / (2 * K)
+        xd6 = ode(xs[:6], iu, il, w[0], w[1], p)
+        F = (xs[7] ** 2 - xs[6] ** 2) / (4 * K)
+        return casadi.vertcat(xd6, uu - R * iu, ul - R * il, 0,
+                              uu * iu + ul * il, R * (iu ** 2 + il ** 2),
+                              F * (xs[3] - xs[1]))
+
+    # Outer controller, sampled at t_k with the controller's parameters.
+    x7 = casadi.vertcat(x[:6], x[8])
+    if drive == "current":
+        cu, cl, xi_next = ideal.controller(x7, pc)
+    elif drive == "bias":
+        cu, cl, xi_next = _bias_commands(law, dt)(x7, pc, i0)
+    else:
+        vfun = _voltage_function(params)
+        cu = i0  # the upper coil's bias flux carries i0 at the gap z0
+        cl, xi_next = casadi.SX(0), x[8]
+    lo_sup = -V * rec  # −V_bat with recovery, 0 without
+
+    def inner(xs, cmd_u, cmd_l):
+        du, dd = gaps_of(xs, z0c, gapc)
+        iu, il = xs[6] * du / (2 * Kc), xs[7] * dd / (2 * Kc)
+        if drive == "voltage":
+            psi_b = 2 * Kc * i0 / z0c
+            uu = R * iu + (psi_b - xs[6]) / h
+            a_c = ode(xs[:6], iu, il, w[0], w[1], pc)[3]
+            ul = vfun(xs[0], xs[1], casadi.fmax(xs[7], 1e-9), xs[2], xs[3], a_c,
+                      xs[6] ** 2 / (4 * Kc), R, pc)
+        else:
+            uu = R * iu + (2 * Kc * cmd_u / du - xs[6]) / h
+            ul = R * il + (2 * Kc * cmd_l / dd - xs[7]) / h
+        out = []
+        sat = 0
+        for u_d, i_j, psi_j in ((uu, iu, xs[6]), (ul, il, xs[7])):
+            # Unipolar: no voltage may drive the flux below zero within the update.
+            lo = casadi.fmax(lo_sup, casadi.fmin(R * i_j - psi_j / h, 0))
+            u_s = casadi.fmin(casadi.fmax(u_d, lo), V)
+            sat = casadi.fmax(sat, casadi.fabs(u_s - u_d) > 1e-9 * (1 + casadi.fabs(u_d)))
+            out.append(u_s)
+        return out[0], out[1], sat
+
+    xs = x
+    u_sum = [0, 0]
+    sat_sum = 0
+    acc0 = None
+    for m in range(M):
+        uu, ul, sat = inner(xs, cu, cl)
+        k1 = aug_rhs(xs, uu, ul)
+        k2 = aug_rhs(xs + h / 2 * k1, uu, ul)
+        k3 = aug_rhs(xs + h / 2 * k2, uu, ul)
+        k4 = aug_rhs(xs + h * k3, uu, ul)
+        xs = xs + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        if m == 0:
+            # Seat acceleration once the first update has moved the currents, at t_k + h:
+            # the coil's counterpart of the ideal source's acceleration just after t_k.
+            acc0 = aug_rhs(xs, 0, 0)[1]
+        u_sum = [u_sum[0] + uu / M, u_sum[1] + ul / M]
+        sat_sum = sat_sum + sat / M
+    x_next = casadi.vertcat(xs[:8], xi_next, xs[9:])
+    du0, dd0 = gaps_of(x, z0, gap)
+    y = casadi.vertcat(x, acc0, x[6] * du0 / (2 * K), x[7] * dd0 / (2 * K), u_sum[0],
+                       u_sum[1], cu, cl, sat_sum)
+    step = casadi.Function(f"{law.name}_{drive}_coil_step", [x, w, p, pc, pk], [x_next, y],
+                           ["x", "w", "p", "pc", "pk"], ["x_next", "y"], {"cse": True})
+    return CoilLoop(name=law.name, drive=drive, dt=float(dt), substeps=M, step=step)
+
+
+def field_energy_values(Y: np.ndarray, params: Params) -> np.ndarray:
+    """Field energy Σ ψ_j² δ_j / (4K) at every sample of an output Y, J."""
+    mg = params.magnet
+    row = OUTPUT_NAMES.index
+    du, dd = gap_values(Y[row("z_s")], Y[row("z_c")], mg.z0, mg.gap_total)
+    return (Y[row("psi_upper")] ** 2 * du + Y[row("psi_lower")] ** 2 * dd) / (4 * mg.K)
+
+
+def energy_balance(X_last: np.ndarray, x0: np.ndarray, params: Params) -> dict:
+    """Battery energy against copper loss, field energy change and mechanical work, J.
+
+    ``X_last`` and ``x0`` are states (:data:`STATE_NAMES`) at the end and the start.
+    ``residual`` = E_bat − E_R − ΔW − E_mech; ``relative`` divides it by the largest term.
+    """
+    cols = np.column_stack([x0, X_last])
+    Y = np.vstack([cols, np.zeros((len(OUTPUT_NAMES) - N_STATE, 2))])
+    W = field_energy_values(Y, params)
+    i = STATE_NAMES.index
+    E_bat = float(X_last[i("E_bat")] - x0[i("E_bat")])
+    E_R = float(X_last[i("E_R")] - x0[i("E_R")])
+    E_mech = float(X_last[i("E_mech")] - x0[i("E_mech")])
+    dW = float(W[1] - W[0])
+    res = E_bat - E_R - dW - E_mech
+    scale = max(abs(E_bat), abs(E_R), abs(dW), abs(E_mech), 1e-300)
+    return {"E_bat_J": E_bat, "E_R_J": E_R, "dW_field_J": dW, "E_mech_J": E_mech,
+            "residual_J": res, "relative": abs(res) / scale}
+
+
+def check_contact(t, Y: np.ndarray, params: Params) -> None:
+    """Raise :class:`ContactError` at the first sample where a gap is at or below delta_min."""
+    mg = params.magnet
+    row = OUTPUT_NAMES.index
+    du, dd = gap_values(Y[row("z_s")], Y[row("z_c")], mg.z0, mg.gap_total)
+    bad = ~np.isfinite(du) | ~np.isfinite(Y[row("psi_lower")]) | (du <= mg.delta_min) | \
+        (dd <= mg.delta_min)
+    if bad.any():
+        k = int(np.argmax(bad))
+        up, lo = float(du[k]), float(dd[k])
+        magnet = "upper" if not np.isfinite(up) or up <= lo else "lower"
+        raise ContactError(float(t[k]), up if magnet == "upper" else lo, magnet, mg.delta_min)

@@ -1,0 +1,175 @@
+"""The electromagnet as a coil: one magnetic circuit, its inductance, force and voltage.
+
+Each magnet is a core whose flux crosses the air gap δ twice (to and from the armature)
+through a pole area S. Everything below follows from that circuit:
+
+* :func:`reluctance` — R_m = 2δ / (μ0 S) of the two gaps in series (Eq. 2; the iron's
+  reluctance is neglected, as in the force law);
+* :func:`inductance` — L(δ) = N² / R_m = μ0 N² S / (2δ) = 2K/δ, with the flux linkage
+  ψ = N φ = L(δ) i (Eq. 4) and K = μ0 N² S / 4 (Eq. 7);
+* :func:`force_checks` — the attraction from the co-energy ½ L(δ) i² at fixed current,
+  and from the field energy ψ² / (2 L(δ)) at fixed flux: both give K i²/δ² = ψ²/(4K)
+  (Eq. 5, 7), proven symbolically against :func:`emseat_sym.symbolic.model.force_law`;
+* :func:`flux_rate` — the coil's electrical equation u = R i + dψ/dt with i = ψ / L(δ);
+* :func:`winding_resistance`, :func:`copper_mass` — R = ρ_Cu N l_t / A_w and
+  m = ρ_m N l_t A_w from the wire;
+* :func:`saturate_voltage` — the driver: |u| ≤ V_bat, unipolar current, with energy
+  recovery (u down to −V_bat while i > 0) or without (u in [0, V_bat], freewheeling).
+
+Examples
+--------
+>>> inductance()
+2*K/delta
+>>> all(force_checks().values())
+True
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from emseat_sym.symbolic.model import coefficient_K, force_law
+from emseat_sym.symbolic.symbols import COIL, SYM
+
+__all__ = [
+    "reluctance",
+    "inductance",
+    "inductance_from_circuit",
+    "flux_linkage",
+    "current_from_flux",
+    "force_from_flux",
+    "field_energy",
+    "force_checks",
+    "flux_rate",
+    "winding_resistance",
+    "copper_mass",
+    "saturate_voltage",
+    "current_loop_voltage",
+]
+
+
+def reluctance(delta=None):
+    """Reluctance of the magnet's circuit, the two air gaps in series, 1/H (Eq. 2)."""
+    delta = SYM["delta"] if delta is None else delta
+    return 2 * delta / (SYM["mu_0"] * SYM["S"])
+
+
+def inductance_from_circuit(delta=None):
+    """L = N² / R_m in μ0, N, S, H: flux linkage per ampere of the circuit (Eq. 2, 4).
+
+    The magnetomotive force N i drives the flux φ = N i / R_m through the circuit; the
+    coil links it N times, ψ = N φ = (N² / R_m) i.
+    """
+    delta = SYM["delta"] if delta is None else delta
+    i, N = SYM["i"], SYM["N"]
+    phi = N * i / reluctance(delta)
+    return sp.simplify(N * phi / i)
+
+
+def inductance(delta=None):
+    """L(δ) = 2K/δ, H: :func:`inductance_from_circuit` written with K (Eq. 7)."""
+    delta = SYM["delta"] if delta is None else delta
+    S_of_K = sp.solve(sp.Eq(SYM["K"], coefficient_K()), SYM["S"])[0]
+    return sp.simplify(inductance_from_circuit(delta).subs(SYM["S"], S_of_K))
+
+
+def flux_linkage(i=None, delta=None):
+    """ψ = L(δ) i, V s (Eq. 4)."""
+    i = SYM["i"] if i is None else i
+    return inductance(delta) * i
+
+
+def current_from_flux(psi=None, delta=None):
+    """i = ψ / L(δ) = ψ δ / (2K), A."""
+    psi = COIL["psi"] if psi is None else psi
+    return psi / inductance(delta)
+
+
+def force_from_flux(psi=None):
+    """Attraction with the flux linkage as state, F = ψ² / (4K), N (independent of δ)."""
+    psi = COIL["psi"] if psi is None else psi
+    return psi ** 2 / (4 * SYM["K"])
+
+
+def field_energy(psi=None, delta=None):
+    """Magnetic field energy ψ² / (2 L(δ)) = ψ² δ / (4K), J."""
+    psi = COIL["psi"] if psi is None else psi
+    return psi ** 2 / (2 * inductance(delta))
+
+
+def force_checks() -> dict:
+    """Symbolic proofs that the circuit's energy gives the force law (Eq. 5, 7).
+
+    Returns
+    -------
+    dict of str to bool
+        The force along δ is ∂W'/∂δ at fixed i, or −∂W/∂δ at fixed ψ; the magnet pulls
+        toward a smaller gap, so its attraction is the negative of that.
+        ``coenergy``: −∂(½ L(δ) i²)/∂δ at fixed i equals K i²/δ²; ``field_energy``:
+        ∂(ψ²/(2L))/∂δ at fixed ψ equals ψ²/(4K); ``same_force``: the two agree at ψ = L(δ) i;
+        ``K``: the circuit's μ0 N² S / 4 is the coefficient of Eq. 7.
+    """
+    i, delta, psi = SYM["i"], SYM["delta"], COIL["psi"]
+    L = inductance(delta)
+    coenergy = sp.Rational(1, 2) * L * i ** 2
+    f_coenergy = -sp.diff(coenergy, delta)
+    f_field = sp.diff(field_energy(psi, delta), delta)
+    circuit_L = inductance_from_circuit(delta)
+    k_circuit = sp.simplify(circuit_L * delta / 2)
+    return {
+        "coenergy": sp.simplify(f_coenergy - force_law(i, delta)) == 0,
+        "field_energy": sp.simplify(f_field - force_from_flux(psi)) == 0,
+        "same_force": sp.simplify(f_field.subs(psi, L * i) - f_coenergy) == 0,
+        "K": sp.simplify(k_circuit - coefficient_K()) == 0,
+    }
+
+
+def flux_rate(u=None, psi=None, delta=None, R=None):
+    """dψ/dt = u − R ψ / L(δ), V: the electrical equation u = R i + dψ/dt."""
+    u = COIL["u_l"] if u is None else u
+    psi = COIL["psi"] if psi is None else psi
+    R = COIL["R"] if R is None else R
+    return u - R * current_from_flux(psi, delta)
+
+
+def winding_resistance(N=None, turn_length=None, wire_area=None, rho=None):
+    """Coil resistance R = ρ_Cu N l_t / A_w, Ω."""
+    N = SYM["N"] if N is None else N
+    lt = COIL["turn_length"] if turn_length is None else turn_length
+    A = COIL["wire_area"] if wire_area is None else wire_area
+    rho = COIL["rho_cu"] if rho is None else rho
+    return rho * N * lt / A
+
+
+def copper_mass(N=None, turn_length=None, wire_area=None, density=None):
+    """Copper mass of one coil, ρ_m N l_t A_w, kg."""
+    N = SYM["N"] if N is None else N
+    lt = COIL["turn_length"] if turn_length is None else turn_length
+    A = COIL["wire_area"] if wire_area is None else wire_area
+    density = COIL["density_cu"] if density is None else density
+    return density * N * lt * A
+
+
+def saturate_voltage(u, V_bat, recovery: bool = True):
+    """The driver's output for a demanded voltage u, V.
+
+    A unipolar bridge with energy recovery can apply −V_bat ≤ u ≤ V_bat (the negative
+    side returns field energy to the battery while the current is positive); a
+    single-switch driver with a freewheeling diode only 0 ≤ u ≤ V_bat.
+    """
+    lo = -V_bat if recovery else 0
+    return sp.Min(sp.Max(u, lo), V_bat)
+
+
+def current_loop_voltage(i_cmd=None, psi=None, delta=None, R=None, omega_i=None):
+    """Inner current loop: u = R i + ω_i (L(δ) i_cmd − ψ), V.
+
+    At a fixed gap the flux (hence the current) then follows its command with the time
+    constant 1/ω_i; with ω_i = 1/h on a loop updated every h seconds and R i held over
+    the update, the flux reaches its command at the end of each update (dead beat).
+    """
+    i_cmd = COIL["i_cmd"] if i_cmd is None else i_cmd
+    psi = COIL["psi"] if psi is None else psi
+    R = COIL["R"] if R is None else R
+    omega_i = COIL["omega_i"] if omega_i is None else omega_i
+    return R * current_from_flux(psi, delta) + omega_i * (flux_linkage(i_cmd, delta) - psi)
