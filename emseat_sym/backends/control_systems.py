@@ -1,0 +1,360 @@
+"""python-control models of the plant and of each closed loop, in continuous time.
+
+Three public models, each built from the symbolic model (no equation is typed twice):
+
+* :func:`plant_system` — the 3-DOF seat–body–tire plant (Eq. 6 with the reaction force on
+  the body) as a :class:`control.NonlinearIOSystem` driven by the two coil currents, the
+  road and the seat disturbance; the magnet force is K i²/δ² of each magnet with the
+  gaps of Eq. 10–11;
+* :func:`closed_loop_system` — the plant with a :class:`~emseat_sym.symbolic.laws.ControllerLaw`
+  in continuous time: the currents are static functions of the measured state (Eq. 27
+  with magnet selection and saturation) and the error integral ξ is a state with
+  ξ̇ = z_s − y_d;
+* :func:`linearized` — a :class:`control.StateSpace` of the loop about the static
+  equilibrium.
+
+Why the linearization is exact where it matters: the linearizing law asks for a force F
+that is affine in the state (F = k_s (z_c − z_s) + c_s (ż_c − ż_s) − m_s v, Eq. 18, 24)
+and the currents δ √(|F|/K) deliver exactly that force whichever magnet is active. In
+force coordinates the loop is therefore linear as long as no current saturates, and its
+Jacobian is the loop itself (the switch between the magnets at F = 0 is smooth in F,
+although each current has a square-root corner there). The Jacobian is taken of the
+loop in force coordinates; a switching term ε sgn(s) has no linear part and is dropped,
+a saturation sat(s/φ) is replaced by its linear part s/φ inside the boundary layer.
+
+The numeric functions are lambdified SymPy with the parameter values substituted first.
+
+Examples
+--------
+>>> from emseat_sym.params import Params
+>>> sys = plant_system(Params())
+>>> sys.ninputs, sys.nstates, sys.noutputs
+(4, 6, 9)
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import control
+import numpy as np
+import sympy as sp
+
+from emseat_sym.errors import ParameterError
+from emseat_sym.params import VECTOR_NAMES, Params
+from emseat_sym.symbolic.laws import ControllerLaw
+from emseat_sym.symbolic.model import gaps, plant_rhs, signed_magnet_force
+from emseat_sym.symbolic.symbols import I_LOWER, I_MAX, I_UPPER, PLANT_STATE, SYM, TS, XI
+
+__all__ = [
+    "PLANT_INPUTS",
+    "PLANT_STATES",
+    "PLANT_OUTPUTS",
+    "LOOP_INPUTS",
+    "LOOP_STATES",
+    "LOOP_OUTPUTS",
+    "LINEAR_OUTPUTS",
+    "plant_system",
+    "plant_outputs",
+    "closed_loop_system",
+    "loop_currents",
+    "linearized",
+    "linear_part",
+    "zoh_response",
+]
+
+PLANT_INPUTS = ("i_upper", "i_lower", "z_r", "d")
+"""Plant inputs: coil currents (A), road height (m), seat disturbance (N, positive down)."""
+
+PLANT_STATES = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t")
+"""Plant states: seat, body and tire displacement (m) and velocity (m/s)."""
+
+PLANT_OUTPUTS = PLANT_STATES + ("acc_s", "acc_c", "tire_load")
+"""Plant outputs: the states, seat and body acceleration (m/s²) and the tire's dynamic
+load k_t (z_r − z_t) (N, positive = more compression than at rest)."""
+
+LOOP_INPUTS = ("z_r", "d")
+"""Closed-loop inputs: road height (m) and seat disturbance (N)."""
+
+LOOP_STATES = PLANT_STATES + ("xi",)
+"""Closed-loop states: the plant's and the error integral ξ (m s)."""
+
+LOOP_OUTPUTS = PLANT_OUTPUTS + ("force", "i_upper", "i_lower")
+"""Closed-loop outputs: the plant's, the commanded force F (N, positive pulls the seat
+down) and the two currents (A)."""
+
+LINEAR_OUTPUTS = PLANT_OUTPUTS + ("force",)
+"""Outputs of :func:`linearized` (the currents, √|F|, have no linearization at F = 0)."""
+
+_STATE_OF_LAW = {SYM["x1"]: PLANT_STATE[0], SYM["x2"]: PLANT_STATE[1],
+                 SYM["z_c"]: PLANT_STATE[2], SYM["dz_c"]: PLANT_STATE[3]}
+
+
+def _param_values(params: Params) -> dict:
+    """SymPy symbol → value of every closed-loop parameter."""
+    if not isinstance(params, Params):
+        raise ParameterError(f"params = {type(params).__name__} is not allowed; pass a Params")
+    values = {}
+    for name in VECTOR_NAMES:
+        sym = I_MAX if name == "i_max" else SYM[name]
+        values[sym] = sp.Float(params.value(name), 17)
+    values[TS] = sp.Float(params.sim.dt, 17)
+    return values
+
+
+@lru_cache(maxsize=1)
+def _plant_symbolic():
+    """ẋ and the outputs of the plant in currents, symbolically."""
+    X, (z_r, F, d), rhs = plant_rhs(with_magnet=True, with_disturbance=True)
+    g = gaps(X[0], X[2])
+    force = signed_magnet_force(I_UPPER, I_LOWER, g["upper"], g["lower"])
+    rhs_i = rhs.subs(F, force)
+    outs = list(X) + [rhs_i[1], rhs_i[3], SYM["k_t"] * (z_r - X[4])]
+    return X, (I_UPPER, I_LOWER, z_r, d), rhs_i, sp.Matrix(outs), (rhs, F)
+
+
+def _lambdify(args, exprs, values, module="math"):
+    return sp.lambdify(args, [sp.sympify(e).subs(values) for e in exprs], module)
+
+
+def plant_system(params: Params | None = None, name: str = "plant") -> control.NonlinearIOSystem:
+    """The 3-DOF plant as a continuous-time :class:`control.NonlinearIOSystem`.
+
+    Parameters
+    ----------
+    params : Params, optional
+        Plant parameters (default: the paper's).
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs :data:`PLANT_INPUTS`, states :data:`PLANT_STATES`, outputs
+        :data:`PLANT_OUTPUTS`; states are measured from static equilibrium.
+    """
+    params = Params() if params is None else params
+    X, U, rhs, outs, _ = _plant_symbolic()
+    vals = _param_values(params)
+    f = _lambdify([list(X), list(U)], list(rhs), vals)
+    h = _lambdify([list(X), list(U)], list(outs), vals)
+
+    def updfcn(t, x, u, p):
+        return np.array(f(x, u), dtype=float)
+
+    def outfcn(t, x, u, p):
+        return np.array(h(x, u), dtype=float)
+
+    return control.nlsys(updfcn, outfcn, inputs=list(PLANT_INPUTS), states=list(PLANT_STATES),
+                         outputs=list(PLANT_OUTPUTS), name=name)
+
+
+def plant_outputs(params: Params, states, i_upper, i_lower, z_r, d) -> dict:
+    """The plant's outputs for whole traces (vectorized), e.g. the body acceleration.
+
+    Parameters
+    ----------
+    params : Params
+    states : array_like, shape (6, N)
+        :data:`PLANT_STATES` rows.
+    i_upper, i_lower, z_r, d : array_like, shape (N,)
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        ``acc_s``, ``acc_c`` (m/s²) and ``tire_load`` (N), each of shape (N,).
+    """
+    X, U, _, outs, _ = _plant_symbolic()
+    fn = _lambdify([list(X), list(U)], list(outs[6:]), _param_values(params), "numpy")
+    st = np.asarray(states, dtype=float)
+    if st.ndim != 2 or st.shape[0] != len(PLANT_STATES):
+        raise ParameterError(f"states has shape {st.shape}; allowed (6, N)")
+    n = st.shape[1]
+    u = [np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in (i_upper, i_lower, z_r, d)]
+    res = fn(list(st), u)
+    return {k: np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
+            for k, v in zip(PLANT_OUTPUTS[6:], res)}
+
+
+def _law_in_plant_states(expr):
+    return sp.sympify(expr).subs(_STATE_OF_LAW)
+
+
+def _xi_rate(law: ControllerLaw):
+    """ξ̇ of the law: the sampled update ξ + T_s e read as forward Euler, so e = ∂/∂T_s."""
+    return sp.diff(sp.sympify(law.xi_next), TS)
+
+
+def loop_currents(params: Params, law: ControllerLaw):
+    """``f(x7) -> (i_upper, i_lower, force)`` of ``law`` at the closed-loop state."""
+    vals = _param_values(params)
+    X = list(PLANT_STATE) + [XI]
+    exprs = [_law_in_plant_states(e) for e in (law.i_upper, law.i_lower, law.force)]
+    return _lambdify([X], exprs, vals)
+
+
+def closed_loop_system(params: Params | None, law: ControllerLaw,
+                       name: str | None = None) -> control.NonlinearIOSystem:
+    """Plant and ``law`` as one continuous-time :class:`control.NonlinearIOSystem`.
+
+    The currents are static functions of the measured state (no sampling, no hold); the
+    error integral of an integral law is a state, ξ̇ = z_s − y_d.
+
+    Parameters
+    ----------
+    params : Params or None
+        Plant and controller parameters (None: the paper's).
+    law : ControllerLaw
+        E.g. ``emseat_sym.derivation.derive(params).laws[name]``.
+    name : str, optional
+        System name (default: the law's).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs :data:`LOOP_INPUTS`, states :data:`LOOP_STATES`, outputs
+        :data:`LOOP_OUTPUTS`.
+    """
+    params = Params() if params is None else params
+    X6, U, rhs, outs, _ = _plant_symbolic()
+    vals = _param_values(params)
+    X7 = list(X6) + [XI]
+    cur = [_law_in_plant_states(e) for e in (law.i_upper, law.i_lower)]
+    sub_i = dict(zip((I_UPPER, I_LOWER), cur))
+    z_r, d = U[2], U[3]
+    rhs7 = [e.subs(sub_i) for e in rhs] + [_law_in_plant_states(_xi_rate(law))]
+    outs7 = [e.subs(sub_i) for e in outs] + [_law_in_plant_states(law.force)] + cur
+    f = _lambdify([X7, [z_r, d]], rhs7, vals)
+    h = _lambdify([X7, [z_r, d]], outs7, vals)
+
+    def updfcn(t, x, u, p):
+        return np.array(f(x, u), dtype=float)
+
+    def outfcn(t, x, u, p):
+        return np.array(h(x, u), dtype=float)
+
+    return control.nlsys(updfcn, outfcn, inputs=list(LOOP_INPUTS), states=list(LOOP_STATES),
+                         outputs=list(LOOP_OUTPUTS), name=name or law.name)
+
+
+def linear_part(expr):
+    """``expr`` with the parts that have no linearization at the equilibrium replaced.
+
+    ``sign(·)`` (the switching term of a reaching law) becomes 0; a saturation written
+    ``Min(c, Max(−c, x))`` or ``Max(−c, Min(c, x))`` with constant bounds becomes ``x``
+    (its value inside the boundary layer).
+    """
+    expr = sp.sympify(expr)
+    expr = expr.replace(lambda e: isinstance(e, sp.sign), lambda e: sp.Integer(0))
+
+    def is_sat(e):
+        if not isinstance(e, (sp.Min, sp.Max)):
+            return False
+        return sum(1 for a in e.args if not a.free_symbols) >= 1 and \
+            sum(1 for a in e.args if a.free_symbols) == 1
+
+    def inner(e):
+        return [a for a in e.args if a.free_symbols][0]
+
+    while True:
+        new = expr.replace(is_sat, inner)
+        if new == expr:
+            return expr
+        expr = new
+
+
+def linearized(params: Params | None, law: ControllerLaw,
+               name: str | None = None) -> control.StateSpace:
+    """The closed loop of ``law`` linearized about the static equilibrium.
+
+    Built from SymPy Jacobians of the loop in force coordinates (the plant driven by the
+    law's force F rather than by the currents), which is exact wherever no current
+    saturates; see the module notes.
+
+    Parameters
+    ----------
+    params : Params or None
+    law : ControllerLaw
+    name : str, optional
+
+    Returns
+    -------
+    control.StateSpace
+        States :data:`LOOP_STATES` (ξ only if the law integrates; else the six plant
+        states), inputs :data:`LOOP_INPUTS`, outputs :data:`LINEAR_OUTPUTS`.
+    """
+    params = Params() if params is None else params
+    X6, U, _, _, (rhs_F, F) = _plant_symbolic()
+    vals = _param_values(params)
+    z_r, d = U[2], U[3]
+    force = linear_part(_law_in_plant_states(law.force))
+    xi_rate = linear_part(_law_in_plant_states(_xi_rate(law)))
+    integral = xi_rate != 0 or force.has(XI)
+    X = list(X6) + ([XI] if integral else [])
+    rhs = [e.subs(F, force) for e in rhs_F] + ([xi_rate] if integral else [])
+    outs = list(X6) + [rhs[1], rhs[3], SYM["k_t"] * (z_r - X6[4]), force]
+    xs, us = sp.Matrix(X), sp.Matrix([z_r, d])
+    at0 = {q: 0 for q in X + [z_r, d]}
+
+    def num(M):
+        M = sp.Matrix(M).subs(vals).subs(at0)
+        return np.array(M.evalf(17).tolist(), dtype=float)
+
+    frhs, fout = sp.Matrix(rhs), sp.Matrix(outs)
+    A, B = num(frhs.jacobian(xs)), num(frhs.jacobian(us))
+    C, D = num(fout.jacobian(xs)), num(fout.jacobian(us))
+    states = list(LOOP_STATES if integral else PLANT_STATES)
+    return control.ss(A, B, C, D, inputs=list(LOOP_INPUTS), states=states,
+                      outputs=list(LINEAR_OUTPUTS), name=name or f"{law.name}_lin")
+
+
+def zoh_response(system, t, inputs, x0=None, rtol: float = 1e-12, atol: float = 1e-14,
+                 method: str = "DOP853"):
+    """Response of a continuous ``system`` to inputs held constant between samples.
+
+    Sampled-data inputs (a controller's currents, a road held per step) jump at every
+    sample, and an adaptive solver that meets the jumps mid-step shrinks its step to
+    locate each one. Here :func:`control.input_output_response` integrates each hold
+    interval [t_k, t_{k+1}) on its own with the input constant, so every solver step
+    is smooth and the tolerances hold.
+
+    Parameters
+    ----------
+    system : control.NonlinearIOSystem
+        Continuous-time.
+    t : array_like, shape (N,)
+        Increasing sample times, s; the last sample's input is held for one more
+        interval of the same length as the one before it.
+    inputs : array_like, shape (ninputs, N)
+        Input k is held over [t_k, t_{k+1}).
+    x0 : array_like, optional
+        Initial state (default zeros).
+    rtol, atol, method
+        Passed to :func:`scipy.integrate.solve_ivp`.
+
+    Returns
+    -------
+    states, outputs : numpy.ndarray
+        Shapes (nstates, N) and (noutputs, N): the state at t_k and the output at t_k
+        with input k (the value held from t_k on).
+    """
+    t = np.asarray(t, dtype=float)
+    U = np.atleast_2d(np.asarray(inputs, dtype=float))
+    if t.ndim != 1 or t.size < 2 or np.any(np.diff(t) <= 0):
+        raise ParameterError("t must be an increasing 1-D array of at least 2 times")
+    if U.shape != (system.ninputs, t.size):
+        raise ParameterError(f"inputs has shape {U.shape}; allowed ({system.ninputs}, "
+                             f"{t.size})")
+    x = np.zeros(system.nstates) if x0 is None else np.asarray(x0, dtype=float)
+    ends = np.append(t[1:], t[-1] + (t[-1] - t[-2]))
+    X = np.empty((system.nstates, t.size))
+    Y = np.empty((system.noutputs, t.size))
+    kw = {"method": method, "rtol": rtol, "atol": atol}
+    for k in range(t.size):
+        X[:, k] = x
+        Y[:, k] = system.output(t[k], x, U[:, k])
+        uk = np.column_stack([U[:, k], U[:, k]])
+        res = control.input_output_response(system, [t[k], ends[k]], uk, x,
+                                            t_eval=[ends[k]], solve_ivp_kwargs=kw)
+        x = np.asarray(res.states)[:, -1]
+    return X, Y
