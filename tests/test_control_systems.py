@@ -131,16 +131,22 @@ def test_linearized_passive_is_the_open_plant():
 
 
 def test_linearized_seat_follows_the_design(setup):
-    """After feedback linearization z̈_s = v − d/m_s: z_s/d is the design's loop / −m_s."""
+    """After feedback linearization z̈_s = v − d/m_s with v = L y_d − k1 z_s − k2 ż_s.
+
+    A constant push d also moves the body (through the magnets' reaction), and the
+    target follows it: statically k1 z_s = L ratio z_c − d/m_s.
+    """
     p, d = setup
     for run in controlled_runs():
         if run.integral:
             continue
         lin = linearized(p, d.laws[run.name])
         design = d.paper if run.design == "paper" else d.derived
-        k1 = float(design.k[0])
-        g = control.dcgain(lin[LINEAR_OUTPUTS.index("z_s"), 1])
-        assert g == pytest.approx(-1.0 / (p.vehicle.m_s * k1), rel=1e-9)
+        k1, L = float(design.k[0]), float(design.L)
+        g_s = control.dcgain(lin[LINEAR_OUTPUTS.index("z_s"), 1])
+        g_c = control.dcgain(lin[LINEAR_OUTPUTS.index("z_c"), 1])
+        ratio = p.control.ratio
+        assert k1 * g_s - L * ratio * g_c == pytest.approx(-1.0 / p.vehicle.m_s, rel=1e-9)
 
 
 def test_integral_law_rejects_a_constant_force(setup):
@@ -148,7 +154,10 @@ def test_integral_law_rejects_a_constant_force(setup):
     run = find_run("ismc")
     lin = linearized(p, d.laws[run.name])
     assert lin.nstates == 7
-    assert abs(control.dcgain(lin[LINEAR_OUTPUTS.index("z_s"), 1])) < 1e-12
+    g_s = control.dcgain(lin[LINEAR_OUTPUTS.index("z_s"), 1])
+    g_c = control.dcgain(lin[LINEAR_OUTPUTS.index("z_c"), 1])
+    assert abs(g_s) > 1e-6                       # the seat moves with the body ...
+    assert abs(g_s - p.control.ratio * g_c) < 1e-9 * abs(g_s)   # ... on target
 
 
 def test_zoh_response_checks_input():
