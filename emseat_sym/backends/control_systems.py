@@ -263,7 +263,43 @@ def linear_part(expr):
         expr = new
 
 
-def linearized(params: Params | None, law: ControllerLaw,
+def _linear_pieces(params: Params, law: ControllerLaw):
+    """Jacobians at the equilibrium: plant in force coordinates and the law's force.
+
+    Returns the plant's (A, B_F, B_w, C, D_F, D_w) for ẋ = A x + B_F F + B_w w,
+    y = C x + D_F F + D_w w with w = (z_r, d) and y = :data:`LINEAR_OUTPUTS` minus
+    ``force``, and the law's (K_x, K_xi, E_x, E_xi): F = K_x x + K_xi ξ and
+    ξ̇ = E_x x + E_xi ξ (all empty in ξ when the law does not integrate).
+    """
+    X6, U, _, _, (rhs_F, F) = _plant_symbolic()
+    vals = _param_values(params)
+    z_r, d = U[2], U[3]
+    force = linear_part(_law_in_plant_states(law.force))
+    xi_rate = linear_part(_law_in_plant_states(_xi_rate(law)))
+    integral = xi_rate != 0 or force.has(XI)
+    x6 = sp.Matrix(list(X6))
+    xi = sp.Matrix([XI] if integral else [])
+    w = sp.Matrix([z_r, d])
+    rhs = sp.Matrix(rhs_F)
+    outs = sp.Matrix(list(X6) + [rhs_F[1], rhs_F[3], SYM["k_t"] * (z_r - X6[4])])
+    at0 = {q: 0 for q in list(X6) + [XI, z_r, d, F]}
+
+    def num(expr, wrt):
+        if wrt.shape[0] == 0:
+            return np.zeros((sp.Matrix(expr).shape[0], 0))
+        M = sp.Matrix(expr).jacobian(wrt).subs(vals).subs(at0)
+        return np.array(M.evalf(17).tolist(), dtype=float)
+
+    Fm = sp.Matrix([F])
+    plant = (num(rhs, x6), num(rhs, Fm), num(rhs, w), num(outs, x6), num(outs, Fm),
+             num(outs, w))
+    fm, em = sp.Matrix([force]), sp.Matrix([xi_rate] if integral else [])
+    ctrl = (num(fm, x6), num(fm, xi), num(em, x6) if integral else np.zeros((0, 6)),
+            num(em, xi) if integral else np.zeros((0, 0)))
+    return plant, ctrl, integral
+
+
+def linearized(params: Params | None, law: ControllerLaw, dt: float | None = None,
                name: str | None = None) -> control.StateSpace:
     """The closed loop of ``law`` linearized about the static equilibrium.
 
@@ -275,6 +311,14 @@ def linearized(params: Params | None, law: ControllerLaw,
     ----------
     params : Params or None
     law : ControllerLaw
+    dt : float, optional
+        Without it, the continuous loop (the law acting continuously). With it, the
+        sampled loop exactly as the generated C runs it: the controller samples the
+        state every ``dt`` s, the force (and the road and disturbance) are held over
+        the step, the integral advances by forward Euler; the outputs are those at
+        t_k with the input held from t_k on. This discrete model differs from the
+        continuous one mostly in the seat acceleration, a small difference of two large
+        forces (spring and magnet) that the hold delays by about dt/2.
     name : str, optional
 
     Returns
@@ -284,28 +328,31 @@ def linearized(params: Params | None, law: ControllerLaw,
         states), inputs :data:`LOOP_INPUTS`, outputs :data:`LINEAR_OUTPUTS`.
     """
     params = Params() if params is None else params
-    X6, U, _, _, (rhs_F, F) = _plant_symbolic()
-    vals = _param_values(params)
-    z_r, d = U[2], U[3]
-    force = linear_part(_law_in_plant_states(law.force))
-    xi_rate = linear_part(_law_in_plant_states(_xi_rate(law)))
-    integral = xi_rate != 0 or force.has(XI)
-    X = list(X6) + ([XI] if integral else [])
-    rhs = [e.subs(F, force) for e in rhs_F] + ([xi_rate] if integral else [])
-    outs = list(X6) + [rhs[1], rhs[3], SYM["k_t"] * (z_r - X6[4]), force]
-    xs, us = sp.Matrix(X), sp.Matrix([z_r, d])
-    at0 = {q: 0 for q in X + [z_r, d]}
-
-    def num(M):
-        M = sp.Matrix(M).subs(vals).subs(at0)
-        return np.array(M.evalf(17).tolist(), dtype=float)
-
-    frhs, fout = sp.Matrix(rhs), sp.Matrix(outs)
-    A, B = num(frhs.jacobian(xs)), num(frhs.jacobian(us))
-    C, D = num(fout.jacobian(xs)), num(fout.jacobian(us))
+    (A, BF, Bw, C, DF, Dw), (Kx, Kxi, Ex, Exi), integral = _linear_pieces(params, law)
+    nxi = Kxi.shape[1]
+    if dt is None:
+        Acl = np.block([[A + BF @ Kx, BF @ Kxi], [Ex, Exi]])
+        Bcl = np.vstack([Bw, np.zeros((nxi, 2))])
+    else:
+        dt = float(dt)
+        if not dt > 0:
+            raise ParameterError(f"dt = {dt!r} s is not allowed; allowed (0, inf) s")
+        n = A.shape[0]
+        M = np.zeros((n + 3, n + 3))
+        M[:n, :n] = A
+        M[:n, n:n + 1] = BF
+        M[:n, n + 1:] = Bw
+        from scipy.linalg import expm
+        E = expm(M * dt)
+        Phi, GF, Gw = E[:n, :n], E[:n, n:n + 1], E[:n, n + 1:]
+        Acl = np.block([[Phi + GF @ Kx, GF @ Kxi], [dt * Ex, np.eye(nxi) + dt * Exi]])
+        Bcl = np.vstack([Gw, np.zeros((nxi, 2))])
+    Ccl = np.vstack([np.hstack([C + DF @ Kx, DF @ Kxi]), np.hstack([Kx, Kxi])])
+    Dcl = np.vstack([Dw, np.zeros((1, 2))])
     states = list(LOOP_STATES if integral else PLANT_STATES)
-    return control.ss(A, B, C, D, inputs=list(LOOP_INPUTS), states=states,
-                      outputs=list(LINEAR_OUTPUTS), name=name or f"{law.name}_lin")
+    kw = {} if dt is None else {"dt": dt}
+    return control.ss(Acl, Bcl, Ccl, Dcl, inputs=list(LOOP_INPUTS), states=states,
+                      outputs=list(LINEAR_OUTPUTS), name=name or f"{law.name}_lin", **kw)
 
 
 def zoh_response(system, t, inputs, x0=None, rtol: float = 1e-12, atol: float = 1e-14,

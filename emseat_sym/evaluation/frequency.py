@@ -1,0 +1,249 @@
+"""Frequency response: seat transmissibility from the linear loop and from simulated traces.
+
+Three transmissibilities, each a complex function of frequency (:data:`TRANSMISSIBILITIES`):
+
+* ``acc_s/acc_c`` — seat over floor (body) acceleration, the seat's isolation;
+* ``z_s/z_r`` — seat displacement over road height;
+* ``acc_s/dz_r`` — seat acceleration over road velocity (the road velocity of an ISO
+  8608 road is nearly white, so this is the shape of the seat's acceleration spectrum).
+
+:func:`analytic_transmissibility` evaluates them from a linear loop
+(:func:`emseat_sym.backends.control_systems.linearized`, continuous or sampled).
+:func:`estimated_transmissibility` estimates them from traces as H1 = P_xy / P_xx
+(Welch cross- and auto-spectra, Hann window, 50 % overlap), with a confidence band
+from the coherence γ²: the normalized random error of |H1| is
+ε = √(1 − γ²) / (|γ| √(2 n_d)) (Bendat and Piersol), where n_d is taken as the number
+of non-overlapping segments (conservative: overlapped averages are not independent);
+the band is |H1| (1 ± z ε) with z = 1.96 (about 95 %). Road-driven transmissibilities
+use the road velocity as the estimator's input (nearly white, so little leakage) and
+are converted: H(·/z_r) = j 2π f · H(·/ż_r).
+
+:func:`bode_figure` draws Bode magnitudes with the ISO 2631-1 Wk weighting beside them
+(matplotlib Figure objects, no pyplot state).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+from scipy import signal
+
+from emseat_sym.errors import ParameterError
+
+__all__ = [
+    "TRANSMISSIBILITIES",
+    "CONFIDENCE_Z",
+    "analytic_transmissibility",
+    "TransferEstimate",
+    "estimate_transfer",
+    "estimated_transmissibility",
+    "bode_figure",
+]
+
+TRANSMISSIBILITIES = MappingProxyType({
+    "acc_s/acc_c": "seat / floor acceleration",
+    "z_s/z_r": "seat displacement / road height",
+    "acc_s/dz_r": "seat acceleration / road velocity (1/s)",
+})
+"""Names of the transmissibilities and what each is."""
+
+CONFIDENCE_Z = 1.96
+"""Normal quantile of the estimate's two-sided band (about 95 %)."""
+
+
+def _check_kind(kind: str) -> str:
+    if kind not in TRANSMISSIBILITIES:
+        raise ParameterError(f"transmissibility {kind!r} is not allowed; choose one of "
+                             f"{', '.join(TRANSMISSIBILITIES)}")
+    return kind
+
+
+def _response(sys, output: str, f: np.ndarray) -> np.ndarray:
+    """Complex response from the road input z_r to ``output`` at frequencies ``f`` (Hz)."""
+    sub = sys[sys.output_labels.index(output), sys.input_labels.index("z_r")]
+    s = 2j * np.pi * f
+    x = s if sys.isctime() else np.exp(s * sys.dt)
+    return np.asarray(sub(x), dtype=complex).reshape(f.shape)
+
+
+def analytic_transmissibility(sys, kind: str, f) -> np.ndarray:
+    """Transmissibility ``kind`` of a linear loop at frequencies ``f`` (Hz).
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        From :func:`~emseat_sym.backends.control_systems.linearized` (outputs ``z_s``,
+        ``acc_s``, ``acc_c``, input ``z_r``); continuous or discrete-time.
+    kind : str
+        A key of :data:`TRANSMISSIBILITIES`.
+    f : array_like
+        Frequencies, Hz (> 0).
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex values (1, or 1/s for ``acc_s/dz_r``).
+    """
+    kind = _check_kind(kind)
+    f = np.asarray(f, dtype=float)
+    if np.any(~np.isfinite(f)) or np.any(f <= 0):
+        raise ParameterError("f must hold finite frequencies above 0 Hz")
+    if kind == "acc_s/acc_c":
+        return _response(sys, "acc_s", f) / _response(sys, "acc_c", f)
+    if kind == "z_s/z_r":
+        return _response(sys, "z_s", f)
+    return _response(sys, "acc_s", f) / (2j * np.pi * f)
+
+
+@dataclass(frozen=True)
+class TransferEstimate:
+    """An H1 estimate with its coherence and confidence band.
+
+    Attributes
+    ----------
+    f : numpy.ndarray
+        Frequencies, Hz (the zero bin is left out).
+    H : numpy.ndarray
+        Complex estimate.
+    coherence : numpy.ndarray
+        γ², in [0, 1].
+    n_d : float
+        Number of independent averages assumed for the band.
+    rel_error : numpy.ndarray
+        Normalized random error ε of |H|.
+    """
+
+    f: np.ndarray
+    H: np.ndarray
+    coherence: np.ndarray
+    n_d: float
+    rel_error: np.ndarray
+
+    @property
+    def lower(self) -> np.ndarray:
+        """Lower edge of the band of |H|."""
+        return np.abs(self.H) * np.maximum(1.0 - CONFIDENCE_Z * self.rel_error, 0.0)
+
+    @property
+    def upper(self) -> np.ndarray:
+        """Upper edge of the band of |H|."""
+        return np.abs(self.H) * (1.0 + CONFIDENCE_Z * self.rel_error)
+
+    def within(self, H_ref, band=(0.5, 20.0)) -> np.ndarray:
+        """Whether |H_ref| (on :attr:`f`) lies in the band, for the bins inside ``band`` Hz."""
+        m = (self.f >= band[0]) & (self.f <= band[1])
+        a = np.abs(np.asarray(H_ref))[m]
+        return (a >= self.lower[m]) & (a <= self.upper[m])
+
+
+def estimate_transfer(x, y, fs: float, nperseg: int = 4096) -> TransferEstimate:
+    """H1 = P_xy / P_xx from input ``x`` to output ``y`` sampled at ``fs`` Hz.
+
+    Raises
+    ------
+    ParameterError
+        If the signals differ in length or are shorter than two segments.
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if x.ndim != 1 or x.shape != y.shape:
+        raise ParameterError(f"x and y must be 1-D of one length; got {x.shape}, {y.shape}")
+    nperseg = int(nperseg)
+    if not 16 <= nperseg <= x.size // 2:
+        raise ParameterError(f"nperseg = {nperseg} is not allowed; allowed [16, "
+                             f"{x.size // 2}] for {x.size} samples")
+    kw = {"fs": float(fs), "nperseg": nperseg, "window": "hann"}
+    f, Pxy = signal.csd(x, y, **kw)
+    _, Pxx = signal.welch(x, **kw)
+    _, Pyy = signal.welch(y, **kw)
+    f, Pxy, Pxx, Pyy = f[1:], Pxy[1:], Pxx[1:], Pyy[1:]
+    coh = np.clip(np.abs(Pxy) ** 2 / (Pxx * Pyy), 1e-12, 1.0)
+    n_d = x.size / nperseg
+    eps = np.sqrt(1.0 - coh) / (np.sqrt(coh) * np.sqrt(2.0 * n_d))
+    return TransferEstimate(f=f, H=Pxy / Pxx, coherence=coh, n_d=n_d, rel_error=eps)
+
+
+def estimated_transmissibility(kind: str, traces, fs: float,
+                               nperseg: int = 4096) -> TransferEstimate:
+    """Transmissibility ``kind`` estimated from traces.
+
+    Parameters
+    ----------
+    kind : str
+        A key of :data:`TRANSMISSIBILITIES`.
+    traces : mapping
+        ``z_r`` (m), ``z_s`` (m), ``acc_s`` and ``acc_c`` (m/s²), one value per sample
+        (the body acceleration of a compiled run from
+        :func:`emseat_sym.backends.control_systems.plant_outputs`).
+    fs : float
+        Sampling frequency, Hz.
+    nperseg : int
+        Welch segment length (4096 samples at 1 kHz: 0.24 Hz resolution).
+    """
+    kind = _check_kind(kind)
+    if kind == "acc_s/acc_c":
+        return estimate_transfer(traces["acc_c"], traces["acc_s"], fs, nperseg)
+    vr = np.gradient(np.asarray(traces["z_r"], dtype=float)) * float(fs)
+    est = estimate_transfer(vr, traces["acc_s" if kind == "acc_s/dz_r" else "z_s"], fs,
+                            nperseg)
+    if kind == "z_s/z_r":
+        est = TransferEstimate(f=est.f, H=est.H * 2j * np.pi * est.f,
+                               coherence=est.coherence, n_d=est.n_d,
+                               rel_error=est.rel_error)
+    return est
+
+
+def bode_figure(curves, kind: str, estimates=None, f_range=(0.1, 100.0), title=None):
+    """Bode magnitude of ``kind`` for several runs, with the Wk weighting beside it.
+
+    Parameters
+    ----------
+    curves : mapping of label to (f, H[, color])
+        Analytic responses.
+    kind : str
+        Key of :data:`TRANSMISSIBILITIES` (axis label).
+    estimates : mapping of label to (TransferEstimate[, color]), optional
+        Drawn as points with their band.
+    f_range : (float, float)
+        Frequency axis, Hz.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two axes: the magnitudes (log–log) and |Wk| on the same frequency axis.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from emseat_sym.evaluation.metrics import wk_magnitude
+
+    kind = _check_kind(kind)
+    fig = Figure(figsize=(7.0, 6.0))
+    FigureCanvasAgg(fig)
+    ax, axw = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 1]})
+    for label, spec in curves.items():
+        f, H = spec[0], spec[1]
+        color = spec[2] if len(spec) > 2 else None
+        ax.loglog(f, np.abs(H), label=label, color=color)
+    for label, spec in (estimates or {}).items():
+        est = spec[0]
+        color = spec[1] if len(spec) > 1 else None
+        m = (est.f >= f_range[0]) & (est.f <= f_range[1])
+        ax.fill_between(est.f[m], est.lower[m], est.upper[m], color=color, alpha=0.2,
+                        linewidth=0)
+        ax.loglog(est.f[m], np.abs(est.H[m]), ".", ms=3, color=color,
+                  label=f"{label} (traces, H1)")
+    ax.set_ylabel(f"|{kind}|")
+    ax.set_title(title or TRANSMISSIBILITIES[kind])
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    fw = np.logspace(np.log10(f_range[0]), np.log10(f_range[1]), 400)
+    axw.loglog(fw, wk_magnitude(fw), color="k")
+    axw.set_ylabel("|Wk|")
+    axw.set_xlabel("frequency, Hz")
+    axw.set_xlim(*f_range)
+    axw.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,105 @@
+"""Transmissibility from the linear loop and from simulated traces (evaluation/frequency.py)."""
+
+import numpy as np
+import pytest
+
+from emseat_sym.backends.control_systems import PLANT_STATES, linearized, plant_outputs
+from emseat_sym.derivation import derive
+from emseat_sym.errors import ParameterError
+from emseat_sym.evaluation.frequency import (TRANSMISSIBILITIES, analytic_transmissibility,
+                                             bode_figure, estimate_transfer,
+                                             estimated_transmissibility)
+from emseat_sym.params import Params
+from emseat_sym.runs import REFERENCE_RUN, RUNS
+from emseat_sym.study.road import road_from_params
+from emseat_sym.study.simulate import build_simulator
+
+
+@pytest.fixture(scope="module")
+def study():
+    p = Params()
+    d = derive(p)
+    sim = build_simulator(p, derivation=d)
+    road = road_from_params(p)
+    traces = {}
+    for name in RUNS:
+        r = sim.simulate(name, road.zr, np.zeros(p.n_steps))
+        st = np.vstack([r[n] for n in PLANT_STATES])
+        out = plant_outputs(p, st, r["i_upper"], r["i_lower"], road.zr, 0.0)
+        traces[name] = {"z_r": road.zr, "z_s": r["z_s"], "acc_s": r["acc"],
+                        "acc_c": out["acc_c"]}
+    return p, d, traces
+
+
+@pytest.mark.parametrize("kind", list(TRANSMISSIBILITIES))
+@pytest.mark.parametrize("name", list(RUNS))
+def test_analytic_agrees_with_traces_in_the_band(study, name, kind):
+    """The sampled linear loop lies in the 95 % band of the H1 estimate over 0.5–20 Hz.
+
+    Measured: 92–100 % of the 79 bins per run and transmissibility (about 95 % is what
+    a 95 % band should give).
+    """
+    p, d, traces = study
+    est = estimated_transmissibility(kind, traces[name], 1 / p.sim.dt)
+    lin = linearized(p, d.laws[name], dt=p.sim.dt)
+    inside = est.within(analytic_transmissibility(lin, kind, est.f), band=(0.5, 20.0))
+    assert inside.size > 70
+    assert inside.mean() >= 0.9
+
+
+def test_a_wrong_model_falls_outside_the_band(study):
+    p, d, traces = study
+    other = next(n for n in RUNS if n != REFERENCE_RUN)
+    est = estimated_transmissibility("acc_s/acc_c", traces[other], 1 / p.sim.dt)
+    lin = linearized(p, d.laws[REFERENCE_RUN], dt=p.sim.dt)
+    assert est.within(analytic_transmissibility(lin, "acc_s/acc_c", est.f)).mean() < 0.2
+
+
+def test_continuous_and_sampled_loops_agree_below_the_sample_rate(study):
+    p, d, _ = study
+    f = np.array([0.5, 2.0, 5.0])
+    for name in RUNS:
+        c = analytic_transmissibility(linearized(p, d.laws[name]), "z_s/z_r", f)
+        s = analytic_transmissibility(linearized(p, d.laws[name], dt=p.sim.dt), "z_s/z_r", f)
+        assert np.allclose(np.abs(s), np.abs(c), rtol=0.02)   # measured up to 1.0 %
+
+
+def test_passive_transmissibility_shape(study):
+    p, d, _ = study
+    lin = linearized(p, d.laws[REFERENCE_RUN])
+    f = np.logspace(-2, 2, 2000)
+    T = np.abs(analytic_transmissibility(lin, "z_s/z_r", f))
+    assert T[0] == pytest.approx(1.0, rel=1e-3)      # the seat rides the road statically
+    assert T[-1] < 1e-3                               # and is isolated far above resonance
+
+
+def test_estimate_of_a_known_filter():
+    rng = np.random.default_rng(1)
+    fs = 1000.0
+    x = rng.standard_normal(60000)
+    from scipy import signal
+    b, a = signal.butter(2, 10.0, fs=fs)
+    y = signal.lfilter(b, a, x)
+    est = estimate_transfer(x, y, fs)
+    _, h = signal.freqz(b, a, worN=est.f, fs=fs)
+    assert est.within(h, band=(0.5, 20.0)).mean() > 0.9
+    with pytest.raises(ParameterError):
+        estimate_transfer(x, y[:-1], fs)
+
+
+def test_bad_kind_is_refused(study):
+    p, d, _ = study
+    with pytest.raises(ParameterError):
+        analytic_transmissibility(linearized(p, d.laws[REFERENCE_RUN]), "z_c/z_r", [1.0])
+
+
+def test_bode_figure(study):
+    p, d, traces = study
+    f = np.logspace(-1, 2, 200)
+    curves = {n: (f, analytic_transmissibility(linearized(p, d.laws[n]), "acc_s/dz_r", f),
+                  RUNS[n].color) for n in RUNS}
+    est = {REFERENCE_RUN: (estimated_transmissibility("acc_s/dz_r", traces[REFERENCE_RUN],
+                                                      1 / p.sim.dt), RUNS[REFERENCE_RUN].color)}
+    fig = bode_figure(curves, "acc_s/dz_r", estimates=est)
+    assert len(fig.axes) == 2
+    assert len(fig.axes[0].lines) == len(RUNS) + 1
