@@ -1,0 +1,122 @@
+"""Fair baselines: the passive seat with the damping that suits the study's road.
+
+The paper's passive seat (c_s = 300 N s/m on k_s = 35 kN/m and m_s = 80 kg) is a
+lightly damped resonator, ζ = c_s / (2 √(k_s m_s)) ≈ 0.09. :func:`optimal_passive_damping`
+finds the c_s that minimises the Wk-weighted RMS seat acceleration on the study's road
+(undisturbed) by a bounded scalar search, running the compiled passive loop with the
+plant's parameter vector changed per call (no recompilation).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from emseat_sym.backends.closed_loop import param_vector
+from emseat_sym.errors import ParameterError
+from emseat_sym.evaluation.metrics import rms, weighted_rms
+from emseat_sym.params import Params
+from emseat_sym.runs import REFERENCE_RUN
+from emseat_sym.study.road import road_from_params
+from emseat_sym.study.simulate import Simulator, build_simulator
+
+__all__ = ["PassiveOptimum", "passive_cost", "optimal_passive_damping", "damping_ratio"]
+
+
+def damping_ratio(params: Params, c_s: float | None = None) -> float:
+    """ζ = c_s / (2 √(k_s m_s)) of the seat on a rigid base."""
+    v = params.vehicle
+    c = v.c_s if c_s is None else float(c_s)
+    return c / (2.0 * math.sqrt(v.k_s * v.m_s))
+
+
+@dataclass(frozen=True)
+class PassiveOptimum:
+    """The passive seat tuned for Wk-weighted comfort on the study's road.
+
+    Attributes
+    ----------
+    c_s : float
+        Optimal damping, N s/m.
+    zeta : float
+        Its damping ratio.
+    a_w : float
+        Wk-weighted RMS seat acceleration at the optimum, m/s².
+    acc_rms : float
+        Unweighted RMS seat acceleration at the optimum, m/s².
+    c_s_paper, zeta_paper, a_w_paper, acc_rms_paper : float
+        The same for the paper's damping.
+    a_w_reduction_pct : float
+        100 (1 − a_w / a_w_paper).
+    evaluations : int
+        Runs the search needed.
+    """
+
+    c_s: float
+    zeta: float
+    a_w: float
+    acc_rms: float
+    c_s_paper: float
+    zeta_paper: float
+    a_w_paper: float
+    acc_rms_paper: float
+    a_w_reduction_pct: float
+    evaluations: int
+
+    def to_dict(self) -> dict:
+        """Plain dict for results files."""
+        return asdict(self)
+
+
+def _acc(sim: Simulator, params: Params, c_s: float, zr, d) -> np.ndarray:
+    p = param_vector(params.with_overrides({"c_s": float(c_s)}))
+    return sim.simulate(REFERENCE_RUN, zr, d, p=p, pc=p).acc
+
+
+def passive_cost(sim: Simulator, c_s: float, zr=None) -> float:
+    """Wk-weighted RMS seat acceleration (m/s²) of the passive seat with damping ``c_s``."""
+    params = sim.params
+    zr = road_from_params(params).zr if zr is None else zr
+    acc = _acc(sim, params, c_s, zr, np.zeros(params.n_steps))
+    return weighted_rms(acc, 1.0 / params.sim.dt)
+
+
+def optimal_passive_damping(params: Params | None = None, bounds=(20.0, 6000.0),
+                            xatol: float = 0.5, sim: Simulator | None = None,
+                            cache_dir=None) -> PassiveOptimum:
+    """Bounded scalar search for the c_s minimising the Wk-weighted seat RMS.
+
+    Parameters
+    ----------
+    params : Params, optional
+    bounds : (float, float)
+        Search interval of c_s, N s/m (0 < lower < upper).
+    xatol : float
+        Absolute tolerance of c_s, N s/m.
+    sim : Simulator, optional
+        A simulator holding the passive run (built if not given).
+    """
+    params = Params() if params is None else params
+    lo, hi = (float(b) for b in bounds)
+    if not 0.0 < lo < hi:
+        raise ParameterError(f"bounds = {bounds!r} is not allowed; allowed 0 < lower < upper")
+    if sim is None:
+        sim = build_simulator(params, runs=(REFERENCE_RUN,), cache_dir=cache_dir)
+    zr = road_from_params(params).zr
+    fs = 1.0 / params.sim.dt
+    res = minimize_scalar(lambda c: passive_cost(sim, c, zr), bounds=(lo, hi),
+                          method="bounded", options={"xatol": float(xatol)})
+    c_opt = float(res.x)
+    d0 = np.zeros(params.n_steps)
+    acc_opt = _acc(sim, params, c_opt, zr, d0)
+    acc_pap = _acc(sim, params, params.vehicle.c_s, zr, d0)
+    a_w, a_w_p = weighted_rms(acc_opt, fs), weighted_rms(acc_pap, fs)
+    return PassiveOptimum(c_s=c_opt, zeta=damping_ratio(params, c_opt), a_w=a_w,
+                          acc_rms=rms(acc_opt), c_s_paper=float(params.vehicle.c_s),
+                          zeta_paper=damping_ratio(params), a_w_paper=a_w_p,
+                          acc_rms_paper=rms(acc_pap),
+                          a_w_reduction_pct=100.0 * (1.0 - a_w / a_w_p),
+                          evaluations=int(res.nfev))
