@@ -1,0 +1,130 @@
+"""Lane runs: every lane is the single-run engine, and lanes do not leak into each other."""
+
+import numpy as np
+import pytest
+
+from emseat_sym.backends.closed_loop import (OUTPUT_NAMES, PARAM_NAMES, STATE_NAMES,
+                                             closed_loop, initial_state, param_vector)
+from emseat_sym.backends.lane_codegen import step_c
+from emseat_sym.backends.lanes import (SUMMARY_NAMES, LaneEngine, build_lanes, lane_step,
+                                       lanes_batch)
+from emseat_sym.errors import ParameterError
+from emseat_sym.params import Params
+from emseat_sym.study.road import road_from_params
+from emseat_sym.toolchain.codegen import build_function, find_compiler
+
+pytestmark = pytest.mark.skipif(find_compiler() is None, reason="needs a C compiler")
+
+N = 2000  # 2 s at 1 ms: long enough for the ISMC to switch and the magnets to saturate
+RUNS = 6  # not a multiple of the width: the last lane-block is padded
+
+
+@pytest.fixture(scope="module")
+def scenarios():
+    """Six different occupants, roads and disturbances; one controller mistuned."""
+    P = Params()
+    rng = np.random.default_rng(7)
+    p = np.tile(param_vector(P), (RUNS, 1))
+    p[:, PARAM_NAMES.index("m_s")] = rng.uniform(60.0, 120.0, RUNS)
+    pc = p.copy()
+    pc[2, PARAM_NAMES.index("m_s")] = 70.0
+    zr = np.array([road_from_params(P.with_overrides({"seed": s})).zr[:N]
+                   for s in range(RUNS)])
+    d = rng.normal(0.0, 20.0, (RUNS, N))
+    return P, p, pc, zr, d
+
+
+@pytest.fixture(scope="module")
+def ismc(derivation):
+    return closed_loop(derivation.laws["ismc"], Params().sim.dt)
+
+
+def _single(cl, p, pc, zr, d):
+    """Traces and summaries of each scenario from the single-run engine."""
+    run = build_function(cl.run(N)).array_call()
+    traces, stats = [], []
+    for r in range(len(p)):
+        _, Y = run(initial_state(), np.vstack([zr[r], d[r]]), p[r], pc[r])
+        d_up = p[r][PARAM_NAMES.index("z0")] + Y[STATE_NAMES.index("z_c")] - Y[0]
+        d_lo = p[r][PARAM_NAMES.index("gap_total")] - d_up
+        rms = {n: np.sqrt(np.mean(Y[OUTPUT_NAMES.index(k)] ** 2))
+               for n, k in (("acc_rms", "acc"), ("i_upper_rms", "i_upper"),
+                            ("i_lower_rms", "i_lower"))}
+        rms["min_gap"] = np.min(np.minimum(d_up, d_lo))
+        traces.append(Y)
+        stats.append([rms[n] for n in SUMMARY_NAMES])
+    return traces, np.array(stats).T
+
+
+@pytest.fixture(scope="module")
+def reference(ismc, scenarios):
+    _, p, pc, zr, d = scenarios
+    return _single(ismc, p, pc, zr, d)
+
+
+@pytest.mark.parametrize("engine,width", [("lane_c", 4), ("lane_c", 2), ("casadi", 4)])
+def test_every_lane_summary_equals_the_single_run(ismc, scenarios, reference, engine, width):
+    _, p, pc, zr, d = scenarios
+    got = LaneEngine(ismc, N, width=width, engine=engine, threads=2,
+                     blocks_per_call=1).run(p, zr, d, pc)
+    want = reference[1]
+    for i, name in enumerate(SUMMARY_NAMES):
+        np.testing.assert_allclose(got[name], want[i], rtol=1e-12, atol=0, err_msg=name)
+    # The runs really differ, so equality is not a coincidence of identical inputs.
+    assert np.ptp(got["acc_rms"]) > 1e-3
+
+
+@pytest.mark.parametrize("engine", ["lane_c", "casadi"])
+def test_every_lane_trace_equals_the_single_run(ismc, scenarios, reference, engine):
+    _, p, pc, zr, d = scenarios
+    W = 4
+    built = build_lanes(ismc, W, N, trace=True, engine=engine)
+    sel = [0, 2, 3, 5]
+    w = np.vstack([zr[sel], d[sel]])
+    (Y,) = built.array_call()(np.tile(initial_state()[:, None], (1, W)), w,
+                              p[sel].T, pc[sel].T)
+    Y = Y.reshape(len(OUTPUT_NAMES), W, N)
+    for lane, r in enumerate(sel):
+        for row, name in enumerate(OUTPUT_NAMES):
+            want = reference[0][r][row]
+            np.testing.assert_allclose(Y[row, lane], want, rtol=1e-12,
+                                       atol=1e-12 * np.abs(want).max(), err_msg=name)
+
+
+def test_permuting_the_scenarios_permutes_the_results(ismc, scenarios):
+    _, p, pc, zr, d = scenarios
+    engine = LaneEngine(ismc, N, width=4, threads=2)
+    base = engine.run(p, zr, d, pc)
+    perm = np.array([5, 3, 0, 4, 1, 2])
+    moved = engine.run(p[perm], zr[perm], d[perm], pc[perm])
+    for name in SUMMARY_NAMES:
+        # Bit for bit: a lane's numbers cannot depend on its neighbours or its slot.
+        np.testing.assert_array_equal(moved[name], base[name][perm], err_msg=name)
+
+
+def test_shared_road_and_defaults(ismc, scenarios):
+    _, p, _, zr, _ = scenarios
+    shared = lanes_batch(ismc, p[:3], zr[0], width=2)
+    each = lanes_batch(ismc, p[:3], np.tile(zr[0], (3, 1)), d=np.zeros((3, N)),
+                       pc=p[:3], width=2)
+    for name in SUMMARY_NAMES:
+        np.testing.assert_array_equal(shared[name], each[name])
+
+
+def test_every_law_has_a_lane_form(derivation):
+    for name, law in derivation.laws.items():
+        src = step_c(lane_step(closed_loop(law, 1e-3), 1), f"{name}_step")
+        assert "a0" in src and "lane_store" in src
+
+
+def test_bad_inputs_are_refused(ismc):
+    engine = LaneEngine(ismc, 10, width=2, threads=1)
+    p = param_vector(Params())
+    with pytest.raises(ParameterError, match="zr"):
+        engine.run(np.tile(p, (3, 1)), np.zeros((2, 10)))
+    with pytest.raises(ParameterError, match="p has shape"):
+        engine.run(p[:5], np.zeros(10))
+    with pytest.raises(ParameterError, match="width"):
+        LaneEngine(ismc, 10, width=0)
+    with pytest.raises(ParameterError, match="engine"):
+        build_lanes(ismc, 2, 10, engine="gpu")
