@@ -128,3 +128,13 @@ def test_bad_inputs_are_refused(ismc):
         LaneEngine(ismc, 10, width=0)
     with pytest.raises(ParameterError, match="engine"):
         build_lanes(ismc, 2, 10, engine="gpu")
+
+
+def test_step_operation_count_and_chain(ismc):
+    from emseat_sym.bench.lanes_bench import latency_floor, step_operations
+    ops = step_operations(ismc)
+    assert ops["by_operation"]["OP_DIV"] == ops["c_divisions"] == 13
+    assert ops["by_operation"]["OP_SQRT"] == ops["c_sqrt"] == 2
+    chain = latency_floor(ismc, 1000)
+    # Four dependent RK4 stages, each at least a multiply-add deep.
+    assert 4 * 2 <= chain["chain_operations"] < ops["arithmetic"]

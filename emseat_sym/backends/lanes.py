@@ -60,9 +60,10 @@ are those of the single run's trace (t_k = k dt, k = 0 … N−1); a run that di
 NaN."""
 
 DEFAULT_WIDTH = 4
-"""Lanes per generated step. Chosen with :mod:`emseat_sym.bench.lanes_bench` on the
-2-core development machine (see :func:`~emseat_sym.bench.lanes_bench.lanes_bench`):
-four lanes give most of the gain of eight at half the C source."""
+"""Lanes per generated step, chosen with :func:`emseat_sym.bench.lanes_bench.lanes_bench`
+on the 2-core development machine: with the lane C engine four lanes fill one AVX2
+register per operation (the object also carries SSE2 and AVX-512 builds) and gave the
+most runs per CPU second; eight lanes ran slower (more values than registers)."""
 
 DEFAULT_BLOCK = MAPACCUM_BASE
 """Steps unrolled in one block of :func:`lane_run`."""
@@ -347,7 +348,9 @@ class LaneEngine:
         self.built = build_lanes(self.cl, self.width, self.n_steps, engine=self.engine,
                                  flags=self.flags, cache_dir=self.cache_dir)
 
-    def _call(self, blocks: int):
+    def compiled_call(self, blocks: int):
+        """The :class:`~emseat_sym.toolchain.codegen.ArrayCall` of ``blocks`` lane-blocks
+        (built once per count): inputs ``x0[7×W·b], w[2W×N·b], p, pc[12×W·b]``."""
         from emseat_sym.toolchain.codegen import ArrayCall
 
         if blocks not in self._calls:
@@ -391,7 +394,7 @@ class LaneEngine:
         n_blocks_total = -(-runs // W)
         for b0 in range(0, n_blocks_total, self.blocks_per_call):
             blocks = min(self.blocks_per_call, n_blocks_total - b0)
-            call = self._call(blocks)
+            call = self.compiled_call(blocks)
             x_in, w_in, p_in, pc_in = call.inputs
             r0, lanes = b0 * W, blocks * W
             # Scenarios of this call; the last block is padded with its last scenario.
