@@ -49,6 +49,7 @@ __all__ = [
     "param_vector",
     "output_row",
     "gap_values",
+    "casadi_gaps",
     "initial_state",
     "ClosedLoop",
     "closed_loop",
@@ -126,6 +127,17 @@ def gap_values(z_s, z_c, z0: float, gap_total: float) -> tuple[np.ndarray, np.nd
     up, lo = _gap_function()(np.asarray(z_s, dtype=float), np.asarray(z_c, dtype=float),
                              float(z0), float(gap_total))
     return np.asarray(up, dtype=float), np.asarray(lo, dtype=float)
+
+
+def casadi_gaps(z_s, z_c, z0, gap_total):
+    """The gaps (δ_u, δ_d) of Eq. 10–11 as CasADi expressions of CasADi arguments.
+
+    Built from the symbolic model's :func:`~emseat_sym.symbolic.model.gaps` through the
+    SymPy → CasADi bridge, the same formula as :func:`gap_values`.
+    """
+    g = gaps()
+    where = {SYM["x1"]: z_s, SYM["z_c"]: z_c, SYM["z0"]: z0, SYM["gap_total"]: gap_total}
+    return to_casadi(g["upper"], where), to_casadi(g["lower"], where)
 
 
 def initial_state() -> np.ndarray:

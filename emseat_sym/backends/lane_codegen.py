@@ -211,8 +211,8 @@ def run_c_source(step: casadi.Function, name: str, width: int, n_steps: int,
     if W & (W - 1):
         raise CodegenError(f"width = {W} is not a power of two (vector extensions need one)")
     src = [f"#define W {W}", f"#define N {N}", _PRELUDE, step_c(step, f"{name}_step")]
-    load = [f"  if (!arg[0] || !arg[1] || !arg[2] || !arg[3]) return 1;",
-            f"  for (l=0; l<W; ++l) {{",
+    load = ["  if (!arg[0] || !arg[1] || !arg[2] || !arg[3]) return 1;",
+            "  for (l=0; l<W; ++l) {",
             f"    for (e=0; e<{n_state}; ++e) s[e*W+l] = arg[0][l*{n_state}+e];",
             f"    for (e=0; e<{n_param}; ++e) {{ p[e*W+l] = arg[2][l*{n_param}+e]; "
             f"pc[e*W+l] = arg[3][l*{n_param}+e]; }}", "  }"]

@@ -35,8 +35,8 @@ import casadi
 import numpy as np
 
 from emseat_sym.backends.closed_loop import (MAPACCUM_BASE, N_PARAM, N_STATE, OUTPUT_NAMES,
-                                             PARAM_NAMES, STATE_NAMES, ClosedLoop,
-                                             initial_state)
+                                             PARAM_NAMES, ClosedLoop,
+                                             casadi_gaps, initial_state, output_row)
 from emseat_sym.errors import ParameterError
 
 __all__ = [
@@ -68,10 +68,8 @@ most runs per CPU second; eight lanes ran slower (more values than registers).""
 DEFAULT_BLOCK = MAPACCUM_BASE
 """Steps unrolled in one block of :func:`lane_run`."""
 
-_ACC = OUTPUT_NAMES.index("acc")
-_IU = OUTPUT_NAMES.index("i_upper")
-_IL = OUTPUT_NAMES.index("i_lower")
-_ZC = STATE_NAMES.index("z_c")
+_ACC, _IU, _IL = (output_row(n) for n in ("acc", "i_upper", "i_lower"))
+_ZS, _ZC = output_row("z_s"), output_row("z_c")
 _Z0 = PARAM_NAMES.index("z0")
 _GAP = PARAM_NAMES.index("gap_total")
 _N_ACC = 4  # sums of acc², i_upper², i_lower², and the smallest gap
@@ -146,8 +144,7 @@ def lane_step(cl: ClosedLoop, width: int) -> casadi.Function:
     for l in range(width):
         x, sums, gap = ss[l][:N_STATE], ss[l][N_STATE:N_STATE + 3], ss[l][N_STATE + 3]
         x_next, y = cl.step(x, casadi.vertcat(w[l], w[width + l]), ps[l], pcs[l])
-        delta_u = ps[l][_Z0] + x[_ZC] - x[0]
-        delta_l = ps[l][_GAP] - delta_u
+        delta_u, delta_l = casadi_gaps(x[_ZS], x[_ZC], ps[l][_Z0], ps[l][_GAP])
         nxt.append(casadi.vertcat(
             x_next, sums + casadi.vertcat(y[_ACC] ** 2, y[_IU] ** 2, y[_IL] ** 2),
             casadi.fmin(gap, casadi.fmin(delta_u, delta_l))))

@@ -23,16 +23,13 @@ from types import MappingProxyType
 import casadi
 import numpy as np
 
-from emseat_sym.backends.casadi_bridge import to_casadi
 from emseat_sym.backends.closed_loop import (MAPACCUM_BASE, PARAM_NAMES, STATE_NAMES,
-                                             ClosedLoop, gap_values, initial_state,
+                                             ClosedLoop, casadi_gaps, gap_values, initial_state,
                                              output_row, param_vector)
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.progress import finite_or_none
 from emseat_sym.study.road import road_from_params
-from emseat_sym.symbolic.model import gaps
-from emseat_sym.symbolic.symbols import SYM
 from emseat_sym.toolchain.codegen import ArrayCall, build_function
 
 __all__ = ["BATCH_OUTPUTS", "BATCH_RMS_SIGNALS", "BATCH_M_S_RANGE", "BATCH_CHUNK",
@@ -113,10 +110,8 @@ def summary_function(cl: ClosedLoop, n_steps: int) -> casadi.Function:
     x, sums, gap, p = xa[:ns], xa[ns:ns + n_sums], xa[ns + n_sums], xa[ns + n_sums + 1:]
     x_next, y = cl.step(x, casadi.vertcat(z_r, 0), p, p)
     state = dict(zip(STATE_NAMES, casadi.vertsplit(x)))
-    g = gaps()
-    where = {SYM["x1"]: state["z_s"], SYM["z_c"]: state["z_c"],
-             SYM["z0"]: _param(p, "z0"), SYM["gap_total"]: _param(p, "gap_total")}
-    delta_u, delta_l = (to_casadi(g[m], where) for m in ("upper", "lower"))
+    delta_u, delta_l = casadi_gaps(state["z_s"], state["z_c"], _param(p, "z0"),
+                                   _param(p, "gap_total"))
     squares = [y[output_row(signal)] ** 2 for signal in BATCH_RMS_SIGNALS.values()]
     xa_next = casadi.vertcat(x_next, sums + casadi.vertcat(*squares),
                              casadi.fmin(gap, casadi.fmin(delta_u, delta_l)), p)

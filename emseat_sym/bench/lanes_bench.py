@@ -20,7 +20,7 @@ Every timing is the median of ``repeat`` calls, with the minimum and the maximum
 time, and the CPU time the process spent: on a shared machine wall time includes waiting
 for a core, CPU time does not, so ``runs_per_cpu_s × threads`` is what the idle cores
 would give. All batches run the same scenarios: the bench's run of the registry, no seat disturbance,
-occupants drawn from :data:`~emseat_sym.bench.runner.BATCH_M_S_RANGE`, the controller
+occupants drawn from :data:`~emseat_sym.bench.batch.BATCH_M_S_RANGE`, the controller
 knowing the mass, the study's road with seeds ``seed … seed + roads − 1`` in turn.
 """
 
@@ -74,7 +74,7 @@ def step_operations(cl: ClosedLoop) -> dict:
     bookkeeping = {"OP_INPUT", "OP_OUTPUT", "OP_CONST"}
     with tempfile.TemporaryDirectory() as tmp:
         text = generate_c(fn, f"{cl.name}_step_count", tmp).c_path.read_text()
-    body = text[text.index(f"static int casadi_f0"):]
+    body = text[text.index("static int casadi_f0"):]
     return {
         "n_instructions": fn.n_instructions(),
         "arithmetic": sum(v for k, v in ops.items() if k not in bookkeeping),
@@ -138,7 +138,7 @@ def latency_floor(cl: ClosedLoop, n_steps: int, latencies=None) -> dict:
 
 def scenarios(params: Params, runs: int, roads: int = 8):
     """``(p[runs×12], zr[runs×N])`` of the bench's batch (see the module)."""
-    from emseat_sym.bench.runner import BATCH_M_S_RANGE
+    from emseat_sym.bench.batch import BATCH_M_S_RANGE
     from emseat_sym.study.road import road_from_params
 
     rng = np.random.default_rng(params.road.seed)
@@ -187,7 +187,7 @@ def time_single(cl: ClosedLoop, params: Params, repeat: int = 7) -> dict:
 def time_threaded_map(cl: ClosedLoop, params: Params, runs: int = 256, repeat: int = 5,
                       threads: int | None = None) -> dict:
     """Today's batch: ``summary_function`` mapped over ``runs`` with threads (compute only)."""
-    from emseat_sym.bench.runner import summary_function
+    from emseat_sym.bench.batch import summary_function
     from emseat_sym.toolchain.codegen import ArrayCall, build_function
 
     threads = _threads() if threads is None else int(threads)
