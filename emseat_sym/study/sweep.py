@@ -1,0 +1,464 @@
+"""Parameter sweeps: every controller over a grid of plants, roads and seeds.
+
+A sweep runs each law of :data:`emseat_sym.runs.RUNS` (clean and disturbed, as the study
+does) on every grid point × road seed and keeps the measures of each run. A grid axis
+changes the plant — the compiled closed loop takes the plant's parameter vector ``p``
+and the controller's ``pc`` as inputs — so the controllers stay designed for the nominal
+parameters (a robustness study) unless ``retune`` designs them for each point, in which
+case a cell equals the single study of that point. Control parameters (ζ, ωn, ...) only
+enter the design, so an axis over one needs ``retune``; each distinct design is derived
+(cached on disk) and compiled (cached by content) once per worker process.
+
+Scenarios are cut into chunks; a chunk is evaluated in one worker, which builds its
+simulator once and returns the measures only (and the traces only if asked). Chunks run
+in this process, in a pool of local worker processes, or as tasks on a Dask cluster
+(``dask="local:N"`` starts one here, or a scheduler address); the numbers do not depend
+on where a chunk ran.
+
+Examples
+--------
+>>> ds = sweep(grid={"m_s": "70,90"}, seeds=1, laws=[REFERENCE_RUN],
+...            progress=False, workers=1)                      # doctest: +SKIP
+>>> ds["acc_wk_rms"].dims                                      # doctest: +SKIP
+('m_s', 'seed', 'law', 'case')
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass
+from typing import Any, Callable, Iterable, Sequence
+
+import numpy as np
+
+from emseat_sym.backends.closed_loop import initial_state, output_row, param_vector
+from emseat_sym.errors import ContactError, ParameterError
+from emseat_sym.evaluation.metrics import measure_run
+from emseat_sym.params import Params
+from emseat_sym.runs import CASES, REFERENCE_RUN, RUNS
+from emseat_sym.study.road import road_from_params
+from emseat_sym.study.simulate import (build_simulator, check_contact, check_measurable,
+                                       disturbance_signal)
+from emseat_sym.study.sweep_grid import SweepPlan, sweep_plan
+from emseat_sym.study.sweep_results import (PartStore, build_dataset, check_out_dir,
+                                            measure_names, provenance, sweep_key,
+                                            write_sweep_files)
+
+__all__ = [
+    "DEFAULT_CHUNK",
+    "TRACE_SIGNALS",
+    "ChunkTask",
+    "evaluate_chunk",
+    "dask_client",
+    "sweep",
+]
+
+DEFAULT_CHUNK = 8
+"""Scenarios per chunk (a scenario is one grid point and seed: laws × cases runs)."""
+
+TRACE_SIGNALS = ("z_s", "z_c", "acc", "i_upper", "i_lower")
+"""Signals kept per run with ``traces=True``."""
+
+_TRACE_LIMIT_BYTES = 2 * 1024 ** 3
+_SIMULATORS: dict = {}          # per process: design key -> Simulator
+_SIMULATOR_LIMIT = 8
+
+
+@dataclass(frozen=True)
+class ChunkTask:
+    """One chunk of scenarios, self-contained so that it can be shipped to a worker.
+
+    Attributes
+    ----------
+    index : int
+    scenarios : tuple of (Params, int)
+        Plant parameters of the grid point and road seed, per scenario.
+    nominal : Params
+        The design point without ``retune``.
+    laws : tuple of str
+        The laws kept; ``simulated`` adds the reference run first.
+    simulated : tuple of str
+    cases : tuple of str
+    retune : bool
+    traces : tuple of str
+        Signals to return in full (empty: measures only).
+    engine : str
+    """
+
+    index: int
+    scenarios: tuple
+    nominal: Params
+    laws: tuple
+    simulated: tuple
+    cases: tuple
+    retune: bool
+    traces: tuple = ()
+    engine: str = "c"
+
+
+def _simulator(design: Params, laws: tuple, engine: str):
+    """This process's simulator for the design of ``design`` (built once, then reused)."""
+    key = (json.dumps(design.to_dict()["control"], sort_keys=True), design.sim.dt,
+           design.n_steps, tuple(laws), engine)
+    sim = _SIMULATORS.get(key)
+    if sim is None:
+        while len(_SIMULATORS) >= _SIMULATOR_LIMIT:
+            _SIMULATORS.pop(next(iter(_SIMULATORS)))
+        sim = build_simulator(design, runs=laws, engine=engine)
+        _SIMULATORS[key] = sim
+    return sim
+
+
+_ROWS = {name: output_row(name) for name in ("z_s", "z_c", "acc", "i_upper", "i_lower")}
+
+
+def _scenario(task: ChunkTask, point: Params, seed: int, values: np.ndarray,
+              contact_t: np.ndarray, traces: dict) -> None:
+    """Run every law and case of one scenario into ``values[law, case, measure]``."""
+    sim = _simulator(point if task.retune else task.nominal, task.simulated, task.engine)
+    p = param_vector(point)
+    pc = p if task.retune else param_vector(task.nominal)
+    pt = point.with_overrides({"seed": int(seed)})
+    road = road_from_params(pt)
+    n, dt = pt.n_steps, pt.sim.dt
+    t = np.arange(n) * dt
+    ratio = float(pt.control.ratio)
+    kept = {law: j for j, law in enumerate(task.laws)}
+    for c, case in enumerate(task.cases):
+        d = disturbance_signal(pt, road.t) if CASES[case].disturbed else np.zeros(n)
+        W = np.vstack([road.zr, d])
+        ref: float | None = None
+        ref_lost = False
+        for law in task.simulated:
+            _, Y = sim.runs[law](initial_state(), W, p, pc)
+            Y = np.array(Y)
+            j = kept.get(law)
+            if j is not None:
+                for sig in task.traces:
+                    traces[sig][j, c] = Y[_ROWS[sig]]
+            try:
+                check_contact(t, Y, pt)
+            except ContactError as exc:
+                if law == REFERENCE_RUN:
+                    ref_lost = True
+                if j is not None:
+                    contact_t[j, c] = exc.t
+                continue
+            zs, zc = Y[_ROWS["z_s"]], Y[_ROWS["z_c"]]
+            m = measure_run(Y[_ROWS["acc"]], zs, ratio * zc, Y[_ROWS["i_upper"]],
+                            Y[_ROWS["i_lower"]], dt, pt.magnet.V_bat,
+                            acc_rms_reference=ref)
+            if law == REFERENCE_RUN:
+                ref = m.acc_rms
+            if j is not None:
+                row = [*m.to_dict().values(), float(np.max(np.abs(zs - zc)))]
+                if ref_lost:
+                    row[1] = math.nan        # no reference, no reduction
+                values[j, c] = row
+
+
+def evaluate_chunk(task: ChunkTask) -> dict:
+    """The measures (and traces, if asked) of one chunk: the work of one task.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        ``values`` (scenario, law, case, measure), ``contact_t`` (scenario, law, case;
+        NaN without contact), ``trace_<signal>`` (scenario, law, case, step) if asked,
+        and ``seconds`` (wall time of the chunk).
+    """
+    t0 = time.perf_counter()
+    n_s, n_l, n_c = len(task.scenarios), len(task.laws), len(task.cases)
+    values = np.full((n_s, n_l, n_c, len(measure_names())), np.nan)
+    contact_t = np.full((n_s, n_l, n_c), np.nan)
+    n_steps = task.nominal.n_steps
+    traces = {sig: np.full((n_s, n_l, n_c, n_steps), np.nan) for sig in task.traces}
+    for k, (point, seed) in enumerate(task.scenarios):
+        _scenario(task, point, seed, values[k], contact_t[k],
+                  {sig: arr[k] for sig, arr in traces.items()})
+    engines = {_simulator(point if task.retune else task.nominal, task.simulated,
+                          task.engine).engine for point, _ in task.scenarios}
+    out = {"values": values, "contact_t": contact_t,
+           "seconds": np.array(time.perf_counter() - t0),
+           "engine": np.array("c" if engines <= {"c"} else "casadi_vm")}
+    out.update({f"trace_{sig}": arr for sig, arr in traces.items()})
+    return out
+
+
+# --------------------------------------------------------------------------- executors
+def _cores() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def _drive_local(tasks: list, workers: int, done: Callable) -> None:
+    if workers == 1 or len(tasks) <= 1:
+        for task in tasks:
+            done(task, evaluate_chunk(task))
+        return
+    import multiprocessing
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
+    try:
+        pending, queue = {}, iter(tasks)
+        for task in queue:        # at most two chunks per worker in flight
+            pending[pool.submit(evaluate_chunk, task)] = task
+            if len(pending) >= 2 * workers:
+                break
+        while pending:
+            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                done(pending.pop(fut), fut.result())
+                nxt = next(queue, None)
+                if nxt is not None:
+                    pending[pool.submit(evaluate_chunk, nxt)] = nxt
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+
+
+def dask_client(dask: Any, timeout: float = 10.0):
+    """A Dask client and whether it owns its cluster, from ``local:N``, an address or
+    an existing ``distributed.Client``.
+
+    Raises
+    ------
+    ParameterError
+        On a malformed spec or a scheduler that does not answer within ``timeout`` s.
+    """
+    try:
+        import distributed
+    except ImportError:
+        raise ParameterError("--dask needs the 'distributed' package; pip install "
+                             "'dask[distributed]'") from None
+    if isinstance(dask, distributed.Client):
+        return dask, False
+    spec = str(dask).strip()
+    if spec.startswith("local:"):
+        try:
+            n = int(spec[6:])
+        except ValueError:
+            n = 0
+        if not 1 <= n <= 256:
+            raise ParameterError(f"--dask {spec!r}: local:N needs N workers, 1 .. 256")
+        import logging
+        cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1,
+                                           processes=True, dashboard_address=None,
+                                           silence_logs=logging.ERROR)
+        return distributed.Client(cluster), True
+    if not spec or " " in spec:
+        raise ParameterError(f"--dask {spec!r} is neither local:N nor a scheduler address")
+    try:
+        return distributed.Client(spec, timeout=f"{float(timeout)}s"), True
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ParameterError(f"Dask scheduler {spec!r} is unreachable within "
+                             f"{float(timeout):g} s ({type(exc).__name__})") from None
+
+
+def _drive_dask(tasks: list, client, done: Callable) -> None:
+    from distributed import as_completed
+    n_workers = max(1, len(client.scheduler_info().get("workers", {})))
+    queue = iter(tasks)
+    pending: dict = {}          # future key -> (future, task)
+    stream = as_completed()
+
+    def submit(task) -> None:
+        fut = client.submit(evaluate_chunk, task, pure=False)
+        pending[fut.key] = (fut, task)
+        stream.add(fut)
+
+    for task in itertools.islice(queue, 2 * n_workers):   # bounded: two per worker
+        submit(task)
+    try:
+        for fut in stream:
+            _, task = pending.pop(fut.key)
+            done(task, fut.result())
+            fut.release()
+            nxt = next(queue, None)
+            if nxt is not None:
+                submit(nxt)
+    except BaseException:
+        client.cancel([f for f, _ in pending.values()])
+        raise
+
+
+# --------------------------------------------------------------------------- the sweep
+def _check_count(name: str, value, default: int, hi: int) -> int:
+    if value is None:
+        return default
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) \
+            or not 1 <= int(value) <= hi:
+        raise ParameterError(f"{name} = {value!r} is not allowed; a whole number 1 .. {hi}")
+    return int(value)
+
+
+def _trace_signals(traces) -> tuple[str, ...]:
+    if not traces:
+        return ()
+    if traces is True:
+        return TRACE_SIGNALS
+    names = tuple(s.strip() for s in traces.split(",")) if isinstance(traces, str) \
+        else tuple(traces)
+    for s in names:
+        if s not in TRACE_SIGNALS:
+            raise ParameterError(f"trace signal {s!r} is not allowed; choose from "
+                                 f"{', '.join(TRACE_SIGNALS)}")
+    return names
+
+
+def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, cases=None,
+          retune: bool = False, workers: int | None = None, dask: Any = None,
+          chunk: int | None = None, traces: Any = False, out=None, resume: bool = False,
+          progress: bool = True, plots: bool = True, engine: str = "c",
+          allow_implausible: bool = False, dask_timeout: float = 10.0):
+    """Run every law and case over a grid of parameters and road seeds.
+
+    Parameters
+    ----------
+    params : Params, optional
+        Nominal parameters (the controllers' design point unless ``retune``).
+    grid : mapping of axis to spec or values, or sequence of ``name=spec`` strings
+        See :mod:`emseat_sym.study.sweep_grid`; empty for the nominal point only.
+    seeds : int or sequence of int
+        ``N`` means road seeds 0 .. N-1.
+    laws, cases : sequence of str, optional
+        Registry names (default: all). The reference run is always simulated, since
+        reductions are measured against it, but kept only if asked.
+    retune : bool
+        Design the controllers for each grid point (``pc`` = the point's parameters).
+    workers : int, optional
+        Local worker processes (default: the usable cores; 1 runs in this process).
+    dask : str or distributed.Client, optional
+        ``local:N`` (a LocalCluster of N one-thread processes started here) or a
+        scheduler address; chunks then run as Dask tasks instead of locally.
+    chunk : int, optional
+        Scenarios per task (default :data:`DEFAULT_CHUNK`).
+    traces : bool or sequence of str
+        Keep full traces of :data:`TRACE_SIGNALS` (or the ones named) per run.
+    out : path, optional
+        Folder for ``sweep.nc``, ``sweep.csv`` and the figures; finished chunks are
+        kept in ``out/.sweep-parts/`` until the sweep completes.
+    resume : bool
+        Reuse the chunks a previous, interrupted run of the same sweep kept in ``out``.
+    progress : bool
+        A progress bar with ETA on stderr.
+    plots : bool
+        Save the figures of :mod:`emseat_sym.reporting.sweep_plots` beside the files.
+    engine : {"c", "casadi_vm"}
+    allow_implausible : bool
+        Accept grid points outside the plausible parameter ranges.
+    dask_timeout : float
+        Seconds to wait for a scheduler before giving up.
+
+    Returns
+    -------
+    xarray.Dataset
+        One variable per measure (``units`` attribute), dimensions: the grid axes,
+        ``seed``, ``law``, ``case``; provenance in ``attrs``.
+
+    Raises
+    ------
+    ParameterError
+        On bad input (before anything runs or is written).
+    """
+    plan = sweep_plan(params, grid, seeds, laws, cases, retune, allow_implausible)
+    check_measurable(plan.nominal)
+    workers = _check_count("workers", workers, _cores(), 1024)
+    chunk = _check_count("chunk", chunk, DEFAULT_CHUNK, 10 ** 6)
+    signals = _trace_signals(traces)
+    if engine not in ("c", "casadi_vm"):
+        raise ParameterError(f"engine = {engine!r} is not allowed; choose one of c, casadi_vm")
+    kept_runs = plan.n_scenarios * len(plan.laws) * len(plan.cases)
+    need = kept_runs * len(signals) * plan.nominal.n_steps * 8
+    if need > _TRACE_LIMIT_BYTES:
+        raise ParameterError(f"traces of {kept_runs} runs need {need / 1e9:.1f} GB; allowed "
+                             f"at most {_TRACE_LIMIT_BYTES / 1e9:.1f} GB (fewer runs, "
+                             f"fewer signals or no traces)")
+    out_dir = check_out_dir(out) if out is not None else None
+    if resume and out_dir is None:
+        raise ParameterError("--resume needs --out: the kept chunks live in that folder")
+    client, owned = dask_client(dask, dask_timeout) if dask is not None else (None, False)
+    try:
+        return _execute(plan, workers, client, chunk, signals, out_dir, resume, progress,
+                        plots, engine)
+    finally:
+        if owned:
+            cluster = client.cluster
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
+
+def _execute(plan: SweepPlan, workers, client, chunk, signals, out_dir, resume, progress,
+             plots, engine):
+    from tqdm import tqdm
+    n_s, n_l, n_c = plan.n_scenarios, len(plan.laws), len(plan.cases)
+    n_steps = plan.nominal.n_steps
+    values = np.full((n_s, n_l, n_c, len(measure_names())), np.nan)
+    contact_t = np.full((n_s, n_l, n_c), np.nan)
+    traces = {sig: np.full((n_s, n_l, n_c, n_steps), np.nan) for sig in signals}
+    engines: set = set()
+    per_scenario = len(plan.simulated_laws) * n_c
+    store = PartStore(out_dir, sweep_key(plan, chunk, signals, engine)) if out_dir else None
+    bar = tqdm(total=plan.n_runs, unit="run", file=sys.stderr, disable=not progress,
+               desc="sweep", dynamic_ncols=True, smoothing=0.05)
+
+    def place(index: int, result: dict) -> bool:
+        k0 = index * chunk
+        k1 = min(k0 + chunk, n_s)
+        if result["values"].shape != (k1 - k0,) + values.shape[1:]:
+            return False
+        values[k0:k1] = result["values"]
+        contact_t[k0:k1] = result["contact_t"]
+        for sig in signals:
+            traces[sig][k0:k1] = result[f"trace_{sig}"]
+        engines.add(str(result.get("engine", engine)))
+        bar.update((k1 - k0) * per_scenario)
+        return True
+
+    def done(task: ChunkTask, result: dict) -> None:
+        if store is not None:
+            store.save(task.index, result)
+        place(task.index, result)
+
+    n_chunks = math.ceil(n_s / chunk)
+    finished = set()
+    if store is not None and resume:
+        for index in sorted(store.done()):
+            result = store.load(index) if index < n_chunks else None
+            if result is not None and place(index, result):
+                finished.add(index)
+    tasks = []
+    for index in range(n_chunks):
+        if index in finished:
+            continue
+        ks = range(index * chunk, min((index + 1) * chunk, n_s))
+        tasks.append(ChunkTask(index=index, scenarios=tuple(plan.scenario(k) for k in ks),
+                               nominal=plan.nominal, laws=plan.laws,
+                               simulated=plan.simulated_laws, cases=plan.cases,
+                               retune=plan.retune, traces=signals, engine=engine))
+    try:
+        if client is not None:
+            _drive_dask(tasks, client, done)
+        else:
+            _drive_local(tasks, workers, done)
+    finally:
+        bar.close()
+    used = "c" if engines <= {"c"} else "casadi_vm"
+    ds = build_dataset(plan, values, contact_t, provenance(plan, used), traces,
+                       plan.nominal.sim.dt)
+    if out_dir is not None:
+        write_sweep_files(ds, out_dir)
+        if plots:
+            from emseat_sym.reporting.sweep_plots import save_sweep_figures
+            save_sweep_figures(ds, out_dir)
+        store.clear()
+    return ds

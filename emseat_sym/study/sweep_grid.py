@@ -1,0 +1,343 @@
+"""Sweep grids: axis specs parsed and checked, and the plan of scenarios they span.
+
+A grid maps parameter names (the fields of :class:`~emseat_sym.params.Params`) to the
+values a sweep visits. An axis is written as text the way the command line takes it:
+
+* ``m_s=55:120:14`` — 14 values from 55 to 120 inclusive (start:stop:count);
+* ``speed_kmh=30,60,90`` — listed values;
+* ``road_class=A,B,C,D,E`` — listed choices of a text parameter;
+
+or as a sequence of values in Python or a TOML ``[grid]`` table. Every value and every
+grid point is checked before anything runs, and a bad one raises
+:class:`~emseat_sym.errors.ParameterError` in one line.
+
+Examples
+--------
+>>> parse_axis("m_s=55:65:3")
+('m_s', (55.0, 60.0, 65.0))
+>>> parse_axis("road_class=A,C")
+('road_class', ('A', 'C'))
+>>> plan = sweep_plan(Params(), {"m_s": "70,90"}, seeds=2)
+>>> plan.shape, plan.n_scenarios, plan.n_runs
+((2, 2), 4, 32)
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from emseat_sym.errors import ParameterError
+from emseat_sym.params import Params, field_info, parse_assignment
+from emseat_sym.runs import CASES, REFERENCE_RUN, RUNS, get_run
+
+__all__ = [
+    "REFUSED_AXES",
+    "allowed_axes",
+    "parse_axis",
+    "axis_values",
+    "parse_seeds",
+    "parse_names",
+    "load_sweep_toml",
+    "SweepPlan",
+    "sweep_plan",
+]
+
+REFUSED_AXES: Mapping[str, str] = {
+    "dt": "it changes the compiled step",
+    "t_end": "it changes the compiled run length",
+    "seed": "road seeds are their own dimension; use seeds=N (--seeds N)",
+}
+"""Parameters a grid may not sweep, and why."""
+
+_MAX_VALUES = 100_000
+
+
+def allowed_axes() -> tuple[str, ...]:
+    """Every parameter name a grid axis may take, in declaration order."""
+    return tuple(fi.name for fi in Params.describe() if fi.name not in REFUSED_AXES)
+
+
+def _check_axis_name(name: str) -> str:
+    name = str(name).strip()
+    base = name.split(".", 1)[-1]
+    if base in REFUSED_AXES:
+        raise ParameterError(f"grid axis {base!r} is not allowed: {REFUSED_AXES[base]}")
+    try:
+        fi = field_info(name)
+    except ParameterError:
+        raise ParameterError(f"unknown grid axis {name!r}; allowed: "
+                             f"{', '.join(allowed_axes())}") from None
+    return fi.name
+
+
+def _is_text(name: str) -> bool:
+    return isinstance(field_info(name).default, str)
+
+
+def _typed(name: str, raw: Any) -> Any:
+    if isinstance(raw, str):
+        return parse_assignment(f"{name}={raw.strip()}")[1]
+    if isinstance(raw, (bool, np.bool_)):
+        raise ParameterError(f"grid axis {name}: {raw!r} is not a number")
+    if isinstance(raw, (np.integer, np.floating)):
+        raw = raw.item()
+    return raw
+
+
+def _range_values(name: str, text: str) -> tuple[float, ...]:
+    parts = [s.strip() for s in text.split(":")]
+    if len(parts) != 3 or not all(parts):
+        raise ParameterError(f"grid axis {name} = {text!r} must be start:stop:count")
+    start, stop = (float(_typed(name, s)) for s in parts[:2])
+    try:
+        count = int(parts[2])
+    except ValueError:
+        raise ParameterError(f"grid axis {name}: count {parts[2]!r} is not a whole "
+                             f"number; allowed 1 .. {_MAX_VALUES}") from None
+    if not 1 <= count <= _MAX_VALUES:
+        raise ParameterError(f"grid axis {name}: count {count} is out of range; "
+                             f"allowed 1 .. {_MAX_VALUES}")
+    if stop < start:
+        raise ParameterError(f"grid axis {name} = {text!r} is a reversed range; "
+                             f"allowed start <= stop")
+    if count == 1 and stop != start:
+        raise ParameterError(f"grid axis {name} = {text!r}: one value cannot span "
+                             f"{start:g}..{stop:g}; allowed count >= 2")
+    if count > 1 and stop == start:
+        raise ParameterError(f"grid axis {name} = {text!r} is an empty range; allowed "
+                             f"start < stop (or a single value)")
+    return tuple(float(v) for v in np.linspace(start, stop, count))
+
+
+def axis_values(name: str, spec: Any) -> tuple[str, tuple]:
+    """The checked name and values of one axis from text or a sequence.
+
+    Raises
+    ------
+    ParameterError
+        On an unknown or refused name, an empty, reversed or duplicated set of values,
+        a bad count or a value the parameter does not allow.
+    """
+    name = _check_axis_name(name)
+    if isinstance(spec, str):
+        text = spec.strip()
+        if not text:
+            raise ParameterError(f"grid axis {name} has no values")
+        if ":" in text and not _is_text(name):
+            values = _range_values(name, text)
+        else:
+            values = tuple(_typed(name, s) for s in text.split(",") if s.strip())
+    elif isinstance(spec, (int, float)) and not isinstance(spec, bool):
+        values = (spec,)
+    else:
+        try:
+            values = tuple(_typed(name, v) for v in spec)
+        except TypeError:
+            raise ParameterError(f"grid axis {name} = {spec!r} is neither text nor a "
+                                 f"sequence of values") from None
+    if not values:
+        raise ParameterError(f"grid axis {name} has no values")
+    if len(values) > _MAX_VALUES:
+        raise ParameterError(f"grid axis {name} has {len(values)} values; allowed at "
+                             f"most {_MAX_VALUES}")
+    if len(set(values)) != len(values):
+        raise ParameterError(f"grid axis {name} repeats a value: {values!r}")
+    nominal = Params()
+    for v in values:
+        try:
+            nominal.with_overrides({name: v})
+        except ParameterError as exc:
+            raise ParameterError(f"grid axis {name}: {exc}") from None
+    if not _is_text(name):
+        values = tuple(float(v) for v in values)
+    return name, values
+
+
+def parse_axis(text: str) -> tuple[str, tuple]:
+    """Split ``name=spec`` (the CLI's ``--grid``) into the checked name and values."""
+    if "=" not in str(text):
+        raise ParameterError(f"--grid {text!r} must have the form name=start:stop:count "
+                             f"or name=v1,v2,...")
+    name, spec = str(text).split("=", 1)
+    return axis_values(name, spec)
+
+
+def parse_seeds(seeds: Any) -> tuple[int, ...]:
+    """``N`` (seeds 0..N-1) or a sequence of distinct non-negative whole seeds."""
+    if isinstance(seeds, bool):
+        raise ParameterError(f"seeds = {seeds!r} is not allowed; give a count or a list")
+    if isinstance(seeds, (int, np.integer)):
+        if not 1 <= int(seeds) <= _MAX_VALUES:
+            raise ParameterError(f"seeds = {int(seeds)} is out of range; allowed "
+                                 f"1 .. {_MAX_VALUES}")
+        return tuple(range(int(seeds)))
+    try:
+        out = tuple(int(parse_assignment(f"seed={s}")[1]) if isinstance(s, str)
+                    else int(s) for s in seeds)
+    except (TypeError, ValueError):
+        raise ParameterError(f"seeds = {seeds!r} must be a count or whole numbers") from None
+    if not out or min(out) < 0 or len(set(out)) != len(out):
+        raise ParameterError(f"seeds = {seeds!r} must be distinct whole numbers >= 0, "
+                             f"at least one")
+    return out
+
+
+def parse_names(given: Any, registry: Mapping, what: str) -> tuple[str, ...]:
+    """Names of ``registry`` (runs or cases) from a list or comma text; all if None."""
+    if given is None:
+        return tuple(registry)
+    if isinstance(given, str):
+        given = [s.strip() for s in given.split(",") if s.strip()]
+    given = tuple(given)
+    if not given or len(set(given)) != len(given):
+        raise ParameterError(f"{what} = {given!r} must name distinct entries of "
+                             f"{', '.join(registry)}")
+    for name in given:
+        if name not in registry:
+            if registry is RUNS:
+                get_run(name)
+            raise ParameterError(f"{what[:-1]} = {name!r} is not allowed; choose one "
+                                 f"of {', '.join(registry)}")
+    return tuple(n for n in registry if n in given)   # registry order
+
+
+def load_sweep_toml(path) -> dict:
+    """A sweep from TOML: ``[grid]`` axis = "spec" or [values]; ``seeds``, ``laws``,
+    ``cases``, ``retune`` at the top level; ``[params]`` overrides of the nominal values.
+
+    Returns a dict with the keys present (``grid`` always).
+    """
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python < 3.11
+        import tomli as tomllib
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ParameterError(f"sweep file {str(path)!r} does not exist") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ParameterError(f"sweep file {str(path)!r} is not valid TOML: {exc}") from None
+    allowed = ("grid", "seeds", "laws", "cases", "retune", "params")
+    unknown = sorted(set(data) - set(allowed))
+    if unknown:
+        raise ParameterError(f"sweep file {str(path)!r}: unknown key {unknown[0]!r}; "
+                             f"allowed: {', '.join(allowed)}")
+    grid = data.get("grid", {})
+    if not isinstance(grid, Mapping):
+        raise ParameterError(f"sweep file {str(path)!r}: [grid] must be a table")
+    out = dict(data)
+    out["grid"] = dict(axis_values(k, v) for k, v in grid.items())
+    return out
+
+
+@dataclass(frozen=True)
+class SweepPlan:
+    """The checked scenarios of a sweep.
+
+    Attributes
+    ----------
+    nominal : Params
+        The design point: the controllers' parameters unless ``retune``.
+    axes : dict of str to tuple
+        Grid axis → values, in the given order.
+    seeds : tuple of int
+    laws, cases : tuple of str
+        Registry names, in registry order.
+    retune : bool
+    points : tuple of Params
+        One per grid point, C order over ``axes``.
+    """
+
+    nominal: Params
+    axes: Mapping[str, tuple]
+    seeds: tuple
+    laws: tuple
+    cases: tuple
+    retune: bool
+    points: tuple
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Lengths of the axes, then of the seeds."""
+        return tuple(len(v) for v in self.axes.values()) + (len(self.seeds),)
+
+    @property
+    def n_scenarios(self) -> int:
+        """Grid points × seeds."""
+        return len(self.points) * len(self.seeds)
+
+    @property
+    def simulated_laws(self) -> tuple[str, ...]:
+        """The laws run per scenario: the reference first (reductions need it)."""
+        return (REFERENCE_RUN,) + tuple(n for n in self.laws if n != REFERENCE_RUN)
+
+    @property
+    def n_runs(self) -> int:
+        """Simulated runs: scenarios × simulated laws × cases."""
+        return self.n_scenarios * len(self.simulated_laws) * len(self.cases)
+
+    def scenario(self, k: int) -> tuple[Params, int]:
+        """The plant parameters and road seed of flat scenario ``k``."""
+        point, s = divmod(int(k), len(self.seeds))
+        return self.points[point], self.seeds[s]
+
+
+def sweep_plan(params: Params | None, grid: Mapping[str, Any] | Sequence[str] | None,
+               seeds: Any = 1, laws=None, cases=None, retune: bool = False,
+               allow_implausible: bool = False) -> SweepPlan:
+    """Check a sweep and build its grid points.
+
+    Parameters
+    ----------
+    params : Params, optional
+        Nominal parameters (default: the paper's).
+    grid : mapping of axis to spec, or sequence of ``name=spec`` strings
+    seeds : int or sequence of int
+    laws, cases : sequence of str or comma text, optional
+        Default: every run / case of the registry.
+    retune : bool
+        Design the controllers for each grid point; required for an axis over a
+        control parameter (ζ, ωn, ...), which only the design uses.
+    allow_implausible : bool
+        Accept grid points outside :data:`emseat_sym.params.PLAUSIBLE`.
+    """
+    nominal = Params() if params is None else params
+    if not isinstance(nominal, Params):
+        raise ParameterError(f"params = {type(nominal).__name__} is not allowed; pass a Params")
+    if grid is None:
+        grid = {}
+    if isinstance(grid, Mapping):
+        pairs = [axis_values(k, v) for k, v in grid.items()]
+    else:
+        pairs = [parse_axis(t) for t in grid]
+    axes = dict(pairs)
+    if len(axes) != len(pairs):
+        raise ParameterError(f"grid names an axis twice: {[n for n, _ in pairs]}")
+    for name in axes:
+        if field_info(name).group == "control" and not retune:
+            raise ParameterError(f"grid axis {name!r} is a design parameter of the "
+                                 f"controllers; sweep it with retune (--retune)")
+    points = []
+    for combo in itertools.product(*axes.values()):
+        values = dict(zip(axes, combo))
+        try:
+            point = nominal.with_overrides(values)
+            point.check_plausible(allow=allow_implausible)
+        except ParameterError as exc:
+            where = ", ".join(f"{k}={v}" for k, v in values.items())
+            raise ParameterError(f"grid point {where}: {exc}") from None
+        points.append(point)
+    plan = SweepPlan(nominal=nominal, axes=axes, seeds=parse_seeds(seeds),
+                     laws=parse_names(laws, RUNS, "laws"),
+                     cases=parse_names(cases, CASES, "cases"), retune=bool(retune),
+                     points=tuple(points))
+    if plan.n_runs > 10 ** 8 or not math.isfinite(plan.n_runs):
+        raise ParameterError(f"the sweep has {plan.n_runs} runs; allowed at most 1e8")
+    return plan

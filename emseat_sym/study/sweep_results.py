@@ -1,0 +1,233 @@
+"""Sweep results: the xarray Dataset, its provenance, its files and the resume parts.
+
+A sweep's numbers form one array per measure with a dimension per grid axis, then
+``seed``, ``law`` and ``case``. They are written as NetCDF (``sweep.nc``, h5netcdf) and
+as a flat CSV (``sweep.csv``, one row per run), each atomically. While a sweep runs,
+every finished chunk of scenarios is kept in ``<out>/.sweep-parts/<key>/`` so that a
+re-run with ``resume`` skips it; the key hashes everything the numbers depend on.
+
+Examples
+--------
+>>> MEASURE_UNITS["acc_wk_rms"]
+'m/s^2'
+>>> measure_names()[:3]
+('acc_rms', 'acc_reduction_pct', 'acc_wk_rms')
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import io
+import json
+import shutil
+import sys
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+
+import emseat_sym
+from emseat_sym._atomic import atomic_write_bytes
+from emseat_sym.cache import package_source_hash
+from emseat_sym.errors import ParameterError
+from emseat_sym.evaluation.metrics import RunMeasures
+from emseat_sym.params import field_info
+
+__all__ = [
+    "MEASURE_UNITS",
+    "MEASURE_DOCS",
+    "measure_names",
+    "SWEEP_NC",
+    "SWEEP_CSV",
+    "PARTS_DIR",
+    "provenance",
+    "sweep_key",
+    "build_dataset",
+    "write_sweep_files",
+    "PartStore",
+]
+
+MEASURE_UNITS: Mapping[str, str] = {
+    "acc_rms": "m/s^2", "acc_reduction_pct": "%", "acc_wk_rms": "m/s^2",
+    "vdv": "m/s^1.75", "err_mean": "m", "err_var": "m^2", "i_upper_max": "A",
+    "i_lower_max": "A", "energy_J_per_h": "J", "mtvv": "m/s^2", "crest_factor": "1",
+    "stroke_max": "m", "contact": "1", "contact_t": "s",
+}
+"""Unit of every variable of a sweep Dataset (SI, ASCII for NetCDF readers)."""
+
+MEASURE_DOCS: Mapping[str, str] = {
+    "acc_rms": "RMS seat acceleration",
+    "acc_reduction_pct": "reduction of acc_rms against the reference run",
+    "acc_wk_rms": "ISO 2631-1 Wk-weighted RMS seat acceleration a_w",
+    "vdv": "Wk-weighted vibration dose value",
+    "err_mean": "mean tracking error z_s - y_d",
+    "err_var": "variance of the tracking error",
+    "i_upper_max": "largest upper-magnet current",
+    "i_lower_max": "largest lower-magnet current",
+    "energy_J_per_h": "energy per hour (the paper's estimate)",
+    "mtvv": "maximum transient vibration value (Wk, 1 s)",
+    "crest_factor": "crest factor of the Wk-weighted acceleration",
+    "stroke_max": "largest armature stroke |z_s - z_c| (Eq. 9)",
+    "contact": "1 if the armature reached a magnet (the run's measures are NaN)",
+    "contact_t": "time of the first contact (NaN without contact)",
+}
+"""Long name of every variable of a sweep Dataset."""
+
+SWEEP_NC = "sweep.nc"
+SWEEP_CSV = "sweep.csv"
+PARTS_DIR = ".sweep-parts"
+
+
+def measure_names() -> tuple[str, ...]:
+    """The per-run values a sweep keeps: every RunMeasures field, then the stroke."""
+    return tuple(f.name for f in dataclasses.fields(RunMeasures)) + ("stroke_max",)
+
+
+def _versions() -> dict:
+    import importlib.metadata as md
+    out = {"python": sys.version.split()[0]}
+    for dist in ("sympy", "casadi", "control", "numpy", "scipy", "xarray",
+                 "h5netcdf", "dask", "distributed"):
+        try:
+            out[dist] = md.version(dist)
+        except md.PackageNotFoundError:
+            out[dist] = "not installed"
+    return out
+
+
+def provenance(plan, engine: str) -> dict:
+    """The Dataset's attributes: versions, hashes, conventions, nominal parameters."""
+    nominal = plan.nominal
+    return {
+        "title": "emseat_sym parameter sweep",
+        "package_version": emseat_sym.__version__,
+        "source_sha256": package_source_hash(),
+        "tool_versions": json.dumps(_versions(), sort_keys=True),
+        "noise_convention": nominal.road.noise_convention,
+        "disturbance_direction": "positive = downward on the seat",
+        "nominal_params": json.dumps(nominal.to_dict(), sort_keys=True),
+        "retune": int(plan.retune),
+        "controllers": ("designed for each grid point" if plan.retune else
+                        "designed for the nominal parameters"),
+        "axes": json.dumps(list(plan.axes)),
+        "engine": engine,
+        "reference_law": plan.simulated_laws[0],
+        "n_runs": int(plan.n_scenarios * len(plan.laws) * len(plan.cases)),
+    }
+
+
+def sweep_key(plan, chunk: int, traces: bool, engine: str) -> str:
+    """Hash of everything a sweep's numbers and chunking depend on."""
+    blob = json.dumps({
+        "nominal": plan.nominal.to_dict(), "axes": {k: list(v) for k, v in plan.axes.items()},
+        "seeds": list(plan.seeds), "laws": list(plan.laws), "cases": list(plan.cases),
+        "retune": plan.retune, "chunk": int(chunk), "traces": bool(traces),
+        "engine": engine, "source": package_source_hash(),
+    }, sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+
+def build_dataset(plan, values: np.ndarray, contact_t: np.ndarray, attrs: Mapping,
+                  traces: Mapping[str, np.ndarray] | None = None, dt: float | None = None):
+    """The xarray Dataset of a finished sweep.
+
+    Parameters
+    ----------
+    plan : SweepPlan
+    values : numpy.ndarray
+        ``(n_scenarios, n_laws, n_cases, n_measures)`` in :func:`measure_names` order.
+    contact_t : numpy.ndarray
+        ``(n_scenarios, n_laws, n_cases)``: first contact time, NaN without contact.
+    attrs : mapping
+        Provenance (:func:`provenance`).
+    traces : mapping of str to ndarray, optional
+        Signal → ``(n_scenarios, n_laws, n_cases, n_steps)``.
+    """
+    import xarray as xr
+    dims = tuple(plan.axes) + ("seed", "law", "case")
+    shape = plan.shape + (len(plan.laws), len(plan.cases))
+    coords = {name: (name, np.asarray(v), {"units": field_info(name).unit,
+                                           "long_name": field_info(name).doc})
+              for name, v in plan.axes.items()}
+    coords["seed"] = ("seed", np.asarray(plan.seeds, dtype=np.int64),
+                      {"long_name": "seed of the road's white noise"})
+    coords["law"] = ("law", np.asarray(plan.laws, dtype=str))
+    coords["case"] = ("case", np.asarray(plan.cases, dtype=str))
+    data = {}
+    for j, name in enumerate(measure_names()):
+        data[name] = (dims, values[..., j].reshape(shape),
+                      {"units": MEASURE_UNITS[name], "long_name": MEASURE_DOCS[name]})
+    data["contact"] = (dims, np.isfinite(contact_t).astype(np.int8).reshape(shape),
+                       {"units": "1", "long_name": MEASURE_DOCS["contact"]})
+    data["contact_t"] = (dims, contact_t.reshape(shape),
+                         {"units": "s", "long_name": MEASURE_DOCS["contact_t"]})
+    for sig, arr in (traces or {}).items():
+        n = arr.shape[-1]
+        data[f"trace_{sig}"] = (dims + ("t",), arr.reshape(shape + (n,)),
+                                {"long_name": f"trace of {sig}"})
+    if traces:
+        coords["t"] = ("t", np.arange(n) * float(dt), {"units": "s"})
+    return xr.Dataset(data, coords=coords, attrs=dict(attrs))
+
+
+def _csv_bytes(ds) -> bytes:
+    flat = ds[[v for v in ds.data_vars if "t" not in ds[v].dims]]
+    frame = flat.to_dataframe().reset_index()
+    return frame.to_csv(index=False, float_format="%.17g").encode("utf-8")
+
+
+def write_sweep_files(ds, out) -> list[Path]:
+    """Write ``sweep.nc`` and ``sweep.csv`` into folder ``out``, each atomically."""
+    out = Path(out)
+    buf = io.BytesIO()        # HDF5 reads back while writing: build it in memory
+    ds.to_netcdf(buf, engine="h5netcdf")
+    nc = atomic_write_bytes(out / SWEEP_NC, buf.getvalue())
+    csv = atomic_write_bytes(out / SWEEP_CSV, _csv_bytes(ds))
+    return [nc, csv]
+
+
+def check_out_dir(out) -> Path:
+    """``out`` as a Path, or ParameterError if it exists and is not a folder."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ParameterError(f"--out {str(out)!r} exists and is not a folder")
+    return out
+
+
+class PartStore:
+    """Finished chunks of one sweep on disk: ``<out>/.sweep-parts/<key>/chunk-NNNNNN.npz``."""
+
+    def __init__(self, out, key: str):
+        self.root = Path(out) / PARTS_DIR / key
+
+    def _path(self, index: int) -> Path:
+        return self.root / f"chunk-{int(index):06d}.npz"
+
+    def done(self) -> set[int]:
+        """Indices of the chunks already kept."""
+        if not self.root.is_dir():
+            return set()
+        return {int(p.stem.split("-")[1]) for p in self.root.glob("chunk-*.npz")}
+
+    def save(self, index: int, result: Mapping[str, np.ndarray]) -> None:
+        """Keep one chunk's arrays (written atomically)."""
+        buf = io.BytesIO()
+        np.savez(buf, **result)
+        atomic_write_bytes(self._path(index), buf.getvalue())
+
+    def load(self, index: int) -> dict | None:
+        """One kept chunk, or None if it is missing or unreadable."""
+        try:
+            with np.load(self._path(index)) as z:
+                return {k: z[k] for k in z.files}
+        except (OSError, ValueError, EOFError):
+            return None
+
+    def clear(self) -> None:
+        """Remove this sweep's parts (and the parts folder if nothing else is left)."""
+        shutil.rmtree(self.root, ignore_errors=True)
+        try:
+            self.root.parent.rmdir()
+        except OSError:
+            pass
