@@ -54,6 +54,7 @@ __all__ = [
     "TRACE_SIGNALS",
     "ChunkTask",
     "evaluate_chunk",
+    "usable_cores",
     "dask_client",
     "sweep",
 ]
@@ -191,7 +192,7 @@ def evaluate_chunk(task: ChunkTask) -> dict:
 
 
 # --------------------------------------------------------------------------- executors
-def _cores() -> int:
+def usable_cores() -> int:
     try:
         return max(1, len(os.sched_getaffinity(0)))
     except (AttributeError, OSError):
@@ -371,7 +372,7 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
     """
     plan = sweep_plan(params, grid, seeds, laws, cases, retune, allow_implausible)
     check_measurable(plan.nominal)
-    workers = _check_count("workers", workers, _cores(), 1024)
+    workers = _check_count("workers", workers, usable_cores(), 1024)
     chunk = _check_count("chunk", chunk, DEFAULT_CHUNK, 10 ** 6)
     signals = _trace_signals(traces)
     if engine not in ("c", "casadi_vm"):

@@ -1,0 +1,109 @@
+"""Throughput of sweeps: local worker processes and a local Dask cluster side by side.
+
+:func:`sweep_benchmark` times one scenario (every law, clean and disturbed) in this
+process, then the same sweep of at least ``n_runs`` runs on the local worker pool and
+on a Dask LocalCluster, and reports
+
+* ``local_efficiency`` = local runs/s × single-run time ÷ cores (1.0 is every core
+  running single runs back to back, nothing lost to scheduling or start-up);
+* ``dask_vs_local`` = Dask runs/s ÷ local runs/s;
+* ``max_abs_diff``, the largest difference between the two sweeps' numbers (0 expected).
+
+The sweep times include starting the worker processes and their simulator builds;
+the Dask cluster's own start-up is reported apart (``dask_startup_s``). On a machine
+that other work shares, the ratios move with its load (``loadavg`` before and after).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+
+import numpy as np
+
+from emseat_sym.params import Params
+
+__all__ = ["sweep_benchmark"]
+
+
+def _loadavg() -> list[float] | None:
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except OSError:
+        return None
+
+
+def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
+                    dask_workers: int = 2, workers: int | None = None, repeat: int = 5,
+                    progress: bool = False, chunk: int | None = None) -> dict:
+    """Measure sweep throughput; see the module notes for the numbers returned.
+
+    Parameters
+    ----------
+    n_runs : int
+        Smallest number of simulated runs per sweep (grid over m_s × 10 seeds).
+    params : Params, optional
+    dask_workers : int
+        Workers of the LocalCluster (0 skips the Dask sweep).
+    workers : int, optional
+        Local worker processes (default: the usable cores).
+    repeat : int
+        Repetitions of the single-scenario timing (the median is used).
+    """
+    import xarray as xr
+
+    from emseat_sym.study.sweep import (ChunkTask, dask_client, evaluate_chunk, sweep,
+                                        usable_cores)
+    from emseat_sym.study.sweep_grid import sweep_plan
+    from emseat_sym.study.sweep_results import measure_names
+    params = Params() if params is None else params
+    cores = usable_cores() if workers is None else int(workers)
+    seeds = 10
+    probe = sweep_plan(params, {}, seeds=1)
+    per_scenario = probe.n_runs
+    count = max(2, math.ceil(n_runs / per_scenario / seeds))
+    grid = {"m_s": f"60:100:{count}"}
+    plan = sweep_plan(params, grid, seeds=seeds)
+    task = ChunkTask(0, (plan.scenario(0),), plan.nominal, plan.laws, plan.simulated_laws,
+                     plan.cases, False)
+    evaluate_chunk(task)                     # build the simulator outside the timing
+    times = []
+    for _ in range(max(1, int(repeat))):
+        t0 = time.perf_counter()
+        evaluate_chunk(task)
+        times.append(time.perf_counter() - t0)
+    single = float(np.median(times)) / per_scenario
+    load0 = _loadavg()
+    t0 = time.perf_counter()
+    local = sweep(params, grid, seeds=seeds, workers=cores, progress=progress,
+                  plots=False, chunk=chunk)
+    local_s = time.perf_counter() - t0
+    out = {
+        "runs": plan.n_runs, "runs_per_scenario": per_scenario, "cores": cores,
+        "single_run_s": single, "local_seconds": local_s,
+        "local_runs_per_s": plan.n_runs / local_s,
+        "local_efficiency": plan.n_runs / local_s * single / cores,
+        "measures": list(measure_names()), "loadavg_before": load0,
+    }
+    if dask_workers:
+        t0 = time.perf_counter()
+        client, _ = dask_client(f"local:{int(dask_workers)}")
+        out["dask_startup_s"] = time.perf_counter() - t0
+        try:
+            t0 = time.perf_counter()
+            remote = sweep(params, grid, seeds=seeds, dask=client, progress=progress,
+                           plots=False, chunk=chunk)
+            dask_s = time.perf_counter() - t0
+        finally:
+            cluster = client.cluster
+            client.close()
+            cluster.close()
+        diff = max(float(np.nanmax(np.abs(local[v].values - remote[v].values), initial=0.0))
+                   for v in measure_names())
+        xr.testing.assert_identical(local.drop_attrs(), remote.drop_attrs())
+        out.update({"dask_workers": int(dask_workers), "dask_seconds": dask_s,
+                    "dask_runs_per_s": plan.n_runs / dask_s,
+                    "dask_vs_local": local_s / dask_s, "max_abs_diff": diff})
+    out["loadavg_after"] = _loadavg()
+    return out

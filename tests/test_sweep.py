@@ -1,0 +1,235 @@
+"""Sweeps: grid checks, numbers equal to the single study, files, resume and Dask."""
+
+import math
+
+import numpy as np
+import pytest
+
+from emseat_sym.errors import ParameterError
+from emseat_sym.params import Params
+from emseat_sym.runs import CASES, REFERENCE_RUN, RUNS
+from emseat_sym.study import sweep as sweep_mod
+from emseat_sym.study.sweep import sweep
+from emseat_sym.study.sweep_grid import allowed_axes, parse_axis, sweep_plan
+from emseat_sym.study.sweep_results import MEASURE_UNITS, PARTS_DIR, measure_names
+
+xr = pytest.importorskip("xarray")
+
+CONTROLLED = [r.name for r in RUNS.values() if r.controlled]
+
+
+# --------------------------------------------------------------------------- grid specs
+def test_axis_specs_parse_ranges_lists_and_choices():
+    name, values = parse_axis("m_s=55:120:14")
+    assert name == "m_s" and len(values) == 14
+    assert values[0] == 55.0 and values[-1] == 120.0
+    assert np.allclose(np.diff(values), 5.0)
+    assert parse_axis("speed_kmh=30,60,90") == ("speed_kmh", (30.0, 60.0, 90.0))
+    assert parse_axis("road_class=A,B,C,D,E")[1] == ("A", "B", "C", "D", "E")
+    assert parse_axis("vehicle.k_s=28000")[1] == (28000.0,)
+
+
+@pytest.mark.parametrize("text, match", [
+    ("mass=1,2", r"unknown grid axis 'mass'; allowed: m_s, m_c"),
+    ("m_s=", "has no values"),
+    ("m_s=120:55:3", "reversed range"),
+    ("m_s=55:55:3", "empty range"),
+    ("m_s=55:120:0", "count 0 is out of range"),
+    ("m_s=55:120:x", "count 'x' is not a whole number"),
+    ("m_s=55:120", "start:stop:count"),
+    ("m_s=60,60", "repeats a value"),
+    ("m_s=-5,60", "out of range"),
+    ("road_class=Z", "choose one of"),
+    ("dt=0.001,0.002", "changes the compiled step"),
+    ("t_end=10,20", "changes the compiled run length"),
+    ("seed=1,2", "use seeds=N"),
+    ("m_s", "must have the form"),
+])
+def test_bad_axis_specs_name_the_problem(text, match):
+    with pytest.raises(ParameterError, match=match) as info:
+        parse_axis(text)
+    assert "\n" not in str(info.value)
+
+
+def test_allowed_axes_are_the_parameters_but_step_run_length_and_seed():
+    allowed = allowed_axes()
+    assert "m_s" in allowed and "road_class" in allowed and "speed_kmh" in allowed
+    assert not {"dt", "t_end", "seed"} & set(allowed)
+
+
+def test_plan_checks_points_seeds_laws_and_design_axes():
+    plan = sweep_plan(Params(), ["m_s=70,90", "road_class=B,C"], seeds=3)
+    assert plan.shape == (2, 2, 3)
+    assert plan.n_runs == 12 * len(RUNS) * len(CASES)
+    point, seed = plan.scenario(7)           # C order: m_s, road_class, seed
+    assert (point.vehicle.m_s, point.road.road_class, seed) == (90.0, "B", 1)
+    with pytest.raises(ParameterError, match="design parameter.*retune"):
+        sweep_plan(Params(), {"zeta": "0.6,0.8"})
+    assert sweep_plan(Params(), {"zeta": "0.6,0.8"}, retune=True).shape == (2, 1)
+    with pytest.raises(ParameterError, match="grid axis z0: z0 = 0.45 m does not fit"):
+        sweep_plan(Params(), {"z0": [0.1, 0.45]})
+    with pytest.raises(ParameterError, match="grid point z0=0.35, gap_total=0.3: z0 = 0.35"):
+        sweep_plan(Params(), {"z0": [0.35], "gap_total": [0.3]})
+    with pytest.raises(ParameterError, match="seeds"):
+        sweep_plan(Params(), {}, seeds=0)
+    with pytest.raises(ParameterError, match="run = 'pid' is not allowed"):
+        sweep_plan(Params(), {}, laws=["pid"])
+    with pytest.raises(ParameterError, match="plausible"):
+        sweep_plan(Params(), {"m_s": [80.0, 1000.0]})
+
+
+def test_bad_sweeps_write_nothing(tmp_path):
+    out = tmp_path / "never"
+    with pytest.raises(ParameterError, match="unreachable within 1 s"):
+        sweep(grid={"m_s": "70,90"}, dask="tcp://127.0.0.1:9", dask_timeout=1.0, out=out,
+              progress=False)
+    with pytest.raises(ParameterError, match="--resume needs --out"):
+        sweep(grid={"m_s": "70,90"}, resume=True, progress=False)
+    with pytest.raises(ParameterError, match="traces of .* runs need"):
+        sweep(grid={"m_s": "40:120:400"}, seeds=50, traces=True, out=out, progress=False)
+    with pytest.raises(ParameterError, match="local:N"):
+        sweep(dask="local:0", out=out, progress=False)
+    with pytest.raises(ParameterError, match="workers"):
+        sweep(workers=0, out=out, progress=False)
+    assert not out.exists()
+
+
+# --------------------------------------------------------------------------- numbers
+def _study_measures(params):
+    from emseat_sym.study.simulate import run_study, study_results
+    return study_results(run_study(params))["runs"]
+
+
+def _cell(ds, **sel):
+    return {m: float(ds[m].sel(**sel)) for m in measure_names()}
+
+
+@pytest.fixture(scope="module")
+def retuned():
+    return sweep(grid={"m_s": "70,80"}, seeds=[0, 1], retune=True, workers=1,
+                 progress=False)
+
+
+def test_retuned_cells_equal_the_single_study(retuned, paper_study):
+    from emseat_sym.study.simulate import study_results
+    nominal = study_results(paper_study)["runs"]
+    other = _study_measures(Params().with_overrides({"m_s": 70.0, "seed": 1}))
+    for expect, sel in ((nominal, {"m_s": 80.0, "seed": 0}),
+                        (other, {"m_s": 70.0, "seed": 1})):
+        for run in RUNS:
+            for case in CASES:
+                got = _cell(retuned, law=run, case=case, **sel)
+                for m, v in got.items():
+                    assert v == pytest.approx(expect[run][case][m], rel=1e-12, abs=1e-15), \
+                        (run, case, m)
+    assert retuned.attrs["retune"] == 1
+
+
+def test_robust_cells_keep_the_nominal_controller(retuned):
+    robust = sweep(grid={"m_s": "70,80"}, seeds=[0], workers=1, progress=False)
+    case = next(iter(CASES))
+    # At the nominal mass the design point and the plant coincide.
+    for law in RUNS:
+        assert _cell(robust, m_s=80.0, seed=0, law=law, case=case) == \
+            _cell(retuned, m_s=80.0, seed=0, law=law, case=case)
+    # Off nominal the passive seat is the same plant; a controller that believes the
+    # occupant weighs 80 kg differs from one tuned for 70 kg.
+    light = {"m_s": 70.0, "seed": 0, "case": case}
+    assert _cell(robust, law=REFERENCE_RUN, **light) == \
+        _cell(retuned, law=REFERENCE_RUN, **light)
+    for law in CONTROLLED:
+        a = float(robust["err_var"].sel(law=law, **light))
+        b = float(retuned["err_var"].sel(law=law, **light))
+        assert a != b and math.isfinite(a)
+
+
+def test_contact_is_recorded_not_raised():
+    ds = sweep(grid={"delta_min": [0.195]}, seeds=[0], laws=[REFERENCE_RUN, CONTROLLED[0]],
+               workers=1, progress=False)
+    disturbed = [c for c, v in CASES.items() if v.disturbed][0]
+    ref = ds.sel(law=REFERENCE_RUN, case=disturbed, delta_min=0.195, seed=0)
+    assert int(ref["contact"]) == 1 and float(ref["contact_t"]) > 0
+    assert math.isnan(float(ref["acc_rms"]))
+    other = ds.sel(law=CONTROLLED[0], case=disturbed, delta_min=0.195, seed=0)
+    if int(other["contact"]) == 0:     # without a reference there is no reduction
+        assert math.isnan(float(other["acc_reduction_pct"]))
+        assert math.isfinite(float(other["acc_rms"]))
+
+
+# --------------------------------------------------------------------------- files
+def test_files_units_provenance_csv_and_figures(tmp_path):
+    laws = [REFERENCE_RUN, CONTROLLED[-1]]
+    ds = sweep(grid={"m_s": "70,90", "road_class": "B,C"}, seeds=2, laws=laws,
+               workers=1, chunk=3, out=tmp_path, progress=False)
+    assert ds["acc_wk_rms"].dims == ("m_s", "road_class", "seed", "law", "case")
+    back = xr.open_dataset(tmp_path / "sweep.nc", engine="h5netcdf").load()
+    xr.testing.assert_identical(back, ds)
+    for name in measure_names():
+        assert back[name].attrs["units"] == MEASURE_UNITS[name]
+    assert back["m_s"].attrs["units"] == "kg"
+    for key in ("package_version", "source_sha256", "tool_versions", "noise_convention",
+                "nominal_params", "retune"):
+        assert key in back.attrs
+    assert '"m_s": 80.0' in back.attrs["nominal_params"]
+    lines = (tmp_path / "sweep.csv").read_text().splitlines()
+    assert len(lines) == 1 + 2 * 2 * 2 * len(laws) * len(CASES)
+    assert lines[0].startswith("m_s,road_class,seed,law,case,acc_rms")
+    pngs = sorted(p.name for p in tmp_path.glob("*.png"))
+    assert pngs == ["sweep_heatmap_m_s_road_class.png", "sweep_m_s.png",
+                    "sweep_road_class.png", "sweep_seeds.png"]
+    assert not (tmp_path / PARTS_DIR).exists()
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_interrupted_sweep_resumes_from_its_chunks(tmp_path, monkeypatch):
+    kwargs = dict(grid={"m_s": "70,80,90"}, seeds=1, laws=[REFERENCE_RUN], workers=1,
+                  chunk=1, out=tmp_path, progress=False, plots=False)
+    real = sweep_mod.evaluate_chunk
+    calls = []
+
+    def interrupted(task):
+        calls.append(task.index)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(task)
+
+    monkeypatch.setattr(sweep_mod, "evaluate_chunk", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        sweep(**kwargs)
+    assert not (tmp_path / "sweep.nc").exists() and not (tmp_path / "sweep.csv").exists()
+    parts = list((tmp_path / PARTS_DIR).rglob("chunk-*.npz"))
+    assert [p.name for p in parts] == ["chunk-000000.npz"]
+    calls.clear()
+    monkeypatch.setattr(sweep_mod, "evaluate_chunk", lambda t: calls.append(t.index) or real(t))
+    resumed = sweep(resume=True, **kwargs)
+    assert calls == [1, 2]
+    monkeypatch.setattr(sweep_mod, "evaluate_chunk", real)
+    fresh = sweep(**{**kwargs, "out": tmp_path / "fresh"})
+    xr.testing.assert_identical(resumed, fresh)
+    assert not (tmp_path / PARTS_DIR).exists()
+
+
+def test_traces_are_kept_when_asked():
+    ds = sweep(grid={"m_s": [80.0]}, seeds=[0], laws=[REFERENCE_RUN], traces=["acc"],
+               workers=1, progress=False)
+    trace = ds["trace_acc"].sel(m_s=80.0, seed=0, law=REFERENCE_RUN).values
+    assert trace.shape == (len(CASES), Params().n_steps)
+    rms = np.sqrt(np.mean(trace ** 2, axis=-1))
+    assert np.allclose(rms, ds["acc_rms"].sel(m_s=80.0, seed=0, law=REFERENCE_RUN).values,
+                       rtol=1e-12)
+
+
+# --------------------------------------------------------------------------- execution
+@pytest.mark.slow
+def test_dask_and_process_pool_give_the_local_numbers():
+    pytest.importorskip("distributed")
+    kwargs = dict(grid={"m_s": "70,90"}, seeds=[0, 3], laws=[REFERENCE_RUN, CONTROLLED[0]],
+                  chunk=1, progress=False)
+    local = sweep(workers=1, **kwargs)
+    on_dask = sweep(dask="local:2", **kwargs)
+    pooled = sweep(workers=2, **kwargs)
+    for other in (on_dask, pooled):
+        for name in measure_names():
+            np.testing.assert_allclose(other[name].values, local[name].values,
+                                       rtol=1e-12, atol=0)
+        xr.testing.assert_identical(other.drop_attrs(), local.drop_attrs())
