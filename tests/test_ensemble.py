@@ -57,3 +57,13 @@ def test_table_has_a_line_per_number(three_seeds):
     assert "mean ± 95 % CI (N = 3)" in lines[0]
     d = three_seeds.to_dict()
     assert len(d["rows"]) == len(three_seeds.rows) and d["level"] == 0.95
+
+
+def test_ensemble_files(three_seeds, tmp_path):
+    import json
+    from emseat_sym.study.ensemble import write_ensemble
+    files = write_ensemble(tmp_path, three_seeds)
+    assert [f.name for f in files] == ["ensemble.json", "ensemble.md"]
+    data = json.loads((tmp_path / "ensemble.json").read_text())
+    assert len(data["rows"]) == len(three_seeds.rows)
+    assert (tmp_path / "ensemble.md").read_text().startswith("## Over 3 road seeds")

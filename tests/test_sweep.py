@@ -233,3 +233,23 @@ def test_dask_and_process_pool_give_the_local_numbers():
             np.testing.assert_allclose(other[name].values, local[name].values,
                                        rtol=1e-12, atol=0)
         xr.testing.assert_identical(other.drop_attrs(), local.drop_attrs())
+
+
+def test_command_line_options(tmp_path):
+    import argparse
+    from emseat_sym.study.sweep_cli import add_sweep_arguments, run_sweep_args
+    p = argparse.ArgumentParser()
+    add_sweep_arguments(p)
+    toml = tmp_path / "s.toml"
+    toml.write_text('seeds = 1\n[grid]\nm_s = "70:90:2"\n', encoding="utf-8")
+    args = p.parse_args(["--sweep-config", str(toml), "--grid", "speed_kmh=60",
+                         "--laws", REFERENCE_RUN, "--workers", "1", "--quiet",
+                         "--no-plots", "--out", str(tmp_path / "o")])
+    assert run_sweep_args(args, Params()) == 0
+    ds = xr.open_dataset(tmp_path / "o" / "sweep.nc", engine="h5netcdf")
+    assert dict(ds.sizes) == {"m_s": 2, "speed_kmh": 1, "seed": 1, "law": 1,
+                              "case": len(CASES)}
+    bad = p.parse_args(["--grid", "dt=0.001,0.002", "--out", str(tmp_path / "x")])
+    with pytest.raises(ParameterError, match="compiled step"):
+        run_sweep_args(bad, Params())
+    assert not (tmp_path / "x").exists()

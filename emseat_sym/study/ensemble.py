@@ -28,7 +28,8 @@ import numpy as np
 from emseat_sym.params import Params
 from emseat_sym.runs import RUNS
 
-__all__ = ["LEVEL", "EnsembleRow", "Ensemble", "ensemble", "ensemble_table_md"]
+__all__ = ["LEVEL", "EnsembleRow", "Ensemble", "ensemble", "ensemble_table_md",
+           "write_ensemble"]
 
 LEVEL = 0.95
 """Confidence level of both intervals."""
@@ -172,3 +173,23 @@ def ensemble_table_md(ens: Ensemble) -> str:
             f"interval of the mean, and the 2.5–97.5 % percentile range of the single "
             f"seeds (where one road's number falls).")
     return "\n".join(lines) + "\n\n" + note + "\n"
+
+
+def write_ensemble(out_dir, ens: Ensemble) -> list:
+    """Write ``ensemble.json`` and ``ensemble.md`` into ``out_dir``, each atomically."""
+    import json
+    from pathlib import Path
+
+    from emseat_sym._atomic import atomic_write_bytes
+    out = Path(out_dir)
+    def clean(x):
+        if isinstance(x, dict):
+            return {k: clean(v) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [clean(v) for v in x]
+        return None if isinstance(x, float) and not np.isfinite(x) else x
+
+    text = json.dumps(clean(ens.to_dict()), indent=2, allow_nan=False).encode()
+    md = (f"## Over {len(ens.seeds)} road seeds\n\n" + ensemble_table_md(ens)).encode()
+    return [atomic_write_bytes(out / "ensemble.json", text),
+            atomic_write_bytes(out / "ensemble.md", md)]

@@ -115,6 +115,7 @@ def _simulator(design: Params, laws: tuple, engine: str):
     return sim
 
 
+_REDUCTION = measure_names().index("acc_reduction_pct")
 _ROWS = {name: output_row(name) for name in ("z_s", "z_c", "acc", "i_upper", "i_lower")}
 
 
@@ -159,7 +160,7 @@ def _scenario(task: ChunkTask, point: Params, seed: int, values: np.ndarray,
             if j is not None:
                 row = [*m.to_dict().values(), float(np.max(np.abs(zs - zc)))]
                 if ref_lost:
-                    row[1] = math.nan        # no reference, no reduction
+                    row[_REDUCTION] = math.nan       # no reference, no reduction
                 values[j, c] = row
 
 
@@ -193,6 +194,7 @@ def evaluate_chunk(task: ChunkTask) -> dict:
 
 # --------------------------------------------------------------------------- executors
 def usable_cores() -> int:
+    """Cores this process may run on."""
     try:
         return max(1, len(os.sched_getaffinity(0)))
     except (AttributeError, OSError):

@@ -1,0 +1,87 @@
+"""Command-line options of ``emseat sweep`` and ``emseat reproduce --seeds N``.
+
+Only argparse is imported here; the sweep machinery loads when a command runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+__all__ = ["add_sweep_arguments", "run_sweep_args", "add_seeds_argument",
+           "run_ensemble_args"]
+
+
+def add_sweep_arguments(p: argparse.ArgumentParser) -> None:
+    """Add the sweep's options to ``p`` (besides --config/--set of the nominal values)."""
+    p.add_argument("--grid", action="append", default=[], metavar="NAME=SPEC",
+                   help="grid axis: name=start:stop:count or name=v1,v2,... (repeatable)")
+    p.add_argument("--sweep-config", metavar="F.toml",
+                   help="TOML with a [grid] table (and seeds, laws, cases, retune)")
+    p.add_argument("--seeds", type=int, default=None, help="road seeds 0..N-1 (default 1)")
+    p.add_argument("--laws", default=None, help="comma-separated runs (default: all)")
+    p.add_argument("--cases", default=None, help="comma-separated cases (default: all)")
+    p.add_argument("--retune", action="store_true",
+                   help="design the controllers for each grid point")
+    p.add_argument("--workers", type=int, default=None,
+                   help="local worker processes (default: the usable cores)")
+    p.add_argument("--dask", metavar="ADDRESS|local:N", default=None,
+                   help="run the chunks on a Dask scheduler, or on N local Dask workers")
+    p.add_argument("--dask-timeout", type=float, default=10.0,
+                   help="seconds to wait for the scheduler (default 10)")
+    p.add_argument("--chunk", type=int, default=None, help="scenarios per task (default 8)")
+    p.add_argument("--traces", nargs="?", const=True, default=False, metavar="SIGNALS",
+                   help="keep full traces (all, or comma-separated signals)")
+    p.add_argument("--out", default="out/sweep", help="output folder (default out/sweep)")
+    p.add_argument("--resume", action="store_true",
+                   help="skip the chunks an interrupted run of the same sweep finished")
+    p.add_argument("--no-plots", action="store_true", help="write no figures")
+    p.add_argument("--allow-implausible", action="store_true",
+                   help="accept grid points outside the plausible ranges")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def run_sweep_args(args: argparse.Namespace, params) -> int:
+    """Run ``emseat sweep`` from parsed ``args`` and the nominal ``params``."""
+    from emseat_sym.study.sweep import sweep
+    from emseat_sym.study.sweep_grid import load_sweep_toml
+    conf = load_sweep_toml(args.sweep_config) if args.sweep_config else {"grid": {}}
+    if conf.get("params"):
+        params = params.with_overrides(conf["params"])
+    grid = dict(conf["grid"])
+    from emseat_sym.study.sweep_grid import parse_axis
+    grid.update(dict(parse_axis(g) for g in args.grid))
+    try:
+        ds = sweep(params, grid, seeds=args.seeds if args.seeds is not None
+                   else conf.get("seeds", 1),
+                   laws=args.laws or conf.get("laws"), cases=args.cases or conf.get("cases"),
+                   retune=args.retune or bool(conf.get("retune", False)),
+                   workers=args.workers, dask=args.dask, chunk=args.chunk,
+                   traces=args.traces, out=args.out, resume=args.resume,
+                   progress=not args.quiet, plots=not args.no_plots,
+                   allow_implausible=args.allow_implausible,
+                   dask_timeout=args.dask_timeout)
+    except KeyboardInterrupt:
+        print("emseat sweep: interrupted; finished chunks are kept, re-run with --resume",
+              file=sys.stderr)
+        return 130
+    if not args.quiet:
+        print(f"wrote {args.out}/sweep.nc and sweep.csv ({ds.attrs['n_runs']} runs)",
+              file=sys.stderr)
+    return 0
+
+
+def add_seeds_argument(p: argparse.ArgumentParser) -> None:
+    """``--seeds N`` for ``emseat reproduce``."""
+    p.add_argument("--seeds", type=int, default=None, metavar="N",
+                   help="also run road seeds 0..N-1 and report every paper number as "
+                        "mean ± 95 %% interval")
+
+
+def run_ensemble_args(args: argparse.Namespace, params, out_dir) -> None:
+    """After the single-seed study: the ensemble over ``--seeds`` into ``out_dir``."""
+    if not getattr(args, "seeds", None):
+        return
+    from emseat_sym.study.ensemble import ensemble, write_ensemble
+    ens = ensemble(params, seeds=args.seeds, progress=not args.quiet)
+    write_ensemble(out_dir, ens)
