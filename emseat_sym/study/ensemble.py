@@ -158,7 +158,7 @@ def _fmt(x: float | None) -> str:
 def ensemble_table_md(ens: Ensemble) -> str:
     """The Markdown table of an ensemble for the report."""
     n = len(ens.seeds)
-    head = ["run", "case", "measure", "paper", "seed 0", f"mean ± 95 % CI (N = {n})",
+    head = ["run", "case", "measure", "paper value", "seed 0", f"mean ± 95 % CI (N = {n})",
             "paper in CI", "2.5–97.5 % of seeds", "paper in range"]
     lines = ["| " + " | ".join(head) + " |",
              "|" + "|".join(["---"] * 3 + ["---:"] * 3 + [":---:", "---:", ":---:"]) + "|"]

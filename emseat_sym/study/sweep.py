@@ -321,7 +321,8 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
           retune: bool = False, workers: int | None = None, dask: Any = None,
           chunk: int | None = None, traces: Any = False, out=None, resume: bool = False,
           progress: bool = True, plots: bool = True, engine: str = "c",
-          allow_implausible: bool = False, dask_timeout: float = 10.0):
+          allow_implausible: bool = False, dask_timeout: float = 10.0,
+          stats: dict | None = None):
     """Run every law and case over a grid of parameters and road seeds.
 
     Parameters
@@ -360,6 +361,9 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
         Accept grid points outside the plausible parameter ranges.
     dask_timeout : float
         Seconds to wait for a scheduler before giving up.
+    stats : dict, optional
+        Filled with ``chunks_run`` and ``chunk_seconds`` (the summed wall time of the
+        chunks evaluated now, as the workers measured it).
 
     Returns
     -------
@@ -391,7 +395,7 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
     client, owned = dask_client(dask, dask_timeout) if dask is not None else (None, False)
     try:
         return _execute(plan, workers, client, chunk, signals, out_dir, resume, progress,
-                        plots, engine)
+                        plots, engine, {} if stats is None else stats)
     finally:
         if owned:
             cluster = client.cluster
@@ -401,7 +405,7 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
 
 
 def _execute(plan: SweepPlan, workers, client, chunk, signals, out_dir, resume, progress,
-             plots, engine):
+             plots, engine, stats: dict):
     from tqdm import tqdm
     n_s, n_l, n_c = plan.n_scenarios, len(plan.laws), len(plan.cases)
     n_steps = plan.nominal.n_steps
@@ -427,7 +431,11 @@ def _execute(plan: SweepPlan, workers, client, chunk, signals, out_dir, resume, 
         bar.update((k1 - k0) * per_scenario)
         return True
 
+    stats.update(chunks_run=0, chunk_seconds=0.0)
+
     def done(task: ChunkTask, result: dict) -> None:
+        stats["chunks_run"] += 1
+        stats["chunk_seconds"] += float(result["seconds"])
         if store is not None:
             store.save(task.index, result)
         place(task.index, result)

@@ -76,14 +76,19 @@ def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
     single = float(np.median(times)) / per_scenario
     load0 = _loadavg()
     t0 = time.perf_counter()
+    local_stats: dict = {}
     local = sweep(params, grid, seeds=seeds, workers=cores, progress=progress,
-                  plots=False, chunk=chunk)
+                  plots=False, chunk=chunk, stats=local_stats)
     local_s = time.perf_counter() - t0
     out = {
         "runs": plan.n_runs, "runs_per_scenario": per_scenario, "cores": cores,
         "single_run_s": single, "local_seconds": local_s,
         "local_runs_per_s": plan.n_runs / local_s,
         "local_efficiency": plan.n_runs / local_s * single / cores,
+        # Inside the chunks: seconds per run as the workers saw it (above single_run_s
+        # when the cores were shared) and the workers' busy fraction of the wall time.
+        "local_run_s_in_chunks": local_stats["chunk_seconds"] / plan.n_runs,
+        "local_busy": local_stats["chunk_seconds"] / (local_s * cores),
         "measures": list(measure_names()), "loadavg_before": load0,
     }
     if dask_workers:
@@ -92,8 +97,9 @@ def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
         out["dask_startup_s"] = time.perf_counter() - t0
         try:
             t0 = time.perf_counter()
+            dask_stats: dict = {}
             remote = sweep(params, grid, seeds=seeds, dask=client, progress=progress,
-                           plots=False, chunk=chunk)
+                           plots=False, chunk=chunk, stats=dask_stats)
             dask_s = time.perf_counter() - t0
         finally:
             cluster = client.cluster
@@ -104,6 +110,8 @@ def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
         xr.testing.assert_identical(local.drop_attrs(), remote.drop_attrs())
         out.update({"dask_workers": int(dask_workers), "dask_seconds": dask_s,
                     "dask_runs_per_s": plan.n_runs / dask_s,
-                    "dask_vs_local": local_s / dask_s, "max_abs_diff": diff})
+                    "dask_vs_local": local_s / dask_s, "max_abs_diff": diff,
+                    "dask_run_s_in_chunks": dask_stats["chunk_seconds"] / plan.n_runs,
+                    "dask_busy": dask_stats["chunk_seconds"] / (dask_s * dask_workers)})
     out["loadavg_after"] = _loadavg()
     return out
