@@ -81,6 +81,9 @@ _EXPORTS = {
     "study_results": "emseat_sym.study.results",
     "study_traces": "emseat_sym.study.results",
     "reproduce": "emseat_sym.study.reproduce",
+    "sweep": "emseat_sym.study.sweep",
+    "ensemble": "emseat_sym.study.ensemble",
+    "load_sweep_toml": "emseat_sym.study.sweep_grid",
     # evaluation and reporting
     "measure_run": "emseat_sym.evaluation.metrics",
     "weighted_rms": "emseat_sym.evaluation.metrics",

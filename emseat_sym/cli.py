@@ -17,6 +17,8 @@ from pathlib import Path
 
 from emseat_sym import __version__
 from emseat_sym.errors import EmseatError
+from emseat_sym.study.sweep_cli import (add_seeds_argument, add_sweep_arguments,
+                                        run_ensemble_args, run_sweep_args)
 
 __all__ = ["main", "build_parser", "params_table", "HEADLINE_MEASURES"]
 
@@ -53,6 +55,16 @@ examples:
   emseat reproduce --noise-convention simulink
   emseat reproduce --set m_s=100 --set d_amp=400 --quiet
   emseat reproduce --json > summary.json       files written and headline numbers
+  emseat reproduce --seeds 20                  every paper number over 20 road seeds
+""",
+    "sweep": """\
+examples:
+  emseat sweep --grid m_s=55:120:14 --seeds 20          occupants x road seeds
+  emseat sweep --grid speed_kmh=30,60,90 --grid road_class=A,B,C,D,E
+  emseat sweep --grid k_s=28000,35000,42000 --laws sfc,ismc --cases disturbed
+  emseat sweep --grid zeta=0.6:0.9:4 --retune          controllers redesigned per point
+  emseat sweep --grid m_s=55:120:14 --dask local:2     on a local Dask cluster
+  emseat sweep --sweep-config grid.toml --resume       continue an interrupted sweep
 """,
     "codegen": """\
 examples:
@@ -135,6 +147,7 @@ def _cmd_reproduce(args) -> int:
     redirect = contextlib.redirect_stdout(sys.stderr) if args.json else contextlib.nullcontext()
     with redirect:
         results = reproduce(params, out_dir=out, progress=not args.quiet)
+        run_ensemble_args(args, params, out)
     if args.json:
         after = _snapshot(out)
         written = sorted(rel for rel, st in after.items() if before.get(rel) != st)
@@ -227,7 +240,13 @@ def build_parser() -> argparse.ArgumentParser:
                    help="print one JSON object: the files written and, per run and case, "
                         "the acceleration RMS, its reduction against the passive seat and "
                         "the Wk-weighted RMS")
+    add_seeds_argument(p)
     p.set_defaults(func=_cmd_reproduce)
+
+    p = _sub(sub, "sweep", "run the laws over a grid of parameters and road seeds")
+    _add_params_options(p)
+    add_sweep_arguments(p)
+    p.set_defaults(func=lambda a: run_sweep_args(a, _params(a)))
 
     p = _sub(sub, "codegen", "write the embeddable controller C and closed-loop C")
     _add_params_options(p)
