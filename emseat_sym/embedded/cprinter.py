@@ -33,7 +33,8 @@ from sympy.printing.c import C99CodePrinter
 from emseat_sym.errors import CodegenError
 from emseat_sym.runs import GAIN_SOURCES
 from emseat_sym.symbolic.symbols import TS, XI
-from emseat_sym.embedded.fields import MEAS_FIELDS, MEAS_SYMBOLS, PARAM_FIELDS, PARAM_SYMBOLS
+from emseat_sym.embedded.fields import (MEAS_FIELDS, MEAS_SYMBOLS, PARAM_FIELDS,
+                                        PARAM_ORDER_RULES, PARAM_SYMBOLS, param_rule)
 from emseat_sym.embedded.lift import (EmbeddedLaw, check_lifted_laws, embedded_laws,
                                       param_defaults)
 
@@ -46,6 +47,8 @@ __all__ = [
     "c_double",
     "wrap_comment",
     "law_body",
+    "param_checks",
+    "gap_guard",
     "template",
     "controller_source",
 ]
@@ -190,6 +193,80 @@ def law_body(emb: EmbeddedLaw, outputs: Mapping[str, str] = _C_OUTPUTS) -> tuple
     return lines, needed
 
 
+def _rule_text(name: str) -> str:
+    rule = param_rule(name)
+    return f"{name} must be finite" + ("" if rule == "finite" else f" and {rule}")
+
+
+def param_checks() -> tuple:
+    """C of ``emseat_params_problem()`` and the header's list of the rules it checks.
+
+    Every field of :data:`PARAM_FIELDS` must be finite and meet its
+    :func:`~emseat_sym.embedded.fields.param_rule`; then the order relations of
+    :data:`~emseat_sym.embedded.fields.PARAM_ORDER_RULES` hold. A failing check returns
+    its rule as text.
+
+    Returns
+    -------
+    body : str
+        The checks, indented for the function body.
+    doc : str
+        The sign and order rules as header comment lines.
+
+    Examples
+    --------
+    >>> body, doc = param_checks()
+    >>> body.splitlines()[0:3]
+    ['    if (!(isfinite(p->m_s) && p->m_s > 0.0)) {', '        return "m_s must be finite and > 0";', '    }']
+    >>> doc.splitlines()[-1]
+    ' *   z0 < gap_total'
+    """
+    lines = []
+    for f in PARAM_FIELDS:
+        rule = param_rule(f.name)
+        cond = f"isfinite(p->{f.name})"
+        if rule != "finite":
+            op, bound = rule.split()
+            cond += f" && p->{f.name} {op} {c_double(float(bound))}"
+        lines += [f"    if (!({cond})) {{", f'        return "{_rule_text(f.name)}";', "    }"]
+    for a, op, b in PARAM_ORDER_RULES:
+        lines += [f"    if (!(p->{a} {op} p->{b})) {{", f'        return "{a} must be {op} {b}";',
+                  "    }"]
+    signs = {}
+    for f in PARAM_FIELDS:
+        if param_rule(f.name) != "finite":
+            signs.setdefault(param_rule(f.name), []).append(f.name)
+    doc = [f" *   {', '.join(names)} {rule}" for rule, names in signs.items()]
+    doc += [f" *   {a} {op} {b}" for a, op, b in PARAM_ORDER_RULES]
+    return "\n".join(lines), "\n".join(doc)
+
+
+def gap_guard(emb: EmbeddedLaw) -> dict:
+    """Template values of the gap guard: the gaps printed as the law ``emb`` prints them.
+
+    Returns
+    -------
+    dict of str to str
+        ``gap_locals`` (the fields the gaps read), ``gap_upper``, ``gap_lower`` (C
+        expressions of δ_u and δ_d, the latter in terms of ``delta_u``) and
+        ``meas_finite`` (every measurement field finite).
+    """
+    printer = StructPrinter(_C_NAMES)
+    stages = {st.name: st for st in emb.stages}
+    try:
+        upper, lower = stages["delta_u"].expr, stages["delta_d"].expr
+    except KeyError as exc:
+        raise CodegenError(f"{emb.name}: no gap stage {exc} to guard") from exc
+    needed = (upper.free_symbols | lower.free_symbols)
+    locals_ = [f"        const double {f.name} = m->{f.name};" for f in MEAS_FIELDS
+               if MEAS_SYMBOLS[f.name] in needed]
+    locals_ += [f"        const double {f.name} = p->{f.name};" for f in PARAM_FIELDS
+                if PARAM_SYMBOLS[f.name] in needed]
+    finite = " && ".join(f"isfinite(m->{f.name})" for f in MEAS_FIELDS)
+    return {"gap_locals": "\n".join(locals_), "gap_upper": printer.doprint(upper),
+            "gap_lower": printer.doprint(lower), "meas_finite": finite}
+
+
 def _reads(needed) -> str:
     names = ", ".join(f.name for f in PARAM_FIELDS if PARAM_SYMBOLS[f.name] in needed)
     return "\n".join(wrap_comment(f"Reads the fields {names} of p."))
@@ -230,6 +307,7 @@ def _header(derivation, needed: Mapping[str, set]) -> str:
     mw = max(len(f.name) for f in MEAS_FIELDS) + 1
     last = len(PARAM_FIELDS) - 1
     return template(_TEMPLATES["emseat_controller.h"]).substitute(
+        param_rules=param_checks()[1],
         param_fields="\n".join(f"    double {f.name + ';':<{fw}} /**< {f.doc}, {f.unit} "
                                f"({f.ref}) */" for f in PARAM_FIELDS),
         meas_fields="\n".join(f"    double {f.name + ';':<{mw}} /**< {f.doc}, {f.unit} */"
@@ -271,7 +349,9 @@ def controller_source(derivation=None) -> dict:
     for family, law in emb.items():
         lines, needed[family] = law_body(law)
         bodies[f"{family}_body"] = "\n".join(lines)
-    source = template(_TEMPLATES["emseat_controller.c"]).substitute(**bodies, **_names())
+    guards = {"param_checks": param_checks()[0], **gap_guard(next(iter(emb.values())))}
+    source = template(_TEMPLATES["emseat_controller.c"]).substitute(**bodies, **guards,
+                                                                    **_names())
     example = template(_TEMPLATES["example/main.c"]).substitute(
         meas=", ".join(c_double(v) for v in EXAMPLE_MEAS), steps=EXAMPLE_ISMC_STEPS,
         **_names())

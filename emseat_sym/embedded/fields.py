@@ -18,6 +18,15 @@ Examples
 CField(name='c_s', unit='N s/m', doc='seat suspension damping', ref='Table 1')
 >>> PARAM_SYMBOLS["i_max"], MEAS_SYMBOLS["z_s"]
 (i_max, x1)
+
+What ``emseat_params_check()`` in C demands of each field (every field must be finite;
+the sign rules are those of the parameter metadata; a field without a rule, such as a
+gain, only has to be finite):
+
+>>> param_rule("K"), param_rule("c_s"), param_rule("k1")
+('> 0', '>= 0', 'finite')
+>>> PARAM_ORDER_RULES
+(('z0', '<', 'gap_total'),)
 """
 
 from __future__ import annotations
@@ -31,7 +40,8 @@ import sympy as sp
 from emseat_sym.params import field_info
 from emseat_sym.symbolic.symbols import GAIN_SYMBOLS, I_MAX, SYM
 
-__all__ = ["CField", "PARAM_FIELDS", "MEAS_FIELDS", "PARAM_SYMBOLS", "MEAS_SYMBOLS"]
+__all__ = ["CField", "PARAM_FIELDS", "MEAS_FIELDS", "PARAM_SYMBOLS", "MEAS_SYMBOLS",
+           "PARAM_RULES", "PARAM_ORDER_RULES", "param_rule"]
 
 
 @dataclass(frozen=True)
@@ -96,3 +106,20 @@ PARAM_SYMBOLS: Mapping[str, sp.Symbol] = MappingProxyType({
 #: The symbol each measurement field stands for (the seat's states x1, x2 and the body).
 MEAS_SYMBOLS: Mapping[str, sp.Symbol] = MappingProxyType({
     "z_s": SYM["x1"], "dz_s": SYM["x2"], "z_c": SYM["z_c"], "dz_c": SYM["dz_c"]})
+
+#: Sign rule of a parameter field beyond being finite: ``"> 0"`` or ``">= 0"``. They mirror
+#: the lower bounds of :mod:`emseat_sym.params` (a mass, a stiffness, a magnet constant,
+#: a gap and a current limit must be positive; a damping and the reaching-law gains may
+#: be zero). Fields not listed (the gains k1 … c1 and ratio) need only be finite.
+PARAM_RULES: Mapping[str, str] = MappingProxyType({
+    "m_s": "> 0", "k_s": "> 0", "c_s": ">= 0", "K": "> 0", "z0": "> 0",
+    "gap_total": "> 0", "i_max": "> 0", "epsilon": ">= 0", "lam": ">= 0"})
+
+#: Order relations between fields ``(a, op, b)`` meaning ``a op b``: the armature's
+#: equilibrium lies strictly between the magnet faces (Eq. 10-11).
+PARAM_ORDER_RULES: tuple = (("z0", "<", "gap_total"),)
+
+
+def param_rule(name: str) -> str:
+    """The rule of parameter field ``name`` besides being finite (``"finite"`` if none)."""
+    return PARAM_RULES.get(name, "finite")

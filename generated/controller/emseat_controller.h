@@ -15,14 +15,56 @@
  * magnet, gap delta_d = gap_total - delta_u) and negative when it pulls it up (upper
  * magnet, gap delta_u = z0 + z_c - z_s), Eq. 10-11. Only the magnet selected by the
  * sign of F carries current; at F = 0 both are off. Each current is
- * min(delta * sqrt(|F| / K), i_max) (Eq. 27). The laws assume
- * 0 < delta_u < gap_total (the armature between the magnets).
+ * min(delta * sqrt(|F| / K), i_max) (Eq. 27).
+ *
+ * Guards. Every law function returns an emseat_status_t: a set of the bits below.
+ * Whatever the input, the currents it writes are finite and in [0, i_max] of a
+ * parameter set that passes emseat_params_check(); when the status holds any error bit
+ * (EMSEAT_ERROR_MASK), both currents and the force are 0 (the safe state: both
+ * magnets off) and the status says why. For valid inputs the guards only read: the
+ * arithmetic of the laws is exactly that of the derived expressions.
  */
 #ifndef EMSEAT_CONTROLLER_H
 #define EMSEAT_CONTROLLER_H
 
 #ifdef __cplusplus
 extern "C" {
+#endif
+
+/**
+ * Status of a call: 0 (EMSEAT_OK) or an OR of the bits of enum emseat_status_bits.
+ * Bits below EMSEAT_GAP_OUTSIDE are notices (the currents are valid commands); the
+ * bits of EMSEAT_ERROR_MASK are errors (both currents 0).
+ */
+typedef unsigned int emseat_status_t;
+
+/** The bits of emseat_status_t. */
+enum emseat_status_bits {
+    EMSEAT_OK = 0,                 /**< valid inputs, currents below their limit */
+    EMSEAT_SATURATED = 1 << 0,     /**< notice: a current is at its limit i_max (the law
+                                        asked for at least i_max; the command is clipped) */
+    EMSEAT_XI_HELD = 1 << 1,       /**< notice (ISMC): the error integral was not advanced
+                                        this sample; *xi keeps its value */
+    EMSEAT_XI_CLAMPED = 1 << 2,    /**< notice (ISMC): the error integral reached its
+                                        bound +-EMSEAT_XI_HORIZON * gap_total */
+    EMSEAT_XI_RESET = 1 << 3,      /**< (ISMC) *xi was not finite on entry; it is set to 0 */
+    EMSEAT_GAP_OUTSIDE = 1 << 4,   /**< error: the armature is not between the magnet
+                                        faces (delta_u < 0 or delta_u > gap_total) */
+    EMSEAT_NONFINITE_INPUT = 1 << 5, /**< error: a measurement (or *xi) is NaN or +-inf */
+    EMSEAT_BAD_PARAMS = 1 << 6,    /**< error: the parameters fail emseat_params_check(),
+                                        or T_s is not finite and > 0 */
+    EMSEAT_NUMERIC = 1 << 7,       /**< error: finite inputs so large that the force
+                                        overflowed (not finite) */
+    EMSEAT_NULL_ARG = 1 << 8,      /**< error: a required pointer argument is NULL */
+    EMSEAT_ERROR_MASK = 0x1F0      /**< all error bits */
+};
+
+/** Bound of the ISMC error integral in units of gap_total, s: |xi| <= EMSEAT_XI_HORIZON
+ *  * gap_total (an error as large as the whole gap held this long). Far above what a
+ *  working loop reaches, it only stops a runaway integral; define it before including
+ *  this header to choose another bound. */
+#ifndef EMSEAT_XI_HORIZON
+#define EMSEAT_XI_HORIZON 1.0
 #endif
 
 /** Parameters and gains of both laws (SI units). */
@@ -128,6 +170,29 @@ emseat_params_t emseat_params_default(void);
 emseat_params_t emseat_params_paper_sfc(void);
 
 /**
+ * Check a parameter set once, before the first control call (the laws check it again
+ * on every call). Every field must be finite, and:
+ *   m_s, k_s, K, z0, gap_total, i_max > 0
+ *   c_s, epsilon, lam >= 0
+ *   z0 < gap_total
+ *
+ * @return EMSEAT_OK, EMSEAT_BAD_PARAMS, or EMSEAT_NULL_ARG if p is NULL
+ */
+emseat_status_t emseat_params_check(const emseat_params_t *p);
+
+/**
+ * The first rule a parameter set breaks, as text naming the field ("K must be finite
+ * and > 0"), or NULL if it passes emseat_params_check().
+ */
+const char *emseat_params_problem(const emseat_params_t *p);
+
+/**
+ * A short English description of the most serious condition in status
+ * (errors before notices; "ok" for EMSEAT_OK). Never NULL; a static string.
+ */
+const char *emseat_status_str(emseat_status_t status);
+
+/**
  * State-feedback current law: v = L y_d - k1 z_s - k2 dz_s with y_d = ratio z_c
  * (Eq. 26), then F (Eq. 24) and the currents (Eq. 27).
  *
@@ -135,13 +200,16 @@ emseat_params_t emseat_params_paper_sfc(void);
  *
  * @param p        parameters and gains
  * @param m        measured seat and body motion
- * @param i_upper  out: upper-magnet current, A
- * @param i_lower  out: lower-magnet current, A
- * @return the magnet force the law asks for before saturation, N
- *         (positive pulling the seat down)
+ * @param F        out: the magnet force the law asks for before saturation, N
+ *                 (positive pulling the seat down); 0 on error; may be NULL
+ * @param i_upper  out: upper-magnet current, A, in [0, i_max]
+ * @param i_lower  out: lower-magnet current, A, in [0, i_max]
+ * @return EMSEAT_OK or EMSEAT_SATURATED for a valid command; on an error bit
+ *         (EMSEAT_BAD_PARAMS, EMSEAT_NONFINITE_INPUT, EMSEAT_GAP_OUTSIDE,
+ *         EMSEAT_NUMERIC, EMSEAT_NULL_ARG) both currents and *F are 0
  */
-double emseat_sfc_currents(const emseat_params_t *p, const emseat_meas_t *m,
-                           double *i_upper, double *i_lower);
+emseat_status_t emseat_sfc_control(const emseat_params_t *p, const emseat_meas_t *m,
+                                   double *F, double *i_upper, double *i_lower);
 
 /**
  * One sample of the integral sliding-mode law: e = z_s - y_d (Eq. 35),
@@ -149,19 +217,38 @@ double emseat_sfc_currents(const emseat_params_t *p, const emseat_meas_t *m,
  * lam s (Eq. 47) with sgn(0) = 0 (Eq. 46), then F (Eq. 24) and the currents
  * (Eq. 27). The error integral advances by forward Euler: xi += T_s e.
  *
+ * Integral policy: on any error the integral is held (not advanced; EMSEAT_XI_HELD),
+ * so a bad sample never enters it and the next valid sample continues from the last
+ * good value. A *xi that is not finite on entry is set to 0 (EMSEAT_XI_RESET, with
+ * EMSEAT_NONFINITE_INPUT). The integral is kept within
+ * +-EMSEAT_XI_HORIZON * gap_total (EMSEAT_XI_CLAMPED), on entry and after the update.
+ *
  * Reads the fields m_s, k_s, c_s, K, z0, gap_total, i_max, ratio, c0, c1, epsilon, lam
  * of p.
  *
  * @param p        parameters and gains
  * @param m        measured seat and body motion
- * @param T_s      sample period, s (> 0)
+ * @param T_s      sample period, s (finite, > 0; else EMSEAT_BAD_PARAMS)
  * @param xi       in: error integral at this sample, out: at the next, m s
  *                 (start at 0)
- * @param i_upper  out: upper-magnet current, A
- * @param i_lower  out: lower-magnet current, A
- * @return the magnet force the law asks for before saturation, N
- *         (positive pulling the seat down)
+ * @param F        out: the magnet force the law asks for before saturation, N
+ *                 (positive pulling the seat down); 0 on error; may be NULL
+ * @param i_upper  out: upper-magnet current, A, in [0, i_max]
+ * @param i_lower  out: lower-magnet current, A, in [0, i_max]
+ * @return as emseat_sfc_control(), plus the EMSEAT_XI_* notices
  */
+emseat_status_t emseat_ismc_control(const emseat_params_t *p, const emseat_meas_t *m,
+                                    double T_s, double *xi, double *F, double *i_upper,
+                                    double *i_lower);
+
+/** emseat_sfc_control() under its former interface: returns the force (0 on error)
+ *  and drops the status. Kept so that existing code builds; new code should read
+ *  the status. */
+double emseat_sfc_currents(const emseat_params_t *p, const emseat_meas_t *m,
+                           double *i_upper, double *i_lower);
+
+/** emseat_ismc_control() under its former interface: returns the force (0 on error)
+ *  and drops the status. */
 double emseat_ismc_step(const emseat_params_t *p, const emseat_meas_t *m, double T_s,
                         double *xi, double *i_upper, double *i_lower);
 

@@ -15,15 +15,22 @@ int main(void)
     const emseat_meas_t m = { -0.002, 0.08, 0.004, -0.05 };
     double i_upper, i_lower, force;
     double xi = 0.0; /* ISMC error integral, m s: starts empty */
+    emseat_status_t status;
     int k;
 
-    force = emseat_sfc_currents(&p, &m, &i_upper, &i_lower);
-    printf("sfc  F = %.12g N  i_upper = %.12g A  i_lower = %.12g A\n",
-           force, i_upper, i_lower);
-    for (k = 0; k < 3; ++k) {
-        force = emseat_ismc_step(&p, &m, EMSEAT_T_S_DEFAULT, &xi, &i_upper, &i_lower);
-        printf("ismc F = %.12g N  i_upper = %.12g A  i_lower = %.12g A  xi = %.12g m s\n",
-               force, i_upper, i_lower, xi);
+    status = emseat_params_check(&p); /* once, before the first sample */
+    if (status != EMSEAT_OK) {
+        fprintf(stderr, "bad parameters: %s\n", emseat_params_problem(&p));
+        return 1;
     }
-    return 0;
+    status = emseat_sfc_control(&p, &m, &force, &i_upper, &i_lower);
+    printf("sfc  F = %.12g N  i_upper = %.12g A  i_lower = %.12g A  status = %s\n",
+           force, i_upper, i_lower, emseat_status_str(status));
+    for (k = 0; k < 3; ++k) {
+        status = emseat_ismc_control(&p, &m, EMSEAT_T_S_DEFAULT, &xi, &force, &i_upper,
+                                     &i_lower);
+        printf("ismc F = %.12g N  i_upper = %.12g A  i_lower = %.12g A  xi = %.12g m s"
+               "  status = %s\n", force, i_upper, i_lower, xi, emseat_status_str(status));
+    }
+    return (status & EMSEAT_ERROR_MASK) ? 1 : 0;
 }
