@@ -95,11 +95,12 @@ def controller_lib(tmp_path_factory):
         CONTROLLER / "emseat_controller.c", "-o", so, "-lm")
     lib = ctypes.CDLL(str(so))
     dbl, ptr = ctypes.c_double, ctypes.POINTER
-    lib.emseat_sfc_currents.restype = dbl
-    lib.emseat_sfc_currents.argtypes = [ptr(CParams), ptr(CMeas), ptr(dbl), ptr(dbl)]
-    lib.emseat_ismc_step.restype = dbl
-    lib.emseat_ismc_step.argtypes = [ptr(CParams), ptr(CMeas), dbl, ptr(dbl), ptr(dbl),
-                                     ptr(dbl)]
+    lib.emseat_sfc_control.restype = ctypes.c_uint
+    lib.emseat_sfc_control.argtypes = [ptr(CParams), ptr(CMeas), ptr(dbl), ptr(dbl),
+                                       ptr(dbl)]
+    lib.emseat_ismc_control.restype = ctypes.c_uint
+    lib.emseat_ismc_control.argtypes = [ptr(CParams), ptr(CMeas), dbl, ptr(dbl), ptr(dbl),
+                                        ptr(dbl), ptr(dbl)]
     lib.emseat_params_default.restype = CParams
     lib.emseat_params_paper_sfc.restype = CParams
     return lib
@@ -470,11 +471,21 @@ def _run_harness(exe, values, S):
     return out
 
 
+def _inside_gap(S, phys):
+    """Rows whose armature lies between the magnet faces, in the C's own arithmetic."""
+    delta_u = -S[:, 0] + phys["z0"] + S[:, 2]
+    return (delta_u >= 0.0) & (-delta_u + phys["gap_total"] >= 0.0)
+
+
 def _harness_case(exe, values, sfc_law, ismc_law, seed, scale=1.0):
     phys = {k: values[k] for k in PHYSICAL}
     ref_sfc, ref_ismc = Reference(sfc_law), Reference(ismc_law)
     kinds = _states(np.random.default_rng(seed), phys, values,
                     lambda S: ref_sfc(S, phys)[0], lambda S: ref_ismc(S, phys)[0], scale)
+    # The guarded C refuses a state with the armature outside the gap (both currents 0,
+    # EMSEAT_GAP_OUTSIDE; tests/test_embedded_guards.py): the law is compared on the
+    # states it accepts, and the harness fails on any error status.
+    kinds = {k: B[_inside_gap(B, phys)] for k, B in kinds.items()}
     S = np.vstack(list(kinds.values()))
     out = _run_harness(exe, values, S)
     _check("sfc", S, out[:, 0:3], ref_sfc, phys)
@@ -566,16 +577,20 @@ def test_closed_loop_with_the_c_controller_matches_casadi(controller_lib, deriva
     plant = _plant_step(cl, dt)
     cp = CParams(**param_defaults(derivation, gains))
     x, xi = np.zeros(6), ctypes.c_double(0.0)
-    iu, il = ctypes.c_double(), ctypes.c_double()
+    iu, il, force = ctypes.c_double(), ctypes.c_double(), ctypes.c_double()
     Y = np.empty_like(Y_ref)
+    statuses = set()
     for k in range(n):
         m = CMeas(x[0], x[1], x[2], x[3])
         xi_k = xi.value
         if name == "ismc":
-            controller_lib.emseat_ismc_step(cp, m, dt, ctypes.byref(xi), ctypes.byref(iu),
-                                            ctypes.byref(il))
+            status = controller_lib.emseat_ismc_control(cp, m, dt, ctypes.byref(xi),
+                                                        ctypes.byref(force),
+                                                        ctypes.byref(iu), ctypes.byref(il))
         else:
-            controller_lib.emseat_sfc_currents(cp, m, ctypes.byref(iu), ctypes.byref(il))
+            status = controller_lib.emseat_sfc_control(cp, m, ctypes.byref(force),
+                                                       ctypes.byref(iu), ctypes.byref(il))
+        statuses.add(status)
         x_next, acc = plant(x, iu.value, il.value, W[:, k], p)
         Y[:, k] = [*x, xi_k, float(acc), iu.value, il.value]
         x = np.array(x_next).ravel()
@@ -583,6 +598,8 @@ def test_closed_loop_with_the_c_controller_matches_casadi(controller_lib, deriva
     scale = np.maximum(np.abs(Y_ref).max(axis=1), 1e-12)
     worst = (np.abs(Y - Y_ref).max(axis=1) / scale)
     assert worst.max() <= 1e-9, dict(zip(OUTPUT_NAMES, worst))
+    # The guarded calls report saturation as it happens and no error on this road.
+    assert statuses == {0, 1}, statuses  # EMSEAT_OK, EMSEAT_SATURATED
     cur_u, cur_l = Y_ref[OUTPUT_NAMES.index("i_upper")], Y_ref[OUTPUT_NAMES.index("i_lower")]
     i_max = P.magnet.i_max
     assert (cur_u == i_max).any() and (cur_l == i_max).any()  # saturation, both coils
