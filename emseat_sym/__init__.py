@@ -8,7 +8,7 @@ The user-facing names are re-exported here and loaded on first use, so that
 >>> p.vehicle.m_s
 75.0
 >>> list(emseat_sym.RUNS)
-['passive', 'sfc', 'sfc_derived', 'ismc']
+['passive', 'sfc', 'sfc_derived', 'ismc', 'ismc_bias', 'sfc_voltage']
 
 A study in a notebook::
 

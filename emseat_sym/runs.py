@@ -10,6 +10,8 @@ one new entry in :data:`RUNS`.
 Examples
 --------
 >>> list(RUNS)
+['passive', 'sfc', 'sfc_derived', 'ismc', 'ismc_bias', 'sfc_voltage']
+>>> [r.name for r in ideal_runs()]
 ['passive', 'sfc', 'sfc_derived', 'ismc']
 >>> RUNS["sfc"].gains, RUNS["sfc_derived"].gains
 ('paper', 'derived')
@@ -46,6 +48,8 @@ __all__ = [
     "find_run",
     "paper_runs",
     "controlled_runs",
+    "DRIVE_CURRENT",
+    "ideal_runs",
 ]
 
 
@@ -132,6 +136,13 @@ class Run:
         (``{"tracking": {"clean": 12}}``).
     paper_values : mapping
         What the paper prints for this run: case → measure → value (Sec. 5.1, 5.2).
+    drive : str
+        How the law drives the coils: ``current`` (an ideal current source; on the coil
+        plant the same law behind an inner current loop, the cascade), ``bias`` (both
+        magnets at i0 ± i_c for the law's force) or ``voltage`` (the relative-degree-3
+        voltage law). On the ideal-current plant every run is the current law of its
+        family and design (a coil drive reduces to the law it is built on); the drives
+        differ on the coil plant.
     """
 
     name: str
@@ -143,6 +154,7 @@ class Run:
     integral: bool = False
     paper_figures: Mapping = field(default_factory=dict)
     paper_values: Mapping = field(default_factory=dict)
+    drive: str = "current"
 
     @property
     def in_paper(self) -> bool:
@@ -174,6 +186,12 @@ RUNS: Mapping[str, Run] = MappingProxyType({r.name: r for r in (
         paper_values=_frozen({"clean": {
             "acc_rms": 0.478052, "acc_reduction_pct": 66.8, "err_mean": -1.5e-5,
             "err_var": 3.04127e-6, "energy_J_per_h": 176640.0}})),
+    # Coil-aware drives: they need the coil plant (emseat reproduce --plant coil).
+    Run("ismc_bias", "integral sliding mode, bias-current drive", "tab:green",
+        law=LAW_ISMC, gains=DERIVED_GAINS, design="sliding_mode", integral=True,
+        drive="bias"),
+    Run("sfc_voltage", "state feedback, voltage input (relative degree 3)", "tab:orange",
+        law=LAW_SFC, gains=DERIVED_GAINS, design=DERIVED_GAINS, drive="voltage"),
 )})
 """Every run, in report order."""
 
@@ -210,6 +228,15 @@ CASES: Mapping[str, Case] = MappingProxyType({c.name: c for c in (
     Case("disturbed", "with disturbance", True, _frozen({"acceleration": 17})),
 )})
 """The cases, undisturbed first."""
+
+
+DRIVE_CURRENT = "current"
+"""Drive of the runs whose currents the ideal-current plant carries as they are."""
+
+
+def ideal_runs() -> tuple[Run, ...]:
+    """The runs with the ideal current drive (those the feasibility audit judges)."""
+    return tuple(r for r in RUNS.values() if r.drive == DRIVE_CURRENT)
 
 
 def run_names() -> tuple[str, ...]:

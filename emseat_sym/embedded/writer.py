@@ -7,6 +7,8 @@
     controller/example/main.c         a tiny program that calls them
     closed_loop/{run}_closed_loop.c/.h  CasADi C of each run's closed loop (ode,
                                         controller, step, whole run)
+    closed_loop/{run}_coil_loop.c/.h    CasADi C of each controlled run on the coil
+                                        plant under its drive (step, whole run)
     manifest.json                     SHA-256 of every file, tool versions, parameters
 
 The closed loops written by default are those of every run of
@@ -36,10 +38,14 @@ from emseat_sym.params import Params
 from emseat_sym.runs import RUNS
 from emseat_sym.embedded.cprinter import controller_source
 
-__all__ = ["CLOSED_LOOP_LAWS", "MANIFEST", "manifest_tool_versions", "write_generated"]
+__all__ = ["CLOSED_LOOP_LAWS", "COIL_LOOP_LAWS", "MANIFEST", "manifest_tool_versions", "write_generated"]
 
 #: Runs whose CasADi closed loop is written to ``generated/closed_loop/``: all of them.
 CLOSED_LOOP_LAWS: tuple[str, ...] = tuple(RUNS)
+
+#: Runs whose coil-plant closed loop is written as well: every controlled run, under its
+#: drive (the current laws behind the inner current loop, the bias and voltage drives).
+COIL_LOOP_LAWS: tuple[str, ...] = tuple(r.name for r in RUNS.values() if r.controlled)
 
 #: Name of the manifest, relative to the output folder.
 MANIFEST = "manifest.json"
@@ -70,7 +76,8 @@ def _stale(manifest: Path, written: dict) -> list:
 
 
 def write_generated(out_dir, params: Params | None = None, *, derivation=None,
-                    laws: Sequence[str] = CLOSED_LOOP_LAWS) -> list:
+                    laws: Sequence[str] = CLOSED_LOOP_LAWS,
+                    coil_laws: Sequence[str] = COIL_LOOP_LAWS) -> list:
     """Write the embeddable controller, the closed-loop C and the manifest.
 
     Parameters
@@ -86,6 +93,8 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
         Reused if given (it must come from ``params``); derived otherwise.
     laws : sequence of str
         Runs whose CasADi closed loop is written (default: every run).
+    coil_laws : sequence of str
+        Runs whose coil-plant closed loop is written (default: every controlled run).
 
     Returns
     -------
@@ -98,6 +107,7 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
         If the laws cannot be printed faithfully or a file cannot be written.
     """
     from emseat_sym.backends.closed_loop import closed_loop
+    from emseat_sym.backends.coil_loop import coil_loop
     from emseat_sym.derivation import derive
     from emseat_sym.toolchain.codegen import CODEGEN_OPTIONS, generate_c
 
@@ -106,7 +116,7 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
     if d.params != params:
         raise CodegenError("derivation was computed from other parameters than params")
     out = Path(out_dir).expanduser().resolve()
-    unknown = [name for name in laws if name not in d.laws]
+    unknown = [name for name in (*laws, *coil_laws) if name not in d.laws]
     if unknown:
         raise CodegenError(f"law {unknown[0]!r} is not derived; choose from "
                            f"{', '.join(d.laws)}")
@@ -120,6 +130,12 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
             cl = closed_loop(d.laws[name], params.sim.dt)
             src = generate_c([cl.ode, cl.controller, cl.step, cl.run(params.n_steps)],
                              f"{name}_closed_loop", out / "closed_loop")
+            for path in (src.h_path, src.c_path):
+                written[path.relative_to(out).as_posix()] = path
+        for name in coil_laws:
+            cl = coil_loop(d.laws[name], params, RUNS[name].drive)
+            src = generate_c([cl.step, cl.run(params.n_steps)], f"{name}_coil_loop",
+                             out / "closed_loop")
             for path in (src.h_path, src.c_path):
                 written[path.relative_to(out).as_posix()] = path
         manifest_path = out / MANIFEST
