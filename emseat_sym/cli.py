@@ -54,6 +54,17 @@ examples:
   emseat reproduce --set m_s=100 --set d_amp=400 --quiet
   emseat reproduce --json > summary.json       files written and headline numbers
 """,
+    "audit": """\
+examples:
+  emseat audit                                 coil voltage each ideal-current run needs
+  emseat audit --json --set V_bat=400
+""",
+    "size": """\
+examples:
+  emseat size                                  gap, turns, bias, poles at 48 V / 5 A
+  emseat size --quick --json
+  emseat size --budget 10                      10 kg of copper per magnet
+""",
     "codegen": """\
 examples:
   emseat codegen --out generated               regenerate the committed C
@@ -88,11 +99,16 @@ def _params(args):
 
 def _cmd_derive(args) -> int:
     from emseat_sym.derivation import derivation_dict, derivation_text, derive
-    d = derive(_params(args))
+    from emseat_sym.study.coil_study import paper_verdict
+    params = _params(args)
+    d = derive(params)
+    verdict = paper_verdict(params, derivation=d)
     if args.json:
-        print(json.dumps(derivation_dict(d), indent=2))
+        print(json.dumps({**derivation_dict(d), "actuator": verdict}, indent=2))
     else:
         print(derivation_text(d))
+        flag = "FEASIBLE" if verdict["feasible"] else "NOT FEASIBLE"
+        print(f"\nActuator: {flag} -- {verdict['verdict']}")
     return 0
 
 
@@ -134,17 +150,46 @@ def _cmd_reproduce(args) -> int:
     # With --json, stdout carries the JSON object only: anything else goes to stderr.
     redirect = contextlib.redirect_stdout(sys.stderr) if args.json else contextlib.nullcontext()
     with redirect:
-        results = reproduce(params, out_dir=out, progress=not args.quiet)
+        results = reproduce(params, out_dir=out, progress=not args.quiet, plant=args.plant)
     if args.json:
         after = _snapshot(out)
         written = sorted(rel for rel, st in after.items() if before.get(rel) != st)
         print(json.dumps({
             "out": str(out),
             "files": [str(out / rel) for rel in written],
-            "seed": results["road"]["seed"],
+            "seed": params.road.seed,
             "engine": results["meta"]["engine"],
             "headline": headline(results),
         }, indent=2))
+    return 0
+
+
+def _cmd_audit(args) -> int:
+    from emseat_sym.study.coil_study import audit_study, verdict_sentence
+    audit = audit_study(_params(args))
+    if args.json:
+        print(json.dumps(audit, indent=2))
+        return 0
+    head = ("run", "case", "p50 V", "p99 V", "max V", "above V_bat", "inductive p50",
+            "motional p50", "resistive p50", "field max J", "feasible")
+    rows = [(run, case, f"{a['voltage_p50_V']:.4g}", f"{a['voltage_p99_V']:.4g}",
+             f"{a['voltage_max_V']:.4g}", f"{100 * a['frac_above_V_bat']:.1f} %",
+             f"{a['inductive_p50_V']:.4g}", f"{a['motional_p50_V']:.4g}",
+             f"{a['resistive_p50_V']:.4g}", f"{a['field_energy_max_J']:.4g}",
+             "yes" if a["feasible"] else "no")
+            for run, cases in audit.items() for case, a in cases.items()]
+    widths = [max(len(r[k]) for r in [head, *rows]) for k in range(len(head))]
+    for r in [head, *rows]:
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths)))
+    run = next(iter(audit))
+    print(verdict_sentence(run, next(iter(audit[run].values()))))
+    return 0
+
+
+def _cmd_size(args) -> int:
+    from emseat_sym.study.sizing import size, sizing_text
+    result = size(_params(args), quick=args.quick, budget=args.budget)
+    print(json.dumps(result, indent=2) if args.json else sizing_text(result))
     return 0
 
 
@@ -227,7 +272,22 @@ def build_parser() -> argparse.ArgumentParser:
                    help="print one JSON object: the files written and, per run and case, "
                         "the acceleration RMS, its reduction against the passive seat and "
                         "the Wk-weighted RMS")
+    p.add_argument("--plant", choices=("ideal", "coil"), default="ideal",
+                   help="ideal current sources (default) or R-L coils on V_bat")
     p.set_defaults(func=_cmd_reproduce)
+
+    p = _sub(sub, "audit", "the coil voltage each ideal-current run would need")
+    _add_params_options(p)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_audit)
+
+    p = _sub(sub, "size", "search gap, turns, bias and poles under V_bat, i_max, copper")
+    _add_params_options(p)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--quick", action="store_true", help="a small grid (seconds)")
+    p.add_argument("--budget", type=float, default=None,
+                   help="copper mass per magnet, kg (default: copper_budget)")
+    p.set_defaults(func=_cmd_size)
 
     p = _sub(sub, "codegen", "write the embeddable controller C and closed-loop C")
     _add_params_options(p)

@@ -43,8 +43,11 @@ def check_measurable(params: Params) -> None:
 
 
 def reproduce(params: Params | None = None, out_dir="out", progress: bool = True,
-              engine: str = "c", cache_dir=None) -> dict:
+              engine: str = "c", cache_dir=None, plant: str = "ideal") -> dict:
     """Run the study and write results.json, traces.npz, the figures and report.md.
+
+    ``plant`` is ``ideal`` (ideal current sources, the paper's study) or ``coil``
+    (:func:`emseat_sym.study.coil_study.reproduce_coil`).
 
     Every run finishes (or fails, e.g. on armature contact) before anything is written;
     each file is then written atomically.
@@ -59,6 +62,12 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     from emseat_sym.reporting.text import write_results_json
     params = Params() if params is None else params
     check_measurable(params)
+    if plant not in ("ideal", "coil"):
+        raise ParameterError(f"plant = {plant!r} is not allowed; choose one of ideal, coil")
+    if plant == "coil":
+        from emseat_sym.study.coil_study import reproduce_coil
+        return reproduce_coil(params, out_dir, progress=progress, engine=engine,
+                              cache_dir=cache_dir)
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise ParameterError(f"--out {str(out)!r} exists and is not a folder")

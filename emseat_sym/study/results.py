@@ -166,6 +166,7 @@ class Results(_ResultsRequired, total=False):
     road: RoadSummary
     derive: DeriveSummary
     meta: Meta
+    actuator: Dict[str, Any]   # feasibility audit (emseat_sym.study.coil_study.actuator_summary)
 
 
 TRACE_SIGNALS: Mapping[str, str] = MappingProxyType({
@@ -192,6 +193,7 @@ def study_results(study: "Study") -> Results:
     """
     from emseat_sym.derivation import derivation_dict
     from emseat_sym.evaluation.metrics import measure_run
+    from emseat_sym.study.coil_study import actuator_summary
     p = study.params
     names = [r for r in registry.RUNS if any(k[0] == r for k in study.results)]
     # the reference first, so that every other run can be measured against it
@@ -219,6 +221,7 @@ def study_results(study: "Study") -> Results:
                  "builds": {k: dict(v) for k, v in study.builds.items()},
                  "versions": _versions(),
                  "disturbance_direction": "positive = downward on the seat"},
+        "actuator": actuator_summary(study),
     }
 
 

@@ -1,0 +1,71 @@
+"""Figures of the study on the coil plant: coil currents and coil voltages (beside Fig. 18).
+
+Examples
+--------
+>>> import numpy as np
+>>> from emseat_sym.study.results import trace_key
+>>> t = np.arange(0.0, 1.0, 1e-3)
+>>> tr = {"t": t}
+>>> for name in ("i_upper", "i_lower", "u_upper", "u_lower"):
+...     tr[trace_key("sfc", "clean", name)] = np.sin(t)
+>>> sorted(coil_figures(tr, i_max=5.0, V_bat=48.0))
+['fig18_currents_coil_clean.png', 'fig18_voltages_coil_clean.png']
+"""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+import emseat_sym.runs as registry
+from emseat_sym.reporting.names import run_label
+from emseat_sym.study.results import trace_key
+
+__all__ = ["fig_coil_signals", "coil_figures"]
+
+
+def fig_coil_signals(t, signals: Mapping, unit: str, title: str, limit=None) -> Figure:
+    """One row per run (label → (upper, lower)), upper and lower coil side by side."""
+    n = len(signals)
+    fig = Figure(figsize=(9.0, 1.0 + 2.0 * n))
+    FigureCanvasAgg(fig)
+    axes = np.atleast_2d(fig.subplots(n, 2, sharex=True, sharey=True, squeeze=False))
+    for row, (label, pair) in enumerate(signals.items()):
+        for col, (which, x) in enumerate(zip(("upper", "lower"), pair)):
+            ax = axes[row, col]
+            ax.plot(t, x, lw=0.6, color="tab:blue" if col == 0 else "tab:red")
+            if limit is not None:
+                for lim in np.atleast_1d(limit):
+                    ax.axhline(lim, color="k", ls=":", lw=0.8)
+            ax.set_title(f"{label}, {which} coil", fontsize="small")
+            ax.grid(True, lw=0.3)
+            if col == 0:
+                ax.set_ylabel(unit)
+    for ax in axes[-1]:
+        ax.set_xlabel("time (s)")
+    fig.suptitle(title)
+    return fig
+
+
+def coil_figures(traces: Mapping, i_max=None, V_bat=None) -> dict:
+    """Currents and voltages of every run with traces, per case: file name → figure."""
+    t = np.asarray(traces["t"])
+    figs = {}
+    for case in registry.CASES:
+        runs = [r for r in registry.RUNS if trace_key(r, case, "u_upper") in traces]
+        runs = [r for r in runs if registry.RUNS[r].controlled] or runs
+        if not runs:
+            continue
+        cur = {run_label(r): (traces[trace_key(r, case, "i_upper")],
+                              traces[trace_key(r, case, "i_lower")]) for r in runs}
+        vol = {run_label(r): (traces[trace_key(r, case, "u_upper")],
+                              traces[trace_key(r, case, "u_lower")]) for r in runs}
+        figs[f"fig18_currents_coil_{case}.png"] = fig_coil_signals(
+            t, cur, "current (A)", f"coil currents on the coil plant, {case}", i_max)
+        figs[f"fig18_voltages_coil_{case}.png"] = fig_coil_signals(
+            t, vol, "voltage (V)", f"coil voltages (sample means), {case}",
+            None if V_bat is None else (-V_bat, V_bat))
+    return figs
