@@ -26,6 +26,7 @@ import numpy as np
 
 from emseat_sym.backends.closed_loop import closed_loop, initial_state, param_vector
 from emseat_sym.bench.batch import check_count, run_batch, thread_count
+from emseat_sym.bench.coil_bench import coil_bench
 from emseat_sym.bench.engines import ENGINES, REFERENCE_ENGINE, Scenario, parse_engines
 from emseat_sym.bench.machine import machine_info
 from emseat_sym.bench.text import bench_text  # noqa: F401  (the CLI imports it from here)
@@ -189,5 +190,6 @@ def run_bench(params: Params | None = None, repeat: int = 5, batch: int = 1000,
         "batch": batch_result,
         "targets": _targets(results, batch_result),
         "machine": machine,
+        "coil": coil_bench(params, scenario, repeat),
     }
 

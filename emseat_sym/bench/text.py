@@ -71,6 +71,10 @@ def bench_text(result: dict) -> str:
     if b.get("cpu_seconds") is not None and b["seconds"] > 0:
         lines.append(f"       {b['cpu_seconds'] / b['seconds']:.2f} cores busy on average "
                      f"during the batch")
+    if result.get("coil"):
+        c = result["coil"]
+        lines.append(f"coil plant ({c['substeps']} substeps): {_duration(c['coil_median_s'])} "
+                     f"per run, {c['ratio']:.1f} x the ideal-current loop")
     if result["targets"]:
         lines.append("")
         for key, t in result["targets"].items():

@@ -1,0 +1,81 @@
+"""The coil study's commands: audit, derive's verdict, reproduce --plant coil, size."""
+
+import json
+
+import numpy as np
+import pytest
+
+from emseat_sym.cli import main
+from emseat_sym.params import Params
+from emseat_sym.runs import RUNS, ideal_runs
+from emseat_sym.study.sizing import size, winding_of
+
+SHORT = ["--set", "t_end=2"]
+
+
+def test_registry_keeps_the_ideal_runs_and_adds_the_coil_drives():
+    assert [r.name for r in ideal_runs()] == ["passive", "sfc", "sfc_derived", "ismc"]
+    assert {r.drive for r in RUNS.values()} == {"current", "bias", "voltage"}
+
+
+def test_audit_json_flags_the_paper_design_infeasible(capsys):
+    assert main(["audit", "--json", *SHORT]) == 0
+    out = json.loads(capsys.readouterr().out)
+    a = out["sfc"]["clean"]
+    for key in ("voltage_p50_V", "voltage_p99_V", "frac_above_V_bat", "feasible"):
+        assert key in a
+    assert a["feasible"] is False and a["voltage_p50_V"] > 48.0
+    assert a["frac_above_V_bat"] > 0.5
+
+
+def test_audit_text_and_bad_input(capsys):
+    assert main(["audit", *SHORT]) == 0
+    assert "not feasible" in capsys.readouterr().out
+    assert main(["audit", "--set", "V_bat=-1"]) == 2
+
+
+def test_derive_flags_the_verdict(capsys):
+    assert main(["derive", *SHORT]) == 0
+    assert "Actuator: NOT FEASIBLE" in capsys.readouterr().out
+    assert main(["derive", "--json", *SHORT]) == 0
+    j = json.loads(capsys.readouterr().out)
+    assert j["actuator"]["feasible"] is False and "relative_degree" in j
+
+
+def test_reproduce_on_the_coil_plant(tmp_path, capsys):
+    out = tmp_path / "coil"
+    assert main(["reproduce", "--plant", "coil", "--out", str(out), "--quiet",
+                 "--set", "t_end=1.5"]) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert set(res["runs"]) == set(RUNS)
+    m = res["runs"]["ismc_bias"]["clean"]
+    assert m["energy_balance_relative"] < 1e-6
+    assert m["voltage_max_V"] <= 48.0 + 1e-9 and m["E_resistive_J"] > 0
+    assert "energy_J_per_h" in m
+    assert (out / "fig18_voltages_coil_clean.png").is_file()
+    tr = np.load(out / "traces.npz")
+    assert "sfc_voltage/clean/u_lower" in tr
+    with pytest.raises(SystemExit) as exc:
+        main(["reproduce", "--plant", "pwm", "--out", str(out)])
+    assert exc.value.code == 2
+
+
+def test_size_quick(capsys):
+    assert main(["size", "--quick", "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert r["candidates"] and r["best"]["binds"] in ("voltage", "current", "gap", "none")
+    assert r["budget_kg"] == 5.0 and r["V_bat_V"] == 48.0
+    best = r["best"]
+    assert best["voltage_max_V"] <= 48.0 + 1e-9 and best["current_max_A"] <= 5.0 + 1e-6
+    assert main(["size", "--quick", "--budget", "-1"]) == 2
+
+
+def test_winding_scales_with_copper():
+    w5, w10 = winding_of(0.01, Params(), 5.0), winding_of(0.01, Params(), 10.0)
+    assert w10["R_ohm"] == pytest.approx(w5["R_ohm"] / 2)
+
+
+def test_size_rejects_a_bad_budget():
+    from emseat_sym.errors import ParameterError
+    with pytest.raises(ParameterError, match="budget"):
+        size(Params(), quick=True, budget=0.0)
