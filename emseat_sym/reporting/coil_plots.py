@@ -6,10 +6,11 @@ Examples
 >>> from emseat_sym.study.results import trace_key
 >>> t = np.arange(0.0, 1.0, 1e-3)
 >>> tr = {"t": t}
+>>> case = next(iter(registry.CASES))
 >>> for name in ("i_upper", "i_lower", "u_upper", "u_lower"):
-...     tr[trace_key("sfc", "clean", name)] = np.sin(t)
->>> sorted(coil_figures(tr, i_max=5.0, V_bat=48.0))
-['fig18_currents_coil_clean.png', 'fig18_voltages_coil_clean.png']
+...     tr[trace_key(registry.REFERENCE_RUN, case, name)] = np.sin(t)
+>>> len(coil_figures(tr, i_max=5.0, V_bat=48.0))
+2
 """
 
 from __future__ import annotations

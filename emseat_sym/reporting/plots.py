@@ -364,7 +364,8 @@ def study_figures(traces: Mapping[str, Any], ratio: float = 0.5,
             f"{', '.join(r.name for r in shown)} and CASE in {', '.join(registry.CASES)}")
     # (paper figure number or None, run, case) of every tracking figure
     tracked = [(r.paper_figures.get("tracking", {}).get(c.name), r.name, c.name)
-               for r in registry.RUNS.values() if r.controlled for c in cases]
+               for r in registry.RUNS.values()
+               if r.controlled and r.drive == registry.DRIVE_CURRENT for c in cases]
     tracked = [(n, run, case) for n, run, case in tracked if n is not None or all(
         trace_key(run, case, q) in traces for q in ("zs", "zc"))]
     needed += [trace_key(run, case, q) for n, run, case in tracked if n is None

@@ -32,6 +32,7 @@ from emseat_sym.params import DENSITY_CU, MU_0, Params
 __all__ = ["winding_of", "size", "sizing_text", "frontier_figure"]
 
 _AIM_PCT = 50.0
+_CLEAN = next(c.name for c in registry.CASES.values() if not c.disturbed)
 
 
 def winding_of(K: float, params: Params, budget: float) -> dict:
@@ -68,7 +69,7 @@ def _evaluate(fn, drive, cp: Params, zr, ref_wk: float) -> dict:
     d = np.zeros_like(zr)
     gap = cp.magnet.z0
     try:
-        r = simulate_coil(fn, drive, cp, zr, d, "size", "clean", p=param_vector(cp),
+        r = simulate_coil(fn, drive, cp, zr, d, "size", _CLEAN, p=param_vector(cp),
                           pk=coil_param_vector(cp))
     except ContactError as exc:
         return {"reduction_pct": None, "wk_rms": None, "binds": "gap",
@@ -139,7 +140,7 @@ def size(params: Params | None = None, quick: bool = False, budget: float | None
     pf, pdrive, _ = build_coil_runs(base, runs=[passive.name], engine=engine,
                                     cache_dir=cache_dir)[passive.name]
     from emseat_sym.study.coil_study import simulate_coil
-    ref = simulate_coil(pf, pdrive, base, zr, np.zeros_like(zr), passive.name, "clean")
+    ref = simulate_coil(pf, pdrive, base, zr, np.zeros_like(zr), passive.name, _CLEAN)
     ref_wk = rms(weighted(ref["acc"], 1.0 / base.sim.dt))
     fns = {}
 
