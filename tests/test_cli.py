@@ -191,8 +191,8 @@ def test_reproduce_json_prints_files_and_headline_numbers(tmp_path, capsys):
     res = json.loads((out / "results.json").read_text())
     assert summary["engine"] == res["meta"]["engine"]
     head = summary["headline"]
-    from emseat_sym.runs import CASES, RUNS
-    assert list(head) == list(RUNS)  # in the registry's order
+    from emseat_sym.runs import CASES, ideal_runs
+    assert list(head) == [r.name for r in ideal_runs()]  # in the registry's order
     for run, cases in res["runs"].items():
         assert list(head[run]) == list(CASES)
         for case, m in cases.items():

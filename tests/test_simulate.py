@@ -8,9 +8,11 @@ import pytest
 from emseat_sym.cli import main
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.params import Params
-from emseat_sym.runs import CASES, RUNS
+from emseat_sym.runs import CASES, ideal_runs
 from emseat_sym.study.simulate import (build_simulator, check_contact, disturbance_signal,
                                  study_results)
+
+IDEAL = tuple(r.name for r in ideal_runs())   # the runs of a study on the ideal plant
 
 
 def test_disturbance_is_the_papers_pulse():
@@ -68,10 +70,11 @@ def test_simulator_rejects_bad_inputs():
 def test_study_matches_the_papers_findings(paper_study):
     res = study_results(paper_study)
     runs = res["runs"]
-    assert set(runs) == set(RUNS) and all(set(runs[r]) == set(CASES) for r in RUNS)
+    ideal = {r.name for r in ideal_runs()}      # the coil drives run on the coil plant only
+    assert set(runs) == ideal and all(set(runs[r]) == set(CASES) for r in ideal)
     assert paper_study.engine == "c"
     builds = res["meta"]["builds"]
-    assert set(builds) == set(RUNS)
+    assert set(builds) == ideal
     assert all(b["engine"] == "c" and len(b["source_sha256"]) == 64 for b in builds.values())
     # Both controllers cut the seat acceleration RMS by well over half (paper: 66.8–70.4 %).
     for run in ("sfc", "sfc_derived", "ismc"):
@@ -104,7 +107,7 @@ def test_results_follow_the_declared_schema(paper_study):
                                           RunCaseMeasures, study_traces)
     res = study_results(paper_study)
     assert list(MEASURES) == list(RunCaseMeasures.__annotations__)
-    for run in RUNS:
+    for run in IDEAL:
         for case in CASES:
             assert list(res["runs"][run][case]) == list(MEASURES)
             assert all(type(v) is float for v in res["runs"][run][case].values())
@@ -143,13 +146,13 @@ def test_reproduce_writes_every_file(tmp_path, capsys):
     assert res["config"]["sim"]["t_end"] == 2.0
     keys = {"acc_rms", "acc_reduction_pct", "acc_wk_rms", "vdv", "err_mean", "err_var",
             "i_upper_max", "i_lower_max", "energy_J_per_h"}
-    for run in RUNS:
+    for run in IDEAL:
         for case in CASES:
             assert keys <= set(res["runs"][run][case])
     with np.load(out / "traces.npz") as z:
         names = set(z.files)
         assert {"t", "zr"} <= names and z["t"].shape == (2000,)
-        for run in RUNS:
+        for run in IDEAL:
             for case in CASES:
                 for s in ("zs", "zc", "zt", "acc", "i_upper", "i_lower", "d"):
                     assert z[f"{run}/{case}/{s}"].shape == (2000,)

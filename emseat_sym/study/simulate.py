@@ -198,7 +198,8 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
         ``c`` compiles with the system compiler (falling back to the VM with a warning if
         there is none); ``casadi_vm`` skips compilation.
     runs : sequence of str, optional
-        Run names of the registry; default every run of :data:`emseat_sym.runs.RUNS`.
+        Run names of the registry; default every run with the ideal current drive
+        (:func:`emseat_sym.runs.ideal_runs`: the coil drives need the coil plant).
     cache_dir : path, optional
         Where compiled objects are kept (default: the user cache).
     """
@@ -207,7 +208,8 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
         raise ParameterError(f"engine = {engine!r} is not allowed; choose one of c, casadi_vm")
     d = derive(params) if derivation is None else derivation
     fns, builds = {}, {}
-    for name in (tuple(registry.RUNS) if runs is None else runs):
+    default = tuple(r.name for r in registry.ideal_runs())
+    for name in (default if runs is None else runs):
         registry.get_run(name)
         fn = closed_loop(d.laws[name], params.sim.dt).run(params.n_steps)
         if engine == "c":
@@ -267,7 +269,7 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
     dist = {c.name: disturbance_signal(params, road.t) if c.disturbed
             else np.zeros(params.n_steps) for c in registry.CASES.values()}
     results = {}
-    for run in registry.RUNS:
+    for run in sim.runs:
         for case in registry.CASES:
             say(progress, f"  {run:12s} {case:9s} ({sim.engine})")
             results[(run, case)] = sim.simulate(run, road.zr, dist[case], case=case)

@@ -32,7 +32,7 @@ import os
 import sys
 import time
 from dataclasses import dataclass
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Callable
 
 import numpy as np
 
@@ -40,7 +40,7 @@ from emseat_sym.backends.closed_loop import initial_state, output_row, param_vec
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.evaluation.metrics import measure_run
 from emseat_sym.params import Params
-from emseat_sym.runs import CASES, REFERENCE_RUN, RUNS
+from emseat_sym.runs import CASES, REFERENCE_RUN
 from emseat_sym.study.road import road_from_params
 from emseat_sym.study.simulate import (build_simulator, check_contact, check_measurable,
                                        disturbance_signal)
