@@ -1,12 +1,17 @@
 """Stage 7 — figures: the paper's Figs. 10, 12–18 redrawn from a study's traces, plus PSDs.
 
 Every function builds a :class:`matplotlib.figure.Figure` on an Agg canvas and returns it;
-nothing touches pyplot's global state, so figures can be made in threads, tests and
-servers without a display, and are freed as soon as they are dropped.
+nothing touches pyplot. Figures are drawn under the package style
+(:func:`emseat_sym.reporting.style.figure_style`, the one ``emseat.mplstyle``), at 7 in
+(two columns) for time traces and 3.5 in (one column) for spectra. Axes carry short panel
+labels only; figure numbers and captions belong to the report
+(:func:`emseat_sym.reporting.names.figure_caption`). Writing figures to files is
+:func:`emseat_sym.reporting.export.save_figures` (importable from here too).
 
 Traces are a mapping (a dict or an ``np.load``-ed ``.npz``) with ``t`` (s), ``zr`` (m) and,
 per run and case, ``RUN/CASE/zs``, ``RUN/CASE/zc`` (m), ``RUN/CASE/acc`` (m/s²),
-``RUN/CASE/i_upper``, ``RUN/CASE/i_lower`` (A), one value per time step.
+``RUN/CASE/i_upper``, ``RUN/CASE/i_lower`` (A), one value per time step; ``RUN/CASE/d``
+(N), when present, marks the disturbance pulses.
 
 Examples
 --------
@@ -19,22 +24,23 @@ Examples
 
 from __future__ import annotations
 
-import re
-from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 import emseat_sym.runs as registry
-from emseat_sym._atomic import atomic_write
 from emseat_sym.errors import ParameterError
+from emseat_sym.reporting.export import save_figures
 from emseat_sym.reporting.names import ROAD_FIGURE, case_label, figure_name, run_label
+from emseat_sym.reporting.style import (DOUBLE_COLUMN_IN, SINGLE_COLUMN_IN, as_trace,
+                                        figure_style, new_figure)
+from emseat_sym.reporting.zoom import add_detail, busiest_window, pulse_spans
 from emseat_sym.study.results import trace_key
 
 __all__ = [
     "COMFORT_BAND_HZ",
+    "PSD_F_MAX_HZ",
     "fig_road",
     "fig_tracking",
     "fig_acceleration",
@@ -47,40 +53,36 @@ __all__ = [
 COMFORT_BAND_HZ = (4.0, 8.0)
 """Band of vertical vibration to which a seated person is most sensitive (ISO 2631-1), Hz."""
 
-# Thin lines: 30 000 points per trace at figure width means many points per pixel, and a
-# thick line would turn the plot into a solid band.
-_LW = 0.7
+PSD_F_MAX_HZ = 50.0
+"""Upper end of the PSD figures, Hz: above it a 3-DOF seat model shows numerical floor."""
+
+_trace = as_trace
 
 
-def _new_figure(width: float, height: float) -> Figure:
-    fig = Figure(figsize=(width, height), layout="constrained")
-    FigureCanvasAgg(fig)  # attaches itself to fig; PNG output then needs no pyplot
-    return fig
-
-
-def _trace(name: str, x: Any, n: int | None = None) -> np.ndarray:
-    """``x`` as a 1-D float array (of length ``n`` when given), or ParameterError."""
-    a = np.asarray(x, dtype=float)
-    if a.ndim != 1:
-        raise ParameterError(f"{name} must be a 1-D array; got shape {a.shape}")
-    if n is not None and a.shape[0] != n:
-        raise ParameterError(
-            f"{name} has {a.shape[0]} samples; it must match t, which has {n}")
-    if a.shape[0] < 2:
-        raise ParameterError(f"{name} has {a.shape[0]} samples; at least 2 are needed")
-    return a
-
-
-def _style(ax, xlabel: str | None, ylabel: str, legend: bool = True) -> None:
+def _style(ax, xlabel: str | None, ylabel: str, legend: bool = True,
+           loc: str = "upper right") -> None:
     if xlabel:
         ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
-    ax.grid(True, alpha=0.4, linewidth=0.5)
+    ax.grid(True)
     if legend:
-        ax.legend(loc="upper right", fontsize="small", framealpha=0.85)
+        ax.legend(loc=loc)
 
 
-def fig_road(t, zr, title: str = f"Fig. {ROAD_FIGURE} — road excitation") -> Figure:
+def _title(ax, text: str) -> None:
+    """A short panel label, flush with the axes' left edge (``ax.get_title()`` reads it)."""
+    ax.set_title(text)
+    ax.title.set_horizontalalignment("left")
+    ax.title.set_x(0.0)
+
+
+def _legend_above(ax, ncol: int) -> None:
+    """The legend in one row above the axes, right-aligned (the title sits on the left)."""
+    ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=ncol, frameon=False,
+              borderaxespad=0.2, columnspacing=1.2)
+
+
+def fig_road(t, zr, title: str = "road height under the tire") -> Figure:
     """Road height under the tire against time (mirrors paper Fig. 10).
 
     Parameters
@@ -90,7 +92,7 @@ def fig_road(t, zr, title: str = f"Fig. {ROAD_FIGURE} — road excitation") -> F
     zr : array_like
         Road displacement z_r, m, same length as ``t``.
     title : str, optional
-        Figure title.
+        Short panel label.
 
     Returns
     -------
@@ -104,17 +106,21 @@ def fig_road(t, zr, title: str = f"Fig. {ROAD_FIGURE} — road excitation") -> F
     """
     t = _trace("t", t)
     zr = _trace("zr", zr, t.size)
-    fig = _new_figure(8.0, 3.2)
-    ax = fig.add_subplot()
-    ax.plot(t, zr, lw=_LW, color="tab:brown", label="road $z_r$")
-    ax.set_xlim(t[0], t[-1])
-    ax.set_title(title)
-    _style(ax, "time (s)", "road displacement $z_r$ (m)")
+    with figure_style():
+        fig = new_figure(DOUBLE_COLUMN_IN, 2.2)
+        ax = fig.add_subplot()
+        ax.plot(t, zr, color="tab:brown", label="road $z_r$")
+        ax.set_xlim(t[0], t[-1])
+        _title(ax, title)
+        _style(ax, "time (s)", "road displacement $z_r$ (m)", legend=False)
     return fig
 
 
 def fig_tracking(t, zs, yd, title: str, show_error: bool = True) -> Figure:
     """Seat displacement against the tracking target (mirrors paper Figs. 12/13, 15/16).
+
+    The target is a wide pale band, the seat a thin dark line on top of it: where they
+    coincide the line runs inside the band, where they part the band shows beside it.
 
     Parameters
     ----------
@@ -125,7 +131,7 @@ def fig_tracking(t, zs, yd, title: str, show_error: bool = True) -> Figure:
     yd : array_like
         Target y_d (ratio × body displacement), m.
     title : str
-        Figure title.
+        Short panel label (run and case).
     show_error : bool, optional
         Add a small second axes with the error e = z_s − y_d (Eq. 35), default True.
 
@@ -142,43 +148,59 @@ def fig_tracking(t, zs, yd, title: str, show_error: bool = True) -> Figure:
     t = _trace("t", t)
     zs = _trace("zs", zs, t.size)
     yd = _trace("yd", yd, t.size)
-    fig = _new_figure(8.0, 4.6 if show_error else 3.4)
-    if show_error:
-        ax, ax_e = fig.subplots(2, 1, sharex=True, height_ratios=[3, 1])
-    else:
-        ax, ax_e = fig.add_subplot(), None
-    # target drawn after the seat and dashed, so both stay visible where they coincide
-    ax.plot(t, zs, lw=_LW, color="tab:blue", label="seat $z_s$")
-    ax.plot(t, yd, lw=_LW, color="tab:orange", ls="--", label="target $y_d$")
-    ax.set_xlim(t[0], t[-1])
-    ax.set_title(title)
-    _style(ax, None if show_error else "time (s)", "displacement (m)")
-    if ax_e is not None:
-        ax_e.plot(t, zs - yd, lw=_LW, color="tab:green", label="$e = z_s - y_d$")
-        _style(ax_e, "time (s)", "error (m)")
+    with figure_style():
+        fig = new_figure(DOUBLE_COLUMN_IN, 3.4 if show_error else 2.6)
+        if show_error:
+            ax, ax_e = fig.subplots(2, 1, sharex=True, height_ratios=[2.6, 1])
+        else:
+            ax, ax_e = fig.add_subplot(), None
+        ax.plot(t, zs, lw=0.6, color="black", label="seat $z_s$", zorder=3)
+        ax.plot(t, yd, lw=2.4, color="tab:orange", alpha=0.55, label="target $y_d$",
+                zorder=2, solid_capstyle="butt")
+        ax.set_xlim(t[0], t[-1])
+        _title(ax, title)
+        _style(ax, None if show_error else "time (s)", "displacement (m)", legend=False)
+        _legend_above(ax, 2)
+        if ax_e is not None:
+            ax_e.plot(t, zs - yd, color="tab:green", label="$e = z_s - y_d$")
+            _style(ax_e, "time (s)", "error $e$ (m)", legend=False)
+            _title(ax_e, "tracking error $e = z_s - y_d$")
     return fig
 
 
 def fig_acceleration(t, accs: Mapping[str, Any], title: str,
-                     colors: Mapping[str, str] | None = None) -> Figure:
-    """Seat acceleration of several runs on one axes (mirrors paper Figs. 14 / 17).
+                     colors: Mapping[str, str] | None = None,
+                     detail: tuple[float, float] | None = None,
+                     pulses: Sequence[tuple[float, float]] = ()) -> Figure:
+    """Seat acceleration of several runs: overview and a magnified detail (Figs. 14 / 17).
+
+    The overview draws the runs in the order given (put the passive seat first) but
+    stacks them by size: the run with the largest RMS lies at the back, so every trace
+    shows where it is the larger one. The detail beside it magnifies a short window in
+    which the runs after the first differ most (or ``detail``), so that the controlled
+    runs, which overlap at full length, can be told apart.
 
     Parameters
     ----------
     t : array_like
         Time, s.
     accs : mapping of str to array_like
-        Legend label → seat acceleration, m/s². Drawn in order, so put the largest
-        (passive) first and it stays behind the controlled runs.
+        Legend label → seat acceleration, m/s².
     title : str
-        Figure title.
+        Short panel label (the case).
     colors : mapping of str to str, optional
         Legend label → matplotlib colour; default the colour cycle.
+    detail : (float, float), optional
+        Window of the detail, s; default :func:`~emseat_sym.reporting.zoom.busiest_window`
+        over 1 s (at most a quarter of the record).
+    pulses : sequence of (float, float), optional
+        Times the disturbance acts, s; shaded in both views.
 
     Returns
     -------
     Figure
-        One axes with one line per entry of ``accs``.
+        One axes (the overview) with one line per entry of ``accs``; the detail is its
+        child axes.
 
     Raises
     ------
@@ -188,19 +210,44 @@ def fig_acceleration(t, accs: Mapping[str, Any], title: str,
     t = _trace("t", t)
     if not accs:
         raise ParameterError("accs is empty; give at least one label → acceleration")
-    fig = _new_figure(8.0, 3.6)
-    ax = fig.add_subplot()
-    for label, a in accs.items():
-        kw = {"color": colors[label]} if colors and label in colors else {}
-        ax.plot(t, _trace(f"accs[{label!r}]", a, t.size), lw=_LW, label=label, **kw)
-    ax.set_xlim(t[0], t[-1])
-    ax.set_title(title)
-    _style(ax, "time (s)", "seat acceleration (m/s²)")
+    data = {label: _trace(f"accs[{label!r}]", a, t.size) for label, a in accs.items()}
+    rms = {label: float(np.sqrt(np.mean(a ** 2))) for label, a in data.items()}
+    # larger RMS further back; ties keep the given order
+    rank = {label: i for i, label in enumerate(sorted(data, key=lambda k: -rms[k]))}
+    compared = list(data.values())[1:] if len(data) > 2 else list(data.values())
+    window = detail or busiest_window(t, compared, min(1.0, (t[-1] - t[0]) / 4))
+    with figure_style():
+        fig = new_figure(DOUBLE_COLUMN_IN, 3.9)
+        # the overview fills the top; the detail and the legend are placed below by hand
+        fig.get_layout_engine().set(rect=(0.0, 0.47, 1.0, 0.53))
+        ax = fig.add_subplot()
+        lines = []
+        for label, a in data.items():
+            kw = {"label": label, "zorder": 2 + rank[label]}
+            if colors and label in colors:
+                kw["color"] = colors[label]
+            ax.plot(t, a, **kw)
+            lines.append((a, kw))
+        for lo, hi in pulses:
+            ax.axvspan(lo, hi, color="0.88", lw=0, zorder=0)
+        ax.set_xlim(t[0], t[-1])
+        _title(ax, title)
+        _style(ax, "time (s)", "seat acceleration (m/s²)", legend=False)
+        det = add_detail(ax, (0.085, 0.105, 0.56, 0.27), t, window, lines,
+                         ylabel="seat acceleration (m/s²)")
+        for lo, hi in pulses:
+            det.axvspan(lo, hi, color="0.88", lw=0, zorder=0,
+                        label="disturbance acts" if lo == pulses[0][0] else None)
+        det.set_xlim(*window)
+        handles, labels = det.get_legend_handles_labels()
+        if pulses and not any(lo < window[1] and hi > window[0] for lo, hi in pulses):
+            handles, labels = handles[:len(data)], labels[:len(data)]
+        fig.legend(handles, labels, loc="center left", bbox_to_anchor=(0.68, 0.23),
+                   frameon=False)
     return fig
 
 
-def fig_currents(t, currents: Mapping[str, Sequence[Any]],
-                 title: str = "Fig. 18 — magnet currents, no disturbance",
+def fig_currents(t, currents: Mapping[str, Sequence[Any]], title: str | None = None,
                  i_max: float | None = None) -> Figure:
     """Upper and lower magnet current per controller (mirrors paper Fig. 18).
 
@@ -212,7 +259,7 @@ def fig_currents(t, currents: Mapping[str, Sequence[Any]],
         Controller label → (i_upper, i_lower), A. One row of panels per controller:
         with two controllers this is the paper's 2×2 layout (a)–(d).
     title : str, optional
-        Figure title.
+        A label above all panels; default none (the panels are labelled).
     i_max : float, optional
         Supply current limit, A; if given, drawn as a dashed line in every panel.
 
@@ -230,34 +277,40 @@ def fig_currents(t, currents: Mapping[str, Sequence[Any]],
     if not currents:
         raise ParameterError("currents is empty; give at least one label → (i_upper, i_lower)")
     n = len(currents)
-    fig = _new_figure(9.0, 1.0 + 2.3 * n)
-    axes = np.atleast_2d(fig.subplots(n, 2, sharex=True, sharey=True, squeeze=False))
     letters = "abcdefghijklmnopqrstuvwxyz"
-    for row, (label, pair) in enumerate(currents.items()):
-        if len(pair) != 2:
-            raise ParameterError(
-                f"currents[{label!r}] must be a pair (i_upper, i_lower); got {len(pair)} items")
-        for col, (which, i) in enumerate(zip(("upper", "lower"), pair)):
-            ax = axes[row, col]
-            ax.plot(t, _trace(f"currents[{label!r}][{col}]", i, t.size), lw=_LW,
-                    color="tab:blue" if col == 0 else "tab:red", label=f"$i_{{{which[0]}}}$")
-            if i_max is not None:
-                ax.axhline(i_max, color="k", ls=":", lw=0.8, label="$i_{max}$")
-            ax.set_title(f"({letters[(2 * row + col) % 26]}) {label}, {which} magnet",
-                         fontsize="medium")
-            _style(ax, "time (s)" if row == n - 1 else None,
-                   "current (A)" if col == 0 else "", legend=i_max is not None)
-    axes[0, 0].set_xlim(t[0], t[-1])
-    fig.suptitle(title)
+    with figure_style():
+        fig = new_figure(DOUBLE_COLUMN_IN, 0.6 + 1.7 * n)
+        axes = np.atleast_2d(fig.subplots(n, 2, sharex=True, sharey=True, squeeze=False))
+        for row, (label, pair) in enumerate(currents.items()):
+            if len(pair) != 2:
+                raise ParameterError(f"currents[{label!r}] must be a pair (i_upper, "
+                                     f"i_lower); got {len(pair)} items")
+            for col, (which, i) in enumerate(zip(("upper", "lower"), pair)):
+                ax = axes[row, col]
+                ax.plot(t, _trace(f"currents[{label!r}][{col}]", i, t.size),
+                        color="tab:blue" if col == 0 else "tab:red",
+                        label=f"$i_{{{which[0]}}}$")
+                if i_max is not None:
+                    ax.axhline(i_max, color="k", ls=":", lw=0.8, label="$i_{max}$")
+                _title(ax, f"({letters[(2 * row + col) % 26]}) {label}, {which} magnet")
+                _style(ax, "time (s)" if row == n - 1 else None,
+                       "current (A)" if col == 0 else "", legend=False)
+                if i_max is not None:  # under the limit line, above the usual currents
+                    ax.legend(loc="upper right", bbox_to_anchor=(1.0, 0.9), ncol=2)
+        axes[0, 0].set_xlim(t[0], t[-1])
+        if title:
+            fig.suptitle(title)
     return fig
 
 
-def fig_acc_psd(t, accs: Mapping[str, Any],
-                title: str = "Seat acceleration PSD (Welch)",
+def fig_acc_psd(t, accs: Mapping[str, Any], title: str = "seat acceleration PSD (Welch)",
                 band: tuple[float, float] | None = COMFORT_BAND_HZ,
                 nperseg: int | None = None,
                 colors: Mapping[str, str] | None = None) -> Figure:
     """Power spectral densities of seat acceleration (no counterpart in the paper).
+
+    Both axes are limited to what is shown: frequencies up to :data:`PSD_F_MAX_HZ`, and
+    the PSD range of the lines within that band (no empty decades).
 
     Parameters
     ----------
@@ -266,7 +319,7 @@ def fig_acc_psd(t, accs: Mapping[str, Any],
     accs : mapping of str to array_like
         Legend label → seat acceleration, m/s².
     title : str, optional
-        Figure title.
+        Short panel label.
     band : (float, float) or None, optional
         Frequency band to shade, Hz; default the 4–8 Hz band of highest human
         sensitivity. None shades nothing.
@@ -295,23 +348,32 @@ def fig_acc_psd(t, accs: Mapping[str, Any],
     if not dt > 0:
         raise ParameterError(f"t must increase; its mean step is {dt!r} s")
     seg = min(t.size, nperseg or 4096)
-    fig = _new_figure(8.0, 3.8)
-    ax = fig.add_subplot()
-    f_hi = 0.0
+    spectra = {}
     for label, a in accs.items():
         f, pxx = welch(_trace(f"accs[{label!r}]", a, t.size), fs=1.0 / dt, nperseg=seg)
-        kw = {"color": colors[label]} if colors and label in colors else {}
-        # skip f = 0, which a log axis cannot show
-        ax.loglog(f[1:], pxx[1:], lw=1.0, label=label, **kw)
-        f_hi = max(f_hi, f[-1])
-    if band is not None:
-        ax.axvspan(band[0], band[1], color="gold", alpha=0.25, lw=0,
-                   label=f"{band[0]:g}–{band[1]:g} Hz")
-    # above ~50 Hz a 3-DOF seat model has nothing to show but numerical floor
-    ax.set_xlim(max(0.2, 1.0 / (seg * dt)), min(f_hi, 50.0))
-    ax.set_title(title)
-    _style(ax, "frequency (Hz)", "PSD of seat acceleration ((m/s²)²/Hz)")
-    ax.grid(True, which="minor", alpha=0.15, linewidth=0.4)
+        spectra[label] = (f[1:], pxx[1:])  # skip f = 0, which a log axis cannot show
+    f_hi = max(f[-1] for f, _ in spectra.values())
+    f_lo, f_top = max(0.2, 1.0 / (seg * dt)), min(f_hi, PSD_F_MAX_HZ)
+    shown = np.concatenate([p[(f >= f_lo) & (f <= f_top) & (p > 0)]
+                            for f, p in spectra.values()])
+    with figure_style():
+        fig = new_figure(SINGLE_COLUMN_IN, 3.1)
+        ax = fig.add_subplot()
+        for label, (f, pxx) in spectra.items():
+            kw = {"color": colors[label]} if colors and label in colors else {}
+            ax.loglog(f, pxx, lw=0.9, label=label, **kw)
+        if band is not None:
+            ax.axvspan(band[0], band[1], color="gold", alpha=0.25, lw=0,
+                       label=f"{band[0]:g}–{band[1]:g} Hz")
+        ax.set_xlim(f_lo, f_top)
+        if shown.size:
+            ax.set_ylim(shown.min() / 2.0, shown.max() * 2.0)
+        _title(ax, title)
+        _style(ax, "frequency (Hz)", "PSD ((m/s²)²/Hz)", legend=False)
+        # below the axes, so that no line is hidden behind it
+        fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=2,
+                   frameon=False, columnspacing=1.0)
+        ax.grid(True, which="minor", alpha=0.15, linewidth=0.3)
     return fig
 
 
@@ -378,22 +440,23 @@ def study_figures(traces: Mapping[str, Any], ratio: float = 0.5,
         return _trace(key, data[key], t.size)
 
     def tracking(num, run, case):
-        title = (f"{'Extra' if num is None else f'Fig. {num}'} — seat vs target, "
-                 f"{run_label(run)}, {case_label(case)}")
+        title = f"seat and target, {run_label(run)}, {case_label(case)}"
         return fig_tracking(t, tr(run, case, "zs"), ratio * tr(run, case, "zc"), title)
 
     colors = {r.label: r.color for r in shown}
     accs = {c.name: {r.label: tr(r.name, c.name, "acc") for r in shown} for c in cases}
 
     def acceleration(num, case):
-        title = f"Fig. {num} — seat acceleration, {case_label(case)}"
-        return fig_acceleration(t, accs[case], title, colors)
+        d = traces[trace_key(shown[0].name, case, "d")] if trace_key(
+            shown[0].name, case, "d") in traces else None
+        pulses = pulse_spans(t, _trace("d", d, t.size)) if d is not None else []
+        return fig_acceleration(t, accs[case], f"seat acceleration, {case_label(case)}",
+                                colors, pulses=pulses)
 
     def currents(num, case):
         pairs = {r.label: (tr(r.name, case, "i_upper"), tr(r.name, case, "i_lower"))
                  for r in shown if r.controlled}
-        return fig_currents(t, pairs, f"Fig. {num} — magnet currents, {case_label(case)}",
-                            i_max=i_max)
+        return fig_currents(t, pairs, i_max=i_max)
 
     # the paper's figures, by number: (number, name, builder)
     paper = [(n, figure_name(n, "tracking", run, case), lambda n=n, r=run, c=case:
@@ -413,48 +476,5 @@ def study_figures(traces: Mapping[str, Any], ratio: float = 0.5,
     if psd:
         for c in cases:
             figs[figure_name(None, "acc_psd", case=c.name)] = fig_acc_psd(
-                t, accs[c.name], f"Seat acceleration PSD (Welch), {c.label}", colors=colors)
+                t, accs[c.name], f"seat acceleration PSD, {c.label}", colors=colors)
     return figs
-
-
-_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]*\.png$")
-
-
-def save_figures(figs: Mapping[str, Figure], out_dir, dpi: int = 120) -> list[Path]:
-    """Write figures as PNG files, each atomically.
-
-    Parameters
-    ----------
-    figs : mapping of str to Figure
-        File name (a plain ``*.png`` name, no directory part) → figure.
-    out_dir : str or Path
-        Target directory; created if needed.
-    dpi : int, optional
-        Resolution, default 120 (an 8-inch figure is then 960 px wide).
-
-    Returns
-    -------
-    list of Path
-        The written files, in the order of ``figs``.
-
-    Raises
-    ------
-    ParameterError
-        If a name is not a plain PNG file name or a value is not a Figure; checked for all
-        entries before any file is written. If rendering fails midway, the file being
-        written is left untouched and its temporary file removed.
-    """
-    for name, fig in figs.items():
-        if not isinstance(name, str) or not _NAME_RE.match(name):
-            raise ParameterError(
-                f"figure name {name!r} is not allowed; use a plain file name ending in "
-                ".png (letters, digits, '_', '-', '.'; no directory part)")
-        if not hasattr(fig, "savefig"):
-            raise ParameterError(
-                f"figs[{name!r}] is a {type(fig).__name__}, not a matplotlib Figure")
-    out_dir = Path(out_dir)
-    paths = []
-    for name, fig in figs.items():
-        paths.append(atomic_write(
-            out_dir / name, lambda fh, fig=fig: fig.savefig(fh, format="png", dpi=dpi)))
-    return paths

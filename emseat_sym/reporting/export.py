@@ -1,0 +1,85 @@
+"""Figures to files: PNG, PDF and SVG, each written atomically, under the package style.
+
+A figure set is keyed by PNG file names (:func:`emseat_sym.reporting.names.figure_name`);
+the other formats take the same stem. Vector files carry no creation date, so the same
+study writes the same bytes.
+
+Examples
+--------
+>>> figure_file("fig14_acceleration_clean.png", "svg")
+'fig14_acceleration_clean.svg'
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Mapping, Sequence
+
+from emseat_sym._atomic import atomic_write
+from emseat_sym.errors import ParameterError
+from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, figure_style, parse_formats
+
+__all__ = ["figure_file", "save_figures"]
+
+_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]*\.png$")
+
+# no dates in vector files: a rerun writes identical bytes
+_METADATA = {"pdf": {"CreationDate": None, "ModDate": None}, "svg": {"Date": None}}
+
+
+def figure_file(name: str, fmt: str) -> str:
+    """The file name of figure ``name`` (a ``*.png`` key) in format ``fmt``."""
+    return name[: -len(".png")] + "." + fmt
+
+
+def save_figures(figs: Mapping, out_dir, dpi: int = DPI_DEFAULT,
+                 formats: Sequence[str] | str = ("png",)) -> list[Path]:
+    """Write figures in each of ``formats``, each file atomically.
+
+    Parameters
+    ----------
+    figs : mapping of str to Figure
+        File name (a plain ``*.png`` name, no directory part) → figure.
+    out_dir : str or Path
+        Target directory; created if needed.
+    dpi : int, optional
+        Raster resolution of PNG files, default 150; vector files are resolution-free.
+    formats : sequence of str or str, optional
+        Any of ``png``, ``pdf``, ``svg`` (or ``"png,pdf"``); default PNG only.
+
+    Returns
+    -------
+    list of Path
+        The written files: figure by figure in the order of ``figs``, each in the order
+        of ``formats``.
+
+    Raises
+    ------
+    ParameterError
+        If a name is not a plain PNG file name, a value is not a Figure, a format is
+        unknown or ``dpi`` out of range; checked for all entries before any file is
+        written. If rendering fails midway, the file being written is left untouched and
+        its temporary file removed.
+    """
+    formats = parse_formats(formats)
+    dpi = check_dpi(dpi)
+    for name, fig in figs.items():
+        if not isinstance(name, str) or not _NAME_RE.match(name):
+            raise ParameterError(
+                f"figure name {name!r} is not allowed; use a plain file name ending in "
+                ".png (letters, digits, '_', '-', '.'; no directory part)")
+        if not hasattr(fig, "savefig"):
+            raise ParameterError(
+                f"figs[{name!r}] is a {type(fig).__name__}, not a matplotlib Figure")
+    out_dir = Path(out_dir)
+    paths = []
+    with figure_style():
+        for name, fig in figs.items():
+            for fmt in formats:
+                kw = {"format": fmt, "dpi": dpi}
+                if fmt in _METADATA:
+                    kw["metadata"] = _METADATA[fmt]
+                paths.append(atomic_write(out_dir / figure_file(name, fmt),
+                                          lambda fh, fig=fig, kw=kw: fig.savefig(fh, **kw)))
+    return paths
