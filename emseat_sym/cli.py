@@ -53,6 +53,7 @@ examples:
   emseat reproduce --noise-convention simulink
   emseat reproduce --set m_s=100 --set d_amp=400 --quiet
   emseat reproduce --json > summary.json       files written and headline numbers
+  emseat reproduce --format png,pdf,svg --dpi 300   figures for a paper as well
 """,
     "codegen": """\
 examples:
@@ -134,7 +135,8 @@ def _cmd_reproduce(args) -> int:
     # With --json, stdout carries the JSON object only: anything else goes to stderr.
     redirect = contextlib.redirect_stdout(sys.stderr) if args.json else contextlib.nullcontext()
     with redirect:
-        results = reproduce(params, out_dir=out, progress=not args.quiet)
+        results = reproduce(params, out_dir=args.out, progress=not args.quiet,
+                            formats=args.format, dpi=args.dpi)
     if args.json:
         after = _snapshot(out)
         written = sorted(rel for rel, st in after.items() if before.get(rel) != st)
@@ -222,6 +224,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, help="road noise seed")
     p.add_argument("--noise-convention", choices=("iso", "simulink"),
                    help="white-noise scaling of the road (default: iso)")
+    p.add_argument("--format", default="png", metavar="png,pdf,svg",
+                   help="figure formats, comma-separated (default: png)")
+    p.add_argument("--dpi", type=int, default=None,
+                   help="PNG resolution in dots per inch (default: 150)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object: the files written and, per run and case, "

@@ -368,14 +368,35 @@ def _section_derive(results: Mapping) -> list[str]:
     return out[:-1] if out[-1] == "" else out
 
 
+def _figure_groups(files: list) -> list[list]:
+    """Consecutive files of one figure in several formats (same stem) as one group."""
+    groups: list[list] = []
+    for f in files:
+        p = Path(f)
+        last = groups[-1] if groups else None
+        if last and Path(last[0]).stem == p.stem and \
+                p.suffix not in {Path(g).suffix for g in last}:
+            last.append(f)
+        else:
+            groups.append([f])
+    return groups
+
+
 def _section_figures(figure_files: Iterable, base_dir) -> list[str]:
     files = list(figure_files or [])
     if not files:
         return []
     out = ["## Figures", ""]
-    for f in files:
-        caption = figure_caption(Path(f).name)
-        out += [f"![{caption}]({_link(f, base_dir)})", "", f"*{caption}*", ""]
+    for group in _figure_groups(files):
+        by_suffix = {Path(f).suffix.lower(): f for f in group}
+        shown = by_suffix.get(".png") or by_suffix.get(".svg")
+        caption = figure_caption(Path(group[0]).name)
+        if shown is not None:
+            out += [f"![{caption}]({_link(shown, base_dir)})", ""]
+        others = [f for f in group if f is not shown]
+        also = ", ".join(f"[{Path(f).suffix[1:].upper()}]({_link(f, base_dir)})"
+                         for f in others)
+        out += [f"*{caption}*" + (f" (also as {also})" if also else ""), ""]
     return out[:-1]
 
 

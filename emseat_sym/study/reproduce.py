@@ -1,7 +1,11 @@
 """Stage 6 — reproduce: run the study and write its files (``emseat reproduce``).
 
-The files are ``results.json`` (schema in :mod:`emseat_sym.study.results`), ``traces.npz``,
-the figures and ``report.md``; every run finishes before anything is written.
+The files are ``results.json`` (declared in :mod:`emseat_sym.study.results`) with its
+``results.schema.json``, ``measures.csv``, ``traces.npz`` and ``traces.mat``, the figures
+(PNG, PDF and/or SVG), ``report.md`` and ``report.html``, and the manifest
+``emseat-output.json``. The output folder is checked before the study runs, the files
+are written into a staging folder and the whole set replaces the previous one at once
+(:mod:`emseat_sym.study.outdir`).
 
 Examples
 --------
@@ -11,15 +15,11 @@ Examples
 
 from __future__ import annotations
 
-from pathlib import Path
-
-import numpy as np
-
-from emseat_sym._atomic import atomic_write
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.progress import say
-from emseat_sym.study.results import study_results, study_traces
+from emseat_sym.study.outdir import staged_output
+from emseat_sym.study.results import new_run_id, study_results, study_traces
 from emseat_sym.study.simulate import run_study
 
 __all__ = ["check_measurable", "reproduce"]
@@ -43,38 +43,67 @@ def check_measurable(params: Params) -> None:
 
 
 def reproduce(params: Params | None = None, out_dir="out", progress: bool = True,
-              engine: str = "c", cache_dir=None) -> dict:
-    """Run the study and write results.json, traces.npz, the figures and report.md.
+              engine: str = "c", cache_dir=None, formats="png", dpi: int | None = None,
+              run_id: str | None = None) -> dict:
+    """Run the study and write its whole file set into ``out_dir`` as one unit.
 
-    Every run finishes (or fails, e.g. on armature contact) before anything is written;
-    each file is then written atomically.
+    ``out_dir`` is checked (and its staging folder created) before the study runs; every
+    run finishes (or fails, e.g. on armature contact) before anything is written; the
+    files are written into the staging folder, which then replaces ``out_dir``. A
+    failure or interruption at any point leaves the previous set (or nothing).
+
+    Parameters
+    ----------
+    params : Params, optional
+        Default the paper's.
+    out_dir : str or Path
+        The output folder (policy in :mod:`emseat_sym.study.outdir`).
+    progress : bool
+        Progress lines on stderr.
+    engine, cache_dir
+        As for :func:`emseat_sym.study.simulate.run_study`.
+    formats : str or sequence of str
+        Figure formats, any of ``png``, ``pdf``, ``svg`` (default PNG).
+    dpi : int, optional
+        PNG resolution (default :data:`emseat_sym.reporting.style.DPI_DEFAULT`).
+    run_id : str, optional
+        Identifier of this run (default a new UUID with the seed); in
+        ``results.json`` (``meta.run_id``), ``report.md`` and the manifest.
 
     Returns
     -------
     dict
         The results object written to ``results.json``.
     """
+    from emseat_sym.reporting.html import write_report_html
     from emseat_sym.reporting.plots import save_figures, study_figures
-    from emseat_sym.reporting.report import write_report_md
+    from emseat_sym.reporting.report import render_report_md
+    from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, parse_formats
     from emseat_sym.reporting.text import write_results_json
+    from emseat_sym._atomic import atomic_write_bytes
+    from emseat_sym.study import files as study_files
     params = Params() if params is None else params
     check_measurable(params)
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise ParameterError(f"--out {str(out)!r} exists and is not a folder")
-    study = run_study(params, progress=progress, engine=engine, cache_dir=cache_dir)
-    results = study_results(study)
-    traces = study_traces(study)
-    say(progress, "measuring and drawing ...")
-    figs = study_figures(traces, ratio=params.control.ratio, i_max=params.magnet.i_max)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ParameterError(f"--out {str(out)!r} cannot be created: "
-                             f"{exc.strerror or exc}") from None
-    write_results_json(out / "results.json", results)
-    atomic_write(out / "traces.npz", lambda fh: np.savez_compressed(fh, **traces))
-    files = save_figures(figs, out)
-    write_report_md(out / "report.md", results, files)
-    say(progress, f"wrote {out}/results.json, traces.npz, report.md and {len(files)} figures")
+    formats = parse_formats(formats)
+    dpi = check_dpi(DPI_DEFAULT if dpi is None else dpi)
+    run_id = run_id or new_run_id(params.road.seed)
+    with staged_output(out_dir, run_id) as staged:
+        stage = staged.stage
+        study = run_study(params, progress=progress, engine=engine, cache_dir=cache_dir)
+        results = study_results(study, run_id=run_id)
+        traces = study_traces(study)
+        say(progress, "measuring and drawing ...")
+        figs = study_figures(traces, ratio=params.control.ratio, i_max=params.magnet.i_max)
+        write_results_json(stage / "results.json", results)
+        study_files.write_schema(stage / "results.schema.json")
+        study_files.write_measures_csv(stage / "measures.csv", results)
+        study_files.write_traces_npz(stage / "traces.npz", traces)
+        study_files.write_traces_mat(stage / "traces.mat", traces)
+        files = save_figures(figs, stage, dpi=dpi, formats=formats)
+        md = render_report_md(results, files, base_dir=stage)
+        atomic_write_bytes(stage / "report.md", md.encode("utf-8"))
+        write_report_html(stage / "report.html", md)
+        out = staged.commit()
+    say(progress, f"wrote {out_dir}/: results.json, measures.csv, traces.npz, traces.mat, "
+                  f"report.md, report.html and {len(files)} figure files")
     return results

@@ -13,7 +13,10 @@ left out of the report when absent. A complex number (a pole) is always written 
 pair ``[re, im]`` (:data:`Pole`).
 
 ``traces.npz`` holds ``t`` (s), ``zr`` (m) and, per run and case,
-``RUN/CASE/<name>`` for every name of :data:`TRACE_SIGNALS` and ``RUN/CASE/d`` (N).
+``RUN/CASE/<name>`` for every name of :data:`TRACE_SIGNALS` and ``RUN/CASE/d`` (N);
+:data:`TRACE_UNITS` gives every array's unit. ``traces.mat`` holds the same arrays for
+MATLAB (:mod:`emseat_sym.study.files`), and ``results.schema.json`` is generated from the
+types declared here (:mod:`emseat_sym.study.schema`).
 
 Examples
 --------
@@ -50,7 +53,9 @@ __all__ = [
     "DeriveSummary",
     "Results",
     "TRACE_SIGNALS",
+    "TRACE_UNITS",
     "trace_key",
+    "new_run_id",
     "study_results",
     "study_traces",
 ]
@@ -114,6 +119,7 @@ class BuildInfo(TypedDict):
 class Meta(TypedDict):
     """How the study was computed."""
 
+    run_id: str                    # unique per run: "<uuid4 hex>-seed<seed>"
     engine: str                    # "c" if every run ran as compiled C
     seconds: Dict[str, float]      # wall time per stage
     builds: Dict[str, BuildInfo]   # per run
@@ -175,6 +181,26 @@ TRACE_SIGNALS: Mapping[str, str] = MappingProxyType({
 """Trace name in ``traces.npz`` → closed-loop output it holds (m, m/s², A)."""
 
 
+TRACE_UNITS: Mapping[str, str] = MappingProxyType({
+    "t": "s", "zr": "m", "zs": "m", "zc": "m", "zt": "m", "acc": "m/s^2",
+    "i_upper": "A", "i_lower": "A", "d": "N",
+})
+"""Trace name (``t``, ``zr`` or the last part of ``RUN/CASE/<name>``) → its SI unit."""
+
+
+def new_run_id(seed: int) -> str:
+    """A new identifier of one study run: a random UUID and the road seed.
+
+    Examples
+    --------
+    >>> rid = new_run_id(3)
+    >>> len(rid.split("-seed")[0]), rid.endswith("-seed3")
+    (32, True)
+    """
+    import uuid
+    return f"{uuid.uuid4().hex}-seed{int(seed)}"
+
+
 def trace_key(run: str, case: str, name: str) -> str:
     """The ``traces.npz`` key of signal ``name`` of ``run`` in ``case``."""
     return f"{run}/{case}/{name}"
@@ -185,10 +211,11 @@ def _versions() -> dict[str, str]:
     return tool_versions(("sympy", "casadi", "control", "numpy"), compiler=False)
 
 
-def study_results(study: "Study") -> Results:
+def study_results(study: "Study", run_id: str | None = None) -> Results:
     """The ``results.json`` object of a study.
 
     Reductions are measured against :data:`emseat_sym.runs.REFERENCE_RUN` of the same case.
+    ``run_id`` names this run in ``meta`` (default :func:`new_run_id` of the road seed).
     """
     from emseat_sym.derivation import derivation_dict
     from emseat_sym.evaluation.metrics import measure_run
@@ -215,7 +242,8 @@ def study_results(study: "Study") -> Results:
                  "rms_m": float(road.rms)},
         "runs": runs,
         "derive": derivation_dict(study.derivation),
-        "meta": {"engine": study.engine, "seconds": dict(study.seconds),
+        "meta": {"run_id": run_id or new_run_id(road.seed), "engine": study.engine,
+                 "seconds": dict(study.seconds),
                  "builds": {k: dict(v) for k, v in study.builds.items()},
                  "versions": _versions(),
                  "disturbance_direction": "positive = downward on the seat"},

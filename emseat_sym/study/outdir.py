@@ -1,0 +1,232 @@
+"""The output folder of ``emseat reproduce``, replaced as one unit.
+
+A study's files are written into a staging folder beside ``--out`` (same parent, so the
+same file system) and then swapped in: the old folder is renamed away, the staging
+folder renamed into place, the old one deleted. A reader, a failed run or an interrupted
+one therefore finds the previous complete set, the new complete set, or (for a first
+run) nothing; never a mix. Runs into one folder at the same time each stage separately;
+their swaps are serialised by a lock on the parent folder, and the last one wins.
+
+Policy for what is already there (checked before any work):
+
+- ``--out ""``, an existing file, the current folder or one that contains it, and the
+  file-system root are refused.
+- A folder written by emseat carries :data:`MARKER` (a manifest of its files, the run id
+  and a SHA-256 per file). Files in it that are not in the manifest were put there by
+  someone else: they are carried into the new set unchanged (hard links where possible).
+- A folder without the marker is accepted if it is empty or holds plain files only
+  (they are carried over likewise); one that holds sub-folders is refused, so that
+  pointing ``--out`` at a project or home folder can never move it.
+- The parent must be creatable and writable, and an existing folder writable: the
+  staging folder is created (and removed again on failure) before the study starts.
+
+Examples
+--------
+>>> check_out_path("")
+Traceback (most recent call last):
+...
+emseat_sym.errors.ParameterError: --out is empty; give a folder name such as out
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+import shutil
+import signal
+import threading
+import uuid
+from pathlib import Path
+from typing import Iterator
+
+from emseat_sym.errors import ParameterError
+
+__all__ = ["MARKER", "check_out_path", "StagedOutput", "staged_output"]
+
+MARKER = "emseat-output.json"
+"""The manifest that marks a folder as written by emseat (file names, run id, SHA-256)."""
+
+_STAGE, _OLD = "stage", "old"
+
+
+def _sibling(out: Path, kind: str) -> Path:
+    return out.with_name(f".{out.name}.emseat-{kind}-{os.getpid()}-{uuid.uuid4().hex[:8]}")
+
+
+def check_out_path(out) -> Path:
+    """``--out`` as an absolute path, or ParameterError under the policy above."""
+    text = os.fspath(out)
+    if text.strip() == "":
+        raise ParameterError("--out is empty; give a folder name such as out")
+    path = Path(os.path.abspath(text))
+    if path.exists() and not path.is_dir():
+        raise ParameterError(f"--out {text!r} exists and is not a folder")
+    if path.is_symlink():
+        path = path.resolve()
+    cwd = Path.cwd().resolve()
+    if path == Path(path.anchor) or path.resolve() == cwd or path.resolve() in cwd.parents:
+        raise ParameterError(f"--out {text!r} is the current folder, one that contains it "
+                             "or the root; give a folder of its own such as out")
+    if path.is_dir():
+        if not (path / MARKER).is_file():
+            sub = sorted(p.name for p in path.iterdir() if p.is_dir() and not p.is_symlink())
+            if sub:
+                raise ParameterError(
+                    f"--out {text!r} holds folders ({', '.join(sub[:3])}) and was not "
+                    f"written by emseat (no {MARKER}); choose a new or empty folder")
+        if not os.access(path, os.W_OK | os.X_OK):
+            raise ParameterError(f"--out {text!r} is not writable")
+    return path
+
+
+def _remove_stale(out: Path) -> None:
+    """Remove staging folders of runs whose process is gone; restore an orphaned old set."""
+    prefix = f".{out.name}.emseat-"
+    for p in out.parent.glob(prefix + "*"):
+        try:
+            kind, pid = p.name[len(prefix):].split("-")[:2]
+            os.kill(int(pid), 0)
+            continue  # its process still runs
+        except ProcessLookupError:
+            pass
+        except (ValueError, PermissionError, OSError):
+            continue
+        if kind == _OLD and not out.exists():
+            with contextlib.suppress(OSError):
+                os.rename(p, out)  # an interrupted swap: the previous set comes back
+                continue
+        shutil.rmtree(p, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def _parent_lock(parent: Path) -> Iterator[None]:
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - no flock here; the swap retries instead
+        yield
+        return
+    fd = os.open(parent, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
+
+def _carry(src: Path, dst: Path) -> None:
+    """Put ``src`` at ``dst`` unchanged: a hard link (a copy where links fail)."""
+    if src.is_symlink():
+        os.symlink(os.readlink(src), dst)
+    elif src.is_dir():
+        shutil.copytree(src, dst, symlinks=True, copy_function=_link_or_copy)
+    else:
+        _link_or_copy(src, dst)
+
+
+def _link_or_copy(src, dst) -> None:
+    try:
+        os.link(src, dst)
+    except OSError:
+        shutil.copy2(src, dst)
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+class StagedOutput:
+    """A staging folder for one run's files and the swap that publishes them.
+
+    Use :func:`staged_output`; write every file into :attr:`stage`, then :meth:`commit`.
+    """
+
+    def __init__(self, out: Path, run_id: str):
+        self.out = out
+        self.run_id = run_id
+        self.stage = _sibling(out, _STAGE)
+        self._made: list[Path] = []  # parents this run created, removed on failure
+
+    def open(self) -> None:
+        """Create the staging folder (and missing parents): the writability check."""
+        missing = [p for p in [self.out.parent, *self.out.parent.parents] if not p.exists()]
+        try:
+            for p in reversed(missing):
+                p.mkdir()
+                self._made.append(p)
+            _remove_stale(self.out)
+            self.stage.mkdir()
+            probe = self.stage / ".probe"
+            probe.write_bytes(b"")
+            probe.unlink()
+        except OSError as exc:
+            self.discard()
+            raise ParameterError(f"--out {str(self.out)!r} cannot be written: "
+                                 f"{exc.strerror or exc}") from None
+
+    def discard(self) -> None:
+        """Remove the staging folder and any parent this run created."""
+        shutil.rmtree(self.stage, ignore_errors=True)
+        for p in reversed(self._made):
+            with contextlib.suppress(OSError):
+                p.rmdir()
+        self._made = []
+
+    def commit(self) -> Path:
+        """Write the manifest, carry foreign files over and swap the set into place."""
+        files = sorted(p.name for p in self.stage.iterdir())
+        manifest = {"run_id": self.run_id, "files": {n: _sha256(self.stage / n)
+                                                     for n in files}}
+        (self.stage / MARKER).write_text(json.dumps(manifest, indent=2) + "\n")
+        old = _sibling(self.out, _OLD)
+        with _parent_lock(self.out.parent):
+            if self.out.is_dir():
+                mine = set(files) | {MARKER}
+                try:
+                    known = set(json.loads((self.out / MARKER).read_text())["files"])
+                except (OSError, ValueError, KeyError, TypeError):
+                    known = set()
+                for p in self.out.iterdir():
+                    if p.name not in mine and p.name not in known:
+                        _carry(p, self.stage / p.name)
+                os.rename(self.out, old)
+            try:
+                os.rename(self.stage, self.out)
+            except BaseException:
+                with contextlib.suppress(OSError):
+                    os.rename(old, self.out)
+                raise
+        self._made = []
+        shutil.rmtree(old, ignore_errors=True)
+        return self.out
+
+
+def _raise_on_sigterm(signum, frame):
+    raise SystemExit(128 + signum)
+
+
+@contextlib.contextmanager
+def staged_output(out, run_id: str) -> Iterator[StagedOutput]:
+    """Check ``out``, create its staging folder, and remove it unless committed.
+
+    While the block runs in the main thread, SIGTERM (if it has no handler of its own)
+    unwinds like an exception, so an interrupted run cleans up as a failed one does.
+    """
+    staged = StagedOutput(check_out_path(out), run_id)
+    staged.open()
+    restore = None
+    if threading.current_thread() is threading.main_thread() and \
+            signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, None):
+        restore = signal.signal(signal.SIGTERM, _raise_on_sigterm)
+    try:
+        yield staged
+    finally:
+        if staged.stage.exists():  # not committed: failed, interrupted or abandoned
+            staged.discard()
+        if restore is not None:
+            signal.signal(signal.SIGTERM, restore)
