@@ -130,6 +130,8 @@ def _cmd_reproduce(args) -> int:
         overrides.append(f"noise_convention={args.noise_convention}")
     args.assignments = list(args.assignments) + overrides
     params = _params(args)
+    from emseat_sym.study.outdir import check_out_path
+    check_out_path(args.out)  # before anything reads the folder (it may be "" or "/")
     out = Path(args.out)
     before = _snapshot(out)
     # With --json, stdout carries the JSON object only: anything else goes to stderr.

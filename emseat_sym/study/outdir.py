@@ -36,6 +36,7 @@ import json
 import os
 import shutil
 import signal
+import stat
 import threading
 import uuid
 from pathlib import Path
@@ -61,24 +62,30 @@ def check_out_path(out) -> Path:
     if text.strip() == "":
         raise ParameterError("--out is empty; give a folder name such as out")
     path = Path(os.path.abspath(text))
-    if path.exists() and not path.is_dir():
-        raise ParameterError(f"--out {text!r} exists and is not a folder")
     if path.is_symlink():
         path = path.resolve()
     cwd = Path.cwd().resolve()
     if path == Path(path.anchor) or path.resolve() == cwd or path.resolve() in cwd.parents:
         raise ParameterError(f"--out {text!r} is the current folder, one that contains it "
                              "or the root; give a folder of its own such as out")
-    if path.is_dir():
-        if not (path / MARKER).is_file():
-            sub = sorted(p.name for p in path.iterdir() if p.is_dir() and not p.is_symlink())
-            if sub:
-                raise ParameterError(
-                    f"--out {text!r} holds folders ({', '.join(sub[:3])}) and was not "
-                    f"written by emseat (no {MARKER}); choose a new or empty folder")
-        if not os.access(path, os.W_OK | os.X_OK):
-            raise ParameterError(f"--out {text!r} is not writable")
+    try:
+        _check_existing(path, text)
+    except FileNotFoundError:
+        pass  # absent, or swapped away by another run this instant: both are fine
     return path
+
+
+def _check_existing(path: Path, text: str) -> None:
+    if not stat.S_ISDIR(os.stat(path).st_mode):
+        raise ParameterError(f"--out {text!r} exists and is not a folder")
+    if not (path / MARKER).is_file():
+        sub = sorted(p.name for p in path.iterdir() if p.is_dir() and not p.is_symlink())
+        if sub:
+            raise ParameterError(
+                f"--out {text!r} holds folders ({', '.join(sub[:3])}) and was not "
+                f"written by emseat (no {MARKER}); choose a new or empty folder")
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise ParameterError(f"--out {text!r} is not writable")
 
 
 def _remove_stale(out: Path) -> None:

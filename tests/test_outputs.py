@@ -1,0 +1,281 @@
+"""The file set of `emseat reproduce`: formats, schema, HTML, and the folder as one unit."""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import os
+import signal
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from emseat_sym.cli import main
+from emseat_sym.errors import ParameterError
+from emseat_sym.params import Params
+from emseat_sym.runs import CASES, RUNS
+from emseat_sym.study import outdir
+from emseat_sym.study.reproduce import reproduce
+from emseat_sym.study.results import MEASURES, TRACE_UNITS
+
+SHORT = Params().with_overrides({"t_end": 2.0})
+
+
+def _manifest_consistent(out: Path) -> str:
+    """The run id of a folder whose every file matches its manifest, else AssertionError."""
+    man = json.loads((out / outdir.MARKER).read_text())
+    names = {p.name for p in out.iterdir()} - {outdir.MARKER}
+    assert names >= set(man["files"])
+    for name, digest in man["files"].items():
+        assert hashlib.sha256((out / name).read_bytes()).hexdigest() == digest, name
+    rid = man["run_id"]
+    assert json.loads((out / "results.json").read_text())["meta"]["run_id"] == rid
+    assert rid in (out / "report.md").read_text() and rid in (out / "report.html").read_text()
+    return rid
+
+
+def _no_siblings(out: Path) -> bool:
+    return not [p for p in out.parent.iterdir() if p.name.startswith(f".{out.name}.")]
+
+
+@pytest.fixture(scope="module")
+def study_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("set") / "out"
+    assert main(["reproduce", "--out", str(out), "--set", "t_end=2", "--quiet",
+                 "--format", "png,svg", "--dpi", "60"]) == 0
+    return out
+
+
+def test_every_file_of_the_set(study_dir):
+    names = {p.name for p in study_dir.iterdir()}
+    assert {"results.json", "results.schema.json", "measures.csv", "traces.npz",
+            "traces.mat", "report.md", "report.html", outdir.MARKER,
+            "fig17_acceleration_disturbed.png", "fig17_acceleration_disturbed.svg"} <= names
+    assert not [n for n in names if n.endswith(".pdf")]
+    svg = (study_dir / "fig17_acceleration_disturbed.svg").read_text()
+    assert "Fig. 17" not in svg and "<svg" in svg
+    md = (study_dir / "report.md").read_text()
+    assert "(also as [SVG](fig17_acceleration_disturbed.svg))" in md
+    _manifest_consistent(study_dir)
+    assert _no_siblings(study_dir)
+
+
+def test_traces_mat_holds_the_npz_arrays_with_units(study_dir):
+    from scipy.io import loadmat
+    mat = loadmat(study_dir / "traces.mat", squeeze_me=True, struct_as_record=False)
+    with np.load(study_dir / "traces.npz") as z:
+        assert len(z.files) == 2 + len(RUNS) * len(CASES) * 7
+        for key in z.files:
+            obj = mat
+            parts = key.split("/")
+            value = obj[parts[0]]
+            for p in parts[1:]:
+                value = getattr(value, p)
+            assert np.array_equal(np.asarray(value), z[key]), key
+            assert getattr(mat["units"], parts[-1]) == TRACE_UNITS[parts[-1]]
+    assert mat["units"].acc == "m/s^2" and mat["units"].d == "N"
+
+
+def test_measures_csv_reads_back_equal(study_dir):
+    res = json.loads((study_dir / "results.json").read_text())
+    with open(study_dir / "measures.csv", newline="") as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0][:3] == ["run", "case", "acc_rms [m/s^2]"]
+    assert len(rows[0]) == 2 + len(MEASURES) and len(rows) == 1 + len(RUNS) * len(CASES)
+    for row in rows[1:]:
+        m = res["runs"][row[0]][row[1]]
+        assert [float(v) for v in row[2:]] == [m[k] for k in MEASURES]
+
+
+def test_results_validate_against_the_generated_schema(study_dir):
+    jsonschema = pytest.importorskip("jsonschema")
+    from emseat_sym.study.schema import results_schema
+    schema = json.loads((study_dir / "results.schema.json").read_text())
+    assert schema == json.loads(json.dumps(results_schema()))
+    validator = jsonschema.Draft202012Validator(schema)
+    validator.check_schema(schema)
+    res = json.loads((study_dir / "results.json").read_text())
+    validator.validate(res)
+    bad = json.loads(json.dumps(res))
+    bad["runs"]["ismc"]["clean"]["acc_rms"] = "0.4"
+    assert not validator.is_valid(bad)
+    bad = json.loads(json.dumps(res))
+    bad["meta"]["surprise"] = 1  # a key nobody declared
+    assert not validator.is_valid(bad)
+    bad = json.loads(json.dumps(res))
+    del bad["meta"]["run_id"]
+    assert not validator.is_valid(bad)
+
+
+def test_report_html_is_self_contained(study_dir):
+    page = (study_dir / "report.html").read_text()
+    assert page.startswith("<!DOCTYPE html>") and "<table>" in page
+    assert page.count('src="data:image/png;base64,') == len(
+        list(study_dir.glob("*.png")))
+    assert "http://" not in page and "https://" not in page  # nothing to fetch
+    md = (study_dir / "report.md").read_text()
+    assert "## Figures" in md and "<h2>Figures</h2>" in page
+
+
+def test_format_and_dpi_refused_before_work(tmp_path, capsys):
+    for argv, needle in ((["--format", "png,gif"], "'gif' is not a figure format"),
+                         (["--dpi", "5"], "--dpi 5 is not allowed")):
+        assert main(["reproduce", "--out", str(tmp_path / "x"), "--quiet", *argv]) == 2
+        err = capsys.readouterr().err
+        assert needle in err and err.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+# --------------------------------------------------------------------------- --out checks
+@pytest.mark.parametrize("out, needle", [
+    ("", "--out is empty"), ("   ", "--out is empty"),
+    (".", "is the current folder"), ("/", "is the current folder"),
+])
+def test_out_refused_in_one_line(tmp_path, monkeypatch, capsys, out, needle):
+    monkeypatch.chdir(tmp_path)
+    assert main(["reproduce", "--out", out, "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_unwritable_parent_refused_before_the_study(tmp_path, capsys, monkeypatch):
+    import emseat_sym.study.reproduce as rep
+    monkeypatch.setattr(rep, "run_study", lambda *a, **k: pytest.fail("the study ran"))
+    if os.geteuid() == 0:  # root writes anywhere but in a read-only file system
+        target = "/sys/emseat-test-out"
+    else:
+        ro = tmp_path / "ro"
+        ro.mkdir()
+        ro.chmod(0o555)
+        target = str(ro / "out")
+    assert main(["reproduce", "--out", target, "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "cannot be written" in err and err.count("\n") == 1
+
+
+def test_unwritable_parent_is_the_first_check(tmp_path, capsys, monkeypatch):
+    import emseat_sym.study.reproduce as rep
+    monkeypatch.setattr(rep, "run_study", lambda *a, **k: pytest.fail("the study ran"))
+    (tmp_path / "f").write_text("x")
+    assert main(["reproduce", "--out", str(tmp_path / "f" / "out"), "--quiet"]) == 2
+    assert "cannot be written" in capsys.readouterr().err
+    assert (tmp_path / "f").read_text() == "x"
+
+
+def test_foreign_folder_with_subfolders_is_refused(tmp_path, capsys):
+    out = tmp_path / "project"
+    (out / "src").mkdir(parents=True)
+    assert main(["reproduce", "--out", str(out), "--quiet"]) == 2
+    assert f"no {outdir.MARKER}" in capsys.readouterr().err
+    assert [p.name for p in out.iterdir()] == ["src"]
+
+
+# --------------------------------------------------------------------------- atomicity
+def test_failed_run_keeps_the_previous_set(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    first = reproduce(SHORT, out, progress=False)
+    (out / "notes.txt").write_text("mine")
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    import emseat_sym.reporting.plots as plots
+
+    def broken(*a, **k):
+        raise OSError(28, "No space left on device")
+    monkeypatch.setattr(plots, "save_figures", broken)
+    with pytest.raises(OSError, match="No space"):
+        reproduce(SHORT.with_overrides({"seed": 4}), out, progress=False)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert _manifest_consistent(out) == first["meta"]["run_id"]
+    assert _no_siblings(out)
+
+
+def test_sigterm_unwinds_and_removes_the_staging_folder(tmp_path):
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signals reach the main thread only")
+    out = tmp_path / "out"
+    with pytest.raises(SystemExit) as exc:
+        with outdir.staged_output(out, "rid") as staged:
+            (staged.stage / "results.json").write_text("{}")
+            os.kill(os.getpid(), signal.SIGTERM)
+    assert exc.value.code == 128 + signal.SIGTERM
+    assert not out.exists() and _no_siblings(out)
+    assert signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, None)
+
+
+def test_foreign_files_are_carried_into_the_new_set(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    ino = (out / "notes.txt").stat().st_ino
+    for rid in ("a", "b"):
+        with outdir.staged_output(out, rid) as staged:
+            (staged.stage / "results.json").write_text(rid)
+            staged.commit()
+    assert (out / "notes.txt").read_text() == "mine"
+    assert (out / "notes.txt").stat().st_ino == ino  # the same file, not a copy
+    man = json.loads((out / outdir.MARKER).read_text())
+    assert man["run_id"] == "b" and set(man["files"]) == {"results.json"}
+
+
+def test_swaps_racing_into_one_folder_never_mix(tmp_path):
+    out = tmp_path / "out"
+    errors = []
+
+    def writer(k):
+        try:
+            for i in range(15):
+                rid = f"w{k}-{i}"
+                with outdir.staged_output(out, rid) as staged:
+                    for name in ("a.txt", "b.txt", "c.txt"):
+                        (staged.stage / name).write_text(rid)
+                    staged.commit()
+        except BaseException as exc:  # pragma: no cover - reported below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=writer, args=(k,)) for k in range(4)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    assert not errors
+    man = json.loads((out / outdir.MARKER).read_text())
+    assert {(out / n).read_text() for n in ("a.txt", "b.txt", "c.txt")} == {man["run_id"]}
+    assert _no_siblings(out)
+
+
+def test_two_studies_at_once_leave_one_consistent_set(tmp_path):
+    out = tmp_path / "out"
+    results, errors = {}, []
+
+    def run(seed):
+        try:
+            results[seed] = reproduce(SHORT.with_overrides({"seed": seed}), out,
+                                      progress=False)
+        except BaseException as exc:  # pragma: no cover - reported below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=run, args=(s,)) for s in (1, 2)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    assert not errors and set(results) == {1, 2}
+    rid = _manifest_consistent(out)
+    winner = [s for s, r in results.items() if r["meta"]["run_id"] == rid]
+    assert len(winner) == 1
+    res = json.loads((out / "results.json").read_text())
+    assert res["road"]["seed"] == winner[0] == int(rid.rsplit("seed", 1)[1])
+    assert res["runs"] == json.loads(json.dumps(results[winner[0]]["runs"]))
+    assert _no_siblings(out)
+
+
+def test_check_out_path_policy(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ParameterError, match="current folder"):
+        outdir.check_out_path(str(tmp_path))
+    (tmp_path / "plain").mkdir()
+    (tmp_path / "plain" / "a.txt").write_text("x")
+    assert outdir.check_out_path("plain") == tmp_path / "plain"
