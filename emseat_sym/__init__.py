@@ -81,10 +81,13 @@ _EXPORTS = {
     "study_results": "emseat_sym.study.results",
     "study_traces": "emseat_sym.study.results",
     "reproduce": "emseat_sym.study.reproduce",
+    "results_schema": "emseat_sym.study.schema",
+    "mat_traces": "emseat_sym.study.files",
     # evaluation and reporting
     "measure_run": "emseat_sym.evaluation.metrics",
     "weighted_rms": "emseat_sym.evaluation.metrics",
     "study_figures": "emseat_sym.reporting.plots",
+    "save_figures": "emseat_sym.reporting.plots",
     "render_report_md": "emseat_sym.reporting.report",
     "MEASURES": "emseat_sym.reporting.report",
     "comparison_rows": "emseat_sym.reporting.report",

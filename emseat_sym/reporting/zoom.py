@@ -111,6 +111,7 @@ def add_detail(ax, bounds, t: np.ndarray, window: tuple[float, float],
     detail.set_title(f"detail {window[0]:.2f}–{window[1]:.2f} s", loc="left")
     # the window is marked by a frame on the overview; connectors would cross the data
     mark = ax.indicate_inset_zoom(detail, edgecolor="0.2", alpha=0.9, lw=0.7)
-    for connector in getattr(mark, "connectors", None) or ():
+    connectors = mark[1] if isinstance(mark, tuple) else getattr(mark, "connectors", None)
+    for connector in connectors or ():  # a tuple before matplotlib 3.10
         connector.set_visible(False)
     return detail
