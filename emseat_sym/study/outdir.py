@@ -70,8 +70,8 @@ def check_out_path(out) -> Path:
                              "or the root; give a folder of its own such as out")
     try:
         _check_existing(path, text)
-    except FileNotFoundError:
-        pass  # absent, or swapped away by another run this instant: both are fine
+    except (FileNotFoundError, NotADirectoryError):
+        pass  # absent or swapped away this instant (fine), or below a file (open() says)
     return path
 
 
