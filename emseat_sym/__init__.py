@@ -84,10 +84,13 @@ _EXPORTS = {
     "sweep": "emseat_sym.study.sweep",
     "ensemble": "emseat_sym.study.ensemble",
     "load_sweep_toml": "emseat_sym.study.sweep_grid",
+    "results_schema": "emseat_sym.study.schema",
+    "mat_traces": "emseat_sym.study.files",
     # evaluation and reporting
     "measure_run": "emseat_sym.evaluation.metrics",
     "weighted_rms": "emseat_sym.evaluation.metrics",
     "study_figures": "emseat_sym.reporting.plots",
+    "save_figures": "emseat_sym.reporting.plots",
     "render_report_md": "emseat_sym.reporting.report",
     "MEASURES": "emseat_sym.reporting.report",
     "comparison_rows": "emseat_sym.reporting.report",

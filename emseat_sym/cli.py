@@ -17,8 +17,7 @@ from pathlib import Path
 
 from emseat_sym import __version__
 from emseat_sym.errors import EmseatError
-from emseat_sym.study.sweep_cli import (add_seeds_argument, add_sweep_arguments,
-                                        run_ensemble_args, run_sweep_args)
+from emseat_sym.study.sweep_cli import add_seeds_argument, add_sweep_arguments, run_sweep_args
 
 __all__ = ["main", "build_parser", "params_table", "HEADLINE_MEASURES"]
 
@@ -55,6 +54,7 @@ examples:
   emseat reproduce --noise-convention simulink
   emseat reproduce --set m_s=100 --set d_amp=400 --quiet
   emseat reproduce --json > summary.json       files written and headline numbers
+  emseat reproduce --format png,pdf,svg --dpi 300   figures for a paper as well
   emseat reproduce --seeds 20                  every paper number over 20 road seeds
 """,
     "sweep": """\
@@ -157,13 +157,16 @@ def _cmd_reproduce(args) -> int:
         overrides.append(f"noise_convention={args.noise_convention}")
     args.assignments = list(args.assignments) + overrides
     params = _params(args)
+    from emseat_sym.study.outdir import check_out_path
+    check_out_path(args.out)  # before anything reads the folder (it may be "" or "/")
     out = Path(args.out)
     before = _snapshot(out)
     # With --json, stdout carries the JSON object only: anything else goes to stderr.
     redirect = contextlib.redirect_stdout(sys.stderr) if args.json else contextlib.nullcontext()
     with redirect:
-        results = reproduce(params, out_dir=out, progress=not args.quiet, plant=args.plant)
-        run_ensemble_args(args, params, out)
+        results = reproduce(params, out_dir=args.out, progress=not args.quiet,
+                            formats=args.format, dpi=args.dpi, plant=args.plant,
+                            seeds=args.seeds)
     if args.json:
         after = _snapshot(out)
         written = sorted(rel for rel, st in after.items() if before.get(rel) != st)
@@ -280,6 +283,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, help="road noise seed")
     p.add_argument("--noise-convention", choices=("iso", "simulink"),
                    help="white-noise scaling of the road (default: iso)")
+    p.add_argument("--format", default="png", metavar="png,pdf,svg",
+                   help="figure formats, comma-separated (default: png)")
+    p.add_argument("--dpi", type=int, default=None,
+                   help="PNG resolution in dots per inch (default: 150)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object: the files written and, per run and case, "

@@ -8,8 +8,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-__all__ = ["add_sweep_arguments", "run_sweep_args", "add_seeds_argument",
-           "run_ensemble_args"]
+__all__ = ["add_sweep_arguments", "run_sweep_args", "add_seeds_argument"]
 
 
 def add_sweep_arguments(p: argparse.ArgumentParser) -> None:
@@ -76,12 +75,3 @@ def add_seeds_argument(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seeds", type=int, default=None, metavar="N",
                    help="also run road seeds 0..N-1 and report every paper number as "
                         "mean ± 95 %% interval")
-
-
-def run_ensemble_args(args: argparse.Namespace, params, out_dir) -> None:
-    """After the single-seed study: the ensemble over ``--seeds`` into ``out_dir``."""
-    if not getattr(args, "seeds", None):
-        return
-    from emseat_sym.study.ensemble import ensemble, write_ensemble
-    ens = ensemble(params, seeds=args.seeds, progress=not args.quiet)
-    write_ensemble(out_dir, ens)

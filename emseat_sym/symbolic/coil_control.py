@@ -161,7 +161,7 @@ def bias_current_law(force, i0=None, delta_u=None, delta_d=None):
         ``i_c`` (unsaturated, A), ``i_upper``, ``i_lower`` (A) and ``coefficients``
         (a, b, c).
     """
-    C, K = COIL, SYM["K"]
+    C = COIL
     i0 = C["i0"] if i0 is None else i0
     g = gaps()
     du = g["upper"] if delta_u is None else delta_u
