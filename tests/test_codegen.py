@@ -171,7 +171,8 @@ def test_second_build_is_a_cache_hit(cache, monkeypatch):
         raise AssertionError(f"compiler called on a cache hit: {args}")
 
     with monkeypatch.context() as patched:  # undone on exit; the cache fixture stays
-        patched.setattr(compiler.subprocess, "run", no_subprocess)
+        patched.setattr(subprocess, "run", no_subprocess)
+        patched.setattr(subprocess, "Popen", no_subprocess)
         second = build_function(rk4_step())  # an equal function built from fresh symbols
     assert second.so_path == first.so_path
     assert second.so_path.stat().st_mtime_ns == mtime
@@ -301,7 +302,8 @@ def test_compiler_identity_is_asked_once(tmp_path, monkeypatch):
     def no_subprocess(*args, **kwargs):
         raise AssertionError(f"--version asked twice: {args}")
 
-    monkeypatch.setattr(compiler.subprocess, "run", no_subprocess)
+    monkeypatch.setattr(subprocess, "run", no_subprocess)
+    monkeypatch.setattr(subprocess, "Popen", no_subprocess)
     assert compiler_identity([str(script)]) is first
     monkeypatch.setenv("CC", str(script))
     assert compiler_identity() is first  # find_compiler's command, the same binary

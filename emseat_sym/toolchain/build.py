@@ -32,6 +32,7 @@ from emseat_sym.toolchain.arraycall import ArrayCall
 from emseat_sym.toolchain.cache import prepare_cache_dir, stage_source
 from emseat_sym.toolchain.compiler import (DEFAULT_CFLAGS, CompilerWarning, compile_shared,
                                            find_compiler)
+from emseat_sym.toolchain.objects import warn_once
 
 __all__ = ["Engine", "BuiltFunction", "load_external", "build_function"]
 
@@ -161,10 +162,16 @@ def build_function(
     if compiler is None:
         _warn_fallback_once()
         return BuiltFunction(function, "casadi_vm", None, source.sha256)
-    so_path = compile_shared(
-        source.c_path,
-        flags=DEFAULT_CFLAGS if flags is None else tuple(flags),
-        cache_dir=cache,
-        compiler=compiler,
-    )
-    return BuiltFunction(load_external(function.name(), so_path), "c", so_path, source.sha256)
+    options = dict(flags=DEFAULT_CFLAGS if flags is None else tuple(flags), cache_dir=cache,
+                   compiler=compiler)
+    so_path = compile_shared(source.c_path, **options)
+    try:
+        loaded = load_external(function.name(), so_path)
+    except CodegenError as exc:
+        # An object that matches its digest but does not load (written by a broken
+        # toolchain, or its digest lost with it): build it once more, then give up.
+        warn_once(str(so_path), f"cached object {so_path} cannot be loaded; rebuilding it "
+                                f"({str(exc).splitlines()[0][:120]})")
+        so_path = compile_shared(source.c_path, rebuild=True, **options)
+        loaded = load_external(function.name(), so_path)
+    return BuiltFunction(loaded, "c", so_path, source.sha256)

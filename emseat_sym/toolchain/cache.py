@@ -82,8 +82,15 @@ def stage_source(function: casadi.Function, cache: Path) -> GeneratedSource:
     GeneratedSource
         Under ``{cache}/src/{hash of the C bytes}/``.
     """
+    from emseat_sym.toolchain.objects import scratch_dir
     name = function.name()
-    staging = Path(tempfile.mkdtemp(prefix=f".src-{name}-", dir=cache))
+    try:
+        staging = Path(tempfile.mkdtemp(prefix=f".src-{name}-", dir=cache))
+    except OSError:
+        # A read-only cache: generate elsewhere. Objects are named by the source's
+        # bytes, not its path, so the cache's objects are still found.
+        staging = Path(tempfile.mkdtemp(prefix=f".src-{name}-", dir=scratch_dir()))
+        cache = scratch_dir()
     try:
         staged = generate_c(function, name, staging)
         final_dir = cache / "src" / staged.sha256[:NAME_HASH_CHARS]

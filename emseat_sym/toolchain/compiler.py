@@ -20,7 +20,6 @@ import hashlib
 import os
 import shlex
 import shutil
-import subprocess
 import tempfile
 import warnings
 from collections.abc import Sequence
@@ -30,6 +29,10 @@ from typing import Any
 
 from emseat_sym.errors import CodegenError, CompileError
 from emseat_sym.toolchain.cache import NAME_HASH_CHARS, prepare_cache_dir
+from emseat_sym.toolchain.objects import (discard_object, file_digest, is_writable,
+                                          record_digest, scratch_dir, sweep_stale,
+                                          verify_object, warn_once)
+from emseat_sym.toolchain.subproc import compile_timeout, probe_timeout, run_tool
 
 __all__ = ["DEFAULT_CFLAGS", "LINK_LIBS", "CompilerWarning", "CompilerIdentity",
            "find_compiler", "resolve_compiler", "compiler_identity", "build_key",
@@ -170,11 +173,8 @@ def compiler_identity(command: Sequence[str] | None = None) -> CompilerIdentity 
         raise CompileError(f"C compiler {command[0]!r} is not accessible: {exc}") from exc
     key = (command, st.st_mtime_ns, st.st_size)
     if key not in _IDENTITIES:
-        try:
-            proc = subprocess.run([*command, "--version"], capture_output=True, text=True,
-                                  check=False)
-        except OSError as exc:
-            raise CompileError(f"cannot run C compiler {shlex.join(command)}: {exc}") from exc
+        proc = run_tool([*command, "--version"], timeout=probe_timeout(),
+                        what=f"C compiler {shlex.join(command)} --version")
         # A compiler that rejects --version still has a stable (if poor) identity.
         _IDENTITIES[key] = CompilerIdentity(
             command=command,
@@ -207,6 +207,7 @@ def compile_shared(
     flags: Sequence[str] = DEFAULT_CFLAGS,
     cache_dir: str | os.PathLike | None = None,
     compiler: str | Sequence[str] | None = None,
+    rebuild: bool = False,
 ) -> Path:
     """Compile a C file into a cached shared object.
 
@@ -224,20 +225,27 @@ def compile_shared(
     compiler : str or sequence of str, optional
         The compiler command (``"gcc"``, ``["ccache", "gcc"]``);
         :func:`find_compiler` if omitted.
+    rebuild : bool
+        Compile even if the cache holds the object (it failed to load).
 
     Returns
     -------
     pathlib.Path
         ``{cache_dir}/{stem}-{hash}.so`` where the hash is :func:`build_key`. If that
-        file exists it is returned without compiling; otherwise the compiler writes a
-        temporary file in the cache directory that is moved into place with
-        ``os.replace``, so concurrent builds of the same source are safe.
+        file exists and matches its recorded SHA-256 it is returned without compiling
+        (a mismatch is warned about once, and the object rebuilt); otherwise the
+        compiler writes a temporary file in the cache directory that is moved into
+        place with ``os.replace``, so concurrent builds of the same source are safe.
+        A cache that cannot be written is used as it is: a missing object is built in
+        a temporary folder elsewhere (:func:`~emseat_sym.toolchain.objects.scratch_dir`).
 
     Raises
     ------
     CompileError
-        If no compiler is found or it fails; the message holds the full command, its
-        exit status and its stderr.
+        If no compiler is found, it fails, or it does not finish within the limit of
+        :func:`~emseat_sym.toolchain.subproc.compile_timeout`; the message holds the
+        full command, its exit status and its stderr. The partial object is removed,
+        on an interrupt too.
     CodegenError
         If the source cannot be read or the cache directory is unusable.
     """
@@ -251,26 +259,54 @@ def compile_shared(
     command = resolve_compiler(compiler)
     key = build_key(source, flags, command, compiler_identity(command).text)
     cache = prepare_cache_dir(cache_dir)
-    so_path = cache / f"{source_path.stem}-{key}.so"
-    if so_path.is_file():
+    name = f"{source_path.stem}-{key}.so"
+    so_path = cache / name
+    state = verify_object(so_path) if so_path.is_file() and not rebuild else None
+    if state is True:
         return so_path
-
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{source_path.stem}-", suffix=".so.part", dir=cache)
-    os.close(fd)
-    tmp_path = Path(tmp_name)
+    writable = is_writable(cache)
+    if so_path.is_file() and not rebuild:
+        if state is None and not writable:
+            return so_path  # all a read-only cache can offer; loading it will tell
+        if state is False:
+            warn_once(str(so_path), f"cached object {so_path} does not match its recorded "
+                                    f"SHA-256 (truncated or corrupt); rebuilding it")
+    if writable:
+        discard_object(so_path)
+        target = cache
+    else:
+        target = scratch_dir()
+        if (target / name).is_file() and not rebuild and verify_object(target / name):
+            return target / name
+        warn_once(f"readonly:{cache}", f"cache {cache} is not writable; objects missing "
+                                       f"from it are built in a temporary folder")
+    sweep_stale(target)
+    so_path = target / name
+    tmp_path = _part_file(target, source_path.stem)
     argv = [*command, *flags, str(source_path), "-o", str(tmp_path), *LINK_LIBS]
     try:
-        try:
-            subprocess.run(argv, check=True, capture_output=True, text=True)
-        except subprocess.CalledProcessError as exc:
+        timeout = compile_timeout()
+        proc = run_tool(argv, timeout=timeout, what=f"C compiler on {source_path.name}")
+        if proc.returncode != 0:
             raise CompileError(
-                f"C compiler failed (exit status {exc.returncode}) on {source_path}\n"
+                f"C compiler failed (exit status {proc.returncode}) on {source_path}\n"
                 f"command: {shlex.join(argv)}\n"
-                f"stderr:\n{(exc.stderr or '').rstrip() or '(empty)'}"
-            ) from None
+                f"stderr:\n{(proc.stderr or '').rstrip() or '(empty)'}"
+            )
+        try:
+            record_digest(so_path, file_digest(tmp_path))
+            os.replace(tmp_path, so_path)
         except OSError as exc:
-            raise CompileError(f"cannot run {shlex.join(argv)}: {exc}") from exc
-        os.replace(tmp_path, so_path)
+            raise CodegenError(f"cannot store the compiled object {so_path}: {exc}") from exc
     finally:
         tmp_path.unlink(missing_ok=True)
     return so_path
+
+
+def _part_file(folder: Path, stem: str) -> Path:
+    try:
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{stem}-", suffix=".so.part", dir=folder)
+    except OSError as exc:
+        raise CodegenError(f"cannot create a temporary object in {folder}: {exc}") from exc
+    os.close(fd)
+    return Path(tmp_name)

@@ -1,0 +1,101 @@
+"""Running the compiler with a time limit, and never leaving it behind.
+
+Every call of the C compiler (the build and the ``--version`` probe) goes through
+:func:`run_tool`: the tool runs in its own process group, so that on a timeout, an
+interrupt (SIGINT, or SIGTERM turned into an exception by the command line) or any
+other exception the whole group — a ``cc`` driver and the ``cc1``/``as``/``ld`` it
+started, or a wrapper script and its children — is killed and reaped before the
+exception travels on.
+
+The limits are :data:`DEFAULT_COMPILE_TIMEOUT` and :data:`DEFAULT_PROBE_TIMEOUT`; the
+environment variable :data:`TIMEOUT_ENV_VAR` sets the compile limit (and caps the probe's).
+
+Examples
+--------
+>>> run_tool(["/bin/sh", "-c", "echo hi"], timeout=5, what="a shell").stdout
+'hi\\n'
+>>> run_tool(["/bin/sh", "-c", "sleep 5"], timeout=0.2, what="a sleeping shell")
+Traceback (most recent call last):
+...
+emseat_sym.errors.CompileError: a sleeping shell did not finish within 0.2 s and was stopped (raise the limit with EMSEAT_CC_TIMEOUT=SECONDS)
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+from collections.abc import Sequence
+
+from emseat_sym.errors import CompileError, ParameterError
+
+__all__ = ["DEFAULT_COMPILE_TIMEOUT", "DEFAULT_PROBE_TIMEOUT", "TIMEOUT_ENV_VAR",
+           "compile_timeout", "probe_timeout", "run_tool"]
+
+DEFAULT_COMPILE_TIMEOUT = 120.0
+"""Seconds one compile may take (the closed-loop objects take a few seconds each)."""
+
+DEFAULT_PROBE_TIMEOUT = 10.0
+"""Seconds ``cc --version`` may take."""
+
+TIMEOUT_ENV_VAR = "EMSEAT_CC_TIMEOUT"
+"""Environment variable: the compile limit in seconds (the probe's is at most this)."""
+
+
+def compile_timeout() -> float:
+    """The compile limit: ``$EMSEAT_CC_TIMEOUT`` or :data:`DEFAULT_COMPILE_TIMEOUT`, s."""
+    raw = os.environ.get(TIMEOUT_ENV_VAR, "").strip()
+    if not raw:
+        return DEFAULT_COMPILE_TIMEOUT
+    try:
+        value = float(raw)
+    except ValueError:
+        raise ParameterError(f"{TIMEOUT_ENV_VAR} = {raw!r} is not a number") from None
+    if not (math.isfinite(value) and value > 0):
+        raise ParameterError(f"{TIMEOUT_ENV_VAR} = {raw!r} is out of range; allowed (0, inf) s")
+    return value
+
+
+def probe_timeout() -> float:
+    """The ``--version`` limit: :data:`DEFAULT_PROBE_TIMEOUT`, at most the compile limit, s."""
+    return min(DEFAULT_PROBE_TIMEOUT, compile_timeout())
+
+
+def _kill_group(proc: subprocess.Popen) -> None:
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+    proc.wait()
+
+
+def run_tool(argv: Sequence[str], timeout: float, what: str) -> subprocess.CompletedProcess:
+    """Run ``argv`` (text output captured) and return it, whatever its exit status.
+
+    Raises
+    ------
+    CompileError
+        If it does not finish within ``timeout`` seconds (the message names ``what``),
+        or cannot be started.
+    """
+    try:
+        proc = subprocess.Popen(list(argv), stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True, errors="replace",
+                                start_new_session=True)
+    except OSError as exc:
+        raise CompileError(f"cannot run {what}: {exc}") from exc
+    try:
+        stdout, stderr = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        _kill_group(proc)
+        raise CompileError(f"{what} did not finish within {timeout:g} s and was stopped "
+                           f"(raise the limit with {TIMEOUT_ENV_VAR}=SECONDS)") from None
+    except BaseException:
+        _kill_group(proc)
+        raise
+    finally:
+        for stream in (proc.stdout, proc.stderr):
+            if stream is not None:
+                stream.close()
+    return subprocess.CompletedProcess(list(argv), proc.returncode, stdout, stderr)
