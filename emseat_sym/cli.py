@@ -1,9 +1,14 @@
 """Command line: ``emseat derive | reproduce | codegen | bench | params``.
 
-A user's mistake (a bad ``--set``, a missing config file, an out-of-range value), and any
-other error the toolkit raises on purpose, prints one line on stderr and exits with
-status 2; nothing is half-written on disk. An unexpected exception exits with status 1.
-Progress lines go to stderr, so that with ``--json`` stdout holds the JSON object alone.
+Every failure the toolkit expects prints one line on stderr, never a traceback; the exit
+status says whose it is (:data:`EXIT_CODES`): 2 for a user's mistake (a bad ``--set``, a
+missing or unreadable config file, an out-of-range or implausible value, work beyond
+the limits), 1 for a runtime failure (armature contact, a failing or stuck compiler, a
+file that cannot be written, a full disk), 130 on Ctrl-C and 143 on SIGTERM (partial
+files are removed on the way out), 141 when the reader of stdout went away (``emseat
+params | head -1``: the rest is dropped quietly, as ``cat`` would be stopped by SIGPIPE).
+Progress lines and warnings go to stderr, so that with ``--json`` stdout holds the JSON
+object alone. Output that the terminal's encoding cannot show is escaped, not fatal.
 """
 
 from __future__ import annotations
@@ -12,13 +17,25 @@ import argparse
 import contextlib
 import dataclasses
 import json
+import os
+import signal
+import stat
 import sys
+import warnings
 from pathlib import Path
 
 from emseat_sym import __version__
-from emseat_sym.errors import EmseatError
+from emseat_sym.errors import EmseatError, ParameterError
 
-__all__ = ["main", "build_parser", "params_table", "HEADLINE_MEASURES"]
+__all__ = ["main", "build_parser", "params_table", "HEADLINE_MEASURES", "EXIT_CODES",
+           "MAX_CONFIG_BYTES"]
+
+EXIT_CODES = {"ok": 0, "runtime failure": 1, "user mistake": 2, "output closed": 141,
+              "interrupted": 130, "terminated": 143}
+"""Exit status of ``emseat`` by outcome."""
+
+MAX_CONFIG_BYTES = 1 << 20
+"""Largest ``--config`` file read, bytes (a parameter file is a few hundred)."""
 
 HEADLINE_MEASURES = ("acc_rms", "acc_reduction_pct", "acc_wk_rms")
 """Measures of each run and case that ``emseat reproduce --json`` prints: seat
@@ -33,9 +50,14 @@ examples:
   emseat codegen --out generated         the embeddable controller C
   emseat bench --engines c,casadi_vm     time two engines only
 
-`emseat COMMAND --help` explains one command. Exit status: 0 on success; 2 on an
-error the toolkit reports in one line (a bad parameter or command line, armature
-contact, a failing compiler); 1 on any other failure.
+`emseat COMMAND --help` explains one command. Errors are one line on stderr.
+Exit status: 0 on success; 2 on a user's mistake (a bad parameter, config file or
+command line, an implausible value without --allow-implausible, work beyond
+--max-memory / --max-seconds); 1 on a runtime failure (armature contact, a failing
+or stuck compiler, a write error such as a full disk); 130 on Ctrl-C, 143 on SIGTERM;
+141 when stdout is closed early (`emseat params | head -1`).
+Environment: EMSEAT_CACHE_DIR (compiled objects), EMSEAT_CC_TIMEOUT (seconds a
+compile may take), EMSEAT_MAX_MEMORY_GIB, EMSEAT_MAX_SECONDS (work limits), CC.
 """
 
 _EXAMPLES = {
@@ -78,12 +100,45 @@ def _add_params_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", dest="assignments", action="append", default=[],
                    metavar="NAME=VALUE", help="override one parameter (repeatable; "
                                               "`emseat params` lists the names)")
+    p.add_argument("--allow-implausible", action="store_true",
+                   help="accept values outside the plausible ranges (recorded and warned)")
+
+
+def _add_limit_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--max-memory", type=float, metavar="GiB", default=None,
+                   help="refuse work estimated to need more memory (default 2 GiB, "
+                        "or $EMSEAT_MAX_MEMORY_GIB)")
+    p.add_argument("--max-seconds", type=float, metavar="S", default=None,
+                   help="refuse work estimated to compute longer (default 3600 s, "
+                        "or $EMSEAT_MAX_SECONDS)")
+
+
+def _check_config_file(name: str) -> None:
+    """Refuse a config that is not a regular file or is too large, before reading it."""
+    try:
+        st = os.stat(name)
+    except OSError:
+        return  # Params.from_toml names the problem (missing, unreadable)
+    if not stat.S_ISREG(st.st_mode):
+        raise ParameterError(f"config file {name!r} cannot be read: not a regular file")
+    if st.st_size > MAX_CONFIG_BYTES:
+        raise ParameterError(f"config file {name!r} cannot be read: {st.st_size} bytes is "
+                             f"more than the {MAX_CONFIG_BYTES} a config may have")
 
 
 def _params(args):
     from emseat_sym.params import Params
+    if args.config:
+        _check_config_file(args.config)
     base = Params.from_toml(args.config) if args.config else Params()
-    return base.with_assignments(args.assignments)
+    params = base.with_assignments(args.assignments)
+    for sentence in params.check_plausible(allow=args.allow_implausible):
+        _warn(args, f"{sentence} (allowed by --allow-implausible)")
+    return params
+
+
+def _warn(args, text: str) -> None:
+    print(f"emseat {args.command}: warning: {text}", file=sys.stderr, flush=True)
 
 
 def _cmd_derive(args) -> int:
@@ -121,7 +176,6 @@ def headline(results) -> dict:
 
 
 def _cmd_reproduce(args) -> int:
-    from emseat_sym.study.simulate import reproduce
     overrides = []
     if args.seed is not None:
         overrides.append(f"seed={args.seed}")
@@ -129,12 +183,19 @@ def _cmd_reproduce(args) -> int:
         overrides.append(f"noise_convention={args.noise_convention}")
     args.assignments = list(args.assignments) + overrides
     params = _params(args)
+    # Refuse too much work before the heavy libraries are even imported.
+    import emseat_sym.runs as registry
+    from emseat_sym.limits import study_work
+    study_work(params, len(registry.RUNS) * len(registry.CASES))
+    from emseat_sym.study.simulate import reproduce
     out = Path(args.out)
     before = _snapshot(out)
     # With --json, stdout carries the JSON object only: anything else goes to stderr.
     redirect = contextlib.redirect_stdout(sys.stderr) if args.json else contextlib.nullcontext()
     with redirect:
         results = reproduce(params, out_dir=out, progress=not args.quiet)
+    for flag in results.get("flags", []):
+        _warn(args, flag)
     if args.json:
         after = _snapshot(out)
         written = sorted(rel for rel, st in after.items() if before.get(rel) != st)
@@ -157,8 +218,14 @@ def _cmd_codegen(args) -> int:
 
 
 def _cmd_bench(args) -> int:
+    params = _params(args)
+    # The batch's compute time, refused before the heavy libraries are imported
+    # (run_bench checks again, with its memory, once they are).
+    from emseat_sym.limits import check_work, estimate_work
+    check_work(estimate_work(params.n_steps, max(args.batch, 1), held_runs=1),
+               what=f"--batch {args.batch}")
     from emseat_sym.bench.runner import run_bench, bench_text
-    result = run_bench(_params(args), repeat=args.repeat, batch=args.batch,
+    result = run_bench(params, repeat=args.repeat, batch=args.batch,
                        engines=args.engines, progress=not args.quiet)
     print(json.dumps(result, indent=2) if args.json else bench_text(result))
     return 0
@@ -223,6 +290,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--noise-convention", choices=("iso", "simulink"),
                    help="white-noise scaling of the road (default: iso)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    _add_limit_options(p)
     p.add_argument("--json", action="store_true",
                    help="print one JSON object: the files written and, per run and case, "
                         "the acceleration RMS, its reduction against the passive seat and "
@@ -242,6 +310,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--engines", default=None,
                    help="comma-separated subset of engines (default: all)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    _add_limit_options(p)
     p.set_defaults(func=_cmd_bench)
 
     p = _sub(sub, "params", "list every parameter with its unit, default and allowed range")
@@ -250,15 +319,88 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _Terminated(BaseException):
+    """SIGTERM, raised as an exception so that every ``finally`` cleans up."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
+
+
+def _prepare_process() -> None:
+    """Streams that escape what their encoding cannot show; a usable Matplotlib backend."""
+    for stream in (sys.stdout, sys.stderr):
+        if hasattr(stream, "reconfigure"):
+            with contextlib.suppress(Exception):
+                stream.reconfigure(errors="backslashreplace")
+    # Figures are drawn through FigureCanvasAgg; an invalid MPLBACKEND would make the
+    # import of matplotlib itself fail, so the process uses Agg whatever is set.
+    if os.environ.get("MPLBACKEND") and "matplotlib" not in sys.modules:
+        os.environ["MPLBACKEND"] = "agg"
+
+
+def _drop_stdout() -> None:
+    """Point stdout at /dev/null, so the interpreter's final flush cannot fail again."""
+    with contextlib.suppress(Exception):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"emseat: warning: {str(message).splitlines()[0]}", file=sys.stderr, flush=True)
+
+
+def _error_text(exc: BaseException) -> str:
+    text = str(exc).strip()
+    if isinstance(exc, OSError) and exc.strerror:
+        where = exc.filename if exc.filename is not None else "the output"
+        text = f"cannot write {where}: {exc.strerror}"
+    return text.splitlines()[0] if "\n" in text and not isinstance(exc, EmseatError) else text
+
+
 def main(argv=None) -> int:
-    """Entry point of the ``emseat`` console script."""
+    """Entry point of the ``emseat`` console script; returns the exit status
+    (:data:`EXIT_CODES`)."""
+    from emseat_sym.limits import work_limits
+    _prepare_process()
     parser = build_parser()
     args = parser.parse_args(argv)
+    prog = f"emseat {args.command}"
     try:
-        return args.func(args)
-    except EmseatError as exc:
-        print(f"emseat {args.command}: error: {exc}", file=sys.stderr)
+        old_term = signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:  # not the main thread
+        old_term = None
+    old_show = warnings.showwarning
+    warnings.showwarning = _one_line_warning
+    try:
+        with work_limits(getattr(args, "max_memory", None), getattr(args, "max_seconds", None)):
+            status = args.func(args)
+        sys.stdout.flush()
+        return status
+    except ParameterError as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
+    except EmseatError as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return 130
+    except _Terminated:
+        print(f"{prog}: terminated", file=sys.stderr)
+        return 143
+    except BrokenPipeError:
+        _drop_stdout()
+        return 141
+    except OSError as exc:
+        _drop_stdout()
+        print(f"{prog}: error: {_error_text(exc)}", file=sys.stderr)
+        return 1
+    finally:
+        warnings.showwarning = old_show
+        if old_term is not None:
+            signal.signal(signal.SIGTERM, old_term)
 
 
 if __name__ == "__main__":  # pragma: no cover

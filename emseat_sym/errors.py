@@ -51,14 +51,20 @@ class ContactError(EmseatError, RuntimeError):
         The gap at that step, m.
     magnet : str
         ``"upper"`` or ``"lower"``.
+    run, case : str or None
+        The run and case in which it happened, when known (then named in the message).
     """
 
-    def __init__(self, t: float, gap: float, magnet: str, delta_min: float):
+    def __init__(self, t: float, gap: float, magnet: str, delta_min: float,
+                 run: str | None = None, case: str | None = None):
         self.t = float(t)
         self.gap = float(gap)
         self.magnet = magnet
         self.delta_min = float(delta_min)
+        self.run = run
+        self.case = case
+        where = f"run {run}, case {case}: " if run is not None else ""
         super().__init__(
-            f"armature reached the {magnet} magnet at t = {self.t:.3f} s: "
+            f"{where}armature reached the {magnet} magnet at t = {self.t:.3f} s: "
             f"gap {self.gap:.6g} m <= delta_min {self.delta_min:.6g} m"
         )

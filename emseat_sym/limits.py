@@ -20,6 +20,8 @@ emseat_sym.limits.WorkLimitError: t_end = 1e+07 s needs about 11921 GiB of memor
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import math
 import os
 from dataclasses import dataclass
@@ -37,6 +39,9 @@ __all__ = [
     "estimate_work",
     "check_work",
     "limits_from_env",
+    "work_limits",
+    "run_cost_text",
+    "study_work",
 ]
 
 BYTES_PER_SAMPLE = 160
@@ -122,8 +127,9 @@ def check_work(work: WorkEstimate, what: str, max_memory_gib: float | None = Non
     limits default to :func:`limits_from_env`.
     """
     env_mem, env_sec = limits_from_env()
-    mem = env_mem if max_memory_gib is None else max_memory_gib
-    sec = env_sec if max_seconds is None else max_seconds
+    set_mem, set_sec = _LIMITS.get()
+    mem = max_memory_gib if max_memory_gib is not None else set_mem or env_mem
+    sec = max_seconds if max_seconds is not None else set_sec or env_sec
     need_gib = work.memory_bytes / 2 ** 30
     if need_gib > mem:
         raise WorkLimitError(f"{what} needs about {need_gib:.0f} GiB of memory; the limit "
@@ -132,3 +138,59 @@ def check_work(work: WorkEstimate, what: str, max_memory_gib: float | None = Non
         raise WorkLimitError(f"{what} needs about {work.seconds:.0f} s of compute; the limit "
                              f"is {sec:g} s (raise it with --max-seconds S)")
     return work
+
+
+_LIMITS: contextvars.ContextVar = contextvars.ContextVar("emseat_work_limits",
+                                                         default=(None, None))
+
+
+@contextlib.contextmanager
+def work_limits(max_memory_gib: float | None = None, max_seconds: float | None = None):
+    """Within the block, :func:`check_work` uses these limits (None: the environment's).
+
+    The command line's ``--max-memory`` and ``--max-seconds`` set them around a command,
+    so that every check the command makes, however deep, sees them.
+
+    Examples
+    --------
+    >>> with work_limits(max_memory_gib=1e5):
+    ...     check_work(estimate_work(10**9, 8), what="t_end = 1e6 s", max_seconds=1e9).n_runs
+    8
+    """
+    for name, value in (("--max-memory", max_memory_gib), ("--max-seconds", max_seconds)):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise ParameterError(f"{name} {value!r} is out of range; allowed (0, inf)")
+    token = _LIMITS.set((max_memory_gib, max_seconds))
+    try:
+        yield
+    finally:
+        _LIMITS.reset(token)
+
+
+def run_cost_text(t_end: float, dt: float, n_runs: int) -> str:
+    """How a limit message names a simulation: ``"t_end = 3000 s (8 runs of 3000000 steps)"``.
+
+    Examples
+    --------
+    >>> run_cost_text(30.0, 1e-3, 8)
+    't_end = 30 s (8 runs of 30000 steps)'
+    """
+    return f"t_end = {t_end:g} s ({n_runs} runs of {int(round(t_end / dt))} steps)"
+
+
+def study_work(params, n_runs: int, engine: str = "c") -> WorkEstimate:
+    """Check that ``n_runs`` full-trace runs of ``params`` (a
+    :class:`~emseat_sym.params.Params`) fit the limits; the estimate.
+
+    Cheap and free of heavy imports, so a command calls it before anything is derived
+    or compiled. CasADi's virtual machine (``engine="casadi_vm"``) is taken as ten times
+    slower than compiled C.
+
+    Raises
+    ------
+    WorkLimitError
+        One line naming ``t_end``, the estimate and the flag that raises the limit.
+    """
+    per_step = SECONDS_PER_STEP * (1 if engine == "c" else 10)
+    return check_work(estimate_work(params.n_steps, n_runs, seconds_per_step=per_step),
+                      what=run_cost_text(params.sim.t_end, params.sim.dt, n_runs))

@@ -25,12 +25,13 @@ from collections.abc import Sequence
 import numpy as np
 
 from emseat_sym.backends.closed_loop import closed_loop, initial_state, param_vector
-from emseat_sym.bench.batch import check_count, run_batch, thread_count
+from emseat_sym.bench.batch import BATCH_CHUNK, check_count, run_batch, thread_count
 from emseat_sym.bench.engines import ENGINES, REFERENCE_ENGINE, Scenario, parse_engines
 from emseat_sym.bench.machine import machine_info
 from emseat_sym.bench.text import bench_text  # noqa: F401  (the CLI imports it from here)
 from emseat_sym.derivation import derive
 from emseat_sym.errors import CodegenError, ParameterError
+from emseat_sym.limits import check_work, estimate_work, run_cost_text
 from emseat_sym.params import Params
 from emseat_sym.progress import finite_or_none, say
 from emseat_sym.runs import BENCH_RUN
@@ -111,7 +112,9 @@ def run_bench(params: Params | None = None, repeat: int = 5, batch: int = 1000,
     ------
     ParameterError
         On an unknown engine, ``repeat`` or ``batch`` below 1, or ``params`` that is not
-        a :class:`~emseat_sym.params.Params`.
+        a :class:`~emseat_sym.params.Params`; a
+        :class:`~emseat_sym.limits.WorkLimitError` (before anything is compiled) if the
+        runs or the batch exceed the work limits.
     CodegenError
         If no C compiler is available (the bench compares against compiled C).
 
@@ -128,12 +131,17 @@ def run_bench(params: Params | None = None, repeat: int = 5, batch: int = 1000,
     repeat = check_count("repeat", repeat)
     batch = check_count("batch", batch)
     names = parse_engines(engines)
+    n = params.n_steps
+    # Before anything is derived or compiled: the single runs hold full traces, the
+    # batch keeps summaries (one chunk of roads at a time).
+    check_work(estimate_work(n, len(names) * (repeat + 1), held_runs=len(names)),
+               what=f"the bench's {run_cost_text(params.sim.t_end, params.sim.dt, len(names))}")
+    check_work(estimate_work(n, batch, held_runs=BATCH_CHUNK), what=f"--batch {batch}")
     machine = machine_info()  # first, so that the load average is the machine's, not ours
 
     say(progress, f"deriving the {BENCH_RUN} law and compiling its closed loop ...")
     law = derive(params).laws[BENCH_RUN]
     cl = closed_loop(law, params.sim.dt)
-    n = params.n_steps
     run_fn = cl.run(n)
     built = build_function(run_fn)
     if built.engine != "c":

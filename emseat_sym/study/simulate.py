@@ -32,6 +32,7 @@ from emseat_sym.backends.closed_loop import (closed_loop, gap_values, initial_st
                                              output_row, param_vector)
 from emseat_sym.derivation import Derivation, derive
 from emseat_sym.errors import ContactError, ParameterError
+from emseat_sym.limits import CHUNK_STEPS, study_work
 from emseat_sym.params import Params
 from emseat_sym.progress import say
 from emseat_sym.study.disturbance import disturbance_signal
@@ -44,6 +45,7 @@ __all__ = [
     "RunResult",
     "Simulator",
     "build_simulator",
+    "study_work",
     "check_contact",
     "Study",
     "run_study",
@@ -142,9 +144,15 @@ class Simulator:
     engine : str
         ``c`` if every function is compiled C, else ``casadi_vm``.
     n_steps : int
+        Steps of a whole run.
     builds : dict of str to dict
         Per controller: ``engine``, ``source_sha256`` of the generated C and ``so_path``
         of the compiled object (None on the VM).
+    chunk_steps : int
+        Steps of one call of a compiled function (0: ``n_steps``). A longer run is
+        simulated chunk after chunk, the state carried over and the last chunk padded
+        with zero input, so CasADi's work buffers are bounded by the chunk; the numbers
+        are the same as those of one whole-run call.
     """
 
     params: Params
@@ -153,18 +161,22 @@ class Simulator:
     engine: str
     n_steps: int
     builds: Mapping[str, Mapping] = field(default_factory=dict)
+    chunk_steps: int = 0
 
-    def simulate(self, run: str, zr, d, p=None, pc=None, case: str | None = None) -> RunResult:
+    def simulate(self, run: str, zr, d, p=None, pc=None, case: str | None = None,
+                 progress: bool = False) -> RunResult:
         """Run one controller on road ``zr`` (m) with disturbance ``d`` (N).
 
-        ``case`` labels the result (default: the registry's first case, undisturbed).
+        ``case`` labels the result (default: the registry's first case, undisturbed);
+        with ``progress``, a run of several chunks prints how far it is on stderr (at
+        most every :data:`PROGRESS_SECONDS`).
 
         Raises
         ------
         ParameterError
             If ``run`` is unknown or the inputs do not have ``n_steps`` samples.
         ContactError
-            If the armature reaches a magnet.
+            If the armature reaches a magnet; the message names ``run`` and ``case``.
         """
         if run not in self.runs:
             raise ParameterError(f"run = {run!r} is not allowed; choose one of "
@@ -176,17 +188,60 @@ class Simulator:
                                  f"got {zr.shape} and {d.shape}")
         p = param_vector(self.params) if p is None else np.asarray(p, dtype=float)
         pc = p if pc is None else np.asarray(pc, dtype=float)
-        _, Y = self.runs[run](initial_state(), np.vstack([zr, d]), p, pc)
-        Y = np.array(Y)
-        t = np.arange(self.n_steps) * self.params.sim.dt
-        check_contact(t, Y, self.params)
         case = next(iter(registry.CASES)) if case is None else case
+        Y = self._run_chunks(self.runs[run], np.vstack([zr, d]), p, pc,
+                             f"{run} {case}" if progress else None)
+        t = np.arange(self.n_steps) * self.params.sim.dt
+        try:
+            check_contact(t, Y, self.params)
+        except ContactError as exc:
+            raise ContactError(exc.t, exc.gap, exc.magnet, exc.delta_min,
+                               run=run, case=case) from None
         return RunResult(run=run, case=case, t=t, zr=zr, d=d, y=Y,
                          ratio=float(self.params.control.ratio), engine=self.engine)
 
 
+    def _run_chunks(self, fn, W, p, pc, label):
+        n = self.n_steps
+        c = self.chunk_steps or n
+        if c >= n:
+            return np.array(fn(initial_state(), W, p, pc)[1])
+        Y, x = None, initial_state()
+        last_said = time.perf_counter()
+        for start in range(0, n, c):
+            size = min(c, n - start)
+            X_next, Yc = fn(x, _columns(W, start, size, c, n), _columns(p, start, size, c, n),
+                            _columns(pc, start, size, c, n))
+            Yc = np.asarray(Yc)
+            if Y is None:
+                Y = np.empty((Yc.shape[0], n))
+            Y[:, start:start + size] = Yc[:, :size]
+            x = np.array(np.asarray(X_next)[:, size - 1])
+            if label is not None and time.perf_counter() - last_said >= PROGRESS_SECONDS:
+                last_said = time.perf_counter()
+                say(True, f"    {label}: {100 * (start + size) / n:5.1f} % "
+                          f"({(start + size) * self.params.sim.dt:g} of "
+                          f"{n * self.params.sim.dt:g} s)")
+        return Y
+
+
+PROGRESS_SECONDS = 2.0
+"""Shortest interval between two progress lines of one long run, s."""
+
+
+def _columns(a: np.ndarray, start: int, size: int, chunk: int, n: int) -> np.ndarray:
+    """Columns ``start:start+size`` of a per-step input, zero-padded to ``chunk``; a
+    single column (a parameter vector repeated over the run) is passed as it is."""
+    if a.ndim < 2 or a.shape[1] != n:
+        return a
+    out = np.zeros((a.shape[0], chunk))
+    out[:, :size] = a[:, start:start + size]
+    return out
+
+
 def build_simulator(params: Params | None = None, derivation: Derivation | None = None,
-                    engine: str = "c", runs=None, cache_dir=None) -> Simulator:
+                    engine: str = "c", runs=None, cache_dir=None,
+                    chunk_steps: int | None = None) -> Simulator:
     """Generate, compile and load the whole-run function of each controller.
 
     Parameters
@@ -201,15 +256,30 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
         Run names of the registry; default every run of :data:`emseat_sym.runs.RUNS`.
     cache_dir : path, optional
         Where compiled objects are kept (default: the user cache).
+    chunk_steps : int, optional
+        Steps per compiled call (default :data:`~emseat_sym.limits.CHUNK_STEPS`); runs
+        longer than that are simulated in chunks (:attr:`Simulator.chunk_steps`).
+
+    Raises
+    ------
+    WorkLimitError
+        If one trace per run exceeds the work limits (checked before anything is built).
     """
     params = Params() if params is None else params
     if engine not in ("c", "casadi_vm"):
         raise ParameterError(f"engine = {engine!r} is not allowed; choose one of c, casadi_vm")
+    names = tuple(registry.RUNS) if runs is None else tuple(runs)
+    for name in names:
+        registry.get_run(name)
+    study_work(params, len(names), engine)
+    chunk = CHUNK_STEPS if chunk_steps is None else int(chunk_steps)
+    if chunk < 1:
+        raise ParameterError(f"chunk_steps = {chunk_steps!r} is out of range; allowed 1, 2, ...")
+    chunk = min(chunk, params.n_steps)
     d = derive(params) if derivation is None else derivation
     fns, builds = {}, {}
-    for name in (tuple(registry.RUNS) if runs is None else runs):
-        registry.get_run(name)
-        fn = closed_loop(d.laws[name], params.sim.dt).run(params.n_steps)
+    for name in names:
+        fn = closed_loop(d.laws[name], params.sim.dt).run(chunk)
         if engine == "c":
             built = build_function(fn, cache_dir=cache_dir)
             # NumPy buffers straight into the function: no DM conversion of 30 000 columns.
@@ -222,7 +292,7 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
     engines = {b["engine"] for b in builds.values()}
     eng = "c" if engines == {"c"} else "casadi_vm"
     return Simulator(params=params, derivation=d, runs=fns, engine=eng,
-                     n_steps=params.n_steps, builds=builds)
+                     n_steps=params.n_steps, builds=builds, chunk_steps=chunk)
 
 
 @dataclass(frozen=True)
@@ -257,8 +327,17 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
     """Build the simulator and run every controller, clean and disturbed.
 
     ``derivation`` is reused if given (it must come from the same ``params``).
+
+    Raises
+    ------
+    WorkLimitError
+        Before anything is derived or compiled, if the study's traces or compute time
+        exceed the limits (:mod:`emseat_sym.limits`).
+    ContactError
+        If the armature reaches a magnet in a run; the message names the run and case.
     """
     params = Params() if params is None else params
+    work = study_work(params, len(registry.RUNS) * len(registry.CASES), engine)
     t0 = time.perf_counter()
     say(progress, "deriving the controllers and generating the closed-loop C ...")
     sim = build_simulator(params, derivation=derivation, engine=engine, cache_dir=cache_dir)
@@ -270,7 +349,8 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
     for run in registry.RUNS:
         for case in registry.CASES:
             say(progress, f"  {run:12s} {case:9s} ({sim.engine})")
-            results[(run, case)] = sim.simulate(run, road.zr, dist[case], case=case)
+            results[(run, case)] = sim.simulate(run, road.zr, dist[case], case=case,
+                                                progress=progress and work.seconds > 1)
     t2 = time.perf_counter()
     return Study(params=params, derivation=sim.derivation, road=road, results=results,
                  engine=sim.engine, seconds={"derive_and_build": t1 - t0, "simulate": t2 - t1},
