@@ -22,6 +22,7 @@ from typing import Any, Iterable, Mapping
 
 import emseat_sym.runs as registry
 from emseat_sym._atomic import atomic_write
+from emseat_sym.reporting.flags_section import flags_section
 from emseat_sym.reporting.names import case_label, figure_caption, run_label
 from emseat_sym.reporting.text import (format_design, format_number, format_paper,
                                        format_poles, format_values, read_results_json,
@@ -419,6 +420,7 @@ def render_report_md(results: Results, figure_files: Iterable = (),
     """
     sections = [
         _section_header(results),
+        flags_section(results),
         _section_comparison(results),
         _section_all_measures(results),
         _section_comfort(results),

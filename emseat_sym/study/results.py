@@ -119,6 +119,7 @@ class Meta(TypedDict):
     builds: Dict[str, BuildInfo]   # per run
     versions: Dict[str, str]       # sympy, casadi, control, numpy
     disturbance_direction: str
+    implausible: List[str]         # values outside the plausible ranges (allowed)
 
 
 class DesignSummary(TypedDict, total=False):
@@ -192,6 +193,8 @@ def study_results(study: "Study") -> Results:
     """
     from emseat_sym.derivation import derivation_dict
     from emseat_sym.evaluation.metrics import measure_run
+    from emseat_sym.evaluation.saturation import study_checks
+    from emseat_sym.params import implausible
     p = study.params
     names = [r for r in registry.RUNS if any(k[0] == r for k in study.results)]
     # the reference first, so that every other run can be measured against it
@@ -218,7 +221,9 @@ def study_results(study: "Study") -> Results:
         "meta": {"engine": study.engine, "seconds": dict(study.seconds),
                  "builds": {k: dict(v) for k, v in study.builds.items()},
                  "versions": _versions(),
-                 "disturbance_direction": "positive = downward on the seat"},
+                 "disturbance_direction": "positive = downward on the seat",
+                 "implausible": implausible(p)},
+        **study_checks(study),  # "saturation" and "flags" (evaluation/saturation.py)
     }
 
 
