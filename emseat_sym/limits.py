@@ -11,11 +11,11 @@ Examples
 --------
 >>> w = estimate_work(n_steps=30_000, n_runs=8)
 >>> round(w.memory_bytes / 2**20), w.seconds < 1.0
-(37, True)
+(59, True)
 >>> check_work(estimate_work(n_steps=10**10, n_runs=8), what="t_end = 1e+07 s")
 Traceback (most recent call last):
 ...
-emseat_sym.limits.WorkLimitError: t_end = 1e+07 s needs about 11921 GiB of memory; the limit is 2 GiB (raise it with --max-memory GiB)
+emseat_sym.limits.WorkLimitError: t_end = 1e+07 s needs about 19073 GiB of memory; the limit is 2 GiB (raise it with --max-memory GiB)
 """
 
 from __future__ import annotations
@@ -44,9 +44,10 @@ __all__ = [
     "study_work",
 ]
 
-BYTES_PER_SAMPLE = 160
-"""Memory per run and step, bytes: 10 outputs, 7 states and 2 inputs as doubles, with
-room for the measures' temporaries (20 doubles)."""
+BYTES_PER_SAMPLE = 256
+"""Peak memory per run and step, bytes: the traces (10 outputs, 7 states, 2 inputs as
+doubles) and the measures' and figures' temporaries. Measured: 5.4 GB peak for the
+study at t_end = 3000 s (8 runs of 3e6 steps), 225 bytes per sample; rounded up."""
 
 SECONDS_PER_STEP = 2e-7
 """Upper estimate of one compiled closed-loop step, s (measured: 8–9e-8 on the 2-core

@@ -34,3 +34,55 @@ def test_limits_come_from_the_environment(monkeypatch):
     monkeypatch.setenv("EMSEAT_MAX_MEMORY_GIB", "lots")
     with pytest.raises(ParameterError, match="EMSEAT_MAX_MEMORY_GIB = 'lots' is not a number"):
         limits_from_env()
+
+
+def test_limits_set_around_a_command_apply_inside_it():
+    from emseat_sym.limits import work_limits
+    huge = estimate_work(3_000_000, 8)
+    with pytest.raises(WorkLimitError, match="the limit is 2 GiB"):
+        check_work(huge, what="t_end = 3000 s")
+    with work_limits(max_memory_gib=8.0):
+        assert check_work(huge, what="t_end = 3000 s") is huge
+    with pytest.raises(ParameterError, match="--max-memory"):
+        with work_limits(max_memory_gib=-1.0):
+            pass
+
+
+def test_study_work_is_checked_before_anything_is_built(monkeypatch):
+    from emseat_sym.params import Params
+    from emseat_sym.study import simulate
+
+    def no_derive(*args, **kwargs):
+        raise AssertionError("derived before the work was checked")
+
+    monkeypatch.setattr(simulate, "derive", no_derive)
+    with pytest.raises(WorkLimitError, match=r"t_end = 3000 s \(8 runs of 3000000 steps\)"):
+        simulate.run_study(Params().with_overrides({"t_end": 3000.0}))
+
+
+@pytest.mark.needs_cc
+def test_a_chunked_run_equals_the_whole_run_exactly(derivation):
+    """t_end = 2.5 chunks: two whole chunks and a padded third; state carried over."""
+    import numpy as np
+    import emseat_sym.runs as registry
+    from emseat_sym.params import Params
+    from emseat_sym.study.disturbance import disturbance_signal
+    from emseat_sym.study.road import road_from_params
+    from emseat_sym.study.simulate import build_simulator
+    p = Params().with_overrides({"t_end": 2.5})
+    run = registry.controlled_runs()[-1]
+    run = getattr(run, "name", run)
+    whole = build_simulator(p, runs=[run])
+    chunked = build_simulator(p, runs=[run], chunk_steps=1000)
+    assert (whole.chunk_steps, chunked.chunk_steps) == (2500, 1000)
+    road = road_from_params(p)
+    d = disturbance_signal(p, road.t)
+    a = whole.simulate(run, road.zr, d)
+    b = chunked.simulate(run, road.zr, d)
+    np.testing.assert_array_equal(a.y, b.y)
+
+
+def test_the_default_study_is_one_chunk():
+    from emseat_sym.limits import CHUNK_STEPS
+    from emseat_sym.params import Params
+    assert Params().n_steps <= CHUNK_STEPS
