@@ -126,15 +126,21 @@ def _check_config_file(name: str) -> None:
                              f"more than the {MAX_CONFIG_BYTES} a config may have")
 
 
-def _params(args):
+def _params(args, plausible: bool = True):
+    """The command's parameters; refused if implausible (unless allowed) when ``plausible``."""
     from emseat_sym.params import Params
     if args.config:
         _check_config_file(args.config)
     base = Params.from_toml(args.config) if args.config else Params()
     params = base.with_assignments(args.assignments)
+    if plausible:
+        _check_plausible(args, params)
+    return params
+
+
+def _check_plausible(args, params) -> None:
     for sentence in params.check_plausible(allow=args.allow_implausible):
         _warn(args, f"{sentence} (allowed by --allow-implausible)")
-    return params
 
 
 def _warn(args, text: str) -> None:
@@ -182,12 +188,16 @@ def _cmd_reproduce(args) -> int:
     if args.noise_convention is not None:
         overrides.append(f"noise_convention={args.noise_convention}")
     args.assignments = list(args.assignments) + overrides
-    params = _params(args)
-    # Refuse too much work before the heavy libraries are even imported.
+    params = _params(args, plausible=False)
+    # Refuse too much work before the heavy libraries are even imported; then the
+    # study's own checks (their messages are the more specific), then plausibility.
     import emseat_sym.runs as registry
     from emseat_sym.limits import study_work
     study_work(params, len(registry.RUNS) * len(registry.CASES))
+    from emseat_sym.study.reproduce import check_measurable
     from emseat_sym.study.simulate import reproduce
+    check_measurable(params)
+    _check_plausible(args, params)
     out = Path(args.out)
     before = _snapshot(out)
     # With --json, stdout carries the JSON object only: anything else goes to stderr.

@@ -122,7 +122,7 @@ def test_cli_prints_valid_json():
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
         status = main(["bench", "--set", "t_end=0.2", "--repeat", "1", "--batch", "4",
-                       "--json"])
+                       "--json", "--allow-implausible"])
     assert status == 0
     data = json.loads(out.getvalue())
     assert set(data["engines"]) == set(ENGINES)

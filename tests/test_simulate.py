@@ -164,7 +164,6 @@ def test_reproduce_writes_every_file(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv, needle", [
-    (["--set", "d_amp=9000", "--set", "t_end=1"], "armature reached the lower magnet"),
     (["--set", "t_end=-1"], "t_end"),
     (["--set", "t_end=0.5"], "t_end = 0.5 s is shorter than the 1 s MTVV window"),
     (["--set", "dt=0.005"], "too slow for the ISO 2631-1 Wk weighting"),
@@ -175,6 +174,16 @@ def test_reproduce_bad_input_writes_nothing(tmp_path, capsys, argv, needle):
     assert main(["reproduce", "--out", str(out), "--quiet", *argv]) == 2
     err = capsys.readouterr().err
     assert needle in err and err.count("\n") == 1
+    assert not out.exists()
+
+
+def test_reproduce_contact_writes_nothing(tmp_path, capsys):
+    """Armature contact is a runtime failure: exit status 1, one line, nothing written."""
+    out = tmp_path / "never"
+    assert main(["reproduce", "--out", str(out), "--quiet", "--set", "d_amp=9000",
+                 "--set", "t_end=1"]) == 1
+    err = capsys.readouterr().err
+    assert "armature reached the lower magnet" in err and err.count("\n") == 1
     assert not out.exists()
 
 

@@ -20,6 +20,7 @@ import hashlib
 import os
 import shlex
 import shutil
+import subprocess  # noqa: F401  (run_tool's module; tests patch it through here)
 import tempfile
 import warnings
 from collections.abc import Sequence
