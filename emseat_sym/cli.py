@@ -205,7 +205,8 @@ def _cmd_reproduce(args) -> int:
     with redirect:
         results = reproduce(params, out_dir=out, progress=not args.quiet)
     for flag in results.get("flags", []):
-        _warn(args, flag)
+        if not flag.startswith("implausible parameter: "):  # warned about before the run
+            _warn(args, flag)
     if args.json:
         after = _snapshot(out)
         written = sorted(rel for rel, st in after.items() if before.get(rel) != st)
