@@ -125,6 +125,7 @@ class Meta(TypedDict):
     builds: Dict[str, BuildInfo]   # per run
     versions: Dict[str, str]       # sympy, casadi, control, numpy
     disturbance_direction: str
+    implausible: List[str]         # values outside the plausible ranges (allowed)
 
 
 class DesignSummary(TypedDict, total=False):
@@ -173,6 +174,8 @@ class Results(_ResultsRequired, total=False):
     derive: DeriveSummary
     meta: Meta
     actuator: Dict[str, Any]   # feasibility audit (emseat_sym.study.coil_study.actuator_summary)
+    saturation: Dict[str, Dict[str, Dict[str, float]]]  # run -> case -> shares at i_max, off
+    flags: List[str]           # warnings: implausible parameters, saturated runs
 
 
 TRACE_SIGNALS: Mapping[str, str] = MappingProxyType({
@@ -220,6 +223,8 @@ def study_results(study: "Study", run_id: str | None = None) -> Results:
     """
     from emseat_sym.derivation import derivation_dict
     from emseat_sym.evaluation.metrics import measure_run
+    from emseat_sym.evaluation.saturation import study_checks
+    from emseat_sym.params import implausible
     from emseat_sym.study.coil_study import actuator_summary
     p = study.params
     names = [r for r in registry.RUNS if any(k[0] == r for k in study.results)]
@@ -248,8 +253,10 @@ def study_results(study: "Study", run_id: str | None = None) -> Results:
                  "seconds": dict(study.seconds),
                  "builds": {k: dict(v) for k, v in study.builds.items()},
                  "versions": _versions(),
-                 "disturbance_direction": "positive = downward on the seat"},
+                 "disturbance_direction": "positive = downward on the seat",
+                 "implausible": implausible(p)},
         "actuator": actuator_summary(study),
+        **study_checks(study),  # "saturation" and "flags" (evaluation/saturation.py)
     }
 
 
