@@ -64,6 +64,8 @@ examples:
   emseat bench
   emseat bench --json > bench.json
   emseat bench --engines c,c_ctypes --repeat 21 --batch 200
+  emseat bench --quick                         a fast subset of every section
+  emseat bench --sections lanes,derive         two sections only
 """,
     "params": """\
 examples:
@@ -159,7 +161,8 @@ def _cmd_codegen(args) -> int:
 def _cmd_bench(args) -> int:
     from emseat_sym.bench.runner import run_bench, bench_text
     result = run_bench(_params(args), repeat=args.repeat, batch=args.batch,
-                       engines=args.engines, progress=not args.quiet)
+                       engines=args.engines, progress=not args.quiet,
+                       sections=args.sections, quick=args.quick)
     print(json.dumps(result, indent=2) if args.json else bench_text(result))
     return 0
 
@@ -237,10 +240,17 @@ def build_parser() -> argparse.ArgumentParser:
     p = _sub(sub, "bench", "time the closed loop on every engine")
     _add_params_options(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument("--repeat", type=int, default=5, help="repeats per engine (default 5)")
-    p.add_argument("--batch", type=int, default=1000, help="runs in the batch (default 1000)")
+    p.add_argument("--repeat", type=int, default=None,
+                   help="repeats per engine (default 5, 3 with --quick)")
+    p.add_argument("--batch", type=int, default=None,
+                   help="runs in the batch (default 1000, 200 with --quick)")
     p.add_argument("--engines", default=None,
-                   help="comma-separated subset of engines (default: all)")
+                   help="comma-separated subset of engines (default: all; c with --quick)")
+    p.add_argument("--sections", default=None,
+                   help="comma-separated subset of import,derive,study,engines,batch,lanes "
+                        "(default: all)")
+    p.add_argument("--quick", action="store_true",
+                   help="a fast subset: fewer repeats, the c engine, one lane width")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=_cmd_bench)
 

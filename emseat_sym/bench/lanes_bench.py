@@ -197,7 +197,9 @@ def time_threaded_map(cl: ClosedLoop, params: Params, runs: int = 256, repeat: i
     p, zr = scenarios(params, runs)
     call.inputs[0][...] = zr.reshape(1, -1)
     call.inputs[1][...] = p.T
-    return _rates(_timed(call.evaluate, repeat), runs, threads)
+    t = _rates(_timed(call.evaluate, repeat), runs, threads)
+    t["acc_rms"] = np.array(call.outputs[0][0], dtype=float)  # lanes_bench checks and drops it
+    return t
 
 
 def time_lanes(cl: ClosedLoop, params: Params, width: int = DEFAULT_WIDTH, runs: int = 256,
@@ -211,12 +213,13 @@ def time_lanes(cl: ClosedLoop, params: Params, width: int = DEFAULT_WIDTH, runs:
                      blocks_per_call=-(-runs // width))
     build_s = time.perf_counter() - t0
     p, zr = scenarios(params, runs)
-    eng.run(p, zr)  # fills the buffers of the one call
+    acc_rms = eng.run(p, zr)["acc_rms"]  # also fills the buffers of the one call
     compute = _rates(_timed(lambda: _evaluate_only(eng, runs), repeat), runs, threads)
     whole = _timed(lambda: eng.run(p, zr), max(1, repeat // 2))
     compute.update({"width": width, "engine": engine, "build_s": build_s,
                     "with_inputs_runs_per_s": runs / whole["median_s"],
-                    "so": eng.built.so_path.name if eng.built.so_path else None})
+                    "so": eng.built.so_path.name if eng.built.so_path else None,
+                    "acc_rms": acc_rms})
     return compute
 
 
@@ -233,16 +236,20 @@ def _threads() -> int:
 
 def lanes_bench(params: Params | None = None, widths: Sequence[int] = (1, 2, 4, 8),
                 runs: int = 256, repeat: int = 5, engines: Sequence[str] = ("lane_c",),
-                progress: bool = False) -> dict:
+                progress: bool = False, cl: ClosedLoop | None = None) -> dict:
     """Single run, threaded map and lanes (each width and engine) in one call.
 
     Returns
     -------
     dict
-        ``{"single", "threaded_map", "lanes": [...], "ratios", "operations",
-        "latency_floor", "loadavg_before", "loadavg_after"}``; ``ratios`` compare
-        runs/s (wall medians and CPU-time based) of each lane setting with the threaded
-        map, and the single run's time with the latency floor.
+        ``{"single", "threaded_map", "lanes": [...], "ratios", "default",
+        "operations", "latency_floor", "loadavg_before", "loadavg_after"}``; ``ratios``
+        compare runs/s (wall medians and CPU-time based) of each lane setting with the
+        threaded map, and the single run's time with the latency floor. Each lane entry
+        has ``max_dev_acc_rms``, the largest |acc_rms − the threaded map's| over the same
+        scenarios (m/s²); ``default`` is the lane_c entry at
+        :data:`~emseat_sym.backends.lanes.DEFAULT_WIDTH` with its ratio to the map (None
+        if that width did not run). ``cl`` skips the derivation when given.
     """
     from emseat_sym.backends.closed_loop import closed_loop
     from emseat_sym.derivation import derive
@@ -251,8 +258,9 @@ def lanes_bench(params: Params | None = None, widths: Sequence[int] = (1, 2, 4, 
 
     params = Params() if params is None else params
     load0 = _load()
-    say(progress, f"deriving and compiling the {BENCH_RUN} closed loop ...")
-    cl = closed_loop(derive(params).laws[BENCH_RUN], params.sim.dt)
+    if cl is None:
+        say(progress, f"deriving and compiling the {BENCH_RUN} closed loop ...")
+        cl = closed_loop(derive(params).laws[BENCH_RUN], params.sim.dt)
     n = params.n_steps
     say(progress, "  single run ...")
     single = time_single(cl, params, repeat=max(repeat, 7))
@@ -264,14 +272,22 @@ def lanes_bench(params: Params | None = None, widths: Sequence[int] = (1, 2, 4, 
             say(progress, f"  lanes {engine} W={w}, {runs} runs ...")
             lanes.append(time_lanes(cl, params, w, runs, repeat, engine=engine))
     floor = latency_floor(cl, n)
+    reference = tmap.pop("acc_rms")
+    for e in lanes:
+        e["max_dev_acc_rms"] = float(np.max(np.abs(e.pop("acc_rms") - reference)))
     ratios = {f"{e['engine']}_W{e['width']}": {
         "over_threaded_map": e["runs_per_s"] / tmap["runs_per_s"],
         "over_threaded_map_cpu": (e["runs_per_s_idle_cores"] / tmap["runs_per_s_idle_cores"]),
     } for e in lanes}
     ratios["single_over_floor"] = (single["min_s"] / floor["floor_s"]
                                    if floor["floor_s"] else None)
+    default = next(({"width": e["width"], "runs_per_s": e["runs_per_s"],
+                     "over_threaded_map": ratios[f"lane_c_W{e['width']}"]["over_threaded_map"]}
+                    for e in lanes if e["engine"] == "lane_c" and e["width"] == DEFAULT_WIDTH),
+                   None)
     return {"run": BENCH_RUN, "n_steps": n, "single": single, "threaded_map": tmap, "lanes": lanes,
-            "ratios": ratios, "operations": step_operations(cl), "latency_floor": floor,
+            "ratios": ratios, "default": default, "operations": step_operations(cl),
+            "latency_floor": floor,
             "loadavg_before": load0, "loadavg_after": _load()}
 
 

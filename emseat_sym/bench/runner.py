@@ -10,15 +10,24 @@ engines get one untimed warm-up call first. Every engine is checked against ``c`
 fixed-step ones must agree to :data:`AGREEMENT_TOL`, the adaptive one is reported as it
 is. ``c`` is always run, as the reference.
 
-The batch (:mod:`emseat_sym.bench.batch`) runs many occupants over many roads. A full
-default bench (five repeats of every engine, 1000 batch runs) takes under a minute on
-the 2-core development machine, nearly all of it in the three Python engines
-(``scipy_rk45`` alone needs a few seconds per run); ``engines`` selects a subset.
+The batch (:mod:`emseat_sym.bench.batch`) runs many occupants over many roads. The lane
+runs (:mod:`emseat_sym.bench.lanes_bench`) put the single run, the threaded ``map``
+batch and the lane engine side by side on the same scenarios. The whole-process
+sections (:mod:`emseat_sym.bench.process_bench`) time ``emseat derive`` cached and
+uncached, ``emseat reproduce`` warm and cold and ``import emseat_sym``. Each section
+can be selected (:data:`~emseat_sym.bench.goals.SECTIONS`); the result is judged
+against :data:`TARGETS` and :data:`~emseat_sym.bench.goals.GOALS`.
+
+A full default bench takes about two minutes on the 2-core development machine, most
+of it in the cold and warm studies and the three Python engines (``scipy_rk45`` alone
+needs a few seconds per run); ``quick`` cuts it to a fast subset
+(:data:`~emseat_sym.bench.goals.QUICK`).
 """
 
 from __future__ import annotations
 
 import math
+import resource
 import time
 from collections.abc import Sequence
 
@@ -27,7 +36,9 @@ import numpy as np
 from emseat_sym.backends.closed_loop import closed_loop, initial_state, param_vector
 from emseat_sym.bench.batch import check_count, run_batch, thread_count
 from emseat_sym.bench.engines import ENGINES, REFERENCE_ENGINE, Scenario, parse_engines
+from emseat_sym.bench.goals import QUICK, evaluate_goals, parse_sections
 from emseat_sym.bench.machine import machine_info
+from emseat_sym.bench.sections import lanes_section, process_sections
 from emseat_sym.bench.text import bench_text  # noqa: F401  (the CLI imports it from here)
 from emseat_sym.derivation import derive
 from emseat_sym.errors import CodegenError, ParameterError
@@ -64,54 +75,68 @@ def _time_engine(name: str, scenario: Scenario, repeat: int) -> tuple[list[float
     return times, acc
 
 
-def _targets(results: dict, batch_result: dict) -> dict:
-    c_median = results[REFERENCE_ENGINE]["median_s"]
-    targets = {"c_median_s": {"target": TARGETS["c_median_s"], "value": c_median,
-                              "met": c_median <= TARGETS["c_median_s"]}}
+def _targets(results: dict, batch_result: dict | None) -> dict:
+    targets = {}
+    if REFERENCE_ENGINE in results:
+        c_median = results[REFERENCE_ENGINE]["median_s"]
+        targets["c_median_s"] = {"target": TARGETS["c_median_s"], "value": c_median,
+                                 "met": c_median <= TARGETS["c_median_s"]}
     if "python_control" in results:
         ratio = results["python_control"]["ratio_to_c"]
         targets["python_control_over_c"] = {"target": TARGETS["python_control_over_c"],
                                             "value": ratio,
                                             "met": ratio >= TARGETS["python_control_over_c"]}
+    if batch_result is None:
+        return targets
     rate = batch_result["runs_per_s"]
     targets["batch_runs_per_s"] = {"target": TARGETS["batch_runs_per_s"], "value": rate,
                                    "met": rate is not None and rate >= TARGETS["batch_runs_per_s"]}
     return targets
 
 
-def run_bench(params: Params | None = None, repeat: int = 5, batch: int = 1000,
-              engines: str | Sequence[str] | None = None, progress: bool = False) -> dict:
-    """Time the scenario on each engine and the batch; the ``emseat bench --json`` object.
+def run_bench(params: Params | None = None, repeat: int | None = 5, batch: int | None = 1000,
+              engines: str | Sequence[str] | None = None, progress: bool = False,
+              sections: str | Sequence[str] | None = None, quick: bool = False) -> dict:
+    """Time every selected section; the ``emseat bench --json`` object.
 
     Parameters
     ----------
     params : Params, optional
         The scenario's parameters (``t_end``, ``dt``, road, vehicle); the defaults give
         the paper's 30 s at 1 ms on a class-C road at 60 km/h.
-    repeat : int
-        Timed calls per engine (>= 1); the median is reported.
-    batch : int
-        Runs in the batch (>= 1).
+    repeat : int or None
+        Timed calls per engine and lane setting (>= 1); the median is reported. None:
+        5, or 3 with ``quick``.
+    batch : int or None
+        Runs in the batch (>= 1); None: 1000, or 200 with ``quick``.
     engines : str, sequence of str or None
         Comma-separated subset of :data:`~emseat_sym.bench.engines.ENGINES` (``c`` is
-        always run); None for all.
+        always run); None for all (``c`` only with ``quick``).
     progress : bool
         Print a line on stderr as each engine starts.
+    sections : str, sequence of str or None
+        Comma-separated subset of :data:`~emseat_sym.bench.goals.SECTIONS`; None for all.
+        ``params`` apply to the in-process sections (engines, batch, lanes); the
+        whole-process ones time the commands with their defaults, as the goals mean.
+    quick : bool
+        The fast subset of :data:`~emseat_sym.bench.goals.QUICK`.
 
     Returns
     -------
     dict
         ``{"scenario", "engines": {NAME: {"median_s", "ratio_to_c", "max_dev", ...}},
         "batch": {"runs", "seconds", "runs_per_s", "threads", ...}, "targets",
-        "machine"}``; ``max_dev`` is the largest |seat acceleration − c's| in m/s²,
-        ``ratio_to_c`` the engine's median over c's. Non-finite numbers are None, so
-        the object is valid JSON.
+        "machine", "sections", "quick", "lanes", "derive", "study", "import", "goals",
+        "run_time"}``; ``max_dev`` is the largest |seat acceleration − c's| in m/s²,
+        ``ratio_to_c`` the engine's median over c's; a section that did not run has no
+        key. ``run_time`` holds the bench's wall seconds and CPU seconds (its own and
+        its children's). Non-finite numbers are None, so the object is valid JSON.
 
     Raises
     ------
     ParameterError
-        On an unknown engine, ``repeat`` or ``batch`` below 1, or ``params`` that is not
-        a :class:`~emseat_sym.params.Params`.
+        On an unknown engine or section, ``repeat`` or ``batch`` below 1, or ``params``
+        that is not a :class:`~emseat_sym.params.Params`.
     CodegenError
         If no C compiler is available (the bench compares against compiled C).
 
@@ -125,10 +150,18 @@ def run_bench(params: Params | None = None, repeat: int = 5, batch: int = 1000,
     params = Params() if params is None else params
     if not isinstance(params, Params):
         raise ParameterError(f"params = {type(params).__name__} is not allowed; pass a Params")
-    repeat = check_count("repeat", repeat)
-    batch = check_count("batch", batch)
-    names = parse_engines(engines)
+    repeat = check_count("repeat", (QUICK["repeat"] if quick else 5) if repeat is None
+                         else repeat)
+    batch = check_count("batch", (QUICK["batch"] if quick else 1000) if batch is None
+                        else batch)
+    names = parse_engines(QUICK["engines"] if quick and engines is None else engines)
+    chosen = parse_sections(sections)
     machine = machine_info()  # first, so that the load average is the machine's, not ours
+    clock = _clock()
+    out: dict = {"sections": list(chosen), "quick": bool(quick)}
+    out.update(process_sections(chosen, quick, progress))
+    if not {"engines", "batch", "lanes"} & set(chosen):
+        return _finish(out, machine, clock)
 
     say(progress, f"deriving the {BENCH_RUN} law and compiling its closed loop ...")
     law = derive(params).laws[BENCH_RUN]
@@ -149,7 +182,7 @@ def run_bench(params: Params | None = None, repeat: int = 5, batch: int = 1000,
 
     results: dict[str, dict] = {}
     reference = None
-    for name in names:
+    for name in names if "engines" in chosen else ():
         say(progress, f"  {name:15s} {repeat} x {params.sim.t_end:g} s ...")
         times, acc = _time_engine(name, scenario, repeat)
         if name == REFERENCE_ENGINE:
@@ -166,13 +199,16 @@ def run_bench(params: Params | None = None, repeat: int = 5, batch: int = 1000,
             "agrees": bool(dev <= AGREEMENT_TOL) if fixed else None,
             "description": ENGINES[name].description,
         }
-    c_median = results[REFERENCE_ENGINE]["median_s"]
     for entry in results.values():
-        entry["ratio_to_c"] = entry["median_s"] / c_median
+        entry["ratio_to_c"] = entry["median_s"] / results[REFERENCE_ENGINE]["median_s"]
 
-    say(progress, f"  batch           {batch} runs on {thread_count()} threads ...")
-    batch_result = run_batch(params, cl, built.array_call(), batch)
-    return {
+    batch_result = None
+    if "batch" in chosen:
+        say(progress, f"  batch           {batch} runs on {thread_count()} threads ...")
+        batch_result = run_batch(params, cl, built.array_call(), batch)
+    if "lanes" in chosen:
+        out["lanes"] = lanes_section(params, cl, quick, repeat, progress)
+    out.update({
         "scenario": {
             "controller": BENCH_RUN,
             "disturbance": "none",
@@ -184,10 +220,27 @@ def run_bench(params: Params | None = None, repeat: int = 5, batch: int = 1000,
             "road_seed": params.road.seed,
             "noise_convention": params.road.noise_convention,
             "repeat": repeat,
+            "is_default": params == Params(),
         },
-        "engines": results,
-        "batch": batch_result,
         "targets": _targets(results, batch_result),
-        "machine": machine,
-    }
+    })
+    if "engines" in chosen:
+        out["engines"] = results
+    if batch_result is not None:
+        out["batch"] = batch_result
+    return _finish(out, machine, clock)
 
+
+
+def _clock() -> tuple[float, float, float]:
+    child = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.perf_counter(), time.process_time(), child.ru_utime + child.ru_stime
+
+
+def _finish(out: dict, machine: dict, clock: tuple[float, float, float]) -> dict:
+    wall, cpu, child = (now - then for now, then in zip(_clock(), clock))
+    machine["loadavg_after"] = machine_info()["loadavg_1_5_15min"]
+    out["machine"] = machine
+    out["run_time"] = {"wall_s": wall, "cpu_s": cpu, "children_cpu_s": child}
+    out["goals"] = evaluate_goals(out)
+    return out

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from emseat_sym.bench.sections_text import sections_lines
 from emseat_sym.runs import BENCH_RUN, CASES, get_run
 
 __all__ = ["bench_text"]
@@ -46,32 +47,34 @@ def bench_text(result: dict) -> str:
     >>> print(lines[-3])
     target c run <= 3 ms                          met (0.10 ms)
     """
-    sc, m = result["scenario"], result["machine"]
-    run = get_run(sc.get("controller", BENCH_RUN))
-    case = next(c for c in CASES.values() if not c.disturbed)
-    lines = [
-        f"emseat bench: {run.label}, {case.label}, {sc['t_end_s']:g} s at "
-        f"{sc['dt_s'] * 1e3:g} ms ({sc['n_steps']} steps), class-{sc['road_class']} road, "
-        f"median of {sc['repeat']}",
-        "",
-        f"{'engine':15s} {'median':>10s} {'x c':>7s}  {'max |acc - c| m/s2':>18s}  agrees",
-    ]
-    for name, e in result["engines"].items():
+    sc, m = result.get("scenario"), result["machine"]
+    lines = [f"emseat bench: sections {', '.join(result.get('sections', []))}"
+             + (" (quick)" if result.get("quick") else "")]
+    if sc is not None:
+        run = get_run(sc.get("controller", BENCH_RUN))
+        case = next(c for c in CASES.values() if not c.disturbed)
+        lines = [f"emseat bench: {run.label}, {case.label}, {sc['t_end_s']:g} s at "
+                 f"{sc['dt_s'] * 1e3:g} ms ({sc['n_steps']} steps), class-{sc['road_class']} "
+                 f"road, median of {sc['repeat']}"]
+    if "engines" in result:
+        lines += ["", f"{'engine':15s} {'median':>10s} {'x c':>7s}  "
+                      f"{'max |acc - c| m/s2':>18s}  agrees"]
+    for name, e in result.get("engines", {}).items():
         dev = "n/a" if e["max_dev"] is None else f"{e['max_dev']:.2e}"
         agrees = {True: "yes", False: "NO", None: "(adaptive)"}[e.get("agrees")]
         ratio = e["ratio_to_c"]
         shown = f"{ratio:.2f}" if ratio < 10 else f"{ratio:.0f}"
         lines.append(f"{name:15s} {_duration(e['median_s']):>10s} {shown:>7s}  "
                      f"{dev:>18s}  {agrees}")
-    b = result["batch"]
-    rate = "n/a" if b["runs_per_s"] is None else f"{b['runs_per_s']:.0f}"
-    lines += ["", f"batch: {b['runs']} runs in {_duration(b['seconds'])} = {rate} runs/s on "
+    b = result.get("batch")
+    rate = "n/a" if b is None or b["runs_per_s"] is None else f"{b['runs_per_s']:.0f}"
+    lines += [] if b is None else ["", f"batch: {b['runs']} runs in {_duration(b['seconds'])} = {rate} runs/s on "
                   f"{b['threads']} threads (roads generated beforehand, "
                   f"{_duration(b['road_seconds'])})"]
-    if b.get("cpu_seconds") is not None and b["seconds"] > 0:
+    if b is not None and b.get("cpu_seconds") is not None and b["seconds"] > 0:
         lines.append(f"       {b['cpu_seconds'] / b['seconds']:.2f} cores busy on average "
                      f"during the batch")
-    if result["targets"]:
+    if result.get("targets"):
         lines.append("")
         for key, t in result["targets"].items():
             value = t["value"]
@@ -79,8 +82,14 @@ def bench_text(result: dict) -> str:
                      else "n/a" if value is None else f"{value:.0f}")
             lines.append(f"target {_target_label(key, t['target']):38s} "
                          f"{'met' if t['met'] else 'MISSED'} ({shown})")
-    load = m.get("loadavg_1_5_15min")
+    lines += sections_lines(result)
+    load, after = m.get("loadavg_1_5_15min"), m.get("loadavg_after")
     lines += ["", f"machine: {m['cpu']}, {m['cores']} cores"
                   + (f", load {load[0]:g} before the bench" if load else "")
+                  + (f", {after[0]:g} after" if after else "")
                   + f"; {m.get('compiler_version')}"]
+    rt = result.get("run_time")
+    if rt:
+        lines.append(f"bench took {rt['wall_s']:.1f} s wall, {rt['cpu_s']:.1f} s cpu in this "
+                     f"process and {rt['children_cpu_s']:.1f} s in its child processes")
     return "\n".join(lines)

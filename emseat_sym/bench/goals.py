@@ -1,0 +1,110 @@
+"""The sections of ``emseat bench`` and the goals its result is judged against.
+
+:data:`SECTIONS` names what one bench run can measure; :func:`parse_sections` checks a
+user's selection. :data:`GOALS` are the response-time and throughput goals on the 2-core
+development machine; :func:`evaluate_goals` reads each one's value out of a bench result
+(a goal whose section did not run is reported as not measured, ``met`` None).
+
+Examples
+--------
+>>> parse_sections("lanes, derive")
+('derive', 'lanes')
+>>> parse_sections(None) == SECTIONS
+True
+>>> g = evaluate_goals({"derive": {"cached": {"median_s": 0.5}}})
+>>> g["derive_cached_s"]["met"], g["study_warm_s"]["met"]
+(True, None)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import NamedTuple
+
+from emseat_sym.errors import ParameterError
+
+__all__ = ["SECTIONS", "QUICK", "Goal", "GOALS", "parse_sections", "evaluate_goals"]
+
+SECTIONS = ("import", "derive", "study", "engines", "batch", "lanes")
+"""Sections of ``emseat bench``, in the order they run: the whole-process timings first
+(this process idles meanwhile), then the in-process ones."""
+
+QUICK = {"engines": ("c",), "batch": 200, "repeat": 3, "derive_repeat": 1,
+         "study_cold": 1, "study_warm": 1, "import_repeat": 3, "lane_repeat": 3}
+"""What ``--quick`` cuts down to: the ``c`` engine only, a 200-run batch, three repeats,
+one derive and one cold and one warm study each way, the default lane width only."""
+
+
+class Goal(NamedTuple):
+    """One goal: the value at ``path`` in the result compared with ``target``."""
+
+    label: str
+    path: tuple[str, ...]
+    target: float
+    at_most: bool  # True: value <= target; False: value >= target
+    unit: str
+
+
+GOALS = {
+    "study_warm_s": Goal("warm emseat reproduce", ("study", "warm", "median_s"), 2.5, True, "s"),
+    "study_cold_s": Goal("cold emseat reproduce", ("study", "cold", "median_s"), 7.0, True, "s"),
+    "derive_cached_s": Goal("cached emseat derive", ("derive", "cached", "median_s"), 0.8,
+                            True, "s"),
+    "import_s": Goal("import emseat_sym", ("import", "median_s"), 0.3, True, "s"),
+    "lanes_over_threaded_map": Goal("lanes (default width) / threaded map",
+                                    ("lanes", "default", "over_threaded_map"), 3.0, False, "x"),
+    "lanes_runs_per_s": Goal("lanes (default width) runs/s",
+                             ("lanes", "default", "runs_per_s"), 2500.0, False, "runs/s"),
+}
+"""The goals; times are whole-process wall medians, the lane figures wall-time rates of
+the default lane width against the threaded ``map`` batch on the same scenarios."""
+
+
+def parse_sections(sections: str | Sequence[str] | None) -> tuple[str, ...]:
+    """The selected sections in :data:`SECTIONS` order (all for None).
+
+    Raises
+    ------
+    ParameterError
+        On a name not in :data:`SECTIONS`, or a selection naming none.
+    """
+    if sections is None:
+        return SECTIONS
+    names = sections.split(",") if isinstance(sections, str) else list(sections)
+    names = [n.strip() for n in names if n.strip()]
+    for n in names:
+        if n not in SECTIONS:
+            raise ParameterError(f"section {n!r} is not allowed; choose from "
+                                 f"{', '.join(SECTIONS)}")
+    if not names:
+        raise ParameterError(f"sections = {sections!r} names no section; choose from "
+                             f"{', '.join(SECTIONS)}")
+    return tuple(s for s in SECTIONS if s in names)
+
+
+def _lookup(result: dict, path: Sequence[str]):
+    value = result
+    for key in path:
+        if not isinstance(value, dict) or key not in value:
+            return None
+        value = value[key]
+    return value
+
+
+def evaluate_goals(result: dict) -> dict:
+    """``{key: {"label", "target", "value", "unit", "at_most", "met"}}`` for :data:`GOALS`.
+
+    ``met`` is None when the value is missing (its section did not run), and for the
+    lane goals when the in-process scenario is not the default one
+    (``result["scenario"]["is_default"]`` false: the goals mean 30 s runs).
+    """
+    out = {}
+    default_scenario = _lookup(result, ("scenario", "is_default")) is not False
+    for key, g in GOALS.items():
+        value = _lookup(result, g.path)
+        judged = value is not None and (default_scenario or g.path[0] != "lanes")
+        met = None if not judged else bool(value <= g.target if g.at_most
+                                           else value >= g.target)
+        out[key] = {"label": g.label, "target": g.target, "value": value, "unit": g.unit,
+                    "at_most": g.at_most, "met": met}
+    return out

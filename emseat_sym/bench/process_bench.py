@@ -1,0 +1,189 @@
+"""Whole-process timings of what a user waits for: ``emseat derive``, ``emseat reproduce``
+and ``import emseat_sym``, each in a fresh Python process.
+
+Every command runs as ``python -m emseat_sym.cli ...`` with this package first on the
+path and ``EMSEAT_CACHE_DIR`` pointing at a temporary folder, so the user's own cache is
+neither used nor touched:
+
+- *derive*: uncached runs each get a new, empty cache folder; cached runs reuse the
+  folder the last uncached run filled.
+- *study*: a cold ``emseat reproduce`` starts from an empty cache folder (no derivation,
+  no compiled loop), warm runs reuse the folder a cold run filled; each writes into a
+  temporary ``--out``.
+- *import*: ``import emseat_sym`` timed with ``perf_counter`` inside the child, next to
+  the wall time of the whole child and of a bare interpreter.
+
+Each timing keeps the wall seconds and the CPU seconds of the child and everything it
+waited for (``RUSAGE_CHILDREN``): on a shared machine, wall ≫ CPU means the command
+waited for a core, not that it worked more.
+
+Examples
+--------
+>>> r = time_command(["-c", "pass"], env={})
+>>> r["wall_s"] > 0 and r["cpu_s"] >= 0 and r["returncode"] == 0
+True
+>>> ratio(2.0, 0.5)
+4.0
+>>> ratio(1.0, None) is None
+True
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from emseat_sym.cache import CACHE_ENV_VAR
+from emseat_sym.errors import EmseatError
+
+__all__ = ["time_command", "ratio", "summarise", "derive_section", "study_section",
+           "import_section"]
+
+_ROOT = Path(__file__).resolve().parents[2]  # the folder holding the emseat_sym package
+_CLI = ["-m", "emseat_sym.cli"]
+_IMPORT_SNIPPET = ("import time; t = time.perf_counter(); import emseat_sym; "
+                   "print(time.perf_counter() - t)")
+
+
+def _child_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def _env(extra: dict) -> dict:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(_ROOT)] + ([env["PYTHONPATH"]]
+                                                      if env.get("PYTHONPATH") else []))
+    env.update(extra)
+    return env
+
+
+def time_command(args, env: dict, timeout: float = 600.0) -> dict:
+    """Run ``python ARGS`` once: ``{"wall_s", "cpu_s", "returncode", "stdout"}``.
+
+    A command that fails raises :class:`~emseat_sym.errors.EmseatError` with the last
+    line of its stderr.
+    """
+    c0, t0 = _child_cpu(), time.perf_counter()
+    proc = subprocess.run([sys.executable, *args], env=_env(env), capture_output=True,
+                          text=True, timeout=timeout)
+    wall, cpu = time.perf_counter() - t0, _child_cpu() - c0
+    if proc.returncode != 0:
+        tail = (proc.stderr.strip().splitlines() or ["(no output)"])[-1]
+        raise EmseatError(f"bench: `python {' '.join(args)}` exited with "
+                          f"{proc.returncode}: {tail}")
+    return {"wall_s": wall, "cpu_s": cpu, "returncode": proc.returncode,
+            "stdout": proc.stdout}
+
+
+def ratio(slow: float | None, fast: float | None) -> float | None:
+    """``slow / fast``, or None if either is missing or ``fast`` is not positive."""
+    if slow is None or fast is None or fast <= 0:
+        return None
+    return slow / fast
+
+
+def summarise(runs: list[dict]) -> dict:
+    """Median, minimum and maximum wall seconds and the median CPU seconds of ``runs``.
+
+    Examples
+    --------
+    >>> s = summarise([{"wall_s": 3.0, "cpu_s": 1.0}, {"wall_s": 1.0, "cpu_s": 0.5},
+    ...                {"wall_s": 2.0, "cpu_s": 0.7}])
+    >>> s["median_s"], s["min_s"], s["max_s"], s["cpu_median_s"], s["n"]
+    (2.0, 1.0, 3.0, 0.7, 3)
+    """
+    wall = [r["wall_s"] for r in runs]
+    cpu = [r["cpu_s"] for r in runs]
+    return {"median_s": float(np.median(wall)), "min_s": float(np.min(wall)),
+            "max_s": float(np.max(wall)), "cpu_median_s": float(np.median(cpu)),
+            "times_s": [float(w) for w in wall], "n": len(runs)}
+
+
+def _load() -> list[float] | None:
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except (AttributeError, OSError):
+        return None
+
+
+def derive_section(repeat: int = 3, runner=time_command) -> dict:
+    """``emseat derive`` uncached (fresh cache folder each run) and cached, ``repeat`` each.
+
+    Returns
+    -------
+    dict
+        ``{"command", "uncached": summary, "cached": summary, "speedup", "loadavg"}`` with
+        ``speedup`` = uncached median / cached median.
+    """
+    load = _load()
+    uncached, cached = [], []
+    with tempfile.TemporaryDirectory(prefix="emseat-bench-") as tmp:
+        for k in range(repeat):
+            cache = Path(tmp, f"cache{k}")
+            uncached.append(runner([*_CLI, "derive"], {CACHE_ENV_VAR: str(cache)}))
+        for _ in range(repeat):
+            cached.append(runner([*_CLI, "derive"], {CACHE_ENV_VAR: str(cache)}))
+    u, c = summarise(uncached), summarise(cached)
+    return {"command": "emseat derive", "uncached": u, "cached": c,
+            "speedup": ratio(u["median_s"], c["median_s"]), "loadavg": [load, _load()]}
+
+
+def study_section(cold: int = 2, warm: int = 3, runner=time_command) -> dict:
+    """``emseat reproduce --quiet`` cold (empty cache folder) and warm, into a temporary ``--out``.
+
+    Returns
+    -------
+    dict
+        ``{"command", "cold": summary, "warm": summary, "speedup", "loadavg"}`` with
+        ``speedup`` = cold median / warm median.
+    """
+    load = _load()
+    cold_runs, warm_runs = [], []
+    with tempfile.TemporaryDirectory(prefix="emseat-bench-") as tmp:
+        for k in range(cold):
+            cache, out = Path(tmp, f"cache{k}"), Path(tmp, f"out{k}")
+            cold_runs.append(runner([*_CLI, "reproduce", "--quiet", "--out", str(out)],
+                                    {CACHE_ENV_VAR: str(cache)}))
+            if k + 1 < cold:  # keep the last filled folder for the warm runs only
+                shutil.rmtree(out, ignore_errors=True)
+        for _ in range(warm):
+            warm_runs.append(runner([*_CLI, "reproduce", "--quiet", "--out", str(out)],
+                                    {CACHE_ENV_VAR: str(cache)}))
+    c, w = summarise(cold_runs), summarise(warm_runs)
+    return {"command": "emseat reproduce --quiet --out TMP", "cold": c, "warm": w,
+            "speedup": ratio(c["median_s"], w["median_s"]), "loadavg": [load, _load()]}
+
+
+def import_section(repeat: int = 5, runner=time_command) -> dict:
+    """``import emseat_sym`` in a fresh interpreter, ``repeat`` times.
+
+    Returns
+    -------
+    dict
+        ``{"median_s", ...}`` of the import itself (``perf_counter`` in the child), with
+        ``process`` (the whole child's wall and CPU time) and ``bare_interpreter``
+        (``python -c pass``) for comparison.
+    """
+    imports, processes, bare = [], [], []
+    with tempfile.TemporaryDirectory(prefix="emseat-bench-") as tmp:
+        env = {CACHE_ENV_VAR: tmp}
+        for _ in range(repeat):
+            r = runner(["-c", _IMPORT_SNIPPET], env)
+            processes.append(r)
+            imports.append({"wall_s": float(r["stdout"].strip().splitlines()[-1]),
+                            "cpu_s": 0.0})
+            bare.append(runner(["-c", "pass"], env))
+    out = summarise(imports)
+    del out["cpu_median_s"]  # not measured inside the child
+    out["process"] = summarise(processes)
+    out["bare_interpreter"] = summarise(bare)
+    return out
