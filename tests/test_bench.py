@@ -23,6 +23,10 @@ from emseat_sym.toolchain.codegen import ArrayCall
 from emseat_sym.errors import CodegenError, ParameterError
 from emseat_sym.params import Params
 from emseat_sym.runs import BENCH_RUN
+from emseat_sym.backends.lanes import DEFAULT_WIDTH
+from emseat_sym.bench import lanes_bench, process_bench
+from emseat_sym.bench.goals import GOALS, SECTIONS, evaluate_goals, parse_sections
+from emseat_sym.cache import CACHE_ENV_VAR
 
 needs_cc = pytest.mark.needs_cc
 TINY = Params().with_overrides({"t_end": 0.2})
@@ -30,7 +34,7 @@ TINY = Params().with_overrides({"t_end": 0.2})
 
 @pytest.fixture(scope="module")
 def result():
-    return run_bench(TINY, repeat=1, batch=4)
+    return run_bench(TINY, repeat=1, batch=4, sections="engines,batch")
 
 
 @needs_cc
@@ -110,6 +114,8 @@ def test_engine_selection():
     ({"batch": 0}, "batch = 0 is out of range"),
     ({"repeat": 2.5}, "repeat = 2.5 is not an integer"),
     ({"batch": True}, "batch = True is not an integer"),
+    ({"sections": "engines,nope"}, r"section 'nope' is not allowed; choose from import, "),
+    ({"sections": ","}, "names no section"),
 ])
 def test_bad_arguments_raise_before_any_work(kwargs, match, monkeypatch):
     monkeypatch.setattr(bench, "derive", lambda *a: pytest.fail("derived before checking"))
@@ -122,11 +128,13 @@ def test_cli_prints_valid_json():
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
         status = main(["bench", "--set", "t_end=0.2", "--repeat", "1", "--batch", "4",
-                       "--json"])
+                       "--sections", "engines,batch", "--json"])
     assert status == 0
     data = json.loads(out.getvalue())
     assert set(data["engines"]) == set(ENGINES)
     assert data["batch"]["runs"] == 4
+    assert {"scenario", "engines", "batch", "targets", "machine", "goals"} <= set(data)
+    assert not {"lanes", "derive", "study", "import"} & set(data)  # not selected
 
 
 def test_cli_unknown_engine_is_one_line_and_exit_2():
@@ -213,3 +221,166 @@ def test_bench_asks_the_compiler_version_only_through_the_toolchain(monkeypatch)
     again = machine.machine_info()
     assert again["compiler_version"] == first["compiler_version"] is not None
     assert again["compiler"] == tool_versions()["compiler"]
+
+
+# --------------------------------------------------------------------------- sections
+@pytest.fixture(scope="module")
+def lanes_result():
+    return run_bench(TINY, repeat=1, batch=4, sections="batch,lanes", quick=True)
+
+
+@needs_cc
+def test_selected_sections_and_only_those(lanes_result):
+    r = lanes_result
+    assert r["sections"] == ["batch", "lanes"] and r["quick"] is True
+    assert {"lanes", "batch", "targets", "goals", "machine", "run_time"} <= set(r)
+    assert not {"engines", "derive", "study", "import"} & set(r)
+    assert r["scenario"]["is_default"] is False
+    lanes = r["lanes"]
+    assert {"single", "threaded_map", "lanes", "ratios", "default", "operations",
+            "latency_floor"} <= set(lanes)
+    assert [e["width"] for e in lanes["lanes"]] == [DEFAULT_WIDTH]  # quick: default only
+    assert lanes["operations"]["arithmetic"] > 100 and lanes["latency_floor"]["chain_cycles"] > 0
+    assert r["machine"]["loadavg_after"] is None or len(r["machine"]["loadavg_after"]) == 3
+    assert r["run_time"]["wall_s"] > 0 and r["run_time"]["cpu_s"] >= 0
+    json.loads(json.dumps(r, allow_nan=False))
+    text = bench_text(r)
+    assert "lane_c_W4" in text and "goals" in text and "threaded map" in text
+
+
+@needs_cc
+def test_lane_ratios_are_computed_from_the_same_result(lanes_result):
+    lanes = lanes_result["lanes"]
+    tmap = lanes["threaded_map"]
+    for e in lanes["lanes"]:
+        q = lanes["ratios"][f"{e['engine']}_W{e['width']}"]
+        assert q["over_threaded_map"] == pytest.approx(e["runs_per_s"] / tmap["runs_per_s"],
+                                                       rel=1e-12)
+        assert e["runs_per_s"] == pytest.approx(e["runs"] / e["median_s"], rel=1e-12)
+    d = lanes["default"]
+    assert d["width"] == DEFAULT_WIDTH
+    assert d["over_threaded_map"] == lanes["ratios"][f"lane_c_W{DEFAULT_WIDTH}"]["over_threaded_map"]
+    floor = lanes["latency_floor"]
+    if floor["floor_s"]:
+        assert lanes["ratios"]["single_over_floor"] == pytest.approx(
+            lanes["single"]["min_s"] / floor["floor_s"], rel=1e-12)
+    # The goals read the same numbers (not judged: this is not the default scenario).
+    g = lanes_result["goals"]["lanes_over_threaded_map"]
+    assert g["value"] == d["over_threaded_map"] and g["met"] is None
+
+
+@needs_cc
+def test_lane_runs_agree_with_the_threaded_map(lanes_result, derivation):
+    for e in lanes_result["lanes"]["lanes"]:
+        assert e["max_dev_acc_rms"] <= 1e-12
+    cl = closed_loop(derivation.laws[BENCH_RUN], TINY.sim.dt)
+    tmap = lanes_bench.time_threaded_map(cl, TINY, runs=6, repeat=1)
+    lane = lanes_bench.time_lanes(cl, TINY, width=4, runs=6, repeat=1)
+    assert tmap["acc_rms"].shape == lane["acc_rms"].shape == (6,)
+    assert np.ptp(tmap["acc_rms"]) > 0  # six different scenarios
+    np.testing.assert_allclose(lane["acc_rms"], tmap["acc_rms"], rtol=0, atol=1e-12)
+
+
+def _fake_runner(times):
+    """A stand-in for a child process: the next wall time from ``times``, its env kept."""
+    seen, it = [], iter(times)
+
+    def run(args, env):
+        seen.append((list(args), dict(env)))
+        wall = next(it)
+        return {"wall_s": wall, "cpu_s": wall / 2, "returncode": 0, "stdout": f"{wall / 10}\n"}
+    return run, seen
+
+
+def test_derive_section_ratio_and_cache_folders():
+    run, seen = _fake_runner([3.0, 5.0, 4.0, 0.5, 0.7, 0.6])
+    r = process_bench.derive_section(3, runner=run)
+    assert r["uncached"]["median_s"] == 4.0 and r["cached"]["median_s"] == 0.6
+    assert r["uncached"]["cpu_median_s"] == 2.0 and r["cached"]["n"] == 3
+    assert r["speedup"] == pytest.approx(4.0 / 0.6, rel=1e-12)
+    folders = [env[CACHE_ENV_VAR] for _, env in seen]
+    assert len(set(folders[:3])) == 3                      # every uncached run starts empty
+    assert set(folders[3:]) == {folders[2]}                # cached runs reuse a filled one
+    assert all(args[-1] == "derive" for args, _ in seen)
+
+
+def test_study_section_ratio_and_cache_folders():
+    run, seen = _fake_runner([12.0, 14.0, 3.0, 2.0, 2.5])
+    r = process_bench.study_section(cold=2, warm=3, runner=run)
+    assert r["cold"]["median_s"] == 13.0 and r["warm"]["median_s"] == 2.5
+    assert r["speedup"] == pytest.approx(13.0 / 2.5, rel=1e-12)
+    folders = [env[CACHE_ENV_VAR] for _, env in seen]
+    assert folders[0] != folders[1] and set(folders[2:]) == {folders[1]}
+    assert all("reproduce" in args and "--out" in args for args, _ in seen)
+
+
+def test_import_section_reads_the_childs_own_timing():
+    run, _ = _fake_runner([1.0, 0.1, 2.0, 0.1, 3.0, 0.1])
+    r = process_bench.import_section(3, runner=run)
+    assert r["median_s"] == pytest.approx(0.2) and r["n"] == 3
+    assert r["process"]["median_s"] == 2.0 and r["bare_interpreter"]["median_s"] == 0.1
+
+
+def _synthetic(warm, cold, cached, imp, over, rate, default=True):
+    return {"study": {"warm": {"median_s": warm}, "cold": {"median_s": cold}},
+            "derive": {"cached": {"median_s": cached}}, "import": {"median_s": imp},
+            "lanes": {"default": {"over_threaded_map": over, "runs_per_s": rate}},
+            "scenario": {"is_default": default}}
+
+
+def test_goals_on_synthetic_numbers():
+    met = evaluate_goals(_synthetic(2.5, 7.0, 0.8, 0.3, 3.0, 2500.0))  # on the line: met
+    assert set(met) == set(GOALS) and all(g["met"] is True for g in met.values())
+    missed = evaluate_goals(_synthetic(2.51, 7.5, 0.81, 0.31, 2.99, 2499.0))
+    assert all(g["met"] is False for g in missed.values())
+    mixed = evaluate_goals(_synthetic(1.0, 9.0, 0.2, 1.0, 5.0, 100.0))
+    assert {k: g["met"] for k, g in mixed.items()} == {
+        "study_warm_s": True, "study_cold_s": False, "derive_cached_s": True,
+        "import_s": False, "lanes_over_threaded_map": True, "lanes_runs_per_s": False}
+    assert mixed["study_cold_s"]["value"] == 9.0 and mixed["study_cold_s"]["target"] == 7.0
+    other = evaluate_goals(_synthetic(1.0, 1.0, 0.1, 0.1, 5.0, 9e3, default=False))
+    assert other["lanes_runs_per_s"]["met"] is None and other["study_warm_s"]["met"] is True
+    assert all(g["met"] is None and g["value"] is None for g in evaluate_goals({}).values())
+
+
+def test_section_selection():
+    assert parse_sections(None) == SECTIONS
+    assert parse_sections("lanes,import") == ("import", "lanes")
+    assert parse_sections(["study", " derive "]) == ("derive", "study")
+
+
+def test_cli_unknown_section_is_one_line_and_exit_2():
+    proc = subprocess.run([sys.executable, "-m", "emseat_sym.cli", "bench", "--sections",
+                           "engines,nope"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and proc.stdout == ""
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "'nope'" in lines[0] and "lanes" in lines[0]
+
+
+def test_text_of_the_process_sections_and_goals():
+    s = {"median_s": 2.0, "min_s": 1.0, "max_s": 3.0, "cpu_median_s": 1.5, "n": 3}
+    r = {"sections": ["import", "derive", "study"], "quick": False,
+         "import": {**s, "median_s": 0.01, "process": s, "bare_interpreter": s},
+         "derive": {"uncached": s, "cached": s, "speedup": 1.0},
+         "study": {"cold": s, "warm": s, "speedup": 1.0},
+         "machine": {"cpu": "x", "cores": 2, "loadavg_1_5_15min": [1.0, 1.0, 1.0],
+                     "loadavg_after": [2.0, 1.0, 1.0], "compiler_version": "cc"},
+         "run_time": {"wall_s": 10.0, "cpu_s": 1.0, "children_cpu_s": 8.0}}
+    r["goals"] = evaluate_goals(r)
+    text = bench_text(r)
+    for word in ("import emseat_sym", "emseat derive", "emseat reproduce", "MISSED", "met",
+                 "not measured", "load 1 before the bench, 2 after", "8.0 s in its child"):
+        assert word in text, word
+
+
+def test_import_section_in_real_child_processes():
+    r = process_bench.import_section(1)
+    assert 0 < r["median_s"] < r["process"]["median_s"]
+    assert r["process"]["cpu_median_s"] > 0
+
+
+def test_a_failing_child_is_one_error_line():
+    from emseat_sym.errors import EmseatError
+    with pytest.raises(EmseatError, match=r"exited with 3: boom"):
+        process_bench.time_command(["-c", "import sys; print('boom', file=sys.stderr); "
+                                          "sys.exit(3)"], env={})

@@ -4,6 +4,10 @@
 :mod:`~emseat_sym.bench.batch` the batch of many runs, :mod:`~emseat_sym.bench.runner`
 the timing (:func:`run_bench`), :mod:`~emseat_sym.bench.text` the table
 (:func:`bench_text`) and :mod:`~emseat_sym.bench.machine` the record of the machine.
+:mod:`~emseat_sym.bench.lanes_bench` times the lane engine against the threaded map,
+:mod:`~emseat_sym.bench.process_bench` the commands a user waits for as whole
+processes, :mod:`~emseat_sym.bench.sections` wires both into :func:`run_bench`, and
+:mod:`~emseat_sym.bench.goals` holds the section names and the goals.
 """
 
 from emseat_sym.bench.batch import BATCH_OUTPUTS, summary_function
