@@ -341,6 +341,14 @@ def test_goals_on_synthetic_numbers():
     other = evaluate_goals(_synthetic(1.0, 1.0, 0.1, 0.1, 5.0, 9e3, default=False))
     assert other["lanes_runs_per_s"]["met"] is None and other["study_warm_s"]["met"] is True
     assert all(g["met"] is None and g["value"] is None for g in evaluate_goals({}).values())
+    # The CPU-time form of a goal is judged on its own number against the same target.
+    loaded = {"study": {"warm": {"median_s": 9.0, "cpu_median_s": 2.0}},
+              "lanes": {"default": {"runs_per_s": 700.0, "runs_per_s_idle_cores": 4000.0}}}
+    g = evaluate_goals(loaded)
+    assert (g["study_warm_s"]["met"], g["study_warm_s"]["met_cpu"]) == (False, True)
+    assert g["study_warm_s"]["cpu_value"] == 2.0
+    assert (g["lanes_runs_per_s"]["met"], g["lanes_runs_per_s"]["met_cpu"]) == (False, True)
+    assert g["import_s"]["cpu_value"] is None and g["import_s"]["met_cpu"] is None
 
 
 def test_section_selection():

@@ -36,25 +36,35 @@ one derive and one cold and one warm study each way, the default lane width only
 
 
 class Goal(NamedTuple):
-    """One goal: the value at ``path`` in the result compared with ``target``."""
+    """One goal: the value at ``path`` in the result compared with ``target``.
+
+    ``cpu_path`` is the same quantity from CPU time (what idle cores would give), judged
+    against the same target, so that a miss caused by a loaded machine can be told
+    from a real one.
+    """
 
     label: str
     path: tuple[str, ...]
     target: float
     at_most: bool  # True: value <= target; False: value >= target
     unit: str
+    cpu_path: tuple[str, ...] | None = None
 
 
 GOALS = {
-    "study_warm_s": Goal("warm emseat reproduce", ("study", "warm", "median_s"), 2.5, True, "s"),
-    "study_cold_s": Goal("cold emseat reproduce", ("study", "cold", "median_s"), 7.0, True, "s"),
+    "study_warm_s": Goal("warm emseat reproduce", ("study", "warm", "median_s"), 2.5, True,
+                         "s", ("study", "warm", "cpu_median_s")),
+    "study_cold_s": Goal("cold emseat reproduce", ("study", "cold", "median_s"), 7.0, True,
+                         "s", ("study", "cold", "cpu_median_s")),
     "derive_cached_s": Goal("cached emseat derive", ("derive", "cached", "median_s"), 0.8,
-                            True, "s"),
+                            True, "s", ("derive", "cached", "cpu_median_s")),
     "import_s": Goal("import emseat_sym", ("import", "median_s"), 0.3, True, "s"),
     "lanes_over_threaded_map": Goal("lanes (default width) / threaded map",
-                                    ("lanes", "default", "over_threaded_map"), 3.0, False, "x"),
+                                    ("lanes", "default", "over_threaded_map"), 3.0, False, "x",
+                                    ("lanes", "default", "over_threaded_map_cpu")),
     "lanes_runs_per_s": Goal("lanes (default width) runs/s",
-                             ("lanes", "default", "runs_per_s"), 2500.0, False, "runs/s"),
+                             ("lanes", "default", "runs_per_s"), 2500.0, False, "runs/s",
+                             ("lanes", "default", "runs_per_s_idle_cores")),
 }
 """The goals; times are whole-process wall medians, the lane figures wall-time rates of
 the default lane width against the threaded ``map`` batch on the same scenarios."""
@@ -92,7 +102,8 @@ def _lookup(result: dict, path: Sequence[str]):
 
 
 def evaluate_goals(result: dict) -> dict:
-    """``{key: {"label", "target", "value", "unit", "at_most", "met"}}`` for :data:`GOALS`.
+    """``{key: {"label", "target", "value", "unit", "at_most", "met", "cpu_value",
+    "met_cpu"}}`` for :data:`GOALS` (``cpu_value`` None where there is no CPU form).
 
     ``met`` is None when the value is missing (its section did not run), and for the
     lane goals when the in-process scenario is not the default one
@@ -102,9 +113,15 @@ def evaluate_goals(result: dict) -> dict:
     default_scenario = _lookup(result, ("scenario", "is_default")) is not False
     for key, g in GOALS.items():
         value = _lookup(result, g.path)
-        judged = value is not None and (default_scenario or g.path[0] != "lanes")
-        met = None if not judged else bool(value <= g.target if g.at_most
-                                           else value >= g.target)
+        cpu = _lookup(result, g.cpu_path) if g.cpu_path else None
+        judged = default_scenario or g.path[0] != "lanes"
         out[key] = {"label": g.label, "target": g.target, "value": value, "unit": g.unit,
-                    "at_most": g.at_most, "met": met}
+                    "at_most": g.at_most, "met": _met(g, value) if judged else None,
+                    "cpu_value": cpu, "met_cpu": _met(g, cpu) if judged else None}
     return out
+
+
+def _met(g: Goal, value) -> bool | None:
+    if value is None:
+        return None
+    return bool(value <= g.target if g.at_most else value >= g.target)

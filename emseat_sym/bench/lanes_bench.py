@@ -282,7 +282,8 @@ def lanes_bench(params: Params | None = None, widths: Sequence[int] = (1, 2, 4, 
     ratios["single_over_floor"] = (single["min_s"] / floor["floor_s"]
                                    if floor["floor_s"] else None)
     default = next(({"width": e["width"], "runs_per_s": e["runs_per_s"],
-                     "over_threaded_map": ratios[f"lane_c_W{e['width']}"]["over_threaded_map"]}
+                     "runs_per_s_idle_cores": e["runs_per_s_idle_cores"],
+                     **ratios[f"lane_c_W{e['width']}"]}
                     for e in lanes if e["engine"] == "lane_c" and e["width"] == DEFAULT_WIDTH),
                    None)
     return {"run": BENCH_RUN, "n_steps": n, "single": single, "threaded_map": tmap, "lanes": lanes,

@@ -6,14 +6,15 @@ Examples
 ...                 "cached": {"median_s": 0.6, "cpu_median_s": 0.5, "n": 1},
 ...                 "speedup": 5.0},
 ...      "goals": {"derive_cached_s": {"label": "cached emseat derive", "target": 0.8,
-...                "value": 0.6, "unit": "s", "at_most": True, "met": True}}}
+...                "value": 0.6, "unit": "s", "at_most": True, "met": True,
+...                "cpu_value": 0.5, "met_cpu": True}}}
 >>> print("\\n".join(sections_lines(r)))
 <BLANKLINE>
 whole process (wall median / cpu median, n runs)
   emseat derive      uncached    3.00 s / 2.80 s (1)   cached  600.0 ms / 500.0 ms (1)   x 5.00
 <BLANKLINE>
 goals
-  cached emseat derive                     <= 0.8 s         met     (600.0 ms)
+  cached emseat derive                     <= 0.8 s         met     (600.0 ms; from cpu time 500.0 ms: met)
 """
 
 from __future__ import annotations
@@ -77,6 +78,9 @@ def sections_lines(result: dict) -> list[str]:
             target = f"{sign} {g['target']:g} {g['unit']}"
             note = (", not judged: not the default 30 s scenario"
                     if g["met"] is None and g["value"] is not None else "")
+            if g.get("cpu_value") is not None and g["met"] is not None:
+                cpu_verdict = {True: "met", False: "missed"}[g["met_cpu"]]
+                note += f"; from cpu time {_value(g['cpu_value'], g['unit'])}: {cpu_verdict}"
             lines.append(f"  {g['label']:40s} {target:16s} {verdict:7s} "
                          f"({_value(g['value'], g['unit'])}{note})")
     return lines
