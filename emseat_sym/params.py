@@ -239,7 +239,7 @@ PLAUSIBLE: Mapping[str, tuple[float, float]] = {
     "k_s": (1e3, 1e7), "c_s": (0.0, 1e5), "k_c": (1e3, 1e7), "c_c": (0.0, 1e6),
     "k_t": (1e4, 1e8), "K": (1e-4, 1e4), "gap_total": (1e-3, 2.0), "z0": (1e-4, 2.0),
     "i_max": (1e-3, 1e3), "V_bat": (1.0, 1e3), "N_turns": (1.0, 1e6),
-    "speed_kmh": (1.0, 300.0), "dt": (1e-6, 0.004), "t_end": (1.0, 3600.0),
+    "speed_kmh": (1.0, 300.0), "dt": (1e-6, 0.004), "t_end": (1e-3, 3600.0),
     "d_amp": (-1e5, 1e5), "zeta": (0.05, 20.0), "wn": (0.1, 1e4),
     "paper_k1": (1e-6, 1e9), "paper_k2": (1e-6, 1e6), "lam": (0.0, 1e6),
     "epsilon": (0.0, 1e3),
