@@ -10,7 +10,9 @@ from emseat_sym.evaluation.frequency import (TRANSMISSIBILITIES, analytic_transm
                                              bode_figure, estimate_transfer,
                                              estimated_transmissibility)
 from emseat_sym.params import Params
-from emseat_sym.runs import REFERENCE_RUN, RUNS
+from emseat_sym.runs import REFERENCE_RUN, ideal_runs
+
+RUNS = {r.name: r for r in ideal_runs()}   # the runs of the ideal-current plant
 from emseat_sym.study.road import road_from_params
 from emseat_sym.study.simulate import build_simulator
 

@@ -35,8 +35,6 @@ def add_sweep_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--resume", action="store_true",
                    help="skip the chunks an interrupted run of the same sweep finished")
     p.add_argument("--no-plots", action="store_true", help="write no figures")
-    p.add_argument("--allow-implausible", action="store_true",
-                   help="accept grid points outside the plausible ranges")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
