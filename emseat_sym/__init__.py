@@ -7,7 +7,7 @@ The user-facing names are re-exported here and loaded on first use, so that
 >>> p = emseat_sym.Params().with_overrides({"m_s": 75.0})
 >>> p.vehicle.m_s
 75.0
->>> list(emseat_sym.RUNS)
+>>> list(emseat_sym.RUNS)[:4]
 ['passive', 'sfc', 'sfc_derived', 'ismc']
 
 A study in a notebook::
@@ -69,6 +69,9 @@ _EXPORTS = {
     "analytic_step_metrics": "emseat_sym.verify",
     # numbers: closed loop and compiled code
     "closed_loop": "emseat_sym.backends.closed_loop",
+    "plant_system": "emseat_sym.backends.control_systems",
+    "closed_loop_system": "emseat_sym.backends.control_systems",
+    "linearized": "emseat_sym.backends.control_systems",
     "numpy_run": "emseat_sym.backends.closed_loop",
     "OUTPUT_NAMES": "emseat_sym.backends.closed_loop",
     "build_function": "emseat_sym.toolchain.codegen",

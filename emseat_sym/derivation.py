@@ -18,8 +18,8 @@ from emseat_sym.symbolic.design import (IsmcDesign, Specs, StateFeedbackDesign, 
                                         second_order_poles, state_feedback,
                                         state_feedback_from_gains)
 from emseat_sym.cache import ContentCache
-from emseat_sym.runs import (DERIVED_GAINS, LAW_ISMC, LAW_SFC, PAPER_GAINS, RUNS, Run,
-                             find_run)
+from emseat_sym.runs import (DERIVED_GAINS, LAW_ISMC, LAW_ISMC_ANTIWINDUP, LAW_SFC,
+                             LAW_SFC_LOWPASS, PAPER_GAINS, RUNS, Run, find_run)
 from emseat_sym.symbolic.symbols import DISPLAY
 from emseat_sym.symbolic.laws import ControllerLaw, controller_law, passive_law
 from emseat_sym.symbolic.linearize import Linearization, feedback_linearize
@@ -72,7 +72,8 @@ def derive(params: Params | None = None, cache: bool = True) -> Derivation:
     """
     p = Params() if params is None else params
     store = ContentCache("derivation") if cache else None
-    key = store.key(p.to_dict()["control"], _tool_versions()) if store else None
+    key = store.key(p.to_dict()["control"], _tool_versions(), _extra_inputs(p)) \
+        if store else None
     hit = store.load(key) if store else None
     if isinstance(hit, Derivation):
         return dataclasses.replace(hit, params=p)
@@ -88,6 +89,24 @@ def _tool_versions() -> dict:
             "control": md.version("control")}
 
 
+def _extra_inputs(p: Params) -> dict:
+    """Values outside the control group that the extra designs use (ε from the bound)."""
+    return {"d_amp": p.disturbance.d_amp, "m_s": p.vehicle.m_s}
+
+
+def _extra_designs(p: Params) -> dict:
+    """The designs of :mod:`emseat_sym.symbolic.laws_extra`, by :attr:`Run.design` key."""
+    from emseat_sym.symbolic import laws_extra as lx
+    c = p.control
+    pole = complex(c.ismc_pole_re, c.ismc_pole_im)
+    eps = lx.switching_gain(p.disturbance.d_amp, p.vehicle.m_s)
+    return {
+        "integral_state_feedback": lx.integral_state_feedback(c.zeta, c.wn),
+        "boundary_layer": lx.boundary_layer_sliding_mode(
+            (pole, pole.conjugate()), eps, c.lam, lx.boundary_layer_width(eps, c.lam)),
+    }
+
+
 def _derive(p: Params) -> Derivation:
     from emseat_sym.verify import verify
     c = p.control
@@ -99,7 +118,8 @@ def _derive(p: Params) -> Derivation:
     pole = complex(c.ismc_pole_re, c.ismc_pole_im)
     sm = integral_sliding_mode((pole, pole.conjugate()), c.epsilon, c.lam)
     report = verify(lin, [derived, paper], sm, specs)
-    designs = {derived.name: derived, paper.name: paper, "sliding_mode": sm}
+    designs = {derived.name: derived, paper.name: paper, "sliding_mode": sm,
+               **_extra_designs(p)}
     laws = {run.name: law_of_run(run, designs, c.ratio, lin) for run in RUNS.values()}
     return Derivation(params=p, linearization=lin, linearization_upper=lin_up,
                       derived=derived, paper=paper, ismc=sm, report=report, laws=laws)
@@ -113,6 +133,13 @@ def law_of_run(run: Run, designs, ratio, lin: Linearization) -> ControllerLaw:
     """
     if run.design is None:
         return passive_law(run.name)
+    from emseat_sym.symbolic import laws_extra as lx
+    v_law = designs[run.design].law
+    if run.law == LAW_SFC_LOWPASS:
+        return lx.lowpass_target_law(run.name, v_law, lin)
+    if run.law == LAW_ISMC_ANTIWINDUP:
+        base = controller_law(run.name, v_law, ratio, lin, integral=run.integral)
+        return lx.with_anti_windup(base, run.name)
     return controller_law(run.name, designs[run.design].law, ratio, lin,
                           integral=run.integral)
 

@@ -9,7 +9,7 @@ one new entry in :data:`RUNS`.
 
 Examples
 --------
->>> list(RUNS)
+>>> list(RUNS)[:4]
 ['passive', 'sfc', 'sfc_derived', 'ismc']
 >>> RUNS["sfc"].gains, RUNS["sfc_derived"].gains
 ('paper', 'derived')
@@ -28,6 +28,11 @@ from types import MappingProxyType
 from typing import Mapping
 
 __all__ = [
+    "WK_OPTIMAL",
+    "LAW_SFC_INTEGRAL",
+    "LAW_ISMC_BOUNDARY",
+    "LAW_ISMC_ANTIWINDUP",
+    "LAW_SFC_LOWPASS",
     "GainSource",
     "LAW_PASSIVE",
     "LAW_SFC",
@@ -76,6 +81,21 @@ class GainSource:
     c_initializer: str
     c_doc: str = ""
 
+
+WK_OPTIMAL = "wk_optimal"
+"""Plant override value (:attr:`Run.plant`): the Wk-optimal value, found at study time."""
+
+LAW_SFC_INTEGRAL = "sfc_integral"
+"""Law family: state feedback with the error integral (LQI-like, three poles)."""
+
+LAW_ISMC_BOUNDARY = "ismc_boundary"
+"""Law family: integral sliding mode with ε above the disturbance bound and sat(s/φ)."""
+
+LAW_ISMC_ANTIWINDUP = "ismc_antiwindup"
+"""Law family: the paper's integral sliding mode with the integral held in saturation."""
+
+LAW_SFC_LOWPASS = "sfc_lowpass"
+"""Law family: state feedback towards a low-passed body displacement, y_d = LP(z_c)."""
 
 LAW_PASSIVE = "passive"
 """Law family: no current (Eq. 1)."""
@@ -132,6 +152,11 @@ class Run:
         (``{"tracking": {"clean": 12}}``).
     paper_values : mapping
         What the paper prints for this run: case → measure → value (Sec. 5.1, 5.2).
+    plant : mapping of str to float or str
+        Overrides of the plant's parameter vector for this run (names of
+        :data:`~emseat_sym.params.VECTOR_NAMES`); the value :data:`WK_OPTIMAL` means
+        "found at study time" (for ``c_s``: the damping minimising the Wk-weighted RMS on
+        the study's road). The controller keeps the nominal parameters.
     """
 
     name: str
@@ -143,6 +168,7 @@ class Run:
     integral: bool = False
     paper_figures: Mapping = field(default_factory=dict)
     paper_values: Mapping = field(default_factory=dict)
+    plant: Mapping = field(default_factory=dict)
 
     @property
     def in_paper(self) -> bool:
@@ -174,6 +200,19 @@ RUNS: Mapping[str, Run] = MappingProxyType({r.name: r for r in (
         paper_values=_frozen({"clean": {
             "acc_rms": 0.478052, "acc_reduction_pct": 66.8, "err_mean": -1.5e-5,
             "err_var": 3.04127e-6, "energy_J_per_h": 176640.0}})),
+    # Fair baselines and stronger laws (emseat_sym.symbolic.laws_extra); their law
+    # families are not the embeddable C's, so the embeddable controller is unchanged.
+    Run("passive_tuned", "passive, Wk-optimal damping", "0.3", law=LAW_PASSIVE,
+        plant=_frozen({"c_s": WK_OPTIMAL})),
+    Run("sfc_integral", "state feedback with integral", "tab:green",
+        law=LAW_SFC_INTEGRAL, gains=DERIVED_GAINS, design="integral_state_feedback",
+        integral=True),
+    Run("ismc_boundary", "sliding mode, boundary layer", "tab:orange",
+        law=LAW_ISMC_BOUNDARY, gains=DERIVED_GAINS, design="boundary_layer", integral=True),
+    Run("ismc_antiwindup", "sliding mode with anti-windup", "tab:brown",
+        law=LAW_ISMC_ANTIWINDUP, gains=DERIVED_GAINS, design="sliding_mode", integral=True),
+    Run("sfc_lowpass", "state feedback, low-passed target", "tab:cyan",
+        law=LAW_SFC_LOWPASS, gains=DERIVED_GAINS, design=DERIVED_GAINS),
 )})
 """Every run, in report order."""
 

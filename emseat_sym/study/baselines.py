@@ -23,7 +23,8 @@ from emseat_sym.runs import REFERENCE_RUN
 from emseat_sym.study.road import road_from_params
 from emseat_sym.study.simulate import Simulator, build_simulator
 
-__all__ = ["PassiveOptimum", "passive_cost", "optimal_passive_damping", "damping_ratio"]
+__all__ = ["PassiveOptimum", "passive_cost", "optimal_passive_damping", "damping_ratio",
+           "wk_optimal_values"]
 
 
 def damping_ratio(params: Params, c_s: float | None = None) -> float:
@@ -120,3 +121,33 @@ def optimal_passive_damping(params: Params | None = None, bounds=(20.0, 6000.0),
                           acc_rms_paper=rms(acc_pap),
                           a_w_reduction_pct=100.0 * (1.0 - a_w / a_w_p),
                           evaluations=int(res.nfev))
+
+
+def wk_optimal_values(sim: Simulator, names, cache_dir=None) -> dict:
+    """The Wk-optimal values of the plant parameters ``names`` for ``sim``'s study.
+
+    Only ``c_s`` can be tuned (:func:`optimal_passive_damping`); the optimum is kept in
+    the content cache under the parameters, so a study finds it once.
+
+    Raises
+    ------
+    ParameterError
+        For a name other than ``c_s``.
+    """
+    from emseat_sym.cache import ContentCache
+    bad = [n for n in names if n != "c_s"]
+    if bad:
+        raise ParameterError(f"plant parameter {bad[0]!r} cannot be tuned; allowed: c_s")
+    if not names:
+        return {}
+    params = sim.params
+    store = ContentCache("passive_optimum")
+    key = store.key(params.to_dict())
+    hit = store.load(key)
+    if not isinstance(hit, PassiveOptimum):
+        if REFERENCE_RUN not in sim.runs:
+            sim = build_simulator(params, derivation=sim.derivation, runs=(REFERENCE_RUN,),
+                                  cache_dir=cache_dir)
+        hit = optimal_passive_damping(params, sim=sim)
+        store.store(key, hit)
+    return {"c_s": hit.c_s}

@@ -13,7 +13,9 @@ left out of the report when absent. A complex number (a pole) is always written 
 pair ``[re, im]`` (:data:`Pole`).
 
 ``traces.npz`` holds ``t`` (s), ``zr`` (m) and, per run and case,
-``RUN/CASE/<name>`` for every name of :data:`TRACE_SIGNALS` and ``RUN/CASE/d`` (N).
+``RUN/CASE/<name>`` for every name of :data:`TRACE_SIGNALS`, ``RUN/CASE/d`` (N) and
+``RUN/CASE/acc_c`` (body acceleration, m/s²). Each run and case of ``runs`` carries the
+comfort keys of :mod:`emseat_sym.study.comfort_keys` too.
 
 Examples
 --------
@@ -192,6 +194,7 @@ def study_results(study: "Study") -> Results:
     """
     from emseat_sym.derivation import derivation_dict
     from emseat_sym.evaluation.metrics import measure_run
+    from emseat_sym.study.comfort_keys import comfort_keys
     p = study.params
     names = [r for r in registry.RUNS if any(k[0] == r for k in study.results)]
     # the reference first, so that every other run can be measured against it
@@ -206,7 +209,8 @@ def study_results(study: "Study") -> Results:
             if run == registry.REFERENCE_RUN:
                 ref = m.acc_rms
             # The stroke uses up the armature's travel between the magnets (Eq. 9–11).
-            runs[run][case] = {**m.to_dict(), "stroke_max": float(np.max(np.abs(r.zs - r.zc)))}
+            runs[run][case] = {**m.to_dict(), "stroke_max": float(np.max(np.abs(r.zs - r.zc))),
+                               **comfort_keys(r, p)}
     road = study.road
     return {
         "config": p.to_dict(),
@@ -229,4 +233,6 @@ def study_traces(study: "Study") -> dict[str, np.ndarray]:
         for name, output in TRACE_SIGNALS.items():
             out[trace_key(run, case, name)] = r.y[output_row(output)]
         out[trace_key(run, case, "d")] = r.d
+        if getattr(r, "plant", None) is not None:  # body (floor) acceleration, m/s²
+            out[trace_key(run, case, "acc_c")] = r.acc_c
     return out

@@ -21,8 +21,10 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Callable, Mapping
 
 import numpy as np
@@ -88,6 +90,7 @@ class RunResult:
     y: np.ndarray
     ratio: float
     engine: str
+    plant: Params | None = None
 
     def __getitem__(self, name: str) -> np.ndarray:
         """The output ``name`` of :data:`~emseat_sym.backends.closed_loop.OUTPUT_NAMES`."""
@@ -112,6 +115,22 @@ class RunResult:
     def acc(self):
         """Seat acceleration, m/s²."""
         return self["acc"]
+
+    @cached_property
+    def plant_outputs(self) -> dict:
+        """``acc_c`` (body acceleration, m/s²) and ``tire_load`` (N) at t_k, from the
+        plant's model with the parameters it ran with (:attr:`plant`)."""
+        from emseat_sym.backends.control_systems import plant_outputs
+        if self.plant is None:
+            raise ParameterError("this run result does not carry its plant parameters")
+        st = self.y[[output_row(n) for n in ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t")]]
+        return plant_outputs(self.plant, st, self["i_upper"], self["i_lower"], self.zr,
+                             self.d)
+
+    @property
+    def acc_c(self):
+        """Body (floor) acceleration, m/s²."""
+        return self.plant_outputs["acc_c"]
 
 
 def check_contact(t, y: np.ndarray, params: Params) -> None:
@@ -145,6 +164,9 @@ class Simulator:
     builds : dict of str to dict
         Per controller: ``engine``, ``source_sha256`` of the generated C and ``so_path``
         of the compiled object (None on the VM).
+    plants : dict of str to Params
+        The plant of each run whose registry entry overrides it (:attr:`Run.plant`);
+        the others run on :attr:`params`.
     """
 
     params: Params
@@ -153,6 +175,7 @@ class Simulator:
     engine: str
     n_steps: int
     builds: Mapping[str, Mapping] = field(default_factory=dict)
+    plants: Mapping[str, Params] = field(default_factory=dict)
 
     def simulate(self, run: str, zr, d, p=None, pc=None, case: str | None = None) -> RunResult:
         """Run one controller on road ``zr`` (m) with disturbance ``d`` (N).
@@ -174,7 +197,11 @@ class Simulator:
         if zr.shape != (self.n_steps,) or d.shape != (self.n_steps,):
             raise ParameterError(f"road and disturbance must have {self.n_steps} samples; "
                                  f"got {zr.shape} and {d.shape}")
-        p = param_vector(self.params) if p is None else np.asarray(p, dtype=float)
+        plant = self.plants.get(run, self.params) if p is None else None
+        if p is None:
+            p = param_vector(plant)
+            pc = param_vector(self.params) if pc is None else pc
+        p = np.asarray(p, dtype=float)
         pc = p if pc is None else np.asarray(pc, dtype=float)
         _, Y = self.runs[run](initial_state(), np.vstack([zr, d]), p, pc)
         Y = np.array(Y)
@@ -182,7 +209,8 @@ class Simulator:
         check_contact(t, Y, self.params)
         case = next(iter(registry.CASES)) if case is None else case
         return RunResult(run=run, case=case, t=t, zr=zr, d=d, y=Y,
-                         ratio=float(self.params.control.ratio), engine=self.engine)
+                         ratio=float(self.params.control.ratio), engine=self.engine,
+                         plant=plant)
 
 
 def build_simulator(params: Params | None = None, derivation: Derivation | None = None,
@@ -221,8 +249,24 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
             builds[name] = {"engine": "casadi_vm", "source_sha256": None, "so_path": None}
     engines = {b["engine"] for b in builds.values()}
     eng = "c" if engines == {"c"} else "casadi_vm"
-    return Simulator(params=params, derivation=d, runs=fns, engine=eng,
-                     n_steps=params.n_steps, builds=builds)
+    sim = Simulator(params=params, derivation=d, runs=fns, engine=eng,
+                    n_steps=params.n_steps, builds=builds)
+    return _with_plants(sim, cache_dir)
+
+
+def _with_plants(sim: Simulator, cache_dir=None) -> Simulator:
+    """``sim`` with the plant of every run whose registry entry overrides it."""
+    plants = {}
+    for name in sim.runs:
+        over = dict(registry.get_run(name).plant)
+        if not over:
+            continue
+        if registry.WK_OPTIMAL in over.values():
+            from emseat_sym.study.baselines import wk_optimal_values
+            over.update(wk_optimal_values(sim, [k for k, v in over.items()
+                                                if v == registry.WK_OPTIMAL], cache_dir))
+        plants[name] = sim.params.with_overrides(over)
+    return dataclasses.replace(sim, plants=plants) if plants else sim
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,88 @@
+"""The comfort, handling and chattering keys of one run in ``results.json``.
+
+:func:`comfort_keys` adds to each run and case of the results (next to the measures of
+:mod:`emseat_sym.evaluation.metrics`) what :func:`~emseat_sym.evaluation.comfort.comfort_measures`
+reports — SEAT factor, floor vibration, tire load, lift-off, travel, the ISO 2631-1
+method with the value it reports, the daily VDV and its health guidance zone — and two
+measures of chattering: the unweighted seat acceleration above :data:`HF_CUTOFF_HZ` and
+the largest current slew max |di/dt|.
+
+Examples
+--------
+>>> import numpy as np
+>>> round(high_frequency_rms(np.sin(2 * np.pi * 200 * np.arange(4000) / 1000.0), 1000.0), 2)
+0.71
+>>> sorted(COMFORT_KEYS)[:3]
+['acc_c_rms', 'acc_c_wk_rms', 'acc_hf_rms']
+"""
+
+from __future__ import annotations
+
+from types import MappingProxyType
+from typing import Mapping
+
+import numpy as np
+
+__all__ = ["HF_CUTOFF_HZ", "COMFORT_KEYS", "high_frequency_rms", "current_slew_max",
+           "comfort_keys"]
+
+HF_CUTOFF_HZ = 50.0
+"""Lower edge of the band whose unweighted acceleration measures chattering, Hz."""
+
+COMFORT_KEYS: Mapping[str, tuple[str, str]] = MappingProxyType({
+    "seat_factor_pct": ("SEAT factor, a_w(seat) / a_w(floor)", "%"),
+    "acc_c_wk_rms": ("Wk-weighted floor (body) acceleration RMS", "m/s²"),
+    "acc_c_rms": ("floor (body) acceleration RMS", "m/s²"),
+    "tire_load_rms": ("tire dynamic load RMS", "N"),
+    "tire_load_ratio": ("tire dynamic load RMS / static wheel load", "1"),
+    "lift_off": ("tire lifts off", "bool"),
+    "travel_used": ("largest suspension travel |z_s − z_c|", "m"),
+    "travel_used_pct": ("travel used of the free travel to the nearer magnet", "%"),
+    "iso_method": ("ISO 2631-1 method: rms, or rms+mtvv+vdv", ""),
+    "iso_value": ("value the method reports: a_w (rms) or VDV", "m/s² or m/s^1.75"),
+    "vdv_8h": ("VDV extrapolated to 8 h a day", "m/s^1.75"),
+    "health_zone": ("ISO 2631-1 Annex B zone of the 8 h VDV", ""),
+    "acc_hf_rms": (f"unweighted seat acceleration RMS above {HF_CUTOFF_HZ:g} Hz", "m/s²"),
+    "di_dt_max": ("largest current slew max |di/dt|", "A/s"),
+})
+"""Key → (description, unit) of what :func:`comfort_keys` adds."""
+
+
+def high_frequency_rms(x, fs: float, f_lo: float = HF_CUTOFF_HZ) -> float:
+    """RMS of the part of ``x`` above ``f_lo`` Hz (FFT, Parseval; mean removed)."""
+    x = np.asarray(x, dtype=float)
+    X = np.fft.rfft(x - x.mean())
+    f = np.fft.rfftfreq(x.size, 1.0 / fs)
+    X[f < f_lo] = 0.0
+    return float(np.sqrt(np.mean(np.fft.irfft(X, n=x.size) ** 2)))
+
+
+def current_slew_max(i_upper, i_lower, dt: float) -> float:
+    """max |di/dt| over both coils, A/s (first differences)."""
+    return float(max(np.max(np.abs(np.diff(np.asarray(i, dtype=float)))) for i in
+                     (i_upper, i_lower)) / dt)
+
+
+def comfort_keys(r, params) -> dict:
+    """The :data:`COMFORT_KEYS` of one run result (``plant_overrides`` too where the
+    run's plant differs from ``params``)."""
+    from emseat_sym.evaluation.comfort import comfort_measures
+    if getattr(r, "plant", None) is None:  # a result without its plant: no body motion
+        return {}
+    c = comfort_measures(r.acc, r.acc_c, r.zs, r.zc, r["z_t"], r.zr, r.plant)
+    fs = 1.0 / params.sim.dt
+    out = {
+        "seat_factor_pct": c.seat_factor_pct, "acc_c_wk_rms": c.a_w_floor,
+        "acc_c_rms": c.acc_c_rms, "tire_load_rms": c.tire_load_rms,
+        "tire_load_ratio": c.tire_load_ratio, "lift_off": c.lift_off,
+        "travel_used": c.travel_max, "travel_used_pct": c.travel_used_pct,
+        "iso_method": c.method, "iso_value": c.a_w_seat if c.method == "rms" else c.vdv,
+        "vdv_8h": c.vdv_day, "health_zone": c.health_zone_vdv,
+        "acc_hf_rms": high_frequency_rms(r.acc, fs),
+        "di_dt_max": current_slew_max(r["i_upper"], r["i_lower"], params.sim.dt),
+    }
+    if r.plant != params:
+        from emseat_sym.params import VECTOR_NAMES
+        out["plant_overrides"] = {n: r.plant.value(n) for n in VECTOR_NAMES
+                                  if r.plant.value(n) != params.value(n)}
+    return out
