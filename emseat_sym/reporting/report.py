@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping
 
 import emseat_sym.runs as registry
+from emseat_sym.reporting.comfort_section import comfort_ranking_section
 from emseat_sym._atomic import atomic_write
 from emseat_sym.reporting.names import case_label, figure_caption, run_label
 from emseat_sym.reporting.text import (format_design, format_number, format_paper,
@@ -422,6 +423,7 @@ def render_report_md(results: Results, figure_files: Iterable = (),
         _section_comparison(results),
         _section_all_measures(results),
         _section_comfort(results),
+        comfort_ranking_section(results),
         _section_notes(results),
         _section_derive(results),
         _section_figures(figure_files, base_dir),

@@ -24,7 +24,7 @@ from typing import Mapping
 import numpy as np
 
 __all__ = ["HF_CUTOFF_HZ", "COMFORT_KEYS", "high_frequency_rms", "current_slew_max",
-           "comfort_keys"]
+           "end_position_error_mean", "comfort_keys"]
 
 HF_CUTOFF_HZ = 50.0
 """Lower edge of the band whose unweighted acceleration measures chattering, Hz."""
@@ -44,6 +44,7 @@ COMFORT_KEYS: Mapping[str, tuple[str, str]] = MappingProxyType({
     "health_zone": ("ISO 2631-1 Annex B zone of the 8 h VDV", ""),
     "acc_hf_rms": (f"unweighted seat acceleration RMS above {HF_CUTOFF_HZ:g} Hz", "m/s²"),
     "di_dt_max": ("largest current slew max |di/dt|", "A/s"),
+    "i_rms": ("RMS coil current, √mean(i_u² + i_l²)", "A"),
 })
 """Key → (description, unit) of what :func:`comfort_keys` adds."""
 
@@ -63,9 +64,37 @@ def current_slew_max(i_upper, i_lower, dt: float) -> float:
                      (i_upper, i_lower)) / dt)
 
 
-def comfort_keys(r, params) -> dict:
+def end_position_error_mean(r, params, law) -> float | None:
+    """The tracking-error mean that the end position of the seat alone implies, m.
+
+    Averaging z̈_s = v − d/m_s over the run with v = L y_d − k1 z_s − k2 ż_s (L y_d =
+    k1 y_d for every state-feedback run) gives
+    mean(e) = −[Δż_s/T + k2 Δz_s/T + mean(d)/m_s] / k1, and with z_s ≈ y_d = ratio z_c
+    the end-position term is ≈ −(k2 ratio / k1) (z_c(T) − z_c(0)) / T. For a law with
+    an integral, forward Euler makes mean(e) = (ξ(T) − ξ(0)) / T exactly, and on the
+    sliding surface ξ(T) is set by where the seat ends up. None for the passive seat
+    and for targets other than ratio · z_c.
+    """
+    import sympy as sp
+    from emseat_sym.symbolic.symbols import SYM, XI
+    if law is None or law.v == 0 or law.ratio == 0:
+        return None
+    T = r.t.size * params.sim.dt
+    if law.xi_next != XI:
+        xi = r["xi"]
+        e_last = r.zs[-1] - r.yd[-1]
+        return float((xi[-1] + params.sim.dt * e_last - xi[0]) / T)
+    k1 = -float(sp.diff(law.v, SYM["x1"]))
+    k2 = -float(sp.diff(law.v, SYM["x2"]))
+    dz = r.zs[-1] - r.zs[0]
+    dv = r["dz_s"][-1] - r["dz_s"][0]
+    return float(-(dv / T + k2 * dz / T + np.mean(r.d) / params.vehicle.m_s) / k1)
+
+
+def comfort_keys(r, params, law=None) -> dict:
     """The :data:`COMFORT_KEYS` of one run result (``plant_overrides`` too where the
-    run's plant differs from ``params``)."""
+    run's plant differs from ``params``, and ``err_mean_end_position``,
+    :func:`end_position_error_mean`, where ``law`` is given)."""
     from emseat_sym.evaluation.comfort import comfort_measures
     if getattr(r, "plant", None) is None:  # a result without its plant: no body motion
         return {}
@@ -80,7 +109,10 @@ def comfort_keys(r, params) -> dict:
         "vdv_8h": c.vdv_day, "health_zone": c.health_zone_vdv,
         "acc_hf_rms": high_frequency_rms(r.acc, fs),
         "di_dt_max": current_slew_max(r["i_upper"], r["i_lower"], params.sim.dt),
+        "i_rms": float(np.sqrt(np.mean(r["i_upper"] ** 2 + r["i_lower"] ** 2))),
     }
+    if law is not None:
+        out["err_mean_end_position"] = end_position_error_mean(r, params, law)
     if r.plant != params:
         from emseat_sym.params import VECTOR_NAMES
         out["plant_overrides"] = {n: r.plant.value(n) for n in VECTOR_NAMES

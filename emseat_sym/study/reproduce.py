@@ -54,6 +54,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     dict
         The results object written to ``results.json``.
     """
+    from emseat_sym.reporting.comfort_figures import comfort_figures
     from emseat_sym.reporting.plots import save_figures, study_figures
     from emseat_sym.reporting.report import write_report_md
     from emseat_sym.reporting.text import write_results_json
@@ -67,6 +68,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     traces = study_traces(study)
     say(progress, "measuring and drawing ...")
     figs = study_figures(traces, ratio=params.control.ratio, i_max=params.magnet.i_max)
+    figs.update(comfort_figures(study, traces, results))
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

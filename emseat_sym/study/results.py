@@ -210,7 +210,7 @@ def study_results(study: "Study") -> Results:
                 ref = m.acc_rms
             # The stroke uses up the armature's travel between the magnets (Eq. 9–11).
             runs[run][case] = {**m.to_dict(), "stroke_max": float(np.max(np.abs(r.zs - r.zc))),
-                               **comfort_keys(r, p)}
+                               **comfort_keys(r, p, study.derivation.laws.get(run))}
     road = study.road
     return {
         "config": p.to_dict(),

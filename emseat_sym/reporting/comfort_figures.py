@@ -1,0 +1,103 @@
+"""Figures of the comfort picture: transmissibilities and the comfort trade-off.
+
+* ``figX_bode_<kind>.png`` — Bode magnitude of each transmissibility of
+  :data:`~emseat_sym.evaluation.frequency.TRANSMISSIBILITIES` for every run: the
+  sampled loop linearized about the equilibrium (analytic, lines) and, for the runs the
+  paper shows and the tuned passive seat, the H1 estimate from the undisturbed traces
+  with its 95 % band; the Wk weighting is drawn beside.
+* ``figX_comfort_tradeoff.png`` — one marker per run: Wk-weighted seat RMS against the
+  suspension travel used and against the tire load RMS (undisturbed).
+
+Examples
+--------
+>>> sorted(FIGURE_SUFFIX.values())
+['acc_s-acc_c', 'acc_s-dz_r', 'z_s-z_r']
+"""
+
+from __future__ import annotations
+
+from types import MappingProxyType
+from typing import Mapping
+
+import numpy as np
+
+import emseat_sym.runs as registry
+
+__all__ = ["FIGURE_SUFFIX", "TRADEOFF_FIGURE", "bode_figures", "tradeoff_figure",
+           "comfort_figures"]
+
+FIGURE_SUFFIX: Mapping[str, str] = MappingProxyType({
+    "acc_s/acc_c": "acc_s-acc_c", "z_s/z_r": "z_s-z_r", "acc_s/dz_r": "acc_s-dz_r"})
+"""Transmissibility → part of its figure's file name."""
+
+TRADEOFF_FIGURE = "figX_comfort_tradeoff.png"
+
+
+def _clean_case() -> str:
+    return next(c.name for c in registry.CASES.values() if not c.disturbed)
+
+
+def bode_figures(study, traces, f=None) -> dict:
+    """The three Bode figures of a study (:class:`~emseat_sym.study.simulate.Study`)."""
+    from emseat_sym.backends.control_systems import linearized
+    from emseat_sym.evaluation.frequency import (TRANSMISSIBILITIES,
+                                                 analytic_transmissibility,
+                                                 bode_figure, estimated_transmissibility)
+    from emseat_sym.study.results import trace_key
+    p = study.params
+    fs = 1.0 / p.sim.dt
+    f = np.logspace(-1, 2, 300) if f is None else np.asarray(f, dtype=float)
+    case = _clean_case()
+    shown = {r.name for r in registry.paper_runs()} | {
+        r.name for r in registry.RUNS.values() if r.plant}
+    systems = {}
+    for run in registry.RUNS.values():
+        if (run.name, case) not in study.results:
+            continue
+        plant = study.results[(run.name, case)].plant or p
+        systems[run.name] = linearized(plant, study.derivation.laws[run.name], dt=p.sim.dt)
+    out = {}
+    for kind in TRANSMISSIBILITIES:
+        curves, ests = {}, {}
+        for name, sys in systems.items():
+            run = registry.RUNS[name]
+            curves[run.label] = (f, analytic_transmissibility(sys, kind, f), run.color)
+            key = trace_key(name, case, "acc_c")
+            if name in shown and key in traces:
+                tr = {"z_r": traces["zr"], "z_s": traces[trace_key(name, case, "zs")],
+                      "acc_s": traces[trace_key(name, case, "acc")], "acc_c": traces[key]}
+                ests[run.label] = (estimated_transmissibility(kind, tr, fs), run.color)
+        out[f"figX_bode_{FIGURE_SUFFIX[kind]}.png"] = bode_figure(curves, kind, ests)
+    return out
+
+
+def tradeoff_figure(results: Mapping, case: str | None = None):
+    """Wk-weighted seat RMS against travel used and tire load RMS, one marker per run."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    case = _clean_case() if case is None else case
+    fig = Figure(figsize=(9.0, 4.0))
+    FigureCanvasAgg(fig)
+    ax1, ax2 = fig.subplots(1, 2, sharey=True)
+    for name, cases in results["runs"].items():
+        m = cases.get(case) or {}
+        if "travel_used" not in m:
+            continue
+        run = registry.RUNS.get(name)
+        label, color = (run.label, run.color) if run else (name, None)
+        ax1.plot(1e3 * m["travel_used"], m["acc_wk_rms"], "o", color=color, label=label)
+        ax2.plot(m["tire_load_rms"], m["acc_wk_rms"], "o", color=color)
+    ax1.set_xlabel("travel used max |z_s − z_c|, mm")
+    ax2.set_xlabel("tire dynamic load RMS, N")
+    ax1.set_ylabel("Wk-weighted seat RMS a_w, m/s²")
+    for ax in (ax1, ax2):
+        ax.grid(True, alpha=0.3)
+    ax1.legend(fontsize=7)
+    fig.suptitle(f"Comfort, travel and road holding ({case})")
+    fig.tight_layout()
+    return fig
+
+
+def comfort_figures(study, traces, results: Mapping) -> dict:
+    """File name → figure: the Bode figures, then the trade-off plot."""
+    return {**bode_figures(study, traces), TRADEOFF_FIGURE: tradeoff_figure(results)}
