@@ -143,12 +143,12 @@ def comfort_ranking_section(results: Mapping) -> list[str]:
             for c, e, h in claims(runs)]
     lines += ["The paper's claims and this toolkit's stronger baselines:", "",
               *_table(["claim", "evidence", "verdict"], rows), "",
-              "A law that tracks y_d = 0.5 z_c more tightly (the integral state feedback) "
-              "is less comfortable: perfect tracking passes half the floor's vibration to "
-              "the seat, so the paper's controllers owe part of their comfort to tracking "
-              "the target loosely at high frequency. A target that follows the body only "
-              "below the Wk band (the low-passed target) isolates far better at the same "
-              "current, for more travel; it uses ξ as its filter state and so has no "
+              "The target y_d = 0.5 z_c bounds what any tracking law can reach: tracking "
+              "it perfectly passes half the floor's vibration to the seat, and holding the "
+              "seat at half the body's low-frequency motion makes the magnets fight the "
+              "spring. A target that follows the body only below the Wk band (the "
+              "low-passed target) isolates far better for a little more current and "
+              "travel; it uses ξ as its filter state and so has no "
               "integral against the disturbance.", ""]
     rows = [[run_label(r), case_label(c), _fmt(m(r, c, "err_mean")),
              _fmt(m(r, c, "err_mean_end_position"))]

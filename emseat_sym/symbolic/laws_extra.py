@@ -7,11 +7,13 @@ v it is made from) in the same z-coordinates and with the same linearizing curre
 NumPy twin, python-control models) runs them unchanged.
 
 * :func:`integral_state_feedback` — state feedback with the error integral ξ (LQI-like):
-  v = L y_d − k_ξ ξ − k1 z1 − k2 z2 on the chain ξ̇ = z1 − y_d, ż1 = z2, ż2 = v, with three
+  v = −k_ξ ξ − k1 z1 − k2 z2 on the chain ξ̇ = z1 − y_d, ż1 = z2, ż2 = v, with three
   poles: the pair the specs give (Eq. 29–30) and a real pole
   :data:`INTEGRAL_POLE_FACTOR` times farther out than the pair's real part, so the pair
   stays dominant. The integral removes the static error a constant disturbance force
-  leaves under plain state feedback.
+  leaves under plain state feedback. The target enters through the integral only (no
+  feedforward of y_d, L = 0): a feedforward k1 y_d would put a zero at −k_ξ/k1 and
+  give about 27 % overshoot; without it the loop from y_d has the three poles alone.
 * :func:`boundary_layer_sliding_mode` — the integral sliding mode (Eq. 36–47) with a
   switching gain ε that exceeds the matched disturbance bound |d|/m_s
   (:func:`switching_gain`) and sat(s/φ) in place of sgn(s). φ follows
@@ -77,7 +79,7 @@ TARGET_CORNER_HZ = sp.Rational(2, 5)
 
 @dataclass(frozen=True)
 class IntegralFeedbackDesign:
-    """v = L y_d − k_ξ ξ − k1 z1 − k2 z2 with ξ̇ = z1 − y_d.
+    """v = −k_ξ ξ − k1 z1 − k2 z2 with ξ̇ = z1 − y_d (the target enters through ξ).
 
     Attributes
     ----------
@@ -87,7 +89,7 @@ class IntegralFeedbackDesign:
     k : tuple of sympy.Expr
         (k_ξ, k1, k2): 1/s³, 1/s², 1/s.
     L : sympy.Expr
-        Feedforward of y_d, 1/s² (k1: the proportional part alone has unit static gain).
+        Feedforward of y_d, 1/s² (0: the integral alone gives the unit static gain).
     char_poly : sympy.Expr
     law : sympy.Expr
         v in z1, z2, y_d and ξ.
@@ -119,8 +121,8 @@ def integral_state_feedback(zeta, wn, factor=INTEGRAL_POLE_FACTOR,
     real = -exact(factor) * exact(zeta) * exact(wn)
     chain = pole_placement(pair + (real,))
     k_xi, k1, k2 = chain.k
-    law = sp.expand(k1 * YD - k_xi * XI - k1 * Z[0] - k2 * Z[1])
-    return IntegralFeedbackDesign(name=name, poles=chain.poles, k=(k_xi, k1, k2), L=k1,
+    law = sp.expand(-k_xi * XI - k1 * Z[0] - k2 * Z[1])
+    return IntegralFeedbackDesign(name=name, poles=chain.poles, k=(k_xi, k1, k2), L=sp.S(0),
                                   char_poly=chain.char_poly, law=law)
 
 
