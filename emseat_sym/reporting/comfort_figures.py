@@ -56,6 +56,8 @@ def bode_figures(study, traces, f=None) -> dict:
             continue
         plant = study.results[(run.name, case)].plant or p
         systems[run.name] = linearized(plant, study.derivation.laws[run.name], dt=p.sim.dt)
+    n = int(np.asarray(traces["zr"]).size)
+    nperseg = min(4096, 2 ** int(np.log2(max(n // 4, 1))))  # at least 4 segments
     out = {}
     for kind in TRANSMISSIBILITIES:
         curves, ests = {}, {}
@@ -63,10 +65,11 @@ def bode_figures(study, traces, f=None) -> dict:
             run = registry.RUNS[name]
             curves[run.label] = (f, analytic_transmissibility(sys, kind, f), run.color)
             key = trace_key(name, case, "acc_c")
-            if name in shown and key in traces:
+            if name in shown and key in traces and nperseg >= 16:
                 tr = {"z_r": traces["zr"], "z_s": traces[trace_key(name, case, "zs")],
                       "acc_s": traces[trace_key(name, case, "acc")], "acc_c": traces[key]}
-                ests[run.label] = (estimated_transmissibility(kind, tr, fs), run.color)
+                ests[run.label] = (estimated_transmissibility(kind, tr, fs, nperseg),
+                               run.color)
         out[f"figX_bode_{FIGURE_SUFFIX[kind]}.png"] = bode_figure(curves, kind, ests)
     return out
 
