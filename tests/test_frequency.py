@@ -25,9 +25,9 @@ def study():
     for name in RUNS:
         r = sim.simulate(name, road.zr, np.zeros(p.n_steps))
         st = np.vstack([r[n] for n in PLANT_STATES])
-        out = plant_outputs(p, st, r["i_upper"], r["i_lower"], road.zr, 0.0)
+        out = plant_outputs(r.plant, st, r["i_upper"], r["i_lower"], road.zr, 0.0)
         traces[name] = {"z_r": road.zr, "z_s": r["z_s"], "acc_s": r["acc"],
-                        "acc_c": out["acc_c"]}
+                        "acc_c": out["acc_c"], "plant": r.plant}
     return p, d, traces
 
 
@@ -41,7 +41,7 @@ def test_analytic_agrees_with_traces_in_the_band(study, name, kind):
     """
     p, d, traces = study
     est = estimated_transmissibility(kind, traces[name], 1 / p.sim.dt)
-    lin = linearized(p, d.laws[name], dt=p.sim.dt)
+    lin = linearized(traces[name]["plant"], d.laws[name], dt=p.sim.dt)
     inside = est.within(analytic_transmissibility(lin, kind, est.f), band=(0.5, 20.0))
     assert inside.size > 70
     assert inside.mean() >= 0.9
@@ -61,7 +61,9 @@ def test_continuous_and_sampled_loops_agree_below_the_sample_rate(study):
     for name in RUNS:
         c = analytic_transmissibility(linearized(p, d.laws[name]), "z_s/z_r", f)
         s = analytic_transmissibility(linearized(p, d.laws[name], dt=p.sim.dt), "z_s/z_r", f)
-        assert np.allclose(np.abs(s), np.abs(c), rtol=0.02)   # measured up to 1.0 %
+        # measured up to 1.0 %; the low-passed target isolates to 1.5 % at 5 Hz, where
+        # the hold's delay shows as 5 % of that (7.7e-4 absolute)
+        assert np.allclose(np.abs(s), np.abs(c), rtol=0.02, atol=1e-3)
 
 
 def test_passive_transmissibility_shape(study):

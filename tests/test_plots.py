@@ -24,12 +24,15 @@ PAPER_SET = (
     "fig17_acceleration_disturbed.png",
     "fig18_currents_clean.png",
 )
-EXTRAS = (
-    "figX_tracking_sfc_derived_clean.png",
-    "figX_tracking_sfc_derived_disturbed.png",
+TRACKING_EXTRAS = tuple(  # controlled runs the paper does not show, in registry order
+    f"figX_tracking_{r.name}_{c}.png" for r in registry.RUNS.values()
+    if r.controlled and not r.paper_figures for c in registry.CASES)
+EXTRAS = TRACKING_EXTRAS + (
     "figX_acc_psd_clean.png",
     "figX_acc_psd_disturbed.png",
 )
+assert TRACKING_EXTRAS[:2] == ("figX_tracking_sfc_derived_clean.png",
+                               "figX_tracking_sfc_derived_disturbed.png")
 
 
 def _make_traces(runs=RUNS, n=2000, dt=1e-3):
@@ -219,8 +222,9 @@ def test_a_new_run_is_drawn_without_edits_here(monkeypatch):
         "lqr", "linear quadratic", "tab:green", law="sfc", gains="derived",
         design="derived"))
     figs = plots.study_figures(_make_traces(RUNS + ("lqr",)))
-    assert tuple(figs) == PAPER_SET + EXTRAS[:2] + (
-        "figX_tracking_lqr_clean.png", "figX_tracking_lqr_disturbed.png") + EXTRAS[2:]
+    n = len(TRACKING_EXTRAS)
+    assert tuple(figs) == PAPER_SET + EXTRAS[:n] + (
+        "figX_tracking_lqr_clean.png", "figX_tracking_lqr_disturbed.png") + EXTRAS[n:]
     assert "linear quadratic" in figs["figX_tracking_lqr_clean.png"].axes[0].get_title()
 
 

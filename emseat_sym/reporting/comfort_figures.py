@@ -82,7 +82,8 @@ def tradeoff_figure(results: Mapping, case: str | None = None):
     fig = Figure(figsize=(9.0, 4.0))
     FigureCanvasAgg(fig)
     ax1, ax2 = fig.subplots(1, 2, sharey=True)
-    for name, cases in results["runs"].items():
+    from emseat_sym.reporting.comfort_section import merged_runs
+    for name, cases in merged_runs(results).items():
         m = cases.get(case) or {}
         if "travel_used" not in m:
             continue

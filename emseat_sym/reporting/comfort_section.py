@@ -18,7 +18,7 @@ from typing import Mapping
 import emseat_sym.runs as registry
 from emseat_sym.reporting.names import case_label, run_label
 
-__all__ = ["claims", "comfort_ranking_section"]
+__all__ = ["claims", "merged_runs", "comfort_ranking_section"]
 
 
 def _fmt(x, digits: int = 4) -> str:
@@ -51,6 +51,14 @@ def _cases():
     clean = next(c.name for c in registry.CASES.values() if not c.disturbed)
     dist = next((c.name for c in registry.CASES.values() if c.disturbed), None)
     return clean, dist
+
+
+def merged_runs(results: Mapping) -> dict:
+    """``runs`` with the ``comfort`` keys of each run and case merged in."""
+    runs = results.get("runs") or {}
+    comfort = results.get("comfort") or {}
+    return {r: {c: {**(m or {}), **((comfort.get(r) or {}).get(c) or {})}
+                for c, m in (cases or {}).items()} for r, cases in runs.items()}
 
 
 def claims(runs: Mapping) -> list[tuple[str, str, bool | None]]:
@@ -102,7 +110,7 @@ def claims(runs: Mapping) -> list[tuple[str, str, bool | None]]:
 
 def comfort_ranking_section(results: Mapping) -> list[str]:
     """Markdown lines of the section (empty without the comfort keys)."""
-    runs = results.get("runs") or {}
+    runs = merged_runs(results)
     clean, dist = _cases()
     have = [r for r in runs if "seat_factor_pct" in ((runs[r] or {}).get(clean) or {})]
     if not have:
@@ -140,7 +148,7 @@ def comfort_ranking_section(results: Mapping) -> list[str]:
                            "max di/dt (A/s)", "ISO method: value", "VDV 8 h (zone)"],
                          rows), ""]
     rows = [[c, e, {True: "holds", False: "does not hold", None: "not computed"}[h]]
-            for c, e, h in claims(runs)]
+            for c, e, h in claims(runs)]  # runs merged with the comfort keys
     lines += ["The paper's claims and this toolkit's stronger baselines:", "",
               *_table(["claim", "evidence", "verdict"], rows), "",
               "The target y_d = 0.5 z_c bounds what any tracking law can reach: tracking "

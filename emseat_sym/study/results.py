@@ -14,8 +14,8 @@ pair ``[re, im]`` (:data:`Pole`).
 
 ``traces.npz`` holds ``t`` (s), ``zr`` (m) and, per run and case,
 ``RUN/CASE/<name>`` for every name of :data:`TRACE_SIGNALS`, ``RUN/CASE/d`` (N) and
-``RUN/CASE/acc_c`` (body acceleration, m/s²). Each run and case of ``runs`` carries the
-comfort keys of :mod:`emseat_sym.study.comfort_keys` too.
+``RUN/CASE/acc_c`` (body acceleration, m/s²). ``comfort`` holds, per run and case, the
+keys of :mod:`emseat_sym.study.comfort_keys` (SEAT factor, tire load, travel, ISO method).
 
 Examples
 --------
@@ -200,6 +200,7 @@ def study_results(study: "Study") -> Results:
     # the reference first, so that every other run can be measured against it
     order = sorted(names, key=lambda r: r != registry.REFERENCE_RUN)
     runs: dict = {r: {} for r in names}
+    comfort: dict = {}  # run -> case -> the keys of emseat_sym.study.comfort_keys
     for case in registry.CASES:
         ref = None
         for run in order:
@@ -209,8 +210,8 @@ def study_results(study: "Study") -> Results:
             if run == registry.REFERENCE_RUN:
                 ref = m.acc_rms
             # The stroke uses up the armature's travel between the magnets (Eq. 9–11).
-            runs[run][case] = {**m.to_dict(), "stroke_max": float(np.max(np.abs(r.zs - r.zc))),
-                               **comfort_keys(r, p, study.derivation.laws.get(run))}
+            runs[run][case] = {**m.to_dict(), "stroke_max": float(np.max(np.abs(r.zs - r.zc)))}
+            comfort.setdefault(run, {})[case] = comfort_keys(r, p, study.derivation.laws.get(run))
     road = study.road
     return {
         "config": p.to_dict(),
@@ -218,6 +219,7 @@ def study_results(study: "Study") -> Results:
                  "noise_convention": road.noise_convention, "seed": road.seed,
                  "rms_m": float(road.rms)},
         "runs": runs,
+        "comfort": comfort,
         "derive": derivation_dict(study.derivation),
         "meta": {"engine": study.engine, "seconds": dict(study.seconds),
                  "builds": {k: dict(v) for k, v in study.builds.items()},
