@@ -138,7 +138,7 @@ def test_linearized_seat_follows_the_design(setup):
     """
     p, d = setup
     for run in controlled_runs():
-        if run.integral:
+        if run.integral or d.laws[run.name].ratio == 0:  # no target ratio · z_c
             continue
         lin = linearized(p, d.laws[run.name])
         design = d.paper if run.design == "paper" else d.derived
