@@ -9,9 +9,9 @@ one new entry in :data:`RUNS`.
 
 Examples
 --------
->>> list(RUNS)
-['passive', 'sfc', 'sfc_derived', 'ismc', 'ismc_bias', 'sfc_voltage']
->>> [r.name for r in ideal_runs()]
+>>> list(RUNS)[:4]
+['passive', 'sfc', 'sfc_derived', 'ismc']
+>>> [r.name for r in ideal_runs()][:4]
 ['passive', 'sfc', 'sfc_derived', 'ismc']
 >>> RUNS["sfc"].gains, RUNS["sfc_derived"].gains
 ('paper', 'derived')
@@ -30,6 +30,11 @@ from types import MappingProxyType
 from typing import Mapping
 
 __all__ = [
+    "WK_OPTIMAL",
+    "LAW_SFC_INTEGRAL",
+    "LAW_ISMC_BOUNDARY",
+    "LAW_ISMC_ANTIWINDUP",
+    "LAW_SFC_LOWPASS",
     "GainSource",
     "LAW_PASSIVE",
     "LAW_SFC",
@@ -80,6 +85,21 @@ class GainSource:
     c_initializer: str
     c_doc: str = ""
 
+
+WK_OPTIMAL = "wk_optimal"
+"""Plant override value (:attr:`Run.plant`): the Wk-optimal value, found at study time."""
+
+LAW_SFC_INTEGRAL = "sfc_integral"
+"""Law family: state feedback with the error integral (LQI-like, three poles)."""
+
+LAW_ISMC_BOUNDARY = "ismc_boundary"
+"""Law family: integral sliding mode with ε above the disturbance bound and sat(s/φ)."""
+
+LAW_ISMC_ANTIWINDUP = "ismc_antiwindup"
+"""Law family: the paper's integral sliding mode with the integral held in saturation."""
+
+LAW_SFC_LOWPASS = "sfc_lowpass"
+"""Law family: state feedback towards a low-passed body displacement, y_d = LP(z_c)."""
 
 LAW_PASSIVE = "passive"
 """Law family: no current (Eq. 1)."""
@@ -143,6 +163,11 @@ class Run:
         voltage law). On the ideal-current plant every run is the current law of its
         family and design (a coil drive reduces to the law it is built on); the drives
         differ on the coil plant.
+    plant : mapping of str to float or str
+        Overrides of the plant's parameter vector for this run (names of
+        :data:`~emseat_sym.params.VECTOR_NAMES`); the value :data:`WK_OPTIMAL` means
+        "found at study time" (for ``c_s``: the damping minimising the Wk-weighted RMS on
+        the study's road). The controller keeps the nominal parameters.
     """
 
     name: str
@@ -155,6 +180,7 @@ class Run:
     paper_figures: Mapping = field(default_factory=dict)
     paper_values: Mapping = field(default_factory=dict)
     drive: str = "current"
+    plant: Mapping = field(default_factory=dict)
 
     @property
     def in_paper(self) -> bool:
@@ -187,11 +213,24 @@ RUNS: Mapping[str, Run] = MappingProxyType({r.name: r for r in (
             "acc_rms": 0.478052, "acc_reduction_pct": 66.8, "err_mean": -1.5e-5,
             "err_var": 3.04127e-6, "energy_J_per_h": 176640.0}})),
     # Coil-aware drives: they need the coil plant (emseat reproduce --plant coil).
-    Run("ismc_bias", "integral sliding mode, bias-current drive", "tab:green",
+    Run("ismc_bias", "integral sliding mode, bias-current drive", "tab:olive",
         law=LAW_ISMC, gains=DERIVED_GAINS, design="sliding_mode", integral=True,
         drive="bias"),
-    Run("sfc_voltage", "state feedback, voltage input (relative degree 3)", "tab:orange",
+    Run("sfc_voltage", "state feedback, voltage input (relative degree 3)", "tab:pink",
         law=LAW_SFC, gains=DERIVED_GAINS, design=DERIVED_GAINS, drive="voltage"),
+    # Fair baselines and stronger laws (emseat_sym.symbolic.laws_extra); their law
+    # families are not the embeddable C's, so the embeddable controller is unchanged.
+    Run("passive_tuned", "passive, Wk-optimal damping", "0.3", law=LAW_PASSIVE,
+        plant=_frozen({"c_s": WK_OPTIMAL})),
+    Run("sfc_integral", "state feedback with integral", "tab:green",
+        law=LAW_SFC_INTEGRAL, gains=DERIVED_GAINS, design="integral_state_feedback",
+        integral=True),
+    Run("ismc_boundary", "sliding mode, boundary layer", "tab:orange",
+        law=LAW_ISMC_BOUNDARY, gains=DERIVED_GAINS, design="boundary_layer", integral=True),
+    Run("ismc_antiwindup", "sliding mode with anti-windup", "tab:brown",
+        law=LAW_ISMC_ANTIWINDUP, gains=DERIVED_GAINS, design="sliding_mode", integral=True),
+    Run("sfc_lowpass", "state feedback, low-passed target", "tab:cyan",
+        law=LAW_SFC_LOWPASS, gains=DERIVED_GAINS, design=DERIVED_GAINS),
 )})
 """Every run, in report order."""
 

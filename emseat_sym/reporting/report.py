@@ -22,6 +22,7 @@ from typing import Any, Iterable, Mapping
 
 import emseat_sym.runs as registry
 from emseat_sym.reporting.actuator_section import actuator_section
+from emseat_sym.reporting.comfort_section import comfort_ranking_section
 from emseat_sym._atomic import atomic_write
 from emseat_sym.reporting.flags_section import flags_section
 from emseat_sym.reporting.names import case_label, figure_caption, run_label
@@ -447,6 +448,7 @@ def render_report_md(results: Results, figure_files: Iterable = (),
         _section_all_measures(results),
         _section_comfort(results),
         actuator_section(results),
+        comfort_ranking_section(results),
         _section_notes(results),
         _section_derive(results),
         _section_figures(figure_files, base_dir),

@@ -84,6 +84,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         The results object written to ``results.json``.
     """
     from emseat_sym.reporting.html import write_report_html
+    from emseat_sym.reporting.comfort_figures import comfort_figures
     from emseat_sym.reporting.plots import save_figures, study_figures
     from emseat_sym.reporting.report import render_report_md
     from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, parse_formats
@@ -108,6 +109,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         traces = study_traces(study)
         say(progress, "measuring and drawing ...")
         figs = study_figures(traces, ratio=params.control.ratio, i_max=params.magnet.i_max)
+        figs.update(comfort_figures(study, traces, results))
         write_results_json(stage / "results.json", results)
         study_files.write_schema(stage / "results.schema.json")
         study_files.write_measures_csv(stage / "measures.csv", results)

@@ -13,10 +13,12 @@ left out of the report when absent. A complex number (a pole) is always written 
 pair ``[re, im]`` (:data:`Pole`).
 
 ``traces.npz`` holds ``t`` (s), ``zr`` (m) and, per run and case,
-``RUN/CASE/<name>`` for every name of :data:`TRACE_SIGNALS` and ``RUN/CASE/d`` (N);
-:data:`TRACE_UNITS` gives every array's unit. ``traces.mat`` holds the same arrays for
-MATLAB (:mod:`emseat_sym.study.files`), and ``results.schema.json`` is generated from the
-types declared here (:mod:`emseat_sym.study.schema`).
+``RUN/CASE/<name>`` for every name of :data:`TRACE_SIGNALS`, ``RUN/CASE/d`` (N) and
+``RUN/CASE/acc_c`` (body acceleration, m/s²); :data:`TRACE_UNITS` gives every array's unit.
+``traces.mat`` holds the same arrays for MATLAB (:mod:`emseat_sym.study.files`), and
+``results.schema.json`` is generated from the types declared here
+(:mod:`emseat_sym.study.schema`). ``comfort`` holds, per run and case, the keys of
+:mod:`emseat_sym.study.comfort_keys` (SEAT factor, tire load, travel, ISO method).
 
 Examples
 --------
@@ -176,6 +178,7 @@ class Results(_ResultsRequired, total=False):
     actuator: Dict[str, Any]   # feasibility audit (emseat_sym.study.coil_study.actuator_summary)
     saturation: Dict[str, Dict[str, Dict[str, float]]]  # run -> case -> shares at i_max, off
     flags: List[str]           # warnings: implausible parameters, saturated runs
+    comfort: Dict[str, Dict[str, Dict[str, Any]]]  # run -> case -> comfort and handling keys
 
 
 TRACE_SIGNALS: Mapping[str, str] = MappingProxyType({
@@ -226,11 +229,13 @@ def study_results(study: "Study", run_id: str | None = None) -> Results:
     from emseat_sym.evaluation.saturation import study_checks
     from emseat_sym.params import implausible
     from emseat_sym.study.coil_study import actuator_summary
+    from emseat_sym.study.comfort_keys import comfort_keys
     p = study.params
     names = [r for r in registry.RUNS if any(k[0] == r for k in study.results)]
     # the reference first, so that every other run can be measured against it
     order = sorted(names, key=lambda r: r != registry.REFERENCE_RUN)
     runs: dict = {r: {} for r in names}
+    comfort: dict = {}  # run -> case -> the keys of emseat_sym.study.comfort_keys
     for case in registry.CASES:
         ref = None
         for run in order:
@@ -241,6 +246,7 @@ def study_results(study: "Study", run_id: str | None = None) -> Results:
                 ref = m.acc_rms
             # The stroke uses up the armature's travel between the magnets (Eq. 9–11).
             runs[run][case] = {**m.to_dict(), "stroke_max": float(np.max(np.abs(r.zs - r.zc)))}
+            comfort.setdefault(run, {})[case] = comfort_keys(r, p, study.derivation.laws.get(run))
     road = study.road
     return {
         "config": p.to_dict(),
@@ -248,6 +254,7 @@ def study_results(study: "Study", run_id: str | None = None) -> Results:
                  "noise_convention": road.noise_convention, "seed": road.seed,
                  "rms_m": float(road.rms)},
         "runs": runs,
+        "comfort": comfort,
         "derive": derivation_dict(study.derivation),
         "meta": {"run_id": run_id or new_run_id(road.seed), "engine": study.engine,
                  "seconds": dict(study.seconds),
@@ -267,4 +274,6 @@ def study_traces(study: "Study") -> dict[str, np.ndarray]:
         for name, output in TRACE_SIGNALS.items():
             out[trace_key(run, case, name)] = r.y[output_row(output)]
         out[trace_key(run, case, "d")] = r.d
+        if getattr(r, "plant", None) is not None:  # body (floor) acceleration, m/s²
+            out[trace_key(run, case, "acc_c")] = r.acc_c
     return out

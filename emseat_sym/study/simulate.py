@@ -21,8 +21,10 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Callable, Mapping
 
 import numpy as np
@@ -90,6 +92,7 @@ class RunResult:
     y: np.ndarray
     ratio: float
     engine: str
+    plant: Params | None = None
 
     def __getitem__(self, name: str) -> np.ndarray:
         """The output ``name`` of :data:`~emseat_sym.backends.closed_loop.OUTPUT_NAMES`."""
@@ -114,6 +117,22 @@ class RunResult:
     def acc(self):
         """Seat acceleration, m/s²."""
         return self["acc"]
+
+    @cached_property
+    def plant_outputs(self) -> dict:
+        """``acc_c`` (body acceleration, m/s²) and ``tire_load`` (N) at t_k, from the
+        plant's model with the parameters it ran with (:attr:`plant`)."""
+        from emseat_sym.backends.control_systems import plant_outputs
+        if self.plant is None:
+            raise ParameterError("this run result does not carry its plant parameters")
+        st = self.y[[output_row(n) for n in ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t")]]
+        return plant_outputs(self.plant, st, self["i_upper"], self["i_lower"], self.zr,
+                             self.d)
+
+    @property
+    def acc_c(self):
+        """Body (floor) acceleration, m/s²."""
+        return self.plant_outputs["acc_c"]
 
 
 def check_contact(t, y: np.ndarray, params: Params) -> None:
@@ -153,6 +172,9 @@ class Simulator:
         simulated chunk after chunk, the state carried over and the last chunk padded
         with zero input, so CasADi's work buffers are bounded by the chunk; the numbers
         are the same as those of one whole-run call.
+    plants : dict of str to Params
+        The plant of each run whose registry entry overrides it (:attr:`Run.plant`);
+        the others run on :attr:`params`.
     """
 
     params: Params
@@ -162,6 +184,7 @@ class Simulator:
     n_steps: int
     builds: Mapping[str, Mapping] = field(default_factory=dict)
     chunk_steps: int = 0
+    plants: Mapping[str, Params] = field(default_factory=dict)
 
     def simulate(self, run: str, zr, d, p=None, pc=None, case: str | None = None,
                  progress: bool = False) -> RunResult:
@@ -186,7 +209,11 @@ class Simulator:
         if zr.shape != (self.n_steps,) or d.shape != (self.n_steps,):
             raise ParameterError(f"road and disturbance must have {self.n_steps} samples; "
                                  f"got {zr.shape} and {d.shape}")
-        p = param_vector(self.params) if p is None else np.asarray(p, dtype=float)
+        plant = self.plants.get(run, self.params) if p is None else None
+        if p is None:
+            p = param_vector(plant)
+            pc = param_vector(self.params) if pc is None else pc
+        p = np.asarray(p, dtype=float)
         pc = p if pc is None else np.asarray(pc, dtype=float)
         case = next(iter(registry.CASES)) if case is None else case
         Y = self._run_chunks(self.runs[run], np.vstack([zr, d]), p, pc,
@@ -198,7 +225,8 @@ class Simulator:
             raise ContactError(exc.t, exc.gap, exc.magnet, exc.delta_min,
                                run=run, case=case) from None
         return RunResult(run=run, case=case, t=t, zr=zr, d=d, y=Y,
-                         ratio=float(self.params.control.ratio), engine=self.engine)
+                         ratio=float(self.params.control.ratio), engine=self.engine,
+                         plant=plant)
 
 
     def _run_chunks(self, fn, W, p, pc, label):
@@ -293,8 +321,24 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
             builds[name] = {"engine": "casadi_vm", "source_sha256": None, "so_path": None}
     engines = {b["engine"] for b in builds.values()}
     eng = "c" if engines == {"c"} else "casadi_vm"
-    return Simulator(params=params, derivation=d, runs=fns, engine=eng,
-                     n_steps=params.n_steps, builds=builds, chunk_steps=chunk)
+    sim = Simulator(params=params, derivation=d, runs=fns, engine=eng,
+                    n_steps=params.n_steps, builds=builds, chunk_steps=chunk)
+    return _with_plants(sim, cache_dir)
+
+
+def _with_plants(sim: Simulator, cache_dir=None) -> Simulator:
+    """``sim`` with the plant of every run whose registry entry overrides it."""
+    plants = {}
+    for name in sim.runs:
+        over = dict(registry.get_run(name).plant)
+        if not over:
+            continue
+        if registry.WK_OPTIMAL in over.values():
+            from emseat_sym.study.baselines import wk_optimal_values
+            over.update(wk_optimal_values(sim, [k for k, v in over.items()
+                                                if v == registry.WK_OPTIMAL], cache_dir))
+        plants[name] = sim.params.with_overrides(over)
+    return dataclasses.replace(sim, plants=plants) if plants else sim
 
 
 @dataclass(frozen=True)
