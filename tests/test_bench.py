@@ -329,12 +329,14 @@ def _synthetic(warm, cold, cached, imp, over, rate, default=True):
 
 
 def test_goals_on_synthetic_numbers():
+    sweep_goals = {"sweep_efficiency", "sweep_dask_vs_local"}   # no sweep section here
     met = evaluate_goals(_synthetic(2.5, 7.0, 0.8, 0.3, 3.0, 2500.0))  # on the line: met
-    assert set(met) == set(GOALS) and all(g["met"] is True for g in met.values())
+    assert set(met) == set(GOALS) and all(g["met"] is True for k, g in met.items()
+                                          if k not in sweep_goals)
     missed = evaluate_goals(_synthetic(2.51, 7.5, 0.81, 0.31, 2.99, 2499.0))
-    assert all(g["met"] is False for g in missed.values())
+    assert all(g["met"] is False for k, g in missed.items() if k not in sweep_goals)
     mixed = evaluate_goals(_synthetic(1.0, 9.0, 0.2, 1.0, 5.0, 100.0))
-    assert {k: g["met"] for k, g in mixed.items()} == {
+    assert {k: g["met"] for k, g in mixed.items() if k not in sweep_goals} == {
         "study_warm_s": True, "study_cold_s": False, "derive_cached_s": True,
         "import_s": False, "lanes_over_threaded_map": True, "lanes_runs_per_s": False}
     assert mixed["study_cold_s"]["value"] == 9.0 and mixed["study_cold_s"]["target"] == 7.0
@@ -351,8 +353,15 @@ def test_goals_on_synthetic_numbers():
     assert g["import_s"]["cpu_value"] is None and g["import_s"]["met_cpu"] is None
 
 
+def test_sweep_goals_read_the_sweep_section():
+    g = evaluate_goals({"sweep": {"local_efficiency": 0.9, "dask_vs_local": 0.5}})
+    assert g["sweep_efficiency"]["met"] is True and g["sweep_dask_vs_local"]["met"] is False
+    assert evaluate_goals({})["sweep_efficiency"]["met"] is None
+
+
 def test_section_selection():
-    assert parse_sections(None) == SECTIONS
+    assert parse_sections(None) == tuple(n for n in SECTIONS if n != "sweep")  # opt-in
+    assert parse_sections("sweep,engines") == ("engines", "sweep")
     assert parse_sections("lanes,import") == ("import", "lanes")
     assert parse_sections(["study", " derive "]) == ("derive", "study")
 

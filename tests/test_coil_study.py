@@ -14,7 +14,7 @@ SHORT = ["--set", "t_end=2"]
 
 
 def test_registry_keeps_the_ideal_runs_and_adds_the_coil_drives():
-    assert [r.name for r in ideal_runs()] == ["passive", "sfc", "sfc_derived", "ismc"]
+    assert [r.name for r in ideal_runs()][:4] == ["passive", "sfc", "sfc_derived", "ismc"]
     assert {r.drive for r in RUNS.values()} == {"current", "bias", "voltage"}
 
 

@@ -357,8 +357,8 @@ def test_saturation_is_said_and_a_bogus_backend_is_harmless(tmp_path):
     import json
     results = json.loads((out / "results.json").read_text())
     assert results["meta"]["implausible"] and results["flags"]
-    from emseat_sym.runs import REFERENCE_RUN
-    controlled = [r for r in results["saturation"] if r != REFERENCE_RUN]
+    from emseat_sym.runs import RUNS
+    controlled = [r for r in results["saturation"] if RUNS[r].controlled]
     assert controlled and all(results["saturation"][r]["clean"]["at_max"] > 0.2
                               for r in controlled)
     report = (out / "report.md").read_text()

@@ -16,7 +16,9 @@ import pytest
 from emseat_sym.cli import main
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
-from emseat_sym.runs import CASES, RUNS
+from emseat_sym.runs import CASES, ideal_runs
+
+RUNS = tuple(r.name for r in ideal_runs())   # the runs of a study on the ideal plant
 from emseat_sym.study import outdir
 from emseat_sym.study.reproduce import reproduce
 from emseat_sym.study.results import MEASURES, TRACE_UNITS
@@ -67,7 +69,7 @@ def test_traces_mat_holds_the_npz_arrays_with_units(study_dir):
     from scipy.io import loadmat
     mat = loadmat(study_dir / "traces.mat", squeeze_me=True, struct_as_record=False)
     with np.load(study_dir / "traces.npz") as z:
-        assert len(z.files) == 2 + len(RUNS) * len(CASES) * 7
+        assert len(z.files) == 2 + len(RUNS) * len(CASES) * 8   # 7 signals and acc_c
         for key in z.files:
             obj = mat
             parts = key.split("/")

@@ -11,7 +11,7 @@ from emseat_sym.reporting import plots
 from emseat_sym.errors import ParameterError
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-RUNS = tuple(registry.RUNS)
+RUNS = tuple(r.name for r in registry.ideal_runs())   # the runs a study on the ideal plant draws
 CASES = tuple(registry.CASES)
 
 PAPER_SET = (
@@ -25,7 +25,7 @@ PAPER_SET = (
     "fig18_currents_clean.png",
 )
 TRACKING_EXTRAS = tuple(  # controlled runs the paper does not show, in registry order
-    f"figX_tracking_{r.name}_{c}.png" for r in registry.RUNS.values()
+    f"figX_tracking_{r.name}_{c}.png" for r in registry.ideal_runs()
     if r.controlled and not r.paper_figures for c in registry.CASES)
 EXTRAS = TRACKING_EXTRAS + (
     "figX_acc_psd_clean.png",

@@ -7,7 +7,9 @@ import pytest
 
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
-from emseat_sym.runs import CASES, REFERENCE_RUN, RUNS
+from emseat_sym.runs import CASES, REFERENCE_RUN, ideal_runs
+
+RUNS = {r.name: r for r in ideal_runs() if not r.plant}   # the runs a sweep simulates
 from emseat_sym.study import sweep as sweep_mod
 from emseat_sym.study.sweep import sweep
 from emseat_sym.study.sweep_grid import allowed_axes, parse_axis, sweep_plan

@@ -51,12 +51,14 @@ _BINARY = {casadi.OP_ADD: "({a}+{b})", casadi.OP_SUB: "({a}-{b})",
            casadi.OP_MUL: "({a}*{b})", casadi.OP_DIV: "({a}/{b})",
            casadi.OP_LT: "lane_bool({a}<{b})", casadi.OP_LE: "lane_bool({a}<={b})",
            casadi.OP_EQ: "lane_bool({a}=={b})", casadi.OP_NE: "lane_bool({a}!={b})",
+           casadi.OP_AND: "lane_bool(({a}!=0.)&({b}!=0.))",
+           casadi.OP_OR: "lane_bool(({a}!=0.)|({b}!=0.))",
            casadi.OP_IF_ELSE_ZERO: "lane_if_else_zero({a},{b})",
            casadi.OP_FMIN: "lane_fmin({a},{b})", casadi.OP_FMAX: "lane_fmax({a},{b})"}
 _UNARY = {casadi.OP_NEG: "(-{a})", casadi.OP_TWICE: "(2.*{a})", casadi.OP_SQ: "({a}*{a})",
           casadi.OP_SQRT: "lane_sqrt({a})", casadi.OP_FABS: "lane_fabs({a})",
           casadi.OP_SIGN: "lane_sign({a})", casadi.OP_ASSIGN: "{a}",
-          casadi.OP_INV: "(1./{a})"}
+          casadi.OP_INV: "(1./{a})", casadi.OP_NOT: "lane_bool({a}==0.)"}
 
 _PRELUDE = """\
 /* Lane-interleaved closed-loop run, written by emseat_sym.backends.lane_codegen. */

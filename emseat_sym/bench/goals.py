@@ -9,8 +9,8 @@ Examples
 --------
 >>> parse_sections("lanes, derive")
 ('derive', 'lanes')
->>> parse_sections(None) == SECTIONS
-True
+>>> parse_sections(None) == DEFAULT_SECTIONS, parse_sections("sweep,import")
+(True, ('import', 'sweep'))
 >>> g = evaluate_goals({"derive": {"cached": {"median_s": 0.5}}})
 >>> g["derive_cached_s"]["met"], g["study_warm_s"]["met"]
 (True, None)
@@ -23,11 +23,15 @@ from typing import NamedTuple
 
 from emseat_sym.errors import ParameterError
 
-__all__ = ["SECTIONS", "QUICK", "Goal", "GOALS", "parse_sections", "evaluate_goals"]
+__all__ = ["SECTIONS", "DEFAULT_SECTIONS", "QUICK", "Goal", "GOALS", "parse_sections", "evaluate_goals"]
 
-SECTIONS = ("import", "derive", "study", "engines", "batch", "lanes")
+SECTIONS = ("import", "derive", "study", "engines", "batch", "lanes", "sweep")
 """Sections of ``emseat bench``, in the order they run: the whole-process timings first
 (this process idles meanwhile), then the in-process ones."""
+
+DEFAULT_SECTIONS = SECTIONS[:-1]
+"""What runs without ``--sections``: all but ``sweep`` (a 10,000-run sweep, local and on
+a 2-worker Dask cluster, takes minutes on two cores; ask for it by name)."""
 
 QUICK = {"engines": ("c",), "batch": 200, "repeat": 3, "derive_repeat": 1,
          "study_cold": 1, "study_warm": 1, "import_repeat": 3, "lane_repeat": 3}
@@ -62,6 +66,10 @@ GOALS = {
     "lanes_over_threaded_map": Goal("lanes (default width) / threaded map",
                                     ("lanes", "default", "over_threaded_map"), 3.0, False, "x",
                                     ("lanes", "default", "over_threaded_map_cpu")),
+    "sweep_efficiency": Goal("sweep runs/s x single-run time / cores",
+                             ("sweep", "local_efficiency"), 0.85, False, "1"),
+    "sweep_dask_vs_local": Goal("Dask sweep / local sweep throughput",
+                                ("sweep", "dask_vs_local"), 0.70, False, "x"),
     "lanes_runs_per_s": Goal("lanes (default width) runs/s",
                              ("lanes", "default", "runs_per_s"), 2500.0, False, "runs/s",
                              ("lanes", "default", "runs_per_s_idle_cores")),
@@ -71,7 +79,7 @@ the default lane width against the threaded ``map`` batch on the same scenarios.
 
 
 def parse_sections(sections: str | Sequence[str] | None) -> tuple[str, ...]:
-    """The selected sections in :data:`SECTIONS` order (all for None).
+    """The selected sections in :data:`SECTIONS` order (:data:`DEFAULT_SECTIONS` for None).
 
     Raises
     ------
@@ -79,7 +87,7 @@ def parse_sections(sections: str | Sequence[str] | None) -> tuple[str, ...]:
         On a name not in :data:`SECTIONS`, or a selection naming none.
     """
     if sections is None:
-        return SECTIONS
+        return DEFAULT_SECTIONS
     names = sections.split(",") if isinstance(sections, str) else list(sections)
     names = [n.strip() for n in names if n.strip()]
     for n in names:

@@ -170,6 +170,11 @@ def run_bench(params: Params | None = None, repeat: int | None = 5, batch: int |
     clock = _clock()
     out: dict = {"sections": list(chosen), "quick": bool(quick)}
     out.update(process_sections(chosen, quick, progress))
+    if "sweep" in chosen:
+        from emseat_sym.study.sweep_bench import sweep_benchmark
+        n_sweep = 1000 if quick else 10_000
+        say(progress, f"  sweep of {n_sweep} runs, local and on 2 Dask workers ...")
+        out["sweep"] = sweep_benchmark(n_sweep, progress=progress)
     if not {"engines", "batch", "lanes"} & set(chosen):
         return _finish(out, machine, clock)
 

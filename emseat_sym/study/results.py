@@ -190,7 +190,7 @@ TRACE_SIGNALS: Mapping[str, str] = MappingProxyType({
 
 TRACE_UNITS: Mapping[str, str] = MappingProxyType({
     "t": "s", "zr": "m", "zs": "m", "zc": "m", "zt": "m", "acc": "m/s^2",
-    "i_upper": "A", "i_lower": "A", "d": "N",
+    "i_upper": "A", "i_lower": "A", "d": "N", "acc_c": "m/s^2",
 })
 """Trace name (``t``, ``zr`` or the last part of ``RUN/CASE/<name>``) → its SI unit."""
 

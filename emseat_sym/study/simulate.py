@@ -383,7 +383,7 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
         If the armature reaches a magnet in a run; the message names the run and case.
     """
     params = Params() if params is None else params
-    work = study_work(params, len(registry.RUNS) * len(registry.CASES), engine)
+    work = study_work(params, len(registry.ideal_runs()) * len(registry.CASES), engine)
     t0 = time.perf_counter()
     say(progress, "deriving the controllers and generating the closed-loop C ...")
     sim = build_simulator(params, derivation=derivation, engine=engine, cache_dir=cache_dir)

@@ -56,7 +56,7 @@ def run_sweep_args(args: argparse.Namespace, params) -> int:
                    workers=args.workers, dask=args.dask, chunk=args.chunk,
                    traces=args.traces, out=args.out, resume=args.resume,
                    progress=not args.quiet, plots=not args.no_plots,
-                   allow_implausible=args.allow_implausible,
+                   allow_implausible=getattr(args, "allow_implausible", False),
                    dask_timeout=args.dask_timeout)
     except KeyboardInterrupt:
         print("emseat sweep: interrupted; finished chunks are kept, re-run with --resume",

@@ -17,9 +17,9 @@ Examples
 ('m_s', (55.0, 60.0, 65.0))
 >>> parse_axis("road_class=A,C")
 ('road_class', ('A', 'C'))
->>> plan = sweep_plan(Params(), {"m_s": "70,90"}, seeds=2)
+>>> plan = sweep_plan(Params(), {"m_s": "70,90"}, seeds=2, laws="passive,ismc")
 >>> plan.shape, plan.n_scenarios, plan.n_runs
-((2, 2), 4, 32)
+((2, 2), 4, 16)
 """
 
 from __future__ import annotations
@@ -34,7 +34,12 @@ import numpy as np
 
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params, field_info, parse_assignment
-from emseat_sym.runs import CASES, REFERENCE_RUN, RUNS, get_run
+from emseat_sym.runs import CASES, REFERENCE_RUN, get_run, ideal_runs
+
+# The runs a sweep can simulate: those with the ideal current drive (the coil drives need
+# the coil plant, which the sweep does not run) and the nominal plant (a run that tunes
+# its own plant, such as the Wk-optimal passive damper, is found per study, not per point).
+IDEAL_RUNS = {r.name: r for r in ideal_runs() if not r.plant}
 
 __all__ = [
     "REFUSED_AXES",
@@ -200,7 +205,7 @@ def parse_names(given: Any, registry: Mapping, what: str) -> tuple[str, ...]:
                              f"{', '.join(registry)}")
     for name in given:
         if name not in registry:
-            if registry is RUNS:
+            if registry is IDEAL_RUNS:
                 get_run(name)
             raise ParameterError(f"{what[:-1]} = {name!r} is not allowed; choose one "
                                  f"of {', '.join(registry)}")
@@ -335,7 +340,7 @@ def sweep_plan(params: Params | None, grid: Mapping[str, Any] | Sequence[str] | 
             raise ParameterError(f"grid point {where}: {exc}") from None
         points.append(point)
     plan = SweepPlan(nominal=nominal, axes=axes, seeds=parse_seeds(seeds),
-                     laws=parse_names(laws, RUNS, "laws"),
+                     laws=parse_names(laws, IDEAL_RUNS, "laws"),
                      cases=parse_names(cases, CASES, "cases"), retune=bool(retune),
                      points=tuple(points))
     if plan.n_runs > 10 ** 8 or not math.isfinite(plan.n_runs):
