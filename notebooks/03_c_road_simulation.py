@@ -206,7 +206,7 @@ lines = ["| Controller | " + " | ".join(f"{MEASURES[k][0]} ({MEASURES[k][1]})" f
          "|:---|" + "---:|" * len(keys)]
 lines += [f"| {es.RUNS[run].label} | "
           + " | ".join(format_number(results["runs"][run]["disturbed"][k]) for k in keys) + " |"
-          for run in es.RUNS]
+          for run in results["runs"]]
 display(Markdown("\n".join(lines)))
 
 # %% [markdown]
