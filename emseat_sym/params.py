@@ -53,6 +53,7 @@ __all__ = [
     "implausible",
     "VECTOR_NAMES",
     "parse_assignment",
+    "read_toml",
     "require_positive",
 ]
 
@@ -396,20 +397,7 @@ class Params:
     @classmethod
     def from_toml(cls, path) -> "Params":
         """Read overrides from a TOML file (flat keys or ``[group]`` tables)."""
-        try:
-            import tomllib
-        except ModuleNotFoundError:  # Python < 3.11
-            import tomli as tomllib
-        path = Path(path)
-        try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise ParameterError(f"config file {str(path)!r} does not exist") from None
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-            raise ParameterError(f"config file {str(path)!r} is not valid TOML: {exc}") from None
-        except OSError as exc:
-            raise ParameterError(f"config file {str(path)!r} cannot be read: "
-                                 f"{exc.strerror or exc}") from None
+        data = read_toml(path, "config file")
         return cls().with_overrides(data)
 
     def value(self, name: str) -> Any:
@@ -446,6 +434,25 @@ class Params:
     def describe() -> list[FieldInfo]:
         """The metadata of every parameter, group by group in declaration order."""
         return [field_info(name) for name in _FIELDS]
+
+
+def read_toml(path, what: str) -> dict:
+    """The TOML file ``path`` as a dict; ParameterError naming ``what`` and the file if it
+    is missing, unreadable or not TOML."""
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python < 3.11
+        import tomli as tomllib
+    path = Path(path)
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ParameterError(f"{what} {str(path)!r} does not exist") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ParameterError(f"{what} {str(path)!r} is not valid TOML: {exc}") from None
+    except OSError as exc:
+        raise ParameterError(f"{what} {str(path)!r} cannot be read: "
+                             f"{exc.strerror or exc}") from None
 
 
 def _resolve(key: str) -> tuple[str, str]:

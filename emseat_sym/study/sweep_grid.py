@@ -33,7 +33,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from emseat_sym.errors import ParameterError
-from emseat_sym.params import Params, field_info, parse_assignment
+from emseat_sym.params import Params, field_info, parse_assignment, read_toml
 from emseat_sym.runs import CASES, REFERENCE_RUN, get_run, ideal_runs
 
 # The runs a sweep can simulate: those with the ideal current drive (the coil drives need
@@ -218,17 +218,8 @@ def load_sweep_toml(path) -> dict:
 
     Returns a dict with the keys present (``grid`` always).
     """
-    try:
-        import tomllib
-    except ModuleNotFoundError:  # Python < 3.11
-        import tomli as tomllib
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ParameterError(f"sweep file {str(path)!r} does not exist") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ParameterError(f"sweep file {str(path)!r} is not valid TOML: {exc}") from None
+    data = read_toml(path, "sweep file")
     allowed = ("grid", "seeds", "laws", "cases", "retune", "params")
     unknown = sorted(set(data) - set(allowed))
     if unknown:
