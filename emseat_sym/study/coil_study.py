@@ -120,12 +120,26 @@ def actuator_summary(study) -> dict:
 
 def paper_verdict(params: Params | None = None, engine: str = "c", cache_dir=None,
                   derivation=None) -> dict:
-    """The audit of the paper's design (printed gains, undisturbed) and its sentence."""
+    """The audit of the paper's design (printed gains, undisturbed) and its sentence.
+
+    It needs one simulated run; the result is kept in the content cache
+    (:class:`~emseat_sym.cache.ContentCache`, keyed by every parameter and the package's
+    source), so that a repeated ``emseat derive`` does not simulate again.
+    """
+    from emseat_sym.cache import ContentCache
+    params = Params() if params is None else params
+    store = ContentCache("actuator_verdict")
+    key = store.key(params.to_dict(), engine)
+    hit = store.load(key)
+    if isinstance(hit, dict):
+        return hit
     run = registry.find_run(registry.LAW_SFC, registry.PAPER_GAINS).name
     case = next(iter(registry.CASES))
     a = audit_study(params, runs=[run], cases=[case], engine=engine, cache_dir=cache_dir,
                     derivation=derivation)[run][case]
-    return {"run": run, "case": case, **a, "verdict": verdict_sentence(run, a)}
+    out = {"run": run, "case": case, **a, "verdict": verdict_sentence(run, a)}
+    store.store(key, out)
+    return out
 
 
 @dataclass(frozen=True)
