@@ -55,9 +55,21 @@ def test_reproduce_on_the_coil_plant(tmp_path, capsys):
     assert (out / "fig18_voltages_coil_clean.png").is_file()
     tr = np.load(out / "traces.npz")
     assert "sfc_voltage/clean/u_lower" in tr
+    manifest = json.loads((out / "emseat-output.json").read_text())
+    assert set(manifest["files"]) == {p.name for p in out.iterdir()} - {"emseat-output.json"}
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
     with pytest.raises(SystemExit) as exc:
         main(["reproduce", "--plant", "pwm", "--out", str(out)])
     assert exc.value.code == 2
+    # a coil study ending in armature contact (a 16 mm gap with the controller designed
+    # for 200 mm) says where, exits 1 and leaves the previous set as it was
+    assert main(["reproduce", "--plant", "coil", "--out", str(out), "--quiet",
+                 "--set", "t_end=1.5", "--set", "gap_total=0.032", "--set", "z0=0.016",
+                 "--set", "z0_unloaded=0.0176"]) == 1
+    err = capsys.readouterr().err
+    assert "armature reached the lower magnet" in err and ", case " in err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert not list(tmp_path.glob(".coil.emseat-*"))
 
 
 def test_size_quick(capsys):

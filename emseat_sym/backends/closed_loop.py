@@ -129,6 +129,35 @@ def gap_values(z_s, z_c, z0: float, gap_total: float) -> tuple[np.ndarray, np.nd
     return np.asarray(up, dtype=float), np.asarray(lo, dtype=float)
 
 
+def check_gaps(t, z_s, z_c, magnet, also_bad=None, run: str | None = None,
+               case: str | None = None) -> None:
+    """Raise :class:`~emseat_sym.errors.ContactError` at the first sample where a gap is
+    at or below ``magnet.delta_min`` (or where ``also_bad`` is true).
+
+    ``magnet`` holds ``z0``, ``gap_total`` and ``delta_min`` (a
+    :class:`~emseat_sym.params.Params`' ``magnet`` group). A non-finite gap counts as
+    contact: it only arises once a gap has closed. The error names the magnet whose gap
+    is the smaller (the upper one when the gap is not finite), and the run and case
+    when given.
+
+    Examples
+    --------
+    >>> from emseat_sym.params import Params
+    >>> check_gaps([0.0, 1e-3], [0.0, 0.01], [0.0, 0.0], Params().magnet)  # 0.2 and 0.19 m
+    """
+    from emseat_sym.errors import ContactError
+    d_up, d_lo = gap_values(z_s, z_c, magnet.z0, magnet.gap_total)
+    bad = ~np.isfinite(d_up) | (d_up <= magnet.delta_min) | (d_lo <= magnet.delta_min)
+    if also_bad is not None:
+        bad = bad | np.asarray(also_bad, dtype=bool)
+    if bad.any():
+        k = int(np.argmax(bad))
+        up, lo = float(d_up[k]), float(d_lo[k])
+        which = "upper" if not np.isfinite(up) or up <= lo else "lower"
+        raise ContactError(float(np.asarray(t)[k]), up if which == "upper" else lo, which,
+                           magnet.delta_min, run=run, case=case)
+
+
 def casadi_gaps(z_s, z_c, z0, gap_total):
     """The gaps (δ_u, δ_d) of Eq. 10–11 as CasADi expressions of CasADi arguments.
 

@@ -37,8 +37,8 @@ import numpy as np
 import sympy as sp
 
 from emseat_sym.backends.casadi_bridge import to_casadi
-from emseat_sym.backends.closed_loop import PARAM_NAMES, closed_loop, gap_values
-from emseat_sym.errors import ContactError, ParameterError
+from emseat_sym.backends.closed_loop import PARAM_NAMES, check_gaps, closed_loop, gap_values
+from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.symbolic.coil_control import bias_current_law, voltage_design, voltage_law
 from emseat_sym.symbolic.laws import ControllerLaw
@@ -320,15 +320,11 @@ def energy_balance(X_last: np.ndarray, x0: np.ndarray, params: Params) -> dict:
             "residual_J": res, "relative": abs(res) / scale}
 
 
-def check_contact(t, Y: np.ndarray, params: Params) -> None:
-    """Raise :class:`ContactError` at the first sample where a gap is at or below delta_min."""
-    mg = params.magnet
+def check_contact(t, Y: np.ndarray, params: Params, run: str | None = None,
+                  case: str | None = None) -> None:
+    """Raise :class:`ContactError` at the first sample where a gap is at or below
+    delta_min, or where the flux has stopped being finite; the error names ``run`` and
+    ``case`` when they are given."""
     row = OUTPUT_NAMES.index
-    du, dd = gap_values(Y[row("z_s")], Y[row("z_c")], mg.z0, mg.gap_total)
-    bad = ~np.isfinite(du) | ~np.isfinite(Y[row("psi_lower")]) | (du <= mg.delta_min) | \
-        (dd <= mg.delta_min)
-    if bad.any():
-        k = int(np.argmax(bad))
-        up, lo = float(du[k]), float(dd[k])
-        magnet = "upper" if not np.isfinite(up) or up <= lo else "lower"
-        raise ContactError(float(t[k]), up if magnet == "upper" else lo, magnet, mg.delta_min)
+    check_gaps(t, Y[row("z_s")], Y[row("z_c")], params.magnet,
+               also_bad=~np.isfinite(Y[row("psi_lower")]), run=run, case=case)

@@ -265,6 +265,14 @@ def weighted_rms(acc, fs: float) -> float:
     return rms(weighted(acc, fs))
 
 
+def _dose_signal(acc, fs: float, weighting: bool) -> tuple[np.ndarray, float]:
+    """The checked signal a dose measure integrates: Wk-weighted or as it is."""
+    if weighting:
+        fs = _check_fs(fs)
+        return weighted(acc, fs), fs
+    return as_signal(acc, "acc"), require_positive("fs", fs, " Hz")
+
+
 def vdv(acc, fs: float, weighting: bool = True) -> float:
     """Fourth-power vibration dose value ``(∫ a_w⁴ dt)^(1/4)``.
 
@@ -293,8 +301,7 @@ def vdv(acc, fs: float, weighting: bool = True) -> float:
     >>> round(vdv(2 * np.sin(2 * np.pi * t), 1000.0, weighting=False), 6)
     2.632148
     """
-    fs = _check_fs(fs) if weighting else require_positive("fs", fs, " Hz")
-    a = weighted(acc, fs) if weighting else as_signal(acc, "acc")
+    a, fs = _dose_signal(acc, fs, weighting)
     return float((np.sum(a ** 4) / fs) ** 0.25)
 
 
@@ -331,9 +338,8 @@ def mtvv(acc, fs: float, tau: float = 1.0, weighting: bool = True) -> float:
     >>> round(mtvv(np.r_[np.zeros(2000), np.ones(1000)], 1000.0, weighting=False), 6)
     1.0
     """
-    fs = _check_fs(fs) if weighting else require_positive("fs", fs, " Hz")
+    a, fs = _dose_signal(acc, fs, weighting)
     tau = require_positive("tau", tau, " s")
-    a = weighted(acc, fs) if weighting else as_signal(acc, "acc")
     m = int(round(tau * fs))
     if m < 1 or m > a.size:
         raise ParameterError(

@@ -19,7 +19,6 @@ and gap), as on the ideal plant.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Mapping
 
 import numpy as np
@@ -196,7 +195,7 @@ def simulate_coil(fn, drive: str, params: Params, zr, d, run: str, case: str,
     _, Y = fn(x0, np.vstack([zr, d]), p, p, pk)
     Y = np.array(Y)
     t = np.arange(params.n_steps) * params.sim.dt
-    check_contact(t, Y, params)
+    check_contact(t, Y, params, run=run, case=case)
     # The last column holds the state at t_{N-1}: the balance is taken up to there.
     X_end = Y[:len(STATE_NAMES), -1]
     return CoilRun(run=run, case=case, drive=drive, t=t, y=Y,
@@ -271,26 +270,31 @@ def coil_traces(study: CoilStudy) -> dict:
 
 def reproduce_coil(params: Params | None = None, out_dir="out", progress: bool = True,
                    engine: str = "c", cache_dir=None) -> dict:
-    """Run :func:`coil_study` and write results.json, traces.npz, figures and report.md."""
+    """Run :func:`coil_study` and write results.json, traces.npz, figures and report.md.
+
+    The folder is checked before the study runs and the set replaces the previous one
+    at once, as for the ideal-current study (:mod:`emseat_sym.study.outdir`).
+    """
     from emseat_sym._atomic import atomic_write
-    from emseat_sym.errors import ParameterError
     from emseat_sym.reporting.actuator_section import coil_report_md
     from emseat_sym.reporting.coil_plots import coil_figures
     from emseat_sym.reporting.plots import save_figures
     from emseat_sym.reporting.text import write_results_json
+    from emseat_sym.study.outdir import staged_output
+    from emseat_sym.study.results import new_run_id
     params = Params() if params is None else params
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise ParameterError(f"--out {str(out)!r} exists and is not a folder")
-    study = coil_study(params, progress=progress, engine=engine, cache_dir=cache_dir)
-    results = coil_results(study)
-    traces = coil_traces(study)
-    figs = coil_figures(traces, i_max=params.magnet.i_max, V_bat=params.magnet.V_bat)
-    out.mkdir(parents=True, exist_ok=True)
-    write_results_json(out / "results.json", results)
-    atomic_write(out / "traces.npz", lambda fh: np.savez_compressed(fh, **traces))
-    files = save_figures(figs, out)
-    atomic_write(out / "report.md",
-                 lambda fh: fh.write(coil_report_md(results, files).encode("utf-8")))
-    say(progress, f"wrote {out}/results.json, traces.npz, report.md and {len(files)} figures")
+    with staged_output(out_dir, new_run_id(params.road.seed)) as staged:
+        stage = staged.stage
+        study = coil_study(params, progress=progress, engine=engine, cache_dir=cache_dir)
+        results = coil_results(study)
+        traces = coil_traces(study)
+        figs = coil_figures(traces, i_max=params.magnet.i_max, V_bat=params.magnet.V_bat)
+        write_results_json(stage / "results.json", results)
+        atomic_write(stage / "traces.npz", lambda fh: np.savez_compressed(fh, **traces))
+        files = save_figures(figs, stage)
+        atomic_write(stage / "report.md",
+                     lambda fh: fh.write(coil_report_md(results, files).encode("utf-8")))
+        staged.commit()
+    say(progress, f"wrote {out_dir}/results.json, traces.npz, report.md and {len(files)} "
+                  "figures")
     return results

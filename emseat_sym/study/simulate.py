@@ -30,10 +30,10 @@ from typing import Callable, Mapping
 import numpy as np
 
 import emseat_sym.runs as registry
-from emseat_sym.backends.closed_loop import (closed_loop, gap_values, initial_state,
+from emseat_sym.backends.closed_loop import (check_gaps, closed_loop, initial_state,
                                              output_row, param_vector)
 from emseat_sym.derivation import Derivation, derive
-from emseat_sym.errors import ContactError, ParameterError
+from emseat_sym.errors import ParameterError
 from emseat_sym.limits import CHUNK_STEPS, study_work
 from emseat_sym.params import Params
 from emseat_sym.progress import say
@@ -135,19 +135,15 @@ class RunResult:
         return self.plant_outputs["acc_c"]
 
 
-def check_contact(t, y: np.ndarray, params: Params) -> None:
+def check_contact(t, y: np.ndarray, params: Params, run: str | None = None,
+                  case: str | None = None) -> None:
     """Raise :class:`ContactError` at the first step where a gap is at or below delta_min.
 
-    A non-finite state counts as contact too: it only arises once a gap has closed.
+    A non-finite state counts as contact too: it only arises once a gap has closed. The
+    error names ``run`` and ``case`` when they are given.
     """
-    mg = params.magnet
-    d_up, d_lo = gap_values(y[output_row("z_s")], y[output_row("z_c")], mg.z0, mg.gap_total)
-    bad = ~np.isfinite(d_up) | (d_up <= mg.delta_min) | (d_lo <= mg.delta_min)
-    if bad.any():
-        k = int(np.argmax(bad))
-        up, lo = float(d_up[k]), float(d_lo[k])
-        magnet = "upper" if not np.isfinite(up) or up <= lo else "lower"
-        raise ContactError(float(t[k]), up if magnet == "upper" else lo, magnet, mg.delta_min)
+    check_gaps(t, y[output_row("z_s")], y[output_row("z_c")], params.magnet,
+               run=run, case=case)
 
 
 @dataclass(frozen=True)
@@ -219,11 +215,7 @@ class Simulator:
         Y = self._run_chunks(self.runs[run], np.vstack([zr, d]), p, pc,
                              f"{run} {case}" if progress else None)
         t = np.arange(self.n_steps) * self.params.sim.dt
-        try:
-            check_contact(t, Y, self.params)
-        except ContactError as exc:
-            raise ContactError(exc.t, exc.gap, exc.magnet, exc.delta_min,
-                               run=run, case=case) from None
+        check_contact(t, Y, self.params, run=run, case=case)
         return RunResult(run=run, case=case, t=t, zr=zr, d=d, y=Y,
                          ratio=float(self.params.control.ratio), engine=self.engine,
                          plant=plant)
