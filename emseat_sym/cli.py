@@ -204,9 +204,28 @@ def _cmd_audit(args) -> int:
 
 
 def _cmd_size(args) -> int:
-    from emseat_sym.study.sizing import size, sizing_text
-    result = size(_params(args), quick=args.quick, budget=args.budget)
+    from emseat_sym.study.sizing import check_levels, size, sizing_text
+    params = _params(args)
+    budget = None if args.budget is None else check_levels("--budget", [args.budget], "kg")[0]
+    dpi = None
+    if args.dpi is not None:
+        try:
+            dpi = int(args.dpi)
+        except ValueError:
+            raise ParameterError(f"--dpi {args.dpi!r} is not an integer; allowed: an "
+                                 "integer such as 150") from None
+    from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, parse_formats
+    parse_formats(args.format)
+    check_dpi(DPI_DEFAULT if dpi is None else dpi)
+    if args.out is not None:
+        from emseat_sym.study.outdir import check_out_path
+        check_out_path(args.out)  # before any work
+    result = size(params, quick=args.quick, budget=budget, supplies=args.supplies,
+                  budgets=args.budgets, out_dir=args.out, formats=args.format, dpi=dpi,
+                  progress=not args.quiet)
     print(json.dumps(result, indent=2) if args.json else sizing_text(result))
+    if args.out is not None and not args.json:
+        print(f"wrote {args.out}/: {', '.join(result['files'])}")
     return 0
 
 
@@ -320,9 +339,23 @@ def build_parser() -> argparse.ArgumentParser:
     p = _sub(sub, "size", "search gap, turns, bias and poles under V_bat, i_max, copper")
     _add_params_options(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument("--quick", action="store_true", help="a small grid (seconds)")
-    p.add_argument("--budget", type=float, default=None,
+    p.add_argument("--quick", action="store_true",
+                   help="a small grid on 4 s of road (well under a minute)")
+    p.add_argument("--budget", default=None, metavar="KG",
                    help="copper mass per magnet, kg (default: copper_budget)")
+    p.add_argument("--supplies", default=None, metavar="V,V,...",
+                   help="supply voltages of the frontier against V_bat (default "
+                        "48,96,200,400,800; 48,200,800 with --quick; none to skip)")
+    p.add_argument("--budgets", default=None, metavar="KG,KG,...",
+                   help="copper budgets of the frontier against copper (default "
+                        "5,10,20,40; 5,20 with --quick; none to skip)")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="write the candidate table, the frontiers, their figures and "
+                        "sizing.md into DIR (replaced as one unit)")
+    p.add_argument("--format", default="png", metavar="png,pdf,svg",
+                   help="figure formats with --out, comma-separated (default: png)")
+    p.add_argument("--dpi", default=None, help="PNG resolution with --out (default: 150)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=_cmd_size)
 
     p = _sub(sub, "codegen", "write the embeddable controller C and closed-loop C")

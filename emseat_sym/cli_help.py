@@ -59,6 +59,8 @@ examples:
   emseat size                                  gap, turns, bias, poles at 48 V / 5 A
   emseat size --quick --json
   emseat size --budget 10                      10 kg of copper per magnet
+  emseat size --out sizing                     tables, frontier figures and sizing.md
+  emseat size --quick --out /tmp/s --supplies 48,96 --budgets none
 """,
     "codegen": """\
 examples:

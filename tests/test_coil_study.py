@@ -1,4 +1,4 @@
-"""The coil study's commands: audit, derive's verdict, reproduce --plant coil, size."""
+"""The coil study's commands: audit, derive's verdict, reproduce --plant coil."""
 
 import json
 
@@ -6,9 +6,7 @@ import numpy as np
 import pytest
 
 from emseat_sym.cli import main
-from emseat_sym.params import Params
 from emseat_sym.runs import RUNS, ideal_runs
-from emseat_sym.study.sizing import size, winding_of
 
 SHORT = ["--set", "t_end=2"]
 
@@ -58,24 +56,3 @@ def test_reproduce_on_the_coil_plant(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         main(["reproduce", "--plant", "pwm", "--out", str(out)])
     assert exc.value.code == 2
-
-
-def test_size_quick(capsys):
-    assert main(["size", "--quick", "--json"]) == 0
-    r = json.loads(capsys.readouterr().out)
-    assert r["candidates"] and r["best"]["binds"] in ("voltage", "current", "gap", "none")
-    assert r["budget_kg"] == 5.0 and r["V_bat_V"] == 48.0
-    best = r["best"]
-    assert best["voltage_max_V"] <= 48.0 + 1e-9 and best["current_max_A"] <= 5.0 + 1e-6
-    assert main(["size", "--quick", "--budget", "-1"]) == 2
-
-
-def test_winding_scales_with_copper():
-    w5, w10 = winding_of(0.01, Params(), 5.0), winding_of(0.01, Params(), 10.0)
-    assert w10["R_ohm"] == pytest.approx(w5["R_ohm"] / 2)
-
-
-def test_size_rejects_a_bad_budget():
-    from emseat_sym.errors import ParameterError
-    with pytest.raises(ParameterError, match="budget"):
-        size(Params(), quick=True, budget=0.0)

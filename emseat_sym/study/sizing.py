@@ -16,6 +16,13 @@ grid, then refines around the best candidate, and names for each candidate the l
 binds: ``voltage`` (the driver saturates more than 1 % of the time), ``current`` (a coil
 at i_max more than 1 % of the time), ``gap`` (armature contact, or the stroke using more
 than 80 % of the gap), or ``none``.
+
+When the aim is out of reach, :func:`size` also answers what it would take: the same
+search, on a coarser grid seeded with the designs already found, at other supply voltages
+(at the copper budget) and other copper budgets (at the supply), and at the largest of
+both together (:mod:`emseat_sym.study.sizing_axes`). ``out_dir`` writes the candidate
+table, the frontiers, their figures and ``sizing.md`` as one unit
+(:mod:`emseat_sym.study.sizing_files`).
 """
 
 from __future__ import annotations
@@ -29,10 +36,29 @@ import emseat_sym.runs as registry
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.params import DENSITY_CU, MU_0, Params
 
-__all__ = ["winding_of", "size", "sizing_text", "frontier_figure"]
+__all__ = ["AIM_PCT", "SUMMARY_KEYS", "winding_of", "check_levels", "score", "SizingSearch",
+           "point_summary", "gap_frontier", "size", "sizing_text", "frontier_figure"]
 
-_AIM_PCT = 50.0
+AIM_PCT = 50.0
+"""The aim: Wk-weighted seat acceleration reduced by this much against passive, %."""
+
 _CLEAN = next(c.name for c in registry.CASES.values() if not c.disturbed)
+
+# Compiled coil loops of this process by (parameters, run, engine, cache folder): a second
+# search with the same road and poles builds nothing (building the bias drive is SymPy work
+# of several seconds even when its C object is cached on disk).
+_BUILT: dict = {}
+
+
+def _built(params: Params, run: str, engine: str, cache_dir):
+    from emseat_sym.derivation import derive
+    from emseat_sym.study.coil_study import build_coil_runs
+    key = (params, run, engine, None if cache_dir is None else str(cache_dir))
+    if key not in _BUILT:
+        fn, drive, _ = build_coil_runs(params, derive(params), runs=[run], engine=engine,
+                                       cache_dir=cache_dir)[run]
+        _BUILT[key] = (fn, drive)
+    return _BUILT[key]
 
 
 def winding_of(K: float, params: Params, budget: float) -> dict:
@@ -53,11 +79,40 @@ def winding_of(K: float, params: Params, budget: float) -> dict:
             "wire_area_m2": A_w, "R_ohm": w.rho_cu * N * lt / A_w, "copper_kg": budget}
 
 
+def check_levels(name: str, values, unit: str) -> tuple:
+    """``values`` (a sequence or ``"a,b,c"``) as sorted distinct positive finite floats.
+
+    Examples
+    --------
+    >>> check_levels("--supplies", "96, 48,96", "V")
+    (48.0, 96.0)
+    >>> check_levels("--budgets", "5,-1", "kg")
+    Traceback (most recent call last):
+    ...
+    emseat_sym.errors.ParameterError: --budgets -1 kg is out of range; allowed (0, inf) kg
+    """
+    items = [v.strip() for v in values.split(",")] if isinstance(values, str) else list(values)
+    out = set()
+    for item in items:
+        try:
+            v = float(item)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{name} {item!r} is not a number; allowed: positive "
+                                 f"numbers in {unit}, comma-separated") from None
+        if not (math.isfinite(v) and v > 0):
+            raise ParameterError(f"{name} {item} {unit} is out of range; allowed "
+                                 f"(0, inf) {unit}")
+        out.add(v)
+    if not out:
+        raise ParameterError(f"{name} is empty; give comma-separated values in {unit}")
+    return tuple(sorted(out))
+
+
 def _candidate_params(base: Params, gap: float, K: float, i0: float, R: float,
-                      pole: float) -> Params:
+                      pole: float, V_bat: float) -> Params:
     return base.with_overrides({
         "gap_total": 2 * gap, "z0": gap, "z0_unloaded": 1.05 * gap, "K": K,
-        "resistance": "given", "R_coil": R, "i_bias": i0,
+        "resistance": "given", "R_coil": R, "i_bias": i0, "V_bat": V_bat,
         "ismc_pole_re": pole, "ismc_pole_im": 0.5 * abs(pole)})
 
 
@@ -65,6 +120,7 @@ def _evaluate(fn, drive, cp: Params, zr, ref_wk: float) -> dict:
     from emseat_sym.backends.closed_loop import param_vector
     from emseat_sym.backends.coil_loop import coil_param_vector
     from emseat_sym.evaluation.metrics import rms, weighted
+    from emseat_sym.progress import finite_or_none
     from emseat_sym.study.coil_study import simulate_coil
     d = np.zeros_like(zr)
     gap = cp.magnet.z0
@@ -73,7 +129,9 @@ def _evaluate(fn, drive, cp: Params, zr, ref_wk: float) -> dict:
                           pk=coil_param_vector(cp))
     except ContactError as exc:
         return {"reduction_pct": None, "wk_rms": None, "binds": "gap",
-                "contact_t_s": exc.t, "feasible": False}
+                "saturation_frac": None, "at_i_max_frac": None, "stroke_max_m": None,
+                "voltage_max_V": None, "current_max_A": None, "feasible": False,
+                "contact_t_s": exc.t}
     wk = rms(weighted(r["acc"], 1.0 / cp.sim.dt))
     i_max = cp.magnet.i_max
     at_i = np.mean((r["i_upper"] >= i_max * (1 - 1e-6)) | (r["i_lower"] >= i_max * (1 - 1e-6)))
@@ -91,13 +149,132 @@ def _evaluate(fn, drive, cp: Params, zr, ref_wk: float) -> dict:
         binds = "none"
     ok = bool(np.isfinite(wk)) and u <= cp.magnet.V_bat * (1 + 1e-9) and imax <= i_max * (1 + 1e-6)
     return {"reduction_pct": float(100 * (1 - wk / ref_wk)) if ok else None,
-            "wk_rms": float(wk), "binds": binds, "saturation_frac": sat,
-            "at_i_max_frac": float(at_i), "stroke_max_m": stroke, "voltage_max_V": u,
-            "current_max_A": imax, "feasible": ok}
+            "wk_rms": finite_or_none(wk), "binds": binds,
+            "saturation_frac": finite_or_none(sat), "at_i_max_frac": finite_or_none(at_i),
+            "stroke_max_m": finite_or_none(stroke), "voltage_max_V": finite_or_none(u),
+            "current_max_A": finite_or_none(imax), "feasible": ok, "contact_t_s": None}
+
+
+def score(row: dict) -> float:
+    """A candidate's reduction, −inf where it failed (contact, a limit exceeded)."""
+    return -math.inf if row["reduction_pct"] is None else row["reduction_pct"]
+
+
+class SizingSearch:
+    """What every search of one :func:`size` call shares: road, passive seat, compiled drives.
+
+    The supply and the copper are run-time inputs of the compiled coil loop, so searches
+    at other V_bat or budgets reuse the drives built here (one per pole pair).
+    """
+
+    def __init__(self, base: Params, engine: str = "c", cache_dir=None,
+                 progress: bool = False):
+        from emseat_sym.evaluation.metrics import rms, weighted
+        from emseat_sym.study.coil_study import simulate_coil
+        from emseat_sym.study.road import road_from_params
+        self.base, self.engine, self.cache_dir, self.progress = base, engine, cache_dir, progress
+        self.run = next(r for r in registry.RUNS.values() if r.drive == "bias")
+        self.zr = road_from_params(base).zr
+        # The passive seat does not depend on the magnets.
+        passive = registry.RUNS[registry.REFERENCE_RUN]
+        pf, pdrive = _built(base, passive.name, engine, cache_dir)
+        ref = simulate_coil(pf, pdrive, base, self.zr, np.zeros_like(self.zr), passive.name,
+                            _CLEAN)
+        self.ref_wk = float(rms(weighted(ref["acc"], 1.0 / base.sim.dt)))
+        self.fns: dict = {}
+        self.seen: dict = {}
+
+    def fn_of(self, pole: float):
+        """The compiled bias drive with sliding-surface poles ``pole ± |pole|/2 j``."""
+        if pole not in self.fns:
+            pp = self.base.with_overrides({"ismc_pole_re": pole, "ismc_pole_im": 0.5 * abs(pole)})
+            self.fns[pole] = _built(pp, self.run.name, self.engine, self.cache_dir)
+        return self.fns[pole]
+
+    def evaluate(self, gap: float, K: float, i0: float, pole: float, V_bat: float,
+                 budget: float, u_max: float | None = None,
+                 copper: float | None = None) -> dict:
+        """One candidate's row at supply ``V_bat`` and copper budget ``budget``.
+
+        The design may use less than is available: its driver limited to ``u_max`` ≤
+        V_bat and ``copper`` ≤ budget kg per magnet (default all of both). Each design
+        runs once; its row names what was available (``V_bat_V``, ``budget_kg``) and
+        what it uses (``u_max_V``, ``copper_kg``).
+        """
+        from emseat_sym.progress import say
+        u_max = V_bat if u_max is None else min(float(u_max), V_bat)
+        copper = budget if copper is None else min(float(copper), budget)
+        key = (round(gap, 6), round(K, 9), round(i0, 6), pole, u_max, copper)
+        if key not in self.seen:
+            w = winding_of(K, self.base, copper)
+            fn, drive = self.fn_of(pole)
+            cp = _candidate_params(self.base, gap, K, i0, w["R_ohm"], pole, u_max)
+            res = _evaluate(fn, drive, cp, self.zr, self.ref_wk)
+            self.seen[key] = {"u_max_V": u_max, "copper_kg": copper, "gap_m": gap, "K": K,
+                              "N_turns": w["N_turns"], "wire_area_m2": w["wire_area_m2"],
+                              "R_ohm": w["R_ohm"], "i_bias_A": i0, "pole": pole,
+                              "tau_s": (2 * K / gap) / w["R_ohm"], **res}
+            say(self.progress, f"  {u_max:g} V  {copper:g} kg  gap {gap:.3f} m  K {K:.3g}  "
+                               f"i0 {i0:.2f} A  pole {pole:g}: {res['reduction_pct']} % "
+                               f"({res['binds']})")
+        return {"V_bat_V": V_bat, "budget_kg": budget, **self.seen[key]}
+
+    def search(self, V_bat: float, budget: float, gaps, Ks, biases, poles, rounds: int,
+               seeds=(), refine=((0.8, 1.0, 1.25), (0.7, 1.0, 1.4), (0.8, 1.0, 1.2))
+               ) -> list[dict]:
+        """Grid × seeds, then ``rounds`` of local refinement; rows best first.
+
+        The grid uses all of ``V_bat`` and ``budget``. ``seeds`` are designs (rows) run
+        besides the grid with the driver limit and copper they use (capped at what is
+        available), so a search with more supply or copper finds at least what its seeds
+        reached. Each round tries the gap, K and i0 of the best row, and of the best
+        that uses all of V_bat and the budget, scaled by every combination of the
+        factors in ``refine`` (each with the driver limit and copper of its centre).
+        """
+        i_max = self.base.magnet.i_max
+        rows = [self.evaluate(g, K, i0, pole, V_bat, budget)
+                for g, K, i0, pole in itertools.product(gaps, Ks, biases, poles)]
+        rows += [self.evaluate(s["gap_m"], s["K"], s["i_bias_A"], s["pole"], V_bat, budget,
+                               s["u_max_V"], s["copper_kg"]) for s in seeds]
+        for _ in range(rounds):   # local refinement around the best
+            full = [r for r in rows if (r["u_max_V"], r["copper_kg"]) == (V_bat, budget)]
+            centres = {id(c): c for c in (max(rows, key=score), max(full, key=score))}
+            for b, (fg, fK, fi) in itertools.product(centres.values(),
+                                                     itertools.product(*refine)):
+                g = b["gap_m"] * fg
+                if g <= 2 * self.base.magnet.delta_min:
+                    continue
+                rows.append(self.evaluate(g, b["K"] * fK, min(b["i_bias_A"] * fi, i_max),
+                                          b["pole"], V_bat, budget, b["u_max_V"],
+                                          b["copper_kg"]))
+        unique = {(round(r["gap_m"], 6), round(r["K"], 9), round(r["i_bias_A"], 6), r["pole"],
+                   r["u_max_V"], r["copper_kg"]): r for r in rows}
+        return sorted(unique.values(), key=score, reverse=True)
+
+
+SUMMARY_KEYS = ("V_bat_V", "budget_kg", "u_max_V", "copper_kg", "gap_m", "reduction_pct",
+                "binds", "K", "N_turns", "R_ohm", "i_bias_A", "pole", "tau_s", "saturation_frac", "at_i_max_frac",
+                "stroke_max_m", "voltage_max_V", "current_max_A")
+"""The keys of one frontier point: its best design, its limits and its reduction."""
+
+
+def point_summary(rows: list[dict]) -> dict:
+    """One point of a frontier from its rows (best first), with how many were run."""
+    return {**{k: rows[0].get(k) for k in SUMMARY_KEYS}, "n_candidates": len(rows)}
+
+
+def gap_frontier(rows) -> list[dict]:
+    """The best row per gap (:func:`point_summary` of each), by increasing gap."""
+    per_gap: dict = {}
+    for r in rows:
+        per_gap.setdefault(f"{r['gap_m']:.4g}", []).append(r)
+    fronts = [point_summary(sorted(rs, key=score, reverse=True)) for rs in per_gap.values()]
+    return sorted(fronts, key=lambda f: f["gap_m"])
 
 
 def size(params: Params | None = None, quick: bool = False, budget: float | None = None,
-         engine: str = "c", cache_dir=None, progress: bool = False) -> dict:
+         engine: str = "c", cache_dir=None, progress: bool = False, supplies=None,
+         budgets=None, out_dir=None, formats="png", dpi: int | None = None) -> dict:
     """Search gap, K (turns), bias current and poles for the best Wk-weighted reduction.
 
     Parameters
@@ -105,9 +282,20 @@ def size(params: Params | None = None, quick: bool = False, budget: float | None
     params : Params, optional
         Supply ``V_bat``, limit ``i_max``, the road, and ``copper_budget``.
     quick : bool
-        A 2 × 2 × 1 × 1 grid on 4 s of road with one refinement round (for tests).
+        A 2 × 2 × 1 × 1 grid on 4 s of road with one refinement round, and coarse
+        axes (for tests).
     budget : float, optional
         Copper mass per magnet, kg (default ``params.winding.copper_budget``).
+    supplies, budgets : sequence of float or str, optional
+        Supply voltages (V) and copper budgets (kg) of the "what would it take" axes
+        (default :data:`~emseat_sym.study.sizing_axes.SUPPLIES_V` and
+        :data:`~emseat_sym.study.sizing_axes.BUDGETS_KG`, or their quick variants);
+        ``()`` skips an axis. The supply and budget of the search are always on them.
+    out_dir : str or Path, optional
+        Write the tables, figures and ``sizing.md`` here as one unit (checked before
+        the search runs; policy in :mod:`emseat_sym.study.outdir`).
+    formats, dpi
+        Figure formats and PNG resolution, as for ``emseat reproduce``.
 
     Returns
     -------
@@ -115,93 +303,64 @@ def size(params: Params | None = None, quick: bool = False, budget: float | None
         ``best`` (the candidate with the largest reduction), ``candidates`` (every
         evaluated one: gap, K, N, R, i0, pole, reduction, the binding limit),
         ``aim_pct``, ``aim_met``, ``passive_wk_rms``, ``V_bat_V``, ``i_max_A``,
-        ``budget_kg`` and ``frontier`` (best reduction per gap).
+        ``budget_kg``, ``frontier`` (best reduction per gap), and the axes:
+        ``supply_frontier``, ``budget_frontier``, ``combined``, ``axis_candidates``
+        and ``what_it_takes`` (the smallest supply and budget on them that reach the aim,
+        and a verdict sentence).
     """
-    from emseat_sym.derivation import derive
-    from emseat_sym.evaluation.metrics import rms, weighted
-    from emseat_sym.progress import say
-    from emseat_sym.study.coil_study import build_coil_runs
-    from emseat_sym.study.road import road_from_params
+    from emseat_sym.study import sizing_axes
     base = Params() if params is None else params
-    budget = base.winding.copper_budget if budget is None else float(budget)
-    if not budget > 0:
+    budget = base.winding.copper_budget if budget is None else budget
+    if isinstance(budget, bool) or not isinstance(budget, (int, float)) or not budget > 0 \
+            or not math.isfinite(budget):
         raise ParameterError(f"budget = {budget!r} kg is out of range; allowed (0, inf)")
+    budget = float(budget)
+    supplies, budgets = sizing_axes.axis_levels(base.magnet.V_bat, budget, quick, supplies,
+                                                budgets)
+    if out_dir is None:
+        return _size(base, quick, budget, engine, cache_dir, progress, supplies, budgets)
+    from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, parse_formats
+    from emseat_sym.study.outdir import staged_output
+    from emseat_sym.study.results import new_run_id
+    from emseat_sym.study.sizing_files import write_sizing
+    formats = parse_formats(formats)
+    dpi = check_dpi(DPI_DEFAULT if dpi is None else dpi)
+    run_id = new_run_id(base.road.seed)
+    with staged_output(out_dir, run_id) as staged:
+        result = _size(base, quick, budget, engine, cache_dir, progress, supplies, budgets)
+        result["run_id"] = run_id
+        files = write_sizing(staged.stage, result, formats, dpi)
+        result["files"] = [p.name for p in files]
+        staged.commit()
+    return result
+
+
+def _size(base, quick, budget, engine, cache_dir, progress, supplies, budgets) -> dict:
+    from emseat_sym.progress import say
+    from emseat_sym.study import sizing_axes
     if quick:
         base = base.with_overrides({"t_end": 4.0})
-    run = next(r for r in registry.RUNS.values() if r.drive == "bias")
     i_max = base.magnet.i_max
     gaps = (0.03, 0.06) if quick else (0.025, 0.035, 0.05, 0.08)
     Ks = (5e-3, 2e-2) if quick else (2e-3, 5e-3, 1e-2, 2e-2, 5e-2)
     biases = (0.5 * i_max,) if quick else (0.3 * i_max, 0.5 * i_max)
     poles = (base.control.ismc_pole_re,) if quick else (base.control.ismc_pole_re, -20.0)
-    zr = road_from_params(base).zr
-    # The passive seat does not depend on the magnets.
-    passive = registry.RUNS[registry.REFERENCE_RUN]
-    pf, pdrive, _ = build_coil_runs(base, runs=[passive.name], engine=engine,
-                                    cache_dir=cache_dir)[passive.name]
-    from emseat_sym.study.coil_study import simulate_coil
-    ref = simulate_coil(pf, pdrive, base, zr, np.zeros_like(zr), passive.name, _CLEAN)
-    ref_wk = rms(weighted(ref["acc"], 1.0 / base.sim.dt))
-    fns = {}
-
-    def fn_of(pole):
-        if pole not in fns:
-            pp = base.with_overrides({"ismc_pole_re": pole, "ismc_pole_im": 0.5 * abs(pole)})
-            d = derive(pp)
-            fns[pole] = build_coil_runs(pp, d, runs=[run.name], engine=engine,
-                                        cache_dir=cache_dir)[run.name][:2]
-        return fns[pole]
-
-    seen: dict = {}
-
-    def evaluate(gap, K, i0, pole):
-        key = (round(gap, 6), round(K, 9), round(i0, 6), pole)
-        if key in seen:
-            return seen[key]
-        w = winding_of(K, base, budget)
-        fn, drive = fn_of(pole)
-        cp = _candidate_params(base, gap, K, i0, w["R_ohm"], pole)
-        res = _evaluate(fn, drive, cp, zr, ref_wk)
-        row = {"gap_m": gap, "K": K, "N_turns": w["N_turns"], "wire_area_m2": w["wire_area_m2"],
-               "R_ohm": w["R_ohm"], "copper_kg": budget, "i_bias_A": i0, "pole": pole,
-               "tau_s": (2 * K / gap) / w["R_ohm"], **res}
-        seen[key] = row
-        say(progress, f"  gap {gap:.3f} m  K {K:.3g}  i0 {i0:.2f} A  pole {pole:g}: "
-                      f"{res['reduction_pct']} % ({res['binds']})")
-        return row
-
-    for g, K, i0, pole in itertools.product(gaps, Ks, biases, poles):
-        evaluate(g, K, i0, pole)
-
-    def score(r):
-        return -math.inf if r["reduction_pct"] is None else r["reduction_pct"]
-
-    for _ in range(1 if quick else 2):   # local refinement around the best
-        b = max(seen.values(), key=score)
-        for fg, fK, fi in itertools.product((0.8, 1.0, 1.25), (0.7, 1.0, 1.4), (0.8, 1.0, 1.2)):
-            g = b["gap_m"] * fg
-            if g <= 2 * base.magnet.delta_min:
-                continue
-            evaluate(g, b["K"] * fK, min(b["i_bias_A"] * fi, i_max), b["pole"])
-    rows = sorted(seen.values(), key=score, reverse=True)
+    say(progress, f"sizing at {base.magnet.V_bat:g} V, {i_max:g} A, {budget:g} kg ...")
+    s = SizingSearch(base, engine=engine, cache_dir=cache_dir, progress=progress)
+    rows = s.search(base.magnet.V_bat, budget, gaps, Ks, biases, poles, 1 if quick else 2)
     best = rows[0]
-    frontier: dict = {}
-    for r in rows:
-        g = f"{r['gap_m']:.4g}"
-        if g not in frontier or score(r) > score(frontier[g]):
-            frontier[g] = r
-    aim = best["reduction_pct"] is not None and best["reduction_pct"] >= _AIM_PCT
-    return {"run": run.name, "V_bat_V": base.magnet.V_bat, "i_max_A": i_max,
-            "budget_kg": budget, "t_end_s": base.sim.t_end, "passive_wk_rms": ref_wk,
-            "aim_pct": _AIM_PCT, "aim_met": bool(aim), "best": best,
-            "frontier": [{"gap_m": r["gap_m"], "reduction_pct": r["reduction_pct"],
-                          "binds": r["binds"]}
-                         for r in sorted(frontier.values(), key=lambda r: r["gap_m"])],
-            "candidates": rows}
+    aim = best["reduction_pct"] is not None and best["reduction_pct"] >= AIM_PCT
+    result = {"run": s.run.name, "V_bat_V": base.magnet.V_bat, "i_max_A": i_max,
+              "budget_kg": budget, "t_end_s": base.sim.t_end, "quick": bool(quick),
+              "passive_wk_rms": s.ref_wk, "aim_pct": AIM_PCT, "aim_met": bool(aim),
+              "best": best, "frontier": gap_frontier(rows), "candidates": rows}
+    result.update(sizing_axes.axes(s, result, supplies, budgets, quick))
+    return result
 
 
 def sizing_text(result: dict) -> str:
-    """The table of candidates (best first) and the verdict."""
+    """The table of candidates (best first), the verdict and what the aim would take."""
+    from emseat_sym.study.sizing_axes import axes_text
     b = result["best"]
     head = ("gap m", "K", "N", "R ohm", "tau ms", "i0 A", "pole", "reduction %", "binds")
     rows = [(f"{r['gap_m']:.4g}", f"{r['K']:.3g}", f"{r['N_turns']:.0f}", f"{r['R_ohm']:.3g}",
@@ -220,20 +379,10 @@ def sizing_text(result: dict) -> str:
     front = "Frontier (best per gap): " + ", ".join(
         f"{f['gap_m']:.3g} m: {'-' if f['reduction_pct'] is None else round(f['reduction_pct'], 1)}"
         f" % ({f['binds']})" for f in result["frontier"])
-    return "\n".join([*lines, "", verdict, front])
+    return "\n".join([*lines, "", verdict, front, *axes_text(result)])
 
 
 def frontier_figure(result: dict):
-    """Best reduction per gap (a matplotlib Figure)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-    fig = Figure(figsize=(5, 3.5))
-    FigureCanvasAgg(fig)
-    ax = fig.subplots()
-    f = [x for x in result["frontier"] if x["reduction_pct"] is not None]
-    ax.plot([x["gap_m"] for x in f], [x["reduction_pct"] for x in f], "o-")
-    ax.axhline(result["aim_pct"], color="k", ls=":")
-    ax.set_xlabel("gap at rest (m)")
-    ax.set_ylabel("Wk reduction vs passive (%)")
-    ax.grid(True, lw=0.3)
-    return fig
+    """Best reduction per gap, binding limit marked (a matplotlib Figure)."""
+    from emseat_sym.reporting.sizing_plots import fig_gap_frontier
+    return fig_gap_frontier(result)
