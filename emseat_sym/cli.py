@@ -220,9 +220,11 @@ def _cmd_size(args) -> int:
     if args.out is not None:
         from emseat_sym.study.outdir import check_out_path
         check_out_path(args.out)  # before any work
+    from emseat_sym.study.sizing_check import check_seed_count
+    check_seeds = check_seed_count(args.check_seeds, args.quick)
     result = size(params, quick=args.quick, budget=budget, supplies=args.supplies,
                   budgets=args.budgets, out_dir=args.out, formats=args.format, dpi=dpi,
-                  progress=not args.quiet)
+                  progress=not args.quiet, check_seeds=check_seeds)
     print(json.dumps(result, indent=2) if args.json else sizing_text(result))
     if args.out is not None and not args.json:
         print(f"wrote {args.out}/: {', '.join(result['files'])}")
@@ -349,6 +351,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--budgets", default=None, metavar="KG,KG,...",
                    help="copper budgets of the frontier against copper (default "
                         "5,10,20,40; 5,20 with --quick; none to skip)")
+    p.add_argument("--check-seeds", default=None, metavar="N",
+                   help="run every frontier design again on N more road seeds, with and "
+                        "without the disturbance (default 4; 1 with --quick)")
     p.add_argument("--out", default=None, metavar="DIR",
                    help="write the candidate table, the frontiers, their figures and "
                         "sizing.md into DIR (replaced as one unit)")

@@ -61,6 +61,7 @@ examples:
   emseat size --budget 10                      10 kg of copper per magnet
   emseat size --out sizing                     tables, frontier figures and sizing.md
   emseat size --quick --out /tmp/s --supplies 48,96 --budgets none
+  emseat size --check-seeds 9                  frontier designs on road seeds 0-9
 """,
     "codegen": """\
 examples:

@@ -10,8 +10,10 @@ import pytest
 from emseat_sym.cli import main
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
+from emseat_sym.runs import CASES
 from emseat_sym.study.outdir import MARKER
 from emseat_sym.study.sizing import size, winding_of
+from emseat_sym.study.sizing_check import robustness_verdict
 from emseat_sym.study.sizing_files import (candidate_header, candidate_rows, frontier_header,
                                            frontier_rows, parse_cell)
 
@@ -109,6 +111,8 @@ def test_verdict_names_what_reaches_the_aim(sized):
     (["--supplies", "48,-96"], "--supplies"), (["--supplies", "48,x"], "--supplies"),
     (["--budgets", "0"], "--budgets"), (["--format", "gif"], "--format"),
     (["--dpi", "many"], "--dpi"), (["--dpi", "5"], "--dpi"), (["--set", "V_bat=-1"], "V_bat"),
+    (["--check-seeds", "-1"], "--check-seeds"), (["--check-seeds", "two"], "--check-seeds"),
+    (["--check-seeds", "1.5"], "--check-seeds"), (["--check-seeds", "1000"], "--check-seeds"),
 ])
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, capsys, bad, word):
     out = tmp_path / "s"
@@ -134,8 +138,9 @@ def test_python_api_checks_before_writing(tmp_path):
 
 
 def test_the_budget_and_the_axes_follow_the_arguments():
-    r = size(Params(), quick=True, budget=7.5, supplies=(), budgets="10")
+    r = size(Params(), quick=True, budget=7.5, supplies=(), budgets="10", check_seeds=0)
     assert r["budget_kg"] == 7.5 and r["best"]["copper_kg"] == 7.5
+    assert r["robustness"]["seeds"] == [0]
     assert r["supply_frontier"] == [] and r["combined"] is None
     front = r["budget_frontier"]
     assert [f["budget_kg"] for f in front] == [7.5, 10.0]
@@ -146,3 +151,90 @@ def test_the_budget_and_the_axes_follow_the_arguments():
 def test_winding_scales_with_copper():
     w5, w10 = winding_of(0.01, Params(), 5.0), winding_of(0.01, Params(), 10.0)
     assert w10["R_ohm"] == pytest.approx(w5["R_ohm"] / 2)
+
+
+def test_robustness_covers_the_frontier_designs_on_every_seed_and_case(sized):
+    r, out = sized
+    rob = r["robustness"]
+    assert rob["seeds"] == [0, 1] and rob["cases"] == list(CASES)   # --quick: one more seed
+    own, *others = rob["designs"]
+    assert (own["gap_m"], own["K"], own["u_max_V"]) == \
+        (r["best"]["gap_m"], r["best"]["K"], r["best"]["u_max_V"])
+    reaching = r["what_it_takes"]["supply_V"]
+    assert reaching is None or any(f"{reaching:g} V" in d["points"] for d in rob["designs"])
+    for d in rob["designs"]:
+        assert set(d["cases"]) == set(CASES) and set(d["runs"]) == set(CASES)
+        for case, st in d["cases"].items():
+            runs = d["runs"][case]
+            assert [x["seed"] for x in runs] == rob["seeds"] and st["n_seeds"] == 2
+            assert st["n_contact"] == sum(x["contact_t_s"] is not None for x in runs)
+            red = [x["reduction_pct"] for x in runs if x["reduction_pct"] is not None]
+            if red:
+                assert st["reduction_min_pct"] <= st["reduction_mean_pct"] <= \
+                    st["reduction_max_pct"] <= 100.0
+            # the driver clamps the voltage and the law keeps the currents in [0, i_max]
+            assert st["n_over_voltage"] == 0 and st["n_over_current"] == 0
+            for x in runs:
+                if x["voltage_max_V"] is not None:
+                    assert x["voltage_max_V"] <= d["u_max_V"] * (1 + 1e-9)
+                    assert x["current_max_A"] <= r["i_max_A"] * (1 + 1e-6)
+    # reaching the aim on every seed cannot take less than reaching it on one
+    robust = rob["robust_supply_V"]
+    assert robust is None or robust >= r["what_it_takes"]["supply_V"]
+    assert rob["verdict"] in r["what_it_takes"]["verdict"]
+    md = (out / "sizing.md").read_text()
+    assert "## Robustness of the frontier designs" in md and rob["verdict"] in md
+
+
+def test_robustness_reruns_reproduce_the_search_and_the_roads_differ(sized):
+    r, _ = sized
+    clean = next(c for c in CASES.values() if not c.disturbed).name
+    for d in r["robustness"]["designs"]:
+        seed0, seed1 = d["runs"][clean]
+        # the same design on the same road is the search's own run
+        assert seed0["reduction_pct"] == pytest.approx(d["seed0_clean_pct"], abs=1e-9)
+        assert seed0["passive_wk_rms"] == pytest.approx(r["passive_wk_rms"], rel=1e-12)
+        # another realisation of the same road class: another passive a_w, a similar
+        # reduction (the design does not depend on one road's details)
+        assert seed1["passive_wk_rms"] != pytest.approx(seed0["passive_wk_rms"], rel=1e-3)
+        assert abs(seed1["reduction_pct"] - seed0["reduction_pct"]) < 15.0
+
+
+def test_more_supply_means_less_saturation_for_one_design(sized):
+    r, _ = sized
+    scan = r["robustness"]["supply_scan"]
+    assert scan is not None   # the quick supply axis crosses the aim
+    levels = scan["levels"]
+    u = [x["u_max_V"] for x in levels]
+    assert u == sorted(u) and u[0] == scan["below"]["V_bat_V"]
+    sat = [x["saturation_frac"] for x in levels]
+    assert all(hi <= lo + 0.01 for lo, hi in zip(sat, sat[1:])), sat
+    assert sat[0] > 0.5 > sat[-1]   # the jump: a saturated driver, then one that is not
+    assert levels[-1]["reduction_pct"] >= r["aim_pct"] > levels[0]["reduction_pct"]
+
+
+def _stats(reds, n_contact=0):
+    ok = [x for x in reds if x is not None]
+    return {"n_seeds": len(reds), "reduction_min_pct": min(ok, default=None),
+            "reduction_mean_pct": sum(ok) / len(ok) if ok else None,
+            "reduction_max_pct": max(ok, default=None), "n_contact": n_contact,
+            "n_over_voltage": 0, "n_over_current": 0,
+            "n_reaching_aim": sum(x >= 50.0 for x in ok),
+            "runs_reaching": [k for k, x in enumerate(reds) if x is not None and x >= 50.0]}
+
+
+@pytest.mark.parametrize("reds, n_contact, words", [
+    ([84.0, 83.1, 85.0], 0, "reaches it on all 3 seeds (min 83.1 %) undisturbed"),
+    ([84.0, 40.0, 30.0], 0, "reaches it on seed 0 only (min 30.0 %) undisturbed"),
+    ([84.0, None, 60.0], 1, "on 2 of 3 seeds (min 60.0 %; 1 in armature contact)"),
+])
+def test_robustness_verdict_says_on_how_many_seeds(reds, n_contact, words):
+    cases = list(CASES)
+    first = {"points": ["120 V"], "cases": {c: _stats(reds, n_contact) for c in cases}}
+    own = {"points": ["48 V, 5 kg"], "cases": {c: _stats([25.0, 24.0, 26.5]) for c in cases}}
+    result = {"V_bat_V": 48.0, "budget_kg": 5.0, "aim_met": False,
+              "what_it_takes": {"supply_V": 120.0, "budget_kg": None}}
+    rob = {"aim_pct": 50.0, "seeds": [0, 1, 2], "cases": cases, "designs": [own, first]}
+    v = robustness_verdict(result, rob)
+    assert "the 48 V, 5 kg design reduces a_w by 24.0–26.5 % (mean 25.2 %)" in v
+    assert "first reaching the 50 % aim (120 V)" in v and words in v

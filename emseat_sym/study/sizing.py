@@ -20,7 +20,10 @@ than 80 % of the gap), or ``none``.
 When the aim is out of reach, :func:`size` also answers what it would take: the same
 search, on a coarser grid seeded with the designs already found, at other supply voltages
 (at the copper budget) and other copper budgets (at the supply), and at the largest of
-both together (:mod:`emseat_sym.study.sizing_axes`). ``out_dir`` writes the candidate
+both together (:mod:`emseat_sym.study.sizing_axes`). The search sees one road and no
+disturbance; the best design of every frontier point then runs again on more road seeds
+and in every case (:mod:`emseat_sym.study.sizing_check`), and the verdict says on how many
+the aim holds. ``out_dir`` writes the candidate
 table, the frontiers, their figures and ``sizing.md`` as one unit
 (:mod:`emseat_sym.study.sizing_files`).
 """
@@ -116,16 +119,16 @@ def _candidate_params(base: Params, gap: float, K: float, i0: float, R: float,
         "ismc_pole_re": pole, "ismc_pole_im": 0.5 * abs(pole)})
 
 
-def _evaluate(fn, drive, cp: Params, zr, ref_wk: float) -> dict:
+def _evaluate(fn, drive, cp: Params, zr, ref_wk: float, d=None, case: str = _CLEAN) -> dict:
     from emseat_sym.backends.closed_loop import param_vector
     from emseat_sym.backends.coil_loop import coil_param_vector
     from emseat_sym.evaluation.metrics import rms, weighted
     from emseat_sym.progress import finite_or_none
     from emseat_sym.study.coil_study import simulate_coil
-    d = np.zeros_like(zr)
+    d = np.zeros_like(zr) if d is None else d
     gap = cp.magnet.z0
     try:
-        r = simulate_coil(fn, drive, cp, zr, d, "size", _CLEAN, p=param_vector(cp),
+        r = simulate_coil(fn, drive, cp, zr, d, "size", case, p=param_vector(cp),
                           pk=coil_param_vector(cp))
     except ContactError as exc:
         return {"reduction_pct": None, "wk_rms": None, "binds": "gap",
@@ -183,6 +186,45 @@ class SizingSearch:
         self.ref_wk = float(rms(weighted(ref["acc"], 1.0 / base.sim.dt)))
         self.fns: dict = {}
         self.seen: dict = {}
+        self.roads: dict = {(base.road.seed, _CLEAN): (self.zr, np.zeros_like(self.zr),
+                                                       self.ref_wk)}
+
+    def road_case(self, seed: int, case: str):
+        """``(zr, d, a_w passive)``: the road of ``seed``, the disturbance of ``case`` and
+        the passive seat's Wk-weighted RMS on both (``None`` if it ends in contact)."""
+        from emseat_sym.errors import ContactError
+        from emseat_sym.evaluation.metrics import rms, weighted
+        from emseat_sym.study.coil_study import simulate_coil
+        from emseat_sym.study.disturbance import disturbance_signal
+        from emseat_sym.study.road import road_from_params
+        if (seed, case) not in self.roads:
+            road = road_from_params(self.base.with_overrides({"seed": seed}))
+            c = registry.CASES[case]
+            d = disturbance_signal(self.base, road.t) if c.disturbed else np.zeros_like(road.zr)
+            passive = registry.RUNS[registry.REFERENCE_RUN]
+            pf, pdrive = _built(self.base, passive.name, self.engine, self.cache_dir)
+            try:
+                ref = simulate_coil(pf, pdrive, self.base, road.zr, d, passive.name, case)
+                wk = float(rms(weighted(ref["acc"], 1.0 / self.base.sim.dt)))
+            except ContactError:
+                wk = None
+            self.roads[(seed, case)] = (road.zr, d, wk)
+        return self.roads[(seed, case)]
+
+    def rerun(self, design: dict, seed: int, case: str, u_max: float | None = None) -> dict:
+        """A design (a row or frontier point) on road ``seed`` in ``case``, scored against
+        the passive seat on the same road and case; its driver limit is ``u_max`` (default
+        the design's own ``u_max_V``). Keys as a candidate's measured ones."""
+        zr, d, ref = self.road_case(seed, case)
+        u = design["u_max_V"] if u_max is None else float(u_max)
+        w = winding_of(design["K"], self.base, design["copper_kg"])
+        fn, drive = self.fn_of(design["pole"])
+        cp = _candidate_params(self.base, design["gap_m"], design["K"], design["i_bias_A"],
+                               w["R_ohm"], design["pole"], u)
+        res = _evaluate(fn, drive, cp, zr, math.nan if ref is None else ref, d, case)
+        if ref is None:
+            res["reduction_pct"], res["feasible"] = None, False
+        return res
 
     def fn_of(self, pole: float):
         """The compiled bias drive with sliding-surface poles ``pole ± |pole|/2 j``."""
@@ -274,7 +316,8 @@ def gap_frontier(rows) -> list[dict]:
 
 def size(params: Params | None = None, quick: bool = False, budget: float | None = None,
          engine: str = "c", cache_dir=None, progress: bool = False, supplies=None,
-         budgets=None, out_dir=None, formats="png", dpi: int | None = None) -> dict:
+         budgets=None, out_dir=None, formats="png", dpi: int | None = None,
+         check_seeds: int | None = None) -> dict:
     """Search gap, K (turns), bias current and poles for the best Wk-weighted reduction.
 
     Parameters
@@ -296,6 +339,10 @@ def size(params: Params | None = None, quick: bool = False, budget: float | None
         the search runs; policy in :mod:`emseat_sym.study.outdir`).
     formats, dpi
         Figure formats and PNG resolution, as for ``emseat reproduce``.
+    check_seeds : int, optional
+        Road seeds besides the study's own on which every frontier design runs again, in
+        every case (default :data:`~emseat_sym.study.sizing_check.CHECK_SEEDS`, or
+        :data:`~emseat_sym.study.sizing_check.QUICK_CHECK_SEEDS` with ``quick``).
 
     Returns
     -------
@@ -305,8 +352,9 @@ def size(params: Params | None = None, quick: bool = False, budget: float | None
         ``aim_pct``, ``aim_met``, ``passive_wk_rms``, ``V_bat_V``, ``i_max_A``,
         ``budget_kg``, ``frontier`` (best reduction per gap), and the axes:
         ``supply_frontier``, ``budget_frontier``, ``combined``, ``axis_candidates``
-        and ``what_it_takes`` (the smallest supply and budget on them that reach the aim,
-        and a verdict sentence).
+        ``what_it_takes`` (the smallest supply and budget on them that reach the aim,
+        and a verdict sentence) and ``robustness`` (the frontier designs over the seeds
+        and cases, :func:`~emseat_sym.study.sizing_check.check_frontier`).
     """
     from emseat_sym.study import sizing_axes
     base = Params() if params is None else params
@@ -317,8 +365,11 @@ def size(params: Params | None = None, quick: bool = False, budget: float | None
     budget = float(budget)
     supplies, budgets = sizing_axes.axis_levels(base.magnet.V_bat, budget, quick, supplies,
                                                 budgets)
+    from emseat_sym.study.sizing_check import check_seed_count
+    n_check = check_seed_count(check_seeds, quick)
     if out_dir is None:
-        return _size(base, quick, budget, engine, cache_dir, progress, supplies, budgets)
+        return _size(base, quick, budget, engine, cache_dir, progress, supplies, budgets,
+                     n_check)
     from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, parse_formats
     from emseat_sym.study.outdir import staged_output
     from emseat_sym.study.results import new_run_id
@@ -327,7 +378,8 @@ def size(params: Params | None = None, quick: bool = False, budget: float | None
     dpi = check_dpi(DPI_DEFAULT if dpi is None else dpi)
     run_id = new_run_id(base.road.seed)
     with staged_output(out_dir, run_id) as staged:
-        result = _size(base, quick, budget, engine, cache_dir, progress, supplies, budgets)
+        result = _size(base, quick, budget, engine, cache_dir, progress, supplies, budgets,
+                       n_check)
         result["run_id"] = run_id
         files = write_sizing(staged.stage, result, formats, dpi)
         result["files"] = [p.name for p in files]
@@ -335,9 +387,11 @@ def size(params: Params | None = None, quick: bool = False, budget: float | None
     return result
 
 
-def _size(base, quick, budget, engine, cache_dir, progress, supplies, budgets) -> dict:
+def _size(base, quick, budget, engine, cache_dir, progress, supplies, budgets,
+          n_check) -> dict:
     from emseat_sym.progress import say
     from emseat_sym.study import sizing_axes
+    from emseat_sym.study.sizing_check import check_frontier
     if quick:
         base = base.with_overrides({"t_end": 4.0})
     i_max = base.magnet.i_max
@@ -355,6 +409,8 @@ def _size(base, quick, budget, engine, cache_dir, progress, supplies, budgets) -
               "passive_wk_rms": s.ref_wk, "aim_pct": AIM_PCT, "aim_met": bool(aim),
               "best": best, "frontier": gap_frontier(rows), "candidates": rows}
     result.update(sizing_axes.axes(s, result, supplies, budgets, quick))
+    result["robustness"] = check_frontier(s, result, n_check)
+    result["what_it_takes"] = sizing_axes.what_it_takes(result)
     return result
 
 

@@ -147,7 +147,8 @@ def _pct(f) -> str:
 def what_it_takes(result: dict) -> dict:
     """The smallest supply and budget on the axes that reach the aim, and the verdict.
 
-    ``supply_V`` / ``budget_kg`` are None where no level on the axis reaches it.
+    ``supply_V`` / ``budget_kg`` are None where no level on the axis reaches it. With
+    ``robustness`` in ``result``, its sentence ends the verdict.
     """
     aim = result["aim_pct"]
     V0, m0 = result["V_bat_V"], result["budget_kg"]
@@ -189,6 +190,8 @@ def what_it_takes(result: dict) -> dict:
     if c is not None:
         sentences.append(f"With both, {c['V_bat_V']:g} V and {c['budget_kg']:g} kg, the "
                          f"best is {_pct(c)} ({_binds(c)}).")
+    if result.get("robustness"):
+        sentences.append(result["robustness"]["verdict"])
     return {"aim_pct": aim, "supply_V": found.get("V_bat_V"), "budget_kg": found.get("budget_kg"),
             "verdict": " ".join(sentences)}
 

@@ -9,7 +9,8 @@
   per gap at the supply and budget), ``supply``, ``budget`` or ``combined``;
 - ``sizing_frontier_gap.png`` and ``sizing_frontier_supply.png``
   (:mod:`emseat_sym.reporting.sizing_plots`);
-- ``sizing.md``: the verdict in words and the frontier tables.
+- ``sizing.md``: the verdict in words, the frontier tables and the robustness of the
+  frontier designs over road seeds and cases.
 
 Every file is written atomically into the staging folder that
 :func:`emseat_sym.study.sizing.size` swaps in as one unit.
@@ -164,6 +165,8 @@ def sizing_md(result: dict, figures) -> str:
     if c is not None:
         lines += [f"## Both: {c['V_bat_V']:g} V and {c['budget_kg']:g} kg", "",
                   *_table([c], "supply", "V_bat_V", "V"), ""]
+    from emseat_sym.study.sizing_check import robustness_md
+    lines += robustness_md(result)
     lines += ["The binding limit: `voltage`, the driver saturates more than 1 % of the "
               "time; `current`, a coil is at i_max more than 1 % of the time; `gap`, "
               "armature contact or a stroke above 80 % of the gap; `none`, no limit binds "
