@@ -222,13 +222,28 @@ def test_traces_are_kept_when_asked():
 
 
 # --------------------------------------------------------------------------- execution
+def _worker_settings():
+    import os
+
+    import dask.config
+    return (os.environ.get("MALLOC_TRIM_THRESHOLD_"),
+            dask.config.get("distributed.worker.profile.enabled"))
+
+
 @pytest.mark.slow
 def test_dask_and_process_pool_give_the_local_numbers():
     pytest.importorskip("distributed")
     kwargs = dict(grid={"m_s": "70,90"}, seeds=[0, 3], laws=[REFERENCE_RUN, CONTROLLED[0]],
                   chunk=1, progress=False)
     local = sweep(workers=1, **kwargs)
-    on_dask = sweep(dask="local:2", **kwargs)
+    client, owned = sweep_mod.dask_client("local:2")
+    try:
+        # The cluster started here: no trim threshold for glibc, no stack sampler.
+        assert owned and set(client.run(_worker_settings).values()) == {(None, False)}
+        on_dask = sweep(dask=client, **kwargs)
+    finally:
+        client.close()
+        client.cluster.close()
     pooled = sweep(workers=2, **kwargs)
     for other in (on_dask, pooled):
         for name in measure_names():

@@ -12,8 +12,9 @@ enter the design, so an axis over one needs ``retune``; each distinct design is 
 Scenarios are cut into chunks; a chunk is evaluated in one worker, which builds its
 simulator once and returns the measures only (and the traces only if asked). Chunks run
 in this process, in a pool of local worker processes, or as tasks on a Dask cluster
-(``dask="local:N"`` starts one here, or a scheduler address); the numbers do not depend
-on where a chunk ran.
+(``dask="local:N"`` starts one here, or a scheduler address; see
+:mod:`emseat_sym.study.sweep_dask` for the settings a CPU-bound sweep needs there); the
+numbers do not depend on where a chunk ran.
 
 Examples
 --------
@@ -25,7 +26,6 @@ Examples
 
 from __future__ import annotations
 
-import itertools
 import json
 import math
 import os
@@ -44,6 +44,7 @@ from emseat_sym.runs import CASES, REFERENCE_RUN
 from emseat_sym.study.road import road_from_params
 from emseat_sym.study.simulate import (build_simulator, check_contact, check_measurable,
                                        disturbance_signal)
+from emseat_sym.study.sweep_dask import LOCAL_CLUSTER_CONFIG, dask_client, drive_dask
 from emseat_sym.study.sweep_grid import SweepPlan, sweep_plan
 from emseat_sym.study.sweep_results import (PartStore, build_dataset, check_out_dir,
                                             measure_names, provenance, sweep_key,
@@ -56,6 +57,7 @@ __all__ = [
     "evaluate_chunk",
     "usable_cores",
     "dask_client",
+    "LOCAL_CLUSTER_CONFIG",
     "sweep",
 ]
 
@@ -228,71 +230,6 @@ def _drive_local(tasks: list, workers: int, done: Callable) -> None:
     pool.shutdown(wait=True)
 
 
-def dask_client(dask: Any, timeout: float = 10.0):
-    """A Dask client and whether it owns its cluster, from ``local:N``, an address or
-    an existing ``distributed.Client``.
-
-    Raises
-    ------
-    ParameterError
-        On a malformed spec or a scheduler that does not answer within ``timeout`` s.
-    """
-    try:
-        import distributed
-    except ImportError:
-        raise ParameterError("--dask needs the 'distributed' package; pip install "
-                             "'dask[distributed]'") from None
-    if isinstance(dask, distributed.Client):
-        return dask, False
-    spec = str(dask).strip()
-    if spec.startswith("local:"):
-        try:
-            n = int(spec[6:])
-        except ValueError:
-            n = 0
-        if not 1 <= n <= 256:
-            raise ParameterError(f"--dask {spec!r}: local:N needs N workers, 1 .. 256")
-        import logging
-        cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1,
-                                           processes=True, dashboard_address=None,
-                                           silence_logs=logging.ERROR)
-        return distributed.Client(cluster), True
-    if not spec or " " in spec:
-        raise ParameterError(f"--dask {spec!r} is neither local:N nor a scheduler address")
-    try:
-        return distributed.Client(spec, timeout=f"{float(timeout)}s"), True
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise ParameterError(f"Dask scheduler {spec!r} is unreachable within "
-                             f"{float(timeout):g} s ({type(exc).__name__})") from None
-
-
-def _drive_dask(tasks: list, client, done: Callable) -> None:
-    from distributed import as_completed
-    n_workers = max(1, len(client.scheduler_info().get("workers", {})))
-    queue = iter(tasks)
-    pending: dict = {}          # future key -> (future, task)
-    stream = as_completed()
-
-    def submit(task) -> None:
-        fut = client.submit(evaluate_chunk, task, pure=False)
-        pending[fut.key] = (fut, task)
-        stream.add(fut)
-
-    for task in itertools.islice(queue, 2 * n_workers):   # bounded: two per worker
-        submit(task)
-    try:
-        for fut in stream:
-            _, task = pending.pop(fut.key)
-            done(task, fut.result())
-            fut.release()
-            nxt = next(queue, None)
-            if nxt is not None:
-                submit(nxt)
-    except BaseException:
-        client.cancel([f for f, _ in pending.values()])
-        raise
-
-
 # --------------------------------------------------------------------------- the sweep
 def _check_count(name: str, value, default: int, hi: int) -> int:
     if value is None:
@@ -458,7 +395,7 @@ def _execute(plan: SweepPlan, workers, client, chunk, signals, out_dir, resume, 
                                retune=plan.retune, traces=signals, engine=engine))
     try:
         if client is not None:
-            _drive_dask(tasks, client, done)
+            drive_dask(tasks, client, done, evaluate_chunk)
         else:
             _drive_local(tasks, workers, done)
     finally:
