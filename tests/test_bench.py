@@ -357,6 +357,8 @@ def test_sweep_goals_read_the_sweep_section():
     g = evaluate_goals({"sweep": {"local_efficiency": 0.9, "dask_vs_local": 0.5}})
     assert g["sweep_efficiency"]["met"] is True and g["sweep_dask_vs_local"]["met"] is False
     assert evaluate_goals({})["sweep_efficiency"]["met"] is None
+    g = evaluate_goals({"sweep": {"dask_vs_local": 0.6, "dask_vs_local_cpu": 0.95}})
+    assert g["sweep_dask_vs_local"]["met_cpu"] is True    # a loaded machine, not the code
 
 
 def test_section_selection():
@@ -401,3 +403,15 @@ def test_a_failing_child_is_one_error_line():
     with pytest.raises(EmseatError, match=r"exited with 3: boom"):
         process_bench.time_command(["-c", "import sys; print('boom', file=sys.stderr); "
                                           "sys.exit(3)"], env={})
+
+
+def test_text_of_the_sweep_section_says_what_it_counted():
+    sw = {"runs": 10_000, "cores": 2, "local_runs_per_s": 90.0, "local_efficiency": 0.95,
+          "dask_vs_local": 0.9, "max_abs_diff": 0.0, "local_worker_cpu_per_run_s": 0.02,
+          "dask_worker_cpu_per_run_s": 0.021, "local_cpu_s": 210.0, "dask_cpu_s": 220.0,
+          "dask_scheduler_share": 0.02, "dask_vs_local_cpu": 0.95, "dask_startup_s": 8.0}
+    text = bench_text({"sections": ["sweep"], "quick": False, "sweep": sw,
+                       "machine": {"cpu": "x", "cores": 2, "compiler_version": "cc"}})
+    for word in ("local 20.0 ms, Dask 21.0 ms", "client and scheduler 2.0 %",
+                 "not counted: the cluster's start-up (8.0 s)"):
+        assert word in text, word

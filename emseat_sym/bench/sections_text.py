@@ -75,6 +75,16 @@ def sections_lines(result: dict) -> list[str]:
                       f"runs/s (efficiency {sw.get('local_efficiency', 0):.2f} of "
                       f"{sw.get('cores')} cores), Dask {_ratio(sw.get('dask_vs_local'))} "
                       f"of local, max |diff| {sw.get('max_abs_diff')}"]
+        if sw.get("dask_cpu_s") is not None:
+            lines += [
+                f"  CPU per run in the workers: local "
+                f"{1e3 * sw['local_worker_cpu_per_run_s']:.1f} ms, Dask "
+                f"{1e3 * sw['dask_worker_cpu_per_run_s']:.1f} ms; whole sweep: local "
+                f"{sw['local_cpu_s']:.1f} s, Dask {sw['dask_cpu_s']:.1f} s (client and "
+                f"scheduler {100 * sw['dask_scheduler_share']:.1f} %), Dask "
+                f"{_ratio(sw['dask_vs_local_cpu'])} of local from CPU time",
+                f"  counted for both: worker imports and simulator builds; not counted: "
+                f"the cluster's start-up ({sw['dask_startup_s']:.1f} s)"]
     goals = result.get("goals")
     if goals:
         lines += ["", "goals"]

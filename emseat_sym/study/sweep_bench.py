@@ -2,22 +2,38 @@
 
 :func:`sweep_benchmark` times one scenario (every law, clean and disturbed) in this
 process, then the same sweep of at least ``n_runs`` runs on the local worker pool and
-on a Dask LocalCluster, and reports
+on a Dask LocalCluster (started by :func:`~emseat_sym.study.sweep.dask_client`, so with
+its :data:`~emseat_sym.study.sweep_dask.LOCAL_CLUSTER_CONFIG`), and reports
 
 * ``local_efficiency`` = local runs/s × single-run time ÷ cores (1.0 is every core
   running single runs back to back, nothing lost to scheduling or start-up);
+  ``local_efficiency_cpu`` is the same from CPU time (single-run CPU seconds × runs ÷
+  the CPU seconds of every process of the local sweep);
 * ``dask_vs_local`` = Dask runs/s ÷ local runs/s;
+* ``dask_vs_local_cpu``, the same from CPU time: the CPU seconds of every process of
+  the local sweep ÷ those of the Dask sweep (what idle cores would give two CPU-bound
+  sweeps); ``dask_scheduler_share`` is the part of the Dask sweep's CPU spent in this
+  process (client, scheduler and nannies of the LocalCluster);
 * ``max_abs_diff``, the largest difference between the two sweeps' numbers (0 expected).
 
-The sweep times include starting the worker processes and their simulator builds;
-the Dask cluster's own start-up is reported apart (``dask_startup_s``). On a machine
-that other work shares, the ratios move with its load (``loadavg`` before and after).
+What is counted is the same for both: the sweep's wall time from the call to its
+result, including each worker importing the package and building its simulator (from
+the compile cache) with its first chunk; both use the same engine (the compiled
+whole-run simulator of :func:`~emseat_sym.study.simulate.build_simulator`, one run per
+call). The local sweep also pays for spawning its two processes (an interpreter start,
+tenths of a second); the LocalCluster's start-up (scheduler, nannies, workers importing
+``distributed``) is reported apart (``dask_startup_s``), as a cluster at an address would
+be running already. CPU time is ``getrusage`` of the local pool's reaped children and of
+each Dask worker (asked before and after the sweep), plus this process's own. On a
+machine that other work shares, the wall ratios move with its load (``loadavg`` before
+and after); the CPU ones much less.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import resource
 import time
 
 import numpy as np
@@ -32,6 +48,16 @@ def _loadavg() -> list[float] | None:
         return [round(x, 2) for x in os.getloadavg()]
     except OSError:
         return None
+
+
+def _cpu_seconds(who: int = resource.RUSAGE_SELF) -> float:
+    r = resource.getrusage(who)
+    return r.ru_utime + r.ru_stime
+
+
+def _worker_cpu_seconds(client) -> float:
+    """The summed CPU seconds of the Dask workers so far."""
+    return float(sum(client.run(_cpu_seconds).values()))
 
 
 def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
@@ -68,21 +94,30 @@ def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
     task = ChunkTask(0, (plan.scenario(0),), plan.nominal, plan.laws, plan.simulated_laws,
                      plan.cases, False)
     evaluate_chunk(task)                     # build the simulator outside the timing
-    times = []
+    times, cpu_times = [], []
     for _ in range(max(1, int(repeat))):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         evaluate_chunk(task)
         times.append(time.perf_counter() - t0)
+        cpu_times.append(time.process_time() - c0)
     single = float(np.median(times)) / per_scenario
     load0 = _loadavg()
+    c0, p0 = _cpu_seconds(resource.RUSAGE_CHILDREN), _cpu_seconds()
     t0 = time.perf_counter()
     local_stats: dict = {}
     local = sweep(params, grid, seeds=seeds, workers=cores, progress=progress,
                   plots=False, chunk=chunk, stats=local_stats)
     local_s = time.perf_counter() - t0
+    local_workers_cpu = _cpu_seconds(resource.RUSAGE_CHILDREN) - c0
+    local_cpu = local_workers_cpu + _cpu_seconds() - p0
     out = {
         "runs": plan.n_runs, "runs_per_scenario": per_scenario, "cores": cores,
-        "single_run_s": single, "local_seconds": local_s,
+        "single_run_s": single,
+        "single_run_cpu_s": float(np.median(cpu_times)) / per_scenario,
+        "local_seconds": local_s, "local_cpu_s": local_cpu,
+        "local_worker_cpu_per_run_s": local_workers_cpu / plan.n_runs,
+        "local_efficiency_cpu": plan.n_runs * float(np.median(cpu_times)) / per_scenario
+        / local_cpu,
         "local_runs_per_s": plan.n_runs / local_s,
         "local_efficiency": plan.n_runs / local_s * single / cores,
         # Inside the chunks: seconds per run as the workers saw it (above single_run_s
@@ -96,11 +131,14 @@ def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
         client, _ = dask_client(f"local:{int(dask_workers)}")
         out["dask_startup_s"] = time.perf_counter() - t0
         try:
+            w0, p0 = _worker_cpu_seconds(client), _cpu_seconds()
             t0 = time.perf_counter()
             dask_stats: dict = {}
             remote = sweep(params, grid, seeds=seeds, dask=client, progress=progress,
                            plots=False, chunk=chunk, stats=dask_stats)
             dask_s = time.perf_counter() - t0
+            dask_workers_cpu = _worker_cpu_seconds(client) - w0
+            here_cpu = _cpu_seconds() - p0
         finally:
             cluster = client.cluster
             client.close()
@@ -111,6 +149,10 @@ def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
         out.update({"dask_workers": int(dask_workers), "dask_seconds": dask_s,
                     "dask_runs_per_s": plan.n_runs / dask_s,
                     "dask_vs_local": local_s / dask_s, "max_abs_diff": diff,
+                    "dask_cpu_s": dask_workers_cpu + here_cpu,
+                    "dask_worker_cpu_per_run_s": dask_workers_cpu / plan.n_runs,
+                    "dask_scheduler_share": here_cpu / (dask_workers_cpu + here_cpu),
+                    "dask_vs_local_cpu": local_cpu / (dask_workers_cpu + here_cpu),
                     "dask_run_s_in_chunks": dask_stats["chunk_seconds"] / plan.n_runs,
                     "dask_busy": dask_stats["chunk_seconds"] / (dask_s * dask_workers)})
     out["loadavg_after"] = _loadavg()
