@@ -84,9 +84,11 @@ def derive(params: Params | None = None, cache: bool = True) -> Derivation:
 
 
 def _tool_versions() -> dict:
-    import importlib.metadata as md
-    return {"python": sys.version.split()[0], "sympy": sp.__version__,
-            "control": md.version("control")}
+    """The versions a derivation depends on: Python, SymPy and python-control (read
+    without importing either, :func:`~emseat_sym.toolchain.versions.tool_versions`)."""
+    from emseat_sym.toolchain.versions import tool_versions
+    return {"python": sys.version.split()[0],
+            **tool_versions(("sympy", "control"), compiler=False)}
 
 
 def _extra_inputs(p: Params) -> dict:
@@ -232,9 +234,12 @@ def _yes(b: bool) -> str:
     return "meets" if b else "FAILS"
 
 
-def derivation_text(d: Derivation) -> str:
-    """A readable report of the derivation and the verdicts."""
-    j = derivation_dict(d)
+def derivation_text(d: Derivation, summary: dict | None = None) -> str:
+    """A readable report of the derivation and the verdicts.
+
+    ``summary`` is ``derivation_dict(d)`` if the caller has it already.
+    """
+    j = derivation_dict(d) if summary is None else summary
     lie = j["lie_derivatives"]
     lines = [
         "emseat_sym — seat subsystem, feedback linearization and controller design",

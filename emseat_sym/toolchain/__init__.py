@@ -11,40 +11,56 @@ sources) can stop at the one they need:
    version), so a second build of the same thing is a cache hit and costs no compile.
 3. :func:`load_external` — ``casadi.external`` opens the shared object.
 4. :func:`build_function` — all of the above for one function, falling back (with one
-   warning) to CasADi's own virtual machine when no C compiler is installed.
+   warning) to CasADi's own virtual machine when no C compiler is installed;
+   :func:`build_functions` the same for several, compiled side by side.
 
 :class:`ArrayCall` evaluates any of these functions on NumPy arrays in place;
 :func:`compiler_identity` and :func:`tool_versions` name the tools a result was made with.
 Compiled objects live in a cache directory outside the repository
 (:func:`default_cache_dir`).
+
+The names are loaded on first use: ``from emseat_sym.toolchain import tool_versions``
+imports neither CasADi nor NumPy.
 """
 
-from emseat_sym.toolchain.arraycall import ArrayCall
-from emseat_sym.toolchain.build import BuiltFunction, build_function, load_external
-from emseat_sym.toolchain.cache import CACHE_ENV_VAR, default_cache_dir
-from emseat_sym.toolchain.compiler import (DEFAULT_CFLAGS, LINK_LIBS, CompilerIdentity,
-                                           CompilerWarning, compile_shared, compiler_identity,
-                                           find_compiler)
-from emseat_sym.toolchain.generate import CODEGEN_OPTIONS, GeneratedSource, generate_c
-from emseat_sym.toolchain.versions import TOOLS, tool_versions
+from __future__ import annotations
 
-__all__ = [
-    "CODEGEN_OPTIONS",
-    "DEFAULT_CFLAGS",
-    "LINK_LIBS",
-    "CACHE_ENV_VAR",
-    "TOOLS",
-    "CompilerWarning",
-    "CompilerIdentity",
-    "GeneratedSource",
-    "BuiltFunction",
-    "ArrayCall",
-    "default_cache_dir",
-    "find_compiler",
-    "compiler_identity",
-    "tool_versions",
-    "generate_c",
-    "compile_shared",
-    "load_external",
-    "build_function",
-]
+import importlib
+
+_EXPORTS = {
+    "CODEGEN_OPTIONS": "generate",
+    "GeneratedSource": "generate",
+    "generate_c": "generate",
+    "DEFAULT_CFLAGS": "compiler",
+    "LINK_LIBS": "compiler",
+    "CompilerWarning": "compiler",
+    "CompilerIdentity": "compiler",
+    "find_compiler": "compiler",
+    "compiler_identity": "compiler",
+    "compile_shared": "compiler",
+    "CACHE_ENV_VAR": "cache",
+    "default_cache_dir": "cache",
+    "TOOLS": "versions",
+    "tool_versions": "versions",
+    "BuiltFunction": "build",
+    "build_function": "build",
+    "build_functions": "build",
+    "load_external": "build",
+    "usable_cores": "build",
+    "ArrayCall": "arraycall",
+}
+
+__all__ = list(_EXPORTS)
+
+
+def __getattr__(name: str):
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted({*globals(), *_EXPORTS})

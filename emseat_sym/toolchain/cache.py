@@ -20,12 +20,15 @@ import os
 import shutil
 import tempfile
 from pathlib import Path
-
-import casadi
+from typing import TYPE_CHECKING
 
 from emseat_sym.cache import CACHE_ENV_VAR, default_cache_dir
 from emseat_sym.errors import CodegenError
-from emseat_sym.toolchain.generate import GeneratedSource, generate_c
+
+if TYPE_CHECKING:  # CasADi is loaded by whoever generates C, not by the compiler's path
+    import casadi
+
+    from emseat_sym.toolchain.generate import GeneratedSource
 
 __all__ = ["CACHE_ENV_VAR", "NAME_HASH_CHARS", "REPO_ROOT", "default_cache_dir",
            "prepare_cache_dir", "stage_source"]
@@ -82,6 +85,7 @@ def stage_source(function: casadi.Function, cache: Path) -> GeneratedSource:
     GeneratedSource
         Under ``{cache}/src/{hash of the C bytes}/``.
     """
+    from emseat_sym.toolchain.generate import GeneratedSource, generate_c
     from emseat_sym.toolchain.objects import scratch_dir
     name = function.name()
     try:

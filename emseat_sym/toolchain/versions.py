@@ -1,8 +1,11 @@
 """The versions of the tools behind a result, collected in one place.
 
-The benchmark's machine record, the study's results and the manifest of the generated
-code all name the Python packages and the C compiler they were made with; they ask
-:func:`tool_versions` for them, and each package and compiler is asked once per process.
+The benchmark's machine record, the study's results, the manifest of the generated code
+and the key of the cached derivation all name the Python packages and the C compiler
+they were made with; they ask :func:`tool_versions` for them, and each package and
+compiler is asked once per process. A package's version is read from its installed
+metadata, so asking costs no import of the package (a cached ``emseat derive`` loads
+neither SymPy nor python-control).
 
 Examples
 --------
@@ -16,11 +19,11 @@ Examples
 from __future__ import annotations
 
 import importlib
+import importlib.metadata
 from collections.abc import Sequence
 from functools import lru_cache
 
 from emseat_sym.errors import ParameterError
-from emseat_sym.toolchain.compiler import compiler_identity
 
 __all__ = ["TOOLS", "package_version", "tool_versions"]
 
@@ -30,7 +33,10 @@ TOOLS: tuple[str, ...] = ("sympy", "casadi", "control", "numpy", "scipy")
 
 @lru_cache(maxsize=None)
 def package_version(name: str) -> str:
-    """``name.__version__`` of one of :data:`TOOLS` (imported on first use).
+    """The installed version of one of :data:`TOOLS`.
+
+    Read from the distribution's metadata (no import); a package without metadata (run
+    from a source tree) is imported and its ``__version__`` read.
 
     Raises
     ------
@@ -39,7 +45,10 @@ def package_version(name: str) -> str:
     """
     if name not in TOOLS:
         raise ParameterError(f"tool {name!r} is not allowed; choose from {', '.join(TOOLS)}")
-    return str(importlib.import_module(name).__version__)
+    try:
+        return importlib.metadata.version(name)
+    except importlib.metadata.PackageNotFoundError:
+        return str(importlib.import_module(name).__version__)
 
 
 def tool_versions(names: Sequence[str] = TOOLS, *, compiler: bool = True) -> dict:
@@ -60,6 +69,7 @@ def tool_versions(names: Sequence[str] = TOOLS, *, compiler: bool = True) -> dic
     """
     out = {name: package_version(name) for name in names}
     if compiler:
+        from emseat_sym.toolchain.compiler import compiler_identity
         ident = compiler_identity()
         out["compiler"] = " ".join(ident.command) if ident else None
         out["compiler_version"] = ident.version if ident else None
