@@ -6,6 +6,12 @@ code never reads a stale entry. Each file starts with the SHA-256 of its payload
 truncated or corrupt entry is detected, removed and rebuilt. A cache folder that cannot
 be written is used as it is (reads still work, writes are skipped).
 
+SymPy expressions are written so that loading rebuilds each sum, product, power,
+relation, ``Min``/``Max``, ``Piecewise`` and function application from its stored
+arguments without evaluating it again (they were stored in their evaluated form):
+SymPy's own pickles re-run the simplifications of every constructor, which made
+loading the derivation cost more than a second.
+
 Examples
 --------
 >>> import tempfile
@@ -22,9 +28,11 @@ True
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import os
 import pickle
+import sys
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -105,7 +113,9 @@ class ContentCache:
 
     def store(self, key: str, value: Any) -> bool:
         """Write the entry atomically; False (and nothing written) if the folder is read-only."""
-        payload = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+        buffer = io.BytesIO()
+        _Pickler(buffer, protocol=pickle.HIGHEST_PROTOCOL).dump(value)
+        payload = buffer.getvalue()
         blob = self._MAGIC + hashlib.sha256(payload).hexdigest().encode() + b"\n" + payload
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
@@ -120,3 +130,35 @@ class ContentCache:
             path.unlink()
         except OSError:
             pass
+
+
+@lru_cache(maxsize=1)
+def _sympy_kinds() -> tuple:
+    """The SymPy classes stored by their arguments, and the applied undefined functions
+    (classes made at run time, left to SymPy's own pickling)."""
+    import sympy as sp
+    from sympy.core.function import AppliedUndef
+    from sympy.core.relational import Relational
+    from sympy.functions.elementary.miscellaneous import MinMaxBase
+    return (sp.Add, sp.Mul, sp.Pow, MinMaxBase, Relational, sp.Function), AppliedUndef
+
+
+class _Pickler(pickle.Pickler):
+    """A pickler that stores evaluated SymPy expressions by class and arguments."""
+
+    def reducer_override(self, obj):
+        if "sympy" not in sys.modules:
+            return NotImplemented
+        stored, undefined = _sympy_kinds()
+        if isinstance(obj, stored) and not isinstance(obj, undefined) and obj.args:
+            return _rebuild_unevaluated, (type(obj), obj.args)
+        return NotImplemented
+
+
+def _rebuild_unevaluated(cls, args):
+    """``cls(*args, evaluate=False)``: the stored, already evaluated form as it was.
+
+    (The keyword rather than SymPy's global ``evaluate(False)``: switching that clears
+    SymPy's caches, and the keyword is part of the constructors' cache keys.)
+    """
+    return cls(*args, evaluate=False)
