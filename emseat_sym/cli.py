@@ -100,17 +100,9 @@ def _warn(args, text: str) -> None:
 
 
 def _cmd_derive(args) -> int:
-    from emseat_sym.derivation import derivation_dict, derivation_text, derive
-    from emseat_sym.study.coil_study import paper_verdict
-    params = _params(args)
-    d = derive(params)
-    verdict = paper_verdict(params, derivation=d)
-    if args.json:
-        print(json.dumps({**derivation_dict(d), "actuator": verdict}, indent=2))
-    else:
-        print(derivation_text(d))
-        flag = "FEASIBLE" if verdict["feasible"] else "NOT FEASIBLE"
-        print(f"\nActuator: {flag} -- {verdict['verdict']}")
+    # Rendered once per content key: a repeat prints the stored bytes without SymPy.
+    from emseat_sym.derive_output import derive_output
+    print(derive_output(_params(args), as_json=args.json))
     return 0
 
 
