@@ -222,15 +222,17 @@ class ClosedLoop:
     controller: casadi.Function
     step: casadi.Function
 
-    def run(self, n_steps: int) -> casadi.Function:
+    def run(self, n_steps: int, base: int = MAPACCUM_BASE) -> casadi.Function:
         """The whole run: ``(x0, W[2×N], p, pc) -> (X_next[7×N], Y[10×N])``.
 
         ``p`` and ``pc`` are mapped inputs (12×N); a 12-vector is repeated over the
         columns, by CasADi in a call with DMs or by :class:`~emseat_sym.toolchain.codegen.ArrayCall`.
-        The loop is unrolled in blocks of :data:`MAPACCUM_BASE` steps.
+        The loop is unrolled in blocks of ``base`` steps (default :data:`MAPACCUM_BASE`);
+        every base computes the same numbers, a smaller one gives smaller C that compiles
+        faster and runs a little slower.
         """
         return self.step.mapaccum(f"{self.name}_run", int(n_steps), [0], [0],
-                                  {"base": MAPACCUM_BASE})
+                                  {"base": int(base)})
 
 
 def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:

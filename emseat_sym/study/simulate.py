@@ -40,9 +40,10 @@ from emseat_sym.progress import say
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.results import study_results, study_traces
 from emseat_sym.study.road import RoadProfile, road_from_params
-from emseat_sym.toolchain.codegen import ArrayCall, build_function
+from emseat_sym.toolchain.codegen import ArrayCall, build_functions
 
 __all__ = [
+    "SIMULATOR_BASE",
     "disturbance_signal",
     "RunResult",
     "Simulator",
@@ -267,10 +268,26 @@ def _columns(a: np.ndarray, start: int, size: int, chunk: int, n: int) -> np.nda
     return out
 
 
+SIMULATOR_BASE = 10
+"""Largest unrolled loop of the simulator's compiled runs (CasADi's ``mapaccum`` base).
+
+A study runs each compiled law a few times, so its C is cut for compile time: with base
+10 (CasADi's default) a 30 s run is about 31 kB of C that compiles in about a third of
+the CPU time of base 200's 160 kB (:data:`~emseat_sym.backends.closed_loop.MAPACCUM_BASE`,
+the bench's choice for the fastest single run) and runs about a fifth slower; the
+numbers are the same to the last bit. Callers that run one law thousands of times can
+ask for base 200.
+"""
+
+
 def build_simulator(params: Params | None = None, derivation: Derivation | None = None,
                     engine: str = "c", runs=None, cache_dir=None,
-                    chunk_steps: int | None = None) -> Simulator:
+                    chunk_steps: int | None = None, base: int = SIMULATOR_BASE) -> Simulator:
     """Generate, compile and load the whole-run function of each controller.
+
+    The controllers' C sources are compiled side by side, one compiler per usable core
+    (:func:`~emseat_sym.toolchain.build.build_functions`), while the next closed loop is
+    built.
 
     Parameters
     ----------
@@ -288,6 +305,8 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
     chunk_steps : int, optional
         Steps per compiled call (default :data:`~emseat_sym.limits.CHUNK_STEPS`); runs
         longer than that are simulated in chunks (:attr:`Simulator.chunk_steps`).
+    base : int
+        Largest unrolled loop of the compiled run (default :data:`SIMULATOR_BASE`).
 
     Raises
     ------
@@ -306,17 +325,23 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
     if chunk < 1:
         raise ParameterError(f"chunk_steps = {chunk_steps!r} is out of range; allowed 1, 2, ...")
     chunk = min(chunk, params.n_steps)
+    if isinstance(base, bool) or not isinstance(base, int) or base < 1:
+        raise ParameterError(f"base = {base!r} is out of range; allowed 1, 2, ...")
     d = derive(params) if derivation is None else derivation
+
+    def loops():  # one at a time: the next is built while the previous ones compile
+        for name in names:
+            yield closed_loop(d.laws[name], params.sim.dt).run(chunk, base)
+
     fns, builds = {}, {}
-    for name in names:
-        fn = closed_loop(d.laws[name], params.sim.dt).run(chunk)
-        if engine == "c":
-            built = build_function(fn, cache_dir=cache_dir)
+    if engine == "c":
+        for name, built in zip(names, build_functions(loops(), cache_dir=cache_dir)):
             # NumPy buffers straight into the function: no DM conversion of 30 000 columns.
             fns[name] = built.array_call()
             builds[name] = {"engine": built.engine, "source_sha256": built.source_sha256,
                             "so_path": None if built.so_path is None else str(built.so_path)}
-        else:
+    else:
+        for name, fn in zip(names, loops()):
             fns[name] = ArrayCall(fn)
             builds[name] = {"engine": "casadi_vm", "source_sha256": None, "so_path": None}
     engines = {b["engine"] for b in builds.values()}

@@ -19,22 +19,27 @@ Examples
 from __future__ import annotations
 
 import os
+import threading
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
 import casadi
 
-from emseat_sym.errors import CodegenError
+from emseat_sym.errors import CodegenError, ParameterError
 from emseat_sym.toolchain.arraycall import ArrayCall
 from emseat_sym.toolchain.cache import prepare_cache_dir, stage_source
 from emseat_sym.toolchain.compiler import (DEFAULT_CFLAGS, CompilerWarning, compile_shared,
-                                           find_compiler)
+                                           compiler_identity, find_compiler)
+from emseat_sym.toolchain.generate import GeneratedSource
 from emseat_sym.toolchain.objects import warn_once
+from emseat_sym.toolchain.subproc import stop_tools
 
-__all__ = ["Engine", "BuiltFunction", "load_external", "build_function"]
+__all__ = ["Engine", "BuiltFunction", "load_external", "build_function", "build_functions",
+           "usable_cores"]
 
 Engine = Literal["c", "casadi_vm"]
 
@@ -154,17 +159,111 @@ def build_function(
     CompilerWarning
         Once per process, when no compiler is found and the VM is used instead.
     """
-    if not isinstance(function, casadi.Function):
-        raise CodegenError(f"expected casadi.Function, got {type(function).__name__}")
+    _check_function(function)
     cache = prepare_cache_dir(cache_dir)
     source = stage_source(function, cache)
     compiler = find_compiler()
     if compiler is None:
         _warn_fallback_once()
         return BuiltFunction(function, "casadi_vm", None, source.sha256)
-    options = dict(flags=DEFAULT_CFLAGS if flags is None else tuple(flags), cache_dir=cache,
-                   compiler=compiler)
-    so_path = compile_shared(source.c_path, **options)
+    options = _options(flags, cache, compiler)
+    return _load(function, source, compile_shared(source.c_path, **options), options)
+
+
+def usable_cores() -> int:
+    """Cores this process may run on (its CPU affinity; every core where that is unknown)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def build_functions(
+    functions: Iterable[casadi.Function],
+    *,
+    cache_dir: str | os.PathLike | None = None,
+    flags: Sequence[str] | None = None,
+    workers: int | None = None,
+) -> list[BuiltFunction]:
+    """:func:`build_function` for several functions, compiled side by side.
+
+    The C of each function is generated here, in order, and its compile handed to a pool
+    of at most ``workers`` threads, each waiting on one compiler process; ``functions``
+    may be a generator, so that building the next function overlaps the compiles of the
+    ones before it. The objects are those :func:`build_function` would build one after
+    another (the same sources, flags and cache names; each moved into place atomically,
+    each compile under its own time limit), loaded in the order given.
+
+    Parameters
+    ----------
+    functions : iterable of casadi.Function
+    cache_dir, flags
+        As for :func:`build_function`.
+    workers : int, optional
+        Compiles at once (>= 1); default :func:`usable_cores`.
+
+    Returns
+    -------
+    list of BuiltFunction
+        One per function, in order.
+
+    Raises
+    ------
+    CompileError, CodegenError
+        As :func:`build_function`; the first failure in the given order is raised once
+        every compile has stopped. On any exception (an interrupt too) the compiles
+        still running are killed and those not started are dropped.
+    """
+    if workers is None:
+        workers = usable_cores()
+    elif isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ParameterError(f"workers = {workers!r} is out of range; allowed 1, 2, ...")
+    cache = prepare_cache_dir(cache_dir)
+    compiler = find_compiler()
+    if compiler is None:
+        built = []
+        for function in functions:
+            _check_function(function)
+            built.append(BuiltFunction(function, "casadi_vm", None,
+                                       stage_source(function, cache).sha256))
+        if built:
+            _warn_fallback_once()
+        return built
+    compiler_identity(compiler)  # asked once, here, rather than by the first workers at once
+    options = _options(flags, cache, compiler)
+    threads: set[int] = set()
+    pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="emseat-cc",
+                              initializer=lambda: threads.add(threading.get_ident()))
+    staged: list[tuple[casadi.Function, GeneratedSource, Future]] = []
+    try:
+        for function in functions:
+            _check_function(function)
+            source = stage_source(function, cache)
+            staged.append((function, source,
+                           pool.submit(compile_shared, source.c_path, **options)))
+        return [_load(function, source, future.result(), options)
+                for function, source, future in staged]
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        stop_tools(threads)
+        raise
+    finally:
+        pool.shutdown(wait=True)
+
+
+def _check_function(function) -> None:
+    if not isinstance(function, casadi.Function):
+        raise CodegenError(f"expected casadi.Function, got {type(function).__name__}")
+
+
+def _options(flags, cache: Path, compiler: list[str]) -> dict:
+    return dict(flags=DEFAULT_CFLAGS if flags is None else tuple(flags), cache_dir=cache,
+                compiler=compiler)
+
+
+def _load(function: casadi.Function, source: GeneratedSource, so_path: Path,
+          options: dict) -> BuiltFunction:
+    """Load the compiled ``function``; an object that does not load is rebuilt once."""
     try:
         loaded = load_external(function.name(), so_path)
     except CodegenError as exc:

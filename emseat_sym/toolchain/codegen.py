@@ -8,7 +8,8 @@ and out without ``DM``).
 """
 
 from emseat_sym.toolchain.arraycall import ArrayCall
-from emseat_sym.toolchain.build import BuiltFunction, build_function, load_external
+from emseat_sym.toolchain.build import (BuiltFunction, build_function, build_functions,
+                                        load_external, usable_cores)
 from emseat_sym.toolchain.cache import CACHE_ENV_VAR, default_cache_dir
 from emseat_sym.toolchain.compiler import (DEFAULT_CFLAGS, LINK_LIBS, CompilerWarning,
                                            compile_shared, find_compiler)
@@ -29,4 +30,6 @@ __all__ = [
     "compile_shared",
     "load_external",
     "build_function",
+    "build_functions",
+    "usable_cores",
 ]

@@ -7,6 +7,10 @@ other exception the whole group — a ``cc`` driver and the ``cc1``/``as``/``ld`
 started, or a wrapper script and its children — is killed and reaped before the
 exception travels on.
 
+Compiles that run side by side in threads (:func:`~emseat_sym.toolchain.build.build_functions`)
+are stopped together with :func:`stop_tools`: an interrupt reaches the main thread only,
+which then kills the groups of the tools its workers are running.
+
 The limits are :data:`DEFAULT_COMPILE_TIMEOUT` and :data:`DEFAULT_PROBE_TIMEOUT`; the
 environment variable :data:`TIMEOUT_ENV_VAR` sets the compile limit (and caps the probe's).
 
@@ -26,12 +30,13 @@ import math
 import os
 import signal
 import subprocess
-from collections.abc import Sequence
+import threading
+from collections.abc import Iterable, Sequence
 
 from emseat_sym.errors import CompileError, ParameterError
 
 __all__ = ["DEFAULT_COMPILE_TIMEOUT", "DEFAULT_PROBE_TIMEOUT", "TIMEOUT_ENV_VAR",
-           "compile_timeout", "probe_timeout", "run_tool"]
+           "compile_timeout", "probe_timeout", "run_tool", "stop_tools"]
 
 DEFAULT_COMPILE_TIMEOUT = 120.0
 """Seconds one compile may take (the closed-loop objects take a few seconds each)."""
@@ -70,6 +75,29 @@ def _kill_group(proc: subprocess.Popen) -> None:
     proc.wait()
 
 
+# The tool each thread is running now, by thread id (a thread runs one at a time).
+_RUNNING: dict[int, subprocess.Popen] = {}
+
+
+def stop_tools(thread_ids: Iterable[int]) -> int:
+    """Kill the process group of the tool each of ``thread_ids`` is running, if any.
+
+    The threads' own :func:`run_tool` calls then return (the tool died) and reap it.
+    Returns how many groups were signalled.
+    """
+    stopped = 0
+    for tid in thread_ids:
+        proc = _RUNNING.get(tid)
+        if proc is None or proc.returncode is not None:
+            continue
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+            stopped += 1
+        except (ProcessLookupError, PermissionError):
+            pass
+    return stopped
+
+
 def run_tool(argv: Sequence[str], timeout: float, what: str) -> subprocess.CompletedProcess:
     """Run ``argv`` (text output captured) and return it, whatever its exit status.
 
@@ -85,6 +113,8 @@ def run_tool(argv: Sequence[str], timeout: float, what: str) -> subprocess.Compl
                                 start_new_session=True)
     except OSError as exc:
         raise CompileError(f"cannot run {what}: {exc}") from exc
+    me = threading.get_ident()
+    _RUNNING[me] = proc
     try:
         stdout, stderr = proc.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -95,6 +125,7 @@ def run_tool(argv: Sequence[str], timeout: float, what: str) -> subprocess.Compl
         _kill_group(proc)
         raise
     finally:
+        _RUNNING.pop(me, None)
         for stream in (proc.stdout, proc.stderr):
             if stream is not None:
                 stream.close()
