@@ -68,3 +68,65 @@ def test_a_read_only_cache_is_used_as_it_is_even_as_root(tmp_path, monkeypatch):
     monkeypatch.setattr("emseat_sym.cache.atomic_write_bytes", refuse)
     assert c.load(key) == "kept"
     assert c.store(c.key("other"), 1) is False
+
+
+def test_sympy_entries_load_as_stored_without_evaluating_again(tmp_path, monkeypatch):
+    import sympy as sp
+    from sympy.functions.elementary.miscellaneous import MinMaxBase
+    x, y = sp.symbols("x y", real=True)
+    f = sp.Function("f")
+    exprs = [sp.Min(sp.Piecewise((x ** 2, x > 0), (0, True)), 3 * y + 1),
+             sp.Max(x, y, -1), sp.Eq(x, 2 * y), sp.sign(x - y) * sp.Abs(y) / (1 + x),
+             f(x) + sp.sqrt(x), sp.Matrix([[x, sp.Min(x, y)]]), sp.Integer(4), x]
+    c = ContentCache("sym", root=tmp_path)
+    key = c.key("exprs")
+    c.store(key, {"exprs": exprs})
+    # loading rebuilds the stored forms as they are: no constructor simplifies again
+    with monkeypatch.context() as patched:
+        patched.setattr(MinMaxBase, "_find_localzeros",
+                        classmethod(lambda *a, **k: pytest.fail("Min/Max evaluated again")))
+        loaded = c.load(key)["exprs"]
+    for a, b in zip(exprs, loaded):
+        assert type(a) is type(b) and a == b and sp.srepr(a) == sp.srepr(b)
+    assert loaded[0].subs({x: 2, y: 5}) == 4 and loaded[1].subs({x: -3, y: -2}) == -1
+
+
+def test_cached_derive_output_is_the_uncached_output(tmp_path):
+    """`emseat derive` from an empty cache and again: the same bytes; the repeat loads
+    neither SymPy, python-control, CasADi nor NumPy."""
+    import subprocess
+    import sys
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, EMSEAT_CACHE_DIR=str(tmp_path / "cache"), PYTHONPATH=str(root))
+    probe = ("import sys; from emseat_sym.cli import main; status = main(sys.argv[1:]); "
+             "print(sorted(m for m in ('sympy', 'control', 'casadi', 'numpy') "
+             "if m in sys.modules), file=sys.stderr); sys.exit(status)")
+
+    def run(*argv, cached=False):
+        cmd = ["-c", probe, *argv] if cached else ["-m", "emseat_sym.cli", *argv]
+        return subprocess.run([sys.executable, *cmd], env=env, capture_output=True,
+                              timeout=600, check=True)
+    fresh = run("derive")
+    again = run("derive", cached=True)
+    assert again.stdout == fresh.stdout and b"Actuator: " in fresh.stdout
+    assert again.stderr.decode().strip().splitlines()[-1] == "[]"
+    fresh_json = run("derive", "--json", cached=True)   # rendered with the text above
+    assert fresh_json.stderr.decode().strip().splitlines()[-1] == "[]"
+    import json
+    data = json.loads(fresh_json.stdout)
+    assert {"relative_degree", "designs", "actuator"} <= set(data)
+
+
+def test_derive_output_with_and_without_the_cache(tmp_path, monkeypatch):
+    from emseat_sym.derive_output import OUTPUT_KIND, derive_output
+    monkeypatch.setenv("EMSEAT_CACHE_DIR", str(tmp_path))
+    p = Params().with_overrides({"t_end": 2.0})
+    uncached = {j: derive_output(p, as_json=j, cache=False) for j in (False, True)}
+    assert not (tmp_path / OUTPUT_KIND).exists()
+    stored = derive_output(p)
+    assert len(list((tmp_path / OUTPUT_KIND).glob("*.pickle"))) == 1
+    assert stored == uncached[False] and derive_output(p, as_json=True) == uncached[True]
+    # every parameter is part of the key (the verdict simulates the whole seat)
+    derive_output(p.with_overrides({"seed": 7}))
+    assert len(list((tmp_path / OUTPUT_KIND).glob("*.pickle"))) == 2

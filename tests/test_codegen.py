@@ -7,6 +7,7 @@ import os
 import stat
 import subprocess
 import sys
+import time
 import warnings
 
 import casadi as ca
@@ -321,3 +322,91 @@ def test_tool_versions_name_packages_and_compiler(tmp_path, monkeypatch):
     assert versions["compiler_version"] == "fakecc 0.0"
     with pytest.raises(ParameterError, match="'matplotlib' is not allowed"):
         tool_versions(("matplotlib",))
+
+
+# ------------------------------------------------------------- compiles side by side
+def _steps():
+    """Three different functions (other step sizes give other C)."""
+    return [rk4_step(h, name=f"osc_{k}") for k, h in enumerate((1e-3, 2e-3, 5e-3))]
+
+
+@needs_cc
+def test_parallel_builds_give_the_serial_objects_and_results(tmp_path, cache, monkeypatch):
+    serial = [build_function(f) for f in _steps()]
+    objects = {b.so_path.name: b.so_path.read_bytes() for b in serial}
+    for b in serial:                                   # the same cache, emptied of objects
+        b.so_path.unlink()
+    parallel = build.build_functions(iter(_steps()), workers=3)  # a generator is fine
+    assert [b.so_path.name for b in parallel] == [b.so_path.name for b in serial]
+    assert [b.source_sha256 for b in parallel] == [b.source_sha256 for b in serial]
+    assert {b.so_path.name: b.so_path.read_bytes() for b in parallel} == objects
+    for s, p in zip(serial, parallel):
+        assert p.engine == "c" and p.function.name() == s.function.name()
+        np.testing.assert_array_equal(p([0.1, 0.2], 0.3).full(), s([0.1, 0.2], 0.3).full())
+    # built again: every object is a cache hit, no compiler runs
+    with monkeypatch.context() as patched:
+        patched.setattr(subprocess, "Popen", lambda *a, **k: pytest.fail(f"compiled: {a}"))
+        again = build.build_functions(_steps(), workers=2)
+    assert [b.so_path for b in again] == [b.so_path for b in parallel]
+    assert build.build_functions([], workers=2) == []
+
+
+def test_a_failing_parallel_compile_is_raised_and_leaves_nothing(tmp_path, cache, monkeypatch):
+    monkeypatch.setenv("CC", str(_fake_compiler(tmp_path)))
+    with pytest.raises(CompileError, match="this compiler always fails"):
+        build.build_functions(_steps(), workers=2)
+    assert not [p for p in cache.rglob("*") if p.name.endswith((".part", ".so"))
+                or p.name.startswith(".src-")]
+    with pytest.raises(ParameterError, match="workers = 0 is out of range"):
+        build.build_functions(_steps(), workers=0)
+
+
+def test_an_interrupt_stops_the_compiles_still_running(tmp_path, cache, monkeypatch):
+    """The main thread's exception kills the compilers its workers wait on."""
+    pids = tmp_path / "pids"
+    pids.mkdir()
+    script = tmp_path / "slowcc"
+    script.write_text("#!/bin/sh\n"
+                      'if [ "$1" = "--version" ]; then echo "slowcc 1"; exit 0; fi\n'
+                      f"sleep 1000 &\necho $! > {pids}/$$\nwait\n")
+    script.chmod(script.stat().st_mode | stat.S_IXUSR)
+    monkeypatch.setenv("CC", str(script))
+
+    def functions():
+        yield from _steps()[:2]
+        deadline = time.monotonic() + 60
+        while len(list(pids.iterdir())) < 2 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        raise KeyboardInterrupt  # as a Ctrl-C while the next function is built
+
+    t0 = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        build.build_functions(functions(), workers=2)
+    assert time.monotonic() - t0 < 60
+    sleepers = [int(p.read_text()) for p in pids.iterdir()]
+    assert len(sleepers) == 2
+    for pid in sleepers:
+        assert not os.path.exists(f"/proc/{pid}") or _zombie(pid), pid
+    assert not [p for p in cache.rglob("*") if p.name.endswith(".part")]
+
+
+def _zombie(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().split(")")[-1].split()[0] == "Z"
+    except FileNotFoundError:
+        return True
+
+
+def test_the_toolchain_package_loads_its_names_lazily():
+    code = ("import sys; import emseat_sym.toolchain as t; v = t.tool_versions(('sympy',), "
+            "compiler=False); print(sorted(m for m in ('casadi', 'numpy', 'sympy') "
+            "if m in sys.modules), v['sympy'] == __import__('sympy').__version__)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, check=True).stdout.split("\n")[0]
+    assert out == "[] True"
+    from emseat_sym import toolchain
+    assert toolchain.build_functions is build.build_functions
+    assert set(toolchain.__all__) <= set(dir(toolchain))
+    with pytest.raises(AttributeError):
+        toolchain.no_such_name
