@@ -305,13 +305,18 @@ def test_derive_section_ratio_and_cache_folders():
 
 
 def test_study_section_ratio_and_cache_folders():
-    run, seen = _fake_runner([12.0, 14.0, 3.0, 2.0, 2.5])
+    # cold, cold, then warm and warm without the figure cache alternating
+    run, seen = _fake_runner([12.0, 14.0, 3.0, 6.0, 2.0, 5.0, 2.5, 4.0])
     r = process_bench.study_section(cold=2, warm=3, runner=run)
     assert r["cold"]["median_s"] == 13.0 and r["warm"]["median_s"] == 2.5
+    assert r["warm_no_figure_cache"]["median_s"] == 5.0 and r["warm_no_figure_cache"]["n"] == 3
     assert r["speedup"] == pytest.approx(13.0 / 2.5, rel=1e-12)
+    assert r["figure_cache_speedup"] == pytest.approx(5.0 / 2.5, rel=1e-12)
     folders = [env[CACHE_ENV_VAR] for _, env in seen]
     assert folders[0] != folders[1] and set(folders[2:]) == {folders[1]}
     assert all("reproduce" in args and "--out" in args for args, _ in seen)
+    figure_cache = [env.get(process_bench.FIGURE_CACHE_ENV_VAR) for _, env in seen]
+    assert figure_cache == [None, None, None, "0", None, "0", None, "0"]
 
 
 def test_import_section_reads_the_childs_own_timing():
@@ -353,6 +358,47 @@ def test_goals_on_synthetic_numbers():
     assert g["import_s"]["cpu_value"] is None and g["import_s"]["met_cpu"] is None
 
 
+def test_goals_scaled_by_the_machine_speed():
+    from emseat_sym.bench.goals import GOAL_MACHINE_C_RUN_S, machine_speed
+    speed = machine_speed(2 * sum(GOAL_MACHINE_C_RUN_S) / 2, "probe")  # half as fast
+    assert speed["slowdown"] == pytest.approx(2.0, rel=1e-12) and speed["source"] == "probe"
+    r = _synthetic(4.0, 12.0, 1.2, 0.5, 2.0, 2000.0)
+    r["study"]["warm"]["cpu_median_s"] = 6.0
+    g = evaluate_goals({**r, "machine_speed": speed})
+    assert g["study_warm_s"]["scaled_value"] == pytest.approx(2.0)       # seconds / 2
+    assert g["study_warm_s"]["scaled_cpu_value"] == pytest.approx(3.0)
+    assert (g["study_warm_s"]["met"], g["study_warm_s"]["met_scaled"]) == (False, True)
+    assert g["study_warm_s"]["met_scaled_cpu"] is False
+    assert g["lanes_runs_per_s"]["scaled_value"] == pytest.approx(4000.0)  # rate x 2
+    assert (g["lanes_runs_per_s"]["met"], g["lanes_runs_per_s"]["met_scaled"]) == (False, True)
+    # a ratio of two numbers measured here is not scaled
+    assert g["lanes_over_threaded_map"]["scaled_value"] is None
+    assert g["lanes_over_threaded_map"]["met_scaled"] is None
+    # raw verdicts are those without a speed
+    plain = evaluate_goals(r)
+    assert {k: v["met"] for k, v in g.items()} == {k: v["met"] for k, v in plain.items()}
+    assert all(v["scaled_value"] is None for v in plain.values())
+    text = bench_text({"goals": g, "machine_speed": speed,
+                       "machine": {"cpu": "x", "cores": 2, "compiler_version": "cc"}})
+    assert "machine speed: the compiled 30 s run takes 5.10 ms here (a probe of it)" in text
+    assert "2.4-2.7 ms where the goals were written: x 2.00 slower" in text
+    assert "scaled 2.00 s: met" in text and "MISSED" in text
+
+
+def test_machine_speed_comes_from_the_engines_or_a_probe(monkeypatch):
+    calls = []
+    monkeypatch.setattr(bench, "probe_c_run", lambda: calls.append(1) or 5.1e-3)
+    engines = {"engines": {"c": {"median_s": 2.55e-3}}, "scenario": {"is_default": True}}
+    assert bench._machine_speed(engines, False)["source"] == "engines" and not calls
+    # nothing judged (a tiny scenario's lanes, engines only): no probe
+    tiny = {"engines": {"c": {"median_s": 1e-4}}, "scenario": {"is_default": False},
+            "lanes": {"default": {"over_threaded_map": 3.0, "runs_per_s": 1.0}}}
+    assert bench._machine_speed(tiny, False) is None and not calls
+    probed = bench._machine_speed({"derive": {"cached": {"median_s": 0.5}}}, False)
+    assert probed["source"] == "probe" and probed["slowdown"] == pytest.approx(2.0)
+    assert calls == [1]
+
+
 def test_sweep_goals_read_the_sweep_section():
     g = evaluate_goals({"sweep": {"local_efficiency": 0.9, "dask_vs_local": 0.5}})
     assert g["sweep_efficiency"]["met"] is True and g["sweep_dask_vs_local"]["met"] is False
@@ -379,13 +425,16 @@ def test_text_of_the_process_sections_and_goals():
     r = {"sections": ["import", "derive", "study"], "quick": False,
          "import": {**s, "median_s": 0.01, "process": s, "bare_interpreter": s},
          "derive": {"uncached": s, "cached": s, "speedup": 1.0},
-         "study": {"cold": s, "warm": s, "speedup": 1.0},
+         "study": {"cold": s, "warm": s, "warm_no_figure_cache": s, "speedup": 1.0,
+                   "figure_cache_speedup": 1.0},
          "machine": {"cpu": "x", "cores": 2, "loadavg_1_5_15min": [1.0, 1.0, 1.0],
                      "loadavg_after": [2.0, 1.0, 1.0], "compiler_version": "cc"},
          "run_time": {"wall_s": 10.0, "cpu_s": 1.0, "children_cpu_s": 8.0}}
     r["goals"] = evaluate_goals(r)
     text = bench_text(r)
-    for word in ("import emseat_sym", "emseat derive", "emseat reproduce", "MISSED", "met",
+    for word in ("import emseat_sym", "emseat derive, uncached", "emseat derive, cached",
+                 "emseat reproduce, cold", "emseat reproduce, warm, no figure cache",
+                 "without / with figure cache x 1.00", "MISSED", "met",
                  "not measured", "load 1 before the bench, 2 after", "8.0 s in its child"):
         assert word in text, word
 

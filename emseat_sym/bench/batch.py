@@ -16,7 +16,6 @@ True
 from __future__ import annotations
 
 import math
-import os
 import time
 from types import MappingProxyType
 
@@ -30,7 +29,7 @@ from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.progress import finite_or_none
 from emseat_sym.study.road import road_from_params
-from emseat_sym.toolchain.codegen import ArrayCall, build_function
+from emseat_sym.toolchain.codegen import ArrayCall, build_function, usable_cores
 
 __all__ = ["BATCH_OUTPUTS", "BATCH_RMS_SIGNALS", "BATCH_M_S_RANGE", "BATCH_CHUNK",
            "check_count", "thread_count", "summary_function", "run_batch"]
@@ -68,10 +67,7 @@ def check_count(name: str, value) -> int:
 
 def thread_count() -> int:
     """Cores this process may run on (the batch's thread count)."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except (AttributeError, OSError):  # not on Linux
-        return max(1, os.cpu_count() or 1)
+    return usable_cores()
 
 
 def _param(p, name: str):

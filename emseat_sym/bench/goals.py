@@ -5,6 +5,11 @@ user's selection. :data:`GOALS` are the response-time and throughput goals on th
 development machine; :func:`evaluate_goals` reads each one's value out of a bench result
 (a goal whose section did not run is reported as not measured, ``met`` None).
 
+Goals written on one machine are read on another through :func:`machine_speed`: the
+compiled 30 s run here against :data:`GOAL_MACHINE_C_RUN_S`, where the goals were
+written. Each time goal is also judged with its value divided by that slowdown (a rate
+multiplied by it), labelled *scaled*; the raw value stays the verdict.
+
 Examples
 --------
 >>> parse_sections("lanes, derive")
@@ -14,6 +19,12 @@ Examples
 >>> g = evaluate_goals({"derive": {"cached": {"median_s": 0.5}}})
 >>> g["derive_cached_s"]["met"], g["study_warm_s"]["met"]
 (True, None)
+>>> m = machine_speed(5.1e-3)
+>>> round(m["slowdown"], 3)
+2.0
+>>> g = evaluate_goals({"derive": {"cached": {"median_s": 1.2}}, "machine_speed": m})
+>>> g["derive_cached_s"]["met"], round(g["derive_cached_s"]["scaled_value"], 3), g["derive_cached_s"]["met_scaled"]
+(False, 0.6, True)
 """
 
 from __future__ import annotations
@@ -23,7 +34,8 @@ from typing import NamedTuple
 
 from emseat_sym.errors import ParameterError
 
-__all__ = ["SECTIONS", "DEFAULT_SECTIONS", "QUICK", "Goal", "GOALS", "parse_sections", "evaluate_goals"]
+__all__ = ["SECTIONS", "DEFAULT_SECTIONS", "QUICK", "Goal", "GOALS", "GOAL_MACHINE_C_RUN_S",
+           "SCALED_UNITS", "parse_sections", "machine_speed", "evaluate_goals"]
 
 SECTIONS = ("import", "derive", "study", "engines", "batch", "lanes", "sweep")
 """Sections of ``emseat bench``, in the order they run: the whole-process timings first
@@ -78,6 +90,30 @@ GOALS = {
 the default lane width against the threaded ``map`` batch on the same scenarios."""
 
 
+GOAL_MACHINE_C_RUN_S = (2.4e-3, 2.7e-3)
+"""The compiled 30 s run of the bench (engine ``c``, the default scenario) on the machine
+the goals were written on, s: the range seen there, whose middle is the yardstick."""
+
+SCALED_UNITS = ("s", "runs/s")
+"""Units of the goals that are scaled by the machine's slowdown (the others are ratios of
+two numbers measured on the same machine)."""
+
+
+def machine_speed(c_run_s: float, source: str = "engines") -> dict:
+    """How this machine compares with the goals' machine, from its compiled 30 s run.
+
+    Returns
+    -------
+    dict
+        ``{"c_run_s", "reference_s": [low, high], "slowdown", "source"}``; ``slowdown`` is
+        ``c_run_s`` over the middle of :data:`GOAL_MACHINE_C_RUN_S` (2: half as fast),
+        ``source`` says where ``c_run_s`` was measured (``engines`` or ``probe``).
+    """
+    low, high = GOAL_MACHINE_C_RUN_S
+    return {"c_run_s": float(c_run_s), "reference_s": [low, high],
+            "slowdown": float(c_run_s) / ((low + high) / 2), "source": source}
+
+
 def parse_sections(sections: str | Sequence[str] | None) -> tuple[str, ...]:
     """The selected sections in :data:`SECTIONS` order (:data:`DEFAULT_SECTIONS` for None).
 
@@ -111,22 +147,37 @@ def _lookup(result: dict, path: Sequence[str]):
 
 def evaluate_goals(result: dict) -> dict:
     """``{key: {"label", "target", "value", "unit", "at_most", "met", "cpu_value",
-    "met_cpu"}}`` for :data:`GOALS` (``cpu_value`` None where there is no CPU form).
+    "met_cpu", "scaled_value", "met_scaled", "scaled_cpu_value", "met_scaled_cpu"}}``
+    for :data:`GOALS` (``cpu_value`` None where there is no CPU form).
 
     ``met`` is None when the value is missing (its section did not run), and for the
     lane goals when the in-process scenario is not the default one
-    (``result["scenario"]["is_default"]`` false: the goals mean 30 s runs).
+    (``result["scenario"]["is_default"]`` false: the goals mean 30 s runs). The
+    ``scaled`` forms are the values as the goals' machine would see them, by
+    ``result["machine_speed"]["slowdown"]`` (:func:`machine_speed`); None without it or
+    for a goal in a unit not in :data:`SCALED_UNITS`. ``met`` is the verdict.
     """
     out = {}
     default_scenario = _lookup(result, ("scenario", "is_default")) is not False
+    slowdown = _lookup(result, ("machine_speed", "slowdown"))
     for key, g in GOALS.items():
         value = _lookup(result, g.path)
         cpu = _lookup(result, g.cpu_path) if g.cpu_path else None
         judged = default_scenario or g.path[0] != "lanes"
+        scaled, scaled_cpu = _scaled(g, value, slowdown), _scaled(g, cpu, slowdown)
         out[key] = {"label": g.label, "target": g.target, "value": value, "unit": g.unit,
                     "at_most": g.at_most, "met": _met(g, value) if judged else None,
-                    "cpu_value": cpu, "met_cpu": _met(g, cpu) if judged else None}
+                    "cpu_value": cpu, "met_cpu": _met(g, cpu) if judged else None,
+                    "scaled_value": scaled, "met_scaled": _met(g, scaled) if judged else None,
+                    "scaled_cpu_value": scaled_cpu,
+                    "met_scaled_cpu": _met(g, scaled_cpu) if judged else None}
     return out
+
+
+def _scaled(g: Goal, value, slowdown):
+    if value is None or not slowdown or g.unit not in SCALED_UNITS:
+        return None
+    return value / slowdown if g.unit == "s" else value * slowdown
 
 
 def _met(g: Goal, value) -> bool | None:

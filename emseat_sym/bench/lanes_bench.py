@@ -40,6 +40,7 @@ from emseat_sym.backends.closed_loop import (PARAM_NAMES, ClosedLoop, initial_st
                                              param_vector)
 from emseat_sym.backends.lanes import DEFAULT_WIDTH, LaneEngine
 from emseat_sym.params import Params
+from emseat_sym.toolchain.build import usable_cores
 
 __all__ = ["LATENCY_CYCLES", "step_operations", "latency_floor", "scenarios",
            "time_single", "time_threaded_map", "time_lanes", "lanes_bench",
@@ -228,10 +229,7 @@ def _evaluate_only(eng: LaneEngine, runs: int) -> None:
 
 
 def _threads() -> int:
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except (AttributeError, OSError):
-        return max(1, os.cpu_count() or 1)
+    return usable_cores()
 
 
 def lanes_bench(params: Params | None = None, widths: Sequence[int] = (1, 2, 4, 8),

@@ -9,7 +9,9 @@ neither used nor touched:
   folder the last uncached run filled.
 - *study*: a cold ``emseat reproduce`` starts from an empty cache folder (no derivation,
   no compiled loop), warm runs reuse the folder a cold run filled; each writes into a
-  temporary ``--out``.
+  temporary ``--out``. A third row repeats the warm runs with the figure cache switched
+  off (``EMSEAT_FIGURE_CACHE=0``), alternating with them, so that what the figure cache
+  saves is read off side by side.
 - *import*: ``import emseat_sym`` timed with ``perf_counter`` inside the child, next to
   the wall time of the whole child and of a bare interpreter.
 
@@ -44,8 +46,11 @@ import numpy as np
 from emseat_sym.cache import CACHE_ENV_VAR
 from emseat_sym.errors import EmseatError
 
-__all__ = ["time_command", "ratio", "summarise", "derive_section", "study_section",
-           "import_section"]
+__all__ = ["FIGURE_CACHE_ENV_VAR", "time_command", "ratio", "summarise", "derive_section",
+           "study_section", "import_section"]
+
+FIGURE_CACHE_ENV_VAR = "EMSEAT_FIGURE_CACHE"
+"""Environment variable that switches the figure cache off when ``0``."""
 
 _ROOT = Path(__file__).resolve().parents[2]  # the folder holding the emseat_sym package
 _CLI = ["-m", "emseat_sym.cli"]
@@ -138,16 +143,18 @@ def derive_section(repeat: int = 3, runner=time_command) -> dict:
 
 
 def study_section(cold: int = 2, warm: int = 3, runner=time_command) -> dict:
-    """``emseat reproduce --quiet`` cold (empty cache folder) and warm, into a temporary ``--out``.
+    """``emseat reproduce --quiet`` cold (empty cache folder) and warm, into a temporary
+    ``--out``; warm again with the figure cache off, each such run right after a warm one.
 
     Returns
     -------
     dict
-        ``{"command", "cold": summary, "warm": summary, "speedup", "loadavg"}`` with
-        ``speedup`` = cold median / warm median.
+        ``{"command", "cold", "warm", "warm_no_figure_cache": summary, "speedup",
+        "figure_cache_speedup", "loadavg"}`` with ``speedup`` = cold median / warm
+        median and ``figure_cache_speedup`` = warm without / warm with the figure cache.
     """
     load = _load()
-    cold_runs, warm_runs = [], []
+    cold_runs, warm_runs, plain_runs = [], [], []
     with tempfile.TemporaryDirectory(prefix="emseat-bench-") as tmp:
         for k in range(cold):
             cache, out = Path(tmp, f"cache{k}"), Path(tmp, f"out{k}")
@@ -155,12 +162,16 @@ def study_section(cold: int = 2, warm: int = 3, runner=time_command) -> dict:
                                     {CACHE_ENV_VAR: str(cache)}))
             if k + 1 < cold:  # keep the last filled folder for the warm runs only
                 shutil.rmtree(out, ignore_errors=True)
+        args = [*_CLI, "reproduce", "--quiet", "--out", str(out)]
         for _ in range(warm):
-            warm_runs.append(runner([*_CLI, "reproduce", "--quiet", "--out", str(out)],
-                                    {CACHE_ENV_VAR: str(cache)}))
-    c, w = summarise(cold_runs), summarise(warm_runs)
+            warm_runs.append(runner(args, {CACHE_ENV_VAR: str(cache)}))
+            plain_runs.append(runner(args, {CACHE_ENV_VAR: str(cache),
+                                            FIGURE_CACHE_ENV_VAR: "0"}))
+    c, w, p = summarise(cold_runs), summarise(warm_runs), summarise(plain_runs)
     return {"command": "emseat reproduce --quiet --out TMP", "cold": c, "warm": w,
-            "speedup": ratio(c["median_s"], w["median_s"]), "loadavg": [load, _load()]}
+            "warm_no_figure_cache": p, "speedup": ratio(c["median_s"], w["median_s"]),
+            "figure_cache_speedup": ratio(p["median_s"], w["median_s"]),
+            "loadavg": [load, _load()]}
 
 
 def import_section(repeat: int = 5, runner=time_command) -> dict:

@@ -16,7 +16,10 @@ batch and the lane engine side by side on the same scenarios. The whole-process
 sections (:mod:`emseat_sym.bench.process_bench`) time ``emseat derive`` cached and
 uncached, ``emseat reproduce`` warm and cold and ``import emseat_sym``. Each section
 can be selected (:data:`~emseat_sym.bench.goals.SECTIONS`); the result is judged
-against :data:`TARGETS` and :data:`~emseat_sym.bench.goals.GOALS`.
+against :data:`TARGETS` and :data:`~emseat_sym.bench.goals.GOALS`, and the goals are read
+on this machine through its speed (:func:`~emseat_sym.bench.goals.machine_speed`): the
+``c`` engine's time on the default scenario, or where that did not run a short probe of
+the same run (:func:`probe_c_run`).
 
 A full default bench takes about two minutes on the 2-core development machine, most
 of it in the cold and warm studies and the three Python engines (``scipy_rk45`` alone
@@ -37,7 +40,7 @@ from emseat_sym.backends.closed_loop import closed_loop, initial_state, param_ve
 from emseat_sym.bench.batch import BATCH_CHUNK, check_count, run_batch, thread_count
 from emseat_sym.bench.coil_bench import coil_bench
 from emseat_sym.bench.engines import ENGINES, REFERENCE_ENGINE, Scenario, parse_engines
-from emseat_sym.bench.goals import QUICK, evaluate_goals, parse_sections
+from emseat_sym.bench.goals import QUICK, evaluate_goals, machine_speed, parse_sections
 from emseat_sym.bench.machine import machine_info
 from emseat_sym.bench.sections import lanes_section, process_sections
 from emseat_sym.bench.text import bench_text  # noqa: F401  (the CLI imports it from here)
@@ -50,7 +53,11 @@ from emseat_sym.runs import BENCH_RUN
 from emseat_sym.study.road import road_from_params
 from emseat_sym.toolchain.codegen import build_function
 
-__all__ = ["AGREEMENT_TOL", "TARGETS", "run_bench", "bench_text"]
+__all__ = ["AGREEMENT_TOL", "TARGETS", "PROBE_REPEAT", "run_bench", "bench_scenario",
+           "probe_c_run", "bench_text"]
+
+PROBE_REPEAT = 7
+"""Timed calls of :func:`probe_c_run` (the median is used)."""
 
 AGREEMENT_TOL = 1e-9
 """Largest seat-acceleration deviation from ``c`` (m/s²) a fixed-step engine may show."""
@@ -176,23 +183,10 @@ def run_bench(params: Params | None = None, repeat: int | None = 5, batch: int |
         say(progress, f"  sweep of {n_sweep} runs, local and on 2 Dask workers ...")
         out["sweep"] = sweep_benchmark(n_sweep, progress=progress)
     if not {"engines", "batch", "lanes"} & set(chosen):
-        return _finish(out, machine, clock)
+        return _finish(out, machine, clock, progress)
 
     say(progress, f"deriving the {BENCH_RUN} law and compiling its closed loop ...")
-    law = derive(params).laws[BENCH_RUN]
-    cl = closed_loop(law, params.sim.dt)
-    run_fn = cl.run(n)
-    built = build_function(run_fn)
-    if built.engine != "c":
-        raise CodegenError("emseat bench compares against compiled C, but no C compiler "
-                           "was found (set $CC or install cc)")
-    road = road_from_params(params)
-    p = param_vector(params)
-    scenario = Scenario(
-        law=law, cl=cl, run_fn=run_fn, built=built, x0=initial_state(),
-        # Column-major, as CasADi stores it: handing W to the compiled run is then one
-        # contiguous copy instead of a transposing one.
-        W=np.asfortranarray(np.vstack([road.zr, np.zeros(n)])), p=p, pc=p.copy())
+    scenario = bench_scenario(params)
 
     results: dict[str, dict] = {}
     reference = None
@@ -219,9 +213,9 @@ def run_bench(params: Params | None = None, repeat: int | None = 5, batch: int |
     batch_result = None
     if "batch" in chosen:
         say(progress, f"  batch           {batch} runs on {thread_count()} threads ...")
-        batch_result = run_batch(params, cl, built.array_call(), batch)
+        batch_result = run_batch(params, scenario.cl, scenario.built.array_call(), batch)
     if "lanes" in chosen:
-        out["lanes"] = lanes_section(params, cl, quick, repeat, progress)
+        out["lanes"] = lanes_section(params, scenario.cl, quick, repeat, progress)
     out.update({
         "scenario": {
             "controller": BENCH_RUN,
@@ -243,8 +237,53 @@ def run_bench(params: Params | None = None, repeat: int | None = 5, batch: int |
         out["coil"] = coil_bench(params, scenario, repeat)
     if batch_result is not None:
         out["batch"] = batch_result
-    return _finish(out, machine, clock)
+    return _finish(out, machine, clock, progress)
 
+
+
+def bench_scenario(params: Params) -> Scenario:
+    """The bench's scenario for ``params``: the bench run's law, its compiled whole run and
+    the road, undisturbed.
+
+    Raises
+    ------
+    CodegenError
+        If no C compiler is available.
+    """
+    law = derive(params).laws[BENCH_RUN]
+    cl = closed_loop(law, params.sim.dt)
+    run_fn = cl.run(params.n_steps)
+    built = build_function(run_fn)
+    if built.engine != "c":
+        raise CodegenError("emseat bench compares against compiled C, but no C compiler "
+                           "was found (set $CC or install cc)")
+    road = road_from_params(params)
+    p = param_vector(params)
+    return Scenario(
+        law=law, cl=cl, run_fn=run_fn, built=built, x0=initial_state(),
+        # Column-major, as CasADi stores it: handing W to the compiled run is then one
+        # contiguous copy instead of a transposing one.
+        W=np.asfortranarray(np.vstack([road.zr, np.zeros(params.n_steps)])), p=p,
+        pc=p.copy())
+
+
+def probe_c_run(repeat: int = PROBE_REPEAT) -> float:
+    """Median seconds of the ``c`` engine on the default scenario (one warm-up call first):
+    the machine's speed when the engines section did not run on it."""
+    times, _ = _time_engine(REFERENCE_ENGINE, bench_scenario(Params()), repeat)
+    return float(np.median(times))
+
+
+def _machine_speed(out: dict, progress: bool) -> dict | None:
+    """From the engines section if it ran the default scenario; else a probe, if any goal
+    is judged at all (the tiny scenarios of the tests judge none)."""
+    c = out.get("engines", {}).get(REFERENCE_ENGINE)
+    if c is not None and out.get("scenario", {}).get("is_default"):
+        return machine_speed(c["median_s"], "engines")
+    if all(g["met"] is None for g in evaluate_goals(out).values()):
+        return None
+    say(progress, "  machine speed: the compiled 30 s run ...")
+    return machine_speed(probe_c_run(), "probe")
 
 
 def _clock() -> tuple[float, float, float]:
@@ -252,7 +291,11 @@ def _clock() -> tuple[float, float, float]:
     return time.perf_counter(), time.process_time(), child.ru_utime + child.ru_stime
 
 
-def _finish(out: dict, machine: dict, clock: tuple[float, float, float]) -> dict:
+def _finish(out: dict, machine: dict, clock: tuple[float, float, float],
+            progress: bool = False) -> dict:
+    speed = _machine_speed(out, progress)
+    if speed is not None:
+        out["machine_speed"] = speed
     wall, cpu, child = (now - then for now, then in zip(_clock(), clock))
     machine["loadavg_after"] = machine_info()["loadavg_1_5_15min"]
     out["machine"] = machine
