@@ -388,10 +388,14 @@ def test_goals_scaled_by_the_machine_speed():
 def test_machine_speed_comes_from_the_engines_or_a_probe(monkeypatch):
     calls = []
     monkeypatch.setattr(bench, "probe_c_run", lambda: calls.append(1) or 5.1e-3)
-    engines = {"engines": {"c": {"median_s": 2.55e-3}}, "scenario": {"is_default": True}}
-    assert bench._machine_speed(engines, False)["source"] == "engines" and not calls
+    engines = {"engines": {"c": {"median_s": 3e-3, "min_s": 2.55e-3}},
+               "scenario": {"is_default": True}}
+    speed = bench._machine_speed(engines, False)
+    assert speed["source"] == "engines" and speed["slowdown"] == pytest.approx(1.0)
+    assert not calls
     # nothing judged (a tiny scenario's lanes, engines only): no probe
-    tiny = {"engines": {"c": {"median_s": 1e-4}}, "scenario": {"is_default": False},
+    tiny = {"engines": {"c": {"median_s": 1e-4, "min_s": 1e-4}},
+            "scenario": {"is_default": False},
             "lanes": {"default": {"over_threaded_map": 3.0, "runs_per_s": 1.0}}}
     assert bench._machine_speed(tiny, False) is None and not calls
     probed = bench._machine_speed({"derive": {"cached": {"median_s": 0.5}}}, False)

@@ -100,7 +100,8 @@ two numbers measured on the same machine)."""
 
 
 def machine_speed(c_run_s: float, source: str = "engines") -> dict:
-    """How this machine compares with the goals' machine, from its compiled 30 s run.
+    """How this machine compares with the goals' machine, from its compiled 30 s run
+    (the fastest of the bench's repeated calls).
 
     Returns
     -------

@@ -268,18 +268,19 @@ def bench_scenario(params: Params) -> Scenario:
 
 
 def probe_c_run(repeat: int = PROBE_REPEAT) -> float:
-    """Median seconds of the ``c`` engine on the default scenario (one warm-up call first):
-    the machine's speed when the engines section did not run on it."""
+    """Seconds of the fastest of ``repeat`` calls of the ``c`` engine on the default
+    scenario: the machine's speed when the engines section did not run on it."""
     times, _ = _time_engine(REFERENCE_ENGINE, bench_scenario(Params()), repeat)
-    return float(np.median(times))
+    return float(np.min(times))
 
 
 def _machine_speed(out: dict, progress: bool) -> dict | None:
     """From the engines section if it ran the default scenario; else a probe, if any goal
-    is judged at all (the tiny scenarios of the tests judge none)."""
+    is judged at all (the tiny scenarios of the tests judge none). The fastest call is
+    used: it is the one least slowed by other work on the machine."""
     c = out.get("engines", {}).get(REFERENCE_ENGINE)
     if c is not None and out.get("scenario", {}).get("is_default"):
-        return machine_speed(c["median_s"], "engines")
+        return machine_speed(c["min_s"], "engines")
     if all(g["met"] is None for g in evaluate_goals(out).values()):
         return None
     say(progress, "  machine speed: the compiled 30 s run ...")
