@@ -36,7 +36,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from emseat_sym.backends.closed_loop import initial_state, output_row, param_vector
+from emseat_sym.backends.closed_loop import (MAPACCUM_BASE, initial_state, output_row,
+                                             param_vector)
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.evaluation.metrics import measure_run
 from emseat_sym.params import Params
@@ -112,7 +113,9 @@ def _simulator(design: Params, laws: tuple, engine: str):
     if sim is None:
         while len(_SIMULATORS) >= _SIMULATOR_LIMIT:
             _SIMULATORS.pop(next(iter(_SIMULATORS)))
-        sim = build_simulator(design, runs=laws, engine=engine)
+        # A sweep runs each law thousands of times: the fastest run, not the quickest
+        # compile (the study's choice), pays here.
+        sim = build_simulator(design, runs=laws, engine=engine, base=MAPACCUM_BASE)
         _SIMULATORS[key] = sim
     return sim
 
