@@ -107,3 +107,32 @@ def test_bode_figure(study):
     fig = bode_figure(curves, "acc_s/dz_r", estimates=est)
     assert len(fig.axes) == 2
     assert len(fig.axes[0].lines) == len(RUNS) + 1
+
+
+@pytest.mark.parametrize("dt", [None, 1e-3])
+def test_one_response_gives_what_python_control_evaluates(study, dt):
+    """All outputs from one solve per frequency equal python-control's evaluation."""
+    from emseat_sym.evaluation.frequency import road_response, transmissibilities
+    p, d, _ = study
+    f = np.logspace(-1, 2, 50)
+    for name in RUNS:
+        sys = linearized(p, d.laws[name], dt=dt)
+        x = 2j * np.pi * f if dt is None else np.exp(2j * np.pi * f * dt)
+        got = road_response(sys, f)
+        for out in ("z_s", "acc_s", "acc_c"):
+            ref = np.asarray(sys[sys.output_labels.index(out), 0](x)).reshape(f.shape)
+            np.testing.assert_allclose(got[out], ref, rtol=1e-9)
+        T = transmissibilities(sys, f)
+        np.testing.assert_allclose(T["acc_s/acc_c"], got["acc_s"] / got["acc_c"], rtol=0)
+        assert list(T) == list(TRANSMISSIBILITIES)
+
+
+def test_cached_linearization_equals_the_computed_one(study):
+    p, d, _ = study
+    for name in RUNS:
+        law = d.laws[name]
+        ref = linearized(p, law, dt=p.sim.dt)
+        for _ in range(2):                    # a miss that stores, then a hit
+            got = linearized(p, law, dt=p.sim.dt, cache=True)
+            for a, b in ((got.A, ref.A), (got.B, ref.B), (got.C, ref.C), (got.D, ref.D)):
+                np.testing.assert_array_equal(a, b)

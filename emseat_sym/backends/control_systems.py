@@ -263,6 +263,41 @@ def linear_part(expr):
         expr = new
 
 
+def _jacobian_at_rest(expr, wrt, values: dict, at0: dict) -> np.ndarray:
+    """∂expr/∂wrt at the equilibrium ``at0`` with the parameter ``values``, as floats."""
+    if wrt.shape[0] == 0:
+        return np.zeros((sp.Matrix(expr).shape[0], 0))
+    # one simultaneous replacement: every symbol becomes a number at once, so no
+    # condition of a Piecewise is ever evaluated with symbols left in it
+    M = sp.Matrix(expr).jacobian(wrt).xreplace({**values, **at0})
+    return np.array(M.evalf(17).tolist(), dtype=float)
+
+
+def _rest_point():
+    X6, U, _, _, (_, F) = _plant_symbolic()
+    return {q: sp.Integer(0) for q in list(X6) + [XI, U[2], U[3], F]}
+
+
+@lru_cache(maxsize=16)
+def _plant_jacobians(values: tuple) -> tuple:
+    """The plant's (A, B_F, B_w, C, D_F, D_w) at the equilibrium (see :func:`_linear_pieces`).
+
+    The same for every law on one plant: computed once per set of parameter ``values``
+    (a tuple of (symbol, value) pairs); the arrays are read-only.
+    """
+    X6, U, _, _, (rhs_F, F) = _plant_symbolic()
+    vals, at0 = dict(values), _rest_point()
+    x6, w, Fm = sp.Matrix(list(X6)), sp.Matrix([U[2], U[3]]), sp.Matrix([F])
+    rhs = sp.Matrix(rhs_F)
+    outs = sp.Matrix(list(X6) + [rhs_F[1], rhs_F[3], SYM["k_t"] * (U[2] - X6[4])])
+    pieces = tuple(_jacobian_at_rest(e, wrt, vals, at0)
+                   for e in (rhs, outs) for wrt in (x6, Fm, w))
+    for a in pieces:
+        a.setflags(write=False)
+    A, BF, Bw, C, DF, Dw = pieces
+    return A, BF, Bw, C, DF, Dw
+
+
 def _linear_pieces(params: Params, law: ControllerLaw):
     """Jacobians at the equilibrium: plant in force coordinates and the law's force.
 
@@ -271,36 +306,41 @@ def _linear_pieces(params: Params, law: ControllerLaw):
     ``force``, and the law's (K_x, K_xi, E_x, E_xi): F = K_x x + K_xi ξ and
     ξ̇ = E_x x + E_xi ξ (all empty in ξ when the law does not integrate).
     """
-    X6, U, _, _, (rhs_F, F) = _plant_symbolic()
-    vals = _param_values(params)
-    z_r, d = U[2], U[3]
+    X6 = _plant_symbolic()[0]
+    vals, at0 = _param_values(params), _rest_point()
     force = linear_part(_law_in_plant_states(law.force))
     xi_rate = linear_part(_law_in_plant_states(_xi_rate(law)))
     integral = xi_rate != 0 or force.has(XI)
     x6 = sp.Matrix(list(X6))
     xi = sp.Matrix([XI] if integral else [])
-    w = sp.Matrix([z_r, d])
-    rhs = sp.Matrix(rhs_F)
-    outs = sp.Matrix(list(X6) + [rhs_F[1], rhs_F[3], SYM["k_t"] * (z_r - X6[4])])
-    at0 = {q: 0 for q in list(X6) + [XI, z_r, d, F]}
+    plant = _plant_jacobians(tuple(vals.items()))
+    fm, em = sp.Matrix([force]), sp.Matrix([xi_rate] if integral else [])
 
     def num(expr, wrt):
-        if wrt.shape[0] == 0:
-            return np.zeros((sp.Matrix(expr).shape[0], 0))
-        M = sp.Matrix(expr).jacobian(wrt).subs(vals).subs(at0)
-        return np.array(M.evalf(17).tolist(), dtype=float)
+        return _jacobian_at_rest(expr, wrt, vals, at0)
 
-    Fm = sp.Matrix([F])
-    plant = (num(rhs, x6), num(rhs, Fm), num(rhs, w), num(outs, x6), num(outs, Fm),
-             num(outs, w))
-    fm, em = sp.Matrix([force]), sp.Matrix([xi_rate] if integral else [])
     ctrl = (num(fm, x6), num(fm, xi), num(em, x6) if integral else np.zeros((0, 6)),
             num(em, xi) if integral else np.zeros((0, 0)))
     return plant, ctrl, integral
 
 
+def _cached_linear_pieces(params: Params, law: ControllerLaw):
+    """:func:`_linear_pieces`, kept on disk by content (the parameter values, the law's
+    force and integral update, the package's source and SymPy's version)."""
+    from emseat_sym.cache import ContentCache
+    store = ContentCache("linearization")
+    key = store.key([(str(k), str(v)) for k, v in _param_values(params).items()],
+                    str(law.force), str(law.xi_next), sp.__version__)
+    hit = store.load(key)
+    if isinstance(hit, tuple) and len(hit) == 3:
+        return hit
+    pieces = _linear_pieces(params, law)
+    store.store(key, pieces)
+    return pieces
+
+
 def linearized(params: Params | None, law: ControllerLaw, dt: float | None = None,
-               name: str | None = None) -> control.StateSpace:
+               name: str | None = None, cache: bool = False) -> control.StateSpace:
     """The closed loop of ``law`` linearized about the static equilibrium.
 
     Built from SymPy Jacobians of the loop in force coordinates (the plant driven by the
@@ -320,6 +360,10 @@ def linearized(params: Params | None, law: ControllerLaw, dt: float | None = Non
         continuous one mostly in the seat acceleration, a small difference of two large
         forces (spring and magnet) that the hold delays by about dt/2.
     name : str, optional
+    cache : bool, optional
+        Keep the Jacobians on disk by content (:class:`~emseat_sym.cache.ContentCache`,
+        kind ``linearization``) and load them from there when the same parameter values
+        and law come again; the loaded matrices equal the computed ones.
 
     Returns
     -------
@@ -328,7 +372,8 @@ def linearized(params: Params | None, law: ControllerLaw, dt: float | None = Non
         states), inputs :data:`LOOP_INPUTS`, outputs :data:`LINEAR_OUTPUTS`.
     """
     params = Params() if params is None else params
-    (A, BF, Bw, C, DF, Dw), (Kx, Kxi, Ex, Exi), integral = _linear_pieces(params, law)
+    pieces = (_cached_linear_pieces if cache else _linear_pieces)(params, law)
+    (A, BF, Bw, C, DF, Dw), (Kx, Kxi, Ex, Exi), integral = pieces
     nxi = Kxi.shape[1]
     if dt is None:
         Acl = np.block([[A + BF @ Kx, BF @ Kxi], [Ex, Exi]])

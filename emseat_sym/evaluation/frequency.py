@@ -8,7 +8,8 @@ Three transmissibilities, each a complex function of frequency (:data:`TRANSMISS
   8608 road is nearly white, so this is the shape of the seat's acceleration spectrum).
 
 :func:`analytic_transmissibility` evaluates them from a linear loop
-(:func:`emseat_sym.backends.control_systems.linearized`, continuous or sampled).
+(:func:`emseat_sym.backends.control_systems.linearized`, continuous or sampled);
+:func:`transmissibilities` gives all three from one evaluation of the loop's response.
 :func:`estimated_transmissibility` estimates them from traces as H1 = P_xy / P_xx
 (Welch cross- and auto-spectra, Hann window, 50 % overlap), with a confidence band
 from the coherence γ²: the normalized random error of |H1| is
@@ -35,6 +36,8 @@ from emseat_sym.errors import ParameterError
 __all__ = [
     "TRANSMISSIBILITIES",
     "CONFIDENCE_Z",
+    "road_response",
+    "transmissibilities",
     "analytic_transmissibility",
     "TransferEstimate",
     "estimate_transfer",
@@ -60,12 +63,40 @@ def _check_kind(kind: str) -> str:
     return kind
 
 
-def _response(sys, output: str, f: np.ndarray) -> np.ndarray:
-    """Complex response from the road input z_r to ``output`` at frequencies ``f`` (Hz)."""
-    sub = sys[sys.output_labels.index(output), sys.input_labels.index("z_r")]
-    s = 2j * np.pi * f
+def road_response(sys, f) -> dict:
+    """Complex response from the road input z_r to every output of ``sys`` at ``f`` Hz.
+
+    H(x) = C (x I − A)⁻¹ b + d with x = j 2π f (continuous) or e^{j 2π f dt} (sampled),
+    b and d the z_r columns: one linear solve per frequency for all outputs at once.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        Output label → complex values, shape of ``f``.
+    """
+    f = np.asarray(f, dtype=float)
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    j = sys.input_labels.index("z_r")
+    s = 2j * np.pi * f.ravel()
     x = s if sys.isctime() else np.exp(s * sys.dt)
-    return np.asarray(sub(x), dtype=complex).reshape(f.shape)
+    n = A.shape[0]
+    M = x[:, None, None] * np.eye(n) - A
+    b = np.broadcast_to(B[:, j].astype(complex), (x.size, n))[..., None]
+    H = np.linalg.solve(M, b)[..., 0] @ C.T + D[:, j]
+    return {label: H[:, k].reshape(f.shape) for k, label in enumerate(sys.output_labels)}
+
+
+def transmissibilities(sys, f) -> dict:
+    """Every transmissibility of :data:`TRANSMISSIBILITIES` of ``sys`` at ``f`` Hz (> 0).
+
+    One :func:`road_response` serves all three (see :func:`analytic_transmissibility`).
+    """
+    f = np.asarray(f, dtype=float)
+    if np.any(~np.isfinite(f)) or np.any(f <= 0):
+        raise ParameterError("f must hold finite frequencies above 0 Hz")
+    r = road_response(sys, f)
+    return {"acc_s/acc_c": r["acc_s"] / r["acc_c"], "z_s/z_r": r["z_s"],
+            "acc_s/dz_r": r["acc_s"] / (2j * np.pi * f)}
 
 
 def analytic_transmissibility(sys, kind: str, f) -> np.ndarray:
@@ -87,14 +118,7 @@ def analytic_transmissibility(sys, kind: str, f) -> np.ndarray:
         Complex values (1, or 1/s for ``acc_s/dz_r``).
     """
     kind = _check_kind(kind)
-    f = np.asarray(f, dtype=float)
-    if np.any(~np.isfinite(f)) or np.any(f <= 0):
-        raise ParameterError("f must hold finite frequencies above 0 Hz")
-    if kind == "acc_s/acc_c":
-        return _response(sys, "acc_s", f) / _response(sys, "acc_c", f)
-    if kind == "z_s/z_r":
-        return _response(sys, "z_s", f)
-    return _response(sys, "acc_s", f) / (2j * np.pi * f)
+    return transmissibilities(sys, f)[kind]
 
 
 @dataclass(frozen=True)
