@@ -22,6 +22,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 import emseat_sym.runs as registry
+from emseat_sym.reporting.decimate import plot_trace
 from emseat_sym.reporting.names import run_label
 from emseat_sym.study.results import trace_key
 
@@ -37,7 +38,7 @@ def fig_coil_signals(t, signals: Mapping, unit: str, title: str, limit=None) -> 
     for row, (label, pair) in enumerate(signals.items()):
         for col, (which, x) in enumerate(zip(("upper", "lower"), pair)):
             ax = axes[row, col]
-            ax.plot(t, x, lw=0.6, color="tab:blue" if col == 0 else "tab:red")
+            plot_trace(ax, t, x, lw=0.6, color="tab:blue" if col == 0 else "tab:red")
             if limit is not None:
                 for lim in np.atleast_1d(limit):
                     ax.axhline(lim, color="k", ls=":", lw=0.8)

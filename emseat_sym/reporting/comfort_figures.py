@@ -23,7 +23,8 @@ import numpy as np
 
 import emseat_sym.runs as registry
 
-__all__ = ["FIGURE_SUFFIX", "TRADEOFF_FIGURE", "bode_figures", "tradeoff_figure",
+__all__ = ["FIGURE_SUFFIX", "TRADEOFF_FIGURE", "bode_figure_jobs", "bode_figures",
+           "tradeoff_points", "fig_tradeoff", "tradeoff_figure", "comfort_figure_jobs",
            "comfort_figures"]
 
 FIGURE_SUFFIX: Mapping[str, str] = MappingProxyType({
@@ -37,12 +38,18 @@ def _clean_case() -> str:
     return next(c.name for c in registry.CASES.values() if not c.disturbed)
 
 
-def bode_figures(study, traces, f=None) -> dict:
-    """The three Bode figures of a study (:class:`~emseat_sym.study.simulate.Study`)."""
+def bode_figure_jobs(study, traces, f=None) -> dict:
+    """The three Bode figures of a study (:class:`~emseat_sym.study.simulate.Study`), as jobs.
+
+    Each run's loop is linearized once and its response evaluated once for all three
+    transmissibilities (:func:`~emseat_sym.evaluation.frequency.transmissibilities`);
+    the H1 estimates are computed here too, so that each job holds the curves it draws.
+    """
     from emseat_sym.backends.control_systems import linearized
-    from emseat_sym.evaluation.frequency import (TRANSMISSIBILITIES,
-                                                 analytic_transmissibility,
-                                                 bode_figure, estimated_transmissibility)
+    from emseat_sym.evaluation.frequency import (TRANSMISSIBILITIES, bode_figure,
+                                                 estimated_transmissibility,
+                                                 transmissibilities)
+    from emseat_sym.reporting.render import FigureJob
     from emseat_sym.study.results import trace_key
     p = study.params
     fs = 1.0 / p.sim.dt
@@ -50,47 +57,68 @@ def bode_figures(study, traces, f=None) -> dict:
     case = _clean_case()
     shown = {r.name for r in registry.paper_runs()} | {
         r.name for r in registry.RUNS.values() if r.plant}
-    systems = {}
+    responses = {}
     for run in registry.RUNS.values():
         if (run.name, case) not in study.results:
             continue
         plant = study.results[(run.name, case)].plant or p
-        systems[run.name] = linearized(plant, study.derivation.laws[run.name], dt=p.sim.dt)
+        law = study.derivation.laws[run.name]
+        sys = linearized(plant, law, dt=p.sim.dt, cache=True)
+        responses[run.name] = transmissibilities(sys, f)
     n = int(np.asarray(traces["zr"]).size)
     nperseg = min(4096, 2 ** int(np.log2(max(n // 4, 1))))  # at least 4 segments
+    measured = {}
+    for name in responses:
+        key = trace_key(name, case, "acc_c")
+        if name in shown and key in traces and nperseg >= 16:
+            measured[name] = {"z_r": traces["zr"], "z_s": traces[trace_key(name, case, "zs")],
+                              "acc_s": traces[trace_key(name, case, "acc")],
+                              "acc_c": traces[key]}
     out = {}
     for kind in TRANSMISSIBILITIES:
         curves, ests = {}, {}
-        for name, sys in systems.items():
+        for name, H in responses.items():
             run = registry.RUNS[name]
-            curves[run.label] = (f, analytic_transmissibility(sys, kind, f), run.color)
-            key = trace_key(name, case, "acc_c")
-            if name in shown and key in traces and nperseg >= 16:
-                tr = {"z_r": traces["zr"], "z_s": traces[trace_key(name, case, "zs")],
-                      "acc_s": traces[trace_key(name, case, "acc")], "acc_c": traces[key]}
-                ests[run.label] = (estimated_transmissibility(kind, tr, fs, nperseg),
-                               run.color)
-        out[f"figX_bode_{FIGURE_SUFFIX[kind]}.png"] = bode_figure(curves, kind, ests)
+            curves[run.label] = (f, H[kind], run.color)
+            if name in measured:
+                ests[run.label] = (estimated_transmissibility(kind, measured[name], fs,
+                                                              nperseg), run.color)
+        out[f"figX_bode_{FIGURE_SUFFIX[kind]}.png"] = FigureJob(bode_figure,
+                                                                (curves, kind, ests))
     return out
 
 
-def tradeoff_figure(results: Mapping, case: str | None = None):
-    """Wk-weighted seat RMS against travel used and tire load RMS, one marker per run."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-    case = _clean_case() if case is None else case
-    fig = Figure(figsize=(9.0, 4.0))
-    FigureCanvasAgg(fig)
-    ax1, ax2 = fig.subplots(1, 2, sharey=True)
+def bode_figures(study, traces, f=None) -> dict:
+    """The three Bode figures of a study, built (:func:`bode_figure_jobs`)."""
+    return {name: job.build() for name, job in bode_figure_jobs(study, traces, f).items()}
+
+
+def tradeoff_points(results: Mapping, case: str | None = None) -> list:
+    """(label, colour, travel used m, a_w m/s², tire load RMS N) of every run with them."""
     from emseat_sym.reporting.comfort_section import merged_runs
+    case = _clean_case() if case is None else case
+    points = []
     for name, cases in merged_runs(results).items():
         m = cases.get(case) or {}
         if "travel_used" not in m:
             continue
         run = registry.RUNS.get(name)
         label, color = (run.label, run.color) if run else (name, None)
-        ax1.plot(1e3 * m["travel_used"], m["acc_wk_rms"], "o", color=color, label=label)
-        ax2.plot(m["tire_load_rms"], m["acc_wk_rms"], "o", color=color)
+        points.append((label, color, float(m["travel_used"]), float(m["acc_wk_rms"]),
+                       float(m["tire_load_rms"])))
+    return points
+
+
+def fig_tradeoff(points, case: str):
+    """Wk-weighted seat RMS against travel used and tire load RMS, one marker per point."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(9.0, 4.0))
+    FigureCanvasAgg(fig)
+    ax1, ax2 = fig.subplots(1, 2, sharey=True)
+    for label, color, travel, a_w, tire in points:
+        ax1.plot(1e3 * travel, a_w, "o", color=color, label=label)
+        ax2.plot(tire, a_w, "o", color=color)
     ax1.set_xlabel("travel used max |z_s − z_c|, mm")
     ax2.set_xlabel("tire dynamic load RMS, N")
     ax1.set_ylabel("Wk-weighted seat RMS a_w, m/s²")
@@ -102,6 +130,21 @@ def tradeoff_figure(results: Mapping, case: str | None = None):
     return fig
 
 
+def tradeoff_figure(results: Mapping, case: str | None = None):
+    """Wk-weighted seat RMS against travel used and tire load RMS, one marker per run."""
+    case = _clean_case() if case is None else case
+    return fig_tradeoff(tradeoff_points(results, case), case)
+
+
+def comfort_figure_jobs(study, traces, results: Mapping) -> dict:
+    """File name → figure job: the Bode figures, then the trade-off plot."""
+    from emseat_sym.reporting.render import FigureJob
+    case = _clean_case()
+    return {**bode_figure_jobs(study, traces),
+            TRADEOFF_FIGURE: FigureJob(fig_tradeoff, (tradeoff_points(results, case), case))}
+
+
 def comfort_figures(study, traces, results: Mapping) -> dict:
     """File name → figure: the Bode figures, then the trade-off plot."""
-    return {**bode_figures(study, traces), TRADEOFF_FIGURE: tradeoff_figure(results)}
+    return {name: job.build() for name, job in comfort_figure_jobs(study, traces,
+                                                                   results).items()}

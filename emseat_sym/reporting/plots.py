@@ -6,7 +6,11 @@ nothing touches pyplot. Figures are drawn under the package style
 (two columns) for time traces and 3.5 in (one column) for spectra. Axes carry short panel
 labels only; figure numbers and captions belong to the report
 (:func:`emseat_sym.reporting.names.figure_caption`). Writing figures to files is
-:func:`emseat_sym.reporting.export.save_figures` (importable from here too).
+:func:`emseat_sym.reporting.export.save_figures` (importable from here too), which takes
+the figures themselves or, from :func:`study_figure_jobs`, the jobs that build them
+(cached, drawn in parallel). Long traces are drawn as
+:class:`~emseat_sym.reporting.decimate.TraceLine` (every sample kept as data, the
+envelope per pixel column drawn). The PSD figures are :mod:`emseat_sym.reporting.psd`.
 
 Traces are a mapping (a dict or an ``np.load``-ed ``.npz``) with ``t`` (s), ``zr`` (m) and,
 per run and case, ``RUN/CASE/zs``, ``RUN/CASE/zc`` (m), ``RUN/CASE/acc`` (m/s²),
@@ -31,10 +35,13 @@ from matplotlib.figure import Figure
 
 import emseat_sym.runs as registry
 from emseat_sym.errors import ParameterError
+from emseat_sym.reporting.decimate import plot_trace
 from emseat_sym.reporting.export import save_figures
 from emseat_sym.reporting.names import ROAD_FIGURE, case_label, figure_name, run_label
-from emseat_sym.reporting.style import (DOUBLE_COLUMN_IN, SINGLE_COLUMN_IN, as_trace,
-                                        figure_style, new_figure)
+from emseat_sym.reporting.psd import COMFORT_BAND_HZ, PSD_F_MAX_HZ, fig_acc_psd
+from emseat_sym.reporting.render import FigureJob
+from emseat_sym.reporting.style import (DOUBLE_COLUMN_IN, as_trace, figure_style,
+                                        legend_above, new_figure, panel_title, style_axes)
 from emseat_sym.reporting.zoom import add_detail, busiest_window, pulse_spans
 from emseat_sym.study.results import trace_key
 
@@ -47,39 +54,11 @@ __all__ = [
     "fig_currents",
     "fig_acc_psd",
     "study_figures",
+    "study_figure_jobs",
     "save_figures",
 ]
 
-COMFORT_BAND_HZ = (4.0, 8.0)
-"""Band of vertical vibration to which a seated person is most sensitive (ISO 2631-1), Hz."""
-
-PSD_F_MAX_HZ = 50.0
-"""Upper end of the PSD figures, Hz: above it a 3-DOF seat model shows numerical floor."""
-
 _trace = as_trace
-
-
-def _style(ax, xlabel: str | None, ylabel: str, legend: bool = True,
-           loc: str = "upper right") -> None:
-    if xlabel:
-        ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.grid(True)
-    if legend:
-        ax.legend(loc=loc)
-
-
-def _title(ax, text: str) -> None:
-    """A short panel label, flush with the axes' left edge (``ax.get_title()`` reads it)."""
-    ax.set_title(text)
-    ax.title.set_horizontalalignment("left")
-    ax.title.set_x(0.0)
-
-
-def _legend_above(ax, ncol: int) -> None:
-    """The legend in one row above the axes, right-aligned (the title sits on the left)."""
-    ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=ncol, frameon=False,
-              borderaxespad=0.2, columnspacing=1.2)
 
 
 def fig_road(t, zr, title: str = "road height under the tire") -> Figure:
@@ -109,10 +88,10 @@ def fig_road(t, zr, title: str = "road height under the tire") -> Figure:
     with figure_style():
         fig = new_figure(DOUBLE_COLUMN_IN, 2.2)
         ax = fig.add_subplot()
-        ax.plot(t, zr, color="tab:brown", label="road $z_r$")
+        plot_trace(ax, t, zr, color="tab:brown", label="road $z_r$")
         ax.set_xlim(t[0], t[-1])
-        _title(ax, title)
-        _style(ax, "time (s)", "road displacement $z_r$ (m)", legend=False)
+        panel_title(ax, title)
+        style_axes(ax, "time (s)", "road displacement $z_r$ (m)", legend=False)
     return fig
 
 
@@ -154,17 +133,17 @@ def fig_tracking(t, zs, yd, title: str, show_error: bool = True) -> Figure:
             ax, ax_e = fig.subplots(2, 1, sharex=True, height_ratios=[2.6, 1])
         else:
             ax, ax_e = fig.add_subplot(), None
-        ax.plot(t, zs, lw=0.6, color="black", label="seat $z_s$", zorder=3)
-        ax.plot(t, yd, lw=2.4, color="tab:orange", alpha=0.55, label="target $y_d$",
-                zorder=2, solid_capstyle="butt")
+        plot_trace(ax, t, zs, lw=0.6, color="black", label="seat $z_s$", zorder=3)
+        plot_trace(ax, t, yd, lw=2.4, color="tab:orange", alpha=0.55,
+                   label="target $y_d$", zorder=2, solid_capstyle="butt")
         ax.set_xlim(t[0], t[-1])
-        _title(ax, title)
-        _style(ax, None if show_error else "time (s)", "displacement (m)", legend=False)
-        _legend_above(ax, 2)
+        panel_title(ax, title)
+        style_axes(ax, None if show_error else "time (s)", "displacement (m)", legend=False)
+        legend_above(ax, 2)
         if ax_e is not None:
-            ax_e.plot(t, zs - yd, color="tab:green", label="$e = z_s - y_d$")
-            _style(ax_e, "time (s)", "error $e$ (m)", legend=False)
-            _title(ax_e, "tracking error $e = z_s - y_d$")
+            plot_trace(ax_e, t, zs - yd, color="tab:green", label="$e = z_s - y_d$")
+            style_axes(ax_e, "time (s)", "error $e$ (m)", legend=False)
+            panel_title(ax_e, "tracking error $e = z_s - y_d$")
     return fig
 
 
@@ -226,13 +205,13 @@ def fig_acceleration(t, accs: Mapping[str, Any], title: str,
             kw = {"label": label, "zorder": 2 + rank[label]}
             if colors and label in colors:
                 kw["color"] = colors[label]
-            ax.plot(t, a, **kw)
+            plot_trace(ax, t, a, **kw)
             lines.append((a, kw))
         for lo, hi in pulses:
             ax.axvspan(lo, hi, color="0.88", lw=0, zorder=0)
         ax.set_xlim(t[0], t[-1])
-        _title(ax, title)
-        _style(ax, "time (s)", "seat acceleration (m/s²)", legend=False)
+        panel_title(ax, title)
+        style_axes(ax, "time (s)", "seat acceleration (m/s²)", legend=False)
         det = add_detail(ax, (0.085, 0.105, 0.56, 0.27), t, window, lines,
                          ylabel="seat acceleration (m/s²)")
         for lo, hi in pulses:
@@ -287,13 +266,13 @@ def fig_currents(t, currents: Mapping[str, Sequence[Any]], title: str | None = N
                                      f"i_lower); got {len(pair)} items")
             for col, (which, i) in enumerate(zip(("upper", "lower"), pair)):
                 ax = axes[row, col]
-                ax.plot(t, _trace(f"currents[{label!r}][{col}]", i, t.size),
-                        color="tab:blue" if col == 0 else "tab:red",
-                        label=f"$i_{{{which[0]}}}$")
+                plot_trace(ax, t, _trace(f"currents[{label!r}][{col}]", i, t.size),
+                           color="tab:blue" if col == 0 else "tab:red",
+                           label=f"$i_{{{which[0]}}}$")
                 if i_max is not None:
                     ax.axhline(i_max, color="k", ls=":", lw=0.8, label="$i_{max}$")
-                _title(ax, f"({letters[(2 * row + col) % 26]}) {label}, {which} magnet")
-                _style(ax, "time (s)" if row == n - 1 else None,
+                panel_title(ax, f"({letters[(2 * row + col) % 26]}) {label}, {which} magnet")
+                style_axes(ax, "time (s)" if row == n - 1 else None,
                        "current (A)" if col == 0 else "", legend=False)
                 if i_max is not None:  # under the limit line, above the usual currents
                     ax.legend(loc="upper right", bbox_to_anchor=(1.0, 0.9), ncol=2)
@@ -303,84 +282,25 @@ def fig_currents(t, currents: Mapping[str, Sequence[Any]], title: str | None = N
     return fig
 
 
-def fig_acc_psd(t, accs: Mapping[str, Any], title: str = "seat acceleration PSD (Welch)",
-                band: tuple[float, float] | None = COMFORT_BAND_HZ,
-                nperseg: int | None = None,
-                colors: Mapping[str, str] | None = None) -> Figure:
-    """Power spectral densities of seat acceleration (no counterpart in the paper).
-
-    Both axes are limited to what is shown: frequencies up to :data:`PSD_F_MAX_HZ`, and
-    the PSD range of the lines within that band (no empty decades).
-
-    Parameters
-    ----------
-    t : array_like
-        Time, s; uniformly spaced.
-    accs : mapping of str to array_like
-        Legend label → seat acceleration, m/s².
-    title : str, optional
-        Short panel label.
-    band : (float, float) or None, optional
-        Frequency band to shade, Hz; default the 4–8 Hz band of highest human
-        sensitivity. None shades nothing.
-    nperseg : int, optional
-        Welch segment length; default 4096 samples (about 0.24 Hz resolution at 1 ms), or
-        the whole trace if shorter.
-    colors : mapping of str to str, optional
-        Legend label → matplotlib colour.
-
-    Returns
-    -------
-    Figure
-        One log–log axes with one line per entry of ``accs``.
-
-    Raises
-    ------
-    ParameterError
-        If ``accs`` is empty, an array does not match ``t`` or ``t`` is not increasing.
-    """
-    from scipy.signal import welch  # scipy is needed only for this figure
-
-    t = _trace("t", t)
-    if not accs:
-        raise ParameterError("accs is empty; give at least one label → acceleration")
-    dt = (t[-1] - t[0]) / (t.size - 1)
-    if not dt > 0:
-        raise ParameterError(f"t must increase; its mean step is {dt!r} s")
-    seg = min(t.size, nperseg or 4096)
-    spectra = {}
-    for label, a in accs.items():
-        f, pxx = welch(_trace(f"accs[{label!r}]", a, t.size), fs=1.0 / dt, nperseg=seg)
-        spectra[label] = (f[1:], pxx[1:])  # skip f = 0, which a log axis cannot show
-    f_hi = max(f[-1] for f, _ in spectra.values())
-    f_lo, f_top = max(0.2, 1.0 / (seg * dt)), min(f_hi, PSD_F_MAX_HZ)
-    shown = np.concatenate([p[(f >= f_lo) & (f <= f_top) & (p > 0)]
-                            for f, p in spectra.values()])
-    with figure_style():
-        fig = new_figure(SINGLE_COLUMN_IN, 3.1)
-        ax = fig.add_subplot()
-        for label, (f, pxx) in spectra.items():
-            kw = {"color": colors[label]} if colors and label in colors else {}
-            ax.loglog(f, pxx, lw=0.9, label=label, **kw)
-        if band is not None:
-            ax.axvspan(band[0], band[1], color="gold", alpha=0.25, lw=0,
-                       label=f"{band[0]:g}–{band[1]:g} Hz")
-        ax.set_xlim(f_lo, f_top)
-        if shown.size:
-            ax.set_ylim(shown.min() / 2.0, shown.max() * 2.0)
-        _title(ax, title)
-        _style(ax, "frequency (Hz)", "PSD ((m/s²)²/Hz)", legend=False)
-        # below the axes, so that no line is hidden behind it
-        fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=2,
-                   frameon=False, columnspacing=1.0)
-        ax.grid(True, which="minor", alpha=0.15, linewidth=0.3)
-    return fig
-
-
 # --------------------------------------------------------------------------- study set
 def study_figures(traces: Mapping[str, Any], ratio: float = 0.5,
                   i_max: float | None = None, psd: bool = True) -> dict[str, Figure]:
-    """Build the paper's figure set (and a few extras) from a study's traces.
+    """The paper's figure set (and a few extras) from a study's traces, as Figures.
+
+    The figures of :func:`study_figure_jobs` (same arguments, same order), built.
+    """
+    jobs = study_figure_jobs(traces, ratio=ratio, i_max=i_max, psd=psd)
+    return {name: job.build() for name, job in jobs.items()}
+
+
+def study_figure_jobs(traces: Mapping[str, Any], ratio: float = 0.5,
+                      i_max: float | None = None,
+                      psd: bool = True) -> dict[str, FigureJob]:
+    """The paper's figure set (and a few extras) from a study's traces, as figure jobs.
+
+    Each :class:`~emseat_sym.reporting.render.FigureJob` holds a figure function of this
+    module with the exact arrays it draws (what the figure cache is keyed by); nothing
+    is drawn yet. :func:`study_figures` builds them.
 
     Which runs and cases are drawn, with which labels, colours and figure numbers, is
     read from the registry (:mod:`emseat_sym.runs`).
@@ -401,7 +321,7 @@ def study_figures(traces: Mapping[str, Any], ratio: float = 0.5,
 
     Returns
     -------
-    dict of str to Figure
+    dict of str to FigureJob
         File name (:func:`emseat_sym.reporting.names.figure_name`) → figure: the road,
         then the paper's figures in the paper's order (``fig12_tracking_sfc_clean.png``
         … ``fig18_currents_clean.png``), then ``figX_tracking_{run}_{case}.png`` for
@@ -442,7 +362,8 @@ def study_figures(traces: Mapping[str, Any], ratio: float = 0.5,
 
     def tracking(num, run, case):
         title = f"seat and target, {run_label(run)}, {case_label(case)}"
-        return fig_tracking(t, tr(run, case, "zs"), ratio * tr(run, case, "zc"), title)
+        return FigureJob(fig_tracking, (t, tr(run, case, "zs"), ratio * tr(run, case, "zc"),
+                                        title))
 
     colors = {r.label: r.color for r in shown}
     accs = {c.name: {r.label: tr(r.name, c.name, "acc") for r in shown} for c in cases}
@@ -451,13 +372,13 @@ def study_figures(traces: Mapping[str, Any], ratio: float = 0.5,
         d = traces[trace_key(shown[0].name, case, "d")] if trace_key(
             shown[0].name, case, "d") in traces else None
         pulses = pulse_spans(t, _trace("d", d, t.size)) if d is not None else []
-        return fig_acceleration(t, accs[case], f"seat acceleration, {case_label(case)}",
-                                colors, pulses=pulses)
+        return FigureJob(fig_acceleration, (t, accs[case], f"seat acceleration, "
+                                            f"{case_label(case)}", colors), {"pulses": pulses})
 
     def currents(num, case):
         pairs = {r.label: (tr(r.name, case, "i_upper"), tr(r.name, case, "i_lower"))
                  for r in shown if r.controlled}
-        return fig_currents(t, pairs, i_max=i_max)
+        return FigureJob(fig_currents, (t, pairs), {"i_max": i_max})
 
     # the paper's figures, by number: (number, name, builder)
     paper = [(n, figure_name(n, "tracking", run, case), lambda n=n, r=run, c=case:
@@ -468,7 +389,8 @@ def study_figures(traces: Mapping[str, Any], ratio: float = 0.5,
             if n is not None:
                 paper.append((n, figure_name(n, kind, case=c.name),
                               lambda n=n, b=build, c=c.name: b(n, c)))
-    figs: dict[str, Figure] = {figure_name(ROAD_FIGURE, "road"): fig_road(t, data["zr"])}
+    figs = {figure_name(ROAD_FIGURE, "road"): FigureJob(fig_road,
+                                                        (t, _trace("zr", data["zr"], t.size)))}
     for _, name, build in sorted(paper, key=lambda item: item[0]):
         figs[name] = build()
     for n, run, case in tracked:
@@ -476,6 +398,7 @@ def study_figures(traces: Mapping[str, Any], ratio: float = 0.5,
             figs[figure_name(None, "tracking", run, case)] = tracking(None, run, case)
     if psd:
         for c in cases:
-            figs[figure_name(None, "acc_psd", case=c.name)] = fig_acc_psd(
-                t, accs[c.name], f"seat acceleration PSD, {c.label}", colors=colors)
+            figs[figure_name(None, "acc_psd", case=c.name)] = FigureJob(
+                fig_acc_psd, (t, accs[c.name], f"seat acceleration PSD, {c.label}"),
+                {"colors": colors})
     return figs

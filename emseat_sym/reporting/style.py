@@ -38,6 +38,9 @@ __all__ = [
     "figure_style",
     "new_figure",
     "as_trace",
+    "panel_title",
+    "style_axes",
+    "legend_above",
     "parse_formats",
     "check_dpi",
 ]
@@ -96,6 +99,30 @@ def as_trace(name: str, x: Any, n: int | None = None) -> np.ndarray:
     if a.shape[0] < 2:
         raise ParameterError(f"{name} has {a.shape[0]} samples; at least 2 are needed")
     return a
+
+
+def panel_title(ax, text: str) -> None:
+    """A short panel label, flush with the axes' left edge (``ax.get_title()`` reads it)."""
+    ax.set_title(text)
+    ax.title.set_horizontalalignment("left")
+    ax.title.set_x(0.0)
+
+
+def style_axes(ax, xlabel: str | None, ylabel: str, legend: bool = True,
+               loc: str = "upper right") -> None:
+    """Axis labels, the grid and (optionally) a legend at ``loc``."""
+    if xlabel:
+        ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True)
+    if legend:
+        ax.legend(loc=loc)
+
+
+def legend_above(ax, ncol: int) -> None:
+    """The legend in one row above the axes, right-aligned (the title sits on the left)."""
+    ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=ncol, frameon=False,
+              borderaxespad=0.2, columnspacing=1.2)
 
 
 def parse_formats(text) -> tuple[str, ...]:

@@ -2,7 +2,8 @@
 
 The files are ``results.json`` (declared in :mod:`emseat_sym.study.results`) with its
 ``results.schema.json``, ``measures.csv``, ``traces.npz`` and ``traces.mat``, the figures
-(PNG, PDF and/or SVG), ``report.md`` and ``report.html``, and the manifest
+(PNG, PDF and/or SVG; drawn in worker processes, each file's bytes cached by content:
+:mod:`emseat_sym.reporting.render`), ``report.md`` and ``report.html``, and the manifest
 ``emseat-output.json``. The output folder is checked before the study runs, the files
 are written into a staging folder and the whole set replaces the previous one at once
 (:mod:`emseat_sym.study.outdir`).
@@ -62,7 +63,9 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     progress : bool
         Progress lines on stderr.
     engine, cache_dir
-        As for :func:`emseat_sym.study.simulate.run_study`.
+        As for :func:`emseat_sym.study.simulate.run_study`; the figure cache
+        (:func:`emseat_sym.reporting.render.figure_cache`, off with
+        ``EMSEAT_FIGURE_CACHE=0``) is kept in ``cache_dir`` too.
     formats : str or sequence of str
         Figure formats, any of ``png``, ``pdf``, ``svg`` (default PNG).
     dpi : int, optional
@@ -84,8 +87,9 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         The results object written to ``results.json``.
     """
     from emseat_sym.reporting.html import write_report_html
-    from emseat_sym.reporting.comfort_figures import comfort_figures
-    from emseat_sym.reporting.plots import save_figures, study_figures
+    from emseat_sym.reporting.comfort_figures import comfort_figure_jobs
+    from emseat_sym.reporting.plots import save_figures, study_figure_jobs
+    from emseat_sym.reporting.render import figure_cache
     from emseat_sym.reporting.report import render_report_md
     from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, parse_formats
     from emseat_sym.reporting.text import write_results_json
@@ -108,14 +112,16 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         results = study_results(study, run_id=run_id)
         traces = study_traces(study)
         say(progress, "measuring and drawing ...")
-        figs = study_figures(traces, ratio=params.control.ratio, i_max=params.magnet.i_max)
-        figs.update(comfort_figures(study, traces, results))
+        figs = study_figure_jobs(traces, ratio=params.control.ratio,
+                                 i_max=params.magnet.i_max)
+        figs.update(comfort_figure_jobs(study, traces, results))
         write_results_json(stage / "results.json", results)
         study_files.write_schema(stage / "results.schema.json")
         study_files.write_measures_csv(stage / "measures.csv", results)
         study_files.write_traces_npz(stage / "traces.npz", traces)
         study_files.write_traces_mat(stage / "traces.mat", traces)
-        files = save_figures(figs, stage, dpi=dpi, formats=formats)
+        files = save_figures(figs, stage, dpi=dpi, formats=formats,
+                             cache=figure_cache(cache_dir))
         md = render_report_md(results, files, base_dir=stage)
         if seeds:
             from emseat_sym.study.ensemble import ensemble, ensemble_table_md, write_ensemble

@@ -1,0 +1,259 @@
+"""Figures to bytes: drawn once per format, in worker processes, and cached by content.
+
+A figure set can be given as :class:`FigureJob` objects, each a figure builder (a function
+of this package) with the exact data it draws. Such a set is
+
+* **cached** — the bytes of each file are kept in a :class:`~emseat_sym.cache.ContentCache`
+  (kind ``figures``) under the SHA-256 of the builder, its data, the package's source,
+  the versions of matplotlib and Pillow, the style file, matplotlib's current settings,
+  the format and the resolution;
+  a hit is the stored bytes, a corrupt entry is detected, removed and drawn again.
+  ``EMSEAT_FIGURE_CACHE=0`` turns the cache off;
+* **drawn in parallel** — the figures not in the cache are built and drawn in worker
+  processes, one per available core (in this process when there is one core or one
+  figure);
+* **laid out once** — a figure with a layout engine is laid out at the PNG resolution
+  and then drawn once per format with its layout fixed (matplotlib would lay it out again
+  before every file).
+
+Whatever the path, a figure's bytes are the same: builders and the drawing are
+deterministic, and vector files carry no date.
+
+Examples
+--------
+>>> import numpy as np
+>>> from emseat_sym.reporting.plots import fig_road
+>>> t = np.arange(0.0, 1.0, 1e-3)
+>>> job = FigureJob(fig_road, (t, 0.01 * np.sin(t)))
+>>> data = render_figure(job.build(), ("png",), dpi=30)
+>>> data["png"][:4]
+b'\\x89PNG'
+>>> job_digest(job) == job_digest(FigureJob(fig_road, (t.copy(), 0.01 * np.sin(t))))
+True
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import io
+import multiprocessing
+import os
+import signal
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from emseat_sym.cache import ContentCache
+from emseat_sym.reporting.style import STYLE_FILE, figure_style
+
+__all__ = ["FIGURE_CACHE_ENV_VAR", "METADATA", "FigureJob", "job_digest", "figure_cache",
+           "render_figure", "render_jobs", "worker_count"]
+
+FIGURE_CACHE_ENV_VAR = "EMSEAT_FIGURE_CACHE"
+"""Environment variable: ``0`` (or ``false``, ``no``, ``off``) turns the figure cache off."""
+
+METADATA = {"pdf": {"CreationDate": None, "ModDate": None}, "svg": {"Date": None}}
+"""File metadata per format: no dates in vector files, so a rerun writes the same bytes."""
+
+
+@dataclass(frozen=True)
+class FigureJob:
+    """A figure to be built: ``build(*args, **kwargs)`` returns a matplotlib Figure.
+
+    ``build`` is a module-level function (it is sent to worker processes by name);
+    ``args`` and ``kwargs`` are the data it draws: arrays, numbers, strings, and tuples,
+    lists, dicts and dataclasses of them.
+    """
+
+    build_fn: Callable
+    args: tuple = ()
+    kwargs: Mapping[str, Any] = field(default_factory=dict)
+
+    def build(self):
+        """The Figure."""
+        return self.build_fn(*self.args, **self.kwargs)
+
+
+def _feed(h, obj) -> None:
+    """Hash ``obj`` by type and content (order kept: it is the order things are drawn)."""
+    if isinstance(obj, np.ndarray):
+        a = np.ascontiguousarray(obj)
+        h.update(b"A" + a.dtype.str.encode() + repr(a.shape).encode())
+        h.update(a.tobytes() if a.dtype != object else repr(a.tolist()).encode())
+    elif obj is None or isinstance(obj, (bool, int, float, complex, str, bytes, np.generic)):
+        h.update(b"S" + type(obj).__name__.encode() + b":" + repr(obj).encode() + b"\0")
+    elif isinstance(obj, (tuple, list)):
+        h.update(b"L" + type(obj).__name__.encode() + str(len(obj)).encode() + b"(")
+        for item in obj:
+            _feed(h, item)
+        h.update(b")")
+    elif isinstance(obj, Mapping):
+        h.update(b"D" + str(len(obj)).encode() + b"{")
+        for k, v in obj.items():
+            _feed(h, k)
+            _feed(h, v)
+        h.update(b"}")
+    elif dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        _feed(h, f"{type(obj).__module__}.{type(obj).__qualname__}")
+        _feed(h, {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)})
+    elif callable(obj) and hasattr(obj, "__qualname__"):
+        _feed(h, f"{obj.__module__}.{obj.__qualname__}")
+    else:
+        raise TypeError(f"a figure job cannot hash a {type(obj).__name__}")
+
+
+def job_digest(job: FigureJob) -> str:
+    """SHA-256 of the job's builder and of the data it draws."""
+    h = hashlib.sha256()
+    _feed(h, (job.build_fn, tuple(job.args), dict(job.kwargs)))
+    return h.hexdigest()
+
+
+@lru_cache(maxsize=1)
+def _tools() -> tuple:
+    import matplotlib
+    import PIL
+    style = hashlib.sha256(STYLE_FILE.read_bytes()).hexdigest()
+    return ("matplotlib", matplotlib.__version__, "Pillow", PIL.__version__, "style", style)
+
+
+def figure_cache(root=None) -> ContentCache | None:
+    """The figure cache under ``root`` (default the package cache), or None when it is off."""
+    if os.environ.get(FIGURE_CACHE_ENV_VAR, "").strip().lower() in ("0", "false", "no", "off"):
+        return None
+    return ContentCache("figures", root=root)
+
+
+def _rc_settings() -> tuple[str, dict]:
+    """The digest of matplotlib's current settings and how they differ from its startup.
+
+    Figures built outside the package style (the Bode figures) read them; a worker
+    started afresh reads the startup ones and is given the difference.
+    """
+    import matplotlib
+    rc = {k: v for k, v in matplotlib.rcParams.items() if not k.startswith("backend")}
+    digest = hashlib.sha256(repr(sorted(rc.items())).encode()).hexdigest()
+    orig = matplotlib.rcParamsOrig
+    return digest, {k: v for k, v in rc.items() if k not in orig or orig[k] != v}
+
+
+def _key(cache: ContentCache, digest: str, fmt: str, dpi: int, rc_digest: str) -> str:
+    return cache.key("figure", digest, fmt, dpi, METADATA.get(fmt), _tools(), rc_digest)
+
+
+def render_figure(fig, formats: Sequence[str], dpi: int) -> dict[str, bytes]:
+    """``fig`` as the bytes of a file per format, laid out once at ``dpi``.
+
+    A layout engine (constrained layout) is run once at ``dpi`` and switched off while the
+    formats are drawn; the figure's engine and resolution are restored afterwards.
+    """
+    out: dict[str, bytes] = {}
+    with figure_style():
+        engine = fig.get_layout_engine() if hasattr(fig, "get_layout_engine") else None
+        old_dpi = getattr(fig, "dpi", None)
+        if engine is not None:
+            fig.set_dpi(dpi)
+            engine.execute(fig)
+            fig.set_layout_engine(None)   # the style turns no automatic layout on
+        try:
+            for fmt in formats:
+                buf = io.BytesIO()
+                kw = {"format": fmt, "dpi": dpi}
+                if fmt in METADATA:
+                    kw["metadata"] = METADATA[fmt]
+                fig.savefig(buf, **kw)
+                out[fmt] = buf.getvalue()
+        finally:
+            if engine is not None:
+                fig.set_layout_engine(engine)
+                fig.set_dpi(old_dpi)
+    return out
+
+
+def _render_job(job: FigureJob, formats: tuple, dpi: int,
+                rc: dict | None = None) -> dict[str, bytes]:
+    if not rc:
+        return render_figure(job.build(), formats, dpi)
+    import matplotlib
+    with matplotlib.rc_context(rc):
+        return render_figure(job.build(), formats, dpi)
+
+
+def worker_count() -> int:
+    """Cores this process may use (at least 1)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def _pool_context():
+    # fork starts a worker at no cost (the parent's modules are already loaded); with
+    # other threads running it could copy a held lock, so they get fresh interpreters
+    import threading
+    fork = "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1
+    return multiprocessing.get_context("fork" if fork else "spawn")
+
+
+def _worker_init() -> None:
+    # Ctrl-C and termination are the parent's to handle: it stops the pool
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def render_jobs(jobs: Mapping[str, FigureJob], formats: Sequence[str], dpi: int,
+                cache: ContentCache | None = None,
+                workers: int | None = None) -> dict[str, dict[str, bytes]]:
+    """Name → format → bytes for every job, from the cache or drawn.
+
+    Parameters
+    ----------
+    jobs : mapping of str to FigureJob
+    formats : sequence of str
+    dpi : int
+    cache : ContentCache, optional
+        Where file bytes are looked up and stored (None: draw everything, store nothing).
+    workers : int, optional
+        Worker processes for the figures to draw (default :func:`worker_count`); 1 draws
+        in this process.
+    """
+    formats = tuple(formats)
+    rc_digest, rc = _rc_settings()
+    keys: dict[str, dict[str, str]] = {}
+    out: dict[str, dict[str, bytes]] = {name: {} for name in jobs}
+    if cache is not None:
+        for name, job in jobs.items():
+            digest = job_digest(job)
+            keys[name] = {fmt: _key(cache, digest, fmt, dpi, rc_digest) for fmt in formats}
+            for fmt, key in keys[name].items():
+                data = cache.load(key)
+                if isinstance(data, bytes):
+                    out[name][fmt] = data
+    todo = {name: tuple(f for f in formats if f not in out[name]) for name in jobs}
+    todo = {name: fmts for name, fmts in todo.items() if fmts}
+    n = min(worker_count() if workers is None else max(1, int(workers)), len(todo))
+    if n > 1:
+        from concurrent.futures import ProcessPoolExecutor
+        context = _pool_context()
+        pool = ProcessPoolExecutor(max_workers=n, mp_context=context,
+                                   initializer=_worker_init)
+        fresh = rc if context.get_start_method() != "fork" else None
+        try:
+            futures = {name: pool.submit(_render_job, jobs[name], fmts, dpi, fresh)
+                       for name, fmts in todo.items()}
+            drawn = {name: fut.result() for name, fut in futures.items()}
+        except BaseException:
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown()
+    else:
+        drawn = {name: _render_job(jobs[name], fmts, dpi) for name, fmts in todo.items()}
+    for name, files in drawn.items():
+        out[name].update(files)
+        if cache is not None:
+            for fmt, data in files.items():
+                cache.store(keys[name][fmt], data)
+    return out
