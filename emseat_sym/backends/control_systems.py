@@ -149,6 +149,14 @@ def plant_system(params: Params | None = None, name: str = "plant") -> control.N
                          outputs=list(PLANT_OUTPUTS), name=name)
 
 
+@lru_cache(maxsize=16)
+def _outputs_function(values: tuple):
+    """The plant's outputs as one NumPy function, per parameter set (the runs of a study
+    share one plant, so it is built once)."""
+    X, U, _, outs, _ = _plant_symbolic()
+    return _lambdify([list(X), list(U)], list(outs[6:]), dict(values), "numpy")
+
+
 def plant_outputs(params: Params, states, i_upper, i_lower, z_r, d) -> dict:
     """The plant's outputs for whole traces (vectorized), e.g. the body acceleration.
 
@@ -164,8 +172,7 @@ def plant_outputs(params: Params, states, i_upper, i_lower, z_r, d) -> dict:
     dict of str to numpy.ndarray
         ``acc_s``, ``acc_c`` (m/s²) and ``tire_load`` (N), each of shape (N,).
     """
-    X, U, _, outs, _ = _plant_symbolic()
-    fn = _lambdify([list(X), list(U)], list(outs[6:]), _param_values(params), "numpy")
+    fn = _outputs_function(tuple(_param_values(params).items()))
     st = np.asarray(states, dtype=float)
     if st.ndim != 2 or st.shape[0] != len(PLANT_STATES):
         raise ParameterError(f"states has shape {st.shape}; allowed (6, N)")

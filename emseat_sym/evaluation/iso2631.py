@@ -17,6 +17,7 @@ Examples
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 from types import MappingProxyType
 
 import numpy as np
@@ -193,7 +194,13 @@ def wk_sos(fs: float) -> np.ndarray:
     >>> wk_sos(1000.0).shape
     (4, 6)
     """
-    fs = _check_fs(fs)
+    return _wk_sos_at(_check_fs(fs)).copy()
+
+
+@lru_cache(maxsize=8)
+def _wk_sos_at(fs: float) -> np.ndarray:
+    """:func:`wk_sos` for a checked ``fs``, computed once per rate (every measure of
+    every run filters at the same rate)."""
     warped = [2.0 * fs * math.tan(w / (2.0 * fs)) for w in _wk_corners()]
     rows = []
     for num, den in _wk_sections(*warped):
@@ -229,7 +236,7 @@ def weighted(acc, fs: float) -> np.ndarray:
     (10,)
     """
     arr = as_signal(acc, "acc")
-    return signal.sosfilt(wk_sos(fs), arr)
+    return signal.sosfilt(_wk_sos_at(_check_fs(fs)), arr)
 
 
 def weighted_rms(acc, fs: float) -> float:
