@@ -83,8 +83,8 @@ def bode_figure_jobs(study, traces, f=None) -> dict:
             if name in measured:
                 ests[run.label] = (estimated_transmissibility(kind, measured[name], fs,
                                                               nperseg), run.color)
-        out[f"figX_bode_{FIGURE_SUFFIX[kind]}.png"] = FigureJob(bode_figure,
-                                                                (curves, kind, ests))
+        out[f"figX_bode_{FIGURE_SUFFIX[kind]}.png"] = FigureJob(
+            bode_figure, (curves, kind, ests), cost=4.0)
     return out
 
 

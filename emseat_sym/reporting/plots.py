@@ -378,7 +378,7 @@ def study_figure_jobs(traces: Mapping[str, Any], ratio: float = 0.5,
     def currents(num, case):
         pairs = {r.label: (tr(r.name, case, "i_upper"), tr(r.name, case, "i_lower"))
                  for r in shown if r.controlled}
-        return FigureJob(fig_currents, (t, pairs), {"i_max": i_max})
+        return FigureJob(fig_currents, (t, pairs), {"i_max": i_max}, cost=2.0)
 
     # the paper's figures, by number: (number, name, builder)
     paper = [(n, figure_name(n, "tracking", run, case), lambda n=n, r=run, c=case:
@@ -400,5 +400,5 @@ def study_figure_jobs(traces: Mapping[str, Any], ratio: float = 0.5,
         for c in cases:
             figs[figure_name(None, "acc_psd", case=c.name)] = FigureJob(
                 fig_acc_psd, (t, accs[c.name], f"seat acceleration PSD, {c.label}"),
-                {"colors": colors})
+                {"colors": colors}, cost=2.0)
     return figs

@@ -65,12 +65,14 @@ class FigureJob:
 
     ``build`` is a module-level function (it is sent to worker processes by name);
     ``args`` and ``kwargs`` are the data it draws: arrays, numbers, strings, and tuples,
-    lists, dicts and dataclasses of them.
+    lists, dicts and dataclasses of them. ``cost`` is the drawing time relative to a
+    one-panel figure; the costliest jobs are started first (it is not part of the key).
     """
 
     build_fn: Callable
     args: tuple = ()
     kwargs: Mapping[str, Any] = field(default_factory=dict)
+    cost: float = 1.0
 
     def build(self):
         """The Figure."""
@@ -242,9 +244,10 @@ def render_jobs(jobs: Mapping[str, FigureJob], formats: Sequence[str], dpi: int,
                                    initializer=_worker_init)
         fresh = rc if context.get_start_method() != "fork" else None
         try:
-            futures = {name: pool.submit(_render_job, jobs[name], fmts, dpi, fresh)
-                       for name, fmts in todo.items()}
-            drawn = {name: fut.result() for name, fut in futures.items()}
+            order = sorted(todo, key=lambda name: -jobs[name].cost)
+            futures = {name: pool.submit(_render_job, jobs[name], todo[name], dpi, fresh)
+                       for name in order}
+            drawn = {name: futures[name].result() for name in todo}
         except BaseException:
             pool.shutdown(wait=False, cancel_futures=True)
             raise
