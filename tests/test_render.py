@@ -118,7 +118,8 @@ def test_job_digest_follows_the_data():
     y = np.sin(t)
     y[50] += 1e-12
     assert a != render.job_digest(render.FigureJob(plots.fig_road, (t, y)))
-    assert a != render.job_digest(render.FigureJob(plots.fig_road, (t, np.sin(t)), {"title": "x"}))
+    titled = render.FigureJob(plots.fig_road, (t, np.sin(t)), {"title": "x"})
+    assert a != render.job_digest(titled)
     with pytest.raises(TypeError, match="cannot hash"):
         render.job_digest(render.FigureJob(plots.fig_road, (t, object())))
 
@@ -185,3 +186,19 @@ def test_matplotlib_settings_are_part_of_the_key_and_reach_fresh_workers(
     plots.save_figures(jobs, tmp_path / "spawned", dpi=40, cache=cache, workers=2)
     assert _files(tmp_path / "spawned") == _files(tmp_path / "serial")
     assert _files(tmp_path / "default")["a.png"] != _files(tmp_path / "serial")["a.png"]
+
+
+def test_a_job_the_key_cannot_hold_is_drawn_uncached(tmp_path, cache):
+    t = np.arange(100) * 1e-3
+    jobs = {"a.png": render.FigureJob(plots.fig_road, (t, np.sin(t)), {"title": "x"})}
+    bad = {"b.png": render.FigureJob(plots.fig_road, (t, np.sin(t)), {"title": _Opaque()})}
+    plots.save_figures({**jobs, **bad}, tmp_path, dpi=30, cache=cache)
+    assert sorted(p.name for p in tmp_path.glob("*.png")) == ["a.png", "b.png"]
+    assert len(list(cache.folder.iterdir())) == 1
+
+
+class _Opaque:
+    """A title matplotlib can print (str()) that the key does not know."""
+
+    def __str__(self):
+        return "opaque"

@@ -228,7 +228,10 @@ def render_jobs(jobs: Mapping[str, FigureJob], formats: Sequence[str], dpi: int,
     out: dict[str, dict[str, bytes]] = {name: {} for name in jobs}
     if cache is not None:
         for name, job in jobs.items():
-            digest = job_digest(job)
+            try:
+                digest = job_digest(job)
+            except TypeError:             # data the key cannot hold: drawn, not cached
+                continue
             keys[name] = {fmt: _key(cache, digest, fmt, dpi, rc_digest) for fmt in formats}
             for fmt, key in keys[name].items():
                 data = cache.load(key)
@@ -256,7 +259,7 @@ def render_jobs(jobs: Mapping[str, FigureJob], formats: Sequence[str], dpi: int,
         drawn = {name: _render_job(jobs[name], fmts, dpi) for name, fmts in todo.items()}
     for name, files in drawn.items():
         out[name].update(files)
-        if cache is not None:
+        if cache is not None and name in keys:
             for fmt, data in files.items():
                 cache.store(keys[name][fmt], data)
     return out
