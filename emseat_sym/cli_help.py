@@ -18,7 +18,8 @@ command line, an implausible value without --allow-implausible, work beyond
 --max-memory / --max-seconds); 1 on a runtime failure (armature contact, a failing
 or stuck compiler, a write error such as a full disk); 130 on Ctrl-C, 143 on SIGTERM;
 141 when stdout is closed early (`emseat params | head -1`).
-Environment: EMSEAT_CACHE_DIR (compiled objects), EMSEAT_CC_TIMEOUT (seconds a
+Environment: EMSEAT_CACHE_DIR (compiled objects and cached results), EMSEAT_FIGURE_CACHE=0
+(draw every figure afresh), EMSEAT_CC_TIMEOUT (seconds a
 compile may take), EMSEAT_MAX_MEMORY_GIB, EMSEAT_MAX_SECONDS (work limits), CC.
 """
 
