@@ -54,6 +54,8 @@ __all__ = [
     "paper_runs",
     "controlled_runs",
     "DRIVE_CURRENT",
+    "DRIVE_BIAS",
+    "DRIVE_VOLTAGE",
     "ideal_runs",
 ]
 
@@ -271,6 +273,12 @@ CASES: Mapping[str, Case] = MappingProxyType({c.name: c for c in (
 
 DRIVE_CURRENT = "current"
 """Drive of the runs whose currents the ideal-current plant carries as they are."""
+
+DRIVE_BIAS = "bias"
+"""Drive: both magnets at i0 ± i_c for the law's force (the differential drive)."""
+
+DRIVE_VOLTAGE = "voltage"
+"""Drive: the relative-degree-3 law with the coil voltage as input."""
 
 
 def ideal_runs() -> tuple[Run, ...]:

@@ -40,7 +40,8 @@ from emseat_sym.backends.casadi_bridge import to_casadi
 from emseat_sym.backends.closed_loop import PARAM_NAMES, closed_loop, gap_values
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.params import Params
-from emseat_sym.symbolic.coil_control import bias_current_law, voltage_design, voltage_law
+from emseat_sym.symbolic.coil_control import (PSI_MIN, bias_current_law, voltage_design,
+                                              voltage_law)
 from emseat_sym.symbolic.laws import ControllerLaw
 from emseat_sym.symbolic.symbols import COIL, I_MAX, SYM, TS, XI
 
@@ -251,7 +252,7 @@ def coil_loop(law: ControllerLaw, params: Params, drive: str = "current",
             psi_b = 2 * Kc * i0 / z0c
             uu = R * iu + (psi_b - xs[6]) / h
             a_c = ode(xs[:6], iu, il, w[0], w[1], pc)[3]
-            ul = vfun(xs[0], xs[1], casadi.fmax(xs[7], 1e-9), xs[2], xs[3], a_c,
+            ul = vfun(xs[0], xs[1], casadi.fmax(xs[7], PSI_MIN), xs[2], xs[3], a_c,
                       xs[6] ** 2 / (4 * Kc), R, pc)
         else:
             uu = R * iu + (2 * Kc * cmd_u / du - xs[6]) / h

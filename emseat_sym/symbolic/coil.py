@@ -14,7 +14,9 @@ through a pole area S. Everything below follows from that circuit:
 * :func:`winding_resistance`, :func:`copper_mass` — R = ρ_Cu N l_t / A_w and
   m = ρ_m N l_t A_w from the wire;
 * :func:`saturate_voltage` — the driver: |u| ≤ V_bat, unipolar current, with energy
-  recovery (u down to −V_bat while i > 0) or without (u in [0, V_bat], freewheeling).
+  recovery (u down to −V_bat while i > 0) or without (u in [0, V_bat], freewheeling);
+  :func:`driver_voltage` — the same with the recovery flag as a value and the unipolar
+  rule over one update of the inner loop, as the coil plant's driver applies it.
 
 Examples
 --------
@@ -44,6 +46,7 @@ __all__ = [
     "winding_resistance",
     "copper_mass",
     "saturate_voltage",
+    "driver_voltage",
     "current_loop_voltage",
 ]
 
@@ -158,6 +161,31 @@ def saturate_voltage(u, V_bat, recovery: bool = True):
     single-switch driver with a freewheeling diode only 0 ≤ u ≤ V_bat.
     """
     lo = -V_bat if recovery else 0
+    return sp.Min(sp.Max(u, lo), V_bat)
+
+
+def driver_voltage(u, V_bat=None, recovery=None, psi=None, i=None, R=None, h=None):
+    """The voltage the driver applies for a demanded ``u`` over one update of h seconds, V.
+
+    The supply bounds it to ``u ≤ V_bat`` and to ``u ≥ −V_bat`` with energy recovery
+    (``recovery`` = 1) or ``u ≥ 0`` without (``recovery`` = 0, freewheeling). The current
+    is unipolar: while the coil carries flux ψ, the driver applies no voltage below
+    R i − ψ/h (where that is negative), the voltage that brings the flux to zero by the
+    end of the update (ψ + h (u − R i) = 0), so it never drives the current negative.
+
+    Examples
+    --------
+    >>> f = sp.lambdify("u", driver_voltage(sp.Symbol("u"), 48, 1, 0.01, 0.0, 3.0, 1e-3))
+    >>> [float(f(x)) for x in (-100, -5, 20, 100)]
+    [-10.0, -5.0, 20.0, 48.0]
+    """
+    V_bat = COIL["V_bat"] if V_bat is None else V_bat
+    recovery = COIL["recovery"] if recovery is None else recovery
+    psi = COIL["psi"] if psi is None else psi
+    i = SYM["i"] if i is None else i
+    R = COIL["R"] if R is None else R
+    h = COIL["h"] if h is None else h
+    lo = sp.Max(-recovery * V_bat, sp.Min(R * i - psi / h, 0))
     return sp.Min(sp.Max(u, lo), V_bat)
 
 

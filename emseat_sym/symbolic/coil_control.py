@@ -15,6 +15,10 @@ Three ways to drive the coils, each derived with the toolkit's own machinery:
 * :func:`bias_current_law` — both magnets carry i0 ± i_c (as magnetic bearings do); the
   net force K[(i0 + i_c)²/δ_d² − (i0 − i_c)²/δ_u²] is solved for i_c in closed form, a
   smooth function of the required force without the √|F| switch of Eq. 27.
+
+The pieces the embeddable C stages separately are functions of their own
+(:func:`chain_law`, :func:`voltage_input`, :func:`bias_control_current`,
+:func:`clip_current`), so that the C is printed from the very expressions used here.
 """
 
 from __future__ import annotations
@@ -31,18 +35,27 @@ from emseat_sym.symbolic.symbols import COIL, I_MAX, SYM, YD, s
 
 __all__ = [
     "Z3",
+    "PSI_MIN",
     "coil_seat_system",
     "voltage_linearization",
     "ChainDesign",
+    "chain_law",
     "pole_placement",
     "voltage_design",
+    "voltage_input",
     "voltage_law",
     "bias_force",
+    "bias_control_current",
+    "clip_current",
     "bias_current_law",
 ]
 
 Z3 = sp.symbols("z1 z2 z3", real=True)
 """Coordinates of the relative-degree-3 chain: position, velocity, acceleration."""
+
+PSI_MIN = 1e-9
+"""Smallest flux linkage the voltage law is evaluated at, V s: β = −2K m_s/ψ is singular
+at ψ = 0, so the law sees max(ψ_l, PSI_MIN) (the demand is then far beyond the supply)."""
 
 
 def coil_seat_system() -> AffineSystem:
@@ -99,6 +112,17 @@ class ChainDesign:
         return A - B * sp.Matrix([list(self.k)]), B * self.L, C
 
 
+def chain_law(k, L):
+    """v = L y_d − Σ k_i z_i in the symbols of :data:`Z3` (the first len(k)), Eq. 26 for r poles.
+
+    Examples
+    --------
+    >>> chain_law((6, 11, 6), 6)
+    6*y_d - 6*z1 - 11*z2 - 6*z3
+    """
+    return sp.expand(L * YD - sum(ki * zi for ki, zi in zip(k, Z3[:len(k)])))
+
+
 def pole_placement(poles) -> ChainDesign:
     """Gains of a Brunovsky chain with the given poles by coefficient matching.
 
@@ -116,8 +140,8 @@ def pole_placement(poles) -> ChainDesign:
     k = tuple(sp.simplify(sol[q]) for q in ks)
     Acl_num = Acl.subs(sol)
     Lval = sp.simplify(1 / (C * (-Acl_num).inv() * B)[0, 0])
-    law = sp.expand(Lval * YD - sum(ki * zi for ki, zi in zip(k, Z3[:r])))
-    return ChainDesign(poles=poles, k=k, L=Lval, char_poly=sp.expand(char.subs(sol)), law=law)
+    return ChainDesign(poles=poles, k=k, L=Lval, char_poly=sp.expand(char.subs(sol)),
+                       law=chain_law(k, Lval))
 
 
 def voltage_design(zeta, wn, coil_pole) -> ChainDesign:
@@ -130,9 +154,17 @@ def voltage_law(design: ChainDesign, ratio, lin: Linearization | None = None):
 
     Not defined at ψ = 0 (β = 1/(L_g L_f² h) is singular there).
     """
+    return voltage_input(design.law, exact(ratio), lin)
+
+
+def voltage_input(v_law, ratio, lin: Linearization | None = None):
+    """u_l = α + β v for a chain law ``v_law`` in :data:`Z3` and y_d, with y_d = ratio · z_c, V.
+
+    ``ratio`` may be a symbol (the embeddable C reads it at run time).
+    """
     lin = voltage_linearization() if lin is None else lin
     to_x = dict(zip(Z3, list(lin.phi)))
-    v = sp.sympify(design.law).subs(to_x).subs(YD, exact(ratio) * SYM["z_c"])
+    v = sp.sympify(v_law).subs(to_x).subs(YD, ratio * SYM["z_c"])
     return sp.expand(lin.alpha) + lin.beta * v
 
 
@@ -147,13 +179,31 @@ def bias_force(i0=None, i_c=None, delta_u=None, delta_d=None):
     return force_law(i0 + i_c, delta_d) - force_law(i0 - i_c, delta_u)
 
 
+def bias_control_current(a, b, c):
+    """The root of a i_c² + b i_c + c = 0 through i_c = 0 at c = 0: −2c / (b + √(b² − 4ac)).
+
+    Finite at a = 0 (equal gaps) as long as b > 0; where the force cannot be reached
+    (b² < 4ac) the discriminant is taken as 0, the nearest reachable force.
+    """
+    # One product of three factors whatever c is, so that the expression keeps its shape
+    # when a, b, c are inserted for symbols (SymPy distributes -2 over a lone sum).
+    return sp.Mul(-2, c, 1 / (b + sp.sqrt(sp.Max(b ** 2 - 4 * a * c, 0))))
+
+
+def clip_current(i):
+    """A current command kept in [0, i_max], A."""
+    return sp.Min(sp.Max(i, 0), I_MAX)
+
+
 def bias_current_law(force, i0=None, delta_u=None, delta_d=None):
     """Coil currents of the differential drive for a required force ``force`` (N).
 
-    The force equation is quadratic in i_c, a i_c² + b i_c + c = 0 with
-    a = K (1/δ_d² − 1/δ_u²), b = 2K i0 (1/δ_d² + 1/δ_u²); the root written as
-    −2c / (b + √(b² − 4ac)) is the one that passes through i_c = 0 at F = 0 and stays
-    finite at equal gaps (a = 0). Each current is then kept in [0, i_max].
+    The force equation times δ_d² δ_u² (> 0) is quadratic in i_c, a i_c² + b i_c + c = 0
+    with a = K (δ_u² − δ_d²), b = 2K i0 (δ_u² + δ_d²), c = K i0² (δ_u² − δ_d²) − F δ_d² δ_u²
+    (no division by a gap, so it stays finite as a gap closes); the root
+    :func:`bias_control_current` is the one that is 0 where the bias currents alone give
+    the force (c = 0: F = 0 at equal gaps) and stays finite at equal gaps (a = 0). Each
+    current is then kept in [0, i_max] (:func:`clip_current`).
 
     Returns
     -------
@@ -169,10 +219,9 @@ def bias_current_law(force, i0=None, delta_u=None, delta_d=None):
     ic = C["i_c"]
     # Coefficients in plain gap symbols first, so they stay short, then the gaps inserted.
     pu, pd = sp.symbols("delta_u delta_d", positive=True)
-    poly = sp.Poly(sp.expand(bias_force(i0, ic, pu, pd) - force), ic)
+    scaled = sp.expand((bias_force(i0, ic, pu, pd) - force) * pd ** 2 * pu ** 2)
+    poly = sp.Poly(scaled, ic)
     a, b, c = (sp.factor(q).subs({pu: du, pd: dd}) for q in poly.all_coeffs())
-    disc = sp.Max(b ** 2 - 4 * a * c, 0)
-    i_c = -2 * c / (b + sp.sqrt(disc))
-    clip = lambda x: sp.Min(sp.Max(x, 0), I_MAX)  # noqa: E731
-    return {"i_c": i_c, "i_lower": clip(i0 + i_c), "i_upper": clip(i0 - i_c),
+    i_c = bias_control_current(a, b, c)
+    return {"i_c": i_c, "i_lower": clip_current(i0 + i_c), "i_upper": clip_current(i0 - i_c),
             "coefficients": (a, b, c)}

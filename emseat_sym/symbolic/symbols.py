@@ -37,7 +37,9 @@ __all__ = [
     "I_UPPER",
     "I_LOWER",
     "GAIN_SYMBOLS",
+    "VOLTAGE_GAIN_SYMBOLS",
     "STAGE_SYMBOLS",
+    "COIL_STAGE_SYMBOLS",
     "SGN_S",
     "DISPLAY",
     "COIL",
@@ -113,9 +115,22 @@ GAIN_SYMBOLS = MappingProxyType({
     for n in ("ratio", "k1", "k2", "L", "c0", "c1", "epsilon", "lam")})
 """The design results as symbols, for laws whose gains are run-time parameters."""
 
+VOLTAGE_GAIN_SYMBOLS = MappingProxyType({
+    n: sp.Symbol(n, real=True) for n in ("k1_v", "k2_v", "k3_v", "L_v")})
+"""Gains on z1, z2, z3 and the prefilter of the voltage-input (relative-degree-3) design,
+as symbols, for the embeddable voltage law."""
+
 STAGE_SYMBOLS = MappingProxyType({
     n: sp.Symbol(n, real=True) for n in ("y_d", "e", "s", "F", "delta_u", "delta_d")})
 """Intermediate quantities of a staged law: target, error, surface, force and gaps."""
+
+COIL_STAGE_SYMBOLS = MappingProxyType({
+    n: sp.Symbol(n, real=True) for n in (
+        "a_bias", "b_bias", "c_bias", "i_c", "psi_law", "psi_bias", "u_upper_law",
+        "u_lower_law")})
+"""Intermediates of the staged coil laws: the bias drive's quadratic (its coefficients
+and the control current i_c), the flux the voltage law is evaluated at, the upper coil's
+bias flux and the voltages the laws ask for before the driver's limits."""
 
 SGN_S = sp.Symbol("sgn_s")
 """Placeholder for sgn(s) while solving the reaching law (SymPy would rewrite sign)."""
@@ -151,8 +166,12 @@ COIL = MappingProxyType({
     "omega_i": sp.Symbol("omega_i", positive=True),
     "i_cmd": sp.Symbol("i_cmd", nonnegative=True),
     "x3": sp.Symbol("x3", real=True),
+    "V_bat": sp.Symbol("V_bat", positive=True),
+    "recovery": sp.Symbol("recovery", nonnegative=True),
+    "h": sp.Symbol("h", positive=True),
 })
 """Coil quantities: flux linkages (V s), voltages (V), resistance (ohm), bias and control
 currents (A), the opposite magnet's force (N), the body acceleration (m/s^2), the
 magnetic flux (Wb) and reluctance (1/H), the winding's wire and copper data and the inner
-current loop's bandwidth (rad/s)."""
+current loop's bandwidth (rad/s); the driver's supply (V), its recovery flag (1 when it
+can apply -V_bat, 0 for a freewheeling driver) and the inner loop's update period h (s)."""
