@@ -229,14 +229,17 @@ def test_header_defaults_are_the_derived_values(derivation):
 
 def test_struct_field_docs_come_from_the_params_metadata():
     from emseat_sym.params import field_info
-    derived_gains = {"k1", "k2", "L", "c0", "c1"}
+    # results of the designs, the coil's resistance and the driver's flag: no parameters
+    local = {"k1", "k2", "L", "c0", "c1", "R", "recovery", "k1_v", "k2_v", "k3_v", "L_v"}
+    renamed = {"i0": "i_bias"}
     for f in PARAM_FIELDS:
-        if f.name in derived_gains:
+        if f.name in local:
             continue
-        info = field_info(f.name)
+        info = field_info(renamed.get(f.name, f.name))
         assert (f.unit, f.doc, f.ref) == (info.unit, info.doc, info.ref), f.name
-    assert {f.name for f in PARAM_FIELDS} - derived_gains == {
-        "m_s", "k_s", "c_s", "K", "z0", "gap_total", "i_max", "ratio", "epsilon", "lam"}
+    assert {f.name for f in PARAM_FIELDS} - local == {
+        "m_s", "k_s", "c_s", "K", "z0", "gap_total", "i_max", "ratio", "epsilon", "lam",
+        "V_bat", "i0"}
     header = (CONTROLLER / "emseat_controller.h").read_text()
     assert "double c_s;       /**< seat suspension damping, N s/m (Table 1) */" in header
 
@@ -279,8 +282,8 @@ def test_embedded_modules_run_their_doctests_and_stay_small():
     import doctest
     import importlib
     names = ("emseat_sym.embedded", "emseat_sym.embedded.fields",
-             "emseat_sym.embedded.lift", "emseat_sym.embedded.cprinter",
-             "emseat_sym.embedded.writer")
+             "emseat_sym.embedded.lift", "emseat_sym.embedded.coil_lift",
+             "emseat_sym.embedded.cprinter", "emseat_sym.embedded.writer")
     attempted = 0
     for name in names:
         mod = importlib.import_module(name)
@@ -331,7 +334,7 @@ def test_controller_compiles_cleanly(tmp_path, flags):
         # D/d: initialised data, B/b: zero-initialised data, C: common: writable globals.
         assert not kinds & set("DdBbC"), symbols
         undefined = {line.split()[-1] for line in symbols if line.split()[-2:-1] == ["U"]}
-        assert undefined <= {"sqrt", "fabs", "fmin"}, undefined  # libm only, no malloc
+        assert undefined <= {"sqrt", "fabs", "fmin", "fmax", "pow"}, undefined  # libm only
 
 
 def test_header_is_usable_from_cpp(tmp_path):
@@ -357,7 +360,8 @@ def test_source_has_no_allocation_recursion_or_mutable_globals():
     for fn in ("emseat_sfc_currents", "emseat_ismc_step", "emseat_params_default",
                "emseat_params_paper_sfc", "emseat_sgn_"):
         defs = text.count(f"{fn}(")
-        expected = 2 if fn == "emseat_sgn_" else 1  # the helper: definition + 1 use
+        # the helper: its definition and one use per sliding-mode law (ismc, ismc_bias)
+        expected = 3 if fn == "emseat_sgn_" else 1
         assert defs == expected, fn
     header = (CONTROLLER / "emseat_controller.h").read_text()
     assert header.count('extern "C"') == 1 and "#ifndef EMSEAT_CONTROLLER_H" in header
@@ -537,7 +541,8 @@ def test_harness_random_parameter_sets(harness, derivation, seed):
     sm = integral_sliding_mode((pole, pole.conjugate()), eps, lam)
     sfc_law = controller_law("sfc", sf.law, ratio, lin)
     ismc_law = controller_law("ismc", sm.law, ratio, lin, integral=True)
-    values = {"m_s": rng.uniform(40, 150), "k_s": rng.uniform(1e4, 8e4),
+    values = {**param_defaults(derivation, "derived"),
+              "m_s": rng.uniform(40, 150), "k_s": rng.uniform(1e4, 8e4),
               "c_s": rng.uniform(50, 3000), "K": rng.uniform(1, 50), "z0": rng.uniform(0.05, 0.3),
               "i_max": rng.uniform(1, 20), "ratio": float(sfc_law.ratio),
               "k1": float(sf.k[0]), "k2": float(sf.k[1]), "L": float(sf.L),

@@ -5,13 +5,16 @@
   ``emseat_params_problem`` names the field;
 * every law returns a status; on an error both currents and the force are 0: the
   armature outside the gap, a NaN measurement, bad parameters, a bad sample period;
+  the coil-aware laws likewise (the bias drive's currents and force, the voltage law's
+  voltages), for their own inputs too (flux linkages, body acceleration, update period,
+  the coil fields of the parameters) and a bias coefficient that underflows;
 * the ISMC integral is held through a bad sample and continues from the last good value,
   a non-finite integral is reset to 0, and it is kept within its documented bound;
 * saturation is reported with the current at i_max;
 * every public law function of the generated C returns a status and goes through the
   shared guards, so a law added later is guarded the same way;
 * a fuzz driver built with ``-fsanitize=address,undefined,float-divide-by-zero
-  -fno-sanitize-recover=all`` drives both laws and the check with one million random
+  -fno-sanitize-recover=all`` drives all four laws and the check with one million random
   and adversarial samples and finds no broken promise and no sanitizer report;
 * the README's C snippet builds and runs.
 """
@@ -26,7 +29,7 @@ from pathlib import Path
 
 import pytest
 
-from emseat_sym.embedded import MEAS_FIELDS, PARAM_FIELDS, STRICT_CFLAGS
+from emseat_sym.embedded import COIL_MEAS_FIELDS, MEAS_FIELDS, PARAM_FIELDS, STRICT_CFLAGS
 from emseat_sym.embedded.cprinter import param_checks
 from emseat_sym.embedded.fields import PARAM_RULES, param_rule
 from emseat_sym.toolchain.codegen import find_compiler
@@ -52,6 +55,10 @@ class CParams(ctypes.Structure):
 
 class CMeas(ctypes.Structure):
     _fields_ = [(f.name, ctypes.c_double) for f in MEAS_FIELDS]
+
+
+class CCoilMeas(ctypes.Structure):
+    _fields_ = [(f.name, ctypes.c_double) for f in COIL_MEAS_FIELDS]
 
 
 def _cc(*args):
@@ -83,6 +90,12 @@ def lib(tmp_path_factory):
     lib.emseat_ismc_step.restype = dbl
     lib.emseat_ismc_step.argtypes = [ptr(CParams), ptr(CMeas), dbl, ptr(dbl), ptr(dbl),
                                      ptr(dbl)]
+    lib.emseat_ismc_bias_control.restype = st
+    lib.emseat_ismc_bias_control.argtypes = [ptr(CParams), ptr(CMeas), dbl, ptr(dbl),
+                                             ptr(dbl), ptr(dbl), ptr(dbl)]
+    lib.emseat_sfc_voltage_control.restype = st
+    lib.emseat_sfc_voltage_control.argtypes = [ptr(CParams), ptr(CMeas), ptr(CCoilMeas),
+                                               dbl, ptr(dbl), ptr(dbl), ptr(dbl)]
     lib.emseat_params_default.restype = CParams
     lib.emseat_params_paper_sfc.restype = CParams
     return lib
@@ -113,8 +126,32 @@ def ismc(lib, p, xi, meas=MEAS, T_s=1e-3):
     return st, F.value, iu.value, il.value, x.value
 
 
+def bias(lib, p, xi, meas=MEAS, T_s=1e-3):
+    F, iu, il = ctypes.c_double(7.0), ctypes.c_double(7.0), ctypes.c_double(7.0)
+    x = ctypes.c_double(xi)
+    st = lib.emseat_ismc_bias_control(p, CMeas(*meas), T_s, ctypes.byref(x),
+                                      ctypes.byref(F), ctypes.byref(iu), ctypes.byref(il))
+    return st, F.value, iu.value, il.value, x.value
+
+
+COIL_MEAS = (290.0, 310.0, 0.5)   # psi_upper, psi_lower (V s), a_c (m/s^2)
+
+
+def voltage(lib, p, meas=MEAS, coil=COIL_MEAS, h=1e-4):
+    law = (ctypes.c_double * 2)(7.0, 7.0)
+    uu, ul = ctypes.c_double(7.0), ctypes.c_double(7.0)
+    st = lib.emseat_sfc_voltage_control(p, CMeas(*meas), CCoilMeas(*coil), h, law,
+                                        ctypes.byref(uu), ctypes.byref(ul))
+    return st, law[0], law[1], uu.value, ul.value
+
+
 def _safe(out):
     return out[1:4] == (0.0, 0.0, 0.0)
+
+
+def _off(out):
+    """The voltage law's safe state: no voltage demanded, none applied."""
+    return out[1:] == (0.0, 0.0, 0.0, 0.0)
 
 
 # --------------------------------------------------------------------------- parameters
@@ -136,7 +173,11 @@ def test_initialisers_pass_the_check(lib):
     ("i_max", NAN, "i_max must be finite and > 0"), ("i_max", -5.0, "i_max must be"),
     ("m_s", 0.0, "m_s must be"), ("c_s", -1.0, "c_s must be finite and >= 0"),
     ("lam", -1.0, "lam must be"), ("k1", INF, "k1 must be finite"),
-    ("c0", NAN, "c0 must be finite"), ("ratio", -INF, "ratio must be finite")])
+    ("c0", NAN, "c0 must be finite"), ("ratio", -INF, "ratio must be finite"),
+    ("R", -1.0, "R must be finite and >= 0"), ("V_bat", 0.0, "V_bat must be finite and > 0"),
+    ("recovery", 0.5, "recovery must be 0 or 1"), ("recovery", NAN, "recovery must be"),
+    ("i0", 0.0, "i0 must be finite and > 0"), ("k3_v", NAN, "k3_v must be finite"),
+    ("L_v", INF, "L_v must be finite")])
 def test_bad_parameters_are_refused_and_command_nothing(lib, name, value, problem):
     p = _params(lib, **{name: value})
     assert lib.emseat_params_check(p) == BAD_PARAMS
@@ -145,6 +186,10 @@ def test_bad_parameters_are_refused_and_command_nothing(lib, name, value, proble
     assert out[0] == BAD_PARAMS and _safe(out)
     out = ismc(lib, p, 1e-5)
     assert out[0] & BAD_PARAMS and _safe(out) and out[4] == 1e-5  # integral held
+    out = bias(lib, p, 1e-5)
+    assert out[0] & BAD_PARAMS and _safe(out) and out[4] == 1e-5
+    out = voltage(lib, p)
+    assert out[0] & BAD_PARAMS and _off(out)
     # The former interface commands nothing either (it used to drive i_max or -i_max).
     iu, il = ctypes.c_double(7.0), ctypes.c_double(7.0)
     assert lib.emseat_sfc_currents(p, CMeas(*MEAS), ctypes.byref(iu), ctypes.byref(il)) == 0
@@ -153,8 +198,10 @@ def test_bad_parameters_are_refused_and_command_nothing(lib, name, value, proble
 
 def test_every_field_has_a_check():
     body, doc = param_checks()
-    for f in PARAM_FIELDS:
-        assert f"isfinite(p->{f.name})" in body, f.name
+    for f in PARAM_FIELDS:   # finite, or one of a set of values (which are finite)
+        one_of = param_rule(f.name).startswith("in ") and f"(p->{f.name} == " in body
+        assert f"isfinite(p->{f.name})" in body or one_of, f.name
+    assert "p->recovery == 0.0 || p->recovery == 1.0" in body
     assert set(PARAM_RULES) <= {f.name for f in PARAM_FIELDS}
     assert param_rule("K") == "> 0" and "z0 < gap_total" in doc
     source = (CONTROLLER / "emseat_controller.c").read_text()
@@ -170,9 +217,11 @@ def test_armature_outside_the_gap_commands_nothing(lib, delta_u):
     p = _params(lib)
     z_s = 0.01
     meas = (z_s, 0.3, z_s - p.z0 + delta_u, 0.0)
-    for out in (sfc(lib, p, meas), ismc(lib, p, 2e-5, meas)):
+    for out in (sfc(lib, p, meas), ismc(lib, p, 2e-5, meas), bias(lib, p, 2e-5, meas)):
         assert out[0] & GAP_OUTSIDE and _safe(out)
-    assert ismc(lib, p, 2e-5, meas)[4] == 2e-5
+    assert ismc(lib, p, 2e-5, meas)[4] == 2e-5 == bias(lib, p, 2e-5, meas)[4]
+    out = voltage(lib, p, meas)
+    assert out[0] & GAP_OUTSIDE and _off(out)
 
 
 @needs_cc
@@ -194,6 +243,105 @@ def test_non_finite_measurement_commands_nothing(lib, k, bad):
     assert sfc(lib, p, meas)[0] & NONFINITE and _safe(sfc(lib, p, meas))
     out = ismc(lib, p, 3e-5, meas)
     assert out[0] == NONFINITE | XI_HELD and _safe(out) and out[4] == 3e-5
+    out = bias(lib, p, 3e-5, meas)
+    assert out[0] == NONFINITE | XI_HELD and _safe(out) and out[4] == 3e-5
+    out = voltage(lib, p, meas)
+    assert out[0] == NONFINITE and _off(out)
+
+
+# --------------------------------------------------------------------------- coil laws
+@needs_cc
+def test_coil_laws_command_within_their_ranges(lib):
+    p = _params(lib)
+    st, F, iu, il, xi = bias(lib, p, 0.0)
+    assert st in (OK, SATURATED) and 0 < iu < p.i_max and 0 < il < p.i_max
+    assert iu + il == pytest.approx(2 * p.i0, rel=1e-15)          # i0 -+ i_c
+    assert F == ismc(lib, p, 0.0)[1] and xi == ismc(lib, p, 0.0)[4]  # the same ISMC
+    st, law_u, law_l, uu, ul = voltage(lib, p)
+    assert st == SATURATED and abs(uu) <= p.V_bat and abs(ul) <= p.V_bat
+    assert (uu, ul) == tuple(min(max(u, -p.V_bat), p.V_bat) for u in (law_u, law_l))
+    p.recovery = 0.0
+    st, law_u, law_l, uu, ul = voltage(lib, p, coil=(310.0, 290.0, 0.5))
+    assert st == SATURATED and law_u < 0 and uu == 0.0   # no recovery: nothing below 0
+
+
+@needs_cc
+def test_unipolar_current(lib):
+    """A coil with almost no flux gets no voltage that would drive it below zero."""
+    p = _params(lib)
+    h = 1e-4
+    for psi in (0.0, -1e-3, 1e-9, 1e-3):
+        st, law_u, law_l, uu, ul = voltage(lib, p, coil=(psi, psi, -50.0), h=h)
+        assert not st & ERRORS
+        delta_u = -MEAS[0] + p.z0 + MEAS[2]
+        for u, delta in ((uu, delta_u), (ul, p.gap_total - delta_u)):
+            i = psi * delta / (2 * p.K)
+            assert u >= min(p.R * i - psi / h, 0.0) - 1e-9 and u >= -p.V_bat
+            if psi >= 0:
+                assert psi + h * (u - p.R * i) >= -1e-12   # the flux stays >= 0 over h
+            else:
+                assert u >= 0                               # only up from below zero
+
+
+@needs_cc
+@pytest.mark.parametrize("k", range(3))
+@pytest.mark.parametrize("bad", [NAN, INF, -INF])
+def test_non_finite_coil_measurement_applies_nothing(lib, k, bad):
+    coil = list(COIL_MEAS)
+    coil[k] = bad
+    out = voltage(lib, _params(lib), coil=coil)
+    assert out[0] == NONFINITE and _off(out)
+
+
+@needs_cc
+@pytest.mark.parametrize("h", [NAN, 0.0, -1e-4, INF])
+def test_bad_update_period_is_refused(lib, h):
+    out = voltage(lib, _params(lib), h=h)
+    assert out[0] == BAD_PARAMS and _off(out)
+
+
+@needs_cc
+def test_coil_laws_refuse_null_arguments(lib):
+    p = _params(lib)
+    uu, ul = ctypes.c_double(7.0), ctypes.c_double(7.0)
+    st = lib.emseat_sfc_voltage_control(p, CMeas(*MEAS), None, 1e-4, None, ctypes.byref(uu),
+                                        ctypes.byref(ul))
+    assert st & NULL_ARG and (uu.value, ul.value) == (0.0, 0.0)
+    st = lib.emseat_sfc_voltage_control(p, CMeas(*MEAS), CCoilMeas(*COIL_MEAS), 1e-4, None,
+                                        ctypes.byref(uu), ctypes.byref(ul))
+    assert st in (OK, SATURATED) and uu.value != 7.0      # u_law may be NULL
+    F = ctypes.c_double(7.0)
+    st = lib.emseat_ismc_bias_control(p, CMeas(*MEAS), 1e-3, None, ctypes.byref(F),
+                                      ctypes.byref(uu), ctypes.byref(ul))
+    assert st & NULL_ARG and (F.value, uu.value, ul.value) == (0.0, 0.0, 0.0)
+
+
+@needs_cc
+def test_bias_coefficient_underflow_is_an_error(lib):
+    """K, i0 and the gaps so small that b = 2 K i0 (delta_u^2 + delta_d^2) is 0 in double:
+    the law would divide by zero; it refuses instead."""
+    p = _params(lib, K=5e-324, i0=1e-300)
+    assert lib.emseat_params_check(p) == OK
+    out = bias(lib, p, 1e-5)
+    assert out[0] == NUMERIC | XI_HELD and _safe(out) and out[4] == 1e-5
+    assert not sfc(lib, p)[0] & ERRORS      # the other laws do not need b
+
+
+@needs_cc
+def test_bias_integral_recovers_after_a_nan_sample(lib):
+    p = _params(lib)
+    clean, xi = [], 0.0
+    for _ in range(4):
+        out = bias(lib, p, xi)
+        clean.append(out)
+        xi = out[4]
+    glitched, xi = [], 0.0
+    for k in range(5):
+        out = bias(lib, p, xi, meas=(NAN, *MEAS[1:]) if k == 1 else MEAS)
+        if k != 1:
+            glitched.append(out)
+        xi = out[4]
+    assert glitched == clean
 
 
 @needs_cc
@@ -285,14 +433,16 @@ def test_every_public_law_returns_a_status_through_the_guards():
                         r"const emseat_meas_t \*m", header, flags=re.M)
     former = {"emseat_sfc_currents", "emseat_ismc_step"}
     laws = {name for ret, name in protos if name not in former}
-    assert laws >= {"emseat_sfc_control", "emseat_ismc_control"}
+    assert laws >= {"emseat_sfc_control", "emseat_ismc_control", "emseat_ismc_bias_control",
+                    "emseat_sfc_voltage_control"}
     assert all(ret.strip() == "emseat_status_t" for ret, name in protos if name in laws)
-    raw = set(re.findall(r"static inline double (emseat_\w+_law_)\(", source))
+    raw = set(re.findall(r"static inline (?:double|void) (emseat_\w+_law_)\(", source))
     assert len(raw) == len(laws)
     for name in laws:
         body = source.split(f"emseat_status_t {name}(")[1].split("\n}\n")[0]
-        assert "emseat_guard_inputs_(p, m)" in body and "emseat_guard_outputs_(" in body
-        assert "return emseat_finish_(" in body
+        assert "emseat_guard_inputs_(p, m)" in body
+        assert re.search(r"emseat_guard_outputs\w*_\(", body), name
+        assert re.search(r"return emseat_finish\w*_\(", body), name
         assert sum(f"{r}(" in body for r in raw) == 1, name
     for name in former:   # the former interface only forwards to a guarded law
         body = source.split(f"double {name}(")[1].split("\n}\n")[0]
@@ -323,6 +473,7 @@ def test_fuzz_under_sanitizers(tmp_path):
     counts = dict(re.findall(r"(\w+)=(\d+)", lines[0]))
     assert int(counts["samples"]) >= FUZZ_SAMPLES
     assert int(counts["sfc_calls"]) >= FUZZ_SAMPLES <= int(counts["ismc_calls"])
+    assert int(counts["bias_calls"]) >= FUZZ_SAMPLES <= int(counts["voltage_calls"])
     assert int(counts["params_checks"]) >= FUZZ_SAMPLES
     assert int(counts["valid_tails"]) > 10_000
     bits = {w[1]: int(w[2]) for w in (line.split() for line in lines[1:])}

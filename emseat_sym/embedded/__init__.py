@@ -1,9 +1,11 @@
 """The embeddable C controller and the committed ``generated/`` tree.
 
-The derived current laws become standalone C99 in three steps, one module each:
+The derived current laws and the coil-aware drives become standalone C99 in three steps:
 
-* :mod:`~emseat_sym.embedded.lift` rebuilds the laws with the gains as symbols, stages
-  them as the paper does and checks them against the derivation;
+* :mod:`~emseat_sym.embedded.lift` rebuilds the current laws with the gains as symbols,
+  stages them as the paper does and checks them against the derivation;
+  :mod:`~emseat_sym.embedded.coil_lift` does the same for the bias-current and the
+  voltage drive, against the expressions of the coil plant's closed loop;
 * :mod:`~emseat_sym.embedded.cprinter` prints them into the header, source and example
   (fixed C text from ``templates/``), with the struct layout of
   :mod:`~emseat_sym.embedded.fields`;
@@ -12,16 +14,17 @@ The derived current laws become standalone C99 in three steps, one module each:
 
 Examples
 --------
->>> from emseat_sym.embedded import CONTROLLER_FILES, PARAM_FIELDS
+>>> from emseat_sym.embedded import CONTROLLER_FILES, COIL_MEAS_FIELDS, PARAM_FIELDS
 >>> CONTROLLER_FILES
 ('emseat_controller.h', 'emseat_controller.c', 'example/main.c')
->>> len(PARAM_FIELDS)
-15
+>>> len(PARAM_FIELDS), len(COIL_MEAS_FIELDS)
+(23, 3)
 """
 
 from emseat_sym.embedded.cprinter import (CONTROLLER_FILES, EXAMPLE_ISMC_STEPS, EXAMPLE_MEAS,
                                           STRICT_CFLAGS, controller_source)
-from emseat_sym.embedded.fields import CField, MEAS_FIELDS, PARAM_FIELDS
+from emseat_sym.embedded.coil_lift import check_coil_laws, coil_laws
+from emseat_sym.embedded.fields import CField, COIL_MEAS_FIELDS, MEAS_FIELDS, PARAM_FIELDS
 from emseat_sym.embedded.lift import (EmbeddedLaw, Stage, check_lifted_laws, embedded_laws,
                                       param_defaults)
 from emseat_sym.embedded.writer import (CLOSED_LOOP_LAWS, manifest_tool_versions,
@@ -32,6 +35,7 @@ __all__ = [
     "CField",
     "PARAM_FIELDS",
     "MEAS_FIELDS",
+    "COIL_MEAS_FIELDS",
     "GAIN_SYMBOLS",
     "STRICT_CFLAGS",
     "CONTROLLER_FILES",
@@ -43,6 +47,8 @@ __all__ = [
     "embedded_laws",
     "param_defaults",
     "check_lifted_laws",
+    "coil_laws",
+    "check_coil_laws",
     "controller_source",
     "manifest_tool_versions",
     "write_generated",

@@ -1,6 +1,8 @@
 """The C printer of the embeddable controller: staged laws → C99 header, source, example.
 
-The staged laws of :mod:`emseat_sym.embedded.lift` are printed with SymPy's C99 printer
+The staged laws of :mod:`emseat_sym.embedded.lift` (the current laws) and
+:mod:`emseat_sym.embedded.coil_lift` (the bias-current and voltage drives) are printed
+with SymPy's C99 printer
 (:class:`StructPrinter`: struct field names, one-line ternaries for ``Piecewise``, a sign
 that is 0 at 0 as Eq. 46 asks) after common-subexpression elimination. The fixed C text
 — file comments, the API declarations, the skeleton of the source and the example
@@ -32,9 +34,12 @@ from sympy.printing.c import C99CodePrinter
 
 from emseat_sym.errors import CodegenError
 from emseat_sym.runs import GAIN_SOURCES
-from emseat_sym.symbolic.symbols import TS, XI
-from emseat_sym.embedded.fields import (MEAS_FIELDS, MEAS_SYMBOLS, PARAM_FIELDS,
-                                        PARAM_ORDER_RULES, PARAM_SYMBOLS, param_rule)
+from emseat_sym.symbolic.coil_control import PSI_MIN
+from emseat_sym.symbolic.symbols import COIL, TS, XI
+from emseat_sym.embedded.coil_lift import bias_guard_law, check_coil_laws, coil_laws
+from emseat_sym.embedded.fields import (COIL_MEAS_FIELDS, COIL_MEAS_SYMBOLS, MEAS_FIELDS,
+                                        MEAS_SYMBOLS, PARAM_FIELDS, PARAM_ORDER_RULES,
+                                        PARAM_SYMBOLS, param_rule)
 from emseat_sym.embedded.lift import (EmbeddedLaw, check_lifted_laws, embedded_laws,
                                       param_defaults)
 
@@ -49,6 +54,7 @@ __all__ = [
     "law_body",
     "param_checks",
     "gap_guard",
+    "bias_guard",
     "template",
     "controller_source",
 ]
@@ -72,7 +78,8 @@ _TEMPLATES = {"emseat_controller.h": "emseat_controller.h.in",
               "example/main.c": "example_main.c.in"}
 
 # Where each output of a law goes in C (the functions' pointer arguments).
-_C_OUTPUTS = {"i_upper": "*i_upper", "i_lower": "*i_lower", "xi_next": "*xi"}
+_C_OUTPUTS = {"i_upper": "*i_upper", "i_lower": "*i_lower", "xi_next": "*xi",
+              "u_upper": "*u_upper", "u_lower": "*u_lower"}
 
 # Comment above the initialiser of each gain source; {zeta}, {wn} are the chosen design.
 class StructPrinter(C99CodePrinter):
@@ -117,7 +124,14 @@ class StructPrinter(C99CodePrinter):
 
 
 _C_NAMES = {**{s: n for n, s in MEAS_SYMBOLS.items()},
-            **{s: n for n, s in PARAM_SYMBOLS.items()}, XI: "xi_k", TS: "T_s"}
+            **{s: n for n, s in COIL_MEAS_SYMBOLS.items()},
+            **{s: n for n, s in PARAM_SYMBOLS.items()}, XI: "xi_k", TS: "T_s",
+            COIL["h"]: "h"}
+
+
+# Symbols no shared subexpression may contain: psi * (1/h) overflows where psi / h does
+# not (a tiny h), and the driver's unipolar bound R i - psi/h must hold for every h > 0.
+_NOT_SHARED = (COIL["h"],)
 
 
 def c_double(x: float) -> str:
@@ -164,12 +178,12 @@ def law_body(emb: EmbeddedLaw, outputs: Mapping[str, str] = _C_OUTPUTS) -> tuple
     for st in emb.stages:
         needed |= st.expr.free_symbols
     lines = []
-    for f in MEAS_FIELDS:
-        if MEAS_SYMBOLS[f.name] in needed:
-            lines.append(f"    const double {f.name} = m->{f.name};")
-    for f in PARAM_FIELDS:
-        if PARAM_SYMBOLS[f.name] in needed:
-            lines.append(f"    const double {f.name} = p->{f.name};")
+    for fields, symbols, struct in ((MEAS_FIELDS, MEAS_SYMBOLS, "m"),
+                                    (COIL_MEAS_FIELDS, COIL_MEAS_SYMBOLS, "c"),
+                                    (PARAM_FIELDS, PARAM_SYMBOLS, "p")):
+        for f in fields:
+            if symbols[f.name] in needed:
+                lines.append(f"    const double {f.name} = {struct}->{f.name};")
     if XI in needed:
         lines.append("    const double xi_k = *xi;")
     temps = sp.numbered_symbols("t", real=True)
@@ -178,7 +192,7 @@ def law_body(emb: EmbeddedLaw, outputs: Mapping[str, str] = _C_OUTPUTS) -> tuple
     batches.append([st for st in emb.stages if st.is_output])
     for batch in batches:
         replacements, reduced = sp.cse([st.expr for st in batch], symbols=temps,
-                                       order="canonical")
+                                       order="canonical", ignore=_NOT_SHARED)
         if replacements:
             lines.append("    /* shared subexpressions */")
         for sym, value in replacements:
@@ -195,7 +209,22 @@ def law_body(emb: EmbeddedLaw, outputs: Mapping[str, str] = _C_OUTPUTS) -> tuple
 
 def _rule_text(name: str) -> str:
     rule = param_rule(name)
+    if rule.startswith("in "):
+        return f"{name} must be {' or '.join(rule[3:].strip('{}').split(', '))}"
     return f"{name} must be finite" + ("" if rule == "finite" else f" and {rule}")
+
+
+def _rule_condition(name: str) -> str:
+    """C condition of a field's rule: finite, a sign rule, or one of a set of values."""
+    rule = param_rule(name)
+    if rule.startswith("in "):
+        values = rule[3:].strip("{}").split(", ")
+        return " || ".join(f"p->{name} == {c_double(float(v))}" for v in values)
+    cond = f"isfinite(p->{name})"
+    if rule != "finite":
+        op, bound = rule.split()
+        cond += f" && p->{name} {op} {c_double(float(bound))}"
+    return cond
 
 
 def param_checks() -> tuple:
@@ -223,12 +252,8 @@ def param_checks() -> tuple:
     """
     lines = []
     for f in PARAM_FIELDS:
-        rule = param_rule(f.name)
-        cond = f"isfinite(p->{f.name})"
-        if rule != "finite":
-            op, bound = rule.split()
-            cond += f" && p->{f.name} {op} {c_double(float(bound))}"
-        lines += [f"    if (!({cond})) {{", f'        return "{_rule_text(f.name)}";', "    }"]
+        lines += [f"    if (!({_rule_condition(f.name)})) {{",
+                  f'        return "{_rule_text(f.name)}";', "    }"]
     for a, op, b in PARAM_ORDER_RULES:
         lines += [f"    if (!(p->{a} {op} p->{b})) {{", f'        return "{a} must be {op} {b}";',
                   "    }"]
@@ -267,6 +292,17 @@ def gap_guard(emb: EmbeddedLaw) -> dict:
             "gap_lower": printer.doprint(lower), "meas_finite": finite}
 
 
+def bias_guard(emb: EmbeddedLaw) -> str:
+    """C statements of the bias drive's guard: its coefficient b as the law computes it.
+
+    The bias law divides by b + √(…) ≥ b, and b = 2K i0 (δ_u² + δ_d²) is positive for
+    valid parameters unless it underflows; the guard computes b with the same statements
+    as the law (the same stages, printed alike), so the division is safe whenever b > 0.
+    """
+    lines, _ = law_body(bias_guard_law(emb), outputs={})
+    return "\n".join(lines)
+
+
 def _reads(needed) -> str:
     names = ", ".join(f.name for f in PARAM_FIELDS if PARAM_SYMBOLS[f.name] in needed)
     return "\n".join(wrap_comment(f"Reads the fields {names} of p."))
@@ -302,19 +338,26 @@ def _names() -> dict:
     return {"default_init": next(iter(GAIN_SOURCES.values())).c_initializer, **inits}
 
 
+def _field_lines(fields, refs: bool) -> str:
+    width = max(len(f.name) for f in fields) + 1
+    lines = []
+    for f in fields:
+        doc = f"{f.doc}, {f.unit}" + (f" ({f.ref})" if refs and f.ref else "")
+        lines.append(f"    double {f.name + ';':<{width}} /**< {doc} */")
+    return "\n".join(lines)
+
+
 def _header(derivation, needed: Mapping[str, set]) -> str:
-    fw = max(len(f.name) for f in PARAM_FIELDS) + 1
-    mw = max(len(f.name) for f in MEAS_FIELDS) + 1
     last = len(PARAM_FIELDS) - 1
     return template(_TEMPLATES["emseat_controller.h"]).substitute(
         param_rules=param_checks()[1],
-        param_fields="\n".join(f"    double {f.name + ';':<{fw}} /**< {f.doc}, {f.unit} "
-                               f"({f.ref}) */" for f in PARAM_FIELDS),
-        meas_fields="\n".join(f"    double {f.name + ';':<{mw}} /**< {f.doc}, {f.unit} */"
-                              for f in MEAS_FIELDS),
+        param_fields=_field_lines(PARAM_FIELDS, refs=True),
+        meas_fields=_field_lines(MEAS_FIELDS, refs=False),
+        coil_meas_fields=_field_lines(COIL_MEAS_FIELDS, refs=False),
         fields_xmacro="\n".join(f"    X({f.name})" + (" \\" if k < last else "")
                                 for k, f in enumerate(PARAM_FIELDS)),
         initializers=_initializers(derivation),
+        psi_min=f"{PSI_MIN:g}",
         t_s_default=c_double(derivation.params.sim.dt),
         **{f"{family}_reads": _reads(syms) for family, syms in needed.items()},
         **_names())
@@ -345,11 +388,17 @@ def controller_source(derivation=None) -> dict:
         derivation = derive()
     emb = embedded_laws(derivation.linearization)
     check_lifted_laws(emb, derivation)
+    coil = coil_laws(emb)
+    check_coil_laws(coil, derivation)
     bodies, needed = {}, {}
-    for family, law in emb.items():
+    for family, law in {**emb, **coil}.items():
         lines, needed[family] = law_body(law)
         bodies[f"{family}_body"] = "\n".join(lines)
-    guards = {"param_checks": param_checks()[0], **gap_guard(next(iter(emb.values())))}
+    guards = {"param_checks": param_checks()[0], **gap_guard(next(iter(emb.values()))),
+              "coil_meas_finite": " && ".join(f"isfinite(c->{f.name})"
+                                              for f in COIL_MEAS_FIELDS)}
+    guards.update({f"{key}_guard": bias_guard(law) for key, law in coil.items()
+                   if any(st.name == "b_bias" for st in law.stages)})
     source = template(_TEMPLATES["emseat_controller.c"]).substitute(**bodies, **guards,
                                                                     **_names())
     example = template(_TEMPLATES["example/main.c"]).substitute(

@@ -292,17 +292,22 @@ def param_defaults(derivation, gains: str | None = None) -> dict:
     Returns
     -------
     dict of str to float
-        In :data:`~emseat_sym.embedded.fields.PARAM_FIELDS` order.
+        In :data:`~emseat_sym.embedded.fields.PARAM_FIELDS` order. The coil fields are
+        those of the coil plant's closed loop and the voltage design from ζ, ωn and the
+        coil pole, whatever ``gains``
+        (:func:`~emseat_sym.embedded.coil_lift.coil_values`).
 
     Raises
     ------
     ParameterError
         If ``gains`` is not a gain source.
     """
+    from emseat_sym.embedded.coil_lift import coil_values   # it builds on this module
     gains = next(iter(GAIN_SOURCES)) if gains is None else gains
-    symbolic = {s.name: v for s, v in gain_values(derivation, gains).items()}
     p = derivation.params
-    return {f.name: float(symbolic[f.name] if f.name in symbolic else p.value(f.name))
+    values = {**{s.name: v for s, v in gain_values(derivation, gains).items()},
+              **coil_values(p)}
+    return {f.name: float(values[f.name] if f.name in values else p.value(f.name))
             for f in PARAM_FIELDS}
 
 

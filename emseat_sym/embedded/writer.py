@@ -3,7 +3,7 @@
 :func:`write_generated` writes::
 
     controller/emseat_controller.h    API, parameter struct, initialisers
-    controller/emseat_controller.c    the current laws
+    controller/emseat_controller.c    the current laws and the coil drives
     controller/example/main.c         a tiny program that calls them
     closed_loop/{run}_closed_loop.c/.h  CasADi C of each run's closed loop (ode,
                                         controller, step, whole run)

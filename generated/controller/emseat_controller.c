@@ -5,8 +5,8 @@
  * Layout: each law is a static function printed from its expressions
  * (emseat_<law>_law_), wrapped by a public function that runs the shared guards
  * around it: emseat_guard_inputs_ before (parameters, finite measurements, the gap),
- * emseat_guard_outputs_ after (finite force, currents in [0, i_max], saturation) and
- * emseat_finish_ to write the outputs or the safe state.
+ * emseat_guard_outputs*_ after (finite force, currents in [0, i_max], voltages in the
+ * driver's range, saturation) and emseat_finish*_ to write the outputs or the safe state.
  */
 #include "emseat_controller.h"
 
@@ -83,6 +83,30 @@ const char *emseat_params_problem(const emseat_params_t *p)
     if (!(isfinite(p->lam) && p->lam >= 0.0)) {
         return "lam must be finite and >= 0";
     }
+    if (!(isfinite(p->R) && p->R >= 0.0)) {
+        return "R must be finite and >= 0";
+    }
+    if (!(isfinite(p->V_bat) && p->V_bat > 0.0)) {
+        return "V_bat must be finite and > 0";
+    }
+    if (!(p->recovery == 0.0 || p->recovery == 1.0)) {
+        return "recovery must be 0 or 1";
+    }
+    if (!(isfinite(p->i0) && p->i0 > 0.0)) {
+        return "i0 must be finite and > 0";
+    }
+    if (!(isfinite(p->k1_v))) {
+        return "k1_v must be finite";
+    }
+    if (!(isfinite(p->k2_v))) {
+        return "k2_v must be finite";
+    }
+    if (!(isfinite(p->k3_v))) {
+        return "k3_v must be finite";
+    }
+    if (!(isfinite(p->L_v))) {
+        return "L_v must be finite";
+    }
     if (!(p->z0 < p->gap_total)) {
         return "z0 must be < gap_total";
     }
@@ -112,10 +136,10 @@ const char *emseat_status_str(emseat_status_t status)
         return "the armature is outside the gap between the magnets";
     }
     if (status & EMSEAT_NUMERIC) {
-        return "the force overflowed for these inputs";
+        return "the law overflowed or underflowed for these inputs";
     }
     if (status & EMSEAT_SATURATED) {
-        return "a current is at its limit i_max";
+        return "a command is at its limit (current at i_max or 0, voltage cut)";
     }
     if (status & EMSEAT_XI_CLAMPED) {
         return "the error integral is at its bound";
@@ -207,6 +231,80 @@ static inline double emseat_xi_clamp_(const emseat_params_t *p, double xi,
     return xi;
 }
 
+/* Bias drive: its coefficient b = 2 K i0 (delta_u^2 + delta_d^2), computed with the
+ * law's own statements, must be > 0: the law divides by b + sqrt(...) >= b. */
+static emseat_status_t emseat_guard_bias_(const emseat_params_t *p, const emseat_meas_t *m)
+{
+    const double z_s = m->z_s;
+    const double z_c = m->z_c;
+    const double K = p->K;
+    const double z0 = p->z0;
+    const double gap_total = p->gap_total;
+    const double i0 = p->i0;
+    /* gap of the upper magnet, m (Eq. 10) */
+    const double delta_u = -z_s + z0 + z_c;
+    /* gap of the lower magnet, m (Eq. 11) */
+    const double delta_d = -delta_u + gap_total;
+    /* bias drive: linear coefficient of i_c, N m^4/A (> 0) */
+    const double b_bias = 2*K*i0*(pow(delta_d, 2) + pow(delta_u, 2));
+    return (b_bias > 0.0) ? EMSEAT_OK : EMSEAT_NUMERIC;
+}
+
+/* Bias drive's result: finite force and control current, currents in [0, i_max];
+ * a current at either end of that range is a saturation. */
+static emseat_status_t emseat_guard_outputs_bias_(const emseat_params_t *p, double F,
+                                                  double i_c, double i_upper,
+                                                  double i_lower)
+{
+    const double i_max = p->i_max;
+    if (!isfinite(F) || !isfinite(i_c) || !(i_upper >= 0.0 && i_upper <= i_max)
+        || !(i_lower >= 0.0 && i_lower <= i_max)) {
+        return EMSEAT_NUMERIC;
+    }
+    return (i_upper == i_max || i_lower == i_max || i_upper == 0.0 || i_lower == 0.0)
+           ? EMSEAT_SATURATED : EMSEAT_OK;
+}
+
+/* Voltage law's result: finite demands, voltages in [-V_bat, V_bat]; a cut voltage is
+ * a saturation. */
+static emseat_status_t emseat_guard_outputs_voltage_(const emseat_params_t *p,
+                                                     const double u_law[2],
+                                                     double u_upper, double u_lower)
+{
+    const double V_bat = p->V_bat;
+    if (!isfinite(u_law[0]) || !isfinite(u_law[1])
+        || !(u_upper >= -V_bat && u_upper <= V_bat)
+        || !(u_lower >= -V_bat && u_lower <= V_bat)) {
+        return EMSEAT_NUMERIC;
+    }
+    return (u_upper != u_law[0] || u_lower != u_law[1]) ? EMSEAT_SATURATED : EMSEAT_OK;
+}
+
+/* Write the voltages, or 0 V on both coils on an error. */
+static emseat_status_t emseat_finish_voltage_(emseat_status_t status, double u_law_up,
+                                              double u_law_low, double u_up, double u_low,
+                                              double *u_law, double *u_upper,
+                                              double *u_lower)
+{
+    if (status & EMSEAT_ERROR_MASK) {
+        u_law_up = 0.0;
+        u_law_low = 0.0;
+        u_up = 0.0;
+        u_low = 0.0;
+    }
+    if (u_law != NULL) {
+        u_law[0] = u_law_up;
+        u_law[1] = u_law_low;
+    }
+    if (u_upper != NULL) {
+        *u_upper = u_up;
+    }
+    if (u_lower != NULL) {
+        *u_lower = u_low;
+    }
+    return status;
+}
+
 /* ------------------------------------------------------------------ laws */
 
 static inline double emseat_sfc_law_(const emseat_params_t *p, const emseat_meas_t *m,
@@ -292,6 +390,132 @@ static inline double emseat_ismc_law_(const emseat_params_t *p, const emseat_mea
     return F;
 }
 
+static inline double emseat_ismc_bias_law_(const emseat_params_t *p,
+                                           const emseat_meas_t *m, double T_s, double *xi,
+                                           double *i_c_out, double *i_upper,
+                                           double *i_lower)
+{
+    const double z_s = m->z_s;
+    const double dz_s = m->dz_s;
+    const double z_c = m->z_c;
+    const double dz_c = m->dz_c;
+    const double m_s = p->m_s;
+    const double k_s = p->k_s;
+    const double c_s = p->c_s;
+    const double K = p->K;
+    const double z0 = p->z0;
+    const double gap_total = p->gap_total;
+    const double i_max = p->i_max;
+    const double ratio = p->ratio;
+    const double c0 = p->c0;
+    const double c1 = p->c1;
+    const double epsilon = p->epsilon;
+    const double lam = p->lam;
+    const double i0 = p->i0;
+    const double xi_k = *xi;
+    /* target seat displacement, m (Sec. 4.2) */
+    const double y_d = ratio*z_c;
+    /* tracking error, m (Eq. 35) */
+    const double e = z_s - y_d;
+    /* sliding surface, m/s (Eq. 36) */
+    const double s = c0*xi_k + c1*z_s + dz_s;
+    /* new input of the linearized seat, m/s^2 (Eq. 47) */
+    const double v = -c0*e - c1*dz_s - epsilon*emseat_sgn_(s) - lam*s;
+    /* required magnet force, N, positive pulling the seat down (Eq. 24) */
+    const double F = c_s*dz_c - c_s*dz_s - k_s*z_s + k_s*z_c - m_s*v;
+    /* gap of the upper magnet, m (Eq. 10) */
+    const double delta_u = -z_s + z0 + z_c;
+    /* gap of the lower magnet, m (Eq. 11) */
+    const double delta_d = -delta_u + gap_total;
+    /* bias drive: quadratic coefficient of i_c, N m^4/A^2 */
+    const double a_bias = -K*(delta_d - delta_u)*(delta_d + delta_u);
+    /* bias drive: linear coefficient of i_c, N m^4/A (> 0) */
+    const double b_bias = 2*K*i0*(pow(delta_d, 2) + pow(delta_u, 2));
+    /* shared subexpressions */
+    const double t0 = pow(delta_d, 2);
+    const double t1 = pow(delta_u, 2);
+    const double t2 = pow(i0, 2);
+    /* bias drive: constant term, N m^4 */
+    const double c_bias = -F*t0*t1 - K*t0*t2 + K*t1*t2;
+    /* control current, A: the root that is 0 at c_bias = 0 */
+    const double i_c = -2*c_bias/(b_bias + sqrt(fmax(0.0, -4*a_bias*c_bias + pow(b_bias, 2))));
+    /* upper-magnet current i0 - i_c, A */
+    *i_upper = fmin(i_max, fmax(0.0, i0 - i_c));
+    /* lower-magnet current i0 + i_c, A */
+    *i_lower = fmin(i_max, fmax(0.0, i0 + i_c));
+    /* error integral after one sample period, m s (forward Euler of Eq. 36) */
+    *xi = T_s*e + xi_k;
+    *i_c_out = i_c;
+    return F;
+}
+
+static inline void emseat_sfc_voltage_law_(const emseat_params_t *p,
+                                           const emseat_meas_t *m,
+                                           const emseat_coil_meas_t *c, double h,
+                                           double u_law[2], double *u_upper,
+                                           double *u_lower)
+{
+    const double z_s = m->z_s;
+    const double dz_s = m->dz_s;
+    const double z_c = m->z_c;
+    const double dz_c = m->dz_c;
+    const double psi_upper = c->psi_upper;
+    const double psi_lower = c->psi_lower;
+    const double a_c = c->a_c;
+    const double m_s = p->m_s;
+    const double k_s = p->k_s;
+    const double c_s = p->c_s;
+    const double K = p->K;
+    const double z0 = p->z0;
+    const double gap_total = p->gap_total;
+    const double ratio = p->ratio;
+    const double R = p->R;
+    const double V_bat = p->V_bat;
+    const double recovery = p->recovery;
+    const double i0 = p->i0;
+    const double k1_v = p->k1_v;
+    const double k2_v = p->k2_v;
+    const double k3_v = p->k3_v;
+    const double L_v = p->L_v;
+    /* gap of the upper magnet, m (Eq. 10) */
+    const double delta_u = -z_s + z0 + z_c;
+    /* gap of the lower magnet, m (Eq. 11) */
+    const double delta_d = -delta_u + gap_total;
+    /* upper-coil current psi/L, A */
+    const double i_u = (1.0/2.0)*delta_u*psi_upper/K;
+    /* lower-coil current psi/L, A */
+    const double i_l = (1.0/2.0)*delta_d*psi_lower/K;
+    /* pull of the upper magnet, N (Eq. 5, 7) */
+    const double F_opp = (1.0/4.0)*pow(psi_upper, 2)/K;
+    /* lower-coil flux the law is evaluated at (beta is singular at 0), V s */
+    const double psi_law = fmax(1.0000000000000001e-9, psi_lower);
+    /* bias flux of the upper coil, V s */
+    const double psi_bias = 2*K*i0/z0;
+    /* shared subexpressions */
+    const double t0 = 1.0/m_s;
+    const double t1 = 1.0/K;
+    const double t2 = (1.0/2.0)*R*psi_law*t1;
+    const double t3 = 1.0/psi_law;
+    const double t4 = 2*K*t3;
+    const double t5 = k_s*t4;
+    const double t6 = F_opp*t0;
+    const double t7 = c_s*t0;
+    const double t8 = pow(c_s, 2);
+    const double t9 = k_s*t0;
+    /* lower-coil voltage of the relative-degree-3 law, V */
+    const double u_lower_law = 2*K*a_c*c_s*t3 + 2*K*c_s*k_s*t0*t3*z_s + 2*K*dz_c*k_s*t3 + 2*K*t0*t3*t8*dz_s + (1.0/2.0)*R*gap_total*psi_law*t1 + (1.0/2.0)*R*psi_law*t1*z_s + (1.0/2.0)*c_s*psi_law*t0 - c_s*t4*t6 - dz_c*t0*t4*t8 - m_s*t4*(L_v*ratio*z_c - k1_v*z_s - k2_v*dz_s - k3_v*(dz_c*t7 - 1.0/4.0*pow(psi_law, 2)*t0*t1 + t6 - t7*dz_s - t9*z_s + t9*z_c)) - t2*z0 - t2*z_c - t5*t7*z_c - t5*dz_s;
+    /* upper-coil voltage holding the bias flux (dead beat over h), V */
+    const double u_upper_law = R*i_u + (psi_bias - psi_upper)/h;
+    /* shared subexpressions */
+    const double t10 = -V_bat*recovery;
+    /* upper-coil voltage within the driver's range, V */
+    *u_upper = fmin(V_bat, fmax(t10, fmax(u_upper_law, fmin(0.0, R*i_u - psi_upper/h))));
+    /* lower-coil voltage within the driver's range, V */
+    *u_lower = fmin(V_bat, fmax(t10, fmax(u_lower_law, fmin(0.0, R*i_l - psi_lower/h))));
+    u_law[0] = u_upper_law;
+    u_law[1] = u_lower_law;
+}
+
 emseat_status_t emseat_sfc_control(const emseat_params_t *p, const emseat_meas_t *m,
                                    double *F, double *i_upper, double *i_lower)
 {
@@ -343,6 +567,70 @@ emseat_status_t emseat_ismc_control(const emseat_params_t *p, const emseat_meas_
         *xi = xi_next;
     }
     return emseat_finish_(status, f, i_up, i_low, F, i_upper, i_lower);
+}
+
+emseat_status_t emseat_ismc_bias_control(const emseat_params_t *p, const emseat_meas_t *m,
+                                         double T_s, double *xi, double *F,
+                                         double *i_upper, double *i_lower)
+{
+    emseat_status_t status = emseat_guard_inputs_(p, m);
+    double f = 0.0, i_up = 0.0, i_low = 0.0, i_c = 0.0, xi_k = 0.0, xi_next;
+    if (xi == NULL || i_upper == NULL || i_lower == NULL) {
+        status |= EMSEAT_NULL_ARG;
+    } else {
+        xi_k = *xi;
+    }
+    if (!(isfinite(T_s) && T_s > 0.0)) {
+        status |= EMSEAT_BAD_PARAMS;
+    }
+    if (!isfinite(xi_k)) {
+        xi_k = 0.0;
+        status |= EMSEAT_NONFINITE_INPUT | EMSEAT_XI_RESET;
+    }
+    if (!(status & (EMSEAT_NULL_ARG | EMSEAT_BAD_PARAMS))) {
+        xi_k = emseat_xi_clamp_(p, xi_k, &status);
+    }
+    if (!(status & EMSEAT_ERROR_MASK)) {
+        status |= emseat_guard_bias_(p, m);
+    }
+    xi_next = xi_k;
+    if (!(status & EMSEAT_ERROR_MASK)) {
+        f = emseat_ismc_bias_law_(p, m, T_s, &xi_next, &i_c, &i_up, &i_low);
+        status |= emseat_guard_outputs_bias_(p, f, i_c, i_up, i_low);
+    }
+    if ((status & EMSEAT_ERROR_MASK) || isnan(xi_next)) {
+        xi_next = xi_k;             /* hold: a bad sample never enters the integral */
+        status |= EMSEAT_XI_HELD;
+    } else {
+        xi_next = emseat_xi_clamp_(p, xi_next, &status);
+    }
+    if (xi != NULL) {
+        *xi = xi_next;
+    }
+    return emseat_finish_(status, f, i_up, i_low, F, i_upper, i_lower);
+}
+
+emseat_status_t emseat_sfc_voltage_control(const emseat_params_t *p, const emseat_meas_t *m,
+                                           const emseat_coil_meas_t *c, double h,
+                                           double *u_law, double *u_upper,
+                                           double *u_lower)
+{
+    emseat_status_t status = emseat_guard_inputs_(p, m);
+    double law[2] = {0.0, 0.0}, u_up = 0.0, u_low = 0.0;
+    if (c == NULL || u_upper == NULL || u_lower == NULL) {
+        status |= EMSEAT_NULL_ARG;
+    } else if (!(isfinite(c->psi_upper) && isfinite(c->psi_lower) && isfinite(c->a_c))) {
+        status |= EMSEAT_NONFINITE_INPUT;
+    }
+    if (!(isfinite(h) && h > 0.0)) {
+        status |= EMSEAT_BAD_PARAMS;
+    }
+    if (!(status & EMSEAT_ERROR_MASK)) {
+        emseat_sfc_voltage_law_(p, m, c, h, law, &u_up, &u_low);
+        status |= emseat_guard_outputs_voltage_(p, law, u_up, u_low);
+    }
+    return emseat_finish_voltage_(status, law[0], law[1], u_up, u_low, u_law, u_upper,
+                                  u_lower);
 }
 
 double emseat_sfc_currents(const emseat_params_t *p, const emseat_meas_t *m,
