@@ -29,6 +29,7 @@ from dataclasses import dataclass
 from emseat_sym.errors import ParameterError
 
 __all__ = [
+    "usable_cores",
     "BYTES_PER_SAMPLE",
     "SECONDS_PER_STEP",
     "DEFAULT_MAX_MEMORY_GIB",
@@ -195,3 +196,12 @@ def study_work(params, n_runs: int, engine: str = "c") -> WorkEstimate:
     per_step = SECONDS_PER_STEP * (1 if engine == "c" else 10)
     return check_work(estimate_work(params.n_steps, n_runs, seconds_per_step=per_step),
                       what=run_cost_text(params.sim.t_end, params.sim.dt, n_runs))
+
+
+def usable_cores() -> int:
+    """Cores this process may run on: its CPU affinity, or every core where that is
+    unknown (not on Linux); at least 1."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)

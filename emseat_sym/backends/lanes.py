@@ -38,6 +38,7 @@ from emseat_sym.backends.closed_loop import (MAPACCUM_BASE, N_PARAM, N_STATE, OU
                                              PARAM_NAMES, ClosedLoop,
                                              casadi_gaps, initial_state, output_row)
 from emseat_sym.errors import ParameterError
+from emseat_sym.limits import usable_cores
 
 __all__ = [
     "SUMMARY_NAMES",
@@ -275,13 +276,6 @@ def build_lanes(cl: ClosedLoop, width: int, n_steps: int, *, trace: bool = False
     return build_lane_run(source, name, flags=flags, cache_dir=cache_dir)
 
 
-def _thread_count() -> int:
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except (AttributeError, OSError):  # not on Linux
-        return max(1, os.cpu_count() or 1)
-
-
 def _as_runs(name: str, value, rows: int, runs: int | None) -> np.ndarray:
     """``value`` as a (runs, rows) float array; a single row is repeated over the runs."""
     a = np.asarray(value, dtype=float)
@@ -338,7 +332,7 @@ class LaneEngine:
     def __post_init__(self):
         self.n_steps = _check_int("n_steps", self.n_steps)
         self.width = _check_int("width", self.width)
-        self.threads = (_thread_count() if self.threads is None
+        self.threads = (usable_cores() if self.threads is None
                         else _check_int("threads", self.threads))
         self.blocks_per_call = (8 * self.threads if self.blocks_per_call is None
                                 else _check_int("blocks_per_call", self.blocks_per_call))

@@ -47,10 +47,11 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from emseat_sym.cache import ContentCache
+from emseat_sym.limits import usable_cores
 from emseat_sym.reporting.style import STYLE_FILE, figure_style
 
 __all__ = ["FIGURE_CACHE_ENV_VAR", "METADATA", "FigureJob", "job_digest", "figure_cache",
-           "render_figure", "render_jobs", "worker_count"]
+           "render_figure", "render_jobs"]
 
 FIGURE_CACHE_ENV_VAR = "EMSEAT_FIGURE_CACHE"
 """Environment variable: ``0`` (or ``false``, ``no``, ``off``) turns the figure cache off."""
@@ -184,14 +185,6 @@ def _render_job(job: FigureJob, formats: tuple, dpi: int,
         return render_figure(job.build(), formats, dpi)
 
 
-def worker_count() -> int:
-    """Cores this process may use (at least 1)."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except (AttributeError, OSError):
-        return max(1, os.cpu_count() or 1)
-
-
 def _pool_context():
     # fork starts a worker at no cost (the parent's modules are already loaded); with
     # other threads running it could copy a held lock, so they get fresh interpreters
@@ -219,8 +212,8 @@ def render_jobs(jobs: Mapping[str, FigureJob], formats: Sequence[str], dpi: int,
     cache : ContentCache, optional
         Where file bytes are looked up and stored (None: draw everything, store nothing).
     workers : int, optional
-        Worker processes for the figures to draw (default :func:`worker_count`); 1 draws
-        in this process.
+        Worker processes for the figures to draw (default
+        :func:`~emseat_sym.limits.usable_cores`); 1 draws in this process.
     """
     formats = tuple(formats)
     rc_digest, rc = _rc_settings()
@@ -239,7 +232,7 @@ def render_jobs(jobs: Mapping[str, FigureJob], formats: Sequence[str], dpi: int,
                     out[name][fmt] = data
     todo = {name: tuple(f for f in formats if f not in out[name]) for name in jobs}
     todo = {name: fmts for name, fmts in todo.items() if fmts}
-    n = min(worker_count() if workers is None else max(1, int(workers)), len(todo))
+    n = min(usable_cores() if workers is None else max(1, int(workers)), len(todo))
     if n > 1:
         from concurrent.futures import ProcessPoolExecutor
         context = _pool_context()

@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import sys
 import time
 from dataclasses import dataclass
@@ -39,6 +38,7 @@ import numpy as np
 from emseat_sym.backends.closed_loop import (MAPACCUM_BASE, initial_state, output_row,
                                              param_vector)
 from emseat_sym.errors import ContactError, ParameterError
+from emseat_sym.limits import usable_cores
 from emseat_sym.evaluation.metrics import measure_run
 from emseat_sym.params import Params
 from emseat_sym.runs import CASES, REFERENCE_RUN
@@ -198,14 +198,6 @@ def evaluate_chunk(task: ChunkTask) -> dict:
 
 
 # --------------------------------------------------------------------------- executors
-def usable_cores() -> int:
-    """Cores this process may run on."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except (AttributeError, OSError):
-        return max(1, os.cpu_count() or 1)
-
-
 def _drive_local(tasks: list, workers: int, done: Callable) -> None:
     if workers == 1 or len(tasks) <= 1:
         for task in tasks:

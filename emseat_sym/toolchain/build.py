@@ -30,6 +30,7 @@ from typing import Any, Literal
 import casadi
 
 from emseat_sym.errors import CodegenError, ParameterError
+from emseat_sym.limits import usable_cores
 from emseat_sym.toolchain.arraycall import ArrayCall
 from emseat_sym.toolchain.cache import prepare_cache_dir, stage_source
 from emseat_sym.toolchain.compiler import (DEFAULT_CFLAGS, CompilerWarning, compile_shared,
@@ -168,14 +169,6 @@ def build_function(
         return BuiltFunction(function, "casadi_vm", None, source.sha256)
     options = _options(flags, cache, compiler)
     return _load(function, source, compile_shared(source.c_path, **options), options)
-
-
-def usable_cores() -> int:
-    """Cores this process may run on (its CPU affinity; every core where that is unknown)."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except (AttributeError, OSError):  # not on Linux
-        return max(1, os.cpu_count() or 1)
 
 
 def build_functions(
