@@ -8,7 +8,6 @@ controllers from; :func:`derivation_dict` is its machine-readable form (the JSON
 from __future__ import annotations
 
 import dataclasses
-import sys
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -86,9 +85,8 @@ def derive(params: Params | None = None, cache: bool = True) -> Derivation:
 def _tool_versions() -> dict:
     """The versions a derivation depends on: Python, SymPy and python-control (read
     without importing either, :func:`~emseat_sym.toolchain.versions.tool_versions`)."""
-    from emseat_sym.toolchain.versions import tool_versions
-    return {"python": sys.version.split()[0],
-            **tool_versions(("sympy", "control"), compiler=False)}
+    from emseat_sym.toolchain.versions import key_versions
+    return key_versions(("sympy", "control"))
 
 
 def _extra_inputs(p: Params) -> dict:

@@ -22,7 +22,6 @@ Examples
 from __future__ import annotations
 
 import json
-import sys
 
 from emseat_sym.cache import ContentCache
 from emseat_sym.params import Params
@@ -35,9 +34,8 @@ OUTPUT_KIND = "derive_output"
 
 def output_key(params: Params, store: ContentCache) -> str:
     """The content key of the output for ``params``."""
-    from emseat_sym.toolchain.versions import TOOLS, tool_versions
-    versions = {"python": sys.version.split()[0], **tool_versions(TOOLS, compiler=False)}
-    return store.key(OUTPUT_KIND, params.to_dict(), versions)
+    from emseat_sym.toolchain.versions import key_versions
+    return store.key(OUTPUT_KIND, params.to_dict(), key_versions())
 
 
 def render_output(params: Params) -> dict:

@@ -42,6 +42,7 @@ _EXPORTS = {
     "default_cache_dir": "cache",
     "TOOLS": "versions",
     "tool_versions": "versions",
+    "key_versions": "versions",
     "BuiltFunction": "build",
     "build_function": "build",
     "build_functions": "build",

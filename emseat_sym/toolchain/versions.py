@@ -25,7 +25,7 @@ from functools import lru_cache
 
 from emseat_sym.errors import ParameterError
 
-__all__ = ["TOOLS", "package_version", "tool_versions"]
+__all__ = ["TOOLS", "package_version", "tool_versions", "key_versions"]
 
 TOOLS: tuple[str, ...] = ("sympy", "casadi", "control", "numpy", "scipy")
 """The Python packages whose versions a result may depend on."""
@@ -74,3 +74,10 @@ def tool_versions(names: Sequence[str] = TOOLS, *, compiler: bool = True) -> dic
         out["compiler"] = " ".join(ident.command) if ident else None
         out["compiler_version"] = ident.version if ident else None
     return out
+
+
+def key_versions(names: Sequence[str] = TOOLS) -> dict:
+    """The versions a cached result is keyed by: Python's and those of the packages
+    ``names`` (read from their metadata, none of them imported)."""
+    import sys
+    return {"python": sys.version.split()[0], **tool_versions(names, compiler=False)}
