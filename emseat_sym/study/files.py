@@ -35,7 +35,7 @@ import emseat_sym.runs as registry
 from emseat_sym._atomic import atomic_write, atomic_write_bytes
 from emseat_sym.study.results import MEASURES, TRACE_UNITS
 
-__all__ = ["matlab_name", "csv_unit", "mat_traces", "write_traces_npz",
+__all__ = ["matlab_name", "csv_unit", "csv_bytes", "mat_traces", "write_traces_npz",
            "write_traces_mat", "measures_rows", "write_measures_csv", "write_schema"]
 
 _MATLAB_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,62}$")
@@ -54,6 +54,15 @@ def matlab_name(name: str) -> str:
 def csv_unit(unit: str) -> str:
     """A unit in ASCII for a CSV header (``m/s²`` → ``m/s^2``)."""
     return unit.translate(_SUPERSCRIPTS)
+
+
+def csv_bytes(header, rows) -> bytes:
+    """A CSV file's bytes (UTF-8, ``\n`` line ends) of a header and rows of cells."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    w.writerows(rows)
+    return buf.getvalue().encode("utf-8")
 
 
 def mat_traces(traces: Mapping[str, np.ndarray]) -> dict:
@@ -109,13 +118,9 @@ def measures_rows(results: Mapping) -> tuple[list[str], list[list]]:
 def write_measures_csv(path, results: Mapping) -> Path:
     """``measures.csv`` of a results mapping (numbers as ``repr``, empty where missing)."""
     header, rows = measures_rows(results)
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    for row in rows:
-        w.writerow([("" if v is None else repr(float(v))) if i >= 2 else v
-                    for i, v in enumerate(row)])
-    return atomic_write_bytes(path, buf.getvalue().encode("utf-8"))
+    cells = [[("" if v is None else repr(float(v))) if i >= 2 else v
+              for i, v in enumerate(row)] for row in rows]
+    return atomic_write_bytes(path, csv_bytes(header, cells))
 
 
 def write_schema(path) -> Path:

@@ -25,11 +25,10 @@ Examples
 
 from __future__ import annotations
 
-import csv
-import io
 from pathlib import Path
 
 from emseat_sym._atomic import atomic_write_bytes
+from emseat_sym.study.files import csv_bytes
 from emseat_sym.study.sizing import SUMMARY_KEYS
 
 __all__ = ["CANDIDATE_COLUMNS", "FRONTIER_AXES", "candidate_header", "candidate_rows",
@@ -106,12 +105,7 @@ def parse_cell(text: str):
 
 
 def _csv(header, rows) -> bytes:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    for row in rows:
-        w.writerow([_cell(v) for v in row])
-    return buf.getvalue().encode("utf-8")
+    return csv_bytes(header, [[_cell(v) for v in row] for row in rows])
 
 
 def _pct(x) -> str:
