@@ -29,7 +29,8 @@ from emseat_sym.progress import finite_or_none
 if TYPE_CHECKING:   # python-control is imported only when a verification really runs
     from emseat_sym.verify import SpecReport
 
-__all__ = ["Derivation", "derive", "law_of_run", "derivation_dict", "derivation_text"]
+__all__ = ["Derivation", "derive", "derivation_key", "law_of_run", "derivation_dict",
+           "derivation_text"]
 
 
 @dataclass(frozen=True)
@@ -49,6 +50,9 @@ class Derivation:
     report : SpecReport
     laws : dict of str to ControllerLaw
         The current law of every run of :data:`emseat_sym.runs.RUNS`, by run name.
+    key : str or None
+        The content key of everything the derivation depends on (:func:`derive`); what
+        is built from it alone (the closed loops) is cached under it. None when unknown.
     """
 
     params: Params
@@ -59,6 +63,7 @@ class Derivation:
     ismc: IsmcDesign
     report: SpecReport
     laws: dict
+    key: str | None = None
 
 
 def derive(params: Params | None = None, cache: bool = True) -> Derivation:
@@ -71,15 +76,21 @@ def derive(params: Params | None = None, cache: bool = True) -> Derivation:
     """
     p = Params() if params is None else params
     store = ContentCache("derivation") if cache else None
-    key = store.key(p.to_dict()["control"], _tool_versions(), _extra_inputs(p)) \
-        if store else None
+    key = derivation_key(p)
     hit = store.load(key) if store else None
-    if isinstance(hit, Derivation):
+    if isinstance(hit, Derivation) and hit.key == key:
         return dataclasses.replace(hit, params=p)
-    d = _derive(p)
+    d = dataclasses.replace(_derive(p), key=key)
     if store:
         store.store(key, d)
     return d
+
+
+def derivation_key(params: Params) -> str:
+    """The content key of :func:`derive`'s result for ``params``: the control parameters,
+    the values the extra designs read, the package's source and the tool versions."""
+    return ContentCache.key(params.to_dict()["control"], _tool_versions(),
+                            _extra_inputs(params))
 
 
 def _tool_versions() -> dict:
@@ -166,8 +177,22 @@ def derivation_dict(d: Derivation) -> dict:
     """Machine-readable summary (the ``emseat derive --json`` object).
 
     Expression strings use the names ``x1, x2, z_c, dz_c, m_s, k_s, c_s, K, delta`` and
-    parse with :func:`sympy.sympify`.
+    parse with :func:`sympy.sympify`. A derivation with a :attr:`Derivation.key` has its
+    summary kept in the content cache under that key (printing the expressions takes
+    SymPy seconds); the stored summary equals the printed one.
     """
+    store = ContentCache("derivation_summary") if d.key else None
+    key = store.key("summary", d.key) if store else None
+    hit = store.load(key) if store else None
+    if isinstance(hit, dict):
+        return hit
+    summary = _summary(d)
+    if store:
+        store.store(key, summary)
+    return summary
+
+
+def _summary(d: Derivation) -> dict:
     lin, rep, p = d.linearization, d.report, d.params
     lie = {k: str(display_names(v)) for k, v in lin.lie_derivatives.items()}
     designs = []

@@ -22,7 +22,8 @@ although each current has a square-root corner there). The Jacobian is taken of 
 loop in force coordinates; a switching term ε sgn(s) has no linear part and is dropped,
 a saturation sat(s/φ) is replaced by its linear part s/φ inside the boundary layer.
 
-The numeric functions are lambdified SymPy with the parameter values substituted first.
+The numeric functions are lambdified SymPy with the parameter values substituted first;
+the plant's own outputs for whole traces are :mod:`~emseat_sym.backends.plant_outputs`'s.
 
 Examples
 --------
@@ -41,10 +42,11 @@ import numpy as np
 import sympy as sp
 
 from emseat_sym.errors import ParameterError
-from emseat_sym.params import VECTOR_NAMES, Params
+from emseat_sym.params import Params
 from emseat_sym.symbolic.laws import ControllerLaw
-from emseat_sym.symbolic.model import gaps, plant_rhs, signed_magnet_force
-from emseat_sym.symbolic.symbols import I_LOWER, I_MAX, I_UPPER, PLANT_STATE, SYM, TS, XI
+from emseat_sym.backends.plant_outputs import (OUTPUT_NAMES, PLANT_STATES, parameter_symbols,
+                                               plant_outputs, plant_symbolic)
+from emseat_sym.symbolic.symbols import I_LOWER, I_UPPER, PLANT_STATE, SYM, TS, XI
 
 __all__ = [
     "PLANT_INPUTS",
@@ -66,10 +68,7 @@ __all__ = [
 PLANT_INPUTS = ("i_upper", "i_lower", "z_r", "d")
 """Plant inputs: coil currents (A), road height (m), seat disturbance (N, positive down)."""
 
-PLANT_STATES = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t")
-"""Plant states: seat, body and tire displacement (m) and velocity (m/s)."""
-
-PLANT_OUTPUTS = PLANT_STATES + ("acc_s", "acc_c", "tire_load")
+PLANT_OUTPUTS = PLANT_STATES + OUTPUT_NAMES
 """Plant outputs: the states, seat and body acceleration (m/s²) and the tire's dynamic
 load k_t (z_r − z_t) (N, positive = more compression than at rest)."""
 
@@ -94,23 +93,10 @@ def _param_values(params: Params) -> dict:
     """SymPy symbol → value of every closed-loop parameter."""
     if not isinstance(params, Params):
         raise ParameterError(f"params = {type(params).__name__} is not allowed; pass a Params")
-    values = {}
-    for name in VECTOR_NAMES:
-        sym = I_MAX if name == "i_max" else SYM[name]
-        values[sym] = sp.Float(params.value(name), 17)
+    values = {sym: sp.Float(params.value(name), 17)
+              for name, sym in parameter_symbols().items()}
     values[TS] = sp.Float(params.sim.dt, 17)
     return values
-
-
-@lru_cache(maxsize=1)
-def _plant_symbolic():
-    """ẋ and the outputs of the plant in currents, symbolically."""
-    X, (z_r, F, d), rhs = plant_rhs(with_magnet=True, with_disturbance=True)
-    g = gaps(X[0], X[2])
-    force = signed_magnet_force(I_UPPER, I_LOWER, g["upper"], g["lower"])
-    rhs_i = rhs.subs(F, force)
-    outs = list(X) + [rhs_i[1], rhs_i[3], SYM["k_t"] * (z_r - X[4])]
-    return X, (I_UPPER, I_LOWER, z_r, d), rhs_i, sp.Matrix(outs), (rhs, F)
 
 
 def _lambdify(args, exprs, values, module="math"):
@@ -134,7 +120,7 @@ def plant_system(params: Params | None = None, name: str = "plant") -> control.N
         :data:`PLANT_OUTPUTS`; states are measured from static equilibrium.
     """
     params = Params() if params is None else params
-    X, U, rhs, outs, _ = _plant_symbolic()
+    X, U, rhs, outs, _ = plant_symbolic()
     vals = _param_values(params)
     f = _lambdify([list(X), list(U)], list(rhs), vals)
     h = _lambdify([list(X), list(U)], list(outs), vals)
@@ -147,40 +133,6 @@ def plant_system(params: Params | None = None, name: str = "plant") -> control.N
 
     return control.nlsys(updfcn, outfcn, inputs=list(PLANT_INPUTS), states=list(PLANT_STATES),
                          outputs=list(PLANT_OUTPUTS), name=name)
-
-
-@lru_cache(maxsize=16)
-def _outputs_function(values: tuple):
-    """The plant's outputs as one NumPy function, per parameter set (the runs of a study
-    share one plant, so it is built once)."""
-    X, U, _, outs, _ = _plant_symbolic()
-    return _lambdify([list(X), list(U)], list(outs[6:]), dict(values), "numpy")
-
-
-def plant_outputs(params: Params, states, i_upper, i_lower, z_r, d) -> dict:
-    """The plant's outputs for whole traces (vectorized), e.g. the body acceleration.
-
-    Parameters
-    ----------
-    params : Params
-    states : array_like, shape (6, N)
-        :data:`PLANT_STATES` rows.
-    i_upper, i_lower, z_r, d : array_like, shape (N,)
-
-    Returns
-    -------
-    dict of str to numpy.ndarray
-        ``acc_s``, ``acc_c`` (m/s²) and ``tire_load`` (N), each of shape (N,).
-    """
-    fn = _outputs_function(tuple(_param_values(params).items()))
-    st = np.asarray(states, dtype=float)
-    if st.ndim != 2 or st.shape[0] != len(PLANT_STATES):
-        raise ParameterError(f"states has shape {st.shape}; allowed (6, N)")
-    n = st.shape[1]
-    u = [np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in (i_upper, i_lower, z_r, d)]
-    res = fn(list(st), u)
-    return {k: np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
-            for k, v in zip(PLANT_OUTPUTS[6:], res)}
 
 
 def _law_in_plant_states(expr):
@@ -223,7 +175,7 @@ def closed_loop_system(params: Params | None, law: ControllerLaw,
         :data:`LOOP_OUTPUTS`.
     """
     params = Params() if params is None else params
-    X6, U, rhs, outs, _ = _plant_symbolic()
+    X6, U, rhs, outs, _ = plant_symbolic()
     vals = _param_values(params)
     X7 = list(X6) + [XI]
     cur = [_law_in_plant_states(e) for e in (law.i_upper, law.i_lower)]
@@ -281,7 +233,7 @@ def _jacobian_at_rest(expr, wrt, values: dict, at0: dict) -> np.ndarray:
 
 
 def _rest_point():
-    X6, U, _, _, (_, F) = _plant_symbolic()
+    X6, U, _, _, (_, F) = plant_symbolic()
     return {q: sp.Integer(0) for q in list(X6) + [XI, U[2], U[3], F]}
 
 
@@ -292,7 +244,7 @@ def _plant_jacobians(values: tuple) -> tuple:
     The same for every law on one plant: computed once per set of parameter ``values``
     (a tuple of (symbol, value) pairs); the arrays are read-only.
     """
-    X6, U, _, _, (rhs_F, F) = _plant_symbolic()
+    X6, U, _, _, (rhs_F, F) = plant_symbolic()
     vals, at0 = dict(values), _rest_point()
     x6, w, Fm = sp.Matrix(list(X6)), sp.Matrix([U[2], U[3]]), sp.Matrix([F])
     rhs = sp.Matrix(rhs_F)
@@ -313,7 +265,7 @@ def _linear_pieces(params: Params, law: ControllerLaw):
     ``force``, and the law's (K_x, K_xi, E_x, E_xi): F = K_x x + K_xi ξ and
     ξ̇ = E_x x + E_xi ξ (all empty in ξ when the law does not integrate).
     """
-    X6 = _plant_symbolic()[0]
+    X6 = plant_symbolic()[0]
     vals, at0 = _param_values(params), _rest_point()
     force = linear_part(_law_in_plant_states(law.force))
     xi_rate = linear_part(_law_in_plant_states(_xi_rate(law)))

@@ -28,14 +28,12 @@ Examples
 
 from __future__ import annotations
 
-from typing import Any, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
-from matplotlib.figure import Figure
 
 import emseat_sym.runs as registry
 from emseat_sym.errors import ParameterError
-from emseat_sym.reporting.decimate import plot_trace
 from emseat_sym.reporting.export import save_figures
 from emseat_sym.reporting.names import ROAD_FIGURE, case_label, figure_name, run_label
 from emseat_sym.reporting.psd import COMFORT_BAND_HZ, PSD_F_MAX_HZ, fig_acc_psd
@@ -44,6 +42,9 @@ from emseat_sym.reporting.style import (DOUBLE_COLUMN_IN, as_trace, figure_style
                                         legend_above, new_figure, panel_title, style_axes)
 from emseat_sym.reporting.zoom import add_detail, busiest_window, pulse_spans
 from emseat_sym.study.results import trace_key
+
+if TYPE_CHECKING:  # drawing loads matplotlib's figure machinery; making jobs does not
+    from matplotlib.figure import Figure
 
 __all__ = [
     "COMFORT_BAND_HZ",
@@ -59,6 +60,12 @@ __all__ = [
 ]
 
 _trace = as_trace
+
+
+def plot_trace(ax, x, y, **kwargs):
+    """:func:`emseat_sym.reporting.decimate.plot_trace` (imported when a figure is drawn)."""
+    from emseat_sym.reporting.decimate import plot_trace as draw
+    return draw(ax, x, y, **kwargs)
 
 
 def fig_road(t, zr, title: str = "road height under the tire") -> Figure:

@@ -11,14 +11,16 @@ Examples
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from emseat_sym.errors import ParameterError
 from emseat_sym.reporting.style import (SINGLE_COLUMN_IN, as_trace, figure_style,
                                         new_figure, panel_title, style_axes)
+
+if TYPE_CHECKING:  # drawing loads matplotlib's figure machinery; making jobs does not
+    from matplotlib.figure import Figure
 
 __all__ = ["COMFORT_BAND_HZ", "PSD_F_MAX_HZ", "fig_acc_psd"]
 

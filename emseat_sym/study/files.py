@@ -35,8 +35,8 @@ import emseat_sym.runs as registry
 from emseat_sym._atomic import atomic_write, atomic_write_bytes
 from emseat_sym.study.results import MEASURES, TRACE_UNITS
 
-__all__ = ["matlab_name", "csv_unit", "csv_bytes", "mat_traces", "write_traces_npz",
-           "write_traces_mat", "measures_rows", "write_measures_csv", "write_schema"]
+__all__ = ["matlab_name", "csv_unit", "csv_bytes", "mat_traces", "write_traces",
+           "write_traces_npz", "write_traces_mat", "measures_rows", "write_measures_csv", "write_schema"]
 
 _MATLAB_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,62}$")
 _RESERVED = {"t", "zr", "units"}
@@ -99,6 +99,20 @@ def write_traces_mat(path, traces: Mapping[str, np.ndarray]) -> Path:
     variables = mat_traces(traces)
     return atomic_write(path, lambda fh: savemat(fh, variables, do_compression=True,
                                                  oned_as="column"))
+
+
+def write_traces(folder, traces: Mapping[str, np.ndarray]) -> tuple[Path, Path]:
+    """``traces.npz`` and ``traces.mat`` in ``folder``, written side by side.
+
+    Compressing 35 MB of traces takes zlib about a second per file, and zlib lets go of
+    the interpreter while it works, so the two files are written in two threads.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+    folder = Path(folder)
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="emseat-mat") as pool:
+        mat = pool.submit(write_traces_mat, folder / "traces.mat", traces)
+        npz = write_traces_npz(folder / "traces.npz", traces)
+        return npz, mat.result()
 
 
 def measures_rows(results: Mapping) -> tuple[list[str], list[list]]:

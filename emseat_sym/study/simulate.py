@@ -40,7 +40,7 @@ from emseat_sym.progress import say
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.results import study_results, study_traces
 from emseat_sym.study.road import RoadProfile, road_from_params
-from emseat_sym.toolchain.codegen import ArrayCall, build_functions
+from emseat_sym.toolchain.codegen import ArrayCall, Recipe, build_recipes
 
 __all__ = [
     "SIMULATOR_BASE",
@@ -123,7 +123,7 @@ class RunResult:
     def plant_outputs(self) -> dict:
         """``acc_c`` (body acceleration, m/s²) and ``tire_load`` (N) at t_k, from the
         plant's model with the parameters it ran with (:attr:`plant`)."""
-        from emseat_sym.backends.control_systems import plant_outputs
+        from emseat_sym.backends.plant_outputs import plant_outputs
         if self.plant is None:
             raise ParameterError("this run result does not carry its plant parameters")
         st = self.y[[output_row(n) for n in ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t")]]
@@ -277,9 +277,10 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
                     chunk_steps: int | None = None, base: int = SIMULATOR_BASE) -> Simulator:
     """Generate, compile and load the whole-run function of each controller.
 
-    The controllers' C sources are compiled side by side, one compiler per usable core
-    (:func:`~emseat_sym.toolchain.build.build_functions`), while the next closed loop is
-    built.
+    A loop compiled before, for the same derivation, step, chunk and unrolling, is loaded
+    from its object without being built (:func:`~emseat_sym.toolchain.recipes.build_recipes`);
+    the others' C sources are compiled side by side, one compiler per usable core, while
+    the next closed loop is built.
 
     Parameters
     ----------
@@ -321,19 +322,26 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
         raise ParameterError(f"base = {base!r} is out of range; allowed 1, 2, ...")
     d = derive(params) if derivation is None else derivation
 
-    def loops():  # one at a time: the next is built while the previous ones compile
-        for name in names:
-            yield closed_loop(d.laws[name], params.sim.dt).run(chunk, base)
+    def loop(name):
+        return lambda: closed_loop(d.laws[name], params.sim.dt).run(chunk, base)
 
     fns, builds = {}, {}
     if engine == "c":
-        for name, built in zip(names, build_functions(loops(), cache_dir=cache_dir)):
+        # Known loops are loaded by the key of what they are built from, not built again
+        # to find their C's hash; the others are built one at a time while the previous
+        # ones compile.
+        recipes = [Recipe(None if d.key is None else
+                          {"closed_loop_run": name, "derivation": d.key,
+                           "dt": params.sim.dt, "chunk": chunk, "base": base}, loop(name))
+                   for name in names]
+        for name, built in zip(names, build_recipes(recipes, cache_dir=cache_dir)):
             # NumPy buffers straight into the function: no DM conversion of 30 000 columns.
             fns[name] = built.array_call()
             builds[name] = {"engine": built.engine, "source_sha256": built.source_sha256,
                             "so_path": None if built.so_path is None else str(built.so_path)}
     else:
-        for name, fn in zip(names, loops()):
+        for name in names:
+            fn = loop(name)()
             fns[name] = ArrayCall(fn)
             builds[name] = {"engine": "casadi_vm", "source_sha256": None, "so_path": None}
     engines = {b["engine"] for b in builds.values()}

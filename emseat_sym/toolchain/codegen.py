@@ -3,7 +3,8 @@
 The work is done by :mod:`~emseat_sym.toolchain.generate` (CasADi writes C),
 :mod:`~emseat_sym.toolchain.compiler` (the system compiler), :mod:`~emseat_sym.toolchain.cache`
 (where objects and sources live), :mod:`~emseat_sym.toolchain.build` (generate, compile,
-load, or fall back to CasADi's VM) and :mod:`~emseat_sym.toolchain.arraycall` (NumPy in
+load, or fall back to CasADi's VM), :mod:`~emseat_sym.toolchain.recipes` (objects found by
+what they are built from) and :mod:`~emseat_sym.toolchain.arraycall` (NumPy in
 and out without ``DM``).
 """
 
@@ -14,6 +15,7 @@ from emseat_sym.toolchain.cache import CACHE_ENV_VAR, default_cache_dir
 from emseat_sym.toolchain.compiler import (DEFAULT_CFLAGS, LINK_LIBS, CompilerWarning,
                                            compile_shared, find_compiler)
 from emseat_sym.toolchain.generate import CODEGEN_OPTIONS, GeneratedSource, generate_c
+from emseat_sym.toolchain.recipes import Recipe, build_recipes
 
 __all__ = [
     "CODEGEN_OPTIONS",
@@ -31,5 +33,7 @@ __all__ = [
     "load_external",
     "build_function",
     "build_functions",
+    "Recipe",
+    "build_recipes",
     "usable_cores",
 ]

@@ -1,0 +1,166 @@
+"""Compiled objects found by what they are built from (toolchain.recipes, build_simulator)."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from emseat_sym.toolchain import recipes
+from emseat_sym.toolchain.compiler import CompilerWarning
+from emseat_sym.toolchain.recipes import INDEX_DIR, Recipe, build_recipes
+
+needs_cc = pytest.mark.needs_cc
+
+
+class Maker:
+    """Builds ``x -> a x + sin(x)`` and counts how often it was asked to."""
+
+    def __init__(self, a: float, name: str = "scaled"):
+        self.a, self.name, self.calls = a, name, 0
+
+    def __call__(self):
+        self.calls += 1
+        x = ca.SX.sym("x")
+        return ca.Function(self.name, [x], [self.a * x + ca.sin(x)])
+
+
+def _entries(cache):
+    return sorted((cache / INDEX_DIR).glob("*.json"))
+
+
+@needs_cc
+def test_a_known_recipe_is_loaded_without_being_built(tmp_path):
+    cache = tmp_path / "c"
+    make = Maker(3.0)
+    first, = build_recipes([Recipe({"a": 3.0}, make)], cache_dir=cache)
+    assert make.calls == 1 and first.engine == "c"
+    again, = build_recipes([Recipe({"a": 3.0}, make)], cache_dir=cache)
+    assert make.calls == 1
+    assert (again.so_path, again.source_sha256, again.engine) == (
+        first.so_path, first.source_sha256, "c")
+    assert again.function.name() == "scaled"
+    assert float(again(0.7)) == float(first(0.7)) == 3.0 * 0.7 + np.sin(0.7)
+    assert len(_entries(cache)) == 1
+
+
+@needs_cc
+def test_other_parts_or_flags_are_another_recipe(tmp_path):
+    cache = tmp_path / "c"
+    make3, make4 = Maker(3.0), Maker(4.0)
+    a, b = build_recipes([Recipe({"a": 3.0}, make3), Recipe({"a": 4.0}, make4)],
+                         cache_dir=cache)
+    assert (make3.calls, make4.calls) == (1, 1)
+    assert float(a(1.0)) != float(b(1.0))
+    make3.calls = 0
+    build_recipes([Recipe({"a": 3.0}, make3)], cache_dir=cache,
+                  flags=("-O2", "-fPIC", "-shared", "-ffp-contract=off"))
+    assert make3.calls == 1
+    assert len(_entries(cache)) == 3
+    keys = {recipes.recipe_key({"a": 3.0}, f, ["/usr/bin/cc"], "cc 1") for f in (["-O3"], ["-O2"])}
+    keys |= {recipes.recipe_key({"a": 3.0}, ["-O3"], ["/usr/bin/cc"], "cc 2")}
+    assert len(keys) == 3
+
+
+def test_unknown_parts_are_always_built(tmp_path):
+    make = Maker(2.0)
+    for _ in range(2):
+        built, = build_recipes([Recipe(None, make)], cache_dir=tmp_path / "c")
+        assert float(built(1.0)) == 2.0 + np.sin(1.0)
+    assert make.calls == 2
+    assert not _entries(tmp_path / "c")
+
+
+@needs_cc
+@pytest.mark.parametrize("damage", ["entry_garbage", "entry_fields", "entry_path",
+                                    "object_gone", "object_corrupt"])
+def test_a_damaged_entry_or_object_is_rebuilt(tmp_path, damage):
+    cache = tmp_path / "c"
+    make = Maker(5.0)
+    first, = build_recipes([Recipe({"a": 5.0}, make)], cache_dir=cache)
+    entry, = _entries(cache)
+    if damage == "entry_garbage":
+        entry.write_text("{not json")
+    elif damage == "entry_fields":
+        entry.write_text(json.dumps({"function": 1}))
+    elif damage == "entry_path":
+        data = json.loads(entry.read_text())
+        entry.write_text(json.dumps({**data, "object": f"../{data['object']}"}))
+    elif damage == "object_gone":
+        first.so_path.unlink()
+    else:  # a new file in its place: the loaded one stays mapped, as in another process
+        cut = first.so_path.with_suffix(".cut")
+        cut.write_bytes(first.so_path.read_bytes()[:100])
+        cut.replace(first.so_path)
+    with (pytest.warns(CompilerWarning, match="does not match its recorded SHA-256")
+          if damage == "object_corrupt" else contextlib.nullcontext()):
+        again, = build_recipes([Recipe({"a": 5.0}, make)], cache_dir=cache)
+    assert make.calls == 2
+    assert float(again(0.3)) == 5.0 * 0.3 + np.sin(0.3)
+    assert again.source_sha256 == first.source_sha256
+    data = json.loads(entry.read_text())  # recorded again, whole
+    assert data["object"] == again.so_path.name and data["function"] == "scaled"
+    third, = build_recipes([Recipe({"a": 5.0}, make)], cache_dir=cache)
+    assert make.calls == 2 and third.so_path == again.so_path
+
+
+def test_without_a_compiler_every_recipe_runs_on_the_vm(tmp_path, monkeypatch):
+    import warnings
+
+    from emseat_sym.toolchain import build
+    monkeypatch.setattr(recipes, "find_compiler", lambda: None)
+    monkeypatch.setattr(build, "find_compiler", lambda: None)
+    make = Maker(1.5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", CompilerWarning)
+        built, = build_recipes([Recipe({"a": 1.5}, make)], cache_dir=tmp_path / "c")
+    assert built.engine == "casadi_vm" and built.so_path is None and make.calls == 1
+    assert float(built(2.0)) == 3.0 + np.sin(2.0)
+    assert not _entries(tmp_path / "c")
+
+
+@needs_cc
+def test_a_simulator_loaded_by_recipe_equals_one_built(tmp_path, derivation, monkeypatch):
+    """The second simulator builds no closed loop and gives the same bits; a changed
+    step, chunk or unrolling is not taken for a known loop."""
+    from emseat_sym.params import Params
+    from emseat_sym.study import simulate
+    from emseat_sym.study.road import road_from_params
+
+    p = Params().with_overrides({"t_end": 2.0})
+    cache = tmp_path / "c"
+    runs = ("sfc_derived", "ismc")
+    first = simulate.build_simulator(p, derivation=derivation, runs=runs, cache_dir=cache)
+    built_loops = []
+    real = simulate.closed_loop
+    monkeypatch.setattr(simulate, "closed_loop",
+                        lambda *a, **k: built_loops.append(a) or real(*a, **k))
+    second = simulate.build_simulator(p, derivation=derivation, runs=runs, cache_dir=cache)
+    assert built_loops == []
+    assert second.builds == first.builds
+    road = road_from_params(p)
+    for run in runs:
+        a = first.simulate(run, road.zr, np.zeros(p.n_steps))
+        b = second.simulate(run, road.zr, np.zeros(p.n_steps))
+        np.testing.assert_array_equal(a.y, b.y)
+    for changed in (dict(base=7), dict(chunk_steps=999),
+                    dict(params=p.with_overrides({"dt": 5e-4}))):
+        built_loops.clear()
+        kw = {"params": p, **changed}
+        simulate.build_simulator(kw.pop("params"), derivation=derivation, runs=runs[:1],
+                                 cache_dir=cache, **kw)
+        assert len(built_loops) == 1, changed
+
+
+def test_the_derivation_key_follows_what_the_laws_depend_on(derivation):
+    from emseat_sym.derivation import derivation_key
+    from emseat_sym.params import Params
+    assert isinstance(derivation.key, str) and len(derivation.key) == 64
+    assert derivation_key(Params()) == derivation.key
+    assert derivation_key(Params().with_overrides({"seed": 3, "speed_kmh": 90, "m_c": 900.0,
+                                                   "dt": 5e-4})) == derivation.key
+    for changed in ({"d_amp": 700.0}, {"m_s": 70.0}, {"zeta": 0.8}, {"wn": 20.0}):
+        assert derivation_key(Params().with_overrides(changed)) != derivation.key, changed
