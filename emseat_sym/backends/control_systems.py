@@ -11,7 +11,8 @@ Three public models, each built from the symbolic model (no equation is typed tw
   with magnet selection and saturation) and the error integral ξ is a state with
   ξ̇ = z_s − y_d;
 * :func:`linearized` — a :class:`control.StateSpace` of the loop about the static
-  equilibrium.
+  equilibrium (:func:`linear_loop` gives the same matrices without python-control, which
+  is imported only where one of its systems is made).
 
 Why the linearization is exact where it matters: the linearizing law asks for a force F
 that is affine in the state (F = k_s (z_c − z_s) + c_s (ż_c − ż_s) − m_s v, Eq. 18, 24)
@@ -35,9 +36,10 @@ Examples
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
 import sympy as sp
 
@@ -47,6 +49,9 @@ from emseat_sym.symbolic.laws import ControllerLaw
 from emseat_sym.backends.plant_outputs import (OUTPUT_NAMES, PLANT_STATES, parameter_symbols,
                                                plant_outputs, plant_symbolic)
 from emseat_sym.symbolic.symbols import I_LOWER, I_UPPER, PLANT_STATE, SYM, TS, XI
+
+if TYPE_CHECKING:  # python-control is imported where one of its systems is made
+    import control
 
 __all__ = [
     "PLANT_INPUTS",
@@ -60,6 +65,8 @@ __all__ = [
     "plant_outputs",
     "closed_loop_system",
     "loop_currents",
+    "LinearLoop",
+    "linear_loop",
     "linearized",
     "linear_part",
     "zoh_response",
@@ -131,6 +138,7 @@ def plant_system(params: Params | None = None, name: str = "plant") -> control.N
     def outfcn(t, x, u, p):
         return np.array(h(x, u), dtype=float)
 
+    import control
     return control.nlsys(updfcn, outfcn, inputs=list(PLANT_INPUTS), states=list(PLANT_STATES),
                          outputs=list(PLANT_OUTPUTS), name=name)
 
@@ -192,6 +200,7 @@ def closed_loop_system(params: Params | None, law: ControllerLaw,
     def outfcn(t, x, u, p):
         return np.array(h(x, u), dtype=float)
 
+    import control
     return control.nlsys(updfcn, outfcn, inputs=list(LOOP_INPUTS), states=list(LOOP_STATES),
                          outputs=list(LOOP_OUTPUTS), name=name or law.name)
 
@@ -298,8 +307,58 @@ def _cached_linear_pieces(params: Params, law: ControllerLaw):
     return pieces
 
 
+@dataclass(frozen=True)
+class LinearLoop:
+    """A linear loop as plain matrices: x⁺ = A x + B u (or ẋ), y = C x + D u.
+
+    Attributes
+    ----------
+    A, B, C, D : numpy.ndarray
+    dt : float or None
+        Sample period, s (None: continuous time).
+    inputs, states, outputs : tuple of str
+    name : str
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    dt: float | None
+    inputs: tuple
+    states: tuple
+    outputs: tuple
+    name: str
+
+    @property
+    def input_labels(self) -> list:
+        return list(self.inputs)
+
+    @property
+    def output_labels(self) -> list:
+        return list(self.outputs)
+
+    def isctime(self) -> bool:
+        """True in continuous time."""
+        return self.dt is None
+
+    def statespace(self) -> control.StateSpace:
+        """The same loop as a :class:`control.StateSpace`."""
+        import control
+        kw = {} if self.dt is None else {"dt": self.dt}
+        return control.ss(self.A, self.B, self.C, self.D, inputs=list(self.inputs),
+                          states=list(self.states), outputs=list(self.outputs),
+                          name=self.name, **kw)
+
+
 def linearized(params: Params | None, law: ControllerLaw, dt: float | None = None,
                name: str | None = None, cache: bool = False) -> control.StateSpace:
+    """:func:`linear_loop` as a :class:`control.StateSpace`."""
+    return linear_loop(params, law, dt=dt, name=name, cache=cache).statespace()
+
+
+def linear_loop(params: Params | None, law: ControllerLaw, dt: float | None = None,
+                name: str | None = None, cache: bool = False) -> LinearLoop:
     """The closed loop of ``law`` linearized about the static equilibrium.
 
     Built from SymPy Jacobians of the loop in force coordinates (the plant driven by the
@@ -326,9 +385,10 @@ def linearized(params: Params | None, law: ControllerLaw, dt: float | None = Non
 
     Returns
     -------
-    control.StateSpace
+    LinearLoop
         States :data:`LOOP_STATES` (ξ only if the law integrates; else the six plant
-        states), inputs :data:`LOOP_INPUTS`, outputs :data:`LINEAR_OUTPUTS`.
+        states), inputs :data:`LOOP_INPUTS`, outputs :data:`LINEAR_OUTPUTS`; python-control
+        is not needed to make it (:meth:`LinearLoop.statespace` converts it).
     """
     params = Params() if params is None else params
     pieces = (_cached_linear_pieces if cache else _linear_pieces)(params, law)
@@ -353,10 +413,9 @@ def linearized(params: Params | None, law: ControllerLaw, dt: float | None = Non
         Bcl = np.vstack([Gw, np.zeros((nxi, 2))])
     Ccl = np.vstack([np.hstack([C + DF @ Kx, DF @ Kxi]), np.hstack([Kx, Kxi])])
     Dcl = np.vstack([Dw, np.zeros((1, 2))])
-    states = list(LOOP_STATES if integral else PLANT_STATES)
-    kw = {} if dt is None else {"dt": dt}
-    return control.ss(Acl, Bcl, Ccl, Dcl, inputs=list(LOOP_INPUTS), states=states,
-                      outputs=list(LINEAR_OUTPUTS), name=name or f"{law.name}_lin", **kw)
+    states = LOOP_STATES if integral else PLANT_STATES
+    return LinearLoop(Acl, Bcl, Ccl, Dcl, dt, tuple(LOOP_INPUTS), tuple(states),
+                      tuple(LINEAR_OUTPUTS), name or f"{law.name}_lin")
 
 
 def zoh_response(system, t, inputs, x0=None, rtol: float = 1e-12, atol: float = 1e-14,
@@ -401,6 +460,7 @@ def zoh_response(system, t, inputs, x0=None, rtol: float = 1e-12, atol: float = 
     X = np.empty((system.nstates, t.size))
     Y = np.empty((system.noutputs, t.size))
     kw = {"method": method, "rtol": rtol, "atol": atol}
+    import control
     for k in range(t.size):
         X[:, k] = x
         Y[:, k] = system.output(t[k], x, U[:, k])

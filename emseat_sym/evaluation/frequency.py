@@ -104,8 +104,9 @@ def analytic_transmissibility(sys, kind: str, f) -> np.ndarray:
 
     Parameters
     ----------
-    sys : control.StateSpace
-        From :func:`~emseat_sym.backends.control_systems.linearized` (outputs ``z_s``,
+    sys : control.StateSpace or LinearLoop
+        From :func:`~emseat_sym.backends.control_systems.linearized` or
+        :func:`~emseat_sym.backends.control_systems.linear_loop` (outputs ``z_s``,
         ``acc_s``, ``acc_c``, input ``z_r``); continuous or discrete-time.
     kind : str
         A key of :data:`TRANSMISSIBILITIES`.

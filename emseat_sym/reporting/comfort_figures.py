@@ -45,7 +45,7 @@ def bode_figure_jobs(study, traces, f=None) -> dict:
     transmissibilities (:func:`~emseat_sym.evaluation.frequency.transmissibilities`);
     the H1 estimates are computed here too, so that each job holds the curves it draws.
     """
-    from emseat_sym.backends.control_systems import linearized
+    from emseat_sym.backends.control_systems import linear_loop
     from emseat_sym.evaluation.frequency import (TRANSMISSIBILITIES, bode_figure,
                                                  estimated_transmissibility,
                                                  transmissibilities)
@@ -63,7 +63,7 @@ def bode_figure_jobs(study, traces, f=None) -> dict:
             continue
         plant = study.results[(run.name, case)].plant or p
         law = study.derivation.laws[run.name]
-        sys = linearized(plant, law, dt=p.sim.dt, cache=True)
+        sys = linear_loop(plant, law, dt=p.sim.dt, cache=True)
         responses[run.name] = transmissibilities(sys, f)
     n = int(np.asarray(traces["zr"]).size)
     nperseg = min(4096, 2 ** int(np.log2(max(n // 4, 1))))  # at least 4 segments

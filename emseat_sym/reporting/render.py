@@ -137,7 +137,9 @@ def _rc_settings() -> tuple[str, dict]:
     started afresh reads the startup ones and is given the difference.
     """
     import matplotlib
-    rc = {k: v for k, v in matplotlib.rcParams.items() if not k.startswith("backend")}
+    # the keys first: reading the ``backend`` entry would resolve it, importing pyplot
+    params = matplotlib.rcParams
+    rc = {k: params[k] for k in list(params.keys()) if not k.startswith("backend")}
     digest = hashlib.sha256(repr(sorted(rc.items())).encode()).hexdigest()
     orig = matplotlib.rcParamsOrig
     return digest, {k: v for k, v in rc.items() if k not in orig or orig[k] != v}

@@ -280,6 +280,7 @@ def reproduce_coil(params: Params | None = None, out_dir="out", progress: bool =
     from emseat_sym.reporting.coil_plots import coil_figures
     from emseat_sym.reporting.plots import save_figures
     from emseat_sym.reporting.text import write_results_json
+    from emseat_sym.study.files import write_traces_npz
     from emseat_sym.study.outdir import staged_output
     from emseat_sym.study.results import new_run_id
     params = Params() if params is None else params
@@ -290,7 +291,7 @@ def reproduce_coil(params: Params | None = None, out_dir="out", progress: bool =
         traces = coil_traces(study)
         figs = coil_figures(traces, i_max=params.magnet.i_max, V_bat=params.magnet.V_bat)
         write_results_json(stage / "results.json", results)
-        atomic_write(stage / "traces.npz", lambda fh: np.savez_compressed(fh, **traces))
+        write_traces_npz(stage / "traces.npz", traces)
         files = save_figures(figs, stage)
         atomic_write(stage / "report.md",
                      lambda fh: fh.write(coil_report_md(results, files).encode("utf-8")))

@@ -1,7 +1,10 @@
 """The study's data files besides ``results.json``: traces (NumPy and MATLAB), measures as
 CSV, and the results schema. Each file is written atomically.
 
-``traces.mat`` (MATLAB 5 format, compressed, column vectors) holds ``t`` and ``zr`` and
+Both trace files are stored without compression: a study's traces are 35 MB of doubles
+that deflate by only about 30 %, at about a second of zlib per file, on every run.
+
+``traces.mat`` (MATLAB 5 format, column vectors) holds ``t`` and ``zr`` and
 one struct per run with one struct per case whose fields are the signals, plus a
 ``units`` struct of the same shape::
 
@@ -89,30 +92,22 @@ def mat_traces(traces: Mapping[str, np.ndarray]) -> dict:
 
 
 def write_traces_npz(path, traces: Mapping[str, np.ndarray]) -> Path:
-    """``traces.npz`` (compressed), keys as :func:`emseat_sym.study.results.study_traces`."""
-    return atomic_write(path, lambda fh: np.savez_compressed(fh, **traces))
+    """``traces.npz``, keys as :func:`emseat_sym.study.results.study_traces`."""
+    return atomic_write(path, lambda fh: np.savez(fh, **traces))
 
 
 def write_traces_mat(path, traces: Mapping[str, np.ndarray]) -> Path:
-    """``traces.mat``: :func:`mat_traces` in MATLAB 5 format, compressed, column vectors."""
+    """``traces.mat``: :func:`mat_traces` in MATLAB 5 format, column vectors."""
     from scipy.io import savemat
     variables = mat_traces(traces)
-    return atomic_write(path, lambda fh: savemat(fh, variables, do_compression=True,
-                                                 oned_as="column"))
+    return atomic_write(path, lambda fh: savemat(fh, variables, oned_as="column"))
 
 
 def write_traces(folder, traces: Mapping[str, np.ndarray]) -> tuple[Path, Path]:
-    """``traces.npz`` and ``traces.mat`` in ``folder``, written side by side.
-
-    Compressing 35 MB of traces takes zlib about a second per file, and zlib lets go of
-    the interpreter while it works, so the two files are written in two threads.
-    """
-    from concurrent.futures import ThreadPoolExecutor
+    """``traces.npz`` and ``traces.mat`` in ``folder``."""
     folder = Path(folder)
-    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="emseat-mat") as pool:
-        mat = pool.submit(write_traces_mat, folder / "traces.mat", traces)
-        npz = write_traces_npz(folder / "traces.npz", traces)
-        return npz, mat.result()
+    return (write_traces_npz(folder / "traces.npz", traces),
+            write_traces_mat(folder / "traces.mat", traces))
 
 
 def measures_rows(results: Mapping) -> tuple[list[str], list[list]]:

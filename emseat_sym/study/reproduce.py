@@ -16,8 +16,6 @@ Examples
 
 from __future__ import annotations
 
-from concurrent.futures import ThreadPoolExecutor
-
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.progress import say
@@ -114,18 +112,13 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         results = study_results(study, run_id=run_id)
         traces = study_traces(study)
         say(progress, "measuring and drawing ...")
-        # zlib compresses the traces without holding the interpreter: the two trace
-        # files are written while the figures' data is prepared (and done before the
-        # figures are drawn, whose worker processes are forked from a single thread)
-        with ThreadPoolExecutor(max_workers=1, thread_name_prefix="emseat-traces") as pool:
-            traces_written = pool.submit(study_files.write_traces, stage, traces)
-            figs = study_figure_jobs(traces, ratio=params.control.ratio,
-                                     i_max=params.magnet.i_max)
-            figs.update(comfort_figure_jobs(study, traces, results))
-            write_results_json(stage / "results.json", results)
-            study_files.write_schema(stage / "results.schema.json")
-            study_files.write_measures_csv(stage / "measures.csv", results)
-            traces_written.result()
+        figs = study_figure_jobs(traces, ratio=params.control.ratio,
+                                 i_max=params.magnet.i_max)
+        figs.update(comfort_figure_jobs(study, traces, results))
+        write_results_json(stage / "results.json", results)
+        study_files.write_schema(stage / "results.schema.json")
+        study_files.write_measures_csv(stage / "measures.csv", results)
+        study_files.write_traces(stage, traces)
         files = save_figures(figs, stage, dpi=dpi, formats=formats,
                              cache=figure_cache(cache_dir))
         md = render_report_md(results, files, base_dir=stage)
