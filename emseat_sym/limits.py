@@ -30,6 +30,7 @@ from emseat_sym.errors import ParameterError
 
 __all__ = [
     "usable_cores",
+    "worker_context",
     "BYTES_PER_SAMPLE",
     "SECONDS_PER_STEP",
     "DEFAULT_MAX_MEMORY_GIB",
@@ -205,3 +206,17 @@ def usable_cores() -> int:
         return max(1, len(os.sched_getaffinity(0)))
     except (AttributeError, OSError):
         return max(1, os.cpu_count() or 1)
+
+
+def worker_context():
+    """The ``multiprocessing`` context for this package's worker processes.
+
+    ``fork`` where the platform has it and this process runs a single thread: a forked
+    worker starts at no cost, with every module (and whatever was built) of its parent.
+    With other threads running, a fork could copy a lock one of them holds, so the
+    workers are then fresh interpreters (``spawn``).
+    """
+    import multiprocessing
+    import threading
+    fork = "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1
+    return multiprocessing.get_context("fork" if fork else "spawn")

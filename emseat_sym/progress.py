@@ -1,4 +1,4 @@
-"""Progress lines and small number helpers shared by the commands.
+"""Progress lines, progress bars and small number helpers shared by the commands.
 
 Examples
 --------
@@ -11,13 +11,29 @@ from __future__ import annotations
 import math
 import sys
 
-__all__ = ["say", "finite_or_none"]
+__all__ = ["say", "progress_bar", "finite_or_none"]
 
 
 def say(progress: bool, text: str) -> None:
     """Print ``text`` on stderr when ``progress`` is true (stdout stays for results)."""
     if progress:
         print(text, file=sys.stderr, flush=True)
+
+
+def progress_bar(total: int, unit: str, desc: str, enabled: bool):
+    """A :mod:`tqdm` bar on stderr with its ETA (nothing shown unless ``enabled``).
+
+    The bar starts no monitor thread (tqdm's default is one per process, left running
+    after the bar closes), so worker processes can still be forked afterwards
+    (:func:`~emseat_sym.limits.worker_context`).
+    """
+    from tqdm import tqdm
+
+    class Bar(tqdm):
+        monitor_interval = 0
+
+    return Bar(total=total, unit=unit, file=sys.stderr, disable=not enabled, desc=desc,
+               dynamic_ncols=True, smoothing=0.05)
 
 
 def finite_or_none(x) -> float | None:

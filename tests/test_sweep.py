@@ -230,6 +230,30 @@ def _worker_settings():
             dask.config.get("distributed.worker.profile.enabled"))
 
 
+def test_forked_workers_start_with_the_parents_simulator(monkeypatch):
+    """Where workers are forked, this process builds the design's simulator before they
+    start and none of them builds one; the numbers are those of a sweep in one process."""
+    import os
+
+    from emseat_sym.limits import worker_context
+    if worker_context().get_start_method() != "fork":
+        pytest.skip("workers are not forked here (no fork, or other threads running)")
+    kwargs = dict(grid={"m_s": "70,90"}, seeds=[0, 2], laws=[REFERENCE_RUN, CONTROLLED[0]],
+                  chunk=1, progress=False)
+    local = sweep(workers=1, **kwargs)
+    sweep_mod.forget_simulators()
+    parent, real = os.getpid(), sweep_mod.build_simulator
+
+    def in_parent_only(*args, **kw):
+        if os.getpid() != parent:
+            raise AssertionError("a forked worker built a simulator")
+        return real(*args, **kw)
+
+    monkeypatch.setattr(sweep_mod, "build_simulator", in_parent_only)
+    pooled = sweep(workers=2, **kwargs)
+    xr.testing.assert_identical(pooled.drop_attrs(), local.drop_attrs())
+
+
 @pytest.mark.slow
 def test_dask_and_process_pool_give_the_local_numbers():
     pytest.importorskip("distributed")

@@ -136,8 +136,11 @@ def sections_lines(result: dict) -> list[str]:
                 f"{sw['local_cpu_s']:.1f} s, Dask {sw['dask_cpu_s']:.1f} s (client and "
                 f"scheduler {100 * sw['dask_scheduler_share']:.1f} %), Dask "
                 f"{_ratio(sw['dask_vs_local_cpu'])} of local from CPU time",
-                f"  counted for both: worker imports and simulator builds; not counted: "
-                f"the cluster's start-up ({sw['dask_startup_s']:.1f} s)"]
+                f"  counted for both: the workers' start (local: "
+                f"{sw.get('local_start_method', '?')}; Dask: spawned) and the simulator "
+                f"builds; not counted: the cluster's start-up ({sw['dask_startup_s']:.1f} s)",
+                f"  single run here: {1e3 * sw['single_run_s']:.2f} ms "
+                f"({1e3 * sw['single_run_cpu_s']:.2f} ms CPU)"]
     speed = result.get("machine_speed")
     lines += _speed_lines(speed)
     goals = result.get("goals")

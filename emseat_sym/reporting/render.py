@@ -47,7 +47,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from emseat_sym.cache import ContentCache
-from emseat_sym.limits import usable_cores
+from emseat_sym.limits import usable_cores, worker_context
 from emseat_sym.reporting.style import STYLE_FILE, figure_style
 
 __all__ = ["FIGURE_CACHE_ENV_VAR", "METADATA", "FigureJob", "job_digest", "figure_cache",
@@ -188,11 +188,8 @@ def _render_job(job: FigureJob, formats: tuple, dpi: int,
 
 
 def _pool_context():
-    # fork starts a worker at no cost (the parent's modules are already loaded); with
-    # other threads running it could copy a held lock, so they get fresh interpreters
-    import threading
-    fork = "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1
-    return multiprocessing.get_context("fork" if fork else "spawn")
+    """How the figure workers start (:func:`~emseat_sym.limits.worker_context`)."""
+    return worker_context()
 
 
 def _worker_init() -> None:

@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 import time
 from dataclasses import dataclass
 from typing import Any, Callable
@@ -38,9 +37,10 @@ import numpy as np
 from emseat_sym.backends.closed_loop import (MAPACCUM_BASE, initial_state, output_row,
                                              param_vector)
 from emseat_sym.errors import ContactError, ParameterError
-from emseat_sym.limits import usable_cores
+from emseat_sym.limits import usable_cores, worker_context
 from emseat_sym.evaluation.metrics import measure_run
 from emseat_sym.params import Params
+from emseat_sym.progress import progress_bar
 from emseat_sym.runs import CASES, REFERENCE_RUN
 from emseat_sym.study.road import road_from_params
 from emseat_sym.study.simulate import (build_simulator, check_contact, check_measurable,
@@ -56,6 +56,7 @@ __all__ = [
     "TRACE_SIGNALS",
     "ChunkTask",
     "evaluate_chunk",
+    "forget_simulators",
     "usable_cores",
     "dask_client",
     "LOCAL_CLUSTER_CONFIG",
@@ -103,6 +104,11 @@ class ChunkTask:
     retune: bool
     traces: tuple = ()
     engine: str = "c"
+
+
+def forget_simulators() -> None:
+    """Drop the simulators this process keeps for sweeps (the next sweep builds them)."""
+    _SIMULATORS.clear()
 
 
 def _simulator(design: Params, laws: tuple, engine: str):
@@ -198,14 +204,30 @@ def evaluate_chunk(task: ChunkTask) -> dict:
 
 
 # --------------------------------------------------------------------------- executors
-def _drive_local(tasks: list, workers: int, done: Callable) -> None:
-    if workers == 1 or len(tasks) <= 1:
+def _local_pool(workers: int, plan: SweepPlan, engine: str):
+    """The worker processes of a local sweep, started now (None: run in this process).
+
+    Where workers are forked (:func:`~emseat_sym.limits.worker_context`), this process
+    first builds the design's simulator, and the workers start with it and with every
+    module loaded instead of importing the package and loading the compiled loops each.
+    They are started before any other thread (the progress bar's) exists.
+    """
+    if workers == 1:
+        return None
+    from concurrent.futures import ProcessPoolExecutor
+    if worker_context().get_start_method() == "fork" and not plan.retune:
+        _simulator(plan.nominal, plan.simulated_laws, engine)
+    pool = ProcessPoolExecutor(workers, mp_context=worker_context())
+    pool.submit(int).result()  # a forking pool starts all its workers at the first task
+    return pool
+
+
+def _drive_local(tasks: list, pool, workers: int, done: Callable) -> None:
+    if pool is None or len(tasks) <= 1:
         for task in tasks:
             done(task, evaluate_chunk(task))
         return
-    import multiprocessing
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-    pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
+    from concurrent.futures import FIRST_COMPLETED, wait
     try:
         pending, queue = {}, iter(tasks)
         for task in queue:        # at most two chunks per worker in flight
@@ -222,7 +244,6 @@ def _drive_local(tasks: list, workers: int, done: Callable) -> None:
     except BaseException:
         pool.shutdown(wait=False, cancel_futures=True)
         raise
-    pool.shutdown(wait=True)
 
 
 # --------------------------------------------------------------------------- the sweep
@@ -338,7 +359,18 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
 
 def _execute(plan: SweepPlan, workers, client, chunk, signals, out_dir, resume, progress,
              plots, engine, stats: dict):
-    from tqdm import tqdm
+    pool = (_local_pool(workers, plan, engine)
+            if client is None and math.ceil(plan.n_scenarios / chunk) > 1 else None)
+    try:
+        return _collect(plan, pool, workers, client, chunk, signals, out_dir, resume,
+                        progress, plots, engine, stats)
+    finally:
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, out_dir, resume,
+             progress, plots, engine, stats: dict):
     n_s, n_l, n_c = plan.n_scenarios, len(plan.laws), len(plan.cases)
     n_steps = plan.nominal.n_steps
     values = np.full((n_s, n_l, n_c, len(measure_names())), np.nan)
@@ -347,8 +379,7 @@ def _execute(plan: SweepPlan, workers, client, chunk, signals, out_dir, resume, 
     engines: set = set()
     per_scenario = len(plan.simulated_laws) * n_c
     store = PartStore(out_dir, sweep_key(plan, chunk, signals, engine)) if out_dir else None
-    bar = tqdm(total=plan.n_runs, unit="run", file=sys.stderr, disable=not progress,
-               desc="sweep", dynamic_ncols=True, smoothing=0.05)
+    bar = progress_bar(plan.n_runs, "run", "sweep", progress)
 
     def place(index: int, result: dict) -> bool:
         k0 = index * chunk
@@ -392,7 +423,7 @@ def _execute(plan: SweepPlan, workers, client, chunk, signals, out_dir, resume, 
         if client is not None:
             drive_dask(tasks, client, done, evaluate_chunk)
         else:
-            _drive_local(tasks, workers, done)
+            _drive_local(tasks, pool, workers, done)
     finally:
         bar.close()
     used = "c" if engines <= {"c"} else "casadi_vm"

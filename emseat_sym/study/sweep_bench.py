@@ -17,16 +17,17 @@ its :data:`~emseat_sym.study.sweep_dask.LOCAL_CLUSTER_CONFIG`), and reports
 * ``max_abs_diff``, the largest difference between the two sweeps' numbers (0 expected).
 
 What is counted is the same for both: the sweep's wall time from the call to its
-result, including each worker importing the package and building its simulator (from
-the compile cache) with its first chunk; both use the same engine (the compiled
-whole-run simulator of :func:`~emseat_sym.study.simulate.build_simulator`, one run per
-call). The local sweep also pays for spawning its two processes (an interpreter start,
-tenths of a second); the LocalCluster's start-up (scheduler, nannies, workers importing
-``distributed``) is reported apart (``dask_startup_s``), as a cluster at an address would
-be running already. CPU time is ``getrusage`` of the local pool's reaped children and of
-each Dask worker (asked before and after the sweep), plus this process's own. On a
-machine that other work shares, the wall ratios move with its load (``loadavg`` before
-and after); the CPU ones much less.
+result, with its workers' start (both use the same engine, the compiled whole-run
+simulator of :func:`~emseat_sym.study.simulate.build_simulator`, one run per call). Where
+the local workers are forked, the sweep builds the simulator once in this process (it is
+dropped after the single-scenario timing, so the build is counted) and the workers start
+with it; where they are spawned, and on Dask, each worker imports the package and loads
+the compiled loops with its first chunk. The LocalCluster's start-up (scheduler,
+nannies, workers importing ``distributed``) is reported apart (``dask_startup_s``), as a
+cluster at an address would be running already. CPU time is ``getrusage`` of the local
+pool's reaped children and of each Dask worker (asked before and after the sweep), plus
+this process's own. On a machine that other work shares, the wall ratios move with its
+load (``loadavg`` before and after); the CPU ones much less.
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ import time
 
 import numpy as np
 
+from emseat_sym.limits import worker_context
 from emseat_sym.params import Params
 
 __all__ = ["sweep_benchmark"]
@@ -79,8 +81,8 @@ def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
     """
     import xarray as xr
 
-    from emseat_sym.study.sweep import (ChunkTask, dask_client, evaluate_chunk, sweep,
-                                        usable_cores)
+    from emseat_sym.study.sweep import (ChunkTask, dask_client, evaluate_chunk,
+                                        forget_simulators, sweep, usable_cores)
     from emseat_sym.study.sweep_grid import sweep_plan
     from emseat_sym.study.sweep_results import measure_names
     params = Params() if params is None else params
@@ -101,6 +103,8 @@ def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
         times.append(time.perf_counter() - t0)
         cpu_times.append(time.process_time() - c0)
     single = float(np.median(times)) / per_scenario
+    forget_simulators()                      # the sweep builds its own, counted
+    start = worker_context().get_start_method()
     load0 = _loadavg()
     c0, p0 = _cpu_seconds(resource.RUSAGE_CHILDREN), _cpu_seconds()
     t0 = time.perf_counter()
@@ -112,6 +116,7 @@ def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
     local_cpu = local_workers_cpu + _cpu_seconds() - p0
     out = {
         "runs": plan.n_runs, "runs_per_scenario": per_scenario, "cores": cores,
+        "local_start_method": start,
         "single_run_s": single,
         "single_run_cpu_s": float(np.median(cpu_times)) / per_scenario,
         "local_seconds": local_s, "local_cpu_s": local_cpu,
