@@ -52,7 +52,9 @@ class Derivation:
         The current law of every run of :data:`emseat_sym.runs.RUNS`, by run name.
     key : str or None
         The content key of everything the derivation depends on (:func:`derive`); what
-        is built from it alone (the closed loops) is cached under it. None when unknown.
+        is built from it alone (the compiled closed loops, the printed summary) is cached
+        under it. None when unknown: a derivation changed by hand must drop it
+        (``dataclasses.replace(d, laws=..., key=None)``).
     """
 
     params: Params

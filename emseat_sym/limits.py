@@ -31,6 +31,7 @@ from emseat_sym.errors import ParameterError
 __all__ = [
     "usable_cores",
     "worker_context",
+    "worker_init",
     "BYTES_PER_SAMPLE",
     "SECONDS_PER_STEP",
     "DEFAULT_MAX_MEMORY_GIB",
@@ -211,12 +212,24 @@ def usable_cores() -> int:
 def worker_context():
     """The ``multiprocessing`` context for this package's worker processes.
 
-    ``fork`` where the platform has it and this process runs a single thread: a forked
-    worker starts at no cost, with every module (and whatever was built) of its parent.
-    With other threads running, a fork could copy a lock one of them holds, so the
-    workers are then fresh interpreters (``spawn``).
+    ``fork`` on Linux when this process runs a single thread: a forked worker starts at
+    no cost, with every module (and whatever was built) of its parent. With other threads
+    running a fork could copy a lock one of them holds, and elsewhere forking is not
+    safe with every system library, so the workers are then fresh interpreters
+    (``spawn``). Start workers with :func:`worker_init`.
     """
     import multiprocessing
+    import sys
     import threading
-    fork = "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1
+    fork = (sys.platform.startswith("linux") and threading.active_count() == 1
+            and "fork" in multiprocessing.get_all_start_methods())
     return multiprocessing.get_context("fork" if fork else "spawn")
+
+
+def worker_init() -> None:
+    """Signals in a worker process: Ctrl-C is the parent's to handle (it stops the pool),
+    termination ends the worker. A forked worker would otherwise keep the command's own
+    handlers, and turn a termination into an exception it reports and survives."""
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)

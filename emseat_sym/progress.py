@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import sys
+from functools import lru_cache
 
 __all__ = ["say", "progress_bar", "finite_or_none"]
 
@@ -27,13 +28,18 @@ def progress_bar(total: int, unit: str, desc: str, enabled: bool):
     after the bar closes), so worker processes can still be forked afterwards
     (:func:`~emseat_sym.limits.worker_context`).
     """
+    return _bar_class()(total=total, unit=unit, file=sys.stderr, disable=not enabled, desc=desc,
+               dynamic_ncols=True, smoothing=0.05)
+
+
+@lru_cache(maxsize=1)
+def _bar_class():
     from tqdm import tqdm
 
     class Bar(tqdm):
         monitor_interval = 0
 
-    return Bar(total=total, unit=unit, file=sys.stderr, disable=not enabled, desc=desc,
-               dynamic_ncols=True, smoothing=0.05)
+    return Bar
 
 
 def finite_or_none(x) -> float | None:

@@ -230,28 +230,60 @@ def _worker_settings():
             dask.config.get("distributed.worker.profile.enabled"))
 
 
-def test_forked_workers_start_with_the_parents_simulator(monkeypatch):
-    """Where workers are forked, this process builds the design's simulator before they
-    start and none of them builds one; the numbers are those of a sweep in one process."""
-    import os
+def test_sweep_workers_leave_signals_to_the_parent():
+    """A termination ends a worker (a forked one would otherwise keep this process's
+    handler); Ctrl-C is the parent's to handle."""
+    import signal
+    plan = sweep_plan(Params(), {"m_s": "70,90"}, seeds=1, laws=[REFERENCE_RUN])
+    previous = signal.signal(signal.SIGTERM, lambda *args: None)
+    try:
+        pool = sweep_mod._local_pool(2, plan, "c", n_tasks=2)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    try:
+        assert pool.submit(signal.getsignal, signal.SIGTERM).result() == signal.SIG_DFL
+        assert pool.submit(signal.getsignal, signal.SIGINT).result() == signal.SIG_IGN
+    finally:
+        pool.shutdown()
+    assert sweep_mod._local_pool(2, plan, "c", n_tasks=1) is None
 
-    from emseat_sym.limits import worker_context
-    if worker_context().get_start_method() != "fork":
-        pytest.skip("workers are not forked here (no fork, or other threads running)")
-    kwargs = dict(grid={"m_s": "70,90"}, seeds=[0, 2], laws=[REFERENCE_RUN, CONTROLLED[0]],
-                  chunk=1, progress=False)
-    local = sweep(workers=1, **kwargs)
-    sweep_mod.forget_simulators()
-    parent, real = os.getpid(), sweep_mod.build_simulator
 
-    def in_parent_only(*args, **kw):
-        if os.getpid() != parent:
-            raise AssertionError("a forked worker built a simulator")
-        return real(*args, **kw)
+FORKED_SWEEP = """
+import os, sys
+import xarray as xr
+from emseat_sym.limits import worker_context
+from emseat_sym.runs import REFERENCE_RUN
+from emseat_sym.study import sweep as sweep_mod
+assert worker_context().get_start_method() == "fork", worker_context()
+kwargs = dict(grid={"m_s": "70,90"}, seeds=[0, 2], laws=[REFERENCE_RUN, sys.argv[1]],
+              chunk=1, progress=False)
+local = sweep_mod.sweep(workers=1, **kwargs)
+sweep_mod.forget_simulators()
+parent, real = os.getpid(), sweep_mod.build_simulator
 
-    monkeypatch.setattr(sweep_mod, "build_simulator", in_parent_only)
-    pooled = sweep(workers=2, **kwargs)
-    xr.testing.assert_identical(pooled.drop_attrs(), local.drop_attrs())
+def in_parent_only(*args, **kw):
+    if os.getpid() != parent:
+        raise AssertionError("a forked worker built a simulator")
+    return real(*args, **kw)
+
+sweep_mod.build_simulator = in_parent_only
+pooled = sweep_mod.sweep(workers=2, **kwargs)
+xr.testing.assert_identical(pooled.drop_attrs(), local.drop_attrs())
+print("same")
+"""
+
+
+def test_forked_workers_start_with_the_parents_simulator():
+    """On Linux, in a process of one thread, the sweep builds the design's simulator
+    before forking its workers and none of them builds one; the numbers are those of a
+    sweep in one process. (Run in a fresh interpreter: this one may hold other threads.)"""
+    import subprocess
+    import sys
+    if not sys.platform.startswith("linux"):
+        pytest.skip("workers are forked on Linux only")
+    out = subprocess.run([sys.executable, "-c", FORKED_SWEEP, CONTROLLED[0]],
+                         capture_output=True, text=True)
+    assert out.stdout.strip() == "same", out.stdout + out.stderr
 
 
 @pytest.mark.slow

@@ -359,7 +359,7 @@ def study_figure_jobs(traces: Mapping[str, Any], ratio: float = 0.5,
         trace_key(run, case, q) in traces for q in ("zs", "zc"))]
     needed += [trace_key(run, case, q) for n, run, case in tracked if n is None
                for q in ("zs", "zc")]
-    # read each array once: an npz mapping decompresses on every access
+    # read each array once: an npz mapping reads its file again on every access
     data = {key: traces[key] for key in needed}
     t = _trace("t", data["t"])
 

@@ -47,7 +47,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from emseat_sym.cache import ContentCache
-from emseat_sym.limits import usable_cores, worker_context
+from emseat_sym.limits import usable_cores, worker_context, worker_init
 from emseat_sym.reporting.style import STYLE_FILE, figure_style
 
 __all__ = ["FIGURE_CACHE_ENV_VAR", "METADATA", "FigureJob", "job_digest", "figure_cache",
@@ -192,12 +192,6 @@ def _pool_context():
     return worker_context()
 
 
-def _worker_init() -> None:
-    # Ctrl-C and termination are the parent's to handle: it stops the pool
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-
-
 def render_jobs(jobs: Mapping[str, FigureJob], formats: Sequence[str], dpi: int,
                 cache: ContentCache | None = None,
                 workers: int | None = None) -> dict[str, dict[str, bytes]]:
@@ -236,7 +230,7 @@ def render_jobs(jobs: Mapping[str, FigureJob], formats: Sequence[str], dpi: int,
         from concurrent.futures import ProcessPoolExecutor
         context = _pool_context()
         pool = ProcessPoolExecutor(max_workers=n, mp_context=context,
-                                   initializer=_worker_init)
+                                   initializer=worker_init)
         fresh = rc if context.get_start_method() != "fork" else None
         try:
             order = sorted(todo, key=lambda name: -jobs[name].cost)

@@ -26,7 +26,6 @@ Examples
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from dataclasses import dataclass
@@ -37,7 +36,8 @@ import numpy as np
 from emseat_sym.backends.closed_loop import (MAPACCUM_BASE, initial_state, output_row,
                                              param_vector)
 from emseat_sym.errors import ContactError, ParameterError
-from emseat_sym.limits import usable_cores, worker_context
+from emseat_sym.derivation import derivation_key
+from emseat_sym.limits import usable_cores, worker_context, worker_init
 from emseat_sym.evaluation.metrics import measure_run
 from emseat_sym.params import Params
 from emseat_sym.progress import progress_bar
@@ -113,8 +113,7 @@ def forget_simulators() -> None:
 
 def _simulator(design: Params, laws: tuple, engine: str):
     """This process's simulator for the design of ``design`` (built once, then reused)."""
-    key = (json.dumps(design.to_dict()["control"], sort_keys=True), design.sim.dt,
-           design.n_steps, tuple(laws), engine)
+    key = (derivation_key(design), design.sim.dt, design.n_steps, tuple(laws), engine)
     sim = _SIMULATORS.get(key)
     if sim is None:
         while len(_SIMULATORS) >= _SIMULATOR_LIMIT:
@@ -204,7 +203,7 @@ def evaluate_chunk(task: ChunkTask) -> dict:
 
 
 # --------------------------------------------------------------------------- executors
-def _local_pool(workers: int, plan: SweepPlan, engine: str):
+def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int):
     """The worker processes of a local sweep, started now (None: run in this process).
 
     Where workers are forked (:func:`~emseat_sym.limits.worker_context`), this process
@@ -212,13 +211,21 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str):
     module loaded instead of importing the package and loading the compiled loops each.
     They are started before any other thread (the progress bar's) exists.
     """
-    if workers == 1:
+    workers = min(workers, n_tasks)
+    if workers <= 1:
         return None
     from concurrent.futures import ProcessPoolExecutor
-    if worker_context().get_start_method() == "fork" and not plan.retune:
+    forked = worker_context().get_start_method() == "fork"
+    if forked and not plan.retune:
         _simulator(plan.nominal, plan.simulated_laws, engine)
-    pool = ProcessPoolExecutor(workers, mp_context=worker_context())
-    pool.submit(int).result()  # a forking pool starts all its workers at the first task
+    context = worker_context()
+    pool = ProcessPoolExecutor(workers, mp_context=context, initializer=worker_init)
+    if context.get_start_method() == "fork":
+        try:
+            pool.submit(int).result()  # a forking pool starts every worker at its first task
+        except BaseException:
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
     return pool
 
 
@@ -359,8 +366,8 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
 
 def _execute(plan: SweepPlan, workers, client, chunk, signals, out_dir, resume, progress,
              plots, engine, stats: dict):
-    pool = (_local_pool(workers, plan, engine)
-            if client is None and math.ceil(plan.n_scenarios / chunk) > 1 else None)
+    pool = (_local_pool(workers, plan, engine, math.ceil(plan.n_scenarios / chunk))
+            if client is None else None)
     try:
         return _collect(plan, pool, workers, client, chunk, signals, out_dir, resume,
                         progress, plots, engine, stats)

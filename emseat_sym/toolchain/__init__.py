@@ -12,7 +12,9 @@ sources) can stop at the one they need:
 3. :func:`load_external` — ``casadi.external`` opens the shared object.
 4. :func:`build_function` — all of the above for one function, falling back (with one
    warning) to CasADi's own virtual machine when no C compiler is installed;
-   :func:`build_functions` the same for several, compiled side by side.
+   :func:`build_functions` the same for several, compiled side by side;
+   :func:`build_recipes` finds the objects of functions known by what they are built
+   from (a :class:`Recipe`) without building them.
 
 :class:`ArrayCall` evaluates any of these functions on NumPy arrays in place;
 :func:`compiler_identity` and :func:`tool_versions` name the tools a result was made with.
@@ -47,6 +49,8 @@ _EXPORTS = {
     "build_function": "build",
     "build_functions": "build",
     "load_external": "build",
+    "Recipe": "recipes",
+    "build_recipes": "recipes",
     "usable_cores": "build",
     "ArrayCall": "arraycall",
 }

@@ -128,11 +128,11 @@ def _lookup(cache: Path, key: str) -> BuiltFunction | None:
             return None
     except (OSError, ValueError, KeyError, TypeError):
         return None
-    if verify_object(obj) is not True:
-        return None
     try:
+        if verify_object(obj) is not True:
+            return None
         return BuiltFunction(load_external(name, obj), "c", obj, sha)
-    except CodegenError:
+    except (CodegenError, ValueError):  # ValueError: a name no file can have
         return None
 
 
