@@ -21,6 +21,7 @@ import os
 import signal
 import stat
 import sys
+import threading
 import warnings
 from pathlib import Path
 
@@ -28,6 +29,7 @@ from emseat_sym import __version__
 from emseat_sym.cli_help import EPILOG as _EPILOG
 from emseat_sym.cli_help import EXAMPLES as _EXAMPLES
 from emseat_sym.errors import EmseatError, ParameterError
+from emseat_sym.limits import clear_pending, interrupt_with
 from emseat_sym.study.sweep_cli import add_seeds_argument, add_sweep_arguments, run_sweep_args
 
 __all__ = ["main", "build_parser", "params_table", "HEADLINE_MEASURES", "EXIT_CODES",
@@ -389,7 +391,11 @@ class _Terminated(BaseException):
 
 
 def _on_sigterm(signum, frame):
-    raise _Terminated()
+    interrupt_with(_Terminated())
+
+
+def _on_sigint(signum, frame):
+    interrupt_with(KeyboardInterrupt())
 
 
 def _prepare_process() -> None:
@@ -432,10 +438,13 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     prog = f"emseat {args.command}"
-    try:
+    # Both signals are raised through limits.interrupt_with, which keeps them until they
+    # are handled (an ignored Ctrl-C, as in a background job, stays ignored).
+    old_term = old_int = None
+    if threading.current_thread() is threading.main_thread():
         old_term = signal.signal(signal.SIGTERM, _on_sigterm)
-    except ValueError:  # not the main thread
-        old_term = None
+        if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            old_int = signal.signal(signal.SIGINT, _on_sigint)
     old_show = warnings.showwarning
     warnings.showwarning = _one_line_warning
     try:
@@ -464,8 +473,11 @@ def main(argv=None) -> int:
         return 1
     finally:
         warnings.showwarning = old_show
+        clear_pending()
         if old_term is not None:
             signal.signal(signal.SIGTERM, old_term)
+        if old_int is not None:
+            signal.signal(signal.SIGINT, old_int)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -32,6 +32,10 @@ __all__ = [
     "usable_cores",
     "worker_context",
     "worker_init",
+    "result_of",
+    "interrupt_with",
+    "raise_pending",
+    "clear_pending",
     "BYTES_PER_SAMPLE",
     "SECONDS_PER_STEP",
     "DEFAULT_MAX_MEMORY_GIB",
@@ -233,3 +237,48 @@ def worker_init() -> None:
     import signal
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+WAKE_SECONDS = 0.25
+"""Longest a command's main thread sleeps in one wait on its worker threads or processes."""
+
+_pending: list = []  # the interruption a signal handler raised, until it is handled
+
+
+def interrupt_with(exc: BaseException):
+    """Raise ``exc`` from a signal handler, and keep it until :func:`clear_pending`.
+
+    A handler's exception can be swallowed where it happens to land: inside a CasADi
+    call, a type conversion that calls back into Python treats any exception as "try
+    the next overload" and drops it. Kept here, the interruption is raised again by
+    :func:`raise_pending` at the next point that checks (between two builds, at every
+    wake-up of :func:`result_of`).
+    """
+    _pending[:] = [exc]
+    raise exc
+
+
+def raise_pending() -> None:
+    """Raise the interruption :func:`interrupt_with` kept, if any."""
+    if _pending:
+        raise _pending[0]
+
+
+def clear_pending() -> None:
+    """Forget a kept interruption (it has been handled)."""
+    _pending.clear()
+
+
+def result_of(future):
+    """``future.result()``, waited for in short sleeps.
+
+    The kernel may hand Ctrl-C or a termination to any thread of the process; one that
+    lands on a worker thread only marks the signal for the main thread, which acts on it
+    the next time it wakes. A main thread blocked in one long wait would never wake, so
+    it waits :data:`WAKE_SECONDS` at a time, and raises a kept interruption
+    (:func:`raise_pending`) at each wake-up.
+    """
+    from concurrent.futures import wait
+    while not wait([future], timeout=WAKE_SECONDS).done:
+        raise_pending()
+    return future.result()

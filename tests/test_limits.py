@@ -88,3 +88,65 @@ def test_the_default_study_is_one_chunk():
     from emseat_sym.limits import CHUNK_STEPS
     from emseat_sym.params import Params
     assert Params().n_steps <= CHUNK_STEPS
+
+
+def test_a_signal_landing_on_a_worker_thread_reaches_the_waiting_main_thread():
+    """The kernel may deliver Ctrl-C to any thread; a main thread waiting on a worker
+    through result_of still raises it within a wake-up, not when the work ends."""
+    import signal
+    import threading
+    import time
+    from concurrent.futures import ThreadPoolExecutor
+
+    from emseat_sym.limits import WAKE_SECONDS, result_of
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signals reach the main thread only")
+    started, release, worker = threading.Event(), threading.Event(), []
+
+    def work():
+        worker.append(threading.get_ident())
+        started.set()
+        release.wait(30)
+        return 1
+
+    with ThreadPoolExecutor(1) as pool:
+        future = pool.submit(work)
+        started.wait(5)
+        timer = threading.Timer(0.2, signal.pthread_kill, (worker[0], signal.SIGINT))
+        timer.start()
+        t0 = time.monotonic()
+        try:
+            with pytest.raises(KeyboardInterrupt):
+                result_of(future)
+        finally:
+            release.set()
+            timer.join()
+        assert time.monotonic() - t0 < 0.2 + 4 * WAKE_SECONDS
+
+
+def test_an_interruption_swallowed_where_it_landed_is_raised_again():
+    """A handler's exception dropped by the code it interrupted (CasADi's overload
+    resolution drops any exception of a conversion callback) is raised again at the
+    next check, and by a waiting result_of; once cleared, nothing is pending."""
+    import threading
+    from concurrent.futures import ThreadPoolExecutor
+
+    from emseat_sym.limits import clear_pending, interrupt_with, raise_pending, result_of
+    release = threading.Event()
+    try:
+        try:
+            interrupt_with(KeyboardInterrupt())
+        except BaseException:  # noqa: BLE001 - swallowed, as where it landed
+            pass
+        with pytest.raises(KeyboardInterrupt):
+            raise_pending()
+        with ThreadPoolExecutor(1) as pool:
+            future = pool.submit(release.wait, 30)
+            try:
+                with pytest.raises(KeyboardInterrupt):
+                    result_of(future)
+            finally:
+                release.set()
+    finally:
+        clear_pending()
+    raise_pending()  # nothing kept

@@ -315,7 +315,7 @@ class LinearLoop:
     ----------
     A, B, C, D : numpy.ndarray
     dt : float or None
-        Sample period, s (None: continuous time).
+        Sample period, s (None or 0: continuous time).
     inputs, states, outputs : tuple of str
     name : str
     """
@@ -339,8 +339,8 @@ class LinearLoop:
         return list(self.outputs)
 
     def isctime(self) -> bool:
-        """True in continuous time."""
-        return self.dt is None
+        """True in continuous time (``dt`` None or 0, as python-control reads it)."""
+        return not self.dt
 
     def statespace(self) -> control.StateSpace:
         """The same loop as a :class:`control.StateSpace`."""

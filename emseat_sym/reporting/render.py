@@ -47,7 +47,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from emseat_sym.cache import ContentCache
-from emseat_sym.limits import usable_cores, worker_context, worker_init
+from emseat_sym.limits import result_of, usable_cores, worker_context, worker_init
 from emseat_sym.reporting.style import STYLE_FILE, figure_style
 
 __all__ = ["FIGURE_CACHE_ENV_VAR", "METADATA", "FigureJob", "job_digest", "figure_cache",
@@ -236,7 +236,7 @@ def render_jobs(jobs: Mapping[str, FigureJob], formats: Sequence[str], dpi: int,
             order = sorted(todo, key=lambda name: -jobs[name].cost)
             futures = {name: pool.submit(_render_job, jobs[name], todo[name], dpi, fresh)
                        for name in order}
-            drawn = {name: futures[name].result() for name in todo}
+            drawn = {name: result_of(futures[name]) for name in todo}
         except BaseException:
             pool.shutdown(wait=False, cancel_futures=True)
             raise

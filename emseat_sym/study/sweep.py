@@ -37,7 +37,8 @@ from emseat_sym.backends.closed_loop import (MAPACCUM_BASE, initial_state, outpu
                                              param_vector)
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.derivation import derivation_key
-from emseat_sym.limits import usable_cores, worker_context, worker_init
+from emseat_sym.limits import (WAKE_SECONDS, raise_pending, result_of, usable_cores,
+                               worker_context, worker_init)
 from emseat_sym.evaluation.metrics import measure_run
 from emseat_sym.params import Params
 from emseat_sym.progress import progress_bar
@@ -222,7 +223,7 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int):
     pool = ProcessPoolExecutor(workers, mp_context=context, initializer=worker_init)
     if context.get_start_method() == "fork":
         try:
-            pool.submit(int).result()  # a forking pool starts every worker at its first task
+            result_of(pool.submit(int))  # a forking pool starts every worker at its first task
         except BaseException:
             pool.shutdown(wait=False, cancel_futures=True)
             raise
@@ -242,7 +243,8 @@ def _drive_local(tasks: list, pool, workers: int, done: Callable) -> None:
             if len(pending) >= 2 * workers:
                 break
         while pending:
-            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            raise_pending()
+            finished, _ = wait(pending, timeout=WAKE_SECONDS, return_when=FIRST_COMPLETED)
             for fut in finished:
                 done(pending.pop(fut), fut.result())
                 nxt = next(queue, None)

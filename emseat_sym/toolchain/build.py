@@ -30,7 +30,7 @@ from typing import Any, Literal
 import casadi
 
 from emseat_sym.errors import CodegenError, ParameterError
-from emseat_sym.limits import usable_cores
+from emseat_sym.limits import raise_pending, result_of, usable_cores
 from emseat_sym.toolchain.arraycall import ArrayCall
 from emseat_sym.toolchain.cache import prepare_cache_dir, stage_source
 from emseat_sym.toolchain.compiler import (DEFAULT_CFLAGS, CompilerWarning, compile_shared,
@@ -230,11 +230,12 @@ def build_functions(
     staged: list[tuple[casadi.Function, GeneratedSource, Future]] = []
     try:
         for function in functions:
+            raise_pending()  # an interruption swallowed while the function was built
             _check_function(function)
             source = stage_source(function, cache)
             staged.append((function, source,
                            pool.submit(compile_shared, source.c_path, **options)))
-        return [_load(function, source, future.result(), options)
+        return [_load(function, source, result_of(future), options)
                 for function, source, future in staged]
     except BaseException:
         pool.shutdown(wait=False, cancel_futures=True)
