@@ -182,7 +182,7 @@ def test_matplotlib_settings_are_part_of_the_key_and_reach_fresh_workers(
     plots.save_figures(jobs, tmp_path / "default", dpi=40, cache=cache, workers=1)
     monkeypatch.setitem(matplotlib.rcParams, "font.size", 14.0)
     plots.save_figures(jobs, tmp_path / "serial", dpi=40, workers=1)
-    monkeypatch.setattr(render, "_pool_context", lambda: multiprocessing.get_context("spawn"))
+    monkeypatch.setattr(render, "worker_context", lambda: multiprocessing.get_context("spawn"))
     plots.save_figures(jobs, tmp_path / "spawned", dpi=40, cache=cache, workers=2)
     assert _files(tmp_path / "spawned") == _files(tmp_path / "serial")
     assert _files(tmp_path / "default")["a.png"] != _files(tmp_path / "serial")["a.png"]

@@ -93,8 +93,9 @@ def _outputs_function():
     X, U, _, outs, _ = plant_symbolic()
     exprs = list(outs[len(PLANT_STATES):])
     used = set().union(*(sp.sympify(e).free_symbols for e in exprs))
-    names = tuple(n for n, s in parameter_symbols().items() if s in used)
-    syms = [parameter_symbols()[n] for n in names]
+    symbols = parameter_symbols()
+    names = tuple(n for n, s in symbols.items() if s in used)
+    syms = [symbols[n] for n in names]
     return sp.lambdify([list(X), list(U), syms], exprs, "numpy"), names
 
 

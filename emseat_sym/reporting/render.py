@@ -37,9 +37,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import io
-import multiprocessing
 import os
-import signal
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any, Callable, Mapping, Sequence
@@ -187,11 +185,6 @@ def _render_job(job: FigureJob, formats: tuple, dpi: int,
         return render_figure(job.build(), formats, dpi)
 
 
-def _pool_context():
-    """How the figure workers start (:func:`~emseat_sym.limits.worker_context`)."""
-    return worker_context()
-
-
 def render_jobs(jobs: Mapping[str, FigureJob], formats: Sequence[str], dpi: int,
                 cache: ContentCache | None = None,
                 workers: int | None = None) -> dict[str, dict[str, bytes]]:
@@ -228,7 +221,7 @@ def render_jobs(jobs: Mapping[str, FigureJob], formats: Sequence[str], dpi: int,
     n = min(usable_cores() if workers is None else max(1, int(workers)), len(todo))
     if n > 1:
         from concurrent.futures import ProcessPoolExecutor
-        context = _pool_context()
+        context = worker_context()
         pool = ProcessPoolExecutor(max_workers=n, mp_context=context,
                                    initializer=worker_init)
         fresh = rc if context.get_start_method() != "fork" else None

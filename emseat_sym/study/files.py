@@ -38,8 +38,8 @@ import emseat_sym.runs as registry
 from emseat_sym._atomic import atomic_write, atomic_write_bytes
 from emseat_sym.study.results import MEASURES, TRACE_UNITS
 
-__all__ = ["matlab_name", "csv_unit", "csv_bytes", "mat_traces", "write_traces",
-           "write_traces_npz", "write_traces_mat", "measures_rows", "write_measures_csv", "write_schema"]
+__all__ = ["matlab_name", "csv_unit", "csv_bytes", "mat_traces", "write_traces_npz",
+           "write_traces_mat", "measures_rows", "write_measures_csv", "write_schema"]
 
 _MATLAB_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,62}$")
 _RESERVED = {"t", "zr", "units"}
@@ -101,13 +101,6 @@ def write_traces_mat(path, traces: Mapping[str, np.ndarray]) -> Path:
     from scipy.io import savemat
     variables = mat_traces(traces)
     return atomic_write(path, lambda fh: savemat(fh, variables, oned_as="column"))
-
-
-def write_traces(folder, traces: Mapping[str, np.ndarray]) -> tuple[Path, Path]:
-    """``traces.npz`` and ``traces.mat`` in ``folder``."""
-    folder = Path(folder)
-    return (write_traces_npz(folder / "traces.npz", traces),
-            write_traces_mat(folder / "traces.mat", traces))
 
 
 def measures_rows(results: Mapping) -> tuple[list[str], list[list]]:

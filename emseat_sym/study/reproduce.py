@@ -118,7 +118,8 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         write_results_json(stage / "results.json", results)
         study_files.write_schema(stage / "results.schema.json")
         study_files.write_measures_csv(stage / "measures.csv", results)
-        study_files.write_traces(stage, traces)
+        study_files.write_traces_npz(stage / "traces.npz", traces)
+        study_files.write_traces_mat(stage / "traces.mat", traces)
         files = save_figures(figs, stage, dpi=dpi, formats=formats,
                              cache=figure_cache(cache_dir))
         md = render_report_md(results, files, base_dir=stage)

@@ -219,7 +219,7 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int):
     forked = worker_context().get_start_method() == "fork"
     if forked and not plan.retune:
         _simulator(plan.nominal, plan.simulated_laws, engine)
-    context = worker_context()
+    context = worker_context()  # asked again: a build that left a thread running means spawn
     pool = ProcessPoolExecutor(workers, mp_context=context, initializer=worker_init)
     if context.get_start_method() == "fork":
         try:
