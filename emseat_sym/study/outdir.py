@@ -85,8 +85,9 @@ def _check_existing(path: Path, text: str) -> None:
                 f"--out {text!r} holds folders ({', '.join(sub[:3])}) and was not "
                 f"written by emseat (no {MARKER}); choose a new or empty folder")
     if not os.access(path, os.W_OK | os.X_OK):
-        if not os.path.lexists(path):
-            # another run swapped the folder away between the checks: absent is fine
+        if not os.path.lexists(path) or os.access(path, os.W_OK | os.X_OK):
+            # another run swapped the folder away (and perhaps the next set in) between
+            # the checks: absent is fine, and so is a writable replacement
             raise FileNotFoundError(path)
         raise ParameterError(f"--out {text!r} is not writable")
 
