@@ -49,18 +49,24 @@ Resolver = Callable[[str], Optional[str]]
 
 def _inline(text: str, resolve: Resolver | None) -> str:
     out = html.escape(text, quote=False)
+    images: list[str] = []
 
     def image(m):
         alt, src = m.group(1), html.unescape(m.group(2))
         data = resolve(src) if resolve else None
-        return f'<img alt="{html.escape(alt)}" src="{html.escape(data or src)}">'
+        images.append(f'<img alt="{html.escape(alt)}" src="{html.escape(data or src)}">')
+        return f"\0{len(images) - 1}\0"
 
+    # Images stand in as NUL-delimited numbers (escaped text holds no NUL) until the
+    # other patterns have run, so that they never scan a figure's base64 data.
     out = re.sub(r"!\[([^\]]*)\]\(([^)\s]+)\)", image, out)
     out = re.sub(r"(?<!!)\[([^\]]+)\]\(([^)\s]+)\)",
                  lambda m: f'<a href="{m.group(2)}">{m.group(1)}</a>', out)
     out = re.sub(r"`([^`]+)`", r"<code>\1</code>", out)
     out = re.sub(r"\*\*([^*]+)\*\*", r"<strong>\1</strong>", out)
     out = re.sub(r"(?<![\w*])\*([^*\s][^*]*?)\*(?![\w*])", r"<em>\1</em>", out)
+    if images:
+        out = re.sub(r"\0(\d+)\0", lambda m: images[int(m.group(1))], out)
     return out
 
 
