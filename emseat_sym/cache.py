@@ -39,7 +39,8 @@ from typing import Any
 
 from emseat_sym._atomic import atomic_write_bytes
 
-__all__ = ["CACHE_ENV_VAR", "default_cache_dir", "package_source_hash", "ContentCache"]
+__all__ = ["CACHE_ENV_VAR", "default_cache_dir", "package_source_hash", "array_digest",
+           "ContentCache", "memoized"]
 
 CACHE_ENV_VAR = "EMSEAT_CACHE_DIR"
 """Environment variable naming the cache folder."""
@@ -62,6 +63,45 @@ def package_source_hash() -> str:
         h.update(b"\0")
         h.update(path.read_bytes())
     return h.hexdigest()
+
+
+def array_digest(*arrays) -> str:
+    """SHA-256 over the dtype, shape and bytes of each array, in order: a key part that
+    names large numeric data by its content.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> a = array_digest(np.zeros(3))
+    >>> a == array_digest(np.zeros(3)), a == array_digest(np.zeros((3, 1)))
+    (True, False)
+    """
+    import numpy as np
+    h = hashlib.sha256()
+    for a in arrays:
+        a = np.ascontiguousarray(a)
+        h.update(f"{a.dtype.str}{a.shape}".encode())
+        h.update(memoryview(a).cast("B"))
+    return h.hexdigest()
+
+
+def memoized(kind: str, parts, compute, root=None):
+    """``compute()``, kept in :class:`ContentCache` ``kind`` under the key of ``parts``.
+
+    ``parts`` must determine the result (with the package's source, which every key
+    covers); None for ``parts`` computes without the cache. A stored value is returned
+    as it was stored, so it equals the computed one.
+    """
+    if parts is None:
+        return compute()
+    store = ContentCache(kind, root=root)
+    key = store.key(*parts)
+    hit = store.load(key)
+    if hit is not None:
+        return hit
+    value = compute()
+    store.store(key, value)
+    return value
 
 
 class ContentCache:

@@ -11,25 +11,20 @@ import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-import sympy as sp
-
-from emseat_sym.symbolic.design import (IsmcDesign, Specs, StateFeedbackDesign, integral_sliding_mode,
-                                        second_order_poles, state_feedback,
-                                        state_feedback_from_gains)
 from emseat_sym.cache import ContentCache
 from emseat_sym.runs import (DERIVED_GAINS, LAW_ISMC, LAW_ISMC_ANTIWINDUP, LAW_SFC,
                              LAW_SFC_LOWPASS, PAPER_GAINS, RUNS, Run, find_run)
-from emseat_sym.symbolic.symbols import DISPLAY
-from emseat_sym.symbolic.laws import ControllerLaw, controller_law, passive_law
-from emseat_sym.symbolic.linearize import Linearization, feedback_linearize
-from emseat_sym.symbolic.model import display_names, gaps, seat_subsystem
 from emseat_sym.params import Params
 from emseat_sym.progress import finite_or_none
 
-if TYPE_CHECKING:   # python-control is imported only when a verification really runs
+if TYPE_CHECKING:   # SymPy is imported where a derivation is made or read, python-control
+    # only when a verification really runs
+    from emseat_sym.symbolic.design import IsmcDesign, StateFeedbackDesign
+    from emseat_sym.symbolic.laws import ControllerLaw
+    from emseat_sym.symbolic.linearize import Linearization
     from emseat_sym.verify import SpecReport
 
-__all__ = ["Derivation", "derive", "derivation_key", "law_of_run", "derivation_dict",
+__all__ = ["Derivation", "DeferredDerivation", "derive", "derivation_key", "law_of_run", "derivation_dict",
            "derivation_text"]
 
 
@@ -55,6 +50,11 @@ class Derivation:
         is built from it alone (the compiled closed loops, the printed summary) is cached
         under it. None when unknown: a derivation changed by hand must drop it
         (``dataclasses.replace(d, laws=..., key=None)``).
+
+    A derivation found in the cache is returned by :func:`derive` with its parameters
+    and key only, and reads the rest from the cache on first use (a
+    :class:`DeferredDerivation`), so a process that needs only what is cached under the
+    key never imports SymPy.
     """
 
     params: Params
@@ -68,23 +68,71 @@ class Derivation:
     key: str | None = None
 
 
+class DeferredDerivation(Derivation):
+    """A cached :class:`Derivation` known by its parameters and key, loaded on first use.
+
+    Reading any other field loads the stored derivation (deriving it again if the entry
+    turns out to be damaged or gone) and keeps its fields; the values equal those of
+    the derivation :func:`derive` made.
+    """
+
+    def __init__(self, params: Params, key: str, **fields):
+        # (with every other field, as dataclasses.replace passes them: then complete)
+        for name, value in {"params": params, "key": key, **fields}.items():
+            object.__setattr__(self, name, value)
+
+    def __getattr__(self, name: str):
+        if name not in _LOADED_FIELDS:
+            raise AttributeError(name)
+        full = _load_or_derive(self.params, self.key)
+        for f in _LOADED_FIELDS:
+            object.__setattr__(self, f, getattr(full, f))
+        return getattr(full, name)
+
+    def __reduce__(self):
+        if _LOADED_FIELDS <= self.__dict__.keys():   # loaded, or made whole by replace
+            return Derivation, tuple(getattr(self, f.name) for f in dataclasses.fields(self))
+        return DeferredDerivation, (self.params, self.key)
+
+    def __eq__(self, other):
+        if not isinstance(other, Derivation):
+            return NotImplemented
+        return all(getattr(self, f.name) == getattr(other, f.name)
+                   for f in dataclasses.fields(Derivation))
+
+    __hash__ = Derivation.__hash__
+
+
+_LOADED_FIELDS = frozenset(f.name for f in dataclasses.fields(Derivation)) - {"params", "key"}
+
+
 def derive(params: Params | None = None, cache: bool = True) -> Derivation:
     """Run model → linearize → design → verify for ``params`` (defaults: the paper's).
 
     The result depends only on the control parameters, the package's source and the
     SymPy and python-control versions; with ``cache`` it is kept on disk under that
-    content key (:class:`~emseat_sym.cache.ContentCache`), so a second call with the same
-    inputs loads it instead of deriving again. The loaded result equals the derived one.
+    content key (:class:`~emseat_sym.cache.ContentCache`), and a second call with the
+    same inputs returns a :class:`DeferredDerivation` that loads it when first read
+    instead of deriving again. The loaded result equals the derived one.
     """
     p = Params() if params is None else params
-    store = ContentCache("derivation") if cache else None
     key = derivation_key(p)
-    hit = store.load(key) if store else None
+    if not cache:
+        return dataclasses.replace(_derive(p), key=key)
+    if ContentCache("derivation").path(key).is_file():
+        return DeferredDerivation(p, key)
+    return _load_or_derive(p, key)
+
+
+def _load_or_derive(p: Params, key: str) -> Derivation:
+    """The derivation stored under ``key`` with parameters ``p``; derived and stored if
+    the entry is missing or damaged."""
+    store = ContentCache("derivation")
+    hit = store.load(key)
     if isinstance(hit, Derivation) and hit.key == key:
         return dataclasses.replace(hit, params=p)
     d = dataclasses.replace(_derive(p), key=key)
-    if store:
-        store.store(key, d)
+    store.store(key, d)
     return d
 
 
@@ -121,6 +169,10 @@ def _extra_designs(p: Params) -> dict:
 
 
 def _derive(p: Params) -> Derivation:
+    from emseat_sym.symbolic.design import (Specs, integral_sliding_mode, state_feedback,
+                                            state_feedback_from_gains)
+    from emseat_sym.symbolic.linearize import feedback_linearize
+    from emseat_sym.symbolic.model import seat_subsystem
     from emseat_sym.verify import verify
     c = p.control
     specs = Specs(c.overshoot_max, c.peak_time_max)
@@ -144,9 +196,10 @@ def law_of_run(run: Run, designs, ratio, lin: Linearization) -> ControllerLaw:
     ``designs`` maps :attr:`Run.design` keys (``paper``, ``derived``, ``sliding_mode``) to
     designs whose ``law`` is v in the z-coordinates.
     """
+    from emseat_sym.symbolic import laws_extra as lx
+    from emseat_sym.symbolic.laws import controller_law, passive_law
     if run.design is None:
         return passive_law(run.name)
-    from emseat_sym.symbolic import laws_extra as lx
     v_law = designs[run.design].law
     if run.law == LAW_SFC_LOWPASS:
         return lx.lowpass_target_law(run.name, v_law, lin)
@@ -162,11 +215,14 @@ def _pairs(poles):
 
 
 def _num(M):
+    import sympy as sp
     return [[float(v) for v in row] for row in sp.Matrix(M).tolist()]
 
 
 def _current_law_strings(law) -> dict:
     """Eq. 27 as derived, with the force and the gaps shown by name."""
+    from emseat_sym.symbolic.model import display_names, gaps
+    from emseat_sym.symbolic.symbols import DISPLAY
     F = DISPLAY["F"]
     g = gaps()
     named = {g["lower"]: DISPLAY["delta_d"], g["upper"]: DISPLAY["delta_u"]}
@@ -195,6 +251,8 @@ def derivation_dict(d: Derivation) -> dict:
 
 
 def _summary(d: Derivation) -> dict:
+    from emseat_sym.symbolic.design import second_order_poles
+    from emseat_sym.symbolic.model import display_names
     lin, rep, p = d.linearization, d.report, d.params
     lie = {k: str(display_names(v)) for k, v in lin.lie_derivatives.items()}
     designs = []
@@ -264,6 +322,7 @@ def derivation_text(d: Derivation, summary: dict | None = None) -> str:
 
     ``summary`` is ``derivation_dict(d)`` if the caller has it already.
     """
+    from emseat_sym.symbolic.model import display_names
     j = derivation_dict(d) if summary is None else summary
     lie = j["lie_derivatives"]
     lines = [

@@ -130,3 +130,57 @@ def test_derive_output_with_and_without_the_cache(tmp_path, monkeypatch):
     # every parameter is part of the key (the verdict simulates the whole seat)
     derive_output(p.with_overrides({"seed": 7}))
     assert len(list((tmp_path / OUTPUT_KIND).glob("*.pickle"))) == 2
+
+
+def test_a_found_derivation_is_read_on_first_use_and_equals_the_derived_one(tmp_path,
+                                                                            monkeypatch):
+    import dataclasses
+    import pickle
+
+    from emseat_sym.derivation import DeferredDerivation
+    monkeypatch.setenv("EMSEAT_CACHE_DIR", str(tmp_path))
+    fresh = derive(cache=False)
+    derive()                                            # derives and stores
+    found = derive()
+    assert isinstance(found, DeferredDerivation) and "laws" not in vars(found)
+    assert found.key == fresh.key and found.params == fresh.params
+    sent = pickle.loads(pickle.dumps(found))            # to a worker: still deferred
+    assert isinstance(sent, DeferredDerivation) and "laws" not in vars(sent)
+    assert found == fresh and fresh == found            # reading loads every field
+    assert found.laws["ismc"].i_lower == fresh.laws["ismc"].i_lower
+    assert derivation_dict(sent) == derivation_dict(fresh)
+    # changed by hand: a whole derivation without the key, also once pickled
+    edited = dataclasses.replace(derive(), key=None)
+    assert edited.key is None and pickle.loads(pickle.dumps(edited)).key is None
+    assert pickle.loads(pickle.dumps(edited)).laws["ismc"].i_lower == fresh.laws["ismc"].i_lower
+
+
+def test_a_found_derivation_whose_entry_breaks_is_derived_again(tmp_path, monkeypatch):
+    monkeypatch.setenv("EMSEAT_CACHE_DIR", str(tmp_path))
+    fresh = derive()
+    found = derive()
+    path = ContentCache("derivation").path(fresh.key)
+    path.write_bytes(path.read_bytes()[:100])           # damaged after it was found
+    assert found.laws["ismc"].i_lower == fresh.laws["ismc"].i_lower
+    assert ContentCache("derivation").load(fresh.key) is not None   # and stored again
+
+
+def test_memoized_keeps_what_it_computed_under_its_parts(tmp_path):
+    import numpy as np
+
+    from emseat_sym.cache import array_digest, memoized
+    calls = []
+
+    def compute():
+        calls.append(1)
+        return {"rms": 0.5}
+    parts = ["m", array_digest(np.arange(4.0))]
+    assert memoized("m", parts, compute, root=tmp_path) == {"rms": 0.5}
+    assert memoized("m", parts, compute, root=tmp_path) == {"rms": 0.5} and len(calls) == 1
+    bit = np.arange(4.0)
+    bit[3] = np.nextafter(3.0, 4.0)
+    other = ["m", array_digest(bit)]
+    memoized("m", other, compute, root=tmp_path)       # one bit of one sample: new key
+    memoized("m", None, compute, root=tmp_path)        # no parts: never cached
+    assert len(calls) == 3 and len(list((tmp_path / "m").glob("*.pickle"))) == 2
+    assert array_digest(np.zeros(2)) != array_digest(np.zeros(2, dtype=np.float32))

@@ -151,3 +151,27 @@ def test_tradeoff_figure_has_one_marker_per_run():
     from emseat_sym.reporting.comfort_figures import tradeoff_figure
     fig = tradeoff_figure(_fake_results())
     assert len(fig.axes[0].lines) == len(registry.RUNS)
+
+
+def test_the_bode_data_found_again_is_the_computed_data(paper_study, tmp_path, monkeypatch):
+    import numpy as np
+
+    from emseat_sym.reporting.comfort_figures import bode_figure_jobs
+    from emseat_sym.study.results import study_traces
+    monkeypatch.setenv("EMSEAT_CACHE_DIR", str(tmp_path))
+    import dataclasses
+    traces = study_traces(paper_study)
+    bode_figure_jobs(paper_study, traces)                # computes and keeps
+    again = bode_figure_jobs(paper_study, traces)        # finds
+    assert len(list((tmp_path / "bode_data").glob("*.pickle"))) == 1
+    plain = dataclasses.replace(paper_study, derivation=dataclasses.replace(
+        paper_study.derivation, key=None))               # no key: computed, not kept
+    first = bode_figure_jobs(plain, traces)
+    assert first.keys() == again.keys()
+    for name in first:
+        (c1, kind1, e1), (c2, kind2, e2) = first[name].args, again[name].args
+        assert kind1 == kind2 and c1.keys() == c2.keys() and e1.keys() == e2.keys() and e1
+        for label in c1:
+            assert np.array_equal(c1[label][1], c2[label][1])
+        for label in e1:
+            assert np.array_equal(e1[label][0].H, e2[label][0].H)

@@ -65,20 +65,23 @@ def test_every_file_of_the_set(study_dir):
     assert _no_siblings(study_dir)
 
 
-def test_a_warm_study_builds_no_loop_and_loads_no_python_control(study_dir, tmp_path):
+WARM_UNUSED = ("sympy", "scipy.signal", "scipy.optimize", "control", "matplotlib.figure")
+"""What a warm study never imports: SymPy (no loop is built: a closed loop is made of
+SymPy expressions), SciPy's signal processing and optimizer, python-control and
+matplotlib's drawing."""
+
+
+def test_a_warm_study_builds_no_loop_and_imports_no_sympy(study_dir, tmp_path):
     """Run again on the caches the set above filled: every compiled loop is found by its
-    recipe, every figure in the figure cache, and python-control is never imported."""
+    recipe, the derivation, the measures and the Bode data under their keys, every
+    figure in the figure cache; none of :data:`WARM_UNUSED` is imported."""
     import subprocess
     import sys
     code = ("import sys\n"
-            "import emseat_sym.study.simulate as sim\n"
-            "def refuse(*a, **k):\n"
-            "    raise AssertionError('a closed loop was built')\n"
-            "sim.closed_loop = refuse\n"
             "from emseat_sym.cli import main\n"
             f"rc = main(['reproduce', '--out', {str(tmp_path / 'again')!r}, '--set', "
             "'t_end=2', '--quiet', '--format', 'png,svg', '--dpi', '60'])\n"
-            "print(rc, [m for m in ('control', 'matplotlib.figure') if m in sys.modules])\n")
+            f"print(rc, [m for m in {WARM_UNUSED!r} if m in sys.modules])\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.stdout.strip() == "0 []", out.stdout + out.stderr
     a = json.loads((study_dir / "results.json").read_text())

@@ -135,8 +135,9 @@ def test_a_simulator_loaded_by_recipe_equals_one_built(tmp_path, derivation, mon
     runs = ("sfc_derived", "ismc")
     first = simulate.build_simulator(p, derivation=derivation, runs=runs, cache_dir=cache)
     built_loops = []
-    real = simulate.closed_loop
-    monkeypatch.setattr(simulate, "closed_loop",
+    from emseat_sym.backends import closed_loop as loops
+    real = loops.closed_loop
+    monkeypatch.setattr(loops, "closed_loop",
                         lambda *a, **k: built_loops.append(a) or real(*a, **k))
     second = simulate.build_simulator(p, derivation=derivation, runs=runs, cache_dir=cache)
     assert built_loops == []

@@ -196,3 +196,26 @@ def test_reproduce_refuses_a_file_as_output_folder(tmp_path, capsys):
     assert main(["reproduce", "--out", str(target), "--quiet"]) == 2
     assert "exists and is not a folder" in capsys.readouterr().err
     assert target.read_text() == "x"
+
+
+def test_the_measures_of_a_study_are_kept_by_the_traces_they_measure(paper_study, tmp_path,
+                                                                      monkeypatch):
+    import dataclasses
+
+    from emseat_sym.study import results as res
+    monkeypatch.setenv("EMSEAT_CACHE_DIR", str(tmp_path))
+    computed = res._measures(paper_study)
+    first = res.study_results(paper_study)            # computes and keeps them
+    again = res.study_results(paper_study)            # finds them
+    assert (first["runs"], first["comfort"]) == (again["runs"], again["comfort"]) == computed
+    assert len(list((tmp_path / "study_measures").glob("*.pickle"))) == 1
+    key = res.measures_key(paper_study)
+    (run_case, r), *_ = paper_study.results.items()
+    y = r.y.copy()
+    y[0, -1] = np.nextafter(y[0, -1], 1.0)             # one bit of one sample
+    changed = dataclasses.replace(paper_study, results={
+        **paper_study.results, run_case: dataclasses.replace(r, y=y)})
+    assert res.measures_key(changed) != key
+    hand = dataclasses.replace(paper_study, derivation=dataclasses.replace(
+        paper_study.derivation, key=None))
+    assert res.measures_key(hand) is None

@@ -38,6 +38,7 @@ import sympy as sp
 
 from emseat_sym.backends.casadi_bridge import to_casadi
 from emseat_sym.backends.closed_loop import PARAM_NAMES, check_gaps, closed_loop, gap_values
+from emseat_sym.backends.loop_io import coil_resistance
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.symbolic.coil_control import (PSI_MIN, bias_current_law, voltage_design,
@@ -78,14 +79,6 @@ COIL_PARAM_NAMES = ("R", "V_bat", "recovery", "i0")
 else 0, bias current (A)."""
 
 N_STATE = len(STATE_NAMES)
-
-
-def coil_resistance(params: Params) -> float:
-    """R of one coil, Ω: ``R_coil`` as given or ρ_Cu N l_t / A_w from the wire."""
-    w = params.winding
-    if w.resistance == "given":
-        return float(w.R_coil)
-    return w.rho_cu * params.magnet.N_turns * w.turn_length / w.wire_area
 
 
 def coil_param_vector(params: Params, R: float | None = None) -> np.ndarray:

@@ -7,7 +7,8 @@ gaps of Eq. 10–11): :func:`plant_symbolic` forms ẋ and the outputs in the co
 once and keeps them on disk by content (:class:`~emseat_sym.cache.ContentCache`, keyed by
 the package's source and SymPy's version), and :func:`plant_outputs` evaluates them with
 one NumPy function whose arguments include the parameters, so every parameter set of a
-study shares it.
+study shares it; that function's printed code is kept too, so a process that finds it
+evaluates the outputs without SymPy.
 
 Examples
 --------
@@ -85,18 +86,23 @@ def parameter_symbols() -> dict:
     return {name: I_MAX if name == "i_max" else SYM[name] for name in VECTOR_NAMES}
 
 
-@lru_cache(maxsize=1)
-def _outputs_function():
-    """``f(states, inputs, parameters)`` of :data:`OUTPUT_NAMES`, and the parameter names
-    it takes, in order."""
+def _outputs_expressions():
+    """The arguments and expressions of :data:`OUTPUT_NAMES`, and the parameter names
+    among the arguments, in order."""
     import sympy as sp
     X, U, _, outs, _ = plant_symbolic()
     exprs = list(outs[len(PLANT_STATES):])
     used = set().union(*(sp.sympify(e).free_symbols for e in exprs))
     symbols = parameter_symbols()
     names = tuple(n for n, s in symbols.items() if s in used)
-    syms = [symbols[n] for n in names]
-    return sp.lambdify([list(X), list(U), syms], exprs, "numpy"), names
+    return [list(X), list(U), [symbols[n] for n in names]], exprs, names
+
+
+def _outputs_function():
+    """``f(states, inputs, parameters)`` of :data:`OUTPUT_NAMES`, and the parameter names
+    it takes, in order (printed once, :func:`~emseat_sym.backends.printed.printed_function`)."""
+    from emseat_sym.backends.printed import printed_function
+    return printed_function("plant_outputs", _outputs_expressions)
 
 
 def plant_outputs(params: Params, states, i_upper, i_lower, z_r, d) -> dict:

@@ -18,12 +18,20 @@ voltage, the fraction of intervals above V_bat, the field energy Σ ½ L i² and
 
 from __future__ import annotations
 
+from typing import Mapping
+
 import numpy as np
 
-from emseat_sym.backends.closed_loop import gap_values
+import emseat_sym.runs as registry
+from emseat_sym.backends.loop_io import coil_resistance, gap_values
 from emseat_sym.params import Params
 
-__all__ = ["required_voltages", "flux_difference_voltages", "audit_run"]
+__all__ = ["required_voltages", "flux_difference_voltages", "audit_run", "AUDIT_KEYS",
+           "verdict_sentence", "actuator_summary"]
+
+AUDIT_KEYS = ("voltage_p50_V", "voltage_p99_V", "voltage_max_V", "frac_above_V_bat",
+              "feasible")
+"""The keys of each run's audit in ``results.json`` (``actuator.runs``)."""
 
 
 def _gaps(z_s, z_c, params: Params):
@@ -46,7 +54,7 @@ def required_voltages(z_s, z_c, i_upper, i_lower, dt: float, params: Params,
     params : Params
     R : float, optional
         Coil resistance, Ω (default from the winding, see
-        :func:`emseat_sym.backends.coil_loop.coil_resistance`).
+        :func:`emseat_sym.backends.loop_io.coil_resistance`).
 
     Returns
     -------
@@ -55,7 +63,6 @@ def required_voltages(z_s, z_c, i_upper, i_lower, dt: float, params: Params,
         ``resistive`` and ``total`` (length N − 1) and ``field_energy`` ½ L i² (length N).
     """
     if R is None:
-        from emseat_sym.backends.coil_loop import coil_resistance
         R = coil_resistance(params)
     K = params.magnet.K
     du, dd = _gaps(z_s, z_c, params)
@@ -102,7 +109,6 @@ def audit_run(z_s, z_c, i_upper, i_lower, dt: float, params: Params,
         V_bat and every current within i_max).
     """
     if R is None:
-        from emseat_sym.backends.coil_loop import coil_resistance
         R = coil_resistance(params)
     v = required_voltages(z_s, z_c, i_upper, i_lower, dt, params, R)
     V_bat, i_max = params.magnet.V_bat, params.magnet.i_max
@@ -128,3 +134,39 @@ def audit_run(z_s, z_c, i_upper, i_lower, dt: float, params: Params,
         "feasible": bool(res["voltage_max_V"] <= V_bat and i_peak <= i_max * (1 + 1e-12)),
     })
     return res
+
+
+def verdict_sentence(run: str, audit: Mapping) -> str:
+    """One sentence on whether a coil on the parameters' supply can carry ``run``'s currents."""
+    label = registry.get_run(run).label
+    word = "feasible" if audit["feasible"] else "not feasible"
+    return (f"The {label} design is {word} on a {audit['V_bat_V']:g} V supply: following "
+            f"its currents needs a median coil voltage of {audit['voltage_p50_V']:.0f} V "
+            f"(99th percentile {audit['voltage_p99_V']:.0f} V, peak "
+            f"{audit['voltage_max_V']:.0f} V), above the supply "
+            f"{100 * audit['frac_above_V_bat']:.0f} % of the time, with up to "
+            f"{audit['field_energy_max_J']:.0f} J in the magnetic field.")
+
+
+def actuator_summary(study) -> dict:
+    """The audit of an ideal-current study's own traces: ``{"runs": …, "paper": …}``.
+
+    ``runs`` holds :data:`AUDIT_KEYS` per audited run and case; ``paper`` the full audit
+    of the paper's design (undisturbed) with its ``verdict`` sentence.
+    """
+    p = study.params
+    paper = registry.find_run(registry.LAW_SFC, registry.PAPER_GAINS).name
+    first = next(iter(registry.CASES))
+    runs: dict = {}
+    out: dict = {"runs": runs}
+    for r in registry.ideal_runs():
+        for case in registry.CASES:
+            res = study.results.get((r.name, case))
+            if res is None or not r.controlled:
+                continue
+            a = audit_run(res.zs, res.zc, res["i_upper"], res["i_lower"], p.sim.dt, p)
+            runs.setdefault(r.name, {})[case] = {k: a[k] for k in AUDIT_KEYS}
+            if r.name == paper and case == first:
+                out["paper"] = {"run": paper, "case": case, **a,
+                                "verdict": verdict_sentence(paper, a)}
+    return out

@@ -29,7 +29,6 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
-from scipy import signal
 
 from emseat_sym.errors import ParameterError
 
@@ -171,6 +170,7 @@ def estimate_transfer(x, y, fs: float, nperseg: int = 4096) -> TransferEstimate:
     ParameterError
         If the signals differ in length or are shorter than two segments.
     """
+    from scipy import signal
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
     if x.ndim != 1 or x.shape != y.shape:

@@ -21,7 +21,6 @@ from functools import lru_cache
 from types import MappingProxyType
 
 import numpy as np
-from scipy import signal
 
 from emseat_sym.errors import ParameterError
 from emseat_sym.evaluation.signals import as_signal, rms
@@ -201,6 +200,7 @@ def wk_sos(fs: float) -> np.ndarray:
 def _wk_sos_at(fs: float) -> np.ndarray:
     """:func:`wk_sos` for a checked ``fs``, computed once per rate (every measure of
     every run filters at the same rate)."""
+    from scipy import signal
     warped = [2.0 * fs * math.tan(w / (2.0 * fs)) for w in _wk_corners()]
     rows = []
     for num, den in _wk_sections(*warped):
@@ -235,6 +235,7 @@ def weighted(acc, fs: float) -> np.ndarray:
     >>> weighted(np.zeros(10), 1000.0).shape
     (10,)
     """
+    from scipy import signal
     arr = as_signal(acc, "acc")
     return signal.sosfilt(_wk_sos_at(_check_fs(fs)), arr)
 

@@ -44,48 +44,64 @@ def bode_figure_jobs(study, traces, f=None) -> dict:
     Each run's loop is linearized once and its response evaluated once for all three
     transmissibilities (:func:`~emseat_sym.evaluation.frequency.transmissibilities`);
     the H1 estimates are computed here too, so that each job holds the curves it draws.
+    Both are kept by content (:func:`~emseat_sym.cache.memoized`: the derivation, the
+    plants, the frequencies and the traces the estimates read).
     """
-    from emseat_sym.backends.control_systems import linear_loop
-    from emseat_sym.evaluation.frequency import (TRANSMISSIBILITIES, bode_figure,
-                                                 estimated_transmissibility,
-                                                 transmissibilities)
+    from emseat_sym.cache import array_digest, memoized
+    from emseat_sym.evaluation.frequency import TRANSMISSIBILITIES, bode_figure
     from emseat_sym.reporting.render import FigureJob
     from emseat_sym.study.results import trace_key
+    from emseat_sym.toolchain.versions import key_versions
     p = study.params
-    fs = 1.0 / p.sim.dt
     f = np.logspace(-1, 2, 300) if f is None else np.asarray(f, dtype=float)
     case = _clean_case()
     shown = {r.name for r in registry.paper_runs()} | {
         r.name for r in registry.RUNS.values() if r.plant}
-    responses = {}
-    for run in registry.RUNS.values():
-        if (run.name, case) not in study.results:
-            continue
-        plant = study.results[(run.name, case)].plant or p
-        law = study.derivation.laws[run.name]
-        sys = linear_loop(plant, law, dt=p.sim.dt, cache=True)
-        responses[run.name] = transmissibilities(sys, f)
+    plants = {run.name: (study.results[(run.name, case)].plant or p)
+              for run in registry.RUNS.values() if (run.name, case) in study.results}
     n = int(np.asarray(traces["zr"]).size)
     nperseg = min(4096, 2 ** int(np.log2(max(n // 4, 1))))  # at least 4 segments
     measured = {}
-    for name in responses:
+    for name in plants:
         key = trace_key(name, case, "acc_c")
         if name in shown and key in traces and nperseg >= 16:
             measured[name] = {"z_r": traces["zr"], "z_s": traces[trace_key(name, case, "zs")],
                               "acc_s": traces[trace_key(name, case, "acc")],
                               "acc_c": traces[key]}
+    parts = None if study.derivation.key is None else [
+        "bode", study.derivation.key, p.sim.dt, {k: v.to_dict() for k, v in plants.items()},
+        array_digest(f), nperseg,
+        {k: array_digest(*(v[s] for s in sorted(v))) for k, v in measured.items()},
+        key_versions(("numpy", "scipy"))]
+    responses, estimates = memoized(
+        "bode_data", parts, lambda: _bode_data(study, plants, f, measured, nperseg))
     out = {}
     for kind in TRANSMISSIBILITIES:
         curves, ests = {}, {}
         for name, H in responses.items():
             run = registry.RUNS[name]
             curves[run.label] = (f, H[kind], run.color)
-            if name in measured:
-                ests[run.label] = (estimated_transmissibility(kind, measured[name], fs,
-                                                              nperseg), run.color)
+            if name in estimates:
+                ests[run.label] = (estimates[name][kind], run.color)
         out[f"figX_bode_{FIGURE_SUFFIX[kind]}.png"] = FigureJob(
             bode_figure, (curves, kind, ests), cost=4.0)
     return out
+
+
+def _bode_data(study, plants, f, measured, nperseg) -> tuple[dict, dict]:
+    """Run → transmissibility → response on ``f`` of the sampled linear loop, and run →
+    transmissibility → H1 estimate from the ``measured`` traces."""
+    from emseat_sym.backends.control_systems import linear_loop
+    from emseat_sym.evaluation.frequency import (TRANSMISSIBILITIES,
+                                                 estimated_transmissibility,
+                                                 transmissibilities)
+    dt = study.params.sim.dt
+    responses = {name: transmissibilities(
+        linear_loop(plant, study.derivation.laws[name], dt=dt, cache=True), f)
+        for name, plant in plants.items()}
+    estimates = {name: {kind: estimated_transmissibility(kind, m, 1.0 / dt, nperseg)
+                        for kind in TRANSMISSIBILITIES} for name, m in measured.items()}
+    return responses, estimates
 
 
 def bode_figures(study, traces, f=None) -> dict:

@@ -13,9 +13,8 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
-from emseat_sym.backends.closed_loop import param_vector
+from emseat_sym.backends.loop_io import param_vector
 from emseat_sym.errors import ParameterError
 from emseat_sym.evaluation.metrics import rms, weighted_rms
 from emseat_sym.params import Params
@@ -108,6 +107,7 @@ def optimal_passive_damping(params: Params | None = None, bounds=(20.0, 6000.0),
         sim = build_simulator(params, runs=(REFERENCE_RUN,), cache_dir=cache_dir)
     zr = road_from_params(params).zr
     fs = 1.0 / params.sim.dt
+    from scipy.optimize import minimize_scalar
     res = minimize_scalar(lambda c: passive_cost(sim, c, zr), bounds=(lo, hi),
                           method="bounded", options={"xatol": float(xatol)})
     c_opt = float(res.x)

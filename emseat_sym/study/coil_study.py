@@ -27,15 +27,13 @@ import emseat_sym.runs as registry
 from emseat_sym.backends.coil_loop import (OUTPUT_NAMES, STATE_NAMES, check_contact,
                                            coil_loop, coil_param_vector, coil_resistance,
                                            energy_balance, initial_state)
+from emseat_sym.evaluation.actuator import verdict_sentence
 from emseat_sym.params import Params
 from emseat_sym.progress import say
 
-__all__ = ["audit_study", "actuator_summary", "paper_verdict", "verdict_sentence", "CoilRun", "CoilStudy",
+__all__ = ["audit_study", "paper_verdict", "CoilRun", "CoilStudy",
            "build_coil_runs", "coil_study", "coil_measures", "coil_results", "coil_traces",
            "reproduce_coil", "COIL_TRACES"]
-
-AUDIT_KEYS = ("voltage_p50_V", "voltage_p99_V", "voltage_max_V", "frac_above_V_bat",
-              "feasible")
 
 COIL_TRACES = ("z_s", "z_c", "acc", "i_upper", "i_lower", "u_upper", "u_lower", "sat_frac")
 """Signals of each coil run kept in ``traces.npz`` (m, m/s², A, V, 1)."""
@@ -77,43 +75,6 @@ def audit_study(params: Params | None = None, runs=None, cases=None, engine: str
             r = sim.simulate(run, road.zr, dist[case], case=case)
             out[run][case] = audit_run(r.zs, r.zc, r["i_upper"], r["i_lower"],
                                        params.sim.dt, params)
-    return out
-
-
-def verdict_sentence(run: str, audit: Mapping) -> str:
-    """One sentence on whether a coil on the parameters' supply can carry ``run``'s currents."""
-    label = registry.get_run(run).label
-    word = "feasible" if audit["feasible"] else "not feasible"
-    return (f"The {label} design is {word} on a {audit['V_bat_V']:g} V supply: following "
-            f"its currents needs a median coil voltage of {audit['voltage_p50_V']:.0f} V "
-            f"(99th percentile {audit['voltage_p99_V']:.0f} V, peak "
-            f"{audit['voltage_max_V']:.0f} V), above the supply "
-            f"{100 * audit['frac_above_V_bat']:.0f} % of the time, with up to "
-            f"{audit['field_energy_max_J']:.0f} J in the magnetic field.")
-
-
-def actuator_summary(study) -> dict:
-    """The audit of an ideal-current study's own traces: ``{"runs": …, "paper": …}``.
-
-    ``runs`` holds :data:`AUDIT_KEYS` per audited run and case; ``paper`` the full audit
-    of the paper's design (undisturbed) with its ``verdict`` sentence.
-    """
-    from emseat_sym.evaluation.actuator import audit_run
-    p = study.params
-    paper = registry.find_run(registry.LAW_SFC, registry.PAPER_GAINS).name
-    first = next(iter(registry.CASES))
-    runs: dict = {}
-    out: dict = {"runs": runs}
-    for r in registry.ideal_runs():
-        for case in registry.CASES:
-            res = study.results.get((r.name, case))
-            if res is None or not r.controlled:
-                continue
-            a = audit_run(res.zs, res.zc, res["i_upper"], res["i_lower"], p.sim.dt, p)
-            runs.setdefault(r.name, {})[case] = {k: a[k] for k in AUDIT_KEYS}
-            if r.name == paper and case == first:
-                out["paper"] = {"run": paper, "case": case, **a,
-                                "verdict": verdict_sentence(paper, a)}
     return out
 
 

@@ -38,7 +38,7 @@ from typing import TYPE_CHECKING, Any, Dict, List, Mapping, Optional, TypedDict
 import numpy as np
 
 import emseat_sym.runs as registry
-from emseat_sym.backends.closed_loop import output_row
+from emseat_sym.backends.loop_io import output_row
 
 if TYPE_CHECKING:  # the study is only read here; importing it would be circular
     from emseat_sym.study.simulate import Study
@@ -175,7 +175,7 @@ class Results(_ResultsRequired, total=False):
     road: RoadSummary
     derive: DeriveSummary
     meta: Meta
-    actuator: Dict[str, Any]   # feasibility audit (emseat_sym.study.coil_study.actuator_summary)
+    actuator: Dict[str, Any]   # feasibility audit (emseat_sym.evaluation.actuator.actuator_summary)
     saturation: Dict[str, Dict[str, Dict[str, float]]]  # run -> case -> shares at i_max, off
     flags: List[str]           # warnings: implausible parameters, saturated runs
     comfort: Dict[str, Dict[str, Dict[str, Any]]]  # run -> case -> comfort and handling keys
@@ -224,29 +224,13 @@ def study_results(study: "Study", run_id: str | None = None) -> Results:
     Reductions are measured against :data:`emseat_sym.runs.REFERENCE_RUN` of the same case.
     ``run_id`` names this run in ``meta`` (default :func:`new_run_id` of the road seed).
     """
+    from emseat_sym.cache import memoized
     from emseat_sym.derivation import derivation_dict
-    from emseat_sym.evaluation.metrics import measure_run
     from emseat_sym.evaluation.saturation import study_checks
     from emseat_sym.params import implausible
-    from emseat_sym.study.coil_study import actuator_summary
-    from emseat_sym.study.comfort_keys import comfort_keys
+    from emseat_sym.evaluation.actuator import actuator_summary
     p = study.params
-    names = [r for r in registry.RUNS if any(k[0] == r for k in study.results)]
-    # the reference first, so that every other run can be measured against it
-    order = sorted(names, key=lambda r: r != registry.REFERENCE_RUN)
-    runs: dict = {r: {} for r in names}
-    comfort: dict = {}  # run -> case -> the keys of emseat_sym.study.comfort_keys
-    for case in registry.CASES:
-        ref = None
-        for run in order:
-            r = study.results[(run, case)]
-            m = measure_run(r.acc, r.zs, r.yd, r["i_upper"], r["i_lower"], p.sim.dt,
-                            p.magnet.V_bat, acc_rms_reference=ref)
-            if run == registry.REFERENCE_RUN:
-                ref = m.acc_rms
-            # The stroke uses up the armature's travel between the magnets (Eq. 9–11).
-            runs[run][case] = {**m.to_dict(), "stroke_max": float(np.max(np.abs(r.zs - r.zc)))}
-            comfort.setdefault(run, {})[case] = comfort_keys(r, p, study.derivation.laws.get(run))
+    runs, comfort = memoized("study_measures", measures_key(study), lambda: _measures(study))
     road = study.road
     return {
         "config": p.to_dict(),
@@ -265,6 +249,46 @@ def study_results(study: "Study", run_id: str | None = None) -> Results:
         "actuator": actuator_summary(study),
         **study_checks(study),  # "saturation" and "flags" (evaluation/saturation.py)
     }
+
+
+def measures_key(study: "Study") -> list | None:
+    """What the measures of a study are a function of: its parameters, its derivation
+    (whose laws the end-position error reads) and every run's traces and plant. None
+    when the derivation has no key (changed by hand)."""
+    from emseat_sym.cache import array_digest
+    from emseat_sym.toolchain.versions import key_versions
+    if study.derivation.key is None:
+        return None
+    runs = [[run, case, array_digest(r.t, r.zr, r.d, r.y), r.ratio,
+             None if r.plant is None else r.plant.to_dict()]
+            for (run, case), r in study.results.items()]
+    return [study.params.to_dict(), study.derivation.key, runs,
+            key_versions(("numpy", "scipy"))]
+
+
+def _measures(study: "Study") -> tuple[dict, dict]:
+    """``runs`` and ``comfort`` of the results object: every run and case measured, the
+    reductions against :data:`emseat_sym.runs.REFERENCE_RUN` of the same case."""
+    from emseat_sym.evaluation.metrics import measure_run
+    from emseat_sym.study.comfort_keys import comfort_keys
+    p = study.params
+    names = [r for r in registry.RUNS if any(k[0] == r for k in study.results)]
+    # the reference first, so that every other run can be measured against it
+    order = sorted(names, key=lambda r: r != registry.REFERENCE_RUN)
+    runs: dict = {r: {} for r in names}
+    comfort: dict = {}  # run -> case -> the keys of emseat_sym.study.comfort_keys
+    for case in registry.CASES:
+        ref = None
+        for run in order:
+            r = study.results[(run, case)]
+            m = measure_run(r.acc, r.zs, r.yd, r["i_upper"], r["i_lower"], p.sim.dt,
+                            p.magnet.V_bat, acc_rms_reference=ref)
+            if run == registry.REFERENCE_RUN:
+                ref = m.acc_rms
+            # The stroke uses up the armature's travel between the magnets (Eq. 9–11).
+            runs[run][case] = {**m.to_dict(), "stroke_max": float(np.max(np.abs(r.zs - r.zc)))}
+            comfort.setdefault(run, {})[case] = comfort_keys(r, p, study.derivation.laws.get(run))
+    return runs, comfort
 
 
 def study_traces(study: "Study") -> dict[str, np.ndarray]:

@@ -22,12 +22,12 @@ Examples
 
 from __future__ import annotations
 
+import itertools
 import math
 import numbers
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal
 
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import NOISE_CONVENTIONS, ROAD_CLASSES, Params, require_positive
@@ -38,6 +38,7 @@ __all__ = [
     "ISO_8608_WAVINESS",
     "gd",
     "filter_coefficients",
+    "first_order_recursion",
     "model_psd",
     "white_noise_variance",
     "RoadProfile",
@@ -378,13 +379,29 @@ def road_profile(n_steps: int, dt: float, *, road_class: str = "C",
     # zr[k] depends on w[0..k-1] only: the noise sample of a step acts during that step.
     zr = np.zeros(n_steps)
     if n_steps > 1:
-        zr[1:] = signal.lfilter([gamma], [1.0, -phi], w[:-1])
+        zr[1:] = first_order_recursion(phi, gamma * w[:-1])
     t = np.arange(n_steps) * dt
 
     for arr in (t, zr, w):
         arr.setflags(write=False)
     return RoadProfile(t=t, zr=zr, w=w, dt=dt, speed=float(speed), road_class=road_class,
                        noise_convention=convention, seed=seed, n0=float(n0), n00=float(n00))
+
+
+def first_order_recursion(phi: float, u) -> np.ndarray:
+    """``y[k] = phi y[k-1] + u[k]`` from ``y[-1] = 0``: the road's shaping filter.
+
+    The same operations, in the same order, as :func:`scipy.signal.lfilter` with
+    ``b = [1]``, ``a = [1, -phi]`` (so the same numbers to the last bit, by test), without
+    importing :mod:`scipy.signal`, which takes longer to import than a study's runs take.
+
+    Examples
+    --------
+    >>> first_order_recursion(0.5, [1.0, 0.0, 0.0]).tolist()
+    [1.0, 0.5, 0.25]
+    """
+    return np.fromiter(itertools.accumulate(np.asarray(u, dtype=float).tolist(),
+                                            lambda y, uk: phi * y + uk), dtype=float)
 
 
 def road_from_params(params: Params) -> RoadProfile:

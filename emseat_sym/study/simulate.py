@@ -30,8 +30,7 @@ from typing import Callable, Mapping
 import numpy as np
 
 import emseat_sym.runs as registry
-from emseat_sym.backends.closed_loop import (check_gaps, closed_loop, initial_state,
-                                             output_row, param_vector)
+from emseat_sym.backends.loop_io import check_gaps, initial_state, output_row, param_vector
 from emseat_sym.derivation import Derivation, derive
 from emseat_sym.errors import ParameterError
 from emseat_sym.limits import CHUNK_STEPS, study_work
@@ -78,7 +77,7 @@ class RunResult:
     zr, d : numpy.ndarray
         Road height (m) and seat disturbance (N, positive downward).
     y : numpy.ndarray
-        Outputs, rows as in :data:`emseat_sym.backends.closed_loop.OUTPUT_NAMES`.
+        Outputs, rows as in :data:`emseat_sym.backends.loop_io.OUTPUT_NAMES`.
     ratio : float
         Target y_d = ratio · z_c.
     engine : str
@@ -96,7 +95,7 @@ class RunResult:
     plant: Params | None = None
 
     def __getitem__(self, name: str) -> np.ndarray:
-        """The output ``name`` of :data:`~emseat_sym.backends.closed_loop.OUTPUT_NAMES`."""
+        """The output ``name`` of :data:`~emseat_sym.backends.loop_io.OUTPUT_NAMES`."""
         return self.y[output_row(name)]
 
     @property
@@ -323,7 +322,10 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
     d = derive(params) if derivation is None else derivation
 
     def loop(name):
-        return lambda: closed_loop(d.laws[name], params.sim.dt).run(chunk, base)
+        def build():
+            from emseat_sym.backends.closed_loop import closed_loop
+            return closed_loop(d.laws[name], params.sim.dt).run(chunk, base)
+        return build
 
     fns, builds = {}, {}
     if engine == "c":
