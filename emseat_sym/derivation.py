@@ -11,7 +11,7 @@ import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from emseat_sym.cache import ContentCache
+from emseat_sym.cache import ContentCache, default_cache_dir
 from emseat_sym.runs import (DERIVED_GAINS, LAW_ISMC, LAW_ISMC_ANTIWINDUP, LAW_SFC,
                              LAW_SFC_LOWPASS, PAPER_GAINS, RUNS, Run, find_run)
 from emseat_sym.params import Params
@@ -71,9 +71,9 @@ class Derivation:
 class DeferredDerivation(Derivation):
     """A cached :class:`Derivation` known by its parameters and key, loaded on first use.
 
-    Reading any other field loads the stored derivation (deriving it again if the entry
-    turns out to be damaged or gone) and keeps its fields; the values equal those of
-    the derivation :func:`derive` made.
+    Reading any other field loads the stored derivation from the cache folder it was
+    found in (deriving it again if the entry turns out to be damaged or gone) and keeps
+    its fields; the values equal those of the derivation :func:`derive` made.
     """
 
     def __init__(self, params: Params, key: str, **fields):
@@ -84,7 +84,7 @@ class DeferredDerivation(Derivation):
     def __getattr__(self, name: str):
         if name not in _LOADED_FIELDS:
             raise AttributeError(name)
-        full = _load_or_derive(self.params, self.key)
+        full = _load_or_derive(self.params, self.key, self.__dict__.get("_root"))
         for f in _LOADED_FIELDS:
             object.__setattr__(self, f, getattr(full, f))
         return getattr(full, name)
@@ -92,7 +92,7 @@ class DeferredDerivation(Derivation):
     def __reduce__(self):
         if _LOADED_FIELDS <= self.__dict__.keys():   # loaded, or made whole by replace
             return Derivation, tuple(getattr(self, f.name) for f in dataclasses.fields(self))
-        return DeferredDerivation, (self.params, self.key)
+        return _deferred, (self.params, self.key, self.__dict__.get("_root"))
 
     def __eq__(self, other):
         if not isinstance(other, Derivation):
@@ -104,6 +104,12 @@ class DeferredDerivation(Derivation):
 
 
 _LOADED_FIELDS = frozenset(f.name for f in dataclasses.fields(Derivation)) - {"params", "key"}
+
+
+def _deferred(params: Params, key: str, root: str | None) -> DeferredDerivation:
+    d = DeferredDerivation(params, key)
+    object.__setattr__(d, "_root", root)
+    return d
 
 
 def derive(params: Params | None = None, cache: bool = True) -> Derivation:
@@ -119,15 +125,16 @@ def derive(params: Params | None = None, cache: bool = True) -> Derivation:
     key = derivation_key(p)
     if not cache:
         return dataclasses.replace(_derive(p), key=key)
-    if ContentCache("derivation").path(key).is_file():
-        return DeferredDerivation(p, key)
-    return _load_or_derive(p, key)
+    root = str(default_cache_dir())
+    if ContentCache("derivation", root=root).path(key).is_file():
+        return _deferred(p, key, root)
+    return _load_or_derive(p, key, root)
 
 
-def _load_or_derive(p: Params, key: str) -> Derivation:
-    """The derivation stored under ``key`` with parameters ``p``; derived and stored if
-    the entry is missing or damaged."""
-    store = ContentCache("derivation")
+def _load_or_derive(p: Params, key: str, root: str | None = None) -> Derivation:
+    """The derivation stored under ``key`` (in cache folder ``root``, default the user
+    cache) with parameters ``p``; derived and stored if the entry is missing or damaged."""
+    store = ContentCache("derivation", root=root)
     hit = store.load(key)
     if isinstance(hit, Derivation) and hit.key == key:
         return dataclasses.replace(hit, params=p)

@@ -184,3 +184,16 @@ def test_memoized_keeps_what_it_computed_under_its_parts(tmp_path):
     memoized("m", None, compute, root=tmp_path)        # no parts: never cached
     assert len(calls) == 3 and len(list((tmp_path / "m").glob("*.pickle"))) == 2
     assert array_digest(np.zeros(2)) != array_digest(np.zeros(2, dtype=np.float32))
+
+
+def test_a_found_derivation_is_read_from_the_folder_it_was_found_in(tmp_path, monkeypatch):
+    import pickle
+
+    from emseat_sym import derivation as dv
+    monkeypatch.setenv("EMSEAT_CACHE_DIR", str(tmp_path / "a"))
+    fresh = derive()
+    found = pickle.loads(pickle.dumps(derive()))
+    monkeypatch.setenv("EMSEAT_CACHE_DIR", str(tmp_path / "b"))
+    monkeypatch.setattr(dv, "_derive", lambda p: pytest.fail("derived again"))
+    assert found.laws["ismc"].i_lower == fresh.laws["ismc"].i_lower
+    assert not (tmp_path / "b").exists()

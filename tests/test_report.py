@@ -312,3 +312,13 @@ def test_report_follows_the_registry(monkeypatch, results):
     lines = [ln for ln in md.splitlines() if ln.startswith("| lqr |")]
     assert md.index(lines[0]) > md.index("| ismc | disturbed |")
     assert len(report.comparison_rows(results)) == 11  # the paper's values are unchanged
+
+
+def test_report_html_images_are_kept_apart_from_the_inline_patterns():
+    from emseat_sym.reporting.html import markdown_to_html
+    data = "data:image/png;base64,ab*cd*ef`g`h**i**"            # would match every pattern
+    out = markdown_to_html("See ![fig *1*](f.png) and *this*.", resolve=lambda src: data)
+    assert out == (f'<p>See <img alt="fig *1*" src="{data}"> and <em>this</em>.</p>')
+    # a NUL of the text itself is no placeholder
+    assert markdown_to_html("![a](x.png) b \x000\x00") == (
+        '<p><img alt="a" src="x.png"> b \ufffd0\ufffd</p>')

@@ -206,16 +206,23 @@ def test_bad_convention_message_lists_allowed_conventions():
 
 
 @pytest.mark.parametrize("seed", [0, 1, 7])
-def test_the_shaping_recursion_is_lfilter_to_the_last_bit(seed):
+def test_the_shaping_recursion_is_lfilter_to_the_last_bit(seed, monkeypatch):
+    import sys
+
     from scipy import signal
 
-    from emseat_sym.study.road import first_order_recursion
+    from emseat_sym.study.road import filter_coefficients, first_order_recursion
     u = np.random.default_rng(seed).standard_normal(20_000) * 1e-3
+    u[0] = -0.0
     phi = math.exp(-2 * math.pi * 0.011 * 16.7 * 1e-3)
-    assert np.array_equal(first_order_recursion(phi, u), signal.lfilter([1.0], [1.0, -phi], u))
-    assert first_order_recursion(phi, []).shape == (0,)
-    from emseat_sym.study.road import filter_coefficients
-    prof = road_profile(5_000, 1e-3, seed=seed)
+    want = signal.lfilter([1.0], [1.0, -phi], u)
+    with monkeypatch.context() as m:
+        m.delitem(sys.modules, "scipy.signal")       # as in a process that never loaded it
+        got = first_order_recursion(phi, u)
+        assert first_order_recursion(phi, []).shape == (0,)
+        prof = road_profile(5_000, 1e-3, seed=seed)
+    assert np.array_equal(got, want) and np.array_equal(np.signbit(got), np.signbit(want))
+    assert np.array_equal(first_order_recursion(phi, u), want)     # lfilter, once loaded
     a, b = filter_coefficients(prof.road_class, prof.speed, prof.n0, prof.n00)
     gamma = (b / a) * (-math.expm1(-a * 1e-3))
     assert np.array_equal(prof.zr[1:], signal.lfilter([gamma], [1.0, -math.exp(-a * 1e-3)],

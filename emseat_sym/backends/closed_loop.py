@@ -15,7 +15,8 @@ folded over N samples with ``mapaccum``.
 
 Plant and controller parameters are separate inputs with the same layout
 (:data:`PARAM_NAMES`), so a controller tuned for one occupant can drive a plant with
-another. This module and :mod:`casadi_bridge` are where SymPy becomes numbers.
+another. This module and :mod:`casadi_bridge` are where SymPy becomes CasADi; the NumPy
+functions over whole traces are printed once (:mod:`emseat_sym.backends.printed`).
 
 The CasADi graph evaluates each acceleration as (sum of forces) times the reciprocal of
 its mass, the reciprocal computed once per step, instead of the solved form's one

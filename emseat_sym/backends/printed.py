@@ -16,7 +16,7 @@ Examples
 ...     x = sp.Symbol("x")
 ...     return [x], [sp.sqrt(x) + 1], "info"
 >>> f, info = printed_function("demo_sqrt", build, root=tempfile.mkdtemp())
->>> f(4.0), info
+>>> [float(v) for v in f(4.0)], info
 ([3.0], 'info')
 """
 

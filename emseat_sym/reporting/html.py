@@ -48,7 +48,7 @@ Resolver = Callable[[str], Optional[str]]
 
 
 def _inline(text: str, resolve: Resolver | None) -> str:
-    out = html.escape(text, quote=False)
+    out = html.escape(text.replace("\0", "\ufffd"), quote=False)
     images: list[str] = []
 
     def image(m):
@@ -57,8 +57,8 @@ def _inline(text: str, resolve: Resolver | None) -> str:
         images.append(f'<img alt="{html.escape(alt)}" src="{html.escape(data or src)}">')
         return f"\0{len(images) - 1}\0"
 
-    # Images stand in as NUL-delimited numbers (escaped text holds no NUL) until the
-    # other patterns have run, so that they never scan a figure's base64 data.
+    # Images stand in as NUL-delimited numbers (a NUL of the text itself became U+FFFD)
+    # until the other patterns have run, so that they never scan a figure's base64 data.
     out = re.sub(r"!\[([^\]]*)\]\(([^)\s]+)\)", image, out)
     out = re.sub(r"(?<!!)\[([^\]]+)\]\(([^)\s]+)\)",
                  lambda m: f'<a href="{m.group(2)}">{m.group(1)}</a>', out)

@@ -25,6 +25,7 @@ from __future__ import annotations
 import itertools
 import math
 import numbers
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -392,16 +393,22 @@ def first_order_recursion(phi: float, u) -> np.ndarray:
     """``y[k] = phi y[k-1] + u[k]`` from ``y[-1] = 0``: the road's shaping filter.
 
     The same operations, in the same order, as :func:`scipy.signal.lfilter` with
-    ``b = [1]``, ``a = [1, -phi]`` (so the same numbers to the last bit, by test), without
-    importing :mod:`scipy.signal`, which takes longer to import than a study's runs take.
+    ``b = [1]``, ``a = [1, -phi]``, so the same numbers to the last bit (by test). Where
+    :mod:`scipy.signal` is loaded already (a sweep's measures use it) it is lfilter, 25×
+    faster; else the recursion in Python (about 7 ms for 30 000 samples), which spares a
+    study that measures nothing afresh the second and a half of importing it.
 
     Examples
     --------
     >>> first_order_recursion(0.5, [1.0, 0.0, 0.0]).tolist()
     [1.0, 0.5, 0.25]
     """
-    return np.fromiter(itertools.accumulate(np.asarray(u, dtype=float).tolist(),
-                                            lambda y, uk: phi * y + uk), dtype=float)
+    u = np.asarray(u, dtype=float)
+    signal = sys.modules.get("scipy.signal")
+    if signal is not None:
+        return signal.lfilter([1.0], [1.0, -phi], u)
+    steps = itertools.accumulate(u.tolist(), lambda y, uk: phi * y + uk, initial=0.0)
+    return np.fromiter(itertools.islice(steps, 1, None), dtype=float, count=u.size)
 
 
 def road_from_params(params: Params) -> RoadProfile:
