@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from emseat_sym.toolchain import recipes
-from emseat_sym.toolchain.compiler import CompilerWarning
+from emseat_sym.toolchain.compiler import DEFAULT_CFLAGS, CompilerWarning
 from emseat_sym.toolchain.recipes import INDEX_DIR, Recipe, build_recipes
 
 needs_cc = pytest.mark.needs_cc
@@ -147,7 +147,7 @@ def test_a_simulator_loaded_by_recipe_equals_one_built(tmp_path, derivation, mon
         a = first.simulate(run, road.zr, np.zeros(p.n_steps))
         b = second.simulate(run, road.zr, np.zeros(p.n_steps))
         np.testing.assert_array_equal(a.y, b.y)
-    for changed in (dict(base=7), dict(chunk_steps=999),
+    for changed in (dict(base=7), dict(chunk_steps=999), dict(flags=DEFAULT_CFLAGS),
                     dict(params=p.with_overrides({"dt": 5e-4}))):
         built_loops.clear()
         kw = {"params": p, **changed}
@@ -165,3 +165,22 @@ def test_the_derivation_key_follows_what_the_laws_depend_on(derivation):
                                                    "dt": 5e-4})) == derivation.key
     for changed in ({"d_amp": 700.0}, {"m_s": 70.0}, {"zeta": 0.8}, {"wn": 20.0}):
         assert derivation_key(Params().with_overrides(changed)) != derivation.key, changed
+
+
+@needs_cc
+def test_the_study_build_and_the_fastest_build_give_the_same_bits(tmp_path, derivation):
+    """Base 10 at -O1 (cut for compile time) and base 200 at -O3 (a sweep's): one run."""
+    from emseat_sym.backends.closed_loop import MAPACCUM_BASE
+    from emseat_sym.params import Params
+    from emseat_sym.study.road import road_from_params
+    from emseat_sym.study.simulate import SIMULATOR_CFLAGS, build_simulator
+    p = Params().with_overrides({"t_end": 2.0})
+    runs = ("ismc",)
+    study = build_simulator(p, derivation=derivation, runs=runs, cache_dir=tmp_path)
+    fast = build_simulator(p, derivation=derivation, runs=runs, cache_dir=tmp_path,
+                           base=MAPACCUM_BASE, flags=DEFAULT_CFLAGS)
+    assert SIMULATOR_CFLAGS != DEFAULT_CFLAGS and study.builds != fast.builds
+    road = road_from_params(p)
+    d = np.linspace(0.0, 300.0, p.n_steps)
+    np.testing.assert_array_equal(study.simulate("ismc", road.zr, d).y,
+                                  fast.simulate("ismc", road.zr, d).y)

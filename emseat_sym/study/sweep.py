@@ -51,6 +51,7 @@ from emseat_sym.study.sweep_grid import SweepPlan, sweep_plan
 from emseat_sym.study.sweep_results import (PartStore, build_dataset, check_out_dir,
                                             measure_names, provenance, sweep_key,
                                             write_sweep_files)
+from emseat_sym.toolchain.compiler import DEFAULT_CFLAGS
 
 __all__ = [
     "DEFAULT_CHUNK",
@@ -121,7 +122,8 @@ def _simulator(design: Params, laws: tuple, engine: str):
             _SIMULATORS.pop(next(iter(_SIMULATORS)))
         # A sweep runs each law thousands of times: the fastest run, not the quickest
         # compile (the study's choice), pays here.
-        sim = build_simulator(design, runs=laws, engine=engine, base=MAPACCUM_BASE)
+        sim = build_simulator(design, runs=laws, engine=engine, base=MAPACCUM_BASE,
+                              flags=DEFAULT_CFLAGS)
         _SIMULATORS[key] = sim
     return sim
 
