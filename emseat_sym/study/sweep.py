@@ -210,8 +210,9 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int):
     """The worker processes of a local sweep, started now (None: run in this process).
 
     Where workers are forked (:func:`~emseat_sym.limits.worker_context`), this process
-    first builds the design's simulator, and the workers start with it and with every
-    module loaded instead of importing the package and loading the compiled loops each.
+    first builds the design's simulator and imports SciPy's signal module (the measures'
+    filters), and the workers start with them and with every module loaded instead of
+    importing the package and loading the compiled loops each.
     They are started before any other thread (the progress bar's) exists.
     """
     workers = min(workers, n_tasks)
@@ -219,6 +220,8 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int):
         return None
     from concurrent.futures import ProcessPoolExecutor
     forked = worker_context().get_start_method() == "fork"
+    if forked:
+        import scipy.signal  # noqa: F401  (every worker's measures filter with it)
     if forked and not plan.retune:
         _simulator(plan.nominal, plan.simulated_laws, engine)
     context = worker_context()  # asked again: a build that left a thread running means spawn
