@@ -326,3 +326,27 @@ def test_command_line_options(tmp_path):
     with pytest.raises(ParameterError, match="compiled step"):
         run_sweep_args(bad, Params())
     assert not (tmp_path / "x").exists()
+
+
+def test_an_interruption_kept_while_a_dask_sweep_waits_ends_it():
+    """A handler's exception that some library call swallowed (kept by
+    ``interrupt_with``) stops the Dask loop at the next finished task."""
+    distributed = pytest.importorskip("distributed")
+    from emseat_sym.limits import clear_pending, interrupt_with
+    from emseat_sym.study.sweep_dask import drive_dask
+    seen = []
+
+    def done(task, result):
+        seen.append(result)
+        try:
+            interrupt_with(KeyboardInterrupt())
+        except BaseException:  # noqa: BLE001 - swallowed, as where it landed
+            pass
+    with distributed.Client(processes=False, n_workers=1, threads_per_worker=1,
+                            dashboard_address=None) as client:
+        try:
+            with pytest.raises(KeyboardInterrupt):
+                drive_dask(list(range(-8, 0)), client, done, abs)
+        finally:
+            clear_pending()
+    assert len(seen) == 1 and seen[0] in range(1, 9)

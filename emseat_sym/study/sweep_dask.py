@@ -94,6 +94,8 @@ def drive_dask(tasks: list, client, done: Callable, evaluate: Callable) -> None:
     worker in flight (memory bounded by the chunk), calling ``done(task, result)`` in
     this process as each finishes; on an error or interrupt the rest is cancelled."""
     from distributed import as_completed
+
+    from emseat_sym.limits import raise_pending
     n_workers = max(1, len(client.scheduler_info().get("workers", {})))
     queue = iter(tasks)
     pending: dict = {}          # future key -> (future, task)
@@ -111,6 +113,7 @@ def drive_dask(tasks: list, client, done: Callable, evaluate: Callable) -> None:
             _, task = pending.pop(fut.key)
             done(task, fut.result())
             fut.release()
+            raise_pending()     # an interruption a library call swallowed ends it here
             nxt = next(queue, None)
             if nxt is not None:
                 submit(nxt)
