@@ -39,7 +39,7 @@ from emseat_sym.progress import say
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.results import study_results, study_traces
 from emseat_sym.study.road import RoadProfile, road_from_params
-from emseat_sym.toolchain.codegen import ArrayCall, Recipe, build_recipes
+from emseat_sym.toolchain.codegen import DEFAULT_CFLAGS, ArrayCall, Recipe, build_recipes
 
 __all__ = [
     "SIMULATOR_BASE",
@@ -271,13 +271,14 @@ numbers are the same to the last bit. Callers that run one law thousands of time
 ask for base 200.
 """
 
-SIMULATOR_CFLAGS = ("-O1", "-fPIC", "-shared", "-ffp-contract=off")
+SIMULATOR_CFLAGS = tuple("-O1" if f == "-O3" else f for f in DEFAULT_CFLAGS)
 """Compiler flags of the simulator's runs, cut for compile time like :data:`SIMULATOR_BASE`.
 
 gcc compiles a study's loop at ``-O1`` in about a third of the CPU time of ``-O3``
 (:data:`~emseat_sym.toolchain.compiler.DEFAULT_CFLAGS`; 0.3 s against 0.9 s for a 30 s
-run's 31 kB of C) and the run takes about a tenth longer. Contraction stays off, so the
-numbers are the same to the last bit (test). A sweep asks for ``-O3`` with base 200.
+run's 31 kB of C) and the run takes about a tenth longer. The other flags are the
+default's (contraction stays off), so the numbers are the same to the last bit (test).
+A sweep asks for ``-O3`` with base 200.
 """
 
 
