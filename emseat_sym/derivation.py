@@ -24,8 +24,8 @@ if TYPE_CHECKING:   # SymPy is imported where a derivation is made or read, pyth
     from emseat_sym.symbolic.linearize import Linearization
     from emseat_sym.verify import SpecReport
 
-__all__ = ["Derivation", "DeferredDerivation", "derive", "derivation_key", "law_of_run", "derivation_dict",
-           "derivation_text"]
+__all__ = ["Derivation", "DeferredDerivation", "derive", "derivation_key", "law_of_run",
+           "derivation_dict", "derivation_text"]
 
 
 @dataclass(frozen=True)

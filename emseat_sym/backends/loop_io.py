@@ -60,7 +60,8 @@ def output_row(name: str) -> int:
 def _gap_expressions():
     from emseat_sym.symbolic.model import SYM, gaps
     g = gaps(SYM["x1"], SYM["z_c"])
-    return [SYM["x1"], SYM["z_c"], SYM["z0"], SYM["gap_total"]], [g["upper"], g["lower"]], None
+    args = [SYM["x1"], SYM["z_c"], SYM["z0"], SYM["gap_total"]]
+    return args, [g["upper"], g["lower"]], None
 
 
 def gap_values(z_s, z_c, z0: float, gap_total: float) -> tuple[np.ndarray, np.ndarray]:
@@ -75,8 +76,9 @@ def gap_values(z_s, z_c, z0: float, gap_total: float) -> tuple[np.ndarray, np.nd
     >>> [round(float(v), 12) for v in gap_values(0.01, 0.0, 0.2, 0.4)]
     [0.19, 0.21]
     """
-    up, lo = printed_function("gaps", _gap_expressions)[0](np.asarray(z_s, dtype=float), np.asarray(z_c, dtype=float),
-                             float(z0), float(gap_total))
+    gaps, _ = printed_function("gaps", _gap_expressions)
+    up, lo = gaps(np.asarray(z_s, dtype=float), np.asarray(z_c, dtype=float), float(z0),
+                  float(gap_total))
     return np.asarray(up, dtype=float), np.asarray(lo, dtype=float)
 
 
