@@ -177,7 +177,7 @@ def _cmd_reproduce(args) -> int:
 
 def _cmd_audit(args) -> int:
     from emseat_sym.evaluation.actuator import verdict_sentence
-    from emseat_sym.study.coil_study import audit_study
+    from emseat_sym.study.audit import audit_study
     audit = audit_study(_params(args))
     if args.json:
         print(json.dumps(audit, indent=2))

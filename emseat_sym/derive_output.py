@@ -1,7 +1,7 @@
 """What ``emseat derive`` prints, kept by content so that a repeat imports no SymPy.
 
 The readable report and the JSON object of the derivation (:mod:`emseat_sym.derivation`)
-with the paper's actuator verdict (:func:`~emseat_sym.study.coil_study.paper_verdict`)
+with the paper's actuator verdict (:func:`~emseat_sym.study.audit.paper_verdict`)
 are rendered together once and stored in the content cache
 (:class:`~emseat_sym.cache.ContentCache`, kind ``derive_output``) under everything they
 depend on: every parameter (the verdict simulates the whole seat), the package's source,
@@ -42,7 +42,7 @@ def render_output(params: Params) -> dict:
     """``{"text", "json"}``: the report and the JSON object of ``emseat derive`` (without
     the final newline that printing adds)."""
     from emseat_sym.derivation import derivation_dict, derivation_text, derive
-    from emseat_sym.study.coil_study import paper_verdict
+    from emseat_sym.study.audit import paper_verdict
     d = derive(params)
     verdict = paper_verdict(params, derivation=d)
     summary = derivation_dict(d)

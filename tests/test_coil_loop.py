@@ -7,9 +7,10 @@ import pytest
 
 from emseat_sym.backends.closed_loop import closed_loop, param_vector
 from emseat_sym.backends.closed_loop import initial_state as ideal_state
-from emseat_sym.backends.coil_loop import (OUTPUT_NAMES, STATE_NAMES, check_contact,
-                                           coil_loop, coil_resistance, energy_balance,
-                                           initial_state)
+from emseat_sym.backends.coil_loop import OUTPUT_NAMES, STATE_NAMES, coil_loop
+from emseat_sym.backends.loop_io import coil_initial_state as initial_state
+from emseat_sym.backends.loop_io import coil_resistance, energy_balance
+from emseat_sym.system import get_actuator
 from emseat_sym.derivation import derive
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.params import Params
@@ -77,7 +78,7 @@ def test_armature_contact_is_detected():
     d = np.full(p.n_steps, 800.0)  # 800 N down: 23 mm of spring travel, 10 mm of gap
     Y = coil_loop(law, p, "current", substeps=1).simulate(p, zr, d)
     with pytest.raises(ContactError) as err:
-        check_contact(np.arange(p.n_steps) * p.sim.dt, Y, p)
+        get_actuator("coil").check_contact(np.arange(p.n_steps) * p.sim.dt, Y, p)
     assert err.value.magnet == "lower" and 0.0 < err.value.t < 0.5
 
 

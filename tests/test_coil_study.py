@@ -43,18 +43,34 @@ def test_derive_flags_the_verdict(capsys):
 def test_reproduce_on_the_coil_plant(tmp_path, capsys):
     out = tmp_path / "coil"
     assert main(["reproduce", "--plant", "coil", "--out", str(out), "--quiet",
-                 "--set", "t_end=1.5"]) == 0
+                 "--set", "t_end=1.5", "--format", "png,svg", "--dpi", "20"]) == 0
     res = json.loads((out / "results.json").read_text())
+    assert res["plant"] == "coil" and res["plant_info"]["V_bat_V"] == 48.0
     assert set(res["runs"]) == set(RUNS)
     m = res["runs"]["ismc_bias"]["clean"]
     assert m["energy_balance_relative"] < 1e-6
     assert m["voltage_max_V"] <= 48.0 + 1e-9 and m["E_resistive_J"] > 0
     assert "energy_J_per_h" in m
-    assert (out / "fig18_voltages_coil_clean.png").is_file()
+    assert res["meta"]["builds"]["sfc_voltage"]["drive"] == "voltage"
+    # the same file set as the ideal study, every file staged and in the manifest
+    names = {p.name for p in out.iterdir()}
+    assert {"results.json", "results.schema.json", "measures.csv", "traces.npz",
+            "traces.mat", "report.md", "report.html", "emseat-output.json"} <= names
+    assert {"fig18_voltages_coil_clean.png", "fig18_voltages_coil_clean.svg",
+            "fig14_acceleration_clean.svg"} <= names
+    from PIL import Image
+    with Image.open(out / "fig14_acceleration_clean.png") as im:   # --dpi honoured
+        assert max(im.size) < 400
     tr = np.load(out / "traces.npz")
-    assert "sfc_voltage/clean/u_lower" in tr
+    assert "sfc_voltage/clean/u_lower" in tr and "ismc_bias/disturbed/sat_frac" in tr
     manifest = json.loads((out / "emseat-output.json").read_text())
-    assert set(manifest["files"]) == {p.name for p in out.iterdir()} - {"emseat-output.json"}
+    assert set(manifest["files"]) == names - {"emseat-output.json"}
+    header = (out / "measures.csv").read_text().splitlines()[0]
+    assert "voltage_max_V [V]" in header and "E_battery_J [J]" in header
+    report = (out / "report.md").read_text()
+    assert "## The actuator: R-L coils on the supply" in report
+    import jsonschema
+    jsonschema.validate(res, json.loads((out / "results.schema.json").read_text()))
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     with pytest.raises(SystemExit) as exc:
         main(["reproduce", "--plant", "pwm", "--out", str(out)])
@@ -68,3 +84,26 @@ def test_reproduce_on_the_coil_plant(tmp_path, capsys):
     assert "armature reached the lower magnet" in err and ", case " in err
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert not list(tmp_path.glob(".coil.emseat-*"))
+
+
+def test_passive_tuned_is_tuned_on_the_coil_plant():
+    """The Wk-optimal damper is searched on the actuator the study runs: on the coil
+    plant it beats the paper's passive seat (it was the untuned seat there)."""
+    from emseat_sym.params import Params
+    from emseat_sym.study.results import study_results
+    from emseat_sym.study.simulate import run_study
+    p = Params().with_overrides({"t_end": 4.0})
+    study = run_study(p, actuator="coil")
+    res = study_results(study)["runs"]
+    tuned, plain = res["passive_tuned"]["clean"], res["passive"]["clean"]
+    assert tuned["acc_wk_rms"] < 0.8 * plain["acc_wk_rms"]
+    assert study.results[("passive_tuned", "clean")].plant.vehicle.c_s > 2 * p.vehicle.c_s
+
+
+def test_actuators_cannot_run_what_they_do_not_drive():
+    from emseat_sym.errors import ParameterError
+    from emseat_sym.study.simulate import build_simulator
+    with pytest.raises(ParameterError, match="cannot drive ideal current sources"):
+        build_simulator(runs=["ismc_bias"], actuator="ideal")
+    with pytest.raises(ParameterError, match="plant = 'pwm' is not allowed"):
+        build_simulator(actuator="pwm")

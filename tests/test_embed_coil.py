@@ -26,8 +26,9 @@ import pytest
 import sympy as sp
 
 from emseat_sym.backends.closed_loop import closed_loop, param_vector
-from emseat_sym.backends.coil_loop import (OUTPUT_NAMES, STATE_NAMES, coil_loop,
-                                           coil_param_vector, initial_state)
+from emseat_sym.backends.coil_loop import OUTPUT_NAMES, STATE_NAMES, coil_loop
+from emseat_sym.backends.loop_io import coil_initial_state as initial_state
+from emseat_sym.backends.loop_io import coil_param_vector
 from emseat_sym.embedded import (COIL_MEAS_FIELDS, MEAS_FIELDS, PARAM_FIELDS, STRICT_CFLAGS,
                                  param_defaults)
 from emseat_sym.embedded.coil_lift import coil_key, coil_values

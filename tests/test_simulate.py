@@ -114,7 +114,9 @@ def test_results_follow_the_declared_schema(paper_study):
     assert all(res["runs"][REFERENCE_RUN][c]["acc_reduction_pct"] == 0.0 for c in CASES)
     assert list(res["road"]) == list(RoadSummary.__annotations__)
     assert list(res["meta"]) == list(Meta.__annotations__)
-    assert all(list(b) == list(BuildInfo.__annotations__) for b in res["meta"]["builds"].values())
+    assert all(list(b) == [k for k in BuildInfo.__annotations__
+                           if k in BuildInfo.__required_keys__]
+               for b in res["meta"]["builds"].values())  # the ideal drive adds no key
     # every pole is the pair [re, im]
     ismc = res["derive"]["ismc"]
     for poles in [ismc["poles"], ismc["closed_loop_poles"]] + [

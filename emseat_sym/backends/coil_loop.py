@@ -37,8 +37,10 @@ import numpy as np
 import sympy as sp
 
 from emseat_sym.backends.casadi_bridge import to_casadi
-from emseat_sym.backends.closed_loop import PARAM_NAMES, check_gaps, closed_loop, gap_values
-from emseat_sym.backends.loop_io import coil_resistance
+from emseat_sym.backends.closed_loop import PARAM_NAMES, closed_loop
+from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, COIL_PARAM_NAMES,
+                                         COIL_STATE_NAMES, coil_initial_state,
+                                         coil_param_vector)
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.symbolic.coil_control import (PSI_MIN, bias_current_law, voltage_design,
@@ -50,58 +52,17 @@ __all__ = [
     "DRIVES",
     "STATE_NAMES",
     "OUTPUT_NAMES",
-    "COIL_PARAM_NAMES",
-    "coil_param_vector",
-    "coil_resistance",
-    "initial_state",
     "CoilLoop",
     "coil_loop",
-    "field_energy_values",
-    "energy_balance",
-    "check_contact",
 ]
 
 DRIVES = ("current", "bias", "voltage")
 
-STATE_NAMES = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t", "psi_upper", "psi_lower", "xi",
-               "E_bat", "E_R", "E_mech")
-"""Plant (m, m/s), flux linkages (V s), error integral (m s), energies so far (J)."""
-
-OUTPUT_NAMES = STATE_NAMES + ("acc", "i_upper", "i_lower", "u_upper", "u_lower",
-                              "i_upper_cmd", "i_lower_cmd", "sat_frac")
-"""Per sample at t_k: state, seat acceleration (at t_k + dt/M, after the first inner
-update), currents (A), voltages averaged over the
-sample (V), current commands (A, the bias flux's current for the voltage drive's upper
-coil) and the fraction of the sample's substeps with a saturated coil voltage."""
-
-COIL_PARAM_NAMES = ("R", "V_bat", "recovery", "i0")
-"""Layout of the coil vector ``pk``: resistance (Ω), supply (V), 1 with energy recovery
-else 0, bias current (A)."""
-
+STATE_NAMES, OUTPUT_NAMES = COIL_STATE_NAMES, COIL_OUTPUT_NAMES
 N_STATE = len(STATE_NAMES)
 
-
-def coil_param_vector(params: Params, R: float | None = None) -> np.ndarray:
-    """The :data:`COIL_PARAM_NAMES` values of ``params`` (``R`` overrides the winding's)."""
-    R = coil_resistance(params) if R is None else float(R)
-    return np.array([R, params.magnet.V_bat,
-                     1.0 if params.driver.drive == "recovery" else 0.0,
-                     params.driver.i_bias])
-
-
-def initial_state(params: Params, drive: str) -> np.ndarray:
-    """At rest at static equilibrium; the bias and voltage drives start with the bias flux.
-
-    The voltage drive starts with both coils at the flux of i0 at the gap z0, which is the
-    force balance when gap_total = 2 z0 (the default).
-    """
-    x = np.zeros(N_STATE)
-    mg = params.magnet
-    if drive in ("bias", "voltage"):
-        i0 = params.driver.i_bias
-        x[6] = 2 * mg.K * i0 / mg.z0
-        x[7] = 2 * mg.K * i0 / (mg.gap_total - mg.z0) if drive == "bias" else x[6]
-    return x
+COIL_MAPACCUM_BASE = 100
+"""Largest unrolled loop of :meth:`CoilLoop.run` by default (the committed coil-loop C)."""
 
 
 def _psyms():
@@ -129,10 +90,11 @@ class CoilLoop:
     substeps: int
     step: casadi.Function
 
-    def run(self, n_steps: int) -> casadi.Function:
-        """``(x0, W[2×N], p, pc, pk) -> (X_next, Y)`` over ``n_steps`` samples."""
+    def run(self, n_steps: int, base: int = COIL_MAPACCUM_BASE) -> casadi.Function:
+        """``(x0, W[2×N], p, pc, pk) -> (X_next, Y)`` over ``n_steps`` samples, unrolled in
+        blocks of ``base`` steps (every base computes the same numbers)."""
         return self.step.mapaccum(f"{self.name}_coil_run", int(n_steps), [0], [0],
-                                  {"base": 100})
+                                  {"base": int(base)})
 
     def simulate(self, params: Params, zr, d, p=None, pc=None, pk=None,
                  x0=None) -> np.ndarray:
@@ -143,7 +105,7 @@ class CoilLoop:
         p = param_vector(params) if p is None else np.asarray(p, float)
         pc = p if pc is None else np.asarray(pc, float)
         pk = coil_param_vector(params) if pk is None else np.asarray(pk, float)
-        x0 = initial_state(params, self.drive) if x0 is None else np.asarray(x0, float)
+        x0 = coil_initial_state(params, self.drive) if x0 is None else np.asarray(x0, float)
         _, Y = self.run(zr.size)(x0, np.vstack([zr, d]), p, pc, pk)
         return np.array(Y)
 
@@ -284,41 +246,3 @@ def coil_loop(law: ControllerLaw, params: Params, drive: str = "current",
     step = casadi.Function(f"{law.name}_{drive}_coil_step", [x, w, p, pc, pk], [x_next, y],
                            ["x", "w", "p", "pc", "pk"], ["x_next", "y"], {"cse": True})
     return CoilLoop(name=law.name, drive=drive, dt=float(dt), substeps=M, step=step)
-
-
-def field_energy_values(Y: np.ndarray, params: Params) -> np.ndarray:
-    """Field energy Σ ψ_j² δ_j / (4K) at every sample of an output Y, J."""
-    mg = params.magnet
-    row = OUTPUT_NAMES.index
-    du, dd = gap_values(Y[row("z_s")], Y[row("z_c")], mg.z0, mg.gap_total)
-    return (Y[row("psi_upper")] ** 2 * du + Y[row("psi_lower")] ** 2 * dd) / (4 * mg.K)
-
-
-def energy_balance(X_last: np.ndarray, x0: np.ndarray, params: Params) -> dict:
-    """Battery energy against copper loss, field energy change and mechanical work, J.
-
-    ``X_last`` and ``x0`` are states (:data:`STATE_NAMES`) at the end and the start.
-    ``residual`` = E_bat − E_R − ΔW − E_mech; ``relative`` divides it by the largest term.
-    """
-    cols = np.column_stack([x0, X_last])
-    Y = np.vstack([cols, np.zeros((len(OUTPUT_NAMES) - N_STATE, 2))])
-    W = field_energy_values(Y, params)
-    i = STATE_NAMES.index
-    E_bat = float(X_last[i("E_bat")] - x0[i("E_bat")])
-    E_R = float(X_last[i("E_R")] - x0[i("E_R")])
-    E_mech = float(X_last[i("E_mech")] - x0[i("E_mech")])
-    dW = float(W[1] - W[0])
-    res = E_bat - E_R - dW - E_mech
-    scale = max(abs(E_bat), abs(E_R), abs(dW), abs(E_mech), 1e-300)
-    return {"E_bat_J": E_bat, "E_R_J": E_R, "dW_field_J": dW, "E_mech_J": E_mech,
-            "residual_J": res, "relative": abs(res) / scale}
-
-
-def check_contact(t, Y: np.ndarray, params: Params, run: str | None = None,
-                  case: str | None = None) -> None:
-    """Raise :class:`ContactError` at the first sample where a gap is at or below
-    delta_min, or where the flux has stopped being finite; the error names ``run`` and
-    ``case`` when they are given."""
-    row = OUTPUT_NAMES.index
-    check_gaps(t, Y[row("z_s")], Y[row("z_c")], params.magnet,
-               also_bad=~np.isfinite(Y[row("psi_lower")]), run=run, case=case)

@@ -9,6 +9,8 @@ Examples
 --------
 >>> STATE_NAMES[:2], output_row("z_c")
 (('z_s', 'dz_s'), 2)
+>>> COIL_OUTPUT_NAMES[:len(COIL_STATE_NAMES)] == COIL_STATE_NAMES
+True
 """
 
 from __future__ import annotations
@@ -20,7 +22,9 @@ from emseat_sym.params import VECTOR_NAMES, Params
 
 __all__ = ["PARAM_NAMES", "STATE_NAMES", "OUTPUT_NAMES", "N_STATE", "N_PARAM",
            "param_vector", "output_row", "initial_state", "gap_values", "check_gaps",
-           "coil_resistance"]
+           "coil_resistance", "COIL_STATE_NAMES", "COIL_OUTPUT_NAMES", "COIL_PARAM_NAMES",
+           "coil_param_vector", "coil_initial_state", "field_energy_values",
+           "energy_balance"]
 
 PARAM_NAMES = VECTOR_NAMES
 """Layout of the parameter vectors ``p`` (plant) and ``pc`` (controller), SI units: the
@@ -34,6 +38,22 @@ OUTPUT_NAMES = STATE_NAMES + ("acc", "i_upper", "i_lower")
 
 N_STATE = len(STATE_NAMES)
 N_PARAM = len(PARAM_NAMES)
+
+COIL_STATE_NAMES = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t", "psi_upper", "psi_lower",
+                    "xi", "E_bat", "E_R", "E_mech")
+"""State of the coil plant's closed loop (:mod:`emseat_sym.backends.coil_loop`): plant
+(m, m/s), flux linkages (V s), error integral (m s), energies so far (J)."""
+
+COIL_OUTPUT_NAMES = COIL_STATE_NAMES + ("acc", "i_upper", "i_lower", "u_upper", "u_lower",
+                                        "i_upper_cmd", "i_lower_cmd", "sat_frac")
+"""Per sample at t_k: state, seat acceleration (at t_k + dt/M, after the first inner
+update), currents (A), voltages averaged over the sample (V), current commands (A, the
+bias flux's current for the voltage drive's upper coil) and the fraction of the sample's
+substeps with a saturated coil voltage."""
+
+COIL_PARAM_NAMES = ("R", "V_bat", "recovery", "i0")
+"""Layout of the coil vector ``pk``: resistance (Ω), supply (V), 1 with energy recovery
+else 0, bias current (A)."""
 
 
 def param_vector(params: Params) -> np.ndarray:
@@ -123,3 +143,56 @@ def coil_resistance(params: Params) -> float:
     if w.resistance == "given":
         return float(w.R_coil)
     return w.rho_cu * params.magnet.N_turns * w.turn_length / w.wire_area
+
+
+def coil_param_vector(params: Params, R: float | None = None) -> np.ndarray:
+    """The :data:`COIL_PARAM_NAMES` values of ``params`` (``R`` overrides the winding's)."""
+    R = coil_resistance(params) if R is None else float(R)
+    return np.array([R, params.magnet.V_bat,
+                     1.0 if params.driver.drive == "recovery" else 0.0,
+                     params.driver.i_bias])
+
+
+def coil_initial_state(params: Params, drive: str) -> np.ndarray:
+    """At rest at static equilibrium; the bias and voltage drives start with the bias flux.
+
+    The voltage drive starts with both coils at the flux of i0 at the gap z0, which is the
+    force balance when gap_total = 2 z0 (the default).
+    """
+    x = np.zeros(len(COIL_STATE_NAMES))
+    mg = params.magnet
+    if drive in ("bias", "voltage"):
+        i0 = params.driver.i_bias
+        x[6] = 2 * mg.K * i0 / mg.z0
+        x[7] = 2 * mg.K * i0 / (mg.gap_total - mg.z0) if drive == "bias" else x[6]
+    return x
+
+
+def field_energy_values(Y: np.ndarray, params: Params) -> np.ndarray:
+    """Field energy Σ ψ_j² δ_j / (4K) at every sample of a coil loop's output Y, J."""
+    mg = params.magnet
+    row = COIL_OUTPUT_NAMES.index
+    du, dd = gap_values(Y[row("z_s")], Y[row("z_c")], mg.z0, mg.gap_total)
+    return (Y[row("psi_upper")] ** 2 * du + Y[row("psi_lower")] ** 2 * dd) / (4 * mg.K)
+
+
+def energy_balance(X_last: np.ndarray, x0: np.ndarray, params: Params) -> dict:
+    """Battery energy against copper loss, field energy change and mechanical work, J.
+
+    ``X_last`` and ``x0`` are coil-loop states (:data:`COIL_STATE_NAMES`) at the end and
+    the start. ``residual`` = E_bat − E_R − ΔW − E_mech; ``relative`` divides it by the
+    largest term.
+    """
+    n = len(COIL_STATE_NAMES)
+    cols = np.column_stack([x0, X_last])
+    Y = np.vstack([cols, np.zeros((len(COIL_OUTPUT_NAMES) - n, 2))])
+    W = field_energy_values(Y, params)
+    i = COIL_STATE_NAMES.index
+    E_bat = float(X_last[i("E_bat")] - x0[i("E_bat")])
+    E_R = float(X_last[i("E_R")] - x0[i("E_R")])
+    E_mech = float(X_last[i("E_mech")] - x0[i("E_mech")])
+    dW = float(W[1] - W[0])
+    res = E_bat - E_R - dW - E_mech
+    scale = max(abs(E_bat), abs(E_R), abs(dW), abs(E_mech), 1e-300)
+    return {"E_bat_J": E_bat, "E_R_J": E_R, "dW_field_J": dW, "E_mech_J": E_mech,
+            "residual_J": res, "relative": abs(res) / scale}

@@ -18,12 +18,13 @@ __all__ = ["coil_bench"]
 
 def coil_bench(params: Params, scenario, repeat: int) -> dict:
     """Median wall time of the coil-plant run against the ideal run of ``scenario``."""
-    from emseat_sym.backends.coil_loop import coil_loop, coil_param_vector, initial_state
+    from emseat_sym.backends.coil_loop import coil_loop
+    from emseat_sym.backends.loop_io import coil_initial_state, coil_param_vector
     from emseat_sym.toolchain.codegen import build_function
     fn = coil_loop(scenario.law, params, "current").run(params.n_steps)
     call = build_function(fn).array_call()
     ideal = scenario.built.array_call()
-    x0 = initial_state(params, "current")
+    x0 = coil_initial_state(params, "current")
     pk = coil_param_vector(params)
 
     def timed(f):

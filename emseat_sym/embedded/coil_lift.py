@@ -225,7 +225,7 @@ def _voltage_gains(params) -> dict:
 def coil_values(params) -> dict:
     """Struct values of the coil fields: the coil plant's R, V_bat, recovery flag and i0
     (:func:`~emseat_sym.backends.coil_loop.coil_param_vector`) and the voltage gains."""
-    from emseat_sym.backends.coil_loop import COIL_PARAM_NAMES, coil_param_vector
+    from emseat_sym.backends.loop_io import COIL_PARAM_NAMES, coil_param_vector
     values = dict(zip(COIL_PARAM_NAMES, (float(v) for v in coil_param_vector(params))))
     values.update({s.name: float(v) for s, v in _voltage_gains(params).items()})
     return values

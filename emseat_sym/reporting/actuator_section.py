@@ -1,4 +1,5 @@
-"""The actuator's part of report.md: the feasibility verdict, and the coil study's report.
+"""The actuator's part of report.md: the feasibility verdict of commanded currents, or
+what a study on a real actuator measured of it (voltages, saturation, energy balance).
 
 Examples
 --------
@@ -7,51 +8,58 @@ Examples
 >>> lines = actuator_section({"actuator": {"paper": {"verdict": "It is not."}}})
 >>> lines[0], lines[-1]
 ('## The actuator as a coil', 'It is not.')
+>>> r = {"plant": "coil", "plant_info": {"label": "R-L coils", "R_ohm": 404.0,
+...      "V_bat_V": 48.0, "drive_mode": "recovery", "substeps": 10},
+...      "runs": {"passive": {"clean": {"voltage_max_V": 0.0}}}}
+>>> actuator_section(r)[0]
+'## The actuator: R-L coils'
 """
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from typing import Mapping
 
-from emseat_sym.reporting.names import run_label
+from emseat_sym.reporting.names import case_label, run_label
+from emseat_sym.reporting.text import format_number
+from emseat_sym.study.results import ACTUATOR_MEASURES
 
-__all__ = ["actuator_section", "coil_report_md"]
+__all__ = ["actuator_section"]
 
 
 def actuator_section(results: Mapping) -> list[str]:
-    """Lines of the report's actuator section (empty when the results carry no audit)."""
-    act = results.get("actuator") or {}
-    paper = act.get("paper")
+    """Lines of the report's actuator section (empty when the results say nothing of it)."""
+    info = results.get("plant_info") or {}
+    if results.get("plant", "ideal") != "ideal" and info:
+        return _measured_section(results, info)
+    paper = (results.get("actuator") or {}).get("paper")
     if not paper:
         return []
     return ["## The actuator as a coil", "", paper["verdict"]]
 
 
-def coil_report_md(results: Mapping, figure_files: Sequence = ()) -> str:
-    """report.md of ``emseat reproduce --plant coil``."""
-    c = results["coil"]
-    lines = ["# The study on the coil plant", "",
-             f"Each magnet is an R-L coil (R = {c['R_ohm']:.4g} ohm) on a {c['V_bat_V']:g} V "
-             f"supply ({c['drive_mode']} driver, {c['substeps']} inner updates per sample).",
-             "The paper's energy figure (`energy_J_per_h`) is its charge-based estimate, "
-             "V_bat x mean current x 1 h; the battery energy below is the integral of u i.",
-             ""]
-    for case, _ in next(iter(results["runs"].values())).items():
-        lines += [f"## {case}", "",
-                  "| run | drive | acc RMS (m/s^2) | Wk RMS (m/s^2) | reduction (%) | "
-                  "max voltage (V) | saturated (s) | battery (J) | copper loss (J) | "
-                  "field change (J) | mechanical (J) | paper estimate (J/h) |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-        for run, cases in results["runs"].items():
-            m = cases[case]
-            lines.append(
-                f"| {run_label(run)} | {m['drive']} | {m['acc_rms']:.4g} | "
-                f"{m['acc_wk_rms']:.4g} | {m['acc_reduction_pct']:.1f} | "
-                f"{m['voltage_max_V']:.4g} | {m['saturation_s']:.3g} | "
-                f"{m['E_battery_J']:.4g} | {m['E_resistive_J']:.4g} | "
-                f"{m['E_field_change_J']:.3g} | {m['E_mechanical_J']:.3g} | "
-                f"{m['energy_J_per_h']:.4g} |")
+def _measured_section(results: Mapping, info: Mapping) -> list[str]:
+    lines = [f"## The actuator: {info.get('label', results['plant'])}", ""]
+    if "R_ohm" in info:
+        lines += [f"Each magnet is an R-L coil (R = {info['R_ohm']:.4g} ohm) on a "
+                  f"{info['V_bat_V']:g} V supply ({info['drive_mode']} driver, "
+                  f"{info['substeps']} inner current-loop updates per sample). "
+                  "`energy_J_per_h` in the tables above is the paper's charge-based "
+                  "estimate (V_bat x mean current x 1 h); the battery energy below is "
+                  "the integral of u i over the run.", ""]
+    runs = results["runs"]
+    keys = [k for k in ACTUATOR_MEASURES
+            if any(k in m for cases in runs.values() for m in cases.values())]
+    if not keys:
+        return lines
+    cases = list(next(iter(runs.values())))
+    for case in cases:
+        lines += [f"### {case_label(case)}", "",
+                  "| run | " + " | ".join(f"{ACTUATOR_MEASURES[k][0]} ({ACTUATOR_MEASURES[k][1]})"
+                                         for k in keys) + " |",
+                  "|---|" + "---|" * len(keys)]
+        for run, by_case in runs.items():
+            m = by_case.get(case, {})
+            lines.append(f"| {run_label(run)} | "
+                         + " | ".join(format_number(m.get(k)) for k in keys) + " |")
         lines.append("")
-    if figure_files:
-        lines += ["## Figures", ""] + [f"![{p.name}]({p.name})" for p in figure_files]
-    return "\n".join(lines) + "\n"
+    return lines[:-1]

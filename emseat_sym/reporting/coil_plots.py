@@ -9,7 +9,8 @@ Examples
 >>> case = next(iter(registry.CASES))
 >>> for name in ("i_upper", "i_lower", "u_upper", "u_lower"):
 ...     tr[trace_key(registry.REFERENCE_RUN, case, name)] = np.sin(t)
->>> len(coil_figures(tr, i_max=5.0, V_bat=48.0))
+>>> from emseat_sym.params import Params
+>>> len(actuator_figure_jobs(tr, Params()))
 2
 """
 
@@ -26,7 +27,7 @@ from emseat_sym.reporting.decimate import plot_trace
 from emseat_sym.reporting.names import run_label
 from emseat_sym.study.results import trace_key
 
-__all__ = ["fig_coil_signals", "coil_figures"]
+__all__ = ["fig_coil_signals", "actuator_figure_jobs"]
 
 
 def fig_coil_signals(t, signals: Mapping, unit: str, title: str, limit=None) -> Figure:
@@ -52,10 +53,13 @@ def fig_coil_signals(t, signals: Mapping, unit: str, title: str, limit=None) -> 
     return fig
 
 
-def coil_figures(traces: Mapping, i_max=None, V_bat=None) -> dict:
-    """Currents and voltages of every run with traces, per case: file name → figure."""
+def actuator_figure_jobs(traces: Mapping, params) -> dict:
+    """File name → figure job: coil currents and voltages of every run with coil
+    voltages in ``traces``, per case (none for a study whose actuator has no coils)."""
+    from emseat_sym.reporting.render import FigureJob
     t = np.asarray(traces["t"])
-    figs = {}
+    i_max, V_bat = params.magnet.i_max, params.magnet.V_bat
+    jobs = {}
     for case in registry.CASES:
         runs = [r for r in registry.RUNS if trace_key(r, case, "u_upper") in traces]
         runs = [r for r in runs if registry.RUNS[r].controlled] or runs
@@ -65,9 +69,12 @@ def coil_figures(traces: Mapping, i_max=None, V_bat=None) -> dict:
                               traces[trace_key(r, case, "i_lower")]) for r in runs}
         vol = {run_label(r): (traces[trace_key(r, case, "u_upper")],
                               traces[trace_key(r, case, "u_lower")]) for r in runs}
-        figs[f"fig18_currents_coil_{case}.png"] = fig_coil_signals(
-            t, cur, "current (A)", f"coil currents on the coil plant, {case}", i_max)
-        figs[f"fig18_voltages_coil_{case}.png"] = fig_coil_signals(
-            t, vol, "voltage (V)", f"coil voltages (sample means), {case}",
-            None if V_bat is None else (-V_bat, V_bat))
-    return figs
+        jobs[f"fig18_currents_coil_{case}.png"] = FigureJob(
+            fig_coil_signals, (t, cur, "current (A)",
+                               f"coil currents on the coil plant, {case}", i_max),
+            cost=len(runs))
+        jobs[f"fig18_voltages_coil_{case}.png"] = FigureJob(
+            fig_coil_signals, (t, vol, "voltage (V)",
+                               f"coil voltages (sample means), {case}", (-V_bat, V_bat)),
+            cost=len(runs))
+    return jobs

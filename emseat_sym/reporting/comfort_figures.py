@@ -152,11 +152,12 @@ def tradeoff_figure(results: Mapping, case: str | None = None):
     return fig_tradeoff(tradeoff_points(results, case), case)
 
 
-def comfort_figure_jobs(study, traces, results: Mapping) -> dict:
-    """File name → figure job: the Bode figures, then the trade-off plot."""
+def comfort_figure_jobs(study, traces, results: Mapping, bode: bool = True) -> dict:
+    """File name → figure job: the Bode figures (with ``bode``: they are drawn from the
+    linearized loop of the ideal current sources), then the trade-off plot."""
     from emseat_sym.reporting.render import FigureJob
     case = _clean_case()
-    return {**bode_figure_jobs(study, traces),
+    return {**(bode_figure_jobs(study, traces) if bode else {}),
             TRADEOFF_FIGURE: FigureJob(fig_tradeoff, (tradeoff_points(results, case), case))}
 
 

@@ -127,7 +127,9 @@ def wk_optimal_values(sim: Simulator, names, cache_dir=None) -> dict:
     """The Wk-optimal values of the plant parameters ``names`` for ``sim``'s study.
 
     Only ``c_s`` can be tuned (:func:`optimal_passive_damping`); the optimum is kept in
-    the content cache under the parameters, so a study finds it once.
+    the content cache under the parameters and the actuator, so a study finds it once;
+    it is tuned on ``sim``'s actuator (the passive seat's damping that suits the coil
+    plant is the one its eddy and bias forces leave best).
 
     Raises
     ------
@@ -142,12 +144,12 @@ def wk_optimal_values(sim: Simulator, names, cache_dir=None) -> dict:
         return {}
     params = sim.params
     store = ContentCache("passive_optimum")
-    key = store.key(params.to_dict())
+    key = store.key(params.to_dict(), sim.actuator.name)
     hit = store.load(key)
     if not isinstance(hit, PassiveOptimum):
         if REFERENCE_RUN not in sim.runs:
             sim = build_simulator(params, derivation=sim.derivation, runs=(REFERENCE_RUN,),
-                                  cache_dir=cache_dir)
+                                  cache_dir=cache_dir, actuator=sim.actuator)
         hit = optimal_passive_damping(params, sim=sim)
         store.store(key, hit)
     return {"c_s": hit.c_s}

@@ -36,7 +36,8 @@ import numpy as np
 
 import emseat_sym.runs as registry
 from emseat_sym._atomic import atomic_write, atomic_write_bytes
-from emseat_sym.study.results import MEASURES, TRACE_UNITS
+from emseat_sym.study.results import TRACE_UNITS, measure_columns
+from emseat_sym.system.actuators import DEFAULT_ACTUATOR
 
 __all__ = ["matlab_name", "csv_unit", "csv_bytes", "mat_traces", "write_traces_npz",
            "write_traces_mat", "measures_rows", "write_measures_csv", "write_schema"]
@@ -105,7 +106,8 @@ def write_traces_mat(path, traces: Mapping[str, np.ndarray]) -> Path:
 
 def measures_rows(results: Mapping) -> tuple[list[str], list[list]]:
     """Header and rows of ``measures.csv``: ``run``, ``case``, then every measure."""
-    header = ["run", "case"] + [f"{k} [{csv_unit(u)}]" for k, (_, u) in MEASURES.items()]
+    columns = measure_columns(results.get("plant", DEFAULT_ACTUATOR))
+    header = ["run", "case"] + [f"{k} [{csv_unit(u)}]" for k, (_, u) in columns.items()]
     rows = []
     runs = results["runs"]
     order = [r for r in registry.RUNS if r in runs] + sorted(
@@ -113,7 +115,7 @@ def measures_rows(results: Mapping) -> tuple[list[str], list[list]]:
     for run in order:
         for case in [c for c in registry.CASES if c in runs[run]]:
             m = runs[run][case]
-            rows.append([run, case] + [m.get(k) for k in MEASURES])
+            rows.append([run, case] + [m.get(k) for k in columns])
     return header, rows
 
 

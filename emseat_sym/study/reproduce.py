@@ -73,9 +73,11 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     run_id : str, optional
         Identifier of this run (default a new UUID with the seed); in
         ``results.json`` (``meta.run_id``), ``report.md`` and the manifest.
-    plant : {"ideal", "coil"}
-        Ideal current sources (the paper's study) or R-L coils on the supply
-        (:func:`emseat_sym.study.coil_study.reproduce_coil`, with files of its own).
+    plant : str
+        The actuator every run drives (:data:`~emseat_sym.system.actuators.ACTUATORS`):
+        ``ideal`` current sources (the paper's study) or ``coil``, R–L coils on the
+        supply, whose runs add their voltages, saturation and energy balance. The file
+        set is the same for every actuator.
     seeds : int, optional
         Also run road seeds 0..seeds-1 and report every paper number as mean ± 95 %
         interval over them (:mod:`emseat_sym.study.ensemble`): ``ensemble.json``,
@@ -87,6 +89,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         The results object written to ``results.json``.
     """
     from emseat_sym.reporting.html import write_report_html
+    from emseat_sym.reporting.coil_plots import actuator_figure_jobs
     from emseat_sym.reporting.comfort_figures import comfort_figure_jobs
     from emseat_sym.reporting.plots import save_figures, study_figure_jobs
     from emseat_sym.reporting.render import figure_cache
@@ -95,26 +98,24 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     from emseat_sym.reporting.text import write_results_json
     from emseat_sym._atomic import atomic_write_bytes
     from emseat_sym.study import files as study_files
+    from emseat_sym.system.actuators import get_actuator
     params = Params() if params is None else params
     check_measurable(params)
-    if plant not in ("ideal", "coil"):
-        raise ParameterError(f"plant = {plant!r} is not allowed; choose one of ideal, coil")
-    if plant == "coil":
-        from emseat_sym.study.coil_study import reproduce_coil
-        return reproduce_coil(params, out_dir, progress=progress, engine=engine,
-                              cache_dir=cache_dir)
+    act = get_actuator(plant)
     formats = parse_formats(formats)
     dpi = check_dpi(DPI_DEFAULT if dpi is None else dpi)
     run_id = run_id or new_run_id(params.road.seed)
     with staged_output(out_dir, run_id) as staged:
         stage = staged.stage
-        study = run_study(params, progress=progress, engine=engine, cache_dir=cache_dir)
+        study = run_study(params, progress=progress, engine=engine, cache_dir=cache_dir,
+                          actuator=act)
         results = study_results(study, run_id=run_id)
         traces = study_traces(study)
         say(progress, "measuring and drawing ...")
         figs = study_figure_jobs(traces, ratio=params.control.ratio,
                                  i_max=params.magnet.i_max)
-        figs.update(comfort_figure_jobs(study, traces, results))
+        figs.update(comfort_figure_jobs(study, traces, results, bode=act.linear_model))
+        figs.update(actuator_figure_jobs(traces, params))
         write_results_json(stage / "results.json", results)
         study_files.write_schema(stage / "results.schema.json")
         study_files.write_measures_csv(stage / "measures.csv", results)
@@ -125,7 +126,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         md = render_report_md(results, files, base_dir=stage)
         if seeds:
             from emseat_sym.study.ensemble import ensemble, ensemble_table_md, write_ensemble
-            ens = ensemble(params, seeds=seeds, progress=progress)
+            ens = ensemble(params, seeds=seeds, progress=progress, actuator=act)
             write_ensemble(stage, ens)
             md = (md.rstrip("\n") + f"\n\n## Over {len(ens.seeds)} road seeds\n\n"
                   + ensemble_table_md(ens))

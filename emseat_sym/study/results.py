@@ -38,7 +38,7 @@ from typing import TYPE_CHECKING, Any, Dict, List, Mapping, Optional, TypedDict
 import numpy as np
 
 import emseat_sym.runs as registry
-from emseat_sym.backends.loop_io import output_row
+from emseat_sym.system.actuators import ACTUATORS, DEFAULT_ACTUATOR, get_actuator
 
 if TYPE_CHECKING:  # the study is only read here; importing it would be circular
     from emseat_sym.study.simulate import Study
@@ -47,6 +47,8 @@ __all__ = [
     "Pole",
     "RunCaseMeasures",
     "MEASURES",
+    "ACTUATOR_MEASURES",
+    "measure_columns",
     "RoadSummary",
     "BuildInfo",
     "Meta",
@@ -100,6 +102,17 @@ MEASURES: Mapping[str, tuple[str, str]] = MappingProxyType({
 })
 """Measure key of :class:`RunCaseMeasures` → (description, unit), in its field order."""
 
+ACTUATOR_MEASURES: Mapping[str, tuple[str, str]] = MappingProxyType({
+    k: v for a in ACTUATORS.values() for k, v in a.measure_names.items()})
+"""The actuators' own measures (:attr:`~emseat_sym.system.actuator.Actuator.measure_names`),
+optional keys of a run's measures: key → (description, unit)."""
+
+
+def measure_columns(plant: str = DEFAULT_ACTUATOR) -> Mapping[str, tuple[str, str]]:
+    """Every measure a run on actuator ``plant`` has: :data:`MEASURES`, then the
+    actuator's own."""
+    return MappingProxyType({**MEASURES, **get_actuator(plant).measure_names})
+
 RoadSummary = TypedDict("RoadSummary", {
     "class": str,            # ISO 8608 class, "A".."H"
     "speed_kmh": float,      # vehicle speed, km/h
@@ -110,12 +123,16 @@ RoadSummary = TypedDict("RoadSummary", {
 """The road of the study."""
 
 
-class BuildInfo(TypedDict):
-    """How one run's closed loop was evaluated."""
-
+class _BuildRequired(TypedDict):
     engine: str                   # "c" or "casadi_vm"
     source_sha256: Optional[str]  # of the generated C; None on the VM
     so_path: Optional[str]        # the compiled object; None on the VM
+
+
+class BuildInfo(_BuildRequired, total=False):
+    """How one run's closed loop was evaluated."""
+
+    drive: str                    # how the law drives the coils (coil actuator)
 
 
 class Meta(TypedDict):
@@ -171,6 +188,8 @@ class _ResultsRequired(TypedDict):
 class Results(_ResultsRequired, total=False):
     """The whole ``results.json`` object."""
 
+    plant: str                 # the actuator every run drove (emseat_sym.system.actuators)
+    plant_info: Dict[str, Any]  # what the actuator says of itself (resistance, supply, ...)
     config: Dict[str, Dict[str, Any]]
     road: RoadSummary
     derive: DeriveSummary
@@ -191,8 +210,11 @@ TRACE_SIGNALS: Mapping[str, str] = MappingProxyType({
 TRACE_UNITS: Mapping[str, str] = MappingProxyType({
     "t": "s", "zr": "m", "zs": "m", "zc": "m", "zt": "m", "acc": "m/s^2",
     "i_upper": "A", "i_lower": "A", "d": "N", "acc_c": "m/s^2",
+    **{k: u for a in ACTUATORS.values() for k, u in a.trace_units.items()},
 })
-"""Trace name (``t``, ``zr`` or the last part of ``RUN/CASE/<name>``) → its SI unit."""
+"""Trace name (``t``, ``zr`` or the last part of ``RUN/CASE/<name>``) → its SI unit; the
+actuators' own signals (:attr:`~emseat_sym.system.actuator.Actuator.trace_units`)
+included."""
 
 
 def new_run_id(seed: int) -> str:
@@ -230,9 +252,12 @@ def study_results(study: "Study", run_id: str | None = None) -> Results:
     from emseat_sym.params import implausible
     from emseat_sym.evaluation.actuator import actuator_summary
     p = study.params
+    act = get_actuator(study.actuator)
     runs, comfort = memoized("study_measures", measures_key(study), lambda: _measures(study))
     road = study.road
     return {
+        "plant": act.name,
+        "plant_info": act.summary(p),
         "config": p.to_dict(),
         "road": {"class": road.road_class, "speed_kmh": p.road.speed_kmh,
                  "noise_convention": road.noise_convention, "seed": road.seed,
@@ -246,7 +271,8 @@ def study_results(study: "Study", run_id: str | None = None) -> Results:
                  "versions": _versions(),
                  "disturbance_direction": "positive = downward on the seat",
                  "implausible": implausible(p)},
-        "actuator": actuator_summary(study),
+        # the feasibility audit judges commanded currents as coil currents
+        **({"actuator": actuator_summary(study)} if act.name == DEFAULT_ACTUATOR else {}),
         **study_checks(study),  # "saturation" and "flags" (evaluation/saturation.py)
     }
 
@@ -263,7 +289,7 @@ def measures_key(study: "Study") -> list | None:
              None if r.plant is None else r.plant.to_dict()]
             for (run, case), r in study.results.items()]
     return [study.params.to_dict(), study.derivation.key, runs,
-            key_versions(("numpy", "scipy"))]
+            key_versions(("numpy", "scipy")), study.actuator]
 
 
 def _measures(study: "Study") -> tuple[dict, dict]:
@@ -272,6 +298,7 @@ def _measures(study: "Study") -> tuple[dict, dict]:
     from emseat_sym.evaluation.metrics import measure_run
     from emseat_sym.study.comfort_keys import comfort_keys
     p = study.params
+    act = get_actuator(study.actuator)
     names = [r for r in registry.RUNS if any(k[0] == r for k in study.results)]
     # the reference first, so that every other run can be measured against it
     order = sorted(names, key=lambda r: r != registry.REFERENCE_RUN)
@@ -286,7 +313,8 @@ def _measures(study: "Study") -> tuple[dict, dict]:
             if run == registry.REFERENCE_RUN:
                 ref = m.acc_rms
             # The stroke uses up the armature's travel between the magnets (Eq. 9–11).
-            runs[run][case] = {**m.to_dict(), "stroke_max": float(np.max(np.abs(r.zs - r.zc)))}
+            runs[run][case] = {**m.to_dict(), "stroke_max": float(np.max(np.abs(r.zs - r.zc))),
+                               **act.measures(r.y, r.plant or p, registry.get_run(run))}
             comfort.setdefault(run, {})[case] = comfort_keys(r, p, study.derivation.laws.get(run))
     return runs, comfort
 
@@ -294,9 +322,12 @@ def _measures(study: "Study") -> tuple[dict, dict]:
 def study_traces(study: "Study") -> dict[str, np.ndarray]:
     """The ``traces.npz`` arrays: ``t``, ``zr`` and ``RUN/CASE/<signal>``."""
     out = {"t": study.road.t, "zr": study.road.zr}
+    extra = tuple(get_actuator(study.actuator).trace_units)
     for (run, case), r in study.results.items():
         for name, output in TRACE_SIGNALS.items():
-            out[trace_key(run, case, name)] = r.y[output_row(output)]
+            out[trace_key(run, case, name)] = r[output]
+        for name in extra:
+            out[trace_key(run, case, name)] = r[name]
         out[trace_key(run, case, "d")] = r.d
         if getattr(r, "plant", None) is not None:  # body (floor) acceleration, m/s²
             out[trace_key(run, case, "acc_c")] = r.acc_c

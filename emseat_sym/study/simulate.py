@@ -30,7 +30,7 @@ from typing import Callable, Mapping
 import numpy as np
 
 import emseat_sym.runs as registry
-from emseat_sym.backends.loop_io import check_gaps, initial_state, output_row, param_vector
+from emseat_sym.backends.loop_io import OUTPUT_NAMES, check_gaps, output_row, param_vector
 from emseat_sym.derivation import Derivation, derive
 from emseat_sym.errors import ParameterError
 from emseat_sym.limits import CHUNK_STEPS, study_work
@@ -39,6 +39,7 @@ from emseat_sym.progress import say
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.results import study_results, study_traces
 from emseat_sym.study.road import RoadProfile, road_from_params
+from emseat_sym.system.actuators import DEFAULT_ACTUATOR, Actuator, get_actuator
 from emseat_sym.toolchain.codegen import DEFAULT_CFLAGS, ArrayCall, Recipe, build_recipes
 
 __all__ = [
@@ -78,11 +79,20 @@ class RunResult:
     zr, d : numpy.ndarray
         Road height (m) and seat disturbance (N, positive downward).
     y : numpy.ndarray
-        Outputs, rows as in :data:`emseat_sym.backends.loop_io.OUTPUT_NAMES`.
+        Outputs, one row per name of :attr:`outputs`.
     ratio : float
         Target y_d = ratio · z_c.
     engine : str
         ``c`` or ``casadi_vm``.
+    plant : Params or None
+        The parameters the plant ran with.
+    outputs : tuple of str
+        Names of the rows of :attr:`y`, the actuator's
+        (:attr:`~emseat_sym.system.actuator.Actuator.output_names`; default the ideal
+        current sources' :data:`~emseat_sym.backends.loop_io.OUTPUT_NAMES`).
+    actuator : str
+        Name of the actuator the run drove
+        (:data:`~emseat_sym.system.actuators.ACTUATORS`).
     """
 
     run: str
@@ -94,10 +104,17 @@ class RunResult:
     ratio: float
     engine: str
     plant: Params | None = None
+    outputs: tuple = OUTPUT_NAMES
+    actuator: str = DEFAULT_ACTUATOR
 
     def __getitem__(self, name: str) -> np.ndarray:
-        """The output ``name`` of :data:`~emseat_sym.backends.loop_io.OUTPUT_NAMES`."""
-        return self.y[output_row(name)]
+        """The output ``name`` (one of :attr:`outputs`)."""
+        if self.outputs is OUTPUT_NAMES:
+            return self.y[output_row(name)]
+        if name not in self.outputs:
+            raise ParameterError(f"signal {name!r} is not an output; choose one of "
+                                 f"{', '.join(self.outputs)}")
+        return self.y[self.outputs.index(name)]
 
     @property
     def zs(self):
@@ -126,7 +143,7 @@ class RunResult:
         from emseat_sym.backends.plant_outputs import plant_outputs
         if self.plant is None:
             raise ParameterError("this run result does not carry its plant parameters")
-        st = self.y[[output_row(n) for n in ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t")]]
+        st = np.vstack([self[n] for n in ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t")])
         return plant_outputs(self.plant, st, self["i_upper"], self["i_lower"], self.zr,
                              self.d)
 
@@ -172,6 +189,8 @@ class Simulator:
     plants : dict of str to Params
         The plant of each run whose registry entry overrides it (:attr:`Run.plant`);
         the others run on :attr:`params`.
+    actuator : Actuator
+        What drives the seat (:data:`~emseat_sym.system.actuators.ACTUATORS`).
     """
 
     params: Params
@@ -182,14 +201,18 @@ class Simulator:
     builds: Mapping[str, Mapping] = field(default_factory=dict)
     chunk_steps: int = 0
     plants: Mapping[str, Params] = field(default_factory=dict)
+    actuator: Actuator = field(default_factory=lambda: get_actuator(DEFAULT_ACTUATOR))
 
     def simulate(self, run: str, zr, d, p=None, pc=None, case: str | None = None,
-                 progress: bool = False) -> RunResult:
+                 progress: bool = False, at: Params | None = None) -> RunResult:
         """Run one controller on road ``zr`` (m) with disturbance ``d`` (N).
 
         ``case`` labels the result (default: the registry's first case, undisturbed);
         with ``progress``, a run of several chunks prints how far it is on stderr (at
-        most every :data:`PROGRESS_SECONDS`).
+        most every :data:`PROGRESS_SECONDS`). ``at`` runs plant, controller and actuator
+        at another parameter set of the same structure (same derivation and loop; its
+        vector parameters and the actuator's run-time inputs are what changes), instead
+        of ``p`` and ``pc``.
 
         Raises
         ------
@@ -206,33 +229,38 @@ class Simulator:
         if zr.shape != (self.n_steps,) or d.shape != (self.n_steps,):
             raise ParameterError(f"road and disturbance must have {self.n_steps} samples; "
                                  f"got {zr.shape} and {d.shape}")
-        plant = self.plants.get(run, self.params) if p is None else None
+        ctx = self.params if at is None else at
+        if at is not None:
+            plant, p, pc = at, param_vector(at), param_vector(at)
+        else:
+            plant = self.plants.get(run, self.params) if p is None else None
         if p is None:
             p = param_vector(plant)
             pc = param_vector(self.params) if pc is None else pc
         p = np.asarray(p, dtype=float)
         pc = p if pc is None else np.asarray(pc, dtype=float)
         case = next(iter(registry.CASES)) if case is None else case
-        Y = self._run_chunks(self.runs[run], np.vstack([zr, d]), p, pc,
-                             f"{run} {case}" if progress else None)
+        act = self.actuator
+        x0 = act.initial_state(ctx, registry.get_run(run))
+        Y = self._run_chunks(self.runs[run], x0, np.vstack([zr, d]), p, pc,
+                             act.run_inputs(ctx), f"{run} {case}" if progress else None)
         t = np.arange(self.n_steps) * self.params.sim.dt
-        check_contact(t, Y, self.params, run=run, case=case)
+        act.check_contact(t, Y, ctx, run=run, case=case)
         return RunResult(run=run, case=case, t=t, zr=zr, d=d, y=Y,
                          ratio=float(self.params.control.ratio), engine=self.engine,
-                         plant=plant)
+                         plant=plant, outputs=act.output_names, actuator=act.name)
 
-
-    def _run_chunks(self, fn, W, p, pc, label):
+    def _run_chunks(self, fn, x0, W, p, pc, inputs, label):
         n = self.n_steps
         c = self.chunk_steps or n
         if c >= n:
-            return np.array(fn(initial_state(), W, p, pc)[1])
-        Y, x = None, initial_state()
+            return np.array(fn(x0, W, p, pc, *inputs)[1])
+        Y, x = None, x0
         last_said = time.perf_counter()
         for start in range(0, n, c):
             size = min(c, n - start)
             X_next, Yc = fn(x, _columns(W, start, size, c, n), _columns(p, start, size, c, n),
-                            _columns(pc, start, size, c, n))
+                            _columns(pc, start, size, c, n), *inputs)
             Yc = np.asarray(Yc)
             if Y is None:
                 Y = np.empty((Yc.shape[0], n))
@@ -285,7 +313,7 @@ A sweep asks for ``-O3`` with base 200.
 def build_simulator(params: Params | None = None, derivation: Derivation | None = None,
                     engine: str = "c", runs=None, cache_dir=None,
                     chunk_steps: int | None = None, base: int = SIMULATOR_BASE,
-                    flags=SIMULATOR_CFLAGS) -> Simulator:
+                    flags=SIMULATOR_CFLAGS, actuator=DEFAULT_ACTUATOR) -> Simulator:
     """Generate, compile and load the whole-run function of each controller.
 
     A loop compiled before, for the same derivation, step, chunk and unrolling, is loaded
@@ -302,8 +330,8 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
         ``c`` compiles with the system compiler (falling back to the VM with a warning if
         there is none); ``casadi_vm`` skips compilation.
     runs : sequence of str, optional
-        Run names of the registry; default every run with the ideal current drive
-        (:func:`emseat_sym.runs.ideal_runs`: the coil drives need the coil plant).
+        Run names of the registry; default every run the actuator drives
+        (:meth:`~emseat_sym.system.actuator.Actuator.runs`).
     cache_dir : path, optional
         Where compiled objects are kept (default: the user cache).
     chunk_steps : int, optional
@@ -313,6 +341,9 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
         Largest unrolled loop of the compiled run (default :data:`SIMULATOR_BASE`).
     flags : sequence of str
         Compiler flags (default :data:`SIMULATOR_CFLAGS`).
+    actuator : str or Actuator
+        What drives the seat (default the ideal current sources; ``coil`` for the R–L
+        coils on the supply).
 
     Raises
     ------
@@ -322,10 +353,10 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
     params = Params() if params is None else params
     if engine not in ("c", "casadi_vm"):
         raise ParameterError(f"engine = {engine!r} is not allowed; choose one of c, casadi_vm")
-    names = (tuple(r.name for r in registry.ideal_runs()) if runs is None
-             else tuple(runs))
+    act = get_actuator(actuator)
+    names = tuple(r.name for r in act.runs()) if runs is None else tuple(runs)
     for name in names:
-        registry.get_run(name)
+        act.check_run(registry.get_run(name))
     study_work(params, len(names), engine)
     chunk = CHUNK_STEPS if chunk_steps is None else int(chunk_steps)
     if chunk < 1:
@@ -337,8 +368,7 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
 
     def loop(name):
         def build():
-            from emseat_sym.backends.closed_loop import closed_loop
-            return closed_loop(d.laws[name], params.sim.dt).run(chunk, base)
+            return act.whole_run(d.laws[name], registry.get_run(name), params, chunk, base)
         return build
 
     fns, builds = {}, {}
@@ -347,24 +377,27 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
         # to find their C's hash; the others are built one at a time while the previous
         # ones compile.
         recipes = [Recipe(None if d.key is None else
-                          {"closed_loop_run": name, "derivation": d.key,
-                           "dt": params.sim.dt, "chunk": chunk, "base": base}, loop(name))
+                          {**act.recipe(registry.get_run(name), params),
+                           "derivation": d.key, "dt": params.sim.dt, "chunk": chunk,
+                           "base": base}, loop(name))
                    for name in names]
         for name, built in zip(names, build_recipes(recipes, cache_dir=cache_dir,
                                                     flags=flags)):
             # NumPy buffers straight into the function: no DM conversion of 30 000 columns.
             fns[name] = built.array_call()
             builds[name] = {"engine": built.engine, "source_sha256": built.source_sha256,
-                            "so_path": None if built.so_path is None else str(built.so_path)}
+                            "so_path": None if built.so_path is None else str(built.so_path),
+                            **act.build_info(registry.get_run(name))}
     else:
         for name in names:
             fn = loop(name)()
             fns[name] = ArrayCall(fn)
-            builds[name] = {"engine": "casadi_vm", "source_sha256": None, "so_path": None}
+            builds[name] = {"engine": "casadi_vm", "source_sha256": None, "so_path": None,
+                            **act.build_info(registry.get_run(name))}
     engines = {b["engine"] for b in builds.values()}
     eng = "c" if engines == {"c"} else "casadi_vm"
     sim = Simulator(params=params, derivation=d, runs=fns, engine=eng,
-                    n_steps=params.n_steps, builds=builds, chunk_steps=chunk)
+                    n_steps=params.n_steps, builds=builds, chunk_steps=chunk, actuator=act)
     return _with_plants(sim, cache_dir)
 
 
@@ -399,6 +432,8 @@ class Study:
         Wall time of the stages (derive+build, simulate).
     builds : dict of str to dict
         As :attr:`Simulator.builds`.
+    actuator : str
+        Name of the actuator every run drove.
     """
 
     params: Params
@@ -408,13 +443,18 @@ class Study:
     engine: str
     seconds: Mapping = field(default_factory=dict)
     builds: Mapping = field(default_factory=dict)
+    actuator: str = DEFAULT_ACTUATOR
 
 
 def run_study(params: Params | None = None, progress: bool = False, engine: str = "c",
-              cache_dir=None, derivation: Derivation | None = None) -> Study:
-    """Build the simulator and run every controller, clean and disturbed.
+              cache_dir=None, derivation: Derivation | None = None,
+              actuator=DEFAULT_ACTUATOR) -> Study:
+    """Build the simulator and run every controller the actuator drives, clean and
+    disturbed.
 
-    ``derivation`` is reused if given (it must come from the same ``params``).
+    ``derivation`` is reused if given (it must come from the same ``params``);
+    ``actuator`` names what drives the seat (default the paper's ideal current sources,
+    :data:`~emseat_sym.system.actuators.ACTUATORS`).
 
     Raises
     ------
@@ -425,10 +465,13 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
         If the armature reaches a magnet in a run; the message names the run and case.
     """
     params = Params() if params is None else params
-    work = study_work(params, len(registry.ideal_runs()) * len(registry.CASES), engine)
+    act = get_actuator(actuator)
+    work = study_work(params, len(act.runs()) * len(registry.CASES), engine)
     t0 = time.perf_counter()
-    say(progress, "deriving the controllers and generating the closed-loop C ...")
-    sim = build_simulator(params, derivation=derivation, engine=engine, cache_dir=cache_dir)
+    say(progress, "deriving the controllers and generating the closed-loop C"
+                  + ("" if act.name == DEFAULT_ACTUATOR else f" ({act.label})") + " ...")
+    sim = build_simulator(params, derivation=derivation, engine=engine, cache_dir=cache_dir,
+                          actuator=act)
     t1 = time.perf_counter()
     road = road_from_params(params)
     dist = {c.name: disturbance_signal(params, road.t) if c.disturbed
@@ -442,4 +485,4 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
     t2 = time.perf_counter()
     return Study(params=params, derivation=sim.derivation, road=road, results=results,
                  engine=sim.engine, seconds={"derive_and_build": t1 - t0, "simulate": t2 - t1},
-                 builds=sim.builds)
+                 builds=sim.builds, actuator=act.name)

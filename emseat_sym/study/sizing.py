@@ -47,20 +47,23 @@ AIM_PCT = 50.0
 
 _CLEAN = next(c.name for c in registry.CASES.values() if not c.disturbed)
 
-# Compiled coil loops of this process by (parameters, run, engine, cache folder): a second
-# search with the same road and poles builds nothing (building the bias drive is SymPy work
-# of several seconds even when its C object is cached on disk).
+# Simulators of this process on the coil actuator by (parameters, run, engine, cache
+# folder): a second search with the same road and poles builds nothing.
 _BUILT: dict = {}
 
 
 def _built(params: Params, run: str, engine: str, cache_dir):
-    from emseat_sym.derivation import derive
-    from emseat_sym.study.coil_study import build_coil_runs
+    """The coil actuator's simulator of ``run`` at ``params``' structure; every candidate
+    runs on it with its own vector parameters and coil inputs (``simulate(at=...)``)."""
+    from emseat_sym.backends.closed_loop import MAPACCUM_BASE
+    from emseat_sym.study.simulate import build_simulator
+    from emseat_sym.toolchain.codegen import DEFAULT_CFLAGS
     key = (params, run, engine, None if cache_dir is None else str(cache_dir))
     if key not in _BUILT:
-        fn, drive, _ = build_coil_runs(params, derive(params), runs=[run], engine=engine,
-                                       cache_dir=cache_dir)[run]
-        _BUILT[key] = (fn, drive)
+        # a search runs each loop hundreds of times: compiled for the fastest run
+        _BUILT[key] = build_simulator(params, runs=[run], engine=engine, cache_dir=cache_dir,
+                                      base=MAPACCUM_BASE, flags=DEFAULT_CFLAGS,
+                                      actuator="coil")
     return _BUILT[key]
 
 
@@ -119,17 +122,13 @@ def _candidate_params(base: Params, gap: float, K: float, i0: float, R: float,
         "ismc_pole_re": pole, "ismc_pole_im": 0.5 * abs(pole)})
 
 
-def _evaluate(fn, drive, cp: Params, zr, ref_wk: float, d=None, case: str = _CLEAN) -> dict:
-    from emseat_sym.backends.closed_loop import param_vector
-    from emseat_sym.backends.coil_loop import coil_param_vector
+def _evaluate(sim, cp: Params, zr, ref_wk: float, d=None, case: str = _CLEAN) -> dict:
     from emseat_sym.evaluation.metrics import rms, weighted
     from emseat_sym.progress import finite_or_none
-    from emseat_sym.study.coil_study import simulate_coil
     d = np.zeros_like(zr) if d is None else d
     gap = cp.magnet.z0
     try:
-        r = simulate_coil(fn, drive, cp, zr, d, "size", case, p=param_vector(cp),
-                          pk=coil_param_vector(cp))
+        r = sim.simulate(next(iter(sim.runs)), zr, d, case=case, at=cp)
     except ContactError as exc:
         return {"reduction_pct": None, "wk_rms": None, "binds": "gap",
                 "saturation_frac": None, "at_i_max_frac": None, "stroke_max_m": None,
@@ -173,16 +172,14 @@ class SizingSearch:
     def __init__(self, base: Params, engine: str = "c", cache_dir=None,
                  progress: bool = False):
         from emseat_sym.evaluation.metrics import rms, weighted
-        from emseat_sym.study.coil_study import simulate_coil
         from emseat_sym.study.road import road_from_params
         self.base, self.engine, self.cache_dir, self.progress = base, engine, cache_dir, progress
         self.run = next(r for r in registry.RUNS.values() if r.drive == "bias")
         self.zr = road_from_params(base).zr
         # The passive seat does not depend on the magnets.
         passive = registry.RUNS[registry.REFERENCE_RUN]
-        pf, pdrive = _built(base, passive.name, engine, cache_dir)
-        ref = simulate_coil(pf, pdrive, base, self.zr, np.zeros_like(self.zr), passive.name,
-                            _CLEAN)
+        ref = _built(base, passive.name, engine, cache_dir).simulate(
+            passive.name, self.zr, np.zeros_like(self.zr), case=_CLEAN)
         self.ref_wk = float(rms(weighted(ref["acc"], 1.0 / base.sim.dt)))
         self.fns: dict = {}
         self.seen: dict = {}
@@ -194,7 +191,6 @@ class SizingSearch:
         the passive seat's Wk-weighted RMS on both (``None`` if it ends in contact)."""
         from emseat_sym.errors import ContactError
         from emseat_sym.evaluation.metrics import rms, weighted
-        from emseat_sym.study.coil_study import simulate_coil
         from emseat_sym.study.disturbance import disturbance_signal
         from emseat_sym.study.road import road_from_params
         if (seed, case) not in self.roads:
@@ -202,9 +198,9 @@ class SizingSearch:
             c = registry.CASES[case]
             d = disturbance_signal(self.base, road.t) if c.disturbed else np.zeros_like(road.zr)
             passive = registry.RUNS[registry.REFERENCE_RUN]
-            pf, pdrive = _built(self.base, passive.name, self.engine, self.cache_dir)
+            sim = _built(self.base, passive.name, self.engine, self.cache_dir)
             try:
-                ref = simulate_coil(pf, pdrive, self.base, road.zr, d, passive.name, case)
+                ref = sim.simulate(passive.name, road.zr, d, case=case)
                 wk = float(rms(weighted(ref["acc"], 1.0 / self.base.sim.dt)))
             except ContactError:
                 wk = None
@@ -218,16 +214,16 @@ class SizingSearch:
         zr, d, ref = self.road_case(seed, case)
         u = design["u_max_V"] if u_max is None else float(u_max)
         w = winding_of(design["K"], self.base, design["copper_kg"])
-        fn, drive = self.fn_of(design["pole"])
+        sim = self.fn_of(design["pole"])
         cp = _candidate_params(self.base, design["gap_m"], design["K"], design["i_bias_A"],
                                w["R_ohm"], design["pole"], u)
-        res = _evaluate(fn, drive, cp, zr, math.nan if ref is None else ref, d, case)
+        res = _evaluate(sim, cp, zr, math.nan if ref is None else ref, d, case)
         if ref is None:
             res["reduction_pct"], res["feasible"] = None, False
         return res
 
     def fn_of(self, pole: float):
-        """The compiled bias drive with sliding-surface poles ``pole ± |pole|/2 j``."""
+        """The simulator of the bias drive with sliding-surface poles ``pole ± |pole|/2 j``."""
         if pole not in self.fns:
             pp = self.base.with_overrides({"ismc_pole_re": pole, "ismc_pole_im": 0.5 * abs(pole)})
             self.fns[pole] = _built(pp, self.run.name, self.engine, self.cache_dir)
@@ -249,9 +245,9 @@ class SizingSearch:
         key = (round(gap, 6), round(K, 9), round(i0, 6), pole, u_max, copper)
         if key not in self.seen:
             w = winding_of(K, self.base, copper)
-            fn, drive = self.fn_of(pole)
+            sim = self.fn_of(pole)
             cp = _candidate_params(self.base, gap, K, i0, w["R_ohm"], pole, u_max)
-            res = _evaluate(fn, drive, cp, self.zr, self.ref_wk)
+            res = _evaluate(sim, cp, self.zr, self.ref_wk)
             self.seen[key] = {"u_max_V": u_max, "copper_kg": copper, "gap_m": gap, "K": K,
                               "N_turns": w["N_turns"], "wire_area_m2": w["wire_area_m2"],
                               "R_ohm": w["R_ohm"], "i_bias_A": i0, "pole": pole,

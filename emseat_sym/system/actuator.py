@@ -1,0 +1,107 @@
+"""The actuator interface: how a registry law drives the 3-DOF seat through real hardware.
+
+The study runs every law the same way whatever drives the seat: it asks the actuator for
+the law's whole-run closed loop (a CasADi function ``(x0, W, p, pc, *inputs) -> (X, Y)``
+with ``W = [z_r; d]`` per step and ``p``, ``pc`` the plant's and the controller's
+parameter vectors), starts it from :meth:`Actuator.initial_state` with the run-time
+inputs of :meth:`Actuator.run_inputs`, checks the outputs with
+:meth:`Actuator.check_contact`, and measures them with :meth:`Actuator.measures` beside
+the measures every run has. The rows of ``Y`` are named by
+:attr:`Actuator.output_names`; every actuator's outputs hold the plant's six states, the
+seat acceleration ``acc`` and the two magnet currents ``i_upper`` and ``i_lower``, so
+comfort, tracking and current measures read the same names on any actuator.
+
+An actuator is stateless: one instance per kind, in
+:data:`emseat_sym.system.actuators.ACTUATORS`.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+import numpy as np
+
+from emseat_sym.errors import ParameterError
+from emseat_sym.params import Params
+
+__all__ = ["PLANT_OUTPUTS", "Actuator"]
+
+PLANT_OUTPUTS = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t", "acc", "i_upper", "i_lower")
+"""Outputs every actuator's closed loop has (m, m/s, m/s², A): what the common measures,
+the comfort keys and the paper's figures read."""
+
+
+class Actuator:
+    """One way of producing the magnet force: the interface the study runs laws through.
+
+    Attributes
+    ----------
+    name : str
+        Registry key, the value of ``--plant`` and of ``plant`` in ``results.json``.
+    label : str
+        Readable name for reports.
+    output_names : tuple of str
+        Rows of the closed loop's per-sample output; contains :data:`PLANT_OUTPUTS`.
+    trace_units : mapping of str to str
+        Outputs beyond the plant's kept in ``traces.npz``, with their SI units.
+    measure_names : mapping of str to (str, str)
+        The actuator's own measures of a run: key → (description, unit).
+    linear_model : bool
+        Whether python-control's linearized loop (the Bode figures) describes this
+        actuator's closed loop.
+    """
+
+    name: str = ""
+    label: str = ""
+    output_names: tuple = ()
+    trace_units: Mapping = {}
+    measure_names: Mapping = {}
+    linear_model: bool = False
+
+    def runs(self) -> tuple:
+        """The registry runs a study on this actuator drives (report order)."""
+        raise NotImplementedError
+
+    def check_run(self, run) -> None:
+        """Raise ParameterError if registry entry ``run`` cannot drive this actuator."""
+        if run.name not in {r.name for r in self.runs()}:
+            raise ParameterError(
+                f"run = {run.name!r} cannot drive {self.label}; choose one of "
+                f"{', '.join(r.name for r in self.runs())}")
+
+    def whole_run(self, law, run, params: Params, n_steps: int, base: int):
+        """The CasADi function of ``n_steps`` steps of ``law`` (the current law of
+        registry entry ``run``), unrolled in blocks of ``base``."""
+        raise NotImplementedError
+
+    def recipe(self, run, params: Params) -> dict:
+        """What :meth:`whole_run` reads beyond the derivation, step, chunk and unrolling
+        (part of the compiled loop's cache key)."""
+        raise NotImplementedError
+
+    def initial_state(self, params: Params, run) -> np.ndarray:
+        """The closed loop's state at t = 0."""
+        raise NotImplementedError
+
+    def run_inputs(self, params: Params) -> tuple:
+        """Run-time input vectors after ``p`` and ``pc`` (none by default)."""
+        return ()
+
+    def check_contact(self, t, Y: np.ndarray, params: Params, run: str | None = None,
+                      case: str | None = None) -> None:
+        """Raise ContactError at the first sample where the armature meets a magnet."""
+        from emseat_sym.backends.loop_io import check_gaps
+        row = self.output_names.index
+        check_gaps(t, Y[row("z_s")], Y[row("z_c")], params.magnet, run=run, case=case)
+
+    def measures(self, Y: np.ndarray, params: Params, run) -> dict:
+        """The actuator's own measures (:attr:`measure_names`) of one run's outputs."""
+        return {}
+
+    def summary(self, params: Params) -> dict:
+        """What ``results.json`` says of the actuator itself (its ``plant_info``)."""
+        return {"label": self.label}
+
+    def build_info(self, run) -> dict:
+        """What ``meta.builds`` adds for ``run`` on this actuator."""
+        return {}

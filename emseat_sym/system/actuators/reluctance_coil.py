@@ -1,0 +1,106 @@
+"""The reluctance pair as R–L coils on the supply: flux linkages as states, voltages as inputs.
+
+One magnetic circuit per magnet gives the force K i²/δ² = ψ²/(4K) and the inductance
+L(δ) = 2K/δ (:mod:`emseat_sym.symbolic.coil`); the coils' voltages are saturated by the
+driver at ±V_bat. Each registry run drives it by its :attr:`~emseat_sym.runs.Run.drive`:
+the current law behind an inner current loop, the differential bias-current drive, or
+the relative-degree-3 voltage law (:mod:`emseat_sym.backends.coil_loop`).
+
+Beside the common measures a run reports its coil voltages, the time in voltage
+saturation and its energy balance: battery energy ∫ Σ u_j i_j dt against copper loss,
+the change of field energy and the magnet forces' mechanical work.
+
+Examples
+--------
+>>> from emseat_sym.params import Params
+>>> import emseat_sym.runs as registry
+>>> a = ReluctanceCoil()
+>>> x0 = a.initial_state(Params(), registry.get_run("ismc_bias"))
+>>> x0[6:8].round(6).tolist()   # both coils start at the bias flux 2 K i0 / z0
+[300.0, 300.0]
+>>> "u_upper" in a.trace_units, "E_battery_J" in a.measure_names
+(True, True)
+"""
+
+from __future__ import annotations
+
+from types import MappingProxyType
+
+import numpy as np
+
+import emseat_sym.runs as registry
+from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, coil_initial_state,
+                                         coil_param_vector, coil_resistance,
+                                         energy_balance)
+from emseat_sym.params import Params
+from emseat_sym.system.actuator import Actuator
+
+__all__ = ["ReluctanceCoil"]
+
+class ReluctanceCoil(Actuator):
+    """The paper's opposing magnets as R–L coils driven from the supply V_bat."""
+
+    name = "coil"
+    label = "R-L coils on the supply"
+    output_names = COIL_OUTPUT_NAMES
+    trace_units = MappingProxyType({"u_upper": "V", "u_lower": "V", "sat_frac": "1"})
+    measure_names = MappingProxyType({
+        "voltage_max_V": ("largest coil voltage |u|", "V"),
+        "voltage_rms_V": ("RMS of the larger coil voltage", "V"),
+        "saturation_s": ("time with a coil voltage in saturation", "s"),
+        "saturation_frac": ("share of the run with a coil voltage in saturation", "1"),
+        "E_battery_J": ("battery energy ∫ Σ u i dt", "J"),
+        "E_resistive_J": ("copper loss ∫ Σ R i² dt", "J"),
+        "E_field_change_J": ("change of the magnets' field energy", "J"),
+        "E_mechanical_J": ("work of the magnet forces on seat and body", "J"),
+        "energy_balance_relative": (
+            "energy balance residual over its largest term (RK4 truncation)", "1"),
+    })
+
+    def runs(self) -> tuple:
+        return tuple(registry.RUNS.values())
+
+    def whole_run(self, law, run, params: Params, n_steps: int, base: int):
+        from emseat_sym.backends.coil_loop import coil_loop
+        return coil_loop(law, params, run.drive).run(n_steps, base)
+
+    def recipe(self, run, params: Params) -> dict:
+        return {"coil_loop_run": run.name, "drive": run.drive,
+                "substeps": params.driver.current_substeps,
+                "coil_pole": params.driver.coil_pole}
+
+    def initial_state(self, params: Params, run) -> np.ndarray:
+        return coil_initial_state(params, run.drive)
+
+    def run_inputs(self, params: Params) -> tuple:
+        return (coil_param_vector(params),)
+
+    def check_contact(self, t, Y, params: Params, run=None, case=None) -> None:
+        from emseat_sym.backends.loop_io import check_gaps
+        row = self.output_names.index
+        check_gaps(t, Y[row("z_s")], Y[row("z_c")], params.magnet,
+                   also_bad=~np.isfinite(Y[row("psi_lower")]), run=run, case=case)
+
+    def measures(self, Y, params: Params, run) -> dict:
+        row = self.output_names.index
+        u = np.maximum(np.abs(Y[row("u_upper")]), np.abs(Y[row("u_lower")]))
+        # The last column holds the state at t_{N-1}: the balance is taken up to there.
+        e = energy_balance(Y[:row("E_mech") + 1, -1], self.initial_state(params, run),
+                           params)
+        return {"voltage_max_V": float(np.max(u)),
+                "voltage_rms_V": float(np.sqrt(np.mean(u ** 2))),
+                "saturation_s": float(np.sum(Y[row("sat_frac")]) * params.sim.dt),
+                "saturation_frac": float(np.mean(Y[row("sat_frac")])),
+                "E_battery_J": e["E_bat_J"], "E_resistive_J": e["E_R_J"],
+                "E_field_change_J": e["dW_field_J"], "E_mechanical_J": e["E_mech_J"],
+                "energy_balance_relative": e["relative"]}
+
+    def summary(self, params: Params) -> dict:
+        return {"label": self.label, "R_ohm": coil_resistance(params),
+                "V_bat_V": params.magnet.V_bat, "drive_mode": params.driver.drive,
+                "substeps": params.driver.current_substeps,
+                "energy_J_per_h": "the paper's charge-based estimate V_bat x mean current "
+                                  "x 1 h, not the battery energy"}
+
+    def build_info(self, run) -> dict:
+        return {"drive": run.drive}
