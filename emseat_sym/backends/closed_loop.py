@@ -37,6 +37,7 @@ import numpy as np
 import sympy as sp
 
 from emseat_sym.backends.casadi_bridge import to_casadi
+from emseat_sym.backends.integrators import rk4_step
 from emseat_sym.symbolic.laws import ControllerLaw
 from emseat_sym.symbolic.symbols import I_LOWER, I_MAX, I_UPPER, TS, XI
 from emseat_sym.symbolic.model import SYM, gaps, plant_rhs, signed_magnet_force
@@ -220,12 +221,7 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
 
     w = casadi.SX.sym("w", 2)
     cu, cl, xi_next = controller(x7, pc)
-    xp = x7[:6]
-    k1 = ode(xp, cu, cl, w[0], w[1], p)
-    k2 = ode(xp + dt / 2 * k1, cu, cl, w[0], w[1], p)
-    k3 = ode(xp + dt / 2 * k2, cu, cl, w[0], w[1], p)
-    k4 = ode(xp + dt * k3, cu, cl, w[0], w[1], p)
-    xp_next = xp + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    xp_next, k1 = rk4_step(lambda xs: ode(xs, cu, cl, w[0], w[1], p), x7[:6], dt)
     y = casadi.vertcat(x7, k1[1], cu, cl)
     step = casadi.Function(f"{law.name}_step", [x7, w, p, pc],
                            [casadi.vertcat(xp_next, xi_next), y],
@@ -266,13 +262,9 @@ class NumpyClosedLoop:
         """
         x = np.asarray(x, dtype=float)
         cu, cl, xi_next = self.controller([x[0], x[1], x[2], x[3], x[6]], pc)
-        xp = x[:6]
-        h2, h6 = self.dt / 2, self.dt / 6
-        a = np.array(self.ode(xp, cu, cl, z_r, d, p))
-        b = np.array(self.ode(xp + h2 * a, cu, cl, z_r, d, p))
-        c = np.array(self.ode(xp + h2 * b, cu, cl, z_r, d, p))
-        e = np.array(self.ode(xp + self.dt * c, cu, cl, z_r, d, p))
-        x_next = np.concatenate([xp + h6 * (a + 2 * b + 2 * c + e), [float(xi_next)]])
+        xp_next, a = rk4_step(lambda xs: np.array(self.ode(xs, cu, cl, z_r, d, p)), x[:6],
+                              self.dt)
+        x_next = np.concatenate([xp_next, [float(xi_next)]])
         y = np.concatenate([x, [a[1], cu, cl]])
         return x_next, y
 

@@ -37,6 +37,7 @@ import numpy as np
 import sympy as sp
 
 from emseat_sym.backends.casadi_bridge import to_casadi
+from emseat_sym.backends.integrators import rk4_step
 from emseat_sym.backends.closed_loop import PARAM_NAMES, closed_loop
 from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, COIL_PARAM_NAMES,
                                          COIL_STATE_NAMES, coil_initial_state,
@@ -228,11 +229,7 @@ def coil_loop(law: ControllerLaw, params: Params, drive: str = "current",
     acc0 = None
     for m in range(M):
         uu, ul, sat = inner(xs, cu, cl)
-        k1 = aug_rhs(xs, uu, ul)
-        k2 = aug_rhs(xs + h / 2 * k1, uu, ul)
-        k3 = aug_rhs(xs + h / 2 * k2, uu, ul)
-        k4 = aug_rhs(xs + h * k3, uu, ul)
-        xs = xs + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        xs, _ = rk4_step(lambda x_: aug_rhs(x_, uu, ul), xs, h)
         if m == 0:
             # Seat acceleration once the first update has moved the currents, at t_k + h:
             # the coil's counterpart of the ideal source's acceleration just after t_k.
