@@ -42,6 +42,7 @@ __all__ = [
     "state_feedback",
     "state_feedback_from_gains",
     "integral_sliding_mode",
+    "pole_placement",
     "ismc_law",
     "sfc_law",
 ]
@@ -217,6 +218,21 @@ def _gain_matching(poles):
     dc = (C * (-Acl_num).inv() * B)[0, 0] * Lsym
     Lval = sp.simplify(sp.solve(sp.Eq(dc, 1), Lsym)[0])
     return kvals, Lval, sp.expand(char.subs(sol))
+
+
+def pole_placement(poles):
+    """Gains of a chain of ``len(poles)`` integrators z_r⁽ʳ⁾ = v placed at ``poles``.
+
+    Returns ``(k, L, char_poly)``: v = L y_d − Σ k_i z_i puts the closed-loop poles at
+    ``poles`` with unit static gain from y_d to z_1 (Eq. 30–33 for any order).
+
+    Examples
+    --------
+    >>> k, L, _ = pole_placement((-1, -2, -3))
+    >>> k, L
+    ((6, 11, 6), 6)
+    """
+    return _gain_matching(tuple(poles))
 
 
 def sfc_law(k, L):

@@ -1,0 +1,204 @@
+"""The closed loop of any :class:`~emseat_sym.system.plant.Plant` and sampled
+:class:`~emseat_sym.system.plant.Law`, as CasADi functions.
+
+One step of ``dt`` seconds works as a digital controller on a continuous plant:
+
+1. the law samples the plant at t_k — its states and the outputs it measures, evaluated
+   with the controller's copy of the plant parameters — and computes the inputs it
+   drives and its own states' next values;
+2. the inputs, the exogenous inputs and nothing else are held over the step while RK4
+   (:func:`~emseat_sym.backends.integrators.rk4_step`) integrates the plant with the
+   plant's own parameters.
+
+Vectors are laid out by name: the state is the plant's states then the law's, ``w`` the
+plant's exogenous inputs then the law's references, ``p`` the plant parameters, ``pc``
+the plant parameters as the controller knows them then the law's parameters, and the
+output ``y`` holds the state at t_k and the driven inputs. The whole run is the step
+folded with ``mapaccum``; :meth:`ComposedLoop.simulate` compiles it with the system C
+compiler (cached by content, :func:`~emseat_sym.toolchain.codegen.build_function`).
+
+Examples
+--------
+>>> import sympy as sp
+>>> from emseat_sym.system.plant import Law, Plant, Quantity as Q
+>>> plant = Plant("cart", states=(Q("x", "m"), Q("v", "m/s")), inputs=(Q("F", "N"),),
+...               parameters=(Q("m", "kg", value=1.0, positive=True),),
+...               rhs=lambda s: [s("v"), s("F") / s("m")])
+>>> x, v, m = (plant.symbol(n) for n in ("x", "v", "m"))
+>>> law = Law("pd", drives={"F": m * (-4 * x - 4 * v)}, measures=("x", "v"))
+>>> loop = composed_loop(plant, law, 1e-3)
+>>> loop.output_names
+('x', 'v', 'F')
+>>> out = loop.simulate(np.zeros((0, 2000)), x0=[0.01, 0.0], engine="casadi_vm")
+>>> t = 1.999                     # the last sample; a double pole at s = -2:
+>>> bool(abs(out["x"][-1] - 0.01 * np.exp(-2 * t) * (1 + 2 * t)) < 2e-6)
+True
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi
+import numpy as np
+import sympy as sp
+
+from emseat_sym.backends.casadi_bridge import to_casadi
+from emseat_sym.backends.integrators import rk4_step
+from emseat_sym.errors import ParameterError
+from emseat_sym.system.plant import Law, Plant
+
+__all__ = ["ComposedLoop", "composed_loop"]
+
+
+@dataclass(frozen=True)
+class ComposedLoop:
+    """CasADi functions of one plant and law, and the names of their vectors' entries.
+
+    Attributes
+    ----------
+    plant : Plant
+    law : Law
+    dt : float
+        Step and sample period, s.
+    state_names, input_names, param_names, control_names, output_names : tuple of str
+        Entries of x, w, p, pc and y.
+    step : casadi.Function
+        ``(x, w, p, pc) -> (x_next, y)``.
+    """
+
+    plant: Plant
+    law: Law
+    dt: float
+    state_names: tuple
+    input_names: tuple
+    param_names: tuple
+    control_names: tuple
+    output_names: tuple
+    step: casadi.Function
+
+    def run(self, n_steps: int, base: int = 100) -> casadi.Function:
+        """``(x0, W[n_w × N], p, pc) -> (X_next, Y)`` over ``n_steps`` samples."""
+        return self.step.mapaccum(f"{self.step.name()}_run", int(n_steps), [0], [0],
+                                  {"base": int(base)})
+
+    def p(self, overrides=None) -> np.ndarray:
+        """The plant's parameter vector (its values, ``overrides`` by name)."""
+        v = self.plant.values(overrides)
+        return np.array([v[n] for n in self.param_names])
+
+    def pc(self, overrides=None) -> np.ndarray:
+        """The controller's vector: the plant's values as it knows them, then the law's
+        parameters; ``overrides`` by name."""
+        plant_part = {n: v for n, v in (overrides or {}).items() if n in self.param_names}
+        own = {str(k): float(v) for k, v in self.law.parameters.items()}
+        for n, v in (overrides or {}).items():
+            if n not in self.param_names:
+                if n not in own:
+                    raise ParameterError(f"{n!r} is not a parameter of plant "
+                                         f"{self.plant.name!r} or law {self.law.name!r}")
+                own[n] = float(v)
+        return np.concatenate([self.p(plant_part), [own[str(k)] for k in self.law.parameters]])
+
+    def simulate(self, W, x0=None, p=None, pc=None, engine: str = "c",
+                 cache_dir=None) -> dict:
+        """Run over the columns of ``W`` (rows :attr:`input_names`); name → trace.
+
+        ``engine`` ``c`` compiles the run with the system compiler (CasADi's VM where
+        none is found), ``casadi_vm`` evaluates it in CasADi.
+        """
+        W = np.atleast_2d(np.asarray(W, dtype=float))
+        if W.shape[0] != len(self.input_names):
+            raise ParameterError(f"W has {W.shape[0]} rows; the loop takes "
+                                 f"{len(self.input_names)} ({', '.join(self.input_names)})")
+        n = W.shape[1]
+        x0 = np.zeros(len(self.state_names)) if x0 is None else np.asarray(x0, float)
+        p = self.p() if p is None else np.asarray(p, float)
+        pc = self.pc() if pc is None else np.asarray(pc, float)
+        fn = self.run(n)
+        if engine == "c":
+            from emseat_sym.toolchain.codegen import build_function
+            call = build_function(fn, cache_dir=cache_dir).array_call()
+        elif engine == "casadi_vm":
+            from emseat_sym.toolchain.codegen import ArrayCall
+            call = ArrayCall(fn)
+        else:
+            raise ParameterError(f"engine = {engine!r} is not allowed; choose one of "
+                                 "c, casadi_vm")
+        _, Y = call(x0, W if W.size else np.zeros((0, n)), p, pc)
+        Y = np.asarray(Y)
+        return {name: Y[k] for k, name in enumerate(self.output_names)}
+
+
+def composed_loop(plant: Plant, law: Law, dt: float, cse: bool = True) -> ComposedLoop:
+    """Build the closed loop of ``law`` on ``plant`` with sample period and RK4 step
+    ``dt`` (s).
+
+    Raises
+    ------
+    ParameterError
+        If the law drives something that is not a plant input or reads something it
+        does not measure (:meth:`~emseat_sym.system.plant.Law.check`), or a measured
+        output depends on the inputs (no algebraic loop at the sampling instant).
+    """
+    law.check(plant)
+    dt = float(dt)
+    if not dt > 0:
+        raise ParameterError(f"dt = {dt!r} s is out of range; allowed (0, inf) s")
+    sym = plant.symbol
+    sn = tuple(q.name for q in plant.states)
+    law_states = tuple(law.states)
+    state_names = sn + tuple(str(s) for s in law_states)
+    input_names = tuple(q.name for q in plant.exogenous) + tuple(str(r) for r in
+                                                                 law.references)
+    param_names = tuple(q.name for q in plant.parameters)
+    control_names = param_names + tuple(str(k) for k in law.parameters)
+    drives = tuple(law.drives)
+    input_syms = [sym(q.name) for q in plant.inputs]
+    for name in law.measures:
+        e = plant.signal(name)
+        if any(e.has(u) for u in input_syms):
+            raise ParameterError(f"law {law.name!r} measures {name!r}, which depends on "
+                                 "the plant's inputs; measure states or outputs of them")
+    opts = {"cse": bool(cse)}
+
+    x = casadi.SX.sym("x", len(state_names))
+    w = casadi.SX.sym("w", len(input_names))
+    p = casadi.SX.sym("p", len(param_names))
+    pc = casadi.SX.sym("pc", len(control_names))
+    xs, ws, ps, pcs = (casadi.vertsplit(v) if v.numel() else [] for v in (x, w, p, pc))
+    n_exo = len(plant.exogenous)
+
+    # The controller at t_k, with the controller's parameters.
+    cmap = {sym(n): xs[k] for k, n in enumerate(sn)}
+    cmap.update({s: xs[len(sn) + k] for k, s in enumerate(law_states)})
+    cmap.update({r: ws[n_exo + k] for k, r in enumerate(law.references)})
+    cmap.update({sym(n): pcs[k] for k, n in enumerate(param_names)})
+    cmap.update({s: pcs[len(param_names) + k] for k, s in enumerate(law.parameters)})
+    measured = {sym(n): plant.signal(n) for n in law.measures if n not in sn}
+    cmap.update({s: to_casadi(e, cmap) for s, e in measured.items()})
+    u_vals = [to_casadi(sp.sympify(law.drives[n]), cmap) for n in drives]
+    u_vals = [casadi.fmin(casadi.fmax(u_, law.limits[n][0]), law.limits[n][1])
+              if n in law.limits else u_ for n, u_ in zip(drives, u_vals)]
+    held = {n: v for n, v in zip(drives, u_vals)}
+    law_next = [to_casadi(sp.sympify(e), cmap) for e in law.states.values()]
+
+    # The plant over the step, with its own parameters and the inputs held.
+    xp = casadi.SX.sym("xp", len(sn))
+    u = casadi.SX.sym("u", len(plant.inputs))
+    pmap = {sym(n): ps[k] for k, n in enumerate(param_names)}
+    pmap.update({sym(q.name): ws[k] for k, q in enumerate(plant.exogenous)})
+    pmap.update({sym(q.name): v for q, v in zip(plant.inputs, casadi.vertsplit(u))})
+    pmap.update({sym(n): v for n, v in zip(sn, casadi.vertsplit(xp))})
+    f = casadi.Function(f"{plant.name}_rhs", [xp, u, w, p], [to_casadi(plant.rhs, pmap)],
+                        opts)
+    u_held = casadi.vertcat(*[held.get(q.name, 0.0) for q in plant.inputs])
+    xp_next, _ = rk4_step(lambda v: f(v, u_held, w, p), x[:len(sn)], dt)
+    x_next = casadi.vertcat(xp_next, *law_next)
+    y = casadi.vertcat(x, *u_vals)
+    step = casadi.Function(f"{plant.name}_{law.name}_step", [x, w, p, pc], [x_next, y],
+                           ["x", "w", "p", "pc"], ["x_next", "y"], opts)
+    return ComposedLoop(plant=plant, law=law, dt=dt, state_names=state_names,
+                        input_names=input_names, param_names=param_names,
+                        control_names=control_names, output_names=state_names + drives,
+                        step=step)
