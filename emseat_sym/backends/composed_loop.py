@@ -38,6 +38,7 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import casadi
 import numpy as np
@@ -46,7 +47,8 @@ import sympy as sp
 from emseat_sym.backends.casadi_bridge import to_casadi
 from emseat_sym.backends.integrators import rk4_step
 from emseat_sym.errors import ParameterError
-from emseat_sym.system.plant import Law, Plant
+if TYPE_CHECKING:
+    from emseat_sym.system.plant import Law, Plant
 
 __all__ = ["ComposedLoop", "composed_loop"]
 
@@ -67,8 +69,8 @@ class ComposedLoop:
         ``(x, w, p, pc) -> (x_next, y)``.
     """
 
-    plant: Plant
-    law: Law
+    plant: "Plant"
+    law: "Law"
     dt: float
     state_names: tuple
     input_names: tuple
@@ -130,9 +132,13 @@ class ComposedLoop:
         return {name: Y[k] for k, name in enumerate(self.output_names)}
 
 
-def composed_loop(plant: Plant, law: Law, dt: float, cse: bool = True) -> ComposedLoop:
+def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
+                  reported=()) -> ComposedLoop:
     """Build the closed loop of ``law`` on ``plant`` with sample period and RK4 step
     ``dt`` (s).
+
+    ``reported`` names plant outputs (:attr:`Plant.outputs`) to add to ``y``, evaluated
+    at t_k with the inputs the law has just set (an acceleration at the sample).
 
     Raises
     ------
@@ -195,10 +201,15 @@ def composed_loop(plant: Plant, law: Law, dt: float, cse: bool = True) -> Compos
     u_held = casadi.vertcat(*[held.get(q.name, 0.0) for q in plant.inputs])
     xp_next, _ = rk4_step(lambda v: f(v, u_held, w, p), x[:len(sn)], dt)
     x_next = casadi.vertcat(xp_next, *law_next)
-    y = casadi.vertcat(x, *u_vals)
+    rmap = dict(pmap)
+    rmap.update({sym(n): v for n, v in zip(sn, xs[:len(sn)])})
+    rmap.update({sym(q.name): v for q, v in zip(plant.inputs, casadi.vertsplit(u_held))})
+    extra = [to_casadi(plant.outputs[n], rmap) for n in reported]
+    y = casadi.vertcat(x, *u_vals, *extra)
     step = casadi.Function(f"{plant.name}_{law.name}_step", [x, w, p, pc], [x_next, y],
                            ["x", "w", "p", "pc"], ["x_next", "y"], opts)
     return ComposedLoop(plant=plant, law=law, dt=dt, state_names=state_names,
                         input_names=input_names, param_names=param_names,
-                        control_names=control_names, output_names=state_names + drives,
+                        control_names=control_names,
+                        output_names=state_names + drives + tuple(reported),
                         step=step)

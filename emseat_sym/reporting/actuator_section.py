@@ -21,7 +21,7 @@ from typing import Mapping
 
 from emseat_sym.reporting.names import case_label, run_label
 from emseat_sym.reporting.text import format_number
-from emseat_sym.study.results import ACTUATOR_MEASURES
+from emseat_sym.study.results import actuator_measures
 
 __all__ = ["actuator_section"]
 
@@ -47,14 +47,15 @@ def _measured_section(results: Mapping, info: Mapping) -> list[str]:
                   "estimate (V_bat x mean current x 1 h); the battery energy below is "
                   "the integral of u i over the run.", ""]
     runs = results["runs"]
-    keys = [k for k in ACTUATOR_MEASURES
+    measures = actuator_measures()
+    keys = [k for k in measures
             if any(k in m for cases in runs.values() for m in cases.values())]
     if not keys:
         return lines
     cases = list(next(iter(runs.values())))
     for case in cases:
         lines += [f"### {case_label(case)}", "",
-                  "| run | " + " | ".join(f"{ACTUATOR_MEASURES[k][0]} ({ACTUATOR_MEASURES[k][1]})"
+                  "| run | " + " | ".join(f"{measures[k][0]} ({measures[k][1]})"
                                          for k in keys) + " |",
                   "|---|" + "---|" * len(keys)]
         for run, by_case in runs.items():

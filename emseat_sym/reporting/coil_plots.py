@@ -19,8 +19,6 @@ from __future__ import annotations
 from typing import Mapping
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 import emseat_sym.runs as registry
 from emseat_sym.reporting.decimate import plot_trace
@@ -30,8 +28,11 @@ from emseat_sym.study.results import trace_key
 __all__ = ["fig_coil_signals", "actuator_figure_jobs"]
 
 
-def fig_coil_signals(t, signals: Mapping, unit: str, title: str, limit=None) -> Figure:
-    """One row per run (label → (upper, lower)), upper and lower coil side by side."""
+def fig_coil_signals(t, signals: Mapping, unit: str, title: str, limit=None):
+    """One row per run (label → (upper, lower)), upper and lower coil side by side: a
+    matplotlib Figure (matplotlib is loaded here, when a figure is drawn)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
     n = len(signals)
     fig = Figure(figsize=(9.0, 1.0 + 2.0 * n))
     FigureCanvasAgg(fig)

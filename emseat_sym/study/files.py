@@ -36,7 +36,7 @@ import numpy as np
 
 import emseat_sym.runs as registry
 from emseat_sym._atomic import atomic_write, atomic_write_bytes
-from emseat_sym.study.results import TRACE_UNITS, measure_columns
+from emseat_sym.study.results import measure_columns, trace_unit
 from emseat_sym.system.actuators import DEFAULT_ACTUATOR
 
 __all__ = ["matlab_name", "csv_unit", "csv_bytes", "mat_traces", "write_traces_npz",
@@ -81,13 +81,13 @@ def mat_traces(traces: Mapping[str, np.ndarray]) -> dict:
         parts = key.split("/")
         if len(parts) == 1:
             out[matlab_name(key)] = np.asarray(value)
-            units[key] = TRACE_UNITS[key]
+            units[key] = trace_unit(key)
             continue
         run, case, signal = (matlab_name(p) for p in parts)
         if run in _RESERVED:
             raise ValueError(f"run {run!r} clashes with a top-level name of traces.mat")
         out.setdefault(run, {}).setdefault(case, {})[signal] = np.asarray(value)
-        units[signal] = TRACE_UNITS[signal]
+        units[signal] = trace_unit(signal)
     out["units"] = units
     return out
 

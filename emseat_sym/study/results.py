@@ -47,7 +47,8 @@ __all__ = [
     "Pole",
     "RunCaseMeasures",
     "MEASURES",
-    "ACTUATOR_MEASURES",
+    "actuator_measures",
+    "trace_unit",
     "measure_columns",
     "RoadSummary",
     "BuildInfo",
@@ -102,10 +103,12 @@ MEASURES: Mapping[str, tuple[str, str]] = MappingProxyType({
 })
 """Measure key of :class:`RunCaseMeasures` → (description, unit), in its field order."""
 
-ACTUATOR_MEASURES: Mapping[str, tuple[str, str]] = MappingProxyType({
-    k: v for a in ACTUATORS.values() for k, v in a.measure_names.items()})
-"""The actuators' own measures (:attr:`~emseat_sym.system.actuator.Actuator.measure_names`),
-optional keys of a run's measures: key → (description, unit)."""
+def actuator_measures() -> Mapping[str, tuple[str, str]]:
+    """The known actuators' own measures
+    (:attr:`~emseat_sym.system.actuator.Actuator.measure_names`), optional keys of a
+    run's measures: key → (description, unit)."""
+    return MappingProxyType({k: v for a in ACTUATORS.values()
+                             for k, v in a.measure_names.items()})
 
 
 def measure_columns(plant: str = DEFAULT_ACTUATOR) -> Mapping[str, tuple[str, str]]:
@@ -210,11 +213,20 @@ TRACE_SIGNALS: Mapping[str, str] = MappingProxyType({
 TRACE_UNITS: Mapping[str, str] = MappingProxyType({
     "t": "s", "zr": "m", "zs": "m", "zc": "m", "zt": "m", "acc": "m/s^2",
     "i_upper": "A", "i_lower": "A", "d": "N", "acc_c": "m/s^2",
-    **{k: u for a in ACTUATORS.values() for k, u in a.trace_units.items()},
 })
-"""Trace name (``t``, ``zr`` or the last part of ``RUN/CASE/<name>``) → its SI unit; the
-actuators' own signals (:attr:`~emseat_sym.system.actuator.Actuator.trace_units`)
-included."""
+"""Trace name (``t``, ``zr`` or the last part of ``RUN/CASE/<name>``) → its SI unit, for
+the signals every actuator has (:func:`trace_unit` adds the actuators' own)."""
+
+
+def trace_unit(name: str) -> str:
+    """The SI unit of trace ``name``: :data:`TRACE_UNITS`, or a known actuator's own
+    signal (:attr:`~emseat_sym.system.actuator.Actuator.trace_units`)."""
+    if name in TRACE_UNITS:
+        return TRACE_UNITS[name]
+    for a in ACTUATORS.values():
+        if name in a.trace_units:
+            return a.trace_units[name]
+    raise KeyError(name)
 
 
 def new_run_id(seed: int) -> str:

@@ -81,7 +81,7 @@ def _object_schema(td, defs: dict) -> dict:
     if td is declared.RunCaseMeasures:
         for key, (what, unit) in declared.MEASURES.items():
             props[key]["description"] = f"{what}, {unit}"
-        for key, (what, unit) in declared.ACTUATOR_MEASURES.items():   # optional
+        for key, (what, unit) in declared.actuator_measures().items():   # optional
             props[key] = {"type": "number", "description": f"{what}, {unit}"}
     out["properties"] = props
     required = sorted(td.__required_keys__)

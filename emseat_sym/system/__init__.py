@@ -18,6 +18,6 @@ Examples
 """
 
 from emseat_sym.system.actuator import Actuator
-from emseat_sym.system.actuators import ACTUATORS, get_actuator
+from emseat_sym.system.actuators import ACTUATORS, get_actuator, register_actuator
 
-__all__ = ["Actuator", "ACTUATORS", "get_actuator"]
+__all__ = ["Actuator", "ACTUATORS", "get_actuator", "register_actuator"]

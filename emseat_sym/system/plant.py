@@ -83,13 +83,17 @@ class Plant:
         ``rhs(s)`` returns ẋ (one expression per state, in order), with ``s(name)`` the
         symbol of a state, input, exogenous input or parameter.
     outputs : callable, optional
-        ``outputs(s)`` returns ``{name: expression}`` of measured signals beyond the
-        states (an acceleration, a tire load).
+        ``outputs(s)`` returns ``{name: expression}`` of signals beyond the states (an
+        acceleration, a tire load).
+    symbols : mapping of str to sympy.Symbol, optional
+        Symbols to use for some names (a model derived elsewhere); the others are made
+        from their Quantity.
     """
 
     def __init__(self, name: str, states: Sequence[Quantity], inputs: Sequence[Quantity],
                  parameters: Sequence[Quantity] = (), rhs: Callable = None,
-                 exogenous: Sequence[Quantity] = (), outputs: Callable | None = None):
+                 exogenous: Sequence[Quantity] = (), outputs: Callable | None = None,
+                 symbols: Mapping[str, sp.Symbol] | None = None):
         self.name = name
         self.states = tuple(states)
         self.inputs = tuple(inputs)
@@ -100,8 +104,10 @@ class Plant:
             if not q.name.isidentifier() or q.name in self._symbols:
                 raise ParameterError(f"plant {name!r}: signal or parameter name "
                                      f"{q.name!r} is not a new identifier")
-            self._symbols[q.name] = (sp.Symbol(q.name, positive=True) if q.positive
-                                     else sp.Symbol(q.name, real=True))
+            given = (symbols or {}).get(q.name)
+            self._symbols[q.name] = given if given is not None else (
+                sp.Symbol(q.name, positive=True) if q.positive else sp.Symbol(q.name,
+                                                                              real=True))
         missing = [q.name for q in self.parameters if q.value is None]
         if missing:
             raise ParameterError(f"plant {name!r}: parameter {missing[0]!r} has no value")

@@ -20,20 +20,37 @@ from emseat_sym.system.actuator import Actuator
 from emseat_sym.system.actuators.ideal_current import IdealCurrent
 from emseat_sym.system.actuators.reluctance_coil import ReluctanceCoil
 
-__all__ = ["ACTUATORS", "DEFAULT_ACTUATOR", "get_actuator"]
+__all__ = ["ACTUATORS", "DEFAULT_ACTUATOR", "get_actuator", "register_actuator"]
 
-ACTUATORS: Mapping[str, Actuator] = MappingProxyType(
-    {a.name: a for a in (IdealCurrent(), ReluctanceCoil())})
-"""Every actuator by name, the paper's ideal current sources first."""
+_REGISTRY: dict = {a.name: a for a in (IdealCurrent(), ReluctanceCoil())}
+
+ACTUATORS: Mapping[str, Actuator] = MappingProxyType(_REGISTRY)
+"""Every actuator by name, the paper's ideal current sources first (a read-only view;
+:func:`register_actuator` adds one)."""
+
+
+def register_actuator(actuator: Actuator) -> Actuator:
+    """Make ``actuator`` known by its name (``--plant NAME``, ``results.json``'s
+    ``plant``); a name already taken by another actuator is refused."""
+    if not isinstance(actuator, Actuator) or not str(actuator.name).isidentifier():
+        raise ParameterError(f"actuator {actuator!r} is not an Actuator with an "
+                             "identifier for a name")
+    known = _REGISTRY.get(actuator.name)
+    if known is not None and known is not actuator:
+        raise ParameterError(f"actuator name {actuator.name!r} is taken; choose another")
+    _REGISTRY[actuator.name] = actuator
+    return actuator
 
 DEFAULT_ACTUATOR = "ideal"
 """The paper's actuator."""
 
 
 def get_actuator(name) -> Actuator:
-    """The actuator ``name`` (an :class:`Actuator` is returned as it is)."""
+    """The actuator ``name``; an :class:`Actuator` given as it is is returned, made
+    known by its name first if the name is free (:func:`register_actuator`)."""
     if isinstance(name, Actuator):
-        return name
+        return register_actuator(name) if name.name not in _REGISTRY else \
+            _REGISTRY[name.name] if _REGISTRY[name.name] is name else name
     try:
         return ACTUATORS[name]
     except (KeyError, TypeError):
