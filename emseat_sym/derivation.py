@@ -12,8 +12,9 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from emseat_sym.cache import ContentCache, default_cache_dir
-from emseat_sym.runs import (DERIVED_GAINS, LAW_ISMC, LAW_ISMC_ANTIWINDUP, LAW_SFC,
-                             LAW_SFC_LOWPASS, PAPER_GAINS, RUNS, Run, find_run)
+from emseat_sym.runs import (DERIVED_GAINS, LAW_ISMC, LAW_ISMC_ANTIWINDUP, LAW_ISMC_BOUNDARY,
+                             LAW_SFC, LAW_SFC_INTEGRAL, LAW_SFC_LOWPASS, PAPER_GAINS, RUNS, Run,
+                             find_run)
 from emseat_sym.params import Params
 from emseat_sym.progress import finite_or_none
 
@@ -189,12 +190,31 @@ def _derive(p: Params) -> Derivation:
     paper = state_feedback_from_gains(c.paper_k1, c.paper_k2, c.paper_L, name=PAPER_GAINS)
     pole = complex(c.ismc_pole_re, c.ismc_pole_im)
     sm = integral_sliding_mode((pole, pole.conjugate()), c.epsilon, c.lam)
-    report = verify(lin, [derived, paper], sm, specs)
     designs = {derived.name: derived, paper.name: paper, "sliding_mode": sm,
                **_extra_designs(p)}
     laws = {run.name: law_of_run(run, designs, c.ratio, lin) for run in RUNS.values()}
+    further = _further_checks(p, designs, laws, lin, specs)
+    report = verify(lin, [derived, paper], sm, specs, further=further)
     return Derivation(params=p, linearization=lin, linearization_upper=lin_up,
                       derived=derived, paper=paper, ismc=sm, report=report, laws=laws)
+
+
+def _further_checks(p: Params, designs, laws, lin: Linearization, specs) -> tuple:
+    """The python-control checks of the runs whose designs come from
+    :mod:`emseat_sym.symbolic.laws_extra` (:mod:`emseat_sym.verify_extra`), in run order."""
+    from emseat_sym import verify_extra as vx
+    from emseat_sym.symbolic import laws_extra as lx
+    bound = lx.switching_gain(p.disturbance.d_amp, p.vehicle.m_s, margin=1)
+    checks = {
+        LAW_SFC_INTEGRAL: lambda r: vx.check_integral_feedback(designs[r.design], specs,
+                                                               r.name),
+        LAW_ISMC_BOUNDARY: lambda r: vx.check_boundary_layer(designs[r.design], specs, r.name,
+                                                             bound),
+        LAW_SFC_LOWPASS: lambda r: vx.check_lowpass_target(laws[r.name], lin,
+                                                           designs[r.design], specs, r.name,
+                                                           lx.TARGET_CORNER_HZ),
+    }
+    return tuple(checks[r.law](r) for r in RUNS.values() if r.law in checks)
 
 
 def law_of_run(run: Run, designs, ratio, lin: Linearization) -> ControllerLaw:
@@ -260,6 +280,7 @@ def derivation_dict(d: Derivation) -> dict:
 def _summary(d: Derivation) -> dict:
     from emseat_sym.symbolic.design import second_order_poles
     from emseat_sym.symbolic.model import display_names
+    from emseat_sym.verify_extra import loop_check_dict
     lin, rep, p = d.linearization, d.report, d.params
     lie = {k: str(display_names(v)) for k, v in lin.lie_derivatives.items()}
     designs = []
@@ -312,6 +333,7 @@ def _summary(d: Derivation) -> dict:
             "surface": str(d.ismc.surface), "law": str(d.ismc.law),
         },
         "current_law": _current_law_strings(d.laws[find_run(LAW_SFC, DERIVED_GAINS).name]),
+        "extra_designs": [loop_check_dict(chk) for chk in rep.further],
     }
 
 
@@ -330,6 +352,7 @@ def derivation_text(d: Derivation, summary: dict | None = None) -> str:
     ``summary`` is ``derivation_dict(d)`` if the caller has it already.
     """
     from emseat_sym.symbolic.model import display_names
+    from emseat_sym.verify_extra import loop_check_lines
     j = derivation_dict(d) if summary is None else summary
     lie = j["lie_derivatives"]
     lines = [
@@ -385,4 +408,8 @@ def derivation_text(d: Derivation, summary: dict | None = None) -> str:
         f"Current law (Eq. 27): F = {j['current_law']['force']}",
         f"  {j['current_law']['i_lower']};  {j['current_law']['i_upper']}",
     ]
+    if j.get("extra_designs"):
+        lines += ["", "Further designs (linear loops, python-control):"]
+        for chk in j["extra_designs"]:
+            lines += loop_check_lines(chk)
     return "\n".join(lines)

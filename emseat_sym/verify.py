@@ -6,7 +6,9 @@ the paper's Eq. 34 alike — the gains are recomputed with ``control.place`` and
 ``control.acker`` and compared; the closed loop's overshoot and peak time are measured
 with ``control.step_info`` on a fine time grid and computed analytically, and judged
 against the specs as they are: nothing is adjusted to make a design pass. The integral
-sliding-mode loop is checked with the linear part of its reaching law.
+sliding-mode loop is checked with the linear part of its reaching law. The designs of
+:mod:`emseat_sym.symbolic.laws_extra` are checked by :mod:`emseat_sym.verify_extra`, and
+their checks are part of the same :class:`SpecReport`.
 
 The analytic step metrics assume a loop that reduces to ωn²/(s² + 2ζωn s + ωn²) — true
 for the SFC loop (L = k1) and for the ISMC loop, whose reaching-law pole −λ cancels.
@@ -269,6 +271,8 @@ class SpecReport:
     controllability_rank, observability_rank, order : int
     designs : tuple of DesignCheck
     ismc : IsmcCheck
+    further : tuple of LoopCheck
+        The checks of :mod:`emseat_sym.verify_extra`, one per run of a further design.
     """
 
     specs: Specs
@@ -279,6 +283,7 @@ class SpecReport:
     order: int
     designs: tuple = field(default_factory=tuple)
     ismc: IsmcCheck | None = None
+    further: tuple = field(default_factory=tuple)
 
     def design(self, name: str) -> DesignCheck:
         """The check of the design called ``name``."""
@@ -287,8 +292,15 @@ class SpecReport:
                 return d
         raise KeyError(name)
 
+    def further_check(self, name: str):
+        """The :class:`~emseat_sym.verify_extra.LoopCheck` of the run called ``name``."""
+        for d in self.further:
+            if d.name == name:
+                return d
+        raise KeyError(name)
 
-def verify(lin, designs, ismc_design: IsmcDesign, specs: Specs) -> SpecReport:
+
+def verify(lin, designs, ismc_design: IsmcDesign, specs: Specs, further=()) -> SpecReport:
     """Run every check.
 
     Parameters
@@ -298,10 +310,12 @@ def verify(lin, designs, ismc_design: IsmcDesign, specs: Specs) -> SpecReport:
     designs : sequence of StateFeedbackDesign
     ismc_design : IsmcDesign
     specs : Specs
+    further : sequence of LoopCheck
+        The checks of the further designs, made by :mod:`emseat_sym.verify_extra`.
     """
     bounds = spec_bounds(specs)
     rc, ro = ranks(lin.A, lin.B, lin.C)
     return SpecReport(specs=specs, zeta_min=float(bounds.zeta_min), wn_min=float(bounds.wn_min),
                       controllability_rank=rc, observability_rank=ro, order=lin.A.shape[0],
                       designs=tuple(check_design(d, specs) for d in designs),
-                      ismc=check_ismc(ismc_design, specs))
+                      ismc=check_ismc(ismc_design, specs), further=tuple(further))

@@ -116,3 +116,111 @@ def test_grid_reaches_the_slowest_mode():
     slow = control.ss([[0, 1], [-1600, -320]], [[0], [1600]], [[1, 0]], 0)   # ζ = 4
     sigma = min(-p.real for p in control.poles(slow))
     assert step_horizon(slow, 4.0, 40.0) >= 12 / sigma - 1e-12
+
+
+# --------------------------------------------------------------------------- further designs
+def _sorted(poles):
+    return sorted((complex(p) for p in poles), key=lambda p: (p.real, p.imag))
+
+
+def test_integral_feedback_is_verified_at_the_papers_values(derivation):
+    """Three poles −30 ± j10√7 and −150; the integral cancels a constant disturbance."""
+    from emseat_sym.runs import LAW_SFC_INTEGRAL
+    chk = derivation.report.further_check(LAW_SFC_INTEGRAL)
+    assert (chk.order, chk.controllability_rank, chk.observability_rank) == (3, 3, 3)
+    want = [-150, -30 - 10j * math.sqrt(7), -30 + 10j * math.sqrt(7)]
+    assert np.max(np.abs(np.array(_sorted(chk.closed_loop_poles)) - want)) < 1e-9 * 150
+    assert chk.poles_agree and chk.gains_agree
+    assert chk.k == (240000.0, 10600.0, 210.0)
+    assert chk.place_k == pytest.approx(chk.k, rel=1e-9)
+    # the exact response's peak: y'(t) = 0 solved at 30 digits
+    assert chk.step.overshoot_analytic == pytest.approx(0.0270820469101, rel=1e-9)
+    assert chk.step.peak_time_analytic == pytest.approx(0.126943152236, rel=1e-9)
+    assert chk.step.overshoot == pytest.approx(chk.step.overshoot_analytic, rel=1e-6)
+    assert chk.step.peak_time == pytest.approx(chk.step.peak_time_analytic,
+                                               abs=chk.step.grid_step)
+    assert chk.step.static_gain == pytest.approx(1.0, abs=1e-12) and chk.meets_specs
+    assert chk.details["disturbance_static_gain"] == pytest.approx(0.0, abs=1e-15)
+
+
+def test_boundary_layer_is_verified_inside_its_layer(derivation):
+    """The sliding pair −40 ± 20j and the layer's reaching pole −(λ + ε/φ) = −2λ."""
+    from emseat_sym.runs import LAW_ISMC_BOUNDARY
+    chk = derivation.report.further_check(LAW_ISMC_BOUNDARY)
+    want = [-1000, -40 - 20j, -40 + 20j]
+    assert np.max(np.abs(np.array(_sorted(chk.closed_loop_poles)) - want)) < 1e-9 * 1000
+    assert chk.k == (2000.0, 80.0) and chk.gains_agree and chk.poles_agree
+    # on the surface the loop is ωn² = c0 = 2000, 2ζωn = c1 = 80: Eq. 28 holds exactly
+    os_a, tp_a = analytic_step_metrics(80 / (2 * math.sqrt(2000)), math.sqrt(2000))
+    assert chk.step.overshoot_analytic == pytest.approx(os_a, rel=1e-12)
+    assert chk.step.peak_time_analytic == pytest.approx(math.pi / 20, rel=1e-12) == tp_a
+    assert chk.step.peak_time == pytest.approx(math.pi / 20, abs=chk.step.grid_step)
+    assert chk.meets_overshoot and chk.meets_static_error
+    assert not chk.meets_peak_time and not chk.meets_specs       # 0.157 s > 0.15 s
+    d = chk.details
+    assert d["disturbance_bound"] == pytest.approx(800 / 80) and d["epsilon"] == 15.0
+    assert d["epsilon_above_bound"] and d["phi"] == pytest.approx(0.03, rel=1e-12)
+    assert d["max_sample_period"] == pytest.approx(1e-3, rel=1e-12)
+
+
+def test_lowpass_target_is_verified_with_its_tracking_loop(derivation):
+    from emseat_sym.runs import LAW_SFC_LOWPASS
+    chk = derivation.report.further_check(LAW_SFC_LOWPASS)
+    assert chk.poles_agree and chk.gains_agree and chk.meets_specs
+    os_a, tp_a = analytic_step_metrics(0.75, 40)
+    assert chk.step.overshoot_analytic == pytest.approx(os_a, rel=1e-12)
+    assert chk.step.peak_time_analytic == pytest.approx(tp_a, rel=1e-12)
+    d = chk.details
+    assert d["omega_f"] == pytest.approx(2 * math.pi * 0.4, rel=1e-15)
+    assert d["lowpass_fixed_point"] == 1.0 and d["ratio"] == 0.0
+    assert d["target_static_gain"] == pytest.approx(1.0, abs=1e-12)
+    assert d["target_poles_agree"] and d["target_overshoot_analytic"] == 0.0
+    # |T(jω)| of the tracking loop is within 0.1 % of 1 at the corner
+    assert d["target_bandwidth_hz"] == pytest.approx(0.4, rel=5e-3)
+
+
+def test_a_wrong_lowpass_gain_fails_its_static_check(derivation):
+    """A low-pass towards ratio · z_c would no longer let the seat follow the body."""
+    import dataclasses
+
+    from emseat_sym.runs import LAW_SFC_LOWPASS
+    from emseat_sym.symbolic.laws_extra import TARGET_CORNER_HZ
+    from emseat_sym.symbolic.symbols import SYM
+    from emseat_sym.verify_extra import check_lowpass_target
+    law = derivation.laws[LAW_SFC_LOWPASS]
+    half = dataclasses.replace(law, xi_next=law.xi_next.subs(SYM["z_c"], SYM["z_c"] / 2))
+    chk = check_lowpass_target(half, derivation.linearization, derivation.derived,
+                               Specs(0.03, 0.15), "half", TARGET_CORNER_HZ)
+    assert chk.details["target_static_gain"] == pytest.approx(0.5, abs=1e-12)
+    assert chk.details["lowpass_fixed_point"] == pytest.approx(0.5, abs=1e-15)
+
+
+def test_exact_step_metrics_match_eq_28_and_see_no_peak_when_overdamped():
+    import sympy as sp
+
+    from emseat_sym.verify_extra import exact_step_metrics, exact_transfer
+    for zeta, wn in ((0.3, 10.0), (0.75, 40.0), (0.95, 150.0)):
+        num, den = exact_transfer(*state_feedback(zeta, wn).closed_loop())
+        os_e, tp_e, g0 = exact_step_metrics(num, den, 20 / (zeta * wn))
+        os_a, tp_a = analytic_step_metrics(zeta, wn)
+        assert (os_e, tp_e) == (pytest.approx(os_a, rel=1e-12), pytest.approx(tp_a, rel=1e-12))
+        assert g0 == 1.0
+    num, den = exact_transfer(*state_feedback(1.5, 20).closed_loop())
+    assert exact_step_metrics(num, den, 5.0)[:2] == (0.0, math.inf)
+    s = sp.Symbol("s")
+    repeated = exact_step_metrics(sp.Poly(400, s), sp.Poly((s + 20) ** 2, s), 5.0)
+    assert math.isnan(repeated[0]) and repeated[2] == 1.0
+
+
+def test_the_summary_and_the_text_show_the_further_verdicts(derivation):
+    from emseat_sym.derivation import derivation_dict, derivation_text
+    from emseat_sym.runs import LAW_ISMC_BOUNDARY, LAW_SFC_INTEGRAL, LAW_SFC_LOWPASS
+    j = derivation_dict(derivation)
+    extra = {e["name"]: e for e in j["extra_designs"]}
+    assert list(extra) == [LAW_SFC_INTEGRAL, LAW_ISMC_BOUNDARY, LAW_SFC_LOWPASS]
+    assert extra[LAW_ISMC_BOUNDARY]["meets_specs"] is False
+    assert extra[LAW_SFC_INTEGRAL]["peak_time_analytic"] == pytest.approx(0.126943152236)
+    assert extra[LAW_SFC_LOWPASS]["details"]["target_static_gain"] == pytest.approx(1.0)
+    text = derivation_text(derivation, j)
+    assert "Further designs" in text
+    assert "peak time 0.1571 s (exact 0.1571 s, FAILS)" in text
