@@ -322,3 +322,16 @@ def test_report_html_images_are_kept_apart_from_the_inline_patterns():
     # a NUL of the text itself is no placeholder
     assert markdown_to_html("![a](x.png) b \x000\x00") == (
         '<p><img alt="a" src="x.png"> b \ufffd0\ufffd</p>')
+
+
+def test_report_shows_the_further_designs_verdicts(results, derivation):
+    from emseat_sym.derivation import derivation_dict
+    results["derive"] = derivation_dict(derivation)
+    md = report.render_report_md(results).split("### Further designs")[1].split("\n## ")[0]
+    row = _row(md, registry.RUNS["sfc_integral"].label)
+    assert "| 2.708 | 2.708 |" in row and "| 0.1269 | 0.1269 |" in row
+    assert row.endswith("| yes |")
+    row = _row(md, registry.RUNS["ismc_boundary"].label)
+    assert "[-1000, -40 - 20j, -40 + 20j]" in row and "| 0.1571 |" in row
+    assert row.endswith("| no |")
+    assert _row(md, registry.RUNS["sfc_lowpass"].label).endswith("| yes |")

@@ -23,6 +23,7 @@ from typing import Any, Iterable, Mapping
 import emseat_sym.runs as registry
 from emseat_sym.reporting.actuator_section import actuator_section
 from emseat_sym.reporting.comfort_section import comfort_ranking_section
+from emseat_sym.reporting.designs_section import FURTHER_DESIGNS_NOTE, further_designs_table
 from emseat_sym._atomic import atomic_write
 from emseat_sym.reporting.flags_section import flags_section
 from emseat_sym.reporting.names import case_label, figure_caption, run_label
@@ -368,6 +369,9 @@ def _section_derive(results: Mapping) -> list[str]:
             rows.append(["meets specs", format_number(sm.get("meets_specs"))])
         out += ["### Integral sliding mode (Eq. 35–47)", "",
                 _table(["Quantity", "Value"], rows), ""]
+    further = further_designs_table(derive)
+    if further:
+        out += ["### Further designs", "", _table(*further), "", FURTHER_DESIGNS_NOTE, ""]
     return out[:-1] if out[-1] == "" else out
 
 
