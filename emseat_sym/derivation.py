@@ -15,6 +15,7 @@ from emseat_sym.cache import ContentCache, default_cache_dir
 from emseat_sym.runs import (DERIVED_GAINS, LAW_ISMC, LAW_ISMC_ANTIWINDUP, LAW_ISMC_BOUNDARY,
                              LAW_SFC, LAW_SFC_INTEGRAL, LAW_SFC_LOWPASS, PAPER_GAINS, RUNS, Run,
                              find_run)
+from emseat_sym.param_reads import record_reads
 from emseat_sym.params import Params
 from emseat_sym.progress import finite_or_none
 
@@ -116,39 +117,87 @@ def _deferred(params: Params, key: str, root: str | None) -> DeferredDerivation:
 def derive(params: Params | None = None, cache: bool = True) -> Derivation:
     """Run model → linearize → design → verify for ``params`` (defaults: the paper's).
 
-    The result depends only on the control parameters, the package's source and the
-    SymPy and python-control versions; with ``cache`` it is kept on disk under that
-    content key (:class:`~emseat_sym.cache.ContentCache`), and a second call with the
-    same inputs returns a :class:`DeferredDerivation` that loads it when first read
-    instead of deriving again. The loaded result equals the derived one.
+    The result depends only on the parameters the derivation reads, the package's source
+    and the SymPy and python-control versions (:func:`derivation_key`); with ``cache``
+    it is kept on disk under that content key (:class:`~emseat_sym.cache.ContentCache`),
+    and a second call with the same inputs returns a :class:`DeferredDerivation` that
+    loads it when first read instead of deriving again. The loaded result equals the
+    derived one.
     """
     p = Params() if params is None else params
-    key = derivation_key(p)
-    if not cache:
-        return dataclasses.replace(_derive(p), key=key)
     root = str(default_cache_dir())
-    if ContentCache("derivation", root=root).path(key).is_file():
-        return _deferred(p, key, root)
-    return _load_or_derive(p, key, root)
+    if not cache:
+        return _fresh(p, root, store=False)
+    names = _known_reads(root)
+    if names:
+        key = _key_of(p, names)
+        if ContentCache("derivation", root=root).path(key).is_file():
+            return _deferred(p, key, root)
+    return _fresh(p, root, store=True)
 
 
 def _load_or_derive(p: Params, key: str, root: str | None = None) -> Derivation:
     """The derivation stored under ``key`` (in cache folder ``root``, default the user
     cache) with parameters ``p``; derived and stored if the entry is missing or damaged."""
-    store = ContentCache("derivation", root=root)
-    hit = store.load(key)
+    hit = ContentCache("derivation", root=root).load(key)
     if isinstance(hit, Derivation) and hit.key == key:
         return dataclasses.replace(hit, params=p)
-    d = dataclasses.replace(_derive(p), key=key)
-    store.store(key, d)
+    return _fresh(p, str(default_cache_dir()) if root is None else root, store=True)
+
+
+def _fresh(p: Params, root: str, store: bool) -> Derivation:
+    """Derive for ``p``, noting the parameters read; with ``store``, keep the result and
+    the names read in the cache folder ``root``."""
+    d, reads = record_reads(_derive, p)
+    names = _known_reads(root) | reads
+    d = dataclasses.replace(d, params=p, key=_key_of(p, names))
+    _READS_SEEN[(root, _code_key())] = names
+    if store:
+        ContentCache(_READS_KIND, root=root).store(_code_key(), names)
+        ContentCache("derivation", root=root).store(d.key, d)
     return d
 
 
 def derivation_key(params: Params) -> str:
-    """The content key of :func:`derive`'s result for ``params``: the control parameters,
-    the values the extra designs read, the package's source and the tool versions."""
-    return ContentCache.key(params.to_dict()["control"], _tool_versions(),
-                            _extra_inputs(params))
+    """The content key of :func:`derive`'s result for ``params``.
+
+    The key covers the package's source, the tool versions and the values of exactly
+    the parameters a derivation by this code reads: those are noted while it derives
+    (:func:`~emseat_sym.param_reads.record_reads`) and kept in the cache folder beside
+    the derivations, so a parameter no design reads (the road, the simulation settings)
+    leaves the key as it is, and one a design starts to read is in the key from its
+    first derivation on. Before this code has derived anything, the key derives once.
+
+    A key is only ever matched by a derivation hashed with the same names, and a stored
+    one was derived reading no others: with equal values there, a derivation reads the
+    same values in the same order and gives the same result.
+    """
+    root = str(default_cache_dir())
+    names = _known_reads(root)
+    return _key_of(params, names) if names else _fresh(params, root, store=True).key
+
+
+_READS_KIND = "derivation_reads"
+_READS_SEEN: dict = {}
+"""The names read by this process's derivations, by cache folder and code key."""
+
+
+def _code_key() -> str:
+    """The part of the key that is not a parameter: the package's source and the tools."""
+    return ContentCache.key("derivation", _tool_versions())
+
+
+def _known_reads(root: str) -> frozenset:
+    """The parameters the derivations by this code read, as far as is known (in
+    ``root`` or in this process)."""
+    code = _code_key()
+    stored = ContentCache(_READS_KIND, root=root).load(code)
+    stored = stored if isinstance(stored, frozenset) else frozenset()
+    return stored | _READS_SEEN.get((root, code), frozenset())
+
+
+def _key_of(p: Params, names) -> str:
+    return ContentCache.key(_code_key(), {n: p.value(n) for n in sorted(names)})
 
 
 def _tool_versions() -> dict:
@@ -156,11 +205,6 @@ def _tool_versions() -> dict:
     without importing either, :func:`~emseat_sym.toolchain.versions.tool_versions`)."""
     from emseat_sym.toolchain.versions import key_versions
     return key_versions(("sympy", "control"))
-
-
-def _extra_inputs(p: Params) -> dict:
-    """Values outside the control group that the extra designs use (ε from the bound)."""
-    return {"d_amp": p.disturbance.d_amp, "m_s": p.vehicle.m_s}
 
 
 def _extra_designs(p: Params) -> dict:

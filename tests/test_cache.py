@@ -197,3 +197,59 @@ def test_a_found_derivation_is_read_from_the_folder_it_was_found_in(tmp_path, mo
     monkeypatch.setattr(dv, "_derive", lambda p: pytest.fail("derived again"))
     assert found.laws["ismc"].i_lower == fresh.laws["ismc"].i_lower
     assert not (tmp_path / "b").exists()
+
+
+# the derivation's key: the parameters it reads
+_DERIVATION_READS = {f"control.{name}" for name in Params().to_dict()["control"]} | {
+    "disturbance.d_amp", "vehicle.m_s"}
+
+
+def test_the_derivation_key_covers_exactly_what_the_derivation_reads(derivation):
+    from emseat_sym import derivation as dv
+    assert dv._known_reads(os.environ["EMSEAT_CACHE_DIR"]) == _DERIVATION_READS
+    for unread in ({"k_s": 30_000.0}, {"seed": 5}, {"c_s": 900.0}, {"K": 10.0}):
+        assert dv.derivation_key(Params().with_overrides(unread)) == derivation.key, unread
+
+
+def test_a_design_that_reads_another_parameter_puts_it_in_the_key(tmp_path, monkeypatch):
+    from emseat_sym import derivation as dv
+    monkeypatch.setenv("EMSEAT_CACHE_DIR", str(tmp_path))
+    extra = dv._extra_designs
+
+    def reads_k_s(p):
+        assert p.vehicle.k_s > 0
+        return extra(p)
+    monkeypatch.setattr(dv, "_extra_designs", reads_k_s)
+    d = derive()
+    assert dv._known_reads(str(tmp_path)) == _DERIVATION_READS | {"vehicle.k_s"}
+    assert dv.derivation_key(Params()) == d.key
+    assert dv.derivation_key(Params().with_overrides({"k_s": 30_000.0})) != d.key
+    # a parameter no design reads keeps the key: a new road seed finds the derivation
+    monkeypatch.setattr(dv, "_derive", lambda p: pytest.fail("derived again"))
+    seeded = derive(Params().with_overrides({"seed": 5}))
+    assert isinstance(seeded, dv.DeferredDerivation) and seeded.key == d.key
+    assert seeded.params.road.seed == 5 and seeded.laws["ismc"].i_lower == d.laws["ismc"].i_lower
+
+
+def test_the_key_follows_the_recorded_names(tmp_path, monkeypatch, derivation):
+    """A name once recorded for this code is in every later key; names only grow."""
+    from emseat_sym import derivation as dv
+    monkeypatch.setenv("EMSEAT_CACHE_DIR", str(tmp_path))
+    ContentCache(dv._READS_KIND).store(dv._code_key(), frozenset({"road.seed"}))
+    a, b = (dv.derivation_key(Params().with_overrides({"seed": s})) for s in (5, 6))
+    assert a != b
+    # a derivation adds what it reads to the recorded names, and stores under all of them
+    monkeypatch.setattr(dv, "_derive", lambda p: derivation)
+    d = derive(Params().with_overrides({"seed": 5}))
+    assert dv._known_reads(str(tmp_path)) == {"road.seed"}
+    assert d.key == a and d.params.road.seed == 5
+
+
+def test_reading_a_whole_parameter_set_notes_every_name():
+    from emseat_sym.param_reads import parameter_names, record_reads
+    p = Params()
+    assert record_reads(lambda q: q.to_dict(), p)[1] == parameter_names(p)
+    assert record_reads(lambda q: q.value("k_s"), p)[1] == parameter_names(p)
+    assert record_reads(lambda q: q.control.zeta, p)[1] == {"control.zeta"}
+    with pytest.raises(AttributeError):
+        record_reads(lambda q: setattr(q.control, "zeta", 1.0), p)
