@@ -37,6 +37,11 @@ __all__ = [
     "step_horizon",
     "step_metrics",
     "analytic_step_metrics",
+    "judge_step",
+    "placed_gains",
+    "python_control",
+    "numeric_matrix",
+    "numeric_complex",
     "check_design",
     "check_ismc",
     "verify",
@@ -46,25 +51,49 @@ STEP_POINTS = 40_001
 """Samples of the step-response grid: peak time resolved to 1e-4 of the peak time."""
 
 
-def _control():
+def python_control():
     """python-control, imported on first use: loading it costs about a second, and a
     cached derivation needs it only when it verifies anew."""
     import control
     return control
 
 
-def _np(M) -> np.ndarray:
+def numeric_matrix(M) -> np.ndarray:
+    """A SymPy (or any) matrix as a float array."""
     return np.array(sp.Matrix(M).evalf(), dtype=float)
 
 
-def _complex(p) -> complex:
+def numeric_complex(p) -> complex:
+    """A SymPy number as a complex, evaluated at 30 digits first."""
     return complex(sp.N(p, 30))
+
+
+def placed_gains(k, poles) -> tuple[tuple, tuple, tuple, bool]:
+    """``k`` and what ``control.place`` and ``control.acker`` give for ``poles`` on the
+    chain of len(k) integrators, and whether ``k`` matches both to 1e-9 relative.
+
+    ``place`` does not accept repeated poles: for them it is skipped and equals ``acker``.
+    """
+    control = python_control()
+    from emseat_sym.symbolic.linearize import brunovsky
+    A, B, _ = brunovsky(len(k))
+    An, Bn = numeric_matrix(A), numeric_matrix(B)
+    poles = [numeric_complex(p) for p in poles]
+    acker_k = tuple(np.ravel(control.acker(An, Bn, poles)).real.tolist())
+    if len(set(np.round(poles, 12))) == len(poles):
+        place_k = tuple(np.ravel(control.place(An, Bn, poles)).real.tolist())
+    else:
+        place_k = acker_k
+    k = tuple(float(ki) for ki in k)
+    agree = bool(np.allclose(k, place_k, rtol=1e-9, atol=0) and
+                 np.allclose(k, acker_k, rtol=1e-9, atol=0))
+    return k, place_k, acker_k, agree
 
 
 def ranks(A, B, C) -> tuple[int, int]:
     """Ranks of the controllability and observability matrices (python-control)."""
-    control = _control()
-    A, B, C = _np(A), _np(B), _np(C)
+    control = python_control()
+    A, B, C = numeric_matrix(A), numeric_matrix(B), numeric_matrix(C)
     return (int(np.linalg.matrix_rank(control.ctrb(A, B))),
             int(np.linalg.matrix_rank(control.obsv(A, C))))
 
@@ -103,7 +132,7 @@ def step_horizon(sys, zeta: float, wn: float) -> float:
     nearly marginal loop has risen through 90 % of its final value, which ``step_info``
     needs for its rise and settling times.
     """
-    control = _control()
+    control = python_control()
     _, tp_a = analytic_step_metrics(zeta, wn)
     decay = [-complex(p).real for p in np.atleast_1d(control.poles(sys))]
     decay = [d for d in decay if d > 0.0]
@@ -119,7 +148,7 @@ def step_metrics(sys: StateSpace, zeta: float, wn: float) -> StepMetrics:
     A response that never exceeds its final value has no peak: its peak time is ``inf``
     (not the end of the grid, where ``step_info`` puts the maximum of a monotone rise).
     """
-    control = _control()
+    control = python_control()
     os_a, tp_a = analytic_step_metrics(zeta, wn)
     t = np.linspace(0.0, step_horizon(sys, zeta, wn), STEP_POINTS)
     info = control.step_info(sys, T=t)
@@ -135,7 +164,8 @@ STATIC_GAIN_TOL = 1e-9
 """Largest |G(0) − 1| accepted as zero static error."""
 
 
-def _judge(step: StepMetrics, specs: Specs) -> tuple[bool, bool, bool]:
+def judge_step(step: StepMetrics, specs: Specs) -> tuple[bool, bool, bool]:
+    """Whether ``step`` meets the overshoot, the peak-time and the static-error spec."""
     # A loop with no overshoot has no peak: its peak-time spec is not met.
     meets_os = step.overshoot <= specs.overshoot_max
     meets_tp = math.isfinite(step.peak_time) and step.peak_time <= specs.peak_time_max
@@ -183,24 +213,14 @@ class DesignCheck:
 
 def check_design(design: StateFeedbackDesign, specs: Specs) -> DesignCheck:
     """Recompute the gains with python-control and measure the step response."""
-    control = _control()
-    from emseat_sym.symbolic.linearize import brunovsky
-    A, B, _ = brunovsky(len(design.k))
-    An, Bn = _np(A), _np(B)
-    poles = [_complex(p) for p in design.poles]
-    acker_k = tuple(np.ravel(control.acker(An, Bn, poles)).real.tolist())
-    if len(set(np.round(poles, 12))) == len(poles):
-        place_k = tuple(np.ravel(control.place(An, Bn, poles)).real.tolist())
-    else:
-        place_k = acker_k
-    k = tuple(float(ki) for ki in design.k)
-    agree = bool(np.allclose(k, place_k, rtol=1e-9, atol=0) and
-                 np.allclose(k, acker_k, rtol=1e-9, atol=0))
+    control = python_control()
+    poles = [numeric_complex(p) for p in design.poles]
+    k, place_k, acker_k, agree = placed_gains(design.k, design.poles)
     Acl, Bcl, Ccl = design.closed_loop()
-    sys = control.ss(_np(Acl), _np(Bcl), _np(Ccl), 0.0)
+    sys = control.ss(numeric_matrix(Acl), numeric_matrix(Bcl), numeric_matrix(Ccl), 0.0)
     zeta, wn = float(design.zeta), float(design.wn)
     step = step_metrics(sys, zeta, wn)
-    meets_os, meets_tp, meets_se = _judge(step, specs)
+    meets_os, meets_tp, meets_se = judge_step(step, specs)
     return DesignCheck(name=design.name, zeta=zeta, wn=wn, poles=tuple(poles), k=k,
                        L=float(design.L), place_k=place_k, acker_k=acker_k, gains_agree=agree,
                        step=step, meets_overshoot=meets_os, meets_peak_time=meets_tp,
@@ -241,17 +261,18 @@ class IsmcCheck:
 
 def check_ismc(design: IsmcDesign, specs: Specs) -> IsmcCheck:
     """Poles and step metrics of the ISMC loop, ε sgn(s) left out (it is nonlinear)."""
-    control = _control()
+    control = python_control()
     A, B, C = design.linear_closed_loop()
-    sys = control.ss(_np(A), _np(B), _np(C), 0.0)
+    sys = control.ss(numeric_matrix(A), numeric_matrix(B), numeric_matrix(C), 0.0)
     cl_poles = tuple(sorted((complex(p) for p in control.poles(sys)),
                             key=lambda p: (p.real, p.imag)))
     zeta, wn = (float(q) for q in zeta_wn_from_poles(design.poles))
     # The reaching-law mode (pole −λ) cannot be excited from y_d; dropping it keeps the
     # step analysis defined for λ = 0, where that pole sits at the origin.
     step = step_metrics(control.tf(sys).minreal(), zeta, wn)
-    meets_os, meets_tp, meets_se = _judge(step, specs)
-    return IsmcCheck(poles=tuple(_complex(p) for p in design.poles), c0=float(design.c0),
+    meets_os, meets_tp, meets_se = judge_step(step, specs)
+    return IsmcCheck(poles=tuple(numeric_complex(p) for p in design.poles),
+                     c0=float(design.c0),
                      c1=float(design.c1), epsilon=float(design.epsilon), lam=float(design.lam),
                      closed_loop_poles=cl_poles, zeta=zeta, wn=wn, step=step,
                      meets_overshoot=meets_os, meets_peak_time=meets_tp,

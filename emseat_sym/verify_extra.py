@@ -36,8 +36,9 @@ import numpy as np
 import sympy as sp
 
 from emseat_sym.symbolic.design import Specs, zeta_wn_from_poles
-from emseat_sym.verify import (STEP_POINTS, StepMetrics, _complex, _control, _judge, _np,
-                               step_horizon, step_metrics)
+from emseat_sym.verify import (STEP_POINTS, StepMetrics, judge_step, numeric_complex,
+                               numeric_matrix, placed_gains, python_control, step_horizon,
+                               step_metrics)
 
 __all__ = [
     "POLE_TOL",
@@ -181,35 +182,17 @@ class LoopCheck:
     details: dict = field(default_factory=dict)
 
 
-def _gains(k, poles) -> tuple[tuple, tuple, tuple, bool]:
-    """The gains python-control places on the chain of len(k) integrators."""
-    control = _control()
-    from emseat_sym.symbolic.linearize import brunovsky
-    A, B, _ = brunovsky(len(k))
-    An, Bn = _np(A), _np(B)
-    p = [_complex(q) for q in poles]
-    acker_k = tuple(np.ravel(control.acker(An, Bn, p)).real.tolist())
-    if len(set(np.round(p, 12))) == len(p):
-        place_k = tuple(np.ravel(control.place(An, Bn, p)).real.tolist())
-    else:
-        place_k = acker_k
-    k = tuple(float(q) for q in k)
-    agree = bool(np.allclose(k, place_k, rtol=1e-9, atol=0) and
-                 np.allclose(k, acker_k, rtol=1e-9, atol=0))
-    return k, place_k, acker_k, agree
-
-
 def _chain_rank(n: int) -> int:
     from emseat_sym.symbolic.linearize import brunovsky
     A, B, _ = brunovsky(n)
-    return int(np.linalg.matrix_rank(_control().ctrb(_np(A), _np(B))))
+    return int(np.linalg.matrix_rank(python_control().ctrb(numeric_matrix(A), numeric_matrix(B))))
 
 
 def _loop(name, loop, A, B, C, designed, gains, specs: Specs, pair, chain: int,
           details) -> LoopCheck:
     """The common part: poles, ranks and the judged step of the loop (A, B, C)."""
-    control = _control()
-    An, Bn, Cn = _np(A), _np(B), _np(C)
+    control = python_control()
+    An, Bn, Cn = numeric_matrix(A), numeric_matrix(B), numeric_matrix(C)
     sys = control.ss(An, Bn, Cn, 0.0)
     cl = _sorted(control.poles(sys))
     zeta, wn = (float(q) for q in zeta_wn_from_poles(pair))
@@ -220,13 +203,13 @@ def _loop(name, loop, A, B, C, designed, gains, specs: Specs, pair, chain: int,
     step = step_metrics(judged, zeta, wn)
     os_a, tp_a, _ = exact_step_metrics(num, den, step_horizon(judged, zeta, wn))
     step = dataclasses.replace(step, overshoot_analytic=os_a, peak_time_analytic=tp_a)
-    meets_os, meets_tp, meets_se = _judge(step, specs)
+    meets_os, meets_tp, meets_se = judge_step(step, specs)
     k, place_k, acker_k, agree = gains
     return LoopCheck(
         name=name, loop=loop, order=An.shape[0], controllability_rank=_chain_rank(chain),
         observability_rank=int(np.linalg.matrix_rank(control.obsv(An, Cn))),
-        poles=_sorted(_complex(p) for p in designed), closed_loop_poles=cl,
-        poles_agree=_poles_agree(cl, [_complex(p) for p in designed]), k=k, place_k=place_k,
+        poles=_sorted(numeric_complex(p) for p in designed), closed_loop_poles=cl,
+        poles_agree=_poles_agree(cl, [numeric_complex(p) for p in designed]), k=k, place_k=place_k,
         acker_k=acker_k, gains_agree=agree, step=step, meets_overshoot=meets_os,
         meets_peak_time=meets_tp, meets_static_error=meets_se,
         meets_specs=meets_os and meets_tp and meets_se, details=details)
@@ -238,14 +221,14 @@ def check_integral_feedback(design, specs: Specs, name: str) -> LoopCheck:
     ``details``: ``disturbance_static_gain``, z1 per unit constant acceleration acting on
     ż2 at steady state (0 with the integral).
     """
-    control = _control()
+    control = python_control()
     A, B, C = design.closed_loop()
-    An, Cn = _np(A), _np(C)
+    An, Cn = numeric_matrix(A), numeric_matrix(C)
     # a matched disturbance acceleration enters where v does (ż2)
     dist = control.ss(An, np.array([[0.0], [1.0], [0.0]]), Cn, 0.0)
     details = {"disturbance_static_gain": float(np.real(control.dcgain(dist)))}
     return _loop(name, "y_d -> z1, states [z1, z2, xi], xi' = z1 - y_d", A, B, C,
-                 design.poles, _gains(design.k, design.poles), specs, design.poles[:2],
+                 design.poles, placed_gains(design.k, design.poles), specs, design.poles[:2],
                  3, details)
 
 
@@ -275,7 +258,7 @@ def check_boundary_layer(design, specs: Specs, name: str, disturbance_bound) -> 
                "reaching_pole": float(-gain), "max_sample_period": float(1 / gain)}
     # the surface s = c1 z1 + z2 + c0 ξ is a state feedback z2 = −c0 ξ − c1 z1 on (ξ, z1)
     return _loop(name, "y_d -> z1 inside |s| < phi, states [z1, z2, xi]", A, B, C,
-                 designed, _gains((design.c0, design.c1), design.poles), specs,
+                 designed, placed_gains((design.c0, design.c1), design.poles), specs,
                  design.poles, 3, details)
 
 
@@ -289,7 +272,7 @@ def check_lowpass_target(law, lin, tracking, specs: Specs, name: str, corner_hz)
     (of the exact step from z_c), ``target_bandwidth_hz``
     (−3 dB) and ``ratio`` (the law's fixed target fraction).
     """
-    control = _control()
+    control = python_control()
     from emseat_sym.symbolic.symbols import SYM, TS, XI, Z
     z_c = SYM["z_c"]
     wf = 2 * sp.pi * sp.nsimplify(corner_hz)
@@ -305,13 +288,13 @@ def check_lowpass_target(law, lin, tracking, specs: Specs, name: str, corner_hz)
     states = sp.Matrix([*z, XI])
     A, Bz = rhs.jacobian(states), rhs.jacobian(sp.Matrix([z_c]))
     C = sp.Matrix([[1] + [0] * (len(z))])
-    target = control.ss(_np(A), _np(Bz), _np(C), 0.0)
+    target = control.ss(numeric_matrix(A), numeric_matrix(Bz), numeric_matrix(C), 0.0)
     fixed = sp.solve(sp.Eq(law.xi_next, XI), XI)
     tnum, tden = exact_transfer(A, Bz, C)
     t_os, _, _ = exact_step_metrics(tnum, tden, step_horizon(target, 1.0, float(wf)))
     track = tracking.closed_loop()
-    gains = _gains(tracking.k, tracking.poles)
-    tpoles = [_complex(p) for p in (*tracking.poles, -wf)]
+    gains = placed_gains(tracking.k, tracking.poles)
+    tpoles = [numeric_complex(p) for p in (*tracking.poles, -wf)]
     details = {
         "corner_hz": float(corner_hz), "omega_f": float(wf),
         "lowpass_fixed_point": float(fixed[0].subs(z_c, 1)) if len(fixed) == 1 else math.nan,
