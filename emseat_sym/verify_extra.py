@@ -53,7 +53,8 @@ __all__ = [
 ]
 
 POLE_TOL = 1e-9
-"""Largest |p − p_designed| / max |p_designed| accepted as the designed poles."""
+"""Largest difference of the scaled characteristic polynomials accepted as the designed
+poles (:func:`_poles_agree`)."""
 
 _DIGITS = 30
 _S = sp.Symbol("s")
@@ -64,7 +65,13 @@ def _sorted(poles) -> tuple:
 
 
 def _poles_agree(found, designed) -> bool:
-    a, b = np.array(_sorted(found)), np.array(_sorted(designed))
+    """Whether ``found`` are the ``designed`` poles: their characteristic polynomials,
+    in s/ω with ω the largest |p|, agree to :data:`POLE_TOL`. Unlike the eigenvalues,
+    which a repeated pole perturbs by √ε, the coefficients are well conditioned."""
+    designed = [complex(p) for p in designed]
+    w = max(abs(p) for p in designed) or 1.0
+    a = np.poly([complex(p) / w for p in found])
+    b = np.poly([p / w for p in designed])
     return a.shape == b.shape and bool(np.max(np.abs(a - b)) <= POLE_TOL * np.max(np.abs(b)))
 
 
@@ -209,7 +216,8 @@ def _loop(name, loop, A, B, C, designed, gains, specs: Specs, pair, chain: int,
         name=name, loop=loop, order=An.shape[0], controllability_rank=_chain_rank(chain),
         observability_rank=int(np.linalg.matrix_rank(control.obsv(An, Cn))),
         poles=_sorted(numeric_complex(p) for p in designed), closed_loop_poles=cl,
-        poles_agree=_poles_agree(cl, [numeric_complex(p) for p in designed]), k=k, place_k=place_k,
+        poles_agree=_poles_agree(cl, [numeric_complex(p) for p in designed]), k=k,
+        place_k=place_k,
         acker_k=acker_k, gains_agree=agree, step=step, meets_overshoot=meets_os,
         meets_peak_time=meets_tp, meets_static_error=meets_se,
         meets_specs=meets_os and meets_tp and meets_se, details=details)
@@ -346,6 +354,11 @@ def _s(x) -> str:
     return "none (no overshoot)" if x is None else f"{x:.4f} s"
 
 
+def _exact(j: dict, name: str, show) -> str:
+    # no exact value (repeated poles): say so rather than "no overshoot"
+    return "n/a" if j["overshoot_analytic"] is None else show(j[name])
+
+
 def _pct(x) -> str:
     return "n/a" if x is None else f"{100 * x:.3f} %"
 
@@ -361,9 +374,10 @@ def loop_check_lines(j: dict) -> list[str]:
         f"{j['observability_rank']} (order {j['order']}); poles {poles} "
         f"(as designed: {j['poles_agree']}); gains {[float(f'{k:.6g}') for k in j['k']]}, "
         f"place/acker agree: {j['gains_agree']}",
-        f"    overshoot {_pct(j['overshoot'])} (exact {_pct(j['overshoot_analytic'])}, "
-        f"{_yes(j['meets_overshoot'])}), peak time {_s(j['peak_time'])} (exact "
-        f"{_s(j['peak_time_analytic'])}, {_yes(j['meets_peak_time'])}), static gain "
+        f"    overshoot {_pct(j['overshoot'])} (exact "
+        f"{_exact(j, 'overshoot_analytic', _pct)}, {_yes(j['meets_overshoot'])}), peak time "
+        f"{_s(j['peak_time'])} (exact {_exact(j, 'peak_time_analytic', _s)}, "
+        f"{_yes(j['meets_peak_time'])}), static gain "
         f"{j['static_gain']:.6g} ({_yes(j['meets_static_error'])})",
         f"    {details}",
     ]

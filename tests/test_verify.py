@@ -224,3 +224,21 @@ def test_the_summary_and_the_text_show_the_further_verdicts(derivation):
     text = derivation_text(derivation, j)
     assert "Further designs" in text
     assert "peak time 0.1571 s (exact 0.1571 s, FAILS)" in text
+
+
+def test_a_loop_off_its_designed_poles_is_caught_and_repeated_poles_are_not():
+    import dataclasses
+
+    from emseat_sym.symbolic import laws_extra as lx
+    from emseat_sym.symbolic.symbols import XI, Z
+    from emseat_sym.verify_extra import check_integral_feedback
+    d = lx.integral_state_feedback(0.75, 40)
+    # k2 one part in 10⁶ off: the loop's poles move by about 1e-4 1/s
+    off = dataclasses.replace(d, k=(240000, 10600, 210.00021),
+                              law=-240000 * XI - 10600 * Z[0] - 210.00021 * Z[1])
+    chk = check_integral_feedback(off, Specs(0.03, 0.15), "off")
+    assert not chk.poles_agree and not chk.gains_agree
+    # ζ = 1: a double pole, whose eigenvalues are found only to √ε
+    chk = check_integral_feedback(lx.integral_state_feedback(1.0, 20), Specs(0.03, 0.15), "z1")
+    assert chk.poles_agree and chk.gains_agree and chk.place_k == chk.acker_k
+    assert math.isnan(chk.step.overshoot_analytic) and not chk.meets_peak_time
