@@ -19,7 +19,6 @@ import dataclasses
 import json
 import os
 import signal
-import stat
 import sys
 import threading
 import warnings
@@ -30,6 +29,7 @@ from emseat_sym.cli_help import EPILOG as _EPILOG
 from emseat_sym.cli_help import EXAMPLES as _EXAMPLES
 from emseat_sym.errors import EmseatError, ParameterError
 from emseat_sym.limits import clear_pending, interrupt_with
+from emseat_sym.params import MAX_CONFIG_BYTES  # noqa: F401  (part of this module's API)
 from emseat_sym.study.sweep_cli import add_seeds_argument, add_sweep_arguments, run_sweep_args
 
 __all__ = ["main", "build_parser", "params_table", "HEADLINE_MEASURES", "EXIT_CODES",
@@ -38,9 +38,6 @@ __all__ = ["main", "build_parser", "params_table", "HEADLINE_MEASURES", "EXIT_CO
 EXIT_CODES = {"ok": 0, "runtime failure": 1, "user mistake": 2, "output closed": 141,
               "interrupted": 130, "terminated": 143}
 """Exit status of ``emseat`` by outcome."""
-
-MAX_CONFIG_BYTES = 1 << 20
-"""Largest ``--config`` file read, bytes (a parameter file is a few hundred)."""
 
 HEADLINE_MEASURES = ("acc_rms", "acc_reduction_pct", "acc_wk_rms")
 """Measures of each run and case that ``emseat reproduce --json`` prints: seat
@@ -67,24 +64,9 @@ def _add_limit_options(p: argparse.ArgumentParser) -> None:
                         "or $EMSEAT_MAX_SECONDS)")
 
 
-def _check_config_file(name: str) -> None:
-    """Refuse a config that is not a regular file or is too large, before reading it."""
-    try:
-        st = os.stat(name)
-    except OSError:
-        return  # Params.from_toml names the problem (missing, unreadable)
-    if not stat.S_ISREG(st.st_mode):
-        raise ParameterError(f"config file {name!r} cannot be read: not a regular file")
-    if st.st_size > MAX_CONFIG_BYTES:
-        raise ParameterError(f"config file {name!r} cannot be read: {st.st_size} bytes is "
-                             f"more than the {MAX_CONFIG_BYTES} a config may have")
-
-
 def _params(args, plausible: bool = True):
     """The command's parameters; refused if implausible (unless allowed) when ``plausible``."""
     from emseat_sym.params import Params
-    if args.config:
-        _check_config_file(args.config)
     base = Params.from_toml(args.config) if args.config else Params()
     params = base.with_assignments(args.assignments)
     if plausible:

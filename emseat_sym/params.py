@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
@@ -30,6 +32,7 @@ from emseat_sym.paramspec import choice as _choice
 from emseat_sym.paramspec import interval_text as _interval_text
 from emseat_sym.paramspec import number as _num
 from emseat_sym.paramspec import positive as _pos
+from emseat_sym.paramspec import shown
 
 __all__ = [
     "MU_0",
@@ -49,11 +52,14 @@ __all__ = [
     "Params",
     "FieldInfo",
     "field_info",
+    "check_value",
     "PLAUSIBLE",
     "implausible",
     "VECTOR_NAMES",
     "parse_assignment",
     "read_toml",
+    "MAX_CONFIG_BYTES",
+    "MAX_STEPS",
     "require_positive",
 ]
 
@@ -71,6 +77,13 @@ DENSITY_CU = 8960.0
 
 RESISTANCE_SOURCES = ("wire", "given")
 DRIVE_MODES = ("recovery", "freewheel")
+
+MAX_CONFIG_BYTES = 1 << 20
+"""Largest parameter or sweep file read, bytes (such a file is a few hundred)."""
+
+MAX_STEPS = 10 ** 12
+"""Most steps a run may have (``t_end / dt``); far more than any work limit allows, so
+that the count itself stays a number (``dt = 5e-324`` would make it infinite)."""
 
 ROAD_CLASSES = ("A", "B", "C", "D", "E", "F", "G", "H")
 NOISE_CONVENTIONS = ("iso", "simulink")
@@ -165,8 +178,11 @@ class Control(_Group):
     overshoot_max: float = _num(0.03, "1", "largest step overshoot (fraction)",
                                 lo=0.0, hi=1.0, lo_open=True, hi_open=True, ref="Eq. 28")
     peak_time_max: float = _pos(0.15, "s", "largest peak time", "Eq. 28")
-    zeta: float = _pos(0.75, "1", "chosen damping ratio", "Sec. 3.1")
-    wn: float = _pos(40.0, "rad/s", "chosen natural frequency", "Sec. 3.1")
+    # Bounded where the design's step response can still be measured (the design of
+    # zeta = 1e-300 or wn = 1e300 has no finite grid to measure it on).
+    zeta: float = _num(0.75, "1", "chosen damping ratio", lo=1e-6, hi=1e6, ref="Sec. 3.1")
+    wn: float = _num(40.0, "rad/s", "chosen natural frequency", lo=1e-6, hi=1e8,
+                     ref="Sec. 3.1")
     # Positive k1, k2 keep the printed loop s² + k2 s + k1 stable, which its check assumes.
     paper_k1: float = _num(1206.25, "1/s^2", "state-feedback gain k1 as printed",
                            lo=0.0, lo_open=True, ref="Eq. 34")
@@ -286,6 +302,19 @@ def field_info(name: str) -> FieldInfo:
                      vector=md["vector"])
 
 
+def check_value(name: str, value: Any) -> Any:
+    """``value`` checked as parameter ``name`` alone (its kind and allowed range) and
+    converted; the checks between parameters are :class:`Params`' own.
+
+    Examples
+    --------
+    >>> check_value("m_s", 75), check_value("road_class", "B")
+    (75.0, 'B')
+    """
+    _, fname = _resolve(name)
+    return _check_field(fname, value, _FIELDS[fname][1].metadata)
+
+
 VECTOR_NAMES: tuple[str, ...] = tuple(n for n, (_, f) in _FIELDS.items()
                                       if f.metadata["vector"])
 """Layout of the closed loop's parameter vectors ``p`` (plant) and ``pc`` (controller).
@@ -335,6 +364,14 @@ class Params:
             raise ParameterError(
                 f"t_end = {self.sim.t_end!r} s is shorter than one step; allowed "
                 f"[dt = {self.sim.dt:g}, inf) s")
+        if not self.sim.t_end / self.sim.dt <= MAX_STEPS:
+            raise ParameterError(
+                f"t_end / dt = {self.sim.t_end:g} s / {self.sim.dt:g} s is more than "
+                f"{MAX_STEPS:.0e} steps; allowed dt >= t_end / {MAX_STEPS:.0e}")
+        if not self.driver.i_bias <= self.magnet.i_max:
+            raise ParameterError(
+                f"i_bias = {self.driver.i_bias!r} A is above the current limit; allowed "
+                f"[0, i_max = {self.magnet.i_max:g}] A")
 
     # ------------------------------------------------------------------ derived values
     @property
@@ -372,6 +409,9 @@ class Params:
         ParameterError
             On an unknown name or an invalid value.
         """
+        if not isinstance(values, Mapping):
+            raise ParameterError(f"overrides = {shown(values)} is not allowed; pass a "
+                                 f"mapping of parameter names to values")
         flat: dict[str, Any] = {}
         for key, value in values.items():
             if key in _GROUPS and isinstance(value, Mapping):
@@ -438,25 +478,58 @@ class Params:
 
 def read_toml(path, what: str) -> dict:
     """The TOML file ``path`` as a dict; ParameterError naming ``what`` and the file if it
-    is missing, unreadable or not TOML."""
+    is missing, unreadable, not a regular file, larger than :data:`MAX_CONFIG_BYTES`,
+    not TOML or nested too deeply to parse.
+
+    The file is opened without blocking and checked on the open descriptor, so that a
+    FIFO, a device or a link to one (``/dev/zero``) is refused, not read or waited on.
+    """
     try:
         import tomllib
     except ModuleNotFoundError:  # Python < 3.11
         import tomli as tomllib
-    path = Path(path)
+    name = str(path)
+
+    def refuse(why: str):
+        return ParameterError(f"{what} {name!r} cannot be read: {why}")
+
+    if not isinstance(path, (str, os.PathLike)) or not name:
+        raise ParameterError(f"{what} {shown(path)} is not a file name")
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
+        fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0))
     except FileNotFoundError:
-        raise ParameterError(f"{what} {str(path)!r} does not exist") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ParameterError(f"{what} {str(path)!r} is not valid TOML: {exc}") from None
+        raise ParameterError(f"{what} {name!r} does not exist") from None
+    except (OSError, ValueError) as exc:
+        raise refuse(getattr(exc, "strerror", None) or str(exc)) from None
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise refuse("not a regular file")
+        if st.st_size > MAX_CONFIG_BYTES:
+            raise refuse(f"{st.st_size} bytes is more than the {MAX_CONFIG_BYTES} such a "
+                         f"file may have")
+        with os.fdopen(fd, "rb", closefd=False) as fh:
+            data = fh.read(MAX_CONFIG_BYTES + 1)
     except OSError as exc:
-        raise ParameterError(f"{what} {str(path)!r} cannot be read: "
-                             f"{exc.strerror or exc}") from None
+        raise refuse(exc.strerror or str(exc)) from None
+    finally:
+        os.close(fd)
+    if len(data) > MAX_CONFIG_BYTES:                  # it grew after the check
+        raise refuse(f"more than the {MAX_CONFIG_BYTES} bytes such a file may have")
+    try:
+        return tomllib.loads(data.decode("utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ParameterError(f"{what} {name!r} is not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ParameterError(f"{what} {name!r} is not valid TOML: its values are nested "
+                             f"too deeply") from None
 
 
 def _resolve(key: str) -> tuple[str, str]:
     """Map ``"m_s"`` or ``"vehicle.m_s"`` to ``("vehicle", "m_s")``."""
+    if not isinstance(key, str):
+        raise ParameterError(f"parameter name {shown(key)} is not text; allowed names: "
+                             f"{', '.join(sorted(_FIELDS))}")
     if "." in key:
         gname, fname = key.split(".", 1)
         if gname in _GROUPS and fname in _FIELDS and _FIELDS[fname][0] == gname:
@@ -464,7 +537,7 @@ def _resolve(key: str) -> tuple[str, str]:
     elif key in _FIELDS:
         return _FIELDS[key][0], key
     raise ParameterError(
-        f"unknown parameter {key!r}; allowed names: {', '.join(sorted(_FIELDS))}")
+        f"unknown parameter {shown(key)}; allowed names: {', '.join(sorted(_FIELDS))}")
 
 
 def parse_assignment(text: str) -> tuple[str, Any]:
@@ -475,8 +548,8 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     ParameterError
         If the text has no ``=``, the name is unknown or the value does not parse.
     """
-    if "=" not in text:
-        raise ParameterError(f"--set {text!r} must have the form name=value")
+    if not isinstance(text, str) or "=" not in text:
+        raise ParameterError(f"--set {shown(text)} must have the form name=value")
     key, raw = (s.strip() for s in text.split("=", 1))
     gname, fname = _resolve(key)
     kind = _FIELDS[fname][1].metadata["kind"]
@@ -490,9 +563,9 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     try:
         value = float(raw)
     except ValueError:
-        raise ParameterError(f"{fname} = {raw!r} is not a number") from None
+        raise ParameterError(f"{fname} = {shown(raw)} is not a number") from None
     if kind is int:
         if not value.is_integer():
-            raise ParameterError(f"{fname} = {raw!r} must be a whole number")
+            raise ParameterError(f"{fname} = {shown(raw)} must be a whole number")
         value = int(value)
     return key, value

@@ -26,7 +26,32 @@ from typing import Any, Mapping
 from emseat_sym.errors import ParameterError
 
 __all__ = ["number", "positive", "choice", "interval_text", "check_field",
-           "require_positive", "FieldInfo"]
+           "require_positive", "shown", "FieldInfo"]
+
+SHOWN_CHARS = 40
+"""Longest text of a value that a message quotes; a longer one is cut (``…``)."""
+
+
+def shown(value: Any) -> str:
+    """A value as a message quotes it: its ``repr``, a huge whole number in powers of
+    ten, anything longer than :data:`SHOWN_CHARS` characters cut short.
+
+    A typo such as 300 zeros, or a file's nested arrays, then gives one readable line.
+
+    Examples
+    --------
+    >>> shown(80.0), shown("C"), shown(10 ** 300), shown(-10 ** 400)
+    ('80.0', "'C'", '1e+300', '-1e+400')
+    >>> shown([[[[1]]]] * 20)
+    '[[[[1]]], [[[1]]], [[[1]]], [[[1]]], [[…'
+    """
+    if isinstance(value, numbers.Integral) and not isinstance(value, bool) \
+            and abs(int(value)) >= 10 ** 16:
+        digits = str(abs(int(value)))
+        mantissa = f"{digits[0]}.{digits[1:6]}".rstrip("0").rstrip(".")
+        return f"{'-' if value < 0 else ''}{mantissa}e+{len(digits) - 1}"
+    text = repr(value)
+    return text if len(text) <= SHOWN_CHARS else text[:SHOWN_CHARS - 1] + "…"
 
 
 def number(default, unit: str, doc: str, lo=None, hi=None, lo_open=False, hi_open=False,
@@ -65,44 +90,70 @@ def interval_text(md) -> str:
 
 
 def check_field(name: str, value: Any, md: Mapping[str, Any]) -> Any:
-    """Return ``value`` converted to the field's kind, or raise ParameterError."""
+    """Return ``value`` converted to the field's kind, or raise ParameterError.
+
+    Any real number is accepted (NumPy's too); a whole number too large for a float is
+    refused as not finite, not with an ``OverflowError``.
+    """
     kind = md["kind"]
     if kind is str:
         if not isinstance(value, str) or value not in md["choices"]:
-            raise ParameterError(
-                f"{name} = {value!r} is not allowed; choose one of {', '.join(md['choices'])}")
+            raise ParameterError(f"{name} = {shown(value)} is not allowed; choose one of "
+                                 f"{', '.join(md['choices'])}")
         return value
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ParameterError(f"{name} = {value!r} is not a number")
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(f"{name} = {shown(value)} is not a number")
     unit = f" {md['unit']}" if md["unit"] not in ("", "1") else ""
     allowed = interval_text(md)
-    if not math.isfinite(value):
-        raise ParameterError(f"{name} = {value!r}{unit} is not finite; allowed {allowed}")
+    if isinstance(value, numbers.Integral):
+        value = int(value)
+        if kind is int and abs(value) >= 2 ** 63:   # beyond the int64 of results files
+            raise ParameterError(f"{name} = {shown(value)}{unit} is out of range; "
+                                 f"allowed {allowed}, below 2^63")
+    try:
+        finite = math.isfinite(value)
+    except OverflowError:                            # a whole number beyond any float
+        finite = False
+    if not finite:
+        raise ParameterError(f"{name} = {shown(value)}{unit} is not finite; allowed {allowed}")
     if kind is int:
-        if not isinstance(value, int) and not float(value).is_integer():
-            raise ParameterError(f"{name} = {value!r} must be a whole number")
+        if not float(value).is_integer():
+            raise ParameterError(f"{name} = {shown(value)} must be a whole number")
         value = int(value)
     else:
         value = float(value)
     lo, hi = md["lo"], md["hi"]
-    if lo is not None and (value < lo or (md["lo_open"] and value == lo)):
-        raise ParameterError(f"{name} = {value!r}{unit} is out of range; allowed {allowed}")
-    if hi is not None and (value > hi or (md["hi_open"] and value == hi)):
-        raise ParameterError(f"{name} = {value!r}{unit} is out of range; allowed {allowed}")
+    if (lo is not None and (value < lo or (md["lo_open"] and value == lo))) or \
+            (hi is not None and (value > hi or (md["hi_open"] and value == hi))):
+        raise ParameterError(f"{name} = {shown(value)}{unit} is out of range; "
+                             f"allowed {allowed}")
     return value
 
 
-def require_positive(name: str, value, unit: str = "") -> float:
-    """``value`` as a float if it is a finite number > 0, else ParameterError naming it.
+def require_positive(name: str, value, unit: str = "", hi: float | None = None) -> float:
+    """``value`` as a float if it is a finite number > 0 (and <= ``hi``), else
+    ParameterError naming it.
 
     ``unit`` is appended to the allowed range in the message (e.g. ``" Hz"``).
+
+    Examples
+    --------
+    >>> require_positive("--dask-timeout", float("nan"), " s", hi=86400.0)
+    Traceback (most recent call last):
+    ...
+    emseat_sym.errors.ParameterError: --dask-timeout = nan is out of range; allowed (0, 86400] s
     """
+    allowed = f"(0, {'inf)' if hi is None else f'{hi:g}]'}{unit}"
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ParameterError(f"{name} = {value!r} is not a number; allowed (0, inf){unit}")
-    value = float(value)
-    if not (math.isfinite(value) and value > 0.0):
-        raise ParameterError(f"{name} = {value!r} is out of range; allowed (0, inf){unit}")
-    return value
+        raise ParameterError(f"{name} = {shown(value)} is not a number; allowed {allowed}")
+    try:
+        number = float(value)
+    except OverflowError:                    # a whole number beyond any float
+        raise ParameterError(f"{name} = {shown(value)} is out of range; "
+                             f"allowed {allowed}") from None
+    if not (math.isfinite(number) and number > 0.0 and (hi is None or number <= hi)):
+        raise ParameterError(f"{name} = {shown(number)} is out of range; allowed {allowed}")
+    return number
 
 
 @dataclass(frozen=True)
