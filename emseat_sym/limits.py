@@ -49,6 +49,11 @@ __all__ = [
     "work_limits",
     "run_cost_text",
     "study_work",
+    "SWEEP_SECONDS_PER_STEP",
+    "POINT_BYTES",
+    "RESULT_BYTES_PER_RUN",
+    "TRACE_COPIES",
+    "sweep_work",
 ]
 
 BYTES_PER_SAMPLE = 256
@@ -59,6 +64,22 @@ study at t_end = 3000 s (8 runs of 3e6 steps), 225 bytes per sample; rounded up.
 SECONDS_PER_STEP = 2e-7
 """Upper estimate of one compiled closed-loop step, s (measured: 8–9e-8 on the 2-core
 development machine; CasADi's virtual machine is about ten times slower)."""
+
+SWEEP_SECONDS_PER_STEP = 1e-6
+"""Upper estimate of one step of a sweep's run, s: the compiled step and the measures
+taken of it (measured: 28 ms of CPU per 30 000-step run, 9.3e-7 s per step)."""
+
+POINT_BYTES = 4096
+"""Memory per grid point of a sweep, bytes: its checked parameters (measured: 1.7 kB)."""
+
+RESULT_BYTES_PER_RUN = 2048
+"""Memory per kept run of a sweep, bytes: its measures and contact time, their copies in
+the Dataset and the CSV text (about 25 doubles each); rounded up."""
+
+TRACE_COPIES = 3
+"""Copies of a sweep's kept traces at its peak: the sweep's arrays, the netCDF bytes built
+from them in memory and the copy that is written (measured: 4.25 GB peak for 2 GB of
+traces)."""
 
 DEFAULT_MAX_MEMORY_GIB = 2.0
 """Default memory limit of one command, GiB (``--max-memory``, ``EMSEAT_MAX_MEMORY_GIB``)."""
@@ -202,6 +223,40 @@ def study_work(params, n_runs: int, engine: str = "c") -> WorkEstimate:
     per_step = SECONDS_PER_STEP * (1 if engine == "c" else 10)
     return check_work(estimate_work(params.n_steps, n_runs, seconds_per_step=per_step),
                       what=run_cost_text(params.sim.t_end, params.sim.dt, n_runs))
+
+
+def sweep_work(n_steps: int, n_runs: int, kept_runs: int, n_points: int,
+               n_signals: int = 0, workers: int = 1) -> WorkEstimate:
+    """Estimate memory and time of a sweep from its counts, before anything is built.
+
+    Parameters
+    ----------
+    n_steps : int
+        Steps per run.
+    n_runs : int
+        Runs simulated (the reference run of each scenario included).
+    kept_runs : int
+        Runs whose measures (and traces) are kept.
+    n_points : int
+        Grid points.
+    n_signals : int
+        Traces kept per run (0: measures only).
+    workers : int
+        Processes on this machine that each hold one run's samples at a time.
+
+    Examples
+    --------
+    >>> w = sweep_work(30_000, n_runs=4480, kept_runs=4480, n_points=14, workers=2)
+    >>> round(w.memory_bytes / 2**20), round(w.seconds)
+    (23, 134)
+    >>> round(sweep_work(30_000, 1600, 1600, 1, n_signals=5).memory_bytes / 2**30, 1)
+    5.4
+    """
+    memory = (float(n_points) * POINT_BYTES + float(kept_runs) * RESULT_BYTES_PER_RUN
+              + float(kept_runs) * n_signals * n_steps * 8 * TRACE_COPIES
+              + float(workers) * n_steps * BYTES_PER_SAMPLE)
+    return WorkEstimate(n_steps=int(n_steps), n_runs=int(n_runs), memory_bytes=memory,
+                        seconds=float(n_steps) * n_runs * SWEEP_SECONDS_PER_STEP)
 
 
 def usable_cores() -> int:

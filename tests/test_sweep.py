@@ -74,7 +74,7 @@ def test_plan_checks_points_seeds_laws_and_design_axes():
         sweep_plan(Params(), {"z0": [0.35], "gap_total": [0.3]})
     with pytest.raises(ParameterError, match="seeds"):
         sweep_plan(Params(), {}, seeds=0)
-    with pytest.raises(ParameterError, match="run = 'pid' is not allowed"):
+    with pytest.raises(ParameterError, match="law = 'pid' is not allowed; choose one of passive"):
         sweep_plan(Params(), {}, laws=["pid"])
     with pytest.raises(ParameterError, match="plausible"):
         sweep_plan(Params(), {"m_s": [80.0, 1000.0]})
@@ -87,7 +87,7 @@ def test_bad_sweeps_write_nothing(tmp_path):
               progress=False)
     with pytest.raises(ParameterError, match="--resume needs --out"):
         sweep(grid={"m_s": "70,90"}, resume=True, progress=False)
-    with pytest.raises(ParameterError, match="traces of .* runs need"):
+    with pytest.raises(ParameterError, match=r"\(320000 runs of 30000 steps, 5 traces each\) needs about 1074 GiB"):
         sweep(grid={"m_s": "40:120:400"}, seeds=50, traces=True, out=out, progress=False)
     with pytest.raises(ParameterError, match="local:N"):
         sweep(dask="local:0", out=out, progress=False)

@@ -41,6 +41,7 @@ from emseat_sym.limits import (WAKE_SECONDS, raise_pending, result_of, usable_co
                                worker_context, worker_init)
 from emseat_sym.evaluation.metrics import measure_run
 from emseat_sym.params import Params
+from emseat_sym.paramspec import require_positive, shown
 from emseat_sym.progress import progress_bar
 from emseat_sym.runs import CASES, REFERENCE_RUN
 from emseat_sym.study.road import road_from_params
@@ -71,7 +72,8 @@ DEFAULT_CHUNK = 8
 TRACE_SIGNALS = ("z_s", "z_c", "acc", "i_upper", "i_lower")
 """Signals kept per run with ``traces=True``."""
 
-_TRACE_LIMIT_BYTES = 2 * 1024 ** 3
+MAX_DASK_TIMEOUT = 86_400.0
+"""Longest wait for a Dask scheduler, s (a day)."""
 _SIMULATORS: dict = {}          # per process: design key -> Simulator
 _SIMULATOR_LIMIT = 8
 
@@ -275,12 +277,19 @@ def _trace_signals(traces) -> tuple[str, ...]:
         return ()
     if traces is True:
         return TRACE_SIGNALS
-    names = tuple(s.strip() for s in traces.split(",")) if isinstance(traces, str) \
-        else tuple(traces)
+    if isinstance(traces, str):
+        names = tuple(s.strip() for s in traces.split(","))
+    elif isinstance(traces, (list, tuple)):
+        names = tuple(traces)
+    else:
+        raise ParameterError(f"traces = {shown(traces)} is not allowed; True or signals "
+                             f"of {', '.join(TRACE_SIGNALS)}")
     for s in names:
         if s not in TRACE_SIGNALS:
-            raise ParameterError(f"trace signal {s!r} is not allowed; choose from "
+            raise ParameterError(f"trace signal {shown(s)} is not allowed; choose from "
                                  f"{', '.join(TRACE_SIGNALS)}")
+    if len(set(names)) != len(names):
+        raise ParameterError(f"traces = {shown(traces)} names a signal twice")
     return names
 
 
@@ -327,7 +336,7 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
     allow_implausible : bool
         Accept grid points outside the plausible parameter ranges.
     dask_timeout : float
-        Seconds to wait for a scheduler before giving up.
+        Seconds to wait for a scheduler before giving up, in (0, 86400].
     stats : dict, optional
         Filled with ``chunks_run`` and ``chunk_seconds`` (the summed wall time of the
         chunks evaluated now, as the workers measured it).
@@ -343,19 +352,17 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
     ParameterError
         On bad input (before anything runs or is written).
     """
-    plan = sweep_plan(params, grid, seeds, laws, cases, retune, allow_implausible)
-    check_measurable(plan.nominal)
     workers = _check_count("workers", workers, usable_cores(), 1024)
     chunk = _check_count("chunk", chunk, DEFAULT_CHUNK, 10 ** 6)
     signals = _trace_signals(traces)
     if engine not in ("c", "casadi_vm"):
         raise ParameterError(f"engine = {engine!r} is not allowed; choose one of c, casadi_vm")
-    kept_runs = plan.n_scenarios * len(plan.laws) * len(plan.cases)
-    need = kept_runs * len(signals) * plan.nominal.n_steps * 8
-    if need > _TRACE_LIMIT_BYTES:
-        raise ParameterError(f"traces of {kept_runs} runs need {need / 1e9:.1f} GB; allowed "
-                             f"at most {_TRACE_LIMIT_BYTES / 1e9:.1f} GB (fewer runs, "
-                             f"fewer signals or no traces)")
+    dask_timeout = require_positive("--dask-timeout", dask_timeout, " s", hi=MAX_DASK_TIMEOUT)
+    # The work and memory (traces included) are checked from the counts, before a grid
+    # point is built.
+    plan = sweep_plan(params, grid, seeds, laws, cases, retune, allow_implausible,
+                      traces=signals, workers=workers if dask is None else 1)
+    check_measurable(plan.nominal)
     out_dir = check_out_dir(out) if out is not None else None
     if resume and out_dir is None:
         raise ParameterError("--resume needs --out: the kept chunks live in that folder")

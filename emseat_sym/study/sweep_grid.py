@@ -33,8 +33,11 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from emseat_sym.errors import ParameterError
-from emseat_sym.params import Params, field_info, parse_assignment, read_toml
-from emseat_sym.runs import CASES, REFERENCE_RUN, get_run, ideal_runs
+from emseat_sym.limits import check_work, sweep_work
+from emseat_sym.params import (Params, check_value, field_info, parse_assignment,
+                               read_toml)
+from emseat_sym.paramspec import shown
+from emseat_sym.runs import CASES, REFERENCE_RUN, RUNS, ideal_runs
 
 # The runs a sweep can simulate: those with the ideal current drive (the coil drives need
 # the coil plant, which the sweep does not run) and the nominal plant (a run that tunes
@@ -61,6 +64,7 @@ REFUSED_AXES: Mapping[str, str] = {
 """Parameters a grid may not sweep, and why."""
 
 _MAX_VALUES = 100_000
+_MAX_RUNS = 10 ** 8
 
 
 def allowed_axes() -> tuple[str, ...]:
@@ -69,14 +73,17 @@ def allowed_axes() -> tuple[str, ...]:
 
 
 def _check_axis_name(name: str) -> str:
-    name = str(name).strip()
+    if not isinstance(name, str):
+        raise ParameterError(f"grid axis name {shown(name)} is not text; allowed: "
+                             f"{', '.join(allowed_axes())}")
+    name = name.strip()
     base = name.split(".", 1)[-1]
     if base in REFUSED_AXES:
         raise ParameterError(f"grid axis {base!r} is not allowed: {REFUSED_AXES[base]}")
     try:
         fi = field_info(name)
     except ParameterError:
-        raise ParameterError(f"unknown grid axis {name!r}; allowed: "
+        raise ParameterError(f"unknown grid axis {shown(name)}; allowed: "
                              f"{', '.join(allowed_axes())}") from None
     return fi.name
 
@@ -92,30 +99,33 @@ def _typed(name: str, raw: Any) -> Any:
         raise ParameterError(f"grid axis {name}: {raw!r} is not a number")
     if isinstance(raw, (np.integer, np.floating)):
         raw = raw.item()
-    return raw
+    try:
+        return check_value(name, raw)
+    except ParameterError as exc:
+        raise ParameterError(f"grid axis {name}: {exc}") from None
 
 
 def _range_values(name: str, text: str) -> tuple[float, ...]:
     parts = [s.strip() for s in text.split(":")]
     if len(parts) != 3 or not all(parts):
-        raise ParameterError(f"grid axis {name} = {text!r} must be start:stop:count")
-    start, stop = (float(_typed(name, s)) for s in parts[:2])
+        raise ParameterError(f"grid axis {name} = {shown(text)} must be start:stop:count")
+    start, stop = (float(_typed(name, s)) for s in parts[:2])   # each finite, in range
     try:
         count = int(parts[2])
     except ValueError:
-        raise ParameterError(f"grid axis {name}: count {parts[2]!r} is not a whole "
+        raise ParameterError(f"grid axis {name}: count {shown(parts[2])} is not a whole "
                              f"number; allowed 1 .. {_MAX_VALUES}") from None
     if not 1 <= count <= _MAX_VALUES:
-        raise ParameterError(f"grid axis {name}: count {count} is out of range; "
+        raise ParameterError(f"grid axis {name}: count {shown(count)} is out of range; "
                              f"allowed 1 .. {_MAX_VALUES}")
     if stop < start:
-        raise ParameterError(f"grid axis {name} = {text!r} is a reversed range; "
+        raise ParameterError(f"grid axis {name} = {shown(text)} is a reversed range; "
                              f"allowed start <= stop")
     if count == 1 and stop != start:
-        raise ParameterError(f"grid axis {name} = {text!r}: one value cannot span "
+        raise ParameterError(f"grid axis {name} = {shown(text)}: one value cannot span "
                              f"{start:g}..{stop:g}; allowed count >= 2")
     if count > 1 and stop == start:
-        raise ParameterError(f"grid axis {name} = {text!r} is an empty range; allowed "
+        raise ParameterError(f"grid axis {name} = {shown(text)} is an empty range; allowed "
                              f"start < stop (or a single value)")
     return tuple(float(v) for v in np.linspace(start, stop, count))
 
@@ -138,23 +148,27 @@ def axis_values(name: str, spec: Any) -> tuple[str, tuple]:
             values = _range_values(name, text)
         else:
             values = tuple(_typed(name, s) for s in text.split(",") if s.strip())
-    elif isinstance(spec, (int, float)) and not isinstance(spec, bool):
-        values = (spec,)
+    elif isinstance(spec, (int, float, np.integer, np.floating)) \
+            and not isinstance(spec, bool):
+        values = (_typed(name, spec),)
+    elif isinstance(spec, (Mapping, bytes, bool)) or not isinstance(spec, Sequence) \
+            and not isinstance(spec, np.ndarray):
+        raise ParameterError(f"grid axis {name} = {shown(spec)} is neither text nor a "
+                             f"sequence of values")
     else:
-        try:
-            values = tuple(_typed(name, v) for v in spec)
-        except TypeError:
-            raise ParameterError(f"grid axis {name} = {spec!r} is neither text nor a "
-                                 f"sequence of values") from None
+        values = tuple(_typed(name, v) for v in spec)
     if not values:
         raise ParameterError(f"grid axis {name} has no values")
     if len(values) > _MAX_VALUES:
         raise ParameterError(f"grid axis {name} has {len(values)} values; allowed at "
                              f"most {_MAX_VALUES}")
     if len(set(values)) != len(values):
-        raise ParameterError(f"grid axis {name} repeats a value: {values!r}")
+        raise ParameterError(f"grid axis {name} repeats a value: {shown(values)}")
+    # Each value is in its own range (_typed); against the nominal values of the others,
+    # the smallest and largest number stand for all, as every check between
+    # parameters bounds each one to an interval.
     nominal = Params()
-    for v in values:
+    for v in values if _is_text(name) else {min(values), max(values)}:
         try:
             nominal.with_overrides({name: v})
         except ParameterError as exc:
@@ -166,29 +180,34 @@ def axis_values(name: str, spec: Any) -> tuple[str, tuple]:
 
 def parse_axis(text: str) -> tuple[str, tuple]:
     """Split ``name=spec`` (the CLI's ``--grid``) into the checked name and values."""
-    if "=" not in str(text):
-        raise ParameterError(f"--grid {text!r} must have the form name=start:stop:count "
-                             f"or name=v1,v2,...")
-    name, spec = str(text).split("=", 1)
+    if not isinstance(text, str) or "=" not in text:
+        raise ParameterError(f"--grid {shown(text)} must have the form "
+                             f"name=start:stop:count or name=v1,v2,...")
+    name, spec = text.split("=", 1)
     return axis_values(name, spec)
 
 
 def parse_seeds(seeds: Any) -> tuple[int, ...]:
-    """``N`` (seeds 0..N-1) or a sequence of distinct non-negative whole seeds."""
-    if isinstance(seeds, bool):
+    """``N`` (seeds 0..N-1) or a sequence of distinct non-negative whole seeds.
+
+    Text is refused, not read character by character (``"20"`` is not seeds 2 and 0).
+    """
+    if isinstance(seeds, (bool, np.bool_)):
         raise ParameterError(f"seeds = {seeds!r} is not allowed; give a count or a list")
     if isinstance(seeds, (int, np.integer)):
         if not 1 <= int(seeds) <= _MAX_VALUES:
-            raise ParameterError(f"seeds = {int(seeds)} is out of range; allowed "
+            raise ParameterError(f"seeds = {shown(int(seeds))} is out of range; allowed "
                                  f"1 .. {_MAX_VALUES}")
         return tuple(range(int(seeds)))
-    try:
-        out = tuple(int(parse_assignment(f"seed={s}")[1]) if isinstance(s, str)
-                    else int(s) for s in seeds)
-    except (TypeError, ValueError):
-        raise ParameterError(f"seeds = {seeds!r} must be a count or whole numbers") from None
-    if not out or min(out) < 0 or len(set(out)) != len(out):
-        raise ParameterError(f"seeds = {seeds!r} must be distinct whole numbers >= 0, "
+    if isinstance(seeds, (str, bytes, Mapping)) or not isinstance(seeds, (Sequence,
+                                                                          np.ndarray)):
+        raise ParameterError(f"seeds = {shown(seeds)} is not allowed; give a count "
+                             f"(1 .. {_MAX_VALUES}) or a list of whole numbers")
+    if len(seeds) > _MAX_VALUES:
+        raise ParameterError(f"seeds has {len(seeds)} values; allowed at most {_MAX_VALUES}")
+    out = tuple(check_value("seed", s) for s in seeds)
+    if not out or len(set(out)) != len(out):
+        raise ParameterError(f"seeds = {shown(seeds)} must be distinct whole numbers >= 0, "
                              f"at least one")
     return out
 
@@ -199,16 +218,20 @@ def parse_names(given: Any, registry: Mapping, what: str) -> tuple[str, ...]:
         return tuple(registry)
     if isinstance(given, str):
         given = [s.strip() for s in given.split(",") if s.strip()]
+    if isinstance(given, Mapping) or not isinstance(given, (Sequence, np.ndarray)) or \
+            not all(isinstance(n, str) for n in given):
+        raise ParameterError(f"{what} = {shown(given)} is not allowed; give names of "
+                             f"{', '.join(registry)} as a list or comma-separated text")
     given = tuple(given)
     if not given or len(set(given)) != len(given):
-        raise ParameterError(f"{what} = {given!r} must name distinct entries of "
+        raise ParameterError(f"{what} = {shown(given)} must name distinct entries of "
                              f"{', '.join(registry)}")
     for name in given:
         if name not in registry:
-            if registry is IDEAL_RUNS:
-                get_run(name)
-            raise ParameterError(f"{what[:-1]} = {name!r} is not allowed; choose one "
-                                 f"of {', '.join(registry)}")
+            why = " (it needs the coil plant or tunes its own)" \
+                if registry is IDEAL_RUNS and name in RUNS else ""
+            raise ParameterError(f"{what[:-1]} = {shown(name)} is not allowed{why}; "
+                                 f"choose one of {', '.join(registry)}")
     return tuple(n for n in registry if n in given)   # registry order
 
 
@@ -228,8 +251,22 @@ def load_sweep_toml(path) -> dict:
     grid = data.get("grid", {})
     if not isinstance(grid, Mapping):
         raise ParameterError(f"sweep file {str(path)!r}: [grid] must be a table")
+    if "retune" in data and not isinstance(data["retune"], bool):
+        raise ParameterError(f"sweep file {str(path)!r}: retune = {shown(data['retune'])} "
+                             f"is not allowed; true or false")
+    if "params" in data and not isinstance(data["params"], Mapping):
+        raise ParameterError(f"sweep file {str(path)!r}: [params] must be a table")
     out = dict(data)
-    out["grid"] = dict(axis_values(k, v) for k, v in grid.items())
+    try:
+        out["grid"] = dict(axis_values(k, v) for k, v in grid.items())
+        for key in ("seeds",):
+            if key in out:
+                parse_seeds(out[key])
+        for key, registry in (("laws", IDEAL_RUNS), ("cases", CASES)):
+            if key in out:
+                parse_names(out[key], registry, key)
+    except ParameterError as exc:
+        raise ParameterError(f"sweep file {str(path)!r}: {exc}") from None
     return out
 
 
@@ -287,13 +324,18 @@ class SweepPlan:
 
 def sweep_plan(params: Params | None, grid: Mapping[str, Any] | Sequence[str] | None,
                seeds: Any = 1, laws=None, cases=None, retune: bool = False,
-               allow_implausible: bool = False) -> SweepPlan:
-    """Check a sweep and build its grid points.
+               allow_implausible: bool = False, traces: Sequence[str] = (),
+               workers: int = 1) -> SweepPlan:
+    """Check a sweep, its size and its work, then build its grid points.
+
+    The runs are counted from the axes' lengths and the work is checked against the
+    limits (:func:`~emseat_sym.limits.sweep_work`) before a single grid point is built.
 
     Parameters
     ----------
     params : Params, optional
-        Nominal parameters (default: the paper's).
+        Nominal parameters (default: the paper's). Their road seed must be the default:
+        a sweep's seeds are its own dimension.
     grid : mapping of axis to spec, or sequence of ``name=spec`` strings
     seeds : int or sequence of int
     laws, cases : sequence of str or comma text, optional
@@ -303,14 +345,31 @@ def sweep_plan(params: Params | None, grid: Mapping[str, Any] | Sequence[str] | 
         control parameter (ζ, ωn, ...), which only the design uses.
     allow_implausible : bool
         Accept grid points outside :data:`emseat_sym.params.PLAUSIBLE`.
+    traces : sequence of str
+        The signals whose full traces the sweep keeps (for its memory estimate).
+    workers : int
+        Worker processes on this machine (for its memory estimate).
+
+    Raises
+    ------
+    ParameterError
+        On bad input; :class:`~emseat_sym.limits.WorkLimitError` on work beyond a limit.
     """
     nominal = Params() if params is None else params
     if not isinstance(nominal, Params):
         raise ParameterError(f"params = {type(nominal).__name__} is not allowed; pass a Params")
+    if nominal.road.seed != field_info("seed").default:
+        raise ParameterError(f"seed = {shown(nominal.road.seed)} is not used by a sweep: "
+                             f"{REFUSED_AXES['seed']}")
+    if not isinstance(retune, (bool, np.bool_)):
+        raise ParameterError(f"retune = {shown(retune)} is not allowed; True or False")
     if grid is None:
         grid = {}
     if isinstance(grid, Mapping):
         pairs = [axis_values(k, v) for k, v in grid.items()]
+    elif isinstance(grid, (str, bytes)) or not isinstance(grid, Sequence):
+        raise ParameterError(f"grid = {shown(grid)} is not allowed; give a mapping of "
+                             f"axis to values or a list of name=spec texts")
     else:
         pairs = [parse_axis(t) for t in grid]
     axes = dict(pairs)
@@ -320,6 +379,21 @@ def sweep_plan(params: Params | None, grid: Mapping[str, Any] | Sequence[str] | 
         if field_info(name).group == "control" and not retune:
             raise ParameterError(f"grid axis {name!r} is a design parameter of the "
                                  f"controllers; sweep it with retune (--retune)")
+    seed_list = parse_seeds(seeds)
+    law_list = parse_names(laws, IDEAL_RUNS, "laws")
+    case_list = parse_names(cases, CASES, "cases")
+    n_points = math.prod(len(v) for v in axes.values())     # exact, before any point
+    n_scenarios = n_points * len(seed_list)
+    simulated = 1 + sum(n != REFERENCE_RUN for n in law_list)
+    n_runs = n_scenarios * simulated * len(case_list)
+    if n_runs > _MAX_RUNS:
+        raise ParameterError(f"the sweep has {shown(n_runs)} runs; allowed at most "
+                             f"{_MAX_RUNS:.0e}")
+    kept = n_scenarios * len(law_list) * len(case_list)
+    steps = nominal.n_steps
+    check_work(sweep_work(steps, n_runs, kept, n_points, len(tuple(traces)), workers),
+               what=f"the sweep ({n_runs} runs of {steps} steps"
+                    + (f", {len(tuple(traces))} traces each)" if traces else ")"))
     points = []
     for combo in itertools.product(*axes.values()):
         values = dict(zip(axes, combo))
@@ -330,10 +404,5 @@ def sweep_plan(params: Params | None, grid: Mapping[str, Any] | Sequence[str] | 
             where = ", ".join(f"{k}={v}" for k, v in values.items())
             raise ParameterError(f"grid point {where}: {exc}") from None
         points.append(point)
-    plan = SweepPlan(nominal=nominal, axes=axes, seeds=parse_seeds(seeds),
-                     laws=parse_names(laws, IDEAL_RUNS, "laws"),
-                     cases=parse_names(cases, CASES, "cases"), retune=bool(retune),
-                     points=tuple(points))
-    if plan.n_runs > 10 ** 8 or not math.isfinite(plan.n_runs):
-        raise ParameterError(f"the sweep has {plan.n_runs} runs; allowed at most 1e8")
-    return plan
+    return SweepPlan(nominal=nominal, axes=axes, seeds=seed_list, laws=law_list,
+                     cases=case_list, retune=bool(retune), points=tuple(points))
