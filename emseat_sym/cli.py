@@ -129,6 +129,9 @@ def _cmd_reproduce(args) -> int:
     import emseat_sym.runs as registry
     from emseat_sym.limits import study_work
     study_work(params, len(registry.ideal_runs()) * len(registry.CASES))
+    if args.seeds is not None:
+        from emseat_sym.study.ensemble import check_ensemble
+        check_ensemble(params, args.seeds)
     from emseat_sym.study.reproduce import check_measurable
     from emseat_sym.study.simulate import reproduce
     check_measurable(params)
@@ -308,6 +311,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = _sub(sub, "sweep", "run the laws over a grid of parameters and road seeds")
     _add_params_options(p)
     add_sweep_arguments(p)
+    _add_limit_options(p)
     p.set_defaults(func=lambda a: run_sweep_args(a, _params(a)))
 
     p = _sub(sub, "audit", "the coil voltage each ideal-current run would need")

@@ -107,7 +107,8 @@ def check_field(name: str, value: Any, md: Mapping[str, Any]) -> Any:
     allowed = interval_text(md)
     if isinstance(value, numbers.Integral):
         value = int(value)
-        if kind is int and abs(value) >= 2 ** 63:   # beyond the int64 of results files
+        if kind is int and md["hi"] is None and abs(value) >= 2 ** 63:
+            # beyond the int64 that results files store
             raise ParameterError(f"{name} = {shown(value)}{unit} is out of range; "
                                  f"allowed {allowed}, below 2^63")
     try:

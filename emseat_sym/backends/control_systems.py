@@ -160,7 +160,7 @@ def loop_currents(params: Params, law: ControllerLaw):
     return _lambdify([X], exprs, vals)
 
 
-def closed_loop_system(params: Params | None, law: ControllerLaw,
+def closed_loop_system(params: Params | None, law: ControllerLaw | str,
                        name: str | None = None) -> control.NonlinearIOSystem:
     """Plant and ``law`` as one continuous-time :class:`control.NonlinearIOSystem`.
 
@@ -171,8 +171,8 @@ def closed_loop_system(params: Params | None, law: ControllerLaw,
     ----------
     params : Params or None
         Plant and controller parameters (None: the paper's).
-    law : ControllerLaw
-        E.g. ``emseat_sym.derivation.derive(params).laws[name]``.
+    law : ControllerLaw or str
+        E.g. ``emseat_sym.derivation.derive(params).laws[name]``, or a run's ``name``.
     name : str, optional
         System name (default: the law's).
 
@@ -182,7 +182,7 @@ def closed_loop_system(params: Params | None, law: ControllerLaw,
         Inputs :data:`LOOP_INPUTS`, states :data:`LOOP_STATES`, outputs
         :data:`LOOP_OUTPUTS`.
     """
-    params = Params() if params is None else params
+    params, law = _checked_law(params, law)
     X6, U, rhs, outs, _ = plant_symbolic()
     vals = _param_values(params)
     X7 = list(X6) + [XI]
@@ -351,13 +351,30 @@ class LinearLoop:
                           name=self.name, **kw)
 
 
-def linearized(params: Params | None, law: ControllerLaw, dt: float | None = None,
+def _checked_law(params: Params | None, law) -> tuple[Params, ControllerLaw]:
+    """``params`` (None: the paper's) and ``law``, a ControllerLaw or the name of a run
+    (``"ismc"``: the derivation's law of that run); ParameterError otherwise."""
+    params = Params() if params is None else params
+    if not isinstance(params, Params):
+        raise ParameterError(f"params = {type(params).__name__} is not allowed; pass a "
+                             f"Params or None")
+    if isinstance(law, str):
+        from emseat_sym.derivation import derive
+        from emseat_sym.runs import get_run
+        return params, derive(params).laws[get_run(law).name]
+    if not isinstance(law, ControllerLaw):
+        raise ParameterError(f"law = {type(law).__name__} is not allowed; pass a "
+                             f"ControllerLaw or the name of a run")
+    return params, law
+
+
+def linearized(params: Params | None, law: ControllerLaw | str, dt: float | None = None,
                name: str | None = None, cache: bool = False) -> control.StateSpace:
     """:func:`linear_loop` as a :class:`control.StateSpace`."""
     return linear_loop(params, law, dt=dt, name=name, cache=cache).statespace()
 
 
-def linear_loop(params: Params | None, law: ControllerLaw, dt: float | None = None,
+def linear_loop(params: Params | None, law: ControllerLaw | str, dt: float | None = None,
                 name: str | None = None, cache: bool = False) -> LinearLoop:
     """The closed loop of ``law`` linearized about the static equilibrium.
 
@@ -368,7 +385,8 @@ def linear_loop(params: Params | None, law: ControllerLaw, dt: float | None = No
     Parameters
     ----------
     params : Params or None
-    law : ControllerLaw
+    law : ControllerLaw or str
+        A law, or the name of a run (``"ismc"``) for the derivation's law of that run.
     dt : float, optional
         Without it, the continuous loop (the law acting continuously). With it, the
         sampled loop exactly as the generated C runs it: the controller samples the
@@ -390,7 +408,10 @@ def linear_loop(params: Params | None, law: ControllerLaw, dt: float | None = No
         states), inputs :data:`LOOP_INPUTS`, outputs :data:`LINEAR_OUTPUTS`; python-control
         is not needed to make it (:meth:`LinearLoop.statespace` converts it).
     """
-    params = Params() if params is None else params
+    params, law = _checked_law(params, law)
+    if dt is not None:
+        from emseat_sym.paramspec import require_positive
+        dt = require_positive("dt", dt, " s")
     pieces = (_cached_linear_pieces if cache else _linear_pieces)(params, law)
     (A, BF, Bw, C, DF, Dw), (Kx, Kxi, Ex, Exi), integral = pieces
     nxi = Kxi.shape[1]

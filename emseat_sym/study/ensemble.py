@@ -26,10 +26,11 @@ from typing import Any, Sequence
 import numpy as np
 
 from emseat_sym.params import Params
+from emseat_sym.paramspec import shown
 from emseat_sym.runs import RUNS
 
-__all__ = ["LEVEL", "EnsembleRow", "Ensemble", "ensemble", "ensemble_table_md",
-           "write_ensemble"]
+__all__ = ["LEVEL", "EnsembleRow", "Ensemble", "ensemble", "check_ensemble",
+           "ensemble_table_md", "write_ensemble"]
 
 LEVEL = 0.95
 """Confidence level of both intervals."""
@@ -135,7 +136,7 @@ def ensemble(params: Params | None = None, seeds: Any = 20, workers: int | None 
     with that seed, so seed 0 reproduces the single-seed study.
     """
     from emseat_sym.study.sweep import sweep
-    ds = sweep(params, grid={}, seeds=seeds, workers=workers, dask=dask, progress=progress,
+    ds = sweep(_seedless(params), grid={}, seeds=seeds, workers=workers, dask=dask, progress=progress,
                plots=False, engine=engine)
     seed_list = tuple(int(s) for s in ds["seed"].values)
     rows = []
@@ -147,6 +148,28 @@ def ensemble(params: Params | None = None, seeds: Any = 20, workers: int | None 
                 rows.append(EnsembleRow(run.name, case, measure, float(value),
                                         tuple(float(x) for x in v), seed0))
     return Ensemble(seeds=seed_list, rows=tuple(rows), dataset=ds)
+
+
+def _seedless(params):
+    """``params`` with the default road seed: the ensemble's seeds replace it."""
+    if isinstance(params, Params):
+        return params.with_overrides({"seed": 0})
+    return params                            # the sweep names what is wrong with it
+
+
+def check_ensemble(params: Params | None, seeds: Any):
+    """The sweep plan of :func:`ensemble`, checked (its seeds, its work against the
+    limits) without running anything; a command calls it before its other work.
+
+    Raises
+    ------
+    ParameterError
+        On bad seeds; :class:`~emseat_sym.limits.WorkLimitError` on too much work.
+    """
+    from emseat_sym.limits import usable_cores
+    from emseat_sym.study.sweep_grid import sweep_plan
+    return sweep_plan(_seedless(params), {}, seeds=seeds, workers=usable_cores(),
+                      what=f"seeds = {shown(seeds)}")
 
 
 def _fmt(x: float | None) -> str:

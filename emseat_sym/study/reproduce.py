@@ -99,6 +99,12 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     check_measurable(params)
     if plant not in ("ideal", "coil"):
         raise ParameterError(f"plant = {plant!r} is not allowed; choose one of ideal, coil")
+    if seeds is not None:
+        if plant == "coil":
+            raise ParameterError("seeds are run on the ideal current drive only; "
+                                 "drop them or use plant = 'ideal'")
+        from emseat_sym.study.ensemble import check_ensemble
+        check_ensemble(params, seeds)        # the seeds and their work, before the study
     if plant == "coil":
         from emseat_sym.study.coil_study import reproduce_coil
         return reproduce_coil(params, out_dir, progress=progress, engine=engine,
@@ -123,7 +129,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         files = save_figures(figs, stage, dpi=dpi, formats=formats,
                              cache=figure_cache(cache_dir))
         md = render_report_md(results, files, base_dir=stage)
-        if seeds:
+        if seeds is not None:
             from emseat_sym.study.ensemble import ensemble, ensemble_table_md, write_ensemble
             ens = ensemble(params, seeds=seeds, progress=progress)
             write_ensemble(stage, ens)

@@ -40,19 +40,26 @@ def add_sweep_arguments(p: argparse.ArgumentParser) -> None:
 
 def run_sweep_args(args: argparse.Namespace, params) -> int:
     """Run ``emseat sweep`` from parsed ``args`` and the nominal ``params``."""
+    from emseat_sym.errors import ParameterError
     from emseat_sym.study.sweep import sweep
-    from emseat_sym.study.sweep_grid import load_sweep_toml
+    from emseat_sym.study.sweep_grid import load_sweep_toml, parse_axis
     conf = load_sweep_toml(args.sweep_config) if args.sweep_config else {"grid": {}}
     if conf.get("params"):
         params = params.with_overrides(conf["params"])
+    given = [parse_axis(g) for g in args.grid]
+    names = [name for name, _ in given]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise ParameterError(f"--grid names axis {twice[0]} twice; give each axis once, "
+                             f"with all its values (name=v1,v2,...)")
     grid = dict(conf["grid"])
-    from emseat_sym.study.sweep_grid import parse_axis
-    grid.update(dict(parse_axis(g) for g in args.grid))
+    grid.update(given)                 # the command line's axes replace the file's
     try:
         ds = sweep(params, grid, seeds=args.seeds if args.seeds is not None
                    else conf.get("seeds", 1),
-                   laws=args.laws or conf.get("laws"), cases=args.cases or conf.get("cases"),
-                   retune=args.retune or bool(conf.get("retune", False)),
+                   laws=args.laws if args.laws is not None else conf.get("laws"),
+                   cases=args.cases if args.cases is not None else conf.get("cases"),
+                   retune=args.retune or conf.get("retune", False),
                    workers=args.workers, dask=args.dask, chunk=args.chunk,
                    traces=args.traces, out=args.out, resume=args.resume,
                    progress=not args.quiet, plots=not args.no_plots,

@@ -94,7 +94,7 @@ def _is_text(name: str) -> bool:
 
 def _typed(name: str, raw: Any) -> Any:
     if isinstance(raw, str):
-        return parse_assignment(f"{name}={raw.strip()}")[1]
+        raw = parse_assignment(f"{name}={raw.strip()}")[1]
     if isinstance(raw, (bool, np.bool_)):
         raise ParameterError(f"grid axis {name}: {raw!r} is not a number")
     if isinstance(raw, (np.integer, np.floating)):
@@ -325,7 +325,7 @@ class SweepPlan:
 def sweep_plan(params: Params | None, grid: Mapping[str, Any] | Sequence[str] | None,
                seeds: Any = 1, laws=None, cases=None, retune: bool = False,
                allow_implausible: bool = False, traces: Sequence[str] = (),
-               workers: int = 1) -> SweepPlan:
+               workers: int = 1, what: str = "the sweep") -> SweepPlan:
     """Check a sweep, its size and its work, then build its grid points.
 
     The runs are counted from the axes' lengths and the work is checked against the
@@ -349,6 +349,8 @@ def sweep_plan(params: Params | None, grid: Mapping[str, Any] | Sequence[str] | 
         The signals whose full traces the sweep keeps (for its memory estimate).
     workers : int
         Worker processes on this machine (for its memory estimate).
+    what : str
+        How a refusal of the work names the sweep (``"--seeds 20"``).
 
     Raises
     ------
@@ -392,7 +394,7 @@ def sweep_plan(params: Params | None, grid: Mapping[str, Any] | Sequence[str] | 
     kept = n_scenarios * len(law_list) * len(case_list)
     steps = nominal.n_steps
     check_work(sweep_work(steps, n_runs, kept, n_points, len(tuple(traces)), workers),
-               what=f"the sweep ({n_runs} runs of {steps} steps"
+               what=f"{what} ({n_runs} runs of {steps} steps"
                     + (f", {len(tuple(traces))} traces each)" if traces else ")"))
     points = []
     for combo in itertools.product(*axes.values()):

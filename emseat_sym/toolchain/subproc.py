@@ -34,8 +34,10 @@ import threading
 from collections.abc import Iterable, Sequence
 
 from emseat_sym.errors import CompileError, ParameterError
+from emseat_sym.paramspec import shown
 
-__all__ = ["DEFAULT_COMPILE_TIMEOUT", "DEFAULT_PROBE_TIMEOUT", "TIMEOUT_ENV_VAR",
+__all__ = ["DEFAULT_COMPILE_TIMEOUT", "DEFAULT_PROBE_TIMEOUT", "MAX_COMPILE_TIMEOUT",
+           "TIMEOUT_ENV_VAR",
            "compile_timeout", "probe_timeout", "run_tool", "stop_tools"]
 
 DEFAULT_COMPILE_TIMEOUT = 120.0
@@ -43,6 +45,9 @@ DEFAULT_COMPILE_TIMEOUT = 120.0
 
 DEFAULT_PROBE_TIMEOUT = 10.0
 """Seconds ``cc --version`` may take."""
+
+MAX_COMPILE_TIMEOUT = 86_400.0
+"""Longest compile limit that may be set, s (a day)."""
 
 TIMEOUT_ENV_VAR = "EMSEAT_CC_TIMEOUT"
 """Environment variable: the compile limit in seconds (the probe's is at most this)."""
@@ -56,9 +61,11 @@ def compile_timeout() -> float:
     try:
         value = float(raw)
     except ValueError:
-        raise ParameterError(f"{TIMEOUT_ENV_VAR} = {raw!r} is not a number") from None
-    if not (math.isfinite(value) and value > 0):
-        raise ParameterError(f"{TIMEOUT_ENV_VAR} = {raw!r} is out of range; allowed (0, inf) s")
+        raise ParameterError(f"{TIMEOUT_ENV_VAR} = {shown(raw)} is not a number") from None
+    # At most a day: a wait that long is a typo, and 1e308 s overflows the clock.
+    if not (math.isfinite(value) and 0 < value <= MAX_COMPILE_TIMEOUT):
+        raise ParameterError(f"{TIMEOUT_ENV_VAR} = {shown(raw)} is out of range; allowed "
+                             f"(0, {MAX_COMPILE_TIMEOUT:g}] s")
     return value
 
 
