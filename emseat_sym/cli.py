@@ -16,6 +16,8 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
+import errno
+import io
 import json
 import os
 import signal
@@ -204,7 +206,8 @@ def _cmd_size(args) -> int:
     check_seeds = check_seed_count(args.check_seeds, args.quick)
     result = size(params, quick=args.quick, budget=budget, supplies=args.supplies,
                   budgets=args.budgets, out_dir=args.out, formats=args.format, dpi=dpi,
-                  progress=not args.quiet, check_seeds=check_seeds)
+                  progress=not args.quiet, check_seeds=check_seeds,
+                  allow_implausible=args.allow_implausible)
     print(json.dumps(result, indent=2) if args.json else sizing_text(result))
     if args.out is not None and not args.json:
         print(f"wrote {args.out}/: {', '.join(result['files'])}")
@@ -385,8 +388,22 @@ def _on_sigint(signum, frame):
     interrupt_with(KeyboardInterrupt())
 
 
+class _ClosedOutput(io.TextIOBase):
+    """Standard output when it was closed before the start (``emseat params >&-``): a
+    write fails as on a closed descriptor, and the command reports it in one line."""
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, text: str) -> int:
+        raise OSError(errno.EBADF, "standard output is closed")
+
+
 def _prepare_process() -> None:
-    """Streams that escape what their encoding cannot show; a usable Matplotlib backend."""
+    """Streams that escape what their encoding cannot show, and one that fails in one line
+    in place of a closed stdout; a usable Matplotlib backend."""
+    if sys.stdout is None:
+        sys.stdout = _ClosedOutput()
     for stream in (sys.stdout, sys.stderr):
         if hasattr(stream, "reconfigure"):
             with contextlib.suppress(Exception):

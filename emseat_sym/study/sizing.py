@@ -38,6 +38,7 @@ import numpy as np
 import emseat_sym.runs as registry
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.params import DENSITY_CU, MU_0, Params
+from emseat_sym.paramspec import shown
 
 __all__ = ["AIM_PCT", "SUMMARY_KEYS", "winding_of", "check_levels", "score", "SizingSearch",
            "point_summary", "gap_frontier", "size", "sizing_text", "frontier_figure"]
@@ -94,16 +95,25 @@ def check_levels(name: str, values, unit: str) -> tuple:
     ...
     emseat_sym.errors.ParameterError: --budgets -1 kg is out of range; allowed (0, inf) kg
     """
-    items = [v.strip() for v in values.split(",")] if isinstance(values, str) else list(values)
+    if isinstance(values, str) and not values.strip():
+        raise ParameterError(f"{name} is empty; give comma-separated values in {unit}, "
+                             f"or none to skip")
+    if isinstance(values, str):
+        items = [v.strip() for v in values.split(",")]
+    elif isinstance(values, (list, tuple)):
+        items = list(values)
+    else:
+        raise ParameterError(f"{name} {shown(values)} is not allowed; give a list of "
+                             f"numbers in {unit} or comma-separated text")
     out = set()
     for item in items:
         try:
             v = float(item)
-        except (TypeError, ValueError):
-            raise ParameterError(f"{name} {item!r} is not a number; allowed: positive "
+        except (TypeError, ValueError, OverflowError):
+            raise ParameterError(f"{name} {shown(item)} is not a number; allowed: positive "
                                  f"numbers in {unit}, comma-separated") from None
         if not (math.isfinite(v) and v > 0):
-            raise ParameterError(f"{name} {item} {unit} is out of range; allowed "
+            raise ParameterError(f"{name} {v:g} {unit} is out of range; allowed "
                                  f"(0, inf) {unit}")
         out.add(v)
     if not out:
@@ -317,7 +327,7 @@ def gap_frontier(rows) -> list[dict]:
 def size(params: Params | None = None, quick: bool = False, budget: float | None = None,
          engine: str = "c", cache_dir=None, progress: bool = False, supplies=None,
          budgets=None, out_dir=None, formats="png", dpi: int | None = None,
-         check_seeds: int | None = None) -> dict:
+         check_seeds: int | None = None, allow_implausible: bool = False) -> dict:
     """Search gap, K (turns), bias current and poles for the best Wk-weighted reduction.
 
     Parameters
@@ -333,7 +343,8 @@ def size(params: Params | None = None, quick: bool = False, budget: float | None
         Supply voltages (V) and copper budgets (kg) of the "what would it take" axes
         (default :data:`~emseat_sym.study.sizing_axes.SUPPLIES_V` and
         :data:`~emseat_sym.study.sizing_axes.BUDGETS_KG`, or their quick variants);
-        ``()`` skips an axis. The supply and budget of the search are always on them.
+        ``()`` or ``"none"`` skips an axis. The supply and budget of the search are
+        always on them.
     out_dir : str or Path, optional
         Write the tables, figures and ``sizing.md`` here as one unit (checked before
         the search runs; policy in :mod:`emseat_sym.study.outdir`).
@@ -343,6 +354,8 @@ def size(params: Params | None = None, quick: bool = False, budget: float | None
         Road seeds besides the study's own on which every frontier design runs again, in
         every case (default :data:`~emseat_sym.study.sizing_check.CHECK_SEEDS`, or
         :data:`~emseat_sym.study.sizing_check.QUICK_CHECK_SEEDS` with ``quick``).
+    allow_implausible : bool
+        Accept supplies outside the plausible range of ``V_bat``.
 
     Returns
     -------
@@ -364,7 +377,7 @@ def size(params: Params | None = None, quick: bool = False, budget: float | None
         raise ParameterError(f"budget = {budget!r} kg is out of range; allowed (0, inf)")
     budget = float(budget)
     supplies, budgets = sizing_axes.axis_levels(base.magnet.V_bat, budget, quick, supplies,
-                                                budgets)
+                                                budgets, allow_implausible)
     from emseat_sym.study.sizing_check import check_seed_count
     n_check = check_seed_count(check_seeds, quick)
     if out_dir is None:

@@ -28,6 +28,8 @@ from __future__ import annotations
 
 import math
 
+from emseat_sym.errors import ParameterError
+from emseat_sym.params import PLAUSIBLE
 from emseat_sym.study.sizing import check_levels, point_summary, score
 
 __all__ = ["SUPPLIES_V", "BUDGETS_KG", "QUICK_SUPPLIES_V", "QUICK_BUDGETS_KG",
@@ -54,21 +56,30 @@ _QUICK_GRID = {"gaps": (0.03,), "Ks": (2e-2,), "bias": (0.4,), "rounds": 1, "bis
 _REFINE = ((0.8, 1.0, 1.25), (0.7, 1.0, 1.4), (1.0,))
 
 def axis_levels(V_bat: float, budget: float, quick: bool, supplies,
-                budgets) -> tuple[tuple, tuple]:
+                budgets, allow_implausible: bool = False) -> tuple[tuple, tuple]:
     """The supplies (V) and budgets (kg) of the axes, each with the search's own value.
 
-    ``None`` takes the defaults (quick or not), ``()`` or ``""`` skips that axis; any
-    other value is checked (:func:`~emseat_sym.study.sizing.check_levels`).
+    ``None`` takes the defaults (quick or not), ``()`` or ``"none"`` skips that axis;
+    any other value is checked (:func:`~emseat_sym.study.sizing.check_levels`; empty
+    text is refused, not read as a skip), and each supply must be a plausible
+    ``V_bat`` unless ``allow_implausible``.
     """
     def levels(values, default, own, name, unit):
         if values is None:
             values = default
-        if (isinstance(values, str) and values.strip().lower() in ("", "none")) or \
-                (not isinstance(values, str) and len(values) == 0):
+        if (isinstance(values, str) and values.strip().lower() == "none") or \
+                (isinstance(values, (list, tuple)) and len(values) == 0):
             return ()
         return tuple(sorted(set(check_levels(name, values, unit)) | {float(own)}))
-    return (levels(supplies, QUICK_SUPPLIES_V if quick else SUPPLIES_V, V_bat,
-                   "--supplies", "V"),
+    volts = levels(supplies, QUICK_SUPPLIES_V if quick else SUPPLIES_V, V_bat,
+                   "--supplies", "V")
+    lo, hi = PLAUSIBLE["V_bat"]
+    for v in volts:
+        if not allow_implausible and not lo <= v <= hi:
+            raise ParameterError(f"--supplies {v:g} V is outside the plausible range of "
+                                 f"V_bat [{lo:g}, {hi:g}] V; pass --allow-implausible to "
+                                 f"use it anyway")
+    return (volts,
             levels(budgets, QUICK_BUDGETS_KG if quick else BUDGETS_KG, budget,
                    "--budgets", "kg"))
 
