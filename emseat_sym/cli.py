@@ -227,9 +227,10 @@ def _cmd_bench(args) -> int:
     # The batch's compute time, refused before the heavy libraries are imported
     # (run_bench checks again, with its memory, once they are).
     from emseat_sym.limits import check_work, estimate_work
+    from emseat_sym.paramspec import shown
     batch = 1000 if args.batch is None else args.batch
     check_work(estimate_work(params.n_steps, max(batch, 1), held_runs=1),
-               what=f"--batch {batch}")
+               what=f"--batch {shown(batch)}")
     from emseat_sym.bench.runner import run_bench, bench_text
     result = run_bench(params, repeat=args.repeat, batch=args.batch,
                        engines=args.engines, progress=not args.quiet,

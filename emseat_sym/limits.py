@@ -161,12 +161,17 @@ def check_work(work: WorkEstimate, what: str, max_memory_gib: float | None = Non
     sec = max_seconds if max_seconds is not None else set_sec or env_sec
     need_gib = work.memory_bytes / 2 ** 30
     if need_gib > mem:
-        raise WorkLimitError(f"{what} needs about {need_gib:.0f} GiB of memory; the limit "
-                             f"is {mem:g} GiB (raise it with --max-memory GiB)")
+        raise WorkLimitError(f"{what} needs about {_about(need_gib)} GiB of memory; the "
+                             f"limit is {mem:g} GiB (raise it with --max-memory GiB)")
     if work.seconds > sec:
-        raise WorkLimitError(f"{what} needs about {work.seconds:.0f} s of compute; the limit "
-                             f"is {sec:g} s (raise it with --max-seconds S)")
+        raise WorkLimitError(f"{what} needs about {_about(work.seconds)} s of compute; the "
+                             f"limit is {sec:g} s (raise it with --max-seconds S)")
     return work
+
+
+def _about(amount: float) -> str:
+    """An estimate as a message gives it: whole units, powers of ten when huge."""
+    return f"{amount:.0f}" if amount < 1e12 else f"{amount:.1e}"
 
 
 _LIMITS: contextvars.ContextVar = contextvars.ContextVar("emseat_work_limits",

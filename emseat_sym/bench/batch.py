@@ -26,6 +26,7 @@ from emseat_sym.backends.closed_loop import (MAPACCUM_BASE, PARAM_NAMES, STATE_N
                                              ClosedLoop, casadi_gaps, gap_values, initial_state,
                                              output_row, param_vector)
 from emseat_sym.errors import ParameterError
+from emseat_sym.paramspec import shown
 from emseat_sym.params import Params
 from emseat_sym.progress import finite_or_none
 from emseat_sym.study.road import road_from_params
@@ -59,7 +60,7 @@ def check_count(name: str, value) -> int:
     3
     """
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ParameterError(f"{name} = {value!r} is not an integer; allowed 1, 2, 3, ...")
+        raise ParameterError(f"{name} = {shown(value)} is not an integer; allowed 1, 2, 3, ...")
     if value < 1:
         raise ParameterError(f"{name} = {value!r} is out of range; allowed 1, 2, 3, ...")
     return int(value)

@@ -27,6 +27,7 @@ from typing import Any, Iterator
 import numpy as np
 
 from emseat_sym.errors import ParameterError
+from emseat_sym.paramspec import shown
 
 __all__ = [
     "STYLE_FILE",
@@ -151,6 +152,6 @@ def check_dpi(dpi) -> int:
     """``dpi`` as an int within :data:`DPI_RANGE`, or ParameterError."""
     lo, hi = DPI_RANGE
     if isinstance(dpi, bool) or not isinstance(dpi, (int, np.integer)) or not lo <= dpi <= hi:
-        raise ParameterError(f"--dpi {dpi!r} is not allowed; allowed: an integer in "
+        raise ParameterError(f"--dpi {shown(dpi)} is not allowed; allowed: an integer in "
                              f"[{lo}, {hi}]")
     return int(dpi)

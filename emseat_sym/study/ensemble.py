@@ -136,8 +136,8 @@ def ensemble(params: Params | None = None, seeds: Any = 20, workers: int | None 
     with that seed, so seed 0 reproduces the single-seed study.
     """
     from emseat_sym.study.sweep import sweep
-    ds = sweep(_seedless(params), grid={}, seeds=seeds, workers=workers, dask=dask, progress=progress,
-               plots=False, engine=engine)
+    ds = sweep(_seedless(params), grid={}, seeds=seeds, workers=workers, dask=dask,
+               progress=progress, plots=False, engine=engine)
     seed_list = tuple(int(s) for s in ds["seed"].values)
     rows = []
     for run in RUNS.values():

@@ -31,6 +31,7 @@ import numpy as np
 
 import emseat_sym.runs as registry
 from emseat_sym.errors import ParameterError
+from emseat_sym.paramspec import shown
 
 __all__ = ["CHECK_SEEDS", "QUICK_CHECK_SEEDS", "MAX_CHECK_SEEDS", "SCAN_LEVELS",
            "check_seed_count", "frontier_designs", "check_frontier", "supply_scan",
@@ -62,10 +63,10 @@ def check_seed_count(n, quick: bool) -> int:
     except (TypeError, ValueError):
         v = None
     if v is None:
-        raise ParameterError(f"--check-seeds {n!r} is not a whole number; allowed: a whole "
+        raise ParameterError(f"--check-seeds {shown(n)} is not a whole number; allowed: a whole "
                              f"number 0 .. {MAX_CHECK_SEEDS}")
     if not 0 <= v <= MAX_CHECK_SEEDS:
-        raise ParameterError(f"--check-seeds {v} is out of range; allowed: a whole number "
+        raise ParameterError(f"--check-seeds {shown(v)} is out of range; allowed: a whole number "
                              f"0 .. {MAX_CHECK_SEEDS}")
     return v
 

@@ -268,7 +268,8 @@ def _check_count(name: str, value, default: int, hi: int) -> int:
         return default
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) \
             or not 1 <= int(value) <= hi:
-        raise ParameterError(f"{name} = {value!r} is not allowed; a whole number 1 .. {hi}")
+        raise ParameterError(f"{name} = {shown(value)} is not allowed; a whole number "
+                             f"1 .. {hi}")
     return int(value)
 
 
