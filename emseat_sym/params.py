@@ -432,6 +432,9 @@ class Params:
 
     def with_assignments(self, assignments) -> "Params":
         """Apply ``name=value`` strings (the CLI's ``--set``) in order."""
+        if isinstance(assignments, str) or not isinstance(assignments, (list, tuple)):
+            raise ParameterError(f"assignments = {shown(assignments)} is not allowed; pass "
+                                 f"a list of name=value texts")
         return self.with_overrides(dict(parse_assignment(a) for a in assignments))
 
     @classmethod

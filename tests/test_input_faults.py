@@ -250,6 +250,8 @@ API_SCENARIOS = [
      r"^i_bias = 6.0 A is above the current limit"),
     ("assignment-not-text", lambda: _params().with_assignments([5]),
      r"^--set 5 must have the form name=value$"),
+    ("assignments-text", lambda: _params().with_assignments("m_s=70"),
+     r"^assignments = 'm_s=70' is not allowed; pass a list"),
     ("seeds-text", lambda: _sweep(seeds="3"), r"^seeds = '3' is not allowed"),
     ("seeds-float", lambda: _plan(grid={}, seeds=2.5), r"^seeds = 2.5 is not allowed"),
     ("seeds-list-text", lambda: _plan(grid={}, seeds=["1"]), r"^seed = '1' is not a number"),
