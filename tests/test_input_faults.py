@@ -16,7 +16,9 @@ from __future__ import annotations
 
 import os
 import re
+import signal
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -24,7 +26,7 @@ import pytest
 from emseat_sym.cli import main
 from emseat_sym.errors import ParameterError
 
-from test_faults import _emseat
+from test_faults import _env
 
 PROCESS = "process"
 
@@ -167,11 +169,7 @@ def test_bad_input_is_refused_in_one_line_before_any_work(hostile, capsys, monke
                                                          argv, status, first, how):
     args = _argv(argv, hostile)
     if how == PROCESS:
-        try:
-            proc = _emseat(*args, text=True, timeout=120)
-        except subprocess.TimeoutExpired:
-            pytest.fail(f"emseat {argv} was not refused within 120 s")
-        code, out, err = proc.returncode, proc.stdout, proc.stderr
+        code, out, err = _in_process_group(args, timeout=120)
     else:
         code = main(args)
         out, err = capsys.readouterr()
@@ -183,22 +181,27 @@ def test_bad_input_is_refused_in_one_line_before_any_work(hostile, capsys, monke
     assert not os.path.exists(hostile["out"])
 
 
+def _in_process_group(args: list[str], timeout: float) -> tuple[int, str, str]:
+    """``emseat args`` in a session of its own, all of which is killed if it does not
+    end within ``timeout`` s (work that was not refused must not outlive its row)."""
+    proc = subprocess.Popen([sys.executable, "-m", "emseat_sym.cli", *args],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=_env(), start_new_session=True)
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        pytest.fail(f"emseat {' '.join(args)[:200]} was not refused within {timeout:g} s")
+    return proc.returncode, out, err
+
+
 def test_a_closed_stdout_is_one_line_not_a_traceback():
-    proc = subprocess.run(["sh", "-c", '"$0" -m emseat_sym.cli params >&-', _python()],
+    proc = subprocess.run(["sh", "-c", '"$0" -m emseat_sym.cli params >&-', sys.executable],
                           capture_output=True, text=True, timeout=120, env=_env())
     assert proc.returncode == 1
     assert proc.stderr == "emseat params: error: cannot write the output: standard output " \
                           "is closed\n"
-
-
-def _python() -> str:
-    import sys
-    return sys.executable
-
-
-def _env() -> dict:
-    from test_faults import _env as env
-    return env()
 
 
 def test_env_compile_timeout_is_bounded(monkeypatch):
