@@ -16,10 +16,11 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
+import errno
+import io
 import json
 import os
 import signal
-import stat
 import sys
 import threading
 import warnings
@@ -30,6 +31,7 @@ from emseat_sym.cli_help import EPILOG as _EPILOG
 from emseat_sym.cli_help import EXAMPLES as _EXAMPLES
 from emseat_sym.errors import EmseatError, ParameterError
 from emseat_sym.limits import clear_pending, interrupt_with
+from emseat_sym.params import MAX_CONFIG_BYTES  # noqa: F401  (part of this module's API)
 from emseat_sym.study.sweep_cli import add_seeds_argument, add_sweep_arguments, run_sweep_args
 
 __all__ = ["main", "build_parser", "params_table", "HEADLINE_MEASURES", "EXIT_CODES",
@@ -38,9 +40,6 @@ __all__ = ["main", "build_parser", "params_table", "HEADLINE_MEASURES", "EXIT_CO
 EXIT_CODES = {"ok": 0, "runtime failure": 1, "user mistake": 2, "output closed": 141,
               "interrupted": 130, "terminated": 143}
 """Exit status of ``emseat`` by outcome."""
-
-MAX_CONFIG_BYTES = 1 << 20
-"""Largest ``--config`` file read, bytes (a parameter file is a few hundred)."""
 
 HEADLINE_MEASURES = ("acc_rms", "acc_reduction_pct", "acc_wk_rms")
 """Measures of each run and case that ``emseat reproduce --json`` prints: seat
@@ -67,24 +66,9 @@ def _add_limit_options(p: argparse.ArgumentParser) -> None:
                         "or $EMSEAT_MAX_SECONDS)")
 
 
-def _check_config_file(name: str) -> None:
-    """Refuse a config that is not a regular file or is too large, before reading it."""
-    try:
-        st = os.stat(name)
-    except OSError:
-        return  # Params.from_toml names the problem (missing, unreadable)
-    if not stat.S_ISREG(st.st_mode):
-        raise ParameterError(f"config file {name!r} cannot be read: not a regular file")
-    if st.st_size > MAX_CONFIG_BYTES:
-        raise ParameterError(f"config file {name!r} cannot be read: {st.st_size} bytes is "
-                             f"more than the {MAX_CONFIG_BYTES} a config may have")
-
-
 def _params(args, plausible: bool = True):
     """The command's parameters; refused if implausible (unless allowed) when ``plausible``."""
     from emseat_sym.params import Params
-    if args.config:
-        _check_config_file(args.config)
     base = Params.from_toml(args.config) if args.config else Params()
     params = base.with_assignments(args.assignments)
     if plausible:
@@ -147,6 +131,9 @@ def _cmd_reproduce(args) -> int:
     import emseat_sym.runs as registry
     from emseat_sym.limits import study_work
     study_work(params, len(registry.ideal_runs()) * len(registry.CASES))
+    if args.seeds is not None:
+        from emseat_sym.study.ensemble import check_ensemble
+        check_ensemble(params, args.seeds)
     from emseat_sym.study.reproduce import check_measurable
     from emseat_sym.study.simulate import reproduce
     check_measurable(params)
@@ -219,7 +206,8 @@ def _cmd_size(args) -> int:
     check_seeds = check_seed_count(args.check_seeds, args.quick)
     result = size(params, quick=args.quick, budget=budget, supplies=args.supplies,
                   budgets=args.budgets, out_dir=args.out, formats=args.format, dpi=dpi,
-                  progress=not args.quiet, check_seeds=check_seeds)
+                  progress=not args.quiet, check_seeds=check_seeds,
+                  allow_implausible=args.allow_implausible)
     print(json.dumps(result, indent=2) if args.json else sizing_text(result))
     if args.out is not None and not args.json:
         print(f"wrote {args.out}/: {', '.join(result['files'])}")
@@ -239,9 +227,10 @@ def _cmd_bench(args) -> int:
     # The batch's compute time, refused before the heavy libraries are imported
     # (run_bench checks again, with its memory, once they are).
     from emseat_sym.limits import check_work, estimate_work
+    from emseat_sym.paramspec import shown
     batch = 1000 if args.batch is None else args.batch
     check_work(estimate_work(params.n_steps, max(batch, 1), held_runs=1),
-               what=f"--batch {batch}")
+               what=f"--batch {shown(batch)}")
     from emseat_sym.bench.runner import run_bench, bench_text
     result = run_bench(params, repeat=args.repeat, batch=args.batch,
                        engines=args.engines, progress=not args.quiet,
@@ -326,6 +315,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = _sub(sub, "sweep", "run the laws over a grid of parameters and road seeds")
     _add_params_options(p)
     add_sweep_arguments(p)
+    _add_limit_options(p)
     p.set_defaults(func=lambda a: run_sweep_args(a, _params(a)))
 
     p = _sub(sub, "audit", "the coil voltage each ideal-current run would need")
@@ -399,8 +389,22 @@ def _on_sigint(signum, frame):
     interrupt_with(KeyboardInterrupt())
 
 
+class _ClosedOutput(io.TextIOBase):
+    """Standard output when it was closed before the start (``emseat params >&-``): a
+    write fails as on a closed descriptor, and the command reports it in one line."""
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, text: str) -> int:
+        raise OSError(errno.EBADF, "standard output is closed")
+
+
 def _prepare_process() -> None:
-    """Streams that escape what their encoding cannot show; a usable Matplotlib backend."""
+    """Streams that escape what their encoding cannot show, and one that fails in one line
+    in place of a closed stdout; a usable Matplotlib backend."""
+    if sys.stdout is None:
+        sys.stdout = _ClosedOutput()
     for stream in (sys.stdout, sys.stderr):
         if hasattr(stream, "reconfigure"):
             with contextlib.suppress(Exception):
