@@ -175,7 +175,9 @@ def test_files_units_provenance_csv_and_figures(tmp_path):
     assert '"m_s": 80.0' in back.attrs["nominal_params"]
     lines = (tmp_path / "sweep.csv").read_text().splitlines()
     assert len(lines) == 1 + 2 * 2 * 2 * len(laws) * len(CASES)
-    assert lines[0].startswith("m_s,road_class,seed,law,case,acc_rms")
+    header = lines[0].split(",")
+    assert header[:6] == ["m_s [kg]", "road_class", "seed", "law", "case", "acc_rms [m/s^2]"]
+    assert "contact_t [s]" in header and "stroke_max [m]" in header
     pngs = sorted(p.name for p in tmp_path.glob("*.png"))
     assert pngs == ["sweep_heatmap_m_s_road_class.png", "sweep_m_s.png",
                     "sweep_road_class.png", "sweep_seeds.png"]
@@ -200,7 +202,7 @@ def test_interrupted_sweep_resumes_from_its_chunks(tmp_path, monkeypatch):
         sweep(**kwargs)
     assert not (tmp_path / "sweep.nc").exists() and not (tmp_path / "sweep.csv").exists()
     parts = list((tmp_path / PARTS_DIR).rglob("chunk-*.npz"))
-    assert [p.name for p in parts] == ["chunk-000000.npz"]
+    assert len(parts) == 1 and parts[0].name.startswith("chunk-000000-")
     calls.clear()
     monkeypatch.setattr(sweep_mod, "evaluate_chunk", lambda t: calls.append(t.index) or real(t))
     resumed = sweep(resume=True, **kwargs)

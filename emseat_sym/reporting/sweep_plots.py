@@ -121,9 +121,15 @@ def axis_figure(ds, axis: str) -> Figure:
 
 def heatmap_figure(ds, x_axis: str, y_axis: str, measure: str = "acc_reduction_pct",
                    case: str | None = None) -> Figure:
-    """Seed-mean ``measure`` over two axes, one panel per law."""
+    """Seed-mean ``measure`` over two axes, one panel per law.
+
+    A sweep of the reference run alone has no reduction to show: its map is then that
+    of the Wk-weighted acceleration.
+    """
     sub, held = _hold_others(ds, {x_axis, y_axis})
     case = str(ds["case"].values[0]) if case is None else case
+    if measure == "acc_reduction_pct" and set(ds["law"].values) <= {REFERENCE_RUN}:
+        measure = "acc_wk_rms"
     laws = [str(v) for v in ds["law"].values
             if not (measure == "acc_reduction_pct" and v == REFERENCE_RUN)]
     fig = Figure(figsize=(4.2 * max(1, len(laws)), 3.8), layout="constrained")

@@ -14,9 +14,12 @@ Policy for what is already there (checked before any work):
 - A folder written by emseat carries :data:`MARKER` (a manifest of its files, the run id
   and a SHA-256 per file). Files in it that are not in the manifest were put there by
   someone else: they are carried into the new set unchanged (hard links where possible).
-- A folder without the marker is accepted if it is empty or holds plain files only
-  (they are carried over likewise); one that holds sub-folders is refused, so that
-  pointing ``--out`` at a project or home folder can never move it.
+- A folder without the marker is accepted if it is empty or holds plain files and
+  emseat's own folders only (they are carried over likewise): folders that carry the
+  marker themselves (``emseat sweep`` writes into ``out/sweep`` by default) or a
+  manifest named in ``own_manifests``, and the kept chunks of an interrupted sweep
+  (:data:`PARTS_DIR`). One that holds any other sub-folder is refused, so that pointing
+  ``--out`` at a project or home folder can never move it.
 - The parent must be creatable and writable, and an existing folder writable: the
   staging folder is created (and removed again on failure) before the study starts.
 
@@ -44,10 +47,13 @@ from typing import Iterator
 
 from emseat_sym.errors import ParameterError
 
-__all__ = ["MARKER", "check_out_path", "StagedOutput", "staged_output"]
+__all__ = ["MARKER", "PARTS_DIR", "check_out_path", "StagedOutput", "staged_output"]
 
 MARKER = "emseat-output.json"
 """The manifest that marks a folder as written by emseat (file names, run id, SHA-256)."""
+
+PARTS_DIR = ".sweep-parts"
+"""The folder inside a sweep's ``--out`` that keeps finished chunks until it completes."""
 
 _STAGE, _OLD = "stage", "old"
 
@@ -56,8 +62,12 @@ def _sibling(out: Path, kind: str) -> Path:
     return out.with_name(f".{out.name}.emseat-{kind}-{os.getpid()}-{uuid.uuid4().hex[:8]}")
 
 
-def check_out_path(out) -> Path:
-    """``--out`` as an absolute path, or ParameterError under the policy above."""
+def check_out_path(out, own_manifests: tuple[str, ...] = ()) -> Path:
+    """``--out`` as an absolute path, or ParameterError under the policy above.
+
+    ``own_manifests`` names files (besides :data:`MARKER`) whose presence marks a folder
+    as written by the caller, such as the manifest of ``emseat codegen``.
+    """
     text = os.fspath(out)
     if text.strip() == "":
         raise ParameterError("--out is empty; give a folder name such as out")
@@ -69,17 +79,23 @@ def check_out_path(out) -> Path:
         raise ParameterError(f"--out {text!r} is the current folder, one that contains it "
                              "or the root; give a folder of its own such as out")
     try:
-        _check_existing(path, text)
+        _check_existing(path, text, own_manifests)
     except (FileNotFoundError, NotADirectoryError):
         pass  # absent or swapped away this instant (fine), or below a file (open() says)
     return path
 
 
-def _check_existing(path: Path, text: str) -> None:
+def _emseats(folder: Path, own_manifests: tuple[str, ...]) -> bool:
+    """Whether ``folder`` carries the marker or one of ``own_manifests``."""
+    return any((folder / name).is_file() for name in (MARKER, *own_manifests))
+
+
+def _check_existing(path: Path, text: str, own_manifests: tuple[str, ...] = ()) -> None:
     if not stat.S_ISDIR(os.stat(path).st_mode):
         raise ParameterError(f"--out {text!r} exists and is not a folder")
-    if not (path / MARKER).is_file():
-        sub = sorted(p.name for p in path.iterdir() if p.is_dir() and not p.is_symlink())
+    if not _emseats(path, own_manifests):
+        sub = sorted(p.name for p in path.iterdir() if p.is_dir() and not p.is_symlink()
+                     and p.name != PARTS_DIR and not _emseats(p, ()))
         if sub:
             raise ParameterError(
                 f"--out {text!r} holds folders ({', '.join(sub[:3])}) and was not "
@@ -95,7 +111,9 @@ def _check_existing(path: Path, text: str) -> None:
 def _remove_stale(out: Path) -> None:
     """Remove staging folders of runs whose process is gone; restore an orphaned old set."""
     prefix = f".{out.name}.emseat-"
-    for p in out.parent.glob(prefix + "*"):
+    for p in out.parent.iterdir():    # not a glob: the name may hold * ? [ ]
+        if not p.name.startswith(prefix):
+            continue
         try:
             kind, pid = p.name[len(prefix):].split("-")[:2]
             os.kill(int(pid), 0)
@@ -157,9 +175,10 @@ class StagedOutput:
     Use :func:`staged_output`; write every file into :attr:`stage`, then :meth:`commit`.
     """
 
-    def __init__(self, out: Path, run_id: str):
+    def __init__(self, out: Path, run_id: str, own_manifests: tuple[str, ...] = ()):
         self.out = out
         self.run_id = run_id
+        self.own_manifests = tuple(own_manifests)
         self.stage = _sibling(out, _STAGE)
         self._made: list[Path] = []  # parents this run created, removed on failure
 
@@ -180,6 +199,17 @@ class StagedOutput:
             raise ParameterError(f"--out {str(self.out)!r} cannot be written: "
                                  f"{exc.strerror or exc}") from None
 
+    def _known(self) -> set[str]:
+        """The names an earlier run's manifest in ``out`` lists (the top-level ones)."""
+        known: set[str] = set()
+        for name in (MARKER, *self.own_manifests):
+            try:
+                listed = json.loads((self.out / name).read_text())["files"]
+                known |= {Path(rel).parts[0] for rel in listed}
+            except (OSError, ValueError, KeyError, TypeError, IndexError):
+                continue
+        return known
+
     def discard(self) -> None:
         """Remove the staging folder and any parent this run created."""
         shutil.rmtree(self.stage, ignore_errors=True)
@@ -189,19 +219,21 @@ class StagedOutput:
         self._made = []
 
     def commit(self) -> Path:
-        """Write the manifest, carry foreign files over and swap the set into place."""
+        """Write the manifest, carry foreign files over and swap the set into place.
+
+        A stage that holds one of its own manifests (``own_manifests``) gets no
+        :data:`MARKER`: that manifest lists its files.
+        """
         files = sorted(p.name for p in self.stage.iterdir())
-        manifest = {"run_id": self.run_id, "files": {n: _sha256(self.stage / n)
-                                                     for n in files}}
-        (self.stage / MARKER).write_text(json.dumps(manifest, indent=2) + "\n")
+        if not any(name in files for name in self.own_manifests):
+            manifest = {"run_id": self.run_id, "files": {n: _sha256(self.stage / n)
+                                                         for n in files}}
+            (self.stage / MARKER).write_text(json.dumps(manifest, indent=2) + "\n")
         old = _sibling(self.out, _OLD)
         with _parent_lock(self.out.parent):
             if self.out.is_dir():
                 mine = set(files) | {MARKER}
-                try:
-                    known = set(json.loads((self.out / MARKER).read_text())["files"])
-                except (OSError, ValueError, KeyError, TypeError):
-                    known = set()
+                known = self._known()
                 for p in self.out.iterdir():
                     if p.name not in mine and p.name not in known:
                         _carry(p, self.stage / p.name)
@@ -222,13 +254,15 @@ def _raise_on_sigterm(signum, frame):
 
 
 @contextlib.contextmanager
-def staged_output(out, run_id: str) -> Iterator[StagedOutput]:
+def staged_output(out, run_id: str, own_manifests: tuple[str, ...] = ()
+                  ) -> Iterator[StagedOutput]:
     """Check ``out``, create its staging folder, and remove it unless committed.
 
+    ``own_manifests``: see :func:`check_out_path` and :meth:`StagedOutput.commit`.
     While the block runs in the main thread, SIGTERM (if it has no handler of its own)
     unwinds like an exception, so an interrupted run cleans up as a failed one does.
     """
-    staged = StagedOutput(check_out_path(out), run_id)
+    staged = StagedOutput(check_out_path(out, own_manifests), run_id, own_manifests)
     staged.open()
     restore = None
     if threading.current_thread() is threading.main_thread() and \

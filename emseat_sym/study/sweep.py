@@ -26,6 +26,7 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from dataclasses import dataclass
@@ -48,9 +49,10 @@ from emseat_sym.study.simulate import (build_simulator, check_contact, check_mea
                                        disturbance_signal)
 from emseat_sym.study.sweep_dask import LOCAL_CLUSTER_CONFIG, dask_client, drive_dask
 from emseat_sym.study.sweep_grid import SweepPlan, sweep_plan
-from emseat_sym.study.sweep_results import (PartStore, build_dataset, check_out_dir,
-                                            measure_names, provenance, sweep_key,
-                                            write_sweep_files)
+from emseat_sym.study.outdir import staged_output
+from emseat_sym.study.results import new_run_id
+from emseat_sym.study.sweep_results import (PartStore, build_dataset, measure_names,
+                                            provenance, sweep_key, write_sweep_files)
 from emseat_sym.toolchain.compiler import DEFAULT_CFLAGS
 
 __all__ = [
@@ -315,8 +317,9 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
     traces : bool or sequence of str
         Keep full traces of :data:`TRACE_SIGNALS` (or the ones named) per run.
     out : path, optional
-        Folder for ``sweep.nc``, ``sweep.csv`` and the figures; finished chunks are
-        kept in ``out/.sweep-parts/`` until the sweep completes.
+        Folder for ``sweep.nc``, ``sweep.csv`` and the figures, replaced as one unit
+        when the sweep completes (:mod:`emseat_sym.study.outdir`); finished chunks are
+        kept in ``out/.sweep-parts/`` until then.
     resume : bool
         Reuse the chunks a previous, interrupted run of the same sweep kept in ``out``.
     progress : bool
@@ -356,34 +359,38 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
         raise ParameterError(f"traces of {kept_runs} runs need {need / 1e9:.1f} GB; allowed "
                              f"at most {_TRACE_LIMIT_BYTES / 1e9:.1f} GB (fewer runs, "
                              f"fewer signals or no traces)")
-    out_dir = check_out_dir(out) if out is not None else None
-    if resume and out_dir is None:
+    if resume and out is None:
         raise ParameterError("--resume needs --out: the kept chunks live in that folder")
-    client, owned = dask_client(dask, dask_timeout) if dask is not None else (None, False)
-    try:
-        return _execute(plan, workers, client, chunk, signals, out_dir, resume, progress,
-                        plots, engine, {} if stats is None else stats)
-    finally:
-        if owned:
-            cluster = client.cluster
-            client.close()
-            if cluster is not None:
-                cluster.close()
+    with contextlib.ExitStack() as stack:
+        # Checked and its staging folder made before any work (a bad --out is the user's
+        # mistake); the files are swapped in as one set when the sweep is complete.
+        staged = (stack.enter_context(staged_output(out, new_run_id(plan.seeds[0])))
+                  if out is not None else None)
+        client, owned = dask_client(dask, dask_timeout) if dask is not None else (None, False)
+        try:
+            return _execute(plan, workers, client, chunk, signals, staged, resume,
+                            progress, plots, engine, {} if stats is None else stats)
+        finally:
+            if owned:
+                cluster = client.cluster
+                client.close()
+                if cluster is not None:
+                    cluster.close()
 
 
-def _execute(plan: SweepPlan, workers, client, chunk, signals, out_dir, resume, progress,
+def _execute(plan: SweepPlan, workers, client, chunk, signals, staged, resume, progress,
              plots, engine, stats: dict):
     pool = (_local_pool(workers, plan, engine, math.ceil(plan.n_scenarios / chunk))
             if client is None else None)
     try:
-        return _collect(plan, pool, workers, client, chunk, signals, out_dir, resume,
+        return _collect(plan, pool, workers, client, chunk, signals, staged, resume,
                         progress, plots, engine, stats)
     finally:
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, out_dir, resume,
+def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, staged, resume,
              progress, plots, engine, stats: dict):
     n_s, n_l, n_c = plan.n_scenarios, len(plan.laws), len(plan.cases)
     n_steps = plan.nominal.n_steps
@@ -392,21 +399,31 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, out_dir, re
     traces = {sig: np.full((n_s, n_l, n_c, n_steps), np.nan) for sig in signals}
     engines: set = set()
     per_scenario = len(plan.simulated_laws) * n_c
-    store = PartStore(out_dir, sweep_key(plan, chunk, signals, engine)) if out_dir else None
+    store = (PartStore(staged.out, sweep_key(plan, chunk, signals, engine))
+             if staged is not None else None)
     bar = progress_bar(plan.n_runs, "run", "sweep", progress)
 
-    def place(index: int, result: dict) -> bool:
+    def misfit(index: int, result: dict) -> str | None:
+        """Why a kept chunk's arrays are not those of chunk ``index`` (None if they are)."""
+        k = min(index * chunk + chunk, n_s) - index * chunk
+        want = {"values": (k,) + values.shape[1:], "contact_t": (k,) + contact_t.shape[1:],
+                **{f"trace_{sig}": (k, n_l, n_c, n_steps) for sig in signals}}
+        for name, shape in want.items():
+            if name not in result:
+                return f"no {name} array"
+            if result[name].shape != shape:
+                return f"{name} has shape {result[name].shape}, not {shape}"
+        return None
+
+    def place(index: int, result: dict) -> None:
         k0 = index * chunk
         k1 = min(k0 + chunk, n_s)
-        if result["values"].shape != (k1 - k0,) + values.shape[1:]:
-            return False
         values[k0:k1] = result["values"]
         contact_t[k0:k1] = result["contact_t"]
         for sig in signals:
             traces[sig][k0:k1] = result[f"trace_{sig}"]
         engines.add(str(result.get("engine", engine)))
         bar.update((k1 - k0) * per_scenario)
-        return True
 
     stats.update(chunks_run=0, chunk_seconds=0.0)
 
@@ -420,9 +437,10 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, out_dir, re
     n_chunks = math.ceil(n_s / chunk)
     finished = set()
     if store is not None and resume:
-        for index in sorted(store.done()):
-            result = store.load(index) if index < n_chunks else None
-            if result is not None and place(index, result):
+        for index in sorted(i for i in store.done() if i < n_chunks):
+            result = store.load(index, check=lambda arrays, i=index: misfit(i, arrays))
+            if result is not None:
+                place(index, result)
                 finished.add(index)
     tasks = []
     for index in range(n_chunks):
@@ -443,10 +461,11 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, out_dir, re
     used = "c" if engines <= {"c"} else "casadi_vm"
     ds = build_dataset(plan, values, contact_t, provenance(plan, used), traces,
                        plan.nominal.sim.dt)
-    if out_dir is not None:
-        write_sweep_files(ds, out_dir)
+    if staged is not None:
+        write_sweep_files(ds, staged.stage)
         if plots:
             from emseat_sym.reporting.sweep_plots import save_sweep_figures
-            save_sweep_figures(ds, out_dir)
+            save_sweep_figures(ds, staged.stage)
+        staged.commit()
         store.clear()
     return ds

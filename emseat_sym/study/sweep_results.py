@@ -16,23 +16,27 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import io
 import json
+import re
 import shutil
 import sys
+import warnings
+import zipfile
 from pathlib import Path
-from typing import Mapping
+from typing import Callable, Mapping
 
 import numpy as np
 
 import emseat_sym
 from emseat_sym._atomic import atomic_write_bytes
 from emseat_sym.cache import package_source_hash
-from emseat_sym.errors import ParameterError
 from emseat_sym.evaluation.metrics import RunMeasures
 from emseat_sym.params import field_info
+from emseat_sym.study.outdir import PARTS_DIR
 
 __all__ = [
     "MEASURE_UNITS",
@@ -76,7 +80,6 @@ MEASURE_DOCS: Mapping[str, str] = {
 
 SWEEP_NC = "sweep.nc"
 SWEEP_CSV = "sweep.csv"
-PARTS_DIR = ".sweep-parts"
 
 
 def measure_names() -> tuple[str, ...]:
@@ -117,12 +120,13 @@ def provenance(plan, engine: str) -> dict:
     }
 
 
-def sweep_key(plan, chunk: int, traces: bool, engine: str) -> str:
-    """Hash of everything a sweep's numbers and chunking depend on."""
+def sweep_key(plan, chunk: int, traces, engine: str) -> str:
+    """Hash of everything a sweep's numbers and chunking depend on (``traces``: the
+    signals kept in full)."""
     blob = json.dumps({
         "nominal": plan.nominal.to_dict(), "axes": {k: list(v) for k, v in plan.axes.items()},
         "seeds": list(plan.seeds), "laws": list(plan.laws), "cases": list(plan.cases),
-        "retune": plan.retune, "chunk": int(chunk), "traces": bool(traces),
+        "retune": plan.retune, "chunk": int(chunk), "traces": list(traces or ()),
         "engine": engine, "source": package_source_hash(),
     }, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
@@ -174,60 +178,106 @@ def build_dataset(plan, values: np.ndarray, contact_t: np.ndarray, attrs: Mappin
 def _csv_bytes(ds) -> bytes:
     flat = ds[[v for v in ds.data_vars if "t" not in ds[v].dims]]
     frame = flat.to_dataframe().reset_index()
+    frame.columns = [_csv_header(ds, name) for name in frame.columns]
     return frame.to_csv(index=False, float_format="%.17g").encode("utf-8")
+
+
+def _csv_header(ds, name: str) -> str:
+    """``name [unit]`` (the bare name for a count, a flag or a label)."""
+    unit = ds[name].attrs.get("units", "")
+    return f"{name} [{unit}]" if unit not in ("", "1") else name
+
+
+def _in_this_process():
+    """A context in which xarray writes with plain thread locks.
+
+    With a distributed client live, xarray takes a cluster-wide lock named after the
+    target, which a buffer cannot name; the Dataset holds NumPy arrays, so nothing is
+    left for a scheduler to compute and the synchronous one is the right one.
+    """
+    try:
+        import dask
+    except ImportError:
+        return contextlib.nullcontext()
+    return dask.config.set(scheduler="synchronous")
 
 
 def write_sweep_files(ds, out) -> list[Path]:
     """Write ``sweep.nc`` and ``sweep.csv`` into folder ``out``, each atomically."""
     out = Path(out)
     buf = io.BytesIO()        # HDF5 reads back while writing: build it in memory
-    ds.to_netcdf(buf, engine="h5netcdf")
+    with _in_this_process():
+        ds.to_netcdf(buf, engine="h5netcdf")
     nc = atomic_write_bytes(out / SWEEP_NC, buf.getvalue())
     csv = atomic_write_bytes(out / SWEEP_CSV, _csv_bytes(ds))
     return [nc, csv]
 
 
-def check_out_dir(out) -> Path:
-    """``out`` as a Path, or ParameterError if it exists and is not a folder."""
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise ParameterError(f"--out {str(out)!r} exists and is not a folder")
-    return out
-
-
 class PartStore:
-    """Finished chunks of one sweep on disk: ``<out>/.sweep-parts/<key>/chunk-NNNNNN.npz``."""
+    """Finished chunks of one sweep on disk: ``<out>/.sweep-parts/<key>/``.
+
+    A chunk is kept as ``chunk-NNNNNN-<digest>.npz``, the digest being the first 16 hex
+    digits of the file's SHA-256: a file cut short, changed or put there by someone else
+    does not match its name and is computed again, with a warning, instead of read.
+    """
+
+    _NAME = re.compile(r"chunk-(\d{6})-([0-9a-f]{16})\.npz")
 
     def __init__(self, out, key: str):
         self.root = Path(out) / PARTS_DIR / key
 
-    def _path(self, index: int) -> Path:
-        return self.root / f"chunk-{int(index):06d}.npz"
+    def _kept(self) -> dict[int, Path]:
+        if not self.root.is_dir():
+            return {}
+        found = {}
+        for p in sorted(self.root.iterdir()):
+            m = self._NAME.fullmatch(p.name)
+            if m:
+                found[int(m.group(1))] = p
+        return found
 
     def done(self) -> set[int]:
-        """Indices of the chunks already kept."""
-        if not self.root.is_dir():
-            return set()
-        return {int(p.stem.split("-")[1]) for p in self.root.glob("chunk-*.npz")}
+        """Indices of the chunks kept (each checked only when it is loaded)."""
+        return set(self._kept())
 
     def save(self, index: int, result: Mapping[str, np.ndarray]) -> None:
-        """Keep one chunk's arrays (written atomically)."""
+        """Keep one chunk's arrays (written atomically, named by their digest)."""
         buf = io.BytesIO()
         np.savez(buf, **result)
-        atomic_write_bytes(self._path(index), buf.getvalue())
+        data = buf.getvalue()
+        digest = hashlib.sha256(data).hexdigest()[:16]
+        stale = self._kept().get(int(index))
+        atomic_write_bytes(self.root / f"chunk-{int(index):06d}-{digest}.npz", data)
+        if stale is not None and stale.name.split("-")[2] != f"{digest}.npz":
+            stale.unlink(missing_ok=True)
 
-    def load(self, index: int) -> dict | None:
-        """One kept chunk, or None if it is missing or unreadable."""
-        try:
-            with np.load(self._path(index)) as z:
-                return {k: z[k] for k in z.files}
-        except (OSError, ValueError, EOFError):
+    def load(self, index: int, check: Callable[[dict], str | None] | None = None
+             ) -> dict | None:
+        """One kept chunk, or None (with a warning, the file removed) if it is damaged.
+
+        ``check(arrays)`` returns why arrays of the right digest still do not fit this
+        sweep (None if they do).
+        """
+        path = self._kept().get(int(index))
+        if path is None:
             return None
+        try:
+            data = path.read_bytes()
+            if hashlib.sha256(data).hexdigest()[:16] != path.stem.split("-")[2]:
+                raise ValueError("its contents do not match its digest")
+            with np.load(io.BytesIO(data), allow_pickle=False) as z:
+                arrays = {k: z[k] for k in z.files}
+            why = check(arrays) if check is not None else None
+            if why:
+                raise ValueError(why)
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
+            warnings.warn(f"kept chunk {path.name} is damaged ({exc}); computing it again",
+                          stacklevel=2)
+            path.unlink(missing_ok=True)
+            return None
+        return arrays
 
     def clear(self) -> None:
-        """Remove this sweep's parts (and the parts folder if nothing else is left)."""
-        shutil.rmtree(self.root, ignore_errors=True)
-        try:
-            self.root.parent.rmdir()
-        except OSError:
-            pass
+        """Remove every sweep's parts: the folder now holds a finished sweep, and the
+        parts of another (an earlier ``chunk``, other laws) could never be resumed."""
+        shutil.rmtree(self.root.parent, ignore_errors=True)
