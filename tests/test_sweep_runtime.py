@@ -195,3 +195,59 @@ def test_two_by_two_grid_of_the_reference_law_draws_its_heat_map(tmp_path):
     mean = ds["acc_wk_rms"].sel(law=REFERENCE_RUN, case=list(CASES)[0]).mean("seed")
     np.testing.assert_allclose(image, mean.transpose("k_s", "m_s").values, rtol=1e-12)
     assert fig._suptitle.get_text().startswith("acc_wk_rms")
+
+
+# --------------------------------------------------------------------------- Dask peers
+def _guarded(call):
+    """``call()``'s exception, or a failure if it is still waiting after a minute."""
+    import threading
+    caught = []
+
+    def run():
+        try:
+            call()
+        except BaseException as exc:  # noqa: BLE001 - inspected by the test
+            caught.append(exc)
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    thread.join(60)
+    assert not thread.is_alive(), "still waiting for the peer"
+    assert caught, "no error"
+    return caught[0]
+
+
+def test_a_peer_that_never_answers_is_given_up_after_the_timeout(tmp_path):
+    import socket
+    pytest.importorskip("distributed")
+    with socket.socket() as server:
+        server.bind(("127.0.0.1", 0))
+        server.listen(4)       # the kernel accepts; nobody ever reads or answers
+        port = server.getsockname()[1]
+        exc = _guarded(lambda: sweep(PARAMS, grid={"m_s": "70,90"}, laws=[REFERENCE_RUN],
+                                     dask=f"tcp://127.0.0.1:{port}", dask_timeout=1.0,
+                                     out=tmp_path / "o", progress=False))
+    assert isinstance(exc, outdir.ParameterError), repr(exc)
+    assert str(exc).startswith(f"Dask scheduler 'tcp://127.0.0.1:{port}' is unreachable "
+                               "within 1 s")
+    assert _files(tmp_path) == []
+
+
+def test_a_scheduler_without_workers_is_named_not_waited_for(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=0, processes=False, protocol="tcp",
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        address = cluster.scheduler_address
+        exc = _guarded(lambda: sweep(PARAMS, grid={"m_s": "70,90"}, laws=[REFERENCE_RUN],
+                                     dask=address, dask_timeout=1.0, out=tmp_path / "o",
+                                     progress=False))
+    assert isinstance(exc, outdir.ParameterError), repr(exc)
+    assert str(exc).startswith(f"Dask scheduler {address!r} has no workers")
+    assert _files(tmp_path) == []
+
+
+def test_a_sweep_without_a_grid_is_refused(tmp_path, capsys):
+    assert main(["sweep", "--laws", REFERENCE_RUN, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == ("emseat sweep: error: no grid to sweep; give --grid NAME=SPEC "
+                   "(repeatable) or --sweep-config F.toml with a [grid] table")
+    assert _files(tmp_path) == []

@@ -40,6 +40,7 @@ def add_sweep_arguments(p: argparse.ArgumentParser) -> None:
 
 def run_sweep_args(args: argparse.Namespace, params) -> int:
     """Run ``emseat sweep`` from parsed ``args`` and the nominal ``params``."""
+    from emseat_sym.errors import ParameterError
     from emseat_sym.study.sweep import sweep
     from emseat_sym.study.sweep_grid import load_sweep_toml
     conf = load_sweep_toml(args.sweep_config) if args.sweep_config else {"grid": {}}
@@ -48,6 +49,9 @@ def run_sweep_args(args: argparse.Namespace, params) -> int:
     grid = dict(conf["grid"])
     from emseat_sym.study.sweep_grid import parse_axis
     grid.update(dict(parse_axis(g) for g in args.grid))
+    if not grid:
+        raise ParameterError("no grid to sweep; give --grid NAME=SPEC (repeatable) or "
+                             "--sweep-config F.toml with a [grid] table")
     try:
         ds = sweep(params, grid, seeds=args.seeds if args.seeds is not None
                    else conf.get("seeds", 1),

@@ -83,10 +83,58 @@ def dask_client(dask: Any, timeout: float = 10.0):
     if not spec or " " in spec:
         raise ParameterError(f"--dask {spec!r} is neither local:N nor a scheduler address")
     try:
-        return distributed.Client(spec, timeout=f"{float(timeout)}s"), True
+        _probe(spec, float(timeout))
+        client = distributed.Client(spec, timeout=f"{float(timeout)}s")
     except (OSError, TimeoutError, ValueError) as exc:
         raise ParameterError(f"Dask scheduler {spec!r} is unreachable within "
                              f"{float(timeout):g} s ({type(exc).__name__})") from None
+    try:
+        client.wait_for_workers(1, timeout=float(timeout))
+    except (OSError, TimeoutError) as exc:
+        client.close()
+        raise ParameterError(f"Dask scheduler {spec!r} has no workers: none joined within "
+                             f"{float(timeout):g} s (start some, or use --dask "
+                             f"local:N)") from exc
+    return client, True
+
+
+def _probe(address: str, timeout: float) -> None:
+    """Ask the scheduler at ``address`` who it is, all within ``timeout`` seconds.
+
+    distributed bounds the TCP connection by its timeout but not the handshake that
+    follows: a peer that accepts and never answers would keep a client waiting for
+    ever. The question runs on an event loop of its own, in a thread of its own, so that
+    it works where the caller already runs one (a notebook).
+
+    Raises
+    ------
+    TimeoutError, OSError
+        No answer within ``timeout``, or no connection.
+    """
+    import asyncio
+    import threading
+
+    from distributed.core import rpc
+
+    async def identity():
+        async with rpc(address, timeout=timeout) as scheduler:
+            return await scheduler.identity()
+
+    failure: list = []
+
+    def ask() -> None:
+        try:
+            asyncio.run(asyncio.wait_for(identity(), timeout))
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
+            failure.append(exc)
+
+    thread = threading.Thread(target=ask, name="emseat-dask-probe", daemon=True)
+    thread.start()
+    thread.join()
+    if failure:
+        exc = failure[0]
+        raise exc if isinstance(exc, (OSError, TimeoutError, ValueError)) else \
+            OSError(f"{type(exc).__name__}: {exc}")
 
 
 def drive_dask(tasks: list, client, done: Callable, evaluate: Callable) -> None:
