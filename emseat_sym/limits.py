@@ -230,13 +230,49 @@ def worker_context():
     return multiprocessing.get_context("fork" if fork else "spawn")
 
 
-def worker_init() -> None:
+def worker_init(parent: int | None = None) -> None:
     """Signals in a worker process: Ctrl-C is the parent's to handle (it stops the pool),
     termination ends the worker. A forked worker would otherwise keep the command's own
-    handlers, and turn a termination into an exception it reports and survives."""
+    handlers, and turn a termination into an exception it reports and survives.
+
+    The worker also ends when its parent (pid ``parent``, default: the parent now) dies,
+    even by SIGKILL, which gives the pool no chance to stop it: on Linux the kernel sends
+    it SIGTERM (``PR_SET_PDEATHSIG``), elsewhere a watchdog thread notices the new parent.
+    """
     import signal
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    parent = os.getppid() if parent is None else int(parent)
+    if not _die_with_parent():
+        import threading
+        threading.Thread(target=_watch_parent, args=(parent,), daemon=True,
+                         name="emseat-parent-watchdog").start()
+    if os.getppid() != parent:   # it died before the request above took effect
+        os._exit(1)
+
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> bool:
+    """Ask the kernel for SIGTERM when the parent dies; whether it was granted."""
+    import signal
+    import sys
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        import ctypes
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _watch_parent(parent: int) -> None:
+    import time
+    while os.getppid() == parent:
+        time.sleep(1.0)
+    os._exit(1)
 
 
 WAKE_SECONDS = 0.25

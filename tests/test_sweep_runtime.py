@@ -251,3 +251,57 @@ def test_a_sweep_without_a_grid_is_refused(tmp_path, capsys):
     assert err == ("emseat sweep: error: no grid to sweep; give --grid NAME=SPEC "
                    "(repeatable) or --sweep-config F.toml with a [grid] table")
     assert _files(tmp_path) == []
+
+
+# --------------------------------------------------------------------------- workers
+ORPHANED_POOL = """
+import os, sys, time
+from emseat_sym.params import Params
+from emseat_sym.runs import REFERENCE_RUN
+from emseat_sym.study import sweep as sweep_mod
+from emseat_sym.study.sweep_grid import sweep_plan
+plan = sweep_plan(Params().with_assignments(["t_end=2"]), {"m_s": "70,90"}, seeds=1,
+                  laws=[REFERENCE_RUN])
+pool = sweep_mod._local_pool(2, plan, "c", n_tasks=2)
+pids = set()
+while len(pids) < 2:
+    pids |= {pool.submit(os.getpid).result() for _ in range(4)}
+print(*sorted(pids), flush=True)
+time.sleep(600)
+"""
+
+
+def _alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie nobody reaps has ended)."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def test_workers_end_when_the_sweep_is_killed():
+    """``kill -9`` of a sweep gives its pool no chance to stop the workers; they notice
+    their parent's death themselves."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    if not os.path.isdir("/proc/self"):
+        pytest.skip("needs /proc to follow the workers")
+    proc = subprocess.Popen([sys.executable, "-c", ORPHANED_POOL], stdout=subprocess.PIPE,
+                            text=True)
+    try:
+        workers = [int(w) for w in proc.stdout.readline().split()]
+        assert len(workers) == 2 and all(_alive(w) for w in workers)
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    for _ in range(600):                     # a hang guard, not a timing claim
+        if not any(_alive(w) for w in workers):
+            break
+        time.sleep(0.1)
+    left = [w for w in workers if _alive(w)]
+    for w in left:
+        os.kill(w, signal.SIGKILL)
+    assert not left, "the workers outlived the sweep"

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import os
 import time
 from dataclasses import dataclass
 from typing import Any, Callable
@@ -227,7 +228,8 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int):
     if forked and not plan.retune:
         _simulator(plan.nominal, plan.simulated_laws, engine)
     context = worker_context()  # asked again: a build that left a thread running means spawn
-    pool = ProcessPoolExecutor(workers, mp_context=context, initializer=worker_init)
+    pool = ProcessPoolExecutor(workers, mp_context=context, initializer=worker_init,
+                               initargs=(os.getpid(),))
     if context.get_start_method() == "fork":
         try:
             result_of(pool.submit(int))  # a forking pool starts every worker at its first task
