@@ -39,8 +39,8 @@ from typing import Any
 
 from emseat_sym._atomic import atomic_write_bytes
 
-__all__ = ["CACHE_ENV_VAR", "default_cache_dir", "package_source_hash", "array_digest",
-           "ContentCache", "memoized"]
+__all__ = ["CACHE_ENV_VAR", "REPO_ROOT", "default_cache_dir", "checked_cache_dir",
+           "package_source_hash", "array_digest", "ContentCache", "memoized"]
 
 CACHE_ENV_VAR = "EMSEAT_CACHE_DIR"
 """Environment variable naming the cache folder."""
@@ -48,10 +48,42 @@ CACHE_ENV_VAR = "EMSEAT_CACHE_DIR"
 _PACKAGE = Path(__file__).resolve().parent
 
 
+#: The repository this package was imported from, if it is a checkout (None when
+#: installed); nothing is cached inside it.
+REPO_ROOT: Path | None = _PACKAGE.parent if (_PACKAGE.parent / ".git").exists() else None
+
+
 def default_cache_dir() -> Path:
     """``$EMSEAT_CACHE_DIR`` if set and non-empty, else ``~/.cache/emseat_sym`` (not created)."""
     env = os.environ.get(CACHE_ENV_VAR, "").strip()
     return Path(env).expanduser() if env else Path.home() / ".cache" / "emseat_sym"
+
+
+def checked_cache_dir(cache_dir=None) -> Path:
+    """``cache_dir`` (or :func:`default_cache_dir`) resolved, if a cache may live there.
+
+    Checked before anything is written or computed: a command would otherwise find
+    out only at its first compile, after the derivation had been cached.
+
+    Raises
+    ------
+    CodegenError
+        If the folder lies inside the repository, or it or a folder above it is a file.
+    """
+    from emseat_sym.errors import CodegenError
+    path = (Path(cache_dir).expanduser() if cache_dir is not None
+            else default_cache_dir()).resolve()
+    if REPO_ROOT is not None and path.is_relative_to(REPO_ROOT):
+        raise CodegenError(
+            f"cache directory {path} is inside the repository {REPO_ROOT}; compiled "
+            f"objects are never written there (set {CACHE_ENV_VAR} to a path outside it)")
+    for folder in (path, *path.parents):
+        if folder.exists():
+            if not folder.is_dir():
+                raise CodegenError(f"cache directory {path} cannot be used: {folder} is "
+                                   f"a file, not a folder (set {CACHE_ENV_VAR} to a folder)")
+            break
+    return path
 
 
 @lru_cache(maxsize=1)
@@ -118,7 +150,7 @@ class ContentCache:
     _MAGIC = b"emseat-cache-1\n"
 
     def __init__(self, kind: str, root=None):
-        base = Path(root).expanduser() if root is not None else default_cache_dir()
+        base = Path(root).expanduser() if root is not None else checked_cache_dir()
         self.folder = base / kind
 
     @staticmethod

@@ -449,6 +449,9 @@ def main(argv=None) -> int:
     old_show = warnings.showwarning
     warnings.showwarning = _one_line_warning
     try:
+        if args.command != "params":       # every other command may cache or compile
+            from emseat_sym.cache import checked_cache_dir
+            checked_cache_dir()
         with work_limits(getattr(args, "max_memory", None), getattr(args, "max_seconds", None)):
             status = args.func(args)
         sys.stdout.flush()

@@ -37,7 +37,7 @@ from emseat_sym.toolchain.compiler import (DEFAULT_CFLAGS, CompilerWarning, comp
                                            compiler_identity, find_compiler)
 from emseat_sym.toolchain.generate import GeneratedSource
 from emseat_sym.toolchain.objects import warn_once
-from emseat_sym.toolchain.subproc import stop_tools
+from emseat_sym.toolchain.subproc import relayed, stop_tools
 
 __all__ = ["Engine", "BuiltFunction", "load_external", "build_function", "build_functions",
            "usable_cores"]
@@ -104,7 +104,20 @@ def load_external(name: str, so_path: str | os.PathLike) -> casadi.Function:
     try:
         return casadi.external(name, str(path))
     except RuntimeError as exc:
-        raise CodegenError(f"cannot load function {name!r} from {path}: {exc}") from exc
+        raise CodegenError(f"cannot load function {name!r} from {path}: "
+                           f"{_load_failure(str(exc), path)}") from exc
+
+
+def _load_failure(text: str, path: Path) -> str:
+    """The loader's reason out of CasADi's message, which lists every folder it searched
+    (twenty lines for a file that is not a shared object): the reason given for the path
+    itself, else the message's first line that names something, cut short."""
+    rows = [row.strip() for row in text.splitlines() if row.strip()]
+    for row in rows:
+        if row.startswith(f"Error code: {path}:"):
+            return relayed(row[len("Error code: "):], lines=1, chars=500)
+    named = [row for row in rows if "Assertion" not in row] or rows or ["no reason given"]
+    return relayed(named[0], lines=1, chars=500)
 
 
 _fallback_warned = False  # the VM fallback is announced once per process, not per build

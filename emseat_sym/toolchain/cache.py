@@ -22,7 +22,7 @@ import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from emseat_sym.cache import CACHE_ENV_VAR, default_cache_dir
+from emseat_sym.cache import CACHE_ENV_VAR, REPO_ROOT, checked_cache_dir, default_cache_dir
 from emseat_sym.errors import CodegenError
 
 if TYPE_CHECKING:  # CasADi is loaded by whoever generates C, not by the compiler's path
@@ -37,12 +37,6 @@ __all__ = ["CACHE_ENV_VAR", "NAME_HASH_CHARS", "REPO_ROOT", "default_cache_dir",
 #: between two builds on one machine negligible and keep names readable.
 NAME_HASH_CHARS = 16
 
-_PACKAGE_ROOT = Path(__file__).resolve().parents[2]
-
-#: The repository this package was imported from, if it is a checkout (None when
-#: installed); compiled objects never land inside it.
-REPO_ROOT: Path | None = _PACKAGE_ROOT if (_PACKAGE_ROOT / ".git").exists() else None
-
 
 def prepare_cache_dir(cache_dir: str | os.PathLike | None) -> Path:
     """``cache_dir`` (or :func:`default_cache_dir`) resolved and created.
@@ -50,15 +44,10 @@ def prepare_cache_dir(cache_dir: str | os.PathLike | None) -> Path:
     Raises
     ------
     CodegenError
-        If the directory lies inside the repository or cannot be created.
+        If the directory lies inside the repository, is a file or cannot be created
+        (:func:`~emseat_sym.cache.checked_cache_dir`).
     """
-    path = (Path(cache_dir).expanduser() if cache_dir is not None else default_cache_dir())
-    path = path.resolve()
-    if REPO_ROOT is not None and path.is_relative_to(REPO_ROOT):
-        raise CodegenError(
-            f"cache directory {path} is inside the repository {REPO_ROOT}; compiled "
-            f"objects are never written there (set {CACHE_ENV_VAR} to a path outside it)"
-        )
+    path = checked_cache_dir(cache_dir)
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

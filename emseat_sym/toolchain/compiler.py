@@ -22,7 +22,6 @@ import shlex
 import shutil
 import subprocess  # noqa: F401  (run_tool's module; tests patch it through here)
 import tempfile
-import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,7 +32,7 @@ from emseat_sym.toolchain.cache import NAME_HASH_CHARS, prepare_cache_dir
 from emseat_sym.toolchain.objects import (discard_object, file_digest, is_writable,
                                           record_digest, scratch_dir, sweep_stale,
                                           verify_object, warn_once)
-from emseat_sym.toolchain.subproc import compile_timeout, probe_timeout, run_tool
+from emseat_sym.toolchain.subproc import compile_timeout, probe_timeout, relayed, run_tool
 
 __all__ = ["DEFAULT_CFLAGS", "LINK_LIBS", "CompilerWarning", "CompilerIdentity",
            "find_compiler", "resolve_compiler", "compiler_identity", "build_key",
@@ -106,11 +105,9 @@ def find_compiler() -> list[str] | None:
         resolved = shutil.which(words[0]) if words else None
         if resolved:
             return [resolved, *words[1:]]
-        warnings.warn(
-            f"$CC={env!r} does not name an executable; looking for 'cc' on PATH instead",
-            CompilerWarning,
-            stacklevel=2,
-        )
+        # Once per process and value: every build asks again.
+        warn_once(f"$CC={env}", f"$CC={env!r} does not name an executable; looking for "
+                                f"'cc' on PATH instead")
     resolved = shutil.which("cc")
     return [resolved] if resolved else None
 
@@ -245,7 +242,8 @@ def compile_shared(
     CompileError
         If no compiler is found, it fails, or it does not finish within the limit of
         :func:`~emseat_sym.toolchain.subproc.compile_timeout`; the message holds the
-        full command, its exit status and its stderr. The partial object is removed,
+        full command, its exit status and the start of its stderr
+        (:func:`~emseat_sym.toolchain.subproc.relayed`). The partial object is removed,
         on an interrupt too.
     CodegenError
         If the source cannot be read or the cache directory is unusable.
@@ -292,7 +290,7 @@ def compile_shared(
             raise CompileError(
                 f"C compiler failed (exit status {proc.returncode}) on {source_path}\n"
                 f"command: {shlex.join(argv)}\n"
-                f"stderr:\n{(proc.stderr or '').rstrip() or '(empty)'}"
+                f"stderr:\n{relayed(proc.stderr) or '(empty)'}"
             )
         try:
             record_digest(so_path, file_digest(tmp_path))

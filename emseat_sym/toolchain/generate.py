@@ -12,6 +12,7 @@ Examples
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import os
 import re
@@ -192,14 +193,46 @@ def generate_c(
         # The argument is a path prefix, not a directory: keep the trailing separator.
         generator.generate(str(staging) + os.sep)
         staged_c, staged_h = staging / f"{name}.c", staging / f"{name}.h"
-        digest = sha256_hex(staged_c.read_bytes())
+        for path in (staged_h, staged_c):
+            _flush(path)
+        source = staged_c.read_bytes()
+        if not source.endswith(_C_TRAILER):
+            # CasADi's writer does not report a failed write: a full disk leaves the
+            # file cut short, which only the compiler's syntax errors would tell.
+            raise OSError(errno.ENOSPC if _disk_full(staging) else errno.EIO,
+                          "CasADi's output is cut short", str(staged_c))
+        digest = sha256_hex(source)
         c_path, h_path = out / staged_c.name, out / staged_h.name
         os.replace(staged_h, h_path)
         os.replace(staged_c, c_path)
     except RuntimeError as exc:  # CasADi reports its failures as RuntimeError
         raise CodegenError(f"CasADi could not generate C for {name!r}: {exc}") from exc
     except OSError as exc:
+        if exc.errno == errno.ENOSPC:
+            raise CodegenError(f"cannot write generated C for {name!r} into {out}: the "
+                               f"disk is full (free some space and run again)") from exc
         raise CodegenError(f"cannot write generated C for {name!r} into {out}: {exc}") from exc
     finally:
         shutil.rmtree(staging, ignore_errors=True)
     return GeneratedSource(c_path=c_path, h_path=h_path, sha256=digest)
+
+
+_C_TRAILER = b'#ifdef __cplusplus\n} /* extern "C" */\n#endif\n'
+"""How every C file CasADi writes ends: a file without it was cut short."""
+
+_FULL_BYTES = 1 << 20
+"""Free space below which a file cut short is put down to a full disk, bytes."""
+
+
+def _flush(path: Path) -> None:
+    """Force ``path`` to disk, so that a write the disk had no room for fails here."""
+    with open(path, "rb+") as fh:
+        os.fsync(fh.fileno())
+
+
+def _disk_full(folder: Path) -> bool:
+    try:
+        st = os.statvfs(folder)
+    except (OSError, AttributeError):   # no statvfs (Windows): say what is known
+        return False
+    return st.f_bavail * st.f_frsize < _FULL_BYTES

@@ -66,6 +66,13 @@ def record_digest(so_path: Path, digest: str) -> None:
     from emseat_sym._atomic import atomic_write_bytes
     target = digest_path(so_path)
     try:
+        if target.parent.is_symlink() or (target.parent.exists()
+                                          and not target.parent.is_dir()):
+            # Something else in the digests' place would make every later build
+            # unverifiable, and so rebuilt: the cache is the toolkit's, so it goes.
+            target.parent.unlink()
+            warn_once(f"sums:{target.parent}", f"{target.parent} was not a folder of "
+                                               f"digests; replaced by one")
         target.parent.mkdir(exist_ok=True)
         atomic_write_bytes(target, (digest + "\n").encode())
     except OSError:

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import signal
 import subprocess
 import threading
@@ -36,7 +37,8 @@ from collections.abc import Iterable, Sequence
 from emseat_sym.errors import CompileError, ParameterError
 
 __all__ = ["DEFAULT_COMPILE_TIMEOUT", "DEFAULT_PROBE_TIMEOUT", "TIMEOUT_ENV_VAR",
-           "compile_timeout", "probe_timeout", "run_tool", "stop_tools"]
+           "RELAYED_LINES", "RELAYED_CHARS", "compile_timeout", "probe_timeout", "relayed",
+           "run_tool", "stop_tools"]
 
 DEFAULT_COMPILE_TIMEOUT = 120.0
 """Seconds one compile may take (the closed-loop objects take a few seconds each)."""
@@ -46,6 +48,42 @@ DEFAULT_PROBE_TIMEOUT = 10.0
 
 TIMEOUT_ENV_VAR = "EMSEAT_CC_TIMEOUT"
 """Environment variable: the compile limit in seconds (the probe's is at most this)."""
+
+
+RELAYED_LINES = 30
+"""Most lines of a tool's output an error message relays (a failing compile's first
+errors are the ones that explain it; a verbose driver prints thousands)."""
+
+RELAYED_CHARS = 4000
+"""Most characters of a tool's output an error message relays."""
+
+_UNPRINTABLE = re.compile(r"[^\t\n\x20-\x7e\u00a0-\ud7ff\ue000-\ufffd]")
+
+
+def relayed(text: str | bytes | None, lines: int = RELAYED_LINES,
+            chars: int = RELAYED_CHARS) -> str:
+    r"""A tool's output made fit for an error message: decoded (bytes as UTF-8, what is
+    not UTF-8 replaced), control and binary characters shown as ``?``, and cut to its
+    first ``lines`` lines and ``chars`` characters with a note saying so.
+
+    Examples
+    --------
+    >>> print(relayed(b"a.c:1: error\x00\x1b\n" * 3, lines=2))
+    a.c:1: error??
+    a.c:1: error??
+    ... (3 lines in all; the first 2 shown)
+    """
+    if isinstance(text, bytes):
+        text = text.decode("utf-8", "replace")
+    rows = _UNPRINTABLE.sub("?", (text or "").replace("\r\n", "\n")).rstrip().splitlines()
+    out = "\n".join(rows[:lines])
+    cut = len(out) > chars
+    out = out[:chars]
+    shown = out.count("\n") + 1 if out else 0
+    if cut or shown < len(rows):
+        out += (f"\n... ({len(rows)} line{'s' if len(rows) != 1 else ''} in all; "
+                f"the first {shown} shown{', cut short' if cut else ''})")
+    return out
 
 
 def compile_timeout() -> float:
