@@ -401,6 +401,8 @@ def _on_sigint(signum, frame):
 
 def _prepare_process() -> None:
     """Streams that escape what their encoding cannot show; a usable Matplotlib backend."""
+    if sys.stderr is None:  # started with stderr closed: messages go nowhere, not to stdout
+        sys.stderr = open(os.devnull, "w", encoding="utf-8")
     for stream in (sys.stdout, sys.stderr):
         if hasattr(stream, "reconfigure"):
             with contextlib.suppress(Exception):

@@ -17,7 +17,7 @@ __all__ = ["say", "progress_bar", "finite_or_none"]
 
 def say(progress: bool, text: str) -> None:
     """Print ``text`` on stderr when ``progress`` is true (stdout stays for results)."""
-    if progress:
+    if progress and sys.stderr is not None:     # None: the process has no stderr
         print(text, file=sys.stderr, flush=True)
 
 
@@ -28,8 +28,9 @@ def progress_bar(total: int, unit: str, desc: str, enabled: bool):
     after the bar closes), so worker processes can still be forked afterwards
     (:func:`~emseat_sym.limits.worker_context`).
     """
-    return _bar_class()(total=total, unit=unit, file=sys.stderr, disable=not enabled, desc=desc,
-               dynamic_ncols=True, smoothing=0.05)
+    return _bar_class()(total=total, unit=unit, file=sys.stderr, desc=desc,
+                        disable=not enabled or sys.stderr is None,
+                        dynamic_ncols=True, smoothing=0.05)
 
 
 @lru_cache(maxsize=1)

@@ -305,3 +305,27 @@ def test_workers_end_when_the_sweep_is_killed():
     for w in left:
         os.kill(w, signal.SIGKILL)
     assert not left, "the workers outlived the sweep"
+
+
+# --------------------------------------------------------------------------- streams
+def test_a_sweep_with_stderr_closed_still_writes_its_folder(tmp_path):
+    import subprocess
+    import sys
+    out = tmp_path / "o"
+    proc = subprocess.run(
+        [sys.executable, "-c", "import sys; from emseat_sym.cli import main; "
+                               "sys.exit(main(sys.argv[1:]))",
+         "sweep", "--grid", "m_s=70,80", "--laws", REFERENCE_RUN, *SHORT, "--workers", "1",
+         "--no-plots", "--out", str(out)],
+        stdout=subprocess.PIPE, text=True, preexec_fn=lambda: os.close(2))
+    assert proc.returncode == 0 and proc.stdout == ""
+    assert {SWEEP_NC, SWEEP_CSV} <= set(_files(out))
+
+
+def test_the_sweep_says_it_builds_and_moves_at_each_chunk(capfd):
+    stats = {}
+    sweep(PARAMS, grid={"m_s": "70,80,90"}, laws=[REFERENCE_RUN], workers=1, stats=stats)
+    err = capfd.readouterr().err
+    assert err.startswith("sweep: deriving and compiling the closed loops")
+    assert stats["chunks_run"] == 3                    # one scenario each: 3 steps
+    assert "6/6" in err

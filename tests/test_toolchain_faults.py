@@ -138,3 +138,36 @@ def test_a_cache_inside_the_repository_gets_no_pickle(monkeypatch):
         ContentCache("derivation")
     assert main(["derive"]) == 1
     assert not inside.exists()
+
+
+# --------------------------------------------------------------------------- codegen output
+def test_a_bad_codegen_out_is_refused_before_any_work(tmp_path, monkeypatch, capsys):
+    import emseat_sym.derivation as derivation_mod
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("derived before the output folder was checked")
+    monkeypatch.setattr(derivation_mod, "derive", no_work)
+    (tmp_path / "file").write_text("x")
+    (tmp_path / "project" / "src").mkdir(parents=True)
+    monkeypatch.chdir(tmp_path)
+    for out in ("", "file", "project"):
+        assert main(["codegen", "--out", out]) == 2, out
+        err = capsys.readouterr().err.strip()
+        assert err.startswith("emseat codegen: error: --out") and "\n" not in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "project"]
+
+
+def test_codegen_says_what_it_generates_and_swaps_the_set_in(tmp_path, capsys, derivation):
+    from emseat_sym.embedded.writer import MANIFEST, write_generated
+    from emseat_sym.params import Params
+    from emseat_sym.study.outdir import MARKER
+    out = tmp_path / "gen"
+    files = write_generated(out, Params(), derivation=derivation, laws=("passive",),
+                            coil_laws=())
+    err = capsys.readouterr().err.splitlines()
+    assert err[0] == "codegen: deriving the controllers ..."
+    assert "codegen: [1/1] closed loop of passive (CasADi C) ..." in err
+    assert err[-1] == f"codegen: wrote {len(files)} files into {out}"
+    assert files[-1] == out / MANIFEST and not (out / MARKER).exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["gen"]   # no staging left
+    assert (out / "closed_loop" / "passive_closed_loop.c").is_file()

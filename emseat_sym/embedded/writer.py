@@ -35,6 +35,7 @@ from typing import Sequence
 from emseat_sym._atomic import atomic_write_bytes
 from emseat_sym.errors import CodegenError
 from emseat_sym.params import Params
+from emseat_sym.progress import say
 from emseat_sym.runs import RUNS
 from emseat_sym.embedded.cprinter import controller_source
 
@@ -64,28 +65,19 @@ def manifest_tool_versions() -> dict:
     return tool_versions(("sympy", "casadi"), compiler=False)
 
 
-def _stale(manifest: Path, written: dict) -> list:
-    """Files an earlier manifest lists that this run did not write."""
-    if not manifest.is_file():
-        return []
-    try:
-        return [r for r in json.loads(manifest.read_text("utf-8")).get("files", {})
-                if r not in written]
-    except (ValueError, AttributeError):
-        return []
-
-
 def write_generated(out_dir, params: Params | None = None, *, derivation=None,
                     laws: Sequence[str] = CLOSED_LOOP_LAWS,
-                    coil_laws: Sequence[str] = COIL_LOOP_LAWS) -> list:
+                    coil_laws: Sequence[str] = COIL_LOOP_LAWS, progress: bool = True) -> list:
     """Write the embeddable controller, the closed-loop C and the manifest.
 
     Parameters
     ----------
     out_dir : str or os.PathLike
-        Destination (``generated/`` in the repository); created if needed. Files this
-        function wrote before (listed in an existing manifest) that it no longer writes
-        are removed, so the folder never keeps stale code.
+        Destination (``generated/`` in the repository), replaced as one unit
+        (:mod:`emseat_sym.study.outdir`): the files are written into a staging folder
+        beside it and swapped in when all are written, so a failed or interrupted run
+        leaves the previous set, and files an earlier run wrote that this one does not
+        are gone. Files at its top level that no manifest lists are carried over.
     params : Params, optional
         Parameters (the paper's if omitted); they set the default struct values, the
         closed loops' step and run length.
@@ -95,6 +87,8 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
         Runs whose CasADi closed loop is written (default: every run).
     coil_laws : sequence of str
         Runs whose coil-plant closed loop is written (default: every controlled run).
+    progress : bool
+        A line on stderr as each part is generated (each closed loop takes seconds).
 
     Returns
     -------
@@ -103,58 +97,74 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
 
     Raises
     ------
+    ParameterError
+        If ``out_dir`` cannot be an output folder (checked before any work).
     CodegenError
         If the laws cannot be printed faithfully or a file cannot be written.
     """
-    from emseat_sym.backends.closed_loop import closed_loop
-    from emseat_sym.backends.coil_loop import coil_loop
     from emseat_sym.derivation import derive
-    from emseat_sym.toolchain.codegen import CODEGEN_OPTIONS, generate_c
+    from emseat_sym.study.outdir import staged_output
+    from emseat_sym.toolchain.codegen import CODEGEN_OPTIONS
 
     params = Params() if params is None else params
-    d = derive(params) if derivation is None else derivation
-    if d.params != params:
-        raise CodegenError("derivation was computed from other parameters than params")
-    out = Path(out_dir).expanduser().resolve()
-    unknown = [name for name in (*laws, *coil_laws) if name not in d.laws]
-    if unknown:
-        raise CodegenError(f"law {unknown[0]!r} is not derived; choose from "
-                           f"{', '.join(d.laws)}")
-    written: dict = {}
-    try:
-        for rel, text in controller_source(d).items():
-            path = out / "controller" / rel
-            atomic_write_bytes(path, text.encode("utf-8"))
-            written[path.relative_to(out).as_posix()] = path
-        for name in laws:
-            cl = closed_loop(d.laws[name], params.sim.dt)
-            src = generate_c([cl.ode, cl.controller, cl.step, cl.run(params.n_steps)],
-                             f"{name}_closed_loop", out / "closed_loop")
-            for path in (src.h_path, src.c_path):
-                written[path.relative_to(out).as_posix()] = path
-        for name in coil_laws:
-            cl = coil_loop(d.laws[name], params, RUNS[name].drive)
-            src = generate_c([cl.step, cl.run(params.n_steps)], f"{name}_coil_loop",
-                             out / "closed_loop")
-            for path in (src.h_path, src.c_path):
-                written[path.relative_to(out).as_posix()] = path
-        manifest_path = out / MANIFEST
-        stale = _stale(manifest_path, written)
+    # The manifest marks the folder as written here (and lists its files), so the
+    # staged set carries no run id of its own: the same parameters give the same bytes.
+    with staged_output(out_dir, "codegen", own_manifests=(MANIFEST,)) as staged:
+        say(progress, "codegen: deriving the controllers ...")
+        d = derive(params) if derivation is None else derivation
+        if d.params != params:
+            raise CodegenError("derivation was computed from other parameters than params")
+        unknown = [name for name in (*laws, *coil_laws) if name not in d.laws]
+        if unknown:
+            raise CodegenError(f"law {unknown[0]!r} is not derived; choose from "
+                               f"{', '.join(d.laws)}")
+        stage = staged.stage
+        rels = _write_sources(d, params, stage, laws, coil_laws, progress)
         manifest = {
             "generator": f"{__name__}.write_generated (emseat codegen)",
             "tools": manifest_tool_versions(),
             "codegen_options": dict(CODEGEN_OPTIONS),
             "parameters": params.to_dict(),
-            "files": {rel: {"sha256": hashlib.sha256(p.read_bytes()).hexdigest(),
-                            "bytes": p.stat().st_size}
-                      for rel, p in sorted(written.items())},
+            "files": {rel: {"sha256": hashlib.sha256((stage / rel).read_bytes()).hexdigest(),
+                            "bytes": (stage / rel).stat().st_size}
+                      for rel in sorted(rels)},
         }
-        atomic_write_bytes(manifest_path, (json.dumps(manifest, indent=2, sort_keys=True)
-                                           + "\n").encode("utf-8"))
-        for rel in stale:
-            target = (out / rel).resolve()
-            if target.is_relative_to(out) and target.is_file():
-                target.unlink()
+        try:
+            atomic_write_bytes(stage / MANIFEST, (json.dumps(manifest, indent=2, sort_keys=True)
+                                                  + "\n").encode("utf-8"))
+            out = staged.commit()
+        except OSError as exc:
+            raise CodegenError(f"cannot write generated files into {staged.out}: "
+                               f"{exc}") from exc
+    say(progress, f"codegen: wrote {len(rels) + 1} files into {out}")
+    return [*(out / r for r in sorted(rels)), out / MANIFEST]
+
+
+def _write_sources(d, params: Params, stage: Path, laws, coil_laws, progress: bool) -> list:
+    """Write the controller and the closed loops into ``stage``; their relative paths."""
+    from emseat_sym.backends.closed_loop import closed_loop
+    from emseat_sym.backends.coil_loop import coil_loop
+    from emseat_sym.toolchain.codegen import generate_c
+    rels: list = []
+    try:
+        say(progress, "codegen: the embeddable controller C ...")
+        for rel, text in controller_source(d).items():
+            atomic_write_bytes(stage / "controller" / rel, text.encode("utf-8"))
+            rels.append(f"controller/{Path(rel).as_posix()}")
+        total = len(laws) + len(coil_laws)
+        for k, name in enumerate(laws, start=1):
+            say(progress, f"codegen: [{k}/{total}] closed loop of {name} (CasADi C) ...")
+            cl = closed_loop(d.laws[name], params.sim.dt)
+            src = generate_c([cl.ode, cl.controller, cl.step, cl.run(params.n_steps)],
+                             f"{name}_closed_loop", stage / "closed_loop")
+            rels += [p.relative_to(stage).as_posix() for p in (src.h_path, src.c_path)]
+        for k, name in enumerate(coil_laws, start=len(laws) + 1):
+            say(progress, f"codegen: [{k}/{total}] coil-plant closed loop of {name} "
+                          f"(CasADi C) ...")
+            cl = coil_loop(d.laws[name], params, RUNS[name].drive)
+            src = generate_c([cl.step, cl.run(params.n_steps)], f"{name}_coil_loop",
+                             stage / "closed_loop")
+            rels += [p.relative_to(stage).as_posix() for p in (src.h_path, src.c_path)]
     except OSError as exc:
-        raise CodegenError(f"cannot write generated files into {out}: {exc}") from exc
-    return [*(written[r] for r in sorted(written)), out / MANIFEST]
+        raise CodegenError(f"cannot write generated files: {exc}") from exc
+    return rels

@@ -43,7 +43,7 @@ from emseat_sym.limits import (WAKE_SECONDS, raise_pending, result_of, usable_co
                                worker_context, worker_init)
 from emseat_sym.evaluation.metrics import measure_run
 from emseat_sym.params import Params
-from emseat_sym.progress import progress_bar
+from emseat_sym.progress import progress_bar, say
 from emseat_sym.runs import CASES, REFERENCE_RUN
 from emseat_sym.study.road import road_from_params
 from emseat_sym.study.simulate import (build_simulator, check_contact, check_measurable,
@@ -59,6 +59,7 @@ from emseat_sym.toolchain.compiler import DEFAULT_CFLAGS
 __all__ = [
     "DEFAULT_CHUNK",
     "TRACE_SIGNALS",
+    "default_chunk",
     "ChunkTask",
     "evaluate_chunk",
     "forget_simulators",
@@ -69,7 +70,25 @@ __all__ = [
 ]
 
 DEFAULT_CHUNK = 8
-"""Scenarios per chunk (a scenario is one grid point and seed: laws × cases runs)."""
+"""Most scenarios per chunk by default (a scenario is one grid point and seed: laws ×
+cases runs); see :func:`default_chunk`."""
+
+_MIN_CHUNKS = 16
+
+
+def default_chunk(n_scenarios: int) -> int:
+    """Scenarios per chunk when none is asked for: :data:`DEFAULT_CHUNK`, fewer for a
+    small sweep so that it still has 16 chunks (the progress bar moves at each one).
+
+    It depends on the sweep alone, not on the workers, so that ``resume`` finds the
+    chunks of a run on another number of workers.
+
+    Examples
+    --------
+    >>> default_chunk(2), default_chunk(40), default_chunk(10_000)
+    (1, 2, 8)
+    """
+    return max(1, min(DEFAULT_CHUNK, n_scenarios // _MIN_CHUNKS))
 
 TRACE_SIGNALS = ("z_s", "z_c", "acc", "i_upper", "i_lower")
 """Signals kept per run with ``traces=True``."""
@@ -209,7 +228,8 @@ def evaluate_chunk(task: ChunkTask) -> dict:
 
 
 # --------------------------------------------------------------------------- executors
-def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int):
+def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int,
+                progress: bool = False):
     """The worker processes of a local sweep, started now (None: run in this process).
 
     Where workers are forked (:func:`~emseat_sym.limits.worker_context`), this process
@@ -226,7 +246,10 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int):
     if forked:
         import scipy.signal  # noqa: F401  (every worker's measures filter with it)
     if forked and not plan.retune:
+        say(progress, _BUILDING)
         _simulator(plan.nominal, plan.simulated_laws, engine)
+    else:
+        say(progress, _WORKERS_BUILD)
     context = worker_context()  # asked again: a build that left a thread running means spawn
     pool = ProcessPoolExecutor(workers, mp_context=context, initializer=worker_init,
                                initargs=(os.getpid(),))
@@ -237,6 +260,11 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int):
             pool.shutdown(wait=False, cancel_futures=True)
             raise
     return pool
+
+
+_BUILDING = "sweep: deriving and compiling the closed loops (cached for later sweeps) ..."
+_WORKERS_BUILD = ("sweep: each worker derives and compiles the closed loops before its "
+                  "first chunk (cached for later sweeps) ...")
 
 
 def _drive_local(tasks: list, pool, workers: int, done: Callable) -> None:
@@ -315,7 +343,7 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
         ``local:N`` (a LocalCluster of N one-thread processes started here) or a
         scheduler address; chunks then run as Dask tasks instead of locally.
     chunk : int, optional
-        Scenarios per task (default :data:`DEFAULT_CHUNK`).
+        Scenarios per task (default :func:`default_chunk`).
     traces : bool or sequence of str
         Keep full traces of :data:`TRACE_SIGNALS` (or the ones named) per run.
     out : path, optional
@@ -351,7 +379,7 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
     plan = sweep_plan(params, grid, seeds, laws, cases, retune, allow_implausible)
     check_measurable(plan.nominal)
     workers = _check_count("workers", workers, usable_cores(), 1024)
-    chunk = _check_count("chunk", chunk, DEFAULT_CHUNK, 10 ** 6)
+    chunk = _check_count("chunk", chunk, default_chunk(plan.n_scenarios), 10 ** 6)
     signals = _trace_signals(traces)
     if engine not in ("c", "casadi_vm"):
         raise ParameterError(f"engine = {engine!r} is not allowed; choose one of c, casadi_vm")
@@ -382,7 +410,7 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
 
 def _execute(plan: SweepPlan, workers, client, chunk, signals, staged, resume, progress,
              plots, engine, stats: dict):
-    pool = (_local_pool(workers, plan, engine, math.ceil(plan.n_scenarios / chunk))
+    pool = (_local_pool(workers, plan, engine, math.ceil(plan.n_scenarios / chunk), progress)
             if client is None else None)
     try:
         return _collect(plan, pool, workers, client, chunk, signals, staged, resume,
@@ -403,6 +431,8 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, staged, res
     per_scenario = len(plan.simulated_laws) * n_c
     store = (PartStore(staged.out, sweep_key(plan, chunk, signals, engine))
              if staged is not None else None)
+    if pool is None:        # a pool says so itself (its parent may build for its workers)
+        say(progress, _BUILDING if client is None else _WORKERS_BUILD)
     bar = progress_bar(plan.n_runs, "run", "sweep", progress)
 
     def misfit(index: int, result: dict) -> str | None:

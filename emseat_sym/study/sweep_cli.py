@@ -28,7 +28,8 @@ def add_sweep_arguments(p: argparse.ArgumentParser) -> None:
                    help="run the chunks on a Dask scheduler, or on N local Dask workers")
     p.add_argument("--dask-timeout", type=float, default=10.0,
                    help="seconds to wait for the scheduler (default 10)")
-    p.add_argument("--chunk", type=int, default=None, help="scenarios per task (default 8)")
+    p.add_argument("--chunk", type=int, default=None,
+                   help="scenarios per task (default: up to 8, fewer for a small sweep)")
     p.add_argument("--traces", nargs="?", const=True, default=False, metavar="SIGNALS",
                    help="keep full traces (all, or comma-separated signals)")
     p.add_argument("--out", default="out/sweep", help="output folder (default out/sweep)")
