@@ -55,3 +55,29 @@ def paper_study():
     """The paper's full study (8 runs of 30 s), computed once."""
     from emseat_sym.study.simulate import run_study
     return run_study()
+
+
+class _Chunks:
+    """What :func:`sweep_chunks` records."""
+
+    def __init__(self):
+        self.started: list[int] = []     # indices of the chunks evaluated, in order
+        self.stop_at: int | None = None  # the n-th chunk started raises KeyboardInterrupt
+
+
+@pytest.fixture
+def sweep_chunks(monkeypatch):
+    """The chunks the sweeps of a test evaluate (in this process), recorded; setting
+    ``stop_at = n`` interrupts the sweep as its n-th chunk starts."""
+    from emseat_sym.study import sweep as sweep_mod
+    real, chunks = sweep_mod.evaluate_chunk, _Chunks()
+
+    def evaluate(task):
+        chunks.started.append(task.index)
+        if chunks.stop_at is not None and len(chunks.started) == chunks.stop_at:
+            chunks.stop_at = None
+            raise KeyboardInterrupt
+        return real(task)
+
+    monkeypatch.setattr(sweep_mod, "evaluate_chunk", evaluate)
+    return chunks

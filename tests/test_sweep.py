@@ -185,29 +185,18 @@ def test_files_units_provenance_csv_and_figures(tmp_path):
     assert not list(tmp_path.glob(".*.tmp"))
 
 
-def test_interrupted_sweep_resumes_from_its_chunks(tmp_path, monkeypatch):
+def test_interrupted_sweep_resumes_from_its_chunks(tmp_path, sweep_chunks):
     kwargs = dict(grid={"m_s": "70,80,90"}, seeds=1, laws=[REFERENCE_RUN], workers=1,
                   chunk=1, out=tmp_path, progress=False, plots=False)
-    real = sweep_mod.evaluate_chunk
-    calls = []
-
-    def interrupted(task):
-        calls.append(task.index)
-        if len(calls) == 2:
-            raise KeyboardInterrupt
-        return real(task)
-
-    monkeypatch.setattr(sweep_mod, "evaluate_chunk", interrupted)
+    sweep_chunks.stop_at = 2
     with pytest.raises(KeyboardInterrupt):
         sweep(**kwargs)
     assert not (tmp_path / "sweep.nc").exists() and not (tmp_path / "sweep.csv").exists()
     parts = list((tmp_path / PARTS_DIR).rglob("chunk-*.npz"))
     assert len(parts) == 1 and parts[0].name.startswith("chunk-000000-")
-    calls.clear()
-    monkeypatch.setattr(sweep_mod, "evaluate_chunk", lambda t: calls.append(t.index) or real(t))
+    sweep_chunks.started.clear()
     resumed = sweep(resume=True, **kwargs)
-    assert calls == [1, 2]
-    monkeypatch.setattr(sweep_mod, "evaluate_chunk", real)
+    assert sweep_chunks.started == [1, 2]
     fresh = sweep(**{**kwargs, "out": tmp_path / "fresh"})
     xr.testing.assert_identical(resumed, fresh)
     assert not (tmp_path / PARTS_DIR).exists()

@@ -105,22 +105,14 @@ def test_stale_staging_cleanup_takes_the_folder_name_literally(tmp_path):
 
 
 # --------------------------------------------------------------------------- kept chunks
-def _interrupted(tmp_path, monkeypatch, **kwargs):
-    """A sweep of three chunks stopped after two; returns its arguments."""
+def _interrupted(tmp_path, chunks):
+    """The arguments of a sweep of three chunks, run and stopped as its third started."""
     args = dict(params=PARAMS, grid={"m_s": "70,80,90"}, laws=[REFERENCE_RUN], workers=1,
-                chunk=1, out=tmp_path, progress=False, plots=False, **kwargs)
-    real, calls = sweep_mod.evaluate_chunk, []
-
-    def stop_at_third(task):
-        calls.append(task.index)
-        if len(calls) == 3:
-            raise KeyboardInterrupt
-        return real(task)
-
-    monkeypatch.setattr(sweep_mod, "evaluate_chunk", stop_at_third)
+                chunk=1, out=tmp_path, progress=False, plots=False)
+    chunks.stop_at = 3
     with pytest.raises(KeyboardInterrupt):
         sweep(**args)
-    monkeypatch.setattr(sweep_mod, "evaluate_chunk", real)
+    chunks.started.clear()
     return args
 
 
@@ -152,35 +144,29 @@ def _without_contact(path):
     _zeroed,                                                 # a bad CRC
     _without_contact,                                        # an array missing
 ])
-def test_a_damaged_chunk_is_computed_again(tmp_path, monkeypatch, damage):
-    args = _interrupted(tmp_path, monkeypatch)
+def test_a_damaged_chunk_is_computed_again(tmp_path, sweep_chunks, damage):
+    args = _interrupted(tmp_path, sweep_chunks)
     parts = _parts(tmp_path)
     assert len(parts) == 2
     damage(parts[0])
     (parts[0].parent / "chunk-abc.npz").write_bytes(b"not mine")
-    ran = []
-    real = sweep_mod.evaluate_chunk
-    monkeypatch.setattr(sweep_mod, "evaluate_chunk", lambda t: ran.append(t.index) or real(t))
     with pytest.warns(UserWarning, match="damaged.*computing it again"):
         resumed = sweep(resume=True, **args)
-    assert ran == [0, 2]
+    assert sweep_chunks.started == [0, 2]
     fresh = sweep(**{**args, "out": tmp_path / "fresh"})
     xr.testing.assert_identical(resumed.drop_attrs(), fresh.drop_attrs())
     assert not (tmp_path / PARTS_DIR).exists()
 
 
-def test_resuming_with_other_traces_computes_every_chunk(tmp_path, monkeypatch):
-    args = _interrupted(tmp_path, monkeypatch)
-    ran = []
-    real = sweep_mod.evaluate_chunk
-    monkeypatch.setattr(sweep_mod, "evaluate_chunk", lambda t: ran.append(t.index) or real(t))
+def test_resuming_with_other_traces_computes_every_chunk(tmp_path, sweep_chunks):
+    args = _interrupted(tmp_path, sweep_chunks)
     ds = sweep(resume=True, traces=["acc"], **args)
-    assert ran == [0, 1, 2]
+    assert sweep_chunks.started == [0, 1, 2]
     assert np.isfinite(ds["trace_acc"].values).all()
 
 
-def test_parts_of_an_earlier_chunking_are_removed(tmp_path, monkeypatch):
-    args = _interrupted(tmp_path, monkeypatch)
+def test_parts_of_an_earlier_chunking_are_removed(tmp_path, sweep_chunks):
+    args = _interrupted(tmp_path, sweep_chunks)
     sweep(**{**args, "chunk": 2})
     assert not (tmp_path / PARTS_DIR).exists()
 

@@ -2,9 +2,11 @@
 
 A sweep's numbers form one array per measure with a dimension per grid axis, then
 ``seed``, ``law`` and ``case``. They are written as NetCDF (``sweep.nc``, h5netcdf) and
-as a flat CSV (``sweep.csv``, one row per run), each atomically. While a sweep runs,
-every finished chunk of scenarios is kept in ``<out>/.sweep-parts/<key>/`` so that a
-re-run with ``resume`` skips it; the key hashes everything the numbers depend on.
+as a flat CSV (``sweep.csv``, one row per run, each header ``name [unit]``) into the
+sweep's staging folder (:mod:`emseat_sym.study.outdir`). While a sweep runs, every
+finished chunk of scenarios is kept in ``<out>/.sweep-parts/<key>/`` so that a re-run
+with ``resume`` skips it; the key hashes everything the numbers depend on, and each
+part carries its digest, so that a damaged one is computed again.
 
 Examples
 --------
