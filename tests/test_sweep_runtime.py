@@ -105,13 +105,14 @@ def test_stale_staging_cleanup_takes_the_folder_name_literally(tmp_path):
 
 
 # --------------------------------------------------------------------------- kept chunks
-def _interrupted(tmp_path, chunks):
-    """The arguments of a sweep of three chunks, run and stopped as its third started."""
+def _interrupted(tmp_path, chunks, **first):
+    """The arguments of a sweep of three chunks, run (with ``first`` too) and stopped as
+    its third chunk started."""
     args = dict(params=PARAMS, grid={"m_s": "70,80,90"}, laws=[REFERENCE_RUN], workers=1,
                 chunk=1, out=tmp_path, progress=False, plots=False)
     chunks.stop_at = 3
     with pytest.raises(KeyboardInterrupt):
-        sweep(**args)
+        sweep(**args, **first)
     chunks.started.clear()
     return args
 
@@ -159,7 +160,7 @@ def test_a_damaged_chunk_is_computed_again(tmp_path, sweep_chunks, damage):
 
 
 def test_resuming_with_other_traces_computes_every_chunk(tmp_path, sweep_chunks):
-    args = _interrupted(tmp_path, sweep_chunks)
+    args = _interrupted(tmp_path, sweep_chunks, traces=["z_s"])
     ds = sweep(resume=True, traces=["acc"], **args)
     assert sweep_chunks.started == [0, 1, 2]
     assert np.isfinite(ds["trace_acc"].values).all()
