@@ -165,7 +165,7 @@ def test_codegen_says_what_it_generates_and_swaps_the_set_in(tmp_path, capsys, d
     files = write_generated(out, Params(), derivation=derivation, laws=("passive",),
                             coil_laws=())
     err = capsys.readouterr().err.splitlines()
-    assert err[0] == "codegen: deriving the controllers ..."
+    assert err[0] == "codegen: the embeddable controller C ..."
     assert "codegen: [1/1] closed loop of passive (CasADi C) ..." in err
     assert err[-1] == f"codegen: wrote {len(files)} files into {out}"
     assert files[-1] == out / MANIFEST and not (out / MARKER).exists()

@@ -110,7 +110,8 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
     # The manifest marks the folder as written here (and lists its files), so the
     # staged set carries no run id of its own: the same parameters give the same bytes.
     with staged_output(out_dir, "codegen", own_manifests=(MANIFEST,)) as staged:
-        say(progress, "codegen: deriving the controllers ...")
+        if derivation is None:
+            say(progress, "codegen: deriving the controllers ...")
         d = derive(params) if derivation is None else derivation
         if d.params != params:
             raise CodegenError("derivation was computed from other parameters than params")
@@ -118,7 +119,7 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
         if unknown:
             raise CodegenError(f"law {unknown[0]!r} is not derived; choose from "
                                f"{', '.join(d.laws)}")
-        stage = staged.stage
+        stage = staged.stage.resolve()      # generate_c names its files resolved
         rels = _write_sources(d, params, stage, laws, coil_laws, progress)
         manifest = {
             "generator": f"{__name__}.write_generated (emseat codegen)",
