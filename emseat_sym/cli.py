@@ -405,6 +405,8 @@ def _prepare_process() -> None:
     in place of a closed stdout; a usable Matplotlib backend."""
     if sys.stdout is None:
         sys.stdout = _ClosedOutput()
+    if sys.stderr is None:  # started with stderr closed: messages go nowhere, not to stdout
+        sys.stderr = open(os.devnull, "w", encoding="utf-8")
     for stream in (sys.stdout, sys.stderr):
         if hasattr(stream, "reconfigure"):
             with contextlib.suppress(Exception):
@@ -453,6 +455,9 @@ def main(argv=None) -> int:
     old_show = warnings.showwarning
     warnings.showwarning = _one_line_warning
     try:
+        if args.command != "params":       # every other command may cache or compile
+            from emseat_sym.cache import checked_cache_dir
+            checked_cache_dir()
         with work_limits(getattr(args, "max_memory", None), getattr(args, "max_seconds", None)):
             status = args.func(args)
         sys.stdout.flush()

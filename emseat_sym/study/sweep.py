@@ -26,7 +26,9 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
 import time
 from dataclasses import dataclass
 from typing import Any, Callable
@@ -42,21 +44,23 @@ from emseat_sym.limits import (WAKE_SECONDS, raise_pending, result_of, usable_co
 from emseat_sym.evaluation.metrics import measure_run
 from emseat_sym.params import Params
 from emseat_sym.paramspec import require_positive, shown
-from emseat_sym.progress import progress_bar
+from emseat_sym.progress import progress_bar, say
 from emseat_sym.runs import CASES, REFERENCE_RUN
 from emseat_sym.study.road import road_from_params
 from emseat_sym.study.simulate import (build_simulator, check_contact, check_measurable,
                                        disturbance_signal)
 from emseat_sym.study.sweep_dask import LOCAL_CLUSTER_CONFIG, dask_client, drive_dask
 from emseat_sym.study.sweep_grid import SweepPlan, sweep_plan
-from emseat_sym.study.sweep_results import (PartStore, build_dataset, check_out_dir,
-                                            measure_names, provenance, sweep_key,
-                                            write_sweep_files)
+from emseat_sym.study.outdir import staged_output
+from emseat_sym.study.results import new_run_id
+from emseat_sym.study.sweep_results import (PartStore, build_dataset, measure_names,
+                                            provenance, sweep_key, write_sweep_files)
 from emseat_sym.toolchain.compiler import DEFAULT_CFLAGS
 
 __all__ = [
     "DEFAULT_CHUNK",
     "TRACE_SIGNALS",
+    "default_chunk",
     "ChunkTask",
     "evaluate_chunk",
     "forget_simulators",
@@ -67,7 +71,25 @@ __all__ = [
 ]
 
 DEFAULT_CHUNK = 8
-"""Scenarios per chunk (a scenario is one grid point and seed: laws × cases runs)."""
+"""Most scenarios per chunk by default (a scenario is one grid point and seed: laws ×
+cases runs); see :func:`default_chunk`."""
+
+_MIN_CHUNKS = 16
+
+
+def default_chunk(n_scenarios: int) -> int:
+    """Scenarios per chunk when none is asked for: :data:`DEFAULT_CHUNK`, fewer for a
+    small sweep so that it still has 16 chunks (the progress bar moves at each one).
+
+    It depends on the sweep alone, not on the workers, so that ``resume`` finds the
+    chunks of a run on another number of workers.
+
+    Examples
+    --------
+    >>> default_chunk(2), default_chunk(40), default_chunk(10_000)
+    (1, 2, 8)
+    """
+    return max(1, min(DEFAULT_CHUNK, n_scenarios // _MIN_CHUNKS))
 
 TRACE_SIGNALS = ("z_s", "z_c", "acc", "i_upper", "i_lower")
 """Signals kept per run with ``traces=True``."""
@@ -208,7 +230,8 @@ def evaluate_chunk(task: ChunkTask) -> dict:
 
 
 # --------------------------------------------------------------------------- executors
-def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int):
+def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int,
+                progress: bool = False):
     """The worker processes of a local sweep, started now (None: run in this process).
 
     Where workers are forked (:func:`~emseat_sym.limits.worker_context`), this process
@@ -225,9 +248,13 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int):
     if forked:
         import scipy.signal  # noqa: F401  (every worker's measures filter with it)
     if forked and not plan.retune:
+        say(progress, _BUILDING)
         _simulator(plan.nominal, plan.simulated_laws, engine)
+    else:
+        say(progress, _WORKERS_BUILD)
     context = worker_context()  # asked again: a build that left a thread running means spawn
-    pool = ProcessPoolExecutor(workers, mp_context=context, initializer=worker_init)
+    pool = ProcessPoolExecutor(workers, mp_context=context, initializer=worker_init,
+                               initargs=(os.getpid(),))
     if context.get_start_method() == "fork":
         try:
             result_of(pool.submit(int))  # a forking pool starts every worker at its first task
@@ -235,6 +262,11 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int):
             pool.shutdown(wait=False, cancel_futures=True)
             raise
     return pool
+
+
+_BUILDING = "sweep: deriving and compiling the closed loops (cached for later sweeps) ..."
+_WORKERS_BUILD = ("sweep: each worker derives and compiles the closed loops before its "
+                  "first chunk (cached for later sweeps) ...")
 
 
 def _drive_local(tasks: list, pool, workers: int, done: Callable) -> None:
@@ -321,12 +353,13 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
         ``local:N`` (a LocalCluster of N one-thread processes started here) or a
         scheduler address; chunks then run as Dask tasks instead of locally.
     chunk : int, optional
-        Scenarios per task (default :data:`DEFAULT_CHUNK`).
+        Scenarios per task (default :func:`default_chunk`).
     traces : bool or sequence of str
         Keep full traces of :data:`TRACE_SIGNALS` (or the ones named) per run.
     out : path, optional
-        Folder for ``sweep.nc``, ``sweep.csv`` and the figures; finished chunks are
-        kept in ``out/.sweep-parts/`` until the sweep completes.
+        Folder for ``sweep.nc``, ``sweep.csv`` and the figures, replaced as one unit
+        when the sweep completes (:mod:`emseat_sym.study.outdir`); finished chunks are
+        kept in ``out/.sweep-parts/`` until then.
     resume : bool
         Reuse the chunks a previous, interrupted run of the same sweep kept in ``out``.
     progress : bool
@@ -354,7 +387,6 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
         On bad input (before anything runs or is written).
     """
     workers = _check_count("workers", workers, usable_cores(), 1024)
-    chunk = _check_count("chunk", chunk, DEFAULT_CHUNK, 10 ** 6)
     signals = _trace_signals(traces)
     if engine not in ("c", "casadi_vm"):
         raise ParameterError(f"engine = {engine!r} is not allowed; choose one of c, casadi_vm")
@@ -364,34 +396,39 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
     plan = sweep_plan(params, grid, seeds, laws, cases, retune, allow_implausible,
                       traces=signals, workers=workers if dask is None else 1)
     check_measurable(plan.nominal)
-    out_dir = check_out_dir(out) if out is not None else None
-    if resume and out_dir is None:
+    chunk = _check_count("chunk", chunk, default_chunk(plan.n_scenarios), 10 ** 6)
+    if resume and out is None:
         raise ParameterError("--resume needs --out: the kept chunks live in that folder")
-    client, owned = dask_client(dask, dask_timeout) if dask is not None else (None, False)
-    try:
-        return _execute(plan, workers, client, chunk, signals, out_dir, resume, progress,
-                        plots, engine, {} if stats is None else stats)
-    finally:
-        if owned:
-            cluster = client.cluster
-            client.close()
-            if cluster is not None:
-                cluster.close()
+    with contextlib.ExitStack() as stack:
+        # Checked and its staging folder made before any work (a bad --out is the user's
+        # mistake); the files are swapped in as one set when the sweep is complete.
+        staged = (stack.enter_context(staged_output(out, new_run_id(plan.seeds[0])))
+                  if out is not None else None)
+        client, owned = dask_client(dask, dask_timeout) if dask is not None else (None, False)
+        try:
+            return _execute(plan, workers, client, chunk, signals, staged, resume,
+                            progress, plots, engine, {} if stats is None else stats)
+        finally:
+            if owned:
+                cluster = client.cluster
+                client.close()
+                if cluster is not None:
+                    cluster.close()
 
 
-def _execute(plan: SweepPlan, workers, client, chunk, signals, out_dir, resume, progress,
+def _execute(plan: SweepPlan, workers, client, chunk, signals, staged, resume, progress,
              plots, engine, stats: dict):
-    pool = (_local_pool(workers, plan, engine, math.ceil(plan.n_scenarios / chunk))
+    pool = (_local_pool(workers, plan, engine, math.ceil(plan.n_scenarios / chunk), progress)
             if client is None else None)
     try:
-        return _collect(plan, pool, workers, client, chunk, signals, out_dir, resume,
+        return _collect(plan, pool, workers, client, chunk, signals, staged, resume,
                         progress, plots, engine, stats)
     finally:
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, out_dir, resume,
+def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, staged, resume,
              progress, plots, engine, stats: dict):
     n_s, n_l, n_c = plan.n_scenarios, len(plan.laws), len(plan.cases)
     n_steps = plan.nominal.n_steps
@@ -400,21 +437,33 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, out_dir, re
     traces = {sig: np.full((n_s, n_l, n_c, n_steps), np.nan) for sig in signals}
     engines: set = set()
     per_scenario = len(plan.simulated_laws) * n_c
-    store = PartStore(out_dir, sweep_key(plan, chunk, signals, engine)) if out_dir else None
+    store = (PartStore(staged.out, sweep_key(plan, chunk, signals, engine))
+             if staged is not None else None)
+    if pool is None:        # a pool says so itself (its parent may build for its workers)
+        say(progress, _BUILDING if client is None else _WORKERS_BUILD)
     bar = progress_bar(plan.n_runs, "run", "sweep", progress)
 
-    def place(index: int, result: dict) -> bool:
+    def misfit(index: int, result: dict) -> str | None:
+        """Why a kept chunk's arrays are not those of chunk ``index`` (None if they are)."""
+        k = min(index * chunk + chunk, n_s) - index * chunk
+        want = {"values": (k,) + values.shape[1:], "contact_t": (k,) + contact_t.shape[1:],
+                **{f"trace_{sig}": (k, n_l, n_c, n_steps) for sig in signals}}
+        for name, shape in want.items():
+            if name not in result:
+                return f"no {name} array"
+            if result[name].shape != shape:
+                return f"{name} has shape {result[name].shape}, not {shape}"
+        return None
+
+    def place(index: int, result: dict) -> None:
         k0 = index * chunk
         k1 = min(k0 + chunk, n_s)
-        if result["values"].shape != (k1 - k0,) + values.shape[1:]:
-            return False
         values[k0:k1] = result["values"]
         contact_t[k0:k1] = result["contact_t"]
         for sig in signals:
             traces[sig][k0:k1] = result[f"trace_{sig}"]
         engines.add(str(result.get("engine", engine)))
         bar.update((k1 - k0) * per_scenario)
-        return True
 
     stats.update(chunks_run=0, chunk_seconds=0.0)
 
@@ -428,9 +477,10 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, out_dir, re
     n_chunks = math.ceil(n_s / chunk)
     finished = set()
     if store is not None and resume:
-        for index in sorted(store.done()):
-            result = store.load(index) if index < n_chunks else None
-            if result is not None and place(index, result):
+        for index in sorted(i for i in store.done() if i < n_chunks):
+            result = store.load(index, check=lambda arrays, i=index: misfit(i, arrays))
+            if result is not None:
+                place(index, result)
                 finished.add(index)
     tasks = []
     for index in range(n_chunks):
@@ -451,10 +501,11 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, out_dir, re
     used = "c" if engines <= {"c"} else "casadi_vm"
     ds = build_dataset(plan, values, contact_t, provenance(plan, used), traces,
                        plan.nominal.sim.dt)
-    if out_dir is not None:
-        write_sweep_files(ds, out_dir)
+    if staged is not None:
+        write_sweep_files(ds, staged.stage)
         if plots:
             from emseat_sym.reporting.sweep_plots import save_sweep_figures
-            save_sweep_figures(ds, out_dir)
+            save_sweep_figures(ds, staged.stage)
+        staged.commit()
         store.clear()
     return ds

@@ -28,7 +28,8 @@ def add_sweep_arguments(p: argparse.ArgumentParser) -> None:
                    help="run the chunks on a Dask scheduler, or on N local Dask workers")
     p.add_argument("--dask-timeout", type=float, default=10.0,
                    help="seconds to wait for the scheduler (default 10)")
-    p.add_argument("--chunk", type=int, default=None, help="scenarios per task (default 8)")
+    p.add_argument("--chunk", type=int, default=None,
+                   help="scenarios per task (default: up to 8, fewer for a small sweep)")
     p.add_argument("--traces", nargs="?", const=True, default=False, metavar="SIGNALS",
                    help="keep full traces (all, or comma-separated signals)")
     p.add_argument("--out", default="out/sweep", help="output folder (default out/sweep)")
@@ -54,6 +55,9 @@ def run_sweep_args(args: argparse.Namespace, params) -> int:
                              f"with all its values (name=v1,v2,...)")
     grid = dict(conf["grid"])
     grid.update(given)                 # the command line's axes replace the file's
+    if not grid:
+        raise ParameterError("no grid to sweep; give --grid NAME=SPEC (repeatable) or "
+                             "--sweep-config F.toml with a [grid] table")
     try:
         ds = sweep(params, grid, seeds=args.seeds if args.seeds is not None
                    else conf.get("seeds", 1),
