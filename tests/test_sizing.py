@@ -4,6 +4,7 @@ import contextlib
 import csv
 import io
 import json
+import re
 
 import pytest
 
@@ -238,3 +239,33 @@ def test_robustness_verdict_says_on_how_many_seeds(reds, n_contact, words):
     v = robustness_verdict(result, rob)
     assert "the 48 V, 5 kg design reduces a_w by 24.0–26.5 % (mean 25.2 %)" in v
     assert "first reaching the 50 % aim (120 V)" in v and words in v
+
+
+def _significant_digits(number: str) -> int:
+    return len(number.replace(".", "").lstrip("0"))
+
+
+def test_quick_text_is_formatted_headed_and_marked_as_an_estimate(capsys):
+    assert main(["size", "--quick", "--check-seeds", "1"]) == 0
+    out, err = capsys.readouterr()
+    text = out + err
+    assert "None" not in text
+    numbers = re.findall(r"\d+\.\d+|\d+", text)
+    assert numbers and max(_significant_digits(n) for n in numbers) <= 4
+    assert out.startswith("Quick estimate (--quick: 4 s of road")
+    assert "Quick estimate" in out.splitlines()[-1]   # the verdict says it too
+    lines = err.splitlines()
+    assert len(set(lines)) == len(lines)                          # no line twice
+    heading = None
+    for line in lines:
+        m = re.match(r"sizing at (\S+) V, \S+ A, (\S+) kg of copper", line)
+        if m:
+            heading = m.groups()
+        elif line.startswith("  "):
+            V, kg = heading
+            # every candidate under a heading is at that supply and budget; one that uses
+            # less says so ("driver 200 of 800 V")
+            assert re.search(rf"driver (\S+ of )?{re.escape(V)} V, ", line), line
+            assert re.search(rf"(\S+ of )?{re.escape(kg)} kg of copper", line), line
+            assert re.search(r": (\d+\.\d %|n/a \(.+\)) \(binds: \w+\)$", line), line
+    assert heading is not None

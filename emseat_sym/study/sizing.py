@@ -39,8 +39,9 @@ import emseat_sym.runs as registry
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.params import DENSITY_CU, MU_0, Params
 
-__all__ = ["AIM_PCT", "SUMMARY_KEYS", "winding_of", "check_levels", "score", "SizingSearch",
-           "point_summary", "gap_frontier", "size", "sizing_text", "frontier_figure"]
+__all__ = ["AIM_PCT", "SUMMARY_KEYS", "winding_of", "check_levels", "score", "reduction_text",
+           "design_text", "quick_note", "SizingSearch", "point_summary", "gap_frontier", "size",
+           "sizing_text", "frontier_figure"]
 
 AIM_PCT = 50.0
 """The aim: Wk-weighted seat acceleration reduced by this much against passive, %."""
@@ -163,6 +164,62 @@ def score(row: dict) -> float:
     return -math.inf if row["reduction_pct"] is None else row["reduction_pct"]
 
 
+def reduction_text(row: dict, i_max: float | None = None) -> str:
+    """A row's reduction as printed: ``"26.9 %"``, or ``"n/a"`` with why it has none.
+
+    Examples
+    --------
+    >>> reduction_text({"reduction_pct": 26.940636934474107})
+    '26.9 %'
+    >>> reduction_text({"reduction_pct": None, "contact_t_s": 0.3125})
+    'n/a (armature contact at 0.312 s)'
+    >>> reduction_text({"reduction_pct": None, "contact_t_s": None, "wk_rms": 0.3,
+    ...                 "voltage_max_V": 48.0, "u_max_V": 48.0, "current_max_A": 5.2}, 5.0)
+    'n/a (current above i_max = 5 A)'
+    """
+    if row.get("reduction_pct") is not None:
+        return f"{row['reduction_pct']:.1f} %"
+    if row.get("contact_t_s") is not None:
+        return f"n/a (armature contact at {row['contact_t_s']:.3g} s)"
+    if "wk_rms" in row and row["wk_rms"] is None:
+        return "n/a (acceleration not finite)"
+    u, u_max = row.get("voltage_max_V"), row.get("u_max_V")
+    if u is not None and u_max is not None and u > u_max * (1 + 1e-9):
+        return f"n/a (voltage above the driver limit {u_max:g} V)"
+    i = row.get("current_max_A")
+    if i is not None and i_max is not None and i > i_max * (1 + 1e-6):
+        return f"n/a (current above i_max = {i_max:g} A)"
+    if row.get("binds") == "gap":
+        return "n/a (armature contact)"
+    return "n/a (outside the limits)"
+
+
+def design_text(row: dict, V_bat: float | None = None, budget: float | None = None) -> str:
+    """A design in words: gap, K, bias and pole, with the driver limit and the copper it
+    uses where they are below what is available (``V_bat`` V, ``budget`` kg).
+
+    Examples
+    --------
+    >>> design_text({"gap_m": 0.0375, "K": 0.014, "i_bias_A": 2.0, "pole": -40.0,
+    ...              "u_max_V": 200.0, "copper_kg": 5.0}, 800.0, 20.0)
+    'gap 37.5 mm, K 0.014 N m²/A², i0 2 A, pole -40, driver 200 of 800 V, 5 of 20 kg of copper'
+    """
+    def used(x, avail, unit):
+        return f"{x:g} {unit}" if avail is None or x >= avail else f"{x:g} of {avail:g} {unit}"
+    return (f"gap {1e3 * row['gap_m']:.3g} mm, K {row['K']:.3g} N m²/A², "
+            f"i0 {row['i_bias_A']:.3g} A, pole {row['pole']:g}, "
+            f"driver {used(row['u_max_V'], V_bat, 'V')}, "
+            f"{used(row['copper_kg'], budget, 'kg')} of copper")
+
+
+def quick_note(result: dict) -> str:
+    """The sentence that marks a ``quick`` result as an estimate ('' otherwise)."""
+    if not result.get("quick"):
+        return ""
+    return (f"Quick estimate (--quick: {result['t_end_s']:g} s of road, a coarse grid, "
+            f"for tests); its numbers are not the study's: run without --quick for them.")
+
+
 class SizingSearch:
     """What every search of one :func:`size` call shares: road, passive seat, compiled drives.
 
@@ -256,9 +313,10 @@ class SizingSearch:
                               "N_turns": w["N_turns"], "wire_area_m2": w["wire_area_m2"],
                               "R_ohm": w["R_ohm"], "i_bias_A": i0, "pole": pole,
                               "tau_s": (2 * K / gap) / w["R_ohm"], **res}
-            say(self.progress, f"  {u_max:g} V  {copper:g} kg  gap {gap:.3f} m  K {K:.3g}  "
-                               f"i0 {i0:.2f} A  pole {pole:g}: {res['reduction_pct']} % "
-                               f"({res['binds']})")
+            row = self.seen[key]
+            say(self.progress, f"  {design_text(row, V_bat, budget)}: "
+                               f"{reduction_text(row, self.base.magnet.i_max)} "
+                               f"(binds: {res['binds']})")
         return {"V_bat_V": V_bat, "budget_kg": budget, **self.seen[key]}
 
     def search(self, V_bat: float, budget: float, gaps, Ks, biases, poles, rounds: int,
@@ -399,7 +457,8 @@ def _size(base, quick, budget, engine, cache_dir, progress, supplies, budgets,
     Ks = (5e-3, 2e-2) if quick else (2e-3, 5e-3, 1e-2, 2e-2, 5e-2)
     biases = (0.5 * i_max,) if quick else (0.3 * i_max, 0.5 * i_max)
     poles = (base.control.ismc_pole_re,) if quick else (base.control.ismc_pole_re, -20.0)
-    say(progress, f"sizing at {base.magnet.V_bat:g} V, {i_max:g} A, {budget:g} kg ...")
+    say(progress, f"sizing at {base.magnet.V_bat:g} V, {i_max:g} A, {budget:g} kg of copper"
+                  f"{f' (quick estimate, {base.sim.t_end:g} s of road)' if quick else ''} ...")
     s = SizingSearch(base, engine=engine, cache_dir=cache_dir, progress=progress)
     rows = s.search(base.magnet.V_bat, budget, gaps, Ks, biases, poles, 1 if quick else 2)
     best = rows[0]
@@ -417,25 +476,28 @@ def _size(base, quick, budget, engine, cache_dir, progress, supplies, budgets,
 def sizing_text(result: dict) -> str:
     """The table of candidates (best first), the verdict and what the aim would take."""
     from emseat_sym.study.sizing_axes import axes_text
-    b = result["best"]
-    head = ("gap m", "K", "N", "R ohm", "tau ms", "i0 A", "pole", "reduction %", "binds")
-    rows = [(f"{r['gap_m']:.4g}", f"{r['K']:.3g}", f"{r['N_turns']:.0f}", f"{r['R_ohm']:.3g}",
-             f"{1e3 * r['tau_s']:.3g}", f"{r['i_bias_A']:.3g}", f"{r['pole']:g}",
-             "-" if r["reduction_pct"] is None else f"{r['reduction_pct']:.1f}", r["binds"])
+    b, i_max = result["best"], result["i_max_A"]
+    head = ("gap mm", "K N m2/A2", "N", "R ohm", "tau ms", "i0 A", "pole", "reduction",
+            "binds")
+    rows = [(f"{1e3 * r['gap_m']:.3g}", f"{r['K']:.3g}", f"{r['N_turns']:.0f}",
+             f"{r['R_ohm']:.3g}", f"{1e3 * r['tau_s']:.3g}", f"{r['i_bias_A']:.3g}",
+             f"{r['pole']:g}", reduction_text(r, i_max), r["binds"])
             for r in result["candidates"]]
     widths = [max(len(x[k]) for x in [head, *rows]) for k in range(len(head))]
-    lines = ["  ".join(c.ljust(w) for c, w in zip(x, widths)) for x in [head, *rows]]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(x, widths)).rstrip() for x in [head, *rows]]
     red = b["reduction_pct"]
     verdict = (f"Best: {red:.1f} % Wk-weighted reduction against passive "
-               f"(gap {b['gap_m']:.4g} m, K {b['K']:.3g}, i0 {b['i_bias_A']:.3g} A) at "
-               f"{result['V_bat_V']:g} V / {result['i_max_A']:g} A with "
+               f"(gap {1e3 * b['gap_m']:.3g} mm, K {b['K']:.3g} N m²/A², "
+               f"i0 {b['i_bias_A']:.3g} A) at {result['V_bat_V']:g} V / {i_max:g} A with "
                f"{result['budget_kg']:g} kg of copper per magnet; the aim of "
                f"{result['aim_pct']:g} % is {'met' if result['aim_met'] else 'NOT met'}."
                if red is not None else "No candidate ran without armature contact.")
     front = "Frontier (best per gap): " + ", ".join(
-        f"{f['gap_m']:.3g} m: {'-' if f['reduction_pct'] is None else round(f['reduction_pct'], 1)}"
-        f" % ({f['binds']})" for f in result["frontier"])
-    return "\n".join([*lines, "", verdict, front, *axes_text(result)])
+        f"{1e3 * f['gap_m']:.3g} mm: {reduction_text(f, i_max)} ({f['binds']})"
+        for f in result["frontier"])
+    note = quick_note(result)
+    return "\n".join([*([note, ""] if note else []), *lines, "", verdict, front,
+                      *axes_text(result)])
 
 
 def frontier_figure(result: dict):

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 
-from emseat_sym.study.sizing import check_levels, point_summary, score
+from emseat_sym.study.sizing import check_levels, point_summary, quick_note, reduction_text, score
 
 __all__ = ["SUPPLIES_V", "BUDGETS_KG", "QUICK_SUPPLIES_V", "QUICK_BUDGETS_KG",
            "axis_levels", "axes", "what_it_takes", "axes_text"]
@@ -89,7 +89,7 @@ def axes(search, main: dict, supplies, budgets, quick: bool) -> dict:
 
     def point(V, m):
         if (V, m) not in points:
-            say(search.progress, f"sizing at {V:g} V, {m:g} kg of copper ...")
+            say(search.progress, f"sizing at {V:g} V, {i_max:g} A, {m:g} kg of copper ...")
             seeds = [rows[0] for rows in points.values() if rows[0]["reduction_pct"] is not None]
             rows = search.search(V, m, grid["gaps"], grid["Ks"],
                                  tuple(f * i_max for f in grid["bias"]), (pole,),
@@ -141,7 +141,7 @@ def _binds(f) -> str:
 
 
 def _pct(f) -> str:
-    return "-" if f is None or f["reduction_pct"] is None else f"{f['reduction_pct']:.1f} %"
+    return "n/a" if f is None else reduction_text(f)
 
 
 def what_it_takes(result: dict) -> dict:
@@ -152,7 +152,7 @@ def what_it_takes(result: dict) -> dict:
     """
     aim = result["aim_pct"]
     V0, m0 = result["V_bat_V"], result["budget_kg"]
-    sentences = []
+    sentences = [quick_note(result)] if result.get("quick") else []
     if result["aim_met"]:
         sentences.append(f"The {aim:g} % aim is met at {V0:g} V with {m0:g} kg of copper "
                          f"per magnet ({_pct(result['best'])}).")

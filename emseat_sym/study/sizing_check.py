@@ -133,14 +133,15 @@ def check_frontier(search, result: dict, n_seeds: int) -> dict:
     ``n_passive_contact`` those where the passive seat does (no reference to score by).
     """
     from emseat_sym.progress import say
+    from emseat_sym.study.sizing import design_text
     s0 = search.base.road.seed
     seeds = [s0 + k for k in range(n_seeds + 1)]
     cases = list(registry.CASES)
     aim, i_max = result["aim_pct"], result["i_max_A"]
     designs = []
     for f in frontier_designs(result):
-        say(search.progress, f"checking gap {f['gap_m']:.4g} m, K {f['K']:.3g}, "
-                             f"{f['u_max_V']:g} V on {len(seeds)} seeds x {len(cases)} cases")
+        say(search.progress, f"checking the design best at {', '.join(f['points'])} "
+                             f"({design_text(f)}) on {len(seeds)} seeds × {len(cases)} cases")
         runs = {case: [{"seed": s, **{k: r[k] for k in _RUN_KEYS},
                         "passive_wk_rms": search.road_case(s, case)[2]}
                        for s in seeds for r in [search.rerun(f, s, case)]] for case in cases}
@@ -199,6 +200,10 @@ def supply_scan(search, result: dict) -> dict | None:
             "levels": rows}
 
 
+def _all(n: int) -> str:
+    return "both" if n == 2 else f"all {n}"
+
+
 def _fails(st: dict) -> str:
     return ", ".join(f"{st[k]} {w}" for k, w in (
         ("n_contact", "in armature contact"), ("n_over_voltage", "over the driver limit"),
@@ -209,7 +214,7 @@ def _span(st: dict) -> str:
     """How a design did over the seeds of one case, in words."""
     n, fails = st["n_seeds"], _fails(st)
     if st["reduction_mean_pct"] is None:
-        return f"ends in armature contact on all {n} seeds"
+        return f"ends in armature contact on {_all(n)} seeds"
     text = (f"reduces a_w by {st['reduction_min_pct']:.1f}–{st['reduction_max_pct']:.1f} % "
             f"(mean {st['reduction_mean_pct']:.1f} %)")
     return f"{text}, {fails} of {n}" if fails else text
@@ -219,7 +224,7 @@ def _reach(st: dict, seeds: list) -> str:
     """On how many seeds of one case a design reaches the aim, in words."""
     n, k, fails = st["n_seeds"], st["n_reaching_aim"], _fails(st)
     if k == n:
-        where = f"on all {n} seeds"
+        where = f"on {_all(n)} seeds"
     elif k == 1 and st["runs_reaching"] == [seeds[0]]:
         where = f"on seed {seeds[0]} only"
     else:
