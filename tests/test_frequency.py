@@ -105,8 +105,12 @@ def test_bode_figure(study):
     est = {REFERENCE_RUN: (estimated_transmissibility("acc_s/dz_r", traces[REFERENCE_RUN],
                                                       1 / p.sim.dt), RUNS[REFERENCE_RUN].color)}
     fig = bode_figure(curves, "acc_s/dz_r", estimates=est)
-    assert len(fig.axes) == 2
-    assert len(fig.axes[0].lines) == len(RUNS) + 1
+    mag, phase, wk = fig.axes
+    # a line per run, the estimate's dots, and one legend entry for every estimate
+    assert len(mag.lines) == len(RUNS) + 2 and len(phase.lines) == len(RUNS) + 1
+    assert mag.get_ylabel() == "magnitude (dB re 1/s)" and phase.get_ylabel() == "phase (°)"
+    assert wk.get_xlabel() == "frequency (Hz)"
+    assert len(fig.legends[0].get_texts()) == len(RUNS) + 1
 
 
 @pytest.mark.parametrize("dt", [None, 1e-3])

@@ -306,3 +306,68 @@ def test_check_out_path_policy(tmp_path, monkeypatch):
     (tmp_path / "plain").mkdir()
     (tmp_path / "plain" / "a.txt").write_text("x")
     assert outdir.check_out_path("plain") == tmp_path / "plain"
+
+
+def _figure_captions(md: str) -> dict:
+    """File → caption of every figure embedded in a report."""
+    import re
+    return {f: c for c, f in re.findall(r"!\[([^\]]*)\]\(([^)]+)\)", md)}
+
+
+def test_every_figure_has_a_caption_not_its_file_name(study_dir):
+    captions = _figure_captions((study_dir / "report.md").read_text())
+    assert any(f.startswith("figX_bode_") for f in captions) and \
+        "figX_comfort_tradeoff.png" in captions
+    for f, caption in captions.items():
+        assert caption != Path(f).stem and len(caption.split()) >= 5, f
+
+
+def test_run_information_names_no_cache_folder_and_prints_no_dict(study_dir):
+    md = (study_dir / "report.md").read_text()
+    info = md[md.index("## Run information"):].split("\n## ")[0]
+    assert "{" not in info and "so_path" not in info
+    meta = json.loads((study_dir / "results.json").read_text())["meta"]
+    for run, build in meta["builds"].items():
+        assert set(build) == {"engine", "source_sha256", "object"}
+        assert build["object"] is None or (
+            "/" not in build["object"] and "\\" not in build["object"]
+            and build["object"].startswith(run) and f"`{build['object']}`" in info)
+    cache = os.environ.get("EMSEAT_CACHE_DIR")
+    assert not cache or cache not in (study_dir / "results.json").read_text() + md
+
+
+def test_bode_data_beside_the_figures_matches_python_control(study_dir):
+    import control
+
+    from emseat_sym.backends.control_systems import linearized
+    from emseat_sym.derivation import derive
+    from emseat_sym.evaluation.frequency import TRANSMISSIBILITIES
+    from emseat_sym.reporting.comfort_figures import bode_csv_name
+    md = (study_dir / "report.md").read_text()
+    sys = {n: linearized(SHORT, derive(SHORT).laws[n], dt=SHORT.sim.dt)
+           for n in ("sfc", "ismc")}
+    for kind in TRANSMISSIBILITIES:
+        name = bode_csv_name(kind)
+        assert f"(data: [CSV]({name}))" in md
+        with open(study_dir / name, newline="") as fh:
+            rows = list(csv.reader(fh))
+        header, data = rows[0], np.array(rows[1:], dtype=float)
+        unit = "dB re 1/s" if kind == "acc_s/dz_r" else "dB"
+        assert header == ["f [Hz]"] + [c for r in RUNS for c in
+                                       (f"{r} magnitude [{unit}]", f"{r} phase [deg]")]
+        f = data[:, 0]
+        assert f[0] == pytest.approx(0.1) and f[-1] == pytest.approx(100.0)
+        for run, s in sys.items():
+            def response(out):
+                r = control.frequency_response(
+                    s[s.output_labels.index(out), s.input_labels.index("z_r")], 2 * np.pi * f)
+                return r.magnitude.ravel() * np.exp(1j * r.phase.ravel())
+            H = {"acc_s/acc_c": response("acc_s") / response("acc_c"),
+                 "z_s/z_r": response("z_s"),
+                 "acc_s/dz_r": response("acc_s") / (2j * np.pi * f)}[kind]
+            mag = data[:, header.index(f"{run} magnitude [{unit}]")]
+            phase = data[:, header.index(f"{run} phase [deg]")]
+            np.testing.assert_allclose(mag, 20 * np.log10(np.abs(H)), rtol=0, atol=1e-6)
+            turns = np.angle(np.exp(1j * np.radians(phase - np.degrees(np.angle(H)))))
+            assert np.degrees(np.abs(turns)).max() < 1e-6
+            assert np.abs(np.diff(phase)).max() < 90.0        # unwrapped, as drawn

@@ -179,13 +179,18 @@ def test_matplotlib_settings_are_part_of_the_key_and_reach_fresh_workers(
     jobs = {"a.png": render.FigureJob(fig_tradeoff, ([("x", "tab:blue", 0.01, 1.0, 90.0)],
                                                      "clean")),
             "b.png": _jobs()["fig10_road.png"]}
+    def entries():
+        return {p for p in (tmp_path / "cache").rglob("*") if p.is_file()}
     plots.save_figures(jobs, tmp_path / "default", dpi=40, cache=cache, workers=1)
+    first = entries()
     monkeypatch.setitem(matplotlib.rcParams, "font.size", 14.0)
     plots.save_figures(jobs, tmp_path / "serial", dpi=40, workers=1)
     monkeypatch.setattr(render, "worker_context", lambda: multiprocessing.get_context("spawn"))
     plots.save_figures(jobs, tmp_path / "spawned", dpi=40, cache=cache, workers=2)
     assert _files(tmp_path / "spawned") == _files(tmp_path / "serial")
-    assert _files(tmp_path / "default")["a.png"] != _files(tmp_path / "serial")["a.png"]
+    # every figure is drawn under the package style, so its bytes do not change; but the
+    # settings are part of the key: the changed ones are stored beside the first
+    assert first < entries() and len(entries() - first) >= len(jobs)
 
 
 def test_a_job_the_key_cannot_hold_is_drawn_uncached(tmp_path, cache):

@@ -19,8 +19,9 @@ the band is |H1| (1 ± z ε) with z = 1.96 (about 95 %). Road-driven transmissib
 use the road velocity as the estimator's input (nearly white, so little leakage) and
 are converted: H(·/z_r) = j 2π f · H(·/ż_r).
 
-:func:`bode_figure` draws Bode magnitudes with the ISO 2631-1 Wk weighting beside them
-(matplotlib Figure objects, no pyplot state).
+:func:`bode_db_deg` gives a response as magnitude (dB) and phase (degrees, unwrapped);
+:func:`bode_figure` draws both with the ISO 2631-1 Wk weighting beside them (matplotlib
+Figure objects, no pyplot state).
 """
 
 from __future__ import annotations
@@ -41,6 +42,8 @@ __all__ = [
     "TransferEstimate",
     "estimate_transfer",
     "estimated_transmissibility",
+    "DB_REFERENCE",
+    "bode_db_deg",
     "bode_figure",
 ]
 
@@ -50,6 +53,10 @@ TRANSMISSIBILITIES = MappingProxyType({
     "acc_s/dz_r": "seat acceleration / road velocity (1/s)",
 })
 """Names of the transmissibilities and what each is."""
+
+DB_REFERENCE = MappingProxyType({"acc_s/acc_c": "dB", "z_s/z_r": "dB",
+                                  "acc_s/dz_r": "dB re 1/s"})
+"""What 0 dB is for each transmissibility: 1 (a ratio of like quantities) or 1 s⁻¹."""
 
 CONFIDENCE_Z = 1.96
 """Normal quantile of the estimate's two-sided band (about 95 %)."""
@@ -220,55 +227,101 @@ def estimated_transmissibility(kind: str, traces, fs: float,
     return est
 
 
+def bode_db_deg(H) -> tuple[np.ndarray, np.ndarray]:
+    """Magnitude 20 log10 |H| (dB) and phase (degrees) of a response along frequency.
+
+    The phase is unwrapped along the array and its first value brought into
+    (−180°, 180°], so that a curve reads continuously from its lowest frequency.
+
+    Examples
+    --------
+    >>> mag, ph = bode_db_deg(np.array([10.0, -1.0j, -1.0, 1.0j]))
+    >>> mag.tolist(), ph.tolist()
+    ([20.0, 0.0, 0.0, 0.0], [0.0, -90.0, -180.0, -270.0])
+    """
+    H = np.asarray(H, dtype=complex)
+    with np.errstate(divide="ignore"):
+        mag = 20.0 * np.log10(np.abs(H))
+    ph = np.degrees(np.unwrap(np.angle(H)))
+    if ph.size:
+        ph = ph - 360.0 * np.ceil((ph[0] - 180.0) / 360.0)
+    return mag, ph
+
+
+def _db(x) -> np.ndarray:
+    with np.errstate(divide="ignore"):
+        return 20.0 * np.log10(np.asarray(x, dtype=float))
+
+
 def bode_figure(curves, kind: str, estimates=None, f_range=(0.1, 100.0), title=None):
-    """Bode magnitude of ``kind`` for several runs, with the Wk weighting beside it.
+    """Bode magnitude and phase of ``kind`` for several runs, the Wk weighting beneath.
 
     Parameters
     ----------
     curves : mapping of label to (f, H[, color])
         Analytic responses.
     kind : str
-        Key of :data:`TRANSMISSIBILITIES` (axis label).
+        Key of :data:`TRANSMISSIBILITIES`.
     estimates : mapping of label to (TransferEstimate[, color]), optional
-        Drawn as points with their band.
+        Drawn as dots with their band on the magnitude; their phase is drawn beside the
+        curve of the same label (shifted by whole turns onto it).
     f_range : (float, float)
         Frequency axis, Hz.
+    title : str, optional
+        Panel label of the magnitude (default the transmissibility in words).
 
     Returns
     -------
     matplotlib.figure.Figure
-        Two axes: the magnitudes (log–log) and |Wk| on the same frequency axis.
+        Three axes on one frequency axis: magnitude (dB), phase (°) and |Wk| (dB); one
+        legend below them with a line per run and one entry for all the estimates.
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
 
     from emseat_sym.evaluation.metrics import wk_magnitude
+    from emseat_sym.reporting.style import (DOUBLE_COLUMN_IN, figure_style, new_figure,
+                                            panel_title, style_axes)
 
     kind = _check_kind(kind)
-    fig = Figure(figsize=(7.0, 6.0))
-    FigureCanvasAgg(fig)
-    ax, axw = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 1]})
-    for label, spec in curves.items():
-        f, H = spec[0], spec[1]
-        color = spec[2] if len(spec) > 2 else None
-        ax.loglog(f, np.abs(H), label=label, color=color)
-    for label, spec in (estimates or {}).items():
-        est = spec[0]
-        color = spec[1] if len(spec) > 1 else None
-        m = (est.f >= f_range[0]) & (est.f <= f_range[1])
-        ax.fill_between(est.f[m], est.lower[m], est.upper[m], color=color, alpha=0.2,
-                        linewidth=0)
-        ax.loglog(est.f[m], np.abs(est.H[m]), ".", ms=3, color=color,
-                  label=f"{label} (traces, H1)")
-    ax.set_ylabel(f"|{kind}|")
-    ax.set_title(title or TRANSMISSIBILITIES[kind])
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
-    fw = np.logspace(np.log10(f_range[0]), np.log10(f_range[1]), 400)
-    axw.loglog(fw, wk_magnitude(fw), color="k")
-    axw.set_ylabel("|Wk|")
-    axw.set_xlabel("frequency, Hz")
-    axw.set_xlim(*f_range)
-    axw.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
+    with figure_style():
+        fig = new_figure(DOUBLE_COLUMN_IN, 6.4)
+        ax, axp, axw = fig.subplots(3, 1, sharex=True,
+                                    gridspec_kw={"height_ratios": [3, 2, 1]})
+        phases = {}
+        for label, spec in curves.items():
+            f, H = np.asarray(spec[0], dtype=float), spec[1]
+            color = spec[2] if len(spec) > 2 else None
+            mag, ph = bode_db_deg(H)
+            phases[label] = (f, ph)
+            ax.semilogx(f, mag, label=label, color=color, lw=1.0)
+            axp.semilogx(f, ph, color=color, lw=1.0)
+        for label, spec in (estimates or {}).items():
+            est = spec[0]
+            color = spec[1] if len(spec) > 1 else None
+            m = (est.f >= f_range[0]) & (est.f <= f_range[1])
+            fe = est.f[m]
+            ax.fill_between(fe, _db(np.maximum(est.lower[m], 1e-300)), _db(est.upper[m]),
+                            color=color, alpha=0.2, linewidth=0)
+            ax.semilogx(fe, _db(np.abs(est.H[m])), ".", ms=2.5, color=color)
+            ph = np.degrees(np.angle(est.H[m]))
+            if label in phases:
+                ref = np.interp(fe, *phases[label])
+                ph = ph + 360.0 * np.round((ref - ph) / 360.0)
+            axp.semilogx(fe, ph, ".", ms=2.5, color=color)
+        if estimates:
+            ax.plot([], [], ".", ms=5, color="0.35",
+                    label="dots: H1 estimate from the traces, shaded: its 95 % band")
+        panel_title(ax, title or TRANSMISSIBILITIES[kind])
+        style_axes(ax, None, f"magnitude ({DB_REFERENCE[kind]})", legend=False)
+        style_axes(axp, None, "phase (°)", legend=False)
+        axp.yaxis.set_major_locator(MaxNLocator(nbins=6, steps=[1.8, 4.5, 9, 10]))
+        fw = np.logspace(np.log10(f_range[0]), np.log10(f_range[1]), 400)
+        axw.semilogx(fw, _db(wk_magnitude(fw)), color="k", lw=1.0)
+        panel_title(axw, "ISO 2631-1 Wk weighting")
+        style_axes(axw, "frequency (Hz)", "Wk (dB)", legend=False)
+        axw.set_xlim(*f_range)
+        for a in (ax, axp, axw):
+            a.grid(True, which="minor", alpha=0.15, linewidth=0.3)
+        fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=3,
+                   frameon=False, columnspacing=1.2)
     return fig

@@ -1,10 +1,12 @@
 """Figures of the comfort picture: transmissibilities and the comfort trade-off.
 
-* ``figX_bode_<kind>.png`` — Bode magnitude of each transmissibility of
+* ``figX_bode_<kind>.png`` — Bode magnitude and phase of each transmissibility of
   :data:`~emseat_sym.evaluation.frequency.TRANSMISSIBILITIES` for every run: the
   sampled loop linearized about the equilibrium (analytic, lines) and, for the runs the
   paper shows and the tuned passive seat, the H1 estimate from the undisturbed traces
-  with its 95 % band; the Wk weighting is drawn beside.
+  with its 95 % band; the Wk weighting is drawn beneath. ``figX_bode_<kind>.csv``
+  (:func:`bode_csv_files`) holds the analytic curves: the frequency and, per run, the
+  magnitude in dB and the phase in degrees.
 * ``figX_comfort_tradeoff.png`` — one marker per run: Wk-weighted seat RMS against the
   suspension travel used and against the tire load RMS (undisturbed).
 
@@ -12,20 +14,23 @@ Examples
 --------
 >>> sorted(FIGURE_SUFFIX.values())
 ['acc_s-acc_c', 'acc_s-dz_r', 'z_s-z_r']
+>>> bode_csv_name("z_s/z_r")
+'figX_bode_z_s-z_r.csv'
 """
 
 from __future__ import annotations
 
 from types import MappingProxyType
-from typing import Mapping
+from typing import Mapping, NamedTuple
 
 import numpy as np
 
 import emseat_sym.runs as registry
 
-__all__ = ["FIGURE_SUFFIX", "TRADEOFF_FIGURE", "bode_figure_jobs", "bode_figures",
-           "tradeoff_points", "fig_tradeoff", "tradeoff_figure", "comfort_figure_jobs",
-           "comfort_figures"]
+__all__ = ["FIGURE_SUFFIX", "TRADEOFF_FIGURE", "TIRE_AXIS_MIN_SPAN", "BodeData", "bode_data",
+           "bode_figure_jobs", "bode_figures", "bode_csv_name", "bode_csv_files",
+           "write_bode_csv", "tradeoff_points", "fig_tradeoff", "tradeoff_figure",
+           "comfort_figure_jobs", "comfort_figures"]
 
 FIGURE_SUFFIX: Mapping[str, str] = MappingProxyType({
     "acc_s/acc_c": "acc_s-acc_c", "z_s/z_r": "z_s-z_r", "acc_s/dz_r": "acc_s-dz_r"})
@@ -33,23 +38,35 @@ FIGURE_SUFFIX: Mapping[str, str] = MappingProxyType({
 
 TRADEOFF_FIGURE = "figX_comfort_tradeoff.png"
 
+TIRE_AXIS_MIN_SPAN = 0.1
+"""Smallest span of the trade-off plot's tire-load axis, as a fraction of its mean: the
+runs' tire loads may differ by a fraction of a percent, which an axis fitted to them
+would blow up into an apparent spread."""
+
+
+class BodeData(NamedTuple):
+    """The curves of the Bode figures: frequencies (Hz), run → transmissibility →
+    complex response of the sampled linear loop, run → transmissibility → H1 estimate."""
+
+    f: np.ndarray
+    responses: dict
+    estimates: dict
+
 
 def _clean_case() -> str:
     return next(c.name for c in registry.CASES.values() if not c.disturbed)
 
 
-def bode_figure_jobs(study, traces, f=None) -> dict:
-    """The three Bode figures of a study (:class:`~emseat_sym.study.simulate.Study`), as jobs.
+def bode_data(study, traces, f=None) -> BodeData:
+    """The analytic responses and H1 estimates of a study's Bode figures.
 
     Each run's loop is linearized once and its response evaluated once for all three
     transmissibilities (:func:`~emseat_sym.evaluation.frequency.transmissibilities`);
-    the H1 estimates are computed here too, so that each job holds the curves it draws.
-    Both are kept by content (:func:`~emseat_sym.cache.memoized`: the derivation, the
-    plants, the frequencies and the traces the estimates read).
+    the H1 estimates come from the undisturbed traces of the runs the paper shows and of
+    the plant variants. Both are kept by content (:func:`~emseat_sym.cache.memoized`:
+    the derivation, the plants, the frequencies and the traces the estimates read).
     """
     from emseat_sym.cache import array_digest, memoized
-    from emseat_sym.evaluation.frequency import TRANSMISSIBILITIES, bode_figure
-    from emseat_sym.reporting.render import FigureJob
     from emseat_sym.study.results import trace_key
     from emseat_sym.toolchain.versions import key_versions
     p = study.params
@@ -75,6 +92,15 @@ def bode_figure_jobs(study, traces, f=None) -> dict:
         key_versions(("numpy", "scipy"))]
     responses, estimates = memoized(
         "bode_data", parts, lambda: _bode_data(study, plants, f, measured, nperseg))
+    return BodeData(f, responses, estimates)
+
+
+def bode_figure_jobs(study, traces, f=None, data: BodeData | None = None) -> dict:
+    """The three Bode figures of a study (:class:`~emseat_sym.study.simulate.Study`), as
+    jobs, from ``data`` (default :func:`bode_data` of the study and ``f``)."""
+    from emseat_sym.evaluation.frequency import TRANSMISSIBILITIES, bode_figure
+    from emseat_sym.reporting.render import FigureJob
+    f, responses, estimates = bode_data(study, traces, f) if data is None else data
     out = {}
     for kind in TRANSMISSIBILITIES:
         curves, ests = {}, {}
@@ -86,6 +112,38 @@ def bode_figure_jobs(study, traces, f=None) -> dict:
         out[f"figX_bode_{FIGURE_SUFFIX[kind]}.png"] = FigureJob(
             bode_figure, (curves, kind, ests), cost=4.0)
     return out
+
+
+def bode_csv_name(kind: str) -> str:
+    """The CSV file beside the Bode figure of transmissibility ``kind``."""
+    return f"figX_bode_{FIGURE_SUFFIX[kind]}.csv"
+
+
+def bode_csv_files(data: BodeData) -> dict:
+    """File name → CSV bytes: per transmissibility, ``f [Hz]`` and for every run
+    ``RUN magnitude [dB]`` (``[dB re 1/s]`` for ``acc_s/dz_r``) and ``RUN phase [deg]``
+    of the analytic curve drawn in its figure (phase as drawn: unwrapped)."""
+    from emseat_sym.evaluation.frequency import DB_REFERENCE, TRANSMISSIBILITIES, bode_db_deg
+    from emseat_sym.study.files import csv_bytes
+    out = {}
+    for kind in TRANSMISSIBILITIES:
+        header, cols = ["f [Hz]"], [data.f]
+        for name, H in data.responses.items():
+            mag, ph = bode_db_deg(H[kind])
+            header += [f"{name} magnitude [{DB_REFERENCE[kind]}]", f"{name} phase [deg]"]
+            cols += [mag, ph]
+        rows = [[repr(float(x)) for x in row] for row in zip(*cols)]
+        out[bode_csv_name(kind)] = csv_bytes(header, rows)
+    return out
+
+
+def write_bode_csv(folder, data: BodeData) -> list:
+    """Write :func:`bode_csv_files` into ``folder``; the paths written."""
+    from pathlib import Path
+
+    from emseat_sym._atomic import atomic_write_bytes
+    return [atomic_write_bytes(Path(folder) / name, payload)
+            for name, payload in bode_csv_files(data).items()]
 
 
 def _bode_data(study, plants, f, measured, nperseg) -> tuple[dict, dict]:
@@ -126,23 +184,37 @@ def tradeoff_points(results: Mapping, case: str | None = None) -> list:
 
 
 def fig_tradeoff(points, case: str):
-    """Wk-weighted seat RMS against travel used and tire load RMS, one marker per point."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-    fig = Figure(figsize=(9.0, 4.0))
-    FigureCanvasAgg(fig)
-    ax1, ax2 = fig.subplots(1, 2, sharey=True)
-    for label, color, travel, a_w, tire in points:
-        ax1.plot(1e3 * travel, a_w, "o", color=color, label=label)
-        ax2.plot(tire, a_w, "o", color=color)
-    ax1.set_xlabel("travel used max |z_s − z_c|, mm")
-    ax2.set_xlabel("tire dynamic load RMS, N")
-    ax1.set_ylabel("Wk-weighted seat RMS a_w, m/s²")
-    for ax in (ax1, ax2):
-        ax.grid(True, alpha=0.3)
-    ax1.legend(fontsize=7)
-    fig.suptitle(f"Comfort, travel and road holding ({case})")
-    fig.tight_layout()
+    """Wk-weighted seat RMS against travel used and tire load RMS, one marker per point.
+
+    The tire-load axis spans at least :data:`TIRE_AXIS_MIN_SPAN` of its mean; where the
+    points lie closer together than that, a note gives their actual spread.
+    """
+    from emseat_sym.reporting.names import case_label
+    from emseat_sym.reporting.style import (DOUBLE_COLUMN_IN, figure_style, new_figure,
+                                            panel_title, style_axes)
+    with figure_style():
+        fig = new_figure(DOUBLE_COLUMN_IN, 3.4)
+        ax1, ax2 = fig.subplots(1, 2, sharey=True)
+        for label, color, travel, a_w, tire in points:
+            ax1.plot(1e3 * travel, a_w, "o", ms=5, color=color, label=label)
+            ax2.plot(tire, a_w, "o", ms=5, color=color)
+        panel_title(ax1, f"comfort and travel, {case_label(case)}")
+        panel_title(ax2, f"comfort and road holding, {case_label(case)}")
+        style_axes(ax1, "travel used, max |z_s − z_c| (mm)",
+                   "Wk-weighted seat RMS a_w (m/s²)", legend=False)
+        style_axes(ax2, "tire dynamic load RMS (N)", "", legend=False)
+        tires = np.array([p[4] for p in points], dtype=float)
+        if tires.size:
+            lo, hi = float(tires.min()), float(tires.max())
+            mid, half = 0.5 * (lo + hi), 0.5 * TIRE_AXIS_MIN_SPAN * abs(float(tires.mean()))
+            if hi - lo < 2 * half:
+                ax2.set_xlim(mid - half, mid + half)
+                spread = hi - lo
+                rel = 100.0 * spread / abs(float(tires.mean())) if tires.mean() else 0.0
+                ax2.text(0.03, 0.03, f"all runs within {spread:.3g} N ({rel:.2g} %)",
+                         transform=ax2.transAxes, ha="left", va="bottom")
+        fig.legend(*ax1.get_legend_handles_labels(), loc="outside lower center", ncol=3,
+                   frameon=False, columnspacing=1.2)
     return fig
 
 
@@ -152,11 +224,12 @@ def tradeoff_figure(results: Mapping, case: str | None = None):
     return fig_tradeoff(tradeoff_points(results, case), case)
 
 
-def comfort_figure_jobs(study, traces, results: Mapping) -> dict:
-    """File name → figure job: the Bode figures, then the trade-off plot."""
+def comfort_figure_jobs(study, traces, results: Mapping, bode: BodeData | None = None) -> dict:
+    """File name → figure job: the Bode figures (from ``bode``, default
+    :func:`bode_data`), then the trade-off plot."""
     from emseat_sym.reporting.render import FigureJob
     case = _clean_case()
-    return {**bode_figure_jobs(study, traces),
+    return {**bode_figure_jobs(study, traces, data=bode),
             TRADEOFF_FIGURE: FigureJob(fig_tradeoff, (tradeoff_points(results, case), case))}
 
 

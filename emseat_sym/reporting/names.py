@@ -69,8 +69,24 @@ def _figure_re() -> re.Pattern:
         rf"(?:_(?P<run>{names(registry.RUNS)}))?(?:_(?P<case>{names(registry.CASES)}))?$")
 
 
+def _comfort_captions() -> dict:
+    """Captions of the comfort figures (Bode plots, trade-off), by file stem."""
+    from emseat_sym.evaluation.frequency import TRANSMISSIBILITIES
+    from emseat_sym.reporting.comfort_figures import FIGURE_SUFFIX, TRADEOFF_FIGURE
+    clean = next(c for c in registry.CASES.values() if not c.disturbed)
+    out = {f"figX_bode_{FIGURE_SUFFIX[kind]}": (
+        f"Bode magnitude and phase, {what.replace(' (1/s)', '')}: every run's sampled "
+        "loop linearized about the equilibrium (lines), the H1 estimate from the traces "
+        f"({clean.label}; dots, with its 95 % band), the ISO 2631-1 Wk weighting beneath")
+        for kind, what in TRANSMISSIBILITIES.items()}
+    out[Path(TRADEOFF_FIGURE).stem] = (
+        "Comfort against suspension travel used and against tire dynamic load RMS, one "
+        f"marker per run, {clean.label}")
+    return out
+
+
 def figure_caption(name: str) -> str:
-    """A caption for a figure file named by :func:`figure_name`.
+    """A caption for a figure file named by :func:`figure_name` or a comfort figure.
 
     Unknown names are captioned by their stem, so any extra figure still gets a link.
 
@@ -78,8 +94,13 @@ def figure_caption(name: str) -> str:
     --------
     >>> figure_caption("fig14_acceleration_clean.png")
     'Seat acceleration, passive and controlled, no disturbance (cf. paper Fig. 14)'
+    >>> figure_caption("figX_comfort_tradeoff.png")[:46]
+    'Comfort against suspension travel used and aga'
     """
     stem = Path(name).stem
+    comfort = _comfort_captions()
+    if stem in comfort:
+        return comfort[stem] + " (no counterpart in the paper)"
     m = _figure_re().match(stem)
     if not m:
         return stem

@@ -399,8 +399,28 @@ def _section_figures(figure_files: Iterable, base_dir) -> list[str]:
         others = [f for f in group if f is not shown]
         also = ", ".join(f"[{Path(f).suffix[1:].upper()}]({_link(f, base_dir)})"
                          for f in others)
-        out += [f"*{caption}*" + (f" (also as {also})" if also else ""), ""]
+        # the numbers a figure draws, where they were written beside it
+        data = Path(group[0]).with_suffix(".csv")
+        if base_dir is not None and not data.exists() and (Path(base_dir) / data.name).exists():
+            data = Path(base_dir) / data.name
+        values = f" (data: [CSV]({_link(data, base_dir)}))" if data.exists() else ""
+        out += [f"*{caption}*" + (f" (also as {also})" if also else "") + values, ""]
     return out[:-1]
+
+
+_META_LABELS = {"run_id": "Run id", "engine": "Engine", "seconds": "Wall time",
+                "versions": "Versions", "disturbance_direction": "Disturbance sign",
+                "implausible": "Values outside the plausible ranges (allowed)"}
+
+
+def _meta_value(key: str, value) -> str:
+    if isinstance(value, Mapping):
+        unit = " s" if key == "seconds" else ""
+        return ", ".join(f"{str(k).replace('_', ' ')} {format_number(v)}{unit}"
+                         for k, v in sorted(value.items())) or "none"
+    if isinstance(value, (list, tuple)):
+        return ", ".join(str(v) for v in value) or "none"
+    return format_number(value) if isinstance(value, float) else str(value)
 
 
 def _section_meta(results: Mapping) -> list[str]:
@@ -408,13 +428,22 @@ def _section_meta(results: Mapping) -> list[str]:
     if not isinstance(meta, Mapping) or not meta:
         return []
     out = ["## Run information", ""]
-    for key in sorted(meta):
-        value = meta[key]
-        if isinstance(value, Mapping):
-            value = ", ".join(f"{k} {format_number(v)}" for k, v in sorted(value.items()))
-        elif isinstance(value, float):
-            value = format_number(value)
-        out.append(f"- {key}: {value}")
+    keys = [k for k in _META_LABELS if k in meta] + sorted(
+        k for k in meta if k not in _META_LABELS and k != "builds")
+    out += [f"- {_META_LABELS.get(k, k)}: {_meta_value(k, meta[k])}" for k in keys]
+    builds = meta.get("builds")
+    if isinstance(builds, Mapping) and builds:
+        rows = []
+        for run in _ordered_runs(builds):
+            b = builds[run] if isinstance(builds[run], Mapping) else {}
+            obj = b.get("object") or (Path(b["so_path"]).name if b.get("so_path") else None)
+            rows.append([f"`{run}`", str(b.get("engine", "")),
+                         f"`{obj}`" if obj else "—",
+                         f"`{b['source_sha256']}`" if b.get("source_sha256") else "—"])
+        out += ["", "Closed loop of each run: the engine it ran on and, compiled, its object "
+                "in the compile cache (`EMSEAT_CACHE_DIR`) and the SHA-256 of its C source.",
+                "", _table(["Run", "Engine", "Object", "C source SHA-256"], rows,
+                           ["l", "l", "l", "l"])]
     return out
 
 

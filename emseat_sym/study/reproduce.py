@@ -87,7 +87,8 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         The results object written to ``results.json``.
     """
     from emseat_sym.reporting.html import write_report_html
-    from emseat_sym.reporting.comfort_figures import comfort_figure_jobs
+    from emseat_sym.reporting.comfort_figures import (bode_data, comfort_figure_jobs,
+                                                      write_bode_csv)
     from emseat_sym.reporting.plots import save_figures, study_figure_jobs
     from emseat_sym.reporting.render import figure_cache
     from emseat_sym.reporting.report import render_report_md
@@ -114,12 +115,14 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         say(progress, "measuring and drawing ...")
         figs = study_figure_jobs(traces, ratio=params.control.ratio,
                                  i_max=params.magnet.i_max)
-        figs.update(comfort_figure_jobs(study, traces, results))
+        bode = bode_data(study, traces)
+        figs.update(comfort_figure_jobs(study, traces, results, bode=bode))
         write_results_json(stage / "results.json", results)
         study_files.write_schema(stage / "results.schema.json")
         study_files.write_measures_csv(stage / "measures.csv", results)
         study_files.write_traces_npz(stage / "traces.npz", traces)
         study_files.write_traces_mat(stage / "traces.mat", traces)
+        write_bode_csv(stage, bode)
         files = save_figures(figs, stage, dpi=dpi, formats=formats,
                              cache=figure_cache(cache_dir))
         md = render_report_md(results, files, base_dir=stage)

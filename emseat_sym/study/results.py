@@ -32,6 +32,7 @@ True
 
 from __future__ import annotations
 
+from pathlib import Path
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, Dict, List, Mapping, Optional, TypedDict
 
@@ -58,6 +59,7 @@ __all__ = [
     "TRACE_UNITS",
     "trace_key",
     "new_run_id",
+    "build_info",
     "study_results",
     "study_traces",
 ]
@@ -115,7 +117,8 @@ class BuildInfo(TypedDict):
 
     engine: str                   # "c" or "casadi_vm"
     source_sha256: Optional[str]  # of the generated C; None on the VM
-    so_path: Optional[str]        # the compiled object; None on the VM
+    object: Optional[str]         # file name of the compiled object in the compile cache
+                                  # (EMSEAT_CACHE_DIR); None on the VM
 
 
 class Meta(TypedDict):
@@ -213,6 +216,20 @@ def trace_key(run: str, case: str, name: str) -> str:
     return f"{run}/{case}/{name}"
 
 
+def build_info(build: Mapping) -> BuildInfo:
+    """A run's build as ``results.json`` records it: the compiled object by its file name
+    alone (where the cache is differs between machines and says nothing of the run).
+
+    Examples
+    --------
+    >>> build_info({"engine": "c", "source_sha256": "ab", "so_path": "/c/ismc_run-1.so"})
+    {'engine': 'c', 'source_sha256': 'ab', 'object': 'ismc_run-1.so'}
+    """
+    so = build.get("so_path")
+    return {"engine": build["engine"], "source_sha256": build.get("source_sha256"),
+            "object": None if so is None else Path(so).name}
+
+
 def _versions() -> dict[str, str]:
     from emseat_sym.toolchain.versions import tool_versions
     return tool_versions(("sympy", "casadi", "control", "numpy"), compiler=False)
@@ -242,7 +259,7 @@ def study_results(study: "Study", run_id: str | None = None) -> Results:
         "derive": derivation_dict(study.derivation),
         "meta": {"run_id": run_id or new_run_id(road.seed), "engine": study.engine,
                  "seconds": dict(study.seconds),
-                 "builds": {k: dict(v) for k, v in study.builds.items()},
+                 "builds": {k: build_info(v) for k, v in study.builds.items()},
                  "versions": _versions(),
                  "disturbance_direction": "positive = downward on the seat",
                  "implausible": implausible(p)},
