@@ -17,16 +17,38 @@ def test_row_statistics_by_hand():
     half = stats.t.ppf(0.975, 3) * v.std(ddof=1) / 2.0
     assert row.n == 4 and row.mean == pytest.approx(v.mean(), rel=1e-15)
     assert row.ci == pytest.approx((v.mean() - half, v.mean() + half), rel=1e-12)
-    assert row.percentile == pytest.approx(tuple(np.percentile(v, [2.5, 97.5])))
-    assert row.inside_ci and row.inside_percentile
-    assert not EnsembleRow("r", "c", "m", 2.0, values).inside_percentile
+    # the prediction interval of one new seed: mean ± t s sqrt(1 + 1/n)
+    pi = stats.t.ppf(0.975, 3) * v.std(ddof=1) * np.sqrt(1 + 1 / 4)
+    assert row.prediction == pytest.approx((v.mean() - pi, v.mean() + pi), rel=1e-12)
+    assert row.span == (1.1, 1.5)
+    assert row.inside_ci and row.inside_prediction
+    # 0.9 is outside the interval of the mean but a plausible single road
+    near = EnsembleRow("r", "c", "m", 0.9, values)
+    assert not near.inside_ci and near.inside_prediction
+    assert not EnsembleRow("r", "c", "m", 2.5, values).inside_prediction
     one = EnsembleRow("r", "c", "m", 1.0, [1.0])
-    assert one.ci == (1.0, 1.0) and one.inside_ci
+    assert one.ci == (1.0, 1.0) and one.inside_ci and one.inside_prediction is None
+    assert all(np.isnan(one.prediction))
 
 
 @pytest.fixture(scope="module")
-def three_seeds():
-    return ensemble(seeds=3, workers=1)
+def three_seeds_run():
+    import contextlib
+    import io
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        ens = ensemble(seeds=3, workers=1, progress=True)
+    return ens, err.getvalue()
+
+
+@pytest.fixture(scope="module")
+def three_seeds(three_seeds_run):
+    return three_seeds_run[0]
+
+
+def test_progress_names_the_ensemble(three_seeds_run):
+    err = three_seeds_run[1]
+    assert "ensemble" in err and "sweep" not in err
 
 
 def test_every_paper_number_is_summarised(three_seeds, paper_study):
@@ -45,8 +67,11 @@ def test_every_paper_number_is_summarised(three_seeds, paper_study):
         assert row.mean == pytest.approx(float(np.mean(per_seed)), rel=1e-12)
         lo, hi = row.ci
         assert lo < row.mean < hi
-        p_lo, p_hi = row.percentile
-        assert p_lo >= per_seed.min() and p_hi <= per_seed.max()
+        # three values: the prediction interval is wider than their span and the CI,
+        # so it holds seed 0's own value
+        p_lo, p_hi = row.prediction
+        assert p_lo < min(lo, per_seed.min()) and p_hi > max(hi, per_seed.max())
+        assert p_lo <= row.seed0 <= p_hi and row.span == (per_seed.min(), per_seed.max())
     assert three_seeds.seeds == (0, 1, 2)
 
 
@@ -54,7 +79,9 @@ def test_table_has_a_line_per_number(three_seeds):
     text = ensemble_table_md(three_seeds)
     lines = [ln for ln in text.splitlines() if ln.startswith("| ")]
     assert len(lines) == 1 + len(three_seeds.rows)
-    assert "mean ± 95 % CI (N = 3)" in lines[0]
+    assert "mean ± 95 % CI of the mean (N = 3)" in lines[0]
+    assert "95 % prediction interval, one seed" in lines[0]
+    assert "prediction interval (PI), mean ± t·s·√(1 + 1/N)" in text
     d = three_seeds.to_dict()
     assert len(d["rows"]) == len(three_seeds.rows) and d["level"] == 0.95
 
@@ -66,4 +93,8 @@ def test_ensemble_files(three_seeds, tmp_path):
     assert [f.name for f in files] == ["ensemble.json", "ensemble.md"]
     data = json.loads((tmp_path / "ensemble.json").read_text())
     assert len(data["rows"]) == len(three_seeds.rows)
+    assert "sqrt(1 + 1/n)" in data["prediction"] and "sqrt(n)" in data["ci"]
+    for row, d in zip(three_seeds.rows, data["rows"]):
+        assert d["prediction95"] == pytest.approx(list(row.prediction))
+        assert d["inside_prediction95"] == row.inside_prediction
     assert (tmp_path / "ensemble.md").read_text().startswith("## Over 3 road seeds")

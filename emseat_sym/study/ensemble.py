@@ -4,18 +4,22 @@ The paper reports each number for one road. :func:`ensemble` runs the study for 
 seeds 0 .. N-1 (a sweep without grid axes) and gives, for every value of
 :attr:`emseat_sym.runs.Run.paper_values`,
 
-* the mean over the seeds and the 95 % confidence interval of that mean (Student's t
-  with N-1 degrees of freedom) — the interval the report quotes as "mean ± half-width";
-* the 2.5 % – 97.5 % percentile interval of the seeds' values — where one road
-  realisation's number falls, which is the fair test of a number the paper got from a
-  single road;
-* whether the paper's value lies inside each.
+* the mean over the seeds and the 95 % confidence interval of that mean,
+  mean ± t·s/√N (Student's t with N − 1 degrees of freedom, s the seeds' standard
+  deviation) — where the model's average over roads lies;
+* the 95 % prediction interval for one new seed, mean ± t·s·√(1 + 1/N) — where the
+  number of one further road realisation falls. The paper got each number from a single
+  road, so this, not the interval of the mean, is the test of whether a paper number is
+  consistent with the model;
+* whether the paper's value lies inside each, and the smallest and largest seed value.
 
 Examples
 --------
 >>> row = EnsembleRow("r", "c", "acc_rms", 1.0, [0.9, 1.0, 1.1], 1.0)
->>> round(row.mean, 6), row.inside_ci, row.inside_percentile
+>>> round(row.mean, 6), row.inside_ci, row.inside_prediction
 (1.0, True, True)
+>>> [round(x, 3) for x in row.prediction]
+[0.503, 1.497]
 """
 
 from __future__ import annotations
@@ -74,21 +78,32 @@ class EnsembleRow:
 
     @property
     def ci(self) -> tuple[float, float]:
-        """95 % t-interval of the mean (a point when n = 1)."""
-        from scipy import stats
+        """95 % confidence interval of the mean, mean ± t·s/√n (a point when n = 1)."""
         if self.n < 2:
             return (self.mean, self.mean)
-        half = float(stats.t.ppf(0.5 + LEVEL / 2, self.n - 1)
-                     * np.std(self.finite, ddof=1) / np.sqrt(self.n))
+        half = self._t_half(1.0 / np.sqrt(self.n))
+        return (self.mean - half, self.mean + half)
+
+    def _t_half(self, factor: float) -> float:
+        from scipy import stats
+        return float(stats.t.ppf(0.5 + LEVEL / 2, self.n - 1)
+                     * np.std(self.finite, ddof=1) * factor)
+
+    @property
+    def prediction(self) -> tuple[float, float]:
+        """95 % prediction interval for one new seed, mean ± t·s·√(1 + 1/n)
+        (NaN when n < 2: one value gives no spread)."""
+        if self.n < 2:
+            return (float("nan"), float("nan"))
+        half = self._t_half(np.sqrt(1.0 + 1.0 / self.n))
         return (self.mean - half, self.mean + half)
 
     @property
-    def percentile(self) -> tuple[float, float]:
-        """2.5 % and 97.5 % percentiles of the seeds' values (linear interpolation)."""
+    def span(self) -> tuple[float, float]:
+        """The smallest and the largest value over the seeds."""
         if not self.n:
             return (float("nan"), float("nan"))
-        lo, hi = np.percentile(self.finite, [50 * (1 - LEVEL), 50 * (1 + LEVEL)])
-        return (float(lo), float(hi))
+        return (float(self.finite.min()), float(self.finite.max()))
 
     @property
     def inside_ci(self) -> bool:
@@ -97,18 +112,20 @@ class EnsembleRow:
         return bool(lo <= self.paper_value <= hi)
 
     @property
-    def inside_percentile(self) -> bool:
-        """Whether the paper's value lies in :attr:`percentile`."""
-        lo, hi = self.percentile
+    def inside_prediction(self) -> bool | None:
+        """Whether the paper's value lies in :attr:`prediction` (None when n < 2)."""
+        if self.n < 2:
+            return None
+        lo, hi = self.prediction
         return bool(lo <= self.paper_value <= hi)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict for results files."""
         return {"run": self.run, "case": self.case, "measure": self.measure,
                 "paper_value": self.paper_value, "n": self.n, "mean": self.mean,
-                "ci95": list(self.ci), "percentile95": list(self.percentile),
-                "inside_ci95": self.inside_ci, "inside_percentile95": self.inside_percentile,
-                "seed0": self.seed0}
+                "ci95": list(self.ci), "prediction95": list(self.prediction),
+                "inside_ci95": self.inside_ci, "inside_prediction95": self.inside_prediction,
+                "min": self.span[0], "max": self.span[1], "seed0": self.seed0}
 
 
 @dataclass(frozen=True)
@@ -122,8 +139,9 @@ class Ensemble:
     def to_dict(self) -> dict[str, Any]:
         """Plain dict: seeds, level, interval definitions and every row."""
         return {"seeds": list(self.seeds), "level": LEVEL,
-                "ci": "Student-t interval of the mean over seeds",
-                "percentile": "2.5-97.5 % percentiles of the per-seed values",
+                "ci": "confidence interval of the mean over the seeds: mean +- t s / sqrt(n)",
+                "prediction": "prediction interval for one new seed: "
+                              "mean +- t s sqrt(1 + 1/n)",
                 "rows": [r.to_dict() for r in self.rows]}
 
 
@@ -135,8 +153,8 @@ def ensemble(params: Params | None = None, seeds: Any = 20, workers: int | None 
     with that seed, so seed 0 reproduces the single-seed study.
     """
     from emseat_sym.study.sweep import sweep
-    ds = sweep(params, grid={}, seeds=seeds, workers=workers, dask=dask, progress=progress,
-               plots=False, engine=engine)
+    ds = sweep(params, grid={}, seeds=seeds, workers=workers, dask=dask,
+               progress="ensemble" if progress else False, plots=False, engine=engine)
     seed_list = tuple(int(s) for s in ds["seed"].values)
     rows = []
     for run in RUNS.values():
@@ -149,29 +167,42 @@ def ensemble(params: Params | None = None, seeds: Any = 20, workers: int | None 
     return Ensemble(seeds=seed_list, rows=tuple(rows), dataset=ds)
 
 
-def _fmt(x: float | None) -> str:
+def _fmt(x: float | None, digits: int = 4) -> str:
     if x is None or not np.isfinite(x):
         return "—"
-    return f"{x:.4g}"
+    return f"{x:.{digits}g}"
+
+
+def _interval(lo: float, hi: float) -> str:
+    return "n/a (one seed)" if not np.isfinite(lo) else f"{_fmt(lo)} … {_fmt(hi)}"
+
+
+def _yes(inside: bool | None) -> str:
+    return "n/a" if inside is None else ("yes" if inside else "no")
 
 
 def ensemble_table_md(ens: Ensemble) -> str:
     """The Markdown table of an ensemble for the report."""
     n = len(ens.seeds)
-    head = ["run", "case", "measure", "paper value", "seed 0", f"mean ± 95 % CI (N = {n})",
-            "paper in CI", "2.5–97.5 % of seeds", "paper in range"]
+    head = ["run", "case", "measure", "paper value", "seed 0", "seeds min … max",
+            f"mean ± 95 % CI of the mean (N = {n})", "paper in CI",
+            "95 % prediction interval, one seed", "paper in PI"]
     lines = ["| " + " | ".join(head) + " |",
-             "|" + "|".join(["---"] * 3 + ["---:"] * 3 + [":---:", "---:", ":---:"]) + "|"]
+             "|" + "|".join(["---"] * 3 + ["---:"] * 4 + [":---:", "---:", ":---:"]) + "|"]
     for r in ens.rows:
         lo, hi = r.ci
-        p_lo, p_hi = r.percentile
         cells = [RUNS[r.run].label, r.case, r.measure, _fmt(r.paper_value), _fmt(r.seed0),
-                 f"{_fmt(r.mean)} ± {_fmt((hi - lo) / 2)}", "yes" if r.inside_ci else "no",
-                 f"{_fmt(p_lo)} … {_fmt(p_hi)}", "yes" if r.inside_percentile else "no"]
+                 _interval(*r.span), f"{_fmt(r.mean)} ± {_fmt((hi - lo) / 2, 2)}",
+                 _yes(r.inside_ci), _interval(*r.prediction), _yes(r.inside_prediction)]
         lines.append("| " + " | ".join(cells) + " |")
-    note = (f"Mean over road seeds {ens.seeds[0]}–{ens.seeds[-1]} with the 95 % Student-t "
-            f"interval of the mean, and the 2.5–97.5 % percentile range of the single "
-            f"seeds (where one road's number falls).")
+    note = (f"Over road seeds {ens.seeds[0]}–{ens.seeds[-1]} (N = {n}), s the seeds' "
+            f"standard deviation and t the 97.5 % quantile of Student's t with N − 1 "
+            f"degrees of freedom. The CI, mean ± t·s/√N, is where the model's average over "
+            f"roads lies; the prediction interval (PI), mean ± t·s·√(1 + 1/N), is where the "
+            f"number of one further road falls. The paper's numbers come from a single "
+            f"road, so the PI is the test of whether one is consistent with the model; a "
+            f"number outside the CI but inside the PI is what a single road's number "
+            f"typically is.")
     return "\n".join(lines) + "\n\n" + note + "\n"
 
 

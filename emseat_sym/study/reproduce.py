@@ -77,8 +77,9 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         Ideal current sources (the paper's study) or R-L coils on the supply
         (:func:`emseat_sym.study.coil_study.reproduce_coil`, with files of its own).
     seeds : int, optional
-        Also run road seeds 0..seeds-1 and report every paper number as mean ± 95 %
-        interval over them (:mod:`emseat_sym.study.ensemble`): ``ensemble.json``,
+        Also run road seeds 0..seeds-1 and report every paper number over them as the
+        mean with the 95 % confidence interval of the mean and the 95 % prediction
+        interval of one seed (:mod:`emseat_sym.study.ensemble`): ``ensemble.json``,
         ``ensemble.md`` and a section of ``report.md``.
 
     Returns

@@ -319,8 +319,8 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
         kept in ``out/.sweep-parts/`` until the sweep completes.
     resume : bool
         Reuse the chunks a previous, interrupted run of the same sweep kept in ``out``.
-    progress : bool
-        A progress bar with ETA on stderr.
+    progress : bool or str
+        A progress bar with ETA on stderr; a string is its label (default ``sweep``).
     plots : bool
         Save the figures of :mod:`emseat_sym.reporting.sweep_plots` beside the files.
     engine : {"c", "casadi_vm"}
@@ -393,7 +393,8 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, out_dir, re
     engines: set = set()
     per_scenario = len(plan.simulated_laws) * n_c
     store = PartStore(out_dir, sweep_key(plan, chunk, signals, engine)) if out_dir else None
-    bar = progress_bar(plan.n_runs, "run", "sweep", progress)
+    bar = progress_bar(plan.n_runs, "run", progress if isinstance(progress, str) else "sweep",
+                       bool(progress))
 
     def place(index: int, result: dict) -> bool:
         k0 = index * chunk

@@ -72,4 +72,5 @@ def add_seeds_argument(p: argparse.ArgumentParser) -> None:
     """``--seeds N`` for ``emseat reproduce``."""
     p.add_argument("--seeds", type=int, default=None, metavar="N",
                    help="also run road seeds 0..N-1 and report every paper number as "
-                        "mean ± 95 %% interval")
+                        "mean ± 95 %% CI of the mean, and the 95 %% prediction interval "
+                        "of one seed")
