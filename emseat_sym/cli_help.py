@@ -76,6 +76,7 @@ examples:
   emseat bench --engines c,c_ctypes --repeat 21 --batch 200
   emseat bench --quick                         a fast subset of every section
   emseat bench --sections lanes,derive         two sections only
+  emseat bench --sections sweep                sweep efficiency, local and on Dask
 """,
     "params": """\
 examples:

@@ -117,6 +117,16 @@ def test_every_subcommand_help_has_examples(capsys, command):
     assert lines and all(ln.startswith(f"emseat {command}") for ln in lines)
 
 
+def test_bench_help_names_every_section(capsys):
+    from emseat_sym.bench.goals import DEFAULT_SECTIONS, SECTIONS
+    with pytest.raises(SystemExit):
+        main(["bench", "--help"])
+    options = capsys.readouterr().out.split("examples:\n", 1)[0]
+    text = " ".join(options.split())            # argparse wraps the help text
+    assert f"subset of {','.join(SECTIONS)} (default: {','.join(DEFAULT_SECTIONS)};" in text
+    assert "sweep only when named" in text
+
+
 def test_top_level_help_lists_commands_and_examples(capsys):
     with pytest.raises(SystemExit) as exc:
         main(["--help"])
