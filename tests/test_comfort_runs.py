@@ -175,3 +175,17 @@ def test_the_bode_data_found_again_is_the_computed_data(paper_study, tmp_path, m
             assert np.array_equal(c1[label][1], c2[label][1])
         for label in e1:
             assert np.array_equal(e1[label][0].H, e2[label][0].H)
+
+
+def test_tradeoff_tire_axis_is_not_blown_up_from_a_fraction_of_a_percent():
+    from emseat_sym.reporting.comfort_figures import TIRE_AXIS_MIN_SPAN, fig_tradeoff
+    points = [("a", "tab:blue", 0.010, 1.10, 655.0), ("b", "tab:red", 0.025, 0.30, 656.4)]
+    fig = fig_tradeoff(points, "clean")
+    lo, hi = fig.axes[1].get_xlim()
+    assert hi - lo == pytest.approx(TIRE_AXIS_MIN_SPAN * 655.7, rel=1e-9)
+    assert lo < 655.0 and hi > 656.4
+    notes = [t.get_text() for t in fig.axes[1].texts]
+    assert notes == ["all runs within 1.4 N (0.21 %)"]
+    wide = fig_tradeoff([("a", None, 0.01, 1.0, 500.0), ("b", None, 0.02, 0.5, 700.0)], "clean")
+    assert not wide.axes[1].texts and wide.axes[1].get_xlim()[1] - \
+        wide.axes[1].get_xlim()[0] > 200.0
