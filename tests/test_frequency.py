@@ -111,6 +111,9 @@ def test_bode_figure(study):
     assert mag.get_ylabel() == "magnitude (dB re 1/s)" and phase.get_ylabel() == "phase (°)"
     assert wk.get_xlabel() == "frequency (Hz)"
     assert len(fig.legends[0].get_texts()) == len(RUNS) + 1
+    # the curves set the magnitude range, not an estimate's band reaching zero
+    db = np.concatenate([20 * np.log10(np.abs(c[1])) for c in curves.values()])
+    assert mag.get_ylim() == pytest.approx((db.min() - 10, db.max() + 10))
 
 
 @pytest.mark.parametrize("dt", [None, 1e-3])

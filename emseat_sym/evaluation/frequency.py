@@ -264,7 +264,8 @@ def bode_figure(curves, kind: str, estimates=None, f_range=(0.1, 100.0), title=N
         Key of :data:`TRANSMISSIBILITIES`.
     estimates : mapping of label to (TransferEstimate[, color]), optional
         Drawn as dots with their band on the magnitude; their phase is drawn beside the
-        curve of the same label (shifted by whole turns onto it).
+        curve of the same label (shifted by whole turns onto it). Bins whose band
+        reaches zero (coherence too low for an estimate) are left out.
     f_range : (float, float)
         Frequency axis, Hz.
     title : str, optional
@@ -298,10 +299,11 @@ def bode_figure(curves, kind: str, estimates=None, f_range=(0.1, 100.0), title=N
         for label, spec in (estimates or {}).items():
             est = spec[0]
             color = spec[1] if len(spec) > 1 else None
-            m = (est.f >= f_range[0]) & (est.f <= f_range[1])
+            # bins whose band reaches zero (too little coherence) say nothing: left out
+            m = (est.f >= f_range[0]) & (est.f <= f_range[1]) & (est.lower > 0)
             fe = est.f[m]
-            ax.fill_between(fe, _db(np.maximum(est.lower[m], 1e-300)), _db(est.upper[m]),
-                            color=color, alpha=0.2, linewidth=0)
+            ax.fill_between(fe, _db(est.lower[m]), _db(est.upper[m]), color=color,
+                            alpha=0.2, linewidth=0)
             ax.semilogx(fe, _db(np.abs(est.H[m])), ".", ms=2.5, color=color)
             ph = np.degrees(np.angle(est.H[m]))
             if label in phases:
@@ -311,6 +313,12 @@ def bode_figure(curves, kind: str, estimates=None, f_range=(0.1, 100.0), title=N
         if estimates:
             ax.plot([], [], ".", ms=5, color="0.35",
                     label="dots: H1 estimate from the traces, shaded: its 95 % band")
+        shown = [bode_db_deg(spec[1])[0][(np.asarray(spec[0]) >= f_range[0])
+                                          & (np.asarray(spec[0]) <= f_range[1])]
+                 for spec in curves.values()]
+        shown = np.concatenate(shown)[np.isfinite(np.concatenate(shown))] if shown else []
+        if len(shown):   # the curves set the range; a wide band must not squash them
+            ax.set_ylim(shown.min() - 10.0, shown.max() + 10.0)
         panel_title(ax, title or TRANSMISSIBILITIES[kind])
         style_axes(ax, None, f"magnitude ({DB_REFERENCE[kind]})", legend=False)
         style_axes(axp, None, "phase (°)", legend=False)

@@ -123,7 +123,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         study_files.write_measures_csv(stage / "measures.csv", results)
         study_files.write_traces_npz(stage / "traces.npz", traces)
         study_files.write_traces_mat(stage / "traces.mat", traces)
-        write_bode_csv(stage, bode)
+        tables = write_bode_csv(stage, bode)
         files = save_figures(figs, stage, dpi=dpi, formats=formats,
                              cache=figure_cache(cache_dir))
         md = render_report_md(results, files, base_dir=stage)
@@ -137,5 +137,6 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         write_report_html(stage / "report.html", md)
         staged.commit()
     say(progress, f"wrote {out_dir}/: results.json, measures.csv, traces.npz, traces.mat, "
-                  f"report.md, report.html and {len(files)} figure files")
+                  f"report.md, report.html{', ensemble.json, ensemble.md' if seeds else ''}, "
+                  f"{len(files)} figure files and {len(tables)} of their data (CSV)")
     return results
