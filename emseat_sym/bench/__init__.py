@@ -10,10 +10,22 @@ processes, :mod:`~emseat_sym.bench.sections` wires both into :func:`run_bench`, 
 :mod:`~emseat_sym.bench.goals` holds the section names and the goals.
 """
 
-from emseat_sym.bench.batch import BATCH_OUTPUTS, summary_function
-from emseat_sym.bench.engines import ENGINES, FIXED_STEP_ENGINES, Engine, parse_engines
-from emseat_sym.bench.runner import AGREEMENT_TOL, TARGETS, run_bench
-from emseat_sym.bench.text import bench_text
+from importlib import import_module
+
+# Public names by the submodule that holds them, loaded on first use: the command line
+# reads the section names (goals) for its help without importing the engines, which
+# build closed loops from SymPy.
+_FROM = {"batch": ("BATCH_OUTPUTS", "summary_function"),
+         "engines": ("ENGINES", "FIXED_STEP_ENGINES", "Engine", "parse_engines"),
+         "runner": ("AGREEMENT_TOL", "TARGETS", "run_bench"),
+         "text": ("bench_text",)}
 
 __all__ = ["ENGINES", "FIXED_STEP_ENGINES", "Engine", "AGREEMENT_TOL", "TARGETS",
            "BATCH_OUTPUTS", "parse_engines", "summary_function", "run_bench", "bench_text"]
+
+
+def __getattr__(name: str):
+    for module, names in _FROM.items():
+        if name in names:
+            return getattr(import_module(f"{__name__}.{module}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
