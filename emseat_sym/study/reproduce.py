@@ -79,8 +79,9 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         supply, whose runs add their voltages, saturation and energy balance. The file
         set is the same for every actuator.
     seeds : int, optional
-        Also run road seeds 0..seeds-1 and report every paper number as mean ± 95 %
-        interval over them (:mod:`emseat_sym.study.ensemble`): ``ensemble.json``,
+        Also run road seeds 0..seeds-1 and report every paper number over them as the
+        mean with the 95 % confidence interval of the mean and the 95 % prediction
+        interval of one seed (:mod:`emseat_sym.study.ensemble`): ``ensemble.json``,
         ``ensemble.md`` and a section of ``report.md``.
 
     Returns
@@ -90,7 +91,8 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     """
     from emseat_sym.reporting.html import write_report_html
     from emseat_sym.reporting.coil_plots import actuator_figure_jobs
-    from emseat_sym.reporting.comfort_figures import comfort_figure_jobs
+    from emseat_sym.reporting.comfort_figures import (bode_data, comfort_figure_jobs,
+                                                      write_bode_csv)
     from emseat_sym.reporting.plots import save_figures, study_figure_jobs
     from emseat_sym.reporting.render import figure_cache
     from emseat_sym.reporting.report import render_report_md
@@ -120,13 +122,18 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         say(progress, "measuring and drawing ...")
         figs = study_figure_jobs(traces, ratio=params.control.ratio,
                                  i_max=params.magnet.i_max)
-        figs.update(comfort_figure_jobs(study, traces, results, bode=act.linear_model))
+        # Bode figures and their data come from the loop linearized on ideal current
+        # sources; an actuator without that model has none.
+        bode = bode_data(study, traces) if act.linear_model else None
+        figs.update(comfort_figure_jobs(study, traces, results, bode=bode,
+                                        linear=act.linear_model))
         figs.update(actuator_figure_jobs(traces, params))
         write_results_json(stage / "results.json", results)
         study_files.write_schema(stage / "results.schema.json")
         study_files.write_measures_csv(stage / "measures.csv", results)
         study_files.write_traces_npz(stage / "traces.npz", traces)
         study_files.write_traces_mat(stage / "traces.mat", traces)
+        tables = write_bode_csv(stage, bode) if bode is not None else []
         files = save_figures(figs, stage, dpi=dpi, formats=formats,
                              cache=figure_cache(cache_dir))
         md = render_report_md(results, files, base_dir=stage)
@@ -140,5 +147,6 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         write_report_html(stage / "report.html", md)
         staged.commit()
     say(progress, f"wrote {out_dir}/: results.json, measures.csv, traces.npz, traces.mat, "
-                  f"report.md, report.html and {len(files)} figure files")
+                  f"report.md, report.html{', ensemble.json, ensemble.md' if seeds else ''}, "
+                  f"{len(files)} figure files and {len(tables)} of their data (CSV)")
     return results

@@ -362,8 +362,8 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
         kept in ``out/.sweep-parts/`` until then.
     resume : bool
         Reuse the chunks a previous, interrupted run of the same sweep kept in ``out``.
-    progress : bool
-        A progress bar with ETA on stderr.
+    progress : bool or str
+        A progress bar with ETA on stderr; a string is its label (default ``sweep``).
     plots : bool
         Save the figures of :mod:`emseat_sym.reporting.sweep_plots` beside the files.
     engine : {"c", "casadi_vm"}
@@ -441,7 +441,8 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, staged, res
              if staged is not None else None)
     if pool is None:        # a pool says so itself (its parent may build for its workers)
         say(progress, _BUILDING if client is None else _WORKERS_BUILD)
-    bar = progress_bar(plan.n_runs, "run", "sweep", progress)
+    bar = progress_bar(plan.n_runs, "run", progress if isinstance(progress, str) else "sweep",
+                       bool(progress))
 
     def misfit(index: int, result: dict) -> str | None:
         """Why a kept chunk's arrays are not those of chunk ``index`` (None if they are)."""
