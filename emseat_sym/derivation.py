@@ -12,9 +12,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from emseat_sym.cache import ContentCache, default_cache_dir
-from emseat_sym.runs import (DERIVED_GAINS, LAW_ISMC, LAW_ISMC_ANTIWINDUP, LAW_ISMC_BOUNDARY,
-                             LAW_SFC, LAW_SFC_INTEGRAL, LAW_SFC_LOWPASS, PAPER_GAINS, RUNS, Run,
-                             find_run)
+from emseat_sym.runs import DERIVED_GAINS, LAW_ISMC, LAW_SFC, PAPER_GAINS, RUNS, Run, find_run
 from emseat_sym.param_reads import record_reads
 from emseat_sym.params import Params
 from emseat_sym.progress import finite_or_none
@@ -208,16 +206,13 @@ def _tool_versions() -> dict:
 
 
 def _extra_designs(p: Params) -> dict:
-    """The designs of :mod:`emseat_sym.symbolic.laws_extra`, by :attr:`Run.design` key."""
-    from emseat_sym.symbolic import laws_extra as lx
-    c = p.control
-    pole = complex(c.ismc_pole_re, c.ismc_pole_im)
-    eps = lx.switching_gain(p.disturbance.d_amp, p.vehicle.m_s)
-    return {
-        "integral_state_feedback": lx.integral_state_feedback(c.zeta, c.wn),
-        "boundary_layer": lx.boundary_layer_sliding_mode(
-            (pole, pole.conjugate()), eps, c.lam, lx.boundary_layer_width(eps, c.lam)),
-    }
+    """The designs the law families bring (:meth:`LawFamily.designs
+    <emseat_sym.control.laws.base.LawFamily.designs>`), by :attr:`Run.design` key."""
+    from emseat_sym.control.laws import LAWS
+    out: dict = {}
+    for family in LAWS.values():
+        out.update(family.designs(p))
+    return out
 
 
 def _derive(p: Params) -> Derivation:
@@ -244,41 +239,22 @@ def _derive(p: Params) -> Derivation:
 
 
 def _further_checks(p: Params, designs, laws, lin: Linearization, specs) -> tuple:
-    """The python-control checks of the runs whose designs come from
-    :mod:`emseat_sym.symbolic.laws_extra` (:mod:`emseat_sym.verify_extra`), in run order."""
-    from emseat_sym import verify_extra as vx
-    from emseat_sym.symbolic import laws_extra as lx
-    bound = lx.switching_gain(p.disturbance.d_amp, p.vehicle.m_s, margin=1)
-    checks = {
-        LAW_SFC_INTEGRAL: lambda r: vx.check_integral_feedback(designs[r.design], specs,
-                                                               r.name),
-        LAW_ISMC_BOUNDARY: lambda r: vx.check_boundary_layer(designs[r.design], specs, r.name,
-                                                             bound),
-        LAW_SFC_LOWPASS: lambda r: vx.check_lowpass_target(laws[r.name], lin,
-                                                           designs[r.design], specs, r.name,
-                                                           lx.TARGET_CORNER_HZ),
-    }
-    return tuple(checks[r.law](r) for r in RUNS.values() if r.law in checks)
+    """The python-control checks the law families give of their runs' designs beyond
+    :func:`~emseat_sym.verify.verify`'s (:mod:`emseat_sym.verify_extra`), in run order."""
+    from emseat_sym.control.laws import get_law
+    checks = (get_law(r.law).check(r, p, designs, laws, lin, specs) for r in RUNS.values())
+    return tuple(c for c in checks if c is not None)
 
 
 def law_of_run(run: Run, designs, ratio, lin: Linearization) -> ControllerLaw:
-    """The current law of registry entry ``run`` from the derivation's ``designs``.
+    """The current law of registry entry ``run`` from the derivation's ``designs``: its
+    law family's (:data:`emseat_sym.control.laws.LAWS`).
 
-    ``designs`` maps :attr:`Run.design` keys (``paper``, ``derived``, ``sliding_mode``) to
-    designs whose ``law`` is v in the z-coordinates.
+    ``designs`` maps :attr:`Run.design` keys (``paper``, ``derived``, ``sliding_mode``, …)
+    to designs whose ``law`` is v in the z-coordinates.
     """
-    from emseat_sym.symbolic import laws_extra as lx
-    from emseat_sym.symbolic.laws import controller_law, passive_law
-    if run.design is None:
-        return passive_law(run.name)
-    v_law = designs[run.design].law
-    if run.law == LAW_SFC_LOWPASS:
-        return lx.lowpass_target_law(run.name, v_law, lin)
-    if run.law == LAW_ISMC_ANTIWINDUP:
-        base = controller_law(run.name, v_law, ratio, lin, integral=run.integral)
-        return lx.with_anti_windup(base, run.name)
-    return controller_law(run.name, designs[run.design].law, ratio, lin,
-                          integral=run.integral)
+    from emseat_sym.control.laws import get_law
+    return get_law(run.law).current_law(run, designs, ratio, lin)
 
 
 def _pairs(poles):

@@ -1,0 +1,16 @@
+"""The paper's integral sliding mode with the integral held while the current saturates;
+its unsaturated loop is the ISMC design :func:`emseat_sym.verify.verify` checks."""
+
+from emseat_sym.control.laws.base import LawFamily
+
+__all__ = ["ISMC_ANTIWINDUP"]
+
+
+class _AntiWindup(LawFamily):
+    def current_law(self, run, designs, ratio, lin):
+        from emseat_sym.symbolic import laws_extra as lx
+        return lx.with_anti_windup(super().current_law(run, designs, ratio, lin), run.name)
+
+
+ISMC_ANTIWINDUP = _AntiWindup("ismc_antiwindup", "integral sliding mode with the "
+                              "integral held in saturation")
