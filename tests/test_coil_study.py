@@ -43,8 +43,15 @@ def test_derive_flags_the_verdict(capsys):
 def test_reproduce_on_the_coil_plant(tmp_path, capsys):
     out = tmp_path / "coil"
     assert main(["reproduce", "--plant", "coil", "--out", str(out), "--quiet",
-                 "--set", "t_end=1.5", "--format", "png,svg", "--dpi", "20"]) == 0
+                 "--set", "t_end=1.5", "--format", "png,svg", "--dpi", "20",
+                 "--seeds", "2"]) == 0
     res = json.loads((out / "results.json").read_text())
+    # the ensemble runs on the coil plant too: its seed 0 is the study's own run
+    ens = json.loads((out / "ensemble.json").read_text())
+    assert ens["seeds"] == [0, 1] and ens["rows"]
+    for row in ens["rows"]:
+        assert row["seed0"] == pytest.approx(res["runs"][row["run"]][row["case"]][row["measure"]],
+                                             rel=1e-12), row
     assert res["plant"] == "coil" and res["plant_info"]["V_bat_V"] == 48.0
     assert set(res["runs"]) == set(RUNS)
     m = res["runs"]["ismc_bias"]["clean"]
@@ -55,7 +62,8 @@ def test_reproduce_on_the_coil_plant(tmp_path, capsys):
     # the same file set as the ideal study, every file staged and in the manifest
     names = {p.name for p in out.iterdir()}
     assert {"results.json", "results.schema.json", "measures.csv", "traces.npz",
-            "traces.mat", "report.md", "report.html", "emseat-output.json"} <= names
+            "traces.mat", "report.md", "report.html", "emseat-output.json",
+            "ensemble.json", "ensemble.md"} <= names
     assert {"fig18_voltages_coil_clean.png", "fig18_voltages_coil_clean.svg",
             "fig14_acceleration_clean.svg"} <= names
     from PIL import Image
@@ -107,3 +115,28 @@ def test_actuators_cannot_run_what_they_do_not_drive():
         build_simulator(runs=["ismc_bias"], actuator="ideal")
     with pytest.raises(ParameterError, match="plant = 'pwm' is not allowed"):
         build_simulator(actuator="pwm")
+
+
+def test_a_coil_sweep_cell_is_the_coil_study():
+    """A sweep on the coil plant runs each law as the coil study does: at the nominal
+    point its cells equal the study's measures, and its laws are the coil's runs."""
+    from emseat_sym.params import Params
+    from emseat_sym.study.results import study_results
+    from emseat_sym.study.simulate import run_study
+    from emseat_sym.study.sweep import sweep
+    from emseat_sym.study.sweep_results import measure_names
+    p = Params().with_overrides({"t_end": 1.5})
+    laws = ["passive", "sfc", "ismc_bias", "sfc_voltage"]
+    ds = sweep(p, grid={"m_s": [p.vehicle.m_s]}, seeds=[0], laws=laws, plant="coil",
+               workers=1, progress=False, plots=False)
+    assert ds.attrs["plant"] == "coil" and list(ds["law"].values) == laws
+    study = study_results(run_study(p, actuator="coil"))["runs"]
+    for law in laws:
+        for case in ("clean", "disturbed"):
+            for m in measure_names():
+                got = float(ds[m].sel(law=law, case=case, m_s=p.vehicle.m_s, seed=0))
+                assert got == pytest.approx(study[law][case][m], rel=1e-12, abs=1e-15), \
+                    (law, case, m)
+    from emseat_sym.errors import ParameterError
+    with pytest.raises(ParameterError, match="sfc_voltage.*drives another plant"):
+        sweep(p, grid={"m_s": [80.0]}, laws=["sfc_voltage"], workers=1, progress=False)

@@ -109,7 +109,7 @@ CLI_SCENARIOS = [
      r"error: law = 'bogus' is not allowed; choose one of passive, sfc, sfc_derived, "
      r"ismc, sfc_integral, ismc_boundary, ismc_antiwindup, sfc_lowpass$", None),
     ("laws-coil", "sweep --laws sfc_voltage --out {out}", 2,
-     r"law = 'sfc_voltage' is not allowed \(it needs the coil plant or tunes its own\)",
+     r"law = 'sfc_voltage' is not allowed \(it drives another plant or tunes its own\)",
      None),
     ("laws-empty", "sweep --laws= --out {out}", 2, r"error: laws = \(\) must name", None),
     ("sweep-set-seed", "sweep --set seed=3 --out {out}", 2,
@@ -118,8 +118,11 @@ CLI_SCENARIOS = [
      r"error: seeds = 0 is out of range; allowed 1 \.\. 100000$", None),
     ("reproduce-seeds-0", "reproduce --seeds 0 --out {out}", 2,
      r"error: seeds = 0 is out of range; allowed 1 \.\. 100000$", None),
-    ("reproduce-coil-seeds", "reproduce --plant coil --seeds 2 --out {out}", 2,
-     r"error: seeds are run on the ideal current drive only", None),
+    ("sweep-plant", "sweep --plant pwm --grid m_s=70,80 --out {out}", 2,
+     r"error: plant = 'pwm' is not allowed; choose one of ideal, coil$", None),
+    ("sweep-plant-law", "sweep --plant coil --laws passive_tuned --grid m_s=70 "
+     "--out {out}", 2, r"law = 'passive_tuned' is not allowed \(it drives another plant "
+     r"or tunes its own\)", None),
     ("huge-seeds", "sweep --seeds 1" + "0" * 300 + " --out {out}", 2,
      r"error: seeds = 1e\+300 is out of range; allowed 1 \.\. 100000$", None),
     # the Dask wait

@@ -147,18 +147,25 @@ class Ensemble:
 
 
 def ensemble(params: Params | None = None, seeds: Any = 20, workers: int | None = None,
-             dask: Any = None, progress: bool = False, engine: str = "c") -> Ensemble:
+             dask: Any = None, progress: bool = False, engine: str = "c",
+             actuator: Any = "ideal") -> Ensemble:
     """Run the study for ``seeds`` (N means 0 .. N-1) and summarise every paper number.
 
     The controllers are those of ``params`` and each seed's road is ``params``' road
-    with that seed, so seed 0 reproduces the single-seed study.
+    with that seed, so seed 0 reproduces the single-seed study. ``actuator`` drives every
+    run (:func:`~emseat_sym.study.sweep.sweep`'s ``plant``); the paper numbers summarised
+    are those of the runs it drives on the nominal plant.
     """
     from emseat_sym.study.sweep import sweep
     ds = sweep(_seedless(params), grid={}, seeds=seeds, workers=workers, dask=dask,
-               progress="ensemble" if progress else False, plots=False, engine=engine)
+               progress="ensemble" if progress else False, plots=False, engine=engine,
+               plant=actuator)
     seed_list = tuple(int(s) for s in ds["seed"].values)
     rows = []
+    swept = set(ds["law"].values.tolist())
     for run in RUNS.values():
+        if run.name not in swept:
+            continue
         for case, measures in run.paper_values.items():
             for measure, value in measures.items():
                 v = ds[measure].sel(law=run.name, case=case).values.astype(float)
@@ -175,7 +182,7 @@ def _seedless(params):
     return params                            # the sweep names what is wrong with it
 
 
-def check_ensemble(params: Params | None, seeds: Any):
+def check_ensemble(params: Params | None, seeds: Any, actuator: Any = "ideal"):
     """The sweep plan of :func:`ensemble`, checked (its seeds, its work against the
     limits) without running anything; a command calls it before its other work.
 
@@ -187,7 +194,7 @@ def check_ensemble(params: Params | None, seeds: Any):
     from emseat_sym.limits import usable_cores
     from emseat_sym.study.sweep_grid import sweep_plan
     return sweep_plan(_seedless(params), {}, seeds=seeds, workers=usable_cores(),
-                      what=f"seeds = {shown(seeds)}")
+                      what=f"seeds = {shown(seeds)}", actuator=actuator)
 
 
 def _fmt(x: float | None, digits: int = 4) -> str:

@@ -106,10 +106,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     act = get_actuator(plant)
     if seeds is not None:
         from emseat_sym.study.ensemble import check_ensemble
-        if act.name != "ideal":
-            raise ParameterError("seeds are run on the ideal current drive only; "
-                                 "drop them or use plant = 'ideal'")
-        check_ensemble(params, seeds)        # the seeds and their work, before the study
+        check_ensemble(params, seeds, act)   # the seeds and their work, before the study
     formats = parse_formats(formats)
     dpi = check_dpi(DPI_DEFAULT if dpi is None else dpi)
     run_id = run_id or new_run_id(params.road.seed)
@@ -139,7 +136,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         md = render_report_md(results, files, base_dir=stage)
         if seeds is not None:
             from emseat_sym.study.ensemble import ensemble, ensemble_table_md, write_ensemble
-            ens = ensemble(params, seeds=seeds, progress=progress)
+            ens = ensemble(params, seeds=seeds, progress=progress, actuator=act)
             write_ensemble(stage, ens)
             md = (md.rstrip("\n") + f"\n\n## Over {len(ens.seeds)} road seeds\n\n"
                   + ensemble_table_md(ens))

@@ -252,16 +252,20 @@ def trace_key(run: str, case: str, name: str) -> str:
 
 def build_info(build: Mapping) -> BuildInfo:
     """A run's build as ``results.json`` records it: the compiled object by its file name
-    alone (where the cache is differs between machines and says nothing of the run).
+    alone (where the cache is differs between machines and says nothing of the run); what
+    the actuator adds (:meth:`~emseat_sym.system.actuator.Actuator.build_info`) is kept.
 
     Examples
     --------
     >>> build_info({"engine": "c", "source_sha256": "ab", "so_path": "/c/ismc_run-1.so"})
     {'engine': 'c', 'source_sha256': 'ab', 'object': 'ismc_run-1.so'}
+    >>> build_info({"engine": "casadi_vm", "so_path": None, "drive": "voltage"})["drive"]
+    'voltage'
     """
     so = build.get("so_path")
+    extra = {k: v for k, v in build.items() if k not in ("engine", "source_sha256", "so_path")}
     return {"engine": build["engine"], "source_sha256": build.get("source_sha256"),
-            "object": None if so is None else Path(so).name}
+            "object": None if so is None else Path(so).name, **extra}
 
 
 def _versions() -> dict[str, str]:

@@ -35,8 +35,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from emseat_sym.backends.closed_loop import (MAPACCUM_BASE, initial_state, output_row,
-                                             param_vector)
+from emseat_sym.backends.closed_loop import MAPACCUM_BASE, param_vector
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.derivation import derivation_key
 from emseat_sym.limits import (WAKE_SECONDS, raise_pending, result_of, usable_cores,
@@ -45,16 +44,17 @@ from emseat_sym.evaluation.metrics import measure_run
 from emseat_sym.params import Params
 from emseat_sym.paramspec import require_positive, shown
 from emseat_sym.progress import progress_bar, say
-from emseat_sym.runs import CASES, REFERENCE_RUN
+from emseat_sym.runs import CASES, REFERENCE_RUN, get_run
 from emseat_sym.study.road import road_from_params
-from emseat_sym.study.simulate import (build_simulator, check_contact, check_measurable,
-                                       disturbance_signal)
+from emseat_sym.study.simulate import build_simulator, check_measurable, disturbance_signal
 from emseat_sym.study.sweep_dask import LOCAL_CLUSTER_CONFIG, dask_client, drive_dask
 from emseat_sym.study.sweep_grid import SweepPlan, sweep_plan
 from emseat_sym.study.outdir import staged_output
 from emseat_sym.study.results import new_run_id
 from emseat_sym.study.sweep_results import (PartStore, build_dataset, measure_names,
                                             provenance, sweep_key, write_sweep_files)
+from emseat_sym.system.actuator import PLANT_OUTPUTS
+from emseat_sym.system.actuators import get_actuator
 from emseat_sym.toolchain.compiler import DEFAULT_CFLAGS
 
 __all__ = [
@@ -119,6 +119,9 @@ class ChunkTask:
     traces : tuple of str
         Signals to return in full (empty: measures only).
     engine : str
+    actuator : str or Actuator
+        What drives the seat (:data:`~emseat_sym.system.actuators.ACTUATORS`); an
+        actuator object travels with the task, so a worker needs no registration.
     """
 
     index: int
@@ -130,6 +133,7 @@ class ChunkTask:
     retune: bool
     traces: tuple = ()
     engine: str = "c"
+    actuator: Any = "ideal"
 
 
 def forget_simulators() -> None:
@@ -137,9 +141,12 @@ def forget_simulators() -> None:
     _SIMULATORS.clear()
 
 
-def _simulator(design: Params, laws: tuple, engine: str):
-    """This process's simulator for the design of ``design`` (built once, then reused)."""
-    key = (derivation_key(design), design.sim.dt, design.n_steps, tuple(laws), engine)
+def _simulator(design: Params, laws: tuple, engine: str, actuator: Any = "ideal"):
+    """This process's simulator for the design of ``design`` on ``actuator`` (built once,
+    then reused)."""
+    act = get_actuator(actuator)
+    key = (derivation_key(design), design.sim.dt, design.n_steps, tuple(laws), engine,
+           act.name, type(act).__qualname__)
     sim = _SIMULATORS.get(key)
     if sim is None:
         while len(_SIMULATORS) >= _SIMULATOR_LIMIT:
@@ -147,19 +154,21 @@ def _simulator(design: Params, laws: tuple, engine: str):
         # A sweep runs each law thousands of times: the fastest run, not the quickest
         # compile (the study's choice), pays here.
         sim = build_simulator(design, runs=laws, engine=engine, base=MAPACCUM_BASE,
-                              flags=DEFAULT_CFLAGS)
+                              flags=DEFAULT_CFLAGS, actuator=act)
         _SIMULATORS[key] = sim
     return sim
 
 
 _REDUCTION = measure_names().index("acc_reduction_pct")
-_ROWS = {name: output_row(name) for name in ("z_s", "z_c", "acc", "i_upper", "i_lower")}
 
 
 def _scenario(task: ChunkTask, point: Params, seed: int, values: np.ndarray,
               contact_t: np.ndarray, traces: dict) -> None:
     """Run every law and case of one scenario into ``values[law, case, measure]``."""
-    sim = _simulator(point if task.retune else task.nominal, task.simulated, task.engine)
+    sim = _simulator(point if task.retune else task.nominal, task.simulated, task.engine,
+                     task.actuator)
+    act = sim.actuator
+    rows = {name: act.output_names.index(name) for name in PLANT_OUTPUTS}
     p = param_vector(point)
     pc = p if task.retune else param_vector(task.nominal)
     pt = point.with_overrides({"seed": int(seed)})
@@ -168,29 +177,31 @@ def _scenario(task: ChunkTask, point: Params, seed: int, values: np.ndarray,
     t = np.arange(n) * dt
     ratio = float(pt.control.ratio)
     kept = {law: j for j, law in enumerate(task.laws)}
+    inputs = act.run_inputs(pt)                 # the actuator's run-time values (e.g. R)
     for c, case in enumerate(task.cases):
         d = disturbance_signal(pt, road.t) if CASES[case].disturbed else np.zeros(n)
         W = np.vstack([road.zr, d])
         ref: float | None = None
         ref_lost = False
         for law in task.simulated:
-            _, Y = sim.runs[law](initial_state(), W, p, pc)
+            x0 = act.initial_state(pt, get_run(law))
+            _, Y = sim.runs[law](x0, W, p, pc, *inputs)
             Y = np.array(Y)
             j = kept.get(law)
             if j is not None:
                 for sig in task.traces:
-                    traces[sig][j, c] = Y[_ROWS[sig]]
+                    traces[sig][j, c] = Y[rows[sig]]
             try:
-                check_contact(t, Y, pt)
+                act.check_contact(t, Y, pt, run=law, case=case)
             except ContactError as exc:
                 if law == REFERENCE_RUN:
                     ref_lost = True
                 if j is not None:
                     contact_t[j, c] = exc.t
                 continue
-            zs, zc = Y[_ROWS["z_s"]], Y[_ROWS["z_c"]]
-            m = measure_run(Y[_ROWS["acc"]], zs, ratio * zc, Y[_ROWS["i_upper"]],
-                            Y[_ROWS["i_lower"]], dt, pt.magnet.V_bat,
+            zs, zc = Y[rows["z_s"]], Y[rows["z_c"]]
+            m = measure_run(Y[rows["acc"]], zs, ratio * zc, Y[rows["i_upper"]],
+                            Y[rows["i_lower"]], dt, pt.magnet.V_bat,
                             acc_rms_reference=ref)
             if law == REFERENCE_RUN:
                 ref = m.acc_rms
@@ -221,7 +232,7 @@ def evaluate_chunk(task: ChunkTask) -> dict:
         _scenario(task, point, seed, values[k], contact_t[k],
                   {sig: arr[k] for sig, arr in traces.items()})
     engines = {_simulator(point if task.retune else task.nominal, task.simulated,
-                          task.engine).engine for point, _ in task.scenarios}
+                          task.engine, task.actuator).engine for point, _ in task.scenarios}
     out = {"values": values, "contact_t": contact_t,
            "seconds": np.array(time.perf_counter() - t0),
            "engine": np.array("c" if engines <= {"c"} else "casadi_vm")}
@@ -249,7 +260,7 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int,
         import scipy.signal  # noqa: F401  (every worker's measures filter with it)
     if forked and not plan.retune:
         say(progress, _BUILDING)
-        _simulator(plan.nominal, plan.simulated_laws, engine)
+        _simulator(plan.nominal, plan.simulated_laws, engine, plan.actuator or "ideal")
     else:
         say(progress, _WORKERS_BUILD)
     context = worker_context()  # asked again: a build that left a thread running means spawn
@@ -331,7 +342,7 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
           chunk: int | None = None, traces: Any = False, out=None, resume: bool = False,
           progress: bool = True, plots: bool = True, engine: str = "c",
           allow_implausible: bool = False, dask_timeout: float = 10.0,
-          stats: dict | None = None):
+          stats: dict | None = None, plant: Any = "ideal"):
     """Run every law and case over a grid of parameters and road seeds.
 
     Parameters
@@ -374,6 +385,10 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
     stats : dict, optional
         Filled with ``chunks_run`` and ``chunk_seconds`` (the summed wall time of the
         chunks evaluated now, as the workers measured it).
+    plant : str or Actuator
+        What drives the seat (:data:`~emseat_sym.system.actuators.ACTUATORS`; default the
+        ideal current sources, ``coil`` for the R–L coils on the supply); ``laws`` are
+        the runs it drives (:func:`~emseat_sym.study.sweep_grid.sweep_runs`).
 
     Returns
     -------
@@ -394,7 +409,8 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
     # The work and memory (traces included) are checked from the counts, before a grid
     # point is built.
     plan = sweep_plan(params, grid, seeds, laws, cases, retune, allow_implausible,
-                      traces=signals, workers=workers if dask is None else 1)
+                      traces=signals, workers=workers if dask is None else 1,
+                      actuator=plant)
     check_measurable(plan.nominal)
     chunk = _check_count("chunk", chunk, default_chunk(plan.n_scenarios), 10 ** 6)
     if resume and out is None:
@@ -491,7 +507,8 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, staged, res
         tasks.append(ChunkTask(index=index, scenarios=tuple(plan.scenario(k) for k in ks),
                                nominal=plan.nominal, laws=plan.laws,
                                simulated=plan.simulated_laws, cases=plan.cases,
-                               retune=plan.retune, traces=signals, engine=engine))
+                               retune=plan.retune, traces=signals, engine=engine,
+                               actuator=plan.actuator or "ideal"))
     try:
         if client is not None:
             drive_dask(tasks, client, done, evaluate_chunk)

@@ -16,10 +16,13 @@ def add_sweep_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--grid", action="append", default=[], metavar="NAME=SPEC",
                    help="grid axis: name=start:stop:count or name=v1,v2,... (repeatable)")
     p.add_argument("--sweep-config", metavar="F.toml",
-                   help="TOML with a [grid] table (and seeds, laws, cases, retune)")
+                   help="TOML with a [grid] table (and seeds, laws, cases, retune, plant)")
     p.add_argument("--seeds", type=int, default=None, help="road seeds 0..N-1 (default 1)")
     p.add_argument("--laws", default=None, help="comma-separated runs (default: all)")
     p.add_argument("--cases", default=None, help="comma-separated cases (default: all)")
+    p.add_argument("--plant", default=None, metavar="ACTUATOR",
+                   help="what drives the seat: ideal current sources (default) or coil "
+                        "(R-L coils on V_bat)")
     p.add_argument("--retune", action="store_true",
                    help="design the controllers for each grid point")
     p.add_argument("--workers", type=int, default=None,
@@ -68,7 +71,8 @@ def run_sweep_args(args: argparse.Namespace, params) -> int:
                    traces=args.traces, out=args.out, resume=args.resume,
                    progress=not args.quiet, plots=not args.no_plots,
                    allow_implausible=getattr(args, "allow_implausible", False),
-                   dask_timeout=args.dask_timeout)
+                   dask_timeout=args.dask_timeout,
+                   plant=args.plant if args.plant is not None else conf.get("plant", "ideal"))
     except KeyboardInterrupt:
         print("emseat sweep: interrupted; finished chunks are kept, re-run with --resume",
               file=sys.stderr)

@@ -37,12 +37,16 @@ from emseat_sym.limits import check_work, sweep_work
 from emseat_sym.params import (Params, check_value, field_info, parse_assignment,
                                read_toml)
 from emseat_sym.paramspec import shown
-from emseat_sym.runs import CASES, REFERENCE_RUN, RUNS, ideal_runs
+from emseat_sym.runs import CASES, REFERENCE_RUN, RUNS
+from emseat_sym.system.actuators import get_actuator
 
-# The runs a sweep can simulate: those with the ideal current drive (the coil drives need
-# the coil plant, which the sweep does not run) and the nominal plant (a run that tunes
-# its own plant, such as the Wk-optimal passive damper, is found per study, not per point).
-IDEAL_RUNS = {r.name: r for r in ideal_runs() if not r.plant}
+
+def sweep_runs(actuator: Any = "ideal") -> dict:
+    """The runs a sweep on ``actuator`` can simulate, by name: those the actuator drives
+    (:meth:`~emseat_sym.system.actuator.Actuator.runs`) on the nominal plant (a run that
+    tunes its own plant, such as the Wk-optimal passive damper, is found per study, not
+    per grid point)."""
+    return {r.name: r for r in get_actuator(actuator).runs() if not r.plant}
 
 __all__ = [
     "REFUSED_AXES",
@@ -54,6 +58,7 @@ __all__ = [
     "load_sweep_toml",
     "SweepPlan",
     "sweep_plan",
+    "sweep_runs",
 ]
 
 REFUSED_AXES: Mapping[str, str] = {
@@ -228,8 +233,7 @@ def parse_names(given: Any, registry: Mapping, what: str) -> tuple[str, ...]:
                              f"{', '.join(registry)}")
     for name in given:
         if name not in registry:
-            why = " (it needs the coil plant or tunes its own)" \
-                if registry is IDEAL_RUNS and name in RUNS else ""
+            why = " (it drives another plant or tunes its own)" if name in RUNS else ""
             raise ParameterError(f"{what[:-1]} = {shown(name)} is not allowed{why}; "
                                  f"choose one of {', '.join(registry)}")
     return tuple(n for n in registry if n in given)   # registry order
@@ -243,7 +247,7 @@ def load_sweep_toml(path) -> dict:
     """
     path = Path(path)
     data = read_toml(path, "sweep file")
-    allowed = ("grid", "seeds", "laws", "cases", "retune", "params")
+    allowed = ("grid", "seeds", "laws", "cases", "retune", "params", "plant")
     unknown = sorted(set(data) - set(allowed))
     if unknown:
         raise ParameterError(f"sweep file {str(path)!r}: unknown key {unknown[0]!r}; "
@@ -262,7 +266,11 @@ def load_sweep_toml(path) -> dict:
         for key in ("seeds",):
             if key in out:
                 parse_seeds(out[key])
-        for key, registry in (("laws", IDEAL_RUNS), ("cases", CASES)):
+        plant = out.get("plant", "ideal")
+        if not isinstance(plant, str):
+            raise ParameterError(f"plant = {shown(plant)} is not allowed; give an "
+                                 f"actuator's name as text")
+        for key, registry in (("laws", sweep_runs(plant)), ("cases", CASES)):
             if key in out:
                 parse_names(out[key], registry, key)
     except ParameterError as exc:
@@ -286,6 +294,8 @@ class SweepPlan:
     retune : bool
     points : tuple of Params
         One per grid point, C order over ``axes``.
+    actuator : Actuator
+        What drives the seat in every run.
     """
 
     nominal: Params
@@ -295,6 +305,7 @@ class SweepPlan:
     cases: tuple
     retune: bool
     points: tuple
+    actuator: Any = None
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -325,7 +336,8 @@ class SweepPlan:
 def sweep_plan(params: Params | None, grid: Mapping[str, Any] | Sequence[str] | None,
                seeds: Any = 1, laws=None, cases=None, retune: bool = False,
                allow_implausible: bool = False, traces: Sequence[str] = (),
-               workers: int = 1, what: str = "the sweep") -> SweepPlan:
+               workers: int = 1, what: str = "the sweep",
+               actuator: Any = "ideal") -> SweepPlan:
     """Check a sweep, its size and its work, then build its grid points.
 
     The runs are counted from the axes' lengths and the work is checked against the
@@ -351,6 +363,9 @@ def sweep_plan(params: Params | None, grid: Mapping[str, Any] | Sequence[str] | 
         Worker processes on this machine (for its memory estimate).
     what : str
         How a refusal of the work names the sweep (``"--seeds 20"``).
+    actuator : str or Actuator
+        What drives the seat in every run (default the ideal current sources); ``laws``
+        are those of :func:`sweep_runs` for it.
 
     Raises
     ------
@@ -382,7 +397,8 @@ def sweep_plan(params: Params | None, grid: Mapping[str, Any] | Sequence[str] | 
             raise ParameterError(f"grid axis {name!r} is a design parameter of the "
                                  f"controllers; sweep it with retune (--retune)")
     seed_list = parse_seeds(seeds)
-    law_list = parse_names(laws, IDEAL_RUNS, "laws")
+    act = get_actuator(actuator)
+    law_list = parse_names(laws, sweep_runs(act), "laws")
     case_list = parse_names(cases, CASES, "cases")
     n_points = math.prod(len(v) for v in axes.values())     # exact, before any point
     n_scenarios = n_points * len(seed_list)
@@ -407,4 +423,5 @@ def sweep_plan(params: Params | None, grid: Mapping[str, Any] | Sequence[str] | 
             raise ParameterError(f"grid point {where}: {exc}") from None
         points.append(point)
     return SweepPlan(nominal=nominal, axes=axes, seeds=seed_list, laws=law_list,
-                     cases=case_list, retune=bool(retune), points=tuple(points))
+                     cases=case_list, retune=bool(retune), points=tuple(points),
+                     actuator=act)
