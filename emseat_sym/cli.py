@@ -307,8 +307,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="print one JSON object: the files written and, per run and case, "
                         "the acceleration RMS, its reduction against the passive seat and "
                         "the Wk-weighted RMS")
-    p.add_argument("--plant", choices=("ideal", "coil"), default="ideal",
-                   help="ideal current sources (default) or R-L coils on V_bat")
+    p.add_argument("--plant", default="ideal", metavar="ACTUATOR",
+                   help="what drives the seat: ideal current sources (default) or coil "
+                        "(R-L coils on V_bat)")
     add_seeds_argument(p)
     p.set_defaults(func=_cmd_reproduce)
 

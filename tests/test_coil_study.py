@@ -80,9 +80,8 @@ def test_reproduce_on_the_coil_plant(tmp_path, capsys):
     import jsonschema
     jsonschema.validate(res, json.loads((out / "results.schema.json").read_text()))
     before = {p.name: p.read_bytes() for p in out.iterdir()}
-    with pytest.raises(SystemExit) as exc:
-        main(["reproduce", "--plant", "pwm", "--out", str(out)])
-    assert exc.value.code == 2
+    assert main(["reproduce", "--plant", "pwm", "--out", str(out)]) == 2
+    assert "plant = 'pwm' is not allowed; choose one of ideal, coil" in capsys.readouterr().err
     # a coil study ending in armature contact (a 16 mm gap with the controller designed
     # for 200 mm) says where, exits 1 and leaves the previous set as it was
     assert main(["reproduce", "--plant", "coil", "--out", str(out), "--quiet",

@@ -8,9 +8,14 @@ from emseat_sym.errors import ParameterError
 from emseat_sym.evaluation.comfort import (HGCZ_AW8, HGCZ_VDV, comfort_measures,
                                            health_zone, seat_factor_pct)
 from emseat_sym.params import Params
-from emseat_sym.runs import REFERENCE_RUN, controlled_runs
+from emseat_sym.runs import REFERENCE_RUN, ideal_runs
 from emseat_sym.study.road import road_from_params
 from emseat_sym.study.simulate import build_simulator
+
+
+def controlled_runs():
+    """The controlled runs of the ideal current sources (the study's plant here)."""
+    return tuple(r for r in ideal_runs() if r.controlled)
 
 
 def wk_independent(f):
@@ -19,6 +24,7 @@ def wk_independent(f):
     H_h = s²/(s² + ω1 s/Q1 + ω1²), H_l = ω2²/(s² + ω2 s/Q2 + ω2²),
     H_t = (1 + s/ω3)/(1 + s/(Q4 ω4) + s²/ω4²),
     H_s = (1 + s/(Q5 ω5) + s²/ω5²) ω5²/ω6² ... as (s² + ω5 s/Q5 + ω5²)/(s² + ω6 s/Q6 + ω6²)
+
     scaled by (ω6/ω5)² · (ω5/ω6)² = 1 — i.e. unity gain at high frequency.
     """
     w = lambda hz: 2 * np.pi * hz  # noqa: E731

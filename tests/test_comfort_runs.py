@@ -108,7 +108,7 @@ def test_error_mean_follows_from_the_end_position(derivation):
     from emseat_sym.study.comfort_keys import end_position_error_mean
     params = P.with_overrides({"t_end": 5.0})
     sim = build_simulator(params, derivation=derivation, engine="casadi_vm",
-                          runs=[r.name for r in registry.controlled_runs()
+                          runs=[r.name for r in registry.ideal_runs()
                                 if r.law in (registry.LAW_SFC, registry.LAW_ISMC)])
     road = road_profile(params.n_steps, params.sim.dt, seed=0, speed=params.speed)
     dist = disturbance_signal(params, road.t)

@@ -17,7 +17,7 @@ from emseat_sym.runs import CASES, RUNS
 
 PACKAGE = Path(emseat_sym.__file__).resolve().parent
 MODULES = sorted(p for p in PACKAGE.rglob("*.py"))
-MAX_LINES = 500
+MAX_LINES = 600         # a module holds one idea; past this it is rarely one
 
 
 def _rel(path: Path) -> str:

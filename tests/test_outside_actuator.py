@@ -15,6 +15,17 @@ from emseat_sym.system.plant import Quantity as Q
 SHORT = {"t_end": 3.0}
 
 
+@pytest.fixture(scope="module", autouse=True)
+def _registry_as_it_was():
+    """An actuator made known here is forgotten after these tests (the registry is
+    process-wide, and later tests list the built-in actuators)."""
+    from emseat_sym.system import actuators
+    saved = dict(actuators._REGISTRY)
+    yield
+    actuators._REGISTRY.clear()
+    actuators._REGISTRY.update(saved)
+
+
 class VoiceCoil(ComposedActuator):
     """F = k_f i on the seat; L di/dt = u − R i − k_f (ż_c − ż_s); the driver sets
     u = R i* + e + (L/τ)(i* − i) for the current i* = F/k_f the law asks for."""

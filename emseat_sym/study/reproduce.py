@@ -76,8 +76,11 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     plant : str
         The actuator every run drives (:data:`~emseat_sym.system.actuators.ACTUATORS`):
         ``ideal`` current sources (the paper's study) or ``coil``, R–L coils on the
-        supply, whose runs add their voltages, saturation and energy balance. The file
-        set is the same for every actuator.
+        supply, whose runs add their voltages, saturation and energy balance. Every
+        actuator writes the common file set; the Bode figures and their CSV data come
+        only with an actuator whose loop python-control's linearization describes
+        (:attr:`~emseat_sym.system.actuator.Actuator.linear_model`), and an actuator's
+        own figures are added to it.
     seeds : int, optional
         Also run road seeds 0..seeds-1 and report every paper number over them as the
         mean with the 95 % confidence interval of the mean and the 95 % prediction

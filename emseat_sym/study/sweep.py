@@ -259,10 +259,10 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int,
     if forked:
         import scipy.signal  # noqa: F401  (every worker's measures filter with it)
     if forked and not plan.retune:
-        say(progress, _BUILDING)
+        say(progress, _label(progress) + _BUILDING)
         _simulator(plan.nominal, plan.simulated_laws, engine, plan.actuator or "ideal")
     else:
-        say(progress, _WORKERS_BUILD)
+        say(progress, _label(progress) + _WORKERS_BUILD)
     context = worker_context()  # asked again: a build that left a thread running means spawn
     pool = ProcessPoolExecutor(workers, mp_context=context, initializer=worker_init,
                                initargs=(os.getpid(),))
@@ -275,9 +275,14 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int,
     return pool
 
 
-_BUILDING = "sweep: deriving and compiling the closed loops (cached for later sweeps) ..."
-_WORKERS_BUILD = ("sweep: each worker derives and compiles the closed loops before its "
-                  "first chunk (cached for later sweeps) ...")
+def _label(progress) -> str:
+    """The progress lines' prefix: the label ``progress`` gives, default ``sweep``."""
+    return f"{progress if isinstance(progress, str) else 'sweep'}: "
+
+
+_BUILDING = "deriving and compiling the closed loops (kept for the next run) ..."
+_WORKERS_BUILD = ("each worker derives and compiles the closed loops before its "
+                  "first chunk (kept for the next run) ...")
 
 
 def _drive_local(tasks: list, pool, workers: int, done: Callable) -> None:
@@ -456,9 +461,8 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, staged, res
     store = (PartStore(staged.out, sweep_key(plan, chunk, signals, engine))
              if staged is not None else None)
     if pool is None:        # a pool says so itself (its parent may build for its workers)
-        say(progress, _BUILDING if client is None else _WORKERS_BUILD)
-    bar = progress_bar(plan.n_runs, "run", progress if isinstance(progress, str) else "sweep",
-                       bool(progress))
+        say(progress, _label(progress) + (_BUILDING if client is None else _WORKERS_BUILD))
+    bar = progress_bar(plan.n_runs, "run", _label(progress)[:-2], bool(progress))
 
     def misfit(index: int, result: dict) -> str | None:
         """Why a kept chunk's arrays are not those of chunk ``index`` (None if they are)."""

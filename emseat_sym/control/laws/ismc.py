@@ -2,8 +2,9 @@
 is checked by :func:`emseat_sym.verify.verify`."""
 
 from emseat_sym.control.laws.base import LawFamily
+from emseat_sym.runs import LAW_ISMC
 
 __all__ = ["ISMC"]
 
-ISMC = LawFamily("ismc", "integral sliding mode through the linearizing current law "
+ISMC = LawFamily(LAW_ISMC, "integral sliding mode through the linearizing current law "
                  "(Eq. 47, 27)", embeddable=True)

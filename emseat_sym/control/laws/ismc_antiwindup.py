@@ -2,6 +2,7 @@
 its unsaturated loop is the ISMC design :func:`emseat_sym.verify.verify` checks."""
 
 from emseat_sym.control.laws.base import LawFamily
+from emseat_sym.runs import LAW_ISMC_ANTIWINDUP
 
 __all__ = ["ISMC_ANTIWINDUP"]
 
@@ -12,5 +13,5 @@ class _AntiWindup(LawFamily):
         return lx.with_anti_windup(super().current_law(run, designs, ratio, lin), run.name)
 
 
-ISMC_ANTIWINDUP = _AntiWindup("ismc_antiwindup", "integral sliding mode with the "
+ISMC_ANTIWINDUP = _AntiWindup(LAW_ISMC_ANTIWINDUP, "integral sliding mode with the "
                               "integral held in saturation")

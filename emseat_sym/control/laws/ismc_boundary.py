@@ -2,6 +2,7 @@
 sat(s/φ)."""
 
 from emseat_sym.control.laws.base import LawFamily
+from emseat_sym.runs import LAW_ISMC_BOUNDARY
 
 __all__ = ["ISMC_BOUNDARY"]
 
@@ -22,5 +23,5 @@ class _BoundaryLayer(LawFamily):
         return vx.check_boundary_layer(designs[run.design], specs, run.name, bound)
 
 
-ISMC_BOUNDARY = _BoundaryLayer("ismc_boundary", "sliding mode with ε above the "
+ISMC_BOUNDARY = _BoundaryLayer(LAW_ISMC_BOUNDARY, "sliding mode with ε above the "
                                "disturbance bound and a boundary layer")

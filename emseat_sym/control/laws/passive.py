@@ -1,6 +1,7 @@
 """The passive seat: no current (Eq. 1)."""
 
 from emseat_sym.control.laws.base import LawFamily
+from emseat_sym.runs import LAW_PASSIVE
 
 __all__ = ["PASSIVE"]
 
@@ -11,4 +12,4 @@ class _Passive(LawFamily):
         return passive_law(run.name)
 
 
-PASSIVE = _Passive("passive", "no current (Eq. 1)", measures=(), embeddable=True)
+PASSIVE = _Passive(LAW_PASSIVE, "no current (Eq. 1)", measures=(), embeddable=True)

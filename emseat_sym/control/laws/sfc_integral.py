@@ -1,6 +1,7 @@
 """State feedback with the error integral (three poles, LQI-like)."""
 
 from emseat_sym.control.laws.base import LawFamily
+from emseat_sym.runs import LAW_SFC_INTEGRAL
 
 __all__ = ["SFC_INTEGRAL"]
 
@@ -16,4 +17,4 @@ class _IntegralFeedback(LawFamily):
         return vx.check_integral_feedback(designs[run.design], specs, run.name)
 
 
-SFC_INTEGRAL = _IntegralFeedback("sfc_integral", "state feedback with the error integral")
+SFC_INTEGRAL = _IntegralFeedback(LAW_SFC_INTEGRAL, "state feedback with the error integral")

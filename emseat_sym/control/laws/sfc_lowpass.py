@@ -1,6 +1,7 @@
 """State feedback towards a low-passed body displacement, y_d = LP(z_c)."""
 
 from emseat_sym.control.laws.base import LawFamily
+from emseat_sym.runs import LAW_SFC_LOWPASS
 
 __all__ = ["SFC_LOWPASS"]
 
@@ -17,5 +18,5 @@ class _LowpassTarget(LawFamily):
                                        run.name, lx.TARGET_CORNER_HZ)
 
 
-SFC_LOWPASS = _LowpassTarget("sfc_lowpass", "state feedback towards a low-passed body "
+SFC_LOWPASS = _LowpassTarget(LAW_SFC_LOWPASS, "state feedback towards a low-passed body "
                              "displacement")
