@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 OUT    ?= out
 
-.PHONY: reproduce test derive codegen bench notebooks clean
+.PHONY: reproduce test check derive codegen bench notebooks clean
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -17,6 +17,11 @@ reproduce: $(VENV)/.installed
 
 test: $(VENV)/.installed
 	$(PY) -m pytest -q
+
+# The fast tier: tests/unit (one file per source module, no compiled loops) and the
+# docstring examples.
+check: $(VENV)/.installed
+	$(PY) -m pytest -q tests/unit emseat_sym
 
 derive: $(VENV)/.installed
 	$(VENV)/bin/emseat derive
