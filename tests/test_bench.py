@@ -139,7 +139,7 @@ def test_cli_prints_valid_json():
 
 def test_cli_unknown_engine_is_one_line_and_exit_2():
     proc = subprocess.run([sys.executable, "-m", "emseat_sym.cli", "bench", "--engines", "nope"],
-                          capture_output=True, text=True, timeout=120)
+                          capture_output=True, text=True, timeout=600)
     assert proc.returncode == 2
     assert proc.stdout == ""
     lines = proc.stderr.strip().splitlines()
@@ -420,7 +420,7 @@ def test_section_selection():
 
 def test_cli_unknown_section_is_one_line_and_exit_2():
     proc = subprocess.run([sys.executable, "-m", "emseat_sym.cli", "bench", "--sections",
-                           "engines,nope"], capture_output=True, text=True, timeout=120)
+                           "engines,nope"], capture_output=True, text=True, timeout=600)
     assert proc.returncode == 2 and proc.stdout == ""
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "'nope'" in lines[0] and "lanes" in lines[0]

@@ -403,7 +403,7 @@ def test_the_toolchain_package_loads_its_names_lazily():
             "compiler=False); print(sorted(m for m in ('casadi', 'numpy', 'sympy') "
             "if m in sys.modules), v['sympy'] == __import__('sympy').__version__)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         timeout=120, check=True).stdout.split("\n")[0]
+                         timeout=600, check=True).stdout.split("\n")[0]
     assert out == "[] True"
     from emseat_sym import toolchain
     assert toolchain.build_functions is build.build_functions

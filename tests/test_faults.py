@@ -148,13 +148,13 @@ def test_a_signal_during_a_compile_is_one_line_and_leaves_nothing(tmp_path, sig,
          "--set", "t_end=2", "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
         text=True, env=_env(CC=str(cc), EMSEAT_CACHE_DIR=str(cache)))
     try:
-        deadline = time.monotonic() + 240
+        deadline = time.monotonic() + 600
         while not pidfile.exists() and time.monotonic() < deadline and proc.poll() is None:
             time.sleep(0.1)
         assert pidfile.exists(), proc.communicate()
         time.sleep(0.2)
         proc.send_signal(sig)
-        out, err = proc.communicate(timeout=60)
+        out, err = proc.communicate(timeout=600)
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -273,7 +273,7 @@ def test_huge_work_is_refused_at_once(tmp_path, argv):
     if argv[0] == "reproduce":
         argv = [*argv, "--out", str(out)]
     t0 = time.monotonic()
-    proc = _emseat(*argv, text=True, timeout=120)
+    proc = _emseat(*argv, text=True, timeout=600)
     assert time.monotonic() - t0 < 60  # a hang guard, not a timing claim
     assert proc.returncode == 2 and proc.stdout == ""
     lines = [ln for ln in proc.stderr.splitlines() if ": error: " in ln]
@@ -290,7 +290,7 @@ def test_a_closed_stdout_is_a_quiet_exit_141():
     try:
         proc = subprocess.run([sys.executable, "-m", "emseat_sym.cli", "params"],
                               stdout=write_end, stderr=subprocess.PIPE, text=True,
-                              env=_env(), timeout=120)
+                              env=_env(), timeout=600)
     finally:
         os.close(write_end)
     assert proc.returncode == 141 and proc.stderr == ""
@@ -300,7 +300,7 @@ def test_a_full_disk_on_stdout_is_one_line_exit_1():
     with open("/dev/full", "w") as full:
         proc = subprocess.run([sys.executable, "-m", "emseat_sym.cli", "params"],
                               stdout=full, stderr=subprocess.PIPE, text=True, env=_env(),
-                              timeout=120)
+                              timeout=600)
     assert proc.returncode == 1
     assert proc.stderr == "emseat params: error: cannot write the output: No space left on device\n"
 

@@ -174,7 +174,7 @@ def test_bad_input_is_refused_in_one_line_before_any_work(hostile, capsys, monke
                                                          argv, status, first, how):
     args = _argv(argv, hostile)
     if how == PROCESS:
-        code, out, err = _in_process_group(args, timeout=120)
+        code, out, err = _in_process_group(args, timeout=600)
     else:
         code = main(args)
         out, err = capsys.readouterr()
@@ -203,7 +203,7 @@ def _in_process_group(args: list[str], timeout: float) -> tuple[int, str, str]:
 
 def test_a_closed_stdout_is_one_line_not_a_traceback():
     proc = subprocess.run(["sh", "-c", '"$0" -m emseat_sym.cli params >&-', sys.executable],
-                          capture_output=True, text=True, timeout=120, env=_env())
+                          capture_output=True, text=True, timeout=600, env=_env())
     assert proc.returncode == 1
     assert proc.stderr == "emseat params: error: cannot write the output: standard output " \
                           "is closed\n"

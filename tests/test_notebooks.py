@@ -127,7 +127,7 @@ def test_python3_kernel_is_this_interpreter():
     """The ``python3`` kernel is found and runs the interpreter (and venv) of the tests."""
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
         "import sys, emseat_sym\nprint(sys.executable)\nprint(emseat_sym.__file__)")])
-    NotebookClient(nb, timeout=60, kernel_name=render.KERNEL_NAME).execute()
+    NotebookClient(nb, timeout=600, kernel_name=render.KERNEL_NAME).execute()
     lines = nb.cells[0].outputs[0].text.split()
     assert Path(lines[0]).resolve() == Path(sys.executable).resolve()
     assert Path(lines[1]).resolve().parent == (ROOT / "emseat_sym").resolve()

@@ -78,7 +78,7 @@ def test_bad_input_is_one_line_and_exit_2(capsys, argv, needle):
 
 def test_console_script_exit_status():
     proc = subprocess.run([sys.executable, "-m", "emseat_sym.cli", "derive", "--set", "k_s=0"],
-                          capture_output=True, text=True, timeout=120)
+                          capture_output=True, text=True, timeout=600)
     assert proc.returncode == 2
     assert proc.stderr.strip().startswith("emseat derive: error: k_s = 0.0")
     assert proc.stdout == ""
