@@ -95,7 +95,7 @@ _EXPORTS = {
     "study_figures": "emseat_sym.reporting.plots",
     "save_figures": "emseat_sym.reporting.plots",
     "render_report_md": "emseat_sym.reporting.report",
-    "MEASURES": "emseat_sym.reporting.report",
+    "MEASURES": "emseat_sym.io.records",
     "comparison_rows": "emseat_sym.reporting.report",
     "figure_caption": "emseat_sym.reporting.report",
     "format_number": "emseat_sym.reporting.report",

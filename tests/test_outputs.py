@@ -21,7 +21,7 @@ from emseat_sym.runs import CASES, ideal_runs
 RUNS = tuple(r.name for r in ideal_runs())   # the runs of a study on the ideal plant
 from emseat_sym.study import outdir
 from emseat_sym.study.reproduce import reproduce
-from emseat_sym.study.results import MEASURES, TRACE_UNITS
+from emseat_sym.io.records import MEASURES, TRACE_UNITS
 
 SHORT = Params().with_overrides({"t_end": 2.0})
 

@@ -103,8 +103,8 @@ def test_study_matches_the_papers_findings(paper_study):
 
 def test_results_follow_the_declared_schema(paper_study):
     from emseat_sym.runs import REFERENCE_RUN
-    from emseat_sym.study.results import (MEASURES, BuildInfo, Meta, RoadSummary,
-                                          RunCaseMeasures, study_traces)
+    from emseat_sym.io.records import MEASURES, BuildInfo, Meta, RoadSummary, RunCaseMeasures
+    from emseat_sym.study.results import study_traces
     res = study_results(paper_study)
     assert list(MEASURES) == list(RunCaseMeasures.__annotations__)
     for run in IDEAL:

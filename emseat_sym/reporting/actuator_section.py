@@ -19,9 +19,9 @@ from __future__ import annotations
 
 from typing import Mapping
 
+from emseat_sym.io.records import actuator_measures
 from emseat_sym.reporting.names import case_label, run_label
 from emseat_sym.reporting.text import format_number
-from emseat_sym.study.results import actuator_measures
 
 __all__ = ["actuator_section"]
 

@@ -3,7 +3,7 @@
 Examples
 --------
 >>> import numpy as np
->>> from emseat_sym.study.results import trace_key
+>>> from emseat_sym.io.records import trace_key
 >>> t = np.arange(0.0, 1.0, 1e-3)
 >>> tr = {"t": t}
 >>> case = next(iter(registry.CASES))
@@ -21,9 +21,9 @@ from typing import Mapping
 import numpy as np
 
 import emseat_sym.runs as registry
+from emseat_sym.io.records import trace_key
 from emseat_sym.reporting.decimate import plot_trace
 from emseat_sym.reporting.names import run_label
-from emseat_sym.study.results import trace_key
 
 __all__ = ["fig_coil_signals", "actuator_figure_jobs"]
 

@@ -67,7 +67,7 @@ def bode_data(study, traces, f=None) -> BodeData:
     the derivation, the plants, the frequencies and the traces the estimates read).
     """
     from emseat_sym.cache import array_digest, memoized
-    from emseat_sym.study.results import trace_key
+    from emseat_sym.io.records import trace_key
     from emseat_sym.toolchain.versions import key_versions
     p = study.params
     f = np.logspace(-1, 2, 300) if f is None else np.asarray(f, dtype=float)

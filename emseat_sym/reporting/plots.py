@@ -34,6 +34,7 @@ import numpy as np
 
 import emseat_sym.runs as registry
 from emseat_sym.errors import ParameterError
+from emseat_sym.io.records import trace_key
 from emseat_sym.reporting.export import save_figures
 from emseat_sym.reporting.names import ROAD_FIGURE, case_label, figure_name, run_label
 from emseat_sym.reporting.psd import COMFORT_BAND_HZ, PSD_F_MAX_HZ, fig_acc_psd
@@ -41,7 +42,6 @@ from emseat_sym.reporting.render import FigureJob
 from emseat_sym.reporting.style import (DOUBLE_COLUMN_IN, as_trace, figure_style,
                                         legend_above, new_figure, panel_title, style_axes)
 from emseat_sym.reporting.zoom import add_detail, busiest_window, pulse_spans
-from emseat_sym.study.results import trace_key
 
 if TYPE_CHECKING:  # drawing loads matplotlib's figure machinery; making jobs does not
     from matplotlib.figure import Figure

@@ -1,6 +1,6 @@
 """Stage 7 — report: a Markdown report of a study, the paper's values beside this run's.
 
-The report reads a :class:`emseat_sym.study.results.Results` mapping (the content of
+The report reads a :class:`emseat_sym.io.records.Results` mapping (the content of
 ``results.json``); runs, cases, their labels and the paper's values come from the registry
 (:mod:`emseat_sym.runs`). Number formatting and the JSON files are in
 :mod:`emseat_sym.reporting.text`; :func:`format_number`, :func:`to_jsonable`,
@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping
 
 import emseat_sym.runs as registry
+from emseat_sym.io.records import MEASURES, Results
 from emseat_sym.reporting.actuator_section import actuator_section
 from emseat_sym.reporting.comfort_section import comfort_ranking_section
 from emseat_sym.reporting.designs_section import FURTHER_DESIGNS_NOTE, further_designs_table
@@ -30,10 +31,8 @@ from emseat_sym.reporting.names import case_label, figure_caption, run_label
 from emseat_sym.reporting.text import (format_design, format_number, format_paper,
                                        format_poles, format_values, read_results_json,
                                        to_jsonable, write_results_json)
-from emseat_sym.study.results import MEASURES, Results
 
 __all__ = [
-    "MEASURES",
     "COMPARISON_GROUPS",
     "paper_values",
     "run_label",
@@ -458,7 +457,7 @@ def render_report_md(results: Results, figure_files: Iterable = (),
     Parameters
     ----------
     results : mapping
-        The study's results (:class:`~emseat_sym.study.results.Results`). Missing optional parts
+        The study's results (:class:`~emseat_sym.io.records.Results`). Missing optional parts
         (``derive``, ``meta``, single runs) are left out rather than failing.
     figure_files : iterable of str or Path, optional
         Figure files to embed, in order; captions come from their names

@@ -25,7 +25,7 @@ import numpy as np
 
 from emseat_sym._atomic import atomic_write
 from emseat_sym.errors import ParameterError
-from emseat_sym.study.results import Pole
+from emseat_sym.io.records import Pole
 
 __all__ = [
     "format_number",
@@ -228,7 +228,7 @@ def write_results_json(path, results: Mapping[str, Any]) -> Path:
     path : str or Path
         Target file; its directory is created if needed.
     results : mapping
-        The study's results (:class:`emseat_sym.study.results.Results`).
+        The study's results (:class:`emseat_sym.io.records.Results`).
 
     Returns
     -------

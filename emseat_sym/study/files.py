@@ -12,7 +12,7 @@ one struct per run with one struct per case whose fields are the signals, plus a
     >> plot(t, sfc.disturbed.acc, t, ismc.disturbed.acc); ylabel(units.acc)
 
 ``measures.csv`` has one row per run and case and one column per measure of
-:data:`emseat_sym.study.results.MEASURES`, the unit in brackets in the header
+:data:`emseat_sym.io.records.MEASURES`, the unit in brackets in the header
 (``acc_rms [m/s^2]``); numbers are written with full precision (they read back equal).
 
 Examples
@@ -36,7 +36,7 @@ import numpy as np
 
 import emseat_sym.runs as registry
 from emseat_sym._atomic import atomic_write, atomic_write_bytes
-from emseat_sym.study.results import measure_columns, trace_unit
+from emseat_sym.io.records import measure_columns, trace_unit
 from emseat_sym.system.actuators import DEFAULT_ACTUATOR
 
 __all__ = ["matlab_name", "csv_unit", "csv_bytes", "mat_traces", "write_traces_npz",

@@ -1,6 +1,6 @@
 """Stage 6 — reproduce: run the study and write its files (``emseat reproduce``).
 
-The files are ``results.json`` (declared in :mod:`emseat_sym.study.results`) with its
+The files are ``results.json`` (declared in :mod:`emseat_sym.io.records`) with its
 ``results.schema.json``, ``measures.csv``, ``traces.npz`` and ``traces.mat``, the figures
 (PNG, PDF and/or SVG; drawn in worker processes, each file's bytes cached by content:
 :mod:`emseat_sym.reporting.render`), ``report.md`` and ``report.html``, and the manifest

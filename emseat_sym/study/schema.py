@@ -1,7 +1,7 @@
 """``results.schema.json``: a JSON Schema (draft 2020-12) generated from the declared types.
 
 The schema is built by walking the ``TypedDict`` declarations of
-:mod:`emseat_sym.study.results` (required and optional keys, value types, ``Optional``,
+:mod:`emseat_sym.io.records` (required and optional keys, value types, ``Optional``,
 lists, mappings) and the parameter metadata of :mod:`emseat_sym.params` (the ``config``
 part: one object per group, each parameter with its type, unit and allowed range in the
 description). Nothing is typed twice: a key added to a declaration appears here.
@@ -25,7 +25,7 @@ from __future__ import annotations
 import typing
 from typing import Any, Dict, List, Union
 
-import emseat_sym.study.results as declared
+import emseat_sym.io.records as declared
 
 __all__ = ["SCHEMA_ID", "OPEN_OBJECTS", "results_schema"]
 
@@ -110,7 +110,7 @@ def _config_schema() -> dict:
 
 
 def results_schema() -> dict:
-    """The JSON Schema of ``results.json``, from :class:`~emseat_sym.study.results.Results`.
+    """The JSON Schema of ``results.json``, from :class:`~emseat_sym.io.records.Results`.
 
     Returns
     -------

@@ -6,8 +6,9 @@ mode) on one road realization, once per case of :data:`emseat_sym.runs.CASES` (w
 and with the pulse force on the seat).
 
 The closed loop of each runs as CasADi-generated C (or CasADi's own evaluation where no
-compiler exists), and every run is checked for armature contact. The results schema and
-its builders live in :mod:`emseat_sym.study.results`, the files in
+compiler exists), and every run is checked for armature contact. The results schema is
+declared in :mod:`emseat_sym.io.records` and built in :mod:`emseat_sym.study.results`,
+the files in
 :mod:`emseat_sym.study.reproduce`; :func:`study_results`, :func:`study_traces`,
 :func:`reproduce` and :func:`disturbance_signal` are importable from here as well.
 
