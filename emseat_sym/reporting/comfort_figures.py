@@ -124,7 +124,7 @@ def bode_csv_files(data: BodeData) -> dict:
     ``RUN magnitude [dB]`` (``[dB re 1/s]`` for ``acc_s/dz_r``) and ``RUN phase [deg]``
     of the analytic curve drawn in its figure (phase as drawn: unwrapped)."""
     from emseat_sym.evaluation.frequency import DB_REFERENCE, TRANSMISSIBILITIES, bode_db_deg
-    from emseat_sym.study.files import csv_bytes
+    from emseat_sym.io.tables import csv_bytes
     out = {}
     for kind in TRANSMISSIBILITIES:
         header, cols = ["f [Hz]"], [data.f]

@@ -19,14 +19,10 @@ Examples
 --------
 >>> matlab_name("sfc_derived")
 'sfc_derived'
->>> csv_unit("m/s²"), csv_unit("m^2")
-('m/s^2', 'm^2')
 """
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import re
 from pathlib import Path
@@ -37,14 +33,14 @@ import numpy as np
 import emseat_sym.runs as registry
 from emseat_sym._atomic import atomic_write, atomic_write_bytes
 from emseat_sym.io.records import measure_columns, trace_unit
+from emseat_sym.io.tables import csv_bytes, csv_unit
 from emseat_sym.system.actuators import DEFAULT_ACTUATOR
 
-__all__ = ["matlab_name", "csv_unit", "csv_bytes", "mat_traces", "write_traces_npz",
+__all__ = ["matlab_name", "mat_traces", "write_traces_npz",
            "write_traces_mat", "measures_rows", "write_measures_csv", "write_schema"]
 
 _MATLAB_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,62}$")
 _RESERVED = {"t", "zr", "units"}
-_SUPERSCRIPTS = str.maketrans({"²": "^2", "³": "^3", "−": "-"})
 
 
 def matlab_name(name: str) -> str:
@@ -53,20 +49,6 @@ def matlab_name(name: str) -> str:
         raise ValueError(f"{name!r} is not a valid MATLAB name (a letter, then up to 62 "
                          "letters, digits or '_')")
     return name
-
-
-def csv_unit(unit: str) -> str:
-    """A unit in ASCII for a CSV header (``m/s²`` → ``m/s^2``)."""
-    return unit.translate(_SUPERSCRIPTS)
-
-
-def csv_bytes(header, rows) -> bytes:
-    """A CSV file's bytes (UTF-8, ``\n`` line ends) of a header and rows of cells."""
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    w.writerows(rows)
-    return buf.getvalue().encode("utf-8")
 
 
 def mat_traces(traces: Mapping[str, np.ndarray]) -> dict:

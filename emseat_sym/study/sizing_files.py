@@ -28,7 +28,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from emseat_sym._atomic import atomic_write_bytes
-from emseat_sym.study.files import csv_bytes
+from emseat_sym.io.tables import csv_bytes
 from emseat_sym.study.sizing import SUMMARY_KEYS
 
 __all__ = ["CANDIDATE_COLUMNS", "FRONTIER_AXES", "candidate_header", "candidate_rows",
