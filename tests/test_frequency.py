@@ -7,9 +7,9 @@ from emseat_sym.backends.control_systems import PLANT_STATES, linearized, plant_
 from emseat_sym.derivation import derive
 from emseat_sym.errors import ParameterError
 from emseat_sym.evaluation.frequency import (TRANSMISSIBILITIES, analytic_transmissibility,
-                                             bode_figure, estimate_transfer,
-                                             estimated_transmissibility)
+                                             estimate_transfer, estimated_transmissibility)
 from emseat_sym.params import Params
+from emseat_sym.reporting.comfort_figures import bode_figure
 from emseat_sym.runs import REFERENCE_RUN, ideal_runs
 
 RUNS = {r.name: r for r in ideal_runs()}   # the runs of the ideal-current plant

@@ -20,8 +20,7 @@ use the road velocity as the estimator's input (nearly white, so little leakage)
 are converted: H(·/z_r) = j 2π f · H(·/ż_r).
 
 :func:`bode_db_deg` gives a response as magnitude (dB) and phase (degrees, unwrapped);
-:func:`bode_figure` draws both with the ISO 2631-1 Wk weighting beside them (matplotlib
-Figure objects, no pyplot state).
+the report draws both (:func:`emseat_sym.reporting.comfort_figures.bode_figure`).
 """
 
 from __future__ import annotations
@@ -36,6 +35,7 @@ from emseat_sym.errors import ParameterError
 __all__ = [
     "TRANSMISSIBILITIES",
     "CONFIDENCE_Z",
+    "check_kind",
     "road_response",
     "transmissibilities",
     "analytic_transmissibility",
@@ -44,7 +44,6 @@ __all__ = [
     "estimated_transmissibility",
     "DB_REFERENCE",
     "bode_db_deg",
-    "bode_figure",
 ]
 
 TRANSMISSIBILITIES = MappingProxyType({
@@ -62,7 +61,9 @@ CONFIDENCE_Z = 1.96
 """Normal quantile of the estimate's two-sided band (about 95 %)."""
 
 
-def _check_kind(kind: str) -> str:
+def check_kind(kind: str) -> str:
+    """``kind`` if it names a transmissibility of :data:`TRANSMISSIBILITIES`, else
+    ParameterError."""
     if kind not in TRANSMISSIBILITIES:
         raise ParameterError(f"transmissibility {kind!r} is not allowed; choose one of "
                              f"{', '.join(TRANSMISSIBILITIES)}")
@@ -124,7 +125,7 @@ def analytic_transmissibility(sys, kind: str, f) -> np.ndarray:
     numpy.ndarray
         Complex values (1, or 1/s for ``acc_s/dz_r``).
     """
-    kind = _check_kind(kind)
+    kind = check_kind(kind)
     return transmissibilities(sys, f)[kind]
 
 
@@ -214,7 +215,7 @@ def estimated_transmissibility(kind: str, traces, fs: float,
     nperseg : int
         Welch segment length (4096 samples at 1 kHz: 0.24 Hz resolution).
     """
-    kind = _check_kind(kind)
+    kind = check_kind(kind)
     if kind == "acc_s/acc_c":
         return estimate_transfer(traces["acc_c"], traces["acc_s"], fs, nperseg)
     vr = np.gradient(np.asarray(traces["z_r"], dtype=float)) * float(fs)
@@ -246,90 +247,3 @@ def bode_db_deg(H) -> tuple[np.ndarray, np.ndarray]:
     if ph.size:
         ph = ph - 360.0 * np.ceil((ph[0] - 180.0) / 360.0)
     return mag, ph
-
-
-def _db(x) -> np.ndarray:
-    with np.errstate(divide="ignore"):
-        return 20.0 * np.log10(np.asarray(x, dtype=float))
-
-
-def bode_figure(curves, kind: str, estimates=None, f_range=(0.1, 100.0), title=None):
-    """Bode magnitude and phase of ``kind`` for several runs, the Wk weighting beneath.
-
-    Parameters
-    ----------
-    curves : mapping of label to (f, H[, color])
-        Analytic responses.
-    kind : str
-        Key of :data:`TRANSMISSIBILITIES`.
-    estimates : mapping of label to (TransferEstimate[, color]), optional
-        Drawn as dots with their band on the magnitude; their phase is drawn beside the
-        curve of the same label (shifted by whole turns onto it). Bins whose band
-        reaches zero (coherence too low for an estimate) are left out.
-    f_range : (float, float)
-        Frequency axis, Hz.
-    title : str, optional
-        Panel label of the magnitude (default the transmissibility in words).
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-        Three axes on one frequency axis: magnitude (dB), phase (°) and |Wk| (dB); one
-        legend below them with a line per run and one entry for all the estimates.
-    """
-    from matplotlib.ticker import MaxNLocator
-
-    from emseat_sym.evaluation.metrics import wk_magnitude
-    from emseat_sym.reporting.style import (DOUBLE_COLUMN_IN, figure_style, new_figure,
-                                            panel_title, style_axes)
-
-    kind = _check_kind(kind)
-    with figure_style():
-        fig = new_figure(DOUBLE_COLUMN_IN, 6.4)
-        ax, axp, axw = fig.subplots(3, 1, sharex=True,
-                                    gridspec_kw={"height_ratios": [3, 2, 1]})
-        phases = {}
-        for label, spec in curves.items():
-            f, H = np.asarray(spec[0], dtype=float), spec[1]
-            color = spec[2] if len(spec) > 2 else None
-            mag, ph = bode_db_deg(H)
-            phases[label] = (f, ph)
-            ax.semilogx(f, mag, label=label, color=color, lw=1.0)
-            axp.semilogx(f, ph, color=color, lw=1.0)
-        for label, spec in (estimates or {}).items():
-            est = spec[0]
-            color = spec[1] if len(spec) > 1 else None
-            # bins whose band reaches zero (too little coherence) say nothing: left out
-            m = (est.f >= f_range[0]) & (est.f <= f_range[1]) & (est.lower > 0)
-            fe = est.f[m]
-            ax.fill_between(fe, _db(est.lower[m]), _db(est.upper[m]), color=color,
-                            alpha=0.2, linewidth=0)
-            ax.semilogx(fe, _db(np.abs(est.H[m])), ".", ms=2.5, color=color)
-            ph = np.degrees(np.angle(est.H[m]))
-            if label in phases:
-                ref = np.interp(fe, *phases[label])
-                ph = ph + 360.0 * np.round((ref - ph) / 360.0)
-            axp.semilogx(fe, ph, ".", ms=2.5, color=color)
-        if estimates:
-            ax.plot([], [], ".", ms=5, color="0.35",
-                    label="dots: H1 estimate from the traces, shaded: its 95 % band")
-        shown = [bode_db_deg(spec[1])[0][(np.asarray(spec[0]) >= f_range[0])
-                                          & (np.asarray(spec[0]) <= f_range[1])]
-                 for spec in curves.values()]
-        shown = np.concatenate(shown)[np.isfinite(np.concatenate(shown))] if shown else []
-        if len(shown):   # the curves set the range; a wide band must not squash them
-            ax.set_ylim(shown.min() - 10.0, shown.max() + 10.0)
-        panel_title(ax, title or TRANSMISSIBILITIES[kind])
-        style_axes(ax, None, f"magnitude ({DB_REFERENCE[kind]})", legend=False)
-        style_axes(axp, None, "phase (°)", legend=False)
-        axp.yaxis.set_major_locator(MaxNLocator(nbins=6, steps=[1.8, 4.5, 9, 10]))
-        fw = np.logspace(np.log10(f_range[0]), np.log10(f_range[1]), 400)
-        axw.semilogx(fw, _db(wk_magnitude(fw)), color="k", lw=1.0)
-        panel_title(axw, "ISO 2631-1 Wk weighting")
-        style_axes(axw, "frequency (Hz)", "Wk (dB)", legend=False)
-        axw.set_xlim(*f_range)
-        for a in (ax, axp, axw):
-            a.grid(True, which="minor", alpha=0.15, linewidth=0.3)
-        fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=3,
-                   frameon=False, columnspacing=1.2)
-    return fig

@@ -28,9 +28,9 @@ import numpy as np
 import emseat_sym.runs as registry
 
 __all__ = ["FIGURE_SUFFIX", "TRADEOFF_FIGURE", "TIRE_AXIS_MIN_SPAN", "BodeData", "bode_data",
-           "bode_figure_jobs", "bode_figures", "bode_csv_name", "bode_csv_files",
-           "write_bode_csv", "tradeoff_points", "fig_tradeoff", "tradeoff_figure",
-           "comfort_figure_jobs", "comfort_figures"]
+           "bode_figure", "bode_figure_jobs", "bode_figures", "bode_csv_name",
+           "bode_csv_files", "write_bode_csv", "tradeoff_points", "fig_tradeoff",
+           "tradeoff_figure", "comfort_figure_jobs", "comfort_figures"]
 
 FIGURE_SUFFIX: Mapping[str, str] = MappingProxyType({
     "acc_s/acc_c": "acc_s-acc_c", "z_s/z_r": "z_s-z_r", "acc_s/dz_r": "acc_s-dz_r"})
@@ -98,7 +98,7 @@ def bode_data(study, traces, f=None) -> BodeData:
 def bode_figure_jobs(study, traces, f=None, data: BodeData | None = None) -> dict:
     """The three Bode figures of a study (:class:`~emseat_sym.study.simulate.Study`), as
     jobs, from ``data`` (default :func:`bode_data` of the study and ``f``)."""
-    from emseat_sym.evaluation.frequency import TRANSMISSIBILITIES, bode_figure
+    from emseat_sym.evaluation.frequency import TRANSMISSIBILITIES
     from emseat_sym.reporting.render import FigureJob
     f, responses, estimates = bode_data(study, traces, f) if data is None else data
     out = {}
@@ -160,6 +160,96 @@ def _bode_data(study, plants, f, measured, nperseg) -> tuple[dict, dict]:
     estimates = {name: {kind: estimated_transmissibility(kind, m, 1.0 / dt, nperseg)
                         for kind in TRANSMISSIBILITIES} for name, m in measured.items()}
     return responses, estimates
+
+
+def _db(x) -> np.ndarray:
+    with np.errstate(divide="ignore"):
+        return 20.0 * np.log10(np.asarray(x, dtype=float))
+
+
+def bode_figure(curves, kind: str, estimates=None, f_range=(0.1, 100.0), title=None):
+    """Bode magnitude and phase of ``kind`` for several runs, the Wk weighting beneath.
+
+    Parameters
+    ----------
+    curves : mapping of label to (f, H[, color])
+        Analytic responses.
+    kind : str
+        Key of :data:`~emseat_sym.evaluation.frequency.TRANSMISSIBILITIES`.
+    estimates : mapping of label to (TransferEstimate[, color]), optional
+        :class:`~emseat_sym.evaluation.frequency.TransferEstimate` of each run,
+        drawn as dots with their band on the magnitude; their phase is drawn beside the
+        curve of the same label (shifted by whole turns onto it). Bins whose band
+        reaches zero (coherence too low for an estimate) are left out.
+    f_range : (float, float)
+        Frequency axis, Hz.
+    title : str, optional
+        Panel label of the magnitude (default the transmissibility in words).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Three axes on one frequency axis: magnitude (dB), phase (°) and |Wk| (dB); one
+        legend below them with a line per run and one entry for all the estimates.
+    """
+    from matplotlib.ticker import MaxNLocator
+
+    from emseat_sym.evaluation.frequency import (DB_REFERENCE, TRANSMISSIBILITIES, bode_db_deg,
+                                                 check_kind)
+    from emseat_sym.evaluation.metrics import wk_magnitude
+    from emseat_sym.reporting.style import (DOUBLE_COLUMN_IN, figure_style, new_figure,
+                                            panel_title, style_axes)
+
+    kind = check_kind(kind)
+    with figure_style():
+        fig = new_figure(DOUBLE_COLUMN_IN, 6.4)
+        ax, axp, axw = fig.subplots(3, 1, sharex=True,
+                                    gridspec_kw={"height_ratios": [3, 2, 1]})
+        phases = {}
+        for label, spec in curves.items():
+            f, H = np.asarray(spec[0], dtype=float), spec[1]
+            color = spec[2] if len(spec) > 2 else None
+            mag, ph = bode_db_deg(H)
+            phases[label] = (f, ph)
+            ax.semilogx(f, mag, label=label, color=color, lw=1.0)
+            axp.semilogx(f, ph, color=color, lw=1.0)
+        for label, spec in (estimates or {}).items():
+            est = spec[0]
+            color = spec[1] if len(spec) > 1 else None
+            # bins whose band reaches zero (too little coherence) say nothing: left out
+            m = (est.f >= f_range[0]) & (est.f <= f_range[1]) & (est.lower > 0)
+            fe = est.f[m]
+            ax.fill_between(fe, _db(est.lower[m]), _db(est.upper[m]), color=color,
+                            alpha=0.2, linewidth=0)
+            ax.semilogx(fe, _db(np.abs(est.H[m])), ".", ms=2.5, color=color)
+            ph = np.degrees(np.angle(est.H[m]))
+            if label in phases:
+                ref = np.interp(fe, *phases[label])
+                ph = ph + 360.0 * np.round((ref - ph) / 360.0)
+            axp.semilogx(fe, ph, ".", ms=2.5, color=color)
+        if estimates:
+            ax.plot([], [], ".", ms=5, color="0.35",
+                    label="dots: H1 estimate from the traces, shaded: its 95 % band")
+        shown = [bode_db_deg(spec[1])[0][(np.asarray(spec[0]) >= f_range[0])
+                                          & (np.asarray(spec[0]) <= f_range[1])]
+                 for spec in curves.values()]
+        shown = np.concatenate(shown)[np.isfinite(np.concatenate(shown))] if shown else []
+        if len(shown):   # the curves set the range; a wide band must not squash them
+            ax.set_ylim(shown.min() - 10.0, shown.max() + 10.0)
+        panel_title(ax, title or TRANSMISSIBILITIES[kind])
+        style_axes(ax, None, f"magnitude ({DB_REFERENCE[kind]})", legend=False)
+        style_axes(axp, None, "phase (°)", legend=False)
+        axp.yaxis.set_major_locator(MaxNLocator(nbins=6, steps=[1.8, 4.5, 9, 10]))
+        fw = np.logspace(np.log10(f_range[0]), np.log10(f_range[1]), 400)
+        axw.semilogx(fw, _db(wk_magnitude(fw)), color="k", lw=1.0)
+        panel_title(axw, "ISO 2631-1 Wk weighting")
+        style_axes(axw, "frequency (Hz)", "Wk (dB)", legend=False)
+        axw.set_xlim(*f_range)
+        for a in (ax, axp, axw):
+            a.grid(True, which="minor", alpha=0.15, linewidth=0.3)
+        fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=3,
+                   frameon=False, columnspacing=1.2)
+    return fig
 
 
 def bode_figures(study, traces, f=None) -> dict:
