@@ -34,7 +34,7 @@ import sympy as sp
 from emseat_sym.backends.composed_loop import composed_loop
 from emseat_sym.control.tracking import check_tracking, feedback_tracking
 from emseat_sym.embedded.any_law import law_c_source
-from emseat_sym.system.plant import Plant, Quantity as Q
+from emseat_sym.symbolic.plant import Plant, Quantity as Q
 
 PLANT = Plant(
     "maglev",

@@ -154,7 +154,7 @@ def test_the_example_runs_as_a_script(tmp_path):
 def test_plant_and_law_refuse_what_does_not_fit():
     from emseat_sym.backends.composed_loop import composed_loop
     from emseat_sym.errors import ParameterError
-    from emseat_sym.system.plant import Law, Plant, Quantity as Q
+    from emseat_sym.symbolic.plant import Law, Plant, Quantity as Q
     with pytest.raises(ParameterError, match="not a new identifier"):
         Plant("p", states=(Q("x", "m"), Q("x", "m")), inputs=(), rhs=lambda s: [0, 0])
     with pytest.raises(ParameterError, match="has no value"):

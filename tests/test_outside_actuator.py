@@ -10,7 +10,7 @@ import sympy as sp
 
 from emseat_sym.params import Params
 from emseat_sym.system.actuators.composed import ComposedActuator
-from emseat_sym.system.plant import Quantity as Q
+from emseat_sym.symbolic.plant import Quantity as Q
 
 SHORT = {"t_end": 3.0}
 

@@ -1,5 +1,5 @@
-"""The closed loop of any :class:`~emseat_sym.system.plant.Plant` and sampled
-:class:`~emseat_sym.system.plant.Law`, as CasADi functions.
+"""The closed loop of any :class:`~emseat_sym.symbolic.plant.Plant` and sampled
+:class:`~emseat_sym.symbolic.plant.Law`, as CasADi functions.
 
 One step of ``dt`` seconds works as a digital controller on a continuous plant:
 
@@ -20,7 +20,7 @@ compiler (cached by content, :func:`~emseat_sym.toolchain.codegen.build_function
 Examples
 --------
 >>> import sympy as sp
->>> from emseat_sym.system.plant import Law, Plant, Quantity as Q
+>>> from emseat_sym.symbolic.plant import Law, Plant, Quantity as Q
 >>> plant = Plant("cart", states=(Q("x", "m"), Q("v", "m/s")), inputs=(Q("F", "N"),),
 ...               parameters=(Q("m", "kg", value=1.0, positive=True),),
 ...               rhs=lambda s: [s("v"), s("F") / s("m")])
@@ -48,7 +48,7 @@ from emseat_sym.backends.casadi_bridge import to_casadi
 from emseat_sym.backends.integrators import rk4_step
 from emseat_sym.errors import ParameterError
 if TYPE_CHECKING:
-    from emseat_sym.system.plant import Law, Plant
+    from emseat_sym.symbolic.plant import Law, Plant
 
 __all__ = ["ComposedLoop", "composed_loop"]
 
@@ -144,7 +144,7 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
     ------
     ParameterError
         If the law drives something that is not a plant input or reads something it
-        does not measure (:meth:`~emseat_sym.system.plant.Law.check`), or a measured
+        does not measure (:meth:`~emseat_sym.symbolic.plant.Law.check`), or a measured
         output depends on the inputs (no algebraic loop at the sampling instant).
     """
     law.check(plant)

@@ -2,7 +2,7 @@
 
 One function serves CasADi expressions and NumPy arrays alike, so the compiled loops
 (:mod:`~emseat_sym.backends.closed_loop`, :mod:`~emseat_sym.backends.coil_loop`, and a
-loop composed from any :class:`~emseat_sym.system.plant.Plant`) and the NumPy twin take
+loop composed from any :class:`~emseat_sym.symbolic.plant.Plant`) and the NumPy twin take
 the same steps in the same order of operations.
 
 Examples

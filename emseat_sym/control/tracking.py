@@ -5,14 +5,14 @@ states, :func:`feedback_tracking` derives the linearizing law u = α(x) + β(x) 
 (Eq. 18), the coordinates z = φ(x) (Eq. 20), and places the poles of the Brunovsky chain
 z⁽ʳ⁾ = v with v = L y_ref − Σ k_i z_i (Eq. 26 and 30–33 for any order; the gains by
 coefficient matching, :func:`~emseat_sym.symbolic.design.pole_placement`). The result is
-a :class:`~emseat_sym.system.plant.Law` on the plant: the gains and L are its tunable
+a :class:`~emseat_sym.symbolic.plant.Law` on the plant: the gains and L are its tunable
 parameters, the reference its per-step input, and the input may be clipped to the
 actuator's range. :func:`check_tracking` is python-control's verdict on the design.
 
 Examples
 --------
 >>> import sympy as sp
->>> from emseat_sym.system.plant import Plant, Quantity as Q
+>>> from emseat_sym.symbolic.plant import Plant, Quantity as Q
 >>> plant = Plant("pendulum", states=(Q("th", "rad"), Q("w", "rad/s")),
 ...               inputs=(Q("tau", "N m"),), parameters=(Q("g", "m/s^2", value=9.81),),
 ...               rhs=lambda s: [s("w"), -s("g") * sp.sin(s("th")) + s("tau")])
@@ -35,7 +35,7 @@ import sympy as sp
 from emseat_sym.errors import SpecError
 from emseat_sym.symbolic.design import pole_placement
 from emseat_sym.symbolic.linearize import Linearization, feedback_linearize
-from emseat_sym.system.plant import Law, Plant
+from emseat_sym.symbolic.plant import Law, Plant
 
 __all__ = ["TrackingDesign", "TrackingCheck", "feedback_tracking", "check_tracking"]
 

@@ -1,4 +1,4 @@
-"""Embeddable C99 of any :class:`~emseat_sym.system.plant.Law`: one header, one source.
+"""Embeddable C99 of any :class:`~emseat_sym.symbolic.plant.Law`: one header, one source.
 
 The law is printed from its SymPy expressions (common subexpressions shared, SymPy's
 C99 printer with the toolkit's zero-safe ``sign`` and one-line ternaries), as a
@@ -18,7 +18,7 @@ left as they were) when a result is not finite.
 Examples
 --------
 >>> import sympy as sp
->>> from emseat_sym.system.plant import Law, Plant, Quantity as Q
+>>> from emseat_sym.symbolic.plant import Law, Plant, Quantity as Q
 >>> plant = Plant("cart", states=(Q("x", "m"), Q("v", "m/s")), inputs=(Q("F", "N"),),
 ...               parameters=(Q("m", "kg", value=1.0),),
 ...               rhs=lambda s: [s("v"), s("F") / s("m")])
@@ -36,7 +36,7 @@ import sympy as sp
 
 from emseat_sym.embedded.cprinter import StructPrinter, c_double
 from emseat_sym.errors import CodegenError
-from emseat_sym.system.plant import Law, Plant
+from emseat_sym.symbolic.plant import Law, Plant
 
 __all__ = ["law_c_source"]
 

@@ -1,4 +1,4 @@
-"""The 3-DOF seat–body–tire quarter car (Eq. 6) as a :class:`~emseat_sym.system.plant.Plant`.
+"""The 3-DOF seat–body–tire quarter car (Eq. 6) as a :class:`~emseat_sym.symbolic.plant.Plant`.
 
 States z_s, ż_s, z_c, ż_c, z_t, ż_t (m, m/s, from the static equilibrium); input F, the
 actuator's force, positive downward on the seat with its reaction on the body;
@@ -21,7 +21,7 @@ Examples
 from __future__ import annotations
 
 from emseat_sym.params import VECTOR_NAMES, Params, field_info
-from emseat_sym.system.plant import Plant, Quantity
+from emseat_sym.symbolic.plant import Plant, Quantity
 
 __all__ = ["SEAT_STATES", "seat_plant"]
 

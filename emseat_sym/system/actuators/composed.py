@@ -1,7 +1,7 @@
 """An actuator written as physics, composed with the seat and a registry law.
 
 A subclass of :class:`ComposedActuator` declares its own states, inputs and parameters
-(:class:`~emseat_sym.system.plant.Quantity`) and four expressions — the force it puts on
+(:class:`~emseat_sym.symbolic.plant.Quantity`) and four expressions — the force it puts on
 the seat, its states' derivatives, how the law's required force becomes its inputs
 (its driver), and the two currents the common measures read — and nothing else: its
 closed loop is the 3-DOF seat (:func:`~emseat_sym.system.seat_3dof.seat_plant`) with
@@ -83,7 +83,7 @@ class ComposedActuator(Actuator):
 
     def plant(self, params: Params | None = None):
         """The seat with this actuator's force and states: one composed Plant."""
-        from emseat_sym.system.plant import Plant
+        from emseat_sym.symbolic.plant import Plant
         from emseat_sym.system.seat_3dof import seat_plant
         seat = seat_plant(params)
         own = {q.name: (sp.Symbol(q.name, positive=True) if q.positive
@@ -111,7 +111,7 @@ class ComposedActuator(Actuator):
         actuator."""
         from emseat_sym.backends.composed_loop import composed_loop
         from emseat_sym.symbolic.symbols import SYM, TS, XI
-        from emseat_sym.system.plant import Law
+        from emseat_sym.symbolic.plant import Law
         plant = self.plant(params)
         s = plant.symbol
         dt = params.sim.dt
