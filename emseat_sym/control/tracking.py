@@ -175,7 +175,6 @@ def check_tracking(design: TrackingDesign, points: int = 20001) -> TrackingCheck
     import control
     lin = design.linearization
     A, B, C = (np.array(sp.Matrix(M).tolist(), dtype=float) for M in (lin.A, lin.B, lin.C))
-    n = A.shape[0]
     poles = np.array(design.poles)
     place_k = tuple(float(v) for v in np.ravel(control.place(A, B, poles)))
     k = np.array(design.k)
