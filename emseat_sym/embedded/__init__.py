@@ -23,10 +23,9 @@ Examples
 
 from emseat_sym.embedded.cprinter import (CONTROLLER_FILES, EXAMPLE_ISMC_STEPS, EXAMPLE_MEAS,
                                           STRICT_CFLAGS, controller_source)
-from emseat_sym.embedded.coil_lift import check_coil_laws, coil_laws
+from emseat_sym.embedded.coil_lift import check_coil_laws, coil_laws, param_defaults
 from emseat_sym.embedded.fields import CField, COIL_MEAS_FIELDS, MEAS_FIELDS, PARAM_FIELDS
-from emseat_sym.embedded.lift import (EmbeddedLaw, Stage, check_lifted_laws, embedded_laws,
-                                      param_defaults)
+from emseat_sym.embedded.lift import EmbeddedLaw, Stage, check_lifted_laws, embedded_laws
 from emseat_sym.embedded.writer import (CLOSED_LOOP_LAWS, manifest_tool_versions,
                                         write_generated)
 from emseat_sym.symbolic.symbols import GAIN_SYMBOLS

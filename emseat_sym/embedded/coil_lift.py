@@ -23,6 +23,8 @@ As in :mod:`emseat_sym.embedded.lift`, lifting is checked, not trusted:
 :func:`coil_laws` verifies that the stages compose to the lifted expressions and
 :func:`check_coil_laws` that, with the design values substituted, they are the
 expressions of the coil plant's closed loop for every registry run with such a drive.
+:func:`param_defaults` gives every field of the parameter struct: the gains of
+:mod:`~emseat_sym.embedded.lift` and the coil fields of :func:`coil_values`.
 """
 
 from __future__ import annotations
@@ -40,6 +42,7 @@ from emseat_sym.symbolic.coil_control import (PSI_MIN, bias_control_current, bia
 from emseat_sym.symbolic.model import gaps
 from emseat_sym.symbolic.symbols import (COIL, COIL_STAGE_SYMBOLS, GAIN_SYMBOLS, I_LOWER,
                                          I_UPPER, STAGE_SYMBOLS, SYM, VOLTAGE_GAIN_SYMBOLS)
+from emseat_sym.embedded.fields import PARAM_FIELDS
 from emseat_sym.embedded.lift import EmbeddedLaw, Stage, embedded_laws, gain_values
 
 __all__ = [
@@ -49,6 +52,7 @@ __all__ = [
     "coil_laws",
     "bias_guard_law",
     "coil_values",
+    "param_defaults",
     "check_coil_laws",
 ]
 
@@ -229,6 +233,38 @@ def coil_values(params) -> dict:
     values = dict(zip(COIL_PARAM_NAMES, (float(v) for v in coil_param_vector(params))))
     values.update({s.name: float(v) for s, v in _voltage_gains(params).items()})
     return values
+
+
+def param_defaults(derivation, gains: str | None = None) -> dict:
+    """Values of the parameter struct's fields for a derivation.
+
+    Parameters
+    ----------
+    derivation : Derivation
+        From :func:`emseat_sym.derivation.derive`.
+    gains : str, optional
+        Gain source (a key of :data:`emseat_sym.runs.GAIN_SOURCES`): ``derived`` from
+        ζ, ωn, or ``paper`` as printed in Eq. 34. Default: the first gain source, the
+        one of the C default initialiser.
+
+    Returns
+    -------
+    dict of str to float
+        In :data:`~emseat_sym.embedded.fields.PARAM_FIELDS` order. The coil fields are
+        those of the coil plant's closed loop and the voltage design from ζ, ωn and the
+        coil pole, whatever ``gains`` (:func:`coil_values`).
+
+    Raises
+    ------
+    ParameterError
+        If ``gains`` is not a gain source.
+    """
+    gains = next(iter(GAIN_SOURCES)) if gains is None else gains
+    p = derivation.params
+    values = {**{s.name: v for s, v in gain_values(derivation, gains).items()},
+              **coil_values(p)}
+    return {f.name: float(values[f.name] if f.name in values else p.value(f.name))
+            for f in PARAM_FIELDS}
 
 
 def check_coil_laws(coil: dict, derivation) -> None:

@@ -36,12 +36,12 @@ from emseat_sym.errors import CodegenError
 from emseat_sym.runs import GAIN_SOURCES
 from emseat_sym.symbolic.coil_control import PSI_MIN
 from emseat_sym.symbolic.symbols import COIL, TS, XI
-from emseat_sym.embedded.coil_lift import bias_guard_law, check_coil_laws, coil_laws
+from emseat_sym.embedded.coil_lift import (bias_guard_law, check_coil_laws, coil_laws,
+                                           param_defaults)
 from emseat_sym.embedded.fields import (COIL_MEAS_FIELDS, COIL_MEAS_SYMBOLS, MEAS_FIELDS,
                                         MEAS_SYMBOLS, PARAM_FIELDS, PARAM_ORDER_RULES,
                                         PARAM_SYMBOLS, param_rule)
-from emseat_sym.embedded.lift import (EmbeddedLaw, check_lifted_laws, embedded_laws,
-                                      param_defaults)
+from emseat_sym.embedded.lift import EmbeddedLaw, check_lifted_laws, embedded_laws
 
 __all__ = [
     "STRICT_CFLAGS",

@@ -34,7 +34,6 @@ from emseat_sym.symbolic.linearize import Linearization, feedback_linearize
 from emseat_sym.symbolic.model import gaps, seat_subsystem
 from emseat_sym.symbolic.symbols import (GAIN_SYMBOLS, SGN_S, STAGE_SYMBOLS, SYM, TS, V,
                                          XI, YD, Z)
-from emseat_sym.embedded.fields import PARAM_FIELDS
 
 __all__ = [
     "OUTPUTS",
@@ -42,7 +41,6 @@ __all__ = [
     "EmbeddedLaw",
     "embedded_laws",
     "gain_values",
-    "param_defaults",
     "check_lifted_laws",
 ]
 
@@ -275,40 +273,6 @@ def gain_values(derivation, gains: str, ratio=None) -> dict:
     return {g["ratio"]: ratio, g["k1"]: design.k[0], g["k2"]: design.k[1],
             g["L"]: design.L, g["c0"]: sm.c0, g["c1"]: sm.c1, g["epsilon"]: sm.epsilon,
             g["lam"]: sm.lam}
-
-
-def param_defaults(derivation, gains: str | None = None) -> dict:
-    """Values of the parameter struct's fields for a derivation.
-
-    Parameters
-    ----------
-    derivation : Derivation
-        From :func:`emseat_sym.derivation.derive`.
-    gains : str, optional
-        Gain source (a key of :data:`emseat_sym.runs.GAIN_SOURCES`): ``derived`` from
-        ζ, ωn, or ``paper`` as printed in Eq. 34. Default: the first gain source, the
-        one of the C default initialiser.
-
-    Returns
-    -------
-    dict of str to float
-        In :data:`~emseat_sym.embedded.fields.PARAM_FIELDS` order. The coil fields are
-        those of the coil plant's closed loop and the voltage design from ζ, ωn and the
-        coil pole, whatever ``gains``
-        (:func:`~emseat_sym.embedded.coil_lift.coil_values`).
-
-    Raises
-    ------
-    ParameterError
-        If ``gains`` is not a gain source.
-    """
-    from emseat_sym.embedded.coil_lift import coil_values   # it builds on this module
-    gains = next(iter(GAIN_SOURCES)) if gains is None else gains
-    p = derivation.params
-    values = {**{s.name: v for s, v in gain_values(derivation, gains).items()},
-              **coil_values(p)}
-    return {f.name: float(values[f.name] if f.name in values else p.value(f.name))
-            for f in PARAM_FIELDS}
 
 
 def check_lifted_laws(emb: Mapping[str, EmbeddedLaw], derivation) -> None:
