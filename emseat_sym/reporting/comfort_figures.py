@@ -12,31 +12,23 @@
 
 Examples
 --------
->>> sorted(FIGURE_SUFFIX.values())
-['acc_s-acc_c', 'acc_s-dz_r', 'z_s-z_r']
 >>> bode_csv_name("z_s/z_r")
 'figX_bode_z_s-z_r.csv'
 """
 
 from __future__ import annotations
 
-from types import MappingProxyType
 from typing import Mapping, NamedTuple
 
 import numpy as np
 
 import emseat_sym.runs as registry
+from emseat_sym.reporting.names import FIGURE_SUFFIX, TRADEOFF_FIGURE
 
-__all__ = ["FIGURE_SUFFIX", "TRADEOFF_FIGURE", "TIRE_AXIS_MIN_SPAN", "BodeData", "bode_data",
-           "bode_figure", "bode_figure_jobs", "bode_figures", "bode_csv_name",
-           "bode_csv_files", "write_bode_csv", "tradeoff_points", "fig_tradeoff",
-           "tradeoff_figure", "comfort_figure_jobs", "comfort_figures"]
-
-FIGURE_SUFFIX: Mapping[str, str] = MappingProxyType({
-    "acc_s/acc_c": "acc_s-acc_c", "z_s/z_r": "z_s-z_r", "acc_s/dz_r": "acc_s-dz_r"})
-"""Transmissibility → part of its figure's file name."""
-
-TRADEOFF_FIGURE = "figX_comfort_tradeoff.png"
+__all__ = ["TIRE_AXIS_MIN_SPAN", "BodeData", "bode_data", "bode_figure", "bode_figure_jobs",
+           "bode_figures", "bode_csv_name", "bode_csv_files", "write_bode_csv",
+           "tradeoff_points", "fig_tradeoff", "tradeoff_figure", "comfort_figure_jobs",
+           "comfort_figures"]
 
 TIRE_AXIS_MIN_SPAN = 0.1
 """Smallest span of the trade-off plot's tire-load axis, as a fraction of its mean: the

@@ -10,6 +10,8 @@ Examples
 'fig10_road.png'
 >>> figure_name(None, "acc_psd", case="clean")
 'figX_acc_psd_clean.png'
+>>> sorted(FIGURE_SUFFIX.values())
+['acc_s-acc_c', 'acc_s-dz_r', 'z_s-z_r']
 >>> figure_caption("figX_acc_psd_clean.png")
 'Seat acceleration PSD (Welch), 4–8 Hz band shaded, no disturbance (no counterpart in the paper)'
 """
@@ -18,11 +20,13 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from types import MappingProxyType
+from typing import Mapping
 
 import emseat_sym.runs as registry
 
-__all__ = ["FIGURE_KINDS", "ROAD_FIGURE", "run_label", "case_label", "figure_name",
-           "figure_caption"]
+__all__ = ["FIGURE_KINDS", "ROAD_FIGURE", "FIGURE_SUFFIX", "TRADEOFF_FIGURE", "run_label",
+           "case_label", "figure_name", "figure_caption"]
 
 FIGURE_KINDS = ("road", "tracking", "acceleration", "currents", "acc_psd")
 """What a figure shows: the road, one run's tracking, the runs' accelerations, their
@@ -30,6 +34,13 @@ magnet currents, the acceleration spectra."""
 
 ROAD_FIGURE = 10
 """The paper's figure number of the road excitation."""
+
+FIGURE_SUFFIX: Mapping[str, str] = MappingProxyType({
+    "acc_s/acc_c": "acc_s-acc_c", "z_s/z_r": "z_s-z_r", "acc_s/dz_r": "acc_s-dz_r"})
+"""Transmissibility → part of its Bode figure's file name (``figX_bode_<suffix>``)."""
+
+TRADEOFF_FIGURE = "figX_comfort_tradeoff.png"
+"""The file name of the comfort trade-off figure."""
 
 
 def run_label(name: str) -> str:
@@ -72,7 +83,6 @@ def _figure_re() -> re.Pattern:
 def _comfort_captions() -> dict:
     """Captions of the comfort figures (Bode plots, trade-off), by file stem."""
     from emseat_sym.evaluation.frequency import TRANSMISSIBILITIES
-    from emseat_sym.reporting.comfort_figures import FIGURE_SUFFIX, TRADEOFF_FIGURE
     clean = next(c for c in registry.CASES.values() if not c.disturbed)
     out = {f"figX_bode_{FIGURE_SUFFIX[kind]}": (
         f"Bode magnitude and phase, {what.replace(' (1/s)', '')}: every run's sampled "
