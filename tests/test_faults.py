@@ -27,8 +27,9 @@ from emseat_sym.cli import main
 from emseat_sym.errors import CompileError, ContactError
 from emseat_sym.toolchain import objects
 from emseat_sym.toolchain.build import build_function
-from emseat_sym.toolchain.compiler import CompilerWarning, compile_shared
+from emseat_sym.toolchain.compiler import compile_shared
 from emseat_sym.toolchain.generate import generate_c
+from emseat_sym.toolchain.objects import CompilerWarning
 
 ROOT = Path(__file__).resolve().parents[1]
 

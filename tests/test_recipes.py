@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from emseat_sym.toolchain import recipes
-from emseat_sym.toolchain.compiler import DEFAULT_CFLAGS, CompilerWarning
+from emseat_sym.toolchain.compiler import DEFAULT_CFLAGS
+from emseat_sym.toolchain.objects import CompilerWarning
 from emseat_sym.toolchain.recipes import INDEX_DIR, Recipe, build_recipes
 
 needs_cc = pytest.mark.needs_cc

@@ -14,8 +14,9 @@ from emseat_sym.cli import main
 from emseat_sym.errors import CodegenError, CompileError
 from emseat_sym.toolchain import generate as generate_mod
 from emseat_sym.toolchain.build import load_external
-from emseat_sym.toolchain.compiler import CompilerWarning, compile_shared, find_compiler
+from emseat_sym.toolchain.compiler import compile_shared, find_compiler
 from emseat_sym.toolchain.generate import generate_c
+from emseat_sym.toolchain.objects import CompilerWarning
 from emseat_sym.toolchain.subproc import RELAYED_CHARS, RELAYED_LINES
 
 

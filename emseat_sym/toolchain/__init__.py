@@ -35,7 +35,7 @@ _EXPORTS = {
     "generate_c": "generate",
     "DEFAULT_CFLAGS": "compiler",
     "LINK_LIBS": "compiler",
-    "CompilerWarning": "compiler",
+    "CompilerWarning": "objects",
     "CompilerIdentity": "compiler",
     "find_compiler": "compiler",
     "compiler_identity": "compiler",

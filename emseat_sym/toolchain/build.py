@@ -33,10 +33,10 @@ from emseat_sym.errors import CodegenError, ParameterError
 from emseat_sym.limits import raise_pending, result_of, usable_cores
 from emseat_sym.toolchain.arraycall import ArrayCall
 from emseat_sym.toolchain.cache import prepare_cache_dir, stage_source
-from emseat_sym.toolchain.compiler import (DEFAULT_CFLAGS, CompilerWarning, compile_shared,
-                                           compiler_identity, find_compiler)
+from emseat_sym.toolchain.compiler import (DEFAULT_CFLAGS, compile_shared, compiler_identity,
+                                           find_compiler)
 from emseat_sym.toolchain.generate import GeneratedSource
-from emseat_sym.toolchain.objects import warn_once
+from emseat_sym.toolchain.objects import CompilerWarning, warn_once
 from emseat_sym.toolchain.subproc import relayed, stop_tools
 
 __all__ = ["Engine", "BuiltFunction", "load_external", "build_function", "build_functions",

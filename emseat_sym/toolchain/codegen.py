@@ -12,9 +12,9 @@ from emseat_sym.toolchain.arraycall import ArrayCall
 from emseat_sym.toolchain.build import (BuiltFunction, build_function, build_functions,
                                         load_external, usable_cores)
 from emseat_sym.toolchain.cache import CACHE_ENV_VAR, default_cache_dir
-from emseat_sym.toolchain.compiler import (DEFAULT_CFLAGS, LINK_LIBS, CompilerWarning,
-                                           compile_shared, find_compiler)
+from emseat_sym.toolchain.compiler import DEFAULT_CFLAGS, LINK_LIBS, compile_shared, find_compiler
 from emseat_sym.toolchain.generate import CODEGEN_OPTIONS, GeneratedSource, generate_c
+from emseat_sym.toolchain.objects import CompilerWarning
 from emseat_sym.toolchain.recipes import Recipe, build_recipes
 
 __all__ = [

@@ -34,7 +34,7 @@ from emseat_sym.toolchain.objects import (discard_object, file_digest, is_writab
                                           verify_object, warn_once)
 from emseat_sym.toolchain.subproc import compile_timeout, probe_timeout, relayed, run_tool
 
-__all__ = ["DEFAULT_CFLAGS", "LINK_LIBS", "CompilerWarning", "CompilerIdentity",
+__all__ = ["DEFAULT_CFLAGS", "LINK_LIBS", "CompilerIdentity",
            "find_compiler", "resolve_compiler", "compiler_identity", "build_key",
            "compile_shared"]
 
@@ -54,10 +54,6 @@ DEFAULT_CFLAGS: tuple[str, ...] = ("-O3", "-fPIC", "-shared", "-ffp-contract=off
 #: Libraries placed after the source file on the command line (linkers resolve left to
 #: right, so ``-lm`` must follow the object that needs ``sqrt``/``pow``).
 LINK_LIBS: tuple[str, ...] = ("-lm",)
-
-
-class CompilerWarning(UserWarning):
-    """No usable C compiler: the toolkit falls back to CasADi's own evaluation."""
 
 
 @dataclass(frozen=True)
@@ -92,7 +88,7 @@ def find_compiler() -> list[str] | None:
 
     Warns
     -----
-    CompilerWarning
+    ~emseat_sym.toolchain.objects.CompilerWarning
         If ``$CC`` is set but does not name an executable (then ``cc`` is tried), so a
         typo does not silently select another compiler.
     """

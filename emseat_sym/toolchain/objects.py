@@ -38,8 +38,14 @@ import time
 import warnings
 from pathlib import Path
 
-__all__ = ["STALE_SECONDS", "digest_path", "file_digest", "record_digest", "verify_object",
+__all__ = ["CompilerWarning", "STALE_SECONDS", "digest_path", "file_digest", "record_digest", "verify_object",
            "discard_object", "sweep_stale", "is_writable", "scratch_dir", "warn_once"]
+
+
+
+class CompilerWarning(UserWarning):
+    """No usable C compiler: the toolkit falls back to CasADi's own evaluation."""
+
 
 STALE_SECONDS = 3600.0
 """Age after which a leftover partial object or staging folder is removed, s."""
@@ -156,8 +162,7 @@ _warned: set[str] = set()
 
 
 def warn_once(key: str, text: str) -> None:
-    """Issue a :class:`~emseat_sym.toolchain.compiler.CompilerWarning` once per ``key``."""
-    from emseat_sym.toolchain.compiler import CompilerWarning
+    """Issue a :class:`CompilerWarning` once per ``key``."""
     if key in _warned:
         return
     _warned.add(key)

@@ -15,7 +15,7 @@ is ignored and the function built as before.
 Examples
 --------
 >>> import casadi, tempfile, warnings
->>> from emseat_sym.toolchain.compiler import CompilerWarning
+>>> from emseat_sym.toolchain.objects import CompilerWarning
 >>> def make():
 ...     x = casadi.SX.sym("x")
 ...     return casadi.Function("thrice", [x], [3 * x])
