@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
@@ -223,17 +223,30 @@ class RunMeasures:
         MTVV beside a_w when it exceeds 9).
     """
 
-    acc_rms: float
-    acc_reduction_pct: float
-    acc_wk_rms: float
-    vdv: float
-    err_mean: float
-    err_var: float
-    i_upper_max: float
-    i_lower_max: float
-    energy_J_per_h: float
-    mtvv: float
-    crest_factor: float
+    # The one declaration of these measures: each field's description and SI unit feed
+    # results.json's records, its schema, measures.csv, the report and the sweep's units.
+    acc_rms: float = field(metadata={"description": "seat acceleration RMS",
+                                     "unit": "m/s²"})
+    acc_reduction_pct: float = field(metadata={
+        "description": "acceleration RMS reduction vs {reference}", "unit": "%"})
+    acc_wk_rms: float = field(metadata={
+        "description": "Wk-weighted acceleration RMS (ISO 2631-1)", "unit": "m/s²"})
+    vdv: float = field(metadata={"description": "vibration dose value (ISO 2631-1, Wk)",
+                                 "unit": "m/s^1.75"})
+    err_mean: float = field(metadata={"description": "tracking error mean", "unit": "m"})
+    err_var: float = field(metadata={"description": "tracking error variance",
+                                     "unit": "m²"})
+    i_upper_max: float = field(metadata={"description": "largest upper-magnet current",
+                                         "unit": "A"})
+    i_lower_max: float = field(metadata={"description": "largest lower-magnet current",
+                                         "unit": "A"})
+    energy_J_per_h: float = field(metadata={
+        "description": "energy per hour (paper's estimate)", "unit": "J"})
+    mtvv: float = field(metadata={
+        "description": "maximum transient vibration value (ISO 2631-1, Wk, 1 s)",
+        "unit": "m/s²"})
+    crest_factor: float = field(metadata={
+        "description": "crest factor of the Wk-weighted acceleration", "unit": "1"})
 
     def to_dict(self) -> dict[str, float]:
         """Plain ``{name: value}`` dict (SI units) for results files."""

@@ -36,10 +36,12 @@ True
 
 from __future__ import annotations
 
+from dataclasses import fields as dataclass_fields
 from types import MappingProxyType
 from typing import Any, Dict, List, Mapping, Optional, TypedDict
 
 import emseat_sym.runs as registry
+from emseat_sym.evaluation.metrics import RunMeasures
 from emseat_sym.system.actuators import ACTUATORS, DEFAULT_ACTUATOR, get_actuator
 
 __all__ = [
@@ -65,39 +67,26 @@ Pole = List[float]
 """A pole (or any complex number) in results.json: ``[re, im]``, 1/s."""
 
 
-class RunCaseMeasures(TypedDict):
-    """The measures of one run in one case, SI units (see :data:`MEASURES`)."""
-
-    acc_rms: float
-    acc_reduction_pct: float
-    acc_wk_rms: float
-    vdv: float
-    err_mean: float
-    err_var: float
-    i_upper_max: float
-    i_lower_max: float
-    energy_J_per_h: float
-    mtvv: float
-    crest_factor: float
-    stroke_max: float
+STROKE_MAX = ("stroke_max", "largest armature stroke |z_s − z_c| (Eq. 9)", "m")
+"""The measure a study adds to :class:`~emseat_sym.evaluation.metrics.RunMeasures`:
+key, description, unit."""
 
 
-MEASURES: Mapping[str, tuple[str, str]] = MappingProxyType({
-    "acc_rms": ("seat acceleration RMS", "m/s²"),
-    "acc_reduction_pct": (
-        f"acceleration RMS reduction vs {registry.RUNS[registry.REFERENCE_RUN].label}", "%"),
-    "acc_wk_rms": ("Wk-weighted acceleration RMS (ISO 2631-1)", "m/s²"),
-    "vdv": ("vibration dose value (ISO 2631-1, Wk)", "m/s^1.75"),
-    "err_mean": ("tracking error mean", "m"),
-    "err_var": ("tracking error variance", "m²"),
-    "i_upper_max": ("largest upper-magnet current", "A"),
-    "i_lower_max": ("largest lower-magnet current", "A"),
-    "energy_J_per_h": ("energy per hour (paper's estimate)", "J"),
-    "mtvv": ("maximum transient vibration value (ISO 2631-1, Wk, 1 s)", "m/s²"),
-    "crest_factor": ("crest factor of the Wk-weighted acceleration", "1"),
-    "stroke_max": ("largest armature stroke |z_s − z_c| (Eq. 9)", "m"),
-})
-"""Measure key of :class:`RunCaseMeasures` → (description, unit), in its field order."""
+def _measures() -> dict:
+    reference = registry.RUNS[registry.REFERENCE_RUN].label
+    out = {f.name: (f.metadata["description"].format(reference=reference), f.metadata["unit"])
+           for f in dataclass_fields(RunMeasures)}
+    out[STROKE_MAX[0]] = STROKE_MAX[1:]
+    return out
+
+
+MEASURES: Mapping[str, tuple[str, str]] = MappingProxyType(_measures())
+"""Measure key → (description, SI unit) of one run in one case: the fields of
+:class:`~emseat_sym.evaluation.metrics.RunMeasures`, where they are declared, then the
+stroke."""
+
+RunCaseMeasures = TypedDict("RunCaseMeasures", {name: float for name in MEASURES})
+RunCaseMeasures.__doc__ = "The measures of one run in one case, SI units (:data:`MEASURES`)."
 
 def actuator_measures() -> Mapping[str, tuple[str, str]]:
     """The known actuators' own measures

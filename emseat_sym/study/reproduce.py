@@ -16,6 +16,8 @@ Examples
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.progress import say
@@ -92,7 +94,6 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     dict
         The results object written to ``results.json``.
     """
-    from emseat_sym.reporting.html import write_report_html
     from emseat_sym.reporting.coil_plots import actuator_figure_jobs
     from emseat_sym.reporting.comfort_figures import (bode_data, comfort_figure_jobs,
                                                       write_bode_csv)
@@ -100,9 +101,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     from emseat_sym.reporting.render import figure_cache
     from emseat_sym.reporting.report import render_report_md
     from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, parse_formats
-    from emseat_sym.reporting.text import write_results_json
-    from emseat_sym._atomic import atomic_write_bytes
-    from emseat_sym.study import files as study_files
+    from emseat_sym.study.writers import StudyOutput, write_all
     from emseat_sym.system.actuators import get_actuator
     params = Params() if params is None else params
     check_measurable(params)
@@ -128,11 +127,8 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         figs.update(comfort_figure_jobs(study, traces, results, bode=bode,
                                         linear=act.linear_model))
         figs.update(actuator_figure_jobs(traces, params))
-        write_results_json(stage / "results.json", results)
-        study_files.write_schema(stage / "results.schema.json")
-        study_files.write_measures_csv(stage / "measures.csv", results)
-        study_files.write_traces_npz(stage / "traces.npz", traces)
-        study_files.write_traces_mat(stage / "traces.mat", traces)
+        output = StudyOutput(results, traces)
+        data = write_all(stage, output, "data")
         tables = write_bode_csv(stage, bode) if bode is not None else []
         files = save_figures(figs, stage, dpi=dpi, formats=formats,
                              cache=figure_cache(cache_dir))
@@ -143,10 +139,10 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
             write_ensemble(stage, ens)
             md = (md.rstrip("\n") + f"\n\n## Over {len(ens.seeds)} road seeds\n\n"
                   + ensemble_table_md(ens))
-        atomic_write_bytes(stage / "report.md", md.encode("utf-8"))
-        write_report_html(stage / "report.html", md)
+        report = write_all(stage, replace(output, report_md=md), "report")
         staged.commit()
-    say(progress, f"wrote {out_dir}/: results.json, measures.csv, traces.npz, traces.mat, "
-                  f"report.md, report.html{', ensemble.json, ensemble.md' if seeds else ''}, "
-                  f"{len(files)} figure files and {len(tables)} of their data (CSV)")
+    names = [p.name for p in data + report] + (["ensemble.json", "ensemble.md"] if seeds
+                                               else [])
+    say(progress, f"wrote {out_dir}/: {', '.join(names)}, {len(files)} figure files and "
+                  f"{len(tables)} of their data (CSV)")
     return results

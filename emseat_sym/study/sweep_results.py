@@ -19,7 +19,6 @@ Examples
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 import hashlib
 import io
 import json
@@ -36,7 +35,8 @@ import numpy as np
 import emseat_sym
 from emseat_sym._atomic import atomic_write_bytes
 from emseat_sym.cache import package_source_hash
-from emseat_sym.evaluation.metrics import RunMeasures
+from emseat_sym.io.records import MEASURES
+from emseat_sym.io.tables import csv_unit
 from emseat_sym.params import field_info
 from emseat_sym.study.outdir import PARTS_DIR
 
@@ -54,30 +54,17 @@ __all__ = [
     "PartStore",
 ]
 
+_CONTACT = {"contact": ("1 if the armature reached a magnet (the run's measures are NaN)",
+                        "1"),
+            "contact_t": ("time of the first contact (NaN without contact)", "s")}
+
 MEASURE_UNITS: Mapping[str, str] = {
-    "acc_rms": "m/s^2", "acc_reduction_pct": "%", "acc_wk_rms": "m/s^2",
-    "vdv": "m/s^1.75", "err_mean": "m", "err_var": "m^2", "i_upper_max": "A",
-    "i_lower_max": "A", "energy_J_per_h": "J", "mtvv": "m/s^2", "crest_factor": "1",
-    "stroke_max": "m", "contact": "1", "contact_t": "s",
-}
-"""Unit of every variable of a sweep Dataset (SI, ASCII for NetCDF readers)."""
+    name: csv_unit(unit) for name, (_, unit) in {**MEASURES, **_CONTACT}.items()}
+"""Unit of every variable of a sweep Dataset (SI, ASCII for NetCDF readers), from the
+measures' one declaration (:data:`~emseat_sym.io.records.MEASURES`)."""
 
 MEASURE_DOCS: Mapping[str, str] = {
-    "acc_rms": "RMS seat acceleration",
-    "acc_reduction_pct": "reduction of acc_rms against the reference run",
-    "acc_wk_rms": "ISO 2631-1 Wk-weighted RMS seat acceleration a_w",
-    "vdv": "Wk-weighted vibration dose value",
-    "err_mean": "mean tracking error z_s - y_d",
-    "err_var": "variance of the tracking error",
-    "i_upper_max": "largest upper-magnet current",
-    "i_lower_max": "largest lower-magnet current",
-    "energy_J_per_h": "energy per hour (the paper's estimate)",
-    "mtvv": "maximum transient vibration value (Wk, 1 s)",
-    "crest_factor": "crest factor of the Wk-weighted acceleration",
-    "stroke_max": "largest armature stroke |z_s - z_c| (Eq. 9)",
-    "contact": "1 if the armature reached a magnet (the run's measures are NaN)",
-    "contact_t": "time of the first contact (NaN without contact)",
-}
+    name: text for name, (text, _) in {**MEASURES, **_CONTACT}.items()}
 """Long name of every variable of a sweep Dataset."""
 
 SWEEP_NC = "sweep.nc"
@@ -85,8 +72,9 @@ SWEEP_CSV = "sweep.csv"
 
 
 def measure_names() -> tuple[str, ...]:
-    """The per-run values a sweep keeps: every RunMeasures field, then the stroke."""
-    return tuple(f.name for f in dataclasses.fields(RunMeasures)) + ("stroke_max",)
+    """The per-run values a sweep keeps: the measures of one run in one case
+    (:data:`~emseat_sym.io.records.MEASURES`)."""
+    return tuple(MEASURES)
 
 
 def _versions() -> dict:
