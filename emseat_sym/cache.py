@@ -68,7 +68,8 @@ def checked_cache_dir(cache_dir=None) -> Path:
     Raises
     ------
     CodegenError
-        If the folder lies inside the repository, or it or a folder above it is a file.
+        If the folder lies inside the repository, or it or a folder above it is a file,
+        or it cannot be created or written.
     """
     from emseat_sym.errors import CodegenError
     path = (Path(cache_dir).expanduser() if cache_dir is not None
@@ -83,6 +84,15 @@ def checked_cache_dir(cache_dir=None) -> Path:
                 raise CodegenError(f"cache directory {path} cannot be used: {folder} is "
                                    f"a file, not a folder (set {CACHE_ENV_VAR} to a folder)")
             break
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CodegenError(f"cache directory {path} cannot be created "
+                           f"({exc.strerror or type(exc).__name__}); set {CACHE_ENV_VAR} "
+                           f"to a folder this user can write") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise CodegenError(f"cache directory {path} is not writable by this user; set "
+                           f"{CACHE_ENV_VAR} to a folder this user can write")
     return path
 
 

@@ -12,9 +12,10 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from emseat_sym.cache import ContentCache, default_cache_dir
+from emseat_sym.errors import ParameterError
 from emseat_sym.runs import DERIVED_GAINS, LAW_ISMC, LAW_SFC, PAPER_GAINS, RUNS, Run, find_run
 from emseat_sym.param_reads import record_reads
-from emseat_sym.params import Params
+from emseat_sym.params import Params, as_params
 from emseat_sym.progress import finite_or_none
 
 if TYPE_CHECKING:   # SymPy is imported where a derivation is made or read, python-control
@@ -122,7 +123,7 @@ def derive(params: Params | None = None, cache: bool = True) -> Derivation:
     loads it when first read instead of deriving again. The loaded result equals the
     derived one.
     """
-    p = Params() if params is None else params
+    p = as_params(params)
     root = str(default_cache_dir())
     if not cache:
         return _fresh(p, root, store=False)
@@ -143,10 +144,33 @@ def _load_or_derive(p: Params, key: str, root: str | None = None) -> Derivation:
     return _fresh(p, str(default_cache_dir()) if root is None else root, store=True)
 
 
+def _numeric_failures() -> tuple:
+    """What a design raises when the values leave it without a finite solution."""
+    import numpy as np
+    out = [np.linalg.LinAlgError, ZeroDivisionError, OverflowError, FloatingPointError]
+    try:
+        from mpmath.libmp.libhyper import NoConvergence
+        out.append(NoConvergence)
+    except ImportError:                                      # pragma: no cover
+        pass
+    return tuple(out)
+
+
 def _fresh(p: Params, root: str, store: bool) -> Derivation:
     """Derive for ``p``, noting the parameters read; with ``store``, keep the result and
     the names read in the cache folder ``root``."""
-    d, reads = record_reads(_derive, p)
+    try:
+        d, reads = record_reads(_derive, p)
+    except Exception as exc:
+        if not isinstance(exc, _numeric_failures()):
+            raise
+        # Values far outside the plausible ranges (accepted with allow_implausible) can
+        # leave a design without a finite solution: say so in one line.
+        raise ParameterError(
+            f"the controllers cannot be designed and verified for these values "
+            f"({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else 'no detail'}); "
+            f"bring the design parameters back towards their plausible ranges "
+            f"(emseat params lists them)") from None
     names = _known_reads(root) | reads
     d = dataclasses.replace(d, params=p, key=_key_of(p, names))
     _READS_SEEN[(root, _code_key())] = names

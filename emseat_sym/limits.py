@@ -161,17 +161,30 @@ def check_work(work: WorkEstimate, what: str, max_memory_gib: float | None = Non
     sec = max_seconds if max_seconds is not None else set_sec or env_sec
     need_gib = work.memory_bytes / 2 ** 30
     if need_gib > mem:
-        raise WorkLimitError(f"{what} needs about {_about(need_gib)} GiB of memory; the "
+        raise WorkLimitError(f"{what} needs about {_about(need_gib, mem)} GiB of memory; the "
                              f"limit is {mem:g} GiB (raise it with --max-memory GiB)")
     if work.seconds > sec:
-        raise WorkLimitError(f"{what} needs about {_about(work.seconds)} s of compute; the "
+        raise WorkLimitError(f"{what} needs about {_about(work.seconds, sec)} s of compute; the "
                              f"limit is {sec:g} s (raise it with --max-seconds S)")
     return work
 
 
-def _about(amount: float) -> str:
-    """An estimate as a message gives it: whole units, powers of ten when huge."""
-    return f"{amount:.0f}" if amount < 1e12 else f"{amount:.1e}"
+def _about(amount: float, limit: float) -> str:
+    """An estimate above ``limit`` as a message gives it: whole units, or as many decimals
+    as it takes to read above the limit; powers of ten when huge.
+
+    Examples
+    --------
+    >>> _about(19073.4, 2), _about(2.3, 2), _about(0.0012, 0.001)
+    ('19073', '2.3', '0.0012')
+    """
+    if amount >= 1e12:
+        return f"{amount:.1e}"
+    for digits in range(7):
+        text = f"{amount:.{digits}f}"
+        if float(text) > limit:
+            return text
+    return f"{amount:.6g}"
 
 
 _LIMITS: contextvars.ContextVar = contextvars.ContextVar("emseat_work_limits",

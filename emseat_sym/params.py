@@ -50,6 +50,7 @@ __all__ = [
     "RHO_CU",
     "DENSITY_CU",
     "Params",
+    "as_params",
     "FieldInfo",
     "field_info",
     "check_value",
@@ -260,6 +261,7 @@ PLAUSIBLE: Mapping[str, tuple[float, float]] = {
     "d_amp": (-1e5, 1e5), "zeta": (0.05, 20.0), "wn": (0.1, 1e4),
     "paper_k1": (1e-6, 1e9), "paper_k2": (1e-6, 1e6), "lam": (0.0, 1e6),
     "epsilon": (0.0, 1e3),
+    "ismc_pole_re": (-1e4, -1e-3), "ismc_pole_im": (0.0, 1e4),
 }
 """Plausible interval of a parameter (same units as the parameter)."""
 
@@ -572,3 +574,23 @@ def parse_assignment(text: str) -> tuple[str, Any]:
             raise ParameterError(f"{fname} = {shown(raw)} must be a whole number")
         value = int(value)
     return key, value
+
+
+def as_params(params: Any, what: str = "params") -> "Params":
+    """``params``, the paper's values for None, or a ParameterError naming the type.
+
+    Examples
+    --------
+    >>> as_params(None) == Params()
+    True
+    >>> as_params(5)
+    Traceback (most recent call last):
+    ...
+    emseat_sym.errors.ParameterError: params = int is not allowed; pass a Params (or None for the paper's values)
+    """
+    if params is None:
+        return Params()
+    if not isinstance(params, Params):
+        raise ParameterError(f"{what} = {type(params).__name__} is not allowed; pass a "
+                             f"Params (or None for the paper's values)")
+    return params

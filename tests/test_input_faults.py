@@ -160,6 +160,14 @@ CLI_SCENARIOS = [
     ("supplies-implausible", "size --quick --supplies 1e12 --out {out}", 2,
      r"error: --supplies 1e\+12 V is outside the plausible range of V_bat \[1, 1000\] V; "
      r"pass --allow-implausible", None),
+    ("budgets-implausible", "size --quick --budgets 1e9 --out {out}", 2,
+     r"error: --budgets 1e\+09 kg is outside the plausible copper mass \[0.05, 100\] kg",
+     None),
+    ("budget-implausible", "size --quick --budget 1e9 --out {out}", 2,
+     r"error: --budget 1e\+09 kg is outside the plausible copper mass", None),
+    # designs the values leave without a finite solution
+    ("pole-implausible", "derive --set ismc_pole_re=-1e300", 2,
+     r"error: ismc_pole_re = -1e\+300 1/s is outside the plausible range", None),
 ]
 
 
@@ -184,6 +192,21 @@ def test_bad_input_is_refused_in_one_line_before_any_work(hostile, capsys, monke
     assert lines[0].startswith(f"emseat {args[0]}: error: ")
     assert "Traceback" not in err and out == ""
     assert not os.path.exists(hostile["out"])
+
+
+@pytest.mark.parametrize("argv, cause", [
+    ("derive --allow-implausible --set ismc_pole_re=-1e300", "LinAlgError"),
+    ("derive --allow-implausible --set wn=1e8 --set zeta=1e6", "NoConvergence"),
+])
+def test_a_design_without_a_finite_solution_ends_in_one_line(capsys, argv, cause):
+    """Values let through by --allow-implausible that leave no finite design: after the
+    warnings about the values, one error line naming the cause, exit 2."""
+    assert main(argv.split()) == 2
+    err = capsys.readouterr().err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("emseat derive: error: the controllers cannot be designed and "
+                           f"verified for these values ({cause}"), last
+    assert "Traceback" not in err
 
 
 def _in_process_group(args: list[str], timeout: float) -> tuple[int, str, str]:
@@ -242,6 +265,11 @@ def _size(**kw):
     return size(quick=True, **kw)
 
 
+def _call(module, name, *args):
+    import importlib
+    return getattr(importlib.import_module(module), name)(*args)
+
+
 def _loop(*args):
     from emseat_sym.backends.control_systems import linear_loop
     return linear_loop(*args)
@@ -283,6 +311,16 @@ API_SCENARIOS = [
      r"^--supplies 1e\+12 V is outside the plausible range"),
     ("supplies-number", lambda: _size(supplies=5), r"^--supplies 5 is not allowed"),
     ("law-type", lambda: _loop(None, 5), r"^law = int is not allowed"),
+    ("derive-params", lambda: _call("emseat_sym.derivation", "derive", 5),
+     r"^params = int is not allowed; pass a Params"),
+    ("study-params", lambda: _call("emseat_sym.study.simulate", "run_study", "x"),
+     r"^params = str is not allowed; pass a Params"),
+    ("reproduce-params", lambda: _call("emseat_sym.study.reproduce", "reproduce", 5),
+     r"^params = int is not allowed; pass a Params"),
+    ("sweep-out", lambda: _sweep(grid={"m_s": [70.0]}, out=5),
+     r"^out = int is not allowed; give a folder path"),
+    ("codegen-out", lambda: _call("emseat_sym.embedded.writer", "write_generated", 5),
+     r"^out = int is not allowed; give a folder path"),
     ("law-name", lambda: _loop(None, "bogus"), r"^run = 'bogus' is not allowed"),
 ]
 

@@ -342,3 +342,10 @@ def test_an_interruption_kept_while_a_dask_sweep_waits_ends_it():
         finally:
             clear_pending()
     assert len(seen) == 1 and seen[0] in range(1, 9)
+
+
+def test_traces_all_names_every_signal():
+    from emseat_sym.study.sweep import TRACE_SIGNALS, _trace_signals
+    assert _trace_signals("all") == _trace_signals(True) == TRACE_SIGNALS
+    with pytest.raises(ParameterError, match="choose all or from z_s"):
+        _trace_signals("z_s,bogus")

@@ -44,7 +44,7 @@ import numpy as np
 import sympy as sp
 
 from emseat_sym.errors import ParameterError
-from emseat_sym.params import Params
+from emseat_sym.params import Params, as_params
 from emseat_sym.symbolic.laws import ControllerLaw
 from emseat_sym.backends.plant_outputs import (OUTPUT_NAMES, PLANT_STATES, parameter_symbols,
                                                plant_outputs, plant_symbolic)
@@ -126,7 +126,7 @@ def plant_system(params: Params | None = None, name: str = "plant") -> control.N
         Inputs :data:`PLANT_INPUTS`, states :data:`PLANT_STATES`, outputs
         :data:`PLANT_OUTPUTS`; states are measured from static equilibrium.
     """
-    params = Params() if params is None else params
+    params = as_params(params)
     X, U, rhs, outs, _ = plant_symbolic()
     vals = _param_values(params)
     f = _lambdify([list(X), list(U)], list(rhs), vals)
@@ -354,7 +354,7 @@ class LinearLoop:
 def _checked_law(params: Params | None, law) -> tuple[Params, ControllerLaw]:
     """``params`` (None: the paper's) and ``law``, a ControllerLaw or the name of a run
     (``"ismc"``: the derivation's law of that run); ParameterError otherwise."""
-    params = Params() if params is None else params
+    params = as_params(params)
     if not isinstance(params, Params):
         raise ParameterError(f"params = {type(params).__name__} is not allowed; pass a "
                              f"Params or None")

@@ -34,7 +34,7 @@ from typing import Sequence
 
 from emseat_sym._atomic import atomic_write_bytes
 from emseat_sym.errors import CodegenError
-from emseat_sym.params import Params
+from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
 from emseat_sym.runs import RUNS
 from emseat_sym.embedded.cprinter import controller_source
@@ -106,7 +106,7 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
     from emseat_sym.study.outdir import staged_output
     from emseat_sym.toolchain.codegen import CODEGEN_OPTIONS
 
-    params = Params() if params is None else params
+    params = as_params(params)
     # The manifest marks the folder as written here (and lists its files), so the
     # staged set carries no run id of its own: the same parameters give the same bytes.
     with staged_output(out_dir, "codegen", own_manifests=(MANIFEST,)) as staged:

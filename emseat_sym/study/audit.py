@@ -15,7 +15,7 @@ import numpy as np
 
 import emseat_sym.runs as registry
 from emseat_sym.evaluation.actuator import verdict_sentence
-from emseat_sym.params import Params
+from emseat_sym.params import Params, as_params
 
 __all__ = ["audit_study", "paper_verdict"]
 
@@ -42,7 +42,7 @@ def audit_study(params: Params | None = None, runs=None, cases=None, engine: str
     """
     from emseat_sym.study.simulate import build_simulator
     from emseat_sym.evaluation.actuator import audit_run
-    params = Params() if params is None else params
+    params = as_params(params)
     runs = [r.name for r in registry.ideal_runs() if r.controlled] if runs is None else \
         [registry.get_run(r).name for r in runs]
     cases = list(registry.CASES) if cases is None else list(cases)
@@ -68,7 +68,7 @@ def paper_verdict(params: Params | None = None, engine: str = "c", cache_dir=Non
     source), so that a repeated ``emseat derive`` does not simulate again.
     """
     from emseat_sym.cache import ContentCache
-    params = Params() if params is None else params
+    params = as_params(params)
     store = ContentCache("actuator_verdict")
     key = store.key(params.to_dict(), engine)
     hit = store.load(key)

@@ -17,7 +17,7 @@ import numpy as np
 from emseat_sym.backends.loop_io import param_vector
 from emseat_sym.errors import ParameterError
 from emseat_sym.evaluation.metrics import rms, weighted_rms
-from emseat_sym.params import Params
+from emseat_sym.params import Params, as_params
 from emseat_sym.runs import REFERENCE_RUN
 from emseat_sym.study.road import road_from_params
 from emseat_sym.study.simulate import Simulator, build_simulator
@@ -99,7 +99,7 @@ def optimal_passive_damping(params: Params | None = None, bounds=(20.0, 6000.0),
     sim : Simulator, optional
         A simulator holding the passive run (built if not given).
     """
-    params = Params() if params is None else params
+    params = as_params(params)
     lo, hi = (float(b) for b in bounds)
     if not 0.0 < lo < hi:
         raise ParameterError(f"bounds = {bounds!r} is not allowed; allowed 0 < lower < upper")

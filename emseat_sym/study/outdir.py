@@ -68,7 +68,12 @@ def check_out_path(out, own_manifests: tuple[str, ...] = ()) -> Path:
     ``own_manifests`` names files (besides :data:`MARKER`) whose presence marks a folder
     as written by the caller, such as the manifest of ``emseat codegen``.
     """
+    if not isinstance(out, (str, os.PathLike)):
+        raise ParameterError(f"out = {type(out).__name__} is not allowed; give a folder "
+                             f"path (text or a Path)")
     text = os.fspath(out)
+    if isinstance(text, bytes):
+        raise ParameterError("out is given as bytes; give a folder path as text or a Path")
     if text.strip() == "":
         raise ParameterError("--out is empty; give a folder name such as out")
     path = Path(os.path.abspath(text))

@@ -19,7 +19,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from emseat_sym.errors import ParameterError
-from emseat_sym.params import Params
+from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
 from emseat_sym.study.outdir import staged_output
 from emseat_sym.study.results import new_run_id, study_results, study_traces
@@ -103,7 +103,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, parse_formats
     from emseat_sym.study.writers import StudyOutput, write_all
     from emseat_sym.system.actuators import get_actuator
-    params = Params() if params is None else params
+    params = as_params(params)
     check_measurable(params)
     act = get_actuator(plant)
     if seeds is not None:

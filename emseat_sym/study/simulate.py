@@ -35,7 +35,7 @@ from emseat_sym.backends.loop_io import OUTPUT_NAMES, check_gaps, output_row, pa
 from emseat_sym.derivation import Derivation, derive
 from emseat_sym.errors import ParameterError
 from emseat_sym.limits import CHUNK_STEPS, study_work
-from emseat_sym.params import Params
+from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.results import study_results, study_traces
@@ -351,7 +351,7 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
     WorkLimitError
         If one trace per run exceeds the work limits (checked before anything is built).
     """
-    params = Params() if params is None else params
+    params = as_params(params)
     if engine not in ("c", "casadi_vm"):
         raise ParameterError(f"engine = {engine!r} is not allowed; choose one of c, casadi_vm")
     act = get_actuator(actuator)
@@ -465,7 +465,7 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
     ContactError
         If the armature reaches a magnet in a run; the message names the run and case.
     """
-    params = Params() if params is None else params
+    params = as_params(params)
     act = get_actuator(actuator)
     work = study_work(params, len(act.runs()) * len(registry.CASES), engine)
     t0 = time.perf_counter()

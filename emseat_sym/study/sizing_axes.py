@@ -56,6 +56,10 @@ _GRID = {"gaps": (0.02, 0.03, 0.05), "Ks": (5e-3, 1.5e-2, 4e-2, 0.1), "bias": (0
 _QUICK_GRID = {"gaps": (0.03,), "Ks": (2e-2,), "bias": (0.4,), "rounds": 1, "bisect": 0}
 _REFINE = ((0.8, 1.0, 1.25), (0.7, 1.0, 1.4), (1.0,))
 
+COPPER_PLAUSIBLE_KG = (0.05, 100.0)
+"""Plausible copper mass of the two coils of a seat actuator, kg."""
+
+
 def axis_levels(V_bat: float, budget: float, quick: bool, supplies,
                 budgets, allow_implausible: bool = False) -> tuple[tuple, tuple]:
     """The supplies (V) and budgets (kg) of the axes, each with the search's own value.
@@ -80,9 +84,14 @@ def axis_levels(V_bat: float, budget: float, quick: bool, supplies,
             raise ParameterError(f"--supplies {v:g} V is outside the plausible range of "
                                  f"V_bat [{lo:g}, {hi:g}] V; pass --allow-implausible to "
                                  f"use it anyway")
-    return (volts,
-            levels(budgets, QUICK_BUDGETS_KG if quick else BUDGETS_KG, budget,
-                   "--budgets", "kg"))
+    kgs = levels(budgets, QUICK_BUDGETS_KG if quick else BUDGETS_KG, budget, "--budgets", "kg")
+    lo, hi = COPPER_PLAUSIBLE_KG
+    for m in kgs:
+        if not allow_implausible and not lo <= m <= hi:
+            raise ParameterError(f"--budgets {m:g} kg is outside the plausible copper mass "
+                                 f"[{lo:g}, {hi:g}] kg; pass --allow-implausible to use it "
+                                 f"anyway")
+    return volts, kgs
 
 
 def axes(search, main: dict, supplies, budgets, quick: bool) -> dict:

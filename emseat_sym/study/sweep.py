@@ -326,17 +326,19 @@ def _trace_signals(traces) -> tuple[str, ...]:
         return ()
     if traces is True:
         return TRACE_SIGNALS
+    if isinstance(traces, str) and traces.strip() == "all":
+        return TRACE_SIGNALS
     if isinstance(traces, str):
         names = tuple(s.strip() for s in traces.split(","))
     elif isinstance(traces, (list, tuple)):
         names = tuple(traces)
     else:
-        raise ParameterError(f"traces = {shown(traces)} is not allowed; True or signals "
-                             f"of {', '.join(TRACE_SIGNALS)}")
+        raise ParameterError(f"traces = {shown(traces)} is not allowed; True, 'all' or "
+                             f"signals of {', '.join(TRACE_SIGNALS)}")
     for s in names:
         if s not in TRACE_SIGNALS:
-            raise ParameterError(f"trace signal {shown(s)} is not allowed; choose from "
-                                 f"{', '.join(TRACE_SIGNALS)}")
+            raise ParameterError(f"trace signal {shown(s)} is not allowed; choose all or "
+                                 f"from {', '.join(TRACE_SIGNALS)}")
     if len(set(names)) != len(names):
         raise ParameterError(f"traces = {shown(traces)} names a signal twice")
     return names

@@ -20,7 +20,7 @@ Examples
 
 from __future__ import annotations
 
-from emseat_sym.params import VECTOR_NAMES, Params, field_info
+from emseat_sym.params import VECTOR_NAMES, Params, as_params, field_info
 from emseat_sym.symbolic.plant import Plant, Quantity
 
 __all__ = ["SEAT_STATES", "seat_plant"]
@@ -37,7 +37,7 @@ def seat_plant(params: Params | None = None) -> Plant:
     """The seat, body and tire with the actuator's force F as input, at ``params``."""
     from emseat_sym.symbolic.model import plant_rhs
     from emseat_sym.symbolic.symbols import I_MAX, SYM
-    params = Params() if params is None else params
+    params = as_params(params)
     X, (z_r, F, d), rhs = plant_rhs(with_magnet=True, with_disturbance=True)
     values = dict(zip(VECTOR_NAMES, params.vector(VECTOR_NAMES)))
     psyms = {n: (I_MAX if n == "i_max" else SYM[n]) for n in VECTOR_NAMES}
