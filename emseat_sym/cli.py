@@ -32,6 +32,7 @@ from emseat_sym.cli_help import EXAMPLES as _EXAMPLES
 from emseat_sym.errors import EmseatError, ParameterError
 from emseat_sym.limits import clear_pending, interrupt_with
 from emseat_sym.params import MAX_CONFIG_BYTES  # noqa: F401  (part of this module's API)
+from emseat_sym.progress import one_line_warning
 from emseat_sym.study.sweep_cli import add_seeds_argument, add_sweep_arguments, run_sweep_args
 
 __all__ = ["main", "build_parser", "params_table", "HEADLINE_MEASURES", "EXIT_CODES",
@@ -434,10 +435,6 @@ def _drop_stdout() -> None:
         os.close(devnull)
 
 
-def _one_line_warning(message, category, filename, lineno, file=None, line=None):
-    print(f"emseat: warning: {str(message).splitlines()[0]}", file=sys.stderr, flush=True)
-
-
 def _error_text(exc: BaseException) -> str:
     text = str(exc).strip()
     if isinstance(exc, OSError) and exc.strerror:
@@ -462,7 +459,7 @@ def main(argv=None) -> int:
         if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
             old_int = signal.signal(signal.SIGINT, _on_sigint)
     old_show = warnings.showwarning
-    warnings.showwarning = _one_line_warning
+    warnings.showwarning = one_line_warning
     try:
         if args.command != "params":       # every other command may cache or compile
             from emseat_sym.cache import checked_cache_dir

@@ -12,7 +12,7 @@ import math
 import sys
 from functools import lru_cache
 
-__all__ = ["say", "progress_bar", "finite_or_none"]
+__all__ = ["say", "progress_bar", "finite_or_none", "one_line_warning"]
 
 
 def say(progress: bool, text: str) -> None:
@@ -47,3 +47,11 @@ def finite_or_none(x) -> float | None:
     """``x`` as a float, or None where it is not finite (JSON has no inf or NaN)."""
     x = float(x)
     return x if math.isfinite(x) else None
+
+
+def one_line_warning(message, category, filename, lineno, file=None, line=None):
+    """A :func:`warnings.showwarning` that prints ``emseat: warning:`` and the message's
+    first line on stderr (the command line's, and its workers')."""
+    if sys.stderr is not None:
+        print(f"emseat: warning: {str(message).splitlines()[0]}", file=sys.stderr,
+              flush=True)

@@ -478,9 +478,10 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
     dist = {c.name: disturbance_signal(params, road.t) if c.disturbed
             else np.zeros(params.n_steps) for c in registry.CASES.values()}
     results = {}
+    wide = max(map(len, sim.runs), default=0)
     for run in sim.runs:
         for case in registry.CASES:
-            say(progress, f"  {run:12s} {case:9s} ({sim.engine})")
+            say(progress, f"  {run:{wide}s} {case:9s} ({sim.engine})")
             results[(run, case)] = sim.simulate(run, road.zr, dist[case], case=case,
                                                 progress=progress and work.seconds > 1)
     t2 = time.perf_counter()

@@ -43,7 +43,7 @@ from emseat_sym.limits import (WAKE_SECONDS, raise_pending, result_of, usable_co
 from emseat_sym.evaluation.metrics import measure_run
 from emseat_sym.params import Params
 from emseat_sym.paramspec import require_positive, shown
-from emseat_sym.progress import progress_bar, say
+from emseat_sym.progress import one_line_warning, progress_bar, say
 from emseat_sym.runs import CASES, REFERENCE_RUN, get_run
 from emseat_sym.study.road import road_from_params
 from emseat_sym.study.simulate import build_simulator, check_measurable, disturbance_signal
@@ -238,6 +238,14 @@ def evaluate_chunk(task: ChunkTask) -> dict:
            "engine": np.array("c" if engines <= {"c"} else "casadi_vm")}
     out.update({f"trace_{sig}": arr for sig, arr in traces.items()})
     return out
+
+
+def evaluate_chunk_in_worker(task: ChunkTask) -> dict:
+    """:func:`evaluate_chunk` in a Dask worker, whose warnings read as the command's
+    (``emseat: warning: ...``, one line) rather than as Python's default."""
+    import warnings
+    warnings.showwarning = one_line_warning
+    return evaluate_chunk(task)
 
 
 # --------------------------------------------------------------------------- executors
@@ -517,7 +525,7 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, staged, res
                                actuator=plan.actuator or "ideal"))
     try:
         if client is not None:
-            drive_dask(tasks, client, done, evaluate_chunk)
+            drive_dask(tasks, client, done, evaluate_chunk_in_worker)
         else:
             _drive_local(tasks, pool, workers, done)
     finally:
