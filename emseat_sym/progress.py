@@ -9,6 +9,7 @@ Examples
 from __future__ import annotations
 
 import math
+import os
 import sys
 from functools import lru_cache
 
@@ -18,7 +19,13 @@ __all__ = ["say", "progress_bar", "finite_or_none", "one_line_warning"]
 def say(progress: bool, text: str) -> None:
     """Print ``text`` on stderr when ``progress`` is true (stdout stays for results)."""
     if progress and sys.stderr is not None:     # None: the process has no stderr
-        print(text, file=sys.stderr, flush=True)
+        try:
+            print(text, file=sys.stderr, flush=True)
+        except (BrokenPipeError, ValueError):
+            # The reader of the progress lines went away (``2>&1 | head -1``) or the
+            # stream was closed: progress is not the command's result, so it goes on
+            # without it (and later messages go nowhere, never to stdout).
+            sys.stderr = open(os.devnull, "w", encoding="utf-8")
 
 
 def progress_bar(total: int, unit: str, desc: str, enabled: bool):
