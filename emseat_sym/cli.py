@@ -31,12 +31,10 @@ from emseat_sym.cli_help import EPILOG as _EPILOG
 from emseat_sym.cli_help import EXAMPLES as _EXAMPLES
 from emseat_sym.errors import EmseatError, ParameterError
 from emseat_sym.limits import clear_pending, interrupt_with
-from emseat_sym.params import MAX_CONFIG_BYTES  # noqa: F401  (part of this module's API)
 from emseat_sym.progress import one_line_warning
 from emseat_sym.study.sweep_cli import add_seeds_argument, add_sweep_arguments, run_sweep_args
 
-__all__ = ["main", "build_parser", "params_table", "HEADLINE_MEASURES", "EXIT_CODES",
-           "MAX_CONFIG_BYTES"]
+__all__ = ["main", "build_parser", "params_table", "HEADLINE_MEASURES", "EXIT_CODES"]
 
 EXIT_CODES = {"ok": 0, "runtime failure": 1, "user mistake": 2, "output closed": 141,
               "interrupted": 130, "terminated": 143}
@@ -237,7 +235,8 @@ def _cmd_bench(args) -> int:
     batch = 1000 if args.batch is None else args.batch
     check_work(estimate_work(params.n_steps, max(batch, 1), held_runs=1),
                what=f"--batch {shown(batch)}")
-    from emseat_sym.bench.runner import run_bench, bench_text
+    from emseat_sym.bench.runner import run_bench
+    from emseat_sym.bench.text import bench_text
     result = run_bench(params, repeat=args.repeat, batch=args.batch,
                        engines=args.engines, progress=not args.quiet,
                        sections=args.sections, quick=args.quick)
@@ -250,7 +249,7 @@ def _default_text(value) -> str:
 
 
 def params_table(infos) -> str:
-    """An aligned plain-text table of :class:`~emseat_sym.params.FieldInfo` rows.
+    """An aligned plain-text table of :class:`~emseat_sym.paramspec.FieldInfo` rows.
 
     The description comes last and is not padded, so long ones do not widen the table.
     """

@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from emseat_sym.errors import ParameterError
-from emseat_sym.paramspec import FieldInfo, require_positive
+from emseat_sym.paramspec import FieldInfo
 from emseat_sym.paramspec import check_field as _check_field
 from emseat_sym.paramspec import choice as _choice
 from emseat_sym.paramspec import interval_text as _interval_text
@@ -51,7 +51,6 @@ __all__ = [
     "DENSITY_CU",
     "Params",
     "as_params",
-    "FieldInfo",
     "field_info",
     "check_value",
     "PLAUSIBLE",
@@ -61,7 +60,6 @@ __all__ = [
     "read_toml",
     "MAX_CONFIG_BYTES",
     "MAX_STEPS",
-    "require_positive",
 ]
 
 MU_0 = 4e-7 * math.pi

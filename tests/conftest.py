@@ -1,7 +1,7 @@
 """Shared fixtures: the derivation is computed once per session (it takes seconds).
 
 Tests that need a working C compiler carry ``@pytest.mark.needs_cc``; they are skipped,
-with one reason, when :func:`emseat_sym.toolchain.codegen.find_compiler` finds none (the
+with one reason, when :func:`emseat_sym.toolchain.compiler.find_compiler` finds none (the
 one place the test suite asks whether there is a compiler).
 """
 
@@ -9,7 +9,7 @@ import pytest
 
 
 def _have_cc() -> bool:
-    from emseat_sym.toolchain.codegen import find_compiler
+    from emseat_sym.toolchain.compiler import find_compiler
     return find_compiler() is not None
 
 

@@ -17,9 +17,9 @@ from emseat_sym.bench import runner as bench
 from emseat_sym.bench import (AGREEMENT_TOL, BATCH_OUTPUTS, ENGINES, FIXED_STEP_ENGINES,
                               bench_text, parse_engines, run_bench, summary_function)
 from emseat_sym.cli import main
-from emseat_sym.backends.closed_loop import (PARAM_NAMES, closed_loop, initial_state, output_row,
-                                             param_vector)
-from emseat_sym.toolchain.codegen import ArrayCall
+from emseat_sym.backends.closed_loop import closed_loop
+from emseat_sym.backends.loop_io import PARAM_NAMES, initial_state, output_row, param_vector
+from emseat_sym.toolchain.arraycall import ArrayCall
 from emseat_sym.errors import CodegenError, ParameterError
 from emseat_sym.params import Params
 from emseat_sym.runs import BENCH_RUN

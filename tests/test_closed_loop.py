@@ -5,13 +5,15 @@ import pytest
 import scipy.linalg as sla
 import scipy.signal as sig
 
-from emseat_sym.backends.closed_loop import (PARAM_NAMES, STATE_NAMES, closed_loop, initial_state,
-                                             numpy_run, output_row, param_vector)
+from emseat_sym.backends.closed_loop import closed_loop, numpy_run
+from emseat_sym.backends.loop_io import (PARAM_NAMES, STATE_NAMES, initial_state, output_row,
+                                         param_vector)
 from emseat_sym.runs import RUNS
-from emseat_sym.toolchain.codegen import build_function
+from emseat_sym.toolchain.build import build_function
 from emseat_sym.params import Params
 from emseat_sym.study.road import filter_coefficients, road_profile
-from emseat_sym.study.simulate import build_simulator, disturbance_signal
+from emseat_sym.study.disturbance import disturbance_signal
+from emseat_sym.study.simulate import build_simulator
 
 needs_cc = pytest.mark.needs_cc
 P = Params()

@@ -16,19 +16,12 @@ import pytest
 import sympy as sp
 
 from emseat_sym.backends.casadi_bridge import to_casadi
-from emseat_sym.toolchain import build, cache as cache_module
-from emseat_sym.toolchain.codegen import (
-    CACHE_ENV_VAR,
-    CODEGEN_OPTIONS,
-    DEFAULT_CFLAGS,
-    CompilerWarning,
-    build_function,
-    compile_shared,
-    default_cache_dir,
-    find_compiler,
-    generate_c,
-    load_external,
-)
+from emseat_sym.toolchain import build
+from emseat_sym.cache import CACHE_ENV_VAR, REPO_ROOT, default_cache_dir
+from emseat_sym.toolchain.build import build_function, load_external
+from emseat_sym.toolchain.compiler import DEFAULT_CFLAGS, compile_shared, find_compiler
+from emseat_sym.toolchain.generate import CODEGEN_OPTIONS, generate_c
+from emseat_sym.toolchain.objects import CompilerWarning
 from emseat_sym.errors import CodegenError, CompileError, ParameterError
 
 from emseat_sym.toolchain.compiler import compiler_identity
@@ -94,7 +87,7 @@ def test_generate_c_is_deterministic_across_processes(tmp_path):
     script = (
         "import sys; sys.path.insert(0, sys.argv[1]); sys.path.insert(0, sys.argv[2])\n"
         "from test_codegen import rk4_step\n"
-        "from emseat_sym.toolchain.codegen import generate_c\n"
+        "from emseat_sym.toolchain.generate import generate_c\n"
         "print(generate_c(rk4_step(), 'osc', sys.argv[3]).sha256)\n"
     )
     repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -278,9 +271,9 @@ def test_cache_location(tmp_path, monkeypatch):
     assert default_cache_dir() == tmp_path / "elsewhere"
 
 
-@pytest.mark.skipif(cache_module.REPO_ROOT is None, reason="not running from a checkout")
+@pytest.mark.skipif(REPO_ROOT is None, reason="not running from a checkout")
 def test_cache_inside_repository_is_refused():
-    inside = cache_module.REPO_ROOT / "build-cache-should-not-exist"
+    inside = REPO_ROOT / "build-cache-should-not-exist"
     with pytest.raises(CodegenError, match="inside the repository"):
         build_function(rk4_step(), cache_dir=inside)
     assert not inside.exists()

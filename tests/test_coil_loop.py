@@ -5,8 +5,9 @@ import functools
 import numpy as np
 import pytest
 
-from emseat_sym.backends.closed_loop import closed_loop, param_vector
-from emseat_sym.backends.closed_loop import initial_state as ideal_state
+from emseat_sym.backends.closed_loop import closed_loop
+from emseat_sym.backends.loop_io import param_vector
+from emseat_sym.backends.loop_io import initial_state as ideal_state
 from emseat_sym.backends.coil_loop import OUTPUT_NAMES, STATE_NAMES, coil_loop
 from emseat_sym.backends.loop_io import coil_initial_state as initial_state
 from emseat_sym.backends.loop_io import coil_resistance, energy_balance

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from emseat_sym.backends.control_systems import PLANT_STATES, plant_outputs
+from emseat_sym.backends.plant_outputs import PLANT_STATES, plant_outputs
 from emseat_sym.errors import ParameterError
 from emseat_sym.evaluation.comfort import (HGCZ_AW8, HGCZ_VDV, comfort_measures,
                                            health_zone, seat_factor_pct)

@@ -6,13 +6,14 @@ import numpy as np
 import pytest
 
 import emseat_sym.runs as registry
-from emseat_sym.backends.closed_loop import (closed_loop, gap_values, initial_state, numpy_run,
-                                             output_row, param_vector)
+from emseat_sym.backends.closed_loop import closed_loop, numpy_run
+from emseat_sym.backends.loop_io import gap_values, initial_state, output_row, param_vector
 from emseat_sym.params import Params
 from emseat_sym.study.road import road_profile
-from emseat_sym.study.simulate import build_simulator, disturbance_signal
+from emseat_sym.study.disturbance import disturbance_signal
+from emseat_sym.study.simulate import build_simulator
 from emseat_sym.symbolic import laws_extra as lx
-from emseat_sym.toolchain.codegen import build_function
+from emseat_sym.toolchain.build import build_function
 
 P = Params()
 N = 1500

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from emseat_sym.backends.control_systems import (LINEAR_OUTPUTS, LOOP_OUTPUTS, PLANT_OUTPUTS,
-                                                 PLANT_STATES, closed_loop_system,
-                                                 linearized, loop_currents, plant_outputs,
+                                                 closed_loop_system, linearized, loop_currents,
                                                  plant_system, zoh_response)
+from emseat_sym.backends.plant_outputs import PLANT_STATES, plant_outputs
 from emseat_sym.derivation import derive
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params

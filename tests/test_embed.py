@@ -34,8 +34,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from emseat_sym.embedded import embed
-from emseat_sym.backends.closed_loop import OUTPUT_NAMES, closed_loop, initial_state, param_vector
-from emseat_sym.toolchain.codegen import compile_shared, find_compiler, load_external
+from emseat_sym.backends.closed_loop import closed_loop
+from emseat_sym.backends.loop_io import OUTPUT_NAMES, initial_state, param_vector
+from emseat_sym.toolchain.build import load_external
+from emseat_sym.toolchain.compiler import compile_shared, find_compiler
 from emseat_sym.symbolic.design import integral_sliding_mode, state_feedback
 from emseat_sym.symbolic.laws import controller_law, passive_law
 from emseat_sym.symbolic.symbols import I_MAX, TS, XI
@@ -45,10 +47,11 @@ from emseat_sym.embedded import (CLOSED_LOOP_LAWS, EXAMPLE_ISMC_STEPS, EXAMPLE_M
 from emseat_sym.errors import CodegenError, ParameterError
 from emseat_sym.runs import GAIN_SOURCES, RUNS
 from emseat_sym.symbolic.linearize import brunovsky
-from emseat_sym.symbolic.model import SYM, gaps
+from emseat_sym.symbolic.model import gaps
+from emseat_sym.symbolic.symbols import SYM
 from emseat_sym.params import Params
 from emseat_sym.study.road import road_profile
-from emseat_sym.study.simulate import disturbance_signal
+from emseat_sym.study.disturbance import disturbance_signal
 
 REPO = Path(__file__).resolve().parents[1]
 GENERATED = REPO / "generated"

@@ -25,7 +25,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from emseat_sym.backends.closed_loop import closed_loop, param_vector
+from emseat_sym.backends.closed_loop import closed_loop
+from emseat_sym.backends.loop_io import param_vector
 from emseat_sym.backends.coil_loop import OUTPUT_NAMES, STATE_NAMES, coil_loop
 from emseat_sym.backends.loop_io import coil_initial_state as initial_state
 from emseat_sym.backends.loop_io import coil_param_vector
@@ -40,9 +41,11 @@ from emseat_sym.symbolic.coil_control import (PSI_MIN, bias_current_law, pole_pl
                                               voltage_design, voltage_law)
 from emseat_sym.symbolic.design import integral_sliding_mode
 from emseat_sym.symbolic.laws import controller_law
-from emseat_sym.symbolic.model import SYM, gaps
+from emseat_sym.symbolic.model import gaps
+from emseat_sym.symbolic.symbols import SYM
 from emseat_sym.symbolic.symbols import COIL, I_MAX, TS, XI
-from emseat_sym.toolchain.codegen import compile_shared, find_compiler, load_external
+from emseat_sym.toolchain.build import load_external
+from emseat_sym.toolchain.compiler import compile_shared, find_compiler
 
 REPO = Path(__file__).resolve().parents[1]
 GENERATED = REPO / "generated"

@@ -32,7 +32,7 @@ import pytest
 from emseat_sym.embedded import COIL_MEAS_FIELDS, MEAS_FIELDS, PARAM_FIELDS, STRICT_CFLAGS
 from emseat_sym.embedded.cprinter import param_checks
 from emseat_sym.embedded.fields import PARAM_RULES, param_rule
-from emseat_sym.toolchain.codegen import find_compiler
+from emseat_sym.toolchain.compiler import find_compiler
 
 REPO = Path(__file__).resolve().parents[1]
 CONTROLLER = REPO / "generated" / "controller"

@@ -52,7 +52,7 @@ def test_progress_names_the_ensemble(three_seeds_run):
 
 
 def test_every_paper_number_is_summarised(three_seeds, paper_study):
-    from emseat_sym.study.simulate import study_results
+    from emseat_sym.study.results import study_results
     single = study_results(paper_study)["runs"]
     expected = [(r.name, c, m) for r in RUNS.values() for c, ms in r.paper_values.items()
                 for m in ms]

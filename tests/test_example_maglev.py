@@ -93,7 +93,7 @@ def test_the_loop_applies_the_symbolic_law(design):
 @pytest.mark.needs_cc
 def test_embeddable_c_equals_the_symbolic_law(design, tmp_path):
     from emseat_sym.embedded.any_law import law_c_source
-    from emseat_sym.toolchain.codegen import find_compiler
+    from emseat_sym.toolchain.compiler import find_compiler
     src = law_c_source(maglev.PLANT, design.law, "maglev_law")
     for name, text in src.items():
         (tmp_path / name).write_text(text)

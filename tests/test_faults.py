@@ -328,7 +328,8 @@ def test_a_device_or_huge_config_is_refused(tmp_path, capsys, size):
 
 def test_the_contact_message_names_run_and_case(tmp_path, capsys):
     from emseat_sym.params import Params
-    from emseat_sym.study.simulate import build_simulator, disturbance_signal
+    from emseat_sym.study.disturbance import disturbance_signal
+    from emseat_sym.study.simulate import build_simulator
     p = Params().with_overrides({"d_amp": 9000.0, "t_end": 1.0})
     sim = build_simulator(p, runs=("passive",), engine="casadi_vm")
     t = np.arange(p.n_steps) * p.sim.dt

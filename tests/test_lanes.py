@@ -3,15 +3,17 @@
 import numpy as np
 import pytest
 
-from emseat_sym.backends.closed_loop import (OUTPUT_NAMES, PARAM_NAMES, STATE_NAMES,
-                                             closed_loop, initial_state, param_vector)
+from emseat_sym.backends.closed_loop import closed_loop
+from emseat_sym.backends.loop_io import (OUTPUT_NAMES, PARAM_NAMES, STATE_NAMES, initial_state,
+                                         param_vector)
 from emseat_sym.backends.lane_codegen import step_c
 from emseat_sym.backends.lanes import (SUMMARY_NAMES, LaneEngine, build_lanes, lane_step,
                                        lanes_batch)
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.study.road import road_from_params
-from emseat_sym.toolchain.codegen import build_function, find_compiler
+from emseat_sym.toolchain.build import build_function
+from emseat_sym.toolchain.compiler import find_compiler
 
 pytestmark = pytest.mark.skipif(find_compiler() is None, reason="needs a C compiler")
 

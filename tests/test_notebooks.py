@@ -188,7 +188,7 @@ def test_notebook_02_checks_both_designs_against_the_specs(executed):
 
 @pytest.mark.slow
 def test_notebook_03_compiles_runs_and_tabulates(executed):
-    from emseat_sym.toolchain.codegen import find_compiler
+    from emseat_sym.toolchain.compiler import find_compiler
 
     nb = executed(NAMES[2]).notebook
     text = _text(nb)

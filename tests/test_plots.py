@@ -7,7 +7,7 @@ import pytest
 from matplotlib.figure import Figure
 
 from emseat_sym import runs as registry
-from emseat_sym.reporting import plots
+from emseat_sym.reporting import export, plots
 from emseat_sym.errors import ParameterError
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -169,7 +169,7 @@ def test_save_figures_writes_pngs_atomically(tmp_path, traces):
     figs = {k: v for k, v in plots.study_figures(traces, psd=False).items()
             if k in ("fig10_road.png", "fig18_currents_clean.png")}
     out = tmp_path / "figs"
-    paths = plots.save_figures(figs, out, dpi=40)
+    paths = export.save_figures(figs, out, dpi=40)
     assert [p.name for p in paths] == list(figs)
     for p in paths:
         data = p.read_bytes()
@@ -180,7 +180,7 @@ def test_save_figures_writes_pngs_atomically(tmp_path, traces):
 def test_save_figures_overwrites_in_place(tmp_path):
     t = np.arange(50) * 1e-3
     (tmp_path / "fig10_road.png").write_bytes(b"old")
-    plots.save_figures({"fig10_road.png": plots.fig_road(t, t)}, tmp_path, dpi=30)
+    export.save_figures({"fig10_road.png": plots.fig_road(t, t)}, tmp_path, dpi=30)
     assert (tmp_path / "fig10_road.png").read_bytes()[:8] == PNG_MAGIC
     assert [f.name for f in tmp_path.iterdir()] == ["fig10_road.png"]
 
@@ -190,7 +190,7 @@ def test_save_figures_refuses_bad_names_before_writing(tmp_path, bad):
     t = np.arange(50) * 1e-3
     fig = plots.fig_road(t, t)
     with pytest.raises(ParameterError, match="not allowed"):
-        plots.save_figures({"ok.png": fig, bad: fig}, tmp_path / "out")
+        export.save_figures({"ok.png": fig, bad: fig}, tmp_path / "out")
     assert not (tmp_path / "out").exists()
 
 
@@ -202,11 +202,11 @@ def test_save_figures_cleans_up_after_a_failed_render(tmp_path):
 
     (tmp_path / "a.png").write_bytes(b"old")
     with pytest.raises(RuntimeError, match="render failed"):
-        plots.save_figures({"a.png": Broken()}, tmp_path)
+        export.save_figures({"a.png": Broken()}, tmp_path)
     assert [f.name for f in tmp_path.iterdir()] == ["a.png"]
     assert (tmp_path / "a.png").read_bytes() == b"old"
     with pytest.raises(ParameterError, match="not a matplotlib Figure"):
-        plots.save_figures({"b.png": 42}, tmp_path)
+        export.save_figures({"b.png": 42}, tmp_path)
 
 
 # --------------------------------------------------------------------------- registry

@@ -11,6 +11,8 @@ import pytest
 
 from emseat_sym import runs as registry
 from emseat_sym.reporting import report
+from emseat_sym.reporting.names import figure_caption
+from emseat_sym.reporting.text import format_number, read_results_json, write_results_json
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 
@@ -90,14 +92,14 @@ def test_paper_values_as_printed():
     (float("nan"), 4, False, "NaN"),
 ])
 def test_format_number(x, sig, strip, text):
-    assert report.format_number(x, sig=sig, strip=strip) == text
+    assert format_number(x, sig=sig, strip=strip) == text
 
 
 # --------------------------------------------------------------------------- results.json
 def test_results_json_round_trip(tmp_path, results):
     results["extra"] = {"arr": np.array([1.5, 2.5]), "n": np.int64(3), "ok": np.bool_(True),
                         "tup": (1, 2)}
-    path = report.write_results_json(tmp_path / "out" / "results.json", results)
+    path = write_results_json(tmp_path / "out" / "results.json", results)
     text = path.read_text(encoding="utf-8")
     back = json.loads(text)
     assert back["runs"]["sfc"]["clean"]["acc_rms"] == 0.5
@@ -105,11 +107,11 @@ def test_results_json_round_trip(tmp_path, results):
     assert back["runs"]["passive"]["clean"]["energy_J_per_h"] == 170000.0
     assert back["extra"] == {"arr": [1.5, 2.5], "n": 3, "ok": True, "tup": [1, 2]}
     assert back["config"]["disturbance"]["d_amp"] == 800.0
-    assert back == report.read_results_json(path)
+    assert back == read_results_json(path)
     assert list(back) == sorted(back)  # stable, sorted key order
     assert text.endswith("\n")
     # writing the same results again gives the same bytes
-    report.write_results_json(path, results)
+    write_results_json(path, results)
     assert path.read_text(encoding="utf-8") == text
     assert [p.name for p in path.parent.iterdir()] == ["results.json"]
 
@@ -119,35 +121,35 @@ def test_results_json_round_trip(tmp_path, results):
 def test_results_json_refuses_non_finite_and_writes_nothing(tmp_path, results, bad):
     results["runs"]["ismc"]["disturbed"]["err_var"] = bad
     with pytest.raises(ParameterError, match=r"\['ismc'\]\['disturbed'\]\['err_var'\]"):
-        report.write_results_json(tmp_path / "results.json", results)
+        write_results_json(tmp_path / "results.json", results)
     assert list(tmp_path.iterdir()) == []
 
 
 def test_results_json_keeps_old_file_when_refused(tmp_path, results):
-    path = report.write_results_json(tmp_path / "results.json", results)
+    path = write_results_json(tmp_path / "results.json", results)
     before = path.read_bytes()
     broken = copy.deepcopy(results)
     broken["runs"]["sfc"]["clean"]["acc_rms"] = float("nan")
     with pytest.raises(ParameterError):
-        report.write_results_json(path, broken)
+        write_results_json(path, broken)
     assert path.read_bytes() == before
     assert [p.name for p in tmp_path.iterdir()] == ["results.json"]
 
 
 def test_results_json_refuses_odd_keys_and_types(tmp_path):
     with pytest.raises(ParameterError, match="string keys"):
-        report.write_results_json(tmp_path / "r.json", {"runs": {1: {}}})
+        write_results_json(tmp_path / "r.json", {"runs": {1: {}}})
     with pytest.raises(ParameterError, match="type object"):
-        report.write_results_json(tmp_path / "r.json", {"x": object()})
+        write_results_json(tmp_path / "r.json", {"x": object()})
     assert list(tmp_path.iterdir()) == []
 
 
 def test_read_results_json_errors(tmp_path):
     with pytest.raises(ParameterError, match="does not exist"):
-        report.read_results_json(tmp_path / "nope.json")
+        read_results_json(tmp_path / "nope.json")
     (tmp_path / "bad.json").write_text("{", encoding="utf-8")
     with pytest.raises(ParameterError, match="not valid JSON"):
-        report.read_results_json(tmp_path / "bad.json")
+        read_results_json(tmp_path / "bad.json")
 
 
 # --------------------------------------------------------------------------- comparison
@@ -282,17 +284,17 @@ def test_report_links_bare_names_next_to_report(tmp_path, results, monkeypatch):
 
 
 def test_figure_caption():
-    assert report.figure_caption("fig17_acceleration_disturbed.png").endswith(
+    assert figure_caption("fig17_acceleration_disturbed.png").endswith(
         "with disturbance (cf. paper Fig. 17)")
-    assert "derived gains" in report.figure_caption("figX_tracking_sfc_derived_clean.png")
-    assert report.figure_caption("something_else.png") == "something_else"
+    assert "derived gains" in figure_caption("figX_tracking_sfc_derived_clean.png")
+    assert figure_caption("something_else.png") == "something_else"
 
 
 def test_report_comfort_section(results):
     md = report.render_report_md(results)
     assert "## Comfort (ISO 2631-1, Annex C)" in md
     a_w = results["runs"]["ismc"]["clean"]["acc_wk_rms"]
-    from emseat_sym.evaluation.metrics import comfort_reactions
+    from emseat_sym.evaluation.iso2631 import comfort_reactions
     assert " / ".join(comfort_reactions(a_w)) in md
 
 
@@ -305,7 +307,7 @@ def test_report_follows_the_registry(monkeypatch, results):
     md = report.render_report_md(results, ["figX_tracking_lqr_clean.png"])
     assert "| lqr | clean |" in md and "`lqr` = linear quadratic" in md
     assert "| linear quadratic | no disturbance |" in md  # comfort table
-    assert report.figure_caption("figX_tracking_lqr_disturbed.png") == (
+    assert figure_caption("figX_tracking_lqr_disturbed.png") == (
         "Seat displacement and target, linear quadratic, with disturbance "
         "(no counterpart in the paper)")
     # runs are ordered as registered, so the new run's rows follow the known ones

@@ -9,8 +9,9 @@ from emseat_sym.cli import main
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.params import Params
 from emseat_sym.runs import CASES, ideal_runs
-from emseat_sym.study.simulate import (build_simulator, check_contact, disturbance_signal,
-                                 study_results)
+from emseat_sym.study.disturbance import disturbance_signal
+from emseat_sym.study.results import study_results
+from emseat_sym.study.simulate import build_simulator, check_contact
 
 IDEAL = tuple(r.name for r in ideal_runs())   # the runs of a study on the ideal plant
 

@@ -12,8 +12,10 @@ from emseat_sym.runs import CASES, REFERENCE_RUN, ideal_runs
 RUNS = {r.name: r for r in ideal_runs() if not r.plant}   # the runs a sweep simulates
 from emseat_sym.study import sweep as sweep_mod
 from emseat_sym.study.sweep import sweep
+from emseat_sym.study.sweep_dask import dask_client
 from emseat_sym.study.sweep_grid import allowed_axes, parse_axis, sweep_plan
-from emseat_sym.study.sweep_results import MEASURE_UNITS, PARTS_DIR, measure_names
+from emseat_sym.study.outdir import PARTS_DIR
+from emseat_sym.study.sweep_results import MEASURE_UNITS, measure_names
 
 xr = pytest.importorskip("xarray")
 
@@ -99,7 +101,8 @@ def test_bad_sweeps_write_nothing(tmp_path):
 
 # --------------------------------------------------------------------------- numbers
 def _study_measures(params):
-    from emseat_sym.study.simulate import run_study, study_results
+    from emseat_sym.study.results import study_results
+    from emseat_sym.study.simulate import run_study
     return study_results(run_study(params))["runs"]
 
 
@@ -114,7 +117,7 @@ def retuned():
 
 
 def test_retuned_cells_equal_the_single_study(retuned, paper_study):
-    from emseat_sym.study.simulate import study_results
+    from emseat_sym.study.results import study_results
     nominal = study_results(paper_study)["runs"]
     other = _study_measures(Params().with_overrides({"m_s": 70.0, "seed": 1}))
     for expect, sel in ((nominal, {"m_s": 80.0, "seed": 0}),
@@ -284,7 +287,7 @@ def test_dask_and_process_pool_give_the_local_numbers():
     kwargs = dict(grid={"m_s": "70,90"}, seeds=[0, 3], laws=[REFERENCE_RUN, CONTROLLED[0]],
                   chunk=1, progress=False)
     local = sweep(workers=1, **kwargs)
-    client, owned = sweep_mod.dask_client("local:2")
+    client, owned = dask_client("local:2")
     try:
         # The cluster started here: no trim threshold for glibc, no stack sampler.
         assert owned and set(client.run(_worker_settings).values()) == {(None, False)}

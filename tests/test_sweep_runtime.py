@@ -13,7 +13,8 @@ from emseat_sym.runs import CASES, REFERENCE_RUN
 from emseat_sym.study import outdir
 from emseat_sym.study import sweep as sweep_mod
 from emseat_sym.study.sweep import sweep
-from emseat_sym.study.sweep_results import PARTS_DIR, SWEEP_CSV, SWEEP_NC
+from emseat_sym.study.outdir import PARTS_DIR
+from emseat_sym.study.sweep_results import SWEEP_CSV, SWEEP_NC
 
 xr = pytest.importorskip("xarray")
 

@@ -40,23 +40,13 @@ from emseat_sym.backends.casadi_bridge import to_casadi
 from emseat_sym.backends.integrators import rk4_step
 from emseat_sym.symbolic.laws import ControllerLaw
 from emseat_sym.symbolic.symbols import I_LOWER, I_MAX, I_UPPER, TS, XI
-from emseat_sym.symbolic.model import SYM, gaps, plant_rhs, signed_magnet_force
-from emseat_sym.backends.loop_io import (N_PARAM, N_STATE, OUTPUT_NAMES, PARAM_NAMES,
-                                         STATE_NAMES, check_gaps, gap_values,
-                                         initial_state, output_row, param_vector)
-from emseat_sym.params import Params
+from emseat_sym.symbolic.model import gaps, plant_rhs, signed_magnet_force
+from emseat_sym.symbolic.symbols import SYM
+from emseat_sym.backends.loop_io import N_PARAM, N_STATE, OUTPUT_NAMES, PARAM_NAMES
 
 __all__ = [
-    "PARAM_NAMES",
-    "STATE_NAMES",
-    "OUTPUT_NAMES",
     "MAPACCUM_BASE",
-    "param_vector",
-    "output_row",
-    "gap_values",
-    "check_gaps",
     "casadi_gaps",
-    "initial_state",
     "ClosedLoop",
     "closed_loop",
     "NumpyClosedLoop",
@@ -170,7 +160,8 @@ class ClosedLoop:
         """The whole run: ``(x0, W[2×N], p, pc) -> (X_next[7×N], Y[10×N])``.
 
         ``p`` and ``pc`` are mapped inputs (12×N); a 12-vector is repeated over the
-        columns, by CasADi in a call with DMs or by :class:`~emseat_sym.toolchain.codegen.ArrayCall`.
+        columns, by CasADi in a call with DMs or by
+        :class:`~emseat_sym.toolchain.arraycall.ArrayCall`.
         The loop is unrolled in blocks of ``base`` steps (default :data:`MAPACCUM_BASE`);
         every base computes the same numbers, a smaller one gives smaller C that compiles
         faster and runs a little slower.
@@ -287,6 +278,8 @@ def numpy_closed_loop(law: ControllerLaw, dt: float) -> NumpyClosedLoop:
 
     Examples
     --------
+    >>> from emseat_sym.backends.loop_io import initial_state, param_vector
+    >>> from emseat_sym.params import Params
     >>> from emseat_sym.runs import REFERENCE_RUN
     >>> from emseat_sym.symbolic.laws import passive_law
     >>> nl = numpy_closed_loop(passive_law(REFERENCE_RUN), 1e-3)

@@ -38,7 +38,8 @@ import sympy as sp
 
 from emseat_sym.backends.casadi_bridge import to_casadi
 from emseat_sym.backends.integrators import rk4_step
-from emseat_sym.backends.closed_loop import PARAM_NAMES, closed_loop
+from emseat_sym.backends.closed_loop import closed_loop
+from emseat_sym.backends.loop_io import PARAM_NAMES
 from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, COIL_PARAM_NAMES,
                                          COIL_STATE_NAMES, coil_initial_state,
                                          coil_param_vector)
@@ -101,7 +102,7 @@ class CoilLoop:
                  x0=None) -> np.ndarray:
         """Run on road ``zr`` (m) and disturbance ``d`` (N) with CasADi's VM; Y (rows as
         :data:`OUTPUT_NAMES`)."""
-        from emseat_sym.backends.closed_loop import param_vector
+        from emseat_sym.backends.loop_io import param_vector
         zr, d = np.asarray(zr, float), np.asarray(d, float)
         p = param_vector(params) if p is None else np.asarray(p, float)
         pc = p if pc is None else np.asarray(pc, float)

@@ -15,7 +15,7 @@ plant's exogenous inputs then the law's references, ``p`` the plant parameters, 
 the plant parameters as the controller knows them then the law's parameters, and the
 output ``y`` holds the state at t_k and the driven inputs. The whole run is the step
 folded with ``mapaccum``; :meth:`ComposedLoop.simulate` compiles it with the system C
-compiler (cached by content, :func:`~emseat_sym.toolchain.codegen.build_function`).
+compiler (cached by content, :func:`~emseat_sym.toolchain.build.build_function`).
 
 Examples
 --------
@@ -119,10 +119,10 @@ class ComposedLoop:
         pc = self.pc() if pc is None else np.asarray(pc, float)
         fn = self.run(n)
         if engine == "c":
-            from emseat_sym.toolchain.codegen import build_function
+            from emseat_sym.toolchain.build import build_function
             call = build_function(fn, cache_dir=cache_dir).array_call()
         elif engine == "casadi_vm":
-            from emseat_sym.toolchain.codegen import ArrayCall
+            from emseat_sym.toolchain.arraycall import ArrayCall
             call = ArrayCall(fn)
         else:
             raise ParameterError(f"engine = {engine!r} is not allowed; choose one of "

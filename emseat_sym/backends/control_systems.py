@@ -47,7 +47,7 @@ from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params, as_params
 from emseat_sym.symbolic.laws import ControllerLaw
 from emseat_sym.backends.plant_outputs import (OUTPUT_NAMES, PLANT_STATES, parameter_symbols,
-                                               plant_outputs, plant_symbolic)
+                                               plant_symbolic)
 from emseat_sym.symbolic.symbols import I_LOWER, I_UPPER, PLANT_STATE, SYM, TS, XI
 
 if TYPE_CHECKING:  # python-control is imported where one of its systems is made
@@ -55,14 +55,12 @@ if TYPE_CHECKING:  # python-control is imported where one of its systems is made
 
 __all__ = [
     "PLANT_INPUTS",
-    "PLANT_STATES",
     "PLANT_OUTPUTS",
     "LOOP_INPUTS",
     "LOOP_STATES",
     "LOOP_OUTPUTS",
     "LINEAR_OUTPUTS",
     "plant_system",
-    "plant_outputs",
     "closed_loop_system",
     "loop_currents",
     "LinearLoop",

@@ -262,13 +262,14 @@ def build_lane_run(source: str, name: str, *, flags: Sequence[str] | None = None
 
     Returns
     -------
-    emseat_sym.toolchain.codegen.BuiltFunction
+    emseat_sym.toolchain.build.BuiltFunction
         ``engine="c"``; raises CompileError when no compiler is found (lane runs have no
         virtual-machine fallback: use :func:`emseat_sym.backends.lanes.lane_run` there).
     """
     from emseat_sym._atomic import atomic_write_bytes
-    from emseat_sym.toolchain.codegen import (BuiltFunction, compile_shared,
-                                              default_cache_dir, load_external)
+    from emseat_sym.cache import default_cache_dir
+    from emseat_sym.toolchain.build import BuiltFunction, load_external
+    from emseat_sym.toolchain.compiler import compile_shared
 
     digest = hashlib.sha256(source.encode()).hexdigest()
     cache = Path(cache_dir).expanduser() if cache_dir is not None else default_cache_dir()

@@ -34,9 +34,8 @@ from dataclasses import dataclass, field
 import casadi
 import numpy as np
 
-from emseat_sym.backends.closed_loop import (MAPACCUM_BASE, N_PARAM, N_STATE, OUTPUT_NAMES,
-                                             PARAM_NAMES, ClosedLoop,
-                                             casadi_gaps, initial_state, output_row)
+from emseat_sym.backends.closed_loop import MAPACCUM_BASE, N_PARAM, N_STATE, ClosedLoop, casadi_gaps
+from emseat_sym.backends.loop_io import OUTPUT_NAMES, PARAM_NAMES, initial_state, output_row
 from emseat_sym.errors import ParameterError
 from emseat_sym.limits import usable_cores
 
@@ -253,10 +252,10 @@ def build_lanes(cl: ClosedLoop, width: int, n_steps: int, *, trace: bool = False
 
     Returns
     -------
-    emseat_sym.toolchain.codegen.BuiltFunction
+    emseat_sym.toolchain.build.BuiltFunction
     """
     from emseat_sym.backends.lane_codegen import build_lane_run, run_c_source
-    from emseat_sym.toolchain.codegen import build_function
+    from emseat_sym.toolchain.build import build_function
 
     width = _check_int("width", width)
     n_steps = _check_int("n_steps", n_steps)
@@ -340,9 +339,9 @@ class LaneEngine:
                                  flags=self.flags, cache_dir=self.cache_dir)
 
     def compiled_call(self, blocks: int):
-        """The :class:`~emseat_sym.toolchain.codegen.ArrayCall` of ``blocks`` lane-blocks
+        """The :class:`~emseat_sym.toolchain.arraycall.ArrayCall` of ``blocks`` lane-blocks
         (built once per count): inputs ``x0[7×W·b], w[2W×N·b], p, pc[12×W·b]``."""
-        from emseat_sym.toolchain.codegen import ArrayCall
+        from emseat_sym.toolchain.arraycall import ArrayCall
 
         if blocks not in self._calls:
             fn = self.built.function
@@ -417,7 +416,8 @@ def lanes_batch(cl: ClosedLoop, p, zr, d=None, pc=None, *, width: int = DEFAULT_
 
     Examples
     --------
-    >>> from emseat_sym.backends.closed_loop import closed_loop, param_vector
+    >>> from emseat_sym.backends.closed_loop import closed_loop
+    >>> from emseat_sym.backends.loop_io import param_vector
     >>> from emseat_sym.symbolic.laws import passive_law
     >>> from emseat_sym.params import Params
     >>> cl = closed_loop(passive_law("passive"), 1e-3)

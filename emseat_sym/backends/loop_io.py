@@ -78,7 +78,8 @@ def output_row(name: str) -> int:
 
 
 def _gap_expressions():
-    from emseat_sym.symbolic.model import SYM, gaps
+    from emseat_sym.symbolic.model import gaps
+    from emseat_sym.symbolic.symbols import SYM
     g = gaps(SYM["x1"], SYM["z_c"])
     args = [SYM["x1"], SYM["z_c"], SYM["z0"], SYM["gap_total"]]
     return args, [g["upper"], g["lower"]], None

@@ -22,15 +22,17 @@ from types import MappingProxyType
 import casadi
 import numpy as np
 
-from emseat_sym.backends.closed_loop import (MAPACCUM_BASE, PARAM_NAMES, STATE_NAMES,
-                                             ClosedLoop, casadi_gaps, gap_values, initial_state,
-                                             output_row, param_vector)
+from emseat_sym.backends.closed_loop import MAPACCUM_BASE, ClosedLoop, casadi_gaps
+from emseat_sym.backends.loop_io import (PARAM_NAMES, STATE_NAMES, gap_values, initial_state,
+                                         output_row, param_vector)
 from emseat_sym.errors import ParameterError
 from emseat_sym.paramspec import shown
 from emseat_sym.params import Params
 from emseat_sym.progress import finite_or_none
 from emseat_sym.study.road import road_from_params
-from emseat_sym.toolchain.codegen import ArrayCall, build_function, usable_cores
+from emseat_sym.limits import usable_cores
+from emseat_sym.toolchain.arraycall import ArrayCall
+from emseat_sym.toolchain.build import build_function
 
 __all__ = ["BATCH_OUTPUTS", "BATCH_RMS_SIGNALS", "BATCH_M_S_RANGE", "BATCH_CHUNK",
            "check_count", "thread_count", "summary_function", "run_batch"]

@@ -20,7 +20,7 @@ def coil_bench(params: Params, scenario, repeat: int) -> dict:
     """Median wall time of the coil-plant run against the ideal run of ``scenario``."""
     from emseat_sym.backends.coil_loop import coil_loop
     from emseat_sym.backends.loop_io import coil_initial_state, coil_param_vector
-    from emseat_sym.toolchain.codegen import build_function
+    from emseat_sym.toolchain.build import build_function
     fn = coil_loop(scenario.law, params, "current").run(params.n_steps)
     call = build_function(fn).array_call()
     ideal = scenario.built.array_call()

@@ -51,11 +51,13 @@ from types import MappingProxyType
 import casadi
 import numpy as np
 
-from emseat_sym.backends.closed_loop import (STATE_NAMES, ClosedLoop, NumpyClosedLoop,
-                                             numpy_closed_loop, output_row)
+from emseat_sym.backends.closed_loop import ClosedLoop, NumpyClosedLoop, numpy_closed_loop
+from emseat_sym.backends.loop_io import STATE_NAMES, output_row
 from emseat_sym.errors import CodegenError, ParameterError
 from emseat_sym.symbolic.laws import ControllerLaw
-from emseat_sym.toolchain.codegen import CODEGEN_OPTIONS, ArrayCall, BuiltFunction
+from emseat_sym.toolchain.arraycall import ArrayCall
+from emseat_sym.toolchain.build import BuiltFunction
+from emseat_sym.toolchain.generate import CODEGEN_OPTIONS
 
 __all__ = ["Scenario", "Engine", "ENGINES", "FIXED_STEP_ENGINES", "REFERENCE_ENGINE",
            "parse_engines"]
@@ -78,7 +80,7 @@ class Scenario:
     built : BuiltFunction
         ``run_fn`` compiled and loaded (engine ``c``).
     x0 : numpy.ndarray
-        Initial state (:data:`~emseat_sym.backends.closed_loop.STATE_NAMES`).
+        Initial state (:data:`~emseat_sym.backends.loop_io.STATE_NAMES`).
     W : numpy.ndarray
         2×N, column-major: road height (m) and seat disturbance (N) per step.
     p, pc : numpy.ndarray

@@ -36,11 +36,11 @@ from collections.abc import Sequence
 import casadi
 import numpy as np
 
-from emseat_sym.backends.closed_loop import (PARAM_NAMES, ClosedLoop, initial_state,
-                                             param_vector)
+from emseat_sym.backends.closed_loop import ClosedLoop
+from emseat_sym.backends.loop_io import PARAM_NAMES, initial_state, param_vector
 from emseat_sym.backends.lanes import DEFAULT_WIDTH, LaneEngine
 from emseat_sym.params import Params
-from emseat_sym.toolchain.build import usable_cores
+from emseat_sym.limits import usable_cores
 
 __all__ = ["LATENCY_CYCLES", "step_operations", "latency_floor", "scenarios",
            "time_single", "time_threaded_map", "time_lanes", "lanes_bench",
@@ -67,7 +67,7 @@ def step_operations(cl: ClosedLoop) -> dict:
         ``c_divisions``, ``c_sqrt``, ``c_multiplications`` counted in CasADi's C of the
         step (squares count as multiplications there).
     """
-    from emseat_sym.toolchain.codegen import generate_c
+    from emseat_sym.toolchain.generate import generate_c
 
     fn = cl.step
     ops = Counter(_OP_NAMES.get(fn.instruction_id(k), str(fn.instruction_id(k)))
@@ -175,7 +175,7 @@ def _rates(t: dict, runs: int, threads: int) -> dict:
 
 def time_single(cl: ClosedLoop, params: Params, repeat: int = 7) -> dict:
     """One compiled single run with its full trace (``emseat bench``'s ``c``)."""
-    from emseat_sym.toolchain.codegen import build_function
+    from emseat_sym.toolchain.build import build_function
 
     n = params.n_steps
     call = build_function(cl.run(n)).array_call()
@@ -189,7 +189,8 @@ def time_threaded_map(cl: ClosedLoop, params: Params, runs: int = 256, repeat: i
                       threads: int | None = None) -> dict:
     """Today's batch: ``summary_function`` mapped over ``runs`` with threads (compute only)."""
     from emseat_sym.bench.batch import summary_function
-    from emseat_sym.toolchain.codegen import ArrayCall, build_function
+    from emseat_sym.toolchain.arraycall import ArrayCall
+    from emseat_sym.toolchain.build import build_function
 
     threads = _threads() if threads is None else int(threads)
     n = params.n_steps

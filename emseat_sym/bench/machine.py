@@ -14,7 +14,7 @@ import platform
 
 from emseat_sym.backends.closed_loop import MAPACCUM_BASE
 from emseat_sym.bench.batch import thread_count
-from emseat_sym.toolchain.codegen import DEFAULT_CFLAGS
+from emseat_sym.toolchain.compiler import DEFAULT_CFLAGS
 from emseat_sym.toolchain.versions import tool_versions
 
 __all__ = ["machine_info"]

@@ -36,14 +36,14 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from emseat_sym.backends.closed_loop import closed_loop, initial_state, param_vector
+from emseat_sym.backends.closed_loop import closed_loop
+from emseat_sym.backends.loop_io import initial_state, param_vector
 from emseat_sym.bench.batch import BATCH_CHUNK, check_count, run_batch, thread_count
 from emseat_sym.bench.coil_bench import coil_bench
 from emseat_sym.bench.engines import ENGINES, REFERENCE_ENGINE, Scenario, parse_engines
 from emseat_sym.bench.goals import QUICK, evaluate_goals, machine_speed, parse_sections
 from emseat_sym.bench.machine import machine_info
 from emseat_sym.bench.sections import lanes_section, process_sections
-from emseat_sym.bench.text import bench_text  # noqa: F401  (the CLI imports it from here)
 from emseat_sym.derivation import derive
 from emseat_sym.errors import CodegenError, ParameterError
 from emseat_sym.limits import check_work, estimate_work, run_cost_text
@@ -51,10 +51,10 @@ from emseat_sym.params import Params
 from emseat_sym.progress import finite_or_none, say
 from emseat_sym.runs import BENCH_RUN
 from emseat_sym.study.road import road_from_params
-from emseat_sym.toolchain.codegen import build_function
+from emseat_sym.toolchain.build import build_function
 
 __all__ = ["AGREEMENT_TOL", "TARGETS", "PROBE_REPEAT", "run_bench", "bench_scenario",
-           "probe_c_run", "bench_text"]
+           "probe_c_run"]
 
 PROBE_REPEAT = 7
 """Timed calls of :func:`probe_c_run` (the median is used)."""

@@ -104,7 +104,7 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
     """
     from emseat_sym.derivation import derive
     from emseat_sym.study.outdir import staged_output
-    from emseat_sym.toolchain.codegen import CODEGEN_OPTIONS
+    from emseat_sym.toolchain.generate import CODEGEN_OPTIONS
 
     params = as_params(params)
     # The manifest marks the folder as written here (and lists its files), so the
@@ -145,7 +145,7 @@ def _write_sources(d, params: Params, stage: Path, laws, coil_laws, progress: bo
     """Write the controller and the closed loops into ``stage``; their relative paths."""
     from emseat_sym.backends.closed_loop import closed_loop
     from emseat_sym.backends.coil_loop import coil_loop
-    from emseat_sym.toolchain.codegen import generate_c
+    from emseat_sym.toolchain.generate import generate_c
     rels: list = []
     try:
         say(progress, "codegen: the embeddable controller C ...")

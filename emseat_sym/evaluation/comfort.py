@@ -30,7 +30,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from emseat_sym.errors import ParameterError
-from emseat_sym.evaluation.metrics import mtvv, rms, vdv, weighted_rms
+from emseat_sym.evaluation.iso2631 import mtvv, vdv, weighted_rms
+from emseat_sym.evaluation.signals import rms
 from emseat_sym.params import G_ACC, Params
 
 __all__ = [

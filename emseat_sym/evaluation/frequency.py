@@ -209,7 +209,7 @@ def estimated_transmissibility(kind: str, traces, fs: float,
     traces : mapping
         ``z_r`` (m), ``z_s`` (m), ``acc_s`` and ``acc_c`` (m/s²), one value per sample
         (the body acceleration of a compiled run from
-        :func:`emseat_sym.backends.control_systems.plant_outputs`).
+        :func:`emseat_sym.backends.plant_outputs.plant_outputs`).
     fs : float
         Sampling frequency, Hz.
     nperseg : int

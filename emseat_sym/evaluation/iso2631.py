@@ -24,7 +24,7 @@ import numpy as np
 
 from emseat_sym.errors import ParameterError
 from emseat_sym.evaluation.signals import as_signal, rms
-from emseat_sym.params import require_positive
+from emseat_sym.paramspec import require_positive
 
 __all__ = [
     "WK_PARAMETERS",

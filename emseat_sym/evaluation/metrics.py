@@ -1,12 +1,13 @@
 """Measures of a run: RMS, tracking error statistics, energy, reduction, and all of them at once.
 
 The signal basics live in :mod:`emseat_sym.evaluation.signals` and the ISO 2631-1
-weighted values in :mod:`emseat_sym.evaluation.iso2631`; both are importable from here
-too, so this module is the one place to take measures from.
+weighted values in :mod:`emseat_sym.evaluation.iso2631`; :mod:`emseat_sym.evaluation`
+offers them and this module's measures in one import.
 
 Examples
 --------
 >>> import numpy as np
+>>> from emseat_sym.evaluation import rms, wk_magnitude
 >>> fs = 1000.0
 >>> t = np.arange(0, 20, 1 / fs)
 >>> acc = np.sin(2 * np.pi * 5.0 * t)
@@ -25,29 +26,11 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from emseat_sym.errors import ParameterError
-from emseat_sym.evaluation.iso2631 import (ISO_2631_COMFORT, ISO_2631_WK_TABLE, WK_FS_MIN,
-                                           WK_PARAMETERS, comfort_reactions, mtvv, vdv,
-                                           weighted, weighted_rms, wk_magnitude, wk_sos,
-                                           wk_transfer)
+from emseat_sym.evaluation.iso2631 import mtvv, vdv, weighted
 from emseat_sym.evaluation.signals import as_signal, crest_factor, peak, rms, same_length
-from emseat_sym.params import require_positive
+from emseat_sym.paramspec import require_positive
 
 __all__ = [
-    "ISO_2631_COMFORT",
-    "comfort_reactions",
-    "WK_PARAMETERS",
-    "ISO_2631_WK_TABLE",
-    "WK_FS_MIN",
-    "rms",
-    "peak",
-    "crest_factor",
-    "wk_transfer",
-    "wk_magnitude",
-    "wk_sos",
-    "weighted",
-    "weighted_rms",
-    "vdv",
-    "mtvv",
     "error_stats",
     "mean_power",
     "energy_per_hour",

@@ -188,7 +188,7 @@ def bode_figure(curves, kind: str, estimates=None, f_range=(0.1, 100.0), title=N
 
     from emseat_sym.evaluation.frequency import (DB_REFERENCE, TRANSMISSIBILITIES, bode_db_deg,
                                                  check_kind)
-    from emseat_sym.evaluation.metrics import wk_magnitude
+    from emseat_sym.evaluation.iso2631 import wk_magnitude
     from emseat_sym.reporting.style import (DOUBLE_COLUMN_IN, figure_style, new_figure,
                                             panel_title, style_axes)
 

@@ -35,9 +35,8 @@ import numpy as np
 import emseat_sym.runs as registry
 from emseat_sym.errors import ParameterError
 from emseat_sym.io.records import trace_key
-from emseat_sym.reporting.export import save_figures
 from emseat_sym.reporting.names import ROAD_FIGURE, case_label, figure_name, run_label
-from emseat_sym.reporting.psd import COMFORT_BAND_HZ, PSD_F_MAX_HZ, fig_acc_psd
+from emseat_sym.reporting.psd import fig_acc_psd
 from emseat_sym.reporting.render import FigureJob
 from emseat_sym.reporting.style import (DOUBLE_COLUMN_IN, as_trace, figure_style,
                                         legend_above, new_figure, panel_title, style_axes)
@@ -47,16 +46,12 @@ if TYPE_CHECKING:  # drawing loads matplotlib's figure machinery; making jobs do
     from matplotlib.figure import Figure
 
 __all__ = [
-    "COMFORT_BAND_HZ",
-    "PSD_F_MAX_HZ",
     "fig_road",
     "fig_tracking",
     "fig_acceleration",
     "fig_currents",
-    "fig_acc_psd",
     "study_figures",
     "study_figure_jobs",
-    "save_figures",
 ]
 
 _trace = as_trace

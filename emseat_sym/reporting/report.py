@@ -29,20 +29,12 @@ from emseat_sym._atomic import atomic_write
 from emseat_sym.reporting.flags_section import flags_section
 from emseat_sym.reporting.names import case_label, figure_caption, run_label
 from emseat_sym.reporting.text import (format_design, format_number, format_paper,
-                                       format_poles, format_values, read_results_json,
-                                       to_jsonable, write_results_json)
+                                       format_poles, format_values)
 
 __all__ = [
     "COMPARISON_GROUPS",
     "paper_values",
-    "run_label",
-    "case_label",
-    "format_number",
-    "to_jsonable",
-    "write_results_json",
-    "read_results_json",
     "comparison_rows",
-    "figure_caption",
     "render_report_md",
     "write_report_md",
 ]
@@ -244,7 +236,7 @@ def _section_all_measures(results: Mapping) -> list[str]:
 
 
 def _section_comfort(results: Mapping) -> list[str]:
-    from emseat_sym.evaluation.metrics import comfort_reactions
+    from emseat_sym.evaluation.iso2631 import comfort_reactions
     runs = _get(results, "runs", default={}) or {}
     rows = []
     for run in _ordered_runs(runs):
@@ -464,7 +456,7 @@ def render_report_md(results: Results, figure_files: Iterable = (),
         (:func:`figure_caption`).
     base_dir : str or Path, optional
         Directory the report will live in; links are made relative to it. Figure paths
-        are read like :func:`emseat_sym.reporting.plots.save_figures` returns them (absolute or
+        are read like :func:`emseat_sym.reporting.export.save_figures` returns them (absolute or
         relative to the working directory); a bare name found only in ``base_dir`` is
         taken as relative to it. Without ``base_dir`` the paths are linked as given.
 

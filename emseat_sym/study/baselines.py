@@ -16,7 +16,8 @@ import numpy as np
 
 from emseat_sym.backends.loop_io import param_vector
 from emseat_sym.errors import ParameterError
-from emseat_sym.evaluation.metrics import rms, weighted_rms
+from emseat_sym.evaluation.iso2631 import weighted_rms
+from emseat_sym.evaluation.signals import rms
 from emseat_sym.params import Params, as_params
 from emseat_sym.runs import REFERENCE_RUN
 from emseat_sym.study.road import road_from_params

@@ -34,7 +34,7 @@ def check_measurable(params: Params) -> None:
     The Wk weighting needs a sample rate well above its 100 Hz band limit, and MTVV a
     record of at least its 1 s window.
     """
-    from emseat_sym.evaluation.metrics import WK_FS_MIN
+    from emseat_sym.evaluation.iso2631 import WK_FS_MIN
     dt, t_end = params.sim.dt, params.sim.t_end
     if 1.0 / dt <= WK_FS_MIN:
         raise ParameterError(
@@ -97,7 +97,8 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     from emseat_sym.reporting.coil_plots import actuator_figure_jobs
     from emseat_sym.reporting.comfort_figures import (bode_data, comfort_figure_jobs,
                                                       write_bode_csv)
-    from emseat_sym.reporting.plots import save_figures, study_figure_jobs
+    from emseat_sym.reporting.export import save_figures
+    from emseat_sym.reporting.plots import study_figure_jobs
     from emseat_sym.reporting.render import figure_cache
     from emseat_sym.reporting.report import render_report_md
     from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, parse_formats

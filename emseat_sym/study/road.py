@@ -31,7 +31,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from emseat_sym.errors import ParameterError
-from emseat_sym.params import NOISE_CONVENTIONS, ROAD_CLASSES, Params, require_positive
+from emseat_sym.params import NOISE_CONVENTIONS, ROAD_CLASSES, Params
+from emseat_sym.paramspec import require_positive
 
 __all__ = [
     "ISO_8608_GD_N0",

@@ -17,7 +17,7 @@ import numpy as np
 from scipy import signal
 
 from emseat_sym.errors import ParameterError
-from emseat_sym.params import require_positive
+from emseat_sym.paramspec import require_positive
 from emseat_sym.study.road import EXPECTED_PSD_RATIO, RoadProfile, model_psd, whole_number
 
 __all__ = ["PsdCheck", "psd_check"]

@@ -38,24 +38,21 @@ from emseat_sym.limits import CHUNK_STEPS, study_work
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
 from emseat_sym.study.disturbance import disturbance_signal
-from emseat_sym.study.results import study_results, study_traces
 from emseat_sym.study.road import RoadProfile, road_from_params
 from emseat_sym.system.actuators import DEFAULT_ACTUATOR, Actuator, get_actuator
-from emseat_sym.toolchain.codegen import DEFAULT_CFLAGS, ArrayCall, Recipe, build_recipes
+from emseat_sym.toolchain.arraycall import ArrayCall
+from emseat_sym.toolchain.compiler import DEFAULT_CFLAGS
+from emseat_sym.toolchain.recipes import Recipe, build_recipes
 
 __all__ = [
     "SIMULATOR_BASE",
     "SIMULATOR_CFLAGS",
-    "disturbance_signal",
     "RunResult",
     "Simulator",
     "build_simulator",
-    "study_work",
     "check_contact",
     "Study",
     "run_study",
-    "study_results",
-    "study_traces",
 ]
 
 _LATER = {"reproduce", "check_measurable"}  # in emseat_sym.study.reproduce, which imports this

@@ -59,7 +59,7 @@ def _built(params: Params, run: str, engine: str, cache_dir):
     runs on it with its own vector parameters and coil inputs (``simulate(at=...)``)."""
     from emseat_sym.backends.closed_loop import MAPACCUM_BASE
     from emseat_sym.study.simulate import build_simulator
-    from emseat_sym.toolchain.codegen import DEFAULT_CFLAGS
+    from emseat_sym.toolchain.compiler import DEFAULT_CFLAGS
     key = (params, run, engine, None if cache_dir is None else str(cache_dir))
     if key not in _BUILT:
         # a search runs each loop hundreds of times: compiled for the fastest run
@@ -134,7 +134,8 @@ def _candidate_params(base: Params, gap: float, K: float, i0: float, R: float,
 
 
 def _evaluate(sim, cp: Params, zr, ref_wk: float, d=None, case: str = _CLEAN) -> dict:
-    from emseat_sym.evaluation.metrics import rms, weighted
+    from emseat_sym.evaluation.iso2631 import weighted
+    from emseat_sym.evaluation.signals import rms
     from emseat_sym.progress import finite_or_none
     d = np.zeros_like(zr) if d is None else d
     gap = cp.magnet.z0
@@ -238,7 +239,8 @@ class SizingSearch:
 
     def __init__(self, base: Params, engine: str = "c", cache_dir=None,
                  progress: bool = False):
-        from emseat_sym.evaluation.metrics import rms, weighted
+        from emseat_sym.evaluation.iso2631 import weighted
+        from emseat_sym.evaluation.signals import rms
         from emseat_sym.study.road import road_from_params
         self.base, self.engine, self.cache_dir, self.progress = base, engine, cache_dir, progress
         self.run = next(r for r in registry.RUNS.values() if r.drive == "bias")
@@ -257,7 +259,8 @@ class SizingSearch:
         """``(zr, d, a_w passive)``: the road of ``seed``, the disturbance of ``case`` and
         the passive seat's Wk-weighted RMS on both (``None`` if it ends in contact)."""
         from emseat_sym.errors import ContactError
-        from emseat_sym.evaluation.metrics import rms, weighted
+        from emseat_sym.evaluation.iso2631 import weighted
+        from emseat_sym.evaluation.signals import rms
         from emseat_sym.study.disturbance import disturbance_signal
         from emseat_sym.study.road import road_from_params
         if (seed, case) not in self.roads:

@@ -35,7 +35,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from emseat_sym.backends.closed_loop import MAPACCUM_BASE, param_vector
+from emseat_sym.backends.closed_loop import MAPACCUM_BASE
+from emseat_sym.backends.loop_io import param_vector
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.derivation import derivation_key
 from emseat_sym.limits import (WAKE_SECONDS, raise_pending, result_of, usable_cores,
@@ -46,8 +47,9 @@ from emseat_sym.paramspec import require_positive, shown
 from emseat_sym.progress import one_line_warning, progress_bar, say
 from emseat_sym.runs import CASES, REFERENCE_RUN, get_run
 from emseat_sym.study.road import road_from_params
-from emseat_sym.study.simulate import build_simulator, check_measurable, disturbance_signal
-from emseat_sym.study.sweep_dask import LOCAL_CLUSTER_CONFIG, dask_client, drive_dask
+from emseat_sym.study.disturbance import disturbance_signal
+from emseat_sym.study.simulate import build_simulator, check_measurable
+from emseat_sym.study.sweep_dask import dask_client, drive_dask
 from emseat_sym.study.sweep_grid import SweepPlan, sweep_plan
 from emseat_sym.study.outdir import staged_output
 from emseat_sym.study.results import new_run_id
@@ -64,9 +66,6 @@ __all__ = [
     "ChunkTask",
     "evaluate_chunk",
     "forget_simulators",
-    "usable_cores",
-    "dask_client",
-    "LOCAL_CLUSTER_CONFIG",
     "sweep",
 ]
 

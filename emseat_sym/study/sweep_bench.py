@@ -2,7 +2,7 @@
 
 :func:`sweep_benchmark` times one scenario (every law, clean and disturbed) in this
 process, then the same sweep of at least ``n_runs`` runs on the local worker pool and
-on a Dask LocalCluster (started by :func:`~emseat_sym.study.sweep.dask_client`, so with
+on a Dask LocalCluster (started by :func:`~emseat_sym.study.sweep_dask.dask_client`, so with
 its :data:`~emseat_sym.study.sweep_dask.LOCAL_CLUSTER_CONFIG`), and reports
 
 * ``local_efficiency`` = local runs/s × single-run time ÷ cores (1.0 is every core
@@ -81,8 +81,9 @@ def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
     """
     import xarray as xr
 
-    from emseat_sym.study.sweep import (ChunkTask, dask_client, evaluate_chunk,
-                                        forget_simulators, sweep, usable_cores)
+    from emseat_sym.limits import usable_cores
+    from emseat_sym.study.sweep import ChunkTask, evaluate_chunk, forget_simulators, sweep
+    from emseat_sym.study.sweep_dask import dask_client
     from emseat_sym.study.sweep_grid import sweep_plan
     from emseat_sym.study.sweep_results import measure_names
     params = Params() if params is None else params

@@ -46,7 +46,6 @@ __all__ = [
     "measure_names",
     "SWEEP_NC",
     "SWEEP_CSV",
-    "PARTS_DIR",
     "provenance",
     "sweep_key",
     "build_dataset",

@@ -46,7 +46,7 @@ class ControllerLaw:
 
     Inputs are the measured seat and body motion ``x1, x2, z_c, dz_c`` (m, m/s) and the
     integral state ``xi`` (m s); the parameters appear as the symbols of
-    :data:`emseat_sym.symbolic.model.SYM` plus ``i_max`` and ``T_s``.
+    :data:`emseat_sym.symbolic.symbols.SYM` plus ``i_max`` and ``T_s``.
 
     Attributes
     ----------

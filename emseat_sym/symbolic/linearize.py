@@ -31,7 +31,6 @@ from emseat_sym.errors import EmseatError
 from emseat_sym.symbolic.model import AffineSystem
 
 __all__ = [
-    "AffineSystem",
     "RelativeDegree",
     "Linearization",
     "lie_derivative",

@@ -28,8 +28,6 @@ import sympy as sp
 
 from emseat_sym.symbolic.symbols import DELTA, DISPLAY, PLANT_STATE, SYM, t
 __all__ = [
-    "t",
-    "SYM",
     "MAGNETS",
     "AffineSystem",
     "equations_of_motion",

@@ -30,29 +30,29 @@ from __future__ import annotations
 import importlib
 
 _EXPORTS = {
-    "CODEGEN_OPTIONS": "generate",
-    "GeneratedSource": "generate",
-    "generate_c": "generate",
-    "DEFAULT_CFLAGS": "compiler",
-    "LINK_LIBS": "compiler",
-    "CompilerWarning": "objects",
-    "CompilerIdentity": "compiler",
-    "find_compiler": "compiler",
-    "compiler_identity": "compiler",
-    "compile_shared": "compiler",
-    "CACHE_ENV_VAR": "cache",
-    "default_cache_dir": "cache",
-    "TOOLS": "versions",
-    "tool_versions": "versions",
-    "key_versions": "versions",
-    "BuiltFunction": "build",
-    "build_function": "build",
-    "build_functions": "build",
-    "load_external": "build",
-    "Recipe": "recipes",
-    "build_recipes": "recipes",
-    "usable_cores": "build",
-    "ArrayCall": "arraycall",
+    "CODEGEN_OPTIONS": "emseat_sym.toolchain.generate",
+    "GeneratedSource": "emseat_sym.toolchain.generate",
+    "generate_c": "emseat_sym.toolchain.generate",
+    "DEFAULT_CFLAGS": "emseat_sym.toolchain.compiler",
+    "LINK_LIBS": "emseat_sym.toolchain.compiler",
+    "CompilerWarning": "emseat_sym.toolchain.objects",
+    "CompilerIdentity": "emseat_sym.toolchain.compiler",
+    "find_compiler": "emseat_sym.toolchain.compiler",
+    "compiler_identity": "emseat_sym.toolchain.compiler",
+    "compile_shared": "emseat_sym.toolchain.compiler",
+    "CACHE_ENV_VAR": "emseat_sym.cache",
+    "default_cache_dir": "emseat_sym.cache",
+    "TOOLS": "emseat_sym.toolchain.versions",
+    "tool_versions": "emseat_sym.toolchain.versions",
+    "key_versions": "emseat_sym.toolchain.versions",
+    "BuiltFunction": "emseat_sym.toolchain.build",
+    "build_function": "emseat_sym.toolchain.build",
+    "build_functions": "emseat_sym.toolchain.build",
+    "load_external": "emseat_sym.toolchain.build",
+    "Recipe": "emseat_sym.toolchain.recipes",
+    "build_recipes": "emseat_sym.toolchain.recipes",
+    "usable_cores": "emseat_sym.limits",
+    "ArrayCall": "emseat_sym.toolchain.arraycall",
 }
 
 __all__ = list(_EXPORTS)
@@ -62,7 +62,7 @@ def __getattr__(name: str):
     module = _EXPORTS.get(name)
     if module is None:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    value = getattr(importlib.import_module(module), name)
     globals()[name] = value
     return value
 

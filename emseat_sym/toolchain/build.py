@@ -39,8 +39,7 @@ from emseat_sym.toolchain.generate import GeneratedSource
 from emseat_sym.toolchain.objects import CompilerWarning, warn_once
 from emseat_sym.toolchain.subproc import relayed, stop_tools
 
-__all__ = ["Engine", "BuiltFunction", "load_external", "build_function", "build_functions",
-           "usable_cores"]
+__all__ = ["Engine", "BuiltFunction", "load_external", "build_function", "build_functions"]
 
 Engine = Literal["c", "casadi_vm"]
 
@@ -150,7 +149,7 @@ def build_function(
         The function; its name becomes the C entry point and file stem.
     cache_dir : str or os.PathLike, optional
         Cache for generated sources and shared objects;
-        :func:`~emseat_sym.toolchain.cache.default_cache_dir` if omitted.
+        :func:`~emseat_sym.cache.default_cache_dir` if omitted.
     flags : sequence of str, optional
         Compiler flags; :data:`~emseat_sym.toolchain.compiler.DEFAULT_CFLAGS` if omitted.
 

@@ -22,7 +22,7 @@ import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from emseat_sym.cache import CACHE_ENV_VAR, REPO_ROOT, checked_cache_dir, default_cache_dir
+from emseat_sym.cache import checked_cache_dir
 from emseat_sym.errors import CodegenError
 
 if TYPE_CHECKING:  # CasADi is loaded by whoever generates C, not by the compiler's path
@@ -30,8 +30,7 @@ if TYPE_CHECKING:  # CasADi is loaded by whoever generates C, not by the compile
 
     from emseat_sym.toolchain.generate import GeneratedSource
 
-__all__ = ["CACHE_ENV_VAR", "NAME_HASH_CHARS", "REPO_ROOT", "default_cache_dir",
-           "prepare_cache_dir", "stage_source"]
+__all__ = ["NAME_HASH_CHARS", "prepare_cache_dir", "stage_source"]
 
 #: Characters of a SHA-256 kept in cache names: 64 bits make an accidental collision
 #: between two builds on one machine negligible and keep names readable.

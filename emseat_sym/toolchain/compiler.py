@@ -214,7 +214,7 @@ def compile_shared(
         Compiler flags; :data:`LINK_LIBS` are appended after the source.
     cache_dir : str or os.PathLike, optional
         Where shared objects are kept;
-        :func:`~emseat_sym.toolchain.cache.default_cache_dir` if omitted. Created if
+        :func:`~emseat_sym.cache.default_cache_dir` if omitted. Created if
         needed; must lie outside the repository.
     compiler : str or sequence of str, optional
         The compiler command (``"gcc"``, ``["ccache", "gcc"]``);

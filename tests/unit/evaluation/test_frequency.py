@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from emseat_sym.backends.control_systems import PLANT_STATES, linearized, plant_outputs
+from emseat_sym.backends.control_systems import linearized
+from emseat_sym.backends.plant_outputs import PLANT_STATES, plant_outputs
 from emseat_sym.derivation import derive
 from emseat_sym.errors import ParameterError
 from emseat_sym.evaluation.frequency import (TRANSMISSIBILITIES, analytic_transmissibility,

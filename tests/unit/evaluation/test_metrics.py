@@ -11,25 +11,11 @@ from scipy import signal
 
 import emseat_sym.evaluation.iso2631 as iso2631
 from emseat_sym.errors import ParameterError
-from emseat_sym.evaluation.metrics import (
-    ISO_2631_WK_TABLE,
-    RunMeasures,
-    crest_factor,
-    energy_per_hour,
-    error_stats,
-    mean_power,
-    measure_run,
-    mtvv,
-    peak,
-    reduction_pct,
-    rms,
-    vdv,
-    weighted,
-    weighted_rms,
-    wk_magnitude,
-    wk_sos,
-    wk_transfer,
-)
+from emseat_sym.evaluation.iso2631 import (ISO_2631_WK_TABLE, mtvv, vdv, weighted, weighted_rms,
+                                           wk_magnitude, wk_sos, wk_transfer)
+from emseat_sym.evaluation.metrics import (RunMeasures, energy_per_hour, error_stats, mean_power,
+                                           measure_run, reduction_pct)
+from emseat_sym.evaluation.signals import crest_factor, peak, rms
 
 FS = 1000.0
 
@@ -231,7 +217,9 @@ def test_bad_input_raises_parameter_error_naming_it(call, name):
 
 
 def test_measure_run_adds_mtvv_and_weighted_crest_factor():
-    from emseat_sym.evaluation.metrics import crest_factor, measure_run, mtvv, weighted
+    from emseat_sym.evaluation.iso2631 import mtvv, weighted
+    from emseat_sym.evaluation.metrics import measure_run
+    from emseat_sym.evaluation.signals import crest_factor
     rng = np.random.default_rng(4)
     t = np.arange(0, 20, 1e-3)
     acc = np.sin(2 * np.pi * 4 * t) + 0.3 * rng.standard_normal(t.size)
@@ -255,11 +243,11 @@ def test_measure_run_adds_mtvv_and_weighted_crest_factor():
     (3.0, ("extremely uncomfortable",)),
 ])
 def test_iso2631_comfort_bands(a_w, expected):
-    from emseat_sym.evaluation.metrics import comfort_reactions
+    from emseat_sym.evaluation.iso2631 import comfort_reactions
     assert comfort_reactions(a_w) == expected
 
 
 def test_comfort_rejects_negative():
-    from emseat_sym.evaluation.metrics import comfort_reactions
+    from emseat_sym.evaluation.iso2631 import comfort_reactions
     with pytest.raises(ParameterError, match="a_w"):
         comfort_reactions(-0.1)

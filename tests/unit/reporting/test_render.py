@@ -10,7 +10,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from PIL import Image
 
-from emseat_sym.reporting import decimate, plots, render
+from emseat_sym.reporting import decimate, export, plots, render
+from emseat_sym.reporting.psd import fig_acc_psd
 from emseat_sym.reporting.style import figure_style
 
 FORMATS = ("png", "pdf", "svg")
@@ -27,7 +28,7 @@ def _jobs(n=3000):
                                                "seat and target")),
         "figX_acc.png": render.FigureJob(plots.fig_acceleration, (t, acc, "acceleration"),
                                          {"pulses": [(0.5, 0.6)]}),
-        "figX_psd.png": render.FigureJob(plots.fig_acc_psd, (t, acc)),
+        "figX_psd.png": render.FigureJob(fig_acc_psd, (t, acc)),
     }
 
 
@@ -102,7 +103,7 @@ def test_figures_laid_out_once_write_what_savefig_writes(tmp_path):
     with figure_style():
         buf = io.BytesIO()
         job.build().savefig(buf, format="png", dpi=60)
-    plots.save_figures({"a.png": job.build()}, tmp_path, dpi=60)
+    export.save_figures({"a.png": job.build()}, tmp_path, dpi=60)
     assert (tmp_path / "a.png").read_bytes() == buf.getvalue()
     fig = job.build()
     engine = fig.get_layout_engine()
@@ -126,11 +127,11 @@ def test_job_digest_follows_the_data():
 
 def test_cached_parallel_and_serial_outputs_are_byte_identical(tmp_path, cache, monkeypatch):
     jobs = _jobs()
-    plots.save_figures(jobs, tmp_path / "serial", dpi=40, formats=FORMATS, workers=1)
-    plots.save_figures(jobs, tmp_path / "cold", dpi=40, formats=FORMATS, cache=cache,
+    export.save_figures(jobs, tmp_path / "serial", dpi=40, formats=FORMATS, workers=1)
+    export.save_figures(jobs, tmp_path / "cold", dpi=40, formats=FORMATS, cache=cache,
                        workers=2)
     monkeypatch.setattr(render, "_render_job", lambda *a: pytest.fail("drew a cached figure"))
-    plots.save_figures(jobs, tmp_path / "warm", dpi=40, formats=FORMATS, cache=cache)
+    export.save_figures(jobs, tmp_path / "warm", dpi=40, formats=FORMATS, cache=cache)
     serial = _files(tmp_path / "serial")
     assert len(serial) == len(jobs) * len(FORMATS)
     assert _files(tmp_path / "cold") == serial == _files(tmp_path / "warm")
@@ -138,21 +139,21 @@ def test_cached_parallel_and_serial_outputs_are_byte_identical(tmp_path, cache, 
 
 def test_a_changed_setting_is_a_new_entry(tmp_path, cache):
     jobs = {"fig10_road.png": _jobs()["fig10_road.png"]}
-    plots.save_figures(jobs, tmp_path / "a", dpi=40, cache=cache)
-    plots.save_figures(jobs, tmp_path / "b", dpi=50, cache=cache)
-    plots.save_figures(jobs, tmp_path / "c", dpi=40, formats="svg", cache=cache)
+    export.save_figures(jobs, tmp_path / "a", dpi=40, cache=cache)
+    export.save_figures(jobs, tmp_path / "b", dpi=50, cache=cache)
+    export.save_figures(jobs, tmp_path / "c", dpi=40, formats="svg", cache=cache)
     assert len(list(cache.folder.iterdir())) == 3
     assert _files(tmp_path / "a") != _files(tmp_path / "b")
 
 
 def test_a_corrupt_entry_is_drawn_again(tmp_path, cache):
     jobs = {"fig10_road.png": _jobs()["fig10_road.png"]}
-    plots.save_figures(jobs, tmp_path / "a", dpi=40, cache=cache)
+    export.save_figures(jobs, tmp_path / "a", dpi=40, cache=cache)
     (entry,) = cache.folder.iterdir()
     blob = bytearray(entry.read_bytes())
     blob[-10] ^= 0xFF
     entry.write_bytes(bytes(blob))
-    plots.save_figures(jobs, tmp_path / "b", dpi=40, cache=cache)
+    export.save_figures(jobs, tmp_path / "b", dpi=40, cache=cache)
     assert _files(tmp_path / "a") == _files(tmp_path / "b")
     assert entry.read_bytes() != bytes(blob)            # replaced by a sound entry
 
@@ -167,7 +168,7 @@ def test_a_failing_worker_fails_the_set_and_writes_nothing(tmp_path):
     jobs = dict(_jobs())
     jobs["zz.png"] = render.FigureJob(plots.fig_road, (np.arange(5.0), np.zeros(4)))
     with pytest.raises(Exception, match="samples"):
-        plots.save_figures(jobs, tmp_path / "out", dpi=40, workers=2)
+        export.save_figures(jobs, tmp_path / "out", dpi=40, workers=2)
     assert not (tmp_path / "out").exists()
 
 
@@ -181,12 +182,12 @@ def test_matplotlib_settings_are_part_of_the_key_and_reach_fresh_workers(
             "b.png": _jobs()["fig10_road.png"]}
     def entries():
         return {p for p in (tmp_path / "cache").rglob("*") if p.is_file()}
-    plots.save_figures(jobs, tmp_path / "default", dpi=40, cache=cache, workers=1)
+    export.save_figures(jobs, tmp_path / "default", dpi=40, cache=cache, workers=1)
     first = entries()
     monkeypatch.setitem(matplotlib.rcParams, "font.size", 14.0)
-    plots.save_figures(jobs, tmp_path / "serial", dpi=40, workers=1)
+    export.save_figures(jobs, tmp_path / "serial", dpi=40, workers=1)
     monkeypatch.setattr(render, "worker_context", lambda: multiprocessing.get_context("spawn"))
-    plots.save_figures(jobs, tmp_path / "spawned", dpi=40, cache=cache, workers=2)
+    export.save_figures(jobs, tmp_path / "spawned", dpi=40, cache=cache, workers=2)
     assert _files(tmp_path / "spawned") == _files(tmp_path / "serial")
     # every figure is drawn under the package style, so its bytes do not change; but the
     # settings are part of the key: the changed ones are stored beside the first
@@ -197,7 +198,7 @@ def test_a_job_the_key_cannot_hold_is_drawn_uncached(tmp_path, cache):
     t = np.arange(100) * 1e-3
     jobs = {"a.png": render.FigureJob(plots.fig_road, (t, np.sin(t)), {"title": "x"})}
     bad = {"b.png": render.FigureJob(plots.fig_road, (t, np.sin(t)), {"title": _Opaque()})}
-    plots.save_figures({**jobs, **bad}, tmp_path, dpi=30, cache=cache)
+    export.save_figures({**jobs, **bad}, tmp_path, dpi=30, cache=cache)
     assert sorted(p.name for p in tmp_path.glob("*.png")) == ["a.png", "b.png"]
     assert len(list(cache.folder.iterdir())) == 1
 

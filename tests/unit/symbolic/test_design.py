@@ -11,7 +11,8 @@ from emseat_sym.symbolic.design import (Specs, integral_sliding_mode, second_ord
 from emseat_sym.symbolic.laws import required_force
 from emseat_sym.symbolic.symbols import I_MAX, TS, XI, YD, Z
 from emseat_sym.errors import SpecError
-from emseat_sym.symbolic.model import SYM, gaps
+from emseat_sym.symbolic.model import gaps
+from emseat_sym.symbolic.symbols import SYM
 
 S = SYM
 

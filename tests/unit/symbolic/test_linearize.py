@@ -8,9 +8,11 @@ import sympy as sp
 from hypothesis import given, settings, strategies as st
 
 from emseat_sym.errors import EmseatError
-from emseat_sym.symbolic.linearize import (AffineSystem, brunovsky, feedback_linearize, lie_derivative,
-                                  relative_degree)
-from emseat_sym.symbolic.model import SYM, gaps, seat_subsystem
+from emseat_sym.symbolic.linearize import (brunovsky, feedback_linearize, lie_derivative,
+                                           relative_degree)
+from emseat_sym.symbolic.model import AffineSystem
+from emseat_sym.symbolic.model import gaps, seat_subsystem
+from emseat_sym.symbolic.symbols import SYM
 
 S = SYM
 NUM = {S["m_s"]: 80.0, S["k_s"]: 35000.0, S["c_s"]: 300.0, S["K"]: 12.0,

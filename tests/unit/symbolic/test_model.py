@@ -1,7 +1,9 @@
 import sympy as sp
 
-from emseat_sym.symbolic.model import (SYM, coefficient_K, equations_of_motion, force_law, gaps,
-                              magnet_for_force, plant_rhs, seat_subsystem, signed_magnet_force, t)
+from emseat_sym.symbolic.model import (coefficient_K, equations_of_motion, force_law, gaps,
+                                       magnet_for_force, plant_rhs, seat_subsystem,
+                                       signed_magnet_force)
+from emseat_sym.symbolic.symbols import SYM, t
 from emseat_sym.params import MU_0, Params
 
 S = SYM
