@@ -100,6 +100,39 @@ def test_no_private_names_imported_across_modules():
     assert not bad, f"private names imported from other modules: {bad}"
 
 
+def _top_level_names(tree: ast.Module) -> tuple[set[str], set[str], list[str] | None]:
+    """The names a module defines, the names it imports and its ``__all__`` (or None)."""
+    defined, imported, exported = set(), set(), None
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            defined.add(node.name)
+        elif isinstance(node, (ast.Assign, ast.AnnAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            for target in targets:
+                if isinstance(target, ast.Name):
+                    defined.add(target.id)
+                    if target.id == "__all__" and isinstance(node.value, (ast.List, ast.Tuple)):
+                        exported = [e.value for e in node.value.elts
+                                    if isinstance(e, ast.Constant)]
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            imported |= {a.asname or a.name.split(".")[0] for a in node.names}
+    return defined, imported, exported
+
+
+def test_only_package_inits_re_export():
+    # A name has one home: the module that defines it. Only a package's __init__ may
+    # gather names from its modules; any other module lists only what it defines.
+    found = {}
+    for path in MODULES:
+        if path.name == "__init__.py":
+            continue
+        defined, imported, exported = _top_level_names(_tree(path))
+        passed_on = [n for n in exported or () if n in imported and n not in defined]
+        if passed_on:
+            found[_rel(path)] = passed_on
+    assert not found, f"modules re-exporting names they import: {found}"
+
+
 def test_import_loads_no_heavy_library():
     code = ("import sys, emseat_sym\n"
             "p = emseat_sym.Params(); runs = emseat_sym.RUNS\n"
