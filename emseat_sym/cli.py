@@ -129,12 +129,12 @@ def _cmd_reproduce(args) -> int:
     # study's own checks (their messages are the more specific), then plausibility.
     import emseat_sym.runs as registry
     from emseat_sym.limits import study_work
-    study_work(params, len(registry.ideal_runs()) * len(registry.CASES))
+    from emseat_sym.system.actuators import get_actuator
+    study_work(params, len(get_actuator(args.plant).runs()) * len(registry.CASES))
     if args.seeds is not None:
         from emseat_sym.study.ensemble import check_ensemble
-        check_ensemble(params, args.seeds)
-    from emseat_sym.study.reproduce import check_measurable
-    from emseat_sym.study.simulate import reproduce
+        check_ensemble(params, args.seeds, args.plant)
+    from emseat_sym.study.reproduce import check_measurable, reproduce
     check_measurable(params)
     _check_plausible(args, params)
     out = Path(args.out)

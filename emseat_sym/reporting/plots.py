@@ -6,7 +6,7 @@ nothing touches pyplot. Figures are drawn under the package style
 (two columns) for time traces and 3.5 in (one column) for spectra. Axes carry short panel
 labels only; figure numbers and captions belong to the report
 (:func:`emseat_sym.reporting.names.figure_caption`). Writing figures to files is
-:func:`emseat_sym.reporting.export.save_figures` (importable from here too), which takes
+:func:`emseat_sym.reporting.export.save_figures`, which takes
 the figures themselves or, from :func:`study_figure_jobs`, the jobs that build them
 (cached, drawn in parallel). Long traces are drawn as
 :class:`~emseat_sym.reporting.decimate.TraceLine` (every sample kept as data, the

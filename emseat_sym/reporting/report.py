@@ -3,8 +3,7 @@
 The report reads a :class:`emseat_sym.io.records.Results` mapping (the content of
 ``results.json``); runs, cases, their labels and the paper's values come from the registry
 (:mod:`emseat_sym.runs`). Number formatting and the JSON files are in
-:mod:`emseat_sym.reporting.text`; :func:`format_number`, :func:`to_jsonable`,
-:func:`write_results_json` and :func:`read_results_json` are importable from here too.
+:mod:`emseat_sym.reporting.text`.
 
 Examples
 --------

@@ -9,8 +9,7 @@ The closed loop of each runs as CasADi-generated C (or CasADi's own evaluation w
 compiler exists), and every run is checked for armature contact. The results schema is
 declared in :mod:`emseat_sym.io.records` and built in :mod:`emseat_sym.study.results`,
 the files in
-:mod:`emseat_sym.study.reproduce`; :func:`study_results`, :func:`study_traces`,
-:func:`reproduce` and :func:`disturbance_signal` are importable from here as well.
+:mod:`emseat_sym.study.reproduce`.
 
 Examples
 --------
@@ -54,16 +53,6 @@ __all__ = [
     "Study",
     "run_study",
 ]
-
-_LATER = {"reproduce", "check_measurable"}  # in emseat_sym.study.reproduce, which imports this
-
-
-def __getattr__(name: str):
-    if name in _LATER:
-        from emseat_sym.study import reproduce as module
-        return getattr(module, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
 
 @dataclass(frozen=True)
 class RunResult:

@@ -48,7 +48,8 @@ from emseat_sym.progress import one_line_warning, progress_bar, say
 from emseat_sym.runs import CASES, REFERENCE_RUN, get_run
 from emseat_sym.study.road import road_from_params
 from emseat_sym.study.disturbance import disturbance_signal
-from emseat_sym.study.simulate import build_simulator, check_measurable
+from emseat_sym.study.reproduce import check_measurable
+from emseat_sym.study.simulate import build_simulator
 from emseat_sym.study.sweep_dask import dask_client, drive_dask
 from emseat_sym.study.sweep_grid import SweepPlan, sweep_plan
 from emseat_sym.study.outdir import staged_output
