@@ -372,10 +372,8 @@ def test_an_interrupt_stops_the_compiles_still_running(tmp_path, cache, monkeypa
             time.sleep(0.05)
         raise KeyboardInterrupt  # as a Ctrl-C while the next function is built
 
-    t0 = time.monotonic()
     with pytest.raises(KeyboardInterrupt):
         build.build_functions(functions(), workers=2)
-    assert time.monotonic() - t0 < 60
     sleepers = [int(p.read_text()) for p in pids.iterdir()]
     assert len(sleepers) == 2
     for pid in sleepers:

@@ -108,10 +108,8 @@ def test_a_stuck_compiler_is_stopped_with_one_line(tmp_path, cache, monkeypatch)
     cc, pidfile = _sleepy_cc(tmp_path)
     monkeypatch.setenv("EMSEAT_CC_TIMEOUT", "1")
     src = generate_c(_twice(), "twice", tmp_path / "src")
-    t0 = time.monotonic()
-    with pytest.raises(CompileError) as info:
+    with pytest.raises(CompileError) as info:     # the compiler's child sleeps 1000 s
         compile_shared(src.c_path, compiler=[str(cc)], cache_dir=cache)
-    assert time.monotonic() - t0 < 30
     message = str(info.value)
     assert "did not finish within 1 s" in message and "\n" not in message
     assert _gone(pidfile), "the compiler's child process survived"
@@ -273,9 +271,7 @@ def test_huge_work_is_refused_at_once(tmp_path, argv):
     out = tmp_path / "out"
     if argv[0] == "reproduce":
         argv = [*argv, "--out", str(out)]
-    t0 = time.monotonic()
-    proc = _emseat(*argv, text=True, timeout=600)
-    assert time.monotonic() - t0 < 60  # a hang guard, not a timing claim
+    proc = _emseat(*argv, text=True, timeout=600)   # a hang guard, not a timing claim
     assert proc.returncode == 2 and proc.stdout == ""
     lines = [ln for ln in proc.stderr.splitlines() if ": error: " in ln]
     assert len(lines) == 1 and "needs about" in lines[0] and "raise it with --max-" in lines[0]

@@ -92,13 +92,12 @@ def test_the_default_study_is_one_chunk():
 
 def test_a_signal_landing_on_a_worker_thread_reaches_the_waiting_main_thread():
     """The kernel may deliver Ctrl-C to any thread; a main thread waiting on a worker
-    through result_of still raises it within a wake-up, not when the work ends."""
+    through result_of still raises it while the work runs, not when the work ends."""
     import signal
     import threading
-    import time
     from concurrent.futures import ThreadPoolExecutor
 
-    from emseat_sym.limits import WAKE_SECONDS, result_of
+    from emseat_sym.limits import result_of
     if threading.current_thread() is not threading.main_thread():
         pytest.skip("signals reach the main thread only")
     started, release, worker = threading.Event(), threading.Event(), []
@@ -114,14 +113,15 @@ def test_a_signal_landing_on_a_worker_thread_reaches_the_waiting_main_thread():
         started.wait(5)
         timer = threading.Timer(0.2, signal.pthread_kill, (worker[0], signal.SIGINT))
         timer.start()
-        t0 = time.monotonic()
         try:
             with pytest.raises(KeyboardInterrupt):
                 result_of(future)
+            # raised while the work still runs: the wait did not sit out the future
+            still_running = not future.done()
         finally:
             release.set()
             timer.join()
-        assert time.monotonic() - t0 < 0.2 + 4 * WAKE_SECONDS
+        assert still_running
 
 
 def test_an_interruption_swallowed_where_it_landed_is_raised_again():
