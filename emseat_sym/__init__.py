@@ -19,7 +19,7 @@ A study in a notebook::
 
 from __future__ import annotations
 
-import importlib
+from emseat_sym._lazy import lazy_exports
 
 __version__ = "0.2.0"
 
@@ -107,14 +107,7 @@ _EXPORTS = {
 __all__ = ["__version__", *_EXPORTS]
 
 
-def __getattr__(name: str):
-    try:
-        module = _EXPORTS[name]
-    except KeyError:
-        raise AttributeError(f"module 'emseat_sym' has no attribute {name!r}") from None
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value  # later look-ups skip this function
-    return value
+__getattr__, _ = lazy_exports(__name__, _EXPORTS, globals())
 
 
 def __dir__():

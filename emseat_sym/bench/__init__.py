@@ -10,7 +10,7 @@ processes, :mod:`~emseat_sym.bench.sections` wires both into :func:`run_bench`, 
 :mod:`~emseat_sym.bench.goals` holds the section names and the goals.
 """
 
-from importlib import import_module
+from emseat_sym._lazy import lazy_exports
 
 # Public names by the submodule that holds them, loaded on first use: the command line
 # reads the section names (goals) for its help without importing the engines, which
@@ -24,8 +24,6 @@ __all__ = ["ENGINES", "FIXED_STEP_ENGINES", "Engine", "AGREEMENT_TOL", "TARGETS"
            "BATCH_OUTPUTS", "parse_engines", "summary_function", "run_bench", "bench_text"]
 
 
-def __getattr__(name: str):
-    for module, names in _FROM.items():
-        if name in names:
-            return getattr(import_module(f"{__name__}.{module}"), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__, __dir__ = lazy_exports(
+    __name__, {name: f"{__name__}.{module}" for module, names in _FROM.items() for name in names},
+    globals())

@@ -9,7 +9,7 @@ this package does not load the others.
 
 from __future__ import annotations
 
-import importlib
+from emseat_sym._lazy import lazy_exports
 
 _EXPORTS = {
     "rms": "emseat_sym.evaluation.signals",
@@ -38,14 +38,4 @@ _EXPORTS = {
 __all__ = list(_EXPORTS)
 
 
-def __getattr__(name: str):
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted({*globals(), *_EXPORTS})
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())

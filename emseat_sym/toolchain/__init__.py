@@ -27,7 +27,7 @@ imports neither CasADi nor NumPy.
 
 from __future__ import annotations
 
-import importlib
+from emseat_sym._lazy import lazy_exports
 
 _EXPORTS = {
     "CODEGEN_OPTIONS": "emseat_sym.toolchain.generate",
@@ -58,14 +58,4 @@ _EXPORTS = {
 __all__ = list(_EXPORTS)
 
 
-def __getattr__(name: str):
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted({*globals(), *_EXPORTS})
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())
