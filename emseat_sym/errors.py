@@ -10,6 +10,7 @@ __all__ = [
     "CodegenError",
     "CompileError",
     "ContactError",
+    "registry_entry",
 ]
 
 
@@ -68,3 +69,21 @@ class ContactError(EmseatError, RuntimeError):
             f"{where}armature reached the {magnet} magnet at t = {self.t:.3f} s: "
             f"gap {self.gap:.6g} m <= delta_min {self.delta_min:.6g} m"
         )
+
+
+def registry_entry(registry, name, what: str):
+    """``registry[name]``, or a ParameterError naming ``what``, the value and the keys
+    allowed.
+
+    Examples
+    --------
+    >>> registry_entry({"a": 1, "b": 2}, "c", "law")
+    Traceback (most recent call last):
+    ...
+    emseat_sym.errors.ParameterError: law = 'c' is not allowed; choose one of a, b
+    """
+    try:
+        return registry[name]
+    except (KeyError, TypeError):
+        raise ParameterError(f"{what} = {name!r} is not allowed; choose one of "
+                             f"{', '.join(registry)}") from None

@@ -29,6 +29,8 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Mapping
 
+from emseat_sym.errors import registry_entry
+
 __all__ = [
     "WK_OPTIMAL",
     "LAW_SFC_INTEGRAL",
@@ -293,12 +295,7 @@ def run_names() -> tuple[str, ...]:
 
 def get_run(name: str) -> Run:
     """The registry entry ``name``, or a ParameterError naming the allowed runs."""
-    try:
-        return RUNS[name]
-    except (KeyError, TypeError):
-        from emseat_sym.errors import ParameterError
-        raise ParameterError(f"run = {name!r} is not allowed; choose one of "
-                             f"{', '.join(RUNS)}") from None
+    return registry_entry(RUNS, name, "run")
 
 
 def find_run(law: str, gains: str | None = None) -> Run:

@@ -30,7 +30,7 @@ from emseat_sym.control.laws.passive import PASSIVE
 from emseat_sym.control.laws.sfc import SFC
 from emseat_sym.control.laws.sfc_integral import SFC_INTEGRAL
 from emseat_sym.control.laws.sfc_lowpass import SFC_LOWPASS
-from emseat_sym.errors import ParameterError
+from emseat_sym.errors import registry_entry
 
 __all__ = ["LawFamily", "LAWS", "get_law"]
 
@@ -41,8 +41,4 @@ LAWS: Mapping[str, LawFamily] = MappingProxyType({f.name: f for f in (
 
 def get_law(name: str) -> LawFamily:
     """The law family ``name``, or a ParameterError naming the allowed ones."""
-    try:
-        return LAWS[name]
-    except (KeyError, TypeError):
-        raise ParameterError(f"law = {name!r} is not allowed; choose one of "
-                             f"{', '.join(LAWS)}") from None
+    return registry_entry(LAWS, name, "law")

@@ -15,7 +15,7 @@ from __future__ import annotations
 from types import MappingProxyType
 from typing import Mapping
 
-from emseat_sym.errors import ParameterError
+from emseat_sym.errors import ParameterError, registry_entry
 from emseat_sym.system.actuator import Actuator
 from emseat_sym.system.actuators.ideal_current import IdealCurrent
 from emseat_sym.system.actuators.reluctance_coil import ReluctanceCoil
@@ -51,8 +51,4 @@ def get_actuator(name) -> Actuator:
     if isinstance(name, Actuator):
         return register_actuator(name) if name.name not in _REGISTRY else \
             _REGISTRY[name.name] if _REGISTRY[name.name] is name else name
-    try:
-        return ACTUATORS[name]
-    except (KeyError, TypeError):
-        raise ParameterError(f"plant = {name!r} is not allowed; choose one of "
-                             f"{', '.join(ACTUATORS)}") from None
+    return registry_entry(ACTUATORS, name, "plant")
