@@ -31,6 +31,7 @@ import math
 import os
 import time
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any, Callable
 
 import numpy as np
@@ -162,13 +163,19 @@ def _simulator(design: Params, laws: tuple, engine: str, actuator: Any = "ideal"
 _REDUCTION = measure_names().index("acc_reduction_pct")
 
 
+@lru_cache(maxsize=None)
+def _plant_rows(output_names: tuple) -> dict:
+    """Row of each of :data:`PLANT_OUTPUTS` in a closed loop's outputs ``output_names``."""
+    return {name: output_names.index(name) for name in PLANT_OUTPUTS}
+
+
 def _scenario(task: ChunkTask, point: Params, seed: int, values: np.ndarray,
               contact_t: np.ndarray, traces: dict) -> None:
     """Run every law and case of one scenario into ``values[law, case, measure]``."""
     sim = _simulator(point if task.retune else task.nominal, task.simulated, task.engine,
                      task.actuator)
     act = sim.actuator
-    rows = {name: act.output_names.index(name) for name in PLANT_OUTPUTS}
+    rows = _plant_rows(act.output_names)
     p = param_vector(point)
     pc = p if task.retune else param_vector(task.nominal)
     pt = point.with_overrides({"seed": int(seed)})
@@ -267,10 +274,10 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int,
     if forked:
         import scipy.signal  # noqa: F401  (every worker's measures filter with it)
     if forked and not plan.retune:
-        say(progress, _label(progress) + _BUILDING)
-        _simulator(plan.nominal, plan.simulated_laws, engine, plan.actuator or "ideal")
+        say(progress, f"{_label(progress)}: {_BUILDING}")
+        _simulator(plan.nominal, plan.simulated_laws, engine, plan.actuator)
     else:
-        say(progress, _label(progress) + _WORKERS_BUILD)
+        say(progress, f"{_label(progress)}: {_WORKERS_BUILD}")
     context = worker_context()  # asked again: a build that left a thread running means spawn
     pool = ProcessPoolExecutor(workers, mp_context=context, initializer=worker_init,
                                initargs=(os.getpid(),))
@@ -284,8 +291,8 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int,
 
 
 def _label(progress) -> str:
-    """The progress lines' prefix: the label ``progress`` gives, default ``sweep``."""
-    return f"{progress if isinstance(progress, str) else 'sweep'}: "
+    """The progress lines' label: the one ``progress`` gives, default ``sweep``."""
+    return progress if isinstance(progress, str) else "sweep"
 
 
 _BUILDING = "deriving and compiling the closed loops (kept for the next run) ..."
@@ -471,8 +478,9 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, staged, res
     store = (PartStore(staged.out, sweep_key(plan, chunk, signals, engine))
              if staged is not None else None)
     if pool is None:        # a pool says so itself (its parent may build for its workers)
-        say(progress, _label(progress) + (_BUILDING if client is None else _WORKERS_BUILD))
-    bar = progress_bar(plan.n_runs, "run", _label(progress)[:-2], bool(progress))
+        say(progress, f"{_label(progress)}: "
+                      f"{_BUILDING if client is None else _WORKERS_BUILD}")
+    bar = progress_bar(plan.n_runs, "run", _label(progress), bool(progress))
 
     def misfit(index: int, result: dict) -> str | None:
         """Why a kept chunk's arrays are not those of chunk ``index`` (None if they are)."""
@@ -522,7 +530,7 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, staged, res
                                nominal=plan.nominal, laws=plan.laws,
                                simulated=plan.simulated_laws, cases=plan.cases,
                                retune=plan.retune, traces=signals, engine=engine,
-                               actuator=plan.actuator or "ideal"))
+                               actuator=plan.actuator))
     try:
         if client is not None:
             drive_dask(tasks, client, done, evaluate_chunk_in_worker)

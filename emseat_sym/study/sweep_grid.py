@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -305,7 +305,7 @@ class SweepPlan:
     cases: tuple
     retune: bool
     points: tuple
-    actuator: Any = None
+    actuator: Any = field(default_factory=lambda: get_actuator("ideal"))
 
     @property
     def shape(self) -> tuple[int, ...]:

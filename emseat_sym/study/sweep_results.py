@@ -88,12 +88,6 @@ def _versions() -> dict:
     return out
 
 
-def _plant_name(plan) -> str:
-    """The name of the actuator a sweep's runs drive."""
-    act = getattr(plan, "actuator", None)
-    return "ideal" if act is None else act.name
-
-
 def provenance(plan, engine: str) -> dict:
     """The Dataset's attributes: versions, hashes, conventions, nominal parameters."""
     nominal = plan.nominal
@@ -106,7 +100,7 @@ def provenance(plan, engine: str) -> dict:
         "disturbance_direction": "positive = downward on the seat",
         "nominal_params": json.dumps(nominal.to_dict(), sort_keys=True),
         "retune": int(plan.retune),
-        "plant": _plant_name(plan),
+        "plant": plan.actuator.name,
         "controllers": ("designed for each grid point" if plan.retune else
                         "designed for the nominal parameters"),
         "axes": json.dumps(list(plan.axes)),
@@ -123,7 +117,7 @@ def sweep_key(plan, chunk: int, traces, engine: str) -> str:
         "nominal": plan.nominal.to_dict(), "axes": {k: list(v) for k, v in plan.axes.items()},
         "seeds": list(plan.seeds), "laws": list(plan.laws), "cases": list(plan.cases),
         "retune": plan.retune, "chunk": int(chunk), "traces": list(traces or ()),
-        "plant": _plant_name(plan),
+        "plant": plan.actuator.name,
         "engine": engine, "source": package_source_hash(),
     }, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
