@@ -306,13 +306,15 @@ def tradeoff_figure(results: Mapping, case: str | None = None):
     return fig_tradeoff(tradeoff_points(results, case), case)
 
 
-def comfort_figure_jobs(study, traces, results: Mapping, bode: BodeData | None = None,
-                        linear: bool = True) -> dict:
-    """File name → figure job: the Bode figures (with ``linear``, from ``bode``, default
-    :func:`bode_data`; they are drawn from the loop linearized on ideal current sources),
-    then the trade-off plot."""
+def comfort_figure_jobs(study, traces, results: Mapping, bode: BodeData | None = None) -> dict:
+    """File name → figure job: the Bode figures (from ``bode``, default :func:`bode_data`)
+    when python-control's linearized loop describes the study's actuator
+    (:attr:`~emseat_sym.system.actuator.Actuator.linear_model`), then the trade-off
+    plot."""
     from emseat_sym.reporting.render import FigureJob
+    from emseat_sym.system.actuators import get_actuator
     case = _clean_case()
+    linear = get_actuator(study.actuator).linear_model
     return {**(bode_figure_jobs(study, traces, data=bode) if linear else {}),
             TRADEOFF_FIGURE: FigureJob(fig_tradeoff, (tradeoff_points(results, case), case))}
 

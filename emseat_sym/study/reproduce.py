@@ -125,8 +125,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         # Bode figures and their data come from the loop linearized on ideal current
         # sources; an actuator without that model has none.
         bode = bode_data(study, traces) if act.linear_model else None
-        figs.update(comfort_figure_jobs(study, traces, results, bode=bode,
-                                        linear=act.linear_model))
+        figs.update(comfort_figure_jobs(study, traces, results, bode=bode))
         figs.update(actuator_figure_jobs(traces, params))
         output = StudyOutput(results, traces)
         data = write_all(stage, output, "data")
