@@ -39,8 +39,8 @@ def test_every_module_is_short():
     assert not long, f"modules over {MAX_LINES} lines: {long}"
 
 
-def test_run_names_are_spelled_only_in_the_registry():
-    names = set(RUNS)
+def _spelled_outside_the_registry(names) -> dict:
+    """Module → the string constants of ``names`` it spells, runs.py aside."""
     found = {}
     for path in MODULES:
         if path.name == "runs.py" and path.parent == PACKAGE:
@@ -48,17 +48,16 @@ def test_run_names_are_spelled_only_in_the_registry():
         for node in ast.walk(_tree(path)):
             if isinstance(node, ast.Constant) and node.value in names:
                 found.setdefault(_rel(path), set()).add(node.value)
+    return found
+
+
+def test_run_names_are_spelled_only_in_the_registry():
+    found = _spelled_outside_the_registry(set(RUNS))
     assert not found, f"run names spelled outside runs.py: {found}"
 
 
 def test_case_names_are_spelled_only_in_the_registry():
-    found = {}
-    for path in MODULES:
-        if path.name == "runs.py" and path.parent == PACKAGE:
-            continue
-        for node in ast.walk(_tree(path)):
-            if isinstance(node, ast.Constant) and node.value in CASES:
-                found.setdefault(_rel(path), set()).add(node.value)
+    found = _spelled_outside_the_registry(set(CASES))
     assert not found, f"case names spelled outside runs.py: {found}"
 
 
