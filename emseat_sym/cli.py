@@ -187,12 +187,9 @@ def _cmd_audit(args) -> int:
 def _cmd_size(args) -> int:
     from emseat_sym.study.sizing import check_levels, size, sizing_text
     params = _params(args)
-    budget = None if args.budget is None else check_levels("--budget", [args.budget], "kg")[0]
-    from emseat_sym.study.sizing_axes import COPPER_PLAUSIBLE_KG
-    lo, hi = COPPER_PLAUSIBLE_KG
-    if budget is not None and not args.allow_implausible and not lo <= budget <= hi:
-        raise ParameterError(f"--budget {budget:g} kg is outside the plausible copper mass "
-                             f"[{lo:g}, {hi:g}] kg; pass --allow-implausible to use it anyway")
+    from emseat_sym.study.sizing_axes import check_copper
+    budget = None if args.budget is None else check_copper(
+        "--budget", check_levels("--budget", [args.budget], "kg")[0], args.allow_implausible)
     dpi = None
     if args.dpi is not None:
         try:

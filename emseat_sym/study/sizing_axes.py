@@ -34,7 +34,8 @@ from emseat_sym.study.sizing import (check_levels, point_summary, quick_note, re
                                      score)
 
 __all__ = ["SUPPLIES_V", "BUDGETS_KG", "QUICK_SUPPLIES_V", "QUICK_BUDGETS_KG",
-           "axis_levels", "axes", "what_it_takes", "axes_text"]
+           "COPPER_PLAUSIBLE_KG", "check_copper", "axis_levels", "axes", "what_it_takes",
+           "axes_text"]
 
 SUPPLIES_V = (48.0, 96.0, 200.0, 400.0, 800.0)
 """Supply voltages of the supply frontier, V: the vehicle battery, a 96 V pack, and up to
@@ -58,6 +59,16 @@ _REFINE = ((0.8, 1.0, 1.25), (0.7, 1.0, 1.4), (1.0,))
 
 COPPER_PLAUSIBLE_KG = (0.05, 100.0)
 """Plausible copper mass of the two coils of a seat actuator, kg."""
+
+
+def check_copper(name: str, mass: float, allow_implausible: bool = False) -> float:
+    """``mass`` (kg), or a ParameterError if it lies outside :data:`COPPER_PLAUSIBLE_KG`
+    (unless ``allow_implausible``)."""
+    lo, hi = COPPER_PLAUSIBLE_KG
+    if not allow_implausible and not lo <= mass <= hi:
+        raise ParameterError(f"{name} {mass:g} kg is outside the plausible copper mass "
+                             f"[{lo:g}, {hi:g}] kg; pass --allow-implausible to use it anyway")
+    return mass
 
 
 def axis_levels(V_bat: float, budget: float, quick: bool, supplies,
@@ -85,12 +96,8 @@ def axis_levels(V_bat: float, budget: float, quick: bool, supplies,
                                  f"V_bat [{lo:g}, {hi:g}] V; pass --allow-implausible to "
                                  f"use it anyway")
     kgs = levels(budgets, QUICK_BUDGETS_KG if quick else BUDGETS_KG, budget, "--budgets", "kg")
-    lo, hi = COPPER_PLAUSIBLE_KG
     for m in kgs:
-        if not allow_implausible and not lo <= m <= hi:
-            raise ParameterError(f"--budgets {m:g} kg is outside the plausible copper mass "
-                                 f"[{lo:g}, {hi:g}] kg; pass --allow-implausible to use it "
-                                 f"anyway")
+        check_copper("--budgets", m, allow_implausible)
     return volts, kgs
 
 
