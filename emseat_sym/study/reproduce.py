@@ -143,6 +143,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         staged.commit()
     names = [p.name for p in data + report] + (["ensemble.json", "ensemble.md"] if seeds
                                                else [])
-    say(progress, f"wrote {out_dir}/: {', '.join(names)}, {len(files)} figure files and "
-                  f"{len(tables)} of their data (CSV)")
+    data_note = f" and {len(tables)} of their data (CSV)" if tables else ""
+    say(progress, f"wrote {out_dir}/: {', '.join(names)}, {len(files)} figure files"
+                  f"{data_note}")
     return results
