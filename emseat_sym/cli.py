@@ -278,6 +278,31 @@ def _sub(sub, name: str, help_text: str) -> argparse.ArgumentParser:
                           formatter_class=argparse.RawDescriptionHelpFormatter)
 
 
+def _add_export_parser(sub) -> None:
+    """``emseat export TARGET``: one sub-command per target of the export registry."""
+    from emseat_sym.export import TARGETS
+    p = _sub(sub, "export", "write models and controllers for other tools")
+    targets = p.add_subparsers(dest="target", required=True, metavar="TARGET")
+    for name, target in TARGETS.items():
+        q = targets.add_parser(name, help=target.help,
+                               description=target.help[0].upper() + target.help[1:] + ".",
+                               epilog=target.examples,
+                               formatter_class=argparse.RawDescriptionHelpFormatter)
+        _add_params_options(q)
+        q.add_argument("--out", required=True, metavar="DIR",
+                       help="output folder (replaced as one unit)")
+        q.add_argument("--quiet", action="store_true", help="no progress lines")
+        target.add_arguments(q)
+        q.set_defaults(func=_cmd_export)
+
+
+def _cmd_export(args) -> int:
+    from emseat_sym.export import get_target
+    for f in get_target(args.target).run(args, _params(args)):
+        print(f)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``emseat`` argument parser."""
     parser = argparse.ArgumentParser(
@@ -355,6 +380,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_params_options(p)
     p.add_argument("--out", default="generated", help="output folder (default: generated/)")
     p.set_defaults(func=_cmd_codegen)
+
+    _add_export_parser(sub)
 
     p = _sub(sub, "bench", "time the closed loop on every engine")
     _add_params_options(p)

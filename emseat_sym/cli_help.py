@@ -69,6 +69,10 @@ examples:
   emseat codegen --out generated               regenerate the committed C
   emseat codegen --out /tmp/c --set K=15       C with other magnet parameters
 """,
+    "export": """\
+examples:
+  emseat export TARGET --help                  the options of one target
+""",
     "bench": """\
 examples:
   emseat bench
