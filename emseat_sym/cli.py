@@ -134,7 +134,8 @@ def _cmd_reproduce(args) -> int:
     if args.seeds is not None:
         from emseat_sym.study.ensemble import check_ensemble
         check_ensemble(params, args.seeds, args.plant)
-    from emseat_sym.study.reproduce import check_measurable, reproduce
+    from emseat_sym.evaluation.iso2631 import check_measurable
+    from emseat_sym.study.reproduce import reproduce
     check_measurable(params)
     _check_plausible(args, params)
     out = Path(args.out)

@@ -13,7 +13,8 @@ from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.runs import CASES
 from emseat_sym.study.outdir import MARKER
-from emseat_sym.study.sizing import size, winding_of
+from emseat_sym.study.sizing import size
+from emseat_sym.study.sizing_design import winding_of
 from emseat_sym.study.sizing_check import robustness_verdict
 from emseat_sym.study.sizing_files import (candidate_header, candidate_rows, frontier_header,
                                            frontier_rows, parse_cell)

@@ -42,10 +42,10 @@ from emseat_sym.symbolic.laws import ControllerLaw
 from emseat_sym.symbolic.symbols import I_LOWER, I_MAX, I_UPPER, TS, XI
 from emseat_sym.symbolic.model import gaps, plant_rhs, signed_magnet_force
 from emseat_sym.symbolic.symbols import SYM
-from emseat_sym.backends.loop_io import N_PARAM, N_STATE, OUTPUT_NAMES, PARAM_NAMES
+from emseat_sym.backends.loop_io import (MAPACCUM_BASE, N_PARAM, N_STATE, OUTPUT_NAMES,
+                                         PARAM_NAMES)
 
 __all__ = [
-    "MAPACCUM_BASE",
     "casadi_gaps",
     "ClosedLoop",
     "closed_loop",
@@ -53,16 +53,6 @@ __all__ = [
     "numpy_closed_loop",
     "numpy_run",
 ]
-
-MAPACCUM_BASE = 200
-"""Largest unrolled loop in :meth:`ClosedLoop.run` (CasADi's ``mapaccum`` option "base").
-
-CasADi builds the run as a tower of unrolled loops of at most this many steps, and every
-level of the tower copies the outputs it collects. With CasADi's default of 10 a 30 000
-step run has five levels; with 200 it has two, which took the compiled 30 s run from
-2.6 ms to 2.25 ms on the 2-core development machine, for C sources of about 170 kB
-(40 kB with base 10) that still compile in about a second.
-"""
 
 _MASSES = ("m_s", "m_c", "m_t")
 _SPRINGS_DAMPERS = ("k_s", "c_s", "k_c", "c_c", "k_t")

@@ -34,7 +34,8 @@ from dataclasses import dataclass, field
 import casadi
 import numpy as np
 
-from emseat_sym.backends.closed_loop import MAPACCUM_BASE, N_PARAM, N_STATE, ClosedLoop, casadi_gaps
+from emseat_sym.backends.closed_loop import ClosedLoop, casadi_gaps
+from emseat_sym.backends.loop_io import MAPACCUM_BASE, N_PARAM, N_STATE
 from emseat_sym.backends.loop_io import OUTPUT_NAMES, PARAM_NAMES, initial_state, output_row
 from emseat_sym.errors import ParameterError
 from emseat_sym.limits import usable_cores

@@ -20,7 +20,7 @@ import numpy as np
 from emseat_sym.backends.printed import printed_function
 from emseat_sym.params import VECTOR_NAMES, Params
 
-__all__ = ["PARAM_NAMES", "STATE_NAMES", "OUTPUT_NAMES", "N_STATE", "N_PARAM",
+__all__ = ["MAPACCUM_BASE", "PARAM_NAMES", "STATE_NAMES", "OUTPUT_NAMES", "N_STATE", "N_PARAM",
            "param_vector", "output_row", "initial_state", "gap_values", "check_gaps",
            "coil_resistance", "COIL_STATE_NAMES", "COIL_OUTPUT_NAMES", "COIL_PARAM_NAMES",
            "coil_param_vector", "coil_initial_state", "field_energy_values",
@@ -38,6 +38,16 @@ OUTPUT_NAMES = STATE_NAMES + ("acc", "i_upper", "i_lower")
 
 N_STATE = len(STATE_NAMES)
 N_PARAM = len(PARAM_NAMES)
+
+MAPACCUM_BASE = 200
+"""Largest unrolled loop in :meth:`emseat_sym.backends.closed_loop.ClosedLoop.run` (CasADi's ``mapaccum`` option "base").
+
+CasADi builds the run as a tower of unrolled loops of at most this many steps, and every
+level of the tower copies the outputs it collects. With CasADi's default of 10 a 30 000
+step run has five levels; with 200 it has two, which took the compiled 30 s run from
+2.6 ms to 2.25 ms on the 2-core development machine, for C sources of about 170 kB
+(40 kB with base 10) that still compile in about a second.
+"""
 
 COIL_STATE_NAMES = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t", "psi_upper", "psi_lower",
                     "xi", "E_bat", "E_R", "E_mech")

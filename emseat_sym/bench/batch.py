@@ -22,7 +22,8 @@ from types import MappingProxyType
 import casadi
 import numpy as np
 
-from emseat_sym.backends.closed_loop import MAPACCUM_BASE, ClosedLoop, casadi_gaps
+from emseat_sym.backends.closed_loop import ClosedLoop, casadi_gaps
+from emseat_sym.backends.loop_io import MAPACCUM_BASE
 from emseat_sym.backends.loop_io import (PARAM_NAMES, STATE_NAMES, gap_values, initial_state,
                                          output_row, param_vector)
 from emseat_sym.errors import ParameterError

@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 import platform
 
-from emseat_sym.backends.closed_loop import MAPACCUM_BASE
+from emseat_sym.backends.loop_io import MAPACCUM_BASE
 from emseat_sym.bench.batch import thread_count
 from emseat_sym.toolchain.compiler import DEFAULT_CFLAGS
 from emseat_sym.toolchain.versions import tool_versions

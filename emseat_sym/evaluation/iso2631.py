@@ -27,6 +27,7 @@ from emseat_sym.evaluation.signals import as_signal, rms
 from emseat_sym.paramspec import require_positive
 
 __all__ = [
+    "check_measurable",
     "WK_PARAMETERS",
     "ISO_2631_WK_TABLE",
     "WK_FS_MIN",
@@ -387,3 +388,25 @@ def comfort_reactions(a_w: float) -> tuple[str, ...]:
         raise ParameterError(f"a_w = {a_w!r} m/s^2 is out of range; allowed [0, inf) m/s^2")
     return tuple(r for lo, hi, r in ISO_2631_COMFORT
                  if (lo <= a_w < hi) or (lo == 0.0 and a_w == 0.0))
+
+
+def check_measurable(params) -> None:
+    """Raise ParameterError unless a run of ``params`` (a :class:`~emseat_sym.params.Params`)
+    can carry every ISO 2631-1 measure.
+
+    The Wk weighting needs a sample rate well above its 100 Hz band limit, and MTVV a
+    record of at least its 1 s window.
+
+    Examples
+    --------
+    >>> from emseat_sym.params import Params
+    >>> check_measurable(Params())  # 1 kHz and 30 s carry every ISO 2631-1 measure
+    """
+    dt, t_end = params.sim.dt, params.sim.t_end
+    if 1.0 / dt <= WK_FS_MIN:
+        raise ParameterError(
+            f"dt = {dt!r} s samples at {1 / dt:g} Hz, too slow for the ISO 2631-1 Wk "
+            f"weighting; allowed (0, {1 / WK_FS_MIN:g}) s")
+    if params.n_steps * dt < 1.0:
+        raise ParameterError(
+            f"t_end = {t_end!r} s is shorter than the 1 s MTVV window; allowed [1, inf) s")

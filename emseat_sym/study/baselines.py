@@ -3,14 +3,16 @@
 The paper's passive seat (c_s = 300 N s/m on k_s = 35 kN/m and m_s = 80 kg) is a
 lightly damped resonator, ζ = c_s / (2 √(k_s m_s)) ≈ 0.09. :func:`optimal_passive_damping`
 finds the c_s that minimises the Wk-weighted RMS seat acceleration on the study's road
-(undisturbed) by a bounded scalar search, running the compiled passive loop with the
-plant's parameter vector changed per call (no recompilation).
+(undisturbed) by a bounded scalar search, running the compiled passive loop of a
+:class:`~emseat_sym.study.simulate.Simulator` with the plant's parameter vector changed
+per call (no recompilation). The simulator applies it to the ``passive_tuned`` run.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,10 +23,11 @@ from emseat_sym.evaluation.signals import rms
 from emseat_sym.params import Params, as_params
 from emseat_sym.runs import REFERENCE_RUN
 from emseat_sym.study.road import road_from_params
-from emseat_sym.study.simulate import Simulator, build_simulator
 
-__all__ = ["PassiveOptimum", "passive_cost", "optimal_passive_damping", "damping_ratio",
-           "wk_optimal_values"]
+if TYPE_CHECKING:
+    from emseat_sym.study.simulate import Simulator
+
+__all__ = ["PassiveOptimum", "passive_cost", "optimal_passive_damping", "damping_ratio"]
 
 
 def damping_ratio(params: Params, c_s: float | None = None) -> float:
@@ -72,12 +75,12 @@ class PassiveOptimum:
         return asdict(self)
 
 
-def _acc(sim: Simulator, params: Params, c_s: float, zr, d) -> np.ndarray:
+def _acc(sim: "Simulator", params: Params, c_s: float, zr, d) -> np.ndarray:
     p = param_vector(params.with_overrides({"c_s": float(c_s)}))
     return sim.simulate(REFERENCE_RUN, zr, d, p=p, pc=p).acc
 
 
-def passive_cost(sim: Simulator, c_s: float, zr=None) -> float:
+def passive_cost(sim: "Simulator", c_s: float, zr=None) -> float:
     """Wk-weighted RMS seat acceleration (m/s²) of the passive seat with damping ``c_s``."""
     params = sim.params
     zr = road_from_params(params).zr if zr is None else zr
@@ -86,8 +89,8 @@ def passive_cost(sim: Simulator, c_s: float, zr=None) -> float:
 
 
 def optimal_passive_damping(params: Params | None = None, bounds=(20.0, 6000.0),
-                            xatol: float = 0.5, sim: Simulator | None = None,
-                            cache_dir=None) -> PassiveOptimum:
+                            xatol: float = 0.5, sim: "Simulator | None" = None
+                            ) -> PassiveOptimum:
     """Bounded scalar search for the c_s minimising the Wk-weighted seat RMS.
 
     Parameters
@@ -97,15 +100,17 @@ def optimal_passive_damping(params: Params | None = None, bounds=(20.0, 6000.0),
         Search interval of c_s, N s/m (0 < lower < upper).
     xatol : float
         Absolute tolerance of c_s, N s/m.
-    sim : Simulator, optional
-        A simulator holding the passive run (built if not given).
+    sim : Simulator
+        A simulator holding the passive run
+        (``build_simulator(params, runs=("passive",))``).
     """
     params = as_params(params)
     lo, hi = (float(b) for b in bounds)
     if not 0.0 < lo < hi:
         raise ParameterError(f"bounds = {bounds!r} is not allowed; allowed 0 < lower < upper")
-    if sim is None:
-        sim = build_simulator(params, runs=(REFERENCE_RUN,), cache_dir=cache_dir)
+    if sim is None or REFERENCE_RUN not in sim.runs:
+        raise ParameterError(f"sim = {sim!r} is not allowed; pass a Simulator holding the "
+                             f"{REFERENCE_RUN!r} run")
     zr = road_from_params(params).zr
     fs = 1.0 / params.sim.dt
     from scipy.optimize import minimize_scalar
@@ -122,35 +127,3 @@ def optimal_passive_damping(params: Params | None = None, bounds=(20.0, 6000.0),
                           acc_rms_paper=rms(acc_pap),
                           a_w_reduction_pct=100.0 * (1.0 - a_w / a_w_p),
                           evaluations=int(res.nfev))
-
-
-def wk_optimal_values(sim: Simulator, names, cache_dir=None) -> dict:
-    """The Wk-optimal values of the plant parameters ``names`` for ``sim``'s study.
-
-    Only ``c_s`` can be tuned (:func:`optimal_passive_damping`); the optimum is kept in
-    the content cache under the parameters and the actuator, so a study finds it once;
-    it is tuned on ``sim``'s actuator (the passive seat's damping that suits the coil
-    plant is the one its eddy and bias forces leave best).
-
-    Raises
-    ------
-    ParameterError
-        For a name other than ``c_s``.
-    """
-    from emseat_sym.cache import ContentCache
-    bad = [n for n in names if n != "c_s"]
-    if bad:
-        raise ParameterError(f"plant parameter {bad[0]!r} cannot be tuned; allowed: c_s")
-    if not names:
-        return {}
-    params = sim.params
-    store = ContentCache("passive_optimum")
-    key = store.key(params.to_dict(), sim.actuator.name)
-    hit = store.load(key)
-    if not isinstance(hit, PassiveOptimum):
-        if REFERENCE_RUN not in sim.runs:
-            sim = build_simulator(params, derivation=sim.derivation, runs=(REFERENCE_RUN,),
-                                  cache_dir=cache_dir, actuator=sim.actuator)
-        hit = optimal_passive_damping(params, sim=sim)
-        store.store(key, hit)
-    return {"c_s": hit.c_s}

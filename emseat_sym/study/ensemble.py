@@ -32,6 +32,7 @@ import numpy as np
 from emseat_sym.params import Params
 from emseat_sym.paramspec import shown
 from emseat_sym.runs import RUNS
+from emseat_sym.study.sweep import sweep
 
 __all__ = ["LEVEL", "EnsembleRow", "Ensemble", "ensemble", "check_ensemble",
            "ensemble_table_md", "write_ensemble"]
@@ -156,7 +157,6 @@ def ensemble(params: Params | None = None, seeds: Any = 20, workers: int | None 
     run (:func:`~emseat_sym.study.sweep.sweep`'s ``plant``); the paper numbers summarised
     are those of the runs it drives on the nominal plant.
     """
-    from emseat_sym.study.sweep import sweep
     ds = sweep(_seedless(params), grid={}, seeds=seeds, workers=workers, dask=dask,
                progress="ensemble" if progress else False, plots=False, engine=engine,
                plant=actuator)

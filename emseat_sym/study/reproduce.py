@@ -7,42 +7,22 @@ The files are ``results.json`` (declared in :mod:`emseat_sym.io.records`) with i
 ``emseat-output.json``. The output folder is checked before the study runs, the files
 are written into a staging folder and the whole set replaces the previous one at once
 (:mod:`emseat_sym.study.outdir`).
-
-Examples
---------
->>> from emseat_sym.params import Params
->>> check_measurable(Params())  # 1 kHz and 30 s carry every ISO 2631-1 measure
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
 
-from emseat_sym.errors import ParameterError
+from emseat_sym.evaluation.iso2631 import check_measurable
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
+from emseat_sym.study.ensemble import (check_ensemble, ensemble, ensemble_table_md,
+                                       write_ensemble)
 from emseat_sym.study.outdir import staged_output
 from emseat_sym.study.results import new_run_id, study_results, study_traces
 from emseat_sym.study.simulate import run_study
 
-__all__ = ["check_measurable", "reproduce"]
-
-
-def check_measurable(params: Params) -> None:
-    """Raise ParameterError unless a run can carry every ISO 2631-1 measure.
-
-    The Wk weighting needs a sample rate well above its 100 Hz band limit, and MTVV a
-    record of at least its 1 s window.
-    """
-    from emseat_sym.evaluation.iso2631 import WK_FS_MIN
-    dt, t_end = params.sim.dt, params.sim.t_end
-    if 1.0 / dt <= WK_FS_MIN:
-        raise ParameterError(
-            f"dt = {dt!r} s samples at {1 / dt:g} Hz, too slow for the ISO 2631-1 Wk "
-            f"weighting; allowed (0, {1 / WK_FS_MIN:g}) s")
-    if params.n_steps * dt < 1.0:
-        raise ParameterError(
-            f"t_end = {t_end!r} s is shorter than the 1 s MTVV window; allowed [1, inf) s")
+__all__ = ["reproduce"]
 
 
 def reproduce(params: Params | None = None, out_dir="out", progress: bool = True,
@@ -108,7 +88,6 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
     check_measurable(params)
     act = get_actuator(plant)
     if seeds is not None:
-        from emseat_sym.study.ensemble import check_ensemble
         check_ensemble(params, seeds, act)   # the seeds and their work, before the study
     formats = parse_formats(formats)
     dpi = check_dpi(DPI_DEFAULT if dpi is None else dpi)
@@ -134,7 +113,6 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
                              cache=figure_cache(cache_dir))
         md = render_report_md(results, files, base_dir=stage)
         if seeds is not None:
-            from emseat_sym.study.ensemble import ensemble, ensemble_table_md, write_ensemble
             ens = ensemble(params, seeds=seeds, progress=progress, actuator=act)
             write_ensemble(stage, ens)
             md = (md.rstrip("\n") + f"\n\n## Over {len(ens.seeds)} road seeds\n\n"

@@ -31,11 +31,13 @@ import numpy as np
 
 import emseat_sym.runs as registry
 from emseat_sym.backends.loop_io import OUTPUT_NAMES, check_gaps, output_row, param_vector
+from emseat_sym.cache import ContentCache
 from emseat_sym.derivation import Derivation, derive
 from emseat_sym.errors import ParameterError
 from emseat_sym.limits import CHUNK_STEPS, study_work
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
+from emseat_sym.study.baselines import PassiveOptimum, optimal_passive_damping
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.road import RoadProfile, road_from_params
 from emseat_sym.system.actuators import DEFAULT_ACTUATOR, Actuator, get_actuator
@@ -396,11 +398,42 @@ def _with_plants(sim: Simulator, cache_dir=None) -> Simulator:
         if not over:
             continue
         if registry.WK_OPTIMAL in over.values():
-            from emseat_sym.study.baselines import wk_optimal_values
-            over.update(wk_optimal_values(sim, [k for k, v in over.items()
-                                                if v == registry.WK_OPTIMAL], cache_dir))
+            over.update(_wk_optimal_values(sim, [k for k, v in over.items()
+                                                 if v == registry.WK_OPTIMAL], cache_dir))
         plants[name] = sim.params.with_overrides(over)
     return dataclasses.replace(sim, plants=plants) if plants else sim
+
+
+def _wk_optimal_values(sim: Simulator, names, cache_dir=None) -> dict:
+    """The Wk-optimal values of the plant parameters ``names`` for ``sim``'s study.
+
+    Only ``c_s`` can be tuned (:func:`~emseat_sym.study.baselines.optimal_passive_damping`);
+    the optimum is kept in the content cache under the parameters and the actuator, so a
+    study finds it once; it is tuned on ``sim``'s actuator (the passive seat's damping that
+    suits the coil plant is the one its eddy and bias forces leave best).
+
+    Raises
+    ------
+    ParameterError
+        For a name other than ``c_s``.
+    """
+    bad = [n for n in names if n != "c_s"]
+    if bad:
+        raise ParameterError(f"plant parameter {bad[0]!r} cannot be tuned; allowed: c_s")
+    if not names:
+        return {}
+    params = sim.params
+    store = ContentCache("passive_optimum")
+    key = store.key(params.to_dict(), sim.actuator.name)
+    hit = store.load(key)
+    if not isinstance(hit, PassiveOptimum):
+        if registry.REFERENCE_RUN not in sim.runs:
+            sim = build_simulator(params, derivation=sim.derivation,
+                                  runs=(registry.REFERENCE_RUN,), cache_dir=cache_dir,
+                                  actuator=sim.actuator)
+        hit = optimal_passive_damping(params, sim=sim)
+        store.store(key, hit)
+    return {"c_s": hit.c_s}
 
 
 @dataclass(frozen=True)

@@ -30,8 +30,9 @@ import math
 
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import PLAUSIBLE
-from emseat_sym.study.sizing import (check_levels, point_summary, quick_note, reduction_text,
-                                     score)
+from emseat_sym.progress import say
+from emseat_sym.study.sizing_design import (check_levels, point_summary, quick_note,
+                                            reduction_text, score)
 
 __all__ = ["SUPPLIES_V", "BUDGETS_KG", "QUICK_SUPPLIES_V", "QUICK_BUDGETS_KG",
            "COPPER_PLAUSIBLE_KG", "check_copper", "axis_levels", "axes", "what_it_takes",
@@ -107,7 +108,6 @@ def axes(search, main: dict, supplies, budgets, quick: bool) -> dict:
     ``search`` is the :class:`~emseat_sym.study.sizing.SizingSearch` of ``main`` (the
     result at its own supply and budget), whose compiled drives and passive seat are reused.
     """
-    from emseat_sym.progress import say
     grid = _QUICK_GRID if quick else _GRID
     i_max = search.base.magnet.i_max
     pole = main["best"]["pole"]

@@ -32,6 +32,8 @@ import numpy as np
 import emseat_sym.runs as registry
 from emseat_sym.errors import ParameterError
 from emseat_sym.paramspec import shown
+from emseat_sym.progress import say
+from emseat_sym.study.sizing_design import design_text
 
 __all__ = ["CHECK_SEEDS", "QUICK_CHECK_SEEDS", "MAX_CHECK_SEEDS", "SCAN_LEVELS",
            "check_seed_count", "frontier_designs", "check_frontier", "supply_scan",
@@ -133,8 +135,6 @@ def check_frontier(search, result: dict, n_seeds: int) -> dict:
     ``n_contact`` counts the seeds where the design ends in contact,
     ``n_passive_contact`` those where the passive seat does (no reference to score by).
     """
-    from emseat_sym.progress import say
-    from emseat_sym.study.sizing import design_text
     s0 = search.base.road.seed
     seeds = [s0 + k for k in range(n_seeds + 1)]
     cases = list(registry.CASES)

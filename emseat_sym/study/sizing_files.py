@@ -29,7 +29,8 @@ from pathlib import Path
 
 from emseat_sym._atomic import atomic_write_bytes
 from emseat_sym.io.tables import csv_bytes
-from emseat_sym.study.sizing import SUMMARY_KEYS
+from emseat_sym.study.sizing_check import robustness_md
+from emseat_sym.study.sizing_design import SUMMARY_KEYS
 
 __all__ = ["CANDIDATE_COLUMNS", "FRONTIER_AXES", "candidate_header", "candidate_rows",
            "frontier_header", "frontier_rows", "parse_cell", "sizing_md", "write_sizing"]
@@ -159,7 +160,6 @@ def sizing_md(result: dict, figures) -> str:
     if c is not None:
         lines += [f"## Both: {c['V_bat_V']:g} V and {c['budget_kg']:g} kg", "",
                   *_table([c], "supply", "V_bat_V", "V"), ""]
-    from emseat_sym.study.sizing_check import robustness_md
     lines += robustness_md(result)
     lines += ["The binding limit: `voltage`, the driver saturates more than 1 % of the "
               "time; `current`, a coil is at i_max more than 1 % of the time; `gap`, "

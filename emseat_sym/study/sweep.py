@@ -36,12 +36,13 @@ from typing import Any, Callable
 
 import numpy as np
 
-from emseat_sym.backends.closed_loop import MAPACCUM_BASE
+from emseat_sym.backends.loop_io import MAPACCUM_BASE
 from emseat_sym.backends.loop_io import param_vector
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.derivation import derivation_key
 from emseat_sym.limits import (WAKE_SECONDS, raise_pending, result_of, usable_cores,
                                worker_context, worker_init)
+from emseat_sym.evaluation.iso2631 import check_measurable
 from emseat_sym.evaluation.metrics import measure_run
 from emseat_sym.params import Params
 from emseat_sym.paramspec import require_positive, shown
@@ -49,7 +50,6 @@ from emseat_sym.progress import one_line_warning, progress_bar, say
 from emseat_sym.runs import CASES, REFERENCE_RUN, get_run
 from emseat_sym.study.road import road_from_params
 from emseat_sym.study.disturbance import disturbance_signal
-from emseat_sym.study.reproduce import check_measurable
 from emseat_sym.study.simulate import build_simulator
 from emseat_sym.study.sweep_dask import dask_client, drive_dask
 from emseat_sym.study.sweep_grid import SweepPlan, sweep_plan

@@ -70,20 +70,22 @@ def _node(module: str, root: str) -> str | None:
     return parts[1] if len(parts) > 1 else "__init__"
 
 
-def layer_edges(package: Path) -> Edges:
-    """The imports between the nodes of ``package``, each with where it is written."""
+def layer_edges(package: Path, by_module: bool = False) -> Edges:
+    """The imports between the nodes of ``package``, each with where it is written; with
+    ``by_module`` every module is a node of its own."""
     files = sorted(package.rglob("*.py"))
     names = {path: _module_name(path, package) for path in files}
     modules = {name for name, _ in names.values()}
     found: dict[tuple[str, str], set[tuple[str, int]]] = defaultdict(set)
     for path in files:
         module, is_package = names[path]
-        here = _node(module, package.name)
+        here = module if by_module else _node(module, package.name)
         tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
         where = path.relative_to(package.parent).as_posix()
         for node in _imports(tree):
             for target in _targets(node, module, is_package, modules):
-                there = _node(target, package.name)
+                there = (target if target in modules else None) if by_module else \
+                    _node(target, package.name)
                 if there is not None and there != here:
                     found[(here, there)].add((where, node.lineno))
     return {edge: [f"{f}:{line}" for f, line in sorted(places)]
@@ -171,6 +173,16 @@ def test_the_folders_import_each_other_without_a_cycle():
     assert edges, "no imports between the package's folders were found"
     cycles = layer_cycles(edges)
     assert not cycles, "the package's folders import each other in a cycle:\n" + "\n".join(
+        cycles)
+
+
+def test_the_modules_import_each_other_without_a_cycle():
+    """Within a folder too: a module that needs another's work is above it, and a shared
+    piece lives below both (a cycle hidden in a function's import is still a cycle)."""
+    edges = layer_edges(PACKAGE, by_module=True)
+    assert ("emseat_sym.study.reproduce", "emseat_sym.study.simulate") in edges
+    cycles = layer_cycles(edges)
+    assert not cycles, "the package's modules import each other in a cycle:\n" + "\n".join(
         cycles)
 
 
