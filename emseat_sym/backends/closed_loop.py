@@ -42,8 +42,9 @@ from emseat_sym.symbolic.laws import ControllerLaw
 from emseat_sym.symbolic.symbols import I_LOWER, I_MAX, I_UPPER, TS, XI
 from emseat_sym.symbolic.model import gaps, plant_rhs, signed_magnet_force
 from emseat_sym.symbolic.symbols import SYM
+from emseat_sym.seat_signals import MEASURED, STATES, signal
 from emseat_sym.backends.loop_io import (MAPACCUM_BASE, N_PARAM, N_STATE, OUTPUT_NAMES,
-                                         PARAM_NAMES)
+                                         PARAM_NAMES, STATE_NAMES)
 
 __all__ = [
     "casadi_gaps",
@@ -80,7 +81,8 @@ def _plant_exprs():
     """ẋ of the plant with the magnet force written in currents and gaps."""
     X, (z_r, F, d), rhs = plant_rhs(with_magnet=True, with_disturbance=True)
     i_u, i_l = I_UPPER, I_LOWER
-    g = gaps(X[0], X[2])
+    x = dict(zip(STATES, X))
+    g = gaps(x["z_s"], x["z_c"])
     force = signed_magnet_force(i_u, i_l, g["upper"], g["lower"])
     rhs = rhs.subs(F, force)
     return X, (i_u, i_l, z_r, d), rhs, g
@@ -110,6 +112,16 @@ def _grouped_rhs():
             forces = sp.collect(forces, [SYM[n] for n in _SPRINGS_DAMPERS])
             rows[k] = forces * recip[m.name]
     return X, inputs, sp.Matrix(rows), recip
+
+
+_CONTROLLER_ROWS = tuple(STATE_NAMES.index(n) for n in (*MEASURED, "xi"))
+"""Rows of the closed-loop state the sampled law reads: the measured states, its integral."""
+
+
+def _controller_symbols() -> list:
+    """The symbols the derivation's laws read the measured states and ξ by, in the order
+    of :data:`_CONTROLLER_ROWS`."""
+    return [SYM[signal(n).law_symbol] for n in MEASURED] + [XI]
 
 
 def _reciprocal(m):
@@ -174,7 +186,7 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
     """
     X6, (i_u, i_l, z_r, d), rhs, recip = _grouped_rhs()
     opts = {"cse": bool(cse)}
-    x6 = casadi.SX.sym("x", 6)
+    x6 = casadi.SX.sym("x", len(STATES))
     iu, il, zr, dd = (casadi.SX.sym(n) for n in ("i_upper", "i_lower", "z_r", "d"))
     p = casadi.SX.sym("p", N_PARAM)
     p_parts = casadi.vertsplit(p)
@@ -191,8 +203,7 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
     x7 = casadi.SX.sym("x", N_STATE)
     pc = casadi.SX.sym("pc", N_PARAM)
     xs = casadi.vertsplit(x7)
-    cmap = {SYM["x1"]: xs[0], SYM["x2"]: xs[1], SYM["z_c"]: xs[2], SYM["dz_c"]: xs[3],
-            XI: xs[6]}
+    cmap = {sym: xs[k] for sym, k in zip(_controller_symbols(), _CONTROLLER_ROWS)}
     cmap.update(dict(zip(_param_symbols(), casadi.vertsplit(pc))))
     outs = [sp.sympify(e).subs(TS, sp.Float(dt, 17)) for e in
             (law.i_upper, law.i_lower, law.xi_next)]
@@ -202,8 +213,8 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
 
     w = casadi.SX.sym("w", 2)
     cu, cl, xi_next = controller(x7, pc)
-    xp_next, k1 = rk4_step(lambda xs: ode(xs, cu, cl, w[0], w[1], p), x7[:6], dt)
-    y = casadi.vertcat(x7, k1[1], cu, cl)
+    xp_next, k1 = rk4_step(lambda xs: ode(xs, cu, cl, w[0], w[1], p), x7[:len(STATES)], dt)
+    y = casadi.vertcat(x7, k1[STATES.index("dz_s")], cu, cl)
     step = casadi.Function(f"{law.name}_step", [x7, w, p, pc],
                            [casadi.vertcat(xp_next, xi_next), y],
                            ["x", "w", "p", "pc"], ["x_next", "y"], opts)
@@ -236,17 +247,24 @@ class NumpyClosedLoop:
     ode: Callable
     controller: Callable
 
+    @staticmethod
+    def measured(x) -> list:
+        """What :attr:`controller` reads of the closed-loop state ``x``
+        (:data:`~emseat_sym.backends.loop_io.STATE_NAMES`), in its argument order."""
+        return [x[k] for k in _CONTROLLER_ROWS]
+
     def step(self, x, z_r: float, d: float, p, pc) -> tuple[np.ndarray, np.ndarray]:
         """One step from t_k: ``(x7_next, y10)`` exactly as :attr:`ClosedLoop.step`.
 
         ``p`` and ``pc`` are sequences of floats (convert once, outside a loop).
         """
         x = np.asarray(x, dtype=float)
-        cu, cl, xi_next = self.controller([x[0], x[1], x[2], x[3], x[6]], pc)
-        xp_next, a = rk4_step(lambda xs: np.array(self.ode(xs, cu, cl, z_r, d, p)), x[:6],
+        cu, cl, xi_next = self.controller(self.measured(x), pc)
+        n = len(STATES)
+        xp_next, a = rk4_step(lambda xs: np.array(self.ode(xs, cu, cl, z_r, d, p)), x[:n],
                               self.dt)
         x_next = np.concatenate([xp_next, [float(xi_next)]])
-        y = np.concatenate([x, [a[1], cu, cl]])
+        y = np.concatenate([x, [a[STATES.index("dz_s")], cu, cl]])
         return x_next, y
 
     def run(self, zr, d, p, pc=None, x0=None) -> np.ndarray:
@@ -281,7 +299,7 @@ def numpy_closed_loop(law: ControllerLaw, dt: float) -> NumpyClosedLoop:
     X6, (i_u, i_l, z_r, dsym), rhs, _ = _plant_exprs()
     psyms = _param_symbols()
     ode = sp.lambdify([list(X6), i_u, i_l, z_r, dsym, psyms], list(rhs), "math")
-    ins = [SYM["x1"], SYM["x2"], SYM["z_c"], SYM["dz_c"], XI]
+    ins = _controller_symbols()
     outs = [sp.sympify(e).subs(TS, dt) for e in (law.i_upper, law.i_lower, law.xi_next)]
     ctrl = sp.lambdify([ins, psyms], outs, "math")
     return NumpyClosedLoop(name=law.name, dt=float(dt), ode=ode, controller=ctrl)

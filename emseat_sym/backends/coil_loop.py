@@ -40,6 +40,7 @@ from emseat_sym.backends.casadi_bridge import to_casadi
 from emseat_sym.backends.integrators import rk4_step
 from emseat_sym.backends.closed_loop import closed_loop
 from emseat_sym.backends.loop_io import PARAM_NAMES
+from emseat_sym.backends.loop_io import STATE_NAMES as LOOP_STATES
 from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, COIL_PARAM_NAMES,
                                          COIL_STATE_NAMES, coil_initial_state,
                                          coil_param_vector)
@@ -48,6 +49,7 @@ from emseat_sym.params import Params
 from emseat_sym.symbolic.coil_control import (PSI_MIN, bias_current_law, voltage_design,
                                               voltage_law)
 from emseat_sym.symbolic.laws import ControllerLaw
+from emseat_sym.seat_signals import MEASURED, STATES, signal
 from emseat_sym.symbolic.symbols import COIL, I_MAX, SYM, TS, XI
 
 __all__ = [
@@ -114,12 +116,13 @@ class CoilLoop:
 
 def _bias_commands(law: ControllerLaw, dt: float):
     """(x7, pc, i0) -> (i_upper, i_lower, xi_next) of the differential drive for law.force."""
-    x7 = casadi.SX.sym("x", 7)
+    x7 = casadi.SX.sym("x", len(LOOP_STATES))
     pc = casadi.SX.sym("pc", len(PARAM_NAMES))
     i0 = casadi.SX.sym("i0")
     xs = casadi.vertsplit(x7)
-    cmap = {SYM["x1"]: xs[0], SYM["x2"]: xs[1], SYM["z_c"]: xs[2], SYM["dz_c"]: xs[3],
-            XI: xs[6], COIL["i0"]: i0}
+    row = LOOP_STATES.index
+    cmap = {SYM[signal(n).law_symbol]: xs[row(n)] for n in MEASURED}
+    cmap.update({XI: xs[row("xi")], COIL["i0"]: i0})
     cmap.update(dict(zip(_psyms(), casadi.vertsplit(pc))))
     b = bias_current_law(law.force)
     outs = [b["i_upper"], b["i_lower"], sp.sympify(law.xi_next).subs(TS, sp.Float(dt, 17))]
@@ -177,21 +180,26 @@ def coil_loop(law: ControllerLaw, params: Params, drive: str = "current",
     K, z0, gap = p[P["K"]], p[P["z0"]], p[P["gap_total"]]
     Kc, z0c, gapc = pc[P["K"]], pc[P["z0"]], pc[P["gap_total"]]
 
+    n = len(STATES)
+    S = {name: k for k, name in enumerate(STATE_NAMES)}
+
     def gaps_of(xs, z0_, gap_):
-        du = z0_ + xs[2] - xs[0]
+        du = z0_ + xs[S["z_c"]] - xs[S["z_s"]]
         return du, gap_ - du
 
     def aug_rhs(xs, uu, ul):
         du, dd = gaps_of(xs, z0, gap)
-        iu, il = xs[6] * du / (2 * K), xs[7] * dd / (2 * K)
-        xd6 = ode(xs[:6], iu, il, w[0], w[1], p)
-        F = (xs[7] ** 2 - xs[6] ** 2) / (4 * K)
-        return casadi.vertcat(xd6, uu - R * iu, ul - R * il, 0,
-                              uu * iu + ul * il, R * (iu ** 2 + il ** 2),
-                              F * (xs[3] - xs[1]))
+        psi_u, psi_l = xs[S["psi_upper"]], xs[S["psi_lower"]]
+        iu, il = psi_u * du / (2 * K), psi_l * dd / (2 * K)
+        xd6 = ode(xs[:n], iu, il, w[0], w[1], p)
+        F = (psi_l ** 2 - psi_u ** 2) / (4 * K)
+        rates = {"psi_upper": uu - R * iu, "psi_lower": ul - R * il, "xi": 0,
+                 "E_bat": uu * iu + ul * il, "E_R": R * (iu ** 2 + il ** 2),
+                 "E_mech": F * (xs[S["dz_c"]] - xs[S["dz_s"]])}
+        return casadi.vertcat(xd6, *(rates[name] for name in STATE_NAMES[n:]))
 
     # Outer controller, sampled at t_k with the controller's parameters.
-    x7 = casadi.vertcat(x[:6], x[8])
+    x7 = casadi.vertcat(*(x[S[name]] for name in LOOP_STATES))
     if drive == "current":
         cu, cl, xi_next = ideal.controller(x7, pc)
     elif drive == "bias":
@@ -199,24 +207,25 @@ def coil_loop(law: ControllerLaw, params: Params, drive: str = "current",
     else:
         vfun = _voltage_function(params)
         cu = i0  # the upper coil's bias flux carries i0 at the gap z0
-        cl, xi_next = casadi.SX(0), x[8]
+        cl, xi_next = casadi.SX(0), x[S["xi"]]
     lo_sup = -V * rec  # −V_bat with recovery, 0 without
 
     def inner(xs, cmd_u, cmd_l):
         du, dd = gaps_of(xs, z0c, gapc)
-        iu, il = xs[6] * du / (2 * Kc), xs[7] * dd / (2 * Kc)
+        psi_u, psi_l = xs[S["psi_upper"]], xs[S["psi_lower"]]
+        iu, il = psi_u * du / (2 * Kc), psi_l * dd / (2 * Kc)
         if drive == "voltage":
             psi_b = 2 * Kc * i0 / z0c
-            uu = R * iu + (psi_b - xs[6]) / h
-            a_c = ode(xs[:6], iu, il, w[0], w[1], pc)[3]
-            ul = vfun(xs[0], xs[1], casadi.fmax(xs[7], PSI_MIN), xs[2], xs[3], a_c,
-                      xs[6] ** 2 / (4 * Kc), R, pc)
+            uu = R * iu + (psi_b - psi_u) / h
+            a_c = ode(xs[:n], iu, il, w[0], w[1], pc)[S["dz_c"]]
+            ul = vfun(xs[S["z_s"]], xs[S["dz_s"]], casadi.fmax(psi_l, PSI_MIN), xs[S["z_c"]],
+                      xs[S["dz_c"]], a_c, psi_u ** 2 / (4 * Kc), R, pc)
         else:
-            uu = R * iu + (2 * Kc * cmd_u / du - xs[6]) / h
-            ul = R * il + (2 * Kc * cmd_l / dd - xs[7]) / h
+            uu = R * iu + (2 * Kc * cmd_u / du - psi_u) / h
+            ul = R * il + (2 * Kc * cmd_l / dd - psi_l) / h
         out = []
         sat = 0
-        for u_d, i_j, psi_j in ((uu, iu, xs[6]), (ul, il, xs[7])):
+        for u_d, i_j, psi_j in ((uu, iu, psi_u), (ul, il, psi_l)):
             # Unipolar: no voltage may drive the flux below zero within the update.
             lo = casadi.fmax(lo_sup, casadi.fmin(R * i_j - psi_j / h, 0))
             u_s = casadi.fmin(casadi.fmax(u_d, lo), V)
@@ -234,12 +243,13 @@ def coil_loop(law: ControllerLaw, params: Params, drive: str = "current",
         if m == 0:
             # Seat acceleration once the first update has moved the currents, at t_k + h:
             # the coil's counterpart of the ideal source's acceleration just after t_k.
-            acc0 = aug_rhs(xs, 0, 0)[1]
+            acc0 = aug_rhs(xs, 0, 0)[S["dz_s"]]
         u_sum = [u_sum[0] + uu / M, u_sum[1] + ul / M]
         sat_sum = sat_sum + sat / M
-    x_next = casadi.vertcat(xs[:8], xi_next, xs[9:])
+    x_next = casadi.vertcat(xs[:S["xi"]], xi_next, xs[S["xi"] + 1:])
     du0, dd0 = gaps_of(x, z0, gap)
-    y = casadi.vertcat(x, acc0, x[6] * du0 / (2 * K), x[7] * dd0 / (2 * K), u_sum[0],
+    y = casadi.vertcat(x, acc0, x[S["psi_upper"]] * du0 / (2 * K),
+                       x[S["psi_lower"]] * dd0 / (2 * K), u_sum[0],
                        u_sum[1], cu, cl, sat_sum)
     step = casadi.Function(f"{law.name}_{drive}_coil_step", [x, w, p, pc, pk], [x_next, y],
                            ["x", "w", "p", "pc", "pk"], ["x_next", "y"], {"cse": True})

@@ -19,6 +19,7 @@ import numpy as np
 
 from emseat_sym.backends.printed import printed_function
 from emseat_sym.params import VECTOR_NAMES, Params
+from emseat_sym.seat_signals import ACCELERATION, CURRENTS, LAW_STATE, STATES, position
 
 __all__ = ["MAPACCUM_BASE", "PARAM_NAMES", "STATE_NAMES", "OUTPUT_NAMES", "N_STATE", "N_PARAM",
            "param_vector", "output_row", "initial_state", "gap_values", "check_gaps",
@@ -30,10 +31,10 @@ PARAM_NAMES = VECTOR_NAMES
 """Layout of the parameter vectors ``p`` (plant) and ``pc`` (controller), SI units: the
 parameters marked ``vector`` in :mod:`emseat_sym.params`."""
 
-STATE_NAMES = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t", "xi")
+STATE_NAMES = STATES + (LAW_STATE.name,)
 """Closed-loop state: the plant's six and the controller's error integral (m s)."""
 
-OUTPUT_NAMES = STATE_NAMES + ("acc", "i_upper", "i_lower")
+OUTPUT_NAMES = STATE_NAMES + (ACCELERATION.name, *(c.name for c in CURRENTS))
 """Rows of the per-sample output: state at t_k, seat acceleration (m/s²), currents (A)."""
 
 N_STATE = len(STATE_NAMES)
@@ -49,13 +50,13 @@ step run has five levels; with 200 it has two, which took the compiled 30 s run 
 (40 kB with base 10) that still compile in about a second.
 """
 
-COIL_STATE_NAMES = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t", "psi_upper", "psi_lower",
-                    "xi", "E_bat", "E_R", "E_mech")
+COIL_STATE_NAMES = (*STATES, "psi_upper", "psi_lower", LAW_STATE.name, "E_bat", "E_R", "E_mech")
 """State of the coil plant's closed loop (:mod:`emseat_sym.backends.coil_loop`): plant
 (m, m/s), flux linkages (V s), error integral (m s), energies so far (J)."""
 
-COIL_OUTPUT_NAMES = COIL_STATE_NAMES + ("acc", "i_upper", "i_lower", "u_upper", "u_lower",
-                                        "i_upper_cmd", "i_lower_cmd", "sat_frac")
+COIL_OUTPUT_NAMES = COIL_STATE_NAMES + (ACCELERATION.name, *(c.name for c in CURRENTS),
+                                        "u_upper", "u_lower", "i_upper_cmd", "i_lower_cmd",
+                                        "sat_frac")
 """Per sample at t_k: state, seat acceleration (at t_k + dt/M, after the first inner
 update), currents (A), voltages averaged over the sample (V), current commands (A, the
 bias flux's current for the voltage drive's upper coil) and the fraction of the sample's
@@ -174,8 +175,9 @@ def coil_initial_state(params: Params, drive: str) -> np.ndarray:
     mg = params.magnet
     if drive in ("bias", "voltage"):
         i0 = params.driver.i_bias
-        x[6] = 2 * mg.K * i0 / mg.z0
-        x[7] = 2 * mg.K * i0 / (mg.gap_total - mg.z0) if drive == "bias" else x[6]
+        up, lo = (position(COIL_STATE_NAMES, n) for n in ("psi_upper", "psi_lower"))
+        x[up] = 2 * mg.K * i0 / mg.z0
+        x[lo] = 2 * mg.K * i0 / (mg.gap_total - mg.z0) if drive == "bias" else x[up]
     return x
 
 

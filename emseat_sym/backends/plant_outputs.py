@@ -27,10 +27,11 @@ import numpy as np
 
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import VECTOR_NAMES, Params
+from emseat_sym.seat_signals import STATES
 
 __all__ = ["PLANT_STATES", "OUTPUT_NAMES", "plant_symbolic", "parameter_symbols", "plant_outputs"]
 
-PLANT_STATES = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t")
+PLANT_STATES = STATES
 """Plant states: seat, body and tire displacement (m) and velocity (m/s)."""
 
 OUTPUT_NAMES = ("acc_s", "acc_c", "tire_load")
@@ -73,10 +74,12 @@ def _derive_plant():
     from emseat_sym.symbolic.model import gaps, plant_rhs, signed_magnet_force
     from emseat_sym.symbolic.symbols import I_LOWER, I_UPPER, SYM
     X, (z_r, F, d), rhs = plant_rhs(with_magnet=True, with_disturbance=True)
-    g = gaps(X[0], X[2])
+    x = dict(zip(PLANT_STATES, X))
+    row = PLANT_STATES.index
+    g = gaps(x["z_s"], x["z_c"])
     force = signed_magnet_force(I_UPPER, I_LOWER, g["upper"], g["lower"])
     rhs_i = rhs.subs(F, force)
-    outs = list(X) + [rhs_i[1], rhs_i[3], SYM["k_t"] * (z_r - X[4])]
+    outs = list(X) + [rhs_i[row("dz_s")], rhs_i[row("dz_c")], SYM["k_t"] * (z_r - x["z_t"])]
     return X, (I_UPPER, I_LOWER, z_r, d), rhs_i, sp.Matrix(outs), (rhs, F)
 
 
@@ -125,7 +128,8 @@ def plant_outputs(params: Params, states, i_upper, i_lower, z_r, d) -> dict:
     fn, names = _outputs_function()
     st = np.asarray(states, dtype=float)
     if st.ndim != 2 or st.shape[0] != len(PLANT_STATES):
-        raise ParameterError(f"states has shape {st.shape}; allowed (6, N)")
+        raise ParameterError(f"states has shape {st.shape}; allowed "
+                             f"({len(PLANT_STATES)}, N)")
     n = st.shape[1]
     u = [np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in (i_upper, i_lower, z_r, d)]
     res = fn(list(st), u, [float(params.value(name)) for name in names])

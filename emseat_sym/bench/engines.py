@@ -214,16 +214,17 @@ def _scipy_rk45_run(nl: NumpyClosedLoop, x0, zr, d, p, pc) -> np.ndarray:
     x = np.array(x0, dtype=float)
     acc = np.empty(zr.size)
     seat = STATE_NAMES.index("dz_s")  # ẋ of the plant's state: its dz_s row is the acceleration
+    n = STATE_NAMES.index("xi")       # the plant's states come first
     for k in range(zr.size):
-        iu, il, xi_next = ctrl([x[0], x[1], x[2], x[3], x[6]], pc)
+        iu, il, xi_next = ctrl(nl.measured(x), pc)
         zk, dk = zr[k], d[k]
 
         def rhs(t, y, iu=iu, il=il, zk=zk, dk=dk):
             return ode(y, iu, il, zk, dk, p)
 
-        acc[k] = rhs(0.0, x[:6])[seat]
+        acc[k] = rhs(0.0, x[:n])[seat]
         t0 = k * dt
-        sol = solve_ivp(rhs, (t0, t0 + dt), x[:6], method="RK45", max_step=dt)
+        sol = solve_ivp(rhs, (t0, t0 + dt), x[:n], method="RK45", max_step=dt)
         if not sol.success:  # pragma: no cover - RK45 on a smooth interval does not fail
             raise CodegenError(f"solve_ivp failed at t = {t0:.3f} s: {sol.message}")
         x = np.concatenate([sol.y[:, -1], [float(xi_next)]])

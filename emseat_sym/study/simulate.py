@@ -37,6 +37,7 @@ from emseat_sym.errors import ParameterError
 from emseat_sym.limits import CHUNK_STEPS, study_work
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
+from emseat_sym.seat_signals import STATES
 from emseat_sym.study.baselines import PassiveOptimum, optimal_passive_damping
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.road import RoadProfile, road_from_params
@@ -132,7 +133,7 @@ class RunResult:
         from emseat_sym.backends.plant_outputs import plant_outputs
         if self.plant is None:
             raise ParameterError("this run result does not carry its plant parameters")
-        st = np.vstack([self[n] for n in ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t")])
+        st = np.vstack([self[n] for n in STATES])
         return plant_outputs(self.plant, st, self["i_upper"], self["i_lower"], self.zr,
                              self.d)
 

@@ -22,6 +22,8 @@ from types import MappingProxyType
 
 import sympy as sp
 
+from emseat_sym.seat_signals import STATES
+
 __all__ = [
     "t",
     "s",
@@ -83,7 +85,7 @@ SYM = MappingProxyType({
 })
 """Parameters (positive), states and signals, keyed by their names."""
 
-PLANT_STATE = tuple(sp.symbols("z_s dz_s z_c dz_c z_t dz_t", real=True))
+PLANT_STATE = tuple(sp.Symbol(name, real=True) for name in STATES)
 """State of the 3-DOF plant: seat, body and tire displacement and velocity (m, m/s)."""
 
 DELTA = sp.Function("delta")(SYM["x1"])

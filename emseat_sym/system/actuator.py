@@ -23,10 +23,11 @@ import numpy as np
 
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
+from emseat_sym.seat_signals import ACCELERATION, CURRENTS, STATES
 
 __all__ = ["PLANT_OUTPUTS", "Actuator"]
 
-PLANT_OUTPUTS = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t", "acc", "i_upper", "i_lower")
+PLANT_OUTPUTS = (*STATES, ACCELERATION.name, *(c.name for c in CURRENTS))
 """Outputs every actuator's closed loop has (m, m/s, m/s², A): what the common measures,
 the comfort keys and the paper's figures read."""
 

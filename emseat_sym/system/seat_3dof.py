@@ -21,16 +21,11 @@ Examples
 from __future__ import annotations
 
 from emseat_sym.params import VECTOR_NAMES, Params, as_params, field_info
+from emseat_sym import seat_signals
+from emseat_sym.seat_signals import ACCELERATION, EXOGENOUS, STATES
 from emseat_sym.symbolic.plant import Plant, Quantity
 
-__all__ = ["SEAT_STATES", "seat_plant"]
-
-SEAT_STATES = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t")
-"""The seat plant's states (m, m/s)."""
-
-_UNITS = {"z_s": ("m", "seat displacement"), "dz_s": ("m/s", "seat velocity"),
-          "z_c": ("m", "body displacement"), "dz_c": ("m/s", "body velocity"),
-          "z_t": ("m", "tire displacement"), "dz_t": ("m/s", "tire velocity")}
+__all__ = ["seat_plant"]
 
 
 def seat_plant(params: Params | None = None) -> Plant:
@@ -47,9 +42,8 @@ def seat_plant(params: Params | None = None) -> Plant:
         parameters.append(Quantity(n, fi.unit, fi.doc, values[n], fi.ref, positive=True))
     symbols = {**{str(s): s for s in X}, "z_r": z_r, "F": F, "d": d, **psyms}
     return Plant(
-        "seat", states=[Quantity(n, *_UNITS[n]) for n in SEAT_STATES],
+        "seat", states=[Quantity(s.name, s.unit, s.description) for s in seat_signals.SEAT_STATES],
         inputs=[Quantity("F", "N", "actuator force, positive downward on the seat")],
-        exogenous=[Quantity("z_r", "m", "road height"),
-                   Quantity("d", "N", "pulse force on the seat, positive downward")],
+        exogenous=[Quantity(s.name, s.unit, s.description) for s in EXOGENOUS],
         parameters=parameters, rhs=lambda s: list(rhs),
-        outputs=lambda s: {"acc": rhs[1]}, symbols=symbols)
+        outputs=lambda s: {ACCELERATION.name: rhs[STATES.index("dz_s")]}, symbols=symbols)

@@ -4,12 +4,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from emseat_sym.seat_signals import MEASURED
+from emseat_sym.seat_signals import CURRENTS as _CURRENT_SIGNALS
+
 __all__ = ["SEAT_MEASURES", "CURRENTS", "LawFamily"]
 
-SEAT_MEASURES = ("z_s", "dz_s", "z_c", "dz_c")
+SEAT_MEASURES = MEASURED
 """What the paper's laws measure: seat and body displacement and velocity (m, m/s)."""
 
-CURRENTS = ("i_upper", "i_lower")
+CURRENTS = tuple(c.name for c in _CURRENT_SIGNALS)
 """What a current law drives: the two magnets' currents (A)."""
 
 

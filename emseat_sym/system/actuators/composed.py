@@ -24,6 +24,7 @@ import sympy as sp
 
 import emseat_sym.runs as registry
 from emseat_sym.params import VECTOR_NAMES, Params
+from emseat_sym.seat_signals import LAW_STATE, STATES
 from emseat_sym.system.actuator import Actuator
 
 __all__ = ["ComposedActuator"]
@@ -74,7 +75,7 @@ class ComposedActuator(Actuator):
 
     @property
     def output_names(self) -> tuple:
-        return (*_SEAT_STATES, *(q.name for q in self.states), "xi",
+        return (*STATES, *(q.name for q in self.states), LAW_STATE.name,
                 *(q.name for q in self.inputs), "acc", "i_upper", "i_lower")
 
     @property
@@ -119,7 +120,7 @@ class ComposedActuator(Actuator):
         seat_names = {SYM["x1"]: s("z_s"), SYM["x2"]: s("dz_s"), TS: sp.Float(dt, 17)}
         force = sp.sympify(law.force).subs(seat_names)
         xi_next = sp.sympify(law.xi_next).subs(seat_names)
-        measures = (*_SEAT_STATES, *(q.name for q in self.states))
+        measures = (*STATES, *(q.name for q in self.states))
         ctrl = Law(law.name, drives=self.commands(s, force), measures=measures,
                    states={XI: xi_next}, limits=dict(self.limits))
         return composed_loop(plant, ctrl, dt, reported=("acc", "i_upper", "i_lower"))
@@ -144,7 +145,7 @@ class ComposedActuator(Actuator):
                 "equations": _equations_key(self, params)}
 
     def initial_state(self, params: Params, run) -> np.ndarray:
-        return np.zeros(len(_SEAT_STATES) + len(self.states) + 1)
+        return np.zeros(len(STATES) + len(self.states) + 1)
 
     def run_inputs(self, params: Params) -> tuple:
         v = self.values(params)
@@ -154,7 +155,6 @@ class ComposedActuator(Actuator):
         return {"label": self.label, **{f"{k}": v for k, v in self.values(params).items()}}
 
 
-_SEAT_STATES = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t")
 
 
 def _equations_key(act: ComposedActuator, params: Params) -> str:

@@ -16,7 +16,8 @@ Examples
 >>> import emseat_sym.runs as registry
 >>> a = ReluctanceCoil()
 >>> x0 = a.initial_state(Params(), registry.get_run("ismc_bias"))
->>> x0[6:8].round(6).tolist()   # both coils start at the bias flux 2 K i0 / z0
+>>> # both coils start at the bias flux 2 K i0 / z0
+>>> [round(float(x0[a.output_names.index(n)]), 6) for n in ("psi_upper", "psi_lower")]
 [300.0, 300.0]
 >>> "u_upper" in a.trace_units, "E_battery_J" in a.measure_names
 (True, True)
