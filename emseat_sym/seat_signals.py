@@ -3,7 +3,7 @@ quarter car (Eq. 6) holds, in which order, and in which units.
 
 Everything downstream looks a signal up here by name — the symbolic model's state vector
 (:data:`emseat_sym.symbolic.symbols.PLANT_STATE`), the seat as a
-:class:`~emseat_sym.symbolic.plant.Plant` (:mod:`emseat_sym.system.seat_3dof`), the
+:class:`~emseat_sym.symbolic.plant.Plant` (:mod:`emseat_sym.symbolic.seat`), the
 closed loops' vector layouts (:mod:`emseat_sym.backends.loop_io`) and their outputs —
 so the state order is written once. The module imports nothing heavy: a process that
 only runs compiled loops reads it without SymPy.

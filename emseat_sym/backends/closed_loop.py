@@ -37,26 +37,26 @@ import numpy as np
 import sympy as sp
 
 from emseat_sym.backends.casadi_bridge import to_casadi
+from emseat_sym.backends.composed_loop import composed_loop
 from emseat_sym.backends.integrators import rk4_step
-from emseat_sym.symbolic.laws import ControllerLaw
-from emseat_sym.symbolic.symbols import I_LOWER, I_MAX, I_UPPER, TS, XI
-from emseat_sym.symbolic.model import gaps, plant_rhs, signed_magnet_force
-from emseat_sym.symbolic.symbols import SYM
-from emseat_sym.seat_signals import MEASURED, STATES, signal
 from emseat_sym.backends.loop_io import (MAPACCUM_BASE, N_PARAM, N_STATE, OUTPUT_NAMES,
                                          PARAM_NAMES, STATE_NAMES)
+from emseat_sym.seat_signals import ACCELERATION, CURRENTS, MEASURED, STATES, signal
+from emseat_sym.symbolic.laws import ControllerLaw
+from emseat_sym.symbolic.model import gaps, signed_magnet_force
+from emseat_sym.symbolic.plant import Law, Quantity
+from emseat_sym.symbolic.seat import driven_seat, seat_plant
+from emseat_sym.symbolic.symbols import I_LOWER, I_MAX, I_UPPER, SYM, TS, XI
 
 __all__ = [
     "casadi_gaps",
+    "ideal_plant",
     "ClosedLoop",
     "closed_loop",
     "NumpyClosedLoop",
     "numpy_closed_loop",
     "numpy_run",
 ]
-
-_MASSES = ("m_s", "m_c", "m_t")
-_SPRINGS_DAMPERS = ("k_s", "c_s", "k_c", "c_c", "k_t")
 
 
 def casadi_gaps(z_s, z_c, z0, gap_total):
@@ -76,44 +76,6 @@ def _param_symbols(suffix: str = ""):
     return [sp.Symbol(f"{n}{suffix}", positive=True) for n in PARAM_NAMES]
 
 
-@lru_cache(maxsize=1)
-def _plant_exprs():
-    """ẋ of the plant with the magnet force written in currents and gaps."""
-    X, (z_r, F, d), rhs = plant_rhs(with_magnet=True, with_disturbance=True)
-    i_u, i_l = I_UPPER, I_LOWER
-    x = dict(zip(STATES, X))
-    g = gaps(x["z_s"], x["z_c"])
-    force = signed_magnet_force(i_u, i_l, g["upper"], g["lower"])
-    rhs = rhs.subs(F, force)
-    return X, (i_u, i_l, z_r, d), rhs, g
-
-
-@lru_cache(maxsize=1)
-def _grouped_rhs():
-    """The plant's ẋ with each acceleration written (sum of forces) · (1/m).
-
-    Each spring and damper force is collected into one product, k (z_a − z_b), as the
-    physics writes it, rather than the solved form's k z_a − k z_b. Returns the
-    right-hand side and, per mass name, the symbol standing for its reciprocal. A row
-    that is not a sum of terms over a single mass stays as it is.
-    """
-    X, inputs, rhs, _ = _plant_exprs()
-    masses = [SYM[n] for n in _MASSES]
-    recip = {n: sp.Symbol(f"inv_{n}", positive=True) for n in _MASSES}
-    rows = list(rhs)
-    for k, row in enumerate(rows):
-        present = [m for m in masses if row.has(m)]
-        if len(present) != 1:
-            continue
-        m = present[0]
-        # Multiplying term by term cancels m in each term without expanding the gaps.
-        forces = sp.Add(*[term * m for term in sp.Add.make_args(row)])
-        if not forces.has(m):
-            forces = sp.collect(forces, [SYM[n] for n in _SPRINGS_DAMPERS])
-            rows[k] = forces * recip[m.name]
-    return X, inputs, sp.Matrix(rows), recip
-
-
 _CONTROLLER_ROWS = tuple(STATE_NAMES.index(n) for n in (*MEASURED, "xi"))
 """Rows of the closed-loop state the sampled law reads: the measured states, its integral."""
 
@@ -124,14 +86,28 @@ def _controller_symbols() -> list:
     return [SYM[signal(n).law_symbol] for n in MEASURED] + [XI]
 
 
-def _reciprocal(m):
-    """1/m as a node that CasADi keeps, so CSE evaluates it once per step.
+@lru_cache(maxsize=1)
+def ideal_plant():
+    """The seat driven by ideal current sources: inputs the two magnet currents, the force
+    K i²/δ² of both magnets at the gaps of Eq. 10–11 (Eq. 5, 7), outputs the seat
+    acceleration and the currents. Its parameter values are the defaults; a loop takes
+    its parameters as run-time vectors."""
+    seat = seat_plant()
+    s = seat.symbol
+    g = gaps(s("z_s"), s("z_c"))
+    force = signed_magnet_force(I_UPPER, I_LOWER, g["upper"], g["lower"])
+    up, lo = CURRENTS
+    return driven_seat(seat, "seat_ideal", force,
+                       inputs=[Quantity(c.name, c.unit, c.description) for c in CURRENTS],
+                       outputs={up.name: I_UPPER, lo.name: I_LOWER},
+                       symbols={up.name: I_UPPER, lo.name: I_LOWER})
 
-    CasADi rewrites ``x * (1/m)`` back into ``x / m``; ``2 / (2 m)`` is the same double
-    (doubling is exact and the division correctly rounded), and CasADi leaves the
-    product with it alone.
-    """
-    return 2.0 / (2.0 * m)
+
+def _plant_exprs():
+    """ẋ of the plant in its solved form, with the magnet force written in currents and
+    gaps: ``(X, (i_upper, i_lower, z_r, d), rhs)``."""
+    plant = ideal_plant()
+    return plant.x, (I_UPPER, I_LOWER, plant.symbol("z_r"), plant.symbol("d")), plant.rhs
 
 
 @dataclass(frozen=True)
@@ -175,6 +151,11 @@ class ClosedLoop:
 def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
     """Build the CasADi closed loop of ``law`` with step ``dt`` (s).
 
+    The loop is :func:`~emseat_sym.backends.composed_loop.composed_loop` of
+    :func:`ideal_plant` and the sampled law: the law's two currents drive the plant's
+    inputs, its error integral is the law's state, and it reads the seat as the
+    derivation writes it (x1, x2).
+
     Parameters
     ----------
     law : ControllerLaw
@@ -184,41 +165,29 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
     cse : bool
         Let CasADi eliminate common subexpressions in the step.
     """
-    X6, (i_u, i_l, z_r, d), rhs, recip = _grouped_rhs()
+    ts = sp.Float(dt, 17)
+    up, lo = (c.name for c in CURRENTS)
+    sampled = Law(law.name,
+                  drives={up: sp.sympify(law.i_upper).subs(TS, ts),
+                          lo: sp.sympify(law.i_lower).subs(TS, ts)},
+                  measures=MEASURED, states={XI: sp.sympify(law.xi_next).subs(TS, ts)},
+                  aliases={n: SYM[signal(n).law_symbol] for n in MEASURED})
+    loop = composed_loop(ideal_plant(), sampled, dt, cse=cse, reported=(ACCELERATION.name,),
+                         outputs=OUTPUT_NAMES[N_STATE:], name=law.name)
     opts = {"cse": bool(cse)}
     x6 = casadi.SX.sym("x", len(STATES))
     iu, il, zr, dd = (casadi.SX.sym(n) for n in ("i_upper", "i_lower", "z_r", "d"))
     p = casadi.SX.sym("p", N_PARAM)
-    p_parts = casadi.vertsplit(p)
-    mapping = dict(zip(list(X6), casadi.vertsplit(x6)))
-    mapping.update({i_u: iu, i_l: il, z_r: zr, d: dd})
-    mapping.update(dict(zip(_param_symbols(), p_parts)))
-    mapping.update({sym: _reciprocal(p_parts[PARAM_NAMES.index(n)])
-                    for n, sym in recip.items()})
     ode = casadi.Function(f"{law.name}_ode", [x6, iu, il, zr, dd, p],
-                          [to_casadi(rhs, mapping)],
+                          [loop.rhs(x6, casadi.vertcat(iu, il), casadi.vertcat(zr, dd), p)],
                           ["x", "i_upper", "i_lower", "z_r", "d", "p"], ["xdot"], opts)
-
-    # The controller sees the measured seat and body motion and its own integral.
     x7 = casadi.SX.sym("x", N_STATE)
     pc = casadi.SX.sym("pc", N_PARAM)
-    xs = casadi.vertsplit(x7)
-    cmap = {sym: xs[k] for sym, k in zip(_controller_symbols(), _CONTROLLER_ROWS)}
-    cmap.update(dict(zip(_param_symbols(), casadi.vertsplit(pc))))
-    outs = [sp.sympify(e).subs(TS, sp.Float(dt, 17)) for e in
-            (law.i_upper, law.i_lower, law.xi_next)]
     controller = casadi.Function(f"{law.name}_controller", [x7, pc],
-                                 [to_casadi(e, cmap) for e in outs],
+                                 list(loop.controller(x7, casadi.SX.zeros(2), pc)),
                                  ["x", "pc"], ["i_upper", "i_lower", "xi_next"], opts)
-
-    w = casadi.SX.sym("w", 2)
-    cu, cl, xi_next = controller(x7, pc)
-    xp_next, k1 = rk4_step(lambda xs: ode(xs, cu, cl, w[0], w[1], p), x7[:len(STATES)], dt)
-    y = casadi.vertcat(x7, k1[STATES.index("dz_s")], cu, cl)
-    step = casadi.Function(f"{law.name}_step", [x7, w, p, pc],
-                           [casadi.vertcat(xp_next, xi_next), y],
-                           ["x", "w", "p", "pc"], ["x_next", "y"], opts)
-    return ClosedLoop(name=law.name, dt=float(dt), ode=ode, controller=controller, step=step)
+    return ClosedLoop(name=law.name, dt=float(dt), ode=ode, controller=controller,
+                      step=loop.step)
 
 
 @dataclass(frozen=True)
@@ -296,7 +265,7 @@ def numpy_closed_loop(law: ControllerLaw, dt: float) -> NumpyClosedLoop:
     >>> x_next.shape, y.shape
     ((7,), (10,))
     """
-    X6, (i_u, i_l, z_r, dsym), rhs, _ = _plant_exprs()
+    X6, (i_u, i_l, z_r, dsym), rhs = _plant_exprs()
     psyms = _param_symbols()
     ode = sp.lambdify([list(X6), i_u, i_l, z_r, dsym, psyms], list(rhs), "math")
     ins = _controller_symbols()

@@ -67,6 +67,10 @@ class ComposedLoop:
         Entries of x, w, p, pc and y.
     step : casadi.Function
         ``(x, w, p, pc) -> (x_next, y)``.
+    rhs : casadi.Function
+        ``(x_plant, u, w, p) -> ẋ_plant``: the plant's loop form, u its inputs in order.
+    controller : casadi.Function
+        ``(x, w, pc) -> (u_driven..., law_next...)``: the sampled law at t_k.
     """
 
     plant: "Plant"
@@ -78,6 +82,8 @@ class ComposedLoop:
     control_names: tuple
     output_names: tuple
     step: casadi.Function
+    rhs: casadi.Function
+    controller: casadi.Function
 
     def run(self, n_steps: int, base: int = 100) -> casadi.Function:
         """``(x0, W[n_w × N], p, pc) -> (X_next, Y)`` over ``n_steps`` samples."""
@@ -133,12 +139,18 @@ class ComposedLoop:
 
 
 def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
-                  reported=()) -> ComposedLoop:
+                  reported=(), outputs=None, name: str | None = None) -> ComposedLoop:
     """Build the closed loop of ``law`` on ``plant`` with sample period and RK4 step
     ``dt`` (s).
 
     ``reported`` names plant outputs (:attr:`Plant.outputs`) to add to ``y``, evaluated
-    at t_k with the inputs the law has just set (an acceleration at the sample).
+    at t_k with the inputs the law has just set (an acceleration at the sample); an
+    output that is a row of ẋ is read from the loop form's ẋ, the first RK4 stage.
+    ``outputs`` orders the entries of ``y`` after the state (the driven inputs and
+    ``reported``; default the driven inputs, then ``reported``). ``name`` names the
+    functions (default ``{plant}_{law}``). The plant's ẋ is evaluated in its loop form
+    (:attr:`Plant.loop_rhs`), each reciprocal of :attr:`Plant.reciprocals` computed once
+    per step.
 
     Raises
     ------
@@ -160,11 +172,17 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
     param_names = tuple(q.name for q in plant.parameters)
     control_names = param_names + tuple(str(k) for k in law.parameters)
     drives = tuple(law.drives)
+    order = drives + tuple(reported) if outputs is None else tuple(outputs)
+    if sorted(order) != sorted(drives + tuple(reported)):
+        raise ParameterError(f"outputs = {order!r} must order the driven inputs and the "
+                             f"reported outputs: {', '.join(drives + tuple(reported))}")
+    name = f"{plant.name}_{law.name}" if name is None else str(name)
     input_syms = [sym(q.name) for q in plant.inputs]
-    for name in law.measures:
-        e = plant.signal(name)
+    for measured_name in law.measures:
+        e = plant.signal(measured_name)
         if any(e.has(u) for u in input_syms):
-            raise ParameterError(f"law {law.name!r} measures {name!r}, which depends on "
+            raise ParameterError(f"law {law.name!r} measures {measured_name!r}, which "
+                                 "depends on "
                                  "the plant's inputs; measure states or outputs of them")
     opts = {"cse": bool(cse)}
 
@@ -178,6 +196,7 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
     # The controller at t_k, with the controller's parameters.
     cmap = {sym(n): xs[k] for k, n in enumerate(sn)}
     cmap.update({s: xs[len(sn) + k] for k, s in enumerate(law_states)})
+    cmap.update({s: xs[sn.index(n)] for n, s in law.aliases.items() if n in sn})
     cmap.update({r: ws[n_exo + k] for k, r in enumerate(law.references)})
     cmap.update({sym(n): pcs[k] for k, n in enumerate(param_names)})
     cmap.update({s: pcs[len(param_names) + k] for k, s in enumerate(law.parameters)})
@@ -196,20 +215,39 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
     pmap.update({sym(q.name): ws[k] for k, q in enumerate(plant.exogenous)})
     pmap.update({sym(q.name): v for q, v in zip(plant.inputs, casadi.vertsplit(u))})
     pmap.update({sym(n): v for n, v in zip(sn, casadi.vertsplit(xp))})
-    f = casadi.Function(f"{plant.name}_rhs", [xp, u, w, p], [to_casadi(plant.rhs, pmap)],
-                        opts)
+    pmap.update({s: _reciprocal(pmap[sym(n)]) for n, s in plant.reciprocals.items()})
+    f = casadi.Function(f"{name}_rhs", [xp, u, w, p], [to_casadi(plant.loop_rhs, pmap)],
+                        ["x", "u", "w", "p"], ["xdot"], opts)
+    controller = casadi.Function(f"{name}_controller", [x, w, pc], [*u_vals, *law_next],
+                                 ["x", "w", "pc"], [*drives, *(str(s) for s in law_states)],
+                                 opts)
     u_held = casadi.vertcat(*[held.get(q.name, 0.0) for q in plant.inputs])
     xp_next, _ = rk4_step(lambda v: f(v, u_held, w, p), x[:len(sn)], dt)
     x_next = casadi.vertcat(xp_next, *law_next)
     rmap = dict(pmap)
     rmap.update({sym(n): v for n, v in zip(sn, xs[:len(sn)])})
     rmap.update({sym(q.name): v for q, v in zip(plant.inputs, casadi.vertsplit(u_held))})
-    extra = [to_casadi(plant.outputs[n], rmap) for n in reported]
-    y = casadi.vertcat(x, *u_vals, *extra)
-    step = casadi.Function(f"{plant.name}_{law.name}_step", [x, w, p, pc], [x_next, y],
+    xdot0 = f(x[:len(sn)], u_held, w, p)
+    rows = {n: next((k for k, e in enumerate(plant.rhs) if e == plant.outputs[n]), None)
+            for n in reported}
+    values = dict(zip(drives, u_vals))
+    values.update({n: xdot0[rows[n]] if rows[n] is not None
+                   else to_casadi(plant.outputs[n], rmap) for n in reported})
+    y = casadi.vertcat(x, *(values[n] for n in order))
+    step = casadi.Function(f"{name}_step", [x, w, p, pc], [x_next, y],
                            ["x", "w", "p", "pc"], ["x_next", "y"], opts)
     return ComposedLoop(plant=plant, law=law, dt=dt, state_names=state_names,
                         input_names=input_names, param_names=param_names,
                         control_names=control_names,
-                        output_names=state_names + drives + tuple(reported),
-                        step=step)
+                        output_names=state_names + order, step=step, rhs=f,
+                        controller=controller)
+
+
+def _reciprocal(m):
+    """1/m as a node that CasADi keeps, so CSE evaluates it once per step.
+
+    CasADi rewrites ``x * (1/m)`` back into ``x / m``; ``2 / (2 m)`` is the same double
+    (doubling is exact and the division correctly rounded), and CasADi leaves the
+    product with it alone.
+    """
+    return 2.0 / (2.0 * m)

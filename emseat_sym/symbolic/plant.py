@@ -88,12 +88,21 @@ class Plant:
     symbols : mapping of str to sympy.Symbol, optional
         Symbols to use for some names (a model derived elsewhere); the others are made
         from their Quantity.
+    reciprocals : sequence of str, optional
+        Parameters ẋ divides by (masses): a closed loop computes each one's reciprocal
+        once per step, since divisions are the slowest operations of a step.
+    loop_rhs : callable, optional
+        ``loop_rhs(s, inv)`` returns ẋ in the form a closed loop evaluates, equal to
+        ``rhs`` once ``inv(name)``, the symbol standing for 1/θ of a parameter named in
+        ``reciprocals``, is 1/θ (each acceleration as its sum of forces times 1/m, say).
+        Default: ``rhs`` as it is.
     """
 
     def __init__(self, name: str, states: Sequence[Quantity], inputs: Sequence[Quantity],
                  parameters: Sequence[Quantity] = (), rhs: Callable = None,
                  exogenous: Sequence[Quantity] = (), outputs: Callable | None = None,
-                 symbols: Mapping[str, sp.Symbol] | None = None):
+                 symbols: Mapping[str, sp.Symbol] | None = None,
+                 reciprocals: Sequence[str] = (), loop_rhs: Callable | None = None):
         self.name = name
         self.states = tuple(states)
         self.inputs = tuple(inputs)
@@ -119,6 +128,19 @@ class Plant:
                                  f"{len(self.states)} states")
         self.rhs = sp.Matrix(f)
         self.outputs = dict(outputs(self.symbol)) if outputs else {}
+        names = {q.name for q in self.parameters}
+        bad = [n for n in reciprocals if n not in names]
+        if bad:
+            raise ParameterError(f"plant {name!r}: reciprocal of {bad[0]!r}, which is not "
+                                 "one of its parameters")
+        self.reciprocals = {n: sp.Symbol(f"inv_{n}", positive=True) for n in reciprocals}
+        if loop_rhs is None:
+            self.loop_rhs = self.rhs
+        else:
+            self.loop_rhs = sp.Matrix(list(loop_rhs(self.symbol, self.reciprocals.__getitem__)))
+            if self.loop_rhs.shape != self.rhs.shape:
+                raise ParameterError(f"plant {name!r}: loop_rhs has {len(self.loop_rhs)} "
+                                     f"rows for {len(self.states)} states")
 
     def __repr__(self) -> str:
         return (f"Plant({self.name!r}, states={[q.name for q in self.states]}, "
@@ -196,6 +218,10 @@ class Law:
         The law's own states and their values after one sample (an error integral).
     references : tuple of sympy.Symbol
         Per-step references (set points).
+    aliases : mapping of str to sympy.Symbol
+        Measured signal name → the symbol the law's expressions read it by, where that is
+        not the plant's own symbol (a law derived elsewhere writes the seat's
+        displacement as the paper's x1).
     parameters : mapping of sympy.Symbol to float
         Tunable values (gains) with their design values.
     limits : mapping of str to (float, float)
@@ -213,6 +239,7 @@ class Law:
     parameters: Mapping = field(default_factory=dict)
     limits: Mapping = field(default_factory=dict)
     embeddable: bool = True
+    aliases: Mapping = field(default_factory=dict)
 
     def check(self, plant: Plant) -> None:
         """Raise ParameterError unless the law fits ``plant``: it drives plant inputs
@@ -228,7 +255,12 @@ class Law:
                 raise ParameterError(f"law {self.name!r}: limits of {n!r} must be "
                                      "(lower, upper) with lower < upper, for an input it "
                                      "drives")
+        bad = [n for n in self.aliases if n not in self.measures]
+        if bad:
+            raise ParameterError(f"law {self.name!r}: alias of {bad[0]!r}, which it does "
+                                 "not measure")
         known = ({plant.symbol(n) for n in self.measures} | set(self.states)
+                 | set(self.aliases.values())
                  | set(self.references) | set(self.parameters)
                  | {plant.symbol(q.name) for q in plant.parameters})
         for name, e in self.drives.items():

@@ -29,7 +29,7 @@ def test_every_layout_begins_with_the_declared_states():
 
 def test_the_symbolic_state_and_the_seat_plant_carry_the_declared_names_and_units():
     from emseat_sym.symbolic.symbols import PLANT_STATE
-    from emseat_sym.system.seat_3dof import seat_plant
+    from emseat_sym.symbolic.seat import seat_plant
     assert tuple(str(s) for s in PLANT_STATE) == STATES
     plant = seat_plant()
     assert [(q.name, q.unit) for q in plant.states] == [

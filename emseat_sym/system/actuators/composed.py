@@ -4,7 +4,7 @@ A subclass of :class:`ComposedActuator` declares its own states, inputs and para
 (:class:`~emseat_sym.symbolic.plant.Quantity`) and four expressions — the force it puts on
 the seat, its states' derivatives, how the law's required force becomes its inputs
 (its driver), and the two currents the common measures read — and nothing else: its
-closed loop is the 3-DOF seat (:func:`~emseat_sym.system.seat_3dof.seat_plant`) with
+closed loop is the 3-DOF seat (:func:`~emseat_sym.symbolic.seat.seat_plant`) with
 the force input replaced by the actuator's force and its states appended, driven by the
 registry law's required force (:attr:`~emseat_sym.symbolic.laws.ControllerLaw.force`,
 Eq. 24: F = k_s (z_c − z_s) + c_s (ż_c − ż_s) − m_s v) and composed by
@@ -84,8 +84,7 @@ class ComposedActuator(Actuator):
 
     def plant(self, params: Params | None = None):
         """The seat with this actuator's force and states: one composed Plant."""
-        from emseat_sym.symbolic.plant import Plant
-        from emseat_sym.system.seat_3dof import seat_plant
+        from emseat_sym.symbolic.seat import driven_seat, seat_plant
         seat = seat_plant(params)
         own = {q.name: (sp.Symbol(q.name, positive=True) if q.positive
                         else sp.Symbol(q.name, real=True))
@@ -94,18 +93,10 @@ class ComposedActuator(Actuator):
         def s(name):
             return own[name] if name in own else seat.symbol(name)
 
-        F = self.force(s)
         i_up, i_lo = self.currents(s)
-        seat_rhs = list(seat.rhs.subs(seat.symbol("F"), F))
-        acc = seat.outputs["acc"].subs(seat.symbol("F"), F)
-        symbols = {**{q.name: seat.symbol(q.name) for q in seat.states + seat.exogenous
-                      + seat.parameters}, **own}
-        return Plant(f"seat_{self.name}", states=seat.states + self.states,
-                     inputs=self.inputs, exogenous=seat.exogenous,
-                     parameters=seat.parameters + self.parameters,
-                     rhs=lambda _: seat_rhs + list(self.rhs(s)),
-                     outputs=lambda _: {"acc": acc, "i_upper": i_up, "i_lower": i_lo},
-                     symbols=symbols)
+        return driven_seat(seat, f"seat_{self.name}", self.force(s), self.inputs,
+                           states=self.states, parameters=self.parameters, rhs=self.rhs(s),
+                           outputs={"i_upper": i_up, "i_lower": i_lo}, symbols=own)
 
     def composed(self, law, params: Params):
         """The composed loop of the current law ``law`` (a ControllerLaw) on this
