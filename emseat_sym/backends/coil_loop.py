@@ -38,7 +38,7 @@ import sympy as sp
 
 from emseat_sym.backends.casadi_bridge import to_casadi
 from emseat_sym.backends.integrators import rk4_step
-from emseat_sym.backends.closed_loop import closed_loop
+from emseat_sym.backends.closed_loop import casadi_gaps, closed_loop
 from emseat_sym.backends.loop_io import PARAM_NAMES
 from emseat_sym.backends.loop_io import STATE_NAMES as LOOP_STATES
 from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, COIL_PARAM_NAMES,
@@ -184,7 +184,7 @@ def coil_loop(law: ControllerLaw, params: Params, drive: str = "current",
     S = {name: k for k, name in enumerate(STATE_NAMES)}
 
     def gaps_of(xs, z0_, gap_):
-        du = z0_ + xs[S["z_c"]] - xs[S["z_s"]]
+        du = casadi_gaps(xs[S["z_s"]], xs[S["z_c"]], z0_, gap_)[0]
         return du, gap_ - du
 
     def aug_rhs(xs, uu, ul):

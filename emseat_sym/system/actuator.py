@@ -25,7 +25,7 @@ from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.seat_signals import ACCELERATION, CURRENTS, STATES
 
-__all__ = ["PLANT_OUTPUTS", "Actuator"]
+__all__ = ["PLANT_OUTPUTS", "Actuator", "energy_terms"]
 
 PLANT_OUTPUTS = (*STATES, ACCELERATION.name, *(c.name for c in CURRENTS))
 """Outputs every actuator's closed loop has (m, m/s, m/s², A): what the common measures,
@@ -99,6 +99,16 @@ class Actuator:
         """The actuator's own measures (:attr:`measure_names`) of one run's outputs."""
         return {}
 
+    def energy(self, Y: np.ndarray, params: Params, run) -> dict:
+        """The energy balance of one run's outputs, J: what the supply put in
+        (``supplied_J``), what the windings turned into heat (``dissipated_J``), the change
+        of the field energy stored in the magnets (``stored_change_J``) and the work of
+        the magnet forces on seat and body (``mechanical_J``), from the first sample to the
+        last; ``residual_J`` = supplied − dissipated − stored change − mechanical, and
+        ``relative`` that over the largest term. Each term comes from its own record, so
+        the residual measures how well the run's numbers fit the one magnetic model."""
+        raise NotImplementedError
+
     def summary(self, params: Params) -> dict:
         """What ``results.json`` says of the actuator itself (its ``plant_info``)."""
         return {"label": self.label}
@@ -106,3 +116,19 @@ class Actuator:
     def build_info(self, run) -> dict:
         """What ``meta.builds`` adds for ``run`` on this actuator."""
         return {}
+
+
+def energy_terms(supplied: float, dissipated: float, stored: float, mechanical: float) -> dict:
+    """The record of :meth:`Actuator.energy` from its four terms, J.
+
+    Examples
+    --------
+    >>> e = energy_terms(10.0, 4.0, 1.0, 4.5)
+    >>> e["residual_J"], e["relative"]
+    (0.5, 0.05)
+    """
+    residual = supplied - dissipated - stored - mechanical
+    scale = max(abs(supplied), abs(dissipated), abs(stored), abs(mechanical), 1e-300)
+    return {"supplied_J": supplied, "dissipated_J": dissipated, "stored_change_J": stored,
+            "mechanical_J": mechanical, "residual_J": residual,
+            "relative": abs(residual) / scale}

@@ -34,7 +34,7 @@ from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, coil_initial_state,
                                          coil_param_vector, coil_resistance,
                                          energy_balance)
 from emseat_sym.params import Params
-from emseat_sym.system.actuator import Actuator
+from emseat_sym.system.actuator import Actuator, energy_terms
 
 __all__ = ["ReluctanceCoil"]
 
@@ -96,6 +96,15 @@ class ReluctanceCoil(Actuator):
                 "E_field_change_J": e["dW_field_J"], "E_mechanical_J": e["E_mech_J"],
                 "energy_balance_relative": e["relative"]}
 
+    def energy(self, Y, params: Params, run) -> dict:
+        """From the loop's own integrals: the battery energy ∫ Σ u i dt, the copper loss
+        ∫ Σ R i² dt and the forces' work ∫ F (ż_c − ż_s) dt, against the field energy
+        Σ ψ² δ / (4K) at both ends."""
+        row = self.output_names.index
+        e = energy_balance(Y[:row("E_mech") + 1, -1], self.initial_state(params, run),
+                           params)
+        return energy_terms(e["E_bat_J"], e["E_R_J"], e["dW_field_J"], e["E_mech_J"])
+
     def summary(self, params: Params) -> dict:
         return {"label": self.label, "R_ohm": coil_resistance(params),
                 "V_bat_V": params.magnet.V_bat, "drive_mode": params.driver.drive,
@@ -105,3 +114,4 @@ class ReluctanceCoil(Actuator):
 
     def build_info(self, run) -> dict:
         return {"drive": run.drive}
+
