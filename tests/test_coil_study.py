@@ -71,6 +71,14 @@ def test_reproduce_on_the_coil_plant(tmp_path, capsys):
         assert max(im.size) < 400
     tr = np.load(out / "traces.npz")
     assert "sfc_voltage/clean/u_lower" in tr and "ismc_bias/disturbed/sat_frac" in tr
+    from scipy.io import loadmat       # the MATLAB file carries the same and its inputs
+    mat = loadmat(out / "traces.mat", squeeze_me=True, struct_as_record=False)
+    assert np.array_equal(mat["sfc_voltage"].clean.u_lower, tr["sfc_voltage/clean/u_lower"])
+    assert mat["units"].u_lower == "V" and mat["plant"] == "coil"
+    assert mat["params"].t_end == 1.5 and mat["params"].V_bat == 48.0
+    assert mat["params"].i_bias == res["config"]["driver"]["i_bias"]
+    assert mat["params_units"].i_bias == "A" and mat["params"].drive == "recovery"
+    assert (mat["gains"].ismc.c0, mat["gains"].derived.k1) == (2000.0, 1600.0)
     manifest = json.loads((out / "emseat-output.json").read_text())
     assert set(manifest["files"]) == names - {"emseat-output.json"}
     header = (out / "measures.csv").read_text().splitlines()[0]

@@ -106,6 +106,36 @@ def test_traces_mat_holds_the_npz_arrays_with_units(study_dir):
     assert mat["units"].acc == "m/s^2" and mat["units"].d == "N"
 
 
+def test_traces_mat_carries_every_parameter_and_the_gains(study_dir):
+    from scipy.io import loadmat
+    mat = loadmat(study_dir / "traces.mat", squeeze_me=True, struct_as_record=False)
+    res = json.loads((study_dir / "results.json").read_text())
+    assert mat["plant"] == "ideal"
+    names = [n for group in res["config"].values() for n in group]
+    assert sorted(mat["params"]._fieldnames) == sorted(names) == sorted(
+        mat["params_units"]._fieldnames)
+    for group in res["config"].values():
+        for name, value in group.items():
+            assert getattr(mat["params"], name) == value, name
+    assert mat["params"].t_end == 2.0 and mat["params"].road_class == "C"
+    assert mat["params_units"].k_s == "N/m" and mat["params_units"].K == "N m^2/A^2"
+    g, u = mat["gains"], mat["gains_units"]
+    # the derivation's gains (Eq. 30-34, 43-45), as results.json has them
+    assert (g.derived.k1, g.derived.k2, g.derived.L) == (1600.0, 60.0, 1600.0)
+    assert (g.paper.k1, g.paper.k2, g.paper.L) == (1206.25, 60.0, 1206.25)
+    assert np.allclose(sorted(g.derived.poles, key=np.imag), [-30 - 26.4575131j,
+                                                              -30 + 26.4575131j])
+    ismc = res["derive"]["ismc"]
+    assert (g.ismc.c0, g.ismc.c1, g.ismc.epsilon, g.ismc.lam) == (
+        ismc["c0"], ismc["c1"], ismc["epsilon"], ismc["lambda"]) == (2000.0, 80.0, 1e-4, 500.0)
+    assert sorted(np.real(g.ismc.closed_loop_poles)) == pytest.approx([-500, -40, -40])
+    extra = {x["name"]: x for x in res["derive"]["extra_designs"]}
+    assert list(g.sfc_integral.k) == extra["sfc_integral"]["k"] == [240000.0, 10600.0, 210.0]
+    assert g.ismc_boundary.phi == 0.03 and u.ismc_boundary.phi == "m/s"
+    assert (u.derived.k1, u.derived.k2, u.ismc.lam, u.ismc.epsilon) == (
+        "1/s^2", "1/s", "1/s", "m/s^2")
+
+
 def test_measures_csv_reads_back_equal(study_dir):
     res = json.loads((study_dir / "results.json").read_text())
     with open(study_dir / "measures.csv", newline="") as fh:

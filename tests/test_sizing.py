@@ -6,6 +6,7 @@ import io
 import json
 import re
 
+import numpy as np
 import pytest
 
 from emseat_sym.cli import main
@@ -22,7 +23,7 @@ from emseat_sym.study.sizing_files import (candidate_header, candidate_rows, fro
 # miss the best design by its grid spacing (a fraction of a percentage point here).
 RESOLUTION_PCT = 1.0
 
-FILES = {"sizing.json", "sizing_candidates.csv", "sizing_frontier.csv", "sizing.md",
+FILES = {"sizing.json", "sizing_candidates.csv", "sizing_frontier.csv", "sizing.md", "sizing.mat",
          "sizing_frontier_gap.png", "sizing_frontier_supply.png", MARKER}
 
 
@@ -76,6 +77,35 @@ def test_tables_read_back_equal_to_the_json(sized):
     assert head == frontier_header() and "reduction_pct [%]" in head
     assert rows == frontier_rows(j)
     assert {r[0] for r in rows} == {"gap", "supply", "budget", "combined"}
+
+
+def test_mat_holds_the_tables_and_the_parameters(sized):
+    from scipy.io import loadmat
+    _, out = sized
+    mat = loadmat(out / "sizing.mat", squeeze_me=True, struct_as_record=False)
+    j = json.loads((out / "sizing.json").read_text())
+    for name, table in (("sizing_candidates.csv", mat["candidates"]),
+                        ("sizing_frontier.csv", mat["frontier"])):
+        head, rows = _read_csv(out / name)
+        fields = [h.split(" [")[0] for h in head]
+        assert list(table._fieldnames) == fields
+        for k, field in enumerate(fields):
+            col = np.atleast_1d(getattr(table, field))
+            assert col.shape == (len(rows),), field
+            for got, want in zip(col, (r[k] for r in rows)):
+                if isinstance(want, str):
+                    assert got == want, field
+                elif want is None:
+                    assert got == "" if isinstance(got, str) else np.isnan(got), field
+                else:
+                    assert got == float(want), field
+    assert len(mat["candidates"].search) == len(j["candidates"]) + len(j["axis_candidates"])
+    assert set(mat["frontier"].axis) == {"gap", "supply", "budget", "combined"}
+    assert mat["units"].gap_m == "m" and mat["units"].reduction_pct == "%"
+    assert mat["summary"].V_bat_V == 48.0 and mat["summary"].quick == 1.0
+    assert mat["summary"].passive_wk_rms == j["passive_wk_rms"]
+    assert mat["params"].t_end == j["t_end_s"] == 4.0   # the road the quick search ran on
+    assert mat["params"].copper_budget == 5.0 and mat["params_units"].V_bat == "V"
 
 
 def test_frontier_is_monotone_in_supply_and_copper(sized):

@@ -182,6 +182,32 @@ def test_files_units_provenance_csv_and_figures(tmp_path):
     header = lines[0].split(",")
     assert header[:6] == ["m_s [kg]", "road_class", "seed", "law", "case", "acc_rms [m/s^2]"]
     assert "contact_t [s]" in header and "stroke_max [m]" in header
+    # sweep.mat: every variable over the same axes, the axes, params and gains
+    from scipy.io import loadmat
+    mat = loadmat(tmp_path / "sweep.mat", squeeze_me=False, struct_as_record=False)
+    dims = [str(np.squeeze(c)) for c in mat["dims"].ravel()]
+    assert dims == list(ds["acc_wk_rms"].dims)
+    coords, units = mat["coords"][0, 0], mat["units"][0, 0]
+    for name in list(measure_names()) + ["contact", "contact_t"]:
+        assert mat[name].shape == ds[name].shape == (2, 2, 2, len(laws), len(CASES)), name
+        assert np.array_equal(mat[name], ds[name].values.astype(float), equal_nan=True)
+        assert str(np.squeeze(getattr(units, name))) == ds[name].attrs["units"]
+    assert np.array_equal(coords.m_s.ravel(), [70.0, 90.0])
+    assert str(np.squeeze(units.m_s)) == "kg"
+    assert [str(np.squeeze(c)) for c in coords.road_class.ravel()] == ["B", "C"]
+    assert [str(np.squeeze(c)) for c in coords.law.ravel()] == laws
+    assert [str(np.squeeze(c)) for c in coords.case.ravel()] == list(CASES)
+    assert np.array_equal(coords.seed.ravel(), [0, 1])
+    # a cell of the CSV is the same cell of the arrays
+    row = lines[1 + 7].split(",")
+    ix = (list(coords.m_s.ravel()).index(float(row[0])), ["B", "C"].index(row[1]),
+          int(row[2]), laws.index(row[3]), list(CASES).index(row[4]))
+    assert mat["acc_rms"][ix] == float(row[5])
+    params, gains = mat["params"][0, 0], mat["gains"][0, 0]
+    assert params.m_s[0, 0] == 80.0 and str(np.squeeze(params.road_class)) == "C"
+    assert str(np.squeeze(mat["params_units"][0, 0].m_s)) == "kg"
+    assert gains.derived[0, 0].k1[0, 0] == 1600.0 and gains.ismc[0, 0].lam[0, 0] == 500.0
+    assert float(np.squeeze(mat["attrs"][0, 0].retune)) == 0.0
     pngs = sorted(p.name for p in tmp_path.glob("*.png"))
     assert pngs == ["sweep_heatmap_m_s_road_class.png", "sweep_m_s.png",
                     "sweep_road_class.png", "sweep_seeds.png"]

@@ -6,10 +6,13 @@ that deflate by only about 30 %, at about a second of zlib per file, on every ru
 
 ``traces.mat`` (MATLAB 5 format, column vectors) holds ``t`` and ``zr`` and
 one struct per run with one struct per case whose fields are the signals, plus a
-``units`` struct of the same shape::
+``units`` struct of the same shape; with the study's results also the actuator's name
+``plant``, the parameters ``params`` (``params_units``) and the designs' gains ``gains``
+(``gains_units``) of :mod:`emseat_sym.study.matfile`::
 
     >> load traces.mat
     >> plot(t, sfc.disturbed.acc, t, ismc.disturbed.acc); ylabel(units.acc)
+    >> params.m_s, gains.derived.k1, gains.ismc.lam
 
 ``measures.csv`` has one row per run and case and one column per measure of
 :data:`emseat_sym.io.records.MEASURES`, the unit in brackets in the header
@@ -24,7 +27,6 @@ Examples
 from __future__ import annotations
 
 import json
-import re
 from pathlib import Path
 from typing import Mapping
 
@@ -34,25 +36,19 @@ import emseat_sym.runs as registry
 from emseat_sym._atomic import atomic_write, atomic_write_bytes
 from emseat_sym.io.records import measure_columns, trace_unit
 from emseat_sym.io.tables import csv_bytes, csv_unit
+from emseat_sym.study.matfile import gains_struct, matlab_name, params_struct, write_mat
 from emseat_sym.system.actuators import DEFAULT_ACTUATOR
 
-__all__ = ["matlab_name", "mat_traces", "write_traces_npz",
+__all__ = ["mat_traces", "write_traces_npz",
            "write_traces_mat", "measures_rows", "write_measures_csv", "write_schema"]
 
-_MATLAB_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,62}$")
-_RESERVED = {"t", "zr", "units"}
+_RESERVED = {"t", "zr", "units", "plant", "params", "params_units", "gains", "gains_units"}
 
 
-def matlab_name(name: str) -> str:
-    """``name`` if it is a valid MATLAB variable or field name, else ValueError."""
-    if not _MATLAB_RE.match(name):
-        raise ValueError(f"{name!r} is not a valid MATLAB name (a letter, then up to 62 "
-                         "letters, digits or '_')")
-    return name
-
-
-def mat_traces(traces: Mapping[str, np.ndarray]) -> dict:
-    """The ``traces.mat`` variables: ``t``, ``zr``, ``RUN.CASE.<signal>``, ``units``.
+def mat_traces(traces: Mapping[str, np.ndarray], results: Mapping | None = None) -> dict:
+    """The ``traces.mat`` variables: ``t``, ``zr``, ``RUN.CASE.<signal>``, ``units``, and
+    with ``results`` (the ``results.json`` object) ``plant``, ``params``,
+    ``params_units``, ``gains`` and ``gains_units``.
 
     Every array of ``traces`` (keys ``t``, ``zr`` and ``RUN/CASE/<signal>``) appears
     exactly once, unchanged.
@@ -71,6 +67,10 @@ def mat_traces(traces: Mapping[str, np.ndarray]) -> dict:
         out.setdefault(run, {}).setdefault(case, {})[signal] = np.asarray(value)
         units[signal] = trace_unit(signal)
     out["units"] = units
+    if results is not None:
+        out["plant"] = str(results.get("plant", DEFAULT_ACTUATOR))
+        out["params"], out["params_units"] = params_struct(results["config"])
+        out["gains"], out["gains_units"] = gains_struct(results.get("derive") or {})
     return out
 
 
@@ -79,11 +79,10 @@ def write_traces_npz(path, traces: Mapping[str, np.ndarray]) -> Path:
     return atomic_write(path, lambda fh: np.savez(fh, **traces))
 
 
-def write_traces_mat(path, traces: Mapping[str, np.ndarray]) -> Path:
+def write_traces_mat(path, traces: Mapping[str, np.ndarray],
+                     results: Mapping | None = None) -> Path:
     """``traces.mat``: :func:`mat_traces` in MATLAB 5 format, column vectors."""
-    from scipy.io import savemat
-    variables = mat_traces(traces)
-    return atomic_write(path, lambda fh: savemat(fh, variables, oned_as="column"))
+    return write_mat(path, mat_traces(traces, results))
 
 
 def measures_rows(results: Mapping) -> tuple[list[str], list[list]]:

@@ -451,7 +451,9 @@ def size(params: Params | None = None, quick: bool = False, budget: float | None
         result = _size(base, quick, budget, engine, cache_dir, progress, supplies, budgets,
                        n_check)
         result["run_id"] = run_id
-        files = write_sizing(staged.stage, result, formats, dpi)
+        # the parameters the search ran with (--quick shortens the road)
+        ran = base.with_overrides({"t_end": result["t_end_s"]})
+        files = write_sizing(staged.stage, result, formats, dpi, params=ran)
         result["files"] = [p.name for p in files]
         staged.commit()
     return result

@@ -10,7 +10,10 @@
 - ``sizing_frontier_gap.png`` and ``sizing_frontier_supply.png``
   (:mod:`emseat_sym.reporting.sizing_plots`);
 - ``sizing.md``: the verdict in words, the frontier tables and the robustness of the
-  frontier designs over road seeds and cases.
+  frontier designs over road seeds and cases;
+- ``sizing.mat`` (MATLAB, :func:`sizing_mat`): the two tables as structs of columns
+  (``candidates``, ``frontier``), their ``units``, the search's scalars (``summary``)
+  and the parameters (``params``, ``params_units``).
 
 Every file is written atomically into the staging folder that
 :func:`emseat_sym.study.sizing.size` swaps in as one unit.
@@ -32,7 +35,8 @@ from emseat_sym.io.tables import csv_bytes
 from emseat_sym.study.sizing import SUMMARY_KEYS
 
 __all__ = ["CANDIDATE_COLUMNS", "FRONTIER_AXES", "candidate_header", "candidate_rows",
-           "frontier_header", "frontier_rows", "parse_cell", "sizing_md", "write_sizing"]
+           "frontier_header", "frontier_rows", "parse_cell", "sizing_md", "sizing_mat",
+           "write_sizing"]
 
 CANDIDATE_COLUMNS = {
     "V_bat_V": "V", "budget_kg": "kg", "u_max_V": "V", "copper_kg": "kg", "gap_m": "m",
@@ -172,8 +176,40 @@ def sizing_md(result: dict, figures) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_sizing(folder, result: dict, formats=("png",), dpi: int = 150) -> list[Path]:
-    """Write every file of the list above into ``folder``; returns their paths."""
+_SUMMARY_UNITS = {"aim_pct": "%", "passive_wk_rms": "m/s^2", "V_bat_V": "V", "i_max_A": "A",
+                  "budget_kg": "kg", "t_end_s": "s"}
+
+
+def sizing_mat(result: dict, config: dict | None = None) -> dict:
+    """The ``sizing.mat`` variables: ``candidates`` and ``frontier`` (one field per
+    column of ``sizing_candidates.csv`` and ``sizing_frontier.csv``, the rows in the same
+    order; ``search``, ``axis`` and ``binds`` as cell arrays of char, flags as 0/1, a
+    missing value as NaN), ``units`` (per column), ``summary`` (the search's numbers and
+    flags) and, given the parameters' nested dict (``Params.to_dict()``), ``params`` and
+    ``params_units``::
+
+        >> s = load('sizing.mat');
+        >> gap = strcmp(s.frontier.axis, 'gap');
+        >> plot(s.frontier.gap_m(gap), s.frontier.reduction_pct(gap))
+    """
+    from emseat_sym.study.matfile import params_struct, table_struct
+    keys = (*SUMMARY_KEYS, "n_candidates")
+    out = {"candidates": table_struct(["search", *CANDIDATE_COLUMNS], candidate_rows(result)),
+           "frontier": table_struct(["axis", *keys], frontier_rows(result)),
+           "units": {**{k: u or "" for k, u in CANDIDATE_COLUMNS.items()},
+                     **{k: _FRONTIER_UNITS[k] or "" for k in keys}}}
+    out["summary"] = {k: float(result[k]) for k in (*_SUMMARY_UNITS, "aim_met", "quick")
+                      if isinstance(result.get(k), (int, float))}
+    out["units"].update(_SUMMARY_UNITS)
+    if config is not None:
+        out["params"], out["params_units"] = params_struct(config)
+    return out
+
+
+def write_sizing(folder, result: dict, formats=("png",), dpi: int = 150,
+                 params=None) -> list[Path]:
+    """Write every file of the list above into ``folder`` (``sizing.mat`` with
+    ``params`` inside, when they are given); returns their paths."""
     from emseat_sym.reporting.export import save_figures
     from emseat_sym.reporting.sizing_plots import sizing_figures
     from emseat_sym.reporting.text import write_results_json
@@ -186,4 +222,7 @@ def write_sizing(folder, result: dict, formats=("png",), dpi: int = 150) -> list
     figures = save_figures(sizing_figures(result), folder, dpi=dpi, formats=formats)
     md = sizing_md(result, [f for f in figures if f.suffix == ".png"] or figures)
     files += figures + [atomic_write_bytes(folder / "sizing.md", md.encode("utf-8"))]
+    from emseat_sym.study.matfile import write_mat
+    config = None if params is None else params.to_dict()
+    files.append(write_mat(folder / "sizing.mat", sizing_mat(result, config)))
     return files

@@ -1,9 +1,9 @@
 """Sweep results: the xarray Dataset, its provenance, its files and the resume parts.
 
 A sweep's numbers form one array per measure with a dimension per grid axis, then
-``seed``, ``law`` and ``case``. They are written as NetCDF (``sweep.nc``, h5netcdf) and
-as a flat CSV (``sweep.csv``, one row per run, each header ``name [unit]``) into the
-sweep's staging folder (:mod:`emseat_sym.study.outdir`). While a sweep runs, every
+``seed``, ``law`` and ``case``. They are written as NetCDF (``sweep.nc``, h5netcdf), as
+a flat CSV (``sweep.csv``, one row per run, each header ``name [unit]``) and as MATLAB
+(``sweep.mat``, :func:`sweep_mat`) into the sweep's staging folder (:mod:`emseat_sym.study.outdir`). While a sweep runs, every
 finished chunk of scenarios is kept in ``<out>/.sweep-parts/<key>/`` so that a re-run
 with ``resume`` skips it; the key hashes everything the numbers depend on, and each
 part carries its digest, so that a damaged one is computed again.
@@ -46,6 +46,8 @@ __all__ = [
     "measure_names",
     "SWEEP_NC",
     "SWEEP_CSV",
+    "SWEEP_MAT",
+    "sweep_mat",
     "provenance",
     "sweep_key",
     "build_dataset",
@@ -68,6 +70,7 @@ MEASURE_DOCS: Mapping[str, str] = {
 
 SWEEP_NC = "sweep.nc"
 SWEEP_CSV = "sweep.csv"
+SWEEP_MAT = "sweep.mat"
 
 
 def measure_names() -> tuple[str, ...]:
@@ -193,15 +196,63 @@ def _in_this_process():
     return dask.config.set(scheduler="synchronous")
 
 
-def write_sweep_files(ds, out) -> list[Path]:
-    """Write ``sweep.nc`` and ``sweep.csv`` into folder ``out``, each atomically."""
+_MAT_RESERVED = ("dims", "coords", "units", "attrs", "params", "params_units", "gains",
+                 "gains_units")
+
+
+def sweep_mat(ds, nominal) -> dict:
+    """The ``sweep.mat`` variables of a sweep Dataset ``ds`` and its nominal Params.
+
+    Every variable of ``ds`` (each measure, ``contact``, ``contact_t``, kept traces) as
+    an N-d array over ``dims``, a cell array of the dimension names in order (the grid
+    axes, ``seed``, ``law``, ``case``, then ``t`` for traces); ``coords``, each
+    dimension's values (numbers as a vector, words such as the laws, the cases or road
+    classes as a cell array of char); ``units`` of every variable and axis; ``attrs``,
+    the Dataset's provenance; ``params`` / ``params_units`` of the nominal parameters
+    and ``gains`` / ``gains_units`` of the nominal design
+    (:mod:`emseat_sym.study.matfile`; with ``retune`` each grid point has its own)::
+
+        >> s = load('sweep.mat');
+        >> squeeze(s.acc_wk_rms(:, 1, strcmp(s.coords.law, 'ismc'), 1))
+    """
+    from emseat_sym.derivation import derivation_dict, derive
+    from emseat_sym.study.matfile import column, gains_struct, matlab_name, params_struct
+    out: dict = {}
+    units: dict = {}
+    for name in ds.data_vars:
+        if name in _MAT_RESERVED:
+            raise ValueError(f"variable {name!r} clashes with a top-level name of sweep.mat")
+        out[matlab_name(name)] = np.asarray(ds[name].values, dtype=float)
+        units[name] = ds[name].attrs.get("units", "")
+    coords = {}
+    for dim in ds.dims:
+        values = ds[dim].values
+        coords[matlab_name(dim)] = (column([str(v) for v in values]) if values.dtype.kind
+                                    in "OUS" else np.asarray(values, dtype=float))
+        units[dim] = ds[dim].attrs.get("units", "")
+    dims = list(ds[measure_names()[0]].dims)
+    out["dims"] = column(dims + (["t"] if "t" in ds.dims else []))
+    out["coords"], out["units"] = coords, units
+    out["attrs"] = {matlab_name(k): (v if isinstance(v, str) else float(v))
+                    for k, v in ds.attrs.items()}
+    out["params"], out["params_units"] = params_struct(nominal.to_dict())
+    out["gains"], out["gains_units"] = gains_struct(derivation_dict(derive(nominal)))
+    return out
+
+
+def write_sweep_files(ds, out, nominal=None) -> list[Path]:
+    """Write ``sweep.nc``, ``sweep.csv`` and, given the nominal Params, ``sweep.mat``
+    into folder ``out``, each atomically."""
     out = Path(out)
     buf = io.BytesIO()        # HDF5 reads back while writing: build it in memory
     with _in_this_process():
         ds.to_netcdf(buf, engine="h5netcdf")
     nc = atomic_write_bytes(out / SWEEP_NC, buf.getvalue())
     csv = atomic_write_bytes(out / SWEEP_CSV, _csv_bytes(ds))
-    return [nc, csv]
+    if nominal is None:
+        return [nc, csv]
+    from emseat_sym.study.matfile import write_mat
+    return [nc, csv, write_mat(out / SWEEP_MAT, sweep_mat(ds, nominal))]
 
 
 class PartStore:

@@ -94,7 +94,7 @@ def _traces_npz(path, out: StudyOutput):
 
 
 def _traces_mat(path, out: StudyOutput):
-    return write_traces_mat(path, out.traces)
+    return write_traces_mat(path, out.traces, out.results)
 
 
 def _report_md(path, out: StudyOutput):
@@ -110,7 +110,8 @@ _REGISTRY: dict[str, Writer] = {w.name: w for w in (
     Writer("results.schema.json", "the JSON Schema of results.json", _schema),
     Writer("measures.csv", "one row per run and case, units in the header", _measures_csv),
     Writer("traces.npz", "every run's traces (NumPy)", _traces_npz),
-    Writer("traces.mat", "every run's traces as MATLAB structs, with their units",
+    Writer("traces.mat", "every run's traces as MATLAB structs, with their units, the "
+           "parameters and the gains",
            _traces_mat),
     Writer("report.md", "the report, figures linked", _report_md, stage="report"),
     Writer("report.html", "the report in one file, figures embedded", _report_html,

@@ -1,0 +1,147 @@
+"""MATLAB files of the studies: names, tables as structs, parameters and gains, writing.
+
+Every study folder carries one MATLAB 5 file (``traces.mat`` of ``emseat reproduce``,
+``sweep.mat`` of ``emseat sweep``, ``sizing.mat`` of ``emseat size``), each with the
+parameters it ran with and, where controllers were designed, their gains:
+
+- ``params``: every parameter by its flat name (``params.m_s``, SI, strings as char),
+  ``params_units`` the same fields with their units;
+- ``gains``: one struct per design of the derivation (``gains.derived.k1``,
+  ``gains.ismc.lam``, ``gains.sfc_integral.k``; poles as complex column vectors),
+  ``gains_units`` of the same shape.
+
+A table (one row per record) becomes a struct of column vectors, numbers as doubles
+(NaN where a value is missing), words as cell arrays of char.
+
+Examples
+--------
+>>> matlab_name("sfc_derived")
+'sfc_derived'
+>>> column([1.0, None, True])
+array([ 1., nan,  1.])
+>>> column(["gap", None]).tolist()
+['gap', '']
+>>> vals, units = params_struct({"vehicle": {"m_s": 80.0}, "road": {"road_class": "C"}})
+>>> vals, units["m_s"]
+({'m_s': 80.0, 'road_class': 'C'}, 'kg')
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from emseat_sym._atomic import atomic_write
+
+__all__ = ["matlab_name", "column", "table_struct", "params_struct", "gains_struct",
+           "write_mat"]
+
+_MATLAB_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,62}$")
+
+_DESIGN_UNITS = {"k1": "1/s^2", "k2": "1/s", "L": "1/s^2", "zeta": "1", "wn": "rad/s",
+                 "poles": "1/s"}
+_ISMC_UNITS = {"c0": "1/s^2", "c1": "1/s", "epsilon": "m/s^2", "lam": "1/s", "zeta": "1",
+               "wn": "rad/s", "poles": "1/s", "closed_loop_poles": "1/s"}
+_EXTRA_UNITS = {"k": "SI: the seat's acceleration demand v (m/s^2) per unit of each "
+                     "loop state, in the order of the design's states",
+                "poles": "1/s", "closed_loop_poles": "1/s", "epsilon": "m/s^2",
+                "disturbance_bound": "m/s^2", "phi": "m/s", "layer_gain": "1/s",
+                "reaching_pole": "1/s", "max_sample_period": "s", "corner_hz": "Hz",
+                "omega_f": "rad/s", "ratio": "1"}
+
+
+def matlab_name(name: str) -> str:
+    """``name`` if it is a valid MATLAB variable or field name, else ValueError."""
+    if not _MATLAB_RE.match(name):
+        raise ValueError(f"{name!r} is not a valid MATLAB name (a letter, then up to 62 "
+                         "letters, digits or '_')")
+    return name
+
+
+def column(values: Sequence) -> np.ndarray:
+    """One table column: doubles (None as NaN, booleans as 0/1), or, if any value is a
+    word, a cell array of char (None as '')."""
+    values = list(values)
+    if any(isinstance(v, str) for v in values):
+        out = np.empty(len(values), dtype=object)
+        out[:] = ["" if v is None else str(v) for v in values]
+        return out
+    return np.array([np.nan if v is None else float(v) for v in values], dtype=float)
+
+
+def table_struct(names: Sequence[str], rows: Sequence[Sequence]) -> dict:
+    """A table as a struct of columns: field ``names[j]`` holds column j of ``rows``."""
+    return {matlab_name(n): column([r[j] for r in rows]) for j, n in enumerate(names)}
+
+
+def params_struct(config: Mapping[str, Mapping]) -> tuple[dict, dict]:
+    """``params`` and ``params_units`` of a nested parameter dict (``Params.to_dict()``):
+    every parameter under its flat name."""
+    from emseat_sym.params import field_info
+    values, units = {}, {}
+    for group in config.values():
+        for name, value in group.items():
+            values[matlab_name(name)] = value if isinstance(value, str) else float(value)
+            units[name] = field_info(name).unit
+    return values, units
+
+
+def _poles(pairs) -> np.ndarray:
+    return np.array([complex(re_, im) for re_, im in pairs], dtype=complex)
+
+
+def _numbers(d: Mapping) -> dict:
+    return {matlab_name(k): float(v) for k, v in d.items()
+            if isinstance(v, (int, float)) and not isinstance(v, bool) and v is not None}
+
+
+def _extra_unit(field: str) -> str:
+    if field in _EXTRA_UNITS:
+        return _EXTRA_UNITS[field]
+    if field[0] == "k" and field[1:].isdigit():
+        return _EXTRA_UNITS["k"]
+    return "Hz" if field.endswith("_hz") else "1"
+
+
+def gains_struct(summary: Mapping) -> tuple[dict, dict]:
+    """``gains`` and ``gains_units`` of a derivation summary
+    (:func:`~emseat_sym.derivation.derivation_dict`, ``results.json``'s ``derive``).
+
+    One struct per design: the state-feedback designs (``derived``, ``paper``) with k1,
+    k2, L, ζ, ωn and poles; ``ismc`` with c0, c1, ε, λ, ζ, ωn, the surface and the
+    closed-loop poles; each further design with its gain vector ``k`` (also as k1 …
+    kn), poles and its numeric design parameters.
+    """
+    gains, units = {}, {}
+    for d in summary.get("designs", ()):
+        gains[matlab_name(d["name"])] = {"k1": float(d["k"][0]), "k2": float(d["k"][1]),
+                                         "L": float(d["L"]), "zeta": float(d["zeta"]),
+                                         "wn": float(d["wn"]), "poles": _poles(d["poles"])}
+        units[d["name"]] = dict(_DESIGN_UNITS)
+    im = summary.get("ismc")
+    if im:
+        gains["ismc"] = {"c0": float(im["c0"]), "c1": float(im["c1"]),
+                         "epsilon": float(im["epsilon"]), "lam": float(im["lambda"]),
+                         "zeta": float(im["zeta"]), "wn": float(im["wn"]),
+                         "poles": _poles(im["poles"]),
+                         "closed_loop_poles": _poles(im["closed_loop_poles"])}
+        units["ismc"] = dict(_ISMC_UNITS)
+    for x in summary.get("extra_designs", ()):
+        k = [float(v) for v in x["k"]]
+        g = {"k": np.array(k), **{f"k{j + 1}": v for j, v in enumerate(k)},
+             "poles": _poles(x["poles"]), "closed_loop_poles": _poles(x["closed_loop_poles"]),
+             **_numbers(x.get("details", {}))}
+        gains[matlab_name(x["name"])] = g
+        units[x["name"]] = {f: _extra_unit(f) for f in g}
+    return gains, units
+
+
+def write_mat(path, variables: Mapping) -> Path:
+    """``variables`` as a MATLAB 5 file at ``path`` (atomically), 1-D arrays as columns."""
+    from scipy.io import savemat
+    for name in variables:
+        matlab_name(name)
+    return atomic_write(path, lambda fh: savemat(fh, dict(variables), oned_as="column"))
