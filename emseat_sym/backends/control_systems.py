@@ -12,7 +12,9 @@ Three public models, each built from the symbolic model (no equation is typed tw
   ξ̇ = z_s − y_d;
 * :func:`linearized` — a :class:`control.StateSpace` of the loop about the static
   equilibrium (:func:`linear_loop` gives the same matrices without python-control, which
-  is imported only where one of its systems is made).
+  is imported only where one of its systems is made), or with ``at=`` about an
+  operating point with bias currents and a static load
+  (:mod:`~emseat_sym.backends.operating_point`).
 
 Why the linearization is exact where it matters: the linearizing law asks for a force F
 that is affine in the state (F = k_s (z_c − z_s) + c_s (ż_c − ż_s) − m_s v, Eq. 18, 24)
@@ -68,6 +70,12 @@ __all__ = [
     "linearized",
     "linear_part",
     "zoh_response",
+    "checked_law",
+    "param_values",
+    "law_in_plant_states",
+    "xi_rate",
+    "jacobian_at",
+    "plant_jacobians",
 ]
 
 PLANT_INPUTS = ("i_upper", "i_lower", "z_r", "d")
@@ -94,7 +102,7 @@ _STATE_OF_LAW = {SYM["x1"]: PLANT_STATE[0], SYM["x2"]: PLANT_STATE[1],
                  SYM["z_c"]: PLANT_STATE[2], SYM["dz_c"]: PLANT_STATE[3]}
 
 
-def _param_values(params: Params) -> dict:
+def param_values(params: Params) -> dict:
     """SymPy symbol → value of every closed-loop parameter."""
     if not isinstance(params, Params):
         raise ParameterError(f"params = {type(params).__name__} is not allowed; pass a Params")
@@ -126,7 +134,7 @@ def plant_system(params: Params | None = None, name: str = "plant") -> control.N
     """
     params = as_params(params)
     X, U, rhs, outs, _ = plant_symbolic()
-    vals = _param_values(params)
+    vals = param_values(params)
     f = _lambdify([list(X), list(U)], list(rhs), vals)
     h = _lambdify([list(X), list(U)], list(outs), vals)
 
@@ -141,20 +149,20 @@ def plant_system(params: Params | None = None, name: str = "plant") -> control.N
                          outputs=list(PLANT_OUTPUTS), name=name)
 
 
-def _law_in_plant_states(expr):
+def law_in_plant_states(expr):
     return sp.sympify(expr).subs(_STATE_OF_LAW)
 
 
-def _xi_rate(law: ControllerLaw):
+def xi_rate(law: ControllerLaw):
     """ξ̇ of the law: the sampled update ξ + T_s e read as forward Euler, so e = ∂/∂T_s."""
     return sp.diff(sp.sympify(law.xi_next), TS)
 
 
 def loop_currents(params: Params, law: ControllerLaw):
     """``f(x7) -> (i_upper, i_lower, force)`` of ``law`` at the closed-loop state."""
-    vals = _param_values(params)
+    vals = param_values(params)
     X = list(PLANT_STATE) + [XI]
-    exprs = [_law_in_plant_states(e) for e in (law.i_upper, law.i_lower, law.force)]
+    exprs = [law_in_plant_states(e) for e in (law.i_upper, law.i_lower, law.force)]
     return _lambdify([X], exprs, vals)
 
 
@@ -180,15 +188,15 @@ def closed_loop_system(params: Params | None, law: ControllerLaw | str,
         Inputs :data:`LOOP_INPUTS`, states :data:`LOOP_STATES`, outputs
         :data:`LOOP_OUTPUTS`.
     """
-    params, law = _checked_law(params, law)
+    params, law = checked_law(params, law)
     X6, U, rhs, outs, _ = plant_symbolic()
-    vals = _param_values(params)
+    vals = param_values(params)
     X7 = list(X6) + [XI]
-    cur = [_law_in_plant_states(e) for e in (law.i_upper, law.i_lower)]
+    cur = [law_in_plant_states(e) for e in (law.i_upper, law.i_lower)]
     sub_i = dict(zip((I_UPPER, I_LOWER), cur))
     z_r, d = U[2], U[3]
-    rhs7 = [e.subs(sub_i) for e in rhs] + [_law_in_plant_states(_xi_rate(law))]
-    outs7 = [e.subs(sub_i) for e in outs] + [_law_in_plant_states(law.force)] + cur
+    rhs7 = [e.subs(sub_i) for e in rhs] + [law_in_plant_states(xi_rate(law))]
+    outs7 = [e.subs(sub_i) for e in outs] + [law_in_plant_states(law.force)] + cur
     f = _lambdify([X7, [z_r, d]], rhs7, vals)
     h = _lambdify([X7, [z_r, d]], outs7, vals)
 
@@ -229,8 +237,9 @@ def linear_part(expr):
         expr = new
 
 
-def _jacobian_at_rest(expr, wrt, values: dict, at0: dict) -> np.ndarray:
-    """∂expr/∂wrt at the equilibrium ``at0`` with the parameter ``values``, as floats."""
+def jacobian_at(expr, wrt, values: dict, at0: dict) -> np.ndarray:
+    """∂expr/∂wrt at the point ``at0`` (symbol → value; the equilibrium at rest or an
+    operating point) with the parameter ``values``, as floats."""
     if wrt.shape[0] == 0:
         return np.zeros((sp.Matrix(expr).shape[0], 0))
     # one simultaneous replacement: every symbol becomes a number at once, so no
@@ -245,7 +254,7 @@ def _rest_point():
 
 
 @lru_cache(maxsize=16)
-def _plant_jacobians(values: tuple) -> tuple:
+def plant_jacobians(values: tuple) -> tuple:
     """The plant's (A, B_F, B_w, C, D_F, D_w) at the equilibrium (see :func:`_linear_pieces`).
 
     The same for every law on one plant: computed once per set of parameter ``values``
@@ -256,7 +265,7 @@ def _plant_jacobians(values: tuple) -> tuple:
     x6, w, Fm = sp.Matrix(list(X6)), sp.Matrix([U[2], U[3]]), sp.Matrix([F])
     rhs = sp.Matrix(rhs_F)
     outs = sp.Matrix(list(X6) + [rhs_F[1], rhs_F[3], SYM["k_t"] * (U[2] - X6[4])])
-    pieces = tuple(_jacobian_at_rest(e, wrt, vals, at0)
+    pieces = tuple(jacobian_at(e, wrt, vals, at0)
                    for e in (rhs, outs) for wrt in (x6, Fm, w))
     for a in pieces:
         a.setflags(write=False)
@@ -273,17 +282,17 @@ def _linear_pieces(params: Params, law: ControllerLaw):
     ξ̇ = E_x x + E_xi ξ (all empty in ξ when the law does not integrate).
     """
     X6 = plant_symbolic()[0]
-    vals, at0 = _param_values(params), _rest_point()
-    force = linear_part(_law_in_plant_states(law.force))
-    xi_rate = linear_part(_law_in_plant_states(_xi_rate(law)))
-    integral = xi_rate != 0 or force.has(XI)
+    vals, at0 = param_values(params), _rest_point()
+    force = linear_part(law_in_plant_states(law.force))
+    rate = linear_part(law_in_plant_states(xi_rate(law)))
+    integral = rate != 0 or force.has(XI)
     x6 = sp.Matrix(list(X6))
     xi = sp.Matrix([XI] if integral else [])
-    plant = _plant_jacobians(tuple(vals.items()))
-    fm, em = sp.Matrix([force]), sp.Matrix([xi_rate] if integral else [])
+    plant = plant_jacobians(tuple(vals.items()))
+    fm, em = sp.Matrix([force]), sp.Matrix([rate] if integral else [])
 
     def num(expr, wrt):
-        return _jacobian_at_rest(expr, wrt, vals, at0)
+        return jacobian_at(expr, wrt, vals, at0)
 
     ctrl = (num(fm, x6), num(fm, xi), num(em, x6) if integral else np.zeros((0, 6)),
             num(em, xi) if integral else np.zeros((0, 0)))
@@ -295,7 +304,7 @@ def _cached_linear_pieces(params: Params, law: ControllerLaw):
     force and integral update, the package's source and SymPy's version)."""
     from emseat_sym.cache import ContentCache
     store = ContentCache("linearization")
-    key = store.key([(str(k), str(v)) for k, v in _param_values(params).items()],
+    key = store.key([(str(k), str(v)) for k, v in param_values(params).items()],
                     str(law.force), str(law.xi_next), sp.__version__)
     hit = store.load(key)
     if isinstance(hit, tuple) and len(hit) == 3:
@@ -349,7 +358,7 @@ class LinearLoop:
                           name=self.name, **kw)
 
 
-def _checked_law(params: Params | None, law) -> tuple[Params, ControllerLaw]:
+def checked_law(params: Params | None, law) -> tuple[Params, ControllerLaw]:
     """``params`` (None: the paper's) and ``law``, a ControllerLaw or the name of a run
     (``"ismc"``: the derivation's law of that run); ParameterError otherwise."""
     params = as_params(params)
@@ -367,8 +376,29 @@ def _checked_law(params: Params | None, law) -> tuple[Params, ControllerLaw]:
 
 
 def linearized(params: Params | None, law: ControllerLaw | str, dt: float | None = None,
-               name: str | None = None, cache: bool = False) -> control.StateSpace:
-    """:func:`linear_loop` as a :class:`control.StateSpace`."""
+               name: str | None = None, cache: bool = False, at=None) -> control.StateSpace:
+    """:func:`linear_loop` as a :class:`control.StateSpace`; with ``at`` (an
+    :class:`~emseat_sym.backends.operating_point.OperatingPoint`), the loop about that
+    operating point instead
+    (:func:`~emseat_sym.backends.operating_point.linear_loop_at`: inputs add the
+    currents ``di_upper``, ``di_lower`` with their current gains 2K i0/δ0², outputs the
+    coil currents).
+
+    Examples
+    --------
+    >>> from emseat_sym.backends.operating_point import operating_point
+    >>> p = Params()
+    >>> op = operating_point(p, i_bias=(1.0, 2.0), load=200.0)
+    >>> sys = linearized(p, "ismc", at=op)
+    >>> sys.input_labels, sys.nstates
+    (['z_r', 'd', 'di_upper', 'di_lower'], 7)
+    """
+    if at is not None:
+        if cache:
+            raise ParameterError("cache = True is not allowed with at=; the loop at an "
+                                 "operating point is not kept on disk")
+        from emseat_sym.backends.operating_point import linear_loop_at
+        return linear_loop_at(params, law, at, dt=dt, name=name).statespace()
     return linear_loop(params, law, dt=dt, name=name, cache=cache).statespace()
 
 
@@ -406,7 +436,7 @@ def linear_loop(params: Params | None, law: ControllerLaw | str, dt: float | Non
         states), inputs :data:`LOOP_INPUTS`, outputs :data:`LINEAR_OUTPUTS`; python-control
         is not needed to make it (:meth:`LinearLoop.statespace` converts it).
     """
-    params, law = _checked_law(params, law)
+    params, law = checked_law(params, law)
     if dt is not None:
         from emseat_sym.paramspec import require_positive
         dt = require_positive("dt", dt, " s")

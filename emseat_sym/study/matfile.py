@@ -35,6 +35,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from emseat_sym._atomic import atomic_write
+from emseat_sym.runs import LAW_ISMC
 
 __all__ = ["matlab_name", "column", "table_struct", "params_struct", "gains_struct",
            "write_mat"]
@@ -121,14 +122,14 @@ def gains_struct(summary: Mapping) -> tuple[dict, dict]:
                                          "L": float(d["L"]), "zeta": float(d["zeta"]),
                                          "wn": float(d["wn"]), "poles": _poles(d["poles"])}
         units[d["name"]] = dict(_DESIGN_UNITS)
-    im = summary.get("ismc")
+    im = summary.get(LAW_ISMC)
     if im:
-        gains["ismc"] = {"c0": float(im["c0"]), "c1": float(im["c1"]),
+        gains[LAW_ISMC] = {"c0": float(im["c0"]), "c1": float(im["c1"]),
                          "epsilon": float(im["epsilon"]), "lam": float(im["lambda"]),
                          "zeta": float(im["zeta"]), "wn": float(im["wn"]),
                          "poles": _poles(im["poles"]),
                          "closed_loop_poles": _poles(im["closed_loop_poles"])}
-        units["ismc"] = dict(_ISMC_UNITS)
+        units[LAW_ISMC] = dict(_ISMC_UNITS)
     for x in summary.get("extra_designs", ()):
         k = [float(v) for v in x["k"]]
         g = {"k": np.array(k), **{f"k{j + 1}": v for j, v in enumerate(k)},
