@@ -72,6 +72,7 @@ _EXPORTS = {
     "plant_system": "emseat_sym.backends.control_systems",
     "closed_loop_system": "emseat_sym.backends.control_systems",
     "linearized": "emseat_sym.backends.control_systems",
+    "operating_point": "emseat_sym.backends.operating_point",
     "numpy_run": "emseat_sym.backends.closed_loop",
     "OUTPUT_NAMES": "emseat_sym.backends.loop_io",
     "build_function": "emseat_sym.toolchain.build",

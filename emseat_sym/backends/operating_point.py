@@ -93,10 +93,11 @@ class OperatingPoint:
     gaps : tuple of float
         (δ_u, δ_d), m.
     current_gain : tuple of float
-        (∂F/∂i_upper, ∂F/∂i_lower) = (−2K i_u/δ_u², 2K i_l/δ_d²), N/A.
+        (∂F/∂i_upper, ∂F/∂i_lower) = (−2K i_u/δ_u², 2K i_l/δ_d²), N/A (the Jacobian of
+        the force law there).
     stroke_stiffness : float
-        ∂F/∂(z_s − z_c), N/m: negative, the magnets pull the armature toward the nearer
-        face (a negative spring beside k_s).
+        ∂F/∂(z_s − z_c) = −2K (i_l²/δ_d³ + i_u²/δ_u³), N/m: the magnets pull the
+        armature toward the nearer face, a negative spring beside k_s.
     stable : bool
         Whether the plant with these currents held is asymptotically stable there.
     """
@@ -179,45 +180,41 @@ def operating_point(params: Params | None = None, i_bias=None, load: float = 0.0
     iu, il = _bias(params, i_bias)
     load = _number("load", load, "N")
     pos, F, d = _rest_in_force()
+    from emseat_sym.symbolic.model import gaps, signed_magnet_force
     vals = param_values(params)
     X = plant_symbolic()[0]
-    zs = sp.lambdify([F, d], [sp.sympify(pos[q]).xreplace(vals) for q in (X[0], X[2], X[4])])
+    g = gaps(pos[X[0]], pos[X[2]])
+    # the rest equations in F alone: F = the magnets' force at the gaps F itself sets
+    exprs = [pos[X[0]], pos[X[2]], pos[X[4]], g["upper"],
+             F - signed_magnet_force(sp.Float(iu, 17), sp.Float(il, 17), g["upper"],
+                                     g["lower"])]
+    fn = sp.lambdify([F, d], [sp.sympify(e).xreplace(vals) for e in exprs])
     mg = params.magnet
-    K, z0, gap = mg.K, mg.z0, mg.gap_total
-
-    def gaps_at(f):
-        s, c, _ = zs(f, load)
-        du = z0 + c - s
-        return du, gap - du
 
     def residual(f):
-        du, dd = gaps_at(f)
-        return f - K * (il ** 2 / dd ** 2 - iu ** 2 / du ** 2)
+        return fn(f, load)[4]
 
     # δ_u is affine in F: the forces that keep the armature between the faces
-    du0, du1 = gaps_at(0.0)[0], gaps_at(1.0)[0]
-    slope = du1 - du0
-    ends = sorted(((0.0 - du0) / slope, (gap - du0) / slope))
+    du0, du1 = fn(0.0, load)[3], fn(1.0, load)[3]
+    ends = sorted(((0.0 - du0) / (du1 - du0), (mg.gap_total - du0) / (du1 - du0)))
     grid = np.linspace(ends[0], ends[1], 4003)[1:-1]
     r = np.array([residual(f) for f in grid])
     from scipy.optimize import brentq
     roots = [brentq(residual, grid[k], grid[k + 1], xtol=1e-12, maxiter=200)
              for k in np.flatnonzero(np.sign(r[:-1]) * np.sign(r[1:]) <= 0)]
-    roots = [f for f in roots if min(gaps_at(f)) > mg.delta_min]
+    roots = [f for f in roots
+             if min(fn(f, load)[3], mg.gap_total - fn(f, load)[3]) > mg.delta_min]
     if not roots:
         raise ParameterError(f"i_bias = ({iu:g}, {il:g}) A with load = {load:g} N pull the "
                              f"armature onto a magnet; allowed: currents and a load with "
                              f"an equilibrium whose gaps exceed delta_min = {mg.delta_min:g} m")
     f0 = min(roots, key=abs)       # nearest the equilibrium without magnet force, F = 0
-    s, c, t = (float(v) for v in zs(f0, load))
-    du, dd = gaps_at(f0)
-    states = (s, 0.0, c, 0.0, t, 0.0)
-    gain = (-2 * K * iu / du ** 2, 2 * K * il / dd ** 2)
-    stroke = -2 * K * (il ** 2 / dd ** 3 + iu ** 2 / du ** 3)
-    A = _plant_at(params, states, (iu, il), load)[0]
+    zs, zc, zt, du, _ = (float(v) for v in fn(f0, load))
+    states = (zs, 0.0, zc, 0.0, zt, 0.0)
+    A, _, kx, gi = _plant_at(params, states, (iu, il), load)
     return OperatingPoint(states=states, i_upper=iu, i_lower=il, load=load, force=float(f0),
-                          gaps=(float(du), float(dd)), current_gain=gain,
-                          stroke_stiffness=float(stroke),
+                          gaps=(du, mg.gap_total - du), current_gain=tuple(gi[0].tolist()),
+                          stroke_stiffness=float(kx[0, 0]),
                           stable=bool(np.all(np.linalg.eigvals(A).real < 0)))
 
 

@@ -213,7 +213,7 @@ def sweep_mat(ds, nominal) -> dict:
     (:mod:`emseat_sym.study.matfile`; with ``retune`` each grid point has its own)::
 
         >> s = load('sweep.mat');
-        >> squeeze(s.acc_wk_rms(:, 1, strcmp(s.coords.law, 'ismc'), 1))
+        >> s.acc_wk_rms(:, 1, strcmp(s.coords.law, 'ismc'), 1)   % one grid axis
     """
     from emseat_sym.derivation import derivation_dict, derive
     from emseat_sym.study.matfile import column, gains_struct, matlab_name, params_struct
