@@ -390,8 +390,8 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
     traces : bool or sequence of str
         Keep full traces of :data:`TRACE_SIGNALS` (or the ones named) per run.
     out : path, optional
-        Folder for ``sweep.nc``, ``sweep.csv`` and the figures, replaced as one unit
-        when the sweep completes (:mod:`emseat_sym.study.outdir`); finished chunks are
+        Folder for ``sweep.nc``, ``sweep.csv``, ``sweep.mat`` and the figures, replaced
+        as one unit when the sweep completes (:mod:`emseat_sym.study.outdir`); finished chunks are
         kept in ``out/.sweep-parts/`` until then.
     resume : bool
         Reuse the chunks a previous, interrupted run of the same sweep kept in ``out``.

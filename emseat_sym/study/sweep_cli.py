@@ -78,8 +78,8 @@ def run_sweep_args(args: argparse.Namespace, params) -> int:
               file=sys.stderr)
         return 130
     if not args.quiet:
-        print(f"wrote {args.out}/sweep.nc, sweep.csv and sweep.mat ({ds.attrs['n_runs']} runs)",
-              file=sys.stderr)
+        print(f"wrote {args.out}/sweep.nc, sweep.csv and sweep.mat "
+              f"({ds.attrs['n_runs']} runs)", file=sys.stderr)
     return 0
 
 
