@@ -79,6 +79,13 @@ def test_reproduce_on_the_coil_plant(tmp_path, capsys):
     assert mat["params"].i_bias == res["config"]["driver"]["i_bias"]
     assert mat["params_units"].i_bias == "A" and mat["params"].drive == "recovery"
     assert (mat["gains"].ismc.c0, mat["gains"].derived.k1) == (2000.0, 1600.0)
+    # the voltage drive's chain: (s + 200)(s^2 + 60 s + 1600) = s^3 + 260 s^2 + 13600 s + 320000
+    v = mat["gains"].sfc_voltage
+    assert (v.k1, v.k2, v.k3, v.L) == pytest.approx((320000.0, 13600.0, 260.0, 320000.0),
+                                                    rel=1e-12)
+    assert sorted(np.real(v.poles)) == pytest.approx([-200.0, -30.0, -30.0])
+    assert mat["gains_units"].sfc_voltage.k1 == "1/s^3"
+    assert res["plant_info"]["designs"]["sfc_voltage"]["k3"] == pytest.approx(260.0)
     manifest = json.loads((out / "emseat-output.json").read_text())
     assert set(manifest["files"]) == names - {"emseat-output.json"}
     header = (out / "measures.csv").read_text().splitlines()[0]

@@ -102,3 +102,6 @@ def test_the_voice_coil_study_writes_the_full_file_set(tmp_path):
     from scipy.io import loadmat
     mat = loadmat(out / "traces.mat", squeeze_me=True, struct_as_record=False)
     assert mat["units"].u == "V" and mat["units"].i == "A"
+    # the actuator's own parameters travel with the traces
+    assert mat["plant"] == "voice_coil_test" and mat["plant_info"].k_f == 60.0
+    assert mat["plant_info"].L_vc == 0.01

@@ -4,11 +4,12 @@ CSV, and the results schema. Each file is written atomically.
 Both trace files are stored without compression: a study's traces are 35 MB of doubles
 that deflate by only about 30 %, at about a second of zlib per file, on every run.
 
-``traces.mat`` (MATLAB 5 format, column vectors) holds ``t`` and ``zr`` and
-one struct per run with one struct per case whose fields are the signals, plus a
-``units`` struct of the same shape; with the study's results also the actuator's name
-``plant``, the parameters ``params`` (``params_units``) and the designs' gains ``gains``
-(``gains_units``) of :mod:`emseat_sym.study.matfile`::
+``traces.mat`` (MATLAB 5 format, column vectors) holds ``t`` and ``zr`` and one struct
+per run with one struct per case whose fields are the signals, plus a ``units`` struct
+of the same shape; with the study's results also the actuator's name ``plant`` and what
+it says of itself (``plant_info``: numbers and words), the parameters ``params``
+(``params_units``) and the designs' gains ``gains`` (``gains_units``) of
+:mod:`emseat_sym.study.matfile`, the actuator's own designs among them::
 
     >> load traces.mat
     >> plot(t, sfc.disturbed.acc, t, ismc.disturbed.acc); ylabel(units.acc)
@@ -42,12 +43,13 @@ from emseat_sym.system.actuators import DEFAULT_ACTUATOR
 __all__ = ["mat_traces", "write_traces_npz",
            "write_traces_mat", "measures_rows", "write_measures_csv", "write_schema"]
 
-_RESERVED = {"t", "zr", "units", "plant", "params", "params_units", "gains", "gains_units"}
+_RESERVED = {"t", "zr", "units", "plant", "plant_info", "params", "params_units", "gains",
+             "gains_units"}
 
 
 def mat_traces(traces: Mapping[str, np.ndarray], results: Mapping | None = None) -> dict:
     """The ``traces.mat`` variables: ``t``, ``zr``, ``RUN.CASE.<signal>``, ``units``, and
-    with ``results`` (the ``results.json`` object) ``plant``, ``params``,
+    with ``results`` (the ``results.json`` object) ``plant``, ``plant_info``, ``params``,
     ``params_units``, ``gains`` and ``gains_units``.
 
     Every array of ``traces`` (keys ``t``, ``zr`` and ``RUN/CASE/<signal>``) appears
@@ -70,7 +72,11 @@ def mat_traces(traces: Mapping[str, np.ndarray], results: Mapping | None = None)
     if results is not None:
         out["plant"] = str(results.get("plant", DEFAULT_ACTUATOR))
         out["params"], out["params_units"] = params_struct(results["config"])
-        out["gains"], out["gains_units"] = gains_struct(results.get("derive") or {})
+        info = results.get("plant_info") or {}
+        out["plant_info"] = {matlab_name(k): v for k, v in info.items()
+                             if isinstance(v, (str, int, float))}
+        out["gains"], out["gains_units"] = gains_struct(results.get("derive") or {},
+                                                        info.get("designs"))
     return out
 
 

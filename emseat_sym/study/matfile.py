@@ -99,6 +99,12 @@ def _numbers(d: Mapping) -> dict:
             if isinstance(v, (int, float)) and not isinstance(v, bool) and v is not None}
 
 
+def _new(gains: Mapping, name: str) -> str:
+    if name in gains:
+        raise ValueError(f"design {name!r} is both the derivation's and the actuator's")
+    return matlab_name(name)
+
+
 def _extra_unit(field: str) -> str:
     if field in _EXTRA_UNITS:
         return _EXTRA_UNITS[field]
@@ -107,24 +113,30 @@ def _extra_unit(field: str) -> str:
     return "Hz" if field.endswith("_hz") else "1"
 
 
-def gains_struct(summary: Mapping) -> tuple[dict, dict]:
+def gains_struct(summary: Mapping, actuator: Mapping | None = None) -> tuple[dict, dict]:
     """``gains`` and ``gains_units`` of a derivation summary
-    (:func:`~emseat_sym.derivation.derivation_dict`, ``results.json``'s ``derive``).
+    (:func:`~emseat_sym.derivation.derivation_dict`, ``results.json``'s ``derive``) and
+    of the actuator's own designs (``plant_info["designs"]``: name → gains, ``poles`` as
+    (re, im) pairs, ``units``; the coil's voltage drive).
 
     One struct per design: the state-feedback designs (``derived``, ``paper``) with k1,
     k2, L, ζ, ωn and poles; ``ismc`` with c0, c1, ε, λ, ζ, ωn, the surface and the
     closed-loop poles; each further design with its gain vector ``k`` (also as k1 …
-    kn), poles and its numeric design parameters.
+    kn), poles and its numeric design parameters; each of the actuator's as it gives it.
     """
     gains, units = {}, {}
+    for name, design in (actuator or {}).items():
+        gains[matlab_name(name)] = {**_numbers(design), **(
+            {"poles": _poles(design["poles"])} if "poles" in design else {})}
+        units[name] = {f: design.get("units", {}).get(f, "") for f in gains[name]}
     for d in summary.get("designs", ()):
-        gains[matlab_name(d["name"])] = {"k1": float(d["k"][0]), "k2": float(d["k"][1]),
+        gains[_new(gains, d["name"])] = {"k1": float(d["k"][0]), "k2": float(d["k"][1]),
                                          "L": float(d["L"]), "zeta": float(d["zeta"]),
                                          "wn": float(d["wn"]), "poles": _poles(d["poles"])}
         units[d["name"]] = dict(_DESIGN_UNITS)
     im = summary.get(LAW_ISMC)
     if im:
-        gains[LAW_ISMC] = {"c0": float(im["c0"]), "c1": float(im["c1"]),
+        gains[_new(gains, LAW_ISMC)] = {"c0": float(im["c0"]), "c1": float(im["c1"]),
                          "epsilon": float(im["epsilon"]), "lam": float(im["lambda"]),
                          "zeta": float(im["zeta"]), "wn": float(im["wn"]),
                          "poles": _poles(im["poles"]),
@@ -135,7 +147,7 @@ def gains_struct(summary: Mapping) -> tuple[dict, dict]:
         g = {"k": np.array(k), **{f"k{j + 1}": v for j, v in enumerate(k)},
              "poles": _poles(x["poles"]), "closed_loop_poles": _poles(x["closed_loop_poles"]),
              **_numbers(x.get("details", {}))}
-        gains[matlab_name(x["name"])] = g
+        gains[_new(gains, x["name"])] = g
         units[x["name"]] = {f: _extra_unit(f) for f in g}
     return gains, units
 

@@ -99,8 +99,36 @@ class ReluctanceCoil(Actuator):
         return {"label": self.label, "R_ohm": coil_resistance(params),
                 "V_bat_V": params.magnet.V_bat, "drive_mode": params.driver.drive,
                 "substeps": params.driver.current_substeps,
+                "designs": _voltage_designs(params),
                 "energy_J_per_h": "the paper's charge-based estimate V_bat x mean current "
                                   "x 1 h, not the battery energy"}
 
     def build_info(self, run) -> dict:
         return {"drive": run.drive}
+
+
+_CHAIN_UNITS = {"k1": "1/s^3", "k2": "1/s^2", "k3": "1/s", "L": "1/s^3", "poles": "1/s"}
+
+
+def _voltage_designs(params: Params) -> dict:
+    """The voltage drive's chain design by run: gains k1..k3 and prefilter L of
+    v = L y_d − k1 z1 − k2 z2 − k3 z3 (v the seat's jerk demand, m/s³), its poles as
+    (re, im) pairs and the units (``units``); SymPy's result kept in the content cache,
+    so a warm study needs no SymPy."""
+    from emseat_sym.cache import memoized
+    from emseat_sym.toolchain.versions import key_versions
+    c = params.control
+    parts = ["voltage_design", c.zeta, c.wn, params.driver.coil_pole,
+             key_versions(("sympy",))]
+    design = memoized("coil_design", parts, lambda: _voltage_design(params))
+    return {r.name: {**design, "units": dict(_CHAIN_UNITS)} for r in registry.RUNS.values()
+            if r.drive == registry.DRIVE_VOLTAGE}
+
+
+def _voltage_design(params: Params) -> dict:
+    from emseat_sym.symbolic.coil_control import voltage_design
+    c = params.control
+    d = voltage_design(c.zeta, c.wn, params.driver.coil_pole)
+    poles = [complex(p) for p in d.poles]
+    return {**{f"k{j + 1}": float(k) for j, k in enumerate(d.k)}, "L": float(d.L),
+            "poles": [[p.real, p.imag] for p in poles]}
