@@ -131,7 +131,7 @@ def test_actuators_cannot_run_what_they_do_not_drive():
         build_simulator(actuator="pwm")
 
 
-def test_a_coil_sweep_cell_is_the_coil_study():
+def test_a_coil_sweep_cell_is_the_coil_study(tmp_path):
     """A sweep on the coil plant runs each law as the coil study does: at the nominal
     point its cells equal the study's measures, and its laws are the coil's runs."""
     from emseat_sym.params import Params
@@ -142,8 +142,13 @@ def test_a_coil_sweep_cell_is_the_coil_study():
     p = Params().with_overrides({"t_end": 1.5})
     laws = ["passive", "sfc", "ismc_bias", "sfc_voltage"]
     ds = sweep(p, grid={"m_s": [p.vehicle.m_s]}, seeds=[0], laws=laws, plant="coil",
-               workers=1, progress=False, plots=False)
+               workers=1, progress=False, plots=False, out=tmp_path / "sw")
     assert ds.attrs["plant"] == "coil" and list(ds["law"].values) == laws
+    from scipy.io import loadmat     # sweep.mat: the coil's voltage design among the gains
+    mat = loadmat(tmp_path / "sw" / "sweep.mat", squeeze_me=True, struct_as_record=False)
+    assert mat["attrs"].plant == "coil" and mat["gains"].sfc_voltage.k3 == pytest.approx(260.0)
+    assert list(mat["coords"].law) == laws
+    assert loadmat(tmp_path / "sw" / "sweep.mat")["acc_rms"].shape == (1, 1, len(laws), 2)
     study = study_results(run_study(p, actuator="coil"))["runs"]
     for law in laws:
         for case in ("clean", "disturbed"):

@@ -198,10 +198,12 @@ def _in_this_process():
 
 _MAT_RESERVED = ("dims", "coords", "units", "attrs", "params", "params_units", "gains",
                  "gains_units")
+"""The top-level names of ``sweep.mat`` besides the Dataset's variables."""
 
 
-def sweep_mat(ds, nominal) -> dict:
-    """The ``sweep.mat`` variables of a sweep Dataset ``ds`` and its nominal Params.
+def sweep_mat(ds, nominal, actuator=None) -> dict:
+    """The ``sweep.mat`` variables of a sweep Dataset ``ds``, its nominal Params and the
+    actuator it ran on (default ``ideal``).
 
     Every variable of ``ds`` (each measure, ``contact``, ``contact_t``, kept traces) as
     an N-d array over ``dims``, a cell array of the dimension names in order (the grid
@@ -209,8 +211,9 @@ def sweep_mat(ds, nominal) -> dict:
     dimension's values (numbers as a vector, words such as the laws, the cases or road
     classes as a cell array of char); ``units`` of every variable and axis; ``attrs``,
     the Dataset's provenance; ``params`` / ``params_units`` of the nominal parameters
-    and ``gains`` / ``gains_units`` of the nominal design
-    (:mod:`emseat_sym.study.matfile`; with ``retune`` each grid point has its own)::
+    and ``gains`` / ``gains_units`` of the nominal design, the actuator's own designs
+    among them (:mod:`emseat_sym.study.matfile`; with ``retune`` each grid point has its
+    own)::
 
         >> s = load('sweep.mat');
         >> s.acc_wk_rms(:, 1, strcmp(s.coords.law, 'ismc'), 1)   % one grid axis
@@ -236,13 +239,16 @@ def sweep_mat(ds, nominal) -> dict:
     out["attrs"] = {matlab_name(k): (v if isinstance(v, str) else float(v))
                     for k, v in ds.attrs.items()}
     out["params"], out["params_units"] = params_struct(nominal.to_dict())
-    out["gains"], out["gains_units"] = gains_struct(derivation_dict(derive(nominal)))
+    from emseat_sym.system.actuators import get_actuator
+    info = get_actuator("ideal" if actuator is None else actuator).summary(nominal)
+    out["gains"], out["gains_units"] = gains_struct(derivation_dict(derive(nominal)),
+                                                    info.get("designs"))
     return out
 
 
-def write_sweep_files(ds, out, nominal=None) -> list[Path]:
-    """Write ``sweep.nc``, ``sweep.csv`` and, given the nominal Params, ``sweep.mat``
-    into folder ``out``, each atomically."""
+def write_sweep_files(ds, out, nominal=None, actuator=None) -> list[Path]:
+    """Write ``sweep.nc``, ``sweep.csv`` and, given the nominal Params (and the
+    actuator), ``sweep.mat`` into folder ``out``, each atomically."""
     out = Path(out)
     buf = io.BytesIO()        # HDF5 reads back while writing: build it in memory
     with _in_this_process():
@@ -252,7 +258,7 @@ def write_sweep_files(ds, out, nominal=None) -> list[Path]:
     if nominal is None:
         return [nc, csv]
     from emseat_sym.study.matfile import write_mat
-    return [nc, csv, write_mat(out / SWEEP_MAT, sweep_mat(ds, nominal))]
+    return [nc, csv, write_mat(out / SWEEP_MAT, sweep_mat(ds, nominal, actuator))]
 
 
 class PartStore:
