@@ -71,6 +71,21 @@ def test_reproduce_on_the_coil_plant(tmp_path, capsys):
         assert max(im.size) < 400
     tr = np.load(out / "traces.npz")
     assert "sfc_voltage/clean/u_lower" in tr and "ismc_bias/disturbed/sat_frac" in tr
+    from scipy.io import loadmat       # the MATLAB file carries the same and its inputs
+    mat = loadmat(out / "traces.mat", squeeze_me=True, struct_as_record=False)
+    assert np.array_equal(mat["sfc_voltage"].clean.u_lower, tr["sfc_voltage/clean/u_lower"])
+    assert mat["units"].u_lower == "V" and mat["plant"] == "coil"
+    assert mat["params"].t_end == 1.5 and mat["params"].V_bat == 48.0
+    assert mat["params"].i_bias == res["config"]["driver"]["i_bias"]
+    assert mat["params_units"].i_bias == "A" and mat["params"].drive == "recovery"
+    assert (mat["gains"].ismc.c0, mat["gains"].derived.k1) == (2000.0, 1600.0)
+    # the voltage drive's chain: (s + 200)(s^2 + 60 s + 1600) = s^3 + 260 s^2 + 13600 s + 320000
+    v = mat["gains"].sfc_voltage
+    assert (v.k1, v.k2, v.k3, v.L) == pytest.approx((320000.0, 13600.0, 260.0, 320000.0),
+                                                    rel=1e-12)
+    assert sorted(np.real(v.poles)) == pytest.approx([-200.0, -30.0, -30.0])
+    assert mat["gains_units"].sfc_voltage.k1 == "1/s^3"
+    assert res["plant_info"]["designs"]["sfc_voltage"]["k3"] == pytest.approx(260.0)
     manifest = json.loads((out / "emseat-output.json").read_text())
     assert set(manifest["files"]) == names - {"emseat-output.json"}
     header = (out / "measures.csv").read_text().splitlines()[0]
@@ -116,7 +131,7 @@ def test_actuators_cannot_run_what_they_do_not_drive():
         build_simulator(actuator="pwm")
 
 
-def test_a_coil_sweep_cell_is_the_coil_study():
+def test_a_coil_sweep_cell_is_the_coil_study(tmp_path):
     """A sweep on the coil plant runs each law as the coil study does: at the nominal
     point its cells equal the study's measures, and its laws are the coil's runs."""
     from emseat_sym.params import Params
@@ -127,8 +142,13 @@ def test_a_coil_sweep_cell_is_the_coil_study():
     p = Params().with_overrides({"t_end": 1.5})
     laws = ["passive", "sfc", "ismc_bias", "sfc_voltage"]
     ds = sweep(p, grid={"m_s": [p.vehicle.m_s]}, seeds=[0], laws=laws, plant="coil",
-               workers=1, progress=False, plots=False)
+               workers=1, progress=False, plots=False, out=tmp_path / "sw")
     assert ds.attrs["plant"] == "coil" and list(ds["law"].values) == laws
+    from scipy.io import loadmat     # sweep.mat: the coil's voltage design among the gains
+    mat = loadmat(tmp_path / "sw" / "sweep.mat", squeeze_me=True, struct_as_record=False)
+    assert mat["attrs"].plant == "coil" and mat["gains"].sfc_voltage.k3 == pytest.approx(260.0)
+    assert list(mat["coords"].law) == laws
+    assert loadmat(tmp_path / "sw" / "sweep.mat")["acc_rms"].shape == (1, 1, len(laws), 2)
     study = study_results(run_study(p, actuator="coil"))["runs"]
     for law in laws:
         for case in ("clean", "disturbed"):
