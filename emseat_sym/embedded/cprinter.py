@@ -15,6 +15,10 @@ its :attr:`~emseat_sym.runs.GainSource.c_initializer` name, the first one being 
 default; ``EMSEAT_PARAMS_DEFAULT`` and ``EMSEAT_PARAMS_PAPER_SFC`` remain as aliases of
 the derived and the paper initialiser.
 
+``precision="single"`` prints the same laws in ``float`` for a microcontroller with a
+single-precision FPU (:mod:`emseat_sym.embedded.precision`): the laws through the printer
+in single precision, the fixed text translated token by token.
+
 Examples
 --------
 >>> c_double(2), c_double(1e-4)
@@ -30,6 +34,7 @@ from string import Template
 from typing import Mapping
 
 import sympy as sp
+from sympy.codegen.ast import float32, real
 from sympy.printing.c import C99CodePrinter
 
 from emseat_sym.errors import CodegenError
@@ -42,6 +47,7 @@ from emseat_sym.embedded.fields import (COIL_MEAS_FIELDS, COIL_MEAS_SYMBOLS, MEA
                                         MEAS_SYMBOLS, PARAM_FIELDS, PARAM_ORDER_RULES,
                                         PARAM_SYMBOLS, param_rule)
 from emseat_sym.embedded.lift import EmbeddedLaw, check_lifted_laws, embedded_laws
+from emseat_sym.embedded.precision import c_type, check_precision, single_precision_text
 
 __all__ = [
     "STRICT_CFLAGS",
@@ -89,6 +95,8 @@ class StructPrinter(C99CodePrinter):
     ----------
     names : mapping of sympy.Symbol to str
         C name of each symbol; others print as their SymPy name.
+    precision : {"double", "single"}
+        The real type: ``single`` prints ``float`` maths (``sqrtf``, ``1.0F``).
 
     Examples
     --------
@@ -98,11 +106,16 @@ class StructPrinter(C99CodePrinter):
     'emseat_sgn_(z_s)'
     >>> pr.doprint(sp.Piecewise((SYM["x1"], SYM["x1"] > 0), (0, True)))
     '((z_s > 0.0) ? (z_s) : (0.0))'
+    >>> StructPrinter({}, "single").doprint(sp.sqrt(sp.Abs(SYM["x1"])) + 0.5)
+    'sqrtf(fabsf(x1)) + 0.5F'
     """
 
-    def __init__(self, names: Mapping[sp.Symbol, str]):
-        super().__init__({"order": None})
+    def __init__(self, names: Mapping[sp.Symbol, str], precision: str = "double"):
+        single = check_precision(precision) == "single"
+        super().__init__({"order": None, **({"type_aliases": {real: float32}} if single
+                                             else {})})
         self._names = dict(names)
+        self._zero = "0.0F" if single else "0.0"
 
     def _print_Symbol(self, expr):
         return self._names.get(expr, expr.name)
@@ -120,7 +133,7 @@ class StructPrinter(C99CodePrinter):
         return out
 
     def _print_Zero(self, expr):
-        return "0.0"
+        return self._zero
 
 
 _C_NAMES = {**{s: n for n, s in MEAS_SYMBOLS.items()},
@@ -163,8 +176,12 @@ def template(name: str) -> Template:
     return Template(text)
 
 
-def law_body(emb: EmbeddedLaw, outputs: Mapping[str, str] = _C_OUTPUTS) -> tuple:
+def law_body(emb: EmbeddedLaw, outputs: Mapping[str, str] = _C_OUTPUTS,
+             precision: str = "double") -> tuple:
     """C statements of one law: locals for what it reads, the stages, the outputs.
+
+    ``precision`` (:data:`~emseat_sym.embedded.precision.PRECISIONS`) is the real type of
+    the locals and of the printed arithmetic.
 
     Returns
     -------
@@ -173,7 +190,8 @@ def law_body(emb: EmbeddedLaw, outputs: Mapping[str, str] = _C_OUTPUTS) -> tuple
     needed : set of sympy.Symbol
         The symbols the law reads.
     """
-    printer = StructPrinter(_C_NAMES)
+    printer = StructPrinter(_C_NAMES, precision)
+    real_t = c_type(precision)
     needed = set()
     for st in emb.stages:
         needed |= st.expr.free_symbols
@@ -183,9 +201,9 @@ def law_body(emb: EmbeddedLaw, outputs: Mapping[str, str] = _C_OUTPUTS) -> tuple
                                     (PARAM_FIELDS, PARAM_SYMBOLS, "p")):
         for f in fields:
             if symbols[f.name] in needed:
-                lines.append(f"    const double {f.name} = {struct}->{f.name};")
+                lines.append(f"    const {real_t} {f.name} = {struct}->{f.name};")
     if XI in needed:
-        lines.append("    const double xi_k = *xi;")
+        lines.append(f"    const {real_t} xi_k = *xi;")
     temps = sp.numbered_symbols("t", real=True)
     # Intermediates one by one; the outputs together, so that they share subexpressions.
     batches = [[st] for st in emb.stages if not st.is_output]
@@ -196,14 +214,14 @@ def law_body(emb: EmbeddedLaw, outputs: Mapping[str, str] = _C_OUTPUTS) -> tuple
         if replacements:
             lines.append("    /* shared subexpressions */")
         for sym, value in replacements:
-            lines.append(f"    const double {sym.name} = {printer.doprint(value)};")
+            lines.append(f"    const {real_t} {sym.name} = {printer.doprint(value)};")
         for st, expr in zip(batch, reduced):
             lines.append(f"    /* {st.comment} */")
             value = printer.doprint(expr)
             if st.name in outputs:
                 lines.append(f"    {outputs[st.name]} = {value};")
             else:
-                lines.append(f"    const double {st.name} = {value};")
+                lines.append(f"    const {real_t} {st.name} = {value};")
     return lines, needed
 
 
@@ -266,8 +284,9 @@ def param_checks() -> tuple:
     return "\n".join(lines), "\n".join(doc)
 
 
-def gap_guard(emb: EmbeddedLaw) -> dict:
-    """Template values of the gap guard: the gaps printed as the law ``emb`` prints them.
+def gap_guard(emb: EmbeddedLaw, precision: str = "double") -> dict:
+    """Template values of the gap guard: the gaps printed as the law ``emb`` prints them
+    (in ``precision``).
 
     Returns
     -------
@@ -276,7 +295,7 @@ def gap_guard(emb: EmbeddedLaw) -> dict:
         expressions of δ_u and δ_d, the latter in terms of ``delta_u``) and
         ``meas_finite`` (every measurement field finite).
     """
-    printer = StructPrinter(_C_NAMES)
+    printer = StructPrinter(_C_NAMES, precision)
     stages = {st.name: st for st in emb.stages}
     try:
         upper, lower = stages["delta_u"].expr, stages["delta_d"].expr
@@ -292,14 +311,14 @@ def gap_guard(emb: EmbeddedLaw) -> dict:
             "gap_lower": printer.doprint(lower), "meas_finite": finite}
 
 
-def bias_guard(emb: EmbeddedLaw) -> str:
+def bias_guard(emb: EmbeddedLaw, precision: str = "double") -> str:
     """C statements of the bias drive's guard: its coefficient b as the law computes it.
 
     The bias law divides by b + √(…) ≥ b, and b = 2K i0 (δ_u² + δ_d²) is positive for
     valid parameters unless it underflows; the guard computes b with the same statements
     as the law (the same stages, printed alike), so the division is safe whenever b > 0.
     """
-    lines, _ = law_body(bias_guard_law(emb), outputs={})
+    lines, _ = law_body(bias_guard_law(emb), outputs={}, precision=precision)
     return "\n".join(lines)
 
 
@@ -363,7 +382,18 @@ def _header(derivation, needed: Mapping[str, set]) -> str:
         **_names())
 
 
-def controller_source(derivation=None) -> dict:
+# What the single-precision files say of themselves, in place of the double's words.
+_SINGLE_ORIGIN = ("(`emseat codegen`)", "(`emseat export mcu`, in single precision)")
+
+
+def _single_file(text: str) -> str:
+    """A double-precision controller file in single precision, naming its origin."""
+    if _SINGLE_ORIGIN[0] not in text:
+        raise CodegenError("a controller template no longer names `emseat codegen`")
+    return single_precision_text(text.replace(*_SINGLE_ORIGIN))
+
+
+def controller_source(derivation=None, precision: str = "double") -> dict:
     """Print the standalone controller C (nothing is written).
 
     Parameters
@@ -371,18 +401,23 @@ def controller_source(derivation=None) -> dict:
     derivation : Derivation, optional
         Supplies the linearization and the default parameters (:func:`derive` of the
         paper's parameters if omitted).
+    precision : {"double", "single"}
+        ``double``: what ``emseat codegen`` writes. ``single``: the same laws, guards and
+        API in ``float`` (``emseat export mcu``), header and source only (the example
+        prints with ``printf``, which promotes to double).
 
     Returns
     -------
     dict of str to str
-        Text of each of :data:`CONTROLLER_FILES`, keyed by its path relative to
-        ``controller/``.
+        Text of each of :data:`CONTROLLER_FILES` (the first two for ``single``), keyed by
+        its path relative to ``controller/``.
 
     Raises
     ------
     CodegenError
         If the staged or lifted laws do not reproduce the derivation's laws.
     """
+    check_precision(precision)
     if derivation is None:
         from emseat_sym.derivation import derive
         derivation = derive()
@@ -392,15 +427,20 @@ def controller_source(derivation=None) -> dict:
     check_coil_laws(coil, derivation)
     bodies, needed = {}, {}
     for family, law in {**emb, **coil}.items():
-        lines, needed[family] = law_body(law)
+        lines, needed[family] = law_body(law, precision=precision)
         bodies[f"{family}_body"] = "\n".join(lines)
-    guards = {"param_checks": param_checks()[0], **gap_guard(next(iter(emb.values()))),
+    guards = {"param_checks": param_checks()[0],
+              **gap_guard(next(iter(emb.values())), precision),
               "coil_meas_finite": " && ".join(f"isfinite(c->{f.name})"
                                               for f in COIL_MEAS_FIELDS)}
-    guards.update({f"{key}_guard": bias_guard(law) for key, law in coil.items()
+    guards.update({f"{key}_guard": bias_guard(law, precision) for key, law in coil.items()
                    if any(st.name == "b_bias" for st in law.stages)})
     source = template(_TEMPLATES["emseat_controller.c"]).substitute(**bodies, **guards,
                                                                     **_names())
+    if precision == "single":
+        return {name: _single_file(text) for name, text in (
+            ("emseat_controller.h", _header(derivation, needed)),
+            ("emseat_controller.c", source))}
     example = template(_TEMPLATES["example/main.c"]).substitute(
         meas=", ".join(c_double(v) for v in EXAMPLE_MEAS), steps=EXAMPLE_ISMC_STEPS,
         **_names())

@@ -59,6 +59,7 @@ class ExportTarget:
 
 
 _MODULES: dict[str, str] = {
+    "mcu": "emseat_sym.export.mcu",
 }
 """Target name → the module that defines its ``TARGET``."""
 

@@ -142,8 +142,10 @@ def stop_tools(thread_ids: Iterable[int]) -> int:
     return stopped
 
 
-def run_tool(argv: Sequence[str], timeout: float, what: str) -> subprocess.CompletedProcess:
-    """Run ``argv`` (text output captured) and return it, whatever its exit status.
+def run_tool(argv: Sequence[str], timeout: float, what: str,
+             cwd=None) -> subprocess.CompletedProcess:
+    """Run ``argv`` (text output captured, in folder ``cwd`` if given) and return it,
+    whatever its exit status.
 
     Raises
     ------
@@ -154,7 +156,7 @@ def run_tool(argv: Sequence[str], timeout: float, what: str) -> subprocess.Compl
     try:
         proc = subprocess.Popen(list(argv), stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                                 stderr=subprocess.PIPE, text=True, errors="replace",
-                                start_new_session=True)
+                                start_new_session=True, cwd=cwd)
     except OSError as exc:
         raise CompileError(f"cannot run {what}: {exc}") from exc
     me = threading.get_ident()

@@ -1,0 +1,251 @@
+"""The ``mcu`` section of ``emseat bench``: the single-precision controller, on the host
+and on the emulated Cortex-M4F.
+
+For the paper's state-feedback run (the gains printed in Eq. 34) and its integral
+sliding-mode run (:data:`PIL_RUNS`), on the study's road (seed of ``params``, no
+disturbance):
+
+1. the study's closed loop (the compiled CasADi run, double) gives the measured states
+   of every sample;
+2. those states go to the controller compiled for this machine in double and in float
+   (:func:`~emseat_sym.export.mcu.host_build`): the largest current error of float;
+3. the float controller closes the loop itself: the plant integrated in double (the
+   closed loop's RK4 step, compiled), the controller called through ``ctypes`` with the
+   state rounded to float each sample; seat acceleration RMS and Wk-weighted RMS
+   against the double loop's;
+4. the same states go to ``pil.elf`` in QEMU (``mps2-an386``, ``-icount shift=0``): its
+   currents and statuses against the host's float ones, bit for bit, and the
+   instructions of each control call (SysTick ticks × 40), with the time they take at
+   :data:`~emseat_sym.export.mcu.CPU_HZ` (one instruction per cycle) against the
+   sample period;
+5. the sizes of the cross-compiled controller and program (``arm-none-eabi-size``).
+
+Steps 4 and 5 need ``arm-none-eabi-gcc`` and ``qemu-system-arm``; without them the
+section says so (``pil`` None) and reports the rest.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from emseat_sym.params import Params, as_params
+from emseat_sym.progress import say
+from emseat_sym.runs import (CASES, DERIVED_GAINS, DRIVE_CURRENT, LAW_ISMC, LAW_SFC,
+                             PAPER_GAINS, RUNS)
+
+__all__ = ["PIL_RUNS", "REL_FLOOR", "pil_runs", "mcu_section", "mcu_lines"]
+
+PIL_RUNS = ((LAW_SFC, PAPER_GAINS), (LAW_ISMC, DERIVED_GAINS))
+"""(law family, gain source) of the runs the section takes: the paper's two controllers."""
+
+REL_FLOOR = 1e-2
+"""Currents below this fraction of i_max are left out of the relative error (their
+absolute error is reported with the rest): near F = 0 the force is a difference of
+terms some 10^4 times larger, which float resolves to about 1e-7 of those terms."""
+
+
+def pil_runs() -> tuple:
+    """The registry runs of :data:`PIL_RUNS` (current drive)."""
+    return tuple(next(r for r in RUNS.values() if r.law == law and r.gains == gains
+                      and r.drive == DRIVE_CURRENT) for law, gains in PIL_RUNS)
+
+
+def _float_library(folder: Path):
+    """The float controller as a shared library of this machine, and its structs."""
+    from emseat_sym.embedded.fields import MEAS_FIELDS, PARAM_FIELDS
+    from emseat_sym.export.mcu import C_FLAGS
+    from emseat_sym.toolchain.compiler import compile_shared
+    so = compile_shared(folder / "controller" / "emseat_controller.c",
+                        flags=(*C_FLAGS, "-fPIC", "-shared"), cache_dir=folder / "build")
+    lib = ctypes.CDLL(str(so))
+
+    class CParams(ctypes.Structure):
+        _fields_ = [(f.name, ctypes.c_float) for f in PARAM_FIELDS]
+
+    class CMeas(ctypes.Structure):
+        _fields_ = [(f.name, ctypes.c_float) for f in MEAS_FIELDS]
+
+    flt, ptr = ctypes.c_float, ctypes.POINTER
+    lib.emseat_sfc_control.restype = ctypes.c_uint
+    lib.emseat_sfc_control.argtypes = [ptr(CParams), ptr(CMeas), ptr(flt), ptr(flt), ptr(flt)]
+    lib.emseat_ismc_control.restype = ctypes.c_uint
+    lib.emseat_ismc_control.argtypes = [ptr(CParams), ptr(CMeas), flt, ptr(flt), ptr(flt),
+                                        ptr(flt), ptr(flt)]
+    return lib, CParams, CMeas
+
+
+def _plant_step(law, params: Params):
+    """``(x6, i_upper, i_lower, [z_r; d], p) -> (x6_next, seat acceleration)``: the
+    closed loop's RK4 step with the currents held, compiled."""
+    import casadi
+    from emseat_sym.backends.closed_loop import closed_loop
+    from emseat_sym.backends.integrators import rk4_step
+    from emseat_sym.backends.loop_io import N_PARAM
+    from emseat_sym.toolchain.build import build_function
+    dt = params.sim.dt
+    ode = closed_loop(law, dt).ode
+    x = casadi.SX.sym("x", 6)
+    iu, il = casadi.SX.sym("iu"), casadi.SX.sym("il")
+    w, p = casadi.SX.sym("w", 2), casadi.SX.sym("p", N_PARAM)
+    x_next, k1 = rk4_step(lambda xs: ode(xs, iu, il, w[0], w[1], p), x, dt)
+    fn = casadi.Function(f"{law.name}_plant_step", [x, iu, il, w, p], [x_next, k1[1]])
+    return build_function(fn).array_call()
+
+
+def _float_loop(lib, CParams, CMeas, run, values, law, params: Params, zr, d) -> np.ndarray:
+    """Seat acceleration of the closed loop with the float controller in it."""
+    from emseat_sym.backends.loop_io import initial_state, param_vector
+    step = _plant_step(law, params)
+    p = param_vector(params)
+    cp = CParams(**values)
+    x = np.asarray(initial_state(), dtype=float)[:6].copy()
+    flt = ctypes.c_float
+    xi, iu, il = flt(0.0), flt(0.0), flt(0.0)
+    dt = flt(params.sim.dt)
+    ismc = run.law == LAW_ISMC
+    acc = np.empty(len(zr))
+    for k in range(len(zr)):
+        m = CMeas(x[0], x[1], x[2], x[3])
+        if ismc:
+            status = lib.emseat_ismc_control(cp, m, dt, ctypes.byref(xi), None,
+                                             ctypes.byref(iu), ctypes.byref(il))
+        else:
+            status = lib.emseat_sfc_control(cp, m, None, ctypes.byref(iu), ctypes.byref(il))
+        if status & 0x1F0:
+            raise RuntimeError(f"{run.name}: the float controller reported error status "
+                               f"{status:#x} at sample {k}")
+        x_next, a = step(x, iu.value, il.value, np.array([zr[k], d[k]]), p)
+        acc[k] = float(np.asarray(a).ravel()[0])
+        x = np.asarray(x_next, dtype=float).ravel().copy()
+    return acc
+
+
+def _comfort(acc, dt: float) -> dict:
+    from emseat_sym.evaluation.iso2631 import weighted
+    from emseat_sym.evaluation.signals import rms
+    return {"acc_rms": rms(acc), "acc_wk_rms": rms(weighted(acc, 1.0 / dt))}
+
+
+def _current_error(rec_d, rec_f, i_max: float) -> dict:
+    out = {}
+    for key in ("i_upper", "i_lower"):
+        a = rec_d[key].astype(float)
+        b = rec_f[key].astype(float)
+        on = a >= REL_FLOOR * i_max
+        out[key] = {"max_abs_A": float(np.max(np.abs(b - a))),
+                    "max_rel": float(np.max(np.abs(b[on] - a[on]) / a[on])) if on.any()
+                    else 0.0, "samples_rel": int(on.sum())}
+    return {"max_abs_A": max(v["max_abs_A"] for v in out.values()),
+            "max_rel": max(v["max_rel"] for v in out.values()),
+            "rel_floor_A": REL_FLOOR * i_max, "currents": out}
+
+
+def _pil(rec_q, rec_f, dt: float) -> dict:
+    """QEMU's records against the host's (both blocks of a run: given and own
+    integral), bit for bit; the instruction counts of the calls with their own integral."""
+    from emseat_sym.export.mcu import CPU_HZ, INSNS_PER_TICK
+    q, f = np.concatenate(rec_q), np.concatenate(rec_f)
+    same = np.ones(len(f), dtype=bool)
+    for key in ("i_upper", "i_lower", "status"):
+        same &= q[key].view(np.uint32) == f[key].view(np.uint32)
+    insns = rec_q[-1]["ticks"].astype(float) * INSNS_PER_TICK
+    return {"bit_identical": bool(same.all()), "mismatches": int((~same).sum()),
+            "insns_mean": float(insns.mean()), "insns_max": float(insns.max()),
+            "insns_p99": float(np.percentile(insns, 99)),
+            "us_mean_at_cpu_hz": float(insns.mean() / CPU_HZ * 1e6),
+            "us_max_at_cpu_hz": float(insns.max() / CPU_HZ * 1e6),
+            "period_fraction_max": float(insns.max() / CPU_HZ / dt)}
+
+
+def mcu_section(params: Params | None = None, progress: bool = False,
+                closed_loop: bool = True) -> dict:
+    """Float against double on the study's states, in the loop and in QEMU.
+
+    Returns
+    -------
+    dict
+        ``runs``: per run ``samples``, ``current_error`` (``max_abs_A``, ``max_rel`` over
+        currents of at least ``rel_floor_A``), ``comfort`` (``acc_rms`` and
+        ``acc_wk_rms``: ``double``, ``single``, ``rel_diff``; absent without
+        ``closed_loop``) and ``pil`` (``bit_identical``, ``mismatches``, instructions per
+        call ``insns_mean``/``insns_p99``/``insns_max``, the microseconds they take at
+        ``cpu_hz`` and the largest fraction of the sample period; None without the
+        tools); ``build`` (:func:`~emseat_sym.export.mcu.cross_build`, or None);
+        ``machine``, ``cpu_hz``, ``sample_period_s``, ``insns_per_tick``.
+    """
+    from emseat_sym.derivation import derive
+    from emseat_sym.embedded.coil_lift import param_defaults
+    from emseat_sym.embedded.cprinter import controller_source
+    from emseat_sym.export.mcu import (ARM_CC, CPU_HZ, INSNS_PER_TICK, MACHINE,
+                                       MEAS_ORDER, QEMU, host_build, run_pil, tool,
+                                       write_mcu)
+    from emseat_sym.study.road import road_from_params
+    from emseat_sym.study.simulate import build_simulator
+    params = as_params(params)
+    dt = params.sim.dt
+    runs = pil_runs()
+    say(progress, "  mcu: the double closed loops of the study ...")
+    d = derive(params)
+    sim = build_simulator(params, d, runs=[r.name for r in runs])
+    road = road_from_params(params)
+    dist = np.zeros(params.n_steps)
+    case = next(iter(CASES))
+    results = {r.name: sim.simulate(r.name, road.zr, dist, case=case) for r in runs}
+    tools = tool(ARM_CC) is not None and tool(QEMU) is not None
+    out: dict = {"machine": MACHINE, "cpu_hz": CPU_HZ, "sample_period_s": dt,
+                 "insns_per_tick": INSNS_PER_TICK, "road_seed": params.road.seed,
+                 "case": case, "runs": {}}
+    with tempfile.TemporaryDirectory(prefix="emseat-mcu-") as tmp:
+        tmp = Path(tmp)
+        folder = tmp / "mcu"
+        say(progress, "  mcu: the float controller and its PIL program ...")
+        _, out["build"] = write_mcu(folder, params, derivation=d, build=tools)
+        double = tmp / "double"
+        double.mkdir()
+        for name, text in controller_source(d).items():
+            if "/" not in name:
+                (double / name).write_text(text)
+        exe_f = host_build(folder, precision="single")
+        exe_d = host_build(folder, controller=double, precision="double",
+                           out=tmp / "pil_host_double")
+        blocks = []
+        values = {}
+        for r in runs:
+            values[r.name] = param_defaults(d, r.gains)
+            res = results[r.name]
+            states = np.column_stack([res[n] for n in MEAS_ORDER])
+            blocks.append((r.law, dt, values[r.name], states, False))
+        # The law on the loop's own integral (one evaluation's rounding), then each
+        # controller advancing its own integral from 0 (the float sum drifts).
+        given = [(*b[:4], True) for b in blocks]
+        rec_d = run_pil(exe_d, given + blocks, tmp / "host_double", "double")
+        rec_f = run_pil(exe_f, given + blocks, tmp / "host_single", "single")
+        rec_q = None
+        if tools:
+            say(progress, f"  mcu: {folder.name}/build/pil.elf in QEMU ({MACHINE}) ...")
+            rec_q = run_pil(folder / "build" / "pil.elf", given + blocks, tmp / "qemu",
+                            "single")
+        lib = _float_library(folder) if closed_loop else None
+        for k, r in enumerate(runs):
+            i_max = values[r.name]["i_max"]
+            n = len(runs)
+            entry = {"law": r.law, "gains": r.gains, "samples": len(blocks[k][3]),
+                     "current_error": _current_error(rec_d[k], rec_f[k], i_max),
+                     "current_error_own_integral": _current_error(rec_d[n + k],
+                                                                  rec_f[n + k], i_max),
+                     "pil": None if rec_q is None else _pil(
+                         rec_q[k::n], rec_f[k::n], dt)}
+            if closed_loop:
+                say(progress, f"  mcu: {r.name} with the float controller in the loop ...")
+                acc_f = _float_loop(*lib, r, values[r.name], d.laws[r.name], params,
+                                    road.zr, dist)
+                ref, got = _comfort(results[r.name].acc, dt), _comfort(acc_f, dt)
+                entry["comfort"] = {key: {"double": ref[key], "single": got[key],
+                                          "rel_diff": got[key] / ref[key] - 1.0}
+                                    for key in ref}
+            out["runs"][r.name] = entry
+    return out
