@@ -392,12 +392,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="runs in the batch (default 1000, 200 with --quick)")
     p.add_argument("--engines", default=None,
                    help="comma-separated subset of engines (default: all; c with --quick)")
-    from emseat_sym.bench.goals import DEFAULT_SECTIONS, SECTIONS
+    from emseat_sym.bench.goals import DEFAULT_SECTIONS, NAMED_ONLY, SECTIONS
     p.add_argument("--sections", default=None,
                    help=f"comma-separated subset of {','.join(SECTIONS)} (default: "
                         f"{','.join(DEFAULT_SECTIONS)}; "
-                        + ", ".join(s for s in SECTIONS if s not in DEFAULT_SECTIONS)
-                        + " only when named: a 10,000-run sweep, local and on Dask)")
+                        + "; ".join(f"{s} only when named: {why}"
+                                    for s, why in NAMED_ONLY.items()) + ")")
     p.add_argument("--quick", action="store_true",
                    help="a fast subset: fewer repeats, the c engine, one lane width")
     p.add_argument("--quiet", action="store_true", help="no progress lines")

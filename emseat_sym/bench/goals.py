@@ -34,16 +34,21 @@ from typing import NamedTuple
 
 from emseat_sym.errors import ParameterError
 
-__all__ = ["SECTIONS", "DEFAULT_SECTIONS", "QUICK", "Goal", "GOALS", "GOAL_MACHINE_C_RUN_S",
+__all__ = ["SECTIONS", "NAMED_ONLY", "DEFAULT_SECTIONS", "QUICK", "Goal", "GOALS", "GOAL_MACHINE_C_RUN_S",
            "SCALED_UNITS", "parse_sections", "machine_speed", "evaluate_goals"]
 
-SECTIONS = ("import", "derive", "study", "engines", "batch", "lanes", "sweep")
+SECTIONS = ("import", "derive", "study", "engines", "batch", "lanes", "sweep", "mcu")
 """Sections of ``emseat bench``, in the order they run: the whole-process timings first
 (this process idles meanwhile), then the in-process ones."""
 
-DEFAULT_SECTIONS = SECTIONS[:-1]
-"""What runs without ``--sections``: all but ``sweep`` (a 10,000-run sweep, local and on
-a 2-worker Dask cluster, takes minutes on two cores; ask for it by name)."""
+NAMED_ONLY = {"sweep": "a 10,000-run sweep, local and on Dask",
+              "mcu": "the float controller against the double one, in the loop and on a "
+                     "Cortex-M4F in QEMU"}
+"""The sections that run only when named, and what they are."""
+
+DEFAULT_SECTIONS = tuple(s for s in SECTIONS if s not in NAMED_ONLY)
+"""What runs without ``--sections``: all but :data:`NAMED_ONLY` (the sweep takes minutes
+on two cores, on a 2-worker Dask cluster too; ``mcu`` needs the ARM tools and QEMU)."""
 
 QUICK = {"engines": ("c",), "batch": 200, "repeat": 3, "derive_repeat": 1,
          "study_cold": 1, "study_warm": 1, "import_repeat": 3, "lane_repeat": 3}

@@ -249,3 +249,59 @@ def mcu_section(params: Params | None = None, progress: bool = False,
                                     for key in ref}
             out["runs"][r.name] = entry
     return out
+
+
+def mcu_lines(section: dict) -> list:
+    """The ``mcu`` section as text lines.
+
+    Examples
+    --------
+    >>> row = {"current_error": {"max_abs_A": 7e-6, "max_rel": 2e-5, "rel_floor_A": 0.05},
+    ...        "current_error_own_integral": {"max_abs_A": 7e-6, "max_rel": 2e-5},
+    ...        "comfort": {"acc_rms": {"rel_diff": -3e-8}, "acc_wk_rms": {"rel_diff": -3e-8}},
+    ...        "pil": {"bit_identical": True, "mismatches": 0, "insns_mean": 385.1,
+    ...                "insns_max": 400.0, "us_mean_at_cpu_hz": 2.29,
+    ...                "period_fraction_max": 0.0024}}
+    >>> s = {"machine": "mps2-an386", "cpu_hz": 168e6, "sample_period_s": 1e-3,
+    ...      "road_seed": 0, "case": "clean", "runs": {"sfc": row}, "build": None}
+    >>> print("\\n".join(mcu_lines(s)[2:4]))
+      run       max |di| A  max rel   own xi: |di| A, rel   acc_rms  a_w      QEMU = host  insns/call (max)  us at 168 MHz  of 1 ms
+      sfc       7.0e-06     2.0e-05   7.0e-06  2.0e-05      -3.0e-08 -3.0e-08 yes          385 (400)         2.29           0.24 %
+    """
+    mhz = section["cpu_hz"] / 1e6
+    period = section["sample_period_s"] * 1e3
+    any_run = next(iter(section["runs"].values()))
+    lines = [f"mcu: the controller in float against double on the study's states (road "
+             f"seed {section['road_seed']}, {section['case']}); relative currents from "
+             f"{any_run['current_error']['rel_floor_A']:g} A; comfort: float loop / "
+             f"double loop - 1; QEMU {section['machine']} -icount shift=0",
+             "  (max |di|, max rel: the law on the double loop's integral; own xi: each "
+             "controller integrating its own)",
+             f"  {'run':9s} {'max |di| A':11s} {'max rel':9s} {'own xi: |di| A, rel':21s} "
+             f"{'acc_rms':8s} {'a_w':8s} {'QEMU = host':12s} {'insns/call (max)':17s} "
+             f"{f'us at {mhz:g} MHz':14s} of {period:g} ms"]
+    for name, r in section["runs"].items():
+        ce, own = r["current_error"], r["current_error_own_integral"]
+        comfort = r.get("comfort") or {}
+        cells = [f"{ce['max_abs_A']:<11.1e}", f"{ce['max_rel']:<9.1e}",
+                 f"{own['max_abs_A']:<8.1e} {own['max_rel']:<12.1e}"]
+        cells += [f"{comfort[k]['rel_diff']:<8.1e}" if k in comfort else f"{'-':8s}"
+                  for k in ("acc_rms", "acc_wk_rms")]
+        pil = r.get("pil")
+        if pil is None:
+            cells.append("not run (no arm-none-eabi-gcc or qemu-system-arm)")
+        else:
+            same = "yes" if pil["bit_identical"] else f"NO ({pil['mismatches']})"
+            insns = f"{pil['insns_mean']:.0f} ({pil['insns_max']:.0f})"
+            cells += [f"{same:12s}", f"{insns:17s}", f"{pil['us_mean_at_cpu_hz']:<14.2f}",
+                      f"{100 * pil['period_fraction_max']:.2f} %"]
+        lines.append(f"  {name:9s} " + " ".join(cells))
+    b = section.get("build")
+    if b:
+        c, i = b["controller"], b["image"]
+        stack = ", ".join(f"{k} {v} B" for k, v in b["stack"].items()
+                          if k in ("emseat_sfc_control", "emseat_ismc_control"))
+        lines.append(f"  arm-none-eabi-size: controller flash {c['flash']} B, RAM "
+                     f"{c['ram']} B static (stack {stack}); PIL image flash {i['flash']} B, "
+                     f"RAM {i['ram']} B")
+    return lines

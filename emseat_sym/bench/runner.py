@@ -182,6 +182,10 @@ def run_bench(params: Params | None = None, repeat: int | None = 5, batch: int |
         n_sweep = 1000 if quick else 10_000
         say(progress, f"  sweep of {n_sweep} runs, local and on 2 Dask workers ...")
         out["sweep"] = sweep_benchmark(n_sweep, progress=progress)
+    if "mcu" in chosen:
+        from emseat_sym.bench.mcu_bench import mcu_section
+        say(progress, "  mcu: the controller in float, on the host and in QEMU ...")
+        out["mcu"] = mcu_section(params, progress=progress)
     if not {"engines", "batch", "lanes"} & set(chosen):
         return _finish(out, machine, clock, progress)
 

@@ -112,8 +112,8 @@ def _goal_line(g: dict) -> str:
 
 
 def sections_lines(result: dict) -> list[str]:
-    """Lines for the ``import``, ``derive``, ``study``, ``lanes``, machine speed and
-    ``goals`` parts."""
+    """Lines for the ``import``, ``derive``, ``study``, ``lanes``, ``sweep``, ``mcu``,
+    machine speed and ``goals`` parts."""
     lines = _process_lines(result)
     lanes = result.get("lanes")
     if lanes:
@@ -141,6 +141,9 @@ def sections_lines(result: dict) -> list[str]:
                 f"builds; not counted: the cluster's start-up ({sw['dask_startup_s']:.1f} s)",
                 f"  single run here: {1e3 * sw['single_run_s']:.2f} ms "
                 f"({1e3 * sw['single_run_cpu_s']:.2f} ms CPU)"]
+    if result.get("mcu"):
+        from emseat_sym.bench.mcu_bench import mcu_lines
+        lines += ["", *mcu_lines(result["mcu"])]
     speed = result.get("machine_speed")
     lines += _speed_lines(speed)
     goals = result.get("goals")
