@@ -412,8 +412,10 @@ def test_sweep_goals_read_the_sweep_section():
 
 
 def test_section_selection():
-    assert parse_sections(None) == tuple(n for n in SECTIONS if n != "sweep")  # opt-in
+    opt_in = ("sweep", "mcu")       # the 10,000-run sweep; float on the host and in QEMU
+    assert parse_sections(None) == tuple(n for n in SECTIONS if n not in opt_in)
     assert parse_sections("sweep,engines") == ("engines", "sweep")
+    assert parse_sections("mcu,import") == ("import", "mcu")
     assert parse_sections("lanes,import") == ("import", "lanes")
     assert parse_sections(["study", " derive "]) == ("derive", "study")
 

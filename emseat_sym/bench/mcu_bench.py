@@ -161,9 +161,27 @@ def _pil(rec_q, rec_f, dt: float) -> dict:
             "period_fraction_max": float(insns.max() / CPU_HZ / dt)}
 
 
+def _exported_build(folder: Path, params: Params):
+    """The build report of an exported folder, checked to hold ``params``' controller."""
+    import json
+    from emseat_sym.errors import ParameterError
+    try:
+        manifest = json.loads((folder / "manifest.json").read_text())
+    except (OSError, ValueError) as exc:
+        raise ParameterError(f"folder = {str(folder)!r} is not written by emseat export "
+                             f"mcu: {exc}") from exc
+    if manifest.get("parameters") != json.loads(json.dumps(params.to_dict())):
+        raise ParameterError(f"folder = {str(folder)!r} holds the controller of other "
+                             f"parameters; export it again")
+    return manifest.get("build")
+
+
 def mcu_section(params: Params | None = None, progress: bool = False,
-                closed_loop: bool = True) -> dict:
+                closed_loop: bool = True, folder=None) -> dict:
     """Float against double on the study's states, in the loop and in QEMU.
+
+    ``folder``: a folder ``emseat export mcu`` wrote for the same parameters, used as it
+    is (else one is written and built in a temporary folder).
 
     Returns
     -------
@@ -201,9 +219,13 @@ def mcu_section(params: Params | None = None, progress: bool = False,
                  "case": case, "runs": {}}
     with tempfile.TemporaryDirectory(prefix="emseat-mcu-") as tmp:
         tmp = Path(tmp)
-        folder = tmp / "mcu"
-        say(progress, "  mcu: the float controller and its PIL program ...")
-        _, out["build"] = write_mcu(folder, params, derivation=d, build=tools)
+        if folder is None:
+            folder = tmp / "mcu"
+            say(progress, "  mcu: the float controller and its PIL program ...")
+            _, out["build"] = write_mcu(folder, params, derivation=d, build=tools)
+        else:
+            folder = Path(folder)
+            out["build"] = _exported_build(folder, params)
         double = tmp / "double"
         double.mkdir()
         for name, text in controller_source(d).items():
@@ -225,7 +247,7 @@ def mcu_section(params: Params | None = None, progress: bool = False,
         rec_d = run_pil(exe_d, given + blocks, tmp / "host_double", "double")
         rec_f = run_pil(exe_f, given + blocks, tmp / "host_single", "single")
         rec_q = None
-        if tools:
+        if tools and (folder / "build" / "pil.elf").is_file():
             say(progress, f"  mcu: {folder.name}/build/pil.elf in QEMU ({MACHINE}) ...")
             rec_q = run_pil(folder / "build" / "pil.elf", given + blocks, tmp / "qemu",
                             "single")

@@ -382,6 +382,28 @@ def _header(derivation, needed: Mapping[str, set]) -> str:
         **_names())
 
 
+# The lifted and checked laws of the last few derivations, by content key: printing both
+# precisions of one derivation lifts and checks its laws once.
+_CHECKED: dict = {}
+_CHECKED_KEEP = 4
+
+
+def _checked_laws(derivation) -> tuple:
+    """The current laws and the coil drives of ``derivation``, lifted and checked."""
+    key = getattr(derivation, "key", None)
+    if key is not None and key in _CHECKED:
+        return _CHECKED[key]
+    emb = embedded_laws(derivation.linearization)
+    check_lifted_laws(emb, derivation)
+    coil = coil_laws(emb)
+    check_coil_laws(coil, derivation)
+    if key is not None:
+        while len(_CHECKED) >= _CHECKED_KEEP:
+            _CHECKED.pop(next(iter(_CHECKED)))
+        _CHECKED[key] = (emb, coil)
+    return emb, coil
+
+
 # What the single-precision files say of themselves, in place of the double's words.
 _SINGLE_ORIGIN = ("(`emseat codegen`)", "(`emseat export mcu`, in single precision)")
 
@@ -421,10 +443,7 @@ def controller_source(derivation=None, precision: str = "double") -> dict:
     if derivation is None:
         from emseat_sym.derivation import derive
         derivation = derive()
-    emb = embedded_laws(derivation.linearization)
-    check_lifted_laws(emb, derivation)
-    coil = coil_laws(emb)
-    check_coil_laws(coil, derivation)
+    emb, coil = _checked_laws(derivation)
     bodies, needed = {}, {}
     for family, law in {**emb, **coil}.items():
         lines, needed[family] = law_body(law, precision=precision)
