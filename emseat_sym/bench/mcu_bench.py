@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from emseat_sym.errors import CodegenError
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
 from emseat_sym.runs import (CASES, DERIVED_GAINS, DRIVE_CURRENT, LAW_ISMC, LAW_SFC,
@@ -46,6 +47,10 @@ REL_FLOOR = 1e-2
 """Currents below this fraction of i_max are left out of the relative error (their
 absolute error is reported with the rest): near F = 0 the force is a difference of
 terms some 10^4 times larger, which float resolves to about 1e-7 of those terms."""
+
+
+# EMSEAT_ERROR_MASK of the controller's status (emseat_controller.h.in).
+_ERROR_MASK = 0x1F0
 
 
 def pil_runs() -> tuple:
@@ -115,9 +120,9 @@ def _float_loop(lib, CParams, CMeas, run, values, law, params: Params, zr, d) ->
                                              ctypes.byref(iu), ctypes.byref(il))
         else:
             status = lib.emseat_sfc_control(cp, m, None, ctypes.byref(iu), ctypes.byref(il))
-        if status & 0x1F0:
-            raise RuntimeError(f"{run.name}: the float controller reported error status "
-                               f"{status:#x} at sample {k}")
+        if status & _ERROR_MASK:
+            raise CodegenError(f"{run.name}: the float controller reported error status "
+                               f"{status:#x} at sample {k} of the closed loop")
         x_next, a = step(x, iu.value, il.value, np.array([zr[k], d[k]]), p)
         acc[k] = float(np.asarray(a).ravel()[0])
         x = np.asarray(x_next, dtype=float).ravel().copy()

@@ -125,7 +125,7 @@ def run_bench(params: Params | None = None, repeat: int | None = 5, batch: int |
         Print a line on stderr as each engine starts.
     sections : str, sequence of str or None
         Comma-separated subset of :data:`~emseat_sym.bench.goals.SECTIONS`; None for all.
-        ``params`` apply to the in-process sections (engines, batch, lanes); the
+        ``params`` apply to the in-process sections (engines, batch, lanes, mcu); the
         whole-process ones time the commands with their defaults, as the goals mean.
     quick : bool
         The fast subset of :data:`~emseat_sym.bench.goals.QUICK`.

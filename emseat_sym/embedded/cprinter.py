@@ -404,15 +404,18 @@ def _checked_laws(derivation) -> tuple:
     return emb, coil
 
 
-# What the single-precision files say of themselves, in place of the double's words.
-_SINGLE_ORIGIN = ("(`emseat codegen`)", "(`emseat export mcu`, in single precision)")
+# What the single-precision files say of themselves: their command, and a first comment.
+_SINGLE_ORIGIN = ("(`emseat codegen`)", "(`emseat export mcu`)")
+_SINGLE_NOTE = ("/* Single precision: every real number is a float, for a single-precision "
+                "FPU such as\n * the Cortex-M4F's; the laws of `emseat codegen`'s double "
+                "version, printed in float. */\n")
 
 
 def _single_file(text: str) -> str:
     """A double-precision controller file in single precision, naming its origin."""
     if _SINGLE_ORIGIN[0] not in text:
         raise CodegenError("a controller template no longer names `emseat codegen`")
-    return single_precision_text(text.replace(*_SINGLE_ORIGIN))
+    return _SINGLE_NOTE + single_precision_text(text.replace(*_SINGLE_ORIGIN))
 
 
 def controller_source(derivation=None, precision: str = "double") -> dict:
