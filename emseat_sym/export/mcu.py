@@ -105,7 +105,6 @@ integral (read only by a block with ``given_xi``)."""
 _MAGIC = 0x314D5345
 _PIL_FILES = ("pil.h", "pil.c", "pil_semihost.c", "pil_stdio.c", "mps2_an386.ld")
 _MANIFEST = "manifest.json"
-_HOST_SOURCES = ("controller/emseat_controller.c", "pil/pil.c", "pil/pil_stdio.c")
 _MCU_SOURCES = ("controller/emseat_controller.c", "pil/pil.c", "pil/pil_semihost.c")
 _TIMEOUT_S = 300.0
 
