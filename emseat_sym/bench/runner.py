@@ -125,7 +125,7 @@ def run_bench(params: Params | None = None, repeat: int | None = 5, batch: int |
         Print a line on stderr as each engine starts.
     sections : str, sequence of str or None
         Comma-separated subset of :data:`~emseat_sym.bench.goals.SECTIONS`; None for all.
-        ``params`` apply to the in-process sections (engines, batch, lanes); the
+        ``params`` apply to the in-process sections (engines, batch, lanes, mcu); the
         whole-process ones time the commands with their defaults, as the goals mean.
     quick : bool
         The fast subset of :data:`~emseat_sym.bench.goals.QUICK`.
@@ -182,6 +182,10 @@ def run_bench(params: Params | None = None, repeat: int | None = 5, batch: int |
         n_sweep = 1000 if quick else 10_000
         say(progress, f"  sweep of {n_sweep} runs, local and on 2 Dask workers ...")
         out["sweep"] = sweep_benchmark(n_sweep, progress=progress)
+    if "mcu" in chosen:
+        from emseat_sym.bench.mcu_bench import mcu_section
+        say(progress, "  mcu: the controller in float, on the host and in QEMU ...")
+        out["mcu"] = mcu_section(params, progress=progress)
     if not {"engines", "batch", "lanes"} & set(chosen):
         return _finish(out, machine, clock, progress)
 
