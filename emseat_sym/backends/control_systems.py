@@ -397,8 +397,11 @@ def linearized(params: Params | None, law: ControllerLaw | str, dt: float | None
         if cache:
             raise ParameterError("cache = True is not allowed with at=; the loop at an "
                                  "operating point is not kept on disk")
-        from emseat_sym.backends.operating_point import linear_loop_at
-        return linear_loop_at(params, law, at, dt=dt, name=name).statespace()
+        about = getattr(at, "linear_loop", None)
+        if not callable(about):
+            raise ParameterError(f"at = {type(at).__name__} is not allowed; pass an "
+                                 "OperatingPoint (operating_point(params, ...))")
+        return about(params, law, dt=dt, name=name).statespace()
     return linear_loop(params, law, dt=dt, name=name, cache=cache).statespace()
 
 

@@ -62,7 +62,7 @@ from emseat_sym.backends.control_systems import (LINEAR_OUTPUTS, LOOP_INPUTS, LO
 from emseat_sym.backends.plant_outputs import PLANT_STATES, plant_symbolic
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params, as_params
-from emseat_sym.symbolic.symbols import I_LOWER, I_UPPER, SYM, XI
+from emseat_sym.symbolic.symbols import I_LOWER, I_UPPER, XI
 
 __all__ = ["OP_INPUTS", "OP_OUTPUTS", "OperatingPoint", "operating_point", "linear_loop_at"]
 
@@ -111,6 +111,11 @@ class OperatingPoint:
     current_gain: tuple
     stroke_stiffness: float
     stable: bool
+
+    def linear_loop(self, params: Params | None, law, dt: float | None = None,
+                    name: str | None = None) -> LinearLoop:
+        """The loop of ``law`` linearized about this point (:func:`linear_loop_at`)."""
+        return linear_loop_at(params, law, self, dt=dt, name=name)
 
     @property
     def inputs(self) -> tuple:

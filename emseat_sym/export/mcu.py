@@ -51,6 +51,7 @@ from emseat_sym.errors import CodegenError, CompileError, ParameterError
 from emseat_sym.export import ExportTarget
 from emseat_sym.progress import say
 from emseat_sym.runs import LAW_ISMC, LAW_SFC
+from emseat_sym.seat_signals import LAW_STATE, MEASURED
 
 __all__ = ["TARGET", "ARM_CC", "ARM_SIZE", "QEMU", "MACHINE", "CPU_FLAGS", "C_FLAGS",
            "MCU_FLAGS", "LINK_FLAGS", "QEMU_FLAGS", "SYSTICK_HZ", "INSNS_PER_TICK",
@@ -98,7 +99,7 @@ CPU_HZ = 168e6
 LAW_CODES = {LAW_SFC: 0, LAW_ISMC: 1}
 """The program's code of each law family of the single-precision controller."""
 
-MEAS_ORDER = ("z_s", "dz_s", "z_c", "dz_c", "xi")
+MEAS_ORDER = (*MEASURED, LAW_STATE.name)
 """A sample in ``states.bin``, as ``pil.c`` reads it: the measured states and the ISMC
 integral (read only by a block with ``given_xi``)."""
 
