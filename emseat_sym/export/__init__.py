@@ -59,6 +59,7 @@ class ExportTarget:
 
 
 _MODULES: dict[str, str] = {
+    "fmu": "emseat_sym.export.fmu",
 }
 """Target name → the module that defines its ``TARGET``."""
 

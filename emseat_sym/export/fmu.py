@@ -1,0 +1,287 @@
+"""``emseat export fmu``: FMI 2.0 co-simulation FMUs of the plant, the controller or both.
+
+Three FMUs, each one ``.fmu`` zip of ``modelDescription.xml``, ``sources/`` (the C) and
+``binaries/<platform>/<model>.so`` built with the system compiler:
+
+- **plant** (``emseat_plant``): inputs ``i_upper``, ``i_lower`` (A), ``z_r`` (m), ``d``
+  (N); outputs the six states and ``acc``. Its step is CasADi's C of the study's RK4 step
+  of the 3-DOF plant (:func:`~emseat_sym.backends.closed_loop.closed_loop`'s ``ode``,
+  :func:`~emseat_sym.backends.integrators.rk4_step`), the inputs held over the step.
+- **controller** (``emseat_<run>_controller``): inputs the measured ``z_s``, ``dz_s``,
+  ``z_c``, ``dz_c``; outputs ``i_upper``, ``i_lower``; the error integral ``xi`` (a law
+  with one) is a local variable. The law is the embeddable controller C
+  (:func:`~emseat_sym.embedded.cprinter.controller_source`), its gains tunable.
+- **closed-loop** (``emseat_<run>_closed_loop``): inputs ``z_r``, ``d``; outputs the
+  states (with ``xi``), ``acc`` and both currents: the two above joined in C.
+
+Every parameter is a tunable FMI parameter with the study's value as start value
+(plant parameters by their names, the controller's as its struct fields, prefixed
+``controller.`` in the closed loop); ``dt`` is a fixed parameter and the default
+communication step. A step of several samples runs them with the inputs held; a step
+that is not a whole multiple of ``dt`` is refused with ``fmi2Error``. The states have
+start values (the study's rest at equilibrium) that may be set before the
+initialization ends.
+
+The numbers are the study's: the closed-loop FMU over the study's road gives the traces
+of :meth:`~emseat_sym.study.simulate.Simulator.simulate` to rounding (``tests/test_fmu.py``).
+:func:`held_input` builds the input table that makes FMPy hold ``z_r`` and ``d`` over
+each sample as the study does.
+
+Examples
+--------
+>>> TARGET.name, WHATS
+('fmu', ('plant', 'controller', 'closed-loop'))
+>>> check_request("motor", None, "ideal")
+Traceback (most recent call last):
+...
+emseat_sym.errors.ParameterError: --what = 'motor' is not allowed; choose one of plant, controller, closed-loop
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import platform
+import shutil
+import sys
+import tempfile
+import uuid
+import zipfile
+from pathlib import Path
+
+from emseat_sym.errors import CodegenError, CompileError, ParameterError
+from emseat_sym.export import ExportTarget
+from emseat_sym.progress import say
+
+__all__ = ["TARGET", "WHATS", "FMU_RUNS", "check_request", "write_fmu", "held_input"]
+
+WHATS = ("plant", "controller", "closed-loop")
+"""What an FMU holds."""
+
+_C_DIR = Path(__file__).resolve().parent / "fmu_c"
+_STATIC_SOURCES = ("emseat_fmi2.h", "emseat_fmu.c")
+_PLANT_C = "emseat_fmu_plant"
+_ZIP_TIME = (2000, 1, 1, 0, 0, 0)    # fixed entry times: the same FMU gives the same zip
+
+
+def _fmu_runs() -> tuple[str, ...]:
+    """Registry runs an FMU can carry: the current drive of an embeddable law family,
+    on the nominal plant."""
+    from emseat_sym.runs import DRIVE_CURRENT, LAW_ISMC, LAW_SFC, RUNS
+    return tuple(r.name for r in RUNS.values()
+                 if r.drive == DRIVE_CURRENT and r.law in (LAW_SFC, LAW_ISMC) and not r.plant)
+
+
+FMU_RUNS = _fmu_runs()
+"""The runs ``--run`` accepts (the embeddable controller's state feedback and sliding
+mode, each with its registry gains)."""
+
+
+def check_request(what, run, actuator) -> tuple[str, str, str]:
+    """``(what, run, actuator)`` checked, or a ParameterError in one line (no work done).
+
+    ``run`` None is the first of :data:`FMU_RUNS`.
+    """
+    from emseat_sym.system.actuators import ACTUATORS, DEFAULT_ACTUATOR
+    if what not in WHATS:
+        raise ParameterError(f"--what = {what!r} is not allowed; choose one of "
+                             f"{', '.join(WHATS)}")
+    run = FMU_RUNS[0] if run is None else run
+    if run not in FMU_RUNS:
+        raise ParameterError(f"--run = {run!r} is not allowed; choose one of "
+                             f"{', '.join(FMU_RUNS)}")
+    actuator = DEFAULT_ACTUATOR if actuator is None else actuator
+    if actuator not in ACTUATORS:
+        raise ParameterError(f"--actuator = {actuator!r} is not allowed; choose one of "
+                             f"{', '.join(ACTUATORS)}")
+    if actuator != DEFAULT_ACTUATOR:
+        raise ParameterError(f"--actuator = {actuator!r} is not yet exported as an FMU; "
+                             f"allowed: {DEFAULT_ACTUATOR}")
+    return what, run, actuator
+
+
+def _platform() -> tuple[str, str]:
+    """FMI platform folder and shared-object suffix of this machine."""
+    bits = "64" if sys.maxsize > 2 ** 32 else "32"
+    if sys.platform.startswith("linux"):
+        return f"linux{bits}", ".so"
+    if sys.platform == "darwin":
+        return f"darwin{bits}", ".dylib"
+    raise CodegenError(f"FMUs are built on Linux and macOS only, not on {platform.system()}")
+
+
+def write_fmu(out_dir, what: str = "closed-loop", run: str | None = None,
+              actuator: str | None = None, params=None, progress: bool = False) -> list:
+    """Write one FMU into ``out_dir`` (replaced as one unit) and return its path in a list.
+
+    Parameters
+    ----------
+    out_dir : str or os.PathLike
+        Output folder (:func:`~emseat_sym.study.outdir.staged_output`).
+    what : {"plant", "controller", "closed-loop"}
+    run : str, optional
+        A run of :data:`FMU_RUNS` (default the first): the law and gains of the
+        controller, and the plant's parameters.
+    actuator : str, optional
+        ``ideal`` (the default; the coil is not yet exported).
+    params : Params, optional
+        The study's parameters (the paper's by default).
+
+    Raises
+    ------
+    ParameterError
+        A bad ``what``, ``run``, ``actuator`` or ``out_dir``, before any work.
+    CodegenError
+        If the C cannot be written or compiled.
+    """
+    from emseat_sym.params import as_params
+    from emseat_sym.study.outdir import staged_output
+    what, run, actuator = check_request(what, run, actuator)
+    params = as_params(params)
+    folder, suffix = _platform()
+    with staged_output(out_dir, "export-fmu") as staged:
+        path = _build(staged.stage, what, run, params, folder, suffix, progress)
+        out = staged.commit()
+    say(progress, f"export fmu: wrote {out / path.name}")
+    return [out / path.name]
+
+
+def _build(stage: Path, what: str, run: str, params, folder: str, suffix: str,
+           progress: bool) -> Path:
+    from emseat_sym.derivation import derive
+    from emseat_sym.export.fmu_xml import fmu_spec
+    say(progress, f"export fmu: deriving the {what} of {run} (seconds on a first run) ...")
+    d = derive(params)
+    spec = fmu_spec(what, run, d, params)
+    with tempfile.TemporaryDirectory(prefix=".fmu-", dir=stage) as tmp:
+        root = Path(tmp)
+        src = root / "sources"
+        src.mkdir()
+        for name in _STATIC_SOURCES:
+            shutil.copyfile(_C_DIR / name, src / name)
+        if spec.plant:
+            from emseat_sym.toolchain.generate import generate_c
+            say(progress, "export fmu: the plant's RK4 step as C (CasADi) ...")
+            generate_c(list(spec.plant_functions), _PLANT_C, src)
+        if spec.controller:
+            from emseat_sym.export.fmu_xml import controller_parts
+            for rel, text in controller_parts(d)["sources"].items():
+                (src / rel).write_text(text, encoding="utf-8")
+        sources = sorted(p.name for p in src.iterdir() if p.suffix == ".c")
+        guid = _guid(spec, src)
+        _write_model(spec, root, src, sources, guid, params)
+        binary = root / "binaries" / folder / f"{spec.model_id}{suffix}"
+        say(progress, f"export fmu: compiling {binary.name} ...")
+        _compile(src, sources, binary)
+        target = stage / f"{spec.model_id}.fmu"
+        _zip(root, target)
+    return target
+
+
+def _guid(spec, src: Path) -> str:
+    """A GUID from what the FMU is: its variables and its C (the same FMU, the same GUID)."""
+    h = hashlib.sha256(spec.model_id.encode())
+    for v in spec.variables:
+        h.update(repr(v).encode())
+    for p in sorted(src.iterdir()):
+        h.update(p.name.encode() + b"\0" + p.read_bytes())
+    return "{" + str(uuid.UUID(bytes=h.digest()[:16])) + "}"
+
+
+def _write_model(spec, root: Path, src: Path, sources, guid: str, params) -> None:
+    from emseat_sym import __version__
+    from emseat_sym.export.fmu_xml import model_description, model_header
+    (src / "emseat_fmu_model.h").write_text(model_header(
+        spec.variables, model_id=spec.model_id, guid=guid, plant=spec.plant,
+        controller=spec.controller, integral=spec.integral), encoding="utf-8")
+    (root / "modelDescription.xml").write_text(model_description(
+        spec.variables, model_id=spec.model_id, model_name=spec.model_id,
+        description=spec.description, guid=guid, tool=f"emseat_sym {__version__}",
+        sources=sources, dt=params.sim.dt, stop_time=params.sim.t_end), encoding="utf-8")
+
+
+FMU_CFLAGS = ("-O2", "-fPIC", "-shared", "-ffp-contract=off", "-fvisibility=hidden",
+              "-DCASADI_SYMBOL_EXPORT=", "-std=c99")
+"""Flags of the FMU's shared object: no fused multiply-add (the study's arithmetic), and
+only the FMI functions visible, so that several FMUs load into one process."""
+
+
+def _compile(src: Path, sources, binary: Path) -> None:
+    from emseat_sym.toolchain.compiler import LINK_LIBS, resolve_compiler
+    from emseat_sym.toolchain.subproc import compile_timeout, relayed, run_tool
+    binary.parent.mkdir(parents=True, exist_ok=True)
+    argv = [*resolve_compiler(os.environ.get("CC") or None), *FMU_CFLAGS, "-I", str(src),
+            *(str(src / s) for s in sources), "-o", str(binary), *LINK_LIBS]
+    proc = run_tool(argv, timeout=compile_timeout(), what="C compiler on the FMU")
+    if proc.returncode != 0:
+        raise CompileError(f"C compiler failed (exit status {proc.returncode}) on the FMU "
+                           f"{binary.stem}\nstderr:\n{relayed(proc.stderr) or '(empty)'}")
+
+
+def _zip(root: Path, target: Path) -> None:
+    """The FMU archive: entries sorted, fixed times, deflated."""
+    files = sorted(p for p in root.rglob("*") if p.is_file())
+    with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as zf:
+        for p in files:
+            info = zipfile.ZipInfo(p.relative_to(root).as_posix(), date_time=_ZIP_TIME)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = (0o755 if p.suffix in (".so", ".dylib") else 0o644) << 16
+            zf.writestr(info, p.read_bytes())
+
+
+def held_input(t, **signals):
+    """An FMPy input table that holds each signal from t_k over the step to t_{k+1}.
+
+    Every time but the first is repeated, the value before the step's end and then the
+    new one, so FMPy's interpolation gives steps instead of ramps: a zero-order hold as
+    in the study. ``t`` and every signal have one value per sample.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> u = held_input(np.array([0.0, 1.0, 2.0]), z_r=np.array([1.0, 2.0, 3.0]))
+    >>> u["time"].tolist(), u["z_r"].tolist()
+    ([0.0, 1.0, 1.0, 2.0, 2.0], [1.0, 1.0, 2.0, 2.0, 3.0])
+    """
+    import numpy as np
+    t = np.asarray(t, dtype=float)
+    names = list(signals)
+    rows = np.empty(2 * t.size - 1, dtype=[("time", float)] + [(n, float) for n in names])
+    rows["time"][0::2] = t
+    rows["time"][1::2] = t[1:]
+    for n in names:
+        v = np.asarray(signals[n], dtype=float)
+        if v.shape != t.shape:
+            raise ParameterError(f"signal {n} has {v.size} samples; the times have {t.size}")
+        rows[n][0::2] = v
+        rows[n][1::2] = v[:-1]
+    return rows
+
+
+def _add_arguments(p) -> None:
+    p.add_argument("--what", default="closed-loop", metavar="|".join(WHATS),
+                   help="the plant, the controller, or both joined (default: closed-loop)")
+    p.add_argument("--run", default=None, metavar="NAME",
+                   help=f"the law and gains: {', '.join(FMU_RUNS)} (default: {FMU_RUNS[0]})")
+    p.add_argument("--actuator", default=None, metavar="ideal|coil",
+                   help="what drives the seat: ideal current sources (default; the coil is "
+                        "not yet exported)")
+
+
+def _run(args, params) -> list:
+    check_request(args.what, args.run, args.actuator)      # before any work
+    return write_fmu(args.out, args.what, args.run, args.actuator, params,
+                     progress=not args.quiet)
+
+
+TARGET = ExportTarget(
+    name="fmu",
+    help="FMI 2.0 co-simulation FMUs of the plant, the controller or the closed loop",
+    examples="examples:\n"
+             "  emseat export fmu --what closed-loop --run " + FMU_RUNS[-1] + " --out fmu/\n"
+             "  emseat export fmu --what plant --out fmu/\n"
+             "  emseat export fmu --what controller --run " + FMU_RUNS[0]
+             + " --set t_end=5 --out fmu/",
+    add_arguments=_add_arguments,
+    run=_run,
+)
