@@ -1,0 +1,231 @@
+"""``emseat export fmu``: FMI 2.0 co-simulation FMUs, validated and simulated with FMPy.
+
+The FMUs are written by the command line into a folder, checked by FMPy's validation,
+and simulated over the study's road (3 s of it, with the first seat pulse rising at 0 s
+and falling at 0.75 s): the closed-loop FMU through ``fmpy.simulate_fmu``, the plant and
+controller FMUs joined in a master loop of our own. Both must give the traces of the
+study's compiled closed loop (``Simulator.simulate``) to 1e-9 of each trace's largest
+value.
+"""
+
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+import pytest
+
+from emseat_sym.backends.loop_io import OUTPUT_NAMES
+from emseat_sym.cli import main
+from emseat_sym.params import Params
+
+fmpy = pytest.importorskip("fmpy")
+from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
+from fmpy.fmi1 import FMICallException  # noqa: E402
+from fmpy.fmi2 import FMU2Slave  # noqa: E402
+from fmpy.validation import validate_fmu  # noqa: E402
+
+pytestmark = pytest.mark.needs_cc
+
+T_END = 3.0
+P = Params().with_overrides({"t_end": T_END})
+RUNS = ("sfc", "ismc")
+TOL = 1e-9
+
+
+@pytest.fixture(scope="module")
+def study():
+    """The study's road, pulse and compiled loops at T_END (as ``emseat reproduce``)."""
+    from emseat_sym.study.disturbance import disturbance_signal
+    from emseat_sym.study.road import road_from_params
+    from emseat_sym.study.simulate import build_simulator
+    road = road_from_params(P)
+    d = disturbance_signal(P, road.t)
+    sim = build_simulator(P, runs=(*RUNS, "sfc_derived"))
+    return road, d, sim
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory):
+    """Every FMU the tests read, written by the command line."""
+    out = {}
+    for what, run in (("plant", "sfc"), *(((w, r) for w in ("controller", "closed-loop")
+                                            for r in RUNS))):
+        folder = tmp_path_factory.mktemp(f"{what}-{run}")
+        assert main(["export", "fmu", "--what", what, "--run", run, "--set",
+                     f"t_end={T_END}", "--quiet", "--out", str(folder)]) == 0
+        (path,) = folder.glob("*.fmu")
+        out[(what, run)] = str(path)
+    return out
+
+
+def _worst(got: np.ndarray, want: np.ndarray) -> float:
+    """Largest difference relative to the trace's largest magnitude."""
+    return float(np.abs(got - want).max() / max(np.abs(want).max(), 1e-300))
+
+
+def _acc_per_newton() -> float:
+    """∂(seat acceleration)/∂d of the model, 1/kg."""
+    import sympy as sp
+    from emseat_sym.symbolic.model import plant_rhs
+    from emseat_sym.symbolic.symbols import SYM
+    _, (_, _, d), rhs = plant_rhs(with_magnet=True, with_disturbance=True)
+    return float(sp.diff(rhs[1], d).subs(SYM["m_s"], P.vehicle.m_s))
+
+
+def test_every_fmu_passes_fmpy_validation(fmus):
+    for path in fmus.values():
+        assert validate_fmu(path) == [], path
+
+
+def test_model_description_declares_units_parameters_and_the_step(fmus):
+    md = read_model_description(fmus[("closed-loop", "ismc")])
+    v = {x.name: x for x in md.modelVariables}
+    assert float(md.defaultExperiment.stepSize) == P.sim.dt
+    assert float(md.defaultExperiment.stopTime) == T_END
+    assert {n for n, x in v.items() if x.causality == "input"} == {"z_r", "d"}
+    assert {n for n, x in v.items() if x.causality == "output"} == set(OUTPUT_NAMES)
+    assert (v["m_s"].causality, v["m_s"].variability, v["m_s"].unit) == \
+        ("parameter", "tunable", "kg")
+    assert float(v["m_s"].start) == P.vehicle.m_s
+    assert float(v["controller.lam"].start) == P.control.lam
+    assert float(v["controller.c1"].start) == 80.0      # the ISMC design's gains
+    assert (v["dt"].variability, v["acc"].unit, v["c_s"].unit) == ("fixed", "m/s^2", "N s/m")
+    units = {u.name for u in md.unitDefinitions}
+    assert {"m/s^2", "N s/m", "N m^2/A^2", "A"} <= units
+    # Only the acceleration feeds through: it reads the seat force d, not the road.
+    deps = {o.variable.name: [x.name for x in (o.dependencies or [])] for o in md.outputs}
+    assert deps["acc"] == ["d"] and deps["i_upper"] == [] and deps["z_s"] == []
+    sfc = {x.name: x for x in read_model_description(
+        fmus[("controller", "sfc")]).modelVariables}
+    assert float(sfc["k1"].start) == P.control.paper_k1 and "xi" not in sfc
+    assert sfc["i_upper"].causality == "output" and sfc["z_s"].causality == "input"
+
+
+@pytest.mark.parametrize("run", RUNS)
+def test_closed_loop_fmu_in_fmpy_gives_the_study_traces(fmus, study, run):
+    from emseat_sym.export.fmu import held_input
+    road, d, sim = study
+    per_newton = _acc_per_newton()
+    for dist in (np.zeros_like(d), d):
+        ref = sim.simulate(run, road.zr, dist)
+        names = [n for n in OUTPUT_NAMES if n != "xi" or run == "ismc"]
+        res = simulate_fmu(fmus[("closed-loop", run)], input=held_input(road.t, z_r=road.zr,
+                                                                         d=dist),
+                           output_interval=P.sim.dt, stop_time=road.t[-1], output=names)
+        assert res.size == road.t.size
+        assert np.allclose(res["time"], road.t, rtol=0, atol=1e-12)
+        for name in names:
+            want = ref.y[OUTPUT_NAMES.index(name)]
+            if name == "acc":
+                # FMPy reads the outputs at t_k before it sets the inputs of t_k, so the
+                # acceleration there is the one with the seat force of the step before.
+                jump = np.diff(dist, prepend=dist[0])
+                want = want - per_newton * jump
+            assert _worst(res[name], want) <= TOL, (run, name, _worst(res[name], want))
+    assert np.abs(d).max() > 0 and np.abs(jump).max() > 0   # the pulse was there
+
+
+def _slave(path, tmp):
+    md = read_model_description(path)
+    folder = extract(path, unzipdir=str(tmp))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=folder,
+                    modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName=md.coSimulation.modelIdentifier)
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    return fmu, {v.name: v.valueReference for v in md.modelVariables}
+
+
+@pytest.mark.parametrize("run", RUNS)
+def test_plant_and_controller_fmus_in_a_master_loop_give_the_study_traces(
+        fmus, study, run, tmp_path):
+    road, d, sim = study
+    ref = sim.simulate(run, road.zr, d)
+    plant, pv = _slave(fmus[("plant", "sfc")], tmp_path / "plant")
+    ctrl, cv = _slave(fmus[("controller", run)], tmp_path / "controller")
+    states = [pv[n] for n in OUTPUT_NAMES[:6]]
+    meas = [cv[n] for n in OUTPUT_NAMES[:4]]
+    inputs = [pv[n] for n in ("i_upper", "i_lower", "z_r", "d")]
+    currents = [cv["i_upper"], cv["i_lower"]]
+    dt, n = P.sim.dt, road.t.size
+    Y = np.zeros((len(OUTPUT_NAMES), n))
+    try:
+        for k in range(n):
+            x = plant.getReal(states)
+            ctrl.setReal(meas, x[:4])
+            i_u, i_l = ctrl.getReal(currents)
+            xi = ctrl.getReal([cv["xi"]])[0] if "xi" in cv else 0.0
+            plant.setReal(inputs, [i_u, i_l, road.zr[k], d[k]])
+            (acc,) = plant.getReal([pv["acc"]])
+            Y[:, k] = [*x, xi, acc, i_u, i_l]
+            ctrl.doStep(currentCommunicationPoint=k * dt, communicationStepSize=dt)
+            plant.doStep(currentCommunicationPoint=k * dt, communicationStepSize=dt)
+    finally:
+        for fmu in (plant, ctrl):
+            fmu.terminate()
+            fmu.freeInstance()
+    for row, name in enumerate(OUTPUT_NAMES):
+        if name == "xi" and run != "ismc":
+            continue
+        assert _worst(Y[row], ref.y[row]) <= TOL, (run, name, _worst(Y[row], ref.y[row]))
+    assert (Y[OUTPUT_NAMES.index("i_upper")] > 0).any() and \
+        (Y[OUTPUT_NAMES.index("i_lower")] > 0).any()   # both magnets took turns
+
+
+def test_tuned_gains_are_the_gains_the_study_derives(fmus, study):
+    """The paper-gain FMU with the derived gains set is the study's derived-gain run."""
+    from emseat_sym.derivation import derive
+    from emseat_sym.export.fmu import held_input
+    road, _, sim = study
+    design = derive(P).derived
+    ref = sim.simulate("sfc_derived", road.zr, np.zeros_like(road.zr))
+    gains = {"controller.k1": float(design.k[0]), "controller.k2": float(design.k[1]),
+             "controller.L": float(design.L)}
+    res = simulate_fmu(fmus[("closed-loop", "sfc")], start_values=gains,
+                       input=held_input(road.t, z_r=road.zr, d=np.zeros_like(road.zr)),
+                       output_interval=P.sim.dt, stop_time=road.t[-1], output=["z_s", "acc"])
+    for name in ("z_s", "acc"):
+        assert _worst(res[name], ref.y[OUTPUT_NAMES.index(name)]) <= TOL
+    assert gains["controller.k1"] != P.control.paper_k1
+
+
+def test_steps_are_whole_samples(fmus, tmp_path):
+    path = fmus[("closed-loop", "ismc")]
+    a, vr = _slave(path, tmp_path / "a")
+    b, _ = _slave(path, tmp_path / "b")
+    dt = P.sim.dt
+    names = [vr[n] for n in OUTPUT_NAMES]
+    try:
+        a.setReal([vr["z_r"], vr["d"]], [0.01, 500.0])
+        b.setReal([vr["z_r"], vr["d"]], [0.01, 500.0])
+        a.doStep(currentCommunicationPoint=0.0, communicationStepSize=3 * dt)
+        for k in range(3):
+            b.doStep(currentCommunicationPoint=k * dt, communicationStepSize=dt)
+        assert a.getReal(names) == b.getReal(names)
+        assert a.getReal([vr["z_s"]])[0] != 0.0
+        with pytest.raises(FMICallException):
+            a.doStep(currentCommunicationPoint=3 * dt, communicationStepSize=1.5 * dt)
+    finally:
+        for fmu in (a, b):
+            fmu.freeInstance()
+
+
+@pytest.mark.parametrize("option,value,allowed", [
+    ("--what", "motor", "plant, controller, closed-loop"),
+    ("--run", "passive", "sfc, sfc_derived, ismc"),
+    ("--run", "sfc_integral", "sfc, sfc_derived, ismc"),
+    ("--actuator", "magnet", "ideal, coil"),
+    ("--actuator", "coil", "not yet"),
+])
+def test_bad_options_are_refused_in_one_line_before_any_work(tmp_path, capsys, option,
+                                                              value, allowed):
+    out = tmp_path / "fmu"
+    assert main(["export", "fmu", option, value, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and option in err and allowed in err, err
+    assert not out.exists()
+    assert not list(tmp_path.iterdir())
+    shutil.rmtree(tmp_path, ignore_errors=True)
