@@ -107,11 +107,15 @@ def test_closed_loop_fmu_in_fmpy_gives_the_study_traces(fmus, study, run):
     from emseat_sym.export.fmu import held_input
     road, d, sim = study
     per_newton = _acc_per_newton()
-    for dist in (np.zeros_like(d), d):
+    # The FMU reads its inputs at the communication points and holds them over the step:
+    # the samples alone (FMPy meets each at its time) and the explicit hold give the same.
+    plain = np.zeros(road.t.size, dtype=[("time", float), ("z_r", float), ("d", float)])
+    plain["time"], plain["z_r"], plain["d"] = road.t, road.zr, d
+    for dist, table in ((np.zeros_like(d), held_input(road.t, z_r=road.zr, d=0 * d)),
+                        (d, plain)):
         ref = sim.simulate(run, road.zr, dist)
         names = [n for n in OUTPUT_NAMES if n != "xi" or run == "ismc"]
-        res = simulate_fmu(fmus[("closed-loop", run)], input=held_input(road.t, z_r=road.zr,
-                                                                         d=dist),
+        res = simulate_fmu(fmus[("closed-loop", run)], input=table,
                            output_interval=P.sim.dt, stop_time=road.t[-1], output=names)
         assert res.size == road.t.size
         assert np.allclose(res["time"], road.t, rtol=0, atol=1e-12)
