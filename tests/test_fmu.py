@@ -217,6 +217,26 @@ def test_steps_are_whole_samples(fmus, tmp_path):
             fmu.freeInstance()
 
 
+def test_armature_contact_stops_the_plant_with_an_error(fmus, tmp_path):
+    """The lower magnet at 5 A pulls the seat onto it (K i²/δ² grows as the gap closes):
+    the step that ends with a gap at delta_min fails, as the study's run does."""
+    from emseat_sym.backends.loop_io import gap_values
+    plant, vr = _slave(fmus[("plant", "sfc")], tmp_path / "plant")
+    dt, gaps = P.sim.dt, []
+    try:
+        plant.setReal([vr["i_lower"]], [P.magnet.i_max])
+        with pytest.raises(FMICallException):
+            for k in range(2000):
+                z_s, z_c = plant.getReal([vr["z_s"], vr["z_c"]])
+                gaps.append(gap_values(z_s, z_c, P.magnet.z0, P.magnet.gap_total)[1])
+                plant.doStep(currentCommunicationPoint=k * dt, communicationStepSize=dt)
+    finally:
+        plant.freeInstance()
+    assert 10 < len(gaps) < 2000
+    assert min(gaps) > P.magnet.delta_min and gaps[-1] < 0.5 * gaps[0]
+    assert all(a > b for a, b in zip(gaps[1:], gaps[2:]))   # closing, step by step
+
+
 @pytest.mark.parametrize("option,value,allowed", [
     ("--what", "motor", "plant, controller, closed-loop"),
     ("--run", "passive", "sfc, sfc_derived, ismc"),

@@ -202,7 +202,8 @@ def model_header(variables: Sequence[Variable], *, model_id: str, guid: str, pla
                  controller: bool, integral: bool) -> str:
     """``emseat_fmu_model.h``: what ``emseat_fmu.c`` needs to know of this FMU."""
     roles = {v.role: k for k, v in enumerate(variables) if v.role and v.role != "CTRL"}
-    needed = ["DT"] + (["X", "I_UPPER", "I_LOWER", "Z_R", "D", "ACC", "P"] if plant else [])
+    needed = ["DT"] + (["X", "I_UPPER", "I_LOWER", "Z_R", "D", "ACC", "P", "DELTA_MIN"]
+                       if plant else [])
     needed += ["I_UPPER", "I_LOWER"] + ([] if plant else ["MEAS"]) if controller else []
     needed += ["XI"] if integral else []
     missing = [r for r in needed if r not in roles]
@@ -272,20 +273,24 @@ _CURRENTS = (("i_upper", "current of the upper magnet, on for F < 0 (Eq. 27)"),
 
 
 def _plant_functions(law, dt: float):
-    """The plant's acceleration and RK4 step over ``dt`` as CasADi functions of
-    ``(x6, u = [i_upper, i_lower, z_r, d], p)``, and which of u the acceleration reads."""
+    """The plant's acceleration and RK4 step over ``dt`` (with the gaps after it, Eq.
+    10-11) as CasADi functions of ``(x6, u = [i_upper, i_lower, z_r, d], p)``, and which
+    of u the acceleration reads."""
     import casadi
-    from emseat_sym.backends.closed_loop import closed_loop
+    from emseat_sym.backends.closed_loop import casadi_gaps, closed_loop
     from emseat_sym.backends.integrators import rk4_step
-    from emseat_sym.backends.loop_io import N_PARAM
+    from emseat_sym.backends.loop_io import N_PARAM, PARAM_NAMES
     ode = closed_loop(law, dt).ode
     x, u, p = casadi.SX.sym("x", 6), casadi.SX.sym("u", 4), casadi.SX.sym("p", N_PARAM)
     x_next, k1 = rk4_step(lambda xs: ode(xs, u[0], u[1], u[2], u[3], p), x, dt)
+    gaps = casadi_gaps(x_next[0], x_next[2], p[PARAM_NAMES.index("z0")],
+                       p[PARAM_NAMES.index("gap_total")])
     opts = {"cse": True}
     acc = casadi.Function("emseat_fmu_plant_acc", [x, u, p], [k1[1]], ["x", "u", "p"],
                           ["acc"], opts)
-    step = casadi.Function("emseat_fmu_plant_step", [x, u, p], [x_next], ["x", "u", "p"],
-                           ["x_next"], opts)
+    step = casadi.Function("emseat_fmu_plant_step", [x, u, p],
+                           [x_next, casadi.vertcat(*gaps)], ["x", "u", "p"],
+                           ["x_next", "gaps"], opts)
     reads = tuple(bool(casadi.depends_on(k1[1], u[j])) for j in range(4))
     return (acc, step), reads
 
@@ -359,6 +364,10 @@ def fmu_spec(what: str, run_name: str, derivation, params) -> FmuSpec:
         V += [Variable(q.name, "parameter", "tunable", q.unit, f"{q.description} "
                        f"({q.source})", float(q.value), "P" if k == 0 else "")
               for k, q in enumerate(seat.parameters)]
+        contact = field_info("delta_min")
+        V.append(Variable("delta_min", "parameter", "tunable", contact.unit,
+                          f"{contact.doc}: a step that ends with a gap at or below it is "
+                          f"an error", float(params.magnet.delta_min), "DELTA_MIN"))
     if controller:
         fields, measured = controller_parts(derivation)["reads"][run.law]
         if not plant:

@@ -115,7 +115,7 @@ static fmi2Status law(instance_t *m, double *xi, double *i_upper, double *i_lowe
 #if EMSEAT_FMU_PLANT
 static int plant_call(instance_t *m, int (*f)(const double **, double **, long long *,
                                               double *, int),
-                      double *out)
+                      double *out, double *out2)
 {
     const double *r = m->s.r;
     double u[4];
@@ -127,6 +127,7 @@ static int plant_call(instance_t *m, int (*f)(const double **, double **, long l
     m->arg[1] = u;
     m->arg[2] = r + EMSEAT_FMU_VR_P;
     m->res[0] = out;
+    m->res[1] = out2;
     return f(m->arg, m->res, m->iw, m->w, 0);
 }
 #endif
@@ -146,7 +147,7 @@ static fmi2Status update_outputs(instance_t *m)
     }
 #endif
 #if EMSEAT_FMU_PLANT
-    if (plant_call(m, emseat_fmu_plant_acc, &m->s.r[EMSEAT_FMU_VR_ACC]))
+    if (plant_call(m, emseat_fmu_plant_acc, &m->s.r[EMSEAT_FMU_VR_ACC], NULL))
         return fail(m, "the plant's acceleration could not be evaluated");
 #endif
     m->outputs_valid = 1;
@@ -172,14 +173,23 @@ static fmi2Status sample(instance_t *m)
 #endif
 #if EMSEAT_FMU_PLANT
     {
-        double x_next[6];
-        if (plant_call(m, emseat_fmu_plant_step, x_next) || !finite_all(x_next, 6)) {
-            char text[160];
+        double x_next[6], gap[2], d_min = r[EMSEAT_FMU_VR_DELTA_MIN];
+        char text[240];
+        if (plant_call(m, emseat_fmu_plant_step, x_next, gap) || !finite_all(x_next, 6)) {
             snprintf(text, sizeof text, "the plant's state is not finite after the step "
                      "from t = %.9g s", m->s.t);
             return fail(m, text);
         }
         memcpy(r + EMSEAT_FMU_VR_X, x_next, sizeof x_next);
+        if (!(gap[0] > d_min && gap[1] > d_min)) {
+            /* Armature contact (Eq. 10-11): the run stops as the study's does. */
+            int upper = !isfinite(gap[0]) || gap[0] <= gap[1];
+            snprintf(text, sizeof text, "armature contact at t = %.9g s: the %s gap is "
+                     "%.6g m, at or below delta_min = %.6g m",
+                     m->s.t + r[EMSEAT_FMU_VR_DT], upper ? "upper" : "lower",
+                     upper ? gap[0] : gap[1], d_min);
+            return fail(m, text);
+        }
     }
 #endif
     m->outputs_valid = 0;
