@@ -237,6 +237,27 @@ def test_armature_contact_stops_the_plant_with_an_error(fmus, tmp_path):
     assert all(a > b for a, b in zip(gaps[1:], gaps[2:]))   # closing, step by step
 
 
+@pytest.mark.parametrize("what", ["plant", "closed-loop"])
+def test_sources_build_alone_without_warnings(fmus, tmp_path, what):
+    """An importer that compiles the FMU from ``sources/`` needs nothing else."""
+    import subprocess
+    import zipfile
+    from emseat_sym.toolchain.compiler import resolve_compiler
+    path = fmus[(what, "ismc" if what != "plant" else "sfc")]
+    with zipfile.ZipFile(path) as zf:
+        zf.extractall(tmp_path)
+    (config,) = read_model_description(path).buildConfigurations
+    listed = [f"sources/{name}" for fs in config.sourceFileSets for name in fs.sourceFiles]
+    proc = subprocess.run([*resolve_compiler(None), "-std=c99", "-Wall", "-Wextra",
+                           "-Wno-unused-parameter", "-Werror", "-fPIC", "-shared",
+                           "-Isources", *listed, "-o", "alone.so", "-lm"],
+                          cwd=tmp_path, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "sources/emseat_fmu.c" in listed
+    assert sorted(listed) == sorted(p.relative_to(tmp_path).as_posix()
+                                    for p in (tmp_path / "sources").glob("*.c"))
+
+
 @pytest.mark.parametrize("option,value,allowed", [
     ("--what", "motor", "plant, controller, closed-loop"),
     ("--run", "passive", "sfc, sfc_derived, ismc"),

@@ -40,7 +40,6 @@ emseat_sym.errors.ParameterError: --what = 'motor' is not allowed; choose one of
 from __future__ import annotations
 
 import hashlib
-import os
 import platform
 import shutil
 import sys
@@ -210,7 +209,7 @@ def _compile(src: Path, sources, binary: Path) -> None:
     from emseat_sym.toolchain.compiler import LINK_LIBS, resolve_compiler
     from emseat_sym.toolchain.subproc import compile_timeout, relayed, run_tool
     binary.parent.mkdir(parents=True, exist_ok=True)
-    argv = [*resolve_compiler(os.environ.get("CC") or None), *FMU_CFLAGS, "-I", str(src),
+    argv = [*resolve_compiler(None), *FMU_CFLAGS, "-I", str(src),
             *(str(src / s) for s in sources), "-o", str(binary), *LINK_LIBS]
     proc = run_tool(argv, timeout=compile_timeout(), what="C compiler on the FMU")
     if proc.returncode != 0:

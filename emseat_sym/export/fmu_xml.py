@@ -25,6 +25,7 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from xml.sax.saxutils import escape, quoteattr
 
 from emseat_sym.errors import CodegenError
@@ -322,13 +323,20 @@ def controller_parts(derivation) -> dict:
     return memoized("fmu_controller", key, compute)
 
 
+@lru_cache(maxsize=8)
+def _seat(params):
+    """The seat as a Plant (its states, exogenous inputs and parameters with units); one
+    per parameter set and process, since building it solves the equations of motion."""
+    from emseat_sym.system.seat_3dof import seat_plant
+    return seat_plant(params)
+
+
 def fmu_spec(what: str, run_name: str, derivation, params) -> FmuSpec:
     """The variables and parts of the FMU ``what`` of run ``run_name`` (checked names)."""
     from emseat_sym.embedded.coil_lift import param_defaults
     from emseat_sym.embedded.fields import MEAS_FIELDS, PARAM_FIELDS
     from emseat_sym.params import field_info
     from emseat_sym.runs import get_run
-    from emseat_sym.system.seat_3dof import seat_plant
     run = get_run(run_name)
     plant, controller = what != "controller", what != "plant"
     integral = controller and run.integral
@@ -341,7 +349,7 @@ def fmu_spec(what: str, run_name: str, derivation, params) -> FmuSpec:
     xi = Variable("xi", "output" if plant else "local", "discrete", "m s",
                   "integral of the tracking error z_s - y_d (Eq. 36)", 0.0, "XI")
     if plant:
-        seat = seat_plant(params.with_overrides(dict(run.plant)) if run.plant else params)
+        seat = _seat(params.with_overrides(dict(run.plant)) if run.plant else params)
         functions, reads = _plant_functions(law, params.sim.dt)
         V += [Variable(q.name, "output", "continuous", q.unit, q.description, 0.0,
                        "X" if k == 0 else "") for k, q in enumerate(seat.states)]
