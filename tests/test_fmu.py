@@ -253,7 +253,7 @@ def test_sources_build_alone_without_warnings(fmus, tmp_path, what):
                            "-Isources", *listed, "-o", "alone.so", "-lm"],
                           cwd=tmp_path, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
-    assert "sources/emseat_fmu.c" in listed
+    assert "sources/emseat_fmu2.c" in listed
     assert sorted(listed) == sorted(p.relative_to(tmp_path).as_posix()
                                     for p in (tmp_path / "sources").glob("*.c"))
 

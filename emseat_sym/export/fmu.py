@@ -58,7 +58,7 @@ WHATS = ("plant", "controller", "closed-loop")
 """What an FMU holds."""
 
 _C_DIR = Path(__file__).resolve().parent / "fmu_c"
-_STATIC_SOURCES = ("emseat_fmi2.h", "emseat_fmu.c")
+_STATIC_SOURCES = ("emseat_fmi2.h", "emseat_fmu_core.h", "emseat_fmu_core.c", "emseat_fmu2.c")
 _PLANT_C = "emseat_fmu_plant"
 _ZIP_TIME = (2000, 1, 1, 0, 0, 0)    # fixed entry times: the same FMU gives the same zip
 
