@@ -52,13 +52,20 @@ from emseat_sym.errors import CodegenError, CompileError, ParameterError
 from emseat_sym.export import ExportTarget
 from emseat_sym.progress import say
 
-__all__ = ["TARGET", "WHATS", "FMU_RUNS", "check_request", "write_fmu", "held_input"]
+__all__ = ["TARGET", "WHATS", "FMI_VERSIONS", "FMU_RUNS", "check_request", "write_fmu",
+           "held_input"]
 
 WHATS = ("plant", "controller", "closed-loop")
 """What an FMU holds."""
 
 _C_DIR = Path(__file__).resolve().parent / "fmu_c"
-_STATIC_SOURCES = ("emseat_fmi2.h", "emseat_fmu_core.h", "emseat_fmu_core.c", "emseat_fmu2.c")
+FMI_VERSIONS = ("2", "3")
+"""The FMI versions ``--fmi`` accepts (2.0 by default)."""
+
+_STATIC_SOURCES = {"2": ("emseat_fmi2.h", "emseat_fmu_core.h", "emseat_fmu_core.c",
+                         "emseat_fmu2.c"),
+                   "3": ("emseat_fmi3.h", "emseat_fmu_core.h", "emseat_fmu_core.c",
+                         "emseat_fmu3.c")}
 _PLANT_C = "emseat_fmu_plant"
 _ZIP_TIME = (2000, 1, 1, 0, 0, 0)    # fixed entry times: the same FMU gives the same zip
 
@@ -76,12 +83,15 @@ FMU_RUNS = _fmu_runs()
 mode, each with its registry gains)."""
 
 
-def check_request(what, run, actuator) -> tuple[str, str, str]:
-    """``(what, run, actuator)`` checked, or a ParameterError in one line (no work done).
-
-    ``run`` None is the first of :data:`FMU_RUNS`.
+def check_request(what, run, actuator, fmi="2") -> tuple[str, str, str, str]:
+    """``(what, run, actuator, fmi)`` checked, or a ParameterError in one line (no work
+    done). ``run`` None is the first of :data:`FMU_RUNS`.
     """
     from emseat_sym.system.actuators import ACTUATORS, DEFAULT_ACTUATOR
+    fmi = str(fmi)
+    if fmi not in FMI_VERSIONS:
+        raise ParameterError(f"--fmi = {fmi!r} is not allowed; choose one of "
+                             f"{', '.join(FMI_VERSIONS)}")
     if what not in WHATS:
         raise ParameterError(f"--what = {what!r} is not allowed; choose one of "
                              f"{', '.join(WHATS)}")
@@ -96,21 +106,25 @@ def check_request(what, run, actuator) -> tuple[str, str, str]:
     if actuator != DEFAULT_ACTUATOR:
         raise ParameterError(f"--actuator = {actuator!r} is not yet exported as an FMU; "
                              f"allowed: {DEFAULT_ACTUATOR}")
-    return what, run, actuator
+    return what, run, actuator, fmi
 
 
-def _platform() -> tuple[str, str]:
-    """FMI platform folder and shared-object suffix of this machine."""
+def _platform(fmi: str) -> tuple[str, str]:
+    """FMI platform folder (FMI 2.0: ``linux64``, FMI 3.0: ``x86_64-linux``) and the
+    shared-object suffix of this machine."""
     bits = "64" if sys.maxsize > 2 ** 32 else "32"
+    arch = {"amd64": "x86_64", "arm64": "aarch64"}.get(platform.machine().lower(),
+                                                       platform.machine().lower())
     if sys.platform.startswith("linux"):
-        return f"linux{bits}", ".so"
+        return (f"linux{bits}" if fmi == "2" else f"{arch}-linux"), ".so"
     if sys.platform == "darwin":
-        return f"darwin{bits}", ".dylib"
+        return (f"darwin{bits}" if fmi == "2" else f"{arch}-darwin"), ".dylib"
     raise CodegenError(f"FMUs are built on Linux and macOS only, not on {platform.system()}")
 
 
 def write_fmu(out_dir, what: str = "closed-loop", run: str | None = None,
-              actuator: str | None = None, params=None, progress: bool = False) -> list:
+              actuator: str | None = None, params=None, progress: bool = False,
+              fmi: str = "2") -> list:
     """Write one FMU into ``out_dir`` (replaced as one unit) and return its path in a list.
 
     Parameters
@@ -125,6 +139,8 @@ def write_fmu(out_dir, what: str = "closed-loop", run: str | None = None,
         ``ideal`` (the default; the coil is not yet exported).
     params : Params, optional
         The study's parameters (the paper's by default).
+    fmi : {"2", "3"}
+        FMI 2.0 (the default) or 3.0; an FMI 3.0 FMU is named ``..._fmi3``.
 
     Raises
     ------
@@ -135,28 +151,28 @@ def write_fmu(out_dir, what: str = "closed-loop", run: str | None = None,
     """
     from emseat_sym.params import as_params
     from emseat_sym.study.outdir import staged_output
-    what, run, actuator = check_request(what, run, actuator)
+    what, run, actuator, fmi = check_request(what, run, actuator, fmi)
     params = as_params(params)
-    folder, suffix = _platform()
+    folder, suffix = _platform(fmi)
     with staged_output(out_dir, "export-fmu") as staged:
-        path = _build(staged.stage, what, run, params, folder, suffix, progress)
+        path = _build(staged.stage, what, run, params, fmi, folder, suffix, progress)
         out = staged.commit()
     say(progress, f"export fmu: wrote {out / path.name}")
     return [out / path.name]
 
 
-def _build(stage: Path, what: str, run: str, params, folder: str, suffix: str,
+def _build(stage: Path, what: str, run: str, params, fmi: str, folder: str, suffix: str,
            progress: bool) -> Path:
     from emseat_sym.derivation import derive
     from emseat_sym.export.fmu_xml import fmu_spec
     say(progress, f"export fmu: deriving the {what} of {run} (seconds on a first run) ...")
     d = derive(params)
-    spec = fmu_spec(what, run, d, params)
+    spec = fmu_spec(what, run, d, params, fmi)
     with tempfile.TemporaryDirectory(prefix=".fmu-", dir=stage) as tmp:
         root = Path(tmp)
         src = root / "sources"
         src.mkdir()
-        for name in _STATIC_SOURCES:
+        for name in _STATIC_SOURCES[fmi]:
             shutil.copyfile(_C_DIR / name, src / name)
         if spec.plant:
             from emseat_sym.toolchain.generate import generate_c
@@ -168,7 +184,7 @@ def _build(stage: Path, what: str, run: str, params, folder: str, suffix: str,
                 (src / rel).write_text(text, encoding="utf-8")
         sources = sorted(p.name for p in src.iterdir() if p.suffix == ".c")
         guid = _guid(spec, src)
-        _write_model(spec, root, src, sources, guid, params)
+        _write_model(spec, root, src, sources, guid, params, fmi)
         binary = root / "binaries" / folder / f"{spec.model_id}{suffix}"
         say(progress, f"export fmu: compiling {binary.name} ...")
         _compile(src, sources, binary)
@@ -187,16 +203,22 @@ def _guid(spec, src: Path) -> str:
     return "{" + str(uuid.UUID(bytes=h.digest()[:16])) + "}"
 
 
-def _write_model(spec, root: Path, src: Path, sources, guid: str, params) -> None:
+def _write_model(spec, root: Path, src: Path, sources, guid: str, params, fmi: str) -> None:
     from emseat_sym import __version__
-    from emseat_sym.export.fmu_xml import model_description, model_header
-    (src / "emseat_fmu_model.h").write_text(model_header(
+    from emseat_sym.export import fmu_xml
+    (src / "emseat_fmu_model.h").write_text(fmu_xml.model_header(
         spec.variables, model_id=spec.model_id, guid=guid, plant=spec.plant,
         controller=spec.controller, integral=spec.integral), encoding="utf-8")
-    (root / "modelDescription.xml").write_text(model_description(
-        spec.variables, model_id=spec.model_id, model_name=spec.model_id,
-        description=spec.description, guid=guid, tool=f"emseat_sym {__version__}",
-        sources=sources, dt=params.sim.dt, stop_time=params.sim.t_end), encoding="utf-8")
+    common = dict(model_id=spec.model_id, model_name=spec.model_id,
+                  description=spec.description, guid=guid, tool=f"emseat_sym {__version__}",
+                  dt=params.sim.dt, stop_time=params.sim.t_end)
+    if fmi == "2":
+        xml = fmu_xml.model_description(spec.variables, sources=sources, **common)
+    else:
+        xml = fmu_xml.model_description3(spec.variables, **common)
+        (src / "buildDescription.xml").write_text(
+            fmu_xml.build_description3(spec.model_id, sources), encoding="utf-8")
+    (root / "modelDescription.xml").write_text(xml, encoding="utf-8")
 
 
 FMU_CFLAGS = ("-O2", "-fPIC", "-shared", "-ffp-contract=off", "-fvisibility=hidden",
@@ -262,15 +284,17 @@ def _add_arguments(p) -> None:
                    help="the plant, the controller, or both joined (default: closed-loop)")
     p.add_argument("--run", default=None, metavar="NAME",
                    help=f"the law and gains: {', '.join(FMU_RUNS)} (default: {FMU_RUNS[0]})")
+    p.add_argument("--fmi", default="2", metavar="|".join(FMI_VERSIONS),
+                   help="FMI version: 2 (2.0, default) or 3 (3.0)")
     p.add_argument("--actuator", default=None, metavar="ideal|coil",
                    help="what drives the seat: ideal current sources (default; the coil is "
                         "not yet exported)")
 
 
 def _run(args, params) -> list:
-    check_request(args.what, args.run, args.actuator)      # before any work
+    check_request(args.what, args.run, args.actuator, args.fmi)      # before any work
     return write_fmu(args.out, args.what, args.run, args.actuator, params,
-                     progress=not args.quiet)
+                     progress=not args.quiet, fmi=args.fmi)
 
 
 TARGET = ExportTarget(
@@ -279,6 +303,7 @@ TARGET = ExportTarget(
     examples="examples:\n"
              "  emseat export fmu --what closed-loop --run " + FMU_RUNS[-1] + " --out fmu/\n"
              "  emseat export fmu --what plant --out fmu/\n"
+             "  emseat export fmu --what closed-loop --fmi 3 --out fmu3/\n"
              "  emseat export fmu --what controller --run " + FMU_RUNS[0]
              + " --set t_end=5 --out fmu/",
     add_arguments=_add_arguments,

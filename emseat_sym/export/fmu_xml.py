@@ -31,7 +31,7 @@ from xml.sax.saxutils import escape, quoteattr
 from emseat_sym.errors import CodegenError
 
 __all__ = ["Variable", "FmuSpec", "fmu_spec", "base_units", "model_description",
-           "model_header"]
+           "model_description3", "build_description3", "model_header"]
 
 # SI base units as FMI names them, and the derived units the parameters use.
 _BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
@@ -76,7 +76,8 @@ class Variable:
     name : str
         FMI name (structured: ``controller.k1``).
     causality : str
-        ``parameter``, ``input``, ``output`` or ``local``.
+        ``parameter``, ``input``, ``output``, ``local`` or (FMI 3.0's time)
+        ``independent``.
     variability : str
         ``fixed``, ``tunable``, ``discrete`` or ``continuous``.
     unit : str
@@ -108,7 +109,10 @@ class Variable:
     @property
     def kind(self) -> str:
         """``F`` fixed parameter, ``P`` tunable parameter, ``I`` input, ``S`` a state
-        with a start value (settable until the initialization ends), ``O`` computed."""
+        with a start value (settable until the initialization ends), ``O`` computed,
+        ``T`` the time (FMI 3.0's independent variable)."""
+        if self.causality == "independent":
+            return "T"
         if self.causality == "parameter":
             return "F" if self.variability == "fixed" else "P"
         if self.causality == "input":
@@ -118,7 +122,7 @@ class Variable:
     @property
     def initial(self) -> str | None:
         """FMI ``initial``: none for inputs, ``calculated`` for computed outputs."""
-        return {"I": None, "O": "calculated"}.get(self.kind, "exact")
+        return {"I": None, "T": None, "O": "calculated"}.get(self.kind, "exact")
 
 
 def _attrs(**kw) -> str:
@@ -127,6 +131,17 @@ def _attrs(**kw) -> str:
 
 def _real(v: float) -> str:
     return repr(float(v))
+
+
+def _units(variables: Sequence[Variable]) -> list:
+    """``<UnitDefinitions>``: every unit the variables use, with its SI base exponents."""
+    lines = ["  <UnitDefinitions>"]
+    for u in sorted({v.unit for v in variables}):
+        exps = base_units(u)
+        lines.append(f"    <Unit {_attrs(name=u)}>" + (f"<BaseUnit {_attrs(**exps)}/>"
+                                                        if exps else "<BaseUnit/>")
+                     + "</Unit>")
+    return lines + ["  </UnitDefinitions>"]
 
 
 def model_description(variables: Sequence[Variable], *, model_id: str, model_name: str,
@@ -138,7 +153,6 @@ def model_description(variables: Sequence[Variable], *, model_id: str, model_nam
     step (the sample time) and ``stop_time`` the study's simulated time.
     """
     index = {v.name: k + 1 for k, v in enumerate(variables)}
-    units = sorted({v.unit for v in variables})
     lines = ['<?xml version="1.0" encoding="UTF-8"?>',
              "<fmiModelDescription " + _attrs(
                  fmiVersion="2.0", modelName=model_name, guid=guid, description=description,
@@ -156,14 +170,8 @@ def model_description(variables: Sequence[Variable], *, model_id: str, model_nam
              *(f"      <File {_attrs(name=s)}/>" for s in sources),
              "    </SourceFiles>",
              "  </CoSimulation>",
-             "  <UnitDefinitions>"]
-    for u in units:
-        exps = base_units(u)
-        lines.append(f"    <Unit {_attrs(name=u)}>" + (f"<BaseUnit {_attrs(**exps)}/>"
-                                                        if exps else "<BaseUnit/>")
-                     + "</Unit>")
-    lines += ["  </UnitDefinitions>",
-              "  <LogCategories>",
+             *_units(variables)]
+    lines += ["  <LogCategories>",
               '    <Category name="logStatusWarning" description="warnings"/>',
               '    <Category name="logStatusError" description="errors"/>',
               "  </LogCategories>",
@@ -195,6 +203,66 @@ def model_description(variables: Sequence[Variable], *, model_id: str, model_nam
     return "\n".join(lines)
 
 
+def model_description3(variables: Sequence[Variable], *, model_id: str, model_name: str,
+                       description: str, guid: str, tool: str, dt: float,
+                       stop_time: float) -> str:
+    """``modelDescription.xml`` (FMI 3.0, co-simulation without event mode) of
+    ``variables``, one of which is the independent ``time``."""
+    vrs = {v.name: k for k, v in enumerate(variables)}
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
+             "<fmiModelDescription " + _attrs(
+                 fmiVersion="3.0", modelName=model_name, instantiationToken=guid,
+                 description=description, generationTool=tool,
+                 variableNamingConvention="structured") + ">",
+             "  <CoSimulation " + _attrs(
+                 modelIdentifier=model_id, needsExecutionTool="false",
+                 canBeInstantiatedOnlyOncePerProcess="false", canGetAndSetFMUState="true",
+                 canSerializeFMUState="true", providesDirectionalDerivatives="false",
+                 providesAdjointDerivatives="false",
+                 canHandleVariableCommunicationStepSize="true",
+                 fixedInternalStepSize=_real(dt), maxOutputDerivativeOrder=0,
+                 providesIntermediateUpdate="false", mightReturnEarlyFromDoStep="false",
+                 canReturnEarlyAfterIntermediateUpdate="false", hasEventMode="false",
+                 providesEvaluateDiscreteStates="false") + "/>",
+             *_units(variables),
+             "  <LogCategories>",
+             '    <Category name="logStatusWarning" description="warnings"/>',
+             '    <Category name="logStatusError" description="errors"/>',
+             "  </LogCategories>",
+             "  <DefaultExperiment " + _attrs(startTime="0.0", stopTime=_real(stop_time),
+                                               stepSize=_real(dt)) + "/>",
+             "  <ModelVariables>"]
+    for k, v in enumerate(variables):
+        lines.append("    <Float64 " + _attrs(
+            name=v.name, valueReference=k, description=v.description,
+            causality=v.causality, variability=v.variability, initial=v.initial,
+            start=None if v.start is None else _real(v.start), unit=v.unit) + "/>")
+    lines += ["  </ModelVariables>", "  <ModelStructure>"]
+    outputs = [v for v in variables if v.causality == "output"]
+    for v in outputs:
+        deps = " ".join(str(vrs[n]) for n in v.depends) if v.kind == "O" else ""
+        kinds = " ".join("dependent" for _ in v.depends) if v.kind == "O" else ""
+        lines.append("    <Output " + _attrs(valueReference=vrs[v.name], dependencies=deps,
+                                             dependenciesKind=kinds) + "/>")
+    lines += [f"    <InitialUnknown {_attrs(valueReference=vrs[v.name])}/>"
+              for v in outputs if v.kind == "O"]
+    lines += ["  </ModelStructure>", "</fmiModelDescription>", ""]
+    return "\n".join(lines)
+
+
+def build_description3(model_id: str, sources: Sequence[str]) -> str:
+    """``sources/buildDescription.xml`` (FMI 3.0): the C files that make the FMU."""
+    return "\n".join([
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        '<fmiBuildDescription fmiVersion="3.0">',
+        f"  <BuildConfiguration {_attrs(modelIdentifier=model_id)}>",
+        '    <SourceFileSet language="C99">',
+        *(f"      <SourceFile {_attrs(name=s)}/>" for s in sources),
+        "    </SourceFileSet>",
+        "  </BuildConfiguration>",
+        "</fmiBuildDescription>", ""])
+
+
 def _c_string(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
@@ -214,7 +282,7 @@ def model_header(variables: Sequence[Variable], *, model_id: str, guid: str, pla
     lines = ["/* emseat_fmu_model.h - the variables of FMU " + model_id + ", written by",
              " * emseat_sym (emseat export fmu) with modelDescription.xml: value reference",
              " * = index. Kinds: F fixed parameter, P tunable parameter, I input, S state",
-             " * with a start value, O computed from the inputs. */",
+             " * with a start value, O computed from the inputs, T the time. */",
              "#ifndef EMSEAT_FMU_MODEL_H", "#define EMSEAT_FMU_MODEL_H", "",
              f"#define EMSEAT_FMU_MODEL_ID {_c_string(model_id)}",
              f"#define EMSEAT_FMU_GUID {_c_string(guid)}",
@@ -331,8 +399,9 @@ def _seat(params):
     return seat_plant(params)
 
 
-def fmu_spec(what: str, run_name: str, derivation, params) -> FmuSpec:
-    """The variables and parts of the FMU ``what`` of run ``run_name`` (checked names)."""
+def fmu_spec(what: str, run_name: str, derivation, params, fmi: str = "2") -> FmuSpec:
+    """The variables and parts of the FMU ``what`` of run ``run_name`` (checked names) for
+    FMI version ``fmi`` (``"3"`` adds the independent variable ``time``)."""
     from emseat_sym.embedded.coil_lift import param_defaults
     from emseat_sym.embedded.fields import MEAS_FIELDS, PARAM_FIELDS
     from emseat_sym.params import field_info
@@ -392,6 +461,9 @@ def fmu_spec(what: str, run_name: str, derivation, params) -> FmuSpec:
                        f"controller: {f.doc}" + (f" ({f.ref})" if f.ref else ""),
                        values[f.name], "CTRL", field=f.name)
               for f in PARAM_FIELDS if f.name in fields]
+    if fmi == "3":
+        V.append(Variable("time", "independent", "continuous", "s", "simulation time", None,
+                          "TIME"))
     check_names(V)
     if what == "plant":
         model_id = "emseat_plant"
@@ -402,5 +474,7 @@ def fmu_spec(what: str, run_name: str, derivation, params) -> FmuSpec:
         text = (f"{run.label}: " + ("the sampled current law (Eq. 24, 27)" if not plant
                                     else "the seat under the sampled current law, RK4 "
                                          "per sample"))
+    if fmi == "3":
+        model_id += "_fmi3"
     return FmuSpec(model_id, f"emseat_sym {what} FMU - {text}", tuple(V), plant, controller,
                    integral, functions)

@@ -279,6 +279,9 @@ int emseat_fmu_get(emseat_fmu_t *m, const unsigned int vr[], size_t nvr, double 
     if (m == NULL) return EMSEAT_FMU_ERROR;
     if (check_vr(m, vr, nvr) != EMSEAT_FMU_OK) return EMSEAT_FMU_ERROR;
     if (nvr > 0 && value == NULL) return emseat_fmu_fail(m, "the value array is NULL");
+#ifdef EMSEAT_FMU_VR_TIME
+    m->s.r[EMSEAT_FMU_VR_TIME] = m->s.t;   /* the independent variable (FMI 3.0) */
+#endif
     if (m->s.phase != EMSEAT_FMU_INSTANTIATED && m->s.phase != EMSEAT_FMU_FAILED) {
         status = update_outputs(m);
         if (status > EMSEAT_FMU_WARNING) return status;
@@ -299,10 +302,10 @@ int emseat_fmu_set(emseat_fmu_t *m, const unsigned int vr[], size_t nvr,
     for (size_t i = 0; i < nvr; ++i) {
         char kind = emseat_fmu_kind[vr[i]];
         int before_steps = m->s.phase != EMSEAT_FMU_STEPPING;
-        if (kind == 'O' || ((kind == 'F' || kind == 'S') && !before_steps)) {
+        if (kind == 'O' || kind == 'T' || ((kind == 'F' || kind == 'S') && !before_steps)) {
             char text[200];
             snprintf(text, sizeof text, "%s cannot be set %s", emseat_fmu_names[vr[i]],
-                     kind == 'O' ? "(it is computed)"
+                     kind == 'O' || kind == 'T' ? "(it is computed)"
                      : kind == 'F' ? "after the initialization (a fixed parameter)"
                                    : "after the initialization (a start value)");
             return emseat_fmu_fail(m, text);
