@@ -56,6 +56,11 @@ def fmus(tmp_path_factory):
                      f"t_end={T_END}", "--quiet", "--out", str(folder)]) == 0
         (path,) = folder.glob("*.fmu")
         out[(what, run)] = str(path)
+    folder = tmp_path_factory.mktemp("fmi3")
+    assert main(["export", "fmu", "--fmi", "3", "--run", "ismc", "--set", f"t_end={T_END}",
+                 "--quiet", "--out", str(folder)]) == 0
+    (path,) = folder.glob("*.fmu")
+    out[("closed-loop-fmi3", "ismc")] = str(path)
     return out
 
 
@@ -128,6 +133,32 @@ def test_closed_loop_fmu_in_fmpy_gives_the_study_traces(fmus, study, run):
                 want = want - per_newton * jump
             assert _worst(res[name], want) <= TOL, (run, name, _worst(res[name], want))
     assert np.abs(d).max() > 0 and np.abs(jump).max() > 0   # the pulse was there
+
+
+def test_fmi3_closed_loop_gives_the_study_traces(fmus, study):
+    """The FMI 3.0 FMU is the same core: the same numbers as the 2.0 one and the study."""
+    road, d, sim = study
+    path = fmus[("closed-loop-fmi3", "ismc")]
+    md = read_model_description(path)
+    assert md.fmiVersion == "3.0" and validate_fmu(path) == []
+    import zipfile
+    with zipfile.ZipFile(path) as zf:
+        names = set(zf.namelist())
+    ident = md.coSimulation.modelIdentifier
+    assert any(n.startswith("binaries/") and n.endswith(f"-linux/{ident}.so") for n in names)
+    assert "sources/buildDescription.xml" in names
+    v = {x.name: x for x in md.modelVariables}
+    assert v["time"].causality == "independent" and v["controller.c1"].unit == "1/s"
+    ref = sim.simulate("ismc", road.zr, np.zeros_like(d))
+    table = np.zeros(road.t.size, dtype=[("time", float), ("z_r", float), ("d", float)])
+    table["time"], table["z_r"] = road.t, road.zr
+    res = simulate_fmu(path, input=table, output_interval=P.sim.dt, stop_time=road.t[-1],
+                       output=list(OUTPUT_NAMES))
+    for row, name in enumerate(OUTPUT_NAMES):
+        assert _worst(res[name], ref.y[row]) <= TOL, (name, _worst(res[name], ref.y[row]))
+    two = simulate_fmu(fmus[("closed-loop", "ismc")], input=table, output_interval=P.sim.dt,
+                       stop_time=road.t[-1], output=list(OUTPUT_NAMES))
+    assert all(np.array_equal(res[n], two[n]) for n in OUTPUT_NAMES)
 
 
 def _slave(path, tmp):
@@ -264,6 +295,7 @@ def test_sources_build_alone_without_warnings(fmus, tmp_path, what):
     ("--run", "sfc_integral", "sfc, sfc_derived, ismc"),
     ("--actuator", "magnet", "ideal, coil"),
     ("--actuator", "coil", "not yet"),
+    ("--fmi", "1", "2, 3"),
 ])
 def test_bad_options_are_refused_in_one_line_before_any_work(tmp_path, capsys, option,
                                                               value, allowed):
