@@ -1,4 +1,6 @@
-"""``emseat export fmu``: FMI 2.0 co-simulation FMUs of the plant, the controller or both.
+"""``emseat export fmu``: FMI co-simulation FMUs of the plant, the controller or both.
+
+FMI 2.0 by default, FMI 3.0 with ``--fmi 3`` (the same core, see ``fmu_c/``).
 
 Three FMUs, each one ``.fmu`` zip of ``modelDescription.xml``, ``sources/`` (the C) and
 ``binaries/<platform>/<model>.so`` built with the system compiler:
@@ -29,8 +31,8 @@ each sample as the study does.
 
 Examples
 --------
->>> TARGET.name, WHATS
-('fmu', ('plant', 'controller', 'closed-loop'))
+>>> TARGET.name, WHATS, FMI_VERSIONS
+('fmu', ('plant', 'controller', 'closed-loop'), ('2', '3'))
 >>> check_request("motor", None, "ideal")
 Traceback (most recent call last):
 ...
@@ -299,7 +301,7 @@ def _run(args, params) -> list:
 
 TARGET = ExportTarget(
     name="fmu",
-    help="FMI 2.0 co-simulation FMUs of the plant, the controller or the closed loop",
+    help="FMI 2.0 or 3.0 co-simulation FMUs of the plant, the controller or the closed loop",
     examples="examples:\n"
              "  emseat export fmu --what closed-loop --run " + FMU_RUNS[-1] + " --out fmu/\n"
              "  emseat export fmu --what plant --out fmu/\n"

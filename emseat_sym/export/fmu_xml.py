@@ -269,7 +269,7 @@ def _c_string(text: str) -> str:
 
 def model_header(variables: Sequence[Variable], *, model_id: str, guid: str, plant: bool,
                  controller: bool, integral: bool) -> str:
-    """``emseat_fmu_model.h``: what ``emseat_fmu.c`` needs to know of this FMU."""
+    """``emseat_fmu_model.h``: what ``emseat_fmu_core.c`` needs to know of this FMU."""
     roles = {v.role: k for k, v in enumerate(variables) if v.role and v.role != "CTRL"}
     needed = ["DT"] + (["X", "I_UPPER", "I_LOWER", "Z_R", "D", "ACC", "P", "DELTA_MIN"]
                        if plant else [])
