@@ -1,9 +1,10 @@
 """What an FMU declares: its variables, ``modelDescription.xml`` and the C table of them.
 
 An FMU of :mod:`emseat_sym.export.fmu` is a list of :class:`Variable` entries: the value
-reference of each is its place in the list, and the same list gives the XML (FMI 2.0,
-co-simulation) and ``emseat_fmu_model.h``, the table the C wrapper reads (start values,
-which variables may be set when, where the states, inputs and parameters live). Units
+reference of each is its place in the list, and the same list gives the XML (FMI 2.0 or
+3.0, co-simulation) and ``emseat_fmu_model.h``, the table the C core reads (start
+values, which variables may be set when, where the states, inputs and parameters
+live). Units
 are the SI strings of the parameter metadata (``N s/m``, ``m/s^2``); each becomes a
 ``<Unit>`` with its SI base-unit exponents.
 
