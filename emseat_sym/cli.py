@@ -186,7 +186,8 @@ def _cmd_audit(args) -> int:
 
 
 def _cmd_size(args) -> int:
-    from emseat_sym.study.sizing import check_levels, size, sizing_text
+    from emseat_sym.study.sizing import size, sizing_text
+    from emseat_sym.study.sizing_design import check_levels
     params = _params(args)
     from emseat_sym.study.sizing_axes import check_copper
     budget = None if args.budget is None else check_copper(

@@ -77,7 +77,7 @@ def axis_levels(V_bat: float, budget: float, quick: bool, supplies,
     """The supplies (V) and budgets (kg) of the axes, each with the search's own value.
 
     ``None`` takes the defaults (quick or not), ``()`` or ``"none"`` skips that axis;
-    any other value is checked (:func:`~emseat_sym.study.sizing.check_levels`; empty
+    any other value is checked (:func:`~emseat_sym.study.sizing_design.check_levels`; empty
     text is refused, not read as a skip), and each supply must be a plausible
     ``V_bat`` unless ``allow_implausible``.
     """
@@ -105,7 +105,7 @@ def axis_levels(V_bat: float, budget: float, quick: bool, supplies,
 def axes(search, main: dict, supplies, budgets, quick: bool) -> dict:
     """Supply and budget frontiers, the combined corner and the verdict (``size``'s keys).
 
-    ``search`` is the :class:`~emseat_sym.study.sizing.SizingSearch` of ``main`` (the
+    ``search`` is the :class:`~emseat_sym.study.sizing_design.SizingSearch` of ``main`` (the
     result at its own supply and budget), whose compiled drives and passive seat are reused.
     """
     grid = _QUICK_GRID if quick else _GRID

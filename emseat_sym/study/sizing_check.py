@@ -130,7 +130,7 @@ def _stats(runs: list[dict], aim: float, i_max: float, u_max: float) -> dict:
 def check_frontier(search, result: dict, n_seeds: int) -> dict:
     """The frontier designs on the study's seed and ``n_seeds`` more, in every case.
 
-    ``search`` is the :class:`~emseat_sym.study.sizing.SizingSearch` of ``result``.
+    ``search`` is the :class:`~emseat_sym.study.sizing_design.SizingSearch` of ``result``.
     Minimum, mean and maximum are over the seeds without armature contact;
     ``n_contact`` counts the seeds where the design ends in contact,
     ``n_passive_contact`` those where the passive seat does (no reference to score by).
