@@ -396,7 +396,7 @@ def controller_parts(derivation) -> dict:
 def _seat(params):
     """The seat as a Plant (its states, exogenous inputs and parameters with units); one
     per parameter set and process, since building it solves the equations of motion."""
-    from emseat_sym.system.seat_3dof import seat_plant
+    from emseat_sym.symbolic.seat import seat_plant
     return seat_plant(params)
 
 
