@@ -14,7 +14,7 @@ from emseat_sym.study import outdir
 from emseat_sym.study import sweep as sweep_mod
 from emseat_sym.study.sweep import sweep
 from emseat_sym.study.outdir import PARTS_DIR
-from emseat_sym.study.sweep_results import SWEEP_CSV, SWEEP_NC
+from emseat_sym.study.sweep_results import SWEEP_CSV, SWEEP_MAT, SWEEP_NC
 
 xr = pytest.importorskip("xarray")
 
@@ -56,7 +56,7 @@ def test_a_second_sweep_replaces_the_first_set(tmp_path):
     assert "sweep_heatmap_m_s_k_s.png" in _files(out)
     (out / "mine.txt").write_text("kept")
     assert _cli_sweep(out, "--no-plots") == 0
-    assert _files(out) == sorted([SWEEP_NC, SWEEP_CSV, outdir.MARKER, "mine.txt"])
+    assert _files(out) == sorted([SWEEP_NC, SWEEP_CSV, SWEEP_MAT, outdir.MARKER, "mine.txt"])
     assert (out / "mine.txt").read_text() == "kept"
 
 

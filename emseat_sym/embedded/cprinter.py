@@ -382,7 +382,8 @@ def _header(derivation, needed: Mapping[str, set]) -> str:
         **_names())
 
 
-# The lifted and checked laws of the last few derivations, by content key: printing both
+# The lifted and checked laws of the last few derivations, by their content key and the
+# laws they hold (a derivation with its laws replaced is checked again): printing both
 # precisions of one derivation lifts and checks its laws once.
 _CHECKED: dict = {}
 _CHECKED_KEEP = 4
@@ -391,6 +392,9 @@ _CHECKED_KEEP = 4
 def _checked_laws(derivation) -> tuple:
     """The current laws and the coil drives of ``derivation``, lifted and checked."""
     key = getattr(derivation, "key", None)
+    if key is not None:
+        key = (key, tuple((name, str(law.i_upper), str(law.i_lower), str(law.xi_next))
+                          for name, law in sorted(derivation.laws.items())))
     if key is not None and key in _CHECKED:
         return _CHECKED[key]
     emb = embedded_laws(derivation.linearization)
