@@ -48,7 +48,7 @@ from emseat_sym.backends.casadi_bridge import to_casadi
 from emseat_sym.backends.integrators import rk4_step
 from emseat_sym.errors import ParameterError
 if TYPE_CHECKING:
-    from emseat_sym.symbolic.plant import Law, Plant
+    from emseat_sym.symbolic.plant import Driver, Law, Plant
 
 __all__ = ["ComposedLoop", "composed_loop"]
 
@@ -139,7 +139,8 @@ class ComposedLoop:
 
 
 def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
-                  reported=(), outputs=None, name: str | None = None) -> ComposedLoop:
+                  reported=(), outputs=None, name: str | None = None,
+                  driver: "Driver | None" = None, reported_after=()) -> ComposedLoop:
     """Build the closed loop of ``law`` on ``plant`` with sample period and RK4 step
     ``dt`` (s).
 
@@ -152,6 +153,14 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
     (:attr:`Plant.loop_rhs`), each reciprocal of :attr:`Plant.reciprocals` computed once
     per step.
 
+    With a ``driver`` (:class:`~emseat_sym.symbolic.plant.Driver`) the law sets its
+    commands once per sample, and the driver sets the plant's inputs at each of its
+    ``substeps`` updates, RK4 integrating the plant over each with them held. ``y`` may
+    then also name the driven inputs averaged over the sample, the commands,
+    ``sat_frac`` (the share of the updates with an input at a limit) and the outputs of
+    ``reported_after``, evaluated once the first update has been integrated (an
+    acceleration the update's inputs have already moved).
+
     Raises
     ------
     ParameterError
@@ -159,7 +168,9 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
         does not measure (:meth:`~emseat_sym.symbolic.plant.Law.check`), or a measured
         output depends on the inputs (no algebraic loop at the sampling instant).
     """
-    law.check(plant)
+    law.check(plant, driver)
+    if driver is not None:
+        driver.check(plant)
     dt = float(dt)
     if not dt > 0:
         raise ParameterError(f"dt = {dt!r} s is out of range; allowed (0, inf) s")
@@ -172,10 +183,13 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
     param_names = tuple(q.name for q in plant.parameters)
     control_names = param_names + tuple(str(k) for k in law.parameters)
     drives = tuple(law.drives)
+    available = drives + tuple(reported) + tuple(reported_after)
+    if driver is not None:
+        available += tuple(driver.drives) + ("sat_frac",)
     order = drives + tuple(reported) if outputs is None else tuple(outputs)
-    if sorted(order) != sorted(drives + tuple(reported)):
-        raise ParameterError(f"outputs = {order!r} must order the driven inputs and the "
-                             f"reported outputs: {', '.join(drives + tuple(reported))}")
+    if sorted(set(order)) != sorted(order) or not set(order) <= set(available):
+        raise ParameterError(f"outputs = {order!r} must name each of its entries once, "
+                             f"from {', '.join(available)}")
     name = f"{plant.name}_{law.name}" if name is None else str(name)
     input_syms = [sym(q.name) for q in plant.inputs]
     for measured_name in law.measures:
@@ -222,7 +236,13 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
                                  ["x", "w", "pc"], [*drives, *(str(s) for s in law_states)],
                                  opts)
     u_held = casadi.vertcat(*[held.get(q.name, 0.0) for q in plant.inputs])
-    xp_next, _ = rk4_step(lambda v: f(v, u_held, w, p), x[:len(sn)], dt)
+    values = dict(zip(drives, u_vals))
+    if driver is None:
+        xp_next, _ = rk4_step(lambda v: f(v, u_held, w, p), x[:len(sn)], dt)
+        after = None
+    else:
+        xp_next, after, u_held, inner = _driven(plant, driver, f, x, w, p, cmap, held, dt)
+        values.update(inner)
     x_next = casadi.vertcat(xp_next, *law_next)
     rmap = dict(pmap)
     rmap.update({sym(n): v for n, v in zip(sn, xs[:len(sn)])})
@@ -230,9 +250,20 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
     xdot0 = f(x[:len(sn)], u_held, w, p)
     rows = {n: next((k for k, e in enumerate(plant.rhs) if e == plant.outputs[n]), None)
             for n in reported}
-    values = dict(zip(drives, u_vals))
     values.update({n: xdot0[rows[n]] if rows[n] is not None
                    else to_casadi(plant.outputs[n], rmap) for n in reported})
+    if reported_after:
+        if after is None:
+            raise ParameterError("reported_after needs a driver: without one the step "
+                                 "has no first update")
+        amap = dict(pmap)
+        amap.update({sym(n): v for n, v in zip(sn, casadi.vertsplit(after))})
+        amap.update({sym(q.name): 0.0 for q in plant.inputs})
+        xdot1 = f(after, casadi.DM.zeros(len(plant.inputs)), w, p)
+        rows = {n: next((k for k, e in enumerate(plant.rhs) if e == plant.outputs[n]), None)
+                for n in reported_after}
+        values.update({n: xdot1[rows[n]] if rows[n] is not None
+                       else to_casadi(plant.outputs[n], amap) for n in reported_after})
     y = casadi.vertcat(x, *(values[n] for n in order))
     step = casadi.Function(f"{name}_step", [x, w, p, pc], [x_next, y],
                            ["x", "w", "p", "pc"], ["x_next", "y"], opts)
@@ -241,6 +272,49 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
                         control_names=control_names,
                         output_names=state_names + order, step=step, rhs=f,
                         controller=controller)
+
+
+def _driven(plant, driver, f, x, w, p, cmap, held, dt):
+    """The plant over one sample under ``driver``: its state at the end and after the
+    first update, the inputs of the first update, and the averaged inputs and the
+    saturated share by output name."""
+    sym = plant.symbol
+    sn = tuple(q.name for q in plant.states)
+    m_sub = int(driver.substeps)
+    h = dt / m_sub
+    base = dict(cmap)
+    base.update({c: held[str(c)] for c in driver.commands})
+    if driver.h is not None:
+        base[driver.h] = h
+    xs = x[:len(sn)]
+    sums = {n: 0.0 for n in driver.drives}
+    sat_sum = 0.0
+    after = first = None
+    for k in range(m_sub):
+        dmap = dict(base)
+        parts = casadi.vertsplit(xs)
+        dmap.update({sym(n): parts[j] for j, n in enumerate(sn)})
+        dmap.update({s: parts[sn.index(n)] for n, s in driver.aliases.items() if n in sn})
+        dmap.update({driver.aliases.get(n) or sym(n): to_casadi(plant.signal(n), dmap)
+                     for n in driver.measures if n not in sn})
+        sat = 0.0
+        now = {}
+        for n, e in driver.drives.items():
+            demand = to_casadi(sp.sympify(e), dmap)
+            value = demand
+            if n in driver.limits:
+                lo, hi = (to_casadi(sp.sympify(b), dmap) for b in driver.limits[n])
+                value = casadi.fmin(casadi.fmax(demand, lo), hi)
+                sat = casadi.fmax(sat, casadi.fabs(value - demand)
+                                  > 1e-9 * (1 + casadi.fabs(demand)))
+            now[n] = value
+        u_now = casadi.vertcat(*[now.get(q.name, 0.0) for q in plant.inputs])
+        xs, _ = rk4_step(lambda v: f(v, u_now, w, p), xs, h)
+        if k == 0:
+            after, first = xs, u_now
+        sums = {n: sums[n] + now[n] / m_sub for n in sums}
+        sat_sum = sat_sum + sat / m_sub
+    return xs, after, first, {**sums, "sat_frac": sat_sum}
 
 
 def _reciprocal(m):

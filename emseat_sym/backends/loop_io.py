@@ -50,9 +50,9 @@ step run has five levels; with 200 it has two, which took the compiled 30 s run 
 (40 kB with base 10) that still compile in about a second.
 """
 
-COIL_STATE_NAMES = (*STATES, "psi_upper", "psi_lower", LAW_STATE.name, "E_bat", "E_R", "E_mech")
+COIL_STATE_NAMES = (*STATES, "psi_upper", "psi_lower", "E_bat", "E_R", "E_mech", LAW_STATE.name)
 """State of the coil plant's closed loop (:mod:`emseat_sym.backends.coil_loop`): plant
-(m, m/s), flux linkages (V s), error integral (m s), energies so far (J)."""
+(m, m/s), flux linkages (V s), energies so far (J), error integral (m s)."""
 
 COIL_OUTPUT_NAMES = COIL_STATE_NAMES + (ACCELERATION.name, *(c.name for c in CURRENTS),
                                         "u_upper", "u_lower", "i_upper_cmd", "i_lower_cmd",

@@ -36,7 +36,7 @@ import sympy as sp
 
 from emseat_sym.errors import ParameterError
 
-__all__ = ["Quantity", "Plant", "Law"]
+__all__ = ["Quantity", "Plant", "Law", "Driver"]
 
 
 @dataclass(frozen=True)
@@ -241,15 +241,18 @@ class Law:
     embeddable: bool = True
     aliases: Mapping = field(default_factory=dict)
 
-    def check(self, plant: Plant) -> None:
+    def check(self, plant: Plant, driver: "Driver | None" = None) -> None:
         """Raise ParameterError unless the law fits ``plant``: it drives plant inputs
-        only, and reads nothing but what it declares."""
-        inputs = {q.name for q in plant.inputs}
+        only (the ``driver``'s commands where one is between them), and reads nothing but
+        what it declares."""
+        inputs = ({q.name for q in plant.inputs} if driver is None
+                  else {str(c) for c in driver.commands})
         bad = [n for n in self.drives if n not in inputs]
         if bad:
-            raise ParameterError(f"law {self.name!r} drives {bad[0]!r}, which is not an "
-                                 f"input of plant {plant.name!r}; allowed "
-                                 f"{', '.join(inputs)}")
+            what = f"an input of plant {plant.name!r}" if driver is None else \
+                "a command of its driver"
+            raise ParameterError(f"law {self.name!r} drives {bad[0]!r}, which is not "
+                                 f"{what}; allowed {', '.join(sorted(inputs))}")
         for n, lim in self.limits.items():
             if n not in self.drives or len(lim) != 2 or not float(lim[0]) < float(lim[1]):
                 raise ParameterError(f"law {self.name!r}: limits of {n!r} must be "
@@ -268,3 +271,55 @@ class Law:
             if free:
                 raise ParameterError(f"law {self.name!r}: the value of {name!r} reads "
                                      f"{sorted(map(str, free))}, which it does not measure")
+
+
+@dataclass(frozen=True)
+class Driver:
+    """A fast inner loop between a sampled :class:`Law` and the plant: an actuator's
+    driver (a current loop and its supply).
+
+    Every ``1/substeps`` of a sample it reads the plant — the signals it measures, with
+    the controller's copy of the parameters — and the law's commands held over the
+    sample, and sets the plant's inputs it drives, each clipped to its limits; the plant
+    is integrated over each substep with them held. With a driver, the law drives the
+    driver's ``commands`` instead of plant inputs.
+
+    Attributes
+    ----------
+    substeps : int
+        Updates (and RK4 steps) per sample.
+    drives : mapping of str to sympy.Expr
+        Plant input name → its value: an expression of the measured signals' symbols,
+        the commands, the law's states and parameters and :attr:`h`.
+    commands : tuple of sympy.Symbol
+        What the law sets for it, once per sample.
+    measures : tuple of str
+        The plant states and outputs it reads.
+    aliases : mapping of str to sympy.Symbol
+        Measured signal name → the symbol its expressions read it by, as for a law.
+    limits : mapping of str to (sympy.Expr, sympy.Expr)
+        The range of each driven input, as expressions of what it reads (a supply, or
+        a bound that keeps a current unipolar); an update at a limit counts as saturated.
+    h : sympy.Symbol or None
+        The symbol standing for the update period dt / substeps in its expressions.
+    """
+
+    substeps: int
+    drives: Mapping
+    commands: tuple = ()
+    measures: tuple = ()
+    aliases: Mapping = field(default_factory=dict)
+    limits: Mapping = field(default_factory=dict)
+    h: sp.Symbol | None = None
+
+    def check(self, plant: Plant) -> None:
+        """Raise ParameterError unless the driver fits ``plant``."""
+        if not isinstance(self.substeps, int) or isinstance(self.substeps, bool) \
+                or self.substeps < 1:
+            raise ParameterError(f"substeps = {self.substeps!r} is out of range; allowed "
+                                 "[1, inf)")
+        inputs = {q.name for q in plant.inputs}
+        bad = [n for n in (*self.drives, *self.limits) if n not in inputs]
+        if bad:
+            raise ParameterError(f"driver drives {bad[0]!r}, which is not an input of "
+                                 f"plant {plant.name!r}; allowed {', '.join(inputs)}")

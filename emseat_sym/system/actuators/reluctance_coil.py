@@ -30,7 +30,7 @@ from types import MappingProxyType
 import numpy as np
 
 import emseat_sym.runs as registry
-from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, coil_initial_state,
+from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, COIL_STATE_NAMES, coil_initial_state,
                                          coil_param_vector, coil_resistance,
                                          energy_balance)
 from emseat_sym.params import Params
@@ -86,7 +86,7 @@ class ReluctanceCoil(Actuator):
         row = self.output_names.index
         u = np.maximum(np.abs(Y[row("u_upper")]), np.abs(Y[row("u_lower")]))
         # The last column holds the state at t_{N-1}: the balance is taken up to there.
-        e = energy_balance(Y[:row("E_mech") + 1, -1], self.initial_state(params, run),
+        e = energy_balance(Y[:len(COIL_STATE_NAMES), -1], self.initial_state(params, run),
                            params)
         return {"voltage_max_V": float(np.max(u)),
                 "voltage_rms_V": float(np.sqrt(np.mean(u ** 2))),
@@ -100,8 +100,7 @@ class ReluctanceCoil(Actuator):
         """From the loop's own integrals: the battery energy ∫ Σ u i dt, the copper loss
         ∫ Σ R i² dt and the forces' work ∫ F (ż_c − ż_s) dt, against the field energy
         Σ ψ² δ / (4K) at both ends."""
-        row = self.output_names.index
-        e = energy_balance(Y[:row("E_mech") + 1, -1], self.initial_state(params, run),
+        e = energy_balance(Y[:len(COIL_STATE_NAMES), -1], self.initial_state(params, run),
                            params)
         return energy_terms(e["E_bat_J"], e["E_R_J"], e["dW_field_J"], e["E_mech_J"])
 
