@@ -289,20 +289,198 @@ def test_sources_build_alone_without_warnings(fmus, tmp_path, what):
                                     for p in (tmp_path / "sources").glob("*.c"))
 
 
-@pytest.mark.parametrize("option,value,allowed", [
-    ("--what", "motor", "plant, controller, closed-loop"),
-    ("--run", "passive", "sfc, sfc_derived, ismc"),
-    ("--run", "sfc_integral", "sfc, sfc_derived, ismc"),
-    ("--actuator", "magnet", "ideal, coil"),
-    ("--actuator", "coil", "not yet"),
-    ("--fmi", "1", "2, 3"),
+@pytest.mark.parametrize("option,value,allowed,more", [
+    ("--what", "motor", "plant, controller, closed-loop", []),
+    ("--run", "passive", "sfc, sfc_derived, ismc", []),
+    ("--run", "sfc_integral", "sfc, sfc_derived, ismc", []),
+    ("--actuator", "magnet", "ideal, coil", []),
+    ("--fmi", "1", "2, 3", []),
+    ("--what", "plant", "not yet exported as an FMU; allowed: closed-loop",
+     ["--actuator", "coil"]),
+    ("--what", "controller", "not yet exported as an FMU; allowed: closed-loop",
+     ["--actuator", "coil"]),
+    ("--run", "passive_tuned", "sfc_voltage", ["--actuator", "coil"]),
+    ("--run", "ismc_bias", "sfc, sfc_derived, ismc", []),
 ])
 def test_bad_options_are_refused_in_one_line_before_any_work(tmp_path, capsys, option,
-                                                              value, allowed):
+                                                              value, allowed, more):
     out = tmp_path / "fmu"
-    assert main(["export", "fmu", option, value, "--out", str(out)]) == 2
+    assert main(["export", "fmu", *more, option, value, "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and option in err and allowed in err, err
     assert not out.exists()
     assert not list(tmp_path.iterdir())
     shutil.rmtree(tmp_path, ignore_errors=True)
+
+
+# --- the coil's closed loop (--actuator coil) -------------------------------------------
+
+COIL_RUNS = ("ismc", "ismc_bias", "sfc_voltage")   # one per drive: current, bias, voltage
+
+
+@pytest.fixture(scope="module")
+def coil(tmp_path_factory):
+    """The study's coil loops of COIL_RUNS and their FMUs, written by the command line
+    (FMI 2.0, and the voltage drive also as FMI 3.0)."""
+    from emseat_sym.study.simulate import build_simulator
+    sim = build_simulator(P, runs=COIL_RUNS, actuator="coil")
+    paths = {}
+    for run, fmi in (*((r, "2") for r in COIL_RUNS), ("sfc_voltage", "3")):
+        folder = tmp_path_factory.mktemp(f"coil-{run}-{fmi}")
+        assert main(["export", "fmu", "--actuator", "coil", "--run", run, "--fmi", fmi,
+                     "--set", f"t_end={T_END}", "--quiet", "--out", str(folder)]) == 0
+        (path,) = folder.glob("*.fmu")
+        paths[(run, fmi)] = str(path)
+    return sim, paths
+
+
+def _coil_names():
+    from emseat_sym.backends.loop_io import COIL_OUTPUT_NAMES, COIL_STATE_NAMES
+    return COIL_OUTPUT_NAMES, COIL_STATE_NAMES
+
+
+def test_coil_fmus_pass_validation_and_declare_states_inputs_and_parameters(coil):
+    from emseat_sym.backends.loop_io import coil_initial_state, coil_resistance
+    outputs, states = _coil_names()
+    _, paths = coil
+    for path in paths.values():
+        assert validate_fmu(path) == [], path
+    md = read_model_description(paths[("ismc_bias", "2")])
+    assert md.coSimulation.modelIdentifier == "emseat_ismc_bias_coil_closed_loop"
+    v = {x.name: x for x in md.modelVariables}
+    assert {n for n, x in v.items() if x.causality == "input"} == {"z_r", "d"}
+    assert {n for n, x in v.items() if x.causality == "output"} == set(outputs)
+    x0 = coil_initial_state(P, "bias")
+    for name in states:     # the study's start, by name: both coils at the bias flux
+        assert float(v[name].start) == x0[states.index(name)], name
+    assert float(v["psi_upper"].start) == pytest.approx(2 * P.magnet.K * P.driver.i_bias
+                                                       / P.magnet.z0, rel=1e-15)
+    tunable = {n: (x.unit, float(x.start)) for n, x in v.items()
+               if x.causality == "parameter" and x.variability == "tunable"}
+    assert tunable["R"] == ("ohm", pytest.approx(coil_resistance(P), rel=1e-15))
+    assert tunable["V_bat"] == ("V", P.magnet.V_bat)
+    assert tunable["recovery"] == ("1", 1.0) and tunable["i0"] == ("A", P.driver.i_bias)
+    assert tunable["m_s"] == tunable["controller.m_s"] == ("kg", P.vehicle.m_s)
+    assert tunable["controller.K"][0] == "N m^2/A^2" and "delta_min" in tunable
+    assert (v["dt"].variability, float(v["dt"].start)) == ("fixed", P.sim.dt)
+    assert (v["psi_lower"].unit, v["E_bat"].unit, v["u_upper"].unit) == ("V s", "J", "V")
+    deps = {o.variable.name: {x.name for x in (o.dependencies or [])} for o in md.outputs}
+    # What the sample computes over [t, t + dt] reads the inputs; the currents at t and
+    # the commands sampled at t do not.
+    assert deps["acc"] == deps["u_lower"] == deps["sat_frac"] == {"z_r", "d"}
+    assert deps["i_upper"] == deps["i_lower_cmd"] == deps["z_s"] == set()
+
+
+def _road_table(road, d):
+    table = np.zeros(road.t.size, dtype=[("time", float), ("z_r", float), ("d", float)])
+    table["time"], table["z_r"], table["d"] = road.t, road.zr, d
+    return table
+
+
+@pytest.mark.parametrize("run", COIL_RUNS)
+def test_coil_fmu_in_fmpy_gives_the_study_coil_traces(coil, study, run):
+    """FMPy records the outputs at t_k before it sets the inputs of t_k: the states and
+    what depends on them alone are the study's traces; what the sample computes from
+    the inputs is the loop's step at the inputs of t_(k-1), which the study's own step
+    function gives."""
+    from emseat_sym.backends.coil_loop import coil_loop
+    from emseat_sym.backends.loop_io import coil_param_vector, param_vector
+    from emseat_sym.runs import get_run
+    outputs, states = _coil_names()
+    sim, paths = coil
+    road, d, _ = study
+    ref = sim.simulate(run, road.zr, d)
+    res = simulate_fmu(paths[(run, "2")], input=_road_table(road, d),
+                       output_interval=P.sim.dt, stop_time=road.t[-1], output=list(outputs))
+    assert res.size == road.t.size
+    md = read_model_description(paths[(run, "2")])
+    fed = {o.variable.name for o in md.outputs if o.dependencies}
+    assert fed == {"acc", "u_upper", "u_lower", "sat_frac"}
+    step = coil_loop(sim.derivation.laws[run], P, get_run(run).drive).step
+    W = np.vstack([road.zr, d])
+    X = ref.y[[outputs.index(n) for n in states]]
+    _, lagged = step.map(X.shape[1])(X, np.hstack([W[:, :1], W[:, :-1]]), param_vector(P),
+                                      param_vector(P), coil_param_vector(P))
+    lagged = np.array(lagged)
+    for row, name in enumerate(outputs):
+        want = lagged[row] if name in fed else ref.y[row]
+        assert _worst(res[name], want) <= TOL, (run, name, _worst(res[name], want))
+    if run == "sfc_voltage":   # the FMI 3.0 FMU is the same core: the same numbers
+        three = simulate_fmu(paths[(run, "3")], input=_road_table(road, d),
+                             output_interval=P.sim.dt, stop_time=road.t[-1],
+                             output=list(outputs))
+        assert all(np.array_equal(three[n], res[n]) for n in outputs)
+
+
+def _coil_master_loop(path, tmp, zr, d, start=None):
+    """Set the inputs of t_k, read every output, step: the study's order."""
+    outputs, _ = _coil_names()
+    fmu, vr = _slave_with(path, tmp, start or {})
+    Y = np.zeros((len(outputs), zr.size))
+    refs = [vr[n] for n in outputs]
+    try:
+        for k in range(zr.size):
+            fmu.setReal([vr["z_r"], vr["d"]], [zr[k], d[k]])
+            Y[:, k] = fmu.getReal(refs)
+            fmu.doStep(currentCommunicationPoint=k * P.sim.dt, communicationStepSize=P.sim.dt)
+    finally:
+        fmu.terminate()
+        fmu.freeInstance()
+    return Y
+
+
+def _slave_with(path, tmp, start):
+    md = read_model_description(path)
+    folder = extract(path, unzipdir=str(tmp))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=folder,
+                    modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName=md.coSimulation.modelIdentifier)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    if start:
+        fmu.setReal([vr[n] for n in start], list(start.values()))
+    fmu.exitInitializationMode()
+    return fmu, vr
+
+
+@pytest.mark.parametrize("run", COIL_RUNS)
+def test_coil_fmu_in_a_master_loop_gives_every_study_coil_trace(coil, study, run, tmp_path):
+    outputs, _ = _coil_names()
+    sim, paths = coil
+    road, d, _ = study
+    ref = sim.simulate(run, road.zr, d)
+    Y = _coil_master_loop(paths[(run, "2")], tmp_path, road.zr, d)
+    for row, name in enumerate(outputs):
+        assert _worst(Y[row], ref.y[row]) <= TOL, (run, name, _worst(Y[row], ref.y[row]))
+    row = outputs.index
+    assert np.abs(d).max() > 0 and Y[row("sat_frac")].max() > 0   # the driver saturated
+    if run == "ismc_bias":      # both coils start at the bias current
+        assert Y[row("i_upper")][0] == pytest.approx(P.driver.i_bias, rel=1e-12)
+        assert Y[row("i_lower")][0] == pytest.approx(P.driver.i_bias, rel=1e-12)
+    if run == "sfc_voltage":    # the voltage law drives the lower coil
+        assert np.abs(Y[row("u_lower")]).max() > 1.0
+
+
+def test_coil_parameters_are_tunable(coil, study, tmp_path):
+    """V_bat, recovery, R, i0 and the plant's and controller's parameters set in the FMU
+    give the study's loop rerun at those parameters."""
+    from emseat_sym.backends.loop_io import coil_initial_state, coil_resistance
+    outputs, _ = _coil_names()
+    sim, paths = coil
+    road, d, _ = study
+    at = P.with_overrides({"V_bat": 96.0, "drive": "freewheel", "m_s": 75.0,
+                           "i_bias": 2.0, "resistance": "given", "R_coil": 300.0})
+    ref = sim.simulate("ismc_bias", road.zr, d, at=at)
+    start = {"V_bat": 96.0, "recovery": 0.0, "m_s": 75.0, "controller.m_s": 75.0,
+             "i0": 2.0, "R": 300.0}
+    _, states = _coil_names()
+    start.update(zip(states, coil_initial_state(at, "bias")))    # the bias flux of 2 A
+    assert coil_resistance(at) == 300.0
+    Y = _coil_master_loop(paths[("ismc_bias", "2")], tmp_path, road.zr, d, start)
+    for row, name in enumerate(outputs):
+        assert _worst(Y[row], ref.y[row]) <= TOL, (name, _worst(Y[row], ref.y[row]))
+    nominal = sim.simulate("ismc_bias", road.zr, d)
+    assert _worst(ref.y[outputs.index("z_s")], nominal.y[outputs.index("z_s")]) > 1e-3
+    assert Y[outputs.index("u_lower")].min() >= 0.0       # freewheeling: u >= 0

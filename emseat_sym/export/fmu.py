@@ -2,7 +2,7 @@
 
 FMI 2.0 by default, FMI 3.0 with ``--fmi 3`` (the same core, see ``fmu_c/``).
 
-Three FMUs, each one ``.fmu`` zip of ``modelDescription.xml``, ``sources/`` (the C) and
+Four FMUs, each one ``.fmu`` zip of ``modelDescription.xml``, ``sources/`` (the C) and
 ``binaries/<platform>/<model>.so`` built with the system compiler:
 
 - **plant** (``emseat_plant``): inputs ``i_upper``, ``i_lower`` (A), ``z_r`` (m), ``d``
@@ -15,6 +15,10 @@ Three FMUs, each one ``.fmu`` zip of ``modelDescription.xml``, ``sources/`` (the
   (:func:`~emseat_sym.embedded.cprinter.controller_source`), its gains tunable.
 - **closed-loop** (``emseat_<run>_closed_loop``): inputs ``z_r``, ``d``; outputs the
   states (with ``xi``), ``acc`` and both currents: the two above joined in C.
+- **closed-loop on the coils** (``--actuator coil``, ``emseat_<run>_coil_closed_loop``):
+  the coil loop's CasADi step (:mod:`emseat_sym.export.fmu_coil`): flux linkages and
+  energies among the states, voltages among the outputs, the coil's ``R``, ``V_bat``,
+  ``recovery``, ``i0`` among the parameters.
 
 Every parameter is a tunable FMI parameter with the study's value as start value
 (plant parameters by their names, the controller's as its struct fields, prefixed
@@ -69,7 +73,10 @@ _STATIC_SOURCES = {"2": ("emseat_fmi2.h", "emseat_fmu_core.h", "emseat_fmu_core.
                    "3": ("emseat_fmi3.h", "emseat_fmu_core.h", "emseat_fmu_core.c",
                          "emseat_fmu3.c")}
 _PLANT_C = "emseat_fmu_plant"
+_LOOP_C = "emseat_fmu_loop"
 _ZIP_TIME = (2000, 1, 1, 0, 0, 0)    # fixed entry times: the same FMU gives the same zip
+COIL = "coil"
+"""The actuator whose closed loop is one CasADi step (:mod:`emseat_sym.export.fmu_coil`)."""
 
 
 def _fmu_runs() -> tuple[str, ...]:
@@ -97,17 +104,24 @@ def check_request(what, run, actuator, fmi="2") -> tuple[str, str, str, str]:
     if what not in WHATS:
         raise ParameterError(f"--what = {what!r} is not allowed; choose one of "
                              f"{', '.join(WHATS)}")
-    run = FMU_RUNS[0] if run is None else run
-    if run not in FMU_RUNS:
-        raise ParameterError(f"--run = {run!r} is not allowed; choose one of "
-                             f"{', '.join(FMU_RUNS)}")
     actuator = DEFAULT_ACTUATOR if actuator is None else actuator
     if actuator not in ACTUATORS:
         raise ParameterError(f"--actuator = {actuator!r} is not allowed; choose one of "
                              f"{', '.join(ACTUATORS)}")
-    if actuator != DEFAULT_ACTUATOR:
+    if actuator not in (DEFAULT_ACTUATOR, COIL):
         raise ParameterError(f"--actuator = {actuator!r} is not yet exported as an FMU; "
-                             f"allowed: {DEFAULT_ACTUATOR}")
+                             f"allowed: {DEFAULT_ACTUATOR}, {COIL}")
+    runs = FMU_RUNS
+    if actuator == COIL:
+        from emseat_sym.export.fmu_coil import COIL_FMU_RUNS, COIL_WHATS
+        if what not in COIL_WHATS:
+            raise ParameterError(f"--what = {what!r} with --actuator {COIL} is not yet "
+                                 f"exported as an FMU; allowed: {', '.join(COIL_WHATS)}")
+        runs = COIL_FMU_RUNS
+    run = runs[0] if run is None else run
+    if run not in runs:
+        raise ParameterError(f"--run = {run!r} is not allowed with --actuator {actuator}; "
+                             f"choose one of {', '.join(runs)}")
     return what, run, actuator, fmi
 
 
@@ -138,7 +152,9 @@ def write_fmu(out_dir, what: str = "closed-loop", run: str | None = None,
         A run of :data:`FMU_RUNS` (default the first): the law and gains of the
         controller, and the plant's parameters.
     actuator : str, optional
-        ``ideal`` (the default; the coil is not yet exported).
+        ``ideal`` (the default) or ``coil``: the seat on its R–L coils under the run's
+        drive, ``closed-loop`` only, any run of
+        :data:`~emseat_sym.export.fmu_coil.COIL_FMU_RUNS`.
     params : Params, optional
         The study's parameters (the paper's by default).
     fmi : {"2", "3"}
@@ -157,19 +173,25 @@ def write_fmu(out_dir, what: str = "closed-loop", run: str | None = None,
     params = as_params(params)
     folder, suffix = _platform(fmi)
     with staged_output(out_dir, "export-fmu") as staged:
-        path = _build(staged.stage, what, run, params, fmi, folder, suffix, progress)
+        path = _build(staged.stage, what, run, actuator, params, fmi, folder, suffix,
+                      progress)
         out = staged.commit()
     say(progress, f"export fmu: wrote {out / path.name}")
     return [out / path.name]
 
 
-def _build(stage: Path, what: str, run: str, params, fmi: str, folder: str, suffix: str,
-           progress: bool) -> Path:
+def _build(stage: Path, what: str, run: str, actuator: str, params, fmi: str, folder: str,
+           suffix: str, progress: bool) -> Path:
     from emseat_sym.derivation import derive
-    from emseat_sym.export.fmu_xml import fmu_spec
     say(progress, f"export fmu: deriving the {what} of {run} (seconds on a first run) ...")
     d = derive(params)
-    spec = fmu_spec(what, run, d, params, fmi)
+    if actuator == COIL:
+        from emseat_sym.export.fmu_coil import coil_fmu_spec
+        say(progress, f"export fmu: the coil loop of {run} (CasADi) ...")
+        spec = coil_fmu_spec(what, run, d, params, fmi)
+    else:
+        from emseat_sym.export.fmu_xml import fmu_spec
+        spec = fmu_spec(what, run, d, params, fmi)
     with tempfile.TemporaryDirectory(prefix=".fmu-", dir=stage) as tmp:
         root = Path(tmp)
         src = root / "sources"
@@ -180,6 +202,10 @@ def _build(stage: Path, what: str, run: str, params, fmi: str, folder: str, suff
             from emseat_sym.toolchain.generate import generate_c
             say(progress, "export fmu: the plant's RK4 step as C (CasADi) ...")
             generate_c(list(spec.plant_functions), _PLANT_C, src)
+        if spec.loop_functions:
+            from emseat_sym.toolchain.generate import generate_c
+            say(progress, "export fmu: the closed loop's step as C (CasADi) ...")
+            generate_c(list(spec.loop_functions), _LOOP_C, src)
         if spec.controller:
             from emseat_sym.export.fmu_xml import controller_parts
             for rel, text in controller_parts(d)["sources"].items():
@@ -210,7 +236,8 @@ def _write_model(spec, root: Path, src: Path, sources, guid: str, params, fmi: s
     from emseat_sym.export import fmu_xml
     (src / "emseat_fmu_model.h").write_text(fmu_xml.model_header(
         spec.variables, model_id=spec.model_id, guid=guid, plant=spec.plant,
-        controller=spec.controller, integral=spec.integral), encoding="utf-8")
+        controller=spec.controller, integral=spec.integral, loop=spec.loop),
+        encoding="utf-8")
     common = dict(model_id=spec.model_id, model_name=spec.model_id,
                   description=spec.description, guid=guid, tool=f"emseat_sym {__version__}",
                   dt=params.sim.dt, stop_time=params.sim.t_end)
@@ -289,8 +316,9 @@ def _add_arguments(p) -> None:
     p.add_argument("--fmi", default="2", metavar="|".join(FMI_VERSIONS),
                    help="FMI version: 2 (2.0, default) or 3 (3.0)")
     p.add_argument("--actuator", default=None, metavar="ideal|coil",
-                   help="what drives the seat: ideal current sources (default; the coil is "
-                        "not yet exported)")
+                   help="what drives the seat: ideal current sources (default) or the R-L "
+                        "coils on the supply (closed-loop only; --run any run but "
+                        "passive_tuned, with its drive)")
 
 
 def _run(args, params) -> list:
@@ -306,6 +334,7 @@ TARGET = ExportTarget(
              "  emseat export fmu --what closed-loop --run " + FMU_RUNS[-1] + " --out fmu/\n"
              "  emseat export fmu --what plant --out fmu/\n"
              "  emseat export fmu --what closed-loop --fmi 3 --out fmu3/\n"
+             "  emseat export fmu --actuator coil --run ismc_bias --out fmu/\n"
              "  emseat export fmu --what controller --run " + FMU_RUNS[0]
              + " --set t_end=5 --out fmu/",
     add_arguments=_add_arguments,

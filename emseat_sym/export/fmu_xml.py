@@ -269,13 +269,18 @@ def _c_string(text: str) -> str:
 
 
 def model_header(variables: Sequence[Variable], *, model_id: str, guid: str, plant: bool,
-                 controller: bool, integral: bool) -> str:
-    """``emseat_fmu_model.h``: what ``emseat_fmu_core.c`` needs to know of this FMU."""
+                 controller: bool, integral: bool, loop: tuple | None = None) -> str:
+    """``emseat_fmu_model.h``: what ``emseat_fmu_core.c`` needs to know of this FMU.
+
+    ``loop`` is ``(n_x, n_y)`` for an FMU whose whole closed loop is one CasADi step
+    (the coil's, :mod:`emseat_sym.export.fmu_coil`): its state and computed-output
+    blocks' lengths."""
     roles = {v.role: k for k, v in enumerate(variables) if v.role and v.role != "CTRL"}
     needed = ["DT"] + (["X", "I_UPPER", "I_LOWER", "Z_R", "D", "ACC", "P", "DELTA_MIN"]
                        if plant else [])
     needed += ["I_UPPER", "I_LOWER"] + ([] if plant else ["MEAS"]) if controller else []
     needed += ["XI"] if integral else []
+    needed += ["X", "Z_R", "D", "Y", "P", "PC", "PK", "DELTA_MIN"] if loop else []
     missing = [r for r in needed if r not in roles]
     if missing:
         raise CodegenError(f"FMU {model_id}: no variable has role {missing[0]}")
@@ -290,7 +295,12 @@ def model_header(variables: Sequence[Variable], *, model_id: str, guid: str, pla
              f"#define EMSEAT_FMU_N_REAL {len(variables)}",
              f"#define EMSEAT_FMU_PLANT {int(plant)}",
              f"#define EMSEAT_FMU_CONTROLLER {int(controller)}",
-             f"#define EMSEAT_FMU_INTEGRAL {int(integral)}", ""]
+             f"#define EMSEAT_FMU_INTEGRAL {int(integral)}",
+             f"#define EMSEAT_FMU_LOOP {int(bool(loop))}"]
+    if loop:
+        lines += [f"#define EMSEAT_FMU_N_X {int(loop[0])}",
+                  f"#define EMSEAT_FMU_N_Y {int(loop[1])}"]
+    lines.append("")
     lines += [f"#define EMSEAT_FMU_VR_{r} {k}" for r, k in sorted(roles.items(),
                                                                   key=lambda rk: rk[1])]
     if plant and controller:   # the controller measures the plant's first four states
@@ -326,7 +336,9 @@ class FmuSpec:
     """One FMU: its identifier, description, variables and parts.
 
     ``plant_functions`` are the CasADi functions of the plant (acceleration, RK4 step)
-    whose C the wrapper calls; empty for the controller alone.
+    whose C the wrapper calls; empty for the controller alone. ``loop_functions`` is the
+    one CasADi step of a whole closed loop (the coil's), ``loop`` its state and
+    computed-output block lengths ``(n_x, n_y)``; empty and None otherwise.
     """
 
     model_id: str
@@ -336,6 +348,8 @@ class FmuSpec:
     controller: bool
     integral: bool
     plant_functions: tuple = ()
+    loop_functions: tuple = ()
+    loop: tuple | None = None
 
 
 _CURRENTS = (("i_upper", "current of the upper magnet, on for F < 0 (Eq. 27)"),

@@ -1,7 +1,7 @@
 /*
  * emseat_fmu_core.c - the model and the life cycle of an emseat FMU (see
- * emseat_fmu_core.h): variables, the controller's sample, the plant's RK4 step, the
- * checks on what may be set when and on the communication step.
+ * emseat_fmu_core.h): variables, the controller's sample, the plant's RK4 step (or the
+ * whole loop's step), the checks on what may be set when and on the communication step.
  */
 #include <math.h>
 #include <stdio.h>
@@ -15,6 +15,9 @@
 #endif
 #if EMSEAT_FMU_CONTROLLER
 #include "emseat_controller.h"
+#endif
+#if EMSEAT_FMU_LOOP
+#include "emseat_fmu_loop.h"
 #endif
 
 void emseat_fmu_say(emseat_fmu_t *m, int status, const char *category, const char *text)
@@ -36,12 +39,29 @@ int emseat_fmu_in_phase(const emseat_fmu_t *m, int mask)
     return m != NULL && (EMSEAT_FMU_PHASE(m->s.phase) & mask);
 }
 
+#if EMSEAT_FMU_PLANT || EMSEAT_FMU_LOOP
 static int finite_all(const double *x, int n)
 {
     for (int i = 0; i < n; ++i)
         if (!isfinite(x[i])) return 0;
     return 1;
 }
+
+/* Armature contact (Eq. 10-11) after the step from t: the run stops as the study's does. */
+static int contact(emseat_fmu_t *m, const double gap[2])
+{
+    const double *r = m->s.r;
+    double d_min = r[EMSEAT_FMU_VR_DELTA_MIN];
+    char text[240];
+    int upper;
+    if (gap[0] > d_min && gap[1] > d_min) return EMSEAT_FMU_OK;
+    upper = !isfinite(gap[0]) || gap[0] <= gap[1];
+    snprintf(text, sizeof text, "armature contact at t = %.9g s: the %s gap is "
+             "%.6g m, at or below delta_min = %.6g m", m->s.t + r[EMSEAT_FMU_VR_DT],
+             upper ? "upper" : "lower", upper ? gap[0] : gap[1], d_min);
+    return emseat_fmu_fail(m, text);
+}
+#endif
 
 #if EMSEAT_FMU_CONTROLLER
 /* One sample of the current law at the measured motion; xi is advanced in place. */
@@ -96,6 +116,27 @@ static int plant_call(emseat_fmu_t *m, int (*f)(const double **, double **, long
 }
 #endif
 
+#if EMSEAT_FMU_LOOP
+/* The whole closed loop's step from the state at t with the inputs held (the coil's,
+ * emseat_fmu_loop.c): x_next, the outputs computed over the sample, the gaps after it. */
+static int loop_call(emseat_fmu_t *m, double *x_next, double *y, double *gap)
+{
+    const double *r = m->s.r;
+    double w[2];
+    w[0] = r[EMSEAT_FMU_VR_Z_R];
+    w[1] = r[EMSEAT_FMU_VR_D];
+    m->arg[0] = r + EMSEAT_FMU_VR_X;
+    m->arg[1] = w;
+    m->arg[2] = r + EMSEAT_FMU_VR_P;
+    m->arg[3] = r + EMSEAT_FMU_VR_PC;
+    m->arg[4] = r + EMSEAT_FMU_VR_PK;
+    m->res[0] = x_next;
+    m->res[1] = y;
+    m->res[2] = gap;
+    return emseat_fmu_loop_step(m->arg, m->res, m->iw, m->w, 0);
+}
+#endif
+
 /* The outputs computed from the state and the inputs set last. */
 static int update_outputs(emseat_fmu_t *m)
 {
@@ -113,6 +154,13 @@ static int update_outputs(emseat_fmu_t *m)
 #if EMSEAT_FMU_PLANT
     if (plant_call(m, emseat_fmu_plant_acc, &m->s.r[EMSEAT_FMU_VR_ACC], NULL))
         return emseat_fmu_fail(m, "the plant's acceleration could not be evaluated");
+#endif
+#if EMSEAT_FMU_LOOP
+    {
+        double x_next[EMSEAT_FMU_N_X], gap[2];
+        if (loop_call(m, x_next, &m->s.r[EMSEAT_FMU_VR_Y], gap))
+            return emseat_fmu_fail(m, "the loop's outputs could not be evaluated");
+    }
 #endif
     m->outputs_valid = 1;
     return status;
@@ -137,7 +185,7 @@ static int sample(emseat_fmu_t *m)
 #endif
 #if EMSEAT_FMU_PLANT
     {
-        double x_next[6], gap[2], d_min = r[EMSEAT_FMU_VR_DELTA_MIN];
+        double x_next[6], gap[2];
         char text[240];
         if (plant_call(m, emseat_fmu_plant_step, x_next, gap) || !finite_all(x_next, 6)) {
             snprintf(text, sizeof text, "the plant's state is not finite after the step "
@@ -145,15 +193,20 @@ static int sample(emseat_fmu_t *m)
             return emseat_fmu_fail(m, text);
         }
         memcpy(r + EMSEAT_FMU_VR_X, x_next, sizeof x_next);
-        if (!(gap[0] > d_min && gap[1] > d_min)) {
-            /* Armature contact (Eq. 10-11): the run stops as the study's does. */
-            int upper = !isfinite(gap[0]) || gap[0] <= gap[1];
-            snprintf(text, sizeof text, "armature contact at t = %.9g s: the %s gap is "
-                     "%.6g m, at or below delta_min = %.6g m",
-                     m->s.t + r[EMSEAT_FMU_VR_DT], upper ? "upper" : "lower",
-                     upper ? gap[0] : gap[1], d_min);
+        if (contact(m, gap) != EMSEAT_FMU_OK) return EMSEAT_FMU_ERROR;
+    }
+#endif
+#if EMSEAT_FMU_LOOP
+    {
+        double x_next[EMSEAT_FMU_N_X], y[EMSEAT_FMU_N_Y], gap[2];
+        char text[240];
+        if (loop_call(m, x_next, y, gap) || !finite_all(x_next, EMSEAT_FMU_N_X)) {
+            snprintf(text, sizeof text, "the loop's state is not finite after the step "
+                     "from t = %.9g s", m->s.t);
             return emseat_fmu_fail(m, text);
         }
+        memcpy(r + EMSEAT_FMU_VR_X, x_next, sizeof x_next);
+        if (contact(m, gap) != EMSEAT_FMU_OK) return EMSEAT_FMU_ERROR;
     }
 #endif
     m->outputs_valid = 0;
@@ -167,15 +220,20 @@ int emseat_fmu_open(emseat_fmu_t *m, const char *name, emseat_fmu_log_t log, int
     strcpy(m->name, name);
     m->log = log;
     m->logging = logging ? 1 : 0;
-#if EMSEAT_FMU_PLANT
+#if EMSEAT_FMU_PLANT || EMSEAT_FMU_LOOP
     {
-        long long n_arg, n_res, n_iw, n_w, a, b, i, w;
+        long long n_arg, n_res, n_iw, n_w;
+#if EMSEAT_FMU_PLANT
+        long long a, b, i, w;
         emseat_fmu_plant_step_work(&n_arg, &n_res, &n_iw, &n_w);
         emseat_fmu_plant_acc_work(&a, &b, &i, &w);
         if (a > n_arg) n_arg = a;
         if (b > n_res) n_res = b;
         if (i > n_iw) n_iw = i;
         if (w > n_w) n_w = w;
+#else
+        emseat_fmu_loop_step_work(&n_arg, &n_res, &n_iw, &n_w);
+#endif
         m->arg = (const double **)calloc((size_t)n_arg + 1, sizeof *m->arg);
         m->res = (double **)calloc((size_t)n_res + 2, sizeof *m->res);
         m->iw = (long long *)calloc((size_t)n_iw + 1, sizeof *m->iw);

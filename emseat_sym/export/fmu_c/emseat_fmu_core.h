@@ -1,7 +1,7 @@
 /*
  * emseat_fmu_core.h - what every emseat FMU does, whatever FMI version wraps it.
  *
- * One core for the three kinds of FMU; emseat_fmu_model.h (written with the FMU) says
+ * One core for the four kinds of FMU; emseat_fmu_model.h (written with the FMU) says
  * which parts it has and where each variable lives:
  *
  *   plant       the seat, body and tire under the two magnets: CasADi's C of the plant's
@@ -10,7 +10,12 @@
  *   controller  the sampled current law of the embeddable controller C
  *               (emseat_controller.c), its gains read from the FMU's parameters;
  *   closed loop both: at each sample the controller reads the plant's state, and the
- *               plant integrates over the sample with the currents it commands.
+ *               plant integrates over the sample with the currents it commands;
+ *   loop        a whole closed loop as one CasADi step (emseat_fmu_loop.c): the seat on
+ *               its two R-L coils with the sampled law, its driver and the inner current
+ *               loop, (x, w = [z_r; d], p, pc, pk) -> (x_next, y, gaps); the outputs y
+ *               that the sample computes (acceleration, currents, voltages) are the
+ *               step's, evaluated at the state and the inputs set last.
  *
  * Every variable is a double of one array; its value reference is its index. Outputs
  * computed from the inputs (the acceleration, the controller's currents) are evaluated
