@@ -271,10 +271,13 @@ def test_armature_contact_stops_the_plant_with_an_error(fmus, tmp_path):
 @pytest.mark.parametrize("what", ["plant", "closed-loop"])
 def test_sources_build_alone_without_warnings(fmus, tmp_path, what):
     """An importer that compiles the FMU from ``sources/`` needs nothing else."""
+    _builds_alone(fmus[(what, "ismc" if what != "plant" else "sfc")], tmp_path)
+
+
+def _builds_alone(path, tmp_path):
     import subprocess
     import zipfile
     from emseat_sym.toolchain.compiler import resolve_compiler
-    path = fmus[(what, "ismc" if what != "plant" else "sfc")]
     with zipfile.ZipFile(path) as zf:
         zf.extractall(tmp_path)
     (config,) = read_model_description(path).buildConfigurations
@@ -295,9 +298,7 @@ def test_sources_build_alone_without_warnings(fmus, tmp_path, what):
     ("--run", "sfc_integral", "sfc, sfc_derived, ismc", []),
     ("--actuator", "magnet", "ideal, coil", []),
     ("--fmi", "1", "2, 3", []),
-    ("--what", "plant", "not yet exported as an FMU; allowed: closed-loop",
-     ["--actuator", "coil"]),
-    ("--what", "controller", "not yet exported as an FMU; allowed: closed-loop",
+    ("--what", "controller", "not yet exported as an FMU; allowed: plant, closed-loop",
      ["--actuator", "coil"]),
     ("--run", "passive_tuned", "sfc_voltage", ["--actuator", "coil"]),
     ("--run", "ismc_bias", "sfc, sfc_derived, ismc", []),
@@ -484,3 +485,124 @@ def test_coil_parameters_are_tunable(coil, study, tmp_path):
     nominal = sim.simulate("ismc_bias", road.zr, d)
     assert _worst(ref.y[outputs.index("z_s")], nominal.y[outputs.index("z_s")]) > 1e-3
     assert Y[outputs.index("u_lower")].min() >= 0.0       # freewheeling: u >= 0
+
+
+P1 = P.with_overrides({"current_substeps": 1})
+"""One inner update per sample: the coil loop then holds each voltage over the sample."""
+
+
+@pytest.fixture(scope="module")
+def coil_plant(tmp_path_factory):
+    """The coil plant FMU at the study's substeps and at one, with the coil loop of the
+    bias drive at one substep."""
+    from emseat_sym.study.simulate import build_simulator
+    paths = {}
+    for m in (P.driver.current_substeps, 1):
+        folder = tmp_path_factory.mktemp(f"coil-plant-{m}")
+        assert main(["export", "fmu", "--actuator", "coil", "--what", "plant", "--set",
+                     f"t_end={T_END}", "--set", f"current_substeps={m}", "--quiet",
+                     "--out", str(folder)]) == 0
+        (paths[m],) = (str(p) for p in folder.glob("*.fmu"))
+    return paths, build_simulator(P1, runs=("ismc_bias",), actuator="coil")
+
+
+def test_coil_plant_fmu_declares_voltages_in_and_flux_linkages_as_states(coil_plant):
+    from emseat_sym.backends.loop_io import coil_resistance
+    path = coil_plant[0][P.driver.current_substeps]
+    assert validate_fmu(path) == []
+    md = read_model_description(path)
+    v = {x.name: x for x in md.modelVariables}
+    assert [n for n, x in v.items() if x.causality == "input"] == \
+        ["u_upper", "u_lower", "z_r", "d"]
+    assert {n for n, x in v.items() if x.causality == "output"} == \
+        {*OUTPUT_NAMES[:6], "psi_upper", "psi_lower", "acc", "i_upper", "i_lower"}
+    assert (v["u_upper"].unit, v["psi_lower"].unit, v["R"].unit) == ("V", "V s", "ohm")
+    assert float(v["R"].start) == pytest.approx(coil_resistance(P), rel=1e-15)
+    assert "V_bat" not in v and "controller.m_s" not in v      # no driver in the plant
+    deps = {o.variable.name: [x.name for x in (o.dependencies or [])] for o in md.outputs}
+    assert deps["acc"] == ["d"] and deps["i_upper"] == [] and deps["psi_upper"] == []
+
+
+def test_coil_plant_fmu_charges_the_coils_as_the_circuit_equation_says(coil_plant, tmp_path):
+    """Both coils at the bias flux, the armature centred (gap_total = 2 z0), the same
+    voltage R * 1 A held on both: the forces cancel, the seat stays at rest, and each
+    current relaxes from i0 to 1 A with tau = L(z0)/R = 2K/(R z0) (psi' = u - R i)."""
+    path = coil_plant[0][P.driver.current_substeps]
+    mg, i0 = P.magnet, P.driver.i_bias
+    assert mg.gap_total == 2 * mg.z0
+    md = read_model_description(path)
+    R = float({x.name: x for x in md.modelVariables}["R"].start)
+    psi0 = 2 * mg.K * i0 / mg.z0
+    fmu, vr = _slave_with(path, tmp_path, {"psi_upper": psi0, "psi_lower": psi0})
+    n, dt = 500, P.sim.dt
+    got = np.zeros((4, n))
+    try:
+        fmu.setReal([vr["u_upper"], vr["u_lower"]], [R * 1.0, R * 1.0])
+        for k in range(n):
+            got[:, k] = fmu.getReal([vr[s] for s in ("i_upper", "i_lower", "z_s", "acc")])
+            fmu.doStep(currentCommunicationPoint=k * dt, communicationStepSize=dt)
+    finally:
+        fmu.freeInstance()
+    tau = 2 * mg.K / (R * mg.z0)
+    assert 0.1 < tau < 1.0 and n * dt > tau
+    want = 1.0 + (i0 - 1.0) * np.exp(-np.arange(n) * dt / tau)
+    assert np.abs(got[0] - want).max() <= 1e-12 and np.abs(got[1] - want).max() <= 1e-12
+    assert not got[2:].any()
+
+
+def test_coil_plant_fmu_fed_the_coil_loops_voltages_gives_its_traces(coil_plant, study,
+                                                                     tmp_path):
+    """With one inner update per sample the coil loop holds each voltage over the sample:
+    its voltages, the road and the pulse fed to the plant FMU give back its states and
+    currents (and its acceleration, which it takes at t_k + dt, where d does not jump)."""
+    from emseat_sym.backends.loop_io import COIL_OUTPUT_NAMES
+    paths, sim = coil_plant
+    road, d, _ = study
+    Y = sim.simulate("ismc_bias", road.zr, d).y
+    row = COIL_OUTPUT_NAMES.index
+    names = [*OUTPUT_NAMES[:6], "psi_upper", "psi_lower", "i_upper", "i_lower", "acc"]
+    fmu, vr = _slave_with(paths[1], tmp_path, {n: Y[row(n), 0]
+                                                 for n in ("psi_upper", "psi_lower")})
+    got = np.zeros((len(names), road.t.size))
+    inputs = [vr[n] for n in ("u_upper", "u_lower", "z_r", "d")]
+    try:
+        for k in range(road.t.size):
+            fmu.setReal(inputs, [Y[row("u_upper"), k], Y[row("u_lower"), k], road.zr[k],
+                                 d[k]])
+            got[:, k] = fmu.getReal([vr[n] for n in names])
+            fmu.doStep(currentCommunicationPoint=k * P.sim.dt, communicationStepSize=P.sim.dt)
+    finally:
+        fmu.freeInstance()
+    for j, name in enumerate(names[:-1]):
+        assert _worst(got[j], Y[row(name)]) <= TOL, (name, _worst(got[j], Y[row(name)]))
+    held = d[1:] == d[:-1]
+    acc = _worst(got[-1, 1:][held], Y[row("acc"), :-1][held])
+    assert acc <= TOL and (~held).any()
+    assert np.abs(Y[row("u_lower")]).max() > 1.0 and Y[row("sat_frac")].max() > 0
+
+
+def test_coil_sources_build_alone_without_warnings(coil, coil_plant, tmp_path):
+    _builds_alone(coil[1][("sfc_voltage", "2")], tmp_path / "loop")
+    _builds_alone(coil_plant[0][1], tmp_path / "plant")
+
+
+def test_coil_plant_fmu_stops_on_armature_contact(coil_plant, tmp_path):
+    """The lower coil at the flux of 5 A with 5 A's voltage held pulls the seat onto its
+    magnet (psi^2/(4K) = 7.5 kN against the spring): the step ending at delta_min fails."""
+    from emseat_sym.backends.loop_io import coil_resistance, gap_values
+    mg = P.magnet
+    path = coil_plant[0][P.driver.current_substeps]
+    psi = 2 * mg.K * mg.i_max / (mg.gap_total - mg.z0)
+    fmu, vr = _slave_with(path, tmp_path, {"psi_lower": psi})
+    dt, gaps = P.sim.dt, []
+    try:
+        fmu.setReal([vr["u_lower"]], [coil_resistance(P) * mg.i_max])
+        with pytest.raises(FMICallException):
+            for k in range(3000):
+                z_s, z_c = fmu.getReal([vr["z_s"], vr["z_c"]])
+                gaps.append(gap_values(z_s, z_c, mg.z0, mg.gap_total)[1])
+                fmu.doStep(currentCommunicationPoint=k * dt, communicationStepSize=dt)
+    finally:
+        fmu.freeInstance()
+    assert 10 < len(gaps) < 3000
+    assert min(gaps) > mg.delta_min and gaps[-1] < 0.1 * gaps[0]

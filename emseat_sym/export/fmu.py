@@ -118,7 +118,7 @@ def check_request(what, run, actuator, fmi="2") -> tuple[str, str, str, str]:
             raise ParameterError(f"--what = {what!r} with --actuator {COIL} is not yet "
                                  f"exported as an FMU; allowed: {', '.join(COIL_WHATS)}")
         runs = COIL_FMU_RUNS
-    run = runs[0] if run is None else run
+    run = FMU_RUNS[0] if run is None else run
     if run not in runs:
         raise ParameterError(f"--run = {run!r} is not allowed with --actuator {actuator}; "
                              f"choose one of {', '.join(runs)}")
@@ -187,7 +187,7 @@ def _build(stage: Path, what: str, run: str, actuator: str, params, fmi: str, fo
     d = derive(params)
     if actuator == COIL:
         from emseat_sym.export.fmu_coil import coil_fmu_spec
-        say(progress, f"export fmu: the coil loop of {run} (CasADi) ...")
+        say(progress, f"export fmu: the coil's {what} (CasADi) ...")
         spec = coil_fmu_spec(what, run, d, params, fmi)
     else:
         from emseat_sym.export.fmu_xml import fmu_spec
@@ -204,7 +204,7 @@ def _build(stage: Path, what: str, run: str, actuator: str, params, fmi: str, fo
             generate_c(list(spec.plant_functions), _PLANT_C, src)
         if spec.loop_functions:
             from emseat_sym.toolchain.generate import generate_c
-            say(progress, "export fmu: the closed loop's step as C (CasADi) ...")
+            say(progress, "export fmu: its step as C (CasADi) ...")
             generate_c(list(spec.loop_functions), _LOOP_C, src)
         if spec.controller:
             from emseat_sym.export.fmu_xml import controller_parts
@@ -312,13 +312,13 @@ def _add_arguments(p) -> None:
     p.add_argument("--what", default="closed-loop", metavar="|".join(WHATS),
                    help="the plant, the controller, or both joined (default: closed-loop)")
     p.add_argument("--run", default=None, metavar="NAME",
-                   help=f"the law and gains: {', '.join(FMU_RUNS)} (default: {FMU_RUNS[0]})")
+                   help=f"the law and gains: {', '.join(FMU_RUNS)}; with --actuator coil "
+                        f"any run but passive_tuned, with its drive (default: {FMU_RUNS[0]})")
     p.add_argument("--fmi", default="2", metavar="|".join(FMI_VERSIONS),
                    help="FMI version: 2 (2.0, default) or 3 (3.0)")
     p.add_argument("--actuator", default=None, metavar="ideal|coil",
                    help="what drives the seat: ideal current sources (default) or the R-L "
-                        "coils on the supply (closed-loop only; --run any run but "
-                        "passive_tuned, with its drive)")
+                        "coils (plant: voltages in; closed-loop: the run on the supply)")
 
 
 def _run(args, params) -> list:

@@ -1,11 +1,11 @@
-"""The coil's closed loop as an FMU: ``emseat export fmu --actuator coil``.
+"""The coil's FMUs: ``emseat export fmu --actuator coil --what closed-loop|plant``.
 
-The seat on its two R–L coils under a registry run's drive (``current``: the law behind
-the inner current loop; ``bias``: i0 ± i_c; ``voltage``: the relative-degree-3 law) is
-one CasADi step of :func:`emseat_sym.backends.coil_loop.coil_loop`,
-``(x, w = [z_r; d], p, pc, pk) -> (x_next, y)``, the step the study's coil runs are
-made of. The FMU compiles CasADi's C of that step, with the gaps after it for the
-armature-contact check, and declares:
+**Closed loop.** The seat on its two R–L coils under a registry run's drive
+(``current``: the law behind the inner current loop; ``bias``: i0 ± i_c; ``voltage``:
+the relative-degree-3 law) is one CasADi step of
+:func:`emseat_sym.backends.coil_loop.coil_loop`, ``(x, w = [z_r; d], p, pc, pk) ->
+(x_next, y)``, the step the study's coil runs are made of. The FMU compiles CasADi's C
+of that step, with the gaps after it for the armature-contact check, and declares:
 
 - **states** (outputs with start values, :data:`~emseat_sym.backends.loop_io.COIL_STATE_NAMES`):
   the seat's six, both flux linkages, the error integral and the energies so far, starting
@@ -19,13 +19,21 @@ armature-contact check, and declares:
   controller's copy ``pc`` as ``controller.<name>``, the coil's ``pk`` (``R``,
   ``V_bat``, ``recovery``, ``i0``) and ``delta_min``; ``dt`` is fixed.
 
+**Plant.** The seat with both coils and nothing of the driver: inputs the coil voltages
+``u_upper``, ``u_lower`` (V, as applied: no supply limit), ``z_r`` and ``d``; states
+the seat's six and both flux linkages (start 0: coils without current); outputs the
+states, ``acc`` and the currents at t. Its step (:func:`plant_functions`) is the seat's
+ODE of the ideal-current plant with the coils' circuit (i = ψ/L(δ), ψ̇ = u − R i) from
+:mod:`emseat_sym.symbolic.coil`, RK4 in ``current_substeps`` steps over ``dt`` with the
+inputs held; parameters the plant's vector, the coil's ``R`` and ``delta_min``.
+
 Every entry is placed by its name in the loop's vectors, never by position. The C core
 is that of every FMU (``fmu_c/``, its ``loop`` part).
 
 Examples
 --------
 >>> COIL_WHATS
-('closed-loop',)
+('plant', 'closed-loop')
 >>> "sfc_voltage" in COIL_FMU_RUNS and "ismc_bias" in COIL_FMU_RUNS
 True
 >>> signal_info("psi_upper")
@@ -36,11 +44,21 @@ from __future__ import annotations
 
 from emseat_sym.errors import CodegenError
 
-__all__ = ["COIL_WHATS", "COIL_FMU_RUNS", "coil_fmu_spec", "loop_functions",
-           "signal_info"]
+__all__ = ["COIL_WHATS", "COIL_FMU_RUNS", "PLANT_STATES", "PLANT_INPUTS", "PLANT_OUTPUTS",
+           "coil_fmu_spec", "loop_functions", "plant_functions", "signal_info"]
 
-COIL_WHATS = ("closed-loop",)
-"""What the coil's FMU holds (its plant and its drives alone are not exported)."""
+COIL_WHATS = ("plant", "closed-loop")
+"""What a coil FMU holds: the plant with the coil voltages as inputs, or the closed loop
+of a run (the coil drives alone, as a controller FMU, are not exported)."""
+
+PLANT_STATES = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t", "psi_upper", "psi_lower")
+"""The coil plant FMU's state: the seat's (Eq. 6) and both flux linkages."""
+
+PLANT_INPUTS = ("u_upper", "u_lower", "z_r", "d")
+"""The coil plant FMU's inputs, held over each sample: the coil voltages, road, force."""
+
+PLANT_OUTPUTS = ("acc", "i_upper", "i_lower")
+"""What the coil plant FMU computes from its state and inputs at t."""
 
 
 def _coil_fmu_runs() -> tuple[str, ...]:
@@ -66,6 +84,9 @@ _SIGNALS = {
     "i_lower": ("A", "current of the lower coil, psi_lower delta_d / (2 K)"),
     "u_upper": ("V", "voltage of the upper coil, mean over the sample"),
     "u_lower": ("V", "voltage of the lower coil, mean over the sample"),
+    "plant.u_upper": ("V", "voltage across the upper coil, held over the sample"),
+    "plant.u_lower": ("V", "voltage across the lower coil, held over the sample"),
+    "plant.acc": ("m/s^2", "seat acceleration at t (the derivative of dz_s, Eq. 6)"),
     "i_upper_cmd": ("A", "current command of the upper coil (the voltage drive: the bias "
                          "flux's current)"),
     "i_lower_cmd": ("A", "current command of the lower coil"),
@@ -83,9 +104,12 @@ _COIL_PARAMS = {
 }
 
 
-def signal_info(name: str) -> tuple[str, str]:
-    """``(unit, description)`` of a coil-loop state or output."""
+def signal_info(name: str, plant: bool = False) -> tuple[str, str]:
+    """``(unit, description)`` of a coil-loop state or output (``plant=True``: of the
+    coil plant's, where it differs)."""
     from emseat_sym.seat_signals import signal
+    if plant and f"plant.{name}" in _SIGNALS:
+        return _SIGNALS[f"plant.{name}"]
     if name in _SIGNALS:
         return _SIGNALS[name]
     try:
@@ -127,12 +151,84 @@ def loop_functions(law, params, drive: str):
     return fn, computed, depends
 
 
+def plant_functions(law, params):
+    """The coil plant's step over ``dt`` with the voltages held, ``(x, w, p, pk = [R]) ->
+    (x_next, y, gaps)``: :data:`PLANT_STATES`, w as :data:`PLANT_INPUTS`, y as
+    :data:`PLANT_OUTPUTS` at the step's start, and the gaps after it; per output the
+    inputs it depends on.
+
+    The seat is the ideal-current plant's ODE (``closed_loop(law, dt).ode``) with the
+    currents i = ψ/L(δ) and ψ̇ = u − R ψ/L(δ) of each coil from
+    :mod:`emseat_sym.symbolic.coil`; classic RK4 in ``current_substeps`` steps of
+    dt/M, as the coil loop integrates between its inner-loop updates."""
+    import casadi
+    from emseat_sym.backends.casadi_bridge import to_casadi
+    from emseat_sym.backends.closed_loop import casadi_gaps, closed_loop
+    from emseat_sym.backends.integrators import rk4_step
+    from emseat_sym.backends.loop_io import PARAM_NAMES
+    from emseat_sym.symbolic.coil import current_from_flux, flux_rate
+    from emseat_sym.symbolic.symbols import COIL, SYM
+    dt, M = params.sim.dt, params.driver.current_substeps
+    ode = closed_loop(law, dt).ode
+    x = casadi.SX.sym("x", len(PLANT_STATES))
+    w = casadi.SX.sym("w", len(PLANT_INPUTS))
+    p = casadi.SX.sym("p", len(PARAM_NAMES))
+    pk = casadi.SX.sym("pk", 1)
+    S, U = PLANT_STATES.index, PLANT_INPUTS.index
+    par = PARAM_NAMES.index
+    psi, delta, u, R, K = COIL["psi"], SYM["delta"], COIL["u_l"], COIL["R"], SYM["K"]
+    seat = PLANT_STATES[:S("psi_upper")]
+
+    def coil(xs, j):
+        """(current, flux rate) of coil j (``upper`` or ``lower``)."""
+        gaps = casadi_gaps(xs[S("z_s")], xs[S("z_c")], p[par("z0")], p[par("gap_total")])
+        where = {psi: xs[S(f"psi_{j}")], delta: gaps[0 if j == "upper" else 1],
+                 u: w[U(f"u_{j}")], R: pk[0], K: p[par("K")]}
+        return to_casadi(current_from_flux(), where), to_casadi(flux_rate(), where)
+
+    def rhs(xs):
+        (iu, ru), (il, rl) = coil(xs, "upper"), coil(xs, "lower")
+        xd = ode(xs[:len(seat)], iu, il, w[U("z_r")], w[U("d")], p)
+        return casadi.vertcat(xd, ru, rl)
+
+    xs, acc = x, None
+    for m in range(M):
+        xs, k1 = rk4_step(rhs, xs, dt / M)
+        if m == 0:
+            acc = k1[S("dz_s")]
+    out = {"acc": acc, "i_upper": coil(x, "upper")[0], "i_lower": coil(x, "lower")[0]}
+    rows = [out[n] for n in PLANT_OUTPUTS]
+    gaps = casadi_gaps(xs[S("z_s")], xs[S("z_c")], p[par("z0")], p[par("gap_total")])
+    fn = casadi.Function("emseat_fmu_loop_step", [x, w, p, pk],
+                         [xs, casadi.vertcat(*rows), casadi.vertcat(*gaps)],
+                         ["x", "w", "p", "pk"], ["x_next", "y", "gaps"], {"cse": True})
+    depends = {n: tuple(name for j, name in enumerate(PLANT_INPUTS)
+                        if casadi.depends_on(row, w[j]))
+               for n, row in zip(PLANT_OUTPUTS, rows)}
+    return fn, PLANT_OUTPUTS, depends
+
+
+def _parameters(params, prefixes):
+    """The plant's parameter vector by name, once per ``(prefix, role, who)``."""
+    from emseat_sym.backends.loop_io import PARAM_NAMES
+    from emseat_sym.export.fmu_xml import Variable
+    from emseat_sym.params import field_info
+    values = params.vector(PARAM_NAMES)
+    out = []
+    for prefix, role, who in prefixes:
+        for k, name in enumerate(PARAM_NAMES):
+            f = field_info(name)
+            out.append(Variable(prefix + name, "parameter", "tunable", f.unit,
+                                f"{who}: {f.doc}" + (f" ({f.ref})" if f.ref else ""),
+                                float(values[k]), role if k == 0 else ""))
+    return out
+
+
 def coil_fmu_spec(what: str, run_name: str, derivation, params, fmi: str = "2"):
-    """The :class:`~emseat_sym.export.fmu_xml.FmuSpec` of the coil's closed loop of run
-    ``run_name`` (``what`` must be ``closed-loop``)."""
+    """The :class:`~emseat_sym.export.fmu_xml.FmuSpec` of the coil's ``what`` (one of
+    :data:`COIL_WHATS`): the plant, or the closed loop of run ``run_name``."""
     from emseat_sym.backends.loop_io import (COIL_PARAM_NAMES, COIL_STATE_NAMES,
-                                             PARAM_NAMES, coil_initial_state,
-                                             coil_param_vector)
+                                             coil_initial_state, coil_param_vector)
     from emseat_sym.export.fmu_xml import FmuSpec, Variable, check_names
     from emseat_sym.params import field_info
     from emseat_sym.runs import get_run
@@ -140,31 +236,39 @@ def coil_fmu_spec(what: str, run_name: str, derivation, params, fmi: str = "2"):
     if what not in COIL_WHATS:
         raise CodegenError(f"the coil's {what} is not exported as an FMU")
     run = get_run(run_name)
-    fn, computed, depends = loop_functions(derivation.laws[run.name], params, run.drive)
+    law = derivation.laws[run.name]
+    plant = what == "plant"
     dt = field_info("dt")
     V = [Variable("dt", "parameter", "fixed", dt.unit,
                   f"{dt.doc}; every communication step is a whole multiple of it "
                   f"({dt.ref})", params.sim.dt, "DT")]
-    x0 = coil_initial_state(params, run.drive)
-    for k, name in enumerate(COIL_STATE_NAMES):
-        unit, doc = signal_info(name)
+    if plant:
+        fn, computed, depends = plant_functions(law, params)
+        states, x0 = PLANT_STATES, [0.0] * len(PLANT_STATES)
+        units = {e.name: (e.unit, e.description) for e in EXOGENOUS}
+        units.update((n, signal_info(n, plant=True)) for n in ("u_upper", "u_lower"))
+        inputs = [(n, *units[n]) for n in PLANT_INPUTS]
+    else:
+        fn, computed, depends = loop_functions(law, params, run.drive)
+        states, x0 = COIL_STATE_NAMES, coil_initial_state(params, run.drive)
+        inputs = [(e.name, e.unit, e.description) for e in EXOGENOUS]
+    for k, name in enumerate(states):
+        unit, doc = signal_info(name, plant)
         V.append(Variable(name, "output", "discrete" if name == "xi" else "continuous",
                           unit, doc, float(x0[k]), "X" if k == 0 else ""))
-    V += [Variable(e.name, "input", "continuous", e.unit, e.description, 0.0,
-                   e.name.upper()) for e in EXOGENOUS]
+    V += [Variable(n, "input", "continuous", unit, doc, 0.0, "W" if k == 0 else "")
+          for k, (n, unit, doc) in enumerate(inputs)]
     for k, name in enumerate(computed):
-        unit, doc = signal_info(name)
+        unit, doc = signal_info(name, plant)
         V.append(Variable(name, "output", "continuous", unit, doc, None,
                           "Y" if k == 0 else "", depends=depends[name]))
-    values = params.vector(PARAM_NAMES)
-    for prefix, role, who in (("", "P", "plant"), ("controller.", "PC", "controller")):
-        for k, name in enumerate(PARAM_NAMES):
-            f = field_info(name)
-            V.append(Variable(prefix + name, "parameter", "tunable", f.unit,
-                              f"{who}: {f.doc}" + (f" ({f.ref})" if f.ref else ""),
-                              float(values[k]), role if k == 0 else ""))
-    pk = coil_param_vector(params)
-    for k, name in enumerate(COIL_PARAM_NAMES):
+    if plant:
+        V += _parameters(params, (("", "P", "plant"),))
+        names, pk = ("R",), [coil_param_vector(params)[COIL_PARAM_NAMES.index("R")]]
+    else:
+        V += _parameters(params, (("", "P", "plant"), ("controller.", "PC", "controller")))
+        names, pk = COIL_PARAM_NAMES, coil_param_vector(params)
+    for k, name in enumerate(names):
         unit, doc = _COIL_PARAMS[name]
         V.append(Variable(name, "parameter", "tunable", unit, f"coil: {doc}", float(pk[k]),
                           "PK" if k == 0 else ""))
@@ -176,9 +280,17 @@ def coil_fmu_spec(what: str, run_name: str, derivation, params, fmi: str = "2"):
         V.append(Variable("time", "independent", "continuous", "s", "simulation time", None,
                           "TIME"))
     check_names(V)
-    model_id = f"emseat_{run.name}_coil_closed_loop" + ("_fmi3" if fmi == "3" else "")
-    text = (f"{run.label}: the seat on two R-L coils at V_bat ({run.drive} drive, "
-            f"{params.driver.current_substeps} RK4 substeps per sample)")
-    return FmuSpec(model_id, f"emseat_sym closed-loop coil FMU - {text}", tuple(V),
+    M = params.driver.current_substeps
+    if plant:
+        model_id = "emseat_coil_plant"
+        text = (f"the seat, body and tire under two opposing electromagnets as R-L coils "
+                f"(Eq. 6, psi' = u - R i), {M} RK4 substeps per sample with the voltages, "
+                f"road and seat force held")
+    else:
+        model_id = f"emseat_{run.name}_coil_closed_loop"
+        text = (f"{run.label}: the seat on two R-L coils at V_bat ({run.drive} drive, "
+                f"{M} RK4 substeps per sample)")
+    model_id += "_fmi3" if fmi == "3" else ""
+    return FmuSpec(model_id, f"emseat_sym {what} coil FMU - {text}", tuple(V),
                    plant=False, controller=False, integral=False, loop_functions=(fn,),
-                   loop=(len(COIL_STATE_NAMES), len(computed)))
+                   loop=(len(states), len(computed)))

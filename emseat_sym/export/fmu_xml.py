@@ -90,7 +90,10 @@ class Variable:
         Where the C wrapper finds it: ``DT``, ``X`` (the first plant state), ``XI``,
         ``MEAS`` (the first measurement), ``I_UPPER``, ``I_LOWER``, ``Z_R``, ``D``,
         ``ACC``, ``P`` (the first plant parameter), ``CTRL`` (a controller field named
-        by ``field``), or empty for the others of a consecutive block.
+        by ``field``); for a model of one CasADi step also ``W`` (the first input),
+        ``Y`` (the first computed output), ``PC`` and ``PK`` (the first of the
+        controller's and the coil's parameters); or empty for the others of a
+        consecutive block.
     depends : tuple of str, optional
         The inputs a computed output depends on directly (its ``dependencies``).
     field : str, optional
@@ -272,15 +275,17 @@ def model_header(variables: Sequence[Variable], *, model_id: str, guid: str, pla
                  controller: bool, integral: bool, loop: tuple | None = None) -> str:
     """``emseat_fmu_model.h``: what ``emseat_fmu_core.c`` needs to know of this FMU.
 
-    ``loop`` is ``(n_x, n_y)`` for an FMU whose whole closed loop is one CasADi step
-    (the coil's, :mod:`emseat_sym.export.fmu_coil`): its state and computed-output
-    blocks' lengths."""
+    ``loop`` is ``(n_x, n_y)`` for an FMU whose model is one CasADi step (the coil's
+    closed loop or plant, :mod:`emseat_sym.export.fmu_coil`): its state and
+    computed-output blocks' lengths; its inputs, parameters, controller's parameters
+    (a closed loop only) and coil parameters are blocks from the roles ``W``, ``P``,
+    ``PC``, ``PK``."""
     roles = {v.role: k for k, v in enumerate(variables) if v.role and v.role != "CTRL"}
     needed = ["DT"] + (["X", "I_UPPER", "I_LOWER", "Z_R", "D", "ACC", "P", "DELTA_MIN"]
                        if plant else [])
     needed += ["I_UPPER", "I_LOWER"] + ([] if plant else ["MEAS"]) if controller else []
     needed += ["XI"] if integral else []
-    needed += ["X", "Z_R", "D", "Y", "P", "PC", "PK", "DELTA_MIN"] if loop else []
+    needed += ["X", "W", "Y", "P", "PK", "DELTA_MIN"] if loop else []
     missing = [r for r in needed if r not in roles]
     if missing:
         raise CodegenError(f"FMU {model_id}: no variable has role {missing[0]}")

@@ -117,19 +117,21 @@ static int plant_call(emseat_fmu_t *m, int (*f)(const double **, double **, long
 #endif
 
 #if EMSEAT_FMU_LOOP
-/* The whole closed loop's step from the state at t with the inputs held (the coil's,
- * emseat_fmu_loop.c): x_next, the outputs computed over the sample, the gaps after it. */
+/* One CasADi step from the state at t with the inputs held (the coil's closed loop or
+ * plant, emseat_fmu_loop.c): x_next, the outputs computed over the sample, the gaps
+ * after it. Arguments: the state, the inputs, the plant's parameters, the controller's
+ * (a closed loop) and the coil's, each a block of consecutive variables. */
 static int loop_call(emseat_fmu_t *m, double *x_next, double *y, double *gap)
 {
     const double *r = m->s.r;
-    double w[2];
-    w[0] = r[EMSEAT_FMU_VR_Z_R];
-    w[1] = r[EMSEAT_FMU_VR_D];
-    m->arg[0] = r + EMSEAT_FMU_VR_X;
-    m->arg[1] = w;
-    m->arg[2] = r + EMSEAT_FMU_VR_P;
-    m->arg[3] = r + EMSEAT_FMU_VR_PC;
-    m->arg[4] = r + EMSEAT_FMU_VR_PK;
+    int k = 0;
+    m->arg[k++] = r + EMSEAT_FMU_VR_X;
+    m->arg[k++] = r + EMSEAT_FMU_VR_W;
+    m->arg[k++] = r + EMSEAT_FMU_VR_P;
+#ifdef EMSEAT_FMU_VR_PC
+    m->arg[k++] = r + EMSEAT_FMU_VR_PC;
+#endif
+    m->arg[k] = r + EMSEAT_FMU_VR_PK;
     m->res[0] = x_next;
     m->res[1] = y;
     m->res[2] = gap;

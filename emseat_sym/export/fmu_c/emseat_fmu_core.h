@@ -11,11 +11,13 @@
  *               (emseat_controller.c), its gains read from the FMU's parameters;
  *   closed loop both: at each sample the controller reads the plant's state, and the
  *               plant integrates over the sample with the currents it commands;
- *   loop        a whole closed loop as one CasADi step (emseat_fmu_loop.c): the seat on
- *               its two R-L coils with the sampled law, its driver and the inner current
- *               loop, (x, w = [z_r; d], p, pc, pk) -> (x_next, y, gaps); the outputs y
- *               that the sample computes (acceleration, currents, voltages) are the
- *               step's, evaluated at the state and the inputs set last.
+ *   loop        one CasADi step of a whole model (emseat_fmu_loop.c), the seat on its
+ *               two R-L coils: its closed loop with the sampled law, the driver and the
+ *               inner current loop, (x, w = [z_r; d], p, pc, pk) -> (x_next, y, gaps),
+ *               or its plant with the coil voltages held, (x, w = [u_upper; u_lower;
+ *               z_r; d], p, pk) -> (x_next, y, gaps); the outputs y (acceleration,
+ *               currents, voltages) are the step's, evaluated at the state and the
+ *               inputs set last.
  *
  * Every variable is a double of one array; its value reference is its index. Outputs
  * computed from the inputs (the acceleration, the controller's currents) are evaluated
