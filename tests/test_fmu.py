@@ -487,6 +487,36 @@ def test_coil_parameters_are_tunable(coil, study, tmp_path):
     assert Y[outputs.index("u_lower")].min() >= 0.0       # freewheeling: u >= 0
 
 
+@pytest.mark.parametrize("name,value,when", [
+    ("R", -1.0, "start"), ("V_bat", -48.0, "step"), ("recovery", 2.0, "step"),
+    ("i0", -0.5, "start")])
+def test_coil_parameters_outside_their_range_are_refused(coil, tmp_path, name, value,
+                                                         when):
+    """Declared as FMI min/max, and refused by the FMU with fmi2Error whether set before
+    the initialization ends or while stepping."""
+    path = coil[1][("ismc_bias", "2")]
+    v = {x.name: x for x in read_model_description(path).modelVariables}
+    assert float(v["R"].min) == 0.0 and float(v["recovery"].max) == 1.0
+    kept = []
+    md = read_model_description(path)
+    folder = extract(path, unzipdir=str(tmp_path))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=folder,
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="c")
+    vr = {x.name: x.valueReference for x in md.modelVariables}
+    fmu.instantiate()
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        if when == "step":
+            fmu.exitInitializationMode()
+        with pytest.raises(FMICallException):
+            fmu.setReal([vr[name]], [value])
+        kept.append(fmu.getReal([vr[name]])[0])
+    finally:
+        fmu.freeInstance()
+    assert kept == [float(v[name].start)]     # the value was not taken
+
+
 P1 = P.with_overrides({"current_substeps": 1})
 """One inner update per sample: the coil loop then holds each voltage over the sample."""
 

@@ -95,13 +95,15 @@ _SIGNALS = {
 }
 
 _COIL_PARAMS = {
-    "R": ("ohm", "coil resistance (the winding's, or R_coil)"),
-    "V_bat": ("V", "supply of the driver: u <= V_bat (Sec. 5.2)"),
-    "recovery": ("1", "1: energy recovery, u >= -V_bat while i > 0; 0: freewheeling, "
-                      "u >= 0"),
+    "R": ("ohm", "coil resistance (the winding's, or R_coil)", (0.0, None)),
+    "V_bat": ("V", "supply of the driver: u <= V_bat (Sec. 5.2)", (0.0, None)),
+    "recovery": ("1", "the driver's lower limit is -recovery V_bat while i > 0: 1 energy "
+                      "recovery, 0 freewheeling (u >= 0)", (0.0, 1.0)),
     "i0": ("A", "bias current of the differential drive and the voltage drive's upper "
-                "coil"),
+                "coil", (0.0, None)),
 }
+"""Unit, description and allowed range (inclusive; None: unbounded) of the coil's
+parameters."""
 
 
 def signal_info(name: str, plant: bool = False) -> tuple[str, str]:
@@ -269,9 +271,9 @@ def coil_fmu_spec(what: str, run_name: str, derivation, params, fmi: str = "2"):
         V += _parameters(params, (("", "P", "plant"), ("controller.", "PC", "controller")))
         names, pk = COIL_PARAM_NAMES, coil_param_vector(params)
     for k, name in enumerate(names):
-        unit, doc = _COIL_PARAMS[name]
+        unit, doc, (low, high) = _COIL_PARAMS[name]
         V.append(Variable(name, "parameter", "tunable", unit, f"coil: {doc}", float(pk[k]),
-                          "PK" if k == 0 else ""))
+                          "PK" if k == 0 else "", low=low, high=high))
     contact = field_info("delta_min")
     V.append(Variable("delta_min", "parameter", "tunable", contact.unit,
                       f"{contact.doc}: a step that ends with a gap at or below it is an "

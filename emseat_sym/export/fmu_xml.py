@@ -98,6 +98,9 @@ class Variable:
         The inputs a computed output depends on directly (its ``dependencies``).
     field : str, optional
         The controller's parameter field (role ``CTRL``).
+    low, high : float, optional
+        The smallest and largest value allowed (FMI ``min``, ``max``, inclusive); the
+        core refuses a value outside them.
     """
 
     name: str
@@ -109,6 +112,8 @@ class Variable:
     role: str = ""
     depends: tuple = ()
     field: str = ""
+    low: float | None = None
+    high: float | None = None
 
     @property
     def kind(self) -> str:
@@ -135,6 +140,16 @@ def _attrs(**kw) -> str:
 
 def _real(v: float) -> str:
     return repr(float(v))
+
+
+def _range(v: Variable) -> dict:
+    """FMI ``min`` and ``max`` of ``v``, where it has them."""
+    return {"min": None if v.low is None else _real(v.low),
+            "max": None if v.high is None else _real(v.high)}
+
+
+def _limit(x: float | None, default: str) -> str:
+    return default if x is None else _real(x)
 
 
 def _units(variables: Sequence[Variable]) -> list:
@@ -187,7 +202,8 @@ def model_description(variables: Sequence[Variable], *, model_id: str, model_nam
         lines.append("    <ScalarVariable " + _attrs(
             name=v.name, valueReference=k, description=v.description,
             causality=v.causality, variability=v.variability, initial=v.initial) + ">")
-        real = _attrs(unit=v.unit, start=None if v.start is None else _real(v.start))
+        real = _attrs(unit=v.unit, start=None if v.start is None else _real(v.start),
+                      **_range(v))
         lines.append(f"      <Real {real}/>")
         lines.append("    </ScalarVariable>")
     lines += ["  </ModelVariables>", "  <ModelStructure>", "    <Outputs>"]
@@ -240,7 +256,8 @@ def model_description3(variables: Sequence[Variable], *, model_id: str, model_na
         lines.append("    <Float64 " + _attrs(
             name=v.name, valueReference=k, description=v.description,
             causality=v.causality, variability=v.variability, initial=v.initial,
-            start=None if v.start is None else _real(v.start), unit=v.unit) + "/>")
+            start=None if v.start is None else _real(v.start), unit=v.unit,
+            **_range(v)) + "/>")
     lines += ["  </ModelVariables>", "  <ModelStructure>"]
     outputs = [v for v in variables if v.causality == "output"]
     for v in outputs:
@@ -295,6 +312,7 @@ def model_header(variables: Sequence[Variable], *, model_id: str, guid: str, pla
              " * = index. Kinds: F fixed parameter, P tunable parameter, I input, S state",
              " * with a start value, O computed from the inputs, T the time. */",
              "#ifndef EMSEAT_FMU_MODEL_H", "#define EMSEAT_FMU_MODEL_H", "",
+             "#include <math.h>", "",
              f"#define EMSEAT_FMU_MODEL_ID {_c_string(model_id)}",
              f"#define EMSEAT_FMU_GUID {_c_string(guid)}",
              f"#define EMSEAT_FMU_N_REAL {len(variables)}",
@@ -316,6 +334,10 @@ def model_header(variables: Sequence[Variable], *, model_id: str, guid: str, pla
     lines += [f"    {_real(0.0 if v.start is None else v.start)}, /* {k} {v.name} */"
               for k, v in enumerate(variables)]
     lines += ["};", ""]
+    for which, attr, default in (("min", "low", "-HUGE_VAL"), ("max", "high", "HUGE_VAL")):
+        lines.append(f"static const double emseat_fmu_{which}[EMSEAT_FMU_N_REAL] = {{")
+        lines += [f"    {_limit(getattr(v, attr), default)}," for v in variables]
+        lines += ["};", ""]
     lines.append("static const char emseat_fmu_kind[EMSEAT_FMU_N_REAL + 1] = "
                  + _c_string("".join(v.kind for v in variables)) + ";")
     lines.append("static const char *const emseat_fmu_names[EMSEAT_FMU_N_REAL] = {")

@@ -285,6 +285,15 @@ int emseat_fmu_enter_initialization(emseat_fmu_t *m)
     return EMSEAT_FMU_OK;
 }
 
+/* Whether v lies outside the declared range of variable i (then text says so). */
+static int out_of_range(int i, double v, char *text, size_t size)
+{
+    if (v >= emseat_fmu_min[i] && v <= emseat_fmu_max[i]) return 0;
+    snprintf(text, size, "%s = %g is out of range; allowed [%g, %g]", emseat_fmu_names[i],
+             v, emseat_fmu_min[i], emseat_fmu_max[i]);
+    return 1;
+}
+
 int emseat_fmu_exit_initialization(emseat_fmu_t *m)
 {
     double dt;
@@ -297,13 +306,15 @@ int emseat_fmu_exit_initialization(emseat_fmu_t *m)
         return emseat_fmu_fail(m, "the sample time dt must be finite and > 0");
     }
     for (int i = 0; i < EMSEAT_FMU_N_REAL; ++i) {
-        if (!isfinite(m->s.r[i]) && emseat_fmu_kind[i] != 'O') {
-            char text[160];
+        char text[200];
+        if (emseat_fmu_kind[i] == 'O' || emseat_fmu_kind[i] == 'T') continue;
+        if (!isfinite(m->s.r[i]))
             snprintf(text, sizeof text, "%s = %g is not finite", emseat_fmu_names[i],
                      m->s.r[i]);
-            m->s.phase = EMSEAT_FMU_FAILED;
-            return emseat_fmu_fail(m, text);
-        }
+        else if (!out_of_range(i, m->s.r[i], text, sizeof text))
+            continue;
+        m->s.phase = EMSEAT_FMU_FAILED;
+        return emseat_fmu_fail(m, text);
     }
     m->s.k = 0;
     m->s.phase = EMSEAT_FMU_STEPPING;
@@ -362,14 +373,16 @@ int emseat_fmu_set(emseat_fmu_t *m, const unsigned int vr[], size_t nvr,
     for (size_t i = 0; i < nvr; ++i) {
         char kind = emseat_fmu_kind[vr[i]];
         int before_steps = m->s.phase != EMSEAT_FMU_STEPPING;
+        char text[200];
         if (kind == 'O' || kind == 'T' || ((kind == 'F' || kind == 'S') && !before_steps)) {
-            char text[200];
             snprintf(text, sizeof text, "%s cannot be set %s", emseat_fmu_names[vr[i]],
                      kind == 'O' || kind == 'T' ? "(it is computed)"
                      : kind == 'F' ? "after the initialization (a fixed parameter)"
                                    : "after the initialization (a start value)");
             return emseat_fmu_fail(m, text);
         }
+        if (isfinite(value[i]) && out_of_range((int)vr[i], value[i], text, sizeof text))
+            return emseat_fmu_fail(m, text);
     }
     for (size_t i = 0; i < nvr; ++i) m->s.r[vr[i]] = value[i];
     m->outputs_valid = 0;
