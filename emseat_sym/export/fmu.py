@@ -2,7 +2,7 @@
 
 FMI 2.0 by default, FMI 3.0 with ``--fmi 3`` (the same core, see ``fmu_c/``).
 
-Four FMUs, each one ``.fmu`` zip of ``modelDescription.xml``, ``sources/`` (the C) and
+Three FMUs on the ideal current sources and two on the coils, each one ``.fmu`` zip of ``modelDescription.xml``, ``sources/`` (the C) and
 ``binaries/<platform>/<model>.so`` built with the system compiler:
 
 - **plant** (``emseat_plant``): inputs ``i_upper``, ``i_lower`` (A), ``z_r`` (m), ``d``
@@ -16,9 +16,12 @@ Four FMUs, each one ``.fmu`` zip of ``modelDescription.xml``, ``sources/`` (the 
 - **closed-loop** (``emseat_<run>_closed_loop``): inputs ``z_r``, ``d``; outputs the
   states (with ``xi``), ``acc`` and both currents: the two above joined in C.
 - **closed-loop on the coils** (``--actuator coil``, ``emseat_<run>_coil_closed_loop``):
-  the coil loop's CasADi step (:mod:`emseat_sym.export.fmu_coil`): flux linkages and
-  energies among the states, voltages among the outputs, the coil's ``R``, ``V_bat``,
-  ``recovery``, ``i0`` among the parameters.
+  the coil loop's CasADi step under the run's drive (:mod:`emseat_sym.export.fmu_coil`):
+  flux linkages and energies among the states, voltages among the outputs, the coil's
+  ``R``, ``V_bat``, ``recovery``, ``i0`` among the parameters.
+- **plant on the coils** (``--actuator coil --what plant``, ``emseat_coil_plant``):
+  inputs the coil voltages ``u_upper``, ``u_lower`` (V), ``z_r``, ``d``; states the
+  seat's and both flux linkages; outputs those, ``acc`` and the currents.
 
 Every parameter is a tunable FMI parameter with the study's value as start value
 (plant parameters by their names, the controller's as its struct fields, prefixed
@@ -149,11 +152,12 @@ def write_fmu(out_dir, what: str = "closed-loop", run: str | None = None,
         Output folder (:func:`~emseat_sym.study.outdir.staged_output`).
     what : {"plant", "controller", "closed-loop"}
     run : str, optional
-        A run of :data:`FMU_RUNS` (default the first): the law and gains of the
+        A run of :data:`FMU_RUNS` (default the first; with the coil one of
+        :data:`~emseat_sym.export.fmu_coil.COIL_FMU_RUNS`): the law and gains of the
         controller, and the plant's parameters.
     actuator : str, optional
-        ``ideal`` (the default) or ``coil``: the seat on its R–L coils under the run's
-        drive, ``closed-loop`` only, any run of
+        ``ideal`` (the default) or ``coil``: the seat on its R–L coils, ``plant`` (the
+        voltages as inputs) or ``closed-loop`` under the run's drive, any run of
         :data:`~emseat_sym.export.fmu_coil.COIL_FMU_RUNS`.
     params : Params, optional
         The study's parameters (the paper's by default).
@@ -309,11 +313,13 @@ def held_input(t, **signals):
 
 
 def _add_arguments(p) -> None:
+    from emseat_sym.export.fmu_coil import COIL_FMU_RUNS
     p.add_argument("--what", default="closed-loop", metavar="|".join(WHATS),
                    help="the plant, the controller, or both joined (default: closed-loop)")
     p.add_argument("--run", default=None, metavar="NAME",
                    help=f"the law and gains: {', '.join(FMU_RUNS)}; with --actuator coil "
-                        f"any run but passive_tuned, with its drive (default: {FMU_RUNS[0]})")
+                        f"{', '.join(COIL_FMU_RUNS)}, each with its drive "
+                        f"(default: {FMU_RUNS[0]})")
     p.add_argument("--fmi", default="2", metavar="|".join(FMI_VERSIONS),
                    help="FMI version: 2 (2.0, default) or 3 (3.0)")
     p.add_argument("--actuator", default=None, metavar="ideal|coil",
