@@ -42,7 +42,8 @@ True
 
 from __future__ import annotations
 
-from emseat_sym.errors import CodegenError
+from emseat_sym.errors import CodegenError, ParameterError
+from emseat_sym.seat_signals import STATES
 
 __all__ = ["COIL_WHATS", "COIL_FMU_RUNS", "PLANT_STATES", "PLANT_INPUTS", "PLANT_OUTPUTS",
            "coil_fmu_spec", "loop_functions", "plant_functions", "signal_info"]
@@ -51,8 +52,9 @@ COIL_WHATS = ("plant", "closed-loop")
 """What a coil FMU holds: the plant with the coil voltages as inputs, or the closed loop
 of a run (the coil drives alone, as a controller FMU, are not exported)."""
 
-PLANT_STATES = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t", "psi_upper", "psi_lower")
-"""The coil plant FMU's state: the seat's (Eq. 6) and both flux linkages."""
+PLANT_STATES = (*STATES, "psi_upper", "psi_lower")
+"""The coil plant FMU's state: the seat's (Eq. 6, in the order of its ODE) and both flux
+linkages."""
 
 PLANT_INPUTS = ("u_upper", "u_lower", "z_r", "d")
 """The coil plant FMU's inputs, held over each sample: the coil voltages, road, force."""
@@ -116,7 +118,7 @@ def signal_info(name: str, plant: bool = False) -> tuple[str, str]:
         return _SIGNALS[name]
     try:
         s = signal(name)
-    except Exception:
+    except ParameterError:
         raise CodegenError(f"the coil loop's signal {name!r} has no unit here; declare "
                            f"it in emseat_sym.export.fmu_coil") from None
     return s.unit, s.description
@@ -179,18 +181,18 @@ def plant_functions(law, params):
     S, U = PLANT_STATES.index, PLANT_INPUTS.index
     par = PARAM_NAMES.index
     psi, delta, u, R, K = COIL["psi"], SYM["delta"], COIL["u_l"], COIL["R"], SYM["K"]
-    seat = PLANT_STATES[:S("psi_upper")]
+    current, rate = current_from_flux(psi, delta), flux_rate(u, psi, delta, R)
 
     def coil(xs, j):
         """(current, flux rate) of coil j (``upper`` or ``lower``)."""
         gaps = casadi_gaps(xs[S("z_s")], xs[S("z_c")], p[par("z0")], p[par("gap_total")])
         where = {psi: xs[S(f"psi_{j}")], delta: gaps[0 if j == "upper" else 1],
                  u: w[U(f"u_{j}")], R: pk[0], K: p[par("K")]}
-        return to_casadi(current_from_flux(), where), to_casadi(flux_rate(), where)
+        return to_casadi(current, where), to_casadi(rate, where)
 
     def rhs(xs):
         (iu, ru), (il, rl) = coil(xs, "upper"), coil(xs, "lower")
-        xd = ode(xs[:len(seat)], iu, il, w[U("z_r")], w[U("d")], p)
+        xd = ode(xs[:len(STATES)], iu, il, w[U("z_r")], w[U("d")], p)
         return casadi.vertcat(xd, ru, rl)
 
     xs, acc = x, None
