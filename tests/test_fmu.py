@@ -271,10 +271,13 @@ def test_armature_contact_stops_the_plant_with_an_error(fmus, tmp_path):
 @pytest.mark.parametrize("what", ["plant", "closed-loop"])
 def test_sources_build_alone_without_warnings(fmus, tmp_path, what):
     """An importer that compiles the FMU from ``sources/`` needs nothing else."""
+    _builds_alone(fmus[(what, "ismc" if what != "plant" else "sfc")], tmp_path)
+
+
+def _builds_alone(path, tmp_path):
     import subprocess
     import zipfile
     from emseat_sym.toolchain.compiler import resolve_compiler
-    path = fmus[(what, "ismc" if what != "plant" else "sfc")]
     with zipfile.ZipFile(path) as zf:
         zf.extractall(tmp_path)
     (config,) = read_model_description(path).buildConfigurations
@@ -289,20 +292,347 @@ def test_sources_build_alone_without_warnings(fmus, tmp_path, what):
                                     for p in (tmp_path / "sources").glob("*.c"))
 
 
-@pytest.mark.parametrize("option,value,allowed", [
-    ("--what", "motor", "plant, controller, closed-loop"),
-    ("--run", "passive", "sfc, sfc_derived, ismc"),
-    ("--run", "sfc_integral", "sfc, sfc_derived, ismc"),
-    ("--actuator", "magnet", "ideal, coil"),
-    ("--actuator", "coil", "not yet"),
-    ("--fmi", "1", "2, 3"),
+@pytest.mark.parametrize("option,value,allowed,more", [
+    ("--what", "motor", "plant, controller, closed-loop", []),
+    ("--run", "passive", "sfc, sfc_derived, ismc", []),
+    ("--run", "sfc_integral", "sfc, sfc_derived, ismc", []),
+    ("--actuator", "magnet", "ideal, coil", []),
+    ("--fmi", "1", "2, 3", []),
+    ("--what", "controller", "not yet exported as an FMU; allowed: plant, closed-loop",
+     ["--actuator", "coil"]),
+    ("--run", "passive_tuned", "sfc_voltage", ["--actuator", "coil"]),
+    ("--run", "ismc_bias", "sfc, sfc_derived, ismc", []),
 ])
 def test_bad_options_are_refused_in_one_line_before_any_work(tmp_path, capsys, option,
-                                                              value, allowed):
+                                                              value, allowed, more):
     out = tmp_path / "fmu"
-    assert main(["export", "fmu", option, value, "--out", str(out)]) == 2
+    assert main(["export", "fmu", *more, option, value, "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and option in err and allowed in err, err
     assert not out.exists()
     assert not list(tmp_path.iterdir())
     shutil.rmtree(tmp_path, ignore_errors=True)
+
+
+# --- the coil's closed loop (--actuator coil) -------------------------------------------
+
+COIL_RUNS = ("ismc", "ismc_bias", "sfc_voltage")   # one per drive: current, bias, voltage
+
+
+@pytest.fixture(scope="module")
+def coil(tmp_path_factory):
+    """The study's coil loops of COIL_RUNS and their FMUs, written by the command line
+    (FMI 2.0, and the voltage drive also as FMI 3.0)."""
+    from emseat_sym.study.simulate import build_simulator
+    sim = build_simulator(P, runs=COIL_RUNS, actuator="coil")
+    paths = {}
+    for run, fmi in (*((r, "2") for r in COIL_RUNS), ("sfc_voltage", "3")):
+        folder = tmp_path_factory.mktemp(f"coil-{run}-{fmi}")
+        assert main(["export", "fmu", "--actuator", "coil", "--run", run, "--fmi", fmi,
+                     "--set", f"t_end={T_END}", "--quiet", "--out", str(folder)]) == 0
+        (path,) = folder.glob("*.fmu")
+        paths[(run, fmi)] = str(path)
+    return sim, paths
+
+
+def _coil_names():
+    from emseat_sym.backends.loop_io import COIL_OUTPUT_NAMES, COIL_STATE_NAMES
+    return COIL_OUTPUT_NAMES, COIL_STATE_NAMES
+
+
+def test_coil_fmus_pass_validation_and_declare_states_inputs_and_parameters(coil):
+    from emseat_sym.backends.loop_io import coil_initial_state, coil_resistance
+    outputs, states = _coil_names()
+    _, paths = coil
+    for path in paths.values():
+        assert validate_fmu(path) == [], path
+    md = read_model_description(paths[("ismc_bias", "2")])
+    assert md.coSimulation.modelIdentifier == "emseat_ismc_bias_coil_closed_loop"
+    v = {x.name: x for x in md.modelVariables}
+    assert {n for n, x in v.items() if x.causality == "input"} == {"z_r", "d"}
+    assert {n for n, x in v.items() if x.causality == "output"} == set(outputs)
+    x0 = coil_initial_state(P, "bias")
+    for name in states:     # the study's start, by name: both coils at the bias flux
+        assert float(v[name].start) == x0[states.index(name)], name
+    assert float(v["psi_upper"].start) == pytest.approx(2 * P.magnet.K * P.driver.i_bias
+                                                       / P.magnet.z0, rel=1e-15)
+    tunable = {n: (x.unit, float(x.start)) for n, x in v.items()
+               if x.causality == "parameter" and x.variability == "tunable"}
+    assert tunable["R"] == ("ohm", pytest.approx(coil_resistance(P), rel=1e-15))
+    assert tunable["V_bat"] == ("V", P.magnet.V_bat)
+    assert tunable["recovery"] == ("1", 1.0) and tunable["i0"] == ("A", P.driver.i_bias)
+    assert tunable["m_s"] == tunable["controller.m_s"] == ("kg", P.vehicle.m_s)
+    assert tunable["controller.K"][0] == "N m^2/A^2" and "delta_min" in tunable
+    assert (v["dt"].variability, float(v["dt"].start)) == ("fixed", P.sim.dt)
+    assert (v["psi_lower"].unit, v["E_bat"].unit, v["u_upper"].unit) == ("V s", "J", "V")
+    deps = {o.variable.name: {x.name for x in (o.dependencies or [])} for o in md.outputs}
+    # What the sample computes over [t, t + dt] reads the inputs; the currents at t and
+    # the commands sampled at t do not.
+    assert deps["acc"] == deps["u_lower"] == deps["sat_frac"] == {"z_r", "d"}
+    assert deps["i_upper"] == deps["i_lower_cmd"] == deps["z_s"] == set()
+
+
+def _road_table(road, d):
+    table = np.zeros(road.t.size, dtype=[("time", float), ("z_r", float), ("d", float)])
+    table["time"], table["z_r"], table["d"] = road.t, road.zr, d
+    return table
+
+
+@pytest.mark.parametrize("run", COIL_RUNS)
+def test_coil_fmu_in_fmpy_gives_the_study_coil_traces(coil, study, run):
+    """FMPy records the outputs at t_k before it sets the inputs of t_k: the states and
+    what depends on them alone are the study's traces; what the sample computes from
+    the inputs is the loop's step at the inputs of t_(k-1), which the study's own step
+    function gives."""
+    from emseat_sym.backends.coil_loop import coil_loop
+    from emseat_sym.backends.loop_io import coil_param_vector, param_vector
+    from emseat_sym.runs import get_run
+    outputs, states = _coil_names()
+    sim, paths = coil
+    road, d, _ = study
+    ref = sim.simulate(run, road.zr, d)
+    res = simulate_fmu(paths[(run, "2")], input=_road_table(road, d),
+                       output_interval=P.sim.dt, stop_time=road.t[-1], output=list(outputs))
+    assert res.size == road.t.size
+    md = read_model_description(paths[(run, "2")])
+    fed = {o.variable.name for o in md.outputs if o.dependencies}
+    assert fed == {"acc", "u_upper", "u_lower", "sat_frac"}
+    step = coil_loop(sim.derivation.laws[run], P, get_run(run).drive).step
+    W = np.vstack([road.zr, d])
+    X = ref.y[[outputs.index(n) for n in states]]
+    _, lagged = step.map(X.shape[1])(X, np.hstack([W[:, :1], W[:, :-1]]), param_vector(P),
+                                      param_vector(P), coil_param_vector(P))
+    lagged = np.array(lagged)
+    for row, name in enumerate(outputs):
+        want = lagged[row] if name in fed else ref.y[row]
+        assert _worst(res[name], want) <= TOL, (run, name, _worst(res[name], want))
+    if run == "sfc_voltage":   # the FMI 3.0 FMU is the same core: the same numbers
+        three = simulate_fmu(paths[(run, "3")], input=_road_table(road, d),
+                             output_interval=P.sim.dt, stop_time=road.t[-1],
+                             output=list(outputs))
+        assert all(np.array_equal(three[n], res[n]) for n in outputs)
+
+
+def _coil_master_loop(path, tmp, zr, d, start=None):
+    """Set the inputs of t_k, read every output, step: the study's order."""
+    outputs, _ = _coil_names()
+    fmu, vr = _slave_with(path, tmp, start or {})
+    Y = np.zeros((len(outputs), zr.size))
+    refs = [vr[n] for n in outputs]
+    try:
+        for k in range(zr.size):
+            fmu.setReal([vr["z_r"], vr["d"]], [zr[k], d[k]])
+            Y[:, k] = fmu.getReal(refs)
+            fmu.doStep(currentCommunicationPoint=k * P.sim.dt, communicationStepSize=P.sim.dt)
+    finally:
+        fmu.terminate()
+        fmu.freeInstance()
+    return Y
+
+
+def _slave_with(path, tmp, start):
+    md = read_model_description(path)
+    folder = extract(path, unzipdir=str(tmp))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=folder,
+                    modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName=md.coSimulation.modelIdentifier)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    if start:
+        fmu.setReal([vr[n] for n in start], list(start.values()))
+    fmu.exitInitializationMode()
+    return fmu, vr
+
+
+@pytest.mark.parametrize("run", COIL_RUNS)
+def test_coil_fmu_in_a_master_loop_gives_every_study_coil_trace(coil, study, run, tmp_path):
+    outputs, _ = _coil_names()
+    sim, paths = coil
+    road, d, _ = study
+    ref = sim.simulate(run, road.zr, d)
+    Y = _coil_master_loop(paths[(run, "2")], tmp_path, road.zr, d)
+    for row, name in enumerate(outputs):
+        assert _worst(Y[row], ref.y[row]) <= TOL, (run, name, _worst(Y[row], ref.y[row]))
+    row = outputs.index
+    assert np.abs(d).max() > 0 and Y[row("sat_frac")].max() > 0   # the driver saturated
+    if run == "ismc_bias":      # both coils start at the bias current
+        assert Y[row("i_upper")][0] == pytest.approx(P.driver.i_bias, rel=1e-12)
+        assert Y[row("i_lower")][0] == pytest.approx(P.driver.i_bias, rel=1e-12)
+    if run == "sfc_voltage":    # the voltage law drives the lower coil
+        assert np.abs(Y[row("u_lower")]).max() > 1.0
+
+
+def test_coil_parameters_are_tunable(coil, study, tmp_path):
+    """V_bat, recovery, R, i0 and the plant's and controller's parameters set in the FMU
+    give the study's loop rerun at those parameters."""
+    from emseat_sym.backends.loop_io import coil_initial_state, coil_resistance
+    outputs, _ = _coil_names()
+    sim, paths = coil
+    road, d, _ = study
+    at = P.with_overrides({"V_bat": 96.0, "drive": "freewheel", "m_s": 75.0,
+                           "i_bias": 2.0, "resistance": "given", "R_coil": 300.0})
+    ref = sim.simulate("ismc_bias", road.zr, d, at=at)
+    start = {"V_bat": 96.0, "recovery": 0.0, "m_s": 75.0, "controller.m_s": 75.0,
+             "i0": 2.0, "R": 300.0}
+    _, states = _coil_names()
+    start.update(zip(states, coil_initial_state(at, "bias")))    # the bias flux of 2 A
+    assert coil_resistance(at) == 300.0
+    Y = _coil_master_loop(paths[("ismc_bias", "2")], tmp_path, road.zr, d, start)
+    for row, name in enumerate(outputs):
+        assert _worst(Y[row], ref.y[row]) <= TOL, (name, _worst(Y[row], ref.y[row]))
+    nominal = sim.simulate("ismc_bias", road.zr, d)
+    assert _worst(ref.y[outputs.index("z_s")], nominal.y[outputs.index("z_s")]) > 1e-3
+    assert Y[outputs.index("u_lower")].min() >= 0.0       # freewheeling: u >= 0
+
+
+@pytest.mark.parametrize("name,value,when", [
+    ("R", -1.0, "start"), ("V_bat", -48.0, "step"), ("recovery", 2.0, "step"),
+    ("i0", -0.5, "start")])
+def test_coil_parameters_outside_their_range_are_refused(coil, tmp_path, name, value,
+                                                         when):
+    """Declared as FMI min/max, and refused by the FMU with fmi2Error whether set before
+    the initialization ends or while stepping."""
+    path = coil[1][("ismc_bias", "2")]
+    v = {x.name: x for x in read_model_description(path).modelVariables}
+    assert float(v["R"].min) == 0.0 and float(v["recovery"].max) == 1.0
+    kept = []
+    md = read_model_description(path)
+    folder = extract(path, unzipdir=str(tmp_path))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=folder,
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="c")
+    vr = {x.name: x.valueReference for x in md.modelVariables}
+    fmu.instantiate()
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        if when == "step":
+            fmu.exitInitializationMode()
+        with pytest.raises(FMICallException):
+            fmu.setReal([vr[name]], [value])
+        kept.append(fmu.getReal([vr[name]])[0])
+    finally:
+        fmu.freeInstance()
+    assert kept == [float(v[name].start)]     # the value was not taken
+
+
+P1 = P.with_overrides({"current_substeps": 1})
+"""One inner update per sample: the coil loop then holds each voltage over the sample."""
+
+
+@pytest.fixture(scope="module")
+def coil_plant(tmp_path_factory):
+    """The coil plant FMU at the study's substeps and at one, with the coil loop of the
+    bias drive at one substep."""
+    from emseat_sym.study.simulate import build_simulator
+    paths = {}
+    for m in (P.driver.current_substeps, 1):
+        folder = tmp_path_factory.mktemp(f"coil-plant-{m}")
+        assert main(["export", "fmu", "--actuator", "coil", "--what", "plant", "--set",
+                     f"t_end={T_END}", "--set", f"current_substeps={m}", "--quiet",
+                     "--out", str(folder)]) == 0
+        (paths[m],) = (str(p) for p in folder.glob("*.fmu"))
+    return paths, build_simulator(P1, runs=("ismc_bias",), actuator="coil")
+
+
+def test_coil_plant_fmu_declares_voltages_in_and_flux_linkages_as_states(coil_plant):
+    from emseat_sym.backends.loop_io import coil_resistance
+    path = coil_plant[0][P.driver.current_substeps]
+    assert validate_fmu(path) == []
+    md = read_model_description(path)
+    v = {x.name: x for x in md.modelVariables}
+    assert [n for n, x in v.items() if x.causality == "input"] == \
+        ["u_upper", "u_lower", "z_r", "d"]
+    assert {n for n, x in v.items() if x.causality == "output"} == \
+        {*OUTPUT_NAMES[:6], "psi_upper", "psi_lower", "acc", "i_upper", "i_lower"}
+    assert (v["u_upper"].unit, v["psi_lower"].unit, v["R"].unit) == ("V", "V s", "ohm")
+    assert float(v["R"].start) == pytest.approx(coil_resistance(P), rel=1e-15)
+    assert "V_bat" not in v and "controller.m_s" not in v      # no driver in the plant
+    deps = {o.variable.name: [x.name for x in (o.dependencies or [])] for o in md.outputs}
+    assert deps["acc"] == ["d"] and deps["i_upper"] == [] and deps["psi_upper"] == []
+
+
+def test_coil_plant_fmu_charges_the_coils_as_the_circuit_equation_says(coil_plant, tmp_path):
+    """Both coils at the bias flux, the armature centred (gap_total = 2 z0), the same
+    voltage R * 1 A held on both: the forces cancel, the seat stays at rest, and each
+    current relaxes from i0 to 1 A with tau = L(z0)/R = 2K/(R z0) (psi' = u - R i)."""
+    path = coil_plant[0][P.driver.current_substeps]
+    mg, i0 = P.magnet, P.driver.i_bias
+    assert mg.gap_total == 2 * mg.z0
+    md = read_model_description(path)
+    R = float({x.name: x for x in md.modelVariables}["R"].start)
+    psi0 = 2 * mg.K * i0 / mg.z0
+    fmu, vr = _slave_with(path, tmp_path, {"psi_upper": psi0, "psi_lower": psi0})
+    n, dt = 500, P.sim.dt
+    got = np.zeros((4, n))
+    try:
+        fmu.setReal([vr["u_upper"], vr["u_lower"]], [R * 1.0, R * 1.0])
+        for k in range(n):
+            got[:, k] = fmu.getReal([vr[s] for s in ("i_upper", "i_lower", "z_s", "acc")])
+            fmu.doStep(currentCommunicationPoint=k * dt, communicationStepSize=dt)
+    finally:
+        fmu.freeInstance()
+    tau = 2 * mg.K / (R * mg.z0)
+    assert 0.1 < tau < 1.0 and n * dt > tau
+    want = 1.0 + (i0 - 1.0) * np.exp(-np.arange(n) * dt / tau)
+    assert np.abs(got[0] - want).max() <= 1e-12 and np.abs(got[1] - want).max() <= 1e-12
+    assert not got[2:].any()
+
+
+def test_coil_plant_fmu_fed_the_coil_loops_voltages_gives_its_traces(coil_plant, study,
+                                                                     tmp_path):
+    """With one inner update per sample the coil loop holds each voltage over the sample:
+    its voltages, the road and the pulse fed to the plant FMU give back its states and
+    currents (and its acceleration, which it takes at t_k + dt, where d does not jump)."""
+    from emseat_sym.backends.loop_io import COIL_OUTPUT_NAMES
+    paths, sim = coil_plant
+    road, d, _ = study
+    Y = sim.simulate("ismc_bias", road.zr, d).y
+    row = COIL_OUTPUT_NAMES.index
+    names = [*OUTPUT_NAMES[:6], "psi_upper", "psi_lower", "i_upper", "i_lower", "acc"]
+    fmu, vr = _slave_with(paths[1], tmp_path, {n: Y[row(n), 0]
+                                                 for n in ("psi_upper", "psi_lower")})
+    got = np.zeros((len(names), road.t.size))
+    inputs = [vr[n] for n in ("u_upper", "u_lower", "z_r", "d")]
+    try:
+        for k in range(road.t.size):
+            fmu.setReal(inputs, [Y[row("u_upper"), k], Y[row("u_lower"), k], road.zr[k],
+                                 d[k]])
+            got[:, k] = fmu.getReal([vr[n] for n in names])
+            fmu.doStep(currentCommunicationPoint=k * P.sim.dt, communicationStepSize=P.sim.dt)
+    finally:
+        fmu.freeInstance()
+    for j, name in enumerate(names[:-1]):
+        assert _worst(got[j], Y[row(name)]) <= TOL, (name, _worst(got[j], Y[row(name)]))
+    held = d[1:] == d[:-1]
+    acc = _worst(got[-1, 1:][held], Y[row("acc"), :-1][held])
+    assert acc <= TOL and (~held).any()
+    assert np.abs(Y[row("u_lower")]).max() > 1.0 and Y[row("sat_frac")].max() > 0
+
+
+def test_coil_sources_build_alone_without_warnings(coil, coil_plant, tmp_path):
+    _builds_alone(coil[1][("sfc_voltage", "2")], tmp_path / "loop")
+    _builds_alone(coil_plant[0][1], tmp_path / "plant")
+
+
+def test_coil_plant_fmu_stops_on_armature_contact(coil_plant, tmp_path):
+    """The lower coil at the flux of 5 A with 5 A's voltage held pulls the seat onto its
+    magnet (psi^2/(4K) = 7.5 kN against the spring): the step ending at delta_min fails."""
+    from emseat_sym.backends.loop_io import coil_resistance, gap_values
+    mg = P.magnet
+    path = coil_plant[0][P.driver.current_substeps]
+    psi = 2 * mg.K * mg.i_max / (mg.gap_total - mg.z0)
+    fmu, vr = _slave_with(path, tmp_path, {"psi_lower": psi})
+    dt, gaps = P.sim.dt, []
+    try:
+        fmu.setReal([vr["u_lower"]], [coil_resistance(P) * mg.i_max])
+        with pytest.raises(FMICallException):
+            for k in range(3000):
+                z_s, z_c = fmu.getReal([vr["z_s"], vr["z_c"]])
+                gaps.append(gap_values(z_s, z_c, mg.z0, mg.gap_total)[1])
+                fmu.doStep(currentCommunicationPoint=k * dt, communicationStepSize=dt)
+    finally:
+        fmu.freeInstance()
+    assert 10 < len(gaps) < 3000
+    assert min(gaps) > mg.delta_min and gaps[-1] < 0.1 * gaps[0]

@@ -90,11 +90,17 @@ class Variable:
         Where the C wrapper finds it: ``DT``, ``X`` (the first plant state), ``XI``,
         ``MEAS`` (the first measurement), ``I_UPPER``, ``I_LOWER``, ``Z_R``, ``D``,
         ``ACC``, ``P`` (the first plant parameter), ``CTRL`` (a controller field named
-        by ``field``), or empty for the others of a consecutive block.
+        by ``field``); for a model of one CasADi step also ``W`` (the first input),
+        ``Y`` (the first computed output), ``PC`` and ``PK`` (the first of the
+        controller's and the coil's parameters); or empty for the others of a
+        consecutive block.
     depends : tuple of str, optional
         The inputs a computed output depends on directly (its ``dependencies``).
     field : str, optional
         The controller's parameter field (role ``CTRL``).
+    low, high : float, optional
+        The smallest and largest value allowed (FMI ``min``, ``max``, inclusive); the
+        core refuses a value outside them.
     """
 
     name: str
@@ -106,6 +112,8 @@ class Variable:
     role: str = ""
     depends: tuple = ()
     field: str = ""
+    low: float | None = None
+    high: float | None = None
 
     @property
     def kind(self) -> str:
@@ -132,6 +140,16 @@ def _attrs(**kw) -> str:
 
 def _real(v: float) -> str:
     return repr(float(v))
+
+
+def _range(v: Variable) -> dict:
+    """FMI ``min`` and ``max`` of ``v``, where it has them."""
+    return {"min": None if v.low is None else _real(v.low),
+            "max": None if v.high is None else _real(v.high)}
+
+
+def _limit(x: float | None, default: str) -> str:
+    return default if x is None else _real(x)
 
 
 def _units(variables: Sequence[Variable]) -> list:
@@ -184,7 +202,8 @@ def model_description(variables: Sequence[Variable], *, model_id: str, model_nam
         lines.append("    <ScalarVariable " + _attrs(
             name=v.name, valueReference=k, description=v.description,
             causality=v.causality, variability=v.variability, initial=v.initial) + ">")
-        real = _attrs(unit=v.unit, start=None if v.start is None else _real(v.start))
+        real = _attrs(unit=v.unit, start=None if v.start is None else _real(v.start),
+                      **_range(v))
         lines.append(f"      <Real {real}/>")
         lines.append("    </ScalarVariable>")
     lines += ["  </ModelVariables>", "  <ModelStructure>", "    <Outputs>"]
@@ -237,7 +256,8 @@ def model_description3(variables: Sequence[Variable], *, model_id: str, model_na
         lines.append("    <Float64 " + _attrs(
             name=v.name, valueReference=k, description=v.description,
             causality=v.causality, variability=v.variability, initial=v.initial,
-            start=None if v.start is None else _real(v.start), unit=v.unit) + "/>")
+            start=None if v.start is None else _real(v.start), unit=v.unit,
+            **_range(v)) + "/>")
     lines += ["  </ModelVariables>", "  <ModelStructure>"]
     outputs = [v for v in variables if v.causality == "output"]
     for v in outputs:
@@ -269,13 +289,20 @@ def _c_string(text: str) -> str:
 
 
 def model_header(variables: Sequence[Variable], *, model_id: str, guid: str, plant: bool,
-                 controller: bool, integral: bool) -> str:
-    """``emseat_fmu_model.h``: what ``emseat_fmu_core.c`` needs to know of this FMU."""
+                 controller: bool, integral: bool, loop: tuple | None = None) -> str:
+    """``emseat_fmu_model.h``: what ``emseat_fmu_core.c`` needs to know of this FMU.
+
+    ``loop`` is ``(n_x, n_y)`` for an FMU whose model is one CasADi step (the coil's
+    closed loop or plant, :mod:`emseat_sym.export.fmu_coil`): its state and
+    computed-output blocks' lengths; its inputs, parameters, controller's parameters
+    (a closed loop only) and coil parameters are blocks from the roles ``W``, ``P``,
+    ``PC``, ``PK``."""
     roles = {v.role: k for k, v in enumerate(variables) if v.role and v.role != "CTRL"}
     needed = ["DT"] + (["X", "I_UPPER", "I_LOWER", "Z_R", "D", "ACC", "P", "DELTA_MIN"]
                        if plant else [])
     needed += ["I_UPPER", "I_LOWER"] + ([] if plant else ["MEAS"]) if controller else []
     needed += ["XI"] if integral else []
+    needed += ["X", "W", "Y", "P", "PK", "DELTA_MIN"] if loop else []
     missing = [r for r in needed if r not in roles]
     if missing:
         raise CodegenError(f"FMU {model_id}: no variable has role {missing[0]}")
@@ -285,12 +312,18 @@ def model_header(variables: Sequence[Variable], *, model_id: str, guid: str, pla
              " * = index. Kinds: F fixed parameter, P tunable parameter, I input, S state",
              " * with a start value, O computed from the inputs, T the time. */",
              "#ifndef EMSEAT_FMU_MODEL_H", "#define EMSEAT_FMU_MODEL_H", "",
+             "#include <math.h>", "",
              f"#define EMSEAT_FMU_MODEL_ID {_c_string(model_id)}",
              f"#define EMSEAT_FMU_GUID {_c_string(guid)}",
              f"#define EMSEAT_FMU_N_REAL {len(variables)}",
              f"#define EMSEAT_FMU_PLANT {int(plant)}",
              f"#define EMSEAT_FMU_CONTROLLER {int(controller)}",
-             f"#define EMSEAT_FMU_INTEGRAL {int(integral)}", ""]
+             f"#define EMSEAT_FMU_INTEGRAL {int(integral)}",
+             f"#define EMSEAT_FMU_LOOP {int(bool(loop))}"]
+    if loop:
+        lines += [f"#define EMSEAT_FMU_N_X {int(loop[0])}",
+                  f"#define EMSEAT_FMU_N_Y {int(loop[1])}"]
+    lines.append("")
     lines += [f"#define EMSEAT_FMU_VR_{r} {k}" for r, k in sorted(roles.items(),
                                                                   key=lambda rk: rk[1])]
     if plant and controller:   # the controller measures the plant's first four states
@@ -301,6 +334,10 @@ def model_header(variables: Sequence[Variable], *, model_id: str, guid: str, pla
     lines += [f"    {_real(0.0 if v.start is None else v.start)}, /* {k} {v.name} */"
               for k, v in enumerate(variables)]
     lines += ["};", ""]
+    for which, attr, default in (("min", "low", "-HUGE_VAL"), ("max", "high", "HUGE_VAL")):
+        lines.append(f"static const double emseat_fmu_{which}[EMSEAT_FMU_N_REAL] = {{")
+        lines += [f"    {_limit(getattr(v, attr), default)}," for v in variables]
+        lines += ["};", ""]
     lines.append("static const char emseat_fmu_kind[EMSEAT_FMU_N_REAL + 1] = "
                  + _c_string("".join(v.kind for v in variables)) + ";")
     lines.append("static const char *const emseat_fmu_names[EMSEAT_FMU_N_REAL] = {")
@@ -326,7 +363,9 @@ class FmuSpec:
     """One FMU: its identifier, description, variables and parts.
 
     ``plant_functions`` are the CasADi functions of the plant (acceleration, RK4 step)
-    whose C the wrapper calls; empty for the controller alone.
+    whose C the wrapper calls; empty for the controller alone. ``loop_functions`` is the
+    one CasADi step of a whole closed loop (the coil's), ``loop`` its state and
+    computed-output block lengths ``(n_x, n_y)``; empty and None otherwise.
     """
 
     model_id: str
@@ -336,6 +375,8 @@ class FmuSpec:
     controller: bool
     integral: bool
     plant_functions: tuple = ()
+    loop_functions: tuple = ()
+    loop: tuple | None = None
 
 
 _CURRENTS = (("i_upper", "current of the upper magnet, on for F < 0 (Eq. 27)"),
