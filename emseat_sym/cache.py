@@ -38,6 +38,7 @@ from pathlib import Path
 from typing import Any
 
 from emseat_sym._atomic import atomic_write_bytes
+from emseat_sym.errors import CodegenError
 
 __all__ = ["CACHE_ENV_VAR", "REPO_ROOT", "default_cache_dir", "checked_cache_dir",
            "package_source_hash", "array_digest", "ContentCache", "memoized"]
@@ -71,7 +72,6 @@ def checked_cache_dir(cache_dir=None) -> Path:
         If the folder lies inside the repository, or it or a folder above it is a file,
         or it cannot be created or written.
     """
-    from emseat_sym.errors import CodegenError
     path = (Path(cache_dir).expanduser() if cache_dir is not None
             else default_cache_dir()).resolve()
     if REPO_ROOT is not None and path.is_relative_to(REPO_ROOT):

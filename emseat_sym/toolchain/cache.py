@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING
 
 from emseat_sym.cache import checked_cache_dir
 from emseat_sym.errors import CodegenError
+from emseat_sym.toolchain.objects import scratch_dir
 
 if TYPE_CHECKING:  # CasADi is loaded by whoever generates C, not by the compiler's path
     import casadi
@@ -74,7 +75,6 @@ def stage_source(function: casadi.Function, cache: Path) -> GeneratedSource:
         Under ``{cache}/src/{hash of the C bytes}/``.
     """
     from emseat_sym.toolchain.generate import GeneratedSource, generate_c
-    from emseat_sym.toolchain.objects import scratch_dir
     name = function.name()
     try:
         staging = Path(tempfile.mkdtemp(prefix=f".src-{name}-", dir=cache))

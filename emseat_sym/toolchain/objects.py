@@ -38,6 +38,8 @@ import time
 import warnings
 from pathlib import Path
 
+from emseat_sym._atomic import atomic_write_bytes
+
 __all__ = ["CompilerWarning", "STALE_SECONDS", "digest_path", "file_digest", "record_digest", "verify_object",
            "discard_object", "sweep_stale", "is_writable", "scratch_dir", "warn_once"]
 
@@ -69,7 +71,6 @@ def file_digest(path: Path) -> str:
 
 def record_digest(so_path: Path, digest: str) -> None:
     """Record ``digest`` for ``so_path`` (atomically; silently not if the folder is read-only)."""
-    from emseat_sym._atomic import atomic_write_bytes
     target = digest_path(so_path)
     try:
         if target.parent.is_symlink() or (target.parent.exists()

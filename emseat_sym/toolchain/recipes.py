@@ -45,6 +45,7 @@ from emseat_sym.toolchain.cache import prepare_cache_dir
 from emseat_sym.toolchain.compiler import (DEFAULT_CFLAGS, LINK_LIBS, compiler_identity,
                                            find_compiler)
 from emseat_sym.toolchain.objects import verify_object
+from emseat_sym.toolchain.versions import package_version
 
 __all__ = ["Recipe", "recipe_key", "build_recipes", "INDEX_DIR"]
 
@@ -72,7 +73,6 @@ class Recipe:
 def recipe_key(parts: Mapping[str, Any], flags: Sequence[str], command: Sequence[str],
                identity: str) -> str:
     """SHA-256 of the recipe's ``parts``, CasADi's version and the compiler and its flags."""
-    from emseat_sym.toolchain.versions import package_version
     text = json.dumps({"parts": parts, "casadi": package_version("casadi"),
                        "flags": list(flags), "libs": list(LINK_LIBS),
                        "command": list(command), "identity": identity},

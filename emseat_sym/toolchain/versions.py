@@ -24,6 +24,7 @@ from collections.abc import Sequence
 from functools import lru_cache
 
 from emseat_sym.errors import ParameterError
+from emseat_sym.toolchain.compiler import compiler_identity
 
 __all__ = ["TOOLS", "package_version", "tool_versions", "key_versions"]
 
@@ -69,7 +70,6 @@ def tool_versions(names: Sequence[str] = TOOLS, *, compiler: bool = True) -> dic
     """
     out = {name: package_version(name) for name in names}
     if compiler:
-        from emseat_sym.toolchain.compiler import compiler_identity
         ident = compiler_identity()
         out["compiler"] = " ".join(ident.command) if ident else None
         out["compiler_version"] = ident.version if ident else None
