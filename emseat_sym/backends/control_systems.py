@@ -45,11 +45,15 @@ from typing import TYPE_CHECKING
 import numpy as np
 import sympy as sp
 
-from emseat_sym.errors import ParameterError
-from emseat_sym.params import Params, as_params
-from emseat_sym.symbolic.laws import ControllerLaw
 from emseat_sym.backends.plant_outputs import (OUTPUT_NAMES, PLANT_STATES, parameter_symbols,
                                                plant_symbolic)
+from emseat_sym.cache import ContentCache
+from emseat_sym.derivation import derive
+from emseat_sym.errors import ParameterError
+from emseat_sym.params import Params, as_params
+from emseat_sym.paramspec import require_positive
+from emseat_sym.runs import get_run
+from emseat_sym.symbolic.laws import ControllerLaw
 from emseat_sym.symbolic.symbols import I_LOWER, I_UPPER, PLANT_STATE, SYM, TS, XI
 
 if TYPE_CHECKING:  # python-control is imported where one of its systems is made
@@ -302,7 +306,6 @@ def _linear_pieces(params: Params, law: ControllerLaw):
 def _cached_linear_pieces(params: Params, law: ControllerLaw):
     """:func:`_linear_pieces`, kept on disk by content (the parameter values, the law's
     force and integral update, the package's source and SymPy's version)."""
-    from emseat_sym.cache import ContentCache
     store = ContentCache("linearization")
     key = store.key([(str(k), str(v)) for k, v in param_values(params).items()],
                     str(law.force), str(law.xi_next), sp.__version__)
@@ -366,8 +369,6 @@ def checked_law(params: Params | None, law) -> tuple[Params, ControllerLaw]:
         raise ParameterError(f"params = {type(params).__name__} is not allowed; pass a "
                              f"Params or None")
     if isinstance(law, str):
-        from emseat_sym.derivation import derive
-        from emseat_sym.runs import get_run
         return params, derive(params).laws[get_run(law).name]
     if not isinstance(law, ControllerLaw):
         raise ParameterError(f"law = {type(law).__name__} is not allowed; pass a "
@@ -441,7 +442,6 @@ def linear_loop(params: Params | None, law: ControllerLaw | str, dt: float | Non
     """
     params, law = checked_law(params, law)
     if dt is not None:
-        from emseat_sym.paramspec import require_positive
         dt = require_positive("dt", dt, " s")
     pieces = (_cached_linear_pieces if cache else _linear_pieces)(params, law)
     (A, BF, Bw, C, DF, Dw), (Kx, Kxi, Ex, Exi), integral = pieces

@@ -34,7 +34,11 @@ from pathlib import Path
 
 import casadi
 
+from emseat_sym._atomic import atomic_write_bytes
+from emseat_sym.cache import default_cache_dir
 from emseat_sym.errors import CodegenError
+from emseat_sym.toolchain.build import BuiltFunction, load_external
+from emseat_sym.toolchain.compiler import compile_shared
 
 __all__ = ["LANE_CFLAGS", "step_c", "run_c_source", "build_lane_run"]
 
@@ -266,11 +270,6 @@ def build_lane_run(source: str, name: str, *, flags: Sequence[str] | None = None
         ``engine="c"``; raises CompileError when no compiler is found (lane runs have no
         virtual-machine fallback: use :func:`emseat_sym.backends.lanes.lane_run` there).
     """
-    from emseat_sym._atomic import atomic_write_bytes
-    from emseat_sym.cache import default_cache_dir
-    from emseat_sym.toolchain.build import BuiltFunction, load_external
-    from emseat_sym.toolchain.compiler import compile_shared
-
     digest = hashlib.sha256(source.encode()).hexdigest()
     cache = Path(cache_dir).expanduser() if cache_dir is not None else default_cache_dir()
     c_path = cache / "src" / f"lanes-{digest[:16]}" / f"{name}.c"

@@ -35,10 +35,13 @@ import casadi
 import numpy as np
 
 from emseat_sym.backends.closed_loop import ClosedLoop, casadi_gaps
+from emseat_sym.backends.lane_codegen import build_lane_run, run_c_source
 from emseat_sym.backends.loop_io import MAPACCUM_BASE, N_PARAM, N_STATE
 from emseat_sym.backends.loop_io import OUTPUT_NAMES, PARAM_NAMES, initial_state, output_row
 from emseat_sym.errors import ParameterError
 from emseat_sym.limits import usable_cores
+from emseat_sym.toolchain.arraycall import ArrayCall
+from emseat_sym.toolchain.build import build_function
 
 __all__ = [
     "SUMMARY_NAMES",
@@ -255,9 +258,6 @@ def build_lanes(cl: ClosedLoop, width: int, n_steps: int, *, trace: bool = False
     -------
     emseat_sym.toolchain.build.BuiltFunction
     """
-    from emseat_sym.backends.lane_codegen import build_lane_run, run_c_source
-    from emseat_sym.toolchain.build import build_function
-
     width = _check_int("width", width)
     n_steps = _check_int("n_steps", n_steps)
     if engine == "casadi":
@@ -342,8 +342,6 @@ class LaneEngine:
     def compiled_call(self, blocks: int):
         """The :class:`~emseat_sym.toolchain.arraycall.ArrayCall` of ``blocks`` lane-blocks
         (built once per count): inputs ``x0[7×W·b], w[2W×N·b], p, pc[12×W·b]``."""
-        from emseat_sym.toolchain.arraycall import ArrayCall
-
         if blocks not in self._calls:
             fn = self.built.function
             mapped = fn if blocks == 1 else fn.map(blocks, "thread", min(self.threads, blocks))

@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from emseat_sym.backends.printed import printed_function
+from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.params import VECTOR_NAMES, Params
 from emseat_sym.seat_signals import ACCELERATION, CURRENTS, LAW_STATE, STATES, position
 
@@ -83,7 +84,6 @@ def output_row(name: str) -> int:
     try:
         return OUTPUT_NAMES.index(name)
     except ValueError:
-        from emseat_sym.errors import ParameterError
         raise ParameterError(f"signal {name!r} is not an output; choose one of "
                              f"{', '.join(OUTPUT_NAMES)}") from None
 
@@ -130,7 +130,6 @@ def check_gaps(t, z_s, z_c, magnet, also_bad=None, run: str | None = None,
     >>> from emseat_sym.params import Params
     >>> check_gaps([0.0, 1e-3], [0.0, 0.01], [0.0, 0.0], Params().magnet)  # 0.2 and 0.19 m
     """
-    from emseat_sym.errors import ContactError
     d_up, d_lo = gap_values(z_s, z_c, magnet.z0, magnet.gap_total)
     bad = ~np.isfinite(d_up) | (d_up <= magnet.delta_min) | (d_lo <= magnet.delta_min)
     if also_bad is not None:

@@ -62,6 +62,8 @@ from emseat_sym.backends.control_systems import (LINEAR_OUTPUTS, LOOP_INPUTS, LO
 from emseat_sym.backends.plant_outputs import PLANT_STATES, plant_symbolic
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params, as_params
+from emseat_sym.paramspec import require_positive
+from emseat_sym.symbolic.model import gaps, signed_magnet_force
 from emseat_sym.symbolic.symbols import I_LOWER, I_UPPER, XI
 
 __all__ = ["OP_INPUTS", "OP_OUTPUTS", "OperatingPoint", "operating_point", "linear_loop_at"]
@@ -185,7 +187,6 @@ def operating_point(params: Params | None = None, i_bias=None, load: float = 0.0
     iu, il = _bias(params, i_bias)
     load = _number("load", load, "N")
     pos, F, d = _rest_in_force()
-    from emseat_sym.symbolic.model import gaps, signed_magnet_force
     vals = param_values(params)
     X = plant_symbolic()[0]
     g = gaps(pos[X[0]], pos[X[2]])
@@ -234,7 +235,6 @@ def _at(states, currents, load) -> dict:
 def _plant_at(params: Params, states, currents, load):
     """The current-driven plant's Jacobians at a point: A (held currents), B_i, and the
     magnet force's ∂F/∂x (1 × 6) and ∂F/∂i (1 × 2)."""
-    from emseat_sym.symbolic.model import gaps, signed_magnet_force
     X, U, rhs, _, _ = plant_symbolic()
     vals, at = param_values(params), _at(states, currents, load)
     g = gaps(X[0], X[2])
@@ -290,7 +290,6 @@ def linear_loop_at(params: Params | None, law, at: OperatingPoint, dt: float | N
         Acl[:6] += BF @ Lx
         Bcl = np.block([[Bw, BF @ gi], [np.zeros((nxi, 4))]])
     else:
-        from emseat_sym.paramspec import require_positive
         from scipy.linalg import expm
         dt = require_positive("dt", dt, " s")
         M = np.zeros((9, 9))

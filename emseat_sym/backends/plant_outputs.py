@@ -25,9 +25,12 @@ from functools import lru_cache
 
 import numpy as np
 
+from emseat_sym.backends.printed import printed_function
+from emseat_sym.cache import ContentCache
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import VECTOR_NAMES, Params
 from emseat_sym.seat_signals import STATES
+from emseat_sym.toolchain.versions import key_versions
 
 __all__ = ["PLANT_STATES", "OUTPUT_NAMES", "plant_symbolic", "parameter_symbols", "plant_outputs"]
 
@@ -56,8 +59,6 @@ def plant_symbolic():
     force_form : tuple
         ``(rhs, F)``: ẋ in the net magnet force F and that symbol.
     """
-    from emseat_sym.cache import ContentCache
-    from emseat_sym.toolchain.versions import key_versions
     store = ContentCache("plant_model")
     key = store.key("plant_symbolic", key_versions(("sympy",)))
     hit = store.load(key)
@@ -104,7 +105,6 @@ def _outputs_expressions():
 def _outputs_function():
     """``f(states, inputs, parameters)`` of :data:`OUTPUT_NAMES`, and the parameter names
     it takes, in order (printed once, :func:`~emseat_sym.backends.printed.printed_function`)."""
-    from emseat_sym.backends.printed import printed_function
     return printed_function("plant_outputs", _outputs_expressions)
 
 

@@ -29,6 +29,9 @@ from typing import Any, Callable
 
 import numpy as np
 
+from emseat_sym.cache import ContentCache
+from emseat_sym.toolchain.versions import key_versions
+
 __all__ = ["printed_function"]
 
 _KIND = "printed_functions"
@@ -52,8 +55,6 @@ def printed_function(name: str, build: Callable[[], tuple], root=None) -> tuple[
 
 @lru_cache(maxsize=None)
 def _printed(name, build, root):
-    from emseat_sym.cache import ContentCache
-    from emseat_sym.toolchain.versions import key_versions
     store = ContentCache(_KIND, root=root)
     key = store.key("printed_function", name, key_versions(("sympy", "numpy")))
     hit = store.load(key)
