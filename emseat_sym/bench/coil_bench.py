@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 
+from emseat_sym.backends.loop_io import coil_initial_state, coil_param_vector
 from emseat_sym.params import Params
 
 __all__ = ["coil_bench"]
@@ -19,7 +20,6 @@ __all__ = ["coil_bench"]
 def coil_bench(params: Params, scenario, repeat: int) -> dict:
     """Median wall time of the coil-plant run against the ideal run of ``scenario``."""
     from emseat_sym.backends.coil_loop import coil_loop
-    from emseat_sym.backends.loop_io import coil_initial_state, coil_param_vector
     from emseat_sym.toolchain.build import build_function
     fn = coil_loop(scenario.law, params, "current").run(params.n_steps)
     call = build_function(fn).array_call()

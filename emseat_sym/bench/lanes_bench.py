@@ -36,11 +36,19 @@ from collections.abc import Sequence
 import casadi
 import numpy as np
 
-from emseat_sym.backends.closed_loop import ClosedLoop
-from emseat_sym.backends.loop_io import PARAM_NAMES, initial_state, param_vector
+from emseat_sym.backends.closed_loop import ClosedLoop, closed_loop
 from emseat_sym.backends.lanes import DEFAULT_WIDTH, LaneEngine
-from emseat_sym.params import Params
+from emseat_sym.backends.loop_io import PARAM_NAMES, initial_state, param_vector
+from emseat_sym.bench.batch import BATCH_M_S_RANGE, summary_function
+from emseat_sym.derivation import derive
 from emseat_sym.limits import usable_cores
+from emseat_sym.params import Params
+from emseat_sym.progress import say
+from emseat_sym.runs import BENCH_RUN
+from emseat_sym.study.road import road_from_params
+from emseat_sym.toolchain.arraycall import ArrayCall
+from emseat_sym.toolchain.build import build_function
+from emseat_sym.toolchain.generate import generate_c
 
 __all__ = ["LATENCY_CYCLES", "step_operations", "latency_floor", "scenarios",
            "time_single", "time_threaded_map", "time_lanes", "lanes_bench",
@@ -67,8 +75,6 @@ def step_operations(cl: ClosedLoop) -> dict:
         ``c_divisions``, ``c_sqrt``, ``c_multiplications`` counted in CasADi's C of the
         step (squares count as multiplications there).
     """
-    from emseat_sym.toolchain.generate import generate_c
-
     fn = cl.step
     ops = Counter(_OP_NAMES.get(fn.instruction_id(k), str(fn.instruction_id(k)))
                   for k in range(fn.n_instructions()))
@@ -139,9 +145,6 @@ def latency_floor(cl: ClosedLoop, n_steps: int, latencies=None) -> dict:
 
 def scenarios(params: Params, runs: int, roads: int = 8):
     """``(p[runs×12], zr[runs×N])`` of the bench's batch (see the module)."""
-    from emseat_sym.bench.batch import BATCH_M_S_RANGE
-    from emseat_sym.study.road import road_from_params
-
     rng = np.random.default_rng(params.road.seed)
     p = np.tile(param_vector(params), (runs, 1))
     p[:, PARAM_NAMES.index("m_s")] = rng.uniform(*BATCH_M_S_RANGE, runs)
@@ -175,8 +178,6 @@ def _rates(t: dict, runs: int, threads: int) -> dict:
 
 def time_single(cl: ClosedLoop, params: Params, repeat: int = 7) -> dict:
     """One compiled single run with its full trace (``emseat bench``'s ``c``)."""
-    from emseat_sym.toolchain.build import build_function
-
     n = params.n_steps
     call = build_function(cl.run(n)).array_call()
     p, zr = scenarios(params, 1)
@@ -188,10 +189,6 @@ def time_single(cl: ClosedLoop, params: Params, repeat: int = 7) -> dict:
 def time_threaded_map(cl: ClosedLoop, params: Params, runs: int = 256, repeat: int = 5,
                       threads: int | None = None) -> dict:
     """Today's batch: ``summary_function`` mapped over ``runs`` with threads (compute only)."""
-    from emseat_sym.bench.batch import summary_function
-    from emseat_sym.toolchain.arraycall import ArrayCall
-    from emseat_sym.toolchain.build import build_function
-
     threads = _threads() if threads is None else int(threads)
     n = params.n_steps
     built = build_function(summary_function(cl, n))
@@ -250,11 +247,6 @@ def lanes_bench(params: Params | None = None, widths: Sequence[int] = (1, 2, 4, 
         :data:`~emseat_sym.backends.lanes.DEFAULT_WIDTH` with its ratio to the map (None
         if that width did not run). ``cl`` skips the derivation when given.
     """
-    from emseat_sym.backends.closed_loop import closed_loop
-    from emseat_sym.derivation import derive
-    from emseat_sym.progress import say
-    from emseat_sym.runs import BENCH_RUN
-
     params = Params() if params is None else params
     load0 = _load()
     if cl is None:

@@ -32,11 +32,20 @@ from pathlib import Path
 
 import numpy as np
 
-from emseat_sym.errors import CodegenError
+from emseat_sym.backends.integrators import rk4_step
+from emseat_sym.backends.loop_io import N_PARAM, initial_state, param_vector
+from emseat_sym.derivation import derive
+from emseat_sym.errors import CodegenError, ParameterError
+from emseat_sym.evaluation.iso2631 import weighted
+from emseat_sym.evaluation.signals import rms
+from emseat_sym.export.mcu import (ARM_CC, CPU_HZ, C_FLAGS, INSNS_PER_TICK, MACHINE,
+                                   MEAS_ORDER, QEMU, host_build, run_pil, tool, write_mcu)
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
 from emseat_sym.runs import (CASES, DERIVED_GAINS, DRIVE_CURRENT, LAW_ISMC, LAW_SFC,
                              PAPER_GAINS, RUNS)
+from emseat_sym.study.road import road_from_params
+from emseat_sym.toolchain.compiler import compile_shared
 
 __all__ = ["PIL_RUNS", "REL_FLOOR", "pil_runs", "mcu_section", "mcu_lines"]
 
@@ -62,8 +71,6 @@ def pil_runs() -> tuple:
 def _float_library(folder: Path):
     """The float controller as a shared library of this machine, and its structs."""
     from emseat_sym.embedded.fields import MEAS_FIELDS, PARAM_FIELDS
-    from emseat_sym.export.mcu import C_FLAGS
-    from emseat_sym.toolchain.compiler import compile_shared
     so = compile_shared(folder / "controller" / "emseat_controller.c",
                         flags=(*C_FLAGS, "-fPIC", "-shared"), cache_dir=folder / "build")
     lib = ctypes.CDLL(str(so))
@@ -88,8 +95,6 @@ def _plant_step(law, params: Params):
     closed loop's RK4 step with the currents held, compiled."""
     import casadi
     from emseat_sym.backends.closed_loop import closed_loop
-    from emseat_sym.backends.integrators import rk4_step
-    from emseat_sym.backends.loop_io import N_PARAM
     from emseat_sym.toolchain.build import build_function
     dt = params.sim.dt
     ode = closed_loop(law, dt).ode
@@ -103,7 +108,6 @@ def _plant_step(law, params: Params):
 
 def _float_loop(lib, CParams, CMeas, run, values, law, params: Params, zr, d) -> np.ndarray:
     """Seat acceleration of the closed loop with the float controller in it."""
-    from emseat_sym.backends.loop_io import initial_state, param_vector
     step = _plant_step(law, params)
     p = param_vector(params)
     cp = CParams(**values)
@@ -130,8 +134,6 @@ def _float_loop(lib, CParams, CMeas, run, values, law, params: Params, zr, d) ->
 
 
 def _comfort(acc, dt: float) -> dict:
-    from emseat_sym.evaluation.iso2631 import weighted
-    from emseat_sym.evaluation.signals import rms
     return {"acc_rms": rms(acc), "acc_wk_rms": rms(weighted(acc, 1.0 / dt))}
 
 
@@ -152,7 +154,6 @@ def _current_error(rec_d, rec_f, i_max: float) -> dict:
 def _pil(rec_q, rec_f, dt: float) -> dict:
     """QEMU's records against the host's (both blocks of a run: given and own
     integral), bit for bit; the instruction counts of the calls with their own integral."""
-    from emseat_sym.export.mcu import CPU_HZ, INSNS_PER_TICK
     q, f = np.concatenate(rec_q), np.concatenate(rec_f)
     same = np.ones(len(f), dtype=bool)
     for key in ("i_upper", "i_lower", "status"):
@@ -169,7 +170,6 @@ def _pil(rec_q, rec_f, dt: float) -> dict:
 def _exported_build(folder: Path, params: Params):
     """The build report of an exported folder, checked to hold ``params``' controller."""
     import json
-    from emseat_sym.errors import ParameterError
     try:
         manifest = json.loads((folder / "manifest.json").read_text())
     except (OSError, ValueError) as exc:
@@ -200,13 +200,8 @@ def mcu_section(params: Params | None = None, progress: bool = False,
         tools); ``build`` (:func:`~emseat_sym.export.mcu.cross_build`, or None);
         ``machine``, ``cpu_hz``, ``sample_period_s``, ``insns_per_tick``.
     """
-    from emseat_sym.derivation import derive
     from emseat_sym.embedded.coil_lift import param_defaults
     from emseat_sym.embedded.cprinter import controller_source
-    from emseat_sym.export.mcu import (ARM_CC, CPU_HZ, INSNS_PER_TICK, MACHINE,
-                                       MEAS_ORDER, QEMU, host_build, run_pil, tool,
-                                       write_mcu)
-    from emseat_sym.study.road import road_from_params
     from emseat_sym.study.simulate import build_simulator
     params = as_params(params)
     dt = params.sim.dt

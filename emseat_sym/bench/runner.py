@@ -43,6 +43,7 @@ from emseat_sym.bench.coil_bench import coil_bench
 from emseat_sym.bench.engines import ENGINES, REFERENCE_ENGINE, Scenario, parse_engines
 from emseat_sym.bench.goals import QUICK, evaluate_goals, machine_speed, parse_sections
 from emseat_sym.bench.machine import machine_info
+from emseat_sym.bench.mcu_bench import mcu_section
 from emseat_sym.bench.sections import lanes_section, process_sections
 from emseat_sym.derivation import derive
 from emseat_sym.errors import CodegenError, ParameterError
@@ -51,6 +52,7 @@ from emseat_sym.params import Params
 from emseat_sym.progress import finite_or_none, say
 from emseat_sym.runs import BENCH_RUN
 from emseat_sym.study.road import road_from_params
+from emseat_sym.study.sweep_bench import sweep_benchmark
 from emseat_sym.toolchain.build import build_function
 
 __all__ = ["AGREEMENT_TOL", "TARGETS", "PROBE_REPEAT", "run_bench", "bench_scenario",
@@ -178,12 +180,10 @@ def run_bench(params: Params | None = None, repeat: int | None = 5, batch: int |
     out: dict = {"sections": list(chosen), "quick": bool(quick)}
     out.update(process_sections(chosen, quick, progress))
     if "sweep" in chosen:
-        from emseat_sym.study.sweep_bench import sweep_benchmark
         n_sweep = 1000 if quick else 10_000
         say(progress, f"  sweep of {n_sweep} runs, local and on 2 Dask workers ...")
         out["sweep"] = sweep_benchmark(n_sweep, progress=progress)
     if "mcu" in chosen:
-        from emseat_sym.bench.mcu_bench import mcu_section
         say(progress, "  mcu: the controller in float, on the host and in QEMU ...")
         out["mcu"] = mcu_section(params, progress=progress)
     if not {"engines", "batch", "lanes"} & set(chosen):

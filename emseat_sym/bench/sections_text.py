@@ -32,6 +32,7 @@ goals (the verdict is the raw value; scaled: as the goals' machine would see it,
 from __future__ import annotations
 
 from emseat_sym.bench.lanes_bench import lanes_bench_text
+from emseat_sym.bench.mcu_bench import mcu_lines
 
 __all__ = ["sections_lines"]
 
@@ -142,7 +143,6 @@ def sections_lines(result: dict) -> list[str]:
                 f"  single run here: {1e3 * sw['single_run_s']:.2f} ms "
                 f"({1e3 * sw['single_run_cpu_s']:.2f} ms CPU)"]
     if result.get("mcu"):
-        from emseat_sym.bench.mcu_bench import mcu_lines
         lines += ["", *mcu_lines(result["mcu"])]
     speed = result.get("machine_speed")
     lines += _speed_lines(speed)
