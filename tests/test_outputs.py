@@ -237,11 +237,11 @@ def test_failed_run_keeps_the_previous_set(tmp_path, monkeypatch):
     first = reproduce(SHORT, out, progress=False)
     (out / "notes.txt").write_text("mine")
     before = {p.name: p.read_bytes() for p in out.iterdir()}
-    import emseat_sym.reporting.export as export
+    import emseat_sym.study.reproduce as rep
 
     def broken(*a, **k):
         raise OSError(28, "No space left on device")
-    monkeypatch.setattr(export, "save_figures", broken)
+    monkeypatch.setattr(rep, "save_figures", broken)
     with pytest.raises(OSError, match="No space"):
         reproduce(SHORT.with_overrides({"seed": 4}), out, progress=False)
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before

@@ -14,15 +14,16 @@ from __future__ import annotations
 import numpy as np
 
 import emseat_sym.runs as registry
-from emseat_sym.evaluation.actuator import verdict_sentence
+from emseat_sym.cache import ContentCache
+from emseat_sym.evaluation.actuator import audit_run, verdict_sentence
 from emseat_sym.params import Params, as_params
+from emseat_sym.study.disturbance import disturbance_signal
+from emseat_sym.study.road import road_from_params
 
 __all__ = ["audit_study", "paper_verdict"]
 
 
 def _inputs(params: Params):
-    from emseat_sym.study.disturbance import disturbance_signal
-    from emseat_sym.study.road import road_from_params
     road = road_from_params(params)
     dist = {c.name: disturbance_signal(params, road.t) if c.disturbed
             else np.zeros(params.n_steps) for c in registry.CASES.values()}
@@ -41,7 +42,6 @@ def audit_study(params: Params | None = None, runs=None, cases=None, engine: str
         Default: every case.
     """
     from emseat_sym.study.simulate import build_simulator
-    from emseat_sym.evaluation.actuator import audit_run
     params = as_params(params)
     runs = [r.name for r in registry.ideal_runs() if r.controlled] if runs is None else \
         [registry.get_run(r).name for r in runs]
@@ -67,7 +67,6 @@ def paper_verdict(params: Params | None = None, engine: str = "c", cache_dir=Non
     (:class:`~emseat_sym.cache.ContentCache`, keyed by every parameter and the package's
     source), so that a repeated ``emseat derive`` does not simulate again.
     """
-    from emseat_sym.cache import ContentCache
     params = as_params(params)
     store = ContentCache("actuator_verdict")
     key = store.key(params.to_dict(), engine)

@@ -23,6 +23,9 @@ from typing import Mapping
 
 import numpy as np
 
+from emseat_sym.evaluation.comfort import comfort_measures
+from emseat_sym.params import VECTOR_NAMES
+
 __all__ = ["HF_CUTOFF_HZ", "COMFORT_KEYS", "high_frequency_rms", "current_slew_max",
            "end_position_error_mean", "comfort_keys"]
 
@@ -95,7 +98,6 @@ def comfort_keys(r, params, law=None) -> dict:
     """The :data:`COMFORT_KEYS` of one run result (``plant_overrides`` too where the
     run's plant differs from ``params``, and ``err_mean_end_position``,
     :func:`end_position_error_mean`, where ``law`` is given)."""
-    from emseat_sym.evaluation.comfort import comfort_measures
     if getattr(r, "plant", None) is None:  # a result without its plant: no body motion
         return {}
     c = comfort_measures(r.acc, r.acc_c, r.zs, r.zc, r["z_t"], r.zr, r.plant)
@@ -114,7 +116,6 @@ def comfort_keys(r, params, law=None) -> dict:
     if law is not None:
         out["err_mean_end_position"] = end_position_error_mean(r, params, law)
     if r.plant != params:
-        from emseat_sym.params import VECTOR_NAMES
         out["plant_overrides"] = {n: r.plant.value(n) for n in VECTOR_NAMES
                                   if r.plant.value(n) != params.value(n)}
     return out

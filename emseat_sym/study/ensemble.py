@@ -29,10 +29,13 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from emseat_sym._atomic import atomic_write_bytes
+from emseat_sym.limits import usable_cores
 from emseat_sym.params import Params
 from emseat_sym.paramspec import shown
 from emseat_sym.runs import RUNS
 from emseat_sym.study.sweep import sweep
+from emseat_sym.study.sweep_grid import sweep_plan
 
 __all__ = ["LEVEL", "EnsembleRow", "Ensemble", "ensemble", "check_ensemble",
            "ensemble_table_md", "write_ensemble"]
@@ -191,8 +194,6 @@ def check_ensemble(params: Params | None, seeds: Any, actuator: Any = "ideal"):
     ParameterError
         On bad seeds; :class:`~emseat_sym.limits.WorkLimitError` on too much work.
     """
-    from emseat_sym.limits import usable_cores
-    from emseat_sym.study.sweep_grid import sweep_plan
     return sweep_plan(_seedless(params), {}, seeds=seeds, workers=usable_cores(),
                       what=f"seeds = {shown(seeds)}", actuator=actuator)
 
@@ -241,7 +242,6 @@ def write_ensemble(out_dir, ens: Ensemble) -> list:
     import json
     from pathlib import Path
 
-    from emseat_sym._atomic import atomic_write_bytes
     out = Path(out_dir)
     def clean(x):
         if isinstance(x, dict):

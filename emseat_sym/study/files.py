@@ -38,6 +38,7 @@ from emseat_sym._atomic import atomic_write, atomic_write_bytes
 from emseat_sym.io.records import measure_columns, trace_unit
 from emseat_sym.io.tables import csv_bytes, csv_unit
 from emseat_sym.study.matfile import gains_struct, matlab_name, params_struct, write_mat
+from emseat_sym.study.schema import results_schema
 from emseat_sym.system.actuators import DEFAULT_ACTUATOR
 
 __all__ = ["mat_traces", "write_traces_npz",
@@ -116,6 +117,5 @@ def write_measures_csv(path, results: Mapping) -> Path:
 
 def write_schema(path) -> Path:
     """``results.schema.json`` (:func:`emseat_sym.study.schema.results_schema`)."""
-    from emseat_sym.study.schema import results_schema
     text = json.dumps(results_schema(), indent=2, ensure_ascii=False) + "\n"
     return atomic_write_bytes(path, text.encode("utf-8"))

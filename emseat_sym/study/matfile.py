@@ -35,6 +35,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from emseat_sym._atomic import atomic_write
+from emseat_sym.params import field_info
 from emseat_sym.runs import LAW_ISMC
 
 __all__ = ["matlab_name", "column", "table_struct", "params_struct", "gains_struct",
@@ -81,7 +82,6 @@ def table_struct(names: Sequence[str], rows: Sequence[Sequence]) -> dict:
 def params_struct(config: Mapping[str, Mapping]) -> tuple[dict, dict]:
     """``params`` and ``params_units`` of a nested parameter dict (``Params.to_dict()``):
     every parameter under its flat name."""
-    from emseat_sym.params import field_info
     values, units = {}, {}
     for group in config.values():
         for name, value in group.items():

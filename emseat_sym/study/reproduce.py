@@ -16,11 +16,20 @@ from dataclasses import replace
 from emseat_sym.evaluation.iso2631 import check_measurable
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
+from emseat_sym.reporting.comfort_figures import (bode_data, comfort_figure_jobs,
+                                                  write_bode_csv)
+from emseat_sym.reporting.export import save_figures
+from emseat_sym.reporting.plots import study_figure_jobs
+from emseat_sym.reporting.render import figure_cache
+from emseat_sym.reporting.report import render_report_md
+from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, parse_formats
 from emseat_sym.study.ensemble import (check_ensemble, ensemble, ensemble_table_md,
                                        write_ensemble)
 from emseat_sym.study.outdir import staged_output
 from emseat_sym.study.results import new_run_id, study_results, study_traces
 from emseat_sym.study.simulate import run_study
+from emseat_sym.study.writers import StudyOutput, write_all
+from emseat_sym.system.actuators import get_actuator
 
 __all__ = ["reproduce"]
 
@@ -75,15 +84,6 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         The results object written to ``results.json``.
     """
     from emseat_sym.reporting.coil_plots import actuator_figure_jobs
-    from emseat_sym.reporting.comfort_figures import (bode_data, comfort_figure_jobs,
-                                                      write_bode_csv)
-    from emseat_sym.reporting.export import save_figures
-    from emseat_sym.reporting.plots import study_figure_jobs
-    from emseat_sym.reporting.render import figure_cache
-    from emseat_sym.reporting.report import render_report_md
-    from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, parse_formats
-    from emseat_sym.study.writers import StudyOutput, write_all
-    from emseat_sym.system.actuators import get_actuator
     params = as_params(params)
     check_measurable(params)
     act = get_actuator(plant)

@@ -14,8 +14,16 @@ from typing import TYPE_CHECKING, Mapping
 import numpy as np
 
 import emseat_sym.runs as registry
+from emseat_sym.cache import array_digest, memoized
+from emseat_sym.derivation import derivation_dict
+from emseat_sym.evaluation.actuator import actuator_summary
+from emseat_sym.evaluation.metrics import measure_run
+from emseat_sym.evaluation.saturation import study_checks
 from emseat_sym.io.records import TRACE_SIGNALS, BuildInfo, Results, trace_key
+from emseat_sym.params import implausible
+from emseat_sym.study.comfort_keys import comfort_keys
 from emseat_sym.system.actuators import DEFAULT_ACTUATOR, get_actuator
+from emseat_sym.toolchain.versions import key_versions, tool_versions
 
 if TYPE_CHECKING:  # the study is only read here; importing it would be circular
     from emseat_sym.study.simulate import Study
@@ -60,7 +68,6 @@ def build_info(build: Mapping) -> BuildInfo:
 
 
 def _versions() -> dict[str, str]:
-    from emseat_sym.toolchain.versions import tool_versions
     return tool_versions(("sympy", "casadi", "control", "numpy"), compiler=False)
 
 
@@ -70,11 +77,6 @@ def study_results(study: "Study", run_id: str | None = None) -> Results:
     Reductions are measured against :data:`emseat_sym.runs.REFERENCE_RUN` of the same case.
     ``run_id`` names this run in ``meta`` (default :func:`new_run_id` of the road seed).
     """
-    from emseat_sym.cache import memoized
-    from emseat_sym.derivation import derivation_dict
-    from emseat_sym.evaluation.saturation import study_checks
-    from emseat_sym.params import implausible
-    from emseat_sym.evaluation.actuator import actuator_summary
     p = study.params
     act = get_actuator(study.actuator)
     runs, comfort = memoized("study_measures", measures_key(study), lambda: _measures(study))
@@ -105,8 +107,6 @@ def measures_key(study: "Study") -> list | None:
     """What the measures of a study are a function of: its parameters, its derivation
     (whose laws the end-position error reads) and every run's traces and plant. None
     when the derivation has no key (changed by hand)."""
-    from emseat_sym.cache import array_digest
-    from emseat_sym.toolchain.versions import key_versions
     if study.derivation.key is None:
         return None
     runs = [[run, case, array_digest(r.t, r.zr, r.d, r.y), r.ratio,
@@ -119,8 +119,6 @@ def measures_key(study: "Study") -> list | None:
 def _measures(study: "Study") -> tuple[dict, dict]:
     """``runs`` and ``comfort`` of the results object: every run and case measured, the
     reductions against :data:`emseat_sym.runs.REFERENCE_RUN` of the same case."""
-    from emseat_sym.evaluation.metrics import measure_run
-    from emseat_sym.study.comfort_keys import comfort_keys
     p = study.params
     act = get_actuator(study.actuator)
     names = [r for r in registry.RUNS if any(k[0] == r for k in study.results)]

@@ -26,6 +26,7 @@ import typing
 from typing import Any, Dict, List, Union
 
 import emseat_sym.io.records as declared
+from emseat_sym.params import Params
 
 __all__ = ["SCHEMA_ID", "OPEN_OBJECTS", "results_schema"]
 
@@ -92,7 +93,6 @@ def _object_schema(td, defs: dict) -> dict:
 
 
 def _config_schema() -> dict:
-    from emseat_sym.params import Params
     groups: dict[str, dict] = {}
     for fi in Params.describe():
         kind = {bool: "boolean", int: "integer", float: "number", str: "string"}.get(

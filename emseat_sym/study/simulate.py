@@ -31,6 +31,7 @@ import numpy as np
 
 import emseat_sym.runs as registry
 from emseat_sym.backends.loop_io import OUTPUT_NAMES, check_gaps, output_row, param_vector
+from emseat_sym.backends.plant_outputs import plant_outputs
 from emseat_sym.cache import ContentCache
 from emseat_sym.derivation import Derivation, derive
 from emseat_sym.errors import ParameterError
@@ -130,7 +131,6 @@ class RunResult:
     def plant_outputs(self) -> dict:
         """``acc_c`` (body acceleration, m/s²) and ``tire_load`` (N) at t_k, from the
         plant's model with the parameters it ran with (:attr:`plant`)."""
-        from emseat_sym.backends.plant_outputs import plant_outputs
         if self.plant is None:
             raise ParameterError("this run result does not carry its plant parameters")
         st = np.vstack([self[n] for n in STATES])

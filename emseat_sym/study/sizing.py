@@ -35,10 +35,15 @@ import math
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.progress import say
+from emseat_sym.reporting.sizing_plots import fig_gap_frontier
+from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, parse_formats
 from emseat_sym.study import sizing_axes
+from emseat_sym.study.outdir import staged_output
+from emseat_sym.study.results import new_run_id
 from emseat_sym.study.sizing_check import check_frontier, check_seed_count
 from emseat_sym.study.sizing_design import (AIM_PCT, SizingSearch, gap_frontier, quick_note,
                                             reduction_text)
+from emseat_sym.study.sizing_files import write_sizing
 
 __all__ = ["size", "sizing_text", "frontier_figure"]
 
@@ -100,10 +105,6 @@ def size(params: Params | None = None, quick: bool = False, budget: float | None
     if out_dir is None:
         return _size(base, quick, budget, engine, cache_dir, progress, supplies, budgets,
                      n_check)
-    from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, parse_formats
-    from emseat_sym.study.outdir import staged_output
-    from emseat_sym.study.results import new_run_id
-    from emseat_sym.study.sizing_files import write_sizing
     formats = parse_formats(formats)
     dpi = check_dpi(DPI_DEFAULT if dpi is None else dpi)
     run_id = new_run_id(base.road.seed)
@@ -172,5 +173,4 @@ def sizing_text(result: dict) -> str:
 
 def frontier_figure(result: dict):
     """Best reduction per gap, binding limit marked (a matplotlib Figure)."""
-    from emseat_sym.reporting.sizing_plots import fig_gap_frontier
     return fig_gap_frontier(result)

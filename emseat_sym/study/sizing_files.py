@@ -32,6 +32,10 @@ from pathlib import Path
 
 from emseat_sym._atomic import atomic_write_bytes
 from emseat_sym.io.tables import csv_bytes
+from emseat_sym.reporting.export import save_figures
+from emseat_sym.reporting.sizing_plots import sizing_figures
+from emseat_sym.reporting.text import write_results_json
+from emseat_sym.study.matfile import params_struct, table_struct, write_mat
 from emseat_sym.study.sizing_check import robustness_md
 from emseat_sym.study.sizing_design import SUMMARY_KEYS
 
@@ -192,7 +196,6 @@ def sizing_mat(result: dict, config: dict | None = None) -> dict:
         >> gap = strcmp(s.frontier.axis, 'gap');
         >> plot(s.frontier.gap_m(gap), s.frontier.reduction_pct(gap))
     """
-    from emseat_sym.study.matfile import params_struct, table_struct
     keys = (*SUMMARY_KEYS, "n_candidates")
     out = {"candidates": table_struct(["search", *CANDIDATE_COLUMNS], candidate_rows(result)),
            "frontier": table_struct(["axis", *keys], frontier_rows(result)),
@@ -210,9 +213,6 @@ def write_sizing(folder, result: dict, formats=("png",), dpi: int = 150,
                  params=None) -> list[Path]:
     """Write every file of the list above into ``folder`` (``sizing.mat`` with
     ``params`` inside, when they are given); returns their paths."""
-    from emseat_sym.reporting.export import save_figures
-    from emseat_sym.reporting.sizing_plots import sizing_figures
-    from emseat_sym.reporting.text import write_results_json
     folder = Path(folder)
     files = [write_results_json(folder / "sizing.json", result),
              atomic_write_bytes(folder / "sizing_candidates.csv",
@@ -222,7 +222,6 @@ def write_sizing(folder, result: dict, formats=("png",), dpi: int = 150,
     figures = save_figures(sizing_figures(result), folder, dpi=dpi, formats=formats)
     md = sizing_md(result, [f for f in figures if f.suffix == ".png"] or figures)
     files += figures + [atomic_write_bytes(folder / "sizing.md", md.encode("utf-8"))]
-    from emseat_sym.study.matfile import write_mat
     config = None if params is None else params.to_dict()
     files.append(write_mat(folder / "sizing.mat", sizing_mat(result, config)))
     return files

@@ -39,8 +39,11 @@ import time
 
 import numpy as np
 
-from emseat_sym.limits import worker_context
+from emseat_sym.limits import usable_cores, worker_context
 from emseat_sym.params import Params
+from emseat_sym.study.sweep_dask import dask_client
+from emseat_sym.study.sweep_grid import sweep_plan
+from emseat_sym.study.sweep_results import measure_names
 
 __all__ = ["sweep_benchmark"]
 
@@ -81,11 +84,7 @@ def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
     """
     import xarray as xr
 
-    from emseat_sym.limits import usable_cores
     from emseat_sym.study.sweep import ChunkTask, evaluate_chunk, forget_simulators, sweep
-    from emseat_sym.study.sweep_dask import dask_client
-    from emseat_sym.study.sweep_grid import sweep_plan
-    from emseat_sym.study.sweep_results import measure_names
     params = Params() if params is None else params
     cores = usable_cores() if workers is None else int(workers)
     seeds = 10

@@ -8,6 +8,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from emseat_sym.errors import ParameterError
+
 __all__ = ["add_sweep_arguments", "run_sweep_args", "add_seeds_argument"]
 
 
@@ -44,7 +46,6 @@ def add_sweep_arguments(p: argparse.ArgumentParser) -> None:
 
 def run_sweep_args(args: argparse.Namespace, params) -> int:
     """Run ``emseat sweep`` from parsed ``args`` and the nominal ``params``."""
-    from emseat_sym.errors import ParameterError
     from emseat_sym.study.sweep import sweep
     from emseat_sym.study.sweep_grid import load_sweep_toml, parse_axis
     conf = load_sweep_toml(args.sweep_config) if args.sweep_config else {"grid": {}}

@@ -33,6 +33,7 @@ import itertools
 from typing import Any, Callable
 
 from emseat_sym.errors import ParameterError
+from emseat_sym.limits import raise_pending
 
 __all__ = ["LOCAL_CLUSTER_CONFIG", "dask_client", "drive_dask"]
 
@@ -143,7 +144,6 @@ def drive_dask(tasks: list, client, done: Callable, evaluate: Callable) -> None:
     this process as each finishes; on an error or interrupt the rest is cancelled."""
     from distributed import as_completed
 
-    from emseat_sym.limits import raise_pending
     n_workers = max(1, len(client.scheduler_info().get("workers", {})))
     queue = iter(tasks)
     pending: dict = {}          # future key -> (future, task)

@@ -35,10 +35,14 @@ import numpy as np
 import emseat_sym
 from emseat_sym._atomic import atomic_write_bytes
 from emseat_sym.cache import package_source_hash
+from emseat_sym.derivation import derivation_dict, derive
 from emseat_sym.io.records import MEASURES
 from emseat_sym.io.tables import csv_unit
 from emseat_sym.params import field_info
+from emseat_sym.study.matfile import (column, gains_struct, matlab_name, params_struct,
+                                      write_mat)
 from emseat_sym.study.outdir import PARTS_DIR
+from emseat_sym.system.actuators import get_actuator
 
 __all__ = [
     "MEASURE_UNITS",
@@ -218,8 +222,6 @@ def sweep_mat(ds, nominal, actuator=None) -> dict:
         >> s = load('sweep.mat');
         >> s.acc_wk_rms(:, 1, strcmp(s.coords.law, 'ismc'), 1)   % one grid axis
     """
-    from emseat_sym.derivation import derivation_dict, derive
-    from emseat_sym.study.matfile import column, gains_struct, matlab_name, params_struct
     out: dict = {}
     units: dict = {}
     for name in ds.data_vars:
@@ -239,7 +241,6 @@ def sweep_mat(ds, nominal, actuator=None) -> dict:
     out["attrs"] = {matlab_name(k): (v if isinstance(v, str) else float(v))
                     for k, v in ds.attrs.items()}
     out["params"], out["params_units"] = params_struct(nominal.to_dict())
-    from emseat_sym.system.actuators import get_actuator
     info = get_actuator("ideal" if actuator is None else actuator).summary(nominal)
     out["gains"], out["gains_units"] = gains_struct(derivation_dict(derive(nominal)),
                                                     info.get("designs"))
@@ -257,7 +258,6 @@ def write_sweep_files(ds, out, nominal=None, actuator=None) -> list[Path]:
     csv = atomic_write_bytes(out / SWEEP_CSV, _csv_bytes(ds))
     if nominal is None:
         return [nc, csv]
-    from emseat_sym.study.matfile import write_mat
     return [nc, csv, write_mat(out / SWEEP_MAT, sweep_mat(ds, nominal, actuator))]
 
 
