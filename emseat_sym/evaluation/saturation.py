@@ -29,6 +29,8 @@ from typing import Mapping
 
 import numpy as np
 
+from emseat_sym.params import implausible
+
 __all__ = ["SATURATION_FLAG_SHARE", "AT_LIMIT_RTOL", "saturation_shares",
            "study_saturation", "saturation_flags", "study_checks"]
 
@@ -77,7 +79,6 @@ def study_checks(study) -> dict:
     ``flags`` lists, in this order, every parameter outside the plausible ranges (only
     reachable with ``--allow-implausible``) and every saturated run and case.
     """
-    from emseat_sym.params import implausible
     saturation = study_saturation(study)
     flags = [f"implausible parameter: {s}" for s in implausible(study.params)]
     return {"saturation": saturation, "flags": flags + saturation_flags(saturation)}

@@ -24,6 +24,7 @@ import emseat_sym.runs as registry
 from emseat_sym.io.records import trace_key
 from emseat_sym.reporting.decimate import plot_trace
 from emseat_sym.reporting.names import run_label
+from emseat_sym.reporting.render import FigureJob
 
 __all__ = ["fig_coil_signals", "actuator_figure_jobs"]
 
@@ -57,7 +58,6 @@ def fig_coil_signals(t, signals: Mapping, unit: str, title: str, limit=None):
 def actuator_figure_jobs(traces: Mapping, params) -> dict:
     """File name → figure job: coil currents and voltages of every run with coil
     voltages in ``traces``, per case (none for a study whose actuator has no coils)."""
-    from emseat_sym.reporting.render import FigureJob
     t = np.asarray(traces["t"])
     i_max, V_bat = params.magnet.i_max, params.magnet.V_bat
     jobs = {}

@@ -23,7 +23,21 @@ from typing import Mapping, NamedTuple
 import numpy as np
 
 import emseat_sym.runs as registry
-from emseat_sym.reporting.names import FIGURE_SUFFIX, TRADEOFF_FIGURE
+from emseat_sym._atomic import atomic_write_bytes
+from emseat_sym.cache import array_digest, memoized
+from emseat_sym.evaluation.frequency import (DB_REFERENCE, TRANSMISSIBILITIES, bode_db_deg,
+                                             check_kind, estimated_transmissibility,
+                                             transmissibilities)
+from emseat_sym.evaluation.iso2631 import wk_magnitude
+from emseat_sym.io.records import trace_key
+from emseat_sym.io.tables import csv_bytes
+from emseat_sym.reporting.comfort_section import merged_runs
+from emseat_sym.reporting.names import FIGURE_SUFFIX, TRADEOFF_FIGURE, case_label
+from emseat_sym.reporting.render import FigureJob
+from emseat_sym.reporting.style import (DOUBLE_COLUMN_IN, figure_style, new_figure,
+                                        panel_title, style_axes)
+from emseat_sym.system.actuators import get_actuator
+from emseat_sym.toolchain.versions import key_versions
 
 __all__ = ["TIRE_AXIS_MIN_SPAN", "BodeData", "bode_data", "bode_figure", "bode_figure_jobs",
            "bode_figures", "bode_csv_name", "bode_csv_files", "write_bode_csv",
@@ -58,9 +72,6 @@ def bode_data(study, traces, f=None) -> BodeData:
     the plant variants. Both are kept by content (:func:`~emseat_sym.cache.memoized`:
     the derivation, the plants, the frequencies and the traces the estimates read).
     """
-    from emseat_sym.cache import array_digest, memoized
-    from emseat_sym.io.records import trace_key
-    from emseat_sym.toolchain.versions import key_versions
     p = study.params
     f = np.logspace(-1, 2, 300) if f is None else np.asarray(f, dtype=float)
     case = _clean_case()
@@ -90,8 +101,6 @@ def bode_data(study, traces, f=None) -> BodeData:
 def bode_figure_jobs(study, traces, f=None, data: BodeData | None = None) -> dict:
     """The three Bode figures of a study (:class:`~emseat_sym.study.simulate.Study`), as
     jobs, from ``data`` (default :func:`bode_data` of the study and ``f``)."""
-    from emseat_sym.evaluation.frequency import TRANSMISSIBILITIES
-    from emseat_sym.reporting.render import FigureJob
     f, responses, estimates = bode_data(study, traces, f) if data is None else data
     out = {}
     for kind in TRANSMISSIBILITIES:
@@ -115,8 +124,6 @@ def bode_csv_files(data: BodeData) -> dict:
     """File name → CSV bytes: per transmissibility, ``f [Hz]`` and for every run
     ``RUN magnitude [dB]`` (``[dB re 1/s]`` for ``acc_s/dz_r``) and ``RUN phase [deg]``
     of the analytic curve drawn in its figure (phase as drawn: unwrapped)."""
-    from emseat_sym.evaluation.frequency import DB_REFERENCE, TRANSMISSIBILITIES, bode_db_deg
-    from emseat_sym.io.tables import csv_bytes
     out = {}
     for kind in TRANSMISSIBILITIES:
         header, cols = ["f [Hz]"], [data.f]
@@ -133,7 +140,6 @@ def write_bode_csv(folder, data: BodeData) -> list:
     """Write :func:`bode_csv_files` into ``folder``; the paths written."""
     from pathlib import Path
 
-    from emseat_sym._atomic import atomic_write_bytes
     return [atomic_write_bytes(Path(folder) / name, payload)
             for name, payload in bode_csv_files(data).items()]
 
@@ -142,9 +148,6 @@ def _bode_data(study, plants, f, measured, nperseg) -> tuple[dict, dict]:
     """Run → transmissibility → response on ``f`` of the sampled linear loop, and run →
     transmissibility → H1 estimate from the ``measured`` traces."""
     from emseat_sym.backends.control_systems import linear_loop
-    from emseat_sym.evaluation.frequency import (TRANSMISSIBILITIES,
-                                                 estimated_transmissibility,
-                                                 transmissibilities)
     dt = study.params.sim.dt
     responses = {name: transmissibilities(
         linear_loop(plant, study.derivation.laws[name], dt=dt, cache=True), f)
@@ -186,11 +189,6 @@ def bode_figure(curves, kind: str, estimates=None, f_range=(0.1, 100.0), title=N
     """
     from matplotlib.ticker import MaxNLocator
 
-    from emseat_sym.evaluation.frequency import (DB_REFERENCE, TRANSMISSIBILITIES, bode_db_deg,
-                                                 check_kind)
-    from emseat_sym.evaluation.iso2631 import wk_magnitude
-    from emseat_sym.reporting.style import (DOUBLE_COLUMN_IN, figure_style, new_figure,
-                                            panel_title, style_axes)
 
     kind = check_kind(kind)
     with figure_style():
@@ -251,7 +249,6 @@ def bode_figures(study, traces, f=None) -> dict:
 
 def tradeoff_points(results: Mapping, case: str | None = None) -> list:
     """(label, colour, travel used m, a_w m/s², tire load RMS N) of every run with them."""
-    from emseat_sym.reporting.comfort_section import merged_runs
     case = _clean_case() if case is None else case
     points = []
     for name, cases in merged_runs(results).items():
@@ -271,9 +268,6 @@ def fig_tradeoff(points, case: str):
     The tire-load axis spans at least :data:`TIRE_AXIS_MIN_SPAN` of its mean; where the
     points lie closer together than that, a note gives their actual spread.
     """
-    from emseat_sym.reporting.names import case_label
-    from emseat_sym.reporting.style import (DOUBLE_COLUMN_IN, figure_style, new_figure,
-                                            panel_title, style_axes)
     with figure_style():
         fig = new_figure(DOUBLE_COLUMN_IN, 3.4)
         ax1, ax2 = fig.subplots(1, 2, sharey=True)
@@ -311,8 +305,6 @@ def comfort_figure_jobs(study, traces, results: Mapping, bode: BodeData | None =
     when python-control's linearized loop describes the study's actuator
     (:attr:`~emseat_sym.system.actuator.Actuator.linear_model`), then the trade-off
     plot."""
-    from emseat_sym.reporting.render import FigureJob
-    from emseat_sym.system.actuators import get_actuator
     case = _clean_case()
     linear = get_actuator(study.actuator).linear_model
     return {**(bode_figure_jobs(study, traces, data=bode) if linear else {}),

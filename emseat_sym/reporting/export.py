@@ -19,6 +19,7 @@ from typing import Mapping, Sequence
 
 from emseat_sym._atomic import atomic_write, atomic_write_bytes
 from emseat_sym.errors import ParameterError
+from emseat_sym.reporting.render import METADATA, FigureJob, render_figure, render_jobs
 from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, figure_style, parse_formats
 
 __all__ = ["figure_file", "save_figures"]
@@ -68,7 +69,6 @@ def save_figures(figs: Mapping, out_dir, dpi: int = DPI_DEFAULT,
         written. If rendering fails midway, the file being written is left untouched and
         its temporary file removed.
     """
-    from emseat_sym.reporting.render import METADATA, FigureJob, render_figure, render_jobs
     formats = parse_formats(formats)
     dpi = check_dpi(dpi)
     for name, fig in figs.items():

@@ -24,6 +24,7 @@ from types import MappingProxyType
 from typing import Mapping
 
 import emseat_sym.runs as registry
+from emseat_sym.evaluation.frequency import TRANSMISSIBILITIES
 
 __all__ = ["FIGURE_KINDS", "ROAD_FIGURE", "FIGURE_SUFFIX", "TRADEOFF_FIGURE", "run_label",
            "case_label", "figure_name", "figure_caption"]
@@ -82,7 +83,6 @@ def _figure_re() -> re.Pattern:
 
 def _comfort_captions() -> dict:
     """Captions of the comfort figures (Bode plots, trade-off), by file stem."""
-    from emseat_sym.evaluation.frequency import TRANSMISSIBILITIES
     clean = next(c for c in registry.CASES.values() if not c.disturbed)
     out = {f"figX_bode_{FIGURE_SUFFIX[kind]}": (
         f"Bode magnitude and phase, {what.replace(' (1/s)', '')}: every run's sampled "

@@ -20,11 +20,12 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping
 
 import emseat_sym.runs as registry
+from emseat_sym._atomic import atomic_write
+from emseat_sym.evaluation.iso2631 import comfort_reactions
 from emseat_sym.io.records import MEASURES, Results
 from emseat_sym.reporting.actuator_section import actuator_section
 from emseat_sym.reporting.comfort_section import comfort_ranking_section
 from emseat_sym.reporting.designs_section import FURTHER_DESIGNS_NOTE, further_designs_table
-from emseat_sym._atomic import atomic_write
 from emseat_sym.reporting.flags_section import flags_section
 from emseat_sym.reporting.names import case_label, figure_caption, run_label
 from emseat_sym.reporting.text import (format_design, format_number, format_paper,
@@ -235,7 +236,6 @@ def _section_all_measures(results: Mapping) -> list[str]:
 
 
 def _section_comfort(results: Mapping) -> list[str]:
-    from emseat_sym.evaluation.iso2631 import comfort_reactions
     runs = _get(results, "runs", default={}) or {}
     rows = []
     for run in _ordered_runs(runs):
