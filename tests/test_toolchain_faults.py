@@ -143,11 +143,11 @@ def test_a_cache_inside_the_repository_gets_no_pickle(monkeypatch):
 
 # --------------------------------------------------------------------------- codegen output
 def test_a_bad_codegen_out_is_refused_before_any_work(tmp_path, monkeypatch, capsys):
-    import emseat_sym.derivation as derivation_mod
+    import emseat_sym.embedded.writer as writer_mod
 
     def no_work(*args, **kwargs):
         raise AssertionError("derived before the output folder was checked")
-    monkeypatch.setattr(derivation_mod, "derive", no_work)
+    monkeypatch.setattr(writer_mod, "derive", no_work)
     (tmp_path / "file").write_text("x")
     (tmp_path / "project" / "src").mkdir(parents=True)
     monkeypatch.chdir(tmp_path)

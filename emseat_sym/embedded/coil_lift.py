@@ -31,6 +31,9 @@ from __future__ import annotations
 
 import sympy as sp
 
+from emseat_sym.backends.loop_io import COIL_PARAM_NAMES, coil_param_vector
+from emseat_sym.embedded.fields import PARAM_FIELDS
+from emseat_sym.embedded.lift import EmbeddedLaw, Stage, embedded_laws, gain_values
 from emseat_sym.errors import CodegenError
 from emseat_sym.runs import DRIVE_BIAS, DRIVE_VOLTAGE, GAIN_SOURCES, controlled_runs
 from emseat_sym.symbolic.coil import (current_from_flux, current_loop_voltage,
@@ -42,8 +45,6 @@ from emseat_sym.symbolic.coil_control import (PSI_MIN, bias_control_current, bia
 from emseat_sym.symbolic.model import gaps
 from emseat_sym.symbolic.symbols import (COIL, COIL_STAGE_SYMBOLS, GAIN_SYMBOLS, I_LOWER,
                                          I_UPPER, STAGE_SYMBOLS, SYM, VOLTAGE_GAIN_SYMBOLS)
-from emseat_sym.embedded.fields import PARAM_FIELDS
-from emseat_sym.embedded.lift import EmbeddedLaw, Stage, embedded_laws, gain_values
 
 __all__ = [
     "BIAS_OUTPUTS",
@@ -229,7 +230,6 @@ def _voltage_gains(params) -> dict:
 def coil_values(params) -> dict:
     """Struct values of the coil fields: the coil plant's R, V_bat, recovery flag and i0
     (:func:`~emseat_sym.backends.coil_loop.coil_param_vector`) and the voltage gains."""
-    from emseat_sym.backends.loop_io import COIL_PARAM_NAMES, coil_param_vector
     values = dict(zip(COIL_PARAM_NAMES, (float(v) for v in coil_param_vector(params))))
     values.update({s.name: float(v) for s, v in _voltage_gains(params).items()})
     return values

@@ -37,10 +37,7 @@ import sympy as sp
 from sympy.codegen.ast import float32, real
 from sympy.printing.c import C99CodePrinter
 
-from emseat_sym.errors import CodegenError
-from emseat_sym.runs import GAIN_SOURCES
-from emseat_sym.symbolic.coil_control import PSI_MIN
-from emseat_sym.symbolic.symbols import COIL, TS, XI
+from emseat_sym.derivation import derive
 from emseat_sym.embedded.coil_lift import (bias_guard_law, check_coil_laws, coil_laws,
                                            param_defaults)
 from emseat_sym.embedded.fields import (COIL_MEAS_FIELDS, COIL_MEAS_SYMBOLS, MEAS_FIELDS,
@@ -48,6 +45,10 @@ from emseat_sym.embedded.fields import (COIL_MEAS_FIELDS, COIL_MEAS_SYMBOLS, MEA
                                         PARAM_SYMBOLS, param_rule)
 from emseat_sym.embedded.lift import EmbeddedLaw, check_lifted_laws, embedded_laws
 from emseat_sym.embedded.precision import c_type, check_precision, single_precision_text
+from emseat_sym.errors import CodegenError
+from emseat_sym.runs import GAIN_SOURCES
+from emseat_sym.symbolic.coil_control import PSI_MIN
+from emseat_sym.symbolic.symbols import COIL, TS, XI
 
 __all__ = [
     "STRICT_CFLAGS",
@@ -448,7 +449,6 @@ def controller_source(derivation=None, precision: str = "double") -> dict:
     """
     check_precision(precision)
     if derivation is None:
-        from emseat_sym.derivation import derive
         derivation = derive()
     emb, coil = _checked_laws(derivation)
     bodies, needed = {}, {}

@@ -33,11 +33,14 @@ from pathlib import Path
 from typing import Sequence
 
 from emseat_sym._atomic import atomic_write_bytes
+from emseat_sym.derivation import derive
+from emseat_sym.embedded.cprinter import controller_source
 from emseat_sym.errors import CodegenError
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
 from emseat_sym.runs import RUNS
-from emseat_sym.embedded.cprinter import controller_source
+from emseat_sym.study.outdir import staged_output
+from emseat_sym.toolchain.versions import tool_versions
 
 __all__ = ["CLOSED_LOOP_LAWS", "COIL_LOOP_LAWS", "MANIFEST", "manifest_tool_versions", "write_generated"]
 
@@ -61,7 +64,6 @@ def manifest_tool_versions() -> dict:
         ``{"sympy": …, "casadi": …}``: byte equality of a regeneration is promised only
         for the same versions.
     """
-    from emseat_sym.toolchain.versions import tool_versions
     return tool_versions(("sympy", "casadi"), compiler=False)
 
 
@@ -102,8 +104,6 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
     CodegenError
         If the laws cannot be printed faithfully or a file cannot be written.
     """
-    from emseat_sym.derivation import derive
-    from emseat_sym.study.outdir import staged_output
     from emseat_sym.toolchain.generate import CODEGEN_OPTIONS
 
     params = as_params(params)

@@ -50,6 +50,7 @@ import uuid
 import zipfile
 from pathlib import Path
 
+from emseat_sym import __version__
 from emseat_sym.errors import CodegenError, CompileError, ParameterError
 from emseat_sym.export import ExportTarget
 from emseat_sym.progress import say
@@ -206,7 +207,6 @@ def _guid(spec, src: Path) -> str:
 
 
 def _write_model(spec, root: Path, src: Path, sources, guid: str, params, fmi: str) -> None:
-    from emseat_sym import __version__
     from emseat_sym.export import fmu_xml
     (src / "emseat_fmu_model.h").write_text(fmu_xml.model_header(
         spec.variables, model_id=spec.model_id, guid=guid, plant=spec.plant,

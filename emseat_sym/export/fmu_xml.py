@@ -29,7 +29,12 @@ from dataclasses import dataclass
 from functools import lru_cache
 from xml.sax.saxutils import escape, quoteattr
 
+from emseat_sym.backends.integrators import rk4_step
+from emseat_sym.backends.loop_io import N_PARAM, PARAM_NAMES
+from emseat_sym.cache import memoized
 from emseat_sym.errors import CodegenError
+from emseat_sym.params import field_info
+from emseat_sym.runs import get_run
 
 __all__ = ["Variable", "FmuSpec", "fmu_spec", "base_units", "model_description",
            "model_description3", "build_description3", "model_header"]
@@ -348,8 +353,6 @@ def _plant_functions(law, dt: float):
     of u the acceleration reads."""
     import casadi
     from emseat_sym.backends.closed_loop import casadi_gaps, closed_loop
-    from emseat_sym.backends.integrators import rk4_step
-    from emseat_sym.backends.loop_io import N_PARAM, PARAM_NAMES
     ode = closed_loop(law, dt).ode
     x, u, p = casadi.SX.sym("x", 6), casadi.SX.sym("u", 4), casadi.SX.sym("p", N_PARAM)
     x_next, k1 = rk4_step(lambda xs: ode(xs, u[0], u[1], u[2], u[3], p), x, dt)
@@ -373,8 +376,6 @@ def controller_parts(derivation) -> dict:
     """The embeddable controller's C (:data:`CONTROLLER_FILES`) and, per law family, the
     parameter fields and measurements its law reads; kept in the cache by the
     derivation's key (printing the C takes seconds of SymPy)."""
-    from emseat_sym.cache import memoized
-
     def compute():
         from emseat_sym.embedded.cprinter import controller_source, law_body
         from emseat_sym.embedded.fields import MEAS_FIELDS, MEAS_SYMBOLS, PARAM_FIELDS, \
@@ -405,8 +406,6 @@ def fmu_spec(what: str, run_name: str, derivation, params, fmi: str = "2") -> Fm
     FMI version ``fmi`` (``"3"`` adds the independent variable ``time``)."""
     from emseat_sym.embedded.coil_lift import param_defaults
     from emseat_sym.embedded.fields import MEAS_FIELDS, PARAM_FIELDS
-    from emseat_sym.params import field_info
-    from emseat_sym.runs import get_run
     run = get_run(run_name)
     plant, controller = what != "controller", what != "plant"
     integral = controller and run.integral
