@@ -24,6 +24,7 @@ import numpy as np
 import sympy as sp
 
 from emseat_sym.symbolic.design import IsmcDesign, Specs, StateFeedbackDesign, spec_bounds, zeta_wn_from_poles
+from emseat_sym.symbolic.linearize import brunovsky
 
 if TYPE_CHECKING:
     from control import StateSpace
@@ -75,7 +76,6 @@ def placed_gains(k, poles) -> tuple[tuple, tuple, tuple, bool]:
     ``place`` does not accept repeated poles: for them it is skipped and equals ``acker``.
     """
     control = python_control()
-    from emseat_sym.symbolic.linearize import brunovsky
     A, B, _ = brunovsky(len(k))
     An, Bn = numeric_matrix(A), numeric_matrix(B)
     poles = [numeric_complex(p) for p in poles]

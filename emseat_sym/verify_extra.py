@@ -36,6 +36,9 @@ import numpy as np
 import sympy as sp
 
 from emseat_sym.symbolic.design import Specs, zeta_wn_from_poles
+from emseat_sym.symbolic.laws_extra import saturation
+from emseat_sym.symbolic.linearize import brunovsky
+from emseat_sym.symbolic.symbols import SYM, TS, XI, YD, Z
 from emseat_sym.verify import (STEP_POINTS, StepMetrics, judge_step, numeric_complex,
                                numeric_matrix, placed_gains, python_control, step_horizon,
                                step_metrics)
@@ -190,7 +193,6 @@ class LoopCheck:
 
 
 def _chain_rank(n: int) -> int:
-    from emseat_sym.symbolic.linearize import brunovsky
     A, B, _ = brunovsky(n)
     return int(np.linalg.matrix_rank(python_control().ctrb(numeric_matrix(A), numeric_matrix(B))))
 
@@ -248,8 +250,6 @@ def check_boundary_layer(design, specs: Specs, name: str, disturbance_bound) -> 
     (1/s), ``reaching_pole`` −(λ + ε/φ) (1/s) and ``max_sample_period``
     1/(λ + ε/φ) (s): up to it the sampled s_{k+1} = (1 − (λ + ε/φ) T_s) s_k keeps its sign.
     """
-    from emseat_sym.symbolic.laws_extra import saturation
-    from emseat_sym.symbolic.symbols import XI, YD, Z
     sat = saturation(design.surface / design.phi)
     inside = design.law.subs(sat, design.surface / design.phi)
     if inside.has(sp.Min, sp.Max):
@@ -281,7 +281,6 @@ def check_lowpass_target(law, lin, tracking, specs: Specs, name: str, corner_hz)
     (−3 dB) and ``ratio`` (the law's fixed target fraction).
     """
     control = python_control()
-    from emseat_sym.symbolic.symbols import SYM, TS, XI, Z
     z_c = SYM["z_c"]
     wf = 2 * sp.pi * sp.nsimplify(corner_hz)
     x = sp.solve(list(sp.Matrix(lin.phi) - sp.Matrix(Z[:len(lin.phi)])),

@@ -44,6 +44,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from emseat_sym.errors import SpecError
 from emseat_sym.symbolic.coil_control import pole_placement
 from emseat_sym.symbolic.design import exact, ismc_law, second_order_poles
 from emseat_sym.symbolic.laws import ControllerLaw, controller_law
@@ -140,7 +141,6 @@ def boundary_layer_width(epsilon, lam):
     """φ = ε / λ, m/s: inside the layer the switching term adds a gain ε/φ = λ on s."""
     lam = exact(lam)
     if lam <= 0:
-        from emseat_sym.errors import SpecError
         raise SpecError(f"lam = {lam} must be > 0 for a boundary layer")
     return exact(epsilon) / lam
 

@@ -26,6 +26,7 @@ from functools import lru_cache
 
 import sympy as sp
 
+from emseat_sym.errors import ParameterError
 from emseat_sym.symbolic.symbols import DELTA, DISPLAY, PLANT_STATE, SYM, t
 __all__ = [
     "MAGNETS",
@@ -220,7 +221,6 @@ def seat_subsystem(magnet: str = "lower") -> AffineSystem:
         For any other magnet name.
     """
     if magnet not in MAGNETS:
-        from emseat_sym.errors import ParameterError
         raise ParameterError(f"magnet = {magnet!r} is not allowed; choose one of lower, upper")
     s = SYM
     x1, x2, u = s["x1"], s["x2"], s["u"]

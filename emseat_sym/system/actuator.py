@@ -21,6 +21,7 @@ from typing import Mapping
 
 import numpy as np
 
+from emseat_sym.backends.loop_io import check_gaps
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.seat_signals import ACCELERATION, CURRENTS, STATES
@@ -91,7 +92,6 @@ class Actuator:
     def check_contact(self, t, Y: np.ndarray, params: Params, run: str | None = None,
                       case: str | None = None) -> None:
         """Raise ContactError at the first sample where the armature meets a magnet."""
-        from emseat_sym.backends.loop_io import check_gaps
         row = self.output_names.index
         check_gaps(t, Y[row("z_s")], Y[row("z_c")], params.magnet, run=run, case=case)
 
