@@ -30,8 +30,9 @@ from emseat_sym import __version__
 from emseat_sym.cli_help import EPILOG as _EPILOG
 from emseat_sym.cli_help import EXAMPLES as _EXAMPLES
 from emseat_sym.errors import EmseatError, ParameterError
-from emseat_sym.limits import clear_pending, interrupt_with
-from emseat_sym.progress import one_line_warning
+from emseat_sym.limits import (check_work, clear_pending, estimate_work, interrupt_with,
+                               study_work, work_limits)
+from emseat_sym.progress import finite_or_none, one_line_warning
 from emseat_sym.study.sweep_cli import add_seeds_argument, add_sweep_arguments, run_sweep_args
 
 __all__ = ["main", "build_parser", "params_table", "HEADLINE_MEASURES", "EXIT_CODES"]
@@ -109,7 +110,6 @@ def _snapshot(folder: Path) -> dict[Path, tuple[int, int]]:
 
 def headline(results) -> dict:
     """``{run: {case: {measure: value}}}`` of :data:`HEADLINE_MEASURES` from a results dict."""
-    from emseat_sym.progress import finite_or_none
     return {run: {case: {k: finite_or_none(m[k]) for k in HEADLINE_MEASURES}
                   for case, m in cases.items()}
             for run, cases in results["runs"].items()}
@@ -128,7 +128,6 @@ def _cmd_reproduce(args) -> int:
     # Refuse too much work before the heavy libraries are even imported; then the
     # study's own checks (their messages are the more specific), then plausibility.
     import emseat_sym.runs as registry
-    from emseat_sym.limits import study_work
     from emseat_sym.system.actuators import get_actuator
     study_work(params, len(get_actuator(args.plant).runs()) * len(registry.CASES))
     if args.seeds is not None:
@@ -229,7 +228,6 @@ def _cmd_bench(args) -> int:
     params = _params(args)
     # The batch's compute time, refused before the heavy libraries are imported
     # (run_bench checks again, with its memory, once they are).
-    from emseat_sym.limits import check_work, estimate_work
     from emseat_sym.paramspec import shown
     batch = 1000 if args.batch is None else args.batch
     check_work(estimate_work(params.n_steps, max(batch, 1), held_runs=1),
@@ -471,7 +469,6 @@ def _error_text(exc: BaseException) -> str:
 def main(argv=None) -> int:
     """Entry point of the ``emseat`` console script; returns the exit status
     (:data:`EXIT_CODES`)."""
-    from emseat_sym.limits import work_limits
     _prepare_process()
     parser = build_parser()
     args = parser.parse_args(argv)

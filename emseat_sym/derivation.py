@@ -12,11 +12,13 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from emseat_sym.cache import ContentCache, default_cache_dir
+from emseat_sym.control.laws import LAWS, get_law
 from emseat_sym.errors import ParameterError
-from emseat_sym.runs import DERIVED_GAINS, LAW_ISMC, LAW_SFC, PAPER_GAINS, RUNS, Run, find_run
 from emseat_sym.param_reads import record_reads
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import finite_or_none
+from emseat_sym.runs import DERIVED_GAINS, LAW_ISMC, LAW_SFC, PAPER_GAINS, RUNS, Run, find_run
+from emseat_sym.toolchain.versions import key_versions
 
 if TYPE_CHECKING:   # SymPy is imported where a derivation is made or read, python-control
     # only when a verification really runs
@@ -225,14 +227,12 @@ def _key_of(p: Params, names) -> str:
 def _tool_versions() -> dict:
     """The versions a derivation depends on: Python, SymPy and python-control (read
     without importing either, :func:`~emseat_sym.toolchain.versions.tool_versions`)."""
-    from emseat_sym.toolchain.versions import key_versions
     return key_versions(("sympy", "control"))
 
 
 def _extra_designs(p: Params) -> dict:
     """The designs the law families bring (:meth:`LawFamily.designs
     <emseat_sym.control.laws.base.LawFamily.designs>`), by :attr:`Run.design` key."""
-    from emseat_sym.control.laws import LAWS
     out: dict = {}
     for family in LAWS.values():
         out.update(family.designs(p))
@@ -265,7 +265,6 @@ def _derive(p: Params) -> Derivation:
 def _further_checks(p: Params, designs, laws, lin: Linearization, specs) -> tuple:
     """The python-control checks the law families give of their runs' designs beyond
     :func:`~emseat_sym.verify.verify`'s (:mod:`emseat_sym.verify_extra`), in run order."""
-    from emseat_sym.control.laws import get_law
     checks = (get_law(r.law).check(r, p, designs, laws, lin, specs) for r in RUNS.values())
     return tuple(c for c in checks if c is not None)
 
@@ -277,7 +276,6 @@ def law_of_run(run: Run, designs, ratio, lin: Linearization) -> ControllerLaw:
     ``designs`` maps :attr:`Run.design` keys (``paper``, ``derived``, ``sliding_mode``, …)
     to designs whose ``law`` is v in the z-coordinates.
     """
-    from emseat_sym.control.laws import get_law
     return get_law(run.law).current_law(run, designs, ratio, lin)
 
 

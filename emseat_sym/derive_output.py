@@ -24,7 +24,9 @@ from __future__ import annotations
 import json
 
 from emseat_sym.cache import ContentCache
+from emseat_sym.derivation import derivation_dict, derivation_text, derive
 from emseat_sym.params import Params
+from emseat_sym.toolchain.versions import key_versions
 
 __all__ = ["OUTPUT_KIND", "output_key", "render_output", "derive_output"]
 
@@ -34,14 +36,12 @@ OUTPUT_KIND = "derive_output"
 
 def output_key(params: Params, store: ContentCache) -> str:
     """The content key of the output for ``params``."""
-    from emseat_sym.toolchain.versions import key_versions
     return store.key(OUTPUT_KIND, params.to_dict(), key_versions())
 
 
 def render_output(params: Params) -> dict:
     """``{"text", "json"}``: the report and the JSON object of ``emseat derive`` (without
     the final newline that printing adds)."""
-    from emseat_sym.derivation import derivation_dict, derivation_text, derive
     from emseat_sym.study.audit import paper_verdict
     d = derive(params)
     verdict = paper_verdict(params, derivation=d)
