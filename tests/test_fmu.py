@@ -545,7 +545,8 @@ def test_coil_plant_fmu_declares_voltages_in_and_flux_linkages_as_states(coil_pl
     assert [n for n, x in v.items() if x.causality == "input"] == \
         ["u_upper", "u_lower", "z_r", "d"]
     assert {n for n, x in v.items() if x.causality == "output"} == \
-        {*OUTPUT_NAMES[:6], "psi_upper", "psi_lower", "acc", "i_upper", "i_lower"}
+        {*OUTPUT_NAMES[:6], "psi_upper", "psi_lower", "E_bat", "E_R", "E_mech", "acc",
+         "i_upper", "i_lower"}
     assert (v["u_upper"].unit, v["psi_lower"].unit, v["R"].unit) == ("V", "V s", "ohm")
     assert float(v["R"].start) == pytest.approx(coil_resistance(P), rel=1e-15)
     assert "V_bat" not in v and "controller.m_s" not in v      # no driver in the plant
@@ -590,7 +591,8 @@ def test_coil_plant_fmu_fed_the_coil_loops_voltages_gives_its_traces(coil_plant,
     road, d, _ = study
     Y = sim.simulate("ismc_bias", road.zr, d).y
     row = COIL_OUTPUT_NAMES.index
-    names = [*OUTPUT_NAMES[:6], "psi_upper", "psi_lower", "i_upper", "i_lower", "acc"]
+    names = [*OUTPUT_NAMES[:6], "psi_upper", "psi_lower", "E_bat", "E_R", "E_mech",
+             "i_upper", "i_lower", "acc"]
     fmu, vr = _slave_with(paths[1], tmp_path, {n: Y[row(n), 0]
                                                  for n in ("psi_upper", "psi_lower")})
     got = np.zeros((len(names), road.t.size))

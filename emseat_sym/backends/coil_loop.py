@@ -43,7 +43,7 @@ import sympy as sp
 from emseat_sym.backends.composed_loop import composed_loop
 from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, COIL_PARAM_NAMES,
                                          COIL_STATE_NAMES, PARAM_NAMES, coil_initial_state,
-                                         coil_param_vector)
+                                         coil_param_vector, param_vector)
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.seat_signals import ACCELERATION, CURRENTS, MEASURED, signal
@@ -110,7 +110,6 @@ class CoilLoop:
                  x0=None) -> np.ndarray:
         """Run on road ``zr`` (m) and disturbance ``d`` (N) with CasADi's VM; Y (rows as
         :data:`OUTPUT_NAMES`)."""
-        from emseat_sym.backends.loop_io import param_vector
         zr, d = np.asarray(zr, float), np.asarray(d, float)
         p = param_vector(params) if p is None else np.asarray(p, float)
         pc = p if pc is None else np.asarray(pc, float)

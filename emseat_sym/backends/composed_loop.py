@@ -47,10 +47,12 @@ import sympy as sp
 from emseat_sym.backends.casadi_bridge import to_casadi
 from emseat_sym.backends.integrators import rk4_step
 from emseat_sym.errors import ParameterError
+from emseat_sym.toolchain.arraycall import ArrayCall
+from emseat_sym.toolchain.build import build_function
 if TYPE_CHECKING:
     from emseat_sym.symbolic.plant import Driver, Law, Plant
 
-__all__ = ["ComposedLoop", "composed_loop"]
+__all__ = ["ComposedLoop", "composed_loop", "plant_function"]
 
 
 @dataclass(frozen=True)
@@ -125,10 +127,8 @@ class ComposedLoop:
         pc = self.pc() if pc is None else np.asarray(pc, float)
         fn = self.run(n)
         if engine == "c":
-            from emseat_sym.toolchain.build import build_function
             call = build_function(fn, cache_dir=cache_dir).array_call()
         elif engine == "casadi_vm":
-            from emseat_sym.toolchain.arraycall import ArrayCall
             call = ArrayCall(fn)
         else:
             raise ParameterError(f"engine = {engine!r} is not allowed; choose one of "
@@ -225,11 +225,7 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
     # The plant over the step, with its own parameters and the inputs held.
     xp = casadi.SX.sym("xp", len(sn))
     u = casadi.SX.sym("u", len(plant.inputs))
-    pmap = {sym(n): ps[k] for k, n in enumerate(param_names)}
-    pmap.update({sym(q.name): ws[k] for k, q in enumerate(plant.exogenous)})
-    pmap.update({sym(q.name): v for q, v in zip(plant.inputs, casadi.vertsplit(u))})
-    pmap.update({sym(n): v for n, v in zip(sn, casadi.vertsplit(xp))})
-    pmap.update({s: _reciprocal(pmap[sym(n)]) for n, s in plant.reciprocals.items()})
+    pmap = _plant_map(plant, xp, u, w, p)
     f = casadi.Function(f"{name}_rhs", [xp, u, w, p], [to_casadi(plant.loop_rhs, pmap)],
                         ["x", "u", "w", "p"], ["xdot"], opts)
     controller = casadi.Function(f"{name}_controller", [x, w, pc], [*u_vals, *law_next],
@@ -272,6 +268,33 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
                         control_names=control_names,
                         output_names=state_names + order, step=step, rhs=f,
                         controller=controller)
+
+
+def _plant_map(plant, xp, u, w, p) -> dict:
+    """The plant's symbols → the entries of its vectors (states, inputs, exogenous
+    inputs, parameters), and each reciprocal of :attr:`Plant.reciprocals` as one node."""
+    sym = plant.symbol
+    split = (lambda v: casadi.vertsplit(v) if v.numel() else [])
+    pmap = {sym(q.name): v for q, v in zip(plant.parameters, split(p))}
+    pmap.update({sym(q.name): v for q, v in zip(plant.exogenous, split(w))})
+    pmap.update({sym(q.name): v for q, v in zip(plant.inputs, split(u))})
+    pmap.update({sym(q.name): v for q, v in zip(plant.states, split(xp))})
+    pmap.update({s: _reciprocal(pmap[sym(n)]) for n, s in plant.reciprocals.items()})
+    return pmap
+
+
+def plant_function(plant: "Plant", name: str, outputs=(), cse: bool = True
+                   ) -> casadi.Function:
+    """``(x, u, w, p) -> (xdot, *outputs)`` of ``plant`` alone: ẋ in its loop form and
+    the named :attr:`Plant.outputs`, with x, u, w, p its states, inputs, exogenous inputs
+    and parameters in declaration order (no law: for a model exported on its own)."""
+    v = [casadi.SX.sym(k, len(q)) for k, q in
+         (("x", plant.states), ("u", plant.inputs), ("w", plant.exogenous),
+          ("p", plant.parameters))]
+    pmap = _plant_map(plant, *v)
+    return casadi.Function(name, v, [to_casadi(plant.loop_rhs, pmap),
+                                     *(to_casadi(plant.outputs[n], pmap) for n in outputs)],
+                           ["x", "u", "w", "p"], ["xdot", *outputs], {"cse": bool(cse)})
 
 
 def _driven(plant, driver, f, x, w, p, cmap, held, dt):

@@ -21,11 +21,12 @@ of that step, with the gaps after it for the armature-contact check, and declare
 
 **Plant.** The seat with both coils and nothing of the driver: inputs the coil voltages
 ``u_upper``, ``u_lower`` (V, as applied: no supply limit), ``z_r`` and ``d``; states
-the seat's six and both flux linkages (start 0: coils without current); outputs the
-states, ``acc`` and the currents at t. Its step (:func:`plant_functions`) is the seat's
-ODE of the ideal-current plant with the coils' circuit (i = ψ/L(δ), ψ̇ = u − R i) from
-:mod:`emseat_sym.symbolic.coil`, RK4 in ``current_substeps`` steps over ``dt`` with the
-inputs held; parameters the plant's vector, the coil's ``R`` and ``delta_min``.
+the seat's six, both flux linkages and the energies so far (start 0: coils without
+current); outputs the states, ``acc`` and the currents at t. Its step
+(:func:`plant_functions`) integrates the coil loop's plant
+(:func:`~emseat_sym.backends.coil_loop.coil_plant`) by RK4 in ``current_substeps`` steps
+over ``dt`` with the inputs held; parameters the plant's vector, the coil's ``R`` and
+``delta_min``.
 
 Every entry is placed by its name in the loop's vectors, never by position. The C core
 is that of every FMU (``fmu_c/``, its ``loop`` part).
@@ -43,7 +44,7 @@ True
 from __future__ import annotations
 
 from emseat_sym.errors import CodegenError, ParameterError
-from emseat_sym.seat_signals import STATES
+from emseat_sym.seat_signals import EXOGENOUS, STATES, signal
 
 __all__ = ["COIL_WHATS", "COIL_FMU_RUNS", "PLANT_STATES", "PLANT_INPUTS", "PLANT_OUTPUTS",
            "coil_fmu_spec", "loop_functions", "plant_functions", "signal_info"]
@@ -52,9 +53,9 @@ COIL_WHATS = ("plant", "closed-loop")
 """What a coil FMU holds: the plant with the coil voltages as inputs, or the closed loop
 of a run (the coil drives alone, as a controller FMU, are not exported)."""
 
-PLANT_STATES = (*STATES, "psi_upper", "psi_lower")
-"""The coil plant FMU's state: the seat's (Eq. 6, in the order of its ODE) and both flux
-linkages."""
+PLANT_STATES = (*STATES, "psi_upper", "psi_lower", "E_bat", "E_R", "E_mech")
+"""The coil plant FMU's state, the coil loop's plant's: the seat's (Eq. 6), both flux
+linkages and the energies so far."""
 
 PLANT_INPUTS = ("u_upper", "u_lower", "z_r", "d")
 """The coil plant FMU's inputs, held over each sample: the coil voltages, road, force."""
@@ -111,7 +112,6 @@ parameters."""
 def signal_info(name: str, plant: bool = False) -> tuple[str, str]:
     """``(unit, description)`` of a coil-loop state or output (``plant=True``: of the
     coil plant's, where it differs)."""
-    from emseat_sym.seat_signals import signal
     if plant and f"plant.{name}" in _SIGNALS:
         return _SIGNALS[f"plant.{name}"]
     if name in _SIGNALS:
@@ -133,7 +133,6 @@ def loop_functions(law, params, drive: str):
     from emseat_sym.backends.coil_loop import coil_loop
     from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, COIL_PARAM_NAMES,
                                              COIL_STATE_NAMES, PARAM_NAMES)
-    from emseat_sym.seat_signals import EXOGENOUS
     step = coil_loop(law, params, drive).step
     x = casadi.SX.sym("x", len(COIL_STATE_NAMES))
     w = casadi.SX.sym("w", len(EXOGENOUS))
@@ -161,47 +160,48 @@ def plant_functions(law, params):
     :data:`PLANT_OUTPUTS` at the step's start, and the gaps after it; per output the
     inputs it depends on.
 
-    The seat is the ideal-current plant's ODE (``closed_loop(law, dt).ode``) with the
-    currents i = ψ/L(δ) and ψ̇ = u − R ψ/L(δ) of each coil from
-    :mod:`emseat_sym.symbolic.coil`; classic RK4 in ``current_substeps`` steps of
-    dt/M, as the coil loop integrates between its inner-loop updates."""
+    The plant is the coil loop's own (:func:`~emseat_sym.backends.coil_loop.coil_plant`:
+    the seat with the coils' circuit, i = ψ/L(δ), ψ̇ = u − R i, and the energy integrals),
+    its ẋ from :func:`~emseat_sym.backends.composed_loop.plant_function`; classic RK4 in
+    ``current_substeps`` steps of dt/M, as the coil loop integrates between its
+    inner-loop updates. Of the coil's parameters its ẋ reads R alone (the supply and the
+    bias belong to the driver)."""
     import casadi
-    from emseat_sym.backends.casadi_bridge import to_casadi
-    from emseat_sym.backends.closed_loop import casadi_gaps, closed_loop
+    from emseat_sym.backends.closed_loop import casadi_gaps
+    from emseat_sym.backends.coil_loop import coil_plant
+    from emseat_sym.backends.composed_loop import plant_function
     from emseat_sym.backends.integrators import rk4_step
-    from emseat_sym.backends.loop_io import PARAM_NAMES
-    from emseat_sym.symbolic.coil import current_from_flux, flux_rate
-    from emseat_sym.symbolic.symbols import COIL, SYM
+    from emseat_sym.backends.loop_io import COIL_PARAM_NAMES, PARAM_NAMES
     dt, M = params.sim.dt, params.driver.current_substeps
-    ode = closed_loop(law, dt).ode
+    plant = coil_plant()
+    f = plant_function(plant, "emseat_coil_plant_rhs", outputs=PLANT_OUTPUTS[1:])
+    states = tuple(q.name for q in plant.states)
+    inputs = tuple(q.name for q in plant.inputs + plant.exogenous)
+    if states != PLANT_STATES or inputs != PLANT_INPUTS:
+        raise CodegenError(f"the coil plant's layout {states}, {inputs} is not the FMU's "
+                           f"{PLANT_STATES}, {PLANT_INPUTS}")
     x = casadi.SX.sym("x", len(PLANT_STATES))
     w = casadi.SX.sym("w", len(PLANT_INPUTS))
     p = casadi.SX.sym("p", len(PARAM_NAMES))
     pk = casadi.SX.sym("pk", 1)
-    S, U = PLANT_STATES.index, PLANT_INPUTS.index
-    par = PARAM_NAMES.index
-    psi, delta, u, R, K = COIL["psi"], SYM["delta"], COIL["u_l"], COIL["R"], SYM["K"]
-    current, rate = current_from_flux(psi, delta), flux_rate(u, psi, delta, R)
-
-    def coil(xs, j):
-        """(current, flux rate) of coil j (``upper`` or ``lower``)."""
-        gaps = casadi_gaps(xs[S("z_s")], xs[S("z_c")], p[par("z0")], p[par("gap_total")])
-        where = {psi: xs[S(f"psi_{j}")], delta: gaps[0 if j == "upper" else 1],
-                 u: w[U(f"u_{j}")], R: pk[0], K: p[par("K")]}
-        return to_casadi(current, where), to_casadi(rate, where)
+    coil = {n: (pk[0] if n == "R" else casadi.SX(0.0)) for n in COIL_PARAM_NAMES}
+    p_full = casadi.vertcat(p, *(coil[n] for n in COIL_PARAM_NAMES))
+    n_u = len(plant.inputs)
+    u, exo = w[:n_u], w[n_u:]
+    S = PLANT_STATES.index
 
     def rhs(xs):
-        (iu, ru), (il, rl) = coil(xs, "upper"), coil(xs, "lower")
-        xd = ode(xs[:len(STATES)], iu, il, w[U("z_r")], w[U("d")], p)
-        return casadi.vertcat(xd, ru, rl)
+        return f(xs, u, exo, p_full)[0]
 
     xs, acc = x, None
     for m in range(M):
         xs, k1 = rk4_step(rhs, xs, dt / M)
         if m == 0:
             acc = k1[S("dz_s")]
-    out = {"acc": acc, "i_upper": coil(x, "upper")[0], "i_lower": coil(x, "lower")[0]}
+    _, i_up, i_lo = f(x, u, exo, p_full)
+    out = {"acc": acc, "i_upper": i_up, "i_lower": i_lo}
     rows = [out[n] for n in PLANT_OUTPUTS]
+    par = PARAM_NAMES.index
     gaps = casadi_gaps(xs[S("z_s")], xs[S("z_c")], p[par("z0")], p[par("gap_total")])
     fn = casadi.Function("emseat_fmu_loop_step", [x, w, p, pk],
                          [xs, casadi.vertcat(*rows), casadi.vertcat(*gaps)],
@@ -236,7 +236,6 @@ def coil_fmu_spec(what: str, run_name: str, derivation, params, fmi: str = "2"):
     from emseat_sym.export.fmu_xml import FmuSpec, Variable, check_names
     from emseat_sym.params import field_info
     from emseat_sym.runs import get_run
-    from emseat_sym.seat_signals import EXOGENOUS
     if what not in COIL_WHATS:
         raise CodegenError(f"the coil's {what} is not exported as an FMU")
     run = get_run(run_name)

@@ -35,6 +35,7 @@ from typing import Callable, Mapping, Sequence
 import sympy as sp
 
 from emseat_sym.errors import ParameterError
+from emseat_sym.symbolic.model import AffineSystem
 
 __all__ = ["Quantity", "Plant", "Law", "Driver"]
 
@@ -188,7 +189,6 @@ class Plant:
         ParameterError
             If ẋ is not affine in ``input``.
         """
-        from emseat_sym.symbolic.model import AffineSystem
         u = self.symbol(input)
         fixed = {self.symbol(q.name): (at or {}).get(q.name, 0)
                  for q in self.inputs + self.exogenous if q.name != input}

@@ -30,7 +30,9 @@ import sympy as sp
 
 from emseat_sym import seat_signals
 from emseat_sym.seat_signals import ACCELERATION, EXOGENOUS, STATES
+from emseat_sym.symbolic.model import plant_rhs
 from emseat_sym.symbolic.plant import Plant, Quantity
+from emseat_sym.symbolic.symbols import I_MAX, SYM
 
 MASSES = ("m_s", "m_c", "m_t")
 """The seat's, the body's and the tire's mass: what its accelerations divide by."""
@@ -42,8 +44,6 @@ __all__ = ["MASSES", "seat_plant", "driven_seat"]
 
 def seat_plant(params: Params | None = None) -> Plant:
     """The seat, body and tire with the actuator's force F as input, at ``params``."""
-    from emseat_sym.symbolic.model import plant_rhs
-    from emseat_sym.symbolic.symbols import I_MAX, SYM
     params = as_params(params)
     X, (z_r, F, d), rhs = plant_rhs(with_magnet=True, with_disturbance=True)
     values = dict(zip(VECTOR_NAMES, params.vector(VECTOR_NAMES)))

@@ -70,20 +70,7 @@ def start_up_modules() -> tuple[str, ...]:
     return tuple(out)
 
 
-ALLOWED: dict[tuple[str, str], str] = {
-    (f"emseat_sym/{file}", f"emseat_sym.{module}"): "being reworked"
-    for file, modules in {
-        # the loops, the actuators and the seat's Plant: being reworked
-        "backends/coil_loop.py": ("backends.loop_io",),
-        "backends/composed_loop.py": ("toolchain.build", "toolchain.arraycall"),
-        "symbolic/plant.py": ("symbolic.model",),
-        "symbolic/seat.py": ("symbolic.model", "symbolic.symbols"),
-        "system/actuators/composed.py": ("symbolic.seat", "symbolic.symbols",
-                                         "symbolic.plant"),
-        "system/actuators/ideal_current.py": ("backends.loop_io",),
-        "system/actuators/reluctance_coil.py": ("backends.loop_io", "cache",
-                                                "toolchain.versions"),
-    }.items() for module in modules}
+ALLOWED: dict[tuple[str, str], str] = {}
 """``(file, module a function in it imports)`` -> why that import stays in the function
 although it defers nothing."""
 

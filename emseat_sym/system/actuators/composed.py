@@ -25,6 +25,9 @@ import sympy as sp
 import emseat_sym.runs as registry
 from emseat_sym.params import VECTOR_NAMES, Params
 from emseat_sym.seat_signals import LAW_STATE, STATES
+from emseat_sym.symbolic.plant import Law
+from emseat_sym.symbolic.seat import driven_seat, seat_plant
+from emseat_sym.symbolic.symbols import SYM, TS, XI
 from emseat_sym.system.actuator import Actuator
 
 __all__ = ["ComposedActuator"]
@@ -84,7 +87,6 @@ class ComposedActuator(Actuator):
 
     def plant(self, params: Params | None = None):
         """The seat with this actuator's force and states: one composed Plant."""
-        from emseat_sym.symbolic.seat import driven_seat, seat_plant
         seat = seat_plant(params)
         own = {q.name: (sp.Symbol(q.name, positive=True) if q.positive
                         else sp.Symbol(q.name, real=True))
@@ -102,8 +104,6 @@ class ComposedActuator(Actuator):
         """The composed loop of the current law ``law`` (a ControllerLaw) on this
         actuator."""
         from emseat_sym.backends.composed_loop import composed_loop
-        from emseat_sym.symbolic.symbols import SYM, TS, XI
-        from emseat_sym.symbolic.plant import Law
         plant = self.plant(params)
         s = plant.symbol
         dt = params.sim.dt

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 import emseat_sym.runs as registry
-from emseat_sym.backends.loop_io import OUTPUT_NAMES, initial_state
+from emseat_sym.backends.loop_io import OUTPUT_NAMES, gap_values, initial_state
 from emseat_sym.params import Params
 from emseat_sym.system.actuator import Actuator, energy_terms
 
@@ -56,7 +56,6 @@ class IdealCurrent(Actuator):
         supplied and stored terms are those closed forms; the mechanical term is the
         forces' power F (ż_c − ż_s) integrated by the trapezoidal rule over the samples
         (F positive downward on the seat), so the residual is its quadrature error."""
-        from emseat_sym.backends.loop_io import gap_values
         row = self.output_names.index
         mg = params.magnet
         du, dd = gap_values(Y[row("z_s")], Y[row("z_c")], mg.z0, mg.gap_total)

@@ -30,11 +30,13 @@ from types import MappingProxyType
 import numpy as np
 
 import emseat_sym.runs as registry
-from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, COIL_STATE_NAMES, coil_initial_state,
-                                         coil_param_vector, coil_resistance,
-                                         energy_balance)
+from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, COIL_STATE_NAMES, check_gaps,
+                                         coil_initial_state, coil_param_vector,
+                                         coil_resistance, energy_balance)
+from emseat_sym.cache import memoized
 from emseat_sym.params import Params
 from emseat_sym.system.actuator import Actuator, energy_terms
+from emseat_sym.toolchain.versions import key_versions
 
 __all__ = ["ReluctanceCoil"]
 
@@ -77,7 +79,6 @@ class ReluctanceCoil(Actuator):
         return (coil_param_vector(params),)
 
     def check_contact(self, t, Y, params: Params, run=None, case=None) -> None:
-        from emseat_sym.backends.loop_io import check_gaps
         row = self.output_names.index
         check_gaps(t, Y[row("z_s")], Y[row("z_c")], params.magnet,
                    also_bad=~np.isfinite(Y[row("psi_lower")]), run=run, case=case)
@@ -124,8 +125,6 @@ def _voltage_designs(params: Params) -> dict:
     v = L y_d − k1 z1 − k2 z2 − k3 z3 (v the seat's jerk demand, m/s³), its poles as
     (re, im) pairs and the units (``units``); SymPy's result kept in the content cache,
     so a warm study needs no SymPy."""
-    from emseat_sym.cache import memoized
-    from emseat_sym.toolchain.versions import key_versions
     c = params.control
     parts = ["voltage_design", c.zeta, c.wn, params.driver.coil_pole,
              key_versions(("sympy",))]
