@@ -41,11 +41,11 @@ from emseat_sym.backends.composed_loop import composed_loop
 from emseat_sym.backends.integrators import rk4_step
 from emseat_sym.backends.loop_io import (MAPACCUM_BASE, N_PARAM, N_STATE, OUTPUT_NAMES,
                                          PARAM_NAMES, STATE_NAMES)
-from emseat_sym.seat_signals import ACCELERATION, CURRENTS, MEASURED, STATES, signal
+from emseat_sym.seat_signals import ACCELERATION, CURRENTS, MEASURED, STATES
 from emseat_sym.symbolic.laws import ControllerLaw
 from emseat_sym.symbolic.model import gaps, signed_magnet_force
 from emseat_sym.symbolic.plant import Law, Quantity
-from emseat_sym.symbolic.seat import driven_seat, seat_plant
+from emseat_sym.symbolic.seat import LAW_ALIASES, driven_seat, seat_plant
 from emseat_sym.symbolic.symbols import I_LOWER, I_MAX, I_UPPER, SYM, TS, XI
 
 __all__ = [
@@ -83,7 +83,7 @@ _CONTROLLER_ROWS = tuple(STATE_NAMES.index(n) for n in (*MEASURED, "xi"))
 def _controller_symbols() -> list:
     """The symbols the derivation's laws read the measured states and ξ by, in the order
     of :data:`_CONTROLLER_ROWS`."""
-    return [SYM[signal(n).law_symbol] for n in MEASURED] + [XI]
+    return [LAW_ALIASES[n] for n in MEASURED] + [XI]
 
 
 @lru_cache(maxsize=1)
@@ -171,7 +171,7 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
                   drives={up: sp.sympify(law.i_upper).subs(TS, ts),
                           lo: sp.sympify(law.i_lower).subs(TS, ts)},
                   measures=MEASURED, states={XI: sp.sympify(law.xi_next).subs(TS, ts)},
-                  aliases={n: SYM[signal(n).law_symbol] for n in MEASURED})
+                  aliases=LAW_ALIASES)
     loop = composed_loop(ideal_plant(), sampled, dt, cse=cse, reported=(ACCELERATION.name,),
                          outputs=OUTPUT_NAMES[N_STATE:], name=law.name)
     opts = {"cse": bool(cse)}

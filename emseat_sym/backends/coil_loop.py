@@ -33,7 +33,7 @@ The law and the driver read the plant with the controller's copy of the paramete
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import casadi
@@ -46,7 +46,7 @@ from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, COIL_PARAM_NAMES,
                                          coil_param_vector, param_vector)
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
-from emseat_sym.seat_signals import ACCELERATION, CURRENTS, MEASURED, signal
+from emseat_sym.seat_signals import ACCELERATION, CURRENTS, MEASURED
 from emseat_sym.symbolic.coil import (current_from_flux, current_loop_voltage, flux_linkage,
                                       flux_rate, force_from_flux)
 from emseat_sym.symbolic.coil_control import (PSI_MIN, bias_current_law, voltage_design,
@@ -54,8 +54,8 @@ from emseat_sym.symbolic.coil_control import (PSI_MIN, bias_current_law, voltage
 from emseat_sym.symbolic.laws import ControllerLaw
 from emseat_sym.symbolic.model import gaps
 from emseat_sym.symbolic.plant import Driver, Law, Quantity
-from emseat_sym.symbolic.seat import driven_seat, seat_plant
-from emseat_sym.symbolic.symbols import COIL, SYM, TS, XI
+from emseat_sym.symbolic.seat import LAW_ALIASES, driven_seat, seat_plant
+from emseat_sym.symbolic.symbols import COIL, TS, XI
 
 __all__ = [
     "DRIVES",
@@ -184,11 +184,7 @@ def _current_driver(plant, substeps: int, voltage_lower=None) -> Driver:
         drives["u_lower"] = voltage_lower
     return Driver(substeps=int(substeps), drives=drives, commands=_COMMANDS,
                   measures=(*MEASURED, "psi_upper", "psi_lower", "acc_c"),
-                  aliases={**_LAW_ALIASES, "acc_c": COIL["a_c"]}, limits=limits, h=h)
-
-
-_LAW_ALIASES = {n: SYM[signal(n).law_symbol] for n in MEASURED}
-"""The derivation's laws read the seat as x1, x2 (Eq. 12)."""
+                  aliases={**LAW_ALIASES, "acc_c": COIL["a_c"]}, limits=limits, h=h)
 
 
 def _drive(law: ControllerLaw, params: Params, drive: str, plant, substeps: int):
@@ -218,12 +214,10 @@ def _drive(law: ControllerLaw, params: Params, drive: str, plant, substeps: int)
         delta_u = gaps(s("z_s"), s("z_c"))["upper"]
         drives["u_upper"] = (COIL["R"] * current_from_flux(psi, delta_u)
                              + (held - psi) / COIL["h"])
-        driver = Driver(substeps=driver.substeps, drives=drives, commands=driver.commands,
-                        measures=driver.measures, aliases=driver.aliases,
-                        limits=driver.limits, h=driver.h)
+        driver = replace(driver, drives=drives)
     sampled = Law(law.name, drives={str(c): sp.sympify(e).subs(TS, ts)
                                     for c, e in zip(_COMMANDS, cmds)},
-                  measures=MEASURED, states={XI: xi_next}, aliases=_LAW_ALIASES)
+                  measures=MEASURED, states={XI: xi_next}, aliases=LAW_ALIASES)
     return sampled, driver
 
 

@@ -240,26 +240,27 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
         xp_next, after, u_held, inner = _driven(plant, driver, f, x, w, p, cmap, held, dt)
         values.update(inner)
     x_next = casadi.vertcat(xp_next, *law_next)
-    rmap = dict(pmap)
-    rmap.update({sym(n): v for n, v in zip(sn, xs[:len(sn)])})
-    rmap.update({sym(q.name): v for q, v in zip(plant.inputs, casadi.vertsplit(u_held))})
-    xdot0 = f(x[:len(sn)], u_held, w, p)
-    rows = {n: next((k for k, e in enumerate(plant.rhs) if e == plant.outputs[n]), None)
-            for n in reported}
-    values.update({n: xdot0[rows[n]] if rows[n] is not None
-                   else to_casadi(plant.outputs[n], rmap) for n in reported})
+
+    def outputs_at(names, state, inputs):
+        """Plant outputs ``names`` at ``state`` with ``inputs``; one that is a row of ẋ
+        read from the loop form's ẋ there."""
+        where = dict(pmap)
+        where.update({sym(n): v for n, v in zip(sn, casadi.vertsplit(state))})
+        where.update({sym(q.name): v for q, v in zip(plant.inputs, casadi.vertsplit(inputs))})
+        xdot = f(state, inputs, w, p)
+        out = {}
+        for n in names:
+            row = next((k for k, e in enumerate(plant.rhs) if e == plant.outputs[n]), None)
+            out[n] = xdot[row] if row is not None else to_casadi(plant.outputs[n], where)
+        return out
+
+    values.update(outputs_at(reported, x[:len(sn)], u_held))
     if reported_after:
         if after is None:
             raise ParameterError("reported_after needs a driver: without one the step "
                                  "has no first update")
-        amap = dict(pmap)
-        amap.update({sym(n): v for n, v in zip(sn, casadi.vertsplit(after))})
-        amap.update({sym(q.name): 0.0 for q in plant.inputs})
-        xdot1 = f(after, casadi.DM.zeros(len(plant.inputs)), w, p)
-        rows = {n: next((k for k, e in enumerate(plant.rhs) if e == plant.outputs[n]), None)
-                for n in reported_after}
-        values.update({n: xdot1[rows[n]] if rows[n] is not None
-                       else to_casadi(plant.outputs[n], amap) for n in reported_after})
+        values.update(outputs_at(reported_after, after,
+                                 casadi.SX.zeros(len(plant.inputs))))
     y = casadi.vertcat(x, *(values[n] for n in order))
     step = casadi.Function(f"{name}_step", [x, w, p, pc], [x_next, y],
                            ["x", "w", "p", "pc"], ["x_next", "y"], opts)

@@ -184,8 +184,18 @@ def plant_functions(law, params):
     w = casadi.SX.sym("w", len(PLANT_INPUTS))
     p = casadi.SX.sym("p", len(PARAM_NAMES))
     pk = casadi.SX.sym("pk", 1)
+    # the plant's ẋ reads R alone of the coil's parameters (checked): the others stand in
+    # as zeros
     coil = {n: (pk[0] if n == "R" else casadi.SX(0.0)) for n in COIL_PARAM_NAMES}
     p_full = casadi.vertcat(p, *(coil[n] for n in COIL_PARAM_NAMES))
+    probe = casadi.SX.sym("pk_all", len(COIL_PARAM_NAMES))
+    xdot = f(casadi.SX.sym("x", len(PLANT_STATES)), casadi.SX.sym("u", len(plant.inputs)),
+             casadi.SX.sym("w", len(plant.exogenous)), casadi.vertcat(p, probe))[0]
+    unread = [n for k, n in enumerate(COIL_PARAM_NAMES) if n != "R"
+              and casadi.depends_on(xdot, probe[k])]
+    if unread:
+        raise CodegenError(f"the coil plant's right-hand side reads {unread[0]!r}; the "
+                           "plant FMU has only R of the coil's parameters")
     n_u = len(plant.inputs)
     u, exo = w[:n_u], w[n_u:]
     S = PLANT_STATES.index

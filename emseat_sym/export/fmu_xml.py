@@ -157,6 +157,20 @@ def _limit(x: float | None, default: str) -> str:
     return default if x is None else _real(x)
 
 
+def _common_head(variables: Sequence[Variable], dt: float, stop_time: float) -> list:
+    """What both FMI versions write after the co-simulation element: the unit
+    definitions, the log categories, the default experiment (the communication step
+    ``dt``) and the opening of the variable list."""
+    return [*_units(variables),
+            "  <LogCategories>",
+            '    <Category name="logStatusWarning" description="warnings"/>',
+            '    <Category name="logStatusError" description="errors"/>',
+            "  </LogCategories>",
+            "  <DefaultExperiment " + _attrs(startTime="0.0", stopTime=_real(stop_time),
+                                             stepSize=_real(dt)) + "/>",
+            "  <ModelVariables>"]
+
+
 def _units(variables: Sequence[Variable]) -> list:
     """``<UnitDefinitions>``: every unit the variables use, with its SI base exponents."""
     lines = ["  <UnitDefinitions>"]
@@ -194,14 +208,7 @@ def model_description(variables: Sequence[Variable], *, model_id: str, model_nam
              *(f"      <File {_attrs(name=s)}/>" for s in sources),
              "    </SourceFiles>",
              "  </CoSimulation>",
-             *_units(variables)]
-    lines += ["  <LogCategories>",
-              '    <Category name="logStatusWarning" description="warnings"/>',
-              '    <Category name="logStatusError" description="errors"/>',
-              "  </LogCategories>",
-              "  <DefaultExperiment " + _attrs(startTime="0.0", stopTime=_real(stop_time),
-                                               stepSize=_real(dt)) + "/>",
-              "  <ModelVariables>"]
+             *_common_head(variables, dt, stop_time)]
     for k, v in enumerate(variables):
         lines.append(f"    <!-- {k + 1} -->")
         lines.append("    <ScalarVariable " + _attrs(
@@ -249,14 +256,7 @@ def model_description3(variables: Sequence[Variable], *, model_id: str, model_na
                  providesIntermediateUpdate="false", mightReturnEarlyFromDoStep="false",
                  canReturnEarlyAfterIntermediateUpdate="false", hasEventMode="false",
                  providesEvaluateDiscreteStates="false") + "/>",
-             *_units(variables),
-             "  <LogCategories>",
-             '    <Category name="logStatusWarning" description="warnings"/>',
-             '    <Category name="logStatusError" description="errors"/>',
-             "  </LogCategories>",
-             "  <DefaultExperiment " + _attrs(startTime="0.0", stopTime=_real(stop_time),
-                                               stepSize=_real(dt)) + "/>",
-             "  <ModelVariables>"]
+             *_common_head(variables, dt, stop_time)]
     for k, v in enumerate(variables):
         lines.append("    <Float64 " + _attrs(
             name=v.name, valueReference=k, description=v.description,

@@ -39,7 +39,11 @@ MASSES = ("m_s", "m_c", "m_t")
 
 _SPRINGS_DAMPERS = ("k_s", "c_s", "k_c", "c_c", "k_t")
 
-__all__ = ["MASSES", "seat_plant", "driven_seat"]
+LAW_ALIASES = {n: SYM[seat_signals.signal(n).law_symbol] for n in seat_signals.MEASURED}
+"""The symbols the derivation's laws read the measured states by (the seat as the
+paper's x1, x2, Eq. 12): a sampled law's :attr:`~emseat_sym.symbolic.plant.Law.aliases`."""
+
+__all__ = ["MASSES", "LAW_ALIASES", "seat_plant", "driven_seat"]
 
 
 def seat_plant(params: Params | None = None) -> Plant:
