@@ -71,8 +71,11 @@ DRIVES = ("current", "bias", "voltage")
 STATE_NAMES, OUTPUT_NAMES = COIL_STATE_NAMES, COIL_OUTPUT_NAMES
 N_STATE = len(STATE_NAMES)
 
-COIL_MAPACCUM_BASE = 100
-"""Largest unrolled loop of :meth:`CoilLoop.run` by default (the committed coil-loop C)."""
+COIL_MAPACCUM_BASE = 50
+"""Largest unrolled loop of :meth:`CoilLoop.run` by default (the committed coil-loop C).
+
+The coil step is about 14 times the ideal loop's; CasADi unrolls 50 of them in 0.3 s and
+100 in 4 s, and the compiled runs are equally fast and give the same numbers."""
 
 _COMMANDS = tuple(sp.Symbol(f"{c.name}_cmd", nonnegative=True) for c in CURRENTS)
 """The current commands the sampled law sets for the driver (A)."""

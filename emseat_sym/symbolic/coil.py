@@ -28,6 +28,8 @@ True
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import sympy as sp
 
 from emseat_sym.symbolic.model import coefficient_K, force_law
@@ -69,11 +71,21 @@ def inductance_from_circuit(delta=None):
     return sp.simplify(N * phi / i)
 
 
-def inductance(delta=None):
-    """L(δ) = 2K/δ, H: :func:`inductance_from_circuit` written with K (Eq. 7)."""
-    delta = SYM["delta"] if delta is None else delta
+@lru_cache(maxsize=None)
+def _inductance_of_gap():
+    """L(δ) in the gap symbol δ, simplified once."""
     S_of_K = sp.solve(sp.Eq(SYM["K"], coefficient_K()), SYM["S"])[0]
-    return sp.simplify(inductance_from_circuit(delta).subs(SYM["S"], S_of_K))
+    return sp.simplify(inductance_from_circuit().subs(SYM["S"], S_of_K))
+
+
+def inductance(delta=None):
+    """L(δ) = 2K/δ, H: :func:`inductance_from_circuit` written with K (Eq. 7).
+
+    The circuit is simplified once in the gap symbol; a gap expression (the loops pass
+    δ as a function of the seat's states) is substituted into it, not simplified again.
+    """
+    L = _inductance_of_gap()
+    return L if delta is None else L.xreplace({SYM["delta"]: delta})
 
 
 def flux_linkage(i=None, delta=None):

@@ -52,7 +52,7 @@ int ismc_boundary_coil_run_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define ismc_boundary_coil_run_SZ_ARG 20
 #define ismc_boundary_coil_run_SZ_RES 8
 #define ismc_boundary_coil_run_SZ_IW 0
-#define ismc_boundary_coil_run_SZ_W 1166698
+#define ismc_boundary_coil_run_SZ_W 743598
 void ismc_boundary_coil_loop_casadi_version(int* major, int* minor, int* patch);
 int ismc_boundary_coil_loop_casadi_int_size(void);
 int ismc_boundary_coil_loop_casadi_real_size(void);
