@@ -130,6 +130,7 @@ def _cmd_reproduce(args) -> int:
     import emseat_sym.runs as registry
     from emseat_sym.system.actuators import get_actuator
     study_work(params, len(get_actuator(args.plant).runs()) * len(registry.CASES))
+    get_actuator(args.plant).check_params(params)
     if args.seeds is not None:
         from emseat_sym.study.ensemble import check_ensemble
         check_ensemble(params, args.seeds, args.plant)

@@ -28,7 +28,7 @@ from typing import NamedTuple
 from emseat_sym.errors import ParameterError
 
 __all__ = ["Signal", "SEAT_STATES", "STATES", "MEASURED", "EXOGENOUS", "LAW_STATE",
-           "ACCELERATION", "CURRENTS", "signal", "position"]
+           "ACCELERATION", "CURRENTS", "ACTUATOR_FORCE", "signal", "position"]
 
 
 class Signal(NamedTuple):
@@ -71,7 +71,14 @@ ACCELERATION = Signal("acc", "m/s^2", "seat acceleration", "acc")
 
 CURRENTS = (Signal("i_upper", "A", "current of the magnet that pulls the seat up", "i_u"),
             Signal("i_lower", "A", "current of the magnet that pulls the seat down", "i_l"))
-"""The two magnet currents."""
+"""The two magnet currents. An actuator with one winding whose current takes either sign
+(a voice coil, a magnet pair wound in series) reports it split by the direction of its
+force: ``i_lower`` = max(i, 0), ``i_upper`` = max(−i, 0)."""
+
+ACTUATOR_FORCE = Signal("F_act", "N", "actuator force on the seat, positive downward "
+                        "(its reaction on the body)", "F")
+"""The force of an actuator that is not K i²/δ² of the two magnet currents (Eq. 5), where
+it reports it: what the floor acceleration is computed from."""
 
 _ALL = {s.name: s for s in (*SEAT_STATES, *EXOGENOUS, LAW_STATE, ACCELERATION, *CURRENTS)}
 

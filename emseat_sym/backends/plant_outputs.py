@@ -32,7 +32,8 @@ from emseat_sym.params import VECTOR_NAMES, Params
 from emseat_sym.seat_signals import STATES
 from emseat_sym.toolchain.versions import key_versions
 
-__all__ = ["PLANT_STATES", "OUTPUT_NAMES", "plant_symbolic", "parameter_symbols", "plant_outputs"]
+__all__ = ["PLANT_STATES", "OUTPUT_NAMES", "plant_symbolic", "parameter_symbols", "plant_outputs",
+           "plant_outputs_of_force"]
 
 PLANT_STATES = STATES
 """Plant states: seat, body and tire displacement (m) and velocity (m/s)."""
@@ -102,6 +103,25 @@ def _outputs_expressions():
     return [list(X), list(U), [symbols[n] for n in names]], exprs, names
 
 
+def _force_expressions():
+    """As :func:`_outputs_expressions`, in the net actuator force F instead of the
+    currents."""
+    import sympy as sp
+    X, U, _, _, (rhs, F) = plant_symbolic()
+    row = PLANT_STATES.index
+    z_r, d = U[2:]
+    exprs = [rhs[row("dz_s")], rhs[row("dz_c")], _tire(X, z_r)]
+    used = set().union(*(sp.sympify(e).free_symbols for e in exprs))
+    symbols = parameter_symbols()
+    names = tuple(n for n, s in symbols.items() if s in used)
+    return [list(X), [F, z_r, d], [symbols[n] for n in names]], exprs, names
+
+
+def _tire(X, z_r):
+    """The tire's dynamic load k_t (z_r − z_t), N."""
+    return parameter_symbols()["k_t"] * (z_r - X[PLANT_STATES.index("z_t")])
+
+
 def _outputs_function():
     """``f(states, inputs, parameters)`` of :data:`OUTPUT_NAMES`, and the parameter names
     it takes, in order (printed once, :func:`~emseat_sym.backends.printed.printed_function`)."""
@@ -132,6 +152,23 @@ def plant_outputs(params: Params, states, i_upper, i_lower, z_r, d) -> dict:
                              f"({len(PLANT_STATES)}, N)")
     n = st.shape[1]
     u = [np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in (i_upper, i_lower, z_r, d)]
+    res = fn(list(st), u, [float(params.value(name)) for name in names])
+    return {k: np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
+            for k, v in zip(OUTPUT_NAMES, res)}
+
+
+def plant_outputs_of_force(params: Params, states, force, z_r, d) -> dict:
+    """:func:`plant_outputs` of an actuator whose force is not K i²/δ² of two magnet
+    currents: from its net force ``force`` (N, positive downward on the seat, shape (N,))."""
+    if not isinstance(params, Params):
+        raise ParameterError(f"params = {type(params).__name__} is not allowed; pass a Params")
+    fn, names = printed_function("plant_outputs_of_force", _force_expressions)
+    st = np.asarray(states, dtype=float)
+    if st.ndim != 2 or st.shape[0] != len(PLANT_STATES):
+        raise ParameterError(f"states has shape {st.shape}; allowed "
+                             f"({len(PLANT_STATES)}, N)")
+    n = st.shape[1]
+    u = [np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in (force, z_r, d)]
     res = fn(list(st), u, [float(params.value(name)) for name in names])
     return {k: np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
             for k, v in zip(OUTPUT_NAMES, res)}

@@ -31,14 +31,14 @@ import numpy as np
 
 import emseat_sym.runs as registry
 from emseat_sym.backends.loop_io import OUTPUT_NAMES, check_gaps, output_row, param_vector
-from emseat_sym.backends.plant_outputs import plant_outputs
+from emseat_sym.backends.plant_outputs import plant_outputs, plant_outputs_of_force
 from emseat_sym.cache import ContentCache
 from emseat_sym.derivation import Derivation, derive
 from emseat_sym.errors import ParameterError
 from emseat_sym.limits import CHUNK_STEPS, study_work
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
-from emseat_sym.seat_signals import STATES
+from emseat_sym.seat_signals import ACTUATOR_FORCE, STATES
 from emseat_sym.study.baselines import PassiveOptimum, optimal_passive_damping
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.road import RoadProfile, road_from_params
@@ -130,10 +130,15 @@ class RunResult:
     @cached_property
     def plant_outputs(self) -> dict:
         """``acc_c`` (body acceleration, m/s²) and ``tire_load`` (N) at t_k, from the
-        plant's model with the parameters it ran with (:attr:`plant`)."""
+        plant's model with the parameters it ran with (:attr:`plant`): with the force
+        of the magnet currents, or the actuator's own force where it reports one
+        (``F_act``, an actuator whose force is not that of two magnet currents)."""
         if self.plant is None:
             raise ParameterError("this run result does not carry its plant parameters")
         st = np.vstack([self[n] for n in STATES])
+        if ACTUATOR_FORCE.name in self.outputs:
+            return plant_outputs_of_force(self.plant, st, self[ACTUATOR_FORCE.name], self.zr,
+                                          self.d)
         return plant_outputs(self.plant, st, self["i_upper"], self["i_lower"], self.zr,
                              self.d)
 
@@ -347,6 +352,7 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
     names = tuple(r.name for r in act.runs()) if runs is None else tuple(runs)
     for name in names:
         act.check_run(registry.get_run(name))
+    act.check_params(params)
     study_work(params, len(names), engine)
     chunk = CHUNK_STEPS if chunk_steps is None else int(chunk_steps)
     if chunk < 1:

@@ -14,7 +14,7 @@ Examples
 >>> get_actuator("ideal").label
 'ideal current sources'
 >>> sorted(ACTUATORS)
-['coil', 'ideal']
+['coil', 'hybrid', 'ideal', 'voice_coil']
 """
 
 from emseat_sym.system.actuator import Actuator

@@ -9,7 +9,11 @@ inputs of :meth:`Actuator.run_inputs`, checks the outputs with
 the measures every run has. The rows of ``Y`` are named by
 :attr:`Actuator.output_names`; every actuator's outputs hold the plant's six states, the
 seat acceleration ``acc`` and the two magnet currents ``i_upper`` and ``i_lower``, so
-comfort, tracking and current measures read the same names on any actuator.
+comfort, tracking and current measures read the same names on any actuator (an
+actuator with one bipolar winding reports its current split by the direction of its
+force, :data:`~emseat_sym.seat_signals.CURRENTS`; one whose force is not K i²/δ² of
+those currents also reports its force ``F_act``, which the floor acceleration is
+computed from).
 
 An actuator is stateless: one instance per kind, in
 :data:`emseat_sym.system.actuators.ACTUATORS`.
@@ -70,6 +74,10 @@ class Actuator:
             raise ParameterError(
                 f"run = {run.name!r} cannot drive {self.label}; choose one of "
                 f"{', '.join(r.name for r in self.runs())}")
+
+    def check_params(self, params: Params) -> None:
+        """Raise ParameterError if the actuator cannot run at ``params`` (before any
+        loop is built; none by default)."""
 
     def whole_run(self, law, run, params: Params, n_steps: int, base: int):
         """The CasADi function of ``n_steps`` steps of ``law`` (the current law of

@@ -3,11 +3,11 @@
 Examples
 --------
 >>> list(ACTUATORS)
-['ideal', 'coil']
+['ideal', 'coil', 'voice_coil', 'hybrid']
 >>> get_actuator("pwm")
 Traceback (most recent call last):
 ...
-emseat_sym.errors.ParameterError: plant = 'pwm' is not allowed; choose one of ideal, coil
+emseat_sym.errors.ParameterError: plant = 'pwm' is not allowed; choose one of ideal, coil, voice_coil, hybrid
 """
 
 from __future__ import annotations
@@ -17,12 +17,15 @@ from typing import Mapping
 
 from emseat_sym.errors import ParameterError, registry_entry
 from emseat_sym.system.actuator import Actuator
+from emseat_sym.system.actuators.hybrid import HybridPair
 from emseat_sym.system.actuators.ideal_current import IdealCurrent
 from emseat_sym.system.actuators.reluctance_coil import ReluctanceCoil
+from emseat_sym.system.actuators.voice_coil import VoiceCoil
 
 __all__ = ["ACTUATORS", "DEFAULT_ACTUATOR", "get_actuator", "register_actuator"]
 
-_REGISTRY: dict = {a.name: a for a in (IdealCurrent(), ReluctanceCoil())}
+_REGISTRY: dict = {a.name: a for a in (IdealCurrent(), ReluctanceCoil(), VoiceCoil(),
+                                        HybridPair())}
 
 ACTUATORS: Mapping[str, Actuator] = MappingProxyType(_REGISTRY)
 """Every actuator by name, the paper's ideal current sources first (a read-only view;

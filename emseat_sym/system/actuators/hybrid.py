@@ -1,0 +1,204 @@
+"""The permanent-magnet-biased (hybrid) reluctance pair, its coils in series on the supply.
+
+The model is :mod:`emseat_sym.symbolic.hybrid`: in each magnet's circuit a permanent
+magnet is an MMF H_c l_m and the extra gap l_m/μ_r beside the coil's two air gaps, and
+the co-energy of the two circuits gives the force (φ_l² − φ_u²)/(μ0 S), the winding's
+linkage λ (the state) and inductance, and the stored energy, all from one network. The
+gaps are the pair's own, δ_u = g0 + z_c − z_s and δ_l = g0 − z_c + z_s (Eq. 10–11 about
+the rest gap g0 of :class:`~emseat_sym.system.actuators.designs.HybridDesign`).
+
+About rest the force is linear in the control current, F ≈ F_m(x) + k_i(x) i; the
+registry law's required force becomes the command i* = (F − F_m(x)) / k_i(x) at the
+measured gaps (the force linearised in the current, the magnets' own pull F_m
+compensated), clipped to ±i_max, and an inner current loop sets the winding voltage
+u = R i + (λ(i*, δ) − λ)/h at every update of h = dt / M, clipped to ±V_bat.
+
+The magnets alone pull the seat away from rest with the negative stiffness k_m (at
+i = 0); :meth:`HybridPair.check_params` refuses a design whose k_m is not below
+``stiffness_margin`` × k_s (0.9 by default), so that the seat stays stable with the power
+off, and the summary reports k_m, the power-off stiffness k_s − k_m and the seat's
+natural frequency with and without it.
+
+The winding's one current is reported split by the direction of its force, as the
+voice coil's (:data:`~emseat_sym.seat_signals.CURRENTS`).
+
+Examples
+--------
+>>> from emseat_sym.params import Params
+>>> r = HybridPair().rest_values()
+>>> round(r["k_i"], 2), round(r["k_neg"]), round(r["L_rest"], 4)
+(56.79, 13517, 0.2391)
+"""
+
+from __future__ import annotations
+
+import math
+
+from emseat_sym.backends.printed import printed_function
+from emseat_sym.errors import ParameterError
+from emseat_sym.params import MU_0, Params
+from emseat_sym.symbolic.quantity import Quantity
+from emseat_sym.system.actuators.composed import ComposedActuator
+from emseat_sym.system.actuators.designs import HybridDesign
+
+__all__ = ["HybridPair"]
+
+_GEOMETRY = ("S_h", "N_h", "H_c", "l_m", "mu_r", "g_0")
+"""The design values the circuit reads (and the loop takes as parameters)."""
+
+
+def _rest_expressions():
+    """k_i, k_m, L and the bias flux density at rest, in :data:`_GEOMETRY`."""
+    import sympy as sp
+
+    from emseat_sym.symbolic import hybrid as hy
+    kw = {"S": hy.HY["S_h"], "mu_0": sp.Float(MU_0, 17)}
+    g0 = hy.HY["g_0"]
+    phi_u, _ = hy.fluxes(0, g0, g0, **kw)
+    exprs = [hy.force_constant(), hy.negative_stiffness(), hy.inductance(g0, g0, **kw),
+             phi_u / hy.HY["S_h"]]
+    exprs = [e.xreplace({hy.HY["mu_0"]: sp.Float(MU_0, 17)}) for e in exprs]
+    return [hy.HY[n] for n in _GEOMETRY], exprs, None
+
+
+class HybridPair(ComposedActuator):
+    """The reluctance pair biased by permanent magnets, one series winding on a bridge."""
+
+    name = "hybrid"
+    label = "permanent-magnet-biased reluctance pair"
+    source_keyed = True
+
+    def __init__(self, design: HybridDesign | None = None):
+        self.design = HybridDesign() if design is None else design
+
+    @property
+    def states(self):
+        return (Quantity("lam_h", "V s", "flux linkage of the series winding"),)
+
+    @property
+    def inputs(self):
+        return (Quantity("u_h", "V", "winding voltage, averaged over a sample"),)
+
+    @property
+    def command_quantities(self):
+        return (Quantity("i_h_cmd", "A", "control current command"),)
+
+    @property
+    def parameters(self):
+        d, q = self.design, Quantity
+        units = {"S_h": "m^2", "N_h": "1", "H_c": "A/m", "l_m": "m", "mu_r": "1",
+                 "g_0": "m"}
+        return (*(q(n, units[n], n, float(getattr(d, n)), "HybridDesign", positive=True)
+                  for n in _GEOMETRY),
+                q("R_h", "ohm", "resistance of the series winding", d.R,
+                  "2 rho_cu N_h l_t / A_w", positive=True),
+                q("V_bat", "V", "supply voltage", 48.0, "Sec. 5.2", positive=True))
+
+    def values(self, params: Params | None = None) -> dict:
+        v = {q.name: float(q.value) for q in self.parameters}
+        if params is not None:
+            v["V_bat"] = float(params.magnet.V_bat)
+        return v
+
+    # ---- the circuit, from the one model
+    def _kw(self, s):
+        import sympy as sp
+        return {"S": s("S_h"), "l_m": s("l_m"), "mu_r": s("mu_r"), "N": s("N_h"),
+                "H_c": s("H_c"), "mu_0": sp.Float(MU_0, 17)}
+
+    def _gaps(self, s):
+        from emseat_sym.symbolic.model import gaps
+        from emseat_sym.symbolic.symbols import SYM
+        g = gaps(s("z_s"), s("z_c"))
+        at = {SYM["z0"]: s("g_0"), SYM["gap_total"]: 2 * s("g_0")}
+        return g["upper"].xreplace(at), g["lower"].xreplace(at)
+
+    def _current(self, s):
+        from emseat_sym.symbolic.hybrid import current_from_linkage
+        return current_from_linkage(s("lam_h"), *self._gaps(s), **self._kw(s))
+
+    def force(self, s):
+        from emseat_sym.symbolic.hybrid import force
+        return force(self._current(s), *self._gaps(s), **self._kw(s))
+
+    def rhs(self, s):
+        return [s("u_h") - s("R_h") * self._current(s)]
+
+    def commands(self, s, force):
+        import sympy as sp
+
+        from emseat_sym.symbolic.hybrid import force as pair_force
+        i = sp.Symbol("i_lin", real=True)
+        F = pair_force(i, *self._gaps(s), **self._kw(s))
+        pull, slope = F.subs(i, 0), sp.diff(F, i).subs(i, 0)
+        i_max = s("i_max")
+        return {"i_h_cmd": sp.Min(sp.Max((force - pull) / slope, -i_max), i_max)}
+
+    def drive(self, s):
+        from emseat_sym.symbolic.hybrid import flux_linkage
+        target = flux_linkage(s("i_h_cmd"), *self._gaps(s), **self._kw(s))
+        return {"u_h": s("R_h") * self._current(s) + (target - s("lam_h")) / s("h")}
+
+    def drive_limits(self, s):
+        return {"u_h": (-s("V_bat"), s("V_bat"))}
+
+    def powers(self, s):
+        i = self._current(s)
+        return s("u_h") * i, s("R_h") * i ** 2
+
+    def stored_energy(self, s):
+        from emseat_sym.symbolic.hybrid import stored_energy
+        return stored_energy(s("lam_h"), *self._gaps(s), **self._kw(s))
+
+    def currents(self, s):
+        import sympy as sp
+        i = self._current(s)
+        return sp.Max(-i, 0), sp.Max(i, 0)
+
+    def travel(self, params: Params):
+        d = self.design
+        return d.g_0, 2 * d.g_0, d.clearance_h
+
+    # ---- what the geometry gives at rest
+    def rest_values(self) -> dict:
+        """At rest (x = 0): the force constant ``k_i`` (N/A), the magnets' negative
+        stiffness ``k_neg`` (N/m), the winding's inductance ``L_rest`` (H) and the bias
+        flux density ``B_rest`` (T), from the circuit (printed once, no SymPy after)."""
+        fn, _ = printed_function("hybrid_rest_values", _rest_expressions)
+        k_i, k_neg, L, B = (float(v) for v in fn(*(float(getattr(self.design, n))
+                                                   for n in _GEOMETRY)))
+        return {"k_i": k_i, "k_neg": k_neg, "L_rest": L, "B_rest": B}
+
+    def check_params(self, params: Params) -> None:
+        """Refuse a design whose magnets take ``stiffness_margin`` × k_s or more of the
+        seat's stiffness: the seat would not be stable with the power off."""
+        k_neg, k_s = self.rest_values()["k_neg"], params.vehicle.k_s
+        margin = self.design.stiffness_margin
+        if not k_neg < margin * k_s:
+            raise ParameterError(
+                f"the hybrid pair's negative stiffness {k_neg:.6g} N/m is not below "
+                f"{margin:g} k_s = {margin * k_s:.6g} N/m; allowed designs keep the seat "
+                f"stable with the power off (a smaller magnet l_m or pole area S_h, a "
+                f"larger gap g_0, or a stiffer seat)")
+
+    def power_off(self, params: Params) -> dict:
+        """The seat on the magnets alone: stiffness k_s − k_neg (N/m) and the natural
+        frequency of the seat on a fixed floor with and without the magnets (Hz)."""
+        k_neg, v = self.rest_values()["k_neg"], params.vehicle
+        k = v.k_s - k_neg
+        return {"negative_stiffness_N_per_m": k_neg, "power_off_stiffness_N_per_m": k,
+                "negative_stiffness_share_of_k_s": k_neg / v.k_s,
+                "f_seat_Hz": math.sqrt(v.k_s / v.m_s) / (2 * math.pi),
+                "f_power_off_Hz": math.sqrt(max(k, 0.0) / v.m_s) / (2 * math.pi)}
+
+    def summary(self, params: Params) -> dict:
+        d, r = self.design, self.rest_values()
+        return {"label": self.label, **self.values(params), "i_max_A": params.magnet.i_max,
+                "force_constant_N_per_A": r["k_i"],
+                "force_at_i_max_N": r["k_i"] * params.magnet.i_max,
+                "inductance_rest_H": r["L_rest"], "bias_flux_density_T": r["B_rest"],
+                "voltage_at_i_max_V": d.R * params.magnet.i_max,
+                **self.power_off(params), "copper_mass_kg": d.copper_mass,
+                "substeps": params.driver.current_substeps, "design": d.to_dict(),
+                "energy_J_per_h": "the paper's charge-based estimate V_bat x mean |i| "
+                                  "x 1 h, not the battery energy"}
