@@ -23,9 +23,11 @@ def inputs():
 
 
 # (actuator, run, largest relative residual): the ideal sources' mechanical term is a
-# trapezoidal quadrature over the samples; the coil loop integrates every term with RK4.
+# trapezoidal quadrature over the samples; the coil, voice-coil and hybrid loops integrate
+# every term with RK4.
 CASES = [("ideal", "sfc", 1e-4), ("ideal", "ismc", 1e-4), ("coil", "sfc", 1e-10),
-         ("coil", "ismc_bias", 1e-10)]
+         ("coil", "ismc_bias", 1e-10), ("voice_coil", "sfc", 1e-6),
+         ("voice_coil", "ismc", 1e-6), ("hybrid", "sfc", 1e-6), ("hybrid", "ismc", 1e-6)]
 
 
 @pytest.mark.parametrize("actuator,run,tolerance", CASES)
@@ -115,3 +117,64 @@ def test_a_force_on_the_wrong_side_breaks_the_motion_balance(inputs):
     change, work, residual = _motion_balance(y, names, zr, d, P,
                                              _ideal_magnet_power(y, names, P))
     assert abs(residual) > 0.1 * max(abs(change), abs(work)), (change, work)
+
+
+def _force_power(y, names):
+    """F_act (ż_c − ż_s) at both ends of every sample."""
+    row = names.index
+    p = y[row("F_act")] * (y[row("dz_c")] - y[row("dz_s")])
+    return p[:-1], p[1:]
+
+
+@pytest.mark.parametrize("actuator", ["voice_coil", "hybrid"])
+def test_the_motion_takes_the_work_of_the_reported_force(inputs, actuator):
+    """The seat, body and tire gain the work of the force the actuator reports (its
+    energy record's mechanical term): the force in the dynamics is ``F_act``, sign and
+    all (the force varies within a sample, so the trapezoid's error is larger here)."""
+    zr, d = inputs
+    sim = build_simulator(P, runs=("ismc",), actuator=actuator)
+    y = sim.simulate("ismc", zr, d).y
+    names = sim.actuator.output_names
+    change, work, residual = _motion_balance(y, names, zr, d, P, _force_power(y, names))
+    assert abs(residual) < 2e-2 * max(abs(change), abs(work)), (change, work)
+    p0, p1 = _force_power(y, names)
+    minus = _motion_balance(y, names, zr, d, P, (-p0, -p1))[2]
+    assert abs(minus) > 0.1 * max(abs(change), abs(work)), (change, work)
+
+
+def _flipped(actuator: str):
+    """The actuator with one sign of its circuit turned the wrong way: the voice coil's
+    back-EMF, the hybrid winding's resistive drop (the current loops still follow their
+    commands)."""
+    from emseat_sym.system.actuators import get_actuator
+    base = type(get_actuator(actuator))
+
+    class Flipped(base):
+        name = f"{actuator}_flipped"
+        source_keyed = False
+
+        if actuator == "voice_coil":
+            def rhs(self, s):
+                emf = s("k_f") * (s("dz_c") - s("dz_s"))
+                return [(s("u_vc") - s("R_vc") * s("i_vc") + emf) / s("L_vc")]
+        else:
+            def rhs(self, s):
+                return [s("u_h") + s("R_h") * self._current(s)]
+
+    return Flipped()
+
+
+@pytest.mark.parametrize("actuator", ["voice_coil", "hybrid"])
+def test_a_sign_error_breaks_the_balance(inputs, actuator):
+    """The balance is a check: with one sign of the model wrong, the supplied energy no
+    longer equals the heat, the stored change and the work."""
+    from emseat_sym.system import actuators
+    zr, d = inputs
+    saved = dict(actuators._REGISTRY)
+    try:
+        sim = build_simulator(P, runs=("sfc",), actuator=_flipped(actuator))
+        e = sim.actuator.energy(sim.simulate("sfc", zr, d).y, P, registry.get_run("sfc"))
+    finally:
+        actuators._REGISTRY.clear()
+        actuators._REGISTRY.update(saved)
+    assert e["relative"] > 1e-3, e

@@ -27,7 +27,7 @@ Examples
 >>> from emseat_sym.params import Params
 >>> r = HybridPair().rest_values()
 >>> round(r["k_i"], 2), round(r["k_neg"]), round(r["L_rest"], 4)
-(56.79, 13517, 0.2391)
+(44.33, 9310, 0.2111)
 """
 
 from __future__ import annotations
