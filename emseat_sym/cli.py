@@ -336,8 +336,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "the acceleration RMS, its reduction against the passive seat and "
                         "the Wk-weighted RMS")
     p.add_argument("--plant", default="ideal", metavar="ACTUATOR",
-                   help="what drives the seat: ideal current sources (default) or coil "
-                        "(R-L coils on V_bat)")
+                   help="what drives the seat: ideal current sources (default), coil "
+                        "(R-L coils on V_bat), voice_coil or hybrid (permanent-magnet-"
+                        "biased pair)")
     add_seeds_argument(p)
     p.set_defaults(func=_cmd_reproduce)
 

@@ -37,6 +37,32 @@ def actuator_section(results: Mapping) -> list[str]:
     return ["## The actuator as a coil", "", paper["verdict"]]
 
 
+def _one_winding(info: Mapping) -> list[str]:
+    """What the report says of an actuator with one bipolar winding (the voice coil, the
+    hybrid pair): its force at the current limit and the stiffness its magnets add."""
+    if "negative_stiffness_N_per_m" not in info:
+        return []
+    text = (f"Its one winding is driven from {info['V_bat']:g} V through an inner current "
+            f"loop ({info['substeps']} updates per sample) and gives "
+            f"{info['force_at_i_max_N']:.4g} N at i_max = {info['i_max_A']:g} A "
+            f"({info['voltage_at_i_max_V']:.3g} V of it resistive; "
+            f"{info['copper_mass_kg']:.3g} kg of copper). ")
+    k = info["negative_stiffness_N_per_m"]
+    if k == 0:
+        text += "Its force does not depend on the position: it adds no stiffness. "
+    else:
+        text += (f"Its magnets add a negative stiffness of {k:.4g} N/m "
+                 f"({100 * info['negative_stiffness_share_of_k_s']:.1f} % of k_s): with the "
+                 f"power off the seat stands on {info['power_off_stiffness_N_per_m']:.4g} "
+                 f"N/m, {info['f_power_off_Hz']:.3g} Hz instead of "
+                 f"{info['f_seat_Hz']:.3g} Hz on a fixed floor. ")
+    text += ("Its current is reported split by the direction of its force (i_lower for "
+             "i > 0, i_upper for i < 0), so `energy_J_per_h` is the paper's charge-based "
+             "estimate V_bat x mean |i| x 1 h; the battery energy below is the integral of "
+             "u i over the run.")
+    return [text, ""]
+
+
 def _measured_section(results: Mapping, info: Mapping) -> list[str]:
     lines = [f"## The actuator: {info.get('label', results['plant'])}", ""]
     if "R_ohm" in info:
@@ -46,6 +72,7 @@ def _measured_section(results: Mapping, info: Mapping) -> list[str]:
                   "`energy_J_per_h` in the tables above is the paper's charge-based "
                   "estimate (V_bat x mean current x 1 h); the battery energy below is "
                   "the integral of u i over the run.", ""]
+    lines += _one_winding(info)
     runs = results["runs"]
     measures = actuator_measures()
     keys = [k for k in measures
