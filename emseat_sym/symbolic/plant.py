@@ -36,9 +36,36 @@ import sympy as sp
 
 from emseat_sym.errors import ParameterError
 from emseat_sym.symbolic.model import AffineSystem
-from emseat_sym.symbolic.quantity import Quantity
 
 __all__ = ["Quantity", "Plant", "Law", "Driver"]
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """A named signal or parameter.
+
+    Attributes
+    ----------
+    name : str
+        A Python identifier, unique within its plant or law.
+    unit : str
+        SI unit (``"1"`` for a pure number).
+    description : str
+    value : float or None
+        A parameter's nominal value (None for a signal).
+    source : str
+        Where a parameter's value comes from (a paper's table, a datasheet).
+    positive : bool
+        Whether the symbol is known to be positive (masses, stiffnesses), which lets
+        SymPy simplify; signals are real.
+    """
+
+    name: str
+    unit: str
+    description: str = ""
+    value: float | None = None
+    source: str = ""
+    positive: bool = False
 
 
 class Plant:

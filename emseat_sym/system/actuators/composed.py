@@ -46,7 +46,6 @@ import emseat_sym.runs as registry
 from emseat_sym.backends.loop_io import check_gaps
 from emseat_sym.params import VECTOR_NAMES, Params
 from emseat_sym.seat_signals import ACTUATOR_FORCE, LAW_STATE, STATES
-from emseat_sym.symbolic.quantity import Quantity
 from emseat_sym.system.actuator import Actuator, energy_terms
 
 __all__ = ["ComposedActuator", "FORCE", "ENERGY_STATES", "STORED", "ENERGY_MEASURES"]
@@ -82,7 +81,10 @@ class ComposedActuator(Actuator):
     Attributes
     ----------
     states, inputs, parameters : tuple of Quantity
-        The actuator's own; parameters carry their values (SI).
+        The actuator's own; parameters carry their values (SI). States, inputs and
+        commands may also be :class:`~emseat_sym.seat_signals.Signal` entries (name,
+        unit, description), which need no SymPy to read: a built-in actuator's names and
+        units are read on paths that build no loop.
     limits : mapping of str to (float, float)
         The range each input is clipped to when the law drives the inputs itself.
     command_quantities : tuple of Quantity
@@ -164,6 +166,11 @@ class ComposedActuator(Actuator):
         """The actuator's parameter values by name (override to read ``params``)."""
         return {q.name: float(q.value) for q in self.parameters}
 
+    @property
+    def parameter_names(self) -> tuple:
+        """The names of :attr:`parameters`, in the order of the loop's run-time input."""
+        return tuple(q.name for q in self.parameters)
+
     def _energy_states(self) -> tuple:
         return ENERGY_STATES if self.balanced else ()
 
@@ -194,7 +201,7 @@ class ComposedActuator(Actuator):
 
     def _symbols(self) -> dict:
         import sympy as sp
-        own = {q.name: (sp.Symbol(q.name, positive=True) if q.positive
+        own = {q.name: (sp.Symbol(q.name, positive=True) if getattr(q, "positive", False)
                         else sp.Symbol(q.name, real=True))
                for q in self.states + self.inputs + self.parameters
                + self.command_quantities}
@@ -203,6 +210,7 @@ class ComposedActuator(Actuator):
 
     def plant(self, params: Params | None = None):
         """The seat with this actuator's force and states: one composed Plant."""
+        from emseat_sym.symbolic.plant import Quantity
         from emseat_sym.symbolic.seat import driven_seat, seat_plant
         seat = seat_plant(params)
         own = self._symbols()
@@ -210,9 +218,12 @@ class ComposedActuator(Actuator):
         def s(name):
             return own[name] if name in own else seat.symbol(name)
 
+        def declared(q):
+            return q if isinstance(q, Quantity) else Quantity(q.name, q.unit, q.description)
+
         force = self.force(s)
         i_up, i_lo = self.currents(s)
-        states, rhs = tuple(self.states), list(self.rhs(s))
+        states, rhs = tuple(declared(q) for q in self.states), list(self.rhs(s))
         outputs = {"i_upper": i_up, "i_lower": i_lo, FORCE: force}
         if self.balanced:
             supplied, dissipated = self.powers(s)
@@ -221,7 +232,8 @@ class ComposedActuator(Actuator):
                 "work of the actuator force so far")))
             rhs += [supplied, dissipated, force * (s("dz_c") - s("dz_s"))]
             outputs[STORED] = self.stored_energy(s)
-        return driven_seat(seat, f"seat_{self.name}", force, self.inputs, states=states,
+        return driven_seat(seat, f"seat_{self.name}", force,
+                           tuple(declared(q) for q in self.inputs), states=states,
                            parameters=self.parameters, rhs=rhs, outputs=outputs,
                            symbols={q.name: own[q.name] for q in
                                     self.states + self.inputs + self.parameters})
@@ -298,7 +310,7 @@ class ComposedActuator(Actuator):
 
     def run_inputs(self, params: Params) -> tuple:
         v = self.values(params)
-        return (np.array([v[q.name] for q in self.parameters]),)
+        return (np.array([v[n] for n in self.parameter_names]),)
 
     def check_contact(self, t, Y, params: Params, run=None, case=None) -> None:
         row = self.output_names.index

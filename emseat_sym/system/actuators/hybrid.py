@@ -37,7 +37,7 @@ import math
 from emseat_sym.backends.printed import printed_function
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import MU_0, Params
-from emseat_sym.symbolic.quantity import Quantity
+from emseat_sym.seat_signals import Signal
 from emseat_sym.system.actuators.composed import ComposedActuator
 from emseat_sym.system.actuators.designs import HybridDesign
 
@@ -71,34 +71,23 @@ class HybridPair(ComposedActuator):
     def __init__(self, design: HybridDesign | None = None):
         self.design = HybridDesign() if design is None else design
 
-    @property
-    def states(self):
-        return (Quantity("lam_h", "V s", "flux linkage of the series winding"),)
-
-    @property
-    def inputs(self):
-        return (Quantity("u_h", "V", "winding voltage, averaged over a sample"),)
-
-    @property
-    def command_quantities(self):
-        return (Quantity("i_h_cmd", "A", "control current command"),)
+    states = (Signal("lam_h", "V s", "flux linkage of the series winding", "lam_h"),)
+    inputs = (Signal("u_h", "V", "winding voltage, averaged over a sample", "u_h"),)
+    command_quantities = (Signal("i_h_cmd", "A", "control current command", "i_h_cmd"),)
+    parameter_names = (*_GEOMETRY, "R_h", "V_bat")
 
     @property
     def parameters(self):
-        d, q = self.design, Quantity
+        from emseat_sym.symbolic.plant import Quantity as Q
         units = {"S_h": "m^2", "N_h": "1", "H_c": "A/m", "l_m": "m", "mu_r": "1",
-                 "g_0": "m"}
-        return (*(q(n, units[n], n, float(getattr(d, n)), "HybridDesign", positive=True)
-                  for n in _GEOMETRY),
-                q("R_h", "ohm", "resistance of the series winding", d.R,
-                  "2 rho_cu N_h l_t / A_w", positive=True),
-                q("V_bat", "V", "supply voltage", 48.0, "Sec. 5.2", positive=True))
+                 "g_0": "m", "R_h": "ohm", "V_bat": "V"}
+        return tuple(Q(n, units[n], n, v, "HybridDesign" if n != "V_bat" else "Sec. 5.2",
+                       positive=True) for n, v in self.values().items())
 
     def values(self, params: Params | None = None) -> dict:
-        v = {q.name: float(q.value) for q in self.parameters}
-        if params is not None:
-            v["V_bat"] = float(params.magnet.V_bat)
-        return v
+        d = self.design
+        V = 48.0 if params is None else float(params.magnet.V_bat)
+        return {**{n: float(getattr(d, n)) for n in _GEOMETRY}, "R_h": d.R, "V_bat": V}
 
     # ---- the circuit, from the one model
     def _kw(self, s):

@@ -28,7 +28,7 @@ Examples
 from __future__ import annotations
 
 from emseat_sym.params import Params
-from emseat_sym.symbolic.quantity import Quantity
+from emseat_sym.seat_signals import Signal
 from emseat_sym.system.actuators.composed import ComposedActuator
 from emseat_sym.system.actuators.designs import VoiceCoilDesign
 
@@ -45,33 +45,27 @@ class VoiceCoil(ComposedActuator):
     def __init__(self, design: VoiceCoilDesign | None = None):
         self.design = VoiceCoilDesign() if design is None else design
 
-    @property
-    def states(self):
-        return (Quantity("i_vc", "A", "coil current"),)
-
-    @property
-    def inputs(self):
-        return (Quantity("u_vc", "V", "coil voltage, averaged over a sample"),)
-
-    @property
-    def command_quantities(self):
-        return (Quantity("i_vc_cmd", "A", "current command i* = F / k_f"),)
+    states = (Signal("i_vc", "A", "coil current", "i_vc"),)
+    inputs = (Signal("u_vc", "V", "coil voltage, averaged over a sample", "u_vc"),)
+    command_quantities = (Signal("i_vc_cmd", "A", "current command i* = F / k_f",
+                                 "i_vc_cmd"),)
+    parameter_names = ("k_f", "R_vc", "L_vc", "V_bat")
 
     @property
     def parameters(self):
-        d, q = self.design, Quantity
-        return (q("k_f", "N/A", "force constant B l N", d.k_f, "B_gap pi d_vc N_vc",
+        from emseat_sym.symbolic.plant import Quantity as Q
+        v, d = self.values(), self.design
+        return (Q("k_f", "N/A", "force constant B l N", v["k_f"], "B_gap pi d_vc N_vc",
                   positive=True),
-                q("R_vc", "ohm", "coil resistance", d.R, "rho_cu pi d_vc N_vc / A_w",
-                  positive=True),
-                q("L_vc", "H", "coil inductance", d.L_vc, "VoiceCoilDesign", positive=True),
-                q("V_bat", "V", "supply voltage", 48.0, "Sec. 5.2", positive=True))
+                Q("R_vc", "ohm", "coil resistance", v["R_vc"],
+                  "rho_cu pi d_vc N_vc / wire_area_vc", positive=True),
+                Q("L_vc", "H", "coil inductance", d.L_vc, "VoiceCoilDesign", positive=True),
+                Q("V_bat", "V", "supply voltage", v["V_bat"], "Sec. 5.2", positive=True))
 
     def values(self, params: Params | None = None) -> dict:
-        v = {q.name: float(q.value) for q in self.parameters}
-        if params is not None:
-            v["V_bat"] = float(params.magnet.V_bat)
-        return v
+        d = self.design
+        V = 48.0 if params is None else float(params.magnet.V_bat)
+        return {"k_f": d.k_f, "R_vc": d.R, "L_vc": d.L_vc, "V_bat": V}
 
     def _v_rel(self, s):
         return s("dz_c") - s("dz_s")
