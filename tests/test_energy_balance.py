@@ -136,16 +136,18 @@ def test_the_motion_takes_the_work_of_the_reported_force(inputs, actuator):
     y = sim.simulate("ismc", zr, d).y
     names = sim.actuator.output_names
     change, work, residual = _motion_balance(y, names, zr, d, P, _force_power(y, names))
-    assert abs(residual) < 2e-2 * max(abs(change), abs(work)), (change, work)
+    assert abs(residual) < 1e-3 * max(abs(change), abs(work)), (change, work)
+    # the force's work is a few per cent of the motion's: with its sign turned, the
+    # residual is that work twice, many times the quadrature's error
     p0, p1 = _force_power(y, names)
     minus = _motion_balance(y, names, zr, d, P, (-p0, -p1))[2]
-    assert abs(minus) > 0.1 * max(abs(change), abs(work)), (change, work)
+    assert abs(minus) > 20 * abs(residual), (minus, residual)
 
 
 def _flipped(actuator: str):
-    """The actuator with one sign of its circuit turned the wrong way: the voice coil's
-    back-EMF, the hybrid winding's resistive drop (the current loops still follow their
-    commands)."""
+    """The actuator with one sign turned the wrong way: the voice coil's back-EMF in its
+    circuit (the current loop still follows its command), the hybrid pair's stored energy
+    written W' − i λ instead of i λ − W'."""
     from emseat_sym.system.actuators import get_actuator
     base = type(get_actuator(actuator))
 
@@ -158,8 +160,8 @@ def _flipped(actuator: str):
                 emf = s("k_f") * (s("dz_c") - s("dz_s"))
                 return [(s("u_vc") - s("R_vc") * s("i_vc") + emf) / s("L_vc")]
         else:
-            def rhs(self, s):
-                return [s("u_h") + s("R_h") * self._current(s)]
+            def stored_energy(self, s):
+                return -super().stored_energy(s)
 
     return Flipped()
 
