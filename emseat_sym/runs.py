@@ -33,6 +33,8 @@ from emseat_sym.errors import registry_entry
 
 __all__ = [
     "WK_OPTIMAL",
+    "CONVENTIONAL",
+    "LAW_SKYHOOK",
     "LAW_SFC_INTEGRAL",
     "LAW_ISMC_BOUNDARY",
     "LAW_ISMC_ANTIWINDUP",
@@ -92,6 +94,14 @@ class GainSource:
 
 WK_OPTIMAL = "wk_optimal"
 """Plant override value (:attr:`Run.plant`): the Wk-optimal value, found at study time."""
+
+CONVENTIONAL = "conventional"
+"""Plant override value (:attr:`Run.plant`): the conventional seat's value (``k_s`` and
+``c_s`` of a levelled seat at 1.2 Hz with ζ = 0.65,
+:func:`emseat_sym.study.baselines.conventional_seat`)."""
+
+LAW_SKYHOOK = "skyhook_soft"
+"""Law family: negative-stiffness softening and skyhook damping from seat sensors."""
 
 LAW_SFC_INTEGRAL = "sfc_integral"
 """Law family: state feedback with the error integral (LQI-like, three poles)."""
@@ -171,7 +181,8 @@ class Run:
         Overrides of the plant's parameter vector for this run (names of
         :data:`~emseat_sym.params.VECTOR_NAMES`); the value :data:`WK_OPTIMAL` means
         "found at study time" (for ``c_s``: the damping minimising the Wk-weighted RMS on
-        the study's road). The controller keeps the nominal parameters.
+        the study's road), :data:`CONVENTIONAL` "the conventional seat's". The
+        controller keeps the nominal parameters.
     """
 
     name: str
@@ -235,6 +246,11 @@ RUNS: Mapping[str, Run] = MappingProxyType({r.name: r for r in (
         law=LAW_ISMC_ANTIWINDUP, gains=DERIVED_GAINS, design="sliding_mode", integral=True),
     Run("sfc_lowpass", "state feedback, low-passed target", "tab:cyan",
         law=LAW_SFC_LOWPASS, gains=DERIVED_GAINS, design=DERIVED_GAINS),
+    # A seat as sold (soft, well damped, levelled) and a law from sensors a seat carries.
+    Run("conventional", "conventional seat (1.2 Hz, zeta = 0.65)", "0.75", law=LAW_PASSIVE,
+        plant=_frozen({"k_s": CONVENTIONAL, "c_s": CONVENTIONAL})),
+    Run("skyhook", "softening + skyhook (seat sensors)", "tab:gray", law=LAW_SKYHOOK,
+        design="softening_skyhook"),
 )})
 """Every run, in report order."""
 

@@ -26,7 +26,7 @@ from emseat_sym.symbolic.linearize import Linearization, feedback_linearize
 from emseat_sym.symbolic.model import gaps, seat_subsystem
 from emseat_sym.symbolic.symbols import DELTA, I_MAX, SYM, TS, V, XI, YD, Z
 
-__all__ = ["ControllerLaw", "required_force", "controller_law", "passive_law"]
+__all__ = ["ControllerLaw", "required_force", "force_currents", "controller_law", "passive_law"]
 
 
 def required_force(lin: Optional[Linearization] = None, v=V):
@@ -86,6 +86,18 @@ class ControllerLaw:
         return tuple(sorted(free - set(self.inputs), key=lambda q: q.name))
 
 
+def force_currents(force) -> tuple:
+    """The currents ``(i_upper, i_lower)`` that make the magnet force ``force`` (N,
+    positive downward on the seat): the magnet chosen by its sign, each current
+    δ √(|F|/K) (Eq. 27) saturated at i_max."""
+    g = gaps()
+    mag = sp.sqrt(sp.Abs(force) / SYM["K"])
+    # δ √(|F|/K) is Eq. (27); Abs keeps the unselected branch real in every backend.
+    i_lower = sp.Min(sp.Piecewise((g["lower"] * mag, force > 0), (0, True)), I_MAX)
+    i_upper = sp.Min(sp.Piecewise((g["upper"] * mag, force < 0), (0, True)), I_MAX)
+    return i_upper, i_lower
+
+
 def controller_law(name: str, v_law, ratio, lin: Optional[Linearization] = None,
                    integral: bool = False) -> ControllerLaw:
     """Currents for a law of v in the z-coordinates (Eq. 27).
@@ -108,12 +120,7 @@ def controller_law(name: str, v_law, ratio, lin: Optional[Linearization] = None,
     to_x = dict(zip(Z, list(lin.phi)))
     v_x = sp.expand(sp.sympify(v_law).subs(to_x).subs(YD, ratio * z_c))
     force = required_force(lin, v_x)
-    g = gaps()
-    K = SYM["K"]
-    mag = sp.sqrt(sp.Abs(force) / K)
-    # δ √(|F|/K) is Eq. (27); Abs keeps the unselected branch real in every backend.
-    i_lower = sp.Min(sp.Piecewise((g["lower"] * mag, force > 0), (0, True)), I_MAX)
-    i_upper = sp.Min(sp.Piecewise((g["upper"] * mag, force < 0), (0, True)), I_MAX)
+    i_upper, i_lower = force_currents(force)
     xi_next = XI + TS * (x1 - ratio * z_c) if integral else XI
     return ControllerLaw(name=name, v=v_x, force=force, i_upper=i_upper, i_lower=i_lower,
                          xi_next=xi_next, ratio=ratio)

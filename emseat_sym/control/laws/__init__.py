@@ -10,7 +10,8 @@ family of :data:`LAWS`; the derivation asks the family, never a chain of cases.
 Examples
 --------
 >>> list(LAWS)
-['passive', 'sfc', 'ismc', 'sfc_integral', 'ismc_boundary', 'ismc_antiwindup', 'sfc_lowpass']
+['passive', 'sfc', 'ismc', 'sfc_integral', 'ismc_boundary', 'ismc_antiwindup', 'sfc_lowpass',
+ 'skyhook_soft']
 >>> [f.name for f in LAWS.values() if f.embeddable]
 ['passive', 'sfc', 'ismc']
 >>> LAWS["sfc_lowpass"].measures
@@ -30,12 +31,13 @@ from emseat_sym.control.laws.passive import PASSIVE
 from emseat_sym.control.laws.sfc import SFC
 from emseat_sym.control.laws.sfc_integral import SFC_INTEGRAL
 from emseat_sym.control.laws.sfc_lowpass import SFC_LOWPASS
+from emseat_sym.control.laws.skyhook import SKYHOOK
 from emseat_sym.errors import registry_entry
 
 __all__ = ["LawFamily", "LAWS", "get_law"]
 
 LAWS: Mapping[str, LawFamily] = MappingProxyType({f.name: f for f in (
-    PASSIVE, SFC, ISMC, SFC_INTEGRAL, ISMC_BOUNDARY, ISMC_ANTIWINDUP, SFC_LOWPASS)})
+    PASSIVE, SFC, ISMC, SFC_INTEGRAL, ISMC_BOUNDARY, ISMC_ANTIWINDUP, SFC_LOWPASS, SKYHOOK)})
 """Every law family by :attr:`~emseat_sym.runs.Run.law` name."""
 
 
