@@ -39,7 +39,8 @@ from emseat_sym.limits import CHUNK_STEPS, study_work
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
 from emseat_sym.seat_signals import STATES
-from emseat_sym.study.baselines import PassiveOptimum, optimal_passive_damping
+from emseat_sym.study.baselines import (PassiveOptimum, conventional_seat,
+                                        optimal_passive_damping)
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.road import RoadProfile, road_from_params
 from emseat_sym.system.actuators import DEFAULT_ACTUATOR, Actuator, get_actuator
@@ -398,6 +399,9 @@ def _with_plants(sim: Simulator, cache_dir=None) -> Simulator:
         over = dict(registry.get_run(name).plant)
         if not over:
             continue
+        if registry.CONVENTIONAL in over.values():
+            seat = conventional_seat(sim.params)
+            over.update({k: seat[k] for k, v in over.items() if v == registry.CONVENTIONAL})
         if registry.WK_OPTIMAL in over.values():
             over.update(_wk_optimal_values(sim, [k for k, v in over.items()
                                                  if v == registry.WK_OPTIMAL], cache_dir))
