@@ -61,6 +61,7 @@ __all__ = [
     "DRIVE_BIAS",
     "DRIVE_VOLTAGE",
     "ideal_runs",
+    "run_cases",
 ]
 
 
@@ -183,6 +184,8 @@ class Run:
         "found at study time" (for ``c_s``: the damping minimising the Wk-weighted RMS on
         the study's road), :data:`CONVENTIONAL` "the conventional seat's". The
         controller keeps the nominal parameters.
+    cases : tuple of str
+        The cases of :data:`CASES` the study runs it in (empty: every case).
     """
 
     name: str
@@ -196,6 +199,7 @@ class Run:
     paper_values: Mapping = field(default_factory=dict)
     drive: str = "current"
     plant: Mapping = field(default_factory=dict)
+    cases: tuple = ()
 
     @property
     def in_paper(self) -> bool:
@@ -248,7 +252,10 @@ RUNS: Mapping[str, Run] = MappingProxyType({r.name: r for r in (
         law=LAW_SFC_LOWPASS, gains=DERIVED_GAINS, design=DERIVED_GAINS),
     # A seat as sold (soft, well damped, levelled) and a law from sensors a seat carries.
     Run("conventional", "conventional seat (1.2 Hz, zeta = 0.65)", "0.75", law=LAW_PASSIVE,
-        plant=_frozen({"k_s": CONVENTIONAL, "c_s": CONVENTIONAL})),
+        plant=_frozen({"k_s": CONVENTIONAL, "c_s": CONVENTIONAL}),
+        # the 800 N pulse on its 4.5 kN/m spring is a 0.18 m deflection: it would sit on
+        # a magnet (or, on a real seat, on its end stop); judged on the road alone
+        cases=("clean",)),
     Run("skyhook", "softening + skyhook (seat sensors)", "tab:gray", law=LAW_SKYHOOK,
         design="softening_skyhook"),
 )})
@@ -297,6 +304,11 @@ DRIVE_BIAS = "bias"
 
 DRIVE_VOLTAGE = "voltage"
 """Drive: the relative-degree-3 law with the coil voltage as input."""
+
+
+def run_cases(run: Run) -> tuple[str, ...]:
+    """The case names a study runs ``run`` in (:attr:`Run.cases`, default every case)."""
+    return tuple(run.cases) if run.cases else tuple(CASES)
 
 
 def ideal_runs() -> tuple[Run, ...]:

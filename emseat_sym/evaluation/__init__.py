@@ -26,6 +26,7 @@ _EXPORTS = {
     "vdv": "emseat_sym.evaluation.iso2631",
     "mtvv": "emseat_sym.evaluation.iso2631",
     "ISO_2631_COMFORT": "emseat_sym.evaluation.iso2631",
+    "ISO_2631_COMFORT_SOURCE": "emseat_sym.evaluation.iso2631",
     "comfort_reactions": "emseat_sym.evaluation.iso2631",
     "error_stats": "emseat_sym.evaluation.metrics",
     "mean_power": "emseat_sym.evaluation.metrics",

@@ -39,6 +39,7 @@ __all__ = [
     "vdv",
     "mtvv",
     "ISO_2631_COMFORT",
+    "ISO_2631_COMFORT_SOURCE",
     "comfort_reactions",
 ]
 
@@ -371,6 +372,13 @@ ISO_2631_COMFORT = (
 )
 """ISO 2631-1 Annex C: likely reactions to an overall weighted acceleration a_w (m/s²),
 as (lower, upper, reaction). The standard's bands overlap on purpose."""
+
+ISO_2631_COMFORT_SOURCE = (
+    "ISO 2631-1:1997, Annex C (informative), C.2.3: approximate indications of likely "
+    "reactions to various magnitudes of overall vibration total values in public "
+    "transport; the standard's text itself is not at hand here, the bounds are the "
+    "values it is widely quoted with")
+"""Where :data:`ISO_2631_COMFORT` comes from."""
 
 
 def comfort_reactions(a_w: float) -> tuple[str, ...]:

@@ -57,6 +57,7 @@ __all__ = [
     "DesignSummary",
     "IsmcSummary",
     "DeriveSummary",
+    "Baselines",
     "Results",
     "TRACE_SIGNALS",
     "TRACE_UNITS",
@@ -170,6 +171,17 @@ class DeriveSummary(TypedDict, total=False):
     wn_min: float              # rad/s
 
 
+class Baselines(TypedDict, total=False):
+    """The fair baselines of a study (:func:`emseat_sym.study.results.baselines`)."""
+
+    rigid_floor_a_w: float     # Wk-weighted floor RMS with the seat rigid on the body, m/s²
+    seat_factor_rigid_pct: Dict[str, Dict[str, float]]  # run -> case -> 100 a_w / rigid floor
+    travel_rms: Dict[str, Dict[str, float]]  # run -> case -> RMS stroke |z_s − z_c|, m
+    comfort_zones: Dict[str, Any]   # ISO 2631-1 bounds, their source, each run's reactions
+    conventional: Dict[str, float]  # the conventional seat: f_n (Hz), zeta, k_s, c_s, ...
+    skyhook: Dict[str, float]      # the softening + skyhook law's design and its tuning
+
+
 class _ResultsRequired(TypedDict):
     runs: Dict[str, Dict[str, RunCaseMeasures]]
 
@@ -187,6 +199,7 @@ class Results(_ResultsRequired, total=False):
     saturation: Dict[str, Dict[str, Dict[str, float]]]  # run -> case -> shares at i_max, off
     flags: List[str]           # warnings: implausible parameters, saturated runs
     comfort: Dict[str, Dict[str, Dict[str, Any]]]  # run -> case -> comfort and handling keys
+    baselines: Baselines       # conventional seat, rigid-seat floor, comfort zones, skyhook
 
 
 TRACE_SIGNALS: Mapping[str, str] = MappingProxyType({

@@ -24,6 +24,7 @@ from emseat_sym._atomic import atomic_write
 from emseat_sym.evaluation.iso2631 import comfort_reactions
 from emseat_sym.io.records import MEASURES, Results
 from emseat_sym.reporting.actuator_section import actuator_section
+from emseat_sym.reporting.baselines_section import baselines_section
 from emseat_sym.reporting.comfort_section import comfort_ranking_section
 from emseat_sym.reporting.designs_section import FURTHER_DESIGNS_NOTE, further_designs_table
 from emseat_sym.reporting.flags_section import flags_section
@@ -472,6 +473,7 @@ def render_report_md(results: Results, figure_files: Iterable = (),
         _section_comfort(results),
         actuator_section(results),
         comfort_ranking_section(results),
+        baselines_section(results),
         _section_notes(results),
         _section_derive(results),
         _section_figures(figure_files, base_dir),

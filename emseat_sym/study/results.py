@@ -29,6 +29,7 @@ if TYPE_CHECKING:  # the study is only read here; importing it would be circular
     from emseat_sym.study.simulate import Study
 
 __all__ = [
+    "baselines",
     "new_run_id",
     "build_info",
     "study_results",
@@ -90,6 +91,8 @@ def study_results(study: "Study", run_id: str | None = None) -> Results:
                  "rms_m": float(road.rms)},
         "runs": runs,
         "comfort": comfort,
+        "baselines": memoized("study_baselines", measures_key(study),
+                              lambda: baselines(study)),
         "derive": derivation_dict(study.derivation),
         "meta": {"run_id": run_id or new_run_id(road.seed), "engine": study.engine,
                  "seconds": dict(study.seconds),
@@ -129,7 +132,9 @@ def _measures(study: "Study") -> tuple[dict, dict]:
     for case in registry.CASES:
         ref = None
         for run in order:
-            r = study.results[(run, case)]
+            r = study.results.get((run, case))
+            if r is None:       # a run the study does not run in this case
+                continue
             m = measure_run(r.acc, r.zs, r.yd, r["i_upper"], r["i_lower"], p.sim.dt,
                             p.magnet.V_bat, acc_rms_reference=ref)
             if run == registry.REFERENCE_RUN:
@@ -139,6 +144,46 @@ def _measures(study: "Study") -> tuple[dict, dict]:
                                **act.measures(r.y, r.plant or p, registry.get_run(run))}
             comfort.setdefault(run, {})[case] = comfort_keys(r, p, study.derivation.laws.get(run))
     return runs, comfort
+
+
+def baselines(study: "Study") -> dict:
+    """The :class:`~emseat_sym.io.records.Baselines` record of a study: the SEAT factor
+    of every run against the floor of the car with the seat rigid (the road alone moves
+    that floor, in either case), each run's RMS stroke and ISO 2631-1 comfort reactions,
+    the conventional seat's values and the softening + skyhook law's design with its
+    tuning on the road's spectrum."""
+    from emseat_sym.control.laws import skyhook as sky
+    from emseat_sym.evaluation.iso2631 import (ISO_2631_COMFORT, ISO_2631_COMFORT_SOURCE,
+                                               comfort_reactions, weighted_rms)
+    from emseat_sym.study.baselines import (CONVENTIONAL_HZ, CONVENTIONAL_ZETA,
+                                            conventional_seat, damping_ratio,
+                                            natural_frequency_hz, rigid_floor_a_w,
+                                            static_deflection)
+    from emseat_sym.study.skyhook import tune_skyhook
+    p = study.params
+    fs = 1.0 / p.sim.dt
+    floor = rigid_floor_a_w(p, study.road.zr)
+    seat, travel, reactions = {}, {}, {}
+    for (run, case), r in study.results.items():
+        a_w = weighted_rms(r.acc, fs)
+        seat.setdefault(run, {})[case] = 100.0 * a_w / floor
+        travel.setdefault(run, {})[case] = float(np.sqrt(np.mean((r.zs - r.zc) ** 2)))
+        reactions.setdefault(run, {})[case] = list(comfort_reactions(a_w))
+    conv = p.with_overrides(conventional_seat(p))
+    tuning = tune_skyhook(p)
+    gains = sky.skyhook_gains(p.vehicle.k_s, p.vehicle.m_s)
+    return {
+        "rigid_floor_a_w": floor, "seat_factor_rigid_pct": seat, "travel_rms": travel,
+        "comfort_zones": {"source": ISO_2631_COMFORT_SOURCE, "unit": "m/s^2",
+                          "bounds": [[lo, None if hi == float("inf") else hi, what]
+                                     for lo, hi, what in ISO_2631_COMFORT],
+                          "reactions": reactions},
+        "conventional": {"f_n_hz": natural_frequency_hz(conv),
+                         "zeta": damping_ratio(conv), "f_n_hz_spec": CONVENTIONAL_HZ,
+                         "zeta_spec": CONVENTIONAL_ZETA, **conventional_seat(p),
+                         "static_deflection_levelled_m": static_deflection(conv)},
+        "skyhook": {**tuning.to_dict(), **{k: float(v) for k, v in gains.items()}},
+    }
 
 
 def study_traces(study: "Study") -> dict[str, np.ndarray]:

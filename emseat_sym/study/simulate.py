@@ -491,7 +491,7 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
     """
     params = as_params(params)
     act = get_actuator(actuator)
-    work = study_work(params, len(act.runs()) * len(registry.CASES), engine)
+    work = study_work(params, sum(len(registry.run_cases(r)) for r in act.runs()), engine)
     t0 = time.perf_counter()
     say(progress, "deriving the controllers and generating the closed-loop C"
                   + ("" if act.name == DEFAULT_ACTUATOR else f" ({act.label})") + " ...")
@@ -504,7 +504,7 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
     results = {}
     wide = max(map(len, sim.runs), default=0)
     for run in sim.runs:
-        for case in registry.CASES:
+        for case in registry.run_cases(registry.get_run(run)):
             say(progress, f"  {run:{wide}s} {case:9s} ({sim.engine})")
             results[(run, case)] = sim.simulate(run, road.zr, dist[case], case=case,
                                                 progress=progress and work.seconds > 1)
