@@ -178,8 +178,8 @@ class Baselines(TypedDict, total=False):
     seat_factor_rigid_pct: Dict[str, Dict[str, float]]  # run -> case -> 100 a_w / rigid floor
     travel_rms: Dict[str, Dict[str, float]]  # run -> case -> RMS stroke |z_s − z_c|, m
     comfort_zones: Dict[str, Any]   # ISO 2631-1 bounds, their source, each run's reactions
-    conventional: Dict[str, float]  # the conventional seat: f_n (Hz), zeta, k_s, c_s, ...
-    skyhook: Dict[str, float]      # the softening + skyhook law's design and its tuning
+    conventional_seat: Dict[str, float]  # the conventional seat: f_n (Hz), zeta, k_s, c_s, ...
+    skyhook_law: Dict[str, float]  # the softening + skyhook law's design and its tuning
 
 
 class _ResultsRequired(TypedDict):

@@ -33,16 +33,23 @@ def _shown() -> list[str]:
             if r.law in (registry.LAW_PASSIVE, registry.LAW_SKYHOOK)]
 
 
+def _conventional() -> str | None:
+    """The run on the conventional seat (its plant overrides say so)."""
+    return next((r.name for r in registry.RUNS.values()
+                 if registry.CONVENTIONAL in r.plant.values()), None)
+
+
 def baselines_section(results: Mapping) -> list[str]:
     """Markdown lines of the section (empty without ``baselines``)."""
     b = results.get("baselines") or {}
     if not b:
         return []
     runs = merged_runs(results)
-    conv, sky = b.get("conventional") or {}, b.get("skyhook") or {}
+    conv, sky = b.get("conventional_seat") or {}, b.get("skyhook_law") or {}
+    conv_run, sky_run = _conventional(), registry.find_run(registry.LAW_SKYHOOK).name
     lines = ["## Seats an active seat must beat", ""]
     if conv:
-        lines += [f"The conventional seat (`conventional`) is a levelled suspension seat at "
+        lines += [f"The conventional seat (`{conv_run}`) is a levelled suspension seat at "
                   f"f_n = {_fmt(conv.get('f_n_hz'), 3)} Hz with ζ = {_fmt(conv.get('zeta'), 3)} "
                   f"on the seat mass: k_s = {_fmt(conv.get('k_s'))} N/m, c_s = "
                   f"{_fmt(conv.get('c_s'))} N s/m (its static deflection "
@@ -50,7 +57,7 @@ def baselines_section(results: Mapping) -> list[str]:
                   "levelling).", ""]
     if sky:
         lines += [
-            "The softening + skyhook law (`skyhook`) reads a seat accelerometer (leaky "
+            f"The softening + skyhook law (`{sky_run}`) reads a seat accelerometer (leaky "
             f"integral, corner {_fmt(sky.get('leak_hz'), 3)} Hz) and the relative "
             "displacement with its rate, and asks the magnets for "
             "F = c_sky ŵ_s + c_rel (ż_s − ż_c) − k_soft (z_s − z_c) (downward on the "
@@ -80,7 +87,7 @@ def baselines_section(results: Mapping) -> list[str]:
         def m(run, key):
             return ((runs.get(run) or {}).get(case) or {}).get(key)
 
-        a_ref, a_conv = m(ref, "acc_wk_rms"), m("conventional", "acc_wk_rms")
+        a_ref, a_conv = m(ref, "acc_wk_rms"), m(conv_run, "acc_wk_rms")
         rows = [[run_label(r), _fmt(m(r, "acc_wk_rms")), _pct(m(r, "acc_wk_rms"), a_ref),
                  _pct(m(r, "acc_wk_rms"), a_conv), _fmt((travel.get(r) or {}).get(case)),
                  _fmt(m(r, "travel_used")), _fmt(m(r, "seat_factor_pct"), 3),

@@ -15,13 +15,20 @@ import numpy as np
 
 import emseat_sym.runs as registry
 from emseat_sym.cache import array_digest, memoized
+from emseat_sym.control.laws import skyhook as sky
 from emseat_sym.derivation import derivation_dict
 from emseat_sym.evaluation.actuator import actuator_summary
+from emseat_sym.evaluation.iso2631 import (ISO_2631_COMFORT, ISO_2631_COMFORT_SOURCE,
+                                           comfort_reactions, weighted_rms)
 from emseat_sym.evaluation.metrics import measure_run
 from emseat_sym.evaluation.saturation import study_checks
 from emseat_sym.io.records import TRACE_SIGNALS, BuildInfo, Results, trace_key
 from emseat_sym.params import implausible
+from emseat_sym.study.baselines import (CONVENTIONAL_HZ, CONVENTIONAL_ZETA, conventional_seat,
+                                        damping_ratio, natural_frequency_hz, rigid_floor_a_w,
+                                        static_deflection)
 from emseat_sym.study.comfort_keys import comfort_keys
+from emseat_sym.study.skyhook import tune_skyhook
 from emseat_sym.system.actuators import DEFAULT_ACTUATOR, get_actuator
 from emseat_sym.toolchain.versions import key_versions, tool_versions
 
@@ -152,14 +159,6 @@ def baselines(study: "Study") -> dict:
     that floor, in either case), each run's RMS stroke and ISO 2631-1 comfort reactions,
     the conventional seat's values and the softening + skyhook law's design with its
     tuning on the road's spectrum."""
-    from emseat_sym.control.laws import skyhook as sky
-    from emseat_sym.evaluation.iso2631 import (ISO_2631_COMFORT, ISO_2631_COMFORT_SOURCE,
-                                               comfort_reactions, weighted_rms)
-    from emseat_sym.study.baselines import (CONVENTIONAL_HZ, CONVENTIONAL_ZETA,
-                                            conventional_seat, damping_ratio,
-                                            natural_frequency_hz, rigid_floor_a_w,
-                                            static_deflection)
-    from emseat_sym.study.skyhook import tune_skyhook
     p = study.params
     fs = 1.0 / p.sim.dt
     floor = rigid_floor_a_w(p, study.road.zr)
@@ -178,11 +177,11 @@ def baselines(study: "Study") -> dict:
                           "bounds": [[lo, None if hi == float("inf") else hi, what]
                                      for lo, hi, what in ISO_2631_COMFORT],
                           "reactions": reactions},
-        "conventional": {"f_n_hz": natural_frequency_hz(conv),
+        "conventional_seat": {"f_n_hz": natural_frequency_hz(conv),
                          "zeta": damping_ratio(conv), "f_n_hz_spec": CONVENTIONAL_HZ,
                          "zeta_spec": CONVENTIONAL_ZETA, **conventional_seat(p),
                          "static_deflection_levelled_m": static_deflection(conv)},
-        "skyhook": {**tuning.to_dict(), **{k: float(v) for k, v in gains.items()}},
+        "skyhook_law": {**tuning.to_dict(), **{k: float(v) for k, v in gains.items()}},
     }
 
 

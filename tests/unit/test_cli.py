@@ -201,10 +201,10 @@ def test_reproduce_json_prints_files_and_headline_numbers(tmp_path, capsys):
     res = json.loads((out / "results.json").read_text())
     assert summary["engine"] == res["meta"]["engine"]
     head = summary["headline"]
-    from emseat_sym.runs import CASES, ideal_runs
+    from emseat_sym.runs import get_run, ideal_runs, run_cases
     assert list(head) == [r.name for r in ideal_runs()]  # in the registry's order
     for run, cases in res["runs"].items():
-        assert list(head[run]) == list(CASES)
+        assert list(head[run]) == list(run_cases(get_run(run)))
         for case, m in cases.items():
             assert head[run][case] == {k: m[k] for k in
                                        ("acc_rms", "acc_reduction_pct", "acc_wk_rms")}

@@ -56,8 +56,8 @@ def test_study_work_is_checked_before_anything_is_built(monkeypatch):
         raise AssertionError("derived before the work was checked")
 
     monkeypatch.setattr(simulate, "derive", no_derive)
-    from emseat_sym.runs import CASES, ideal_runs
-    n = len(ideal_runs()) * len(CASES)
+    from emseat_sym.runs import ideal_runs, run_cases
+    n = sum(len(run_cases(r)) for r in ideal_runs())
     with pytest.raises(WorkLimitError, match=rf"t_end = 3000 s \({n} runs of 3000000 steps\)"):
         simulate.run_study(Params().with_overrides({"t_end": 3000.0}))
 
