@@ -30,7 +30,8 @@ def _inputs(d_amp=800.0, seed=3):
 
 def test_every_new_law_is_a_run():
     assert {registry.RUNS[r].law for r in NEW_RUNS} >= set(NEW_LAWS)
-    assert len(NEW_RUNS) == 5
+    # four laws and two seats of their own plant (Wk-optimal damper, conventional seat)
+    assert len(NEW_RUNS) == 6
 
 
 @pytest.mark.needs_cc

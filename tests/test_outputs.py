@@ -16,7 +16,7 @@ import pytest
 from emseat_sym.cli import main
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
-from emseat_sym.runs import CASES, ideal_runs
+from emseat_sym.runs import get_run, ideal_runs, run_cases
 
 RUNS = tuple(r.name for r in ideal_runs())   # the runs of a study on the ideal plant
 from emseat_sym.study import outdir
@@ -94,7 +94,8 @@ def test_traces_mat_holds_the_npz_arrays_with_units(study_dir):
     from scipy.io import loadmat
     mat = loadmat(study_dir / "traces.mat", squeeze_me=True, struct_as_record=False)
     with np.load(study_dir / "traces.npz") as z:
-        assert len(z.files) == 2 + len(RUNS) * len(CASES) * 8   # 7 signals and acc_c
+        n_runs = sum(len(run_cases(get_run(r))) for r in RUNS)   # a run in each of its cases
+        assert len(z.files) == 2 + n_runs * 8   # 7 signals and acc_c
         for key in z.files:
             obj = mat
             parts = key.split("/")
@@ -141,7 +142,8 @@ def test_measures_csv_reads_back_equal(study_dir):
     with open(study_dir / "measures.csv", newline="") as fh:
         rows = list(csv.reader(fh))
     assert rows[0][:3] == ["run", "case", "acc_rms [m/s^2]"]
-    assert len(rows[0]) == 2 + len(MEASURES) and len(rows) == 1 + len(RUNS) * len(CASES)
+    n_runs = sum(len(run_cases(get_run(r))) for r in RUNS)
+    assert len(rows[0]) == 2 + len(MEASURES) and len(rows) == 1 + n_runs
     for row in rows[1:]:
         m = res["runs"][row[0]][row[1]]
         assert [float(v) for v in row[2:]] == [m[k] for k in MEASURES]
