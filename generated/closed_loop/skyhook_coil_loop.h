@@ -52,7 +52,7 @@ int skyhook_coil_run_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_i
 #define skyhook_coil_run_SZ_ARG 20
 #define skyhook_coil_run_SZ_RES 8
 #define skyhook_coil_run_SZ_IW 0
-#define skyhook_coil_run_SZ_W 1166697
+#define skyhook_coil_run_SZ_W 743597
 void skyhook_coil_loop_casadi_version(int* major, int* minor, int* patch);
 int skyhook_coil_loop_casadi_int_size(void);
 int skyhook_coil_loop_casadi_real_size(void);
