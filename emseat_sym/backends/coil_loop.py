@@ -92,6 +92,13 @@ class CoilLoop:
     step : casadi.Function
         ``(x, w = [z_r; d], p, pc, pk) -> (x_next, y)``: x as :data:`STATE_NAMES`, y as
         :data:`OUTPUT_NAMES`, pk the coil's :data:`~emseat_sym.backends.loop_io.COIL_PARAM_NAMES`.
+    law : casadi.Function
+        ``(x, w, pc, pk) -> (i_upper_cmd, i_lower_cmd, xi)``: the sampled law at t_k, its
+        commands and the error integral's next value, as the step evaluates it.
+    driver : casadi.Function
+        ``(x, w, pc, pk, c) -> (u_upper, u_lower, sat)``: one update of the driver at the
+        state x with the commands c = [i_upper_cmd; i_lower_cmd] held (sat 1 with a
+        voltage at a limit), as each of the step's M updates evaluates it.
     """
 
     name: str
@@ -99,6 +106,8 @@ class CoilLoop:
     dt: float
     substeps: int
     step: casadi.Function
+    law: casadi.Function | None = None
+    driver: casadi.Function | None = None
 
     def run(self, n_steps: int, base: int = COIL_MAPACCUM_BASE) -> casadi.Function:
         """``(x0, W[2×N], p, pc, pk) -> (X_next, Y)`` over ``n_steps`` samples, unrolled in
@@ -259,5 +268,13 @@ def coil_loop(law: ControllerLaw, params: Params, drive: str = "current",
     x_next, y = loop.step(x, w, casadi.vertcat(p, pk), casadi.vertcat(pc, pk))
     step = casadi.Function(f"{law.name}_{drive}_coil_step", [x, w, p, pc, pk], [x_next, y],
                            ["x", "w", "p", "pc", "pk"], ["x_next", "y"], {"cse": True})
+    pck = casadi.vertcat(pc, pk)
+    sampled_fn = casadi.Function(f"{law.name}_{drive}_coil_law", [x, w, pc, pk],
+                                 loop.controller(x, w, pck), ["x", "w", "pc", "pk"],
+                                 loop.controller.name_out(), {"cse": True})
+    c = casadi.SX.sym("c", len(driver.commands))
+    driver_fn = casadi.Function(f"{law.name}_{drive}_coil_driver", [x, w, pc, pk, c],
+                                loop.driver(x, w, pck, c), ["x", "w", "pc", "pk", "c"],
+                                loop.driver.name_out(), {"cse": True})
     return CoilLoop(name=law.name, drive=drive, dt=float(params.sim.dt), substeps=M,
-                    step=step)
+                    step=step, law=sampled_fn, driver=driver_fn)

@@ -73,6 +73,10 @@ class ComposedLoop:
         ``(x_plant, u, w, p) -> ẋ_plant``: the plant's loop form, u its inputs in order.
     controller : casadi.Function
         ``(x, w, pc) -> (u_driven..., law_next...)``: the sampled law at t_k.
+    driver : casadi.Function or None
+        With a driver, ``(x, w, pc, c) -> (driven inputs..., sat)``: one of its updates
+        at the loop state ``x`` with the law's commands ``c`` (``sat`` 1 with an input at
+        a limit), the expressions every update of :attr:`step` is made of.
     """
 
     plant: "Plant"
@@ -86,6 +90,7 @@ class ComposedLoop:
     step: casadi.Function
     rhs: casadi.Function
     controller: casadi.Function
+    driver: casadi.Function | None = None
 
     def run(self, n_steps: int, base: int = 100) -> casadi.Function:
         """``(x0, W[n_w × N], p, pc) -> (X_next, Y)`` over ``n_steps`` samples."""
@@ -268,7 +273,9 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
                         input_names=input_names, param_names=param_names,
                         control_names=control_names,
                         output_names=state_names + order, step=step, rhs=f,
-                        controller=controller)
+                        controller=controller,
+                        driver=None if driver is None else _driver_function(
+                            plant, driver, x, w, pc, cmap, dt, name, opts))
 
 
 def _plant_map(plant, xp, u, w, p) -> dict:
@@ -302,36 +309,16 @@ def _driven(plant, driver, f, x, w, p, cmap, held, dt):
     """The plant over one sample under ``driver``: its state at the end and after the
     first update, the inputs of the first update, and the averaged inputs and the
     saturated share by output name."""
-    sym = plant.symbol
     sn = tuple(q.name for q in plant.states)
     m_sub = int(driver.substeps)
     h = dt / m_sub
-    base = dict(cmap)
-    base.update({c: held[str(c)] for c in driver.commands})
-    if driver.h is not None:
-        base[driver.h] = h
+    base = _driver_base(driver, cmap, [held[str(c)] for c in driver.commands], h)
     xs = x[:len(sn)]
     sums = {n: 0.0 for n in driver.drives}
     sat_sum = 0.0
     after = first = None
     for k in range(m_sub):
-        dmap = dict(base)
-        parts = casadi.vertsplit(xs)
-        dmap.update({sym(n): parts[j] for j, n in enumerate(sn)})
-        dmap.update({s: parts[sn.index(n)] for n, s in driver.aliases.items() if n in sn})
-        dmap.update({driver.aliases.get(n) or sym(n): to_casadi(plant.signal(n), dmap)
-                     for n in driver.measures if n not in sn})
-        sat = 0.0
-        now = {}
-        for n, e in driver.drives.items():
-            demand = to_casadi(sp.sympify(e), dmap)
-            value = demand
-            if n in driver.limits:
-                lo, hi = (to_casadi(sp.sympify(b), dmap) for b in driver.limits[n])
-                value = casadi.fmin(casadi.fmax(demand, lo), hi)
-                sat = casadi.fmax(sat, casadi.fabs(value - demand)
-                                  > 1e-9 * (1 + casadi.fabs(demand)))
-            now[n] = value
+        now, sat = _update(plant, driver, base, xs)
         u_now = casadi.vertcat(*[now.get(q.name, 0.0) for q in plant.inputs])
         xs, _ = rk4_step(lambda v: f(v, u_now, w, p), xs, h)
         if k == 0:
@@ -339,6 +326,56 @@ def _driven(plant, driver, f, x, w, p, cmap, held, dt):
         sums = {n: sums[n] + now[n] / m_sub for n in sums}
         sat_sum = sat_sum + sat / m_sub
     return xs, after, first, {**sums, "sat_frac": sat_sum}
+
+
+def _driver_base(driver, cmap, commands, h) -> dict:
+    """What stays over a sample for ``driver``: the controller's map, the commands and
+    its update period h."""
+    base = dict(cmap)
+    base.update(dict(zip(driver.commands, commands)))
+    if driver.h is not None:
+        base[driver.h] = h
+    return base
+
+
+def _driver_function(plant, driver, x, w, pc, cmap, dt, name, opts):
+    """``(x, w, pc, c) -> (driven inputs..., sat)``: one update of ``driver`` at the
+    loop state ``x`` with the commands ``c``, as :func:`_driven` makes each of its
+    updates (the driver's C on its own, between a plant and a sampled law)."""
+    c = casadi.SX.sym("c", len(driver.commands))
+    base = _driver_base(driver, cmap, casadi.vertsplit(c) if c.numel() else [],
+                        dt / int(driver.substeps))
+    now, sat = _update(plant, driver, base, x[:len(plant.states)])
+    return casadi.Function(f"{name}_driver", [x, w, pc, c],
+                           [*(now[n] for n in driver.drives), sat],
+                           ["x", "w", "pc", "c"], [*driver.drives, "sat"], opts)
+
+
+def _update(plant, driver, base, xs):
+    """One update of ``driver`` at the plant state ``xs``: the inputs it drives by name,
+    each within its limits, and 1 if one of them is at a limit (else 0). ``base`` maps
+    the symbols that stay over the sample (the controller's parameters, the law's states,
+    the commands, h); the plant's states and what the driver measures come from ``xs``."""
+    sym = plant.symbol
+    sn = tuple(q.name for q in plant.states)
+    dmap = dict(base)
+    parts = casadi.vertsplit(xs)
+    dmap.update({sym(n): parts[j] for j, n in enumerate(sn)})
+    dmap.update({s: parts[sn.index(n)] for n, s in driver.aliases.items() if n in sn})
+    dmap.update({driver.aliases.get(n) or sym(n): to_casadi(plant.signal(n), dmap)
+                 for n in driver.measures if n not in sn})
+    sat = 0.0
+    now = {}
+    for n, e in driver.drives.items():
+        demand = to_casadi(sp.sympify(e), dmap)
+        value = demand
+        if n in driver.limits:
+            lo, hi = (to_casadi(sp.sympify(b), dmap) for b in driver.limits[n])
+            value = casadi.fmin(casadi.fmax(demand, lo), hi)
+            sat = casadi.fmax(sat, casadi.fabs(value - demand)
+                              > 1e-9 * (1 + casadi.fabs(demand)))
+        now[n] = value
+    return now, sat
 
 
 def _reciprocal(m):
