@@ -298,8 +298,6 @@ def _builds_alone(path, tmp_path):
     ("--run", "sfc_integral", "sfc, sfc_derived, ismc", []),
     ("--actuator", "magnet", "ideal, coil", []),
     ("--fmi", "1", "2, 3", []),
-    ("--what", "controller", "not yet exported as an FMU; allowed: plant, closed-loop",
-     ["--actuator", "coil"]),
     ("--run", "passive_tuned", "sfc_voltage", ["--actuator", "coil"]),
     ("--run", "ismc_bias", "sfc, sfc_derived, ismc", []),
 ])
@@ -550,6 +548,10 @@ def test_coil_plant_fmu_declares_voltages_in_and_flux_linkages_as_states(coil_pl
     assert (v["u_upper"].unit, v["psi_lower"].unit, v["R"].unit) == ("V", "V s", "ohm")
     assert float(v["R"].start) == pytest.approx(coil_resistance(P), rel=1e-15)
     assert "V_bat" not in v and "controller.m_s" not in v      # no driver in the plant
+    # One RK4 step of the driver's update period h = dt/M: a step of dt takes M of them.
+    h = P.sim.dt / P.driver.current_substeps
+    assert (v["h"].variability, float(v["h"].start)) == ("fixed", h) and "dt" not in v
+    assert float(md.defaultExperiment.stepSize) == h
     deps = {o.variable.name: [x.name for x in (o.dependencies or [])] for o in md.outputs}
     assert deps["acc"] == ["d"] and deps["i_upper"] == [] and deps["psi_upper"] == []
 
@@ -638,3 +640,166 @@ def test_coil_plant_fmu_stops_on_armature_contact(coil_plant, tmp_path):
         fmu.freeInstance()
     assert 10 < len(gaps) < 3000
     assert min(gaps) > mg.delta_min and gaps[-1] < 0.1 * gaps[0]
+
+
+# --- the coil's controller (--actuator coil --what controller) --------------------------
+
+@pytest.fixture(scope="module")
+def coil_controllers(tmp_path_factory):
+    """The coil controller FMUs of COIL_RUNS (FMI 2.0, and the voltage drive's also as
+    FMI 3.0), written by the command line."""
+    paths = {}
+    for run, fmi in (*((r, "2") for r in COIL_RUNS), ("sfc_voltage", "3")):
+        folder = tmp_path_factory.mktemp(f"coil-controller-{run}-{fmi}")
+        assert main(["export", "fmu", "--actuator", "coil", "--what", "controller", "--run",
+                     run, "--fmi", fmi, "--set", f"t_end={T_END}", "--quiet", "--out",
+                     str(folder)]) == 0
+        (path,) = folder.glob("*.fmu")
+        paths[(run, fmi)] = str(path)
+    return paths
+
+
+def _coil_controlled(plant_path, ctrl_path, tmp, zr, d, drive):
+    """The coil plant and controller FMUs joined, both stepping by h = dt/M: at each
+    update the plant's states go to the controller and its voltages back to the plant,
+    the road and the pulse held over the sample. Returns the coil loop's outputs
+    (COIL_OUTPUT_NAMES, per sample) as the master loop sees them: the states and
+    currents at t_k, the acceleration after the first update, the voltages and the
+    saturated share over the sample's M updates."""
+    from emseat_sym.backends.loop_io import coil_initial_state
+    outputs, states = _coil_names()
+    M, h = P.driver.current_substeps, P.sim.dt / P.driver.current_substeps
+    x0 = coil_initial_state(P, drive)
+    plant, pv = _slave_with(plant_path, tmp / "plant",
+                            {n: x0[states.index(n)] for n in ("psi_upper", "psi_lower")})
+    ctrl, cv = _slave_with(ctrl_path, tmp / "controller", {})
+    md = read_model_description(ctrl_path)
+    measured = [v.name for v in md.modelVariables if v.causality == "input"]
+    plant_states = [n for n in states if n != "xi"]
+    x_refs = [pv[n] for n in plant_states]
+    m_refs = [cv[n] for n in measured]
+    y_refs = [cv[n] for n in ("u_upper", "u_lower", "i_upper_cmd", "i_lower_cmd", "sat")]
+    u_refs = [pv[n] for n in ("u_upper", "u_lower", "z_r", "d")]
+    row = outputs.index
+    Y = np.zeros((len(outputs), zr.size))
+    try:
+        for k in range(zr.size):
+            u_sum = np.zeros(2)
+            sat_sum = 0.0
+            for m in range(M):
+                x = dict(zip(plant_states, plant.getReal(x_refs)))
+                ctrl.setReal(m_refs, [x[n] for n in measured])
+                u_up, u_lo, c_up, c_lo, sat = ctrl.getReal(y_refs)
+                plant.setReal(u_refs, [u_up, u_lo, zr[k], d[k]])
+                if m == 0:
+                    Y[[row(n) for n in plant_states], k] = [x[n] for n in plant_states]
+                    Y[row("xi"), k] = ctrl.getReal([cv["xi"]])[0]
+                    Y[[row("i_upper"), row("i_lower")], k] = plant.getReal(
+                        [pv["i_upper"], pv["i_lower"]])
+                    Y[[row("i_upper_cmd"), row("i_lower_cmd")], k] = c_up, c_lo
+                u_sum = u_sum + np.array([u_up, u_lo]) / M
+                sat_sum = sat_sum + sat / M
+                t = (k * M + m) * h
+                ctrl.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+                plant.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+                if m == 0:      # the plant's inputs are still those of t_k
+                    Y[row("acc"), k] = plant.getReal([pv["acc"]])[0]
+            Y[[row("u_upper"), row("u_lower")], k] = u_sum
+            Y[row("sat_frac"), k] = sat_sum
+    finally:
+        for fmu in (plant, ctrl):
+            fmu.terminate()
+            fmu.freeInstance()
+    return Y
+
+
+def test_coil_controller_fmus_pass_validation_and_step_at_the_drivers_rate(
+        coil_controllers):
+    from emseat_sym.backends.loop_io import coil_resistance
+    for path in coil_controllers.values():
+        assert validate_fmu(path) == [], path
+    h = P.sim.dt / P.driver.current_substeps
+    md = read_model_description(coil_controllers[("ismc", "2")])
+    assert md.coSimulation.modelIdentifier == "emseat_ismc_coil_controller"
+    assert float(md.defaultExperiment.stepSize) == h
+    v = {x.name: x for x in md.modelVariables}
+    assert (v["h"].variability, float(v["h"].start)) == ("fixed", h)
+    # What the law and the current loop read: the seat's and body's motion, both fluxes.
+    assert [n for n, x in v.items() if x.causality == "input"] == \
+        ["z_s", "dz_s", "z_c", "dz_c", "psi_upper", "psi_lower"]
+    assert {n for n, x in v.items() if x.causality == "output"} == \
+        {"u_upper", "u_lower", "i_upper_cmd", "i_lower_cmd", "sat"}
+    assert {n for n, x in v.items() if x.causality == "local"} == \
+        {"xi", "held.i_upper_cmd", "held.i_lower_cmd", "substep"}
+    assert (v["R"].unit, float(v["R"].start)) == ("ohm", pytest.approx(coil_resistance(P),
+                                                                      rel=1e-15))
+    assert float(v["V_bat"].start) == P.magnet.V_bat and float(v["recovery"].max) == 1.0
+    assert float(v["m_s"].start) == P.vehicle.m_s and "c_t" not in v   # read ones only
+    deps = {o.variable.name: [x.name for x in (o.dependencies or [])] for o in md.outputs}
+    assert deps["u_upper"] == ["z_s", "dz_s", "z_c", "dz_c", "psi_upper"]
+    assert deps["i_lower_cmd"] == ["z_s", "dz_s", "z_c", "dz_c"]
+    # The voltage law reads the body's acceleration, so the tire's states too.
+    vd = read_model_description(coil_controllers[("sfc_voltage", "2")])
+    assert [x.name for x in vd.modelVariables if x.causality == "input"] == \
+        [*OUTPUT_NAMES[:6], "psi_upper", "psi_lower"]
+
+
+@pytest.mark.parametrize("run", COIL_RUNS)
+def test_coil_plant_and_controller_fmus_in_a_master_loop_give_the_study_coil_traces(
+        coil, coil_plant, coil_controllers, study, run, tmp_path):
+    from emseat_sym.runs import get_run
+    outputs, _ = _coil_names()
+    sim, _ = coil
+    road, d, _ = study
+    ref = sim.simulate(run, road.zr, d)
+    Y = _coil_controlled(coil_plant[0][P.driver.current_substeps],
+                         coil_controllers[(run, "2")], tmp_path, road.zr, d,
+                         get_run(run).drive)
+    for row, name in enumerate(outputs):
+        assert _worst(Y[row], ref.y[row]) <= TOL, (run, name, _worst(Y[row], ref.y[row]))
+    row = outputs.index
+    assert Y[row("sat_frac")].max() > 0 and np.abs(d).max() > 0   # the limits were met
+    if run == "sfc_voltage":
+        assert np.abs(Y[row("u_lower")]).max() > 1.0
+
+
+def test_coil_controller_takes_whole_updates_and_fmi3_gives_the_same(coil_controllers,
+                                                                     tmp_path):
+    """A step of dt is M updates with the inputs held, a step that is not a whole
+    multiple of h is refused; the FMI 3.0 FMU gives the 2.0 one's numbers bit for bit."""
+    from emseat_sym.backends.loop_io import coil_initial_state
+    M, h = P.driver.current_substeps, P.sim.dt / P.driver.current_substeps
+    path = coil_controllers[("sfc_voltage", "2")]
+    md = read_model_description(path)
+    measured = [x.name for x in md.modelVariables if x.causality == "input"]
+    outs = ["u_upper", "u_lower", "i_upper_cmd", "i_lower_cmd", "sat", "xi", "substep"]
+    psi = coil_initial_state(P, "voltage")[_coil_names()[1].index("psi_upper")]
+    meas = {n: 0.0 for n in measured}
+    meas.update(z_s=0.002, dz_s=-0.05, psi_upper=psi, psi_lower=0.9 * psi)
+    a, vr = _slave_with(path, tmp_path / "a", {})
+    b, _ = _slave_with(path, tmp_path / "b", {})
+    try:
+        for fmu in (a, b):
+            fmu.setReal([vr[n] for n in measured], [meas[n] for n in measured])
+        a.doStep(currentCommunicationPoint=0.0, communicationStepSize=P.sim.dt)
+        for k in range(M):
+            b.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
+        got = a.getReal([vr[n] for n in outs])
+        assert got == b.getReal([vr[n] for n in outs])
+        assert got[outs.index("substep")] == 0.0 and abs(got[1]) > 0.0
+        with pytest.raises(FMICallException):
+            a.doStep(currentCommunicationPoint=P.sim.dt, communicationStepSize=1.5 * h)
+    finally:
+        for fmu in (a, b):
+            fmu.freeInstance()
+    table = np.zeros(40, dtype=[("time", float)] + [(n, float) for n in measured])
+    table["time"] = np.arange(40) * h
+    for n in measured:
+        table[n] = meas[n] * (1 + 0.01 * np.sin(np.arange(40)))
+    res = {fmi: simulate_fmu(coil_controllers[("sfc_voltage", fmi)], input=table,
+                             output_interval=h, stop_time=table["time"][-1],
+                             output=outs[:5])
+           for fmi in ("2", "3")}
+    assert read_model_description(coil_controllers[("sfc_voltage", "3")]).fmiVersion == "3.0"
+    assert all(np.array_equal(res["2"][n], res["3"][n]) for n in outs[:5])
+    assert np.abs(res["2"]["u_lower"]).max() > 0.0

@@ -190,7 +190,11 @@ def _build(stage: Path, what: str, run: str, actuator: str, params, fmi: str, fo
     from emseat_sym.derivation import derive
     say(progress, f"export fmu: deriving the {what} of {run} (seconds on a first run) ...")
     d = derive(params)
-    if actuator == COIL:
+    if actuator == COIL and what == "controller":
+        from emseat_sym.export.fmu_coil_controller import controller_spec
+        say(progress, "export fmu: the coil's law and driver (CasADi) ...")
+        spec = controller_spec(run, d, params, fmi)
+    elif actuator == COIL:
         from emseat_sym.export.fmu_coil import coil_fmu_spec
         say(progress, f"export fmu: the coil's {what} (CasADi) ...")
         spec = coil_fmu_spec(what, run, d, params, fmi)
@@ -240,11 +244,12 @@ def _write_model(spec, root: Path, src: Path, sources, guid: str, params, fmi: s
     from emseat_sym.export import fmu_xml
     (src / "emseat_fmu_model.h").write_text(fmu_xml.model_header(
         spec.variables, model_id=spec.model_id, guid=guid, plant=spec.plant,
-        controller=spec.controller, integral=spec.integral, loop=spec.loop),
-        encoding="utf-8")
+        controller=spec.controller, integral=spec.integral, loop=spec.loop,
+        contact=spec.contact), encoding="utf-8")
     common = dict(model_id=spec.model_id, model_name=spec.model_id,
                   description=spec.description, guid=guid, tool=f"emseat_sym {__version__}",
-                  dt=params.sim.dt, stop_time=params.sim.t_end)
+                  dt=params.sim.dt if spec.step is None else spec.step,
+                  stop_time=params.sim.t_end)
     if fmi == "2":
         xml = fmu_xml.model_description(spec.variables, sources=sources, **common)
     else:

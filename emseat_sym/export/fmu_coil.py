@@ -34,7 +34,7 @@ is that of every FMU (``fmu_c/``, its ``loop`` part).
 Examples
 --------
 >>> COIL_WHATS
-('plant', 'closed-loop')
+('plant', 'controller', 'closed-loop')
 >>> "sfc_voltage" in COIL_FMU_RUNS and "ismc_bias" in COIL_FMU_RUNS
 True
 >>> signal_info("psi_upper")
@@ -47,11 +47,13 @@ from emseat_sym.errors import CodegenError, ParameterError
 from emseat_sym.seat_signals import EXOGENOUS, STATES, signal
 
 __all__ = ["COIL_WHATS", "COIL_FMU_RUNS", "PLANT_STATES", "PLANT_INPUTS", "PLANT_OUTPUTS",
-           "coil_fmu_spec", "loop_functions", "plant_functions", "signal_info"]
+           "coil_fmu_spec", "loop_functions", "plant_functions", "signal_info",
+           "step_variable", "coil_parameters", "plant_parameters"]
 
-COIL_WHATS = ("plant", "closed-loop")
-"""What a coil FMU holds: the plant with the coil voltages as inputs, or the closed loop
-of a run (the coil drives alone, as a controller FMU, are not exported)."""
+COIL_WHATS = ("plant", "controller", "closed-loop")
+"""What a coil FMU holds: the plant with the coil voltages as inputs, the controller of
+a run (its sampled law and driver, :mod:`emseat_sym.export.fmu_coil_controller`) or the
+closed loop of a run."""
 
 PLANT_STATES = (*STATES, "psi_upper", "psi_lower", "E_bat", "E_R", "E_mech")
 """The coil plant FMU's state, the coil loop's plant's: the seat's (Eq. 6), both flux
@@ -155,17 +157,19 @@ def loop_functions(law, params, drive: str):
 
 
 def plant_functions(law, params):
-    """The coil plant's step over ``dt`` with the voltages held, ``(x, w, p, pk = [R]) ->
-    (x_next, y, gaps)``: :data:`PLANT_STATES`, w as :data:`PLANT_INPUTS`, y as
+    """The coil plant's step over h = dt/M with the voltages held, ``(x, w, p, pk = [R])
+    -> (x_next, y, gaps)``: :data:`PLANT_STATES`, w as :data:`PLANT_INPUTS`, y as
     :data:`PLANT_OUTPUTS` at the step's start, and the gaps after it; per output the
     inputs it depends on.
 
     The plant is the coil loop's own (:func:`~emseat_sym.backends.coil_loop.coil_plant`:
     the seat with the coils' circuit, i = ψ/L(δ), ψ̇ = u − R i, and the energy integrals),
-    its ẋ from :func:`~emseat_sym.backends.composed_loop.plant_function`; classic RK4 in
-    ``current_substeps`` steps of dt/M, as the coil loop integrates between its
-    inner-loop updates. Of the coil's parameters its ẋ reads R alone (the supply and the
-    bias belong to the driver)."""
+    its ẋ from :func:`~emseat_sym.backends.composed_loop.plant_function`; one classic RK4
+    step of h (M = ``current_substeps``), as the coil loop integrates between two
+    inner-loop updates, so that a communication step of dt takes the loop's M steps and
+    one of h meets the driver of the coil controller FMU at each of its updates. Of the
+    coil's parameters its ẋ reads R alone (the supply and the bias belong to the
+    driver)."""
     import casadi
     from emseat_sym.backends.closed_loop import casadi_gaps
     from emseat_sym.backends.coil_loop import coil_plant
@@ -203,11 +207,8 @@ def plant_functions(law, params):
     def rhs(xs):
         return f(xs, u, exo, p_full)[0]
 
-    xs, acc = x, None
-    for m in range(M):
-        xs, k1 = rk4_step(rhs, xs, dt / M)
-        if m == 0:
-            acc = k1[S("dz_s")]
+    xs, k1 = rk4_step(rhs, x, dt / M)
+    acc = k1[S("dz_s")]
     _, i_up, i_lo = f(x, u, exo, p_full)
     out = {"acc": acc, "i_upper": i_up, "i_lower": i_lo}
     rows = [out[n] for n in PLANT_OUTPUTS]
@@ -222,7 +223,36 @@ def plant_functions(law, params):
     return fn, PLANT_OUTPUTS, depends
 
 
-def _parameters(params, prefixes):
+def step_variable(params, update: bool):
+    """The FMU's fixed step, whole multiples of which every communication step takes:
+    the sample time ``dt``, or (``update``) the driver's update period h = dt/M."""
+    from emseat_sym.export.fmu_xml import Variable
+    from emseat_sym.params import field_info
+    dt = field_info("dt")
+    if not update:
+        return Variable("dt", "parameter", "fixed", dt.unit,
+                        f"{dt.doc}; every communication step is a whole multiple of it "
+                        f"({dt.ref})", params.sim.dt, "DT")
+    M = params.driver.current_substeps
+    return Variable("h", "parameter", "fixed", dt.unit,
+                    f"update period of the coils' driver, h = dt/M = dt/{M} (dt = "
+                    f"{params.sim.dt!r} s, M = current_substeps); every communication "
+                    f"step is a whole multiple of it", params.sim.dt / M, "DT")
+
+
+def coil_parameters(names, values, who: str):
+    """The coil's parameters ``names`` (of :data:`COIL_PARAM_NAMES`) with ``values``, as
+    tunable FMU parameters with their units and ranges."""
+    from emseat_sym.export.fmu_xml import Variable
+    out = []
+    for k, name in enumerate(names):
+        unit, doc, (low, high) = _COIL_PARAMS[name]
+        out.append(Variable(name, "parameter", "tunable", unit, f"{who}: {doc}",
+                            float(values[k]), "PK" if k == 0 else "", low=low, high=high))
+    return out
+
+
+def plant_parameters(params, prefixes):
     """The plant's parameter vector by name, once per ``(prefix, role, who)``."""
     from emseat_sym.backends.loop_io import PARAM_NAMES
     from emseat_sym.export.fmu_xml import Variable
@@ -246,15 +276,13 @@ def coil_fmu_spec(what: str, run_name: str, derivation, params, fmi: str = "2"):
     from emseat_sym.export.fmu_xml import FmuSpec, Variable, check_names
     from emseat_sym.params import field_info
     from emseat_sym.runs import get_run
-    if what not in COIL_WHATS:
-        raise CodegenError(f"the coil's {what} is not exported as an FMU")
+    if what not in ("plant", "closed-loop"):
+        raise CodegenError(f"the coil's {what} is not written here (the controller: "
+                           f"emseat_sym.export.fmu_coil_controller)")
     run = get_run(run_name)
     law = derivation.laws[run.name]
     plant = what == "plant"
-    dt = field_info("dt")
-    V = [Variable("dt", "parameter", "fixed", dt.unit,
-                  f"{dt.doc}; every communication step is a whole multiple of it "
-                  f"({dt.ref})", params.sim.dt, "DT")]
+    V = [step_variable(params, update=plant)]
     if plant:
         fn, computed, depends = plant_functions(law, params)
         states, x0 = PLANT_STATES, [0.0] * len(PLANT_STATES)
@@ -276,15 +304,13 @@ def coil_fmu_spec(what: str, run_name: str, derivation, params, fmi: str = "2"):
         V.append(Variable(name, "output", "continuous", unit, doc, None,
                           "Y" if k == 0 else "", depends=depends[name]))
     if plant:
-        V += _parameters(params, (("", "P", "plant"),))
+        V += plant_parameters(params, (("", "P", "plant"),))
         names, pk = ("R",), [coil_param_vector(params)[COIL_PARAM_NAMES.index("R")]]
     else:
-        V += _parameters(params, (("", "P", "plant"), ("controller.", "PC", "controller")))
+        V += plant_parameters(params, (("", "P", "plant"),
+                                       ("controller.", "PC", "controller")))
         names, pk = COIL_PARAM_NAMES, coil_param_vector(params)
-    for k, name in enumerate(names):
-        unit, doc, (low, high) = _COIL_PARAMS[name]
-        V.append(Variable(name, "parameter", "tunable", unit, f"coil: {doc}", float(pk[k]),
-                          "PK" if k == 0 else "", low=low, high=high))
+    V += coil_parameters(names, pk, "coil")
     contact = field_info("delta_min")
     V.append(Variable("delta_min", "parameter", "tunable", contact.unit,
                       f"{contact.doc}: a step that ends with a gap at or below it is an "
@@ -297,7 +323,7 @@ def coil_fmu_spec(what: str, run_name: str, derivation, params, fmi: str = "2"):
     if plant:
         model_id = "emseat_coil_plant"
         text = (f"the seat, body and tire under two opposing electromagnets as R-L coils "
-                f"(Eq. 6, psi' = u - R i), {M} RK4 substeps per sample with the voltages, "
+                f"(Eq. 6, psi' = u - R i), one RK4 step of h = dt/{M} with the voltages, "
                 f"road and seat force held")
     else:
         model_id = f"emseat_{run.name}_coil_closed_loop"
@@ -306,4 +332,5 @@ def coil_fmu_spec(what: str, run_name: str, derivation, params, fmi: str = "2"):
     model_id += "_fmi3" if fmi == "3" else ""
     return FmuSpec(model_id, f"emseat_sym {what} coil FMU - {text}", tuple(V),
                    plant=False, controller=False, integral=False, loop_functions=(fn,),
-                   loop=(len(states), len(computed)))
+                   loop=(len(states), len(computed)),
+                   step=params.sim.dt / M if plant else None)

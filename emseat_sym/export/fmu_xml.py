@@ -294,20 +294,23 @@ def _c_string(text: str) -> str:
 
 
 def model_header(variables: Sequence[Variable], *, model_id: str, guid: str, plant: bool,
-                 controller: bool, integral: bool, loop: tuple | None = None) -> str:
+                 controller: bool, integral: bool, loop: tuple | None = None,
+                 contact: bool = True) -> str:
     """``emseat_fmu_model.h``: what ``emseat_fmu_core.c`` needs to know of this FMU.
 
     ``loop`` is ``(n_x, n_y)`` for an FMU whose model is one CasADi step (the coil's
     closed loop or plant, :mod:`emseat_sym.export.fmu_coil`): its state and
     computed-output blocks' lengths; its inputs, parameters, controller's parameters
     (a closed loop only) and coil parameters are blocks from the roles ``W``, ``P``,
-    ``PC``, ``PK``."""
+    ``PC``, ``PK``; its function also returns the gaps after the step, checked against
+    ``DELTA_MIN``, unless ``contact`` is False (the coils' controller)."""
     roles = {v.role: k for k, v in enumerate(variables) if v.role and v.role != "CTRL"}
     needed = ["DT"] + (["X", "I_UPPER", "I_LOWER", "Z_R", "D", "ACC", "P", "DELTA_MIN"]
                        if plant else [])
     needed += ["I_UPPER", "I_LOWER"] + ([] if plant else ["MEAS"]) if controller else []
     needed += ["XI"] if integral else []
-    needed += ["X", "W", "Y", "P", "PK", "DELTA_MIN"] if loop else []
+    needed += (["X", "W", "Y", "P", "PK"] + (["DELTA_MIN"] if contact else [])) if loop \
+        else []
     missing = [r for r in needed if r not in roles]
     if missing:
         raise CodegenError(f"FMU {model_id}: no variable has role {missing[0]}")
@@ -327,7 +330,8 @@ def model_header(variables: Sequence[Variable], *, model_id: str, guid: str, pla
              f"#define EMSEAT_FMU_LOOP {int(bool(loop))}"]
     if loop:
         lines += [f"#define EMSEAT_FMU_N_X {int(loop[0])}",
-                  f"#define EMSEAT_FMU_N_Y {int(loop[1])}"]
+                  f"#define EMSEAT_FMU_N_Y {int(loop[1])}",
+                  f"#define EMSEAT_FMU_CONTACT {int(bool(contact))}"]
     lines.append("")
     lines += [f"#define EMSEAT_FMU_VR_{r} {k}" for r, k in sorted(roles.items(),
                                                                   key=lambda rk: rk[1])]
@@ -370,7 +374,11 @@ class FmuSpec:
     ``plant_functions`` are the CasADi functions of the plant (acceleration, RK4 step)
     whose C the wrapper calls; empty for the controller alone. ``loop_functions`` is the
     one CasADi step of a whole closed loop (the coil's), ``loop`` its state and
-    computed-output block lengths ``(n_x, n_y)``; empty and None otherwise.
+    computed-output block lengths ``(n_x, n_y)``; empty and None otherwise. ``step`` is
+    the step every communication step is a whole multiple of, where it is not the sample
+    time ``dt`` (the coils' driver's update period h = dt/M); ``contact`` whether a step
+    is checked for armature contact (a model of the plant; the coils' controller has no
+    gaps).
     """
 
     model_id: str
@@ -382,6 +390,8 @@ class FmuSpec:
     plant_functions: tuple = ()
     loop_functions: tuple = ()
     loop: tuple | None = None
+    step: float | None = None
+    contact: bool = True
 
 
 _CURRENTS = (("i_upper", "current of the upper magnet, on for F < 0 (Eq. 27)"),

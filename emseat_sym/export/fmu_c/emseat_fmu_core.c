@@ -39,6 +39,10 @@ int emseat_fmu_in_phase(const emseat_fmu_t *m, int mask)
     return m != NULL && (EMSEAT_FMU_PHASE(m->s.phase) & mask);
 }
 
+#if EMSEAT_FMU_LOOP && !defined(EMSEAT_FMU_CONTACT)
+#define EMSEAT_FMU_CONTACT 1
+#endif
+
 #if EMSEAT_FMU_PLANT || EMSEAT_FMU_LOOP
 static int finite_all(const double *x, int n)
 {
@@ -46,6 +50,9 @@ static int finite_all(const double *x, int n)
         if (!isfinite(x[i])) return 0;
     return 1;
 }
+#endif
+
+#if EMSEAT_FMU_PLANT || (EMSEAT_FMU_LOOP && EMSEAT_FMU_CONTACT)
 
 /* Armature contact (Eq. 10-11) after the step from t: the run stops as the study's does. */
 static int contact(emseat_fmu_t *m, const double gap[2])
@@ -117,10 +124,11 @@ static int plant_call(emseat_fmu_t *m, int (*f)(const double **, double **, long
 #endif
 
 #if EMSEAT_FMU_LOOP
-/* One CasADi step from the state at t with the inputs held (the coil's closed loop or
- * plant, emseat_fmu_loop.c): x_next, the outputs computed over the sample, the gaps
- * after it. Arguments: the state, the inputs, the plant's parameters, the controller's
- * (a closed loop) and the coil's, each a block of consecutive variables. */
+/* One CasADi step from the state at t with the inputs held (the coil's closed loop,
+ * plant or controller, emseat_fmu_loop.c): x_next, the outputs computed over the step,
+ * the gaps after it (none for the controller: EMSEAT_FMU_CONTACT 0). Arguments: the
+ * state, the inputs, the plant's parameters, the controller's (a closed loop) and the
+ * coil's, each a block of consecutive variables. */
 static int loop_call(emseat_fmu_t *m, double *x_next, double *y, double *gap)
 {
     const double *r = m->s.r;
@@ -208,7 +216,9 @@ static int sample(emseat_fmu_t *m)
             return emseat_fmu_fail(m, text);
         }
         memcpy(r + EMSEAT_FMU_VR_X, x_next, sizeof x_next);
+#if EMSEAT_FMU_CONTACT
         if (contact(m, gap) != EMSEAT_FMU_OK) return EMSEAT_FMU_ERROR;
+#endif
     }
 #endif
     m->outputs_valid = 0;

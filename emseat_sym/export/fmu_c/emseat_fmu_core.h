@@ -14,15 +14,19 @@
  *   loop        one CasADi step of a whole model (emseat_fmu_loop.c), the seat on its
  *               two R-L coils: its closed loop with the sampled law, the driver and the
  *               inner current loop, (x, w = [z_r; d], p, pc, pk) -> (x_next, y, gaps),
- *               or its plant with the coil voltages held, (x, w = [u_upper; u_lower;
- *               z_r; d], p, pk) -> (x_next, y, gaps); the outputs y (acceleration,
- *               currents, voltages) are the step's, evaluated at the state and the
- *               inputs set last.
+ *               its plant with the coil voltages held over one driver update h,
+ *               (x, w = [u_upper; u_lower; z_r; d], p, pk) -> (x_next, y, gaps), or
+ *               its controller at the driver's rate h, the law sampling at every M-th
+ *               step, (x, w = the measured plant states, p, pk) -> (x_next, y) with no
+ *               gaps (EMSEAT_FMU_CONTACT 0); the outputs y (acceleration, currents,
+ *               voltages) are the step's, evaluated at the state and the inputs set
+ *               last.
  *
  * Every variable is a double of one array; its value reference is its index. Outputs
  * computed from the inputs (the acceleration, the controller's currents) are evaluated
  * when they are read, from the inputs set last; a step advances the state by whole
- * samples of dt, and a communication step that is not a multiple of dt is an error.
+ * samples of dt (the coils' plant and controller: of h), and a communication step that
+ * is not a multiple of it is an error.
  *
  * Status values are those of fmi2Status and fmi3Status (OK 0, Warning 1, Error 3).
  * emseat_fmu2.c and emseat_fmu3.c wrap the core in the FMI 2.0 and 3.0 interfaces.
