@@ -2,8 +2,9 @@
 
 FMI 2.0 by default, FMI 3.0 with ``--fmi 3`` (the same core, see ``fmu_c/``).
 
-Three FMUs on the ideal current sources and two on the coils, each one ``.fmu`` zip of ``modelDescription.xml``, ``sources/`` (the C) and
-``binaries/<platform>/<model>.so`` built with the system compiler:
+Three FMUs on the ideal current sources and three on the coils, each one ``.fmu`` zip of
+``modelDescription.xml``, ``sources/`` (the C) and ``binaries/<platform>/<model>.so``
+built with the system compiler:
 
 - **plant** (``emseat_plant``): inputs ``i_upper``, ``i_lower`` (A), ``z_r`` (m), ``d``
   (N); outputs the six states and ``acc``. Its step is CasADi's C of the study's RK4 step
@@ -21,12 +22,18 @@ Three FMUs on the ideal current sources and two on the coils, each one ``.fmu`` 
   ``R``, ``V_bat``, ``recovery``, ``i0`` among the parameters.
 - **plant on the coils** (``--actuator coil --what plant``, ``emseat_coil_plant``):
   inputs the coil voltages ``u_upper``, ``u_lower`` (V), ``z_r``, ``d``; states the
-  seat's and both flux linkages; outputs those, ``acc`` and the currents.
+  seat's and both flux linkages; outputs those, ``acc`` and the currents; its step is
+  the driver's update period ``h`` = dt/M (one RK4 step).
+- **controller on the coils** (``--actuator coil --what controller``,
+  ``emseat_<run>_coil_controller``, :mod:`emseat_sym.export.fmu_coil_controller`): the
+  run's sampled law and its drive's driver at the driver's rate ``h``, the law sampling
+  at every M-th step; inputs the plant states they read (both flux linkages among them),
+  outputs the coil voltages, the current commands and ``sat``.
 
 Every parameter is a tunable FMI parameter with the study's value as start value
 (plant parameters by their names, the controller's as its struct fields, prefixed
-``controller.`` in the closed loop); ``dt`` is a fixed parameter and the default
-communication step. A step of several samples runs them with the inputs held; a step
+``controller.`` in the closed loop); ``dt`` (``h`` for the coils' plant and controller)
+is a fixed parameter and the default communication step. A step of several samples runs them with the inputs held; a step
 that is not a whole multiple of ``dt`` is refused with ``fmi2Error``. The states have
 start values (the study's rest at equilibrium) that may be set before the
 initialization ends.
@@ -158,7 +165,8 @@ def write_fmu(out_dir, what: str = "closed-loop", run: str | None = None,
         controller, and the plant's parameters.
     actuator : str, optional
         ``ideal`` (the default) or ``coil``: the seat on its R–L coils, ``plant`` (the
-        voltages as inputs) or ``closed-loop`` under the run's drive, any run of
+        voltages as inputs), ``controller`` (the run's law and driver, the voltages as
+        outputs) or ``closed-loop`` under the run's drive, any run of
         :data:`~emseat_sym.export.fmu_coil.COIL_FMU_RUNS`.
     params : Params, optional
         The study's parameters (the paper's by default).
@@ -329,7 +337,9 @@ def _add_arguments(p) -> None:
                    help="FMI version: 2 (2.0, default) or 3 (3.0)")
     p.add_argument("--actuator", default=None, metavar="ideal|coil",
                    help="what drives the seat: ideal current sources (default) or the R-L "
-                        "coils (plant: voltages in; closed-loop: the run on the supply)")
+                        "coils (plant: voltages in; controller: the run's law and driver, "
+                        "voltages out, stepping at h = dt/current_substeps; closed-loop: "
+                        "the run on the supply)")
 
 
 def _run(args, params) -> list:
@@ -346,6 +356,8 @@ TARGET = ExportTarget(
              "  emseat export fmu --what plant --out fmu/\n"
              "  emseat export fmu --what closed-loop --fmi 3 --out fmu3/\n"
              "  emseat export fmu --actuator coil --run ismc_bias --out fmu/\n"
+             "  emseat export fmu --actuator coil --what controller --run ismc_bias "
+             "--out fmu/\n"
              "  emseat export fmu --what controller --run " + FMU_RUNS[0]
              + " --set t_end=5 --out fmu/",
     add_arguments=_add_arguments,

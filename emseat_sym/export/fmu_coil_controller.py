@@ -41,9 +41,13 @@ Examples
 
 from __future__ import annotations
 
+from emseat_sym.backends.loop_io import (COIL_PARAM_NAMES, COIL_STATE_NAMES, PARAM_NAMES,
+                                         coil_param_vector)
 from emseat_sym.errors import CodegenError
 from emseat_sym.export.fmu_coil import (coil_parameters, plant_parameters, signal_info,
                                         step_variable)
+from emseat_sym.export.fmu_xml import FmuSpec, Variable, check_names
+from emseat_sym.runs import get_run
 from emseat_sym.seat_signals import LAW_STATE
 
 __all__ = ["CONTROLLER_STATES", "CONTROLLER_OUTPUTS", "controller_functions",
@@ -90,7 +94,6 @@ def controller_functions(law, params, drive: str):
     """
     import casadi
     from emseat_sym.backends.coil_loop import coil_loop
-    from emseat_sym.backends.loop_io import COIL_PARAM_NAMES, COIL_STATE_NAMES, PARAM_NAMES
     loop = coil_loop(law, params, drive)
     sampled, driver = loop.law, loop.driver
     xi_at = COIL_STATE_NAMES.index(LAW_STATE.name)
@@ -159,9 +162,6 @@ def controller_functions(law, params, drive: str):
 def controller_spec(run_name: str, derivation, params, fmi: str = "2"):
     """The :class:`~emseat_sym.export.fmu_xml.FmuSpec` of run ``run_name``'s coil
     controller (its law and its drive's driver)."""
-    from emseat_sym.backends.loop_io import COIL_PARAM_NAMES, coil_param_vector
-    from emseat_sym.export.fmu_xml import FmuSpec, Variable, check_names
-    from emseat_sym.runs import get_run
     run = get_run(run_name)
     fn, (measured, p_names, k_names), depends = controller_functions(
         derivation.laws[run.name], params, run.drive)
