@@ -9,7 +9,9 @@
   RMS are those of the double loop to well within 0.5 %;
 * on QEMU's mps2-an386 its currents and statuses are bit for bit the host's float ones,
   and a control call takes a few hundred instructions: microseconds at 168 MHz against
-  the 1 ms sample period.
+  the 1 ms sample period;
+* the coils' drives likewise, on the states of the study's coil runs: the bias drive's
+  currents each sample, the voltage law's coil voltages each driver update (0.1 ms).
 
 The tests that need ``arm-none-eabi-gcc`` and ``qemu-system-arm`` skip without them,
 except under ``CI=true``, where they fail (``.ci/run`` installs them).
@@ -193,12 +195,38 @@ def test_qemu_returns_the_host_float_currents_bit_for_bit(section):
     assert section["build"]["controller"]["ram"] == 0
 
 
+@needs_cc
+def test_qemu_runs_the_coil_drives_bit_for_bit_with_their_instruction_counts(section):
+    """The bias drive's currents each sample and the voltage law's coil voltages each
+    driver update, on the study's coil states: QEMU gives the host's float bits."""
+    _need(ARM_CC, QEMU)
+    coil = section["coil_runs"]
+    assert {r["outputs"] for r in coil.values()} == {"currents", "voltages"}
+    for name, r in coil.items():
+        assert r["samples"] == 30_000, name
+        pil = r["pil"]
+        assert pil["bit_identical"] and pil["mismatches"] == 0, name
+        assert 150 <= pil["insns_mean"] <= pil["insns_max"] <= 3_000, (name, pil)
+        # well within its own period: 1 ms for the currents, h = 0.1 ms for the voltages
+        assert pil["period_fraction_max"] < 0.1, (name, pil)
+    volt = next(r for r in coil.values() if r["outputs"] == "voltages")
+    bias = next(r for r in coil.values() if r["outputs"] == "currents")
+    assert volt["period_s"] == pytest.approx(1e-4, rel=1e-12) and bias["period_s"] == 1e-3
+    # Float against double: the bias currents to ~1e-5; the voltages (volts, through
+    # the flux floor and the supply's limits) to a few 1e-3 where above 0.48 V.
+    assert bias["error"]["max_rel"] <= 1e-4 and bias["error"]["max_abs_A"] <= 5e-5
+    assert volt["error"]["max_rel"] <= 5e-3 and volt["error"]["max_abs_A"] <= 0.1
+    assert volt["pil"]["insns_mean"] > section["runs"]["sfc"]["pil"]["insns_mean"]
+
+
 def test_bench_text_of_the_section(section):
     from emseat_sym.bench.mcu_bench import mcu_lines
     lines = mcu_lines(section)
     assert lines[0].startswith("mcu: the controller in float")
     rows = [ln for ln in lines if ln.startswith(("  sfc ", "  ismc "))]
     assert len(rows) == 2
+    coil = [ln for ln in lines if ln.startswith(tuple(f"  {n} " for n in section["coil_runs"]))]
+    assert len(coil) == 2 and all(("currents" in ln) != ("voltages" in ln) for ln in coil)
 
 
 def test_missing_tools_skip_locally_and_fail_under_ci(monkeypatch):

@@ -20,6 +20,13 @@ disturbance):
    sample period;
 5. the sizes of the cross-compiled controller and program (``arm-none-eabi-size``).
 
+The coils' two drives (:func:`coil_pil_runs`: the sliding mode through the bias-current
+drive, the voltage law) go through steps 1, 2 and 4 as well, on the states of the
+study's coil runs (the coil loop, the same road): the bias drive's currents once per
+sample dt, the voltage law's coil voltages once per driver update h = dt/M (fed the
+samples' states, both flux linkages and the body acceleration the driver reads), each
+call's instructions against its own period.
+
 Steps 4 and 5 need ``arm-none-eabi-gcc`` and ``qemu-system-arm``; without them the
 section says so (``pil`` None) and reports the rest.
 """
@@ -38,16 +45,18 @@ from emseat_sym.derivation import derive
 from emseat_sym.errors import CodegenError, ParameterError
 from emseat_sym.evaluation.iso2631 import weighted
 from emseat_sym.evaluation.signals import rms
-from emseat_sym.export.mcu import (ARM_CC, CPU_HZ, C_FLAGS, INSNS_PER_TICK, MACHINE,
-                                   MEAS_ORDER, QEMU, host_build, run_pil, tool, write_mcu)
+from emseat_sym.export.mcu import (ARM_CC, COIL_MEAS_ORDER, CPU_HZ, C_FLAGS,
+                                   INSNS_PER_TICK, LAW_CODES, MACHINE, MEAS_ORDER, QEMU,
+                                   VOLTAGE_LAW, host_build, run_pil, tool, write_mcu)
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
-from emseat_sym.runs import (CASES, DERIVED_GAINS, DRIVE_CURRENT, LAW_ISMC, LAW_SFC,
-                             PAPER_GAINS, RUNS)
+from emseat_sym.runs import (CASES, DERIVED_GAINS, DRIVE_BIAS, DRIVE_CURRENT, DRIVE_VOLTAGE,
+                             LAW_ISMC, LAW_SFC, PAPER_GAINS, RUNS)
 from emseat_sym.study.road import road_from_params
 from emseat_sym.toolchain.compiler import compile_shared
 
-__all__ = ["PIL_RUNS", "REL_FLOOR", "pil_runs", "mcu_section", "mcu_lines"]
+__all__ = ["PIL_RUNS", "REL_FLOOR", "pil_runs", "coil_pil_runs", "mcu_section",
+           "mcu_lines"]
 
 PIL_RUNS = ((LAW_SFC, PAPER_GAINS), (LAW_ISMC, DERIVED_GAINS))
 """(law family, gain source) of the runs the section takes: the paper's two controllers."""
@@ -66,6 +75,62 @@ def pil_runs() -> tuple:
     """The registry runs of :data:`PIL_RUNS` (current drive)."""
     return tuple(next(r for r in RUNS.values() if r.law == law and r.gains == gains
                       and r.drive == DRIVE_CURRENT) for law, gains in PIL_RUNS)
+
+
+def coil_pil_runs() -> tuple:
+    """The registry runs on the coils' own drives (bias current, voltage), each with the
+    key of its C function (``emseat_<key>_control``, a law of
+    :data:`~emseat_sym.export.mcu.LAW_CODES`)."""
+    runs = tuple((r, f"{r.law}_{r.drive}") for r in RUNS.values()
+                 if r.drive in (DRIVE_BIAS, DRIVE_VOLTAGE) and not r.plant)
+    unknown = [key for _, key in runs if key not in LAW_CODES]
+    if unknown:
+        raise CodegenError(f"the PIL program has no code for the coil law {unknown[0]!r}")
+    return runs
+
+
+def _body_acceleration(params: Params, res) -> np.ndarray:
+    """The body acceleration a_c the voltage law measures, at each sample of a coil run
+    (the coil plant's ``acc_c`` at its states, the study's parameters)."""
+    import casadi
+    from emseat_sym.backends.coil_loop import coil_plant
+    from emseat_sym.backends.composed_loop import plant_function
+    from emseat_sym.backends.loop_io import coil_param_vector
+    plant = coil_plant()
+    f = plant_function(plant, "emseat_mcu_acc_c", outputs=("acc_c",))
+    X = np.vstack([res[q.name] for q in plant.states])
+    p = np.concatenate([param_vector(params), coil_param_vector(params)])
+    n = X.shape[1]
+    out = f.map(n)(X, casadi.DM.zeros(len(plant.inputs), n),
+                   casadi.DM.zeros(len(plant.exogenous), n), p)
+    return np.asarray(out[1]).ravel()
+
+
+def _coil_blocks(params: Params, d, road, dist, case, values) -> list:
+    """Per coil run: ``(run, key, period, scale, blocks)``, the blocks of ``states.bin``
+    of the study's coil run (the bias drive: on the loop's integral, then its own), the
+    call period (dt, or the voltage law's h) and the output scale of relative errors."""
+    from emseat_sym.embedded.coil_lift import param_defaults
+    from emseat_sym.study.simulate import build_simulator
+    runs = coil_pil_runs()
+    sim = build_simulator(params, d, runs=[r.name for r, _ in runs], actuator="coil")
+    out = []
+    for r, key in runs:
+        res = sim.simulate(r.name, road.zr, dist, case=case)
+        values[r.name] = param_defaults(d, r.gains)
+        states = np.column_stack([res[n] for n in MEAS_ORDER])
+        if key == VOLTAGE_LAW:
+            h = params.sim.dt / params.driver.current_substeps
+            acc_c = _body_acceleration(params, res)
+            states = np.column_stack([states, *(res[n] for n in COIL_MEAS_ORDER[:2]),
+                                      acc_c])
+            out.append((r, key, h, values[r.name]["V_bat"],
+                        [(key, h, values[r.name], states, False)]))
+        else:
+            out.append((r, key, params.sim.dt, values[r.name]["i_max"],
+                        [(key, params.sim.dt, values[r.name], states, given)
+                         for given in (True, False)]))
+    return out
 
 
 def _float_library(folder: Path):
@@ -138,14 +203,17 @@ def _comfort(acc, dt: float) -> dict:
 
 
 def _current_error(rec_d, rec_f, i_max: float) -> dict:
+    """Float against double of both outputs (currents; the voltage law's voltages, in V,
+    with its supply as ``i_max``): relative where the double one is at least
+    :data:`REL_FLOOR` of it in magnitude."""
     out = {}
     for key in ("i_upper", "i_lower"):
         a = rec_d[key].astype(float)
         b = rec_f[key].astype(float)
-        on = a >= REL_FLOOR * i_max
+        on = np.abs(a) >= REL_FLOOR * i_max
         out[key] = {"max_abs_A": float(np.max(np.abs(b - a))),
-                    "max_rel": float(np.max(np.abs(b[on] - a[on]) / a[on])) if on.any()
-                    else 0.0, "samples_rel": int(on.sum())}
+                    "max_rel": float(np.max(np.abs(b[on] - a[on]) / np.abs(a[on])))
+                    if on.any() else 0.0, "samples_rel": int(on.sum())}
     return {"max_abs_A": max(v["max_abs_A"] for v in out.values()),
             "max_rel": max(v["max_rel"] for v in out.values()),
             "rel_floor_A": REL_FLOOR * i_max, "currents": out}
@@ -182,7 +250,7 @@ def _exported_build(folder: Path, params: Params):
 
 
 def mcu_section(params: Params | None = None, progress: bool = False,
-                closed_loop: bool = True, folder=None) -> dict:
+                closed_loop: bool = True, folder=None, coil_drives: bool = True) -> dict:
     """Float against double on the study's states, in the loop and in QEMU.
 
     ``folder``: a folder ``emseat export mcu`` wrote for the same parameters, used as it
@@ -197,7 +265,12 @@ def mcu_section(params: Params | None = None, progress: bool = False,
         ``closed_loop``) and ``pil`` (``bit_identical``, ``mismatches``, instructions per
         call ``insns_mean``/``insns_p99``/``insns_max``, the microseconds they take at
         ``cpu_hz`` and the largest fraction of the sample period; None without the
-        tools); ``build`` (:func:`~emseat_sym.export.mcu.cross_build`, or None);
+        tools); ``coil_runs`` (with ``coil_drives``): per coil run ``law``, ``drive``,
+        ``samples``, ``period_s`` (its call period), ``outputs`` (``currents`` or
+        ``voltages``), ``error`` (float against double as ``current_error``, in A or V,
+        relative from :data:`REL_FLOOR` of i_max or V_bat) and ``pil`` (as above, the
+        period fraction of its own period); ``build``
+        (:func:`~emseat_sym.export.mcu.cross_build`, or None);
         ``machine``, ``cpu_hz``, ``sample_period_s``, ``insns_per_tick``.
     """
     from emseat_sym.embedded.coil_lift import param_defaults
@@ -216,7 +289,7 @@ def mcu_section(params: Params | None = None, progress: bool = False,
     tools = tool(ARM_CC) is not None and tool(QEMU) is not None
     out: dict = {"machine": MACHINE, "cpu_hz": CPU_HZ, "sample_period_s": dt,
                  "insns_per_tick": INSNS_PER_TICK, "road_seed": params.road.seed,
-                 "case": case, "runs": {}}
+                 "case": case, "runs": {}, "coil_runs": {}}
     with tempfile.TemporaryDirectory(prefix="emseat-mcu-") as tmp:
         tmp = Path(tmp)
         if folder is None:
@@ -244,13 +317,27 @@ def mcu_section(params: Params | None = None, progress: bool = False,
         # The law on the loop's own integral (one evaluation's rounding), then each
         # controller advancing its own integral from 0 (the float sum drifts).
         given = [(*b[:4], True) for b in blocks]
-        rec_d = run_pil(exe_d, given + blocks, tmp / "host_double", "double")
-        rec_f = run_pil(exe_f, given + blocks, tmp / "host_single", "single")
+        coil = []
+        if coil_drives:
+            say(progress, "  mcu: the study's coil runs ...")
+            coil = _coil_blocks(params, d, road, dist, case, values)
+        every = given + blocks + [b for *_, bs in coil for b in bs]
+        rec_d = run_pil(exe_d, every, tmp / "host_double", "double")
+        rec_f = run_pil(exe_f, every, tmp / "host_single", "single")
         rec_q = None
         if tools and (folder / "build" / "pil.elf").is_file():
             say(progress, f"  mcu: {folder.name}/build/pil.elf in QEMU ({MACHINE}) ...")
-            rec_q = run_pil(folder / "build" / "pil.elf", given + blocks, tmp / "qemu",
-                            "single")
+            rec_q = run_pil(folder / "build" / "pil.elf", every, tmp / "qemu", "single")
+        at = len(given) + len(blocks)
+        for r, key, period, scale, bs in coil:
+            part = slice(at, at + len(bs))
+            at += len(bs)
+            out["coil_runs"][r.name] = {
+                "law": key, "drive": r.drive, "samples": len(bs[0][3]),
+                "period_s": period,
+                "outputs": "voltages" if key == VOLTAGE_LAW else "currents",
+                "error": _current_error(rec_d[part][0], rec_f[part][0], scale),
+                "pil": None if rec_q is None else _pil(rec_q[part], rec_f[part], period)}
         lib = _float_library(folder) if closed_loop else None
         for k, r in enumerate(runs):
             i_max = values[r.name]["i_max"]
@@ -260,7 +347,7 @@ def mcu_section(params: Params | None = None, progress: bool = False,
                      "current_error_own_integral": _current_error(rec_d[n + k],
                                                                   rec_f[n + k], i_max),
                      "pil": None if rec_q is None else _pil(
-                         rec_q[k::n], rec_f[k::n], dt)}
+                         rec_q[k:2 * n:n], rec_f[k:2 * n:n], dt)}
             if closed_loop:
                 say(progress, f"  mcu: {r.name} with the float controller in the loop ...")
                 acc_f = _float_loop(*lib, r, values[r.name], d.laws[r.name], params,
@@ -318,12 +405,38 @@ def mcu_lines(section: dict) -> list:
             cells += [f"{same:12s}", f"{insns:17s}", f"{pil['us_mean_at_cpu_hz']:<14.2f}",
                       f"{100 * pil['period_fraction_max']:.2f} %"]
         lines.append(f"  {name:9s} " + " ".join(cells))
+    lines += _coil_lines(section, mhz)
     b = section.get("build")
     if b:
         c, i = b["controller"], b["image"]
         stack = ", ".join(f"{k} {v} B" for k, v in b["stack"].items()
-                          if k in ("emseat_sfc_control", "emseat_ismc_control"))
+                          if k.endswith("_control"))
         lines.append(f"  arm-none-eabi-size: controller flash {c['flash']} B, RAM "
                      f"{c['ram']} B static (stack {stack}); PIL image flash {i['flash']} B, "
                      f"RAM {i['ram']} B")
+    return lines
+
+
+def _coil_lines(section: dict, mhz: float) -> list:
+    """The coil drives' rows of :func:`mcu_lines` (none without ``coil_runs``)."""
+    coil = section.get("coil_runs") or {}
+    if not coil:
+        return []
+    lines = ["  coil drives, on the study's coil states (A for currents, V for voltages; "
+             "each call against its own period):",
+             f"  {'run':12s} {'outputs':9s} {'period':8s} {'max |d|':9s} {'max rel':9s} "
+             f"{'QEMU = host':12s} {'insns/call (max)':17s} {f'us at {mhz:g} MHz':14s} "
+             f"of period"]
+    for name, r in coil.items():
+        e, pil = r["error"], r.get("pil")
+        cells = [f"{r['outputs']:9s}", f"{1e3 * r['period_s']:g} ms".ljust(8),
+                 f"{e['max_abs_A']:<9.1e}", f"{e['max_rel']:<9.1e}"]
+        if pil is None:
+            cells.append("not run (no arm-none-eabi-gcc or qemu-system-arm)")
+        else:
+            same = "yes" if pil["bit_identical"] else f"NO ({pil['mismatches']})"
+            insns = f"{pil['insns_mean']:.0f} ({pil['insns_max']:.0f})"
+            cells += [f"{same:12s}", f"{insns:17s}", f"{pil['us_mean_at_cpu_hz']:<14.2f}",
+                      f"{100 * pil['period_fraction_max']:.2f} %"]
+        lines.append(f"  {name:12s} " + " ".join(cells))
     return lines

@@ -23,7 +23,9 @@ The folder::
 The program reads ``states.bin`` and writes ``currents.bin`` in its working folder
 (:func:`write_states`, :func:`read_currents`; the layout is described in ``pil.c``):
 blocks of measured states, each with its law, sample period and parameter struct, in,
-the two currents, the status and the clock ticks of every control call out.
+the two currents (the voltage law: the two coil voltages), the status and the clock
+ticks of every control call out. The laws are the two current laws and the coils' two
+drives (:data:`LAW_CODES`).
 :func:`run_pil` runs it on the host or in QEMU (``-icount shift=0``: one instruction per
 nanosecond, :data:`INSNS_PER_TICK` instructions per SysTick tick).
 
@@ -50,12 +52,13 @@ from pathlib import Path
 from emseat_sym.errors import CodegenError, CompileError, ParameterError
 from emseat_sym.export import ExportTarget
 from emseat_sym.progress import say
-from emseat_sym.runs import LAW_ISMC, LAW_SFC
+from emseat_sym.runs import DRIVE_BIAS, DRIVE_VOLTAGE, LAW_ISMC, LAW_SFC
 from emseat_sym.seat_signals import LAW_STATE, MEASURED
 
 __all__ = ["TARGET", "ARM_CC", "ARM_SIZE", "QEMU", "MACHINE", "CPU_FLAGS", "C_FLAGS",
            "MCU_FLAGS", "LINK_FLAGS", "QEMU_FLAGS", "SYSTICK_HZ", "INSNS_PER_TICK",
-           "CPU_HZ", "LAW_CODES", "MEAS_ORDER", "tool", "mcu_sources", "write_mcu",
+           "CPU_HZ", "LAW_CODES", "MEAS_ORDER", "COIL_MEAS_ORDER", "VOLTAGE_LAW",
+           "sample_width", "tool", "mcu_sources", "write_mcu",
            "cross_build", "host_build", "write_states", "read_currents", "run_pil",
            "record_dtype", "size_lines"]
 
@@ -96,12 +99,27 @@ INSNS_PER_TICK = 1e9 / SYSTICK_HZ
 CPU_HZ = 168e6
 """A Cortex-M4F's clock (STM32F4 class) for the time an instruction count means."""
 
-LAW_CODES = {LAW_SFC: 0, LAW_ISMC: 1}
-"""The program's code of each law family of the single-precision controller."""
+VOLTAGE_LAW = f"{LAW_SFC}_{DRIVE_VOLTAGE}"
+"""The coils' voltage law (``emseat_<key>_control``), the one law that reads the coils."""
+
+LAW_CODES = {LAW_SFC: 0, LAW_ISMC: 1, f"{LAW_ISMC}_{DRIVE_BIAS}": 2, VOLTAGE_LAW: 3}
+"""The program's code of each law of the single-precision controller: the current laws
+of the two families, then the coil drives (``<family>_<drive>``, the C function
+``emseat_<key>_control``): the sliding mode through the bias-current drive, and the
+voltage law."""
 
 MEAS_ORDER = (*MEASURED, LAW_STATE.name)
 """A sample in ``states.bin``, as ``pil.c`` reads it: the measured states and the ISMC
 integral (read only by a block with ``given_xi``)."""
+
+COIL_MEAS_ORDER = ("psi_upper", "psi_lower", "a_c")
+"""What a sample of the voltage law holds after :data:`MEAS_ORDER`: both flux linkages
+(V s) and the body acceleration (m/s^2), its ``emseat_coil_meas_t``."""
+
+
+def sample_width(law: str) -> int:
+    """Values per sample of ``law``'s block in ``states.bin``."""
+    return len(MEAS_ORDER) + (len(COIL_MEAS_ORDER) if law == VOLTAGE_LAW else 0)
 
 _MAGIC = 0x314D5345
 _PIL_FILES = ("pil.h", "pil.c", "pil_semihost.c", "pil_stdio.c", "mps2_an386.ld")
@@ -237,7 +255,8 @@ def host_build(folder, controller=None, precision: str = "single", out=None) -> 
 
 
 def record_dtype(precision: str):
-    """One sample of ``currents.bin`` (a NumPy dtype): i_upper, i_lower, status, ticks."""
+    """One sample of ``currents.bin`` (a NumPy dtype): i_upper, i_lower (the voltage law:
+    u_upper, u_lower in those fields), status, ticks."""
     import numpy as np
     real = "<f4" if precision == "single" else "<f8"
     return np.dtype([("i_upper", real), ("i_lower", real), ("status", "<u4"),
@@ -247,9 +266,10 @@ def record_dtype(precision: str):
 def write_states(path, blocks, precision: str = "single") -> None:
     """Write ``states.bin``: ``blocks`` of ``(law, T_s, params, states, given_xi)``.
 
-    ``law`` a key of :data:`LAW_CODES`; ``T_s`` in s; ``params`` every field of
-    :data:`~emseat_sym.embedded.fields.PARAM_FIELDS` by name; ``states`` an (n, 5)
-    array in :data:`MEAS_ORDER` (SI units), rounded to the precision's real type;
+    ``law`` a key of :data:`LAW_CODES`; ``T_s`` in s (the voltage law's update period
+    h); ``params`` every field of :data:`~emseat_sym.embedded.fields.PARAM_FIELDS` by
+    name; ``states`` an (n, 5) array in :data:`MEAS_ORDER` (SI units; the voltage law's
+    (n, 8), then :data:`COIL_MEAS_ORDER`), rounded to the precision's real type;
     ``given_xi``: each call starts from the sample's ξ (else the controller integrates
     its own from 0).
     """
@@ -262,8 +282,9 @@ def write_states(path, blocks, precision: str = "single") -> None:
             raise ParameterError(f"law = {law!r} is not allowed; choose one of "
                                  f"{', '.join(LAW_CODES)}")
         states = np.asarray(states, dtype=float)
-        if states.ndim != 2 or states.shape[1] != len(MEAS_ORDER):
-            raise ParameterError(f"states must be (n, {len(MEAS_ORDER)}); got {states.shape}")
+        if states.ndim != 2 or states.shape[1] != sample_width(law):
+            raise ParameterError(f"states must be (n, {sample_width(law)}); got "
+                                 f"{states.shape}")
         parts.append(struct.pack("<4I", LAW_CODES[law], len(states), len(PARAM_FIELDS),
                                  int(bool(given_xi))))
         values = [T_s, *(params[f.name] for f in PARAM_FIELDS)]
