@@ -7,7 +7,7 @@ import pytest
 
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
-from emseat_sym.runs import CASES, REFERENCE_RUN, ideal_runs
+from emseat_sym.runs import CASES, LAW_ISMC, REFERENCE_RUN, ideal_runs
 
 RUNS = {r.name: r for r in ideal_runs() if not r.plant}   # the runs a sweep simulates
 from emseat_sym.study import sweep as sweep_mod
@@ -129,6 +129,33 @@ def test_retuned_cells_equal_the_single_study(retuned, paper_study):
                     assert v == pytest.approx(expect[run][case][m], rel=1e-12, abs=1e-15), \
                         (run, case, m)
     assert retuned.attrs["retune"] == 1
+
+
+def test_retuned_sweep_mat_carries_the_gains_of_every_grid_point(retuned, tmp_path):
+    """With retune, sweep.mat's point_gains holds each grid point's design over the grid
+    axes; gains stays the nominal one, which is the point at the nominal mass."""
+    from scipy.io import loadmat
+    from emseat_sym.derivation import derivation_dict, derive
+    from emseat_sym.study.matfile import gains_struct
+    from emseat_sym.study.sweep_results import write_sweep_files
+    masses = [float(v) for v in retuned["m_s"].values]
+    points = [Params().with_overrides({"m_s": v}) for v in masses]
+    write_sweep_files(retuned, tmp_path, Params(), points=points)
+    mat = loadmat(tmp_path / "sweep.mat", squeeze_me=True, struct_as_record=False)
+    per, nominal = mat["point_gains"], mat["gains"]
+    for k, point in enumerate(points):
+        want = gains_struct(derivation_dict(derive(point)))[0]
+        assert per.derived.k1[k] == want["derived"]["k1"]
+        assert per.ismc.lam[k] == want[LAW_ISMC]["lam"]
+        assert np.array_equal(per.derived.poles[k], want["derived"]["poles"])
+    at = masses.index(Params().vehicle.m_s)
+    assert per.derived.k1[at] == nominal.derived.k1 and per.derived.L[at] == nominal.derived.L
+    # each mass its own design: the boundary layer's switching gain scales with m_s
+    eps = per.ismc_boundary.epsilon
+    assert eps[0] == pytest.approx(eps[1] * 80.0 / 70.0, rel=1e-12) and eps[at] == 15.0
+    robust = tmp_path / "robust"
+    write_sweep_files(retuned, robust, Params())
+    assert "point_gains" not in loadmat(robust / "sweep.mat")
 
 
 def test_robust_cells_keep_the_nominal_controller(retuned):

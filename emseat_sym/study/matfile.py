@@ -8,7 +8,9 @@ parameters it ran with and, where controllers were designed, their gains:
   ``params_units`` the same fields with their units;
 - ``gains``: one struct per design of the derivation (``gains.derived.k1``,
   ``gains.ismc.lam``, ``gains.sfc_integral.k``; poles as complex column vectors),
-  ``gains_units`` of the same shape.
+  ``gains_units`` of the same shape; a sweep whose controllers are designed for each
+  grid point also has ``point_gains``, the same struct with every value an array over
+  the grid axes (:func:`stacked_gains`).
 
 A table (one row per record) becomes a struct of column vectors, numbers as doubles
 (NaN where a value is missing), words as cell arrays of char.
@@ -39,6 +41,7 @@ from emseat_sym.params import field_info
 from emseat_sym.runs import LAW_ISMC
 
 __all__ = ["matlab_name", "column", "table_struct", "params_struct", "gains_struct",
+           "stacked_gains",
            "write_mat"]
 
 _MATLAB_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,62}$")
@@ -150,6 +153,38 @@ def gains_struct(summary: Mapping, actuator: Mapping | None = None) -> tuple[dic
         gains[_new(gains, x["name"])] = g
         units[x["name"]] = {f: _extra_unit(f) for f in g}
     return gains, units
+
+
+def stacked_gains(structs: Sequence[Mapping], shape: Sequence[int]) -> dict:
+    """The :func:`gains_struct` values of every grid point (``structs``, C order over
+    the axes of lengths ``shape``) as one struct: each value an array whose first axes
+    are the grid's (a number: ``shape``; poles or a gain vector: ``shape`` then its own).
+
+    Examples
+    --------
+    >>> g = stacked_gains([{"derived": {"k1": float(k), "poles": np.array([-k, -2j])}}
+    ...                    for k in range(6)], (2, 3))
+    >>> g["derived"]["k1"].shape, g["derived"]["poles"].shape, float(g["derived"]["k1"][1, 0])
+    ((2, 3), (2, 3, 2), 3.0)
+    """
+    shape = tuple(int(n) for n in shape)
+    if not structs or len(structs) != int(np.prod(shape)):
+        raise ValueError(f"{len(structs)} gain structs for a grid of shape {shape}")
+    first = structs[0]
+    out: dict = {}
+    for design, fields in first.items():
+        out[design] = {}
+        for f in fields:
+            try:
+                values = [np.asarray(s[design][f]) for s in structs]
+                stacked = np.stack(values)
+            except (KeyError, ValueError) as exc:
+                raise ValueError(f"gains.{design}.{f} is not one shape at every grid "
+                                 f"point: {exc}") from None
+            out[design][f] = stacked.reshape(shape + stacked.shape[1:])
+    if any(set(s) != set(first) for s in structs):
+        raise ValueError("the grid points do not have the same designs")
+    return out
 
 
 def write_mat(path, variables: Mapping) -> Path:

@@ -542,7 +542,8 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, staged, res
     ds = build_dataset(plan, values, contact_t, provenance(plan, used), traces,
                        plan.nominal.sim.dt)
     if staged is not None:
-        write_sweep_files(ds, staged.stage, plan.nominal, plan.actuator)
+        write_sweep_files(ds, staged.stage, plan.nominal, plan.actuator,
+                          plan.points if plan.retune else None)
         if plots:
             from emseat_sym.reporting.sweep_plots import save_sweep_figures
             save_sweep_figures(ds, staged.stage)

@@ -40,7 +40,7 @@ from emseat_sym.io.records import MEASURES
 from emseat_sym.io.tables import csv_unit
 from emseat_sym.params import field_info
 from emseat_sym.study.matfile import (column, gains_struct, matlab_name, params_struct,
-                                      write_mat)
+                                      stacked_gains, write_mat)
 from emseat_sym.study.outdir import PARTS_DIR
 from emseat_sym.system.actuators import get_actuator
 
@@ -201,11 +201,11 @@ def _in_this_process():
 
 
 _MAT_RESERVED = ("dims", "coords", "units", "attrs", "params", "params_units", "gains",
-                 "gains_units")
+                 "gains_units", "point_gains")
 """The top-level names of ``sweep.mat`` besides the Dataset's variables."""
 
 
-def sweep_mat(ds, nominal, actuator=None) -> dict:
+def sweep_mat(ds, nominal, actuator=None, points=None) -> dict:
     """The ``sweep.mat`` variables of a sweep Dataset ``ds``, its nominal Params and the
     actuator it ran on (default ``ideal``).
 
@@ -216,11 +216,15 @@ def sweep_mat(ds, nominal, actuator=None) -> dict:
     classes as a cell array of char); ``units`` of every variable and axis; ``attrs``,
     the Dataset's provenance; ``params`` / ``params_units`` of the nominal parameters
     and ``gains`` / ``gains_units`` of the nominal design, the actuator's own designs
-    among them (:mod:`emseat_sym.study.matfile`; with ``retune`` each grid point has its
-    own)::
+    among them (:mod:`emseat_sym.study.matfile`). Given the grid ``points`` (the
+    Params of each, C order over the grid axes: a sweep with ``retune``, whose
+    controllers are designed for each point), also ``point_gains``: the same designs,
+    each value an array over the grid axes (:func:`~emseat_sym.study.matfile.stacked_gains`,
+    the axes in the order of ``dims``; units those of ``gains_units``)::
 
         >> s = load('sweep.mat');
         >> s.acc_wk_rms(:, 1, strcmp(s.coords.law, 'ismc'), 1)   % one grid axis
+        >> s.point_gains.derived.k1(:)                          % its gains, retuned
     """
     out: dict = {}
     units: dict = {}
@@ -241,15 +245,21 @@ def sweep_mat(ds, nominal, actuator=None) -> dict:
     out["attrs"] = {matlab_name(k): (v if isinstance(v, str) else float(v))
                     for k, v in ds.attrs.items()}
     out["params"], out["params_units"] = params_struct(nominal.to_dict())
-    info = get_actuator("ideal" if actuator is None else actuator).summary(nominal)
+    act = get_actuator("ideal" if actuator is None else actuator)
     out["gains"], out["gains_units"] = gains_struct(derivation_dict(derive(nominal)),
-                                                    info.get("designs"))
+                                                    act.summary(nominal).get("designs"))
+    if points is not None:
+        grid = [d for d in dims if d not in ("seed", "law", "case")]
+        out["point_gains"] = stacked_gains(
+            [gains_struct(derivation_dict(derive(p)), act.summary(p).get("designs"))[0]
+             for p in points], [ds.sizes[d] for d in grid])
     return out
 
 
-def write_sweep_files(ds, out, nominal=None, actuator=None) -> list[Path]:
+def write_sweep_files(ds, out, nominal=None, actuator=None, points=None) -> list[Path]:
     """Write ``sweep.nc``, ``sweep.csv`` and, given the nominal Params (and the
-    actuator), ``sweep.mat`` into folder ``out``, each atomically."""
+    actuator; the grid ``points`` of a sweep that retunes, :func:`sweep_mat`),
+    ``sweep.mat`` into folder ``out``, each atomically."""
     out = Path(out)
     buf = io.BytesIO()        # HDF5 reads back while writing: build it in memory
     with _in_this_process():
@@ -258,7 +268,7 @@ def write_sweep_files(ds, out, nominal=None, actuator=None) -> list[Path]:
     csv = atomic_write_bytes(out / SWEEP_CSV, _csv_bytes(ds))
     if nominal is None:
         return [nc, csv]
-    return [nc, csv, write_mat(out / SWEEP_MAT, sweep_mat(ds, nominal, actuator))]
+    return [nc, csv, write_mat(out / SWEEP_MAT, sweep_mat(ds, nominal, actuator, points))]
 
 
 class PartStore:
