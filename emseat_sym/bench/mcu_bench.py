@@ -40,7 +40,8 @@ from pathlib import Path
 import numpy as np
 
 from emseat_sym.backends.integrators import rk4_step
-from emseat_sym.backends.loop_io import N_PARAM, initial_state, param_vector
+from emseat_sym.backends.loop_io import (N_PARAM, coil_param_vector, initial_state,
+                                         param_vector)
 from emseat_sym.derivation import derive
 from emseat_sym.errors import CodegenError, ParameterError
 from emseat_sym.evaluation.iso2631 import weighted
@@ -95,7 +96,6 @@ def _body_acceleration(params: Params, res) -> np.ndarray:
     import casadi
     from emseat_sym.backends.coil_loop import coil_plant
     from emseat_sym.backends.composed_loop import plant_function
-    from emseat_sym.backends.loop_io import coil_param_vector
     plant = coil_plant()
     f = plant_function(plant, "emseat_mcu_acc_c", outputs=("acc_c",))
     X = np.vstack([res[q.name] for q in plant.states])
