@@ -39,7 +39,8 @@ from emseat_sym.limits import CHUNK_STEPS, study_work
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
 from emseat_sym.seat_signals import ACTUATOR_FORCE, STATES
-from emseat_sym.study.baselines import PassiveOptimum, optimal_passive_damping
+from emseat_sym.study.baselines import (PassiveOptimum, conventional_seat,
+                                        optimal_passive_damping)
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.road import RoadProfile, road_from_params
 from emseat_sym.system.actuators import DEFAULT_ACTUATOR, Actuator, get_actuator
@@ -404,6 +405,9 @@ def _with_plants(sim: Simulator, cache_dir=None) -> Simulator:
         over = dict(registry.get_run(name).plant)
         if not over:
             continue
+        if registry.CONVENTIONAL in over.values():
+            seat = conventional_seat(sim.params)
+            over.update({k: seat[k] for k, v in over.items() if v == registry.CONVENTIONAL})
         if registry.WK_OPTIMAL in over.values():
             over.update(_wk_optimal_values(sim, [k for k, v in over.items()
                                                  if v == registry.WK_OPTIMAL], cache_dir))
@@ -493,7 +497,7 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
     """
     params = as_params(params)
     act = get_actuator(actuator)
-    work = study_work(params, len(act.runs()) * len(registry.CASES), engine)
+    work = study_work(params, sum(len(registry.run_cases(r)) for r in act.runs()), engine)
     t0 = time.perf_counter()
     say(progress, "deriving the controllers and generating the closed-loop C"
                   + ("" if act.name == DEFAULT_ACTUATOR else f" ({act.label})") + " ...")
@@ -506,7 +510,7 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
     results = {}
     wide = max(map(len, sim.runs), default=0)
     for run in sim.runs:
-        for case in registry.CASES:
+        for case in registry.run_cases(registry.get_run(run)):
             say(progress, f"  {run:{wide}s} {case:9s} ({sim.engine})")
             results[(run, case)] = sim.simulate(run, road.zr, dist[case], case=case,
                                                 progress=progress and work.seconds > 1)
