@@ -5,9 +5,9 @@ The supply (V_bat) and the current limit (i_max) are the study's (``magnet`` gro
 :class:`~emseat_sym.params.Params`, 48 V and 5 A by default); what is here is the
 hardware itself, given to the actuator when it is made
 (``VoiceCoil(VoiceCoilDesign(B_gap=1.0))``). The defaults are a plausible build, not a
-sizing: they are chosen so that the actuators give 220–380 N at 5 A and leave the seat
-the travel of the paper's runs (the disturbed runs of the ideal study move the seat by
-up to 63 mm against the body).
+sizing: they are chosen so that the actuators give 240–380 N at 5 A and leave the seat
+the travel of the registry's runs (the disturbed runs of the ideal study move the seat
+by up to 86 mm against the body, the softening + skyhook law's).
 
 Examples
 --------
@@ -16,7 +16,7 @@ Examples
 (75.4, 1.081, 1.27)
 >>> h = HybridDesign()
 >>> round(h.mmf, 1), round(h.R, 2)
-(13500.0, 8.26)
+(18000.0, 7.91)
 >>> VoiceCoilDesign(L_vc=-1.0)
 Traceback (most recent call last):
 ...
@@ -97,19 +97,19 @@ class HybridDesign(_Checked):
     """The magnet pair with a permanent magnet in each circuit and the two coils in
     series (:mod:`emseat_sym.symbolic.hybrid`)."""
 
-    S_h: float = positive(0.05, "m^2", "pole area of each face (0.224 m x 0.224 m, "
+    S_h: float = positive(0.07, "m^2", "pole area of each face (0.265 m x 0.265 m, "
                           "within a seat's footprint)")
-    g_0: float = positive(0.1, "m", "air gap of each magnet at rest (the seat's travel: "
-                          "the magnets' pull outgrows the spring and 5 A beyond 77 mm)")
-    l_m: float = positive(0.015, "m", "length of each permanent magnet along its flux")
+    g_0: float = positive(0.13, "m", "air gap of each magnet at rest (the seat's travel: "
+                          "the magnets' pull outgrows the spring and 5 A beyond 96 mm)")
+    l_m: float = positive(0.02, "m", "length of each permanent magnet along its flux")
     H_c: float = positive(900e3, "A/m", "coercivity of the magnet's linear recoil line",
                           NDFEB)
     mu_r: float = number(1.05, "1", "recoil permeability of the magnet", lo=1.0,
                          ref=NDFEB)
     N_h: float = positive(600.0, "1", "turns of each coil")
-    wire_area_h: float = positive(2.5e-6, "m^2", "copper cross-section of the wire")
-    turn_length_h: float = positive(1.0, "m", "mean length of one turn around a "
-                                    "0.224 m x 0.224 m pole")
+    wire_area_h: float = positive(3e-6, "m^2", "copper cross-section of the wire")
+    turn_length_h: float = positive(1.15, "m", "mean length of one turn around a "
+                                    "0.265 m x 0.265 m pole")
     clearance_h: float = positive(1e-3, "m", "smallest gap before a run stops as contact")
     stiffness_margin: float = number(0.9, "1", "largest negative stiffness of the magnets "
                                      "as a share of k_s (the seat stable with the power "

@@ -27,7 +27,7 @@ Examples
 >>> from emseat_sym.params import Params
 >>> r = HybridPair().rest_values()
 >>> round(r["k_i"], 2), round(r["k_neg"]), round(r["L_rest"], 4)
-(44.33, 9310, 0.2111)
+(48.8, 10493, 0.227)
 """
 
 from __future__ import annotations

@@ -60,7 +60,7 @@ def test_the_hybrids_power_off_stiffness_and_frequency_follow_from_its_geometry(
                                                       rel=1e-9)
 
 
-@pytest.mark.parametrize("change", [{"l_m": 0.04}, {"S_h": 0.2}, {"g_0": 0.05}])
+@pytest.mark.parametrize("change", [{"l_m": 0.04}, {"S_h": 0.25}, {"g_0": 0.07}])
 def test_a_hybrid_the_seat_could_not_carry_with_the_power_off_is_refused(change):
     a = HybridPair(HybridDesign(**change))
     k_neg = a.rest_values()["k_neg"]
@@ -75,9 +75,9 @@ def test_a_hybrid_the_seat_could_not_carry_with_the_power_off_is_refused(change)
 
 def test_a_softer_seat_is_refused_the_default_hybrid():
     a = ACTUATORS["hybrid"]
-    a.check_params(Params().with_overrides({"k_s": 11000.0}))     # 9.3 kN/m < 9.9 kN/m
-    with pytest.raises(ParameterError, match="0.9 k_s = 9000 N/m"):
-        a.check_params(Params().with_overrides({"k_s": 10000.0}))
+    a.check_params(Params().with_overrides({"k_s": 12000.0}))     # 10.5 kN/m < 10.8 kN/m
+    with pytest.raises(ParameterError, match="0.9 k_s = 9900 N/m"):
+        a.check_params(Params().with_overrides({"k_s": 11000.0}))
 
 
 def test_the_voice_coil_is_b_l_n_and_the_wire():
