@@ -119,9 +119,9 @@ CLI_SCENARIOS = [
     ("reproduce-seeds-0", "reproduce --seeds 0 --out {out}", 2,
      r"error: seeds = 0 is out of range; allowed 1 \.\. 100000$", None),
     ("reproduce-plant", "reproduce --plant pwm --out {out}", 2,
-     r"error: plant = 'pwm' is not allowed; choose one of ideal, coil$", None),
+     r"error: plant = 'pwm' is not allowed; choose one of ideal, coil, voice_coil, hybrid$", None),
     ("sweep-plant", "sweep --plant pwm --grid m_s=70,80 --out {out}", 2,
-     r"error: plant = 'pwm' is not allowed; choose one of ideal, coil$", None),
+     r"error: plant = 'pwm' is not allowed; choose one of ideal, coil, voice_coil, hybrid$", None),
     ("sweep-plant-law", "sweep --plant coil --laws passive_tuned --grid m_s=70 "
      "--out {out}", 2, r"law = 'passive_tuned' is not allowed \(it drives another plant "
      r"or tunes its own\)", None),
