@@ -129,7 +129,10 @@ def test_one_response_gives_what_python_control_evaluates(study, dt):
         got = road_response(sys, f)
         for out in ("z_s", "acc_s", "acc_c"):
             ref = np.asarray(sys[sys.output_labels.index(out), 0](x)).reshape(f.shape)
-            np.testing.assert_allclose(got[out], ref, rtol=1e-9)
+            # Two evaluations of one rational function: equal to rounding, relative to
+            # the response's peak where it falls to 1e-7 of it at 100 Hz.
+            np.testing.assert_allclose(got[out], ref, rtol=1e-9,
+                                       atol=1e-12 * np.abs(ref).max())
         T = transmissibilities(sys, f)
         np.testing.assert_allclose(T["acc_s/acc_c"], got["acc_s"] / got["acc_c"], rtol=0)
         assert list(T) == list(TRANSMISSIBILITIES)
