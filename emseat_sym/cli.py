@@ -128,7 +128,9 @@ def _cmd_reproduce(args) -> int:
     # Refuse too much work before the heavy libraries are even imported; then the
     # study's own checks (their messages are the more specific), then plausibility.
     import emseat_sym.runs as registry
+    from emseat_sym.reporting.figure_sets import select_figures
     from emseat_sym.system.actuators import get_actuator
+    figures = select_figures(args.figures, args.plant)
     study_work(params, len(get_actuator(args.plant).runs()) * len(registry.CASES))
     if args.seeds is not None:
         from emseat_sym.study.ensemble import check_ensemble
@@ -144,7 +146,7 @@ def _cmd_reproduce(args) -> int:
     with redirect:
         results = reproduce(params, out_dir=args.out, progress=not args.quiet,
                             formats=args.format, dpi=args.dpi, plant=args.plant,
-                            seeds=args.seeds)
+                            seeds=args.seeds, figures=figures)
     for flag in results.get("flags", []):
         if not flag.startswith("implausible parameter: "):  # warned about before the run
             _warn(args, flag)
@@ -328,6 +330,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="figure formats, comma-separated (default: png)")
     p.add_argument("--dpi", type=int, default=None,
                    help="PNG resolution in dots per inch (default: 150)")
+    p.add_argument("--figures", default="paper", metavar="paper|all|NAME,...",
+                   help="which figures to draw: the paper's (default), all, or figure "
+                        "names, comma-separated (the report names the others)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     _add_limit_options(p)
     p.add_argument("--json", action="store_true",

@@ -6,6 +6,7 @@ import csv
 import hashlib
 import json
 import os
+import re
 import signal
 import threading
 from pathlib import Path
@@ -47,7 +48,7 @@ def _no_siblings(out: Path) -> bool:
 def study_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("set") / "out"
     assert main(["reproduce", "--out", str(out), "--set", "t_end=2", "--quiet",
-                 "--format", "png,svg", "--dpi", "60"]) == 0
+                 "--format", "png,svg", "--dpi", "60", "--figures", "all"]) == 0
     return out
 
 
@@ -80,7 +81,8 @@ def test_a_warm_study_builds_no_loop_and_imports_no_sympy(study_dir, tmp_path):
     code = ("import sys\n"
             "from emseat_sym.cli import main\n"
             f"rc = main(['reproduce', '--out', {str(tmp_path / 'again')!r}, '--set', "
-            "'t_end=2', '--quiet', '--format', 'png,svg', '--dpi', '60'])\n"
+            "'t_end=2', '--quiet', '--format', 'png,svg', '--dpi', '60', '--figures', "
+            "'all'])\n"
             f"print(rc, [m for m in {WARM_UNUSED!r} if m in sys.modules])\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.stdout.strip() == "0 []", out.stdout + out.stderr
@@ -175,6 +177,48 @@ def test_report_html_is_self_contained(study_dir):
     assert "http://" not in page and "https://" not in page  # nothing to fetch
     md = (study_dir / "report.md").read_text()
     assert "## Figures" in md and "<h2>Figures</h2>" in page
+
+
+def test_the_default_draws_the_papers_figures_and_names_the_others(study_dir, tmp_path):
+    """Without --figures: the figures with a paper number, the same bytes as in the full
+    set; the report links only those and names every other figure; the results and the
+    Bode data (drawn only with its figures) are as with every figure."""
+    out = tmp_path / "paper"
+    assert main(["reproduce", "--out", str(out), "--set", "t_end=2", "--quiet",
+                 "--format", "png,svg", "--dpi", "60"]) == 0
+    every = sorted(p.name for p in study_dir.glob("fig*.png"))
+    drawn = sorted(p.name for p in out.glob("fig*.png"))
+    assert drawn == [n for n in every if re.match(r"fig\d+_", n)] and len(drawn) == 8
+    for name in drawn:
+        assert (out / name).read_bytes() == (study_dir / name).read_bytes(), name
+    assert not list(out.glob("figX_bode_*.csv"))  # the Bode data comes with its figures
+    md = (out / "report.md").read_text()
+    linked = set(re.findall(r"\]\(([^)]+)\)", md))
+    assert linked and all((out / f).is_file() for f in linked)
+    note = md[md.index("Not drawn in this run"):].split("\n")[0]
+    assert f"({len(every) - 8})" in note and "--figures all" in note
+    assert all(f"`{Path(n).stem}`" in note for n in every if n not in drawn)
+    a = json.loads((study_dir / "results.json").read_text())
+    b = json.loads((out / "results.json").read_text())
+    assert a["runs"] == b["runs"] and a["comfort"] == b["comfort"]
+    _manifest_consistent(out)
+
+
+def test_figures_by_name_and_unknown_names_refused_before_work(tmp_path, capsys):
+    out = tmp_path / "one"
+    assert main(["reproduce", "--out", str(out), "--set", "t_end=2", "--quiet", "--dpi",
+                 "30", "--figures", "figX_comfort_tradeoff,fig10_road.png"]) == 0
+    assert sorted(p.name for p in out.glob("*.png")) == ["fig10_road.png",
+                                                         "figX_comfort_tradeoff.png"]
+    assert not list(out.glob("figX_bode_*"))      # no Bode figure, no Bode data
+    capsys.readouterr()
+    for bad in ("fig99", "paper,figX_bode", ""):
+        assert main(["reproduce", "--out", str(tmp_path / "x"), "--quiet",
+                     "--figures", bad]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "choose paper, all or names" in err, err
+        assert "fig10_road" in err and "figX_comfort_tradeoff" in err
+    assert not (tmp_path / "x").exists()
 
 
 def test_format_and_dpi_refused_before_work(tmp_path, capsys):

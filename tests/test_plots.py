@@ -243,3 +243,46 @@ def test_a_new_paper_run_takes_its_figure_number(monkeypatch):
     assert len(figs["fig18_currents_clean.png"].axes) == 6
     with pytest.raises(ParameterError, match="lqr/clean/acc"):
         plots.study_figures(_make_traces(RUNS))
+
+
+# --------------------------------------------------------------------------- figure sets
+def test_names_without_traces_are_the_jobs_names(traces, monkeypatch):
+    from emseat_sym.reporting import figure_sets
+    assert plots.study_figure_names(RUNS) == tuple(plots.study_figure_jobs(traces))
+    assert plots.study_figure_names(RUNS, psd=False) == PAPER_SET + TRACKING_EXTRAS
+    names = figure_sets.study_figure_names("ideal")
+    assert names[:len(PAPER_SET + EXTRAS)] == PAPER_SET + EXTRAS
+    assert names[len(PAPER_SET + EXTRAS):] == (
+        "figX_bode_acc_s-acc_c.png", "figX_bode_z_s-z_r.png", "figX_bode_acc_s-dz_r.png",
+        "figX_comfort_tradeoff.png")
+    assert figure_sets.select_figures("paper") == PAPER_SET
+    assert figure_sets.select_figures(None) == PAPER_SET
+    assert figure_sets.select_figures("all") == names
+    assert figure_sets.select_figures(["figX_acc_psd_clean", "paper"]) == \
+        PAPER_SET + ("figX_acc_psd_clean.png",)
+    # the coil plant: no Bode figures, its coil figures (numbered as Fig. 18) are the paper's
+    coil = figure_sets.study_figure_names("coil")
+    assert not [n for n in coil if "bode" in n]
+    assert figure_sets.select_figures("paper", "coil") == PAPER_SET + tuple(
+        f"fig18_{k}_coil_{c}.png" for c in CASES for k in ("currents", "voltages"))
+    # a new paper run takes its place in the paper's set
+    _extended_registry(monkeypatch, registry.Run(
+        "lqr", "linear quadratic", "tab:green", law="sfc", gains="derived",
+        design="derived", paper_figures={"tracking": {"clean": 19}}))
+    assert "fig19_tracking_lqr_clean.png" in figure_sets.select_figures("paper")
+    with pytest.raises(ParameterError, match="choose paper, all or names"):
+        figure_sets.select_figures("fig19_tracking_lqr")
+
+
+def test_the_coil_figures_names_without_traces_are_the_jobs_names():
+    from emseat_sym.params import Params
+    from emseat_sym.reporting.coil_plots import actuator_figure_jobs
+    from emseat_sym.reporting.names import actuator_figure_names
+    from emseat_sym.system.actuators import get_actuator
+    tr = _make_traces()
+    for run in RUNS:
+        for case in CASES:
+            tr[f"{run}/{case}/u_upper"] = tr[f"{run}/{case}/u_lower"] = 0 * tr["t"]
+    assert tuple(actuator_figure_jobs(tr, Params())) == actuator_figure_names(
+        get_actuator("coil"))
+    assert actuator_figure_names(get_actuator("ideal")) == ()

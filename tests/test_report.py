@@ -283,6 +283,20 @@ def test_report_links_bare_names_next_to_report(tmp_path, results, monkeypatch):
     assert md.count("](fig10_road.png)") == 2
 
 
+def test_report_names_the_figures_not_drawn(results):
+    md = report.render_report_md(results, ["fig10_road.png"],
+                                 omitted_figures=["figX_acc_psd_clean.png",
+                                                  "figX_comfort_tradeoff.png"])
+    figures = md[md.index("## Figures"):].split("\n## ")[0]
+    assert "](fig10_road.png)" in figures and "](figX_" not in figures
+    assert ("Not drawn in this run (2): `figX_acc_psd_clean`, `figX_comfort_tradeoff`. "
+            "`emseat reproduce --figures all` draws every figure") in figures
+    # nothing drawn: the section still says how to draw them
+    md = report.render_report_md(results, [], omitted_figures=["fig10_road.png"])
+    assert "## Figures\n\nNot drawn in this run (1): `fig10_road`" in md
+    assert "## Figures" not in report.render_report_md(results)
+
+
 def test_figure_caption():
     assert figure_caption("fig17_acceleration_disturbed.png").endswith(
         "with disturbance (cf. paper Fig. 17)")

@@ -23,7 +23,7 @@ import numpy as np
 import emseat_sym.runs as registry
 from emseat_sym.io.records import trace_key
 from emseat_sym.reporting.decimate import plot_trace
-from emseat_sym.reporting.names import run_label
+from emseat_sym.reporting.names import COIL_TRACE, coil_figure_name, run_label
 from emseat_sym.reporting.render import FigureJob
 
 __all__ = ["fig_coil_signals", "actuator_figure_jobs"]
@@ -57,12 +57,13 @@ def fig_coil_signals(t, signals: Mapping, unit: str, title: str, limit=None):
 
 def actuator_figure_jobs(traces: Mapping, params) -> dict:
     """File name → figure job: coil currents and voltages of every run with coil
-    voltages in ``traces``, per case (none for a study whose actuator has no coils)."""
+    voltages in ``traces``, per case (none for a study whose actuator has no coils);
+    the names are :func:`~emseat_sym.reporting.names.actuator_figure_names`."""
     t = np.asarray(traces["t"])
     i_max, V_bat = params.magnet.i_max, params.magnet.V_bat
     jobs = {}
     for case in registry.CASES:
-        runs = [r for r in registry.RUNS if trace_key(r, case, "u_upper") in traces]
+        runs = [r for r in registry.RUNS if trace_key(r, case, COIL_TRACE) in traces]
         runs = [r for r in runs if registry.RUNS[r].controlled] or runs
         if not runs:
             continue
@@ -70,12 +71,13 @@ def actuator_figure_jobs(traces: Mapping, params) -> dict:
                               traces[trace_key(r, case, "i_lower")]) for r in runs}
         vol = {run_label(r): (traces[trace_key(r, case, "u_upper")],
                               traces[trace_key(r, case, "u_lower")]) for r in runs}
-        jobs[f"fig18_currents_coil_{case}.png"] = FigureJob(
+        jobs[coil_figure_name("currents", case)] = FigureJob(
             fig_coil_signals, (t, cur, "current (A)",
                                f"coil currents on the coil plant, {case}", i_max),
             cost=len(runs))
-        jobs[f"fig18_voltages_coil_{case}.png"] = FigureJob(
+        jobs[coil_figure_name("voltages", case)] = FigureJob(
             fig_coil_signals, (t, vol, "voltage (V)",
                                f"coil voltages (sample means), {case}", (-V_bat, V_bat)),
             cost=len(runs))
     return jobs
+

@@ -32,7 +32,7 @@ from emseat_sym.evaluation.iso2631 import wk_magnitude
 from emseat_sym.io.records import trace_key
 from emseat_sym.io.tables import csv_bytes
 from emseat_sym.reporting.comfort_section import merged_runs
-from emseat_sym.reporting.names import FIGURE_SUFFIX, TRADEOFF_FIGURE, case_label
+from emseat_sym.reporting.names import TRADEOFF_FIGURE, bode_figure_name, case_label
 from emseat_sym.reporting.render import FigureJob
 from emseat_sym.reporting.style import (DOUBLE_COLUMN_IN, figure_style, new_figure,
                                         panel_title, style_axes)
@@ -42,6 +42,7 @@ from emseat_sym.toolchain.versions import key_versions
 __all__ = ["TIRE_AXIS_MIN_SPAN", "BodeData", "bode_data", "bode_figure", "bode_figure_jobs",
            "bode_figures", "bode_csv_name", "bode_csv_files", "write_bode_csv",
            "tradeoff_points", "fig_tradeoff", "tradeoff_figure", "comfort_figure_jobs",
+           "comfort_figure_names", "bode_figure_names",
            "comfort_figures"]
 
 TIRE_AXIS_MIN_SPAN = 0.1
@@ -110,14 +111,19 @@ def bode_figure_jobs(study, traces, f=None, data: BodeData | None = None) -> dic
             curves[run.label] = (f, H[kind], run.color)
             if name in estimates:
                 ests[run.label] = (estimates[name][kind], run.color)
-        out[f"figX_bode_{FIGURE_SUFFIX[kind]}.png"] = FigureJob(
+        out[bode_figure_name(kind)] = FigureJob(
             bode_figure, (curves, kind, ests), cost=4.0)
     return out
 
 
+def bode_figure_names() -> tuple[str, ...]:
+    """The file names of the Bode figures, in the order :func:`bode_figure_jobs` gives."""
+    return tuple(bode_figure_name(kind) for kind in TRANSMISSIBILITIES)
+
+
 def bode_csv_name(kind: str) -> str:
     """The CSV file beside the Bode figure of transmissibility ``kind``."""
-    return f"figX_bode_{FIGURE_SUFFIX[kind]}.csv"
+    return bode_figure_name(kind)[: -len(".png")] + ".csv"
 
 
 def bode_csv_files(data: BodeData) -> dict:
@@ -300,15 +306,22 @@ def tradeoff_figure(results: Mapping, case: str | None = None):
     return fig_tradeoff(tradeoff_points(results, case), case)
 
 
-def comfort_figure_jobs(study, traces, results: Mapping, bode: BodeData | None = None) -> dict:
+def comfort_figure_jobs(study, traces, results: Mapping, bode: BodeData | None = None,
+                        with_bode: bool = True) -> dict:
     """File name → figure job: the Bode figures (from ``bode``, default :func:`bode_data`)
     when python-control's linearized loop describes the study's actuator
-    (:attr:`~emseat_sym.system.actuator.Actuator.linear_model`), then the trade-off
-    plot."""
+    (:attr:`~emseat_sym.system.actuator.Actuator.linear_model`) and ``with_bode``, then
+    the trade-off plot."""
     case = _clean_case()
-    linear = get_actuator(study.actuator).linear_model
+    linear = get_actuator(study.actuator).linear_model and with_bode
     return {**(bode_figure_jobs(study, traces, data=bode) if linear else {}),
             TRADEOFF_FIGURE: FigureJob(fig_tradeoff, (tradeoff_points(results, case), case))}
+
+
+def comfort_figure_names(linear: bool) -> tuple[str, ...]:
+    """The file names :func:`comfort_figure_jobs` gives, in its order, for an actuator
+    with (``linear``) or without python-control's linearized loop."""
+    return (bode_figure_names() if linear else ()) + (TRADEOFF_FIGURE,)
 
 
 def comfort_figures(study, traces, results: Mapping) -> dict:

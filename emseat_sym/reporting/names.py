@@ -26,8 +26,10 @@ from typing import Mapping
 import emseat_sym.runs as registry
 from emseat_sym.evaluation.frequency import TRANSMISSIBILITIES
 
-__all__ = ["FIGURE_KINDS", "ROAD_FIGURE", "FIGURE_SUFFIX", "TRADEOFF_FIGURE", "run_label",
-           "case_label", "figure_name", "figure_caption"]
+__all__ = ["FIGURE_KINDS", "ROAD_FIGURE", "FIGURE_SUFFIX", "TRADEOFF_FIGURE", "COIL_TRACE",
+           "COIL_FIGURE_KINDS", "actuator_figure_names",
+           "run_label", "case_label", "figure_name", "bode_figure_name", "coil_figure_name",
+           "is_paper_figure", "figure_caption"]
 
 FIGURE_KINDS = ("road", "tracking", "acceleration", "currents", "acc_psd")
 """What a figure shows: the road, one run's tracking, the runs' accelerations, their
@@ -42,6 +44,14 @@ FIGURE_SUFFIX: Mapping[str, str] = MappingProxyType({
 
 TRADEOFF_FIGURE = "figX_comfort_tradeoff.png"
 """The file name of the comfort trade-off figure."""
+
+COIL_TRACE = "u_upper"
+"""The trace that marks a run on coils (its upper coil's voltage, V): the runs that have
+it get the coil figures."""
+
+COIL_FIGURE_KINDS = ("currents", "voltages")
+"""What the coil plant's own figures show per case (the counterpart of the paper's
+Fig. 18 on R-L coils): the coil currents and the coil voltages."""
 
 
 def run_label(name: str) -> str:
@@ -72,6 +82,54 @@ def figure_name(number: int | None, kind: str, run: str | None = None,
     return "_".join(parts) + ".png"
 
 
+def bode_figure_name(kind: str) -> str:
+    """The file name of the Bode figure of transmissibility ``kind`` (``"z_s/z_r"``)."""
+    return f"figX_bode_{FIGURE_SUFFIX[kind]}.png"
+
+
+def coil_figure_name(kind: str, case: str) -> str:
+    """The file name of the coil plant's figure of ``kind`` (:data:`COIL_FIGURE_KINDS`)
+    in ``case``, numbered as the paper's currents figure (Fig. 18), whose currents it
+    shows on the coils.
+
+    Examples
+    --------
+    >>> coil_figure_name("voltages", "clean")
+    'fig18_voltages_coil_clean.png'
+    """
+    if kind not in COIL_FIGURE_KINDS:
+        raise ValueError(f"coil figure kind {kind!r} is not one of "
+                         f"{', '.join(COIL_FIGURE_KINDS)}")
+    number = next(c.paper_figures["currents"] for c in registry.CASES.values()
+                  if "currents" in c.paper_figures)
+    return f"fig{number}_{kind}_coil_{case}.png"
+
+
+def actuator_figure_names(actuator) -> tuple[str, ...]:
+    """The file names of the figures of a study on ``actuator``
+    (:class:`~emseat_sym.system.actuator.Actuator`) beyond the common ones: per case, the
+    coil currents and voltages when its traces hold coil voltages."""
+    if COIL_TRACE not in actuator.trace_units:
+        return ()
+    return tuple(coil_figure_name(kind, case) for case in registry.CASES
+                 for kind in COIL_FIGURE_KINDS)
+
+
+_PAPER_RE = re.compile(r"^fig\d+_")
+
+
+def is_paper_figure(name: str) -> bool:
+    """Whether figure file ``name`` carries a paper figure number (``fig14_...``), that is,
+    whether it redraws a figure of the paper; ``figX_...`` figures have no counterpart.
+
+    Examples
+    --------
+    >>> is_paper_figure("fig14_acceleration_clean.png"), is_paper_figure(TRADEOFF_FIGURE)
+    (True, False)
+    """
+    return bool(_PAPER_RE.match(Path(name).name))
+
+
 def _figure_re() -> re.Pattern:
     # longest names first, so that a run whose name extends another's is matched whole
     def names(mapping):
@@ -84,7 +142,7 @@ def _figure_re() -> re.Pattern:
 def _comfort_captions() -> dict:
     """Captions of the comfort figures (Bode plots, trade-off), by file stem."""
     clean = next(c for c in registry.CASES.values() if not c.disturbed)
-    out = {f"figX_bode_{FIGURE_SUFFIX[kind]}": (
+    out = {Path(bode_figure_name(kind)).stem: (
         f"Bode magnitude and phase, {what.replace(' (1/s)', '')}: every run's sampled "
         "loop linearized about the equilibrium (lines), the H1 estimate from the traces "
         f"({clean.label}; dots, with its 95 % band), the ISO 2631-1 Wk weighting beneath")

@@ -52,6 +52,7 @@ __all__ = [
     "fig_currents",
     "study_figures",
     "study_figure_jobs",
+    "study_figure_names",
 ]
 
 _trace = as_trace
@@ -346,14 +347,10 @@ def study_figure_jobs(traces: Mapping[str, Any], ratio: float = 0.5,
             f"traces lack {len(missing)} key(s): {', '.join(missing)}; study_figures needs "
             "t, zr and RUN/CASE/{zs,zc,acc,i_upper,i_lower} for RUN in "
             f"{', '.join(r.name for r in shown)} and CASE in {', '.join(registry.CASES)}")
-    # (paper figure number or None, run, case) of every tracking figure
-    tracked = [(r.paper_figures.get("tracking", {}).get(c.name), r.name, c.name)
-               for r in registry.RUNS.values()
-               if r.controlled and r.drive == registry.DRIVE_CURRENT for c in cases]
-    tracked = [(n, run, case) for n, run, case in tracked if n is not None or all(
-        trace_key(run, case, q) in traces for q in ("zs", "zc"))]
-    needed += [trace_key(run, case, q) for n, run, case in tracked if n is None
-               for q in ("zs", "zc")]
+    plan = _figure_plan(lambda run, case: all(trace_key(run, case, q) in traces
+                                              for q in ("zs", "zc")), psd)
+    needed += [trace_key(run, case, q) for kind, n, run, case in plan.values()
+               if kind == "tracking" and n is None for q in ("zs", "zc")]
     # read each array once: an npz mapping reads its file again on every access
     data = {key: traces[key] for key in needed}
     t = _trace("t", data["t"])
@@ -362,45 +359,70 @@ def study_figure_jobs(traces: Mapping[str, Any], ratio: float = 0.5,
         key = trace_key(run, case, q)
         return _trace(key, data[key], t.size)
 
-    def tracking(num, run, case):
-        title = f"seat and target, {run_label(run)}, {case_label(case)}"
-        return FigureJob(fig_tracking, (t, tr(run, case, "zs"), ratio * tr(run, case, "zc"),
-                                        title))
-
     colors = {r.label: r.color for r in shown}
     accs = {c.name: {r.label: tr(r.name, c.name, "acc") for r in shown} for c in cases}
 
-    def acceleration(num, case):
-        d = traces[trace_key(shown[0].name, case, "d")] if trace_key(
-            shown[0].name, case, "d") in traces else None
-        pulses = pulse_spans(t, _trace("d", d, t.size)) if d is not None else []
-        return FigureJob(fig_acceleration, (t, accs[case], f"seat acceleration, "
-                                            f"{case_label(case)}", colors), {"pulses": pulses})
+    def job(kind, run, case):
+        if kind == "road":
+            return FigureJob(fig_road, (t, _trace("zr", data["zr"], t.size)))
+        if kind == "tracking":
+            title = f"seat and target, {run_label(run)}, {case_label(case)}"
+            return FigureJob(fig_tracking, (t, tr(run, case, "zs"),
+                                            ratio * tr(run, case, "zc"), title))
+        if kind == "acceleration":
+            key = trace_key(shown[0].name, case, "d")
+            d = traces[key] if key in traces else None
+            pulses = pulse_spans(t, _trace("d", d, t.size)) if d is not None else []
+            return FigureJob(fig_acceleration, (t, accs[case], f"seat acceleration, "
+                                                f"{case_label(case)}", colors),
+                             {"pulses": pulses})
+        if kind == "currents":
+            pairs = {r.label: (tr(r.name, case, "i_upper"), tr(r.name, case, "i_lower"))
+                     for r in shown if r.controlled}
+            return FigureJob(fig_currents, (t, pairs), {"i_max": i_max}, cost=2.0)
+        return FigureJob(fig_acc_psd, (t, accs[case], f"seat acceleration PSD, "
+                                       f"{case_label(case)}"), {"colors": colors}, cost=2.0)
 
-    def currents(num, case):
-        pairs = {r.label: (tr(r.name, case, "i_upper"), tr(r.name, case, "i_lower"))
-                 for r in shown if r.controlled}
-        return FigureJob(fig_currents, (t, pairs), {"i_max": i_max}, cost=2.0)
+    return {name: job(kind, run, case) for name, (kind, _, run, case) in plan.items()}
 
-    # the paper's figures, by number: (number, name, builder)
-    paper = [(n, figure_name(n, "tracking", run, case), lambda n=n, r=run, c=case:
-              tracking(n, r, c)) for n, run, case in tracked if n is not None]
+
+def _figure_plan(present, psd: bool = True) -> dict[str, tuple]:
+    """File name → (kind, paper figure number or None, run, case) of every figure of
+    :func:`study_figure_jobs`, in its order; ``present(run, case)`` says whether the
+    traces of a controlled run the paper does not show are there."""
+    cases = list(registry.CASES.values())
+    # (paper figure number or None, run, case) of every tracking figure
+    tracked = [(r.paper_figures.get("tracking", {}).get(c.name), r.name, c.name)
+               for r in registry.RUNS.values()
+               if r.controlled and r.drive == registry.DRIVE_CURRENT for c in cases]
+    tracked = [(n, run, case) for n, run, case in tracked
+               if n is not None or present(run, case)]
+    paper = [(n, "tracking", run, case) for n, run, case in tracked if n is not None]
     for c in cases:
-        for kind, build in (("acceleration", acceleration), ("currents", currents)):
+        for kind in ("acceleration", "currents"):
             n = c.paper_figures.get(kind)
             if n is not None:
-                paper.append((n, figure_name(n, kind, case=c.name),
-                              lambda n=n, b=build, c=c.name: b(n, c)))
-    figs = {figure_name(ROAD_FIGURE, "road"): FigureJob(fig_road,
-                                                        (t, _trace("zr", data["zr"], t.size)))}
-    for _, name, build in sorted(paper, key=lambda item: item[0]):
-        figs[name] = build()
+                paper.append((n, kind, None, c.name))
+    plan = {figure_name(ROAD_FIGURE, "road"): ("road", ROAD_FIGURE, None, None)}
+    for n, kind, run, case in sorted(paper, key=lambda item: item[0]):
+        plan[figure_name(n, kind, run, case)] = (kind, n, run, case)
     for n, run, case in tracked:
         if n is None:
-            figs[figure_name(None, "tracking", run, case)] = tracking(None, run, case)
+            plan[figure_name(None, "tracking", run, case)] = ("tracking", None, run, case)
     if psd:
         for c in cases:
-            figs[figure_name(None, "acc_psd", case=c.name)] = FigureJob(
-                fig_acc_psd, (t, accs[c.name], f"seat acceleration PSD, {c.label}"),
-                {"colors": colors}, cost=2.0)
-    return figs
+            plan[figure_name(None, "acc_psd", case=c.name)] = ("acc_psd", None, None, c.name)
+    return plan
+
+
+def study_figure_names(runs, psd: bool = True) -> tuple[str, ...]:
+    """The file names :func:`study_figure_jobs` gives, in its order, for a study whose
+    traces hold the runs named in ``runs`` (every case), without the traces.
+
+    Examples
+    --------
+    >>> study_figure_names(["passive", "sfc", "ismc"], psd=False)[:3]
+    ('fig10_road.png', 'fig12_tracking_sfc_clean.png', 'fig13_tracking_ismc_clean.png')
+    """
+    runs = set(runs)
+    return tuple(_figure_plan(lambda run, case: run in runs, psd))

@@ -379,11 +379,21 @@ def _figure_groups(files: list) -> list[list]:
     return groups
 
 
-def _section_figures(figure_files: Iterable, base_dir) -> list[str]:
+def _omitted_text(omitted: list) -> str:
+    names = ", ".join(f"`{Path(n).stem}`" for n in omitted)
+    return (f"Not drawn in this run ({len(omitted)}): {names}. `emseat reproduce "
+            "--figures all` draws every figure, `--figures NAME,...` the ones named "
+            "(`paper`, the default, the paper's).")
+
+
+def _section_figures(figure_files: Iterable, base_dir, omitted: Iterable = ()) -> list[str]:
     files = list(figure_files or [])
-    if not files:
+    omitted = list(omitted or [])
+    if not files and not omitted:
         return []
     out = ["## Figures", ""]
+    if not files:
+        return out + [_omitted_text(omitted)]
     for group in _figure_groups(files):
         by_suffix = {Path(f).suffix.lower(): f for f in group}
         shown = by_suffix.get(".png") or by_suffix.get(".svg")
@@ -399,6 +409,8 @@ def _section_figures(figure_files: Iterable, base_dir) -> list[str]:
             data = Path(base_dir) / data.name
         values = f" (data: [CSV]({_link(data, base_dir)}))" if data.exists() else ""
         out += [f"*{caption}*" + (f" (also as {also})" if also else "") + values, ""]
+    if omitted:
+        out += [_omitted_text(omitted), ""]
     return out[:-1]
 
 
@@ -442,7 +454,7 @@ def _section_meta(results: Mapping) -> list[str]:
 
 
 def render_report_md(results: Results, figure_files: Iterable = (),
-                     base_dir=None) -> str:
+                     base_dir=None, omitted_figures: Iterable = ()) -> str:
     """Render the Markdown report of a study.
 
     Parameters
@@ -458,6 +470,9 @@ def render_report_md(results: Results, figure_files: Iterable = (),
         are read like :func:`emseat_sym.reporting.export.save_figures` returns them (absolute or
         relative to the working directory); a bare name found only in ``base_dir`` is
         taken as relative to it. Without ``base_dir`` the paths are linked as given.
+    omitted_figures : iterable of str, optional
+        Names of the study's figures that were not drawn; the figures section names them
+        and says how to draw them (``emseat reproduce --figures``).
 
     Returns
     -------
@@ -474,7 +489,7 @@ def render_report_md(results: Results, figure_files: Iterable = (),
         comfort_ranking_section(results),
         _section_notes(results),
         _section_derive(results),
-        _section_figures(figure_files, base_dir),
+        _section_figures(figure_files, base_dir, omitted_figures),
         _section_meta(results),
     ]
     return "\n\n".join("\n".join(s) for s in sections if s) + "\n"

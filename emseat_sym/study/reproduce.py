@@ -16,10 +16,10 @@ from dataclasses import replace
 from emseat_sym.evaluation.iso2631 import check_measurable
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
-from emseat_sym.reporting.comfort_figures import (bode_data, comfort_figure_jobs,
-                                                  write_bode_csv)
+from emseat_sym.reporting.comfort_figures import write_bode_csv
 from emseat_sym.reporting.export import save_figures
-from emseat_sym.reporting.plots import study_figure_jobs
+from emseat_sym.reporting.figure_sets import (DEFAULT_FIGURES, omitted_figures,
+                                              select_figures, selected_figure_jobs)
 from emseat_sym.reporting.render import figure_cache
 from emseat_sym.reporting.report import render_report_md
 from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, parse_formats
@@ -37,7 +37,7 @@ __all__ = ["reproduce"]
 def reproduce(params: Params | None = None, out_dir="out", progress: bool = True,
               engine: str = "c", cache_dir=None, formats="png", dpi: int | None = None,
               run_id: str | None = None, plant: str = "ideal",
-              seeds: int | None = None) -> dict:
+              seeds: int | None = None, figures=DEFAULT_FIGURES) -> dict:
     """Run the study and write its whole file set into ``out_dir`` as one unit.
 
     ``out_dir`` is checked (and its staging folder created) before the study runs; every
@@ -77,13 +77,17 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         mean with the 95 % confidence interval of the mean and the 95 % prediction
         interval of one seed (:mod:`emseat_sym.study.ensemble`): ``ensemble.json``,
         ``ensemble.md`` and a section of ``report.md``.
+    figures : str or sequence of str
+        Which figures to draw (:func:`~emseat_sym.reporting.figure_sets.select_figures`):
+        ``paper`` (default: the paper's figures), ``all``, or figure names; the report
+        names the others and how to draw them. The Bode figures' data (CSV) is written
+        with them. ``results.json`` does not depend on it.
 
     Returns
     -------
     dict
         The results object written to ``results.json``.
     """
-    from emseat_sym.reporting.coil_plots import actuator_figure_jobs
     params = as_params(params)
     check_measurable(params)
     act = get_actuator(plant)
@@ -91,6 +95,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         check_ensemble(params, seeds, act)   # the seeds and their work, before the study
     formats = parse_formats(formats)
     dpi = check_dpi(DPI_DEFAULT if dpi is None else dpi)
+    chosen = select_figures(figures, act)
     run_id = run_id or new_run_id(params.road.seed)
     with staged_output(out_dir, run_id) as staged:
         stage = staged.stage
@@ -99,19 +104,16 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         results = study_results(study, run_id=run_id)
         traces = study_traces(study)
         say(progress, "measuring and drawing ...")
-        figs = study_figure_jobs(traces, ratio=params.control.ratio,
-                                 i_max=params.magnet.i_max)
         # Bode figures and their data come from the loop linearized on ideal current
-        # sources; an actuator without that model has none.
-        bode = bode_data(study, traces) if act.linear_model else None
-        figs.update(comfort_figure_jobs(study, traces, results, bode=bode))
-        figs.update(actuator_figure_jobs(traces, params))
+        # sources (an actuator without that model has none), when they are chosen.
+        figs, bode = selected_figure_jobs(study, traces, results, params, chosen)
         output = StudyOutput(results, traces)
         data = write_all(stage, output, "data")
         tables = write_bode_csv(stage, bode) if bode is not None else []
         files = save_figures(figs, stage, dpi=dpi, formats=formats,
                              cache=figure_cache(cache_dir))
-        md = render_report_md(results, files, base_dir=stage)
+        md = render_report_md(results, files, base_dir=stage,
+                              omitted_figures=omitted_figures(figs, act))
         if seeds is not None:
             ens = ensemble(params, seeds=seeds, progress=progress, actuator=act)
             write_ensemble(stage, ens)
