@@ -319,6 +319,69 @@ def test_study_section_ratio_and_cache_folders():
     assert figure_cache == [None, None, None, "0", None, "0", None, "0"]
 
 
+def test_whatif_section_ratios_options_and_cache_folder():
+    # the untimed study, then (again, changed parameter, new seed) twice
+    run, seen = _fake_runner([20.0, 2.0, 4.0, 3.0, 1.0, 5.0, 2.0])
+    r = process_bench.whatif_section(2, runner=run)
+    assert r["repeat"]["median_s"] == 1.5 and r["parameter"]["median_s"] == 4.5
+    assert r["seed"]["median_s"] == 2.5 and r["seed"]["cpu_median_s"] == 1.25
+    assert r["parameter_over_repeat"] == pytest.approx(3.0, rel=1e-12)
+    assert r["seed_over_repeat"] == pytest.approx(2.5 / 1.5, rel=1e-12)
+    assert r["changes"] == {"parameter": [["--set", "m_s=76"], ["--set", "m_s=77"]],
+                            "seed": [["--seed", "5"], ["--seed", "6"]]}
+    assert len({env[CACHE_ENV_VAR] for _, env in seen}) == 1     # one cache throughout
+    base = seen[0][0]
+    assert "reproduce" in base and "--out" in base and "--quiet" in base
+    assert [args[len(base):] for args, _ in seen] == [
+        [], [], ["--set", "m_s=76"], ["--seed", "5"], [], ["--set", "m_s=77"],
+        ["--seed", "6"]]
+
+
+def test_cold_section_pairs_each_fresh_cache_with_its_repeat():
+    run, seen = _fake_runner([20.0, 2.0, 30.0, 3.0])
+    r = process_bench.cold_section(2, runner=run)
+    assert r["fresh"]["median_s"] == 25.0 and r["repeat"]["median_s"] == 2.5
+    assert r["fresh"]["n"] == r["repeat"]["n"] == 2
+    assert r["fresh_over_repeat"] == pytest.approx(10.0, rel=1e-12)
+    folders = [env[CACHE_ENV_VAR] for _, env in seen]
+    assert folders[0] == folders[1] != folders[2] == folders[3]
+    assert seen[0][0] == seen[1][0] != seen[2][0]
+
+
+def test_whatif_and_cold_goals_and_text():
+    s = {"median_s": 2.0, "min_s": 1.0, "max_s": 3.0, "cpu_median_s": 1.5, "n": 2}
+    r = {"sections": ["whatif", "cold"], "quick": False,
+         "whatif": {"repeat": s, "parameter": {**s, "median_s": 3.5}, "seed": s,
+                    "parameter_over_repeat": 1.75, "seed_over_repeat": 1.0},
+         "cold": {"fresh": {**s, "median_s": 8.0}, "repeat": s, "fresh_over_repeat": 4.0},
+         "machine": {"cpu": "x", "cores": 2, "compiler_version": "cc"}}
+    g = evaluate_goals(r)
+    assert {k: g[k]["met"] for k in ("whatif_parameter_s", "whatif_seed_s",
+                                     "cold_fresh_s")} == {
+        "whatif_parameter_s": False, "whatif_seed_s": True, "cold_fresh_s": True}
+    assert g["whatif_parameter_s"]["met_cpu"] is True and g["cold_fresh_s"]["target"] == 8.0
+    r["goals"] = g
+    text = bench_text(r)
+    for word in ("emseat reproduce after a study, again", "one parameter changed",
+                 "/ again x 1.75", "a new road seed", "emseat reproduce, fresh cache",
+                 "fresh / again x 4.00"):
+        assert word in text, word
+
+
+def test_whatif_and_cold_sections_in_real_child_processes():
+    """Both sections run real ``emseat reproduce`` children (on a 2 s road with one figure,
+    to stay short) and report positive times and ratios."""
+    def short(args, env):
+        return process_bench.time_command(
+            [*args, "--set", "t_end=2", "--figures", "fig10_road"], env)
+    w = process_bench.whatif_section(1, runner=short)
+    for row in ("repeat", "parameter", "seed"):
+        assert w[row]["n"] == 1 and w[row]["median_s"] > 0 and w[row]["cpu_median_s"] > 0
+    assert w["parameter_over_repeat"] > 0 and w["seed_over_repeat"] > 0
+    c = process_bench.cold_section(1, runner=short)
+    assert c["fresh"]["n"] == c["repeat"]["n"] == 1 and c["fresh_over_repeat"] > 0
+
+
 def test_import_section_reads_the_childs_own_timing():
     run, _ = _fake_runner([1.0, 0.1, 2.0, 0.1, 3.0, 0.1])
     r = process_bench.import_section(3, runner=run)
@@ -334,7 +397,9 @@ def _synthetic(warm, cold, cached, imp, over, rate, default=True):
 
 
 def test_goals_on_synthetic_numbers():
-    sweep_goals = {"sweep_efficiency", "sweep_dask_vs_local"}   # no sweep section here
+    # no sweep, whatif or cold section here
+    sweep_goals = {"sweep_efficiency", "sweep_dask_vs_local", "whatif_parameter_s",
+                   "whatif_seed_s", "cold_fresh_s"}
     met = evaluate_goals(_synthetic(2.5, 7.0, 0.8, 0.3, 3.0, 2500.0))  # on the line: met
     assert set(met) == set(GOALS) and all(g["met"] is True for k, g in met.items()
                                           if k not in sweep_goals)
@@ -412,12 +477,15 @@ def test_sweep_goals_read_the_sweep_section():
 
 
 def test_section_selection():
-    opt_in = ("sweep", "mcu")       # the 10,000-run sweep; float on the host and in QEMU
+    # whole studies after a change and on a fresh cache; the 10,000-run sweep; float on
+    # the host and in QEMU
+    opt_in = ("whatif", "cold", "sweep", "mcu")
     assert parse_sections(None) == tuple(n for n in SECTIONS if n not in opt_in)
     assert parse_sections("sweep,engines") == ("engines", "sweep")
     assert parse_sections("mcu,import") == ("import", "mcu")
     assert parse_sections("lanes,import") == ("import", "lanes")
     assert parse_sections(["study", " derive "]) == ("derive", "study")
+    assert parse_sections("cold,whatif,study") == ("study", "whatif", "cold")
 
 
 def test_cli_unknown_section_is_one_line_and_exit_2():

@@ -12,6 +12,11 @@ neither used nor touched:
   temporary ``--out``. A third row repeats the warm runs with the figure cache switched
   off (``EMSEAT_FIGURE_CACHE=0``), alternating with them, so that what the figure cache
   saves is read off side by side.
+- *whatif*: after one ``emseat reproduce`` has filled a cache folder, the exact repeat,
+  the same study with one parameter changed (``--set m_s=...``, a new value each time)
+  and with a new road seed (``--seed ...``), alternating, as ratios to the repeat;
+- *cold*: ``emseat reproduce`` on an empty cache folder, each followed by its exact
+  repeat, as the ratio of the two;
 - *import*: ``import emseat_sym`` timed with ``perf_counter`` inside the child, next to
   the wall time of the whole child and of a bare interpreter.
 
@@ -46,11 +51,19 @@ import numpy as np
 from emseat_sym.cache import CACHE_ENV_VAR
 from emseat_sym.errors import EmseatError
 
-__all__ = ["FIGURE_CACHE_ENV_VAR", "time_command", "ratio", "summarise", "derive_section",
-           "study_section", "import_section"]
+__all__ = ["FIGURE_CACHE_ENV_VAR", "WHATIF_MASS", "WHATIF_SEED", "time_command", "ratio",
+           "summarise", "derive_section", "study_section", "whatif_section", "cold_section",
+           "import_section"]
 
 FIGURE_CACHE_ENV_VAR = "EMSEAT_FIGURE_CACHE"
 """Environment variable that switches the figure cache off when ``0``."""
+
+WHATIF_MASS = 76.0
+"""Seat and occupant mass m_s (kg) of the first changed-parameter study (the next ones
+add 1 kg each, so every one is new to the cache; the paper's is 80 kg)."""
+
+WHATIF_SEED = 5
+"""Road seed of the first new-seed study (the next ones add 1; the default seed is 0)."""
 
 _ROOT = Path(__file__).resolve().parents[2]  # the folder holding the emseat_sym package
 _CLI = ["-m", "emseat_sym.cli"]
@@ -171,6 +184,67 @@ def study_section(cold: int = 2, warm: int = 3, runner=time_command) -> dict:
     return {"command": "emseat reproduce --quiet --out TMP", "cold": c, "warm": w,
             "warm_no_figure_cache": p, "speedup": ratio(c["median_s"], w["median_s"]),
             "figure_cache_speedup": ratio(p["median_s"], w["median_s"]),
+            "loadavg": [load, _load()]}
+
+
+def _reproduce(out: Path) -> list[str]:
+    return [*_CLI, "reproduce", "--quiet", "--out", str(out)]
+
+
+def whatif_section(repeat: int = 2, runner=time_command) -> dict:
+    """What a user changing one thing waits for: ``emseat reproduce --quiet`` after a
+    study (its cache folder filled by one untimed run), ``repeat`` times each of the
+    exact repeat, one changed parameter (m_s from :data:`WHATIF_MASS`) and a new road
+    seed (from :data:`WHATIF_SEED`), in turn, all on the same cache folder and ``--out``.
+
+    Returns
+    -------
+    dict
+        ``{"command", "repeat", "parameter", "seed": summary, "changes",
+        "parameter_over_repeat", "seed_over_repeat", "loadavg"}``; ``changes`` lists
+        the options of each changed run.
+    """
+    load = _load()
+    same, param, seed = [], [], []
+    changes = {"parameter": [], "seed": []}
+    with tempfile.TemporaryDirectory(prefix="emseat-bench-") as tmp:
+        env, args = {CACHE_ENV_VAR: str(Path(tmp, "cache"))}, _reproduce(Path(tmp, "out"))
+        runner(args, env)                                   # the study the changes follow
+        for k in range(repeat):
+            same.append(runner(args, env))
+            changes["parameter"].append(["--set", f"m_s={WHATIF_MASS + k:g}"])
+            param.append(runner(args + changes["parameter"][-1], env))
+            changes["seed"].append(["--seed", str(WHATIF_SEED + k)])
+            seed.append(runner(args + changes["seed"][-1], env))
+    r, p, s = summarise(same), summarise(param), summarise(seed)
+    return {"command": "emseat reproduce --quiet --out TMP", "repeat": r, "parameter": p,
+            "seed": s, "changes": changes,
+            "parameter_over_repeat": ratio(p["median_s"], r["median_s"]),
+            "seed_over_repeat": ratio(s["median_s"], r["median_s"]),
+            "loadavg": [load, _load()]}
+
+
+def cold_section(repeat: int = 2, runner=time_command) -> dict:
+    """``emseat reproduce --quiet`` on a fresh, empty cache folder (nothing derived,
+    compiled, measured or drawn), each run followed by its exact repeat on the folder it
+    filled, ``repeat`` times.
+
+    Returns
+    -------
+    dict
+        ``{"command", "fresh", "repeat": summary, "fresh_over_repeat", "loadavg"}``.
+    """
+    load = _load()
+    fresh, same = [], []
+    with tempfile.TemporaryDirectory(prefix="emseat-bench-") as tmp:
+        for k in range(repeat):
+            env, args = {CACHE_ENV_VAR: str(Path(tmp, f"cache{k}"))}, _reproduce(
+                Path(tmp, f"out{k}"))
+            fresh.append(runner(args, env))
+            same.append(runner(args, env))
+    f, r = summarise(fresh), summarise(same)
+    return {"command": "emseat reproduce --quiet --out TMP", "fresh": f, "repeat": r,
+            "fresh_over_repeat": ratio(f["median_s"], r["median_s"]),
             "loadavg": [load, _load()]}
 
 

@@ -14,7 +14,8 @@ The batch (:mod:`emseat_sym.bench.batch`) runs many occupants over many roads. T
 runs (:mod:`emseat_sym.bench.lanes_bench`) put the single run, the threaded ``map``
 batch and the lane engine side by side on the same scenarios. The whole-process
 sections (:mod:`emseat_sym.bench.process_bench`) time ``emseat derive`` cached and
-uncached, ``emseat reproduce`` warm and cold and ``import emseat_sym``. Each section
+uncached, ``emseat reproduce`` warm and cold, after a study with one change (``whatif``)
+and on a fresh cache (``cold``), and ``import emseat_sym``. Each section
 can be selected (:data:`~emseat_sym.bench.goals.SECTIONS`); the result is judged
 against :data:`TARGETS` and :data:`~emseat_sym.bench.goals.GOALS`, and the goals are read
 on this machine through its speed (:func:`~emseat_sym.bench.goals.machine_speed`): the
@@ -137,7 +138,8 @@ def run_bench(params: Params | None = None, repeat: int | None = 5, batch: int |
     dict
         ``{"scenario", "engines": {NAME: {"median_s", "ratio_to_c", "max_dev", ...}},
         "batch": {"runs", "seconds", "runs_per_s", "threads", ...}, "targets",
-        "machine", "sections", "quick", "lanes", "derive", "study", "import", "goals",
+        "machine", "sections", "quick", "lanes", "derive", "study", "whatif", "cold",
+        "import", "goals",
         "run_time"}``; ``max_dev`` is the largest |seat acceleration − c's| in m/s²,
         ``ratio_to_c`` the engine's median over c's; a section that did not run has no
         key. ``run_time`` holds the bench's wall seconds and CPU seconds (its own and

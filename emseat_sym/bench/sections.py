@@ -13,12 +13,14 @@ from emseat_sym.backends.closed_loop import ClosedLoop
 from emseat_sym.backends.lanes import DEFAULT_WIDTH
 from emseat_sym.bench.goals import QUICK
 from emseat_sym.bench.lanes_bench import lanes_bench
-from emseat_sym.bench.process_bench import derive_section, import_section, study_section
+from emseat_sym.bench.process_bench import (cold_section, derive_section, import_section,
+                                            study_section, whatif_section)
 from emseat_sym.params import Params
 from emseat_sym.progress import say
 
 __all__ = ["LANE_WIDTHS", "LANE_RUNS", "DERIVE_REPEAT", "STUDY_COLD", "STUDY_WARM",
-           "IMPORT_REPEAT", "process_sections", "lanes_section"]
+           "IMPORT_REPEAT", "WHATIF_REPEAT", "COLD_REPEAT", "process_sections",
+           "lanes_section"]
 
 LANE_WIDTHS = (2, 4, 8)
 """Lane widths the default bench compares with the threaded map."""
@@ -30,9 +32,14 @@ DERIVE_REPEAT, STUDY_COLD, STUDY_WARM, IMPORT_REPEAT = 3, 2, 3, 5
 """Whole-process runs of the default bench: derive uncached and cached 3 each, the study
 2 cold and 3 warm, the import 5."""
 
+WHATIF_REPEAT, COLD_REPEAT = 2, 2
+"""Whole-process runs of the named sections: 2 each of the exact repeat, the changed
+parameter and the new seed after one study; 2 fresh-cache studies, each with its repeat."""
+
 
 def process_sections(chosen, quick: bool, progress: bool) -> dict:
-    """``{"import", "derive", "study"}`` results for those of ``chosen``."""
+    """``{"import", "derive", "study", "whatif", "cold"}`` results for those of
+    ``chosen``."""
     out = {}
     if "import" in chosen:
         n = QUICK["import_repeat"] if quick else IMPORT_REPEAT
@@ -47,6 +54,15 @@ def process_sections(chosen, quick: bool, progress: bool) -> dict:
         warm = QUICK["study_warm"] if quick else STUDY_WARM
         say(progress, f"  emseat reproduce, {cold} cold and {warm} warm ...")
         out["study"] = study_section(cold, warm)
+    if "whatif" in chosen:
+        n = QUICK["whatif_repeat"] if quick else WHATIF_REPEAT
+        say(progress, f"  emseat reproduce after a study: {n} exact repeats, {n} with a "
+                      f"changed parameter, {n} with a new seed ...")
+        out["whatif"] = whatif_section(n)
+    if "cold" in chosen:
+        n = QUICK["cold_repeat"] if quick else COLD_REPEAT
+        say(progress, f"  emseat reproduce on a fresh cache and again, {n} each ...")
+        out["cold"] = cold_section(n)
     return out
 
 

@@ -1,8 +1,9 @@
 """The bench's whole-process, lane and goal sections as text (after the engine table).
 
 The whole-process timings are one table, each command's variants side by side: derive
-uncached and cached, reproduce cold, warm and warm without the figure cache, each with
-its ratio to the row it is compared with. The goals follow, each judged on its raw
+uncached and cached, reproduce cold, warm and warm without the figure cache, reproduce
+after a study (again, with a changed parameter, with a new seed) and on a fresh cache
+(and again), each with its ratio to the row it is compared with. The goals follow, each judged on its raw
 value (the verdict) and, where the bench measured this machine's speed, also on the
 value scaled to the machine the goals were written on.
 
@@ -64,7 +65,8 @@ def _row(label: str, s: dict | None, note: str = "") -> list[str]:
 
 def _process_lines(result: dict) -> list[str]:
     imp, der, stu = result.get("import"), result.get("derive"), result.get("study")
-    if not (imp or der or stu):
+    what, cold = result.get("whatif"), result.get("cold")
+    if not (imp or der or stu or what or cold):
         return []
     lines = ["", f"{'whole process':42s} {'wall median':>12s} {'cpu median':>12s}  runs"]
     if imp:
@@ -82,6 +84,16 @@ def _process_lines(result: dict) -> list[str]:
         lines += _row("emseat reproduce, warm, no figure cache",
                       stu.get("warm_no_figure_cache"),
                       f"without / with figure cache {_ratio(stu.get('figure_cache_speedup'))}")
+    if what:
+        lines += _row("emseat reproduce after a study, again", what["repeat"])
+        lines += _row("  one parameter changed", what["parameter"],
+                      f"/ again {_ratio(what['parameter_over_repeat'])}")
+        lines += _row("  a new road seed", what["seed"],
+                      f"/ again {_ratio(what['seed_over_repeat'])}")
+    if cold:
+        lines += _row("emseat reproduce, fresh cache", cold["fresh"])
+        lines += _row("emseat reproduce, fresh cache, again", cold["repeat"],
+                      f"fresh / again {_ratio(cold['fresh_over_repeat'])}")
     return lines
 
 
