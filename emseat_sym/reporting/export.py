@@ -19,7 +19,8 @@ from typing import Mapping, Sequence
 
 from emseat_sym._atomic import atomic_write, atomic_write_bytes
 from emseat_sym.errors import ParameterError
-from emseat_sym.reporting.render import METADATA, FigureJob, render_figure, render_jobs
+from emseat_sym.reporting.render import (METADATA, FigureJob, Rendering, render_figure,
+                                         render_jobs)
 from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, figure_style, parse_formats
 
 __all__ = ["figure_file", "save_figures"]
@@ -34,7 +35,8 @@ def figure_file(name: str, fmt: str) -> str:
 
 def save_figures(figs: Mapping, out_dir, dpi: int = DPI_DEFAULT,
                  formats: Sequence[str] | str = ("png",), cache=None,
-                 workers: int | None = None) -> list[Path]:
+                 workers: int | None = None,
+                 rendering: Rendering | None = None) -> list[Path]:
     """Write figures in each of ``formats``, each file atomically.
 
     Parameters
@@ -54,6 +56,10 @@ def save_figures(figs: Mapping, out_dir, dpi: int = DPI_DEFAULT,
         default none (every figure is drawn).
     workers : int, optional
         Worker processes for the jobs (default one per available core).
+    rendering : Rendering, optional
+        A drawing already started (:func:`~emseat_sym.reporting.render.start_rendering`
+        with the same ``formats`` and ``dpi``): the jobs are added to it and its bytes
+        written; ``cache`` and ``workers`` are then its own.
 
     Returns
     -------
@@ -81,7 +87,13 @@ def save_figures(figs: Mapping, out_dir, dpi: int = DPI_DEFAULT,
                 f"figs[{name!r}] is a {type(fig).__name__}, not a matplotlib Figure")
     out_dir = Path(out_dir)
     jobs = {name: fig for name, fig in figs.items() if isinstance(fig, FigureJob)}
-    drawn = render_jobs(jobs, formats, dpi, cache=cache, workers=workers) if jobs else {}
+    if rendering is not None:
+        if (rendering.formats, rendering.dpi) != (formats, dpi):
+            raise ParameterError(f"the rendering draws {', '.join(rendering.formats)} at "
+                                 f"{rendering.dpi} dpi, not {', '.join(formats)} at {dpi}")
+        drawn = rendering.add(jobs).result()
+    else:
+        drawn = render_jobs(jobs, formats, dpi, cache=cache, workers=workers) if jobs else {}
     paths = []
     for name, fig in figs.items():
         if name in drawn:

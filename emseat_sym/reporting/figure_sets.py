@@ -36,7 +36,7 @@ from emseat_sym.reporting.plots import study_figure_jobs, study_figure_names as 
 from emseat_sym.system.actuators import get_actuator
 
 __all__ = ["FIGURE_SETS", "DEFAULT_FIGURES", "study_figure_names", "select_figures",
-           "selected_figure_jobs", "omitted_figures"]
+           "traced_figure_jobs", "comfort_jobs", "omitted_figures"]
 
 FIGURE_SETS: Mapping[str, str] = MappingProxyType({
     "paper": "the paper's figures (fig<n>_...: Figs. 10, 12-18 drawn again)",
@@ -95,24 +95,31 @@ def select_figures(figures: str | Sequence[str] | None = DEFAULT_FIGURES,
     return tuple(n for n in names if n in chosen)
 
 
-def selected_figure_jobs(study, traces: Mapping, results: Mapping, params,
-                         names: Sequence[str]) -> tuple[dict, object]:
-    """The figure jobs of ``names`` (from :func:`select_figures`) and the Bode data.
-
-    Only what the chosen figures draw is computed: the Bode data (the loop linearized
-    with python-control and the H1 estimates) only when a Bode figure is chosen, else
-    None. Returns ``(jobs in report order, bode data or None)``.
-    """
+def traced_figure_jobs(traces: Mapping, params, names: Sequence[str]) -> dict:
+    """The jobs of ``names`` (from :func:`select_figures`) drawn from the traces alone:
+    the study's figures and the actuator's own, in report order."""
     from emseat_sym.reporting.coil_plots import actuator_figure_jobs  # defers matplotlib
+    jobs = {**study_figure_jobs(traces, ratio=params.control.ratio,
+                                i_max=params.magnet.i_max),
+            **actuator_figure_jobs(traces, params)}
+    return {name: jobs[name] for name in names if name in jobs}
+
+
+def comfort_jobs(study, traces: Mapping, results: Mapping, names: Sequence[str]
+                 ) -> tuple[dict, object]:
+    """The comfort figures' jobs of ``names`` and the Bode data they draw.
+
+    The Bode data (the loop linearized with python-control and the H1 estimates) is
+    computed only when a Bode figure is chosen, else None. Returns ``(jobs, bode data
+    or None)``.
+    """
     act = get_actuator(study.actuator)
     wanted = set(names)
-    jobs = study_figure_jobs(traces, ratio=params.control.ratio, i_max=params.magnet.i_max)
+    if not wanted & set(comfort_figure_names(act.linear_model)):
+        return {}, None
     with_bode = act.linear_model and bool(wanted & set(bode_figure_names()))
     bode = bode_data(study, traces) if with_bode else None
-    if wanted & set(comfort_figure_names(act.linear_model)):
-        jobs.update(comfort_figure_jobs(study, traces, results, bode=bode,
-                                        with_bode=with_bode))
-    jobs.update(actuator_figure_jobs(traces, params))
+    jobs = comfort_figure_jobs(study, traces, results, bode=bode, with_bode=with_bode)
     return {name: jobs[name] for name in names if name in jobs}, bode
 
 

@@ -11,7 +11,8 @@ of this package) with the exact data it draws. Such a set is
   ``EMSEAT_FIGURE_CACHE=0`` turns the cache off;
 * **drawn in parallel** — the figures not in the cache are built and drawn in worker
   processes, one per available core (in this process when there is one core or one
-  figure);
+  figure); :func:`start_rendering` returns while they are drawn, so that the caller's
+  next work overlaps the drawing;
 * **laid out once** — a figure with a layout engine is laid out at the PNG resolution
   and then drawn once per format with its layout fixed (matplotlib would lay it out again
   before every file).
@@ -49,7 +50,7 @@ from emseat_sym.limits import result_of, usable_cores, worker_context, worker_in
 from emseat_sym.reporting.style import STYLE_FILE, figure_style
 
 __all__ = ["FIGURE_CACHE_ENV_VAR", "METADATA", "FigureJob", "job_digest", "figure_cache",
-           "render_figure", "render_jobs"]
+           "render_figure", "Rendering", "start_rendering", "render_jobs"]
 
 FIGURE_CACHE_ENV_VAR = "EMSEAT_FIGURE_CACHE"
 """Environment variable: ``0`` (or ``false``, ``no``, ``off``) turns the figure cache off."""
@@ -185,6 +186,100 @@ def _render_job(job: FigureJob, formats: tuple, dpi: int,
         return render_figure(job.build(), formats, dpi)
 
 
+class Rendering:
+    """Figure jobs being drawn: the cached ones read, the others in worker processes.
+
+    Made by :func:`start_rendering`; :meth:`add` puts more jobs in (to the same
+    workers), :meth:`result` waits for all of them. The caller works on meanwhile, so
+    the drawing overlaps whatever it does next. Used as a context manager, the workers
+    are stopped on the way out (at once if an exception leaves the block).
+    """
+
+    def __init__(self, formats: Sequence[str], dpi: int, cache: ContentCache | None,
+                 workers: int | None):
+        self.formats, self.dpi, self.cache = tuple(formats), dpi, cache
+        self.workers = usable_cores() if workers is None else max(1, int(workers))
+        self.rc_digest, self.rc = _rc_settings()
+        self.jobs: dict[str, FigureJob] = {}
+        self.out: dict[str, dict[str, bytes]] = {}
+        self.keys: dict[str, dict[str, str]] = {}
+        self.futures: dict = {}
+        self.pool = None
+        self.fresh: dict | None = None
+
+    def add(self, jobs: Mapping[str, FigureJob]) -> "Rendering":
+        """Look ``jobs`` up in the cache and start drawing the others (names already
+        added are skipped); the costliest are started first."""
+        jobs = {name: job for name, job in jobs.items() if name not in self.jobs}
+        self.jobs.update(jobs)
+        for name, job in jobs.items():
+            self.out[name] = {}
+            if self.cache is None:
+                continue
+            try:
+                digest = job_digest(job)
+            except TypeError:             # data the key cannot hold: drawn, not cached
+                continue
+            self.keys[name] = {fmt: _key(self.cache, digest, fmt, self.dpi, self.rc_digest)
+                               for fmt in self.formats}
+            for fmt, key in self.keys[name].items():
+                data = self.cache.load(key)
+                if isinstance(data, bytes):
+                    self.out[name][fmt] = data
+        todo = {name: tuple(f for f in self.formats if f not in self.out[name])
+                for name in jobs}
+        todo = {name: fmts for name, fmts in todo.items() if fmts}
+        if self.pool is None and min(self.workers, len(todo)) > 1:
+            from concurrent.futures import ProcessPoolExecutor
+            context = worker_context()
+            self.pool = ProcessPoolExecutor(max_workers=min(self.workers, len(todo)),
+                                            mp_context=context, initializer=worker_init)
+            self.fresh = self.rc if context.get_start_method() != "fork" else None
+        for name in sorted(todo, key=lambda name: -jobs[name].cost):
+            if self.pool is not None:
+                self.futures[name] = self.pool.submit(_render_job, jobs[name], todo[name],
+                                                      self.dpi, self.fresh)
+            else:                         # one core or one figure: drawn here, now
+                self._keep(name, _render_job(jobs[name], todo[name], self.dpi))
+        return self
+
+    def _keep(self, name: str, files: Mapping[str, bytes]) -> None:
+        self.out[name].update(files)
+        if self.cache is not None and name in self.keys:
+            for fmt, data in files.items():
+                self.cache.store(self.keys[name][fmt], data)
+
+    def result(self) -> dict[str, dict[str, bytes]]:
+        """Name → format → bytes of every job added, waiting for those being drawn."""
+        try:
+            for name in list(self.futures):
+                self._keep(name, result_of(self.futures.pop(name)))
+        except BaseException:
+            self.close(cancel=True)
+            raise
+        return self.out
+
+    def close(self, cancel: bool = False) -> None:
+        """Stop the workers (dropping the jobs not started yet with ``cancel``)."""
+        if self.pool is not None:
+            self.pool.shutdown(wait=not cancel, cancel_futures=cancel)
+            self.pool = None
+
+    def __enter__(self) -> "Rendering":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        self.close(cancel=exc_type is not None)
+
+
+def start_rendering(jobs: Mapping[str, FigureJob], formats: Sequence[str], dpi: int,
+                    cache: ContentCache | None = None,
+                    workers: int | None = None) -> Rendering:
+    """Start drawing ``jobs`` (arguments as for :func:`render_jobs`) and return at once:
+    a :class:`Rendering` to add more jobs to and to wait on."""
+    return Rendering(formats, dpi, cache, workers).add(jobs)
+
+
 def render_jobs(jobs: Mapping[str, FigureJob], formats: Sequence[str], dpi: int,
                 cache: ContentCache | None = None,
                 workers: int | None = None) -> dict[str, dict[str, bytes]]:
@@ -201,44 +296,5 @@ def render_jobs(jobs: Mapping[str, FigureJob], formats: Sequence[str], dpi: int,
         Worker processes for the figures to draw (default
         :func:`~emseat_sym.limits.usable_cores`); 1 draws in this process.
     """
-    formats = tuple(formats)
-    rc_digest, rc = _rc_settings()
-    keys: dict[str, dict[str, str]] = {}
-    out: dict[str, dict[str, bytes]] = {name: {} for name in jobs}
-    if cache is not None:
-        for name, job in jobs.items():
-            try:
-                digest = job_digest(job)
-            except TypeError:             # data the key cannot hold: drawn, not cached
-                continue
-            keys[name] = {fmt: _key(cache, digest, fmt, dpi, rc_digest) for fmt in formats}
-            for fmt, key in keys[name].items():
-                data = cache.load(key)
-                if isinstance(data, bytes):
-                    out[name][fmt] = data
-    todo = {name: tuple(f for f in formats if f not in out[name]) for name in jobs}
-    todo = {name: fmts for name, fmts in todo.items() if fmts}
-    n = min(usable_cores() if workers is None else max(1, int(workers)), len(todo))
-    if n > 1:
-        from concurrent.futures import ProcessPoolExecutor
-        context = worker_context()
-        pool = ProcessPoolExecutor(max_workers=n, mp_context=context,
-                                   initializer=worker_init)
-        fresh = rc if context.get_start_method() != "fork" else None
-        try:
-            order = sorted(todo, key=lambda name: -jobs[name].cost)
-            futures = {name: pool.submit(_render_job, jobs[name], todo[name], dpi, fresh)
-                       for name in order}
-            drawn = {name: result_of(futures[name]) for name in todo}
-        except BaseException:
-            pool.shutdown(wait=False, cancel_futures=True)
-            raise
-        pool.shutdown()
-    else:
-        drawn = {name: _render_job(jobs[name], fmts, dpi) for name, fmts in todo.items()}
-    for name, files in drawn.items():
-        out[name].update(files)
-        if cache is not None and name in keys:
-            for fmt, data in files.items():
-                cache.store(keys[name][fmt], data)
-    return out
+    with start_rendering(jobs, formats, dpi, cache=cache, workers=workers) as drawing:
+        return drawing.result()

@@ -19,7 +19,7 @@ Examples
 from __future__ import annotations
 
 from types import MappingProxyType
-from typing import Mapping
+from typing import Mapping, NamedTuple
 
 import numpy as np
 
@@ -27,7 +27,7 @@ from emseat_sym.evaluation.comfort import comfort_measures
 from emseat_sym.params import VECTOR_NAMES
 
 __all__ = ["HF_CUTOFF_HZ", "COMFORT_KEYS", "high_frequency_rms", "current_slew_max",
-           "end_position_error_mean", "comfort_keys"]
+           "EndPositionLaw", "end_position_law", "end_position_error_mean", "comfort_keys"]
 
 HF_CUTOFF_HZ = 50.0
 """Lower edge of the band whose unweighted acceleration measures chattering, Hz."""
@@ -67,6 +67,32 @@ def current_slew_max(i_upper, i_lower, dt: float) -> float:
                      (i_upper, i_lower)) / dt)
 
 
+class EndPositionLaw(NamedTuple):
+    """What :func:`end_position_error_mean` reads of a law: numbers only, so that it can
+    be kept beside a derivation's key and read without SymPy.
+
+    ``kind`` is ``none`` (the passive seat, or a target other than ratio · z_c: no
+    estimate), ``integral`` (a law with the error integral ξ) or ``feedback`` (state
+    feedback v = L y_d − k1 z_s − k2 ż_s, with ``k1`` and ``k2``).
+    """
+
+    kind: str
+    k1: float | None = None
+    k2: float | None = None
+
+
+def end_position_law(law) -> EndPositionLaw:
+    """The :class:`EndPositionLaw` of a derivation's law (``law.v`` differentiated)."""
+    import sympy as sp
+    from emseat_sym.symbolic.symbols import SYM, XI
+    if law is None or law.v == 0 or law.ratio == 0:
+        return EndPositionLaw("none")
+    if law.xi_next != XI:
+        return EndPositionLaw("integral")
+    return EndPositionLaw("feedback", -float(sp.diff(law.v, SYM["x1"])),
+                          -float(sp.diff(law.v, SYM["x2"])))
+
+
 def end_position_error_mean(r, params, law) -> float | None:
     """The tracking-error mean that the end position of the seat alone implies, m.
 
@@ -76,28 +102,27 @@ def end_position_error_mean(r, params, law) -> float | None:
     the end-position term is ≈ −(k2 ratio / k1) (z_c(T) − z_c(0)) / T. For a law with
     an integral, forward Euler makes mean(e) = (ξ(T) − ξ(0)) / T exactly, and on the
     sliding surface ξ(T) is set by where the seat ends up. None for the passive seat
-    and for targets other than ratio · z_c.
+    and for targets other than ratio · z_c. ``law`` is the derivation's law or its
+    :class:`EndPositionLaw`.
     """
-    import sympy as sp
-    from emseat_sym.symbolic.symbols import SYM, XI
-    if law is None or law.v == 0 or law.ratio == 0:
+    g = law if isinstance(law, EndPositionLaw) else end_position_law(law)
+    if g.kind == "none":
         return None
     T = r.t.size * params.sim.dt
-    if law.xi_next != XI:
+    if g.kind == "integral":
         xi = r["xi"]
         e_last = r.zs[-1] - r.yd[-1]
         return float((xi[-1] + params.sim.dt * e_last - xi[0]) / T)
-    k1 = -float(sp.diff(law.v, SYM["x1"]))
-    k2 = -float(sp.diff(law.v, SYM["x2"]))
     dz = r.zs[-1] - r.zs[0]
     dv = r["dz_s"][-1] - r["dz_s"][0]
-    return float(-(dv / T + k2 * dz / T + np.mean(r.d) / params.vehicle.m_s) / k1)
+    return float(-(dv / T + g.k2 * dz / T + np.mean(r.d) / params.vehicle.m_s) / g.k1)
 
 
 def comfort_keys(r, params, law=None) -> dict:
     """The :data:`COMFORT_KEYS` of one run result (``plant_overrides`` too where the
     run's plant differs from ``params``, and ``err_mean_end_position``,
-    :func:`end_position_error_mean`, where ``law`` is given)."""
+    :func:`end_position_error_mean`, where ``law`` — the derivation's law or its
+    :class:`EndPositionLaw` — is given)."""
     if getattr(r, "plant", None) is None:  # a result without its plant: no body motion
         return {}
     c = comfort_measures(r.acc, r.acc_c, r.zs, r.zc, r["z_t"], r.zr, r.plant)

@@ -18,9 +18,9 @@ from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
 from emseat_sym.reporting.comfort_figures import write_bode_csv
 from emseat_sym.reporting.export import save_figures
-from emseat_sym.reporting.figure_sets import (DEFAULT_FIGURES, omitted_figures,
-                                              select_figures, selected_figure_jobs)
-from emseat_sym.reporting.render import figure_cache
+from emseat_sym.reporting.figure_sets import (DEFAULT_FIGURES, comfort_jobs, omitted_figures,
+                                              select_figures, traced_figure_jobs)
+from emseat_sym.reporting.render import figure_cache, start_rendering
 from emseat_sym.reporting.report import render_report_md
 from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, parse_formats
 from emseat_sym.study.ensemble import (check_ensemble, ensemble, ensemble_table_md,
@@ -101,17 +101,22 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         stage = staged.stage
         study = run_study(params, progress=progress, engine=engine, cache_dir=cache_dir,
                           actuator=act)
-        results = study_results(study, run_id=run_id)
         traces = study_traces(study)
         say(progress, "measuring and drawing ...")
-        # Bode figures and their data come from the loop linearized on ideal current
-        # sources (an actuator without that model has none), when they are chosen.
-        figs, bode = selected_figure_jobs(study, traces, results, params, chosen)
-        output = StudyOutput(results, traces)
-        data = write_all(stage, output, "data")
-        tables = write_bode_csv(stage, bode) if bode is not None else []
-        files = save_figures(figs, stage, dpi=dpi, formats=formats,
-                             cache=figure_cache(cache_dir))
+        # The figures of the traces are drawn in worker processes while the runs are
+        # measured and the data files written.
+        traced = traced_figure_jobs(traces, params, chosen)
+        with start_rendering(traced, formats, dpi, cache=figure_cache(cache_dir)) as drawing:
+            results = study_results(study, run_id=run_id)
+            # Bode figures and their data come from the loop linearized on ideal current
+            # sources (an actuator without that model has none), when they are chosen.
+            comfort, bode = comfort_jobs(study, traces, results, chosen)
+            every = {**traced, **comfort}
+            figs = {name: every[name] for name in chosen if name in every}
+            output = StudyOutput(results, traces)
+            data = write_all(stage, output, "data")
+            tables = write_bode_csv(stage, bode) if bode is not None else []
+            files = save_figures(figs, stage, dpi=dpi, formats=formats, rendering=drawing)
         md = render_report_md(results, files, base_dir=stage,
                               omitted_figures=omitted_figures(figs, act))
         if seeds is not None:

@@ -21,7 +21,7 @@ from emseat_sym.evaluation.metrics import measure_run
 from emseat_sym.evaluation.saturation import study_checks
 from emseat_sym.io.records import TRACE_SIGNALS, BuildInfo, Results, trace_key
 from emseat_sym.params import implausible
-from emseat_sym.study.comfort_keys import comfort_keys
+from emseat_sym.study.comfort_keys import comfort_keys, end_position_law
 from emseat_sym.system.actuators import DEFAULT_ACTUATOR, get_actuator
 from emseat_sym.toolchain.versions import key_versions, tool_versions
 
@@ -126,6 +126,11 @@ def _measures(study: "Study") -> tuple[dict, dict]:
     order = sorted(names, key=lambda r: r != registry.REFERENCE_RUN)
     runs: dict = {r: {} for r in names}
     comfort: dict = {}  # run -> case -> the keys of emseat_sym.study.comfort_keys
+    # what the end-position estimate reads of each law, kept beside the derivation's key:
+    # a study of a cached derivation with new traces then loads no SymPy
+    d = study.derivation
+    laws = memoized("end_position_laws", None if d.key is None else [d.key],
+                    lambda: {run: end_position_law(law) for run, law in d.laws.items()})
     for case in registry.CASES:
         ref = None
         for run in order:
@@ -137,7 +142,7 @@ def _measures(study: "Study") -> tuple[dict, dict]:
             # The stroke uses up the armature's travel between the magnets (Eq. 9–11).
             runs[run][case] = {**m.to_dict(), "stroke_max": float(np.max(np.abs(r.zs - r.zc))),
                                **act.measures(r.y, r.plant or p, registry.get_run(run))}
-            comfort.setdefault(run, {})[case] = comfort_keys(r, p, study.derivation.laws.get(run))
+            comfort.setdefault(run, {})[case] = comfort_keys(r, p, laws.get(run))
     return runs, comfort
 
 
