@@ -47,7 +47,7 @@ import numpy as np
 
 from emseat_sym.cache import ContentCache
 from emseat_sym.limits import result_of, usable_cores, worker_context, worker_init
-from emseat_sym.reporting.style import STYLE_FILE, figure_style
+from emseat_sym.reporting.style import STYLE_FILE, figure_style, new_figure
 
 __all__ = ["FIGURE_CACHE_ENV_VAR", "METADATA", "FigureJob", "job_digest", "figure_cache",
            "render_figure", "Rendering", "start_rendering", "render_jobs"]
@@ -186,6 +186,19 @@ def _render_job(job: FigureJob, formats: tuple, dpi: int,
         return render_figure(job.build(), formats, dpi)
 
 
+@lru_cache(maxsize=1)
+def _warm_drawing() -> None:
+    """Draw one small figure here, once: matplotlib's drawing modules, the font cache,
+    the mathtext parser and the PNG encoder are then loaded and built in this process,
+    and workers forked from it start with them instead of each building its own."""
+    fig = new_figure(1.0, 1.0)
+    ax = fig.add_subplot()
+    ax.plot([0.0, 1.0], [0.0, 1.0])
+    ax.set_xlabel(r"$z_s$ (m)")
+    ax.set_title("warm-up")
+    render_figure(fig, ("png",), 20)
+
+
 class Rendering:
     """Figure jobs being drawn: the cached ones read, the others in worker processes.
 
@@ -232,6 +245,8 @@ class Rendering:
         if self.pool is None and min(self.workers, len(todo)) > 1:
             from concurrent.futures import ProcessPoolExecutor
             context = worker_context()
+            if context.get_start_method() == "fork":
+                _warm_drawing()           # once here, not once in every worker
             self.pool = ProcessPoolExecutor(max_workers=min(self.workers, len(todo)),
                                             mp_context=context, initializer=worker_init)
             self.fresh = self.rc if context.get_start_method() != "fork" else None
