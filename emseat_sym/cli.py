@@ -399,8 +399,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="comma-separated subset of engines (default: all; c with --quick)")
     from emseat_sym.bench.goals import DEFAULT_SECTIONS, NAMED_ONLY, SECTIONS
     p.add_argument("--sections", default=None,
-                   help=f"comma-separated subset of {','.join(SECTIONS)} (default: "
-                        f"{','.join(DEFAULT_SECTIONS)}; "
+                   help=f"comma-separated subset of {', '.join(SECTIONS)} (default: "
+                        f"{', '.join(DEFAULT_SECTIONS)}; "
                         + "; ".join(f"{s} only when named: {why}"
                                     for s, why in NAMED_ONLY.items()) + ")")
     p.add_argument("--quick", action="store_true",

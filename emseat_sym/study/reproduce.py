@@ -2,8 +2,9 @@
 
 The files are ``results.json`` (declared in :mod:`emseat_sym.io.records`) with its
 ``results.schema.json``, ``measures.csv``, ``traces.npz`` and ``traces.mat``, the figures
-(PNG, PDF and/or SVG; drawn in worker processes, each file's bytes cached by content:
-:mod:`emseat_sym.reporting.render`), ``report.md`` and ``report.html``, and the manifest
+chosen (:mod:`emseat_sym.reporting.figure_sets`: the paper's by default; PNG, PDF and/or
+SVG; drawn in worker processes while the runs are measured, each file's bytes cached by
+content: :mod:`emseat_sym.reporting.render`), ``report.md`` and ``report.html``, and the manifest
 ``emseat-output.json``. The output folder is checked before the study runs, the files
 are written into a staging folder and the whole set replaces the previous one at once
 (:mod:`emseat_sym.study.outdir`).

@@ -123,8 +123,10 @@ def test_bench_help_names_every_section(capsys):
         main(["bench", "--help"])
     options = capsys.readouterr().out.split("examples:\n", 1)[0]
     text = " ".join(options.split())            # argparse wraps the help text
-    assert f"subset of {','.join(SECTIONS)} (default: {','.join(DEFAULT_SECTIONS)};" in text
-    assert "sweep only when named" in text
+    # listed with spaces, so that argparse wraps the list between names, not inside one
+    assert f"subset of {', '.join(SECTIONS)} (default: {', '.join(DEFAULT_SECTIONS)};" in text
+    for section in ("whatif", "cold", "sweep"):
+        assert f"{section} only when named" in text
 
 
 def test_top_level_help_lists_commands_and_examples(capsys):
