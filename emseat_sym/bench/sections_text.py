@@ -3,9 +3,9 @@
 The whole-process timings are one table, each command's variants side by side: derive
 uncached and cached, reproduce cold, warm and warm without the figure cache, reproduce
 after a study (again, with a changed parameter, with a new seed) and on a fresh cache
-(and again), each with its ratio to the row it is compared with. The goals follow, each judged on its raw
-value (the verdict) and, where the bench measured this machine's speed, also on the
-value scaled to the machine the goals were written on.
+(and again), each with its ratio to the row it is compared with. The goals follow,
+each judged on its raw value (the verdict) and, where the bench measured this machine's
+speed, also on the value scaled to the machine the goals were written on.
 
 Examples
 --------
