@@ -211,4 +211,5 @@ display(Markdown("\n".join(lines)))
 
 # %% [markdown]
 # `emseat reproduce` (or `make reproduce`) runs this same study and writes
-# `results.json`, the traces, these figures and a Markdown report to `out/`.
+# `results.json`, the traces, the paper's figures and a Markdown report to `out/`;
+# `emseat reproduce --figures all` draws the ones beyond the paper too.
