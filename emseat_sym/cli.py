@@ -128,7 +128,9 @@ def _cmd_reproduce(args) -> int:
     # Refuse too much work before the heavy libraries are even imported; then the
     # study's own checks (their messages are the more specific), then plausibility.
     import emseat_sym.runs as registry
+    from emseat_sym.reporting.figure_sets import select_figures
     from emseat_sym.system.actuators import get_actuator
+    figures = select_figures(args.figures, args.plant)
     study_work(params, len(get_actuator(args.plant).runs()) * len(registry.CASES))
     get_actuator(args.plant).check_params(params)
     if args.seeds is not None:
@@ -145,7 +147,7 @@ def _cmd_reproduce(args) -> int:
     with redirect:
         results = reproduce(params, out_dir=args.out, progress=not args.quiet,
                             formats=args.format, dpi=args.dpi, plant=args.plant,
-                            seeds=args.seeds)
+                            seeds=args.seeds, figures=figures)
     for flag in results.get("flags", []):
         if not flag.startswith("implausible parameter: "):  # warned about before the run
             _warn(args, flag)
@@ -329,6 +331,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="figure formats, comma-separated (default: png)")
     p.add_argument("--dpi", type=int, default=None,
                    help="PNG resolution in dots per inch (default: 150)")
+    p.add_argument("--figures", default="paper", metavar="paper|all|NAME,...",
+                   help="which figures to draw: the paper's (default), all, or figure "
+                        "names, comma-separated (the report names the others)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     _add_limit_options(p)
     p.add_argument("--json", action="store_true",
@@ -396,8 +401,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="comma-separated subset of engines (default: all; c with --quick)")
     from emseat_sym.bench.goals import DEFAULT_SECTIONS, NAMED_ONLY, SECTIONS
     p.add_argument("--sections", default=None,
-                   help=f"comma-separated subset of {','.join(SECTIONS)} (default: "
-                        f"{','.join(DEFAULT_SECTIONS)}; "
+                   help=f"comma-separated subset of {', '.join(SECTIONS)} (default: "
+                        f"{', '.join(DEFAULT_SECTIONS)}; "
                         + "; ".join(f"{s} only when named: {why}"
                                     for s, why in NAMED_ONLY.items()) + ")")
     p.add_argument("--quick", action="store_true",
