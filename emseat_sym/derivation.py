@@ -70,6 +70,19 @@ class Derivation:
     laws: dict
     key: str | None = None
 
+    def law_key(self, run: str) -> str | None:
+        """The content key of the current law of ``run`` alone (its expressions, the
+        package's source), or :attr:`key` where that is not known; None without a key.
+
+        What is built from that law alone (an ideal-current closed loop) is kept under
+        it, so a parameter that changes other laws only (the switching gain that m_s
+        sets) finds it. Read from the cache without SymPy.
+        """
+        if self.key is None:
+            return None
+        keys = ContentCache(_LAW_KEYS_KIND, root=self.__dict__.get("_root")).load(self.key)
+        return keys.get(run, self.key) if isinstance(keys, dict) else self.key
+
 
 class DeferredDerivation(Derivation):
     """A cached :class:`Derivation` known by its parameters and key, loaded on first use.
@@ -124,6 +137,11 @@ def derive(params: Params | None = None, cache: bool = True) -> Derivation:
     and a second call with the same inputs returns a :class:`DeferredDerivation` that
     loads it when first read instead of deriving again. The loaded result equals the
     derived one.
+
+    A derivation with ``cache`` puts the parameters' values into the symbolic structure
+    derived once for this code (:mod:`emseat_sym.parametric`) and keeps each
+    python-control check by its numeric inputs; without ``cache`` everything is
+    derived and checked anew, with the same result.
     """
     p = as_params(params)
     root = str(default_cache_dir())
@@ -162,7 +180,7 @@ def _fresh(p: Params, root: str, store: bool) -> Derivation:
     """Derive for ``p``, noting the parameters read; with ``store``, keep the result and
     the names read in the cache folder ``root``."""
     try:
-        d, reads = record_reads(_derive, p)
+        d, reads = record_reads(_derive if store else _derive_full, p)
     except Exception as exc:
         if not isinstance(exc, _numeric_failures()):
             raise
@@ -179,7 +197,19 @@ def _fresh(p: Params, root: str, store: bool) -> Derivation:
     if store:
         ContentCache(_READS_KIND, root=root).store(_code_key(), names)
         ContentCache("derivation", root=root).store(d.key, d)
+        ContentCache(_LAW_KEYS_KIND, root=root).store(d.key, _law_keys(d.laws))
     return d
+
+
+_LAW_KEYS_KIND = "derivation_law_keys"
+
+
+def _law_keys(laws: dict) -> dict:
+    """Each law's content key: the SymPy form of every field."""
+    import sympy as sp
+    return {name: ContentCache.key("law", [(f.name, sp.srepr(getattr(law, f.name)))
+                                           for f in dataclasses.fields(law)])
+            for name, law in laws.items()}
 
 
 def derivation_key(params: Params) -> str:
@@ -239,23 +269,64 @@ def _extra_designs(p: Params) -> dict:
     return out
 
 
-def _derive(p: Params) -> Derivation:
-    from emseat_sym.symbolic.design import (Specs, integral_sliding_mode, state_feedback,
+def _designs(p: Params, keep=None) -> dict:
+    """Every design for ``p`` by :attr:`Run.design` key: the state feedback from the
+    chosen ζ, ωn and from the printed gains, the integral sliding mode and those the law
+    families bring. ``keep(name, build)`` returns ``build(p)``, perhaps kept
+    (:func:`~emseat_sym.parametric.kept_designs`); by default each is made."""
+    from emseat_sym.symbolic.design import (integral_sliding_mode, state_feedback,
                                             state_feedback_from_gains)
-    from emseat_sym.symbolic.linearize import feedback_linearize
-    from emseat_sym.symbolic.model import seat_subsystem
+    keep = keep or (lambda name, build: build(p))
+
+    def derived(q):
+        c = q.control
+        return {DERIVED_GAINS: state_feedback(c.zeta, c.wn, name=DERIVED_GAINS)}
+
+    def paper(q):
+        c = q.control
+        return {PAPER_GAINS: state_feedback_from_gains(c.paper_k1, c.paper_k2, c.paper_L,
+                                                       name=PAPER_GAINS)}
+
+    def sliding_mode(q):
+        c = q.control
+        pole = complex(c.ismc_pole_re, c.ismc_pole_im)
+        return {"sliding_mode": integral_sliding_mode((pole, pole.conjugate()), c.epsilon,
+                                                      c.lam)}
+    return {**keep(DERIVED_GAINS, derived), **keep(PAPER_GAINS, paper),
+            **keep("sliding_mode", sliding_mode),
+            **keep("families", lambda q: _extra_designs(q))}
+
+
+def _derive(p: Params) -> Derivation:
+    """The derivation for ``p`` from the structure derived once for this code
+    (:mod:`emseat_sym.parametric`): the designs' values put into the laws, and the
+    python-control checks kept by their numeric inputs, in the default cache folder."""
+    from emseat_sym.parametric import kept_designs, laws_at, structure
+    from emseat_sym.verify import checks_kept_in
+    root, code = str(default_cache_dir()), _code_key()
+    designs = _designs(p, lambda name, build: kept_designs(name, build, p, code, root))
+    s = structure(designs, code, root=root)
+    laws = laws_at(s, designs, p.control.ratio, root=root)
+    with checks_kept_in(root):
+        return _verified(p, designs, laws, s.linearization, s.linearization_upper)
+
+
+def _derive_full(p: Params) -> Derivation:
+    """The derivation for ``p`` with everything derived and checked anew: the reference
+    :func:`_derive` equals."""
+    from emseat_sym.parametric import linearizations
+    lin, lin_up = linearizations()
+    designs = _designs(p)
+    laws = {run.name: law_of_run(run, designs, p.control.ratio, lin) for run in RUNS.values()}
+    return _verified(p, designs, laws, lin, lin_up)
+
+
+def _verified(p: Params, designs: dict, laws: dict, lin, lin_up) -> Derivation:
+    from emseat_sym.symbolic.design import Specs
     from emseat_sym.verify import verify
     c = p.control
     specs = Specs(c.overshoot_max, c.peak_time_max)
-    lin = feedback_linearize(seat_subsystem("lower"))
-    lin_up = feedback_linearize(seat_subsystem("upper"))
-    derived = state_feedback(c.zeta, c.wn, name=DERIVED_GAINS)
-    paper = state_feedback_from_gains(c.paper_k1, c.paper_k2, c.paper_L, name=PAPER_GAINS)
-    pole = complex(c.ismc_pole_re, c.ismc_pole_im)
-    sm = integral_sliding_mode((pole, pole.conjugate()), c.epsilon, c.lam)
-    designs = {derived.name: derived, paper.name: paper, "sliding_mode": sm,
-               **_extra_designs(p)}
-    laws = {run.name: law_of_run(run, designs, c.ratio, lin) for run in RUNS.values()}
+    derived, paper, sm = designs[DERIVED_GAINS], designs[PAPER_GAINS], designs["sliding_mode"]
     further = _further_checks(p, designs, laws, lin, specs)
     report = verify(lin, [derived, paper], sm, specs, further=further)
     return Derivation(params=p, linearization=lin, linearization_upper=lin_up,

@@ -23,7 +23,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any, Callable
 
-__all__ = ["parameter_names", "record_reads"]
+__all__ = ["parameter_names", "record_reads", "read_values", "underlying"]
 
 
 def parameter_names(params) -> frozenset[str]:
@@ -85,3 +85,18 @@ def record_reads(fn: Callable, params) -> tuple[Any, frozenset[str]]:
     reads: set = set()
     result = fn(_ParamsView(params, reads))
     return result, frozenset(reads)
+
+
+def read_values(params, names) -> dict:
+    """``{name: value}`` of the ``group.field`` names, read through ``params`` (so that a
+    recording view notes each of them), in sorted order."""
+    out = {}
+    for name in sorted(names):
+        group, field = name.split(".", 1)
+        out[name] = getattr(getattr(params, group), field)
+    return out
+
+
+def underlying(params):
+    """The parameter set behind a recording view; ``params`` itself if it is none."""
+    return params._params if isinstance(params, _ParamsView) else params

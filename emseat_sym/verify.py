@@ -17,12 +17,16 @@ for the SFC loop (L = k1) and for the ISMC loop, whose reaching-law pole −λ c
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 import sympy as sp
 
+from emseat_sym.cache import memoized
+from emseat_sym.toolchain.versions import key_versions
 from emseat_sym.symbolic.design import IsmcDesign, Specs, StateFeedbackDesign, spec_bounds, zeta_wn_from_poles
 from emseat_sym.symbolic.linearize import brunovsky
 
@@ -46,10 +50,62 @@ __all__ = [
     "check_design",
     "check_ismc",
     "verify",
+    "CHECKS_KIND",
+    "checks_kept_in",
+    "kept",
 ]
 
 STEP_POINTS = 40_001
 """Samples of the step-response grid: peak time resolved to 1e-4 of the peak time."""
+
+
+CHECKS_KIND = "verify_checks"
+"""Sub-folder of the content cache holding checks by their numeric inputs."""
+
+CHECK_TOOLS = ("sympy", "control", "numpy", "scipy")
+"""The packages a check's result depends on (part of its key)."""
+
+_KEPT_IN: ContextVar = ContextVar("emseat_checks_kept_in", default=None)
+
+
+@contextmanager
+def checks_kept_in(root):
+    """Within the block, each check of this module and of :mod:`emseat_sym.verify_extra`
+    is kept in the content cache folder ``root`` (kind :data:`CHECKS_KIND`) under its
+    exact inputs (the designs' exact numbers, the specs, the tool versions): a check of
+    the same inputs is read back instead of made again, and equals the one made.
+    Outside any such block every check is made."""
+    token = _KEPT_IN.set(str(root))
+    try:
+        yield
+    finally:
+        _KEPT_IN.reset(token)
+
+
+def _exact_text(x):
+    """A JSON-able exact form of a check's input: SymPy objects as their srepr."""
+    if isinstance(x, (sp.Basic, sp.MatrixBase)):
+        return sp.srepr(x)
+    if isinstance(x, Specs):
+        return ["specs", repr(x.overshoot_max), repr(x.peak_time_max)]
+    if isinstance(x, np.ndarray):
+        return ["array", str(x.dtype), list(x.shape), [repr(v) for v in x.ravel().tolist()]]
+    if isinstance(x, (list, tuple)):
+        return [_exact_text(v) for v in x]
+    if isinstance(x, dict):
+        return {str(k): _exact_text(v) for k, v in x.items()}
+    if isinstance(x, (str, bool, int)) or x is None:
+        return x
+    return repr(x)
+
+
+def kept(name: str, inputs, compute):
+    """``compute()``, kept by ``name`` and ``inputs`` inside :func:`checks_kept_in`."""
+    root = _KEPT_IN.get()
+    if root is None:
+        return compute()
+    return memoized(CHECKS_KIND, (name, _exact_text(inputs), key_versions(CHECK_TOOLS)),
+                    compute, root=root)
 
 
 def python_control():
@@ -92,10 +148,12 @@ def placed_gains(k, poles) -> tuple[tuple, tuple, tuple, bool]:
 
 def ranks(A, B, C) -> tuple[int, int]:
     """Ranks of the controllability and observability matrices (python-control)."""
-    control = python_control()
-    A, B, C = numeric_matrix(A), numeric_matrix(B), numeric_matrix(C)
-    return (int(np.linalg.matrix_rank(control.ctrb(A, B))),
-            int(np.linalg.matrix_rank(control.obsv(A, C))))
+    def compute():
+        control = python_control()
+        An, Bn, Cn = numeric_matrix(A), numeric_matrix(B), numeric_matrix(C)
+        return (int(np.linalg.matrix_rank(control.ctrb(An, Bn))),
+                int(np.linalg.matrix_rank(control.obsv(An, Cn))))
+    return kept("ranks", (A, B, C), compute)
 
 
 @dataclass(frozen=True)
@@ -213,6 +271,11 @@ class DesignCheck:
 
 def check_design(design: StateFeedbackDesign, specs: Specs) -> DesignCheck:
     """Recompute the gains with python-control and measure the step response."""
+    return kept("check_design", (design.name, design.poles, design.k, design.L, design.zeta,
+                                 design.wn, specs), lambda: _check_design(design, specs))
+
+
+def _check_design(design: StateFeedbackDesign, specs: Specs) -> DesignCheck:
     control = python_control()
     poles = [numeric_complex(p) for p in design.poles]
     k, place_k, acker_k, agree = placed_gains(design.k, design.poles)
@@ -261,6 +324,12 @@ class IsmcCheck:
 
 def check_ismc(design: IsmcDesign, specs: Specs) -> IsmcCheck:
     """Poles and step metrics of the ISMC loop, ε sgn(s) left out (it is nonlinear)."""
+    inputs = (design.poles, design.c0, design.c1, design.epsilon, design.lam, design.error,
+              design.surface, design.law, specs)
+    return kept("check_ismc", inputs, lambda: _check_ismc(design, specs))
+
+
+def _check_ismc(design: IsmcDesign, specs: Specs) -> IsmcCheck:
     control = python_control()
     A, B, C = design.linear_closed_loop()
     sys = control.ss(numeric_matrix(A), numeric_matrix(B), numeric_matrix(C), 0.0)
@@ -334,9 +403,12 @@ def verify(lin, designs, ismc_design: IsmcDesign, specs: Specs, further=()) -> S
     further : sequence of LoopCheck
         The checks of the further designs, made by :mod:`emseat_sym.verify_extra`.
     """
-    bounds = spec_bounds(specs)
+    def bounds():
+        b = spec_bounds(specs)
+        return float(b.zeta_min), float(b.wn_min)
+    zeta_min, wn_min = kept("spec_bounds", (specs,), bounds)
     rc, ro = ranks(lin.A, lin.B, lin.C)
-    return SpecReport(specs=specs, zeta_min=float(bounds.zeta_min), wn_min=float(bounds.wn_min),
+    return SpecReport(specs=specs, zeta_min=zeta_min, wn_min=wn_min,
                       controllability_rank=rc, observability_rank=ro, order=lin.A.shape[0],
                       designs=tuple(check_design(d, specs) for d in designs),
                       ismc=check_ismc(ismc_design, specs), further=tuple(further))

@@ -39,7 +39,7 @@ from emseat_sym.symbolic.design import Specs, zeta_wn_from_poles
 from emseat_sym.symbolic.laws_extra import saturation
 from emseat_sym.symbolic.linearize import brunovsky
 from emseat_sym.symbolic.symbols import SYM, TS, XI, YD, Z
-from emseat_sym.verify import (STEP_POINTS, StepMetrics, judge_step, numeric_complex,
+from emseat_sym.verify import (STEP_POINTS, StepMetrics, judge_step, kept, numeric_complex,
                                numeric_matrix, placed_gains, python_control, step_horizon,
                                step_metrics)
 
@@ -231,6 +231,12 @@ def check_integral_feedback(design, specs: Specs, name: str) -> LoopCheck:
     ``details``: ``disturbance_static_gain``, z1 per unit constant acceleration acting on
     ż2 at steady state (0 with the integral).
     """
+    inputs = (name, design.poles, design.k, design.L, design.law, specs)
+    return kept("check_integral_feedback", inputs,
+                lambda: _check_integral_feedback(design, specs, name))
+
+
+def _check_integral_feedback(design, specs: Specs, name: str) -> LoopCheck:
     control = python_control()
     A, B, C = design.closed_loop()
     An, Cn = numeric_matrix(A), numeric_matrix(C)
@@ -265,9 +271,16 @@ def check_boundary_layer(design, specs: Specs, name: str, disturbance_bound) -> 
                "phi": float(design.phi), "layer_gain": float(design.epsilon / design.phi),
                "reaching_pole": float(-gain), "max_sample_period": float(1 / gain)}
     # the surface s = c1 z1 + z2 + c0 ξ is a state feedback z2 = −c0 ξ − c1 z1 on (ξ, z1)
-    return _loop(name, "y_d -> z1 inside |s| < phi, states [z1, z2, xi]", A, B, C,
-                 designed, placed_gains((design.c0, design.c1), design.poles), specs,
-                 design.poles, 3, details)
+    loop = "y_d -> z1 inside |s| < phi, states [z1, z2, xi]"
+
+    def judged():
+        return _loop(name, loop, A, B, C, designed,
+                     placed_gains((design.c0, design.c1), design.poles), specs,
+                     design.poles, 3, {})
+    # the loop is kept by what it is made of: ε and φ enter it only as ε/φ
+    chk = kept("check_boundary_layer", (name, A, B, C, designed, design.c0, design.c1,
+                                        design.poles, specs), judged)
+    return dataclasses.replace(chk, details=details)
 
 
 def check_lowpass_target(law, lin, tracking, specs: Specs, name: str, corner_hz) -> LoopCheck:
@@ -280,6 +293,13 @@ def check_lowpass_target(law, lin, tracking, specs: Specs, name: str, corner_hz)
     (of the exact step from z_c), ``target_bandwidth_hz``
     (−3 dB) and ``ratio`` (the law's fixed target fraction).
     """
+    inputs = (name, law.v, law.xi_next, law.ratio, lin.phi, lin.A, lin.B, tracking.poles,
+              tracking.k, tracking.L, specs, sp.sympify(corner_hz))
+    return kept("check_lowpass_target", inputs,
+                lambda: _check_lowpass_target(law, lin, tracking, specs, name, corner_hz))
+
+
+def _check_lowpass_target(law, lin, tracking, specs: Specs, name: str, corner_hz) -> LoopCheck:
     control = python_control()
     z_c = SYM["z_c"]
     wf = 2 * sp.pi * sp.nsimplify(corner_hz)

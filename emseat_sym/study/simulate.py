@@ -368,7 +368,8 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
         # ones compile.
         recipes = [Recipe(None if d.key is None else
                           {**act.recipe(registry.get_run(name), params),
-                           "derivation": d.key, "dt": params.sim.dt, "chunk": chunk,
+                           "derivation": d.law_key(name) if act.loop_from_law else d.key,
+                           "dt": params.sim.dt, "chunk": chunk,
                            "base": base}, loop(name))
                    for name in names]
         for name, built in zip(names, build_recipes(recipes, cache_dir=cache_dir,

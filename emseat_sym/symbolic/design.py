@@ -356,10 +356,15 @@ def ismc_law(c0, c1, epsilon, lam) -> dict:
     surface = c1 * Z[0] + Z[1] + c0 * XI
     rate = (sp.Matrix([surface]).jacobian(sp.Matrix([Z[0], Z[1], XI]))
             * sp.Matrix([Z[1], V, e]))[0, 0]
-    v_eq = sp.expand(sp.solve(sp.Eq(rate, 0), V)[0])
+    # ṡ is affine in v (s is linear in z2): ṡ = a v + b, so ṡ = r gives v = (r − b)/a.
+    a = sp.expand(rate).coeff(V)
+    b = sp.expand(rate - a * V)
+    if a == 0 or a.has(V):
+        raise SpecError("the sliding surface's rate does not depend on v")
+    v_eq = sp.expand(-b / a)
     # Solve with sgn(s) as a placeholder: sympy would otherwise rewrite sign into Abs.
     sgn = SGN_S
     reach = -epsilon * sgn - lam * surface
-    law = sp.expand(sp.solve(sp.Eq(rate, reach), V)[0]).subs(sgn, sp.sign(surface))
+    law = sp.expand((reach - b) / a).subs(sgn, sp.sign(surface))
     return {"error": e, "surface": surface, "surface_rate": rate, "v_eq": v_eq,
             "v_s": sp.expand(law - v_eq), "law": law}

@@ -51,6 +51,12 @@ class Actuator:
     linear_model : bool
         Whether python-control's linearized loop (the Bode figures) describes this
         actuator's closed loop.
+    loop_from_law : bool
+        Whether :meth:`whole_run` reads nothing of the derivation but the run's law and
+        nothing of the parameters but what :meth:`recipe` and the step name: its compiled
+        loop is then kept under the law's own key
+        (:meth:`~emseat_sym.derivation.Derivation.law_key`), so a parameter that changes
+        other laws finds it.
     """
 
     name: str = ""
@@ -59,6 +65,7 @@ class Actuator:
     trace_units: Mapping = {}
     measure_names: Mapping = {}
     linear_model: bool = False
+    loop_from_law: bool = False
 
     def runs(self) -> tuple:
         """The registry runs a study on this actuator drives (report order)."""

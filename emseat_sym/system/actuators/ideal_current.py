@@ -33,6 +33,7 @@ class IdealCurrent(Actuator):
     label = "ideal current sources"
     output_names = OUTPUT_NAMES
     linear_model = True
+    loop_from_law = True       # closed_loop(law, dt)
 
     def runs(self) -> tuple:
         return registry.ideal_runs()

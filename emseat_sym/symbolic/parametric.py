@@ -1,0 +1,170 @@
+"""Laws with their gains as symbols, and values put into them by substitution.
+
+A design's law for v (:mod:`emseat_sym.symbolic.design`, :mod:`emseat_sym.symbolic.laws_extra`)
+has the same form for every value of its gains: v = L y_d − k1 z1 − k2 z2 (Eq. 26, 34),
+the integral sliding mode's v = v_eq − ε sgn(s) − λ s (Eq. 47), and so on. The current
+law built from it (Eq. 27: the linearizing force, the magnet chosen by its sign, each
+current saturated) is derived once with the gains as symbols (:func:`template_of`,
+:func:`law_with_gains`); a design's numbers then enter by :func:`substitute`, which
+evaluates sums, products and powers as SymPy's constructors do but rebuilds ``Min``,
+``Max`` and ``Piecewise`` of unchanged form without comparing their arguments again
+(that comparison is what costs when a current law is derived).
+
+:func:`gains_of` says whether the template gives a design's own law back exactly; a
+derivation that finds it does not derives the design's law anew.
+
+Examples
+--------
+>>> from emseat_sym.symbolic.design import state_feedback
+>>> d = state_feedback(0.75, 40)
+>>> template = template_of(d)
+>>> template.names
+('k1', 'k2', 'L')
+>>> values = gains_of(template, d)
+>>> [int(values[q]) for q in template.symbols]
+[1600, 60, 1600]
+>>> substitute(template.law, values) == d.law
+True
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Callable
+
+import sympy as sp
+from sympy.core.relational import Relational
+from sympy.functions.elementary.miscellaneous import MinMaxBase
+from sympy.functions.elementary.piecewise import ExprCondPair
+
+from emseat_sym.symbolic.design import IsmcDesign, StateFeedbackDesign, ismc_law, sfc_law
+from emseat_sym.symbolic.laws import ControllerLaw
+from emseat_sym.symbolic.laws_extra import (BoundaryLayerDesign, IntegralFeedbackDesign,
+                                            saturation)
+from emseat_sym.symbolic.symbols import XI, Z
+
+__all__ = ["LawTemplate", "RATIO", "LAW_FIELDS", "template_of", "gains_of", "substitute",
+           "law_with_gains"]
+
+RATIO = sp.Symbol("_gain_ratio", real=True)
+"""The target fraction y_d / z_c as a symbol in a law with symbolic gains."""
+
+
+@dataclass(frozen=True)
+class LawTemplate:
+    """A design's law for v with its gains as symbols.
+
+    Attributes
+    ----------
+    kind : str
+        The design's class name.
+    names : tuple of str
+        The gains, in the order of :attr:`symbols`.
+    symbols : tuple of sympy.Symbol
+    law : sympy.Expr
+        v in z1, z2, y_d, ξ and the gain symbols.
+    """
+
+    kind: str
+    names: tuple
+    symbols: tuple
+    law: sp.Expr
+
+
+def _sym(name: str) -> sp.Symbol:
+    return sp.Symbol(f"_gain_{name}", real=True)
+
+
+def _boundary_law(g) -> sp.Expr:
+    parts = ismc_law(g["c0"], g["c1"], 0, g["lam"])
+    return sp.expand(parts["law"]) - g["epsilon"] * saturation(parts["surface"] / g["phi"])
+
+
+# design class -> (gain names, law of the gain symbols, the design's gain values)
+_FORMS: dict[type, tuple[tuple, Callable, Callable]] = {
+    StateFeedbackDesign: (("k1", "k2", "L"),
+                          lambda g: sfc_law((g["k1"], g["k2"]), g["L"]),
+                          lambda d: (*d.k, d.L)),
+    IsmcDesign: (("c0", "c1", "epsilon", "lam"),
+                 lambda g: ismc_law(g["c0"], g["c1"], g["epsilon"], g["lam"])["law"],
+                 lambda d: (d.c0, d.c1, d.epsilon, d.lam)),
+    IntegralFeedbackDesign: (("k_xi", "k1", "k2"),
+                             lambda g: sp.expand(-g["k_xi"] * XI - g["k1"] * Z[0]
+                                                 - g["k2"] * Z[1]),
+                             lambda d: tuple(d.k)),
+    BoundaryLayerDesign: (("c0", "c1", "lam", "epsilon", "phi"), _boundary_law,
+                          lambda d: (d.c0, d.c1, d.lam, d.epsilon, d.phi)),
+}
+
+
+def template_of(design) -> LawTemplate | None:
+    """The template of ``design``'s law, or None for a design of another kind."""
+    form = _FORMS.get(type(design))
+    if form is None:
+        return None
+    names, law, _ = form
+    symbols = tuple(_sym(n) for n in names)
+    return LawTemplate(type(design).__name__, names, symbols, law(dict(zip(names, symbols))))
+
+
+def gains_of(template: LawTemplate, design) -> dict | None:
+    """``{symbol: value}`` of ``design``'s gains, or None unless the template with them
+    is the design's law exactly."""
+    form = _FORMS.get(type(design))
+    if form is None or type(design).__name__ != template.kind:
+        return None
+    values = dict(zip(template.symbols, (sp.sympify(v) for v in form[2](design))))
+    return values if substitute(template.law, values) == design.law else None
+
+
+def _kept_as_is(old, new) -> bool:
+    """Whether an argument rebuilt from ``old`` as ``new`` leaves its Min, Max,
+    Piecewise or relation as it is: it is ``old`` itself, or it still depends on a
+    signal (the comparisons evaluation would try cannot decide then)."""
+    if new == old:
+        return True
+    if isinstance(new, ExprCondPair):
+        return all(_kept_as_is(o, n) for o, n in zip(old.args, new.args))
+    return bool(new.free_symbols) and not (new.is_Number or new.is_Boolean and new.is_Atom)
+
+
+_KEPT = (MinMaxBase, sp.Piecewise, Relational)
+
+
+def substitute(expr, values: dict, memo: dict | None = None):
+    """``expr`` with the symbols of ``values`` replaced, evaluated as it is rebuilt.
+
+    Sums, products, powers and functions are evaluated by their constructors as in a
+    fresh derivation; a ``Min``, ``Max``, ``Piecewise`` or relation whose changed
+    arguments still depend on the signals is rebuilt without evaluation, which would
+    compare arguments that cannot be compared and leave them as they are.
+    """
+    memo = {} if memo is None else memo
+    expr = sp.sympify(expr)
+    if expr in memo:
+        return memo[expr]
+    if not expr.args:
+        out = values.get(expr, expr)
+    else:
+        args = tuple(substitute(a, values, memo) for a in expr.args)
+        if args == expr.args:
+            out = expr
+        elif isinstance(expr, _KEPT) and all(map(_kept_as_is, expr.args, args)):
+            out = expr.func(*args, evaluate=False)
+        else:
+            out = expr.func(*args)
+    memo[expr] = out
+    return out
+
+
+LAW_FIELDS = ("v", "force", "i_upper", "i_lower", "xi_next", "ratio")
+"""The expression fields of a :class:`~emseat_sym.symbolic.laws.ControllerLaw`."""
+
+
+def law_with_gains(law: ControllerLaw, values: dict) -> ControllerLaw:
+    """A current law with symbolic gains (``values``: symbol → number, the target fraction
+    under :data:`RATIO` among them) at those values."""
+    memo: dict = {}
+    return dataclasses.replace(law, **{f: substitute(getattr(law, f), values, memo)
+                                       for f in LAW_FIELDS})
