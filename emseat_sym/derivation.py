@@ -11,7 +11,7 @@ import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from emseat_sym.cache import ContentCache, default_cache_dir
+from emseat_sym.cache import ContentCache, default_cache_dir, memoized
 from emseat_sym.control.laws import LAWS, get_law
 from emseat_sym.errors import ParameterError
 from emseat_sym.param_reads import record_reads
@@ -192,24 +192,27 @@ def _fresh(p: Params, root: str, store: bool) -> Derivation:
             f"bring the design parameters back towards their plausible ranges "
             f"(emseat params lists them)") from None
     names = _known_reads(root) | reads
+    made = d.__dict__.get("_law_keys", {})
     d = dataclasses.replace(d, params=p, key=_key_of(p, names))
     _READS_SEEN[(root, _code_key())] = names
     if store:
         ContentCache(_READS_KIND, root=root).store(_code_key(), names)
         ContentCache("derivation", root=root).store(d.key, d)
-        ContentCache(_LAW_KEYS_KIND, root=root).store(d.key, _law_keys(d.laws))
+        ContentCache(_LAW_KEYS_KIND, root=root).store(d.key, _law_keys(d.laws, made))
     return d
 
 
 _LAW_KEYS_KIND = "derivation_law_keys"
 
 
-def _law_keys(laws: dict) -> dict:
-    """Each law's content key: the SymPy form of every field."""
+def _law_keys(laws: dict, made: dict) -> dict:
+    """Each law's content key: from ``made`` (the keys of the laws put together from the
+    structure, :func:`~emseat_sym.parametric.laws_at`), else the SymPy form of every
+    field."""
     import sympy as sp
-    return {name: ContentCache.key("law", [(f.name, sp.srepr(getattr(law, f.name)))
-                                           for f in dataclasses.fields(law)])
-            for name, law in laws.items()}
+    return {name: made.get(name) or ContentCache.key(
+        "law", [(f.name, sp.srepr(getattr(law, f.name))) for f in dataclasses.fields(law)])
+        for name, law in laws.items()}
 
 
 def derivation_key(params: Params) -> str:
@@ -260,12 +263,14 @@ def _tool_versions() -> dict:
     return key_versions(("sympy", "control"))
 
 
-def _extra_designs(p: Params) -> dict:
+def _extra_designs(p: Params, keep=None) -> dict:
     """The designs the law families bring (:meth:`LawFamily.designs
-    <emseat_sym.control.laws.base.LawFamily.designs>`), by :attr:`Run.design` key."""
+    <emseat_sym.control.laws.base.LawFamily.designs>`), by :attr:`Run.design` key;
+    ``keep`` as for :func:`_designs`."""
     out: dict = {}
     for family in LAWS.values():
-        out.update(family.designs(p))
+        out.update(keep(f"family.{family.name}", family.designs) if keep else
+                   family.designs(p))
     return out
 
 
@@ -276,6 +281,7 @@ def _designs(p: Params, keep=None) -> dict:
     (:func:`~emseat_sym.parametric.kept_designs`); by default each is made."""
     from emseat_sym.symbolic.design import (integral_sliding_mode, state_feedback,
                                             state_feedback_from_gains)
+    given = keep
     keep = keep or (lambda name, build: build(p))
 
     def derived(q):
@@ -294,7 +300,7 @@ def _designs(p: Params, keep=None) -> dict:
                                                       c.lam)}
     return {**keep(DERIVED_GAINS, derived), **keep(PAPER_GAINS, paper),
             **keep("sliding_mode", sliding_mode),
-            **keep("families", lambda q: _extra_designs(q))}
+            **_extra_designs(p, given)}
 
 
 def _derive(p: Params) -> Derivation:
@@ -306,9 +312,12 @@ def _derive(p: Params) -> Derivation:
     root, code = str(default_cache_dir()), _code_key()
     designs = _designs(p, lambda name, build: kept_designs(name, build, p, code, root))
     s = structure(designs, code, root=root)
-    laws = laws_at(s, designs, p.control.ratio, root=root)
+    keys: dict = {}
+    laws = laws_at(s, designs, p.control.ratio, root=root, keys=keys)
     with checks_kept_in(root):
-        return _verified(p, designs, laws, s.linearization, s.linearization_upper)
+        d = _verified(p, designs, laws, s.linearization, s.linearization_upper)
+    object.__setattr__(d, "_law_keys", keys)    # not a field: replace() drops it
+    return d
 
 
 def _derive_full(p: Params) -> Derivation:
@@ -392,10 +401,8 @@ def derivation_dict(d: Derivation) -> dict:
 
 def _summary(d: Derivation) -> dict:
     from emseat_sym.symbolic.design import second_order_poles
-    from emseat_sym.symbolic.model import display_names
     from emseat_sym.verify_extra import loop_check_dict
-    lin, rep, p = d.linearization, d.report, d.params
-    lie = {k: str(display_names(v)) for k, v in lin.lie_derivatives.items()}
+    rep, p = d.report, d.params
     designs = []
     for chk in rep.designs:
         designs.append({
@@ -414,16 +421,7 @@ def _summary(d: Derivation) -> dict:
     im = rep.ismc
     stated = second_order_poles(p.control.zeta, p.control.wn)
     return {
-        "relative_degree": lin.relative_degree,
-        "singular_set": str(display_names(lin.degree.singular_set)),
-        "lie_derivatives": lie,
-        "alpha": str(display_names(lin.alpha)),
-        "beta": str(display_names(lin.beta)),
-        "alpha_upper": str(display_names(d.linearization_upper.alpha)),
-        "beta_upper": str(display_names(d.linearization_upper.beta)),
-        "phi": [str(display_names(e)) for e in lin.phi],
-        "brunovsky": {"A": _num(lin.A), "B": _num(lin.B), "C": _num(lin.C)},
-        "brunovsky_proven": lin.proven,
+        **_structure_strings(d)["summary"],
         "controllability_rank": rep.controllability_rank,
         "observability_rank": rep.observability_rank,
         "specs": {"overshoot_max": rep.specs.overshoot_max,
@@ -450,6 +448,31 @@ def _summary(d: Derivation) -> dict:
     }
 
 
+def _structure_strings(d: Derivation) -> dict:
+    """What the linearizations alone give to the summary (``summary``) and to the text
+    (``f``, ``g``: the affine form). A derivation with a key has this code's
+    linearizations, which no value changes: their strings are kept under the code's key."""
+    def strings():
+        from emseat_sym.symbolic.model import display_names
+        lin, up = d.linearization, d.linearization_upper
+        return {"summary": {
+            "relative_degree": lin.relative_degree,
+            "singular_set": str(display_names(lin.degree.singular_set)),
+            "lie_derivatives": {k: str(display_names(v))
+                                for k, v in lin.lie_derivatives.items()},
+            "alpha": str(display_names(lin.alpha)),
+            "beta": str(display_names(lin.beta)),
+            "alpha_upper": str(display_names(up.alpha)),
+            "beta_upper": str(display_names(up.beta)),
+            "phi": [str(display_names(e)) for e in lin.phi],
+            "brunovsky": {"A": _num(lin.A), "B": _num(lin.B), "C": _num(lin.C)},
+            "brunovsky_proven": lin.proven},
+            "f": [str(display_names(e)) for e in lin.system.f],
+            "g": [str(display_names(e)) for e in lin.system.g]}
+    return memoized("derivation_summary", ("structure", _code_key()) if d.key else None,
+                    strings)
+
+
 def _seconds(x) -> str:
     """A peak time for the text report; None where the response has no peak."""
     return "none (no overshoot)" if x is None else f"{x:.4f} s"
@@ -464,16 +487,16 @@ def derivation_text(d: Derivation, summary: dict | None = None) -> str:
 
     ``summary`` is ``derivation_dict(d)`` if the caller has it already.
     """
-    from emseat_sym.symbolic.model import display_names
     from emseat_sym.verify_extra import loop_check_lines
     j = derivation_dict(d) if summary is None else summary
     lie = j["lie_derivatives"]
+    affine = _structure_strings(d)
     lines = [
         "emseat_sym — seat subsystem, feedback linearization and controller design",
         "",
         "Affine form (Eq. 16), lower magnet active (F > 0, delta = delta_d):",
-        f"  f(x) = [{', '.join(str(display_names(e)) for e in d.linearization.system.f)}]",
-        f"  g(x) = [{', '.join(str(display_names(e)) for e in d.linearization.system.g)}]",
+        f"  f(x) = [{', '.join(affine['f'])}]",
+        f"  g(x) = [{', '.join(affine['g'])}]",
         "  h(x) = x1,  u = i^2",
         "",
         "Lie derivatives (Eq. 17):",

@@ -114,14 +114,16 @@ LAWS_KIND = "derivation_laws"
 """Sub-folder of the content cache holding the laws at given gains."""
 
 
-def laws_at(s: Structure, found: dict, ratio, root=None) -> dict:
+def laws_at(s: Structure, found: dict, ratio, root=None, keys: dict | None = None) -> dict:
     """Each run's current law at the designs ``found`` and the target fraction
     ``ratio``: the structure's law with the gains put in, or, for a run whose design's
     law its template does not give back, derived anew.
 
     With ``root`` each law with its gains put in is kept in that cache folder under the
     structure's key, the run and the gains' exact values (putting them in re-evaluates
-    the laws' absolute values, which is most of what it costs).
+    the laws' absolute values, which is most of what it costs). ``keys``, if given,
+    receives the content key of each law so made (of the structure's law and the values
+    put in).
     """
     import sympy as sp
     from emseat_sym.symbolic.design import exact
@@ -138,6 +140,8 @@ def laws_at(s: Structure, found: dict, ratio, root=None) -> dict:
             law = s.laws[run.name]
             used = {q: v for q, v in values.items() if _has(law, q)}
             parts = (s.key, run.name, sorted((q.name, sp.srepr(v)) for q, v in used.items()))
+            if keys is not None and s.key:
+                keys[run.name] = ContentCache.key(LAWS_KIND, parts)
             laws[run.name] = (law_with_gains(law, used) if store is None else
                               memoized(LAWS_KIND, parts, lambda: law_with_gains(law, used),
                                        root=root))

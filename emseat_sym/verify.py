@@ -41,6 +41,7 @@ __all__ = [
     "ranks",
     "step_horizon",
     "step_metrics",
+    "step_response",
     "analytic_step_metrics",
     "judge_step",
     "placed_gains",
@@ -200,6 +201,43 @@ def step_horizon(sys, zeta: float, wn: float) -> float:
     return horizon
 
 
+STEP_BLOCK = 256
+"""Grid steps advanced together by :func:`step_response`."""
+
+
+def step_response(sys, t) -> np.ndarray:
+    """The unit-step response of the LTI system ``sys`` on the uniform grid ``t``
+    (from 0), computed as ``control.forced_response`` computes it, without its loop
+    over the samples.
+
+    Over each grid step the state advances by the exact discretization of ẋ = A x + B u
+    with u held at 1 (python-control's matrix exponential of the augmented system);
+    the recurrence x_{k+1} = A_d x_k + b_d is run :data:`STEP_BLOCK` steps at a time
+    with the powers of A_d, which agrees with the sample-by-sample recurrence to
+    rounding.
+    """
+    from scipy.linalg import expm
+    ss = python_control().ss(sys)
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (ss.A, ss.B, ss.C, ss.D))
+    n, dt = A.shape[0], float(t[1] - t[0])
+    M = np.zeros((n + 2, n + 2))
+    M[:n, :n], M[:n, n:n + 1], M[n, n + 1] = A * dt, B * dt, 1.0
+    E = expm(M)
+    Ad = E[:n, :n]
+    b = E[:n, n]                       # Bd0 + Bd1 of the held unit input
+    m = min(len(t), STEP_BLOCK)
+    P, S = np.empty((m, n, n)), np.empty((m, n))
+    P[0], S[0] = np.eye(n), 0.0
+    for j in range(1, m):
+        P[j], S[j] = Ad @ P[j - 1], Ad @ S[j - 1] + b
+    X, x = np.empty((len(t), n)), np.zeros(n)
+    for start in range(0, len(t), m):
+        k = min(m, len(t) - start)
+        X[start:start + k] = P[:k] @ x + S[:k]
+        x = Ad @ X[start + k - 1] + b
+    return X @ C[0] + D[0, 0]
+
+
 def step_metrics(sys: StateSpace, zeta: float, wn: float) -> StepMetrics:
     """Step metrics of a stable loop on a grid fine enough to resolve the peak.
 
@@ -209,7 +247,12 @@ def step_metrics(sys: StateSpace, zeta: float, wn: float) -> StepMetrics:
     control = python_control()
     os_a, tp_a = analytic_step_metrics(zeta, wn)
     t = np.linspace(0.0, step_horizon(sys, zeta, wn), STEP_POINTS)
-    info = control.step_info(sys, T=t)
+    final = sys.dcgain()
+    y = step_response(sys, t) if final else None
+    # python-control judges the response as it judges its own (a zero final value, with
+    # no overshoot to measure against, is left to it whole)
+    info = control.step_info(sys, T=t) if y is None else \
+        control.step_info(y, T=t, yfinal=final)
     overshoot = float(info["Overshoot"]) / 100.0
     peak_time = float(info["PeakTime"]) if overshoot > 0.0 else math.inf
     return StepMetrics(overshoot=overshoot, peak_time=peak_time,

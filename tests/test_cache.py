@@ -216,9 +216,9 @@ def test_a_design_that_reads_another_parameter_puts_it_in_the_key(tmp_path, monk
     monkeypatch.setenv("EMSEAT_CACHE_DIR", str(tmp_path))
     extra = dv._extra_designs
 
-    def reads_k_s(p):
+    def reads_k_s(p, keep=None):
         assert p.vehicle.k_s > 0
-        return extra(p)
+        return extra(p, keep)
     monkeypatch.setattr(dv, "_extra_designs", reads_k_s)
     d = derive()
     assert dv._known_reads(str(tmp_path)) == _DERIVATION_READS | {"vehicle.k_s"}
