@@ -15,6 +15,7 @@ from emseat_sym.cache import ContentCache, default_cache_dir, memoized
 from emseat_sym.control.laws import LAWS, get_law
 from emseat_sym.errors import ParameterError
 from emseat_sym.param_reads import record_reads
+from emseat_sym.parametric import kept_designs, laws_at, linearizations, structure
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import finite_or_none
 from emseat_sym.runs import DERIVED_GAINS, LAW_ISMC, LAW_SFC, PAPER_GAINS, RUNS, Run, find_run
@@ -307,7 +308,6 @@ def _derive(p: Params) -> Derivation:
     """The derivation for ``p`` from the structure derived once for this code
     (:mod:`emseat_sym.parametric`): the designs' values put into the laws, and the
     python-control checks kept by their numeric inputs, in the default cache folder."""
-    from emseat_sym.parametric import kept_designs, laws_at, structure
     from emseat_sym.verify import checks_kept_in
     root, code = str(default_cache_dir()), _code_key()
     designs = _designs(p, lambda name, build: kept_designs(name, build, p, code, root))
@@ -323,7 +323,6 @@ def _derive(p: Params) -> Derivation:
 def _derive_full(p: Params) -> Derivation:
     """The derivation for ``p`` with everything derived and checked anew: the reference
     :func:`_derive` equals."""
-    from emseat_sym.parametric import linearizations
     lin, lin_up = linearizations()
     designs = _designs(p)
     laws = {run.name: law_of_run(run, designs, p.control.ratio, lin) for run in RUNS.values()}

@@ -18,7 +18,9 @@ from emseat_sym.params import Params
 
 CHANGED = ({"m_s": 76.0},
            {"zeta": 0.8, "wn": 45.0, "lam": 400.0, "paper_k1": 2000.0, "ratio": 0.4,
-            "ismc_pole_re": -35.0, "d_amp": 600.0})
+            "ismc_pole_re": -35.0, "d_amp": 600.0},
+           # an overdamped pair, a target against the body: other signs in the laws
+           {"zeta": 1.2, "wn": 20.0, "ratio": -0.3, "d_amp": -500.0, "epsilon": 0.0})
 
 
 def _same(a: Derivation, b: Derivation):

@@ -242,3 +242,21 @@ def test_a_loop_off_its_designed_poles_is_caught_and_repeated_poles_are_not():
     chk = check_integral_feedback(lx.integral_state_feedback(1.0, 20), Specs(0.03, 0.15), "z1")
     assert chk.poles_agree and chk.gains_agree and chk.place_k == chk.acker_k
     assert math.isnan(chk.step.overshoot_analytic) and not chk.meets_peak_time
+
+
+@pytest.mark.parametrize("num, den, t_end", [
+    ([1600.0], [1.0, 60.0, 1600.0], 0.5), ([2000.0], [1.0, 80.0, 2000.0], 0.6),
+    ([240000.0], [1.0, 210.0, 10600.0, 240000.0], 1.0), ([5.0, 1.0], [1.0, 2.0, 10.0], 20.0)])
+def test_the_block_wise_step_response_is_python_controls(num, den, t_end):
+    import control
+
+    from emseat_sym.verify import STEP_POINTS, step_response
+    sys = control.tf(num, den)
+    t = np.linspace(0.0, t_end, STEP_POINTS)
+    _, y = control.step_response(sys, t)
+    ours = step_response(sys, t)
+    assert np.max(np.abs(ours - y)) <= 1e-11 * np.max(np.abs(y))
+    a = control.step_info(sys, T=t)
+    b = control.step_info(ours, T=t, yfinal=sys.dcgain())
+    assert a["PeakTime"] == b["PeakTime"] and a["RiseTime"] == b["RiseTime"]
+    assert b["Overshoot"] == pytest.approx(a["Overshoot"], rel=1e-8, abs=1e-10)

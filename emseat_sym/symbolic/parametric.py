@@ -6,9 +6,9 @@ the integral sliding mode's v = v_eq − ε sgn(s) − λ s (Eq. 47), and so on.
 law built from it (Eq. 27: the linearizing force, the magnet chosen by its sign, each
 current saturated) is derived once with the gains as symbols (:func:`template_of`,
 :func:`law_with_gains`); a design's numbers then enter by :func:`substitute`, which
-evaluates sums, products and powers as SymPy's constructors do but rebuilds ``Min``,
-``Max`` and ``Piecewise`` of unchanged form without comparing their arguments again
-(that comparison is what costs when a current law is derived).
+evaluates sums, products, powers and ``Piecewise`` as SymPy's constructors do but
+rebuilds ``Min``, ``Max`` and relations of signals without comparing their arguments
+again (that comparison is what costs when a current law is derived).
 
 :func:`gains_of` says whether the template gives a design's own law back exactly; a
 derivation that finds it does not derives the design's law anew.
@@ -36,7 +36,6 @@ from typing import Callable
 import sympy as sp
 from sympy.core.relational import Relational
 from sympy.functions.elementary.miscellaneous import MinMaxBase
-from sympy.functions.elementary.piecewise import ExprCondPair
 
 from emseat_sym.symbolic.design import IsmcDesign, StateFeedbackDesign, ismc_law, sfc_law
 from emseat_sym.symbolic.laws import ControllerLaw
@@ -119,24 +118,21 @@ def gains_of(template: LawTemplate, design) -> dict | None:
 
 
 def _kept_as_is(old, new) -> bool:
-    """Whether an argument rebuilt from ``old`` as ``new`` leaves its Min, Max,
-    Piecewise or relation as it is: it is ``old`` itself, or it still depends on a
-    signal (the comparisons evaluation would try cannot decide then)."""
-    if new == old:
-        return True
-    if isinstance(new, ExprCondPair):
-        return all(_kept_as_is(o, n) for o, n in zip(old.args, new.args))
-    return bool(new.free_symbols) and not (new.is_Number or new.is_Boolean and new.is_Atom)
+    """Whether an argument rebuilt from ``old`` as ``new`` leaves its Min, Max or
+    relation as it is: it is ``old`` itself, or it still depends on a signal (the
+    comparisons evaluation would try cannot decide then)."""
+    return new == old or (bool(new.free_symbols) and not new.is_Number)
 
 
-_KEPT = (MinMaxBase, sp.Piecewise, Relational)
+_KEPT = (MinMaxBase, Relational)
 
 
 def substitute(expr, values: dict, memo: dict | None = None):
     """``expr`` with the symbols of ``values`` replaced, evaluated as it is rebuilt.
 
-    Sums, products, powers and functions are evaluated by their constructors as in a
-    fresh derivation; a ``Min``, ``Max``, ``Piecewise`` or relation whose changed
+    Sums, products, powers, functions and ``Piecewise`` (which puts its conditions in
+    a canonical form, by the signs of their coefficients) are evaluated by their
+    constructors as in a fresh derivation; a ``Min``, ``Max`` or relation whose changed
     arguments still depend on the signals is rebuilt without evaluation, which would
     compare arguments that cannot be compared and leave them as they are.
     """

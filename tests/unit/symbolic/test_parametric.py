@@ -1,0 +1,59 @@
+"""Laws with symbolic gains and the substitution that puts numbers into them."""
+
+import pytest
+import sympy as sp
+
+from emseat_sym.symbolic import laws_extra as lx
+from emseat_sym.symbolic.design import integral_sliding_mode, state_feedback, state_feedback_from_gains
+from emseat_sym.symbolic.laws import controller_law
+from emseat_sym.symbolic.parametric import (RATIO, gains_of, law_with_gains, substitute,
+                                            template_of)
+from emseat_sym.symbolic.symbols import I_MAX, SYM, XI, Z
+
+
+@pytest.mark.parametrize("design", [
+    state_feedback(0.75, 40), state_feedback(1.3, 12.5),
+    state_feedback_from_gains(1206.25, 35.0, 1206.25),
+    integral_sliding_mode((-40 + 20j, -40 - 20j), 15, 500),
+    lx.integral_state_feedback(0.8, 45),
+    lx.boundary_layer_sliding_mode((-40 + 20j, -40 - 20j), sp.Rational(300, 19), 500,
+                                   sp.Rational(3, 95)),
+])
+def test_each_template_gives_its_designs_law_back(design):
+    t = template_of(design)
+    values = gains_of(t, design)
+    assert values is not None and set(values) == set(t.symbols)
+    assert sp.srepr(substitute(t.law, values)) == sp.srepr(design.law)
+
+
+def test_a_design_of_another_kind_has_no_template_and_a_wrong_one_no_gains():
+    assert template_of(object()) is None
+    sfc = template_of(state_feedback(0.75, 40))
+    assert gains_of(sfc, integral_sliding_mode((-40 + 20j, -40 - 20j), 15, 500)) is None
+
+
+def test_substitution_evaluates_as_a_fresh_expression():
+    x, k = SYM["x1"], sp.Symbol("k", real=True)
+    y = SYM["x2"]
+    e = sp.Min(sp.Piecewise((sp.sqrt(sp.Abs(k * x + 2 * x)), k * x > 0), (0, True)), I_MAX)
+    # a condition's canonical form follows its coefficients' signs (k y − x > 0 is
+    # x − k y < 0 for k > 0)
+    f = sp.Min(sp.Piecewise((sp.Abs(k * y - x), k * y - x > 0), (0, True)), I_MAX)
+    for v in (sp.Integer(3), sp.Rational(-7, 2), sp.Integer(0), sp.Integer(-2)):
+        assert sp.srepr(substitute(f, {k: v})) == sp.srepr(f.xreplace({k: v})), v
+        assert sp.srepr(substitute(e, {k: v})) == sp.srepr(e.xreplace({k: v})), v
+    # a number where a signal was: Min and Piecewise are evaluated
+    assert substitute(sp.Max(-1, k * x), {x: sp.Integer(2), k: sp.Integer(5)}) == 10
+
+
+@pytest.mark.parametrize("zeta, wn, ratio", [(0.75, 40, 0.5), (0.9, 25, 0.25)])
+def test_a_current_law_with_gains_put_in_is_the_law_derived_with_them(zeta, wn, ratio):
+    d = state_feedback(zeta, wn)
+    t = template_of(d)
+    law = controller_law("x", t.law, RATIO)
+    put = law_with_gains(law, {**gains_of(t, d), RATIO: sp.nsimplify(ratio)})
+    fresh = controller_law("x", d.law, ratio)
+    for f in ("v", "force", "i_upper", "i_lower", "xi_next", "ratio"):
+        assert sp.srepr(getattr(put, f)) == sp.srepr(getattr(fresh, f)), f
+    assert not put.force.has(*t.symbols) and put.force.has(Z[0]) is False
+    assert XI not in put.v.free_symbols
