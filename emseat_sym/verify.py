@@ -12,6 +12,11 @@ their checks are part of the same :class:`SpecReport`.
 
 The analytic step metrics assume a loop that reduces to ωn²/(s² + 2ζωn s + ωn²) — true
 for the SFC loop (L = k1) and for the ISMC loop, whose reaching-law pole −λ cancels.
+
+The step response on the grid is python-control's (:func:`step_response`: the same
+exact discretization, advanced many samples at a time) and ``step_info`` measures it.
+Inside :func:`checks_kept_in` (a derivation) each check is kept by its exact inputs, so a
+parameter value that leaves a loop as it is does not check it again.
 """
 
 from __future__ import annotations

@@ -304,6 +304,22 @@ def test_derive_section_ratio_and_cache_folders():
     assert all(args[-1] == "derive" for args, _ in seen)
 
 
+def test_derive_changed_section_changes_a_new_value_each_run_on_one_cache():
+    from emseat_sym.bench.derive_bench import changed_section
+    run, seen = _fake_runner([9.0, 1.0, 1.2, 0.8, 3.0, 3.5, 2.5])
+    r = changed_section(3, runner=run)
+    assert r["first"]["n"] == 1 and r["plant"]["median_s"] == 1.0
+    assert r["design"]["median_s"] == 3.0 and r["plant"]["cpu_median_s"] == 0.5
+    assert len({env[CACHE_ENV_VAR] for _, env in seen}) == 1
+    sets = [args[args.index("--set") + 1] for args, _ in seen[1:]]
+    assert len(set(sets)) == 6 and all(s.split("=")[0] in ("m_s", "zeta") for s in sets)
+    assert "m_s=80" not in sets and "zeta=0.75" not in sets      # never the defaults
+    goal = evaluate_goals({"derive_changed": r})["derive_changed_s"]
+    assert goal["met"] is True and goal["value"] == 1.0 and goal["target"] == 1.0
+    r["plant"]["median_s"] = 1.01
+    assert evaluate_goals({"derive_changed": r})["derive_changed_s"]["met"] is False
+
+
 def test_study_section_ratio_and_cache_folders():
     # cold, cold, then warm and warm without the figure cache alternating
     run, seen = _fake_runner([12.0, 14.0, 3.0, 6.0, 2.0, 5.0, 2.5, 4.0])
@@ -334,7 +350,8 @@ def _synthetic(warm, cold, cached, imp, over, rate, default=True):
 
 
 def test_goals_on_synthetic_numbers():
-    sweep_goals = {"sweep_efficiency", "sweep_dask_vs_local"}   # no sweep section here
+    # no sweep section here, nor a changed derive (its own test)
+    sweep_goals = {"sweep_efficiency", "sweep_dask_vs_local", "derive_changed_s"}
     met = evaluate_goals(_synthetic(2.5, 7.0, 0.8, 0.3, 3.0, 2500.0))  # on the line: met
     assert set(met) == set(GOALS) and all(g["met"] is True for k, g in met.items()
                                           if k not in sweep_goals)

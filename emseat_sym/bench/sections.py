@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from emseat_sym.backends.closed_loop import ClosedLoop
 from emseat_sym.backends.lanes import DEFAULT_WIDTH
+from emseat_sym.bench.derive_bench import changed_section
 from emseat_sym.bench.goals import QUICK
 from emseat_sym.bench.lanes_bench import lanes_bench
 from emseat_sym.bench.process_bench import derive_section, import_section, study_section
@@ -32,7 +33,8 @@ DERIVE_REPEAT, STUDY_COLD, STUDY_WARM, IMPORT_REPEAT = 3, 2, 3, 5
 
 
 def process_sections(chosen, quick: bool, progress: bool) -> dict:
-    """``{"import", "derive", "study"}`` results for those of ``chosen``."""
+    """``{"import", "derive", "derive_changed", "study"}`` results for those of
+    ``chosen``."""
     out = {}
     if "import" in chosen:
         n = QUICK["import_repeat"] if quick else IMPORT_REPEAT
@@ -42,6 +44,10 @@ def process_sections(chosen, quick: bool, progress: bool) -> dict:
         n = QUICK["derive_repeat"] if quick else DERIVE_REPEAT
         say(progress, f"  emseat derive, {n} uncached and {n} cached ...")
         out["derive"] = derive_section(n)
+    if "derive_changed" in chosen:
+        n = QUICK["derive_repeat"] if quick else DERIVE_REPEAT
+        say(progress, f"  emseat derive, then {n} with a new m_s and {n} with a new zeta ...")
+        out["derive_changed"] = changed_section(n)
     if "study" in chosen:
         cold = QUICK["study_cold"] if quick else STUDY_COLD
         warm = QUICK["study_warm"] if quick else STUDY_WARM

@@ -64,7 +64,8 @@ def _row(label: str, s: dict | None, note: str = "") -> list[str]:
 
 def _process_lines(result: dict) -> list[str]:
     imp, der, stu = result.get("import"), result.get("derive"), result.get("study")
-    if not (imp or der or stu):
+    chg = result.get("derive_changed")
+    if not (imp or der or chg or stu):
         return []
     lines = ["", f"{'whole process':42s} {'wall median':>12s} {'cpu median':>12s}  runs"]
     if imp:
@@ -75,6 +76,10 @@ def _process_lines(result: dict) -> list[str]:
         lines += _row("emseat derive, uncached", der["uncached"])
         lines += _row("emseat derive, cached", der["cached"],
                       f"uncached / cached {_ratio(der['speedup'])}")
+    if chg:
+        lines += _row("emseat derive, first on an empty cache", chg["first"])
+        lines += _row("emseat derive, then a new m_s", chg["plant"])
+        lines += _row("emseat derive, then a new zeta", chg["design"])
     if stu:
         lines += _row("emseat reproduce, cold", stu["cold"])
         lines += _row("emseat reproduce, warm", stu["warm"],
