@@ -314,10 +314,14 @@ def test_derive_changed_section_changes_a_new_value_each_run_on_one_cache():
     sets = [args[args.index("--set") + 1] for args, _ in seen[1:]]
     assert len(set(sets)) == 6 and all(s.split("=")[0] in ("m_s", "zeta") for s in sets)
     assert "m_s=80" not in sets and "zeta=0.75" not in sets      # never the defaults
-    goal = evaluate_goals({"derive_changed": r})["derive_changed_s"]
+    goal = evaluate_goals({"derive": {"changed": r}})["derive_changed_s"]
     assert goal["met"] is True and goal["value"] == 1.0 and goal["target"] == 1.0
+    text = bench_text({"derive": {"uncached": r["first"], "cached": r["plant"],
+                                  "speedup": 1.0, "changed": r},
+                       "machine": {"cpu": "x", "cores": 2}})
+    assert "emseat derive, then a new m_s" in text and "emseat derive, then a new zeta" in text
     r["plant"]["median_s"] = 1.01
-    assert evaluate_goals({"derive_changed": r})["derive_changed_s"]["met"] is False
+    assert evaluate_goals({"derive": {"changed": r}})["derive_changed_s"]["met"] is False
 
 
 def test_study_section_ratio_and_cache_folders():

@@ -18,7 +18,7 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
-from emseat_sym.bench.process_bench import _load, summarise, time_command
+from emseat_sym.bench.process_bench import summarise, time_command
 from emseat_sym.cache import CACHE_ENV_VAR
 
 __all__ = ["changed_section"]
@@ -33,10 +33,9 @@ def changed_section(repeat: int = 3, runner=time_command) -> dict:
     Returns
     -------
     dict
-        ``{"command", "first", "plant", "design", "loadavg"}``, the last three summaries
+        ``{"command", "first", "plant", "design"}``, the last three summaries
         (:func:`~emseat_sym.bench.process_bench.summarise`).
     """
-    load = _load()
     with tempfile.TemporaryDirectory(prefix="emseat-bench-") as tmp:
         env = {CACHE_ENV_VAR: str(Path(tmp, "cache"))}
         first = [runner(_CLI, env)]
@@ -46,4 +45,4 @@ def changed_section(repeat: int = 3, runner=time_command) -> dict:
                   for k in range(repeat)]
     return {"command": "emseat derive --set m_s=... / --set zeta=... after emseat derive",
             "first": summarise(first), "plant": summarise(plant),
-            "design": summarise(design), "loadavg": [load, _load()]}
+            "design": summarise(design)}

@@ -37,8 +37,7 @@ from emseat_sym.errors import ParameterError
 __all__ = ["SECTIONS", "NAMED_ONLY", "DEFAULT_SECTIONS", "QUICK", "Goal", "GOALS", "GOAL_MACHINE_C_RUN_S",
            "SCALED_UNITS", "parse_sections", "machine_speed", "evaluate_goals"]
 
-SECTIONS = ("import", "derive", "derive_changed", "study", "engines", "batch", "lanes",
-            "sweep", "mcu")
+SECTIONS = ("import", "derive", "study", "engines", "batch", "lanes", "sweep", "mcu")
 """Sections of ``emseat bench``, in the order they run: the whole-process timings first
 (this process idles meanwhile), then the in-process ones."""
 
@@ -81,8 +80,8 @@ GOALS = {
     "derive_cached_s": Goal("cached emseat derive", ("derive", "cached", "median_s"), 0.8,
                             True, "s", ("derive", "cached", "cpu_median_s")),
     "derive_changed_s": Goal("emseat derive with a changed m_s",
-                             ("derive_changed", "plant", "median_s"), 1.0, True, "s",
-                             ("derive_changed", "plant", "cpu_median_s")),
+                             ("derive", "changed", "plant", "median_s"), 1.0, True, "s",
+                             ("derive", "changed", "plant", "cpu_median_s")),
     "import_s": Goal("import emseat_sym", ("import", "median_s"), 0.3, True, "s"),
     "lanes_over_threaded_map": Goal("lanes (default width) / threaded map",
                                     ("lanes", "default", "over_threaded_map"), 3.0, False, "x",

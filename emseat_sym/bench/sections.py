@@ -33,8 +33,8 @@ DERIVE_REPEAT, STUDY_COLD, STUDY_WARM, IMPORT_REPEAT = 3, 2, 3, 5
 
 
 def process_sections(chosen, quick: bool, progress: bool) -> dict:
-    """``{"import", "derive", "derive_changed", "study"}`` results for those of
-    ``chosen``."""
+    """``{"import", "derive", "study"}`` results for those of ``chosen`` (``derive``
+    with ``changed``: :func:`~emseat_sym.bench.derive_bench.changed_section`)."""
     out = {}
     if "import" in chosen:
         n = QUICK["import_repeat"] if quick else IMPORT_REPEAT
@@ -42,12 +42,9 @@ def process_sections(chosen, quick: bool, progress: bool) -> dict:
         out["import"] = import_section(n)
     if "derive" in chosen:
         n = QUICK["derive_repeat"] if quick else DERIVE_REPEAT
-        say(progress, f"  emseat derive, {n} uncached and {n} cached ...")
-        out["derive"] = derive_section(n)
-    if "derive_changed" in chosen:
-        n = QUICK["derive_repeat"] if quick else DERIVE_REPEAT
-        say(progress, f"  emseat derive, then {n} with a new m_s and {n} with a new zeta ...")
-        out["derive_changed"] = changed_section(n)
+        say(progress, f"  emseat derive, {n} uncached and {n} cached; then {n} with a new "
+                      f"m_s and {n} with a new zeta ...")
+        out["derive"] = {**derive_section(n), "changed": changed_section(n)}
     if "study" in chosen:
         cold = QUICK["study_cold"] if quick else STUDY_COLD
         warm = QUICK["study_warm"] if quick else STUDY_WARM

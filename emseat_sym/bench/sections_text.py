@@ -64,8 +64,8 @@ def _row(label: str, s: dict | None, note: str = "") -> list[str]:
 
 def _process_lines(result: dict) -> list[str]:
     imp, der, stu = result.get("import"), result.get("derive"), result.get("study")
-    chg = result.get("derive_changed")
-    if not (imp or der or chg or stu):
+    chg = (der or {}).get("changed")
+    if not (imp or der or stu):
         return []
     lines = ["", f"{'whole process':42s} {'wall median':>12s} {'cpu median':>12s}  runs"]
     if imp:
