@@ -7,7 +7,8 @@ target, from the sampled law the plant sees), and judges it as it is:
   the chain and observability of the loop, the three gains against ``control.place`` and
   ``control.acker`` for the designed poles, the loop's poles, the step from y_d (on a
   fine grid and from the exact partial-fraction response), the static gain, and the
-  static gain from a constant matched disturbance (zero: what the integral is for).
+  static gain from a constant matched disturbance (zero: what the integral is for), from
+  the exact transfer.
 * :func:`check_boundary_layer` — the loop inside the layer |s| < φ, where sat(s/φ) = s/φ
   is linear and the reaching gain is λ + ε/φ: the surface coefficients against
   ``place``/``acker`` on the chain (ξ, z1), the loop's poles (the sliding pair and
@@ -237,12 +238,13 @@ def check_integral_feedback(design, specs: Specs, name: str) -> LoopCheck:
 
 
 def _check_integral_feedback(design, specs: Specs, name: str) -> LoopCheck:
-    control = python_control()
     A, B, C = design.closed_loop()
-    An, Cn = numeric_matrix(A), numeric_matrix(C)
-    # a matched disturbance acceleration enters where v does (ż2)
-    dist = control.ss(An, np.array([[0.0], [1.0], [0.0]]), Cn, 0.0)
-    details = {"disturbance_static_gain": float(np.real(control.dcgain(dist)))}
+    # a matched disturbance acceleration enters where v does (ż2); its static gain from
+    # the exact transfer, where the integral makes it exactly zero (a floating-point
+    # solve leaves round-off of about 1e-20 whose digits depend on the process)
+    num, den = exact_transfer(A, sp.Matrix([0, 1, 0]), C)
+    g0 = num.eval(0) / den.eval(0) if den.eval(0) != 0 else sp.oo
+    details = {"disturbance_static_gain": float(g0)}
     return _loop(name, "y_d -> z1, states [z1, z2, xi], xi' = z1 - y_d", A, B, C,
                  design.poles, placed_gains(design.k, design.poles), specs, design.poles[:2],
                  3, details)

@@ -140,7 +140,7 @@ def test_integral_feedback_is_verified_at_the_papers_values(derivation):
     assert chk.step.peak_time == pytest.approx(chk.step.peak_time_analytic,
                                                abs=chk.step.grid_step)
     assert chk.step.static_gain == pytest.approx(1.0, abs=1e-12) and chk.meets_specs
-    assert chk.details["disturbance_static_gain"] == pytest.approx(0.0, abs=1e-15)
+    assert chk.details["disturbance_static_gain"] == 0.0          # exactly, from the exact transfer
 
 
 def test_boundary_layer_is_verified_inside_its_layer(derivation):
