@@ -367,6 +367,14 @@ def _num(M):
     return [[float(v) for v in row] for row in sp.Matrix(M).tolist()]
 
 
+def _current_law_text(d: Derivation, run: str) -> dict:
+    """:func:`_current_law_strings` of ``run``'s law, kept under the law's own key (a
+    value that changes other laws only finds it)."""
+    key = d.law_key(run)
+    return memoized("derivation_summary", None if key is None else ("current_law", key),
+                    lambda: _current_law_strings(d.laws[run]))
+
+
 def _current_law_strings(law) -> dict:
     """Eq. 27 as derived, with the force and the gaps shown by name."""
     from emseat_sym.symbolic.model import display_names, gaps
@@ -442,7 +450,7 @@ def _summary(d: Derivation) -> dict:
             "meets_specs": im.meets_specs,
             "surface": str(d.ismc.surface), "law": str(d.ismc.law),
         },
-        "current_law": _current_law_strings(d.laws[find_run(LAW_SFC, DERIVED_GAINS).name]),
+        "current_law": _current_law_text(d, find_run(LAW_SFC, DERIVED_GAINS).name),
         "extra_designs": [loop_check_dict(chk) for chk in rep.further],
     }
 
