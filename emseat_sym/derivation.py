@@ -11,10 +11,11 @@ import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from emseat_sym.cache import ContentCache, default_cache_dir
+from emseat_sym.cache import ContentCache, default_cache_dir, memoized
 from emseat_sym.control.laws import LAWS, get_law
 from emseat_sym.errors import ParameterError
 from emseat_sym.param_reads import record_reads
+from emseat_sym.parametric import kept_designs, laws_at, linearizations, structure
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import finite_or_none
 from emseat_sym.runs import DERIVED_GAINS, LAW_ISMC, LAW_SFC, PAPER_GAINS, RUNS, Run, find_run
@@ -70,6 +71,19 @@ class Derivation:
     laws: dict
     key: str | None = None
 
+    def law_key(self, run: str) -> str | None:
+        """The content key of the current law of ``run`` alone (its expressions, the
+        package's source), or :attr:`key` where that is not known; None without a key.
+
+        What is built from that law alone (an ideal-current closed loop) is kept under
+        it, so a parameter that changes other laws only (the switching gain that m_s
+        sets) finds it. Read from the cache without SymPy.
+        """
+        if self.key is None:
+            return None
+        keys = ContentCache(_LAW_KEYS_KIND, root=self.__dict__.get("_root")).load(self.key)
+        return keys.get(run, self.key) if isinstance(keys, dict) else self.key
+
 
 class DeferredDerivation(Derivation):
     """A cached :class:`Derivation` known by its parameters and key, loaded on first use.
@@ -124,6 +138,11 @@ def derive(params: Params | None = None, cache: bool = True) -> Derivation:
     and a second call with the same inputs returns a :class:`DeferredDerivation` that
     loads it when first read instead of deriving again. The loaded result equals the
     derived one.
+
+    A derivation with ``cache`` puts the parameters' values into the symbolic structure
+    derived once for this code (:mod:`emseat_sym.parametric`) and keeps each
+    python-control check by its numeric inputs; without ``cache`` everything is
+    derived and checked anew, with the same result.
     """
     p = as_params(params)
     root = str(default_cache_dir())
@@ -162,7 +181,7 @@ def _fresh(p: Params, root: str, store: bool) -> Derivation:
     """Derive for ``p``, noting the parameters read; with ``store``, keep the result and
     the names read in the cache folder ``root``."""
     try:
-        d, reads = record_reads(_derive, p)
+        d, reads = record_reads(_derive if store else _derive_full, p)
     except Exception as exc:
         if not isinstance(exc, _numeric_failures()):
             raise
@@ -174,12 +193,27 @@ def _fresh(p: Params, root: str, store: bool) -> Derivation:
             f"bring the design parameters back towards their plausible ranges "
             f"(emseat params lists them)") from None
     names = _known_reads(root) | reads
+    made = d.__dict__.get("_law_keys", {})
     d = dataclasses.replace(d, params=p, key=_key_of(p, names))
     _READS_SEEN[(root, _code_key())] = names
     if store:
         ContentCache(_READS_KIND, root=root).store(_code_key(), names)
         ContentCache("derivation", root=root).store(d.key, d)
+        ContentCache(_LAW_KEYS_KIND, root=root).store(d.key, _law_keys(d.laws, made))
     return d
+
+
+_LAW_KEYS_KIND = "derivation_law_keys"
+
+
+def _law_keys(laws: dict, made: dict) -> dict:
+    """Each law's content key: from ``made`` (the keys of the laws put together from the
+    structure, :func:`~emseat_sym.parametric.laws_at`), else the SymPy form of every
+    field."""
+    import sympy as sp
+    return {name: made.get(name) or ContentCache.key(
+        "law", [(f.name, sp.srepr(getattr(law, f.name))) for f in dataclasses.fields(law)])
+        for name, law in laws.items()}
 
 
 def derivation_key(params: Params) -> str:
@@ -230,32 +264,77 @@ def _tool_versions() -> dict:
     return key_versions(("sympy", "control"))
 
 
-def _extra_designs(p: Params) -> dict:
+def _extra_designs(p: Params, keep=None) -> dict:
     """The designs the law families bring (:meth:`LawFamily.designs
-    <emseat_sym.control.laws.base.LawFamily.designs>`), by :attr:`Run.design` key."""
+    <emseat_sym.control.laws.base.LawFamily.designs>`), by :attr:`Run.design` key;
+    ``keep`` as for :func:`_designs`."""
     out: dict = {}
     for family in LAWS.values():
-        out.update(family.designs(p))
+        out.update(keep(f"family.{family.name}", family.designs) if keep else
+                   family.designs(p))
     return out
 
 
-def _derive(p: Params) -> Derivation:
-    from emseat_sym.symbolic.design import (Specs, integral_sliding_mode, state_feedback,
+def _designs(p: Params, keep=None) -> dict:
+    """Every design for ``p`` by :attr:`Run.design` key: the state feedback from the
+    chosen ζ, ωn and from the printed gains, the integral sliding mode and those the law
+    families bring. ``keep(name, build)`` returns ``build(p)``, perhaps kept
+    (:func:`~emseat_sym.parametric.kept_designs`); by default each is made."""
+    from emseat_sym.symbolic.design import (integral_sliding_mode, state_feedback,
                                             state_feedback_from_gains)
-    from emseat_sym.symbolic.linearize import feedback_linearize
-    from emseat_sym.symbolic.model import seat_subsystem
+    given = keep
+    keep = keep or (lambda name, build: build(p))
+
+    def derived(q):
+        c = q.control
+        return {DERIVED_GAINS: state_feedback(c.zeta, c.wn, name=DERIVED_GAINS)}
+
+    def paper(q):
+        c = q.control
+        return {PAPER_GAINS: state_feedback_from_gains(c.paper_k1, c.paper_k2, c.paper_L,
+                                                       name=PAPER_GAINS)}
+
+    def sliding_mode(q):
+        c = q.control
+        pole = complex(c.ismc_pole_re, c.ismc_pole_im)
+        return {"sliding_mode": integral_sliding_mode((pole, pole.conjugate()), c.epsilon,
+                                                      c.lam)}
+    return {**keep(DERIVED_GAINS, derived), **keep(PAPER_GAINS, paper),
+            **keep("sliding_mode", sliding_mode),
+            **_extra_designs(p, given)}
+
+
+def _derive(p: Params) -> Derivation:
+    """The derivation for ``p`` from the structure derived once for this code
+    (:mod:`emseat_sym.parametric`): the designs' values put into the laws, and the
+    python-control checks kept by their numeric inputs, in the default cache folder."""
+    from emseat_sym.verify import checks_kept_in
+    root, code = str(default_cache_dir()), _code_key()
+    designs = _designs(p, lambda name, build: kept_designs(name, build, p, code, root))
+    s = structure(designs, code, root=root)
+    keys: dict = {}
+    laws = laws_at(s, designs, p.control.ratio, root=root, keys=keys)
+    with checks_kept_in(root):
+        d = _verified(p, designs, laws, s.linearization, s.linearization_upper)
+    object.__setattr__(d, "_law_keys", keys)    # not a field: replace() drops it
+    return d
+
+
+def _derive_full(p: Params) -> Derivation:
+    """The derivation for ``p`` with everything derived and checked anew: the reference
+    :func:`_derive` equals."""
+    lin, lin_up = linearizations()
+    designs = _designs(p)
+    laws = {run.name: law_of_run(run, designs, p.control.ratio, lin) for run in RUNS.values()}
+    return _verified(p, designs, laws, lin, lin_up)
+
+
+def _verified(p: Params, designs: dict, laws: dict, lin, lin_up) -> Derivation:
+    from emseat_sym.symbolic.design import Specs
     from emseat_sym.verify import verify
     c = p.control
     specs = Specs(c.overshoot_max, c.peak_time_max)
-    lin = feedback_linearize(seat_subsystem("lower"))
-    lin_up = feedback_linearize(seat_subsystem("upper"))
-    derived = state_feedback(c.zeta, c.wn, name=DERIVED_GAINS)
-    paper = state_feedback_from_gains(c.paper_k1, c.paper_k2, c.paper_L, name=PAPER_GAINS)
-    pole = complex(c.ismc_pole_re, c.ismc_pole_im)
-    sm = integral_sliding_mode((pole, pole.conjugate()), c.epsilon, c.lam)
-    designs = {derived.name: derived, paper.name: paper, "sliding_mode": sm,
-               **_extra_designs(p)}
-    laws = {run.name: law_of_run(run, designs, c.ratio, lin) for run in RUNS.values()}
+    derived, paper, sm = designs[DERIVED_GAINS], designs[PAPER_GAINS], designs["sliding_mode"]
     further = _further_checks(p, designs, laws, lin, specs)
     report = verify(lin, [derived, paper], sm, specs, further=further)
     return Derivation(params=p, linearization=lin, linearization_upper=lin_up,
@@ -286,6 +365,14 @@ def _pairs(poles):
 def _num(M):
     import sympy as sp
     return [[float(v) for v in row] for row in sp.Matrix(M).tolist()]
+
+
+def _current_law_text(d: Derivation, run: str) -> dict:
+    """:func:`_current_law_strings` of ``run``'s law, kept under the law's own key (a
+    value that changes other laws only finds it)."""
+    key = d.law_key(run)
+    return memoized("derivation_summary", None if key is None else ("current_law", key),
+                    lambda: _current_law_strings(d.laws[run]))
 
 
 def _current_law_strings(law) -> dict:
@@ -321,10 +408,8 @@ def derivation_dict(d: Derivation) -> dict:
 
 def _summary(d: Derivation) -> dict:
     from emseat_sym.symbolic.design import second_order_poles
-    from emseat_sym.symbolic.model import display_names
     from emseat_sym.verify_extra import loop_check_dict
-    lin, rep, p = d.linearization, d.report, d.params
-    lie = {k: str(display_names(v)) for k, v in lin.lie_derivatives.items()}
+    rep, p = d.report, d.params
     designs = []
     for chk in rep.designs:
         designs.append({
@@ -343,16 +428,7 @@ def _summary(d: Derivation) -> dict:
     im = rep.ismc
     stated = second_order_poles(p.control.zeta, p.control.wn)
     return {
-        "relative_degree": lin.relative_degree,
-        "singular_set": str(display_names(lin.degree.singular_set)),
-        "lie_derivatives": lie,
-        "alpha": str(display_names(lin.alpha)),
-        "beta": str(display_names(lin.beta)),
-        "alpha_upper": str(display_names(d.linearization_upper.alpha)),
-        "beta_upper": str(display_names(d.linearization_upper.beta)),
-        "phi": [str(display_names(e)) for e in lin.phi],
-        "brunovsky": {"A": _num(lin.A), "B": _num(lin.B), "C": _num(lin.C)},
-        "brunovsky_proven": lin.proven,
+        **_structure_strings(d)["summary"],
         "controllability_rank": rep.controllability_rank,
         "observability_rank": rep.observability_rank,
         "specs": {"overshoot_max": rep.specs.overshoot_max,
@@ -374,9 +450,34 @@ def _summary(d: Derivation) -> dict:
             "meets_specs": im.meets_specs,
             "surface": str(d.ismc.surface), "law": str(d.ismc.law),
         },
-        "current_law": _current_law_strings(d.laws[find_run(LAW_SFC, DERIVED_GAINS).name]),
+        "current_law": _current_law_text(d, find_run(LAW_SFC, DERIVED_GAINS).name),
         "extra_designs": [loop_check_dict(chk) for chk in rep.further],
     }
+
+
+def _structure_strings(d: Derivation) -> dict:
+    """What the linearizations alone give to the summary (``summary``) and to the text
+    (``f``, ``g``: the affine form). A derivation with a key has this code's
+    linearizations, which no value changes: their strings are kept under the code's key."""
+    def strings():
+        from emseat_sym.symbolic.model import display_names
+        lin, up = d.linearization, d.linearization_upper
+        return {"summary": {
+            "relative_degree": lin.relative_degree,
+            "singular_set": str(display_names(lin.degree.singular_set)),
+            "lie_derivatives": {k: str(display_names(v))
+                                for k, v in lin.lie_derivatives.items()},
+            "alpha": str(display_names(lin.alpha)),
+            "beta": str(display_names(lin.beta)),
+            "alpha_upper": str(display_names(up.alpha)),
+            "beta_upper": str(display_names(up.beta)),
+            "phi": [str(display_names(e)) for e in lin.phi],
+            "brunovsky": {"A": _num(lin.A), "B": _num(lin.B), "C": _num(lin.C)},
+            "brunovsky_proven": lin.proven},
+            "f": [str(display_names(e)) for e in lin.system.f],
+            "g": [str(display_names(e)) for e in lin.system.g]}
+    return memoized("derivation_summary", ("structure", _code_key()) if d.key else None,
+                    strings)
 
 
 def _seconds(x) -> str:
@@ -393,16 +494,16 @@ def derivation_text(d: Derivation, summary: dict | None = None) -> str:
 
     ``summary`` is ``derivation_dict(d)`` if the caller has it already.
     """
-    from emseat_sym.symbolic.model import display_names
     from emseat_sym.verify_extra import loop_check_lines
     j = derivation_dict(d) if summary is None else summary
     lie = j["lie_derivatives"]
+    affine = _structure_strings(d)
     lines = [
         "emseat_sym — seat subsystem, feedback linearization and controller design",
         "",
         "Affine form (Eq. 16), lower magnet active (F > 0, delta = delta_d):",
-        f"  f(x) = [{', '.join(str(display_names(e)) for e in d.linearization.system.f)}]",
-        f"  g(x) = [{', '.join(str(display_names(e)) for e in d.linearization.system.g)}]",
+        f"  f(x) = [{', '.join(affine['f'])}]",
+        f"  g(x) = [{', '.join(affine['g'])}]",
         "  h(x) = x1,  u = i^2",
         "",
         "Lie derivatives (Eq. 17):",

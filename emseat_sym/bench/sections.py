@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from emseat_sym.backends.closed_loop import ClosedLoop
 from emseat_sym.backends.lanes import DEFAULT_WIDTH
+from emseat_sym.bench.derive_bench import changed_section
 from emseat_sym.bench.goals import QUICK
 from emseat_sym.bench.lanes_bench import lanes_bench
 from emseat_sym.bench.process_bench import (cold_section, derive_section, import_section,
@@ -39,7 +40,8 @@ parameter and the new seed after one study; 2 fresh-cache studies, each with its
 
 def process_sections(chosen, quick: bool, progress: bool) -> dict:
     """``{"import", "derive", "study", "whatif", "cold"}`` results for those of
-    ``chosen``."""
+    ``chosen`` (``derive`` with ``changed``:
+    :func:`~emseat_sym.bench.derive_bench.changed_section`)."""
     out = {}
     if "import" in chosen:
         n = QUICK["import_repeat"] if quick else IMPORT_REPEAT
@@ -47,8 +49,9 @@ def process_sections(chosen, quick: bool, progress: bool) -> dict:
         out["import"] = import_section(n)
     if "derive" in chosen:
         n = QUICK["derive_repeat"] if quick else DERIVE_REPEAT
-        say(progress, f"  emseat derive, {n} uncached and {n} cached ...")
-        out["derive"] = derive_section(n)
+        say(progress, f"  emseat derive, {n} uncached and {n} cached; then {n} with a new "
+                      f"m_s and {n} with a new zeta ...")
+        out["derive"] = {**derive_section(n), "changed": changed_section(n)}
     if "study" in chosen:
         cold = QUICK["study_cold"] if quick else STUDY_COLD
         warm = QUICK["study_warm"] if quick else STUDY_WARM
