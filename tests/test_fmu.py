@@ -487,7 +487,7 @@ def test_coil_parameters_are_tunable(coil, study, tmp_path):
 
 @pytest.mark.parametrize("name,value,when", [
     ("R", -1.0, "start"), ("V_bat", -48.0, "step"), ("recovery", 2.0, "step"),
-    ("i0", -0.5, "start")])
+    ("i0", -0.5, "start"), ("dt", 2e-3, "start")])
 def test_coil_parameters_outside_their_range_are_refused(coil, tmp_path, name, value,
                                                          when):
     """Declared as FMI min/max, and refused by the FMU with fmi2Error whether set before
@@ -803,3 +803,25 @@ def test_coil_controller_takes_whole_updates_and_fmi3_gives_the_same(coil_contro
     assert read_model_description(coil_controllers[("sfc_voltage", "3")]).fmiVersion == "3.0"
     assert all(np.array_equal(res["2"][n], res["3"][n]) for n in outs[:5])
     assert np.abs(res["2"]["u_lower"]).max() > 0.0
+
+
+@pytest.mark.parametrize("what", ["plant", "controller", "closed-loop"])
+def test_the_compiled_step_is_the_only_step_allowed(fmus, tmp_path, what):
+    """The sample time is compiled into the RK4 step and the laws: its range is its one
+    value, so another is refused rather than taken for the step check alone."""
+    path = fmus[(what, "sfc" if what == "plant" else "ismc")]
+    md = read_model_description(path)
+    v = {x.name: x for x in md.modelVariables}
+    assert float(v["dt"].min) == float(v["dt"].max) == float(v["dt"].start) == P.sim.dt
+    folder = extract(path, unzipdir=str(tmp_path))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=folder,
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="s")
+    fmu.instantiate()
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.setReal([v["dt"].valueReference], [P.sim.dt])        # its own value: taken
+        with pytest.raises(FMICallException):
+            fmu.setReal([v["dt"].valueReference], [2 * P.sim.dt])
+        assert fmu.getReal([v["dt"].valueReference]) == [P.sim.dt]
+    finally:
+        fmu.freeInstance()

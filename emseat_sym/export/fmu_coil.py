@@ -226,18 +226,17 @@ def plant_functions(law, params):
 def step_variable(params, update: bool):
     """The FMU's fixed step, whole multiples of which every communication step takes:
     the sample time ``dt``, or (``update``) the driver's update period h = dt/M."""
-    from emseat_sym.export.fmu_xml import Variable
+    from emseat_sym.export.fmu_xml import fixed_step
     from emseat_sym.params import field_info
     dt = field_info("dt")
     if not update:
-        return Variable("dt", "parameter", "fixed", dt.unit,
-                        f"{dt.doc}; every communication step is a whole multiple of it "
-                        f"({dt.ref})", params.sim.dt, "DT")
+        return fixed_step("dt", f"{dt.doc}; every communication step is a whole multiple "
+                                f"of it ({dt.ref})", params.sim.dt)
     M = params.driver.current_substeps
-    return Variable("h", "parameter", "fixed", dt.unit,
-                    f"update period of the coils' driver, h = dt/M = dt/{M} (dt = "
-                    f"{params.sim.dt!r} s, M = current_substeps); every communication "
-                    f"step is a whole multiple of it", params.sim.dt / M, "DT")
+    return fixed_step("h", f"update period of the coils' driver, h = dt/M = dt/{M} (dt = "
+                           f"{params.sim.dt!r} s, M = current_substeps); every "
+                           f"communication step is a whole multiple of it",
+                      params.sim.dt / M)
 
 
 def coil_parameters(names, values, who: str):

@@ -452,6 +452,15 @@ def _seat(params):
     return seat_plant(params)
 
 
+def fixed_step(name: str, doc: str, value: float):
+    """The step variable ``name``: its value is compiled into the FMU's arithmetic (the
+    RK4 step and the laws' sample time), so its range is that one value and the core
+    refuses any other; another step is another export (``--set dt=...``)."""
+    return Variable(name, "parameter", "fixed", field_info("dt").unit,
+                    f"{doc}; compiled into this FMU (export again with --set dt=... for "
+                    f"another)", value, "DT", low=value, high=value)
+
+
 def fmu_spec(what: str, run_name: str, derivation, params, fmi: str = "2") -> FmuSpec:
     """The variables and parts of the FMU ``what`` of run ``run_name`` (checked names) for
     FMI version ``fmi`` (``"3"`` adds the independent variable ``time``)."""
@@ -462,9 +471,8 @@ def fmu_spec(what: str, run_name: str, derivation, params, fmi: str = "2") -> Fm
     integral = controller and run.integral
     law = derivation.laws[run.name]
     dt_info = field_info("dt")
-    V = [Variable("dt", "parameter", "fixed", dt_info.unit,
-                  f"{dt_info.doc}; every communication step is a whole multiple of it "
-                  f"({dt_info.ref})", params.sim.dt, "DT")]
+    V = [fixed_step("dt", f"{dt_info.doc}; every communication step is a whole multiple "
+                          f"of it ({dt_info.ref})", params.sim.dt)]
     functions: tuple = ()
     xi = Variable("xi", "output" if plant else "local", "discrete", "m s",
                   "integral of the tracking error z_s - y_d (Eq. 36)", 0.0, "XI")
