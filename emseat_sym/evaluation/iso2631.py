@@ -4,7 +4,8 @@ The ISO 2631-1:1997 vertical seated weighting Wk is the product of four analog s
 (band-limiting high- and low-pass, acceleration–velocity transition, upward step) with the
 standard's corner frequencies and quality factors (:data:`WK_PARAMETERS`). It is given
 analytically (:func:`wk_transfer`) and as a digital filter by the prewarped bilinear
-transform (:func:`wk_sos`) for weighting sampled accelerations.
+transform (:func:`wk_sos`) for weighting sampled accelerations; both come from the
+weightings' one definition, :mod:`emseat_sym.evaluation.wk_filter`.
 
 Examples
 --------
@@ -24,6 +25,7 @@ import numpy as np
 
 from emseat_sym.errors import ParameterError
 from emseat_sym.evaluation.signals import as_signal, rms
+from emseat_sym.evaluation.wk_filter import WK_PARAMETERS, weighting_sos, weighting_transfer
 from emseat_sym.paramspec import require_positive
 
 __all__ = [
@@ -41,16 +43,6 @@ __all__ = [
     "ISO_2631_COMFORT",
     "comfort_reactions",
 ]
-
-WK_PARAMETERS = MappingProxyType({
-    "f1": 0.4, "Q1": 1.0 / math.sqrt(2.0),    # band-limiting high-pass, Hz / 1
-    "f2": 100.0, "Q2": 1.0 / math.sqrt(2.0),  # band-limiting low-pass
-    "f3": 12.5, "f4": 12.5, "Q4": 0.63,       # acceleration-velocity transition
-    "f5": 2.37, "Q5": 0.91,                   # upward step, numerator
-    "f6": 3.35, "Q6": 0.91,                   # upward step, denominator
-    "K": 1.0,                                 # gain
-})
-"""Wk filter parameters of ISO 2631-1:1997 (also ISO 8041): frequencies in Hz, Q's and K in 1."""
 
 # |Wk| x 1000 at the one-third-octave bands of ISO 2631-1:1997 Table 3, keyed by the
 # nominal centre frequency in Hz (checked against several independent transcriptions).
@@ -84,23 +76,6 @@ def _check_fs(fs) -> float:
 
 
 # --------------------------------------------------------------------------- Wk weighting
-def _wk_sections(w1, w2, w3, w4, w5, w6):
-    """Analog sections (num, den) in s, highest power first, from angular frequencies."""
-    p = WK_PARAMETERS
-    return [
-        ([1.0, 0.0, 0.0], [1.0, w1 / p["Q1"], w1 * w1]),
-        ([0.0, 0.0, w2 * w2], [1.0, w2 / p["Q2"], w2 * w2]),
-        # (1 + s/w3) / (1 + s/(Q4 w4) + s²/w4²) with the denominator made monic
-        ([0.0, w4 * w4 / w3, w4 * w4], [1.0, w4 / p["Q4"], w4 * w4]),
-        ([p["K"], p["K"] * w5 / p["Q5"], p["K"] * w5 * w5], [1.0, w6 / p["Q6"], w6 * w6]),
-    ]
-
-
-def _wk_corners() -> tuple[float, ...]:
-    p = WK_PARAMETERS
-    return tuple(2.0 * math.pi * p[k] for k in ("f1", "f2", "f3", "f4", "f5", "f6"))
-
-
 def wk_transfer(f):
     """Analog ISO 2631-1 Wk weighting ``H(j 2π f)``.
 
@@ -124,14 +99,7 @@ def wk_transfer(f):
     >>> round(abs(wk_transfer(1.0)), 3)
     0.482
     """
-    arr = np.asarray(f, dtype=float)
-    if not np.all(np.isfinite(arr)):
-        raise ParameterError(f"f = {f!r} Hz holds non-finite values; allowed finite numbers")
-    s = 2j * math.pi * arr
-    h = np.ones_like(s)
-    for num, den in _wk_sections(*_wk_corners()):
-        h = h * np.polyval(num, s) / np.polyval(den, s)
-    return complex(h) if h.ndim == 0 else h
+    return weighting_transfer(f, "Wk")
 
 
 def wk_magnitude(f):
@@ -201,14 +169,7 @@ def wk_sos(fs: float) -> np.ndarray:
 def _wk_sos_at(fs: float) -> np.ndarray:
     """:func:`wk_sos` for a checked ``fs``, computed once per rate (every measure of
     every run filters at the same rate)."""
-    from scipy import signal
-    warped = [2.0 * fs * math.tan(w / (2.0 * fs)) for w in _wk_corners()]
-    rows = []
-    for num, den in _wk_sections(*warped):
-        b, a = signal.bilinear(num, den, fs=fs)
-        b = np.concatenate([np.zeros(3 - b.size), b]) if b.size < 3 else b
-        rows.append(np.concatenate([b / a[0], a / a[0]]))
-    return np.array(rows)
+    return weighting_sos(fs, "Wk", "bilinear")
 
 
 def weighted(acc, fs: float) -> np.ndarray:
