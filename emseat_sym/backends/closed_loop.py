@@ -148,7 +148,8 @@ class ClosedLoop:
                                   {"base": int(base)})
 
 
-def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
+def closed_loop(law: ControllerLaw, dt: float, cse: bool = True,
+                measures=None) -> ClosedLoop:
     """Build the CasADi closed loop of ``law`` with step ``dt`` (s).
 
     The loop is :func:`~emseat_sym.backends.composed_loop.composed_loop` of
@@ -164,6 +165,10 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
         Fixed RK4 step = controller sample period, s.
     cse : bool
         Let CasADi eliminate common subexpressions in the step.
+    measures : MeasureLayer, optional
+        Run statistics carried in the state after its seven entries
+        (:func:`~emseat_sym.backends.measure_layer.seat_measure_layer`); the step's ``y``
+        and :attr:`ClosedLoop.controller` are those of the loop without it.
     """
     ts = sp.Float(dt, 17)
     up, lo = (c.name for c in CURRENTS)
@@ -173,7 +178,8 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
                   measures=MEASURED, states={XI: sp.sympify(law.xi_next).subs(TS, ts)},
                   aliases=LAW_ALIASES)
     loop = composed_loop(ideal_plant(), sampled, dt, cse=cse, reported=(ACCELERATION.name,),
-                         outputs=OUTPUT_NAMES[N_STATE:], name=law.name)
+                         outputs=OUTPUT_NAMES[N_STATE:], name=law.name,
+                         measures=measures)
     opts = {"cse": bool(cse)}
     x6 = casadi.SX.sym("x", len(STATES))
     iu, il, zr, dd = (casadi.SX.sym(n) for n in ("i_upper", "i_lower", "z_r", "d"))
@@ -183,8 +189,10 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
                           ["x", "i_upper", "i_lower", "z_r", "d", "p"], ["xdot"], opts)
     x7 = casadi.SX.sym("x", N_STATE)
     pc = casadi.SX.sym("pc", N_PARAM)
+    x_in = x7 if measures is None else casadi.vertcat(
+        x7, casadi.SX.zeros(len(loop.state_names) - N_STATE))
     controller = casadi.Function(f"{law.name}_controller", [x7, pc],
-                                 list(loop.controller(x7, casadi.SX.zeros(2), pc)),
+                                 list(loop.controller(x_in, casadi.SX.zeros(2), pc)),
                                  ["x", "pc"], ["i_upper", "i_lower", "xi_next"], opts)
     return ClosedLoop(name=law.name, dt=float(dt), ode=ode, controller=controller,
                       step=loop.step)

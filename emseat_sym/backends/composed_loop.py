@@ -50,6 +50,7 @@ from emseat_sym.errors import ParameterError
 from emseat_sym.toolchain.arraycall import ArrayCall
 from emseat_sym.toolchain.build import build_function
 if TYPE_CHECKING:
+    from emseat_sym.backends.measure_layer import MeasureLayer
     from emseat_sym.symbolic.plant import Driver, Law, Plant
 
 __all__ = ["ComposedLoop", "composed_loop", "plant_function"]
@@ -73,6 +74,10 @@ class ComposedLoop:
         ``(x_plant, u, w, p) -> ẋ_plant``: the plant's loop form, u its inputs in order.
     controller : casadi.Function
         ``(x, w, pc) -> (u_driven..., law_next...)``: the sampled law at t_k.
+    measures : MeasureLayer or None
+        The run statistics carried in the state after the loop's own entries
+        (:mod:`emseat_sym.backends.measure_layer`); ``state_names`` ends with its
+        states, ``y`` holds the loop's states only.
     """
 
     plant: "Plant"
@@ -86,6 +91,7 @@ class ComposedLoop:
     step: casadi.Function
     rhs: casadi.Function
     controller: casadi.Function
+    measures: "MeasureLayer | None" = None
 
     def run(self, n_steps: int, base: int = 100) -> casadi.Function:
         """``(x0, W[n_w × N], p, pc) -> (X_next, Y)`` over ``n_steps`` samples."""
@@ -140,7 +146,8 @@ class ComposedLoop:
 
 def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
                   reported=(), outputs=None, name: str | None = None,
-                  driver: "Driver | None" = None, reported_after=()) -> ComposedLoop:
+                  driver: "Driver | None" = None, reported_after=(),
+                  measures: "MeasureLayer | None" = None) -> ComposedLoop:
     """Build the closed loop of ``law`` on ``plant`` with sample period and RK4 step
     ``dt`` (s).
 
@@ -160,6 +167,10 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
     ``sat_frac`` (the share of the updates with an input at a limit) and the outputs of
     ``reported_after``, evaluated once the first update has been integrated (an
     acceleration the update's inputs have already moved).
+
+    ``measures`` (a :class:`~emseat_sym.backends.measure_layer.MeasureLayer`) adds its
+    accumulators to the state after the plant's and the law's; it reads at t_k the
+    loop's states, the entries of ``y`` and the plant parameters by name.
 
     Raises
     ------
@@ -200,7 +211,8 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
                                  "the plant's inputs; measure states or outputs of them")
     opts = {"cse": bool(cse)}
 
-    x = casadi.SX.sym("x", len(state_names))
+    n_layer = 0 if measures is None else len(measures.state_names)
+    x = casadi.SX.sym("x", len(state_names) + n_layer)
     w = casadi.SX.sym("w", len(input_names))
     p = casadi.SX.sym("p", len(param_names))
     pc = casadi.SX.sym("pc", len(control_names))
@@ -261,14 +273,22 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
                                  "has no first update")
         values.update(outputs_at(reported_after, after,
                                  casadi.SX.zeros(len(plant.inputs))))
-    y = casadi.vertcat(x, *(values[n] for n in order))
+    y = casadi.vertcat(x[:len(state_names)], *(values[n] for n in order))
+    loop_states = state_names
+    if measures is not None:
+        def read(n):
+            if n in loop_states:
+                return xs[loop_states.index(n)]
+            return values[n] if n in values else ps[param_names.index(n)]
+        x_next = casadi.vertcat(x_next, *measures.update(xs[len(loop_states):], read))
+        state_names = state_names + tuple(measures.state_names)
     step = casadi.Function(f"{name}_step", [x, w, p, pc], [x_next, y],
                            ["x", "w", "p", "pc"], ["x_next", "y"], opts)
     return ComposedLoop(plant=plant, law=law, dt=dt, state_names=state_names,
                         input_names=input_names, param_names=param_names,
                         control_names=control_names,
-                        output_names=state_names + order, step=step, rhs=f,
-                        controller=controller)
+                        output_names=loop_states + order, step=step, rhs=f,
+                        controller=controller, measures=measures)
 
 
 def _plant_map(plant, xp, u, w, p) -> dict:

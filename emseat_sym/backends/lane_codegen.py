@@ -23,6 +23,9 @@ Two drivers fold the step over a run of N steps:
              RMS seat acceleration, the smallest gap and the RMS coil currents.
 ``trace``    ``(x0[7×W], w[2W×N], p[12×W], pc[12×W]) -> Y[10W×N]`` — every output,
              row ``e * W + l`` for output ``e`` of lane ``l``.
+``final``    ``(s0[S×W], w[2W×N], p[12×W], pc[12×W]) -> sN[S×W]`` — the whole state after
+             the run (a loop whose state carries its measures,
+             :mod:`emseat_sym.backends.measure_layer`), S entries per lane.
 """
 
 from __future__ import annotations
@@ -209,8 +212,9 @@ def run_c_source(step: casadi.Function, name: str, width: int, n_steps: int,
 
     ``step`` is the one-lane step: for "summary" ``(s, w, p, pc) -> s_next`` with the
     state's last four entries the three sums and the smallest gap; for "trace"
-    ``(x, w, p, pc) -> (x_next, y)`` with ``n_out`` outputs. ``n_state`` is the
-    closed-loop state's size (the part of ``x0`` given per lane).
+    ``(x, w, p, pc) -> (x_next, y)`` with ``n_out`` outputs; for "final"
+    ``(s, w, p, pc) -> s_next``. ``n_state`` is the size of the part of ``x0`` given per
+    lane (the closed-loop state; for "final" the whole state).
     """
     W, N = int(width), int(n_steps)
     ns = step.size1_in(0)
@@ -241,6 +245,19 @@ def run_c_source(step: casadi.Function, name: str, width: int, n_steps: int,
         body += [f"    res[0][l*{len(summary_rows) + 1}+1] = s[{gap_row}*W+l];", "  }",
                  "  return 0;", "}", ""]
         shapes_out, names_out = [(len(summary_rows) + 1, W)], ["stats"]
+    elif kind == "final":
+        body = [f"LANE_CLONES static int {name}_eval(const casadi_real** arg, casadi_real** res) {{",
+                f"  double s[{ns}*W], t[{ns}*W], p[{n_param}*W], pc[{n_param}*W];",
+                "  int l, e; long k;", *load,
+                "  for (k=0; k<N; k+=2) {",
+                f"    {name}_step(s, arg[1]+k*2*W, p, pc, t);",
+                f"    if (k+1 == N) {{ for (e=0; e<{ns}*W; ++e) s[e] = t[e]; break; }}",
+                f"    {name}_step(t, arg[1]+(k+1)*2*W, p, pc, s);",
+                "  }",
+                "  if (!res[0]) return 0;",
+                f"  for (l=0; l<W; ++l) for (e=0; e<{ns}; ++e) res[0][l*{ns}+e] = s[e*W+l];",
+                "  return 0;", "}", ""]
+        shapes_out, names_out = [(ns, W)], ["sN"]
     elif kind == "trace":
         body = [f"LANE_CLONES static int {name}_eval(const casadi_real** arg, casadi_real** res) {{",
                 f"  double s[{ns}*W], t[{ns}*W], p[{n_param}*W], pc[{n_param}*W];",
@@ -253,7 +270,7 @@ def run_c_source(step: casadi.Function, name: str, width: int, n_steps: int,
                 "  }", "  return 0;", "}", ""]
         shapes_out, names_out = [(n_out * W, N)], ["Y"]
     else:
-        raise CodegenError(f"kind = {kind!r}; allowed 'summary' or 'trace'")
+        raise CodegenError(f"kind = {kind!r}; allowed 'summary', 'trace' or 'final'")
     shapes_in = [(n_state, W), (2 * W, N), (n_param, W), (n_param, W)]
     src += body
     src.append(_api(name, shapes_in, ["x0", "w", "p", "pc"], shapes_out, names_out))

@@ -19,7 +19,9 @@ carried in the state, and returns per lane the numbers of :data:`SUMMARY_NAMES`.
 is two-level: a block of ``block`` unrolled steps returns only its last state, and the
 blocks are folded with ``mapaccum``, so the memory a run touches does not grow with its
 length. :func:`lane_trace_run` is the variant with the full per-sample outputs, for checks
-on short runs.
+on short runs. A loop that carries its own measures (built with a
+:mod:`~emseat_sym.backends.measure_layer`) runs as the ``final`` kind: each lane returns
+its whole state after the run, the layer's accumulators included.
 
 :class:`LaneEngine` compiles these once and runs any number of scenarios through them,
 ``threads`` lane-blocks at a time (``Function.map`` with threads).
@@ -49,6 +51,7 @@ __all__ = [
     "DEFAULT_BLOCK",
     "lane_step",
     "lane_trace_step",
+    "lane_final_step",
     "lane_run",
     "lane_trace_run",
     "LANE_ENGINES",
@@ -157,6 +160,22 @@ def lane_step(cl: ClosedLoop, width: int) -> casadi.Function:
                            ["s", "w", "p", "pc"], ["s_next"], {"cse": True})
 
 
+def lane_final_step(cl: ClosedLoop, width: int) -> casadi.Function:
+    """``width`` copies of ``cl.step``'s next state: ``(s[SW], w[2W], p[12W], pc[12W]) ->
+    s_next[SW]``, S the size of the loop's state (its measures included), interleaved
+    as in :func:`lane_trace_step`."""
+    width = _check_int("width", width)
+    n = cl.step.size1_in(0)
+    s, w, p, pc = _lane_inputs(width, n)
+    ss, ps, pcs = (_lane_parts(v, k, width) for v, k in ((s, n), (p, N_PARAM),
+                                                         (pc, N_PARAM)))
+    nxt = [cl.step(ss[l], casadi.vertcat(w[l], w[width + l]), ps[l], pcs[l])[0]
+           for l in range(width)]
+    return casadi.Function(f"{cl.name}_lanes{width}_final_step", [s, w, p, pc],
+                           [_interleave(nxt, n)], ["s", "w", "p", "pc"], ["s_next"],
+                           {"cse": True})
+
+
 def _block(step: casadi.Function, width: int, steps: int, name: str) -> casadi.Function:
     """``steps`` calls of ``step`` in a row, returning only the last state."""
     s0 = casadi.MX.sym("s0", step.size1_in(0))
@@ -248,11 +267,13 @@ default); ``casadi`` is CasADi's C of :func:`lane_run` (W scalar copies of the s
 
 def build_lanes(cl: ClosedLoop, width: int, n_steps: int, *, trace: bool = False,
                 engine: str = "lane_c", flags: Sequence[str] | None = None,
-                cache_dir: str | os.PathLike | None = None):
+                cache_dir: str | os.PathLike | None = None, final: bool = False):
     """Compile (or reuse from the cache) the lane run of ``cl``.
 
     Both engines give the function of :func:`lane_run` (``trace=False``) or of
-    :func:`lane_trace_run` (``trace=True``), with the same inputs and outputs.
+    :func:`lane_trace_run` (``trace=True``), with the same inputs and outputs. With
+    ``final`` (lane C only) the run returns each lane's whole state after the last
+    step: ``(s0[S×W], w[2W×N], p[12×W], pc[12×W]) -> sN[S×W]``.
 
     Returns
     -------
@@ -260,6 +281,15 @@ def build_lanes(cl: ClosedLoop, width: int, n_steps: int, *, trace: bool = False
     """
     width = _check_int("width", width)
     n_steps = _check_int("n_steps", n_steps)
+    if final:
+        if engine != "lane_c" or trace:
+            raise ParameterError("final lane runs are built by the lane_c engine, "
+                                 "without trace")
+        name = f"{cl.name}_lanec{width}_final_{n_steps}"
+        n = cl.step.size1_in(0)
+        source = run_c_source(lane_final_step(cl, 1), name, width, n_steps, "final", n,
+                              N_PARAM, 0)
+        return build_lane_run(source, name, flags=flags, cache_dir=cache_dir)
     if engine == "casadi":
         fn = (lane_trace_run(cl, width, n_steps) if trace
               else lane_run(cl, width, n_steps))
@@ -312,6 +342,9 @@ class LaneEngine:
         Compile cache (the toolchain's default if omitted).
     engine : str
         One of :data:`LANE_ENGINES`.
+    final : bool
+        Return each scenario's whole state after the run (:func:`build_lanes` with
+        ``final``) instead of :data:`SUMMARY_NAMES`.
 
     Notes
     -----
@@ -327,6 +360,7 @@ class LaneEngine:
     flags: Sequence[str] | None = None
     cache_dir: str | os.PathLike | None = None
     engine: str = "lane_c"
+    final: bool = False
     _calls: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self):
@@ -336,8 +370,10 @@ class LaneEngine:
                         else _check_int("threads", self.threads))
         self.blocks_per_call = (8 * self.threads if self.blocks_per_call is None
                                 else _check_int("blocks_per_call", self.blocks_per_call))
+        self.n_state = self.cl.step.size1_in(0) if self.final else N_STATE
         self.built = build_lanes(self.cl, self.width, self.n_steps, engine=self.engine,
-                                 flags=self.flags, cache_dir=self.cache_dir)
+                                 flags=self.flags, cache_dir=self.cache_dir,
+                                 final=self.final)
 
     def compiled_call(self, blocks: int):
         """The :class:`~emseat_sym.toolchain.arraycall.ArrayCall` of ``blocks`` lane-blocks
@@ -362,13 +398,16 @@ class LaneEngine:
         pc : array_like, (R, 12) or (12,), optional
             Controller parameter vectors; ``p`` (the controller knows the plant) if
             omitted.
-        x0 : array_like, (R, 7) or (7,), optional
-            Initial states; rest at equilibrium if omitted.
+        x0 : array_like, (R, S) or (S,), optional
+            Initial states (S = 7, or the whole state of a ``final`` engine); rest at
+            equilibrium if omitted (required for a ``final`` engine whose state holds
+            more than the loop's).
 
         Returns
         -------
         dict of str to numpy.ndarray
-            Per name of :data:`SUMMARY_NAMES`, an array of R values in scenario order.
+            Per name of :data:`SUMMARY_NAMES`, an array of R values in scenario order;
+            for a ``final`` engine ``{"state": (S, R) array}``.
         """
         n, W = self.n_steps, self.width
         p = _as_runs("p", p, N_PARAM, None)
@@ -378,8 +417,11 @@ class LaneEngine:
         zr = _as_runs("zr", zr, n, runs)
         d = None if d is None else _as_runs("d", d, n, runs)
         pc = p if pc is None else _as_runs("pc", pc, N_PARAM, runs)
-        x0 = _as_runs("x0", initial_state() if x0 is None else x0, N_STATE, runs)
-        out = np.empty((len(SUMMARY_NAMES), runs))
+        if x0 is None and self.n_state != N_STATE:
+            raise ParameterError(f"x0 is needed: the loop's state has {self.n_state} "
+                                 f"entries, not the {N_STATE} of its rest state")
+        x0 = _as_runs("x0", initial_state() if x0 is None else x0, self.n_state, runs)
+        out = np.empty((self.n_state if self.final else len(SUMMARY_NAMES), runs))
         n_blocks_total = -(-runs // W)
         for b0 in range(0, n_blocks_total, self.blocks_per_call):
             blocks = min(self.blocks_per_call, n_blocks_total - b0)
@@ -402,7 +444,7 @@ class LaneEngine:
             call.evaluate()
             real = min(lanes, runs - r0)
             out[:, r0:r0 + real] = call.outputs[0][:, :real]
-        return dict(zip(SUMMARY_NAMES, out))
+        return {"state": out} if self.final else dict(zip(SUMMARY_NAMES, out))
 
 
 def lanes_batch(cl: ClosedLoop, p, zr, d=None, pc=None, *, width: int = DEFAULT_WIDTH,
