@@ -22,10 +22,13 @@ and updates:
   integration) running mean square of ISO 2631-1 Eq. 4 that
   :func:`~emseat_sym.evaluation.iso2631.mtvv` evaluates at every sample; between
   boundaries it is not looked at, so the in-loop MTVV can only be lower, by at most
-  what the running RMS changes within half a block (0.1 % on the study's runs with
-  50-sample blocks at 1 kHz). An exponential running RMS (one state) would be cheaper
-  but is a different measure: with τ = 1 s it gave 3–22 % less than the linear one on
-  the same runs.
+  what the running RMS changes between two boundaries. On the study's runs (every law,
+  clean and disturbed, at 1 kHz) 10 ms blocks (:data:`MTVV_BLOCKS`) gave at most
+  0.07 % less than every-sample evaluation, 50 ms blocks 0.6 %, 100 ms 0.6 %; the
+  blocks cost little, as the step is bound by its chain of dependent operations, not
+  by their number. An exponential running RMS (ISO 8041's, one state) would be cheaper
+  still but is a different measure: with τ = 1 s it gave 3–22 % less than the linear
+  one on the same runs.
 
 Two entries are constants carried unchanged (the tracking ratio and δ_min), so that
 each run of a batch can have its own without a new input. :meth:`MeasureLayer.finish`
@@ -47,8 +50,9 @@ from emseat_sym.errors import ParameterError
 __all__ = ["MTVV_BLOCKS", "mtvv_blocks", "MeasureLayer", "seat_measure_layer",
            "LAYER_MEASURES"]
 
-MTVV_BLOCKS = 20
-"""Blocks per MTVV window the layer aims for (50 samples each at 1 kHz and 1 s)."""
+MTVV_BLOCKS = 100
+"""Blocks per MTVV window the layer aims for (10 ms blocks for a 1 s window: 10 samples
+each at 1 kHz)."""
 
 _SUMS = ("sum_acc2", "sum_aw2", "sum_aw4", "sum_e", "sum_e2", "sum_i", "sum_iu2", "sum_il2")
 _PEAKS = ("max_acc", "max_aw", "max_iu", "max_il", "max_travel")
@@ -64,7 +68,7 @@ mean(i_upper + i_lower), ``contact_k`` the first contact sample (inf without one
 
 
 def mtvv_blocks(window: int, target: int = MTVV_BLOCKS) -> int:
-    """The divisor of ``window`` in [8, 64] nearest ``target`` (the MTVV blocks).
+    """The divisor of ``window`` in [20, 200] nearest ``target`` (the MTVV blocks).
 
     Raises
     ------
@@ -73,13 +77,13 @@ def mtvv_blocks(window: int, target: int = MTVV_BLOCKS) -> int:
 
     Examples
     --------
-    >>> mtvv_blocks(1000), mtvv_blocks(2000), mtvv_blocks(500)
-    (20, 20, 20)
+    >>> mtvv_blocks(1000), mtvv_blocks(2000), mtvv_blocks(500), mtvv_blocks(1024)
+    (100, 100, 100, 128)
     """
-    found = [b for b in range(8, 65) if window % b == 0]
+    found = [b for b in range(20, 201) if window % b == 0]
     if not found:
         raise ParameterError(f"an MTVV window of {window} samples has no divisor in "
-                             "8 .. 64; the in-loop MTVV needs whole blocks")
+                             "20 .. 200; the in-loop MTVV needs whole blocks")
     return min(found, key=lambda b: (abs(b - target), b))
 
 

@@ -53,6 +53,8 @@ from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.simulate import build_simulator
 from emseat_sym.study.sweep_dask import dask_client, drive_dask
 from emseat_sym.study.sweep_grid import SweepPlan, sweep_plan
+from emseat_sym.study.sweep_lanes import (MEASURE_MODES, evaluate_chunk_lanes, forget_engines,
+                                          lane_engines, lanes_apply)
 from emseat_sym.study.outdir import staged_output
 from emseat_sym.study.results import new_run_id
 from emseat_sym.study.sweep_results import (PartStore, build_dataset, measure_names,
@@ -123,6 +125,9 @@ class ChunkTask:
     actuator : str or Actuator
         What drives the seat (:data:`~emseat_sym.system.actuators.ACTUATORS`); an
         actuator object travels with the task, so a worker needs no registration.
+    measures : str
+        ``loop`` (accumulated in the compiled loop on the lane engine where the chunk
+        allows, :mod:`emseat_sym.study.sweep_lanes`) or ``traces`` (NumPy over traces).
     """
 
     index: int
@@ -135,11 +140,14 @@ class ChunkTask:
     traces: tuple = ()
     engine: str = "c"
     actuator: Any = "ideal"
+    measures: str = "loop"
 
 
 def forget_simulators() -> None:
-    """Drop the simulators this process keeps for sweeps (the next sweep builds them)."""
+    """Drop the simulators and lane engines this process keeps for sweeps (the next
+    sweep builds them)."""
     _SIMULATORS.clear()
+    forget_engines()
 
 
 def _simulator(design: Params, laws: tuple, engine: str, actuator: Any = "ideal"):
@@ -227,8 +235,12 @@ def evaluate_chunk(task: ChunkTask) -> dict:
     dict of str to numpy.ndarray
         ``values`` (scenario, law, case, measure), ``contact_t`` (scenario, law, case;
         NaN without contact), ``trace_<signal>`` (scenario, law, case, step) if asked,
-        and ``seconds`` (wall time of the chunk).
+        ``seconds`` (wall time of the chunk) and ``measures`` (``loop`` where the lane
+        engine computed them in the loop, :mod:`emseat_sym.study.sweep_lanes`, else
+        ``traces``).
     """
+    if lanes_apply(task.measures, task.traces, task.engine, task.actuator):
+        return evaluate_chunk_lanes(task)
     t0 = time.perf_counter()
     n_s, n_l, n_c = len(task.scenarios), len(task.laws), len(task.cases)
     values = np.full((n_s, n_l, n_c, len(measure_names())), np.nan)
@@ -242,7 +254,8 @@ def evaluate_chunk(task: ChunkTask) -> dict:
                           task.engine, task.actuator).engine for point, _ in task.scenarios}
     out = {"values": values, "contact_t": contact_t,
            "seconds": np.array(time.perf_counter() - t0),
-           "engine": np.array("c" if engines <= {"c"} else "casadi_vm")}
+           "engine": np.array("c" if engines <= {"c"} else "casadi_vm"),
+           "measures": np.array("traces")}
     out.update({f"trace_{sig}": arr for sig, arr in traces.items()})
     return out
 
@@ -257,7 +270,7 @@ def evaluate_chunk_in_worker(task: ChunkTask) -> dict:
 
 # --------------------------------------------------------------------------- executors
 def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int,
-                progress: bool = False):
+                progress: bool = False, inloop: bool = False):
     """The worker processes of a local sweep, started now (None: run in this process).
 
     Where workers are forked (:func:`~emseat_sym.limits.worker_context`), this process
@@ -275,7 +288,10 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int,
         import scipy.signal  # noqa: F401  (every worker's measures filter with it)
     if forked and not plan.retune:
         say(progress, f"{_label(progress)}: {_BUILDING}")
-        _simulator(plan.nominal, plan.simulated_laws, engine, plan.actuator)
+        if inloop:
+            lane_engines(plan.nominal, plan.simulated_laws)
+        else:
+            _simulator(plan.nominal, plan.simulated_laws, engine, plan.actuator)
     else:
         say(progress, f"{_label(progress)}: {_WORKERS_BUILD}")
     context = worker_context()  # asked again: a build that left a thread running means spawn
@@ -364,7 +380,7 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
           chunk: int | None = None, traces: Any = False, out=None, resume: bool = False,
           progress: bool = True, plots: bool = True, engine: str = "c",
           allow_implausible: bool = False, dask_timeout: float = 10.0,
-          stats: dict | None = None, plant: Any = "ideal"):
+          stats: dict | None = None, plant: Any = "ideal", measures: str = "loop"):
     """Run every law and case over a grid of parameters and road seeds.
 
     Parameters
@@ -411,6 +427,11 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
         What drives the seat (:data:`~emseat_sym.system.actuators.ACTUATORS`; default the
         ideal current sources, ``coil`` for the R–L coils on the supply); ``laws`` are
         the runs it drives (:func:`~emseat_sym.study.sweep_grid.sweep_runs`).
+    measures : {"loop", "traces"}
+        ``loop``: accumulated inside the compiled loop on the lane engine
+        (:mod:`emseat_sym.study.sweep_lanes`) wherever that can run (no ``traces``, the
+        ``c`` engine, the ideal current sources), else over the traces; ``traces``:
+        always with NumPy over each run's traces, as the study measures.
 
     Returns
     -------
@@ -427,6 +448,9 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
     signals = _trace_signals(traces)
     if engine not in ("c", "casadi_vm"):
         raise ParameterError(f"engine = {engine!r} is not allowed; choose one of c, casadi_vm")
+    if measures not in MEASURE_MODES:
+        raise ParameterError(f"measures = {shown(measures)} is not allowed; choose one of "
+                             f"{', '.join(MEASURE_MODES)}")
     dask_timeout = require_positive("--dask-timeout", dask_timeout, " s", hi=MAX_DASK_TIMEOUT)
     # The work and memory (traces included) are checked from the counts, before a grid
     # point is built.
@@ -445,7 +469,8 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
         client, owned = dask_client(dask, dask_timeout) if dask is not None else (None, False)
         try:
             return _execute(plan, workers, client, chunk, signals, staged, resume,
-                            progress, plots, engine, {} if stats is None else stats)
+                            progress, plots, engine, {} if stats is None else stats,
+                            measures)
         finally:
             if owned:
                 cluster = client.cluster
@@ -455,27 +480,29 @@ def sweep(params: Params | None = None, grid=None, seeds: Any = 1, laws=None, ca
 
 
 def _execute(plan: SweepPlan, workers, client, chunk, signals, staged, resume, progress,
-             plots, engine, stats: dict):
-    pool = (_local_pool(workers, plan, engine, math.ceil(plan.n_scenarios / chunk), progress)
-            if client is None else None)
+             plots, engine, stats: dict, measures: str = "loop"):
+    inloop = lanes_apply(measures, signals, engine, plan.actuator)
+    pool = (_local_pool(workers, plan, engine, math.ceil(plan.n_scenarios / chunk), progress,
+                        inloop) if client is None else None)
     try:
         return _collect(plan, pool, workers, client, chunk, signals, staged, resume,
-                        progress, plots, engine, stats)
+                        progress, plots, engine, stats, measures)
     finally:
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, staged, resume,
-             progress, plots, engine, stats: dict):
+             progress, plots, engine, stats: dict, measures: str = "loop"):
     n_s, n_l, n_c = plan.n_scenarios, len(plan.laws), len(plan.cases)
     n_steps = plan.nominal.n_steps
     values = np.full((n_s, n_l, n_c, len(measure_names())), np.nan)
     contact_t = np.full((n_s, n_l, n_c), np.nan)
     traces = {sig: np.full((n_s, n_l, n_c, n_steps), np.nan) for sig in signals}
     engines: set = set()
+    modes: set = set()
     per_scenario = len(plan.simulated_laws) * n_c
-    store = (PartStore(staged.out, sweep_key(plan, chunk, signals, engine))
+    store = (PartStore(staged.out, sweep_key(plan, chunk, signals, f"{engine}/{measures}"))
              if staged is not None else None)
     if pool is None:        # a pool says so itself (its parent may build for its workers)
         say(progress, f"{_label(progress)}: "
@@ -502,6 +529,7 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, staged, res
         for sig in signals:
             traces[sig][k0:k1] = result[f"trace_{sig}"]
         engines.add(str(result.get("engine", engine)))
+        modes.add(str(result.get("measures", "traces")))
         bar.update((k1 - k0) * per_scenario)
 
     stats.update(chunks_run=0, chunk_seconds=0.0)
@@ -530,7 +558,7 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, staged, res
                                nominal=plan.nominal, laws=plan.laws,
                                simulated=plan.simulated_laws, cases=plan.cases,
                                retune=plan.retune, traces=signals, engine=engine,
-                               actuator=plan.actuator))
+                               actuator=plan.actuator, measures=measures))
     try:
         if client is not None:
             drive_dask(tasks, client, done, evaluate_chunk_in_worker)
@@ -539,8 +567,9 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, staged, res
     finally:
         bar.close()
     used = "c" if engines <= {"c"} else "casadi_vm"
-    ds = build_dataset(plan, values, contact_t, provenance(plan, used), traces,
-                       plan.nominal.sim.dt)
+    attrs = provenance(plan, used)
+    attrs["measures"] = "+".join(sorted(modes)) or measures
+    ds = build_dataset(plan, values, contact_t, attrs, traces, plan.nominal.sim.dt)
     if staged is not None:
         write_sweep_files(ds, staged.stage, plan.nominal, plan.actuator)
         if plots:

@@ -37,6 +37,10 @@ def add_sweep_arguments(p: argparse.ArgumentParser) -> None:
                    help="scenarios per task (default: up to 8, fewer for a small sweep)")
     p.add_argument("--traces", nargs="?", const=True, default=False, metavar="SIGNALS",
                    help="keep full traces (all, or comma-separated signals)")
+    p.add_argument("--measures", default="loop", metavar="loop|traces",
+                   help="loop: measures accumulated in the compiled loop on the lane "
+                        "engine (default; where the plant, engine and --traces allow), "
+                        "traces: NumPy over each run's traces")
     p.add_argument("--out", default="out/sweep", help="output folder (default out/sweep)")
     p.add_argument("--resume", action="store_true",
                    help="skip the chunks an interrupted run of the same sweep finished")
@@ -72,7 +76,7 @@ def run_sweep_args(args: argparse.Namespace, params) -> int:
                    traces=args.traces, out=args.out, resume=args.resume,
                    progress=not args.quiet, plots=not args.no_plots,
                    allow_implausible=getattr(args, "allow_implausible", False),
-                   dask_timeout=args.dask_timeout,
+                   dask_timeout=args.dask_timeout, measures=args.measures,
                    plant=args.plant if args.plant is not None else conf.get("plant", "ideal"))
     except KeyboardInterrupt:
         print("emseat sweep: interrupted; finished chunks are kept, re-run with --resume",

@@ -1,0 +1,179 @@
+"""Sweep chunks on the lane engine, with the measures accumulated inside the compiled loop.
+
+A sweep that keeps no traces needs only each run's measures, and those are sums,
+extremes and a filter over the samples (:mod:`emseat_sym.backends.measure_layer`). Here
+each law's closed loop is built with the seat's measures layer — the ISO 2631-1 Wk
+weighting of :func:`~emseat_sym.evaluation.wk_filter.weighting_sos` at 1/dt, MTVV over
+1 s — and compiled once per process as a lane run
+(:class:`~emseat_sym.backends.lanes.LaneEngine`, ``final``), which advances four runs per
+instruction and returns each run's final state. The measures of a cell are then a few
+divisions and roots of that state (:meth:`~emseat_sym.backends.measure_layer.MeasureLayer.finish`):
+nothing of length N leaves the compiled code but the road and the disturbance going in.
+
+Every lane computes the single compiled run's operations in the same order, so a cell
+equals the same loop run alone (:meth:`~emseat_sym.backends.closed_loop.ClosedLoop.run`)
+exactly. Against the NumPy measures over the traces
+(:func:`~emseat_sym.evaluation.metrics.measure_run`) the sums agree to rounding (about
+1e-13 relative) and MTVV is at most about 0.1 % lower (it is looked at on
+10 ms block boundaries, see the layer's notes).
+
+:func:`lanes_apply` says which chunks run so: the ideal current sources, the
+compiled engine and no traces; the others run as before
+(:func:`~emseat_sym.study.sweep.evaluate_chunk`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from emseat_sym.backends.loop_io import param_vector
+from emseat_sym.derivation import derivation_key, derive
+from emseat_sym.errors import ParameterError
+from emseat_sym.evaluation.metrics import reduction_pct
+from emseat_sym.evaluation.wk_filter import weighting_sos
+from emseat_sym.runs import CASES, REFERENCE_RUN, get_run
+from emseat_sym.study.disturbance import disturbance_signal
+from emseat_sym.study.road import road_from_params
+from emseat_sym.system.actuators import get_actuator
+from emseat_sym.toolchain.compiler import find_compiler
+
+__all__ = ["MEASURE_MODES", "lanes_apply", "lane_engines", "forget_engines",
+           "evaluate_chunk_lanes", "cell_measures"]
+
+MEASURE_MODES = ("loop", "traces")
+"""Where a sweep computes its measures: ``loop`` inside the compiled loop on the lane
+engine where a chunk allows it, ``traces`` with NumPy over each run's traces."""
+
+_ENGINES: dict = {}              # per process: (design key, dt, N, law) -> (engine, layer)
+_ENGINE_LIMIT = 64
+
+
+def lanes_apply(measures: str, traces, engine: str, actuator) -> bool:
+    """Whether a chunk runs here: measures in the loop asked for, no ``traces``, the
+    compiled ``engine`` with a compiler found, and the ideal current sources."""
+    if measures != "loop" or traces or engine != "c":
+        return False
+    act = get_actuator(actuator)
+    return act.name == "ideal" and find_compiler() is not None
+
+
+def forget_engines() -> None:
+    """Drop the lane engines this process keeps for sweeps."""
+    _ENGINES.clear()
+
+
+def lane_engines(design, laws, threads: int = 1) -> dict:
+    """This process's compiled lane runs with the measures layer, law → (engine, layer),
+    for the controllers designed at ``design`` (built once, then reused)."""
+    from emseat_sym.backends.closed_loop import closed_loop
+    from emseat_sym.backends.lanes import LaneEngine
+    from emseat_sym.backends.measure_layer import seat_measure_layer
+    dt, n = design.sim.dt, design.n_steps
+    key = derivation_key(design)
+    missing = [law for law in laws if (key, dt, n, law) not in _ENGINES]
+    if missing:
+        d = derive(design)
+        layer = seat_measure_layer(weighting_sos(1.0 / dt, "Wk"), dt)
+        while len(_ENGINES) + len(missing) > _ENGINE_LIMIT and _ENGINES:
+            _ENGINES.pop(next(iter(_ENGINES)))
+        for law in missing:
+            cl = closed_loop(d.laws[law], dt, measures=layer)
+            _ENGINES[(key, dt, n, law)] = (LaneEngine(cl, n, threads=threads, final=True),
+                                           layer)
+    return {law: _ENGINES[(key, dt, n, law)] for law in laws}
+
+
+def cell_measures(m: dict, k: int, V_bat: float, reference: float | None) -> list:
+    """One cell's row in :func:`~emseat_sym.study.sweep_results.measure_names` order from
+    the layer's measures ``m`` (arrays over runs) of run ``k``; the reduction against
+    ``reference`` (the reference run's acc_rms; 0.0 without one, as the study does)."""
+    from emseat_sym.study.sweep_results import measure_names
+    a_rms = float(m["acc_rms"][k])
+    named = {name: float(m[name][k]) for name in _SAME}
+    named.update(acc_rms=a_rms,
+                 acc_reduction_pct=0.0 if reference is None else reduction_pct(a_rms,
+                                                                               reference),
+                 energy_J_per_h=float(V_bat * m["i_mean_sum"][k]) * 3600.0)
+    return [named[name] for name in measure_names()]
+
+
+_SAME = ("acc_wk_rms", "vdv", "err_mean", "err_var", "i_upper_max", "i_lower_max", "mtvv",
+         "crest_factor", "stroke_max")
+"""The measures a sweep cell takes from the layer as they are."""
+
+
+def evaluate_chunk_lanes(task) -> dict:
+    """:func:`~emseat_sym.study.sweep.evaluate_chunk` of a chunk :func:`lanes_apply`
+    accepts, on the lane engine: the same arrays (``values``, ``contact_t``,
+    ``seconds``, ``engine``) and ``measures`` = ``loop``."""
+    t0 = time.perf_counter()
+    n_s, n_l, n_c = len(task.scenarios), len(task.laws), len(task.cases)
+    from emseat_sym.study.sweep_results import measure_names
+    values = np.full((n_s, n_l, n_c, len(measure_names())), np.nan)
+    contact_t = np.full((n_s, n_l, n_c), np.nan)
+    act = get_actuator(task.actuator)
+    groups: dict = {}   # design key -> scenario indices (one design without retune)
+    for k, (point, _) in enumerate(task.scenarios):
+        design = point if task.retune else task.nominal
+        groups.setdefault(derivation_key(design), (design, []))[1].append(k)
+    for design, ks in groups.values():
+        _group(task, act, design, ks, values, contact_t)
+    return {"values": values, "contact_t": contact_t,
+            "seconds": np.array(time.perf_counter() - t0), "engine": np.array("c"),
+            "measures": np.array("loop")}
+
+
+def _group(task, act, design, ks, values, contact_t) -> None:
+    """The runs of scenarios ``ks`` (one design) into ``values`` and ``contact_t``."""
+    engines = lane_engines(design, task.simulated)
+    n, dt = design.n_steps, design.sim.dt
+    kept = {law: j for j, law in enumerate(task.laws)}
+    rows = [(k, c) for k in ks for c in range(len(task.cases))]
+    P, PC, ZR, D, pts = [], [], [], [], {}
+    for k in ks:
+        point, seed = task.scenarios[k]
+        pt = point.with_overrides({"seed": int(seed)})
+        if pt.n_steps != n or pt.sim.dt != dt:
+            raise ParameterError("every grid point of a sweep has the design's step and "
+                                 "run length")
+        pts[k] = pt
+        road = road_from_params(pt)
+        p = param_vector(point)
+        pc = p if task.retune else param_vector(task.nominal)
+        for case in task.cases:
+            P.append(p)
+            PC.append(pc)
+            ZR.append(road.zr)
+            D.append(disturbance_signal(pt, road.t) if CASES[case].disturbed
+                     else np.zeros(n))
+    P, PC, ZR, D = (np.asarray(a, dtype=float) for a in (P, PC, ZR, D))
+    reference = [None] * len(rows)
+    ref_lost = [False] * len(rows)
+    for law in task.simulated:
+        engine, layer = engines[law]
+        run = get_run(law)
+        X0 = np.array([np.concatenate([act.initial_state(pts[k], run),
+                                       layer.initial(pts[k].control.ratio,
+                                                     pts[k].magnet.delta_min)])
+                       for k, _ in rows])
+        S = engine.run(P, ZR, D, pc=PC, x0=X0)["state"]
+        m = layer.finish(S[S.shape[0] - len(layer.state_names):], n, dt)
+        j = kept.get(law)
+        for r, (k, c) in enumerate(rows):
+            first = m["contact_k"][r]
+            if math.isfinite(first):
+                if law == REFERENCE_RUN:
+                    ref_lost[r] = True
+                if j is not None:
+                    contact_t[k, j, c] = float(first) * dt
+                continue
+            row = cell_measures(m, r, pts[k].magnet.V_bat, reference[r])
+            if law == REFERENCE_RUN:
+                reference[r] = row[0]
+            if j is not None:
+                if ref_lost[r]:
+                    row[1] = math.nan
+                values[k, j, c] = row
