@@ -19,9 +19,10 @@ sampled at ``fs``, by one of two maps of the s-plane:
 
 The bilinear filter is the one the measures use (:func:`~emseat_sym.evaluation.iso2631.weighted`
 and the filter inside the compiled loop); the matched one is kept to compare with. At
-fs = 1 kHz the bilinear magnitude is within 0.01 % of the analog one up to 10 Hz and
-0.4 % up to 40 Hz; the weighted RMS of the study's seat accelerations is within 0.2 %
-of the weighting applied in the frequency domain.
+fs = 1 kHz the bilinear magnitude is within 0.04 % of the analog one up to 10 Hz, 0.4 %
+up to 40 Hz and 1.4 % at 80 Hz (Wk and Wd alike); the matched one within 0.06 %, 1.5 %
+and 6 %. The Wk-weighted RMS of the study's seat accelerations by the bilinear filter
+is within 0.2 % of the analog weighting applied in the frequency domain.
 
 Examples
 --------
@@ -75,8 +76,9 @@ middle of Wk's most sensitive band, 4–8 Hz)."""
 
 
 def _parameters(weighting: str):
+    # the module's tables as they are now (a test may replace one)
     try:
-        return WEIGHTINGS[weighting]
+        return {"Wk": WK_PARAMETERS, "Wd": WD_PARAMETERS}[weighting]
     except (KeyError, TypeError):
         raise ParameterError(f"weighting = {weighting!r} is not allowed; choose one of "
                              f"{', '.join(WEIGHTINGS)}") from None

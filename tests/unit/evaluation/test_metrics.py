@@ -10,6 +10,7 @@ import pytest
 from scipy import signal
 
 import emseat_sym.evaluation.iso2631 as iso2631
+import emseat_sym.evaluation.wk_filter as wk_filter
 from emseat_sym.errors import ParameterError
 from emseat_sym.evaluation.iso2631 import (ISO_2631_WK_TABLE, mtvv, vdv, weighted, weighted_rms,
                                            wk_magnitude, wk_sos, wk_transfer)
@@ -81,9 +82,9 @@ def test_wk_magnitude_within_3_percent_over_05_to_80_hz():
                                   "Q1", "Q2", "K"])
 def test_table_check_catches_a_1_percent_parameter_error(monkeypatch, name):
     assert _table_misfit() <= 1.0
-    wrong = dict(iso2631.WK_PARAMETERS)
+    wrong = dict(wk_filter.WK_PARAMETERS)     # the weightings' one definition
     wrong[name] *= 1.01
-    monkeypatch.setattr(iso2631, "WK_PARAMETERS", wrong)
+    monkeypatch.setattr(wk_filter, "WK_PARAMETERS", wrong)
     assert _table_misfit() > 1.0
 
 
@@ -111,7 +112,7 @@ def test_digital_filter_follows_analog_response_at_1_khz():
 def test_digital_filter_without_prewarping_would_fail_the_80_hz_band():
     # the band tolerances above are tight enough to tell prewarping from none
     rows = []
-    for num, den in iso2631._wk_sections(*iso2631._wk_corners()):
+    for num, den in wk_filter.analog_sections("Wk"):     # corners not prewarped
         b, a = signal.bilinear(num, den, fs=FS)
         b = np.concatenate([np.zeros(3 - b.size), b])
         rows.append(np.concatenate([b / a[0], a / a[0]]))
