@@ -334,7 +334,8 @@ def _synthetic(warm, cold, cached, imp, over, rate, default=True):
 
 
 def test_goals_on_synthetic_numbers():
-    sweep_goals = {"sweep_efficiency", "sweep_dask_vs_local"}   # no sweep section here
+    sweep_goals = {"sweep_efficiency", "sweep_dask_vs_local",    # no sweep section here
+                   "sweep_runs_per_s"}
     met = evaluate_goals(_synthetic(2.5, 7.0, 0.8, 0.3, 3.0, 2500.0))  # on the line: met
     assert set(met) == set(GOALS) and all(g["met"] is True for k, g in met.items()
                                           if k not in sweep_goals)

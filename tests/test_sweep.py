@@ -112,8 +112,10 @@ def _cell(ds, **sel):
 
 @pytest.fixture(scope="module")
 def retuned():
+    # the study's own measures (NumPy over traces); those inside the compiled loop are
+    # checked against them in test_sweep_inloop.py
     return sweep(grid={"m_s": "70,80"}, seeds=[0, 1], retune=True, workers=1,
-                 progress=False)
+                 progress=False, measures="traces")
 
 
 def test_retuned_cells_equal_the_single_study(retuned, paper_study):
@@ -132,7 +134,8 @@ def test_retuned_cells_equal_the_single_study(retuned, paper_study):
 
 
 def test_robust_cells_keep_the_nominal_controller(retuned):
-    robust = sweep(grid={"m_s": "70,80"}, seeds=[0], workers=1, progress=False)
+    robust = sweep(grid={"m_s": "70,80"}, seeds=[0], workers=1, progress=False,
+                   measures="traces")
     case = next(iter(CASES))
     # At the nominal mass the design point and the plant coincide.
     for law in RUNS:
@@ -288,6 +291,15 @@ def in_parent_only(*args, **kw):
     return real(*args, **kw)
 
 sweep_mod.build_simulator = in_parent_only
+import emseat_sym.backends.lanes as lanes
+real_engine = lanes.LaneEngine
+
+def engine_in_parent_only(*args, **kw):
+    if os.getpid() != parent:
+        raise AssertionError("a forked worker built a lane engine")
+    return real_engine(*args, **kw)
+
+lanes.LaneEngine = engine_in_parent_only
 pooled = sweep_mod.sweep(workers=2, **kwargs)
 xr.testing.assert_identical(pooled.drop_attrs(), local.drop_attrs())
 print("same")
@@ -295,8 +307,9 @@ print("same")
 
 
 def test_forked_workers_start_with_the_parents_simulator():
-    """On Linux, in a process of one thread, the sweep builds the design's simulator
-    before forking its workers and none of them builds one; the numbers are those of a
+    """On Linux, in a process of one thread, the sweep builds the design's simulator (its
+    lane engines, with the measures in the loop) before forking its workers and none of
+    them builds one; the numbers are those of a
     sweep in one process. (Run in a fresh interpreter: this one may hold other threads.)"""
     import subprocess
     import sys

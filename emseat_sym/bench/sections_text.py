@@ -125,7 +125,9 @@ def sections_lines(result: dict) -> list[str]:
                   f"{max(devs):.1e} m/s2"]
     sw = result.get("sweep")
     if sw:
-        lines += ["", f"sweep: {sw.get('runs')} runs, local {sw.get('local_runs_per_s', 0):.0f} "
+        lines += ["", f"sweep: {sw.get('runs')} runs, measures in the "
+                      f"{sw.get('measured_in', 'traces')}, local "
+                      f"{sw.get('local_runs_per_s', 0):.0f} "
                       f"runs/s (efficiency {sw.get('local_efficiency', 0):.2f} of "
                       f"{sw.get('cores')} cores), Dask {_ratio(sw.get('dask_vs_local'))} "
                       f"of local, max |diff| {sw.get('max_abs_diff')}"]

@@ -6,7 +6,13 @@ on a Dask LocalCluster (started by :func:`~emseat_sym.study.sweep_dask.dask_clie
 its :data:`~emseat_sym.study.sweep_dask.LOCAL_CLUSTER_CONFIG`), and reports
 
 * ``local_efficiency`` = local runs/s × single-run time ÷ cores (1.0 is every core
-  running single runs back to back, nothing lost to scheduling or start-up);
+  running single runs back to back, nothing lost to scheduling or start-up; the single
+  run is the compiled whole-run simulator with the NumPy measures over its trace, so a
+  sweep with the measures in the loop on the lane engine,
+  :mod:`emseat_sym.study.sweep_lanes`, goes above 1);
+* ``local_runs_per_s`` and ``local_runs_per_s_idle_cores`` (the same from CPU time,
+  runs ÷ CPU seconds × cores); ``measured_in`` says where the sweep's measures were
+  computed (``loop`` or ``traces``);
   ``local_efficiency_cpu`` is the same from CPU time (single-run CPU seconds × runs ÷
   the CPU seconds of every process of the local sweep);
 * ``dask_vs_local`` = Dask runs/s ÷ local runs/s;
@@ -17,11 +23,12 @@ its :data:`~emseat_sym.study.sweep_dask.LOCAL_CLUSTER_CONFIG`), and reports
 * ``max_abs_diff``, the largest difference between the two sweeps' numbers (0 expected).
 
 What is counted is the same for both: the sweep's wall time from the call to its
-result, with its workers' start (both use the same engine, the compiled whole-run
-simulator of :func:`~emseat_sym.study.simulate.build_simulator`, one run per call). Where
-the local workers are forked, the sweep builds the simulator once in this process (it is
-dropped after the single-scenario timing, so the build is counted) and the workers start
-with it; where they are spawned, and on Dask, each worker imports the package and loads
+result, with its workers' start (both use the same engine: the lane runs with the
+measures in the loop, or where those do not apply the compiled whole-run simulator of
+:func:`~emseat_sym.study.simulate.build_simulator`). Where the local workers are
+forked, the sweep builds its compiled loops once in this process (they are dropped
+after the single-scenario timing, so the build is counted) and the workers start with
+them; where they are spawned, and on Dask, each worker imports the package and loads
 the compiled loops with its first chunk. The LocalCluster's start-up (scheduler,
 nannies, workers importing ``distributed``) is reported apart (``dask_startup_s``), as a
 cluster at an address would be running already. CPU time is ``getrusage`` of the local
@@ -93,8 +100,9 @@ def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
     count = max(2, math.ceil(n_runs / per_scenario / seeds))
     grid = {"m_s": f"60:100:{count}"}
     plan = sweep_plan(params, grid, seeds=seeds)
+    # the single-run yardstick: one scenario's runs one at a time, measured on traces
     task = ChunkTask(0, (plan.scenario(0),), plan.nominal, plan.laws, plan.simulated_laws,
-                     plan.cases, False)
+                     plan.cases, False, measures="traces")
     evaluate_chunk(task)                     # build the simulator outside the timing
     times, cpu_times = [], []
     for _ in range(max(1, int(repeat))):
@@ -124,6 +132,8 @@ def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
         "local_efficiency_cpu": plan.n_runs * float(np.median(cpu_times)) / per_scenario
         / local_cpu,
         "local_runs_per_s": plan.n_runs / local_s,
+        "local_runs_per_s_idle_cores": plan.n_runs / local_cpu * cores,
+        "measured_in": str(local.attrs.get("measures", "traces")),
         "local_efficiency": plan.n_runs / local_s * single / cores,
         # Inside the chunks: seconds per run as the workers saw it (above single_run_s
         # when the cores were shared) and the workers' busy fraction of the wall time.
