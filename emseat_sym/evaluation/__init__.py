@@ -1,7 +1,8 @@
 """Measures of a run in one import: signal basics, ISO 2631-1 weighting, run measures.
 
 The work is done by :mod:`~emseat_sym.evaluation.signals` (RMS, peak, crest factor),
-:mod:`~emseat_sym.evaluation.iso2631` (the W_k weighting and its values) and
+:mod:`~emseat_sym.evaluation.wk_filter` (the ISO 2631-1 weightings Wk and Wd and their
+digital filters), :mod:`~emseat_sym.evaluation.iso2631` (a_w, VDV, MTVV, comfort) and
 :mod:`~emseat_sym.evaluation.metrics` (tracking error, energy, reduction and all the
 measures of a run at once). The names are loaded on first use, so importing one module of
 this package does not load the others.
@@ -15,7 +16,10 @@ _EXPORTS = {
     "rms": "emseat_sym.evaluation.signals",
     "peak": "emseat_sym.evaluation.signals",
     "crest_factor": "emseat_sym.evaluation.signals",
-    "WK_PARAMETERS": "emseat_sym.evaluation.iso2631",
+    "WK_PARAMETERS": "emseat_sym.evaluation.wk_filter",
+    "WD_PARAMETERS": "emseat_sym.evaluation.wk_filter",
+    "weighting_sos": "emseat_sym.evaluation.wk_filter",
+    "weighting_transfer": "emseat_sym.evaluation.wk_filter",
     "ISO_2631_WK_TABLE": "emseat_sym.evaluation.iso2631",
     "WK_FS_MIN": "emseat_sym.evaluation.iso2631",
     "wk_transfer": "emseat_sym.evaluation.iso2631",

@@ -2,7 +2,8 @@
 
 The ISO 2631-1:1997 vertical seated weighting Wk is the product of four analog sections
 (band-limiting high- and low-pass, acceleration–velocity transition, upward step) with the
-standard's corner frequencies and quality factors (:data:`WK_PARAMETERS`). It is given
+standard's corner frequencies and quality factors
+(:data:`~emseat_sym.evaluation.wk_filter.WK_PARAMETERS`). It is given
 analytically (:func:`wk_transfer`) and as a digital filter by the prewarped bilinear
 transform (:func:`wk_sos`) for weighting sampled accelerations; both come from the
 weightings' one definition, :mod:`emseat_sym.evaluation.wk_filter`.
@@ -30,7 +31,6 @@ from emseat_sym.paramspec import require_positive
 
 __all__ = [
     "check_measurable",
-    "WK_PARAMETERS",
     "ISO_2631_WK_TABLE",
     "WK_FS_MIN",
     "wk_transfer",

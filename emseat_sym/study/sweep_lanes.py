@@ -37,6 +37,7 @@ from emseat_sym.evaluation.wk_filter import weighting_sos
 from emseat_sym.runs import CASES, REFERENCE_RUN, get_run
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.road import road_from_params
+from emseat_sym.study.sweep_results import measure_names
 from emseat_sym.system.actuators import get_actuator
 from emseat_sym.toolchain.compiler import find_compiler
 
@@ -90,7 +91,6 @@ def cell_measures(m: dict, k: int, V_bat: float, reference: float | None) -> lis
     """One cell's row in :func:`~emseat_sym.study.sweep_results.measure_names` order from
     the layer's measures ``m`` (arrays over runs) of run ``k``; the reduction against
     ``reference`` (the reference run's acc_rms; 0.0 without one, as the study does)."""
-    from emseat_sym.study.sweep_results import measure_names
     a_rms = float(m["acc_rms"][k])
     named = {name: float(m[name][k]) for name in _SAME}
     named.update(acc_rms=a_rms,
@@ -111,7 +111,6 @@ def evaluate_chunk_lanes(task) -> dict:
     ``seconds``, ``engine``) and ``measures`` = ``loop``."""
     t0 = time.perf_counter()
     n_s, n_l, n_c = len(task.scenarios), len(task.laws), len(task.cases)
-    from emseat_sym.study.sweep_results import measure_names
     values = np.full((n_s, n_l, n_c, len(measure_names())), np.nan)
     contact_t = np.full((n_s, n_l, n_c), np.nan)
     act = get_actuator(task.actuator)
