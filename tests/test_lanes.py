@@ -140,3 +140,25 @@ def test_step_operation_count_and_chain(ismc):
     chain = latency_floor(ismc, 1000)
     # Four dependent RK4 stages, each at least a multiply-add deep.
     assert 4 * 2 <= chain["chain_operations"] < ops["arithmetic"]
+
+
+def test_a_measured_loops_final_lanes_equal_its_single_runs(derivation, scenarios):
+    """A loop that carries its measures (the sweep's): each lane's final state, layer
+    included, is the single run's, bit for bit, the padded last block too."""
+    from emseat_sym.backends.measure_layer import seat_measure_layer
+    from emseat_sym.evaluation.wk_filter import weighting_sos
+    P, p, pc, zr, d = scenarios
+    layer = seat_measure_layer(weighting_sos(1.0 / P.sim.dt), P.sim.dt)
+    cl = closed_loop(derivation.laws["ismc"], P.sim.dt, measures=layer)
+    x0 = np.concatenate([initial_state(), layer.initial(0.5, P.magnet.delta_min)])
+    engine = LaneEngine(cl, N, width=4, threads=1, final=True)
+    S = engine.run(p, zr, d, pc=pc, x0=x0)["state"]
+    run = build_function(cl.run(N)).array_call()
+    for r in range(RUNS):
+        X, Y = run(x0, np.vstack([zr[r], d[r]]), p[r], pc[r])
+        assert np.array_equal(S[:, r], np.asarray(X)[:, -1]), r
+        assert np.asarray(Y).shape[0] == len(OUTPUT_NAMES)      # y without the layer
+    with pytest.raises(ParameterError, match="x0 is needed"):
+        engine.run(p, zr)
+    with pytest.raises(ParameterError, match="lane_c engine"):
+        build_lanes(cl, 4, N, engine="casadi", final=True)

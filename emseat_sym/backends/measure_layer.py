@@ -40,6 +40,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from functools import cached_property
 
 import casadi
 import numpy as np
@@ -122,7 +123,7 @@ class MeasureLayer:
             if len(row) != 6 or row[3] != 1.0:
                 raise ParameterError("sos rows must be (b0, b1, b2, 1, a1, a2)")
 
-    @property
+    @cached_property
     def state_names(self) -> tuple[str, ...]:
         """The layer's states, in the order they follow the loop's."""
         wk = tuple(f"wk{j}_{i}" for j in range(len(self.sos)) for i in (0, 1))
