@@ -14,8 +14,9 @@ Every lane computes the single compiled run's operations in the same order, so a
 equals the same loop run alone (:meth:`~emseat_sym.backends.closed_loop.ClosedLoop.run`)
 exactly. Against the NumPy measures over the traces
 (:func:`~emseat_sym.evaluation.metrics.measure_run`) the sums agree to rounding (about
-1e-13 relative) and MTVV is at most about 0.1 % lower (it is looked at on
-10 ms block boundaries, see the layer's notes).
+1e-13 relative) and MTVV is never above and at most a few tenths of a percent below
+(0.23 % over a 10,080-run sweep; it is looked at on 10 ms block boundaries, see the
+layer's notes).
 
 :func:`lanes_apply` says which chunks run so: the ideal current sources, the
 compiled engine and no traces; the others run as before
