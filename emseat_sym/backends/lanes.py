@@ -37,13 +37,14 @@ import casadi
 import numpy as np
 
 from emseat_sym.backends.closed_loop import ClosedLoop, casadi_gaps
-from emseat_sym.backends.lane_codegen import build_lane_run, run_c_source
+from emseat_sym.backends.lane_codegen import LANE_CFLAGS, build_lane_run, run_c_source
 from emseat_sym.backends.loop_io import MAPACCUM_BASE, N_PARAM, N_STATE
 from emseat_sym.backends.loop_io import OUTPUT_NAMES, PARAM_NAMES, initial_state, output_row
 from emseat_sym.errors import ParameterError
 from emseat_sym.limits import usable_cores
 from emseat_sym.toolchain.arraycall import ArrayCall
 from emseat_sym.toolchain.build import build_function
+from emseat_sym.toolchain.recipes import find_object, keep_object
 
 __all__ = [
     "SUMMARY_NAMES",
@@ -267,13 +268,17 @@ default); ``casadi`` is CasADi's C of :func:`lane_run` (W scalar copies of the s
 
 def build_lanes(cl: ClosedLoop, width: int, n_steps: int, *, trace: bool = False,
                 engine: str = "lane_c", flags: Sequence[str] | None = None,
-                cache_dir: str | os.PathLike | None = None, final: bool = False):
+                cache_dir: str | os.PathLike | None = None, final: bool = False,
+                parts=None):
     """Compile (or reuse from the cache) the lane run of ``cl``.
 
     Both engines give the function of :func:`lane_run` (``trace=False``) or of
     :func:`lane_trace_run` (``trace=True``), with the same inputs and outputs. With
     ``final`` (lane C only) the run returns each lane's whole state after the last
-    step: ``(s0[S×W], w[2W×N], p[12×W], pc[12×W]) -> sN[S×W]``.
+    step: ``(s0[S×W], w[2W×N], p[12×W], pc[12×W]) -> sN[S×W]``; with ``parts`` (what
+    determines the loop, :class:`~emseat_sym.toolchain.recipes.Recipe`) an object built
+    before from the same parts is loaded without building the loop, and ``cl`` may be a
+    callable that builds it when it is needed.
 
     Returns
     -------
@@ -285,11 +290,21 @@ def build_lanes(cl: ClosedLoop, width: int, n_steps: int, *, trace: bool = False
         if engine != "lane_c" or trace:
             raise ParameterError("final lane runs are built by the lane_c engine, "
                                  "without trace")
+        used = LANE_CFLAGS if flags is None else tuple(flags)
+        key = None if parts is None else {**parts, "lane_run": "final", "width": width,
+                                          "n_steps": n_steps}
+        found = None if key is None else find_object(key, used, cache_dir=cache_dir)
+        if found is not None:
+            return found
+        cl = cl() if callable(cl) else cl
         name = f"{cl.name}_lanec{width}_final_{n_steps}"
         n = cl.step.size1_in(0)
         source = run_c_source(lane_final_step(cl, 1), name, width, n_steps, "final", n,
                               N_PARAM, 0)
-        return build_lane_run(source, name, flags=flags, cache_dir=cache_dir)
+        built = build_lane_run(source, name, flags=flags, cache_dir=cache_dir)
+        if key is not None:
+            keep_object(key, used, built, cache_dir=cache_dir)
+        return built
     if engine == "casadi":
         fn = (lane_trace_run(cl, width, n_steps) if trace
               else lane_run(cl, width, n_steps))
@@ -325,7 +340,8 @@ class LaneEngine:
     Parameters
     ----------
     cl : ClosedLoop
-        The closed loop (law and step) every scenario runs.
+        The closed loop (law and step) every scenario runs (with ``parts``, a callable
+        that builds it when no object is found).
     n_steps : int
         Steps per scenario.
     width : int
@@ -345,6 +361,9 @@ class LaneEngine:
     final : bool
         Return each scenario's whole state after the run (:func:`build_lanes` with
         ``final``) instead of :data:`SUMMARY_NAMES`.
+    parts : mapping, optional
+        What determines a ``final`` loop, to load its object without building it
+        (:func:`build_lanes`); ``cl`` may then be a callable that builds the loop.
 
     Notes
     -----
@@ -361,6 +380,7 @@ class LaneEngine:
     cache_dir: str | os.PathLike | None = None
     engine: str = "lane_c"
     final: bool = False
+    parts: dict | None = None
     _calls: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self):
@@ -370,10 +390,10 @@ class LaneEngine:
                         else _check_int("threads", self.threads))
         self.blocks_per_call = (8 * self.threads if self.blocks_per_call is None
                                 else _check_int("blocks_per_call", self.blocks_per_call))
-        self.n_state = self.cl.step.size1_in(0) if self.final else N_STATE
         self.built = build_lanes(self.cl, self.width, self.n_steps, engine=self.engine,
                                  flags=self.flags, cache_dir=self.cache_dir,
-                                 final=self.final)
+                                 final=self.final, parts=self.parts)
+        self.n_state = self.built.function.size1_in(0) if self.final else N_STATE
 
     def compiled_call(self, blocks: int):
         """The :class:`~emseat_sym.toolchain.arraycall.ArrayCall` of ``blocks`` lane-blocks

@@ -77,14 +77,27 @@ def lane_engines(design, laws, threads: int = 1) -> dict:
     key = derivation_key(design)
     missing = [law for law in laws if (key, dt, n, law) not in _ENGINES]
     if missing:
-        d = derive(design)
         layer = seat_measure_layer(weighting_sos(1.0 / dt, "Wk"), dt)
+        derived: list = []
+
+        def loop(law):
+            """The measured loop of ``law``, built only if no object is found."""
+            def make():
+                if not derived:
+                    derived.append(derive(design))
+                return closed_loop(derived[0].laws[law], dt, measures=layer)
+            return make
+
         while len(_ENGINES) + len(missing) > _ENGINE_LIMIT and _ENGINES:
             _ENGINES.pop(next(iter(_ENGINES)))
         for law in missing:
-            cl = closed_loop(d.laws[law], dt, measures=layer)
-            _ENGINES[(key, dt, n, law)] = (LaneEngine(cl, n, threads=threads, final=True),
-                                           layer)
+            # what determines the object: the derivation (its key covers the package's
+            # source), the law, the step and the layer
+            parts = {"derivation": key, "law": law, "dt": dt, "measures": {
+                "sos": [list(r) for r in layer.sos], "window": layer.window,
+                "blocks": layer.blocks}}
+            _ENGINES[(key, dt, n, law)] = (LaneEngine(loop(law), n, threads=threads,
+                                                      final=True, parts=parts), layer)
     return {law: _ENGINES[(key, dt, n, law)] for law in laws}
 
 

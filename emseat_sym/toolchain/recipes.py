@@ -47,7 +47,8 @@ from emseat_sym.toolchain.compiler import (DEFAULT_CFLAGS, LINK_LIBS, compiler_i
 from emseat_sym.toolchain.objects import verify_object
 from emseat_sym.toolchain.versions import package_version
 
-__all__ = ["Recipe", "recipe_key", "build_recipes", "INDEX_DIR"]
+__all__ = ["Recipe", "recipe_key", "build_recipes", "find_object", "keep_object",
+           "INDEX_DIR"]
 
 INDEX_DIR = "recipes"
 """Sub-folder of the object cache holding the recipe index, one JSON file per key."""
@@ -112,6 +113,31 @@ def build_recipes(recipes: Sequence[Recipe], *, cache_dir: str | os.PathLike | N
         if keys[i] is not None and b.engine == "c":
             _record(cache, keys[i], b)
     return out
+
+
+def _key_here(parts: Mapping[str, Any], flags: Sequence[str]) -> str | None:
+    command = find_compiler()
+    if command is None:
+        return None
+    return recipe_key(parts, flags, command, compiler_identity(command).text)
+
+
+def find_object(parts: Mapping[str, Any], flags: Sequence[str], *,
+                cache_dir: str | os.PathLike | None = None) -> BuiltFunction | None:
+    """The object an earlier :func:`keep_object` of the same ``parts`` and ``flags``
+    recorded, loaded (None if there is none, or no compiler, or it is not right): for
+    objects built from C that is not a ``casadi.Function`` (the lane runs)."""
+    key = _key_here(parts, flags)
+    return None if key is None else _lookup(prepare_cache_dir(cache_dir), key)
+
+
+def keep_object(parts: Mapping[str, Any], flags: Sequence[str], built: BuiltFunction, *,
+                cache_dir: str | os.PathLike | None = None) -> None:
+    """Record ``built`` (compiled into the cache folder) under ``parts`` and ``flags``
+    for :func:`find_object`."""
+    key = _key_here(parts, flags)
+    if key is not None and built.engine == "c":
+        _record(prepare_cache_dir(cache_dir), key, built)
 
 
 def _entry_path(cache: Path, key: str) -> Path:
