@@ -418,8 +418,8 @@ def _synthetic(warm, cold, cached, imp, over, rate, default=True):
 
 def test_goals_on_synthetic_numbers():
     # no sweep, whatif or cold section here, nor a changed derive (its own test)
-    sweep_goals = {"sweep_efficiency", "sweep_dask_vs_local", "whatif_parameter_s",
-                   "whatif_seed_s", "cold_fresh_s", "derive_changed_s"}
+    sweep_goals = {"sweep_efficiency", "sweep_dask_vs_local", "sweep_runs_per_s",
+                   "whatif_parameter_s", "whatif_seed_s", "cold_fresh_s", "derive_changed_s"}
     met = evaluate_goals(_synthetic(2.5, 7.0, 0.8, 0.3, 3.0, 2500.0))  # on the line: met
     assert set(met) == set(GOALS) and all(g["met"] is True for k, g in met.items()
                                           if k not in sweep_goals)
