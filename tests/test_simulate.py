@@ -8,7 +8,7 @@ import pytest
 from emseat_sym.cli import main
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.params import Params
-from emseat_sym.runs import CASES, ideal_runs
+from emseat_sym.runs import CASES, get_run, ideal_runs, run_cases
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.results import study_results
 from emseat_sym.study.simulate import build_simulator, check_contact
@@ -72,7 +72,8 @@ def test_study_matches_the_papers_findings(paper_study):
     res = study_results(paper_study)
     runs = res["runs"]
     ideal = {r.name for r in ideal_runs()}      # the coil drives run on the coil plant only
-    assert set(runs) == ideal and all(set(runs[r]) == set(CASES) for r in ideal)
+    assert set(runs) == ideal and all(set(runs[r]) == set(run_cases(get_run(r)))
+                                       for r in ideal)
     assert paper_study.engine == "c"
     builds = res["meta"]["builds"]
     assert set(builds) == ideal
@@ -109,7 +110,7 @@ def test_results_follow_the_declared_schema(paper_study):
     res = study_results(paper_study)
     assert list(MEASURES) == list(RunCaseMeasures.__annotations__)
     for run in IDEAL:
-        for case in CASES:
+        for case in run_cases(get_run(run)):
             assert list(res["runs"][run][case]) == list(MEASURES)
             assert all(type(v) is float for v in res["runs"][run][case].values())
     assert all(res["runs"][REFERENCE_RUN][c]["acc_reduction_pct"] == 0.0 for c in CASES)
@@ -150,13 +151,13 @@ def test_reproduce_writes_every_file(tmp_path, capsys):
     keys = {"acc_rms", "acc_reduction_pct", "acc_wk_rms", "vdv", "err_mean", "err_var",
             "i_upper_max", "i_lower_max", "energy_J_per_h"}
     for run in IDEAL:
-        for case in CASES:
+        for case in run_cases(get_run(run)):
             assert keys <= set(res["runs"][run][case])
     with np.load(out / "traces.npz") as z:
         names = set(z.files)
         assert {"t", "zr"} <= names and z["t"].shape == (2000,)
         for run in IDEAL:
-            for case in CASES:
+            for case in run_cases(get_run(run)):
                 for s in ("zs", "zc", "zt", "acc", "i_upper", "i_lower", "d"):
                     assert z[f"{run}/{case}/{s}"].shape == (2000,)
     for fig in ("fig10_road.png", "fig12_tracking_sfc_clean.png", "fig13_tracking_ismc_clean.png",
