@@ -35,6 +35,7 @@ __all__ = [
     "WK_OPTIMAL",
     "CONVENTIONAL",
     "LAW_SKYHOOK",
+    "LAW_H2",
     "LAW_SFC_INTEGRAL",
     "LAW_ISMC_BOUNDARY",
     "LAW_ISMC_ANTIWINDUP",
@@ -103,6 +104,9 @@ CONVENTIONAL = "conventional"
 
 LAW_SKYHOOK = "skyhook_soft"
 """Law family: negative-stiffness softening and skyhook damping from seat sensors."""
+
+LAW_H2 = "h2_lqg"
+"""Law family: the frequency-weighted H2 / LQG comfort law from seat sensors."""
 
 LAW_SFC_INTEGRAL = "sfc_integral"
 """Law family: state feedback with the error integral (LQI-like, three poles)."""
@@ -258,6 +262,9 @@ RUNS: Mapping[str, Run] = MappingProxyType({r.name: r for r in (
         cases=("clean",)),
     Run("skyhook", "softening + skyhook (seat sensors)", "tab:gray", law=LAW_SKYHOOK,
         design="softening_skyhook"),
+    # The Wk-weighted H2 / LQG law with a Kalman filter on the same sensors.
+    Run("h2_lqg", "H2 / LQG, Wk-weighted (seat sensors)", "darkgoldenrod", law=LAW_H2,
+        design="h2_lqg"),
 )})
 """Every run, in report order."""
 

@@ -50,6 +50,7 @@ from emseat_sym.symbolic.symbols import I_LOWER, I_MAX, I_UPPER, SYM, TS, XI
 
 __all__ = [
     "casadi_gaps",
+    "law_states",
     "ideal_plant",
     "ClosedLoop",
     "closed_loop",
@@ -84,6 +85,12 @@ def _controller_symbols() -> list:
     """The symbols the derivation's laws read the measured states and ξ by, in the order
     of :data:`_CONTROLLER_ROWS`."""
     return [LAW_ALIASES[n] for n in MEASURED] + [XI]
+
+
+def law_states(law: ControllerLaw, ts) -> dict:
+    """The law's further states (beyond ξ) and their next values with T_s = ``ts``, in
+    the order the loops carry them after every other state."""
+    return {q: sp.sympify(e).subs(TS, ts) for q, e in getattr(law, "states", {}).items()}
 
 
 @lru_cache(maxsize=1)
@@ -167,13 +174,16 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
     """
     ts = sp.Float(dt, 17)
     up, lo = (c.name for c in CURRENTS)
+    further = law_states(law, ts)
     sampled = Law(law.name,
                   drives={up: sp.sympify(law.i_upper).subs(TS, ts),
                           lo: sp.sympify(law.i_lower).subs(TS, ts)},
-                  measures=MEASURED, states={XI: sp.sympify(law.xi_next).subs(TS, ts)},
+                  measures=MEASURED, states={XI: sp.sympify(law.xi_next).subs(TS, ts),
+                                             **further},
                   aliases=LAW_ALIASES)
     loop = composed_loop(ideal_plant(), sampled, dt, cse=cse, reported=(ACCELERATION.name,),
-                         outputs=OUTPUT_NAMES[N_STATE:], name=law.name)
+                         outputs=OUTPUT_NAMES[N_STATE:], name=law.name,
+                         internal=tuple(further))
     opts = {"cse": bool(cse)}
     x6 = casadi.SX.sym("x", len(STATES))
     iu, il, zr, dd = (casadi.SX.sym(n) for n in ("i_upper", "i_lower", "z_r", "d"))
@@ -181,11 +191,12 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True) -> ClosedLoop:
     ode = casadi.Function(f"{law.name}_ode", [x6, iu, il, zr, dd, p],
                           [loop.rhs(x6, casadi.vertcat(iu, il), casadi.vertcat(zr, dd), p)],
                           ["x", "i_upper", "i_lower", "z_r", "d", "p"], ["xdot"], opts)
-    x7 = casadi.SX.sym("x", N_STATE)
+    x7 = casadi.SX.sym("x", N_STATE + len(further))
     pc = casadi.SX.sym("pc", N_PARAM)
     controller = casadi.Function(f"{law.name}_controller", [x7, pc],
                                  list(loop.controller(x7, casadi.SX.zeros(2), pc)),
-                                 ["x", "pc"], ["i_upper", "i_lower", "xi_next"], opts)
+                                 ["x", "pc"], ["i_upper", "i_lower", "xi_next",
+                                               *(f"{q}_next" for q in further)], opts)
     return ClosedLoop(name=law.name, dt=float(dt), ode=ode, controller=controller,
                       step=loop.step)
 
@@ -215,12 +226,13 @@ class NumpyClosedLoop:
     dt: float
     ode: Callable
     controller: Callable
+    further: int = 0
 
-    @staticmethod
-    def measured(x) -> list:
+    def measured(self, x) -> list:
         """What :attr:`controller` reads of the closed-loop state ``x``
-        (:data:`~emseat_sym.backends.loop_io.STATE_NAMES`), in its argument order."""
-        return [x[k] for k in _CONTROLLER_ROWS]
+        (:data:`~emseat_sym.backends.loop_io.STATE_NAMES`, then the law's
+        :attr:`further` states), in its argument order."""
+        return [x[k] for k in _CONTROLLER_ROWS] + [x[N_STATE + k] for k in range(self.further)]
 
     def step(self, x, z_r: float, d: float, p, pc) -> tuple[np.ndarray, np.ndarray]:
         """One step from t_k: ``(x7_next, y10)`` exactly as :attr:`ClosedLoop.step`.
@@ -228,12 +240,12 @@ class NumpyClosedLoop:
         ``p`` and ``pc`` are sequences of floats (convert once, outside a loop).
         """
         x = np.asarray(x, dtype=float)
-        cu, cl, xi_next = self.controller(self.measured(x), pc)
+        cu, cl, xi_next, *further = self.controller(self.measured(x), pc)
         n = len(STATES)
         xp_next, a = rk4_step(lambda xs: np.array(self.ode(xs, cu, cl, z_r, d, p)), x[:n],
                               self.dt)
-        x_next = np.concatenate([xp_next, [float(xi_next)]])
-        y = np.concatenate([x, [a[STATES.index("dz_s")], cu, cl]])
+        x_next = np.concatenate([xp_next, [float(xi_next)], np.asarray(further, float)])
+        y = np.concatenate([x[:N_STATE], [a[STATES.index("dz_s")], cu, cl]])
         return x_next, y
 
     def run(self, zr, d, p, pc=None, x0=None) -> np.ndarray:
@@ -242,7 +254,7 @@ class NumpyClosedLoop:
         d = np.asarray(d, dtype=float)
         p = [float(v) for v in p]
         pc = p if pc is None else [float(v) for v in pc]
-        x = np.zeros(N_STATE) if x0 is None else np.array(x0, dtype=float)
+        x = np.zeros(N_STATE + self.further) if x0 is None else np.array(x0, dtype=float)
         n = zr.size
         Y = np.empty((len(OUTPUT_NAMES), n))
         for k in range(n):
@@ -268,10 +280,12 @@ def numpy_closed_loop(law: ControllerLaw, dt: float) -> NumpyClosedLoop:
     X6, (i_u, i_l, z_r, dsym), rhs = _plant_exprs()
     psyms = _param_symbols()
     ode = sp.lambdify([list(X6), i_u, i_l, z_r, dsym, psyms], list(rhs), "math")
-    ins = _controller_symbols()
+    further = law_states(law, dt)
+    ins = _controller_symbols() + list(further)
     outs = [sp.sympify(e).subs(TS, dt) for e in (law.i_upper, law.i_lower, law.xi_next)]
-    ctrl = sp.lambdify([ins, psyms], outs, "math")
-    return NumpyClosedLoop(name=law.name, dt=float(dt), ode=ode, controller=ctrl)
+    ctrl = sp.lambdify([ins, psyms], outs + list(further.values()), "math")
+    return NumpyClosedLoop(name=law.name, dt=float(dt), ode=ode, controller=ctrl,
+                           further=len(further))
 
 
 def numpy_run(law: ControllerLaw, dt: float, zr, d, p, pc=None, x0=None) -> np.ndarray:

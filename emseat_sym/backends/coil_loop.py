@@ -40,6 +40,7 @@ import casadi
 import numpy as np
 import sympy as sp
 
+from emseat_sym.backends.closed_loop import law_states
 from emseat_sym.backends.composed_loop import composed_loop
 from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, COIL_PARAM_NAMES,
                                          COIL_STATE_NAMES, PARAM_NAMES, coil_initial_state,
@@ -218,9 +219,10 @@ def _drive(law: ControllerLaw, params: Params, drive: str, plant, substeps: int)
         drives["u_upper"] = (COIL["R"] * current_from_flux(psi, delta_u)
                              + (held - psi) / COIL["h"])
         driver = replace(driver, drives=drives)
+    further = law_states(law, ts) if drive != "voltage" else {}
     sampled = Law(law.name, drives={str(c): sp.sympify(e).subs(TS, ts)
                                     for c, e in zip(_COMMANDS, cmds)},
-                  measures=MEASURED, states={XI: xi_next}, aliases=LAW_ALIASES)
+                  measures=MEASURED, states={XI: xi_next, **further}, aliases=LAW_ALIASES)
     return sampled, driver
 
 
@@ -247,16 +249,18 @@ def coil_loop(law: ControllerLaw, params: Params, drive: str = "current",
         raise ParameterError(f"substeps = {M!r} is out of range; allowed [1, inf)")
     plant = coil_plant()
     sampled, driver = _drive(law, params, drive, plant, M)
+    further = tuple(sampled.states)[1:]
     loop = composed_loop(plant, sampled, params.sim.dt,
                          reported=tuple(c.name for c in CURRENTS),
                          reported_after=(ACCELERATION.name,), driver=driver,
-                         outputs=OUTPUT_NAMES[N_STATE:], name=f"{law.name}_{drive}_coil")
-    x = casadi.SX.sym("x", N_STATE)
+                         outputs=OUTPUT_NAMES[N_STATE:], name=f"{law.name}_{drive}_coil",
+                         internal=further)
+    x = casadi.SX.sym("x", N_STATE + len(further))
     w = casadi.SX.sym("w", 2)
     p = casadi.SX.sym("p", len(PARAM_NAMES))
     pc = casadi.SX.sym("pc", len(PARAM_NAMES))
     pk = casadi.SX.sym("pk", len(COIL_PARAM_NAMES))
-    if loop.state_names != STATE_NAMES:
+    if loop.state_names[:N_STATE] != STATE_NAMES:
         raise ParameterError(f"the coil loop's state {loop.state_names} is not the layout "
                              f"{STATE_NAMES}")
     x_next, y = loop.step(x, w, casadi.vertcat(p, pk), casadi.vertcat(pc, pk))

@@ -140,7 +140,8 @@ class ComposedLoop:
 
 def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
                   reported=(), outputs=None, name: str | None = None,
-                  driver: "Driver | None" = None, reported_after=()) -> ComposedLoop:
+                  driver: "Driver | None" = None, reported_after=(),
+                  internal=()) -> ComposedLoop:
     """Build the closed loop of ``law`` on ``plant`` with sample period and RK4 step
     ``dt`` (s).
 
@@ -160,6 +161,10 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
     ``sat_frac`` (the share of the updates with an input at a limit) and the outputs of
     ``reported_after``, evaluated once the first update has been integrated (an
     acceleration the update's inputs have already moved).
+
+    ``internal`` names law states (symbols of :attr:`Law.states`) that the state carries
+    but ``y`` leaves out (an estimator's, which would otherwise move the rows after
+    them); ``y`` then holds the other states, in order, then the entries above.
 
     Raises
     ------
@@ -261,13 +266,22 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
                                  "has no first update")
         values.update(outputs_at(reported_after, after,
                                  casadi.SX.zeros(len(plant.inputs))))
-    y = casadi.vertcat(x, *(values[n] for n in order))
+    hidden = {str(s_) for s_ in internal}
+    if not hidden <= {str(s_) for s_ in law_states}:
+        raise ParameterError(f"internal = {sorted(hidden)} must name states of law "
+                             f"{law.name!r}")
+    shown = tuple(n for n in state_names if n not in hidden)
+    if hidden:
+        y = casadi.vertcat(*(xs[state_names.index(n)] for n in shown),
+                           *(values[n] for n in order))
+    else:
+        y = casadi.vertcat(x, *(values[n] for n in order))
     step = casadi.Function(f"{name}_step", [x, w, p, pc], [x_next, y],
                            ["x", "w", "p", "pc"], ["x_next", "y"], opts)
     return ComposedLoop(plant=plant, law=law, dt=dt, state_names=state_names,
                         input_names=input_names, param_names=param_names,
                         control_names=control_names,
-                        output_names=state_names + order, step=step, rhs=f,
+                        output_names=shown + order, step=step, rhs=f,
                         controller=controller)
 
 

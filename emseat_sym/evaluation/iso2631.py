@@ -25,6 +25,8 @@ import numpy as np
 from emseat_sym.errors import ParameterError
 from emseat_sym.evaluation.signals import as_signal, rms
 from emseat_sym.paramspec import require_positive
+from emseat_sym.shaping import WK_PARAMETERS
+from emseat_sym.shaping import wk_sections as _sections
 
 __all__ = [
     "check_measurable",
@@ -43,15 +45,6 @@ __all__ = [
     "comfort_reactions",
 ]
 
-WK_PARAMETERS = MappingProxyType({
-    "f1": 0.4, "Q1": 1.0 / math.sqrt(2.0),    # band-limiting high-pass, Hz / 1
-    "f2": 100.0, "Q2": 1.0 / math.sqrt(2.0),  # band-limiting low-pass
-    "f3": 12.5, "f4": 12.5, "Q4": 0.63,       # acceleration-velocity transition
-    "f5": 2.37, "Q5": 0.91,                   # upward step, numerator
-    "f6": 3.35, "Q6": 0.91,                   # upward step, denominator
-    "K": 1.0,                                 # gain
-})
-"""Wk filter parameters of ISO 2631-1:1997 (also ISO 8041): frequencies in Hz, Q's and K in 1."""
 
 # |Wk| x 1000 at the one-third-octave bands of ISO 2631-1:1997 Table 3, keyed by the
 # nominal centre frequency in Hz (checked against several independent transcriptions).
@@ -86,15 +79,9 @@ def _check_fs(fs) -> float:
 
 # --------------------------------------------------------------------------- Wk weighting
 def _wk_sections(w1, w2, w3, w4, w5, w6):
-    """Analog sections (num, den) in s, highest power first, from angular frequencies."""
-    p = WK_PARAMETERS
-    return [
-        ([1.0, 0.0, 0.0], [1.0, w1 / p["Q1"], w1 * w1]),
-        ([0.0, 0.0, w2 * w2], [1.0, w2 / p["Q2"], w2 * w2]),
-        # (1 + s/w3) / (1 + s/(Q4 w4) + s²/w4²) with the denominator made monic
-        ([0.0, w4 * w4 / w3, w4 * w4], [1.0, w4 / p["Q4"], w4 * w4]),
-        ([p["K"], p["K"] * w5 / p["Q5"], p["K"] * w5 * w5], [1.0, w6 / p["Q6"], w6 * w6]),
-    ]
+    """Analog sections (num, den) in s, highest power first, from angular frequencies
+    (:func:`emseat_sym.shaping.wk_sections` with this module's :data:`WK_PARAMETERS`)."""
+    return _sections(w1, w2, w3, w4, w5, w6, p=WK_PARAMETERS)
 
 
 def _wk_corners() -> tuple[float, ...]:

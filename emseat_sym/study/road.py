@@ -33,6 +33,7 @@ import numpy as np
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import NOISE_CONVENTIONS, ROAD_CLASSES, Params
 from emseat_sym.paramspec import require_positive
+from emseat_sym.shaping import ISO_8608_GD_N0, road_shaping
 
 __all__ = [
     "ISO_8608_GD_N0",
@@ -56,10 +57,6 @@ ISO_8608_N0 = 0.1
 ISO_8608_WAVINESS = 2.0
 """ISO 8608 waviness w (slope of the log-log displacement PSD is -w), 1."""
 
-# Geometric-mean Gd(n0) of each class: 16e-6 m^3 for class A and four times more per
-# class, i.e. the amplitude doubles from one class to the next.
-ISO_8608_GD_N0 = {c: 16e-6 * 4.0 ** i for i, c in enumerate(ROAD_CLASSES)}
-"""Geometric-mean displacement PSD Gd(n0) of each ISO 8608 class "A".."H", m³."""
 
 # The expected measured/theory PSD ratio for each convention: 'simulink' samples have
 # twice the variance, so twice the PSD.
@@ -193,9 +190,7 @@ def filter_coefficients(road_class: str, speed: float, n0: float = ISO_8608_N0,
     u = require_positive("speed", speed, " m/s")
     n0 = require_positive("n0", n0, " 1/m")
     n00 = require_positive("n00", n00, " 1/m")
-    a = 2.0 * math.pi * n00 * u
-    b = 2.0 * math.pi * n0 * math.sqrt(ISO_8608_GD_N0[road_class] * u)
-    return a, b
+    return road_shaping(ISO_8608_GD_N0[road_class], u, n0, n00)
 
 
 def model_psd(n, road_class: str = "C", n0: float = ISO_8608_N0, n00: float = 0.011):

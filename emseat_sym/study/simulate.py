@@ -232,7 +232,7 @@ class Simulator:
         pc = p if pc is None else np.asarray(pc, dtype=float)
         case = next(iter(registry.CASES)) if case is None else case
         act = self.actuator
-        x0 = act.initial_state(ctx, registry.get_run(run))
+        x0 = _with_law_states(act.initial_state(ctx, registry.get_run(run)), self.runs[run])
         Y = self._run_chunks(self.runs[run], x0, np.vstack([zr, d]), p, pc,
                              act.run_inputs(ctx), f"{run} {case}" if progress else None)
         t = np.arange(self.n_steps) * self.params.sim.dt
@@ -263,6 +263,17 @@ class Simulator:
                           f"({(start + size) * self.params.sim.dt:g} of "
                           f"{n * self.params.sim.dt:g} s)")
         return Y
+
+
+def _with_law_states(x0: np.ndarray, fn) -> np.ndarray:
+    """``x0`` with the law's further states (an estimator's,
+    :attr:`~emseat_sym.symbolic.laws.ControllerLaw.states`) appended at zero: as many
+    as the compiled run's state has beyond the actuator's."""
+    function = getattr(fn, "function", None)
+    if function is None:
+        return x0
+    extra = int(function.size_in(0)[0]) - x0.size
+    return np.concatenate([x0, np.zeros(extra)]) if extra > 0 else x0
 
 
 PROGRESS_SECONDS = 2.0

@@ -16,8 +16,8 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Optional
+from dataclasses import dataclass, field
+from typing import Mapping, Optional
 
 import sympy as sp
 
@@ -62,6 +62,10 @@ class ControllerLaw:
         Integral state after one sample period (forward Euler), m s.
     ratio : sympy.Expr
         Target seat displacement per unit body displacement.
+    states : mapping of sympy.Symbol to sympy.Expr
+        The law's further states beyond ξ (an estimator's) and their values after one
+        sample; the loops carry them after every other state, in this order, starting
+        at zero. Empty for every law but those that need them.
     """
 
     name: str
@@ -71,6 +75,7 @@ class ControllerLaw:
     i_lower: sp.Expr
     xi_next: sp.Expr
     ratio: sp.Expr
+    states: Mapping = field(default_factory=dict)
 
     @property
     def inputs(self):
@@ -81,9 +86,10 @@ class ControllerLaw:
     def parameters(self):
         """Parameter symbols the law depends on, sorted by name."""
         free = set()
-        for e in (self.i_upper, self.i_lower, self.xi_next):
-            free |= e.free_symbols
-        return tuple(sorted(free - set(self.inputs), key=lambda q: q.name))
+        for e in (self.i_upper, self.i_lower, self.xi_next, *self.states.values()):
+            free |= sp.sympify(e).free_symbols
+        return tuple(sorted(free - set(self.inputs) - set(self.states),
+                            key=lambda q: q.name))
 
 
 def force_currents(force) -> tuple:

@@ -11,7 +11,7 @@ Examples
 --------
 >>> list(LAWS)
 ['passive', 'sfc', 'ismc', 'sfc_integral', 'ismc_boundary', 'ismc_antiwindup', 'sfc_lowpass',
- 'skyhook_soft']
+ 'skyhook_soft', 'h2_lqg']
 >>> [f.name for f in LAWS.values() if f.embeddable]
 ['passive', 'sfc', 'ismc']
 >>> LAWS["sfc_lowpass"].measures
@@ -24,6 +24,7 @@ from types import MappingProxyType
 from typing import Mapping
 
 from emseat_sym.control.laws.base import LawFamily
+from emseat_sym.control.laws.h2 import H2
 from emseat_sym.control.laws.ismc import ISMC
 from emseat_sym.control.laws.ismc_antiwindup import ISMC_ANTIWINDUP
 from emseat_sym.control.laws.ismc_boundary import ISMC_BOUNDARY
@@ -37,7 +38,7 @@ from emseat_sym.errors import registry_entry
 __all__ = ["LawFamily", "LAWS", "get_law"]
 
 LAWS: Mapping[str, LawFamily] = MappingProxyType({f.name: f for f in (
-    PASSIVE, SFC, ISMC, SFC_INTEGRAL, ISMC_BOUNDARY, ISMC_ANTIWINDUP, SFC_LOWPASS, SKYHOOK)})
+    PASSIVE, SFC, ISMC, SFC_INTEGRAL, ISMC_BOUNDARY, ISMC_ANTIWINDUP, SFC_LOWPASS, SKYHOOK, H2)})
 """Every law family by :attr:`~emseat_sym.runs.Run.law` name."""
 
 

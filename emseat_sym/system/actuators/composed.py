@@ -111,10 +111,13 @@ class ComposedActuator(Actuator):
         seat_names = {SYM["x1"]: s("z_s"), SYM["x2"]: s("dz_s"), TS: sp.Float(dt, 17)}
         force = sp.sympify(law.force).subs(seat_names)
         xi_next = sp.sympify(law.xi_next).subs(seat_names)
+        further = {q: sp.sympify(e).subs(seat_names)
+                   for q, e in getattr(law, "states", {}).items()}
         measures = (*STATES, *(q.name for q in self.states))
         ctrl = Law(law.name, drives=self.commands(s, force), measures=measures,
-                   states={XI: xi_next}, limits=dict(self.limits))
-        return composed_loop(plant, ctrl, dt, reported=("acc", "i_upper", "i_lower"))
+                   states={XI: xi_next, **further}, limits=dict(self.limits))
+        return composed_loop(plant, ctrl, dt, reported=("acc", "i_upper", "i_lower"),
+                             internal=tuple(further))
 
     def whole_run(self, law, run, params: Params, n_steps: int, base: int):
         import casadi

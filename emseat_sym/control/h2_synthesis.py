@@ -1,0 +1,304 @@
+"""Synthesis of the frequency-weighted H2 / LQG comfort law with python-control.
+
+The design model is the 3-DOF car of Eq. 6 linearized about rest (force input F,
+positive downward on the seat, as the feedback-linearizing inversion of Eq. 27 makes it
+exactly while no current saturates), augmented with, as states:
+
+* the ISO 8608 road's shaping filter ż_r = −a z_r + b w (:func:`~emseat_sym.shaping.road_shaping`),
+  w white noise of one-sided PSD 1 (two-sided 1/2), as the study's road is made;
+* the two accelerometers' leaky integrators q̇ = ω_f (ż − q) of the seat and the floor
+  (corner ω_f = 2π :data:`~emseat_sym.control.laws.skyhook.LEAK_HZ`, as the skyhook
+  law's), whose outputs ż − q are the velocities the accelerometers give;
+* the ISO 2631-1 Wk weighting of the seat acceleration z̈_s (eight states,
+  :func:`~emseat_sym.shaping.wk_state_space`).
+
+The 17 states are ordered as :data:`DESIGN_STATES`. The cost weighs the Wk-weighted
+seat acceleration a_w, the stroke z_s − z_c and the force,
+J = E[a_w² + ρ_t (z_s − z_c)² + ρ_F F²]; the measurements are what a seat can carry:
+the two integrated accelerometers and the relative displacement (the armature's stroke),
+y = (ż_s − q_s, ż_c − q_c, z_s − z_c), with white measurement noise, and the Kalman
+filter's process noise is the road's w and a white force error on the seat.
+
+The model is discretized at the controller's sample time dt (zero-order hold on F and w,
+``control.c2d``) and the law is the discrete LQG of it: the state-feedback gain K from
+``control.dlqr`` (the continuous cost integrated over a sample, ≈ dt × the weights) and
+the Kalman filter from ``control.dlqe`` in its current-estimate form (the measurement at
+t_k corrects the estimate before the force of t_k is computed):
+
+    x̂_k = x̂⁻_k + M (y_k − C_y x̂⁻_k),   F_k = −K x̂_k,   x̂⁻_{k+1} = A_d x̂_k + B_d F̃_k,
+
+with F̃_k the force the saturated currents make (the estimator is told what the seat got:
+anti-windup). Both Riccati equations are solved by SciPy through python-control
+(``method="scipy"``), so the design does not depend on whether slycot is installed.
+
+:func:`closed_loop_measures` gives the linear closed loop's verdict: its spectral radius,
+and the RMS a_w, stroke and force of the sampled LQG on the road (discrete Lyapunov
+equation; a_w² is the squared H2 norm from w to a_w times the noise's two-sided PSD),
+and :func:`passive_measures` the same for the seat without force.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from emseat_sym.shaping import ISO_8608_GD_N0, road_shaping, wk_state_space
+
+__all__ = ["DESIGN_STATES", "MEASUREMENTS", "H2Weights", "DesignModel", "design_model",
+           "H2Design", "synthesize", "LoopMeasures", "closed_loop_measures",
+           "passive_measures"]
+
+_PLANT = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t")
+DESIGN_STATES = (*_PLANT, "z_r", "q_s", "q_c", *(f"wk{k}" for k in range(8)))
+"""The design model's states: the car's (m, m/s), the road height (m), the seat's and the
+floor's leaky-integrator states (m/s) and the Wk filter's (its own units)."""
+
+MEASUREMENTS = ("v_s", "v_c", "stroke")
+"""What the law measures: the seat's and the floor's velocity from their accelerometers'
+leaky integrators (m/s) and the relative displacement z_s − z_c (m)."""
+
+ROAD_PSD_TWO_SIDED = 0.5
+"""Two-sided PSD of the road filter's white noise (one-sided 1, ISO 8608's Gd), 1/s."""
+
+_VEHICLE = ("m_s", "m_c", "m_t", "k_s", "c_s", "k_c", "c_c", "k_t")
+
+
+@dataclass(frozen=True)
+class H2Weights:
+    """The design values of the law.
+
+    Attributes
+    ----------
+    travel : float
+        ρ_t, weight of the stroke against a_w, (m/s²)²/m².
+    force : float
+        ρ_F, weight of the force, (m/s²)²/N².
+    velocity_noise : float
+        RMS of the integrated accelerometers' noise over one sample, m/s.
+    stroke_noise : float
+        RMS of the relative displacement sensor's noise over one sample, m.
+    force_noise : float
+        Intensity of the force error the Kalman filter allows on the seat, N s^1/2.
+    leak_hz : float
+        Corner of the accelerometers' leaky integrators, Hz.
+    """
+
+    travel: float
+    force: float
+    velocity_noise: float
+    stroke_noise: float
+    force_noise: float
+    leak_hz: float
+
+
+@lru_cache(maxsize=1)
+def _symbolic_jacobians():
+    from emseat_sym.symbolic.model import plant_rhs
+    X, (z_r, F, _), rhs = plant_rhs(with_magnet=True, with_disturbance=True)
+    return tuple(rhs.jacobian(w) for w in (X, [F], [z_r]))
+
+
+def _plant_matrices(values: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(A, b_F, b_r) of the linearized car at ``values`` of the vehicle parameters."""
+    from emseat_sym.symbolic.symbols import SYM
+    subs = {SYM[n]: float(values[n]) for n in _VEHICLE}
+    A, bF, br = (np.array(J.subs(subs), dtype=float) for J in _symbolic_jacobians())
+    return A, bF[:, 0], br[:, 0]
+
+
+@dataclass(frozen=True)
+class DesignModel:
+    """The continuous augmented model (states :data:`DESIGN_STATES`).
+
+    ẋ = A x + B F + G w; z = C_z x + D_z F (a_w, stroke, force); y = C_y x.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    G: np.ndarray
+    Cz: np.ndarray
+    Dz: np.ndarray
+    Cy: np.ndarray
+
+
+def design_model(params, leak_hz: float) -> DesignModel:
+    """The augmented model of ``params`` (vehicle, road class and speed) with the
+    leaky integrators' corner ``leak_hz`` (Hz)."""
+    v = params.vehicle
+    A_p, bF, br = _plant_matrices({n: getattr(v, n) for n in _VEHICLE})
+    r = params.road
+    a_r, b_r = road_shaping(ISO_8608_GD_N0[r.road_class], params.speed, r.n0, r.n00)
+    Aw, Bw, Cw, _ = wk_state_space()
+    wf = 2.0 * math.pi * float(leak_hz)
+    n = len(DESIGN_STATES)
+    i = DESIGN_STATES.index
+    A = np.zeros((n, n))
+    B = np.zeros((n, 1))
+    G = np.zeros((n, 1))
+    A[:6, :6], A[:6, i("z_r")], B[:6, 0] = A_p, br, bF
+    A[i("z_r"), i("z_r")], G[i("z_r"), 0] = -a_r, b_r
+    for q, vel in (("q_s", "dz_s"), ("q_c", "dz_c")):
+        A[i(q), i(vel)], A[i(q), i(q)] = wf, -wf
+    w = slice(i("wk0"), n)
+    # the seat acceleration z̈_s = A_p[1] x + b_r[1] z_r + b_F[1] F drives the Wk filter
+    A[w, :6] = np.outer(Bw[:, 0], A_p[1])
+    A[w, i("z_r")] = Bw[:, 0] * br[1]
+    A[w, w] = Aw
+    B[w, 0] = Bw[:, 0] * bF[1]
+    Cz = np.zeros((3, n))
+    Dz = np.zeros((3, 1))
+    Cz[0, w] = Cw[0]
+    Cz[1, i("z_s")], Cz[1, i("z_c")] = 1.0, -1.0
+    Dz[2, 0] = 1.0
+    Cy = np.zeros((3, n))
+    Cy[0, i("dz_s")], Cy[0, i("q_s")] = 1.0, -1.0
+    Cy[1, i("dz_c")], Cy[1, i("q_c")] = 1.0, -1.0
+    Cy[2, i("z_s")], Cy[2, i("z_c")] = 1.0, -1.0
+    return DesignModel(A=A, B=B, G=G, Cz=Cz, Dz=Dz, Cy=Cy)
+
+
+def _discrete(model: DesignModel, dt: float):
+    import control
+    n = model.A.shape[0]
+    sysd = control.c2d(control.ss(model.A, np.hstack([model.B, model.G]), np.eye(n),
+                                  np.zeros((n, 2))), dt, "zoh")
+    Bd = np.asarray(sysd.B)
+    return np.asarray(sysd.A), Bd[:, :1], Bd[:, 1:]
+
+
+@dataclass(frozen=True)
+class H2Design:
+    """The sampled LQG law of :func:`synthesize`.
+
+    Attributes
+    ----------
+    weights : H2Weights
+    dt : float
+        Sample time, s.
+    Ad, Bd, Gd : numpy.ndarray
+        The design model discretized (states :data:`DESIGN_STATES`).
+    Cy, Cz, Dz : numpy.ndarray
+    K : numpy.ndarray
+        State-feedback gain (1 × 17), F = −K x̂, N per unit state.
+    M : numpy.ndarray
+        Kalman filter's current-estimate gain (17 × 3).
+    L : numpy.ndarray
+        Its predictor gain, ``control.dlqe``'s (17 × 3), L = A_d M.
+    regulator_poles, estimator_poles : tuple of complex
+        Eigenvalues of A_d − B_d K and of the filter's error dynamics.
+    """
+
+    weights: H2Weights
+    dt: float
+    Ad: np.ndarray
+    Bd: np.ndarray
+    Gd: np.ndarray
+    Cy: np.ndarray
+    Cz: np.ndarray
+    Dz: np.ndarray
+    K: np.ndarray
+    M: np.ndarray
+    L: np.ndarray
+    regulator_poles: tuple
+    estimator_poles: tuple
+
+
+def synthesize(params, weights: H2Weights) -> H2Design:
+    """The discrete LQG law of ``weights`` on the design model of ``params`` at its
+    sample time ``params.sim.dt`` (see the module notes)."""
+    import control
+    dt = float(params.sim.dt)
+    model = design_model(params, weights.leak_hz)
+    Ad, Bd, Gd = _discrete(model, dt)
+    W = np.diag([1.0, float(weights.travel), float(weights.force)])
+    Q = model.Cz.T @ W @ model.Cz * dt
+    R = model.Dz.T @ W @ model.Dz * dt
+    N = model.Cz.T @ W @ model.Dz * dt
+    K, _, reg = control.dlqr(Ad, Bd, Q, R, N, method="scipy")
+    # process noise: the road's w and a force error on the seat, as sampled white noise
+    Gn = np.hstack([Gd, Bd])
+    Qn = np.diag([ROAD_PSD_TWO_SIDED / dt, float(weights.force_noise) ** 2 / dt])
+    Rn = np.diag([float(weights.velocity_noise) ** 2, float(weights.velocity_noise) ** 2,
+                  float(weights.stroke_noise) ** 2])
+    Cy = model.Cy
+    L, P, est = control.dlqe(Ad, Gn, Cy, Qn, Rn, method="scipy")
+    M = P @ Cy.T @ np.linalg.inv(Cy @ P @ Cy.T + Rn)
+    return H2Design(weights=weights, dt=dt, Ad=Ad, Bd=Bd, Gd=Gd, Cy=Cy, Cz=model.Cz,
+                    Dz=model.Dz, K=np.asarray(K, dtype=float), M=M,
+                    L=np.asarray(L, dtype=float),
+                    regulator_poles=tuple(complex(p) for p in np.ravel(reg)),
+                    estimator_poles=tuple(complex(p) for p in np.ravel(est)))
+
+
+@dataclass(frozen=True)
+class LoopMeasures:
+    """The linear sampled loop on the road (nominal plant, ideal force).
+
+    Attributes
+    ----------
+    spectral_radius : float
+        Largest |eigenvalue| of the closed loop (plant and estimator), 1.
+    a_w : float
+        RMS Wk-weighted seat acceleration, m/s² (the H2 norm from w to a_w times √(1/2)).
+    travel_rms : float
+        RMS stroke z_s − z_c, m.
+    force_rms : float
+        RMS force, N (0 for the passive seat).
+    """
+
+    spectral_radius: float
+    a_w: float
+    travel_rms: float
+    force_rms: float
+
+    def to_dict(self) -> dict:
+        """Plain dict for results files."""
+        return asdict(self)
+
+
+def _rms(Acl, Bcl, Ccl) -> np.ndarray:
+    from scipy.linalg import solve_discrete_lyapunov
+    X = solve_discrete_lyapunov(Acl, Bcl @ Bcl.T)
+    return np.sqrt(np.maximum(np.diag(Ccl @ X @ Ccl.T), 0.0))
+
+
+def loop_matrices(design: H2Design, Ad=None, Bd=None, Gd=None):
+    """``(A_cl, B_cl, C_cl)`` of the sampled LQG on the plant ``(Ad, Bd, Gd)`` (default the
+    design's own): state (plant, estimator prior), input the road's w scaled to unit
+    variance per sample, outputs (a_w, stroke, F)."""
+    Ad = design.Ad if Ad is None else Ad
+    Bd = design.Bd if Bd is None else Bd
+    Gd = design.Gd if Gd is None else Gd
+    n = design.Ad.shape[0]
+    MC = design.M @ design.Cy
+    Kx = -design.K @ MC                     # F from the plant's state (through y)
+    Kh = -design.K @ (np.eye(n) - MC)       # and from the prior estimate
+    Acl = np.block([[Ad + Bd @ Kx, Bd @ Kh],
+                    [design.Ad @ MC + design.Bd @ Kx,
+                     design.Ad @ (np.eye(n) - MC) + design.Bd @ Kh]])
+    Bcl = np.vstack([Gd, np.zeros_like(Gd)]) * math.sqrt(ROAD_PSD_TWO_SIDED / design.dt)
+    Ccl = np.vstack([np.hstack([design.Cz[:2], np.zeros((2, n))]), np.hstack([Kx, Kh])])
+    return Acl, Bcl, Ccl
+
+
+def closed_loop_measures(design: H2Design) -> LoopMeasures:
+    """The linear closed loop of ``design`` on its own model (see the module notes)."""
+    Acl, Bcl, Ccl = loop_matrices(design)
+    radius = float(np.max(np.abs(np.linalg.eigvals(Acl))))
+    if not radius < 1.0:
+        return LoopMeasures(radius, math.inf, math.inf, math.inf)
+    a_w, tr, f = _rms(Acl, Bcl, Ccl)
+    return LoopMeasures(radius, float(a_w), float(tr), float(f))
+
+
+def passive_measures(params, leak_hz: float) -> LoopMeasures:
+    """The seat of ``params`` without force on the same road and sample time."""
+    dt = float(params.sim.dt)
+    model = design_model(params, leak_hz)
+    Ad, _, Gd = _discrete(model, dt)
+    radius = float(np.max(np.abs(np.linalg.eigvals(Ad))))
+    a_w, tr = _rms(Ad, Gd * math.sqrt(ROAD_PSD_TWO_SIDED / dt), model.Cz[:2])
+    return LoopMeasures(radius, float(a_w), float(tr), 0.0)

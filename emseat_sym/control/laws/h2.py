@@ -1,0 +1,176 @@
+"""A frequency-weighted H2 / LQG comfort law from sensors a seat can carry.
+
+The law is the discrete LQG of :mod:`emseat_sym.control.h2_synthesis`: the car linearized
+about rest with the force F as its input, the ISO 8608 road's shaping filter and the
+ISO 2631-1 Wk weighting of the seat acceleration as states, the cost
+E[a_w² + ρ_t (z_s − z_c)² + ρ_F F²], and a Kalman filter on what a seat carries:
+
+* the seat's and the floor's accelerometers, integrated by leaky integrators (corner
+  :data:`~emseat_sym.control.laws.skyhook.LEAK_HZ`, as the skyhook law's): the law's
+  states ξ (seat) and ξ_c (floor), ξ̇ = ω_f (ż − ξ) by forward Euler, give the velocities
+  v_s = ż_s − ξ and v_c = ż_c − ξ_c, the accelerometers' z̈ / (s + ω_f) written on the
+  velocities the plant holds;
+* the relative displacement z_s − z_c (the armature's stroke, Eq. 9);
+
+no absolute displacement enters the law. Each sample the filter corrects its prior
+estimate x̂⁻ (the 17 states of :data:`~emseat_sym.control.h2_synthesis.DESIGN_STATES`,
+the law's further states after ξ_c) with the measurements, the force is F = −K x̂ (positive
+downward on the seat, Eq. 18), and the prior of the next sample is A_d x̂ + B_d F̃ with F̃
+the force the saturated currents make (F clipped to K i_max² / δ² of the magnet that
+pulls), so a saturated current does not wind the estimate up.
+
+The force goes through the inversion of every current law of the seat
+(:func:`~emseat_sym.symbolic.laws.force_currents`: the magnet chosen by the sign of F,
+each current δ √(|F|/K) saturated at i_max, Eq. 27). The gains are designed for the
+nominal plant, road and sample time of the parameters and carried rounded to
+:data:`DIGITS` significant digits, so the printed law does not depend on the last bits
+of the Riccati solutions.
+
+The design values are :data:`WEIGHTS`: the force weight, the sensor noises and the force
+error the filter allows are fixed; the stroke weight ρ_t is the one at which the linear
+loop's RMS stroke on the road equals the conventional seat's
+(:func:`emseat_sym.study.h2.tune_h2`), rounded to three digits; a test keeps it there.
+
+Examples
+--------
+>>> WEIGHTS.travel, WEIGHTS.force
+(1040.0, 1e-07)
+>>> len(ESTIMATE)
+17
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from emseat_sym.control.h2_synthesis import DESIGN_STATES, H2Design, H2Weights, synthesize
+from emseat_sym.control.laws.base import LawFamily
+from emseat_sym.control.laws.skyhook import LEAK_HZ
+from emseat_sym.runs import LAW_H2
+
+__all__ = ["TRAVEL_WEIGHT", "FORCE_WEIGHT", "VELOCITY_NOISE", "STROKE_NOISE", "FORCE_NOISE",
+           "WEIGHTS", "DIGITS", "ESTIMATE", "H2LawDesign", "h2_law", "H2"]
+
+TRAVEL_WEIGHT = 1040.0
+"""ρ_t, the stroke's weight against a_w, (m/s²)²/m²."""
+
+FORCE_WEIGHT = 1e-7
+"""ρ_F, the force's weight against a_w, (m/s²)²/N²."""
+
+VELOCITY_NOISE = 1e-4
+"""RMS noise of each integrated accelerometer per sample, m/s."""
+
+STROKE_NOISE = 1e-5
+"""RMS noise of the relative displacement sensor per sample, m."""
+
+FORCE_NOISE = 30.0
+"""Intensity of the force error the Kalman filter allows on the seat, N s^1/2."""
+
+WEIGHTS = H2Weights(travel=TRAVEL_WEIGHT, force=FORCE_WEIGHT, velocity_noise=VELOCITY_NOISE,
+                    stroke_noise=STROKE_NOISE, force_noise=FORCE_NOISE,
+                    leak_hz=float(LEAK_HZ))
+"""The law's design values."""
+
+DIGITS = 10
+"""Significant digits of the gains the law carries."""
+
+ESTIMATE = tuple(f"xh_{n}" for n in DESIGN_STATES)
+"""Names of the law's estimate states, in :data:`~emseat_sym.control.h2_synthesis.DESIGN_STATES` order."""
+
+FLOOR_INTEGRATOR = "xi_c"
+"""Name of the floor accelerometer's leaky-integrator state (m/s)."""
+
+
+@dataclass(frozen=True)
+class H2LawDesign:
+    """The synthesized design and the law's expressions.
+
+    Attributes
+    ----------
+    synthesis : H2Design
+        python-control's result (matrices at full precision).
+    force : sympy.Expr
+        F in x1, x2, z_c, dz_c, ξ and the estimate's prior.
+    applied : sympy.Expr
+        F̃, the force the saturated currents make, in F and the gaps.
+    states : dict of sympy.Symbol to sympy.Expr
+        ξ_c and the estimate's states after one sample.
+    xi_next : sympy.Expr
+        ξ after one sample.
+    """
+
+    synthesis: H2Design
+    force: object
+    applied: object
+    states: dict
+    xi_next: object
+
+
+def _rounded(x: float):
+    import sympy as sp
+    return sp.Float(float(f"{float(x):.{DIGITS}g}"), 17)
+
+
+def _row(coeffs, symbols):
+    import sympy as sp
+    return sp.Add(*(_rounded(c) * q for c, q in zip(coeffs, symbols) if c != 0.0))
+
+
+def _design(params) -> H2LawDesign:
+    import sympy as sp
+    from emseat_sym.symbolic.model import gaps
+    from emseat_sym.symbolic.symbols import I_MAX, SYM, TS, XI
+    d = synthesize(params, WEIGHTS)
+    x1, x2, z_c, dz_c = (SYM[n] for n in ("x1", "x2", "z_c", "dz_c"))
+    xi_c = sp.Symbol(FLOOR_INTEGRATOR, real=True)
+    xh = [sp.Symbol(n, real=True) for n in ESTIMATE]
+    y = [x2 - XI, dz_c - xi_c, x1 - z_c]          # the measurements (MEASUREMENTS)
+    n = len(xh)
+    post_x = np.eye(n) - d.M @ d.Cy                # x̂ = post_x x̂⁻ + M y
+    Kx, Ky = -d.K @ post_x, -d.K @ d.M
+    force = _row(Kx[0], xh) + _row(Ky[0], y)
+    g = gaps()
+    K_m = SYM["K"]
+    applied = sp.Max(sp.Min(force, K_m * I_MAX ** 2 / g["lower"] ** 2),
+                     -K_m * I_MAX ** 2 / g["upper"] ** 2)
+    F_t = sp.Symbol("F_applied", real=True)
+    Ax, Ay = d.Ad @ post_x, d.Ad @ d.M
+    nxt = [_row(Ax[k], xh) + _row(Ay[k], y) + _rounded(d.Bd[k, 0]) * F_t for k in range(n)]
+    w_f = 2 * sp.pi * sp.Rational(LEAK_HZ.numerator, LEAK_HZ.denominator)
+    states = {xi_c: xi_c + TS * w_f * (dz_c - xi_c)}
+    states.update({q: e.subs(F_t, applied) for q, e in zip(xh, nxt)})
+    return H2LawDesign(synthesis=d, force=force, applied=applied, states=states,
+                       xi_next=XI + TS * w_f * (x2 - XI))
+
+
+def h2_law(name: str, design: H2LawDesign):
+    """The sampled current law of ``design``
+    (:class:`~emseat_sym.symbolic.laws.ControllerLaw` with its further states, ratio 0)."""
+    import sympy as sp
+    from emseat_sym.symbolic.laws import ControllerLaw, force_currents
+    from emseat_sym.symbolic.symbols import SYM
+    x1, x2, z_c, dz_c = (SYM[n] for n in ("x1", "x2", "z_c", "dz_c"))
+    F = design.force
+    v = sp.expand((SYM["k_s"] * (z_c - x1) + SYM["c_s"] * (dz_c - x2) - F) / SYM["m_s"])
+    i_upper, i_lower = force_currents(F)
+    return ControllerLaw(name=name, v=v, force=F, i_upper=i_upper, i_lower=i_lower,
+                         xi_next=design.xi_next, ratio=sp.Integer(0),
+                         states=dict(design.states))
+
+
+class _H2(LawFamily):
+    def designs(self, params) -> dict:
+        return {"h2_lqg": _design(params)}
+
+    def current_law(self, run, designs, ratio, lin):
+        return h2_law(run.name, designs[run.design])
+
+
+H2 = _H2(LAW_H2, "frequency-weighted H2 / LQG (Wk-weighted seat acceleration, stroke and "
+         "force) with a Kalman filter on the seat's and floor's accelerometers and the "
+         "relative displacement")
+"""The family: the seat's and the body's motion as measured (velocities only through the
+accelerometers' leaky integrators, displacements only as their difference); not in the
+embeddable C."""
