@@ -78,6 +78,8 @@ __all__ = [
     "param_values",
     "law_in_plant_states",
     "xi_rate",
+    "further_states",
+    "further_rates",
     "jacobian_at",
     "plant_jacobians",
 ]
@@ -162,10 +164,25 @@ def xi_rate(law: ControllerLaw):
     return sp.diff(sp.sympify(law.xi_next), TS)
 
 
+def further_states(law: ControllerLaw) -> tuple:
+    """The law's further states beyond ξ (an estimator's), in the loops' order."""
+    return tuple(getattr(law, "states", {}))
+
+
+def further_rates(law: ControllerLaw, ts: float) -> list:
+    """The further states' rates, each sampled update q⁺ read as forward Euler at the
+    sample time ``ts`` (s): q̇ = (q⁺ − q) / T_s; for an update q + T_s r that is r, for
+    one designed at ``ts`` the loop it gives sampled at ``ts`` is the law's."""
+    rates = []
+    for q, e in getattr(law, "states", {}).items():
+        rates.append(sp.expand((sp.sympify(e) - q) / TS).subs(TS, sp.Float(ts, 17)))
+    return rates
+
+
 def loop_currents(params: Params, law: ControllerLaw):
     """``f(x7) -> (i_upper, i_lower, force)`` of ``law`` at the closed-loop state."""
     vals = param_values(params)
-    X = list(PLANT_STATE) + [XI]
+    X = list(PLANT_STATE) + [XI] + list(further_states(law))
     exprs = [law_in_plant_states(e) for e in (law.i_upper, law.i_lower, law.force)]
     return _lambdify([X], exprs, vals)
 
@@ -175,7 +192,8 @@ def closed_loop_system(params: Params | None, law: ControllerLaw | str,
     """Plant and ``law`` as one continuous-time :class:`control.NonlinearIOSystem`.
 
     The currents are static functions of the measured state (no sampling, no hold); the
-    error integral of an integral law is a state, ξ̇ = z_s − y_d.
+    error integral of an integral law is a state, ξ̇ = z_s − y_d; a law's further states
+    follow :func:`further_rates` at the parameters' sample time, after ξ.
 
     Parameters
     ----------
@@ -195,11 +213,12 @@ def closed_loop_system(params: Params | None, law: ControllerLaw | str,
     params, law = checked_law(params, law)
     X6, U, rhs, outs, _ = plant_symbolic()
     vals = param_values(params)
-    X7 = list(X6) + [XI]
+    X7 = list(X6) + [XI] + list(further_states(law))
     cur = [law_in_plant_states(e) for e in (law.i_upper, law.i_lower)]
     sub_i = dict(zip((I_UPPER, I_LOWER), cur))
     z_r, d = U[2], U[3]
     rhs7 = [e.subs(sub_i) for e in rhs] + [law_in_plant_states(xi_rate(law))]
+    rhs7 += [law_in_plant_states(e) for e in further_rates(law, params.sim.dt)]
     outs7 = [e.subs(sub_i) for e in outs] + [law_in_plant_states(law.force)] + cur
     f = _lambdify([X7, [z_r, d]], rhs7, vals)
     h = _lambdify([X7, [z_r, d]], outs7, vals)
@@ -211,7 +230,8 @@ def closed_loop_system(params: Params | None, law: ControllerLaw | str,
         return np.array(h(x, u), dtype=float)
 
     import control
-    return control.nlsys(updfcn, outfcn, inputs=list(LOOP_INPUTS), states=list(LOOP_STATES),
+    states = list(LOOP_STATES) + [str(q) for q in further_states(law)]
+    return control.nlsys(updfcn, outfcn, inputs=list(LOOP_INPUTS), states=states,
                          outputs=list(LOOP_OUTPUTS), name=name or law.name)
 
 
@@ -252,9 +272,9 @@ def jacobian_at(expr, wrt, values: dict, at0: dict) -> np.ndarray:
     return np.array(M.evalf(17).tolist(), dtype=float)
 
 
-def _rest_point():
+def _rest_point(further=()):
     X6, U, _, _, (_, F) = plant_symbolic()
-    return {q: sp.Integer(0) for q in list(X6) + [XI, U[2], U[3], F]}
+    return {q: sp.Integer(0) for q in list(X6) + [XI, U[2], U[3], F, *further]}
 
 
 @lru_cache(maxsize=16)
@@ -283,23 +303,28 @@ def _linear_pieces(params: Params, law: ControllerLaw):
     Returns the plant's (A, B_F, B_w, C, D_F, D_w) for ẋ = A x + B_F F + B_w w,
     y = C x + D_F F + D_w w with w = (z_r, d) and y = :data:`LINEAR_OUTPUTS` minus
     ``force``, and the law's (K_x, K_xi, E_x, E_xi): F = K_x x + K_xi ξ and
-    ξ̇ = E_x x + E_xi ξ (all empty in ξ when the law does not integrate).
+    ξ̇ = E_x x + E_xi ξ (all empty in ξ when the law does not integrate); ξ stands for
+    the law's states, its further ones (:func:`further_rates`) after the integral.
     """
     X6 = plant_symbolic()[0]
-    vals, at0 = param_values(params), _rest_point()
+    further = further_states(law)
+    vals, at0 = param_values(params), _rest_point(further)
     force = linear_part(law_in_plant_states(law.force))
     rate = linear_part(law_in_plant_states(xi_rate(law)))
     integral = rate != 0 or force.has(XI)
     x6 = sp.Matrix(list(X6))
-    xi = sp.Matrix([XI] if integral else [])
+    xi = sp.Matrix(([XI] if integral else []) + list(further))
     plant = plant_jacobians(tuple(vals.items()))
-    fm, em = sp.Matrix([force]), sp.Matrix([rate] if integral else [])
+    rates = ([rate] if integral else []) + [
+        linear_part(law_in_plant_states(e)) for e in further_rates(law, params.sim.dt)]
+    fm, em = sp.Matrix([force]), sp.Matrix(rates)
 
     def num(expr, wrt):
         return jacobian_at(expr, wrt, vals, at0)
 
-    ctrl = (num(fm, x6), num(fm, xi), num(em, x6) if integral else np.zeros((0, 6)),
-            num(em, xi) if integral else np.zeros((0, 0)))
+    n_s = xi.shape[0]
+    ctrl = (num(fm, x6), num(fm, xi), num(em, x6) if n_s else np.zeros((0, 6)),
+            num(em, xi) if n_s else np.zeros((0, 0)))
     return plant, ctrl, integral
 
 
@@ -307,8 +332,11 @@ def _cached_linear_pieces(params: Params, law: ControllerLaw):
     """:func:`_linear_pieces`, kept on disk by content (the parameter values, the law's
     force and integral update, the package's source and SymPy's version)."""
     store = ContentCache("linearization")
+    further = getattr(law, "states", {})
     key = store.key([(str(k), str(v)) for k, v in param_values(params).items()],
-                    str(law.force), str(law.xi_next), sp.__version__)
+                    str(law.force), str(law.xi_next), sp.__version__,
+                    *([params.sim.dt, [(str(q), str(e)) for q, e in further.items()]]
+                      if further else []))
     hit = store.load(key)
     if isinstance(hit, tuple) and len(hit) == 3:
         return hit
@@ -465,7 +493,8 @@ def linear_loop(params: Params | None, law: ControllerLaw | str, dt: float | Non
         Bcl = np.vstack([Gw, np.zeros((nxi, 2))])
     Ccl = np.vstack([np.hstack([C + DF @ Kx, DF @ Kxi]), np.hstack([Kx, Kxi])])
     Dcl = np.vstack([Dw, np.zeros((1, 2))])
-    states = LOOP_STATES if integral else PLANT_STATES
+    states = (LOOP_STATES if integral else PLANT_STATES) + tuple(
+        str(q) for q in further_states(law))
     return LinearLoop(Acl, Bcl, Ccl, Dcl, dt, tuple(LOOP_INPUTS), tuple(states),
                       tuple(LINEAR_OUTPUTS), name or f"{law.name}_lin")
 
