@@ -264,7 +264,7 @@ RUNS: Mapping[str, Run] = MappingProxyType({r.name: r for r in (
         design="softening_skyhook"),
     # The Wk-weighted H2 / LQG law with a Kalman filter on the same sensors.
     Run("h2_lqg", "H2 / LQG, Wk-weighted (seat sensors)", "darkgoldenrod", law=LAW_H2,
-        design="h2_lqg"),
+        design="wk_lqg"),
 )})
 """Every run, in report order."""
 

@@ -228,11 +228,12 @@ class NumpyClosedLoop:
     controller: Callable
     further: int = 0
 
-    def measured(self, x) -> list:
+    @staticmethod
+    def measured(x, further: int = 0) -> list:
         """What :attr:`controller` reads of the closed-loop state ``x``
-        (:data:`~emseat_sym.backends.loop_io.STATE_NAMES`, then the law's
-        :attr:`further` states), in its argument order."""
-        return [x[k] for k in _CONTROLLER_ROWS] + [x[N_STATE + k] for k in range(self.further)]
+        (:data:`~emseat_sym.backends.loop_io.STATE_NAMES`, then the law's ``further``
+        states), in its argument order."""
+        return [x[k] for k in _CONTROLLER_ROWS] + [x[N_STATE + k] for k in range(further)]
 
     def step(self, x, z_r: float, d: float, p, pc) -> tuple[np.ndarray, np.ndarray]:
         """One step from t_k: ``(x7_next, y10)`` exactly as :attr:`ClosedLoop.step`.
@@ -240,7 +241,7 @@ class NumpyClosedLoop:
         ``p`` and ``pc`` are sequences of floats (convert once, outside a loop).
         """
         x = np.asarray(x, dtype=float)
-        cu, cl, xi_next, *further = self.controller(self.measured(x), pc)
+        cu, cl, xi_next, *further = self.controller(self.measured(x, self.further), pc)
         n = len(STATES)
         xp_next, a = rk4_step(lambda xs: np.array(self.ode(xs, cu, cl, z_r, d, p)), x[:n],
                               self.dt)

@@ -45,14 +45,14 @@ from functools import lru_cache
 
 import numpy as np
 
+from emseat_sym.seat_signals import STATES
 from emseat_sym.shaping import ISO_8608_GD_N0, road_shaping, wk_state_space
 
-__all__ = ["DESIGN_STATES", "MEASUREMENTS", "H2Weights", "DesignModel", "design_model",
-           "H2Design", "synthesize", "LoopMeasures", "closed_loop_measures",
+__all__ = ["DESIGN_STATES", "MEASUREMENTS", "DesignModel", "design_model", "H2Design",
+           "synthesize", "LoopMeasures", "loop_matrices", "closed_loop_measures",
            "passive_measures"]
 
-_PLANT = ("z_s", "dz_s", "z_c", "dz_c", "z_t", "dz_t")
-DESIGN_STATES = (*_PLANT, "z_r", "q_s", "q_c", *(f"wk{k}" for k in range(8)))
+DESIGN_STATES = (*STATES, "z_r", "q_s", "q_c", *(f"wk{k}" for k in range(8)))
 """The design model's states: the car's (m, m/s), the road height (m), the seat's and the
 floor's leaky-integrator states (m/s) and the Wk filter's (its own units)."""
 
@@ -64,34 +64,6 @@ ROAD_PSD_TWO_SIDED = 0.5
 """Two-sided PSD of the road filter's white noise (one-sided 1, ISO 8608's Gd), 1/s."""
 
 _VEHICLE = ("m_s", "m_c", "m_t", "k_s", "c_s", "k_c", "c_c", "k_t")
-
-
-@dataclass(frozen=True)
-class H2Weights:
-    """The design values of the law.
-
-    Attributes
-    ----------
-    travel : float
-        ρ_t, weight of the stroke against a_w, (m/s²)²/m².
-    force : float
-        ρ_F, weight of the force, (m/s²)²/N².
-    velocity_noise : float
-        RMS of the integrated accelerometers' noise over one sample, m/s.
-    stroke_noise : float
-        RMS of the relative displacement sensor's noise over one sample, m.
-    force_noise : float
-        Intensity of the force error the Kalman filter allows on the seat, N s^1/2.
-    leak_hz : float
-        Corner of the accelerometers' leaky integrators, Hz.
-    """
-
-    travel: float
-    force: float
-    velocity_noise: float
-    stroke_noise: float
-    force_noise: float
-    leak_hz: float
 
 
 @lru_cache(maxsize=1)
@@ -175,7 +147,7 @@ class H2Design:
 
     Attributes
     ----------
-    weights : H2Weights
+    weights : emseat_sym.control.laws.h2.H2Weights
     dt : float
         Sample time, s.
     Ad, Bd, Gd : numpy.ndarray
@@ -191,7 +163,7 @@ class H2Design:
         Eigenvalues of A_d − B_d K and of the filter's error dynamics.
     """
 
-    weights: H2Weights
+    weights: object
     dt: float
     Ad: np.ndarray
     Bd: np.ndarray
@@ -206,9 +178,10 @@ class H2Design:
     estimator_poles: tuple
 
 
-def synthesize(params, weights: H2Weights) -> H2Design:
-    """The discrete LQG law of ``weights`` on the design model of ``params`` at its
-    sample time ``params.sim.dt`` (see the module notes)."""
+def synthesize(params, weights) -> H2Design:
+    """The discrete LQG law of ``weights`` (the attributes of
+    :class:`~emseat_sym.control.laws.h2.H2Weights`) on the design model of ``params`` at
+    its sample time ``params.sim.dt`` (see the module notes)."""
     import control
     dt = float(params.sim.dt)
     model = design_model(params, weights.leak_hz)
@@ -260,8 +233,10 @@ class LoopMeasures:
 
 
 def _rms(Acl, Bcl, Ccl) -> np.ndarray:
-    from scipy.linalg import solve_discrete_lyapunov
-    X = solve_discrete_lyapunov(Acl, Bcl @ Bcl.T)
+    """RMS of the outputs ``Ccl`` x of x⁺ = A_cl x + B_cl e, e white of unit variance:
+    the state covariance from python-control's discrete Lyapunov solver."""
+    import control
+    X = control.dlyap(Acl, Bcl @ Bcl.T, method="scipy")
     return np.sqrt(np.maximum(np.diag(Ccl @ X @ Ccl.T), 0.0))
 
 

@@ -15,7 +15,7 @@ _EXPORTS = {
     "rms": "emseat_sym.evaluation.signals",
     "peak": "emseat_sym.evaluation.signals",
     "crest_factor": "emseat_sym.evaluation.signals",
-    "WK_PARAMETERS": "emseat_sym.evaluation.iso2631",
+    "WK_PARAMETERS": "emseat_sym.shaping",
     "ISO_2631_WK_TABLE": "emseat_sym.evaluation.iso2631",
     "WK_FS_MIN": "emseat_sym.evaluation.iso2631",
     "wk_transfer": "emseat_sym.evaluation.iso2631",

@@ -30,7 +30,6 @@ from emseat_sym.shaping import wk_sections as _sections
 
 __all__ = [
     "check_measurable",
-    "WK_PARAMETERS",
     "ISO_2631_WK_TABLE",
     "WK_FS_MIN",
     "wk_transfer",

@@ -36,7 +36,6 @@ from emseat_sym.paramspec import require_positive
 from emseat_sym.shaping import ISO_8608_GD_N0, road_shaping
 
 __all__ = [
-    "ISO_8608_GD_N0",
     "ISO_8608_N0",
     "ISO_8608_WAVINESS",
     "gd",

@@ -9,9 +9,10 @@ family of :data:`LAWS`; the derivation asks the family, never a chain of cases.
 
 Examples
 --------
->>> list(LAWS)
-['passive', 'sfc', 'ismc', 'sfc_integral', 'ismc_boundary', 'ismc_antiwindup', 'sfc_lowpass',
- 'skyhook_soft', 'h2_lqg']
+>>> list(LAWS)[:5]
+['passive', 'sfc', 'ismc', 'sfc_integral', 'ismc_boundary']
+>>> list(LAWS)[5:]
+['ismc_antiwindup', 'sfc_lowpass', 'skyhook_soft', 'h2_lqg']
 >>> [f.name for f in LAWS.values() if f.embeddable]
 ['passive', 'sfc', 'ismc']
 >>> LAWS["sfc_lowpass"].measures

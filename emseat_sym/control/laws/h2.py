@@ -34,8 +34,8 @@ loop's RMS stroke on the road equals the conventional seat's
 Examples
 --------
 >>> WEIGHTS.travel, WEIGHTS.force
-(1040.0, 1e-07)
->>> len(ESTIMATE)
+(1060.0, 1e-07)
+>>> len(estimate_names())
 17
 """
 
@@ -43,17 +43,44 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
-from emseat_sym.control.h2_synthesis import DESIGN_STATES, H2Design, H2Weights, synthesize
 from emseat_sym.control.laws.base import LawFamily
 from emseat_sym.control.laws.skyhook import LEAK_HZ
 from emseat_sym.runs import LAW_H2
 
-__all__ = ["TRAVEL_WEIGHT", "FORCE_WEIGHT", "VELOCITY_NOISE", "STROKE_NOISE", "FORCE_NOISE",
-           "WEIGHTS", "DIGITS", "ESTIMATE", "H2LawDesign", "h2_law", "H2"]
+__all__ = ["H2Weights", "TRAVEL_WEIGHT", "FORCE_WEIGHT", "VELOCITY_NOISE", "STROKE_NOISE",
+           "FORCE_NOISE", "WEIGHTS", "DIGITS", "FLOOR_INTEGRATOR", "estimate_names",
+           "H2LawDesign", "h2_law", "H2"]
 
-TRAVEL_WEIGHT = 1040.0
+
+@dataclass(frozen=True)
+class H2Weights:
+    """The design values of the law.
+
+    Attributes
+    ----------
+    travel : float
+        ρ_t, weight of the stroke against a_w, (m/s²)²/m².
+    force : float
+        ρ_F, weight of the force, (m/s²)²/N².
+    velocity_noise : float
+        RMS of the integrated accelerometers' noise over one sample, m/s.
+    stroke_noise : float
+        RMS of the relative displacement sensor's noise over one sample, m.
+    force_noise : float
+        Intensity of the force error the Kalman filter allows on the seat, N s^1/2.
+    leak_hz : float
+        Corner of the accelerometers' leaky integrators, Hz.
+    """
+
+    travel: float
+    force: float
+    velocity_noise: float
+    stroke_noise: float
+    force_noise: float
+    leak_hz: float
+
+
+TRAVEL_WEIGHT = 1060.0
 """ρ_t, the stroke's weight against a_w, (m/s²)²/m²."""
 
 FORCE_WEIGHT = 1e-7
@@ -76,8 +103,16 @@ WEIGHTS = H2Weights(travel=TRAVEL_WEIGHT, force=FORCE_WEIGHT, velocity_noise=VEL
 DIGITS = 10
 """Significant digits of the gains the law carries."""
 
-ESTIMATE = tuple(f"xh_{n}" for n in DESIGN_STATES)
-"""Names of the law's estimate states, in :data:`~emseat_sym.control.h2_synthesis.DESIGN_STATES` order."""
+DESIGN = "wk_lqg"
+"""The design's key (:attr:`~emseat_sym.runs.Run.design`)."""
+
+
+
+def estimate_names() -> tuple[str, ...]:
+    """Names of the law's estimate states, ``xh_`` and the design model's state
+    (:data:`~emseat_sym.control.h2_synthesis.DESIGN_STATES`), in its order."""
+    from emseat_sym.control.h2_synthesis import DESIGN_STATES
+    return tuple(f"xh_{n}" for n in DESIGN_STATES)
 
 FLOOR_INTEGRATOR = "xi_c"
 """Name of the floor accelerometer's leaky-integrator state (m/s)."""
@@ -89,7 +124,7 @@ class H2LawDesign:
 
     Attributes
     ----------
-    synthesis : H2Design
+    synthesis : emseat_sym.control.h2_synthesis.H2Design
         python-control's result (matrices at full precision).
     force : sympy.Expr
         F in x1, x2, z_c, dz_c, ξ and the estimate's prior.
@@ -101,7 +136,7 @@ class H2LawDesign:
         ξ after one sample.
     """
 
-    synthesis: H2Design
+    synthesis: object
     force: object
     applied: object
     states: dict
@@ -119,13 +154,15 @@ def _row(coeffs, symbols):
 
 
 def _design(params) -> H2LawDesign:
+    import numpy as np
     import sympy as sp
+    from emseat_sym.control.h2_synthesis import synthesize
     from emseat_sym.symbolic.model import gaps
     from emseat_sym.symbolic.symbols import I_MAX, SYM, TS, XI
     d = synthesize(params, WEIGHTS)
     x1, x2, z_c, dz_c = (SYM[n] for n in ("x1", "x2", "z_c", "dz_c"))
     xi_c = sp.Symbol(FLOOR_INTEGRATOR, real=True)
-    xh = [sp.Symbol(n, real=True) for n in ESTIMATE]
+    xh = [sp.Symbol(n, real=True) for n in estimate_names()]
     y = [x2 - XI, dz_c - xi_c, x1 - z_c]          # the measurements (MEASUREMENTS)
     n = len(xh)
     post_x = np.eye(n) - d.M @ d.Cy                # x̂ = post_x x̂⁻ + M y
@@ -162,7 +199,7 @@ def h2_law(name: str, design: H2LawDesign):
 
 class _H2(LawFamily):
     def designs(self, params) -> dict:
-        return {"h2_lqg": _design(params)}
+        return {DESIGN: _design(params)}
 
     def current_law(self, run, designs, ratio, lin):
         return h2_law(run.name, designs[run.design])

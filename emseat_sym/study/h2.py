@@ -1,0 +1,150 @@
+"""Tuning and checking the H2 / LQG comfort law on its linear model.
+
+While no current saturates, the ideal current sources make the force the law asks for
+exactly (Eq. 27 inverts Eq. 5), so the seat under the law
+(:mod:`emseat_sym.control.laws.h2`) is the linear sampled loop of
+:func:`~emseat_sym.control.h2_synthesis.loop_matrices`: the car, the road's shaping
+filter and the Wk weighting discretized at the sample time, and the law's Kalman filter
+and gain. On the road's white noise its RMS outputs come from the discrete Lyapunov
+equation (python-control's ``dlyap``): a_w² is the squared H2 norm from the noise to
+the Wk-weighted seat acceleration times the noise's PSD.
+
+:func:`tune_h2` finds the stroke weight ρ_t at which the loop's RMS stroke equals the
+conventional seat's (:func:`~emseat_sym.study.baselines.conventional_seat`) on the same
+model, by Brent's method on log ρ_t (the stroke falls as ρ_t grows), and gives the
+verdict on the weight the law carries: the closed loop's spectral radius (below 1:
+stable), its a_w, stroke and force against the paper's passive seat and the conventional
+seat, and the frontier of a_w against stroke over :data:`FRONTIER_WEIGHTS`. The result is
+kept in the content cache under the values it reads. It is a model: the study's
+time-domain runs of the law (with the current limit and the magnets' force) are the
+numbers reported.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, replace
+
+from emseat_sym.cache import ContentCache
+from emseat_sym.control import h2_synthesis as syn
+from emseat_sym.control.laws import h2 as law
+from emseat_sym.params import Params, as_params
+from emseat_sym.study.baselines import conventional_seat
+
+__all__ = ["FRONTIER_WEIGHTS", "H2Tuning", "tune_h2", "loop_at"]
+
+FRONTIER_WEIGHTS = (100.0, 300.0, 1000.0, 3000.0, 10000.0, 30000.0)
+"""Stroke weights ρ_t of the frontier, (m/s²)²/m²."""
+
+_BRACKET = (1.0, 1e6)
+_VEHICLE = ("m_s", "m_c", "m_t", "k_s", "c_s", "k_c", "c_c", "k_t")
+
+
+@dataclass(frozen=True)
+class H2Tuning:
+    """The stroke weight that holds the conventional seat's travel, and the verdict.
+
+    Attributes
+    ----------
+    travel_weight : float
+        ρ_t at the conventional seat's RMS stroke, (m/s²)²/m².
+    used_travel_weight : float
+        The ρ_t the law carries (:data:`~emseat_sym.control.laws.h2.TRAVEL_WEIGHT`).
+    spectral_radius : float
+        Largest |eigenvalue| of the law's sampled linear loop, 1 (< 1: stable).
+    a_w, travel_rms, force_rms : float
+        The law's RMS Wk-weighted seat acceleration (m/s²), stroke (m) and force (N).
+    passive_a_w, passive_travel_rms : float
+        The paper's passive seat on the same model.
+    conventional_a_w, conventional_travel_rms : float
+        The conventional seat on the same model (the travel limit).
+    reduction_vs_passive_pct, reduction_vs_conventional_pct : float
+        100 (1 − a_w / a_w of the seat compared with).
+    frontier : tuple of (float, float, float, float)
+        (ρ_t, a_w, RMS stroke, RMS force) over :data:`FRONTIER_WEIGHTS`.
+    force_weight, velocity_noise, stroke_noise, force_noise, leak_hz : float
+        The law's other design values.
+    evaluations : int
+        Syntheses the search needed.
+    """
+
+    travel_weight: float
+    used_travel_weight: float
+    spectral_radius: float
+    a_w: float
+    travel_rms: float
+    force_rms: float
+    passive_a_w: float
+    passive_travel_rms: float
+    conventional_a_w: float
+    conventional_travel_rms: float
+    reduction_vs_passive_pct: float
+    reduction_vs_conventional_pct: float
+    frontier: tuple
+    force_weight: float
+    velocity_noise: float
+    stroke_noise: float
+    force_noise: float
+    leak_hz: float
+    evaluations: int
+
+    def to_dict(self) -> dict:
+        """Plain dict for results files (the frontier as a list of rows)."""
+        out = asdict(self)
+        out["frontier"] = [list(row) for row in self.frontier]
+        return out
+
+
+def loop_at(params: Params, travel_weight: float) -> syn.LoopMeasures:
+    """The linear loop's measures of the law with stroke weight ``travel_weight``."""
+    weights = replace(law.WEIGHTS, travel=float(travel_weight))
+    return syn.closed_loop_measures(syn.synthesize(params, weights))
+
+
+def _tune(p: Params) -> H2Tuning:
+    from scipy.optimize import brentq
+    leak = law.WEIGHTS.leak_hz
+    passive = syn.passive_measures(p, leak)
+    conv = syn.passive_measures(p.with_overrides(conventional_seat(p)), leak)
+    count = [0]
+
+    def excess(log_w):
+        count[0] += 1
+        return math.log(loop_at(p, 10.0 ** log_w).travel_rms / conv.travel_rms)
+
+    lo, hi = (math.log10(b) for b in _BRACKET)
+    best = 10.0 ** brentq(excess, lo, hi, xtol=1e-6)
+    used = loop_at(p, law.TRAVEL_WEIGHT)
+    frontier = []
+    for w in FRONTIER_WEIGHTS:
+        m = loop_at(p, w)
+        frontier.append((w, m.a_w, m.travel_rms, m.force_rms))
+    wt = law.WEIGHTS
+    return H2Tuning(
+        travel_weight=best, used_travel_weight=float(law.TRAVEL_WEIGHT),
+        spectral_radius=used.spectral_radius, a_w=used.a_w, travel_rms=used.travel_rms,
+        force_rms=used.force_rms, passive_a_w=passive.a_w,
+        passive_travel_rms=passive.travel_rms, conventional_a_w=conv.a_w,
+        conventional_travel_rms=conv.travel_rms,
+        reduction_vs_passive_pct=100.0 * (1.0 - used.a_w / passive.a_w),
+        reduction_vs_conventional_pct=100.0 * (1.0 - used.a_w / conv.a_w),
+        frontier=tuple(frontier), force_weight=wt.force, velocity_noise=wt.velocity_noise,
+        stroke_noise=wt.stroke_noise, force_noise=wt.force_noise, leak_hz=wt.leak_hz,
+        evaluations=count[0])
+
+
+def tune_h2(params: Params | None = None) -> H2Tuning:
+    """The stroke weight and the verdict for ``params`` (see the module notes), kept in
+    the content cache under the values it reads (vehicle, road spectrum, sample time)."""
+    p = as_params(params)
+    r = p.road
+    store = ContentCache("h2_tuning")
+    key = store.key({n: getattr(p.vehicle, n) for n in _VEHICLE}, r.road_class,
+                    r.speed_kmh, r.n0, r.n00, p.sim.dt, asdict(law.WEIGHTS),
+                    FRONTIER_WEIGHTS)
+    hit = store.load(key)
+    if isinstance(hit, H2Tuning):
+        return hit
+    out = _tune(p)
+    store.store(key, out)
+    return out
