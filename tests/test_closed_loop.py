@@ -35,8 +35,9 @@ def test_c_vm_and_numpy_agree(derivation, name):
     built = build_function(run)
     assert built.engine == "c"
     W = np.vstack([zr, d])
-    Y_vm = np.array(run(initial_state(), W, p, p)[1])
-    Y_c = np.array(built.function(initial_state(), W, p, p)[1])
+    x0 = initial_state(len(derivation.laws[name].states))
+    Y_vm = np.array(run(x0, W, p, p)[1])
+    Y_c = np.array(built.function(x0, W, p, p)[1])
     Y_np = numpy_run(derivation.laws[name], P.sim.dt, zr, d, p)
     scale = np.maximum(1.0, np.abs(Y_vm).max(axis=1, keepdims=True))
     assert np.abs(Y_c - Y_vm).max() <= 1e-9 * scale.max()

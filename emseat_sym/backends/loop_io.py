@@ -142,9 +142,10 @@ def check_gaps(t, z_s, z_c, magnet, also_bad=None, run: str | None = None,
                            magnet.delta_min, run=run, case=case)
 
 
-def initial_state() -> np.ndarray:
-    """The run starts at static equilibrium, at rest, with an empty integral."""
-    return np.zeros(N_STATE)
+def initial_state(further: int = 0) -> np.ndarray:
+    """The run starts at static equilibrium, at rest, with an empty integral (and the
+    law's ``further`` states, an estimator's, at zero after it)."""
+    return np.zeros(N_STATE + int(further))
 
 
 def coil_resistance(params: Params) -> float:

@@ -180,6 +180,7 @@ class Baselines(TypedDict, total=False):
     comfort_zones: Dict[str, Any]   # ISO 2631-1 bounds, their source, each run's reactions
     conventional_seat: Dict[str, float]  # the conventional seat: f_n (Hz), zeta, k_s, c_s, ...
     skyhook_law: Dict[str, float]  # the softening + skyhook law's design and its tuning
+    h2_law: Dict[str, Any]    # the H2 / LQG law's stroke weight, linear verdict, frontier
 
 
 class _ResultsRequired(TypedDict):

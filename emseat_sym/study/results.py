@@ -29,6 +29,7 @@ from emseat_sym.study.baselines import (CONVENTIONAL_HZ, CONVENTIONAL_ZETA, conv
                                         static_deflection)
 from emseat_sym.study.comfort_keys import comfort_keys
 from emseat_sym.study.skyhook import tune_skyhook
+from emseat_sym.study.h2 import tune_h2
 from emseat_sym.system.actuators import DEFAULT_ACTUATOR, get_actuator
 from emseat_sym.toolchain.versions import key_versions, tool_versions
 
@@ -157,8 +158,9 @@ def baselines(study: "Study") -> dict:
     """The :class:`~emseat_sym.io.records.Baselines` record of a study: the SEAT factor
     of every run against the floor of the car with the seat rigid (the road alone moves
     that floor, in either case), each run's RMS stroke and ISO 2631-1 comfort reactions,
-    the conventional seat's values and the softening + skyhook law's design with its
-    tuning on the road's spectrum."""
+    the conventional seat's values, the softening + skyhook law's design with its
+    tuning on the road's spectrum, and the H2 / LQG law's stroke weight with the verdict
+    and frontier of its linear loop (:func:`~emseat_sym.study.h2.tune_h2`)."""
     p = study.params
     fs = 1.0 / p.sim.dt
     floor = rigid_floor_a_w(p, study.road.zr)
@@ -182,6 +184,7 @@ def baselines(study: "Study") -> dict:
                          "zeta_spec": CONVENTIONAL_ZETA, **conventional_seat(p),
                          "static_deflection_levelled_m": static_deflection(conv)},
         "skyhook_law": {**tuning.to_dict(), **{k: float(v) for k, v in gains.items()}},
+        "h2_law": tune_h2(p).to_dict(),
     }
 
 
