@@ -232,7 +232,7 @@ class Simulator:
         pc = p if pc is None else np.asarray(pc, dtype=float)
         case = next(iter(registry.CASES)) if case is None else case
         act = self.actuator
-        x0 = _with_law_states(act.initial_state(ctx, registry.get_run(run)), self.runs[run])
+        x0 = self.initial_state(run, ctx)
         Y = self._run_chunks(self.runs[run], x0, np.vstack([zr, d]), p, pc,
                              act.run_inputs(ctx), f"{run} {case}" if progress else None)
         t = np.arange(self.n_steps) * self.params.sim.dt
@@ -240,6 +240,13 @@ class Simulator:
         return RunResult(run=run, case=case, t=t, zr=zr, d=d, y=Y,
                          ratio=float(self.params.control.ratio), engine=self.engine,
                          plant=plant, outputs=act.output_names, actuator=act.name)
+
+    def initial_state(self, run: str, at: Params | None = None) -> np.ndarray:
+        """Where ``run`` starts: the actuator's initial state at ``at`` (default
+        :attr:`params`) with the law's further states, if any, at zero after it."""
+        at = self.params if at is None else at
+        return _with_law_states(self.actuator.initial_state(at, registry.get_run(run)),
+                                self.runs[run])
 
     def _run_chunks(self, fn, x0, W, p, pc, inputs, label):
         n = self.n_steps

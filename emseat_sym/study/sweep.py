@@ -47,7 +47,7 @@ from emseat_sym.evaluation.metrics import measure_run
 from emseat_sym.params import Params
 from emseat_sym.paramspec import require_positive, shown
 from emseat_sym.progress import one_line_warning, progress_bar, say
-from emseat_sym.runs import CASES, REFERENCE_RUN, get_run
+from emseat_sym.runs import CASES, REFERENCE_RUN
 from emseat_sym.study.road import road_from_params
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.simulate import build_simulator
@@ -191,7 +191,7 @@ def _scenario(task: ChunkTask, point: Params, seed: int, values: np.ndarray,
         ref: float | None = None
         ref_lost = False
         for law in task.simulated:
-            x0 = act.initial_state(pt, get_run(law))
+            x0 = sim.initial_state(law, pt)
             _, Y = sim.runs[law](x0, W, p, pc, *inputs)
             Y = np.array(Y)
             j = kept.get(law)
