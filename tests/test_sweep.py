@@ -90,7 +90,7 @@ def test_bad_sweeps_write_nothing(tmp_path):
     with pytest.raises(ParameterError, match="--resume needs --out"):
         sweep(grid={"m_s": "70,90"}, resume=True, progress=False)
     with pytest.raises(ParameterError,
-                       match=r"\(320000 runs of 30000 steps, 5 traces each\) needs about"):
+                       match=r"\(400000 runs of 30000 steps, 5 traces each\) needs about"):
         sweep(grid={"m_s": "40:120:400"}, seeds=50, traces=True, out=out, progress=False)
     with pytest.raises(ParameterError, match="local:N"):
         sweep(dask="local:0", out=out, progress=False)
