@@ -152,7 +152,8 @@ class ComposedLoop:
 def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
                   reported=(), outputs=None, name: str | None = None,
                   driver: "Driver | None" = None, reported_after=(),
-                  measures: "MeasureLayer | None" = None) -> ComposedLoop:
+                  measures: "MeasureLayer | None" = None,
+                  internal=()) -> ComposedLoop:
     """Build the closed loop of ``law`` on ``plant`` with sample period and RK4 step
     ``dt`` (s).
 
@@ -176,6 +177,9 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
     ``measures`` (a :class:`~emseat_sym.backends.measure_layer.MeasureLayer`) adds its
     accumulators to the state after the plant's and the law's; it reads at t_k the
     loop's states, the entries of ``y`` and the plant parameters by name.
+    ``internal`` names law states (symbols of :attr:`Law.states`) that the state carries
+    but ``y`` leaves out (an estimator's, which would otherwise move the rows after
+    them); ``y`` then holds the other states, in order, then the entries above.
 
     Raises
     ------
@@ -278,7 +282,13 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
                                  "has no first update")
         values.update(outputs_at(reported_after, after,
                                  casadi.SX.zeros(len(plant.inputs))))
-    y = casadi.vertcat(x[:len(state_names)], *(values[n] for n in order))
+    hidden = {str(s_) for s_ in internal}
+    if not hidden <= {str(s_) for s_ in law_states}:
+        raise ParameterError(f"internal = {sorted(hidden)} must name states of law "
+                             f"{law.name!r}")
+    shown = tuple(n for n in state_names if n not in hidden)
+    rows = [xs[state_names.index(n)] for n in shown] if hidden else [x[:len(state_names)]]
+    y = casadi.vertcat(*rows, *(values[n] for n in order))
     loop_states = state_names
     if measures is not None:
         def read(n):
@@ -292,7 +302,7 @@ def composed_loop(plant: "Plant", law: "Law", dt: float, cse: bool = True,
     return ComposedLoop(plant=plant, law=law, dt=dt, state_names=state_names,
                         input_names=input_names, param_names=param_names,
                         control_names=control_names,
-                        output_names=loop_states + order, step=step, rhs=f,
+                        output_names=shown + order, step=step, rhs=f,
                         controller=controller, measures=measures,
                         driver=None if driver is None else _driver_function(
                             plant, driver, x, w, pc, cmap, dt, name, opts))

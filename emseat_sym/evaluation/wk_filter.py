@@ -40,19 +40,10 @@ from types import MappingProxyType
 import numpy as np
 
 from emseat_sym.errors import ParameterError
+from emseat_sym.shaping import WK_PARAMETERS, wk_sections
 
 __all__ = ["WK_PARAMETERS", "WD_PARAMETERS", "WEIGHTINGS", "METHODS", "MATCH_HZ",
            "analog_sections", "weighting_transfer", "weighting_sos"]
-
-WK_PARAMETERS = MappingProxyType({
-    "f1": 0.4, "Q1": 1.0 / math.sqrt(2.0),    # band-limiting high-pass, Hz / 1
-    "f2": 100.0, "Q2": 1.0 / math.sqrt(2.0),  # band-limiting low-pass
-    "f3": 12.5, "f4": 12.5, "Q4": 0.63,       # acceleration-velocity transition
-    "f5": 2.37, "Q5": 0.91,                   # upward step, numerator
-    "f6": 3.35, "Q6": 0.91,                   # upward step, denominator
-    "K": 1.0,                                 # gain
-})
-"""Wk filter parameters of ISO 2631-1:1997 (also ISO 8041): frequencies in Hz, Q's and K in 1."""
 
 WD_PARAMETERS = MappingProxyType({
     "f1": 0.4, "Q1": 1.0 / math.sqrt(2.0),
@@ -100,19 +91,7 @@ def analog_sections(weighting: str = "Wk", corners=None) -> list[tuple[list, lis
     [3, 3, 3, 3]
     """
     p = _parameters(weighting)
-    w1, w2, w3, w4, w5, w6 = _corners(p) if corners is None else corners
-    sections = [
-        ([1.0, 0.0, 0.0], [1.0, w1 / p["Q1"], w1 * w1]),
-        ([0.0, 0.0, w2 * w2], [1.0, w2 / p["Q2"], w2 * w2]),
-        # (1 + s/w3) / (1 + s/(Q4 w4) + s²/w4²) with the denominator made monic
-        ([0.0, w4 * w4 / w3, w4 * w4], [1.0, w4 / p["Q4"], w4 * w4]),
-    ]
-    if math.isfinite(w5):
-        sections.append(([p["K"], p["K"] * w5 / p["Q5"], p["K"] * w5 * w5],
-                         [1.0, w6 / p["Q6"], w6 * w6]))
-    elif p["K"] != 1.0:
-        sections[0] = ([p["K"], 0.0, 0.0], sections[0][1])
-    return sections
+    return wk_sections(*(_corners(p) if corners is None else corners), p=p)
 
 
 def weighting_transfer(f, weighting: str = "Wk"):

@@ -259,21 +259,23 @@ class ComposedActuator(Actuator):
         seat_names = {SYM["x1"]: s("z_s"), SYM["x2"]: s("dz_s"), TS: sp.Float(dt, 17)}
         force = sp.sympify(law.force).subs(seat_names)
         xi_next = sp.sympify(law.xi_next).subs(seat_names)
+        further = {q: sp.sympify(e).subs(seat_names)
+                   for q, e in getattr(law, "states", {}).items()}
         measures = (*STATES, *(q.name for q in self.states))
         reported = ("i_upper", "i_lower", FORCE) + ((STORED,) if self.balanced else ())
         if not self.command_quantities:
             ctrl = Law(law.name, drives=self.commands(s, force), measures=measures,
-                       states={XI: xi_next}, limits=dict(self.limits))
+                       states={XI: xi_next, **further}, limits=dict(self.limits))
             return composed_loop(plant, ctrl, dt, reported=("acc", *reported),
-                                 outputs=self._loop_outputs())
+                                 outputs=self._loop_outputs(), internal=tuple(further))
         ctrl = Law(law.name, drives=self.commands(s, force), measures=measures,
-                   states={XI: xi_next})
+                   states={XI: xi_next, **further})
         driver = Driver(substeps=int(params.driver.current_substeps), drives=self.drive(s),
                         commands=tuple(s(q.name) for q in self.command_quantities),
                         measures=measures, limits=self.drive_limits(s), h=s("h"))
         return composed_loop(plant, ctrl, dt, reported=reported, reported_after=("acc",),
                              driver=driver, outputs=self._loop_outputs(),
-                             name=f"{law.name}_{self.name}")
+                             name=f"{law.name}_{self.name}", internal=tuple(further))
 
     def whole_run(self, law, run, params: Params, n_steps: int, base: int):
         import casadi
