@@ -6,7 +6,7 @@
 #       extension: .py
 #       format_name: percent
 #       format_version: '1.3'
-#       jupytext_version: 1.19.7
+#       jupytext_version: 1.19.8
 #   kernelspec:
 #     display_name: Python 3 (ipykernel)
 #     language: python
@@ -197,8 +197,8 @@ lines += [f"| {r['label']} | {r['unit']} | {format_number(r['paper'], sig=7, str
 display(Markdown("\n".join(lines)))
 
 # %% [markdown]
-# The disturbed case, which the paper shows only as figures, for every controller
-# (the reduction is against the passive seat under the same disturbance):
+# The disturbed case, which the paper shows only as figures, for every controller that
+# runs in it (the reduction is against the passive seat under the same disturbance):
 
 # %%
 keys = ("acc_rms", "acc_reduction_pct", "err_mean", "err_var", "energy_J_per_h")
@@ -206,7 +206,7 @@ lines = ["| Controller | " + " | ".join(f"{MEASURES[k][0]} ({MEASURES[k][1]})" f
          "|:---|" + "---:|" * len(keys)]
 lines += [f"| {es.RUNS[run].label} | "
           + " | ".join(format_number(results["runs"][run]["disturbed"][k]) for k in keys) + " |"
-          for run in results["runs"]]
+          for run in results["runs"] if "disturbed" in results["runs"][run]]
 display(Markdown("\n".join(lines)))
 
 # %% [markdown]

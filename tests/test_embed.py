@@ -262,10 +262,12 @@ def test_registry_drives_the_closed_loops_and_initialisers(derivation):
     assert f"const emseat_params_t p = {first};" in example
     # Every controlled run's law family has an embeddable function.
     emb = embed.embedded_laws(derivation.linearization)
-    # (The laws of emseat_sym.symbolic.laws_extra have no embeddable C yet.)
+    # (The laws of emseat_sym.symbolic.laws_extra and the comfort laws have no
+    # embeddable C yet.)
     import emseat_sym.runs as registry
     not_embedded = {registry.LAW_SFC_INTEGRAL, registry.LAW_ISMC_BOUNDARY,
-                    registry.LAW_ISMC_ANTIWINDUP, registry.LAW_SFC_LOWPASS}
+                    registry.LAW_ISMC_ANTIWINDUP, registry.LAW_SFC_LOWPASS,
+                    registry.LAW_SKYHOOK, registry.LAW_H2}
     assert {r.law for r in RUNS.values() if r.controlled} - not_embedded <= set(emb)
     assert param_defaults(derivation) == param_defaults(derivation, next(iter(GAIN_SOURCES)))
     with pytest.raises(ParameterError, match="gains = 'lqr' is not allowed"):

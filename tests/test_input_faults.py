@@ -25,6 +25,8 @@ import pytest
 
 from emseat_sym.cli import main
 from emseat_sym.errors import ParameterError
+from emseat_sym.runs import CASES, run_cases
+from emseat_sym.study.sweep_grid import sweep_runs
 
 from test_faults import _env
 
@@ -56,24 +58,33 @@ def hostile(tmp_path):
     return names
 
 
+# Runs per scenario of a sweep (every sweepable law in every case) and per seed of a
+# study's ensemble (each of those runs in the cases the registry runs it in).
+PER_POINT = len(sweep_runs()) * len(CASES)
+PER_SEED = sum(len(run_cases(r)) for r in sweep_runs().values())
+LAW_LIST = ", ".join(sweep_runs())
+
 # (id, argv, exit status, first stderr line, how)
 CLI_SCENARIOS = [
     # work and memory limits, counted before anything is built or run
     ("seeds-over-time", "reproduce --seeds 100000 --max-seconds 10 --max-memory 64 "
-     "--out {out}", 2, r"error: seeds = 100000 \(1600000 runs of 30000 steps\) needs "
+     "--out {out}", 2, rf"error: seeds = 100000 \({100000 * PER_SEED} runs of 30000 steps\) needs "
      r"about \d+ s of compute; the limit is 10 s \(raise it with --max-seconds S\)$", PROCESS),
     ("seeds-over-memory", "reproduce --seeds 100000 --out {out}", 2,
      r"needs about \d+ GiB of memory; the limit is 2 GiB", PROCESS),
     ("sweep-limits", "sweep --grid m_s=70,90 --seeds 20 --max-seconds 1 --out {out}", 2,
-     r"error: the sweep \(640 runs of 30000 steps\) needs about 19 s of compute; the "
+     rf"error: the sweep \({2 * 20 * PER_POINT} runs of 30000 steps\) needs about \d+ s of "
+     r"compute; the "
      r"limit is 1 s", None),
     ("sweep-memory", "sweep --grid m_s=55:120:100000 --seeds 50 --out {out}", 2,
-     r"error: the sweep \(80000000 runs of 30000 steps\) needs about \d+ GiB of memory",
+     rf"error: the sweep \({100000 * 50 * PER_POINT} runs of 30000 steps\) needs about "
+     r"\d+ GiB of memory",
      PROCESS),
     ("traces-memory", "sweep --grid m_s=70,90 --seeds 300 --traces --out {out}", 2,
-     r"\(9600 runs of 30000 steps, 5 traces each\) needs about 32 GiB of memory", None),
+     rf"\({2 * 300 * PER_POINT} runs of 30000 steps, 5 traces each\) needs about "
+     r"\d+ GiB of memory", None),
     ("grid-counted-first", "sweep --grid m_s=55:120:100000 --grid k_s=20000:30000:100000 "
-     "--out {out}", 2, r"error: the sweep has 160000000000 runs; allowed at most 1e\+08$",
+     "--out {out}", 2, rf"error: the sweep has {100000 ** 2 * PER_POINT} runs; allowed at most 1e\+08$",
      PROCESS),
     # files: the sweep file has the parameter file's checks
     ("sweep-config-fifo", "sweep --sweep-config {fifo} --out {out}", 2,
@@ -106,8 +117,7 @@ CLI_SCENARIOS = [
     ("range-overflow", "sweep --grid m_s=1e400:2:3 --out {out}", 2,
      r"error: grid axis m_s: m_s = inf kg is not finite; allowed \(0, inf\)$", None),
     ("laws-bogus", "sweep --grid m_s=70,80 --laws bogus --out {out}", 2,
-     r"error: law = 'bogus' is not allowed; choose one of passive, sfc, sfc_derived, "
-     r"ismc, sfc_integral, ismc_boundary, ismc_antiwindup, sfc_lowpass$", None),
+     rf"error: law = 'bogus' is not allowed; choose one of {LAW_LIST}$", None),
     ("laws-coil", "sweep --grid m_s=70,80 --laws sfc_voltage --out {out}", 2,
      r"law = 'sfc_voltage' is not allowed \(it drives another plant or tunes its own\)",
      None),
@@ -306,7 +316,7 @@ API_SCENARIOS = [
      r"^--dask-timeout = nan is out of range"),
     ("grid-before-points", lambda: _plan(grid={"m_s": "55:120:100000",
                                                "k_s": "20000:30000:100000"}),
-     r"^the sweep has 160000000000 runs"),
+     rf"^the sweep has {100000 ** 2 * PER_POINT} runs"),
     ("supplies-implausible", lambda: _size(supplies=[1e12]),
      r"^--supplies 1e\+12 V is outside the plausible range"),
     ("supplies-number", lambda: _size(supplies=5), r"^--supplies 5 is not allowed"),
