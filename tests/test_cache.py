@@ -200,14 +200,17 @@ def test_a_found_derivation_is_read_from_the_folder_it_was_found_in(tmp_path, mo
 
 
 # the derivation's key: the parameters it reads
+# The controller's parameters, the pulse's amplitude (the boundary layer's), and what the
+# H2 / LQG design is computed from: the car, the road's spectrum and the sample time.
 _DERIVATION_READS = {f"control.{name}" for name in Params().to_dict()["control"]} | {
-    "disturbance.d_amp", "vehicle.m_s"}
+    "disturbance.d_amp", "road.road_class", "road.speed_kmh", "road.n0", "road.n00",
+    "sim.dt"} | {f"vehicle.{name}" for name in Params().to_dict()["vehicle"]}
 
 
 def test_the_derivation_key_covers_exactly_what_the_derivation_reads(derivation):
     from emseat_sym import derivation as dv
     assert dv._known_reads(os.environ["EMSEAT_CACHE_DIR"]) == _DERIVATION_READS
-    for unread in ({"k_s": 30_000.0}, {"seed": 5}, {"c_s": 900.0}, {"K": 10.0}):
+    for unread in ({"seed": 5}, {"K": 10.0}, {"t_end": 10.0}, {"i_max": 8.0}):
         assert dv.derivation_key(Params().with_overrides(unread)) == derivation.key, unread
 
 
@@ -216,14 +219,14 @@ def test_a_design_that_reads_another_parameter_puts_it_in_the_key(tmp_path, monk
     monkeypatch.setenv("EMSEAT_CACHE_DIR", str(tmp_path))
     extra = dv._extra_designs
 
-    def reads_k_s(p, keep=None):
-        assert p.vehicle.k_s > 0
+    def reads_K(p, keep=None):
+        assert p.magnet.K > 0
         return extra(p, keep)
-    monkeypatch.setattr(dv, "_extra_designs", reads_k_s)
+    monkeypatch.setattr(dv, "_extra_designs", reads_K)
     d = derive()
-    assert dv._known_reads(str(tmp_path)) == _DERIVATION_READS | {"vehicle.k_s"}
+    assert dv._known_reads(str(tmp_path)) == _DERIVATION_READS | {"magnet.K"}
     assert dv.derivation_key(Params()) == d.key
-    assert dv.derivation_key(Params().with_overrides({"k_s": 30_000.0})) != d.key
+    assert dv.derivation_key(Params().with_overrides({"K": 10.0})) != d.key
     # a parameter no design reads keeps the key: a new road seed finds the derivation
     monkeypatch.setattr(dv, "_derive", lambda p: pytest.fail("derived again"))
     seeded = derive(Params().with_overrides({"seed": 5}))

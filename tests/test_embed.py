@@ -630,6 +630,8 @@ def test_committed_closed_loop_c_matches_casadi(tmp_path, derivation, name):
     cl = closed_loop(derivation.laws[name], P.sim.dt)
     rng = np.random.default_rng(2)
     X = rng.normal(0.0, [[0.02], [0.2], [0.02], [0.2], [0.01], [0.1], [1e-4]], (7, 300))
+    # a law's own states (an estimator's) after the seat's and ξ
+    X = np.vstack([X, rng.normal(0.0, 1e-3, (cl.step.size1_in(0) - 7, 300))])
     W = np.vstack([rng.normal(0.0, 0.01, 300), rng.normal(0.0, 500.0, 300)])
     p = param_vector(P)
     got = [np.array(v) for v in load_external(f"{name}_step", so).map(300)(X, W, p, p)]

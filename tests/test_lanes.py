@@ -114,9 +114,19 @@ def test_shared_road_and_defaults(ismc, scenarios):
 
 
 def test_every_law_has_a_lane_form(derivation):
+    """Every law runs in final lanes (the sweep's); the summary lanes take the laws whose
+    state is the seat's and ξ, and refuse the others by name."""
+    from emseat_sym.backends.lanes import lane_final_step
+    from emseat_sym.backends.loop_io import N_STATE
     for name, law in derivation.laws.items():
-        src = step_c(lane_step(closed_loop(law, 1e-3), 1), f"{name}_step")
-        assert "a0" in src and "lane_store" in src
+        cl = closed_loop(law, 1e-3)
+        assert lane_final_step(cl, 2).size1_in(0) == 2 * cl.step.size1_in(0)
+        if cl.step.size1_in(0) == N_STATE:
+            src = step_c(lane_step(cl, 1), f"{name}_step")
+            assert "a0" in src and "lane_store" in src
+        else:
+            with pytest.raises(ParameterError, match=f"{name!r} has \\d+ .*final lanes"):
+                lane_step(cl, 1)
 
 
 def test_bad_inputs_are_refused(ismc):

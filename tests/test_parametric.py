@@ -73,10 +73,11 @@ def test_a_changed_value_derives_no_law_and_checks_only_what_it_changes(tmp_path
 
 def test_a_law_changed_by_another_value_keeps_its_own_key(tmp_path, monkeypatch):
     """The ideal-current loops are kept under their law's key: m_s changes the
-    boundary layer's law only, so the other runs find their compiled loops."""
+    boundary layer's law and the H2 / LQG law (designed on the car) only, so the other
+    runs find their compiled loops."""
     monkeypatch.setenv("EMSEAT_CACHE_DIR", str(tmp_path))
     a, b = derive(Params()), derive(Params().with_overrides({"m_s": 70.0}))
     assert a.key != b.key
     changed = {r for r in a.laws if a.law_key(r) != b.law_key(r)}
-    assert changed == {"ismc_boundary"}
+    assert changed == {"ismc_boundary", "h2_lqg"}
     assert dataclasses.replace(a, key=None).law_key("sfc") is None

@@ -162,9 +162,11 @@ def test_the_derivation_key_follows_what_the_laws_depend_on(derivation):
     from emseat_sym.params import Params
     assert isinstance(derivation.key, str) and len(derivation.key) == 64
     assert derivation_key(Params()) == derivation.key
-    assert derivation_key(Params().with_overrides({"seed": 3, "speed_kmh": 90, "m_c": 900.0,
-                                                   "dt": 5e-4})) == derivation.key
-    for changed in ({"d_amp": 700.0}, {"m_s": 70.0}, {"zeta": 0.8}, {"wn": 20.0}):
+    assert derivation_key(Params().with_overrides({"seed": 3, "K": 10.0, "t_end": 10.0,
+                                                   "i_max": 8.0})) == derivation.key
+    # the H2 / LQG design reads the car, the road's spectrum and the sample time
+    for changed in ({"d_amp": 700.0}, {"m_s": 70.0}, {"zeta": 0.8}, {"wn": 20.0},
+                    {"speed_kmh": 90}, {"m_c": 900.0}, {"dt": 5e-4}):
         assert derivation_key(Params().with_overrides(changed)) != derivation.key, changed
 
 

@@ -45,10 +45,13 @@ def _single(derivation, layer, law, params, zr, d, p, pc) -> dict:
     cl = closed_loop(derivation.laws[law], params.sim.dt, measures=layer)
     n = params.n_steps
     call = build_function(cl.run(n)).array_call()
-    x0 = np.concatenate([get_actuator("ideal").initial_state(params, get_run(law)),
+    x_act = get_actuator("ideal").initial_state(params, get_run(law))
+    n_layer = len(layer.state_names)
+    further = cl.step.size1_in(0) - x_act.size - n_layer   # a law's own states, at zero
+    x0 = np.concatenate([x_act, np.zeros(further),
                          layer.initial(params.control.ratio, params.magnet.delta_min)])
     X, _ = call(x0, np.vstack([zr, d]), p, pc)
-    return layer.finish(np.asarray(X)[N_STATE:, -1], n, params.sim.dt)
+    return layer.finish(np.asarray(X)[-n_layer:, -1], n, params.sim.dt)
 
 
 def test_wk_filter_agrees_with_the_frequency_domain_on_the_studys_runs(paper_study):

@@ -113,6 +113,17 @@ def _lane_inputs(width: int, n_state: int):
     return x, w, p, pc
 
 
+def _seat_state_only(cl: ClosedLoop, what: str) -> None:
+    """Refuse a loop whose state is more than the seat's and ξ for the summary and trace
+    lanes (their layout is the seat's); :func:`lane_final_step` takes any loop."""
+    n = cl.step.size1_in(0)
+    if n != N_STATE:
+        raise ParameterError(
+            f"the {what} lanes carry the loop state of {N_STATE} entries; {cl.name!r} has "
+            f"{n} (a law with states of its own); run it in final lanes "
+            f"(build_lanes(..., final=True), as a sweep does)")
+
+
 def lane_trace_step(cl: ClosedLoop, width: int) -> casadi.Function:
     """``width`` copies of ``cl.step`` in one function, lanes interleaved.
 
@@ -122,6 +133,7 @@ def lane_trace_step(cl: ClosedLoop, width: int) -> casadi.Function:
     on its slice.
     """
     width = _check_int("width", width)
+    _seat_state_only(cl, "trace")
     x, w, p, pc = _lane_inputs(width, N_STATE)
     xs, ps, pcs = (_lane_parts(v, n, width) for v, n in ((x, N_STATE), (p, N_PARAM),
                                                          (pc, N_PARAM)))
@@ -145,6 +157,7 @@ def lane_step(cl: ClosedLoop, width: int) -> casadi.Function:
     would be).
     """
     width = _check_int("width", width)
+    _seat_state_only(cl, "summary")
     s, w, p, pc = _lane_inputs(width, N_SUMMARY_STATE)
     ss, ps, pcs = (_lane_parts(v, n, width) for v, n in ((s, N_SUMMARY_STATE),
                                                          (p, N_PARAM), (pc, N_PARAM)))

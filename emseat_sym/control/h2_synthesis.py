@@ -102,7 +102,9 @@ def design_model(params, leak_hz: float) -> DesignModel:
     v = params.vehicle
     A_p, bF, br = _plant_matrices({n: getattr(v, n) for n in _VEHICLE})
     r = params.road
-    a_r, b_r = road_shaping(ISO_8608_GD_N0[r.road_class], params.speed, r.n0, r.n00)
+    # the speed from its field, not the parameter set's property (which a derivation's
+    # key would count as reading every parameter)
+    a_r, b_r = road_shaping(ISO_8608_GD_N0[r.road_class], r.speed_kmh / 3.6, r.n0, r.n00)
     Aw, Bw, Cw, _ = wk_state_space()
     wf = 2.0 * math.pi * float(leak_hz)
     n = len(DESIGN_STATES)

@@ -16,7 +16,7 @@ _EXPORTS = {
     "rms": "emseat_sym.evaluation.signals",
     "peak": "emseat_sym.evaluation.signals",
     "crest_factor": "emseat_sym.evaluation.signals",
-    "WK_PARAMETERS": "emseat_sym.evaluation.wk_filter",
+    "WK_PARAMETERS": "emseat_sym.shaping",
     "WD_PARAMETERS": "emseat_sym.evaluation.wk_filter",
     "weighting_sos": "emseat_sym.evaluation.wk_filter",
     "weighting_transfer": "emseat_sym.evaluation.wk_filter",

@@ -3,7 +3,7 @@
 The ISO 2631-1:1997 vertical seated weighting Wk is the product of four analog sections
 (band-limiting high- and low-pass, acceleration–velocity transition, upward step) with the
 standard's corner frequencies and quality factors
-(:data:`~emseat_sym.evaluation.wk_filter.WK_PARAMETERS`). It is given
+(:data:`~emseat_sym.shaping.WK_PARAMETERS`). It is given
 analytically (:func:`wk_transfer`) and as a digital filter by the prewarped bilinear
 transform (:func:`wk_sos`) for weighting sampled accelerations; both come from the
 weightings' one definition, :mod:`emseat_sym.evaluation.wk_filter`.
@@ -26,8 +26,9 @@ import numpy as np
 
 from emseat_sym.errors import ParameterError
 from emseat_sym.evaluation.signals import as_signal, rms
-from emseat_sym.evaluation.wk_filter import WK_PARAMETERS, weighting_sos, weighting_transfer
+from emseat_sym.evaluation.wk_filter import weighting_sos, weighting_transfer
 from emseat_sym.paramspec import require_positive
+from emseat_sym.shaping import WK_PARAMETERS
 
 __all__ = [
     "check_measurable",

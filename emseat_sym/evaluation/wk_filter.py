@@ -42,7 +42,7 @@ import numpy as np
 from emseat_sym.errors import ParameterError
 from emseat_sym.shaping import WK_PARAMETERS, wk_sections
 
-__all__ = ["WK_PARAMETERS", "WD_PARAMETERS", "WEIGHTINGS", "METHODS", "MATCH_HZ",
+__all__ = ["WD_PARAMETERS", "WEIGHTINGS", "METHODS", "MATCH_HZ",
            "analog_sections", "weighting_transfer", "weighting_sos"]
 
 WD_PARAMETERS = MappingProxyType({

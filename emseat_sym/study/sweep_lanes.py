@@ -168,10 +168,16 @@ def _group(task, act, design, ks, values, contact_t) -> None:
     for law in task.simulated:
         engine, layer = engines[law]
         run = get_run(law)
-        X0 = np.array([np.concatenate([act.initial_state(pts[k], run),
-                                       layer.initial(pts[k].control.ratio,
-                                                     pts[k].magnet.delta_min)])
-                       for k, _ in rows])
+        X0 = []
+        for k, _ in rows:
+            x_act = act.initial_state(pts[k], run)
+            # a law's further states (an estimator's) start at zero between the
+            # actuator's and the layer's
+            further = engine.n_state - x_act.size - len(layer.state_names)
+            X0.append(np.concatenate([x_act, np.zeros(max(further, 0)),
+                                      layer.initial(pts[k].control.ratio,
+                                                    pts[k].magnet.delta_min)]))
+        X0 = np.array(X0)
         S = engine.run(P, ZR, D, pc=PC, x0=X0)["state"]
         m = layer.finish(S[S.shape[0] - len(layer.state_names):], n, dt)
         j = kept.get(law)
