@@ -397,13 +397,7 @@ def mcu_lines(section: dict) -> list:
         cells += [f"{comfort[k]['rel_diff']:<8.1e}" if k in comfort else f"{'-':8s}"
                   for k in ("acc_rms", "acc_wk_rms")]
         pil = r.get("pil")
-        if pil is None:
-            cells.append("not run (no arm-none-eabi-gcc or qemu-system-arm)")
-        else:
-            same = "yes" if pil["bit_identical"] else f"NO ({pil['mismatches']})"
-            insns = f"{pil['insns_mean']:.0f} ({pil['insns_max']:.0f})"
-            cells += [f"{same:12s}", f"{insns:17s}", f"{pil['us_mean_at_cpu_hz']:<14.2f}",
-                      f"{100 * pil['period_fraction_max']:.2f} %"]
+        cells += _pil_cells(pil)
         lines.append(f"  {name:9s} " + " ".join(cells))
     lines += _coil_lines(section, mhz)
     b = section.get("build")
@@ -415,6 +409,16 @@ def mcu_lines(section: dict) -> list:
                      f"{c['ram']} B static (stack {stack}); PIL image flash {i['flash']} B, "
                      f"RAM {i['ram']} B")
     return lines
+
+
+def _pil_cells(pil: dict | None) -> list:
+    """The processor-in-the-loop cells of one row of :func:`mcu_lines`."""
+    if pil is None:
+        return ["not run (no arm-none-eabi-gcc or qemu-system-arm)"]
+    same = "yes" if pil["bit_identical"] else f"NO ({pil['mismatches']})"
+    insns = f"{pil['insns_mean']:.0f} ({pil['insns_max']:.0f})"
+    return [f"{same:12s}", f"{insns:17s}", f"{pil['us_mean_at_cpu_hz']:<14.2f}",
+            f"{100 * pil['period_fraction_max']:.2f} %"]
 
 
 def _coil_lines(section: dict, mhz: float) -> list:
@@ -431,12 +435,6 @@ def _coil_lines(section: dict, mhz: float) -> list:
         e, pil = r["error"], r.get("pil")
         cells = [f"{r['outputs']:9s}", f"{1e3 * r['period_s']:g} ms".ljust(8),
                  f"{e['max_abs_A']:<9.1e}", f"{e['max_rel']:<9.1e}"]
-        if pil is None:
-            cells.append("not run (no arm-none-eabi-gcc or qemu-system-arm)")
-        else:
-            same = "yes" if pil["bit_identical"] else f"NO ({pil['mismatches']})"
-            insns = f"{pil['insns_mean']:.0f} ({pil['insns_max']:.0f})"
-            cells += [f"{same:12s}", f"{insns:17s}", f"{pil['us_mean_at_cpu_hz']:<14.2f}",
-                      f"{100 * pil['period_fraction_max']:.2f} %"]
+        cells += _pil_cells(pil)
         lines.append(f"  {name:12s} " + " ".join(cells))
     return lines

@@ -36,6 +36,7 @@ from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, COIL_STATE_NAMES, ch
 from emseat_sym.cache import memoized
 from emseat_sym.params import Params
 from emseat_sym.system.actuator import Actuator, energy_terms
+from emseat_sym.system.actuators.composed import ENERGY_MEASURES
 from emseat_sym.toolchain.versions import key_versions
 
 __all__ = ["ReluctanceCoil"]
@@ -47,18 +48,7 @@ class ReluctanceCoil(Actuator):
     label = "R-L coils on the supply"
     output_names = COIL_OUTPUT_NAMES
     trace_units = MappingProxyType({"u_upper": "V", "u_lower": "V", "sat_frac": "1"})
-    measure_names = MappingProxyType({
-        "voltage_max_V": ("largest coil voltage |u|", "V"),
-        "voltage_rms_V": ("RMS of the larger coil voltage", "V"),
-        "saturation_s": ("time with a coil voltage in saturation", "s"),
-        "saturation_frac": ("share of the run with a coil voltage in saturation", "1"),
-        "E_battery_J": ("battery energy ∫ Σ u i dt", "J"),
-        "E_resistive_J": ("copper loss ∫ Σ R i² dt", "J"),
-        "E_field_change_J": ("change of the magnets' field energy", "J"),
-        "E_mechanical_J": ("work of the magnet forces on seat and body", "J"),
-        "energy_balance_relative": (
-            "energy balance residual over its largest term (RK4 truncation)", "1"),
-    })
+    measure_names = MappingProxyType(ENERGY_MEASURES)
 
     def runs(self) -> tuple:
         return tuple(registry.RUNS.values())
