@@ -260,7 +260,7 @@ RUNS: Mapping[str, Run] = MappingProxyType({r.name: r for r in (
         # the 800 N pulse on its 4.5 kN/m spring is a 0.18 m deflection: it would sit on
         # a magnet (or, on a real seat, on its end stop); judged on the road alone
         cases=("clean",)),
-    Run("skyhook", "softening + skyhook (seat sensors)", "tab:gray", law=LAW_SKYHOOK,
+    Run("skyhook", "softening + skyhook (seat sensors)", "teal", law=LAW_SKYHOOK,
         design="softening_skyhook"),
     # The Wk-weighted H2 / LQG law with a Kalman filter on the same sensors.
     Run("h2_lqg", "H2 / LQG, Wk-weighted (seat sensors)", "darkgoldenrod", law=LAW_H2,
