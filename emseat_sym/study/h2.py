@@ -31,7 +31,7 @@ from emseat_sym.control.laws import h2 as law
 from emseat_sym.params import Params, as_params
 from emseat_sym.study.baselines import conventional_seat
 
-__all__ = ["FRONTIER_WEIGHTS", "H2Tuning", "tune_h2", "loop_at"]
+__all__ = ["FRONTIER_WEIGHTS", "H2Tuning", "tune_h2", "loop_at", "weights_within"]
 
 FRONTIER_WEIGHTS = (100.0, 300.0, 1000.0, 3000.0, 10000.0, 30000.0)
 """Stroke weights ρ_t of the frontier, (m/s²)²/m²."""
@@ -146,5 +146,66 @@ def tune_h2(params: Params | None = None) -> H2Tuning:
     if isinstance(hit, H2Tuning):
         return hit
     out = _tune(p)
+    store.store(key, out)
+    return out
+
+
+def _travel_weight_at(p: Params, force_weight: float, travel_rms: float) -> float:
+    """ρ_t at which the loop with force weight ``force_weight`` strokes ``travel_rms``."""
+    from scipy.optimize import brentq
+
+    def excess(log_w):
+        m = syn.closed_loop_measures(syn.synthesize(p, replace(
+            law.WEIGHTS, travel=10.0 ** log_w, force=force_weight)))
+        return math.log(m.travel_rms / travel_rms)
+
+    lo, hi = (math.log10(b) for b in _BRACKET)
+    if excess(lo) <= 0.0:
+        return _BRACKET[0]
+    return 10.0 ** brentq(excess, lo, hi, xtol=1e-3)
+
+
+def _weights_within(p: Params, force_limit: float) -> law.H2Weights:
+    from scipy.optimize import brentq
+    leak = law.WEIGHTS.leak_hz
+    conv = syn.passive_measures(p.with_overrides(conventional_seat(p)), leak).travel_rms
+
+    def at(log_f):
+        wf = 10.0 ** log_f
+        wt = _travel_weight_at(p, wf, conv)
+        m = syn.closed_loop_measures(syn.synthesize(p, replace(law.WEIGHTS, travel=wt,
+                                                                force=wf)))
+        return wt, m
+
+    def excess(log_f):
+        return math.log(at(log_f)[1].force_rms / force_limit)
+
+    lo = math.log10(law.FORCE_WEIGHT)
+    hi = lo + 4.0
+    log_f = brentq(excess, lo, hi, xtol=1e-3)
+    wf = float(f"{10.0 ** log_f:.3g}")
+    wt = float(f"{at(math.log10(wf))[0]:.3g}")
+    return replace(law.WEIGHTS, travel=wt, force=wf)
+
+
+def weights_within(params: Params | None, force_limit: float) -> law.H2Weights:
+    """The law's design values for an actuator whose current limit holds the force to
+    ``force_limit`` (N, an RMS the design keeps to): :data:`~emseat_sym.control.laws.h2.WEIGHTS`
+    where its linear loop's RMS force is within it; else the force weight ρ_F at which
+    the RMS force equals ``force_limit``, each ρ_F with the stroke weight that holds the
+    conventional seat's RMS stroke (both rounded to three digits, Brent's method on
+    their logarithms). Kept in the content cache under the values it reads."""
+    p = as_params(params)
+    if loop_at(p, law.TRAVEL_WEIGHT).force_rms <= float(force_limit):
+        return law.WEIGHTS
+    r = p.road
+    store = ContentCache("h2_weights_within")
+    key = store.key({n: getattr(p.vehicle, n) for n in _VEHICLE}, r.road_class,
+                    r.speed_kmh, r.n0, r.n00, p.sim.dt, asdict(law.WEIGHTS),
+                    float(force_limit))
+    hit = store.load(key)
+    if isinstance(hit, law.H2Weights):
+        return hit
+    out = _weights_within(p, float(force_limit))
     store.store(key, out)
     return out

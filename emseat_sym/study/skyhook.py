@@ -76,7 +76,7 @@ class SpectralModel:
     k_s: float
     m_s: float
 
-    def _measures(self, A_cl: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    def _measures(self, A_cl: np.ndarray, b: np.ndarray, k=None) -> tuple[float, ...]:
         s = 2j * np.pi * self.f
         n = A_cl.shape[0]
         M = s[:, None, None] * np.eye(n) - A_cl
@@ -85,7 +85,10 @@ class SpectralModel:
         travel = x[:, 0] - x[:, 2]
         a_w = math.sqrt(np.trapezoid(self.wk2 * np.abs(acc) ** 2 * self.psd, self.f))
         tr = math.sqrt(np.trapezoid(np.abs(travel) ** 2 * self.psd, self.f))
-        return a_w, tr
+        if k is None:
+            return a_w, tr
+        force = math.sqrt(np.trapezoid(np.abs(x @ k) ** 2 * self.psd, self.f))
+        return a_w, tr, force
 
     def passive(self) -> tuple[float, float]:
         """(a_w in m/s², RMS stroke in m) of the passive seat of the model."""
@@ -94,6 +97,11 @@ class SpectralModel:
     def skyhook(self, soft_hz: float, zeta_sky: float, zeta_rel: float,
                 leak_hz: float = float(law.LEAK_HZ)) -> tuple[float, float]:
         """(a_w in m/s², RMS stroke in m) of the seat under the law with these values."""
+        return self.skyhook_measures(soft_hz, zeta_sky, zeta_rel, leak_hz)[:2]
+
+    def skyhook_measures(self, soft_hz: float, zeta_sky: float, zeta_rel: float,
+                         leak_hz: float = float(law.LEAK_HZ)) -> tuple[float, float, float]:
+        """(a_w in m/s², RMS stroke in m, RMS force in N) of the seat under the law."""
         g = law.skyhook_gains(self.k_s, self.m_s, soft_hz, zeta_sky, zeta_rel, leak_hz)
         n = self.A.shape[0]
         A = np.zeros((n + 1, n + 1))
@@ -107,7 +115,7 @@ class SpectralModel:
         k[2] += g["k_soft"]
         A[:n, :] += np.outer(self.b_force, k)
         b = np.append(self.b_road, 0.0)
-        return self._measures(A, b)
+        return self._measures(A, b, k)
 
 
 def spectral_model(params: Params | None = None, n_freq: int = N_FREQ) -> SpectralModel:
@@ -172,22 +180,27 @@ _BOUNDS = ((0.3, 3.0), (0.0, 4.0), (0.0, 3.0))
 _GRID = ((0.6, 1.0, 1.4, 1.8, 2.2), (0.2, 0.5, 1.0, 2.0), (0.0, 0.2, 0.5, 1.0))
 
 
-def _tune(p: Params) -> SkyhookTuning:
+def _tune(p: Params, force_limit: float | None = None) -> SkyhookTuning:
     from scipy.optimize import minimize
     model = spectral_model(p)
     conv = spectral_model(p.with_overrides(conventional_seat(p))).passive()
     limit = conv[1]
+    f_lim = math.inf if force_limit is None else float(force_limit)
     count = [0]
 
     def measure(q):
         count[0] += 1
-        return model.skyhook(*q)
+        return model.skyhook_measures(*q)
 
-    start = min((q for q in itertools.product(*_GRID)),
-                key=lambda q: (lambda m: m[0] if m[1] <= limit else math.inf)(measure(q)))
+    def cost(m):
+        return m[0] if m[1] <= limit and m[2] <= f_lim else math.inf
+
+    start = min((q for q in itertools.product(*_GRID)), key=lambda q: cost(measure(q)))
+    cons = [{"type": "ineq", "fun": lambda q: 1.0 - measure(q)[1] / limit}]
+    if force_limit is not None:
+        cons.append({"type": "ineq", "fun": lambda q: 1.0 - measure(q)[2] / f_lim})
     res = minimize(lambda q: measure(q)[0], start, method="SLSQP", bounds=_BOUNDS,
-                   constraints=[{"type": "ineq", "fun": lambda q: 1.0 - measure(q)[1] / limit}],
-                   options={"ftol": 1e-10, "maxiter": 200})
+                   constraints=cons, options={"ftol": 1e-10, "maxiter": 200})
     best = tuple(float(x) for x in res.x)
     a_w, tr = model.skyhook(*best)
     used = (float(law.SOFT_HZ), float(law.SKYHOOK_ZETA), float(law.RELATIVE_ZETA))
@@ -201,17 +214,23 @@ def _tune(p: Params) -> SkyhookTuning:
                          evaluations=count[0])
 
 
-def tune_skyhook(params: Params | None = None) -> SkyhookTuning:
+def tune_skyhook(params: Params | None = None,
+                 force_limit: float | None = None) -> SkyhookTuning:
     """The optimum of the law's design values for ``params`` (see the module notes),
-    kept in the content cache under the values it reads (vehicle, road spectrum)."""
+    kept in the content cache under the values it reads (vehicle, road spectrum).
+
+    With ``force_limit`` (N) the RMS force on the spectrum is also held at or below it:
+    the bound an actuator's current limit sets (:func:`emseat_sym.study.comfort.comfort_designs`).
+    """
     p = as_params(params)
     r = p.road
     store = ContentCache("skyhook_tuning")
+    extra = () if force_limit is None else (float(force_limit),)
     key = store.key({n: getattr(p.vehicle, n) for n in _VEHICLE}, r.road_class,
-                    r.speed_kmh, r.n0, r.n00, N_FREQ, BAND_HZ)
+                    r.speed_kmh, r.n0, r.n00, N_FREQ, BAND_HZ, *extra)
     hit = store.load(key)
     if isinstance(hit, SkyhookTuning):
         return hit
-    out = _tune(p)
+    out = _tune(p, force_limit)
     store.store(key, out)
     return out

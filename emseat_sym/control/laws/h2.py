@@ -44,12 +44,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from emseat_sym.control.laws.base import LawFamily
+from emseat_sym.errors import ParameterError
 from emseat_sym.control.laws.skyhook import LEAK_HZ
 from emseat_sym.runs import LAW_H2
 
 __all__ = ["H2Weights", "TRAVEL_WEIGHT", "FORCE_WEIGHT", "VELOCITY_NOISE", "STROKE_NOISE",
            "FORCE_NOISE", "WEIGHTS", "DIGITS", "FLOOR_INTEGRATOR", "estimate_names",
-           "H2LawDesign", "h2_law", "H2"]
+           "H2LawDesign", "applied_force", "delivered_states", "h2_design", "h2_law", "H2"]
 
 
 @dataclass(frozen=True)
@@ -153,13 +154,46 @@ def _row(coeffs, symbols):
     return sp.Add(*(_rounded(c) * q for c, q in zip(coeffs, symbols) if c != 0.0))
 
 
-def _design(params) -> H2LawDesign:
+def applied_force(force):
+    """F̃, the force the magnets' saturated currents make of the required ``force`` (F
+    clipped to K i_max² / δ² of the magnet that pulls, Eq. 5 and 27): what the estimate's
+    prediction is told the seat got on the current sources."""
+    import sympy as sp
+    from emseat_sym.symbolic.model import gaps
+    from emseat_sym.symbolic.symbols import I_MAX, SYM
+    g = gaps()
+    K_m = SYM["K"]
+    return sp.Max(sp.Min(force, K_m * I_MAX ** 2 / g["lower"] ** 2),
+                  -K_m * I_MAX ** 2 / g["upper"] ** 2)
+
+
+def delivered_states(law, delivered) -> dict:
+    """``law``'s further states with the force its estimate is told of replaced by
+    ``delivered`` (an expression of the law's force: what another actuator's clipped
+    command makes), so that the estimate follows what that actuator delivers. A law
+    without the magnets' :func:`applied_force` in its states is given back as it is."""
+    from emseat_sym.symbolic.symbols import SYM
+    states = dict(getattr(law, "states", {}))
+    if not states:
+        return states
+    swap = {applied_force(law.force): delivered}
+    out = {q: e.xreplace(swap) for q, e in states.items()}
+    if any(e.has(SYM["K"]) for e in out.values()):
+        raise ParameterError(f"the states of {law.name!r} read the magnets' force in a form "
+                             "other than applied_force(force); cannot tell them the force "
+                             "the actuator delivers")
+    return out
+
+
+def h2_design(params, weights: H2Weights = WEIGHTS) -> H2LawDesign:
+    """The law's design for ``params`` with the design values ``weights`` (default
+    :data:`WEIGHTS`, the family's design; an actuator's own come from
+    :func:`emseat_sym.study.comfort.comfort_designs`)."""
     import numpy as np
     import sympy as sp
     from emseat_sym.control.h2_synthesis import synthesize
-    from emseat_sym.symbolic.model import gaps
-    from emseat_sym.symbolic.symbols import I_MAX, SYM, TS, XI
-    d = synthesize(params, WEIGHTS)
+    from emseat_sym.symbolic.symbols import SYM, TS, XI
+    d = synthesize(params, weights)
     x1, x2, z_c, dz_c = (SYM[n] for n in ("x1", "x2", "z_c", "dz_c"))
     xi_c = sp.Symbol(FLOOR_INTEGRATOR, real=True)
     xh = [sp.Symbol(n, real=True) for n in estimate_names()]
@@ -168,10 +202,7 @@ def _design(params) -> H2LawDesign:
     post_x = np.eye(n) - d.M @ d.Cy                # x̂ = post_x x̂⁻ + M y
     Kx, Ky = -d.K @ post_x, -d.K @ d.M
     force = _row(Kx[0], xh) + _row(Ky[0], y)
-    g = gaps()
-    K_m = SYM["K"]
-    applied = sp.Max(sp.Min(force, K_m * I_MAX ** 2 / g["lower"] ** 2),
-                     -K_m * I_MAX ** 2 / g["upper"] ** 2)
+    applied = applied_force(force)
     F_t = sp.Symbol("F_applied", real=True)
     Ax, Ay = d.Ad @ post_x, d.Ad @ d.M
     nxt = [_row(Ax[k], xh) + _row(Ay[k], y) + _rounded(d.Bd[k, 0]) * F_t for k in range(n)]
@@ -199,7 +230,7 @@ def h2_law(name: str, design: H2LawDesign):
 
 class _H2(LawFamily):
     def designs(self, params) -> dict:
-        return {DESIGN: _design(params)}
+        return {DESIGN: h2_design(params)}
 
     def current_law(self, run, designs, ratio, lin):
         return h2_law(run.name, designs[run.design])

@@ -46,7 +46,7 @@ from emseat_sym.control.laws.base import LawFamily
 from emseat_sym.runs import LAW_SKYHOOK
 
 __all__ = ["SOFT_HZ", "SKYHOOK_ZETA", "RELATIVE_ZETA", "LEAK_HZ", "skyhook_gains",
-           "SkyhookDesign", "skyhook_law", "SKYHOOK"]
+           "SkyhookDesign", "DESIGN_VALUES", "skyhook_design", "skyhook_law", "SKYHOOK"]
 
 SOFT_HZ = Fraction(187, 100)
 """Natural frequency the softening leaves of the seat spring on the seat mass, Hz."""
@@ -108,12 +108,20 @@ def skyhook_law(name: str, design: SkyhookDesign):
                          xi_next=design.xi_next, ratio=sp.Integer(0))
 
 
-def _design() -> SkyhookDesign:
+DESIGN_VALUES = (SOFT_HZ, SKYHOOK_ZETA, RELATIVE_ZETA)
+"""The design values the law carries by default: (f_t in Hz, ζ_sky, ζ_rel)."""
+
+
+def skyhook_design(values=DESIGN_VALUES) -> SkyhookDesign:
+    """The law's design for ``values`` = (f_t in Hz, ζ_sky, ζ_rel), exact fractions or
+    numbers (a number is taken as the fraction of its decimal digits, so a design is
+    known by what it prints); the default :data:`DESIGN_VALUES` is the family's design."""
     import sympy as sp
     from emseat_sym.symbolic.symbols import SYM, TS, XI
     x1, x2, z_c, dz_c = (SYM[n] for n in ("x1", "x2", "z_c", "dz_c"))
-    values = [sp.Rational(q.numerator, q.denominator)
-              for q in (SOFT_HZ, SKYHOOK_ZETA, RELATIVE_ZETA, LEAK_HZ)]
+    values = [sp.Rational(q.numerator, q.denominator) if isinstance(q, Fraction)
+              else sp.Rational(repr(float(q)))
+              for q in (*values, LEAK_HZ)]
     g = skyhook_gains(SYM["k_s"], SYM["m_s"], *values, pi=sp.pi)
     force = sp.expand(g["c_sky"] * (x2 - XI) + g["c_rel"] * (x2 - dz_c)
                       - g["k_soft"] * (x1 - z_c))
@@ -122,7 +130,7 @@ def _design() -> SkyhookDesign:
 
 class _Skyhook(LawFamily):
     def designs(self, params) -> dict:
-        return {"softening_skyhook": _design()}
+        return {"softening_skyhook": skyhook_design()}
 
     def current_law(self, run, designs, ratio, lin):
         return skyhook_law(run.name, designs[run.design])

@@ -44,6 +44,7 @@ import numpy as np
 
 import emseat_sym.runs as registry
 from emseat_sym.backends.loop_io import check_gaps
+from emseat_sym.control.laws.h2 import delivered_states
 from emseat_sym.params import VECTOR_NAMES, Params
 from emseat_sym.seat_signals import ACTUATOR_FORCE, LAW_STATE, STATES
 from emseat_sym.system.actuator import Actuator, energy_terms
@@ -121,6 +122,13 @@ class ComposedActuator(Actuator):
     def currents(self, s) -> tuple:
         """``(i_upper, i_lower)``: the currents that pull the seat up and down, A."""
         raise NotImplementedError
+
+    def delivered_force(self, s, force):
+        """The force the actuator makes of the law's required ``force`` once its command
+        is clipped (the current limit), told to a law's estimator in place of the
+        magnets' (:func:`~emseat_sym.control.laws.h2.delivered_states`); None: the law's
+        states as they are."""
+        return None
 
     def drive(self, s) -> dict:
         """With a driver: input name → its value at an update, from the commands, the
@@ -259,8 +267,10 @@ class ComposedActuator(Actuator):
         seat_names = {SYM["x1"]: s("z_s"), SYM["x2"]: s("dz_s"), TS: sp.Float(dt, 17)}
         force = sp.sympify(law.force).subs(seat_names)
         xi_next = sp.sympify(law.xi_next).subs(seat_names)
-        further = {q: sp.sympify(e).subs(seat_names)
-                   for q, e in getattr(law, "states", {}).items()}
+        delivered = self.delivered_force(s, law.force)
+        states = (getattr(law, "states", {}) if delivered is None
+                  else delivered_states(law, delivered))
+        further = {q: sp.sympify(e).subs(seat_names) for q, e in states.items()}
         measures = (*STATES, *(q.name for q in self.states))
         reported = ("i_upper", "i_lower", FORCE) + ((STORED,) if self.balanced else ())
         if not self.command_quantities:

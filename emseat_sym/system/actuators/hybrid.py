@@ -113,15 +113,25 @@ class HybridPair(ComposedActuator):
     def rhs(self, s):
         return [s("u_h") - s("R_h") * self._current(s)]
 
-    def commands(self, s, force):
+    def _linearised(self, s):
+        """(F_m, k_i): the pair's pull at zero current and its force per ampere at the
+        measured gaps."""
         import sympy as sp
 
         from emseat_sym.symbolic.hybrid import force as pair_force
         i = sp.Symbol("i_lin", real=True)
         F = pair_force(i, *self._gaps(s), **self._kw(s))
-        pull, slope = F.subs(i, 0), sp.diff(F, i).subs(i, 0)
+        return F.subs(i, 0), sp.diff(F, i).subs(i, 0)
+
+    def commands(self, s, force):
+        import sympy as sp
+        pull, slope = self._linearised(s)
         i_max = s("i_max")
         return {"i_h_cmd": sp.Min(sp.Max((force - pull) / slope, -i_max), i_max)}
+
+    def delivered_force(self, s, force):
+        pull, slope = self._linearised(s)
+        return pull + slope * self.commands(s, force)["i_h_cmd"]
 
     def drive(self, s):
         from emseat_sym.symbolic.hybrid import flux_linkage

@@ -84,6 +84,9 @@ class VoiceCoil(ComposedActuator):
         i_max = s("i_max")
         return {"i_vc_cmd": sp.Min(sp.Max(force / s("k_f"), -i_max), i_max)}
 
+    def delivered_force(self, s, force):
+        return s("k_f") * self.commands(s, force)["i_vc_cmd"]
+
     def drive(self, s):
         from emseat_sym.symbolic.voice_coil import back_emf
         i = s("i_vc")
