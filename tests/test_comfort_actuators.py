@@ -39,6 +39,7 @@ def test_a_weak_actuator_gets_designs_within_its_force():
     # a voice coil of half the field: 188 N at 5 A, the RMS force held to 188 / crest
     act = VoiceCoil(VoiceCoilDesign(B_gap=0.4))
     d = comfort_designs(act, P)
+    assert comfort_designs("voice_coil", P).h2 == h2_law.WEIGHTS    # within 377 N / crest
     limit = 0.4 * np.pi * 0.1 * 300 * 5 / FORCE_CREST
     assert d.bound.force_rms == pytest.approx(limit, rel=1e-9)
     assert d.skyhook_linear["force_rms"] <= limit * 1.001
@@ -67,14 +68,15 @@ def test_the_estimate_is_told_the_force_the_voice_coil_delivers():
 
 @pytest.fixture(scope="module")
 def voice_coil_runs():
-    sim = build_simulator(P, runs=("passive",))
+    sim = build_simulator(P, runs=("passive", "conventional"))
     weak = VoiceCoil(VoiceCoilDesign(B_gap=0.4))
     road = road_from_params(P)
     z = np.zeros_like(road.zr)
     vc = build_simulator(P, runs=comfort_runs(), actuator="voice_coil")
     tuned = comfort_simulator(P, weak)
     untuned = build_simulator(P, runs=comfort_runs(), actuator=weak)
-    out = {"passive": sim.simulate("passive", road.zr, z)}
+    out = {"passive": sim.simulate("passive", road.zr, z),
+           "conventional": sim.simulate("conventional", road.zr, z)}
     for name in comfort_runs():
         out[("vc", name)] = vc.simulate(name, road.zr, z)
         out[("weak", name)] = tuned.simulate(name, road.zr, z)
@@ -111,3 +113,21 @@ def test_a_weak_voice_coil_with_designs_for_it(voice_coil_runs):
         # the design for the actuator saturates less often than the ideal sources' design
         assert np.mean(np.abs(i_t) >= 4.99) < np.mean(np.abs(i_o) >= 4.99)
         assert 1 - _aw(tuned) / passive > 0.6
+
+
+def test_on_the_hybrid_the_h2_design_for_it_reaches_the_aim_within_5_a_48_v(
+        voice_coil_runs):
+    r = voice_coil_runs
+    d = comfort_designs("hybrid", P)
+    assert tuple(d.skyhook) == skyhook_law.DESIGN_VALUES          # within 244 N / 1.5
+    assert d.h2 != h2_law.WEIGHTS
+    road = road_from_params(P)
+    run = comfort_simulator(P, "hybrid", runs=("h2_lqg",)).simulate(
+        "h2_lqg", road.zr, np.zeros_like(road.zr))
+    i = run["i_lower"] - run["i_upper"]
+    assert np.max(np.abs(i)) <= 5.0 * (1 + 1e-3)
+    assert np.max(np.abs(run["u_h"])) <= 48.0 * (1 + 1e-9)
+    a = _aw(run)
+    # seed 0: 0.219 m/s² (the ideal sources' design on the hybrid: 0.241, the ideal 0.192)
+    assert a == pytest.approx(0.219, rel=0.03)
+    assert 1 - a / _aw(r["passive"]) > 0.6 and 1 - a / _aw(r["conventional"]) > 0.25

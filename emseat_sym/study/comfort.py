@@ -14,7 +14,7 @@ design:
   the coil, V_bat / R;
 * the design keeps the linear loop's RMS force on the road at or below
   F_max / :data:`FORCE_CREST`, so that the current limit is reached a small share of
-  the time (a Gaussian force passes 2.5 σ 1.2 % of it): the skyhook law's three values
+  the time (the crest a declared input, as the actuator): the skyhook law's three values
   with that force bound beside the conventional seat's stroke
   (:func:`~emseat_sym.study.skyhook.tune_skyhook`), the H2 law's force weight ρ_F raised
   until its RMS force meets the bound (:func:`~emseat_sym.study.h2.weights_within`). A
@@ -59,8 +59,12 @@ from emseat_sym.system.actuators import get_actuator
 __all__ = ["FORCE_CREST", "ForceBound", "force_bound", "ComfortDesigns",
            "comfort_designs", "comfort_runs", "comfort_derivation", "comfort_simulator"]
 
-FORCE_CREST = 2.5
-"""F_max over the RMS force a design keeps to, 1."""
+FORCE_CREST = 1.5
+"""F_max over the RMS force a design keeps to, 1: the crest the families' own designs
+have on the voice coil and the hybrid pair (2.1–2.3 and 1.4–1.6), where their current
+is at its limit 1.5–2.7 % of a run and they keep 88–95 % of their ideal-source a_w
+reduction; holding the RMS force to F_max / 2.5 instead cost more comfort (the bound's
+lost force) than the saturation it saved, on both."""
 
 COMFORT_LAWS = (LAW_SKYHOOK, LAW_H2)
 """The law families designed here."""
@@ -77,26 +81,31 @@ class ForceBound:
         F_max, N.
     source : str
         Where it comes from.
+    crest : float
+        F_max over the RMS force a design keeps to, 1.
     """
 
     actuator: str
     force_max: float
     source: str
+    crest: float = FORCE_CREST
 
     @property
     def force_rms(self) -> float:
-        """The RMS force a design keeps to, F_max / :data:`FORCE_CREST`, N."""
-        return self.force_max / FORCE_CREST
+        """The RMS force a design keeps to, F_max / crest, N."""
+        return self.force_max / self.crest
 
 
-def force_bound(actuator, params: Params | None = None) -> ForceBound:
-    """F_max of ``actuator`` (a name or an Actuator) at ``params`` (see the module notes)."""
+def force_bound(actuator, params: Params | None = None,
+                crest: float = FORCE_CREST) -> ForceBound:
+    """F_max of ``actuator`` (a name or an Actuator) at ``params`` (see the module notes),
+    a design to keep its RMS force to F_max / ``crest``."""
     p = as_params(params)
     act = get_actuator(actuator)
     summary = act.summary(p) if hasattr(act, "summary") else {}
     if isinstance(summary, dict) and "force_at_i_max_N" in summary:
         return ForceBound(act.name, float(summary["force_at_i_max_N"]),
-                          "the actuator's force at i_max")
+                          "the actuator's force at i_max", float(crest))
     m = p.magnet
     i = m.i_max
     source = "K i_max^2 / z0^2 of the magnets at rest"
@@ -104,7 +113,7 @@ def force_bound(actuator, params: Params | None = None) -> ForceBound:
     if R is not None and m.V_bat / float(R) < i:
         i = m.V_bat / float(R)
         source = "K (V_bat / R)^2 / z0^2 of the coils at rest (the supply binds)"
-    return ForceBound(act.name, m.K * i ** 2 / m.z0 ** 2, source)
+    return ForceBound(act.name, m.K * i ** 2 / m.z0 ** 2, source, float(crest))
 
 
 @dataclass(frozen=True)
@@ -148,13 +157,14 @@ def _skyhook_values(p: Params, limit: float) -> tuple:
     return tuple(Fraction(f"{v:.3g}") for v in (t.soft_hz, t.zeta_sky, t.zeta_rel))
 
 
-def comfort_designs(actuator, params: Params | None = None) -> ComfortDesigns:
+def comfort_designs(actuator, params: Params | None = None,
+                    crest: float = FORCE_CREST) -> ComfortDesigns:
     """The skyhook and H2 laws' design values for ``actuator`` at ``params``: the
     families' own where their RMS force is within the actuator's bound, else tuned to
-    it (see the module notes). This is the function a sizing calls per actuator
-    design."""
+    it (see the module notes), the RMS force held to F_max / ``crest``. This is the
+    function a sizing calls per actuator design."""
     p = as_params(params)
-    bound = force_bound(actuator, p)
+    bound = force_bound(actuator, p, crest)
     sky = _skyhook_values(p, bound.force_rms)
     weights = h2_study.weights_within(p, bound.force_rms)
     a, t, f = skyhook_study.spectral_model(p).skyhook_measures(*(float(v) for v in sky))

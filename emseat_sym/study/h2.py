@@ -37,6 +37,8 @@ FRONTIER_WEIGHTS = (100.0, 300.0, 1000.0, 3000.0, 10000.0, 30000.0)
 """Stroke weights ρ_t of the frontier, (m/s²)²/m²."""
 
 _BRACKET = (1.0, 1e6)
+_FORCE_DECADES = 6.0
+"""Decades above the law's own force weight that :func:`weights_within` searches."""
 _VEHICLE = ("m_s", "m_c", "m_t", "k_s", "c_s", "k_c", "c_c", "k_t")
 
 
@@ -181,8 +183,9 @@ def _weights_within(p: Params, force_limit: float) -> law.H2Weights:
         return math.log(at(log_f)[1].force_rms / force_limit)
 
     lo = math.log10(law.FORCE_WEIGHT)
-    hi = lo + 4.0
-    log_f = brentq(excess, lo, hi, xtol=1e-3)
+    hi = lo + _FORCE_DECADES
+    # a bound the loop cannot meet within the decades: the heaviest force weight tried
+    log_f = hi if excess(hi) > 0.0 else brentq(excess, lo, hi, xtol=1e-3)
     wf = float(f"{10.0 ** log_f:.3g}")
     wt = float(f"{at(math.log10(wf))[0]:.3g}")
     return replace(law.WEIGHTS, travel=wt, force=wf)
@@ -192,7 +195,7 @@ def weights_within(params: Params | None, force_limit: float) -> law.H2Weights:
     """The law's design values for an actuator whose current limit holds the force to
     ``force_limit`` (N, an RMS the design keeps to): :data:`~emseat_sym.control.laws.h2.WEIGHTS`
     where its linear loop's RMS force is within it; else the force weight ρ_F at which
-    the RMS force equals ``force_limit``, each ρ_F with the stroke weight that holds the
+    the RMS force equals ``force_limit`` (at most six decades above the law's own), each ρ_F with the stroke weight that holds the
     conventional seat's RMS stroke (both rounded to three digits, Brent's method on
     their logarithms). Kept in the content cache under the values it reads."""
     p = as_params(params)
