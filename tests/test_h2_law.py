@@ -72,6 +72,34 @@ def test_python_control_verdict(tuning):
     assert a_w == sorted(a_w) and travel == sorted(travel, reverse=True)
 
 
+@pytest.mark.parametrize("m_s", [80.0, 76.0])
+def test_synthesis_is_python_controls_bit_for_bit(m_s):
+    """The design's sampling, LQR, Kalman filter and Lyapunov solution, done on SciPy in
+    python-control's steps, equal python-control's own (``method="scipy"``) exactly."""
+    p = P.with_overrides({"m_s": m_s})
+    d = syn.synthesize(p, law.WEIGHTS)
+    model = syn.design_model(p, law.WEIGHTS.leak_hz)
+    n = model.A.shape[0]
+    sysd = control.c2d(control.ss(model.A, np.hstack([model.B, model.G]), np.eye(n),
+                                  np.zeros((n, 2))), d.dt, "zoh")
+    assert np.array_equal(d.Ad, sysd.A) and np.array_equal(d.Bd, sysd.B[:, :1])
+    assert np.array_equal(d.Gd, sysd.B[:, 1:])
+    W = np.diag([1.0, law.WEIGHTS.travel, law.WEIGHTS.force])
+    Q, R = model.Cz.T @ W @ model.Cz * d.dt, model.Dz.T @ W @ model.Dz * d.dt
+    K, _, reg = control.dlqr(d.Ad, d.Bd, Q, R, model.Cz.T @ W @ model.Dz * d.dt,
+                             method="scipy")
+    assert np.array_equal(d.K, K)
+    assert d.regulator_poles == tuple(complex(q) for q in reg)
+    Qn = np.diag([syn.ROAD_PSD_TWO_SIDED / d.dt, law.WEIGHTS.force_noise ** 2 / d.dt])
+    Rn = np.diag([law.WEIGHTS.velocity_noise ** 2] * 2 + [law.WEIGHTS.stroke_noise ** 2])
+    L, _, est = control.dlqe(d.Ad, np.hstack([d.Gd, d.Bd]), d.Cy, Qn, Rn, method="scipy")
+    assert np.array_equal(d.L, L)
+    assert d.estimator_poles == tuple(complex(q) for q in est)
+    Acl, Bcl, _ = syn.loop_matrices(d)
+    assert np.array_equal(syn._dlyap(Acl, Bcl @ Bcl.T),
+                          control.dlyap(Acl, Bcl @ Bcl.T, method="scipy"))
+
+
 def test_the_law_carries_the_tuned_stroke_weight(tuning):
     assert law.TRAVEL_WEIGHT == float(f"{tuning.travel_weight:.3g}")
     assert tuning.used_travel_weight == law.TRAVEL_WEIGHT

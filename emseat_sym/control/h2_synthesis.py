@@ -1,4 +1,4 @@
-"""Synthesis of the frequency-weighted H2 / LQG comfort law with python-control.
+"""Synthesis of the frequency-weighted H2 / LQG comfort law (python-control's steps on SciPy).
 
 The design model is the 3-DOF car of Eq. 6 linearized about rest (force input F,
 positive downward on the seat, as the feedback-linearizing inversion of Eq. 27 makes it
@@ -28,8 +28,10 @@ t_k corrects the estimate before the force of t_k is computed):
     x̂_k = x̂⁻_k + M (y_k − C_y x̂⁻_k),   F_k = −K x̂_k,   x̂⁻_{k+1} = A_d x̂_k + B_d F̃_k,
 
 with F̃_k the force the saturated currents make (the estimator is told what the seat got:
-anti-windup). Both Riccati equations are solved by SciPy through python-control
-(``method="scipy"``), so the design does not depend on whether slycot is installed.
+anti-windup). Both Riccati equations are solved by SciPy, in the steps of python-control's
+``dlqr``, ``dlqe``, ``c2d`` and ``dlyap`` with ``method="scipy"`` (the same numbers, bit
+for bit, a test compares them), so the design neither depends on whether slycot is
+installed nor waits for python-control's import.
 
 :func:`closed_loop_measures` gives the linear closed loop's verdict: its spectral radius,
 and the RMS a_w, stroke and force of the sampled LQG on the road (discrete Lyapunov
@@ -41,10 +43,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
-from functools import lru_cache
 
 import numpy as np
 
+from emseat_sym.control.car_linear import VEHICLE, car_matrices
 from emseat_sym.seat_signals import STATES
 from emseat_sym.shaping import ISO_8608_GD_N0, road_shaping, wk_state_space
 
@@ -62,24 +64,6 @@ leaky integrators (m/s) and the relative displacement z_s − z_c (m)."""
 
 ROAD_PSD_TWO_SIDED = 0.5
 """Two-sided PSD of the road filter's white noise (one-sided 1, ISO 8608's Gd), 1/s."""
-
-_VEHICLE = ("m_s", "m_c", "m_t", "k_s", "c_s", "k_c", "c_c", "k_t")
-
-
-@lru_cache(maxsize=1)
-def _symbolic_jacobians():
-    from emseat_sym.symbolic.model import plant_rhs
-    X, (z_r, F, _), rhs = plant_rhs(with_magnet=True, with_disturbance=True)
-    return tuple(rhs.jacobian(w) for w in (X, [F], [z_r]))
-
-
-def _plant_matrices(values: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(A, b_F, b_r) of the linearized car at ``values`` of the vehicle parameters."""
-    from emseat_sym.symbolic.symbols import SYM
-    subs = {SYM[n]: float(values[n]) for n in _VEHICLE}
-    A, bF, br = (np.array(J.subs(subs), dtype=float) for J in _symbolic_jacobians())
-    return A, bF[:, 0], br[:, 0]
-
 
 @dataclass(frozen=True)
 class DesignModel:
@@ -100,7 +84,7 @@ def design_model(params, leak_hz: float) -> DesignModel:
     """The augmented model of ``params`` (vehicle, road class and speed) with the
     leaky integrators' corner ``leak_hz`` (Hz)."""
     v = params.vehicle
-    A_p, bF, br = _plant_matrices({n: getattr(v, n) for n in _VEHICLE})
+    A_p, bF, br = car_matrices({n: getattr(v, n) for n in VEHICLE})
     r = params.road
     # the speed from its field, not the parameter set's property (which a derivation's
     # key would count as reading every parameter)
@@ -135,12 +119,49 @@ def design_model(params, leak_hz: float) -> DesignModel:
 
 
 def _discrete(model: DesignModel, dt: float):
-    import control
+    """(A_d, B_d, G_d): the model sampled with a zero-order hold on F and w, the matrix
+    exponential of the augmented [A, B, G; 0] (python-control's ``c2d``, as SciPy's
+    ``cont2discrete`` makes it)."""
+    from scipy.linalg import expm
     n = model.A.shape[0]
-    sysd = control.c2d(control.ss(model.A, np.hstack([model.B, model.G]), np.eye(n),
-                                  np.zeros((n, 2))), dt, "zoh")
-    Bd = np.asarray(sysd.B)
-    return np.asarray(sysd.A), Bd[:, :1], Bd[:, 1:]
+    AB = np.hstack([np.array(model.A, dtype=float),
+                    np.array(np.hstack([model.B, model.G]), dtype=float)])
+    ms = expm(dt * np.vstack([AB, np.zeros((2, n + 2))]))[:n, :]
+    Bd = np.array(ms[:, n:], dtype=float)
+    return np.array(ms[:, :n], dtype=float), Bd[:, :1], Bd[:, 1:]
+
+
+def _dare(A, B, Q, R, S=None):
+    """(X, closed-loop eigenvalues, G) of the discrete Riccati equation, X from SciPy and
+    G = (BᵀXB + R)⁻¹(BᵀXA + Sᵀ): python-control's ``dare`` with ``method="scipy"``, step
+    for step, so ``dlqr`` and ``dlqe`` below give its numbers without importing it."""
+    from scipy.linalg import eigvals, solve, solve_discrete_are
+    A, B, Q, R = (np.array(M, ndmin=2) for M in (A, B, Q, R))
+    S = None if S is None else np.array(S, ndmin=2)
+    X = solve_discrete_are(A, B, Q, R, e=None, s=S)
+    rhs = B.T @ X @ A if S is None else B.T @ X @ A + S.T
+    G = solve(B.T @ X @ B + R, rhs)
+    return X, eigvals(A - B @ G), G
+
+
+def _dlqr(A, B, Q, R, N):
+    """(K, X, eigenvalues): the discrete LQR of ``control.dlqr(A, B, Q, R, N)``."""
+    f = (np.array(M, ndmin=2, dtype=float) for M in (A, B, Q, R, N))
+    X, E, K = _dare(*f)
+    return K, X, E
+
+
+def _dlqe(A, G, C, QN, RN):
+    """(L, P, eigenvalues): the Kalman filter of ``control.dlqe(A, G, C, QN, RN)``."""
+    A, G, C, QN, RN = (np.array(M, ndmin=2, dtype=float) for M in (A, G, C, QN, RN))
+    P, E, LT = _dare(A.T, C.T, G @ QN @ G.T, RN)
+    return LT.T, P, E
+
+
+def _dlyap(A, Q):
+    """X = A X Aᵀ + Q (``control.dlyap`` with ``method="scipy"``)."""
+    from scipy.linalg import solve_discrete_lyapunov
+    return solve_discrete_lyapunov(np.array(A, ndmin=2), np.array(Q, ndmin=2))
 
 
 @dataclass(frozen=True)
@@ -184,7 +205,6 @@ def synthesize(params, weights) -> H2Design:
     """The discrete LQG law of ``weights`` (the attributes of
     :class:`~emseat_sym.control.laws.h2.H2Weights`) on the design model of ``params`` at
     its sample time ``params.sim.dt`` (see the module notes)."""
-    import control
     dt = float(params.sim.dt)
     model = design_model(params, weights.leak_hz)
     Ad, Bd, Gd = _discrete(model, dt)
@@ -192,14 +212,14 @@ def synthesize(params, weights) -> H2Design:
     Q = model.Cz.T @ W @ model.Cz * dt
     R = model.Dz.T @ W @ model.Dz * dt
     N = model.Cz.T @ W @ model.Dz * dt
-    K, _, reg = control.dlqr(Ad, Bd, Q, R, N, method="scipy")
+    K, _, reg = _dlqr(Ad, Bd, Q, R, N)
     # process noise: the road's w and a force error on the seat, as sampled white noise
     Gn = np.hstack([Gd, Bd])
     Qn = np.diag([ROAD_PSD_TWO_SIDED / dt, float(weights.force_noise) ** 2 / dt])
     Rn = np.diag([float(weights.velocity_noise) ** 2, float(weights.velocity_noise) ** 2,
                   float(weights.stroke_noise) ** 2])
     Cy = model.Cy
-    L, P, est = control.dlqe(Ad, Gn, Cy, Qn, Rn, method="scipy")
+    L, P, est = _dlqe(Ad, Gn, Cy, Qn, Rn)
     M = P @ Cy.T @ np.linalg.inv(Cy @ P @ Cy.T + Rn)
     return H2Design(weights=weights, dt=dt, Ad=Ad, Bd=Bd, Gd=Gd, Cy=Cy, Cz=model.Cz,
                     Dz=model.Dz, K=np.asarray(K, dtype=float), M=M,
@@ -236,9 +256,8 @@ class LoopMeasures:
 
 def _rms(Acl, Bcl, Ccl) -> np.ndarray:
     """RMS of the outputs ``Ccl`` x of x⁺ = A_cl x + B_cl e, e white of unit variance:
-    the state covariance from python-control's discrete Lyapunov solver."""
-    import control
-    X = control.dlyap(Acl, Bcl @ Bcl.T, method="scipy")
+    the state covariance from the discrete Lyapunov equation."""
+    X = _dlyap(Acl, Bcl @ Bcl.T)
     return np.sqrt(np.maximum(np.diag(Ccl @ X @ Ccl.T), 0.0))
 
 

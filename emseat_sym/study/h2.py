@@ -27,6 +27,7 @@ from dataclasses import asdict, dataclass, replace
 
 from emseat_sym.cache import ContentCache
 from emseat_sym.control import h2_synthesis as syn
+from emseat_sym.control.car_linear import VEHICLE
 from emseat_sym.control.laws import h2 as law
 from emseat_sym.params import Params, as_params
 from emseat_sym.study.baselines import conventional_seat
@@ -37,7 +38,6 @@ FRONTIER_WEIGHTS = (100.0, 300.0, 1000.0, 3000.0, 10000.0, 30000.0)
 """Stroke weights ρ_t of the frontier, (m/s²)²/m²."""
 
 _BRACKET = (1.0, 1e6)
-_VEHICLE = ("m_s", "m_c", "m_t", "k_s", "c_s", "k_c", "c_c", "k_t")
 
 
 @dataclass(frozen=True)
@@ -139,7 +139,7 @@ def tune_h2(params: Params | None = None) -> H2Tuning:
     p = as_params(params)
     r = p.road
     store = ContentCache("h2_tuning")
-    key = store.key({n: getattr(p.vehicle, n) for n in _VEHICLE}, r.road_class,
+    key = store.key({n: getattr(p.vehicle, n) for n in VEHICLE}, r.road_class,
                     r.speed_kmh, r.n0, r.n00, p.sim.dt, asdict(law.WEIGHTS),
                     FRONTIER_WEIGHTS)
     hit = store.load(key)

@@ -33,6 +33,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from emseat_sym.cache import ContentCache
+from emseat_sym.control.car_linear import VEHICLE, car_matrices
 from emseat_sym.control.laws import skyhook as law
 from emseat_sym.evaluation.iso2631 import wk_magnitude
 from emseat_sym.params import Params, as_params
@@ -48,20 +49,6 @@ inside)."""
 
 N_FREQ = 800
 """Points of the logarithmic frequency grid."""
-
-_VEHICLE = ("m_s", "m_c", "m_t", "k_s", "c_s", "k_c", "c_c", "k_t")
-
-
-def _plant_jacobians(values: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(A, b_F, b_r) of the linearized car (Eq. 6) at ``values`` of the vehicle
-    parameters: ẋ = A x + b_F F + b_r z_r, x in the order of the seat's states."""
-    from emseat_sym.symbolic.model import plant_rhs
-    from emseat_sym.symbolic.symbols import SYM
-    X, (z_r, F, _), rhs = plant_rhs(with_magnet=True, with_disturbance=True)
-    subs = {SYM[n]: float(values[n]) for n in _VEHICLE}
-    num = [np.array(rhs.jacobian(w).subs(subs), dtype=float) for w in (X, [F], [z_r])]
-    return num[0], num[1][:, 0], num[2][:, 0]
-
 
 @dataclass(frozen=True)
 class SpectralModel:
@@ -114,8 +101,7 @@ def spectral_model(params: Params | None = None, n_freq: int = N_FREQ) -> Spectr
     """The linear car of ``params`` (its vehicle values) on its road's spectrum."""
     p = as_params(params)
     v = p.vehicle
-    values = {n: getattr(v, n) for n in _VEHICLE}
-    A, b_f, b_r = _plant_jacobians(values)
+    A, b_f, b_r = car_matrices({n: getattr(v, n) for n in VEHICLE})
     r = p.road
     u = p.road.speed_kmh / 3.6
     f = np.logspace(math.log10(BAND_HZ[0]), math.log10(BAND_HZ[1]), int(n_freq))
@@ -207,7 +193,7 @@ def tune_skyhook(params: Params | None = None) -> SkyhookTuning:
     p = as_params(params)
     r = p.road
     store = ContentCache("skyhook_tuning")
-    key = store.key({n: getattr(p.vehicle, n) for n in _VEHICLE}, r.road_class,
+    key = store.key({n: getattr(p.vehicle, n) for n in VEHICLE}, r.road_class,
                     r.speed_kmh, r.n0, r.n00, N_FREQ, BAND_HZ)
     hit = store.load(key)
     if isinstance(hit, SkyhookTuning):
