@@ -26,6 +26,7 @@ from functools import lru_cache
 
 import sympy as sp
 
+from emseat_sym.cache import memoized
 from emseat_sym.errors import ParameterError
 from emseat_sym.symbolic.symbols import DELTA, DISPLAY, PLANT_STATE, SYM, t
 __all__ = [
@@ -112,7 +113,23 @@ def plant_rhs(with_magnet: bool = True, with_disturbance: bool = True):
         seat disturbance (N, positive downward).
     rhs : sympy.Matrix
         ẋ, solved from :func:`equations_of_motion`.
+
+    Solved once per combination of forces and kept in the content cache (a process that
+    builds a loop finds it there instead of running Lagrange's equations and the solve);
+    each call returns its own copy of ``X`` and ``rhs``.
     """
+    X, inputs, rhs = _plant_rhs(bool(with_magnet), bool(with_disturbance))
+    return sp.Matrix(X), inputs, sp.Matrix(rhs)
+
+
+@lru_cache(maxsize=None)
+def _plant_rhs(with_magnet: bool, with_disturbance: bool):
+    return memoized("symbolic_plant_rhs", ("plant_rhs", with_magnet, with_disturbance,
+                                           sp.__version__),
+                    lambda: _solved_rhs(with_magnet, with_disturbance))
+
+
+def _solved_rhs(with_magnet: bool, with_disturbance: bool):
     eqs = equations_of_motion(with_magnet, with_disturbance)
     z_s, z_c, z_t, z_r = _coords()
     X = sp.Matrix(PLANT_STATE)
@@ -128,7 +145,7 @@ def plant_rhs(with_magnet: bool = True, with_disturbance: bool = True):
     for k, f in enumerate(funcs):
         rhs.append(X[2 * k + 1])
         rhs.append(sp.expand(accs[f.diff(t, 2)].subs(repl)))
-    return X, (SYM["z_r"], SYM["F"], SYM["d"]), sp.Matrix(rhs)
+    return sp.ImmutableMatrix(X), (SYM["z_r"], SYM["F"], SYM["d"]), sp.ImmutableMatrix(rhs)
 
 
 def coefficient_K():
