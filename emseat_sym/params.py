@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+from emseat_sym.end_stop_params import EndStops
 from emseat_sym.errors import ParameterError
 from emseat_sym.paramspec import FieldInfo
 from emseat_sym.paramspec import check_field as _check_field
@@ -232,6 +233,7 @@ _GROUPS = {
     "control": Control,
     "winding": Winding,
     "driver": Driver,
+    "stops": EndStops,
 }
 
 
@@ -344,6 +346,7 @@ class Params:
     control: Control = field(default_factory=Control)
     winding: Winding = field(default_factory=Winding)
     driver: Driver = field(default_factory=Driver)
+    stops: EndStops = field(default_factory=EndStops)
 
     def __post_init__(self):
         mg = self.magnet

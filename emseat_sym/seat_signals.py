@@ -28,7 +28,7 @@ from typing import NamedTuple
 from emseat_sym.errors import ParameterError
 
 __all__ = ["Signal", "SEAT_STATES", "STATES", "MEASURED", "EXOGENOUS", "LAW_STATE",
-           "ACCELERATION", "CURRENTS", "ACTUATOR_FORCE", "signal", "position"]
+           "ACCELERATION", "CURRENTS", "ACTUATOR_FORCE", "END_STOPS", "signal", "position"]
 
 
 class Signal(NamedTuple):
@@ -79,6 +79,14 @@ ACTUATOR_FORCE = Signal("F_act", "N", "actuator force on the seat, positive down
                         "(its reaction on the body)", "F")
 """The force of an actuator that is not K i²/δ² of the two magnet currents (Eq. 5), where
 it reports it: what the floor acceleration is computed from."""
+
+END_STOPS = (Signal("E_stop", "J", "energy the end stops dissipated so far", "E_stop"),
+             Signal("F_stop", "N", "end stops' force on the seat, positive downward (its "
+                    "reaction on the body)", "F_stop"),
+             Signal("W_stop", "J", "elastic energy of the end stops", "W_stop"))
+"""An actuator's end stops (:mod:`emseat_sym.symbolic.end_stops`), where it has them:
+the state that integrates the energy they dissipate, their force and their stored
+energy."""
 
 _ALL = {s.name: s for s in (*SEAT_STATES, *EXOGENOUS, LAW_STATE, ACCELERATION, *CURRENTS)}
 

@@ -1,6 +1,7 @@
 """The coil study's commands: audit, derive's verdict, reproduce --plant coil."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -103,7 +104,8 @@ def test_reproduce_on_the_coil_plant(tmp_path, capsys):
                  "--set", "t_end=1.5", "--set", "gap_total=0.032", "--set", "z0=0.016",
                  "--set", "z0_unloaded=0.0176"]) == 1
     err = capsys.readouterr().err
-    assert "armature reached the lower magnet" in err and ", case " in err
+    # (the end stops are on: the run stops where one is fully compressed)
+    assert re.search(r"armature reached the (upper|lower) magnet", err) and ", case " in err
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert not list(tmp_path.glob(".coil.emseat-*"))
 

@@ -131,7 +131,8 @@ def test_manifest_hashes_match_the_committed_files():
         data = tree[rel]
         assert hashlib.sha256(data).hexdigest() == entry["sha256"], rel
         assert len(data) == entry["bytes"], rel
-    assert manifest["parameters"] == P.to_dict()
+    # every parameter but the end stops', which the committed loops do not carry
+    assert manifest["parameters"] == {g: v for g, v in P.to_dict().items() if g != "stops"}
     assert set(manifest["tools"]) == {"sympy", "casadi"}
 
 

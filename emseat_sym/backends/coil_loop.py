@@ -29,6 +29,13 @@ negative (:func:`~emseat_sym.symbolic.coil.driver_voltage`'s bounds).
     acceleration is its measured signal a_c.
 
 The law and the driver read the plant with the controller's copy of the parameters.
+
+``coil_loop(..., end_stops=True)`` builds the same loop on the seat with an elastomer stop
+before each magnet face (:func:`~emseat_sym.symbolic.seat.driven_seat`'s stops): its
+state is :data:`~emseat_sym.backends.loop_io.COIL_STOP_STATE_NAMES`, its outputs
+:data:`~emseat_sym.backends.loop_io.COIL_STOP_OUTPUT_NAMES`, and ``pk`` carries the stops'
+parameters after the coil's (:data:`~emseat_sym.symbolic.end_stops.STOP_PARAMETERS`).
+Without them (the default) the loop is the one ``generated/`` holds.
 """
 
 from __future__ import annotations
@@ -43,15 +50,18 @@ import sympy as sp
 from emseat_sym.backends.closed_loop import law_states
 from emseat_sym.backends.composed_loop import composed_loop
 from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, COIL_PARAM_NAMES,
-                                         COIL_STATE_NAMES, PARAM_NAMES, coil_initial_state,
-                                         coil_param_vector, param_vector)
+                                         COIL_STATE_NAMES, COIL_STOP_OUTPUT_NAMES,
+                                         COIL_STOP_STATE_NAMES, PARAM_NAMES,
+                                         coil_initial_state, coil_param_vector,
+                                         param_vector)
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
-from emseat_sym.seat_signals import ACCELERATION, CURRENTS, MEASURED
+from emseat_sym.seat_signals import ACCELERATION, CURRENTS, END_STOPS, MEASURED
 from emseat_sym.symbolic.coil import (current_from_flux, current_loop_voltage, flux_linkage,
                                       flux_rate, force_from_flux)
 from emseat_sym.symbolic.coil_control import (PSI_MIN, bias_current_law, voltage_design,
                                               voltage_law)
+from emseat_sym.symbolic.end_stops import STOP_PARAMETERS
 from emseat_sym.symbolic.laws import ControllerLaw
 from emseat_sym.symbolic.model import gaps
 from emseat_sym.symbolic.plant import Driver, Law, Quantity
@@ -137,15 +147,17 @@ _COIL_SYMBOLS = {"psi_upper": COIL["psi_u"], "psi_lower": COIL["psi_l"],
                  "V_bat": COIL["V_bat"], "recovery": COIL["recovery"], "i0": COIL["i0"]}
 
 
-@lru_cache(maxsize=1)
-def coil_plant():
+@lru_cache(maxsize=2)
+def coil_plant(end_stops: bool = False):
     """The seat driven by both magnets as R–L coils (see the module notes).
 
     States: the seat's, ``psi_upper``, ``psi_lower`` (V s), ``E_bat``, ``E_R``, ``E_mech``
     (J); inputs ``u_upper``, ``u_lower`` (V); parameters the seat's and the coil's
     :data:`~emseat_sym.backends.loop_io.COIL_PARAM_NAMES`; outputs ``acc``, the currents
     and the body acceleration ``acc_c``. Its parameter values are the defaults; a loop
-    takes its parameters as run-time vectors.
+    takes its parameters as run-time vectors. With ``end_stops`` the seat has its two
+    end stops (their default values: no stiffness, no damping, the free travels of the
+    default gaps).
     """
     seat = seat_plant()
     s = seat.symbol
@@ -162,6 +174,12 @@ def coil_plant():
              "recovery": ("1", "1 if the driver applies down to -V_bat, else 0"),
              "i0": ("A", "bias current")}
     up, lo = (c.name for c in CURRENTS)
+    stops = None
+    if end_stops:
+        mg = Params().magnet
+        reach = mg.delta_min + Params().stops.stop_clearance
+        stops = dict(zip((n for n, _, _ in STOP_PARAMETERS),
+                         (0.0, 0.0, mg.z0 - reach, mg.gap_total - mg.z0 - reach)))
     acc_c = seat.rhs[[q.name for q in seat.states].index("dz_c")].subs(s("F"), force)
     plant = driven_seat(
         seat, "seat_coil", force,
@@ -175,7 +193,12 @@ def coil_plant():
         parameters=[Quantity(n, *units[n], value=float(defaults[n]), positive=n == "R")
                     for n in COIL_PARAM_NAMES],
         rhs=rates, outputs={up: i_u, lo: i_l, "acc_c": acc_c},
-        symbols=_COIL_SYMBOLS)
+        symbols=_COIL_SYMBOLS, end_stops=stops)
+    if end_stops:
+        # the measured body acceleration feels the stops' reaction too
+        total = force + plant.outputs[END_STOPS[1].name]
+        plant.outputs["acc_c"] = seat.rhs[[q.name for q in seat.states].index(
+            "dz_c")].subs(s("F"), total)
     return plant
 
 
@@ -236,7 +259,7 @@ def _drive(law: ControllerLaw, params: Params, drive: str, plant, substeps: int)
 
 
 def coil_loop(law: ControllerLaw, params: Params, drive: str = "current",
-              substeps: int | None = None) -> CoilLoop:
+              substeps: int | None = None, end_stops: bool = False) -> CoilLoop:
     """Build the coil-plant closed loop of ``law`` under ``drive``.
 
     Parameters
@@ -249,6 +272,8 @@ def coil_loop(law: ControllerLaw, params: Params, drive: str = "current",
     drive : {"current", "bias", "voltage"}
     substeps : int, optional
         Default ``params.driver.current_substeps``.
+    end_stops : bool
+        Whether the seat has its end stops (see the module notes).
     """
     if drive not in DRIVES:
         raise ParameterError(f"drive = {drive!r} is not allowed; choose one of "
@@ -256,31 +281,38 @@ def coil_loop(law: ControllerLaw, params: Params, drive: str = "current",
     M = params.driver.current_substeps if substeps is None else int(substeps)
     if M < 1:
         raise ParameterError(f"substeps = {M!r} is out of range; allowed [1, inf)")
-    plant = coil_plant()
+    plant = coil_plant(bool(end_stops))
     sampled, driver = _drive(law, params, drive, plant, M)
     further = tuple(sampled.states)[1:]
-    loop = composed_loop(plant, sampled, params.sim.dt,
-                         reported=tuple(c.name for c in CURRENTS),
+    states, outputs, n_pk, tag = STATE_NAMES, OUTPUT_NAMES[N_STATE:], len(COIL_PARAM_NAMES), ""
+    reported = tuple(c.name for c in CURRENTS)
+    if end_stops:
+        states, tag = COIL_STOP_STATE_NAMES, "_stops"
+        outputs = COIL_STOP_OUTPUT_NAMES[len(states):]
+        n_pk += len(STOP_PARAMETERS)
+        reported += tuple(q.name for q in END_STOPS[1:])
+    loop = composed_loop(plant, sampled, params.sim.dt, reported=reported,
                          reported_after=(ACCELERATION.name,), driver=driver,
-                         outputs=OUTPUT_NAMES[N_STATE:], name=f"{law.name}_{drive}_coil",
+                         outputs=outputs, name=f"{law.name}_{drive}_coil{tag}",
                          internal=further)
-    x = casadi.SX.sym("x", N_STATE + len(further))
+    x = casadi.SX.sym("x", len(states) + len(further))
     w = casadi.SX.sym("w", 2)
     p = casadi.SX.sym("p", len(PARAM_NAMES))
     pc = casadi.SX.sym("pc", len(PARAM_NAMES))
-    pk = casadi.SX.sym("pk", len(COIL_PARAM_NAMES))
-    if loop.state_names[:N_STATE] != STATE_NAMES:
+    pk = casadi.SX.sym("pk", n_pk)
+    if loop.state_names[:len(states)] != states:
         raise ParameterError(f"the coil loop's state {loop.state_names} is not the layout "
-                             f"{STATE_NAMES}")
+                             f"{states}")
     x_next, y = loop.step(x, w, casadi.vertcat(p, pk), casadi.vertcat(pc, pk))
-    step = casadi.Function(f"{law.name}_{drive}_coil_step", [x, w, p, pc, pk], [x_next, y],
+    drive_tag = f"{law.name}_{drive}_coil{tag}"
+    step = casadi.Function(f"{drive_tag}_step", [x, w, p, pc, pk], [x_next, y],
                            ["x", "w", "p", "pc", "pk"], ["x_next", "y"], {"cse": True})
     pck = casadi.vertcat(pc, pk)
-    sampled_fn = casadi.Function(f"{law.name}_{drive}_coil_law", [x, w, pc, pk],
+    sampled_fn = casadi.Function(f"{drive_tag}_law", [x, w, pc, pk],
                                  loop.controller(x, w, pck), ["x", "w", "pc", "pk"],
                                  loop.controller.name_out(), {"cse": True})
     c = casadi.SX.sym("c", len(driver.commands))
-    driver_fn = casadi.Function(f"{law.name}_{drive}_coil_driver", [x, w, pc, pk, c],
+    driver_fn = casadi.Function(f"{drive_tag}_driver", [x, w, pc, pk, c],
                                 loop.driver(x, w, pck, c), ["x", "w", "pc", "pk", "c"],
                                 loop.driver.name_out(), {"cse": True})
     return CoilLoop(name=law.name, drive=drive, dt=float(params.sim.dt), substeps=M,

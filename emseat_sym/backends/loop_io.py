@@ -20,13 +20,14 @@ import numpy as np
 from emseat_sym.backends.printed import printed_function
 from emseat_sym.errors import ContactError, ParameterError
 from emseat_sym.params import VECTOR_NAMES, Params
-from emseat_sym.seat_signals import ACCELERATION, CURRENTS, LAW_STATE, STATES, position
+from emseat_sym.seat_signals import (ACCELERATION, CURRENTS, END_STOPS, LAW_STATE, STATES,
+                                     position)
 
 __all__ = ["MAPACCUM_BASE", "PARAM_NAMES", "STATE_NAMES", "OUTPUT_NAMES", "N_STATE", "N_PARAM",
            "param_vector", "output_row", "initial_state", "gap_values", "check_gaps",
            "coil_resistance", "COIL_STATE_NAMES", "COIL_OUTPUT_NAMES", "COIL_PARAM_NAMES",
            "coil_param_vector", "coil_initial_state", "field_energy_values",
-           "energy_balance"]
+           "energy_balance", "COIL_STOP_STATE_NAMES", "COIL_STOP_OUTPUT_NAMES"]
 
 PARAM_NAMES = VECTOR_NAMES
 """Layout of the parameter vectors ``p`` (plant) and ``pc`` (controller), SI units: the
@@ -62,6 +63,15 @@ COIL_OUTPUT_NAMES = COIL_STATE_NAMES + (ACCELERATION.name, *(c.name for c in CUR
 update), currents (A), voltages averaged over the sample (V), current commands (A, the
 bias flux's current for the voltage drive's upper coil) and the fraction of the sample's
 substeps with a saturated coil voltage."""
+
+COIL_STOP_STATE_NAMES = (*COIL_STATE_NAMES[:-1], END_STOPS[0].name, LAW_STATE.name)
+"""State of the coil loop with its end stops: the coil loop's, with the energy the stops
+dissipated (J) before the error integral."""
+
+COIL_STOP_OUTPUT_NAMES = (COIL_STOP_STATE_NAMES + COIL_OUTPUT_NAMES[len(COIL_STATE_NAMES):]
+                          + tuple(s.name for s in END_STOPS[1:]))
+"""Per sample on the coil loop with its end stops: :data:`COIL_OUTPUT_NAMES`' signals,
+then the stops' force (N) and elastic energy (J)."""
 
 COIL_PARAM_NAMES = ("R", "V_bat", "recovery", "i0")
 """Layout of the coil vector ``pk``: resistance (Ω), supply (V), 1 with energy recovery

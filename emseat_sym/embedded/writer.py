@@ -125,7 +125,8 @@ def write_generated(out_dir, params: Params | None = None, *, derivation=None,
             "generator": f"{__name__}.write_generated (emseat codegen)",
             "tools": manifest_tool_versions(),
             "codegen_options": dict(CODEGEN_OPTIONS),
-            "parameters": params.to_dict(),
+            # the committed loops carry no end stops: none of their parameters
+            "parameters": {g: v for g, v in params.to_dict().items() if g != "stops"},
             "files": {rel: {"sha256": hashlib.sha256((stage / rel).read_bytes()).hexdigest(),
                             "bytes": (stage / rel).stat().st_size}
                       for rel in sorted(rels)},

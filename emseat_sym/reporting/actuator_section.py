@@ -63,6 +63,23 @@ def _one_winding(info: Mapping) -> list[str]:
     return [text, ""]
 
 
+def _end_stops(info: Mapping) -> list[str]:
+    """What the report says of the actuator's end stops, when they are on."""
+    st = info.get("end_stops") or {}
+    if not st:
+        return []
+    if not st.get("on"):
+        return ["The end stops are off in this study (`end_stops = off`).", ""]
+    return [(f"An elastomer end stop sits before each face ({st['model']} contact, "
+             f"k = {st['k_stop_N_per_m']:.4g} N/m, c = {st['c_stop_N_s_per_m2']:.4g} "
+             f"N s/m²): the seat meets it {1e3 * st['free_travel_up_m']:.3g} mm above and "
+             f"{1e3 * st['free_travel_down_m']:.3g} mm below rest, and a run stops as "
+             f"contact only with a stop fully compressed (gap "
+             f"{1e3 * st['contact_gap_m']:.3g} mm). A hit is counted, not the end of the "
+             "run: the tables below give each run's hits, time in contact, peak stop "
+             "force, absorbed energy and peak seat acceleration."), ""]
+
+
 def _measured_section(results: Mapping, info: Mapping) -> list[str]:
     lines = [f"## The actuator: {info.get('label', results['plant'])}", ""]
     if "R_ohm" in info:
@@ -72,7 +89,7 @@ def _measured_section(results: Mapping, info: Mapping) -> list[str]:
                   "`energy_J_per_h` in the tables above is the paper's charge-based "
                   "estimate (V_bat x mean current x 1 h); the battery energy below is "
                   "the integral of u i over the run.", ""]
-    lines += _one_winding(info)
+    lines += _one_winding(info) + _end_stops(info)
     runs = results["runs"]
     measures = actuator_measures()
     keys = [k for k in measures

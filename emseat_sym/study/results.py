@@ -93,7 +93,9 @@ def study_results(study: "Study", run_id: str | None = None) -> Results:
     return {
         "plant": act.name,
         "plant_info": act.summary(p),
-        "config": p.to_dict(),
+        # an actuator without end stops reads none of their parameters
+        "config": {g: v for g, v in p.to_dict().items()
+                   if act.end_stops or g != "stops"},
         "road": {"class": road.road_class, "speed_kmh": p.road.speed_kmh,
                  "noise_convention": road.noise_convention, "seed": road.seed,
                  "rms_m": float(road.rms)},

@@ -38,7 +38,7 @@ from emseat_sym.errors import ParameterError
 from emseat_sym.limits import CHUNK_STEPS, study_work
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
-from emseat_sym.seat_signals import ACTUATOR_FORCE, STATES
+from emseat_sym.seat_signals import ACTUATOR_FORCE, END_STOPS, STATES
 from emseat_sym.study.baselines import (PassiveOptimum, conventional_seat,
                                         optimal_passive_damping)
 from emseat_sym.study.disturbance import disturbance_signal
@@ -138,10 +138,18 @@ class RunResult:
             raise ParameterError("this run result does not carry its plant parameters")
         st = np.vstack([self[n] for n in STATES])
         if ACTUATOR_FORCE.name in self.outputs:
-            return plant_outputs_of_force(self.plant, st, self[ACTUATOR_FORCE.name], self.zr,
-                                          self.d)
-        return plant_outputs(self.plant, st, self["i_upper"], self["i_lower"], self.zr,
-                             self.d)
+            # the end stops, where the actuator has them, push on the body too
+            stops = self[END_STOPS[1].name] if END_STOPS[1].name in self.outputs else 0.0
+            return plant_outputs_of_force(self.plant, st, self[ACTUATOR_FORCE.name] + stops,
+                                          self.zr, self.d)
+        out = plant_outputs(self.plant, st, self["i_upper"], self["i_lower"], self.zr,
+                            self.d)
+        if END_STOPS[1].name in self.outputs:
+            # the end stops' reaction on the body: the outputs are linear in the force
+            on, off = (plant_outputs_of_force(self.plant, st, f, self.zr, self.d)
+                       for f in (self[END_STOPS[1].name], 0.0 * self.zr))
+            out = {k: v + on[k] - off[k] for k, v in out.items()}
+        return out
 
     @property
     def acc_c(self):

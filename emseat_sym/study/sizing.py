@@ -124,6 +124,10 @@ def _size(base, quick, budget, engine, cache_dir, progress, supplies, budgets,
           n_check) -> dict:
     if quick:
         base = base.with_overrides({"t_end": 4.0})
+    if base.stops.end_stops == "auto":
+        # the search keeps its armature-contact verdicts: its designs run without end
+        # stops unless they are asked for (end_stops = on)
+        base = base.with_overrides({"end_stops": "off"})
     i_max = base.magnet.i_max
     gaps = (0.03, 0.06) if quick else (0.025, 0.035, 0.05, 0.08)
     Ks = (5e-3, 2e-2) if quick else (2e-3, 5e-3, 1e-2, 2e-2, 5e-2)

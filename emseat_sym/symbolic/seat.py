@@ -30,6 +30,7 @@ import sympy as sp
 
 from emseat_sym import seat_signals
 from emseat_sym.seat_signals import ACCELERATION, EXOGENOUS, STATES
+from emseat_sym.symbolic.end_stops import STOP_PARAMETERS, seat_stops
 from emseat_sym.symbolic.model import plant_rhs
 from emseat_sym.symbolic.plant import Plant, Quantity
 from emseat_sym.symbolic.symbols import I_MAX, SYM
@@ -43,7 +44,12 @@ LAW_ALIASES = {n: SYM[seat_signals.signal(n).law_symbol] for n in seat_signals.M
 """The symbols the derivation's laws read the measured states by (the seat as the
 paper's x1, x2, Eq. 12): a sampled law's :attr:`~emseat_sym.symbolic.plant.Law.aliases`."""
 
-__all__ = ["MASSES", "LAW_ALIASES", "seat_plant", "driven_seat"]
+__all__ = ["MASSES", "LAW_ALIASES", "STOP_LOSS", "STOP_FORCE", "STOP_STORED", "seat_plant",
+           "driven_seat"]
+
+STOP_LOSS, STOP_FORCE, STOP_STORED = (q.name for q in seat_signals.END_STOPS)
+"""The end stops' state (energy dissipated so far, J) and outputs (their force on the
+seat, N, positive downward; their elastic energy, J), when a driven seat has them."""
 
 
 def seat_plant(params: Params | None = None) -> Plant:
@@ -68,7 +74,7 @@ def seat_plant(params: Params | None = None) -> Plant:
 
 
 def driven_seat(seat: Plant, name: str, force, inputs, states=(), parameters=(),
-                rhs=(), outputs=None, symbols=None) -> Plant:
+                rhs=(), outputs=None, symbols=None, end_stops=None) -> Plant:
     """The seat with its force F replaced by an actuator's ``force``.
 
     ``force`` is an expression of the seat's symbols and the actuator's; the actuator's
@@ -76,20 +82,44 @@ def driven_seat(seat: Plant, name: str, force, inputs, states=(), parameters=(),
     (:class:`~emseat_sym.symbolic.plant.Quantity` entries) follow the seat's, its
     ``outputs`` (name → expression) join ``acc``, and ``symbols`` names the symbols of
     the actuator's names. ẋ and its loop form both take the force.
+
+    ``end_stops`` (the values of :data:`~emseat_sym.symbolic.end_stops.STOP_PARAMETERS`
+    by name, or None for none) adds the two end stops between seat and body
+    (:func:`~emseat_sym.symbolic.end_stops.seat_stops`): their force joins the
+    actuator's in the motion (not in ``force``), their parameters follow the actuator's,
+    a state ``E_stop`` (J) integrates the energy they dissipate after the actuator's
+    states, and the outputs ``F_stop`` (N, the seat's sign convention) and ``W_stop``
+    (J, their elastic energy) report them.
     """
     F = seat.symbol("F")
     own = dict(symbols or {})
-    seat_rhs = list(seat.rhs.subs(F, force))
-    loop = list(seat.loop_rhs.subs(F, force))
-    acc = seat.outputs[ACCELERATION.name].subs(F, force)
+    states, parameters, rhs = tuple(states), tuple(parameters), list(rhs)
+    outputs = dict(outputs or {})
+    total = force
+    if end_stops is not None:
+        stop_syms = {n: sp.Symbol(n, real=True) for n, _, _ in STOP_PARAMETERS}
+        stops = seat_stops(seat.symbol("z_s") - seat.symbol("z_c"),
+                           seat.symbol("dz_s") - seat.symbol("dz_c"),
+                           *(stop_syms[n] for n, _, _ in STOP_PARAMETERS))
+        total = force + stops["force"]
+        parameters += tuple(Quantity(n, unit, doc, float(end_stops[n]))
+                            for n, unit, doc in STOP_PARAMETERS)
+        loss = seat_signals.END_STOPS[0]
+        states += (Quantity(loss.name, loss.unit, loss.description),)
+        rhs.append(stops["loss"])
+        outputs.update({STOP_FORCE: stops["force"], STOP_STORED: stops["stored"]})
+        own.update(stop_syms)
+    seat_rhs = list(seat.rhs.subs(F, total))
+    loop = list(seat.loop_rhs.subs(F, total))
+    acc = seat.outputs[ACCELERATION.name].subs(F, total)
     names = {q.name: seat.symbol(q.name) for q in seat.states + seat.exogenous
              + seat.parameters}
-    return Plant(name, states=seat.states + tuple(states), inputs=inputs,
-                 exogenous=seat.exogenous, parameters=seat.parameters + tuple(parameters),
-                 rhs=lambda _: seat_rhs + list(rhs),
-                 outputs=lambda _: {ACCELERATION.name: acc, **(outputs or {})},
+    return Plant(name, states=seat.states + states, inputs=inputs,
+                 exogenous=seat.exogenous, parameters=seat.parameters + parameters,
+                 rhs=lambda _: seat_rhs + rhs,
+                 outputs=lambda _: {ACCELERATION.name: acc, **outputs},
                  symbols={**names, **own}, reciprocals=tuple(seat.reciprocals),
-                 loop_rhs=lambda _s, _inv: loop + list(rhs))
+                 loop_rhs=lambda _s, _inv: loop + rhs)
 
 
 def _grouped(rhs: sp.Matrix, s, inv) -> list:

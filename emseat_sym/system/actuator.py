@@ -61,6 +61,10 @@ class Actuator:
         loop is then kept under the law's own key
         (:meth:`~emseat_sym.derivation.Derivation.law_key`), so a parameter that changes
         other laws finds it.
+    end_stops : bool
+        Whether the actuator carries an elastomer end stop before each magnet face
+        (:mod:`emseat_sym.system.end_stops`), switched by the ``stops`` parameters; its
+        ``results.json`` then records them in ``config`` and ``plant_info``.
     """
 
     name: str = ""
@@ -70,6 +74,7 @@ class Actuator:
     measure_names: Mapping = {}
     linear_model: bool = False
     loop_from_law: bool = False
+    end_stops: bool = False
 
     def runs(self) -> tuple:
         """The registry runs a study on this actuator drives (report order)."""

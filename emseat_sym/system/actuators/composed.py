@@ -31,6 +31,14 @@ Two parts are optional:
 Every composed loop also reports the force it applies, ``F_act`` (N, positive downward
 on the seat), from which the study's floor acceleration is computed.
 
+An actuator with ``end_stops = True`` (the voice coil's and the hybrid pair's) carries an
+elastomer stop before each of its faces (:mod:`emseat_sym.system.end_stops`): the seat's
+plant gets their force, the state ``E_stop`` and the outputs ``F_stop`` and ``W_stop``
+(:func:`~emseat_sym.symbolic.seat.driven_seat`), their parameters follow the actuator's
+in its run-time input, and a run reports their hits, contact time, peak force, absorbed
+energy and the peak seat acceleration; the ``stops`` parameters switch them and set
+them (``end_stops = off`` runs the same loop with a stop that exerts no force).
+
 The compiled loop takes the seat's parameter vectors ``p`` and ``pc`` as every
 actuator's does, and the actuator's parameters as its one run-time input (their values
 from :meth:`ComposedActuator.values`), so that parameters change without a rebuild.
@@ -45,8 +53,12 @@ import numpy as np
 import emseat_sym.runs as registry
 from emseat_sym.backends.loop_io import check_gaps
 from emseat_sym.params import VECTOR_NAMES, Params
-from emseat_sym.seat_signals import ACTUATOR_FORCE, LAW_STATE, STATES
+from emseat_sym.evaluation.end_stops import STOP_MEASURES
+from emseat_sym.seat_signals import ACTUATOR_FORCE, END_STOPS, LAW_STATE, STATES
 from emseat_sym.system.actuator import Actuator, energy_terms
+from emseat_sym.system.end_stops import (STOP_FORCE, STOP_LOSS, STOP_STORED, contact_gap,
+                                         run_stop_measures, stop_summary, stop_vector,
+                                         stops_on)
 
 __all__ = ["ComposedActuator", "FORCE", "ENERGY_STATES", "STORED", "ENERGY_MEASURES"]
 
@@ -89,6 +101,9 @@ class ComposedActuator(Actuator):
         The range each input is clipped to when the law drives the inputs itself.
     command_quantities : tuple of Quantity
         The commands the law sets for the driver (empty: no driver).
+    end_stops : bool
+        Whether the actuator carries an end stop before each face (switched and set by
+        the ``stops`` parameters).
     source_keyed : bool
         Whether the actuator's equations are the package's own source, which every
         compiled loop's key covers already; an actuator written elsewhere (False) puts
@@ -101,6 +116,7 @@ class ComposedActuator(Actuator):
     limits: dict = {}
     command_quantities: tuple = ()
     source_keyed: bool = False
+    end_stops: bool = False
 
     # ---- what a subclass writes: expressions of s(name), the symbols of the seat's
     # states and parameters and of the actuator's states, inputs, commands and parameters
@@ -172,7 +188,8 @@ class ComposedActuator(Actuator):
         return tuple(q.name for q in self.parameters)
 
     def _energy_states(self) -> tuple:
-        return ENERGY_STATES if self.balanced else ()
+        return (ENERGY_STATES if self.balanced else ()) + \
+            ((STOP_LOSS,) if self.end_stops else ())
 
     @property
     def output_names(self) -> tuple:
@@ -183,6 +200,8 @@ class ComposedActuator(Actuator):
     def _loop_outputs(self) -> tuple:
         stored = (STORED,) if self.balanced else ()
         inputs = tuple(q.name for q in self.inputs)
+        if self.end_stops:
+            inputs += (STOP_FORCE, STOP_STORED)
         if not self.command_quantities:
             return (*inputs, "acc", "i_upper", "i_lower", FORCE, *stored)
         return (*inputs, *(q.name for q in self.command_quantities), "sat_frac", "acc",
@@ -193,11 +212,22 @@ class ComposedActuator(Actuator):
         out = {q.name: q.unit for q in self.states + self.inputs + self.command_quantities}
         if self.command_quantities:
             out["sat_frac"] = "1"
+        if self.end_stops:
+            out.update({q.name: q.unit for q in END_STOPS})
         return {**out, FORCE: "N"}
 
     @property
     def measure_names(self) -> dict:
-        return dict(ENERGY_MEASURES) if self.balanced and self.command_quantities else {}
+        own = dict(ENERGY_MEASURES) if self.balanced and self.command_quantities else {}
+        return {**own, **(STOP_MEASURES if self.end_stops else {})}
+
+    def stops_on(self, params: Params) -> bool:
+        """Whether the end stops act in a run at ``params``."""
+        return stops_on(params, self.end_stops)
+
+    def stops_summary(self, params: Params) -> dict:
+        """The end stops in ``plant_info`` (:func:`~emseat_sym.system.end_stops.stop_summary`)."""
+        return stop_summary(params, self.travel(params), self.stops_on(params))
 
     def _symbols(self) -> dict:
         import sympy as sp
@@ -232,11 +262,17 @@ class ComposedActuator(Actuator):
                 "work of the actuator force so far")))
             rhs += [supplied, dissipated, force * (s("dz_c") - s("dz_s"))]
             outputs[STORED] = self.stored_energy(s)
+        stops = None
+        if self.end_stops:
+            stops = dict(zip(("k_stop", "c_stop", "x_stop_up", "x_stop_down"),
+                             stop_vector(params or Params(), self.travel(params or Params()),
+                                         True)))
         return driven_seat(seat, f"seat_{self.name}", force,
                            tuple(declared(q) for q in self.inputs), states=states,
                            parameters=self.parameters, rhs=rhs, outputs=outputs,
                            symbols={q.name: own[q.name] for q in
-                                    self.states + self.inputs + self.parameters})
+                                    self.states + self.inputs + self.parameters},
+                           end_stops=stops)
 
     def _lookup(self, plant):
         """``s(name)`` on the composed plant, the commands and ``h`` included."""
@@ -262,7 +298,8 @@ class ComposedActuator(Actuator):
         further = {q: sp.sympify(e).subs(seat_names)
                    for q, e in getattr(law, "states", {}).items()}
         measures = (*STATES, *(q.name for q in self.states))
-        reported = ("i_upper", "i_lower", FORCE) + ((STORED,) if self.balanced else ())
+        reported = ("i_upper", "i_lower", FORCE) + ((STORED,) if self.balanced else ()) \
+            + ((STOP_FORCE, STOP_STORED) if self.end_stops else ())
         if not self.command_quantities:
             ctrl = Law(law.name, drives=self.commands(s, force), measures=measures,
                        states={XI: xi_next, **further}, limits=dict(self.limits))
@@ -282,7 +319,7 @@ class ComposedActuator(Actuator):
         self.check_params(params)
         loop = self.composed(law, params)
         inner = loop.run(n_steps, base)
-        n_a = len(self.parameters)
+        n_a = len(self.parameters) + (4 if self.end_stops else 0)
         x0 = casadi.MX.sym("x0", len(loop.state_names))
         W = casadi.MX.sym("W", len(loop.input_names), n_steps)
         p = casadi.MX.sym("p", len(VECTOR_NAMES), n_steps)
@@ -312,11 +349,15 @@ class ComposedActuator(Actuator):
 
     def run_inputs(self, params: Params) -> tuple:
         v = self.values(params)
-        return (np.array([v[n] for n in self.parameter_names]),)
+        stops = stop_vector(params, self.travel(params), self.stops_on(params)) \
+            if self.end_stops else []
+        return (np.array([v[n] for n in self.parameter_names] + stops),)
 
     def check_contact(self, t, Y, params: Params, run=None, case=None) -> None:
         row = self.output_names.index
         rest, total, smallest = self.travel(params)
+        if self.end_stops:
+            smallest = contact_gap(params, smallest, self.stops_on(params))
         limits = SimpleNamespace(z0=rest, gap_total=total, delta_min=smallest)
         bad = ~np.all(np.isfinite(Y[[row(q.name) for q in self.states]]), axis=0) \
             if self.states else None
@@ -324,8 +365,10 @@ class ComposedActuator(Actuator):
                    case=case)
 
     def measures(self, Y, params: Params, run) -> dict:
-        if not self.measure_names:
-            return {}
+        stops = run_stop_measures(Y, self.output_names, params, self.travel(params)) \
+            if self.end_stops and self.stops_on(params) else {}
+        if not (self.balanced and self.command_quantities):
+            return stops
         row = self.output_names.index
         u = np.max(np.abs(Y[[row(q.name) for q in self.inputs]]), axis=0)
         e = self.energy(Y, params, run)
@@ -336,7 +379,7 @@ class ComposedActuator(Actuator):
                 "E_battery_J": e["supplied_J"], "E_resistive_J": e["dissipated_J"],
                 "E_field_change_J": e["stored_change_J"],
                 "E_mechanical_J": e["mechanical_J"],
-                "energy_balance_relative": e["relative"]}
+                "energy_balance_relative": e["relative"], **stops}
 
     def energy(self, Y, params: Params, run) -> dict:
         """From the loop's own integrals of the supplied and dissipated power and of the
@@ -346,7 +389,15 @@ class ComposedActuator(Actuator):
         row = self.output_names.index
         terms = [float(Y[row(n), -1] - Y[row(n), 0]) for n in (*ENERGY_STATES, STORED)]
         supplied, dissipated, mechanical, stored = terms
-        return energy_terms(supplied, dissipated, stored, mechanical)
+        out = energy_terms(supplied, dissipated, stored, mechanical)
+        if self.end_stops:
+            # the stops' part of the motion's balance: what they took from seat and
+            # body went into their heat and their elastic energy
+            loss, kept = (float(Y[row(n), -1] - Y[row(n), 0]) for n in (STOP_LOSS,
+                                                                         STOP_STORED))
+            out.update(stop_dissipated_J=loss, stop_stored_change_J=kept,
+                       stop_work_J=-(loss + kept))
+        return out
 
     def summary(self, params: Params) -> dict:
         return {"label": self.label, **{f"{k}": v for k, v in self.values(params).items()}}

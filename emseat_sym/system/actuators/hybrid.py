@@ -67,6 +67,7 @@ class HybridPair(ComposedActuator):
     name = "hybrid"
     label = "permanent-magnet-biased reluctance pair"
     source_keyed = True
+    end_stops = True
 
     def __init__(self, design: HybridDesign | None = None):
         self.design = HybridDesign() if design is None else design
@@ -188,6 +189,7 @@ class HybridPair(ComposedActuator):
                 "inductance_rest_H": r["L_rest"], "bias_flux_density_T": r["B_rest"],
                 "voltage_at_i_max_V": d.R * params.magnet.i_max,
                 **self.power_off(params), "copper_mass_kg": d.copper_mass,
-                "substeps": params.driver.current_substeps, "design": d.to_dict(),
+                "substeps": params.driver.current_substeps,
+                "end_stops": self.stops_summary(params), "design": d.to_dict(),
                 "energy_J_per_h": "the paper's charge-based estimate V_bat x mean |i| "
                                   "x 1 h, not the battery energy"}

@@ -20,6 +20,7 @@ import numpy as np
 
 import emseat_sym.runs as registry
 from emseat_sym.backends.loop_io import OUTPUT_NAMES, gap_values, initial_state
+from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.system.actuator import Actuator, energy_terms
 
@@ -44,6 +45,14 @@ class IdealCurrent(Actuator):
 
     def recipe(self, run, params: Params) -> dict:
         return {"closed_loop_run": run.name}
+
+    def check_params(self, params: Params) -> None:
+        """The paper's sources carry no end stops: ``end_stops = on`` is refused."""
+        if params.stops.end_stops == "on":
+            raise ParameterError(
+                "end_stops = 'on' is not allowed on the ideal current sources (the "
+                "paper's model, with its armature-contact check); allowed auto or off, "
+                "or a hardware plant (coil, voice_coil, hybrid) for the stops")
 
     def initial_state(self, params: Params, run) -> np.ndarray:
         return initial_state()

@@ -10,6 +10,11 @@ Beside the common measures a run reports its coil voltages, the time in voltage
 saturation and its energy balance: battery energy ∫ Σ u_j i_j dt against copper loss,
 the change of field energy and the magnet forces' mechanical work.
 
+Its loop carries an elastomer stop before each magnet face
+(:mod:`emseat_sym.system.end_stops`, ``coil_loop(..., end_stops=True)``), met
+``stop_clearance`` before the smallest gap δ_min; with ``end_stops = off`` they exert no
+force, and a run reports their hits and energy when they are on.
+
 Examples
 --------
 >>> from emseat_sym.params import Params
@@ -25,18 +30,23 @@ Examples
 
 from __future__ import annotations
 
-from types import MappingProxyType
+from types import MappingProxyType, SimpleNamespace
 
 import numpy as np
 
 import emseat_sym.runs as registry
-from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, COIL_STATE_NAMES, check_gaps,
+from emseat_sym.backends.loop_io import (COIL_STATE_NAMES, COIL_STOP_OUTPUT_NAMES,
+                                         COIL_STOP_STATE_NAMES, check_gaps,
                                          coil_initial_state, coil_param_vector,
                                          coil_resistance, energy_balance)
 from emseat_sym.cache import memoized
 from emseat_sym.params import Params
 from emseat_sym.system.actuator import Actuator, energy_terms
+from emseat_sym.evaluation.end_stops import STOP_MEASURES
 from emseat_sym.system.actuators.composed import ENERGY_MEASURES
+from emseat_sym.system.end_stops import (STOP_LOSS, STOP_STORED, contact_gap,
+                                         run_stop_measures, stop_summary, stop_vector,
+                                         stops_on)
 from emseat_sym.toolchain.versions import key_versions
 
 __all__ = ["ReluctanceCoil"]
@@ -46,65 +56,91 @@ class ReluctanceCoil(Actuator):
 
     name = "coil"
     label = "R-L coils on the supply"
-    output_names = COIL_OUTPUT_NAMES
-    trace_units = MappingProxyType({"u_upper": "V", "u_lower": "V", "sat_frac": "1"})
-    measure_names = MappingProxyType(ENERGY_MEASURES)
+    output_names = COIL_STOP_OUTPUT_NAMES
+    trace_units = MappingProxyType({"u_upper": "V", "u_lower": "V", "sat_frac": "1",
+                                    "E_stop": "J", "F_stop": "N", "W_stop": "J"})
+    measure_names = MappingProxyType({**ENERGY_MEASURES, **STOP_MEASURES})
+    end_stops = True
 
     def runs(self) -> tuple:
         return tuple(registry.RUNS.values())
 
     def whole_run(self, law, run, params: Params, n_steps: int, base: int):
         from emseat_sym.backends.coil_loop import coil_loop
-        return coil_loop(law, params, run.drive).run(n_steps, base)
+        return coil_loop(law, params, run.drive, end_stops=True).run(n_steps, base)
 
     def recipe(self, run, params: Params) -> dict:
-        return {"coil_loop_run": run.name, "drive": run.drive,
+        return {"coil_loop_run": run.name, "drive": run.drive, "end_stops": True,
                 "substeps": params.driver.current_substeps,
                 "coil_pole": params.driver.coil_pole}
 
     def initial_state(self, params: Params, run) -> np.ndarray:
-        return coil_initial_state(params, run.drive)
+        x = coil_initial_state(params, run.drive)
+        return np.insert(x, COIL_STOP_STATE_NAMES.index(STOP_LOSS), 0.0)
 
     def run_inputs(self, params: Params) -> tuple:
-        return (coil_param_vector(params),)
+        stops = stop_vector(params, _travel(params), stops_on(params, True))
+        return (np.concatenate([coil_param_vector(params), stops]),)
 
     def check_contact(self, t, Y, params: Params, run=None, case=None) -> None:
         row = self.output_names.index
-        check_gaps(t, Y[row("z_s")], Y[row("z_c")], params.magnet,
+        mg = params.magnet
+        limits = SimpleNamespace(z0=mg.z0, gap_total=mg.gap_total, delta_min=contact_gap(
+            params, mg.delta_min, stops_on(params, True)))
+        check_gaps(t, Y[row("z_s")], Y[row("z_c")], limits,
                    also_bad=~np.isfinite(Y[row("psi_lower")]), run=run, case=case)
+
+    def _balance(self, Y, params: Params, run) -> dict:
+        """The coil's energy balance, from its states at the last and the first sample."""
+        rows = [self.output_names.index(n) for n in COIL_STATE_NAMES]
+        x0 = self.initial_state(params, run)[[COIL_STOP_STATE_NAMES.index(n)
+                                              for n in COIL_STATE_NAMES]]
+        return energy_balance(Y[rows, -1], x0, params)
 
     def measures(self, Y, params: Params, run) -> dict:
         row = self.output_names.index
         u = np.maximum(np.abs(Y[row("u_upper")]), np.abs(Y[row("u_lower")]))
         # The last column holds the state at t_{N-1}: the balance is taken up to there.
-        e = energy_balance(Y[:len(COIL_STATE_NAMES), -1], self.initial_state(params, run),
-                           params)
+        e = self._balance(Y, params, run)
+        stops = run_stop_measures(Y, self.output_names, params, _travel(params)) \
+            if stops_on(params, True) else {}
         return {"voltage_max_V": float(np.max(u)),
                 "voltage_rms_V": float(np.sqrt(np.mean(u ** 2))),
                 "saturation_s": float(np.sum(Y[row("sat_frac")]) * params.sim.dt),
                 "saturation_frac": float(np.mean(Y[row("sat_frac")])),
                 "E_battery_J": e["E_bat_J"], "E_resistive_J": e["E_R_J"],
                 "E_field_change_J": e["dW_field_J"], "E_mechanical_J": e["E_mech_J"],
-                "energy_balance_relative": e["relative"]}
+                "energy_balance_relative": e["relative"], **stops}
 
     def energy(self, Y, params: Params, run) -> dict:
         """From the loop's own integrals: the battery energy ∫ Σ u i dt, the copper loss
         ∫ Σ R i² dt and the forces' work ∫ F (ż_c − ż_s) dt, against the field energy
         Σ ψ² δ / (4K) at both ends."""
-        e = energy_balance(Y[:len(COIL_STATE_NAMES), -1], self.initial_state(params, run),
-                           params)
-        return energy_terms(e["E_bat_J"], e["E_R_J"], e["dW_field_J"], e["E_mech_J"])
+        e = self._balance(Y, params, run)
+        out = energy_terms(e["E_bat_J"], e["E_R_J"], e["dW_field_J"], e["E_mech_J"])
+        row = self.output_names.index
+        loss, kept = (float(Y[row(n), -1] - Y[row(n), 0]) for n in (STOP_LOSS, STOP_STORED))
+        out.update(stop_dissipated_J=loss, stop_stored_change_J=kept,
+                   stop_work_J=-(loss + kept))
+        return out
 
     def summary(self, params: Params) -> dict:
         return {"label": self.label, "R_ohm": coil_resistance(params),
                 "V_bat_V": params.magnet.V_bat, "drive_mode": params.driver.drive,
                 "substeps": params.driver.current_substeps,
+                "end_stops": stop_summary(params, _travel(params), stops_on(params, True)),
                 "designs": _voltage_designs(params),
                 "energy_J_per_h": "the paper's charge-based estimate V_bat x mean current "
                                   "x 1 h, not the battery energy"}
 
     def build_info(self, run) -> dict:
         return {"drive": run.drive}
+
+
+def _travel(params: Params) -> tuple:
+    """The magnets' rest gap, the distance between their faces and the smallest gap, m."""
+    mg = params.magnet
+    return mg.z0, mg.gap_total, mg.delta_min
 
 
 _CHAIN_UNITS = {"k1": "1/s^3", "k2": "1/s^2", "k3": "1/s", "L": "1/s^3", "poles": "1/s"}

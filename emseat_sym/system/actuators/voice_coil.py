@@ -41,6 +41,7 @@ class VoiceCoil(ComposedActuator):
     name = "voice_coil"
     label = "voice coil on the supply"
     source_keyed = True
+    end_stops = True
 
     def __init__(self, design: VoiceCoilDesign | None = None):
         self.design = VoiceCoilDesign() if design is None else design
@@ -116,6 +117,7 @@ class VoiceCoil(ComposedActuator):
                 "voltage_at_i_max_V": d.R * params.magnet.i_max,
                 "negative_stiffness_N_per_m": 0.0, "copper_mass_kg": d.copper_mass,
                 "substeps": params.driver.current_substeps,
+                "end_stops": self.stops_summary(params),
                 "design": d.to_dict(),
                 "energy_J_per_h": "the paper's charge-based estimate V_bat x mean |i| "
                                   "x 1 h, not the battery energy"}

@@ -123,6 +123,7 @@ def test_the_hybrid_circuit_gives_one_force_inductance_and_energy():
 
 
 def test_the_new_actuators_report_every_common_output_and_their_force():
+    from emseat_sym.evaluation.end_stops import STOP_MEASURES
     from emseat_sym.system.actuator import PLANT_OUTPUTS
     for name in ("voice_coil", "hybrid"):
         a = ACTUATORS[name]
@@ -130,7 +131,10 @@ def test_the_new_actuators_report_every_common_output_and_their_force():
         assert {"F_act", "W_field", "E_bat", "E_R", "E_mech", "sat_frac"} <= set(
             a.output_names)
         assert a.trace_units["F_act"] == "N"
-        assert set(a.measure_names) == set(ACTUATORS["coil"].measure_names)
+        # the coil's measures, and those of the end stops before their faces
+        assert set(a.measure_names) == set(ACTUATORS["coil"].measure_names) | set(
+            STOP_MEASURES)
+        assert {"E_stop", "F_stop", "W_stop"} <= set(a.output_names)
         x0 = a.initial_state(Params(), None)
         assert x0.shape == (a.output_names.index("xi") + 1,) and not x0.any()
 
