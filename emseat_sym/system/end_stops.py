@@ -16,9 +16,6 @@ actuator's smallest gap, its contact check without stops.
 Examples
 --------
 >>> from emseat_sym.params import Params
-from emseat_sym.seat_signals import END_STOPS
-
-STOP_LOSS, STOP_FORCE, STOP_STORED = (q.name for q in END_STOPS)
 >>> p = Params()
 >>> [round(v, 3) for v in stop_vector(p, (0.08, 0.16, 1e-3), True)]
 [200000.0, 300000.0, 0.069, 0.069]
@@ -34,18 +31,16 @@ from emseat_sym.params import Params
 from emseat_sym.seat_signals import END_STOPS
 
 STOP_LOSS, STOP_FORCE, STOP_STORED = (q.name for q in END_STOPS)
+"""The stops' state and outputs by name (:data:`~emseat_sym.seat_signals.END_STOPS`)."""
 
-__all__ = ["HARDWARE", "stops_on", "free_travels", "stop_vector", "contact_gap",
-           "stop_summary", "run_stop_measures"]
-
-HARDWARE = ("coil", "voice_coil", "hybrid")
-"""The actuators whose stops ``end_stops = auto`` switches on (documentation; an
-actuator says so itself with its ``end_stops`` attribute)."""
+__all__ = ["STOP_LOSS", "STOP_FORCE", "STOP_STORED", "stops_on", "free_travels",
+           "stop_vector", "contact_gap", "stop_summary", "run_stop_measures"]
 
 
 def stops_on(params: Params, carries: bool) -> bool:
     """Whether the stops act in a run at ``params`` on an actuator that ``carries``
-    them: ``auto`` and ``on`` switch them on, ``off`` off."""
+    them (``end_stops = True``: the coil, the voice coil, the hybrid pair): ``auto``
+    and ``on`` switch them on, ``off`` off."""
     return bool(carries) and params.stops.end_stops != "off"
 
 
