@@ -208,7 +208,9 @@ class Simulator:
         most every :data:`PROGRESS_SECONDS`). ``at`` runs plant, controller and actuator
         at another parameter set of the same structure (same derivation and loop; its
         vector parameters and the actuator's run-time inputs are what changes), instead
-        of ``p`` and ``pc``.
+        of ``p`` and ``pc``. Plant, controller and actuator run on the actuator's
+        :meth:`~emseat_sym.system.actuator.Actuator.loaded` parameters (its armature's
+        mass on the seat): pass the study's own parameters, never loaded ones.
 
         Raises
         ------
@@ -225,18 +227,19 @@ class Simulator:
         if zr.shape != (self.n_steps,) or d.shape != (self.n_steps,):
             raise ParameterError(f"road and disturbance must have {self.n_steps} samples; "
                                  f"got {zr.shape} and {d.shape}")
-        ctx = self.params if at is None else at
+        act = self.actuator
+        # the loop runs on the actuator's loaded parameters (its armature on the seat)
+        ctx = act.loaded(self.params if at is None else at)
         if at is not None:
-            plant, p, pc = at, param_vector(at), param_vector(at)
+            plant, p, pc = ctx, param_vector(ctx), param_vector(ctx)
         else:
-            plant = self.plants.get(run, self.params) if p is None else None
+            plant = act.loaded(self.plants.get(run, self.params)) if p is None else None
         if p is None:
             p = param_vector(plant)
-            pc = param_vector(self.params) if pc is None else pc
+            pc = param_vector(act.loaded(self.params)) if pc is None else pc
         p = np.asarray(p, dtype=float)
         pc = p if pc is None else np.asarray(pc, dtype=float)
         case = next(iter(registry.CASES)) if case is None else case
-        act = self.actuator
         x0 = self.initial_state(run, ctx)
         Y = self._run_chunks(self.runs[run], x0, np.vstack([zr, d]), p, pc,
                              act.run_inputs(ctx), f"{run} {case}" if progress else None)

@@ -128,6 +128,22 @@ class Actuator:
         """What ``results.json`` says of the actuator itself (its ``plant_info``)."""
         return {"label": self.label}
 
+    def hardware(self, params: Params):
+        """What the actuator is built of at ``params``
+        (:class:`~emseat_sym.system.actuators.designs.Hardware`: footprint, winding,
+        copper and armature), which :func:`~emseat_sym.system.workshop.workshop_checks`
+        reads; None for an actuator without hardware (the ideal current sources)."""
+        return None
+
+    def loaded(self, params: Params) -> Params:
+        """The parameters the actuator's loop runs with: the study's ``params`` with the
+        moving armature's mass added to the seat mass m_s (and what else the hardware
+        makes real); ``params`` itself for an actuator without hardware."""
+        hw = self.hardware(params)
+        if hw is None or hw.armature_mass_kg == 0.0:
+            return params
+        return params.with_overrides({"m_s": params.vehicle.m_s + hw.armature_mass_kg})
+
     def build_info(self, run) -> dict:
         """What ``meta.builds`` adds for ``run`` on this actuator."""
         return {}

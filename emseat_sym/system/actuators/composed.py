@@ -47,6 +47,7 @@ from emseat_sym.backends.loop_io import check_gaps
 from emseat_sym.params import VECTOR_NAMES, Params
 from emseat_sym.seat_signals import ACTUATOR_FORCE, LAW_STATE, STATES
 from emseat_sym.system.actuator import Actuator, energy_terms
+from emseat_sym.system.workshop import run_copper_rise
 
 __all__ = ["ComposedActuator", "FORCE", "ENERGY_STATES", "STORED", "ENERGY_MEASURES"]
 
@@ -71,6 +72,8 @@ ENERGY_MEASURES = {
     "E_mechanical_J": ("work of the magnet forces on seat and body", "J"),
     "energy_balance_relative": (
         "energy balance residual over its largest term (RK4 truncation)", "1"),
+    "copper_rise_K": ("steady copper temperature rise at the run's mean copper loss "
+                      "(one-node model)", "K"),
 }
 """The measures of an actuator with a driver and an energy balance (those of the coil)."""
 
@@ -336,7 +339,8 @@ class ComposedActuator(Actuator):
                 "E_battery_J": e["supplied_J"], "E_resistive_J": e["dissipated_J"],
                 "E_field_change_J": e["stored_change_J"],
                 "E_mechanical_J": e["mechanical_J"],
-                "energy_balance_relative": e["relative"]}
+                "energy_balance_relative": e["relative"],
+                "copper_rise_K": run_copper_rise(self, params, e["dissipated_J"])}
 
     def energy(self, Y, params: Params, run) -> dict:
         """From the loop's own integrals of the supplied and dissipated power and of the

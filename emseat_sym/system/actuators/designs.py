@@ -32,7 +32,8 @@ from dataclasses import dataclass
 from emseat_sym.params import DENSITY_CU, MU_0, RHO_CU
 from emseat_sym.paramspec import check_field, number, positive
 
-__all__ = ["VoiceCoilDesign", "HybridDesign", "NDFEB"]
+__all__ = ["VoiceCoilDesign", "HybridDesign", "ReluctanceDesign", "WorkshopLimits",
+           "Hardware", "NDFEB", "faces", "square_winding", "u_core"]
 
 NDFEB = ("sintered NdFeB, a low grade taken linear: B_r = mu0 mu_r H_c = 1.19 T "
          "(grades N35-N42 give B_r = 1.17-1.32 T, mu_r = 1.03-1.10)")
@@ -44,6 +45,8 @@ class _Checked:
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
+            if "kind" not in f.metadata:          # a record checked by its own class
+                continue
             object.__setattr__(self, f.name, check_field(f.name, getattr(self, f.name),
                                                          f.metadata))
 
@@ -54,6 +57,162 @@ class _Checked:
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 
+
+
+@dataclass(frozen=True)
+class WorkshopLimits(_Checked):
+    """What a workshop holds a design to, and the materials it builds it of."""
+
+    footprint: float = positive(
+        0.45, "m", "side of the square footprint the actuator must fit in (under the seat "
+        "pan)", "a seat pan is about 0.45 m x 0.45 m: the sitting hip breadth of a 95th-"
+        "percentile adult is about 0.41-0.43 m (ISO 7250 anthropometric tables), plus "
+        "the pan's frame")
+    B_sat: float = positive(1.2, "T", "flux density the iron is held below (and its "
+                            "armature is sized for)",
+                            "non-oriented electrical steel (M270-35A, M400-50A): the B-H "
+                            "curve's knee lies at 1.2-1.4 T")
+    dT_max: float = positive(80.0, "K", "largest steady temperature rise of the copper",
+                             "thermal class B insulation (IEC 60085, 130 C) at 40 C ambient, "
+                             "10 K left for the hot spot")
+    T_amb: float = number(40.0, "degC", "ambient temperature around the winding",
+                          lo=-60.0, hi=150.0, ref="assumed: a cab in summer")
+    alpha_cu: float = positive(0.00393, "1/K", "temperature coefficient of copper's "
+                               "resistance at 20 C", "IEC 60028, annealed copper")
+    h_surface: float = positive(
+        12.0, "W/(m^2 K)", "heat-transfer coefficient of the winding's surface to the "
+        "air, natural convection and radiation (one-node model)",
+        "natural convection in air 2-25 W/m^2K (Incropera, Fundamentals of Heat and Mass "
+        "Transfer, Table 1.1), about 5-7 for a 0.1-0.3 m surface 80 K above the air; "
+        "radiation at emissivity 0.9 near 80 C about 6-7")
+    fill_factor: float = number(0.55, "1", "copper share of the winding window", lo=0.0,
+                                hi=1.0, lo_open=True, hi_open=True,
+                                ref="round enamelled wire wound in layers: 0.5-0.6 "
+                                    "(orthocyclic up to 0.9)")
+    density_fe: float = positive(7650.0, "kg/m^3", "density of the iron",
+                                 "electrical steel datasheets, 7600-7700")
+    density_magnet: float = positive(7500.0, "kg/m^3", "density of the permanent magnets",
+                                     "sintered NdFeB datasheets, 7400-7600")
+    density_former: float = positive(2700.0, "kg/m^3", "density of the voice coil's former",
+                                     "aluminium")
+    stop_share: float = number(0.1, "1", "smallest gap the armature reaches, as a share of "
+                               "its rest gap (an end stop ahead of each face)", lo=0.0,
+                               hi=1.0, lo_open=True, hi_open=True, ref="assumed")
+    armature_share: float = number(0.25, "1", "heaviest armature, as a share of the seat "
+                                   "mass m_s", lo=0.0, lo_open=True,
+                                   ref="assumed: a quarter of the occupant")
+
+    def resistance_factor(self, T: float) -> float:
+        """R(T)/R(20 C) = 1 + α (T − 20)."""
+        return 1.0 + self.alpha_cu * (T - 20.0)
+
+
+@dataclass(frozen=True)
+class Hardware:
+    """What a design is made of, SI: the numbers the workshop's checks read.
+
+    ``R20_ohm`` is the resistance one driver sees at 20 °C; ``surface_m2`` the surface
+    of all its windings that gives heat to the air; ``currents`` the steady currents
+    the supply must hold through the hot winding (name → A).
+    """
+
+    footprint_m: tuple
+    smallest_gap_m: float
+    flux_density_T: float
+    flux_where: str
+    coils: int
+    turns: float
+    wire_area_m2: float
+    winding_build_m: float
+    winding_height_m: float
+    turn_length_m: float
+    R20_ohm: float
+    surface_m2: float
+    copper_mass_kg: float
+    armature_mass_kg: float
+    magnet_mass_kg: float
+    currents: tuple
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def faces(S: float, aspect: float) -> tuple:
+    """(w, b) of a rectangular face of area S, b = ``aspect`` w, m."""
+    w = math.sqrt(S / aspect)
+    return w, aspect * w
+
+
+def square_winding(w: float, b: float, turns: float, wire_area: float,
+                   limits: WorkshopLimits, aspect: float) -> dict:
+    """A winding of ``turns`` turns of ``wire_area`` around a leg of w × b: its window
+    A = N A_w / k_fill of height ``aspect`` times its build t, the mean turn
+    2 (w + b) + π t (corners rounded about the mean radius t/2) and the surface it gives
+    heat from: the outer side (2 (w + b) + 2 π t) h and one end face l_t t (the other lies
+    on the yoke, the inner side on the leg), m and m².
+
+    Examples
+    --------
+    >>> w = square_winding(0.2, 0.2, 400, 1e-6, WorkshopLimits(fill_factor=0.5), 2.0)
+    >>> round(w["build"], 4), round(w["turn_length"], 4)
+    (0.02, 0.8628)
+    """
+    window = turns * wire_area / limits.fill_factor
+    build = math.sqrt(window / aspect)
+    height = aspect * build
+    turn = 2.0 * (w + b) + math.pi * build
+    surface = (2.0 * (w + b) + 2.0 * math.pi * build) * height + turn * build
+    return {"build": build, "height": height, "turn_length": turn, "surface": surface}
+
+
+def u_core(w: float, b: float, build: float, B_gap: float, limits: WorkshopLimits) -> dict:
+    """A U core of two faces w × b (the flux crossing the gap twice, w along its path
+    from face to face), its winding of ``build`` around one leg: the footprint
+    (2 w + 2 t, b + 2 t) and the armature, a plate as long as the core and as wide as a
+    face, whose thickness carries each magnet's largest face flux B w b (B capped at
+    B_sat: the iron carries no more) sideways at B_sat, w · min(B, B_sat) / B_sat per
+    magnet, for the two magnets of a pair; m and kg.
+
+    Examples
+    --------
+    >>> c = u_core(0.1, 0.1, 0.02, 0.6, WorkshopLimits())
+    >>> [round(x, 3) for x in c["footprint"]], round(c["armature_mass"], 2)
+    ([0.24, 0.14], 16.83)
+    """
+    per_magnet = w * min(B_gap, limits.B_sat) / limits.B_sat
+    length = 2.0 * w + build
+    mass = limits.density_fe * length * b * 2.0 * per_magnet
+    return {"footprint": (2.0 * w + 2.0 * build, b + 2.0 * build),
+            "armature_thickness": 2.0 * per_magnet, "armature_mass": mass}
+
+
+@dataclass(frozen=True)
+class ReluctanceDesign(_Checked):
+    """The reluctance pair's geometry beyond the study's parameters (K, N_turns and the
+    wire of the ``magnet`` and ``winding`` groups): each magnet a U core of two square
+    faces of area S = 4 K / (μ0 N²) (Eq. 7, 48), its coil around one leg."""
+
+    window_aspect: float = positive(2.0, "1", "height of the winding window over its "
+                                    "build", "assumed: a window twice as high as deep")
+    pole_aspect: float = positive(1.0, "1", "length of each face over its width along "
+                                  "the flux path (1: square faces)")
+    limits: WorkshopLimits = dataclasses.field(default_factory=WorkshopLimits)
+
+    def hardware(self, params) -> Hardware:
+        """The pair at ``params`` (a :class:`~emseat_sym.params.Params`)."""
+        mg, w, lim = params.magnet, params.winding, self.limits
+        fw, fb = faces(params.pole_area, self.pole_aspect)
+        win = square_winding(fw, fb, mg.N_turns, w.wire_area, lim, self.window_aspect)
+        gap = lim.stop_share * min(mg.z0, mg.gap_total - mg.z0)
+        B = MU_0 * mg.N_turns * mg.i_max / (2.0 * gap)
+        core = u_core(fw, fb, win["build"], B, lim)
+        R = (w.rho_cu * mg.N_turns * win["turn_length"] / w.wire_area
+             if w.resistance == "wire" else float(w.R_coil))
+        copper = 2.0 * DENSITY_CU * mg.N_turns * win["turn_length"] * w.wire_area
+        return Hardware(core["footprint"], gap, B, "air gap", 2, mg.N_turns, w.wire_area,
+                        win["build"], win["height"], win["turn_length"], R,
+                        2.0 * win["surface"], copper, core["armature_mass"], 0.0,
+                        (("i_max", mg.i_max), ("i_bias", params.driver.i_bias)))
 
 @dataclass(frozen=True)
 class VoiceCoilDesign(_Checked):
@@ -70,6 +229,14 @@ class VoiceCoilDesign(_Checked):
                                 "overhangs the gap by it)")
     clearance_vc: float = positive(1e-3, "m", "closest approach to the end of the stroke "
                                    "before a run stops as contact")
+    height_vc: float = positive(0.04, "m", "height of the coil along its axis; the magnet's "
+                                "gap is as high as the coil and its stroke (2 stroke_vc "
+                                "more), so that every turn stays in B_gap", "assumed")
+    former_vc: float = positive(5e-4, "m", "wall of the coil's former (an aluminium tube)",
+                                "assumed")
+    air_gap_vc: float = positive(1e-3, "m", "running clearance each side of the coil in "
+                                 "the magnet's gap", "assumed")
+    limits: WorkshopLimits = dataclasses.field(default_factory=WorkshopLimits)
 
     @property
     def wire_length(self) -> float:
@@ -91,6 +258,35 @@ class VoiceCoilDesign(_Checked):
         """ρ_m l N A_w, kg."""
         return DENSITY_CU * self.wire_length * self.wire_area_vc
 
+    @property
+    def armature_mass(self) -> float:
+        """What moves with the seat: the coil's copper and its former, kg."""
+        return self.hardware().armature_mass_kg
+
+    def hardware(self, params=None) -> Hardware:
+        """The coil in a pot magnet: its build t = N A_w / (k_fill h) in a gap as high as
+        the coil and its stroke; the flux B_gap π d h_gap of that gap through the centre
+        pole (diameter d − t − 2 c) and the outer ring, each at most B_sat (the check is
+        the centre pole's flux density, the coil's own field neglected); the footprint the
+        ring's outer diameter; the surface both sides of the coil, 2 π d h."""
+        lim = self.limits
+        build = self.N_vc * self.wire_area_vc / (lim.fill_factor * self.height_vc)
+        gap_height = self.height_vc + 2.0 * self.stroke_vc
+        flux = self.B_gap * math.pi * self.d_vc * gap_height
+        pole = self.d_vc - build - 2.0 * self.air_gap_vc
+        B_pole = flux / (math.pi * pole ** 2 / 4.0) if pole > 0 else math.inf
+        inner = self.d_vc + build + 2.0 * self.air_gap_vc
+        # the ring's wall w: π (inner + w) w B_sat = flux
+        ring = (-inner + math.sqrt(inner ** 2 + 4.0 * flux / (math.pi * lim.B_sat))) / 2.0
+        outer = inner + 2.0 * ring
+        former = lim.density_former * math.pi * self.d_vc * self.height_vc * self.former_vc
+        i_max = 5.0 if params is None else float(params.magnet.i_max)
+        return Hardware((outer, outer), self.clearance_vc, B_pole, "centre pole", 1,
+                        self.N_vc, self.wire_area_vc, build, self.height_vc,
+                        math.pi * self.d_vc, self.R,
+                        2.0 * math.pi * self.d_vc * self.height_vc, self.copper_mass,
+                        self.copper_mass + former, 0.0, (("i_max", i_max),))
+
 
 @dataclass(frozen=True)
 class HybridDesign(_Checked):
@@ -108,17 +304,31 @@ class HybridDesign(_Checked):
                          ref=NDFEB)
     N_h: float = positive(600.0, "1", "turns of each coil")
     wire_area_h: float = positive(3e-6, "m^2", "copper cross-section of the wire")
-    turn_length_h: float = positive(1.15, "m", "mean length of one turn around a "
-                                    "0.265 m x 0.265 m pole")
     clearance_h: float = positive(1e-3, "m", "smallest gap before a run stops as contact")
     stiffness_margin: float = number(0.9, "1", "largest negative stiffness of the magnets "
                                      "as a share of k_s (the seat stable with the power "
                                      "off)", lo=0.0, hi=1.0, lo_open=True, hi_open=True)
+    window_aspect: float = positive(2.0, "1", "height of each winding window over its "
+                                    "build", "assumed: a window twice as high as deep")
+    pole_aspect: float = positive(1.0, "1", "length of each face over its width along "
+                                  "the flux path (1: square faces)")
+    limits: WorkshopLimits = dataclasses.field(default_factory=WorkshopLimits)
 
     @property
     def mmf(self) -> float:
         """The magnet's MMF H_c l_m, A."""
         return self.H_c * self.l_m
+
+    @property
+    def winding(self) -> dict:
+        """Each coil's window around its square leg (:func:`square_winding`)."""
+        return square_winding(*faces(self.S_h, self.pole_aspect), self.N_h,
+                              self.wire_area_h, self.limits, self.window_aspect)
+
+    @property
+    def turn_length_h(self) -> float:
+        """Mean length of one turn, 2 (w + b) + π t, m."""
+        return self.winding["turn_length"]
 
     @property
     def R(self) -> float:
@@ -129,6 +339,29 @@ class HybridDesign(_Checked):
     def copper_mass(self) -> float:
         """Copper of both coils, kg."""
         return 2 * DENSITY_CU * self.N_h * self.turn_length_h * self.wire_area_h
+
+    @property
+    def armature_mass(self) -> float:
+        """The iron plate between the two magnets, kg (:func:`u_core`)."""
+        return self.hardware().armature_mass_kg
+
+    def gap_flux_density(self, gap: float, i: float) -> float:
+        """B in a gap δ with the control current adding N i to the magnet's MMF:
+        μ0 (H_c l_m + N i) / (2 δ + l_m / μ_r), T."""
+        return MU_0 * (self.mmf + self.N_h * i) / (2.0 * gap + self.l_m / self.mu_r)
+
+    def hardware(self, params=None) -> Hardware:
+        """Each magnet a U core (:func:`u_core`) with its permanent magnet (S l_m) in the
+        leg; the flux density at the end stop's gap with i_max adding to the magnet."""
+        lim, w = self.limits, self.winding
+        i_max = 5.0 if params is None else float(params.magnet.i_max)
+        gap = lim.stop_share * self.g_0
+        B = self.gap_flux_density(gap, i_max)
+        core = u_core(*faces(self.S_h, self.pole_aspect), w["build"], B, lim)
+        return Hardware(core["footprint"], gap, B, "air gap", 2, self.N_h,
+                        self.wire_area_h, w["build"], w["height"], w["turn_length"], self.R,
+                        2.0 * w["surface"], self.copper_mass, core["armature_mass"],
+                        2.0 * lim.density_magnet * self.S_h * self.l_m, (("i_max", i_max),))
 
     @property
     def mu_0(self) -> float:

@@ -40,6 +40,7 @@ from emseat_sym.params import MU_0, Params
 from emseat_sym.seat_signals import Signal
 from emseat_sym.system.actuators.composed import ComposedActuator
 from emseat_sym.system.actuators.designs import HybridDesign
+from emseat_sym.system.workshop import workshop_summary
 
 __all__ = ["HybridPair"]
 
@@ -172,13 +173,15 @@ class HybridPair(ComposedActuator):
 
     def power_off(self, params: Params) -> dict:
         """The seat on the magnets alone: stiffness k_s − k_neg (N/m) and the natural
-        frequency of the seat on a fixed floor with and without the magnets (Hz)."""
+        frequency of the seat, its armature included (m_s + the armature's mass), on a
+        fixed floor with and without the magnets (Hz)."""
         k_neg, v = self.rest_values()["k_neg"], params.vehicle
         k = v.k_s - k_neg
+        m = self.loaded(params).vehicle.m_s          # the armature moves with the seat
         return {"negative_stiffness_N_per_m": k_neg, "power_off_stiffness_N_per_m": k,
                 "negative_stiffness_share_of_k_s": k_neg / v.k_s,
-                "f_seat_Hz": math.sqrt(v.k_s / v.m_s) / (2 * math.pi),
-                "f_power_off_Hz": math.sqrt(max(k, 0.0) / v.m_s) / (2 * math.pi)}
+                "f_seat_Hz": math.sqrt(v.k_s / m) / (2 * math.pi),
+                "f_power_off_Hz": math.sqrt(max(k, 0.0) / m) / (2 * math.pi)}
 
     def summary(self, params: Params) -> dict:
         d, r = self.design, self.rest_values()
@@ -190,4 +193,8 @@ class HybridPair(ComposedActuator):
                 **self.power_off(params), "copper_mass_kg": d.copper_mass,
                 "substeps": params.driver.current_substeps, "design": d.to_dict(),
                 "energy_J_per_h": "the paper's charge-based estimate V_bat x mean |i| "
-                                  "x 1 h, not the battery energy"}
+                                  "x 1 h, not the battery energy",
+                **workshop_summary(self, params)}
+
+    def hardware(self, params: Params):
+        return self.design.hardware(params)

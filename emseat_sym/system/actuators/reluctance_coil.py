@@ -37,6 +37,8 @@ from emseat_sym.cache import memoized
 from emseat_sym.params import Params
 from emseat_sym.system.actuator import Actuator, energy_terms
 from emseat_sym.system.actuators.composed import ENERGY_MEASURES
+from emseat_sym.system.actuators.designs import ReluctanceDesign
+from emseat_sym.system.workshop import run_copper_rise, workshop_summary
 from emseat_sym.toolchain.versions import key_versions
 
 __all__ = ["ReluctanceCoil"]
@@ -50,8 +52,24 @@ class ReluctanceCoil(Actuator):
     trace_units = MappingProxyType({"u_upper": "V", "u_lower": "V", "sat_frac": "1"})
     measure_names = MappingProxyType(ENERGY_MEASURES)
 
+    def __init__(self, design: ReluctanceDesign | None = None):
+        self.design = ReluctanceDesign() if design is None else design
+
     def runs(self) -> tuple:
         return tuple(registry.RUNS.values())
+
+    def hardware(self, params: Params):
+        return self.design.hardware(params)
+
+    def loaded(self, params: Params) -> Params:
+        """The armature on the seat (m_s + its mass) and, with the resistance from the
+        wire, the mean turn of the winding window (``turn_length``), so that R follows
+        the geometry."""
+        hw = self.hardware(params)
+        values = {"m_s": params.vehicle.m_s + hw.armature_mass_kg}
+        if params.winding.resistance == "wire":
+            values["turn_length"] = hw.turn_length_m
+        return params.with_overrides(values)
 
     def whole_run(self, law, run, params: Params, n_steps: int, base: int):
         from emseat_sym.backends.coil_loop import coil_loop
@@ -85,7 +103,8 @@ class ReluctanceCoil(Actuator):
                 "saturation_frac": float(np.mean(Y[row("sat_frac")])),
                 "E_battery_J": e["E_bat_J"], "E_resistive_J": e["E_R_J"],
                 "E_field_change_J": e["dW_field_J"], "E_mechanical_J": e["E_mech_J"],
-                "energy_balance_relative": e["relative"]}
+                "energy_balance_relative": e["relative"],
+                "copper_rise_K": run_copper_rise(self, params, e["E_R_J"])}
 
     def energy(self, Y, params: Params, run) -> dict:
         """From the loop's own integrals: the battery energy ∫ Σ u i dt, the copper loss
@@ -101,7 +120,8 @@ class ReluctanceCoil(Actuator):
                 "substeps": params.driver.current_substeps,
                 "designs": _voltage_designs(params),
                 "energy_J_per_h": "the paper's charge-based estimate V_bat x mean current "
-                                  "x 1 h, not the battery energy"}
+                                  "x 1 h, not the battery energy",
+                **workshop_summary(self, params)}
 
     def build_info(self, run) -> dict:
         return {"drive": run.drive}

@@ -31,6 +31,7 @@ from emseat_sym.params import Params
 from emseat_sym.seat_signals import Signal
 from emseat_sym.system.actuators.composed import ComposedActuator
 from emseat_sym.system.actuators.designs import VoiceCoilDesign
+from emseat_sym.system.workshop import workshop_summary
 
 __all__ = ["VoiceCoil"]
 
@@ -118,4 +119,8 @@ class VoiceCoil(ComposedActuator):
                 "substeps": params.driver.current_substeps,
                 "design": d.to_dict(),
                 "energy_J_per_h": "the paper's charge-based estimate V_bat x mean |i| "
-                                  "x 1 h, not the battery energy"}
+                                  "x 1 h, not the battery energy",
+                **workshop_summary(self, params)}
+
+    def hardware(self, params: Params):
+        return self.design.hardware(params)

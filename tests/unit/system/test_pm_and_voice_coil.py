@@ -31,10 +31,26 @@ def pair_force(d: HybridDesign, x, i):
     return (phi_l ** 2 - phi_u ** 2) / (MU_0 * d.S_h)
 
 
+def hybrid_armature(d: HybridDesign) -> float:
+    """The iron plate between the magnets, by hand: faces w × b (w along the flux path,
+    S = w b, b = aspect w), each coil's build t from its window N A_w / (k_fill) of height
+    2 t; the plate 2 w + t long, b wide, 2 w min(B, B_sat)/B_sat thick, B the gap's at the
+    end stop (0.1 g0) with 5 A adding to the magnet."""
+    lim = d.limits
+    w = math.sqrt(d.S_h / d.pole_aspect)
+    b = d.pole_aspect * w
+    t = math.sqrt(d.N_h * d.wire_area_h / lim.fill_factor / d.window_aspect)
+    B = MU_0 * (d.H_c * d.l_m + d.N_h * 5.0) / (2 * 0.1 * d.g_0 + d.l_m / d.mu_r)
+    return 7650.0 * (2 * w + t) * b * 2 * w * min(B, 1.2) / 1.2
+
+
 def test_the_hybrids_power_off_stiffness_and_frequency_follow_from_its_geometry():
     p, d = Params(), HybridDesign()
     a = HybridPair(d)
     info = a.summary(p)
+    m = p.vehicle.m_s + hybrid_armature(d)          # the armature moves with the seat
+    assert info["armature_mass_kg"] == pytest.approx(hybrid_armature(d), rel=1e-9)
+    assert info["m_s_with_armature_kg"] == pytest.approx(m, rel=1e-12)
     h = 1e-6
     k_neg = (pair_force(d, h, 0.0) - pair_force(d, -h, 0.0)) / (2 * h)
     assert info["negative_stiffness_N_per_m"] == pytest.approx(k_neg, rel=1e-6)
@@ -42,10 +58,10 @@ def test_the_hybrids_power_off_stiffness_and_frequency_follow_from_its_geometry(
     assert 0 < k_neg < 0.9 * p.vehicle.k_s
     k_off = p.vehicle.k_s - k_neg
     assert info["power_off_stiffness_N_per_m"] == pytest.approx(k_off, rel=1e-6)
-    f_off = math.sqrt(k_off / p.vehicle.m_s) / (2 * math.pi)
+    f_off = math.sqrt(k_off / m) / (2 * math.pi)
     assert info["f_power_off_Hz"] == pytest.approx(f_off, rel=1e-6)
     assert f_off < info["f_seat_Hz"] == pytest.approx(
-        math.sqrt(35000.0 / 80.0) / (2 * math.pi))
+        math.sqrt(35000.0 / m) / (2 * math.pi))
     # the force is odd and linear in the current at rest, its slope the force constant
     for i in (0.5, 2.0, 5.0):
         assert pair_force(d, 0.0, i) == pytest.approx(-pair_force(d, 0.0, -i), rel=1e-12)
