@@ -37,7 +37,10 @@ def test_with_ample_supply_the_voice_coil_is_the_ideal_current_source(inputs):
     p = P.with_overrides({"i_max": 100.0, "V_bat": 1000.0})
     runs = ("sfc", "ismc")
     vc = build_simulator(p, runs=runs, actuator="voice_coil")
-    ideal = build_simulator(p, runs=runs, actuator="ideal")
+    # the ideal sources on the seat that carries the moving coil
+    loaded = vc.actuator.loaded(p)
+    assert loaded.vehicle.m_s == pytest.approx(80.0 + vc.actuator.design.armature_mass)
+    ideal = build_simulator(loaded, runs=runs, actuator="ideal")
     for run in runs:
         r, ri = vc.simulate(run, zr, d), ideal.simulate(run, zr, d)
         assert np.max(np.abs(r["z_s"] - ri["z_s"])) < 1e-3 * np.max(np.abs(ri["z_s"]))
@@ -54,7 +57,7 @@ def test_the_hybrids_current_cancels_its_magnets_pull_on_the_passive_seat(inputs
     pull (k_neg (z_c − z_s) about rest), and the seat moves as the paper's passive seat."""
     zr, _ = inputs
     hy = build_simulator(P, runs=("passive",), actuator="hybrid")
-    ideal = build_simulator(P, runs=("passive",), actuator="ideal")
+    ideal = build_simulator(hy.actuator.loaded(P), runs=("passive",), actuator="ideal")
     r, ri = hy.simulate("passive", zr, 0 * zr), ideal.simulate("passive", zr, 0 * zr)
     assert _rms(r.acc) == pytest.approx(_rms(ri.acc), rel=1e-2)
     i = r["i_lower"] - r["i_upper"]

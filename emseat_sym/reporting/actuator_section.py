@@ -63,6 +63,41 @@ def _one_winding(info: Mapping) -> list[str]:
     return [text, ""]
 
 
+def _ok(ok) -> str:
+    return "not evaluated" if ok is None else ("yes" if ok else "**no**")
+
+
+def _workshop(info: Mapping) -> list[str]:
+    """The checks a workshop makes of the design, and the copper's rise in each run."""
+    checks = info.get("workshop")
+    if not checks:
+        return []
+    lines = ["### What a workshop would check", "",
+             f"The moving armature ({info['armature_mass_kg']:.4g} kg) rides on the seat: "
+             f"the runs take m_s = {info['m_s_with_armature_kg']:.5g} kg. The design's "
+             f"copper is {info['copper_mass_kg']:.4g} kg; binding limit: "
+             f"{info['binding_limit']}.", "",
+             "| check | value | bound | unit | passes | how |", "|---|---|---|---|---|---|"]
+    for c in checks:
+        lines.append(f"| {c['name']} | {format_number(c['value'])} | "
+                     f"{format_number(c['bound'])} | {c['unit']} | {_ok(c['ok'])} | "
+                     f"{c['source']} |")
+    by_run = info.get("workshop_runs") or {}
+    rows = [(run, case, {c["name"]: c for c in v["checks"]}, v["binding_limit"])
+            for run, cases in by_run.items() for case, v in cases.items()]
+    if rows:
+        lines += ["", "With each run's copper loss (one-node winding, its hot resistance "
+                  "on the supply):", "",
+                  "| run | case | temperature rise (K) | supply at i_max, hot (V) | "
+                  "binding limit |", "|---|---|---|---|---|"]
+        for run, case, c, binding in rows:
+            rise, supply = c.get("temperature_rise", {}), c.get("supply_i_max", {})
+            lines.append(f"| {run_label(run)} | {case_label(case)} | "
+                         f"{format_number(rise.get('value'))} | "
+                         f"{format_number(supply.get('value'))} | {binding} |")
+    return lines + [""]
+
+
 def _measured_section(results: Mapping, info: Mapping) -> list[str]:
     lines = [f"## The actuator: {info.get('label', results['plant'])}", ""]
     if "R_ohm" in info:
@@ -73,6 +108,7 @@ def _measured_section(results: Mapping, info: Mapping) -> list[str]:
                   "estimate (V_bat x mean current x 1 h); the battery energy below is "
                   "the integral of u i over the run.", ""]
     lines += _one_winding(info)
+    lines += _workshop(info)
     runs = results["runs"]
     measures = actuator_measures()
     keys = [k for k in measures

@@ -31,6 +31,7 @@ from emseat_sym.study.comfort_keys import comfort_keys, end_position_law
 from emseat_sym.study.skyhook import tune_skyhook
 from emseat_sym.study.h2 import tune_h2
 from emseat_sym.system.actuators import DEFAULT_ACTUATOR, get_actuator
+from emseat_sym.system.workshop import binding_limit, check_rows, workshop_checks
 from emseat_sym.toolchain.versions import key_versions, tool_versions
 
 if TYPE_CHECKING:  # the study is only read here; importing it would be circular
@@ -92,7 +93,7 @@ def study_results(study: "Study", run_id: str | None = None) -> Results:
     road = study.road
     return {
         "plant": act.name,
-        "plant_info": act.summary(p),
+        "plant_info": {**act.summary(p), **workshop_runs(act, p, runs)},
         "config": p.to_dict(),
         "road": {"class": road.road_class, "speed_kmh": p.road.speed_kmh,
                  "noise_convention": road.noise_convention, "seed": road.seed,
@@ -112,6 +113,21 @@ def study_results(study: "Study", run_id: str | None = None) -> Results:
         **({"actuator": actuator_summary(study)} if act.name == DEFAULT_ACTUATOR else {}),
         **study_checks(study),  # "saturation" and "flags" (evaluation/saturation.py)
     }
+
+
+def workshop_runs(act, params, runs: Mapping) -> dict:
+    """The workshop's checks of the actuator's design with each run's measures (its
+    copper loss heats the winding): ``workshop_runs`` run → case → {``checks``,
+    ``binding_limit``}; nothing for an actuator without hardware."""
+    if act.hardware(params) is None:
+        return {}
+    out: dict = {}
+    for run, cases in runs.items():
+        for case, m in cases.items():
+            checks = workshop_checks(act, params, m)
+            out.setdefault(run, {})[case] = {"checks": check_rows(checks),
+                                             "binding_limit": binding_limit(checks)}
+    return {"workshop_runs": out}
 
 
 def measures_key(study: "Study") -> list | None:

@@ -184,15 +184,16 @@ def _scenario(task: ChunkTask, point: Params, seed: int, values: np.ndarray,
                      task.actuator)
     act = sim.actuator
     rows = _plant_rows(act.output_names)
-    p = param_vector(point)
-    pc = p if task.retune else param_vector(task.nominal)
+    # each run on the actuator's loaded parameters (its armature on the seat)
+    p = param_vector(act.loaded(point))
+    pc = p if task.retune else param_vector(act.loaded(task.nominal))
     pt = point.with_overrides({"seed": int(seed)})
     road = road_from_params(pt)
     n, dt = pt.n_steps, pt.sim.dt
     t = np.arange(n) * dt
     ratio = float(pt.control.ratio)
     kept = {law: j for j, law in enumerate(task.laws)}
-    inputs = act.run_inputs(pt)                 # the actuator's run-time values (e.g. R)
+    inputs = act.run_inputs(act.loaded(pt))     # the actuator's run-time values (e.g. R)
     for c, case in enumerate(task.cases):
         d = disturbance_signal(pt, road.t) if CASES[case].disturbed else np.zeros(n)
         W = np.vstack([road.zr, d])

@@ -33,7 +33,7 @@ Examples
 >>> [c.name for c in checks]
 ['footprint', 'flux_density', 'supply_i_max', 'temperature_rise', 'armature_mass', 'copper_mass']
 >>> checks[3].ok is None, binding_limit(checks)
-(True, 'flux_density')
+(True, 'footprint')
 """
 
 from __future__ import annotations

@@ -1,22 +1,35 @@
-"""The hardware of the voice coil and of the hybrid pair: parameters with units, defaults
-and sources, checked like :mod:`emseat_sym.params`' (:mod:`emseat_sym.paramspec`).
+"""The hardware of the three actuators and the limits a workshop holds it to: parameters
+with units, defaults and sources, checked like :mod:`emseat_sym.params`'
+(:mod:`emseat_sym.paramspec`).
 
 The supply (V_bat) and the current limit (i_max) are the study's (``magnet`` group of
 :class:`~emseat_sym.params.Params`, 48 V and 5 A by default); what is here is the
 hardware itself, given to the actuator when it is made
-(``VoiceCoil(VoiceCoilDesign(B_gap=1.0))``). The defaults are a plausible build, not a
-sizing: they are chosen so that the actuators give 240–380 N at 5 A and leave the seat
-the travel of the registry's runs (the disturbed runs of the ideal study move the seat
-by up to 86 mm against the body, the softening + skyhook law's).
+(``VoiceCoil(VoiceCoilDesign(B_gap=0.4))``), and its :class:`WorkshopLimits`. Each design
+gives its :class:`Hardware` — the winding in a window of real build (so the mean turn,
+R and the copper follow the geometry), the armature that moves with the seat, the flux
+density at the smallest gap, the footprint — which
+:func:`~emseat_sym.system.workshop.workshop_checks` holds against the limits. The
+reluctance pair's geometry is the study's (K, N_turns and the wire),
+:class:`ReluctanceDesign` adding the window and the faces' shape.
+
+The defaults of the voice coil and of the hybrid pair are a buildable design, not a
+sizing: each passes every check of the workshop that needs no run at 48 V and 5 A, and
+leaves the seat the travel of the registry's runs (the disturbed runs of the ideal study
+move the seat by up to 86 mm against the body, the softening + skyhook law's). That
+costs the hybrid most of its force (61 N at 5 A): its gap of 130 mm, a magnet that must
+leave the seat stable with the power off, a seat's footprint, an armature of at most a
+quarter of the occupant's mass and 48 V across the hot winding leave little; the voice
+coil, its gap field spread over a large diameter, gives 700 N.
 
 Examples
 --------
 >>> d = VoiceCoilDesign()
->>> round(d.k_f, 2), round(d.R, 3), round(d.copper_mass, 2)
-(75.4, 1.081, 1.27)
+>>> round(d.k_f, 1), round(d.R, 3), round(d.copper_mass, 2), round(d.armature_mass, 2)
+(140.7, 5.533, 4.5, 4.56)
 >>> h = HybridDesign()
->>> round(h.mmf, 1), round(h.R, 2)
-(18000.0, 7.91)
+>>> round(h.mmf, 1), round(h.R, 2), round(h.copper_mass, 2), round(h.armature_mass, 2)
+(54000.0, 5.8, 6.8, 17.14)
 >>> VoiceCoilDesign(L_vc=-1.0)
 Traceback (most recent call last):
 ...
@@ -218,15 +231,20 @@ class ReluctanceDesign(_Checked):
 class VoiceCoilDesign(_Checked):
     """A moving coil in a magnet's radial gap: k_f = B l N, R from the wire."""
 
-    B_gap: float = positive(0.8, "T", "flux density of the magnet's gap at the coil",
-                            "assumed: NdFeB moving-coil actuators run 0.6-1.0 T in the gap")
-    N_vc: float = positive(300.0, "1", "turns of the coil")
-    d_vc: float = positive(0.1, "m", "mean diameter of one turn")
-    wire_area_vc: float = positive(1.5e-6, "m^2", "copper cross-section of the wire")
+    # A buildable default: 0.8 T in a 0.1 m coil's gap, 200 mm high for the stroke,
+    # would put 10.6 T through its centre pole; the gap's flux B_gap pi d_vc h_gap has to
+    # pass the pole and the outer ring at 1.2 T within the seat's footprint, and 48 V
+    # has to drive 5 A through the hot coil with at most 5 kg of copper.
+    B_gap: float = positive(0.35, "T", "flux density of the magnet's gap at the coil",
+                            "assumed: NdFeB moving-coil actuators run 0.3-1.0 T in the gap; "
+                            "here the centre pole's 1.2 T limits it")
+    N_vc: float = positive(400.0, "1", "turns of the coil")
+    d_vc: float = positive(0.32, "m", "mean diameter of one turn")
+    wire_area_vc: float = positive(1.25e-6, "m^2", "copper cross-section of the wire")
     L_vc: float = positive(3e-3, "H", "coil inductance, taken independent of the position",
                            "assumed: a coil of this size in an iron pot, 1-5 mH")
-    stroke_vc: float = positive(0.08, "m", "half stroke over which B l N holds (the coil "
-                                "overhangs the gap by it)")
+    stroke_vc: float = positive(0.08, "m", "half stroke over which B l N holds (the gap "
+                                "is longer than the coil by it at each end)")
     clearance_vc: float = positive(1e-3, "m", "closest approach to the end of the stroke "
                                    "before a run stops as contact")
     height_vc: float = positive(0.04, "m", "height of the coil along its axis; the magnet's "
@@ -293,24 +311,28 @@ class HybridDesign(_Checked):
     """The magnet pair with a permanent magnet in each circuit and the two coils in
     series (:mod:`emseat_sym.symbolic.hybrid`)."""
 
-    S_h: float = positive(0.07, "m^2", "pole area of each face (0.265 m x 0.265 m, "
-                          "within a seat's footprint)")
+    # A buildable default: square 0.265 m faces (0.07 m^2) took 38 kg of copper, a
+    # 300 kg armature and 41 V at 5 A across the hot winding. Long narrow faces carry
+    # their flux into a thin armature; a longer magnet restores the bias field of the
+    # smaller faces; 300 turns keep R(120 C) 5 A below 48 V with 7 kg of copper.
+    S_h: float = positive(0.015, "m^2", "pole area of each face (43 mm x 346 mm, within "
+                          "a seat's footprint)")
     g_0: float = positive(0.13, "m", "air gap of each magnet at rest (the seat's travel: "
-                          "the magnets' pull outgrows the spring and 5 A beyond 96 mm)")
-    l_m: float = positive(0.02, "m", "length of each permanent magnet along its flux")
+                          "the magnets' pull outgrows the spring and 5 A beyond 99 mm)")
+    l_m: float = positive(0.06, "m", "length of each permanent magnet along its flux")
     H_c: float = positive(900e3, "A/m", "coercivity of the magnet's linear recoil line",
                           NDFEB)
     mu_r: float = number(1.05, "1", "recoil permeability of the magnet", lo=1.0,
                          ref=NDFEB)
-    N_h: float = positive(600.0, "1", "turns of each coil")
-    wire_area_h: float = positive(3e-6, "m^2", "copper cross-section of the wire")
+    N_h: float = positive(300.0, "1", "turns of each coil")
+    wire_area_h: float = positive(1.5e-6, "m^2", "copper cross-section of the wire")
     clearance_h: float = positive(1e-3, "m", "smallest gap before a run stops as contact")
     stiffness_margin: float = number(0.9, "1", "largest negative stiffness of the magnets "
                                      "as a share of k_s (the seat stable with the power "
                                      "off)", lo=0.0, hi=1.0, lo_open=True, hi_open=True)
     window_aspect: float = positive(2.0, "1", "height of each winding window over its "
                                     "build", "assumed: a window twice as high as deep")
-    pole_aspect: float = positive(1.0, "1", "length of each face over its width along "
+    pole_aspect: float = positive(8.0, "1", "length of each face over its width along "
                                   "the flux path (1: square faces)")
     limits: WorkshopLimits = dataclasses.field(default_factory=WorkshopLimits)
 

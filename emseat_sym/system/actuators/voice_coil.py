@@ -20,7 +20,7 @@ Examples
 >>> a = VoiceCoil()
 >>> v = a.values(Params())
 >>> round(v["k_f"], 2), round(v["R_vc"], 3), v["V_bat"]
-(75.4, 1.081, 48.0)
+(140.74, 5.533, 48.0)
 >>> a.output_names[-6:]
 ('sat_frac', 'acc', 'i_upper', 'i_lower', 'F_act', 'W_field')
 """

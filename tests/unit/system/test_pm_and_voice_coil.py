@@ -76,7 +76,7 @@ def test_the_hybrids_power_off_stiffness_and_frequency_follow_from_its_geometry(
                                                       rel=1e-9)
 
 
-@pytest.mark.parametrize("change", [{"l_m": 0.04}, {"S_h": 0.25}, {"g_0": 0.07}])
+@pytest.mark.parametrize("change", [{"l_m": 0.12}, {"S_h": 0.25}, {"g_0": 0.07}])
 def test_a_hybrid_the_seat_could_not_carry_with_the_power_off_is_refused(change):
     a = HybridPair(HybridDesign(**change))
     k_neg = a.rest_values()["k_neg"]
@@ -91,15 +91,15 @@ def test_a_hybrid_the_seat_could_not_carry_with_the_power_off_is_refused(change)
 
 def test_a_softer_seat_is_refused_the_default_hybrid():
     a = ACTUATORS["hybrid"]
-    a.check_params(Params().with_overrides({"k_s": 12000.0}))     # 10.5 kN/m < 10.8 kN/m
-    with pytest.raises(ParameterError, match="0.9 k_s = 9900 N/m"):
-        a.check_params(Params().with_overrides({"k_s": 11000.0}))
+    a.check_params(Params().with_overrides({"k_s": 16000.0}))     # 13.8 kN/m < 14.4 kN/m
+    with pytest.raises(ParameterError, match="0.9 k_s = 13500 N/m"):
+        a.check_params(Params().with_overrides({"k_s": 15000.0}))
 
 
 def test_the_voice_coil_is_b_l_n_and_the_wire():
     d = VoiceCoilDesign()
-    assert d.k_f == pytest.approx(0.8 * math.pi * 0.1 * 300)
-    assert d.R == pytest.approx(1.72e-8 * math.pi * 0.1 * 300 / 1.5e-6)
+    assert d.k_f == pytest.approx(0.35 * math.pi * 0.32 * 400)
+    assert d.R == pytest.approx(1.72e-8 * math.pi * 0.32 * 400 / 1.25e-6)
     info = VoiceCoil(d).summary(Params())
     assert info["negative_stiffness_N_per_m"] == 0.0
     assert info["force_at_i_max_N"] == pytest.approx(5.0 * d.k_f)
