@@ -172,11 +172,18 @@ def test_a_sign_error_breaks_the_balance(inputs, actuator):
     longer equals the heat, the stored change and the work."""
     from emseat_sym.system import actuators
     zr, d = inputs
+    # a quarter second: the voice coil's back-EMF turned is k_f²/R = 3.6 kN s/m of
+    # negative damping, which throws the seat against its stop at 0.35 s
+    short = P.with_overrides({"t_end": 0.25})
+    zr, d = zr[:short.n_steps], d[:short.n_steps]
     saved = dict(actuators._REGISTRY)
     try:
-        sim = build_simulator(P, runs=("sfc",), actuator=_flipped(actuator))
-        e = sim.actuator.energy(sim.simulate("sfc", zr, d).y, P, registry.get_run("sfc"))
+        sim = build_simulator(short, runs=("sfc",), actuator=_flipped(actuator))
+        e = sim.actuator.energy(sim.simulate("sfc", zr, d).y, short,
+                                registry.get_run("sfc"))
     finally:
         actuators._REGISTRY.clear()
         actuators._REGISTRY.update(saved)
-    assert e["relative"] > 1e-3, e
+    # a hundred times the closing balance's tolerance (the copper loss, the largest term,
+    # is most of the supplied energy on a 48 V winding)
+    assert e["relative"] > 1e-4, e

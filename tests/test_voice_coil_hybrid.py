@@ -32,9 +32,11 @@ def _rms(x):
 def test_with_ample_supply_the_voice_coil_is_the_ideal_current_source(inputs):
     """At 100 A and 1 kV nothing saturates: the force k_f i follows the law's within the
     current loop's update, and the runs are the ideal sources' (a tenth of a per mil of
-    the seat's motion); at 48 V and 5 A the same laws saturate."""
+    the seat's motion); at 48 V and 5 A the same laws saturate. The current loop's update
+    holds R i of its start, so it lags by about R h / L of the step (R = 5.5 ohm,
+    L = 3 mH): 40 updates a sample keep that at 5 %."""
     zr, d = inputs
-    p = P.with_overrides({"i_max": 100.0, "V_bat": 1000.0})
+    p = P.with_overrides({"i_max": 100.0, "V_bat": 1000.0, "current_substeps": 40})
     runs = ("sfc", "ismc")
     vc = build_simulator(p, runs=runs, actuator="voice_coil")
     # the ideal sources on the seat that carries the moving coil
@@ -56,13 +58,15 @@ def test_the_hybrids_current_cancels_its_magnets_pull_on_the_passive_seat(inputs
     """The passive law asks for no force: the winding carries what holds the magnets'
     pull (k_neg (z_c − z_s) about rest), and the seat moves as the paper's passive seat."""
     zr, _ = inputs
-    hy = build_simulator(P, runs=("passive",), actuator="hybrid")
-    ideal = build_simulator(hy.actuator.loaded(P), runs=("passive",), actuator="ideal")
+    # the pull takes more than the buildable 5 A: a current limit that holds it
+    p = P.with_overrides({"i_max": 50.0, "V_bat": 1000.0})
+    hy = build_simulator(p, runs=("passive",), actuator="hybrid")
+    ideal = build_simulator(hy.actuator.loaded(p), runs=("passive",), actuator="ideal")
     r, ri = hy.simulate("passive", zr, 0 * zr), ideal.simulate("passive", zr, 0 * zr)
     assert _rms(r.acc) == pytest.approx(_rms(ri.acc), rel=1e-2)
     i = r["i_lower"] - r["i_upper"]
     x = r["z_c"] - r["z_s"]
-    info = hy.actuator.summary(P)
+    info = hy.actuator.summary(p)
     expected = info["negative_stiffness_N_per_m"] * x / info["force_constant_N_per_A"]
     assert _rms(i) == pytest.approx(_rms(expected), rel=0.05) and _rms(i) > 0.05
     # what is left is the pull's change within a sample and the current loop's lag

@@ -17,10 +17,11 @@ The defaults of the voice coil and of the hybrid pair are a buildable design, no
 sizing: each passes every check of the workshop that needs no run at 48 V and 5 A, and
 leaves the seat the travel of the registry's runs (the disturbed runs of the ideal study
 move the seat by up to 86 mm against the body, the softening + skyhook law's). That
-costs the hybrid most of its force (61 N at 5 A): its gap of 130 mm, a magnet that must
-leave the seat stable with the power off, a seat's footprint, an armature of at most a
-quarter of the occupant's mass and 48 V across the hot winding leave little; the voice
-coil, its gap field spread over a large diameter, gives 700 N.
+costs the hybrid most of its force (35 N at 5 A): its gap of 130 mm, a magnet that must
+leave even the conventional seat (4.5 kN/m) stable with the power off, a seat's
+footprint, an armature of at most a quarter of the occupant's mass and 48 V across the
+hot winding leave little; the voice coil, its gap field spread over a large diameter,
+gives 700 N.
 
 Examples
 --------
@@ -29,7 +30,7 @@ Examples
 (140.7, 5.533, 4.5, 4.56)
 >>> h = HybridDesign()
 >>> round(h.mmf, 1), round(h.R, 2), round(h.copper_mass, 2), round(h.armature_mass, 2)
-(54000.0, 5.8, 6.8, 17.14)
+(18000.0, 6.29, 7.37, 15.56)
 >>> VoiceCoilDesign(L_vc=-1.0)
 Traceback (most recent call last):
 ...
@@ -312,19 +313,20 @@ class HybridDesign(_Checked):
     series (:mod:`emseat_sym.symbolic.hybrid`)."""
 
     # A buildable default: square 0.265 m faces (0.07 m^2) took 38 kg of copper, a
-    # 300 kg armature and 41 V at 5 A across the hot winding. Long narrow faces carry
-    # their flux into a thin armature; a longer magnet restores the bias field of the
-    # smaller faces; 300 turns keep R(120 C) 5 A below 48 V with 7 kg of copper.
-    S_h: float = positive(0.015, "m^2", "pole area of each face (43 mm x 346 mm, within "
+    # 300 kg armature and 41 V at 5 A across the hot winding. Narrow faces carry their
+    # flux into a thin armature; 400 turns keep R(120 C) 5 A below 48 V with 7.4 kg of
+    # copper; the magnet's negative stiffness stays below 0.9 of the conventional seat's
+    # k_s (4.5 kN/m, a registry run), whose seat the weak current could not hold.
+    S_h: float = positive(0.015, "m^2", "pole area of each face (61 mm x 245 mm, within "
                           "a seat's footprint)")
     g_0: float = positive(0.13, "m", "air gap of each magnet at rest (the seat's travel: "
-                          "the magnets' pull outgrows the spring and 5 A beyond 99 mm)")
-    l_m: float = positive(0.06, "m", "length of each permanent magnet along its flux")
+                          "the magnets' pull outgrows the spring and 5 A beyond 123 mm)")
+    l_m: float = positive(0.02, "m", "length of each permanent magnet along its flux")
     H_c: float = positive(900e3, "A/m", "coercivity of the magnet's linear recoil line",
                           NDFEB)
     mu_r: float = number(1.05, "1", "recoil permeability of the magnet", lo=1.0,
                          ref=NDFEB)
-    N_h: float = positive(300.0, "1", "turns of each coil")
+    N_h: float = positive(400.0, "1", "turns of each coil")
     wire_area_h: float = positive(1.5e-6, "m^2", "copper cross-section of the wire")
     clearance_h: float = positive(1e-3, "m", "smallest gap before a run stops as contact")
     stiffness_margin: float = number(0.9, "1", "largest negative stiffness of the magnets "
@@ -332,7 +334,7 @@ class HybridDesign(_Checked):
                                      "off)", lo=0.0, hi=1.0, lo_open=True, hi_open=True)
     window_aspect: float = positive(2.0, "1", "height of each winding window over its "
                                     "build", "assumed: a window twice as high as deep")
-    pole_aspect: float = positive(8.0, "1", "length of each face over its width along "
+    pole_aspect: float = positive(4.0, "1", "length of each face over its width along "
                                   "the flux path (1: square faces)")
     limits: WorkshopLimits = dataclasses.field(default_factory=WorkshopLimits)
 

@@ -27,7 +27,7 @@ Examples
 >>> from emseat_sym.params import Params
 >>> r = HybridPair().rest_values()
 >>> round(r["k_i"], 2), round(r["k_neg"]), round(r["L_rest"], 4)
-(12.14, 13785, 0.0107)
+(6.97, 2249, 0.0216)
 """
 
 from __future__ import annotations

@@ -76,7 +76,7 @@ def test_the_hybrids_power_off_stiffness_and_frequency_follow_from_its_geometry(
                                                       rel=1e-9)
 
 
-@pytest.mark.parametrize("change", [{"l_m": 0.12}, {"S_h": 0.25}, {"g_0": 0.07}])
+@pytest.mark.parametrize("change", [{"l_m": 0.12}, {"S_h": 0.25}, {"g_0": 0.03}])
 def test_a_hybrid_the_seat_could_not_carry_with_the_power_off_is_refused(change):
     a = HybridPair(HybridDesign(**change))
     k_neg = a.rest_values()["k_neg"]
@@ -91,9 +91,9 @@ def test_a_hybrid_the_seat_could_not_carry_with_the_power_off_is_refused(change)
 
 def test_a_softer_seat_is_refused_the_default_hybrid():
     a = ACTUATORS["hybrid"]
-    a.check_params(Params().with_overrides({"k_s": 16000.0}))     # 13.8 kN/m < 14.4 kN/m
-    with pytest.raises(ParameterError, match="0.9 k_s = 13500 N/m"):
-        a.check_params(Params().with_overrides({"k_s": 15000.0}))
+    a.check_params(Params().with_overrides({"k_s": 3000.0}))      # 2.25 kN/m < 2.7 kN/m
+    with pytest.raises(ParameterError, match="0.9 k_s = 2160 N/m"):
+        a.check_params(Params().with_overrides({"k_s": 2400.0}))
 
 
 def test_the_voice_coil_is_b_l_n_and_the_wire():
@@ -154,8 +154,8 @@ def test_the_new_actuators_report_every_common_output_and_their_force():
 def test_the_command_line_refuses_an_unstable_hybrid_before_any_work(capsys, tmp_path):
     from emseat_sym.cli import main
     out = tmp_path / "never"
-    assert main(["reproduce", "--plant", "hybrid", "--set", "k_s=10000", "--quiet",
+    assert main(["reproduce", "--plant", "hybrid", "--set", "k_s=2400", "--quiet",
                  "--out", str(out)]) == 2
     err = capsys.readouterr().err
-    assert "negative stiffness" in err and "0.9 k_s = 9000 N/m" in err
+    assert "negative stiffness" in err and "0.9 k_s = 2160 N/m" in err
     assert err.count("\n") == 1 and "Traceback" not in err and not out.exists()
