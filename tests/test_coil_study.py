@@ -110,14 +110,11 @@ def test_reproduce_on_the_coil_plant(tmp_path, capsys):
 
 def test_passive_tuned_is_tuned_on_the_coil_plant():
     """The Wk-optimal damper is searched on the actuator the study runs: on the coil
-    plant it beats the paper's passive seat (it was the untuned seat there). A seat-sized
-    pair (500 turns on 0.02 m² faces): the paper's 0.382 m² faces would put a 7.8 t
-    armature on the seat."""
-    from emseat_sym.params import MU_0, Params
+    plant it beats the paper's passive seat (it was the untuned seat there)."""
+    from emseat_sym.params import Params
     from emseat_sym.study.results import study_results
     from emseat_sym.study.simulate import run_study
-    p = Params().with_overrides({"t_end": 4.0, "N_turns": 500.0, "wire_area": 2e-6,
-                                 "K": MU_0 * 500.0 ** 2 * 0.02 / 4})
+    p = Params().with_overrides({"t_end": 4.0})
     study = run_study(p, actuator="coil")
     res = study_results(study)["runs"]
     tuned, plain = res["passive_tuned"]["clean"], res["passive"]["clean"]

@@ -73,8 +73,12 @@ def _workshop(info: Mapping) -> list[str]:
     if not checks:
         return []
     lines = ["### What a workshop would check", "",
-             f"The moving armature ({info['armature_mass_kg']:.4g} kg) rides on the seat: "
-             f"the runs take m_s = {info['m_s_with_armature_kg']:.5g} kg. The design's "
+             (f"The moving armature ({info['armature_mass_kg']:.4g} kg) rides on the "
+              f"seat: the runs take m_s = {info['m_s_with_armature_kg']:.5g} kg. "
+              if info.get("armature_on_seat", True) else
+              f"The moving armature would weigh {info['armature_mass_kg']:.4g} kg; the "
+              f"runs keep the paper's seat (m_s = {info['m_s_with_armature_kg']:.5g} kg). ")
+             + f"The design's "
              f"copper is {info['copper_mass_kg']:.4g} kg; binding limit: "
              f"{info['binding_limit']}.", "",
              "| check | value | bound | unit | passes | how |", "|---|---|---|---|---|---|"]

@@ -221,5 +221,6 @@ def workshop_summary(actuator, params: Params, measures: Mapping | None = None) 
     return {"hardware": hw.to_dict(), "copper_mass_kg": hw.copper_mass_kg,
             "armature_mass_kg": hw.armature_mass_kg,
             "m_s_with_armature_kg": actuator.loaded(params).vehicle.m_s,
+            "armature_on_seat": actuator.loaded(params) is not params,
             "workshop": check_rows(checks), "binding_limit": binding_limit(checks),
             "workshop_limits": limits_of(actuator).to_dict()}

@@ -211,6 +211,11 @@ class ReluctanceDesign(_Checked):
     pole_aspect: float = positive(1.0, "1", "length of each face over its width along "
                                   "the flux path (1: square faces)")
     limits: WorkshopLimits = dataclasses.field(default_factory=WorkshopLimits)
+    # The paper's 0.382 m^2 faces would put a 7.8 t armature on the seat: by default the
+    # coil runs the paper's seat and wire (its exports and its sizing compare with that),
+    # and its checks say what the build would weigh; on_seat=True runs the loop with the
+    # armature on the seat and the window's mean turn.
+    on_seat: bool = False
 
     def hardware(self, params) -> Hardware:
         """The pair at ``params`` (a :class:`~emseat_sym.params.Params`)."""

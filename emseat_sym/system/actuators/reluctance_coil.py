@@ -62,9 +62,11 @@ class ReluctanceCoil(Actuator):
         return self.design.hardware(params)
 
     def loaded(self, params: Params) -> Params:
-        """The armature on the seat (m_s + its mass) and, with the resistance from the
-        wire, the mean turn of the winding window (``turn_length``), so that R follows
-        the geometry."""
+        """With ``design.on_seat``: the armature on the seat (m_s + its mass) and, with the
+        resistance from the wire, the mean turn of the winding window (``turn_length``),
+        so that R follows the geometry; else ``params`` (the paper's seat and wire)."""
+        if not self.design.on_seat:
+            return params
         hw = self.hardware(params)
         values = {"m_s": params.vehicle.m_s + hw.armature_mass_kg}
         if params.winding.resistance == "wire":

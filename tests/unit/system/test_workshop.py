@@ -64,7 +64,12 @@ def test_the_reluctance_pairs_checks_follow_from_its_geometry(over):
     assert c["temperature_rise"].value is None and c["temperature_rise"].ok is None
     # R follows the window: a thicker winding has a longer mean turn than its pole's
     assert h["lt"] > 4 * np.sqrt(h["S"])
-    # the loop runs on that R and with the armature on the seat
+    # the paper's coil runs the paper's seat; on the seat, the loop takes that R and
+    # the armature
+    assert coil.loaded(p) is p
+    from emseat_sym.system.actuators.designs import ReluctanceDesign
+    from emseat_sym.system.actuators.reluctance_coil import ReluctanceCoil
+    coil = ReluctanceCoil(ReluctanceDesign(on_seat=True))
     loaded = coil.loaded(p)
     assert coil_resistance(loaded) == pytest.approx(h["R"], rel=1e-12)
     assert coil.run_inputs(loaded)[0][0] == pytest.approx(h["R"], rel=1e-12)
