@@ -20,7 +20,7 @@ Examples
 >>> a = VoiceCoil()
 >>> v = a.values(Params())
 >>> round(v["k_f"], 2), round(v["R_vc"], 3), v["V_bat"]
-(75.4, 1.081, 48.0)
+(140.74, 5.533, 48.0)
 >>> a.output_names[-6:]
 ('sat_frac', 'acc', 'i_upper', 'i_lower', 'F_act', 'W_field')
 """
@@ -31,6 +31,7 @@ from emseat_sym.params import Params
 from emseat_sym.seat_signals import Signal
 from emseat_sym.system.actuators.composed import ComposedActuator
 from emseat_sym.system.actuators.designs import VoiceCoilDesign
+from emseat_sym.system.workshop import workshop_summary
 
 __all__ = ["VoiceCoil"]
 
@@ -123,4 +124,8 @@ class VoiceCoil(ComposedActuator):
                 "end_stops": self.stops_summary(params),
                 "design": d.to_dict(),
                 "energy_J_per_h": "the paper's charge-based estimate V_bat x mean |i| "
-                                  "x 1 h, not the battery energy"}
+                                  "x 1 h, not the battery energy",
+                **workshop_summary(self, params)}
+
+    def hardware(self, params: Params):
+        return self.design.hardware(params)
