@@ -28,11 +28,19 @@ from emseat_sym.study.road import road_from_params
 from emseat_sym.study.simulate import build_simulator
 from emseat_sym.toolchain.compiler import DEFAULT_CFLAGS
 
-__all__ = ["AIM_PCT", "SUMMARY_KEYS", "winding_of", "check_levels", "score", "reduction_text",
+__all__ = ["AIM_PCT", "AIM_PASSIVE_PCT", "AIM_CONVENTIONAL_PCT", "candidate_params", "SUMMARY_KEYS", "winding_of", "check_levels", "score", "reduction_text",
            "design_text", "quick_note", "SizingSearch", "point_summary", "gap_frontier"]
 
-AIM_PCT = 50.0
-"""The aim: Wk-weighted seat acceleration reduced by this much against passive, %."""
+AIM_PASSIVE_PCT = 60.0
+"""The aim: Wk-weighted seat acceleration at least this much below the paper's passive
+seat, % (mean over the road seeds of the check, clean class-C road)."""
+
+AIM_CONVENTIONAL_PCT = 25.0
+"""The aim: and at least this much below the conventional seat
+(:func:`~emseat_sym.study.baselines.conventional_seat`), %."""
+
+AIM_PCT = AIM_PASSIVE_PCT
+"""The aim against the passive seat, the one the coil's tracking search scores by, %."""
 
 _CLEAN = next(c.name for c in registry.CASES.values() if not c.disturbed)
 
@@ -109,7 +117,7 @@ def check_levels(name: str, values, unit: str) -> tuple:
     return tuple(sorted(out))
 
 
-def _candidate_params(base: Params, gap: float, K: float, i0: float, R: float,
+def candidate_params(base: Params, gap: float, K: float, i0: float, R: float,
                       pole: float, V_bat: float) -> Params:
     return base.with_overrides({
         "gap_total": 2 * gap, "z0": gap, "z0_unloaded": 1.05 * gap, "K": K,
@@ -258,7 +266,7 @@ class SizingSearch:
         u = design["u_max_V"] if u_max is None else float(u_max)
         w = winding_of(design["K"], self.base, design["copper_kg"])
         sim = self.fn_of(design["pole"])
-        cp = _candidate_params(self.base, design["gap_m"], design["K"], design["i_bias_A"],
+        cp = candidate_params(self.base, design["gap_m"], design["K"], design["i_bias_A"],
                                w["R_ohm"], design["pole"], u)
         res = _evaluate(sim, cp, zr, math.nan if ref is None else ref, d, case)
         if ref is None:
@@ -288,7 +296,7 @@ class SizingSearch:
         if key not in self.seen:
             w = winding_of(K, self.base, copper)
             sim = self.fn_of(pole)
-            cp = _candidate_params(self.base, gap, K, i0, w["R_ohm"], pole, u_max)
+            cp = candidate_params(self.base, gap, K, i0, w["R_ohm"], pole, u_max)
             res = _evaluate(sim, cp, self.zr, self.ref_wk)
             self.seen[key] = {"u_max_V": u_max, "copper_kg": copper, "gap_m": gap, "K": K,
                               "N_turns": w["N_turns"], "wire_area_m2": w["wire_area_m2"],
