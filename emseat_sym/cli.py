@@ -123,6 +123,11 @@ def _cmd_reproduce(args) -> int:
         overrides.append(f"noise_convention={args.noise_convention}")
     args.assignments = list(args.assignments) + overrides
     params = _params(args, plausible=False)
+    if args.design is not None:   # the sized hardware and its law (emseat size --out)
+        from emseat_sym.study.sizing_design_file import load_design
+        if args.plant != "ideal":
+            raise ParameterError("--design gives the actuator; leave out --plant")
+        args.plant, params, _ = load_design(args.design, params)
     from emseat_sym.study.outdir import check_out_path
     check_out_path(args.out)  # before anything reads the folder (it may be "" or "/")
     # Refuse too much work before the heavy libraries are even imported; then the
@@ -187,7 +192,34 @@ def _cmd_audit(args) -> int:
     return 0
 
 
+def _cmd_size_types(args) -> int:
+    from emseat_sym.study.sizing_space import SPACES, check_laws, check_types
+    from emseat_sym.study.sizing_types import check_count, size_types, types_text
+    for flag in ("budget", "supplies", "budgets"):
+        if getattr(args, flag) is not None:
+            raise ParameterError(f"--{flag} is an option of the coil's tracking search; "
+                                 "add --tracking")
+    params = _params(args)
+    kinds = None if args.types is None else check_types(args.types)
+    laws = None if args.laws is None else check_laws(args.laws, kinds or tuple(SPACES))
+    n = check_count(args.check_seeds, args.quick)
+    if args.out is not None:
+        from emseat_sym.study.outdir import check_out_path
+        check_out_path(args.out)  # before any work
+    result = size_types(params, quick=args.quick, types=kinds, laws=laws, check_seeds=n,
+                        out_dir=args.out, progress=not args.quiet)
+    print(json.dumps(result, indent=2) if args.json else types_text(result))
+    if args.out is not None and not args.json:
+        print(f"wrote {args.out}/: {', '.join(result['files'])}")
+    return 0
+
+
 def _cmd_size(args) -> int:
+    if not args.tracking:
+        return _cmd_size_types(args)
+    if args.types is not None or args.laws is not None:
+        raise ParameterError("--types and --laws choose what the search over actuator types "
+                             "tries; leave them out with --tracking")
     from emseat_sym.study.sizing import size, sizing_text
     from emseat_sym.study.sizing_design import check_levels
     params = _params(args)
@@ -340,6 +372,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="print one JSON object: the files written and, per run and case, "
                         "the acceleration RMS, its reduction against the passive seat and "
                         "the Wk-weighted RMS")
+    p.add_argument("--design", default=None, metavar="FILE",
+                   help="run the study on a sized design: the design.json that emseat "
+                        "size --out writes (its actuator, hardware, supply and law)")
     p.add_argument("--plant", default="ideal", metavar="ACTUATOR",
                    help="what drives the seat: ideal current sources (default), coil "
                         "(R-L coils on V_bat), voice_coil or hybrid (permanent-magnet-"
@@ -358,11 +393,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_audit)
 
-    p = _sub(sub, "size", "search gap, turns, bias and poles under V_bat, i_max, copper")
+    p = _sub(sub, "size", "search actuator type x geometry x law under V_bat and i_max")
     _add_params_options(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quick", action="store_true",
                    help="a small grid on 4 s of road (well under a minute)")
+    p.add_argument("--types", default=None, metavar="TYPE,...",
+                   help="actuator types to size: coil, voice_coil, hybrid (default all)")
+    p.add_argument("--laws", default=None, metavar="RUN,...",
+                   help="law runs to try (default each type's: skyhook, h2_lqg and its "
+                        "tracking law; h2_lqg with --quick)")
+    p.add_argument("--tracking", action="store_true",
+                   help="the coil's tracking search instead (gap, K, bias and poles of "
+                        "ismc_bias, with its supply and copper frontiers)")
     p.add_argument("--budget", default=None, metavar="KG",
                    help="copper mass per magnet, kg (default: copper_budget)")
     p.add_argument("--supplies", default=None, metavar="V,V,...",
@@ -372,11 +415,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="copper budgets of the frontier against copper (default "
                         "5,10,20,40; 5,20 with --quick; none to skip)")
     p.add_argument("--check-seeds", default=None, metavar="N",
-                   help="run every frontier design again on N more road seeds, with and "
-                        "without the disturbance (default 4; 1 with --quick)")
+                   help="road seeds every frontier design runs on (default 20, 2 with "
+                        "--quick; with --tracking: N more seeds, default 4, 1 with --quick)")
     p.add_argument("--out", default=None, metavar="DIR",
-                   help="write the candidate table, the frontiers, their figures and "
-                        "sizing.md into DIR (replaced as one unit)")
+                   help="write design.json (the chosen design), the frontiers and "
+                        "sizing_types.md into DIR (replaced as one unit; with --tracking "
+                        "the candidate table, the frontiers, their figures and sizing.md)")
     p.add_argument("--format", default="png", metavar="png,pdf,svg",
                    help="figure formats with --out, comma-separated (default: png)")
     p.add_argument("--dpi", default=None, help="PNG resolution with --out (default: 150)")

@@ -51,6 +51,10 @@ __all__ = [
     "RUNS",
     "REFERENCE_RUN",
     "BENCH_RUN",
+    "CONVENTIONAL_RUN",
+    "COMFORT_RUNS",
+    "TRACKING_RUN",
+    "COIL_TRACKING_RUN",
     "Case",
     "CASES",
     "run_names",
@@ -273,6 +277,19 @@ REFERENCE_RUN = "passive"
 
 BENCH_RUN = "ismc"
 """The run ``emseat bench`` times (the paper's preferred controller)."""
+
+CONVENTIONAL_RUN = "conventional"
+"""The conventional seat, the second baseline of the sizing's aim."""
+
+COMFORT_RUNS = ("skyhook", "h2_lqg")
+"""The comfort laws from the sensors a seat carries, tried on every actuator the sizing
+sizes."""
+
+TRACKING_RUN = BENCH_RUN
+"""The paper's preferred tracking law, as the sizing tries it on the composed actuators."""
+
+COIL_TRACKING_RUN = "ismc_bias"
+"""The paper's tracking law through the reluctance coils' bias-current drive."""
 
 
 @dataclass(frozen=True)

@@ -34,7 +34,7 @@ def sized(tmp_path_factory):
     out = tmp_path_factory.mktemp("size") / "sizing"
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
-        assert main(["size", "--quick", "--json", "--quiet", "--out", str(out)]) == 0
+        assert main(["size", "--tracking", "--quick", "--json", "--quiet", "--out", str(out)]) == 0
     return json.loads(buf.getvalue()), out
 
 
@@ -148,7 +148,7 @@ def test_verdict_names_what_reaches_the_aim(sized):
 ])
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, capsys, bad, word):
     out = tmp_path / "s"
-    assert main(["size", "--quick", "--out", str(out), *bad]) == 2
+    assert main(["size", "--tracking", "--quick", "--out", str(out), *bad]) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and word in err
     assert list(tmp_path.iterdir()) == []
@@ -156,7 +156,7 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, capsys, bad, 
 
 def test_out_refuses_a_folder_it_did_not_write(tmp_path, capsys):
     (tmp_path / "proj" / "src").mkdir(parents=True)
-    assert main(["size", "--quick", "--out", str(tmp_path / "proj")]) == 2
+    assert main(["size", "--tracking", "--quick", "--out", str(tmp_path / "proj")]) == 2
     assert "was not written by emseat" in capsys.readouterr().err
     assert [p.name for p in tmp_path.iterdir()] == ["proj"]
 
@@ -277,7 +277,7 @@ def _significant_digits(number: str) -> int:
 
 
 def test_quick_text_is_formatted_headed_and_marked_as_an_estimate(capsys):
-    assert main(["size", "--quick", "--check-seeds", "1"]) == 0
+    assert main(["size", "--tracking", "--quick", "--check-seeds", "1"]) == 0
     out, err = capsys.readouterr()
     text = out + err
     assert "None" not in text

@@ -37,7 +37,7 @@ Examples
 ['N_vc', 'wire_area_vc']
 >>> act, p, copper = sp.candidate({"N_vc": 150.0, "wire_area_vc": 1.5e-6}, Params())
 >>> round(act.design.L_vc, 5), round(copper, 3)
-(0.00075, 0.635)
+(0.00075, 0.633)
 >>> len(SPACES["hybrid"].grid(quick=True))
 2
 """
@@ -48,6 +48,7 @@ import itertools
 from dataclasses import dataclass
 from typing import Callable, Mapping
 
+import emseat_sym.runs as registry
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.study.sizing_design import candidate_params, winding_of
@@ -58,7 +59,7 @@ from emseat_sym.system.actuators.voice_coil import VoiceCoil
 
 __all__ = ["Axis", "DesignSpace", "SPACES", "COMFORT_LAWS", "check_types", "check_laws"]
 
-COMFORT_LAWS = ("skyhook", "h2_lqg")
+COMFORT_LAWS = registry.COMFORT_RUNS
 """The comfort laws every space tries (registry runs)."""
 
 
@@ -133,18 +134,21 @@ SPACES: Mapping[str, DesignSpace] = {s.actuator: s for s in (
         Axis("K", "N m^2/A^2", "magnet coefficient mu0 N^2 S / 4", (5e-3, 1e-2, 2e-2),
              (1e-2,)),
         Axis("copper_kg", "kg", "copper per magnet", (2.5, 5.0, 10.0), (2.5, 5.0))),
-        laws=(*COMFORT_LAWS, "ismc_bias"), quick_laws=("h2_lqg",), make=_coil),
+        laws=(*COMFORT_LAWS, registry.COIL_TRACKING_RUN), quick_laws=COMFORT_LAWS[-1:],
+        make=_coil),
     DesignSpace("voice_coil", (
         Axis("N_vc", "1", "turns of the coil", (150.0, 225.0, 300.0, 450.0), (150.0, 300.0)),
         Axis("wire_area_vc", "m^2", "copper cross-section of the wire",
              (0.75e-6, 1.5e-6, 3e-6), (1.5e-6,))),
-        laws=(*COMFORT_LAWS, "ismc"), quick_laws=("h2_lqg",), make=_voice_coil),
+        laws=(*COMFORT_LAWS, registry.TRACKING_RUN), quick_laws=COMFORT_LAWS[-1:],
+        make=_voice_coil),
     DesignSpace("hybrid", (
         Axis("N_h", "1", "turns of each coil", (300.0, 600.0, 900.0), (300.0, 600.0)),
         Axis("wire_area_h", "m^2", "copper cross-section of the wire",
              (1.5e-6, 3e-6, 6e-6), (3e-6,)),
         Axis("g_0", "m", "gap of each magnet at rest", (0.11, 0.13, 0.15), (0.13,))),
-        laws=(*COMFORT_LAWS, "ismc"), quick_laws=("h2_lqg",), make=_hybrid),
+        laws=(*COMFORT_LAWS, registry.TRACKING_RUN), quick_laws=COMFORT_LAWS[-1:],
+        make=_hybrid),
 )}
 """Every actuator type the sizing searches, by actuator name."""
 

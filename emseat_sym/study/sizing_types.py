@@ -31,7 +31,9 @@ mean reduction; :mod:`emseat_sym.study.sizing_design_file` writes it as ``design
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -43,12 +45,15 @@ from emseat_sym.progress import finite_or_none, say
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.road import road_from_params
 from emseat_sym.study.simulate import build_simulator
+from emseat_sym.study.outdir import staged_output
+from emseat_sym.study.results import new_run_id
 from emseat_sym.study.sizing_design import AIM_CONVENTIONAL_PCT, AIM_PASSIVE_PCT
+from emseat_sym.study.sizing_design_file import write_design
 from emseat_sym.study.sizing_limits import binding_limit, design_limits, limit_dict
 from emseat_sym.study.sizing_space import SPACES, check_laws, check_types
 
 __all__ = ["CHECK_SEEDS", "QUICK_CHECK_SEEDS", "QUICK_T_END", "TypeSearch", "size_types",
-           "frontier", "types_text"]
+           "frontier", "types_text", "check_count", "write_types"]
 
 CHECK_SEEDS = 20
 """Road seeds every frontier design runs on (the study's seed first)."""
@@ -61,7 +66,7 @@ QUICK_T_END = 4.0
 
 _CLEAN = next(c.name for c in registry.CASES.values() if not c.disturbed)
 _PULSE = next(c.name for c in registry.CASES.values() if c.disturbed)
-_CONVENTIONAL = "conventional"
+_CONVENTIONAL = registry.CONVENTIONAL_RUN
 
 
 class TypeSearch:
@@ -84,8 +89,9 @@ class TypeSearch:
             d = disturbance_signal(p, road.t) if pulse else np.zeros_like(road.zr)
             fs = 1.0 / self.base.sim.dt
             out = {"zr": road.zr, "d": d}
-            for run, key in ((registry.REFERENCE_RUN, "passive"), (_CONVENTIONAL, "conventional")):
-                if pulse and key == "conventional":
+            for run, key in ((registry.REFERENCE_RUN, "a_w_passive"),
+                             (_CONVENTIONAL, "a_w_conventional")):
+                if pulse and run == _CONVENTIONAL:
                     out[key] = None       # judged on the road alone (its registry cases)
                     continue
                 try:
@@ -143,8 +149,8 @@ class TypeSearch:
                        power_W=finite_or_none(own.get("E_battery_J", math.nan) / t_run),
                        current_max_A=float(np.max(cur)),
                        voltage_max_V=finite_or_none(own.get("voltage_max_V", math.nan)))
-            for key, ref in (("reduction_passive_pct", rd["passive"]),
-                             ("reduction_conventional_pct", rd["conventional"])):
+            for key, ref in (("reduction_passive_pct", rd["a_w_passive"]),
+                             ("reduction_conventional_pct", rd["a_w_conventional"])):
                 if ref is not None and math.isfinite(wk):
                     row[key] = float(100.0 * (1.0 - wk / ref))
         limits = design_limits(act, p, measures)
@@ -222,7 +228,7 @@ def check_seed_list(base: Params, n: int) -> list[int]:
 
 def size_types(params: Params | None = None, quick: bool = False, types=None, laws=None,
                check_seeds: int | None = None, engine: str = "c", cache_dir=None,
-               progress: bool = False) -> dict:
+               progress: bool = False, out_dir=None) -> dict:
     """Search every type's axes under every law it is tried with, find the frontiers,
     check each frontier design on the seeds and with the pulse, and choose the design.
 
@@ -239,6 +245,9 @@ def size_types(params: Params | None = None, quick: bool = False, types=None, la
         skipped on it).
     check_seeds : int, optional
         Seeds of the check (default :data:`CHECK_SEEDS`, quick :data:`QUICK_CHECK_SEEDS`).
+    out_dir : str or Path, optional
+        Write ``design.json`` (the chosen design), ``sizing_types.json`` (this result) and
+        ``sizing_types.md`` here as one unit (checked before the search runs).
 
     Returns
     -------
@@ -252,10 +261,47 @@ def size_types(params: Params | None = None, quick: bool = False, types=None, la
     base = Params() if params is None else params
     kinds = tuple(SPACES) if types is None else check_types(types)
     chosen = None if laws is None else check_laws(laws, kinds)
-    n_seeds = (QUICK_CHECK_SEEDS if quick else CHECK_SEEDS) if check_seeds is None \
-        else int(check_seeds)
-    if not 1 <= n_seeds <= 100:
-        raise ParameterError(f"--check-seeds {check_seeds!r} is out of range; allowed 1 .. 100")
+    n_seeds = check_count(check_seeds, quick)
+    if out_dir is None:
+        return _size_types(base, quick, kinds, chosen, n_seeds, engine, cache_dir, progress)
+    with staged_output(out_dir, new_run_id(base.road.seed)) as staged:
+        result = _size_types(base, quick, kinds, chosen, n_seeds, engine, cache_dir,
+                             progress)
+        result["files"] = write_types(staged.stage, result, base)
+        staged.commit()
+    return result
+
+
+def check_count(n, quick: bool) -> int:
+    """The number of check seeds: ``n`` (1 .. 100), default :data:`CHECK_SEEDS`
+    (:data:`QUICK_CHECK_SEEDS` with ``quick``)."""
+    if n is None:
+        return QUICK_CHECK_SEEDS if quick else CHECK_SEEDS
+    try:
+        v = int(str(n))
+    except ValueError:
+        v = 0
+    if not 1 <= v <= 100:
+        raise ParameterError(f"--check-seeds {n!r} is out of range; allowed a whole number "
+                             f"1 .. 100")
+    return v
+
+
+def write_types(folder, result: dict, base: Params) -> list[str]:
+    """``design.json``, ``sizing_types.json`` and ``sizing_types.md`` into ``folder``."""
+    folder = Path(folder)
+    files = []
+    if result["best"] is not None:
+        run_base = base.with_overrides({"t_end": result["t_end_s"]})
+        files.append(write_design(folder / "design.json", result["best"], run_base).name)
+    (folder / "sizing_types.json").write_text(json.dumps(result, indent=1) + "\n")
+    (folder / "sizing_types.md").write_text("# Sizing over actuator type, geometry and law"
+                                            "\n\n" + types_text(result).replace("\n", "\n\n")
+                                            + "\n")
+    return [*files, "sizing_types.json", "sizing_types.md"]
+
+
+def _size_types(base, quick, kinds, chosen, n_seeds, engine, cache_dir, progress) -> dict:
     if quick:
         base = base.with_overrides({"t_end": QUICK_T_END})
     say(progress, f"sizing {', '.join(kinds)} at {base.magnet.V_bat:g} V, "
@@ -302,8 +348,8 @@ def size_types(params: Params | None = None, quick: bool = False, types=None, la
               "V_bat_V": base.magnet.V_bat, "i_max_A": base.magnet.i_max,
               "t_end_s": base.sim.t_end, "quick": bool(quick), "seed": base.road.seed,
               "types": list(kinds),
-              "baselines": {"passive_wk_rms": rd["passive"],
-                            "conventional_wk_rms": rd["conventional"]},
+              "baselines": {"passive_wk_rms": rd["a_w_passive"],
+                            "conventional_wk_rms": rd["a_w_conventional"]},
               "candidates": rows, "frontiers": list(fronts.values()), "checked": checks,
               "best": best, "aim_met": bool(met), "check_seeds": seeds}
     result["verdict"] = verdict(result)

@@ -1,0 +1,192 @@
+"""emseat size: the search over actuator type x geometry x law, its frontiers, the check
+over seeds and the pulse, and the design as a file for emseat reproduce --design."""
+
+import contextlib
+import io
+import json
+
+import numpy as np
+import pytest
+
+from emseat_sym.cli import main
+from emseat_sym.errors import ParameterError
+from emseat_sym.evaluation.iso2631 import weighted_rms
+from emseat_sym.params import Params
+from emseat_sym.study.road import road_from_params
+from emseat_sym.study.simulate import build_simulator
+from emseat_sym.study.sizing_design import AIM_CONVENTIONAL_PCT, AIM_PASSIVE_PCT
+from emseat_sym.study.sizing_design_file import DESIGN_FORMAT, load_design
+from emseat_sym.study.sizing_limits import Limit, binding_limit, design_limits
+from emseat_sym.study.sizing_space import SPACES
+from emseat_sym.study.sizing_types import QUICK_T_END, frontier
+from emseat_sym.system.actuators.designs import VoiceCoilDesign
+from emseat_sym.system.actuators.voice_coil import VoiceCoil
+
+TYPES = ("voice_coil", "hybrid")
+
+
+@pytest.fixture(scope="module")
+def sized(tmp_path_factory):
+    """One quick search of two types written with --out; (stdout JSON, folder)."""
+    out = tmp_path_factory.mktemp("size_types") / "sizing"
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert main(["size", "--quick", "--json", "--quiet", "--types", ",".join(TYPES),
+                     "--out", str(out)]) == 0
+    return json.loads(buf.getvalue()), out
+
+
+def test_the_aim_is_both_reductions():
+    assert (AIM_PASSIVE_PCT, AIM_CONVENTIONAL_PCT) == (60.0, 25.0)
+
+
+def test_every_type_and_law_is_searched_within_the_supply_and_current(sized):
+    r, _ = sized
+    assert r["types"] == list(TYPES) and r["aim"] == {"passive_pct": 60.0,
+                                                       "conventional_pct": 25.0}
+    seen = {(c["type"], c["law"]) for c in r["candidates"]}
+    assert seen == {(t, law) for t in TYPES for law in SPACES[t].quick_laws}
+    assert len(r["candidates"]) == sum(len(SPACES[t].grid(quick=True)) *
+                                       len(SPACES[t].quick_laws) for t in TYPES)
+    bl = r["baselines"]
+    for c in r["candidates"]:
+        if c["wk_rms"] is None:
+            continue
+        # both reductions from the one a_w, on the same road
+        assert c["reduction_passive_pct"] == pytest.approx(
+            100 * (1 - c["wk_rms"] / bl["passive_wk_rms"]), rel=1e-12)
+        assert c["reduction_conventional_pct"] == pytest.approx(
+            100 * (1 - c["wk_rms"] / bl["conventional_wk_rms"]), rel=1e-12)
+        if c["feasible"]:
+            assert c["voltage_max_V"] <= 48.0 * (1 + 1e-9)
+            assert c["current_max_A"] <= 5.0 * (1 + 1e-3)
+            assert c["binds"] in {lim["name"] for lim in c["limits"]}
+    # the conventional seat is well below the paper's passive seat (a soft, damped seat)
+    assert 0.2 < bl["conventional_wk_rms"] / bl["passive_wk_rms"] < 0.5
+
+
+def test_a_candidate_is_the_single_run_engine(sized):
+    r, _ = sized
+    row = next(c for c in r["candidates"] if c["type"] == "voice_coil" and c["wk_rms"])
+    p = Params().with_overrides({"t_end": QUICK_T_END})
+    act, _, copper = SPACES["voice_coil"].candidate(row["design"], p)
+    assert copper == pytest.approx(row["copper_kg"], rel=1e-12)
+    sim = build_simulator(p, runs=[row["law"]], actuator=act)
+    zr = road_from_params(p).zr
+    acc = sim.simulate(row["law"], zr, np.zeros_like(zr), case="clean")["acc"]
+    assert weighted_rms(acc, 1 / p.sim.dt) == pytest.approx(row["wk_rms"], rel=1e-12)
+
+
+def test_frontiers_rise_with_cost_and_every_point_is_checked(sized):
+    r, _ = sized
+    assert {(f["type"], f["law"]) for f in r["frontiers"]} == {
+        (c["type"], c["law"]) for c in r["candidates"]}
+    for f in r["frontiers"]:
+        for cost, key in (("copper", "copper_kg"), ("power", "power_W")):
+            pts = f[cost]
+            assert [p[key] for p in pts] == sorted(p[key] for p in pts)
+            reds = [p["reduction_passive_pct"] for p in pts]
+            assert reds == sorted(reds) and len(set(reds)) == len(reds)
+            for p in pts:
+                assert p["binds"] and "aim_met" in p["check"]
+    n = len(r["check_seeds"])
+    assert r["check_seeds"] == [0, 1]
+    for c in r["checked"]:
+        assert c["seeds"] == r["check_seeds"] and 0 <= c["seeds_aim_holds"] <= n
+        assert isinstance(c["pulse_contact"], bool)
+        if c["aim_met"]:
+            assert c["reduction_passive_mean_pct"] >= 60.0
+            assert c["reduction_conventional_mean_pct"] >= 25.0 and not c["pulse_contact"]
+    assert r["aim_met"] == any(c["aim_met"] for c in r["checked"])
+    assert r["best"] in r["checked"]
+    assert ("is met" if r["aim_met"] else "NOT met") in r["verdict"]
+
+
+def test_the_design_file_gives_back_its_hardware_and_law(sized):
+    r, out = sized
+    assert {p.name for p in out.iterdir()} >= {"design.json", "sizing_types.json",
+                                              "sizing_types.md"}
+    d = json.loads((out / "design.json").read_text())
+    b = r["best"]
+    assert d["format"] == DESIGN_FORMAT and d["actuator"] == b["type"]
+    assert d["geometry"] == b["design"] and d["law"]["run"] == b["law"]
+    assert d["supply"] == {"V_bat_V": 48.0, "i_max_A": 5.0}
+    assert d["law"]["gains"] and {lim["name"] for lim in d["limits"]} >= {"supply", "current",
+                                                                       "travel"}
+    act, p, run = load_design(out / "design.json")
+    assert act.name == b["type"] and run == b["law"]
+    assert act.design.to_dict() == d["hardware"]
+    assert d["check"]["reduction_passive_mean_pct"] == b["reduction_passive_mean_pct"]
+
+
+def test_voice_coil_space_scales_the_inductance_with_the_turns():
+    act, p, copper = SPACES["voice_coil"].candidate({"N_vc": 600.0, "wire_area_vc": 3e-6},
+                                                    Params())
+    d0 = VoiceCoilDesign()
+    assert act.design.L_vc == pytest.approx(4 * d0.L_vc)
+    assert copper == pytest.approx(4 * d0.copper_mass)
+    assert act.design.k_f == pytest.approx(2 * d0.k_f)
+    assert isinstance(act, VoiceCoil) and p == Params()
+
+
+def test_frontier_keeps_the_cheapest_improving_designs():
+    rows = [{"feasible": True, "reduction_passive_pct": red, "copper_kg": kg}
+            for red, kg in ((50.0, 1.0), (40.0, 2.0), (70.0, 3.0), (65.0, 0.5))]
+    rows.append({"feasible": False, "reduction_passive_pct": 90.0, "copper_kg": 0.1})
+    assert [(x["copper_kg"], x["reduction_passive_pct"]) for x in frontier(rows, "copper_kg")] \
+        == [(0.5, 65.0), (3.0, 70.0)]
+
+
+def test_limits_name_the_one_that_binds():
+    act = SPACES["voice_coil"].candidate({"N_vc": 300.0, "wire_area_vc": 1.5e-6}, Params())[0]
+    lims = design_limits(act, Params(), {"saturation_frac": 0.0, "at_i_max_frac": 0.03,
+                                         "stroke_max_m": 0.0395, "voltage_max_V": 20.0,
+                                         "current_max_A": 5.0, "contact": False})
+    by = {lim.name: lim for lim in lims}
+    assert by["travel"].value == pytest.approx(0.0395 / 0.079) and by["travel"].ok
+    assert by["current"].ok and binding_limit(lims) == "current"
+    hit = design_limits(act, Params(), {"contact": True})
+    assert not {lim.name: lim for lim in hit}["travel"].ok
+    assert binding_limit((Limit("a", 1.0, 2.0, "1", True, ""),
+                          Limit("b", 0.3, 0.1, "1", True, ""))) == "b"
+
+
+@pytest.mark.parametrize("argv, word", [
+    (["size", "--types", "pwm"], "--types"), (["size", "--laws", "nope"], "--laws"),
+    (["size", "--types", "coil", "--laws", "ismc"], "--laws"),
+    (["size", "--budget", "5"], "--tracking"), (["size", "--check-seeds", "0"], "--check-seeds"),
+    (["size", "--tracking", "--types", "coil"], "--types"),
+])
+def test_bad_size_input_is_one_line_exit_2_and_writes_nothing(tmp_path, capsys, argv, word):
+    out = tmp_path / "s"
+    assert main([*argv, "--quick", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and word in err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("content, word", [
+    (None, "no such file"), ("{", "not JSON"), ('{"format": "x"}', "not a design file"),
+    ('{"format": "emseat-design/1", "actuator": "pwm"}', "actuator"),
+    ('{"format": "emseat-design/1", "actuator": "voice_coil", "law": {"run": "ismc_bias"}}',
+     "law run"),
+    ('{"format": "emseat-design/1", "actuator": "voice_coil", "law": {"run": "h2_lqg"},'
+     ' "geometry": {"N_vc": -3, "wire_area_vc": 1e-6}}', "geometry"),
+])
+def test_bad_design_file_is_one_line_exit_2_before_any_work(tmp_path, capsys, content, word):
+    path = tmp_path / "design.json"
+    if content is not None:
+        path.write_text(content)
+    out = tmp_path / "out"
+    assert main(["reproduce", "--design", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and word in err and "--design" in err
+    assert not out.exists()
+    with pytest.raises(ParameterError, match=word):
+        load_design(path)
+
+
+def test_design_and_plant_together_are_refused(tmp_path, capsys):
+    assert main(["reproduce", "--design", str(tmp_path / "d.json"), "--plant", "coil",
+                 "--out", str(tmp_path / "o")]) == 2
+    assert "--plant" in capsys.readouterr().err
