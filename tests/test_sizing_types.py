@@ -60,7 +60,8 @@ def test_every_type_and_law_is_searched_within_the_supply_and_current(sized):
         if c["feasible"]:
             assert c["voltage_max_V"] <= 48.0 * (1 + 1e-9)
             assert c["current_max_A"] <= 5.0 * (1 + 1e-3)
-            assert c["binds"] in {lim["name"] for lim in c["limits"]}
+            assert c["binds"] in {lim["name"] for lim in c["limits"]} | {"none"}
+            assert all(lim["ok"] is not False for lim in c["limits"])
     # the conventional seat is well below the paper's passive seat (a soft, damped seat)
     assert 0.2 < bl["conventional_wk_rms"] / bl["passive_wk_rms"] < 0.5
 
@@ -111,8 +112,9 @@ def test_the_design_file_gives_back_its_hardware_and_law(sized):
     assert d["format"] == DESIGN_FORMAT and d["actuator"] == b["type"]
     assert d["geometry"] == b["design"] and d["law"]["run"] == b["law"]
     assert d["supply"] == {"V_bat_V": 48.0, "i_max_A": 5.0}
-    assert d["law"]["gains"] and {lim["name"] for lim in d["limits"]} >= {"supply", "current",
-                                                                       "travel"}
+    assert d["law"]["gains"] and {lim["name"] for lim in d["limits"]} >= {
+        "supply_share", "current_share", "travel", "flux_density", "temperature_rise",
+        "armature_mass", "copper_mass"}
     act, p, run = load_design(out / "design.json")
     assert act.name == b["type"] and run == b["law"]
     assert act.design.to_dict() == d["hardware"]
@@ -120,13 +122,23 @@ def test_the_design_file_gives_back_its_hardware_and_law(sized):
 
 
 def test_voice_coil_space_scales_the_inductance_with_the_turns():
-    act, p, copper = SPACES["voice_coil"].candidate({"N_vc": 600.0, "wire_area_vc": 3e-6},
-                                                    Params())
     d0 = VoiceCoilDesign()
-    assert act.design.L_vc == pytest.approx(4 * d0.L_vc)
-    assert copper == pytest.approx(4 * d0.copper_mass)
-    assert act.design.k_f == pytest.approx(2 * d0.k_f)
+    act, p, copper = SPACES["voice_coil"].candidate(
+        {"B_gap": 0.4, "d_vc": 2 * d0.d_vc, "N_vc": 2 * d0.N_vc, "wire_area_vc": 3e-6},
+        Params())
+    assert act.design.L_vc == pytest.approx(8 * d0.L_vc)       # N^2 d
+    assert copper == pytest.approx(8 * d0.copper_mass)         # d N A_w
+    assert act.design.k_f == pytest.approx(2 * d0.k_f)         # B d N
     assert isinstance(act, VoiceCoil) and p == Params()
+
+
+def test_coil_space_is_k_from_turns_and_pole_area():
+    act, p, copper = SPACES["coil"].candidate(
+        {"gap_m": 0.03, "pole_area_m2": 0.01, "N_turns": 800.0, "wire_area": 2e-6}, Params())
+    assert p.magnet.K == pytest.approx(4e-7 * np.pi * 800.0 ** 2 * 0.01 / 4, rel=1e-6)
+    assert p.pole_area == pytest.approx(0.01) and p.magnet.z0 == 0.03
+    assert p.winding.resistance == "wire" and p.driver.i_bias == pytest.approx(2.5)
+    assert copper == pytest.approx(act.hardware(p).copper_mass_kg)
 
 
 def test_frontier_keeps_the_cheapest_improving_designs():
@@ -138,13 +150,24 @@ def test_frontier_keeps_the_cheapest_improving_designs():
 
 
 def test_limits_name_the_one_that_binds():
-    act = SPACES["voice_coil"].candidate({"N_vc": 300.0, "wire_area_vc": 1.5e-6}, Params())[0]
+    act = SPACES["voice_coil"].candidate({"B_gap": 0.8, "d_vc": 0.1, "N_vc": 300.0,
+                                          "wire_area_vc": 1.5e-6}, Params())[0]
     lims = design_limits(act, Params(), {"saturation_frac": 0.0, "at_i_max_frac": 0.03,
                                          "stroke_max_m": 0.0395, "voltage_max_V": 20.0,
                                          "current_max_A": 5.0, "contact": False})
     by = {lim.name: lim for lim in lims}
     assert by["travel"].value == pytest.approx(0.0395 / 0.079) and by["travel"].ok
-    assert by["current"].ok and binding_limit(lims) == "current"
+    # the workshop's checks of the hardware are among them (the default voice coil's
+    # centre pole is far beyond B_sat, and binds)
+    assert not by["flux_density"].ok and by["temperature_rise"].ok is None
+    assert by["current_share"].ok and binding_limit(lims) == "flux_density"
+    wide = SPACES["voice_coil"].candidate({"B_gap": 0.3, "d_vc": 0.3, "N_vc": 300.0,
+                                           "wire_area_vc": 1.5e-6}, Params())[0]
+    lims = design_limits(wide, Params(), {"saturation_frac": 0.0, "at_i_max_frac": 0.03,
+                                          "stroke_max_m": 0.0395, "voltage_max_V": 20.0,
+                                          "current_max_A": 5.0, "contact": False,
+                                          "E_resistive_J": 100.0})
+    assert all(lim.ok for lim in lims) and binding_limit(lims) == "current_share"
     hit = design_limits(act, Params(), {"contact": True})
     assert not {lim.name: lim for lim in hit}["travel"].ok
     assert binding_limit((Limit("a", 1.0, 2.0, "1", True, ""),
@@ -172,6 +195,9 @@ def test_bad_size_input_is_one_line_exit_2_and_writes_nothing(tmp_path, capsys, 
      "law run"),
     ('{"format": "emseat-design/1", "actuator": "voice_coil", "law": {"run": "h2_lqg"},'
      ' "geometry": {"N_vc": -3, "wire_area_vc": 1e-6}}', "geometry"),
+    ('{"format": "emseat-design/1", "actuator": "voice_coil", "law": {"run": "h2_lqg"},'
+     ' "geometry": {"B_gap": 0.3, "d_vc": 0.3, "N_vc": -3, "wire_area_vc": 1e-6}}',
+     "geometry"),
 ])
 def test_bad_design_file_is_one_line_exit_2_before_any_work(tmp_path, capsys, content, word):
     path = tmp_path / "design.json"

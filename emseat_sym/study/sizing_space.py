@@ -7,7 +7,8 @@ One :class:`DesignSpace` per actuator type (:data:`SPACES`), each giving
 * its **laws** — the registry runs tried on it (the comfort laws ``skyhook`` and
   ``h2_lqg`` and the paper's tracking law the actuator drives);
 * :meth:`DesignSpace.candidate` — a point of the axes as the actuator (with its hardware)
-  and the parameters it runs at, and the copper it uses.
+  and the parameters it runs at, and the copper it uses (its hardware's,
+  :meth:`~emseat_sym.system.actuator.Actuator.hardware`).
 
 The search (:mod:`emseat_sym.study.sizing_types`) reads nothing else about a type: a new
 type is one more entry here.
@@ -15,17 +16,20 @@ type is one more entry here.
 The three spaces:
 
 ``coil``
-    The reluctance pair with R–L coils: the gap at rest δ0, the magnet coefficient K and
-    the copper per magnet m; the winding follows from K and m
-    (:func:`~emseat_sym.study.sizing_design.winding_of`), the bias current is half of
-    i_max. Copper: both magnets, 2 m.
+    The reluctance pair with R–L coils: the gap at rest δ0, the pole face area S, the
+    turns N and the wire's cross-section; K = μ0 N² S / 4 (Eq. 7), the resistance from
+    the wire and the mean turn of the winding window
+    (:class:`~emseat_sym.system.actuators.designs.ReluctanceDesign`), the bias current
+    half of i_max.
 ``voice_coil``
-    The moving coil (:class:`~emseat_sym.system.actuators.designs.VoiceCoilDesign`): its
-    turns N and wire cross-section A_w at the default gap field and turn diameter. The
-    inductance scales with N² from the default design's (same coil former and pot).
+    The moving coil (:class:`~emseat_sym.system.actuators.designs.VoiceCoilDesign`): the
+    gap's flux density B, the turn diameter d, the turns N and the wire cross-section
+    A_w. The inductance scales with N² d from the default design's (the same pot,
+    scaled).
 ``hybrid``
     The permanent-magnet-biased pair (:class:`~emseat_sym.system.actuators.designs.HybridDesign`):
-    turns N_h, wire cross-section and the gap at rest g_0. A point whose magnets take
+    the pole face area S_h, the gap at rest g_0, the turns N_h and the wire's
+    cross-section. A point whose magnets take
     ``stiffness_margin`` × k_s or more is refused by the actuator (not stable with the
     power off) and reported as bound by that limit.
 
@@ -34,8 +38,9 @@ Examples
 >>> from emseat_sym.params import Params
 >>> sp = SPACES["voice_coil"]
 >>> [a.name for a in sp.axes]
-['N_vc', 'wire_area_vc']
->>> act, p, copper = sp.candidate({"N_vc": 150.0, "wire_area_vc": 1.5e-6}, Params())
+['B_gap', 'd_vc', 'N_vc', 'wire_area_vc']
+>>> v = {"B_gap": 0.8, "d_vc": 0.1, "N_vc": 150.0, "wire_area_vc": 1.5e-6}
+>>> act, p, copper = sp.candidate(v, Params())
 >>> round(act.design.L_vc, 5), round(copper, 3)
 (0.00075, 0.633)
 >>> len(SPACES["hybrid"].grid(quick=True))
@@ -50,8 +55,7 @@ from typing import Callable, Mapping
 
 import emseat_sym.runs as registry
 from emseat_sym.errors import ParameterError
-from emseat_sym.params import Params
-from emseat_sym.study.sizing_design import candidate_params, winding_of
+from emseat_sym.params import MU_0, Params
 from emseat_sym.system.actuators import get_actuator
 from emseat_sym.system.actuators.designs import HybridDesign, VoiceCoilDesign
 from emseat_sym.system.actuators.hybrid import HybridPair
@@ -78,9 +82,8 @@ class Axis:
 class DesignSpace:
     """An actuator type's axes and laws, and how a point of its axes becomes hardware.
 
-    ``make(values, base)`` returns ``(actuator, params, copper_kg)``: the actuator to run
-    (a registry name or an instance with its own hardware), the parameters it runs at and
-    its copper mass (kg, all windings).
+    ``make(values, base)`` returns ``(actuator, params)``: the actuator to run (with its
+    own hardware) and the parameters it runs at.
     """
 
     actuator: str
@@ -95,58 +98,67 @@ class DesignSpace:
         return [dict(zip((a.name for a in self.axes), p)) for p in itertools.product(*levels)]
 
     def candidate(self, values: Mapping, base: Params):
-        """``(actuator, params, copper_kg)`` of the point ``values`` (every axis named)."""
+        """``(actuator, params, copper_kg)`` of the point ``values`` (every axis named):
+        the copper of all windings, kg."""
         missing = [a.name for a in self.axes if a.name not in values]
         if missing:
             raise ParameterError(f"{self.actuator} design lacks {', '.join(missing)}; "
                                  f"give every one of {', '.join(a.name for a in self.axes)}")
-        return self.make({a.name: float(values[a.name]) for a in self.axes}, base)
+        act, p = self.make({a.name: float(values[a.name]) for a in self.axes}, base)
+        return act, p, act.hardware(p).copper_mass_kg
 
 
 def _coil(v: dict, base: Params):
-    w = winding_of(v["K"], base, v["copper_kg"])
-    i0 = 0.5 * base.magnet.i_max
-    p = candidate_params(base, v["gap_m"], v["K"], i0, w["R_ohm"], base.control.ismc_pole_re,
-                         base.magnet.V_bat)
-    return get_actuator("coil"), p, 2.0 * v["copper_kg"]
+    g, N = v["gap_m"], v["N_turns"]
+    p = base.with_overrides({
+        "gap_total": 2 * g, "z0": g, "z0_unloaded": 1.05 * g,
+        "K": MU_0 * N ** 2 * v["pole_area_m2"] / 4.0, "N_turns": N,
+        "wire_area": v["wire_area"], "resistance": "wire", "i_bias": 0.5 * base.magnet.i_max})
+    return get_actuator("coil"), p
 
 
 _VC = VoiceCoilDesign()
 
 
 def _voice_coil(v: dict, base: Params):
-    d = _VC.with_overrides(N_vc=v["N_vc"], wire_area_vc=v["wire_area_vc"],
-                           L_vc=_VC.L_vc * (v["N_vc"] / _VC.N_vc) ** 2)
-    return VoiceCoil(d), base, d.copper_mass
+    d = _VC.with_overrides(B_gap=v["B_gap"], d_vc=v["d_vc"], N_vc=v["N_vc"],
+                           wire_area_vc=v["wire_area_vc"],
+                           L_vc=_VC.L_vc * (v["N_vc"] / _VC.N_vc) ** 2 * v["d_vc"] / _VC.d_vc)
+    return VoiceCoil(d), base
 
 
 _HY = HybridDesign()
 
 
 def _hybrid(v: dict, base: Params):
-    d = _HY.with_overrides(N_h=v["N_h"], wire_area_h=v["wire_area_h"], g_0=v["g_0"])
-    return HybridPair(d), base, d.copper_mass
+    d = _HY.with_overrides(S_h=v["S_h"], g_0=v["g_0"], N_h=v["N_h"],
+                           wire_area_h=v["wire_area_h"])
+    return HybridPair(d), base
 
 
 SPACES: Mapping[str, DesignSpace] = {s.actuator: s for s in (
     DesignSpace("coil", (
-        Axis("gap_m", "m", "gap of each magnet at rest", (0.02, 0.035, 0.05), (0.035,)),
-        Axis("K", "N m^2/A^2", "magnet coefficient mu0 N^2 S / 4", (5e-3, 1e-2, 2e-2),
-             (1e-2,)),
-        Axis("copper_kg", "kg", "copper per magnet", (2.5, 5.0, 10.0), (2.5, 5.0))),
+        Axis("gap_m", "m", "gap of each magnet at rest", (0.02, 0.035), (0.035,)),
+        Axis("pole_area_m2", "m^2", "area of each pole face", (0.005, 0.01, 0.02), (0.01,)),
+        Axis("N_turns", "1", "turns of each coil", (300.0, 600.0, 1200.0), (600.0, 1200.0)),
+        Axis("wire_area", "m^2", "copper cross-section of the wire", (2e-6, 4e-6),
+             (2e-6,))),
         laws=(*COMFORT_LAWS, registry.COIL_TRACKING_RUN), quick_laws=COMFORT_LAWS[-1:],
         make=_coil),
     DesignSpace("voice_coil", (
-        Axis("N_vc", "1", "turns of the coil", (150.0, 225.0, 300.0, 450.0), (150.0, 300.0)),
-        Axis("wire_area_vc", "m^2", "copper cross-section of the wire",
-             (0.75e-6, 1.5e-6, 3e-6), (1.5e-6,))),
+        Axis("B_gap", "T", "flux density of the magnet's gap", (0.3, 0.5, 0.8), (0.3,)),
+        Axis("d_vc", "m", "mean diameter of one turn", (0.1, 0.2, 0.3), (0.3,)),
+        Axis("N_vc", "1", "turns of the coil", (150.0, 300.0, 450.0), (150.0, 300.0)),
+        Axis("wire_area_vc", "m^2", "copper cross-section of the wire", (1.5e-6, 3e-6),
+             (1.5e-6,))),
         laws=(*COMFORT_LAWS, registry.TRACKING_RUN), quick_laws=COMFORT_LAWS[-1:],
         make=_voice_coil),
     DesignSpace("hybrid", (
-        Axis("N_h", "1", "turns of each coil", (300.0, 600.0, 900.0), (300.0, 600.0)),
-        Axis("wire_area_h", "m^2", "copper cross-section of the wire",
-             (1.5e-6, 3e-6, 6e-6), (3e-6,)),
-        Axis("g_0", "m", "gap of each magnet at rest", (0.11, 0.13, 0.15), (0.13,))),
+        Axis("S_h", "m^2", "area of each pole face", (0.01, 0.02, 0.04), (0.02,)),
+        Axis("g_0", "m", "gap of each magnet at rest", (0.04, 0.07, 0.1), (0.07,)),
+        Axis("N_h", "1", "turns of each coil", (300.0, 600.0, 1200.0), (300.0, 600.0)),
+        Axis("wire_area_h", "m^2", "copper cross-section of the wire", (1.5e-6, 3e-6),
+             (3e-6,))),
         laws=(*COMFORT_LAWS, registry.TRACKING_RUN), quick_laws=COMFORT_LAWS[-1:],
         make=_hybrid),
 )}

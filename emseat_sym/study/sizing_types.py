@@ -49,11 +49,11 @@ from emseat_sym.study.outdir import staged_output
 from emseat_sym.study.results import new_run_id
 from emseat_sym.study.sizing_design import AIM_CONVENTIONAL_PCT, AIM_PASSIVE_PCT
 from emseat_sym.study.sizing_design_file import write_design
-from emseat_sym.study.sizing_limits import binding_limit, design_limits, limit_dict
+from emseat_sym.study.sizing_limits import binding_limit, design_limits, limit_dict, within
 from emseat_sym.study.sizing_space import SPACES, check_laws, check_types
 
 __all__ = ["CHECK_SEEDS", "QUICK_CHECK_SEEDS", "QUICK_T_END", "TypeSearch", "size_types",
-           "frontier", "types_text", "check_count", "write_types"]
+           "frontier", "exceeded", "types_text", "check_count", "write_types"]
 
 CHECK_SEEDS = 20
 """Road seeds every frontier design runs on (the study's seed first)."""
@@ -143,7 +143,8 @@ class TypeSearch:
                         "at_i_max_frac": float(np.mean(cur >= i_max * (1 - 1e-6))),
                         "stroke_max_m": float(np.max(np.abs(r["z_s"] - r["z_c"]))),
                         "voltage_max_V": own.get("voltage_max_V"),
-                        "current_max_A": float(np.max(cur)), "contact": False}
+                        "current_max_A": float(np.max(cur)), "contact": False,
+                        "E_resistive_J": own.get("E_resistive_J", math.nan)}
             t_run = len(rd["zr"]) * p.sim.dt
             row.update(wk_rms=finite_or_none(wk),
                        power_W=finite_or_none(own.get("E_battery_J", math.nan) / t_run),
@@ -156,7 +157,7 @@ class TypeSearch:
         limits = design_limits(act, p, measures)
         row["limits"] = [limit_dict(lim) for lim in limits]
         row["binds"] = binding_limit(limits)
-        row["feasible"] = bool(all(lim.ok for lim in limits) and row["wk_rms"] is not None)
+        row["feasible"] = bool(within(limits) and row["wk_rms"] is not None)
         return row
 
 
@@ -176,6 +177,19 @@ def frontier(rows: list[dict], cost: str) -> list[dict]:
             out.append(r)
             best = _score(r)
     return out
+
+
+def exceeded(rows: list[dict]) -> dict:
+    """Limit name → on how many of ``rows`` it is exceeded (most often first), the
+    refused power-off designs as ``power_off``."""
+    counts: dict = {}
+    for r in rows:
+        names = {lim["name"] for lim in r["limits"] if lim["ok"] is False}
+        if r.get("refused"):
+            names.add("power_off")
+        for n in names:
+            counts[n] = counts.get(n, 0) + 1
+    return dict(sorted(counts.items(), key=lambda kv: -kv[1]))
 
 
 def _aim_holds(row: dict) -> bool:
@@ -318,9 +332,10 @@ def _size_types(base, quick, kinds, chosen, n_seeds, engine, cache_dir, progress
                           f"{_pct(best['reduction_passive_pct'])} below passive "
                           f"(binds: {best['binds']})")
             rows += these
-            fronts[f"{kind}/{law}"] = {"type": kind, "law": law,
+            fronts[f"{kind}/{law}"] = {"type": kind, "law": law, "n_designs": len(these),
                                        "copper": frontier(these, "copper_kg"),
-                                       "power": frontier(these, "power_W")}
+                                       "power": frontier(these, "power_W"),
+                                       "exceeded": exceeded(these)}
     seeds = check_seed_list(base, n_seeds)
     checked = {}
     for f in fronts.values():
@@ -396,7 +411,8 @@ def verdict(result: dict) -> str:
     binds = sorted({c["binds"] for c in result["checked"]} - {"none"})
     return (f"Best: {what}; {head} is NOT met by any type. The frontier designs are bound "
             f"by {', '.join(binds) or 'nothing named'}: reaching the aim takes more of that "
-            f"(a larger supply, current or travel), or a law tuned to the hardware.")
+            f"(a larger supply, current, travel or workshop bound), or a law tuned to the "
+            f"hardware.")
 
 
 def types_text(result: dict) -> str:
@@ -414,7 +430,9 @@ def types_text(result: dict) -> str:
             pts = "; ".join(
                 f"{p[key]:.3g} {unit}: {_pct(p['reduction_passive_pct'])} / "
                 f"{_pct(p['reduction_conventional_pct'])} ({p['binds']})" for p in f[cost])
-            lines.append(f"{f['type']} / {f['law']}, against {cost}: {pts or 'no design within its limits'}")
+            none = (f"none of {f['n_designs']} designs within its limits (exceeded: "
+                    + ", ".join(f"{k} {v}" for k, v in f["exceeded"].items()) + ")")
+            lines.append(f"{f['type']} / {f['law']}, against {cost}: {pts or none}")
     lines += ["", "Checked (mean over seeds, below passive / below conventional, seeds "
                   "reaching the aim, pulse):"]
     for c in result["checked"]:
