@@ -65,6 +65,11 @@ def _one_winding(info: Mapping) -> list[str]:
 
 def _measured_section(results: Mapping, info: Mapping) -> list[str]:
     lines = [f"## The actuator: {info.get('label', results['plant'])}", ""]
+    design = info.get("design")
+    if isinstance(design, Mapping) and design:
+        lines += ["Its hardware: " + ", ".join(
+            f"{k} = {format_number(v) if isinstance(v, (int, float)) else v}"
+            for k, v in design.items() if not isinstance(v, Mapping)) + ".", ""]
     if "R_ohm" in info:
         lines += [f"Each magnet is an R-L coil (R = {info['R_ohm']:.4g} ohm) on a "
                   f"{info['V_bat_V']:g} V supply ({info['drive_mode']} driver, "
