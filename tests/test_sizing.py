@@ -129,11 +129,11 @@ def test_verdict_names_what_reaches_the_aim(sized):
     r, out = sized
     w = r["what_it_takes"]
     supplies = [f["V_bat_V"] for f in r["supply_frontier"]]
-    reaching = [f["V_bat_V"] for f in r["supply_frontier"] if f["reduction_pct"] >= 50.0]
+    reaching = [f["V_bat_V"] for f in r["supply_frontier"] if f["reduction_pct"] >= r["aim_pct"]]
     assert w["supply_V"] == (min(reaching) if reaching else None)
     assert w["supply_V"] is None or w["supply_V"] in supplies[1:]
     md = (out / "sizing.md").read_text()
-    assert w["verdict"] in md and "50 % aim" in md
+    assert w["verdict"] in md and f"{r['aim_pct']:g} % aim" in md
     assert f"{r['best']['reduction_pct']:.1f} %" in w["verdict"]
     assert "![sizing_frontier_supply](sizing_frontier_supply.png)" in md
 
@@ -239,7 +239,8 @@ def test_more_supply_means_less_saturation_for_one_design(sized):
     levels = scan["levels"]
     u = [x["u_max_V"] for x in levels]
     assert u == sorted(u) and u[0] == scan["below"]["V_bat_V"]
-    sat = [x["saturation_frac"] for x in levels]
+    # (a level that ends in armature contact has no saturation share)
+    sat = [x["saturation_frac"] for x in levels if x["saturation_frac"] is not None]
     assert all(hi <= lo + 0.01 for lo, hi in zip(sat, sat[1:])), sat
     assert sat[0] > 0.5 > sat[-1]   # the jump: a saturated driver, then one that is not
     assert levels[-1]["reduction_pct"] >= r["aim_pct"] > levels[0]["reduction_pct"]
@@ -298,5 +299,5 @@ def test_quick_text_is_formatted_headed_and_marked_as_an_estimate(capsys):
             # less says so ("driver 200 of 800 V")
             assert re.search(rf"driver (\S+ of )?{re.escape(V)} V, ", line), line
             assert re.search(rf"(\S+ of )?{re.escape(kg)} kg of copper", line), line
-            assert re.search(r": (\d+\.\d %|n/a \(.+\)) \(binds: \w+\)$", line), line
+            assert re.search(r": (-?\d+\.\d %|n/a \(.+\)) \(binds: \w+\)$", line), line
     assert heading is not None

@@ -49,15 +49,17 @@ _CLEAN = next(c.name for c in registry.CASES.values() if not c.disturbed)
 _BUILT: dict = {}
 
 
-def _built(params: Params, run: str, engine: str, cache_dir):
+def _built(params: Params, run: str, engine: str, cache_dir, actuator: str = "coil"):
     """The coil actuator's simulator of ``run`` at ``params``' structure; every candidate
-    runs on it with its own vector parameters and coil inputs (``simulate(at=...)``)."""
-    key = (params, run, engine, None if cache_dir is None else str(cache_dir))
+    runs on it with its own vector parameters and coil inputs (``simulate(at=...)``).
+    ``actuator`` ``ideal`` for the passive seat, which carries no magnets (on the coil it
+    would carry the armature of the parameters' magnets)."""
+    key = (params, run, engine, None if cache_dir is None else str(cache_dir), actuator)
     if key not in _BUILT:
         # a search runs each loop hundreds of times: compiled for the fastest run
         _BUILT[key] = build_simulator(params, runs=[run], engine=engine, cache_dir=cache_dir,
                                       base=MAPACCUM_BASE, flags=DEFAULT_CFLAGS,
-                                      actuator="coil")
+                                      actuator=actuator)
     return _BUILT[key]
 
 
@@ -233,7 +235,7 @@ class SizingSearch:
         self.zr = road_from_params(base).zr
         # The passive seat does not depend on the magnets.
         passive = registry.RUNS[registry.REFERENCE_RUN]
-        ref = _built(base, passive.name, engine, cache_dir).simulate(
+        ref = _built(base, passive.name, engine, cache_dir, "ideal").simulate(
             passive.name, self.zr, np.zeros_like(self.zr), case=_CLEAN)
         self.ref_wk = float(rms(weighted(ref["acc"], 1.0 / base.sim.dt)))
         self.fns: dict = {}
@@ -249,7 +251,7 @@ class SizingSearch:
             c = registry.CASES[case]
             d = disturbance_signal(self.base, road.t) if c.disturbed else np.zeros_like(road.zr)
             passive = registry.RUNS[registry.REFERENCE_RUN]
-            sim = _built(self.base, passive.name, self.engine, self.cache_dir)
+            sim = _built(self.base, passive.name, self.engine, self.cache_dir, "ideal")
             try:
                 ref = sim.simulate(passive.name, road.zr, d, case=case)
                 wk = float(rms(weighted(ref["acc"], 1.0 / self.base.sim.dt)))
