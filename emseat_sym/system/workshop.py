@@ -46,7 +46,8 @@ from emseat_sym.params import Params
 from emseat_sym.system.actuators.designs import Hardware, WorkshopLimits
 
 __all__ = ["Limit", "workshop_checks", "binding_limit", "copper_heating", "CLOSE",
-           "limits_of", "check_rows", "workshop_summary", "run_copper_rise"]
+           "limits_of", "check_rows", "workshop_summary", "run_copper_rise",
+           "copper_rise_measure"]
 
 CLOSE = 0.9
 """A check at or above this share of its bound is close enough to bind."""
@@ -209,6 +210,14 @@ def run_copper_rise(actuator, params: Params, E_resistive: float) -> float:
         return math.nan
     return copper_heating(E_resistive / _run_seconds(params), hw.surface_m2,
                           limits_of(actuator))["dT_K"]
+
+
+def copper_rise_measure(actuator, params: Params, E_resistive: float) -> dict:
+    """``{"copper_rise_K": ΔT}`` of :func:`run_copper_rise` for an actuator's measures;
+    empty when the rise is not finite (a loss the winding's surface cannot give away has
+    no steady state), since the study's files hold finite numbers only."""
+    rise = run_copper_rise(actuator, params, E_resistive)
+    return {"copper_rise_K": rise} if math.isfinite(rise) else {}
 
 
 def workshop_summary(actuator, params: Params, measures: Mapping | None = None) -> dict:

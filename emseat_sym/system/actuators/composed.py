@@ -48,7 +48,7 @@ from emseat_sym.control.laws.h2 import delivered_states
 from emseat_sym.params import VECTOR_NAMES, Params
 from emseat_sym.seat_signals import ACTUATOR_FORCE, LAW_STATE, STATES
 from emseat_sym.system.actuator import Actuator, energy_terms
-from emseat_sym.system.workshop import run_copper_rise
+from emseat_sym.system.workshop import copper_rise_measure
 
 __all__ = ["ComposedActuator", "FORCE", "ENERGY_STATES", "STORED", "ENERGY_MEASURES"]
 
@@ -74,7 +74,7 @@ ENERGY_MEASURES = {
     "energy_balance_relative": (
         "energy balance residual over its largest term (RK4 truncation)", "1"),
     "copper_rise_K": ("steady copper temperature rise at the run's mean copper loss "
-                      "(one-node model)", "K"),
+                      "(one-node model; absent when the loss has no steady state)", "K"),
 }
 """The measures of an actuator with a driver and an energy balance (those of the coil)."""
 
@@ -350,7 +350,7 @@ class ComposedActuator(Actuator):
                 "E_field_change_J": e["stored_change_J"],
                 "E_mechanical_J": e["mechanical_J"],
                 "energy_balance_relative": e["relative"],
-                "copper_rise_K": run_copper_rise(self, params, e["dissipated_J"])}
+                **copper_rise_measure(self, params, e["dissipated_J"])}
 
     def energy(self, Y, params: Params, run) -> dict:
         """From the loop's own integrals of the supplied and dissipated power and of the

@@ -38,7 +38,7 @@ from emseat_sym.params import Params
 from emseat_sym.system.actuator import Actuator, energy_terms
 from emseat_sym.system.actuators.composed import ENERGY_MEASURES
 from emseat_sym.system.actuators.designs import ReluctanceDesign
-from emseat_sym.system.workshop import run_copper_rise, workshop_summary
+from emseat_sym.system.workshop import copper_rise_measure, workshop_summary
 from emseat_sym.toolchain.versions import key_versions
 
 __all__ = ["ReluctanceCoil"]
@@ -104,7 +104,7 @@ class ReluctanceCoil(Actuator):
                 "E_battery_J": e["E_bat_J"], "E_resistive_J": e["E_R_J"],
                 "E_field_change_J": e["dW_field_J"], "E_mechanical_J": e["E_mech_J"],
                 "energy_balance_relative": e["relative"],
-                "copper_rise_K": run_copper_rise(self, params, e["E_R_J"])}
+                **copper_rise_measure(self, params, e["E_R_J"])}
 
     def energy(self, Y, params: Params, run) -> dict:
         """From the loop's own integrals: the battery energy ∫ Σ u i dt, the copper loss
