@@ -16,11 +16,12 @@ from emseat_sym.study.road import road_from_params
 from emseat_sym.study.simulate import build_simulator
 from emseat_sym.study.sizing_design import AIM_CONVENTIONAL_PCT, AIM_PASSIVE_PCT
 from emseat_sym.study.sizing_design_file import DESIGN_FORMAT, load_design
-from emseat_sym.study.sizing_limits import Limit, binding_limit, design_limits
+from emseat_sym.study.sizing_limits import design_limits
 from emseat_sym.study.sizing_space import SPACES
 from emseat_sym.study.sizing_types import QUICK_T_END, frontier
 from emseat_sym.system.actuators.designs import VoiceCoilDesign
 from emseat_sym.system.actuators.voice_coil import VoiceCoil
+from emseat_sym.system.workshop import Limit, binding_limit
 
 TYPES = ("voice_coil", "hybrid")
 
@@ -216,3 +217,19 @@ def test_design_and_plant_together_are_refused(tmp_path, capsys):
     assert main(["reproduce", "--design", str(tmp_path / "d.json"), "--plant", "coil",
                  "--out", str(tmp_path / "o")]) == 2
     assert "--plant" in capsys.readouterr().err
+
+
+def test_reproduce_design_runs_the_sized_hardware_and_law(sized, tmp_path):
+    r, out = sized
+    d = json.loads((out / "design.json").read_text())
+    study = tmp_path / "study"
+    assert main(["reproduce", "--design", str(out / "design.json"), "--set",
+                 f"t_end={QUICK_T_END:g}", "--quiet", "--out", str(study)]) == 0
+    res = json.loads((study / "results.json").read_text())
+    assert res["plant"] == d["actuator"] and res["plant_info"]["design"] == d["hardware"]
+    # the study's run of the design's law is the search's candidate on the same road
+    row = next(c for c in r["candidates"] if c["type"] == d["actuator"]
+               and c["law"] == d["law"]["run"] and c["design"] == d["geometry"])
+    wk = res["runs"][d["law"]["run"]]["clean"]["acc_wk_rms"]
+    assert wk == pytest.approx(row["wk_rms"], rel=1e-9)
+    assert "Its hardware: B_gap = " in (study / "report.md").read_text()

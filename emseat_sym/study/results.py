@@ -123,8 +123,12 @@ def measures_key(study: "Study") -> list | None:
     runs = [[run, case, array_digest(r.t, r.zr, r.d, r.y), r.ratio,
              None if r.plant is None else r.plant.to_dict()]
             for (run, case), r in study.results.items()]
+    act = get_actuator(study.actuator)
+    design = getattr(act, "design", None)
     return [study.params.to_dict(), study.derivation.key, runs,
-            key_versions(("numpy", "scipy")), study.actuator]
+            key_versions(("numpy", "scipy")), act.name,
+            *([] if isinstance(study.actuator, str) or design is None
+              else [design.to_dict()])]
 
 
 def _measures(study: "Study") -> tuple[dict, dict]:

@@ -485,8 +485,9 @@ class Study:
         Wall time of the stages (derive+build, simulate).
     builds : dict of str to dict
         As :attr:`Simulator.builds`.
-    actuator : str
-        Name of the actuator every run drove.
+    actuator : str or Actuator
+        The actuator every run drove: its registry name, or the instance when it is not
+        the registry's (a sized design's own hardware).
     """
 
     params: Params
@@ -496,7 +497,7 @@ class Study:
     engine: str
     seconds: Mapping = field(default_factory=dict)
     builds: Mapping = field(default_factory=dict)
-    actuator: str = DEFAULT_ACTUATOR
+    actuator: "str | Actuator" = DEFAULT_ACTUATOR
 
 
 def run_study(params: Params | None = None, progress: bool = False, engine: str = "c",
@@ -539,4 +540,5 @@ def run_study(params: Params | None = None, progress: bool = False, engine: str 
     t2 = time.perf_counter()
     return Study(params=params, derivation=sim.derivation, road=road, results=results,
                  engine=sim.engine, seconds={"derive_and_build": t1 - t0, "simulate": t2 - t1},
-                 builds=sim.builds, actuator=act.name)
+                 builds=sim.builds,
+                 actuator=act.name if get_actuator(act.name) is act else act)

@@ -25,6 +25,7 @@ the limits one run on the road shows, each a :class:`~emseat_sym.system.workshop
 
 Examples
 --------
+>>> from emseat_sym.system.workshop import Limit, binding_limit
 >>> ls = (Limit("supply_share", 0.002, 0.01, "1", True, "s"),
 ...       Limit("travel", 0.76, 0.8, "1", True, "s"))
 >>> binding_limit(ls)
@@ -37,10 +38,10 @@ import math
 
 import numpy as np
 
-from emseat_sym.system.workshop import Limit, binding_limit, workshop_checks
+from emseat_sym.system.workshop import Limit, workshop_checks
 
-__all__ = ["Limit", "SATURATION_SHARE", "CURRENT_SHARE", "CURRENT_TOLERANCE", "TRAVEL_SHARE",
-           "design_limits", "binding_limit", "travel_of", "limit_dict", "within"]
+__all__ = ["SATURATION_SHARE", "CURRENT_SHARE", "CURRENT_TOLERANCE", "TRAVEL_SHARE",
+           "design_limits", "travel_of", "limit_dict", "within"]
 
 SATURATION_SHARE = 0.01
 """Share of a run with the driver at ±V_bat beyond which the supply binds, 1."""

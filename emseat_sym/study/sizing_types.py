@@ -49,8 +49,9 @@ from emseat_sym.study.outdir import staged_output
 from emseat_sym.study.results import new_run_id
 from emseat_sym.study.sizing_design import AIM_CONVENTIONAL_PCT, AIM_PASSIVE_PCT
 from emseat_sym.study.sizing_design_file import write_design
-from emseat_sym.study.sizing_limits import binding_limit, design_limits, limit_dict, within
+from emseat_sym.study.sizing_limits import design_limits, limit_dict, within
 from emseat_sym.study.sizing_space import SPACES, check_laws, check_types
+from emseat_sym.system.workshop import binding_limit
 
 __all__ = ["CHECK_SEEDS", "QUICK_CHECK_SEEDS", "QUICK_T_END", "TypeSearch", "size_types",
            "frontier", "exceeded", "types_text", "check_count", "write_types"]
