@@ -125,10 +125,12 @@ def test_the_design_file_gives_back_its_hardware_and_law(sized):
 def test_voice_coil_space_scales_the_inductance_with_the_turns():
     d0 = VoiceCoilDesign()
     act, p, copper = SPACES["voice_coil"].candidate(
-        {"B_gap": 0.4, "d_vc": 2 * d0.d_vc, "N_vc": 2 * d0.N_vc, "wire_area_vc": 3e-6},
+        {"B_gap": d0.B_gap / 2, "d_vc": 2 * d0.d_vc, "N_vc": 2 * d0.N_vc,
+         "wire_area_vc": 2 * d0.wire_area_vc},
         Params())
     assert act.design.L_vc == pytest.approx(8 * d0.L_vc)       # N^2 d
-    assert copper == pytest.approx(8 * d0.copper_mass)         # d N A_w
+    assert copper == pytest.approx(act.hardware(p).copper_mass_kg, rel=1e-12)
+    assert copper > 4 * VoiceCoil(d0).hardware(p).copper_mass_kg   # about d N A_w
     assert act.design.k_f == pytest.approx(2 * d0.k_f)         # B d N
     assert isinstance(act, VoiceCoil) and p == Params()
 

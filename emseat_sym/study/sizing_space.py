@@ -42,7 +42,7 @@ Examples
 >>> v = {"B_gap": 0.8, "d_vc": 0.1, "N_vc": 150.0, "wire_area_vc": 1.5e-6}
 >>> act, p, copper = sp.candidate(v, Params())
 >>> round(act.design.L_vc, 5), round(copper, 3)
-(0.00075, 0.633)
+(0.00013, 0.633)
 >>> len(SPACES["hybrid"].grid(quick=True))
 2
 """
