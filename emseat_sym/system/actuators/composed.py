@@ -60,7 +60,7 @@ from emseat_sym.system.actuator import Actuator, energy_terms
 from emseat_sym.system.end_stops import (STOP_FORCE, STOP_LOSS, STOP_STORED, contact_gap,
                                          run_stop_measures, stop_summary, stop_vector,
                                          stops_on)
-from emseat_sym.system.workshop import run_copper_rise
+from emseat_sym.system.workshop import copper_rise_measure
 
 __all__ = ["ComposedActuator", "FORCE", "ENERGY_STATES", "STORED", "ENERGY_MEASURES"]
 
@@ -86,7 +86,7 @@ ENERGY_MEASURES = {
     "energy_balance_relative": (
         "energy balance residual over its largest term (RK4 truncation)", "1"),
     "copper_rise_K": ("steady copper temperature rise at the run's mean copper loss "
-                      "(one-node model)", "K"),
+                      "(one-node model; absent when the loss has no steady state)", "K"),
 }
 """The measures of an actuator with a driver and an energy balance (those of the coil)."""
 
@@ -393,7 +393,7 @@ class ComposedActuator(Actuator):
                 "E_field_change_J": e["stored_change_J"],
                 "E_mechanical_J": e["mechanical_J"],
                 "energy_balance_relative": e["relative"],
-                "copper_rise_K": run_copper_rise(self, params, e["dissipated_J"]),
+                **copper_rise_measure(self, params, e["dissipated_J"]),
                 **stops}
 
     def energy(self, Y, params: Params, run) -> dict:

@@ -48,7 +48,7 @@ from emseat_sym.system.end_stops import (STOP_LOSS, STOP_STORED, contact_gap,
                                          run_stop_measures, stop_summary, stop_vector,
                                          stops_on)
 from emseat_sym.system.actuators.designs import ReluctanceDesign
-from emseat_sym.system.workshop import run_copper_rise, workshop_summary
+from emseat_sym.system.workshop import copper_rise_measure, workshop_summary
 from emseat_sym.toolchain.versions import key_versions
 
 __all__ = ["ReluctanceCoil"]
@@ -131,7 +131,7 @@ class ReluctanceCoil(Actuator):
                 "E_battery_J": e["E_bat_J"], "E_resistive_J": e["E_R_J"],
                 "E_field_change_J": e["dW_field_J"], "E_mechanical_J": e["E_mech_J"],
                 "energy_balance_relative": e["relative"],
-                "copper_rise_K": run_copper_rise(self, params, e["E_R_J"]),
+                **copper_rise_measure(self, params, e["E_R_J"]),
                 **stops}
 
     def energy(self, Y, params: Params, run) -> dict:
