@@ -553,11 +553,13 @@ def test_text_of_the_sweep_section_says_what_it_counted():
           "dask_vs_local": 0.9, "max_abs_diff": 0.0, "local_worker_cpu_per_run_s": 0.02,
           "dask_worker_cpu_per_run_s": 0.021, "local_cpu_s": 210.0, "dask_cpu_s": 220.0,
           "dask_scheduler_share": 0.02, "dask_vs_local_cpu": 0.95, "dask_startup_s": 8.0,
-          "local_start_method": "fork", "single_run_s": 0.0091, "single_run_cpu_s": 0.009}
+          "local_start_method": "fork", "single_run_s": 0.0091, "single_run_cpu_s": 0.009,
+          "build_seconds": 3.0}
     text = bench_text({"sections": ["sweep"], "quick": False, "sweep": sw,
                        "machine": {"cpu": "x", "cores": 2, "compiler_version": "cc"}})
     for word in ("local 20.0 ms, Dask 21.0 ms", "client and scheduler 2.0 %",
                  "the workers' start (local: fork; Dask: spawned)",
                  "not counted: the cluster's start-up (8.0 s)",
+                 "compiling loops the cache did not hold (3.0 s)",
                  "single run here: 9.10 ms (9.00 ms CPU)"):
         assert word in text, word

@@ -172,3 +172,24 @@ def test_a_measured_loops_final_lanes_equal_its_single_runs(derivation, scenario
         engine.run(p, zr)
     with pytest.raises(ParameterError, match="lane_c engine"):
         build_lanes(cl, 4, N, engine="casadi", final=True)
+
+
+def test_roads_laid_out_once_give_every_engine_the_numbers_of_its_own_layout(
+        ismc, derivation, scenarios):
+    """A sweep chunk lays its roads out once for every law (LaneEngine.roads); each
+    engine's run on them is its run on the arrays, over several calls (the last padded)."""
+    _, p, pc, zr, d = scenarios
+    sfc = closed_loop(derivation.laws["sfc"], Params().sim.dt)
+    engines = [LaneEngine(cl, N, width=4, threads=1, blocks_per_call=1) for cl in (ismc, sfc)]
+    roads = engines[0].roads(zr, d)
+    assert len(roads.calls) == 2                      # six runs, four lanes per call
+    for engine in engines:
+        want = engine.run(p, zr, d, pc)
+        got = engine.run(p, roads, pc=pc)
+        for name in SUMMARY_NAMES:
+            np.testing.assert_array_equal(got[name], want[name], err_msg=name)
+    other = LaneEngine(ismc, N, width=2, threads=1, blocks_per_call=1)
+    with pytest.raises(ParameterError, match="roads laid out for"):
+        other.run(p, roads, pc=pc)
+    with pytest.raises(ParameterError, match="d is laid out with the roads"):
+        engines[0].run(p, roads, d, pc)

@@ -327,6 +327,14 @@ def engine_in_parent_only(*args, **kw):
     return real_engine(*args, **kw)
 
 lanes.LaneEngine = engine_in_parent_only
+real_call = lanes.ArrayCall
+
+def call_in_parent_only(*args, **kw):
+    if os.getpid() != parent:
+        raise AssertionError("a forked worker built a compiled call")
+    return real_call(*args, **kw)
+
+lanes.ArrayCall = call_in_parent_only
 pooled = sweep_mod.sweep(workers=2, **kwargs)
 xr.testing.assert_identical(pooled.drop_attrs(), local.drop_attrs())
 print("same")
@@ -335,8 +343,8 @@ print("same")
 
 def test_forked_workers_start_with_the_parents_simulator():
     """On Linux, in a process of one thread, the sweep builds the design's simulator (its
-    lane engines, with the measures in the loop) before forking its workers and none of
-    them builds one; the numbers are those of a
+    lane engines, with the measures in the loop, and their compiled calls) before forking
+    its workers and none of them builds one; the numbers are those of a
     sweep in one process. (Run in a fresh interpreter: this one may hold other threads.)"""
     import subprocess
     import sys
@@ -345,6 +353,26 @@ def test_forked_workers_start_with_the_parents_simulator():
     out = subprocess.run([sys.executable, "-c", FORKED_SWEEP, CONTROLLED[0]],
                          capture_output=True, text=True)
     assert out.stdout.strip() == "same", out.stdout + out.stderr
+
+
+WARM_SWEEP = """
+import sys
+from emseat_sym.runs import REFERENCE_RUN
+from emseat_sym.study.sweep import sweep
+ds = sweep(grid={"m_s": "70,90"}, seeds=1, laws=[REFERENCE_RUN], progress=False, workers=2)
+print(ds.attrs["measures"], "sympy" in sys.modules)
+"""
+
+
+def test_a_warm_sweep_loads_its_compiled_loops_without_sympy():
+    """The second sweep of a design finds its lane runs by their recipe: it runs them
+    (forked workers and all) without loading SymPy, which only building a loop needs."""
+    import subprocess
+    import sys
+    for _ in range(2):              # the first may build; the second only loads
+        out = subprocess.run([sys.executable, "-c", WARM_SWEEP], capture_output=True,
+                             text=True)
+    assert out.stdout.strip() == "loop False", out.stdout + out.stderr
 
 
 @pytest.mark.slow

@@ -32,11 +32,11 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import casadi
 import numpy as np
 
-from emseat_sym.backends.closed_loop import ClosedLoop, casadi_gaps
 from emseat_sym.backends.lane_codegen import LANE_CFLAGS, build_lane_run, run_c_source
 from emseat_sym.backends.loop_io import MAPACCUM_BASE, N_PARAM, N_STATE
 from emseat_sym.backends.loop_io import OUTPUT_NAMES, PARAM_NAMES, initial_state, output_row
@@ -45,6 +45,9 @@ from emseat_sym.limits import usable_cores
 from emseat_sym.toolchain.arraycall import ArrayCall
 from emseat_sym.toolchain.build import build_function
 from emseat_sym.toolchain.recipes import find_object, keep_object
+
+if TYPE_CHECKING:  # building a loop loads SymPy; running a compiled one does not
+    from emseat_sym.backends.closed_loop import ClosedLoop
 
 __all__ = [
     "SUMMARY_NAMES",
@@ -58,6 +61,7 @@ __all__ = [
     "LANE_ENGINES",
     "build_lanes",
     "LaneEngine",
+    "LaneRoads",
     "lanes_batch",
 ]
 
@@ -156,6 +160,7 @@ def lane_step(cl: ClosedLoop, width: int) -> casadi.Function:
     min(δ_u, δ_d) seen so far (Eq. 10–11, evaluated at the sampled state as the trace
     would be).
     """
+    from emseat_sym.backends.closed_loop import casadi_gaps  # SymPy's gaps, Eq. 10-11
     width = _check_int("width", width)
     _seat_state_only(cl, "summary")
     s, w, p, pc = _lane_inputs(width, N_SUMMARY_STATE)
@@ -417,6 +422,40 @@ class LaneEngine:
             self._calls[blocks] = ArrayCall(mapped)
         return self._calls[blocks]
 
+    def roads(self, zr, d=None) -> "LaneRoads":
+        """The roads and disturbances of ``R`` scenarios laid out as this engine's calls
+        read them, to hand to :meth:`run` of this engine or of any other with the same
+        width, length and blocks per call (the laws of one sweep chunk): each run then
+        copies them in as they are, instead of interleaving them again.
+
+        Parameters
+        ----------
+        zr : array_like, (R, N)
+        d : array_like, (R, N), optional
+        """
+        n, W = self.n_steps, self.width
+        zr = np.asarray(zr, dtype=float)
+        runs = zr.shape[0] if zr.ndim == 2 else 0
+        zr = _as_runs("zr", zr, n, runs)
+        d = None if d is None else _as_runs("d", d, n, runs)
+        calls = []
+        for b0, blocks, idx, _ in self._calls_of(runs, None):
+            w = np.empty((2 * W, blocks * n), order="F")
+            _fill_roads(w, zr, d, idx, W, n)
+            calls.append(w)
+        return LaneRoads(runs, W, n, self.blocks_per_call, tuple(calls))
+
+    def _calls_of(self, runs: int, roads: "LaneRoads | None"):
+        """Per compiled call of a run of ``runs`` scenarios: its first lane-block, its
+        number of blocks, the scenario of each lane (the last block padded with the last
+        scenario) and the call's roads from ``roads`` (None: fill them in)."""
+        W = self.width
+        n_blocks_total = -(-runs // W)
+        for i, b0 in enumerate(range(0, n_blocks_total, self.blocks_per_call)):
+            blocks = min(self.blocks_per_call, n_blocks_total - b0)
+            idx = np.minimum(np.arange(b0 * W, (b0 + blocks) * W), runs - 1)
+            yield b0, blocks, idx, None if roads is None else roads.calls[i]
+
     def run(self, p, zr, d=None, pc=None, x0=None) -> dict[str, np.ndarray]:
         """Summaries of ``R`` scenarios.
 
@@ -424,8 +463,9 @@ class LaneEngine:
         ----------
         p : array_like, (R, 12)
             Plant parameter vectors (:data:`PARAM_NAMES` layout), one row per scenario.
-        zr : array_like, (R, N) or (N,)
-            Road height per step, m; one row is shared by every scenario.
+        zr : array_like, (R, N) or (N,), or LaneRoads
+            Road height per step, m; one row is shared by every scenario. Or the roads
+            and disturbances :meth:`roads` laid out (``d`` is then not given).
         d : array_like, (R, N) or (N,), optional
             Seat disturbance per step, N; zero if omitted.
         pc : array_like, (R, 12) or (12,), optional
@@ -447,37 +487,72 @@ class LaneEngine:
         runs = p.shape[0]
         if runs < 1:
             raise ParameterError("p has no rows; allowed one row per scenario, at least one")
-        zr = _as_runs("zr", zr, n, runs)
-        d = None if d is None else _as_runs("d", d, n, runs)
+        roads = zr if isinstance(zr, LaneRoads) else None
+        if roads is not None:
+            if d is not None:
+                raise ParameterError("d is laid out with the roads; give it to roads(), "
+                                     "not to run()")
+            roads.check(self, runs)
+        else:
+            zr = _as_runs("zr", zr, n, runs)
+            d = None if d is None else _as_runs("d", d, n, runs)
         pc = p if pc is None else _as_runs("pc", pc, N_PARAM, runs)
         if x0 is None and self.n_state != N_STATE:
             raise ParameterError(f"x0 is needed: the loop's state has {self.n_state} "
                                  f"entries, not the {N_STATE} of its rest state")
         x0 = _as_runs("x0", initial_state() if x0 is None else x0, self.n_state, runs)
         out = np.empty((self.n_state if self.final else len(SUMMARY_NAMES), runs))
-        n_blocks_total = -(-runs // W)
-        for b0 in range(0, n_blocks_total, self.blocks_per_call):
-            blocks = min(self.blocks_per_call, n_blocks_total - b0)
+        for b0, blocks, idx, w in self._calls_of(runs, roads):
             call = self.compiled_call(blocks)
             x_in, w_in, p_in, pc_in = call.inputs
             r0, lanes = b0 * W, blocks * W
-            # Scenarios of this call; the last block is padded with its last scenario.
-            idx = np.minimum(np.arange(r0, r0 + lanes), runs - 1)
             x_in[...] = x0[idx].T
             p_in[...] = p[idx].T
             pc_in[...] = pc[idx].T
-            for j in range(blocks):
-                sel = idx[j * W:(j + 1) * W]
-                cols = slice(j * n, (j + 1) * n)
-                w_in[:W, cols] = zr[sel]
-                if d is None:
-                    w_in[W:, cols] = 0.0
-                else:
-                    w_in[W:, cols] = d[sel]
+            if w is None:
+                _fill_roads(w_in, zr, d, idx, W, n)
+            else:
+                w_in[...] = w
             call.evaluate()
             real = min(lanes, runs - r0)
             out[:, r0:r0 + real] = call.outputs[0][:, :real]
         return {"state": out} if self.final else dict(zip(SUMMARY_NAMES, out))
+
+
+def _fill_roads(w: np.ndarray, zr: np.ndarray, d, idx: np.ndarray, W: int, n: int) -> None:
+    """Write the roads ``zr`` and disturbances ``d`` (zero if None) of the lanes' scenarios
+    ``idx`` into a call's input ``w`` (2W × blocks·N): block ``j``'s steps are columns
+    j·N … j·N+N−1, its roads rows 0 … W−1, its disturbances rows W … 2W−1."""
+    for j in range(idx.size // W):
+        sel = idx[j * W:(j + 1) * W]
+        cols = slice(j * n, (j + 1) * n)
+        w[:W, cols] = zr[sel]
+        if d is None:
+            w[W:, cols] = 0.0
+        else:
+            w[W:, cols] = d[sel]
+
+
+@dataclass(frozen=True)
+class LaneRoads:
+    """Roads and disturbances of ``runs`` scenarios as the calls of a
+    :class:`LaneEngine` read them (:meth:`LaneEngine.roads`): one ``2W × blocks·N``
+    array per call."""
+
+    runs: int
+    width: int
+    n_steps: int
+    blocks_per_call: int
+    calls: tuple
+
+    def check(self, engine: LaneEngine, runs: int) -> None:
+        """Refuse an engine or a number of scenarios these roads were not laid out for."""
+        mine = (self.runs, self.width, self.n_steps, self.blocks_per_call)
+        theirs = (runs, engine.width, engine.n_steps, engine.blocks_per_call)
+        if mine != theirs:
+            raise ParameterError(
+                f"roads laid out for (runs, width, n_steps, blocks_per_call) = {mine}; "
+                f"this run has {theirs}: lay them out with this engine's roads()")
 
 
 def lanes_batch(cl: ClosedLoop, p, zr, d=None, pc=None, *, width: int = DEFAULT_WIDTH,

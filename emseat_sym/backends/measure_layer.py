@@ -45,7 +45,6 @@ from functools import cached_property
 import casadi
 import numpy as np
 
-from emseat_sym.backends.closed_loop import casadi_gaps
 from emseat_sym.errors import ParameterError
 
 __all__ = ["MTVV_BLOCKS", "mtvv_blocks", "MeasureLayer", "seat_measure_layer",
@@ -218,5 +217,11 @@ def seat_measure_layer(sos, dt: float, tau: float = 1.0) -> MeasureLayer:
     return MeasureLayer(
         sos=tuple(tuple(float(v) for v in row) for row in np.asarray(sos, dtype=float)),
         window=window, blocks=mtvv_blocks(window),
-        gaps=lambda read: casadi_gaps(read("z_s"), read("z_c"), read("z0"),
-                                      read("gap_total")))
+        gaps=_seat_gaps)
+
+
+def _seat_gaps(read):
+    """(δ_u, δ_d) of Eq. 10–11 from the signals ``read`` gives; the symbolic model loads
+    only when a loop is built, not when a compiled one runs."""
+    from emseat_sym.backends.closed_loop import casadi_gaps
+    return casadi_gaps(read("z_s"), read("z_c"), read("z0"), read("gap_total"))

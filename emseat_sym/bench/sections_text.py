@@ -157,8 +157,10 @@ def sections_lines(result: dict) -> list[str]:
                 f"scheduler {100 * sw['dask_scheduler_share']:.1f} %), Dask "
                 f"{_ratio(sw['dask_vs_local_cpu'])} of local from CPU time",
                 f"  counted for both: the workers' start (local: "
-                f"{sw.get('local_start_method', '?')}; Dask: spawned) and the simulator "
-                f"builds; not counted: the cluster's start-up ({sw['dask_startup_s']:.1f} s)",
+                f"{sw.get('local_start_method', '?')}; Dask: spawned) and loading the "
+                f"compiled loops; not counted: the cluster's start-up "
+                f"({sw['dask_startup_s']:.1f} s) and deriving and compiling loops the "
+                f"cache did not hold ({sw.get('build_seconds', 0.0):.1f} s)",
                 f"  single run here: {1e3 * sw['single_run_s']:.2f} ms "
                 f"({1e3 * sw['single_run_cpu_s']:.2f} ms CPU)"]
     if result.get("mcu"):

@@ -54,11 +54,12 @@ from emseat_sym.study.simulate import build_simulator
 from emseat_sym.study.sweep_dask import dask_client, drive_dask
 from emseat_sym.study.sweep_grid import SweepPlan, sweep_plan
 from emseat_sym.study.sweep_lanes import (MEASURE_MODES, evaluate_chunk_lanes, forget_engines,
-                                          lane_engines, lanes_apply)
+                                          lane_engines, lanes_apply, prepare_lane_calls)
 from emseat_sym.study.outdir import staged_output
 from emseat_sym.study.results import new_run_id
-from emseat_sym.study.sweep_results import (PartStore, build_dataset, measure_names,
-                                            provenance, sweep_key, write_sweep_files)
+from emseat_sym.study.sweep_results import (PartStore, build_dataset, load_dataset_libraries,
+                                            measure_names, provenance, sweep_key,
+                                            write_sweep_files)
 from emseat_sym.system.actuator import PLANT_OUTPUTS
 from emseat_sym.system.actuators import get_actuator
 from emseat_sym.toolchain.compiler import DEFAULT_CFLAGS
@@ -270,11 +271,12 @@ def evaluate_chunk_in_worker(task: ChunkTask) -> dict:
 
 # --------------------------------------------------------------------------- executors
 def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int,
-                progress: bool = False, inloop: bool = False):
+                progress: bool = False, inloop: bool = False, chunk: int | None = None):
     """The worker processes of a local sweep, started now (None: run in this process).
 
     Where workers are forked (:func:`~emseat_sym.limits.worker_context`), this process
-    first builds the design's simulator and imports SciPy's signal module (the measures'
+    first builds the design's simulator (or its lane engines, with the calls the chunks
+    of ``chunk`` scenarios make) and imports SciPy's signal module (the measures'
     filters), and the workers start with them and with every module loaded instead of
     importing the package and loading the compiled loops each.
     They are started before any other thread (the progress bar's) exists.
@@ -289,7 +291,10 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int,
     if forked and not plan.retune:
         say(progress, f"{_label(progress)}: {_BUILDING}")
         if inloop:
-            lane_engines(plan.nominal, plan.simulated_laws)
+            engines = lane_engines(plan.nominal, plan.simulated_laws)
+            chunk = chunk or default_chunk(plan.n_scenarios)
+            for scenarios in {chunk, plan.n_scenarios % chunk} - {0}:
+                prepare_lane_calls(engines, scenarios * len(plan.cases))
         else:
             _simulator(plan.nominal, plan.simulated_laws, engine, plan.actuator)
     else:
@@ -328,6 +333,7 @@ def _drive_local(tasks: list, pool, workers: int, done: Callable) -> None:
             pending[pool.submit(evaluate_chunk, task)] = task
             if len(pending) >= 2 * workers:
                 break
+        load_dataset_libraries()  # while the workers run, not after the last chunk
         while pending:
             raise_pending()
             finished, _ = wait(pending, timeout=WAKE_SECONDS, return_when=FIRST_COMPLETED)
@@ -483,7 +489,7 @@ def _execute(plan: SweepPlan, workers, client, chunk, signals, staged, resume, p
              plots, engine, stats: dict, measures: str = "loop"):
     inloop = lanes_apply(measures, signals, engine, plan.actuator)
     pool = (_local_pool(workers, plan, engine, math.ceil(plan.n_scenarios / chunk), progress,
-                        inloop) if client is None else None)
+                        inloop, chunk) if client is None else None)
     try:
         return _collect(plan, pool, workers, client, chunk, signals, staged, resume,
                         progress, plots, engine, stats, measures)

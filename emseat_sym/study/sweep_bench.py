@@ -25,11 +25,12 @@ its :data:`~emseat_sym.study.sweep_dask.LOCAL_CLUSTER_CONFIG`), and reports
 What is counted is the same for both: the sweep's wall time from the call to its
 result, with its workers' start (both use the same engine: the lane runs with the
 measures in the loop, or where those do not apply the compiled whole-run simulator of
-:func:`~emseat_sym.study.simulate.build_simulator`). Where the local workers are
-forked, the sweep builds its compiled loops once in this process (they are dropped
-after the single-scenario timing, so the build is counted) and the workers start with
-them; where they are spawned, and on Dask, each worker imports the package and loads
-the compiled loops with its first chunk. The LocalCluster's start-up (scheduler,
+:func:`~emseat_sym.study.simulate.build_simulator`). The compiled loops are derived and
+compiled before the timing where the cache does not hold them yet (``build_seconds``,
+the cost of a first sweep after a change to the code or the design), and dropped from
+memory: where the local workers are forked, the sweep loads them once in this process
+(counted) and the workers start with them; where they are spawned, and on Dask, each
+worker imports the package and loads the compiled loops with its first chunk. The LocalCluster's start-up (scheduler,
 nannies, workers importing ``distributed``) is reported apart (``dask_startup_s``), as a
 cluster at an address would be running already. CPU time is ``getrusage`` of the local
 pool's reaped children and of each Dask worker (asked before and after the sweep), plus
@@ -50,6 +51,7 @@ from emseat_sym.limits import usable_cores, worker_context
 from emseat_sym.params import Params
 from emseat_sym.study.sweep_dask import dask_client
 from emseat_sym.study.sweep_grid import sweep_plan
+from emseat_sym.study.sweep_lanes import lane_engines, lanes_apply
 from emseat_sym.study.sweep_results import measure_names
 
 __all__ = ["sweep_benchmark"]
@@ -111,7 +113,15 @@ def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
         times.append(time.perf_counter() - t0)
         cpu_times.append(time.process_time() - c0)
     single = float(np.median(times)) / per_scenario
-    forget_simulators()                      # the sweep builds its own, counted
+    # The sweep's own compiled loops (the lane runs with the measures in the loop) are
+    # built here once, outside the timing, as the single run's simulator was: a first
+    # sweep after a change to the code or the design derives and compiles them (reported
+    # as build_seconds); the timed sweeps load them, as every later sweep does.
+    t0 = time.perf_counter()
+    if lanes_apply("loop", (), "c", plan.actuator):
+        lane_engines(plan.nominal, plan.simulated_laws)
+    build_s = time.perf_counter() - t0
+    forget_simulators()                      # the sweep loads its own, counted
     start = worker_context().get_start_method()
     load0 = _loadavg()
     c0, p0 = _cpu_seconds(resource.RUSAGE_CHILDREN), _cpu_seconds()
@@ -124,6 +134,7 @@ def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
     local_cpu = local_workers_cpu + _cpu_seconds() - p0
     out = {
         "runs": plan.n_runs, "runs_per_scenario": per_scenario, "cores": cores,
+        "build_seconds": build_s,
         "local_start_method": start,
         "single_run_s": single,
         "single_run_cpu_s": float(np.median(cpu_times)) / per_scenario,

@@ -26,13 +26,16 @@ compiled engine and no traces; the others run as before
 from __future__ import annotations
 
 import math
+import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
 from emseat_sym.backends.loop_io import param_vector
 from emseat_sym.derivation import derivation_key, derive
 from emseat_sym.errors import ParameterError
+from emseat_sym.limits import result_of, usable_cores
 from emseat_sym.evaluation.metrics import reduction_pct
 from emseat_sym.evaluation.wk_filter import weighting_sos
 from emseat_sym.runs import CASES, REFERENCE_RUN, get_run
@@ -42,8 +45,8 @@ from emseat_sym.study.sweep_results import measure_names
 from emseat_sym.system.actuators import get_actuator
 from emseat_sym.toolchain.compiler import find_compiler
 
-__all__ = ["MEASURE_MODES", "lanes_apply", "lane_engines", "forget_engines",
-           "evaluate_chunk_lanes", "cell_measures"]
+__all__ = ["MEASURE_MODES", "lanes_apply", "lane_engines", "prepare_lane_calls",
+           "forget_engines", "evaluate_chunk_lanes", "cell_measures"]
 
 MEASURE_MODES = ("loop", "traces")
 """Where a sweep computes its measures: ``loop`` inside the compiled loop on the lane
@@ -51,6 +54,8 @@ engine where a chunk allows it, ``traces`` with NumPy over each run's traces."""
 
 _ENGINES: dict = {}              # per process: (design key, dt, N, law) -> (engine, layer)
 _ENGINE_LIMIT = 64
+_ROADS: dict = {}                # per process: road_profile's arguments -> RoadProfile
+_ROAD_LIMIT = 64
 
 
 def lanes_apply(measures: str, traces, engine: str, actuator) -> bool:
@@ -63,14 +68,39 @@ def lanes_apply(measures: str, traces, engine: str, actuator) -> bool:
 
 
 def forget_engines() -> None:
-    """Drop the lane engines this process keeps for sweeps."""
+    """Drop the lane engines (and the roads) this process keeps for sweeps."""
     _ENGINES.clear()
+    _ROADS.clear()
+
+
+def prepare_lane_calls(engines: dict, runs: int) -> None:
+    """Build each engine's compiled call for a chunk of ``runs`` runs per law (a
+    ``Function.map`` over its lane-blocks, some 30 ms of CasADi's work per law), so that
+    workers forked afterwards start with them instead of each building its own."""
+    for engine, _ in engines.values():
+        blocks = -(-int(runs) // engine.width)
+        while blocks > 0:
+            engine.compiled_call(min(blocks, engine.blocks_per_call))
+            blocks -= engine.blocks_per_call
+
+
+def _road(pt):
+    """:func:`~emseat_sym.study.road.road_from_params` of ``pt``, kept per process by what
+    it reads: a grid over the plant runs the same road seeds at every point."""
+    r = pt.road
+    key = (pt.n_steps, pt.sim.dt, r.road_class, pt.speed, r.n0, r.n00,
+           r.noise_convention, r.seed)
+    road = _ROADS.get(key)
+    if road is None:
+        while len(_ROADS) >= _ROAD_LIMIT:
+            _ROADS.pop(next(iter(_ROADS)))
+        road = _ROADS[key] = road_from_params(pt)
+    return road
 
 
 def lane_engines(design, laws, threads: int = 1) -> dict:
     """This process's compiled lane runs with the measures layer, law → (engine, layer),
     for the controllers designed at ``design`` (built once, then reused)."""
-    from emseat_sym.backends.closed_loop import closed_loop
     from emseat_sym.backends.lanes import LaneEngine
     from emseat_sym.backends.measure_layer import seat_measure_layer
     dt, n = design.sim.dt, design.n_steps
@@ -79,25 +109,42 @@ def lane_engines(design, laws, threads: int = 1) -> dict:
     if missing:
         layer = seat_measure_layer(weighting_sos(1.0 / dt, "Wk"), dt)
         derived: list = []
+        deriving = threading.Lock()
 
         def loop(law):
             """The measured loop of ``law``, built only if no object is found."""
             def make():
-                if not derived:
-                    derived.append(derive(design))
+                from emseat_sym.backends.closed_loop import closed_loop  # SymPy
+                with deriving:
+                    if not derived:
+                        derived.append(derive(design))
                 return closed_loop(derived[0].laws[law], dt, measures=layer)
             return make
 
-        while len(_ENGINES) + len(missing) > _ENGINE_LIMIT and _ENGINES:
-            _ENGINES.pop(next(iter(_ENGINES)))
-        for law in missing:
+        def engine(law):
             # what determines the object: the derivation (its key covers the package's
             # source), the law, the step and the layer
             parts = {"derivation": key, "law": law, "dt": dt, "measures": {
                 "sos": [list(r) for r in layer.sos], "window": layer.window,
                 "blocks": layer.blocks}}
-            _ENGINES[(key, dt, n, law)] = (LaneEngine(loop(law), n, threads=threads,
-                                                      final=True, parts=parts), layer)
+            return LaneEngine(loop(law), n, threads=threads, final=True, parts=parts)
+
+        while len(_ENGINES) + len(missing) > _ENGINE_LIMIT and _ENGINES:
+            _ENGINES.pop(next(iter(_ENGINES)))
+        # A law whose object the cache lacks is built and compiled (a first sweep after
+        # a change to the code or the design): the compilers run side by side on the
+        # usable cores, each while the next law's C is written; a found object loads.
+        with ThreadPoolExecutor(max_workers=min(usable_cores(), len(missing)),
+                                thread_name_prefix="emseat-lanes") as pool:
+            futures = [pool.submit(engine, law) for law in missing]
+            try:
+                built = [result_of(f) for f in futures]
+            except BaseException:
+                for f in futures:
+                    f.cancel()
+                raise
+        for law, eng in zip(missing, built):
+            _ENGINES[(key, dt, n, law)] = (eng, layer)
     return {law: _ENGINES[(key, dt, n, law)] for law in laws}
 
 
@@ -153,7 +200,7 @@ def _group(task, act, design, ks, values, contact_t) -> None:
             raise ParameterError("every grid point of a sweep has the design's step and "
                                  "run length")
         pts[k] = pt
-        road = road_from_params(pt)
+        road = _road(pt)
         p = param_vector(point)
         pc = p if task.retune else param_vector(task.nominal)
         for case in task.cases:
@@ -162,23 +209,25 @@ def _group(task, act, design, ks, values, contact_t) -> None:
             ZR.append(road.zr)
             D.append(disturbance_signal(pt, road.t) if CASES[case].disturbed
                      else np.zeros(n))
-    P, PC, ZR, D = (np.asarray(a, dtype=float) for a in (P, PC, ZR, D))
+    P, PC = (np.asarray(a, dtype=float) for a in (P, PC))
+    # laid out once for every law's engine (they share width, length and calls)
+    roads = next(iter(engines.values()))[0].roads(np.asarray(ZR), np.asarray(D))
     reference = [None] * len(rows)
     ref_lost = [False] * len(rows)
     for law in task.simulated:
         engine, layer = engines[law]
         run = get_run(law)
-        X0 = []
-        for k, _ in rows:
+        starts = {}
+        for k in ks:
             x_act = act.initial_state(pts[k], run)
             # a law's further states (an estimator's) start at zero between the
             # actuator's and the layer's
             further = engine.n_state - x_act.size - len(layer.state_names)
-            X0.append(np.concatenate([x_act, np.zeros(max(further, 0)),
-                                      layer.initial(pts[k].control.ratio,
-                                                    pts[k].magnet.delta_min)]))
-        X0 = np.array(X0)
-        S = engine.run(P, ZR, D, pc=PC, x0=X0)["state"]
+            starts[k] = np.concatenate([x_act, np.zeros(max(further, 0)),
+                                        layer.initial(pts[k].control.ratio,
+                                                      pts[k].magnet.delta_min)])
+        X0 = np.array([starts[k] for k, _ in rows])
+        S = engine.run(P, roads, pc=PC, x0=X0)["state"]
         m = layer.finish(S[S.shape[0] - len(layer.state_names):], n, dt)
         j = kept.get(law)
         for r, (k, c) in enumerate(rows):

@@ -54,6 +54,7 @@ __all__ = [
     "sweep_mat",
     "provenance",
     "sweep_key",
+    "load_dataset_libraries",
     "build_dataset",
     "write_sweep_files",
     "PartStore",
@@ -128,6 +129,15 @@ def sweep_key(plan, chunk: int, traces, engine: str) -> str:
         "engine": engine, "source": package_source_hash(),
     }, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+
+def load_dataset_libraries() -> None:
+    """Import what :func:`build_dataset` needs: xarray, and the array libraries it looks
+    for when it makes its first variable (Dask's arrays, where installed, some 0.7 s).
+    A sweep calls it while its workers run, so that its result is not waited for after
+    the last chunk."""
+    import xarray as xr
+    xr.Variable(("x",), np.zeros(1))
 
 
 def build_dataset(plan, values: np.ndarray, contact_t: np.ndarray, attrs: Mapping,
