@@ -46,6 +46,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from emseat_sym.blas import one_blas_thread
 from emseat_sym.control.car_linear import VEHICLE, car_matrices
 from emseat_sym.seat_signals import STATES
 from emseat_sym.shaping import ISO_8608_GD_N0, road_shaping, wk_state_space
@@ -201,6 +202,7 @@ class H2Design:
     estimator_poles: tuple
 
 
+@one_blas_thread
 def synthesize(params, weights) -> H2Design:
     """The discrete LQG law of ``weights`` (the attributes of
     :class:`~emseat_sym.control.laws.h2.H2Weights`) on the design model of ``params`` at
@@ -280,6 +282,7 @@ def loop_matrices(design: H2Design, Ad=None, Bd=None, Gd=None):
     return Acl, Bcl, Ccl
 
 
+@one_blas_thread
 def closed_loop_measures(design: H2Design) -> LoopMeasures:
     """The linear closed loop of ``design`` on its own model (see the module notes)."""
     Acl, Bcl, Ccl = loop_matrices(design)
@@ -290,6 +293,7 @@ def closed_loop_measures(design: H2Design) -> LoopMeasures:
     return LoopMeasures(radius, float(a_w), float(tr), float(f))
 
 
+@one_blas_thread
 def passive_measures(params, leak_hz: float) -> LoopMeasures:
     """The seat of ``params`` without force on the same road and sample time."""
     dt = float(params.sim.dt)

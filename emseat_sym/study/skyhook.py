@@ -32,6 +32,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from emseat_sym.blas import one_blas_thread
 from emseat_sym.cache import ContentCache
 from emseat_sym.control.car_linear import VEHICLE, car_matrices
 from emseat_sym.control.laws import skyhook as law
@@ -166,6 +167,7 @@ _BOUNDS = ((0.3, 3.0), (0.0, 4.0), (0.0, 3.0))
 _GRID = ((0.6, 1.0, 1.4, 1.8, 2.2), (0.2, 0.5, 1.0, 2.0), (0.0, 0.2, 0.5, 1.0))
 
 
+@one_blas_thread
 def _tune(p: Params, force_limit: float | None = None) -> SkyhookTuning:
     from scipy.optimize import minimize
     model = spectral_model(p)
