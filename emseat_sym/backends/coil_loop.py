@@ -223,17 +223,24 @@ def _current_driver(plant, substeps: int, voltage_lower=None) -> Driver:
                   aliases={**LAW_ALIASES, "acc_c": COIL["a_c"]}, limits=limits, h=h)
 
 
+@lru_cache(maxsize=8)
+def _dead_beat_driver(substeps: int) -> Driver:
+    """The inner loop of :func:`_current_driver` on :func:`coil_plant`, built once per
+    number of updates (the current and bias drives of every law share it)."""
+    return _current_driver(coil_plant(), substeps)
+
+
 def _drive(law: ControllerLaw, params: Params, drive: str, plant, substeps: int):
     """The sampled law and the driver of ``drive``."""
     ts = sp.Float(params.sim.dt, 17)
     xi_next = sp.sympify(law.xi_next).subs(TS, ts)
     if drive == "current":
         cmds = (law.i_upper, law.i_lower)
-        driver = _current_driver(plant, substeps)
+        driver = _dead_beat_driver(substeps)
     elif drive == "bias":
         b = bias_current_law(law.force)
         cmds = (b["i_upper"], b["i_lower"])
-        driver = _current_driver(plant, substeps)
+        driver = _dead_beat_driver(substeps)
     else:
         c = params.control
         design = voltage_design(c.zeta, c.wn, params.driver.coil_pole)

@@ -24,6 +24,7 @@ The pieces the embeddable C stages separately are functions of their own
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import sympy as sp
 
@@ -78,8 +79,13 @@ def coil_seat_system() -> AffineSystem:
                         name="seat with lower coil (voltage input)")
 
 
+@lru_cache(maxsize=1)
 def voltage_linearization() -> Linearization:
-    """Feedback linearization of :func:`coil_seat_system` (relative degree 3)."""
+    """Feedback linearization of :func:`coil_seat_system` (relative degree 3).
+
+    It holds no parameter values, so it is derived once per process and shared (the
+    coil loops, the embeddable C and its checks read the same one; do not modify it).
+    """
     return feedback_linearize(coil_seat_system())
 
 
@@ -154,7 +160,16 @@ def voltage_law(design: ChainDesign, ratio, lin: Linearization | None = None):
 
     Not defined at ψ = 0 (β = 1/(L_g L_f² h) is singular there).
     """
+    if lin is None:
+        return _shared_voltage_law(design, ratio)
     return voltage_input(design.law, exact(ratio), lin)
+
+
+@lru_cache(maxsize=16)
+def _shared_voltage_law(design: ChainDesign, ratio):
+    """:func:`voltage_law` on the shared :func:`voltage_linearization`, once per design
+    and ratio (the coil loop and the embeddable C's check ask for the same one)."""
+    return voltage_input(design.law, exact(ratio), voltage_linearization())
 
 
 def voltage_input(v_law, ratio, lin: Linearization | None = None):
