@@ -21,11 +21,17 @@ from emseat_sym.system.actuators.designs import VoiceCoilDesign
 from emseat_sym.system.actuators.voice_coil import VoiceCoil
 
 P = Params()
+WEAK = VoiceCoilDesign(B_gap=0.4, N_vc=300.0, d_vc=0.1)
+"""A voice coil of 188 N at 5 A: B l N = 0.4 T x pi 0.1 m x 300."""
 
 
 def test_force_bounds_of_the_actuators():
-    assert force_bound("voice_coil", P).force_max == pytest.approx(75.398 * 5, rel=1e-3)
-    assert force_bound("hybrid", P).force_max == pytest.approx(48.8 * 5, rel=2e-3)
+    vc = get_actuator("voice_coil").design
+    assert force_bound("voice_coil", P).force_max == pytest.approx(
+        vc.B_gap * np.pi * vc.d_vc * vc.N_vc * 5.0, rel=1e-12)
+    assert force_bound(VoiceCoil(WEAK), P).force_max == pytest.approx(188.5, rel=1e-3)
+    k_i = get_actuator("hybrid").rest_values()["k_i"]
+    assert force_bound("hybrid", P).force_max == pytest.approx(k_i * 5.0, rel=1e-12)
     assert force_bound("ideal", P).force_max == pytest.approx(12.0 * 25 / 0.04)
 
 
@@ -36,10 +42,10 @@ def test_on_the_ideal_sources_the_designs_are_the_families_own():
 
 
 def test_a_weak_actuator_gets_designs_within_its_force():
-    # a voice coil of half the field: 188 N at 5 A, the RMS force held to 188 / crest
-    act = VoiceCoil(VoiceCoilDesign(B_gap=0.4))
+    # 188 N at 5 A: the RMS force held to 188 / crest
+    act = VoiceCoil(WEAK)
     d = comfort_designs(act, P)
-    assert comfort_designs("voice_coil", P).h2 == h2_law.WEIGHTS    # within 377 N / crest
+    assert comfort_designs("voice_coil", P).h2 == h2_law.WEIGHTS    # within 704 N / crest
     limit = 0.4 * np.pi * 0.1 * 300 * 5 / FORCE_CREST
     assert d.bound.force_rms == pytest.approx(limit, rel=1e-9)
     assert d.skyhook_linear["force_rms"] <= limit * 1.001
@@ -69,7 +75,7 @@ def test_the_estimate_is_told_the_force_the_voice_coil_delivers():
 @pytest.fixture(scope="module")
 def voice_coil_runs():
     sim = build_simulator(P, runs=("passive", "conventional"))
-    weak = VoiceCoil(VoiceCoilDesign(B_gap=0.4))
+    weak = VoiceCoil(WEAK)
     road = road_from_params(P)
     z = np.zeros_like(road.zr)
     vc = build_simulator(P, runs=comfort_runs(), actuator="voice_coil")
@@ -115,19 +121,24 @@ def test_a_weak_voice_coil_with_designs_for_it(voice_coil_runs):
         assert 1 - _aw(tuned) / passive > 0.6
 
 
-def test_on_the_hybrid_the_h2_design_for_it_reaches_the_aim_within_5_a_48_v(
+def test_on_the_weak_hybrid_the_h2_design_for_it_beats_the_ideal_sources_design(
         voice_coil_runs):
+    """The buildable hybrid pair makes 35 N at 5 A: the H2 design made for it keeps
+    5 A and 48 V and is clearly better on it than the ideal sources' design."""
     r = voice_coil_runs
     d = comfort_designs("hybrid", P)
-    assert tuple(d.skyhook) == skyhook_law.DESIGN_VALUES          # within 244 N / 1.5
-    assert d.h2 != h2_law.WEIGHTS
+    assert d.bound.force_max == pytest.approx(34.86, rel=1e-3)
+    assert d.h2 != h2_law.WEIGHTS and d.h2.force > h2_law.WEIGHTS.force
     road = road_from_params(P)
-    run = comfort_simulator(P, "hybrid", runs=("h2_lqg",)).simulate(
-        "h2_lqg", road.zr, np.zeros_like(road.zr))
+    z = np.zeros_like(road.zr)
+    run = comfort_simulator(P, "hybrid", runs=("h2_lqg",)).simulate("h2_lqg", road.zr, z)
+    own = build_simulator(P, runs=("h2_lqg",), actuator="hybrid").simulate(
+        "h2_lqg", road.zr, z)
     i = run["i_lower"] - run["i_upper"]
-    assert np.max(np.abs(i)) <= 5.0 * (1 + 1e-3)
+    assert np.max(np.abs(i)) <= 5.01                 # the current loop within 10 mA
     assert np.max(np.abs(run["u_h"])) <= 48.0 * (1 + 1e-9)
     a = _aw(run)
-    # seed 0: 0.219 m/s² (the ideal sources' design on the hybrid: 0.241, the ideal 0.192)
-    assert a == pytest.approx(0.219, rel=0.03)
-    assert 1 - a / _aw(r["passive"]) > 0.6 and 1 - a / _aw(r["conventional"]) > 0.25
+    # seed 0: 0.571 m/s² against 0.705 with the ideal sources' design on the same pair
+    assert a == pytest.approx(0.571, rel=0.03)
+    assert a < 0.9 * _aw(own)
+    assert 1 - a / _aw(r["passive"]) > 0.4

@@ -135,12 +135,15 @@ def test_the_motion_takes_the_work_of_the_reported_force(inputs, actuator):
     sim = build_simulator(P, runs=("ismc",), actuator=actuator)
     y = sim.simulate("ismc", zr, d).y
     names = sim.actuator.output_names
-    change, work, residual = _motion_balance(y, names, zr, d, P, _force_power(y, names))
+    # the seat carries the actuator's moving armature
+    on_seat = sim.actuator.loaded(P)
+    change, work, residual = _motion_balance(y, names, zr, d, on_seat,
+                                             _force_power(y, names))
     assert abs(residual) < 1e-3 * max(abs(change), abs(work)), (change, work)
     # the force's work is a few per cent of the motion's: with its sign turned, the
     # residual is that work twice, many times the quadrature's error
     p0, p1 = _force_power(y, names)
-    minus = _motion_balance(y, names, zr, d, P, (-p0, -p1))[2]
+    minus = _motion_balance(y, names, zr, d, on_seat, (-p0, -p1))[2]
     assert abs(minus) > 20 * abs(residual), (minus, residual)
 
 
