@@ -333,6 +333,14 @@ def coil(tmp_path_factory):
     return sim, paths
 
 
+class _CoilRows:
+    """A study's coil run in the FMUs' output order (the study's coil loop also reports
+    its end stops, which the FMUs of the stop-free loop do not carry)."""
+
+    def __init__(self, res):
+        self.y = np.array([res[n] for n in _coil_names()[0]])
+
+
 def _coil_names():
     from emseat_sym.backends.loop_io import COIL_OUTPUT_NAMES, COIL_STATE_NAMES
     return COIL_OUTPUT_NAMES, COIL_STATE_NAMES
@@ -388,7 +396,7 @@ def test_coil_fmu_in_fmpy_gives_the_study_coil_traces(coil, study, run):
     outputs, states = _coil_names()
     sim, paths = coil
     road, d, _ = study
-    ref = sim.simulate(run, road.zr, d)
+    ref = _CoilRows(sim.simulate(run, road.zr, d))
     res = simulate_fmu(paths[(run, "2")], input=_road_table(road, d),
                        output_interval=P.sim.dt, stop_time=road.t[-1], output=list(outputs))
     assert res.size == road.t.size
@@ -449,7 +457,7 @@ def test_coil_fmu_in_a_master_loop_gives_every_study_coil_trace(coil, study, run
     outputs, _ = _coil_names()
     sim, paths = coil
     road, d, _ = study
-    ref = sim.simulate(run, road.zr, d)
+    ref = _CoilRows(sim.simulate(run, road.zr, d))
     Y = _coil_master_loop(paths[(run, "2")], tmp_path, road.zr, d)
     for row, name in enumerate(outputs):
         assert _worst(Y[row], ref.y[row]) <= TOL, (run, name, _worst(Y[row], ref.y[row]))
@@ -471,7 +479,7 @@ def test_coil_parameters_are_tunable(coil, study, tmp_path):
     road, d, _ = study
     at = P.with_overrides({"V_bat": 96.0, "drive": "freewheel", "m_s": 75.0,
                            "i_bias": 2.0, "resistance": "given", "R_coil": 300.0})
-    ref = sim.simulate("ismc_bias", road.zr, d, at=at)
+    ref = _CoilRows(sim.simulate("ismc_bias", road.zr, d, at=at))
     start = {"V_bat": 96.0, "recovery": 0.0, "m_s": 75.0, "controller.m_s": 75.0,
              "i0": 2.0, "R": 300.0}
     _, states = _coil_names()
@@ -480,7 +488,7 @@ def test_coil_parameters_are_tunable(coil, study, tmp_path):
     Y = _coil_master_loop(paths[("ismc_bias", "2")], tmp_path, road.zr, d, start)
     for row, name in enumerate(outputs):
         assert _worst(Y[row], ref.y[row]) <= TOL, (name, _worst(Y[row], ref.y[row]))
-    nominal = sim.simulate("ismc_bias", road.zr, d)
+    nominal = _CoilRows(sim.simulate("ismc_bias", road.zr, d))
     assert _worst(ref.y[outputs.index("z_s")], nominal.y[outputs.index("z_s")]) > 1e-3
     assert Y[outputs.index("u_lower")].min() >= 0.0       # freewheeling: u >= 0
 
@@ -591,7 +599,7 @@ def test_coil_plant_fmu_fed_the_coil_loops_voltages_gives_its_traces(coil_plant,
     from emseat_sym.backends.loop_io import COIL_OUTPUT_NAMES
     paths, sim = coil_plant
     road, d, _ = study
-    Y = sim.simulate("ismc_bias", road.zr, d).y
+    Y = _CoilRows(sim.simulate("ismc_bias", road.zr, d)).y
     row = COIL_OUTPUT_NAMES.index
     names = [*OUTPUT_NAMES[:6], "psi_upper", "psi_lower", "E_bat", "E_R", "E_mech",
              "i_upper", "i_lower", "acc"]
@@ -751,7 +759,7 @@ def test_coil_plant_and_controller_fmus_in_a_master_loop_give_the_study_coil_tra
     outputs, _ = _coil_names()
     sim, _ = coil
     road, d, _ = study
-    ref = sim.simulate(run, road.zr, d)
+    ref = _CoilRows(sim.simulate(run, road.zr, d))
     Y = _coil_controlled(coil_plant[0][P.driver.current_substeps],
                          coil_controllers[(run, "2")], tmp_path, road.zr, d,
                          get_run(run).drive)

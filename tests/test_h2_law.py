@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from emseat_sym.blas import one_blas_thread
+
 from emseat_sym.backends.closed_loop import closed_loop, numpy_run
 from emseat_sym.backends.loop_io import OUTPUT_NAMES, initial_state, param_vector
 from emseat_sym.control import h2_synthesis as syn
@@ -75,7 +77,12 @@ def test_python_control_verdict(tuning):
 @pytest.mark.parametrize("m_s", [80.0, 76.0])
 def test_synthesis_is_python_controls_bit_for_bit(m_s):
     """The design's sampling, LQR, Kalman filter and Lyapunov solution, done on SciPy in
-    python-control's steps, equal python-control's own (``method="scipy"``) exactly."""
+    python-control's steps, equal python-control's own (``method="scipy"``) exactly, both
+    on one BLAS thread."""
+    one_blas_thread(_python_controls_steps)(m_s)
+
+
+def _python_controls_steps(m_s):
     p = P.with_overrides({"m_s": m_s})
     d = syn.synthesize(p, law.WEIGHTS)
     model = syn.design_model(p, law.WEIGHTS.leak_hz)

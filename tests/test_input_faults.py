@@ -164,16 +164,16 @@ CLI_SCENARIOS = [
     ("digits-batch", "bench --batch 1" + "0" * 300, 2,
      r"error: --batch 1e\+300 needs about 6.0e\+297 s of compute; the limit is 3600 s", None),
     # sizing axes
-    ("supplies-empty", "size --quick --supplies= --out {out}", 2,
+    ("supplies-empty", "size --tracking --quick --supplies= --out {out}", 2,
      r"error: --supplies is empty; give comma-separated values in V, or none to skip$",
      None),
-    ("supplies-implausible", "size --quick --supplies 1e12 --out {out}", 2,
+    ("supplies-implausible", "size --tracking --quick --supplies 1e12 --out {out}", 2,
      r"error: --supplies 1e\+12 V is outside the plausible range of V_bat \[1, 1000\] V; "
      r"pass --allow-implausible", None),
-    ("budgets-implausible", "size --quick --budgets 1e9 --out {out}", 2,
+    ("budgets-implausible", "size --tracking --quick --budgets 1e9 --out {out}", 2,
      r"error: --budgets 1e\+09 kg is outside the plausible copper mass \[0.05, 100\] kg",
      None),
-    ("budget-implausible", "size --quick --budget 1e9 --out {out}", 2,
+    ("budget-implausible", "size --tracking --quick --budget 1e9 --out {out}", 2,
      r"error: --budget 1e\+09 kg is outside the plausible copper mass", None),
     # designs the values leave without a finite solution
     ("pole-implausible", "derive --set ismc_pole_re=-1e300", 2,

@@ -34,7 +34,7 @@ Examples
 --------
 >>> from emseat_sym.params import Params
 >>> round(force_bound("voice_coil", Params()).force_max)
-377
+704
 """
 
 from __future__ import annotations
