@@ -13,18 +13,25 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	touch $@
 
 reproduce: $(VENV)/.installed
+	$(BYTECODE)
 	$(VENV)/bin/emseat reproduce --out $(OUT)
+
+# The package's bytecode, written even where PYTHONDONTWRITEBYTECODE is set, so that the
+# command-line processes the tests and the study start do not compile it again each time.
+BYTECODE = $(PY) -m compileall -q emseat_sym
 
 # The whole suite, one pytest-xdist worker per usable core (TEST_WORKERS=0: in this
 # process). A test file runs in one worker, so its module fixtures are built once.
 TEST_WORKERS ?= auto
 
 test: $(VENV)/.installed
+	$(BYTECODE)
 	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 # The fast tier: tests/unit (one file per source module, no compiled loops) and the
 # docstring examples.
 check: $(VENV)/.installed
+	$(BYTECODE)
 	$(PY) -m pytest -q tests/unit emseat_sym
 
 derive: $(VENV)/.installed

@@ -23,6 +23,12 @@ neither used nor touched:
 - *import*: ``import emseat_sym`` timed with ``perf_counter`` inside the child, next to
   the wall time of the whole child and of a bare interpreter.
 
+The children run as a user's Python does, reading and writing the package's bytecode
+(``__pycache__``): an environment that sets ``PYTHONDONTWRITEBYTECODE`` (some containers
+and CI images do) would otherwise have every child compile the package's sources again,
+a few tenths of a second a process that no user waits for. The bytecode is written once,
+before the first timing (:func:`compile_package`).
+
 Each timing keeps the wall seconds and the CPU seconds of the child and everything it
 waited for (``RUSAGE_CHILDREN``): on a shared machine, wall ≫ CPU means the command
 waited for a core, not that it worked more.
@@ -40,6 +46,7 @@ True
 
 from __future__ import annotations
 
+import compileall
 import os
 import resource
 import shutil
@@ -54,7 +61,8 @@ import numpy as np
 from emseat_sym.cache import CACHE_ENV_VAR
 from emseat_sym.errors import EmseatError
 
-__all__ = ["FIGURE_CACHE_ENV_VAR", "WHATIF_MASS", "WHATIF_SEED", "time_command", "ratio",
+__all__ = ["FIGURE_CACHE_ENV_VAR", "WHATIF_MASS", "WHATIF_SEED", "compile_package",
+           "time_command", "ratio",
            "summarise", "derive_section", "study_section", "whatif_section", "cold_section",
            "codegen_section", "import_section"]
 
@@ -79,8 +87,15 @@ def _child_cpu() -> float:
     return r.ru_utime + r.ru_stime
 
 
+def compile_package() -> None:
+    """Write the bytecode of the package's modules that lack it (quietly; a read-only
+    install is left as it is)."""
+    compileall.compile_dir(str(_ROOT / "emseat_sym"), quiet=2)
+
+
 def _env(extra: dict) -> dict:
     env = dict(os.environ)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)     # Python's default: bytecode is kept
     env["PYTHONPATH"] = os.pathsep.join([str(_ROOT)] + ([env["PYTHONPATH"]]
                                                       if env.get("PYTHONPATH") else []))
     env.update(extra)
@@ -93,6 +108,7 @@ def time_command(args, env: dict, timeout: float = 600.0) -> dict:
     A command that fails raises :class:`~emseat_sym.errors.EmseatError` with the last
     line of its stderr.
     """
+    compile_package()
     c0, t0 = _child_cpu(), time.perf_counter()
     proc = subprocess.run([sys.executable, *args], env=_env(env), capture_output=True,
                           text=True, timeout=timeout)
