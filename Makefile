@@ -17,8 +17,10 @@ reproduce: $(VENV)/.installed
 	$(VENV)/bin/emseat reproduce --out $(OUT)
 
 # The package's bytecode, written even where PYTHONDONTWRITEBYTECODE is set, so that the
-# command-line processes the tests and the study start do not compile it again each time.
+# command-line processes the tests and the study start do not compile it again each time;
+# the tests run with bytecode writing on (pytest keeps the test modules' own).
 BYTECODE = $(PY) -m compileall -q emseat_sym
+KEEP_BYTECODE = PYTHONDONTWRITEBYTECODE=
 
 # The whole suite, one pytest-xdist worker per usable core (TEST_WORKERS=0: in this
 # process). A test file runs in one worker, so its module fixtures are built once.
@@ -26,13 +28,13 @@ TEST_WORKERS ?= auto
 
 test: $(VENV)/.installed
 	$(BYTECODE)
-	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile
+	$(KEEP_BYTECODE) $(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 # The fast tier: tests/unit (one file per source module, no compiled loops) and the
 # docstring examples.
 check: $(VENV)/.installed
 	$(BYTECODE)
-	$(PY) -m pytest -q tests/unit emseat_sym
+	$(KEEP_BYTECODE) $(PY) -m pytest -q tests/unit emseat_sym
 
 derive: $(VENV)/.installed
 	$(VENV)/bin/emseat derive
