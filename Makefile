@@ -31,10 +31,10 @@ test: $(VENV)/.installed
 	$(KEEP_BYTECODE) $(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 # The fast tier: tests/unit (one file per source module, no compiled loops) and the
-# docstring examples.
+# docstring examples, on the same workers.
 check: $(VENV)/.installed
 	$(BYTECODE)
-	$(KEEP_BYTECODE) $(PY) -m pytest -q tests/unit emseat_sym
+	$(KEEP_BYTECODE) $(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile tests/unit emseat_sym
 
 derive: $(VENV)/.installed
 	$(VENV)/bin/emseat derive
