@@ -37,7 +37,7 @@ import numpy as np
 import sympy as sp
 
 from emseat_sym.backends.casadi_bridge import to_casadi
-from emseat_sym.backends.composed_loop import composed_loop
+from emseat_sym.backends.composed_loop import composed_loop, fold_steps
 from emseat_sym.backends.integrators import rk4_step
 from emseat_sym.backends.loop_io import (MAPACCUM_BASE, N_PARAM, N_STATE, OUTPUT_NAMES,
                                          PARAM_NAMES, STATE_NAMES)
@@ -151,8 +151,7 @@ class ClosedLoop:
         every base computes the same numbers, a smaller one gives smaller C that compiles
         faster and runs a little slower.
         """
-        return self.step.mapaccum(f"{self.name}_run", int(n_steps), [0], [0],
-                                  {"base": int(base)})
+        return fold_steps(self.step, f"{self.name}_run", n_steps, base)
 
 
 def closed_loop(law: ControllerLaw, dt: float, cse: bool = True,

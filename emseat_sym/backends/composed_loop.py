@@ -53,7 +53,59 @@ if TYPE_CHECKING:
     from emseat_sym.backends.measure_layer import MeasureLayer
     from emseat_sym.symbolic.plant import Driver, Law, Plant
 
-__all__ = ["ComposedLoop", "composed_loop", "plant_function"]
+__all__ = ["ComposedLoop", "composed_loop", "plant_function", "fold_steps"]
+
+
+def _chained(step: casadi.Function, name: str, chain: list) -> casadi.Function:
+    """The functions of ``chain`` called one after another, each one's first output the
+    next one's first input, their other inputs and outputs side by side (the graph
+    CasADi's ``mapaccum`` builds over a chain, node for node)."""
+    if len(chain) == 1:
+        return chain[0]
+    n_in, n_out = step.n_in(), step.n_out()
+    arg = step.mx_in()
+    given = [[arg[0]]] + [[] for _ in range(1, n_in)]
+    made = [[] for _ in range(n_out)]
+    for f in chain:
+        for i in range(1, n_in):
+            arg[i] = casadi.MX.sym(f"{step.name_in(i)}_{i}", f.sparsity_in(i))
+            given[i].append(arg[i])
+        res = f.call(arg)
+        for i in range(n_out):
+            made[i].append(res[i])
+        # the next call starts from the last column of a nested call's states
+        cols_out, cols_in = f.size2_out(0), step.size2_in(0)
+        arg[0] = (casadi.horzsplit(res[0], [0, cols_out - cols_in, cols_out])[-1]
+                  if cols_out > cols_in else res[0])
+    return casadi.Function(name, [casadi.horzcat(*g) for g in given],
+                           [casadi.horzcat(*m) for m in made], step.name_in(),
+                           step.name_out(), {})
+
+
+def fold_steps(step: casadi.Function, name: str, n_steps: int, base: int) -> casadi.Function:
+    """``step.mapaccum(name, n_steps, [0], [0], {"base": base})``, the same function and
+    the same C, built without CasADi's one level too many.
+
+    CasADi writes ``n_steps`` in digits of ``base``: a digit d at place k calls d times the
+    block of base^k steps, each block ``base`` calls of the one below. After the leading
+    digit its loop still builds the next block, base^(k+1) steps that nothing calls (for
+    30 000 steps in base 10, a block of 100 000): most of the time of a study's loop. Here
+    the blocks stop at the leading digit and the chain is joined the way CasADi joins it.
+    """
+    n, base = int(n_steps), int(base)
+    if n < 1 or base < 2:
+        raise ParameterError(f"n_steps = {n_steps!r}, base = {base!r} are out of range; "
+                             "allowed n_steps >= 1 and base >= 2")
+    chain, block, left = [], step, n
+    while True:
+        digit = left % base
+        chain += [block] * digit
+        left //= base
+        if left == 0:
+            break
+        # base calls of the block below, one after another (CasADi's own chain, base -1)
+        block = block.mapaccum(f"{block.name()}_acc{base}", base, 1, {"base": -1})
+    return _chained(step, name, chain)
 
 
 @dataclass(frozen=True)
@@ -100,8 +152,7 @@ class ComposedLoop:
 
     def run(self, n_steps: int, base: int = 100) -> casadi.Function:
         """``(x0, W[n_w × N], p, pc) -> (X_next, Y)`` over ``n_steps`` samples."""
-        return self.step.mapaccum(f"{self.step.name()}_run", int(n_steps), [0], [0],
-                                  {"base": int(base)})
+        return fold_steps(self.step, f"{self.step.name()}_run", n_steps, base)
 
     def p(self, overrides=None) -> np.ndarray:
         """The plant's parameter vector (its values, ``overrides`` by name)."""
