@@ -54,11 +54,12 @@ import numpy as np
 
 from emseat_sym.blas import one_blas_thread
 from emseat_sym.control.car_linear import VEHICLE, car_matrices
+from emseat_sym.errors import ParameterError
 from emseat_sym.seat_signals import STATES
 from emseat_sym.shaping import ISO_8608_GD_N0, road_shaping, wk_state_space
 
 __all__ = ["DESIGN_STATES", "FORCE_STATE", "MEASUREMENTS", "DesignModel", "design_model",
-           "H2Design", "synthesize", "law_matrices", "LoopMeasures", "loop_matrices",
+           "H2Design", "Estimator", "estimator", "synthesize", "law_matrices", "LoopMeasures", "loop_matrices",
            "closed_loop_measures", "passive_measures"]
 
 DESIGN_STATES = (*STATES, "z_r", "q_s", "q_c", *(f"wk{k}" for k in range(8)))
@@ -241,11 +242,58 @@ def _force_shaped(model: DesignModel, Ad, Bd, Gd, weights, dt: float):
     return shaped, Ad2, Bd2, Gd2
 
 
+@dataclass(frozen=True)
+class Estimator:
+    """The part of a synthesis that the cost's weights do not reach: the design model,
+    its sampled form and the Kalman filter, which read only the car, the road, the sample
+    time, the leak corner and the noise values (:func:`estimator`). A search over the
+    stroke or force weights computes it once and hands it to every :func:`synthesize`.
+
+    Attributes
+    ----------
+    dt : float
+        Sample time, s.
+    leak_hz, velocity_noise, stroke_noise, force_noise : float
+        The weights' values it was made of.
+    model : DesignModel
+    Ad, Bd, Gd : numpy.ndarray
+        The model sampled with a zero-order hold.
+    L, M : numpy.ndarray
+        The filter's predictor and current-estimate gains (17 × 3).
+    poles : tuple of complex
+        Eigenvalues of its error dynamics.
+    """
+
+    dt: float
+    leak_hz: float
+    velocity_noise: float
+    stroke_noise: float
+    force_noise: float
+    model: DesignModel
+    Ad: np.ndarray
+    Bd: np.ndarray
+    Gd: np.ndarray
+    L: np.ndarray
+    M: np.ndarray
+    poles: tuple
+
+    def fits(self, params, weights) -> bool:
+        """Whether this is the estimator of ``weights`` at ``params``'s sample time
+        (the car and road are the caller's to keep)."""
+        return (self.dt == float(params.sim.dt)
+                and (self.leak_hz, self.velocity_noise, self.stroke_noise,
+                     self.force_noise) == _noise_values(weights))
+
+
+def _noise_values(weights) -> tuple:
+    return (float(weights.leak_hz), float(weights.velocity_noise),
+            float(weights.stroke_noise), float(weights.force_noise))
+
+
 @one_blas_thread
-def synthesize(params, weights) -> H2Design:
-    """The discrete LQG law of ``weights`` (the attributes of
-    :class:`~emseat_sym.control.laws.h2.H2Weights`) on the design model of ``params`` at
-    its sample time ``params.sim.dt`` (see the module notes)."""
+def estimator(params, weights) -> Estimator:
+    """The design model of ``params`` sampled at ``params.sim.dt`` and its Kalman filter,
+    for the leak corner and noise values of ``weights`` (see the module notes)."""
     dt = float(params.sim.dt)
     model = design_model(params, weights.leak_hz)
     Ad, Bd, Gd = _discrete(model, dt)
@@ -256,6 +304,37 @@ def synthesize(params, weights) -> H2Design:
                   float(weights.stroke_noise) ** 2])
     L, P, est = _dlqe(Ad, Gn, model.Cy, Qn, Rn)
     M = P @ model.Cy.T @ np.linalg.inv(model.Cy @ P @ model.Cy.T + Rn)
+    leak, vn, sn, fn = _noise_values(weights)
+    return Estimator(dt=dt, leak_hz=leak, velocity_noise=vn, stroke_noise=sn,
+                     force_noise=fn, model=model, Ad=Ad, Bd=Bd, Gd=Gd,
+                     L=np.asarray(L, dtype=float), M=M,
+                     poles=tuple(complex(p) for p in np.ravel(est)))
+
+
+@one_blas_thread
+def synthesize(params, weights, estimated: Estimator | None = None) -> H2Design:
+    """The discrete LQG law of ``weights`` (the attributes of
+    :class:`~emseat_sym.control.laws.h2.H2Weights`) on the design model of ``params`` at
+    its sample time ``params.sim.dt`` (see the module notes).
+
+    ``estimated``, the :func:`estimator` of the same ``params`` and of weights with the
+    same leak corner and noise values, saves computing the filter again; the law is the
+    same to the last bit.
+
+    Raises
+    ------
+    ParameterError
+        If ``estimated`` was made for another sample time, leak corner or noise values.
+    """
+    if estimated is None:
+        estimated = estimator(params, weights)
+    elif not estimated.fits(params, weights):
+        raise ParameterError(
+            "estimated is the filter of another sample time, leak corner or noise "
+            "values; allowed: estimator(params, weights) of these weights")
+    dt = estimated.dt
+    model, Ad, Bd, Gd = estimated.model, estimated.Ad, estimated.Bd, estimated.Gd
+    L, M = estimated.L, estimated.M
     rho = [1.0, float(weights.travel), float(weights.force)]
     states = DESIGN_STATES
     if float(weights.force_hf) > 0.0:
@@ -271,11 +350,9 @@ def synthesize(params, weights) -> H2Design:
     N = model.Cz.T @ W @ model.Dz * dt
     K, _, reg = _dlqr(Ad, Bd, Q, R, N)
     return H2Design(weights=weights, dt=dt, Ad=Ad, Bd=Bd, Gd=Gd, Cy=model.Cy, Cz=model.Cz,
-                    Dz=model.Dz, K=np.asarray(K, dtype=float), M=M,
-                    L=np.asarray(L, dtype=float),
+                    Dz=model.Dz, K=np.asarray(K, dtype=float), M=M, L=L,
                     regulator_poles=tuple(complex(p) for p in np.ravel(reg)),
-                    estimator_poles=tuple(complex(p) for p in np.ravel(est)),
-                    states=states)
+                    estimator_poles=estimated.poles, states=states)
 
 
 def law_matrices(design: H2Design):

@@ -115,10 +115,13 @@ class H2Tuning:
         return out
 
 
-def loop_at(params: Params, travel_weight: float) -> syn.LoopMeasures:
-    """The linear loop's measures of the law with stroke weight ``travel_weight``."""
+def loop_at(params: Params, travel_weight: float,
+            estimated: syn.Estimator | None = None) -> syn.LoopMeasures:
+    """The linear loop's measures of the law with stroke weight ``travel_weight``
+    (``estimated``: the law's :func:`~emseat_sym.control.h2_synthesis.estimator` at
+    ``params``, which no stroke weight changes, computed once for a search)."""
     weights = replace(law.WEIGHTS, travel=float(travel_weight))
-    return syn.closed_loop_measures(syn.synthesize(params, weights))
+    return syn.closed_loop_measures(syn.synthesize(params, weights, estimated))
 
 
 def _tune(p: Params) -> H2Tuning:
@@ -126,18 +129,19 @@ def _tune(p: Params) -> H2Tuning:
     leak = law.WEIGHTS.leak_hz
     passive = syn.passive_measures(p, leak)
     conv = syn.passive_measures(p.with_overrides(conventional_seat(p)), leak)
+    est = syn.estimator(p, law.WEIGHTS)     # the same filter for every stroke weight
     count = [0]
 
     def excess(log_w):
         count[0] += 1
-        return math.log(loop_at(p, 10.0 ** log_w).travel_rms / conv.travel_rms)
+        return math.log(loop_at(p, 10.0 ** log_w, est).travel_rms / conv.travel_rms)
 
     lo, hi = (math.log10(b) for b in _BRACKET)
     best = 10.0 ** brentq(excess, lo, hi, xtol=1e-6)
-    used = loop_at(p, law.TRAVEL_WEIGHT)
+    used = loop_at(p, law.TRAVEL_WEIGHT, est)
     frontier = []
     for w in FRONTIER_WEIGHTS:
-        m = loop_at(p, w)
+        m = loop_at(p, w, est)
         frontier.append((w, m.a_w, m.travel_rms, m.force_rms))
     wt = law.WEIGHTS
     return H2Tuning(
@@ -170,13 +174,14 @@ def tune_h2(params: Params | None = None) -> H2Tuning:
     return out
 
 
-def _travel_weight_at(p: Params, force_weight: float, travel_rms: float) -> float:
+def _travel_weight_at(p: Params, force_weight: float, travel_rms: float,
+                      est: syn.Estimator) -> float:
     """ρ_t at which the loop with force weight ``force_weight`` strokes ``travel_rms``."""
     from scipy.optimize import brentq
 
     def excess(log_w):
         m = syn.closed_loop_measures(syn.synthesize(p, replace(
-            law.WEIGHTS, travel=10.0 ** log_w, force=force_weight)))
+            law.WEIGHTS, travel=10.0 ** log_w, force=force_weight), est))
         return math.log(m.travel_rms / travel_rms)
 
     lo, hi = (math.log10(b) for b in _BRACKET)
@@ -189,12 +194,13 @@ def _weights_within(p: Params, force_limit: float) -> law.H2Weights:
     from scipy.optimize import brentq
     leak = law.WEIGHTS.leak_hz
     conv = syn.passive_measures(p.with_overrides(conventional_seat(p)), leak).travel_rms
+    est = syn.estimator(p, law.WEIGHTS)     # no force or stroke weight changes the filter
 
     def at(log_f):
         wf = 10.0 ** log_f
-        wt = _travel_weight_at(p, wf, conv)
+        wt = _travel_weight_at(p, wf, conv, est)
         m = syn.closed_loop_measures(syn.synthesize(p, replace(law.WEIGHTS, travel=wt,
-                                                                force=wf)))
+                                                                force=wf), est))
         return wt, m
 
     def excess(log_f):
@@ -262,19 +268,21 @@ def law_state_space(design: syn.H2Design) -> dict:
             "inputs": [{"name": n} for n in _INPUTS]}
 
 
-def law_delay_margin(params: Params, weights) -> dict:
+def law_delay_margin(params: Params, weights, estimated: syn.Estimator | None = None) -> dict:
     """The delay margin (:func:`~emseat_sym.control.delay_margin.delay_margin`) of the
-    law of ``weights`` on the car of ``params`` it is designed for."""
-    return delay_margin(law_state_space(syn.synthesize(params, weights)), params)
+    law of ``weights`` on the car of ``params`` it is designed for (``estimated``: its
+    filter, as :func:`~emseat_sym.control.h2_synthesis.synthesize` takes it)."""
+    return delay_margin(law_state_space(syn.synthesize(params, weights, estimated)), params)
 
 
 def _delay_weights(p: Params, samples: float) -> law.H2Weights:
     from scipy.optimize import brentq
     target = samples * p.sim.dt
     base = replace(law.WEIGHTS, force_hf_hz=FORCE_HF_HZ)
+    est = syn.estimator(p, base)            # the shaped weight leaves the filter as it is
 
     def excess(log_h):
-        m = law_delay_margin(p, replace(base, force_hf=10.0 ** log_h))
+        m = law_delay_margin(p, replace(base, force_hf=10.0 ** log_h), est)
         return math.log(max(m["delay_margin_s"], 1e-12) / target)
 
     lo, hi = _HF_DECADES
@@ -316,9 +324,10 @@ def delay_frontier(params: Params | None = None, loaded: Params | None = None,
     designs += [("force_hf", replace(law.WEIGHTS, force_hf=h, force_hf_hz=FORCE_HF_HZ))
                 for h in shaped]
     designs += [("force", replace(law.WEIGHTS, force=f)) for f in force]
+    est = syn.estimator(p, law.WEIGHTS)     # no design here changes the filter
     rows = []
     for kind, w in designs:
-        ss = law_state_space(syn.synthesize(p, w))
+        ss = law_state_space(syn.synthesize(p, w, est))
         m = delay_margin(ss, lp)
         on_time, late = (late_loop_measures(ss, lp, k, leak) for k in (0, 1))
         rows.append({"weight": kind, "force_weight": w.force, "force_hf": w.force_hf,

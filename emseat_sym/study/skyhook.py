@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
@@ -63,11 +63,20 @@ class SpectralModel:
     wk2: np.ndarray          # |Wk|²
     k_s: float
     m_s: float
+    _s_eye: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def _s_identity(self, n: int) -> np.ndarray:
+        """j 2π f I_n on the grid (f × n × n), made once per size: every evaluation of
+        the search subtracts its own A from the same array."""
+        out = self._s_eye.get(n)
+        if out is None:
+            s = 2j * np.pi * self.f
+            out = self._s_eye[n] = s[:, None, None] * np.eye(n)
+        return out
 
     def _measures(self, A_cl: np.ndarray, b: np.ndarray, k=None) -> tuple[float, ...]:
-        s = 2j * np.pi * self.f
         n = A_cl.shape[0]
-        M = s[:, None, None] * np.eye(n) - A_cl
+        M = self._s_identity(n) - A_cl
         x = np.linalg.solve(M, np.broadcast_to(b, (self.f.size, n))[..., None])[..., 0]
         acc = x @ A_cl[1] + b[1]
         travel = x[:, 0] - x[:, 2]
@@ -175,10 +184,15 @@ def _tune(p: Params, force_limit: float | None = None) -> SkyhookTuning:
     limit = conv[1]
     f_lim = math.inf if force_limit is None else float(force_limit)
     count = [0]
+    # SLSQP asks for the cost and each constraint at the same point: one evaluation each
+    seen: dict = {}
 
     def measure(q):
         count[0] += 1
-        return model.skyhook_measures(*q)
+        key = tuple(float(v) for v in q)
+        if key not in seen:
+            seen[key] = model.skyhook_measures(*key)
+        return seen[key]
 
     def cost(m):
         return m[0] if m[1] <= limit and m[2] <= f_lim else math.inf
