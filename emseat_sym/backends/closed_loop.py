@@ -87,10 +87,18 @@ def _controller_symbols() -> list:
     return [LAW_ALIASES[n] for n in MEASURED] + [XI]
 
 
+def _sampled(expr, ts):
+    """``expr`` with T_s = ``ts``; an expression without T_s as it is (SymPy's ``subs``
+    rebuilds and re-evaluates every Piecewise it passes, whether T_s is in it or not:
+    tens of milliseconds for one current of a law)."""
+    e = sp.sympify(expr)
+    return e.subs(TS, ts) if TS in e.free_symbols else e
+
+
 def law_states(law: ControllerLaw, ts) -> dict:
     """The law's further states (beyond ξ) and their next values with T_s = ``ts``, in
     the order the loops carry them after every other state."""
-    return {q: sp.sympify(e).subs(TS, ts) for q, e in getattr(law, "states", {}).items()}
+    return {q: _sampled(e, ts) for q, e in getattr(law, "states", {}).items()}
 
 
 @lru_cache(maxsize=1)
@@ -180,9 +188,8 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True,
     up, lo = (c.name for c in CURRENTS)
     further = law_states(law, ts)
     sampled = Law(law.name,
-                  drives={up: sp.sympify(law.i_upper).subs(TS, ts),
-                          lo: sp.sympify(law.i_lower).subs(TS, ts)},
-                  measures=MEASURED, states={XI: sp.sympify(law.xi_next).subs(TS, ts),
+                  drives={up: _sampled(law.i_upper, ts), lo: _sampled(law.i_lower, ts)},
+                  measures=MEASURED, states={XI: _sampled(law.xi_next, ts),
                                              **further},
                   aliases=LAW_ALIASES)
     loop = composed_loop(ideal_plant(), sampled, dt, cse=cse, reported=(ACCELERATION.name,),
