@@ -148,6 +148,8 @@ class SkyhookTuning:
         The paper's passive seat on the same spectrum.
     leak_hz : float
     evaluations : int
+        Points the search asked for, a point asked for again counted again (it is
+        computed once).
     """
 
     soft_hz: float
