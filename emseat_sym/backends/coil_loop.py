@@ -57,7 +57,7 @@ import numpy as np
 import sympy as sp
 
 from emseat_sym.backends.closed_loop import law_states
-from emseat_sym.backends.composed_loop import composed_loop
+from emseat_sym.backends.composed_loop import composed_loop, fold_steps
 from emseat_sym.backends.loop_io import (COIL_OUTPUT_NAMES, COIL_PARAM_NAMES,
                                          COIL_STATE_NAMES, COIL_STOP_OUTPUT_NAMES,
                                          COIL_STOP_STATE_NAMES, IRON_PARAM_NAMES,
@@ -138,8 +138,7 @@ class CoilLoop:
     def run(self, n_steps: int, base: int = COIL_MAPACCUM_BASE) -> casadi.Function:
         """``(x0, W[2×N], p, pc, pk) -> (X_next, Y)`` over ``n_steps`` samples, unrolled in
         blocks of ``base`` steps (every base computes the same numbers)."""
-        return self.step.mapaccum(f"{self.name}_coil_run", int(n_steps), [0], [0],
-                                  {"base": int(base)})
+        return fold_steps(self.step, f"{self.name}_coil_run", n_steps, base)
 
     def simulate(self, params: Params, zr, d, p=None, pc=None, pk=None,
                  x0=None) -> np.ndarray:
