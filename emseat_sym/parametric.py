@@ -18,7 +18,6 @@ law the template does not give back exactly has its run's law derived anew.
 from __future__ import annotations
 
 import dataclasses
-import types
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -82,7 +81,7 @@ def _derive_structure(kinds: dict, found: dict) -> Structure:
     lin, lin_up = linearizations()
     templates = {k: t for k, t in ((k, template_of(d)) for k, d in found.items())
                  if t is not None}
-    stand_ins = {k: types.SimpleNamespace(law=t.law) for k, t in templates.items()}
+    stand_ins = {k: t.stand_in() for k, t in templates.items()}
     laws = {}
     for run in RUNS.values():
         try:
@@ -99,7 +98,8 @@ def structure(found: dict, code_key: str, root=None) -> Structure:
     ``code_key`` names the package's source and the tool versions; with the kind of
     each design it is the entry's key: the values of the designs are not part of it.
     """
-    kinds = {k: type(d).__name__ for k, d in sorted(found.items())}
+    from emseat_sym.symbolic.parametric import kind_of
+    kinds = {k: kind_of(d) for k, d in sorted(found.items())}
     store = ContentCache(STRUCTURE_KIND, root=root)
     key = store.key(code_key, kinds)
     hit = store.load(key)
@@ -127,33 +127,34 @@ def laws_at(s: Structure, found: dict, ratio, root=None, keys: dict | None = Non
     """
     import sympy as sp
     from emseat_sym.symbolic.design import exact
-    from emseat_sym.symbolic.parametric import RATIO, gains_of, law_with_gains
+    from emseat_sym.symbolic.parametric import RATIO, gains_of, law_symbols, law_with_gains
     fraction = exact(ratio)
     store = ContentCache(LAWS_KIND, root=root) if root is not None and s.key else None
     laws = {}
     for run in RUNS.values():
         values = {RATIO: fraction}
         template = s.templates.get(run.design)
-        gains = None if template is None else gains_of(template, found[run.design])
+        design = found.get(run.design)
+        gains = None if template is None else gains_of(template, design)
         if run.name in s.laws and (template is None or gains is not None):
             values.update(gains or {})
             law = s.laws[run.name]
-            used = {q: v for q, v in values.items() if _has(law, q)}
+            present = law_symbols(law)
+            used = {q: v for q, v in values.items() if q in present}
             parts = (s.key, run.name, sorted((q.name, sp.srepr(v)) for q, v in used.items()))
             if keys is not None and s.key:
                 keys[run.name] = ContentCache.key(LAWS_KIND, parts)
-            laws[run.name] = (law_with_gains(law, used) if store is None else
-                              memoized(LAWS_KIND, parts, lambda: law_with_gains(law, used),
-                                       root=root))
+
+            def put(law=law, used=used, template=template, design=design):
+                # the design's own expressions are the template's at its values
+                memo = {} if template is None else template.seed(design)
+                return law_with_gains(law, used, memo)
+            laws[run.name] = (put() if store is None else
+                              memoized(LAWS_KIND, parts, put, root=root))
         else:
             laws[run.name] = get_law(run.law).current_law(run, found, ratio,
                                                           s.linearization)
     return laws
-
-
-def _has(law, symbol) -> bool:
-    from emseat_sym.symbolic.parametric import LAW_FIELDS
-    return any(getattr(law, f).has(symbol) for f in LAW_FIELDS)
 
 
 def kept_designs(name: str, build, p, code_key: str, root=None) -> dict:
@@ -170,13 +171,14 @@ def kept_designs(name: str, build, p, code_key: str, root=None) -> dict:
     store = ContentCache(DESIGNS_KIND, root=root)
     reads_key = reads_store.key(code_key, name)
     known = reads_store.load(reads_key)
-    known = known if isinstance(known, frozenset) else frozenset()
-    if known:
+    if isinstance(known, frozenset):         # (empty: the designs read no parameter)
         hit = store.load(store.key(code_key, name, read_values(p, known)))
         if isinstance(hit, dict):
             return hit
+    else:
+        known = None
     out, reads = record_reads(build, underlying(p))
-    names = known | reads
+    names = (known or frozenset()) | reads
     values = read_values(p, names)
     if names != known:
         reads_store.store(reads_key, names)

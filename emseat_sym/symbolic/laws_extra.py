@@ -49,6 +49,7 @@ from emseat_sym.symbolic.coil_control import pole_placement
 from emseat_sym.symbolic.design import exact, ismc_law, second_order_poles
 from emseat_sym.symbolic.laws import ControllerLaw, controller_law
 from emseat_sym.symbolic.linearize import Linearization
+from emseat_sym.symbolic.minmax import max_of, min_of
 from emseat_sym.symbolic.model import gaps
 from emseat_sym.symbolic.symbols import I_MAX, SYM, TS, XI, YD, Z
 
@@ -128,8 +129,9 @@ def integral_state_feedback(zeta, wn, factor=INTEGRAL_POLE_FACTOR,
 
 
 def saturation(x):
-    """sat(x) = min(1, max(−1, x))."""
-    return sp.Min(1, sp.Max(-1, x))
+    """sat(x) = min(1, max(−1, x)) (built without comparing a long x with ±1, which
+    cannot be ordered when x depends on the signals, :mod:`~emseat_sym.symbolic.minmax`)."""
+    return min_of(1, max_of(-1, x))
 
 
 def switching_gain(d_amp, m_s, margin=EPSILON_MARGIN):

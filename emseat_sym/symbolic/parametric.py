@@ -10,6 +10,12 @@ evaluates sums, products, powers and ``Piecewise`` as SymPy's constructors do bu
 rebuilds ``Min``, ``Max`` and relations of signals without comparing their arguments
 again (that comparison is what costs when a current law is derived).
 
+A design of another kind may bring its own template: its ``law_template()`` gives a
+:class:`LawTemplate` whose ``fields`` are the design's expressions with its values as
+symbols, and its ``template_values()`` those values (None when the design is not its
+template at them), so that the design's expressions are the template's with the values
+put in (the skyhook and the H2 / LQG laws' designs are made so).
+
 :func:`gains_of` says whether the template gives a design's own law back exactly; a
 derivation that finds it does not derives the design's law anew.
 
@@ -30,6 +36,7 @@ True
 from __future__ import annotations
 
 import dataclasses
+import types
 from dataclasses import dataclass
 from typing import Callable
 
@@ -43,8 +50,8 @@ from emseat_sym.symbolic.laws_extra import (BoundaryLayerDesign, IntegralFeedbac
                                             saturation)
 from emseat_sym.symbolic.symbols import XI, Z
 
-__all__ = ["LawTemplate", "RATIO", "LAW_FIELDS", "template_of", "gains_of", "substitute",
-           "law_with_gains"]
+__all__ = ["LawTemplate", "RATIO", "LAW_FIELDS", "kind_of", "template_of", "gains_of",
+           "substitute", "substituted_fields", "law_with_gains", "law_symbols"]
 
 RATIO = sp.Symbol("_gain_ratio", real=True)
 """The target fraction y_d / z_c as a symbol in a law with symbolic gains."""
@@ -57,18 +64,41 @@ class LawTemplate:
     Attributes
     ----------
     kind : str
-        The design's class name.
+        The design's kind (:func:`kind_of`).
     names : tuple of str
         The gains, in the order of :attr:`symbols`.
     symbols : tuple of sympy.Symbol
-    law : sympy.Expr
-        v in z1, z2, y_d, ξ and the gain symbols.
+    law : sympy.Expr or None
+        v in z1, z2, y_d, ξ and the gain symbols; None for a design whose law is not
+        made from a law for v.
+    fields : tuple of (str, expression) pairs
+        The further attributes of the design its family's current law reads, in the
+        gain symbols (an expression, or a dict of symbol to expression).
     """
 
     kind: str
     names: tuple
     symbols: tuple
-    law: sp.Expr
+    law: sp.Expr | None
+    fields: tuple = ()
+
+    def stand_in(self) -> types.SimpleNamespace:
+        """An object with the design's attributes in the gain symbols, from which the
+        family's current law derives the law with symbolic gains."""
+        return types.SimpleNamespace(law=self.law, **dict(self.fields))
+
+    def seed(self, design) -> dict:
+        """``{template expression: the design's}`` of every field: what substituting
+        the design's values into the template gives (for a design that is its
+        template at its values)."""
+        out = {} if self.law is None else {self.law: design.law}
+        for name, expr in self.fields:
+            if isinstance(expr, dict):
+                mine = getattr(design, name)
+                out.update({e: mine[q] for q, e in expr.items()})
+            else:
+                out[expr] = getattr(design, name)
+        return out
 
 
 def _sym(name: str) -> sp.Symbol:
@@ -97,8 +127,18 @@ _FORMS: dict[type, tuple[tuple, Callable, Callable]] = {
 }
 
 
+def kind_of(design) -> str:
+    """The kind of ``design`` a template is made for: its class name, or the kind of
+    the template it brings (which may tell its layout, as the H2 law's states)."""
+    own = getattr(design, "law_template", None)
+    return own().kind if own is not None else type(design).__name__
+
+
 def template_of(design) -> LawTemplate | None:
     """The template of ``design``'s law, or None for a design of another kind."""
+    own = getattr(design, "law_template", None)
+    if own is not None:
+        return own()
     form = _FORMS.get(type(design))
     if form is None:
         return None
@@ -109,9 +149,15 @@ def template_of(design) -> LawTemplate | None:
 
 def gains_of(template: LawTemplate, design) -> dict | None:
     """``{symbol: value}`` of ``design``'s gains, or None unless the template with them
-    is the design's law exactly."""
+    is the design's law exactly (a design that brings its template says so itself:
+    its :meth:`template_values`, made with its expressions from the template)."""
+    if kind_of(design) != template.kind:
+        return None
+    if getattr(design, "law_template", None) is not None:
+        own = design.template_values()
+        return None if own is None else dict(zip(template.symbols, own))
     form = _FORMS.get(type(design))
-    if form is None or type(design).__name__ != template.kind:
+    if form is None:
         return None
     values = dict(zip(template.symbols, (sp.sympify(v) for v in form[2](design))))
     return values if substitute(template.law, values) == design.law else None
@@ -155,12 +201,32 @@ def substitute(expr, values: dict, memo: dict | None = None):
 
 
 LAW_FIELDS = ("v", "force", "i_upper", "i_lower", "xi_next", "ratio")
-"""The expression fields of a :class:`~emseat_sym.symbolic.laws.ControllerLaw`."""
+"""The expression fields of a :class:`~emseat_sym.symbolic.laws.ControllerLaw` (its
+further ``states`` beside them)."""
 
 
-def law_with_gains(law: ControllerLaw, values: dict) -> ControllerLaw:
+def substituted_fields(fields: dict, values: dict, memo: dict | None = None) -> dict:
+    """:func:`substitute` of each value of ``fields`` (an expression, or a dict of
+    symbol to expression: its values), with one ``memo``."""
+    memo = {} if memo is None else memo
+    return {name: ({q: substitute(e, values, memo) for q, e in expr.items()}
+                   if isinstance(expr, dict) else substitute(expr, values, memo))
+            for name, expr in fields.items()}
+
+
+def law_symbols(law: ControllerLaw) -> set:
+    """The symbols of every expression of ``law`` (its further states' included)."""
+    out = set()
+    for e in (*(getattr(law, f) for f in LAW_FIELDS), *law.states.values()):
+        out |= sp.sympify(e).free_symbols
+    return out
+
+
+def law_with_gains(law: ControllerLaw, values: dict, memo: dict | None = None) -> ControllerLaw:
     """A current law with symbolic gains (``values``: symbol → number, the target fraction
-    under :data:`RATIO` among them) at those values."""
-    memo: dict = {}
-    return dataclasses.replace(law, **{f: substitute(getattr(law, f), values, memo)
-                                       for f in LAW_FIELDS})
+    under :data:`RATIO` among them) at those values. ``memo`` may hold what parts of it
+    are at these values already (:meth:`LawTemplate.seed`)."""
+    fields = {f: getattr(law, f) for f in LAW_FIELDS}
+    if law.states:
+        fields["states"] = dict(law.states)
+    return dataclasses.replace(law, **substituted_fields(fields, values, memo))

@@ -26,6 +26,13 @@ nominal plant, road and sample time of the parameters and carried rounded to
 :data:`DIGITS` significant digits, so the printed law does not depend on the last bits
 of the Riccati solutions.
 
+The law's expressions have one form for every plant and weight: sums of the gains times
+the estimate's states and the measurements, and the force applied. That form, with the
+gains as symbols (:func:`law_form`), is written once per layout of the estimate and kept
+in the content cache; a design puts its rounded gains into it by substitution
+(:func:`~emseat_sym.symbolic.parametric.substitute`, the same expressions as written
+out term by term), and the parametric derivation derives the law of the form once.
+
 The design values are :data:`WEIGHTS`: the force weight, the sensor noises and the force
 error the filter allows are fixed; the stroke weight ρ_t is the one at which the linear
 loop's RMS stroke on the road equals the conventional seat's
@@ -45,8 +52,9 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+from emseat_sym.cache import memoized
 from emseat_sym.control.laws.base import LawFamily
 from emseat_sym.errors import ParameterError
 from emseat_sym.control.laws.skyhook import LEAK_HZ
@@ -147,6 +155,9 @@ class H2LawDesign:
         ξ_c and the estimate's states after one sample.
     xi_next : sympy.Expr
         ξ after one sample.
+    gains : tuple or None
+        The rounded gains put into :func:`law_form` to make the expressions above, in
+        its symbols' order (None for a design whose expressions were made otherwise).
     """
 
     synthesis: object
@@ -154,28 +165,102 @@ class H2LawDesign:
     applied: object
     states: dict
     xi_next: object
+    gains: tuple | None = field(default=None, compare=False)
+
+    def law_template(self):
+        """The form this design's expressions are made of
+        (:class:`~emseat_sym.symbolic.parametric.LawTemplate`)."""
+        return law_form(self.synthesis.states)
+
+    def template_values(self):
+        """:attr:`gains`: the values that put into :meth:`law_template` give this
+        design's expressions."""
+        return self.gains
 
 
 def _rounded(x: float):
+    """A gain as the law carries it; an exact zero where the synthesis gives 0, so that
+    the term drops out of its sum."""
     import sympy as sp
+    if float(x) == 0.0:
+        return sp.Integer(0)
     return sp.Float(float(f"{float(x):.{DIGITS}g}"), 17)
 
 
-def _row(coeffs, symbols):
+def _signals(states):
+    """The estimate's states, the measurements (:data:`MEASUREMENTS` of the synthesis:
+    the integrated accelerometers' velocities and the stroke), ξ_c and F̃'s symbol."""
     import sympy as sp
-    return sp.Add(*(_rounded(c) * q for c, q in zip(coeffs, symbols) if c != 0.0))
+    from emseat_sym.symbolic.symbols import SYM, XI
+    x1, x2, z_c, dz_c = (SYM[n] for n in ("x1", "x2", "z_c", "dz_c"))
+    xi_c = sp.Symbol(FLOOR_INTEGRATOR, real=True)
+    xh = [sp.Symbol(n, real=True) for n in estimate_names(states)]
+    return xh, [x2 - XI, dz_c - xi_c, x1 - z_c], xi_c
+
+
+def _gain_rows(d) -> list:
+    """The law's gains as rows of numbers: the force's (on the estimate's prior and
+    the measurements), then each estimate state's (the same, and on F̃)."""
+    import numpy as np
+    n = len(d.states)
+    post_x = np.eye(n) - d.M @ d.Cy                # x̂ = post_x x̂⁻ + M y
+    Kx, Ky = -d.K @ post_x, -d.K @ d.M
+    Ax, Ay = d.Ad @ post_x, d.Ad @ d.M
+    return ([[*Kx[0], *Ky[0]]]
+            + [[*Ax[k], *Ay[k], d.Bd[k, 0]] for k in range(n)])
+
+
+_FORMS: dict = {}
+
+
+def law_form(states):
+    """The law's expressions for the estimate's states ``states`` with every gain a
+    symbol (:class:`~emseat_sym.symbolic.parametric.LawTemplate`, fields ``force``,
+    ``applied``, ``states``, ``xi_next``), written once per process and kept in the
+    content cache."""
+    states = tuple(states)
+    if states not in _FORMS:
+        import sympy as sp
+        _FORMS[states] = memoized("h2_law_form", (states, sp.__version__),
+                                  lambda: _written_form(states))
+    return _FORMS[states]
+
+
+def _written_form(states):
+    import sympy as sp
+    from emseat_sym.symbolic.parametric import LawTemplate
+    from emseat_sym.symbolic.symbols import TS, XI, SYM
+    xh, y, xi_c = _signals(states)
+    n, inputs = len(xh), [*xh, *y]
+    names = [f"h2_{r}_{j}" for r in range(n + 1) for j in range(len(inputs) + (r > 0))]
+    symbols = tuple(sp.Symbol(f"_gain_{q}", real=True) for q in names)
+    rows, at = [], 0
+    for r in range(n + 1):
+        width = len(inputs) + (r > 0)
+        rows.append(symbols[at:at + width])
+        at += width
+    force = sp.Add(*(c * q for c, q in zip(rows[0], inputs)))
+    applied = applied_force(force)
+    w_f = 2 * sp.pi * sp.Rational(LEAK_HZ.numerator, LEAK_HZ.denominator)
+    out = {xi_c: xi_c + TS * w_f * (SYM["dz_c"] - xi_c)}
+    out.update({q: sp.Add(*(c * e for c, e in zip(row, inputs))) + row[-1] * applied
+                for q, row in zip(xh, rows[1:])})
+    return LawTemplate(f"H2LawDesign[{','.join(states)}]", tuple(names), symbols, None,
+                       (("force", force), ("applied", applied), ("states", out),
+                        ("xi_next", XI + TS * w_f * (SYM["x2"] - XI))))
 
 
 def applied_force(force):
     """F̃, the force the magnets' saturated currents make of the required ``force`` (F
     clipped to K i_max² / δ² of the magnet that pulls, Eq. 5 and 27): what the estimate's
     prediction is told the seat got on the current sources."""
-    import sympy as sp
+    from emseat_sym.symbolic.minmax import max_of, min_of
     from emseat_sym.symbolic.model import gaps
     from emseat_sym.symbolic.symbols import I_MAX, SYM
     g = gaps()
     K_m = SYM["K"]
-    return sp.Max(sp.Min(force, K_m * I_MAX ** 2 / g["lower"] ** 2),
+    # (no order between the force and the bounds can be proved: built without the search)
+    return max_of(min_of(force, K_m * I_MAX ** 2 / g["lower"] ** 2),
                   -K_m * I_MAX ** 2 / g["upper"] ** 2)
 
 
@@ -201,28 +286,13 @@ def h2_design(params, weights: H2Weights = WEIGHTS) -> H2LawDesign:
     """The law's design for ``params`` with the design values ``weights`` (default
     :data:`WEIGHTS`, the family's design; an actuator's own come from
     :func:`emseat_sym.study.comfort.comfort_designs`)."""
-    import numpy as np
-    import sympy as sp
     from emseat_sym.control.h2_synthesis import synthesize
-    from emseat_sym.symbolic.symbols import SYM, TS, XI
+    from emseat_sym.symbolic.parametric import substituted_fields
     d = synthesize(params, weights)
-    x1, x2, z_c, dz_c = (SYM[n] for n in ("x1", "x2", "z_c", "dz_c"))
-    xi_c = sp.Symbol(FLOOR_INTEGRATOR, real=True)
-    xh = [sp.Symbol(n, real=True) for n in estimate_names(d.states)]
-    y = [x2 - XI, dz_c - xi_c, x1 - z_c]          # the measurements (MEASUREMENTS)
-    n = len(xh)
-    post_x = np.eye(n) - d.M @ d.Cy                # x̂ = post_x x̂⁻ + M y
-    Kx, Ky = -d.K @ post_x, -d.K @ d.M
-    force = _row(Kx[0], xh) + _row(Ky[0], y)
-    applied = applied_force(force)
-    F_t = sp.Symbol("F_applied", real=True)
-    Ax, Ay = d.Ad @ post_x, d.Ad @ d.M
-    nxt = [_row(Ax[k], xh) + _row(Ay[k], y) + _rounded(d.Bd[k, 0]) * F_t for k in range(n)]
-    w_f = 2 * sp.pi * sp.Rational(LEAK_HZ.numerator, LEAK_HZ.denominator)
-    states = {xi_c: xi_c + TS * w_f * (dz_c - xi_c)}
-    states.update({q: e.subs(F_t, applied) for q, e in zip(xh, nxt)})
-    return H2LawDesign(synthesis=d, force=force, applied=applied, states=states,
-                       xi_next=XI + TS * w_f * (x2 - XI))
+    form = law_form(d.states)
+    gains = tuple(_rounded(c) for row in _gain_rows(d) for c in row)
+    made = substituted_fields(dict(form.fields), dict(zip(form.symbols, gains)))
+    return H2LawDesign(synthesis=d, gains=gains, **made)
 
 
 def h2_law(name: str, design: H2LawDesign):

@@ -92,6 +92,16 @@ class SkyhookDesign:
     force: object
     xi_next: object
 
+    def law_template(self):
+        """The form of the design's expressions with its four values as symbols
+        (:class:`~emseat_sym.symbolic.parametric.LawTemplate`), which
+        :func:`skyhook_design` puts the values into."""
+        return _form()
+
+    def template_values(self) -> tuple:
+        """The design values in :meth:`law_template`'s order."""
+        return (self.soft_hz, self.zeta_sky, self.zeta_rel, self.leak_hz)
+
 
 def skyhook_law(name: str, design: SkyhookDesign):
     """The sampled current law of ``design``
@@ -112,20 +122,42 @@ DESIGN_VALUES = (SOFT_HZ, SKYHOOK_ZETA, RELATIVE_ZETA)
 """The design values the law carries by default: (f_t in Hz, ζ_sky, ζ_rel)."""
 
 
+_FORM: list = []
+
+
+def _form():
+    """The design's force and ξ update with (f_t, ζ_sky, ζ_rel, f_leak) as symbols,
+    written once per process."""
+    if not _FORM:
+        import sympy as sp
+        from emseat_sym.symbolic.parametric import LawTemplate
+        from emseat_sym.symbolic.symbols import SYM, TS, XI
+        x1, x2, z_c, dz_c = (SYM[n] for n in ("x1", "x2", "z_c", "dz_c"))
+        names = ("soft_hz", "zeta_sky", "zeta_rel", "leak_hz")
+        symbols = tuple(sp.Symbol(f"_gain_skyhook_{n}", positive=True) for n in names)
+        g = skyhook_gains(SYM["k_s"], SYM["m_s"], *symbols, pi=sp.pi)
+        force = sp.expand(g["c_sky"] * (x2 - XI) + g["c_rel"] * (x2 - dz_c)
+                          - g["k_soft"] * (x1 - z_c))
+        _FORM.append(LawTemplate("SkyhookDesign", names, symbols, None,
+                                 (("force", force),
+                                  ("xi_next", XI + TS * g["w_f"] * (x2 - XI)))))
+    return _FORM[0]
+
+
 def skyhook_design(values=DESIGN_VALUES) -> SkyhookDesign:
     """The law's design for ``values`` = (f_t in Hz, ζ_sky, ζ_rel), exact fractions or
     numbers (a number is taken as the fraction of its decimal digits, so a design is
-    known by what it prints); the default :data:`DESIGN_VALUES` is the family's design."""
+    known by what it prints); the default :data:`DESIGN_VALUES` is the family's design.
+    Its expressions are the form's (:meth:`SkyhookDesign.law_template`) with the values
+    put in."""
     import sympy as sp
-    from emseat_sym.symbolic.symbols import SYM, TS, XI
-    x1, x2, z_c, dz_c = (SYM[n] for n in ("x1", "x2", "z_c", "dz_c"))
+    from emseat_sym.symbolic.parametric import substituted_fields
     values = [sp.Rational(q.numerator, q.denominator) if isinstance(q, Fraction)
               else sp.Rational(repr(float(q)))
               for q in (*values, LEAK_HZ)]
-    g = skyhook_gains(SYM["k_s"], SYM["m_s"], *values, pi=sp.pi)
-    force = sp.expand(g["c_sky"] * (x2 - XI) + g["c_rel"] * (x2 - dz_c)
-                      - g["k_soft"] * (x1 - z_c))
-    return SkyhookDesign(*values, force=force, xi_next=XI + TS * g["w_f"] * (x2 - XI))
+    form = _form()
+    made = substituted_fields(dict(form.fields), dict(zip(form.symbols, values)))
+    return SkyhookDesign(*values, **made)
 
 
 class _Skyhook(LawFamily):
