@@ -173,6 +173,55 @@ def _kept_as_is(old, new) -> bool:
 _KEPT = (MinMaxBase, Relational)
 
 
+def _scaled_atom(c, q) -> bool:
+    """Whether ``c * q`` is a float gain on a signal or a Min / Max, which SymPy's
+    product keeps as ``Mul(c, q)`` (a finite float other than 0 and ±1 first)."""
+    return (isinstance(c, sp.Float) and c.is_finite is not False and c not in (0, 1, -1)
+            and (q.is_Symbol or isinstance(q, MinMaxBase)) and q.is_commutative)
+
+
+def _gain_times(c, q):
+    """``c * q`` for a float gain ``c`` on a signal, a Min / Max or a sum of those with
+    integer weights, as SymPy builds it (a gain times a sum is distributed), without its
+    general product; None where it is not of that kind. A zero gain gives 0."""
+    if c is sp.S.Zero and (q.is_Symbol or q.is_Add or isinstance(q, MinMaxBase)):
+        return sp.S.Zero
+    if _scaled_atom(c, q):
+        return sp.Mul._from_args((c, q))
+    if q.is_Add:
+        terms = []
+        for t in q.args:
+            k, a = t.as_coeff_Mul()
+            if not (k.is_Integer and (a.is_Symbol or isinstance(a, MinMaxBase))):
+                return None
+            terms.append(sp.Mul._from_args((c * k, a)) if _scaled_atom(c * k, a) else None)
+        return None if None in terms else _float_sum(terms)
+    return None
+
+
+def _float_sum(args):
+    """``Add(*args)`` of float gains on distinct signals (or Min / Max) and sums of
+    those, as SymPy's sum builds it (nested sums flattened, terms in its canonical
+    order), without its general term collection; None where the terms are of another
+    kind or two are on the same signal."""
+    from sympy.core.add import _addsort
+    terms, seen = [], set()
+    for a in args:
+        if a is sp.S.Zero:
+            continue
+        for t in (a.args if a.is_Add else (a,)):
+            if not (t.is_Mul and len(t.args) == 2 and _scaled_atom(*t.args)):
+                return None
+            if t.args[1] in seen:
+                return None
+            seen.add(t.args[1])
+            terms.append(t)
+    if len(terms) < 2:
+        return None
+    _addsort(terms)
+    return sp.Add._from_args(terms)
+
+
 def substitute(expr, values: dict, memo: dict | None = None):
     """``expr`` with the symbols of ``values`` replaced, evaluated as it is rebuilt.
 
@@ -195,7 +244,9 @@ def substitute(expr, values: dict, memo: dict | None = None):
         elif isinstance(expr, _KEPT) and all(map(_kept_as_is, expr.args, args)):
             out = expr.func(*args, evaluate=False)
         else:
-            out = expr.func(*args)
+            fast = (_gain_times(*args) if expr.is_Mul and len(args) == 2 else
+                    _float_sum(args) if expr.is_Add else None)
+            out = expr.func(*args) if fast is None else fast
     memo[expr] = out
     return out
 

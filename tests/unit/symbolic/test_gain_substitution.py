@@ -57,3 +57,18 @@ def test_a_current_law_with_gains_put_in_is_the_law_derived_with_them(zeta, wn, 
         assert sp.srepr(getattr(put, f)) == sp.srepr(getattr(fresh, f)), f
     assert not put.force.has(*t.symbols) and put.force.has(Z[0]) is False
     assert XI not in put.v.free_symbols
+
+
+def test_float_gains_on_signals_are_put_in_as_sympy_builds_them():
+    """Sums of float gains on signals, on a Min / Max and on differences of signals are
+    rebuilt without SymPy's general sum and product: the same expressions."""
+    x1, x2, z_c = SYM["x1"], SYM["x2"], SYM["z_c"]
+    c = sp.symbols("c0:5", real=True)
+    clip = sp.Max(sp.Min(x1, I_MAX), -I_MAX)
+    e = c[0] * x1 + c[1] * (x2 - XI) + c[2] * z_c + c[3] * clip + c[4] * (z_c - x1)
+    for numbers in ((1.25, -2.5, 3e-9, -7.0, 0.5), (0.0, 1.0, -1.0, 2.0, 4.0),
+                    (-0.1, 0.0, 0.0, 0.0, -3.0), (2.0, 0.25, -0.75, 0.0, -2.0)):
+        values = {q: (sp.Integer(0) if v == 0 else sp.Float(v, 17))
+                  for q, v in zip(c, numbers)}
+        got, want = substitute(e, values), e.xreplace(values)
+        assert got == want and sp.srepr(got) == sp.srepr(want), numbers
