@@ -197,7 +197,8 @@ def _fresh(p: Params, root: str, store: bool) -> Derivation:
     d = dataclasses.replace(d, params=p, key=_key_of(p, names))
     _READS_SEEN[(root, _code_key())] = names
     if store:
-        ContentCache(_READS_KIND, root=root).store(_code_key(), names)
+        if names != _stored_reads(root):      # (only grows: written when it does)
+            ContentCache(_READS_KIND, root=root).store(_code_key(), names)
         ContentCache("derivation", root=root).store(d.key, d)
         ContentCache(_LAW_KEYS_KIND, root=root).store(d.key, _law_keys(d.laws, made))
     return d
@@ -245,13 +246,16 @@ def _code_key() -> str:
     return ContentCache.key("derivation", _tool_versions())
 
 
+def _stored_reads(root: str) -> frozenset:
+    """The parameters the derivations by this code read, as kept in ``root``."""
+    stored = ContentCache(_READS_KIND, root=root).load(_code_key())
+    return stored if isinstance(stored, frozenset) else frozenset()
+
+
 def _known_reads(root: str) -> frozenset:
     """The parameters the derivations by this code read, as far as is known (in
     ``root`` or in this process)."""
-    code = _code_key()
-    stored = ContentCache(_READS_KIND, root=root).load(code)
-    stored = stored if isinstance(stored, frozenset) else frozenset()
-    return stored | _READS_SEEN.get((root, code), frozenset())
+    return _stored_reads(root) | _READS_SEEN.get((root, _code_key()), frozenset())
 
 
 def _key_of(p: Params, names) -> str:

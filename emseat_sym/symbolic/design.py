@@ -23,6 +23,7 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import sympy as sp
 
@@ -50,6 +51,16 @@ __all__ = [
 
 def exact(value):
     """A float from the parameters as an exact SymPy rational (0.75 → 3/4)."""
+    try:
+        return _exact(value)
+    except TypeError:                       # not hashable
+        return sp.nsimplify(value, rational=True)
+
+
+@lru_cache(maxsize=1024, typed=True)
+def _exact(value):
+    # SymPy's search for a simple number behind a float costs milliseconds for values
+    # such as 68.63: each value is converted once per process
     return sp.nsimplify(value, rational=True)
 
 

@@ -222,6 +222,28 @@ def _float_sum(args):
     return sp.Add._from_args(terms)
 
 
+def _abs_as_is(arg):
+    """``Abs(arg)`` for a float-gain sum over real signals, one of them at least of no
+    known sign, with more positive gains than negative ones, as SymPy's ``Abs`` gives it:
+    no sign of the sum can be proved and none extracted, so it keeps the sum as it is
+    (its evaluation would ask every term's sign); None for any other argument."""
+    if not arg.is_Add:
+        return None
+    negative, unknown = 0, False
+    for t in arg.args:
+        if not (t.is_Mul and len(t.args) == 2 and _scaled_atom(*t.args)):
+            return None
+        c, q = t.args
+        if not (q.is_Symbol and q.is_extended_real):
+            return None
+        negative += bool(c < 0)
+        unknown = unknown or (q.is_extended_positive is None and q.is_extended_negative is None
+                              and q.is_zero is None)
+    if not unknown or 2 * negative >= len(arg.args):
+        return None
+    return sp.Abs(arg, evaluate=False)
+
+
 def substitute(expr, values: dict, memo: dict | None = None):
     """``expr`` with the symbols of ``values`` replaced, evaluated as it is rebuilt.
 
@@ -245,7 +267,8 @@ def substitute(expr, values: dict, memo: dict | None = None):
             out = expr.func(*args, evaluate=False)
         else:
             fast = (_gain_times(*args) if expr.is_Mul and len(args) == 2 else
-                    _float_sum(args) if expr.is_Add else None)
+                    _float_sum(args) if expr.is_Add else
+                    _abs_as_is(args[0]) if isinstance(expr, sp.Abs) else None)
             out = expr.func(*args) if fast is None else fast
     memo[expr] = out
     return out

@@ -72,3 +72,17 @@ def test_float_gains_on_signals_are_put_in_as_sympy_builds_them():
                   for q, v in zip(c, numbers)}
         got, want = substitute(e, values), e.xreplace(values)
         assert got == want and sp.srepr(got) == sp.srepr(want), numbers
+
+
+def test_the_magnitude_of_a_float_gain_sum_is_what_sympy_gives():
+    """|F| of a sum of float gains on signals: kept as it is where no sign can be
+    proved or extracted, and where more gains are negative (or a signal is positive)
+    SymPy's own evaluation."""
+    x1, x2, z_c = SYM["x1"], SYM["x2"], SYM["z_c"]
+    c = sp.symbols("c0:3", real=True)
+    for atoms in ((x1, x2, z_c), (x1, x2, SYM["m_s"]), (SYM["k_s"], SYM["m_s"], SYM["K"])):
+        e = sp.Abs(sum(k * q for k, q in zip(c, atoms)))
+        for numbers in ((1.5, 2.5, -0.5), (-1.5, -2.5, 0.5), (1.5, -2.5, 3.0), (-2.0, -3.0, -4.0)):
+            values = {q: sp.Float(v, 17) for q, v in zip(c, numbers)}
+            got, want = substitute(e, values), e.xreplace(values)
+            assert got == want and sp.srepr(got) == sp.srepr(want), (atoms, numbers)
