@@ -222,26 +222,43 @@ def _float_sum(args):
     return sp.Add._from_args(terms)
 
 
-def _abs_as_is(arg):
-    """``Abs(arg)`` for a float-gain sum over real signals, one of them at least of no
-    known sign, with more positive gains than negative ones, as SymPy's ``Abs`` gives it:
-    no sign of the sum can be proved and none extracted, so it keeps the sum as it is
-    (its evaluation would ask every term's sign); None for any other argument."""
+def _of_no_sign(arg) -> bool:
+    """Whether ``arg`` is a float-gain sum over real signals, one of them at least of
+    no known sign, with more positive gains than negative ones: SymPy can prove no sign
+    of it and extracts none (its canonical forms keep it as it is)."""
     if not arg.is_Add:
-        return None
+        return False
     negative, unknown = 0, False
     for t in arg.args:
         if not (t.is_Mul and len(t.args) == 2 and _scaled_atom(*t.args)):
-            return None
+            return False
         c, q = t.args
         if not (q.is_Symbol and q.is_extended_real):
-            return None
+            return False
         negative += bool(c < 0)
         unknown = unknown or (q.is_extended_positive is None and q.is_extended_negative is None
                               and q.is_zero is None)
-    if not unknown or 2 * negative >= len(arg.args):
+    return unknown and 2 * negative < len(arg.args)
+
+
+def _abs_as_is(arg):
+    """``Abs(arg)`` as SymPy's ``Abs`` gives it for an ``arg`` of no sign
+    (:func:`_of_no_sign`): unevaluated (its evaluation would ask every term's sign);
+    None for any other argument."""
+    return sp.Abs(arg, evaluate=False) if _of_no_sign(arg) else None
+
+
+def _branch_as_is(pairs):
+    """``Piecewise((e, F > 0), (0, True))`` (or F < 0) as SymPy's ``Piecewise`` gives
+    it for an F of no sign (:func:`_of_no_sign`): its canonical condition is F > 0
+    itself; None for any other form."""
+    if len(pairs) != 2 or pairs[1].cond is not sp.true or pairs[1].expr != 0:
         return None
-    return sp.Abs(arg, evaluate=False)
+    e, cond = pairs[0].args
+    if (type(cond) not in (sp.StrictGreaterThan, sp.StrictLessThan) or cond.rhs != 0
+            or isinstance(e, sp.Piecewise) or not _of_no_sign(cond.lhs)):
+        return None
+    return sp.Piecewise(*pairs, evaluate=False)
 
 
 def substitute(expr, values: dict, memo: dict | None = None):
@@ -268,7 +285,8 @@ def substitute(expr, values: dict, memo: dict | None = None):
         else:
             fast = (_gain_times(*args) if expr.is_Mul and len(args) == 2 else
                     _float_sum(args) if expr.is_Add else
-                    _abs_as_is(args[0]) if isinstance(expr, sp.Abs) else None)
+                    _abs_as_is(args[0]) if isinstance(expr, sp.Abs) else
+                    _branch_as_is(args) if isinstance(expr, sp.Piecewise) else None)
             out = expr.func(*args) if fast is None else fast
     memo[expr] = out
     return out

@@ -74,15 +74,20 @@ def test_float_gains_on_signals_are_put_in_as_sympy_builds_them():
         assert got == want and sp.srepr(got) == sp.srepr(want), numbers
 
 
-def test_the_magnitude_of_a_float_gain_sum_is_what_sympy_gives():
-    """|F| of a sum of float gains on signals: kept as it is where no sign can be
-    proved or extracted, and where more gains are negative (or a signal is positive)
-    SymPy's own evaluation."""
+def test_the_magnitude_and_branches_of_a_float_gain_sum_are_what_sympy_gives():
+    """|F| and the branch F > 0 of a sum of float gains on signals: kept as they are
+    where no sign can be proved or extracted, and where more gains are negative (or the
+    signals are positive) SymPy's own evaluation."""
     x1, x2, z_c = SYM["x1"], SYM["x2"], SYM["z_c"]
     c = sp.symbols("c0:3", real=True)
     for atoms in ((x1, x2, z_c), (x1, x2, SYM["m_s"]), (SYM["k_s"], SYM["m_s"], SYM["K"])):
-        e = sp.Abs(sum(k * q for k, q in zip(c, atoms)))
+        f = sum(k * q for k, q in zip(c, atoms))
+        # the current of the magnet that pulls: its condition's canonical form follows
+        # the gains' signs
+        i = sp.Piecewise((SYM["gap_total"] * sp.sqrt(sp.Abs(f) / SYM["K"]), f > 0), (0, True))
+        j = sp.Piecewise((sp.Abs(f), f < 0), (0, True))
         for numbers in ((1.5, 2.5, -0.5), (-1.5, -2.5, 0.5), (1.5, -2.5, 3.0), (-2.0, -3.0, -4.0)):
             values = {q: sp.Float(v, 17) for q, v in zip(c, numbers)}
-            got, want = substitute(e, values), e.xreplace(values)
-            assert got == want and sp.srepr(got) == sp.srepr(want), (atoms, numbers)
+            for e in (sp.Abs(f), i, j):
+                got, want = substitute(e, values), e.xreplace(values)
+                assert got == want and sp.srepr(got) == sp.srepr(want), (atoms, numbers, e)
