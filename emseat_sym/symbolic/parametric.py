@@ -222,29 +222,53 @@ def _float_sum(args):
     return sp.Add._from_args(terms)
 
 
+def _real_finite(e) -> bool:
+    """Whether ``e`` is seen to be real and finite from its form: numbers, real finite
+    symbols, and sums, products, Min and Max of those."""
+    if e.is_Number:
+        return e.is_finite is True
+    if e.is_Symbol:
+        return e.is_extended_real is True and e.is_finite is True
+    if e.is_Add or e.is_Mul or isinstance(e, MinMaxBase):
+        return all(_real_finite(a) for a in e.args)
+    return False
+
+
+def _of_unknown_sign(term) -> bool:
+    """Whether ``term`` is a number, positive symbols and one real signal of no known
+    sign: a product whose sign and zero SymPy cannot tell."""
+    signals = 0
+    for f in (term.args if term.is_Mul else (term,)):
+        if f.is_Number or (f.is_Symbol and f.is_extended_positive):
+            continue
+        if not (f.is_Symbol and f.is_extended_real and f.is_extended_positive is None
+                and f.is_extended_negative is None and f.is_zero is None):
+            return False
+        signals += 1
+    return signals == 1
+
+
 def _of_no_sign(arg) -> bool:
-    """Whether ``arg`` is a float-gain sum over real signals, one of them at least of
-    no known sign, with more positive gains than negative ones: SymPy can prove no sign
-    of it and extracts none (its canonical forms keep it as it is)."""
-    if not arg.is_Add:
+    """Whether ``arg`` is a sum, with no number term, of real finite terms (no sum among
+    their factors), one of them at least of unknown sign (:func:`_of_unknown_sign`), with fewer terms led by a
+    negative number than others: SymPy can prove no sign of it, nor that it is zero, and
+    extracts none (its canonical forms keep it as it is)."""
+    if not arg.is_Add or arg.args[0].is_Number:
         return False
     negative, unknown = 0, False
     for t in arg.args:
-        if not (t.is_Mul and len(t.args) == 2 and _scaled_atom(*t.args)):
+        # (a sum as a factor may carry a sign SymPy's signsimp moves out of it)
+        if not _real_finite(t) or (t.is_Mul and any(f.is_Add for f in t.args)):
             return False
-        c, q = t.args
-        if not (q.is_Symbol and q.is_extended_real):
-            return False
-        negative += bool(c < 0)
-        unknown = unknown or (q.is_extended_positive is None and q.is_extended_negative is None
-                              and q.is_zero is None)
+        negative += bool(t.is_Mul and t.args[0].is_Number and t.args[0] < 0)
+        unknown = unknown or _of_unknown_sign(t)
     return unknown and 2 * negative < len(arg.args)
 
 
 def _abs_as_is(arg):
     """``Abs(arg)`` as SymPy's ``Abs`` gives it for an ``arg`` of no sign
-    (:func:`_of_no_sign`): unevaluated (its evaluation would ask every term's sign);
-    None for any other argument."""
+    (:func:`_of_no_sign`): unevaluated (its evaluation would ask every term's sign and
+    find none); None for any other argument."""
     return sp.Abs(arg, evaluate=False) if _of_no_sign(arg) else None
 
 

@@ -91,3 +91,24 @@ def test_the_magnitude_and_branches_of_a_float_gain_sum_are_what_sympy_gives():
             for e in (sp.Abs(f), i, j):
                 got, want = substitute(e, values), e.xreplace(values)
                 assert got == want and sp.srepr(got) == sp.srepr(want), (atoms, numbers, e)
+
+
+def test_the_currents_of_a_force_with_parameters_and_a_clip_are_what_sympy_gives():
+    """The magnet currents of a force in the seat's parameters (positive symbols), the
+    signals and a clipped term, with exact gains put in: as SymPy evaluates them."""
+    x1, x2, z_c = SYM["x1"], SYM["x2"], SYM["z_c"]
+    m, k = SYM["m_s"], SYM["k_s"]
+    c = sp.symbols("c0:4", real=True)
+    f = (c[0] * m * x1 + k * (z_c - x1) + c[1] * m * x2 + c[2] * m * XI
+         + c[3] * m * sp.Min(1, sp.Max(-1, c[0] * x1 + x2)))
+    g = sp.expand(f)
+
+    def current(f):
+        return sp.Min(sp.Piecewise((SYM["gap_total"] * sp.sqrt(sp.Abs(f) / SYM["K"]), f > 0),
+                                   (0, True)), I_MAX)
+    for numbers in ((42000, 580, 10 ** 6, 15), (-42000, -580, -10 ** 6, -15),
+                    (sp.Rational(1, 3), -2, 5, sp.Rational(-7, 2)), (0, 0, 3, 0)):
+        values = {q: sp.sympify(v) for q, v in zip(c, numbers)}
+        for e in (sp.Abs(f), current(f), sp.Abs(g), current(g), current(-g)):
+            got, want = substitute(e, values), e.xreplace(values)
+            assert got == want and sp.srepr(got) == sp.srepr(want), (numbers, e)
