@@ -211,10 +211,11 @@ def _law_keys(laws: dict, made: dict) -> dict:
     """Each law's content key: from ``made`` (the keys of the laws put together from the
     structure, :func:`~emseat_sym.parametric.laws_at`), else the SymPy form of every
     field."""
-    import sympy as sp
-    return {name: made.get(name) or ContentCache.key(
-        "law", [(f.name, sp.srepr(getattr(law, f.name))) for f in dataclasses.fields(law)])
-        for name, law in laws.items()}
+    def printed(law):
+        import sympy as sp
+        return ContentCache.key("law", [(f.name, sp.srepr(getattr(law, f.name)))
+                                        for f in dataclasses.fields(law)])
+    return {name: made.get(name) or printed(law) for name, law in laws.items()}
 
 
 def derivation_key(params: Params) -> str:
