@@ -201,7 +201,8 @@ class ContentCache:
         blob = self._MAGIC + hashlib.sha256(payload).hexdigest().encode() + b"\n" + payload
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
-            atomic_write_bytes(self.path(key), blob)
+            # no fsync: a torn entry fails its digest on load and is rebuilt
+            atomic_write_bytes(self.path(key), blob, durable=False)
         except OSError:
             return False
         return True

@@ -45,6 +45,7 @@ import uuid
 from pathlib import Path
 from typing import Iterator
 
+from emseat_sym._atomic import sync_folder, sync_later, sync_tree
 from emseat_sym.errors import ParameterError
 
 __all__ = ["MARKER", "PARTS_DIR", "check_out_path", "StagedOutput", "staged_output"]
@@ -242,6 +243,8 @@ class StagedOutput:
                 for p in self.out.iterdir():
                     if p.name not in mine and p.name not in known:
                         _carry(p, self.stage / p.name)
+            sync_tree(self.stage)   # every file of the set on the disk, in one go
+            if self.out.is_dir():
                 os.rename(self.out, old)
             try:
                 os.rename(self.stage, self.out)
@@ -249,6 +252,8 @@ class StagedOutput:
                 with contextlib.suppress(OSError):
                     os.rename(old, self.out)
                 raise
+            with contextlib.suppress(OSError):   # and the swap itself
+                sync_folder(self.out.parent)
         self._made = []
         shutil.rmtree(old, ignore_errors=True)
         return self.out
@@ -274,7 +279,8 @@ def staged_output(out, run_id: str, own_manifests: tuple[str, ...] = ()
             signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, None):
         restore = signal.signal(signal.SIGTERM, _raise_on_sigterm)
     try:
-        yield staged
+        with sync_later(staged.stage):   # synced as a whole on commit
+            yield staged
     finally:
         if staged.stage.exists():  # not committed: failed, interrupted or abandoned
             staged.discard()
