@@ -167,6 +167,12 @@ def _link_or_copy(src, dst) -> None:
         shutil.copy2(src, dst)
 
 
+def _stamp(st: os.stat_result) -> tuple:
+    """What tells a file apart from the one it was: a new file (a replaced one is) has
+    another inode, a changed one another size or modification time."""
+    return st.st_ino, st.st_size, st.st_mtime_ns
+
+
 def _sha256(path: Path) -> str:
     h = hashlib.sha256()
     with open(path, "rb") as fh:
@@ -187,6 +193,8 @@ class StagedOutput:
         self.own_manifests = tuple(own_manifests)
         self.stage = _sibling(out, _STAGE)
         self._made: list[Path] = []  # parents this run created, removed on failure
+        self._settling: threading.Thread | None = None
+        self._settled: dict[str, tuple] = {}   # name → (file's stat, SHA-256), synced
 
     def open(self) -> None:
         """Create the staging folder (and missing parents): the writability check."""
@@ -216,8 +224,47 @@ class StagedOutput:
                 continue
         return known
 
+    def settle(self, paths) -> None:
+        """Hash and sync ``paths`` (files of the stage that are written and final) in a
+        background thread, while the caller works on: hashing large blocks and syncing
+        release the interpreter. :meth:`commit` takes their digests from it (a file
+        changed since is hashed again) and finds them on the disk already."""
+        self.settled()
+        paths = [Path(p) for p in paths]
+
+        def run():
+            for path in paths:
+                try:
+                    st = path.stat()
+                    digest = _sha256(path)
+                    fd = os.open(path, os.O_RDONLY)
+                    try:
+                        os.fsync(fd)
+                    finally:
+                        os.close(fd)
+                except OSError:     # the commit hashes and syncs it, and says why not
+                    continue
+                self._settled[path.name] = (_stamp(st), digest)
+        self._settling = threading.Thread(target=run, name="emseat-settle", daemon=True)
+        self._settling.start()
+
+    def settled(self) -> None:
+        """Wait for :meth:`settle`'s thread (before work that starts worker processes,
+        which are forked only from a process that runs one thread)."""
+        if self._settling is not None:
+            self._settling.join()
+            self._settling = None
+
+    def _digest(self, name: str) -> str:
+        st = os.stat(self.stage / name)
+        kept = self._settled.get(name)
+        if kept is not None and kept[0] == _stamp(st):
+            return kept[1]
+        return _sha256(self.stage / name)
+
     def discard(self) -> None:
         """Remove the staging folder and any parent this run created."""
+        self.settled()
         shutil.rmtree(self.stage, ignore_errors=True)
         for p in reversed(self._made):
             with contextlib.suppress(OSError):
@@ -230,9 +277,10 @@ class StagedOutput:
         A stage that holds one of its own manifests (``own_manifests``) gets no
         :data:`MARKER`: that manifest lists its files.
         """
+        self.settled()
         files = sorted(p.name for p in self.stage.iterdir())
         if not any(name in files for name in self.own_manifests):
-            manifest = {"run_id": self.run_id, "files": {n: _sha256(self.stage / n)
+            manifest = {"run_id": self.run_id, "files": {n: self._digest(n)
                                                          for n in files}}
             (self.stage / MARKER).write_text(json.dumps(manifest, indent=2) + "\n")
         old = _sibling(self.out, _OLD)

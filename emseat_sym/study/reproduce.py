@@ -131,13 +131,17 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
             comfort, bode = comfort_jobs(study, traces, results, chosen)
             every = {**traced, **comfort}
             figs = {name: every[name] for name in chosen if name in every}
+            drawing.add(figs)        # all drawn while the data files are written
             output = StudyOutput(results, traces)
             data = write_all(stage, output, "data")
+            staged.settle(data)      # hashed and synced while the figures are drawn
             tables = write_bode_csv(stage, bode) if bode is not None else []
             files = save_figures(figs, stage, dpi=dpi, formats=formats, rendering=drawing)
+        staged.settled()   # one thread again before an ensemble's workers are started
         md = render_report_md(results, files, base_dir=stage,
                               omitted_figures=omitted_figures(figs, act))
         if seeds is not None:
+            staged.settled()
             ens = ensemble(params, seeds=seeds, progress=progress, actuator=act)
             write_ensemble(stage, ens)
             md = (md.rstrip("\n") + f"\n\n## Over {len(ens.seeds)} road seeds\n\n"

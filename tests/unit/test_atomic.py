@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 
 import pytest
@@ -65,3 +67,19 @@ def test_an_abandoned_stage_is_not_synced(tmp_path, synced):
             _atomic.atomic_write_bytes(staged.stage / "a.bin", b"a")
             raise RuntimeError("stop")
     assert synced == [] and not out.exists() and _atomic._LATER == set()
+
+
+def test_settled_files_are_hashed_and_synced_before_the_commit(tmp_path, synced):
+    out = tmp_path / "out"
+    with outdir.staged_output(out, "rid") as staged:
+        paths = [_atomic.atomic_write_bytes(staged.stage / f"{k}.bin", bytes([k]) * 70000)
+                 for k in range(3)]
+        staged.settle(paths)
+        staged.settled()
+        assert {os.stat(p).st_ino for p in paths} <= set(synced)
+        _atomic.atomic_write_bytes(paths[1], b"changed after it settled")
+        staged.commit()
+    man = json.loads((out / outdir.MARKER).read_text())["files"]
+    for name, digest in man.items():
+        assert hashlib.sha256((out / name).read_bytes()).hexdigest() == digest
+    assert set(man) == {"0.bin", "1.bin", "2.bin"}
