@@ -9,7 +9,21 @@ import pytest
 from emseat_sym.cli import main
 from emseat_sym.runs import RUNS, ideal_runs
 
-SHORT = ["--set", "t_end=2"]
+# One run length for the whole file: the coil loops are compiled for a run length, so
+# the audit, the study, its sweep and the tuned damper share one set of compiled loops.
+T_END = 1.5
+SHORT = ["--set", f"t_end={T_END:g}"]
+
+
+@pytest.fixture(scope="module")
+def coil_study():
+    """The coil study at T_END (parameters, study, its measures by run and case)."""
+    from emseat_sym.params import Params
+    from emseat_sym.study.results import study_results
+    from emseat_sym.study.simulate import run_study
+    p = Params().with_overrides({"t_end": T_END})
+    study = run_study(p, actuator="coil")
+    return p, study, study_results(study)["runs"]
 
 
 def test_registry_keeps_the_ideal_runs_and_adds_the_coil_drives():
@@ -44,7 +58,7 @@ def test_derive_flags_the_verdict(capsys):
 def test_reproduce_on_the_coil_plant(tmp_path, capsys):
     out = tmp_path / "coil"
     assert main(["reproduce", "--plant", "coil", "--out", str(out), "--quiet",
-                 "--set", "t_end=1.5", "--format", "png,svg", "--dpi", "20",
+                 *SHORT, "--format", "png,svg", "--dpi", "20",
                  "--seeds", "2"]) == 0
     res = json.loads((out / "results.json").read_text())
     # the ensemble runs on the coil plant too: its seed 0 is the study's own run
@@ -76,7 +90,7 @@ def test_reproduce_on_the_coil_plant(tmp_path, capsys):
     mat = loadmat(out / "traces.mat", squeeze_me=True, struct_as_record=False)
     assert np.array_equal(mat["sfc_voltage"].clean.u_lower, tr["sfc_voltage/clean/u_lower"])
     assert mat["units"].u_lower == "V" and mat["plant"] == "coil"
-    assert mat["params"].t_end == 1.5 and mat["params"].V_bat == 48.0
+    assert mat["params"].t_end == T_END and mat["params"].V_bat == 48.0
     assert mat["params"].i_bias == res["config"]["driver"]["i_bias"]
     assert mat["params_units"].i_bias == "A" and mat["params"].drive == "recovery"
     assert (mat["gains"].ismc.c0, mat["gains"].derived.k1) == (2000.0, 1600.0)
@@ -101,7 +115,7 @@ def test_reproduce_on_the_coil_plant(tmp_path, capsys):
     # a coil study ending in armature contact (a 16 mm gap with the controller designed
     # for 200 mm) says where, exits 1 and leaves the previous set as it was
     assert main(["reproduce", "--plant", "coil", "--out", str(out), "--quiet",
-                 "--set", "t_end=1.5", "--set", "gap_total=0.032", "--set", "z0=0.016",
+                 *SHORT, "--set", "gap_total=0.032", "--set", "z0=0.016",
                  "--set", "z0_unloaded=0.0176"]) == 1
     err = capsys.readouterr().err
     # (the end stops are on: the run stops where one is fully compressed)
@@ -110,15 +124,11 @@ def test_reproduce_on_the_coil_plant(tmp_path, capsys):
     assert not list(tmp_path.glob(".coil.emseat-*"))
 
 
-def test_passive_tuned_is_tuned_on_the_coil_plant():
+def test_passive_tuned_is_tuned_on_the_coil_plant(coil_study):
     """The Wk-optimal damper is searched on the actuator the study runs: on the coil
     plant it beats the paper's passive seat (it was the untuned seat there)."""
-    from emseat_sym.params import Params
-    from emseat_sym.study.results import study_results
-    from emseat_sym.study.simulate import run_study
-    p = Params().with_overrides({"t_end": 4.0})
-    study = run_study(p, actuator="coil")
-    res = study_results(study)["runs"]
+    p, study, res = coil_study
+    # measured at T_END: 0.63 of the passive seat's a_w, with 6.2 times its damping
     tuned, plain = res["passive_tuned"]["clean"], res["passive"]["clean"]
     assert tuned["acc_wk_rms"] < 0.8 * plain["acc_wk_rms"]
     assert study.results[("passive_tuned", "clean")].plant.vehicle.c_s > 2 * p.vehicle.c_s
@@ -133,15 +143,12 @@ def test_actuators_cannot_run_what_they_do_not_drive():
         build_simulator(actuator="pwm")
 
 
-def test_a_coil_sweep_cell_is_the_coil_study(tmp_path):
+def test_a_coil_sweep_cell_is_the_coil_study(tmp_path, coil_study):
     """A sweep on the coil plant runs each law as the coil study does: at the nominal
     point its cells equal the study's measures, and its laws are the coil's runs."""
-    from emseat_sym.params import Params
-    from emseat_sym.study.results import study_results
-    from emseat_sym.study.simulate import run_study
     from emseat_sym.study.sweep import sweep
     from emseat_sym.study.sweep_results import measure_names
-    p = Params().with_overrides({"t_end": 1.5})
+    p, _, study = coil_study
     laws = ["passive", "sfc", "ismc_bias", "sfc_voltage"]
     ds = sweep(p, grid={"m_s": [p.vehicle.m_s]}, seeds=[0], laws=laws, plant="coil",
                workers=1, progress=False, plots=False, out=tmp_path / "sw")
@@ -151,7 +158,6 @@ def test_a_coil_sweep_cell_is_the_coil_study(tmp_path):
     assert mat["attrs"].plant == "coil" and mat["gains"].sfc_voltage.k3 == pytest.approx(260.0)
     assert list(mat["coords"].law) == laws
     assert loadmat(tmp_path / "sw" / "sweep.mat")["acc_rms"].shape == (1, 1, len(laws), 2)
-    study = study_results(run_study(p, actuator="coil"))["runs"]
     for law in laws:
         for case in ("clean", "disturbed"):
             for m in measure_names("coil"):       # the coil's own measures too
