@@ -228,12 +228,14 @@ def test_the_pulse_check_counts_stop_hits_when_the_stops_move_in(tmp_path):
                                                     ).read_text()
 
 
-def _outside(d, zr, late: int) -> np.ndarray:
-    """a_w (m/s²) per road of ``zr`` (seed × sample) from the design file's numbers alone,
-    in NumPy: the voice coil's seat, circuit and dead-beat driver (RK4 at each of its
-    updates), the law's state space, and the command ``late`` samples late (the law's
-    estimator told the force of its own command, as its code is written). The end stops
-    are left out: the clean road does not reach them (a test above keeps it so)."""
+def _outside(d, zr, lates) -> np.ndarray:
+    """a_w (m/s²) per lateness of ``lates`` and road of ``zr`` (seed × sample), shape
+    (len(lates), seeds), from the design file's numbers alone, in NumPy: the voice coil's
+    seat, circuit and dead-beat driver (RK4 at each of its updates), the law's state
+    space, and the command ``late`` samples late (the law's estimator told the force of
+    its own command, as its code is written). Every lateness runs as rows of one pass.
+    The end stops are left out: the clean road does not reach them (a test above keeps
+    it so)."""
     pp = {k: v["value"] for k, v in d["plant"]["parameters"].items()}
     a = d["actuator"]
     kf, L = a["force_constant_N_per_A"], a["inductance_H"]
@@ -253,17 +255,23 @@ def _outside(d, zr, late: int) -> np.ndarray:
                          (tire - kt * (zt - road)) / mt, (u - R * i - kf * (vc - vs)) / L],
                         axis=1)
 
+    lates = [int(k) for k in lates]
+    seeds = zr.shape[0]
+    zr = np.vstack([zr] * len(lates))            # rows: lateness-major, then seed
+    rows = np.arange(zr.shape[0])
+    late_of = np.repeat(lates, seeds)
     x = np.zeros((zr.shape[0], 7))
     xl = np.zeros((zr.shape[0], A.shape[0]))
-    held = [np.zeros(zr.shape[0])] * late
+    held = np.zeros((max(lates) + 1, zr.shape[0]))   # held[j]: the command of j samples ago
     acc = np.zeros(zr.shape)
     for k in range(zr.shape[1]):
         u = np.stack([x[:, 1], x[:, 3], x[:, 0] - x[:, 2], np.zeros(len(x))], axis=1)
         cmd = np.clip((xl @ C[0] + u @ D[0]) / kf, -i_max, i_max)
         u[:, 3] = kf * cmd
         xl = xl @ A.T + u @ B.T
-        held.append(cmd)
-        i_cmd = held.pop(0)
+        held[1:] = held[:-1]
+        held[0] = cmd
+        i_cmd = held[late_of, rows]
         for j in range(M):
             v = np.clip(R * x[:, 6] + kf * (x[:, 3] - x[:, 1]) + L * (i_cmd - x[:, 6]) / h,
                         -Vb, Vb)
@@ -273,8 +281,9 @@ def _outside(d, zr, late: int) -> np.ndarray:
             x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + rhs(x + h * k3, v, zr[:, k]))
             if j == 0:       # acc[k] after the sample's first update (evaluation.acc_sample)
                 acc[:, k] = rhs(x, v, zr[:, k])[:, 1]
-    return np.sqrt(np.mean(sosfilt(np.array(d["evaluation"]["sos"]), acc, axis=1) ** 2,
-                           axis=1))
+    a_w = np.sqrt(np.mean(sosfilt(np.array(d["evaluation"]["sos"]), acc, axis=1) ** 2,
+                          axis=1))
+    return a_w.reshape(len(lates), seeds)
 
 
 def test_an_outside_simulator_finds_the_check_and_the_aim_one_sample_late(sized):
@@ -287,7 +296,7 @@ def test_an_outside_simulator_finds_the_check_and_the_aim_one_sample_late(sized)
     rows = d["check"]["per_seed"]
     ds = xr.open_dataset(out / "roads.nc", engine="h5netcdf")
     zr = np.vstack([ds["z_r"].sel(seed=r["seed"]).values for r in rows])
-    on_time, late = _outside(d, zr, 0), _outside(d, zr, 1)
+    on_time, late = _outside(d, zr, (0, 1))
     np.testing.assert_allclose(on_time, [r["a_w_active"] for r in rows], rtol=1e-9)
     # measured on the quick roads: 79.0 % and 34.8 % below (79.7 % and 37.0 % on time)
     for a_w, r in zip(late, rows):
