@@ -187,10 +187,14 @@ def test_generation_leaves_no_temporaries_and_removes_stale_files(regenerated, t
     (out / "closed_loop" / "old_closed_loop.c").write_text("/* from an older run */\n")
     (out / "manifest.json").write_text(json.dumps(manifest))
     (out / "notes.txt").write_text("not ours: kept\n")
-    write_generated(out, Params(), derivation=derivation, laws=("passive",))
+    assert (out / "closed_loop" / "sfc_coil_loop.c").is_file()
+    # one closed loop and no coil loop: every other file of the set is no longer written
+    # (and no coil loop is built, seconds each)
+    write_generated(out, Params(), derivation=derivation, laws=("passive",), coil_laws=())
     names = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
     assert "closed_loop/old_closed_loop.c" not in names
     assert "closed_loop/ismc_closed_loop.c" not in names  # no longer generated
+    assert not [n for n in names if n.endswith(("_coil_loop.c", "_coil_loop.h"))]
     assert "closed_loop/passive_closed_loop.c" in names and "notes.txt" in names
     assert not [n for n in names if Path(n).name.startswith(".")]
 
