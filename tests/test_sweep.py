@@ -369,9 +369,13 @@ def test_a_warm_sweep_loads_its_compiled_loops_without_sympy():
     (forked workers and all) without loading SymPy, which only building a loop needs."""
     import subprocess
     import sys
-    for _ in range(2):              # the first may build; the second only loads
-        out = subprocess.run([sys.executable, "-c", WARM_SWEEP], capture_output=True,
-                             text=True)
+    # the first sweep (here) may build and keeps its objects in the session's cache; the
+    # second, in a fresh interpreter, only loads them
+    first = sweep(grid={"m_s": "70,90"}, seeds=1, laws=[REFERENCE_RUN], progress=False,
+                  workers=1)
+    assert first.attrs["measures"] == "loop"
+    out = subprocess.run([sys.executable, "-c", WARM_SWEEP], capture_output=True,
+                         text=True)
     assert out.stdout.strip() == "loop False", out.stdout + out.stderr
 
 
