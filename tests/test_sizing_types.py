@@ -306,9 +306,10 @@ def test_reproduce_design_over_the_sizings_seeds_finds_its_means(sized, tmp_path
     r, out = sized
     check = json.loads((out / "design.json").read_text())["check"]
     study = tmp_path / "study"
+    # one figure: the paper's set of a design's study is drawn by the test above
     assert main(["reproduce", "--design", str(out / "design.json"), "--set",
                  f"t_end={QUICK_T_END:g}", "--seeds", str(len(check["seeds"])), "--quiet",
-                 "--out", str(study)]) == 0
+                 "--figures", "fig14_acceleration_clean", "--out", str(study)]) == 0
     many = json.loads((study / "results.json").read_text())["design"]["found_seeds"]
     assert many["seeds"] == check["seeds"] == [0, 1]
     for k in ("reduction_passive_mean_pct", "reduction_conventional_mean_pct"):
@@ -317,6 +318,7 @@ def test_reproduce_design_over_the_sizings_seeds_finds_its_means(sized, tmp_path
         assert many[k] == check[k]
     assert many["pulse"] == check["pulse"]["verdict"]
     assert "This run: mean over seeds 0–1, 4 s of road" in (study / "report.md").read_text()
+    assert sorted(p.name for p in study.glob("*.png")) == ["fig14_acceleration_clean.png"]
 
 
 def test_the_result_says_what_tolerating_delay_costs(sized):
