@@ -130,6 +130,9 @@ class ChunkTask:
     measures : str
         ``loop`` (accumulated in the compiled loop on the lane engine where the chunk
         allows, :mod:`emseat_sym.study.sweep_lanes`) or ``traces`` (NumPy over traces).
+    build : str
+        How the single-run loops are compiled (:attr:`SweepPlan.build`): ``sweep`` for
+        the fastest run, ``study`` as a study compiles them.
     """
 
     index: int
@@ -143,6 +146,7 @@ class ChunkTask:
     engine: str = "c"
     actuator: Any = "ideal"
     measures: str = "loop"
+    build: str = "sweep"
 
 
 def forget_simulators() -> None:
@@ -152,20 +156,20 @@ def forget_simulators() -> None:
     forget_engines()
 
 
-def _simulator(design: Params, laws: tuple, engine: str, actuator: Any = "ideal"):
+def _simulator(design: Params, laws: tuple, engine: str, actuator: Any = "ideal",
+               build: str = "sweep"):
     """This process's simulator for the design of ``design`` on ``actuator`` (built once,
-    then reused)."""
+    then reused), its loops compiled for the fastest run (``build="sweep"``) or as a
+    study compiles them (``"study"``, :attr:`SweepPlan.build`)."""
     act = get_actuator(actuator)
     key = (derivation_key(design), design.sim.dt, design.n_steps, tuple(laws), engine,
-           act.name, type(act).__qualname__)
+           act.name, type(act).__qualname__, build)
     sim = _SIMULATORS.get(key)
     if sim is None:
         while len(_SIMULATORS) >= _SIMULATOR_LIMIT:
             _SIMULATORS.pop(next(iter(_SIMULATORS)))
-        # A sweep runs each law thousands of times: the fastest run, not the quickest
-        # compile (the study's choice), pays here.
-        sim = build_simulator(design, runs=laws, engine=engine, base=MAPACCUM_BASE,
-                              flags=DEFAULT_CFLAGS, actuator=act)
+        fastest = {} if build == "study" else dict(base=MAPACCUM_BASE, flags=DEFAULT_CFLAGS)
+        sim = build_simulator(design, runs=laws, engine=engine, actuator=act, **fastest)
         _SIMULATORS[key] = sim
     return sim
 
@@ -183,7 +187,7 @@ def _scenario(task: ChunkTask, point: Params, seed: int, values: np.ndarray,
               contact_t: np.ndarray, traces: dict) -> None:
     """Run every law and case of one scenario into ``values[law, case, measure]``."""
     sim = _simulator(point if task.retune else task.nominal, task.simulated, task.engine,
-                     task.actuator)
+                     task.actuator, task.build)
     act = sim.actuator
     rows = _plant_rows(act.output_names)
     # each run on the actuator's loaded parameters (its armature on the seat)
@@ -257,7 +261,8 @@ def evaluate_chunk(task: ChunkTask) -> dict:
         _scenario(task, point, seed, values[k], contact_t[k],
                   {sig: arr[k] for sig, arr in traces.items()})
     engines = {_simulator(point if task.retune else task.nominal, task.simulated,
-                          task.engine, task.actuator).engine for point, _ in task.scenarios}
+                          task.engine, task.actuator, task.build).engine
+               for point, _ in task.scenarios}
     out = {"values": values, "contact_t": contact_t,
            "seconds": np.array(time.perf_counter() - t0),
            "engine": np.array("c" if engines <= {"c"} else "casadi_vm"),
@@ -301,7 +306,8 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int,
             for scenarios in {chunk, plan.n_scenarios % chunk} - {0}:
                 prepare_lane_calls(engines, scenarios * len(plan.cases))
         else:
-            _simulator(plan.nominal, plan.simulated_laws, engine, plan.actuator)
+            _simulator(plan.nominal, plan.simulated_laws, engine, plan.actuator,
+                       plan.build)
     else:
         say(progress, f"{_label(progress)}: {_WORKERS_BUILD}")
     context = worker_context()  # asked again: a build that left a thread running means spawn
@@ -569,7 +575,8 @@ def _collect(plan: SweepPlan, pool, workers, client, chunk, signals, staged, res
                                nominal=plan.nominal, laws=plan.laws,
                                simulated=plan.simulated_laws, cases=plan.cases,
                                retune=plan.retune, traces=signals, engine=engine,
-                               actuator=plan.actuator, measures=measures))
+                               actuator=plan.actuator, measures=measures,
+                               build=plan.build))
     try:
         if client is not None:
             drive_dask(tasks, client, done, evaluate_chunk_in_worker)

@@ -56,6 +56,7 @@ __all__ = [
     "parse_seeds",
     "parse_names",
     "load_sweep_toml",
+    "STUDY_BUILD_RUNS",
     "SweepPlan",
     "sweep_plan",
     "sweep_runs",
@@ -278,6 +279,17 @@ def load_sweep_toml(path) -> dict:
     return out
 
 
+STUDY_BUILD_RUNS = 500
+"""Runs per law below which a sweep compiles its single-run loops as a study does.
+
+The fastest run (unrolled in blocks of :data:`~emseat_sym.backends.loop_io.MAPACCUM_BASE`
+steps at ``-O3``) takes about 1 ms less than the study's build of a 30 s run, and about
+0.6 s more of the compiler's time per loop: it pays from about 500 runs of a law. Below
+that (an ensemble of a few dozen road seeds, a small grid) the study's build is the
+quicker, and the loops a study compiled before are loaded as they are. Every build gives
+the same numbers to the last bit."""
+
+
 @dataclass(frozen=True)
 class SweepPlan:
     """The checked scenarios of a sweep.
@@ -316,6 +328,12 @@ class SweepPlan:
     def n_scenarios(self) -> int:
         """Grid points × seeds."""
         return len(self.points) * len(self.seeds)
+
+    @property
+    def build(self) -> str:
+        """How the single-run loops are compiled: ``study`` (as a study compiles them)
+        below :data:`STUDY_BUILD_RUNS` runs of a law, else ``sweep`` (the fastest run)."""
+        return "study" if self.n_scenarios * len(self.cases) < STUDY_BUILD_RUNS else "sweep"
 
     @property
     def simulated_laws(self) -> tuple[str, ...]:
