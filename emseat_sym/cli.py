@@ -14,9 +14,11 @@ object alone. Output that the terminal's encoding cannot show is escaped, not fa
 from __future__ import annotations
 
 import argparse
+import atexit
 import contextlib
 import dataclasses
 import errno
+import gc
 import io
 import json
 import os
@@ -500,6 +502,11 @@ class _ClosedOutput(io.TextIOBase):
 
     def write(self, text: str) -> int:
         raise OSError(errno.EBADF, "standard output is closed")
+
+
+# At exit the interpreter's last collection walks every object a command made (tens of
+# milliseconds after a study); frozen, they are left to the end of the process.
+atexit.register(gc.freeze)
 
 
 def _prepare_process() -> None:
