@@ -172,7 +172,7 @@ def test_the_derivation_key_follows_what_the_laws_depend_on(derivation):
 
 @needs_cc
 def test_the_study_build_and_the_fastest_build_give_the_same_bits(tmp_path, derivation):
-    """Base 10 at -O1 (cut for compile time) and base 200 at -O3 (a sweep's): one run."""
+    """Base 10 at -Og (cut for compile time) and base 200 at -O3 (a sweep's): one run."""
     from emseat_sym.backends.loop_io import MAPACCUM_BASE
     from emseat_sym.params import Params
     from emseat_sym.study.road import road_from_params

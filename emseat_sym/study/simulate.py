@@ -324,14 +324,15 @@ numbers are the same to the last bit. Callers that run one law thousands of time
 ask for base 200.
 """
 
-SIMULATOR_CFLAGS = tuple("-O1" if f == "-O3" else f for f in DEFAULT_CFLAGS)
+SIMULATOR_CFLAGS = tuple("-Og" if f == "-O3" else f for f in DEFAULT_CFLAGS)
 """Compiler flags of the simulator's runs, cut for compile time like :data:`SIMULATOR_BASE`.
 
-gcc compiles a study's loop at ``-O1`` in about a third of the CPU time of ``-O3``
-(:data:`~emseat_sym.toolchain.compiler.DEFAULT_CFLAGS`; 0.3 s against 0.9 s for a 30 s
-run's 31 kB of C) and the run takes about a tenth longer. The other flags are the
-default's (contraction stays off), so the numbers are the same to the last bit (test).
-A sweep asks for ``-O3`` with base 200.
+gcc compiles a study's loop at ``-Og`` in about a quarter of the CPU time of ``-O3``
+(:data:`~emseat_sym.toolchain.compiler.DEFAULT_CFLAGS`; for the H2 law's 30 s run 0.18 s
+against 0.72 s, and 0.26 s at ``-O1``) and the run takes about a third longer (10 ms
+against 8 ms; a study runs each law twice). The other flags are the default's
+(contraction stays off), so the numbers are the same to the last bit (test). A sweep of
+many runs asks for ``-O3`` with base 200.
 """
 
 
