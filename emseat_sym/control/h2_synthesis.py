@@ -143,14 +143,73 @@ def _discrete(model: DesignModel, dt: float):
     return np.array(ms[:, :n], dtype=float), Bd[:, :1], Bd[:, 1:]
 
 
+def _dare_doubling(A, B, Q, R, S=None, max_steps: int = 200):
+    """X of the discrete Riccati equation by the structured doubling algorithm.
+
+    The cross term is taken out first (A - B R⁻¹Sᵀ, Q - S R⁻¹Sᵀ); then, from A₀ = A,
+    G₀ = B R⁻¹ Bᵀ and H₀ = Q, each step with W = I + GₖHₖ makes
+    Aₖ₊₁ = Aₖ W⁻¹ Aₖ, Gₖ₊₁ = Gₖ + Aₖ W⁻¹ Gₖ Aₖᵀ and Hₖ₊₁ = Hₖ + Aₖᵀ Hₖ W⁻¹ Aₖ, and Hₖ
+    converges to X quadratically in the doubled horizon. None when it does not settle
+    within ``max_steps``.
+    """
+    from scipy.linalg import solve
+    A, B, Q, R = (np.array(M, ndmin=2, dtype=float) for M in (A, B, Q, R))
+    if S is not None:
+        RiSt = solve(R, np.array(S, ndmin=2, dtype=float).T)
+        A, Q = A - B @ RiSt, Q - S @ RiSt
+    G, H, eye = B @ solve(R, B.T), Q.copy(), np.eye(A.shape[0])
+    with np.errstate(all="ignore"):          # a diverging run ends in inf: None below
+        for _ in range(max_steps):
+            W = eye + G @ H
+            try:
+                WA, WG = solve(W, A), solve(W, G)
+            except (np.linalg.LinAlgError, ValueError):
+                return None
+            A, G, H_next = A @ WA, G + A @ WG @ A.T, H + A.T @ H @ WA
+            if not np.all(np.isfinite(H_next)):
+                return None
+            done = np.max(np.abs(H_next - H)) <= 1e-14 * max(1.0, np.max(np.abs(H_next)))
+            H = H_next
+            if done:
+                return 0.5 * (H + H.T)
+    return None
+
+
+def _riccati_residual(A, B, Q, R, S, X) -> float:
+    """The largest entry of the discrete Riccati equation's residual at X, relative to
+    the largest of X and Q."""
+    from scipy.linalg import solve
+    cross = A.T @ X @ B + (0.0 if S is None else S)
+    res = A.T @ X @ A - X - cross @ solve(B.T @ X @ B + R, cross.T) + Q
+    return float(np.max(np.abs(res)) / max(np.max(np.abs(X)), np.max(np.abs(Q)), 1e-300))
+
+
 def _dare(A, B, Q, R, S=None):
     """(X, closed-loop eigenvalues, G) of the discrete Riccati equation, X from SciPy and
     G = (BᵀXB + R)⁻¹(BᵀXA + Sᵀ): python-control's ``dare`` with ``method="scipy"``, step
-    for step, so ``dlqr`` and ``dlqe`` below give its numbers without importing it."""
+    for step, so ``dlqr`` and ``dlqe`` below give its numbers without importing it.
+
+    SciPy's Schur method can fail to reorder an ill-conditioned pencil (the design model's
+    slow modes put eigenvalues within 1e-5 of the unit circle; one seat mass in two
+    hundred, 103.5 kg, does it); X then comes from the doubling algorithm
+    (:func:`_dare_doubling`), checked by its residual.
+
+    Raises
+    ------
+    ParameterError
+        If neither gives a solution.
+    """
     from scipy.linalg import eigvals, solve, solve_discrete_are
     A, B, Q, R = (np.array(M, ndmin=2) for M in (A, B, Q, R))
     S = None if S is None else np.array(S, ndmin=2)
-    X = solve_discrete_are(A, B, Q, R, e=None, s=S)
+    try:
+        X = solve_discrete_are(A, B, Q, R, e=None, s=S)
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        X = _dare_doubling(A, B, Q, R, S)
+        if X is None or not _riccati_residual(A, B, Q, R, S, X) < 1e-9:
+            raise ParameterError("the H2 / LQG design's discrete Riccati equation has no "
+                                 f"solution at these parameters ({exc}); allowed: "
+                                 "parameters for which it is solvable") from exc
     rhs = B.T @ X @ A if S is None else B.T @ X @ A + S.T
     G = solve(B.T @ X @ B + R, rhs)
     return X, eigvals(A - B @ G), G
