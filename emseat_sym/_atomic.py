@@ -15,7 +15,8 @@ import uuid
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
-__all__ = ["atomic_write", "atomic_write_bytes", "sync_later", "sync_tree", "sync_folder"]
+__all__ = ["atomic_write", "atomic_write_bytes", "sync_later", "sync_file", "sync_tree",
+           "sync_folder"]
 
 _LATER: set[Path] = set()   # folders whose files are synced as a whole
 
@@ -78,6 +79,11 @@ def _fsync(path: Path, flags: int) -> None:
         os.close(fd)
 
 
+def sync_file(path) -> None:
+    """Put the file ``path`` on the disk (its data; its name is its folder's)."""
+    _fsync(Path(path), os.O_RDONLY)
+
+
 def sync_tree(folder) -> None:
     """Put every file under ``folder`` on the disk, and the folders' entries of them.
 
@@ -90,7 +96,7 @@ def sync_tree(folder) -> None:
         for name in files:
             path = Path(root, name)
             if not path.is_symlink():
-                _fsync(path, os.O_RDONLY)
+                sync_file(path)
     for root in reversed(folders):
         sync_folder(root)
 

@@ -45,7 +45,7 @@ import uuid
 from pathlib import Path
 from typing import Iterator
 
-from emseat_sym._atomic import sync_folder, sync_later, sync_tree
+from emseat_sym._atomic import sync_file, sync_folder, sync_later, sync_tree
 from emseat_sym.errors import ParameterError
 
 __all__ = ["MARKER", "PARTS_DIR", "check_out_path", "StagedOutput", "staged_output"]
@@ -237,11 +237,7 @@ class StagedOutput:
                 try:
                     st = path.stat()
                     digest = _sha256(path)
-                    fd = os.open(path, os.O_RDONLY)
-                    try:
-                        os.fsync(fd)
-                    finally:
-                        os.close(fd)
+                    sync_file(path)
                 except OSError:     # the commit hashes and syncs it, and says why not
                     continue
                 self._settled[path.name] = (_stamp(st), digest)
