@@ -137,11 +137,10 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
             staged.settle(data)      # hashed and synced while the figures are drawn
             tables = write_bode_csv(stage, bode) if bode is not None else []
             files = save_figures(figs, stage, dpi=dpi, formats=formats, rendering=drawing)
-        staged.settled()   # one thread again before an ensemble's workers are started
         md = render_report_md(results, files, base_dir=stage,
                               omitted_figures=omitted_figures(figs, act))
         if seeds is not None:
-            staged.settled()
+            staged.settled()   # one thread again before the ensemble's workers start
             ens = ensemble(params, seeds=seeds, progress=progress, actuator=act)
             write_ensemble(stage, ens)
             md = (md.rstrip("\n") + f"\n\n## Over {len(ens.seeds)} road seeds\n\n"
