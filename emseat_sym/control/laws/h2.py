@@ -53,6 +53,7 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 from emseat_sym.cache import memoized
 from emseat_sym.control.laws.base import LawFamily
@@ -210,20 +211,18 @@ def _gain_rows(d) -> list:
             + [[*Ax[k], *Ay[k], d.Bd[k, 0]] for k in range(n)])
 
 
-_FORMS: dict = {}
-
-
 def law_form(states):
     """The law's expressions for the estimate's states ``states`` with every gain a
     symbol (:class:`~emseat_sym.symbolic.parametric.LawTemplate`, fields ``force``,
     ``applied``, ``states``, ``xi_next``), written once per process and kept in the
     content cache."""
-    states = tuple(states)
-    if states not in _FORMS:
-        import sympy as sp
-        _FORMS[states] = memoized("h2_law_form", (states, sp.__version__),
-                                  lambda: _written_form(states))
-    return _FORMS[states]
+    return _kept_form(tuple(states))
+
+
+@lru_cache(maxsize=None)
+def _kept_form(states: tuple):
+    import sympy as sp
+    return memoized("h2_law_form", (states, sp.__version__), lambda: _written_form(states))
 
 
 def _written_form(states):

@@ -41,6 +41,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from fractions import Fraction
+from functools import lru_cache
 
 from emseat_sym.control.laws.base import LawFamily
 from emseat_sym.runs import LAW_SKYHOOK
@@ -122,26 +123,21 @@ DESIGN_VALUES = (SOFT_HZ, SKYHOOK_ZETA, RELATIVE_ZETA)
 """The design values the law carries by default: (f_t in Hz, ζ_sky, ζ_rel)."""
 
 
-_FORM: list = []
-
-
+@lru_cache(maxsize=1)
 def _form():
     """The design's force and ξ update with (f_t, ζ_sky, ζ_rel, f_leak) as symbols,
     written once per process."""
-    if not _FORM:
-        import sympy as sp
-        from emseat_sym.symbolic.parametric import LawTemplate
-        from emseat_sym.symbolic.symbols import SYM, TS, XI
-        x1, x2, z_c, dz_c = (SYM[n] for n in ("x1", "x2", "z_c", "dz_c"))
-        names = ("soft_hz", "zeta_sky", "zeta_rel", "leak_hz")
-        symbols = tuple(sp.Symbol(f"_gain_skyhook_{n}", positive=True) for n in names)
-        g = skyhook_gains(SYM["k_s"], SYM["m_s"], *symbols, pi=sp.pi)
-        force = sp.expand(g["c_sky"] * (x2 - XI) + g["c_rel"] * (x2 - dz_c)
-                          - g["k_soft"] * (x1 - z_c))
-        _FORM.append(LawTemplate("SkyhookDesign", names, symbols, None,
-                                 (("force", force),
-                                  ("xi_next", XI + TS * g["w_f"] * (x2 - XI)))))
-    return _FORM[0]
+    import sympy as sp
+    from emseat_sym.symbolic.parametric import LawTemplate
+    from emseat_sym.symbolic.symbols import SYM, TS, XI
+    x1, x2, z_c, dz_c = (SYM[n] for n in ("x1", "x2", "z_c", "dz_c"))
+    names = ("soft_hz", "zeta_sky", "zeta_rel", "leak_hz")
+    symbols = tuple(sp.Symbol(f"_gain_skyhook_{n}", positive=True) for n in names)
+    g = skyhook_gains(SYM["k_s"], SYM["m_s"], *symbols, pi=sp.pi)
+    force = sp.expand(g["c_sky"] * (x2 - XI) + g["c_rel"] * (x2 - dz_c)
+                      - g["k_soft"] * (x1 - z_c))
+    return LawTemplate("SkyhookDesign", names, symbols, None,
+                       (("force", force), ("xi_next", XI + TS * g["w_f"] * (x2 - XI))))
 
 
 def skyhook_design(values=DESIGN_VALUES) -> SkyhookDesign:
