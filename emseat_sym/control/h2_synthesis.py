@@ -59,8 +59,8 @@ from emseat_sym.seat_signals import STATES
 from emseat_sym.shaping import ISO_8608_GD_N0, road_shaping, wk_state_space
 
 __all__ = ["DESIGN_STATES", "FORCE_STATE", "MEASUREMENTS", "DesignModel", "design_model",
-           "H2Design", "Estimator", "estimator", "synthesize", "law_matrices", "LoopMeasures", "loop_matrices",
-           "closed_loop_measures", "passive_measures"]
+           "H2Design", "Estimator", "estimator", "synthesize", "law_matrices", "LoopMeasures",
+           "loop_matrices", "closed_loop_measures", "passive_measures"]
 
 DESIGN_STATES = (*STATES, "z_r", "q_s", "q_c", *(f"wk{k}" for k in range(8)))
 """The design model's states: the car's (m, m/s), the road height (m), the seat's and the
@@ -196,8 +196,9 @@ def _dare(A, B, Q, R, S=None):
 
     Raises
     ------
-    ParameterError
-        If neither gives a solution.
+    numpy.linalg.LinAlgError
+        If neither gives a solution: the numeric failure a derivation reports in one line
+        (:func:`emseat_sym.derivation.derive`), as it did SciPy's own.
     """
     from scipy.linalg import eigvals, solve, solve_discrete_are
     A, B, Q, R = (np.array(M, ndmin=2) for M in (A, B, Q, R))
@@ -207,9 +208,9 @@ def _dare(A, B, Q, R, S=None):
     except (ValueError, np.linalg.LinAlgError) as exc:
         X = _dare_doubling(A, B, Q, R, S)
         if X is None or not _riccati_residual(A, B, Q, R, S, X) < 1e-9:
-            raise ParameterError("the H2 / LQG design's discrete Riccati equation has no "
-                                 f"solution at these parameters ({exc}); allowed: "
-                                 "parameters for which it is solvable") from exc
+            raise np.linalg.LinAlgError("the discrete Riccati equation has no solution "
+                                        f"SciPy or the doubling algorithm finds ({exc})"
+                                        ) from exc
     rhs = B.T @ X @ A if S is None else B.T @ X @ A + S.T
     G = solve(B.T @ X @ B + R, rhs)
     return X, eigvals(A - B @ G), G

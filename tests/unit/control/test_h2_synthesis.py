@@ -1,5 +1,6 @@
 """The H2 / LQG law's Riccati equations: SciPy's Schur method, and the doubling algorithm
-that stands in where SciPy cannot reorder an ill-conditioned pencil."""
+that stands in where SciPy cannot reorder an ill-conditioned pencil; an equation neither
+solves is a numeric failure, which a derivation reports in one line."""
 
 from __future__ import annotations
 
@@ -9,7 +10,6 @@ from scipy.linalg import solve_discrete_are
 
 from emseat_sym.control import h2_synthesis as hs
 from emseat_sym.control.laws.h2 import h2_design
-from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 
 
@@ -47,8 +47,8 @@ def test_a_seat_mass_scipy_cannot_reorder_gets_its_design_between_its_neighbours
     assert np.max(np.abs(mid - 0.5 * (lo + hi))) <= 0.02 * np.max(np.abs(lo))
 
 
-def test_an_equation_without_a_solution_is_refused_in_one_line():
+def test_an_equation_without_a_solution_is_the_numeric_failure_a_derivation_reports():
     A, B, Q, R = np.array([[2.0]]), np.array([[0.0]]), np.array([[1.0]]), np.array([[1.0]])
     assert hs._dare_doubling(A, B, Q, R) is None
-    with pytest.raises(ParameterError, match="Riccati equation has no solution"):
+    with pytest.raises(np.linalg.LinAlgError, match="Riccati equation has no solution"):
         hs._dare(A, B, Q, R)
