@@ -54,6 +54,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -87,9 +88,10 @@ def _child_cpu() -> float:
     return r.ru_utime + r.ru_stime
 
 
+@lru_cache(maxsize=1)
 def compile_package() -> None:
-    """Write the bytecode of the package's modules that lack it (quietly; a read-only
-    install is left as it is)."""
+    """Write the bytecode of the package's modules that lack it, once per bench (quietly;
+    a read-only install is left as it is)."""
     compileall.compile_dir(str(_ROOT / "emseat_sym"), quiet=2)
 
 
