@@ -139,8 +139,8 @@ def run_bench(params: Params | None = None, repeat: int | None = 5, batch: int |
     dict
         ``{"scenario", "engines": {NAME: {"median_s", "ratio_to_c", "max_dev", ...}},
         "batch": {"runs", "seconds", "runs_per_s", "threads", ...}, "targets",
-        "machine", "sections", "quick", "lanes", "derive", "study", "whatif", "cold", "codegen",
-        "import", "goals",
+        "machine", "sections", "quick", "lanes", "derive", "study", "whatif", "cold",
+        "codegen", "import", "goals",
         "run_time"}``; ``max_dev`` is the largest |seat acceleration − c's| in m/s²,
         ``ratio_to_c`` the engine's median over c's; a section that did not run has no
         key. ``run_time`` holds the bench's wall seconds and CPU seconds (its own and

@@ -20,8 +20,8 @@ from emseat_sym.params import Params
 from emseat_sym.progress import say
 
 __all__ = ["LANE_WIDTHS", "LANE_RUNS", "DERIVE_REPEAT", "STUDY_COLD", "STUDY_WARM",
-           "IMPORT_REPEAT", "WHATIF_REPEAT", "COLD_REPEAT", "CODEGEN_REPEAT", "process_sections",
-           "lanes_section"]
+           "IMPORT_REPEAT", "WHATIF_REPEAT", "COLD_REPEAT", "CODEGEN_REPEAT",
+           "process_sections", "lanes_section"]
 
 LANE_WIDTHS = (2, 4, 8)
 """Lane widths the default bench compares with the threaded map."""

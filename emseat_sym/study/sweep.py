@@ -287,8 +287,9 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int,
     Where workers are forked (:func:`~emseat_sym.limits.worker_context`), this process
     first builds the design's simulator (or its lane engines, with the calls the chunks
     of ``chunk`` scenarios make) and loads the measures' compiled filter loops
-    (:func:`~emseat_sym.evaluation.filters.compiled_loops`), and the workers start with them and with every module loaded instead of
-    importing the package and loading the compiled loops each.
+    (:func:`~emseat_sym.evaluation.filters.compiled_loops`), and the workers start with
+    them and with every module loaded instead of importing the package and loading the
+    compiled loops each.
     They are started before any other thread (the progress bar's) exists.
     """
     workers = min(workers, n_tasks)
