@@ -148,9 +148,11 @@ def _cmd_reproduce(args) -> int:
         from emseat_sym.study.ensemble import check_ensemble
         check_ensemble(params, args.seeds, args.plant)
     from emseat_sym.evaluation.iso2631 import check_measurable
-    from emseat_sym.study.reproduce import reproduce
+    from emseat_sym.reporting.render import prepare_drawing
     check_measurable(params)
     _check_plausible(args, params)
+    figure_workers = prepare_drawing()  # warms up while the study's modules load and run
+    from emseat_sym.study.reproduce import reproduce
     out = Path(args.out)
     before = _snapshot(out)
     # With --json, stdout carries the JSON object only: anything else goes to stderr.
@@ -163,7 +165,7 @@ def _cmd_reproduce(args) -> int:
         results = reproduce(params, out_dir=args.out, progress=not args.quiet,
                             formats=args.format, dpi=args.dpi, plant=args.plant,
                             seeds=args.seeds, figures=figures, design=design,
-                            derivation=derivation)
+                            derivation=derivation, figure_workers=figure_workers)
     for flag in results.get("flags", []):
         if not flag.startswith("implausible parameter: "):  # warned about before the run
             _warn(args, flag)

@@ -22,8 +22,8 @@ import numpy as np
 
 import emseat_sym.runs as registry
 from emseat_sym.io.records import trace_key
-from emseat_sym.reporting.decimate import plot_trace
 from emseat_sym.reporting.names import COIL_TRACE, coil_figure_name, run_label
+from emseat_sym.reporting.plots import plot_trace
 from emseat_sym.reporting.render import FigureJob
 
 __all__ = ["fig_coil_signals", "actuator_figure_jobs"]

@@ -29,6 +29,7 @@ from types import MappingProxyType
 from typing import Mapping, Sequence
 
 from emseat_sym.errors import ParameterError
+from emseat_sym.reporting.coil_plots import actuator_figure_jobs
 from emseat_sym.reporting.comfort_figures import (bode_data, bode_figure_names,
                                                   comfort_figure_jobs, comfort_figure_names)
 from emseat_sym.reporting.names import actuator_figure_names, is_paper_figure
@@ -98,7 +99,6 @@ def select_figures(figures: str | Sequence[str] | None = DEFAULT_FIGURES,
 def traced_figure_jobs(traces: Mapping, params, names: Sequence[str]) -> dict:
     """The jobs of ``names`` (from :func:`select_figures`) drawn from the traces alone:
     the study's figures and the actuator's own, in report order."""
-    from emseat_sym.reporting.coil_plots import actuator_figure_jobs  # defers matplotlib
     jobs = {**study_figure_jobs(traces, ratio=params.control.ratio,
                                 i_max=params.magnet.i_max),
             **actuator_figure_jobs(traces, params)}

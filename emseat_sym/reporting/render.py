@@ -12,7 +12,9 @@ of this package) with the exact data it draws. Such a set is
 * **drawn in parallel** — the figures not in the cache are built and drawn in worker
   processes, one per available core (in this process when there is one core or one
   figure); :func:`start_rendering` returns while they are drawn, so that the caller's
-  next work overlaps the drawing;
+  next work overlaps the drawing. :func:`prepare_drawing`, called before other work,
+  starts the process the workers are then forked from, with matplotlib loaded and warm
+  (:mod:`~emseat_sym.reporting.drawing_preload`);
 * **laid out once** — a figure with a layout engine is laid out at the PNG resolution
   and then drawn once per format with its layout fixed (matplotlib would lay it out again
   before every file).
@@ -49,14 +51,20 @@ from emseat_sym.cache import ContentCache
 from emseat_sym.limits import result_of, usable_cores, worker_context, worker_init
 from emseat_sym.reporting.style import STYLE_FILE, figure_style, new_figure
 
-__all__ = ["FIGURE_CACHE_ENV_VAR", "METADATA", "FigureJob", "job_digest", "figure_cache",
-           "render_figure", "Rendering", "start_rendering", "render_jobs"]
+__all__ = ["FIGURE_CACHE_ENV_VAR", "METADATA", "DRAWING_PRELOAD", "FigureJob", "job_digest",
+           "figure_cache", "render_figure", "warm_drawing", "prepare_drawing", "Rendering",
+           "start_rendering", "render_jobs"]
 
 FIGURE_CACHE_ENV_VAR = "EMSEAT_FIGURE_CACHE"
 """Environment variable: ``0`` (or ``false``, ``no``, ``off``) turns the figure cache off."""
 
 METADATA = {"pdf": {"CreationDate": None, "ModDate": None}, "svg": {"Date": None}}
 """File metadata per format: no dates in vector files, so a rerun writes the same bytes."""
+
+DRAWING_PRELOAD = ("emseat_sym.reporting.drawing_preload",)
+"""What the process of :func:`prepare_drawing` imports before it forks any worker, after
+the program's main module: the module that loads the figure builders and draws a first
+figure."""
 
 
 @dataclass(frozen=True)
@@ -187,7 +195,7 @@ def _render_job(job: FigureJob, formats: tuple, dpi: int,
 
 
 @lru_cache(maxsize=1)
-def _warm_drawing() -> None:
+def warm_drawing() -> None:
     """Draw one small figure here, once: matplotlib's drawing modules, the font cache,
     the mathtext parser and the PNG encoder are then loaded and built in this process,
     and workers forked from it start with them instead of each building its own."""
@@ -209,8 +217,9 @@ class Rendering:
     """
 
     def __init__(self, formats: Sequence[str], dpi: int, cache: ContentCache | None,
-                 workers: int | None):
+                 workers: int | None, context=None):
         self.formats, self.dpi, self.cache = tuple(formats), dpi, cache
+        self.context = context
         self.workers = usable_cores() if workers is None else max(1, int(workers))
         self.rc_digest, self.rc = _rc_settings()
         self.jobs: dict[str, FigureJob] = {}
@@ -244,9 +253,9 @@ class Rendering:
         todo = {name: fmts for name, fmts in todo.items() if fmts}
         if self.pool is None and min(self.workers, len(todo)) > 1:
             from concurrent.futures import ProcessPoolExecutor
-            context = worker_context()
+            context = self.context or worker_context()
             if context.get_start_method() == "fork":
-                _warm_drawing()           # once here, not once in every worker
+                warm_drawing()            # once here, not once in every worker
             self.pool = ProcessPoolExecutor(max_workers=min(self.workers, len(todo)),
                                             mp_context=context, initializer=worker_init)
             self.fresh = self.rc if context.get_start_method() != "fork" else None
@@ -287,12 +296,46 @@ class Rendering:
         self.close(cancel=exc_type is not None)
 
 
+def prepare_drawing(workers: int | None = None):
+    """Start the process figure workers will be forked from, and return at once.
+
+    It is :mod:`multiprocessing`'s ``forkserver``, told to import the program's main
+    module and :data:`DRAWING_PRELOAD` first: the figure builders and matplotlib are
+    loaded and a first figure drawn (:func:`warm_drawing`) while the caller works on (a
+    study's runs leave a core idle). Workers of a :class:`Rendering` given the returned
+    context are then forked from it warm, and this process need not load matplotlib's
+    drawing at all. The server ends when this process does.
+
+    Like every start method but ``fork``, it imports the main module in another process:
+    call it only from a program whose main module runs nothing on import (the command
+    line's does not).
+
+    Returns
+    -------
+    multiprocessing context or None
+        The ``forkserver`` context, or None (nothing started) with fewer than two
+        ``workers`` (default :func:`~emseat_sym.limits.usable_cores`: figures are then
+        drawn in this process) or where ``forkserver`` is not available.
+    """
+    import multiprocessing
+    n = usable_cores() if workers is None else max(1, int(workers))
+    if n < 2 or "forkserver" not in multiprocessing.get_all_start_methods():
+        return None
+    from multiprocessing import forkserver
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload(["__main__", *DRAWING_PRELOAD])
+    forkserver.ensure_running()
+    return context
+
+
 def start_rendering(jobs: Mapping[str, FigureJob], formats: Sequence[str], dpi: int,
-                    cache: ContentCache | None = None,
-                    workers: int | None = None) -> Rendering:
+                    cache: ContentCache | None = None, workers: int | None = None,
+                    context=None) -> Rendering:
     """Start drawing ``jobs`` (arguments as for :func:`render_jobs`) and return at once:
-    a :class:`Rendering` to add more jobs to and to wait on."""
-    return Rendering(formats, dpi, cache, workers).add(jobs)
+    a :class:`Rendering` to add more jobs to and to wait on. ``context`` is the
+    :mod:`multiprocessing` context of its workers (default
+    :func:`~emseat_sym.limits.worker_context`), e.g. that of :func:`prepare_drawing`."""
+    return Rendering(formats, dpi, cache, workers, context).add(jobs)
 
 
 def render_jobs(jobs: Mapping[str, FigureJob], formats: Sequence[str], dpi: int,

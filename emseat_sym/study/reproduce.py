@@ -40,7 +40,7 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
               engine: str = "c", cache_dir=None, formats="png", dpi: int | None = None,
               run_id: str | None = None, plant: str = "ideal",
               seeds: int | None = None, figures=DEFAULT_FIGURES,
-              design: dict | None = None, derivation=None) -> dict:
+              design: dict | None = None, derivation=None, figure_workers=None) -> dict:
     """Run the study and write its whole file set into ``out_dir`` as one unit.
 
     ``out_dir`` is checked (and its staging folder created) before the study runs; every
@@ -97,6 +97,10 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         The laws the study runs, in place of :func:`~emseat_sym.derivation.derive` of
         ``params``: a design file's (:func:`~emseat_sym.study.comfort.sizing_derivation`),
         whose H2 law is the one the sizing designed for computation delay.
+    figure_workers : multiprocessing context, optional
+        The start method of the figure workers, e.g. the warm one
+        :func:`~emseat_sym.reporting.render.prepare_drawing` started before the study
+        (default :func:`~emseat_sym.limits.worker_context`: forked from this process).
 
     Returns
     -------
@@ -121,7 +125,8 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
         # The figures of the traces are drawn in worker processes while the runs are
         # measured and the data files written.
         traced = traced_figure_jobs(traces, params, chosen)
-        with start_rendering(traced, formats, dpi, cache=figure_cache(cache_dir)) as drawing:
+        with start_rendering(traced, formats, dpi, cache=figure_cache(cache_dir),
+                             context=figure_workers) as drawing:
             results = study_results(study, run_id=run_id)
             if design is not None:   # the design file's claims beside this run's
                 results["design"] = reproduction(design, study, cache_dir=cache_dir,

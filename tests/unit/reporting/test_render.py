@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import multiprocessing
 
 import numpy as np
 import pytest
@@ -175,7 +176,6 @@ def test_a_failing_worker_fails_the_set_and_writes_nothing(tmp_path):
 def test_matplotlib_settings_are_part_of_the_key_and_reach_fresh_workers(
         tmp_path, cache, monkeypatch):
     import matplotlib
-    import multiprocessing
     from emseat_sym.reporting.comfort_figures import fig_tradeoff
     jobs = {"a.png": render.FigureJob(fig_tradeoff, ([("x", "tab:blue", 0.01, 1.0, 90.0)],
                                                      "clean")),
@@ -192,6 +192,29 @@ def test_matplotlib_settings_are_part_of_the_key_and_reach_fresh_workers(
     # every figure is drawn under the package style, so its bytes do not change; but the
     # settings are part of the key: the changed ones are stored beside the first
     assert first < entries() and len(entries() - first) >= len(jobs)
+
+
+def test_workers_forked_from_the_warm_server_draw_the_same_bytes(tmp_path):
+    assert render.prepare_drawing(workers=1) is None     # one core: drawn in this process
+    context = render.prepare_drawing(workers=2)
+    assert context.get_start_method() == "forkserver"
+    jobs = _jobs()
+    serial = render.render_jobs(jobs, ("png", "svg"), 40, workers=1)
+    with render.start_rendering(jobs, ("png", "svg"), 40, workers=2,
+                                context=context) as drawing:
+        assert drawing.pool is not None and drawing.fresh is not None   # its own settings
+        served = drawing.result()
+    assert served == serial
+    # a worker of that server starts with its first figure drawn (a spawned one would not)
+    from concurrent.futures import ProcessPoolExecutor
+    with ProcessPoolExecutor(1, mp_context=context) as pool:
+        assert pool.submit(_warmed).result() == 1
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        assert pool.submit(_warmed).result() == 0
+
+
+def _warmed() -> int:
+    return render.warm_drawing.cache_info().currsize
 
 
 def test_a_job_the_key_cannot_hold_is_drawn_uncached(tmp_path, cache):
