@@ -30,6 +30,7 @@ from emseat_sym.errors import ParameterError
 
 __all__ = [
     "usable_cores",
+    "WORKER_SERVER_ENV_VAR",
     "worker_context",
     "worker_init",
     "result_of",
@@ -285,6 +286,12 @@ def usable_cores() -> int:
         return max(1, len(os.sched_getaffinity(0)))
     except (AttributeError, OSError):
         return max(1, os.cpu_count() or 1)
+
+
+WORKER_SERVER_ENV_VAR = "EMSEAT_WORKER_SERVER"
+"""Environment variable set (to ``1``) for a process that workers are forked from, and
+only for it (:func:`emseat_sym.reporting.render.prepare_drawing`): the modules it imports
+first may then prepare it for them."""
 
 
 def worker_context():

@@ -48,7 +48,8 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from emseat_sym.cache import ContentCache
-from emseat_sym.limits import result_of, usable_cores, worker_context, worker_init
+from emseat_sym.limits import (WORKER_SERVER_ENV_VAR, result_of, usable_cores, worker_context,
+                               worker_init)
 from emseat_sym.reporting.style import STYLE_FILE, figure_style, new_figure
 
 __all__ = ["FIGURE_CACHE_ENV_VAR", "METADATA", "DRAWING_PRELOAD", "FigureJob", "job_digest",
@@ -324,7 +325,12 @@ def prepare_drawing(workers: int | None = None):
     from multiprocessing import forkserver
     context = multiprocessing.get_context("forkserver")
     context.set_forkserver_preload(["__main__", *DRAWING_PRELOAD])
-    forkserver.ensure_running()
+    # the server is started with this process's environment, marked as the server's
+    os.environ[WORKER_SERVER_ENV_VAR] = "1"
+    try:
+        forkserver.ensure_running()
+    finally:
+        os.environ.pop(WORKER_SERVER_ENV_VAR, None)
     return context
 
 
