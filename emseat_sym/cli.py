@@ -151,7 +151,7 @@ def _cmd_reproduce(args) -> int:
     from emseat_sym.reporting.render import prepare_drawing
     check_measurable(params)
     _check_plausible(args, params)
-    figure_workers = prepare_drawing()  # warms up while the study's modules load and run
+    figure_workers = prepare_drawing(figures=len(figures))  # warms up as the study runs
     from emseat_sym.study.reproduce import reproduce
     out = Path(args.out)
     before = _snapshot(out)

@@ -297,7 +297,7 @@ class Rendering:
         self.close(cancel=exc_type is not None)
 
 
-def prepare_drawing(workers: int | None = None):
+def prepare_drawing(workers: int | None = None, figures: int | None = None):
     """Start the process figure workers will be forked from, and return at once.
 
     It is :mod:`multiprocessing`'s ``forkserver``, told to import the program's main
@@ -315,11 +315,14 @@ def prepare_drawing(workers: int | None = None):
     -------
     multiprocessing context or None
         The ``forkserver`` context, or None (nothing started) with fewer than two
-        ``workers`` (default :func:`~emseat_sym.limits.usable_cores`: figures are then
-        drawn in this process) or where ``forkserver`` is not available.
+        ``workers`` (default :func:`~emseat_sym.limits.usable_cores`) or ``figures``
+        (how many will be drawn, if known), when figures are drawn in this process, or
+        where ``forkserver`` is not available.
     """
     import multiprocessing
     n = usable_cores() if workers is None else max(1, int(workers))
+    if figures is not None:
+        n = min(n, int(figures))
     if n < 2 or "forkserver" not in multiprocessing.get_all_start_methods():
         return None
     from multiprocessing import forkserver

@@ -196,6 +196,7 @@ def test_matplotlib_settings_are_part_of_the_key_and_reach_fresh_workers(
 
 def test_workers_forked_from_the_warm_server_draw_the_same_bytes(tmp_path):
     assert render.prepare_drawing(workers=1) is None     # one core: drawn in this process
+    assert render.prepare_drawing(workers=2, figures=1) is None          # and one figure
     context = render.prepare_drawing(workers=2)
     assert context.get_start_method() == "forkserver"
     jobs = _jobs()
