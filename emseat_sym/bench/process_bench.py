@@ -29,9 +29,12 @@ and CI images do) would otherwise have every child compile the package's sources
 a few tenths of a second a process that no user waits for. The bytecode is written once,
 before the first timing (:func:`compile_package`).
 
-Each timing keeps the wall seconds and the CPU seconds of the child and everything it
-waited for (``RUSAGE_CHILDREN``): on a shared machine, wall ≫ CPU means the command
-waited for a core, not that it worked more.
+Each timing keeps the wall seconds of the child (until it exits) and the CPU seconds of
+the child and of every process it started (``RUSAGE_CHILDREN``): on Linux the bench is
+the reaper of the processes a command leaves behind (``PR_SET_CHILD_SUBREAPER``), such
+as the server ``emseat reproduce`` forks its figure workers from, and waits for them
+before the next timing, so their CPU counts and they take no core from it. On a shared
+machine, wall ≫ CPU means the command waited for a core, not that it worked more.
 
 Examples
 --------
@@ -47,6 +50,7 @@ True
 from __future__ import annotations
 
 import compileall
+import contextlib
 import os
 import resource
 import shutil
@@ -83,9 +87,57 @@ _IMPORT_SNIPPET = ("import time; t = time.perf_counter(); import emseat_sym; "
                    "print(time.perf_counter() - t)")
 
 
+_PR_SET_CHILD_SUBREAPER = 36
+ORPHAN_WAIT_S = 30.0
+"""How long a timing waits for the processes a command left behind before it ends them."""
+
+
 def _child_cpu() -> float:
     r = resource.getrusage(resource.RUSAGE_CHILDREN)
     return r.ru_utime + r.ru_stime
+
+
+@lru_cache(maxsize=1)
+def _reaper() -> bool:
+    """Become the parent of this process's orphaned descendants (Linux); whether it did."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        import ctypes
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(_PR_SET_CHILD_SUBREAPER, 1, 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _children() -> set[int]:
+    """The pids whose parent is this process (from ``/proc``)."""
+    me, out = os.getpid(), set()
+    for entry in os.scandir("/proc"):
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = Path(entry.path, "stat").read_text()
+        except OSError:        # it ended meanwhile
+            continue
+        if int(stat.rsplit(")", 1)[1].split()[1]) == me:
+            out.add(int(entry.name))
+    return out
+
+
+def _reap(before: set[int]) -> None:
+    """Wait for the processes a command left behind (now children of this one), ending
+    them after :data:`ORPHAN_WAIT_S`; their CPU is then in ``RUSAGE_CHILDREN``."""
+    import signal
+    deadline = time.monotonic() + ORPHAN_WAIT_S
+    while left := _children() - before:
+        for pid in left:
+            if time.monotonic() > deadline:
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(pid, signal.SIGKILL)
+            with contextlib.suppress(ChildProcessError):
+                os.waitpid(pid, os.WNOHANG)
+        time.sleep(0.01)
 
 
 @lru_cache(maxsize=1)
@@ -111,10 +163,15 @@ def time_command(args, env: dict, timeout: float = 600.0) -> dict:
     line of its stderr.
     """
     compile_package()
+    reaper = _reaper()
+    before = _children() if reaper else set()
     c0, t0 = _child_cpu(), time.perf_counter()
     proc = subprocess.run([sys.executable, *args], env=_env(env), capture_output=True,
                           text=True, timeout=timeout)
-    wall, cpu = time.perf_counter() - t0, _child_cpu() - c0
+    wall = time.perf_counter() - t0
+    if reaper:
+        _reap(before)
+    cpu = _child_cpu() - c0
     if proc.returncode != 0:
         tail = (proc.stderr.strip().splitlines() or ["(no output)"])[-1]
         raise EmseatError(f"bench: `python {' '.join(args)}` exited with "
