@@ -139,7 +139,7 @@ def _cmd_reproduce(args) -> int:
     # Refuse too much work before the heavy libraries are even imported; then the
     # study's own checks (their messages are the more specific), then plausibility.
     import emseat_sym.runs as registry
-    from emseat_sym.reporting.figure_sets import select_figures
+    from emseat_sym.reporting.figure_sets import prepare_study_drawing, select_figures
     from emseat_sym.system.actuators import get_actuator
     figures = select_figures(args.figures, args.plant)
     study_work(params, len(get_actuator(args.plant).runs()) * len(registry.CASES))
@@ -148,10 +148,10 @@ def _cmd_reproduce(args) -> int:
         from emseat_sym.study.ensemble import check_ensemble
         check_ensemble(params, args.seeds, args.plant)
     from emseat_sym.evaluation.iso2631 import check_measurable
-    from emseat_sym.reporting.render import prepare_drawing
     check_measurable(params)
     _check_plausible(args, params)
-    figure_workers = prepare_drawing(figures=len(figures))  # warms up as the study runs
+    # warms matplotlib up as the study runs, unless its figures were all drawn before
+    figure_workers = prepare_study_drawing(params, args.plant, figures, args.format, args.dpi)
     from emseat_sym.study.reproduce import reproduce
     out = Path(args.out)
     before = _snapshot(out)

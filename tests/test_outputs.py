@@ -66,10 +66,12 @@ def test_every_file_of_the_set(study_dir):
     assert _no_siblings(study_dir)
 
 
-WARM_UNUSED = ("sympy", "scipy.signal", "scipy.optimize", "control", "matplotlib.figure")
+WARM_UNUSED = ("sympy", "scipy.signal", "scipy.optimize", "control", "matplotlib.figure",
+               "multiprocessing.forkserver")
 """What a warm study never imports: SymPy (no loop is built: a closed loop is made of
 SymPy expressions), SciPy's signal processing and optimizer, python-control and
-matplotlib's drawing."""
+matplotlib's drawing; nor does it start the drawing server (its figures were all drawn
+before)."""
 
 
 def test_a_warm_study_builds_no_loop_and_imports_no_sympy(study_dir, tmp_path):

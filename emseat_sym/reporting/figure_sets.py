@@ -34,10 +34,13 @@ from emseat_sym.reporting.comfort_figures import (bode_data, bode_figure_names,
                                                   comfort_figure_jobs, comfort_figure_names)
 from emseat_sym.reporting.names import actuator_figure_names, is_paper_figure
 from emseat_sym.reporting.plots import study_figure_jobs, study_figure_names as _traced_names
+from emseat_sym.reporting.render import drawn_before, figure_cache, prepare_drawing
+from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, parse_formats
 from emseat_sym.system.actuators import get_actuator
 
 __all__ = ["FIGURE_SETS", "DEFAULT_FIGURES", "study_figure_names", "select_figures",
-           "traced_figure_jobs", "comfort_jobs", "omitted_figures"]
+           "traced_figure_jobs", "comfort_jobs", "omitted_figures", "figure_plan",
+           "prepare_study_drawing"]
 
 FIGURE_SETS: Mapping[str, str] = MappingProxyType({
     "paper": "the paper's figures (fig<n>_...: Figs. 10, 12-18 drawn again)",
@@ -127,3 +130,23 @@ def omitted_figures(drawn: Sequence[str], plant="ideal") -> list[str]:
     """The figure names of a study on ``plant`` not in ``drawn``, in report order."""
     drawn = set(drawn)
     return [n for n in study_figure_names(plant) if n not in drawn]
+
+
+def figure_plan(params, plant, figures: Sequence[str], formats="png", dpi=None) -> tuple:
+    """What the figure files of a study are made from, before its runs: its parameters,
+    actuator, figure names, formats and resolution (default
+    :data:`~emseat_sym.reporting.style.DPI_DEFAULT`); the ``plan`` of
+    :func:`~emseat_sym.reporting.render.remember_drawing`."""
+    dpi = check_dpi(DPI_DEFAULT if dpi is None else dpi)
+    return ("study", params.to_dict(), _actuator(plant).name, list(figures),
+            list(parse_formats(formats)), dpi)
+
+
+def prepare_study_drawing(params, plant, figures: Sequence[str], formats="png", dpi=None,
+                          cache_dir=None):
+    """:func:`~emseat_sym.reporting.render.prepare_drawing` for the study about to run,
+    unless its last run drew every file now in the figure cache (a repeat draws nothing,
+    and the drawing server would only take a core). Returns its context or None."""
+    if drawn_before(figure_plan(params, plant, figures, formats, dpi), figure_cache(cache_dir)):
+        return None
+    return prepare_drawing(figures=len(figures))

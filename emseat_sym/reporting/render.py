@@ -53,8 +53,8 @@ from emseat_sym.limits import (WORKER_SERVER_ENV_VAR, result_of, usable_cores, w
 from emseat_sym.reporting.style import STYLE_FILE, figure_style, new_figure
 
 __all__ = ["FIGURE_CACHE_ENV_VAR", "METADATA", "DRAWING_PRELOAD", "FigureJob", "job_digest",
-           "figure_cache", "render_figure", "warm_drawing", "prepare_drawing", "Rendering",
-           "start_rendering", "render_jobs"]
+           "figure_cache", "render_figure", "warm_drawing", "remember_drawing", "drawn_before",
+           "prepare_drawing", "Rendering", "start_rendering", "render_jobs"]
 
 FIGURE_CACHE_ENV_VAR = "EMSEAT_FIGURE_CACHE"
 """Environment variable: ``0`` (or ``false``, ``no``, ``off``) turns the figure cache off."""
@@ -268,6 +268,13 @@ class Rendering:
                 self._keep(name, _render_job(jobs[name], todo[name], self.dpi))
         return self
 
+    def file_keys(self) -> list[str] | None:
+        """The figure cache's key of every file of every job added, or None when one has
+        no key (no cache, or data the key cannot hold)."""
+        if self.cache is None or set(self.keys) != set(self.jobs):
+            return None
+        return sorted(key for keys in self.keys.values() for key in keys.values())
+
     def _keep(self, name: str, files: Mapping[str, bytes]) -> None:
         self.out[name].update(files)
         if self.cache is not None and name in self.keys:
@@ -295,6 +302,28 @@ class Rendering:
 
     def __exit__(self, exc_type, exc, tb) -> None:
         self.close(cancel=exc_type is not None)
+
+
+def remember_drawing(plan: Sequence, drawing: Rendering) -> bool:
+    """Note, under ``plan`` (what determines a set of figures: e.g. a study's inputs),
+    the files ``drawing`` made, so that :func:`drawn_before` can tell a repeat of the set
+    before its data exist. Nothing is noted without a cache; returns whether it was."""
+    keys = drawing.file_keys()
+    if keys is None:
+        return False
+    plans = ContentCache("figure_plans", root=drawing.cache.folder.parent)
+    return plans.store(plans.key("plan", list(plan)), keys)
+
+
+def drawn_before(plan: Sequence, cache: ContentCache | None) -> bool:
+    """Whether the last set drawn under ``plan`` (:func:`remember_drawing`) is still
+    wholly in ``cache``: then repeating it draws nothing (a guess made before the data
+    exist; a wrong one only costs time)."""
+    if cache is None:
+        return False
+    plans = ContentCache("figure_plans", root=cache.folder.parent)
+    keys = plans.load(plans.key("plan", list(plan)))
+    return isinstance(keys, list) and all(cache.path(key).is_file() for key in keys)
 
 
 def prepare_drawing(workers: int | None = None, figures: int | None = None):

@@ -19,9 +19,10 @@ from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
 from emseat_sym.reporting.comfort_figures import write_bode_csv
 from emseat_sym.reporting.export import save_figures
-from emseat_sym.reporting.figure_sets import (DEFAULT_FIGURES, comfort_jobs, omitted_figures,
-                                              select_figures, traced_figure_jobs)
-from emseat_sym.reporting.render import figure_cache, start_rendering
+from emseat_sym.reporting.figure_sets import (DEFAULT_FIGURES, comfort_jobs, figure_plan,
+                                              omitted_figures, select_figures,
+                                              traced_figure_jobs)
+from emseat_sym.reporting.render import figure_cache, remember_drawing, start_rendering
 from emseat_sym.reporting.report import render_report_md
 from emseat_sym.reporting.style import DPI_DEFAULT, check_dpi, parse_formats
 from emseat_sym.study.design_reproduction import reproduction
@@ -142,6 +143,8 @@ def reproduce(params: Params | None = None, out_dir="out", progress: bool = True
             staged.settle(data)      # hashed and synced while the figures are drawn
             tables = write_bode_csv(stage, bode) if bode is not None else []
             files = save_figures(figs, stage, dpi=dpi, formats=formats, rendering=drawing)
+            if design is None and derivation is None:   # a study of its parameters alone
+                remember_drawing(figure_plan(params, act, chosen, formats, dpi), drawing)
         md = render_report_md(results, files, base_dir=stage,
                               omitted_figures=omitted_figures(figs, act))
         if seeds is not None:

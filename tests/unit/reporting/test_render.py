@@ -218,6 +218,23 @@ def _warmed() -> int:
     return render.warm_drawing.cache_info().currsize
 
 
+def test_a_drawing_remembered_under_its_plan_is_known_as_drawn(tmp_path, cache):
+    jobs = _jobs()
+    plan = ("study", {"seed": 3}, ["fig10_road.png"])
+    assert not render.drawn_before(plan, cache)
+    with render.start_rendering(jobs, ("png",), 40, cache=cache, workers=1) as drawing:
+        drawing.result()
+        assert render.remember_drawing(plan, drawing)
+    assert render.drawn_before(plan, cache)
+    assert not render.drawn_before(("study", {"seed": 4}, ["fig10_road.png"]), cache)
+    assert not render.drawn_before(plan, None)             # no figure cache: nothing known
+    next(cache.folder.iterdir()).unlink()                  # one file gone: drawn again
+    assert not render.drawn_before(plan, cache)
+    with render.start_rendering(jobs, ("png",), 40, cache=None, workers=1) as drawing:
+        drawing.result()
+        assert not render.remember_drawing(plan, drawing)  # nothing to remember it by
+
+
 def test_a_job_the_key_cannot_hold_is_drawn_uncached(tmp_path, cache):
     t = np.arange(100) * 1e-3
     jobs = {"a.png": render.FigureJob(plots.fig_road, (t, np.sin(t)), {"title": "x"})}
