@@ -30,8 +30,9 @@ a few tenths of a second a process that no user waits for. The bytecode is writt
 before the first timing (:func:`compile_package`).
 
 Each timing keeps the wall seconds of the child (until it exits) and the CPU seconds of
-the child and of every process it started (``RUSAGE_CHILDREN``): on Linux the bench is
-the reaper of the processes a command leaves behind (``PR_SET_CHILD_SUBREAPER``), such
+the child and of every process it started (``RUSAGE_CHILDREN``): on Linux the bench is,
+while it times a command, the reaper of the processes that command leaves behind
+(``PR_SET_CHILD_SUBREAPER``), such
 as the server ``emseat reproduce`` forks its figure workers from, and waits for them
 before the next timing, so their CPU counts and they take no core from it. On a shared
 machine, wall ≫ CPU means the command waited for a core, not that it worked more.
@@ -54,6 +55,7 @@ import contextlib
 import os
 import resource
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -97,15 +99,15 @@ def _child_cpu() -> float:
     return r.ru_utime + r.ru_stime
 
 
-@lru_cache(maxsize=1)
-def _reaper() -> bool:
-    """Become the parent of this process's orphaned descendants (Linux); whether it did."""
-    if not sys.platform.startswith("linux"):
+def _reaper(on: bool) -> bool:
+    """Be (or stop being) the parent of this process's orphaned descendants (Linux, with
+    ``/proc`` to find them); whether it is."""
+    if not sys.platform.startswith("linux") or not os.path.isdir("/proc"):
         return False
     try:
         import ctypes
         libc = ctypes.CDLL(None, use_errno=True)
-        return libc.prctl(_PR_SET_CHILD_SUBREAPER, 1, 0, 0, 0) == 0
+        return libc.prctl(_PR_SET_CHILD_SUBREAPER, int(on), 0, 0, 0) == 0 and on
     except (OSError, AttributeError):
         return False
 
@@ -126,18 +128,21 @@ def _children() -> set[int]:
 
 
 def _reap(before: set[int]) -> None:
-    """Wait for the processes a command left behind (now children of this one), ending
-    them after :data:`ORPHAN_WAIT_S`; their CPU is then in ``RUSAGE_CHILDREN``."""
-    import signal
+    """Wait for the processes a command left behind (now children of this one), killing
+    them after :data:`ORPHAN_WAIT_S` (and leaving one that will not go 5 s later); their
+    CPU is then in ``RUSAGE_CHILDREN``."""
     deadline = time.monotonic() + ORPHAN_WAIT_S
     while left := _children() - before:
+        late = time.monotonic() - deadline
+        if late > 5.0:
+            return
         for pid in left:
-            if time.monotonic() > deadline:
-                with contextlib.suppress(ProcessLookupError):
+            if late > 0:
+                with contextlib.suppress(ProcessLookupError, PermissionError):
                     os.kill(pid, signal.SIGKILL)
             with contextlib.suppress(ChildProcessError):
                 os.waitpid(pid, os.WNOHANG)
-        time.sleep(0.01)
+        time.sleep(0.05)
 
 
 @lru_cache(maxsize=1)
@@ -163,14 +168,17 @@ def time_command(args, env: dict, timeout: float = 600.0) -> dict:
     line of its stderr.
     """
     compile_package()
-    reaper = _reaper()
+    reaper = _reaper(True)
     before = _children() if reaper else set()
     c0, t0 = _child_cpu(), time.perf_counter()
-    proc = subprocess.run([sys.executable, *args], env=_env(env), capture_output=True,
-                          text=True, timeout=timeout)
-    wall = time.perf_counter() - t0
-    if reaper:
-        _reap(before)
+    try:
+        proc = subprocess.run([sys.executable, *args], env=_env(env), capture_output=True,
+                              text=True, timeout=timeout)
+        wall = time.perf_counter() - t0
+    finally:
+        if reaper:
+            _reap(before)
+            _reaper(False)   # orphans of anything else go to init again
     cpu = _child_cpu() - c0
     if proc.returncode != 0:
         tail = (proc.stderr.strip().splitlines() or ["(no output)"])[-1]

@@ -63,9 +63,8 @@ METADATA = {"pdf": {"CreationDate": None, "ModDate": None}, "svg": {"Date": None
 """File metadata per format: no dates in vector files, so a rerun writes the same bytes."""
 
 DRAWING_PRELOAD = ("emseat_sym.reporting.drawing_preload",)
-"""What the process of :func:`prepare_drawing` imports before it forks any worker, after
-the program's main module: the module that loads the figure builders and draws a first
-figure."""
+"""What the process of :func:`prepare_drawing` imports before it forks any worker: the
+module that loads the figure builders and draws a first figure."""
 
 
 @dataclass(frozen=True)
@@ -329,16 +328,16 @@ def drawn_before(plan: Sequence, cache: ContentCache | None) -> bool:
 def prepare_drawing(workers: int | None = None, figures: int | None = None):
     """Start the process figure workers will be forked from, and return at once.
 
-    It is :mod:`multiprocessing`'s ``forkserver``, told to import the program's main
-    module and :data:`DRAWING_PRELOAD` first: the figure builders and matplotlib are
-    loaded and a first figure drawn (:func:`warm_drawing`) while the caller works on (a
-    study's runs leave a core idle). Workers of a :class:`Rendering` given the returned
-    context are then forked from it warm, and this process need not load matplotlib's
-    drawing at all. The server ends when this process does.
+    It is :mod:`multiprocessing`'s ``forkserver``, told to import :data:`DRAWING_PRELOAD`
+    first: the figure builders and matplotlib are loaded and a first figure drawn
+    (:func:`warm_drawing`) while the caller works on (a study's runs leave a core idle).
+    Workers of a :class:`Rendering` given the returned context are then forked from it
+    warm, and this process need not load matplotlib's drawing at all. The server and its
+    workers end when this process (its thread that called here) does, even by SIGKILL.
 
-    Like every start method but ``fork``, it imports the main module in another process:
-    call it only from a program whose main module runs nothing on import (the command
-    line's does not).
+    Like every start method but ``fork``, it has each worker import the main module: call
+    it only from a program whose main module runs nothing on import (the command line's
+    does not), from its main thread.
 
     Returns
     -------
@@ -356,7 +355,7 @@ def prepare_drawing(workers: int | None = None, figures: int | None = None):
         return None
     from multiprocessing import forkserver
     context = multiprocessing.get_context("forkserver")
-    context.set_forkserver_preload(["__main__", *DRAWING_PRELOAD])
+    context.set_forkserver_preload(list(DRAWING_PRELOAD))
     # the server is started with this process's environment, marked as the server's
     os.environ[WORKER_SERVER_ENV_VAR] = "1"
     try:
