@@ -33,6 +33,7 @@ __all__ = [
     "WORKER_SERVER_ENV_VAR",
     "worker_context",
     "worker_init",
+    "linux_prctl",
     "result_of",
     "interrupt_with",
     "raise_pending",
@@ -335,18 +336,24 @@ def worker_init(parent: int | None = None) -> None:
 _PR_SET_PDEATHSIG = 1
 
 
-def _die_with_parent() -> bool:
-    """Ask the kernel for SIGTERM when the parent dies; whether it was granted."""
-    import signal
+def linux_prctl(option: int, value: int) -> bool:
+    """Linux's ``prctl(option, value)`` on this process; whether it was granted (never
+    elsewhere)."""
     import sys
     if not sys.platform.startswith("linux"):
         return False
     try:
         import ctypes
         libc = ctypes.CDLL(None, use_errno=True)
-        return libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0) == 0
+        return libc.prctl(int(option), int(value), 0, 0, 0) == 0
     except (OSError, AttributeError):
         return False
+
+
+def _die_with_parent() -> bool:
+    """Ask the kernel for SIGTERM when the parent dies; whether it was granted."""
+    import signal
+    return linux_prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 def _watch_parent(parent: int) -> None:

@@ -32,10 +32,10 @@ before the first timing (:func:`compile_package`).
 Each timing keeps the wall seconds of the child (until it exits) and the CPU seconds of
 the child and of every process it started (``RUSAGE_CHILDREN``): on Linux the bench is,
 while it times a command, the reaper of the processes that command leaves behind
-(``PR_SET_CHILD_SUBREAPER``), such
-as the server ``emseat reproduce`` forks its figure workers from, and waits for them
-before the next timing, so their CPU counts and they take no core from it. On a shared
-machine, wall ≫ CPU means the command waited for a core, not that it worked more.
+(``PR_SET_CHILD_SUBREAPER``), such as the server ``emseat reproduce`` forks its figure
+workers from, and waits for them before the next timing, so their CPU counts and they
+take no core from it. On a shared machine, wall ≫ CPU means the command waited for a
+core, not that it worked more.
 
 Examples
 --------
@@ -67,6 +67,7 @@ import numpy as np
 
 from emseat_sym.cache import CACHE_ENV_VAR
 from emseat_sym.errors import EmseatError
+from emseat_sym.limits import linux_prctl
 
 __all__ = ["FIGURE_CACHE_ENV_VAR", "WHATIF_MASS", "WHATIF_SEED", "compile_package",
            "time_command", "ratio",
@@ -102,14 +103,7 @@ def _child_cpu() -> float:
 def _reaper(on: bool) -> bool:
     """Be (or stop being) the parent of this process's orphaned descendants (Linux, with
     ``/proc`` to find them); whether it is."""
-    if not sys.platform.startswith("linux") or not os.path.isdir("/proc"):
-        return False
-    try:
-        import ctypes
-        libc = ctypes.CDLL(None, use_errno=True)
-        return libc.prctl(_PR_SET_CHILD_SUBREAPER, int(on), 0, 0, 0) == 0 and on
-    except (OSError, AttributeError):
-        return False
+    return os.path.isdir("/proc") and linux_prctl(_PR_SET_CHILD_SUBREAPER, on) and on
 
 
 def _children() -> set[int]:

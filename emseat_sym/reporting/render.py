@@ -303,6 +303,12 @@ class Rendering:
         self.close(cancel=exc_type is not None)
 
 
+def _plan_entry(plan: Sequence, cache: ContentCache) -> tuple[ContentCache, str]:
+    """The cache beside the figure cache ``cache`` that notes drawings, and ``plan``'s key."""
+    plans = ContentCache("figure_plans", root=cache.folder.parent)
+    return plans, plans.key("plan", list(plan))
+
+
 def remember_drawing(plan: Sequence, drawing: Rendering) -> bool:
     """Note, under ``plan`` (what determines a set of figures: e.g. a study's inputs),
     the files ``drawing`` made, so that :func:`drawn_before` can tell a repeat of the set
@@ -310,8 +316,8 @@ def remember_drawing(plan: Sequence, drawing: Rendering) -> bool:
     keys = drawing.file_keys()
     if keys is None:
         return False
-    plans = ContentCache("figure_plans", root=drawing.cache.folder.parent)
-    return plans.store(plans.key("plan", list(plan)), keys)
+    plans, key = _plan_entry(plan, drawing.cache)
+    return plans.store(key, keys)
 
 
 def drawn_before(plan: Sequence, cache: ContentCache | None) -> bool:
@@ -320,8 +326,8 @@ def drawn_before(plan: Sequence, cache: ContentCache | None) -> bool:
     exist; a wrong one only costs time)."""
     if cache is None:
         return False
-    plans = ContentCache("figure_plans", root=cache.folder.parent)
-    keys = plans.load(plans.key("plan", list(plan)))
+    plans, key = _plan_entry(plan, cache)
+    keys = plans.load(key)
     return isinstance(keys, list) and all(cache.path(key).is_file() for key in keys)
 
 

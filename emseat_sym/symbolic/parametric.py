@@ -250,9 +250,9 @@ def _of_unknown_sign(term) -> bool:
 
 def _of_no_sign(arg) -> bool:
     """Whether ``arg`` is a sum, with no number term, of real finite terms (no sum among
-    their factors), one of them at least of unknown sign (:func:`_of_unknown_sign`), with fewer terms led by a
-    negative number than others: SymPy can prove no sign of it, nor that it is zero, and
-    extracts none (its canonical forms keep it as it is)."""
+    their factors), one of them at least of unknown sign (:func:`_of_unknown_sign`), with
+    fewer terms led by a negative number than others: SymPy can prove no sign of it, nor
+    that it is zero, and extracts none (its canonical forms keep it as it is)."""
     if not arg.is_Add or arg.args[0].is_Number:
         return False
     negative, unknown = 0, False
