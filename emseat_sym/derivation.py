@@ -84,6 +84,15 @@ class Derivation:
         keys = ContentCache(_LAW_KEYS_KIND, root=self.__dict__.get("_root")).load(self.key)
         return keys.get(run, self.key) if isinstance(keys, dict) else self.key
 
+    def law_form(self, run: str):
+        """The :class:`~emseat_sym.parametric.LawForm` of ``run``'s law (the structure's
+        law and this derivation's values of its gains), or None where its law was not
+        put together from the structure (or without a key). Read without SymPy."""
+        if self.key is None:
+            return None
+        forms = ContentCache(_LAW_FORMS_KIND, root=self.__dict__.get("_root")).load(self.key)
+        return forms.get(run) if isinstance(forms, dict) else None
+
 
 class DeferredDerivation(Derivation):
     """A cached :class:`Derivation` known by its parameters and key, loaded on first use.
@@ -194,6 +203,7 @@ def _fresh(p: Params, root: str, store: bool) -> Derivation:
             f"(emseat params lists them)") from None
     names = _known_reads(root) | reads
     made = d.__dict__.get("_law_keys", {})
+    forms = d.__dict__.get("_law_forms", {})
     d = dataclasses.replace(d, params=p, key=_key_of(p, names))
     _READS_SEEN[(root, _code_key())] = names
     if store:
@@ -201,10 +211,12 @@ def _fresh(p: Params, root: str, store: bool) -> Derivation:
             ContentCache(_READS_KIND, root=root).store(_code_key(), names)
         ContentCache("derivation", root=root).store(d.key, d)
         ContentCache(_LAW_KEYS_KIND, root=root).store(d.key, _law_keys(d.laws, made))
+        ContentCache(_LAW_FORMS_KIND, root=root).store(d.key, forms)
     return d
 
 
 _LAW_KEYS_KIND = "derivation_law_keys"
+_LAW_FORMS_KIND = "derivation_law_forms"
 
 
 def _law_keys(laws: dict, made: dict) -> dict:
@@ -318,10 +330,12 @@ def _derive(p: Params) -> Derivation:
     designs = _designs(p, lambda name, build: kept_designs(name, build, p, code, root))
     s = structure(designs, code, root=root)
     keys: dict = {}
-    laws = laws_at(s, designs, p.control.ratio, root=root, keys=keys)
+    forms: dict = {}
+    laws = laws_at(s, designs, p.control.ratio, root=root, keys=keys, forms=forms)
     with checks_kept_in(root):
         d = _verified(p, designs, laws, s.linearization, s.linearization_upper)
-    object.__setattr__(d, "_law_keys", keys)    # not a field: replace() drops it
+    object.__setattr__(d, "_law_keys", keys)    # not fields: replace() drops them
+    object.__setattr__(d, "_law_forms", forms)
     return d
 
 

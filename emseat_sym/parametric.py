@@ -29,8 +29,8 @@ from emseat_sym.runs import RUNS
 if TYPE_CHECKING:   # SymPy is imported where a structure is derived or read
     from emseat_sym.symbolic.linearize import Linearization
 
-__all__ = ["STRUCTURE_KIND", "DESIGNS_KIND", "Structure", "linearizations", "structure",
-           "laws_at", "kept_designs"]
+__all__ = ["STRUCTURE_KIND", "DESIGNS_KIND", "Structure", "LawForm", "linearizations",
+           "structure", "laws_at", "form_law", "kept_designs"]
 
 STRUCTURE_KIND = "derivation_structure"
 """Sub-folder of the content cache holding the derived structures."""
@@ -114,7 +114,52 @@ LAWS_KIND = "derivation_laws"
 """Sub-folder of the content cache holding the laws at given gains."""
 
 
-def laws_at(s: Structure, found: dict, ratio, root=None, keys: dict | None = None) -> dict:
+@dataclass(frozen=True)
+class LawForm:
+    """A run's law with its gains as symbols, and the values one design gives them.
+
+    A loop built from the form (:func:`form_law`, with the gains as inputs,
+    :func:`~emseat_sym.backends.closed_loop.closed_loop`) serves every design of the
+    same structure: :attr:`key` names the structure, the run and the gains, never their
+    values. Read without SymPy.
+
+    Attributes
+    ----------
+    structure : str
+        The :class:`Structure`'s key, under which its laws are kept.
+    run : str
+    key : str
+        The content key of the form.
+    names : tuple of str
+        The gains' symbols, in the order the loop takes them.
+    values : tuple of float
+        Their values for this design, in that order.
+    """
+
+    structure: str
+    run: str
+    key: str
+    names: tuple
+    values: tuple
+
+
+def form_law(form: LawForm, root=None) -> tuple | None:
+    """``(law, gains)``: the structure's law of ``form.run`` with its gains as symbols
+    (from the content cache, folder ``root``) and those symbols in the form's order;
+    None when the structure is no longer kept there."""
+    from emseat_sym.symbolic.parametric import law_symbols
+    s = ContentCache(STRUCTURE_KIND, root=root).load(form.structure)
+    if not isinstance(s, Structure) or s.key != form.structure or form.run not in s.laws:
+        return None
+    law = s.laws[form.run]
+    by_name = {q.name: q for q in law_symbols(law)}
+    if not set(form.names) <= by_name.keys():
+        return None
+    return law, tuple(by_name[n] for n in form.names)
+
+
+def laws_at(s: Structure, found: dict, ratio, root=None, keys: dict | None = None,
+            forms: dict | None = None) -> dict:
     """Each run's current law at the designs ``found`` and the target fraction
     ``ratio``: the structure's law with the gains put in, or, for a run whose design's
     law its template does not give back, derived anew.
@@ -123,7 +168,7 @@ def laws_at(s: Structure, found: dict, ratio, root=None, keys: dict | None = Non
     structure's key, the run and the gains' exact values (putting them in re-evaluates
     the laws' absolute values, which is most of what it costs). ``keys``, if given,
     receives the content key of each law so made (of the structure's law and the values
-    put in).
+    put in). ``forms``, if given, receives the :class:`LawForm` of each of those laws.
     """
     import sympy as sp
     from emseat_sym.symbolic.design import exact
@@ -144,6 +189,12 @@ def laws_at(s: Structure, found: dict, ratio, root=None, keys: dict | None = Non
             parts = (s.key, run.name, sorted((q.name, sp.srepr(v)) for q, v in used.items()))
             if keys is not None and s.key:
                 keys[run.name] = ContentCache.key(LAWS_KIND, parts)
+            if forms is not None and s.key:
+                names = tuple(sorted(q.name for q in used))
+                by_name = {q.name: v for q, v in used.items()}
+                forms[run.name] = LawForm(
+                    s.key, run.name, ContentCache.key("law_form", (s.key, run.name, names)),
+                    names, tuple(float(by_name[n]) for n in names))
 
             def put(law=law, used=used, template=template, design=design):
                 # the design's own expressions are the template's at its values

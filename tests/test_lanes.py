@@ -193,3 +193,36 @@ def test_roads_laid_out_once_give_every_engine_the_numbers_of_its_own_layout(
         other.run(p, roads, pc=pc)
     with pytest.raises(ParameterError, match="d is laid out with the roads"):
         engines[0].run(p, roads, d, pc)
+
+
+def test_a_loop_with_gains_as_inputs_runs_in_final_lanes(derivation, scenarios, ismc):
+    """A law's form (its gains inputs of the loop, after the 12 plant values of ``pc``):
+    each lane with its own gains is the single run of that loop, bit for bit, and agrees
+    with the loop holding the values to rounding; lanes that read 12 values refuse it."""
+    from emseat_sym.parametric import form_law
+    P, p, pc, zr, d = scenarios
+    form = derivation.law_form("ismc")
+    law, gains = form_law(form)
+    cl = closed_loop(law, P.sim.dt, gains=gains)
+    assert cl.step.size1_in(3) == len(PARAM_NAMES) + len(gains) > len(PARAM_NAMES)
+    g = np.tile(form.values, (RUNS, 1))
+    g[4] *= 1.05                                    # one lane with other gains
+    pcg = np.hstack([pc, g])
+    engine = LaneEngine(cl, N, width=4, threads=1, final=True)
+    assert engine.n_control == pcg.shape[1]
+    S = engine.run(p, zr, d, pc=pcg, x0=initial_state())["state"]
+    run = build_function(cl.run(N)).array_call()
+    baked = build_function(ismc.run(N)).array_call()
+    for r in range(RUNS):
+        w = np.vstack([zr[r], d[r]])
+        X, _ = run(initial_state(), w, p[r], pcg[r])
+        assert np.array_equal(S[:, r], np.asarray(X)[:, -1]), r
+        Xb = np.asarray(baked(initial_state(), w, p[r], pc[r])[0])[:, -1]
+        close = np.allclose(S[:, r], Xb, rtol=1e-9, atol=1e-12)
+        assert close == (r != 4), r
+    with pytest.raises(ParameterError, match="pc is needed"):
+        engine.run(p, zr, d, x0=initial_state())
+    with pytest.raises(ParameterError, match="pc has shape"):
+        engine.run(p, zr, d, pc=pc, x0=initial_state())
+    with pytest.raises(ParameterError, match="final lanes"):
+        build_lanes(cl, 4, N)

@@ -81,3 +81,31 @@ def test_a_law_changed_by_another_value_keeps_its_own_key(tmp_path, monkeypatch)
     changed = {r for r in a.laws if a.law_key(r) != b.law_key(r)}
     assert changed == {"ismc_boundary", "h2_lqg"}
     assert dataclasses.replace(a, key=None).law_key("sfc") is None
+
+
+def test_a_laws_form_is_its_law_with_the_values_as_symbols(tmp_path, monkeypatch):
+    """Each law put together from the structure has a form: the structure's law, its
+    gains' names and this derivation's values. Its key holds no value (one loop serves
+    every m_s) and the form with the values put in is the law."""
+    import random
+    from emseat_sym.parametric import form_law
+    monkeypatch.setenv("EMSEAT_CACHE_DIR", str(tmp_path))
+    a, b = derive(Params()), derive(Params().with_overrides({"m_s": 70.0}))
+    for run in ("sfc_derived", "ismc_boundary"):
+        fa, fb = a.law_form(run), b.law_form(run)
+        assert fa.key == fb.key and fa.names == fb.names and fa.run == run
+        assert (fa.values != fb.values) == (run == "ismc_boundary")
+        law, gains = form_law(fb)
+        assert [q.name for q in gains] == list(fb.names)
+        values = dict(zip(gains, fb.values))
+        rng = random.Random(7)
+        for field in ("i_upper", "i_lower", "xi_next"):
+            form, baked = getattr(law, field).subs(values), getattr(b.laws[run], field)
+            free = sorted(form.free_symbols | baked.free_symbols, key=str)
+            at = {q: rng.uniform(0.001, 0.01) for q in free}
+            want = float(baked.evalf(subs=at))
+            assert float(form.evalf(subs=at)) == pytest.approx(want, rel=1e-12), \
+                (run, field)
+    assert a.law_form("h2_lqg").key == b.law_form("h2_lqg").key
+    assert len(a.law_form("h2_lqg").names) > 300
+    assert dataclasses.replace(a, key=None).law_form("sfc") is None

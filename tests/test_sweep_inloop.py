@@ -165,3 +165,31 @@ def test_dask_cells_equal_the_local_ones(lanes_sweep):
     assert on_dask.attrs["measures"] == "loop"
     for name in measure_names():
         np.testing.assert_array_equal(on_dask[name].values, lanes_sweep[name].values)
+
+
+def test_a_retuned_sweep_compiles_each_law_once_and_agrees_with_its_studies():
+    """With retune each law's lanes run its form, the gains inputs of the loop: one
+    engine per law for the whole grid, whose cells agree with the loops that hold each
+    point's values (the trace measures of the single-run engine) to rounding."""
+    from emseat_sym.study import sweep_lanes
+    laws = ["ismc_boundary", "h2_lqg"]     # 6 and 377 gains, the H2 law with states
+    kw = dict(grid={"m_s": "70,95"}, seeds=[0], laws=laws, retune=True, workers=1,
+              progress=False, plots=False)
+    sweep_lanes.forget_engines()
+    loop = sweep(**kw)
+    keys = list(sweep_lanes._ENGINES)
+    assert sorted(k[-1] for k in keys) == sorted({REFERENCE_RUN, *laws})
+    assert all(k[0] == "form" for k in keys)
+    traced = sweep(measures="traces", **kw)
+    assert loop.attrs["measures"] == "loop" and traced.attrs["measures"] == "traces"
+    for name in EXACT:
+        np.testing.assert_allclose(loop[name].values, traced[name].values, rtol=REL,
+                                   atol=1e-15, err_msg=name)
+    a, b = loop["mtvv"].values, traced["mtvv"].values
+    assert np.all(a <= b * (1 + 1e-12)) and np.all(a >= b * (1 - MTVV_REL))
+    # the two points' designs differ, and so do their cells
+    eps = loop["acc_rms"].sel(law="ismc_boundary", case="clean").values
+    assert abs(eps[0] / eps[1] - 1.0) > 1e-3
+    # another grid point runs the same engines
+    sweep(**{**kw, "grid": {"m_s": "83"}})
+    assert list(sweep_lanes._ENGINES) == keys

@@ -163,7 +163,7 @@ class ClosedLoop:
 
 
 def closed_loop(law: ControllerLaw, dt: float, cse: bool = True,
-                measures=None) -> ClosedLoop:
+                measures=None, gains=()) -> ClosedLoop:
     """Build the CasADi closed loop of ``law`` with step ``dt`` (s).
 
     The loop is :func:`~emseat_sym.backends.composed_loop.composed_loop` of
@@ -183,15 +183,23 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True,
         Run statistics carried in the state after its seven entries
         (:func:`~emseat_sym.backends.measure_layer.seat_measure_layer`); the step's ``y``
         and :attr:`ClosedLoop.controller` are those of the loop without it.
+    gains : sequence of sympy.Symbol
+        Symbols of ``law`` that stay inputs of the loop: ``pc`` holds
+        :data:`PARAM_NAMES` and then their values, in this order. A law with its gains
+        as symbols (:attr:`~emseat_sym.parametric.Structure.laws`) so gives one loop for
+        every value of them, compiled once. Its arithmetic rounds what the law with the
+        values put in has folded exactly (a product of two gains), so the two loops
+        agree to rounding, not bit for bit.
     """
     ts = sp.Float(dt, 17)
+    gains = tuple(gains)
     up, lo = (c.name for c in CURRENTS)
     further = law_states(law, ts)
     sampled = Law(law.name,
                   drives={up: _sampled(law.i_upper, ts), lo: _sampled(law.i_lower, ts)},
                   measures=MEASURED, states={XI: _sampled(law.xi_next, ts),
                                              **further},
-                  aliases=LAW_ALIASES)
+                  aliases=LAW_ALIASES, parameters=dict.fromkeys(gains, 0.0))
     loop = composed_loop(ideal_plant(), sampled, dt, cse=cse, reported=(ACCELERATION.name,),
                          outputs=OUTPUT_NAMES[N_STATE:], name=law.name,
                          measures=measures, internal=tuple(further))
@@ -203,7 +211,7 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True,
                           [loop.rhs(x6, casadi.vertcat(iu, il), casadi.vertcat(zr, dd), p)],
                           ["x", "i_upper", "i_lower", "z_r", "d", "p"], ["xdot"], opts)
     x7 = casadi.SX.sym("x", N_STATE + len(further))
-    pc = casadi.SX.sym("pc", N_PARAM)
+    pc = casadi.SX.sym("pc", N_PARAM + len(gains))
     x_in = x7 if measures is None else casadi.vertcat(
         x7, casadi.SX.zeros(len(loop.state_names) - x7.numel()))
     controller = casadi.Function(f"{law.name}_controller", [x7, pc],

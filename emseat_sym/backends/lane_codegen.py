@@ -17,15 +17,16 @@ The file holds the CasADi C API of one function (``{name}``, ``{name}_work``,
 function, and ``Function.map`` can spread lane-blocks over threads. Evaluation keeps
 everything on the stack, so concurrent calls are safe.
 
-Two drivers fold the step over a run of N steps:
+Three drivers fold the step over a run of N steps:
 
 ``summary``  ``(x0[7×W], w[2W×N], p[12×W], pc[12×W]) -> stats[4×W]`` — per lane the
              RMS seat acceleration, the smallest gap and the RMS coil currents.
 ``trace``    ``(x0[7×W], w[2W×N], p[12×W], pc[12×W]) -> Y[10W×N]`` — every output,
              row ``e * W + l`` for output ``e`` of lane ``l``.
-``final``    ``(s0[S×W], w[2W×N], p[12×W], pc[12×W]) -> sN[S×W]`` — the whole state after
+``final``    ``(s0[S×W], w[2W×N], p[12×W], pc[C×W]) -> sN[S×W]`` — the whole state after
              the run (a loop whose state carries its measures,
-             :mod:`emseat_sym.backends.measure_layer`), S entries per lane.
+             :mod:`emseat_sym.backends.measure_layer`), S entries per lane; C is 12, or
+             more for a law whose gains are inputs of the loop.
 """
 
 from __future__ import annotations
@@ -207,16 +208,20 @@ CASADI_SYMBOL_EXPORT int {name}_work(casadi_int *sz_arg, casadi_int* sz_res, cas
 
 def run_c_source(step: casadi.Function, name: str, width: int, n_steps: int,
                  kind: str, n_state: int, n_param: int, n_out: int,
-                 summary_rows: Sequence[int] = (), gap_row: int = -1) -> str:
+                 summary_rows: Sequence[int] = (), gap_row: int = -1,
+                 n_control: int | None = None) -> str:
     """The whole C file of one lane run (``kind`` "summary" or "trace"), see the module.
 
     ``step`` is the one-lane step: for "summary" ``(s, w, p, pc) -> s_next`` with the
     state's last four entries the three sums and the smallest gap; for "trace"
     ``(x, w, p, pc) -> (x_next, y)`` with ``n_out`` outputs; for "final"
     ``(s, w, p, pc) -> s_next``. ``n_state`` is the size of the part of ``x0`` given per
-    lane (the closed-loop state; for "final" the whole state).
+    lane (the closed-loop state; for "final" the whole state), ``n_param`` that of ``p``
+    and ``n_control`` that of ``pc`` (default ``n_param``; more with a law whose gains
+    are inputs).
     """
     W, N = int(width), int(n_steps)
+    n_pc = n_param if n_control is None else int(n_control)
     ns = step.size1_in(0)
     if W & (W - 1):
         raise CodegenError(f"width = {W} is not a power of two (vector extensions need one)")
@@ -224,11 +229,11 @@ def run_c_source(step: casadi.Function, name: str, width: int, n_steps: int,
     load = ["  if (!arg[0] || !arg[1] || !arg[2] || !arg[3]) return 1;",
             "  for (l=0; l<W; ++l) {",
             f"    for (e=0; e<{n_state}; ++e) s[e*W+l] = arg[0][l*{n_state}+e];",
-            f"    for (e=0; e<{n_param}; ++e) {{ p[e*W+l] = arg[2][l*{n_param}+e]; "
-            f"pc[e*W+l] = arg[3][l*{n_param}+e]; }}", "  }"]
+            f"    for (e=0; e<{n_param}; ++e) p[e*W+l] = arg[2][l*{n_param}+e];",
+            f"    for (e=0; e<{n_pc}; ++e) pc[e*W+l] = arg[3][l*{n_pc}+e];", "  }"]
     if kind == "summary":
         body = [f"LANE_CLONES static int {name}_eval(const casadi_real** arg, casadi_real** res) {{",
-                f"  double s[{ns}*W], t[{ns}*W], p[{n_param}*W], pc[{n_param}*W];",
+                f"  double s[{ns}*W], t[{ns}*W], p[{n_param}*W], pc[{n_pc}*W];",
                 "  int l, e; long k;", *load,
                 f"  for (e={n_state}*W; e<{ns - 1}*W; ++e) s[e] = 0.;",
                 f"  for (e={ns - 1}*W; e<{ns}*W; ++e) s[e] = INFINITY;",
@@ -247,7 +252,7 @@ def run_c_source(step: casadi.Function, name: str, width: int, n_steps: int,
         shapes_out, names_out = [(len(summary_rows) + 1, W)], ["stats"]
     elif kind == "final":
         body = [f"LANE_CLONES static int {name}_eval(const casadi_real** arg, casadi_real** res) {{",
-                f"  double s[{ns}*W], t[{ns}*W], p[{n_param}*W], pc[{n_param}*W];",
+                f"  double s[{ns}*W], t[{ns}*W], p[{n_param}*W], pc[{n_pc}*W];",
                 "  int l, e; long k;", *load,
                 "  for (k=0; k<N; k+=2) {",
                 f"    {name}_step(s, arg[1]+k*2*W, p, pc, t);",
@@ -260,7 +265,7 @@ def run_c_source(step: casadi.Function, name: str, width: int, n_steps: int,
         shapes_out, names_out = [(ns, W)], ["sN"]
     elif kind == "trace":
         body = [f"LANE_CLONES static int {name}_eval(const casadi_real** arg, casadi_real** res) {{",
-                f"  double s[{ns}*W], t[{ns}*W], p[{n_param}*W], pc[{n_param}*W];",
+                f"  double s[{ns}*W], t[{ns}*W], p[{n_param}*W], pc[{n_pc}*W];",
                 f"  double y[{n_out}*W];",
                 "  int l, e; long k;", *load,
                 "  for (k=0; k<N; ++k) {",
@@ -271,7 +276,7 @@ def run_c_source(step: casadi.Function, name: str, width: int, n_steps: int,
         shapes_out, names_out = [(n_out * W, N)], ["Y"]
     else:
         raise CodegenError(f"kind = {kind!r}; allowed 'summary', 'trace' or 'final'")
-    shapes_in = [(n_state, W), (2 * W, N), (n_param, W), (n_param, W)]
+    shapes_in = [(n_state, W), (2 * W, N), (n_param, W), (n_pc, W)]
     src += body
     src.append(_api(name, shapes_in, ["x0", "w", "p", "pc"], shapes_out, names_out))
     return "\n".join(src)

@@ -109,11 +109,11 @@ def _interleave(per_lane: Sequence[casadi.SX], n: int) -> casadi.SX:
     return casadi.vertcat(*[per_lane[l][e] for e in range(n) for l in range(len(per_lane))])
 
 
-def _lane_inputs(width: int, n_state: int):
+def _lane_inputs(width: int, n_state: int, n_control: int = N_PARAM):
     x = casadi.SX.sym("x", n_state * width)
     w = casadi.SX.sym("w", 2 * width)
     p = casadi.SX.sym("p", N_PARAM * width)
-    pc = casadi.SX.sym("pc", N_PARAM * width)
+    pc = casadi.SX.sym("pc", n_control * width)
     return x, w, p, pc
 
 
@@ -180,14 +180,16 @@ def lane_step(cl: ClosedLoop, width: int) -> casadi.Function:
 
 
 def lane_final_step(cl: ClosedLoop, width: int) -> casadi.Function:
-    """``width`` copies of ``cl.step``'s next state: ``(s[SW], w[2W], p[12W], pc[12W]) ->
-    s_next[SW]``, S the size of the loop's state (its measures included), interleaved
-    as in :func:`lane_trace_step`."""
+    """``width`` copies of ``cl.step``'s next state: ``(s[SW], w[2W], p[12W], pc[CW]) ->
+    s_next[SW]``, S the size of the loop's state (its measures included) and C that of
+    its controller vector (12, more with gains as inputs,
+    :func:`~emseat_sym.backends.closed_loop.closed_loop`), interleaved as in
+    :func:`lane_trace_step`."""
     width = _check_int("width", width)
-    n = cl.step.size1_in(0)
-    s, w, p, pc = _lane_inputs(width, n)
+    n, n_pc = cl.step.size1_in(0), cl.step.size1_in(3)
+    s, w, p, pc = _lane_inputs(width, n, n_pc)
     ss, ps, pcs = (_lane_parts(v, k, width) for v, k in ((s, n), (p, N_PARAM),
-                                                         (pc, N_PARAM)))
+                                                         (pc, n_pc)))
     nxt = [cl.step(ss[l], casadi.vertcat(w[l], w[width + l]), ps[l], pcs[l])[0]
            for l in range(width)]
     return casadi.Function(f"{cl.name}_lanes{width}_final_step", [s, w, p, pc],
@@ -318,11 +320,16 @@ def build_lanes(cl: ClosedLoop, width: int, n_steps: int, *, trace: bool = False
         name = f"{cl.name}_lanec{width}_final_{n_steps}"
         n = cl.step.size1_in(0)
         source = run_c_source(lane_final_step(cl, 1), name, width, n_steps, "final", n,
-                              N_PARAM, 0)
+                              N_PARAM, 0, n_control=cl.step.size1_in(3))
         built = build_lane_run(source, name, flags=flags, cache_dir=cache_dir)
         if key is not None:
             keep_object(key, used, built, cache_dir=cache_dir)
         return built
+    kind = "trace" if trace else "summary"
+    if cl.step.size1_in(3) != N_PARAM:
+        raise ParameterError(f"the {kind} lanes read a controller vector of {N_PARAM} "
+                             f"entries; {cl.name!r} reads {cl.step.size1_in(3)} (gains as "
+                             "inputs): run it in final lanes (final=True)")
     if engine == "casadi":
         fn = (lane_trace_run(cl, width, n_steps) if trace
               else lane_run(cl, width, n_steps))
@@ -330,7 +337,6 @@ def build_lanes(cl: ClosedLoop, width: int, n_steps: int, *, trace: bool = False
     if engine != "lane_c":
         raise ParameterError(f"engine = {engine!r} is not allowed; choose one of "
                              f"{', '.join(LANE_ENGINES)}")
-    kind = "trace" if trace else "summary"
     name = f"{cl.name}_lanec{width}_{kind}_{n_steps}"
     one = lane_trace_step(cl, 1) if trace else lane_step(cl, 1)
     source = run_c_source(one, name, width, n_steps, kind, N_STATE, N_PARAM,
@@ -412,6 +418,7 @@ class LaneEngine:
                                  flags=self.flags, cache_dir=self.cache_dir,
                                  final=self.final, parts=self.parts)
         self.n_state = self.built.function.size1_in(0) if self.final else N_STATE
+        self.n_control = self.built.function.size1_in(3)
 
     def compiled_call(self, blocks: int):
         """The :class:`~emseat_sym.toolchain.arraycall.ArrayCall` of ``blocks`` lane-blocks
@@ -468,9 +475,10 @@ class LaneEngine:
             and disturbances :meth:`roads` laid out (``d`` is then not given).
         d : array_like, (R, N) or (N,), optional
             Seat disturbance per step, N; zero if omitted.
-        pc : array_like, (R, 12) or (12,), optional
-            Controller parameter vectors; ``p`` (the controller knows the plant) if
-            omitted.
+        pc : array_like, (R, C) or (C,), optional
+            Controller vectors (C = 12: :data:`PARAM_NAMES`, then the law's gains where
+            the loop takes them as inputs, :attr:`n_control` in all); ``p`` (the
+            controller knows the plant) if omitted and C = 12.
         x0 : array_like, (R, S) or (S,), optional
             Initial states (S = 7, or the whole state of a ``final`` engine); rest at
             equilibrium if omitted (required for a ``final`` engine whose state holds
@@ -496,7 +504,10 @@ class LaneEngine:
         else:
             zr = _as_runs("zr", zr, n, runs)
             d = None if d is None else _as_runs("d", d, n, runs)
-        pc = p if pc is None else _as_runs("pc", pc, N_PARAM, runs)
+        if pc is None and self.n_control != N_PARAM:
+            raise ParameterError(f"pc is needed: the loop's controller reads "
+                                 f"{self.n_control} entries, not the {N_PARAM} of p")
+        pc = p if pc is None else _as_runs("pc", pc, self.n_control, runs)
         if x0 is None and self.n_state != N_STATE:
             raise ParameterError(f"x0 is needed: the loop's state has {self.n_state} "
                                  f"entries, not the {N_STATE} of its rest state")

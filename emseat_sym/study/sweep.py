@@ -299,10 +299,10 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int,
     forked = worker_context().get_start_method() == "fork"
     if forked:   # the measures' compiled filter loops, loaded once for every worker
         compiled_loops()
-    if forked and not plan.retune:
+    if forked and (inloop or not plan.retune):   # (retuned lanes: one form per law)
         say(progress, f"{_label(progress)}: {_BUILDING}")
         if inloop:
-            engines = lane_engines(plan.nominal, plan.simulated_laws)
+            engines = lane_engines(plan.nominal, plan.simulated_laws, forms=plan.retune)
             chunk = chunk or default_chunk(plan.n_scenarios)
             for scenarios in {chunk, plan.n_scenarios % chunk} - {0}:
                 prepare_lane_calls(engines, scenarios * len(plan.cases))

@@ -18,6 +18,15 @@ exactly. Against the NumPy measures over the traces
 (0.23 % over a 10,080-run sweep; it is looked at on 10 ms block boundaries, see the
 layer's notes).
 
+A sweep that designs the controllers at every grid point (``retune``) runs each law's
+form instead: the law the derivation's structure holds, with its gains as inputs of the
+loop and each point's values of them in the run's controller vector
+(:func:`lane_engines` with ``forms``). The gains of the H2 law alone are 377 numbers
+that change with m_s; a loop holding them is 50 kB of C and some 10 s of the compiler
+per point, the form's is compiled once for the whole grid. Its arithmetic rounds the
+products of gains that the law with the values put in folds exactly, so such a cell
+agrees with that loop's to rounding (about 1e-12 relative), not bit for bit.
+
 :func:`lanes_apply` says which chunks run so: the ideal current sources, the
 compiled engine and no traces; the others run as before
 (:func:`~emseat_sym.study.sweep.evaluate_chunk`).
@@ -33,11 +42,13 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from emseat_sym.backends.loop_io import param_vector
+from emseat_sym.cache import ContentCache
 from emseat_sym.derivation import derivation_key, derive
 from emseat_sym.errors import ParameterError
 from emseat_sym.limits import result_of, usable_cores
 from emseat_sym.evaluation.metrics import reduction_pct
 from emseat_sym.evaluation.wk_filter import weighting_sos
+from emseat_sym.parametric import STRUCTURE_KIND, form_law
 from emseat_sym.runs import CASES, REFERENCE_RUN, get_run
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.road import road_from_params
@@ -52,7 +63,7 @@ MEASURE_MODES = ("loop", "traces")
 """Where a sweep computes its measures: ``loop`` inside the compiled loop on the lane
 engine where a chunk allows it, ``traces`` with NumPy over each run's traces."""
 
-_ENGINES: dict = {}              # per process: (design key, dt, N, law) -> (engine, layer)
+_ENGINES: dict = {}              # per process: (design or form key, dt, N, law) -> (engine, layer)
 _ENGINE_LIMIT = 64
 _ROADS: dict = {}                # per process: road_profile's arguments -> RoadProfile
 _ROAD_LIMIT = 64
@@ -77,7 +88,7 @@ def prepare_lane_calls(engines: dict, runs: int) -> None:
     """Build each engine's compiled call for a chunk of ``runs`` runs per law (a
     ``Function.map`` over its lane-blocks, some 30 ms of CasADi's work per law), so that
     workers forked afterwards start with them instead of each building its own."""
-    for engine, _ in engines.values():
+    for engine, *_ in engines.values():
         blocks = -(-int(runs) // engine.width)
         while blocks > 0:
             engine.compiled_call(min(blocks, engine.blocks_per_call))
@@ -98,14 +109,43 @@ def _road(pt):
     return road
 
 
-def lane_engines(design, laws, threads: int = 1) -> dict:
-    """This process's compiled lane runs with the measures layer, law → (engine, layer),
-    for the controllers designed at ``design`` (built once, then reused)."""
+def _forms(design, laws, forms: bool) -> dict:
+    """Law → the :class:`~emseat_sym.parametric.LawForm` its lanes run for ``design``
+    (None: the law with the design's values put in), with ``forms`` for every law the
+    structure gives whose structure the cache still holds."""
+    if not forms:
+        return dict.fromkeys(laws)
+    d = derive(design)
+    out = {}
+    for law in laws:
+        f = d.law_form(law)
+        kept = f is not None and ContentCache(STRUCTURE_KIND).path(f.structure).is_file()
+        out[law] = f if kept else None
+    return out
+
+
+def lane_engines(design, laws, threads: int = 1, forms: bool = False) -> dict:
+    """This process's compiled lane runs with the measures layer for the controllers
+    designed at ``design``, law → (engine, layer, gains), built once, then reused.
+
+    Without ``forms`` each law's loop holds the design's values (``gains`` is empty).
+    With ``forms`` a law put together from the derivation's structure runs the loop of
+    its form (:meth:`~emseat_sym.derivation.Derivation.law_form`), its gains inputs of
+    the loop: one engine serves every design of that structure, and ``gains`` holds the
+    values of ``design``, to follow the plant parameters in each run's ``pc``. A sweep
+    that designs the controllers at every point (``retune``) so compiles each law once,
+    and its cells agree with the loop holding the values to rounding (about 1e-12)."""
     from emseat_sym.backends.lanes import LaneEngine
     from emseat_sym.backends.measure_layer import seat_measure_layer
     dt, n = design.sim.dt, design.n_steps
     key = derivation_key(design)
-    missing = [law for law in laws if (key, dt, n, law) not in _ENGINES]
+    form_of = _forms(design, laws, forms)
+
+    def engine_key(law):
+        f = form_of[law]
+        return (key, dt, n, law) if f is None else ("form", f.key, dt, n, law)
+
+    missing = [law for law in laws if engine_key(law) not in _ENGINES]
     if missing:
         layer = seat_measure_layer(weighting_sos(1.0 / dt, "Wk"), dt)
         derived: list = []
@@ -115,6 +155,15 @@ def lane_engines(design, laws, threads: int = 1) -> dict:
             """The measured loop of ``law``, built only if no object is found."""
             def make():
                 from emseat_sym.backends.closed_loop import closed_loop  # SymPy
+                f = form_of[law]
+                found = None
+                if f is not None:
+                    found = form_law(f)
+                if found is not None:
+                    return closed_loop(found[0], dt, measures=layer, gains=found[1])
+                if f is not None:
+                    raise ParameterError(f"the symbolic structure of {law!r} left the "
+                                         "cache while the sweep started; run it again")
                 with deriving:
                     if not derived:
                         derived.append(derive(design))
@@ -123,10 +172,13 @@ def lane_engines(design, laws, threads: int = 1) -> dict:
 
         def engine(law):
             # what determines the object: the derivation (its key covers the package's
-            # source), the law, the step and the layer
-            parts = {"derivation": key, "law": law, "dt": dt, "measures": {
+            # source) or the law's form (the structure's key covers it), the law, the
+            # step and the layer
+            f = form_of[law]
+            parts = {"derivation": key} if f is None else {"law_form": f.key}
+            parts.update({"law": law, "dt": dt, "measures": {
                 "sos": [list(r) for r in layer.sos], "window": layer.window,
-                "blocks": layer.blocks}}
+                "blocks": layer.blocks}})
             return LaneEngine(loop(law), n, threads=threads, final=True, parts=parts)
 
         while len(_ENGINES) + len(missing) > _ENGINE_LIMIT and _ENGINES:
@@ -144,8 +196,13 @@ def lane_engines(design, laws, threads: int = 1) -> dict:
                     f.cancel()
                 raise
         for law, eng in zip(missing, built):
-            _ENGINES[(key, dt, n, law)] = (eng, layer)
-    return {law: _ENGINES[(key, dt, n, law)] for law in laws}
+            _ENGINES[engine_key(law)] = (eng, layer)
+    out = {}
+    for law in laws:
+        f = form_of[law]
+        gains = np.asarray(() if f is None else f.values, dtype=float)
+        out[law] = (*_ENGINES[engine_key(law)], gains)
+    return out
 
 
 def cell_measures(m: dict, k: int, V_bat: float, reference: float | None) -> list:
@@ -188,7 +245,7 @@ def evaluate_chunk_lanes(task) -> dict:
 
 def _group(task, act, design, ks, values, contact_t) -> None:
     """The runs of scenarios ``ks`` (one design) into ``values`` and ``contact_t``."""
-    engines = lane_engines(design, task.simulated)
+    engines = lane_engines(design, task.simulated, forms=task.retune)
     n, dt = design.n_steps, design.sim.dt
     kept = {law: j for j, law in enumerate(task.laws)}
     rows = [(k, c) for k in ks for c in range(len(task.cases))]
@@ -215,7 +272,8 @@ def _group(task, act, design, ks, values, contact_t) -> None:
     reference = [None] * len(rows)
     ref_lost = [False] * len(rows)
     for law in task.simulated:
-        engine, layer = engines[law]
+        engine, layer, gains = engines[law]
+        pc_law = PC if not gains.size else np.hstack([PC, np.tile(gains, (len(PC), 1))])
         run = get_run(law)
         starts = {}
         for k in ks:
@@ -227,7 +285,7 @@ def _group(task, act, design, ks, values, contact_t) -> None:
                                         layer.initial(pts[k].control.ratio,
                                                       pts[k].magnet.delta_min)])
         X0 = np.array([starts[k] for k, _ in rows])
-        S = engine.run(P, roads, pc=PC, x0=X0)["state"]
+        S = engine.run(P, roads, pc=pc_law, x0=X0)["state"]
         m = layer.finish(S[S.shape[0] - len(layer.state_names):], n, dt)
         j = kept.get(law)
         for r, (k, c) in enumerate(rows):
