@@ -357,6 +357,22 @@ def test_whatif_section_ratios_options_and_cache_folder():
         ["--seed", "6"]]
 
 
+def test_retune_section_sweeps_new_points_then_again_on_one_cache():
+    # the untimed retuned sweep, then (new points, again) twice
+    run, seen = _fake_runner([60.0, 4.0, 2.0, 6.0, 2.0])
+    r = process_bench.retune_section(2, runner=run)
+    assert r["new_points"]["median_s"] == 5.0 and r["repeat"]["median_s"] == 2.0
+    assert r["new_over_repeat"] == pytest.approx(2.5, rel=1e-12) and r["points"] == 2
+    assert r["grids"] == ["m_s=71,73", "m_s=71.5,73.5"]
+    assert len({env[CACHE_ENV_VAR] for _, env in seen}) == 1     # one cache throughout
+    grids = [args[args.index("--grid") + 1] for args, _ in seen]
+    assert grids == ["m_s=80", "m_s=71,73", "m_s=71,73", "m_s=71.5,73.5", "m_s=71.5,73.5"]
+    outs = [args[args.index("--out") + 1] for args, _ in seen]
+    assert len(set(outs)) == len(outs)
+    assert all({"sweep", "--retune", "--no-plots", "--quiet"} <= set(args)
+               for args, _ in seen)
+
+
 def test_cold_section_pairs_each_fresh_cache_with_its_repeat():
     run, seen = _fake_runner([20.0, 2.0, 30.0, 3.0])
     r = process_bench.cold_section(2, runner=run)
@@ -518,7 +534,7 @@ def test_sweep_goals_read_the_sweep_section():
 def test_section_selection():
     # whole studies after a change and on a fresh cache; codegen; the 10,000-run sweep;
     # float on the host and in QEMU
-    opt_in = ("whatif", "cold", "codegen", "sweep", "mcu")
+    opt_in = ("whatif", "cold", "retune", "codegen", "sweep", "mcu")
     assert parse_sections(None) == tuple(n for n in SECTIONS if n not in opt_in)
     assert parse_sections("sweep,engines") == ("engines", "sweep")
     assert parse_sections("mcu,import") == ("import", "mcu")

@@ -37,14 +37,16 @@ from emseat_sym.errors import ParameterError
 __all__ = ["SECTIONS", "NAMED_ONLY", "DEFAULT_SECTIONS", "QUICK", "Goal", "GOALS", "GOAL_MACHINE_C_RUN_S",
            "SCALED_UNITS", "parse_sections", "machine_speed", "evaluate_goals"]
 
-SECTIONS = ("import", "derive", "study", "whatif", "cold", "codegen", "engines", "batch",
-            "lanes", "sweep", "mcu")
+SECTIONS = ("import", "derive", "study", "whatif", "cold", "retune", "codegen", "engines",
+            "batch", "lanes", "sweep", "mcu")
 """Sections of ``emseat bench``, in the order they run: the whole-process timings first
 (this process idles meanwhile), then the in-process ones."""
 
 NAMED_ONLY = {"whatif": "emseat reproduce after a study with one parameter changed and "
                         "with a new road seed, beside the exact repeat",
               "cold": "emseat reproduce on a fresh cache, beside the exact repeat",
+              "retune": "emseat sweep --retune over two grid points new to the cache, "
+                        "beside the exact repeat",
               "codegen": "emseat codegen after a derive, its CPU seconds",
               "sweep": "a 10,000-run sweep, local and on Dask",
               "mcu": "the float controller against the double one, in the loop and on a "
@@ -57,10 +59,10 @@ on two cores, on a 2-worker Dask cluster too; ``mcu`` needs the ARM tools and QE
 
 QUICK = {"engines": ("c",), "batch": 200, "repeat": 3, "derive_repeat": 1,
          "study_cold": 1, "study_warm": 1, "import_repeat": 3, "lane_repeat": 3,
-         "whatif_repeat": 1, "cold_repeat": 1, "codegen_repeat": 1}
+         "whatif_repeat": 1, "cold_repeat": 1, "retune_repeat": 1, "codegen_repeat": 1}
 """What ``--quick`` cuts down to: the ``c`` engine only, a 200-run batch, three repeats,
 one derive and one cold and one warm study each way, one of each what-if study, one
-fresh-cache study and one codegen, the default lane width only."""
+fresh-cache study, one retuned sweep and one codegen, the default lane width only."""
 
 
 class Goal(NamedTuple):

@@ -17,6 +17,9 @@ neither used nor touched:
   and with a new road seed (``--seed ...``), alternating, as ratios to the repeat;
 - *cold*: ``emseat reproduce`` on an empty cache folder, each followed by its exact
   repeat, as the ratio of the two;
+- *retune*: after one ``emseat sweep --retune`` has filled a cache folder (the derivation
+  and every law's compiled lane run), the sweep over two values of m_s new to it, each
+  followed by its exact repeat: what a grid point that was never designed costs;
 - *codegen*: ``emseat codegen --out`` into a new folder each time, after one ``emseat
   derive`` filled the cache folder (the derivation is read, every controller and loop is
   printed again): its CPU seconds are what the goal judges;
@@ -72,7 +75,7 @@ from emseat_sym.limits import linux_prctl
 __all__ = ["FIGURE_CACHE_ENV_VAR", "WHATIF_MASS", "WHATIF_SEED", "compile_package",
            "time_command", "ratio",
            "summarise", "derive_section", "study_section", "whatif_section", "cold_section",
-           "codegen_section", "import_section"]
+           "retune_section", "codegen_section", "import_section", "RETUNE_MASSES"]
 
 FIGURE_CACHE_ENV_VAR = "EMSEAT_FIGURE_CACHE"
 """Environment variable that switches the figure cache off when ``0``."""
@@ -83,6 +86,10 @@ add 1 kg each, so every one is new to the cache; the paper's is 80 kg)."""
 
 WHATIF_SEED = 5
 """Road seed of the first new-seed study (the next ones add 1; the default seed is 0)."""
+
+RETUNE_MASSES = (71.0, 73.0)
+"""The m_s grid (kg) of the first timed retuned sweep (the next ones add 0.5 kg to each,
+so every point is new to the cache)."""
 
 _ROOT = Path(__file__).resolve().parents[2]  # the folder holding the emseat_sym package
 _CLI = ["-m", "emseat_sym.cli"]
@@ -326,6 +333,38 @@ def cold_section(repeat: int = 2, runner=time_command) -> dict:
     return {"command": "emseat reproduce --quiet --out TMP", "fresh": f, "repeat": r,
             "fresh_over_repeat": ratio(f["median_s"], r["median_s"]),
             "loadavg": [load, _load()]}
+
+
+def retune_section(repeat: int = 2, runner=time_command) -> dict:
+    """What widening a retuned grid costs: ``emseat sweep --retune --seeds 1`` over the two
+    values of :data:`RETUNE_MASSES` (new to the cache: each of ``repeat`` sweeps moves them
+    by 0.5 kg), each followed by its exact repeat, after one untimed retuned sweep at the
+    paper's m_s filled the cache folder.
+
+    Returns
+    -------
+    dict
+        ``{"command", "points", "new_points", "repeat": summary, "new_over_repeat",
+        "grids", "loadavg"}``; ``grids`` lists each timed sweep's ``--grid``.
+    """
+    load = _load()
+    new, same, grids = [], [], []
+    with tempfile.TemporaryDirectory(prefix="emseat-bench-") as tmp:
+        env = {CACHE_ENV_VAR: str(Path(tmp, "cache"))}
+
+        def sweep(grid: str, out: str) -> list[str]:
+            return [*_CLI, "sweep", "--retune", "--seeds", "1", "--quiet", "--no-plots",
+                    "--grid", grid, "--out", str(Path(tmp, out))]
+        runner(sweep("m_s=80", "first"), env)        # the compiled loops the sweeps load
+        for k in range(repeat):
+            grids.append("m_s=" + ",".join(f"{m + 0.5 * k:g}" for m in RETUNE_MASSES))
+            new.append(runner(sweep(grids[-1], f"new{k}"), env))
+            same.append(runner(sweep(grids[-1], f"again{k}"), env))
+    n, r = summarise(new), summarise(same)
+    return {"command": "emseat sweep --retune --seeds 1 --quiet --no-plots --grid GRID "
+                       "--out TMP", "points": len(RETUNE_MASSES), "new_points": n,
+            "repeat": r, "new_over_repeat": ratio(n["median_s"], r["median_s"]),
+            "grids": grids, "loadavg": [load, _load()]}
 
 
 def codegen_section(repeat: int = 2, runner=time_command) -> dict:

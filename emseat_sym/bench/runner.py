@@ -15,7 +15,8 @@ runs (:mod:`emseat_sym.bench.lanes_bench`) put the single run, the threaded ``ma
 batch and the lane engine side by side on the same scenarios. The whole-process
 sections (:mod:`emseat_sym.bench.process_bench`) time ``emseat derive`` cached and
 uncached, ``emseat reproduce`` warm and cold, after a study with one change (``whatif``)
-and on a fresh cache (``cold``), ``emseat codegen`` after a derive (``codegen``), and
+and on a fresh cache (``cold``), ``emseat sweep --retune`` over grid points new to the
+cache (``retune``), ``emseat codegen`` after a derive (``codegen``), and
 ``import emseat_sym``. Each section
 can be selected (:data:`~emseat_sym.bench.goals.SECTIONS`); the result is judged
 against :data:`TARGETS` and :data:`~emseat_sym.bench.goals.GOALS`, and the goals are read
@@ -140,7 +141,7 @@ def run_bench(params: Params | None = None, repeat: int | None = 5, batch: int |
         ``{"scenario", "engines": {NAME: {"median_s", "ratio_to_c", "max_dev", ...}},
         "batch": {"runs", "seconds", "runs_per_s", "threads", ...}, "targets",
         "machine", "sections", "quick", "lanes", "derive", "study", "whatif", "cold",
-        "codegen", "import", "goals",
+        "retune", "codegen", "import", "goals",
         "run_time"}``; ``max_dev`` is the largest |seat acceleration − c's| in m/s²,
         ``ratio_to_c`` the engine's median over c's; a section that did not run has no
         key. ``run_time`` holds the bench's wall seconds and CPU seconds (its own and

@@ -15,12 +15,13 @@ from emseat_sym.bench.derive_bench import changed_section
 from emseat_sym.bench.goals import QUICK
 from emseat_sym.bench.lanes_bench import lanes_bench
 from emseat_sym.bench.process_bench import (codegen_section, cold_section, derive_section,
-                                            import_section, study_section, whatif_section)
+                                            import_section, retune_section, study_section,
+                                            whatif_section)
 from emseat_sym.params import Params
 from emseat_sym.progress import say
 
 __all__ = ["LANE_WIDTHS", "LANE_RUNS", "DERIVE_REPEAT", "STUDY_COLD", "STUDY_WARM",
-           "IMPORT_REPEAT", "WHATIF_REPEAT", "COLD_REPEAT", "CODEGEN_REPEAT",
+           "IMPORT_REPEAT", "WHATIF_REPEAT", "COLD_REPEAT", "RETUNE_REPEAT", "CODEGEN_REPEAT",
            "process_sections", "lanes_section"]
 
 LANE_WIDTHS = (2, 4, 8)
@@ -33,14 +34,16 @@ DERIVE_REPEAT, STUDY_COLD, STUDY_WARM, IMPORT_REPEAT = 3, 2, 3, 5
 """Whole-process runs of the default bench: derive uncached and cached 3 each, the study
 2 cold and 3 warm, the import 5."""
 
-WHATIF_REPEAT, COLD_REPEAT, CODEGEN_REPEAT = 2, 2, 2
+WHATIF_REPEAT, COLD_REPEAT, RETUNE_REPEAT, CODEGEN_REPEAT = 2, 2, 2, 2
 """Whole-process runs of the named sections: 2 each of the exact repeat, the changed
 parameter and the new seed after one study; 2 fresh-cache studies, each with its repeat;
-2 codegens after one derive."""
+2 retuned sweeps over new grid points, each with its repeat; 2 codegens after one
+derive."""
 
 
 def process_sections(chosen, quick: bool, progress: bool) -> dict:
-    """``{"import", "derive", "study", "whatif", "cold", "codegen"}`` results for those of
+    """``{"import", "derive", "study", "whatif", "cold", "retune", "codegen"}`` results
+    for those of
     ``chosen`` (``derive`` with ``changed``:
     :func:`~emseat_sym.bench.derive_bench.changed_section`)."""
     out = {}
@@ -67,6 +70,11 @@ def process_sections(chosen, quick: bool, progress: bool) -> dict:
         n = QUICK["cold_repeat"] if quick else COLD_REPEAT
         say(progress, f"  emseat reproduce on a fresh cache and again, {n} each ...")
         out["cold"] = cold_section(n)
+    if "retune" in chosen:
+        n = QUICK["retune_repeat"] if quick else RETUNE_REPEAT
+        say(progress, f"  emseat sweep --retune after one: {n} over two new m_s values, "
+                      f"each again ...")
+        out["retune"] = retune_section(n)
     if "codegen" in chosen:
         n = QUICK["codegen_repeat"] if quick else CODEGEN_REPEAT
         say(progress, f"  emseat codegen after a derive, {n} times ...")

@@ -66,8 +66,9 @@ def _row(label: str, s: dict | None, note: str = "") -> list[str]:
 def _process_lines(result: dict) -> list[str]:
     imp, der, stu = result.get("import"), result.get("derive"), result.get("study")
     what, cold, gen = result.get("whatif"), result.get("cold"), result.get("codegen")
+    tune = result.get("retune")
     chg = (der or {}).get("changed")
-    if not (imp or der or stu or what or cold or gen):
+    if not (imp or der or stu or what or cold or gen or tune):
         return []
     lines = ["", f"{'whole process':42s} {'wall median':>12s} {'cpu median':>12s}  runs"]
     if imp:
@@ -99,6 +100,11 @@ def _process_lines(result: dict) -> list[str]:
         lines += _row("emseat reproduce, fresh cache", cold["fresh"])
         lines += _row("emseat reproduce, fresh cache, again", cold["repeat"],
                       f"fresh / again {_ratio(cold['fresh_over_repeat'])}")
+    if tune:
+        lines += _row(f"emseat sweep --retune, {tune['points']} new points",
+                      tune["new_points"])
+        lines += _row("  the same sweep again", tune["repeat"],
+                      f"new / again {_ratio(tune['new_over_repeat'])}")
     if gen:
         lines += _row("emseat codegen after a derive", gen["codegen"])
     return lines
