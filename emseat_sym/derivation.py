@@ -15,7 +15,8 @@ from emseat_sym.cache import ContentCache, default_cache_dir, memoized
 from emseat_sym.control.laws import LAWS, get_law
 from emseat_sym.errors import ParameterError
 from emseat_sym.param_reads import record_reads
-from emseat_sym.parametric import kept_designs, laws_at, linearizations, structure
+from emseat_sym.parametric import (STRUCTURE_KIND, kept_designs, laws_at, linearizations,
+                                   structure)
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import finite_or_none
 from emseat_sym.runs import DERIVED_GAINS, LAW_ISMC, LAW_SFC, PAPER_GAINS, RUNS, Run, find_run
@@ -75,9 +76,9 @@ class Derivation:
         """The content key of the current law of ``run`` alone (its expressions, the
         package's source), or :attr:`key` where that is not known; None without a key.
 
-        What is built from that law alone (an ideal-current closed loop) is kept under
-        it, so a parameter that changes other laws only (the switching gain that m_s
-        sets) finds it. Read from the cache without SymPy.
+        What is built from that law alone (its printed strings; an ideal-current closed
+        loop of a law without a form, :meth:`law_form`) is kept under it, so a parameter
+        that changes other laws only finds it. Read from the cache without SymPy.
         """
         if self.key is None:
             return None
@@ -87,11 +88,17 @@ class Derivation:
     def law_form(self, run: str):
         """The :class:`~emseat_sym.parametric.LawForm` of ``run``'s law (the structure's
         law and this derivation's values of its gains), or None where its law was not
-        put together from the structure (or without a key). Read without SymPy."""
+        put together from the structure, without a key, or when the cache no longer
+        holds the structure. Read without SymPy."""
         if self.key is None:
             return None
-        forms = ContentCache(_LAW_FORMS_KIND, root=self.__dict__.get("_root")).load(self.key)
-        return forms.get(run) if isinstance(forms, dict) else None
+        root = self.__dict__.get("_root")
+        forms = ContentCache(_LAW_FORMS_KIND, root=root).load(self.key)
+        form = forms.get(run) if isinstance(forms, dict) else None
+        if form is None or not ContentCache(STRUCTURE_KIND, root=root).path(
+                form.structure).is_file():
+            return None
+        return form
 
 
 class DeferredDerivation(Derivation):

@@ -215,7 +215,7 @@ def test_a_loop_with_gains_as_inputs_runs_in_final_lanes(derivation, scenarios, 
     baked = build_function(ismc.run(N)).array_call()
     for r in range(RUNS):
         w = np.vstack([zr[r], d[r]])
-        X, _ = run(initial_state(), w, p[r], pcg[r])
+        X, _ = run(initial_state(), w, p[r], pc[r], g[r])     # the gains read once
         assert np.array_equal(S[:, r], np.asarray(X)[:, -1]), r
         Xb = np.asarray(baked(initial_state(), w, p[r], pc[r])[0])[:, -1]
         close = np.allclose(S[:, r], Xb, rtol=1e-9, atol=1e-12)

@@ -187,3 +187,46 @@ def test_the_study_build_and_the_fastest_build_give_the_same_bits(tmp_path, deri
     d = np.linspace(0.0, 300.0, p.n_steps)
     np.testing.assert_array_equal(study.simulate("ismc", road.zr, d).y,
                                   fast.simulate("ismc", road.zr, d).y)
+
+
+@needs_cc
+def test_a_parameter_that_moves_only_gains_builds_no_loop(tmp_path, derivation,
+                                                          monkeypatch):
+    """The ideal sources' loops are each law's form, its gains inputs of the run: m_s
+    moves the boundary layer's switching gain and the H2 law's 377 gains, and finds both
+    loops; each run agrees with the loop that holds its values to rounding."""
+    from emseat_sym.backends import closed_loop as loops
+    from emseat_sym.backends.loop_io import param_vector
+    from emseat_sym.params import Params
+    from emseat_sym.study import simulate
+    from emseat_sym.study.road import road_from_params
+    from emseat_sym.toolchain.build import build_function
+    p = Params().with_overrides({"t_end": 2.0})
+    cache = tmp_path / "c"
+    runs = ("ismc_boundary", "h2_lqg")
+    simulate.build_simulator(p, derivation=derivation, runs=runs, cache_dir=cache)
+    built_loops = []
+    real = loops.closed_loop
+    monkeypatch.setattr(loops, "closed_loop",
+                        lambda *a, **k: built_loops.append(a) or real(*a, **k))
+    q = p.with_overrides({"m_s": 70.0})
+    sim = simulate.build_simulator(q, runs=runs, cache_dir=cache)
+    assert built_loops == []
+    d, road = sim.derivation, road_from_params(q)
+    w = np.vstack([road.zr, np.zeros(q.n_steps)])
+    ran = {}
+    for run in runs:
+        assert len(d.law_form(run).names) >= 6
+        got = ran[run] = sim.simulate(run, road.zr, np.zeros(q.n_steps)).y
+        baked = build_function(real(d.laws[run], q.sim.dt).run(q.n_steps)).array_call()
+        _, want = baked(sim.initial_state(run), w, param_vector(q), param_vector(q))
+        want = np.asarray(want)
+        scale = np.max(np.abs(want), axis=1, keepdims=True)
+        assert np.max(np.abs(got - want) / scale) < 1e-9, run
+    # the nominal design's gains in the same loop give another run (the H2 law's; the
+    # boundary layer's ε and φ = ε/λ cancel while s stays inside the layer, as here)
+    other = simulate.build_simulator(p, derivation=derivation, runs=("h2_lqg",),
+                                     cache_dir=cache)
+    assert not np.allclose(other.simulate("h2_lqg", road.zr, np.zeros(q.n_steps), at=q).y,
+                           ran["h2_lqg"], rtol=1e-6)
+    assert built_loops == []

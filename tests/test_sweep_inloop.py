@@ -14,6 +14,7 @@ from emseat_sym.backends.loop_io import N_STATE, param_vector
 from emseat_sym.backends.measure_layer import seat_measure_layer
 from emseat_sym.evaluation.metrics import measure_run
 from emseat_sym.evaluation.wk_filter import weighting_sos, weighting_transfer
+from emseat_sym.parametric import form_law
 from emseat_sym.params import Params
 from emseat_sym.runs import CASES, REFERENCE_RUN, get_run, ideal_runs
 from emseat_sym.study.disturbance import disturbance_signal
@@ -42,19 +43,30 @@ def layer(paper_params):
 _LOOPS: dict = {}   # the built single-run loop of each law, as the engine reuses it
 
 
-def _loop(derivation, layer, law, dt: float, n: int):
-    key = (id(derivation), id(layer), law, dt, n)
+def _loop(derivation, layer, law, dt: float, n: int, form: bool = False):
+    """The measured loop of ``law`` and its compiled run: with ``form`` the loop the study
+    runs (the law's form, its gains an input, given here), else the one holding the
+    values (the lanes' of a sweep at one design)."""
+    key = (id(derivation), id(layer), law, dt, n, form)
     if key not in _LOOPS:
-        cl = closed_loop(derivation.laws[law], dt, measures=layer)
-        _LOOPS[key] = (cl, build_function(cl.run(n)).array_call())
+        f = derivation.law_form(law) if form else None
+        if f is not None and f.names:
+            law_f, gains = form_law(f)
+            cl = closed_loop(law_f, dt, measures=layer, gains=gains)
+            run = build_function(cl.run(n)).array_call()
+            call = (lambda *a, run=run, g=np.asarray(f.values): run(*a, g))
+        else:
+            cl = closed_loop(derivation.laws[law], dt, measures=layer)
+            call = build_function(cl.run(n)).array_call()
+        _LOOPS[key] = (cl, call)
     return _LOOPS[key]
 
 
-def _single(derivation, layer, law, params, zr, d, p, pc) -> dict:
+def _single(derivation, layer, law, params, zr, d, p, pc, form: bool = False) -> dict:
     """The layer's measures of one compiled run of the measured loop (CasADi's C of
     the step folded with mapaccum: the single-run engine)."""
     n = params.n_steps
-    cl, call = _loop(derivation, layer, law, params.sim.dt, n)
+    cl, call = _loop(derivation, layer, law, params.sim.dt, n, form)
     x_act = get_actuator("ideal").initial_state(params, get_run(law))
     n_layer = len(layer.state_names)
     further = cl.step.size1_in(0) - x_act.size - n_layer   # a law's own states, at zero
@@ -85,7 +97,7 @@ def test_in_loop_measures_agree_with_the_numpy_measures(paper_study, derivation,
     for (run, case), r in paper_study.results.items():
         if run not in RUNS:
             continue
-        m = _single(derivation, layer, run, pt, r.zr, r.d, p, p)
+        m = _single(derivation, layer, run, pt, r.zr, r.d, p, p, form=True)
         ref = measure_run(r.acc, r.zs, r.ratio * r.zc, r["i_upper"], r["i_lower"],
                           pt.sim.dt, pt.magnet.V_bat)
         got = dict(zip(measure_names(), cell_measures(m, 0, pt.magnet.V_bat, None)))

@@ -141,6 +141,10 @@ class ClosedLoop:
         ``(x7, pc) -> (i_upper, i_lower, xi_next)``: the sampled current law.
     step : casadi.Function
         ``(x7, w = [z_r; d], p, pc) -> (x7_next, y)`` with y as in :data:`OUTPUT_NAMES`.
+    n_gains : int
+        The law's gains that are inputs of the loop (``closed_loop(..., gains=)``): the
+        last entries of ``pc`` in :attr:`step` and :attr:`controller`, the input ``g``
+        of :meth:`run`.
     """
 
     name: str
@@ -148,18 +152,27 @@ class ClosedLoop:
     ode: casadi.Function
     controller: casadi.Function
     step: casadi.Function
+    n_gains: int = 0
 
     def run(self, n_steps: int, base: int = MAPACCUM_BASE) -> casadi.Function:
-        """The whole run: ``(x0, W[2×N], p, pc) -> (X_next[7×N], Y[10×N])``.
+        """The whole run: ``(x0, W[2×N], p, pc) -> (X_next[7×N], Y[10×N])``, and with
+        gains as inputs ``(x0, W, p, pc, g)``, ``g`` their values (:attr:`n_gains`).
 
-        ``p`` and ``pc`` are mapped inputs (12×N); a 12-vector is repeated over the
-        columns, by CasADi in a call with DMs or by
-        :class:`~emseat_sym.toolchain.arraycall.ArrayCall`.
+        ``p`` and ``pc`` (the 12 plant values) are mapped inputs (12×N); a 12-vector is
+        repeated over the columns, by CasADi in a call with DMs or by
+        :class:`~emseat_sym.toolchain.arraycall.ArrayCall`; ``g`` is read once.
         The loop is unrolled in blocks of ``base`` steps (default :data:`MAPACCUM_BASE`);
         every base computes the same numbers, a smaller one gives smaller C that compiles
         faster and runs a little slower.
         """
-        return fold_steps(self.step, f"{self.name}_run", n_steps, base)
+        if not self.n_gains:
+            return fold_steps(self.step, f"{self.name}_run", n_steps, base)
+        x, w, p = (casadi.SX.sym(n, self.step.size1_in(k)) for k, n in enumerate("xwp"))
+        pc, g = casadi.SX.sym("pc", N_PARAM), casadi.SX.sym("g", self.n_gains)
+        held = casadi.Function(f"{self.name}_gstep", [x, w, p, pc, g],
+                               self.step(x, w, p, casadi.vertcat(pc, g)),
+                               ["x", "w", "p", "pc", "g"], ["x_next", "y"], {"cse": True})
+        return fold_steps(held, f"{self.name}_run", n_steps, base, held=(4,))
 
 
 def closed_loop(law: ControllerLaw, dt: float, cse: bool = True,
@@ -219,7 +232,7 @@ def closed_loop(law: ControllerLaw, dt: float, cse: bool = True,
                                  ["x", "pc"], ["i_upper", "i_lower", "xi_next",
                                                *(f"{q}_next" for q in further)], opts)
     return ClosedLoop(name=law.name, dt=float(dt), ode=ode, controller=controller,
-                      step=loop.step)
+                      step=loop.step, n_gains=len(gains))
 
 
 @dataclass(frozen=True)

@@ -56,18 +56,22 @@ if TYPE_CHECKING:
 __all__ = ["ComposedLoop", "composed_loop", "plant_function", "fold_steps"]
 
 
-def _chained(step: casadi.Function, name: str, chain: list) -> casadi.Function:
+def _chained(step: casadi.Function, name: str, chain: list,
+             held: tuple = ()) -> casadi.Function:
     """The functions of ``chain`` called one after another, each one's first output the
     next one's first input, their other inputs and outputs side by side (the graph
-    CasADi's ``mapaccum`` builds over a chain, node for node)."""
+    CasADi's ``mapaccum`` builds over a chain, node for node); the inputs of ``held``
+    (indices) are one input that every call reads as it is."""
     if len(chain) == 1:
         return chain[0]
     n_in, n_out = step.n_in(), step.n_out()
     arg = step.mx_in()
-    given = [[arg[0]]] + [[] for _ in range(1, n_in)]
+    given = [[arg[0]]] + [[arg[i]] if i in held else [] for i in range(1, n_in)]
     made = [[] for _ in range(n_out)]
     for f in chain:
         for i in range(1, n_in):
+            if i in held:
+                continue
             arg[i] = casadi.MX.sym(f"{step.name_in(i)}_{i}", f.sparsity_in(i))
             given[i].append(arg[i])
         res = f.call(arg)
@@ -82,7 +86,8 @@ def _chained(step: casadi.Function, name: str, chain: list) -> casadi.Function:
                            step.name_out(), {})
 
 
-def fold_steps(step: casadi.Function, name: str, n_steps: int, base: int) -> casadi.Function:
+def fold_steps(step: casadi.Function, name: str, n_steps: int, base: int,
+               held=()) -> casadi.Function:
     """``step.mapaccum(name, n_steps, [0], [0], {"base": base})``, the same function and
     the same C, built without CasADi's one level too many.
 
@@ -91,11 +96,16 @@ def fold_steps(step: casadi.Function, name: str, n_steps: int, base: int) -> cas
     digit its loop still builds the next block, base^(k+1) steps that nothing calls (for
     30 000 steps in base 10, a block of 100 000): most of the time of a study's loop. Here
     the blocks stop at the leading digit and the chain is joined the way CasADi joins it.
+
+    The inputs ``held`` (indices) are not mapped: the whole run takes each once, and every
+    step reads it as it is (a law's gains, :meth:`~emseat_sym.backends.closed_loop.ClosedLoop.run`);
+    mapped, hundreds of them would be copied into every column of the run.
     """
     n, base = int(n_steps), int(base)
     if n < 1 or base < 2:
         raise ParameterError(f"n_steps = {n_steps!r}, base = {base!r} are out of range; "
                              "allowed n_steps >= 1 and base >= 2")
+    held = tuple(int(i) for i in held)
     chain, block, left = [], step, n
     while True:
         digit = left % base
@@ -104,8 +114,9 @@ def fold_steps(step: casadi.Function, name: str, n_steps: int, base: int) -> cas
         if left == 0:
             break
         # base calls of the block below, one after another (CasADi's own chain, base -1)
-        block = block.mapaccum(f"{block.name()}_acc{base}", base, 1, {"base": -1})
-    return _chained(step, name, chain)
+        block = (_chained(step, f"{block.name()}_acc{base}", [block] * base, held) if held
+                 else block.mapaccum(f"{block.name()}_acc{base}", base, 1, {"base": -1}))
+    return _chained(step, name, chain, held)
 
 
 @dataclass(frozen=True)

@@ -36,6 +36,7 @@ from emseat_sym.cache import ContentCache
 from emseat_sym.derivation import Derivation, derive
 from emseat_sym.errors import ParameterError
 from emseat_sym.limits import CHUNK_STEPS, study_work
+from emseat_sym.parametric import form_law
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
 from emseat_sym.seat_signals import ACTUATOR_FORCE, END_STOPS, STATES
@@ -288,6 +289,22 @@ class Simulator:
         return Y
 
 
+@dataclass(frozen=True)
+class _WithGains:
+    """A compiled run of a law's form, called as the run of the law: its gains'
+    values given as its last input."""
+
+    call: ArrayCall
+    gains: np.ndarray
+
+    @property
+    def function(self):
+        return self.call.function
+
+    def __call__(self, *args):
+        return self.call(*args, self.gains)
+
+
 def _with_law_states(x0: np.ndarray, fn) -> np.ndarray:
     """``x0`` with the law's further states (an estimator's,
     :attr:`~emseat_sym.symbolic.laws.ControllerLaw.states`) appended at zero: as many
@@ -392,11 +409,26 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
     if isinstance(base, bool) or not isinstance(base, int) or base < 1:
         raise ParameterError(f"base = {base!r} is out of range; allowed 1, 2, ...")
     d = derive(params) if derivation is None else derivation
+    # A loop of the law's form (its gains inputs) serves every value of them: a changed
+    # parameter that only moves gains compiles nothing.
+    forms = {name: d.law_form(name) if act.loop_from_law else None for name in names}
+    forms = {name: f if f is not None and f.names else None for name, f in forms.items()}
 
     def loop(name):
         def build():
-            return act.whole_run(d.laws[name], registry.get_run(name), params, chunk, base)
+            run, form = registry.get_run(name), forms[name]
+            if form is None:
+                return act.whole_run(d.laws[name], run, params, chunk, base)
+            found = form_law(form)
+            if found is None:
+                raise ParameterError(f"the symbolic structure of {name!r} left the cache "
+                                     "while the loops were built; run again")
+            return act.whole_run(found[0], run, params, chunk, base, gains=found[1])
         return build
+
+    def kept(name, call):
+        form = forms[name]
+        return call if form is None else _WithGains(call, np.asarray(form.values, float))
 
     fns, builds = {}, {}
     if engine == "c":
@@ -405,21 +437,23 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
         # ones compile.
         recipes = [Recipe(None if d.key is None else
                           {**act.recipe(registry.get_run(name), params),
-                           "derivation": d.law_key(name) if act.loop_from_law else d.key,
+                           **({"derivation": d.law_key(name) if act.loop_from_law
+                               else d.key} if forms[name] is None
+                              else {"law_form": forms[name].key}),
                            "dt": params.sim.dt, "chunk": chunk,
                            "base": base}, loop(name))
                    for name in names]
         for name, built in zip(names, build_recipes(recipes, cache_dir=cache_dir,
                                                     flags=flags)):
             # NumPy buffers straight into the function: no DM conversion of 30 000 columns.
-            fns[name] = built.array_call()
+            fns[name] = kept(name, built.array_call())
             builds[name] = {"engine": built.engine, "source_sha256": built.source_sha256,
                             "so_path": None if built.so_path is None else str(built.so_path),
                             **act.build_info(registry.get_run(name))}
     else:
         for name in names:
             fn = loop(name)()
-            fns[name] = ArrayCall(fn)
+            fns[name] = kept(name, ArrayCall(fn))
             builds[name] = {"engine": "casadi_vm", "source_sha256": None, "so_path": None,
                             **act.build_info(registry.get_run(name))}
     engines = {b["engine"] for b in builds.values()}

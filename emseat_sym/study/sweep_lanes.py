@@ -23,9 +23,11 @@ form instead: the law the derivation's structure holds, with its gains as inputs
 loop and each point's values of them in the run's controller vector
 (:func:`lane_engines` with ``forms``). The gains of the H2 law alone are 377 numbers
 that change with m_s; a loop holding them is 50 kB of C and some 10 s of the compiler
-per point, the form's is compiled once for the whole grid. Its arithmetic rounds the
-products of gains that the law with the values put in folds exactly, so such a cell
-agrees with that loop's to rounding (about 1e-12 relative), not bit for bit.
+per point, the form's is compiled once for the whole grid. It is the loop a study runs
+(:func:`~emseat_sym.study.simulate.build_simulator`); its arithmetic rounds the products
+of gains that the law with the values put in folds exactly, so a cell agrees with the
+lanes of a sweep at one design, which hold the values, to rounding (about 1e-12
+relative), not bit for bit.
 
 :func:`lanes_apply` says which chunks run so: the ideal current sources, the
 compiled engine and no traces; the others run as before
@@ -42,13 +44,12 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from emseat_sym.backends.loop_io import param_vector
-from emseat_sym.cache import ContentCache
 from emseat_sym.derivation import derivation_key, derive
 from emseat_sym.errors import ParameterError
 from emseat_sym.limits import result_of, usable_cores
 from emseat_sym.evaluation.metrics import reduction_pct
 from emseat_sym.evaluation.wk_filter import weighting_sos
-from emseat_sym.parametric import STRUCTURE_KIND, form_law
+from emseat_sym.parametric import form_law
 from emseat_sym.runs import CASES, REFERENCE_RUN, get_run
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.road import road_from_params
@@ -116,12 +117,7 @@ def _forms(design, laws, forms: bool) -> dict:
     if not forms:
         return dict.fromkeys(laws)
     d = derive(design)
-    out = {}
-    for law in laws:
-        f = d.law_form(law)
-        kept = f is not None and ContentCache(STRUCTURE_KIND).path(f.structure).is_file()
-        out[law] = f if kept else None
-    return out
+    return {law: d.law_form(law) for law in laws}
 
 
 def lane_engines(design, laws, threads: int = 1, forms: bool = False) -> dict:
@@ -133,8 +129,8 @@ def lane_engines(design, laws, threads: int = 1, forms: bool = False) -> dict:
     its form (:meth:`~emseat_sym.derivation.Derivation.law_form`), its gains inputs of
     the loop: one engine serves every design of that structure, and ``gains`` holds the
     values of ``design``, to follow the plant parameters in each run's ``pc``. A sweep
-    that designs the controllers at every point (``retune``) so compiles each law once,
-    and its cells agree with the loop holding the values to rounding (about 1e-12)."""
+    that designs the controllers at every point (``retune``) so compiles each law once;
+    its cells agree with the lanes holding the values to rounding (about 1e-12)."""
     from emseat_sym.backends.lanes import LaneEngine
     from emseat_sym.backends.measure_layer import seat_measure_layer
     dt, n = design.sim.dt, design.n_steps

@@ -58,9 +58,9 @@ class Actuator:
     loop_from_law : bool
         Whether :meth:`whole_run` reads nothing of the derivation but the run's law and
         nothing of the parameters but what :meth:`recipe` and the step name: its compiled
-        loop is then kept under the law's own key
-        (:meth:`~emseat_sym.derivation.Derivation.law_key`), so a parameter that changes
-        other laws finds it.
+        loop is then built from the law's form, its gains inputs
+        (:meth:`~emseat_sym.derivation.Derivation.law_form`), and kept under the form's
+        key, so a parameter that changes the gains finds it.
     end_stops : bool
         Whether the actuator carries an elastomer end stop before each magnet face
         (:mod:`emseat_sym.system.end_stops`), switched by the ``stops`` parameters; its
@@ -102,9 +102,11 @@ class Actuator:
         """Raise ParameterError if the actuator cannot run at ``params`` (before any
         loop is built; none by default)."""
 
-    def whole_run(self, law, run, params: Params, n_steps: int, base: int):
+    def whole_run(self, law, run, params: Params, n_steps: int, base: int, gains=()):
         """The CasADi function of ``n_steps`` steps of ``law`` (the current law of
-        registry entry ``run``), unrolled in blocks of ``base``."""
+        registry entry ``run``), unrolled in blocks of ``base``. An actuator with
+        :attr:`loop_from_law` is also given the law's form (its gains as symbols) with
+        ``gains``, those symbols: the run then takes their values as its last input."""
         raise NotImplementedError
 
     def recipe(self, run, params: Params) -> dict:

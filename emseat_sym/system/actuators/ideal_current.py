@@ -40,9 +40,9 @@ class IdealCurrent(Actuator):
     def runs(self) -> tuple:
         return registry.ideal_runs()
 
-    def whole_run(self, law, run, params: Params, n_steps: int, base: int):
+    def whole_run(self, law, run, params: Params, n_steps: int, base: int, gains=()):
         from emseat_sym.backends.closed_loop import closed_loop
-        return closed_loop(law, params.sim.dt).run(n_steps, base)
+        return closed_loop(law, params.sim.dt, gains=gains).run(n_steps, base)
 
     def recipe(self, run, params: Params) -> dict:
         return {"closed_loop_run": run.name}
