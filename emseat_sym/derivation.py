@@ -15,8 +15,7 @@ from emseat_sym.cache import ContentCache, default_cache_dir, memoized
 from emseat_sym.control.laws import LAWS, get_law
 from emseat_sym.errors import ParameterError
 from emseat_sym.param_reads import record_reads
-from emseat_sym.parametric import (STRUCTURE_KIND, kept_designs, laws_at, linearizations,
-                                   structure)
+from emseat_sym.parametric import form_law, kept_designs, laws_at, linearizations, structure
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import finite_or_none
 from emseat_sym.runs import DERIVED_GAINS, LAW_ISMC, LAW_SFC, PAPER_GAINS, RUNS, Run, find_run
@@ -87,18 +86,32 @@ class Derivation:
 
     def law_form(self, run: str):
         """The :class:`~emseat_sym.parametric.LawForm` of ``run``'s law (the structure's
-        law and this derivation's values of its gains), or None where its law was not
-        put together from the structure, without a key, or when the cache no longer
-        holds the structure. Read without SymPy."""
-        if self.key is None:
-            return None
+        law, this derivation's values of its gains), or None where its law was not put
+        together from the structure or the key is not :func:`derive`'s (a derivation
+        changed by hand). Read without SymPy; derived again where the cache lost it but
+        kept the derivation, so that what runs never depends on what the cache kept."""
         root = self.__dict__.get("_root")
-        forms = ContentCache(_LAW_FORMS_KIND, root=root).load(self.key)
-        form = forms.get(run) if isinstance(forms, dict) else None
-        if form is None or not ContentCache(STRUCTURE_KIND, root=root).path(
-                form.structure).is_file():
-            return None
-        return form
+        forms = None if self.key is None else ContentCache(_LAW_FORMS_KIND,
+                                                           root=root).load(self.key)
+        if forms is None and self.key is not None and ContentCache(
+                "derivation", root=root).path(self.key).is_file():
+            _fresh(self.params, root or str(default_cache_dir()), store=True)
+            forms = ContentCache(_LAW_FORMS_KIND, root=root).load(self.key)
+        return forms.get(run) if isinstance(forms, dict) else None
+
+    def form_law(self, run: str) -> tuple | None:
+        """``(law, gains)``: the structure's law of ``run`` with the gains of
+        :meth:`law_form` as symbols, in its order (SymPy; the structure derived again
+        where the cache lost it); None without a form."""
+        form, root = self.law_form(run), self.__dict__.get("_root")
+        found = None if form is None else form_law(form, root)
+        if form is not None and found is None:
+            _fresh(self.params, root or str(default_cache_dir()), store=True)
+            found = form_law(form, root)
+            if found is None:
+                raise ParameterError(f"the form of {run!r} is not its structure's law; "
+                                     "clear the cache folder (EMSEAT_CACHE_DIR)")
+        return found
 
 
 class DeferredDerivation(Derivation):

@@ -192,9 +192,15 @@ def laws_at(s: Structure, found: dict, ratio, root=None, keys: dict | None = Non
             if forms is not None and s.key:
                 names = tuple(sorted(q.name for q in used))
                 by_name = {q.name: v for q, v in used.items()}
-                forms[run.name] = LawForm(
-                    s.key, run.name, ContentCache.key("law_form", (s.key, run.name, names)),
-                    names, tuple(float(by_name[n]) for n in names))
+                try:        # (a value that is not a number leaves the law without one)
+                    values = tuple(float(by_name[n]) for n in names)
+                except TypeError:
+                    values = None
+                if values is not None and len(set(names)) == len(names):
+                    forms[run.name] = LawForm(
+                        s.key, run.name,
+                        ContentCache.key("law_form", (s.key, run.name, names)), names,
+                        values)
 
             def put(law=law, used=used, template=template, design=design):
                 # the design's own expressions are the template's at its values

@@ -96,8 +96,8 @@ print(f"emseat_controller.c: {len(sources['emseat_controller.c'].splitlines())} 
 # %% [markdown]
 # ## 2. The study: eight runs
 #
-# `run_study` does the above for all four controllers (the ISMC object is already
-# in the cache), generates the road from filtered white noise, runs every
+# `run_study` does the above for all four controllers (each from its law's form, the
+# gains an input of the compiled run), generates the road from filtered white noise, runs every
 # controller on the same road with and without the disturbance, and checks every
 # run for the armature touching a magnet. `study_results` measures the runs;
 # `study_figures` draws them.

@@ -230,3 +230,25 @@ def test_a_parameter_that_moves_only_gains_builds_no_loop(tmp_path, derivation,
     assert not np.allclose(other.simulate("h2_lqg", road.zr, np.zeros(q.n_steps), at=q).y,
                            ran["h2_lqg"], rtol=1e-6)
     assert built_loops == []
+
+
+@needs_cc
+def test_what_runs_does_not_depend_on_what_the_cache_kept(tmp_path, monkeypatch):
+    """A derivation whose structure or forms the cache lost derives them again: a loop
+    built afresh is the law's form again and runs the same numbers, to the bit."""
+    from emseat_sym.params import Params
+    from emseat_sym.study import simulate
+    from emseat_sym.study.road import road_from_params
+    monkeypatch.setenv("EMSEAT_CACHE_DIR", str(tmp_path))
+    p = Params().with_overrides({"t_end": 1.0})
+    run, road = "ismc_boundary", road_from_params(p)
+    d = np.zeros(p.n_steps)
+    first = simulate.build_simulator(p, runs=(run,)).simulate(run, road.zr, d).y
+    for kind in ("derivation_structure", "derivation_law_forms"):
+        lost = list((tmp_path / kind).glob("*.pickle"))
+        assert lost
+        for f in lost:
+            f.unlink()
+        sim = simulate.build_simulator(p, runs=(run,), cache_dir=tmp_path / f"new_{kind}")
+        assert sim.runs[run].function.n_in() == 5, kind      # x0, W, p, pc and the gains
+        np.testing.assert_array_equal(sim.simulate(run, road.zr, d).y, first)

@@ -118,14 +118,19 @@ def _lane_inputs(width: int, n_state: int, n_control: int = N_PARAM):
 
 
 def _seat_state_only(cl: ClosedLoop, what: str) -> None:
-    """Refuse a loop whose state is more than the seat's and ξ for the summary and trace
-    lanes (their layout is the seat's); :func:`lane_final_step` takes any loop."""
+    """Refuse a loop whose state is more than the seat's and ξ, or whose controller reads
+    more than the 12 plant values (gains as inputs), for the summary and trace lanes
+    (their layout is the seat's); :func:`lane_final_step` takes any loop."""
     n = cl.step.size1_in(0)
     if n != N_STATE:
         raise ParameterError(
             f"the {what} lanes carry the loop state of {N_STATE} entries; {cl.name!r} has "
             f"{n} (a law with states of its own); run it in final lanes "
             f"(build_lanes(..., final=True), as a sweep does)")
+    if cl.step.size1_in(3) != N_PARAM:
+        raise ParameterError(f"the {what} lanes read a controller vector of {N_PARAM} "
+                             f"entries; {cl.name!r} reads {cl.step.size1_in(3)} (gains as "
+                             "inputs): run it in final lanes (final=True)")
 
 
 def lane_trace_step(cl: ClosedLoop, width: int) -> casadi.Function:
@@ -326,10 +331,7 @@ def build_lanes(cl: ClosedLoop, width: int, n_steps: int, *, trace: bool = False
             keep_object(key, used, built, cache_dir=cache_dir)
         return built
     kind = "trace" if trace else "summary"
-    if cl.step.size1_in(3) != N_PARAM:
-        raise ParameterError(f"the {kind} lanes read a controller vector of {N_PARAM} "
-                             f"entries; {cl.name!r} reads {cl.step.size1_in(3)} (gains as "
-                             "inputs): run it in final lanes (final=True)")
+    _seat_state_only(cl, kind)
     if engine == "casadi":
         fn = (lane_trace_run(cl, width, n_steps) if trace
               else lane_run(cl, width, n_steps))

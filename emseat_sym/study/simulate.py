@@ -36,7 +36,6 @@ from emseat_sym.cache import ContentCache
 from emseat_sym.derivation import Derivation, derive
 from emseat_sym.errors import ParameterError
 from emseat_sym.limits import CHUNK_STEPS, study_work
-from emseat_sym.parametric import form_law
 from emseat_sym.params import Params, as_params
 from emseat_sym.progress import say
 from emseat_sym.seat_signals import ACTUATOR_FORCE, END_STOPS, STATES
@@ -301,8 +300,8 @@ class _WithGains:
     def function(self):
         return self.call.function
 
-    def __call__(self, *args):
-        return self.call(*args, self.gains)
+    def __call__(self, *args, **kwargs):
+        return self.call(*args, self.gains, **kwargs)
 
 
 def _with_law_states(x0: np.ndarray, fn) -> np.ndarray:
@@ -416,14 +415,11 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
 
     def loop(name):
         def build():
-            run, form = registry.get_run(name), forms[name]
-            if form is None:
+            run = registry.get_run(name)
+            if forms[name] is None:
                 return act.whole_run(d.laws[name], run, params, chunk, base)
-            found = form_law(form)
-            if found is None:
-                raise ParameterError(f"the symbolic structure of {name!r} left the cache "
-                                     "while the loops were built; run again")
-            return act.whole_run(found[0], run, params, chunk, base, gains=found[1])
+            law, gains = d.form_law(name)
+            return act.whole_run(law, run, params, chunk, base, gains=gains)
         return build
 
     def kept(name, call):

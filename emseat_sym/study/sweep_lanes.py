@@ -49,7 +49,6 @@ from emseat_sym.errors import ParameterError
 from emseat_sym.limits import result_of, usable_cores
 from emseat_sym.evaluation.metrics import reduction_pct
 from emseat_sym.evaluation.wk_filter import weighting_sos
-from emseat_sym.parametric import form_law
 from emseat_sym.runs import CASES, REFERENCE_RUN, get_run
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.road import road_from_params
@@ -151,18 +150,12 @@ def lane_engines(design, laws, threads: int = 1, forms: bool = False) -> dict:
             """The measured loop of ``law``, built only if no object is found."""
             def make():
                 from emseat_sym.backends.closed_loop import closed_loop  # SymPy
-                f = form_of[law]
-                found = None
-                if f is not None:
-                    found = form_law(f)
-                if found is not None:
-                    return closed_loop(found[0], dt, measures=layer, gains=found[1])
-                if f is not None:
-                    raise ParameterError(f"the symbolic structure of {law!r} left the "
-                                         "cache while the sweep started; run it again")
                 with deriving:
                     if not derived:
                         derived.append(derive(design))
+                if form_of[law] is not None:
+                    law_f, gains = derived[0].form_law(law)
+                    return closed_loop(law_f, dt, measures=layer, gains=gains)
                 return closed_loop(derived[0].laws[law], dt, measures=layer)
             return make
 
