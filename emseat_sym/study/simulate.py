@@ -422,6 +422,12 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
             return act.whole_run(law, run, params, chunk, base, gains=gains)
         return build
 
+    def source(name):
+        """What the loop of ``name`` is built from, as its recipe names it."""
+        if forms[name] is not None:
+            return {"law_form": forms[name].key}
+        return {"derivation": d.law_key(name) if act.loop_from_law else d.key}
+
     def kept(name, call):
         form = forms[name]
         return call if form is None else _WithGains(call, np.asarray(form.values, float))
@@ -432,10 +438,7 @@ def build_simulator(params: Params | None = None, derivation: Derivation | None 
         # to find their C's hash; the others are built one at a time while the previous
         # ones compile.
         recipes = [Recipe(None if d.key is None else
-                          {**act.recipe(registry.get_run(name), params),
-                           **({"derivation": d.law_key(name) if act.loop_from_law
-                               else d.key} if forms[name] is None
-                              else {"law_form": forms[name].key}),
+                          {**act.recipe(registry.get_run(name), params), **source(name),
                            "dt": params.sim.dt, "chunk": chunk,
                            "base": base}, loop(name))
                    for name in names]
