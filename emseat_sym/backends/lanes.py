@@ -330,8 +330,6 @@ def build_lanes(cl: ClosedLoop, width: int, n_steps: int, *, trace: bool = False
         if key is not None:
             keep_object(key, used, built, cache_dir=cache_dir)
         return built
-    kind = "trace" if trace else "summary"
-    _seat_state_only(cl, kind)
     if engine == "casadi":
         fn = (lane_trace_run(cl, width, n_steps) if trace
               else lane_run(cl, width, n_steps))
@@ -339,6 +337,7 @@ def build_lanes(cl: ClosedLoop, width: int, n_steps: int, *, trace: bool = False
     if engine != "lane_c":
         raise ParameterError(f"engine = {engine!r} is not allowed; choose one of "
                              f"{', '.join(LANE_ENGINES)}")
+    kind = "trace" if trace else "summary"
     name = f"{cl.name}_lanec{width}_{kind}_{n_steps}"
     one = lane_trace_step(cl, 1) if trace else lane_step(cl, 1)
     source = run_c_source(one, name, width, n_steps, kind, N_STATE, N_PARAM,

@@ -109,16 +109,6 @@ def _road(pt):
     return road
 
 
-def _forms(design, laws, forms: bool) -> dict:
-    """Law → the :class:`~emseat_sym.parametric.LawForm` its lanes run for ``design``
-    (None: the law with the design's values put in), with ``forms`` for every law the
-    structure gives whose structure the cache still holds."""
-    if not forms:
-        return dict.fromkeys(laws)
-    d = derive(design)
-    return {law: d.law_form(law) for law in laws}
-
-
 def lane_engines(design, laws, threads: int = 1, forms: bool = False) -> dict:
     """This process's compiled lane runs with the measures layer for the controllers
     designed at ``design``, law → (engine, layer, gains), built once, then reused.
@@ -134,7 +124,10 @@ def lane_engines(design, laws, threads: int = 1, forms: bool = False) -> dict:
     from emseat_sym.backends.measure_layer import seat_measure_layer
     dt, n = design.sim.dt, design.n_steps
     key = derivation_key(design)
-    form_of = _forms(design, laws, forms)
+    # each law's form (None: its loop holds the design's values); cached, it is read
+    # without SymPy
+    d = derive(design) if forms else None
+    form_of = {law: None if d is None else d.law_form(law) for law in laws}
 
     def engine_key(law):
         f = form_of[law]
@@ -152,7 +145,7 @@ def lane_engines(design, laws, threads: int = 1, forms: bool = False) -> dict:
                 from emseat_sym.backends.closed_loop import closed_loop  # SymPy
                 with deriving:
                     if not derived:
-                        derived.append(derive(design))
+                        derived.append(derive(design) if d is None else d)
                 if form_of[law] is not None:
                     law_f, gains = derived[0].form_law(law)
                     return closed_loop(law_f, dt, measures=layer, gains=gains)
