@@ -19,6 +19,7 @@ from emseat_sym.params import Params
 from emseat_sym.runs import CASES, REFERENCE_RUN, get_run, ideal_runs
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.road import road_from_params
+from emseat_sym.study.simulate import SIMULATOR_BASE, SIMULATOR_CFLAGS
 from emseat_sym.study.sweep import sweep
 from emseat_sym.study.sweep_lanes import cell_measures
 from emseat_sym.study.sweep_results import measure_names
@@ -43,6 +44,12 @@ def layer(paper_params):
 _LOOPS: dict = {}   # the built single-run loop of each law, as the engine reuses it
 
 
+def _built(function):
+    """The compiled run, cut for compile time as the study's loops are (the same bits as
+    base 200 at ``-O3``, in a fraction of gcc's time)."""
+    return build_function(function, flags=SIMULATOR_CFLAGS).array_call()
+
+
 def _loop(derivation, layer, law, dt: float, n: int, form: bool = False):
     """The measured loop of ``law`` and its compiled run: with ``form`` the loop the study
     runs (the law's form, its gains an input, given here), else the one holding the
@@ -53,11 +60,11 @@ def _loop(derivation, layer, law, dt: float, n: int, form: bool = False):
         if f is not None and f.names:
             law_f, gains = form_law(f)
             cl = closed_loop(law_f, dt, measures=layer, gains=gains)
-            run = build_function(cl.run(n)).array_call()
+            run = _built(cl.run(n, SIMULATOR_BASE))
             call = (lambda *a, run=run, g=np.asarray(f.values): run(*a, g))
         else:
             cl = closed_loop(derivation.laws[law], dt, measures=layer)
-            call = build_function(cl.run(n)).array_call()
+            call = _built(cl.run(n, SIMULATOR_BASE))
         _LOOPS[key] = (cl, call)
     return _LOOPS[key]
 
