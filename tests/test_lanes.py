@@ -6,7 +6,7 @@ import pytest
 from emseat_sym.backends.closed_loop import closed_loop
 from emseat_sym.backends.loop_io import (OUTPUT_NAMES, PARAM_NAMES, STATE_NAMES, initial_state,
                                          param_vector)
-from emseat_sym.backends.lane_codegen import step_c
+from emseat_sym.backends.lane_codegen import LANE_CFLAGS, LANE_QUICK_CFLAGS, step_c
 from emseat_sym.backends.lanes import (SUMMARY_NAMES, LaneEngine, build_lanes, lane_step,
                                        lanes_batch)
 from emseat_sym.errors import ParameterError
@@ -168,6 +168,12 @@ def test_a_measured_loops_final_lanes_equal_its_single_runs(derivation, scenario
         X, Y = run(x0, np.vstack([zr[r], d[r]]), p[r], pc[r])
         assert np.array_equal(S[:, r], np.asarray(X)[:, -1]), r
         assert np.asarray(Y).shape[0] == len(OUTPUT_NAMES)      # y without the layer
+    # the quick build of a small sweep, and no optimisation at all (each helper inlined
+    # into every clone: a call left out of line took another ABI and crashed at -Og)
+    for flags in (LANE_QUICK_CFLAGS, tuple("-O0" if f == "-O3" else f for f in LANE_CFLAGS)):
+        other = LaneEngine(cl, N, width=4, threads=1, final=True, flags=flags)
+        assert other.built.so_path != engine.built.so_path
+        assert np.array_equal(other.run(p, zr, d, pc=pc, x0=x0)["state"], S), flags
     with pytest.raises(ParameterError, match="x0 is needed"):
         engine.run(p, zr)
     with pytest.raises(ParameterError, match="lane_c engine"):

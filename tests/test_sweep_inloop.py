@@ -10,8 +10,10 @@ import numpy as np
 import pytest
 
 from emseat_sym.backends.closed_loop import closed_loop
+from emseat_sym.backends.lane_codegen import LANE_QUICK_CFLAGS
 from emseat_sym.backends.loop_io import N_STATE, param_vector
 from emseat_sym.backends.measure_layer import seat_measure_layer
+from emseat_sym.errors import ParameterError
 from emseat_sym.evaluation.metrics import measure_run
 from emseat_sym.evaluation.wk_filter import weighting_sos, weighting_transfer
 from emseat_sym.parametric import form_law
@@ -199,6 +201,10 @@ def test_a_retuned_sweep_compiles_each_law_once_and_agrees_with_its_studies():
     keys = list(sweep_lanes._ENGINES)
     assert sorted(k[-1] for k in keys) == sorted({REFERENCE_RUN, *laws})
     assert all(k[0] == "form" for k in keys)
+    # a sweep of a few runs per law compiles its lanes for compile time
+    assert all(k[-2] == LANE_QUICK_CFLAGS for k in keys)
+    with pytest.raises(ParameterError, match="build = 'fast' is not allowed"):
+        sweep_lanes.lane_engines(Params(), laws, build="fast")
     traced = sweep(measures="traces", **kw)
     assert loop.attrs["measures"] == "loop" and traced.attrs["measures"] == "traces"
     for name in EXACT:

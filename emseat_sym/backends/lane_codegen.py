@@ -44,7 +44,7 @@ from emseat_sym.errors import CodegenError
 from emseat_sym.toolchain.build import BuiltFunction, load_external
 from emseat_sym.toolchain.compiler import compile_shared
 
-__all__ = ["LANE_CFLAGS", "step_c", "run_c_source", "build_lane_run"]
+__all__ = ["LANE_CFLAGS", "LANE_QUICK_CFLAGS", "step_c", "run_c_source", "build_lane_run"]
 
 LANE_CFLAGS: tuple[str, ...] = ("-O3", "-fPIC", "-shared", "-ffp-contract=off",
                                 "-fno-math-errno")
@@ -52,6 +52,12 @@ LANE_CFLAGS: tuple[str, ...] = ("-O3", "-fPIC", "-shared", "-ffp-contract=off",
 which lets ``sqrt`` compile to the (correctly rounded, vectorisable) instruction instead
 of a library call kept for setting ``errno`` on a negative argument; no result changes.
 No ``-march``: the object must run on any x86-64 (SSE2), as the rest of the toolkit's."""
+
+LANE_QUICK_CFLAGS: tuple[str, ...] = tuple("-O1" if f == "-O3" else f for f in LANE_CFLAGS)
+""":data:`LANE_CFLAGS` at ``-O1``, for lane runs used a few times: gcc takes about half
+of ``-O3``'s time on them (2.2 s against 4.2 s for the ISMC law's measured loop, 5.5 s
+against 10 s for the H2 law's) and the runs take up to a third longer (1.5 ms against
+1.2 ms per 30 s run); the results are the same to the last bit."""
 
 # GCC/Clang vector extensions: arithmetic is elementwise IEEE, a comparison gives an
 # integer vector of -1 (true) or 0, so selections are written with bit masks.
@@ -93,27 +99,30 @@ typedef double casadi_real;
 typedef double vd __attribute__ ((vector_size (8*W)));
 typedef long long vl __attribute__ ((vector_size (8*W)));
 #define LANE_SEL(m, x, y) ((vd) (((m) & (vl) (x)) | (~(m) & (vl) (y))))
+/* Every helper is inlined at any optimisation level: a call left out of line would pass
+   the vectors by another ABI than the AVX clones expect. */
+#define LANE_INLINE static inline __attribute__ ((always_inline))
 static const double lane_one_ = 1.0, lane_minus_one_ = -1.0;
-static inline vd lane_splat(double c) { vd v; int l; for (l=0; l<W; ++l) v[l] = c; return v; }
-static inline vd lane_bool(vl m) { return (vd) (m & (vl) lane_splat(lane_one_)); }
+LANE_INLINE vd lane_splat(double c) { vd v; int l; for (l=0; l<W; ++l) v[l] = c; return v; }
+LANE_INLINE vd lane_bool(vl m) { return (vd) (m & (vl) lane_splat(lane_one_)); }
 /* c ? x : 0 with c a double: any nonzero c (NaN too) is true */
-static inline vd lane_if_else_zero(vd c, vd x) { return (vd) ((c != 0.) & (vl) x); }
-static inline vd lane_fabs(vd x) {
+LANE_INLINE vd lane_if_else_zero(vd c, vd x) { return (vd) ((c != 0.) & (vl) x); }
+LANE_INLINE vd lane_fabs(vd x) {
   return (vd) ((vl) x & ~(vl) lane_splat(-0.0)); }
 /* x<0 ? -1 : x>0 ? 1 : x */
-static inline vd lane_sign(vd x) {
+LANE_INLINE vd lane_sign(vd x) {
   vl lt = x < 0., gt = x > 0.;
   return LANE_SEL(lt, lane_splat(lane_minus_one_), LANE_SEL(gt, lane_splat(lane_one_), x)); }
 /* fmin: the smaller, the number if one is NaN; x for equal arguments */
-static inline vd lane_fmin(vd x, vd y) {
+LANE_INLINE vd lane_fmin(vd x, vd y) {
   vl pick_y = ~(x < y) & ((y < x) | (x != x));
   return LANE_SEL(pick_y, y, x); }
-static inline vd lane_fmax(vd x, vd y) {
+LANE_INLINE vd lane_fmax(vd x, vd y) {
   vl pick_y = ~(x > y) & ((y > x) | (x != x));
   return LANE_SEL(pick_y, y, x); }
-static inline vd lane_sqrt(vd x) { vd r; int l; for (l=0; l<W; ++l) r[l] = sqrt(x[l]); return r; }
-static inline vd lane_load(const double* p) { vd v; memcpy(&v, p, sizeof v); return v; }
-static inline void lane_store(double* p, vd v) { memcpy(p, &v, sizeof v); }
+LANE_INLINE vd lane_sqrt(vd x) { vd r; int l; for (l=0; l<W; ++l) r[l] = sqrt(x[l]); return r; }
+LANE_INLINE vd lane_load(const double* p) { vd v; memcpy(&v, p, sizeof v); return v; }
+LANE_INLINE void lane_store(double* p, vd v) { memcpy(p, &v, sizeof v); }
 """
 
 
@@ -163,7 +172,7 @@ def step_c(fn: casadi.Function, name: str) -> str:
             raise CodegenError(f"operation {op} in {fn.name()!r} has no lane C form")
     n_w = max(fn.sz_w(), 1)
     decl = ", ".join(f"a{i}" for i in range(n_w))
-    lines = [f"static inline __attribute__ ((always_inline)) void {name}({', '.join(params)}) {{", f"  vd {decl};"]
+    lines = [f"LANE_INLINE void {name}({', '.join(params)}) {{", f"  vd {decl};"]
     lines += [f"  {s}" for s in body]
     lines += ["}", ""]
     return "\n".join(lines)

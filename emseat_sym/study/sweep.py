@@ -302,7 +302,7 @@ def _local_pool(workers: int, plan: SweepPlan, engine: str, n_tasks: int,
     if forked and (inloop or not plan.retune):   # (retuned lanes: one form per law)
         say(progress, f"{_label(progress)}: {_BUILDING}")
         if inloop:
-            engines = lane_engines(plan.nominal, plan.simulated_laws, forms=plan.retune)
+            engines = lane_engines(plan.nominal, plan.simulated_laws, plan.retune, plan.build)
             chunk = chunk or default_chunk(plan.n_scenarios)
             for scenarios in {chunk, plan.n_scenarios % chunk} - {0}:
                 prepare_lane_calls(engines, scenarios * len(plan.cases))

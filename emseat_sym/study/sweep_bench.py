@@ -119,7 +119,7 @@ def sweep_benchmark(n_runs: int = 10_000, params: Params | None = None,
     # as build_seconds); the timed sweeps load them, as every later sweep does.
     t0 = time.perf_counter()
     if lanes_apply("loop", (), "c", plan.actuator):
-        lane_engines(plan.nominal, plan.simulated_laws)
+        lane_engines(plan.nominal, plan.simulated_laws, build=plan.build)
     build_s = time.perf_counter() - t0
     forget_simulators()                      # the sweep loads its own, counted
     start = worker_context().get_start_method()

@@ -287,7 +287,11 @@ steps at ``-O3``) takes about 1 ms less than the study's build of a 30 s run, an
 0.6 s more of the compiler's time per loop: it pays from about 500 runs of a law. Below
 that (an ensemble of a few dozen road seeds, a small grid) the study's build is the
 quicker, and the loops a study compiled before are loaded as they are. Every build gives
-the same numbers to the last bit."""
+the same numbers to the last bit. Its lane runs, with the measures in the loop, are
+compiled at ``-O1`` (:data:`~emseat_sym.backends.lane_codegen.LANE_QUICK_CFLAGS`) the
+same way: that saves 2–5 s of the compiler per law and costs up to 0.35 ms per run, so it
+would pay up to some 7,000 runs of a law; the one threshold keeps the fastest lanes for
+every sweep of 500 runs of a law or more."""
 
 
 @dataclass(frozen=True)

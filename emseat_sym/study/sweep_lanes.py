@@ -63,7 +63,7 @@ MEASURE_MODES = ("loop", "traces")
 """Where a sweep computes its measures: ``loop`` inside the compiled loop on the lane
 engine where a chunk allows it, ``traces`` with NumPy over each run's traces."""
 
-_ENGINES: dict = {}              # per process: (design or form key, dt, N, law) -> (engine, layer)
+_ENGINES: dict = {}   # per process: (design or form key, dt, N, flags, law) -> (engine, layer)
 _ENGINE_LIMIT = 64
 _ROADS: dict = {}                # per process: road_profile's arguments -> RoadProfile
 _ROAD_LIMIT = 64
@@ -109,9 +109,15 @@ def _road(pt):
     return road
 
 
-def lane_engines(design, laws, threads: int = 1, forms: bool = False) -> dict:
+def lane_engines(design, laws, forms: bool = False, build: str = "sweep",
+                 threads: int = 1) -> dict:
     """This process's compiled lane runs with the measures layer for the controllers
     designed at ``design``, law → (engine, layer, gains), built once, then reused.
+
+    ``build`` is the sweep's (:attr:`~emseat_sym.study.sweep_grid.SweepPlan.build`):
+    ``sweep`` compiles for the fastest run, ``study`` (a sweep of a few runs per law) at
+    :data:`~emseat_sym.backends.lane_codegen.LANE_QUICK_CFLAGS`, in about half of the
+    compiler's time; both give the same numbers.
 
     Without ``forms`` each law's loop holds the design's values (``gains`` is empty).
     With ``forms`` a law put together from the derivation's structure runs the loop of
@@ -120,8 +126,12 @@ def lane_engines(design, laws, threads: int = 1, forms: bool = False) -> dict:
     values of ``design``, to follow the plant parameters in each run's ``pc``. A sweep
     that designs the controllers at every point (``retune``) so compiles each law once;
     its cells agree with the lanes holding the values to rounding (about 1e-12)."""
+    from emseat_sym.backends.lane_codegen import LANE_CFLAGS, LANE_QUICK_CFLAGS
     from emseat_sym.backends.lanes import LaneEngine
     from emseat_sym.backends.measure_layer import seat_measure_layer
+    if build not in ("sweep", "study"):
+        raise ParameterError(f"build = {build!r} is not allowed; choose sweep or study")
+    flags = LANE_CFLAGS if build == "sweep" else LANE_QUICK_CFLAGS
     dt, n = design.sim.dt, design.n_steps
     key = derivation_key(design)
     # each law's form (None: its loop holds the design's values); cached, it is read
@@ -131,7 +141,7 @@ def lane_engines(design, laws, threads: int = 1, forms: bool = False) -> dict:
 
     def engine_key(law):
         f = form_of[law]
-        return (key, dt, n, law) if f is None else ("form", f.key, dt, n, law)
+        return (key, dt, n, flags, law) if f is None else ("form", f.key, dt, n, flags, law)
 
     missing = [law for law in laws if engine_key(law) not in _ENGINES]
     if missing:
@@ -161,7 +171,8 @@ def lane_engines(design, laws, threads: int = 1, forms: bool = False) -> dict:
             parts.update({"law": law, "dt": dt, "measures": {
                 "sos": [list(r) for r in layer.sos], "window": layer.window,
                 "blocks": layer.blocks}})
-            return LaneEngine(loop(law), n, threads=threads, final=True, parts=parts)
+            return LaneEngine(loop(law), n, threads=threads, final=True, parts=parts,
+                              flags=flags)
 
         while len(_ENGINES) + len(missing) > _ENGINE_LIMIT and _ENGINES:
             _ENGINES.pop(next(iter(_ENGINES)))
@@ -227,7 +238,7 @@ def evaluate_chunk_lanes(task) -> dict:
 
 def _group(task, act, design, ks, values, contact_t) -> None:
     """The runs of scenarios ``ks`` (one design) into ``values`` and ``contact_t``."""
-    engines = lane_engines(design, task.simulated, forms=task.retune)
+    engines = lane_engines(design, task.simulated, task.retune, task.build)
     n, dt = design.n_steps, design.sim.dt
     kept = {law: j for j, law in enumerate(task.laws)}
     rows = [(k, c) for k in ks for c in range(len(task.cases))]
