@@ -6,12 +6,14 @@ import pytest
 from emseat_sym.backends.closed_loop import closed_loop
 from emseat_sym.backends.loop_io import (OUTPUT_NAMES, PARAM_NAMES, STATE_NAMES, initial_state,
                                          param_vector)
-from emseat_sym.backends.lane_codegen import LANE_CFLAGS, LANE_QUICK_CFLAGS, step_c
+from emseat_sym.backends.lane_codegen import LANE_CFLAGS, step_c
 from emseat_sym.backends.lanes import (SUMMARY_NAMES, LaneEngine, build_lanes, lane_step,
                                        lanes_batch)
+from emseat_sym.backends.run_engine import RunEngine
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.study.road import road_from_params
+from emseat_sym.study.simulate import SIMULATOR_BASE, SIMULATOR_CFLAGS
 from emseat_sym.toolchain.build import build_function
 from emseat_sym.toolchain.compiler import find_compiler
 
@@ -168,12 +170,22 @@ def test_a_measured_loops_final_lanes_equal_its_single_runs(derivation, scenario
         X, Y = run(x0, np.vstack([zr[r], d[r]]), p[r], pc[r])
         assert np.array_equal(S[:, r], np.asarray(X)[:, -1]), r
         assert np.asarray(Y).shape[0] == len(OUTPUT_NAMES)      # y without the layer
-    # the quick build of a small sweep, and no optimisation at all (each helper inlined
-    # into every clone: a call left out of line took another ABI and crashed at -Og)
-    for flags in (LANE_QUICK_CFLAGS, tuple("-O0" if f == "-O3" else f for f in LANE_CFLAGS)):
-        other = LaneEngine(cl, N, width=4, threads=1, final=True, flags=flags)
-        assert other.built.so_path != engine.built.so_path
-        assert np.array_equal(other.run(p, zr, d, pc=pc, x0=x0)["state"], S), flags
+    # at other optimisation levels, none at all included (each helper is inlined into
+    # every clone: a call left out of line took another ABI and crashed at -O0 and -Og)
+    flags = tuple("-O0" if f == "-O3" else f for f in LANE_CFLAGS)
+    other = LaneEngine(cl, N, width=4, threads=1, final=True, flags=flags)
+    assert other.built.so_path != engine.built.so_path
+    assert np.array_equal(other.run(p, zr, d, pc=pc, x0=x0)["state"], S)
+    # a small sweep's engine: the whole run as the study compiles it, run by run
+    whole = RunEngine(cl, N, base=SIMULATOR_BASE, flags=SIMULATOR_CFLAGS)
+    assert (whole.n_state, whole.n_control) == (engine.n_state, engine.n_control)
+    assert np.array_equal(whole.run(p, whole.roads(zr, d), pc=pc, x0=x0)["state"], S)
+    with pytest.raises(ParameterError, match="x0 is needed"):
+        whole.run(p, whole.roads(zr, d), pc=pc)
+    with pytest.raises(ParameterError, match="pass what roads"):
+        whole.run(p, zr, pc=pc, x0=x0)
+    with pytest.raises(ParameterError, match=r"d has shape \(6, 10\)"):
+        whole.roads(zr, d[:, :10])
     with pytest.raises(ParameterError, match="x0 is needed"):
         engine.run(p, zr)
     with pytest.raises(ParameterError, match="lane_c engine"):

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from emseat_sym.backends.closed_loop import closed_loop
-from emseat_sym.backends.lane_codegen import LANE_QUICK_CFLAGS
+from emseat_sym.backends.run_engine import RunEngine
 from emseat_sym.backends.loop_io import N_STATE, param_vector
 from emseat_sym.backends.measure_layer import seat_measure_layer
 from emseat_sym.errors import ParameterError
@@ -22,6 +22,7 @@ from emseat_sym.runs import CASES, REFERENCE_RUN, get_run, ideal_runs
 from emseat_sym.study.disturbance import disturbance_signal
 from emseat_sym.study.road import road_from_params
 from emseat_sym.study.simulate import SIMULATOR_BASE, SIMULATOR_CFLAGS
+from emseat_sym.study import sweep_grid
 from emseat_sym.study.sweep import sweep
 from emseat_sym.study.sweep_lanes import cell_measures
 from emseat_sym.study.sweep_results import measure_names
@@ -119,10 +120,31 @@ def test_in_loop_measures_agree_with_the_numpy_measures(paper_study, derivation,
         assert m["contact_k"][0] == math.inf
 
 
+GRID = dict(grid={"m_s": "70,95"}, seeds=[0, 3], workers=1, progress=False, plots=False)
+
+
 @pytest.fixture(scope="module")
 def lanes_sweep():
-    return sweep(grid={"m_s": "70,95"}, seeds=[0, 3], workers=1, progress=False,
-                 plots=False)
+    """A small sweep on the lane engine (as one of 500 runs of a law or more runs)."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(sweep_grid, "STUDY_BUILD_RUNS", 1)
+        out = sweep(**GRID)
+    assert out.attrs["measures"] == "loop"
+    return out
+
+
+def test_a_small_sweep_runs_the_whole_runs_and_gives_the_lanes_cells(lanes_sweep):
+    """Below 500 runs of a law the measured loops run as the study compiles them, one
+    scenario after another: the cells are the lanes' to the last bit."""
+    from emseat_sym.study import sweep_lanes
+    sweep_lanes.forget_engines()
+    small = sweep(**GRID)
+    assert small.attrs["measures"] == "loop"
+    engines = [e for e, _ in sweep_lanes._ENGINES.values()]
+    assert engines and all(isinstance(e, RunEngine) for e in engines)
+    for name in measure_names():
+        np.testing.assert_array_equal(small[name].values, lanes_sweep[name].values,
+                                      err_msg=name)
 
 
 def test_every_lane_cell_equals_the_single_compiled_run(lanes_sweep, derivation, layer):
@@ -201,8 +223,8 @@ def test_a_retuned_sweep_compiles_each_law_once_and_agrees_with_its_studies():
     keys = list(sweep_lanes._ENGINES)
     assert sorted(k[-1] for k in keys) == sorted({REFERENCE_RUN, *laws})
     assert all(k[0] == "form" for k in keys)
-    # a sweep of a few runs per law compiles its lanes for compile time
-    assert all(k[-2] == LANE_QUICK_CFLAGS for k in keys)
+    # a sweep of a few runs per law runs each law's whole run, compiled as a study does
+    assert all(isinstance(sweep_lanes._ENGINES[k][0], RunEngine) for k in keys)
     with pytest.raises(ParameterError, match="build = 'fast' is not allowed"):
         sweep_lanes.lane_engines(Params(), laws, build="fast")
     traced = sweep(measures="traces", **kw)

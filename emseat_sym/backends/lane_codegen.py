@@ -44,7 +44,7 @@ from emseat_sym.errors import CodegenError
 from emseat_sym.toolchain.build import BuiltFunction, load_external
 from emseat_sym.toolchain.compiler import compile_shared
 
-__all__ = ["LANE_CFLAGS", "LANE_QUICK_CFLAGS", "step_c", "run_c_source", "build_lane_run"]
+__all__ = ["LANE_CFLAGS", "step_c", "run_c_source", "build_lane_run"]
 
 LANE_CFLAGS: tuple[str, ...] = ("-O3", "-fPIC", "-shared", "-ffp-contract=off",
                                 "-fno-math-errno")
@@ -52,12 +52,6 @@ LANE_CFLAGS: tuple[str, ...] = ("-O3", "-fPIC", "-shared", "-ffp-contract=off",
 which lets ``sqrt`` compile to the (correctly rounded, vectorisable) instruction instead
 of a library call kept for setting ``errno`` on a negative argument; no result changes.
 No ``-march``: the object must run on any x86-64 (SSE2), as the rest of the toolkit's."""
-
-LANE_QUICK_CFLAGS: tuple[str, ...] = tuple("-O1" if f == "-O3" else f for f in LANE_CFLAGS)
-""":data:`LANE_CFLAGS` at ``-O1``, for lane runs used a few times: gcc takes about half
-of ``-O3``'s time on them (2.2 s against 4.2 s for the ISMC law's measured loop, 5.5 s
-against 10 s for the H2 law's) and the runs take up to a third longer (1.5 ms against
-1.2 ms per 30 s run); the results are the same to the last bit."""
 
 # GCC/Clang vector extensions: arithmetic is elementwise IEEE, a comparison gives an
 # integer vector of -1 (true) or 0, so selections are written with bit masks.

@@ -287,11 +287,11 @@ steps at ``-O3``) takes about 1 ms less than the study's build of a 30 s run, an
 0.6 s more of the compiler's time per loop: it pays from about 500 runs of a law. Below
 that (an ensemble of a few dozen road seeds, a small grid) the study's build is the
 quicker, and the loops a study compiled before are loaded as they are. Every build gives
-the same numbers to the last bit. Its lane runs, with the measures in the loop, are
-compiled at ``-O1`` (:data:`~emseat_sym.backends.lane_codegen.LANE_QUICK_CFLAGS`) the
-same way: that saves 2–5 s of the compiler per law and costs up to 0.35 ms per run, so it
-would pay up to some 7,000 runs of a law; the one threshold keeps the fastest lanes for
-every sweep of 500 runs of a law or more."""
+the same numbers to the last bit. With the measures in the loop, the same threshold picks the
+engine: below it each law's measured loop is compiled as a study compiles it and run one
+scenario after another (:class:`~emseat_sym.backends.run_engine.RunEngine`, a few tenths
+of a second of gcc per law), from it on as a lane run (4–10 s of gcc per law, then about
+1.2 ms per 30 s run against 3–5 ms); the cells are the same to the last bit."""
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,12 @@ of gains that the law with the values put in folds exactly, so a cell agrees wit
 lanes of a sweep at one design, which hold the values, to rounding (about 1e-12
 relative), not bit for bit.
 
+A sweep of fewer than 500 runs of a law (:attr:`~emseat_sym.study.sweep_grid.SweepPlan.build`
+``study``) runs the same measured loops one scenario after another instead
+(:class:`~emseat_sym.backends.run_engine.RunEngine`): their whole runs, compiled as a
+study compiles its loops, cost the compiler a tenth of the lane runs, and give the same
+cells to the last bit.
+
 :func:`lanes_apply` says which chunks run so: the ideal current sources, the
 compiled engine and no traces; the others run as before
 (:func:`~emseat_sym.study.sweep.evaluate_chunk`).
@@ -89,6 +95,8 @@ def prepare_lane_calls(engines: dict, runs: int) -> None:
     ``Function.map`` over its lane-blocks, some 30 ms of CasADi's work per law), so that
     workers forked afterwards start with them instead of each building its own."""
     for engine, *_ in engines.values():
+        if not hasattr(engine, "compiled_call"):  # a RunEngine: one call, made when built
+            continue
         blocks = -(-int(runs) // engine.width)
         while blocks > 0:
             engine.compiled_call(min(blocks, engine.blocks_per_call))
@@ -115,9 +123,10 @@ def lane_engines(design, laws, forms: bool = False, build: str = "sweep",
     designed at ``design``, law → (engine, layer, gains), built once, then reused.
 
     ``build`` is the sweep's (:attr:`~emseat_sym.study.sweep_grid.SweepPlan.build`):
-    ``sweep`` compiles for the fastest run, ``study`` (a sweep of a few runs per law) at
-    :data:`~emseat_sym.backends.lane_codegen.LANE_QUICK_CFLAGS`, in about half of the
-    compiler's time; both give the same numbers.
+    ``sweep`` compiles each loop's lane run, ``study`` (a sweep of a few runs per law)
+    its whole run as a study compiles it, to run one scenario after another
+    (:class:`~emseat_sym.backends.run_engine.RunEngine`, a tenth of the compiler's time);
+    both give the same numbers to the last bit.
 
     Without ``forms`` each law's loop holds the design's values (``gains`` is empty).
     With ``forms`` a law put together from the derivation's structure runs the loop of
@@ -126,12 +135,15 @@ def lane_engines(design, laws, forms: bool = False, build: str = "sweep",
     values of ``design``, to follow the plant parameters in each run's ``pc``. A sweep
     that designs the controllers at every point (``retune``) so compiles each law once;
     its cells agree with the lanes holding the values to rounding (about 1e-12)."""
-    from emseat_sym.backends.lane_codegen import LANE_CFLAGS, LANE_QUICK_CFLAGS
+    from emseat_sym.backends.lane_codegen import LANE_CFLAGS
     from emseat_sym.backends.lanes import LaneEngine
     from emseat_sym.backends.measure_layer import seat_measure_layer
+    from emseat_sym.backends.run_engine import RunEngine
+    from emseat_sym.study.simulate import SIMULATOR_BASE, SIMULATOR_CFLAGS
     if build not in ("sweep", "study"):
         raise ParameterError(f"build = {build!r} is not allowed; choose sweep or study")
-    flags = LANE_CFLAGS if build == "sweep" else LANE_QUICK_CFLAGS
+    flags = LANE_CFLAGS if build == "sweep" else ("whole run", SIMULATOR_BASE,
+                                                  *SIMULATOR_CFLAGS)
     dt, n = design.sim.dt, design.n_steps
     key = derivation_key(design)
     # each law's form (None: its loop holds the design's values); cached, it is read
@@ -171,6 +183,9 @@ def lane_engines(design, laws, forms: bool = False, build: str = "sweep",
             parts.update({"law": law, "dt": dt, "measures": {
                 "sos": [list(r) for r in layer.sos], "window": layer.window,
                 "blocks": layer.blocks}})
+            if build == "study":
+                return RunEngine(loop(law), n, parts=parts, base=SIMULATOR_BASE,
+                                 flags=SIMULATOR_CFLAGS)
             return LaneEngine(loop(law), n, threads=threads, final=True, parts=parts,
                               flags=flags)
 
