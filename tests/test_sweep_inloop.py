@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from emseat_sym.backends import lane_codegen
 from emseat_sym.backends.closed_loop import closed_loop
 from emseat_sym.backends.run_engine import RunEngine
 from emseat_sym.backends.loop_io import N_STATE, param_vector
@@ -125,9 +126,13 @@ GRID = dict(grid={"m_s": "70,95"}, seeds=[0, 3], workers=1, progress=False, plot
 
 @pytest.fixture(scope="module")
 def lanes_sweep():
-    """A small sweep on the lane engine (as one of 500 runs of a law or more runs)."""
+    """A small sweep on the lane engine (as one of 500 runs of a law or more runs), its
+    lanes compiled at -O1: the same bits as at -O3 (tests/test_lanes.py checks -O0) in
+    half of gcc's time."""
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(sweep_grid, "STUDY_BUILD_RUNS", 1)
+        mp.setattr(lane_codegen, "LANE_CFLAGS",
+                   tuple("-O1" if f == "-O3" else f for f in lane_codegen.LANE_CFLAGS))
         out = sweep(**GRID)
     assert out.attrs["measures"] == "loop"
     return out
