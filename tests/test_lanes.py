@@ -176,7 +176,7 @@ def test_a_measured_loops_final_lanes_equal_its_single_runs(derivation, scenario
     other = LaneEngine(cl, N, width=4, threads=1, final=True, flags=flags)
     assert other.built.so_path != engine.built.so_path
     assert np.array_equal(other.run(p, zr, d, pc=pc, x0=x0)["state"], S)
-    # a small sweep's engine: the whole run as the study compiles it, run by run
+    # a small sweep's engine: the step folded into a run that hands on its state only
     whole = RunEngine(cl, N, base=SIMULATOR_BASE, flags=SIMULATOR_CFLAGS)
     assert (whole.n_state, whole.n_control) == (engine.n_state, engine.n_control)
     assert np.array_equal(whole.run(p, whole.roads(zr, d), pc=pc, x0=x0)["state"], S)

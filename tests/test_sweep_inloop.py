@@ -138,8 +138,8 @@ def lanes_sweep():
     return out
 
 
-def test_a_small_sweep_runs_the_whole_runs_and_gives_the_lanes_cells(lanes_sweep):
-    """Below 500 runs of a law the measured loops run as the study compiles them, one
+def test_a_small_sweep_runs_each_laws_final_run_and_gives_the_lanes_cells(lanes_sweep):
+    """Below 500 runs of a law each measured loop runs as one compiled final run, one
     scenario after another: the cells are the lanes' to the last bit."""
     from emseat_sym.study import sweep_lanes
     sweep_lanes.forget_engines()
@@ -228,7 +228,7 @@ def test_a_retuned_sweep_compiles_each_law_once_and_agrees_with_its_studies():
     keys = list(sweep_lanes._ENGINES)
     assert sorted(k[-1] for k in keys) == sorted({REFERENCE_RUN, *laws})
     assert all(k[0] == "form" for k in keys)
-    # a sweep of a few runs per law runs each law's whole run, compiled as a study does
+    # a sweep of a few runs per law runs each law's final run, one scenario at a time
     assert all(isinstance(sweep_lanes._ENGINES[k][0], RunEngine) for k in keys)
     with pytest.raises(ParameterError, match="build = 'fast' is not allowed"):
         sweep_lanes.lane_engines(Params(), laws, build="fast")

@@ -1,14 +1,16 @@
-"""The final states of a few scenarios from a loop's single compiled run.
+"""The final states of a few scenarios from a loop's step folded into one compiled run.
 
 A final :class:`~emseat_sym.backends.lanes.LaneEngine` pays for its speed with its
 compile: the lane C of a measured loop (four runs per instruction, cloned for three
-instruction sets) takes gcc 4–10 s, the same loop's whole run at the study's unrolling a
-few tenths of a second. :class:`RunEngine` has the final lane engine's interface
-(:meth:`roads`, :meth:`run`, :attr:`n_state`, :attr:`n_control`) and runs the scenarios
-one after another on CasADi's C of the whole run
-(:meth:`~emseat_sym.backends.closed_loop.ClosedLoop.run`). Every lane computes the single
-run's operations in the same order, so the states are the lanes' to the last bit: a
-sweep of a few runs per law uses this engine and gives the cells the lanes would.
+instruction sets) takes gcc 4–10 s. :class:`RunEngine` has the final lane engine's
+interface (:meth:`roads`, :meth:`run`, :attr:`n_state`, :attr:`n_control`) and runs the
+scenarios one after another on :func:`final_run`: the step, its state only, folded over
+the run in blocks of ``base`` steps, each block a function that calls the one below
+``base`` times and hands on nothing but the state (a measured loop's whole run would
+carry its 130-odd states for every one of 30,000 steps out of every block). Its C is the
+step's and a few small loops, compiled in a few tenths of a second. Every lane computes
+the step's operations in the same order, so the states are the lanes' to the last bit:
+a sweep of a few runs per law uses this engine and gives the cells the lanes would.
 """
 
 from __future__ import annotations
@@ -18,13 +20,53 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
+import casadi
 import numpy as np
 
 from emseat_sym.backends.loop_io import MAPACCUM_BASE, N_PARAM
 from emseat_sym.errors import ParameterError
 from emseat_sym.toolchain.recipes import Recipe, build_recipes
 
-__all__ = ["RunRoads", "RunEngine"]
+__all__ = ["final_run", "RunRoads", "RunEngine"]
+
+
+def _calls(name: str, calls: list, step: casadi.Function) -> casadi.Function:
+    """``(x0, w, p, pc) -> x``: the functions of ``calls`` (function, columns of ``w``
+    it reads) one after another, each from the state the one before left."""
+    cols = sum(c for _, c in calls)
+    x = casadi.MX.sym("x0", step.size1_in(0))
+    w = casadi.MX.sym("w", step.size1_in(1), cols)
+    p, pc = casadi.MX.sym("p", step.size1_in(2)), casadi.MX.sym("pc", step.size1_in(3))
+    s, at = x, 0
+    for f, c in calls:
+        s = f(s, w[:, at:at + c], p, pc)
+        at += c
+    return casadi.Function(name, [x, w, p, pc], [s], ["x0", "w", "p", "pc"], ["x_n"])
+
+
+def final_run(step: casadi.Function, name: str, n_steps: int, base: int) -> casadi.Function:
+    """``(x0, w[2×n_steps], p, pc) -> x_n``: the state after ``n_steps`` steps of
+    ``step`` (``(x, w, p, pc) -> (x_next, ...)``), ``p`` and ``pc`` read once.
+
+    ``n_steps`` is written in digits of ``base`` (≥ 2): a digit d at place k calls d
+    times the block of base^k steps, each block ``base`` calls of the one below, as
+    CasADi's ``mapaccum`` does, but every block returns its last state only.
+    """
+    n, base = int(n_steps), int(base)
+    if n < 1 or base < 2:
+        raise ParameterError(f"n_steps = {n_steps!r}, base = {base!r} are out of range; "
+                             "allowed n_steps >= 1 and base >= 2")
+    x, w, p, pc = (casadi.SX.sym(k, step.size1_in(i)) for i, k in enumerate(("x", "w", "p", "pc")))
+    block, cols = casadi.Function(f"{name}_s1", [x, w, p, pc], [step(x, w, p, pc)[0]],
+                                  {"cse": True}), 1
+    chain, left = [], n
+    while True:
+        chain += [(block, cols)] * (left % base)
+        left //= base
+        if left == 0:
+            break
+        block, cols = _calls(f"{name}_s{cols * base}", [(block, cols)] * base, step), cols * base
+    return _calls(name, chain, step)
 
 
 class RunRoads(NamedTuple):
@@ -47,7 +89,8 @@ def _rows(name: str, value, rows: int, runs: int) -> np.ndarray:
 
 @dataclass
 class RunEngine:
-    """The compiled whole run of one closed loop, for scenarios of ``n_steps`` steps.
+    """The compiled final run (:func:`final_run`) of one closed loop, for scenarios of
+    ``n_steps`` steps.
 
     Parameters
     ----------
@@ -60,7 +103,7 @@ class RunEngine:
         What determines the loop (:class:`~emseat_sym.toolchain.recipes.Recipe`): an
         object built before from the same parts is loaded without building the loop.
     base : int
-        The run's unrolling (``mapaccum`` base); every base gives the same numbers.
+        The blocks' length (:func:`final_run`); every base gives the same numbers.
     flags : sequence of str, optional
         Compiler flags (the toolchain's defaults if omitted).
     cache_dir : path, optional
@@ -77,23 +120,21 @@ class RunEngine:
 
     def __post_init__(self):
         n, base = int(self.n_steps), int(self.base)
-        if n < 1 or base < 1:
-            raise ParameterError(f"n_steps = {self.n_steps!r}, base = {self.base!r} are not "
-                                 f"allowed; allowed whole numbers of at least 1")
+        if n < 1 or base < 2:
+            raise ParameterError(f"n_steps = {self.n_steps!r}, base = {self.base!r} are out "
+                                 f"of range; allowed n_steps >= 1 and base >= 2")
         self.n_steps, self.base = n, base
         parts = (None if self.parts is None else
-                 {**self.parts, "run": "whole", "n_steps": n, "base": base})
+                 {**self.parts, "run": "final", "n_steps": n, "base": base})
 
         def make():
             cl = self.cl() if callable(self.cl) else self.cl
-            return cl.run(n, base)
+            return final_run(cl.step, f"{cl.name}_final_{n}", n, base)
 
         (self.built,) = build_recipes([Recipe(parts, make)], cache_dir=self.cache_dir,
                                       flags=self.flags)
         fn = self.built.function
-        self.n_state = fn.size1_in(0)
-        self.n_gains = fn.size1_in(4) if fn.n_in() == 5 else 0
-        self.n_control = N_PARAM + self.n_gains
+        self.n_state, self.n_control = fn.size1_in(0), fn.size1_in(3)
         self._call = self.built.array_call()
 
     def roads(self, zr, d=None) -> RunRoads:
@@ -118,7 +159,7 @@ class RunEngine:
             raise ParameterError("roads is not allowed as given; pass what roads() returns")
         runs = roads.zr.shape[0]
         p = _rows("p", p, N_PARAM, runs)
-        if pc is None and self.n_gains:
+        if pc is None and self.n_control != N_PARAM:
             raise ParameterError(f"pc is needed: the loop's controller reads "
                                  f"{self.n_control} entries, not the {N_PARAM} of p")
         pc = p if pc is None else _rows("pc", pc, self.n_control, runs)
@@ -129,9 +170,5 @@ class RunEngine:
         out = np.empty((self.n_state, runs))
         for r in range(runs):
             w = np.vstack([roads.zr[r], roads.d[r]])
-            args = (x0[r], w, p[r], pc[r, :N_PARAM])
-            if self.n_gains:
-                args += (pc[r, N_PARAM:],)
-            X, _ = self._call(*args)
-            out[:, r] = np.asarray(X)[:, -1]
+            out[:, r] = np.ravel(self._call(x0[r], w, p[r], pc[r], copy=False)[0])
         return {"state": out}

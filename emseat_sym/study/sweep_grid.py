@@ -288,10 +288,10 @@ steps at ``-O3``) takes about 1 ms less than the study's build of a 30 s run, an
 that (an ensemble of a few dozen road seeds, a small grid) the study's build is the
 quicker, and the loops a study compiled before are loaded as they are. Every build gives
 the same numbers to the last bit. With the measures in the loop, the same threshold picks the
-engine: below it each law's measured loop is compiled as a study compiles it and run one
-scenario after another (:class:`~emseat_sym.backends.run_engine.RunEngine`, a few tenths
-of a second of gcc per law), from it on as a lane run (4–10 s of gcc per law, then about
-1.2 ms per 30 s run against 3–5 ms); the cells are the same to the last bit."""
+engine: below it each law's measured step folded into a run that hands on its state only,
+run one scenario after another (:class:`~emseat_sym.backends.run_engine.RunEngine`, a
+few tenths of a second of gcc per law), from it on its lane run (4–10 s of gcc per law,
+then about 1.2 ms per 30 s run against 3–5 ms); the cells are the same to the last bit."""
 
 
 @dataclass(frozen=True)

@@ -31,9 +31,9 @@ relative), not bit for bit.
 
 A sweep of fewer than 500 runs of a law (:attr:`~emseat_sym.study.sweep_grid.SweepPlan.build`
 ``study``) runs the same measured loops one scenario after another instead
-(:class:`~emseat_sym.backends.run_engine.RunEngine`): their whole runs, compiled as a
-study compiles its loops, cost the compiler a tenth of the lane runs, and give the same
-cells to the last bit.
+(:class:`~emseat_sym.backends.run_engine.RunEngine`): each law's step folded into a run
+that hands on its state only costs the compiler a tenth of the lane run, and gives the
+same cells to the last bit.
 
 :func:`lanes_apply` says which chunks run so: the ideal current sources, the
 compiled engine and no traces; the others run as before
@@ -124,7 +124,7 @@ def lane_engines(design, laws, forms: bool = False, build: str = "sweep",
 
     ``build`` is the sweep's (:attr:`~emseat_sym.study.sweep_grid.SweepPlan.build`):
     ``sweep`` compiles each loop's lane run, ``study`` (a sweep of a few runs per law)
-    its whole run as a study compiles it, to run one scenario after another
+    its final run, to run one scenario after another
     (:class:`~emseat_sym.backends.run_engine.RunEngine`, a tenth of the compiler's time);
     both give the same numbers to the last bit.
 
@@ -142,7 +142,7 @@ def lane_engines(design, laws, forms: bool = False, build: str = "sweep",
     from emseat_sym.study.simulate import SIMULATOR_BASE, SIMULATOR_CFLAGS
     if build not in ("sweep", "study"):
         raise ParameterError(f"build = {build!r} is not allowed; choose sweep or study")
-    flags = LANE_CFLAGS if build == "sweep" else ("whole run", SIMULATOR_BASE,
+    flags = LANE_CFLAGS if build == "sweep" else ("final run", SIMULATOR_BASE,
                                                   *SIMULATOR_CFLAGS)
     dt, n = design.sim.dt, design.n_steps
     key = derivation_key(design)
