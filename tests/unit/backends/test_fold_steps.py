@@ -3,7 +3,6 @@ base: the same name, signature, numbers and C text, for any count of steps."""
 
 from __future__ import annotations
 
-import casadi
 import numpy as np
 import pytest
 
@@ -13,14 +12,8 @@ from emseat_sym.toolchain.generate import generate_c
 
 
 @pytest.fixture(scope="module")
-def step():
-    """A damped oscillator's step with a mapped input and two mapped parameters."""
-    x, w = casadi.SX.sym("x", 2), casadi.SX.sym("w")
-    p, pc = casadi.SX.sym("p", 3), casadi.SX.sym("pc", 3)
-    nxt = casadi.vertcat(x[0] + p[0] * x[1],
-                         x[1] - p[1] * x[0] - pc[2] * x[1] + p[2] * casadi.sin(w))
-    return casadi.Function("osc_step", [x, w, p, pc], [nxt, casadi.vertcat(x, w * pc[0])],
-                           ["x", "w", "p", "pc"], ["x_next", "y"], {"cse": True})
+def step(osc_step):
+    return osc_step
 
 
 @pytest.mark.parametrize("n, base", [(1, 10), (7, 10), (10, 10), (100, 10), (347, 10),

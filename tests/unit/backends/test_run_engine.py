@@ -3,7 +3,6 @@ last column of CasADi's ``mapaccum`` bit for bit, for any count of steps and bas
 
 from __future__ import annotations
 
-import casadi
 import numpy as np
 import pytest
 
@@ -12,14 +11,8 @@ from emseat_sym.errors import ParameterError
 
 
 @pytest.fixture(scope="module")
-def step():
-    """A damped oscillator's step with a mapped input and two parameter vectors."""
-    x, w = casadi.SX.sym("x", 2), casadi.SX.sym("w")
-    p, pc = casadi.SX.sym("p", 3), casadi.SX.sym("pc", 4)
-    nxt = casadi.vertcat(x[0] + p[0] * x[1],
-                         x[1] - p[1] * x[0] - pc[2] * x[1] + pc[3] * casadi.sin(w))
-    return casadi.Function("osc_step", [x, w, p, pc], [nxt, casadi.vertcat(x, w * pc[0])],
-                           ["x", "w", "p", "pc"], ["x_next", "y"], {"cse": True})
+def step(osc_step):
+    return osc_step
 
 
 @pytest.mark.parametrize("n, base", [(1, 10), (7, 10), (10, 10), (347, 10), (2999, 10),
@@ -27,10 +20,10 @@ def step():
 def test_the_final_run_is_the_last_column_of_mapaccum(step, n, base):
     run = final_run(step, "osc_final", n, base)
     assert run.name() == "osc_final" and run.n_out() == 1
-    assert [run.size_in(i) for i in range(4)] == [(2, 1), (1, n), (3, 1), (4, 1)]
+    assert [run.size_in(i) for i in range(4)] == [(2, 1), (1, n), (3, 1), (3, 1)]
     rng = np.random.default_rng(n)
     W = rng.standard_normal((1, n))
-    p, pc = [1e-2, 0.3, 0.1], [2.0, 0.0, 0.05, 0.2]
+    p, pc = [1e-2, 0.3, 0.1], [2.0, 0.0, 0.05]
     X = step.mapaccum("osc_run", n, [0], [0], {"base": base})(
         [0.1, -0.2], W, np.tile(p, (n, 1)).T, np.tile(pc, (n, 1)).T)[0]
     got = np.ravel(np.asarray(run([0.1, -0.2], W, p, pc)))
