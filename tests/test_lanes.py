@@ -9,7 +9,7 @@ from emseat_sym.backends.loop_io import (OUTPUT_NAMES, PARAM_NAMES, STATE_NAMES,
 from emseat_sym.backends.lane_codegen import LANE_CFLAGS, step_c
 from emseat_sym.backends.lanes import (SUMMARY_NAMES, LaneEngine, build_lanes, lane_step,
                                        lanes_batch)
-from emseat_sym.backends.run_engine import RunEngine
+from emseat_sym.backends.run_engine import RunEngine, RunRoads
 from emseat_sym.errors import ParameterError
 from emseat_sym.params import Params
 from emseat_sym.study.road import road_from_params
@@ -186,6 +186,13 @@ def test_a_measured_loops_final_lanes_equal_its_single_runs(derivation, scenario
         whole.run(p, zr, pc=pc, x0=x0)
     with pytest.raises(ParameterError, match=r"d has shape \(6, 10\)"):
         whole.roads(zr, d[:, :10])
+    short = RunEngine(cl, 10, base=SIMULATOR_BASE, flags=SIMULATOR_CFLAGS)
+    with pytest.raises(ParameterError, match=r"zr has shape \(6, 2000\); allowed \(runs, 10\)"):
+        short.run(p, whole.roads(zr, d), pc=pc, x0=x0)
+    with pytest.raises(ParameterError, match=r"d has shape \(5, 2000\)"):
+        whole.run(p, RunRoads(zr, d[:5]), pc=pc, x0=x0)
+    with pytest.raises(ParameterError, match="n_steps = 2.5 is not allowed"):
+        RunEngine(cl, 2.5)
     with pytest.raises(ParameterError, match="x0 is needed"):
         engine.run(p, zr)
     with pytest.raises(ParameterError, match="lane_c engine"):

@@ -52,10 +52,7 @@ def final_run(step: casadi.Function, name: str, n_steps: int, base: int) -> casa
     times the block of base^k steps, each block ``base`` calls of the one below, as
     CasADi's ``mapaccum`` does, but every block returns its last state only.
     """
-    n, base = int(n_steps), int(base)
-    if n < 1 or base < 2:
-        raise ParameterError(f"n_steps = {n_steps!r}, base = {base!r} are out of range; "
-                             "allowed n_steps >= 1 and base >= 2")
+    n, base = _count("n_steps", n_steps, 1), _count("base", base, 2)
     x, w, p, pc = (casadi.SX.sym(k, step.size1_in(i)) for i, k in enumerate(("x", "w", "p", "pc")))
     block, cols = casadi.Function(f"{name}_s1", [x, w, p, pc], [step(x, w, p, pc)[0]],
                                   {"cse": True}), 1
@@ -74,6 +71,14 @@ class RunRoads(NamedTuple):
 
     zr: np.ndarray
     d: np.ndarray
+
+
+def _count(name: str, value, least: int) -> int:
+    """``value`` as a whole number of at least ``least``, else a ParameterError."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
+        raise ParameterError(f"{name} = {value!r} is not allowed; allowed a whole number "
+                             f">= {least}")
+    return int(value)
 
 
 def _rows(name: str, value, rows: int, runs: int) -> np.ndarray:
@@ -119,10 +124,7 @@ class RunEngine:
     _call: Any = field(default=None, init=False, repr=False)
 
     def __post_init__(self):
-        n, base = int(self.n_steps), int(self.base)
-        if n < 1 or base < 2:
-            raise ParameterError(f"n_steps = {self.n_steps!r}, base = {self.base!r} are out "
-                                 f"of range; allowed n_steps >= 1 and base >= 2")
+        n, base = _count("n_steps", self.n_steps, 1), _count("base", self.base, 2)
         self.n_steps, self.base = n, base
         parts = (None if self.parts is None else
                  {**self.parts, "run": "final", "n_steps": n, "base": base})
@@ -157,6 +159,7 @@ class RunEngine:
         """
         if not isinstance(roads, RunRoads):
             raise ParameterError("roads is not allowed as given; pass what roads() returns")
+        roads = self.roads(roads.zr, roads.d)          # (laid out for this engine's length)
         runs = roads.zr.shape[0]
         p = _rows("p", p, N_PARAM, runs)
         if pc is None and self.n_control != N_PARAM:

@@ -38,9 +38,9 @@ def add_sweep_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--traces", nargs="?", const=True, default=False, metavar="SIGNALS",
                    help="keep full traces (all, or comma-separated signals)")
     p.add_argument("--measures", default="loop", metavar="loop|traces",
-                   help="loop: measures accumulated in the compiled loop on the lane "
-                        "engine (default; where the plant, engine and --traces allow), "
-                        "traces: NumPy over each run's traces")
+                   help="loop: measures accumulated in the compiled loop, on the lane "
+                        "engine from 500 runs of a law (default; where the plant, engine "
+                        "and --traces allow), traces: NumPy over each run's traces")
     p.add_argument("--out", default="out/sweep", help="output folder (default out/sweep)")
     p.add_argument("--resume", action="store_true",
                    help="skip the chunks an interrupted run of the same sweep finished")

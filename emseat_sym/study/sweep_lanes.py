@@ -1,4 +1,5 @@
-"""Sweep chunks on the lane engine, with the measures accumulated inside the compiled loop.
+"""Sweep chunks on the lane engine (a small sweep on final runs), with the measures
+accumulated inside the compiled loop.
 
 A sweep that keeps no traces needs only each run's measures, and those are sums,
 extremes and a filter over the samples (:mod:`emseat_sym.backends.measure_layer`). Here
@@ -6,7 +7,8 @@ each law's closed loop is built with the seat's measures layer — the ISO 2631-
 weighting of :func:`~emseat_sym.evaluation.wk_filter.weighting_sos` at 1/dt, MTVV over
 1 s — and compiled once per process as a lane run
 (:class:`~emseat_sym.backends.lanes.LaneEngine`, ``final``), which advances four runs per
-instruction and returns each run's final state. The measures of a cell are then a few
+instruction and returns each run's final state (a small sweep: each law's final run, see
+below). The measures of a cell are then a few
 divisions and roots of that state (:meth:`~emseat_sym.backends.measure_layer.MeasureLayer.finish`):
 nothing of length N leaves the compiled code but the road and the disturbance going in.
 
@@ -117,10 +119,11 @@ def _road(pt):
     return road
 
 
-def lane_engines(design, laws, forms: bool = False, build: str = "sweep",
+def lane_engines(design, laws, forms: bool = False, build: str = "sweep", *,
                  threads: int = 1) -> dict:
-    """This process's compiled lane runs with the measures layer for the controllers
-    designed at ``design``, law → (engine, layer, gains), built once, then reused.
+    """This process's compiled runs with the measures layer (lane runs, or final runs for
+    a small sweep) for the controllers designed at ``design``, law → (engine, layer,
+    gains), built once, then reused.
 
     ``build`` is the sweep's (:attr:`~emseat_sym.study.sweep_grid.SweepPlan.build`):
     ``sweep`` compiles each loop's lane run, ``study`` (a sweep of a few runs per law)
@@ -142,6 +145,8 @@ def lane_engines(design, laws, forms: bool = False, build: str = "sweep",
     from emseat_sym.study.simulate import SIMULATOR_BASE, SIMULATOR_CFLAGS
     if build not in ("sweep", "study"):
         raise ParameterError(f"build = {build!r} is not allowed; choose sweep or study")
+    if not isinstance(forms, bool):
+        raise ParameterError(f"forms = {forms!r} is not allowed; allowed True or False")
     flags = LANE_CFLAGS if build == "sweep" else ("final run", SIMULATOR_BASE,
                                                   *SIMULATOR_CFLAGS)
     dt, n = design.sim.dt, design.n_steps

@@ -33,7 +33,9 @@ def test_the_final_run_is_the_last_column_of_mapaccum(step, n, base):
                               got) or n == 1
 
 
-@pytest.mark.parametrize("n, base", [(0, 10), (5, 1)])
-def test_bad_counts_are_refused(step, n, base):
-    with pytest.raises(ParameterError, match="allowed n_steps >= 1 and base >= 2"):
+@pytest.mark.parametrize("n, base, bad", [(0, 10, "n_steps = 0"), (5, 1, "base = 1"),
+                                          (2.7, 10, "n_steps = 2.7"), ("5", 10, "n_steps = '5'"),
+                                          (5, True, "base = True")])
+def test_bad_counts_are_refused(step, n, base, bad):
+    with pytest.raises(ParameterError, match=f"{bad} is not allowed; allowed a whole number"):
         final_run(step, "osc_final", n, base)
