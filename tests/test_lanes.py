@@ -191,7 +191,7 @@ def test_a_measured_loops_final_lanes_equal_its_single_runs(derivation, scenario
         short.run(p, whole.roads(zr, d), pc=pc, x0=x0)
     with pytest.raises(ParameterError, match=r"d has shape \(5, 2000\)"):
         whole.run(p, RunRoads(zr, d[:5]), pc=pc, x0=x0)
-    with pytest.raises(ParameterError, match="n_steps = 2.5 is not allowed"):
+    with pytest.raises(ParameterError, match="n_steps = 2.5 is not an integer; allowed"):
         RunEngine(cl, 2.5)
     with pytest.raises(ParameterError, match="x0 is needed"):
         engine.run(p, zr)

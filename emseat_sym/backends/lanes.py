@@ -50,6 +50,8 @@ if TYPE_CHECKING:  # building a loop loads SymPy; running a compiled one does no
     from emseat_sym.backends.closed_loop import ClosedLoop
 
 __all__ = [
+    "check_count",
+    "as_runs",
     "SUMMARY_NAMES",
     "DEFAULT_WIDTH",
     "DEFAULT_BLOCK",
@@ -89,7 +91,9 @@ N_SUMMARY_STATE = N_STATE + _N_ACC
 """Per-lane state of the summary fold: the closed-loop state, three sums, the min gap."""
 
 
-def _check_int(name: str, value, low: int = 1) -> int:
+def check_count(name: str, value, low: int = 1) -> int:
+    """``value`` as an int of at least ``low``; a ParameterError for a bool, a non-integer
+    or a smaller value."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise ParameterError(f"{name} = {value!r} is not an integer; allowed {low}, "
                              f"{low + 1}, ...")
@@ -141,7 +145,7 @@ def lane_trace_step(cl: ClosedLoop, width: int) -> casadi.Function:
     disturbances (rows W … 2W−1). Lane ``l`` computes exactly what ``cl.step`` computes
     on its slice.
     """
-    width = _check_int("width", width)
+    width = check_count("width", width)
     _seat_state_only(cl, "trace")
     x, w, p, pc = _lane_inputs(width, N_STATE)
     xs, ps, pcs = (_lane_parts(v, n, width) for v, n in ((x, N_STATE), (p, N_PARAM),
@@ -166,7 +170,7 @@ def lane_step(cl: ClosedLoop, width: int) -> casadi.Function:
     would be).
     """
     from emseat_sym.backends.closed_loop import casadi_gaps  # SymPy's gaps, Eq. 10-11
-    width = _check_int("width", width)
+    width = check_count("width", width)
     _seat_state_only(cl, "summary")
     s, w, p, pc = _lane_inputs(width, N_SUMMARY_STATE)
     ss, ps, pcs = (_lane_parts(v, n, width) for v, n in ((s, N_SUMMARY_STATE),
@@ -190,7 +194,7 @@ def lane_final_step(cl: ClosedLoop, width: int) -> casadi.Function:
     its controller vector (12, more with gains as inputs,
     :func:`~emseat_sym.backends.closed_loop.closed_loop`), interleaved as in
     :func:`lane_trace_step`."""
-    width = _check_int("width", width)
+    width = check_count("width", width)
     n, n_pc = cl.step.size1_in(0), cl.step.size1_in(3)
     s, w, p, pc = _lane_inputs(width, n, n_pc)
     ss, ps, pcs = (_lane_parts(v, k, width) for v, k in ((s, n), (p, N_PARAM),
@@ -233,9 +237,9 @@ def lane_run(cl: ClosedLoop, width: int, n_steps: int,
     block : int
         Steps unrolled per block (>= 1); the blocks are folded with ``mapaccum``.
     """
-    width = _check_int("width", width)
-    n_steps = _check_int("n_steps", n_steps)
-    block = min(_check_int("block", block), n_steps)
+    width = check_count("width", width)
+    n_steps = check_count("n_steps", n_steps)
+    block = min(check_count("block", block), n_steps)
     step = lane_step(cl, width)
     name = f"{cl.name}_lanes{width}"
     x0 = casadi.MX.sym("x0", N_STATE, width)
@@ -270,8 +274,8 @@ def lane_trace_run(cl: ClosedLoop, width: int, n_steps: int) -> casadi.Function:
     Row ``e * W + l`` of ``Y`` is output ``e`` (:data:`OUTPUT_NAMES`) of lane ``l``. For
     checks on short runs; a sweep wants :func:`lane_run`.
     """
-    width = _check_int("width", width)
-    n_steps = _check_int("n_steps", n_steps)
+    width = check_count("width", width)
+    n_steps = check_count("n_steps", n_steps)
     step = lane_trace_step(cl, width)
     fold = step.mapaccum(f"{cl.name}_lanes{width}_trace_fold", n_steps, [0], [0],
                          {"base": MAPACCUM_BASE})
@@ -309,8 +313,8 @@ def build_lanes(cl: ClosedLoop, width: int, n_steps: int, *, trace: bool = False
     -------
     emseat_sym.toolchain.build.BuiltFunction
     """
-    width = _check_int("width", width)
-    n_steps = _check_int("n_steps", n_steps)
+    width = check_count("width", width)
+    n_steps = check_count("n_steps", n_steps)
     if final:
         if engine != "lane_c" or trace:
             raise ParameterError("final lane runs are built by the lane_c engine, "
@@ -346,7 +350,7 @@ def build_lanes(cl: ClosedLoop, width: int, n_steps: int, *, trace: bool = False
     return build_lane_run(source, name, flags=flags, cache_dir=cache_dir)
 
 
-def _as_runs(name: str, value, rows: int, runs: int | None) -> np.ndarray:
+def as_runs(name: str, value, rows: int, runs: int | None) -> np.ndarray:
     """``value`` as a (runs, rows) float array; a single row is repeated over the runs."""
     a = np.asarray(value, dtype=float)
     if a.ndim == 1 and a.size == rows and runs is not None:
@@ -409,12 +413,12 @@ class LaneEngine:
     _calls: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self):
-        self.n_steps = _check_int("n_steps", self.n_steps)
-        self.width = _check_int("width", self.width)
+        self.n_steps = check_count("n_steps", self.n_steps)
+        self.width = check_count("width", self.width)
         self.threads = (usable_cores() if self.threads is None
-                        else _check_int("threads", self.threads))
+                        else check_count("threads", self.threads))
         self.blocks_per_call = (8 * self.threads if self.blocks_per_call is None
-                                else _check_int("blocks_per_call", self.blocks_per_call))
+                                else check_count("blocks_per_call", self.blocks_per_call))
         self.built = build_lanes(self.cl, self.width, self.n_steps, engine=self.engine,
                                  flags=self.flags, cache_dir=self.cache_dir,
                                  final=self.final, parts=self.parts)
@@ -444,8 +448,8 @@ class LaneEngine:
         n, W = self.n_steps, self.width
         zr = np.asarray(zr, dtype=float)
         runs = zr.shape[0] if zr.ndim == 2 else 0
-        zr = _as_runs("zr", zr, n, runs)
-        d = None if d is None else _as_runs("d", d, n, runs)
+        zr = as_runs("zr", zr, n, runs)
+        d = None if d is None else as_runs("d", d, n, runs)
         calls = []
         for b0, blocks, idx, _ in self._calls_of(runs, None):
             w = np.empty((2 * W, blocks * n), order="F")
@@ -492,7 +496,7 @@ class LaneEngine:
             for a ``final`` engine ``{"state": (S, R) array}``.
         """
         n, W = self.n_steps, self.width
-        p = _as_runs("p", p, N_PARAM, None)
+        p = as_runs("p", p, N_PARAM, None)
         runs = p.shape[0]
         if runs < 1:
             raise ParameterError("p has no rows; allowed one row per scenario, at least one")
@@ -503,16 +507,16 @@ class LaneEngine:
                                      "not to run()")
             roads.check(self, runs)
         else:
-            zr = _as_runs("zr", zr, n, runs)
-            d = None if d is None else _as_runs("d", d, n, runs)
+            zr = as_runs("zr", zr, n, runs)
+            d = None if d is None else as_runs("d", d, n, runs)
         if pc is None and self.n_control != N_PARAM:
             raise ParameterError(f"pc is needed: the loop's controller reads "
                                  f"{self.n_control} entries, not the {N_PARAM} of p")
-        pc = p if pc is None else _as_runs("pc", pc, self.n_control, runs)
+        pc = p if pc is None else as_runs("pc", pc, self.n_control, runs)
         if x0 is None and self.n_state != N_STATE:
             raise ParameterError(f"x0 is needed: the loop's state has {self.n_state} "
                                  f"entries, not the {N_STATE} of its rest state")
-        x0 = _as_runs("x0", initial_state() if x0 is None else x0, self.n_state, runs)
+        x0 = as_runs("x0", initial_state() if x0 is None else x0, self.n_state, runs)
         out = np.empty((self.n_state if self.final else len(SUMMARY_NAMES), runs))
         for b0, blocks, idx, w in self._calls_of(runs, roads):
             call = self.compiled_call(blocks)

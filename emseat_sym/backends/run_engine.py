@@ -23,6 +23,7 @@ from typing import Any, NamedTuple
 import casadi
 import numpy as np
 
+from emseat_sym.backends.lanes import as_runs, check_count
 from emseat_sym.backends.loop_io import MAPACCUM_BASE, N_PARAM
 from emseat_sym.errors import ParameterError
 from emseat_sym.toolchain.recipes import Recipe, build_recipes
@@ -52,7 +53,7 @@ def final_run(step: casadi.Function, name: str, n_steps: int, base: int) -> casa
     times the block of base^k steps, each block ``base`` calls of the one below, as
     CasADi's ``mapaccum`` does, but every block returns its last state only.
     """
-    n, base = _count("n_steps", n_steps, 1), _count("base", base, 2)
+    n, base = check_count("n_steps", n_steps), check_count("base", base, 2)
     x, w, p, pc = (casadi.SX.sym(k, step.size1_in(i)) for i, k in enumerate(("x", "w", "p", "pc")))
     block, cols = casadi.Function(f"{name}_s1", [x, w, p, pc], [step(x, w, p, pc)[0]],
                                   {"cse": True}), 1
@@ -71,25 +72,6 @@ class RunRoads(NamedTuple):
 
     zr: np.ndarray
     d: np.ndarray
-
-
-def _count(name: str, value, least: int) -> int:
-    """``value`` as a whole number of at least ``least``, else a ParameterError."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
-        raise ParameterError(f"{name} = {value!r} is not allowed; allowed a whole number "
-                             f">= {least}")
-    return int(value)
-
-
-def _rows(name: str, value, rows: int, runs: int) -> np.ndarray:
-    """``value`` as a (runs, rows) float array; one row of ``rows`` is repeated."""
-    a = np.asarray(value, dtype=float)
-    if a.ndim == 1 and a.size == rows:
-        return np.broadcast_to(a, (runs, rows))
-    if a.shape != (runs, rows):
-        raise ParameterError(f"{name} has shape {a.shape}; allowed ({runs}, {rows}) or "
-                             f"({rows},)")
-    return a
 
 
 @dataclass
@@ -124,7 +106,7 @@ class RunEngine:
     _call: Any = field(default=None, init=False, repr=False)
 
     def __post_init__(self):
-        n, base = _count("n_steps", self.n_steps, 1), _count("base", self.base, 2)
+        n, base = check_count("n_steps", self.n_steps), check_count("base", self.base, 2)
         self.n_steps, self.base = n, base
         parts = (None if self.parts is None else
                  {**self.parts, "run": "final", "n_steps": n, "base": base})
@@ -140,14 +122,10 @@ class RunEngine:
         self._call = self.built.array_call()
 
     def roads(self, zr, d=None) -> RunRoads:
-        """The roads and disturbances of R scenarios, (R, N) each (``d`` zero if
-        omitted), for :meth:`run` of any engine of the same length."""
-        zr = np.asarray(zr, dtype=float)
-        if zr.ndim != 2 or zr.shape[1] != self.n_steps:
-            raise ParameterError(f"zr has shape {zr.shape}; allowed (runs, {self.n_steps})")
-        d = np.zeros_like(zr) if d is None else np.asarray(d, dtype=float)
-        if d.shape != zr.shape:
-            raise ParameterError(f"d has shape {d.shape}; allowed {zr.shape}, as zr")
+        """The roads and disturbances of R scenarios, (R, N) each (one row of ``d`` is
+        repeated, zero if omitted), for :meth:`run` of any engine of the same length."""
+        zr = as_runs("zr", zr, self.n_steps, None)
+        d = np.zeros_like(zr) if d is None else as_runs("d", d, self.n_steps, zr.shape[0])
         return RunRoads(zr, d)
 
     def run(self, p, roads: RunRoads, pc=None, x0=None) -> dict[str, np.ndarray]:
@@ -161,15 +139,15 @@ class RunEngine:
             raise ParameterError("roads is not allowed as given; pass what roads() returns")
         roads = self.roads(roads.zr, roads.d)          # (laid out for this engine's length)
         runs = roads.zr.shape[0]
-        p = _rows("p", p, N_PARAM, runs)
+        p = as_runs("p", p, N_PARAM, runs)
         if pc is None and self.n_control != N_PARAM:
             raise ParameterError(f"pc is needed: the loop's controller reads "
                                  f"{self.n_control} entries, not the {N_PARAM} of p")
-        pc = p if pc is None else _rows("pc", pc, self.n_control, runs)
+        pc = p if pc is None else as_runs("pc", pc, self.n_control, runs)
         if x0 is None:
             raise ParameterError(f"x0 is needed: the loop's whole state, {self.n_state} "
                                  f"entries per run")
-        x0 = _rows("x0", x0, self.n_state, runs)
+        x0 = as_runs("x0", x0, self.n_state, runs)
         out = np.empty((self.n_state, runs))
         for r in range(runs):
             w = np.vstack([roads.zr[r], roads.d[r]])

@@ -33,9 +33,11 @@ def test_the_final_run_is_the_last_column_of_mapaccum(step, n, base):
                               got) or n == 1
 
 
-@pytest.mark.parametrize("n, base, bad", [(0, 10, "n_steps = 0"), (5, 1, "base = 1"),
-                                          (2.7, 10, "n_steps = 2.7"), ("5", 10, "n_steps = '5'"),
-                                          (5, True, "base = True")])
+@pytest.mark.parametrize("n, base, bad", [(0, 10, "n_steps = 0 is out of range"),
+                                          (5, 1, "base = 1 is out of range"),
+                                          (2.7, 10, "n_steps = 2.7 is not an integer"),
+                                          ("5", 10, "n_steps = '5' is not an integer"),
+                                          (5, True, "base = True is not an integer")])
 def test_bad_counts_are_refused(step, n, base, bad):
-    with pytest.raises(ParameterError, match=f"{bad} is not allowed; allowed a whole number"):
+    with pytest.raises(ParameterError, match=f"{bad}; allowed"):
         final_run(step, "osc_final", n, base)
